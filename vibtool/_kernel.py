@@ -1,0 +1,199 @@
+"""The compiled observer kernel: extrema, index, saturation and rate limiter.
+
+One pass over samples with explicit state carried in and out (as
+``scipy.signal.lfilter`` carries ``zi``/``zf``), so a whole array, chunks with
+any boundaries and single samples give bit-identical results. The per-sample
+pure-Python path in :mod:`vibtool.streaming` performs the same floating-point
+operations in the same order, so it is bit-identical too.
+
+Algorithm (per sample ``n``, O(1) amortised):
+
+* monotonic deques give the max and min of ``y[n-2h .. n]``, the narrow window
+  centred on ``k = n - h``, which is therefore decided at sample ``n``;
+* a new extremum forms a *pair* with the previous one; each pair's term
+  ``|dy| / dt`` goes into a queue tagged with the index of its first extremum;
+* pairs whose first extremum is older than ``n - w`` leave the queue;
+* the queue's sum is kept with the two-stack method (a front stack of suffix
+  sums and a running back sum): only non-negative terms are ever added and
+  nothing is subtracted, so the sum is accurate to a few ulps however long the
+  run is, unlike a running sum with subtraction, which drifts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# Layout of the integer state vector.
+I_N, I_MAXH, I_MAXT, I_MINH, I_MINT, I_HEAD, I_MID, I_TAIL, I_LASTK, I_HAVELAST = range(10)
+N_ISTATE = 10
+# Layout of the float state vector.
+F_BACKSUM, F_LASTT, F_LASTY, F_V = range(4)
+N_FSTATE = 4
+
+# Extremum kinds written to ``kind`` output.
+NONE, MAXIMUM, MINIMUM = 0, 1, -1
+
+
+@njit(cache=True, nogil=True)
+def observe_chunk(
+    t, y, h, w, scale, saturation, rise_step, fall_step,
+    istate, fstate, ring_t, ring_y, maxq, minq, pair_d, pair_suf, pair_first,
+    out_raw, out_index, out_kind,
+):  # pragma: no cover - compiled; exercised through the Python wrappers
+    """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
+
+    ``out_kind[i]`` is the kind of sample ``n_i - h`` (decided at the i-th input).
+    """
+    j = 2 * h + 1
+    rmask = ring_t.shape[0] - 1  # capacities are powers of two: masks, not modulo
+    pmask = pair_d.shape[0] - 1
+    n = istate[I_N]
+    maxh = istate[I_MAXH]
+    maxt = istate[I_MAXT]
+    minh = istate[I_MINH]
+    mint = istate[I_MINT]
+    head = istate[I_HEAD]
+    mid = istate[I_MID]
+    tail = istate[I_TAIL]
+    lastk = istate[I_LASTK]
+    havelast = istate[I_HAVELAST]
+    backsum = fstate[F_BACKSUM]
+    lastt = fstate[F_LASTT]
+    lasty = fstate[F_LASTY]
+    v = fstate[F_V]
+    for i in range(t.shape[0]):
+        tn = t[i]
+        yn = y[i]
+        slot = n & rmask
+        ring_t[slot] = tn
+        ring_y[slot] = yn
+        # sliding max / min of y[n-2h .. n]
+        while maxt > maxh and ring_y[maxq[(maxt - 1) & rmask] & rmask] < yn:
+            maxt -= 1
+        maxq[maxt & rmask] = n
+        maxt += 1
+        if maxq[maxh & rmask] <= n - j:
+            maxh += 1
+        while mint > minh and ring_y[minq[(mint - 1) & rmask] & rmask] > yn:
+            mint -= 1
+        minq[mint & rmask] = n
+        mint += 1
+        if minq[minh & rmask] <= n - j:
+            minh += 1
+        kind = 0
+        k = n - h
+        if k >= h:
+            yk = ring_y[k & rmask]
+            is_max = yk == ring_y[maxq[maxh & rmask] & rmask]
+            is_min = yk == ring_y[minq[minh & rmask] & rmask]
+            if is_max != is_min:
+                kind = 1 if is_max else -1
+                tk = ring_t[k & rmask]
+                if havelast == 1 and lastk >= n - w:
+                    d = abs(yk - lasty) / (tk - lastt)
+                    pair_d[tail & pmask] = d
+                    pair_first[tail & pmask] = lastk
+                    tail += 1
+                    backsum = backsum + d
+                lastk = k
+                lastt = tk
+                lasty = yk
+                havelast = 1
+        out_kind[i] = kind
+        # pairs whose first extremum left the wide window
+        while head < tail and pair_first[head & pmask] < n - w:
+            if head == mid:
+                # front stack empty: turn the back part into suffix sums
+                acc = pair_d[(tail - 1) & pmask]
+                pair_suf[(tail - 1) & pmask] = acc
+                for p in range(tail - 2, mid - 1, -1):
+                    acc = pair_d[p & pmask] + acc
+                    pair_suf[p & pmask] = acc
+                mid = tail
+                backsum = 0.0
+            head += 1
+        if head == tail:
+            raw = 0.0
+        elif head == mid:
+            raw = scale * backsum
+        else:
+            raw = scale * (pair_suf[head & pmask] + backsum)
+        out_raw[i] = raw
+        target = raw if raw < saturation else saturation
+        step = target - v
+        if step > rise_step:
+            v = v + rise_step
+        elif step < -fall_step:
+            v = v - fall_step
+        else:
+            v = target
+        out_index[i] = v
+        n += 1
+    istate[I_N] = n
+    istate[I_MAXH] = maxh
+    istate[I_MAXT] = maxt
+    istate[I_MINH] = minh
+    istate[I_MINT] = mint
+    istate[I_HEAD] = head
+    istate[I_MID] = mid
+    istate[I_TAIL] = tail
+    istate[I_LASTK] = lastk
+    istate[I_HAVELAST] = havelast
+    fstate[F_BACKSUM] = backsum
+    fstate[F_LASTT] = lastt
+    fstate[F_LASTY] = lasty
+    fstate[F_V] = v
+
+
+def _pow2_at_least(n: int) -> int:
+    return 1 << max(n - 1, 0).bit_length()
+
+
+class KernelState:
+    """The arrays ``observe_chunk`` carries from one call to the next.
+
+    Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
+    """
+
+    __slots__ = ("istate", "fstate", "ring_t", "ring_y", "maxq", "minq",
+                 "pair_d", "pair_suf", "pair_first")
+
+    def __init__(self, h: int, w: int) -> None:
+        j = _pow2_at_least(2 * h + 1)
+        cap = _pow2_at_least(w + 1)
+        self.istate = np.zeros(N_ISTATE, dtype=np.int64)
+        self.fstate = np.zeros(N_FSTATE, dtype=np.float64)
+        self.ring_t = np.zeros(j, dtype=np.float64)
+        self.ring_y = np.zeros(j, dtype=np.float64)
+        self.maxq = np.zeros(j, dtype=np.int64)
+        self.minq = np.zeros(j, dtype=np.int64)
+        self.pair_d = np.zeros(cap, dtype=np.float64)
+        self.pair_suf = np.zeros(cap, dtype=np.float64)
+        self.pair_first = np.zeros(cap, dtype=np.int64)
+
+
+def run_kernel(
+    state: KernelState,
+    t: np.ndarray,
+    y: np.ndarray,
+    h: int,
+    w: int,
+    scale: float,
+    saturation: float,
+    rise_step: float,
+    fall_step: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Advance ``state`` over ``t, y``; return ``(raw, index, kind)`` arrays."""
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    n = t.shape[0]
+    raw = np.empty(n, dtype=np.float64)
+    index = np.empty(n, dtype=np.float64)
+    kind = np.empty(n, dtype=np.int8)
+    observe_chunk(
+        t, y, h, w, scale, saturation, rise_step, fall_step,
+        state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq, state.minq,
+        state.pair_d, state.pair_suf, state.pair_first, raw, index, kind,
+    )
+    return raw, index, kind

@@ -1,0 +1,228 @@
+"""Observer and controller parameters: one frozen, validated dataclass.
+
+The same :class:`ObserverConfig` is read from TOML (as written by
+``vibtool tune``), built from command-line flags, and passed to the library.
+All durations are in seconds, rates in index units per second.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import ConfigError
+
+__all__ = [
+    "PRESETS",
+    "ObserverConfig",
+    "config_from_mapping",
+    "config_to_json",
+    "config_to_toml",
+    "load_config",
+    "preset",
+]
+
+#: Tables a config file may hold besides the parameters; they are information
+#: for people (window sizes in samples, tuning report) and are not read back.
+INFORMATIONAL_TABLES = ("samples", "report")
+
+
+@dataclass(frozen=True)
+class ObserverConfig:
+    """Parameters of the vibration observer (section 3) and control ratio (eqs. 12-13).
+
+    Attributes
+    ----------
+    wide_window : float
+        ``T_w``, seconds of past signal over which extrema are considered.
+    narrow_window : float
+        ``T_n``, seconds; a sample is an extremum of the centred window of this length.
+    scale : float
+        ``lambda``, the index's scaling factor (s, so the index has no unit when the
+        signal is a velocity in m/s... in general index units per signal unit per second).
+    rise_limit : float or None
+        ``L_r``, largest rise of the index per second (index units/s); None: no limit.
+    fall_limit : float or None
+        ``L_f``, largest fall of the index per second (index units/s); None: no limit.
+    saturation : float or None
+        ``V_sat``, the raw index is clipped to this before rate limiting; None: off.
+    v_min : float
+        ``V_min``: at or below it the control ratio is 1 (index units).
+    v_max : float
+        ``V_max``: at or above it the control ratio is ``eta_min`` (index units).
+    eta_min : float
+        ``eta_min``, the smallest control ratio, in [0, 1].
+    """
+
+    wide_window: float
+    narrow_window: float
+    scale: float = 20.0
+    rise_limit: float | None = None
+    fall_limit: float | None = None
+    saturation: float | None = None
+    v_min: float = 10.0
+    v_max: float = 30.0
+    eta_min: float = 0.02
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None and f.name in _OPTIONAL:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{f.name} must be a number, was {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError(f"{f.name} must be finite, was {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        _require(self.wide_window > 0, "wide_window", self.wide_window, "> 0 s")
+        _require(self.narrow_window > 0, "narrow_window", self.narrow_window, "> 0 s")
+        if self.wide_window <= self.narrow_window:
+            raise ConfigError(
+                f"wide_window ({self.wide_window!r} s) must be longer than narrow_window "
+                f"({self.narrow_window!r} s)"
+            )
+        _require(self.scale > 0, "scale", self.scale, "> 0")
+        for name in ("rise_limit", "fall_limit"):
+            value = getattr(self, name)
+            if value is not None:
+                _require(value >= 0, name, value, ">= 0 index units per second (or omitted)")
+        if self.saturation is not None:
+            _require(self.saturation > 0, "saturation", self.saturation, "> 0 (or omitted)")
+        if self.v_min >= self.v_max:
+            raise ConfigError(
+                f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})"
+            )
+        _require(0 <= self.eta_min <= 1, "eta_min", self.eta_min, "between 0 and 1")
+
+    def replace(self, **changes: Any) -> ObserverConfig:
+        """Return a validated copy with some fields changed; None values are ignored."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, float | None]:
+        """The parameters as a plain mapping, in field order."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+_OPTIONAL = frozenset({"rise_limit", "fall_limit", "saturation"})
+FIELD_NAMES = tuple(f.name for f in fields(ObserverConfig))
+
+
+def _require(ok: bool, name: str, value: float, valid: str) -> None:
+    if not ok:
+        raise ConfigError(f"{name} must be {valid}, was {value!r}")
+
+
+#: Section 7.1 (one-DOF slider) and 7.2 (intelligent assist device) parameter sets.
+PRESETS: dict[str, ObserverConfig] = {
+    "slider": ObserverConfig(
+        wide_window=0.25,
+        narrow_window=0.03,
+        scale=20.0,
+        rise_limit=12.5,
+        fall_limit=0.5,
+        v_min=17.0,
+        v_max=34.0,
+        eta_min=0.02,
+    ),
+    "iad": ObserverConfig(
+        wide_window=1.0,
+        narrow_window=0.25,
+        scale=20.0,
+        rise_limit=12.5,
+        fall_limit=0.5,
+        v_min=3.0,
+        v_max=20.0,
+        eta_min=0.02,
+    ),
+}
+
+
+def preset(name: str) -> ObserverConfig:
+    """Return the paper's parameter set ``name`` (``slider`` or ``iad``)."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ConfigError(
+            f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}"
+        ) from None
+
+
+def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:
+    """Build a config from a mapping such as a parsed TOML or JSON file.
+
+    Unknown keys are an error (a misspelt key silently ignored is a tuning
+    silently not applied); the tables in ``INFORMATIONAL_TABLES`` are skipped.
+    """
+    params = {k: v for k, v in data.items() if k not in INFORMATIONAL_TABLES}
+    unknown = sorted(set(params) - set(FIELD_NAMES))
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key(s) {', '.join(unknown)}; valid keys: {', '.join(FIELD_NAMES)}"
+        )
+    missing = [k for k in ("wide_window", "narrow_window") if k not in params]
+    if missing:
+        raise ConfigError(f"{source}: missing key(s) {', '.join(missing)}")
+    try:
+        return ObserverConfig(**params)
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+
+
+def load_config(path: str | Path) -> ObserverConfig:
+    """Read a config from a TOML file (or JSON, by suffix) written by ``vibtool tune``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"config file {str(path)!r} does not exist") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"config file {str(path)!r} is not valid: {exc}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {str(path)!r} must hold a table of parameters")
+    return config_from_mapping(data, source=str(path))
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    return json.dumps(str(value))
+
+
+def config_to_toml(
+    config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
+) -> str:
+    """Render ``config`` as TOML (floats in repr precision); ``tables`` add sections."""
+    lines = ["# vibtool observer parameters: seconds, index units, index units per second"]
+    for name, value in config.to_dict().items():
+        if value is not None:  # TOML has no null: an omitted key means "off"
+            lines.append(f"{name} = {_toml_value(value)}")
+    for table, items in (tables or {}).items():
+        lines.append("")
+        lines.append(f"[{table}]")
+        lines.extend(f"{k} = {_toml_value(v)}" for k, v in items.items())
+    return "\n".join(lines) + "\n"
+
+
+def config_to_json(
+    config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
+) -> str:
+    """Render ``config`` as JSON; ``None`` (off) is ``null``."""
+    data: dict[str, Any] = dict(config.to_dict())
+    data.update({k: dict(v) for k, v in (tables or {}).items()})
+    return json.dumps(data, indent=2) + "\n"

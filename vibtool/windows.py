@@ -1,0 +1,98 @@
+"""Sampling period and window sizes in samples (the observer contract's rounding)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, DataError
+
+__all__ = ["WindowSizes", "round_half_up", "sample_period", "window_sizes"]
+
+#: A value within this relative distance of ``k + 0.5`` counts as the half and rounds up.
+HALF_TOLERANCE = 1e-9
+
+
+def round_half_up(x: float) -> int:
+    """Round to the nearest integer, halves (within 1e-9 relative) rounding up.
+
+    ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary floating point;
+    the tolerance makes it count as 7.5 so that ``T_n = 0.03 s`` at 500 Hz gives
+    ``h = 8`` as a person computing by hand would expect.
+    """
+    floor = math.floor(x)
+    if abs(x - (floor + 0.5)) <= HALF_TOLERANCE * abs(x):
+        return int(floor) + 1
+    return int(math.floor(x + 0.5))
+
+
+def sample_period(t: np.ndarray) -> float:
+    """Return ``T_s``, the median of ``diff(t)`` in seconds.
+
+    Raises
+    ------
+    DataError
+        If fewer than two samples are given or the median step is not positive.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    if t.size < 2:
+        raise DataError(f"need at least 2 samples to find the sample period, got {t.size}")
+    ts = float(np.median(np.diff(t)))
+    if not ts > 0.0 or not math.isfinite(ts):
+        raise DataError(f"the median time step is {ts!r} s; times must increase")
+    return ts
+
+
+@dataclass(frozen=True)
+class WindowSizes:
+    """Window sizes in samples for one sample period.
+
+    Attributes
+    ----------
+    half_narrow : int
+        ``h``: the narrow window spans ``2h + 1`` samples centred on the tested one.
+    wide : int
+        ``w``: at sample ``n`` the extrema at ``n - w <= k <= n - h`` are considered.
+    sample_period : float
+        ``T_s`` in seconds.
+    """
+
+    half_narrow: int
+    wide: int
+    sample_period: float
+
+    @property
+    def narrow(self) -> int:
+        """``j = 2h + 1``, the narrow window's length in samples."""
+        return 2 * self.half_narrow + 1
+
+
+def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
+    """Convert window durations (s) into sample counts for ``T_s = sample_period``.
+
+    ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up.
+
+    Raises
+    ------
+    ConfigError
+        If ``h < 1`` (the message names the smallest valid ``T_n``) or ``w <= h``.
+    """
+    if not sample_period > 0.0:
+        raise ConfigError(f"sample period must be positive, was {sample_period!r} s")
+    h = round_half_up(narrow_window / (2.0 * sample_period))
+    if h < 1:
+        raise ConfigError(
+            f"narrow window {narrow_window!r} s is shorter than one sample period at "
+            f"T_s = {sample_period!r} s (h = {h}); the smallest valid narrow window is "
+            f"{sample_period!r} s"
+        )
+    w = round_half_up(wide_window / sample_period)
+    if w <= h:
+        raise ConfigError(
+            f"wide window {wide_window!r} s is {w} samples at T_s = {sample_period!r} s, "
+            f"not more than half the narrow window ({h} samples); make it longer than "
+            f"{narrow_window!r} s"
+        )
+    return WindowSizes(half_narrow=h, wide=w, sample_period=sample_period)
