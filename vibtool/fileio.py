@@ -1,0 +1,51 @@
+"""Atomic output files: a file appears whole or not at all, and nothing is overwritten unasked."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from .errors import InputError
+
+__all__ = ["atomic_output", "check_output_path"]
+
+
+def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
+    """Return ``path`` after checking it can be written without clobbering anything.
+
+    Raises
+    ------
+    InputError
+        If the file exists and ``overwrite`` is false, or its folder does not exist.
+    """
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise InputError(f"output file {str(path)!r} already exists; pass --force to overwrite it")
+    if path.is_dir():
+        raise InputError(f"output path {str(path)!r} is a directory")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"folder {str(parent)!r} of output file {str(path)!r} does not exist")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; move it into place only on success.
+
+    On any exception the temporary file is removed and ``path`` is untouched.
+    """
+    path = check_output_path(path, overwrite=overwrite)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp_path.unlink()
+        raise
