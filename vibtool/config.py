@@ -11,9 +11,10 @@ import dataclasses
 import json
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from .errors import ConfigError
 
@@ -25,6 +26,7 @@ __all__ = [
     "config_to_toml",
     "load_config",
     "preset",
+    "resolve_config",
 ]
 
 #: Tables a config file may hold besides the parameters; they are information
@@ -43,8 +45,7 @@ class ObserverConfig:
     narrow_window : float
         ``T_n``, seconds; a sample is an extremum of the centred window of this length.
     scale : float
-        ``lambda``, the index's scaling factor (s, so the index has no unit when the
-        signal is a velocity in m/s... in general index units per signal unit per second).
+        ``lambda``, the index's scaling factor: index units per (signal unit per second).
     rise_limit : float or None
         ``L_r``, largest rise of the index per second (index units/s); None: no limit.
     fall_limit : float or None
@@ -226,3 +227,22 @@ def config_to_json(
     data: dict[str, Any] = dict(config.to_dict())
     data.update({k: dict(v) for k, v in (tables or {}).items()})
     return json.dumps(data, indent=2) + "\n"
+
+
+def resolve_config(
+    config_file: str | Path | None = None,
+    preset_name: str | None = None,
+    **overrides: float | None,
+) -> ObserverConfig:
+    """The config a command runs with: a file or a preset (default ``slider``), then overrides.
+
+    ``overrides`` are field names of :class:`ObserverConfig`; ``None`` values are
+    ignored, so unset command-line flags change nothing.
+    """
+    if config_file is not None and preset_name is not None:
+        raise ConfigError("give --config FILE or --preset NAME, not both")
+    base = load_config(config_file) if config_file is not None else preset(preset_name or "slider")
+    unknown = sorted(set(overrides) - set(FIELD_NAMES))
+    if unknown:
+        raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")
+    return base.replace(**overrides)

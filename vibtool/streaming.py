@@ -25,8 +25,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._kernel import (
-    F_BACKSUM, F_LASTT, F_LASTY, F_V, I_HAVELAST, I_HEAD, I_LASTK, I_MAXH, I_MAXT,
-    I_MID, I_MINH, I_MINT, I_N, I_TAIL, KernelState, run_kernel,
+    F_BACKSUM,
+    F_LASTT,
+    F_LASTY,
+    F_V,
+    I_HAVELAST,
+    I_HEAD,
+    I_LASTK,
+    I_MAXH,
+    I_MAXT,
+    I_MID,
+    I_MINH,
+    I_MINT,
+    I_N,
+    I_TAIL,
+    KernelState,
+    run_kernel,
 )
 from .config import ObserverConfig
 from .errors import DataError

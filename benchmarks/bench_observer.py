@@ -1,0 +1,157 @@
+"""Speed of the observer against the targets of issue 2, printed as ratios.
+
+Run: ``python benchmarks/bench_observer.py`` (``--quick`` for a smaller, faster run).
+
+* offline observer over 10 million samples vs ``scipy.ndimage.maximum_filter1d``
+  plus ``minimum_filter1d`` over the same array and narrow window (the least
+  work the method needs): target ratio <= 2;
+* ``StreamingObserver.update``, one sample per call: target >= 250,000 samples/s;
+* ``StreamingObserver.process`` in chunks: target >= 20 x 250,000 samples/s;
+* ``vibtool analyze - --stream`` on stdin, end to end, as a real process:
+  target >= 200,000 rows/s, with peak memory that does not grow with the input.
+
+Each timing is the best of several repeats in this same run, so machine load
+affects all figures alike. Not a test: it prints, it does not assert.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+import vibtool
+from vibtool.streaming import StreamingObserver
+
+RATE = 500.0
+CONFIG = vibtool.preset("slider")
+
+
+def best_of(repeats: int, func) -> float:
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / RATE
+    burst = (np.sin(2 * np.pi * 0.05 * t) > 0.5) * 0.05 * np.sin(2 * np.pi * 12 * t)
+    y = 0.2 * np.sin(2 * np.pi * 0.4 * t) + burst + 0.002 * rng.standard_normal(n)
+    return t, y
+
+
+def bench_offline(n: int, repeats: int) -> dict[str, float]:
+    t, y = make_signal(n)
+    h = vibtool.window_sizes(CONFIG.wide_window, CONFIG.narrow_window, 1 / RATE).half_narrow
+    vibtool.observe(t[:1000], y[:1000], CONFIG)  # compile / load the kernel first
+    size = 2 * h + 1
+    base = best_of(repeats, lambda: (maximum_filter1d(y, size), minimum_filter1d(y, size)))
+    ours = best_of(repeats, lambda: vibtool.observe(t, y, CONFIG))
+    return {"samples": n, "observe_s": ours, "filters_s": base, "ratio": ours / base}
+
+
+def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
+    t, y = make_signal(n)
+    tl, yl = t.tolist(), y.tolist()
+
+    def per_sample():
+        update = StreamingObserver(CONFIG, 1 / RATE).update
+        for a, b in zip(tl, yl):
+            update(a, b)
+
+    def chunked():
+        obs = StreamingObserver(CONFIG, 1 / RATE)
+        for i in range(0, n, chunk):
+            obs.process(t[i : i + chunk], y[i : i + chunk])
+
+    chunked()  # load the kernel
+    one = n / best_of(repeats, per_sample)
+    many = n / best_of(repeats, chunked)
+    return {"per_sample_per_s": one, "chunked_per_s": many, "chunk": chunk}
+
+
+def write_csv(path: Path, n: int) -> None:
+    t, y = make_signal(n)
+    with open(path, "w") as f:
+        f.write("time,velocity\n")
+        step = 200_000
+        for i in range(0, n, step):
+            f.write("".join(f"{a!r},{b!r}\n" for a, b in zip(t[i:i + step].tolist(),
+                                                           y[i:i + step].tolist())))
+
+
+def peak_rss_mib(path: Path) -> tuple[float, float]:
+    """Run the stream in a child and return (wall s, child peak RSS MiB)."""
+    code = (
+        "import resource, subprocess, sys, time, shutil;"
+        "cmd=[shutil.which('vibtool') or sys.executable, *([] if shutil.which('vibtool') else "
+        "['-m','vibtool']), 'analyze','-','--stream','--signal','velocity'];"
+        "f=open(sys.argv[1],'rb'); s=time.perf_counter();"
+        "p=subprocess.run(cmd, stdin=f, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE);"
+        "w=time.perf_counter()-s;"
+        "assert p.returncode==0, p.stderr.decode();"
+        "print(w, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss/1024)"
+    )
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                         text=True, check=True)
+    wall, rss = out.stdout.split()
+    return float(wall), float(rss)
+
+
+def bench_stream_cli(n: int, repeats: int) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        small, big = Path(tmp, "small.csv"), Path(tmp, "big.csv")
+        write_csv(small, n // 4)
+        write_csv(big, n)
+        peak_rss_mib(small)  # warm the kernel cache
+        best = min(peak_rss_mib(big)[0] for _ in range(repeats))
+        rss_small = peak_rss_mib(small)[1]
+        rss_big = peak_rss_mib(big)[1]
+    return {"rows": n, "wall_s": best, "rows_per_s": n / best,
+            "rss_small_mib": rss_small, "rss_big_mib": rss_big}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller sizes, fewer repeats")
+    args = parser.parse_args()
+    repeats = 2 if args.quick else 3
+    n_off = 1_000_000 if args.quick else 10_000_000
+    n_stream = 200_000 if args.quick else 1_000_000
+    n_cli = 400_000 if args.quick else 2_000_000
+
+    print(f"vibtool {vibtool.__version__}, numpy {np.__version__}, {os.cpu_count()} cores")
+    off = bench_offline(n_off, repeats)
+    print(f"offline observe, {off['samples']:,} samples: {off['observe_s']:.3f} s "
+          f"({off['samples'] / off['observe_s']:,.0f} samples/s); max+min filters "
+          f"{off['filters_s']:.3f} s; ratio {off['ratio']:.2f} (target <= 2) "
+          f"{'PASS' if off['ratio'] <= 2 else 'FAIL'}")
+    st = bench_streaming(n_stream, 4096, repeats)
+    one, many = st["per_sample_per_s"], st["chunked_per_s"]
+    print(f"streaming update(): {one:,.0f} samples/s; ratio to 250,000: {one / 250_000:.2f} "
+          f"(target >= 1) {'PASS' if one >= 250_000 else 'FAIL'}")
+    print(f"streaming process() in chunks of {st['chunk']}: {many:,.0f} samples/s; ratio to "
+          f"250,000: {many / 250_000:.1f} (target >= 20) "
+          f"{'PASS' if many >= 20 * 250_000 else 'FAIL'}; {many / one:.1f} x update()")
+    cli = bench_stream_cli(n_cli, repeats)
+    print(f"vibtool analyze - --stream, {cli['rows']:,} rows: {cli['wall_s']:.2f} s, "
+          f"{cli['rows_per_s']:,.0f} rows/s; ratio to 200,000: {cli['rows_per_s'] / 200_000:.2f} "
+          f"(target >= 1) {'PASS' if cli['rows_per_s'] >= 200_000 else 'FAIL'}; peak RSS "
+          f"{cli['rss_small_mib']:.0f} MiB for {cli['rows'] // 4:,} rows, "
+          f"{cli['rss_big_mib']:.0f} MiB for {cli['rows']:,} rows (flat memory: ratio "
+          f"{cli['rss_big_mib'] / cli['rss_small_mib']:.2f})")
+
+
+if __name__ == "__main__":
+    main()

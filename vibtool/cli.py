@@ -1,0 +1,323 @@
+"""The ``vibtool`` command: parse options, call the library, format its results.
+
+No algorithm lives here. Library errors (:class:`~vibtool.errors.VibtoolError`)
+and usage errors become one ``Error:`` line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+import warnings
+from pathlib import Path
+
+import click
+
+from . import __version__
+from .errors import InputError, VibtoolError, VibtoolWarning
+
+EXIT_FAIL_ABOVE = 1
+EXIT_ERROR = 2
+
+OBSERVER_FLAGS = (
+    ("--wide-window", "wide_window", "T_w, wide time window (s)."),
+    ("--narrow-window", "narrow_window", "T_n, narrow time window (s)."),
+    ("--scale", "scale", "lambda, index scaling factor."),
+    ("--rise-limit", "rise_limit", "L_r, largest index rise (index units per s)."),
+    ("--fall-limit", "fall_limit", "L_f, largest index fall (index units per s)."),
+    ("--saturation", "saturation", "V_sat, clip the raw index to this (index units)."),
+    ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
+    ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
+    ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
+)
+
+
+def observer_options(func):
+    """Add ``--config``, ``--preset`` and the single-value override flags."""
+    for flag, dest, text in reversed(OBSERVER_FLAGS):
+        func = click.option(flag, dest, type=float, default=None, help=text)(func)
+    func = click.option(
+        "--preset", "preset_name", type=click.Choice(["slider", "iad"]), default=None,
+        help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
+    )(func)
+    func = click.option(
+        "--config", "config_file", type=click.Path(dir_okay=False), default=None,
+        help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
+    )(func)
+    return func
+
+
+def config_from_options(options: dict):
+    """Pop the observer options out of a command's keyword arguments; return the config."""
+    from .config import resolve_config
+
+    overrides = {dest: options.pop(dest) for _, dest, _ in OBSERVER_FLAGS}
+    return resolve_config(options.pop("config_file"), options.pop("preset_name"), **overrides)
+
+
+def _stdout_is_terminal() -> bool:
+    return sys.stdout.isatty()
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    if issubclass(category, VibtoolWarning):
+        print(f"Warning: {message}", file=sys.stderr)
+    else:
+        print(warnings.formatwarning(message, category, filename, lineno, line),
+              file=sys.stderr, end="")
+
+
+class VibtoolGroup(click.Group):
+    """A group whose usage errors are one ``Error:`` line, like library errors."""
+
+    def main(self, *args, **kwargs):  # noqa: D102
+        kwargs["standalone_mode"] = False
+        warnings.showwarning = _show_warning
+        try:
+            rv = super().main(*args, **kwargs)
+        except click.exceptions.NoArgsIsHelp as exc:
+            click.echo(exc.ctx.get_help() if exc.ctx else str(exc))
+            sys.exit(0)
+        except click.UsageError as exc:
+            hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx else ""
+            _fail(f"{exc.format_message()}{hint}")
+        except click.exceptions.Abort:
+            sys.exit(130)
+        except click.ClickException as exc:
+            _fail(exc.format_message())
+        except VibtoolError as exc:
+            _fail(str(exc))
+        except BrokenPipeError:
+            # the reader of our stdout went away (| head): not an error of ours
+            sys.stderr.close()
+            sys.exit(0)
+        except KeyboardInterrupt:
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _fail(message: str) -> None:
+    message = " ".join(str(message).split())  # one line, whatever the library said
+    click.echo(f"Error: {message}", err=True)
+    sys.exit(EXIT_ERROR)
+
+
+@click.group(cls=VibtoolGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="vibtool")
+def cli() -> None:
+    """Find and suppress vibrations in physical human-robot interaction.
+
+    The time-domain vibration observer and controller of Lecours, Otis, Belzile
+    and Gosselin (Mechatronics, 2016). Units are SI: seconds, hertz, index units.
+
+    \b
+    Examples:
+      vibtool analyze sample_data/stiff_interaction.csv --signal velocity
+      vibtool tune --fl 2 --fh 15 --rate 500 --output tuning.toml
+    """
+
+
+def output_options(func):
+    """Options shared by commands that write files: ``--force``."""
+    return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
+
+
+@cli.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="FILE|-")
+@click.option("--signal", help="Column to analyse (name or 1-based position).")
+@click.option("--time", "time_column", help="Time column (name or 1-based position).")
+@click.option(
+    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
+    default="auto", show_default=True, help="Unit of the time column.",
+)
+@click.option("--rate", type=float, help="Sample rate (Hz) when there is no time column.")
+@click.option(
+    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
+    default="error", show_default=True, help="What to do with NaN or missing values.",
+)
+@click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
+@observer_options
+@click.option(
+    "--format", "fmt", type=click.Choice(["csv", "json", "parquet", "table"]),
+    help="Output format [default: table on a terminal, else csv].",
+)
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the timeline here.")
+@click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
+@click.option("--plot", type=click.Path(dir_okay=False), help="Draw signal, index and eta (PNG).")
+@click.option("--stream", is_flag=True, help="Process sample by sample, constant memory.")
+@click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
+@output_options
+def analyze(log: str, **options) -> int:
+    """Compute the vibration index and control ratio of a log.
+
+    FILE is CSV or Parquet; - reads CSV from stdin. Output is one row per
+    sample with columns time,value,index_raw,index,eta (s, signal units,
+    index units, -): CSV when stdout is not a terminal, a summary when it is.
+
+    \b
+    Examples:
+      vibtool analyze sample_data/stiff_interaction.csv --signal velocity
+      vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
+      vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
+      tail -f log.csv | vibtool analyze - --signal velocity --stream
+    """
+    from .timeseries import SignalRequest
+
+    config = config_from_options(options)
+    request = SignalRequest(
+        signal=options["signal"], time=options["time_column"], time_unit=options["time_unit"],
+        rate=options["rate"], nan=options["nan_policy"], resample=options["resample"],
+    )
+    outputs = _check_outputs(log, options)
+    if options["stream"]:
+        return _analyze_stream(log, request, config, options, outputs)
+    return _analyze_whole(log, request, config, options, outputs)
+
+
+def _check_outputs(log: str, options: dict) -> dict[str, Path]:
+    """Check every output path before any work, so a bad one costs nothing."""
+    from .fileio import check_output_path
+
+    outputs = {k: Path(options[k]) for k in ("output", "extrema", "plot") if options[k]}
+    inp = None if log == "-" else Path(log).resolve()
+    seen: dict[Path, str] = {}
+    for key, path in outputs.items():
+        check_output_path(path, overwrite=options["force"])
+        resolved = path.resolve()
+        if resolved == inp:
+            raise InputError(f"--{key} {str(path)!r} is the input file; choose another path")
+        if resolved in seen:
+            raise InputError(f"--{key} and --{seen[resolved]} both write {str(path)!r}")
+        seen[resolved] = key
+    if options["stream"] and "plot" in outputs:
+        raise InputError("--plot needs the whole log; run without --stream to plot")
+    if options["stream"] and options["resample"]:
+        raise InputError("--resample needs the whole log; run without --stream to resample")
+    return outputs
+
+
+def _timeline_format(options: dict, outputs: dict[str, Path]) -> str:
+    from .writers import format_for_path
+
+    if "output" in outputs:
+        fmt = options["fmt"] or format_for_path(outputs["output"])
+        if fmt == "table":
+            raise InputError("--format table is for the terminal; use csv, json or parquet "
+                             "with --output")
+        return fmt
+    fmt = options["fmt"] or ("table" if _stdout_is_terminal() else "csv")
+    if fmt == "parquet" and _stdout_is_terminal():
+        raise InputError("Parquet is binary: write it with --output FILE.parquet or a pipe")
+    return fmt
+
+
+def _analyze_whole(log, request, config, options, outputs) -> int:
+    from .observer import TIMELINE_COLUMNS, observe
+    from .readers import read_signal
+    from .summary import summarize
+    from .writers import format_for_path
+
+    fmt = _timeline_format(options, outputs)
+    signal = read_signal(log, request)
+    for note in signal.notes:
+        click.echo(f"Note: {note}", err=True)
+    result = observe(signal.time, signal.value, config, signal_name=signal.name)
+    frame = {name: getattr(result, name) for name in TIMELINE_COLUMNS}
+    if "output" in outputs:
+        _write_file(outputs["output"], fmt, frame, options["force"])
+    elif fmt != "table":
+        _write_stream(sys.stdout.buffer, fmt, frame)
+    if "extrema" in outputs:
+        ext = result.extrema_frame()
+        _write_file(outputs["extrema"], format_for_path(outputs["extrema"]),
+                    {c: ext[c].to_numpy() for c in ext.columns}, options["force"])
+    if "plot" in outputs:
+        result.plot(outputs["plot"], overwrite=options["force"])
+    summary = summarize(result)
+    if fmt == "table" or ("output" in outputs and _stdout_is_terminal()):
+        click.echo(summary.to_text(), nl=False)
+    return _fail_above_status(options["fail_above"], summary.peak_index, summary.peak_index_time_s)
+
+
+def _write_stream(out, fmt: str, columns: dict) -> None:
+    from .writers import open_writer
+
+    writer = open_writer(fmt, out, list(columns))
+    writer.write(columns)
+    writer.close()
+
+
+def _write_file(path: Path, fmt: str, columns: dict, overwrite: bool) -> None:
+    from .fileio import atomic_output
+
+    with atomic_output(path, overwrite=overwrite) as tmp, open(tmp, "wb") as out:
+        _write_stream(out, fmt, columns)
+
+
+def _fail_above(limit: float | None, peak: float, when: float) -> bool:
+    if limit is not None and peak > limit:
+        click.echo(f"vibtool: index {peak!r} at t = {when!r} s exceeds --fail-above {limit!r}",
+                   err=True)
+        return True
+    return False
+
+
+def _fail_above_status(limit: float | None, peak: float, when: float) -> int:
+    return EXIT_FAIL_ABOVE if _fail_above(limit, peak, when) else 0
+
+
+def _analyze_stream(log, request, config, options, outputs) -> int:
+    from .pipeline import run_stream
+
+    fmt = _timeline_format(options, outputs)
+    result = run_stream(
+        log, request, config, fmt=fmt,
+        output=outputs.get("output"), extrema=outputs.get("extrema"),
+        overwrite=options["force"], stdout=sys.stdout.buffer,
+    )
+    for note in result.notes:
+        click.echo(f"Note: {note}", err=True)
+    return _fail_above_status(options["fail_above"], result.peak_index, result.peak_index_time_s)
+
+
+@cli.command()
+@click.option("--fl", "f_low", type=float, required=True, help="f_l, lowest frequency (Hz).")
+@click.option("--fh", "f_high", type=float, required=True, help="f_h, highest frequency (Hz).")
+@click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
+@click.option("--rate", type=float, help="Sample rate (Hz): windows in samples, and checks.")
+@click.option("--format", "fmt", type=click.Choice(["toml", "json"]), default="toml",
+              show_default=True)
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
+@output_options
+def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
+    """Turn the frequency band to watch into observer parameters (Table 1).
+
+    T_w = 3/f_l, T_n = 1/(2 f_h), lambda = 20, L_r = T_w lambda,
+    L_f = T_w lambda/20, V_min = lambda/2, V_max = V_min + lambda, eta_min = 0.02.
+    With --rate it also gives the windows in samples and checks them.
+
+    \b
+    Examples:
+      vibtool tune --fl 2 --fh 15
+      vibtool tune --fl 2 --fh 15 --rate 500 -o tuning.toml
+      vibtool analyze log.csv --signal velocity --config tuning.toml
+    """
+    from .tuning import tune_bands
+
+    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
+    text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
+    if output is None:
+        click.echo(text, nl=False)
+        return 0
+    from .fileio import atomic_output
+
+    with atomic_output(output, overwrite=force) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    click.echo(f"wrote {output}", err=True)
+    return 0
+
+
+@functools.wraps(cli.main)
+def main(*args, **kwargs):
+    """Entry point of the ``vibtool`` console script."""
+    return cli.main(*args, prog_name="vibtool", **kwargs)

@@ -1,0 +1,699 @@
+"""From a table of logged columns to one clean, evenly sampled signal.
+
+The readers in :mod:`vibtool.readers` turn files into :class:`pandas.DataFrame`
+tables; :func:`signal_from_frame` picks the time and signal columns the user
+asked for (or the obvious ones), converts times to float seconds, applies the
+NaN policy and checks that times strictly increase and are (nearly) uniform,
+which is what the observer assumes.
+
+Row numbers in messages are 1-based data rows, the header not counted, so
+"row 57" is the 57th line of numbers in a CSV file.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .errors import DataError, InputError, VibtoolWarning
+from .observer import check_samples
+from .windows import sample_period
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = [
+    "JITTER_TOLERANCE",
+    "NAN_POLICIES",
+    "TIME_COLUMN_NAMES",
+    "TIME_UNITS",
+    "Signal",
+    "SignalRequest",
+    "parse_time",
+    "signal_from_frame",
+]
+
+#: Column names taken as the time column when ``--time`` is not given (any case).
+TIME_COLUMN_NAMES = ("time", "t", "timestamp", "stamp", "__time", "%time", "time_s", "seconds")
+TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
+NAN_POLICIES = ("error", "drop", "interpolate")
+#: A step further than this fraction of ``T_s`` from ``T_s`` counts as jitter.
+JITTER_TOLERANCE = 0.05
+
+_DIVISORS = {"s": 1, "ms": 10**3, "us": 10**6, "ns": 10**9}
+# "time_ms", "t [us]", "stamp(ns)": a unit written in the name beats guessing.
+_UNIT_IN_NAME = re.compile(r"(?:^|[^a-z0-9])(s|ms|us|µs|ns)[\])]?$")
+_MAX_LISTED = 20
+
+
+@dataclass(frozen=True)
+class SignalRequest:
+    """What the user asked for, usually built from command-line flags.
+
+    Attributes
+    ----------
+    signal : str or None
+        Signal column name, or its 1-based position as a string such as ``"3"``;
+        None picks the only numeric column that is not the time.
+    time : str or None
+        Time column name or 1-based position; None finds it by name
+        (:data:`TIME_COLUMN_NAMES`) unless ``rate`` is given.
+    time_unit : str
+        One of :data:`TIME_UNITS`.
+    rate : float or None
+        Sample rate in Hz for logs without a time column: ``t = k / rate``.
+    nan : str
+        What to do with missing or non-numeric values: ``error``, ``drop`` or
+        ``interpolate`` (signal values only; bad times can only be dropped).
+    resample : bool
+        Put the samples on a uniform grid by linear interpolation.
+
+    Raises
+    ------
+    InputError
+        On an unknown unit or NaN policy, a non-positive rate, or both
+        ``time`` and ``rate``.
+    """
+
+    signal: str | None = None
+    time: str | None = None
+    time_unit: str = "auto"
+    rate: float | None = None
+    nan: str = "error"
+    resample: bool = False
+
+    def __post_init__(self) -> None:
+        if self.time_unit not in TIME_UNITS:
+            raise InputError(
+                f"unknown time unit {self.time_unit!r}; use one of {', '.join(TIME_UNITS)}"
+            )
+        if self.nan not in NAN_POLICIES:
+            raise InputError(
+                f"unknown NaN policy {self.nan!r}; use one of {', '.join(NAN_POLICIES)}"
+            )
+        if self.rate is not None and not (math.isfinite(self.rate) and self.rate > 0):
+            raise InputError(f"--rate must be a positive number of Hz, got {self.rate!r}")
+        if self.rate is not None and self.time is not None:
+            raise InputError(
+                "pass either --time (use a time column) or --rate (the log has no time "
+                "column and was sampled at a fixed rate), not both"
+            )
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One signal, ready for the observer.
+
+    Attributes
+    ----------
+    time : ndarray
+        float64 seconds, strictly increasing.
+    value : ndarray
+        float64 signal values.
+    name : str
+        Signal column name.
+    time_name : str or None
+        Time column used; None when times were made from ``rate``.
+    source : str
+        File name, or ``"<stdin>"``.
+    notes : tuple of str
+        How the data were interpreted or changed, for the user to read.
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    name: str
+    time_name: str | None
+    source: str
+    notes: tuple[str, ...] = ()
+
+
+# --------------------------------------------------------------------------- columns
+
+
+def _list_columns(names: list[str]) -> str:
+    shown = ", ".join(repr(n) for n in names[:_MAX_LISTED])
+    more = len(names) - _MAX_LISTED
+    return shown + (f", ... ({more} more)" if more > 0 else "")
+
+
+def _resolve_column(names: list[str], key: str, *, role: str, source: str) -> str:
+    """Find ``key`` by exact name, then by name in any case, then as a 1-based position."""
+    key = str(key).strip()
+    if key in names:
+        return key
+    folded = [n for n in names if n.lower() == key.lower()]
+    if len(folded) == 1:
+        return folded[0]
+    if len(folded) > 1:
+        raise InputError(
+            f"{source}: {role} column {key!r} matches several columns when case is ignored: "
+            f"{_list_columns(folded)}; give the exact name"
+        )
+    if key.isdigit():
+        position = int(key)
+        if 1 <= position <= len(names):
+            return names[position - 1]
+        raise InputError(
+            f"{source}: {role} column position {position} is out of range; positions start "
+            f"at 1 and the file has {len(names)} columns: {_list_columns(names)}"
+        )
+    close = difflib.get_close_matches(key, names, n=3)
+    hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    raise InputError(
+        f"{source} has no {role} column {key!r}{hint}; its columns are: "
+        f"{_list_columns(names)}. Pass a column name or a 1-based position"
+    )
+
+
+def _unique_names(columns: Any) -> list[str]:
+    """Column names as strings, repeats numbered ``a.1``, ``a.2`` as pandas does for CSV."""
+    names: list[str] = []
+    for column in columns:
+        name, k = str(column), 0
+        while name in names:
+            k += 1
+            name = f"{column}.{k}"
+        names.append(name)
+    return names
+
+
+def _find_time_column(names: list[str]) -> str | None:
+    wanted = set(TIME_COLUMN_NAMES)
+    return next((n for n in names if n.strip().lower() in wanted), None)
+
+
+def _is_number_column(column: pd.Series) -> bool:
+    from pandas.api import types
+
+    return types.is_numeric_dtype(column) and not types.is_bool_dtype(column)
+
+
+def _pick_signal(frame: pd.DataFrame, names: list[str], exclude: set[str], source: str) -> str:
+    """The only numeric column that is not the time, or an error listing the choices."""
+    numeric = [n for n, c in zip(names, frame.columns, strict=True) if n not in exclude]
+    numeric = [n for n in numeric if _is_number_column(frame[n])]
+    if len(numeric) == 1:
+        return numeric[0]
+    if not numeric:
+        raise InputError(
+            f"{source} has no numeric column to use as the signal; its columns are: "
+            f"{_list_columns(names)}. Pass --signal NAME"
+        )
+    raise InputError(
+        f"{source} has {len(numeric)} numeric columns: {_list_columns(numeric)}; "
+        f"choose one with --signal NAME (or a 1-based column position)"
+    )
+
+
+def _choose_columns(
+    frame: pd.DataFrame, request: SignalRequest, source: str
+) -> tuple[str, str | None, list[str]]:
+    """Return ``(signal_name, time_name, notes)``."""
+    names = [str(c) for c in frame.columns]
+    notes: list[str] = []
+    if request.time is not None:
+        time_name = _resolve_column(names, request.time, role="time", source=source)
+    else:
+        time_name = _find_time_column(names)
+        if time_name is not None and request.rate is not None:
+            notes.append(f"ignored time column {time_name!r} because a sample rate was given")
+        elif time_name is None and request.rate is None:
+            raise InputError(
+                f"{source} has no time column (looked for {', '.join(TIME_COLUMN_NAMES)}); "
+                f"its columns are: {_list_columns(names)}. Pass --time NAME to name it, "
+                f"or --rate HZ if the log was sampled at a fixed rate"
+            )
+    # Even when --rate replaces it, a time column is never a sensible signal.
+    exclude = {time_name} if time_name is not None else set()
+    if request.signal is not None:
+        signal_name = _resolve_column(names, request.signal, role="signal", source=source)
+        if signal_name in exclude and request.rate is None:
+            raise InputError(
+                f"{source}: column {signal_name!r} is the time column and cannot also be the "
+                f"signal; pass --time NAME to use another time column or --rate HZ"
+            )
+    else:
+        signal_name = _pick_signal(frame, names, exclude, source)
+    return signal_name, (None if request.rate is not None else time_name), notes
+
+
+# --------------------------------------------------------------------------- time
+
+
+def _describe(raw: Any) -> str:
+    """Say what a bad cell held, in words a user recognises from the file."""
+    if raw is None or (isinstance(raw, float) and math.isnan(raw)):
+        return "a missing value (empty cell or NaN)"
+    if isinstance(raw, str):
+        return f"the text {raw.strip()!r}" if raw.strip() else "an empty cell"
+    try:
+        if math.isinf(float(raw)):
+            return f"the value {raw!r}"
+    except (TypeError, ValueError):
+        pass
+    try:
+        import pandas as pd
+
+        if pd.isna(raw):
+            return "a missing value (empty cell or NaN)"
+    except (TypeError, ValueError):
+        pass
+    return f"the value {raw!r}"
+
+
+def _present(column: pd.Series) -> np.ndarray:
+    """Mask of cells that hold something (not NaN/None, not blank text)."""
+    import pandas as pd
+
+    present = column.notna().to_numpy(dtype=bool)
+    if not pd.api.types.is_numeric_dtype(column):
+        text = column.astype("string").str.strip()
+        present &= (text != "").fillna(False).to_numpy(dtype=bool)
+    return present
+
+
+def _unparseable(
+    column: pd.Series, seconds: np.ndarray, *, name: str, what: str, strict: bool
+) -> None:
+    """Raise on cells that hold something but did not parse (all of them, or any if strict)."""
+    failed = _present(column) & np.isnan(seconds)
+    if not failed.any():
+        return
+    row = int(np.flatnonzero(failed)[0])
+    raw = column.iloc[row]
+    if not np.isnan(seconds).all() and not strict:
+        return
+    raise DataError(
+        f"time column {name!r}: cannot read {_describe(raw)} at row {row + 1} as {what}; "
+        f"pass --time-unit (one of {', '.join(TIME_UNITS)}) or choose another column with --time"
+    )
+
+
+def _integer_seconds(values: np.ndarray, divisor: int) -> np.ndarray:
+    # Split whole and fractional seconds in integers first: int64 nanoseconds since
+    # the epoch (~1.5e18) lose digits if divided as floats in one go.
+    whole, frac = np.divmod(values.astype(np.int64), divisor)
+    return whole.astype(np.float64) + frac.astype(np.float64) / divisor
+
+
+def _unit_from_name(name: str) -> str | None:
+    match = _UNIT_IN_NAME.search(name.strip().lower())
+    if match is None:
+        return None
+    return "us" if match.group(1) == "µs" else match.group(1)
+
+
+def _guess_numeric_unit(values: np.ndarray, integral: bool, name: str) -> tuple[str, str | None]:
+    """Unit for ``--time-unit auto`` on numbers, and a note if it was a guess."""
+    named = _unit_from_name(name)
+    if named is not None:
+        note = None if named == "s" else f"time column {name!r} read as {named} (from its name)"
+        return named, note
+    if not integral:
+        return "s", None
+    finite = values[np.isfinite(values)]
+    step = float(np.median(np.abs(np.diff(finite)))) if finite.size > 1 else 0.0
+    top = float(np.max(np.abs(finite))) if finite.size else 0.0
+    if step >= 1e4 or top >= 1e15:
+        return "ns", f"time column {name!r} read as integer nanoseconds"
+    return "s", (
+        f"time column {name!r} holds integers, read as seconds "
+        f"(pass --time-unit ms, us or ns if they are not)"
+    )
+
+
+def _numeric_seconds(column: pd.Series, unit: str, name: str) -> tuple[np.ndarray, str | None]:
+    import pandas as pd
+
+    missing = column.isna().to_numpy(dtype=bool)
+    values = column.to_numpy(dtype=np.float64, na_value=np.nan)
+    is_int = pd.api.types.is_integer_dtype(column)
+    finite = values[np.isfinite(values)]
+    integral = is_int or (finite.size > 0 and bool(np.all(finite == np.round(finite))))
+    note = None
+    if unit == "auto":
+        unit, note = _guess_numeric_unit(values, integral, name)
+    divisor = _DIVISORS[unit]
+    if not is_int or divisor == 1:
+        return values / divisor, note
+    seconds = _integer_seconds(column.fillna(0).to_numpy(dtype=np.int64), divisor)
+    seconds[missing] = np.nan
+    return seconds, note
+
+
+def _datetime_seconds(parsed: pd.Series) -> np.ndarray:
+    """Seconds since 1970-01-01 UTC; NaN where ``parsed`` is NaT."""
+    if getattr(parsed.dt, "tz", None) is not None:
+        parsed = parsed.dt.tz_convert("UTC").dt.tz_localize(None)
+    stamps = parsed.to_numpy(dtype="datetime64[ns]")
+    missing = np.isnat(stamps)
+    seconds = _integer_seconds(np.where(missing, 0, stamps.view(np.int64)), 10**9)
+    seconds[missing] = np.nan
+    return seconds
+
+
+def _parse_datetimes(text: pd.Series) -> pd.Series:
+    import pandas as pd
+
+    # ISO 8601 is unambiguous and fast; "mixed" catches the rest element by element
+    # (e.g. "01/20/2021 10:11:32.332", read month first). Naive times count as UTC.
+    parsed = pd.to_datetime(text, format="ISO8601", utc=True, errors="coerce")
+    retry = parsed.isna() & text.notna()
+    if retry.any():
+        parsed = parsed.astype("datetime64[ns, UTC]")
+        parsed[retry] = pd.to_datetime(text[retry], format="mixed", utc=True, errors="coerce")
+    return parsed
+
+
+_DATETIME_NOTE = (
+    "time column {name!r} read as dates and times, in seconds since 1970-01-01 UTC "
+    "(times without a zone taken as UTC)"
+)
+
+
+def _text_seconds(
+    column: pd.Series, unit: str, name: str, strict: bool
+) -> tuple[np.ndarray, str | None]:
+    import pandas as pd
+
+    text = column.astype("string").str.strip().replace("", pd.NA)
+    numbers = pd.to_numeric(text, errors="coerce")
+    dates = None
+    if unit == "auto" and numbers.notna().sum() < text.notna().sum():
+        # A numeric column with a few junk cells stays numeric; mostly dates are dates.
+        dates = _parse_datetimes(text)
+        if dates.notna().sum() > numbers.notna().sum():
+            unit = "datetime"
+    if unit == "datetime":
+        seconds = _datetime_seconds(_parse_datetimes(text) if dates is None else dates)
+        _unparseable(column, seconds, name=name, what="a date and time", strict=strict)
+        return seconds, _DATETIME_NOTE.format(name=name)
+    seconds, note = _numeric_seconds(numbers, unit, name)
+    _unparseable(column, seconds, name=name, what="a number", strict=strict)
+    return seconds, note
+
+
+def parse_time(
+    column: pd.Series, unit: str = "auto", *, name: str, strict: bool = True
+) -> tuple[np.ndarray, str | None]:
+    """Convert a time column to float64 seconds.
+
+    Parameters
+    ----------
+    column : pandas.Series
+        The time column, rows in file order.
+    unit : str
+        ``auto``: floats are seconds; integers are seconds unless they look like
+        nanoseconds (median step >= 1e4 or a value >= 1e15); a unit at the end of
+        the name (``time_ms``, ``t [us]``) wins; text and datetime columns are
+        parsed as dates (ISO 8601, else per element) and give seconds since the
+        epoch. ``s``, ``ms``, ``us``, ``ns`` or ``datetime`` force the unit.
+    name : str
+        Column name, for messages.
+    strict : bool
+        Raise on the first cell that holds something unparseable. When false such
+        cells become NaN (for the NaN policy to handle), unless no cell parses.
+
+    Returns
+    -------
+    seconds : ndarray
+        float64 seconds; NaN for empty cells (and unparseable ones if not strict).
+    note : str or None
+        How the column was read, when that was a guess worth telling the user.
+
+    Raises
+    ------
+    InputError
+        On an unknown unit.
+    DataError
+        On an unparseable cell (the message gives its 1-based row), or when the
+        unit does not fit the column's type (e.g. ``ms`` for datetimes).
+    """
+    import pandas as pd
+
+    types = pd.api.types
+    if unit not in TIME_UNITS:
+        raise InputError(f"unknown time unit {unit!r}; use one of {', '.join(TIME_UNITS)}")
+    column = column.reset_index(drop=True)
+    if types.is_datetime64_any_dtype(column):
+        if unit not in ("auto", "datetime"):
+            raise DataError(
+                f"time column {name!r} holds dates and times; use --time-unit datetime or auto"
+            )
+        return _datetime_seconds(column), _DATETIME_NOTE.format(name=name)
+    if types.is_timedelta64_dtype(column):
+        seconds = column.dt.total_seconds().to_numpy(dtype=np.float64, na_value=np.nan)
+        return seconds, None
+    if types.is_bool_dtype(column):
+        raise DataError(
+            f"time column {name!r} holds true/false values, not times; pass --time NAME"
+        )
+    if types.is_numeric_dtype(column):
+        if unit == "datetime":
+            raise DataError(
+                f"time column {name!r} holds numbers, not dates; use --time-unit s, ms, us or ns"
+            )
+        return _numeric_seconds(column, unit, name)
+    return _text_seconds(column, unit, name, strict)
+
+
+# --------------------------------------------------------------------------- values
+
+
+def _signal_values(column: pd.Series, *, name: str, source: str) -> np.ndarray:
+    import pandas as pd
+
+    types = pd.api.types
+    if types.is_datetime64_any_dtype(column) or types.is_timedelta64_dtype(column):
+        raise InputError(f"{source}: column {name!r} holds times, not signal values; pass --signal")
+    if types.is_numeric_dtype(column):
+        return column.to_numpy(dtype=np.float64, na_value=np.nan)
+    values = pd.to_numeric(column.astype("string").str.strip(), errors="coerce")
+    values = values.to_numpy(dtype=np.float64, na_value=np.nan)
+    if _present(column).any() and np.isnan(values).all():
+        raise InputError(
+            f"{source}: column {name!r} holds text such as {str(column.dropna().iloc[0])!r}, "
+            f"not numbers; choose a numeric column with --signal NAME"
+        )
+    return values
+
+
+@dataclass
+class _Samples:
+    """Samples being cleaned, with the 1-based file row each came from."""
+
+    t: np.ndarray
+    y: np.ndarray
+    rows: np.ndarray
+
+    def keep(self, mask: np.ndarray) -> None:
+        self.t, self.y, self.rows = self.t[mask], self.y[mask], self.rows[mask]
+
+
+def _bad_value_error(
+    frame: pd.DataFrame, where: list[tuple[str | None, np.ndarray]], source: str, nan: str
+) -> DataError:
+    """The message for the first bad cell over the time and signal columns."""
+    firsts = [(int(np.flatnonzero(bad)[0]), col) for col, bad in where if bad.any()]
+    row, col = min(firsts, key=lambda rc: rc[0])
+    total = int(np.logical_or.reduce([bad for _, bad in where]).sum())
+    raw = frame[col].iloc[row] if col is not None else None
+    role = "signal" if col == where[-1][0] else "time"
+    others = f" ({total} bad rows in all)" if total > 1 else ""
+    fix = "--nan drop to skip such rows"
+    if role == "signal":
+        fix += " or --nan interpolate to fill them from their neighbours"
+    return DataError(
+        f"{source}: {role} column {col!r} has {_describe(raw)} at row {row + 1}{others}; pass {fix}"
+    )
+
+
+def _apply_nan_policy(
+    s: _Samples,
+    frame: pd.DataFrame,
+    names: tuple[str | None, str],
+    request: SignalRequest,
+    source: str,
+) -> list[str]:
+    """Error on, or drop, non-finite times and values; interpolation comes later."""
+    bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
+    if request.nan == "error" and (bad_t.any() or bad_y.any()):
+        where = (
+            [(names[0], bad_t), (names[1], bad_y)] if names[0] is not None else [(names[1], bad_y)]
+        )
+        raise _bad_value_error(frame, where, source, request.nan)
+    drop = bad_t | bad_y if request.nan == "drop" else bad_t
+    if not drop.any():
+        return []
+    first = int(s.rows[drop][0])
+    s.keep(~drop)
+    what = (
+        "missing or non-numeric values" if request.nan == "drop" else "missing or unreadable times"
+    )
+    return [f"dropped {int(drop.sum())} rows with {what} (the first is row {first})"]
+
+
+def _interpolate_gaps(s: _Samples) -> list[str]:
+    """Fill interior non-finite values linearly in time; drop leading and trailing ones."""
+    good = np.isfinite(s.y)
+    if good.all():
+        return []
+    if good.sum() < 2:
+        raise DataError(f"only {int(good.sum())} finite signal values; cannot interpolate the rest")
+    finite = np.flatnonzero(good)
+    first, last = int(finite[0]), int(finite[-1])
+    edge = first + (s.y.size - 1 - last)
+    s.keep(slice(first, last + 1))
+    notes = []
+    bad = ~np.isfinite(s.y)
+    if bad.any():
+        good = ~bad
+        s.y = s.y.copy()
+        s.y[bad] = np.interp(s.t[bad], s.t[good], s.y[good])
+        notes.append(
+            f"interpolated {int(bad.sum())} missing signal values (the first at row "
+            f"{int(s.rows[bad][0])})"
+        )
+    if edge:
+        notes.append(f"dropped {edge} rows with missing signal values at the start or end")
+    return notes
+
+
+# --------------------------------------------------------------------------- timing
+
+
+def _check_increasing(s: _Samples, source: str) -> None:
+    steps = np.diff(s.t)
+    bad = np.flatnonzero(steps <= 0)
+    if not bad.size:
+        return
+    k = int(bad[0]) + 1
+    kind = "repeats" if steps[k - 1] == 0 else "goes back in time"
+    raise DataError(
+        f"{source}: time {kind} at row {int(s.rows[k])}: t = {s.t[k]!r} s after "
+        f"t = {s.t[k - 1]!r} s at row {int(s.rows[k - 1])}; times must strictly increase "
+        f"(sort the log by time and remove duplicate rows)"
+    )
+
+
+def _check_length(s: _Samples, source: str) -> None:
+    if s.t.size < 2:
+        raise DataError(
+            f"{source} has {s.t.size} usable samples; the observer needs at least 2 "
+            f"(and in practice many more than its wide window)"
+        )
+
+
+def _jitter(s: _Samples) -> tuple[float, float, int]:
+    """``(T_s, largest |step - T_s|, row after that step)``."""
+    ts = sample_period(s.t)
+    deviation = np.abs(np.diff(s.t) - ts)
+    k = int(np.argmax(deviation))
+    return ts, float(deviation[k]), int(s.rows[k + 1])
+
+
+def _resample(s: _Samples, ts: float, worst: float) -> str:
+    """Interpolate linearly onto ``t0 + k T_s``; return the note."""
+    n_in = s.t.size
+    # The tolerance keeps the last sample when (t_end - t0) / T_s is a whole
+    # number give or take rounding.
+    count = int(math.floor((s.t[-1] - s.t[0]) / ts + 1e-9)) + 1
+    grid = s.t[0] + np.arange(count, dtype=np.float64) * ts
+    s.y = np.interp(grid, s.t, s.y)
+    s.t = grid
+    s.rows = np.full(count, -1)
+    return (
+        f"resampled {n_in} samples onto a uniform grid of {count} at {1 / ts:.6g} Hz "
+        f"(T_s = {ts:.6g} s, the median step; the largest deviation was {worst:.3g} s)"
+    )
+
+
+def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
+    ts, worst, row = _jitter(s)
+    if request.resample:
+        return [_resample(s, ts, worst)]
+    if worst > JITTER_TOLERANCE * ts:
+        warnings.warn(
+            f"{source}: sample times are irregular: the step before row {row} is "
+            f"{worst:.3g} s ({100 * worst / ts:.3g}% of T_s) away from the median step "
+            f"T_s = {ts:.6g} s; the observer assumes a uniform rate, so pass --resample "
+            f"to interpolate onto a uniform grid",
+            VibtoolWarning,
+            stacklevel=3,
+        )
+    return []
+
+
+# --------------------------------------------------------------------------- assembly
+
+
+def _times(
+    frame: pd.DataFrame, time_name: str | None, request: SignalRequest
+) -> tuple[np.ndarray, list[str]]:
+    if time_name is None:
+        rate = float(request.rate)  # type: ignore[arg-type]
+        return np.arange(len(frame), dtype=np.float64) / rate, [
+            f"times made from the sample rate: t = k / {rate:g} Hz"
+        ]
+    # Unparseable cells become NaN so that the NaN policy decides about them.
+    t, note = parse_time(frame[time_name], request.time_unit, name=time_name, strict=False)
+    return t, [note] if note else []
+
+
+def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: str) -> Signal:
+    """Pick, convert and check one signal from a table.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The log, one row per sample in file order.
+    request : SignalRequest
+        Which columns to use and how to treat bad samples.
+    source : str
+        File name (or ``"<stdin>"``) for messages.
+
+    Returns
+    -------
+    Signal
+        float64 contiguous arrays with strictly increasing times.
+
+    Raises
+    ------
+    InputError
+        On unknown or ambiguous columns, or when no time column or rate is known.
+    DataError
+        On no data rows, bad cells (unless dropped or interpolated), times that do
+        not strictly increase, or fewer than 2 samples. Messages give 1-based rows.
+
+    Warns
+    -----
+    VibtoolWarning
+        When a step differs from the median step by more than 5% and
+        ``request.resample`` is false.
+    """
+    if len(frame.columns) == 0:
+        raise InputError(f"{source} has no columns")
+    if len(frame) == 0:
+        raise DataError(f"{source} has a header but no data rows")
+    frame = frame.set_axis(_unique_names(frame.columns), axis=1)
+    signal_name, time_name, notes = _choose_columns(frame, request, source)
+    t, time_notes = _times(frame, time_name, request)
+    y = _signal_values(frame[signal_name], name=signal_name, source=source)
+    s = _Samples(t, y, np.arange(1, len(frame) + 1))
+    notes += time_notes
+    notes += _apply_nan_policy(s, frame, (time_name, signal_name), request, source)
+    _check_length(s, source)
+    _check_increasing(s, source)
+    if request.nan == "interpolate":
+        notes += _interpolate_gaps(s)
+        _check_length(s, source)
+    notes += _timing(s, request, source)
+    t, y = check_samples(s.t, s.y)
+    return Signal(t, y, signal_name, time_name, source, tuple(notes))

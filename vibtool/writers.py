@@ -1,0 +1,154 @@
+"""Output writers for timelines and extrema: CSV, JSON, Parquet and a terminal table.
+
+Every writer takes columns chunk by chunk, so the offline run (one chunk) and
+``--stream`` (many) produce the same bytes. Floats are written with ``repr``,
+the shortest text that round-trips to the same float64.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import BinaryIO, Protocol
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["FORMATS", "RowWriter", "format_for_path", "open_writer"]
+
+FORMATS = ("csv", "json", "parquet", "table")
+_SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet",
+                   ".txt": "table"}
+
+
+class RowWriter(Protocol):
+    """Writes rows given as equal-length columns; ``close`` finishes the document."""
+
+    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None: ...
+
+    def close(self) -> None: ...
+
+
+def format_for_path(path: str | Path, default: str = "csv") -> str:
+    """The output format implied by a file's suffix (``.csv``, ``.json``, ``.parquet``)."""
+    return _SUFFIX_FORMATS.get(Path(path).suffix.lower(), default)
+
+
+def _text_columns(columns: Mapping[str, np.ndarray | Sequence]) -> list[list]:
+    # tolist() turns float64 into Python floats, whose repr round-trips
+    return [c.tolist() if isinstance(c, np.ndarray) else list(c) for c in columns.values()]
+
+
+def _cell(value: object) -> str:
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def _json_cell(value: object) -> str:
+    return repr(value) if isinstance(value, float) else '"' + str(value) + '"'
+
+
+class CsvWriter:
+    """Comma-separated rows with a header line."""
+
+    def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
+        self._out = out
+        self._names = list(names)
+        out.write((",".join(self._names) + "\n").encode())
+
+    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+        cols = _text_columns(columns)
+        if all(isinstance(c[0], float) for c in cols if c) and len(cols) == 5:
+            text = "".join(f"{a!r},{b!r},{c!r},{d!r},{e!r}\n" for a, b, c, d, e in zip(*cols))
+        else:
+            text = "".join(",".join(map(_cell, row)) + "\n" for row in zip(*cols))
+        self._out.write(text.encode())
+
+    def close(self) -> None:
+        self._out.flush()
+
+
+class JsonWriter:
+    """A JSON array of row objects, written incrementally."""
+
+    def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
+        self._out = out
+        self._keys = [f'"{n}": ' for n in names]
+        self._first = True
+        out.write(b"[")
+
+    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+        cols = _text_columns(columns)
+        keys = self._keys
+        rows = (
+            "{" + ", ".join(k + _json_cell(v) for k, v in zip(keys, row, strict=True)) + "}"
+            for row in zip(*cols)
+        )
+        text = ",\n".join(rows)
+        if not text:
+            return
+        self._out.write(((("\n" if self._first else ",\n") + text)).encode())
+        self._first = False
+
+    def close(self) -> None:
+        self._out.write(b"\n]\n")
+        self._out.flush()
+
+
+class ParquetWriter:
+    """One Parquet row group per chunk (constant memory while streaming)."""
+
+    def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
+        self._out = out
+        self._names = list(names)
+        self._writer = None
+
+    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({name: np.asarray(col) for name, col in columns.items()})
+        if self._writer is None:
+            self._writer = pq.ParquetWriter(self._out, table.schema)
+        self._writer.write_table(table)
+
+    def close(self) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        if self._writer is None:  # no rows: still a valid, empty file with the columns
+            schema = pa.schema([(n, pa.float64()) for n in self._names])
+            self._writer = pq.ParquetWriter(self._out, schema)
+        self._writer.close()
+        self._out.flush()
+
+
+class TableWriter:
+    """Aligned columns for a person watching a terminal."""
+
+    def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
+        self._out = out
+        out.write(("".join(f"{n:>14}" for n in names) + "\n").encode())
+
+    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+        cols = _text_columns(columns)
+        text = "".join(
+            "".join(f"{v:>14.6g}" if isinstance(v, float) else f"{v!s:>14}" for v in row) + "\n"
+            for row in zip(*cols)
+        )
+        self._out.write(text.encode())
+
+    def close(self) -> None:
+        self._out.flush()
+
+
+_WRITERS = {"csv": CsvWriter, "json": JsonWriter, "parquet": ParquetWriter, "table": TableWriter}
+
+
+def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
+    """Return a writer of format ``fmt`` (one of :data:`FORMATS`) on binary stream ``out``."""
+    try:
+        cls = _WRITERS[fmt]
+    except KeyError:
+        raise InputError(f"unknown output format {fmt!r}; valid: {', '.join(FORMATS)}") from None
+    return cls(out, names)
