@@ -67,6 +67,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
               file=sys.stderr, end="")
 
 
+# click 8.2 names it NoArgsIsHelpError; older releases have no such exception
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 class VibtoolGroup(click.Group):
     """A group whose usage errors are one ``Error:`` line, like library errors."""
 
@@ -75,7 +79,7 @@ class VibtoolGroup(click.Group):
         warnings.showwarning = _show_warning
         try:
             rv = super().main(*args, **kwargs)
-        except click.exceptions.NoArgsIsHelp as exc:
+        except _NO_ARGS_IS_HELP as exc:
             click.echo(exc.ctx.get_help() if exc.ctx else str(exc))
             sys.exit(0)
         except click.UsageError as exc:

@@ -23,13 +23,22 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     """
     path = Path(path)
     if path.exists() and not overwrite:
-        raise InputError(f"output file {str(path)!r} already exists; pass --force to overwrite it")
+        raise InputError(
+            f"output file {str(path)!r} already exists; pass --force (overwrite=True) to "
+            f"overwrite it"
+        )
     if path.is_dir():
         raise InputError(f"output path {str(path)!r} is a directory")
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"folder {str(parent)!r} of output file {str(path)!r} does not exist")
     return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -39,7 +48,12 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path
     On any exception the temporary file is removed and ``path`` is untouched.
     """
     path = check_output_path(path, overwrite=overwrite)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write in {str(path.parent)!r}: {exc.strerror}") from None
+    # mkstemp makes the file owner-only; give it the permissions open() would have
+    os.fchmod(fd, 0o666 & ~_umask())
     os.close(fd)
     tmp_path = Path(tmp)
     try:

@@ -16,6 +16,7 @@ import difflib
 import math
 import re
 import warnings
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -35,6 +36,7 @@ __all__ = [
     "TIME_UNITS",
     "Signal",
     "SignalRequest",
+    "choose_columns",
     "parse_time",
     "signal_from_frame",
 ]
@@ -190,58 +192,99 @@ def _find_time_column(names: list[str]) -> str | None:
 
 
 def _is_number_column(column: pd.Series) -> bool:
-    from pandas.api import types
+    """Numeric, or text whose cells are mostly numbers (a log with a few corrupt cells)."""
+    import pandas as pd
 
-    return types.is_numeric_dtype(column) and not types.is_bool_dtype(column)
+    types = pd.api.types
+    if types.is_bool_dtype(column) or types.is_datetime64_any_dtype(column):
+        return False
+    if types.is_numeric_dtype(column):
+        return True
+    if types.is_timedelta64_dtype(column):
+        return False
+    text = column.astype("string").str.strip().replace("", pd.NA)
+    numbers = pd.to_numeric(text, errors="coerce")
+    return bool(numbers.notna().sum() * 2 > text.notna().sum())
 
 
-def _pick_signal(frame: pd.DataFrame, names: list[str], exclude: set[str], source: str) -> str:
+def _pick_signal(
+    names: list[str], numeric: Collection[str] | None, exclude: set[str], source: str
+) -> str:
     """The only numeric column that is not the time, or an error listing the choices."""
-    numeric = [n for n, c in zip(names, frame.columns, strict=True) if n not in exclude]
-    numeric = [n for n in numeric if _is_number_column(frame[n])]
-    if len(numeric) == 1:
-        return numeric[0]
-    if not numeric:
+    kind = "numeric " if numeric is not None else ""
+    choices = [n for n in names if n not in exclude and (numeric is None or n in numeric)]
+    if len(choices) == 1:
+        return choices[0]
+    if not choices:
         raise InputError(
-            f"{source} has no numeric column to use as the signal; its columns are: "
+            f"{source} has no {kind}column to use as the signal; its columns are: "
             f"{_list_columns(names)}. Pass --signal NAME"
         )
     raise InputError(
-        f"{source} has {len(numeric)} numeric columns: {_list_columns(numeric)}; "
+        f"{source} has {len(choices)} {kind}columns besides the time: {_list_columns(choices)}; "
         f"choose one with --signal NAME (or a 1-based column position)"
     )
 
 
-def _choose_columns(
-    frame: pd.DataFrame, request: SignalRequest, source: str
-) -> tuple[str, str | None, list[str]]:
-    """Return ``(signal_name, time_name, notes)``."""
-    names = [str(c) for c in frame.columns]
-    notes: list[str] = []
+def _time_column(names: list[str], request: SignalRequest, source: str) -> str | None:
     if request.time is not None:
-        time_name = _resolve_column(names, request.time, role="time", source=source)
-    else:
-        time_name = _find_time_column(names)
-        if time_name is not None and request.rate is not None:
-            notes.append(f"ignored time column {time_name!r} because a sample rate was given")
-        elif time_name is None and request.rate is None:
-            raise InputError(
-                f"{source} has no time column (looked for {', '.join(TIME_COLUMN_NAMES)}); "
-                f"its columns are: {_list_columns(names)}. Pass --time NAME to name it, "
-                f"or --rate HZ if the log was sampled at a fixed rate"
-            )
-    # Even when --rate replaces it, a time column is never a sensible signal.
+        return _resolve_column(names, request.time, role="time", source=source)
+    found = _find_time_column(names)
+    if found is None and request.rate is None:
+        raise InputError(
+            f"{source} has no time column (looked for {', '.join(TIME_COLUMN_NAMES)}); "
+            f"its columns are: {_list_columns(names)}. Pass --time NAME to name it, "
+            f"or --rate HZ if the log was sampled at a fixed rate"
+        )
+    return found
+
+
+def choose_columns(
+    names: list[str],
+    request: SignalRequest,
+    *,
+    numeric: Collection[str] | None = None,
+    source: str,
+) -> tuple[str, str | None]:
+    """Pick the signal and time columns ``request`` asks for among ``names``.
+
+    Parameters
+    ----------
+    names : list of str
+        Column names in file order.
+    request : SignalRequest
+        ``signal`` and ``time`` by name (exact, then any case) or 1-based position.
+    numeric : collection of str, optional
+        Names of the numeric columns, the candidates when ``request.signal`` is
+        None; None (e.g. only a header is known) makes every column a candidate.
+    source : str
+        File name for messages.
+
+    Returns
+    -------
+    signal_name : str
+    time_name : str or None
+        None when times come from ``request.rate``.
+
+    Raises
+    ------
+    InputError
+        On an unknown or ambiguous column (the message lists the columns), no
+        time column and no rate, or no single obvious signal column.
+    """
+    time_name = _time_column(names, request, source)
+    # Even when --rate replaces it, a time column is never offered as the signal.
     exclude = {time_name} if time_name is not None else set()
-    if request.signal is not None:
+    if request.signal is None:
+        signal_name = _pick_signal(names, numeric, exclude, source)
+    else:
         signal_name = _resolve_column(names, request.signal, role="signal", source=source)
         if signal_name in exclude and request.rate is None:
             raise InputError(
                 f"{source}: column {signal_name!r} is the time column and cannot also be the "
-                f"signal; pass --time NAME to use another time column or --rate HZ"
+                f"signal; pass --time NAME to use another time column, or --rate HZ"
             )
-    else:
-        signal_name = _pick_signal(frame, names, exclude, source)
-    return signal_name, (None if request.rate is not None else time_name), notes
+    return signal_name, (None if request.rate is not None else time_name)
 
 
 # --------------------------------------------------------------------------- time
@@ -249,23 +292,13 @@ def _choose_columns(
 
 def _describe(raw: Any) -> str:
     """Say what a bad cell held, in words a user recognises from the file."""
-    if raw is None or (isinstance(raw, float) and math.isnan(raw)):
-        return "a missing value (empty cell or NaN)"
     if isinstance(raw, str):
         return f"the text {raw.strip()!r}" if raw.strip() else "an empty cell"
-    try:
-        if math.isinf(float(raw)):
-            return f"the value {raw!r}"
-    except (TypeError, ValueError):
-        pass
-    try:
-        import pandas as pd
-
-        if pd.isna(raw):
-            return "a missing value (empty cell or NaN)"
-    except (TypeError, ValueError):
-        pass
-    return f"the value {raw!r}"
+    if isinstance(raw, np.generic):
+        raw = raw.item()
+    if isinstance(raw, int | float) and not isinstance(raw, bool) and not math.isnan(raw):
+        return f"the value {raw!r}"
+    return "a missing value (empty cell or NaN)"
 
 
 def _present(column: pd.Series) -> np.ndarray:
@@ -273,10 +306,10 @@ def _present(column: pd.Series) -> np.ndarray:
     import pandas as pd
 
     present = column.notna().to_numpy(dtype=bool)
-    if not pd.api.types.is_numeric_dtype(column):
-        text = column.astype("string").str.strip()
-        present &= (text != "").fillna(False).to_numpy(dtype=bool)
-    return present
+    if pd.api.types.is_numeric_dtype(column):
+        return present
+    text = column.astype("string").str.strip()
+    return present & (text != "").fillna(False).to_numpy(dtype=bool)
 
 
 def _unparseable(
@@ -286,10 +319,10 @@ def _unparseable(
     failed = _present(column) & np.isnan(seconds)
     if not failed.any():
         return
+    if not strict and not np.isnan(seconds).all():
+        return
     row = int(np.flatnonzero(failed)[0])
     raw = column.iloc[row]
-    if not np.isnan(seconds).all() and not strict:
-        return
     raise DataError(
         f"time column {name!r}: cannot read {_describe(raw)} at row {row + 1} as {what}; "
         f"pass --time-unit (one of {', '.join(TIME_UNITS)}) or choose another column with --time"
@@ -310,7 +343,9 @@ def _unit_from_name(name: str) -> str | None:
     return "us" if match.group(1) == "µs" else match.group(1)
 
 
-def _guess_numeric_unit(values: np.ndarray, integral: bool, name: str) -> tuple[str, str | None]:
+def _guess_numeric_unit(
+    values: np.ndarray, integral: bool, typed_int: bool, name: str
+) -> tuple[str, str | None]:
     """Unit for ``--time-unit auto`` on numbers, and a note if it was a guess."""
     named = _unit_from_name(name)
     if named is not None:
@@ -323,13 +358,17 @@ def _guess_numeric_unit(values: np.ndarray, integral: bool, name: str) -> tuple[
     top = float(np.max(np.abs(finite))) if finite.size else 0.0
     if step >= 1e4 or top >= 1e15:
         return "ns", f"time column {name!r} read as integer nanoseconds"
+    if not typed_int:
+        return "s", None  # whole-number floats such as 0.0, 1.0 are plainly seconds
     return "s", (
         f"time column {name!r} holds integers, read as seconds "
         f"(pass --time-unit ms, us or ns if they are not)"
     )
 
 
-def _numeric_seconds(column: pd.Series, unit: str, name: str) -> tuple[np.ndarray, str | None]:
+def _numeric_seconds(
+    column: pd.Series, unit: str, name: str
+) -> tuple[np.ndarray, str, str | None]:
     import pandas as pd
 
     missing = column.isna().to_numpy(dtype=bool)
@@ -339,13 +378,13 @@ def _numeric_seconds(column: pd.Series, unit: str, name: str) -> tuple[np.ndarra
     integral = is_int or (finite.size > 0 and bool(np.all(finite == np.round(finite))))
     note = None
     if unit == "auto":
-        unit, note = _guess_numeric_unit(values, integral, name)
+        unit, note = _guess_numeric_unit(values, integral, is_int, name)
     divisor = _DIVISORS[unit]
     if not is_int or divisor == 1:
-        return values / divisor, note
+        return values / divisor, unit, note
     seconds = _integer_seconds(column.fillna(0).to_numpy(dtype=np.int64), divisor)
     seconds[missing] = np.nan
-    return seconds, note
+    return seconds, unit, note
 
 
 def _datetime_seconds(parsed: pd.Series) -> np.ndarray:
@@ -394,15 +433,26 @@ def _text_seconds(
     if unit == "datetime":
         seconds = _datetime_seconds(_parse_datetimes(text) if dates is None else dates)
         _unparseable(column, seconds, name=name, what="a date and time", strict=strict)
-        return seconds, _DATETIME_NOTE.format(name=name)
-    seconds, note = _numeric_seconds(numbers, unit, name)
+        return seconds, "datetime", _DATETIME_NOTE.format(name=name)
+    seconds, unit, note = _numeric_seconds(numbers, unit, name)
     _unparseable(column, seconds, name=name, what="a number", strict=strict)
-    return seconds, note
+    return seconds, unit, note
 
 
 def parse_time(
     column: pd.Series, unit: str = "auto", *, name: str, strict: bool = True
 ) -> tuple[np.ndarray, str | None]:
+    """Convert a time column to float64 seconds; return ``(seconds, note)``.
+
+    See :func:`parse_time_unit`, which also returns the unit ``auto`` chose.
+    """
+    seconds, _, note = parse_time_unit(column, unit, name=name, strict=strict)
+    return seconds, note
+
+
+def parse_time_unit(
+    column: pd.Series, unit: str = "auto", *, name: str, strict: bool = True
+) -> tuple[np.ndarray, str, str | None]:
     """Convert a time column to float64 seconds.
 
     Parameters
@@ -425,6 +475,9 @@ def parse_time(
     -------
     seconds : ndarray
         float64 seconds; NaN for empty cells (and unparseable ones if not strict).
+    unit : str
+        The unit used (what ``auto`` resolved to), so a stream can keep reading
+        later chunks the same way.
     note : str or None
         How the column was read, when that was a guess worth telling the user.
 
@@ -447,10 +500,10 @@ def parse_time(
             raise DataError(
                 f"time column {name!r} holds dates and times; use --time-unit datetime or auto"
             )
-        return _datetime_seconds(column), _DATETIME_NOTE.format(name=name)
+        return _datetime_seconds(column), "datetime", _DATETIME_NOTE.format(name=name)
     if types.is_timedelta64_dtype(column):
         seconds = column.dt.total_seconds().to_numpy(dtype=np.float64, na_value=np.nan)
-        return seconds, None
+        return seconds, "s", None
     if types.is_bool_dtype(column):
         raise DataError(
             f"time column {name!r} holds true/false values, not times; pass --time NAME"
@@ -485,6 +538,10 @@ def _signal_values(column: pd.Series, *, name: str, source: str) -> np.ndarray:
     return values
 
 
+def _rows(count: int) -> str:
+    return f"{count} row" if count == 1 else f"{count} rows"
+
+
 @dataclass
 class _Samples:
     """Samples being cleaned, with the 1-based file row each came from."""
@@ -498,14 +555,13 @@ class _Samples:
 
 
 def _bad_value_error(
-    frame: pd.DataFrame, where: list[tuple[str | None, np.ndarray]], source: str, nan: str
+    frame: pd.DataFrame, where: list[tuple[str, str | None, np.ndarray]], source: str
 ) -> DataError:
     """The message for the first bad cell over the time and signal columns."""
-    firsts = [(int(np.flatnonzero(bad)[0]), col) for col, bad in where if bad.any()]
-    row, col = min(firsts, key=lambda rc: rc[0])
-    total = int(np.logical_or.reduce([bad for _, bad in where]).sum())
+    firsts = [(int(np.flatnonzero(bad)[0]), role, col) for role, col, bad in where if bad.any()]
+    row, role, col = min(firsts, key=lambda item: item[0])
+    total = int(np.logical_or.reduce([bad for _, _, bad in where]).sum())
     raw = frame[col].iloc[row] if col is not None else None
-    role = "signal" if col == where[-1][0] else "time"
     others = f" ({total} bad rows in all)" if total > 1 else ""
     fix = "--nan drop to skip such rows"
     if role == "signal":
@@ -525,10 +581,8 @@ def _apply_nan_policy(
     """Error on, or drop, non-finite times and values; interpolation comes later."""
     bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
     if request.nan == "error" and (bad_t.any() or bad_y.any()):
-        where = (
-            [(names[0], bad_t), (names[1], bad_y)] if names[0] is not None else [(names[1], bad_y)]
-        )
-        raise _bad_value_error(frame, where, source, request.nan)
+        where = [("time", names[0], bad_t), ("signal", names[1], bad_y)]
+        raise _bad_value_error(frame, where, source)
     drop = bad_t | bad_y if request.nan == "drop" else bad_t
     if not drop.any():
         return []
@@ -537,16 +591,18 @@ def _apply_nan_policy(
     what = (
         "missing or non-numeric values" if request.nan == "drop" else "missing or unreadable times"
     )
-    return [f"dropped {int(drop.sum())} rows with {what} (the first is row {first})"]
+    return [f"dropped {_rows(int(drop.sum()))} with {what} (the first is row {first})"]
 
 
-def _interpolate_gaps(s: _Samples) -> list[str]:
+def _interpolate_gaps(s: _Samples, source: str) -> list[str]:
     """Fill interior non-finite values linearly in time; drop leading and trailing ones."""
     good = np.isfinite(s.y)
     if good.all():
         return []
     if good.sum() < 2:
-        raise DataError(f"only {int(good.sum())} finite signal values; cannot interpolate the rest")
+        raise DataError(
+            f"{source} has only {int(good.sum())} finite signal values; cannot interpolate the rest"
+        )
     finite = np.flatnonzero(good)
     first, last = int(finite[0]), int(finite[-1])
     edge = first + (s.y.size - 1 - last)
@@ -562,7 +618,7 @@ def _interpolate_gaps(s: _Samples) -> list[str]:
             f"{int(s.rows[bad][0])})"
         )
     if edge:
-        notes.append(f"dropped {edge} rows with missing signal values at the start or end")
+        notes.append(f"dropped {_rows(edge)} with missing signal values at the start or end")
     return notes
 
 
@@ -575,11 +631,11 @@ def _check_increasing(s: _Samples, source: str) -> None:
     if not bad.size:
         return
     k = int(bad[0]) + 1
-    kind = "repeats" if steps[k - 1] == 0 else "goes back in time"
+    kind = "repeats" if steps[k - 1] == 0 else "goes backwards"
     raise DataError(
-        f"{source}: time {kind} at row {int(s.rows[k])}: t = {s.t[k]!r} s after "
-        f"t = {s.t[k - 1]!r} s at row {int(s.rows[k - 1])}; times must strictly increase "
-        f"(sort the log by time and remove duplicate rows)"
+        f"{source}: time {kind} at row {int(s.rows[k])}: t = {float(s.t[k])!r} s after "
+        f"t = {float(s.t[k - 1])!r} s at row {int(s.rows[k - 1])}; times must strictly "
+        f"increase (sort the log by time and remove duplicate rows)"
     )
 
 
@@ -591,12 +647,13 @@ def _check_length(s: _Samples, source: str) -> None:
         )
 
 
-def _jitter(s: _Samples) -> tuple[float, float, int]:
-    """``(T_s, largest |step - T_s|, row after that step)``."""
+def _jitter(s: _Samples) -> tuple[float, float, float, int]:
+    """``(T_s, worst step, its |step - T_s|, row after that step)``."""
     ts = sample_period(s.t)
-    deviation = np.abs(np.diff(s.t) - ts)
+    steps = np.diff(s.t)
+    deviation = np.abs(steps - ts)
     k = int(np.argmax(deviation))
-    return ts, float(deviation[k]), int(s.rows[k + 1])
+    return ts, float(steps[k]), float(deviation[k]), int(s.rows[k + 1])
 
 
 def _resample(s: _Samples, ts: float, worst: float) -> str:
@@ -605,9 +662,11 @@ def _resample(s: _Samples, ts: float, worst: float) -> str:
     # The tolerance keeps the last sample when (t_end - t0) / T_s is a whole
     # number give or take rounding.
     count = int(math.floor((s.t[-1] - s.t[0]) / ts + 1e-9)) + 1
-    grid = s.t[0] + np.arange(count, dtype=np.float64) * ts
-    s.y = np.interp(grid, s.t, s.y)
-    s.t = grid
+    # Interpolating in time since the first sample keeps one rounding, not two,
+    # when t holds epoch seconds (~1.7e9 s, so 2.4e-7 s per ulp).
+    offset = np.arange(count, dtype=np.float64) * ts
+    s.y = np.interp(offset, s.t - s.t[0], s.y)
+    s.t = s.t[0] + offset
     s.rows = np.full(count, -1)
     return (
         f"resampled {n_in} samples onto a uniform grid of {count} at {1 / ts:.6g} Hz "
@@ -616,15 +675,15 @@ def _resample(s: _Samples, ts: float, worst: float) -> str:
 
 
 def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
-    ts, worst, row = _jitter(s)
+    ts, step, worst, row = _jitter(s)
     if request.resample:
         return [_resample(s, ts, worst)]
     if worst > JITTER_TOLERANCE * ts:
         warnings.warn(
-            f"{source}: sample times are irregular: the step before row {row} is "
-            f"{worst:.3g} s ({100 * worst / ts:.3g}% of T_s) away from the median step "
-            f"T_s = {ts:.6g} s; the observer assumes a uniform rate, so pass --resample "
-            f"to interpolate onto a uniform grid",
+            f"{source}: sample times are irregular: the step before row {row} is {step:.6g} s, "
+            f"{100 * worst / ts:.3g}% off the median step T_s = {ts:.6g} s (more than "
+            f"{100 * JITTER_TOLERANCE:g}%); the observer assumes a uniform rate, so pass "
+            f"--resample to interpolate onto a uniform grid",
             VibtoolWarning,
             stacklevel=3,
         )
@@ -683,7 +742,13 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
     if len(frame) == 0:
         raise DataError(f"{source} has a header but no data rows")
     frame = frame.set_axis(_unique_names(frame.columns), axis=1)
-    signal_name, time_name, notes = _choose_columns(frame, request, source)
+    names = list(frame.columns)
+    numeric = {n for n in names if _is_number_column(frame[n])}
+    signal_name, time_name = choose_columns(names, request, numeric=numeric, source=source)
+    notes = []
+    ignored = _find_time_column(names) if request.rate is not None else None
+    if ignored is not None and ignored != signal_name:
+        notes.append(f"ignored time column {ignored!r} because a sample rate was given")
     t, time_notes = _times(frame, time_name, request)
     y = _signal_values(frame[signal_name], name=signal_name, source=source)
     s = _Samples(t, y, np.arange(1, len(frame) + 1))
@@ -692,7 +757,7 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
     _check_length(s, source)
     _check_increasing(s, source)
     if request.nan == "interpolate":
-        notes += _interpolate_gaps(s)
+        notes += _interpolate_gaps(s, source)
         _check_length(s, source)
     notes += _timing(s, request, source)
     t, y = check_samples(s.t, s.y)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import select
 from collections.abc import Iterator
 from typing import BinaryIO
@@ -17,15 +18,12 @@ from typing import BinaryIO
 import numpy as np
 
 from ..errors import DataError, InputError
-from ..timeseries import SignalRequest, choose_columns
+from ..timeseries import SignalRequest, choose_columns, parse_time_unit
 
 __all__ = ["CsvStream"]
 
 BLOCK_BYTES = 1 << 16
 _DELIMITERS = (",", ";", "\t", "|")
-_UNIT_SECONDS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
-#: Integer times at least this large are nanoseconds (an epoch in ns is ~1.7e18).
-_NS_MAGNITUDE = 1e15
 
 
 class CsvStream:
@@ -164,25 +162,32 @@ class CsvStream:
         self._k += n
         if not texts:
             return np.empty(0)
-        if self._unit == "auto":
-            self._unit = _detect_unit(texts)
-            if self._unit != "s":
-                self.notes.append(f"time column {self.time_name!r} read as {self._unit}")
-        try:
-            if self._unit == "datetime":
-                import pandas as pd
+        if self._unit == "s":
+            # plain seconds: Python's float() is the correctly rounded parse the
+            # offline reader does too, without a pandas call per chunk
+            try:
+                return np.array([float(x) for x in texts], dtype=np.float64)
+            except ValueError:
+                pass  # let parse_time_unit name the bad row
+        import pandas as pd
 
-                stamps = pd.to_datetime(pd.Series(texts), format="ISO8601")
-                return stamps.astype("int64").to_numpy() / 1e9
-            if self._unit == "ns":
-                return np.array([int(x) for x in texts], dtype=np.int64) / 1e9
-            return np.array([float(x) for x in texts], dtype=np.float64) * _UNIT_SECONDS[
-                self._unit]
-        except ValueError:
-            raise DataError(
-                f"{self.source}: a {self.time_name!r} value in rows up to {self._row} is not a "
-                f"time in {self._unit}; pass --time-unit to say what it is"
-            ) from None
+        first_row = self._row - len(texts)
+        try:
+            seconds, unit, note = parse_time_unit(
+                pd.Series(texts), self._unit, name=self.time_name, strict=True
+            )
+        except DataError as exc:
+            raise DataError(f"{self.source}: {_shift_rows(str(exc), first_row)}") from None
+        if self._unit == "auto":
+            self._unit = unit
+            if note:
+                self.notes.append(note)
+        return seconds
+
+
+def _shift_rows(message: str, offset: int) -> str:
+    """Renumber 'row N' of a chunk-relative message to the row in the whole stream."""
+    return re.sub(r"row (\d+)", lambda m: f"row {int(m.group(1)) + offset}", message)
 
 
 def _sniff_delimiter(header: str) -> str | None:
@@ -193,23 +198,3 @@ def _sniff_delimiter(header: str) -> str | None:
 
 def _split(text: str, delimiter: str | None) -> list[str]:
     return text.split(delimiter) if delimiter else text.split()
-
-
-def _detect_unit(texts: list[str]) -> str:
-    """``ns`` for large integers, ``datetime`` for date-like text, else seconds."""
-    first = texts[0]
-    try:
-        value = int(first)
-    except ValueError:
-        try:
-            float(first)
-        except ValueError:
-            return "datetime"
-        return "s"
-    if abs(value) >= _NS_MAGNITUDE:
-        return "ns"
-    if len(texts) > 1:
-        steps = np.diff(np.array([int(x) for x in texts[:1000]], dtype=np.float64))
-        if steps.size and np.median(steps) >= 1e4:
-            return "ns"
-    return "s"

@@ -1,0 +1,29 @@
+"""Test configuration: hypothesis profiles and the path to the reference observer.
+
+Profiles (choose with ``HYPOTHESIS_PROFILE=<name>``; ``ci`` is the default):
+
+* ``ci``: enough examples to find the usual edge cases, the whole suite in well
+  under a minute on two cores;
+* ``dev``: a quick smoke run while editing;
+* ``thorough``: many examples, for a nightly or a pre-release run.
+
+``deadline=None`` everywhere: the first call compiles (or loads) the numba
+kernel, and the O(N w h) reference is slow on purpose, so per-example timing is
+noise, not a signal.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from hypothesis import HealthCheck, settings
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # ``import reference``
+
+_common = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
+settings.register_profile("ci", max_examples=200, **_common)
+settings.register_profile("dev", max_examples=15, **_common)
+settings.register_profile("thorough", max_examples=1000, **_common)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

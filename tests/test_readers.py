@@ -1,0 +1,357 @@
+"""Tests of vibtool.readers: format choice, CSV dialects, Parquet, stdin, real logs."""
+
+from __future__ import annotations
+
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vibtool import readers
+from vibtool.errors import DataError, InputError, VibtoolWarning
+from vibtool.readers import read_signal, read_table, reader_for
+from vibtool.readers.base import Reader, TableReader
+from vibtool.readers.csv import CsvReader, detect_delimiter
+from vibtool.readers.parquet import ParquetReader
+from vibtool.timeseries import SignalRequest
+
+REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
+
+
+def real(name: str) -> Path:
+    path = REALDATA / name
+    if not path.is_file():
+        pytest.skip(f"real data file {path} is not present")
+    return path
+
+
+def write(tmp_path: Path, text: str, name: str = "log.csv", encoding: str = "utf-8") -> Path:
+    path = tmp_path / name
+    path.write_bytes(text.encode(encoding))
+    return path
+
+
+REQ = SignalRequest(signal="y")
+ROWS = "".join(f"{k / 100:.2f}{{d}}{k * k}\n" for k in range(10))
+
+
+# --------------------------------------------------------------------------- CSV dialects
+
+
+@pytest.mark.parametrize("delimiter", [",", ";", "\t", "|", " ", "   "])
+def test_delimiters(tmp_path, delimiter):
+    path = write(tmp_path, f"t{delimiter}y\n" + ROWS.format(d=delimiter))
+    signal = read_signal(path, REQ)
+    np.testing.assert_allclose(signal.time, np.arange(10) / 100)
+    np.testing.assert_allclose(signal.value, np.arange(10) ** 2)
+
+
+def test_delimiter_detection_picks_only_listed_characters():
+    assert detect_delimiter("a;b;c\n1;2;3\n") == ";"
+    assert detect_delimiter("a\tb\n1\t2\n") == "\t"
+    assert detect_delimiter("a b\n1 2\n") is None
+    assert detect_delimiter("a\n1\n2\n") == ","
+
+
+def test_spaces_around_names_and_values_and_quotes(tmp_path):
+    path = write(tmp_path, ' "time" ,  velocity \n 0.0 , 1.5\n0.1,  " 2.5 "\n 0.2 ,3.5 \n')
+    signal = read_signal(path, SignalRequest())
+    assert signal.name == "velocity" and signal.time_name == "time"
+    np.testing.assert_allclose(signal.value, [1.5, 2.5, 3.5])
+
+
+def test_decimal_commas_with_semicolons(tmp_path):
+    path = write(tmp_path, "t;y\n0,0;1,5\n0,1;2,5\n0,2;-3,5\n")
+    signal = read_signal(path, SignalRequest())
+    np.testing.assert_allclose(signal.time, [0.0, 0.1, 0.2])
+    np.testing.assert_allclose(signal.value, [1.5, 2.5, -3.5])
+
+
+def test_bom_and_latin1(tmp_path):
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbftime,y\n0,1\n1,2\n")
+    assert read_signal(bom, SignalRequest()).time_name == "time"
+    latin = write(tmp_path, "time,temp °C\n0.0,20\n0.1,21\n", "latin.csv", "latin-1")
+    assert read_signal(latin, SignalRequest()).name == "temp °C"
+
+
+def test_headerless_numbers_get_positional_names(tmp_path):
+    path = write(tmp_path, "0.0,5\n0.1,6\n0.2,7\n")
+    frame = read_table(path)
+    assert list(frame.columns) == ["column_1", "column_2"] and len(frame) == 3
+    signal = read_signal(path, SignalRequest(time="1", signal="2"))
+    np.testing.assert_allclose(signal.value, [5, 6, 7])
+
+
+def test_trailing_delimiter_makes_no_extra_column(tmp_path):
+    path = write(tmp_path, "t,y,\n0.0,1,\n0.1,2,\n")
+    assert list(read_table(path).columns) == ["t", "y"]
+    assert read_signal(path, SignalRequest()).name == "y"
+
+
+def test_row_with_too_many_fields(tmp_path):
+    path = write(tmp_path, "t,y\n0.0,1\n0.1,2,3\n")
+    with pytest.raises(InputError, match="log.csv.*delimited"):
+        read_signal(path, REQ)
+
+
+def test_mixed_text_column_reports_the_bad_cell(tmp_path):
+    path = write(tmp_path, "t,y\n0.0,1\n0.1,2\n0.2,n/a!\n0.3,4\n")
+    with pytest.raises(DataError) as info:
+        read_signal(path, SignalRequest())
+    assert "row 3" in str(info.value) and "'n/a!'" in str(info.value)
+
+
+# --------------------------------------------------------------------------- columns and time
+
+
+def test_column_by_name_and_position(tmp_path):
+    path = write(tmp_path, "time,force,velocity\n0,1,10\n0.5,2,20\n1.0,3,30\n")
+    assert read_signal(path, SignalRequest(signal="velocity")).value.tolist() == [10, 20, 30]
+    assert read_signal(path, SignalRequest(signal="2")).name == "force"
+
+
+def test_unknown_column_lists_columns(tmp_path):
+    path = write(tmp_path, "time,force,velocity\n0,1,10\n0.5,2,20\n")
+    with pytest.raises(InputError) as info:
+        read_signal(path, SignalRequest(signal="torque"))
+    for part in ("'torque'", "'time'", "'force'", "'velocity'", "log.csv"):
+        assert part in str(info.value)
+
+
+def test_integer_nanosecond_times(tmp_path):
+    start = 1_700_000_000_000_000_000
+    rows = "".join(f"{start + k * 2_000_000},{k}\n" for k in range(5))
+    signal = read_signal(write(tmp_path, "stamp,y\n" + rows), SignalRequest())
+    # float64 epoch seconds are quantised to 2.4e-7 s (one ulp at 1.7e9).
+    np.testing.assert_allclose(np.diff(signal.time), 0.002, atol=3e-7)
+    assert signal.time[0] == pytest.approx(1.7e9)
+    assert any("nanoseconds" in note for note in signal.notes)
+
+
+def test_iso_datetime_times(tmp_path):
+    rows = "".join(f"2024-03-01T12:00:00.{k:03d}Z,{k}\n" for k in range(0, 500, 100))
+    signal = read_signal(write(tmp_path, "timestamp,y\n" + rows), SignalRequest())
+    assert signal.time[0] == pd.Timestamp("2024-03-01T12:00:00Z").timestamp()
+    np.testing.assert_allclose(np.diff(signal.time), 0.1, rtol=1e-5)
+    assert any("1970-01-01 UTC" in note for note in signal.notes)
+
+
+def test_rate_for_a_log_without_times(tmp_path):
+    signal = read_signal(write(tmp_path, "y\n1\n2\n3\n4\n"), SignalRequest(rate=500.0))
+    np.testing.assert_allclose(signal.time, np.arange(4) / 500.0)
+    assert signal.time_name is None
+
+
+def test_nan_error_drop_interpolate(tmp_path):
+    path = write(tmp_path, "t,y\n0.0,1\n0.1,2\n0.2,\n0.3,4\n0.4,5\n")
+    with pytest.raises(DataError) as info:
+        read_signal(path, REQ)
+    assert "row 3" in str(info.value) and "--nan drop" in str(info.value)
+    with pytest.warns(VibtoolWarning):
+        dropped = read_signal(path, SignalRequest(signal="y", nan="drop"))
+    assert dropped.value.tolist() == [1, 2, 4, 5]
+    filled = read_signal(path, SignalRequest(signal="y", nan="interpolate"))
+    assert filled.value.tolist() == [1, 2, 3, 4, 5]
+
+
+def test_non_increasing_times(tmp_path):
+    path = write(tmp_path, "t,y\n0.0,1\n0.1,2\n0.2,3\n0.1,4\n")
+    with pytest.raises(DataError, match=r"row 4: t = 0\.1 s after t = 0\.2 s at row 3"):
+        read_signal(path, REQ)
+
+
+def test_jitter_warning_and_resample(tmp_path):
+    path = write(tmp_path, "t,y\n0.0,0\n0.01,1\n0.02,2\n0.035,3\n0.04,4\n0.05,5\n")
+    with pytest.warns(VibtoolWarning, match="row 4.*--resample"):
+        read_signal(path, REQ)
+    signal = read_signal(path, SignalRequest(signal="y", resample=True))
+    np.testing.assert_allclose(np.diff(signal.time), 0.01)
+    assert any("resampled" in note for note in signal.notes)
+
+
+# --------------------------------------------------------------------------- files
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "nope.csv"
+    with pytest.raises(InputError, match="nope.csv.*does not exist"):
+        read_signal(path, REQ)
+
+
+def test_directory(tmp_path):
+    with pytest.raises(InputError, match="is a directory"):
+        read_signal(tmp_path, REQ)
+
+
+@pytest.mark.parametrize("content", ["", "\n\n  \n"])
+def test_empty_file(tmp_path, content):
+    with pytest.raises(InputError, match="is empty"):
+        read_signal(write(tmp_path, content), REQ)
+
+
+def test_header_only(tmp_path):
+    path = write(tmp_path, "t,y\n")
+    with pytest.raises(DataError, match="has a header but no data rows"):
+        read_signal(path, REQ)
+    assert list(read_table(path).columns) == ["t", "y"] and read_table(path).empty
+
+
+def test_unknown_binary_format_lists_known_formats(tmp_path):
+    path = tmp_path / "log.bin"
+    path.write_bytes(b"\x89BIN\x00\x01\x02")
+    with pytest.raises(InputError) as info:
+        read_signal(path, REQ)
+    assert "'.bin'" in str(info.value)
+    assert "csv (.csv" in str(info.value) and "parquet (.parquet" in str(info.value)
+
+
+def test_reader_choice_content_first_then_suffix():
+    assert reader_for(Path("x.csv"), b"PAR1\x15\x04").name == "parquet"
+    assert reader_for(Path("x.parquet"), b"t,y\n0,1\n").name == "csv"
+    assert reader_for(Path("x.pq"), b"\x00\x01").name == "parquet"
+    assert reader_for(Path("x.TSV"), b"\xff\xfe\x00").name == "csv"
+    assert reader_for(Path("x.dat"), b"t y\n0 1\n").name == "csv"
+
+
+def test_csv_sniff_accepts_text_cut_mid_character():
+    assert CsvReader().sniff(b"t," + "°".encode()[:1])  # "°" is two bytes; cut after one
+    assert not CsvReader().sniff(b"\x89MCAP0\r\n")
+    assert not CsvReader().sniff(b"#ROSBAG V2.0\n\x00\x00")
+
+
+def test_builtin_readers_satisfy_the_protocol():
+    for reader in (CsvReader(), ParquetReader()):
+        assert isinstance(reader, Reader)
+
+
+def test_register_puts_new_readers_first(monkeypatch, tmp_path):
+    class Upper(TableReader):
+        name = "upper"
+        suffixes = (".up",)
+
+        def sniff(self, head: bytes) -> bool:
+            return head.startswith(b"UP\n")
+
+        def read_table(self, source):
+            return pd.DataFrame({"t": [0.0, 1.0], "y": [1.0, 2.0]})
+
+    monkeypatch.setattr(readers, "_READERS", list(readers.readers()))
+    readers.register(Upper())
+    assert readers.readers()[0].name == "upper"
+    path = tmp_path / "a.txt"
+    path.write_bytes(b"UP\nwhatever")
+    assert read_signal(path, SignalRequest()).value.tolist() == [1.0, 2.0]
+    readers.register(Upper())
+    assert [r.name for r in readers.readers()].count("upper") == 1
+
+
+def test_stdin(monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"time,y\n0,1\n1,2\n")))
+    signal = read_signal("-", SignalRequest())
+    assert signal.source == "<stdin>" and signal.value.tolist() == [1.0, 2.0]
+
+
+def test_empty_stdin(monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"")))
+    with pytest.raises(InputError, match="<stdin> is empty"):
+        read_signal("-", SignalRequest())
+
+
+# --------------------------------------------------------------------------- Parquet
+
+
+def test_parquet_roundtrip_equals_csv(tmp_path):
+    n = 200
+    frame = pd.DataFrame(
+        {
+            "time": np.arange(n) / 1000.0,
+            "force": np.cos(np.arange(n) / 7.0),
+            "velocity": np.sin(np.arange(n) / 5.0),
+        }
+    )
+    csv_path = tmp_path / "log.csv"
+    frame.to_csv(csv_path, index=False, float_format="%.17g")
+    pq_path = tmp_path / "log.parquet"
+    frame.to_parquet(pq_path, index=False)
+    request = SignalRequest(signal="velocity")
+    from_csv, from_pq = read_signal(csv_path, request), read_signal(pq_path, request)
+    np.testing.assert_array_equal(from_csv.time, from_pq.time)
+    np.testing.assert_array_equal(from_csv.value, from_pq.value)
+    assert (from_csv.name, from_csv.time_name) == (from_pq.name, from_pq.time_name)
+    pd.testing.assert_frame_equal(read_table(csv_path), read_table(pq_path))
+
+
+def test_parquet_datetime_and_index(tmp_path):
+    stamps = pd.date_range("2024-01-01", periods=5, freq="10ms", tz="UTC")
+    frame = pd.DataFrame({"y": np.arange(5.0)}, index=pd.Index(stamps, name="timestamp"))
+    path = tmp_path / "log.pq"
+    frame.to_parquet(path)
+    signal = read_signal(path, SignalRequest())
+    assert signal.time_name == "timestamp"
+    np.testing.assert_allclose(np.diff(signal.time), 0.01, rtol=1e-6)
+    assert signal.time[0] == stamps[0].timestamp()
+
+
+def test_parquet_by_content_whatever_the_name(tmp_path):
+    path = tmp_path / "log.csv"
+    pd.DataFrame({"t": [0.0, 0.5], "y": [1.0, 2.0]}).to_parquet(path)
+    assert read_signal(path, SignalRequest()).value.tolist() == [1.0, 2.0]
+
+
+def test_corrupt_parquet(tmp_path):
+    path = tmp_path / "log.parquet"
+    path.write_bytes(b"PAR1" + b"\x00" * 64)
+    with pytest.raises(InputError, match="log.parquet is not a readable Parquet file"):
+        read_signal(path, REQ)
+
+
+# --------------------------------------------------------------------------- real logs
+
+
+def test_real_motor_data():
+    signal = read_signal(real("motor_data.csv"), SignalRequest(signal="velocity"))
+    assert signal.time_name == "t" and signal.time.size == 756
+    assert np.median(np.diff(signal.time)) == pytest.approx(0.001)
+    assert signal.value[:3].tolist() == [0.0, 0.054, 0.108]
+    with pytest.raises(InputError, match="--signal NAME") as info:
+        read_signal(real("motor_data.csv"), SignalRequest())
+    assert "'velocity'" in str(info.value) and "'motor_speed'" in str(info.value)
+
+
+def test_real_simple_fft_one_numeric_column():
+    signal = read_signal(real("simple_fft.csv"), SignalRequest())
+    assert (signal.name, signal.time_name, signal.time.size) == ("data", "time", 2000)
+    assert 1.0 / np.median(np.diff(signal.time)) == pytest.approx(1000.0)
+    by_rate = read_signal(real("simple_fft.csv"), SignalRequest(rate=1000.0))
+    np.testing.assert_array_equal(by_rate.value, signal.value)
+    np.testing.assert_allclose(by_rate.time, signal.time, atol=1e-12)
+
+
+def test_real_simple_blank_cells():
+    path = real("simple.csv")
+    with pytest.raises(DataError, match="'A'.*row 1"):
+        read_signal(path, SignalRequest(signal="A"))
+    filled = read_signal(path, SignalRequest(signal="D", nan="interpolate"))
+    np.testing.assert_allclose(filled.value, [0.0, 0.5, 1.0, 0.5, 0.0])
+    dropped = read_signal(path, SignalRequest(signal="A", nan="drop"))
+    assert dropped.value.tolist() == [4.0, 5.0, 6.0, 7.0]
+
+
+def test_real_datetime_stamps():
+    signal = read_signal(
+        real("simple_parse_timestamp.csv"), SignalRequest(signal="C", resample=True)
+    )
+    assert signal.time[0] == pytest.approx(pd.Timestamp("2021-01-20T10:11:32.332Z").timestamp())
+    assert any("dates and times" in note for note in signal.notes)
+
+
+def test_real_nanosecond_log():
+    path = real("fake_joints.csv")
+    signal = read_signal(path, SignalRequest(signal="field.position0", resample=True))
+    assert signal.time_name == "%time"
+    assert any("nanoseconds" in note for note in signal.notes)
+    assert 1.0 / np.median(np.diff(signal.time)) == pytest.approx(1000.0, rel=0.01)
