@@ -7,10 +7,20 @@ and Gosselin (Mechatronics, 2016) as a library and a command-line tool.
 from .config import PRESETS, ObserverConfig, load_config, preset
 from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
 from .observer import ObserverResult, control_ratio, observe
-from .streaming import StreamChunk, StreamingObserver
 from .windows import WindowSizes, sample_period, window_sizes
 
 __version__ = "0.1.0"
+
+_LAZY = {"StreamChunk": "streaming", "StreamingObserver": "streaming"}
+
+
+def __getattr__(name: str):
+    # the streaming module loads numba; keep `import vibtool` (and --help) fast
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "PRESETS",

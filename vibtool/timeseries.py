@@ -336,7 +336,7 @@ def _integer_seconds(values: np.ndarray, divisor: int) -> np.ndarray:
     return whole.astype(np.float64) + frac.astype(np.float64) / divisor
 
 
-def _unit_from_name(name: str) -> str | None:
+def unit_from_name(name: str) -> str | None:
     match = _UNIT_IN_NAME.search(name.strip().lower())
     if match is None:
         return None
@@ -347,7 +347,7 @@ def _guess_numeric_unit(
     values: np.ndarray, integral: bool, typed_int: bool, name: str
 ) -> tuple[str, str | None]:
     """Unit for ``--time-unit auto`` on numbers, and a note if it was a guess."""
-    named = _unit_from_name(name)
+    named = unit_from_name(name)
     if named is not None:
         note = None if named == "s" else f"time column {name!r} read as {named} (from its name)"
         return named, note

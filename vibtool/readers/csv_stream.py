@@ -8,6 +8,7 @@ goes quiet, not after every line.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import re
@@ -18,7 +19,7 @@ from typing import BinaryIO
 import numpy as np
 
 from ..errors import DataError, InputError
-from ..timeseries import SignalRequest, choose_columns, parse_time_unit
+from ..timeseries import SignalRequest, choose_columns, parse_time_unit, unit_from_name
 
 __all__ = ["CsvStream"]
 
@@ -110,6 +111,35 @@ class CsvStream:
             lines = self._read_lines()
 
     def _parse(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
+        fast = self._parse_numeric(lines)
+        return fast if fast is not None else self._parse_lines(lines)
+
+    def _parse_numeric(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray] | None:
+        """All-numbers blocks (the usual case) parsed by numpy's C reader; else None.
+
+        Anything unusual (a NaN, a bad cell, a short row, a time that is not plain
+        seconds) returns None, and the line-by-line parser gives the exact message.
+        """
+        if self._ti is not None and self._unit != "s":
+            return None
+        cols = (self._si,) if self._ti is None else (self._ti, self._si)
+        try:
+            table = np.loadtxt(
+                io.BytesIO(b"\n".join(lines)), delimiter=self.delimiter, usecols=cols,
+                dtype=np.float64, ndmin=2, comments=None, encoding="utf-8",
+            )
+        except ValueError:
+            return None
+        if table.shape[0] != len(lines) or not np.isfinite(table).all():
+            return None
+        self._row += len(lines)
+        y = np.ascontiguousarray(table[:, -1])
+        if self._ti is None:
+            return self._times([], y.size), y
+        self._k += y.size
+        return np.ascontiguousarray(table[:, 0]), y
+
+    def _parse_lines(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
         delim = self.delimiter
         si, ti = self._si, self._ti
         need = max(si, -1 if ti is None else ti) + 1
@@ -151,6 +181,18 @@ class CsvStream:
         y = np.array(values, dtype=np.float64)
         return self._times(times, y.size), y
 
+    def _plain_seconds(self, seconds: np.ndarray) -> bool:
+        """Whether ``auto`` means seconds for this column, decided without pandas.
+
+        Auto reads fractional numbers as seconds unless the column name carries a
+        unit; whole numbers need the integer heuristics of :func:`parse_time_unit`.
+        """
+        return (
+            unit_from_name(self.time_name) is None
+            and bool(np.isfinite(seconds).all())
+            and not bool(np.all(seconds == np.round(seconds)))
+        )
+
     def _times(self, texts: list[str], n: int) -> np.ndarray:
         if self._ti is None:
             rate = self._request.rate
@@ -162,13 +204,16 @@ class CsvStream:
         self._k += n
         if not texts:
             return np.empty(0)
-        if self._unit == "s":
+        if self._unit in ("s", "auto"):
             # plain seconds: Python's float() is the correctly rounded parse the
             # offline reader does too, without a pandas call per chunk
             try:
-                return np.array([float(x) for x in texts], dtype=np.float64)
+                seconds = np.array([float(x) for x in texts], dtype=np.float64)
             except ValueError:
-                pass  # let parse_time_unit name the bad row
+                seconds = None  # let parse_time_unit name the bad row
+            if seconds is not None and (self._unit == "s" or self._plain_seconds(seconds)):
+                self._unit = "s"
+                return seconds
         import pandas as pd
 
         first_row = self._row - len(texts)
