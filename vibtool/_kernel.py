@@ -1,4 +1,4 @@
-"""The compiled observer kernel: extrema, index, saturation and rate limiter.
+"""The compiled observer kernel: extrema, index, saturation, rate limiter and eta.
 
 One pass over samples with explicit state carried in and out (as
 ``scipy.signal.lfilter`` carries ``zi``/``zf``), so a whole array, chunks with
@@ -37,9 +37,9 @@ NONE, MAXIMUM, MINIMUM = 0, 1, -1
 
 @njit(cache=True, nogil=True)
 def observe_chunk(
-    t, y, h, w, scale, saturation, rise_step, fall_step,
-    istate, fstate, ring_t, ring_y, maxq, minq, pair_d, pair_suf, pair_first,
-    out_raw, out_index, out_kind,
+    t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min,
+    istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first,
+    out_raw, out_index, out_eta, out_kind,
 ):  # pragma: no cover - compiled; exercised through the Python wrappers
     """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
 
@@ -69,15 +69,17 @@ def observe_chunk(
         ring_t[slot] = tn
         ring_y[slot] = yn
         # sliding max / min of y[n-2h .. n]
-        while maxt > maxh and ring_y[maxq[(maxt - 1) & rmask] & rmask] < yn:
+        while maxt > maxh and maxv[(maxt - 1) & rmask] < yn:
             maxt -= 1
         maxq[maxt & rmask] = n
+        maxv[maxt & rmask] = yn
         maxt += 1
         if maxq[maxh & rmask] <= n - j:
             maxh += 1
-        while mint > minh and ring_y[minq[(mint - 1) & rmask] & rmask] > yn:
+        while mint > minh and minv[(mint - 1) & rmask] > yn:
             mint -= 1
         minq[mint & rmask] = n
+        minv[mint & rmask] = yn
         mint += 1
         if minq[minh & rmask] <= n - j:
             minh += 1
@@ -85,8 +87,8 @@ def observe_chunk(
         k = n - h
         if k >= h:
             yk = ring_y[k & rmask]
-            is_max = yk == ring_y[maxq[maxh & rmask] & rmask]
-            is_min = yk == ring_y[minq[minh & rmask] & rmask]
+            is_max = yk == maxv[maxh & rmask]
+            is_min = yk == minv[minh & rmask]
             if is_max != is_min:
                 kind = 1 if is_max else -1
                 tk = ring_t[k & rmask]
@@ -129,6 +131,16 @@ def observe_chunk(
         else:
             v = target
         out_index[i] = v
+        # control ratio, eqs. 12-13
+        if v <= v_min:
+            eta = 1.0
+        elif v >= v_max:
+            eta = 0.0
+        else:
+            eta = (v_max - v) / (v_max - v_min)
+        if eta < eta_min:
+            eta = eta_min
+        out_eta[i] = eta
         n += 1
     istate[I_N] = n
     istate[I_MAXH] = maxh
@@ -156,7 +168,7 @@ class KernelState:
     Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
     """
 
-    __slots__ = ("istate", "fstate", "ring_t", "ring_y", "maxq", "minq",
+    __slots__ = ("istate", "fstate", "ring_t", "ring_y", "maxq", "maxv", "minq", "minv",
                  "pair_d", "pair_suf", "pair_first")
 
     def __init__(self, h: int, w: int) -> None:
@@ -166,8 +178,10 @@ class KernelState:
         self.fstate = np.zeros(N_FSTATE, dtype=np.float64)
         self.ring_t = np.zeros(j, dtype=np.float64)
         self.ring_y = np.zeros(j, dtype=np.float64)
-        self.maxq = np.zeros(j, dtype=np.int64)
+        self.maxq = np.zeros(j, dtype=np.int64)  # monotonic deques: sample numbers,
+        self.maxv = np.zeros(j, dtype=np.float64)  # and their values
         self.minq = np.zeros(j, dtype=np.int64)
+        self.minv = np.zeros(j, dtype=np.float64)
         self.pair_d = np.zeros(cap, dtype=np.float64)
         self.pair_suf = np.zeros(cap, dtype=np.float64)
         self.pair_first = np.zeros(cap, dtype=np.int64)
@@ -183,17 +197,22 @@ def run_kernel(
     saturation: float,
     rise_step: float,
     fall_step: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over ``t, y``; return ``(raw, index, kind)`` arrays."""
+    v_min: float,
+    v_max: float,
+    eta_min: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Advance ``state`` over ``t, y``; return ``(raw, index, eta, kind)`` arrays."""
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     n = t.shape[0]
     raw = np.empty(n, dtype=np.float64)
     index = np.empty(n, dtype=np.float64)
+    eta = np.empty(n, dtype=np.float64)
     kind = np.empty(n, dtype=np.int8)
     observe_chunk(
-        t, y, h, w, scale, saturation, rise_step, fall_step,
-        state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq, state.minq,
-        state.pair_d, state.pair_suf, state.pair_first, raw, index, kind,
+        t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min,
+        state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq, state.maxv,
+        state.minq, state.minv, state.pair_d, state.pair_suf, state.pair_first,
+        raw, index, eta, kind,
     )
-    return raw, index, kind
+    return raw, index, eta, kind

@@ -190,13 +190,13 @@ def observe(
     ts = sample_period(t) if sample_period_s is None else float(sample_period_s)
     win = window_sizes(config.wide_window, config.narrow_window, ts)
     h, w = win.half_narrow, win.wide
-    raw, index, decided = run_kernel(
-        KernelState(h, w), t, y, h, w, config.scale, *kernel_limits(config, ts)
+    raw, index, eta, decided = run_kernel(
+        KernelState(h, w), t, y, h, w, config.scale, *kernel_limits(config, ts),
+        config.v_min, config.v_max, config.eta_min,
     )
     # decided[i] is the kind of sample i - h, known at sample i
     kind = np.zeros(t.shape[0], dtype=np.int8)
     kind[: max(t.shape[0] - h, 0)] = decided[h:]
-    eta = control_ratio(index, config.v_min, config.v_max, config.eta_min)
     return ObserverResult(
         time=t, value=y, index_raw=raw, index=index, eta=eta, kind=kind,
         config=config, windows=win, signal_name=signal_name,

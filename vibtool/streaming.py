@@ -44,7 +44,7 @@ from ._kernel import (
 )
 from .config import ObserverConfig
 from .errors import DataError
-from .observer import control_ratio, kernel_limits
+from .observer import kernel_limits
 from .windows import WindowSizes, window_sizes
 
 __all__ = ["StreamChunk", "StreamingObserver"]
@@ -134,10 +134,11 @@ class StreamingObserver:
         for i, (ti, yi) in enumerate(self._recent, start=n - len(self._recent)):
             ks.ring_t[i & rmask] = ti
             ks.ring_y[i & rmask] = yi
-        for queue, arr in ((self._maxq, ks.maxq), (self._minq, ks.minq)):
+        for queue, idx_arr, val_arr in ((self._maxq, ks.maxq, ks.maxv),
+                                        (self._minq, ks.minq, ks.minv)):
             for pos, (idx, val) in enumerate(queue):
-                arr[pos] = idx
-                ks.ring_y[idx & rmask] = val
+                idx_arr[pos] = idx
+                val_arr[pos] = val
         nfront = len(self._front)
         for pos, suf in enumerate(reversed(self._front)):
             ks.pair_suf[pos] = suf
@@ -163,9 +164,9 @@ class StreamingObserver:
              for i in range(max(0, n - self._h - 1), n)),
             maxlen=self._h + 1,
         )
-        self._maxq = deque((int(ks.maxq[p & rmask]), float(ks.ring_y[ks.maxq[p & rmask] & rmask]))
+        self._maxq = deque((int(ks.maxq[p & rmask]), float(ks.maxv[p & rmask]))
                            for p in range(ist[I_MAXH], ist[I_MAXT]))
-        self._minq = deque((int(ks.minq[p & rmask]), float(ks.ring_y[ks.minq[p & rmask] & rmask]))
+        self._minq = deque((int(ks.minq[p & rmask]), float(ks.minv[p & rmask]))
                            for p in range(ist[I_MINH], ist[I_MINT]))
         head, mid, tail = ist[I_HEAD], ist[I_MID], ist[I_TAIL]
         self._firsts = deque(int(ks.pair_first[p & pmask]) for p in range(head, tail))
@@ -307,10 +308,10 @@ class StreamingObserver:
                 f"{float(t[0])!r} s after t = {self._last_time!r} s"
             )
         ks = self._kernel_mode()
-        raw, index, kind = run_kernel(
-            ks, t, y, self._h, self._w, self._scale, self._sat, self._rise, self._fall
+        raw, index, eta, kind = run_kernel(
+            ks, t, y, self._h, self._w, self._scale, self._sat, self._rise, self._fall,
+            self._vmin, self._vmax, self._etamin,
         )
         self._last_time = float(t[-1])
         self.last_kind = int(kind[-1])
-        eta = control_ratio(index, self._vmin, self._vmax, self._etamin)
         return StreamChunk(raw, index, eta, kind)
