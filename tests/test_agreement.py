@@ -293,6 +293,9 @@ def test_default_sample_period_matches_reference(sc):
     if len(sc.t) < 2:
         return
     ts = float(np.median(np.diff(sc.t)))
+    hertz = round(1 / ts)  # the documented snap of float noise to 1/f, f whole hertz
+    if hertz >= 1 and abs(1 / ts - hertz) <= 1e-9 * hertz:
+        ts = 1 / hertz
     cfg = sc.config
     try:
         win = window_sizes(cfg.wide_window, cfg.narrow_window, ts)

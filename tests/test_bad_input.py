@@ -150,3 +150,33 @@ def test_failing_run_leaves_no_plot_or_extrema(tmp_path):
     proc = run("analyze", STIFF_CSV, "--signal", "nope", "--plot", plot, "--extrema", ext)
     assert_clean_error(proc)
     assert not plot.exists() and not ext.exists()
+
+
+def test_a_failing_output_leaves_none_of_the_others(tmp_path):
+    out, ext = tmp_path / "t.csv", tmp_path / "e.csv"
+    proc = run("analyze", STIFF_CSV, "--signal", "velocity", "-o", out, "--extrema", ext,
+               "--plot", "/proc/cannot.png")
+    assert_clean_error(proc)
+    assert not out.exists() and not ext.exists()
+    assert not list(tmp_path.iterdir())
+
+
+def test_plot_suffix_must_be_a_figure_format(tmp_path):
+    line = analyze_error(tmp_path, STIFF_CSV, "--signal", "velocity", "--plot",
+                         tmp_path / "fig.jpg2")
+    assert ".png" in line
+
+
+def test_notes_and_warnings_do_not_precede_the_error(tmp_path):
+    """An integer time column makes a note; with a NaN the run fails: only Error: shows."""
+    lines = ["time,velocity"] + [f"{k},{0.01 * (k % 3)!r}" for k in range(300)]
+    lines[100] = "99,nan"
+    line = analyze_error(tmp_path, write(tmp_path, "\n".join(lines) + "\n"))
+    assert "--nan" in line
+
+
+def test_stream_refuses_what_needs_the_whole_log(tmp_path):
+    assert "--resample" in analyze_error(tmp_path, STIFF_CSV, "--signal", "velocity",
+                                         "--resample", stream=True)
+    assert "--plot" in assert_clean_error(run("analyze", STIFF_CSV, "--signal", "velocity",
+                                              "--stream", "--plot", tmp_path / "p.png"))

@@ -233,3 +233,78 @@ def test_summary_on_a_terminal_is_human(tmp_path):
                           check=False, timeout=120)
     text = proc.stdout.decode()
     assert "peak index" in text and "eta < 1" in text and "extrema" in text, text
+
+
+def test_rate_gives_the_exact_period_in_both_modes():
+    values = (0.05 * np.sin(np.arange(3000) * 0.37)).tolist()
+    data = ("velocity\n" + "".join(f"{v!r}\n" for v in values)).encode()
+    a = run("analyze", "-", "--rate", "500", input=data)
+    b = run("analyze", "-", "--rate", "500", "--stream", input=data)
+    assert a.returncode == b.returncode == 0
+    assert a.stdout == b.stdout
+    t = pd.read_csv(io.BytesIO(a.stdout))["time"].to_numpy()
+    np.testing.assert_array_equal(t, np.arange(3000) / 500)
+
+
+def test_long_decimal_times_stream_like_offline(tmp_path):
+    """Time stamps printed as decimals of 0.002*k: the float noise of their steps must
+    not make the streamed and the offline runs differ (both snap T_s to 1/500 s)."""
+    k = np.arange(30_000)
+    y = 0.05 * np.sin(2 * np.pi * 9 * k / 500) * (np.sin(k / 3000) > 0)
+    text = "time,velocity\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip((k * 0.002).tolist(),
+                                                                       y.tolist()))
+    path = tmp_path / "long.csv"
+    path.write_text(text)
+    a = run("analyze", path)
+    b = run("analyze", path, "--stream")
+    assert a.returncode == b.returncode == 0
+    assert a.stdout == b.stdout
+
+
+def test_tune_format_follows_the_suffix(tmp_path):
+    out = tmp_path / "t.json"
+    assert run("tune", "--fl", "2", "--fh", "15", "-o", out).returncode == 0
+    assert json.loads(out.read_text())["v_min"] == 10.0
+    line = assert_clean_error(run("tune", "--fl", "2", "--fh", "15", "--format", "json",
+                                  "-o", tmp_path / "t.toml"))
+    assert "suffix" in line
+    assert not (tmp_path / "t.toml").exists()
+
+
+@pytest.mark.parametrize(("suffix", "magic"), [(".pdf", b"%PDF"), (".svg", b"<?xml")])
+def test_plot_format_follows_the_suffix(tmp_path, suffix, magic):
+    path = tmp_path / f"fig{suffix}"
+    proc = run("analyze", SMOOTH_CSV, "--signal", "velocity", "--plot", path, "-o",
+               tmp_path / "t.csv")
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert path.read_bytes().startswith(magic)
+
+
+def test_output_dash_is_stdout():
+    proc = run("analyze", SMOOTH_CSV, "--signal", "velocity", "-o", "-")
+    assert proc.returncode == 0
+    assert proc.stdout == run("analyze", SMOOTH_CSV, "--signal", "velocity").stdout
+
+
+def test_json_never_holds_inf(tmp_path):
+    path = tmp_path / "huge.csv"
+    path.write_text("time,velocity\n" + "".join(
+        f"{k / 500!r},{(1e308 if k % 2 else -1e308)!r}\n" for k in range(300)))
+    proc = run("analyze", path, "--format", "json")
+    assert proc.returncode == 0, proc.stderr.decode()
+    rows = json.loads(proc.stdout)
+    assert any(r["index_raw"] is None for r in rows)
+
+
+def test_stream_table_on_a_terminal_ends_with_the_summary():
+    import shutil
+
+    if shutil.which("script") is None:
+        pytest.skip("util-linux 'script' not available")
+    cmd = " ".join([*vibtool_command(), "analyze", str(SMOOTH_CSV), "--signal", "velocity",
+                    "--stream"])
+    proc = subprocess.run(["script", "-qec", cmd, "/dev/null"], capture_output=True,
+                          check=False, timeout=120)
+    text = proc.stdout.decode()
+    assert "index_raw" in text.splitlines()[0]
+    assert "peak index" in text and "never" in text, text[-500:]

@@ -62,7 +62,16 @@ def test_paper_windows_at_500_hz():
     t = np.arange(1000) / 500.0
     res = observe(t, np.zeros_like(t), preset("slider"))
     assert (res.windows.half_narrow, res.windows.wide) == (8, 125)
-    assert res.windows.sample_period == sample_period(t) == float(np.median(np.diff(t)))
+    assert res.windows.sample_period == sample_period(t) == 1 / 500
+    assert abs(sample_period(t) - float(np.median(np.diff(t)))) <= 1e-9 * sample_period(t)
+
+
+def test_sample_period_snaps_only_float_noise():
+    """A median within 1e-9 of 1/f (f whole hertz) is 1/f; anything further is kept."""
+    assert sample_period(np.arange(20_000) * 0.002) == 0.002
+    assert sample_period(np.arange(1000) / 300.0) == 1 / 300
+    assert sample_period(np.array([0.0, 0.0021])) == 0.0021  # 476.19 Hz: not snapped
+    assert sample_period(np.array([0.0, 0.002 * (1 + 1e-7)])) == 0.002 * (1 + 1e-7)
 
 
 @given(m=st.integers(0, 10_000), ts=st.sampled_from([1.0, 0.002, 0.001, 1 / 3, 0.01, 1e-4, 0.03]))

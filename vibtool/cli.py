@@ -9,12 +9,11 @@ from __future__ import annotations
 import functools
 import sys
 import warnings
-from pathlib import Path
 
 import click
 
 from . import __version__
-from .errors import InputError, VibtoolError, VibtoolWarning
+from .errors import VibtoolError, VibtoolWarning
 
 EXIT_FAIL_ABOVE = 1
 EXIT_ERROR = 2
@@ -59,12 +58,30 @@ def _stdout_is_terminal() -> bool:
     return sys.stdout.isatty()
 
 
+# Warnings and notes wait until the command has succeeded, so that bad input gives
+# exactly one line on stderr (the Error: line); --stream says them as they come.
+_HELD: list[str] = []
+_LIVE_WARNINGS = [False]
+
+
+def _tell(text: str) -> None:
+    if _LIVE_WARNINGS[0]:
+        click.echo(text, err=True)
+    else:
+        _HELD.append(text)
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     if issubclass(category, VibtoolWarning):
-        print(f"Warning: {message}", file=sys.stderr)
+        _tell(f"Warning: {message}")
     else:
-        print(warnings.formatwarning(message, category, filename, lineno, line),
-              file=sys.stderr, end="")
+        _tell(warnings.formatwarning(message, category, filename, lineno, line).rstrip())
+
+
+def _say_held() -> None:
+    for text in _HELD:
+        click.echo(text, err=True)
+    _HELD.clear()
 
 
 # click 8.2 names it NoArgsIsHelpError; older releases have no such exception
@@ -97,6 +114,7 @@ class VibtoolGroup(click.Group):
             sys.exit(0)
         except KeyboardInterrupt:
             sys.exit(130)
+        _say_held()
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
@@ -145,10 +163,14 @@ def output_options(func):
     "--format", "fmt", type=click.Choice(["csv", "json", "parquet", "table"]),
     help="Output format [default: table on a terminal, else csv].",
 )
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the timeline here.")
+@click.option("--output", "-o", type=click.Path(dir_okay=False),
+              help="Write the timeline here (format by suffix; - is stdout).")
 @click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
-@click.option("--plot", type=click.Path(dir_okay=False), help="Draw signal, index and eta (PNG).")
-@click.option("--stream", is_flag=True, help="Process sample by sample, constant memory.")
+@click.option("--plot", type=click.Path(dir_okay=False),
+              help="Draw signal, index and eta (.png, .pdf or .svg).")
+@click.option("--stream", is_flag=True,
+              help="Rows out as input comes in, constant memory (CSV input). Without "
+                   "--rate the first 256 samples are held back to measure T_s.")
 @click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
 @output_options
 def analyze(log: str, **options) -> int:
@@ -165,6 +187,7 @@ def analyze(log: str, **options) -> int:
       vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
       tail -f log.csv | vibtool analyze - --signal velocity --stream
     """
+    from .analysis import analyze_log, analyze_stream, plan_outputs
     from .timeseries import SignalRequest
 
     config = config_from_options(options)
@@ -172,116 +195,27 @@ def analyze(log: str, **options) -> int:
         signal=options["signal"], time=options["time_column"], time_unit=options["time_unit"],
         rate=options["rate"], nan=options["nan_policy"], resample=options["resample"],
     )
-    outputs = _check_outputs(log, options)
-    if options["stream"]:
-        return _analyze_stream(log, request, config, options, outputs)
-    return _analyze_whole(log, request, config, options, outputs)
-
-
-def _check_outputs(log: str, options: dict) -> dict[str, Path]:
-    """Check every output path before any work, so a bad one costs nothing."""
-    from .fileio import check_output_path
-
-    outputs = {k: Path(options[k]) for k in ("output", "extrema", "plot") if options[k]}
-    inp = None if log == "-" else Path(log).resolve()
-    seen: dict[Path, str] = {}
-    for key, path in outputs.items():
-        check_output_path(path, overwrite=options["force"])
-        resolved = path.resolve()
-        if resolved == inp:
-            raise InputError(f"--{key} {str(path)!r} is the input file; choose another path")
-        if resolved in seen:
-            raise InputError(f"--{key} and --{seen[resolved]} both write {str(path)!r}")
-        seen[resolved] = key
-    if options["stream"] and "plot" in outputs:
-        raise InputError("--plot needs the whole log; run without --stream to plot")
-    if options["stream"] and options["resample"]:
-        raise InputError("--resample needs the whole log; run without --stream to resample")
-    return outputs
-
-
-def _timeline_format(options: dict, outputs: dict[str, Path]) -> str:
-    from .writers import format_for_path
-
-    if "output" in outputs:
-        fmt = options["fmt"] or format_for_path(outputs["output"])
-        if fmt == "table":
-            raise InputError("--format table is for the terminal; use csv, json or parquet "
-                             "with --output")
-        return fmt
-    fmt = options["fmt"] or ("table" if _stdout_is_terminal() else "csv")
-    if fmt == "parquet" and _stdout_is_terminal():
-        raise InputError("Parquet is binary: write it with --output FILE.parquet or a pipe")
-    return fmt
-
-
-def _analyze_whole(log, request, config, options, outputs) -> int:
-    from .observer import TIMELINE_COLUMNS, observe
-    from .readers import read_signal
-    from .summary import summarize
-    from .writers import format_for_path
-
-    fmt = _timeline_format(options, outputs)
-    signal = read_signal(log, request)
-    for note in signal.notes:
-        click.echo(f"Note: {note}", err=True)
-    result = observe(signal.time, signal.value, config, signal_name=signal.name)
-    frame = {name: getattr(result, name) for name in TIMELINE_COLUMNS}
-    if "output" in outputs:
-        _write_file(outputs["output"], fmt, frame, options["force"])
-    elif fmt != "table":
-        _write_stream(sys.stdout.buffer, fmt, frame)
-    if "extrema" in outputs:
-        ext = result.extrema_frame()
-        _write_file(outputs["extrema"], format_for_path(outputs["extrema"]),
-                    {c: ext[c].to_numpy() for c in ext.columns}, options["force"])
-    if "plot" in outputs:
-        result.plot(outputs["plot"], overwrite=options["force"])
-    summary = summarize(result)
-    if fmt == "table" or ("output" in outputs and _stdout_is_terminal()):
-        click.echo(summary.to_text(), nl=False)
-    return _fail_above_status(options["fail_above"], summary.peak_index, summary.peak_index_time_s)
-
-
-def _write_stream(out, fmt: str, columns: dict) -> None:
-    from .writers import open_writer
-
-    writer = open_writer(fmt, out, list(columns))
-    writer.write(columns)
-    writer.close()
-
-
-def _write_file(path: Path, fmt: str, columns: dict, overwrite: bool) -> None:
-    from .fileio import atomic_output
-
-    with atomic_output(path, overwrite=overwrite) as tmp, open(tmp, "wb") as out:
-        _write_stream(out, fmt, columns)
-
-
-def _fail_above(limit: float | None, peak: float, when: float) -> bool:
-    if limit is not None and peak > limit:
-        click.echo(f"vibtool: index {peak!r} at t = {when!r} s exceeds --fail-above {limit!r}",
-                   err=True)
-        return True
-    return False
-
-
-def _fail_above_status(limit: float | None, peak: float, when: float) -> int:
-    return EXIT_FAIL_ABOVE if _fail_above(limit, peak, when) else 0
-
-
-def _analyze_stream(log, request, config, options, outputs) -> int:
-    from .pipeline import run_stream
-
-    fmt = _timeline_format(options, outputs)
-    result = run_stream(
-        log, request, config, fmt=fmt,
-        output=outputs.get("output"), extrema=outputs.get("extrema"),
-        overwrite=options["force"], stdout=sys.stdout.buffer,
+    terminal = _stdout_is_terminal()
+    plan = plan_outputs(
+        log, fmt=options["fmt"], output=options["output"], extrema=options["extrema"],
+        plot=options["plot"], overwrite=options["force"], stream=options["stream"],
+        terminal=terminal,
     )
-    for note in result.notes:
-        click.echo(f"Note: {note}", err=True)
-    return _fail_above_status(options["fail_above"], result.peak_index, result.peak_index_time_s)
+    if options["stream"]:
+        _LIVE_WARNINGS[0] = True  # a stream may never end: say things as they happen
+        report = analyze_stream(log, request, config, plan, sys.stdout.buffer)
+    else:
+        report = analyze_log(log, request, config, plan, sys.stdout.buffer)
+    for note in report.notes:
+        _tell(f"Note: {note}")
+    if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+        click.echo(report.summary.to_text(), nl=False)
+    if report.exceeds(options["fail_above"]):
+        s = report.summary
+        _tell(f"vibtool: index {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
+              f"--fail-above {options['fail_above']!r}")
+        return EXIT_FAIL_ABOVE
+    return 0
 
 
 @cli.command()
@@ -289,8 +223,8 @@ def _analyze_stream(log, request, config, options, outputs) -> int:
 @click.option("--fh", "f_high", type=float, required=True, help="f_h, highest frequency (Hz).")
 @click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
 @click.option("--rate", type=float, help="Sample rate (Hz): windows in samples, and checks.")
-@click.option("--format", "fmt", type=click.Choice(["toml", "json"]), default="toml",
-              show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["toml", "json"]),
+              help="Output format [default: by --output suffix, else toml].")
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
 @output_options
 def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
@@ -306,8 +240,9 @@ def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
       vibtool tune --fl 2 --fh 15 --rate 500 -o tuning.toml
       vibtool analyze log.csv --signal velocity --config tuning.toml
     """
-    from .tuning import tune_bands
+    from .tuning import tune_bands, tuning_format
 
+    fmt = tuning_format(output, fmt)
     tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
     text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
     if output is None:

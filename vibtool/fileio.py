@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["atomic_output", "check_output_path"]
+__all__ = ["atomic_output", "atomic_outputs", "check_output_path"]
 
 
 def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
@@ -41,13 +41,7 @@ def _umask() -> int:
     return mask
 
 
-@contextlib.contextmanager
-def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; move it into place only on success.
-
-    On any exception the temporary file is removed and ``path`` is untouched.
-    """
-    path = check_output_path(path, overwrite=overwrite)
+def _temporary_beside(path: Path) -> Path:
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
     except OSError as exc:
@@ -55,11 +49,38 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path
     # mkstemp makes the file owner-only; give it the permissions open() would have
     os.fchmod(fd, 0o666 & ~_umask())
     os.close(fd)
-    tmp_path = Path(tmp)
+    return Path(tmp)
+
+
+@contextlib.contextmanager
+def atomic_outputs(
+    paths: dict[str, str | Path], *, overwrite: bool = False
+) -> Iterator[dict[str, Path]]:
+    """Yield temporary paths beside ``paths`` (same keys); move them all into place on success.
+
+    On any exception every temporary file is removed and no target is touched,
+    so a run that fails half-way leaves none of its outputs behind.
+    """
+    targets = {key: check_output_path(path, overwrite=overwrite) for key, path in paths.items()}
+    temps: dict[str, Path] = {}
     try:
-        yield tmp_path
-        os.replace(tmp_path, path)
+        for key, target in targets.items():
+            temps[key] = _temporary_beside(target)
+        yield temps
+        for key, target in targets.items():
+            os.replace(temps[key], target)
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
+        for tmp in temps.values():
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
         raise
+
+
+@contextlib.contextmanager
+def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; move it into place only on success.
+
+    On any exception the temporary file is removed and ``path`` is untouched.
+    """
+    with atomic_outputs({"out": path}, overwrite=overwrite) as temps:
+        yield temps["out"]

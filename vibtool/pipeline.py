@@ -9,7 +9,6 @@ run, so the timelines are the same. Afterwards every chunk is passed to a
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -17,16 +16,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import ObserverConfig
-from .errors import DataError, VibtoolWarning
+from .errors import VibtoolWarning
 from .observer import check_samples
 from .streaming import StreamingObserver
+from .timeseries import JITTER_TOLERANCE
+from .windows import sample_period as median_period
 
 __all__ = ["TimelineChunk", "observe_chunks"]
 
 #: Samples held back to estimate the sample period when no rate is given.
 DEFAULT_WARMUP = 256
-#: Largest deviation of a step from ``T_s`` (relative) before a jitter warning.
-JITTER_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True)
@@ -41,6 +40,7 @@ class TimelineChunk:
     extrema_time: np.ndarray
     extrema_value: np.ndarray
     extrema_kind: np.ndarray
+    sample_period: float
 
     def columns(self) -> dict[str, np.ndarray]:
         """The rows as the timeline's columns ``time,value,index_raw,index,eta``."""
@@ -75,7 +75,7 @@ class _Online:
         self.hist_t = all_t[-self.h :]
         self.hist_y = all_y[-self.h :]
         return TimelineChunk(t, y, out.index_raw, out.index, out.eta,
-                             all_t[pos], all_y[pos], out.kind[hit])
+                             all_t[pos], all_y[pos], out.kind[hit], self.ts)
 
     def _check_jitter(self, t: np.ndarray) -> None:
         if self.jitter_warned or t.size == 0:
@@ -131,105 +131,5 @@ def observe_chunks(
 
 
 def _start(config, held_t, held_y) -> tuple[_Online, np.ndarray, np.ndarray]:
-    t = np.concatenate(held_t)
-    y = np.concatenate(held_y)
-    if t.size < 2:
-        raise DataError(f"need at least 2 samples to find the sample period, got {t.size}")
-    steps = np.diff(t)
-    if np.any(steps <= 0):
-        k = int(np.flatnonzero(steps <= 0)[0]) + 1
-        raise DataError(f"times must strictly increase: sample {k} has t = {t[k]!r} s "
-                        f"after t = {t[k - 1]!r} s")
-    ts = float(np.median(steps))
-    if not math.isfinite(ts):
-        raise DataError(f"the median time step is {ts!r} s")
-    return _Online(config, ts), t, y
-
-
-@dataclass(frozen=True)
-class StreamReport:
-    """What a finished stream run reports: enough for ``--fail-above`` and a message."""
-
-    samples: int
-    peak_index: float
-    peak_index_time_s: float
-    min_eta: float
-    notes: tuple[str, ...] = ()
-
-
-def run_stream(
-    source: str,
-    request,
-    config: ObserverConfig,
-    *,
-    fmt: str,
-    stdout,
-    output=None,
-    extrema=None,
-    overwrite: bool = False,
-    warmup: int = DEFAULT_WARMUP,
-) -> StreamReport:
-    """Stream a CSV (a path, or ``-`` for stdin) through the observer into writers.
-
-    Rows go to ``output`` (atomically, when given) or to ``stdout`` as soon as
-    they are computed; ``stdout`` is flushed whenever the input has nothing more
-    to read at that moment.
-    """
-    import contextlib
-    import sys
-
-    from .fileio import atomic_output
-    from .observer import TIMELINE_COLUMNS
-    from .readers.csv_stream import CsvStream
-    from .writers import format_for_path, open_writer
-
-    with contextlib.ExitStack() as stack:
-        if source == "-":
-            raw = sys.stdin.buffer
-            name = "<stdin>"
-        else:
-            raw = stack.enter_context(_open_input(source))
-            name = source
-        reader = CsvStream(raw, request, source=name)
-        out = stdout
-        if output is not None:
-            tmp = stack.enter_context(atomic_output(output, overwrite=overwrite))
-            out = stack.enter_context(open(tmp, "wb"))
-        ext_out = None
-        if extrema is not None:
-            tmp_ext = stack.enter_context(atomic_output(extrema, overwrite=overwrite))
-            ext_out = open_writer(format_for_path(extrema), stack.enter_context(open(tmp_ext, "wb")),
-                                  ["time", "value", "kind"])
-        writer = open_writer(fmt, out, list(TIMELINE_COLUMNS))
-        rate = request.rate if request.time is None else None
-        ts = None if rate is None else 1.0 / rate
-        samples, peak, peak_t, min_eta = 0, -math.inf, math.nan, math.inf
-        for chunk in observe_chunks(reader.chunks(), config, sample_period=ts, warmup=warmup):
-            writer.write(chunk.columns())
-            if ext_out is not None and chunk.extrema_kind.size:
-                ext_out.write(chunk.extrema_columns())
-            if chunk.time.size:
-                samples += chunk.time.size
-                i = int(np.argmax(chunk.index))
-                if chunk.index[i] > peak:
-                    peak, peak_t = float(chunk.index[i]), float(chunk.time[i])
-                min_eta = min(min_eta, float(chunk.eta.min()))
-            if not reader.pending():
-                out.flush()
-        writer.close()
-        if ext_out is not None:
-            ext_out.close()
-    return StreamReport(samples, peak, peak_t, min_eta, tuple(reader.notes))
-
-
-def _open_input(path: str):
-    from .errors import InputError
-
-    try:
-        return open(path, "rb")
-    except FileNotFoundError:
-        raise InputError(f"input file {path!r} does not exist") from None
-    except IsADirectoryError:
-        raise InputError(f"input {path!r} is a directory, not a log file") from None
-    except OSError as exc:
-        raise InputError(f"cannot open {path!r}: {exc.strerror}") from None
+    t, y = check_samples(np.concatenate(held_t), np.concatenate(held_y))
+    return _Online(config, median_period(t)), t, y

@@ -148,11 +148,34 @@ def _default_title(result: ObserverResult) -> str:
     )
 
 
-def _save(fig: Figure, path: str | Path, overwrite: bool) -> None:
-    """Write ``fig`` as PNG to ``path``: whole or not at all."""
+#: Figure formats by file suffix.
+PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+def plot_format(path: str | Path) -> str:
+    """The figure format for ``path``'s suffix (png, pdf or svg).
+
+    Raises
+    ------
+    InputError
+        For any other suffix.
+    """
+    suffix = Path(path).suffix.lower()
+    try:
+        return PLOT_FORMATS[suffix]
+    except KeyError:
+        raise InputError(
+            f"plot file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a figure "
+            f"format; use {', '.join(PLOT_FORMATS)}"
+        ) from None
+
+
+def _save(fig: Figure, path: str | Path, overwrite: bool, fmt: str | None) -> None:
+    """Write ``fig`` to ``path`` (format: ``fmt``, else by suffix): whole or not at all."""
+    fmt = fmt or plot_format(path)
     try:
         with atomic_output(path, overwrite=overwrite) as tmp:
-            fig.savefig(tmp, format="png")
+            fig.savefig(tmp, format=fmt)
     except OSError as exc:
         raise InputError(f"cannot write plot {str(path)!r}: {exc.strerror or exc}") from None
 
@@ -164,6 +187,7 @@ def plot_result(
     title: str | None = None,
     overwrite: bool = False,
     signal_unit: str | None = None,
+    file_format: str | None = None,
 ) -> Figure:
     """Draw an observer run: signal with extrema, index with thresholds, and eta.
 
@@ -180,7 +204,7 @@ def plot_result(
     result : ObserverResult
         The run to draw.
     path : str or Path, optional
-        Where to save the figure as PNG. Written atomically: on any error no
+        Where to save the figure, as PNG, PDF or SVG by its suffix. Written atomically: on any error no
         file (and no temporary file) is left behind.
     title : str, optional
         Figure title; by default the signal name and the observer parameters.
@@ -188,6 +212,8 @@ def plot_result(
         Replace ``path`` if it exists; by default an existing file is an error.
     signal_unit : str, optional
         Unit of the signal for the first panel's axis label, e.g. ``"m/s"``.
+    file_format : str, optional
+        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
 
     Returns
     -------
@@ -215,5 +241,5 @@ def plot_result(
         ax.grid(True, lw=0.4, alpha=0.5)
     fig.suptitle(_default_title(result) if title is None else title, fontsize="medium")
     if path is not None:
-        _save(fig, path, overwrite)
+        _save(fig, path, overwrite, file_format)
     return fig

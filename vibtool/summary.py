@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from .observer import ObserverResult
 
-__all__ = ["Summary", "eta_spans", "summarize"]
+__all__ = ["Summary", "SummaryBuilder", "eta_spans", "summarize"]
 
 
 @dataclass(frozen=True)
@@ -79,33 +80,96 @@ class Summary:
 
 def eta_spans(time: np.ndarray, eta: np.ndarray) -> tuple[tuple[float, float], ...]:
     """``(first, last)`` sample times of each run of consecutive samples with ``eta < 1``."""
-    below = np.asarray(eta) < 1.0
-    if not below.any():
-        return ()
-    edges = np.diff(np.concatenate(([0], below.astype(np.int8), [0])))
-    starts = np.flatnonzero(edges == 1)
-    ends = np.flatnonzero(edges == -1) - 1
-    return tuple((float(time[a]), float(time[b])) for a, b in zip(starts, ends, strict=True))
+    builder = SummaryBuilder("value", 1.0)
+    builder.add(time, np.zeros_like(time), np.zeros_like(time), eta, np.empty(0))
+    return builder.spans()
+
+
+class SummaryBuilder:
+    """Builds a :class:`Summary` from timeline chunks, in constant memory.
+
+    The offline summary is the same builder fed one chunk, so ``--stream`` and
+    the whole-log run report the same figures.
+    """
+
+    def __init__(self, signal: str, sample_period: float) -> None:
+        self._signal = signal
+        self._ts = sample_period
+        self._n = 0
+        self._first = self._last = math.nan
+        self._maxima = self._minima = 0
+        self._peak_raw = -math.inf
+        self._peak = -math.inf
+        self._peak_t = math.nan
+        self._eta = math.inf
+        self._eta_t = math.nan
+        self._below = 0
+        self._spans: list[tuple[float, float]] = []
+        self._open: float | None = None  # start of a run of eta < 1 still going on
+        self._prev_t = math.nan  # time of the last sample added
+
+    def add(self, time, index_raw, index, eta, kinds) -> None:
+        """Add consecutive rows and the kinds (1 / -1) of the extrema decided with them."""
+        kinds = np.asarray(kinds)
+        self._maxima += int(np.count_nonzero(kinds > 0))
+        self._minima += int(np.count_nonzero(kinds < 0))
+        if len(time) == 0:
+            return
+        if self._n == 0:
+            self._first = float(time[0])
+        self._n += len(time)
+        self._last = float(time[-1])
+        self._peak_raw = max(self._peak_raw, float(np.max(index_raw)))
+        i = int(np.argmax(index))
+        if index[i] > self._peak:
+            self._peak, self._peak_t = float(index[i]), float(time[i])
+        i = int(np.argmin(eta))
+        if eta[i] < self._eta:
+            self._eta, self._eta_t = float(eta[i]), float(time[i])
+        self._add_spans(np.asarray(time), np.asarray(eta) < 1.0)
+
+    def _add_spans(self, time: np.ndarray, below: np.ndarray) -> None:
+        self._below += int(np.count_nonzero(below))
+        was_below = self._open is not None
+        edges = np.diff(below.astype(np.int8), prepend=np.int8(was_below))
+        starts = [self._open] if was_below else []
+        starts += [float(x) for x in time[np.flatnonzero(edges == 1)]]
+        # a run ending at index i ended on sample i - 1, maybe the previous chunk's last
+        ends = [float(time[i - 1]) if i > 0 else self._prev_t
+                for i in np.flatnonzero(edges == -1)]
+        self._spans.extend(zip(starts, ends))
+        self._open = starts[len(ends)] if len(starts) > len(ends) else None
+        self._prev_t = float(time[-1])
+
+    def spans(self) -> tuple[tuple[float, float], ...]:
+        """Runs of ``eta < 1`` so far, a run still going on ending at the last sample."""
+        spans = list(self._spans)
+        if self._open is not None:
+            spans.append((self._open, self._last))
+        return tuple(spans)
+
+    def summary(self) -> Summary:
+        """The figures of all rows added so far."""
+        return Summary(
+            samples=self._n,
+            duration_s=self._last - self._first,
+            rate_hz=1.0 / self._ts,
+            maxima=self._maxima,
+            minima=self._minima,
+            peak_index_raw=self._peak_raw,
+            peak_index=self._peak,
+            peak_index_time_s=self._peak_t,
+            min_eta=self._eta,
+            min_eta_time_s=self._eta_t,
+            eta_spans=self.spans(),
+            time_below_one_s=self._below * self._ts,
+            signal=self._signal,
+        )
 
 
 def summarize(result: ObserverResult) -> Summary:
     """Summarise an :class:`~vibtool.observer.ObserverResult`."""
-    t = result.time
-    ts = result.windows.sample_period
-    i_peak = int(np.argmax(result.index))
-    i_eta = int(np.argmin(result.eta))
-    return Summary(
-        samples=len(result),
-        duration_s=float(t[-1] - t[0]),
-        rate_hz=1.0 / ts,
-        maxima=int(np.count_nonzero(result.kind > 0)),
-        minima=int(np.count_nonzero(result.kind < 0)),
-        peak_index_raw=float(result.index_raw.max()),
-        peak_index=float(result.index[i_peak]),
-        peak_index_time_s=float(t[i_peak]),
-        min_eta=float(result.eta[i_eta]),
-        min_eta_time_s=float(t[i_eta]),
-        eta_spans=eta_spans(t, result.eta),
-        time_below_one_s=float(np.count_nonzero(result.eta < 1.0) * ts),
-        signal=result.signal_name,
-    )
+    builder = SummaryBuilder(result.signal_name, result.windows.sample_period)
+    builder.add(result.time, result.index_raw, result.index, result.eta,
+                result.kind[result.kind != 0])
+    return builder.summary()

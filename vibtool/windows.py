@@ -28,8 +28,21 @@ def round_half_up(x: float) -> int:
     return int(math.floor(x + 0.5))
 
 
+#: A median step within this relative distance of ``1 / f`` for a whole number of
+#: hertz ``f`` is taken as exactly ``1 / f``.
+SNAP_TOLERANCE = 1e-9
+
+
 def sample_period(t: np.ndarray) -> float:
     """Return ``T_s``, the median of ``diff(t)`` in seconds.
+
+    Time stamps printed as decimals (``0.002 * k``) do not subtract to exactly
+    the same step, so the median of a whole log and of its first seconds can
+    differ in the 12th digit; that alone would make a streamed run (which must
+    estimate ``T_s`` from its first samples) differ from the offline run. So a
+    median within ``SNAP_TOLERANCE`` (relative) of the period of a whole number
+    of hertz is taken as exactly that period. The change is at most 1e-9
+    relative, far below anything the windows or the rate limiter can resolve.
 
     Raises
     ------
@@ -42,6 +55,9 @@ def sample_period(t: np.ndarray) -> float:
     ts = float(np.median(np.diff(t)))
     if not ts > 0.0 or not math.isfinite(ts):
         raise DataError(f"the median time step is {ts!r} s; times must increase")
+    hertz = round(1.0 / ts)
+    if hertz >= 1 and abs(1.0 / ts - hertz) <= SNAP_TOLERANCE * hertz:
+        return 1.0 / hertz
     return ts
 
 

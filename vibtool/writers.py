@@ -7,6 +7,7 @@ the shortest text that round-trips to the same float64.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import BinaryIO, Protocol
@@ -18,8 +19,7 @@ from .errors import InputError
 __all__ = ["FORMATS", "RowWriter", "format_for_path", "open_writer"]
 
 FORMATS = ("csv", "json", "parquet", "table")
-_SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet",
-                   ".txt": "table"}
+_SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet"}
 
 
 class RowWriter(Protocol):
@@ -40,12 +40,11 @@ def _text_columns(columns: Mapping[str, np.ndarray | Sequence]) -> list[list]:
     return [c.tolist() if isinstance(c, np.ndarray) else list(c) for c in columns.values()]
 
 
-def _cell(value: object) -> str:
-    return repr(value) if isinstance(value, float) else str(value)
-
-
 def _json_cell(value: object) -> str:
-    return repr(value) if isinstance(value, float) else '"' + str(value) + '"'
+    if isinstance(value, float):
+        # JSON has no inf or NaN: null, rather than a file json.load rejects
+        return repr(value) if math.isfinite(value) else "null"
+    return '"' + str(value) + '"'
 
 
 class CsvWriter:
@@ -58,11 +57,11 @@ class CsvWriter:
 
     def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
         cols = _text_columns(columns)
-        if all(isinstance(c[0], float) for c in cols if c) and len(cols) == 5:
-            text = "".join(f"{a!r},{b!r},{c!r},{d!r},{e!r}\n" for a, b, c, d, e in zip(*cols))
-        else:
-            text = "".join(",".join(map(_cell, row)) + "\n" for row in zip(*cols))
-        self._out.write(text.encode())
+        if not cols or not cols[0]:
+            return
+        # one %-format per row, in C: %r for floats (round-trip), %s for the rest
+        row = ",".join("%r" if isinstance(c[0], float) else "%s" for c in cols) + "\n"
+        self._out.write("".join(map(row.__mod__, zip(*cols))).encode())
 
     def close(self) -> None:
         self._out.flush()

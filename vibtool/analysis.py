@@ -1,0 +1,246 @@
+"""An analysis end to end: a log in; timeline, extrema, figure and summary out.
+
+What ``vibtool analyze`` does, as library calls: :func:`plan_outputs` checks
+every output before any work, then :func:`analyze_log` (whole log in memory) or
+:func:`analyze_stream` (constant memory, rows out as soon as they are known)
+does the work. All output files of a run are written atomically and together:
+they all appear, or (on any error) none of them does.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import BinaryIO
+
+from .config import ObserverConfig
+from .errors import InputError
+from .fileio import atomic_outputs, check_output_path
+from .observer import TIMELINE_COLUMNS, ObserverResult, observe
+from .summary import Summary, SummaryBuilder, summarize
+from .timeseries import SignalRequest
+from .writers import format_for_path, open_writer
+
+__all__ = ["AnalysisReport", "OutputPlan", "analyze_log", "analyze_stream", "plan_outputs"]
+
+EXTREMA_COLUMNS = ("time", "value", "kind")
+
+
+@dataclass(frozen=True)
+class OutputPlan:
+    """Where a run's results go.
+
+    Attributes
+    ----------
+    timeline_format : str
+        ``csv``, ``json``, ``parquet`` or ``table`` (on a terminal: the summary;
+        with ``--stream``, the rows as they come, then the summary).
+    timeline : Path or None
+        File for the timeline; None writes it to stdout.
+    extrema, plot : Path or None
+        Files for the extrema (``time,value,kind``) and the figure.
+    overwrite : bool
+        Replace existing files.
+    """
+
+    timeline_format: str
+    timeline: Path | None = None
+    extrema: Path | None = None
+    plot: Path | None = None
+    overwrite: bool = False
+
+    def files(self) -> dict[str, Path]:
+        """The output files by role, for those that are set."""
+        roles = {"timeline": self.timeline, "extrema": self.extrema, "plot": self.plot}
+        return {role: path for role, path in roles.items() if path is not None}
+
+
+@dataclass(frozen=True)
+class AnalysisReport:
+    """What a finished run reports."""
+
+    summary: Summary
+    notes: tuple[str, ...] = ()
+    result: ObserverResult | None = None  # the whole timeline, offline runs only
+
+    def exceeds(self, limit: float | None) -> bool:
+        """Whether the index ever went above ``limit`` (None: never)."""
+        return limit is not None and self.summary.peak_index > limit
+
+
+def plan_outputs(
+    source: str,
+    *,
+    fmt: str | None = None,
+    output: str | None = None,
+    extrema: str | None = None,
+    plot: str | None = None,
+    overwrite: bool = False,
+    stream: bool = False,
+    terminal: bool = False,
+) -> OutputPlan:
+    """Decide and check every output of a run before any work is done.
+
+    ``terminal`` says whether stdout is a terminal: the default format is then
+    ``table`` (a summary), else ``csv``. ``output="-"`` means stdout.
+
+    Raises
+    ------
+    InputError
+        On an existing file (unless ``overwrite``), a missing folder, an output
+        that is the input or another output, or a format that cannot go there.
+    """
+    from .plotting import plot_format
+
+    to_file = output not in (None, "-")
+    if to_file:
+        fmt = fmt or format_for_path(output)
+        if fmt == "table":
+            raise InputError("--format table is for the terminal; write csv, json or parquet")
+    else:
+        fmt = fmt or ("table" if terminal and output is None else "csv")
+        if fmt == "parquet" and terminal:
+            raise InputError("Parquet is binary: write it with --output FILE.parquet or a pipe")
+    if plot is not None:
+        if stream:
+            raise InputError("--plot needs the whole log; run without --stream to plot")
+        plot_format(plot)
+    plan = OutputPlan(fmt, Path(output) if to_file else None,
+                      Path(extrema) if extrema else None, Path(plot) if plot else None,
+                      overwrite)
+    _check_distinct(source, plan)
+    return plan
+
+
+def _check_distinct(source: str, plan: OutputPlan) -> None:
+    inp = None if source == "-" else Path(source).resolve()
+    seen: dict[Path, str] = {}
+    for role, path in plan.files().items():
+        check_output_path(path, overwrite=plan.overwrite)
+        resolved = path.resolve()
+        if resolved == inp:
+            raise InputError(f"the {role} file {str(path)!r} is the input; choose another path")
+        if resolved in seen:
+            raise InputError(f"the {role} and {seen[resolved]} files are both {str(path)!r}")
+        seen[resolved] = role
+
+
+def _rate_period(request: SignalRequest, time_name: str | None) -> float | None:
+    """``1 / rate`` when the times were made from the rate: the period is given, not measured."""
+    return 1.0 / request.rate if time_name is None and request.rate else None
+
+
+def analyze_log(
+    source: str | Path,
+    request: SignalRequest,
+    config: ObserverConfig,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+) -> AnalysisReport:
+    """Read a whole log, run the observer, and write what ``plan`` asks for.
+
+    Parameters
+    ----------
+    source : str or Path
+        A CSV or Parquet file, or ``"-"`` for stdin.
+    request : SignalRequest
+        Which column, time unit, rate, NaN policy.
+    config : ObserverConfig
+    plan : OutputPlan
+        From :func:`plan_outputs`.
+    stdout : binary file, optional
+        Where a timeline without a file goes (default ``sys.stdout.buffer``).
+    """
+    from .readers import read_signal
+
+    signal = read_signal(source, request)
+    result = observe(signal.time, signal.value, config,
+                     sample_period_s=_rate_period(request, signal.time_name),
+                     signal_name=signal.name)
+    columns = {name: getattr(result, name) for name in TIMELINE_COLUMNS}
+    with atomic_outputs(plan.files(), overwrite=plan.overwrite) as temps:
+        if "timeline" in temps:
+            with open(temps["timeline"], "wb") as out:
+                _write_all(out, plan.timeline_format, columns)
+        if "extrema" in temps:
+            ext = result.extrema_frame()
+            with open(temps["extrema"], "wb") as out:
+                _write_all(out, format_for_path(plan.extrema),
+                           {c: ext[c].to_numpy() for c in EXTREMA_COLUMNS})
+        if "plot" in temps:
+            from .plotting import plot_format
+
+            result.plot(temps["plot"], overwrite=True, file_format=plot_format(plan.plot))
+    if plan.timeline is None and plan.timeline_format != "table":
+        _write_all(stdout or sys.stdout.buffer, plan.timeline_format, columns)
+    return AnalysisReport(summarize(result), signal.notes, result)
+
+
+def _write_all(out: BinaryIO, fmt: str, columns: dict) -> None:
+    writer = open_writer(fmt, out, list(columns))
+    writer.write(columns)
+    writer.close()
+
+
+def analyze_stream(
+    source: str | Path,
+    request: SignalRequest,
+    config: ObserverConfig,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+    *,
+    warmup: int | None = None,
+) -> AnalysisReport:
+    """Stream a CSV (a path, or ``"-"`` for stdin) through the observer, in constant memory.
+
+    Rows go to the timeline file or to ``stdout`` as soon as they are computed;
+    ``stdout`` is flushed whenever the input has nothing more to read at that
+    moment (not after every row while input is plentiful). Without ``--rate``
+    the first ``warmup`` samples are held back to measure ``T_s``.
+    """
+    from .pipeline import DEFAULT_WARMUP, observe_chunks
+    from .readers.csv_stream import CsvStream
+
+    if request.resample:
+        raise InputError("--resample needs the whole log; run without --stream to resample")
+    stdout = stdout or sys.stdout.buffer
+    with contextlib.ExitStack() as stack:
+        raw = sys.stdin.buffer if str(source) == "-" else stack.enter_context(_open(source))
+        reader = CsvStream(raw, request, source="<stdin>" if str(source) == "-" else str(source))
+        temps = stack.enter_context(atomic_outputs(plan.files(), overwrite=plan.overwrite))
+        out = stack.enter_context(open(temps["timeline"], "wb")) if plan.timeline else stdout
+        writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
+        ext = None
+        if plan.extrema is not None:
+            ext = open_writer(format_for_path(plan.extrema),
+                              stack.enter_context(open(temps["extrema"], "wb")),
+                              list(EXTREMA_COLUMNS))
+        builder = None
+        chunks = observe_chunks(reader.chunks(), config,
+                                sample_period=_rate_period(request, reader.time_name),
+                                warmup=DEFAULT_WARMUP if warmup is None else warmup)
+        for chunk in chunks:
+            builder = builder or SummaryBuilder(reader.signal_name, chunk.sample_period)
+            builder.add(chunk.time, chunk.index_raw, chunk.index, chunk.eta, chunk.extrema_kind)
+            writer.write(chunk.columns())
+            if ext is not None and chunk.extrema_kind.size:
+                ext.write(chunk.extrema_columns())
+            if not reader.pending():
+                out.flush()
+        writer.close()
+        if ext is not None:
+            ext.close()
+    return AnalysisReport(builder.summary(), tuple(reader.notes))
+
+
+def _open(path: str | Path) -> BinaryIO:
+    try:
+        return open(path, "rb")
+    except FileNotFoundError:
+        raise InputError(f"input file {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise InputError(f"input {str(path)!r} is a directory, not a log file") from None
+    except OSError as exc:
+        raise InputError(f"cannot open {str(path)!r}: {exc.strerror}") from None
