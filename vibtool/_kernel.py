@@ -31,9 +31,6 @@ N_ISTATE = 10
 F_BACKSUM, F_LASTT, F_LASTY, F_V = range(4)
 N_FSTATE = 4
 
-# Extremum kinds written to ``kind`` output.
-NONE, MAXIMUM, MINIMUM = 0, 1, -1
-
 
 @njit(cache=True, nogil=True)
 def observe_chunk(

@@ -72,14 +72,16 @@ def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     for name, a in (("time", t), ("signal", y)):
         bad = np.flatnonzero(~np.isfinite(a))
         if bad.size:
-            raise DataError(f"{name} value {a[bad[0]]!r} at sample {bad[0]} is not finite")
+            raise DataError(
+                f"{name} value {float(a[bad[0]])!r} at sample {int(bad[0])} is not finite"
+            )
     if t.size > 1:
         bad = np.flatnonzero(np.diff(t) <= 0)
         if bad.size:
             k = int(bad[0]) + 1
             raise DataError(
-                f"times must strictly increase: sample {k} has t = {t[k]!r} s after "
-                f"t = {t[k - 1]!r} s"
+                f"times must strictly increase: sample {k} has t = {float(t[k])!r} s after "
+                f"t = {float(t[k - 1])!r} s"
             )
     return t, y
 
