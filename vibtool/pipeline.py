@@ -65,8 +65,8 @@ class _Online:
         self.jitter_warned = False
 
     def step(self, t: np.ndarray, y: np.ndarray) -> TimelineChunk:
+        out = self.observer.process(t, y)  # first: it rejects times that do not increase
         self._check_jitter(t)
-        out = self.observer.process(t, y)
         all_t = np.concatenate((self.hist_t, t))
         all_y = np.concatenate((self.hist_y, y))
         # kind[i] belongs to the sample h before the i-th of this chunk

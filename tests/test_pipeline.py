@@ -1,0 +1,61 @@
+"""The online pipeline behind --stream: any chunking gives the offline timeline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import vibtool
+from vibtool.errors import DataError
+from vibtool.pipeline import observe_chunks
+
+CONFIG = vibtool.ObserverConfig(wide_window=0.1, narrow_window=0.01, rise_limit=400.0,
+                                fall_limit=50.0, v_min=5.0, v_max=15.0)
+
+
+def signal(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / 500.0
+    y = np.round(0.02 * np.sin(2 * np.pi * 11 * t) + 0.004 * rng.standard_normal(n), 4)
+    return t, y
+
+
+def split(t, y, cuts):
+    bounds = [0, *sorted(c for c in cuts if c <= len(t)), len(t)]
+    return [(t[a:b], y[a:b]) for a, b in zip(bounds, bounds[1:])]
+
+
+@given(n=st.integers(2, 700), seed=st.integers(0, 50), cuts=st.lists(st.integers(0, 700),
+                                                                      max_size=12),
+       warmup=st.sampled_from([2, 7, 64, 256, 1000]), given_ts=st.booleans())
+def test_any_chunking_gives_the_offline_timeline(n, seed, cuts, warmup, given_ts):
+    t, y = signal(n, seed)
+    ts = 0.002 if given_ts else None
+    try:
+        ref = vibtool.observe(t, y, CONFIG, sample_period_s=ts)
+    except vibtool.ConfigError:
+        return
+    chunks = list(observe_chunks(split(t, y, cuts), CONFIG, sample_period=ts, warmup=warmup))
+    for name in ("time", "value", "index_raw", "index", "eta"):
+        got = np.concatenate([getattr(c, name) for c in chunks])
+        np.testing.assert_array_equal(got, getattr(ref, name))
+    k = ref.extrema_indices()
+    np.testing.assert_array_equal(np.concatenate([c.extrema_time for c in chunks]), ref.time[k])
+    np.testing.assert_array_equal(np.concatenate([c.extrema_kind for c in chunks]), ref.kind[k])
+
+
+def test_times_must_increase_across_chunks():
+    t, y = signal(400, 1)
+    chunks = [(t[:300], y[:300]), (t[299:], y[299:])]
+    with pytest.raises(DataError, match="strictly increase"):
+        list(observe_chunks(chunks, CONFIG, sample_period=0.002))
+
+
+def test_jitter_warns_once():
+    t, y = signal(600, 2)
+    t = t.copy()
+    t[100::50] += 0.0003
+    with pytest.warns(vibtool.VibtoolWarning, match="irregular sampling"):
+        list(observe_chunks(split(t, y, [50, 150, 400]), CONFIG, sample_period=0.002))
