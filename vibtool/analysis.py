@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 from .config import ObserverConfig
-from .errors import InputError
+from .errors import DataError, InputError
 from .fileio import atomic_outputs, check_output_path
 from .observer import TIMELINE_COLUMNS, ObserverResult, observe
 from .summary import Summary, SummaryBuilder, summarize
@@ -94,8 +94,8 @@ def plan_outputs(
     """
     from .plotting import plot_format
 
-    to_file = output not in (None, "-")
-    if to_file:
+    to_file = output is not None and output != "-"
+    if output is not None and to_file:
         fmt = fmt or format_for_path(output)
         if fmt == "table":
             raise InputError("--format table is for the terminal; write csv, json or parquet")
@@ -107,7 +107,7 @@ def plan_outputs(
         if stream:
             raise InputError("--plot needs the whole log; run without --stream to plot")
         plot_format(plot)
-    plan = OutputPlan(fmt, Path(output) if to_file else None,
+    plan = OutputPlan(fmt, Path(output) if output is not None and to_file else None,
                       Path(extrema) if extrema else None, Path(plot) if plot else None,
                       overwrite)
     _check_distinct(source, plan)
@@ -160,19 +160,20 @@ def analyze_log(
                      sample_period_s=_rate_period(request, signal.time_name),
                      signal_name=signal.name)
     columns = {name: getattr(result, name) for name in TIMELINE_COLUMNS}
-    with atomic_outputs(plan.files(), overwrite=plan.overwrite) as temps:
+    files = plan.files()
+    with atomic_outputs(files, overwrite=plan.overwrite) as temps:
         if "timeline" in temps:
             with open(temps["timeline"], "wb") as out:
                 _write_all(out, plan.timeline_format, columns)
         if "extrema" in temps:
             ext = result.extrema_frame()
             with open(temps["extrema"], "wb") as out:
-                _write_all(out, format_for_path(plan.extrema),
+                _write_all(out, format_for_path(files["extrema"]),
                            {c: ext[c].to_numpy() for c in EXTREMA_COLUMNS})
         if "plot" in temps:
             from .plotting import plot_format
 
-            result.plot(temps["plot"], overwrite=True, file_format=plot_format(plan.plot))
+            result.plot(temps["plot"], overwrite=True, file_format=plot_format(files["plot"]))
     if plan.timeline is None and plan.timeline_format != "table":
         _write_all(stdout or sys.stdout.buffer, plan.timeline_format, columns)
     return AnalysisReport(summarize(result), signal.notes, result)
@@ -232,6 +233,8 @@ def analyze_stream(
         writer.close()
         if ext is not None:
             ext.close()
+        if builder is None:
+            raise DataError(f"{reader.source} has no data rows")
     return AnalysisReport(builder.summary(), tuple(reader.notes))
 
 

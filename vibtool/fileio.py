@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from .errors import InputError
@@ -54,7 +54,7 @@ def _temporary_beside(path: Path) -> Path:
 
 @contextlib.contextmanager
 def atomic_outputs(
-    paths: dict[str, str | Path], *, overwrite: bool = False
+    paths: Mapping[str, str | Path], *, overwrite: bool = False
 ) -> Iterator[dict[str, Path]]:
     """Yield temporary paths beside ``paths`` (same keys); move them all into place on success.
 
