@@ -308,3 +308,18 @@ def test_stream_table_on_a_terminal_ends_with_the_summary():
     text = proc.stdout.decode()
     assert "index_raw" in text.splitlines()[0]
     assert "peak index" in text and "never" in text, text[-500:]
+
+
+@pytest.mark.parametrize("stream", [[], ["--stream"]])
+def test_a_closed_pipe_is_not_an_error(tmp_path, stream):
+    """`vibtool analyze big.csv | head -1`: no traceback, and not exit 1 (--fail-above's)."""
+    path = tmp_path / "big.csv"
+    path.write_text("time,velocity\n" + "".join(f"{k / 500!r},{(k % 9) * 0.01!r}\n"
+                                                for k in range(200_000)))
+    proc = subprocess.Popen([*vibtool_command(), "analyze", str(path), *stream],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141
+    assert err == ""

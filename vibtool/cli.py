@@ -7,6 +7,7 @@ and usage errors become one ``Error:`` line on stderr and exit status 2.
 from __future__ import annotations
 
 import functools
+import os
 import sys
 import warnings
 
@@ -17,6 +18,7 @@ from .errors import VibtoolError, VibtoolWarning
 
 EXIT_FAIL_ABOVE = 1
 EXIT_ERROR = 2
+EXIT_BROKEN_PIPE = 128 + 13  # as if killed by SIGPIPE
 
 OBSERVER_FLAGS = (
     ("--wide-window", "wide_window", "T_w, wide time window (s)."),
@@ -88,8 +90,19 @@ def _say_held() -> None:
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
+class _ReaderGone(Exception):
+    """The reader of our stdout went away (``| head``): not an error of ours."""
+
+
 class VibtoolGroup(click.Group):
     """A group whose usage errors are one ``Error:`` line, like library errors."""
+
+    def invoke(self, ctx):  # noqa: D102
+        try:
+            return super().invoke(ctx)
+        except BrokenPipeError:
+            # click would turn EPIPE into exit status 1, which --fail-above uses
+            raise _ReaderGone() from None
 
     def main(self, *args, **kwargs):  # noqa: D102
         kwargs["standalone_mode"] = False
@@ -108,10 +121,11 @@ class VibtoolGroup(click.Group):
             _fail(exc.format_message())
         except VibtoolError as exc:
             _fail(str(exc))
-        except BrokenPipeError:
-            # the reader of our stdout went away (| head): not an error of ours
-            sys.stderr.close()
-            sys.exit(0)
+        except _ReaderGone:
+            # point stdout at /dev/null so the interpreter's final flush does not fail
+            # too, and exit as a process killed by SIGPIPE would (not 1: --fail-above)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            sys.exit(EXIT_BROKEN_PIPE)
         except KeyboardInterrupt:
             sys.exit(130)
         _say_held()
