@@ -94,8 +94,59 @@ def test_trailing_delimiter_makes_no_extra_column(tmp_path):
 
 def test_row_with_too_many_fields(tmp_path):
     path = write(tmp_path, "t,y\n0.0,1\n0.1,2,3\n")
-    with pytest.raises(InputError, match="log.csv.*delimited"):
+    with pytest.raises(InputError, match="log.csv.*delimited.*row 2 has 3 fields"):
         read_signal(path, REQ)
+
+
+@pytest.mark.parametrize(
+    "rows", ["0.0,1,5\n0.1,2,6\n", "0.0,1,\n0.1,2\n", "\n0.0,1,5\n", '0.0,"1",5\n']
+)
+def test_first_row_with_too_many_fields_is_no_index(tmp_path, rows):
+    """pandas would take an extra first field as the index, or drop an empty one."""
+    with pytest.raises(InputError, match="row 1 has 3 fields, the header has 2"):
+        read_signal(write(tmp_path, "t,y\n" + rows), REQ)
+
+
+def test_quoted_cell_over_a_line_break_is_refused(tmp_path):
+    text = 't,y,note\n0.0,1,ok\n0.1,2,"oops\n0.2,3,ok\n0.3,4,"\n'
+    with pytest.raises(InputError, match="row 2 has a quoted cell"):
+        read_signal(write(tmp_path, text), REQ)
+    with pytest.raises(InputError, match="row 2 has a quoted cell"):
+        read_signal(write(tmp_path, 't,y\n0.0,1\n0.1,"2\n'), REQ)
+
+
+def test_leading_comments_are_skipped(tmp_path):
+    path = write(tmp_path, "# logged by x\n#  at 500 Hz\n\ntime,y\n0.0,1\n0.1,2\n")
+    assert read_signal(path, SignalRequest()).value.tolist() == [1.0, 2.0]
+    assert detect_delimiter("# a;b|c\nt\ty\n") == "\t"
+    with pytest.raises(InputError, match="only comment lines"):
+        read_signal(write(tmp_path, "# a\n# b\n"), REQ)
+
+
+def test_header_delimiter_outside_quotes_wins(tmp_path):
+    path = write(tmp_path, '"time","vel, m/s"\n0.0,1.5\n0.1,2.5\n')
+    assert read_table(path).columns.tolist() == ["time", "vel, m/s"]
+    path = write(tmp_path, "time;vel, m/s\n0.0;1.5\n0.1;2.5\n")
+    assert read_signal(path, SignalRequest()).value.tolist() == [1.5, 2.5]
+
+
+def test_decimal_commas_cell_by_cell(tmp_path):
+    """A junk cell does not stop the decimal commas around it being numbers."""
+    path = write(tmp_path, "t;y\n0,0;1,5\n0,1;oops\n0,2;2,5\n")
+    with pytest.raises(DataError, match="'oops' at row 2"):
+        read_signal(path, SignalRequest())
+    dropped = read_signal(path, SignalRequest(nan="drop"))
+    assert dropped.value.tolist() == [1.5, 2.5]
+
+
+def test_epoch_nanoseconds_with_gaps_stay_exact(tmp_path):
+    stamps = [1_700_000_000_000_000_001 + k * 1_000_003 for k in range(4)]
+    text = "stamp,y\n" + "".join(f"{s},{k}\n" for k, s in enumerate(stamps))
+    full = read_signal(write(tmp_path, text), SignalRequest())
+    gappy = text.replace(f"{stamps[2]},", ",")
+    with pytest.warns(VibtoolWarning, match="irregular"):
+        dropped = read_signal(write(tmp_path, gappy), SignalRequest(nan="drop"))
+    assert dropped.time.tobytes() == full.time[[0, 1, 3]].tobytes()
 
 
 def test_mixed_text_column_reports_the_bad_cell(tmp_path):

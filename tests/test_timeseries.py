@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -13,10 +14,14 @@ from hypothesis import strategies as st
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.timeseries import (
     TIME_COLUMN_NAMES,
+    SampleBuilder,
     Signal,
     SignalRequest,
     choose_columns,
+    header_columns,
+    is_time_name,
     parse_time,
+    parse_time_unit,
     signal_from_frame,
 )
 
@@ -123,6 +128,50 @@ def test_time_column_found_by_name(name):
     frame = pd.DataFrame({"y": np.arange(5.0), name: np.arange(5) / 10.0})
     signal = read(frame)
     assert signal.time_name == name and signal.name == "y"
+
+
+@pytest.mark.parametrize(
+    ("name", "unit"),
+    [
+        ("time_ms", "ms"),
+        ("time [s]", "s"),
+        ("t (us)", "us"),
+        ("stamp_ns", "ns"),
+        ("Timestamp(ms)", "ms"),
+        ("TIME_S", "s"),
+        ("t_µs", "us"),
+    ],
+)
+def test_time_column_with_a_unit_is_found_and_its_unit_used(name, unit):
+    assert is_time_name(name)
+    frame = pd.DataFrame({"y": np.arange(5.0), name: np.arange(5) * 10})
+    signal = read(frame)
+    assert signal.time_name == name
+    scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[unit]
+    np.testing.assert_allclose(signal.time, np.arange(5) * 10 * scale)
+
+
+@pytest.mark.parametrize("name", ["ts", "position_s", "times", "dt_ms", "speed (s)"])
+def test_other_names_with_a_unit_are_not_time(name):
+    assert not is_time_name(name)
+
+
+def test_exact_time_name_beats_one_with_a_unit():
+    frame = pd.DataFrame({"time_ms": np.arange(5.0), "t": np.arange(5) / 10.0, "y": np.ones(5)})
+    assert read(frame, signal="y").time_name == "t"
+
+
+def test_header_columns_decide_what_names_can():
+    names = ["time", "a", "b"]
+    assert header_columns(names, SignalRequest(signal="b"), source=SRC) == ("b", "time")
+    assert header_columns(names, SignalRequest(), source=SRC) == (None, "time")
+    assert header_columns(names, SignalRequest(rate=5.0), source=SRC) == (None, None)
+    with pytest.raises(InputError, match="no signal column 'c'"):
+        header_columns(names, SignalRequest(signal="c"), source=SRC)
+    with pytest.raises(InputError, match="no time column"):
+        header_columns(["a", "b"], SignalRequest(signal="a"), source=SRC)
+    with pytest.raises(InputError, match="no column to use as the signal"):
+        header_columns(["time"], SignalRequest(), source=SRC)
 
 
 def test_time_column_by_flag_name_and_position():
@@ -436,6 +485,111 @@ def test_arrays_are_contiguous_float64():
     for array in (signal.time, signal.value):
         assert array.dtype == np.float64 and array.flags.c_contiguous
     assert signal.source == SRC
+
+
+def test_first_bad_row_wins():
+    frame = pd.DataFrame({"t": [0.0, 0.1, 0.05, 0.3, 0.4], "y": [1.0, 2.0, 3.0, np.nan, 5.0]})
+    with pytest.raises(DataError, match="backwards at row 3"):
+        read(frame)
+    frame = pd.DataFrame({"t": [0.0, 0.1, 0.2, 0.3, 0.25], "y": [1.0, np.nan, 3.0, 4.0, 5.0]})
+    with pytest.raises(DataError, match="'y' has a missing value .*at row 2"):
+        read(frame)
+
+
+def test_negative_zero_is_zero():
+    """'-0' is 0 in an integer column and -0.0 in a float one; both read as 0.0."""
+    signal = read(pd.DataFrame({"t": [-0.0, 1.0], "y": [-0.0, 2.5]}))
+    assert np.signbit(signal.time).sum() == 0 and np.signbit(signal.value).sum() == 0
+
+
+def test_integer_and_float_cells_give_the_same_seconds():
+    """A cell's seconds do not depend on whether its column was read as ints or floats."""
+    ints = pd.Series(np.array([0, 1_234_567_891, 987_654_321_987], dtype=np.int64))
+    for unit in ("ms", "us", "ns"):
+        a, _, _ = parse_time_unit(ints, unit, name="t")
+        b, _, _ = parse_time_unit(ints.astype(np.float64), unit, name="t")
+        c, _, _ = parse_time_unit(ints.astype("Int64"), unit, name="t")
+        assert a.tobytes() == b.tobytes() == c.tobytes()
+
+
+def test_big_integer_times_stay_exact_with_gaps():
+    big = pd.Series([1_700_000_000_123_456_789, None, 1_700_000_000_123_456_790], dtype="Int64")
+    seconds, _, _ = parse_time_unit(big, "ns", name="t")
+    assert seconds[2] - seconds[0] == pytest.approx(1e-9, abs=3e-7)
+    exact, _, _ = parse_time_unit(big.dropna().astype(np.int64), "ns", name="t")
+    assert seconds[[0, 2]].tobytes() == exact.tobytes()
+
+
+def test_chunk_after_the_first_is_read_cell_by_cell():
+    """Later chunks may be all bad cells: NaN for the NaN policy, not column errors."""
+    text = pd.Series(["a", "b"])
+    seconds, _, _ = parse_time_unit(text, "s", name="t", strict=False, column_checks=False)
+    assert np.isnan(seconds).all()
+    with pytest.raises(DataError, match="row 1"):
+        parse_time_unit(text, "s", name="t", strict=False)
+    empty = pd.Series([np.nan, np.nan])
+    seconds, _, _ = parse_time_unit(empty, "datetime", name="t", column_checks=False)
+    assert np.isnan(seconds).all()
+
+
+def test_builder_across_chunks_checks_order_and_counts_rows():
+    builder = SampleBuilder(SignalRequest(signal="y", nan="drop"), source=SRC)
+    first = builder.add_frame(pd.DataFrame({"t": [0.0, 0.1, np.nan], "y": [1.0, 2.0, 3.0]}))
+    assert first.rows.tolist() == [1, 2] and builder.unit == "s"
+    later = builder.add_frame(pd.DataFrame({"t": ["0.2", "x"], "y": ["4", "5"]}))
+    assert later.rows.tolist() == [4] and later.t.tolist() == [0.2]
+    builder.add_numbers(np.array([0.3]), np.array([6.0]))
+    with pytest.raises(DataError, match=r"repeats at row 7: t = 0\.3 s after t = 0\.3 s at row 6"):
+        builder.add_numbers(np.array([0.3]), np.array([7.0]))
+    assert builder.notes == [
+        "dropped 2 rows with missing or non-numeric values (the first is row 3)"
+    ]
+
+
+def test_builder_from_names_alone_decides_like_a_table():
+    for name, times in (("time", [0.0, 0.5]), ("stamp_ms", [0.0, 2.0])):
+        frame = pd.DataFrame({name: times, "y": [1.0, 2.0]})
+        table = SampleBuilder(SignalRequest(), source=SRC)
+        table.add_frame(frame)
+        names = SampleBuilder(SignalRequest(), source=SRC)
+        names.start_numbers([name, "y"], np.array(times))
+        assert (names.signal_name, names.time_name, names.unit, names.notes) == (
+            table.signal_name,
+            table.time_name,
+            table.unit,
+            table.notes,
+        )
+    with pytest.raises(ValueError, match="whole-number"):
+        SampleBuilder(SignalRequest(), source=SRC).start_numbers(["t", "y"], np.array([0.0, 1.0]))
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    ys=st.lists(st.one_of(st.floats(-1e6, 1e6), st.just(float("nan"))), min_size=2, max_size=80),
+    cuts=st.lists(st.integers(0, 80), max_size=6),
+    nan=st.sampled_from(["error", "drop"]),
+)
+def test_chunked_builder_equals_one_table(ys, cuts, nan):
+    frame = pd.DataFrame({"t": np.arange(len(ys)) / 10.0, "y": ys})
+    request = SignalRequest(signal="y", nan=nan)
+
+    def run(bounds):
+        builder = SampleBuilder(request, source=SRC)
+        try:
+            parts = [
+                builder.add_frame(frame.iloc[a:b].reset_index(drop=True))
+                for a, b in zip(bounds[:-1], bounds[1:], strict=True)
+            ]
+        except DataError as exc:
+            return re.sub(r" \(\d+ bad rows in all\)", "", str(exc))
+        return (
+            np.concatenate([p.t for p in parts]).tobytes(),
+            np.concatenate([p.y for p in parts]).tobytes(),
+            builder.notes,
+        )
+
+    bounds = sorted({0, len(ys), *[c for c in cuts if 0 < c < len(ys)]})
+    assert run(bounds) == run([0, len(ys)])
 
 
 # --------------------------------------------------------------------------- properties

@@ -8,6 +8,12 @@ which is what the observer assumes.
 
 Row numbers in messages are 1-based data rows, the header not counted, so
 "row 57" is the 57th line of numbers in a CSV file.
+
+The work is done by a :class:`SampleBuilder`, which ``analyze --stream``
+(:mod:`vibtool.readers.csv_stream`) feeds chunk by chunk: every cell is read
+on its own, so a stream gives the same samples as the whole table, and what
+needs whole columns (column choice, the time unit ``auto`` resolves to) is
+decided by the first table it is given.
 """
 
 from __future__ import annotations
@@ -32,16 +38,23 @@ if TYPE_CHECKING:
 __all__ = [
     "JITTER_TOLERANCE",
     "NAN_POLICIES",
+    "SampleBuilder",
     "TIME_COLUMN_NAMES",
     "TIME_UNITS",
     "Signal",
     "SignalRequest",
     "choose_columns",
+    "header_columns",
+    "is_time_name",
     "parse_time",
+    "parse_time_unit",
+    "seconds_from_numbers",
     "signal_from_frame",
+    "unit_from_name",
 ]
 
-#: Column names taken as the time column when ``--time`` is not given (any case).
+#: Column names taken as the time column when ``--time`` is not given (any case),
+#: also with a unit at the end (``time_ms``, ``time [s]``, ``t (us)``, ``stamp_ns``).
 TIME_COLUMN_NAMES = ("time", "t", "timestamp", "stamp", "__time", "%time", "time_s", "seconds")
 TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
 NAN_POLICIES = ("error", "drop", "interpolate")
@@ -51,6 +64,8 @@ JITTER_TOLERANCE = 0.05
 _DIVISORS = {"s": 1, "ms": 10**3, "us": 10**6, "ns": 10**9}
 # "time_ms", "t [us]", "stamp(ns)": a unit written in the name beats guessing.
 _UNIT_IN_NAME = re.compile(r"(?:^|[^a-z0-9])(s|ms|us|µs|ns)[\])]?$")
+# Integers from this size on are not all exact in float64.
+_EXACT_FLOAT_INTS = 2.0**53
 _MAX_LISTED = 20
 
 
@@ -186,9 +201,24 @@ def _unique_names(columns: Any) -> list[str]:
     return names
 
 
+def is_time_name(name: str) -> bool:
+    """Whether ``name`` is one of :data:`TIME_COLUMN_NAMES`, in any case, perhaps with a unit.
+
+    ``time_ms``, ``time [s]``, ``t (us)`` and ``stamp_ns`` are time names: the
+    unit at the end (see :func:`unit_from_name`) is taken off first.
+    """
+    key = str(name).strip().lower()
+    if key in TIME_COLUMN_NAMES:
+        return True
+    match = _UNIT_IN_NAME.search(key)
+    return match is not None and key[: match.start(1)].strip(" _-.[(") in TIME_COLUMN_NAMES
+
+
 def _find_time_column(names: list[str]) -> str | None:
+    """The first column named exactly like a time column, else the first with a unit."""
     wanted = set(TIME_COLUMN_NAMES)
-    return next((n for n in names if n.strip().lower() in wanted), None)
+    exact = next((n for n in names if n.strip().lower() in wanted), None)
+    return exact if exact is not None else next((n for n in names if is_time_name(n)), None)
 
 
 def _is_number_column(column: pd.Series) -> bool:
@@ -287,6 +317,24 @@ def choose_columns(
     return signal_name, (None if request.rate is not None else time_name)
 
 
+def header_columns(
+    names: list[str], request: SignalRequest, *, source: str
+) -> tuple[str | None, str | None]:
+    """What column names alone decide, for a stream that has read only its header.
+
+    Returns ``(signal, time)`` as :func:`choose_columns` would, except that
+    ``signal`` is None when ``request.signal`` is None: picking the one numeric
+    column needs data. Raises the same errors as :func:`choose_columns` for
+    unknown or ambiguous names, no time column and no rate, or no candidate.
+    """
+    time_name = _time_column(names, request, source)
+    if request.signal is None:
+        if not [n for n in names if n != time_name]:
+            _pick_signal(names, None, {time_name}, source)  # raises: no candidate
+        return None, (None if request.rate is not None else time_name)
+    return choose_columns(names, request, source=source)
+
+
 # --------------------------------------------------------------------------- time
 
 
@@ -313,13 +361,23 @@ def _present(column: pd.Series) -> np.ndarray:
 
 
 def _unparseable(
-    column: pd.Series, seconds: np.ndarray, *, name: str, what: str, strict: bool
+    column: pd.Series,
+    seconds: np.ndarray,
+    *,
+    name: str,
+    what: str,
+    strict: bool,
+    column_checks: bool = True,
 ) -> None:
-    """Raise on cells that hold something but did not parse (all of them, or any if strict)."""
+    """Raise on cells that hold something but did not parse.
+
+    Strict: on the first such cell. Else only when no cell parses and
+    ``column_checks`` (a chunk of a stream after the first may be all bad cells).
+    """
     failed = _present(column) & np.isnan(seconds)
     if not failed.any():
         return
-    if not strict and not np.isnan(seconds).all():
+    if not strict and (not column_checks or not np.isnan(seconds).all()):
         return
     row = int(np.flatnonzero(failed)[0])
     raw = column.iloc[row]
@@ -366,12 +424,21 @@ def _guess_numeric_unit(
     )
 
 
-def _numeric_seconds(
-    column: pd.Series, unit: str, name: str
-) -> tuple[np.ndarray, str, str | None]:
+def seconds_from_numbers(values: np.ndarray, unit: str) -> np.ndarray:
+    """float64 numbers in ``unit`` (``s``, ``ms``, ``us`` or ``ns``) as seconds.
+
+    One correctly rounded division per cell, so a cell gives the same seconds
+    whether it was read alone or in a column of integers or of floats. Only
+    integers of 2**53 and more (epoch nanoseconds) are not exact as floats; the
+    table readers keep those as integers and :func:`parse_time_unit` splits them
+    into whole and fractional seconds instead.
+    """
+    return values / _DIVISORS[unit]
+
+
+def _numeric_seconds(column: pd.Series, unit: str, name: str) -> tuple[np.ndarray, str, str | None]:
     import pandas as pd
 
-    missing = column.isna().to_numpy(dtype=bool)
     values = column.to_numpy(dtype=np.float64, na_value=np.nan)
     is_int = pd.api.types.is_integer_dtype(column)
     finite = values[np.isfinite(values)]
@@ -379,11 +446,13 @@ def _numeric_seconds(
     note = None
     if unit == "auto":
         unit, note = _guess_numeric_unit(values, integral, is_int, name)
+    seconds = seconds_from_numbers(values, unit)
     divisor = _DIVISORS[unit]
-    if not is_int or divisor == 1:
-        return values / divisor, unit, note
-    seconds = _integer_seconds(column.fillna(0).to_numpy(dtype=np.int64), divisor)
-    seconds[missing] = np.nan
+    if is_int and divisor != 1:
+        big = np.flatnonzero(np.abs(values) >= _EXACT_FLOAT_INTS)
+        if big.size:
+            exact = column.iloc[big].to_numpy(dtype=np.int64)
+            seconds[big] = _integer_seconds(exact, divisor)
     return seconds, unit, note
 
 
@@ -418,8 +487,8 @@ _DATETIME_NOTE = (
 
 
 def _text_seconds(
-    column: pd.Series, unit: str, name: str, strict: bool
-) -> tuple[np.ndarray, str | None]:
+    column: pd.Series, unit: str, name: str, strict: bool, column_checks: bool
+) -> tuple[np.ndarray, str, str | None]:
     import pandas as pd
 
     text = column.astype("string").str.strip().replace("", pd.NA)
@@ -432,10 +501,19 @@ def _text_seconds(
             unit = "datetime"
     if unit == "datetime":
         seconds = _datetime_seconds(_parse_datetimes(text) if dates is None else dates)
-        _unparseable(column, seconds, name=name, what="a date and time", strict=strict)
+        _unparseable(
+            column,
+            seconds,
+            name=name,
+            what="a date and time",
+            strict=strict,
+            column_checks=column_checks,
+        )
         return seconds, "datetime", _DATETIME_NOTE.format(name=name)
     seconds, unit, note = _numeric_seconds(numbers, unit, name)
-    _unparseable(column, seconds, name=name, what="a number", strict=strict)
+    _unparseable(
+        column, seconds, name=name, what="a number", strict=strict, column_checks=column_checks
+    )
     return seconds, unit, note
 
 
@@ -451,7 +529,12 @@ def parse_time(
 
 
 def parse_time_unit(
-    column: pd.Series, unit: str = "auto", *, name: str, strict: bool = True
+    column: pd.Series,
+    unit: str = "auto",
+    *,
+    name: str,
+    strict: bool = True,
+    column_checks: bool = True,
 ) -> tuple[np.ndarray, str, str | None]:
     """Convert a time column to float64 seconds.
 
@@ -470,6 +553,10 @@ def parse_time_unit(
     strict : bool
         Raise on the first cell that holds something unparseable. When false such
         cells become NaN (for the NaN policy to handle), unless no cell parses.
+    column_checks : bool
+        False for a later chunk of a stream whose ``unit`` was already decided:
+        each cell is read on its own, so a chunk of nothing but bad or empty
+        cells gives NaN (not an error) when not ``strict``.
 
     Returns
     -------
@@ -510,17 +597,21 @@ def parse_time_unit(
         )
     if types.is_numeric_dtype(column):
         if unit == "datetime":
+            if not column_checks and column.isna().all():
+                return np.full(len(column), np.nan), unit, None  # empty cells only
             raise DataError(
                 f"time column {name!r} holds numbers, not dates; use --time-unit s, ms, us or ns"
             )
         return _numeric_seconds(column, unit, name)
-    return _text_seconds(column, unit, name, strict)
+    return _text_seconds(column, unit, name, strict, column_checks)
 
 
 # --------------------------------------------------------------------------- values
 
 
-def _signal_values(column: pd.Series, *, name: str, source: str) -> np.ndarray:
+def _signal_values(
+    column: pd.Series, *, name: str, source: str, column_checks: bool = True
+) -> np.ndarray:
     import pandas as pd
 
     types = pd.api.types
@@ -530,7 +621,7 @@ def _signal_values(column: pd.Series, *, name: str, source: str) -> np.ndarray:
         return column.to_numpy(dtype=np.float64, na_value=np.nan)
     values = pd.to_numeric(column.astype("string").str.strip(), errors="coerce")
     values = values.to_numpy(dtype=np.float64, na_value=np.nan)
-    if _present(column).any() and np.isnan(values).all():
+    if column_checks and _present(column).any() and np.isnan(values).all():
         raise InputError(
             f"{source}: column {name!r} holds text such as {str(column.dropna().iloc[0])!r}, "
             f"not numbers; choose a numeric column with --signal NAME"
@@ -555,43 +646,30 @@ class _Samples:
 
 
 def _bad_value_error(
-    frame: pd.DataFrame, where: list[tuple[str, str | None, np.ndarray]], source: str
+    frame: pd.DataFrame,
+    where: list[tuple[str, str | None, np.ndarray]],
+    rows: np.ndarray,
+    source: str,
+    *,
+    whole: bool,
 ) -> DataError:
-    """The message for the first bad cell over the time and signal columns."""
+    """The message for the first bad cell over the time and signal columns.
+
+    ``rows`` are the file rows of ``frame``'s rows; ``whole`` says ``frame`` is
+    the whole log, so the count of bad rows in all can be given.
+    """
     firsts = [(int(np.flatnonzero(bad)[0]), role, col) for role, col, bad in where if bad.any()]
-    row, role, col = min(firsts, key=lambda item: item[0])
+    index, role, col = min(firsts, key=lambda item: item[0])
     total = int(np.logical_or.reduce([bad for _, _, bad in where]).sum())
-    raw = frame[col].iloc[row] if col is not None else None
-    others = f" ({total} bad rows in all)" if total > 1 else ""
+    raw = frame[col].iloc[index] if col is not None else None
+    others = f" ({total} bad rows in all)" if whole and total > 1 else ""
     fix = "--nan drop to skip such rows"
     if role == "signal":
         fix += " or --nan interpolate to fill them from their neighbours"
     return DataError(
-        f"{source}: {role} column {col!r} has {_describe(raw)} at row {row + 1}{others}; pass {fix}"
+        f"{source}: {role} column {col!r} has {_describe(raw)} at row {int(rows[index])}"
+        f"{others}; pass {fix}"
     )
-
-
-def _apply_nan_policy(
-    s: _Samples,
-    frame: pd.DataFrame,
-    names: tuple[str | None, str],
-    request: SignalRequest,
-    source: str,
-) -> list[str]:
-    """Error on, or drop, non-finite times and values; interpolation comes later."""
-    bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
-    if request.nan == "error" and (bad_t.any() or bad_y.any()):
-        where = [("time", names[0], bad_t), ("signal", names[1], bad_y)]
-        raise _bad_value_error(frame, where, source)
-    drop = bad_t | bad_y if request.nan == "drop" else bad_t
-    if not drop.any():
-        return []
-    first = int(s.rows[drop][0])
-    s.keep(~drop)
-    what = (
-        "missing or non-numeric values" if request.nan == "drop" else "missing or unreadable times"
-    )
-    return [f"dropped {_rows(int(drop.sum()))} with {what} (the first is row {first})"]
 
 
 def _interpolate_gaps(s: _Samples, source: str) -> list[str]:
@@ -625,24 +703,29 @@ def _interpolate_gaps(s: _Samples, source: str) -> list[str]:
 # --------------------------------------------------------------------------- timing
 
 
-def _check_increasing(s: _Samples, source: str) -> None:
-    steps = np.diff(s.t)
+def _check_increasing(s: _Samples, source: str, before: tuple[float, int] | None = None) -> None:
+    """Raise unless times strictly increase; ``before`` is ``(t, row)`` of the sample before."""
+    t, rows = s.t, s.rows
+    if before is not None and t.size:
+        t = np.concatenate(([before[0]], t))
+        rows = np.concatenate(([before[1]], rows))
+    steps = np.diff(t)
     bad = np.flatnonzero(steps <= 0)
     if not bad.size:
         return
     k = int(bad[0]) + 1
     kind = "repeats" if steps[k - 1] == 0 else "goes backwards"
     raise DataError(
-        f"{source}: time {kind} at row {int(s.rows[k])}: t = {float(s.t[k])!r} s after "
-        f"t = {float(s.t[k - 1])!r} s at row {int(s.rows[k - 1])}; times must strictly "
+        f"{source}: time {kind} at row {int(rows[k])}: t = {float(t[k])!r} s after "
+        f"t = {float(t[k - 1])!r} s at row {int(rows[k - 1])}; times must strictly "
         f"increase (sort the log by time and remove duplicate rows)"
     )
 
 
-def _check_length(s: _Samples, source: str) -> None:
-    if s.t.size < 2:
+def _check_length(count: int, source: str) -> None:
+    if count < 2:
         raise DataError(
-            f"{source} has {s.t.size} usable samples; the observer needs at least 2 "
+            f"{source} has {count} usable samples; the observer needs at least 2 "
             f"(and in practice many more than its wide window)"
         )
 
@@ -693,17 +776,209 @@ def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
 # --------------------------------------------------------------------------- assembly
 
 
-def _times(
-    frame: pd.DataFrame, time_name: str | None, request: SignalRequest
-) -> tuple[np.ndarray, list[str]]:
-    if time_name is None:
-        rate = float(request.rate)  # type: ignore[arg-type]
-        return np.arange(len(frame), dtype=np.float64) / rate, [
-            f"times made from the sample rate: t = k / {rate:g} Hz"
-        ]
-    # Unparseable cells become NaN so that the NaN policy decides about them.
-    t, note = parse_time(frame[time_name], request.time_unit, name=time_name, strict=False)
-    return t, [note] if note else []
+def _no_negative_zero(values: np.ndarray) -> np.ndarray:
+    """``values`` with -0.0 made 0.0: a cell ``-0`` is -0.0 in a column of floats but 0
+    in a column of integers, so only this makes a cell's value independent of its column."""
+    return values + 0.0
+
+
+class SampleBuilder:
+    """Checked samples of one signal from a log's rows, in one table or in consecutive chunks.
+
+    The offline readers give the whole log as one table to :meth:`add_frame`; a
+    stream gives its rows chunk by chunk, in file order. Either way the first
+    table decides what needs whole columns to decide (which columns to use, the
+    time unit ``auto`` resolves to, whether the signal column holds text) and
+    later chunks are read cell by cell the same way, so a chunked read gives
+    the same samples as one read of the first chunk's decisions. Row numbers
+    in messages count data rows from 1 across all chunks; times must strictly
+    increase across chunk boundaries too. The first bad row wins: a time that
+    does not increase is reported before a bad value further down.
+
+    Attributes
+    ----------
+    signal_name, time_name : str or None
+        The columns used, known after the first table (None before; ``time_name``
+        stays None when times come from ``request.rate``).
+    unit : str
+        The time unit, resolved from ``auto`` by the first table.
+    rows : int
+        Data rows added so far.
+    samples : int
+        Samples kept so far.
+    """
+
+    def __init__(self, request: SignalRequest, *, source: str) -> None:
+        self.request = request
+        self.source = source
+        self.signal_name: str | None = None
+        self.time_name: str | None = None
+        self.unit = request.time_unit
+        self.rows = 0
+        self.samples = 0
+        self._started = False
+        self._notes: list[str] = []
+        self._last: tuple[float, int] | None = None
+        self._dropped = 0
+        self._first_dropped = 0
+
+    @property
+    def started(self) -> bool:
+        """True once the first table has decided columns and unit."""
+        return self._started
+
+    @property
+    def notes(self) -> list[str]:
+        """How the data were read or changed so far, as offline would say it."""
+        notes = list(self._notes)
+        if self._dropped:
+            what = (
+                "missing or non-numeric values"
+                if self.request.nan == "drop"
+                else "missing or unreadable times"
+            )
+            notes.append(
+                f"dropped {_rows(self._dropped)} with {what} (the first is row "
+                f"{self._first_dropped})"
+            )
+        return notes
+
+    def _start(self, frame: pd.DataFrame) -> None:
+        if len(frame.columns) == 0:
+            raise InputError(f"{self.source} has no columns")
+        names = list(frame.columns)
+        self._choose(names, {n for n in names if _is_number_column(frame[n])})
+
+    def start_numbers(self, names: list[str], times: np.ndarray | None) -> None:
+        """Decide columns and unit without a table, for first rows of plain numbers.
+
+        For a stream whose first rows hold finite numbers in the columns used,
+        where :meth:`add_frame` would decide the same from names alone: the
+        signal is named (or is the only column besides the time) and the time
+        unit is given, written in the time column's name, or (``auto``) seconds
+        because one of ``times`` (the time column's numbers) has a fractional
+        part. The rows are then added with :meth:`add_numbers`.
+
+        Raises
+        ------
+        ValueError
+            If these rows do not decide the unit (whole numbers, ``auto``).
+        """
+        self._choose(names, None)
+        if self.time_name is not None and self.unit == "auto":
+            assert times is not None
+            named = unit_from_name(self.time_name) is not None
+            if not named and bool(np.all(times == np.round(times))):
+                raise ValueError("whole-number times need a table to decide their unit")
+            # As _numeric_seconds decides for a column with a fractional number.
+            self.unit, note = _guess_numeric_unit(times, False, False, self.time_name)
+            if note:
+                self._notes.append(note)
+
+    def _choose(self, names: list[str], numeric: Collection[str] | None) -> None:
+        request = self.request
+        self.signal_name, self.time_name = choose_columns(
+            names, request, numeric=numeric, source=self.source
+        )
+        ignored = _find_time_column(names) if request.rate is not None else None
+        if ignored is not None and ignored != self.signal_name:
+            self._notes.append(f"ignored time column {ignored!r} because a sample rate was given")
+        if self.time_name is None:
+            self._notes.append(
+                f"times made from the sample rate: t = k / {float(request.rate):g} Hz"  # type: ignore[arg-type]
+            )
+        self._started = True
+
+    def _rate_times(self, rows: np.ndarray) -> np.ndarray:
+        # t = k / rate for the k-th data row, counting rows that are dropped later.
+        return (rows - 1).astype(np.float64) / float(self.request.rate)  # type: ignore[arg-type]
+
+    def _next_rows(self, n: int) -> np.ndarray:
+        rows = np.arange(self.rows + 1, self.rows + n + 1)
+        self.rows += n
+        return rows
+
+    def add_frame(self, frame: pd.DataFrame, *, whole: bool = False) -> _Samples:
+        """Add the next rows as a table; return their samples after the NaN policy.
+
+        ``whole`` says the table is the whole log (only for the count of bad rows
+        in messages). Raises as :func:`signal_from_frame` does.
+        """
+        frame = frame.set_axis(_unique_names(frame.columns), axis=1)
+        first = not self._started
+        if first:
+            self._start(frame)
+        rows = self._next_rows(len(frame))
+        if self.time_name is None:
+            t = self._rate_times(rows)
+        else:
+            # Unparseable cells become NaN so that the NaN policy decides about them.
+            t, unit, note = parse_time_unit(
+                frame[self.time_name],
+                self.unit,
+                name=self.time_name,
+                strict=False,
+                column_checks=first,
+            )
+            if first:
+                self.unit = unit
+                if note:
+                    self._notes.append(note)
+        assert self.signal_name is not None
+        y = _signal_values(
+            frame[self.signal_name], name=self.signal_name, source=self.source, column_checks=first
+        )
+        return self._keep(_Samples(_no_negative_zero(t), _no_negative_zero(y), rows), frame, whole)
+
+    def add_numbers(self, times: np.ndarray | None, values: np.ndarray) -> _Samples:
+        """Add the next rows already read as finite float64 numbers (a stream's fast path).
+
+        ``times`` are in :attr:`unit` (``s``, ``ms``, ``us`` or ``ns``, below
+        2**53 if not seconds), or None when times come from the rate. The first
+        rows must come through :meth:`add_frame`.
+        """
+        if not self._started:
+            raise RuntimeError("the first rows must be added with add_frame")
+        rows = self._next_rows(values.size)
+        if self.time_name is None:
+            t = self._rate_times(rows)
+        else:
+            assert times is not None
+            t = times if self.unit == "s" else seconds_from_numbers(times, self.unit)
+        s = _Samples(_no_negative_zero(t), _no_negative_zero(values), rows)
+        self._check(s)
+        return s
+
+    def _keep(self, s: _Samples, frame: pd.DataFrame, whole: bool) -> _Samples:
+        """Apply the NaN policy (interpolation comes later) and check the times."""
+        bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
+        policy = self.request.nan
+        if policy == "error":
+            bad = bad_t | bad_y
+            if bad.any():
+                first = int(np.flatnonzero(bad)[0])
+                self._check(_Samples(s.t[:first], s.y[:first], s.rows[:first]))
+                where = [("time", self.time_name, bad_t), ("signal", self.signal_name, bad_y)]
+                raise _bad_value_error(frame, where, s.rows, self.source, whole=whole)
+        else:
+            drop = bad_t | bad_y if policy == "drop" else bad_t
+            if drop.any():
+                if not self._dropped:
+                    self._first_dropped = int(s.rows[drop][0])
+                self._dropped += int(drop.sum())
+                s.keep(~drop)
+        self._check(s)
+        return s
+
+    def _check(self, s: _Samples) -> None:
+        _check_increasing(s, self.source, self._last)
+        if s.t.size:
+            self._last = (float(s.t[-1]), int(s.rows[-1]))
+            self.samples += s.t.size
+
+    def check_length(self) -> None:
+        """Raise unless at least 2 samples were kept."""
+        _check_length(self.samples, self.source)
 
 
 def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: str) -> Signal:
@@ -729,7 +1004,8 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
         On unknown or ambiguous columns, or when no time column or rate is known.
     DataError
         On no data rows, bad cells (unless dropped or interpolated), times that do
-        not strictly increase, or fewer than 2 samples. Messages give 1-based rows.
+        not strictly increase, or fewer than 2 samples. Messages give 1-based rows;
+        the first bad row wins (see :class:`SampleBuilder`).
 
     Warns
     -----
@@ -741,24 +1017,14 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
         raise InputError(f"{source} has no columns")
     if len(frame) == 0:
         raise DataError(f"{source} has a header but no data rows")
-    frame = frame.set_axis(_unique_names(frame.columns), axis=1)
-    names = list(frame.columns)
-    numeric = {n for n in names if _is_number_column(frame[n])}
-    signal_name, time_name = choose_columns(names, request, numeric=numeric, source=source)
-    notes = []
-    ignored = _find_time_column(names) if request.rate is not None else None
-    if ignored is not None and ignored != signal_name:
-        notes.append(f"ignored time column {ignored!r} because a sample rate was given")
-    t, time_notes = _times(frame, time_name, request)
-    y = _signal_values(frame[signal_name], name=signal_name, source=source)
-    s = _Samples(t, y, np.arange(1, len(frame) + 1))
-    notes += time_notes
-    notes += _apply_nan_policy(s, frame, (time_name, signal_name), request, source)
-    _check_length(s, source)
-    _check_increasing(s, source)
+    builder = SampleBuilder(request, source=source)
+    s = builder.add_frame(frame, whole=True)
+    _check_length(s.t.size, source)
+    notes = builder.notes
     if request.nan == "interpolate":
         notes += _interpolate_gaps(s, source)
-        _check_length(s, source)
+        _check_length(s.t.size, source)
     notes += _timing(s, request, source)
     t, y = check_samples(s.t, s.y)
-    return Signal(t, y, signal_name, time_name, source, tuple(notes))
+    assert builder.signal_name is not None
+    return Signal(t, y, builder.signal_name, builder.time_name, source, tuple(notes))

@@ -1,15 +1,33 @@
 """Incremental CSV reading for ``analyze --stream``: bounded memory, no waiting for EOF.
 
 Reads whatever the input has (``os.read`` returns what is available, blocking
-only when nothing is), parses the complete lines into a chunk, and tells the
-caller whether more input is ready so output is flushed exactly when the input
-goes quiet, not after every line.
+only when nothing is), turns the complete lines into a chunk of samples, and
+tells the caller whether more input is ready so output is flushed exactly when
+the input goes quiet, not after every line.
+
+A stream gives the same samples, notes and errors as the offline reader
+(:mod:`vibtool.readers.csv` and :func:`vibtool.timeseries.signal_from_frame`)
+because it shares their code: the header, delimiter and names come from
+:func:`~vibtool.readers.csv.read_dialect` (leading blank and ``#`` comment lines
+skipped), rows are parsed by :meth:`~vibtool.readers.csv.Dialect.read`, and a
+:class:`~vibtool.timeseries.SampleBuilder` converts times, applies the NaN policy
+and checks that times strictly increase across the whole stream. What offline
+decides from whole columns (the time unit ``auto`` stands for, which column is
+the one numeric signal, whether a column is text) the stream decides from its
+first :data:`WARMUP_ROWS` rows (or all rows, if the input ends sooner), exactly
+as offline would on those rows; it decides sooner only when more rows cannot
+change the answer: every cell so far a plain finite number, the signal column
+named (or the only candidate), and the time unit given, written in the time
+column's name, or seconds because a time has a fractional part.
+
+Blocks of plain numbers (no quotes, every line with the header's number of
+fields) are parsed by ``numpy.loadtxt``, which reads each cell exactly as the
+offline parser does; any other block goes through the offline parser itself.
 """
 
 from __future__ import annotations
 
 import io
-import math
 import os
 import re
 import select
@@ -19,16 +37,34 @@ from typing import BinaryIO
 import numpy as np
 
 from ..errors import DataError, InputError
-from ..timeseries import SignalRequest, choose_columns, parse_time_unit, unit_from_name
+from ..timeseries import SampleBuilder, SignalRequest, header_columns, unit_from_name
+from .csv import (
+    SNIFF_LINES,
+    Dialect,
+    decode,
+    find_header,
+    header_delimiters,
+    is_blank,
+    no_header_error,
+    read_dialect,
+)
+from .parquet import MAGIC as PARQUET_MAGIC
 
-__all__ = ["CsvStream"]
+__all__ = ["BLOCK_BYTES", "WARMUP_ROWS", "CsvStream"]
 
+#: Bytes asked of the input per read.
 BLOCK_BYTES = 1 << 16
-_DELIMITERS = (",", ";", "\t", "|")
+#: Rows read before deciding what offline decides from whole columns (see the module).
+WARMUP_ROWS = 256
+# Integers from this size on are not all exact in float64.
+_EXACT_FLOAT_INTS = 2.0**53
+_UNNAMED = re.compile(r"^Unnamed: \d+$")
 
 
 class CsvStream:
     """Chunks of ``(t, y)`` from a CSV byte stream with a header row.
+
+    Leading blank lines and lines starting with ``#`` are skipped, as offline.
 
     Parameters
     ----------
@@ -39,6 +75,22 @@ class CsvStream:
         whole log and is refused).
     source : str
         Name for messages.
+
+    Attributes
+    ----------
+    dialect : Dialect
+        Delimiter and column names, from the header.
+    names : list of str
+        Column names from the header.
+    notes : list of str
+        What offline would note (time unit guessed, rows dropped, ...), complete
+        once :meth:`chunks` is exhausted.
+
+    Raises
+    ------
+    InputError
+        If the input is Parquet or binary, empty or only comments, or names a
+        column the header does not have.
     """
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
@@ -47,199 +99,298 @@ class CsvStream:
         self._fd = raw.fileno()
         self._request = request
         self.source = source
-        self._partial = b""
+        self._buf = b""
         self._eof = False
-        self._row = 0  # data rows read, for messages (1-based when reported)
-        self._k = 0  # samples emitted, for times made from --rate
-        self._first_lines = self._read_header()
-        names = [n.strip().strip('"').strip() for n in _split(self._header, self.delimiter)]
-        self.names = names
-        self.signal_name, self.time_name = choose_columns(
-            names, request, numeric=None, source=source
-        )
-        self._si = names.index(self.signal_name)
-        self._ti = None if self.time_name is None else names.index(self.time_name)
-        self._unit = request.time_unit
-        self.notes: list[str] = []
+        self._builder = SampleBuilder(request, source=source)
+        self._cols: tuple[int, ...] | None = None  # fields numpy reads, once decided
+        self.dialect = self._read_header()
+        self.delimiter = self.dialect.delimiter
+        self.names = list(self.dialect.names)
+        self._signal, self._time = header_columns(self.names, request, source=source)
+
+    # -- what was decided ------------------------------------------------------
+    @property
+    def signal_name(self) -> str | None:
+        """The signal column (None until the first chunk if it had to be picked)."""
+        return self._builder.signal_name if self._builder.started else self._signal
+
+    @property
+    def time_name(self) -> str | None:
+        """The time column; None when times come from ``--rate``."""
+        return self._builder.time_name if self._builder.started else self._time
+
+    @property
+    def notes(self) -> list[str]:
+        """How the data were read, as the offline reader says it."""
+        return self._builder.notes
 
     # -- raw input -------------------------------------------------------------
-    def _read_lines(self) -> list[bytes]:
-        """The complete lines of the next block of input ([] at end of input)."""
-        while not self._eof:
-            block = os.read(self._fd, BLOCK_BYTES)
-            if not block:
-                self._eof = True
-                tail, self._partial = self._partial, b""
-                return [tail] if tail.strip() else []
-            data = self._partial + block
-            cut = data.rfind(b"\n") + 1
-            self._partial = data[cut:]
-            if cut:
-                return data[:cut].splitlines()
-        return []
+    def _fill(self) -> None:
+        """Read what the input has into the buffer; at its end, close the last line."""
+        if self._eof:
+            return
+        block = os.read(self._fd, BLOCK_BYTES)
+        if block:
+            self._buf += block
+            return
+        self._eof = True
+        if self._buf and not self._buf.endswith(b"\n"):
+            self._buf += b"\n"
 
-    def _read_header(self) -> list[bytes]:
+    def _take_lines(self) -> bytes:
+        """Remove and return the complete lines at the start of the buffer."""
+        cut = self._buf.rfind(b"\n") + 1
+        block, self._buf = self._buf[:cut], self._buf[cut:]
+        return block
+
+    def _read_header(self) -> Dialect:
+        while len(self._buf) < len(PARQUET_MAGIC) and not self._eof:
+            self._fill()
+        if self._buf.startswith(PARQUET_MAGIC):
+            raise InputError(f"{self.source} is Parquet; --stream reads CSV: run without --stream")
+        if b"\x00" in self._buf[:4096]:
+            raise InputError(f"{self.source} is not text; --stream reads CSV")
+        if self._buf.startswith(b"\xef\xbb\xbf"):
+            self._buf = self._buf[3:]
         while True:
-            lines = self._read_lines()
-            if not lines and self._eof:
-                raise InputError(f"{self.source} is empty: expected a CSV header row")
-            for i, line in enumerate(lines):
-                text = line.decode("utf-8", "replace").strip().lstrip("\ufeff")
-                if text and not text.startswith("#"):
-                    self._header = text
-                    self.delimiter = _sniff_delimiter(text)
-                    return lines[i + 1 :]
+            # Lines end at "\n" only, as offline (a lone "\r" stays in its line).
+            lines = [line + b"\n" for line in self._buf.split(b"\n")[:-1]]
+            texts = [decode(line) for line in lines]
+            start = find_header(texts)
+            if start is not None:
+                after = texts[start + 1 :]
+                enough = sum(1 for a in after if not is_blank(a)) >= SNIFF_LINES
+                # Only a header with several candidate delimiters needs lines after it.
+                if enough or self._eof or len(header_delimiters(texts[start])) <= 1:
+                    dialect = read_dialect(texts[start], after)
+                    skip = sum(len(line) for line in lines[: start + (not dialect.headerless)])
+                    self._buf = self._buf[skip:]
+                    return dialect
+            if self._eof:
+                raise no_header_error(self.source, comments=any(t.strip() for t in texts))
+            self._fill()
 
     def pending(self) -> bool:
         """True when more input can be read right now without waiting."""
+        if b"\n" in self._buf:
+            return True
         if self._eof:
             return False
         ready, _, _ = select.select([self._fd], [], [], 0)
         return bool(ready)
 
-    # -- parsing ---------------------------------------------------------------
+    # -- chunks ----------------------------------------------------------------
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty)."""
-        lines = self._first_lines
+        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty).
+
+        Raises
+        ------
+        InputError, DataError
+            As the offline reader would for the same rows (row numbers count data
+            rows from 1), when the stream reaches them.
+        """
+        pos = rows = 0  # the complete lines scanned so far hold this many rows
+        undecided = True  # False once the first rows cannot decide early
         while True:
-            if lines:
-                yield self._parse(lines)
-            if self._eof:
-                if self._row == 0:
-                    raise DataError(f"{self.source} has a header but no data rows")
-                return
-            lines = self._read_lines()
+            grew = False
+            while rows < WARMUP_ROWS:
+                end = self._buf.find(b"\n", pos)
+                if end < 0:
+                    break
+                rows += not _blank(self._buf[pos:end])
+                pos, grew = end + 1, True
+            if rows >= WARMUP_ROWS or self._eof:
+                break
+            if grew and rows and undecided:
+                decided, _ = self._decided_by(self._buf[:pos])
+                if decided:
+                    break
+                # Rows that are not all plain numbers stay so as more arrive.
+                undecided = decided is not None
+            self._fill()
+        head, self._buf = self._buf[:pos], self._buf[pos:]
+        if not rows:
+            raise DataError(f"{self.source} has a header but no data rows")
+        yield self._first(head)
+        while True:
+            block = self._take_lines()
+            if block:
+                yield self._block(block)
+            if self._eof and not self._buf:
+                break
+            self._fill()
+        self._builder.check_length()
 
-    def _parse(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
-        fast = self._parse_numeric(lines)
-        return fast if fast is not None else self._parse_lines(lines)
-
-    def _parse_numeric(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray] | None:
-        """All-numbers blocks (the usual case) parsed by numpy's C reader; else None.
-
-        Anything unusual (a NaN, a bad cell, a short row, a time that is not plain
-        seconds) returns None, and the line-by-line parser gives the exact message.
-        """
-        if self._ti is not None and self._unit != "s":
-            return None
-        cols = (self._si,) if self._ti is None else (self._ti, self._si)
-        try:
-            table = np.loadtxt(
-                io.BytesIO(b"\n".join(lines)), delimiter=self.delimiter, usecols=cols,
-                dtype=np.float64, ndmin=2, comments=None, encoding="utf-8",
+    def _first(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+        """The first rows: they decide columns and unit, as offline would on them."""
+        b = self._builder
+        decided, fast = self._decided_by(block)
+        if decided and fast is not None and not any(_UNNAMED.match(n) for n in self.names):
+            # Names and numbers alone decide: no need for the table parser.
+            b.start_numbers(self.names, fast[0])
+            s = self._add_numbers(*fast)
+        else:
+            s = None
+        if s is None:
+            s = b.add_frame(self.dialect.read(decode(block), source=self.source))
+        if b.unit in ("s", "ms", "us", "ns") or b.time_name is None:
+            assert b.signal_name is not None
+            names = self.names
+            self._cols = tuple(
+                names.index(n) for n in (b.time_name, b.signal_name) if n is not None
             )
-        except ValueError:
-            return None
-        if table.shape[0] != len(lines) or not np.isfinite(table).all():
-            return None
-        self._row += len(lines)
-        y = np.ascontiguousarray(table[:, -1])
-        if self._ti is None:
-            return self._times([], y.size), y
-        self._k += y.size
-        return np.ascontiguousarray(table[:, 0]), y
+        return s.t, s.y
 
-    def _parse_lines(self, lines: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
-        delim = self.delimiter
-        si, ti = self._si, self._ti
-        need = max(si, -1 if ti is None else ti) + 1
-        times: list[str] = []
-        values: list[float] = []
-        drop = self._request.nan == "drop"
-        for line in lines:
-            text = line.decode("utf-8", "replace")
-            parts = text.split(delim) if delim else text.split()
-            if len(parts) < need:
-                if not text.strip():
-                    continue
-                self._row += 1
-                raise DataError(
-                    f"{self.source}: row {self._row} has {len(parts)} fields, the header has "
-                    f"{len(self.names)}"
-                )
-            self._row += 1
-            try:
-                y = float(parts[si])
-            except ValueError:
-                y = math.nan
-                if parts[si].strip() and not drop:
-                    raise DataError(
-                        f"{self.source}: row {self._row}: {self.signal_name!r} value "
-                        f"{parts[si].strip()!r} is not a number"
-                    ) from None
-            if y - y != 0.0:  # NaN or inf
-                if drop:
-                    continue
-                raise DataError(
-                    f"{self.source}: row {self._row}: {self.signal_name!r} value "
-                    f"{parts[si].strip() or '(empty)'!r} is not finite; pass --nan drop to skip "
-                    f"such rows"
-                )
-            values.append(y)
-            if ti is not None:
-                times.append(parts[ti].strip())
-        y = np.array(values, dtype=np.float64)
-        return self._times(times, y.size), y
+    def _block(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+        b = self._builder
+        fast = self._numbers(block, self._cols)
+        s = None if fast is None else self._add_numbers(*fast)
+        if s is None:
+            frame = self.dialect.read(
+                decode(block),
+                source=self.source,
+                first_row=b.rows + 1,
+                drop_empty=False,
+                columns=[n for n in (b.time_name, b.signal_name) if n is not None],
+            )
+            s = b.add_frame(frame)
+        return s.t, s.y
 
-    def _plain_seconds(self, seconds: np.ndarray) -> bool:
-        """Whether ``auto`` means seconds for this column, decided without pandas.
+    def _add_numbers(self, t: np.ndarray | None, y: np.ndarray):
+        """Add plain numbers to the samples; None if the times need their text.
 
-        Auto reads fractional numbers as seconds unless the column name carries a
-        unit; whole numbers need the integer heuristics of :func:`parse_time_unit`.
+        (Integers of 2**53 and more in ms, us or ns are exact only as text.)
         """
-        return (
-            unit_from_name(self.time_name) is None
-            and bool(np.isfinite(seconds).all())
-            and not bool(np.all(seconds == np.round(seconds)))
+        b = self._builder
+        if t is not None and b.unit != "s" and t.size and np.max(np.abs(t)) >= _EXACT_FLOAT_INTS:
+            return None
+        return b.add_numbers(t, y)
+
+    def _decided_by(
+        self, block: bytes
+    ) -> tuple[bool | None, tuple[np.ndarray | None, np.ndarray] | None]:
+        """Whether these first rows decide what the warm-up would (see the module).
+
+        Returns ``(decided, numbers)``: ``decided`` is None when the rows are not
+        all plain numbers, which more rows cannot change; ``numbers`` are theirs.
+        """
+        others = [n for n in self.names if n != self._time]
+        signal = self._signal or (others[0] if len(others) == 1 else None)
+        if signal is None:
+            return None, None
+        names = self.names
+        cols = tuple(names.index(n) for n in (self._time, signal) if n is not None)
+        fast = self._numbers(block, cols)
+        if fast is None:
+            return None, None
+        t, _ = fast
+        if t is None or self._request.time_unit != "auto":
+            return True, fast
+        assert self._time is not None
+        named = unit_from_name(self._time) is not None
+        return named or bool(np.any(t != np.round(t))), fast
+
+    def _numbers(
+        self, block: bytes, cols: tuple[int, ...] | None
+    ) -> tuple[np.ndarray | None, np.ndarray] | None:
+        """``(times or None, values)`` of a block of plain finite numbers, else None.
+
+        Plain: balanced quotes on every line (and then only numbers), no lone
+        carriage returns, no blank lines, exactly the header's number of fields on
+        every line, every used cell a finite number (decimal commas allowed where
+        offline allows them).
+        """
+        if cols is None:
+            return None
+        if self.dialect.decimal_comma and b"," in block:
+            # Offline reads a cell such as 0,25 as 0.25 when it is no number as it
+            # stands; no number has a comma, and two commas make none either way.
+            block = block.replace(b",", b".")
+        if b"\r" in block and block.count(b"\r") != block.count(b"\r\n"):
+            return None
+        lines = block.count(b"\n")
+        fields = len(self.names)
+        delimiter = self.dialect.delimiter
+        quoted = b'"' in block
+        if quoted and not _even_per_line(block, ord('"'), lines):
+            return None  # a quoted cell would run over a line end
+        if delimiter is None or quoted:
+            # Every field must then be a number: numpy insists on the same number
+            # of fields on every line only when it reads them all.
+            columns = _read_all(block, delimiter, fields, quoted, lines)
+            if columns is None:
+                return None
+            columns = [columns[:, k] for k in cols]
+        else:
+            columns = _read_some(block, delimiter, fields, cols, lines)
+            if columns is None:
+                return None
+        if not all(np.isfinite(c).all() for c in columns):
+            return None
+        values = np.ascontiguousarray(columns[-1])
+        times = np.ascontiguousarray(columns[0]) if len(cols) == 2 else None
+        return times, values
+
+
+def _read_all(
+    block: bytes, delimiter: str | None, fields: int, quoted: bool, lines: int
+) -> np.ndarray | None:
+    """Every field of every line as float64, or None."""
+    try:
+        table = np.loadtxt(
+            io.BytesIO(block),
+            delimiter=delimiter,
+            dtype=np.float64,
+            ndmin=2,
+            comments=None,
+            encoding=None,
+            quotechar='"' if quoted else None,
         )
-
-    def _times(self, texts: list[str], n: int) -> np.ndarray:
-        if self._ti is None:
-            rate = self._request.rate
-            if rate is None:
-                raise InputError("no time column: pass --time NAME or --rate HZ")
-            t = np.arange(self._k, self._k + n) / rate
-            self._k += n
-            return t
-        self._k += n
-        if not texts:
-            return np.empty(0)
-        if self._unit in ("s", "auto"):
-            # plain seconds: Python's float() is the correctly rounded parse the
-            # offline reader does too, without a pandas call per chunk
-            try:
-                seconds = np.array([float(x) for x in texts], dtype=np.float64)
-            except ValueError:
-                seconds = None  # let parse_time_unit name the bad row
-            if seconds is not None and (self._unit == "s" or self._plain_seconds(seconds)):
-                self._unit = "s"
-                return seconds
-        import pandas as pd
-
-        first_row = self._row - len(texts)
-        try:
-            seconds, unit, note = parse_time_unit(
-                pd.Series(texts), self._unit, name=self.time_name, strict=True
-            )
-        except DataError as exc:
-            raise DataError(f"{self.source}: {_shift_rows(str(exc), first_row)}") from None
-        if self._unit == "auto":
-            self._unit = unit
-            if note:
-                self.notes.append(note)
-        return seconds
+    except ValueError:
+        return None
+    return table if table.shape == (lines, fields) else None
 
 
-def _shift_rows(message: str, offset: int) -> str:
-    """Renumber 'row N' of a chunk-relative message to the row in the whole stream."""
-    return re.sub(r"row (\d+)", lambda m: f"row {int(m.group(1)) + offset}", message)
+def _read_some(
+    block: bytes, delimiter: str, fields: int, cols: tuple[int, ...], lines: int
+) -> list[np.ndarray] | None:
+    """Fields ``cols`` of every line as float64, if every line has ``fields`` fields."""
+    # The total count of delimiters is right and (reading the last field too)
+    # no line has fewer than ``fields``: then none has more.
+    if block.count(delimiter.encode()) != lines * (fields - 1):
+        return None
+    last = [] if fields - 1 in cols else [fields - 1]
+    dtype = [(f"f{k}", np.float64) for k in range(len(cols))] + [("last", "S1")] * len(last)
+    try:
+        table = np.loadtxt(
+            io.BytesIO(block),
+            delimiter=delimiter,
+            usecols=[*cols, *last],
+            dtype=dtype,
+            ndmin=1,
+            comments=None,
+            encoding=None,
+            quotechar=None,
+        )
+    except ValueError:
+        return None
+    if table.shape[0] != lines:
+        return None
+    return [table[f"f{k}"] for k in range(len(cols))]
 
 
-def _sniff_delimiter(header: str) -> str | None:
-    counts = {d: header.count(d) for d in _DELIMITERS}
-    best = max(counts, key=counts.get)
-    return best if counts[best] else None
+def _per_line(block: bytes, mark: int) -> np.ndarray:
+    """How many bytes ``mark`` each line of ``block`` (complete lines) holds."""
+    arr = np.frombuffer(block, dtype=np.uint8)
+    at = np.flatnonzero(arr == mark)
+    return np.diff(np.searchsorted(at, np.flatnonzero(arr == 10)), prepend=0)
 
 
-def _split(text: str, delimiter: str | None) -> list[str]:
-    return text.split(delimiter) if delimiter else text.split()
+def _even_per_line(block: bytes, mark: int, lines: int) -> bool:
+    """Whether every line of ``block`` holds an even number of bytes ``mark``."""
+    return not np.any(_per_line(block, mark) % 2)
+
+
+def _blank(line: bytes) -> bool:
+    """A line the CSV parser skips (see :func:`vibtool.readers.csv.is_blank`)."""
+    return not line.strip(b" \t\r\n")
