@@ -266,7 +266,7 @@ def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
 
     with atomic_output(output, overwrite=force) as tmp:
         tmp.write_text(text, encoding="utf-8")
-    click.echo(f"wrote {output}", err=True)
+    _tell(f"wrote {output}")
     return 0
 
 
