@@ -4,23 +4,31 @@ The time-domain vibration observer and controller of Lecours, Otis, Belzile
 and Gosselin (Mechatronics, 2016) as a library and a command-line tool.
 """
 
+from ._version import __version__ as __version__
 from .config import PRESETS, ObserverConfig, load_config, preset
 from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
-from .observer import ObserverResult, control_ratio, observe
-from .windows import WindowSizes, sample_period, window_sizes
 
-__version__ = "0.1.0"
+# numpy (observer, windows) and numba (streaming) load on first use, so that
+# `import vibtool` and `vibtool --help` stay fast
+_LAZY = {
+    "ObserverResult": "observer",
+    "control_ratio": "observer",
+    "observe": "observer",
+    "StreamChunk": "streaming",
+    "StreamingObserver": "streaming",
+    "WindowSizes": "windows",
+    "sample_period": "windows",
+    "window_sizes": "windows",
+}
 
-_LAZY = {"StreamChunk": "streaming", "StreamingObserver": "streaming"}
 
-
-def __getattr__(name: str):
-    # the streaming module loads numba; keep `import vibtool` (and --help) fast
+def __getattr__(name: str) -> object:
     if name in _LAZY:
         import importlib
 
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "PRESETS",

@@ -18,14 +18,14 @@ from typing import BinaryIO
 from .config import ObserverConfig
 from .errors import DataError, InputError
 from .fileio import atomic_outputs, check_output_path
-from .observer import TIMELINE_COLUMNS, ObserverResult, observe
+from .observer import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, observe
 from .summary import Summary, SummaryBuilder, summarize
 from .timeseries import SignalRequest
 from .writers import format_for_path, open_writer
 
 __all__ = ["AnalysisReport", "OutputPlan", "analyze_log", "analyze_stream", "plan_outputs"]
 
-EXTREMA_COLUMNS = ("time", "value", "kind")
+
 
 
 @dataclass(frozen=True)
@@ -95,7 +95,7 @@ def plan_outputs(
     from .plotting import plot_format
 
     to_file = output is not None and output != "-"
-    if output is not None and to_file:
+    if to_file:
         fmt = fmt or format_for_path(output)
         if fmt == "table":
             raise InputError("--format table is for the terminal; write csv, json or parquet")
@@ -107,7 +107,7 @@ def plan_outputs(
         if stream:
             raise InputError("--plot needs the whole log; run without --stream to plot")
         plot_format(plot)
-    plan = OutputPlan(fmt, Path(output) if output is not None and to_file else None,
+    plan = OutputPlan(fmt, Path(output) if to_file else None,
                       Path(extrema) if extrema else None, Path(plot) if plot else None,
                       overwrite)
     _check_distinct(source, plan)
@@ -166,22 +166,26 @@ def analyze_log(
             with open(temps["timeline"], "wb") as out:
                 _write_all(out, plan.timeline_format, columns)
         if "extrema" in temps:
-            ext = result.extrema_frame()
             with open(temps["extrema"], "wb") as out:
-                _write_all(out, format_for_path(files["extrema"]),
-                           {c: ext[c].to_numpy() for c in EXTREMA_COLUMNS})
+                _write_all(out, format_for_path(files["extrema"]), result.extrema_columns())
         if "plot" in temps:
-            from .plotting import plot_format
+            from .plotting import plot_format, plot_result
 
-            result.plot(temps["plot"], overwrite=True, file_format=plot_format(files["plot"]))
+            plot_result(result).savefig(temps["plot"], format=plot_format(files["plot"]))
     if plan.timeline is None and plan.timeline_format != "table":
         _write_all(stdout or sys.stdout.buffer, plan.timeline_format, columns)
     return AnalysisReport(summarize(result), signal.notes, result)
 
 
+#: Rows formatted at a time when writing a whole timeline (bounds the text in memory).
+WRITE_ROWS = 1 << 16
+
+
 def _write_all(out: BinaryIO, fmt: str, columns: dict) -> None:
     writer = open_writer(fmt, out, list(columns))
-    writer.write(columns)
+    rows = len(next(iter(columns.values())))
+    for start in range(0, rows, WRITE_ROWS):
+        writer.write({k: v[start : start + WRITE_ROWS] for k, v in columns.items()})
     writer.close()
 
 
@@ -202,14 +206,16 @@ def analyze_stream(
     the first ``warmup`` samples are held back to measure ``T_s``.
     """
     from .pipeline import DEFAULT_WARMUP, observe_chunks
+    from .readers import STDIN_NAME, open_input
     from .readers.csv_stream import CsvStream
 
     if request.resample:
         raise InputError("--resample needs the whole log; run without --stream to resample")
     stdout = stdout or sys.stdout.buffer
     with contextlib.ExitStack() as stack:
-        raw = sys.stdin.buffer if str(source) == "-" else stack.enter_context(_open(source))
-        reader = CsvStream(raw, request, source="<stdin>" if str(source) == "-" else str(source))
+        stdin = str(source) == "-"
+        raw = open_input(source) if stdin else stack.enter_context(open_input(source))
+        reader = CsvStream(raw, request, source=STDIN_NAME if stdin else str(source))
         temps = stack.enter_context(atomic_outputs(plan.files(), overwrite=plan.overwrite))
         out = stack.enter_context(open(temps["timeline"], "wb")) if plan.timeline else stdout
         writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
@@ -236,14 +242,3 @@ def analyze_stream(
         if builder is None:
             raise DataError(f"{reader.source} has no data rows")
     return AnalysisReport(builder.summary(), tuple(reader.notes))
-
-
-def _open(path: str | Path) -> BinaryIO:
-    try:
-        return open(path, "rb")
-    except FileNotFoundError:
-        raise InputError(f"input file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise InputError(f"input {str(path)!r} is a directory, not a log file") from None
-    except OSError as exc:
-        raise InputError(f"cannot open {str(path)!r}: {exc.strerror}") from None

@@ -13,7 +13,7 @@ import warnings
 
 import click
 
-from . import __version__
+from ._version import __version__
 from .errors import VibtoolError, VibtoolWarning
 
 EXIT_FAIL_ABOVE = 1

@@ -30,6 +30,12 @@ __all__ = [
 ]
 
 TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
+EXTREMA_COLUMNS = ("time", "value", "kind")
+
+
+def extrema_columns(time: np.ndarray, value: np.ndarray, kind: np.ndarray) -> dict[str, np.ndarray]:
+    """Extrema as the columns ``time,value,kind``, kind spelt ``max`` or ``min``."""
+    return {"time": time, "value": value, "kind": np.where(kind > 0, "max", "min")}
 
 
 def control_ratio(index: np.ndarray | float, v_min: float, v_max: float, eta_min: float):
@@ -129,18 +135,16 @@ class ObserverResult:
         """Sample numbers of the detected extrema, in time order."""
         return np.flatnonzero(self.kind)
 
+    def extrema_columns(self) -> dict[str, np.ndarray]:
+        """Detected extrema as columns ``time,value,kind`` (kind ``max``/``min``)."""
+        k = self.extrema_indices()
+        return extrema_columns(self.time[k], self.value[k], self.kind[k])
+
     def extrema_frame(self) -> pd.DataFrame:
         """Detected extrema as a DataFrame ``time,value,kind`` (kind ``max``/``min``)."""
         import pandas as pd
 
-        k = self.extrema_indices()
-        return pd.DataFrame(
-            {
-                "time": self.time[k],
-                "value": self.value[k],
-                "kind": np.where(self.kind[k] > 0, "max", "min"),
-            }
-        )
+        return pd.DataFrame(self.extrema_columns())
 
     def plot(self, path=None, **kwargs):
         """Draw the signal with extrema, the index with V_min/V_max, and eta.

@@ -17,7 +17,7 @@ import numpy as np
 
 from .config import ObserverConfig
 from .errors import VibtoolWarning
-from .observer import check_samples
+from .observer import TIMELINE_COLUMNS, check_samples, extrema_columns
 from .streaming import StreamingObserver
 from .timeseries import JITTER_TOLERANCE
 from .windows import sample_period as median_period
@@ -44,13 +44,11 @@ class TimelineChunk:
 
     def columns(self) -> dict[str, np.ndarray]:
         """The rows as the timeline's columns ``time,value,index_raw,index,eta``."""
-        return {"time": self.time, "value": self.value, "index_raw": self.index_raw,
-                "index": self.index, "eta": self.eta}
+        return {name: getattr(self, name) for name in TIMELINE_COLUMNS}
 
     def extrema_columns(self) -> dict[str, np.ndarray]:
         """Extrema as columns ``time,value,kind`` (kind ``max``/``min``)."""
-        kinds = np.where(self.extrema_kind > 0, "max", "min")
-        return {"time": self.extrema_time, "value": self.extrema_value, "kind": kinds}
+        return extrema_columns(self.extrema_time, self.extrema_value, self.extrema_kind)
 
 
 class _Online:

@@ -1,8 +1,8 @@
 """The streaming observer: one sample or one chunk at a time, constant memory.
 
 :class:`StreamingObserver` holds the state of the observer between calls (the
-last ``2h + 1`` samples, the extremum pairs of the wide window, the rate
-limiter's output), in the spirit of ``scipy.signal.lfilter``'s ``zi``/``zf``.
+narrow window's monotonic deques and last ``h + 1`` samples, the extremum pairs
+of the wide window, the rate limiter's output), in the spirit of ``scipy.signal.lfilter``'s ``zi``/``zf``.
 It reuses the previous window's results (section 3.3 of the paper): each new
 sample decides one candidate extremum and updates the index in O(1) amortised
 work, instead of rescanning the wide window.

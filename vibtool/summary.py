@@ -9,7 +9,7 @@ import numpy as np
 
 from .observer import ObserverResult
 
-__all__ = ["Summary", "SummaryBuilder", "eta_spans", "summarize"]
+__all__ = ["Summary", "SummaryBuilder", "summarize"]
 
 
 @dataclass(frozen=True)
@@ -76,13 +76,6 @@ class Summary:
         else:
             lines.append("eta < 1       never (the controller would not act)")
         return "\n".join(lines) + "\n"
-
-
-def eta_spans(time: np.ndarray, eta: np.ndarray) -> tuple[tuple[float, float], ...]:
-    """``(first, last)`` sample times of each run of consecutive samples with ``eta < 1``."""
-    builder = SummaryBuilder("value", 1.0)
-    builder.add(time, np.zeros_like(time), np.zeros_like(time), eta, np.empty(0))
-    return builder.spans()
 
 
 class SummaryBuilder:

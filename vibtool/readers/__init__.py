@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "HEAD_BYTES",
+    "open_input",
     "Reader",
     "TableReader",
     "read_signal",
@@ -92,6 +93,18 @@ def _check_file(path: Path) -> bytes:
     if not head:
         raise InputError(f"{str(path)!r} is empty")
     return head
+
+
+def open_input(source: str | Path) -> BinaryIO:
+    """Open a log for reading as bytes, with the same checks and messages as :func:`read_signal`.
+
+    ``"-"`` is standard input (not checked: it may not have arrived yet).
+    """
+    if str(source) == "-":
+        return sys.stdin.buffer
+    path = Path(source)
+    _check_file(path)
+    return path.open("rb")
 
 
 def _stdin() -> tuple[BinaryIO, Reader]:
