@@ -57,5 +57,5 @@ def test_jitter_warns_once():
     t, y = signal(600, 2)
     t = t.copy()
     t[100::50] += 0.0003
-    with pytest.warns(vibtool.VibtoolWarning, match="irregular sampling"):
+    with pytest.warns(vibtool.VibtoolWarning, match="sample times are irregular"):
         list(observe_chunks(split(t, y, [50, 150, 400]), CONFIG, sample_period=0.002))

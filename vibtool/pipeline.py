@@ -19,7 +19,7 @@ from .config import ObserverConfig
 from .errors import VibtoolWarning
 from .observer import TIMELINE_COLUMNS, check_samples, extrema_columns
 from .streaming import StreamingObserver
-from .timeseries import JITTER_TOLERANCE
+from .timeseries import JITTER_TOLERANCE, jitter_message
 from .windows import sample_period as median_period
 
 __all__ = ["TimelineChunk", "observe_chunks"]
@@ -79,14 +79,14 @@ class _Online:
         if self.jitter_warned or t.size == 0:
             return
         steps = np.diff(np.concatenate((self.hist_t[-1:], t)))
-        if steps.size and np.max(np.abs(steps - self.ts)) > JITTER_TOLERANCE * self.ts:
-            worst = float(steps[np.argmax(np.abs(steps - self.ts))])
-            warnings.warn(
-                f"irregular sampling: a step of {worst!r} s differs from T_s = {self.ts!r} s "
-                f"by more than {JITTER_TOLERANCE:.0%}; run without --stream and with "
-                f"--resample to put the log on a uniform grid",
-                VibtoolWarning, stacklevel=2,
-            )
+        if not steps.size:
+            return
+        k = int(np.argmax(np.abs(steps - self.ts)))
+        if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
+            fix = "run without --stream and with --resample to put the log on a uniform grid"
+            warnings.warn(jitter_message("stream", f"at t = {float(t[max(k - 1, 0)])!r} s",
+                                         float(steps[k]), self.ts, fix),
+                          VibtoolWarning, stacklevel=2)
             self.jitter_warned = True
 
 

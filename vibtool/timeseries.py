@@ -37,6 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "JITTER_TOLERANCE",
+    "jitter_message",
     "NAN_POLICIES",
     "SampleBuilder",
     "TIME_COLUMN_NAMES",
@@ -762,15 +763,19 @@ def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
     if request.resample:
         return [_resample(s, ts, worst)]
     if worst > JITTER_TOLERANCE * ts:
-        warnings.warn(
-            f"{source}: sample times are irregular: the step before row {row} is {step:.6g} s, "
-            f"{100 * worst / ts:.3g}% off the median step T_s = {ts:.6g} s (more than "
-            f"{100 * JITTER_TOLERANCE:g}%); the observer assumes a uniform rate, so pass "
-            f"--resample to interpolate onto a uniform grid",
-            VibtoolWarning,
-            stacklevel=3,
-        )
+        warnings.warn(jitter_message(source, f"before row {row}", step, ts,
+                                     "pass --resample to interpolate onto a uniform grid"),
+                      VibtoolWarning, stacklevel=3)
     return []
+
+
+def jitter_message(source: str, where: str, step: float, ts: float, fix: str) -> str:
+    """The warning for a step further than ``JITTER_TOLERANCE`` from ``T_s`` (offline and stream)."""
+    return (
+        f"{source}: sample times are irregular: the step {where} is {step:.6g} s, "
+        f"{100 * abs(step - ts) / ts:.3g}% off the sample period T_s = {ts:.6g} s (more than "
+        f"{100 * JITTER_TOLERANCE:g}%); the observer assumes a uniform rate, so {fix}"
+    )
 
 
 # --------------------------------------------------------------------------- assembly
