@@ -172,6 +172,19 @@ def output_options(func):
     default="error", show_default=True, help="What to do with NaN or missing values.",
 )
 @click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
+@click.option("--dedupe", is_flag=True,
+              help="Drop samples that repeat the previous time and value (logged twice).")
+@click.option(
+    "--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
+    show_default=True,
+    help="Bags and MCAP: time from header.stamp, or from when the message was logged "
+         "(auto: the header where the message has one).",
+)
+@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
+              "whose message types to assume [default: humble].")
+@click.option("--ros2-csv", "ros2_csv", metavar="TYPE",
+              help="The input is 'ros2 topic echo --csv' of this message type "
+                   "(e.g. geometry_msgs/msg/WrenchStamped); --signal names a field.")
 @observer_options
 @click.option(
     "--format", "fmt", type=click.Choice(["csv", "json", "parquet", "table"]),
@@ -190,7 +203,10 @@ def output_options(func):
 def analyze(log: str, **options) -> int:
     """Compute the vibration index and control ratio of a log.
 
-    FILE is CSV or Parquet; - reads CSV from stdin. Output is one row per
+    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or
+    its .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
+    /topic.field.path, e.g. /wrench.wrench.force.x, /joint_states.velocity[2]
+    or /joint_states.velocity[elbow_joint]. Output is one row per
     sample with columns time,value,index_raw,index,eta (s, signal units,
     index units, -): CSV when stdout is not a terminal, a summary when it is.
 
@@ -200,6 +216,9 @@ def analyze(log: str, **options) -> int:
       vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
       vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
       tail -f log.csv | vibtool analyze - --signal velocity --stream
+      vibtool analyze run.bag --signal /wrench.wrench.force.x
+      ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
+          --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
     """
     from .analysis import analyze_log, analyze_stream, plan_outputs
     from .timeseries import SignalRequest
@@ -208,6 +227,8 @@ def analyze(log: str, **options) -> int:
     request = SignalRequest(
         signal=options["signal"], time=options["time_column"], time_unit=options["time_unit"],
         rate=options["rate"], nan=options["nan_policy"], resample=options["resample"],
+        dedupe=options["dedupe"], time_source=options["time_source"],
+        ros_distro=options["ros_distro"], ros2_csv=options["ros2_csv"],
     )
     terminal = _stdout_is_terminal()
     plan = plan_outputs(
@@ -267,6 +288,38 @@ def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
     with atomic_output(output, overwrite=force) as tmp:
         tmp.write_text(text, encoding="utf-8")
     _tell(f"wrote {output}")
+    return 0
+
+
+@cli.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="FILE")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]),
+              help="Output format [default: text on a terminal, else json].")
+@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
+              "whose message types to assume [default: humble].")
+def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
+    """List what a log holds, to choose --signal.
+
+    For bags and MCAP: each topic with its type, message count, time span,
+    mean rate (Hz) and jitter, and its numeric field paths (arrays with their
+    lengths). For CSV and Parquet: columns, types, rows and rate.
+
+    \b
+    Examples:
+      vibtool topics run.bag
+      vibtool topics rosbag2_folder/ --format json | jq '.topics[].name'
+      vibtool topics log.csv
+    """
+    from .inventory import format_inventory, inventory
+
+    inv = inventory(log, ros_distro=ros_distro)
+    fmt = fmt or ("text" if _stdout_is_terminal() else "json")
+    if fmt == "json":
+        import json
+
+        click.echo(json.dumps(inv.to_dict(), indent=2, allow_nan=False))
+    else:
+        click.echo(format_inventory(inv), nl=False)
     return 0
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "NAN_POLICIES",
     "SampleBuilder",
     "TIME_COLUMN_NAMES",
+    "TIME_SOURCES",
     "TIME_UNITS",
     "Signal",
     "SignalRequest",
@@ -59,6 +60,9 @@ __all__ = [
 TIME_COLUMN_NAMES = ("time", "t", "timestamp", "stamp", "__time", "%time", "time_s", "seconds")
 TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
 NAN_POLICIES = ("error", "drop", "interpolate")
+#: Where message logs take a sample's time: ``header`` (``header.stamp``), ``log``
+#: (when the recorder logged it), or ``auto`` (the header where there is one).
+TIME_SOURCES = ("auto", "header", "log")
 #: A step further than this fraction of ``T_s`` from ``T_s`` counts as jitter.
 JITTER_TOLERANCE = 0.05
 
@@ -91,6 +95,17 @@ class SignalRequest:
         ``interpolate`` (signal values only; bad times can only be dropped).
     resample : bool
         Put the samples on a uniform grid by linear interpolation.
+    dedupe : bool
+        Drop a sample whose time and value repeat the previous one (a message
+        logged twice).
+    time_source : str
+        For message logs (bags, MCAP): one of :data:`TIME_SOURCES`.
+    ros_distro : str or None
+        For message logs without type definitions: the ROS distribution whose
+        message types to assume; None uses the default.
+    ros2_csv : str or None
+        A ROS 2 message type such as ``geometry_msgs/msg/WrenchStamped``: the
+        input is ``ros2 topic echo --csv`` output of that type (no header).
 
     Raises
     ------
@@ -105,8 +120,16 @@ class SignalRequest:
     rate: float | None = None
     nan: str = "error"
     resample: bool = False
+    dedupe: bool = False
+    time_source: str = "auto"
+    ros_distro: str | None = None
+    ros2_csv: str | None = None
 
     def __post_init__(self) -> None:
+        if self.time_source not in TIME_SOURCES:
+            raise InputError(
+                f"unknown time source {self.time_source!r}; use one of {', '.join(TIME_SOURCES)}"
+            )
         if self.time_unit not in TIME_UNITS:
             raise InputError(
                 f"unknown time unit {self.time_unit!r}; use one of {', '.join(TIME_UNITS)}"
