@@ -501,3 +501,57 @@ def test_odd_number_cells_read_alike(cells, block):
     with tempfile.TemporaryDirectory() as tmp:
         path = write(Path(tmp), "t;y\n" + "\n".join(rows) + "\n")
         assert_agree(path, SignalRequest(signal="y", nan="drop"), block)
+
+
+# --------------------------------------------------------------------------- duplicates
+
+
+@st.composite
+def logs_with_repeats(draw):
+    """A log whose rows are each written 1 to 3 times, some as plain numbers, some not."""
+    n = draw(st.integers(2, 120))
+    counts = draw(st.lists(st.integers(1, 3), min_size=n, max_size=n))
+    values = draw(st.lists(st.sampled_from([0.0, 1.5, -2.25, 7.0]), min_size=n, max_size=n))
+    quoted = draw(st.booleans())
+    warm = draw(st.booleans())  # past the warm-up: later rows go through numpy
+    rows = []
+    first = WARMUP_ROWS if warm else 0
+    for k in range(first):
+        rows.append((k * 0.002, 0.5))
+    for k, (count, y) in enumerate(zip(counts, values, strict=True)):
+        rows += [((first + k) * 0.002, y)] * count
+    cell = (lambda x: f'"{x!r}"') if quoted else repr
+    text = "t,y\n" + "".join(f"{cell(t)},{cell(y)}\n" for t, y in rows)
+    unique = first + n
+    return text, unique, sum(c - 1 for c in counts), draw(st.sampled_from([None, 1, 9, 300]))
+
+
+@given(logs_with_repeats())
+def test_dedupe_reads_alike_for_any_chunking(log):
+    text, unique, repeats, block = log
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write(Path(tmp), text)
+        off = assert_agree(path, SignalRequest(signal="y", dedupe=True), block)
+        plain = assert_agree(path, Y, block)
+    assert off[0] == "ok" and off[1].size == unique
+    assert np.all(np.diff(off[1]) > 0)
+    if repeats:
+        assert off[3][-1].startswith(f"dropped {repeats} repeated sample")
+        assert plain[0] == "error" and "pass --dedupe" in plain[2]
+    else:
+        assert plain[0] == "ok"
+
+
+@pytest.mark.parametrize("row", [2, WARMUP_ROWS, WARMUP_ROWS + 1, 700])
+def test_repeat_across_chunks_is_dropped_or_named_alike(tmp_path, row):
+    body = lines(1000).splitlines()
+    body.insert(row - 1, body[row - 2])
+    path = write(tmp_path, "t,y\n" + "\n".join(body) + "\n")
+    for block in (None, 1, 40, len("t,y\n") + sum(len(b) + 1 for b in body[: row - 1])):
+        off = assert_agree(path, SignalRequest(signal="y", dedupe=True), block)
+        assert off[1].size == 1000 and off[3] == [
+            f"dropped 1 repeated sample (--dedupe: the same time and value as the sample "
+            f"before; the first is row {row})"
+        ]
+        err = assert_agree(path, Y, block)
+        assert f"repeats at row {row}" in err[2] and "pass --dedupe" in err[2]

@@ -632,3 +632,85 @@ def test_drop_equals_manual_filter_and_interpolate_is_finite(data):
     inner = t[good[0] : good[-1] + 1]
     np.testing.assert_array_equal(filled.time, inner)
     np.testing.assert_allclose(filled.value, np.interp(inner, t[~bad], y[~bad]))
+
+
+# --------------------------------------------------------------------------- duplicates, gaps
+
+
+def test_dedupe_drops_exact_repeats_and_notes_them():
+    frame = pd.DataFrame({"t": [0.0, 0.1, 0.1, 0.1, 0.2, 0.3, 0.3], "y": [1, 2, 2, 2, 3, 4, 4.0]})
+    with pytest.raises(DataError) as info:
+        read(frame)
+    assert "repeats at row 3" in str(info.value) and "same value 2.0" in str(info.value)
+    assert "pass --dedupe" in str(info.value)
+    signal = read(frame, dedupe=True)
+    assert signal.time.tolist() == [0.0, 0.1, 0.2, 0.3]
+    assert signal.value.tolist() == [1.0, 2.0, 3.0, 4.0]
+    assert signal.notes == (
+        "dropped 3 repeated samples (--dedupe: the same time and value as the sample "
+        "before; the first is row 3)",
+    )
+
+
+def test_repeated_time_with_another_value_stays_an_error():
+    frame = pd.DataFrame({"t": [0.0, 0.1, 0.1, 0.2], "y": [1.0, 2.0, 5.0, 3.0]})
+    for dedupe in (False, True):
+        with pytest.raises(DataError) as info:
+            read(frame, dedupe=dedupe)
+        message = str(info.value)
+        assert "repeats at row 3" in message and "different value (2.0, then 5.0)" in message
+        assert "--dedupe drops only repeats" in message and "sort the log" in message
+
+
+def test_dedupe_keeps_a_repeated_value_at_a_new_time():
+    frame = pd.DataFrame({"t": [0.0, 0.1, 0.2], "y": [1.0, 1.0, 1.0]})
+    assert read(frame, dedupe=True).time.size == 3
+
+
+def test_dedupe_after_nan_drop_compares_kept_samples():
+    frame = pd.DataFrame({"t": [0.0, 0.1, np.nan, 0.1, 0.2], "y": [1.0, 2.0, 9.0, 2.0, 3.0]})
+    signal = read(frame, nan="drop", dedupe=True)
+    assert signal.time.tolist() == [0.0, 0.1, 0.2]
+    assert any("first is row 4" in n and "repeated" in n for n in signal.notes)
+
+
+def test_time_going_backwards_does_not_suggest_dedupe():
+    frame = pd.DataFrame({"t": [0.0, 0.2, 0.1], "y": [1.0, 2.0, 2.0]})
+    with pytest.raises(DataError, match="goes backwards at row 3") as info:
+        read(frame, dedupe=True)
+    assert "--dedupe" not in str(info.value)
+
+
+def test_gaps_are_counted_in_the_one_jitter_warning():
+    t = np.arange(100) * 0.01
+    t[40:] += 0.05  # a gap of 6 T_s before row 41
+    t[70:] += 0.01  # a gap of 2 T_s before row 71
+    frame = pd.DataFrame({"t": t, "y": np.ones(100)})
+    with pytest.warns(VibtoolWarning) as record:
+        read(frame)
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert "2 gaps (steps longer than 1.5 T_s" in message
+    assert "the largest is 0.06 s (6 T_s) before row 41 (0.45 s in)" in message
+    assert "the first before row 41" in message and "--resample to fill the gaps" in message
+
+
+def test_steps_up_to_one_and_a_half_periods_are_jitter_not_gaps():
+    t = np.arange(50) * 0.125  # binary fractions: the 1.5 T_s step is exact
+    t[20:] += 0.0625
+    with pytest.warns(VibtoolWarning) as record:
+        read(pd.DataFrame({"t": t, "y": np.ones(50)}))
+    message = str(record[0].message)
+    assert "gap" not in message and "the step before row 21 (2.5625 s in) is 0.1875 s" in message
+
+
+def test_one_gap_and_a_worse_short_step():
+    t = np.arange(60) * 0.01
+    t[10:] += 0.007  # 1.7 T_s before row 11: a gap, 0.7 T_s off
+    t[30:] -= 0.0099  # 0.01 T_s before row 31: not a gap, but 0.99 T_s off
+    with pytest.warns(VibtoolWarning) as record:
+        read(pd.DataFrame({"t": t, "y": np.ones(60)}))
+    message = str(record[0].message)
+    assert "1 gap (steps longer" in message and "0.017 s (1.7 T_s) before row 11" in message
+    assert "the first" not in message
+    assert re.search(r"the most irregular step is 0\.0001\d* s before row 31", message)

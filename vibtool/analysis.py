@@ -208,6 +208,7 @@ def analyze_stream(
     from .pipeline import DEFAULT_WARMUP, observe_chunks
     from .readers import STDIN_NAME, open_input
     from .readers.csv_stream import CsvStream
+    from .readers.ros2_csv import Ros2CsvStream
 
     if request.resample:
         raise InputError("--resample needs the whole log; run without --stream to resample")
@@ -215,7 +216,8 @@ def analyze_stream(
     with contextlib.ExitStack() as stack:
         stdin = str(source) == "-"
         raw = open_input(source) if stdin else stack.enter_context(open_input(source))
-        reader = CsvStream(raw, request, source=STDIN_NAME if stdin else str(source))
+        stream = Ros2CsvStream if request.ros2_csv is not None else CsvStream
+        reader = stream(raw, request, source=STDIN_NAME if stdin else str(source))
         temps = stack.enter_context(atomic_outputs(plan.files(), overwrite=plan.overwrite))
         out = stack.enter_context(open(temps["timeline"], "wb")) if plan.timeline else stdout
         writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))

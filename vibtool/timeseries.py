@@ -9,6 +9,14 @@ which is what the observer assumes.
 Row numbers in messages are 1-based data rows, the header not counted, so
 "row 57" is the 57th line of numbers in a CSV file.
 
+Real logs repeat and skip samples. A time that repeats with the same value is
+a message logged twice: an error that suggests ``--dedupe``, which drops such
+samples (and notes how many); a repeated time with another value stays an
+error. Steps longer than :data:`GAP_FACTOR` ``T_s`` are gaps, counted in the
+one jitter warning, which points to ``--resample``. In a PlotJuggler export
+(time column ``__time``) an empty signal cell means the topic had no sample
+in that row, which is skipped rather than treated as a missing value.
+
 The work is done by a :class:`SampleBuilder`, which ``analyze --stream``
 (:mod:`vibtool.readers.csv_stream`) feeds chunk by chunk: every cell is read
 on its own, so a stream gives the same samples as the whole table, and what
@@ -36,9 +44,12 @@ if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
+    "GAP_FACTOR",
+    "Gaps",
     "JITTER_TOLERANCE",
     "jitter_message",
     "NAN_POLICIES",
+    "PLOTJUGGLER_TIME",
     "SampleBuilder",
     "TIME_COLUMN_NAMES",
     "TIME_SOURCES",
@@ -65,6 +76,8 @@ NAN_POLICIES = ("error", "drop", "interpolate")
 TIME_SOURCES = ("auto", "header", "log")
 #: A step further than this fraction of ``T_s`` from ``T_s`` counts as jitter.
 JITTER_TOLERANCE = 0.05
+#: A step longer than this many ``T_s`` is a gap (samples missing), named in the warning.
+GAP_FACTOR = 1.5
 
 _DIVISORS = {"s": 1, "ms": 10**3, "us": 10**6, "ns": 10**9}
 # "time_ms", "t [us]", "stamp(ns)": a unit written in the name beats guessing.
@@ -72,6 +85,13 @@ _UNIT_IN_NAME = re.compile(r"(?:^|[^a-z0-9])(s|ms|us|µs|ns)[\])]?$")
 # Integers from this size on are not all exact in float64.
 _EXACT_FLOAT_INTS = 2.0**53
 _MAX_LISTED = 20
+# rostopic echo -p names fields "field.position0" for position[0].
+_FIELD_PREFIX = "field."
+_INDEX = re.compile(r"\[(\d+)\]")
+# "objectLeftFx (N)", "speed [m/s]": a unit in brackets at the end of a column name.
+_UNIT_SUFFIX = re.compile(r"\s*[(\[][^()\[\]]*[)\]]\s*$")
+#: The time column of a PlotJuggler CSV export: a row per sample of any topic.
+PLOTJUGGLER_TIME = "__time"
 
 
 @dataclass(frozen=True)
@@ -205,12 +225,41 @@ def _resolve_column(names: list[str], key: str, *, role: str, source: str) -> st
             f"{source}: {role} column position {position} is out of range; positions start "
             f"at 1 and the file has {len(names)} columns: {_list_columns(names)}"
         )
+    aliases = _alias_matches(names, key)
+    if len(aliases) == 1:
+        return aliases[0]
+    if aliases:
+        raise InputError(
+            f"{source}: {role} column {key!r} could be any of {_list_columns(aliases)}; "
+            f"give the exact name"
+        )
     close = difflib.get_close_matches(key, names, n=3)
     hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
     raise InputError(
         f"{source} has no {role} column {key!r}{hint}; its columns are: "
         f"{_list_columns(names)}. Pass a column name or a 1-based position"
     )
+
+
+def _canonical(name: str) -> str:
+    """``name`` in lower case, ``[k]`` written ``k``, without rostopic's ``field.`` prefix."""
+    key = _INDEX.sub(r"\1", str(name).strip().lower())
+    return key.removeprefix(_FIELD_PREFIX)
+
+
+def _alias_matches(names: list[str], key: str) -> list[str]:
+    """Columns ``key`` names once the optional parts of a name are left out.
+
+    ``rostopic echo -p`` writes ``field.position0`` for ``position[0]``, so
+    ``position0``, ``position[0]`` and ``field.position[0]`` all name it; a unit
+    at the end of a name (``objectLeftFx (N)``, ``speed [m/s]``) may be left
+    out too, if no column is called just that.
+    """
+    want = _canonical(key)
+    same = [n for n in names if _canonical(n) == want]
+    if same:
+        return same
+    return [n for n in names if _UNIT_SUFFIX.sub("", _canonical(n)) == want]
 
 
 def _unique_names(columns: Any) -> list[str]:
@@ -280,9 +329,22 @@ def _pick_signal(
     )
 
 
+def _header_stamp(names: list[str], source: str) -> str:
+    """The column of message header stamps (``field.header.stamp`` of ``rostopic echo -p``)."""
+    found = _alias_matches(names, "header.stamp")
+    if len(found) != 1:
+        raise InputError(
+            f"{source}: --time-source header needs one header stamp column such as "
+            f"'field.header.stamp'; its columns are: {_list_columns(names)}. Pass --time NAME"
+        )
+    return found[0]
+
+
 def _time_column(names: list[str], request: SignalRequest, source: str) -> str | None:
     if request.time is not None:
         return _resolve_column(names, request.time, role="time", source=source)
+    if request.time_source == "header" and request.rate is None:
+        return _header_stamp(names, source)
     found = _find_time_column(names)
     if found is None and request.rate is None:
         raise InputError(
@@ -727,22 +789,65 @@ def _interpolate_gaps(s: _Samples, source: str) -> list[str]:
 # --------------------------------------------------------------------------- timing
 
 
-def _check_increasing(s: _Samples, source: str, before: tuple[float, int] | None = None) -> None:
-    """Raise unless times strictly increase; ``before`` is ``(t, row)`` of the sample before."""
-    t, rows = s.t, s.rows
-    if before is not None and t.size:
-        t = np.concatenate(([before[0]], t))
-        rows = np.concatenate(([before[1]], rows))
+@dataclass(frozen=True)
+class _Last:
+    """The last sample kept so far: where a later chunk's times continue from."""
+
+    t: float
+    y: float
+    row: int
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Elementwise equality where two NaNs count as equal (a NaN logged twice is a repeat)."""
+    return (a == b) | (np.isnan(a) & np.isnan(b))
+
+
+def _with_before(s: _Samples, before: _Last | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if before is None or not s.t.size:
+        return s.t, s.y, s.rows
+    return (np.concatenate(([before.t], s.t)), np.concatenate(([before.y], s.y)),
+            np.concatenate(([before.row], s.rows)))
+
+
+def _repeats(s: _Samples, before: _Last | None) -> np.ndarray:
+    """Mask of samples whose time and value equal the sample just before them.
+
+    Comparing with the sample before in the log (not the last one kept) is the
+    same thing: a run of equal samples all equal its first.
+    """
+    t, y, _ = _with_before(s, before)
+    repeat = (t[1:] == t[:-1]) & _same(y[1:], y[:-1])
+    return repeat if t.size > s.t.size else np.concatenate(([False], repeat))[: s.t.size]
+
+
+def _check_increasing(s: _Samples, source: str, before: _Last | None = None) -> None:
+    """Raise unless times strictly increase; ``before`` is the sample before ``s``."""
+    t, y, rows = _with_before(s, before)
     steps = np.diff(t)
     bad = np.flatnonzero(steps <= 0)
     if not bad.size:
         return
     k = int(bad[0]) + 1
-    kind = "repeats" if steps[k - 1] == 0 else "goes backwards"
+    where = (
+        f"at row {int(rows[k])}: t = {float(t[k])!r} s after t = {float(t[k - 1])!r} s at "
+        f"row {int(rows[k - 1])}"
+    )
+    if steps[k - 1] < 0:
+        raise DataError(
+            f"{source}: time goes backwards {where}; times must strictly increase (sort the "
+            f"log by time and remove duplicate rows)"
+        )
+    if _same(y[k : k + 1], y[k - 1 : k])[0]:
+        raise DataError(
+            f"{source}: time repeats {where}, with the same value {float(y[k])!r}: the sample "
+            f"was logged twice; pass --dedupe to drop samples that repeat the time and value "
+            f"of the one before"
+        )
     raise DataError(
-        f"{source}: time {kind} at row {int(rows[k])}: t = {float(t[k])!r} s after "
-        f"t = {float(t[k - 1])!r} s at row {int(rows[k - 1])}; times must strictly "
-        f"increase (sort the log by time and remove duplicate rows)"
+        f"{source}: time repeats {where}, with a different value ({float(y[k - 1])!r}, then "
+        f"{float(y[k])!r}); times must strictly increase and --dedupe drops only repeats of "
+        f"both time and value, so sort the log by time and remove duplicate rows"
     )
 
 
@@ -755,12 +860,12 @@ def _check_length(count: int, source: str) -> None:
 
 
 def _jitter(s: _Samples) -> tuple[float, float, float, int]:
-    """``(T_s, worst step, its |step - T_s|, row after that step)``."""
+    """``(T_s, worst step, its |step - T_s|, index of the sample after that step)``."""
     ts = sample_period(s.t)
     steps = np.diff(s.t)
     deviation = np.abs(steps - ts)
     k = int(np.argmax(deviation))
-    return ts, float(steps[k]), float(deviation[k]), int(s.rows[k + 1])
+    return ts, float(steps[k]), float(deviation[k]), k + 1
 
 
 def _resample(s: _Samples, ts: float, worst: float) -> str:
@@ -781,23 +886,78 @@ def _resample(s: _Samples, ts: float, worst: float) -> str:
     )
 
 
+@dataclass(frozen=True)
+class Gaps:
+    """Steps longer than :data:`GAP_FACTOR` ``T_s`` in a log, for the jitter warning.
+
+    Attributes
+    ----------
+    count : int
+        How many such steps.
+    largest : float
+        The longest step, in s.
+    where, first : str
+        Where the longest and the first gap end, e.g. ``"before row 40"``.
+    """
+
+    count: int
+    largest: float
+    where: str
+    first: str
+
+
+def _gaps(s: _Samples, ts: float) -> Gaps | None:
+    """The steps longer than :data:`GAP_FACTOR` ``T_s``: how many, the largest, where."""
+    steps = np.diff(s.t)
+    long = np.flatnonzero(steps > GAP_FACTOR * ts)
+    if not long.size:
+        return None
+    k = int(long[np.argmax(steps[long])])
+    return Gaps(int(long.size), float(steps[k]), _place(s, k + 1), _place(s, int(long[0]) + 1))
+
+
+def _place(s: _Samples, k: int) -> str:
+    """Where sample ``k`` is, by row and by time into the log (epoch times are unreadable)."""
+    return f"before row {int(s.rows[k])} ({float(s.t[k] - s.t[0]):.6g} s in)"
+
+
 def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
-    ts, step, worst, row = _jitter(s)
+    ts, step, worst, after = _jitter(s)
     if request.resample:
         return [_resample(s, ts, worst)]
     if worst > JITTER_TOLERANCE * ts:
-        warnings.warn(jitter_message(source, f"before row {row}", step, ts,
-                                     "pass --resample to interpolate onto a uniform grid"),
+        fix = "pass --resample to interpolate onto a uniform grid"
+        gaps = _gaps(s, ts)
+        if gaps is not None:
+            fix = "pass --resample to fill the gaps by interpolating onto a uniform grid"
+        warnings.warn(jitter_message(source, _place(s, after), step, ts, fix, gaps=gaps),
                       VibtoolWarning, stacklevel=3)
     return []
 
 
-def jitter_message(source: str, where: str, step: float, ts: float, fix: str) -> str:
-    """The warning for a step further than ``JITTER_TOLERANCE`` from ``T_s`` (offline and stream)."""
+def jitter_message(
+    source: str, where: str, step: float, ts: float, fix: str, *, gaps: Gaps | None = None
+) -> str:
+    """The warning for a step further than ``JITTER_TOLERANCE`` from ``T_s`` (offline and stream).
+
+    With ``gaps``, the warning says how many steps are longer than
+    :data:`GAP_FACTOR` ``T_s``, the largest and where, instead of the worst step
+    alone (which is then usually the largest gap).
+    """
+    if gaps is None:
+        return (
+            f"{source}: sample times are irregular: the step {where} is {step:.6g} s, "
+            f"{100 * abs(step - ts) / ts:.3g}% off the sample period T_s = {ts:.6g} s (more "
+            f"than {100 * JITTER_TOLERANCE:g}%); the observer assumes a uniform rate, so {fix}"
+        )
+    first = "" if gaps.count == 1 else f", the first {gaps.first}"
+    other = "" if gaps.where == where else f"; the most irregular step is {step:.6g} s {where}"
     return (
-        f"{source}: sample times are irregular: the step {where} is {step:.6g} s, "
-        f"{100 * abs(step - ts) / ts:.3g}% off the sample period T_s = {ts:.6g} s (more than "
-        f"{100 * JITTER_TOLERANCE:g}%); the observer assumes a uniform rate, so {fix}"
+        f"{source}: sample times are irregular: {gaps.count} "
+        f"{'gap' if gaps.count == 1 else 'gaps'} (steps longer than {GAP_FACTOR:g} T_s, "
+        f"T_s = {ts:.6g} s the median step): the largest is {gaps.largest:.6g} s "
+        f"({gaps.largest / ts:.3g} T_s) {gaps.where}{first}{other}; the observer assumes a "
+        f"uniform rate, so {fix}"
     )
 
 
@@ -846,9 +1006,13 @@ class SampleBuilder:
         self.samples = 0
         self._started = False
         self._notes: list[str] = []
-        self._last: tuple[float, int] | None = None
+        self._last: _Last | None = None
         self._dropped = 0
         self._first_dropped = 0
+        self._repeats = 0
+        self._first_repeat = 0
+        self._unsampled = 0
+        self._first_unsampled = 0
 
     @property
     def started(self) -> bool:
@@ -868,6 +1032,19 @@ class SampleBuilder:
             notes.append(
                 f"dropped {_rows(self._dropped)} with {what} (the first is row "
                 f"{self._first_dropped})"
+            )
+        if self._unsampled:
+            notes.append(
+                f"skipped {_rows(self._unsampled)} where {self.signal_name!r} is empty (the "
+                f"first is row {self._first_unsampled}): in a PlotJuggler export (time column "
+                f"{PLOTJUGGLER_TIME!r}) each row is a sample of some topic, and an empty cell "
+                f"means this one had none then"
+            )
+        if self._repeats:
+            notes.append(
+                f"dropped {self._repeats} repeated {'sample' if self._repeats == 1 else 'samples'}"
+                f" (--dedupe: the same time and value as the sample before; the first is row "
+                f"{self._first_repeat})"
             )
         return notes
 
@@ -977,8 +1154,29 @@ class SampleBuilder:
         self._check(s)
         return s
 
+    def _skip_unsampled(self, s: _Samples, frame: pd.DataFrame) -> pd.DataFrame:
+        """In a PlotJuggler export, drop the rows where the signal's cell is empty.
+
+        Such an export has a row for each sample of any topic, and leaves the
+        cells of the other topics empty: those rows are not this signal's
+        samples, so no NaN policy applies to them. A cell with text or ``nan``
+        in it is still a bad value.
+        """
+        if self.time_name != PLOTJUGGLER_TIME:
+            return frame
+        assert self.signal_name is not None
+        empty = ~_present(frame[self.signal_name])
+        if not empty.any():
+            return frame
+        if not self._unsampled:
+            self._first_unsampled = int(s.rows[empty][0])
+        self._unsampled += int(empty.sum())
+        s.keep(~empty)
+        return frame[~empty]
+
     def _keep(self, s: _Samples, frame: pd.DataFrame, whole: bool) -> _Samples:
         """Apply the NaN policy (interpolation comes later) and check the times."""
+        frame = self._skip_unsampled(s, frame)
         bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
         policy = self.request.nan
         if policy == "error":
@@ -999,9 +1197,17 @@ class SampleBuilder:
         return s
 
     def _check(self, s: _Samples) -> None:
+        """Drop repeats (``dedupe``), then check that times strictly increase."""
+        if self.request.dedupe:
+            repeat = _repeats(s, self._last)
+            if repeat.any():
+                if not self._repeats:
+                    self._first_repeat = int(s.rows[repeat][0])
+                self._repeats += int(repeat.sum())
+                s.keep(~repeat)
         _check_increasing(s, self.source, self._last)
         if s.t.size:
-            self._last = (float(s.t[-1]), int(s.rows[-1]))
+            self._last = _Last(float(s.t[-1]), float(s.y[-1]), int(s.rows[-1]))
             self.samples += s.t.size
 
     def check_length(self) -> None:
@@ -1039,7 +1245,7 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
     -----
     VibtoolWarning
         When a step differs from the median step by more than 5% and
-        ``request.resample`` is false.
+        ``request.resample`` is false (one warning, which counts the gaps).
     """
     if len(frame.columns) == 0:
         raise InputError(f"{source} has no columns")

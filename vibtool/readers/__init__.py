@@ -3,7 +3,8 @@
 Readers are tried newest-registered first, so a later :func:`register` can
 replace a built-in. A file's content decides first (each reader's ``sniff`` of
 its first bytes), then its suffix. ``"-"`` reads CSV (or Parquet, by content)
-from standard input.
+from standard input. A folder is a ROS 2 bag when it holds ``metadata.yaml``
+(read by the ``rosbag2`` reader); other folders are refused.
 """
 
 from __future__ import annotations
@@ -17,13 +18,19 @@ from ..errors import InputError
 from ..timeseries import Signal, SignalRequest
 from .base import STDIN_NAME, Reader, TableReader
 from .csv import CsvReader
+from .mcap import McapReader
 from .parquet import ParquetReader
+from .rosbag1 import Rosbag1Reader
+from .rosbag2 import Rosbag2Reader, is_bag_folder
 
 if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
     "HEAD_BYTES",
+    "MESSAGE_FORMATS",
+    "format_of",
+    "is_message_log",
     "open_input",
     "Reader",
     "TableReader",
@@ -38,6 +45,9 @@ __all__ = [
 HEAD_BYTES = 4096
 
 _READERS: list[Reader] = []
+
+#: Readers of message logs (bags, MCAP): no ``read_table``, no ``--stream``.
+MESSAGE_FORMATS = ("rosbag1", "rosbag2", "mcap")
 
 
 def register(reader: Reader) -> None:
@@ -84,7 +94,10 @@ def _check_file(path: Path) -> bytes:
     if not path.exists():
         raise InputError(f"file {str(path)!r} does not exist; check the path")
     if path.is_dir():
-        raise InputError(f"{str(path)!r} is a directory; pass a log file")
+        raise InputError(
+            f"{str(path)!r} is a directory without metadata.yaml, so not a ROS 2 bag; "
+            f"pass a log file or a ROS 2 bag folder"
+        )
     try:
         with path.open("rb") as handle:
             head = handle.read(HEAD_BYTES)
@@ -103,8 +116,46 @@ def open_input(source: str | Path) -> BinaryIO:
     if str(source) == "-":
         return sys.stdin.buffer
     path = Path(source)
-    _check_file(path)
+    if is_message_log(path):
+        raise InputError(
+            f"{str(path)!r} is a bag or MCAP file; --stream reads CSV only. Run without "
+            f"--stream: bags and MCAP are read one topic at a time with bounded memory"
+        )
     return path.open("rb")
+
+
+def is_message_log(path: Path) -> bool:
+    """True if ``path`` is a bag folder, or a file that a message-log reader claims.
+
+    Raises
+    ------
+    InputError
+        If ``path`` is missing, empty, unreadable or a folder that is no bag.
+    """
+    if is_bag_folder(path):
+        return True
+    head = _check_file(path)
+    try:
+        return reader_for(path, head).name in MESSAGE_FORMATS
+    except InputError:
+        return False  # of no known format: the CSV reader says what is wrong with it
+
+
+def format_of(source: str | Path) -> str:
+    """The name of the reader for ``source`` (``"-"``: ``"csv"``, as piped data is CSV).
+
+    Raises
+    ------
+    InputError
+        If ``source`` is missing, empty, unreadable, of unknown format, or a
+        folder that is no ROS 2 bag.
+    """
+    if str(source) == "-":
+        return "csv"
+    path = Path(source)
+    if is_bag_folder(path):
+        return "rosbag2"
+    return reader_for(path, _check_file(path)).name
 
 
 def _stdin() -> tuple[BinaryIO, Reader]:
@@ -125,6 +176,8 @@ def _open(source: str | Path) -> tuple[Path | BinaryIO, Reader]:
     if str(source) == "-":
         return _stdin()
     path = Path(source)
+    if is_bag_folder(path):
+        return path, _by_name("rosbag2")
     return path, reader_for(path, _check_file(path))
 
 
@@ -168,3 +221,6 @@ def read_table(source: str | Path) -> pd.DataFrame:
 
 register(CsvReader())
 register(ParquetReader())
+register(Rosbag1Reader())
+register(Rosbag2Reader())
+register(McapReader())

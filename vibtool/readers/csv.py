@@ -20,11 +20,12 @@ import io
 import re
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
+from ..timeseries import Signal, SignalRequest, header_columns, is_time_name, signal_from_frame
 from .base import TableReader, read_bytes, source_name
 
 if TYPE_CHECKING:
@@ -43,6 +44,7 @@ __all__ = [
     "is_comment",
     "no_header_error",
     "parse_csv_text",
+    "preamble_request",
     "read_dialect",
 ]
 
@@ -52,6 +54,10 @@ SNIFF_LINES = 64
 #: Leading lines starting with this (after spaces) are comments, skipped.
 COMMENT = "#"
 _UNNAMED = re.compile(r"^Unnamed: \d+$")
+# "Freq 1000", "rate: 500 Hz", "fs=1kHz" in a header preamble.
+_RATE = re.compile(r"(?i)\b(?:freq(?:uency)?|rate|fs)\b\s*[:=]?\s*(\d+(?:\.\d+)?)\s*(k)?(?:hz)?")
+# Sample indices at these rates (Hz) are times in these units.
+_INDEX_UNITS = {1.0: "s", 1e3: "ms", 1e6: "us", 1e9: "ns"}
 _QUOTED = re.compile(r'"[^"]*"')
 # Integers from this size on are not all exact in float64.
 _EXACT_FLOAT_INTS = 2.0**53
@@ -83,6 +89,24 @@ class CsvReader(TableReader):
             If the file cannot be read, is empty or is not consistently delimited.
         """
         return parse_csv_text(decode(read_bytes(source)), source=source_name(source))
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read the signal ``request`` asks for.
+
+        With ``request.ros2_csv`` the input is ``ros2 topic echo --csv`` output
+        (see :mod:`vibtool.readers.ros2_csv`); otherwise as
+        :func:`~vibtool.timeseries.signal_from_frame` on the table, with the time
+        unit a header preamble implies (see :func:`preamble_request`).
+        """
+        name = source_name(source)
+        if request.ros2_csv is not None:
+            from .ros2_csv import read_ros2_csv
+
+            return read_ros2_csv(read_bytes(source), request, source=name)
+        dialect, frame = _parse(decode(read_bytes(source)), source=name)
+        request, notes = preamble_request(dialect, request, source=name)
+        signal = signal_from_frame(frame, request, source=name)
+        return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
 def decode(data: bytes) -> str:
@@ -262,11 +286,24 @@ class Dialect:
         One name per field of the header (see :func:`read_dialect`).
     headerless : bool
         The first line holds numbers, not names: it is the first data row.
+    preamble : str
+        Text before the first column name on the header line, such as ``Freq
+        1000 --> Features`` in ``Freq 1000 --> Features: time; x (m); ...``
+        (see :func:`read_dialect`); empty if none.
     """
 
     delimiter: str | None
     names: tuple[str, ...]
     headerless: bool
+    preamble: str = ""
+
+    @property
+    def sample_rate(self) -> float | None:
+        """The sample rate (Hz) the :attr:`preamble` states (``Freq 1000``), if any."""
+        match = _RATE.search(self.preamble)
+        if match is None:
+            return None
+        return float(match.group(1)) * (1000.0 if match.group(2) else 1.0)
 
     @property
     def decimal_comma(self) -> bool:
@@ -422,7 +459,48 @@ def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:
     headerless = all(_is_number(f, decimal_comma=delimiter != ",") for f in fields)
     if headerless:
         return Dialect(delimiter, tuple(f"column_{k + 1}" for k in range(len(fields))), True)
-    return Dialect(delimiter, _names(fields), False)
+    preamble, first = _split_preamble(fields[0])
+    return Dialect(delimiter, _names([first, *fields[1:]]), False, preamble)
+
+
+def _split_preamble(field: str) -> tuple[str, str]:
+    """``(preamble, name)`` of a first header field such as ``Freq 1000 --> Features: time``.
+
+    Only a time name after the last colon counts (``Features: time``), so that
+    an ordinary name with a colon in it (``pos: x``) stays whole.
+    """
+    before, colon, after = field.rpartition(":")
+    if colon and before.strip() and is_time_name(after):
+        return before.strip(), after.strip()
+    return "", field
+
+
+def preamble_request(
+    dialect: Dialect, request: SignalRequest, *, source: str
+) -> tuple[SignalRequest, list[str]]:
+    """``request`` with the time unit a header preamble implies, and the note saying so.
+
+    A preamble that states a sample rate (``Freq 1000 --> Features: time; ...``)
+    says the first column counts samples: at 1 Hz, 1 kHz, 1 MHz or 1 GHz its
+    numbers are then read as s, ms, us or ns. This applies when that column is
+    the time column and neither ``--time-unit`` nor ``--rate`` was given; at
+    other rates the note suggests ``--rate``.
+    """
+    rate = dialect.sample_rate
+    if rate is None or request.time_unit != "auto" or request.rate is not None:
+        return request, []
+    _, time_name = header_columns(list(dialect.names), request, source=source)
+    if time_name != dialect.names[0]:
+        return request, []
+    said = f"the header says {dialect.preamble!r}, a sample rate of {rate:g} Hz"
+    unit = _INDEX_UNITS.get(rate)
+    if unit is None:
+        return request, [
+            f"{said}, but time column {time_name!r} was read as it stands; pass --rate "
+            f"{rate:g} if it counts samples"
+        ]
+    note = f"time column {time_name!r} read as sample indices in {unit} ({said})"
+    return replace(request, time_unit=unit), [note]
 
 
 def no_header_error(source: str, *, comments: bool) -> InputError:
@@ -455,6 +533,11 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
         If the text is empty, holds only comments, or a row has more fields
         than the header.
     """
+    return _parse(text, source=source)[1]
+
+
+def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
+    """The dialect and the table of a whole file (see :func:`parse_csv_text`)."""
     if not text.strip():
         raise no_header_error(source, comments=False)
     head = _head(text)
@@ -463,7 +546,7 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     offset, header, after = head
     dialect = read_dialect(header, after)
     data = text[offset:] if dialect.headerless else text[offset + len(header) :]
-    return dialect.read(data, source=source)
+    return dialect, dialect.read(data, source=source)
 
 
 # --------------------------------------------------------------------------- cells

@@ -46,11 +46,12 @@ from .csv import (
     header_delimiters,
     is_blank,
     no_header_error,
+    preamble_request,
     read_dialect,
 )
 from .parquet import MAGIC as PARQUET_MAGIC
 
-__all__ = ["BLOCK_BYTES", "WARMUP_ROWS", "CsvStream"]
+__all__ = ["BLOCK_BYTES", "WARMUP_ROWS", "CsvStream", "LineInput"]
 
 #: Bytes asked of the input per read.
 BLOCK_BYTES = 1 << 16
@@ -61,7 +62,50 @@ _EXACT_FLOAT_INTS = 2.0**53
 _UNNAMED = re.compile(r"^Unnamed: \d+$")
 
 
-class CsvStream:
+class LineInput:
+    """Complete lines from a byte stream, as they arrive, without waiting for its end.
+
+    Parameters
+    ----------
+    raw : binary file
+        Standard input or an open file (must have a file descriptor).
+    """
+
+    def __init__(self, raw: BinaryIO) -> None:
+        self._fd = raw.fileno()
+        self._buf = b""
+        self._eof = False
+
+    # -- raw input -------------------------------------------------------------
+    def _fill(self) -> None:
+        """Read what the input has into the buffer; at its end, close the last line."""
+        if self._eof:
+            return
+        block = os.read(self._fd, BLOCK_BYTES)
+        if block:
+            self._buf += block
+            return
+        self._eof = True
+        if self._buf and not self._buf.endswith(b"\n"):
+            self._buf += b"\n"
+
+    def _take_lines(self) -> bytes:
+        """Remove and return the complete lines at the start of the buffer."""
+        cut = self._buf.rfind(b"\n") + 1
+        block, self._buf = self._buf[:cut], self._buf[cut:]
+        return block
+
+    def pending(self) -> bool:
+        """True when more input can be read right now without waiting."""
+        if b"\n" in self._buf:
+            return True
+        if self._eof:
+            return False
+        ready, _, _ = select.select([self._fd], [], [], 0)
+        return bool(ready)
+
+
+class CsvStream(LineInput):
     """Chunks of ``(t, y)`` from a CSV byte stream with a header row.
 
     Leading blank lines and lines starting with ``#`` are skipped, as offline.
@@ -96,16 +140,16 @@ class CsvStream:
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         if request.nan == "interpolate":
             raise InputError("--nan interpolate needs the whole log; use --nan drop with --stream")
-        self._fd = raw.fileno()
-        self._request = request
+        super().__init__(raw)
         self.source = source
-        self._buf = b""
-        self._eof = False
-        self._builder = SampleBuilder(request, source=source)
         self._cols: tuple[int, ...] | None = None  # fields numpy reads, once decided
         self.dialect = self._read_header()
         self.delimiter = self.dialect.delimiter
         self.names = list(self.dialect.names)
+        # As offline: a header preamble can set the time unit (and says so first).
+        request, self._preamble_notes = preamble_request(self.dialect, request, source=source)
+        self._request = request
+        self._builder = SampleBuilder(request, source=source)
         self._signal, self._time = header_columns(self.names, request, source=source)
 
     # -- what was decided ------------------------------------------------------
@@ -122,26 +166,7 @@ class CsvStream:
     @property
     def notes(self) -> list[str]:
         """How the data were read, as the offline reader says it."""
-        return self._builder.notes
-
-    # -- raw input -------------------------------------------------------------
-    def _fill(self) -> None:
-        """Read what the input has into the buffer; at its end, close the last line."""
-        if self._eof:
-            return
-        block = os.read(self._fd, BLOCK_BYTES)
-        if block:
-            self._buf += block
-            return
-        self._eof = True
-        if self._buf and not self._buf.endswith(b"\n"):
-            self._buf += b"\n"
-
-    def _take_lines(self) -> bytes:
-        """Remove and return the complete lines at the start of the buffer."""
-        cut = self._buf.rfind(b"\n") + 1
-        block, self._buf = self._buf[:cut], self._buf[cut:]
-        return block
+        return [*self._preamble_notes, *self._builder.notes]
 
     def _read_header(self) -> Dialect:
         while len(self._buf) < len(PARQUET_MAGIC) and not self._eof:
@@ -169,15 +194,6 @@ class CsvStream:
             if self._eof:
                 raise no_header_error(self.source, comments=any(t.strip() for t in texts))
             self._fill()
-
-    def pending(self) -> bool:
-        """True when more input can be read right now without waiting."""
-        if b"\n" in self._buf:
-            return True
-        if self._eof:
-            return False
-        ready, _, _ = select.select([self._fd], [], [], 0)
-        return bool(ready)
 
     # -- chunks ----------------------------------------------------------------
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:

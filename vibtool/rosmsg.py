@@ -1,0 +1,365 @@
+"""ROS message types and field paths, shared by the bag, MCAP and ``ros2 topic echo`` readers.
+
+Type definitions come from :mod:`rosbags` type stores: the one a bag embeds, or
+a built-in one for a ROS distribution (:func:`typestore_for`).
+
+A field path names one value inside a message, written as users write it after
+the topic in ``--signal /topic.field.path``:
+
+* ``wrench.force.x``: nested fields, separated by dots;
+* ``velocity[2]``: element 2 (0-based) of an array or sequence;
+* ``velocity[elbow_joint]``: the element whose position in the message's
+  ``name`` array (the sibling field, as in ``sensor_msgs/JointState``) is that of
+  ``elbow_joint``.
+
+:func:`parse_field_path` turns the text into a tuple of parts: ``str`` for a
+field, ``int`` for an index, and :class:`NameKey` for a lookup by name, so
+``"velocity[elbow_joint]"`` is ``("velocity", NameKey("elbow_joint"))``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from .errors import InputError
+
+if TYPE_CHECKING:
+    from rosbags.typesys.store import Typestore
+
+__all__ = [
+    "DEFAULT_DISTRO",
+    "FieldPath",
+    "LeafField",
+    "NUMERIC_TYPES",
+    "NameKey",
+    "distro_names",
+    "field_value",
+    "format_field_path",
+    "has_header",
+    "leaf_fields",
+    "numeric_paths",
+    "parse_field_path",
+    "resolve_path",
+    "typestore_for",
+]
+
+#: The distribution whose types are assumed for logs without type definitions.
+DEFAULT_DISTRO = "humble"
+
+#: ROS primitive types whose values are numbers (bool as 0/1).
+NUMERIC_TYPES = frozenset(
+    {
+        "bool", "byte", "char", "float32", "float64",
+        "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
+    }
+)
+
+_MAX_LISTED = 30
+# Primitive names that are not numbers, to tell them from message type names.
+_PRIMITIVES = NUMERIC_TYPES | {"string", "bounded_string", "wstring", "float128"}
+
+
+@dataclass(frozen=True)
+class NameKey:
+    """A path part that selects an array element by name, ``velocity[elbow_joint]``.
+
+    The element's index is that of :attr:`name` in the ``name`` field beside
+    the array, looked up in each message (joint order may change between
+    messages).
+    """
+
+    name: str
+
+    def __str__(self) -> str:
+        return f"[{self.name}]"
+
+
+#: A parsed field path: field names, 0-based indices and name lookups.
+FieldPath = tuple[str | int | NameKey, ...]
+
+
+@dataclass(frozen=True)
+class LeafField:
+    """One field of a message type after nested messages are flattened.
+
+    Attributes
+    ----------
+    path : str
+        Dotted path from the message root, e.g. ``"header.stamp.sec"``,
+        ``"wrench.force.x"`` or ``"position"``.
+    type : str
+        ROS primitive name (``"float64"``, ``"int32"``, ``"string"``, ...) or,
+        for an array or sequence of messages, the message type name.
+    count : int or None
+        None for a scalar; ``n >= 0`` for a fixed-size array of ``n``; ``-1``
+        for an unbounded or bounded sequence.
+    """
+
+    path: str
+    type: str
+    count: int | None
+
+    @property
+    def numeric(self) -> bool:
+        """True if the values are numbers (a scalar or an array of them)."""
+        return self.type in NUMERIC_TYPES
+
+
+# --------------------------------------------------------------------------- type stores
+
+
+def _stores() -> dict[str, Any]:
+    """Short distribution names (``humble``, ``noetic``, ``latest``) to rosbags ``Stores``."""
+    from rosbags.typesys import Stores
+
+    names: dict[str, Any] = {}
+    for store in Stores:
+        if store is Stores.EMPTY:
+            continue
+        names[store.value.split("_", 1)[-1]] = store
+    return names
+
+
+def distro_names() -> list[str]:
+    """The names :func:`typestore_for` accepts, e.g. ``['noetic', 'foxy', 'humble', ...]``."""
+    return list(_stores())
+
+
+def typestore_for(distro: str | None) -> Typestore:
+    """The built-in rosbags type store of a ROS distribution.
+
+    Parameters
+    ----------
+    distro : str or None
+        ``"humble"``, ``"foxy"``, ``"noetic"``, ... (``"ros2_humble"`` also works);
+        None gives :data:`DEFAULT_DISTRO`.
+
+    Returns
+    -------
+    rosbags.typesys.store.Typestore
+
+    Raises
+    ------
+    InputError
+        On an unknown name; the message lists the valid ones.
+    """
+    from rosbags.typesys import get_typestore
+
+    key = (distro or DEFAULT_DISTRO).strip().lower()
+    stores = _stores()
+    store = stores.get(key) or stores.get(key.split("_", 1)[-1])
+    if store is None:
+        raise InputError(
+            f"unknown ROS distribution {distro!r} for --ros-distro; use one of "
+            f"{', '.join(stores)}"
+        )
+    return get_typestore(store)
+
+
+# --------------------------------------------------------------------------- fields
+
+
+def _fields(msgtype: str, typestore: Typestore) -> list[tuple[str, tuple[Any, Any]]]:
+    try:
+        return list(typestore.fielddefs[msgtype][1])
+    except KeyError:
+        known = list(typestore.fielddefs)
+        # A bare "WrenchStamped" or ROS 1 style "geometry_msgs/WrenchStamped" is a
+        # common slip; match on the last part as well as on the whole name.
+        tail = msgtype.rsplit("/", 1)[-1]
+        close = difflib.get_close_matches(msgtype, known, n=3)
+        close += [k for k in known if k.rsplit("/", 1)[-1] == tail and k not in close][:3]
+        hint = f"; did you mean {' or '.join(close)}?" if close else ""
+        raise InputError(f"unknown message type {msgtype!r}{hint}") from None
+
+
+def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafField]:
+    from rosbags.interfaces import Nodetype
+
+    for name, (kind, detail) in _fields(msgtype, typestore):
+        path = f"{prefix}{name}"
+        if kind == Nodetype.BASE:
+            yield LeafField(path, detail[0], None)
+        elif kind == Nodetype.NAME:
+            yield from _leaves(detail, typestore, f"{path}.")
+        else:
+            (elem_kind, elem), size = detail
+            count = size if kind == Nodetype.ARRAY else -1
+            yield LeafField(path, elem[0] if elem_kind == Nodetype.BASE else elem, count)
+
+
+def leaf_fields(msgtype: str, typestore: Typestore) -> list[LeafField]:
+    """Every field of ``msgtype`` in declaration order, nested messages flattened.
+
+    An array or sequence of messages (``tf2_msgs/TFMessage.transforms``) is one
+    :class:`LeafField` whose ``type`` is the element message type, so a caller
+    can refuse it as a signal.
+
+    Raises
+    ------
+    InputError
+        If ``typestore`` does not know ``msgtype``; the message suggests close names.
+    """
+    return list(_leaves(msgtype, typestore, ""))
+
+
+def has_header(msgtype: str, typestore: Typestore) -> bool:
+    """True if the message has a top-level ``header`` of type ``std_msgs/Header``."""
+    return any(
+        name == "header" and detail == "std_msgs/msg/Header"
+        for name, (_, detail) in _fields(msgtype, typestore)
+    )
+
+
+def numeric_paths(msgtype: str, typestore: Typestore, sizes: dict[str, int] | None = None) -> list[str]:
+    """The numeric field paths users can pass after the topic, for listings.
+
+    Arrays are shown as ``position[6]`` (fixed size or, from ``sizes``, the
+    length in a message) or ``position[]`` when the length is unknown.
+    """
+    shown = []
+    for leaf in leaf_fields(msgtype, typestore):
+        if not leaf.numeric:
+            continue
+        if leaf.count is None:
+            shown.append(leaf.path)
+        else:
+            n = leaf.count if leaf.count >= 0 else (sizes or {}).get(leaf.path)
+            shown.append(f"{leaf.path}[{'' if n is None else n}]")
+    return shown
+
+
+# --------------------------------------------------------------------------- paths
+
+_PART = re.compile(r"([^.\[\]]+)((?:\[[^\[\]]*\])*)")
+
+
+def parse_field_path(text: str) -> FieldPath:
+    """Split ``"wrench.force.x"``, ``"velocity[2]"`` or ``"velocity[elbow_joint]"`` into parts.
+
+    Returns
+    -------
+    tuple
+        ``("wrench", "force", "x")``, ``("velocity", 2)`` or
+        ``("velocity", NameKey("elbow_joint"))``: a bracket holding digits is
+        an index, anything else a name looked up in the ``name`` array.
+
+    Raises
+    ------
+    InputError
+        On an empty path, an empty part or bracket, or unbalanced brackets.
+    """
+    parts: list[str | int | NameKey] = []
+    for piece in text.strip().split("."):
+        match = _PART.fullmatch(piece)
+        if match is None:
+            raise InputError(
+                f"cannot read the field path {text!r}: {piece!r} is not a field name "
+                f"(write fields as a.b.c, elements as a[2] or a[joint_name])"
+            )
+        parts.append(match.group(1))
+        for key in re.findall(r"\[([^\[\]]*)\]", match.group(2)):
+            key = key.strip()
+            if not key:
+                raise InputError(f"cannot read the field path {text!r}: empty brackets []")
+            parts.append(int(key) if key.isdigit() else NameKey(key))
+    return tuple(parts)
+
+
+def format_field_path(path: Sequence[str | int | NameKey]) -> str:
+    """The text of a parsed path, the inverse of :func:`parse_field_path`."""
+    out = ""
+    for part in path:
+        if isinstance(part, str):
+            out += f".{part}" if out else part
+        else:
+            out += f"[{part}]" if isinstance(part, int) else str(part)
+    return out
+
+
+def _listing(paths: list[str]) -> str:
+    more = len(paths) - _MAX_LISTED
+    return ", ".join(paths[:_MAX_LISTED]) + (f", ... ({more} more)" if more > 0 else "")
+
+
+def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: str) -> LeafField:
+    """Check that ``path`` names one number in messages of ``msgtype``.
+
+    Returns the :class:`LeafField` the path ends in; a path into an array must
+    index it (``position[2]``) and may not go through an array of messages.
+
+    Raises
+    ------
+    InputError
+        If the path does not exist or does not end in one number; the message
+        lists the numeric field paths of ``topic``.
+    """
+    fields_text = [p for p in path if isinstance(p, str)]
+    wanted = ".".join(fields_text)
+    shown = repr(format_field_path(path))
+    leaves = {leaf.path: leaf for leaf in leaf_fields(msgtype, typestore)}
+    leaf = leaves.get(wanted)
+    index = path[len(fields_text):]
+    problem = None
+    inner = [p for p in leaves if p.startswith(wanted + ".")]
+    if leaf is None and inner:
+        problem = (
+            f"field {shown} is a message, not a number; choose one of its fields, e.g. "
+            f"{inner[0]}"
+        )
+    elif leaf is None:
+        problem = f"has no field {shown}"
+    elif any(isinstance(p, str) for p in index):
+        problem = f"cannot select {shown}: paths through arrays of messages are not supported"
+    elif not leaf.numeric and leaf.count is not None and leaf.type not in _PRIMITIVES:
+        problem = (
+            f"field {shown} is an array of {leaf.type} messages; paths into arrays of "
+            f"messages are not supported"
+        )
+    elif not leaf.numeric:
+        problem = f"field {shown} is a {leaf.type}, not a number"
+    elif leaf.count is None and index:
+        problem = f"field {wanted!r} is not an array, so {shown} selects nothing"
+    elif leaf.count is not None and len(index) != 1:
+        problem = f"field {wanted!r} is an array; choose one element, e.g. {wanted}[0] or {wanted}[joint_name]"
+    if problem is None:
+        assert leaf is not None
+        return leaf
+    close = difflib.get_close_matches(wanted, list(leaves), n=1) if not (leaf or inner) else []
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise InputError(
+        f"topic {topic} ({msgtype}) {problem}{hint}; its numeric fields are: "
+        f"{_listing(numeric_paths(msgtype, typestore)) or '(none)'}"
+    )
+
+
+def field_value(message: Any, path: FieldPath) -> Any:
+    """The value at ``path`` in a deserialised rosbags message.
+
+    Raises
+    ------
+    LookupError
+        If an index is out of range or a name is not in the ``name`` array, with
+        a message that says so (callers add the message number).
+    """
+    value, holder = message, message
+    for part in path:
+        if isinstance(part, str):
+            holder, value = value, getattr(value, part)
+        elif isinstance(part, int):
+            if part >= len(value):
+                raise LookupError(f"index {part} is out of range: the array has {len(value)} elements")
+            value = value[part]
+        else:
+            names = list(getattr(holder, "name", None) or [])
+            if part.name not in names:
+                raise LookupError(
+                    f"{part.name!r} is not in the message's name array "
+                    f"{names if names else '(empty or missing)'}"
+                )
+            value = value[names.index(part.name)]
+    return value
