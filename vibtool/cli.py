@@ -323,6 +323,128 @@ def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
     return 0
 
 
+@cli.command(context_settings={"max_content_width": 100})
+@click.option("--plant", default="slider", show_default=True,
+              type=click.Choice(["slider", "iad", "section5"]),
+              help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).")
+@click.option("--axis", default="y", show_default=True, type=click.Choice(["x", "y"]),
+              help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.")
+@click.option("--scenario", type=click.Choice(["free-move", "stiff-hold", "stiff-move", "profile"]),
+              help="What the person does [default: stiff-hold; profile for section5].")
+@click.option("--strategy", default="gain", show_default=True,
+              type=click.Choice(["gain", "admittance", "damping"]),
+              help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added "
+                   "damping (5.2).")
+@click.option("--no-control", is_flag=True,
+              help="Only the run without the controller (eta held at 1).")
+@click.option("--check", is_flag=True,
+              help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.")
+@click.option("--duration", type=float,
+              help="Seconds per run [default: 10; stiff-move 6; profile 40].")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of sensor noise and tremor.")
+@click.option("--admittance-ratio", type=float, default=10.0, show_default=True,
+              help="admittance strategy: m and c at eta = 0 over their values at eta = 1.")
+@click.option("--virtual-mass", "mass", type=float,
+              help="m, admittance mass (kg) [slider 2, iad 9, section5 18].")
+@click.option("--virtual-damping", "damping", type=float,
+              help="c, admittance damping (N s/m) [slider 60, iad 30, section5 18].")
+@click.option("--gain", type=float, help="K*, proportional gain (command per m/s) "
+              "[slider 0.01, iad 0.06].")
+@click.option("--actuator-gain", type=float,
+              help="G_a, N per unit of command [slider 4e5, iad 1e5].")
+@click.option("--actuator-delay", type=float,
+              help="s, whole 2 ms steps [slider 0.006, iad 0.004].")
+@click.option("--force-limit", type=float,
+              help="Largest actuator force (N), inf for none [slider 400, iad 1000].")
+@click.option("--inertia", type=float,
+              help="M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45].")
+@click.option("--viscous-friction", type=float,
+              help="N s/m [slider 100, iad 2000; section5: C_r 409.09].")
+@click.option("--coulomb-friction", type=float, help="N [slider 10, iad 20].")
+@click.option("--friction-compensation", type=float,
+              help="Fraction of the friction fed forward [1].")
+@click.option("--force-noise", type=float, help="Force sensor noise, N RMS [slider 0.02, iad 0.1].")
+@click.option("--velocity-noise", type=float, help="Velocity noise, m/s RMS [1e-4].")
+@click.option("--force-delay", type=float, help="Force sensor delay, s [0.004 slider, 0.002 iad].")
+@click.option("--velocity-delay", type=float, help="Velocity delay, s [0.002 slider, 0.004 iad].")
+@click.option("--added-damping", type=float,
+              help="D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].")
+@click.option("--hand-mass", type=float, help="Hand mass, kg [0.8].")
+@click.option("--arm-stiffness", type=float,
+              help="Arm stiffness, N/m [free-move 300, stiff 5000].")
+@click.option("--arm-damping", type=float,
+              help="Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].")
+@click.option("--tremor", type=float, help="Tremor force, N RMS [free-move 0.1, stiff 0.5].")
+@observer_options
+@click.option("--format", "fmt", type=click.Choice(["json", "table"]),
+              help="Summary format [default: table on a terminal, else json].")
+@click.option("--output", "-o", type=click.Path(dir_okay=False),
+              help="Timeline of the run with the controller (.csv or .parquet).")
+@click.option("--plot", type=click.Path(dir_okay=False),
+              help="Figure without and with the controller (.png, .pdf or .svg).")
+@output_options
+def simulate(**options) -> int:
+    """Simulate a plant held by a person, with and without the vibration controller.
+
+    The observer is in the loop on the measured velocity, every 2 ms. The
+    summary puts the run with the controller beside the same run (same noise)
+    with eta held at 1: vibration RMS above 1 Hz and peak-to-peak in the last
+    second (m/s), onset to suppression (s), lowest eta, time with eta < 1 (s),
+    tracking RMS (m/s) and the human's work (J). The timeline (--output, of the
+    run with the controller, or without it with --no-control) has one row per
+    2 ms step: time (s), force, measured_force (N), desired_velocity, velocity,
+    measured_velocity (m/s), position (m), actuator_force (N), index_raw, index
+    (index units) and eta (-). Plant and arm flags override the defaults shown
+    in brackets; docs/simulate.md says where each comes from.
+
+    \b
+    Examples:
+      vibtool simulate --plant slider --scenario stiff-hold --plot stiff.png
+      vibtool simulate --plant iad --check
+      vibtool simulate --plant slider --check --v-min 1000 --v-max 2000
+      vibtool simulate --scenario free-move --format json -o free.csv
+      vibtool simulate --plant section5 --strategy admittance --v-min 15 --v-max 25 \\
+          --eta-min 0 --plot fig9.png
+    """
+    from .simulation import SimulationRequest, check_outputs, write_outputs
+    from .simulation import simulate as run_simulation
+
+    if options["config_file"] is None and options["preset_name"] is None:
+        options["preset_name"] = "iad" if options["plant"] == "iad" else "slider"
+    config = config_from_options(options)
+    check_outputs(options["output"], options["plot"], options["force"])
+    plant_keys = ("mass", "damping", "gain", "actuator_gain", "actuator_delay", "force_limit",
+                  "inertia", "viscous_friction", "coulomb_friction", "friction_compensation",
+                  "force_noise", "velocity_noise", "force_delay", "velocity_delay",
+                  "added_damping")
+    arm_keys = {"hand_mass": "mass", "arm_stiffness": "stiffness", "arm_damping": "damping",
+                "tremor": "tremor"}
+    request = SimulationRequest(
+        plant=options["plant"], scenario=options["scenario"], strategy=options["strategy"],
+        config=config, axis=options["axis"], duration=options["duration"],
+        seed=options["seed"], control=not options["no_control"], check=options["check"],
+        plant_overrides={k: options[k] for k in plant_keys if options[k] is not None},
+        arm_overrides={v: options[k] for k, v in arm_keys.items() if options[k] is not None},
+        admittance_ratio=options["admittance_ratio"],
+    )
+    report = run_simulation(request)
+    for path in write_outputs(report, options["output"], options["plot"], options["force"]):
+        _tell(f"wrote {path}")
+    fmt = options["fmt"] or ("table" if _stdout_is_terminal() else "json")
+    if fmt == "table":
+        click.echo(report.to_text(), nl=False)
+    else:
+        import json
+
+        click.echo(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+    if report.verdict is not None and not report.verdict.passed:
+        failed = [c.reason for c in report.verdict.criteria if not c.passed]
+        _tell(f"vibtool: check failed: {'; '.join(failed)}")
+        return 1
+    return 0
+
+
 @functools.wraps(cli.main)
 def main(*args, **kwargs):
     """Entry point of the ``vibtool`` console script."""
