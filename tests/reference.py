@@ -9,6 +9,10 @@ Contract (see the project brief / paper section 3 and eqs. 12-13):
   a minimum if ``y[k] == min(y[k-h..k+h])``, neither if both;
 * at sample ``n`` the extrema ``n - w <= k <= n - h`` are considered, in time order;
 * raw index: 0 with fewer than two, else ``scale * sum |dy| / dt`` over consecutive ones;
+* amplitude deadband ``min_amplitude`` (>= 0; 0 is off, the paper): in that sum a pair
+  of consecutive extrema with ``|dy| < min_amplitude`` (strictly) adds 0. It removes
+  only that pair's term: which samples are extrema, and so which pairs are
+  consecutive, does not depend on it;
 * ``target = min(raw, saturation)``; the rate limiter returns ``target`` itself when
   the step is within ``[-fall * ts, +rise * ts]``, else the previous value plus the
   limit (``V_{-1} = 0``);
@@ -46,8 +50,16 @@ def reference_control_ratio(v, v_min, v_max, eta_min):
     return max(e, eta_min)
 
 
+def reference_pair_term(ya, yb, ta, tb, min_amplitude=0.0):
+    """One pair's term of the sum: ``|dy| / dt``, or 0 inside the deadband."""
+    dy = abs(float(yb) - float(ya))
+    if dy < min_amplitude:
+        return 0.0
+    return dy / (float(tb) - float(ta))
+
+
 def reference_observer(t, y, h, w, scale, saturation=None, rise=None, fall=None, ts=None,
-                       v_min=None, v_max=None, eta_min=None):
+                       v_min=None, v_max=None, eta_min=None, min_amplitude=0.0):
     """Return lists ``(raw, index, eta)``; limits in index units per second.
 
     ``ts`` (the sample period) is only needed when a rate limit is given; ``eta``
@@ -66,7 +78,7 @@ def reference_observer(t, y, h, w, scale, saturation=None, rise=None, fall=None,
             r = 0.0
         else:
             r = scale * math.fsum(
-                abs(float(y[b]) - float(y[a])) / (float(t[b]) - float(t[a]))
+                reference_pair_term(y[a], y[b], t[a], t[b], min_amplitude)
                 for a, b in zip(ext, ext[1:], strict=False)
             )
         raw.append(r)

@@ -128,8 +128,28 @@ class Scenario:
     config: ObserverConfig
 
 
+def draw_deadband(draw, y: np.ndarray, amp_scale: float):
+    """An amplitude deadband for ``y``: off, a fraction of its size, or exactly a gap in it.
+
+    Exact differences ``|y_i - y_j|`` of the signal's own values are drawn often, since
+    a pair with ``|dy|`` equal to ``min_amplitude`` is the boundary of the strict rule
+    (it still counts) and is common with the plateau and level families.
+    """
+    kind = draw(st.sampled_from(["off", "off", "fraction", "gap"]))
+    if kind == "off":
+        return 0.0
+    if kind == "fraction" or y.size < 2:
+        # mostly small (some pairs cut, some not), sometimes beyond the whole signal
+        return draw(st.floats(0.0, 0.3) | st.floats(0.0, 2.5)) * amp_scale
+    i = draw(st.integers(0, y.size - 1))
+    j = draw(st.integers(0, y.size - 1))
+    return abs(float(y[i]) - float(y[j]))
+
+
 @st.composite
-def scenarios(draw, max_n: int = 250) -> Scenario:
+def scenarios(draw, max_n: int = 250, deadband: bool | None = None) -> Scenario:
+    """Random signals, times and configs; ``deadband`` True forces ``min_amplitude > 0``,
+    False forces 0 (the paper's observer), None draws either."""
     h = draw(st.integers(1, 6))
     w = draw(st.integers(max(2 * h - 1, h + 1), 60))
     ts = draw(st.sampled_from([1.0, 0.002, 0.01, 0.37]))
@@ -145,9 +165,16 @@ def scenarios(draw, max_n: int = 250) -> Scenario:
     v_min = draw(st.floats(0.0, 8.0)) * mag
     v_max = v_min + draw(st.floats(1e-3, 8.0)) * mag
     eta_min = draw(st.floats(0.0, 1.0))
+    ptp = float(np.ptp(y)) if n else 0.0
+    if deadband is False:
+        min_amplitude = 0.0
+    else:
+        min_amplitude = draw_deadband(draw, y, max(ptp, 1e-12))
+        if deadband and not min_amplitude > 0.0:
+            min_amplitude = draw(st.floats(1e-6, 2.5)) * max(ptp, 1e-12)
     cfg = config_for(
         h, w, ts, scale=scale, saturation=sat, rise_limit=rise, fall_limit=fall,
-        v_min=v_min, v_max=v_max, eta_min=eta_min,
+        v_min=v_min, v_max=v_max, eta_min=eta_min, min_amplitude=min_amplitude,
     )
     return Scenario(t, y, h, w, ts, cfg)
 
@@ -213,6 +240,8 @@ def describe(res) -> None:
         event("eta on the ramp")
     if np.any(res.index_raw > 0):
         event("raw index > 0")
+    if cfg.min_amplitude > 0:
+        event("deadband on")
 
 
 # -- tests ------------------------------------------------------------------------
@@ -269,7 +298,7 @@ def assert_close_to_reference(res, sc: Scenario) -> None:
     cfg = sc.config
     raw, index, eta = reference_observer(
         sc.t, sc.y, sc.h, sc.w, cfg.scale, cfg.saturation, cfg.rise_limit, cfg.fall_limit,
-        sc.ts, cfg.v_min, cfg.v_max, cfg.eta_min,
+        sc.ts, cfg.v_min, cfg.v_max, cfg.eta_min, cfg.min_amplitude,
     )
     np.testing.assert_array_equal(res.kind, reference_extrema(sc.y, sc.h), err_msg="kind")
     np.testing.assert_allclose(res.index_raw, raw, rtol=1e-9, atol=TINY, err_msg="index_raw")
@@ -307,3 +336,47 @@ def test_default_sample_period_matches_reference(sc):
     assert res.windows == win
     sc2 = Scenario(sc.t, sc.y, win.half_narrow, win.wide, ts, cfg)
     assert_close_to_reference(res, sc2)
+
+
+# -- the amplitude deadband (min_amplitude) --------------------------------------------
+@given(sc=scenarios(deadband=True), data=st.data())
+def test_deadband_all_paths_bit_identical_and_match_reference(sc, data):
+    """With ``min_amplitude > 0`` every path still agrees bit for bit, and with the reference."""
+    n = len(sc.t)
+    cuts = data.draw(st.lists(st.integers(0, n), max_size=15), label="cuts")
+    ops = data.draw(
+        st.lists(st.tuples(st.sampled_from("up"), st.integers(0, 40)), max_size=20), label="ops"
+    )
+    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    describe(res)
+    assert sc.config.min_amplitude > 0
+    off = observe(sc.t, sc.y, sc.config.replace(min_amplitude=0.0), sample_period_s=sc.ts)
+    if np.any(res.index_raw < off.index_raw):
+        event("deadband lowers the index")
+    if np.any((res.index_raw > 0) & (res.index_raw < off.index_raw)):
+        event("deadband lowers the index, not to 0")
+    assert_same_path("chunked process", run_chunked(sc, cuts), res, sc.h)
+    assert_same_path("update", run_updates(sc), res, sc.h)
+    assert_same_path("mixed update/process", run_mixed(sc, ops), res, sc.h)
+    assert_close_to_reference(res, sc)
+
+
+def consecutive_gaps(res) -> np.ndarray:
+    """``|dy|`` of every pair of consecutive extrema (whether or not a wide window holds both)."""
+    return np.abs(np.diff(res.value[res.extrema_indices()]))
+
+
+@given(sc=scenarios(deadband=False))
+def test_deadband_up_to_the_smallest_gap_changes_nothing(sc):
+    """``min_amplitude = 0`` is the paper's observer, and so is any deadband up to and
+    including the smallest non-zero gap between consecutive extrema: the rule is strict
+    (a pair with ``|dy| == min_amplitude`` counts) and a zero gap already adds exactly 0."""
+    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    assert sc.config.min_amplitude == 0.0
+    gaps = consecutive_gaps(res)
+    smallest = float(gaps[gaps > 0].min()) if np.any(gaps > 0) else 1.0
+    cfg = sc.config.replace(min_amplitude=smallest)
+    same = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    for name in ("index_raw", "index", "eta"):
+        assert_bits_equal(getattr(same, name), getattr(res, name), f"min_amplitude={smallest!r} {name}")
+    np.testing.assert_array_equal(same.kind, res.kind)

@@ -489,3 +489,66 @@ def test_streaming_memory_is_bounded(h, w):
     obs.update(float(201 * n), 0.0)
     assert_python_state_bounded(obs)
     assert obs.samples_seen == 201 * n + 1
+
+
+# -- amplitude deadband (min_amplitude) ----------------------------------------------
+def test_deadband_by_hand():
+    """y = 0, 4, 1, 1.5, 1, 4, 0 at t = k s, h = 1, w = 20, lambda = 1.
+
+    Extrema: max 4 at k = 1, min 1 at k = 2, max 1.5 at k = 3, min 1 at k = 4, max 4
+    at k = 5 (k = 0 and 6 are edges). Pairs and |dy| / dt: (1, 2) 3, (2, 3) 0.5,
+    (3, 4) 0.5, (4, 5) 3; the pair ending at b counts from n = b + h. So without a
+    deadband raw = 0, 0, 0, 3, 3.5, 4, 7. ``min_amplitude = 1`` removes the two 0.5
+    pairs: 0, 0, 0, 3, 3, 3, 6. The rule is strict: 0.5 keeps them (|dy| = 0.5 is not
+    closer than 0.5), 3 removes them but keeps the 3s, the next float above 3 removes all.
+    All values are exact in binary, so the comparison is exact.
+    """
+    y = np.array([0.0, 4.0, 1.0, 1.5, 1.0, 4.0, 0.0])
+    t = np.arange(7.0)
+    paper = [0.0, 0.0, 0.0, 3.0, 3.5, 4.0, 7.0]
+    cut = [0.0, 0.0, 0.0, 3.0, 3.0, 3.0, 6.0]
+    for min_amplitude, expected in [(0.0, paper), (0.5, paper), (1.0, cut), (3.0, cut),
+                                    (math.nextafter(3.0, math.inf), [0.0] * 7)]:
+        cfg = config_for(1, 20, 1.0, scale=1.0, min_amplitude=min_amplitude)
+        res = observe(t, y, cfg, sample_period_s=1.0)
+        assert res.kind.tolist() == [0, 1, -1, 1, -1, 1, 0]  # the deadband never changes these
+        assert res.index_raw.tolist() == expected, min_amplitude
+        obs = StreamingObserver(cfg, 1.0)
+        assert [obs.update(tk, yk)[0] for tk, yk in zip(t, y, strict=True)] == expected
+        assert StreamingObserver(cfg, 1.0).process(t, y).index_raw.tolist() == expected
+
+
+@given(sc=scenarios(max_n=200), extra=st.floats(0.0, 3.0), data=st.data())
+def test_index_non_increasing_in_min_amplitude(sc, extra, data):
+    """A larger deadband never raises the index.
+
+    ``index_raw`` exactly: the pair terms it zeroes are non-negative, the order in which
+    the kernel adds the terms does not depend on their values, and rounded addition is
+    monotone. The rate limiter's branch tests round, so the index and eta are compared
+    with the tolerance of :func:`test_agreement.assert_close_to_reference`.
+    """
+    ptp = float(np.ptp(sc.y)) if len(sc.y) else 1.0
+    low = sc.config.min_amplitude
+    high = data.draw(st.sampled_from([low + extra * max(ptp, 1e-12), low * 2.0, low]), label="high")
+    a = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    b = observe(sc.t, sc.y, sc.config.replace(min_amplitude=high), sample_period_s=sc.ts)
+    np.testing.assert_array_equal(b.kind, a.kind)
+    assert np.all(b.index_raw <= a.index_raw)
+    atol = (sc.w + len(sc.t) + 2) * np.finfo(np.float64).eps * max(float(np.max(a.index_raw, initial=0.0)), 1e-300)
+    assert np.all(b.index <= a.index + atol)
+    assert np.all(b.eta >= a.eta - atol / (sc.config.v_max - sc.config.v_min) - 4e-16)
+
+
+@given(sc=scenarios(max_n=200), factor=st.floats(0.0, 10.0))
+def test_deadband_above_peak_to_peak_gives_zero(sc, factor):
+    """No two samples differ by more than the peak-to-peak value (and rounding keeps that
+    order), so a deadband above it silences every pair: index 0, eta 1, throughout."""
+    ptp = float(np.ptp(sc.y)) if len(sc.y) else 0.0
+    m = math.nextafter(ptp, math.inf) * (1.0 + factor)
+    cfg = sc.config.replace(min_amplitude=m)
+    res = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    assert_bits_equal(res.index_raw, np.zeros(len(sc.t)), "index_raw")
+    assert_bits_equal(res.index, np.zeros(len(sc.t)), "index")
+    assert np.all(res.eta == 1.0)
+    obs = StreamingObserver(cfg, sc.ts)
+    assert all(obs.update(tk, yk) == (0.0, 0.0, 1.0) for tk, yk in zip(sc.t, sc.y, strict=True))

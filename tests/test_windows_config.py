@@ -62,6 +62,10 @@ def test_window_sizes_errors():
         {"scale": "20"},
         {"v_min": True},
         {"rise_limit": [1.0]},
+        {"min_amplitude": -1.0},
+        {"min_amplitude": -5e-324},
+        {"min_amplitude": None},  # not optional: 0 is "off"
+        {"min_amplitude": "0.1"},
     ],
 )
 def test_invalid_configs(changes):
@@ -117,6 +121,7 @@ def configs(draw) -> ObserverConfig:
         v_min=v_min,
         v_max=v_max,
         eta_min=draw(st.floats(0.0, 1.0, allow_subnormal=True)),
+        min_amplitude=draw(st.just(0.0) | non_negative),
     )
 
 
@@ -159,6 +164,37 @@ def test_omitted_optional_keys_mean_off(tmp_path):
     cfg = load_config(path)
     assert cfg.rise_limit is None and cfg.fall_limit is None and cfg.saturation is None
     assert "rise_limit" not in config_to_toml(cfg)
+
+
+def test_min_amplitude_validation_and_default():
+    assert ObserverConfig(**BASE).min_amplitude == 0.0  # off: the paper's observer
+    assert FIELD_NAMES[-1] == "min_amplitude"  # last, so positional use is unchanged
+    with pytest.raises(ConfigError, match=r"min_amplitude must be >= 0 signal units.*-0\.1"):
+        ObserverConfig(**BASE, min_amplitude=-0.1)
+    cfg = ObserverConfig(**BASE, min_amplitude=-0.0)  # accepted, stored as +0.0
+    assert math.copysign(1.0, cfg.min_amplitude) == 1.0
+    assert type(ObserverConfig(**BASE, min_amplitude=1).min_amplitude) is float
+    assert preset("slider").replace(min_amplitude=0.02).min_amplitude == 0.02
+
+
+def test_min_amplitude_in_files(tmp_path):
+    """Off (0) is not written, so paper-semantics files are as before and load in older
+    versions; a deadband is written and read back; a file without the key means 0."""
+    cfg = preset("slider")
+    assert "min_amplitude" not in config_to_toml(cfg)
+    assert "min_amplitude" not in config_to_json(cfg)
+    assert cfg.to_dict()["min_amplitude"] == 0.0  # the full record still has it
+    on = cfg.replace(min_amplitude=0.015)
+    assert "min_amplitude = 0.015\n" in config_to_toml(on)
+    for name, text in (("c.toml", config_to_toml(on)), ("c.json", config_to_json(on))):
+        path = tmp_path / name
+        path.write_text(text, encoding="utf-8")
+        assert load_config(path) == on
+    path = tmp_path / "neg.toml"
+    path.write_text("wide_window = 0.25\nnarrow_window = 0.03\nmin_amplitude = -1.0\n",
+                    encoding="utf-8")
+    with pytest.raises(ConfigError, match="min_amplitude"):
+        load_config(path)
 
 
 def test_unknown_key_lists_valid_keys(tmp_path):

@@ -12,6 +12,12 @@ Algorithm (per sample ``n``, O(1) amortised):
   centred on ``k = n - h``, which is therefore decided at sample ``n``;
 * a new extremum forms a *pair* with the previous one; each pair's term
   ``|dy| / dt`` goes into a queue tagged with the index of its first extremum;
+* amplitude deadband (``min_amp``, an extension; 0 turns it off): a pair with
+  ``|dy| < min_amp`` (strictly) has the term ``0.0``. It is still queued and its
+  second extremum still becomes the "previous" one, so the extrema and the pairs
+  are exactly the paper's and only that pair's contribution is removed. Adding
+  ``0.0`` to the non-negative sums is exact, and with ``min_amp = 0`` the test is
+  never true, so the deadband off is bit for bit the paper's observer;
 * pairs whose first extremum is older than ``n - w`` leave the queue;
 * the queue's sum is kept with the two-stack method (a front stack of suffix
   sums and a running back sum): only non-negative terms are ever added and
@@ -34,7 +40,7 @@ N_FSTATE = 4
 
 @njit(cache=True, nogil=True)
 def observe_chunk(
-    t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min,
+    t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp,
     istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first,
     out_raw, out_index, out_eta, out_kind,
 ):  # pragma: no cover - compiled; exercised through the Python wrappers
@@ -90,7 +96,10 @@ def observe_chunk(
                 kind = 1 if is_max else -1
                 tk = ring_t[k & rmask]
                 if havelast == 1 and lastk >= n - w:
-                    d = abs(yk - lasty) / (tk - lastt)
+                    dy = abs(yk - lasty)
+                    # deadband: the same |dy| as the term's numerator, so the reference
+                    # (and StreamingObserver.update) decide identically
+                    d = 0.0 if dy < min_amp else dy / (tk - lastt)
                     pair_d[tail & pmask] = d
                     pair_first[tail & pmask] = lastk
                     tail += 1
@@ -197,8 +206,13 @@ def run_kernel(
     v_min: float,
     v_max: float,
     eta_min: float,
+    min_amp: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over ``t, y``; return ``(raw, index, eta, kind)`` arrays."""
+    """Advance ``state`` over ``t, y``; return ``(raw, index, eta, kind)`` arrays.
+
+    ``min_amp`` is the amplitude deadband in signal units (0: off, the paper's
+    observer): a pair of consecutive extrema with ``|dy| < min_amp`` adds 0.
+    """
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     n = t.shape[0]
@@ -208,8 +222,8 @@ def run_kernel(
     kind = np.empty(n, dtype=np.int8)
     observe_chunk(
         t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min,
-        state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq, state.maxv,
-        state.minq, state.minv, state.pair_d, state.pair_suf, state.pair_first,
+        float(min_amp), state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq,
+        state.maxv, state.minq, state.minv, state.pair_d, state.pair_suf, state.pair_first,
         raw, index, eta, kind,
     )
     return raw, index, eta, kind

@@ -58,6 +58,11 @@ class ObserverConfig:
         ``V_max``: at or above it the control ratio is ``eta_min`` (index units).
     eta_min : float
         ``eta_min``, the smallest control ratio, in [0, 1].
+    min_amplitude : float
+        Amplitude deadband, in signal units, >= 0: a pair of consecutive extrema
+        whose values differ by strictly less than this adds nothing to the index.
+        0 (the default) turns it off, which is the paper's observer exactly.
+        Not in the paper; an extension (issue 5) against small noise extrema.
     """
 
     wide_window: float
@@ -69,6 +74,8 @@ class ObserverConfig:
     v_min: float = 10.0
     v_max: float = 30.0
     eta_min: float = 0.02
+    # Last, so positional construction and field order of older configs are unchanged.
+    min_amplitude: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -99,6 +106,12 @@ class ObserverConfig:
                 f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})"
             )
         _require(0 <= self.eta_min <= 1, "eta_min", self.eta_min, "between 0 and 1")
+        _require(
+            self.min_amplitude >= 0, "min_amplitude", self.min_amplitude,
+            ">= 0 signal units (0 turns the deadband off)",
+        )
+        # -0.0 would pass and then print as "-0.0"; store the plain zero.
+        object.__setattr__(self, "min_amplitude", self.min_amplitude + 0.0)
 
     def replace(self, **changes: Any) -> ObserverConfig:
         """Return a validated copy with some fields changed; None values are ignored."""
@@ -112,6 +125,19 @@ class ObserverConfig:
 
 _OPTIONAL = frozenset({"rise_limit", "fall_limit", "saturation"})
 FIELD_NAMES = tuple(f.name for f in fields(ObserverConfig))
+
+
+def _file_items(config: ObserverConfig) -> dict[str, float | None]:
+    """The parameters a config file records.
+
+    ``min_amplitude`` is left out when it is 0 (off): a paper-semantics tuning then
+    writes the same file as before the deadband existed, and that file still loads
+    in an older vibtool (which rejects unknown keys). Reading it back gives 0.
+    """
+    items = config.to_dict()
+    if items["min_amplitude"] == 0.0:
+        del items["min_amplitude"]
+    return items
 
 
 def _require(ok: bool, name: str, value: float, valid: str) -> None:
@@ -210,7 +236,7 @@ def config_to_toml(
 ) -> str:
     """Render ``config`` as TOML (floats in repr precision); ``tables`` add sections."""
     lines = ["# vibtool observer parameters: seconds, index units, index units per second"]
-    for name, value in config.to_dict().items():
+    for name, value in _file_items(config).items():
         if value is not None:  # TOML has no null: an omitted key means "off"
             lines.append(f"{name} = {_toml_value(value)}")
     for table, items in (tables or {}).items():
@@ -223,8 +249,8 @@ def config_to_toml(
 def config_to_json(
     config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
 ) -> str:
-    """Render ``config`` as JSON; ``None`` (off) is ``null``."""
-    data: dict[str, Any] = dict(config.to_dict())
+    """Render ``config`` as JSON; ``None`` (off) is ``null``; ``min_amplitude`` 0 is omitted."""
+    data: dict[str, Any] = dict(_file_items(config))
     data.update({k: dict(v) for k, v in (tables or {}).items()})
     return json.dumps(data, indent=2) + "\n"
 

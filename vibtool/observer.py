@@ -101,7 +101,8 @@ class ObserverResult:
     time, value : ndarray
         The input samples (s, signal units).
     index_raw : ndarray
-        Eq. (6) before saturation and rate limiting.
+        Eq. (6) before saturation and rate limiting (pairs inside the amplitude
+        deadband ``config.min_amplitude``, if set, add 0).
     index : ndarray
         The index after saturation and the rate limiter: what drives ``eta``.
     eta : ndarray
@@ -198,7 +199,7 @@ def observe(
     h, w = win.half_narrow, win.wide
     raw, index, eta, decided = run_kernel(
         KernelState(h, w), t, y, h, w, config.scale, *kernel_limits(config, ts),
-        config.v_min, config.v_max, config.eta_min,
+        config.v_min, config.v_max, config.eta_min, config.min_amplitude,
     )
     # decided[i] is the kind of sample i - h, known at sample i
     kind = np.zeros(t.shape[0], dtype=np.int8)

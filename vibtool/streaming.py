@@ -95,6 +95,7 @@ class StreamingObserver:
         self._scale = config.scale
         self._sat, self._rise, self._fall = kernel_limits(config, float(sample_period))
         self._vmin, self._vmax, self._etamin = config.v_min, config.v_max, config.eta_min
+        self._minamp = config.min_amplitude
         self._last_time = -math.inf
         #: Kind (1, -1, 0) of the sample decided by the last :meth:`update` call.
         self.last_kind = 0
@@ -232,7 +233,9 @@ class StreamingObserver:
             if is_max != is_min:
                 kind = 1 if is_max else -1
                 if self._havelast and self._lastk >= n - self._w:
-                    d = abs(yk - self._lasty) / (tk - self._lastt)
+                    dy = abs(yk - self._lasty)
+                    # amplitude deadband, as in the kernel: strict <, term exactly 0.0
+                    d = 0.0 if dy < self._minamp else dy / (tk - self._lastt)
                     self._firsts.append(self._lastk)
                     self._back.append(d)
                     self._backsum = self._backsum + d
@@ -310,7 +313,7 @@ class StreamingObserver:
         ks = self._kernel_mode()
         raw, index, eta, kind = run_kernel(
             ks, t, y, self._h, self._w, self._scale, self._sat, self._rise, self._fall,
-            self._vmin, self._vmax, self._etamin,
+            self._vmin, self._vmax, self._etamin, self._minamp,
         )
         self._last_time = float(t[-1])
         self.last_kind = int(kind[-1])
