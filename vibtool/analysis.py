@@ -3,8 +3,10 @@
 What ``vibtool analyze`` does, as library calls: :func:`plan_outputs` checks
 every output before any work, then :func:`analyze_log` (whole log in memory) or
 :func:`analyze_stream` (constant memory, rows out as soon as they are known)
-does the work. All output files of a run are written atomically and together:
-they all appear, or (on any error) none of them does.
+does the work; :func:`analyze_passivity` and :func:`analyze_spectral` run the
+baselines of ``--observer passivity|spectral`` instead. All output files of a
+run are written atomically and together: they all appear, or (on any error)
+none of them does.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
+import numpy as np
+
 from .config import ObserverConfig
 from .errors import DataError, InputError
 from .fileio import atomic_outputs, check_output_path
@@ -23,7 +27,19 @@ from .summary import Summary, SummaryBuilder, summarize
 from .timeseries import SignalRequest
 from .writers import format_for_path, open_writer
 
-__all__ = ["AnalysisReport", "OutputPlan", "analyze_log", "analyze_stream", "plan_outputs"]
+__all__ = [
+    "OBSERVERS",
+    "AnalysisReport",
+    "BaselineReport",
+    "OutputPlan",
+    "analyze_log",
+    "analyze_passivity",
+    "analyze_spectral",
+    "analyze_stream",
+    "check_baseline_plan",
+    "plan_outputs",
+    "read_columns",
+]
 
 
 
@@ -244,3 +260,225 @@ def analyze_stream(
         if builder is None:
             raise DataError(f"{reader.source} has no data rows")
     return AnalysisReport(builder.summary(), tuple(reader.notes))
+
+
+# --------------------------------------------------------------------------- baselines
+
+#: ``analyze --observer``: the paper's time-domain observer, and the two baselines.
+OBSERVERS = ("time", "passivity", "spectral")
+
+
+@dataclass(frozen=True)
+class BaselineReport:
+    """What a baseline run (``--observer passivity|spectral``) reports.
+
+    Attributes
+    ----------
+    text : str
+        The summary for a terminal.
+    notes : tuple of str
+        How the data were read.
+    result : PassivityResult or SpectralResult
+        The whole timeline.
+    peak : float or None
+        The largest index (spectral) for ``--fail-above``; None for passivity.
+    """
+
+    text: str
+    notes: tuple[str, ...]
+    result: object
+    peak: float | None = None
+
+    def exceeds(self, limit: float | None) -> bool:
+        """Whether the index ever went above ``limit`` (None: never)."""
+        return limit is not None and self.peak is not None and self.peak > limit
+
+
+def check_baseline_plan(
+    observer: str,
+    plan: OutputPlan,
+    *,
+    stream: bool = False,
+    fail_above: float | None = None,
+    port_columns: bool = False,
+) -> None:
+    """Refuse what an observer does not produce or use, before any work.
+
+    ``port_columns`` says whether ``--force-column``/``--velocity-column`` were given.
+
+    Raises
+    ------
+    InputError
+        For an unknown observer; port columns without ``--observer passivity``;
+        ``--stream``, ``--extrema`` or ``--plot`` with a baseline;
+        ``--fail-above`` with the passivity observer (it has no index).
+    """
+    if observer not in OBSERVERS:
+        raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
+    if port_columns and observer != "passivity":
+        raise InputError("--force-column and --velocity-column are for --observer passivity; "
+                         "the other observers watch --signal")
+    if observer == "time":
+        return
+    if observer == "passivity" and fail_above is not None:
+        raise InputError("--fail-above compares an index; the passivity observer has none "
+                         "(it reports energy and damping)")
+    for flag, given in (("--stream", stream), ("--extrema", plan.extrema is not None),
+                        ("--plot", plan.plot is not None)):
+        if given:
+            raise InputError(f"{flag} is for the time-domain observer; --observer {observer} "
+                             f"writes its timeline only (run without {flag})")
+
+
+def _buffered_stdin(source: str | Path):
+    """``"-"`` read once into memory (two columns mean two reads); other sources as they are."""
+    if str(source) != "-":
+        return source, None
+    import io
+
+    from .readers import readers
+    from .readers.base import STDIN_NAME
+
+    data = sys.stdin.buffer.read()
+    if not data:
+        raise InputError(f"{STDIN_NAME} is empty; pipe a CSV log in or pass a file name")
+    head = data[:4096]
+    # as read_signal does for stdin: content decides, and text means CSV
+    reader = next((r for r in readers() if r.sniff(head)), None)
+    reader = reader or next(r for r in readers() if r.name == "csv")
+    return io.BytesIO(data), reader
+
+
+def read_columns(source: str | Path, request: SignalRequest, columns: dict[str, str]) -> dict:
+    """Read several signals of one log, on the same time column, checked to share their times.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log, or ``"-"`` (read once).
+    request : SignalRequest
+        Time column and cleaning options; its ``signal`` is replaced by each column.
+    columns : dict
+        Option name (for messages, e.g. ``"--force-column"``) to column name.
+
+    Returns
+    -------
+    dict
+        Option name to :class:`~vibtool.timeseries.Signal`.
+
+    Raises
+    ------
+    InputError
+        If a column is missing (the message names the option and lists the columns).
+    DataError
+        If the signals do not have the same times (e.g. after ``--nan drop``).
+    """
+    import dataclasses
+
+    from .readers import read_signal
+
+    handle, reader = _buffered_stdin(source)
+    signals = {}
+    for option, name in columns.items():
+        req = dataclasses.replace(request, signal=name)
+        try:
+            if reader is None:
+                signals[option] = read_signal(handle, req)
+            else:
+                handle.seek(0)
+                signals[option] = reader.read_signal(handle, req)
+        except InputError as exc:
+            raise InputError(f"{option}: {exc}") from None
+    _check_same_times(signals)
+    return signals
+
+
+def _check_same_times(signals: dict) -> None:
+    (first, a), *rest = signals.items()
+    for option, b in rest:
+        if a.time.shape == b.time.shape and np.array_equal(a.time, b.time):
+            continue
+        if a.time.shape != b.time.shape:
+            detail = f"{a.time.size} and {b.time.size} samples"
+        else:
+            k = int(np.flatnonzero(a.time != b.time)[0])
+            detail = f"sample {k} at t = {float(a.time[k])!r} s and {float(b.time[k])!r} s"
+        raise DataError(f"the {first} column {a.name!r} and the {option} column {b.name!r} do "
+                        f"not have the same times ({detail}); they must come from the same "
+                        f"rows (check --nan, or the topics' time stamps)")
+
+
+def _write_baseline(columns: dict, plan: OutputPlan, stdout: BinaryIO | None) -> None:
+    files = plan.files()
+    with atomic_outputs(files, overwrite=plan.overwrite) as temps:
+        if "timeline" in temps:
+            with open(temps["timeline"], "wb") as out:
+                _write_all(out, plan.timeline_format, columns)
+    if plan.timeline is None and plan.timeline_format != "table":
+        _write_all(stdout or sys.stdout.buffer, plan.timeline_format, columns)
+
+
+def analyze_passivity(
+    source: str | Path,
+    request: SignalRequest,
+    force: str | None,
+    velocity: str | None,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+    *,
+    velocity_floor: float | None = None,
+) -> BaselineReport:
+    """Read a force and a velocity column, run the passivity observer, write its timeline.
+
+    The timeline has :data:`vibtool.passivity.PASSIVITY_COLUMNS`
+    (s, N, m/s, W, J, N s/m). See :mod:`vibtool.passivity` for the formulas.
+
+    Raises
+    ------
+    InputError
+        If ``force`` or ``velocity`` is not given or not in the log.
+    """
+    from .passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
+
+    if not force or not velocity:
+        raise InputError("--observer passivity needs --force-column COL and --velocity-column "
+                         "COL (the force on the robot and the velocity at the same port); "
+                         "'vibtool topics LOG' lists the columns")
+    signals = read_columns(source, request,
+                           {"--force-column": force, "--velocity-column": velocity})
+    f, v = signals["--force-column"], signals["--velocity-column"]
+    result = passivity_observer(
+        f.time, f.value, v.value, sample_period=_rate_period(request, f.time_name),
+        velocity_floor=DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor,
+    )
+    _write_baseline(result.columns(), plan, stdout)
+    notes = tuple(dict.fromkeys(f.notes + v.notes))  # once each, in order
+    return BaselineReport(result.to_text(f.name, v.name), notes, result)
+
+
+def analyze_spectral(
+    source: str | Path,
+    request: SignalRequest,
+    config,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+) -> BaselineReport:
+    """Read one signal, run the frequency-domain observer, write its timeline.
+
+    ``config`` is a :class:`vibtool.spectral.SpectralConfig`. The timeline has
+    :data:`vibtool.spectral.SPECTRAL_COLUMNS` (s, signal units, signal units, Hz,
+    signal units). See :mod:`vibtool.spectral` for the definition.
+    """
+    from .readers import read_signal
+    from .spectral import spectral_observer
+
+    signal = read_signal(source, request)
+    result = spectral_observer(signal.time, signal.value, config,
+                               sample_period=_rate_period(request, signal.time_name))
+    notes = signal.notes
+    if len(result) < config.window_samples:
+        notes += (f"the log has {len(result)} samples, fewer than the FFT window of "
+                  f"{config.window_samples}: the index is 0 throughout",)
+    _write_baseline(result.columns(), plan, stdout)
+    return BaselineReport(result.to_text(signal.name), notes, result,
+                          float(np.max(result.index)))

@@ -30,6 +30,7 @@ OBSERVER_FLAGS = (
     ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
     ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
     ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
+    ("--min-amplitude", "min_amplitude", "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer."),
 )
 
 
@@ -158,6 +159,46 @@ def output_options(func):
     return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
 
 
+#: Options of the baselines, shared by ``analyze`` and ``compare``: (flag, dest, type, default, help).
+BASELINE_FLAGS = (
+    ("--fft-window", "fft_window", int, 256,
+     "spectral: N, samples in the sliding FFT."),
+    ("--cutoff", "cutoff", float, 4.0,
+     "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    ("--smoothing", "smoothing", float, 0.1,
+     "spectral: beta in (0, 1], exponential smoothing of the index (1: none)."),
+    ("--fft-taper", "fft_taper", click.Choice(["hann", "rectangular"]), "hann",
+     "spectral: window applied before the FFT."),
+    ("--spectral-threshold", "spectral_threshold", float, 0.01,
+     "spectral: alarm above this index (signal units; m/s for a velocity)."),
+    ("--velocity-floor", "velocity_floor", float, 1e-6,
+     "passivity: alpha = 0 below this speed (m/s), where no damping can dissipate."),
+)
+
+
+def baseline_options(func):
+    """Add ``--force-column``, ``--velocity-column`` and :data:`BASELINE_FLAGS`."""
+    for flag, dest, kind, default, text in reversed(BASELINE_FLAGS):
+        func = click.option(flag, dest, type=kind, default=default, show_default=True,
+                            help=text)(func)
+    func = click.option("--velocity-column", metavar="COL",
+                        help="passivity: velocity at the port (m/s); name or 1-based position.")(func)
+    return click.option("--force-column", metavar="COL",
+                        help="passivity: force on the robot at the port (N), same time "
+                             "column; name or 1-based position.")(func)
+
+
+def spectral_from_options(options: dict):
+    """Pop the spectral options out of a command's keyword arguments; return the config."""
+    from .spectral import SpectralConfig
+
+    return SpectralConfig(
+        window_samples=options.pop("fft_window"), cutoff=options.pop("cutoff"),
+        smoothing=options.pop("smoothing"), window=options.pop("fft_taper"),
+        threshold=options.pop("spectral_threshold"),
+    )
+
+
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE|-")
 @click.option("--signal", help="Column to analyse (name or 1-based position).")
@@ -199,6 +240,11 @@ def output_options(func):
               help="Rows out as input comes in, constant memory (CSV input). Without "
                    "--rate the first 256 samples are held back to measure T_s.")
 @click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
+@click.option("--observer", type=click.Choice(["time", "passivity", "spectral"]), default="time",
+              show_default=True,
+              help="time: the paper's observer; passivity: Hannaford & Ryu's PO/PC on "
+                   "--force-column and --velocity-column; spectral: sliding-FFT observer.")
+@baseline_options
 @output_options
 def analyze(log: str, **options) -> int:
     """Compute the vibration index and control ratio of a log.
@@ -210,6 +256,15 @@ def analyze(log: str, **options) -> int:
     sample with columns time,value,index_raw,index,eta (s, signal units,
     index units, -): CSV when stdout is not a terminal, a summary when it is.
 
+    The baselines the paper is judged against: --observer passivity writes
+    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
+    power f v into the robot positive, energy E = T_s sum(f v) and the
+    passivity controller's damping alpha = -E/(T_s v^2) while E < 0.
+    --observer spectral writes time,value,index_raw,frequency,index (s, signal
+    units, signal units, Hz, signal units): the largest single-sided amplitude
+    2|X_k|/sum(w) of the last --fft-window samples at or above --cutoff, and
+    its exponential smoothing. Neither supports --stream, --extrema or --plot.
+
     \b
     Examples:
       vibtool analyze sample_data/stiff_interaction.csv --signal velocity
@@ -219,10 +274,17 @@ def analyze(log: str, **options) -> int:
       vibtool analyze run.bag --signal /wrench.wrench.force.x
       ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
           --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
+      vibtool analyze log.csv --observer passivity --force-column force \\
+          --velocity-column velocity
+      vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
     """
-    from .analysis import analyze_log, analyze_stream, plan_outputs
+    from .analysis import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
     from .timeseries import SignalRequest
 
+    observer = options.pop("observer")
+    force_column, velocity_column = options.pop("force_column"), options.pop("velocity_column")
+    velocity_floor = options.pop("velocity_floor")
+    spectral = spectral_from_options(options)
     config = config_from_options(options)
     request = SignalRequest(
         signal=options["signal"], time=options["time_column"], time_unit=options["time_unit"],
@@ -236,6 +298,26 @@ def analyze(log: str, **options) -> int:
         plot=options["plot"], overwrite=options["force"], stream=options["stream"],
         terminal=terminal,
     )
+    check_baseline_plan(observer, plan, stream=options["stream"],
+                        fail_above=options["fail_above"],
+                        port_columns=bool(force_column or velocity_column))
+    if observer != "time":
+        from .analysis import analyze_passivity, analyze_spectral
+
+        if observer == "passivity":
+            baseline = analyze_passivity(log, request, force_column, velocity_column, plan,
+                                         sys.stdout.buffer, velocity_floor=velocity_floor)
+        else:
+            baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
+        for note in baseline.notes:
+            _tell(f"Note: {note}")
+        if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+            click.echo(baseline.text, nl=False)
+        if baseline.exceeds(options["fail_above"]):
+            _tell(f"vibtool: spectral index {baseline.peak!r} exceeds --fail-above "
+                  f"{options['fail_above']!r}")
+            return EXIT_FAIL_ABOVE
+        return 0
     if options["stream"]:
         _LIVE_WARNINGS[0] = True  # a stream may never end: say things as they happen
         report = analyze_stream(log, request, config, plan, sys.stdout.buffer)
@@ -253,30 +335,114 @@ def analyze(log: str, **options) -> int:
     return 0
 
 
-@cli.command()
-@click.option("--fl", "f_low", type=float, required=True, help="f_l, lowest frequency (Hz).")
-@click.option("--fh", "f_high", type=float, required=True, help="f_h, highest frequency (Hz).")
+@cli.command(context_settings={"max_content_width": 100})
+@click.option("--fl", "f_low", type=float, help="f_l, lowest frequency (Hz).")
+@click.option("--fh", "f_high", type=float, help="f_h, highest frequency (Hz).")
+@click.option("--from", "source", metavar="LOG",
+              help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.")
+@click.option("--calm", multiple=True, metavar="T0:T1",
+              help="With --from: a segment of normal use, seconds from the start of the log "
+                   "(repeat for several).")
+@click.option("--vibrating", multiple=True, metavar="T2:T3",
+              help="With --from: a segment with vibration (repeat for several).")
+@click.option("--signal", help="With --from: column to tune for (name or 1-based position).")
+@click.option("--time", "time_column", help="With --from: time column (name or position).")
+@click.option(
+    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
+    default="auto", show_default=True, help="With --from: unit of the time column.",
+)
+@click.option("--rate", type=float,
+              help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
+                   "of a log without a time column.")
+@click.option(
+    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
+    default="error", show_default=True, help="With --from: what to do with NaN values.",
+)
+@click.option("--dedupe", is_flag=True,
+              help="With --from: drop samples that repeat the previous time and value.")
+@click.option(
+    "--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
+    show_default=True, help="With --from, bags and MCAP: time from header.stamp or from "
+                            "when the message was logged.",
+)
+@click.option("--ros-distro", help="With --from, bags without type definitions: the ROS "
+              "distribution whose message types to assume [default: humble].")
 @click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
-@click.option("--rate", type=float, help="Sample rate (Hz): windows in samples, and checks.")
 @click.option("--format", "fmt", type=click.Choice(["toml", "json"]),
               help="Output format [default: by --output suffix, else toml].")
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
+@click.option("--plot", type=click.Path(dir_okay=False),
+              help="With --from: draw the spectra with the bands and the index distributions "
+                   "with V_min/V_max (.png, .pdf or .svg).")
 @output_options
-def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
+def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
     """Turn the frequency band to watch into observer parameters (Table 1).
 
     T_w = 3/f_l, T_n = 1/(2 f_h), lambda = 20, L_r = T_w lambda,
     L_f = T_w lambda/20, V_min = lambda/2, V_max = V_min + lambda, eta_min = 0.02.
     With --rate it also gives the windows in samples and checks them.
 
+    With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
+    log: Welch spectra of the segments give f_l, f_h (where the vibrating
+    spectrum rises 10 dB above the calm one), Table 1 is applied, then T_n (or
+    an amplitude deadband), V_min, V_max and the rate limits are fitted so the
+    calm segments' index stays under V_min and the vibrating ones' goes over
+    V_max. The report (margins, detection delay, what changed and why) goes to
+    stdout with --output, else to stderr. Exit 1, writing nothing, when the
+    segments cannot be separated. Without segments it shows the log's spectrum
+    peaks, noise floor, a band and segments to try.
+
     \b
     Examples:
       vibtool tune --fl 2 --fh 15
       vibtool tune --fl 2 --fh 15 --rate 500 -o tuning.toml
+      vibtool tune --from sample_data/stiff_interaction.csv --signal velocity
+      vibtool tune --from sample_data/stiff_interaction.csv --signal velocity \\
+          --calm 0:2.5 --vibrating 3:8 -o tuned.toml --plot tuned.png
       vibtool analyze log.csv --signal velocity --config tuning.toml
     """
+    from click.core import ParameterSource
+
     from .tuning import tune_bands, tuning_format
 
+    ctx = click.get_current_context()
+    if source is not None:
+        if f_low is not None or f_high is not None:
+            raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
+        from .autotune import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
+        from .autotune import tuning_text as tuned_text
+        from .timeseries import SignalRequest
+
+        request = SignalRequest(
+            signal=log["signal"], time=log["time_column"], time_unit=log["time_unit"],
+            rate=rate, nan=log["nan_policy"], dedupe=log["dedupe"],
+            time_source=log["time_source"], ros_distro=log["ros_distro"],
+        )
+        plan = plan_tune_outputs(source, output=output, plot=log["plot"], fmt=fmt,
+                                 overwrite=force, segments=bool(log["calm"] or log["vibrating"]))
+        result = tune_from_log(source, request, log["calm"], log["vibrating"], scale=scale)
+        written = write_tune_outputs(result, plan)
+        if isinstance(result, LogSurvey):
+            click.echo(result.to_text(source), nl=False)
+        elif not result.ok:
+            click.echo(result.to_text(), nl=False)
+            _tell(f"vibtool: no tuning written: {result.problem}")
+            return 1
+        elif output is None:
+            click.echo(tuned_text(result, plan.fmt), nl=False)
+            _tell(result.to_text().rstrip("\n"))
+        else:
+            click.echo(result.to_text(), nl=False)
+        for path in written:
+            _tell(f"wrote {path}")
+        return 0
+    flags = {p.name: p.opts[0] for p in ctx.command.params}
+    given = [k for k in log if ctx.get_parameter_source(k) is ParameterSource.COMMANDLINE]
+    if given:
+        raise click.UsageError(f"{flags[given[0]]} needs --from LOG")
+    if f_low is None or f_high is None:
+        raise click.UsageError("give --fl and --fh (Table 1 for a band), or --from LOG (tune "
+                               "from a log)")
     fmt = tuning_format(output, fmt)
     tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
     text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
@@ -288,6 +454,118 @@ def tune(f_low, f_high, scale, rate, fmt, output, force) -> int:
     with atomic_output(output, overwrite=force) as tmp:
         tmp.write_text(text, encoding="utf-8")
     _tell(f"wrote {output}")
+    return 0
+
+
+@cli.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="[FILE|-]", required=False)
+@click.option("--signal", help="Column for the time-domain and spectral observers "
+              "[default: --velocity-column].")
+@click.option("--time", "time_column", help="Time column (name or 1-based position).")
+@click.option(
+    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
+    default="auto", show_default=True, help="Unit of the time column.",
+)
+@click.option("--rate", type=float, help="Sample rate (Hz) when there is no time column.")
+@click.option(
+    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
+    default="error", show_default=True, help="What to do with NaN or missing values.",
+)
+@click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
+@click.option("--dedupe", is_flag=True,
+              help="Drop samples that repeat the previous time and value (logged twice).")
+@click.option("--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
+              show_default=True, help="Bags and MCAP: time from header.stamp or log time.")
+@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
+              "whose message types to assume [default: humble].")
+@click.option("--calm", multiple=True, metavar="T0:T1",
+              help="A segment without vibration (s from the start of the log); repeatable.")
+@click.option("--vibrating", multiple=True, metavar="T2:T3",
+              help="A segment with vibration (s from the start of the log); repeatable.")
+@click.option("--scenario", multiple=True,
+              type=click.Choice(["stiff-hold", "stiff-move", "free-move"]),
+              help="Instead of a log: a simulated run without the controller, labelled from "
+                   "its true velocity; repeatable.")
+@click.option("--plant", default="slider", show_default=True,
+              type=click.Choice(["slider", "iad"]), help="--scenario: the simulated plant.")
+@click.option("--seed", type=int, default=0, show_default=True, help="--scenario: noise seed.")
+@click.option("--duration", type=float, help="--scenario: seconds per run [10; stiff-move 6].")
+@observer_options
+@baseline_options
+@click.option("--repeats", type=click.IntRange(1), default=3, show_default=True,
+              help="Timings are the best of this many runs.")
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]),
+              help="Report format [default: table on a terminal, else json].")
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the report here.")
+@output_options
+def compare(log: str | None, **options) -> int:
+    """Compare the paper's observer with the two baselines on the same data.
+
+    For each observer: whether and when it detects the vibration on the
+    --vibrating segments (time: eta < 1; passivity: energy E < 0, when its
+    controller would add damping; spectral: index above --spectral-threshold),
+    the share of vibrating time with the alarm on, false alarms on the --calm
+    segments (share of calm time, and how often the alarm came on), and the
+    cost per sample measured in this run: offline (whole arrays, ns) and
+    streaming (one sample per call, us), with ratios to the time-domain
+    observer. Passivity needs --force-column and --velocity-column. With
+    --scenario the closed-loop simulation makes the labelled cases (measured
+    velocity and force at the handle); units as in 'vibtool simulate'.
+
+    \b
+    Examples:
+      vibtool compare --scenario stiff-hold --scenario free-move --scenario stiff-move
+      vibtool compare --scenario stiff-hold --plant iad --format json
+      vibtool compare log.csv --force-column force --velocity-column velocity \\
+          --calm 0:4 --vibrating 5:10
+    """
+    from .compare import compare_log, compare_scenarios, parse_segment
+    from .timeseries import SignalRequest
+
+    scenarios = options.pop("scenario")
+    if options["config_file"] is None and options["preset_name"] is None and scenarios:
+        options["preset_name"] = options["plant"]  # as simulate: each plant's paper preset
+    timing = {"repeats": options.pop("repeats"), "velocity_floor": options.pop("velocity_floor")}
+    spectral = spectral_from_options(options)
+    config = config_from_options(options)
+    if (log is None) == (not scenarios):
+        raise click.UsageError("give a LOG with --calm/--vibrating segments, or --scenario")
+    if options["output"] is not None:
+        from .fileio import check_output_path
+
+        check_output_path(options["output"], overwrite=options["force"])
+    if scenarios:
+        report = compare_scenarios(scenarios, options["plant"], config, spectral,
+                                   seed=options["seed"], duration=options["duration"], **timing)
+    else:
+        request = SignalRequest(
+            signal=options["signal"], time=options["time_column"],
+            time_unit=options["time_unit"], rate=options["rate"], nan=options["nan_policy"],
+            resample=options["resample"], dedupe=options["dedupe"],
+            time_source=options["time_source"], ros_distro=options["ros_distro"],
+        )
+        report = compare_log(
+            log, request, config, spectral, force=options["force_column"],
+            velocity=options["velocity_column"],
+            calm=tuple(parse_segment(x, "--calm") for x in options["calm"]),
+            vibrating=tuple(parse_segment(x, "--vibrating") for x in options["vibrating"]),
+            **timing,
+        )
+    fmt = options["fmt"] or ("table" if _stdout_is_terminal() else "json")
+    if fmt == "table":
+        text = report.to_text()
+    else:
+        import json
+
+        text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
+    if options["output"] is None:
+        click.echo(text, nl=False)
+        return 0
+    from .fileio import atomic_output
+
+    with atomic_output(options["output"], overwrite=options["force"]) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    _tell(f"wrote {options['output']}")
     return 0
 
 

@@ -34,6 +34,9 @@ class Tuning:
     rate_hz : float or None
     windows : WindowSizes or None
         Window sizes in samples at ``rate_hz``.
+    report : tuple of (str, value) pairs
+        Extra ``[report]`` entries (``tune --from``: what the tuning rests on);
+        they replace the defaults of the same name.
     """
 
     config: ObserverConfig
@@ -41,6 +44,7 @@ class Tuning:
     f_high_hz: float
     rate_hz: float | None = None
     windows: WindowSizes | None = None
+    report: tuple[tuple[str, object], ...] = ()
 
     def tables(self) -> dict[str, dict[str, object]]:
         """Informational tables written beside the parameters."""
@@ -48,6 +52,7 @@ class Tuning:
             "report": {"method": "Table 1", "f_low_hz": self.f_low_hz,
                        "f_high_hz": self.f_high_hz},
         }
+        tables["report"].update(self.report)
         if self.windows is not None and self.rate_hz is not None:
             win = self.windows
             tables["samples"] = {

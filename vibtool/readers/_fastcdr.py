@@ -1,11 +1,62 @@
 """Fast extraction of one numeric field from raw ROS 2 CDR messages.
 
-Placeholder: the real implementation reads fixed-length messages at a fixed
-byte offset with numpy and verifies against full deserialisation.
+Deserialising a ROS 2 message in Python costs microseconds, so a million
+messages cost seconds. When every message of a topic has the same byte length
+(WrenchStamped, TwistStamped, Float64: the usual case), the field sits at the
+same byte offset in every message, and numpy can read the whole column at once.
+
+How it stays exact:
+
+1. The raw payloads are gathered into one ``(n, L)`` byte matrix; any message
+   of another length, or not little-endian CDR, means no fast path.
+2. The first message is walked with the CDR layout rules of the type definition
+   (each primitive aligned to its size, counted from the byte after the 4-byte
+   encapsulation header; strings and sequences are a ``uint32`` count, then
+   their bytes), giving the field's offset. Every ``uint32`` count read on the
+   way, and every string's NUL terminator, is recorded. The walk covers the
+   whole message, which must end where rosbags expects (at most 3 bytes of
+   padding).
+3. Those counts are checked in *every* message (one numpy column compare each):
+   if they all equal the first message's, every message has the first's layout,
+   so the offset holds for all of them. Otherwise (a frame_id that changes
+   length, a JointState whose joint count changes, ...): no fast path. Equal
+   byte lengths alone would not do: a string of another length can move a
+   later field while padding keeps the total.
+4. The first, the last and a random sample of messages are deserialised with
+   rosbags and must match the extracted numbers exactly.
+
+Any doubt returns None, and the caller deserialises every message itself.
+
+Storage access (what this module relies on):
+
+* rosbag2 sqlite3 (old and new schemas): tables ``topics(id, name, type,
+  serialization_format)`` and ``messages(id, topic_id, timestamp, data)``,
+  read in ``id`` order and stable-sorted by ``timestamp`` (what rosbags'
+  ``ORDER BY timestamp`` gives). Compressed messages are not CDR: None.
+* MCAP: the ``mcap`` library reads the summary (channels, schemas, chunk
+  indexes, statistics) and each Chunk record, and decompresses it (validating
+  its CRC). Two fixed layouts of the MCAP specification are read directly,
+  always at offsets that an index gives: a MessageIndex record (opcode ``0x07``,
+  ``uint64`` record length, ``uint16`` channel id, ``uint32`` byte length of the
+  entries, then ``(uint64 log_time, uint64 offset)`` entries), found through
+  ``ChunkIndex.message_index_offsets``; and the Message records it points at in
+  the decompressed chunk (opcode ``0x05``, ``uint64`` record length, ``uint16``
+  channel id, ``uint32`` sequence, ``uint64`` log_time, ``uint64`` publish_time,
+  then the payload). The opcode, length and channel of every one are checked.
+  Files without chunk indexes (unchunked) are read message by message with
+  ``mcap``'s own reader; files without a summary, or with chunks but no message
+  indexes, are not handled (None).
 """
 
 from __future__ import annotations
 
+import gc
+import io
+import logging
+import sqlite3
+import struct
+from collections.abc import Iterator
+from contextlib import closing, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -13,6 +64,27 @@ from typing import Any
 import numpy as np
 
 __all__ = ["FastField", "fast_field"]
+
+#: How many messages, besides the first and the last, are deserialised to verify.
+VERIFY_SAMPLE = 100
+
+#: Walking a type that reads more counts than this is not worth it: no fast path.
+MAX_COUNTS = 512
+
+_log = logging.getLogger(__name__)
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+_CDR_LE = b"\x00\x01"
+
+# rosbags' Python types for the ROS primitives (see rosbags.serde.primitives)
+_DTYPES = {
+    "bool": "u1", "byte": "i1", "char": "u1", "int8": "i1", "uint8": "u1",
+    "int16": "<i2", "uint16": "<u2", "int32": "<i4", "uint32": "<u4",
+    "int64": "<i8", "uint64": "<u8", "float32": "<f4", "float64": "<f8",
+}
+_HEADER = "std_msgs/msg/Header"
+_STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
 
 @dataclass(frozen=True)
@@ -34,13 +106,492 @@ class FastField:
     values: np.ndarray
 
 
+@dataclass(frozen=True)
+class _Raw:
+    """Equal-length raw messages of one topic in storage order: ``data`` is ``n * length`` bytes."""
+
+    log_ns: np.ndarray
+    data: bytes
+    length: int
+
+
+class _NoFastPath(Exception):
+    """The fast path does not apply; the caller deserialises instead."""
+
+
 def fast_field(
     storage: Path, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
 ) -> FastField | None:
     """The field at ``path`` of every message on ``topic`` of a ``.db3`` or ``.mcap`` file.
 
-    Returns None when the fast path does not apply (messages of different byte
-    lengths, compression it cannot read, a path through a sequence, ...); the
-    caller then deserialises every message.
+    Parameters
+    ----------
+    storage : Path
+        A rosbag2 sqlite3 database or an MCAP file (ros2 profile, cdr encoding).
+    topic : str
+        The topic, e.g. ``"/wrench"``.
+    msgtype : str
+        Its message type, e.g. ``"geometry_msgs/msg/WrenchStamped"``.
+    path : tuple of str or int
+        Field path from the message root, e.g. ``("wrench", "force", "x")`` or
+        ``("velocity", 2)`` (an int indexes an array or sequence).
+    typestore : rosbags Typestore
+        Holds the definition of ``msgtype`` and the types it uses.
+
+    Returns
+    -------
+    FastField or None
+        The values in storage (log-time) order, or None when the fast path does
+        not apply (messages of different byte lengths, a path through a count
+        that varies, compression it cannot read, big-endian CDR, a field that
+        is not numeric, a verification mismatch, ...); the caller then
+        deserialises every message.
     """
+    from rosbags.serde import SerdeError
+
+    try:
+        raw = _read_raw(Path(storage), topic, msgtype)
+        if raw is None:
+            return None
+        return _extract(raw, msgtype, tuple(path), typestore)
+    except (_NoFastPath, SerdeError, OSError, EOFError, ValueError, KeyError, IndexError,
+            TypeError, struct.error, sqlite3.Error, *_mcap_errors()) as exc:
+        _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
+        return None
+
+
+def _mcap_errors() -> tuple[type[Exception], ...]:
+    from mcap.exceptions import McapError
+
+    errors: list[type[Exception]] = [McapError, RuntimeError]  # lz4 raises RuntimeError
+    try:
+        import zstandard
+
+        errors.append(zstandard.ZstdError)
+    except ImportError:  # mcap then reports zstd chunks as unsupported
+        pass
+    return tuple(errors)
+
+
+def _read_raw(storage: Path, topic: str, msgtype: str) -> _Raw | None:
+    with open(storage, "rb") as f:
+        head = f.read(16)
+    if head.startswith(_SQLITE_MAGIC):
+        return _read_sqlite(storage, topic, msgtype)
+    if head.startswith(_MCAP_MAGIC):
+        return _read_mcap(storage, topic, msgtype)
     return None
+
+
+# --- the layout walk -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where fields sit in the first message, and what must hold for the others to match it.
+
+    Offsets count from the start of the message, encapsulation header included.
+    """
+
+    fields: dict[tuple[str | int, ...], tuple[int, str]]  # path -> (offset, base type)
+    checks: tuple[tuple[int, str, int], ...]  # (offset, dtype, value) every message must have
+    end: int
+
+
+class _Walker:
+    """Follows the CDR layout of one message, as rosbags' deserialiser reads it."""
+
+    def __init__(self, typestore: Any, body: memoryview, wanted: set[tuple[str | int, ...]]):
+        self.typestore = typestore
+        self.body = body  # the message after its 4-byte encapsulation header
+        self.wanted = wanted
+        self.pos = 0
+        self.found: dict[tuple[str | int, ...], tuple[int, str]] = {}
+        self.checks: list[tuple[int, str, int]] = []
+
+    def struct(self, typename: str, here: tuple[str | int, ...]) -> None:
+        for name, desc in self.typestore.get_msgdef(typename).fields:
+            self.field(desc, (*here, name))
+
+    def field(self, desc: tuple, here: tuple[str | int, ...]) -> None:
+        from rosbags.interfaces import Nodetype
+
+        kind, rest = desc
+        if kind == Nodetype.BASE:
+            self.base(rest[0], here)
+        elif kind == Nodetype.NAME:
+            self.struct(rest, here)
+        elif kind == Nodetype.ARRAY:
+            self.elements(rest[0], rest[1], here)
+        elif kind == Nodetype.SEQUENCE:
+            self.elements(rest[0], self.count(), here)
+        else:
+            raise _NoFastPath(f"unknown node type {kind}")
+
+    def elements(self, desc: tuple, count: int, here: tuple[str | int, ...]) -> None:
+        from rosbags.interfaces import Nodetype
+
+        if desc[0] == Nodetype.BASE and desc[1][0] in _DTYPES:
+            self.primitives(desc[1][0], count, here)
+            return
+        for i in range(count):
+            self.field(desc, (*here, i))
+
+    def primitives(self, typ: str, count: int, here: tuple[str | int, ...]) -> None:
+        # a block of primitives: aligned once, then packed (all sizes are powers of two)
+        if count == 0:
+            return
+        size = np.dtype(_DTYPES[typ]).itemsize
+        self.align(size)
+        for path in self.wanted:
+            if path[:-1] == here and isinstance(path[-1], int) and 0 <= path[-1] < count:
+                self.found[path] = (4 + self.pos + size * path[-1], typ)
+        self.advance(size * count)
+
+    def base(self, typ: str, here: tuple[str | int, ...]) -> None:
+        if typ == "string":
+            self.string()
+            return
+        if typ not in _DTYPES:  # float128, wstring, ...: rosbags' own business
+            raise _NoFastPath(f"unsupported primitive {typ}")
+        size = np.dtype(_DTYPES[typ]).itemsize
+        self.align(size)
+        if here in self.wanted:
+            self.found[here] = (4 + self.pos, typ)
+        self.advance(size)
+
+    def string(self) -> None:
+        length = self.count()
+        if length == 0:  # a CDR string holds at least its NUL
+            raise _NoFastPath("empty CDR string")
+        self.advance(length)
+        self.checks.append((4 + self.pos - 1, "u1", 0))
+
+    def count(self) -> int:
+        self.align(4)
+        (value,) = struct.unpack_from("<I", self.body, self.pos)
+        self.checks.append((4 + self.pos, "<u4", value))
+        if len(self.checks) > MAX_COUNTS:
+            raise _NoFastPath("too many counts to check")
+        self.advance(4)
+        return value
+
+    def align(self, size: int) -> None:
+        self.pos = (self.pos + size - 1) & -size
+
+    def advance(self, size: int) -> None:
+        self.pos += size
+        if self.pos > len(self.body):
+            raise _NoFastPath("the layout runs past the end of the message")
+
+
+def _layout(typestore: Any, msgtype: str, first: bytes,
+            wanted: set[tuple[str | int, ...]]) -> _Layout:
+    walker = _Walker(typestore, memoryview(first)[4:], wanted)
+    walker.struct(msgtype, ())
+    return _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
+
+
+def _normalise(path: tuple[str | int, ...]) -> tuple[str | int, ...]:
+    # rosbags appends "_" to field names that are Python keywords
+    from rosbags.typesys.base import normalize_fieldname
+
+    return tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in path)
+
+
+# --- extraction and verification -----------------------------------------------------------
+
+
+def _column(raw: _Raw, n: int, offset: int, dtype: str) -> np.ndarray:
+    """The ``dtype`` at byte ``offset`` of each message, as a strided view of the raw bytes."""
+    return np.ndarray((n,), dtype=np.dtype(dtype), buffer=raw.data, offset=offset,
+                      strides=(raw.length,))
+
+
+def _values(raw: _Raw, n: int, offset: int, typ: str) -> np.ndarray:
+    column = _column(raw, n, offset, _DTYPES[typ])
+    if typ == "bool":  # rosbags reads any non-zero byte as True
+        return (column != 0).astype(np.float64)
+    return column.astype(np.float64)
+
+
+def _extract(raw: _Raw, msgtype: str, path: tuple[str | int, ...], typestore: Any) -> FastField:
+    n = len(raw.log_ns)
+    if n == 0:
+        raise _NoFastPath("no messages")
+    first = raw.data[: raw.length]
+    target = _normalise(path)
+    fields = typestore.get_msgdef(msgtype).fields
+    has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
+    layout = _layout(typestore, msgtype, first, {target, *(_STAMP if has_header else ())})
+    # rosbags accepts up to 3 bytes of padding after the last field, no more
+    if target not in layout.fields or not layout.end <= raw.length <= layout.end + 3:
+        raise _NoFastPath("field not found, or the message does not end where its layout does")
+    _check_layout(raw, n, layout)
+    values = _values(raw, n, *layout.fields[target])
+    header_ns = None
+    if has_header:
+        sec = _column(raw, n, layout.fields[_STAMP[0]][0], "<i4").astype(np.int64)
+        nsec = _column(raw, n, layout.fields[_STAMP[1]][0], "<u4").astype(np.int64)
+        header_ns = sec * 1_000_000_000 + nsec
+    result = FastField(np.asarray(raw.log_ns, dtype=np.int64), header_ns, values)
+    _verify(raw, result, msgtype, target, typestore)
+    return result
+
+
+def _check_layout(raw: _Raw, n: int, layout: _Layout) -> None:
+    """Every message is little-endian CDR with the first message's counts: the same layout."""
+    if not (_column(raw, n, 0, "<u2") == 0x0100).all():  # bytes 00 01: CDR_LE
+        raise _NoFastPath("not all messages are little-endian CDR")
+    for offset, dtype, value in layout.checks:
+        if not (_column(raw, n, offset, dtype) == value).all():
+            raise _NoFastPath("the layout varies between messages")
+
+
+def _sample(n: int) -> np.ndarray:
+    if n <= VERIFY_SAMPLE + 2:
+        return np.arange(n)
+    rng = np.random.default_rng(n)  # the same sample for the same file: reproducible
+    middle = 1 + rng.choice(n - 2, size=VERIFY_SAMPLE, replace=False)
+    return np.concatenate(([0, n - 1], np.sort(middle)))
+
+
+def _verify(raw: _Raw, result: FastField, msgtype: str, target: tuple[str | int, ...],
+            typestore: Any) -> None:
+    """Deserialise a sample of messages with rosbags; any difference means no fast path."""
+    for i in _sample(len(raw.log_ns)).tolist():
+        message = typestore.deserialize_cdr(raw.data[i * raw.length:(i + 1) * raw.length],
+                                            msgtype)
+        if not _same(_follow(message, target), result.values[i]):
+            raise _NoFastPath(f"message {i} disagrees with full deserialisation")
+        if result.header_ns is not None:
+            stamp = message.header.stamp
+            if stamp.sec * 1_000_000_000 + stamp.nanosec != int(result.header_ns[i]):
+                raise _NoFastPath(f"header stamp of message {i} disagrees")
+
+
+def _follow(message: Any, path: tuple[str | int, ...]) -> Any:
+    value = message
+    for step in path:
+        value = value[step] if isinstance(step, int) else getattr(value, step)
+    return value
+
+
+def _same(decoded: Any, fast: float) -> bool:
+    if isinstance(decoded, (str, bytes)) or not np.isscalar(decoded):
+        return False
+    expected = float(decoded)
+    return expected == fast or (np.isnan(expected) and np.isnan(fast))
+
+
+# --- rosbag2 sqlite3 -----------------------------------------------------------------------
+
+_FETCH_ROWS = 65536
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    # fetching a million rows makes a million tuples: the cyclic collector, which
+    # can find no cycles among them, would otherwise run hundreds of times
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _read_sqlite(storage: Path, topic: str, msgtype: str) -> _Raw | None:
+    # as rosbags opens it: immutable, so no -shm/-wal files appear beside a WAL-mode
+    # bag (even in a read-only folder) and both read the same rows
+    uri = storage.resolve().as_uri() + "?mode=ro&immutable=1"
+    with closing(sqlite3.connect(uri, uri=True)) as db:
+        rows = db.execute(
+            "SELECT id, type, serialization_format FROM topics WHERE name = ?", (topic,)
+        ).fetchall()
+        if not rows or any(t != msgtype or fmt != "cdr" for _, t, fmt in rows):
+            return None
+        ids = [r[0] for r in rows]
+        # rowid order is a plain table scan; sorting by time afterwards (stable) gives
+        # ORDER BY timestamp, id without the index lookups
+        cursor = db.execute(
+            f"SELECT timestamp, data FROM messages WHERE topic_id IN "
+            f"({','.join('?' * len(ids))}) ORDER BY id", ids)
+        with _gc_paused():
+            return _gather_rows(cursor)
+
+
+def _gather_rows(cursor: sqlite3.Cursor) -> _Raw | None:
+    stamps: list[np.ndarray] = []
+    parts: list[bytes] = []
+    length = None
+    while rows := cursor.fetchmany(_FETCH_ROWS):
+        times, datas = zip(*rows)
+        lengths = np.fromiter(map(len, datas), dtype=np.int64, count=len(datas))
+        length = int(lengths[0]) if length is None else length
+        if not (lengths == length).all():
+            return None
+        stamps.append(np.array(times, dtype=np.int64))
+        parts.append(b"".join(datas))
+    if length is None:
+        return None
+    return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
+
+
+def _in_time_order(log_ns: np.ndarray, data: bytes, length: int) -> _Raw:
+    """Stable-sort messages given in storage order by log time (usually they already are)."""
+    if len(log_ns) > 1 and (np.diff(log_ns) < 0).any():
+        order = np.argsort(log_ns, kind="stable")
+        rows = np.frombuffer(data, dtype=np.uint8).reshape(len(log_ns), length)
+        return _Raw(log_ns[order], rows[order].tobytes(), length)
+    return _Raw(log_ns, data, length)
+
+
+# --- MCAP ----------------------------------------------------------------------------------
+
+_MESSAGE_OPCODE = 0x05  # mcap.opcode.Opcode.MESSAGE
+_MESSAGE_INDEX_OPCODE = 0x07  # mcap.opcode.Opcode.MESSAGE_INDEX
+_MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
+
+
+def _read_mcap(storage: Path, topic: str, msgtype: str) -> _Raw | None:
+    from mcap.reader import make_reader
+
+    with open(storage, "rb") as f:
+        summary = make_reader(f).get_summary()
+        if summary is None:
+            return None
+        channels = _topic_channels(summary, topic, msgtype)
+        if channels is None:
+            return None
+        if not summary.chunk_indexes:
+            return _mcap_unchunked(f, channels)
+        raw = _mcap_chunked(f, summary, channels)
+    if raw is not None and summary.statistics is not None:
+        # the index must account for every message the file says the topic has
+        counts = summary.statistics.channel_message_counts
+        if sum(counts.get(c, 0) for c in channels) != len(raw.log_ns):
+            return None
+    return raw
+
+
+def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
+    """The ids of the channels of ``topic``, when all are CDR messages of ``msgtype``."""
+    channels = [c for c in summary.channels.values() if c.topic == topic]
+    for channel in channels:
+        schema = summary.schemas.get(channel.schema_id)
+        if channel.message_encoding != "cdr" or schema is None or schema.name != msgtype:
+            return None
+    return {c.id for c in channels} or None
+
+
+def _mcap_unchunked(f: io.BufferedReader, channels: set[int]) -> _Raw | None:
+    """Messages outside chunks have no index: read them one by one with ``mcap``.
+
+    No faster than deserialising, but it stops at the first message of another
+    length, so a topic the fast path cannot read costs little before the caller
+    deserialises it.
+    """
+    from mcap.reader import make_reader
+
+    f.seek(0)
+    stamps: list[int] = []
+    parts: list[bytes] = []
+    with _gc_paused():
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            if channel.id not in channels:
+                continue
+            if parts and len(message.data) != len(parts[0]):
+                return None
+            stamps.append(message.log_time)
+            parts.append(message.data)
+    if not parts:
+        return None
+    return _in_time_order(np.array(stamps, dtype=np.int64), b"".join(parts), len(parts[0]))
+
+
+def _mcap_chunked(f: io.BufferedReader, summary: Any, channels: set[int]) -> _Raw | None:
+    stamps: list[np.ndarray] = []
+    parts: list[bytes] = []
+    length = None
+    for chunk_index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+        if not chunk_index.message_index_offsets:
+            return None  # no message index: which messages the chunk holds is unknown
+        offsets = [_message_index(f, chunk_index.message_index_offsets[c], c)
+                   for c in channels if c in chunk_index.message_index_offsets]
+        if not offsets:
+            continue
+        chunk = _chunk_bytes(f, chunk_index)
+        got = _chunk_messages(chunk, np.sort(np.concatenate(offsets)), channels, length)
+        if got is None:
+            return None
+        length = got[2]
+        stamps.append(got[0])
+        parts.append(got[1])
+    if length is None:
+        return None
+    return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
+
+
+def _message_index(f: io.BufferedReader, offset: int, channel: int) -> np.ndarray:
+    """The offsets (in the decompressed chunk) listed by the MessageIndex record at ``offset``."""
+    f.seek(offset)
+    head = f.read(15)
+    opcode, _, channel_id, size = struct.unpack("<BQHI", head)
+    if opcode != _MESSAGE_INDEX_OPCODE or channel_id != channel or size % 16:
+        raise _NoFastPath("not a message index record where the chunk index points")
+    entries = f.read(size)
+    if len(entries) != size:
+        raise _NoFastPath("truncated message index")
+    return np.frombuffer(entries, dtype="<u8").reshape(-1, 2)[:, 1].astype(np.int64)
+
+
+def _chunk_bytes(f: io.BufferedReader, chunk_index: Any) -> bytes:
+    """The decompressed records of a chunk, read and checked (CRC) by ``mcap``."""
+    from mcap.data_stream import ReadDataStream
+    from mcap.records import Chunk
+    from mcap.stream_reader import get_chunk_data_stream
+
+    f.seek(chunk_index.chunk_start_offset + 1 + 8)  # past the opcode and record length
+    chunk = Chunk.read(ReadDataStream(f))
+    stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+    data = stream.read(size)
+    if len(data) != size:
+        raise _NoFastPath("short chunk")
+    return data
+
+
+def _rows(buf: np.ndarray, offsets: np.ndarray, start: int, width: int) -> np.ndarray:
+    """``width`` bytes from ``start`` past each offset, as an ``(n, width)`` matrix."""
+    steps = np.diff(offsets)
+    if len(steps) and (steps == steps[0]).all():
+        # messages evenly spaced (the usual case: one topic, one length): a strided view
+        return np.ndarray((len(offsets), width), dtype=np.uint8, buffer=buf,
+                          offset=int(offsets[0]) + start, strides=(int(steps[0]), 1))
+    return buf[(offsets + start)[:, None] + np.arange(width)]
+
+
+def _field(rows: np.ndarray, start: int, dtype: str) -> np.ndarray:
+    return np.ascontiguousarray(rows[:, start:start + np.dtype(dtype).itemsize]).view(
+        dtype).ravel()
+
+
+def _chunk_messages(chunk: bytes, offsets: np.ndarray, channels: set[int],
+                    length: int | None) -> tuple[np.ndarray, bytes, int] | None:
+    """Log times and payloads of the Message records at ``offsets`` (sorted) in ``chunk``."""
+    buf = np.frombuffer(chunk, dtype=np.uint8)
+    if offsets[0] < 0 or offsets[-1] + _MESSAGE_HEAD > len(buf):
+        return None
+    head = _rows(buf, offsets, 0, _MESSAGE_HEAD)
+    record_len = _field(head, 1, "<u8")
+    size = int(record_len[0]) - (_MESSAGE_HEAD - 9)
+    if size < 4 or (length is not None and size != length):
+        return None
+    if ((head[:, 0] != _MESSAGE_OPCODE).any() or (record_len != record_len[0]).any()
+            or not np.isin(_field(head, 9, "<u2"), list(channels)).all()
+            or offsets[-1] + _MESSAGE_HEAD + size > len(buf)
+            or (np.diff(offsets) < _MESSAGE_HEAD + size).any()):  # listed twice, or overlapping
+        return None
+    log_ns = _field(head, 15, "<u8").astype(np.int64)
+    return log_ns, _rows(buf, offsets, _MESSAGE_HEAD, size).tobytes(), size

@@ -1,0 +1,129 @@
+"""``vibtool compare``: judging rules, labelled simulated cases, logs, and bad segments."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from cli_helpers import SMOOTH_CSV, STIFF_CSV, assert_clean_error, run
+
+from vibtool import preset
+from vibtool.compare import LabelledCase, _judge, compare_case, parse_segment, scenario_case
+from vibtool.errors import InputError
+from vibtool.spectral import SpectralConfig
+
+
+def _case(n: int, calm=(), vibrating=()) -> LabelledCase:
+    t = np.arange(n) * 0.5
+    return LabelledCase("hand", t, np.zeros(n), None, None, calm, vibrating, 0.5)
+
+
+def test_judging_a_hand_made_alarm():
+    # t = 0, 0.5, ..., 4.5; calm 0-2 s (samples 0-4), vibrating 2.5-4.5 s (samples 5-9)
+    alarm = np.array([0, 1, 1, 0, 1, 0, 0, 1, 1, 0], dtype=bool)
+    case = _case(10, calm=((0.0, 2.0),), vibrating=((2.5, 4.5),))
+    out = _judge(case.time - case.time[0], alarm, case)
+    assert out["detected"] is True
+    assert out["delay_s"] == 1.0  # first alarm at 3.5 s, segment from 2.5 s
+    assert out["vibrating_on_fraction"] == 2 / 5
+    assert out["false_alarm_fraction"] == 3 / 5
+    assert out["false_alarms"] == 2  # on at 0.5 s and again at 2.0 s
+
+
+def test_an_alarm_that_never_comes_on_does_not_detect():
+    case = _case(6, vibrating=((0.0, 2.5),))
+    out = _judge(case.time, np.zeros(6, dtype=bool), case)
+    assert out["detected"] is False and out["delay_s"] is None
+    assert out["vibrating_on_fraction"] == 0.0
+
+
+def test_a_log_without_port_columns_reports_passivity_as_not_run():
+    t = np.arange(1000) / 500.0
+    y = np.where(t > 1.0, 0.05 * np.sin(2 * np.pi * 21.5 * t), 0.0)
+    case = LabelledCase("sine", t, y, None, None, ((0.0, 0.9),), ((1.0, 1.998),), 0.002)
+    res = compare_case(case, preset("slider"), SpectralConfig(), repeats=1, stream_samples=300)
+    by = {o.observer: o for o in res.outcomes}
+    assert not by["passivity"].ran and "--force-column" in by["passivity"].reason
+    assert by["spectral"].detected and by["spectral"].false_alarm_fraction == 0.0
+    assert by["time"].offline_ratio == 1.0 and by["spectral"].stream_us > 0
+
+
+def test_simulated_cases_are_labelled_from_the_true_velocity():
+    stiff = scenario_case("stiff-hold", "slider", preset("slider"), duration=3.0)
+    assert stiff.vibrating and not stiff.calm and stiff.vibrating[0][0] < 0.1
+    free = scenario_case("free-move", "slider", preset("slider"), duration=3.0)
+    assert free.calm == ((0.0, pytest.approx(3.0)),) and not free.vibrating
+
+
+def test_parse_segment():
+    assert parse_segment("2.5:4") == (2.5, 4.0)
+    for bad in ("4:2", "1", "a:b", "-1:2", "1:inf"):
+        with pytest.raises(InputError):
+            parse_segment(bad)
+
+
+# --------------------------------------------------------------------------- command
+
+
+def _observers(case: dict) -> dict:
+    return {o["observer"]: o for o in case["observers"]}
+
+
+def test_compare_scenarios_stiff_hold_and_free_move():
+    proc = run("compare", "--scenario", "stiff-hold", "--scenario", "free-move",
+               "--duration", "5", "--repeats", "1", "--format", "json")
+    assert proc.returncode == 0, proc.stderr.decode()
+    stiff, free = json.loads(proc.stdout)["cases"]
+    s, f = _observers(stiff), _observers(free)
+    for name in ("time", "passivity", "spectral"):
+        assert s[name]["detected"] is True, name
+        assert s[name]["offline_ns"] > 0 and s[name]["stream_us"] > 0
+    # the simulated stiff-hold vibration is sustained by the robot: energy flows out of it
+    assert s["passivity"]["details"]["final_energy_j"] < 0
+    assert f["passivity"]["details"]["final_energy_j"] > 0
+    assert f["time"]["false_alarm_fraction"] == 0.0
+    assert f["spectral"]["false_alarm_fraction"] == 0.0
+    assert s["time"]["stream_ratio"] == 1.0
+
+
+def test_compare_sample_log_passivity_misses_the_passive_stiff_buzz():
+    proc = run("compare", STIFF_CSV, "--force-column", "force", "--velocity-column", "velocity",
+               "--calm", "0:2.5", "--vibrating", "3:8", "--repeats", "1")
+    assert proc.returncode == 0, proc.stderr.decode()
+    (case,) = json.loads(proc.stdout)["cases"]
+    o = _observers(case)
+    assert case["signal"] == "velocity"  # defaults to the velocity column
+    assert o["time"]["detected"] and o["spectral"]["detected"]
+    assert o["passivity"]["detected"] is False  # as the paper's Fig. 17
+    assert o["time"]["false_alarm_fraction"] == 0.0
+
+
+def test_compare_table_on_request_and_report_file(tmp_path):
+    out = tmp_path / "report.txt"
+    args = ("compare", SMOOTH_CSV, "--signal", "velocity", "--calm", "0:10", "--repeats", "1",
+            "--format", "table", "-o", out)
+    proc = run(*args)
+    assert proc.returncode == 0, proc.stderr.decode()
+    text = out.read_text()
+    assert "observer" in text and "passivity" in text and "not run" in text
+    assert_clean_error(run(*args))  # exists: not overwritten without --force
+    assert out.read_text() == text
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--calm", "0:2.5", "--vibrating", "2:8"], "overlap"),
+    (["--vibrating", "3:18"], "ends after the log"),
+    (["--calm", "0-2"], "T0:T1"),
+    ([], "--calm"),
+    (["--calm", "0:1", "--scenario", "stiff-hold"], "--scenario"),
+    (["--calm", "0:1", "--force-column", "forse", "--velocity-column", "velocity"],
+     "'time', 'force'"),
+])
+def test_bad_compare_input_is_one_error_line(args, words):
+    line = assert_clean_error(run("compare", STIFF_CSV, "--signal", "velocity", *args))
+    assert words in line
+
+
+def test_compare_needs_a_log_or_a_scenario():
+    assert "--scenario" in assert_clean_error(run("compare"))

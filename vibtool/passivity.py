@@ -1,0 +1,272 @@
+"""The passivity observer (PO) and the damping of its passivity controller (PC).
+
+A baseline the paper compares its observer with (ref. [11], Hannaford & Ryu,
+"Time-domain passivity control of haptic interfaces", IEEE T-RA 18(1), 2002;
+section 7.1.1 and Fig. 17 of the paper).
+
+Sign convention and units
+-------------------------
+The robot is a one-port seen from its handle. ``f`` is the force the
+environment (the person) applies to the robot at the handle and ``v`` the
+handle velocity, positive in the same direction, so ``p = f v`` is the power
+flowing *into the robot* (W when ``f`` is in N and ``v`` in m/s; a torque in
+N m and an angular velocity in rad/s give W as well). The observer is
+
+.. math::
+
+    E_n = T_s \\sum_{k=0}^{n} f_k v_k        \\quad\\text{(J)}
+
+with the sample period ``T_s`` (s) constant, as Hannaford & Ryu's
+``E_obsv(n) = ΔT Σ f(k) v(k)``, and zero stored energy before the first sample.
+``E_n >= 0`` for every ``n`` means the robot has never given back more energy
+than it received: it is passive as seen from the port. ``E_n < 0`` means it has
+produced energy (it is active), and the PC would add the damping
+
+.. math::
+
+    \\alpha_n = -E_n / (T_s v_n^2)  \\quad\\text{if } E_n < 0 \\text{ and } |v_n| \\ge v_\\epsilon,
+    \\qquad 0 \\text{ otherwise} \\quad\\text{(N s/m)}
+
+so that the force ``α_n v_n`` over one sample dissipates exactly the deficit
+``-E_n``. At ``|v_n| < v_ε`` no damping can dissipate anything in one sample
+(``α`` would be unbounded), so ``α_n = 0`` and the deficit stays in ``E``.
+
+This is an *observer over a recorded log*: the PC is not in the loop, so the
+recorded force does not contain its correction, and ``E`` is not credited
+with the energy the PC would have dissipated. ``α_n`` is therefore what the PC
+would apply at sample ``n`` if it had not acted before, the activation signal
+of the PO/PC; "detects" means ``E_n < 0``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, DataError
+
+__all__ = [
+    "PASSIVITY_COLUMNS",
+    "PassivityResult",
+    "StreamingPassivity",
+    "passivity_damping",
+    "passivity_observer",
+]
+
+#: Timeline columns: s, N, m/s, W, J, N s/m.
+PASSIVITY_COLUMNS = ("time", "force", "velocity", "power", "energy", "alpha")
+
+#: Below this speed (signal units, m/s) the PC's damping is 0 rather than unbounded.
+DEFAULT_VELOCITY_FLOOR = 1e-6
+
+
+def _check_floor(velocity_floor: float) -> float:
+    if not (math.isfinite(velocity_floor) and velocity_floor >= 0.0):
+        raise ConfigError(f"velocity floor must be a finite number >= 0, got {velocity_floor!r}")
+    return float(velocity_floor)
+
+
+def _check_period(sample_period: float) -> float:
+    if not (math.isfinite(sample_period) and sample_period > 0.0):
+        raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
+    return float(sample_period)
+
+
+def passivity_damping(
+    energy: np.ndarray | float,
+    velocity: np.ndarray | float,
+    sample_period: float,
+    velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
+) -> np.ndarray | float:
+    """The PC's damping ``α = -E / (T_s v²)`` where ``E < 0`` and ``|v| >= v_ε``, else 0.
+
+    Parameters
+    ----------
+    energy : array_like
+        Observed energy ``E_n`` (J).
+    velocity : array_like
+        Port velocity ``v_n`` (m/s).
+    sample_period : float
+        ``T_s`` (s).
+    velocity_floor : float
+        ``v_ε``: no damping below this speed.
+
+    Returns
+    -------
+    ndarray or float
+        ``α_n`` (N s/m), >= 0.
+    """
+    ts = _check_period(sample_period)
+    floor = _check_floor(velocity_floor)
+    e = np.asarray(energy, dtype=np.float64)
+    v = np.asarray(velocity, dtype=np.float64)
+    active = (e < 0.0) & (np.abs(v) >= floor) & (v != 0.0)
+    # divide only where active: elsewhere v may be 0
+    alpha = np.zeros(np.broadcast(e, v).shape)
+    np.divide(-e, ts * (v * v), out=alpha, where=active)
+    return alpha if alpha.ndim else float(alpha)
+
+
+@dataclass(frozen=True)
+class PassivityResult:
+    """The passivity observer's timeline, one entry per sample (see the module text).
+
+    Attributes
+    ----------
+    time, force, velocity : ndarray
+        The input samples (s, N, m/s).
+    power : ndarray
+        ``f_n v_n`` (W), into the robot positive.
+    energy : ndarray
+        ``E_n = T_s Σ_{k<=n} f_k v_k`` (J).
+    alpha : ndarray
+        The PC's damping (N s/m), 0 while ``E >= 0``.
+    sample_period : float
+        ``T_s`` used (s).
+    """
+
+    time: np.ndarray
+    force: np.ndarray
+    velocity: np.ndarray
+    power: np.ndarray
+    energy: np.ndarray
+    alpha: np.ndarray
+    sample_period: float
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The timeline as :data:`PASSIVITY_COLUMNS`."""
+        return {name: getattr(self, name) for name in PASSIVITY_COLUMNS}
+
+    @property
+    def active(self) -> np.ndarray:
+        """Where the PO detects: ``E_n < 0``."""
+        return self.energy < 0.0
+
+    def to_text(self, force_name: str = "force", velocity_name: str = "velocity") -> str:
+        """A few lines for a terminal: final and lowest energy, when ``E < 0``, largest ``α``."""
+        t, e = self.time, self.energy
+        low = int(np.argmin(e))
+        top = int(np.argmax(self.alpha))
+        active = self.active
+        lines = [
+            f"observer      passivity (Hannaford & Ryu 2002), force {force_name!r}, "
+            f"velocity {velocity_name!r}",
+            f"samples       {len(self)} over {float(t[-1] - t[0]):.3f} s, "
+            f"T_s = {self.sample_period:.6g} s",
+            f"final energy  {float(e[-1]):.4g} J (into the robot positive)",
+            f"lowest energy {float(e[low]):.4g} J at t = {float(t[low]):.3f} s",
+        ]
+        if active.any():
+            first = int(np.argmax(active))
+            lines.append(f"E < 0         first at t = {float(t[first]):.3f} s, "
+                         f"{np.count_nonzero(active) * self.sample_period:.3f} s in all; "
+                         f"largest alpha {float(self.alpha[top]):.4g} N s/m at "
+                         f"t = {float(t[top]):.3f} s")
+        else:
+            lines.append("E < 0         never (passive at the port: the PC would not act)")
+        return "\n".join(lines) + "\n"
+
+
+def _check_port(t, f, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from .observer import check_samples
+
+    t, f = check_samples(t, f)
+    t, v = check_samples(t, v)
+    return t, f, v
+
+
+def passivity_observer(
+    t: np.ndarray,
+    force: np.ndarray,
+    velocity: np.ndarray,
+    *,
+    sample_period: float | None = None,
+    velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
+) -> PassivityResult:
+    """Run the passivity observer and the PC's damping over whole arrays.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s), strictly increasing.
+    force, velocity : array_like
+        Force on the robot at the port (N) and port velocity (m/s), same length.
+    sample_period : float, optional
+        ``T_s`` (s); by default the median step of ``t``
+        (:func:`vibtool.windows.sample_period`).
+    velocity_floor : float
+        ``v_ε`` (m/s), see :func:`passivity_damping`.
+
+    Returns
+    -------
+    PassivityResult
+
+    Raises
+    ------
+    DataError
+        On unequal lengths, non-finite values or non-increasing times.
+
+    Examples
+    --------
+    >>> r = passivity_observer([0.0, 0.5, 1.0], [1.0, -4.0, 2.0], [1.0, 1.0, -1.0])
+    >>> r.energy.tolist(), r.alpha.tolist()
+    ([0.5, -1.5, -2.5], [0.0, 3.0, 5.0])
+    """
+    from .windows import sample_period as median_period
+
+    t, f, v = _check_port(t, force, velocity)
+    if t.size == 0:
+        raise DataError("the passivity observer needs at least one sample")
+    if sample_period is None:
+        sample_period = median_period(t)
+    ts = _check_period(sample_period)
+    power = f * v
+    # cumsum adds in sample order, as the streaming class does: same float result
+    energy = np.cumsum(power) * ts
+    alpha = passivity_damping(energy, v, ts, velocity_floor)
+    return PassivityResult(t, f, v, power, energy, alpha, ts)
+
+
+class StreamingPassivity:
+    """The passivity observer one sample at a time, equal to :func:`passivity_observer`.
+
+    Parameters
+    ----------
+    sample_period : float
+        ``T_s`` (s).
+    velocity_floor : float
+        ``v_ε`` (m/s).
+
+    Examples
+    --------
+    >>> po = StreamingPassivity(0.5)
+    >>> po.update(1.0, 1.0), po.update(-4.0, 1.0)
+    ((1.0, 0.5, 0.0), (-4.0, -1.5, 3.0))
+    """
+
+    def __init__(self, sample_period: float, velocity_floor: float = DEFAULT_VELOCITY_FLOOR):
+        self.sample_period = _check_period(sample_period)
+        self.velocity_floor = _check_floor(velocity_floor)
+        self._sum = 0.0  # Σ f v, scaled by T_s on output as the offline cumsum is
+
+    @property
+    def energy(self) -> float:
+        """``E_n`` of the last sample (J)."""
+        return self._sum * self.sample_period
+
+    def update(self, force: float, velocity: float) -> tuple[float, float, float]:
+        """Advance by one sample; return ``(power, energy, alpha)`` (W, J, N s/m)."""
+        p = force * velocity
+        if p - p != 0.0:  # NaN or inf
+            raise DataError(f"force {force!r} or velocity {velocity!r} is not finite")
+        self._sum += p
+        e = self._sum * self.sample_period
+        v2 = velocity * velocity
+        if e < 0.0 and velocity != 0.0 and abs(velocity) >= self.velocity_floor:
+            return p, e, -e / (self.sample_period * v2)
+        return p, e, 0.0

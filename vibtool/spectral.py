@@ -1,0 +1,327 @@
+"""A frequency-domain stability observer: a sliding FFT's largest magnitude above a cut-off.
+
+A baseline of the family of the paper's ref. [19] (Ryu, Song, Kang & Kim,
+"Frequency domain stability observer and active damping control for stable
+haptic interaction", IET Control Theory Appl. 2(4), 2008), which the paper
+says carries "the computational burden" of frequency-domain methods.
+
+Definition
+----------
+At sample ``n >= N - 1`` take the last ``N`` samples ``y_{n-N+1} … y_n``, multiply
+them by a window ``w`` (``hann``, the default, or ``rectangular``: all ones),
+and compute the real DFT ``X_k = Σ_m w_m y_{n-N+1+m} e^{-2πikm/N}``,
+``k = 0 … N/2`` (``numpy.fft.rfft``). The magnitude of bin ``k`` is the
+**single-sided amplitude**
+
+.. math::
+
+    A_k = c_k |X_k| / Σ_m w_m,\\qquad c_k = 1 \\text{ for } k = 0 \\text{ and } k = N/2,
+    \\; 2 \\text{ otherwise}
+
+in signal units: a sine ``a sin(2π f t)`` whose frequency is a bin centre
+``f = k f_s / N`` (``0 < k < N/2``) has ``A_k = a`` exactly, with either window
+(with the rectangular window ``A_k = 2|X_k|/N``). The raw index is the largest
+``A_k`` over the bins at or above the cut-off, ``k f_s / N >= f_c``, and
+``frequency`` is that bin's centre (Hz). The index is its exponential
+smoothing, started at the first full window:
+
+.. math::
+
+    s_{N-1} = A^{max}_{N-1},\\qquad s_n = s_{n-1} + β (A^{max}_n - s_{n-1})
+
+with ``0 < β <= 1`` (``β = 1``: no smoothing). Before the window is full
+(``n < N - 1``) the raw index and the index are 0 and the frequency is NaN.
+"Detects" means the index is above a threshold in signal units.
+
+:func:`spectral_observer` computes the whole timeline with numpy (a strided
+view of the signal, ``rfft`` in blocks of bounded memory); :class:`StreamingSpectral`
+computes the same values one sample at a time (a ring buffer and one ``rfft``
+per sample, the cost a real-time implementation pays). Both perform the same
+floating-point operations, so their results are equal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError, DataError
+
+__all__ = [
+    "SPECTRAL_COLUMNS",
+    "SpectralConfig",
+    "SpectralResult",
+    "StreamingSpectral",
+    "spectral_observer",
+]
+
+#: Timeline columns: s, signal units, signal units, Hz, signal units.
+SPECTRAL_COLUMNS = ("time", "value", "index_raw", "frequency", "index")
+WINDOWS = ("hann", "rectangular")
+#: Rows of the sliding view transformed at a time (bounds the memory to ~ BLOCK * N floats).
+BLOCK_ROWS = 4096
+
+
+@dataclass(frozen=True)
+class SpectralConfig:
+    """Parameters of the frequency-domain observer.
+
+    Attributes
+    ----------
+    window_samples : int
+        ``N``, samples in the sliding FFT (>= 4).
+    cutoff : float
+        ``f_c`` (Hz): bins below it are the human's motion and are ignored.
+        The default 4 Hz keeps a voluntary motion below 1 Hz out of the
+        watched bins: the Hann window's main lobe is 2 bins wide on each side
+        (3.9 Hz at ``N = 256``, 500 Hz).
+    smoothing : float
+        ``β`` in ``(0, 1]``; 1 means no smoothing.
+    window : str
+        ``hann`` (low leakage of the slow, large human motion into the bins
+        above ``f_c``) or ``rectangular``.
+    threshold : float
+        Index above which the observer detects a vibration (signal units;
+        the default 0.01 is meant for a velocity in m/s, as the simulation's
+        vibration threshold of 0.01 m/s).
+    """
+
+    window_samples: int = 256
+    cutoff: float = 4.0
+    smoothing: float = 0.1
+    window: str = "hann"
+    threshold: float = 0.01
+
+    def __post_init__(self) -> None:
+        if int(self.window_samples) != self.window_samples or self.window_samples < 4:
+            raise ConfigError(f"--fft-window must be a whole number >= 4 of samples, "
+                              f"got {self.window_samples!r}")
+        if not (math.isfinite(self.cutoff) and self.cutoff >= 0.0):
+            raise ConfigError(f"--cutoff must be a finite number >= 0 of Hz, got {self.cutoff!r}")
+        if not (0.0 < self.smoothing <= 1.0):
+            raise ConfigError(f"--smoothing must be in (0, 1], got {self.smoothing!r}")
+        if self.window not in WINDOWS:
+            raise ConfigError(f"unknown FFT window {self.window!r}; valid: {', '.join(WINDOWS)}")
+        if not math.isfinite(self.threshold):
+            raise ConfigError(f"spectral threshold must be finite, got {self.threshold!r}")
+
+    def taper(self) -> np.ndarray:
+        """The window ``w`` (periodic Hann, so a bin-centred sine leaks into its two neighbours only)."""
+        n = int(self.window_samples)
+        if self.window == "rectangular":
+            return np.ones(n)
+        return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+
+    def first_bin(self, sample_period: float) -> int:
+        """Lowest bin ``k`` with ``k f_s / N >= f_c``.
+
+        Raises
+        ------
+        ConfigError
+            If the cut-off is above the highest bin (about the Nyquist frequency).
+        """
+        n = int(self.window_samples)
+        # a cut-off that is a bin centre up to rounding counts as that bin
+        k = math.ceil(self.cutoff * n * sample_period * (1.0 - 1e-9))
+        if k > n // 2:
+            top = (n // 2) / (n * sample_period)
+            raise ConfigError(
+                f"--cutoff {self.cutoff!r} Hz is above the highest FFT bin, {top:.6g} Hz "
+                f"(N = {n} at {1.0 / sample_period:.6g} Hz); no bin to watch"
+            )
+        return k
+
+
+@dataclass(frozen=True)
+class SpectralResult:
+    """The spectral observer's timeline (see the module text).
+
+    Attributes
+    ----------
+    time, value : ndarray
+        The input samples (s, signal units).
+    index_raw : ndarray
+        Largest single-sided amplitude at or above the cut-off (signal units).
+    frequency : ndarray
+        Centre of that bin (Hz); NaN before the window is full.
+    index : ndarray
+        ``index_raw`` exponentially smoothed.
+    config : SpectralConfig
+    sample_period : float
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    index_raw: np.ndarray
+    frequency: np.ndarray
+    index: np.ndarray
+    config: SpectralConfig
+    sample_period: float
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The timeline as :data:`SPECTRAL_COLUMNS`."""
+        return {name: getattr(self, name) for name in SPECTRAL_COLUMNS}
+
+    @property
+    def detected(self) -> np.ndarray:
+        """Where the index is above the config's threshold."""
+        return self.index > self.config.threshold
+
+    def to_text(self, signal_name: str = "value") -> str:
+        """A few lines for a terminal: the settings, the peak index, when above the threshold."""
+        c = self.config
+        n = int(c.window_samples)
+        t = self.time
+        top = int(np.argmax(self.index))
+        above = self.detected
+        lines = [
+            f"observer      spectral, signal {signal_name!r}: N = {n} "
+            f"({n * self.sample_period:.4g} s, bins {1.0 / (n * self.sample_period):.4g} Hz), "
+            f"{c.window} window, cut-off {c.cutoff:.4g} Hz, smoothing {c.smoothing:.4g}",
+            f"samples       {len(self)} over {float(t[-1] - t[0]):.3f} s",
+            f"peak index    {float(self.index[top]):.4g} at t = {float(t[top]):.3f} s "
+            f"(raw peak {float(self.index_raw.max()):.4g}, at {float(self.frequency[top]):.4g} Hz)",
+        ]
+        if above.any():
+            lines.append(f"above {c.threshold:.4g}    first at t = {float(t[int(np.argmax(above))]):.3f} s, "
+                         f"{np.count_nonzero(above) * self.sample_period:.3f} s in all")
+        else:
+            lines.append(f"above {c.threshold:.4g}    never")
+        return "\n".join(lines) + "\n"
+
+
+class _Spectrum:
+    """What both implementations share: window, scale per bin, first bin, bin centres."""
+
+    def __init__(self, config: SpectralConfig, sample_period: float) -> None:
+        if not (math.isfinite(sample_period) and sample_period > 0.0):
+            raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
+        n = int(config.window_samples)
+        self.n = n
+        self.taper = config.taper()
+        self.k0 = config.first_bin(sample_period)
+        scale = np.full(n // 2 + 1, 2.0)
+        scale[0] = 1.0
+        if n % 2 == 0:
+            scale[-1] = 1.0
+        # only the watched bins are kept, so both paths compute exactly these products
+        self.scale = scale[self.k0:] / float(np.sum(self.taper))
+        self.centres = np.arange(self.k0, n // 2 + 1) / (n * sample_period)
+
+    def peaks(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Largest amplitude at or above the cut-off, and its bin's centre, for each row."""
+        amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0:]) * self.scale
+        arg = np.argmax(amp, axis=-1)
+        return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
+
+
+def _smooth(raw: list[float], beta: float) -> list[float]:
+    """``s_0 = raw_0``, ``s_n = s_{n-1} + β (raw_n - s_{n-1})``, in the streaming class's order."""
+    out = []
+    s = raw[0] if raw else 0.0
+    for r in raw:
+        s = s + beta * (r - s)
+        out.append(s)
+    return out
+
+
+def spectral_observer(
+    t: np.ndarray,
+    y: np.ndarray,
+    config: SpectralConfig | None = None,
+    *,
+    sample_period: float | None = None,
+) -> SpectralResult:
+    """Run the frequency-domain observer over whole arrays (vectorised).
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s), strictly increasing.
+    y : array_like
+        The observed signal.
+    config : SpectralConfig, optional
+        Defaults: ``N = 256``, ``f_c = 4`` Hz, ``β = 0.1``, Hann window.
+    sample_period : float, optional
+        ``T_s`` (s); by default the median step of ``t``.
+
+    Returns
+    -------
+    SpectralResult
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(512) / 512.0
+    >>> r = spectral_observer(t, 0.3 * np.sin(2 * np.pi * 20 * t), SpectralConfig(cutoff=5))
+    >>> round(float(r.index[-1]), 12), float(r.frequency[-1])
+    (0.3, 20.0)
+    """
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    from .observer import check_samples
+    from .windows import sample_period as median_period
+
+    config = config or SpectralConfig()
+    t, y = check_samples(t, y)
+    ts = median_period(t) if sample_period is None else float(sample_period)
+    spec = _Spectrum(config, ts)
+    raw = np.zeros(t.size)
+    freq = np.full(t.size, np.nan)
+    n = spec.n
+    if t.size >= n:
+        view = sliding_window_view(y, n)  # row r is samples r .. r + N - 1: no copy
+        for start in range(0, view.shape[0], BLOCK_ROWS):
+            peak, centre = spec.peaks(view[start : start + BLOCK_ROWS])
+            raw[n - 1 + start : n - 1 + start + peak.size] = peak
+            freq[n - 1 + start : n - 1 + start + peak.size] = centre
+    index = np.zeros(t.size)
+    index[n - 1 :] = _smooth(raw[n - 1 :].tolist(), float(config.smoothing))
+    return SpectralResult(t, y, raw, freq, index, config, ts)
+
+
+class StreamingSpectral:
+    """The frequency-domain observer one sample at a time, equal to :func:`spectral_observer`.
+
+    Keeps the last ``N`` samples in a ring written twice (positions ``i`` and
+    ``i + N``), so the current window is always one contiguous slice, and runs
+    one ``rfft`` per sample.
+
+    Parameters
+    ----------
+    config : SpectralConfig
+    sample_period : float
+        ``T_s`` (s).
+    """
+
+    def __init__(self, config: SpectralConfig, sample_period: float) -> None:
+        self.config = config
+        self._spec = _Spectrum(config, float(sample_period))
+        self._beta = float(config.smoothing)
+        self._ring = np.zeros(2 * self._spec.n)
+        self._seen = 0
+        self._s = 0.0
+
+    def update(self, y: float) -> tuple[float, float, float]:
+        """Advance by one sample; return ``(index_raw, frequency, index)``."""
+        y = float(y)
+        if y - y != 0.0:
+            raise DataError(f"signal value {y!r} at sample {self._seen} is not finite")
+        n = self._spec.n
+        i = self._seen % n
+        ring = self._ring
+        ring[i] = y
+        ring[i + n] = y
+        self._seen += 1
+        if self._seen < n:
+            return 0.0, math.nan, 0.0
+        peak, centre = self._spec.peaks(ring[i + 1 : i + 1 + n][None, :])
+        raw = float(peak[0])
+        s = raw if self._seen == n else self._s
+        self._s = s = s + self._beta * (raw - s)
+        return raw, float(centre[0]), s
