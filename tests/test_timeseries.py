@@ -714,3 +714,44 @@ def test_one_gap_and_a_worse_short_step():
     assert "1 gap (steps longer" in message and "0.017 s (1.7 T_s) before row 11" in message
     assert "the first" not in message
     assert re.search(r"the most irregular step is 0\.0001\d* s before row 31", message)
+
+
+# --------------------------------------------------------------------------- arrays without pandas
+
+
+def _outcome(make):
+    """What a signal builder gives: the signal and its warnings, or the error's text."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            got = make()
+        except (DataError, InputError) as exc:
+            return ("error", type(exc).__name__, str(exc))
+    return ("ok", got.time.tobytes(), got.value.tobytes(), got.name, got.notes,
+            [str(w.message) for w in caught])
+
+
+@given(
+    steps=st.lists(st.sampled_from([0.0, 0.002, 0.002, 0.002, 0.005, -0.001]), min_size=1,
+                   max_size=40),
+    values=st.lists(st.sampled_from([0.0, -0.0, 1.5, 1.5, -2.25, 1e300]), min_size=41,
+                    max_size=41),
+    dedupe=st.booleans(),
+    resample=st.booleans(),
+)
+@settings(deadline=None)
+def test_signal_from_numbers_is_signal_from_frame(steps, values, dedupe, resample):
+    # Bags hand their samples over as arrays; the result, notes, warnings and errors
+    # must be those of the same samples as a two-column table.
+    from vibtool.timeseries import signal_from_numbers
+
+    t = np.concatenate(([0.0], np.cumsum(steps)))
+    y = np.asarray(values[: t.size])
+    request = SignalRequest(dedupe=dedupe, resample=resample)
+    name = "/wrench.wrench.force.x"
+    frame = pd.DataFrame({"time": t, name: y})
+    by_frame = _outcome(lambda: signal_from_frame(
+        frame, SignalRequest(signal=name, time="time", time_unit="s", dedupe=dedupe,
+                             resample=resample), source="log"))
+    by_numbers = _outcome(lambda: signal_from_numbers(t, y, request, source="log", name=name))
+    assert by_numbers == by_frame

@@ -26,6 +26,7 @@ decided by the first table it is given.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import re
@@ -63,6 +64,7 @@ __all__ = [
     "parse_time_unit",
     "seconds_from_numbers",
     "signal_from_frame",
+    "signal_from_numbers",
     "unit_from_name",
 ]
 
@@ -1252,7 +1254,30 @@ def signal_from_frame(frame: pd.DataFrame, request: SignalRequest, *, source: st
     if len(frame) == 0:
         raise DataError(f"{source} has a header but no data rows")
     builder = SampleBuilder(request, source=source)
-    s = builder.add_frame(frame, whole=True)
+    return _finish(builder, builder.add_frame(frame, whole=True), request, source)
+
+
+def signal_from_numbers(
+    time_s: np.ndarray, values: np.ndarray, request: SignalRequest, *, source: str, name: str
+) -> Signal:
+    """:func:`signal_from_frame` of a two-column table of finite numbers, without pandas.
+
+    For readers that already hold the samples as arrays (bags, MCAP): ``time_s``
+    in seconds and ``values``, both finite float64. Gives the same
+    :class:`Signal`, notes and errors as a table with the columns ``time`` and
+    ``name`` would, at the cost of no table (importing pandas alone takes a
+    third of a second).
+    """
+    request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
+    builder = SampleBuilder(request, source=source)
+    builder.start_numbers(["time", name], time_s)
+    s = builder.add_numbers(np.asarray(time_s, dtype=np.float64),
+                            np.asarray(values, dtype=np.float64))
+    return _finish(builder, s, request, source)
+
+
+def _finish(builder: SampleBuilder, s: _Samples, request: SignalRequest, source: str) -> Signal:
+    """The checks and notes after all rows are in: length, interpolation, timing."""
     _check_length(s.t.size, source)
     notes = builder.notes
     if request.nan == "interpolate":

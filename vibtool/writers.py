@@ -94,6 +94,21 @@ class JsonWriter:
         self._out.flush()
 
 
+def _arrow_array(column: np.ndarray | Sequence):
+    """``column`` as a pyarrow array; float64 without a copy and without pandas.
+
+    ``pa.array`` and ``pa.table`` first ask whether their argument is a pandas
+    object, which imports pandas (a third of a second) just to say no.
+    """
+    import pyarrow as pa
+
+    values = np.asarray(column)
+    if values.dtype != np.float64:
+        return pa.array(values)
+    values = np.ascontiguousarray(values)
+    return pa.Array.from_buffers(pa.float64(), values.size, [None, pa.py_buffer(values)])
+
+
 class ParquetWriter:
     """One Parquet row group per chunk (constant memory while streaming)."""
 
@@ -106,9 +121,12 @@ class ParquetWriter:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({name: np.asarray(col) for name, col in columns.items()})
+        table = pa.Table.from_arrays([_arrow_array(col) for col in columns.values()],
+                                     names=list(columns))
         if self._writer is None:
-            self._writer = pq.ParquetWriter(self._out, table.schema)
+            # Dictionary encoding suits repeated values, not float measurements: trying
+            # it costs six times the rest of the write and saves ~3% of the size.
+            self._writer = pq.ParquetWriter(self._out, table.schema, use_dictionary=False)
         self._writer.write_table(table)
 
     def close(self) -> None:

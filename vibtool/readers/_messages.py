@@ -40,7 +40,7 @@ from ..rosmsg import (
     resolve_path,
     typestore_for,
 )
-from ..timeseries import Signal, SignalRequest, signal_from_frame
+from ..timeseries import Signal, SignalRequest, signal_from_frame, signal_from_numbers
 
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
@@ -252,6 +252,18 @@ def check_request(request: SignalRequest, source: str) -> None:
         )
 
 
+def _checked_signal(
+    seconds: np.ndarray, values: np.ndarray, request: SignalRequest, source: str, name: str
+) -> Signal:
+    """The samples through the checks every reader shares; without pandas when all are finite."""
+    if np.isfinite(values).all():
+        return signal_from_numbers(seconds, values, request, source=source, name=name)
+    import pandas as pd
+
+    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
+    return signal_from_frame(pd.DataFrame({"time": seconds, name: values}), derived, source=source)
+
+
 def build_signal(
     samples: Samples,
     request: SignalRequest,
@@ -271,18 +283,14 @@ def build_signal(
     source. All checks (NaN policy, increasing times, dedupe, jitter,
     resampling) are those of :func:`~vibtool.timeseries.signal_from_frame`.
     """
-    import pandas as pd
-
     log_ns, header_ns, values = samples.arrays()
     which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
     t_ns = header_ns if which == "header" else log_ns
     if not len(t_ns):
         raise DataError(f"{source}: topic {topic} has no messages")
     seconds = (t_ns - t_ns[0]) / 1e9
-    frame = pd.DataFrame({"time": seconds, name: values})
-    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
     try:
-        signal = signal_from_frame(frame, derived, source=source)
+        signal = _checked_signal(seconds, values, request, source, name)
     except DataError as exc:
         if which != "header":
             raise
@@ -330,12 +338,20 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
 
     ``ros_distro`` gives the type store for bags without type definitions.
     """
-    from rosbags.highlevel import AnyReader
+    from rosbags.highlevel import AnyReader, AnyReaderError
 
-    default = typestore_for(ros_distro)
     try:
-        reader = AnyReader(paths, default_typestore=default)
-        reader.open()
+        try:
+            # Most bags carry their definitions; building a distribution's type store
+            # (humble imports every older one) costs a third of a second, so only
+            # bags without definitions pay for it.
+            reader = AnyReader(paths)
+            reader.open()
+        except AnyReaderError as exc:
+            if "no type definitions" not in str(exc):
+                raise
+            reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
+            reader.open()
     except VibtoolError:
         raise
     except Exception as exc:  # rosbags' storage back ends raise many types (apsw, struct, ...)
