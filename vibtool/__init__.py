@@ -19,6 +19,18 @@ _LAZY = {
     "WindowSizes": "windows",
     "sample_period": "windows",
     "window_sizes": "windows",
+    "Signal": "timeseries",
+    "SignalRequest": "timeseries",
+    "read_signal": "readers",
+    "tune_bands": "tuning",
+    "tune_from_log": "autotune",
+    "SimulationRequest": "simulation",
+    "simulate": "simulation",
+    "passivity_observer": "passivity",
+    "SpectralConfig": "spectral",
+    "spectral_observer": "spectral",
+    "compare_log": "compare",
+    "compare_scenarios": "compare",
 }
 
 
@@ -32,6 +44,18 @@ def __getattr__(name: str) -> object:
 
 __all__ = [
     "PRESETS",
+    "Signal",
+    "SignalRequest",
+    "SimulationRequest",
+    "SpectralConfig",
+    "compare_log",
+    "compare_scenarios",
+    "passivity_observer",
+    "read_signal",
+    "simulate",
+    "spectral_observer",
+    "tune_bands",
+    "tune_from_log",
     "ConfigError",
     "DataError",
     "InputError",
