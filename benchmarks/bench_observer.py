@@ -21,10 +21,10 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best_of
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 import vibtool
@@ -32,15 +32,6 @@ from vibtool.streaming import StreamingObserver
 
 RATE = 500.0
 CONFIG = vibtool.preset("slider")
-
-
-def best_of(repeats: int, func) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:

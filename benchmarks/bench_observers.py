@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 import numpy as np
+from _timing import best_of
 
 import vibtool
 from vibtool.passivity import StreamingPassivity, passivity_observer
@@ -33,15 +33,6 @@ from vibtool.streaming import StreamingObserver
 RATE = 500.0
 CONFIG = vibtool.preset("slider")
 SPECTRAL = SpectralConfig(window_samples=256)
-
-
-def best_of(repeats: int, func) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -30,10 +30,10 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _timing import best_of
 
 RATE = 500.0
 TOPIC = "/wrench"
@@ -41,16 +41,6 @@ MSGTYPE = "geometry_msgs/msg/WrenchStamped"
 FIELD = ("wrench", "force", "x")
 SIGNAL = TOPIC + "." + ".".join(FIELD)
 START_NS = 1_700_000_000 * 10**9
-
-
-def best_of(repeats: int, func: Callable[[], object]) -> float:
-    """The shortest wall time of ``repeats`` calls of ``func``."""
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def make_force(n: int, seed: int = 0) -> np.ndarray:

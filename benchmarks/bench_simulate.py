@@ -11,22 +11,13 @@ prints, it does not assert.
 
 from __future__ import annotations
 
-import time
+from _timing import best_of
 
 import vibtool
 from vibtool.simulation import SimulationRequest, run_metrics, simulate_run
 
 TARGET_S = 1.0
 DURATION_S = 60.0
-
-
-def best_of(repeats: int, func) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def main() -> None:

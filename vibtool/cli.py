@@ -159,6 +159,58 @@ def output_options(func):
     return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
 
 
+def log_options(signal_help: str, *, rate: bool = True, resample: bool = True,
+                ros2_csv: bool = False):
+    """Add the options that say how to read a signal from a log (see :class:`SignalRequest`)."""
+    options = [
+        click.option("--signal", help=signal_help),
+        click.option("--time", "time_column", help="Time column (name or 1-based position)."),
+        click.option("--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
+                     default="auto", show_default=True, help="Unit of the time column."),
+        click.option("--rate", type=float,
+                     help="Sample rate (Hz) when there is no time column.") if rate else None,
+        click.option("--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
+                     default="error", show_default=True,
+                     help="What to do with NaN or missing values."),
+        click.option("--resample", is_flag=True,
+                     help="Put irregular samples on a uniform grid.") if resample else None,
+        click.option("--dedupe", is_flag=True,
+                     help="Drop samples that repeat the previous time and value (logged twice)."),
+        click.option("--time-source", type=click.Choice(["auto", "header", "log"]),
+                     default="auto", show_default=True,
+                     help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
+                          "the message was logged (auto: the header where there is one)."),
+        click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
+                     "whose message types to assume [default: humble]."),
+        click.option("--ros2-csv", "ros2_csv", metavar="TYPE",
+                     help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
+                          "geometry_msgs/msg/WrenchStamped); --signal names a field.")
+        if ros2_csv else None,
+    ]
+
+    def decorate(func):
+        for option in reversed([o for o in options if o is not None]):
+            func = option(func)
+        return func
+
+    return decorate
+
+
+#: SignalRequest fields by the keyword argument of the option that sets them.
+_REQUEST_FIELDS = {"signal": "signal", "time_column": "time", "time_unit": "time_unit",
+                   "rate": "rate", "nan_policy": "nan", "resample": "resample",
+                   "dedupe": "dedupe", "time_source": "time_source",
+                   "ros_distro": "ros_distro", "ros2_csv": "ros2_csv"}
+
+
+def request_from_options(options: dict, **extra):
+    """Pop the :func:`log_options` out of a command's keyword arguments; return the request."""
+    from .timeseries import SignalRequest
+
+    given = {field: options.pop(key) for key, field in _REQUEST_FIELDS.items() if key in options}
+    return SignalRequest(**given, **extra)
+
+
 #: Options of the baselines, shared by ``analyze`` and ``compare``: (flag, dest, type, default, help).
 BASELINE_FLAGS = (
     ("--fft-window", "fft_window", int, 256,
@@ -201,31 +253,8 @@ def spectral_from_options(options: dict):
 
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE|-")
-@click.option("--signal", help="Column to analyse (name or 1-based position).")
-@click.option("--time", "time_column", help="Time column (name or 1-based position).")
-@click.option(
-    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
-    default="auto", show_default=True, help="Unit of the time column.",
-)
-@click.option("--rate", type=float, help="Sample rate (Hz) when there is no time column.")
-@click.option(
-    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
-    default="error", show_default=True, help="What to do with NaN or missing values.",
-)
-@click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
-@click.option("--dedupe", is_flag=True,
-              help="Drop samples that repeat the previous time and value (logged twice).")
-@click.option(
-    "--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
-    show_default=True,
-    help="Bags and MCAP: time from header.stamp, or from when the message was logged "
-         "(auto: the header where the message has one).",
-)
-@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
-              "whose message types to assume [default: humble].")
-@click.option("--ros2-csv", "ros2_csv", metavar="TYPE",
-              help="The input is 'ros2 topic echo --csv' of this message type "
-                   "(e.g. geometry_msgs/msg/WrenchStamped); --signal names a field.")
+@log_options("Column to analyse (name or 1-based position; /topic.field in a bag).",
+             ros2_csv=True)
 @observer_options
 @click.option(
     "--format", "fmt", type=click.Choice(["csv", "json", "parquet", "table"]),
@@ -279,19 +308,13 @@ def analyze(log: str, **options) -> int:
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
     """
     from .analysis import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
-    from .timeseries import SignalRequest
 
     observer = options.pop("observer")
     force_column, velocity_column = options.pop("force_column"), options.pop("velocity_column")
     velocity_floor = options.pop("velocity_floor")
     spectral = spectral_from_options(options)
     config = config_from_options(options)
-    request = SignalRequest(
-        signal=options["signal"], time=options["time_column"], time_unit=options["time_unit"],
-        rate=options["rate"], nan=options["nan_policy"], resample=options["resample"],
-        dedupe=options["dedupe"], time_source=options["time_source"],
-        ros_distro=options["ros_distro"], ros2_csv=options["ros2_csv"],
-    )
+    request = request_from_options(options)
     terminal = _stdout_is_terminal()
     plan = plan_outputs(
         log, fmt=options["fmt"], output=options["output"], extrema=options["extrema"],
@@ -345,28 +368,11 @@ def analyze(log: str, **options) -> int:
                    "(repeat for several).")
 @click.option("--vibrating", multiple=True, metavar="T2:T3",
               help="With --from: a segment with vibration (repeat for several).")
-@click.option("--signal", help="With --from: column to tune for (name or 1-based position).")
-@click.option("--time", "time_column", help="With --from: time column (name or position).")
-@click.option(
-    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
-    default="auto", show_default=True, help="With --from: unit of the time column.",
-)
+@log_options("With --from: column to tune for (name or 1-based position).", rate=False,
+             resample=False)
 @click.option("--rate", type=float,
               help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
                    "of a log without a time column.")
-@click.option(
-    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
-    default="error", show_default=True, help="With --from: what to do with NaN values.",
-)
-@click.option("--dedupe", is_flag=True,
-              help="With --from: drop samples that repeat the previous time and value.")
-@click.option(
-    "--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
-    show_default=True, help="With --from, bags and MCAP: time from header.stamp or from "
-                            "when the message was logged.",
-)
-@click.option("--ros-distro", help="With --from, bags without type definitions: the ROS "
-              "distribution whose message types to assume [default: humble].")
 @click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
 @click.option("--format", "fmt", type=click.Choice(["toml", "json"]),
               help="Output format [default: by --output suffix, else toml].")
@@ -411,13 +417,7 @@ def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
         from .autotune import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
         from .autotune import tuning_text as tuned_text
-        from .timeseries import SignalRequest
-
-        request = SignalRequest(
-            signal=log["signal"], time=log["time_column"], time_unit=log["time_unit"],
-            rate=rate, nan=log["nan_policy"], dedupe=log["dedupe"],
-            time_source=log["time_source"], ros_distro=log["ros_distro"],
-        )
+        request = request_from_options(log, rate=rate)
         plan = plan_tune_outputs(source, output=output, plot=log["plot"], fmt=fmt,
                                  overwrite=force, segments=bool(log["calm"] or log["vibrating"]))
         result = tune_from_log(source, request, log["calm"], log["vibrating"], scale=scale)
@@ -459,25 +459,7 @@ def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
 
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="[FILE|-]", required=False)
-@click.option("--signal", help="Column for the time-domain and spectral observers "
-              "[default: --velocity-column].")
-@click.option("--time", "time_column", help="Time column (name or 1-based position).")
-@click.option(
-    "--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
-    default="auto", show_default=True, help="Unit of the time column.",
-)
-@click.option("--rate", type=float, help="Sample rate (Hz) when there is no time column.")
-@click.option(
-    "--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
-    default="error", show_default=True, help="What to do with NaN or missing values.",
-)
-@click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
-@click.option("--dedupe", is_flag=True,
-              help="Drop samples that repeat the previous time and value (logged twice).")
-@click.option("--time-source", type=click.Choice(["auto", "header", "log"]), default="auto",
-              show_default=True, help="Bags and MCAP: time from header.stamp or log time.")
-@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
-              "whose message types to assume [default: humble].")
+@log_options("Column for the time-domain and spectral observers [default: --velocity-column].")
 @click.option("--calm", multiple=True, metavar="T0:T1",
               help="A segment without vibration (s from the start of the log); repeatable.")
 @click.option("--vibrating", multiple=True, metavar="T2:T3",
@@ -520,7 +502,6 @@ def compare(log: str | None, **options) -> int:
           --calm 0:4 --vibrating 5:10
     """
     from .compare import compare_log, compare_scenarios, parse_segment
-    from .timeseries import SignalRequest
 
     scenarios = options.pop("scenario")
     if options["config_file"] is None and options["preset_name"] is None and scenarios:
@@ -538,12 +519,7 @@ def compare(log: str | None, **options) -> int:
         report = compare_scenarios(scenarios, options["plant"], config, spectral,
                                    seed=options["seed"], duration=options["duration"], **timing)
     else:
-        request = SignalRequest(
-            signal=options["signal"], time=options["time_column"],
-            time_unit=options["time_unit"], rate=options["rate"], nan=options["nan_policy"],
-            resample=options["resample"], dedupe=options["dedupe"],
-            time_source=options["time_source"], ros_distro=options["ros_distro"],
-        )
+        request = request_from_options(options)
         report = compare_log(
             log, request, config, spectral, force=options["force_column"],
             velocity=options["velocity_column"],
