@@ -59,3 +59,29 @@ def test_jitter_warns_once():
     t[100::50] += 0.0003
     with pytest.warns(vibtool.VibtoolWarning, match="sample times are irregular"):
         list(observe_chunks(split(t, y, [50, 150, 400]), CONFIG, sample_period=0.002))
+
+
+@given(gaps=st.lists(st.integers(1, 8), min_size=0, max_size=5, unique=True),
+       cuts=st.lists(st.integers(0, 400), max_size=8))
+def test_the_stream_counts_every_gap_whatever_the_chunking(gaps, cuts):
+    # A gap of g missing samples at sample 50 * (i + 1): the stream's closing note must
+    # count them all and name the largest, across chunk boundaries too.
+    import warnings
+
+    t, y = signal(400, 0)
+    for i, g in enumerate(gaps):
+        t[50 * (i + 1):] += g * 0.002
+    notes: list[str] = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        list(observe_chunks(split(t, y, cuts), CONFIG, sample_period=0.002, notes=notes))
+    if not gaps:
+        assert notes == []
+        return
+    (note,) = notes
+    count = f"{len(gaps)} {'gap' if len(gaps) == 1 else 'gaps'} in the stream"
+    assert note.startswith(count)
+    largest = max(gaps)
+    at = float(t[50 * (gaps.index(largest) + 1)])
+    assert f"the largest was {(largest + 1) * 0.002:.6g} s" in note
+    assert f"before t = {at!r} s" in note

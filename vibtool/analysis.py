@@ -243,7 +243,8 @@ def analyze_stream(
                               stack.enter_context(open(temps["extrema"], "wb")),
                               list(EXTREMA_COLUMNS))
         builder = None
-        chunks = observe_chunks(reader.chunks(), config,
+        stream_notes: list[str] = []
+        chunks = observe_chunks(reader.chunks(), config, notes=stream_notes,
                                 sample_period=_rate_period(request, reader.time_name),
                                 warmup=DEFAULT_WARMUP if warmup is None else warmup)
         for chunk in chunks:
@@ -259,7 +260,7 @@ def analyze_stream(
             ext.close()
         if builder is None:
             raise DataError(f"{reader.source} has no data rows")
-    return AnalysisReport(builder.summary(), tuple(reader.notes))
+    return AnalysisReport(builder.summary(), (*reader.notes, *stream_notes))
 
 
 # --------------------------------------------------------------------------- baselines

@@ -19,7 +19,7 @@ from .config import ObserverConfig
 from .errors import VibtoolWarning
 from .observer import TIMELINE_COLUMNS, check_samples, extrema_columns
 from .streaming import StreamingObserver
-from .timeseries import JITTER_TOLERANCE, jitter_message
+from .timeseries import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 from .windows import sample_period as median_period
 
 __all__ = ["TimelineChunk", "observe_chunks"]
@@ -61,6 +61,8 @@ class _Online:
         self.hist_t = np.empty(0)
         self.hist_y = np.empty(0)
         self.jitter_warned = False
+        self.gaps = 0
+        self.largest_gap = (0.0, 0.0)  # (step, time of the sample after it), s
 
     def step(self, t: np.ndarray, y: np.ndarray) -> TimelineChunk:
         out = self.observer.process(t, y)  # first: it rejects times that do not increase
@@ -76,10 +78,13 @@ class _Online:
                              all_t[pos], all_y[pos], out.kind[hit], self.ts)
 
     def _check_jitter(self, t: np.ndarray) -> None:
-        if self.jitter_warned or t.size == 0:
+        if t.size == 0:
             return
         steps = np.diff(np.concatenate((self.hist_t[-1:], t)))
         if not steps.size:
+            return
+        self._count_gaps(steps, t)
+        if self.jitter_warned:
             return
         k = int(np.argmax(np.abs(steps - self.ts)))
         if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
@@ -90,12 +95,31 @@ class _Online:
             self.jitter_warned = True
 
 
+    def _count_gaps(self, steps: np.ndarray, t: np.ndarray) -> None:
+        long = steps > GAP_FACTOR * self.ts
+        if long.any():
+            self.gaps += int(long.sum())
+            k = int(np.argmax(np.where(long, steps, 0.0)))
+            if steps[k] > self.largest_gap[0]:
+                self.largest_gap = (float(steps[k]), float(t[k - steps.size + t.size]))
+
+    def gap_note(self) -> str | None:
+        """What the stream's gaps were, once it has ended (the live warning came at the first)."""
+        if not self.gaps:
+            return None
+        step, at = self.largest_gap
+        return (f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
+                f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
+                f"({step / self.ts:.3g} T_s) before t = {at!r} s")
+
+
 def observe_chunks(
     chunks: Iterable[tuple[np.ndarray, np.ndarray]],
     config: ObserverConfig,
     *,
     sample_period: float | None = None,
     warmup: int = DEFAULT_WARMUP,
+    notes: list[str] | None = None,
 ) -> Iterator[TimelineChunk]:
     """Run the observer over ``(t, y)`` chunks as they come, yielding timeline chunks.
 
@@ -108,6 +132,8 @@ def observe_chunks(
         ``T_s`` (s). If omitted, the median step of the first ``warmup`` samples.
     warmup : int
         Samples held back to estimate ``T_s`` when it is not given.
+    notes : list of str, optional
+        When the chunks run out, how many gaps the stream had is appended here.
     """
     online = None if sample_period is None else _Online(config, float(sample_period))
     held_t: list[np.ndarray] = []
@@ -126,6 +152,9 @@ def observe_chunks(
     if online is None and held:
         online, t, y = _start(config, held_t, held_y)
         yield online.step(t, y)
+    note = online.gap_note() if online is not None else None
+    if note and notes is not None:
+        notes.append(note)
 
 
 def _start(config, held_t, held_y) -> tuple[_Online, np.ndarray, np.ndarray]:
