@@ -150,7 +150,10 @@ def cli() -> None:
     \b
     Examples:
       vibtool analyze sample_data/stiff_interaction.csv --signal velocity
+      vibtool topics run.bag
       vibtool tune --fl 2 --fh 15 --rate 500 --output tuning.toml
+      vibtool simulate --plant slider --scenario stiff-hold --config tuning.toml --check
+      vibtool compare --scenario stiff-hold --scenario free-move
     """
 
 
