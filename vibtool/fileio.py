@@ -10,7 +10,25 @@ from pathlib import Path
 
 from .errors import InputError
 
-__all__ = ["atomic_output", "atomic_outputs", "check_output_path"]
+__all__ = ["atomic_output", "atomic_outputs", "check_output_path", "format_by_suffix"]
+
+
+def format_by_suffix(path: str | Path, formats: Mapping[str, str], what: str) -> str:
+    """The format that ``path``'s suffix names in ``formats`` (suffix → format).
+
+    Raises
+    ------
+    InputError
+        For any other suffix; the message names the ``what`` file and the suffixes.
+    """
+    suffix = Path(path).suffix.lower()
+    try:
+        return formats[suffix]
+    except KeyError:
+        raise InputError(
+            f"{what} file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a {what} "
+            f"format; use {', '.join(formats)}"
+        ) from None
 
 
 def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:

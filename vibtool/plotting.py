@@ -160,14 +160,9 @@ def plot_format(path: str | Path) -> str:
     InputError
         For any other suffix.
     """
-    suffix = Path(path).suffix.lower()
-    try:
-        return PLOT_FORMATS[suffix]
-    except KeyError:
-        raise InputError(
-            f"plot file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a figure "
-            f"format; use {', '.join(PLOT_FORMATS)}"
-        ) from None
+    from .fileio import format_by_suffix
+
+    return format_by_suffix(path, PLOT_FORMATS, "plot")
 
 
 def _save(fig: Figure, path: str | Path, overwrite: bool, fmt: str | None) -> None:

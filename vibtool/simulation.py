@@ -835,12 +835,9 @@ def timeline_format(path: str | Path) -> str:
     InputError
         For any other suffix.
     """
-    suffix = Path(path).suffix.lower()
-    try:
-        return _TIMELINE_SUFFIXES[suffix]
-    except KeyError:
-        raise InputError(f"timeline file {str(path)!r}: the suffix {suffix or '(none)'!r} is "
-                         f"not a timeline format; use {', '.join(_TIMELINE_SUFFIXES)}") from None
+    from .fileio import format_by_suffix
+
+    return format_by_suffix(path, _TIMELINE_SUFFIXES, "timeline")
 
 
 def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> None:
