@@ -13,8 +13,13 @@ from .errors import InputError
 __all__ = ["atomic_output", "atomic_outputs", "check_output_path", "format_by_suffix"]
 
 
-def format_by_suffix(path: str | Path, formats: Mapping[str, str], what: str) -> str:
+def format_by_suffix(
+    path: str | Path, formats: Mapping[str, str], what: str, kind: str | None = None
+) -> str:
     """The format that ``path``'s suffix names in ``formats`` (suffix → format).
+
+    ``what`` names the file in the message (``"plot"``) and ``kind`` its formats
+    (``"figure"``; ``what`` by default).
 
     Raises
     ------
@@ -26,7 +31,7 @@ def format_by_suffix(path: str | Path, formats: Mapping[str, str], what: str) ->
         return formats[suffix]
     except KeyError:
         raise InputError(
-            f"{what} file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a {what} "
+            f"{what} file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a {kind or what} "
             f"format; use {', '.join(formats)}"
         ) from None
 

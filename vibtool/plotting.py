@@ -162,7 +162,7 @@ def plot_format(path: str | Path) -> str:
     """
     from .fileio import format_by_suffix
 
-    return format_by_suffix(path, PLOT_FORMATS, "plot")
+    return format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
 
 
 def _save(fig: Figure, path: str | Path, overwrite: bool, fmt: str | None) -> None:
