@@ -28,7 +28,7 @@ from _timing import best_of
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 import vibtool
-from vibtool.streaming import StreamingObserver
+from vibtool.observer.streaming import StreamingObserver
 
 RATE = 500.0
 CONFIG = vibtool.preset("slider")
@@ -78,8 +78,12 @@ def write_csv(path: Path, n: int) -> None:
         f.write("time,velocity\n")
         step = 200_000
         for i in range(0, n, step):
-            f.write("".join(f"{a!r},{b!r}\n" for a, b in zip(t[i:i + step].tolist(),
-                                                           y[i:i + step].tolist())))
+            f.write(
+                "".join(
+                    f"{a!r},{b!r}\n"
+                    for a, b in zip(t[i : i + step].tolist(), y[i : i + step].tolist())
+                )
+            )
 
 
 def peak_rss_mib(path: Path) -> tuple[float, float]:
@@ -94,8 +98,9 @@ def peak_rss_mib(path: Path) -> tuple[float, float]:
         "assert p.returncode==0, p.stderr.decode();"
         "print(w, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss/1024)"
     )
-    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True
+    )
     wall, rss = out.stdout.split()
     return float(wall), float(rss)
 
@@ -109,8 +114,13 @@ def bench_stream_cli(n: int, repeats: int) -> dict[str, float]:
         best = min(peak_rss_mib(big)[0] for _ in range(repeats))
         rss_small = peak_rss_mib(small)[1]
         rss_big = peak_rss_mib(big)[1]
-    return {"rows": n, "wall_s": best, "rows_per_s": n / best,
-            "rss_small_mib": rss_small, "rss_big_mib": rss_big}
+    return {
+        "rows": n,
+        "wall_s": best,
+        "rows_per_s": n / best,
+        "rss_small_mib": rss_small,
+        "rss_big_mib": rss_big,
+    }
 
 
 def main() -> None:
@@ -124,24 +134,32 @@ def main() -> None:
 
     print(f"vibtool {vibtool.__version__}, numpy {np.__version__}, {os.cpu_count()} cores")
     off = bench_offline(n_off, repeats)
-    print(f"offline observe, {off['samples']:,} samples: {off['observe_s']:.3f} s "
-          f"({off['samples'] / off['observe_s']:,.0f} samples/s); max+min filters "
-          f"{off['filters_s']:.3f} s; ratio {off['ratio']:.2f} (target <= 2) "
-          f"{'PASS' if off['ratio'] <= 2 else 'FAIL'}")
+    print(
+        f"offline observe, {off['samples']:,} samples: {off['observe_s']:.3f} s "
+        f"({off['samples'] / off['observe_s']:,.0f} samples/s); max+min filters "
+        f"{off['filters_s']:.3f} s; ratio {off['ratio']:.2f} (target <= 2) "
+        f"{'PASS' if off['ratio'] <= 2 else 'FAIL'}"
+    )
     st = bench_streaming(n_stream, 4096, repeats)
     one, many = st["per_sample_per_s"], st["chunked_per_s"]
-    print(f"streaming update(): {one:,.0f} samples/s; ratio to 250,000: {one / 250_000:.2f} "
-          f"(target >= 1) {'PASS' if one >= 250_000 else 'FAIL'}")
-    print(f"streaming process() in chunks of {st['chunk']}: {many:,.0f} samples/s; ratio to "
-          f"250,000: {many / 250_000:.1f} (target >= 20) "
-          f"{'PASS' if many >= 20 * 250_000 else 'FAIL'}; {many / one:.1f} x update()")
+    print(
+        f"streaming update(): {one:,.0f} samples/s; ratio to 250,000: {one / 250_000:.2f} "
+        f"(target >= 1) {'PASS' if one >= 250_000 else 'FAIL'}"
+    )
+    print(
+        f"streaming process() in chunks of {st['chunk']}: {many:,.0f} samples/s; ratio to "
+        f"250,000: {many / 250_000:.1f} (target >= 20) "
+        f"{'PASS' if many >= 20 * 250_000 else 'FAIL'}; {many / one:.1f} x update()"
+    )
     cli = bench_stream_cli(n_cli, repeats)
-    print(f"vibtool analyze - --stream, {cli['rows']:,} rows: {cli['wall_s']:.2f} s, "
-          f"{cli['rows_per_s']:,.0f} rows/s; ratio to 200,000: {cli['rows_per_s'] / 200_000:.2f} "
-          f"(target >= 1) {'PASS' if cli['rows_per_s'] >= 200_000 else 'FAIL'}; peak RSS "
-          f"{cli['rss_small_mib']:.0f} MiB for {cli['rows'] // 4:,} rows, "
-          f"{cli['rss_big_mib']:.0f} MiB for {cli['rows']:,} rows (flat memory: ratio "
-          f"{cli['rss_big_mib'] / cli['rss_small_mib']:.2f})")
+    print(
+        f"vibtool analyze - --stream, {cli['rows']:,} rows: {cli['wall_s']:.2f} s, "
+        f"{cli['rows_per_s']:,.0f} rows/s; ratio to 200,000: {cli['rows_per_s'] / 200_000:.2f} "
+        f"(target >= 1) {'PASS' if cli['rows_per_s'] >= 200_000 else 'FAIL'}; peak RSS "
+        f"{cli['rss_small_mib']:.0f} MiB for {cli['rows'] // 4:,} rows, "
+        f"{cli['rss_big_mib']:.0f} MiB for {cli['rows']:,} rows (flat memory: ratio "
+        f"{cli['rss_big_mib'] / cli['rss_small_mib']:.2f})"
+    )
 
 
 if __name__ == "__main__":

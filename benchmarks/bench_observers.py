@@ -26,9 +26,9 @@ import numpy as np
 from _timing import best_of
 
 import vibtool
-from vibtool.passivity import StreamingPassivity, passivity_observer
-from vibtool.spectral import SpectralConfig, StreamingSpectral, spectral_observer
-from vibtool.streaming import StreamingObserver
+from vibtool.baselines.passivity import StreamingPassivity, passivity_observer
+from vibtool.baselines.spectral import SpectralConfig, StreamingSpectral, spectral_observer
+from vibtool.observer.streaming import StreamingObserver
 
 RATE = 500.0
 CONFIG = vibtool.preset("slider")
@@ -72,8 +72,12 @@ def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
             update(b)
 
     time_process()  # load the compiled kernel
-    runs = {"time update": time_update, "time process": time_process,
-            "passivity update": passivity_update, "spectral update": spectral_update}
+    runs = {
+        "time update": time_update,
+        "time process": time_process,
+        "passivity update": passivity_update,
+        "spectral update": spectral_update,
+    }
     return {name: best_of(repeats, func) / n * 1e6 for name, func in runs.items()}
 
 
@@ -97,12 +101,16 @@ def main() -> None:
     n_stream = 20_000 if args.quick else 100_000
     n_off = 200_000 if args.quick else 1_000_000
 
-    print(f"vibtool {vibtool.__version__}, numpy {np.__version__}, {os.cpu_count()} cores; "
-          f"spectral N = {SPECTRAL.window_samples}, {SPECTRAL.window} window")
+    print(
+        f"vibtool {vibtool.__version__}, numpy {np.__version__}, {os.cpu_count()} cores; "
+        f"spectral N = {SPECTRAL.window_samples}, {SPECTRAL.window} window"
+    )
     st = bench_streaming(n_stream, 4096, repeats)
     base = st["time update"]
-    print(f"streaming, one call per sample, {n_stream:,} samples (us/sample, ratio to "
-          f"StreamingObserver.update):")
+    print(
+        f"streaming, one call per sample, {n_stream:,} samples (us/sample, ratio to "
+        f"StreamingObserver.update):"
+    )
     for name, us in st.items():
         print(f"  {name:<20} {us:8.3f} us  x {us / base:6.2f}")
     off = bench_offline(n_off, repeats)
@@ -113,9 +121,11 @@ def main() -> None:
     per_sample = st["spectral update"] / base
     offline = off["spectral_observer"] / base_off
     holds = per_sample > 1 and offline > 1
-    print(f"'the time-domain observer is cheaper than frequency-domain methods': "
-          f"{'HOLDS' if holds else 'DOES NOT HOLD'} here (spectral N = 256 costs "
-          f"{per_sample:.1f} x per sample streaming, {offline:.1f} x offline)")
+    print(
+        f"'the time-domain observer is cheaper than frequency-domain methods': "
+        f"{'HOLDS' if holds else 'DOES NOT HOLD'} here (spectral N = 256 costs "
+        f"{per_sample:.1f} x per sample streaming, {offline:.1f} x offline)"
+    )
 
 
 if __name__ == "__main__":

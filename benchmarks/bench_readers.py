@@ -77,15 +77,17 @@ def write_plain_mcap(path: Path, log_ns: np.ndarray, payloads: list[bytes], type
         writer = Writer(f)
         writer.start(profile="ros2", library="vibtool benchmark")
         schema = writer.register_schema(
-            MSGTYPE, "ros2msg", typestore.generate_msgdef(MSGTYPE, ros_version=2)[0].encode())
+            MSGTYPE, "ros2msg", typestore.generate_msgdef(MSGTYPE, ros_version=2)[0].encode()
+        )
         channel = writer.register_channel(TOPIC, "cdr", schema)
         for seq, (ns, data) in enumerate(zip(log_ns.tolist(), payloads)):
             writer.add_message(channel, log_time=ns, data=data, publish_time=ns, sequence=seq)
         writer.finish()
 
 
-def write_rosbag2(path: Path, log_ns: np.ndarray, payloads: list[bytes], typestore,
-                  storage: str) -> None:
+def write_rosbag2(
+    path: Path, log_ns: np.ndarray, payloads: list[bytes], typestore, storage: str
+) -> None:
     """A ROS 2 bag directory written with ``rosbags.rosbag2.Writer``."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -102,8 +104,11 @@ def make_logs(folder: Path, n: int) -> dict[str, Path]:
 
     folder.mkdir(parents=True, exist_ok=True)
     stamp = folder / f"complete-{n}"
-    logs = {"mcap": folder / "wrench.mcap", "bag-sqlite3": folder / "bag_sqlite3",
-            "bag-mcap": folder / "bag_mcap"}
+    logs = {
+        "mcap": folder / "wrench.mcap",
+        "bag-sqlite3": folder / "bag_sqlite3",
+        "bag-mcap": folder / "bag_mcap",
+    }
     if not stamp.exists():
         for old in folder.glob("complete-*"):  # logs of another size are about to go
             old.unlink()
@@ -119,8 +124,7 @@ def make_logs(folder: Path, n: int) -> dict[str, Path]:
         write_rosbag2(logs["bag-sqlite3"], log_ns, payloads, typestore, "sqlite3")
         write_rosbag2(logs["bag-mcap"], log_ns, payloads, typestore, "mcap")
         stamp.touch()
-        print(f"wrote {n:,} messages x 3 logs in {time.perf_counter() - start:.1f} s "
-              f"into {folder}")
+        print(f"wrote {n:,} messages x 3 logs in {time.perf_counter() - start:.1f} s into {folder}")
     return logs
 
 
@@ -205,8 +209,14 @@ def bench_log(name: str, log: Path, tmp: Path, repeats: int) -> dict[str, float 
     run_analyze(log, tmp / "warm.parquet")  # load the observer kernel's cache
     parquet = best_analyze(repeats, log, tmp / "out.parquet")
     csv = best_analyze(repeats, log, None)
-    return {"log": name, "messages": len(loop_ns), "loop_s": loop, "fast_s": fast,
-            "parquet_s": parquet, "csv_s": csv}
+    return {
+        "log": name,
+        "messages": len(loop_ns),
+        "loop_s": loop,
+        "fast_s": fast,
+        "parquet_s": parquet,
+        "csv_s": csv,
+    }
 
 
 def floor_from_parquet(log: Path, tmp: Path, repeats: int) -> float | str:
@@ -232,17 +242,23 @@ def report(r: dict[str, float | str]) -> None:
             print(f"  vibtool analyze {label}: {figure(wall)}")
             continue
         ok = wall <= 3 and loop / wall >= 5
-        print(f"  vibtool analyze {label}: {wall:.2f} s (target <= 3 s "
-              f"{'PASS' if wall <= 3 else 'FAIL'}); loop / analyze = {loop / wall:.1f} "
-              f"(target >= 5 {'PASS' if loop / wall >= 5 else 'FAIL'}) "
-              f"{'PASS' if ok else 'FAIL'}")
+        print(
+            f"  vibtool analyze {label}: {wall:.2f} s (target <= 3 s "
+            f"{'PASS' if wall <= 3 else 'FAIL'}); loop / analyze = {loop / wall:.1f} "
+            f"(target >= 5 {'PASS' if loop / wall >= 5 else 'FAIL'}) "
+            f"{'PASS' if ok else 'FAIL'}"
+        )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="200,000 messages, fewer repeats")
-    parser.add_argument("--keep", type=Path, default=None,
-                        help="write the logs into this folder and reuse them next time")
+    parser.add_argument(
+        "--keep",
+        type=Path,
+        default=None,
+        help="write the logs into this folder and reuse them next time",
+    )
     args = parser.parse_args()
     n = 200_000 if args.quick else 1_000_000
     repeats = 2 if args.quick else 3
@@ -256,8 +272,10 @@ def main() -> None:
         for name, log in logs.items():
             report(bench_log(name, log, tmp, repeats))
         floor = floor_from_parquet(logs["bag-sqlite3"], tmp, repeats)
-        print(f"for scale: vibtool analyze on the same samples in a Parquet file "
-              f"-o out.parquet: {figure(floor)}")
+        print(
+            f"for scale: vibtool analyze on the same samples in a Parquet file "
+            f"-o out.parquet: {figure(floor)}"
+        )
 
 
 if __name__ == "__main__":

@@ -88,7 +88,7 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from vibtool.fileio import atomic_output
+from vibtool.outputs.files import atomic_output
 
 SAMPLE_PERIOD = 0.002
 N_SAMPLES = 5001

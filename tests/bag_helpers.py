@@ -59,7 +59,9 @@ def wrench_message(store, ns: int, fx: float, *, ros1: bool = False):
     header_kw = {"seq": 0} if ros1 else {}
     header = t["std_msgs/msg/Header"](**header_kw, stamp=_stamp(store, ns), frame_id="tool")
     vec = t["geometry_msgs/msg/Vector3"]
-    wrench = t["geometry_msgs/msg/Wrench"](force=vec(x=fx, y=1.0, z=2.0), torque=vec(x=0.1, y=0.2, z=0.3))
+    wrench = t["geometry_msgs/msg/Wrench"](
+        force=vec(x=fx, y=1.0, z=2.0), torque=vec(x=0.1, y=0.2, z=0.3)
+    )
     return t["geometry_msgs/msg/WrenchStamped"](header=header, wrench=wrench)
 
 
@@ -70,8 +72,11 @@ def joint_state_message(store, ns: int, names: list[str], velocity: list[float],
     header = t["std_msgs/msg/Header"](**header_kw, stamp=_stamp(store, ns), frame_id="")
     n = len(names)
     return t["sensor_msgs/msg/JointState"](
-        header=header, name=list(names), position=np.arange(n, dtype=np.float64),
-        velocity=np.asarray(velocity, dtype=np.float64), effort=np.zeros(n),
+        header=header,
+        name=list(names),
+        position=np.arange(n, dtype=np.float64),
+        velocity=np.asarray(velocity, dtype=np.float64),
+        effort=np.zeros(n),
     )
 
 
@@ -81,17 +86,24 @@ def _stiff_messages(store, *, ros1: bool, log_offset_ns: int):
     t = store.types
     for time_s, force, velocity in zip(frame["time"], frame["force"], frame["velocity"]):
         ns = EPOCH_NS + round(time_s * 1e9)
-        yield "/wrench", "geometry_msgs/msg/WrenchStamped", ns + log_offset_ns, wrench_message(
-            store, ns, float(force), ros1=ros1
+        yield (
+            "/wrench",
+            "geometry_msgs/msg/WrenchStamped",
+            ns + log_offset_ns,
+            wrench_message(store, ns, float(force), ros1=ros1),
         )
         header_kw = {"seq": 0} if ros1 else {}
         header = t["std_msgs/msg/Header"](**header_kw, stamp=_stamp(store, ns), frame_id="")
         vec = t["geometry_msgs/msg/Vector3"]
-        twist = t["geometry_msgs/msg/Twist"](linear=vec(x=float(velocity), y=0.0, z=0.0),
-                                             angular=vec(x=0.0, y=0.0, z=0.0))
-        yield "/twist", "geometry_msgs/msg/TwistStamped", ns + log_offset_ns, t[
-            "geometry_msgs/msg/TwistStamped"
-        ](header=header, twist=twist)
+        twist = t["geometry_msgs/msg/Twist"](
+            linear=vec(x=float(velocity), y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.0)
+        )
+        yield (
+            "/twist",
+            "geometry_msgs/msg/TwistStamped",
+            ns + log_offset_ns,
+            t["geometry_msgs/msg/TwistStamped"](header=header, twist=twist),
+        )
 
 
 def write_ros2_bag(path: Path, messages, *, storage: str = "sqlite3") -> Path:
@@ -128,8 +140,9 @@ def write_ros1_bag(path: Path, messages, *, compression: str | None = None) -> P
 
 def stiff_ros2_bag(path: Path, *, storage: str = "sqlite3", log_offset_ns: int = 150_000) -> Path:
     """The stiff-interaction log as a ROS 2 bag (log time = header stamp + ``log_offset_ns``)."""
-    return write_ros2_bag(path, _stiff_messages(humble(), ros1=False, log_offset_ns=log_offset_ns),
-                          storage=storage)
+    return write_ros2_bag(
+        path, _stiff_messages(humble(), ros1=False, log_offset_ns=log_offset_ns), storage=storage
+    )
 
 
 def stiff_ros1_bag(path: Path, *, log_offset_ns: int = 150_000) -> Path:
@@ -149,13 +162,18 @@ def write_json_mcap(path: Path, records: list[tuple[str, int, dict]]) -> Path:
         for topic, log_ns, obj in records:
             if topic not in channels:
                 schema = writer.register_schema(
-                    name=f"{topic.strip('/')}_json", encoding=SchemaEncoding.JSONSchema,
+                    name=f"{topic.strip('/')}_json",
+                    encoding=SchemaEncoding.JSONSchema,
                     data=json.dumps({"type": "object"}).encode(),
                 )
                 channels[topic] = writer.register_channel(
                     topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema
                 )
-            writer.add_message(channel_id=channels[topic], log_time=log_ns, publish_time=log_ns,
-                               data=json.dumps(obj).encode())
+            writer.add_message(
+                channel_id=channels[topic],
+                log_time=log_ns,
+                publish_time=log_ns,
+                data=json.dumps(obj).encode(),
+            )
         writer.finish()
     return path

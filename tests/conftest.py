@@ -25,8 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # ``import reference``
 _common = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
 # CI (CI=true) runs a fixed sequence of examples, so a submission cannot turn red by
 # the luck of the draw; everywhere else each run explores new examples.
-settings.register_profile("ci", max_examples=200, derandomize=bool(os.environ.get("CI")),
-                          **_common)
+settings.register_profile("ci", max_examples=200, derandomize=bool(os.environ.get("CI")), **_common)
 settings.register_profile("dev", max_examples=15, **_common)
 settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

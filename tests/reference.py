@@ -58,8 +58,21 @@ def reference_pair_term(ya, yb, ta, tb, min_amplitude=0.0):
     return dy / (float(tb) - float(ta))
 
 
-def reference_observer(t, y, h, w, scale, saturation=None, rise=None, fall=None, ts=None,
-                       v_min=None, v_max=None, eta_min=None, min_amplitude=0.0):
+def reference_observer(
+    t,
+    y,
+    h,
+    w,
+    scale,
+    saturation=None,
+    rise=None,
+    fall=None,
+    ts=None,
+    v_min=None,
+    v_max=None,
+    eta_min=None,
+    min_amplitude=0.0,
+):
     """Return lists ``(raw, index, eta)``; limits in index units per second.
 
     ``ts`` (the sample period) is only needed when a rate limit is given; ``eta``

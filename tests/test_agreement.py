@@ -53,8 +53,7 @@ def assert_bits_equal(actual, expected, what: str) -> None:
     if diff.size:
         i = int(diff[0])
         raise AssertionError(
-            f"{what}: {diff.size} of {a.size} samples differ; first at {i}: "
-            f"{a[i]!r} != {b[i]!r}"
+            f"{what}: {diff.size} of {a.size} samples differ; first at {i}: {a[i]!r} != {b[i]!r}"
         )
 
 
@@ -173,8 +172,17 @@ def scenarios(draw, max_n: int = 250, deadband: bool | None = None) -> Scenario:
         if deadband and not min_amplitude > 0.0:
             min_amplitude = draw(st.floats(1e-6, 2.5)) * max(ptp, 1e-12)
     cfg = config_for(
-        h, w, ts, scale=scale, saturation=sat, rise_limit=rise, fall_limit=fall,
-        v_min=v_min, v_max=v_max, eta_min=eta_min, min_amplitude=min_amplitude,
+        h,
+        w,
+        ts,
+        scale=scale,
+        saturation=sat,
+        rise_limit=rise,
+        fall_limit=fall,
+        v_min=v_min,
+        v_max=v_max,
+        eta_min=eta_min,
+        min_amplitude=min_amplitude,
     )
     return Scenario(t, y, h, w, ts, cfg)
 
@@ -184,8 +192,10 @@ def run_chunked(sc: Scenario, cuts: list[int]):
     obs = StreamingObserver(sc.config, sc.ts)
     bounds = [0, *sorted(cuts), len(sc.t)]
     parts = [obs.process(sc.t[a:b], sc.y[a:b]) for a, b in zip(bounds, bounds[1:], strict=False)]
-    return tuple(np.concatenate([getattr(p, f) for p in parts]) for f in
-                 ("index_raw", "index", "eta", "kind"))
+    return tuple(
+        np.concatenate([getattr(p, f) for p in parts])
+        for f in ("index_raw", "index", "eta", "kind")
+    )
 
 
 def run_updates(sc: Scenario, obs: StreamingObserver | None = None, start=0, stop=None):
@@ -198,8 +208,12 @@ def run_updates(sc: Scenario, obs: StreamingObserver | None = None, start=0, sto
         index.append(v)
         eta.append(e)
         kind.append(obs.last_kind)
-    return (np.array(raw, dtype=np.float64), np.array(index, dtype=np.float64),
-            np.array(eta, dtype=np.float64), np.array(kind, dtype=np.int8))
+    return (
+        np.array(raw, dtype=np.float64),
+        np.array(index, dtype=np.float64),
+        np.array(eta, dtype=np.float64),
+        np.array(kind, dtype=np.int8),
+    )
 
 
 def run_mixed(sc: Scenario, ops: list[tuple[str, int]]):
@@ -254,7 +268,7 @@ def test_all_paths_bit_identical(sc, data):
     ops = data.draw(
         st.lists(st.tuples(st.sampled_from("up"), st.integers(0, 40)), max_size=20), label="ops"
     )
-    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
     assert (res.windows.half_narrow, res.windows.wide) == (sc.h, sc.w)
     assert_same_path("chunked process", run_chunked(sc, cuts), res, sc.h)
     assert_same_path("update", run_updates(sc), res, sc.h)
@@ -264,7 +278,7 @@ def test_all_paths_bit_identical(sc, data):
 @given(sc=scenarios(max_n=120), size=st.integers(1, 3))
 def test_small_chunks_bit_identical(sc, size):
     """Chunks of 1-3 samples (and every chunk boundary in between) through the kernel."""
-    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
     cuts = list(range(0, len(sc.t), size))
     assert_same_path("small chunks", run_chunked(sc, cuts), res, sc.h)
 
@@ -297,8 +311,19 @@ def assert_close_to_reference(res, sc: Scenario) -> None:
     """
     cfg = sc.config
     raw, index, eta = reference_observer(
-        sc.t, sc.y, sc.h, sc.w, cfg.scale, cfg.saturation, cfg.rise_limit, cfg.fall_limit,
-        sc.ts, cfg.v_min, cfg.v_max, cfg.eta_min, cfg.min_amplitude,
+        sc.t,
+        sc.y,
+        sc.h,
+        sc.w,
+        cfg.scale,
+        cfg.saturation,
+        cfg.rise_limit,
+        cfg.fall_limit,
+        sc.ts,
+        cfg.v_min,
+        cfg.v_max,
+        cfg.eta_min,
+        cfg.min_amplitude,
     )
     np.testing.assert_array_equal(res.kind, reference_extrema(sc.y, sc.h), err_msg="kind")
     np.testing.assert_allclose(res.index_raw, raw, rtol=1e-9, atol=TINY, err_msg="index_raw")
@@ -311,14 +336,14 @@ def assert_close_to_reference(res, sc: Scenario) -> None:
 
 @given(sc=scenarios())
 def test_observe_matches_reference(sc):
-    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
     describe(res)
     assert_close_to_reference(res, sc)
 
 
 @given(sc=scenarios(max_n=150))
 def test_default_sample_period_matches_reference(sc):
-    """Without ``sample_period_s`` observe uses the median step; check the windows follow."""
+    """Without ``sample_period`` observe uses the median step; check the windows follow."""
     if len(sc.t) < 2:
         return
     ts = float(np.median(np.diff(sc.t)))
@@ -347,10 +372,10 @@ def test_deadband_all_paths_bit_identical_and_match_reference(sc, data):
     ops = data.draw(
         st.lists(st.tuples(st.sampled_from("up"), st.integers(0, 40)), max_size=20), label="ops"
     )
-    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
     describe(res)
     assert sc.config.min_amplitude > 0
-    off = observe(sc.t, sc.y, sc.config.replace(min_amplitude=0.0), sample_period_s=sc.ts)
+    off = observe(sc.t, sc.y, sc.config.replace(min_amplitude=0.0), sample_period=sc.ts)
     if np.any(res.index_raw < off.index_raw):
         event("deadband lowers the index")
     if np.any((res.index_raw > 0) & (res.index_raw < off.index_raw)):
@@ -371,12 +396,14 @@ def test_deadband_up_to_the_smallest_gap_changes_nothing(sc):
     """``min_amplitude = 0`` is the paper's observer, and so is any deadband up to and
     including the smallest non-zero gap between consecutive extrema: the rule is strict
     (a pair with ``|dy| == min_amplitude`` counts) and a zero gap already adds exactly 0."""
-    res = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
     assert sc.config.min_amplitude == 0.0
     gaps = consecutive_gaps(res)
     smallest = float(gaps[gaps > 0].min()) if np.any(gaps > 0) else 1.0
     cfg = sc.config.replace(min_amplitude=smallest)
-    same = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    same = observe(sc.t, sc.y, cfg, sample_period=sc.ts)
     for name in ("index_raw", "index", "eta"):
-        assert_bits_equal(getattr(same, name), getattr(res, name), f"min_amplitude={smallest!r} {name}")
+        assert_bits_equal(
+            getattr(same, name), getattr(res, name), f"min_amplitude={smallest!r} {name}"
+        )
     np.testing.assert_array_equal(same.kind, res.kind)

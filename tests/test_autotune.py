@@ -1,4 +1,4 @@
-"""Tuning from a log (``vibtool.autotune``): bands, remedies, thresholds, errors, output."""
+"""Tuning from a log (``vibtool.tuning.fromlog``): bands, remedies, thresholds, errors, output."""
 
 from __future__ import annotations
 
@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from vibtool import observe, preset
-from vibtool.autotune import (
+from vibtool.errors import DataError, InputError
+from vibtool.observer.config import config_from_mapping
+from vibtool.simulation.run import SimulationRequest, high_pass, simulate_run
+from vibtool.tuning.fromlog import (
     REQUIRED_SEPARATION,
     LogTuning,
     Segment,
@@ -17,17 +20,21 @@ from vibtool.autotune import (
     survey_signal,
     tune_from_signal,
 )
-from vibtool.autotune_plot import plot_log_tuning, plot_survey
-from vibtool.config import config_from_mapping
-from vibtool.errors import DataError, InputError
-from vibtool.simulation import SimulationRequest, high_pass, simulate_run
+from vibtool.tuning.plot import plot_log_tuning, plot_survey
 
 RATE = 500.0
 
 
 def synthetic(
-    *, calm_s: float = 20.0, vib_s: float = 10.0, f_vib: float = 20.0, amp: float = 0.01,
-    noise: float = 1e-4, hum: float = 0.0, f_hum: float = 30.0, seed: int = 0,
+    *,
+    calm_s: float = 20.0,
+    vib_s: float = 10.0,
+    f_vib: float = 20.0,
+    amp: float = 0.01,
+    noise: float = 1e-4,
+    hum: float = 0.0,
+    f_hum: float = 30.0,
+    seed: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Human motion (0.4 and 1.1 Hz) and sensor noise; a sine at ``f_vib`` after ``calm_s``."""
     rng = np.random.default_rng(seed)
@@ -46,15 +53,16 @@ def tune_synthetic(**kwargs) -> LogTuning:
     t, y = synthetic(**kwargs)
     calm_s = kwargs.get("calm_s", 20.0)
     end = calm_s + kwargs.get("vib_s", 10.0)
-    return tune_from_signal(t, y, segs("calm", f"0:{calm_s:g}"),
-                            segs("vibrating", f"{calm_s:g}:{end:g}"))
+    return tune_from_signal(
+        t, y, segs("calm", f"0:{calm_s:g}"), segs("vibrating", f"{calm_s:g}:{end:g}")
+    )
 
 
 def segment_run(result: LogTuning, t: np.ndarray, y: np.ndarray, seg: Segment):
     """The tuned observer (rate limiter included) on one segment from its start."""
     assert result.tuning is not None
     keep = (t >= t[0] + seg.start) & (t <= t[0] + seg.end)
-    return observe(t[keep], y[keep], result.tuning.config, sample_period_s=1 / RATE)
+    return observe(t[keep], y[keep], result.tuning.config, sample_period=1 / RATE)
 
 
 def assert_separates(result: LogTuning, t: np.ndarray, y: np.ndarray) -> None:
@@ -193,8 +201,9 @@ def test_unparseable_segments(text):
         parse_segment(text, "calm")
 
 
-@pytest.mark.parametrize(("text", "needle"), [("5:3", "before"), ("2:2", "before"),
-                                              ("-1:2", "starts before the log")])
+@pytest.mark.parametrize(
+    ("text", "needle"), [("5:3", "before"), ("2:2", "before"), ("-1:2", "starts before the log")]
+)
 def test_bad_segment_bounds(text, needle):
     with pytest.raises(InputError, match=needle):
         parse_segment(text, "vibrating")
@@ -202,8 +211,13 @@ def test_bad_segment_bounds(text, needle):
 
 def test_segment_parsing():
     seg = parse_segment(" 2.5 : 8 ", "calm")
-    assert (seg.start, seg.end, seg.kind, seg.label, seg.duration) == (2.5, 8.0, "calm",
-                                                                       "2.5:8", 5.5)
+    assert (seg.start, seg.end, seg.kind, seg.label, seg.duration) == (
+        2.5,
+        8.0,
+        "calm",
+        "2.5:8",
+        5.5,
+    )
     assert parse_segment("1e-1:.5", "calm").end == 0.5
 
 
@@ -231,8 +245,9 @@ def test_a_segment_may_end_at_the_nominal_end_of_the_log():
 
 def test_several_segments_of_each_kind():
     t, y = synthetic(calm_s=20.0, vib_s=10.0)
-    r = tune_from_signal(t, y, segs("calm", "0:9", "10:19.5"),
-                         segs("vibrating", "20.5:25", "25:30"))
+    r = tune_from_signal(
+        t, y, segs("calm", "0:9", "10:19.5"), segs("vibrating", "20.5:25", "25:30")
+    )
     assert r.ok
     assert len(r.verification.delays_s) == 2
     assert r.report_items()["calm_segments"] == "0:9 10:19.5"

@@ -130,8 +130,9 @@ def test_config_with_unknown_keys_lists_the_valid_ones(tmp_path):
 
 
 def test_missing_config_file(tmp_path):
-    line = analyze_error(tmp_path, STIFF_CSV, "--signal", "velocity", "--config",
-                         tmp_path / "none.toml")
+    line = analyze_error(
+        tmp_path, STIFF_CSV, "--signal", "velocity", "--config", tmp_path / "none.toml"
+    )
     assert "none.toml" in line
 
 
@@ -154,16 +155,27 @@ def test_failing_run_leaves_no_plot_or_extrema(tmp_path):
 
 def test_a_failing_output_leaves_none_of_the_others(tmp_path):
     out, ext = tmp_path / "t.csv", tmp_path / "e.csv"
-    proc = run("analyze", STIFF_CSV, "--signal", "velocity", "-o", out, "--extrema", ext,
-               "--plot", "/proc/cannot.png")
+    proc = run(
+        "analyze",
+        STIFF_CSV,
+        "--signal",
+        "velocity",
+        "-o",
+        out,
+        "--extrema",
+        ext,
+        "--plot",
+        "/proc/cannot.png",
+    )
     assert_clean_error(proc)
     assert not out.exists() and not ext.exists()
     assert not list(tmp_path.iterdir())
 
 
 def test_plot_suffix_must_be_a_figure_format(tmp_path):
-    line = analyze_error(tmp_path, STIFF_CSV, "--signal", "velocity", "--plot",
-                         tmp_path / "fig.jpg2")
+    line = analyze_error(
+        tmp_path, STIFF_CSV, "--signal", "velocity", "--plot", tmp_path / "fig.jpg2"
+    )
     assert ".png" in line
 
 
@@ -176,7 +188,9 @@ def test_notes_and_warnings_do_not_precede_the_error(tmp_path):
 
 
 def test_stream_refuses_what_needs_the_whole_log(tmp_path):
-    assert "--resample" in analyze_error(tmp_path, STIFF_CSV, "--signal", "velocity",
-                                         "--resample", stream=True)
-    assert "--plot" in assert_clean_error(run("analyze", STIFF_CSV, "--signal", "velocity",
-                                              "--stream", "--plot", tmp_path / "p.png"))
+    assert "--resample" in analyze_error(
+        tmp_path, STIFF_CSV, "--signal", "velocity", "--resample", stream=True
+    )
+    assert "--plot" in assert_clean_error(
+        run("analyze", STIFF_CSV, "--signal", "velocity", "--stream", "--plot", tmp_path / "p.png")
+    )

@@ -27,7 +27,7 @@ from cli_helpers import STIFF_CSV, assert_clean_error, run
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 
 def direct(paths: list[Path], topic: str, getter, *, default=None, decode_with=None):
@@ -42,8 +42,11 @@ def direct(paths: list[Path], topic: str, getter, *, default=None, decode_with=N
     with AnyReader(paths, default_typestore=default or humble()) as reader:
         connections = [c for c in reader.connections if c.topic == topic]
         for conn, _, raw in reader.messages(connections=connections):
-            msg = (decode_with.deserialize_cdr(raw, conn.msgtype) if decode_with is not None
-                   else reader.deserialize(raw, conn.msgtype))
+            msg = (
+                decode_with.deserialize_cdr(raw, conn.msgtype)
+                if decode_with is not None
+                else reader.deserialize(raw, conn.msgtype)
+            )
             out.append(float(getter(msg)))
     return np.asarray(out)
 
@@ -54,40 +57,108 @@ def read(path, signal: str, **options):
 
 # Real logs: (fixture, --signal, topic, decoder of the same field, options).
 REAL_FIELDS = [
-    ("plotjuggler/fake_joint_state.bag", "/fake_joints_state.position[2]", "/fake_joints_state",
-     lambda m: m.position[2], {}),
-    ("plotjuggler/tilt_laser.bag", "/imu_data.angular_velocity.z", "/imu_data",
-     lambda m: m.angular_velocity.z, {}),
-    ("plotjuggler/tilt_laser.bag", "/temperature.reading", "/temperature",
-     lambda m: m.reading, {"time_source": "log"}),
-    ("rosbagjs/example-lz4.bag", "/turtle1/pose.linear_velocity", "/turtle1/pose",
-     lambda m: m.linear_velocity, {}),
-    ("rosbagjs/example-bz2.bag", "/turtle2/cmd_vel.linear.x", "/turtle2/cmd_vel",
-     lambda m: m.linear.x, {}),
+    (
+        "plotjuggler/fake_joint_state.bag",
+        "/fake_joints_state.position[2]",
+        "/fake_joints_state",
+        lambda m: m.position[2],
+        {},
+    ),
+    (
+        "plotjuggler/tilt_laser.bag",
+        "/imu_data.angular_velocity.z",
+        "/imu_data",
+        lambda m: m.angular_velocity.z,
+        {},
+    ),
+    (
+        "plotjuggler/tilt_laser.bag",
+        "/temperature.reading",
+        "/temperature",
+        lambda m: m.reading,
+        {"time_source": "log"},
+    ),
+    (
+        "rosbagjs/example-lz4.bag",
+        "/turtle1/pose.linear_velocity",
+        "/turtle1/pose",
+        lambda m: m.linear_velocity,
+        {},
+    ),
+    (
+        "rosbagjs/example-bz2.bag",
+        "/turtle2/cmd_vel.linear.x",
+        "/turtle2/cmd_vel",
+        lambda m: m.linear.x,
+        {},
+    ),
     ("evo/tf_example.bag", "/tf_static", None, None, {}),
-    ("plotjuggler/rosbag2_test", "/battery.voltage", "/battery", lambda m: m.voltage,
-     {"ros_distro": "foxy"}),
-    ("plotjuggler/rosbag2_test/rosbag2_test_0.db3", "/pose.pose.position.x", "/pose",
-     lambda m: m.pose.position.x, {"ros_distro": "foxy"}),
-    ("rosbag2/mcap/cdr_test", "/test_topic.float64_value", "/test_topic",
-     lambda m: m.float64_value, {}),
-    ("rosbag2/sqlite3/cdr_test", "/array_topic.int32_values[1]", "/array_topic",
-     lambda m: m.int32_values[1], {}),
-    ("rosbags-rs/test_bag_sqlite3", "/test/geometry_msgs/wrench_stamped.wrench.force.x",
-     "/test/geometry_msgs/wrench_stamped", lambda m: m.wrench.force.x, {}),
-    ("rosbags-rs/test_bag_mcap", "/test/sensor_msgs/joint_state.velocity[joint2]",
-     "/test/sensor_msgs/joint_state", lambda m: m.velocity[list(m.name).index("joint2")], {}),
-    ("rosbags-rs/test_bag_mcap/test_bag_mcap.mcap", "/test/std_msgs/float64",
-     "/test/std_msgs/float64", lambda m: m.data, {}),
-    ("evo/nav2_turtlebot.mcap", "/odom.twist.twist.angular.z", "/odom",
-     lambda m: m.twist.twist.angular.z, {}),
+    (
+        "plotjuggler/rosbag2_test",
+        "/battery.voltage",
+        "/battery",
+        lambda m: m.voltage,
+        {"ros_distro": "foxy"},
+    ),
+    (
+        "plotjuggler/rosbag2_test/rosbag2_test_0.db3",
+        "/pose.pose.position.x",
+        "/pose",
+        lambda m: m.pose.position.x,
+        {"ros_distro": "foxy"},
+    ),
+    (
+        "rosbag2/mcap/cdr_test",
+        "/test_topic.float64_value",
+        "/test_topic",
+        lambda m: m.float64_value,
+        {},
+    ),
+    (
+        "rosbag2/sqlite3/cdr_test",
+        "/array_topic.int32_values[1]",
+        "/array_topic",
+        lambda m: m.int32_values[1],
+        {},
+    ),
+    (
+        "rosbags-rs/test_bag_sqlite3",
+        "/test/geometry_msgs/wrench_stamped.wrench.force.x",
+        "/test/geometry_msgs/wrench_stamped",
+        lambda m: m.wrench.force.x,
+        {},
+    ),
+    (
+        "rosbags-rs/test_bag_mcap",
+        "/test/sensor_msgs/joint_state.velocity[joint2]",
+        "/test/sensor_msgs/joint_state",
+        lambda m: m.velocity[list(m.name).index("joint2")],
+        {},
+    ),
+    (
+        "rosbags-rs/test_bag_mcap/test_bag_mcap.mcap",
+        "/test/std_msgs/float64",
+        "/test/std_msgs/float64",
+        lambda m: m.data,
+        {},
+    ),
+    (
+        "evo/nav2_turtlebot.mcap",
+        "/odom.twist.twist.angular.z",
+        "/odom",
+        lambda m: m.twist.twist.angular.z,
+        {},
+    ),
     ("evo/tf_example", "/tf_static", None, None, {}),
     ("rosbag2parquet/array_msgs", "/one_shot/joint_state.position[0]", None, None, {}),
 ]
 
 
-@pytest.mark.parametrize(("fixture", "signal", "topic", "getter", "options"), REAL_FIELDS,
-                         ids=[f"{r[0]}:{r[1]}" for r in REAL_FIELDS])
+@pytest.mark.parametrize(
+    ("fixture", "signal", "topic", "getter", "options"),
+    REAL_FIELDS,
+    ids=[f"{r[0]}:{r[1]}" for r in REAL_FIELDS],
+)
 def test_real_field_equals_direct_decode(fixture, signal, topic, getter, options):
     path = realdata(fixture)
     if topic is None:
@@ -169,11 +240,18 @@ def test_real_qos_mismatch_reads_every_message():
 def _joint_bag(path: Path, n: int = 8) -> Path:
     store = humble()
     names = ["shoulder", "elbow_joint"]
-    return write_ros2_bag(path, [
-        ("/joint_states", "sensor_msgs/msg/JointState", EPOCH_NS + k * 10**7,
-         joint_state_message(store, EPOCH_NS + k * 10**7, names, [k, 2.0 * k]))
-        for k in range(n)
-    ])
+    return write_ros2_bag(
+        path,
+        [
+            (
+                "/joint_states",
+                "sensor_msgs/msg/JointState",
+                EPOCH_NS + k * 10**7,
+                joint_state_message(store, EPOCH_NS + k * 10**7, names, [k, 2.0 * k]),
+            )
+            for k in range(n)
+        ],
+    )
 
 
 def test_qos_mismatch_falls_back_to_the_storage_file_with_a_warning(tmp_path):
@@ -225,11 +303,14 @@ def _half(src: Path, dst: Path) -> Path:
     return dst
 
 
-@pytest.mark.parametrize(("fixture", "what"), [
-    ("plotjuggler/fake_joint_state.bag", "index is damaged"),
-    ("rosbag2/sqlite3/cdr_test/cdr_test_0.db3", "damaged or truncated"),
-    ("evo/nav2_turtlebot.mcap", "truncated"),
-])
+@pytest.mark.parametrize(
+    ("fixture", "what"),
+    [
+        ("plotjuggler/fake_joint_state.bag", "index is damaged"),
+        ("rosbag2/sqlite3/cdr_test/cdr_test_0.db3", "damaged or truncated"),
+        ("evo/nav2_turtlebot.mcap", "truncated"),
+    ],
+)
 def test_truncated_file_is_an_error_naming_it(tmp_path, fixture, what):
     src = realdata(fixture)
     cut = _half(src, tmp_path / f"cut{src.suffix}")
@@ -264,8 +345,12 @@ def _wrench_log(n: int, step_ns: int, *, ros1=False, log_offset_ns=250_000):
     store = noetic() if ros1 else humble()
     for k in range(n):
         ns = EPOCH_NS + k * step_ns
-        yield ("/wrench", "geometry_msgs/msg/WrenchStamped", ns + log_offset_ns + (k % 3) * 1000,
-               wrench_message(store, ns, float(np.sin(k / 7.0)), ros1=ros1))
+        yield (
+            "/wrench",
+            "geometry_msgs/msg/WrenchStamped",
+            ns + log_offset_ns + (k % 3) * 1000,
+            wrench_message(store, ns, float(np.sin(k / 7.0)), ros1=ros1),
+        )
 
 
 @pytest.mark.parametrize("kind", ["sqlite3", "mcap", "ros1"])
@@ -295,8 +380,10 @@ def test_log_time_source_uses_the_recorder_times(tmp_path):
 def test_header_time_source_needs_a_header(tmp_path):
     store = humble()
     vec = store.types["geometry_msgs/msg/Vector3"]
-    msgs = [("/v", "geometry_msgs/msg/Vector3", EPOCH_NS + k * 10**6, vec(x=k, y=0.0, z=0.0))
-            for k in range(5)]
+    msgs = [
+        ("/v", "geometry_msgs/msg/Vector3", EPOCH_NS + k * 10**6, vec(x=k, y=0.0, z=0.0))
+        for k in range(5)
+    ]
     path = write_ros2_bag(tmp_path / "v", msgs)
     with pytest.raises(InputError, match="no header.stamp.*--time-source log"):
         read(path, "/v.x", time_source="header")
@@ -311,8 +398,14 @@ def test_joint_by_name_follows_the_name_array(tmp_path):
     for k in range(6):
         names = orders[k % 2]
         velocity = [10.0 * k + {"shoulder": 1, "elbow_joint": 2, "wrist": 3}[n] for n in names]
-        msgs.append(("/joint_states", "sensor_msgs/msg/JointState", EPOCH_NS + k * 10**7,
-                     joint_state_message(store, EPOCH_NS + k * 10**7, names, velocity)))
+        msgs.append(
+            (
+                "/joint_states",
+                "sensor_msgs/msg/JointState",
+                EPOCH_NS + k * 10**7,
+                joint_state_message(store, EPOCH_NS + k * 10**7, names, velocity),
+            )
+        )
     path = write_ros2_bag(tmp_path / "j", msgs)
     got = read(path, "/joint_states.velocity[elbow_joint]")
     np.testing.assert_array_equal(got.value, 10.0 * np.arange(6) + 2)
@@ -332,8 +425,11 @@ def test_time_options_of_tables_are_refused(tmp_path):
 
 def test_errors_list_topics_and_fields(tmp_path):
     path = write_ros2_bag(tmp_path / "w", _wrench_log(5, 2_000_000))
-    with pytest.raises(InputError, match=r"no topic '/wrenh' \(did you mean /wrench\?\).*"
-                                         r"/wrench \(geometry_msgs/msg/WrenchStamped\)"):
+    with pytest.raises(
+        InputError,
+        match=r"no topic '/wrenh' \(did you mean /wrench\?\).*"
+        r"/wrench \(geometry_msgs/msg/WrenchStamped\)",
+    ):
         read(path, "/wrenh.wrench.force.x")
     with pytest.raises(InputError, match=r"wrench.force.x, wrench.force.y"):
         read(path, "/wrench.wrench.force.w")
@@ -355,8 +451,11 @@ def stiff_csv_timeline():
 
 @pytest.mark.parametrize("kind", ["ros2", "ros1"])
 def test_analyze_a_bag_gives_the_csv_timeline(tmp_path, stiff_csv_timeline, kind):
-    path = (stiff_ros2_bag(tmp_path / "stiff") if kind == "ros2"
-            else stiff_ros1_bag(tmp_path / "stiff.bag"))
+    path = (
+        stiff_ros2_bag(tmp_path / "stiff")
+        if kind == "ros2"
+        else stiff_ros1_bag(tmp_path / "stiff.bag")
+    )
     proc = run("analyze", path, "--signal", "/twist.twist.linear.x", "--format", "csv")
     assert proc.returncode == 0, proc.stderr.decode()
     timeline = pd.read_csv(pd.io.common.BytesIO(proc.stdout))
@@ -377,8 +476,9 @@ def test_cli_bad_topic_and_field_are_one_error_line(tmp_path):
 
 def test_cli_stream_refuses_a_bag(tmp_path):
     path = write_ros2_bag(tmp_path / "w", _wrench_log(5, 2_000_000))
-    line = assert_clean_error(run("analyze", path, "--signal", "/wrench.wrench.force.x",
-                                  "--stream"))
+    line = assert_clean_error(
+        run("analyze", path, "--signal", "/wrench.wrench.force.x", "--stream")
+    )
     assert "--stream reads CSV" in line
 
 
@@ -400,8 +500,15 @@ def test_file_list_mismatch_reads_the_storage_there_with_a_warning(tmp_path):
 
 def test_bad_header_stamps_point_to_the_log_time(tmp_path):
     store = humble()
-    msgs = [("/wrench", "geometry_msgs/msg/WrenchStamped", EPOCH_NS + k * 10**6,
-             wrench_message(store, EPOCH_NS, float(k))) for k in range(6)]  # one stamp for all
+    msgs = [
+        (
+            "/wrench",
+            "geometry_msgs/msg/WrenchStamped",
+            EPOCH_NS + k * 10**6,
+            wrench_message(store, EPOCH_NS, float(k)),
+        )
+        for k in range(6)
+    ]  # one stamp for all
     path = write_ros2_bag(tmp_path / "w", msgs)
     with pytest.raises(DataError, match="--time-source log"):
         read(path, "/wrench.wrench.force.x", time_source="header")
@@ -438,6 +545,7 @@ def test_split_bag_reads_every_file_in_time_order(tmp_path, storage):
 def test_bag_without_definitions_says_which_types_were_assumed():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VibtoolWarning)
-        got = read(realdata("plotjuggler/rosbag2_test"), "/imu.linear_acceleration.z",
-                   ros_distro="foxy")
+        got = read(
+            realdata("plotjuggler/rosbag2_test"), "/imu.linear_acceleration.z", ros_distro="foxy"
+        )
     assert any("assumed the ROS foxy types" in n for n in got.notes)

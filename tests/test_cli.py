@@ -22,8 +22,9 @@ COLUMNS = ["time", "value", "index_raw", "index", "eta"]
 
 def library_result(path=STIFF_CSV, signal="velocity", config=None):
     df = pd.read_csv(path)
-    return vibtool.observe(df["time"].to_numpy(), df[signal].to_numpy(),
-                           config or vibtool.preset("slider"))
+    return vibtool.observe(
+        df["time"].to_numpy(), df[signal].to_numpy(), config or vibtool.preset("slider")
+    )
 
 
 def test_analyze_csv_to_pipe_is_the_library_timeline():
@@ -105,8 +106,9 @@ def test_stream_extrema_equal_offline_extrema(tmp_path):
 
 def test_plot_writes_a_png(tmp_path):
     path = tmp_path / "fig.png"
-    proc = run("analyze", STIFF_CSV, "--signal", "velocity", "--plot", path, "--output",
-               tmp_path / "t.csv")
+    proc = run(
+        "analyze", STIFF_CSV, "--signal", "velocity", "--plot", path, "--output", tmp_path / "t.csv"
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -122,8 +124,18 @@ def test_fail_above_gates_a_script():
 def test_preset_and_override_flags_change_the_result():
     base = run("analyze", STIFF_CSV, "--signal", "velocity", "--format", "csv")
     iad = run("analyze", STIFF_CSV, "--signal", "velocity", "--preset", "iad")
-    scaled = run("analyze", STIFF_CSV, "--signal", "velocity", "--scale", "40",
-                 "--rise-limit", "1e9", "--fall-limit", "1e9")
+    scaled = run(
+        "analyze",
+        STIFF_CSV,
+        "--signal",
+        "velocity",
+        "--scale",
+        "40",
+        "--rise-limit",
+        "1e9",
+        "--fall-limit",
+        "1e9",
+    )
     assert base.stdout != iad.stdout
     out = pd.read_csv(io.BytesIO(scaled.stdout))
     ref = pd.read_csv(io.BytesIO(base.stdout))
@@ -136,8 +148,16 @@ def test_tune_writes_a_config_that_analyze_reads(tmp_path):
     proc = run("tune", "--fl", "2", "--fh", "15", "--rate", "500", "--output", cfg)
     assert proc.returncode == 0, proc.stderr.decode()
     text = cfg.read_text()
-    for key in ["wide_window", "narrow_window", "scale", "rise_limit", "fall_limit", "v_min",
-                "v_max", "eta_min"]:
+    for key in [
+        "wide_window",
+        "narrow_window",
+        "scale",
+        "rise_limit",
+        "fall_limit",
+        "v_min",
+        "v_max",
+        "eta_min",
+    ]:
         assert f"{key} = " in text
     loaded = vibtool.load_config(cfg)
     assert loaded.wide_window == 1.5 and loaded.narrow_window == 1 / 30
@@ -182,8 +202,9 @@ def test_help_shows_an_example(command):
 
 
 def test_python_dash_m_works():
-    proc = subprocess.run([sys.executable, "-m", "vibtool", "--version"], capture_output=True,
-                          check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "vibtool", "--version"], capture_output=True, check=False
+    )
     assert proc.returncode == 0 and b"vibtool" in proc.stdout
 
 
@@ -202,7 +223,9 @@ def test_stream_flushes_when_input_pauses():
     """Rows come out while the writer is still connected (tail -f style), not at EOF."""
     proc = subprocess.Popen(
         [*vibtool_command(), "analyze", "-", "--stream", "--signal", "velocity", "--rate", "500"],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
     )
     try:
         proc.stdin.write(b"velocity\n0.1\n0.2\n0.3\n")
@@ -229,8 +252,9 @@ def test_summary_on_a_terminal_is_human(tmp_path):
     if shutil.which("script") is None:
         pytest.skip("util-linux 'script' not available")
     cmd = " ".join([*vibtool_command(), "analyze", str(STIFF_CSV), "--signal", "velocity"])
-    proc = subprocess.run(["script", "-qec", cmd, "/dev/null"], capture_output=True,
-                          check=False, timeout=120)
+    proc = subprocess.run(
+        ["script", "-qec", cmd, "/dev/null"], capture_output=True, check=False, timeout=120
+    )
     text = proc.stdout.decode()
     assert "peak index" in text and "eta < 1" in text and "extrema" in text, text
 
@@ -251,8 +275,9 @@ def test_long_decimal_times_stream_like_offline(tmp_path):
     not make the streamed and the offline runs differ (both snap T_s to 1/500 s)."""
     k = np.arange(30_000)
     y = 0.05 * np.sin(2 * np.pi * 9 * k / 500) * (np.sin(k / 3000) > 0)
-    text = "time,velocity\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip((k * 0.002).tolist(),
-                                                                       y.tolist()))
+    text = "time,velocity\n" + "".join(
+        f"{a!r},{b!r}\n" for a, b in zip((k * 0.002).tolist(), y.tolist())
+    )
     path = tmp_path / "long.csv"
     path.write_text(text)
     a = run("analyze", path)
@@ -265,8 +290,9 @@ def test_tune_format_follows_the_suffix(tmp_path):
     out = tmp_path / "t.json"
     assert run("tune", "--fl", "2", "--fh", "15", "-o", out).returncode == 0
     assert json.loads(out.read_text())["v_min"] == 10.0
-    line = assert_clean_error(run("tune", "--fl", "2", "--fh", "15", "--format", "json",
-                                  "-o", tmp_path / "t.toml"))
+    line = assert_clean_error(
+        run("tune", "--fl", "2", "--fh", "15", "--format", "json", "-o", tmp_path / "t.toml")
+    )
     assert "suffix" in line
     assert not (tmp_path / "t.toml").exists()
 
@@ -274,8 +300,9 @@ def test_tune_format_follows_the_suffix(tmp_path):
 @pytest.mark.parametrize(("suffix", "magic"), [(".pdf", b"%PDF"), (".svg", b"<?xml")])
 def test_plot_format_follows_the_suffix(tmp_path, suffix, magic):
     path = tmp_path / f"fig{suffix}"
-    proc = run("analyze", SMOOTH_CSV, "--signal", "velocity", "--plot", path, "-o",
-               tmp_path / "t.csv")
+    proc = run(
+        "analyze", SMOOTH_CSV, "--signal", "velocity", "--plot", path, "-o", tmp_path / "t.csv"
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     assert path.read_bytes().startswith(magic)
 
@@ -288,8 +315,10 @@ def test_output_dash_is_stdout():
 
 def test_json_never_holds_inf(tmp_path):
     path = tmp_path / "huge.csv"
-    path.write_text("time,velocity\n" + "".join(
-        f"{k / 500!r},{(1e308 if k % 2 else -1e308)!r}\n" for k in range(300)))
+    path.write_text(
+        "time,velocity\n"
+        + "".join(f"{k / 500!r},{(1e308 if k % 2 else -1e308)!r}\n" for k in range(300))
+    )
     proc = run("analyze", path, "--format", "json")
     assert proc.returncode == 0, proc.stderr.decode()
     rows = json.loads(proc.stdout)
@@ -301,10 +330,12 @@ def test_stream_table_on_a_terminal_ends_with_the_summary():
 
     if shutil.which("script") is None:
         pytest.skip("util-linux 'script' not available")
-    cmd = " ".join([*vibtool_command(), "analyze", str(SMOOTH_CSV), "--signal", "velocity",
-                    "--stream"])
-    proc = subprocess.run(["script", "-qec", cmd, "/dev/null"], capture_output=True,
-                          check=False, timeout=120)
+    cmd = " ".join(
+        [*vibtool_command(), "analyze", str(SMOOTH_CSV), "--signal", "velocity", "--stream"]
+    )
+    proc = subprocess.run(
+        ["script", "-qec", cmd, "/dev/null"], capture_output=True, check=False, timeout=120
+    )
     text = proc.stdout.decode()
     assert "index_raw" in text.splitlines()[0]
     assert "peak index" in text and "never" in text, text[-500:]
@@ -314,10 +345,14 @@ def test_stream_table_on_a_terminal_ends_with_the_summary():
 def test_a_closed_pipe_is_not_an_error(tmp_path, stream):
     """`vibtool analyze big.csv | head -1`: no traceback, and not exit 1 (--fail-above's)."""
     path = tmp_path / "big.csv"
-    path.write_text("time,velocity\n" + "".join(f"{k / 500!r},{(k % 9) * 0.01!r}\n"
-                                                for k in range(200_000)))
-    proc = subprocess.Popen([*vibtool_command(), "analyze", str(path), *stream],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    path.write_text(
+        "time,velocity\n" + "".join(f"{k / 500!r},{(k % 9) * 0.01!r}\n" for k in range(200_000))
+    )
+    proc = subprocess.Popen(
+        [*vibtool_command(), "analyze", str(path), *stream],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()

@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 from cli_helpers import assert_clean_error, run
 
-from vibtool.config import preset
-from vibtool.simulation import TIMELINE_COLUMNS, SimulationRequest, simulate_run
+from vibtool.observer.config import preset
+from vibtool.simulation.run import TIMELINE_COLUMNS, SimulationRequest, simulate_run
 
 SHORT = ("--duration", "3")
 
@@ -27,8 +27,15 @@ def test_json_summary_puts_both_runs_side_by_side():
     assert data["plant"] == "slider" and data["check"] is None
     (scenario,) = data["scenarios"]
     assert scenario["scenario"] == "stiff-hold"
-    for key in ("vibration_rms", "vibration_p2p_last_s", "time_to_suppression_s", "min_eta",
-                "time_eta_below_1_s", "tracking_rms", "human_work_j"):
+    for key in (
+        "vibration_rms",
+        "vibration_p2p_last_s",
+        "time_to_suppression_s",
+        "min_eta",
+        "time_eta_below_1_s",
+        "tracking_rms",
+        "human_work_j",
+    ):
         assert key in scenario["without_controller"] and key in scenario["with_controller"]
     assert scenario["with_controller"]["min_eta"] < 1.0 == scenario["without_controller"]["min_eta"]
 
@@ -48,8 +55,18 @@ def test_check_passes_a_sensible_tuning():
 
 
 def test_check_fails_a_broken_tuning_with_the_reason():
-    proc = run("simulate", "--check", "--duration", "3", "--v-min", "1000", "--v-max", "2000",
-               "--format", "json")
+    proc = run(
+        "simulate",
+        "--check",
+        "--duration",
+        "3",
+        "--v-min",
+        "1000",
+        "--v-max",
+        "2000",
+        "--format",
+        "json",
+    )
     assert proc.returncode == 1
     data = json.loads(proc.stdout)
     assert data["check"]["passed"] is False
@@ -69,8 +86,11 @@ def test_timeline_file_holds_the_library_run_exactly(tmp_path, suffix):
     frame = pd.read_csv(out) if suffix == "csv" else pd.read_parquet(out)
     assert list(frame.columns) == list(TIMELINE_COLUMNS)
     assert len(frame) == 1501  # 3 s at 2 ms, both ends included
-    expected = simulate_run(SimulationRequest("slider", "stiff-hold", "gain", preset("slider"),
-                                              duration=3.0, seed=5), "stiff-hold", True)
+    expected = simulate_run(
+        SimulationRequest("slider", "stiff-hold", "gain", preset("slider"), duration=3.0, seed=5),
+        "stiff-hold",
+        True,
+    )
     for name in TIMELINE_COLUMNS:  # repr floats: the CSV reads back bit for bit
         np.testing.assert_array_equal(frame[name].to_numpy(), expected[name])
 
@@ -90,8 +110,21 @@ def test_same_seed_gives_the_same_bytes(tmp_path):
 
 def test_plot_writes_a_png(tmp_path):
     png = tmp_path / "fig.png"
-    proc = run("simulate", "--plant", "section5", "--strategy", "admittance", "--v-min", "15",
-               "--v-max", "25", "--duration", "5", "--plot", png)
+    proc = run(
+        "simulate",
+        "--plant",
+        "section5",
+        "--strategy",
+        "admittance",
+        "--v-min",
+        "15",
+        "--v-max",
+        "25",
+        "--duration",
+        "5",
+        "--plot",
+        png,
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -104,18 +137,20 @@ def test_help_shows_examples_and_units():
 
 @pytest.mark.parametrize(
     ("args", "needle"),
-    [(("--plant", "crane"), "'slider', 'iad', 'section5'"),
-     (("--scenario", "dance"), "'free-move', 'stiff-hold', 'stiff-move', 'profile'"),
-     (("--strategy", "luck"), "'gain', 'admittance', 'damping'"),
-     (("--inertia", "-3"), "inertia must be > 0, was -3.0"),
-     (("--virtual-mass", "-2"), "mass must be > 0"),
-     (("--actuator-delay", "0.003"), "whole number of 2 ms steps"),
-     (("--plant", "section5", "--scenario", "stiff-hold"), "no person in the loop"),
-     (("--check", "--no-control"), "drop --no-control"),
-     (("--duration", "0.2"), "at least 1 s"),
-     (("--force-limit", "inf", "--actuator-gain", "4e7"), "unstable at step"),
-     (("--v-min", "40", "--v-max", "30"), "v_min (40.0) must be smaller than v_max"),
-     (("-o", "timeline.txt"), "not a timeline format")],
+    [
+        (("--plant", "crane"), "'slider', 'iad', 'section5'"),
+        (("--scenario", "dance"), "'free-move', 'stiff-hold', 'stiff-move', 'profile'"),
+        (("--strategy", "luck"), "'gain', 'admittance', 'damping'"),
+        (("--inertia", "-3"), "inertia must be > 0, was -3.0"),
+        (("--virtual-mass", "-2"), "mass must be > 0"),
+        (("--actuator-delay", "0.003"), "whole number of 2 ms steps"),
+        (("--plant", "section5", "--scenario", "stiff-hold"), "no person in the loop"),
+        (("--check", "--no-control"), "drop --no-control"),
+        (("--duration", "0.2"), "at least 1 s"),
+        (("--force-limit", "inf", "--actuator-gain", "4e7"), "unstable at step"),
+        (("--v-min", "40", "--v-max", "30"), "v_min (40.0) must be smaller than v_max"),
+        (("-o", "timeline.txt"), "not a timeline format"),
+    ],
 )
 def test_bad_input_is_one_error_line(tmp_path, args, needle):
     proc = run("simulate", *SHORT, *args, cwd=tmp_path)
@@ -135,7 +170,17 @@ def test_existing_output_is_not_overwritten_unasked(tmp_path):
 
 def test_a_failed_run_leaves_no_files(tmp_path):
     out, png = tmp_path / "run.csv", tmp_path / "fig.png"
-    proc = run("simulate", *SHORT, "--force-limit", "inf", "--actuator-gain", "4e7",
-               "-o", out, "--plot", png)
+    proc = run(
+        "simulate",
+        *SHORT,
+        "--force-limit",
+        "inf",
+        "--actuator-gain",
+        "4e7",
+        "-o",
+        out,
+        "--plot",
+        png,
+    )
     assert_clean_error(proc)
     assert list(tmp_path.iterdir()) == []

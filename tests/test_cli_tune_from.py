@@ -58,7 +58,7 @@ def test_json_file_reads_back(tmp_path):
     out = tmp_path / "tuned.json"
     assert tune_stiff("-o", out).returncode == 0
     loaded = vibtool.load_config(out)
-    assert loaded == vibtool.config.config_from_mapping(json.loads(out.read_text()))
+    assert loaded == vibtool.observer.config.config_from_mapping(json.loads(out.read_text()))
     assert run("analyze", STIFF_CSV, "--signal", "velocity", "--config", out).returncode == 0
 
 
@@ -84,8 +84,21 @@ def test_smooth_sample_surveys_and_its_halves_cannot_be_separated(tmp_path):
     assert proc.returncode == 0, proc.stderr.decode()
     assert "noise floor" in proc.stdout.decode()
     out, fig = tmp_path / "t.toml", tmp_path / "t.png"
-    proc = run("tune", "--from", SMOOTH_CSV, "--signal", "velocity", "--calm", "0:5",
-               "--vibrating", "5:10", "-o", out, "--plot", fig)
+    proc = run(
+        "tune",
+        "--from",
+        SMOOTH_CSV,
+        "--signal",
+        "velocity",
+        "--calm",
+        "0:5",
+        "--vibrating",
+        "5:10",
+        "-o",
+        out,
+        "--plot",
+        fig,
+    )
     assert proc.returncode == 1
     assert "no tuning written" in proc.stderr.decode()
     assert "Traceback" not in proc.stderr.decode()
@@ -98,8 +111,18 @@ def _sim_log(tmp_path):
     parts = []
     for scenario in ("free-move", "stiff-hold"):
         path = tmp_path / f"{scenario}.csv"
-        proc = run("simulate", "--plant", "slider", "--scenario", scenario, "--no-control",
-                   "-o", path, "--format", "json")
+        proc = run(
+            "simulate",
+            "--plant",
+            "slider",
+            "--scenario",
+            scenario,
+            "--no-control",
+            "-o",
+            path,
+            "--format",
+            "json",
+        )
         assert proc.returncode == 0, proc.stderr.decode()
         parts.append(pd.read_csv(path)[["time", "measured_velocity"]])
     parts[1]["time"] += parts[0]["time"].iloc[-1] + 0.002
@@ -111,8 +134,19 @@ def _sim_log(tmp_path):
 def test_simulated_log_tunes(tmp_path):
     log = _sim_log(tmp_path)
     out = tmp_path / "sim.toml"
-    proc = run("tune", "--from", log, "--signal", "measured_velocity", "--calm", "0:10",
-               "--vibrating", "11:20", "-o", out)
+    proc = run(
+        "tune",
+        "--from",
+        log,
+        "--signal",
+        "measured_velocity",
+        "--calm",
+        "0:10",
+        "--vibrating",
+        "11:20",
+        "-o",
+        out,
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     data = tomllib.loads(out.read_text())
     assert 20.0 < data["report"]["f_high_hz"] < 23.0
@@ -163,8 +197,9 @@ def test_bad_options_are_one_error_line(tmp_path, args, needle):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("args", [("--calm", "0:1"), ("--signal", "velocity"),
-                                  ("--plot", "x.png"), ("--dedupe",)])
+@pytest.mark.parametrize(
+    "args", [("--calm", "0:1"), ("--signal", "velocity"), ("--plot", "x.png"), ("--dedupe",)]
+)
 def test_log_options_need_from(args):
     line = assert_clean_error(run("tune", "--fl", "2", "--fh", "15", *args))
     assert "needs --from LOG" in line

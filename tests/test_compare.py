@@ -9,9 +9,15 @@ import pytest
 from cli_helpers import SMOOTH_CSV, STIFF_CSV, assert_clean_error, run
 
 from vibtool import preset
-from vibtool.compare import LabelledCase, _judge, compare_case, parse_segment, scenario_case
+from vibtool.baselines.compare import (
+    LabelledCase,
+    _judge,
+    compare_case,
+    parse_segment,
+    scenario_case,
+)
+from vibtool.baselines.spectral import SpectralConfig
 from vibtool.errors import InputError
-from vibtool.spectral import SpectralConfig
 
 
 def _case(n: int, calm=(), vibrating=()) -> LabelledCase:
@@ -71,8 +77,19 @@ def _observers(case: dict) -> dict:
 
 
 def test_compare_scenarios_stiff_hold_and_free_move():
-    proc = run("compare", "--scenario", "stiff-hold", "--scenario", "free-move",
-               "--duration", "5", "--repeats", "1", "--format", "json")
+    proc = run(
+        "compare",
+        "--scenario",
+        "stiff-hold",
+        "--scenario",
+        "free-move",
+        "--duration",
+        "5",
+        "--repeats",
+        "1",
+        "--format",
+        "json",
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     stiff, free = json.loads(proc.stdout)["cases"]
     s, f = _observers(stiff), _observers(free)
@@ -88,8 +105,20 @@ def test_compare_scenarios_stiff_hold_and_free_move():
 
 
 def test_compare_sample_log_passivity_misses_the_passive_stiff_buzz():
-    proc = run("compare", STIFF_CSV, "--force-column", "force", "--velocity-column", "velocity",
-               "--calm", "0:2.5", "--vibrating", "3:8", "--repeats", "1")
+    proc = run(
+        "compare",
+        STIFF_CSV,
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "velocity",
+        "--calm",
+        "0:2.5",
+        "--vibrating",
+        "3:8",
+        "--repeats",
+        "1",
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     (case,) = json.loads(proc.stdout)["cases"]
     o = _observers(case)
@@ -101,8 +130,20 @@ def test_compare_sample_log_passivity_misses_the_passive_stiff_buzz():
 
 def test_compare_table_on_request_and_report_file(tmp_path):
     out = tmp_path / "report.txt"
-    args = ("compare", SMOOTH_CSV, "--signal", "velocity", "--calm", "0:10", "--repeats", "1",
-            "--format", "table", "-o", out)
+    args = (
+        "compare",
+        SMOOTH_CSV,
+        "--signal",
+        "velocity",
+        "--calm",
+        "0:10",
+        "--repeats",
+        "1",
+        "--format",
+        "table",
+        "-o",
+        out,
+    )
     proc = run(*args)
     assert proc.returncode == 0, proc.stderr.decode()
     text = out.read_text()
@@ -111,15 +152,20 @@ def test_compare_table_on_request_and_report_file(tmp_path):
     assert out.read_text() == text
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--calm", "0:2.5", "--vibrating", "2:8"], "overlap"),
-    (["--vibrating", "3:18"], "ends after the log"),
-    (["--calm", "0-2"], "T0:T1"),
-    ([], "--calm"),
-    (["--calm", "0:1", "--scenario", "stiff-hold"], "--scenario"),
-    (["--calm", "0:1", "--force-column", "forse", "--velocity-column", "velocity"],
-     "'time', 'force'"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--calm", "0:2.5", "--vibrating", "2:8"], "overlap"),
+        (["--vibrating", "3:18"], "ends after the log"),
+        (["--calm", "0-2"], "T0:T1"),
+        ([], "--calm"),
+        (["--calm", "0:1", "--scenario", "stiff-hold"], "--scenario"),
+        (
+            ["--calm", "0:1", "--force-column", "forse", "--velocity-column", "velocity"],
+            "'time', 'force'",
+        ),
+    ],
+)
 def test_bad_compare_input_is_one_error_line(args, words):
     line = assert_clean_error(run("compare", STIFF_CSV, "--signal", "velocity", *args))
     assert words in line

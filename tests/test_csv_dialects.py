@@ -19,7 +19,7 @@ from test_stream_reader import assert_agree
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
 from vibtool.readers.csv import read_dialect
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 CSV_FILES = [
@@ -60,7 +60,9 @@ def test_the_list_covers_every_csv_in_realdata():
     if not REALDATA.is_dir():
         pytest.skip("no realdata folder")
     found = {
-        str(p.relative_to(REALDATA)) for p in REALDATA.rglob("*.csv") if "_no-license" not in p.parts
+        str(p.relative_to(REALDATA))
+        for p in REALDATA.rglob("*.csv")
+        if "_no-license" not in p.parts
     }
     assert found == set(CSV_FILES)
 
@@ -139,15 +141,19 @@ def test_plotjuggler_text_in_a_cell_is_still_a_bad_value(tmp_path):
 
 def test_empty_cells_elsewhere_are_still_missing_values():
     """Only a PlotJuggler export (time column ``__time``) is sparse by design."""
-    with pytest.raises(DataError, match=r"'A' has a missing value \(empty cell or NaN\) at row 1.*--nan drop"):
+    with pytest.raises(
+        DataError, match=r"'A' has a missing value \(empty cell or NaN\) at row 1.*--nan drop"
+    ):
         read_signal(real("plotjuggler/simple.csv"), SignalRequest(signal="A"))
 
 
 # --------------------------------------------------------------------------- rostopic echo -p
 
 
-@pytest.mark.parametrize("key", ["position1", "position[1]", "field.position1",
-                                 "field.position[1]", "FIELD.POSITION1", "12"])
+@pytest.mark.parametrize(
+    "key",
+    ["position1", "position[1]", "field.position1", "field.position[1]", "FIELD.POSITION1", "12"],
+)
 def test_rostopic_fields_by_any_name(key):
     path = real("plotjuggler/fake_joints.csv")
     names, data = rows(path)
@@ -235,7 +241,9 @@ def test_preamble_rules():
 
 def test_preamble_rate_that_is_no_unit_suggests_rate(tmp_path):
     path = tmp_path / "p.csv"
-    path.write_text("Freq 500 --> Features: time; x\n" + "".join(f"{k};{k % 3}\n" for k in range(9)))
+    path.write_text(
+        "Freq 500 --> Features: time; x\n" + "".join(f"{k};{k % 3}\n" for k in range(9))
+    )
     signal = quiet_read(path, SignalRequest())
     assert "pass --rate 500 if it counts samples" in signal.notes[0]
     by_rate = quiet_read(path, SignalRequest(rate=500.0))
@@ -265,12 +273,19 @@ def test_cli_reads_the_semicolon_file_by_position():
 
 
 def test_cli_plotjuggler_and_rostopic_files():
-    proc = run("analyze", real("plotjuggler/turtle.csv"), "--signal",
-               "/turtle1/cmd_vel/linear/x", "--format", "csv")
+    proc = run(
+        "analyze",
+        real("plotjuggler/turtle.csv"),
+        "--signal",
+        "/turtle1/cmd_vel/linear/x",
+        "--format",
+        "csv",
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     assert "Note: skipped 207 rows" in proc.stderr.decode()
-    proc = run("analyze", real("plotjuggler/fake_joints.csv"), "--signal", "position[0]",
-               "--format", "csv")
+    proc = run(
+        "analyze", real("plotjuggler/fake_joints.csv"), "--signal", "position[0]", "--format", "csv"
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     err = proc.stderr.decode()
     assert "Warning:" in err and "8 gaps" in err and "--resample" in err

@@ -55,12 +55,14 @@ def numeric_paths(typestore, message, here=()) -> list[tuple]:
     if isinstance(message, np.ndarray):
         return [(*here, i) for i in range(len(message))] if message.dtype.kind in "biuf" else []
     if isinstance(message, list):
-        return [p for i, m in enumerate(message)
-                for p in numeric_paths(typestore, m, (*here, i))]
+        return [p for i, m in enumerate(message) for p in numeric_paths(typestore, m, (*here, i))]
     if hasattr(message, "__msgtype__"):  # the definition's fields, not the constants
         names = [name for name, _ in typestore.get_msgdef(message.__msgtype__).fields]
-        return [p for name in names
-                for p in numeric_paths(typestore, getattr(message, name), (*here, name))]
+        return [
+            p
+            for name in names
+            for p in numeric_paths(typestore, getattr(message, name), (*here, name))
+        ]
     return []  # strings
 
 
@@ -80,8 +82,7 @@ def assert_matches(got: FastField, times: list[int], messages: list, path: tuple
         assert got.header_ns is None
 
 
-def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False
-                 ) -> dict[str, int]:
+def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False) -> dict[str, int]:
     """Compare every numeric leaf of every topic; return how many leaves the fast path read.
 
     For the topics in ``must`` (all topics when ``must`` is True) it must read every leaf.
@@ -108,12 +109,22 @@ needs_realdata = pytest.mark.skipif(not REALDATA.is_dir(), reason="shared/realda
 
 
 @needs_realdata
-@pytest.mark.parametrize("name", ["rosbags-rs/test_bag_mcap/test_bag_mcap.mcap",
-                                  "rosbags-rs/test_bag_sqlite3/test_bag_sqlite3.db3"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "rosbags-rs/test_bag_mcap/test_bag_mcap.mcap",
+        "rosbags-rs/test_bag_sqlite3/test_bag_sqlite3.db3",
+    ],
+)
 def test_every_topic_of_the_rosbags_test_bags(name):
-    fixed = {"/test/geometry_msgs/wrench_stamped", "/test/geometry_msgs/twist_stamped",
-             "/test/std_msgs/float64", "/test/sensor_msgs/imu", "/test/sensor_msgs/joint_state",
-             "/test/nav_msgs/odometry"}
+    fixed = {
+        "/test/geometry_msgs/wrench_stamped",
+        "/test/geometry_msgs/twist_stamped",
+        "/test/std_msgs/float64",
+        "/test/sensor_msgs/imu",
+        "/test/sensor_msgs/joint_state",
+        "/test/nav_msgs/odometry",
+    }
     read = check_topics(REALDATA / name, must=fixed)
     assert len(read) == 94
     assert read["/test/geometry_msgs/wrench_stamped"] == 2 + 6  # the stamp, force and torque
@@ -135,11 +146,16 @@ def test_old_db3_schema_without_definitions():
 
 
 @needs_realdata
-@pytest.mark.parametrize("name", ["rosbag2/mcap/cdr_test/cdr_test_0.mcap",
-                                  "rosbag2/sqlite3/cdr_test/cdr_test_0.db3",
-                                  "rosbag2parquet/array_msgs/array_msgs_0.mcap",
-                                  "rosbag2parquet/base_msgs/base_msgs_0.mcap",
-                                  "evo/tf_example/tf_example.db3"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "rosbag2/mcap/cdr_test/cdr_test_0.mcap",
+        "rosbag2/sqlite3/cdr_test/cdr_test_0.db3",
+        "rosbag2parquet/array_msgs/array_msgs_0.mcap",
+        "rosbag2parquet/base_msgs/base_msgs_0.mcap",
+        "evo/tf_example/tf_example.db3",
+    ],
+)
 def test_other_real_logs_are_exact_or_declined(name):
     assert check_topics(REALDATA / name)
 
@@ -163,11 +179,22 @@ def test_declines_what_it_cannot_read():
 
 # --- generated logs ---------------------------------------------------------------------------
 
-TYPES = ["std_msgs/msg/Float64", "std_msgs/msg/Float32", "std_msgs/msg/Int8", "std_msgs/msg/Bool",
-         "std_msgs/msg/UInt64", WRENCH, "geometry_msgs/msg/TwistStamped",
-         "geometry_msgs/msg/Vector3Stamped", "sensor_msgs/msg/Imu",
-         "sensor_msgs/msg/JointState", "nav_msgs/msg/Odometry", "sensor_msgs/msg/BatteryState",
-         "tf2_msgs/msg/TFMessage", "std_msgs/msg/Float64MultiArray"]
+TYPES = [
+    "std_msgs/msg/Float64",
+    "std_msgs/msg/Float32",
+    "std_msgs/msg/Int8",
+    "std_msgs/msg/Bool",
+    "std_msgs/msg/UInt64",
+    WRENCH,
+    "geometry_msgs/msg/TwistStamped",
+    "geometry_msgs/msg/Vector3Stamped",
+    "sensor_msgs/msg/Imu",
+    "sensor_msgs/msg/JointState",
+    "nav_msgs/msg/Odometry",
+    "sensor_msgs/msg/BatteryState",
+    "tf2_msgs/msg/TFMessage",
+    "std_msgs/msg/Float64MultiArray",
+]
 INTS = {"int8": 8, "int16": 16, "int32": 32, "int64": 64}
 ASCII = st.characters(min_codepoint=32, max_codepoint=126)
 
@@ -193,7 +220,9 @@ def primitive(typ: str, draw):
         return draw(st.booleans())
     if typ.lstrip("u") in INTS:
         bits = INTS[typ.lstrip("u")]
-        low, high = (0, 2**bits - 1) if typ.startswith("u") else (-(2**(bits - 1)), 2**(bits - 1) - 1)
+        low, high = (
+            (0, 2**bits - 1) if typ.startswith("u") else (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1)
+        )
         return draw(st.integers(low, high))
     return draw(st.integers(0, 255))  # byte, char
 
@@ -222,16 +251,30 @@ def random_message(typestore, typename: str, shapes: Shapes, here: tuple = ()):
     return typestore.types[typename](*values)
 
 
-def write_log(folder: Path, kind: str, msgtype: str, messages: list, typestore=HUMBLE,
-              *, little_endian: bool = True) -> Path:
+def write_log(
+    folder: Path,
+    kind: str,
+    msgtype: str,
+    messages: list,
+    typestore=HUMBLE,
+    *,
+    little_endian: bool = True,
+) -> Path:
     """Write ``messages`` on topic ``/t`` with a real writer; return the storage file."""
-    payloads = [bytes(typestore.serialize_cdr(m, msgtype, little_endian=little_endian))
-                for m in messages]
+    payloads = [
+        bytes(typestore.serialize_cdr(m, msgtype, little_endian=little_endian)) for m in messages
+    ]
     return write_payloads(folder, kind, msgtype, payloads, typestore)
 
 
-def write_payloads(folder: Path, kind: str, msgtype: str, payloads: list[bytes],
-                   typestore=HUMBLE, topic: str = "/t") -> Path:
+def write_payloads(
+    folder: Path,
+    kind: str,
+    msgtype: str,
+    payloads: list[bytes],
+    typestore=HUMBLE,
+    topic: str = "/t",
+) -> Path:
     """Write CDR ``payloads`` on ``topic`` with a real writer; return the storage file."""
     times = [1_600_000_000 * 10**9 + 2_000_000 * i for i in range(len(payloads))]
     if kind.startswith("rosbag2"):
@@ -247,13 +290,16 @@ def write_payloads(folder: Path, kind: str, msgtype: str, payloads: list[bytes],
 
     path = folder / "log.mcap"
     compression = {"mcap-zstd": CompressionType.ZSTD, "mcap-lz4": CompressionType.LZ4}.get(
-        kind, CompressionType.NONE)
+        kind, CompressionType.NONE
+    )
     with open(path, "wb") as f:
-        writer = Writer(f, chunk_size=256, compression=compression,
-                        use_chunking=kind != "mcap-unchunked")
+        writer = Writer(
+            f, chunk_size=256, compression=compression, use_chunking=kind != "mcap-unchunked"
+        )
         writer.start(profile="ros2", library="vibtool tests")
         schema = writer.register_schema(
-            msgtype, "ros2msg", typestore.generate_msgdef(msgtype, ros_version=2)[0].encode())
+            msgtype, "ros2msg", typestore.generate_msgdef(msgtype, ros_version=2)[0].encode()
+        )
         channel = writer.register_channel(topic, "cdr", schema)
         for seq, (t, data) in enumerate(zip(times, payloads)):
             writer.add_message(channel, log_time=t, data=data, publish_time=t, sequence=seq)
@@ -261,13 +307,17 @@ def write_payloads(folder: Path, kind: str, msgtype: str, payloads: list[bytes],
     return path
 
 
-KINDS = ["rosbag2-sqlite3", "rosbag2-mcap", "mcap-zstd", "mcap-lz4", "mcap-none",
-         "mcap-unchunked"]
+KINDS = ["rosbag2-sqlite3", "rosbag2-mcap", "mcap-zstd", "mcap-lz4", "mcap-none", "mcap-unchunked"]
 
 
 @settings(max_examples=FEW)
-@given(data=st.data(), msgtype=st.sampled_from(TYPES), kind=st.sampled_from(KINDS),
-       fixed=st.booleans(), count=st.integers(1, 12))
+@given(
+    data=st.data(),
+    msgtype=st.sampled_from(TYPES),
+    kind=st.sampled_from(KINDS),
+    fixed=st.booleans(),
+    count=st.integers(1, 12),
+)
 def test_generated_logs(tmp_path_factory, data, msgtype, kind, fixed, count):
     shapes = Shapes(data.draw, fixed)
     messages = [random_message(HUMBLE, msgtype, shapes) for _ in range(count)]
@@ -278,15 +328,24 @@ def test_generated_logs(tmp_path_factory, data, msgtype, kind, fixed, count):
 def wrenches(frames: list[str]) -> list:
     types = HUMBLE.types
     vector, time = types["geometry_msgs/msg/Vector3"], types["builtin_interfaces/msg/Time"]
-    return [types[WRENCH](types["std_msgs/msg/Header"](time(i, 7 * i), frame),
-                          types["geometry_msgs/msg/Wrench"](vector(i + 0.5, -i, 2.0),
-                                                            vector(0.0, 1e-3 * i, -1.0)))
-            for i, frame in enumerate(frames)]
+    return [
+        types[WRENCH](
+            types["std_msgs/msg/Header"](time(i, 7 * i), frame),
+            types["geometry_msgs/msg/Wrench"](
+                vector(i + 0.5, -i, 2.0), vector(0.0, 1e-3 * i, -1.0)
+            ),
+        )
+        for i, frame in enumerate(frames)
+    ]
 
 
 @settings(max_examples=FEW)
-@given(before=st.integers(0, 12), after=st.integers(0, 12), switch=st.integers(1, 9),
-       kind=st.sampled_from(KINDS))
+@given(
+    before=st.integers(0, 12),
+    after=st.integers(0, 12),
+    switch=st.integers(1, 9),
+    kind=st.sampled_from(KINDS),
+)
 def test_frame_id_that_changes_length_mid_topic(tmp_path_factory, before, after, switch, kind):
     messages = wrenches(["f" * before] * switch + ["g" * after] * 10)
     storage = write_log(tmp_path_factory.mktemp("log"), kind, WRENCH, messages)
@@ -298,8 +357,9 @@ def test_frame_id_that_changes_length_mid_topic(tmp_path_factory, before, after,
 def test_same_length_different_offsets(tmp_path, kind):
     """A string, then a uint8, then padding: one message length, two offsets of the uint8."""
     store = get_typestore(Stores.ROS2_HUMBLE)
-    store.register(get_types_from_msg("std_msgs/Header header\nuint8 level\n",
-                                      "test_msgs/msg/Tail"))
+    store.register(
+        get_types_from_msg("std_msgs/Header header\nuint8 level\n", "test_msgs/msg/Tail")
+    )
     tail, header = store.types["test_msgs/msg/Tail"], store.types["std_msgs/msg/Header"]
     stamp = store.types["builtin_interfaces/msg/Time"]
     messages = [tail(header(stamp(i, 0), "a" if i < 5 else "ab"), i) for i in range(10)]
@@ -316,11 +376,21 @@ def test_same_length_different_offsets(tmp_path, kind):
 @given(data=st.data(), index=st.integers(0, 8))
 def test_imu_covariance_element(tmp_path_factory, data, index):
     imu = random_message(HUMBLE, "sensor_msgs/msg/Imu", Shapes(data.draw, True))
-    messages = [type(imu)(imu.header, imu.orientation, np.arange(9.0) * i, imu.angular_velocity,
-                          np.arange(9.0) - i, imu.linear_acceleration, np.full(9, i / 3))
-                for i in range(150)]
-    storage = write_log(tmp_path_factory.mktemp("log"), "mcap-zstd", "sensor_msgs/msg/Imu",
-                        messages)
+    messages = [
+        type(imu)(
+            imu.header,
+            imu.orientation,
+            np.arange(9.0) * i,
+            imu.angular_velocity,
+            np.arange(9.0) - i,
+            imu.linear_acceleration,
+            np.full(9, i / 3),
+        )
+        for i in range(150)
+    ]
+    storage = write_log(
+        tmp_path_factory.mktemp("log"), "mcap-zstd", "sensor_msgs/msg/Imu", messages
+    )
     kind = "sensor_msgs/msg/Imu"
     got = fast_field(storage, "/t", kind, ("orientation_covariance", index), HUMBLE)
     assert got is not None and got.values.tolist() == [float(index * i) for i in range(150)]
@@ -368,11 +438,21 @@ def test_wrench_topic_among_others_in_one_mcap(tmp_path):
             schema = writer.register_schema(msgtype, "ros2msg", text)
             channels[topic] = writer.register_channel(topic, "cdr", schema)
         for i, message in enumerate(wrenches(["sensor"] * 200)):
-            writer.add_message(channels["/w"], log_time=10 * i, publish_time=0, sequence=i,
-                               data=bytes(HUMBLE.serialize_cdr(message, WRENCH)))
+            writer.add_message(
+                channels["/w"],
+                log_time=10 * i,
+                publish_time=0,
+                sequence=i,
+                data=bytes(HUMBLE.serialize_cdr(message, WRENCH)),
+            )
             scalar = HUMBLE.types[float64](-float(i))
-            writer.add_message(channels["/f"], log_time=10 * i + 3, publish_time=0, sequence=i,
-                               data=bytes(HUMBLE.serialize_cdr(scalar, float64)))
+            writer.add_message(
+                channels["/f"],
+                log_time=10 * i + 3,
+                publish_time=0,
+                sequence=i,
+                data=bytes(HUMBLE.serialize_cdr(scalar, float64)),
+            )
         writer.finish()
     read = check_topics(path, must=True)
     assert read == {"/w": 8, "/f": 1}
@@ -380,13 +460,24 @@ def test_wrench_topic_among_others_in_one_mcap(tmp_path):
     assert got is not None and got.values.tolist() == [-float(i) for i in range(200)]
 
 
-@pytest.mark.parametrize(("options", "fast"), [
-    ({"index_types": "NONE", "repeat_schemas": False, "repeat_channels": False,
-      "use_statistics": False, "use_summary_offsets": False}, False),  # no summary
-    ({"index_types": "CHUNK"}, False),  # chunk indexes without message indexes
-    ({"index_types": "MESSAGE"}, True),  # message indexes, no chunk index: read one by one
-    ({"use_statistics": False}, True),
-])
+@pytest.mark.parametrize(
+    ("options", "fast"),
+    [
+        (
+            {
+                "index_types": "NONE",
+                "repeat_schemas": False,
+                "repeat_channels": False,
+                "use_statistics": False,
+                "use_summary_offsets": False,
+            },
+            False,
+        ),  # no summary
+        ({"index_types": "CHUNK"}, False),  # chunk indexes without message indexes
+        ({"index_types": "MESSAGE"}, True),  # message indexes, no chunk index: read one by one
+        ({"use_statistics": False}, True),
+    ],
+)
 def test_mcap_index_variants(tmp_path, options, fast):
     """However the MCAP is indexed, fast_field is exact, or declines where it must."""
     from mcap.reader import make_reader
@@ -399,11 +490,17 @@ def test_mcap_index_variants(tmp_path, options, fast):
         writer = Writer(f, chunk_size=500, **options)
         writer.start(profile="ros2", library="vibtool tests")
         text = HUMBLE.generate_msgdef(WRENCH, ros_version=2)[0].encode()
-        channel = writer.register_channel("/t", "cdr", writer.register_schema(
-            WRENCH, "ros2msg", text))
+        channel = writer.register_channel(
+            "/t", "cdr", writer.register_schema(WRENCH, "ros2msg", text)
+        )
         for i, message in enumerate(wrenches(["base_link"] * 50)):
-            writer.add_message(channel, log_time=1000 * i, publish_time=0, sequence=i,
-                               data=bytes(HUMBLE.serialize_cdr(message, WRENCH)))
+            writer.add_message(
+                channel,
+                log_time=1000 * i,
+                publish_time=0,
+                sequence=i,
+                data=bytes(HUMBLE.serialize_cdr(message, WRENCH)),
+            )
         writer.finish()
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
@@ -428,7 +525,12 @@ def test_one_topic_on_two_mcap_channels(tmp_path):
         first, second = (writer.register_channel("/w", "cdr", schema) for _ in range(2))
         for i, message in enumerate(wrenches(["left"] * 120)):
             channel, t = (first, 100 + 10 * i) if i % 3 else (second, 85 + 10 * i)
-            writer.add_message(channel, log_time=t, publish_time=0, sequence=i,
-                               data=bytes(HUMBLE.serialize_cdr(message, WRENCH)))
+            writer.add_message(
+                channel,
+                log_time=t,
+                publish_time=0,
+                sequence=i,
+                data=bytes(HUMBLE.serialize_cdr(message, WRENCH)),
+            )
         writer.finish()
     assert check_topics(path, must=True) == {"/w": 8}

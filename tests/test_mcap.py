@@ -16,7 +16,7 @@ from bag_helpers import EPOCH_NS, humble, noetic, realdata, wrench_message, writ
 
 from vibtool.errors import InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 
 def read(path, signal: str, **options):
@@ -26,12 +26,19 @@ def read(path, signal: str, **options):
 def _json_records(n: int):
     for k in range(n):
         ns = EPOCH_NS + k * 2_000_000
-        yield "/wrench", ns + 300_000, {
-            "header": {"stamp": {"sec": ns // 10**9, "nanosec": ns % 10**9}, "frame_id": "tool"},
-            "wrench": {"force": {"x": 0.5 * k, "y": -1.0, "z": 2.0}},
-            "name": ["a", "elbow"] if k % 2 else ["elbow", "a"],
-            "velocity": [float(k), 10.0 + k] if k % 2 else [10.0 + k, float(k)],
-        }
+        yield (
+            "/wrench",
+            ns + 300_000,
+            {
+                "header": {
+                    "stamp": {"sec": ns // 10**9, "nanosec": ns % 10**9},
+                    "frame_id": "tool",
+                },
+                "wrench": {"force": {"x": 0.5 * k, "y": -1.0, "z": 2.0}},
+                "name": ["a", "elbow"] if k % 2 else ["elbow", "a"],
+                "velocity": [float(k), 10.0 + k] if k % 2 else [10.0 + k, float(k)],
+            },
+        )
 
 
 def test_json_fields_header_time_and_names(tmp_path):
@@ -61,10 +68,17 @@ def _protobuf_class():
     field = descriptor_pb2.FieldDescriptorProto
     force = proto.message_type.add(name="Force")
     for number, name in enumerate("xyz", start=1):
-        force.field.add(name=name, number=number, type=field.TYPE_DOUBLE, label=field.LABEL_OPTIONAL)
+        force.field.add(
+            name=name, number=number, type=field.TYPE_DOUBLE, label=field.LABEL_OPTIONAL
+        )
     sample = proto.message_type.add(name="Sample")
-    sample.field.add(name="force", number=1, type=field.TYPE_MESSAGE,
-                     type_name=".vibtool_test.Force", label=field.LABEL_OPTIONAL)
+    sample.field.add(
+        name="force",
+        number=1,
+        type=field.TYPE_MESSAGE,
+        type_name=".vibtool_test.Force",
+        label=field.LABEL_OPTIONAL,
+    )
     sample.field.add(name="values", number=2, type=field.TYPE_DOUBLE, label=field.LABEL_REPEATED)
     sample.field.add(name="count", number=3, type=field.TYPE_INT32, label=field.LABEL_OPTIONAL)
     pool = descriptor_pool.DescriptorPool()
@@ -82,8 +96,9 @@ def test_protobuf_fields_and_log_time(tmp_path):
             message = sample_cls(count=k)
             message.force.x = 0.25 * k
             message.values.extend([float(k), -float(k)])
-            writer.write_message("/sample", message, log_time=EPOCH_NS + k * 10**6,
-                                 publish_time=EPOCH_NS + k * 10**6)
+            writer.write_message(
+                "/sample", message, log_time=EPOCH_NS + k * 10**6, publish_time=EPOCH_NS + k * 10**6
+            )
     got = read(path, "/sample.force.x")
     np.testing.assert_array_equal(got.value, 0.25 * np.arange(15))
     np.testing.assert_array_equal(got.time, np.arange(15) * 10**6 / 1e9)
@@ -104,15 +119,18 @@ def test_ros1_encoding_with_header_time(tmp_path):
     with path.open("wb") as handle:
         writer = Writer(handle)
         writer.start(profile="ros1", library="vibtool tests")
-        schema = writer.register_schema(name="geometry_msgs/WrenchStamped", encoding="ros1msg",
-                                        data=definition.encode())
-        channel = writer.register_channel(topic="/wrench", message_encoding="ros1",
-                                          schema_id=schema)
+        schema = writer.register_schema(
+            name="geometry_msgs/WrenchStamped", encoding="ros1msg", data=definition.encode()
+        )
+        channel = writer.register_channel(
+            topic="/wrench", message_encoding="ros1", schema_id=schema
+        )
         for k in range(12):
             ns = EPOCH_NS + k * 4_000_000
             data = store.serialize_ros1(wrench_message(store, ns, 1.5 * k, ros1=True), msgtype)
-            writer.add_message(channel_id=channel, log_time=ns + 10, publish_time=ns,
-                               data=bytes(data))
+            writer.add_message(
+                channel_id=channel, log_time=ns + 10, publish_time=ns, data=bytes(data)
+            )
         writer.finish()
     got = read(path, "/wrench.wrench.force.x")
     np.testing.assert_array_equal(got.value, 1.5 * np.arange(12))
@@ -125,10 +143,17 @@ def _ros2_plain(path, *, with_json: bool):
 
     with path.open("wb") as handle:
         writer = Writer(handle)
-        schema = writer.register_msgdef("geometry_msgs/msg/Vector3", "float64 x\nfloat64 y\nfloat64 z\n")
+        schema = writer.register_msgdef(
+            "geometry_msgs/msg/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"
+        )
         for k in range(10):
-            writer.write_message("/v", schema, {"x": float(k) ** 2, "y": 0.0, "z": 1.0},
-                                 log_time=EPOCH_NS + k * 10**7, publish_time=EPOCH_NS + k * 10**7)
+            writer.write_message(
+                "/v",
+                schema,
+                {"x": float(k) ** 2, "y": 0.0, "z": 1.0},
+                log_time=EPOCH_NS + k * 10**7,
+                publish_time=EPOCH_NS + k * 10**7,
+            )
         if with_json:
             # A json channel beside the CDR one: the file is then decoded with mcap.
             from mcap.well_known import MessageEncoding
@@ -136,8 +161,12 @@ def _ros2_plain(path, *, with_json: bool):
             channel = writer._writer.register_channel(  # the ROS 2 writer has no json API
                 topic="/note", message_encoding=MessageEncoding.JSON, schema_id=0
             )
-            writer._writer.add_message(channel_id=channel, log_time=EPOCH_NS, publish_time=0,
-                                       data=json.dumps({"level": 1}).encode())
+            writer._writer.add_message(
+                channel_id=channel,
+                log_time=EPOCH_NS,
+                publish_time=0,
+                data=json.dumps({"level": 1}).encode(),
+            )
         writer.finish()
     return path
 
@@ -157,8 +186,9 @@ def test_real_turtlebot_equals_mcap_ros2_decoding():
     path = realdata("evo/nav2_turtlebot.mcap")
     with path.open("rb") as handle:
         reader = make_reader(handle, decoder_factories=[DecoderFactory()])
-        expected = np.array([m.twist.twist.linear.x
-                             for *_, m in reader.iter_decoded_messages(topics=["/odom"])])
+        expected = np.array(
+            [m.twist.twist.linear.x for *_, m in reader.iter_decoded_messages(topics=["/odom"])]
+        )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VibtoolWarning)  # one gap in the log
         got = read(path, "/odom.twist.twist.linear.x")
@@ -199,22 +229,32 @@ def test_mcap_is_no_table(tmp_path):
 def test_mcap_without_summary_is_read_by_scanning(tmp_path):
     from mcap.writer import IndexType, Writer
 
-    from vibtool.inventory import inventory
+    from vibtool.readers.inventory import inventory
 
     store = humble()
     vec = store.types["geometry_msgs/msg/Vector3"]
     path = tmp_path / "nosummary.mcap"
     with path.open("wb") as handle:
-        writer = Writer(handle, repeat_channels=False, repeat_schemas=False, use_statistics=False,
-                        index_types=IndexType.NONE, use_summary_offsets=False)
+        writer = Writer(
+            handle,
+            repeat_channels=False,
+            repeat_schemas=False,
+            use_statistics=False,
+            index_types=IndexType.NONE,
+            use_summary_offsets=False,
+        )
         writer.start(profile="ros2", library="vibtool tests")
-        schema = writer.register_schema(name="geometry_msgs/msg/Vector3", encoding="ros2msg",
-                                        data=b"float64 x\nfloat64 y\nfloat64 z\n")
+        schema = writer.register_schema(
+            name="geometry_msgs/msg/Vector3",
+            encoding="ros2msg",
+            data=b"float64 x\nfloat64 y\nfloat64 z\n",
+        )
         channel = writer.register_channel(topic="/v", message_encoding="cdr", schema_id=schema)
         for k in range(6):
             data = store.serialize_cdr(vec(x=k / 4, y=0.0, z=0.0), "geometry_msgs/msg/Vector3")
-            writer.add_message(channel_id=channel, log_time=EPOCH_NS + k * 10**6, publish_time=0,
-                               data=bytes(data))
+            writer.add_message(
+                channel_id=channel, log_time=EPOCH_NS + k * 10**6, publish_time=0, data=bytes(data)
+            )
         writer.finish()
     np.testing.assert_array_equal(read(path, "/v.x").value, np.arange(6) / 4)
     (topic,) = inventory(path).topics

@@ -27,17 +27,25 @@ from vibtool import (
     preset,
     window_sizes,
 )
-from vibtool._kernel import I_HEAD, I_MAXH, I_MAXT, I_MINH, I_MINT, I_TAIL
-from vibtool.observer import check_samples
-from vibtool.windows import round_half_up, sample_period
+from vibtool.observer.kernel import I_HEAD, I_MAXH, I_MAXT, I_MINH, I_MINT, I_TAIL
+from vibtool.observer.offline import check_samples
+from vibtool.observer.windows import round_half_up, sample_period
 
 
 # -- rounding of the windows -------------------------------------------------------
 @pytest.mark.parametrize(
     ("x", "expected"),
     [
-        (0.5, 1), (1.5, 2), (2.5, 3), (7.5, 8), (62.5, 63),  # exact halves round up
-        (7.4, 7), (7.6, 8), (8.0, 8), (0.49, 0), (0.0, 0),
+        (0.5, 1),
+        (1.5, 2),
+        (2.5, 3),
+        (7.5, 8),
+        (62.5, 63),  # exact halves round up
+        (7.4, 7),
+        (7.6, 8),
+        (8.0, 8),
+        (0.49, 0),
+        (0.0, 0),
         (0.03 / (2 * 0.002), 8),  # 7.499999999999999 in binary: counts as the half
         (7.5 * (1 - 0.5e-9), 8),  # within 1e-9 relative of the half
         (7.5 * (1 + 0.5e-9), 8),
@@ -108,8 +116,12 @@ def test_too_short_narrow_window_through_observe_and_stream():
 # -- extremum detection ------------------------------------------------------------
 def kinds_of(y, h):
     y = np.asarray(y, dtype=np.float64)
-    res = observe(np.arange(y.size, dtype=np.float64), y, config_for(h, max(2 * h, h + 1), 1.0),
-                  sample_period_s=1.0)
+    res = observe(
+        np.arange(y.size, dtype=np.float64),
+        y,
+        config_for(h, max(2 * h, h + 1), 1.0),
+        sample_period=1.0,
+    )
     return res.kind.tolist()
 
 
@@ -126,7 +138,7 @@ def test_constant_window_is_neither():
     # h = 1, plateau of 3: the middle sample's window [5, 5, 5] is both max and min
     assert kinds_of([0, 1, 5, 5, 5, 1, 0], 1) == [0, 0, 1, 0, 1, 0, 0]
     assert kinds_of([3.0] * 12, 2) == [0] * 12
-    res = observe(np.arange(40.0), np.full(40, 7.0), config_for(2, 10, 1.0), sample_period_s=1.0)
+    res = observe(np.arange(40.0), np.full(40, 7.0), config_for(2, 10, 1.0), sample_period=1.0)
     assert not res.kind.any() and not res.index_raw.any() and not res.index.any()
     assert np.all(res.eta == 1.0)
 
@@ -161,8 +173,8 @@ def test_causal(sc, data):
     t2 = sc.t.copy()
     if 0 < m < n:  # later samples later still, and spaced differently
         t2[m:] = t2[m - 1] + np.cumsum(rng.uniform(0.1, 3.0, n - m)) * sc.ts
-    a = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
-    b = observe(t2, y2, sc.config, sample_period_s=sc.ts)
+    a = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
+    b = observe(t2, y2, sc.config, sample_period=sc.ts)
     for name in ("index_raw", "index", "eta"):
         assert_bits_equal(getattr(b, name)[:m], getattr(a, name)[:m], name)
     known = max(m - sc.h, 0)  # kinds of k <= m - 1 - h
@@ -172,7 +184,7 @@ def test_causal(sc, data):
 def test_extremum_known_h_samples_later():
     # h = 2, w = 20: a max at k = 5 and a min at k = 10 (t = k, y changes by 1 per sample)
     y = np.array([0, 1, 2, 3, 4, 5, 4, 3, 2, 1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9], dtype=float)
-    res = observe(np.arange(20.0), y, config_for(2, 20, 1.0, scale=1.0), sample_period_s=1.0)
+    res = observe(np.arange(20.0), y, config_for(2, 20, 1.0, scale=1.0), sample_period=1.0)
     assert np.flatnonzero(res.kind).tolist() == [5, 10]
     # the pair (5, 10) counts from n = 10 + h = 12 on: |0 - 5| / (10 - 5) = 1
     assert res.index_raw.tolist() == [0.0] * 12 + [1.0] * 8
@@ -187,13 +199,13 @@ def test_extremum_known_h_samples_later():
 # -- fewer than two extrema --------------------------------------------------------
 def test_no_extrema_is_zero():
     t = np.arange(100.0)
-    res = observe(t, 0.5 * t, config_for(3, 30, 1.0), sample_period_s=1.0)  # a ramp
+    res = observe(t, 0.5 * t, config_for(3, 30, 1.0), sample_period=1.0)  # a ramp
     assert not res.kind.any() and not res.index_raw.any() and np.all(res.eta == 1.0)
 
 
 def test_one_extremum_is_zero():
     y = np.concatenate([np.arange(20.0), np.arange(18.0, -1.0, -1.0)])  # one peak at 19
-    res = observe(np.arange(y.size, dtype=float), y, config_for(2, 30, 1.0), sample_period_s=1.0)
+    res = observe(np.arange(y.size, dtype=float), y, config_for(2, 30, 1.0), sample_period=1.0)
     assert np.flatnonzero(res.kind).tolist() == [19]
     assert not res.index_raw.any()
 
@@ -205,11 +217,11 @@ def test_two_extrema_only_together_in_a_wide_window():
     y = np.where(k <= 10, k, np.where(k <= 100, 20 - k, -80 + 0.5 * (k - 100)))
     t = 0.5 * k  # T_s = 0.5 s
     # w = 30 samples: never together, so the index stays 0
-    res = observe(t, y, config_for(2, 30, 0.5), sample_period_s=0.5)
+    res = observe(t, y, config_for(2, 30, 0.5), sample_period=0.5)
     assert np.flatnonzero(res.kind).tolist() == [10, 100]
     assert not res.index_raw.any()
     # w = 95 samples: together for n in [102, 105]; index = 20 * |-80 - 10| / (45 s) = 40
-    res = observe(t, y, config_for(2, 95, 0.5), sample_period_s=0.5)
+    res = observe(t, y, config_for(2, 95, 0.5), sample_period=0.5)
     expected = np.zeros(140)
     expected[102:106] = 40.0
     np.testing.assert_array_equal(res.index_raw, expected)
@@ -232,7 +244,7 @@ def test_triangle_wave_by_hand():
     """
     n = 40
     y = np.array([0.0, 1.0, 0.0, -1.0] * (n // 4))
-    res = observe(np.arange(float(n)), y, config_for(1, 8, 1.0), sample_period_s=1.0)
+    res = observe(np.arange(float(n)), y, config_for(1, 8, 1.0), sample_period=1.0)
     assert res.kind[1:-1].tolist() == [1, 0, -1, 0] * 9 + [1, 0]
     expected = [0, 0, 0, 0, 20, 20, 40, 40] + [60] * (n - 8)
     assert res.index_raw.tolist() == expected  # each term is exactly 1: no rounding at all
@@ -253,8 +265,9 @@ def test_square_wave_by_hand_slider_preset():
     res = observe(t, y, preset("slider"))
     assert (res.windows.half_narrow, res.windows.wide) == (8, 125)
     edges = np.arange(20, n, 20)
-    expected = np.array([2000.0 * np.count_nonzero((edges - 1 >= m - 125) & (edges <= m - 8))
-                         for m in range(n)])
+    expected = np.array(
+        [2000.0 * np.count_nonzero((edges - 1 >= m - 125) & (edges <= m - 8)) for m in range(n)]
+    )
     assert expected[200] == 12000.0
     np.testing.assert_allclose(res.index_raw, expected, rtol=1e-9, atol=0)
     # the rate limiter: +12.5/s * T_s = 0.025 per sample from the first non-zero raw
@@ -262,7 +275,7 @@ def test_square_wave_by_hand_slider_preset():
     assert first == 28  # e = 20 counts from n = 28
     rise_step = 12.5 * res.windows.sample_period
     assert not res.index[:first].any()
-    steps = np.diff(res.index[first - 1:])
+    steps = np.diff(res.index[first - 1 :])
     np.testing.assert_allclose(steps, rise_step, rtol=1e-9)
     # eta: 1 up to V_min = 17 (sample 28 + 680), then the ramp (34 - V) / 17 to V_max = 34
     assert np.all(res.eta[res.index <= 17.0] == 1.0)
@@ -280,7 +293,7 @@ def test_rate_limiter_semantics(sc):
     """V_n = target if the step is within [-L_f T_s, L_r T_s] (exactly), else V_{n-1} + limit;
     target = min(raw, V_sat); V_{-1} = 0."""
     cfg = sc.config
-    res = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, cfg, sample_period=sc.ts)
     hi = math.inf if cfg.rise_limit is None else cfg.rise_limit * sc.ts
     lo = math.inf if cfg.fall_limit is None else cfg.fall_limit * sc.ts
     prev = 0.0
@@ -332,7 +345,7 @@ def test_rise_then_fall_limits():
     peak = int(np.argmax(res.index))
     assert peak == 424
     assert res.index[peak] == pytest.approx((peak - 27) * 12.5 * ts, rel=1e-9)
-    assert np.all(res.index_raw[peak + 1:] == 0.0)
+    assert np.all(res.index_raw[peak + 1 :] == 0.0)
     falling = np.diff(res.index[peak:])
     moving = falling[falling != 0]
     np.testing.assert_allclose(moving[:-1], -0.5 * ts, rtol=1e-6)
@@ -344,15 +357,26 @@ def test_zero_limits():
     t, y = square()
     res = observe(t, y, preset("slider").replace(rise_limit=0.0))
     assert not res.index.any()
-    res = observe(t, np.concatenate([y[:300], np.zeros(300)]), preset("slider").replace(fall_limit=0.0))
+    res = observe(
+        t, np.concatenate([y[:300], np.zeros(300)]), preset("slider").replace(fall_limit=0.0)
+    )
     assert np.all(np.diff(res.index) >= 0) and res.index[-1] > 0
 
 
 # -- control ratio -----------------------------------------------------------------
 @pytest.mark.parametrize(
     ("v", "expected"),
-    [(-5.0, 1.0), (0.0, 1.0), (10.0, 1.0), (15.0, 0.75), (20.0, 0.5), (29.0, 0.05),
-     (29.9, 0.02), (30.0, 0.02), (1e9, 0.02)],
+    [
+        (-5.0, 1.0),
+        (0.0, 1.0),
+        (10.0, 1.0),
+        (15.0, 0.75),
+        (20.0, 0.5),
+        (29.0, 0.05),
+        (29.9, 0.02),
+        (30.0, 0.02),
+        (1e9, 0.02),
+    ],
 )
 def test_control_ratio_values(v, expected):
     # V_min = 10, V_max = 30, eta_min = 0.02: eta = max((30 - V) / 20, 0.02) on the ramp
@@ -379,14 +403,16 @@ def test_control_ratio_boundaries():
 )
 def test_control_ratio_matches_formula(v, v_min, width, eta_min):
     v_max = v_min + width
-    assert control_ratio(v, v_min, v_max, eta_min) == reference_control_ratio(v, v_min, v_max, eta_min)
+    assert control_ratio(v, v_min, v_max, eta_min) == reference_control_ratio(
+        v, v_min, v_max, eta_min
+    )
     assert eta_min <= control_ratio(v, v_min, v_max, eta_min) <= 1.0
 
 
 @given(sc=scenarios(max_n=150))
 def test_eta_is_control_ratio_of_index(sc):
     cfg = sc.config
-    res = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, cfg, sample_period=sc.ts)
     assert_bits_equal(res.eta, control_ratio(res.index, cfg.v_min, cfg.v_max, cfg.eta_min), "eta")
     expected = [reference_control_ratio(v, cfg.v_min, cfg.v_max, cfg.eta_min) for v in res.index]
     assert_bits_equal(res.eta, expected, "eta vs formula")
@@ -424,8 +450,11 @@ def test_input_dtypes_and_strides():
     y = (np.arange(200) % 7 - 3).astype(np.int32)
     cfg = config_for(2, 15, 2.0)
     ref = observe(t.astype(float), y.astype(float), cfg)
-    for tt, yy in [(t, y), (t.astype(np.float32), y.astype(np.float32)),
-                   (np.arange(0, 400, 1.0)[::2], np.repeat(y.astype(float), 2)[::2])]:
+    for tt, yy in [
+        (t, y),
+        (t.astype(np.float32), y.astype(np.float32)),
+        (np.arange(0, 400, 1.0)[::2], np.repeat(y.astype(float), 2)[::2]),
+    ]:
         res = observe(tt, yy, cfg)
         assert_bits_equal(res.index, ref.index, "index")
         obs = StreamingObserver(cfg, 2.0)
@@ -434,9 +463,9 @@ def test_input_dtypes_and_strides():
 
 def test_short_inputs():
     cfg = config_for(2, 8, 1.0)
-    res = observe(np.array([]), np.array([]), cfg, sample_period_s=1.0)
+    res = observe(np.array([]), np.array([]), cfg, sample_period=1.0)
     assert len(res) == 0 and res.kind.dtype == np.int8
-    res = observe(np.array([0.0]), np.array([3.0]), cfg, sample_period_s=1.0)
+    res = observe(np.array([0.0]), np.array([3.0]), cfg, sample_period=1.0)
     assert res.index_raw.tolist() == [0.0] and res.eta.tolist() == [1.0]
     with pytest.raises(DataError):  # the median step needs two samples
         observe(np.array([0.0]), np.array([3.0]), cfg)
@@ -507,10 +536,15 @@ def test_deadband_by_hand():
     t = np.arange(7.0)
     paper = [0.0, 0.0, 0.0, 3.0, 3.5, 4.0, 7.0]
     cut = [0.0, 0.0, 0.0, 3.0, 3.0, 3.0, 6.0]
-    for min_amplitude, expected in [(0.0, paper), (0.5, paper), (1.0, cut), (3.0, cut),
-                                    (math.nextafter(3.0, math.inf), [0.0] * 7)]:
+    for min_amplitude, expected in [
+        (0.0, paper),
+        (0.5, paper),
+        (1.0, cut),
+        (3.0, cut),
+        (math.nextafter(3.0, math.inf), [0.0] * 7),
+    ]:
         cfg = config_for(1, 20, 1.0, scale=1.0, min_amplitude=min_amplitude)
-        res = observe(t, y, cfg, sample_period_s=1.0)
+        res = observe(t, y, cfg, sample_period=1.0)
         assert res.kind.tolist() == [0, 1, -1, 1, -1, 1, 0]  # the deadband never changes these
         assert res.index_raw.tolist() == expected, min_amplitude
         obs = StreamingObserver(cfg, 1.0)
@@ -530,11 +564,15 @@ def test_index_non_increasing_in_min_amplitude(sc, extra, data):
     ptp = float(np.ptp(sc.y)) if len(sc.y) else 1.0
     low = sc.config.min_amplitude
     high = data.draw(st.sampled_from([low + extra * max(ptp, 1e-12), low * 2.0, low]), label="high")
-    a = observe(sc.t, sc.y, sc.config, sample_period_s=sc.ts)
-    b = observe(sc.t, sc.y, sc.config.replace(min_amplitude=high), sample_period_s=sc.ts)
+    a = observe(sc.t, sc.y, sc.config, sample_period=sc.ts)
+    b = observe(sc.t, sc.y, sc.config.replace(min_amplitude=high), sample_period=sc.ts)
     np.testing.assert_array_equal(b.kind, a.kind)
     assert np.all(b.index_raw <= a.index_raw)
-    atol = (sc.w + len(sc.t) + 2) * np.finfo(np.float64).eps * max(float(np.max(a.index_raw, initial=0.0)), 1e-300)
+    atol = (
+        (sc.w + len(sc.t) + 2)
+        * np.finfo(np.float64).eps
+        * max(float(np.max(a.index_raw, initial=0.0)), 1e-300)
+    )
     assert np.all(b.index <= a.index + atol)
     assert np.all(b.eta >= a.eta - atol / (sc.config.v_max - sc.config.v_min) - 4e-16)
 
@@ -546,7 +584,7 @@ def test_deadband_above_peak_to_peak_gives_zero(sc, factor):
     ptp = float(np.ptp(sc.y)) if len(sc.y) else 0.0
     m = math.nextafter(ptp, math.inf) * (1.0 + factor)
     cfg = sc.config.replace(min_amplitude=m)
-    res = observe(sc.t, sc.y, cfg, sample_period_s=sc.ts)
+    res = observe(sc.t, sc.y, cfg, sample_period=sc.ts)
     assert_bits_equal(res.index_raw, np.zeros(len(sc.t)), "index_raw")
     assert_bits_equal(res.index, np.zeros(len(sc.t)), "index")
     assert np.all(res.eta == 1.0)

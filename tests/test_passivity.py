@@ -14,13 +14,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from vibtool.errors import ConfigError, DataError
-from vibtool.passivity import (
+from vibtool.baselines.passivity import (
     PASSIVITY_COLUMNS,
     StreamingPassivity,
     passivity_damping,
     passivity_observer,
 )
+from vibtool.errors import ConfigError, DataError
 
 # f: force on the robot (N), v: handle velocity (m/s), T_s = 0.5 s (binary-exact)
 HAND_T = [0.0, 0.5, 1.0, 1.5, 2.0]
@@ -76,8 +76,9 @@ def test_streaming_equals_offline_and_energy_equals_an_exact_sum(force, data, ts
     t = np.arange(n) * ts
     r = passivity_observer(t, force, velocity, sample_period=ts)
     po = StreamingPassivity(ts)
-    rows = np.array([po.update(f, v) for f, v in zip(force.tolist(), velocity.tolist(),
-                                                     strict=True)])
+    rows = np.array(
+        [po.update(f, v) for f, v in zip(force.tolist(), velocity.tolist(), strict=True)]
+    )
     assert np.array_equal(rows[:, 0], r.power)
     assert np.array_equal(rows[:, 1], r.energy)
     assert np.array_equal(rows[:, 2], r.alpha)
@@ -113,8 +114,16 @@ def _hand_csv(tmp_path):
 
 
 def test_analyze_passivity_prints_the_hand_computed_timeline(tmp_path):
-    proc = run("analyze", _hand_csv(tmp_path), "--observer", "passivity",
-               "--force-column", "force", "--velocity-column", "velocity")
+    proc = run(
+        "analyze",
+        _hand_csv(tmp_path),
+        "--observer",
+        "passivity",
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "velocity",
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     out = pd.read_csv(io.BytesIO(proc.stdout))
     assert tuple(out.columns) == PASSIVITY_COLUMNS
@@ -125,8 +134,19 @@ def test_analyze_passivity_prints_the_hand_computed_timeline(tmp_path):
 
 def test_analyze_passivity_json_from_stdin_by_position(tmp_path):
     data = _hand_csv(tmp_path).read_bytes()
-    proc = run("analyze", "-", "--observer", "passivity", "--force-column", "2",
-               "--velocity-column", "3", "--format", "json", input=data)
+    proc = run(
+        "analyze",
+        "-",
+        "--observer",
+        "passivity",
+        "--force-column",
+        "2",
+        "--velocity-column",
+        "3",
+        "--format",
+        "json",
+        input=data,
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     rows = json.loads(proc.stdout)
     assert [r["energy"] for r in rows] == HAND_E
@@ -134,8 +154,18 @@ def test_analyze_passivity_json_from_stdin_by_position(tmp_path):
 
 def test_analyze_passivity_on_the_stiff_sample_log_matches_the_library(tmp_path):
     out = tmp_path / "po.csv"
-    proc = run("analyze", STIFF_CSV, "--observer", "passivity", "--force-column", "force",
-               "--velocity-column", "velocity", "-o", out)
+    proc = run(
+        "analyze",
+        STIFF_CSV,
+        "--observer",
+        "passivity",
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "velocity",
+        "-o",
+        out,
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     df = pd.read_csv(STIFF_CSV)
     ref = passivity_observer(df["time"], df["force"], df["velocity"])
@@ -146,50 +176,101 @@ def test_analyze_passivity_on_the_stiff_sample_log_matches_the_library(tmp_path)
 
 
 def test_missing_column_names_the_option_and_lists_the_columns(tmp_path):
-    proc = run("analyze", _hand_csv(tmp_path), "--observer", "passivity",
-               "--force-column", "forse", "--velocity-column", "velocity")
+    proc = run(
+        "analyze",
+        _hand_csv(tmp_path),
+        "--observer",
+        "passivity",
+        "--force-column",
+        "forse",
+        "--velocity-column",
+        "velocity",
+    )
     line = assert_clean_error(proc)
     assert "--force-column" in line and "'time', 'force', 'velocity'" in line
-    proc = run("analyze", _hand_csv(tmp_path), "--observer", "passivity",
-               "--force-column", "force", "--velocity-column", "speed")
+    proc = run(
+        "analyze",
+        _hand_csv(tmp_path),
+        "--observer",
+        "passivity",
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "speed",
+    )
     line = assert_clean_error(proc)
     assert "--velocity-column" in line and "'time', 'force', 'velocity'" in line
 
 
 def test_passivity_needs_both_columns(tmp_path):
-    line = assert_clean_error(run("analyze", _hand_csv(tmp_path), "--observer", "passivity",
-                                  "--force-column", "force"))
+    line = assert_clean_error(
+        run("analyze", _hand_csv(tmp_path), "--observer", "passivity", "--force-column", "force")
+    )
     assert "--velocity-column" in line
 
 
 def test_columns_with_different_times_are_refused(tmp_path):
     path = tmp_path / "gap.csv"
     path.write_text("time,force,velocity\n0,1,1\n0.5,,1\n1,1,1\n1.5,1,1\n")
-    line = assert_clean_error(run("analyze", path, "--observer", "passivity", "--nan", "drop",
-                                  "--force-column", "force", "--velocity-column", "velocity"))
+    line = assert_clean_error(
+        run(
+            "analyze",
+            path,
+            "--observer",
+            "passivity",
+            "--nan",
+            "drop",
+            "--force-column",
+            "force",
+            "--velocity-column",
+            "velocity",
+        )
+    )
     assert "same times" in line
 
 
-@pytest.mark.parametrize("extra", [["--stream"], ["--extrema", "x.csv"], ["--plot", "x.png"],
-                                   ["--fail-above", "1"]])
+@pytest.mark.parametrize(
+    "extra", [["--stream"], ["--extrema", "x.csv"], ["--plot", "x.png"], ["--fail-above", "1"]]
+)
 def test_what_the_passivity_observer_does_not_do_is_refused(tmp_path, extra):
-    proc = run("analyze", _hand_csv(tmp_path), "--observer", "passivity", "--force-column",
-               "force", "--velocity-column", "velocity", *extra, cwd=tmp_path)
+    proc = run(
+        "analyze",
+        _hand_csv(tmp_path),
+        "--observer",
+        "passivity",
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "velocity",
+        *extra,
+        cwd=tmp_path,
+    )
     assert_clean_error(proc)
     assert not (tmp_path / "x.csv").exists() and not (tmp_path / "x.png").exists()
 
 
 def test_port_columns_without_the_passivity_observer_are_refused(tmp_path):
-    line = assert_clean_error(run("analyze", _hand_csv(tmp_path), "--signal", "velocity",
-                                  "--force-column", "force"))
+    line = assert_clean_error(
+        run("analyze", _hand_csv(tmp_path), "--signal", "velocity", "--force-column", "force")
+    )
     assert "--observer passivity" in line
 
 
 def test_existing_output_is_not_overwritten_without_force(tmp_path):
     out = tmp_path / "po.csv"
     out.write_text("keep\n")
-    args = ("analyze", _hand_csv(tmp_path), "--observer", "passivity", "--force-column",
-            "force", "--velocity-column", "velocity", "-o", out)
+    args = (
+        "analyze",
+        _hand_csv(tmp_path),
+        "--observer",
+        "passivity",
+        "--force-column",
+        "force",
+        "--velocity-column",
+        "velocity",
+        "-o",
+        out,
+    )
     assert_clean_error(run(*args))
     assert out.read_text() == "keep\n"
     assert run(*args, "--force").returncode == 0

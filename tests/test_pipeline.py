@@ -8,11 +8,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import vibtool
+from vibtool.analysis.pipeline import observe_chunks
 from vibtool.errors import DataError
-from vibtool.pipeline import observe_chunks
 
-CONFIG = vibtool.ObserverConfig(wide_window=0.1, narrow_window=0.01, rise_limit=400.0,
-                                fall_limit=50.0, v_min=5.0, v_max=15.0)
+CONFIG = vibtool.ObserverConfig(
+    wide_window=0.1, narrow_window=0.01, rise_limit=400.0, fall_limit=50.0, v_min=5.0, v_max=15.0
+)
 
 
 def signal(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -27,14 +28,18 @@ def split(t, y, cuts):
     return [(t[a:b], y[a:b]) for a, b in zip(bounds, bounds[1:])]
 
 
-@given(n=st.integers(2, 700), seed=st.integers(0, 50), cuts=st.lists(st.integers(0, 700),
-                                                                      max_size=12),
-       warmup=st.sampled_from([2, 7, 64, 256, 1000]), given_ts=st.booleans())
+@given(
+    n=st.integers(2, 700),
+    seed=st.integers(0, 50),
+    cuts=st.lists(st.integers(0, 700), max_size=12),
+    warmup=st.sampled_from([2, 7, 64, 256, 1000]),
+    given_ts=st.booleans(),
+)
 def test_any_chunking_gives_the_offline_timeline(n, seed, cuts, warmup, given_ts):
     t, y = signal(n, seed)
     ts = 0.002 if given_ts else None
     try:
-        ref = vibtool.observe(t, y, CONFIG, sample_period_s=ts)
+        ref = vibtool.observe(t, y, CONFIG, sample_period=ts)
     except vibtool.ConfigError:
         return
     chunks = list(observe_chunks(split(t, y, cuts), CONFIG, sample_period=ts, warmup=warmup))
@@ -61,8 +66,10 @@ def test_jitter_warns_once():
         list(observe_chunks(split(t, y, [50, 150, 400]), CONFIG, sample_period=0.002))
 
 
-@given(gaps=st.lists(st.integers(1, 8), min_size=0, max_size=5, unique=True),
-       cuts=st.lists(st.integers(0, 400), max_size=8))
+@given(
+    gaps=st.lists(st.integers(1, 8), min_size=0, max_size=5, unique=True),
+    cuts=st.lists(st.integers(0, 400), max_size=8),
+)
 def test_the_stream_counts_every_gap_whatever_the_chunking(gaps, cuts):
     # A gap of g missing samples at sample 50 * (i + 1): the stream's closing note must
     # count them all and name the largest, across chunk boundaries too.
@@ -70,7 +77,7 @@ def test_the_stream_counts_every_gap_whatever_the_chunking(gaps, cuts):
 
     t, y = signal(400, 0)
     for i, g in enumerate(gaps):
-        t[50 * (i + 1):] += g * 0.002
+        t[50 * (i + 1) :] += g * 0.002
     notes: list[str] = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError
-from vibtool.plants import (
+from vibtool.simulation.plants import (
     CONTROLLER_1,
     CONTROLLER_2,
     TIME_STEP,
@@ -71,8 +71,9 @@ def test_derived_robot_values():
 def test_eqs_10_11_give_the_papers_figures(controller, ratio, tau):
     plant = Section5Plant()
     assert steady_state_ratio(controller.gain, plant.robot_damping) == pytest.approx(ratio, 0.01)
-    got = time_constant(controller.gain, controller.derivative_time, plant.robot_inertia,
-                        plant.robot_damping)
+    got = time_constant(
+        controller.gain, controller.derivative_time, plant.robot_inertia, plant.robot_damping
+    )
     assert got == pytest.approx(tau, rel=0.01)
 
 
@@ -86,8 +87,10 @@ def test_simulated_step_response_gives_s_r_and_tau_within_3_percent(controller, 
 
 
 @given(
-    gain=st.floats(10.0, 1e5), derivative_time=st.floats(0.0, 1.0),
-    inertia=st.floats(1.0, 2000.0), damping=st.floats(1.0, 2000.0),
+    gain=st.floats(10.0, 1e5),
+    derivative_time=st.floats(0.0, 1.0),
+    inertia=st.floats(1.0, 2000.0),
+    damping=st.floats(1.0, 2000.0),
 )
 def test_step_response_matches_eq_9_for_any_pd_and_robot(gain, derivative_time, inertia, damping):
     """Eq. (9) at the samples: v = S_r + (v(0+) - S_r) exp(-t / tau), exactly."""
@@ -122,11 +125,14 @@ def test_delays_must_be_whole_steps():
 
 @pytest.mark.parametrize(
     ("change", "needle"),
-    [({"inertia": -3.0}, "inertia must be > 0"), ({"mass": 0.0}, "mass must be > 0"),
-     ({"coulomb_friction": -1.0}, "coulomb_friction must be >= 0"),
-     ({"actuator_delay": 0.003}, "actuator_delay must be a whole number"),
-     ({"force_noise": math.nan}, "force_noise must be finite"),
-     ({"force_limit": -5.0}, "force_limit must be > 0")],
+    [
+        ({"inertia": -3.0}, "inertia must be > 0"),
+        ({"mass": 0.0}, "mass must be > 0"),
+        ({"coulomb_friction": -1.0}, "coulomb_friction must be >= 0"),
+        ({"actuator_delay": 0.003}, "actuator_delay must be a whole number"),
+        ({"force_noise": math.nan}, "force_noise must be finite"),
+        ({"force_limit": -5.0}, "force_limit must be > 0"),
+    ],
 )
 def test_bad_plant_parameters_are_rejected(change, needle):
     with pytest.raises(ConfigError, match=needle):
@@ -166,8 +172,9 @@ def test_coulomb_friction_holds_a_small_force_and_yields_to_a_large_one():
 def test_step_functions_are_pure():
     plant, arm = axis_plant("slider"), HumanArm(0.8, 5000.0, 150.0)
     state = AxisState(0.001, 0.02, 0.5)
-    assert axis_step(plant, arm, state, 12.0, 0.0, 0.0) == axis_step(plant, arm, state, 12.0,
-                                                                     0.0, 0.0)
+    assert axis_step(plant, arm, state, 12.0, 0.0, 0.0) == axis_step(
+        plant, arm, state, 12.0, 0.0, 0.0
+    )
     assert state == AxisState(0.001, 0.02, 0.5)
 
 

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 import vibtool
 from vibtool.errors import InputError
-from vibtool.plotting import MAX_MARKERS, envelope_indices, plot_result
+from vibtool.outputs.plotting import MAX_MARKERS, envelope_indices, plot_result
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -176,7 +176,7 @@ def test_no_pyplot_and_no_matplotlib_at_import():
         "assert 'matplotlib' not in sys.modules, 'vibtool imports matplotlib'\n"
         "t = np.arange(500) / 500.0\n"
         "r = vibtool.observe(t, np.sin(2 * np.pi * 12 * t), vibtool.preset('slider'))\n"
-        "from vibtool.plotting import plot_result\n"
+        "from vibtool.outputs.plotting import plot_result\n"
         "plot_result(r)\n"
         "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot was imported'\n"
     )

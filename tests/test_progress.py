@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from vibtool.progress import Progress
+from vibtool.outputs.progress import Progress
 
 pty = pytest.importorskip("pty")
 

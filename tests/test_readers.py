@@ -16,7 +16,7 @@ from vibtool.readers import read_signal, read_table, reader_for
 from vibtool.readers.base import Reader, TableReader
 from vibtool.readers.csv import CsvReader, detect_delimiter
 from vibtool.readers.parquet import ParquetReader
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
 

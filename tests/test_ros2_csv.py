@@ -27,7 +27,7 @@ from test_stream_reader import ROWS, same_bits
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import csv_stream, read_signal
 from vibtool.readers.ros2_csv import Ros2CsvStream, read_ros2_csv
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 JOINTS = "sensor_msgs/msg/JointState"
@@ -88,8 +88,11 @@ def wrench(ns: int, force: tuple, torque: tuple = (0.1, 0.2, 0.3)):
 
 def joints(ns: int, names: list[str], position, velocity=(), effort=()):
     return TYPES[JOINTS](
-        header=header(ns, ""), name=list(names), position=np.array(position, dtype=np.float64),
-        velocity=np.array(velocity, dtype=np.float64), effort=np.array(effort, dtype=np.float64),
+        header=header(ns, ""),
+        name=list(names),
+        position=np.array(position, dtype=np.float64),
+        velocity=np.array(velocity, dtype=np.float64),
+        effort=np.array(effort, dtype=np.float64),
     )
 
 
@@ -138,14 +141,15 @@ def assert_agree(data: bytes, request: SignalRequest, block: int | None = None):
 
 # --------------------------------------------------------------------------- round trips
 
-names_ = st.lists(st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True), min_size=0,
-                  max_size=6, unique=True)
+names_ = st.lists(
+    st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True), min_size=0, max_size=6, unique=True
+)
 floats = st.floats(allow_nan=False, allow_infinity=False)
 
 
 @st.composite
 def stamps(draw, n: int) -> list[int]:
-    start = draw(st.integers(0, 2**31 - 100) ) * 10**9 + draw(st.integers(0, 10**9 - 1))
+    start = draw(st.integers(0, 2**31 - 100)) * 10**9 + draw(st.integers(0, 10**9 - 1))
     steps = draw(st.lists(st.integers(1, 10**8), min_size=n - 1, max_size=n - 1))
     return list(np.cumsum([start, *steps]).tolist())
 
@@ -160,8 +164,15 @@ def joint_logs(draw):
     messages = []
     for ns in times:
         vec = st.lists(floats, min_size=n, max_size=n)
-        messages.append(joints(ns, names, draw(vec), draw(vec) if with_velocity else (),
-                               draw(vec) if with_effort else ()))
+        messages.append(
+            joints(
+                ns,
+                names,
+                draw(vec),
+                draw(vec) if with_velocity else (),
+                draw(vec) if with_effort else (),
+            )
+        )
     fields = ["position"] + ["velocity"] * with_velocity + ["effort"] * with_effort
     field = draw(st.sampled_from(fields))
     index = draw(st.integers(0, max(n - 1, 0)))
@@ -184,35 +195,46 @@ def test_joint_states_round_trip(log):
     np.testing.assert_array_equal(off[2], [getattr(m, field)[index] for m in messages])
 
 
-@given(st.lists(st.tuples(floats, floats, floats), min_size=2, max_size=40),
-       st.sampled_from(["wrench.force.x", "wrench.force.z", "wrench.torque.y"]),
-       st.data())
+@given(
+    st.lists(st.tuples(floats, floats, floats), min_size=2, max_size=40),
+    st.sampled_from(["wrench.force.x", "wrench.force.z", "wrench.torque.y"]),
+    st.data(),
+)
 def test_wrench_round_trip(forces, signal, data):
     times = data.draw(stamps(len(forces)))
     messages = [wrench(ns, f, (f[2], f[1], f[0])) for ns, f in zip(times, forces, strict=True)]
-    off = assert_agree(lines(messages), SignalRequest(ros2_csv=WRENCH, signal=signal),
-                       data.draw(st.sampled_from([None, 7, 100])))
+    off = assert_agree(
+        lines(messages),
+        SignalRequest(ros2_csv=WRENCH, signal=signal),
+        data.draw(st.sampled_from([None, 7, 100])),
+    )
     assert off[0] == "ok", off[2]
     part, axis = signal.split(".")[1:]
     expected = [getattr(getattr(m.wrench, part), axis) for m in messages]
     np.testing.assert_array_equal(off[2], expected)
 
 
-@given(st.lists(st.lists(floats, min_size=0, max_size=5), min_size=2, max_size=20),
-       st.lists(st.from_regex(r"[a-z]{1,4}", fullmatch=True), max_size=2), st.data())
+@given(
+    st.lists(st.lists(floats, min_size=0, max_size=5), min_size=2, max_size=20),
+    st.lists(st.from_regex(r"[a-z]{1,4}", fullmatch=True), max_size=2),
+    st.data(),
+)
 def test_multi_array_round_trip_with_a_rate(datas, labels, data):
     """No header: --rate gives the times; the leading empty ``layout.dim`` leaves no comma."""
     width = max(len(d) for d in datas)
     if not width:
         return
     rows = [d + [0.0] * (width - len(d)) for d in datas]
-    dims = [TYPES["std_msgs/msg/MultiArrayDimension"](label=lab, size=width, stride=width)
-            for lab in labels]
+    dims = [
+        TYPES["std_msgs/msg/MultiArrayDimension"](label=lab, size=width, stride=width)
+        for lab in labels
+    ]
     layout = TYPES["std_msgs/msg/MultiArrayLayout"](dim=dims, data_offset=0)
     messages = [TYPES[ARRAY](layout=layout, data=np.array(r)) for r in rows]
     k = data.draw(st.integers(0, width - 1))
-    off = assert_agree(lines(messages), SignalRequest(ros2_csv=ARRAY, signal=f"data[{k}]",
-                                                      rate=50.0))
+    off = assert_agree(
+        lines(messages), SignalRequest(ros2_csv=ARRAY, signal=f"data[{k}]", rate=50.0)
+    )
     assert off[0] == "ok", off[2]
     np.testing.assert_array_equal(off[2], [r[k] for r in rows])
     np.testing.assert_array_equal(off[1], np.arange(len(rows)) / 50.0)
@@ -223,14 +245,21 @@ def test_imu_fixed_arrays_and_float32():
     imu = TYPES[IMU]
     quat = TYPES["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
     messages = [
-        imu(header=header(10**9 + k * 10**7), orientation=quat,
+        imu(
+            header=header(10**9 + k * 10**7),
+            orientation=quat,
             orientation_covariance=np.arange(9.0) + k,
-            angular_velocity=vector(0.1 * k, 0.0, 0.0), angular_velocity_covariance=np.zeros(9),
-            linear_acceleration=vector(0.0, 0.0, 9.81), linear_acceleration_covariance=np.ones(9))
+            angular_velocity=vector(0.1 * k, 0.0, 0.0),
+            angular_velocity_covariance=np.zeros(9),
+            linear_acceleration=vector(0.0, 0.0, 9.81),
+            linear_acceleration_covariance=np.ones(9),
+        )
         for k in range(20)
     ]
-    for signal, expect in (("orientation_covariance[4]", [4.0 + k for k in range(20)]),
-                           ("angular_velocity.x", [0.1 * k for k in range(20)])):
+    for signal, expect in (
+        ("orientation_covariance[4]", [4.0 + k for k in range(20)]),
+        ("angular_velocity.x", [0.1 * k for k in range(20)]),
+    ):
         off = assert_agree(lines(messages), SignalRequest(ros2_csv=IMU, signal=signal), 11)
         np.testing.assert_array_equal(off[2], expect)
     values = np.array([0.1, 0.2, 1e-7], dtype=np.float32)
@@ -290,8 +319,11 @@ def test_earlier_bad_sample_wins_over_a_later_bad_line():
     for block in (None, 3, 10_000):
         off = assert_agree(data, SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x"), block)
         assert off[1] is DataError and "repeats at row 21" in off[2] and "--dedupe" in off[2]
-        ok = assert_agree(data.replace(b"\nx\n", b"\n"), SignalRequest(
-            ros2_csv=WRENCH, signal="wrench.force.x", dedupe=True), block)
+        ok = assert_agree(
+            data.replace(b"\nx\n", b"\n"),
+            SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", dedupe=True),
+            block,
+        )
         assert ok[0] == "ok" and ok[2].size == 48 and "dropped 1 repeated sample" in ok[3][-1]
 
 
@@ -303,10 +335,14 @@ def test_earlier_bad_sample_wins_over_a_later_bad_line():
         (SignalRequest(ros2_csv=WRENCH, signal="wrench.force.q"), "did you mean 'wrench.force.z'"),
         (SignalRequest(ros2_csv=WRENCH, signal="wrench.force"), "is a message, not a number"),
         (SignalRequest(ros2_csv="geometry_msgs/msg/Wrenchstamped", signal="x"), "did you mean"),
-        (SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", time_source="log"),
-         "no log times"),
-        (SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", time="header.stamp"),
-         "--time does not apply"),
+        (
+            SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", time_source="log"),
+            "no log times",
+        ),
+        (
+            SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", time="header.stamp"),
+            "--time does not apply",
+        ),
     ],
 )
 def test_requests_that_cannot_work(request_, needle):
@@ -325,9 +361,11 @@ def test_index_beyond_a_sequence_and_unknown_joint():
 
 def test_ros1_style_type_name_and_blank_lines():
     data = b"\n" + lines([wrench(k * 10**6, (k, 0.0, 0.0)) for k in range(4)]).replace(
-        b"\n", b"\r\n\n")
-    off = assert_agree(data, SignalRequest(ros2_csv="geometry_msgs/WrenchStamped",
-                                           signal="wrench.force.x"), 2)
+        b"\n", b"\r\n\n"
+    )
+    off = assert_agree(
+        data, SignalRequest(ros2_csv="geometry_msgs/WrenchStamped", signal="wrench.force.x"), 2
+    )
     assert off[2].tolist() == [0.0, 1.0, 2.0, 3.0]
 
 
@@ -343,8 +381,12 @@ def test_a_csv_file_goes_through_the_csv_reader(tmp_path):
 
 
 def wrench_log(n: int = 600) -> bytes:
-    return lines([wrench(1_700_000_000 * 10**9 + k * 2_000_000, (np.sin(0.3 * k), 0.0, 0.0))
-                  for k in range(n)])
+    return lines(
+        [
+            wrench(1_700_000_000 * 10**9 + k * 2_000_000, (np.sin(0.3 * k), 0.0, 0.0))
+            for k in range(n)
+        ]
+    )
 
 
 ARGS = ("analyze", "-", "--ros2-csv", WRENCH, "--signal", "wrench.force.x", "--format", "csv")
@@ -368,8 +410,12 @@ def test_cli_pipe_offline_and_stream_agree(tmp_path):
 
 
 def test_cli_stream_rows_come_out_while_stdin_is_open():
-    proc = subprocess.Popen([*vibtool_command(), *ARGS, "--stream"], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [*vibtool_command(), *ARGS, "--stream"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     try:
         proc.stdin.write(wrench_log(300))  # more than the 256 samples held back for T_s
         proc.stdin.flush()
@@ -395,11 +441,29 @@ def test_cli_bad_line_is_one_error_line():
 
 
 def test_cli_header_less_type_needs_a_rate():
-    line = assert_clean_error(run("analyze", "-", "--ros2-csv", "std_msgs/msg/Float64",
-                                  "--format", "csv", input=b"1.0\n2.0\n"))
+    line = assert_clean_error(
+        run(
+            "analyze",
+            "-",
+            "--ros2-csv",
+            "std_msgs/msg/Float64",
+            "--format",
+            "csv",
+            input=b"1.0\n2.0\n",
+        )
+    )
     assert "--rate HZ" in line
-    proc = run("analyze", "-", "--ros2-csv", "std_msgs/msg/Float64", "--rate", "100",
-               "--format", "csv", input="".join(f"{k % 3}.5\n" for k in range(300)).encode())
+    proc = run(
+        "analyze",
+        "-",
+        "--ros2-csv",
+        "std_msgs/msg/Float64",
+        "--rate",
+        "100",
+        "--format",
+        "csv",
+        input="".join(f"{k % 3}.5\n" for k in range(300)).encode(),
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     assert proc.stdout.decode().splitlines()[2].startswith("0.01,1.5,")
 

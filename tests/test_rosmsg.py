@@ -1,11 +1,11 @@
-"""Message types and field paths (vibtool.rosmsg)."""
+"""Message types and field paths (vibtool.readers.rosmsg)."""
 
 from __future__ import annotations
 
 import pytest
 
 from vibtool.errors import InputError
-from vibtool.rosmsg import (
+from vibtool.readers.rosmsg import (
     DEFAULT_DISTRO,
     LeafField,
     NameKey,
@@ -48,8 +48,11 @@ def test_leaf_fields_in_declaration_order(store):
         LeafField("header.stamp.sec", "int32", None),
         LeafField("header.stamp.nanosec", "uint32", None),
         LeafField("header.frame_id", "string", None),
-        *(LeafField(f"wrench.{v}.{c}", "float64", None) for v in ("force", "torque")
-          for c in "xyz"),
+        *(
+            LeafField(f"wrench.{v}.{c}", "float64", None)
+            for v in ("force", "torque")
+            for c in "xyz"
+        ),
     ]
     joint = {f.path: f for f in leaf_fields("sensor_msgs/msg/JointState", store)}
     assert joint["name"] == LeafField("name", "string", -1)
@@ -75,13 +78,16 @@ def test_has_header(store):
     assert not has_header("geometry_msgs/msg/Twist", store)
 
 
-@pytest.mark.parametrize(("text", "parts"), [
-    ("wrench.force.x", ("wrench", "force", "x")),
-    ("velocity[2]", ("velocity", 2)),
-    ("velocity[elbow_joint]", ("velocity", NameKey("elbow_joint"))),
-    ("data", ("data",)),
-    ("a.b[0][1]", ("a", "b", 0, 1)),
-])
+@pytest.mark.parametrize(
+    ("text", "parts"),
+    [
+        ("wrench.force.x", ("wrench", "force", "x")),
+        ("velocity[2]", ("velocity", 2)),
+        ("velocity[elbow_joint]", ("velocity", NameKey("elbow_joint"))),
+        ("data", ("data",)),
+        ("a.b[0][1]", ("a", "b", 0, 1)),
+    ],
+)
 def test_parse_and_format_field_paths(text, parts):
     assert parse_field_path(text) == parts
     assert format_field_path(parts) == text
@@ -112,11 +118,16 @@ def test_field_value_by_index_and_name(store):
     t = store.types
     import numpy as np
 
-    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=1, nanosec=2),
-                                      frame_id="")
-    msg = t["sensor_msgs/msg/JointState"](header=header, name=["a", "b"],
-                                          position=np.array([1.0, 2.0]),
-                                          velocity=np.array([3.0, 4.0]), effort=np.zeros(2))
+    header = t["std_msgs/msg/Header"](
+        stamp=t["builtin_interfaces/msg/Time"](sec=1, nanosec=2), frame_id=""
+    )
+    msg = t["sensor_msgs/msg/JointState"](
+        header=header,
+        name=["a", "b"],
+        position=np.array([1.0, 2.0]),
+        velocity=np.array([3.0, 4.0]),
+        effort=np.zeros(2),
+    )
     assert field_value(msg, ("velocity", NameKey("b"))) == 4.0
     assert field_value(msg, ("position", 0)) == 1.0
     assert field_value(msg, ("header", "stamp", "nanosec")) == 2

@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vibtool.config import preset
 from vibtool.errors import ConfigError, DataError
-from vibtool.simulation import (
+from vibtool.observer.config import preset
+from vibtool.simulation.run import (
     TIMELINE_COLUMNS,
     VIBRATION_THRESHOLD,
     Comparison,
@@ -73,8 +73,7 @@ def test_iad_stiff_hold_vibrates_without_and_is_stabilised_with(iad_hold):
 @pytest.mark.parametrize("plant", ["slider", "iad"])
 def test_free_motion_is_the_same_with_and_without_the_controller(plant, slider_free):
     """Fig. 13: no vibration, eta stays 1, and the two runs are the same run."""
-    comp = slider_free if plant == "slider" else compare(request(plant, "free-move",
-                                                                 duration=6.0))
+    comp = slider_free if plant == "slider" else compare(request(plant, "free-move", duration=6.0))
     assert comp.controlled_metrics.min_eta == 1.0
     assert comp.controlled_metrics.onset_s is None
     for name in TIMELINE_COLUMNS:
@@ -170,22 +169,23 @@ def test_simulate_with_check_runs_both_scenarios():
 
 
 def test_an_unstable_simulation_names_the_step_and_state():
-    req = request(duration=2.0, plant_overrides={"force_limit": float("inf"),
-                                                 "actuator_gain": 4e7})
+    req = request(duration=2.0, plant_overrides={"force_limit": float("inf"), "actuator_gain": 4e7})
     with pytest.raises(DataError, match=r"unstable at step \d+ \(t = .* s\): velocity = "):
         simulate(req)
 
 
 @pytest.mark.parametrize(
     ("kw", "needle"),
-    [({"plant": "crane"}, "valid plants: slider, iad, section5"),
-     ({"scenario": "dance"}, "valid scenarios: free-move, stiff-hold"),
-     ({"strategy": "luck"}, "valid strategys: gain, admittance, damping"),
-     ({"plant": "section5", "scenario": "free-move"}, "no person in the loop"),
-     ({"duration": 0.5}, "at least 1 s"),
-     ({"control": False, "check": True}, "drop --no-control"),
-     ({"plant_overrides": {"inertia": -1.0}}, "inertia must be > 0"),
-     ({"arm_overrides": {"stiffness": -1.0}}, "stiffness must be >= 0")],
+    [
+        ({"plant": "crane"}, "valid plants: slider, iad, section5"),
+        ({"scenario": "dance"}, "valid scenarios: free-move, stiff-hold"),
+        ({"strategy": "luck"}, "valid strategys: gain, admittance, damping"),
+        ({"plant": "section5", "scenario": "free-move"}, "no person in the loop"),
+        ({"duration": 0.5}, "at least 1 s"),
+        ({"control": False, "check": True}, "drop --no-control"),
+        ({"plant_overrides": {"inertia": -1.0}}, "inertia must be > 0"),
+        ({"arm_overrides": {"stiffness": -1.0}}, "stiffness must be >= 0"),
+    ],
 )
 def test_bad_requests_are_config_errors(kw, needle):
     with pytest.raises(ConfigError, match=needle):
@@ -214,7 +214,9 @@ def test_plot_has_two_columns_or_one_without_the_controller(slider_hold):
     fig = slider_hold.plot()
     assert len(fig.axes) == 6
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
-    assert titles == ["without vibration controller (η = 1)",
-                      "with vibration controller (gain strategy)"]
+    assert titles == [
+        "without vibration controller (η = 1)",
+        "with vibration controller (gain strategy)",
+    ]
     alone = Comparison("stiff-hold", slider_hold.uncontrolled, None)
     assert len(alone.plot().axes) == 3

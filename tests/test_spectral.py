@@ -12,14 +12,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-import vibtool.spectral as spectral_module
-from vibtool.errors import ConfigError
-from vibtool.spectral import (
+import vibtool.baselines.spectral as spectral_module
+from vibtool.baselines.spectral import (
     SPECTRAL_COLUMNS,
     SpectralConfig,
     StreamingSpectral,
     spectral_observer,
 )
+from vibtool.errors import ConfigError
 
 RATE = 500.0
 
@@ -125,9 +125,17 @@ def test_a_sine_below_the_cutoff_is_not_watched():
     assert r.index.max() < 0.01  # Hann leakage above 4 Hz stays below the threshold
 
 
-@pytest.mark.parametrize("kwargs", [{"window_samples": 3}, {"window_samples": 10.5},
-                                    {"smoothing": 0.0}, {"smoothing": 1.5}, {"cutoff": -1.0},
-                                    {"window": "kaiser"}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"window_samples": 3},
+        {"window_samples": 10.5},
+        {"smoothing": 0.0},
+        {"smoothing": 1.5},
+        {"cutoff": -1.0},
+        {"window": "kaiser"},
+    ],
+)
 def test_bad_settings_are_config_errors(kwargs):
     with pytest.raises(ConfigError):
         SpectralConfig(**kwargs)
@@ -142,32 +150,74 @@ def test_cutoff_above_nyquist_is_refused():
 
 
 def test_analyze_spectral_prints_the_library_timeline():
-    proc = run("analyze", STIFF_CSV, "--observer", "spectral", "--signal", "velocity",
-               "--fft-window", "128", "--cutoff", "5", "--smoothing", "0.2")
+    proc = run(
+        "analyze",
+        STIFF_CSV,
+        "--observer",
+        "spectral",
+        "--signal",
+        "velocity",
+        "--fft-window",
+        "128",
+        "--cutoff",
+        "5",
+        "--smoothing",
+        "0.2",
+    )
     assert proc.returncode == 0, proc.stderr.decode()
     out = pd.read_csv(io.BytesIO(proc.stdout))
     assert tuple(out.columns) == SPECTRAL_COLUMNS
     df = pd.read_csv(STIFF_CSV)
-    ref = spectral_observer(df["time"], df["velocity"],
-                            SpectralConfig(window_samples=128, cutoff=5.0, smoothing=0.2))
+    ref = spectral_observer(
+        df["time"], df["velocity"], SpectralConfig(window_samples=128, cutoff=5.0, smoothing=0.2)
+    )
     assert np.array_equal(out["index"].to_numpy(), ref.index)
     assert np.array_equal(out["frequency"].to_numpy(), ref.frequency, equal_nan=True)
 
 
 def test_analyze_spectral_fail_above_uses_the_index():
-    proc = run("analyze", STIFF_CSV, "--observer", "spectral", "--signal", "velocity",
-               "--fail-above", "0.02", "-o", "-")
+    proc = run(
+        "analyze",
+        STIFF_CSV,
+        "--observer",
+        "spectral",
+        "--signal",
+        "velocity",
+        "--fail-above",
+        "0.02",
+        "-o",
+        "-",
+    )
     assert proc.returncode == 1
-    proc = run("analyze", STIFF_CSV, "--observer", "spectral", "--signal", "velocity",
-               "--fail-above", "10", "-o", "-")
+    proc = run(
+        "analyze",
+        STIFF_CSV,
+        "--observer",
+        "spectral",
+        "--signal",
+        "velocity",
+        "--fail-above",
+        "10",
+        "-o",
+        "-",
+    )
     assert proc.returncode == 0
 
 
-@pytest.mark.parametrize("extra", [["--cutoff", "400"], ["--smoothing", "0"],
-                                   ["--fft-window", "2"], ["--stream"], ["--plot", "x.png"]])
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--cutoff", "400"],
+        ["--smoothing", "0"],
+        ["--fft-window", "2"],
+        ["--stream"],
+        ["--plot", "x.png"],
+    ],
+)
 def test_bad_spectral_options_are_one_error_line(extra, tmp_path):
-    proc = run("analyze", STIFF_CSV, "--observer", "spectral", "--signal", "velocity", *extra,
-               cwd=tmp_path)
+    proc = run(
+        "analyze", STIFF_CSV, "--observer", "spectral", "--signal", "velocity", *extra, cwd=tmp_path
+    )
     assert_clean_error(proc)
 
 

@@ -28,7 +28,7 @@ from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import csv_stream, read_signal
 from vibtool.readers.csv import detect_delimiter, read_dialect
 from vibtool.readers.csv_stream import WARMUP_ROWS, CsvStream
-from vibtool.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest
 
 ROWS = re.compile(r"\brow (\d+)")
 

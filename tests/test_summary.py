@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vibtool.summary import SummaryBuilder
+from vibtool.outputs.summary import SummaryBuilder
 
 
 def spans_by_hand(t, eta):

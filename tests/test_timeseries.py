@@ -1,4 +1,4 @@
-"""Tests of vibtool.timeseries: column choice, time parsing, NaN policy, timing checks."""
+"""Tests of vibtool.series.timeseries: column choice, time parsing, NaN policy, timing checks."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.timeseries import (
+from vibtool.series.timeseries import (
     TIME_COLUMN_NAMES,
     SampleBuilder,
     Signal,
@@ -727,15 +727,21 @@ def _outcome(make):
             got = make()
         except (DataError, InputError) as exc:
             return ("error", type(exc).__name__, str(exc))
-    return ("ok", got.time.tobytes(), got.value.tobytes(), got.name, got.notes,
-            [str(w.message) for w in caught])
+    return (
+        "ok",
+        got.time.tobytes(),
+        got.value.tobytes(),
+        got.name,
+        got.notes,
+        [str(w.message) for w in caught],
+    )
 
 
 @given(
-    steps=st.lists(st.sampled_from([0.0, 0.002, 0.002, 0.002, 0.005, -0.001]), min_size=1,
-                   max_size=40),
-    values=st.lists(st.sampled_from([0.0, -0.0, 1.5, 1.5, -2.25, 1e300]), min_size=41,
-                    max_size=41),
+    steps=st.lists(
+        st.sampled_from([0.0, 0.002, 0.002, 0.002, 0.005, -0.001]), min_size=1, max_size=40
+    ),
+    values=st.lists(st.sampled_from([0.0, -0.0, 1.5, 1.5, -2.25, 1e300]), min_size=41, max_size=41),
     dedupe=st.booleans(),
     resample=st.booleans(),
 )
@@ -743,15 +749,21 @@ def _outcome(make):
 def test_signal_from_numbers_is_signal_from_frame(steps, values, dedupe, resample):
     # Bags hand their samples over as arrays; the result, notes, warnings and errors
     # must be those of the same samples as a two-column table.
-    from vibtool.timeseries import signal_from_numbers
+    from vibtool.series.timeseries import signal_from_numbers
 
     t = np.concatenate(([0.0], np.cumsum(steps)))
     y = np.asarray(values[: t.size])
     request = SignalRequest(dedupe=dedupe, resample=resample)
     name = "/wrench.wrench.force.x"
     frame = pd.DataFrame({"time": t, name: y})
-    by_frame = _outcome(lambda: signal_from_frame(
-        frame, SignalRequest(signal=name, time="time", time_unit="s", dedupe=dedupe,
-                             resample=resample), source="log"))
+    by_frame = _outcome(
+        lambda: signal_from_frame(
+            frame,
+            SignalRequest(
+                signal=name, time="time", time_unit="s", dedupe=dedupe, resample=resample
+            ),
+            source="log",
+        )
+    )
     by_numbers = _outcome(lambda: signal_from_numbers(t, y, request, source="log", name=name))
     assert by_numbers == by_frame

@@ -12,8 +12,8 @@ from bag_helpers import realdata, write_json_mcap
 from cli_helpers import SAMPLE, assert_clean_error, run
 
 from vibtool.errors import InputError, VibtoolWarning
-from vibtool.inventory import format_inventory, inventory
-from vibtool.progress import Progress
+from vibtool.outputs.progress import Progress
+from vibtool.readers.inventory import format_inventory, inventory
 
 J = "sensor_msgs/msg/JointState"
 S = "std_msgs/msg/String"
@@ -51,21 +51,26 @@ EXPECTED = {
         "/array_topic": ("test_msgs/msg/Arrays", 4),
     },
     "rosbag2/mcap/talker": {
-        "/topic": (S, 10), "/rosout": ("rcl_interfaces/msg/Log", 10),
+        "/topic": (S, 10),
+        "/rosout": ("rcl_interfaces/msg/Log", 10),
         "/parameter_events": ("rcl_interfaces/msg/ParameterEvent", 0),
     },
     "rosbag2/sqlite3/talker": {
-        "/topic": (S, 10), "/rosout": ("rcl_interfaces/msg/Log", 10),
+        "/topic": (S, 10),
+        "/rosout": ("rcl_interfaces/msg/Log", 10),
         "/parameter_events": ("rcl_interfaces/msg/ParameterEvent", 0),
     },
     "evo/nav2_turtlebot.mcap": {
-        "/odom": ("nav_msgs/msg/Odometry", 2639), "/tf": (TF2, 5422), "/tf_static": (TF2, 1),
+        "/odom": ("nav_msgs/msg/Odometry", 2639),
+        "/tf": (TF2, 5422),
+        "/tf_static": (TF2, 1),
         "/amcl_pose": ("geometry_msgs/msg/PoseWithCovarianceStamped", 135),
     },
     "evo/tf_example.bag": {"/tf": (TF2, 517), "/tf_static": (TF2, 1)},
     "evo/tf_example": {"/tf": (TF2, 517), "/tf_static": (TF2, 1)},
     "rosbag2parquet/array_msgs": {
-        "/one_shot/joint_state": (J, 1), "/one_shot/imu": ("sensor_msgs/msg/Imu", 1),
+        "/one_shot/joint_state": (J, 1),
+        "/one_shot/imu": ("sensor_msgs/msg/Imu", 1),
     },
     "rosbag2parquet/base_msgs": {
         "/one_shot/twist": ("geometry_msgs/msg/Twist", 1),
@@ -120,8 +125,14 @@ def test_split_bag_counts_every_file():
     assert all(t.type == S and t.fields == () for t in inv.topics)
 
 
-@pytest.mark.parametrize("fixture", ["rosbags-rs/test_bag_mcap", "rosbags-rs/test_bag_sqlite3",
-                                     "rosbags-rs/test_bag_mcap/test_bag_mcap.mcap"])
+@pytest.mark.parametrize(
+    "fixture",
+    [
+        "rosbags-rs/test_bag_mcap",
+        "rosbags-rs/test_bag_sqlite3",
+        "rosbags-rs/test_bag_mcap/test_bag_mcap.mcap",
+    ],
+)
 def test_many_types_two_messages_each(fixture):
     inv = listing(fixture)
     assert len(inv.topics) == 94
@@ -163,9 +174,10 @@ def test_qos_mismatch_is_counted_from_the_storage_with_a_note():
 
 
 def test_decoded_mcap_lists_fields_from_the_first_message(tmp_path):
-    path = write_json_mcap(tmp_path / "j.mcap", [
-        ("/a", 10**18 + k * 10**6, {"x": k, "v": [1.0, 2.0, 3.0], "s": "text"}) for k in range(5)
-    ])
+    path = write_json_mcap(
+        tmp_path / "j.mcap",
+        [("/a", 10**18 + k * 10**6, {"x": k, "v": [1.0, 2.0, 3.0], "s": "text"}) for k in range(5)],
+    )
     (topic,) = inventory(path).topics
     assert topic.timing.count == 5 and topic.timing.rate_hz == pytest.approx(1000)
     assert topic.timing.jitter_s == 0.0
@@ -178,8 +190,12 @@ def test_csv_columns_rows_and_rate():
     assert [c.name for c in inv.columns] == ["time", "data"]
     assert inv.timing.rate_hz == pytest.approx(1000)
     d = inv.to_dict()
-    assert d["rows"] == 2000 and d["columns"][1] == {"name": "data", "dtype": "float64",
-                                                      "numeric": True, "time": False}
+    assert d["rows"] == 2000 and d["columns"][1] == {
+        "name": "data",
+        "dtype": "float64",
+        "numeric": True,
+        "time": False,
+    }
 
 
 def test_parquet_columns():
@@ -233,16 +249,19 @@ def test_truncated_definition_lists_the_distribution_fields():
     assert [f.path for f in rosout.fields] == ["stamp.sec", "stamp.nanosec", "level", "line"]
 
 
-@pytest.mark.parametrize(("storage", "folder"), [
-    ("plotjuggler/rosbag2_test/rosbag2_test_0.db3", "plotjuggler/rosbag2_test"),
-    ("rosbag2/mcap/cdr_test/cdr_test_0.mcap", "rosbag2/mcap/cdr_test"),
-    ("rosbag2/sqlite3/cdr_test/cdr_test_0.db3", "rosbag2/sqlite3/cdr_test"),
-    ("rosbag2/mcap/talker/talker.mcap", "rosbag2/mcap/talker"),
-    ("rosbag2/sqlite3/talker/talker.db3", "rosbag2/sqlite3/talker"),
-    ("evo/tf_example/tf_example.db3", "evo/tf_example"),
-    ("rosbag2parquet/array_msgs/array_msgs_0.mcap", "rosbag2parquet/array_msgs"),
-    ("rosbag2parquet/base_msgs/base_msgs_0.mcap", "rosbag2parquet/base_msgs"),
-])
+@pytest.mark.parametrize(
+    ("storage", "folder"),
+    [
+        ("plotjuggler/rosbag2_test/rosbag2_test_0.db3", "plotjuggler/rosbag2_test"),
+        ("rosbag2/mcap/cdr_test/cdr_test_0.mcap", "rosbag2/mcap/cdr_test"),
+        ("rosbag2/sqlite3/cdr_test/cdr_test_0.db3", "rosbag2/sqlite3/cdr_test"),
+        ("rosbag2/mcap/talker/talker.mcap", "rosbag2/mcap/talker"),
+        ("rosbag2/sqlite3/talker/talker.db3", "rosbag2/sqlite3/talker"),
+        ("evo/tf_example/tf_example.db3", "evo/tf_example"),
+        ("rosbag2parquet/array_msgs/array_msgs_0.mcap", "rosbag2parquet/array_msgs"),
+        ("rosbag2parquet/base_msgs/base_msgs_0.mcap", "rosbag2parquet/base_msgs"),
+    ],
+)
 def test_bare_storage_files_list_what_their_folder_does(storage, folder):
     assert counts(listing(storage)) == EXPECTED[folder]
 
@@ -253,6 +272,7 @@ def test_split_parts_sum_to_the_folder():
 
 
 def test_bag_without_definitions_notes_the_assumed_types():
-    assert any("assumed the ROS humble types" in n
-               for n in listing("plotjuggler/rosbag2_test").notes)
+    assert any(
+        "assumed the ROS humble types" in n for n in listing("plotjuggler/rosbag2_test").notes
+    )
     assert not any("assumed" in n for n in listing("rosbag2/mcap/cdr_test").notes)

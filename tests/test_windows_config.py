@@ -11,8 +11,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool import ConfigError, DataError, ObserverConfig, load_config, preset, window_sizes
-from vibtool.config import FIELD_NAMES, PRESETS, config_from_mapping, config_to_json, config_to_toml
-from vibtool.windows import sample_period
+from vibtool.observer.config import (
+    FIELD_NAMES,
+    PRESETS,
+    config_from_mapping,
+    config_to_json,
+    config_to_toml,
+)
+from vibtool.observer.windows import sample_period
 
 BASE = {"wide_window": 0.25, "narrow_window": 0.03}
 
@@ -98,10 +104,10 @@ def test_config_is_frozen_and_replace_validates():
 
 
 # -- TOML / JSON round trips ------------------------------------------------------------
-positive = st.floats(min_value=0.0, exclude_min=True, allow_infinity=False, allow_nan=False,
-                     allow_subnormal=True)
-non_negative = st.floats(min_value=0.0, allow_infinity=False, allow_nan=False,
-                         allow_subnormal=True)
+positive = st.floats(
+    min_value=0.0, exclude_min=True, allow_infinity=False, allow_nan=False, allow_subnormal=True
+)
+non_negative = st.floats(min_value=0.0, allow_infinity=False, allow_nan=False, allow_subnormal=True)
 finite = st.floats(allow_infinity=False, allow_nan=False, allow_subnormal=True)
 
 
@@ -191,16 +197,18 @@ def test_min_amplitude_in_files(tmp_path):
         path.write_text(text, encoding="utf-8")
         assert load_config(path) == on
     path = tmp_path / "neg.toml"
-    path.write_text("wide_window = 0.25\nnarrow_window = 0.03\nmin_amplitude = -1.0\n",
-                    encoding="utf-8")
+    path.write_text(
+        "wide_window = 0.25\nnarrow_window = 0.03\nmin_amplitude = -1.0\n", encoding="utf-8"
+    )
     with pytest.raises(ConfigError, match="min_amplitude"):
         load_config(path)
 
 
 def test_unknown_key_lists_valid_keys(tmp_path):
     path = tmp_path / "c.toml"
-    path.write_text("wide_window = 0.25\nnarrow_window = 0.03\nrise_limt = 12.5\n",
-                    encoding="utf-8")
+    path.write_text(
+        "wide_window = 0.25\nnarrow_window = 0.03\nrise_limt = 12.5\n", encoding="utf-8"
+    )
     with pytest.raises(ConfigError) as info:
         load_config(path)
     msg = str(info.value)
@@ -223,8 +231,7 @@ def test_load_config_errors(tmp_path):
     with pytest.raises(ConfigError, match="narrow_window"):
         load_config(short)
     invalid = tmp_path / "invalid.toml"
-    invalid.write_text("wide_window = 0.25\nnarrow_window = 0.03\nv_min = 40.0\n",
-                       encoding="utf-8")
+    invalid.write_text("wide_window = 0.25\nnarrow_window = 0.03\nv_min = 40.0\n", encoding="utf-8")
     with pytest.raises(ConfigError, match="v_min"):
         load_config(invalid)
 
@@ -233,16 +240,30 @@ def test_load_config_errors(tmp_path):
 def test_slider_preset_matches_section_7_1():
     # T_w 0.25 s, T_n 0.03 s, L_r 12.5 /s, L_f 0.5 /s, eta_min 0.02, V_min 17, V_max 34, lambda 20
     assert preset("slider") == ObserverConfig(
-        wide_window=0.25, narrow_window=0.03, scale=20.0, rise_limit=12.5, fall_limit=0.5,
-        saturation=None, v_min=17.0, v_max=34.0, eta_min=0.02,
+        wide_window=0.25,
+        narrow_window=0.03,
+        scale=20.0,
+        rise_limit=12.5,
+        fall_limit=0.5,
+        saturation=None,
+        v_min=17.0,
+        v_max=34.0,
+        eta_min=0.02,
     )
 
 
 def test_iad_preset_matches_section_7_2():
     # T_w 1 s, T_n 0.25 s, L_r 12.5 /s, L_f 0.5 /s, eta_min 0.02, V_min 3, V_max 20, lambda 20
     assert preset("iad") == ObserverConfig(
-        wide_window=1.0, narrow_window=0.25, scale=20.0, rise_limit=12.5, fall_limit=0.5,
-        saturation=None, v_min=3.0, v_max=20.0, eta_min=0.02,
+        wide_window=1.0,
+        narrow_window=0.25,
+        scale=20.0,
+        rise_limit=12.5,
+        fall_limit=0.5,
+        saturation=None,
+        v_min=3.0,
+        v_max=20.0,
+        eta_min=0.02,
     )
 
 

@@ -5,32 +5,32 @@ and Gosselin (Mechatronics, 2016) as a library and a command-line tool.
 """
 
 from ._version import __version__ as __version__
-from .config import PRESETS, ObserverConfig, load_config, preset
 from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
+from .observer.config import PRESETS, ObserverConfig, load_config, preset
 
 # numpy (observer, windows) and numba (streaming) load on first use, so that
 # `import vibtool` and `vibtool --help` stay fast
 _LAZY = {
-    "ObserverResult": "observer",
-    "control_ratio": "observer",
-    "observe": "observer",
-    "StreamChunk": "streaming",
-    "StreamingObserver": "streaming",
-    "WindowSizes": "windows",
-    "sample_period": "windows",
-    "window_sizes": "windows",
-    "Signal": "timeseries",
-    "SignalRequest": "timeseries",
+    "ObserverResult": "observer.offline",
+    "control_ratio": "observer.offline",
+    "observe": "observer.offline",
+    "StreamChunk": "observer.streaming",
+    "StreamingObserver": "observer.streaming",
+    "WindowSizes": "observer.windows",
+    "sample_period": "observer.windows",
+    "window_sizes": "observer.windows",
+    "Signal": "series.timeseries",
+    "SignalRequest": "series.timeseries",
     "read_signal": "readers",
-    "tune_bands": "tuning",
-    "tune_from_log": "autotune",
-    "SimulationRequest": "simulation",
-    "simulate": "simulation",
-    "passivity_observer": "passivity",
-    "SpectralConfig": "spectral",
-    "spectral_observer": "spectral",
-    "compare_log": "compare",
-    "compare_scenarios": "compare",
+    "tune_bands": "tuning.table1",
+    "tune_from_log": "tuning.fromlog",
+    "SimulationRequest": "simulation.run",
+    "simulate": "simulation.run",
+    "passivity_observer": "baselines.passivity",
+    "SpectralConfig": "baselines.spectral",
+    "spectral_observer": "baselines.spectral",
+    "compare_log": "baselines.compare",
+    "compare_scenarios": "baselines.compare",
 }
 
 

@@ -1,11 +1,20 @@
-"""The exception and warning types vibtool raises.
+"""The exception and warning types vibtool raises, and how messages name parameters.
 
 Every error vibtool raises on purpose derives from :class:`VibtoolError`; the
 command-line layer turns these (and only these) into one ``Error:`` line and
 exit status 2. Library code never prints.
+
+Messages name the library's own arguments and fields (``dedupe=True``,
+``narrow_window``), as scipy does, never a command-line flag: a message refers
+to a parameter with :func:`arg`, which reads ``name=value`` from Python and is
+spelled as the flag (``--dedupe``) by the command line, in one place
+(:func:`spell`).
 """
 
 from __future__ import annotations
+
+import re
+from collections.abc import Callable
 
 __all__ = [
     "ConfigError",
@@ -13,11 +22,82 @@ __all__ = [
     "InputError",
     "VibtoolError",
     "VibtoolWarning",
+    "arg",
+    "spell",
 ]
+
+# A parameter reference inside a message: RS name [US python-text US cli-text] RS.
+# Control characters no log, path or number contains, so the text around them is
+# never mistaken for one.
+_RS, _US = "\x1e", "\x1f"
+_REFERENCE = re.compile(f"{_RS}([A-Za-z_][A-Za-z0-9_.]*)(?:{_US}([^{_RS}]*){_US}([^{_RS}]*))?{_RS}")
+
+
+def arg(name: str, value: object = None) -> str:
+    """Refer to parameter ``name`` (optionally with ``value``) in a message.
+
+    Parameters
+    ----------
+    name : str
+        The argument or field name, e.g. ``"dedupe"`` or ``"narrow_window"``.
+    value : object, optional
+        A value to suggest; ``True`` for a flag.
+
+    Returns
+    -------
+    str
+        Text that reads ``name=value`` (``repr`` of the value) in ``str(error)``
+        and ``--name value`` (``--name`` alone for ``True``) on the command line.
+
+    Examples
+    --------
+    >>> str(InputError(f"repeated samples; pass {arg('dedupe', True)} to drop them"))
+    'repeated samples; pass dedupe=True to drop them'
+    >>> spell(f"choose one with {arg('signal', 'NAME')}", lambda n: "--" + n)
+    'choose one with --signal NAME'
+    """
+    if value is None:
+        return f"{_RS}{name}{_RS}"
+    cli = "" if value is True else str(value)
+    return f"{_RS}{name}{_US}{value!r}{_US}{cli}{_RS}"
+
+
+def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
+    """Render the parameter references of ``message``.
+
+    Parameters
+    ----------
+    message : str
+        Text that may hold references made by :func:`arg`.
+    flag : callable, optional
+        Maps a parameter name to the command-line flag that sets it. Without
+        it, references read as Python (``name`` or ``name=value``).
+
+    Returns
+    -------
+    str
+        The message as a person reads it.
+    """
+
+    def one(match: re.Match[str]) -> str:
+        name, python, cli = match.groups()
+        if flag is None:
+            return name if python is None else f"{name}={python}"
+        spelled = flag(name)
+        return spelled if python is None or cli == "" else f"{spelled} {cli}"
+
+    return _REFERENCE.sub(one, message)
 
 
 class VibtoolError(Exception):
     """Base class of every error vibtool raises on purpose."""
+
+    def __str__(self) -> str:
+        return spell(super().__str__())
+
+    def spelled(self, flag: Callable[[str], str]) -> str:
+        """The message with parameters named by ``flag`` (see :func:`spell`)."""
+        return spell(super().__str__(), flag)
 
 
 class ConfigError(VibtoolError, ValueError):
@@ -34,3 +114,10 @@ class DataError(VibtoolError, ValueError):
 
 class VibtoolWarning(UserWarning):
     """Something the user should know that does not stop the run (e.g. jitter)."""
+
+    def __str__(self) -> str:
+        return spell(super().__str__())
+
+    def spelled(self, flag: Callable[[str], str]) -> str:
+        """The message with parameters named by ``flag`` (see :func:`spell`)."""
+        return spell(super().__str__(), flag)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
-from ..timeseries import Signal, SignalRequest
+from ..series.timeseries import Signal, SignalRequest
 from .base import STDIN_NAME, Reader, TableReader
 from .csv import CsvReader
 from .mcap import McapReader

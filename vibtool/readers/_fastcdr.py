@@ -79,9 +79,19 @@ _CDR_LE = b"\x00\x01"
 
 # rosbags' Python types for the ROS primitives (see rosbags.serde.primitives)
 _DTYPES = {
-    "bool": "u1", "byte": "i1", "char": "u1", "int8": "i1", "uint8": "u1",
-    "int16": "<i2", "uint16": "<u2", "int32": "<i4", "uint32": "<u4",
-    "int64": "<i8", "uint64": "<u8", "float32": "<f4", "float64": "<f8",
+    "bool": "u1",
+    "byte": "i1",
+    "char": "u1",
+    "int8": "i1",
+    "uint8": "u1",
+    "int16": "<i2",
+    "uint16": "<u2",
+    "int32": "<i4",
+    "uint32": "<u4",
+    "int64": "<i8",
+    "uint64": "<u8",
+    "float32": "<f4",
+    "float64": "<f8",
 }
 _HEADER = "std_msgs/msg/Header"
 _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
@@ -154,8 +164,19 @@ def fast_field(
         if raw is None:
             return None
         return _extract(raw, msgtype, tuple(path), typestore)
-    except (_NoFastPath, SerdeError, OSError, EOFError, ValueError, KeyError, IndexError,
-            TypeError, struct.error, sqlite3.Error, *_mcap_errors()) as exc:
+    except (
+        _NoFastPath,
+        SerdeError,
+        OSError,
+        EOFError,
+        ValueError,
+        KeyError,
+        IndexError,
+        TypeError,
+        struct.error,
+        sqlite3.Error,
+        *_mcap_errors(),
+    ) as exc:
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return None
 
@@ -285,8 +306,9 @@ class _Walker:
             raise _NoFastPath("the layout runs past the end of the message")
 
 
-def _layout(typestore: Any, msgtype: str, first: bytes,
-            wanted: set[tuple[str | int, ...]]) -> _Layout:
+def _layout(
+    typestore: Any, msgtype: str, first: bytes, wanted: set[tuple[str | int, ...]]
+) -> _Layout:
     walker = _Walker(typestore, memoryview(first)[4:], wanted)
     walker.struct(msgtype, ())
     return _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
@@ -304,8 +326,9 @@ def _normalise(path: tuple[str | int, ...]) -> tuple[str | int, ...]:
 
 def _column(raw: _Raw, n: int, offset: int, dtype: str) -> np.ndarray:
     """The ``dtype`` at byte ``offset`` of each message, as a strided view of the raw bytes."""
-    return np.ndarray((n,), dtype=np.dtype(dtype), buffer=raw.data, offset=offset,
-                      strides=(raw.length,))
+    return np.ndarray(
+        (n,), dtype=np.dtype(dtype), buffer=raw.data, offset=offset, strides=(raw.length,)
+    )
 
 
 def _values(raw: _Raw, n: int, offset: int, typ: str) -> np.ndarray:
@@ -356,12 +379,14 @@ def _sample(n: int) -> np.ndarray:
     return np.concatenate(([0, n - 1], np.sort(middle)))
 
 
-def _verify(raw: _Raw, result: FastField, msgtype: str, target: tuple[str | int, ...],
-            typestore: Any) -> None:
+def _verify(
+    raw: _Raw, result: FastField, msgtype: str, target: tuple[str | int, ...], typestore: Any
+) -> None:
     """Deserialise a sample of messages with rosbags; any difference means no fast path."""
     for i in _sample(len(raw.log_ns)).tolist():
-        message = typestore.deserialize_cdr(raw.data[i * raw.length:(i + 1) * raw.length],
-                                            msgtype)
+        message = typestore.deserialize_cdr(
+            raw.data[i * raw.length : (i + 1) * raw.length], msgtype
+        )
         if not _same(_follow(message, target), result.values[i]):
             raise _NoFastPath(f"message {i} disagrees with full deserialisation")
         if result.header_ns is not None:
@@ -417,7 +442,9 @@ def _read_sqlite(storage: Path, topic: str, msgtype: str) -> _Raw | None:
         # ORDER BY timestamp, id without the index lookups
         cursor = db.execute(
             f"SELECT timestamp, data FROM messages WHERE topic_id IN "
-            f"({','.join('?' * len(ids))}) ORDER BY id", ids)
+            f"({','.join('?' * len(ids))}) ORDER BY id",
+            ids,
+        )
         with _gc_paused():
             return _gather_rows(cursor)
 
@@ -518,8 +545,11 @@ def _mcap_chunked(f: io.BufferedReader, summary: Any, channels: set[int]) -> _Ra
     for chunk_index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
         if not chunk_index.message_index_offsets:
             return None  # no message index: which messages the chunk holds is unknown
-        offsets = [_message_index(f, chunk_index.message_index_offsets[c], c)
-                   for c in channels if c in chunk_index.message_index_offsets]
+        offsets = [
+            _message_index(f, chunk_index.message_index_offsets[c], c)
+            for c in channels
+            if c in chunk_index.message_index_offsets
+        ]
         if not offsets:
             continue
         chunk = _chunk_bytes(f, chunk_index)
@@ -567,18 +597,25 @@ def _rows(buf: np.ndarray, offsets: np.ndarray, start: int, width: int) -> np.nd
     steps = np.diff(offsets)
     if len(steps) and (steps == steps[0]).all():
         # messages evenly spaced (the usual case: one topic, one length): a strided view
-        return np.ndarray((len(offsets), width), dtype=np.uint8, buffer=buf,
-                          offset=int(offsets[0]) + start, strides=(int(steps[0]), 1))
+        return np.ndarray(
+            (len(offsets), width),
+            dtype=np.uint8,
+            buffer=buf,
+            offset=int(offsets[0]) + start,
+            strides=(int(steps[0]), 1),
+        )
     return buf[(offsets + start)[:, None] + np.arange(width)]
 
 
 def _field(rows: np.ndarray, start: int, dtype: str) -> np.ndarray:
-    return np.ascontiguousarray(rows[:, start:start + np.dtype(dtype).itemsize]).view(
-        dtype).ravel()
+    return (
+        np.ascontiguousarray(rows[:, start : start + np.dtype(dtype).itemsize]).view(dtype).ravel()
+    )
 
 
-def _chunk_messages(chunk: bytes, offsets: np.ndarray, channels: set[int],
-                    length: int | None) -> tuple[np.ndarray, bytes, int] | None:
+def _chunk_messages(
+    chunk: bytes, offsets: np.ndarray, channels: set[int], length: int | None
+) -> tuple[np.ndarray, bytes, int] | None:
     """Log times and payloads of the Message records at ``offsets`` (sorted) in ``chunk``."""
     buf = np.frombuffer(chunk, dtype=np.uint8)
     if offsets[0] < 0 or offsets[-1] + _MESSAGE_HEAD > len(buf):
@@ -588,10 +625,13 @@ def _chunk_messages(chunk: bytes, offsets: np.ndarray, channels: set[int],
     size = int(record_len[0]) - (_MESSAGE_HEAD - 9)
     if size < 4 or (length is not None and size != length):
         return None
-    if ((head[:, 0] != _MESSAGE_OPCODE).any() or (record_len != record_len[0]).any()
-            or not np.isin(_field(head, 9, "<u2"), list(channels)).all()
-            or offsets[-1] + _MESSAGE_HEAD + size > len(buf)
-            or (np.diff(offsets) < _MESSAGE_HEAD + size).any()):  # listed twice, or overlapping
+    if (
+        (head[:, 0] != _MESSAGE_OPCODE).any()
+        or (record_len != record_len[0]).any()
+        or not np.isin(_field(head, 9, "<u2"), list(channels)).all()
+        or offsets[-1] + _MESSAGE_HEAD + size > len(buf)
+        or (np.diff(offsets) < _MESSAGE_HEAD + size).any()
+    ):  # listed twice, or overlapping
         return None
     log_ns = _field(head, 15, "<u8").astype(np.int64)
     return log_ns, _rows(buf, offsets, _MESSAGE_HEAD, size).tobytes(), size

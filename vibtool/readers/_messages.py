@@ -27,8 +27,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import DataError, InputError, VibtoolError, VibtoolWarning
-from ..progress import Progress
-from ..rosmsg import (
+from ..outputs.progress import Progress
+from ..series.timeseries import Signal, SignalRequest, signal_from_frame, signal_from_numbers
+from .rosmsg import (
     DEFAULT_DISTRO,
     FieldPath,
     NameKey,
@@ -40,7 +41,6 @@ from ..rosmsg import (
     resolve_path,
     typestore_for,
 )
-from ..timeseries import Signal, SignalRequest, signal_from_frame, signal_from_numbers
 
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
@@ -313,10 +313,15 @@ def build_signal(
 
 # What rosbags' messages about damaged files mean, in the user's words.
 _DAMAGE_HINTS = (
-    ("end magic is invalid", "the file ends early (no MCAP footer): it is truncated, or was "
-     "still being written"),
-    ("index looks damaged", "the bag index is damaged or missing: the file is truncated, or was "
-     "still being recorded (`rosbag reindex` can repair a ROS 1 bag)"),
+    (
+        "end magic is invalid",
+        "the file ends early (no MCAP footer): it is truncated, or was still being written",
+    ),
+    (
+        "index looks damaged",
+        "the bag index is damaged or missing: the file is truncated, or was "
+        "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
+    ),
     ("malformed", "the SQLite database is damaged or truncated"),
     ("not a database", "the file is not an SQLite database (damaged, or another format)"),
     ("magic", "the file does not start like this format: it is damaged or another format"),
@@ -372,8 +377,13 @@ class Decoder:
     """
 
     def __init__(
-        self, reader: AnyReader, msgtype: str, ros_distro: str | None, source: str,
-        *, distro_first: bool = False,
+        self,
+        reader: AnyReader,
+        msgtype: str,
+        ros_distro: str | None,
+        source: str,
+        *,
+        distro_first: bool = False,
     ) -> None:
         self.reader, self.msgtype, self.source = reader, msgtype, source
         self.ros_distro = ros_distro
@@ -615,8 +625,14 @@ def read_rosbags_signal(
         notes += more
     warn_partial(len(samples), declared[topic], topic, source)
     return build_signal(
-        samples, request, source=source, name=request.signal or topic, topic=topic,
-        msgtype=msgtype, has_stamp=stamps, notes=notes,
+        samples,
+        request,
+        source=source,
+        name=request.signal or topic,
+        topic=topic,
+        msgtype=msgtype,
+        has_stamp=stamps,
+        notes=notes,
     )
 
 
@@ -635,21 +651,40 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> str | None:
 
 
 def _slow(
-    reader: AnyReader, topic: str, msgtype: str, path: FieldPath, stamps: bool,
-    request: SignalRequest, source: str, distro: bool,
+    reader: AnyReader,
+    topic: str,
+    msgtype: str,
+    path: FieldPath,
+    stamps: bool,
+    request: SignalRequest,
+    source: str,
+    distro: bool,
 ) -> Samples:
     connections = [c for c in reader.connections if c.topic == topic]
     decode = Decoder(reader, msgtype, request.ros_distro, source, distro_first=distro)
     total = sum(c.msgcount for c in connections)
     return _read_topic(
-        reader, connections, path, decode, stamps=stamps, label=f"reading {topic}",
-        total=total, source=source,
+        reader,
+        connections,
+        path,
+        decode,
+        stamps=stamps,
+        label=f"reading {topic}",
+        total=total,
+        source=source,
     )
 
 
 def _from_storage(
-    storage: list[Path], topic: str, path: FieldPath, stamps: bool,
-    request: SignalRequest, source: str, declared: dict[str, int], distro: bool, got: int,
+    storage: list[Path],
+    topic: str,
+    path: FieldPath,
+    stamps: bool,
+    request: SignalRequest,
+    source: str,
+    declared: dict[str, int],
+    distro: bool,
+    got: int,
 ) -> tuple[Samples, list[str]]:
     """Read the topic from the storage files directly, ignoring metadata.yaml.
 

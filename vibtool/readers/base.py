@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, Protocol, runtime_checkable
 
 from ..errors import InputError
-from ..timeseries import Signal, SignalRequest, signal_from_frame
+from ..series.timeseries import Signal, SignalRequest, signal_from_frame
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -25,7 +25,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
-from ..timeseries import Signal, SignalRequest, header_columns, is_time_name, signal_from_frame
+from ..series.timeseries import (
+    Signal,
+    SignalRequest,
+    header_columns,
+    is_time_name,
+    signal_from_frame,
+)
 from .base import TableReader, read_bytes, source_name
 
 if TYPE_CHECKING:

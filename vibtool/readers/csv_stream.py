@@ -37,7 +37,7 @@ from typing import BinaryIO
 import numpy as np
 
 from ..errors import DataError, InputError
-from ..timeseries import SampleBuilder, SignalRequest, header_columns, unit_from_name
+from ..series.timeseries import SampleBuilder, SignalRequest, header_columns, unit_from_name
 from .csv import (
     SNIFF_LINES,
     Dialect,

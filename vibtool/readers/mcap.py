@@ -19,11 +19,11 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 
 from ..errors import InputError, VibtoolError
-from ..progress import Progress
-from ..rosmsg import FieldPath, format_field_path, parse_field_path
-from ..timeseries import Signal, SignalRequest
+from ..outputs.progress import Progress
+from ..series.timeseries import Signal, SignalRequest
 from . import _messages as msgs
 from .base import source_name
+from .rosmsg import FieldPath, format_field_path, parse_field_path
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -100,8 +100,8 @@ def mcap_info(path: Path) -> McapInfo:
     topics, encodings = {}, {}
     for channel in summary.channels.values():
         schema = summary.schemas.get(channel.schema_id)
-        topics[channel.topic] = schema.name if schema is not None and schema.name else (
-            channel.message_encoding
+        topics[channel.topic] = (
+            schema.name if schema is not None and schema.name else (channel.message_encoding)
         )
         encodings[channel.topic] = channel.message_encoding
     counts = None
@@ -163,7 +163,9 @@ def decoder_factories() -> list[Any]:
     return [Ros2Decoders(), Ros1Decoders(), ProtobufDecoders(), _JsonDecoderFactory()]
 
 
-def open_decoded(handle: BinaryIO, topics: list[str] | None = None) -> Iterator[tuple[str, int, Any]]:
+def open_decoded(
+    handle: BinaryIO, topics: list[str] | None = None
+) -> Iterator[tuple[str, int, Any]]:
     """``(topic, log_ns, decoded message)`` for each message, in log-time order."""
     from mcap.reader import make_reader
 
@@ -281,9 +283,7 @@ class McapReader:
             raise InputError("MCAP cannot be read from standard input; pass the file name")
         info = mcap_info(source)
         if info.all_cdr:
-            return msgs.read_rosbags_signal(
-                [source], request, source=str(source), storage=[source]
-            )
+            return msgs.read_rosbags_signal([source], request, source=str(source), storage=[source])
         return _read_decoded(source, info, request)
 
 
@@ -303,8 +303,13 @@ def _read_decoded(path: Path, info: McapInfo, request: SignalRequest) -> Signal:
     if total is not None:
         msgs.warn_partial(len(samples), total, topic, source)
     return msgs.build_signal(
-        samples, request, source=source, name=request.signal or topic, topic=topic,
-        msgtype=msgtype, has_stamp=has_stamp,
+        samples,
+        request,
+        source=source,
+        name=request.signal or topic,
+        topic=topic,
+        msgtype=msgtype,
+        has_stamp=has_stamp,
     )
 
 
@@ -341,8 +346,11 @@ def _collect(
                 if field is None:
                     field = _first_path(message, text, topic, msgtype)
                     stamps = stamps and msgs.header_stamp_ns(message) is not None
-                samples.add(log_ns, _value(message, field, done, str(path)),
-                            (msgs.header_stamp_ns(message) or 0) if stamps else 0)
+                samples.add(
+                    log_ns,
+                    _value(message, field, done, str(path)),
+                    (msgs.header_stamp_ns(message) or 0) if stamps else 0,
+                )
                 progress.update()
         except VibtoolError:
             raise

@@ -47,7 +47,10 @@ from typing import TYPE_CHECKING, BinaryIO
 import numpy as np
 
 from ..errors import DataError, InputError
-from ..rosmsg import (
+from ..series.timeseries import SampleBuilder, Signal, SignalRequest, signal_from_frame
+from .csv import decode
+from .csv_stream import LineInput
+from .rosmsg import (
     NUMERIC_TYPES,
     LeafField,
     NameKey,
@@ -59,9 +62,6 @@ from ..rosmsg import (
     resolve_path,
     typestore_for,
 )
-from ..timeseries import SampleBuilder, Signal, SignalRequest, signal_from_frame
-from .csv import decode
-from .csv_stream import LineInput
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -116,7 +116,7 @@ def _tree(leaves: list[LeafField], typestore: Typestore, prefix: str = "") -> _M
     k = 0
     while k < len(leaves):
         leaf = leaves[k]
-        rest = leaf.path[len(prefix):]
+        rest = leaf.path[len(prefix) :]
         if "." in rest:
             head = prefix + rest.split(".", 1)[0] + "."
             end = k
@@ -233,11 +233,13 @@ class _Solver:
             else:
                 nxt, now = pos, False
             for rest in self.message(msg, nxt, now, seen + piece.lengths, k + 1):
-                yield _Split(rest.end, rest.started, piece.slots + rest.slots,
-                             piece.lengths + rest.lengths)
+                yield _Split(
+                    rest.end, rest.started, piece.slots + rest.slots, piece.lengths + rest.lengths
+                )
 
-    def field(self, field: _Field | _Message | _Messages, pos: int, seen: tuple
-              ) -> Iterator[_Split]:
+    def field(
+        self, field: _Field | _Message | _Messages, pos: int, seen: tuple
+    ) -> Iterator[_Split]:
         """Ways of reading one field from ``pos``; ``started`` false: it wrote nothing."""
         if isinstance(field, _Message):
             yield from self.message(field, pos, False, seen)
@@ -268,8 +270,9 @@ class _Solver:
 
     def _array(self, field: _Field, pos: int, seen: tuple) -> Iterator[_Split]:
         fit = 0  # tokens from pos that can be elements, one after the other
-        while pos + fit < len(self.kinds) and _fits(self.kinds[pos + fit], field.type,
-                                                    first=fit == 0):
+        while pos + fit < len(self.kinds) and _fits(
+            self.kinds[pos + fit], field.type, first=fit == 0
+        ):
             fit += 1
         for n in self._lengths(field.path, field.count, seen, fit):
             length = ((_parent(field.path), n),) if field.count < 0 else ()
@@ -350,8 +353,11 @@ def layout(msg: _Message, kinds: str, *, msgtype: str, source: str, row: int) ->
         return Layout(dict(found[0].slots))
     count = len(kinds) if kinds else 0
     one = count == 1
-    what = (f"{'does' if one else 'do'} not fit {msgtype}" if not found
-            else f"{'fits' if one else 'fit'} {msgtype} in more than one way")
+    what = (
+        f"{'does' if one else 'do'} not fit {msgtype}"
+        if not found
+        else f"{'fits' if one else 'fit'} {msgtype} in more than one way"
+    )
     raise InputError(
         f"{source}: row {row} has {count} comma-separated {'field' if one else 'fields'}, "
         f"which {what} (its fields: "
@@ -444,8 +450,9 @@ class Ros2CsvParser:
         self.time_name = None if request.rate is not None else TIME_NAME
         self._path = self._signal_path(request, typestore)
         self.signal_name = format_field_path(self._path)
-        self.request = replace(request, signal=self.signal_name, time=self.time_name,
-                               time_unit="s", ros2_csv=None)
+        self.request = replace(
+            request, signal=self.signal_name, time=self.time_name, time_unit="s", ros2_csv=None
+        )
         self.rows = 0
         self._origin: int | None = None
         self._layouts: dict[str, Layout] = {}
@@ -453,14 +460,19 @@ class Ros2CsvParser:
     def _check_time(self, request: SignalRequest, header: bool) -> None:
         kind = f"ros2 topic echo --csv of {self.msgtype}"
         if request.time is not None:
-            raise InputError(f"--time does not apply to {kind}: times are its header stamps "
-                             f"(or pass --rate HZ)")
+            raise InputError(
+                f"--time does not apply to {kind}: times are its header stamps (or pass --rate HZ)"
+            )
         if request.time_source == "log":
-            raise InputError(f"{kind} has no log times, only header stamps; pass "
-                             f"--time-source header (or auto), or --rate HZ")
+            raise InputError(
+                f"{kind} has no log times, only header stamps; pass "
+                f"--time-source header (or auto), or --rate HZ"
+            )
         if not header and request.rate is None:
-            raise InputError(f"{self.msgtype} has no header stamp, so {kind} has no times; "
-                             f"pass --rate HZ (the rate it was published at)")
+            raise InputError(
+                f"{self.msgtype} has no header stamp, so {kind} has no times; "
+                f"pass --rate HZ (the rate it was published at)"
+            )
 
     def _signal_path(self, request: SignalRequest, typestore: Typestore) -> tuple:
         topic = f"{self.source} as --ros2-csv"
@@ -468,8 +480,7 @@ class Ros2CsvParser:
             path = parse_field_path(request.signal)
             resolve_path(self.msgtype, path, typestore, topic=topic)
             return path
-        numbers = [p for p in numeric_paths(self.msgtype, typestore)
-                   if not p.startswith("header.")]
+        numbers = [p for p in numeric_paths(self.msgtype, typestore) if not p.startswith("header.")]
         if len(numbers) == 1 and not numbers[0].endswith("]"):
             return parse_field_path(numbers[0])
         raise InputError(
@@ -483,8 +494,10 @@ class Ros2CsvParser:
         """The note giving the absolute time of the first message (once one was read)."""
         if self._origin is None or self.time_name is None:
             return []
-        return [f"times are header.stamp in seconds since the first message, stamped "
-                f"{_iso(self._origin)} ({self._origin} ns since the epoch)"]
+        return [
+            f"times are header.stamp in seconds since the first message, stamped "
+            f"{_iso(self._origin)} ({self._origin} ns since the epoch)"
+        ]
 
     def parse(self, text: str) -> tuple[dict[str, np.ndarray], InputError | DataError | None]:
         """Columns for the complete lines of ``text``, and the error of the first bad one.
@@ -517,8 +530,9 @@ class Ros2CsvParser:
         kinds = "".join(_kind(t) for t in tokens)
         found = self._layouts.get(kinds)
         if found is None:
-            found = layout(self._tree, kinds, msgtype=self.msgtype, source=self.source,
-                           row=self.rows)
+            found = layout(
+                self._tree, kinds, msgtype=self.msgtype, source=self.source, row=self.rows
+            )
             if len(self._layouts) < _CACHE_SIZE:
                 self._layouts[kinds] = found
         return self._time(tokens, found), self._value(tokens, found)

@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
-from ..timeseries import Signal, SignalRequest
+from ..series.timeseries import Signal, SignalRequest
 from . import _messages as msgs
 from .base import source_name
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
-from ..timeseries import Signal, SignalRequest
+from ..series.timeseries import Signal, SignalRequest
 from . import _messages as msgs
 from .base import source_name
 
@@ -45,9 +45,7 @@ def read_rosbag2(path: Path, request: SignalRequest) -> Signal:
     """
     if path.is_dir() and not is_bag_folder(path):
         raise InputError(f"{path} is a folder without metadata.yaml, so it is not a ROS 2 bag")
-    return msgs.read_rosbags_signal(
-        [path], request, source=str(path), storage=storage_files(path)
-    )
+    return msgs.read_rosbags_signal([path], request, source=str(path), storage=storage_files(path))
 
 
 class Rosbag2Reader:

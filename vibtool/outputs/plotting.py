@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import InputError
-from .fileio import atomic_output
+from ..errors import InputError
+from .files import atomic_output
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .observer import ObserverResult
+    from ..observer.offline import ObserverResult
 
 __all__ = ["MAX_MARKERS", "envelope_indices", "plot_result"]
 
@@ -160,7 +160,7 @@ def plot_format(path: str | Path) -> str:
     InputError
         For any other suffix.
     """
-    from .fileio import format_by_suffix
+    from .files import format_by_suffix
 
     return format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
 

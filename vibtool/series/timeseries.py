@@ -37,9 +37,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import DataError, InputError, VibtoolWarning
-from .observer import check_samples
-from .windows import sample_period
+from ..errors import DataError, InputError, VibtoolWarning
+from ..observer.offline import check_samples
+from ..observer.windows import sample_period
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -808,8 +808,11 @@ def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _with_before(s: _Samples, before: _Last | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if before is None or not s.t.size:
         return s.t, s.y, s.rows
-    return (np.concatenate(([before.t], s.t)), np.concatenate(([before.y], s.y)),
-            np.concatenate(([before.row], s.rows)))
+    return (
+        np.concatenate(([before.t], s.t)),
+        np.concatenate(([before.y], s.y)),
+        np.concatenate(([before.row], s.rows)),
+    )
 
 
 def _repeats(s: _Samples, before: _Last | None) -> np.ndarray:
@@ -932,8 +935,11 @@ def _timing(s: _Samples, request: SignalRequest, source: str) -> list[str]:
         gaps = _gaps(s, ts)
         if gaps is not None:
             fix = "pass --resample to fill the gaps by interpolating onto a uniform grid"
-        warnings.warn(jitter_message(source, _place(s, after), step, ts, fix, gaps=gaps),
-                      VibtoolWarning, stacklevel=3)
+        warnings.warn(
+            jitter_message(source, _place(s, after), step, ts, fix, gaps=gaps),
+            VibtoolWarning,
+            stacklevel=3,
+        )
     return []
 
 
@@ -1271,8 +1277,9 @@ def signal_from_numbers(
     request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
     builder = SampleBuilder(request, source=source)
     builder.start_numbers(["time", name], time_s)
-    s = builder.add_numbers(np.asarray(time_s, dtype=np.float64),
-                            np.asarray(values, dtype=np.float64))
+    s = builder.add_numbers(
+        np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
+    )
     return _finish(builder, s, request, source)
 
 

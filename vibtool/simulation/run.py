@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .config import ObserverConfig
-from .errors import ConfigError, DataError, InputError
+from ..errors import ConfigError, DataError, InputError
+from ..observer.config import ObserverConfig
 from .plants import (
     CONTROLLER_1,
     CONTROLLER_2,
@@ -85,8 +85,17 @@ PLANT_NAMES = (*PLANTS, "section5")
 CLOSED_LOOP = ("free-move", "stiff-hold", "stiff-move")
 #: Timeline columns: s, N, N, m/s, m/s, m/s, m, N, index units, index units, -.
 TIMELINE_COLUMNS = (
-    "time", "force", "measured_force", "desired_velocity", "velocity", "measured_velocity",
-    "position", "actuator_force", "index_raw", "index", "eta",
+    "time",
+    "force",
+    "measured_force",
+    "desired_velocity",
+    "velocity",
+    "measured_velocity",
+    "position",
+    "actuator_force",
+    "index_raw",
+    "index",
+    "eta",
 )
 DEFAULT_DURATION = {"free-move": 10.0, "stiff-hold": 10.0, "stiff-move": 6.0, "profile": 40.0}
 
@@ -233,7 +242,7 @@ def _run_axis(
     ``held_eta`` None applies the observer's ``eta``; a number is applied instead
     (the observer still runs, so ``index`` shows what it saw).
     """
-    from .streaming import StreamingObserver
+    from ..observer.streaming import StreamingObserver
 
     dt = plant.time_step
     time = np.arange(steps) * dt
@@ -247,8 +256,12 @@ def _run_axis(
     state = initial_loop_state(plant)
     rows: list[tuple[float, ...]] = []
     append = rows.append
-    for k, t, xr, vr, mus, fn, vn in zip(range(steps), time.tolist(), *map(np.ndarray.tolist, (
-            targets[0], targets[1], tremor, f_noise, v_noise)), strict=True):
+    for k, t, xr, vr, mus, fn, vn in zip(
+        range(steps),
+        time.tolist(),
+        *map(np.ndarray.tolist, (targets[0], targets[1], tremor, f_noise, v_noise)),
+        strict=True,
+    ):
         f = handle_force(arm, state.axis, xr, vr, mus)
         measured = sense(state, f, fn, vn)
         raw, index, eta = obs.update(t, measured[1])
@@ -256,12 +269,32 @@ def _run_axis(
             eta = held_eta
         new, applied = loop_step(plant, arm, state, f, measured, gains_of(eta), (xr, vr), mus)
         axis = state.axis
-        append((t, f, measured[0], new.desired_velocity, axis.velocity, measured[1],
-                axis.position, applied, raw, index, eta))
+        append(
+            (
+                t,
+                f,
+                measured[0],
+                new.desired_velocity,
+                axis.velocity,
+                measured[1],
+                axis.position,
+                applied,
+                raw,
+                index,
+                eta,
+            )
+        )
         if not abs(new.axis.velocity) < VELOCITY_BOUND:
-            raise _unstable(k, dt, {"velocity": new.axis.velocity, "position": new.axis.position,
-                                    "desired_velocity": new.desired_velocity,
-                                    "actuator_force": applied})
+            raise _unstable(
+                k,
+                dt,
+                {
+                    "velocity": new.axis.velocity,
+                    "position": new.axis.position,
+                    "desired_velocity": new.desired_velocity,
+                    "actuator_force": applied,
+                },
+            )
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
 
@@ -289,7 +322,7 @@ def _run_section5(
     steps: int,
 ) -> dict[str, np.ndarray]:
     """Fig. 7 driven by the force profile of Fig. 8 (noise-free, as the paper's section 5)."""
-    from .streaming import StreamingObserver
+    from ..observer.streaming import StreamingObserver
 
     dt = plant.time_step
     time = np.arange(steps) * dt
@@ -307,20 +340,35 @@ def _run_section5(
         # force on the robot over the step: inertia times acceleration plus its damping
         robot = plant.robot_inertia * (new.velocity - state.velocity) / dt
         robot += plant.robot_damping * new.velocity
-        rows.append((t, f, f, new.desired_velocity, state.velocity, state.velocity, x, robot,
-                     raw, index, eta))
+        rows.append(
+            (
+                t,
+                f,
+                f,
+                new.desired_velocity,
+                state.velocity,
+                state.velocity,
+                x,
+                robot,
+                raw,
+                index,
+                eta,
+            )
+        )
         x += dt * new.velocity
         if not abs(new.velocity) < VELOCITY_BOUND:
-            raise _unstable(k, dt, {"velocity": new.velocity,
-                                    "desired_velocity": new.desired_velocity})
+            raise _unstable(
+                k, dt, {"velocity": new.velocity, "desired_velocity": new.desired_velocity}
+            )
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
 
 
 def _steps(duration: float) -> int:
     if not (math.isfinite(duration) and duration >= 1.0):
-        raise ConfigError(f"duration must be at least 1 s (the metrics use the last second), "
-                          f"was {duration!r} s")
+        raise ConfigError(
+            f"duration must be at least 1 s (the metrics use the last second), was {duration!r} s"
+        )
     return int(round(duration / TIME_STEP)) + 1
 
 
@@ -415,11 +463,11 @@ def high_pass(velocity: np.ndarray, dt: float, cutoff: float = HUMAN_BAND_HZ) ->
     pad = min(n - 1, 27)
     if n < 2:
         return np.zeros_like(v)
-    ext = np.concatenate((2.0 * v[0] - v[pad:0:-1], v, 2.0 * v[-1] - v[-2:-pad - 2:-1]))
+    ext = np.concatenate((2.0 * v[0] - v[pad:0:-1], v, 2.0 * v[-1] - v[-2 : -pad - 2 : -1]))
     sections = _highpass_sections(cutoff, dt)
     forward = np.array(_biquads((ext - ext[0]).tolist(), sections))[::-1]
     backward = np.array(_biquads((forward - forward[0]).tolist(), sections))[::-1]
-    return backward[pad:pad + n]
+    return backward[pad : pad + n]
 
 
 def _vibration_times(hp: np.ndarray, dt: float) -> tuple[float | None, float | None]:
@@ -443,7 +491,7 @@ def run_metrics(run: SimulationRun) -> RunMetrics:
     dt = TIME_STEP
     v, vd, f, eta = run["velocity"], run["desired_velocity"], run["force"], run["eta"]
     hp = high_pass(v, dt)
-    last = hp[-int(round(1.0 / dt)):]
+    last = hp[-int(round(1.0 / dt)) :]
     onset, suppressed = _vibration_times(hp, dt)
     power = f * v
     return RunMetrics(
@@ -491,16 +539,18 @@ class Comparison:
     def to_dict(self) -> dict[str, Any]:
         """Both runs' metrics, JSON-ready."""
         with_ = None if self.controlled_metrics is None else self.controlled_metrics.to_dict()
-        data = {"scenario": self.scenario,
-                "without_controller": self.uncontrolled_metrics.to_dict(),
-                "with_controller": with_}
+        data = {
+            "scenario": self.scenario,
+            "without_controller": self.uncontrolled_metrics.to_dict(),
+            "with_controller": with_,
+        }
         if self.reference is not None:
             data["eta_held_at_0"] = run_metrics(self.reference).to_dict()
         return data
 
     def plot(self, path=None, *, overwrite: bool = False) -> Figure:
         """Draw both runs side by side; see :func:`vibtool.simulation_plot.plot_comparison`."""
-        from .simulation_plot import plot_comparison
+        from .plot import plot_comparison
 
         return plot_comparison(self, path, overwrite=overwrite)
 
@@ -537,8 +587,10 @@ class Verdict:
 
 def _with_controller(comp: Comparison) -> RunMetrics:
     if comp.controlled_metrics is None:
-        raise ConfigError("the check compares runs with and without the controller; "
-                          "it cannot run with the controller off (--no-control)")
+        raise ConfigError(
+            "the check compares runs with and without the controller; "
+            "it cannot run with the controller off (--no-control)"
+        )
     return comp.controlled_metrics
 
 
@@ -547,30 +599,51 @@ def _suppression(stiff: Comparison) -> Criterion:
     after = _with_controller(stiff).vibration_rms_last_s
     name = "stiff-hold suppression"
     if before <= VIBRATION_THRESHOLD:
-        return Criterion(name, True, None, MAX_AMPLITUDE_RATIO,
-                         f"no vibration to suppress: without the controller the last second's "
-                         f"RMS is {before:.3g} m/s (<= {VIBRATION_THRESHOLD} m/s)")
+        return Criterion(
+            name,
+            True,
+            None,
+            MAX_AMPLITUDE_RATIO,
+            f"no vibration to suppress: without the controller the last second's "
+            f"RMS is {before:.3g} m/s (<= {VIBRATION_THRESHOLD} m/s)",
+        )
     ratio = after / before
     ok = ratio <= MAX_AMPLITUDE_RATIO
-    return Criterion(name, ok, ratio, MAX_AMPLITUDE_RATIO,
-                     f"vibration RMS in the last second {after:.3g} m/s with the controller vs "
-                     f"{before:.3g} m/s without: ratio {ratio:.3g} "
-                     f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}")
+    return Criterion(
+        name,
+        ok,
+        ratio,
+        MAX_AMPLITUDE_RATIO,
+        f"vibration RMS in the last second {after:.3g} m/s with the controller vs "
+        f"{before:.3g} m/s without: ratio {ratio:.3g} "
+        f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}",
+    )
 
 
 def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
     m = _with_controller(free)
     eta_ok = m.min_eta >= 1.0
-    eta = Criterion("free-move eta stays 1", eta_ok, m.min_eta, 1.0,
-                    "eta never dropped below 1" if eta_ok else
-                    f"eta dropped to {m.min_eta:.3g} (below 1 for {m.time_eta_below_1_s:.3f} s, "
-                    f"peak index {m.peak_index:.3g})")
+    eta = Criterion(
+        "free-move eta stays 1",
+        eta_ok,
+        m.min_eta,
+        1.0,
+        "eta never dropped below 1"
+        if eta_ok
+        else f"eta dropped to {m.min_eta:.3g} (below 1 for {m.time_eta_below_1_s:.3f} s, "
+        f"peak index {m.peak_index:.3g})",
+    )
     base = free.uncontrolled_metrics.tracking_rms
     change = abs(m.tracking_rms - base) / base if base > 0 else abs(m.tracking_rms)
     ok = change <= MAX_TRACKING_CHANGE
-    tracking = Criterion("free-move tracking unchanged", ok, change, MAX_TRACKING_CHANGE,
-                         f"tracking RMS {m.tracking_rms:.4g} m/s with vs {base:.4g} m/s without: "
-                         f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}")
+    tracking = Criterion(
+        "free-move tracking unchanged",
+        ok,
+        change,
+        MAX_TRACKING_CHANGE,
+        f"tracking RMS {m.tracking_rms:.4g} m/s with vs {base:.4g} m/s without: "
+        f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}",
+    )
     return eta, tracking
 
 
@@ -650,8 +723,11 @@ class SimulationReport:
         """JSON-ready summary of every scenario and the verdict."""
         r = self.request
         return {
-            "plant": r.plant, "axis": r.axis if r.plant == "iad" else None,
-            "strategy": r.strategy, "seed": r.seed, "time_step_s": TIME_STEP,
+            "plant": r.plant,
+            "axis": r.axis if r.plant == "iad" else None,
+            "strategy": r.strategy,
+            "seed": r.seed,
+            "time_step_s": TIME_STEP,
             "config": r.config.to_dict(),
             "scenarios": [c.to_dict() for c in self.comparisons],
             "check": None if self.verdict is None else self.verdict.to_dict(),
@@ -661,14 +737,18 @@ class SimulationReport:
         """Side-by-side tables and the verdict, for a terminal."""
         r = self.request
         axis = f" ({r.axis} axis)" if r.plant == "iad" else ""
-        lines = [f"vibtool simulate: plant {r.plant}{axis}, strategy {r.strategy}, seed {r.seed}, "
-                 f"T_s = {TIME_STEP * 1000:g} ms"]
+        lines = [
+            f"vibtool simulate: plant {r.plant}{axis}, strategy {r.strategy}, seed {r.seed}, "
+            f"T_s = {TIME_STEP * 1000:g} ms"
+        ]
         for comp in self.comparisons:
             lines += ["", *_comparison_lines(comp)]
         if self.verdict is not None:
             lines += ["", f"check: {'PASS' if self.verdict.passed else 'FAIL'}"]
-            lines += [f"  [{'ok' if c.passed else 'FAIL'}] {c.name}: {c.reason}"
-                      for c in self.verdict.criteria]
+            lines += [
+                f"  [{'ok' if c.passed else 'FAIL'}] {c.name}: {c.reason}"
+                for c in self.verdict.criteria
+            ]
         return "\n".join(lines) + "\n"
 
 
@@ -703,44 +783,66 @@ def _comparison_lines(comp: Comparison) -> list[str]:
         if key == "time_to_suppression_s":
             missing = "not suppressed"
         a = _cell(without[key], fmt, missing if without["onset_s"] is not None else "-")
-        b = "(not run)" if with_ is None else _cell(
-            with_[key], fmt, missing if with_["onset_s"] is not None else "-")
+        b = (
+            "(not run)"
+            if with_ is None
+            else _cell(with_[key], fmt, missing if with_["onset_s"] is not None else "-")
+        )
         lines.append(f"{label:<34}{unit:>5}  {a:>19}  {b:>16}")
     return lines
 
 
 def _validate(request: SimulationRequest, scenario: str) -> None:
-    for what, value, valid in (("plant", request.plant, PLANT_NAMES),
-                               ("scenario", scenario, SCENARIOS),
-                               ("strategy", request.strategy, STRATEGIES)):
+    for what, value, valid in (
+        ("plant", request.plant, PLANT_NAMES),
+        ("scenario", scenario, SCENARIOS),
+        ("strategy", request.strategy, STRATEGIES),
+    ):
         if value not in valid:
             raise _unknown(what, value, valid)
     if request.plant == "section5" and scenario != "profile":
-        raise ConfigError(f"plant 'section5' (Fig. 7) has no person in the loop; scenario "
-                          f"{scenario!r} needs plant slider or iad "
-                          f"(section5 runs scenario 'profile')")
+        raise ConfigError(
+            f"plant 'section5' (Fig. 7) has no person in the loop; scenario "
+            f"{scenario!r} needs plant slider or iad "
+            f"(section5 runs scenario 'profile')"
+        )
     if request.check and request.plant == "section5":
-        raise ConfigError("the check runs stiff-hold and free-move, which need plant slider or "
-                          "iad, not section5")
-    if request.arm_overrides and any(v is not None for v in request.arm_overrides.values()) \
-            and scenario == "profile" and not request.check:
-        raise ConfigError("arm parameters do not apply to scenario 'profile': its force is "
-                          "the open-loop profile of Fig. 8, no arm holds the handle")
+        raise ConfigError(
+            "the check runs stiff-hold and free-move, which need plant slider or iad, not section5"
+        )
+    if (
+        request.arm_overrides
+        and any(v is not None for v in request.arm_overrides.values())
+        and scenario == "profile"
+        and not request.check
+    ):
+        raise ConfigError(
+            "arm parameters do not apply to scenario 'profile': its force is "
+            "the open-loop profile of Fig. 8, no arm holds the handle"
+        )
     if not (math.isfinite(request.admittance_ratio) and request.admittance_ratio > 0):
-        raise ConfigError(f"admittance_ratio must be a finite number > 0, was "
-                          f"{request.admittance_ratio!r}")
+        raise ConfigError(
+            f"admittance_ratio must be a finite number > 0, was {request.admittance_ratio!r}"
+        )
 
 
-_SECTION5_FIELDS = {"mass": "mass", "damping": "damping", "inertia": "robot_inertia",
-                    "viscous_friction": "robot_damping", "added_damping": "added_damping"}
+_SECTION5_FIELDS = {
+    "mass": "mass",
+    "damping": "damping",
+    "inertia": "robot_inertia",
+    "viscous_friction": "robot_damping",
+    "added_damping": "added_damping",
+}
 
 
 def _section5_plant(overrides: Mapping[str, Any]) -> Section5Plant:
     given = {k: v for k, v in overrides.items() if v is not None}
     foreign = sorted(set(given) - set(_SECTION5_FIELDS))
     if foreign:
-        raise ConfigError(f"plant 'section5' has no parameter(s) {', '.join(foreign)}; its "
-                          f"parameters: {', '.join(_SECTION5_FIELDS)}")
+        raise ConfigError(
+            f"plant 'section5' has no parameter(s) {', '.join(foreign)}; its "
+            f"parameters: {', '.join(_SECTION5_FIELDS)}"
+        )
     return Section5Plant().replace(**{_SECTION5_FIELDS[k]: v for k, v in given.items()})
 
 
@@ -765,8 +867,9 @@ def simulate_run(
     held = None if controlled else held_eta
     if request.plant == "section5":
         plant5 = _section5_plant(request.plant_overrides)
-        columns = _run_section5(plant5, request.strategy, request.admittance_ratio,
-                                request.config, held, steps)
+        columns = _run_section5(
+            plant5, request.strategy, request.admittance_ratio, request.config, held, steps
+        )
         name = "section5"
     else:
         plant = axis_plant(request.plant, request.axis, **request.plant_overrides)
@@ -775,11 +878,19 @@ def simulate_run(
         else:
             arm = default_arm(request.plant, scenario).replace(**request.arm_overrides)
         gains_of = axis_strategy(request.strategy, plant, request.admittance_ratio)
-        columns = _run_axis(plant, arm, scenario, gains_of, request.config, held, steps,
-                            request.seed)
+        columns = _run_axis(
+            plant, arm, scenario, gains_of, request.config, held, steps, request.seed
+        )
         name = plant.name
-    return SimulationRun(name, scenario, request.strategy, controlled, request.config, columns,
-                         None if controlled else held_eta)
+    return SimulationRun(
+        name,
+        scenario,
+        request.strategy,
+        controlled,
+        request.config,
+        columns,
+        None if controlled else held_eta,
+    )
 
 
 def _compare(request: SimulationRequest, scenario: str, control: bool) -> Comparison:
@@ -808,8 +919,9 @@ def simulate(request: SimulationRequest) -> SimulationReport:
         request = dataclasses.replace(request, scenario=scenario)
     _validate(request, scenario)
     if request.check and not request.control:
-        raise ConfigError("the check compares runs with and without the controller; "
-                          "drop --no-control")
+        raise ConfigError(
+            "the check compares runs with and without the controller; drop --no-control"
+        )
     comparisons = [_compare(request, scenario, request.control)]
     verdict = None
     if request.check:
@@ -835,15 +947,15 @@ def timeline_format(path: str | Path) -> str:
     InputError
         For any other suffix.
     """
-    from .fileio import format_by_suffix
+    from ..outputs.files import format_by_suffix
 
     return format_by_suffix(path, _TIMELINE_SUFFIXES, "timeline")
 
 
 def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> None:
     """Fail before simulating if an output could not be written (suffix, folder, existing file)."""
-    from .fileio import check_output_path
-    from .plotting import plot_format
+    from ..outputs.files import check_output_path
+    from ..outputs.plotting import plot_format
 
     if output is not None:
         timeline_format(output)
@@ -859,8 +971,8 @@ def write_outputs(
     report: SimulationReport, output: str | None, plot: str | None, overwrite: bool = False
 ) -> list[str]:
     """Write the requested scenario's timeline and figure, all or nothing; return the paths."""
-    from .fileio import atomic_outputs
-    from .writers import open_writer
+    from ..outputs.files import atomic_outputs
+    from ..outputs.writers import open_writer
 
     check_outputs(output, plot, overwrite)
     targets = {k: v for k, v in (("output", output), ("plot", plot)) if v is not None}
@@ -872,7 +984,7 @@ def write_outputs(
                 writer.write({name: run[name] for name in TIMELINE_COLUMNS})
                 writer.close()
         if plot is not None:
-            from .plotting import plot_format
+            from ..outputs.plotting import plot_format
 
             fig = report.main.plot()
             fig.savefig(temps["plot"], format=plot_format(plot))

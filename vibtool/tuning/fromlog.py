@@ -44,13 +44,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ObserverConfig
-from .errors import DataError, InputError
-from .fileio import atomic_outputs, check_output_path
-from .observer import observe
-from .timeseries import SignalRequest
-from .tuning import Tuning, tune_bands
-from .windows import sample_period, window_sizes
+from ..errors import DataError, InputError
+from ..observer.config import ObserverConfig
+from ..observer.offline import observe
+from ..observer.windows import sample_period as median_period
+from ..observer.windows import window_sizes
+from ..outputs.files import atomic_outputs, check_output_path
+from ..series.timeseries import SignalRequest
+from .table1 import Tuning, tune_bands
 
 __all__ = [
     "CALM_PERCENTILE",
@@ -156,14 +157,18 @@ def parse_segment(text: str, kind: str) -> Segment:
     """
     match = _SEGMENT.match(text)
     if match is None:
-        raise InputError(f"--{kind} {text!r} is not T0:T1 (two numbers of seconds from the "
-                         f"start of the log, e.g. 2.5:8)")
+        raise InputError(
+            f"--{kind} {text!r} is not T0:T1 (two numbers of seconds from the "
+            f"start of the log, e.g. 2.5:8)"
+        )
     start, end = float(match.group(1)), float(match.group(2))
     if not (math.isfinite(start) and math.isfinite(end)):
         raise InputError(f"--{kind} {text!r}: times must be finite")
     if start < 0:
-        raise InputError(f"--{kind} {text!r} starts before the log (times are seconds from "
-                         f"its start, so not negative)")
+        raise InputError(
+            f"--{kind} {text!r} starts before the log (times are seconds from "
+            f"its start, so not negative)"
+        )
     if start >= end:
         raise InputError(f"--{kind} {text!r}: T0 must be before T1")
     return Segment(start, end, kind)
@@ -182,13 +187,17 @@ def check_segments(segments: Sequence[Segment], duration: float, ts: float = 0.0
     """
     for seg in segments:
         if seg.end > duration + ts * (1 + 1e-9):
-            raise InputError(f"--{seg.kind} {seg.label} ends after the log, which lasts "
-                             f"{duration:g} s from its first sample")
+            raise InputError(
+                f"--{seg.kind} {seg.label} ends after the log, which lasts "
+                f"{duration:g} s from its first sample"
+            )
     ordered = sorted(segments, key=lambda s: s.start)
     for a, b in zip(ordered, ordered[1:]):
         if b.start < a.end:
-            raise InputError(f"--{a.kind} {a.label} and --{b.kind} {b.label} overlap; "
-                             f"segments must not share any time")
+            raise InputError(
+                f"--{a.kind} {a.label} and --{b.kind} {b.label} overlap; "
+                f"segments must not share any time"
+            )
 
 
 def _slice(t0: float, seg: Segment, t: np.ndarray) -> slice:
@@ -245,8 +254,15 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
     coarsest = 0.0
     for y in pieces:
         nperseg = min(nfft, max(y.size // 2, min(y.size, MIN_NPERSEG)))
-        freq, psd = welch(y, fs=rate, window="hann", nperseg=nperseg, noverlap=nperseg // 2,
-                          nfft=nfft, detrend="linear")
+        freq, psd = welch(
+            y,
+            fs=rate,
+            window="hann",
+            nperseg=nperseg,
+            noverlap=nperseg // 2,
+            nfft=nfft,
+            detrend="linear",
+        )
         total = psd * y.size if total is None else total + psd * y.size
         weight += y.size
         coarsest = max(coarsest, rate / nperseg)
@@ -385,8 +401,9 @@ class _Pieces:
 
 def _probe_config(wide: float, h: int, ts: float, min_amplitude: float) -> ObserverConfig:
     """A config measuring the raw index only: no rate limits (they come later)."""
-    return ObserverConfig(wide_window=wide, narrow_window=2 * h * ts, scale=1.0,
-                          min_amplitude=min_amplitude)
+    return ObserverConfig(
+        wide_window=wide, narrow_window=2 * h * ts, scale=1.0, min_amplitude=min_amplitude
+    )
 
 
 def _settled(pieces, config: ObserverConfig, ts: float, scale: float):
@@ -394,7 +411,7 @@ def _settled(pieces, config: ObserverConfig, ts: float, scale: float):
     values, steps = [], []
     skip = int(round(config.wide_window / ts))
     for _, t, y in pieces:
-        result = observe(t, y, config, sample_period_s=ts)
+        result = observe(t, y, config, sample_period=ts)
         values.append(scale * result.index_raw[skip:])
         k = result.extrema_indices()
         steps.append(np.abs(np.diff(y[k])))
@@ -405,8 +422,13 @@ def _candidate(p: _Pieces, wide: float, h: int, d: float, scale: float):
     config = _probe_config(wide, h, p.ts, d)
     calm, calm_steps = _settled(p.calm, config, p.ts, scale)
     vib, vib_steps = _settled(p.vibrating, config, p.ts, scale)
-    cand = Candidate(h, d, float(np.percentile(calm, CALM_PERCENTILE)), float(calm.max()),
-                     float(np.percentile(vib, VIBRATING_PERCENTILE)))
+    cand = Candidate(
+        h,
+        d,
+        float(np.percentile(calm, CALM_PERCENTILE)),
+        float(calm.max()),
+        float(np.percentile(vib, VIBRATING_PERCENTILE)),
+    )
     return cand, calm_steps, vib_steps
 
 
@@ -448,16 +470,20 @@ def _search(p: _Pieces, wide: float, h_table: int, f_high: float, scale: float) 
     base, calm_steps, vib_steps = _candidate(p, wide, h_table, 0.0, scale)
     if base.separated:
         return _Search(base, [], [], [])
-    longer = [_candidate(p, wide, h, 0.0, scale)[0]
-              for h in _narrow_range(h_table, f_high, p.ts, w)[1:]]
-    deadband = [_candidate(p, wide, h_table, d, scale)[0]
-                for d in _deadbands(calm_steps, vib_steps)]
+    longer = [
+        _candidate(p, wide, h, 0.0, scale)[0] for h in _narrow_range(h_table, f_high, p.ts, w)[1:]
+    ]
+    deadband = [
+        _candidate(p, wide, h_table, d, scale)[0] for d in _deadbands(calm_steps, vib_steps)
+    ]
     both: list[Candidate] = []
     if not any(c.separated for c in longer + deadband) and longer:
         best = max(longer, key=lambda c: c.separation)
         _, calm_steps, vib_steps = _candidate(p, wide, best.half_narrow, 0.0, scale)
-        both = [_candidate(p, wide, best.half_narrow, d, scale)[0]
-                for d in _deadbands(calm_steps, vib_steps)]
+        both = [
+            _candidate(p, wide, best.half_narrow, d, scale)[0]
+            for d in _deadbands(calm_steps, vib_steps)
+        ]
     return _Search(base, longer, deadband, both)
 
 
@@ -506,7 +532,7 @@ def _round_sig(x: float, *, up: bool) -> float:
     if x <= 0:
         return x
     e = math.floor(math.log10(x)) - 2
-    q = 10.0 ** e
+    q = 10.0**e
     return float(f"{(math.ceil(x / q) if up else math.floor(x / q)) * q:.3g}")
 
 
@@ -534,8 +560,14 @@ def _fitted_config(cand: Candidate, table: ObserverConfig, ts: float, keep_tn: b
     v_min, v_max = _thresholds(cand, table)
     rise, fall = _rate_limits(table, v_max)
     narrow = table.narrow_window if keep_tn else 2 * cand.half_narrow * ts
-    return table.replace(narrow_window=narrow, rise_limit=rise, fall_limit=fall, v_min=v_min,
-                         v_max=v_max, min_amplitude=cand.min_amplitude)
+    return table.replace(
+        narrow_window=narrow,
+        rise_limit=rise,
+        fall_limit=fall,
+        v_min=v_min,
+        v_max=v_max,
+        min_amplitude=cand.min_amplitude,
+    )
 
 
 # --------------------------------------------------------------------------- verification
@@ -581,19 +613,26 @@ def verify(config: ObserverConfig, pieces: _Pieces) -> Verification:
     skip = int(round(config.wide_window / pieces.ts))
     calm_peak, alarm, calm_raw = 0.0, 0.0, []
     for _, t, y in pieces.calm:
-        r = observe(t, y, config, sample_period_s=pieces.ts)
+        r = observe(t, y, config, sample_period=pieces.ts)
         calm_peak = max(calm_peak, float(r.index.max()))
         alarm += float(np.count_nonzero(r.eta < 1.0)) * pieces.ts
         calm_raw.append(r.index_raw[skip:])
     delays, full, vib_peak, vib_raw = [], [], 0.0, []
     for _, t, y in pieces.vibrating:
-        r = observe(t, y, config, sample_period_s=pieces.ts)
+        r = observe(t, y, config, sample_period=pieces.ts)
         vib_peak = max(vib_peak, float(r.index.max()))
         delays.append(_first_time(t, r.eta < 1.0))
         full.append(_first_time(t, r.index >= config.v_max))
         vib_raw.append(r.index_raw[skip:])
-    return Verification(calm_peak, alarm, tuple(delays), vib_peak, tuple(full),
-                        np.concatenate(calm_raw), np.concatenate(vib_raw))
+    return Verification(
+        calm_peak,
+        alarm,
+        tuple(delays),
+        vib_peak,
+        tuple(full),
+        np.concatenate(calm_raw),
+        np.concatenate(vib_raw),
+    )
 
 
 # --------------------------------------------------------------------------- the result
@@ -661,21 +700,28 @@ class LogTuning:
         items: dict[str, object] = {
             "method": "tune --from: Table 1 for the measured band, fitted to the segments",
             "calm_segments": " ".join(s.label for s in self.segments if s.kind == "calm"),
-            "vibrating_segments": " ".join(s.label for s in self.segments
-                                           if s.kind == "vibrating"),
+            "vibrating_segments": " ".join(s.label for s in self.segments if s.kind == "vibrating"),
             "resolution_hz": self.calm_spectrum.resolution_hz,
         }
         if self.bands is not None:
             b = self.bands
-            items.update(peak_hz=b.peak_hz, human_band_top_hz=b.human_top_hz,
-                         noise_floor=b.noise_floor, rise_at_peak=b.rise_at_peak)
+            items.update(
+                peak_hz=b.peak_hz,
+                human_band_top_hz=b.human_top_hz,
+                noise_floor=b.noise_floor,
+                rise_at_peak=b.rise_at_peak,
+            )
         if self.chosen is not None and self.tuning is not None:
             calm_margin, vib_margin = self.margins()
-            items.update(remedy=self.remedy, calm_index_p99_5=self.chosen.calm_high,
-                         calm_index_max=self.chosen.calm_max,
-                         vibrating_index_median=self.chosen.vibrating_typical,
-                         separation=self.chosen.separation, calm_margin=calm_margin,
-                         vibrating_margin=vib_margin)
+            items.update(
+                remedy=self.remedy,
+                calm_index_p99_5=self.chosen.calm_high,
+                calm_index_max=self.chosen.calm_max,
+                vibrating_index_median=self.chosen.vibrating_typical,
+                separation=self.chosen.separation,
+                calm_margin=calm_margin,
+                vibrating_margin=vib_margin,
+            )
         if self.verification is not None:
             v = self.verification
             items.update(calm_peak_index=v.calm_peak_index, calm_alarm_s=v.calm_alarm_s)
@@ -699,7 +745,7 @@ def tune_from_signal(
     vibrating: Sequence[Segment],
     *,
     scale: float = 20.0,
-    sample_period_s: float | None = None,
+    sample_period: float | None = None,
 ) -> LogTuning:
     """Tune the observer from calm and vibrating segments of one signal.
 
@@ -711,7 +757,7 @@ def tune_from_signal(
         At least one of each, seconds from the first sample, not overlapping.
     scale : float
         ``lambda`` (Table 1: 20).
-    sample_period_s : float, optional
+    sample_period : float, optional
         ``T_s``; by default the median step of ``time``.
 
     Returns
@@ -732,7 +778,7 @@ def tune_from_signal(
     segments = (*calm, *vibrating)
     time = np.asarray(time, dtype=np.float64)
     value = np.asarray(value, dtype=np.float64)
-    ts = sample_period(time) if sample_period_s is None else float(sample_period_s)
+    ts = median_period(time) if sample_period is None else float(sample_period)
     check_segments(segments, float(time[-1] - time[0]), ts)
     p = _pieces(time, value, segments, ts)
     _check_sizes(p)
@@ -740,33 +786,49 @@ def tune_from_signal(
     bands = vibration_bands(calm_spec, vib_spec)
     result = LogTuning(segments, calm_spec, vib_spec, bands)
     if bands is None:
-        return dataclasses.replace(result, problem=(
-            f"the vibrating segments' spectrum nowhere rises {10 * math.log10(RISE_RATIO):.0f} "
-            f"dB above the calm one above the human band (up to "
-            f"{human_band_top(calm_spec):.3g} Hz): there is no vibration band to tune for"))
+        return dataclasses.replace(
+            result,
+            problem=(
+                f"the vibrating segments' spectrum nowhere rises {10 * math.log10(RISE_RATIO):.0f} "
+                f"dB above the calm one above the human band (up to "
+                f"{human_band_top(calm_spec):.3g} Hz): there is no vibration band to tune for"
+            ),
+        )
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
     _check_lengths(segments, table.config.wide_window)
-    search = _search(p, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz,
-                     scale)
+    search = _search(p, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale)
     chosen, remedy = _choose(search)
     result = dataclasses.replace(
-        result, table1=table, chosen=chosen, remedy=remedy, best_longer=_best(search.longer),
-        best_deadband=_best(search.deadband), table1_separation=search.table1.separation)
+        result,
+        table1=table,
+        chosen=chosen,
+        remedy=remedy,
+        best_longer=_best(search.longer),
+        best_deadband=_best(search.deadband),
+        table1_separation=search.table1.separation,
+    )
     if chosen is None:
-        best = max([search.table1, *search.longer, *search.deadband, *search.both],
-                   key=lambda c: c.separation)
+        best = max(
+            [search.table1, *search.longer, *search.deadband, *search.both],
+            key=lambda c: c.separation,
+        )
         return dataclasses.replace(result, problem=_inseparable(best))
     config = _fitted_config(chosen, table.config, ts, keep_tn=remedy in ("table1", "deadband"))
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
     checked = verify(config, p)
-    result = dataclasses.replace(result, verification=checked,
-                                 changes=_changes(table.config, config, chosen, result))
+    result = dataclasses.replace(
+        result, verification=checked, changes=_changes(table.config, config, chosen, result)
+    )
     missed = [seg.label for (seg, _, _), d in zip(p.vibrating, checked.delays_s) if d is None]
     if missed:
-        return dataclasses.replace(result, problem=(
-            f"with the fitted parameters eta never falls below 1 on --vibrating "
-            f"{', '.join(missed)}: the tuning would not react to that vibration"))
+        return dataclasses.replace(
+            result,
+            problem=(
+                f"with the fitted parameters eta never falls below 1 on --vibrating "
+                f"{', '.join(missed)}: the tuning would not react to that vibration"
+            ),
+        )
     plain = Tuning(config, bands.f_low_hz, bands.f_high_hz, 1.0 / ts, windows)
     report = dataclasses.replace(result, tuning=plain).report_items()
     tuning = dataclasses.replace(plain, report=tuple(report.items()))
@@ -784,8 +846,10 @@ def _pieces(t: np.ndarray, y: np.ndarray, segments: Sequence[Segment], ts: float
 def _check_sizes(p: _Pieces) -> None:
     for seg, _, y in (*p.calm, *p.vibrating):
         if y.size < MIN_NPERSEG:
-            raise DataError(f"--{seg.kind} {seg.label} holds {y.size} samples; a segment needs "
-                            f"at least {MIN_NPERSEG} for a spectrum")
+            raise DataError(
+                f"--{seg.kind} {seg.label} holds {y.size} samples; a segment needs "
+                f"at least {MIN_NPERSEG} for a spectrum"
+            )
 
 
 def _check_lengths(segments: Sequence[Segment], wide: float) -> None:
@@ -802,18 +866,22 @@ def _check_lengths(segments: Sequence[Segment], wide: float) -> None:
 
 def _spectra(p: _Pieces) -> tuple[Spectrum, Spectrum]:
     rate = 1.0 / p.ts
-    return (segment_spectrum([y for _, _, y in p.calm], rate),
-            segment_spectrum([y for _, _, y in p.vibrating], rate))
+    return (
+        segment_spectrum([y for _, _, y in p.calm], rate),
+        segment_spectrum([y for _, _, y in p.vibrating], rate),
+    )
 
 
 def _inseparable(best: Candidate) -> str:
-    return (f"the calm and vibrating segments cannot be separated: at best (narrow window "
-            f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "
-            f"vibrating segments' median index is {best.separation:.2f} times the calm "
-            f"segments' {CALM_PERCENTILE:g}th percentile, and a tuning needs "
-            f"{REQUIRED_SEPARATION:.2f} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
-            f"vibrating, V_max >= {MIN_RAMP:g} V_min); check the segments or observe another "
-            f"signal")
+    return (
+        f"the calm and vibrating segments cannot be separated: at best (narrow window "
+        f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "
+        f"vibrating segments' median index is {best.separation:.2f} times the calm "
+        f"segments' {CALM_PERCENTILE:g}th percentile, and a tuning needs "
+        f"{REQUIRED_SEPARATION:.2f} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
+        f"vibrating, V_max >= {MIN_RAMP:g} V_min); check the segments or observe another "
+        f"signal"
+    )
 
 
 def _changes(
@@ -822,28 +890,40 @@ def _changes(
     """What the data changed in Table 1's parameters, and why, in words."""
     out: list[str] = []
     if r.remedy in ("narrow", "both"):
-        out.append(f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: "
-                   f"with Table 1's, calm noise extrema put the calm index within "
-                   f"{r.table1_separation:.2f}x of the vibrating one; the longer window "
-                   f"separates them {c.separation:.2f}x")
+        out.append(
+            f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: "
+            f"with Table 1's, calm noise extrema put the calm index within "
+            f"{r.table1_separation:.2f}x of the vibrating one; the longer window "
+            f"separates them {c.separation:.2f}x"
+        )
     if r.remedy in ("deadband", "both"):
-        out.append(f"min_amplitude 0 -> {config.min_amplitude:g}: calm extrema closer than it "
-                   f"are noise; a deadband separates better ({r.best_deadband:.2f}x at best) "
-                   f"than a longer narrow window ({r.best_longer:.2f}x at best)")
+        out.append(
+            f"min_amplitude 0 -> {config.min_amplitude:g}: calm extrema closer than it "
+            f"are noise; a deadband separates better ({r.best_deadband:.2f}x at best) "
+            f"than a longer narrow window ({r.best_longer:.2f}x at best)"
+        )
     elif r.remedy == "narrow" and r.best_deadband > 0:
-        out.append(f"no min_amplitude: a longer narrow window separates better "
-                   f"({r.best_longer:.2f}x at best) than a deadband ({r.best_deadband:.2f}x)")
+        out.append(
+            f"no min_amplitude: a longer narrow window separates better "
+            f"({r.best_longer:.2f}x at best) than a deadband ({r.best_deadband:.2f}x)"
+        )
     if config.v_min != table.v_min:
-        out.append(f"v_min {table.v_min:g} -> {config.v_min:g}: {MARGIN:g}x the calm index's "
-                   f"{CALM_PERCENTILE:g}th percentile ({c.calm_high:.3g})")
+        out.append(
+            f"v_min {table.v_min:g} -> {config.v_min:g}: {MARGIN:g}x the calm index's "
+            f"{CALM_PERCENTILE:g}th percentile ({c.calm_high:.3g})"
+        )
     if config.v_max != table.v_max:
-        out.append(f"v_max {table.v_max:g} -> {config.v_max:g}: the vibrating index's median "
-                   f"({c.vibrating_typical:.3g}) over {MARGIN:g}, or {MIN_RAMP:g} v_min")
+        out.append(
+            f"v_max {table.v_max:g} -> {config.v_max:g}: the vibrating index's median "
+            f"({c.vibrating_typical:.3g}) over {MARGIN:g}, or {MIN_RAMP:g} v_min"
+        )
     if config.rise_limit != table.rise_limit:
-        out.append(f"rise_limit {table.rise_limit:.4g} -> {config.rise_limit:.4g} and "
-                   f"fall_limit {table.fall_limit:.4g} -> {config.fall_limit:.4g} (L_r/20 as in "
-                   f"Table 1): scaled with v_max and fast enough to reach it within "
-                   f"{RISE_WINDOWS:g} wide windows")
+        out.append(
+            f"rise_limit {table.rise_limit:.4g} -> {config.rise_limit:.4g} and "
+            f"fall_limit {table.fall_limit:.4g} -> {config.fall_limit:.4g} (L_r/20 as in "
+            f"Table 1): scaled with v_max and fast enough to reach it within "
+            f"{RISE_WINDOWS:g} wide windows"
+        )
     return tuple(out)
 
 
@@ -855,21 +935,27 @@ def _delay_text(d: float | None) -> str:
 
 
 def _tuning_text(r: LogTuning) -> str:
-    lines = [f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
-             f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
-             f"(s from the start of the log)",
-             f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz"]
+    lines = [
+        f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
+        f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
+        f"(s from the start of the log)",
+        f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz",
+    ]
     b = r.bands
     if b is not None:
-        lines += [f"human band: up to {b.human_top_hz:.3g} Hz; calm noise floor "
-                  f"{b.noise_floor:.3g} (units^2/Hz)",
-                  f"vibration band: {b.f_low_hz:.3g} to {b.f_high_hz:.3g} Hz, peak "
-                  f"{b.peak_hz:.3g} Hz, {10 * math.log10(b.rise_at_peak):.0f} dB above calm"]
+        lines += [
+            f"human band: up to {b.human_top_hz:.3g} Hz; calm noise floor "
+            f"{b.noise_floor:.3g} (units^2/Hz)",
+            f"vibration band: {b.f_low_hz:.3g} to {b.f_high_hz:.3g} Hz, peak "
+            f"{b.peak_hz:.3g} Hz, {10 * math.log10(b.rise_at_peak):.0f} dB above calm",
+        ]
     if r.table1 is not None:
         t = r.table1.config
-        lines.append(f"Table 1: T_w {t.wide_window:.4g} s, T_n {t.narrow_window:.4g} s, "
-                     f"V_min {t.v_min:g}, V_max {t.v_max:g}; separation "
-                     f"{r.table1_separation:.3g}x (needed {REQUIRED_SEPARATION:.3g}x)")
+        lines.append(
+            f"Table 1: T_w {t.wide_window:.4g} s, T_n {t.narrow_window:.4g} s, "
+            f"V_min {t.v_min:g}, V_max {t.v_max:g}; separation "
+            f"{r.table1_separation:.3g}x (needed {REQUIRED_SEPARATION:.3g}x)"
+        )
     if r.tuning is None:
         lines.append(f"no tuning: {r.problem}")
         return "\n".join(lines) + "\n"
@@ -889,8 +975,11 @@ def _tuning_text(r: LogTuning) -> str:
         f"{', '.join(_delay_text(d) for d in v.delays_s)}; V_max reached after "
         f"{', '.join(_delay_text(d) for d in v.full_suppression_s)}",
     ]
-    lines += ["changed from Table 1:"] + [f"  {x}" for x in r.changes] if r.changes else [
-        "nothing changed from Table 1"]
+    lines += (
+        ["changed from Table 1:"] + [f"  {x}" for x in r.changes]
+        if r.changes
+        else ["nothing changed from Table 1"]
+    )
     return "\n".join(lines) + "\n"
 
 
@@ -971,26 +1060,37 @@ class LogSurvey:
 
     def to_text(self, source: str = "LOG") -> str:
         """A report for people, ending with the command to run next."""
-        lines = [f"log: {self.duration_s:g} s; spectral resolution "
-                 f"{self.spectrum.resolution_hz:.3g} Hz; noise floor {self.noise_floor:.3g} "
-                 f"(units^2/Hz, RMS {math.sqrt(self.noise_floor * self.spectrum.frequency[-1]):.3g})"]
+        lines = [
+            f"log: {self.duration_s:g} s; spectral resolution "
+            f"{self.spectrum.resolution_hz:.3g} Hz; noise floor {self.noise_floor:.3g} "
+            f"(units^2/Hz, RMS {math.sqrt(self.noise_floor * self.spectrum.frequency[-1]):.3g})"
+        ]
         lines.append("spectrum peaks:" if self.peaks else "spectrum peaks: none")
-        lines += [f"  {p.frequency_hz:7.3g} Hz  {p.above_floor_db:5.1f} dB above the floor, "
-                  f"prominence {p.prominence_db:.1f} dB" for p in self.peaks]
+        lines += [
+            f"  {p.frequency_hz:7.3g} Hz  {p.above_floor_db:5.1f} dB above the floor, "
+            f"prominence {p.prominence_db:.1f} dB"
+            for p in self.peaks
+        ]
         if self.band is None:
             lines.append(f"suggested band: none (no peak above {HUMAN_MAX_HZ:g} Hz)")
         else:
-            lines.append(f"suggested band: --fl {self.band[0]:.3g} --fh {self.band[1]:.3g} "
-                         f"(half-power edges of the strongest peak above "
-                         f"{HUMAN_MAX_HZ:g} Hz; the human band is below it)")
-        lines.append("to tune from the data, mark a segment of normal use and one with "
-                     "vibration (seconds from the start of the log):")
+            lines.append(
+                f"suggested band: --fl {self.band[0]:.3g} --fh {self.band[1]:.3g} "
+                f"(half-power edges of the strongest peak above "
+                f"{HUMAN_MAX_HZ:g} Hz; the human band is below it)"
+            )
+        lines.append(
+            "to tune from the data, mark a segment of normal use and one with "
+            "vibration (seconds from the start of the log):"
+        )
         calm = self.calm.label if self.calm else "T0:T1"
         vib = self.vibrating.label if self.vibrating else "T2:T3"
         hint = "" if self.calm and self.vibrating else "  (no clear segments found)"
         signal = f" --signal {shlex.quote(self.signal_name)}" if self.signal_name else ""
-        lines.append(f"  vibtool tune --from {shlex.quote(source)}{signal} --calm {calm} "
-                     f"--vibrating {vib}{hint}")
+        lines.append(
+            f"  vibtool tune --from {shlex.quote(source)}{signal} --calm {calm} "
+            f"--vibrating {vib}{hint}"
+        )
         return "\n".join(lines) + "\n"
 
 
@@ -1000,9 +1100,15 @@ def _peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
     db = 10.0 * np.log10(np.maximum(spec.psd, np.finfo(float).tiny))
     found, props = find_peaks(db, prominence=PEAK_PROMINENCE_DB)
     order = np.argsort(props["prominences"])[::-1][:MAX_PEAKS]
-    peaks = [Peak(float(spec.frequency[k]), float(spec.psd[k]),
-                  float(db[k] - 10.0 * math.log10(floor)) if floor > 0 else math.inf,
-                  float(props["prominences"][i])) for i, k in ((i, found[i]) for i in order)]
+    peaks = [
+        Peak(
+            float(spec.frequency[k]),
+            float(spec.psd[k]),
+            float(db[k] - 10.0 * math.log10(floor)) if floor > 0 else math.inf,
+            float(props["prominences"][i]),
+        )
+        for i, k in ((i, found[i]) for i in order)
+    ]
     peaks = [p for p in peaks if p.above_floor_db >= PEAK_ABOVE_FLOOR_DB]
     return tuple(sorted(peaks, key=lambda p: p.density, reverse=True))
 
@@ -1045,19 +1151,24 @@ def _suggest_segments(y: np.ndarray, rate: float, band: tuple[float, float]):
     power = (sosfiltfilt(sos, y)[: frames * frame].reshape(frames, frame) ** 2).mean(axis=1)
     quiet = float(np.median(np.sort(power)[: max(frames // 4, 1)]))
     segments = []
-    for kind, mask in (("calm", power <= CALM_FRAME_RATIO * quiet),
-                       ("vibrating", power >= VIBRATING_FRAME_RATIO * quiet)):
+    for kind, mask in (
+        ("calm", power <= CALM_FRAME_RATIO * quiet),
+        ("vibrating", power >= VIBRATING_FRAME_RATIO * quiet),
+    ):
         run = _longest_run(mask)
         if run is not None and run[1] - run[0] >= 4:
             run = (run[0] + 1, run[1] - 1)  # a frame off each end: edges are transitions
         ok = run is not None and run[1] - run[0] >= 2
-        segments.append(Segment(run[0] * frame / rate, run[1] * frame / rate, kind)
-                        if ok and run is not None else None)
+        segments.append(
+            Segment(run[0] * frame / rate, run[1] * frame / rate, kind)
+            if ok and run is not None
+            else None
+        )
     return segments[0], segments[1]
 
 
 def survey_signal(
-    time: np.ndarray, value: np.ndarray, *, sample_period_s: float | None = None
+    time: np.ndarray, value: np.ndarray, *, sample_period: float | None = None
 ) -> LogSurvey:
     """What a log shows without segments: its spectrum's peaks, noise floor, a band, segments.
 
@@ -1074,9 +1185,10 @@ def survey_signal(
     time = np.asarray(time, dtype=np.float64)
     value = np.asarray(value, dtype=np.float64)
     if value.size < MIN_NPERSEG:
-        raise DataError(f"the log holds {value.size} samples; a spectrum needs at least "
-                        f"{MIN_NPERSEG}")
-    ts = sample_period(time) if sample_period_s is None else float(sample_period_s)
+        raise DataError(
+            f"the log holds {value.size} samples; a spectrum needs at least {MIN_NPERSEG}"
+        )
+    ts = median_period(time) if sample_period is None else float(sample_period)
     spec = segment_spectrum([value], 1.0 / ts)
     floor = spec.noise_floor()
     peaks = _peaks(spec, floor)
@@ -1112,20 +1224,22 @@ def tune_from_log(
     DataError
         On unusable samples or segments (see :func:`tune_from_signal`).
     """
-    from .readers import read_signal
+    from ..readers import read_signal
 
     calm_segs = [parse_segment(text, "calm") for text in calm]
     vib_segs = [parse_segment(text, "vibrating") for text in vibrating]
     if bool(calm_segs) != bool(vib_segs):
-        raise InputError("give both --calm and --vibrating segments (or neither, to see what "
-                         "the log shows)")
+        raise InputError(
+            "give both --calm and --vibrating segments (or neither, to see what the log shows)"
+        )
     signal = read_signal(source, request)
     ts = 1.0 / request.rate if signal.time_name is None and request.rate else None
     if not calm_segs:
-        survey = survey_signal(signal.time, signal.value, sample_period_s=ts)
+        survey = survey_signal(signal.time, signal.value, sample_period=ts)
         return dataclasses.replace(survey, signal_name=signal.name)
-    return tune_from_signal(signal.time, signal.value, calm_segs, vib_segs, scale=scale,
-                            sample_period_s=ts)
+    return tune_from_signal(
+        signal.time, signal.value, calm_segs, vib_segs, scale=scale, sample_period=ts
+    )
 
 
 @dataclass(frozen=True)
@@ -1163,16 +1277,22 @@ def plan_tune_outputs(
     ConfigError
         When ``fmt`` contradicts the output's suffix.
     """
-    from .plotting import plot_format
-    from .tuning import tuning_format
+    from ..outputs.plotting import plot_format
+    from .table1 import tuning_format
 
     if output is not None and not segments:
-        raise InputError("--output needs --calm and --vibrating segments: without them "
-                         "there is no tuning to write")
+        raise InputError(
+            "--output needs --calm and --vibrating segments: without them "
+            "there is no tuning to write"
+        )
     if plot is not None:
         plot_format(plot)
-    plan = TuneOutputs(tuning_format(output, fmt), Path(output) if output else None,
-                       Path(plot) if plot else None, overwrite)
+    plan = TuneOutputs(
+        tuning_format(output, fmt),
+        Path(output) if output else None,
+        Path(plot) if plot else None,
+        overwrite,
+    )
     inp = None if source == "-" else Path(source).resolve()
     for role, path in plan.files().items():
         check_output_path(path, overwrite=overwrite)
@@ -1195,8 +1315,8 @@ def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list
     Nothing is written for a failed tuning (no tuning that would not work, and
     no figure: its run did not succeed). A survey writes only its figure.
     """
-    from .autotune_plot import plot_log_tuning, plot_survey
-    from .plotting import plot_format
+    from ..outputs.plotting import plot_format
+    from .plot import plot_log_tuning, plot_survey
 
     if isinstance(result, LogTuning) and not result.ok:
         return []
@@ -1208,7 +1328,6 @@ def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list
             assert isinstance(result, LogTuning)
             temps["output"].write_text(tuning_text(result, plan.fmt), encoding="utf-8")
         if "plot" in temps:
-            fig = (plot_survey(result) if isinstance(result, LogSurvey)
-                   else plot_log_tuning(result))
+            fig = plot_survey(result) if isinstance(result, LogSurvey) else plot_log_tuning(result)
             fig.savefig(temps["plot"], format=plot_format(files["plot"]))
     return list(files.values())

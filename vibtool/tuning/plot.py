@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .autotune import LogSurvey, LogTuning, Spectrum
+    from .fromlog import LogSurvey, LogTuning, Spectrum
 
 __all__ = ["plot_log_tuning", "plot_survey"]
 
@@ -54,10 +54,20 @@ def _spectra_panel(ax: Axes, result: LogTuning) -> None:
     _spectrum(ax, result.vibrating_spectrum, "vibrating segments", VIBRATING_COLOR)
     b = result.bands
     if b is not None:
-        ax.axvspan(0.0, b.human_top_hz, color=HUMAN_COLOR, alpha=0.12,
-                   label=f"human band (< {b.human_top_hz:.3g} Hz)")
-        ax.axvspan(b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35,
-                   label=f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz")
+        ax.axvspan(
+            0.0,
+            b.human_top_hz,
+            color=HUMAN_COLOR,
+            alpha=0.12,
+            label=f"human band (< {b.human_top_hz:.3g} Hz)",
+        )
+        ax.axvspan(
+            b.f_low_hz,
+            b.f_high_hz,
+            color=BAND_COLOR,
+            alpha=0.35,
+            label=f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz",
+        )
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("PSD (units²/Hz)")
@@ -80,11 +90,19 @@ def _index_panel(ax: Axes, result: LogTuning) -> None:
         ax.text(0.5, 0.5, "no tuning", ha="center", va="center", transform=ax.transAxes)
         return
     bins = _bins([v.calm_index, v.vibrating_index])
-    for values, label, color in ((v.calm_index, "calm", CALM_COLOR),
-                                 (v.vibrating_index, "vibrating", VIBRATING_COLOR)):
+    for values, label, color in (
+        (v.calm_index, "calm", CALM_COLOR),
+        (v.vibrating_index, "vibrating", VIBRATING_COLOR),
+    ):
         share = np.full(values.size, 1.0 / max(values.size, 1))
-        ax.hist(np.maximum(values, bins[0]), bins=bins, weights=share, color=color, alpha=0.55,
-                label=f"{label} segments")
+        ax.hist(
+            np.maximum(values, bins[0]),
+            bins=bins,
+            weights=share,
+            color=color,
+            alpha=0.55,
+            label=f"{label} segments",
+        )
     c = cfg.config
     ax.axvline(c.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {c.v_min:.3g}")
     ax.axvline(c.v_max, color="k", ls="-", lw=1.0, label=f"V_max = {c.v_max:.3g}")
@@ -109,8 +127,11 @@ def plot_log_tuning(result: LogTuning) -> Figure:
     title = "tune --from: Welch spectra and the index on the segments"
     if result.tuning is not None:
         c = result.tuning.config
-        title += (f"  (T_w {c.wide_window:.3g} s, T_n {c.narrow_window:.3g} s"
-                  + (f", min_amplitude {c.min_amplitude:.3g}" if c.min_amplitude else "") + ")")
+        title += (
+            f"  (T_w {c.wide_window:.3g} s, T_n {c.narrow_window:.3g} s"
+            + (f", min_amplitude {c.min_amplitude:.3g}" if c.min_amplitude else "")
+            + ")"
+        )
     fig.suptitle(title, fontsize="medium")
     return fig
 
@@ -126,12 +147,21 @@ def plot_survey(survey: LogSurvey) -> Figure:
     _spectrum(ax, survey.spectrum, "whole log", HUMAN_COLOR)
     ax.axhline(survey.noise_floor, color="0.4", ls=":", lw=0.8, label="noise floor")
     if survey.band is not None:
-        ax.axvspan(*survey.band, color=BAND_COLOR, alpha=0.35,
-                   label=f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz")
+        ax.axvspan(
+            *survey.band,
+            color=BAND_COLOR,
+            alpha=0.35,
+            label=f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz",
+        )
     for p in survey.peaks:
         ax.plot(p.frequency_hz, p.density, "v", color=VIBRATING_COLOR, ms=6)
-        ax.annotate(f"{p.frequency_hz:.3g} Hz", (p.frequency_hz, p.density),
-                    textcoords="offset points", xytext=(4, 6), fontsize="small")
+        ax.annotate(
+            f"{p.frequency_hz:.3g} Hz",
+            (p.frequency_hz, p.density),
+            textcoords="offset points",
+            xytext=(4, 6),
+            fontsize="small",
+        )
     ax.set_xlim(0.0, float(survey.spectrum.frequency[-1]))
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("PSD (units²/Hz)")

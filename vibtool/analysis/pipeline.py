@@ -15,12 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import ObserverConfig
-from .errors import VibtoolWarning
-from .observer import TIMELINE_COLUMNS, check_samples, extrema_columns
-from .streaming import StreamingObserver
-from .timeseries import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
-from .windows import sample_period as median_period
+from ..errors import VibtoolWarning
+from ..observer.config import ObserverConfig
+from ..observer.offline import TIMELINE_COLUMNS, check_samples, extrema_columns
+from ..observer.streaming import StreamingObserver
+from ..observer.windows import sample_period as median_period
+from ..series.timeseries import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 
 __all__ = ["TimelineChunk", "observe_chunks"]
 
@@ -74,8 +74,9 @@ class _Online:
         pos = hit + self.hist_t.size - self.h
         self.hist_t = all_t[-self.h :]
         self.hist_y = all_y[-self.h :]
-        return TimelineChunk(t, y, out.index_raw, out.index, out.eta,
-                             all_t[pos], all_y[pos], out.kind[hit], self.ts)
+        return TimelineChunk(
+            t, y, out.index_raw, out.index, out.eta, all_t[pos], all_y[pos], out.kind[hit], self.ts
+        )
 
     def _check_jitter(self, t: np.ndarray) -> None:
         if t.size == 0:
@@ -89,11 +90,14 @@ class _Online:
         k = int(np.argmax(np.abs(steps - self.ts)))
         if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
             fix = "run without --stream and with --resample to put the log on a uniform grid"
-            warnings.warn(jitter_message("stream", f"at t = {float(t[max(k - 1, 0)])!r} s",
-                                         float(steps[k]), self.ts, fix),
-                          VibtoolWarning, stacklevel=2)
+            warnings.warn(
+                jitter_message(
+                    "stream", f"at t = {float(t[max(k - 1, 0)])!r} s", float(steps[k]), self.ts, fix
+                ),
+                VibtoolWarning,
+                stacklevel=2,
+            )
             self.jitter_warned = True
-
 
     def _count_gaps(self, steps: np.ndarray, t: np.ndarray) -> None:
         long = steps > GAP_FACTOR * self.ts
@@ -108,9 +112,11 @@ class _Online:
         if not self.gaps:
             return None
         step, at = self.largest_gap
-        return (f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
-                f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
-                f"({step / self.ts:.3g} T_s) before t = {at!r} s")
+        return (
+            f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
+            f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
+            f"({step / self.ts:.3g} T_s) before t = {at!r} s"
+        )
 
 
 def observe_chunks(

@@ -41,10 +41,10 @@ from typing import Any
 
 import numpy as np
 
-from .config import ObserverConfig
-from .errors import InputError
+from ..errors import InputError
+from ..observer.config import ObserverConfig
+from ..series.timeseries import SignalRequest
 from .spectral import SpectralConfig
-from .timeseries import SignalRequest
 
 __all__ = [
     "CaseResult",
@@ -77,8 +77,10 @@ def parse_segment(text: str, option: str = "--calm") -> Segment:
     try:
         a, b = (float(x) for x in str(text).split(":"))
     except ValueError:
-        raise InputError(f"{option} {text!r}: give the segment as T0:T1, seconds from the "
-                         f"start of the log, e.g. 2.5:4") from None
+        raise InputError(
+            f"{option} {text!r}: give the segment as T0:T1, seconds from the "
+            f"start of the log, e.g. 2.5:4"
+        ) from None
     if not (math.isfinite(a) and math.isfinite(b) and 0.0 <= a < b):
         raise InputError(f"{option} {text!r}: need 0 <= T0 < T1")
     return a, b
@@ -165,9 +167,13 @@ class CaseResult:
         """JSON-ready fields."""
         c = self.case
         return {
-            "case": c.name, "samples": int(c.time.size), "rate_hz": self.rate_hz,
-            "signal": c.signal_name, "calm": [list(s) for s in c.calm],
-            "vibrating": [list(s) for s in c.vibrating], "notes": list(c.notes),
+            "case": c.name,
+            "samples": int(c.time.size),
+            "rate_hz": self.rate_hz,
+            "signal": c.signal_name,
+            "calm": [list(s) for s in c.calm],
+            "vibrating": [list(s) for s in c.vibrating],
+            "notes": list(c.notes),
             "observers": [o.to_dict() for o in self.outcomes],
         }
 
@@ -176,20 +182,24 @@ def _fmt(value: float | None, spec: str, missing: str = "-") -> str:
     return missing if value is None else format(value, spec)
 
 
-_HEADER = (f"{'observer':<10}{'alarm rule':<18}{'detects':<9}{'delay s':>9}"
-           f"{'vib. on':>9}{'calm on':>9}{'alarms':>8}{'offline ns':>12}{'x time':>8}"
-           f"{'stream us':>11}{'x time':>8}")
+_HEADER = (
+    f"{'observer':<10}{'alarm rule':<18}{'detects':<9}{'delay s':>9}"
+    f"{'vib. on':>9}{'calm on':>9}{'alarms':>8}{'offline ns':>12}{'x time':>8}"
+    f"{'stream us':>11}{'x time':>8}"
+)
 
 
 def _row(o: Outcome) -> str:
     if not o.ran:
         return f"{o.observer:<10}{o.rule:<18}not run: {o.reason}"
     detects = "-" if o.detected is None else ("yes" if o.detected else "no")
-    return (f"{o.observer:<10}{o.rule:<18}{detects:<9}{_fmt(o.delay_s, '.3f'):>9}"
-            f"{_percent(o.vibrating_on_fraction):>9}{_percent(o.false_alarm_fraction):>9}"
-            f"{_fmt(o.false_alarms, 'd'):>8}{_fmt(o.offline_ns, '.0f'):>12}"
-            f"{_fmt(o.offline_ratio, '.2f'):>8}{_fmt(o.stream_us, '.2f'):>11}"
-            f"{_fmt(o.stream_ratio, '.2f'):>8}")
+    return (
+        f"{o.observer:<10}{o.rule:<18}{detects:<9}{_fmt(o.delay_s, '.3f'):>9}"
+        f"{_percent(o.vibrating_on_fraction):>9}{_percent(o.false_alarm_fraction):>9}"
+        f"{_fmt(o.false_alarms, 'd'):>8}{_fmt(o.offline_ns, '.0f'):>12}"
+        f"{_fmt(o.offline_ratio, '.2f'):>8}{_fmt(o.stream_us, '.2f'):>11}"
+        f"{_fmt(o.stream_ratio, '.2f'):>8}"
+    )
 
 
 def _percent(fraction: float | None) -> str:
@@ -215,17 +225,23 @@ class CompareReport:
         lines: list[str] = []
         for res in self.cases:
             c = res.case
-            labels = [_segments(n, s) for n, s in (("calm", c.calm), ("vibrating", c.vibrating))
-                      if s]
-            lines += [f"case {c.name}: {c.time.size} samples at {res.rate_hz:.6g} Hz, signal "
-                      f"{c.signal_name}; {'; '.join(labels)}", _HEADER]
+            labels = [
+                _segments(n, s) for n, s in (("calm", c.calm), ("vibrating", c.vibrating)) if s
+            ]
+            lines += [
+                f"case {c.name}: {c.time.size} samples at {res.rate_hz:.6g} Hz, signal "
+                f"{c.signal_name}; {'; '.join(labels)}",
+                _HEADER,
+            ]
             lines += [_row(o) for o in res.outcomes]
             po = next(o for o in res.outcomes if o.observer == "passivity")
             if po.ran:
                 d = po.details
-                lines.append(f"passivity at the port: final energy {d['final_energy_j']:.4g} J, "
-                             f"lowest {d['min_energy_j']:.4g} J at t = {d['min_energy_time_s']:.3f}"
-                             f" s (into the robot positive)")
+                lines.append(
+                    f"passivity at the port: final energy {d['final_energy_j']:.4g} J, "
+                    f"lowest {d['min_energy_j']:.4g} J at t = {d['min_energy_time_s']:.3f}"
+                    f" s (into the robot positive)"
+                )
             lines += [f"note: {n}" for n in c.notes]
             lines.append("")
         return "\n".join(lines)
@@ -250,8 +266,9 @@ def _judge(rel: np.ndarray, alarm: np.ndarray, case: LabelledCase) -> dict[str, 
         out["delay_s"] = delays[0]
         # an alarm that flickers on once is not one that would stop a vibration: say how long
         vib = np.any(_masks(rel, case.vibrating), axis=0)
-        out["vibrating_on_fraction"] = float(np.count_nonzero(alarm & vib)
-                                             / max(np.count_nonzero(vib), 1))
+        out["vibrating_on_fraction"] = float(
+            np.count_nonzero(alarm & vib) / max(np.count_nonzero(vib), 1)
+        )
     if case.calm:
         calm = np.any(_masks(rel, case.calm), axis=0)
         on = alarm & calm
@@ -283,8 +300,9 @@ def _costs(case: LabelledCase, runners: dict, streamers: dict, repeats: int, n_s
     for name, (make, columns) in streamers.items():
         cols = [c[:n_stream].tolist() for c in columns]
         m = len(cols[0])
-        stream[name] = _best(lambda make=make, cols=cols: _stream_loop(make(), *cols),
-                             repeats) / m * 1e6
+        stream[name] = (
+            _best(lambda make=make, cols=cols: _stream_loop(make(), *cols), repeats) / m * 1e6
+        )
     return offline, stream
 
 
@@ -317,27 +335,29 @@ def compare_case(
     -------
     CaseResult
     """
-    from .observer import check_samples, observe
+    from ..observer.offline import check_samples, observe
+    from ..observer.streaming import StreamingObserver
+    from ..observer.windows import sample_period
     from .passivity import (
         DEFAULT_VELOCITY_FLOOR,
         StreamingPassivity,
         passivity_observer,
     )
     from .spectral import StreamingSpectral, spectral_observer
-    from .streaming import StreamingObserver
-    from .windows import sample_period
 
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
     rel = t - t[0]
-    observe(t[:1000], y[:1000], config, sample_period_s=ts)  # load the compiled kernel first
+    observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
     results = {
-        "time": observe(t, y, config, sample_period_s=ts),
+        "time": observe(t, y, config, sample_period=ts),
         "spectral": spectral_observer(t, y, spectral, sample_period=ts),
     }
-    runners = {"time": lambda: observe(t, y, config, sample_period_s=ts),
-               "spectral": lambda: spectral_observer(t, y, spectral, sample_period=ts)}
+    runners = {
+        "time": lambda: observe(t, y, config, sample_period=ts),
+        "spectral": lambda: spectral_observer(t, y, spectral, sample_period=ts),
+    }
     streamers: dict[str, tuple] = {
         "time": (lambda: StreamingObserver(config, ts).update, (t, y)),
         "spectral": (lambda: StreamingSpectral(spectral, ts).update, (y,)),
@@ -349,25 +369,41 @@ def compare_case(
         po = passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor)
         results["passivity"] = po
         alarms["passivity"] = po.active
-        runners["passivity"] = lambda: passivity_observer(t, f, v, sample_period=ts,
-                                                          velocity_floor=floor)
+        runners["passivity"] = lambda: passivity_observer(
+            t, f, v, sample_period=ts, velocity_floor=floor
+        )
         streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
     offline, stream = _costs(case, runners, streamers, repeats, stream_samples)
-    rules = {"time": "eta < 1", "passivity": "E < 0",
-             "spectral": f"index > {spectral.threshold:.4g}"}
+    rules = {
+        "time": "eta < 1",
+        "passivity": "E < 0",
+        "spectral": f"index > {spectral.threshold:.4g}",
+    }
     outcomes = []
     for name in ("time", "passivity", "spectral"):
         if name not in alarms:
-            outcomes.append(Outcome(name, rules[name], ran=False,
-                                    reason="needs --force-column and --velocity-column"))
+            outcomes.append(
+                Outcome(
+                    name,
+                    rules[name],
+                    ran=False,
+                    reason="needs --force-column and --velocity-column",
+                )
+            )
             continue
         details = _passivity_details(results[name]) if name == "passivity" else {}
-        outcomes.append(Outcome(
-            name, rules[name], **_judge(rel, alarms[name], case),
-            offline_ns=offline[name], stream_us=stream[name],
-            offline_ratio=offline[name] / offline["time"],
-            stream_ratio=stream[name] / stream["time"], details=details,
-        ))
+        outcomes.append(
+            Outcome(
+                name,
+                rules[name],
+                **_judge(rel, alarms[name], case),
+                offline_ns=offline[name],
+                stream_us=stream[name],
+                offline_ratio=offline[name] / offline["time"],
+                stream_ratio=stream[name] / stream["time"],
+                details=details,
+            )
+        )
     return CaseResult(case, tuple(outcomes), 1.0 / ts)
 
 
@@ -379,7 +415,8 @@ def _passivity_details(po) -> dict[str, float | None]:
         "min_energy_j": float(po.energy[low]),
         "min_energy_time_s": float(po.time[low] - po.time[0]),
         "first_negative_s": float(po.time[int(np.argmax(active))] - po.time[0])
-        if active.any() else None,
+        if active.any()
+        else None,
         "max_alpha_n_s_per_m": float(po.alpha.max()),
     }
 
@@ -391,8 +428,10 @@ def _check_segments(case: LabelledCase) -> None:
     end = float(case.time[-1] - case.time[0])
     labelled = [("--calm", s) for s in case.calm] + [("--vibrating", s) for s in case.vibrating]
     if not labelled:
-        raise InputError("compare needs labelled segments: --calm T0:T1 and/or --vibrating "
-                         "T2:T3 (seconds from the start of the log), or --scenario")
+        raise InputError(
+            "compare needs labelled segments: --calm T0:T1 and/or --vibrating "
+            "T2:T3 (seconds from the start of the log), or --scenario"
+        )
     for option, (a, b) in labelled:
         if b > end:
             raise InputError(f"{option} {a:g}:{b:g} ends after the log, which lasts {end:.6g} s")
@@ -430,7 +469,7 @@ def compare_log(
     """
     import dataclasses
 
-    from .analysis import _rate_period, read_columns
+    from ..analysis.run import _rate_period, read_columns
 
     if request.signal is None and velocity:
         request = dataclasses.replace(request, signal=velocity)
@@ -439,18 +478,35 @@ def compare_log(
         columns |= {"--force-column": force, "--velocity-column": velocity}
     signals = read_columns(source, request, columns)
     s = signals["--signal"]
-    port = (signals["--force-column"].value, signals["--velocity-column"].value) \
-        if "--force-column" in signals else (None, None)
+    port = (
+        (signals["--force-column"].value, signals["--velocity-column"].value)
+        if "--force-column" in signals
+        else (None, None)
+    )
     notes = tuple(dict.fromkeys(n for sig in signals.values() for n in sig.notes))
-    case = LabelledCase(s.source, s.time, s.value, *port, tuple(calm), tuple(vibrating),
-                        _rate_period(request, s.time_name), s.name, notes)
+    case = LabelledCase(
+        s.source,
+        s.time,
+        s.value,
+        *port,
+        tuple(calm),
+        tuple(vibrating),
+        _rate_period(request, s.time_name),
+        s.name,
+        notes,
+    )
     _check_segments(case)
     return CompareReport((compare_case(case, config, spectral, **options),))
 
 
 def scenario_case(
-    scenario: str, plant: str, config: ObserverConfig, *, seed: int = 0,
-    duration: float | None = None, axis: str = "y",
+    scenario: str,
+    plant: str,
+    config: ObserverConfig,
+    *,
+    seed: int = 0,
+    duration: float | None = None,
+    axis: str = "y",
 ) -> LabelledCase:
     """A closed-loop simulation without the controller, labelled from its true velocity.
 
@@ -459,13 +515,21 @@ def scenario_case(
     ConfigError
         For an unknown plant or scenario.
     """
-    from .plants import TIME_STEP
-    from .simulation import SimulationRequest, run_metrics, simulate_run
+    from ..simulation.plants import TIME_STEP
+    from ..simulation.run import SimulationRequest, run_metrics, simulate_run
 
     if scenario not in COMPARE_SCENARIOS:
         raise InputError(f"unknown scenario {scenario!r}; valid: {', '.join(COMPARE_SCENARIOS)}")
-    request = SimulationRequest(plant=plant, scenario=scenario, strategy="gain", config=config,
-                                axis=axis, duration=duration, seed=seed, control=False)
+    request = SimulationRequest(
+        plant=plant,
+        scenario=scenario,
+        strategy="gain",
+        config=config,
+        axis=axis,
+        duration=duration,
+        seed=seed,
+        control=False,
+    )
     run = simulate_run(request, scenario, controlled=False)
     t = run["time"]
     end = float(t[-1] - t[0])
@@ -479,9 +543,16 @@ def scenario_case(
     else:
         calm, vib = (), ((onset, end),)
     return LabelledCase(
-        f"{scenario} ({plant}, without controller, seed {seed})", t, run["measured_velocity"],
-        run["measured_force"], run["measured_velocity"], calm, vib, TIME_STEP,
-        "measured_velocity", notes,
+        f"{scenario} ({plant}, without controller, seed {seed})",
+        t,
+        run["measured_velocity"],
+        run["measured_force"],
+        run["measured_velocity"],
+        calm,
+        vib,
+        TIME_STEP,
+        "measured_velocity",
+        notes,
     )
 
 

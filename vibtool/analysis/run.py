@@ -19,13 +19,13 @@ from typing import BinaryIO
 
 import numpy as np
 
-from .config import ObserverConfig
-from .errors import DataError, InputError
-from .fileio import atomic_outputs, check_output_path
-from .observer import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, observe
-from .summary import Summary, SummaryBuilder, summarize
-from .timeseries import SignalRequest
-from .writers import format_for_path, open_writer
+from ..errors import DataError, InputError
+from ..observer.config import ObserverConfig
+from ..observer.offline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, observe
+from ..outputs.files import atomic_outputs, check_output_path
+from ..outputs.summary import Summary, SummaryBuilder, summarize
+from ..outputs.writers import format_for_path, open_writer
+from ..series.timeseries import SignalRequest
 
 __all__ = [
     "OBSERVERS",
@@ -40,8 +40,6 @@ __all__ = [
     "plan_outputs",
     "read_columns",
 ]
-
-
 
 
 @dataclass(frozen=True)
@@ -108,7 +106,7 @@ def plan_outputs(
         On an existing file (unless ``overwrite``), a missing folder, an output
         that is the input or another output, or a format that cannot go there.
     """
-    from .plotting import plot_format
+    from ..outputs.plotting import plot_format
 
     to_file = output is not None and output != "-"
     if to_file:
@@ -123,9 +121,13 @@ def plan_outputs(
         if stream:
             raise InputError("--plot needs the whole log; run without --stream to plot")
         plot_format(plot)
-    plan = OutputPlan(fmt, Path(output) if to_file else None,
-                      Path(extrema) if extrema else None, Path(plot) if plot else None,
-                      overwrite)
+    plan = OutputPlan(
+        fmt,
+        Path(output) if to_file else None,
+        Path(extrema) if extrema else None,
+        Path(plot) if plot else None,
+        overwrite,
+    )
     _check_distinct(source, plan)
     return plan
 
@@ -169,12 +171,16 @@ def analyze_log(
     stdout : binary file, optional
         Where a timeline without a file goes (default ``sys.stdout.buffer``).
     """
-    from .readers import read_signal
+    from ..readers import read_signal
 
     signal = read_signal(source, request)
-    result = observe(signal.time, signal.value, config,
-                     sample_period_s=_rate_period(request, signal.time_name),
-                     signal_name=signal.name)
+    result = observe(
+        signal.time,
+        signal.value,
+        config,
+        sample_period=_rate_period(request, signal.time_name),
+        signal_name=signal.name,
+    )
     columns = {name: getattr(result, name) for name in TIMELINE_COLUMNS}
     files = plan.files()
     with atomic_outputs(files, overwrite=plan.overwrite) as temps:
@@ -185,7 +191,7 @@ def analyze_log(
             with open(temps["extrema"], "wb") as out:
                 _write_all(out, format_for_path(files["extrema"]), result.extrema_columns())
         if "plot" in temps:
-            from .plotting import plot_format, plot_result
+            from ..outputs.plotting import plot_format, plot_result
 
             plot_result(result).savefig(temps["plot"], format=plot_format(files["plot"]))
     if plan.timeline is None and plan.timeline_format != "table":
@@ -221,10 +227,10 @@ def analyze_stream(
     moment (not after every row while input is plentiful). Without ``--rate``
     the first ``warmup`` samples are held back to measure ``T_s``.
     """
+    from ..readers import STDIN_NAME, open_input
+    from ..readers.csv_stream import CsvStream
+    from ..readers.ros2_csv import Ros2CsvStream
     from .pipeline import DEFAULT_WARMUP, observe_chunks
-    from .readers import STDIN_NAME, open_input
-    from .readers.csv_stream import CsvStream
-    from .readers.ros2_csv import Ros2CsvStream
 
     if request.resample:
         raise InputError("--resample needs the whole log; run without --stream to resample")
@@ -239,14 +245,20 @@ def analyze_stream(
         writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
         ext = None
         if plan.extrema is not None:
-            ext = open_writer(format_for_path(plan.extrema),
-                              stack.enter_context(open(temps["extrema"], "wb")),
-                              list(EXTREMA_COLUMNS))
+            ext = open_writer(
+                format_for_path(plan.extrema),
+                stack.enter_context(open(temps["extrema"], "wb")),
+                list(EXTREMA_COLUMNS),
+            )
         builder = None
         stream_notes: list[str] = []
-        chunks = observe_chunks(reader.chunks(), config, notes=stream_notes,
-                                sample_period=_rate_period(request, reader.time_name),
-                                warmup=DEFAULT_WARMUP if warmup is None else warmup)
+        chunks = observe_chunks(
+            reader.chunks(),
+            config,
+            notes=stream_notes,
+            sample_period=_rate_period(request, reader.time_name),
+            warmup=DEFAULT_WARMUP if warmup is None else warmup,
+        )
         for chunk in chunks:
             builder = builder or SummaryBuilder(reader.signal_name, chunk.sample_period)
             builder.add(chunk.time, chunk.index_raw, chunk.index, chunk.eta, chunk.extrema_kind)
@@ -317,18 +329,27 @@ def check_baseline_plan(
     if observer not in OBSERVERS:
         raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
     if port_columns and observer != "passivity":
-        raise InputError("--force-column and --velocity-column are for --observer passivity; "
-                         "the other observers watch --signal")
+        raise InputError(
+            "--force-column and --velocity-column are for --observer passivity; "
+            "the other observers watch --signal"
+        )
     if observer == "time":
         return
     if observer == "passivity" and fail_above is not None:
-        raise InputError("--fail-above compares an index; the passivity observer has none "
-                         "(it reports energy and damping)")
-    for flag, given in (("--stream", stream), ("--extrema", plan.extrema is not None),
-                        ("--plot", plan.plot is not None)):
+        raise InputError(
+            "--fail-above compares an index; the passivity observer has none "
+            "(it reports energy and damping)"
+        )
+    for flag, given in (
+        ("--stream", stream),
+        ("--extrema", plan.extrema is not None),
+        ("--plot", plan.plot is not None),
+    ):
         if given:
-            raise InputError(f"{flag} is for the time-domain observer; --observer {observer} "
-                             f"writes its timeline only (run without {flag})")
+            raise InputError(
+                f"{flag} is for the time-domain observer; --observer {observer} "
+                f"writes its timeline only (run without {flag})"
+            )
 
 
 def _buffered_stdin(source: str | Path):
@@ -337,8 +358,8 @@ def _buffered_stdin(source: str | Path):
         return source, None
     import io
 
-    from .readers import readers
-    from .readers.base import STDIN_NAME
+    from ..readers import readers
+    from ..readers.base import STDIN_NAME
 
     data = sys.stdin.buffer.read()
     if not data:
@@ -376,7 +397,7 @@ def read_columns(source: str | Path, request: SignalRequest, columns: dict[str, 
     """
     import dataclasses
 
-    from .readers import read_signal
+    from ..readers import read_signal
 
     handle, reader = _buffered_stdin(source)
     signals = {}
@@ -404,9 +425,11 @@ def _check_same_times(signals: dict) -> None:
         else:
             k = int(np.flatnonzero(a.time != b.time)[0])
             detail = f"sample {k} at t = {float(a.time[k])!r} s and {float(b.time[k])!r} s"
-        raise DataError(f"the {first} column {a.name!r} and the {option} column {b.name!r} do "
-                        f"not have the same times ({detail}); they must come from the same "
-                        f"rows (check --nan, or the topics' time stamps)")
+        raise DataError(
+            f"the {first} column {a.name!r} and the {option} column {b.name!r} do "
+            f"not have the same times ({detail}); they must come from the same "
+            f"rows (check --nan, or the topics' time stamps)"
+        )
 
 
 def _write_baseline(columns: dict, plan: OutputPlan, stdout: BinaryIO | None) -> None:
@@ -439,17 +462,23 @@ def analyze_passivity(
     InputError
         If ``force`` or ``velocity`` is not given or not in the log.
     """
-    from .passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
+    from ..baselines.passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
 
     if not force or not velocity:
-        raise InputError("--observer passivity needs --force-column COL and --velocity-column "
-                         "COL (the force on the robot and the velocity at the same port); "
-                         "'vibtool topics LOG' lists the columns")
-    signals = read_columns(source, request,
-                           {"--force-column": force, "--velocity-column": velocity})
+        raise InputError(
+            "--observer passivity needs --force-column COL and --velocity-column "
+            "COL (the force on the robot and the velocity at the same port); "
+            "'vibtool topics LOG' lists the columns"
+        )
+    signals = read_columns(
+        source, request, {"--force-column": force, "--velocity-column": velocity}
+    )
     f, v = signals["--force-column"], signals["--velocity-column"]
     result = passivity_observer(
-        f.time, f.value, v.value, sample_period=_rate_period(request, f.time_name),
+        f.time,
+        f.value,
+        v.value,
+        sample_period=_rate_period(request, f.time_name),
         velocity_floor=DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor,
     )
     _write_baseline(result.columns(), plan, stdout)
@@ -470,16 +499,18 @@ def analyze_spectral(
     :data:`vibtool.spectral.SPECTRAL_COLUMNS` (s, signal units, signal units, Hz,
     signal units). See :mod:`vibtool.spectral` for the definition.
     """
-    from .readers import read_signal
-    from .spectral import spectral_observer
+    from ..baselines.spectral import spectral_observer
+    from ..readers import read_signal
 
     signal = read_signal(source, request)
-    result = spectral_observer(signal.time, signal.value, config,
-                               sample_period=_rate_period(request, signal.time_name))
+    result = spectral_observer(
+        signal.time, signal.value, config, sample_period=_rate_period(request, signal.time_name)
+    )
     notes = signal.notes
     if len(result) < config.window_samples:
-        notes += (f"the log has {len(result)} samples, fewer than the FFT window of "
-                  f"{config.window_samples}: the index is 0 throughout",)
+        notes += (
+            f"the log has {len(result)} samples, fewer than the FFT window of "
+            f"{config.window_samples}: the index is 0 throughout",
+        )
     _write_baseline(result.columns(), plan, stdout)
-    return BaselineReport(result.to_text(signal.name), notes, result,
-                          float(np.max(result.index)))
+    return BaselineReport(result.to_text(signal.name), notes, result, float(np.max(result.index)))

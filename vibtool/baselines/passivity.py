@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, DataError
+from ..errors import ConfigError, DataError
 
 __all__ = [
     "PASSIVITY_COLUMNS",
@@ -163,17 +163,19 @@ class PassivityResult:
         ]
         if active.any():
             first = int(np.argmax(active))
-            lines.append(f"E < 0         first at t = {float(t[first]):.3f} s, "
-                         f"{np.count_nonzero(active) * self.sample_period:.3f} s in all; "
-                         f"largest alpha {float(self.alpha[top]):.4g} N s/m at "
-                         f"t = {float(t[top]):.3f} s")
+            lines.append(
+                f"E < 0         first at t = {float(t[first]):.3f} s, "
+                f"{np.count_nonzero(active) * self.sample_period:.3f} s in all; "
+                f"largest alpha {float(self.alpha[top]):.4g} N s/m at "
+                f"t = {float(t[top]):.3f} s"
+            )
         else:
             lines.append("E < 0         never (passive at the port: the PC would not act)")
         return "\n".join(lines) + "\n"
 
 
 def _check_port(t, f, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from .observer import check_samples
+    from ..observer.offline import check_samples
 
     t, f = check_samples(t, f)
     t, v = check_samples(t, v)
@@ -217,7 +219,7 @@ def passivity_observer(
     >>> r.energy.tolist(), r.alpha.tolist()
     ([0.5, -1.5, -2.5], [0.0, 3.0, 5.0])
     """
-    from .windows import sample_period as median_period
+    from ..observer.windows import sample_period as median_period
 
     t, f, v = _check_port(t, force, velocity)
     if t.size == 0:

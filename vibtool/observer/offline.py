@@ -14,9 +14,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import DataError
 from .config import ObserverConfig
-from .errors import DataError
-from .windows import WindowSizes, sample_period, window_sizes
+from .windows import WindowSizes, window_sizes
+from .windows import sample_period as median_period
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -152,7 +153,7 @@ class ObserverResult:
 
         Delegates to :func:`vibtool.plotting.plot_result`.
         """
-        from .plotting import plot_result
+        from ..outputs.plotting import plot_result
 
         return plot_result(self, path, **kwargs)
 
@@ -162,7 +163,7 @@ def observe(
     y: np.ndarray,
     config: ObserverConfig,
     *,
-    sample_period_s: float | None = None,
+    sample_period: float | None = None,
     signal_name: str = "value",
 ) -> ObserverResult:
     """Run the vibration observer and control ratio over whole arrays.
@@ -175,7 +176,7 @@ def observe(
         The observed signal (velocity, force, ...), same length as ``t``.
     config : ObserverConfig
         Windows, scale, limits and thresholds.
-    sample_period_s : float, optional
+    sample_period : float, optional
         ``T_s``; by default the median of ``diff(t)``.
 
     Returns
@@ -191,20 +192,36 @@ def observe(
     >>> bool(r.index_raw.max() > r.config.v_max)
     True
     """
-    from ._kernel import KernelState, run_kernel
+    from .kernel import KernelState, run_kernel
 
     t, y = check_samples(t, y)
-    ts = sample_period(t) if sample_period_s is None else float(sample_period_s)
+    ts = median_period(t) if sample_period is None else float(sample_period)
     win = window_sizes(config.wide_window, config.narrow_window, ts)
     h, w = win.half_narrow, win.wide
     raw, index, eta, decided = run_kernel(
-        KernelState(h, w), t, y, h, w, config.scale, *kernel_limits(config, ts),
-        config.v_min, config.v_max, config.eta_min, config.min_amplitude,
+        KernelState(h, w),
+        t,
+        y,
+        h,
+        w,
+        config.scale,
+        *kernel_limits(config, ts),
+        config.v_min,
+        config.v_max,
+        config.eta_min,
+        config.min_amplitude,
     )
     # decided[i] is the kind of sample i - h, known at sample i
     kind = np.zeros(t.shape[0], dtype=np.int8)
     kind[: max(t.shape[0] - h, 0)] = decided[h:]
     return ObserverResult(
-        time=t, value=y, index_raw=raw, index=index, eta=eta, kind=kind,
-        config=config, windows=win, signal_name=signal_name,
+        time=t,
+        value=y,
+        index_raw=raw,
+        index=index,
+        eta=eta,
+        kind=kind,
+        config=config,
+        windows=win,
+        signal_name=signal_name,
     )

@@ -27,7 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import ConfigError
+from ..errors import ConfigError
 
 __all__ = [
     "CONTROLLER_1",
@@ -81,8 +81,10 @@ def _check_fields(
         if not math.isfinite(value):
             raise ConfigError(f"{what}: {f.name} must be finite, was {value!r}")
         object.__setattr__(obj, f.name, float(value))
-    for names, ok, valid in ((positive, lambda x: x > 0, "> 0"),
-                             (non_negative, lambda x: x >= 0, ">= 0")):
+    for names, ok, valid in (
+        (positive, lambda x: x > 0, "> 0"),
+        (non_negative, lambda x: x >= 0, ">= 0"),
+    ):
         for name in names:
             if not ok(getattr(obj, name)):
                 raise ConfigError(f"{what}: {name} must be {valid}, was {getattr(obj, name)!r}")
@@ -203,9 +205,12 @@ class Section5Plant:
     time_step: float = TIME_STEP
 
     def __post_init__(self) -> None:
-        _check_fields(self, "plant section5",
-                      ("mass", "damping", "robot_inertia", "robot_damping", "time_step"),
-                      ("added_damping",))
+        _check_fields(
+            self,
+            "plant section5",
+            ("mass", "damping", "robot_inertia", "robot_damping", "time_step"),
+            ("added_damping",),
+        )
 
     def replace(self, **changes: Any) -> Section5Plant:
         """A validated copy with some fields changed; None values are ignored."""
@@ -320,12 +325,20 @@ class AxisPlant:
             self,
             f"plant {self.name}",
             ("mass", "damping", "gain", "actuator_gain", "inertia", "time_step"),
-            ("viscous_friction", "coulomb_friction", "friction_compensation", "force_noise",
-             "velocity_noise", "added_damping"),
+            (
+                "viscous_friction",
+                "coulomb_friction",
+                "friction_compensation",
+                "force_noise",
+                "velocity_noise",
+                "added_damping",
+            ),
         )
         if self.force_limit is not None and not self.force_limit > 0:
-            raise ConfigError(f"plant {self.name}: force_limit must be > 0 N (or inf for none), "
-                              f"was {self.force_limit!r}")
+            raise ConfigError(
+                f"plant {self.name}: force_limit must be > 0 N (or inf for none), "
+                f"was {self.force_limit!r}"
+            )
         for name in ("actuator_delay", "force_delay", "velocity_delay"):
             delay_steps(getattr(self, name), self.time_step, name)
 
@@ -443,7 +456,9 @@ def controller_force(
     """
     vd = desired_velocity
     sign = max(-1.0, min(1.0, vd / 0.005))
-    comp = plant.friction_compensation * (plant.coulomb_friction * sign + plant.viscous_friction * vd)
+    comp = plant.friction_compensation * (
+        plant.coulomb_friction * sign + plant.viscous_friction * vd
+    )
     force = gain_scale * (plant.loop_gain * (vd - measured_velocity) + comp)
     return force - plant.added_damping * damping_scale * measured_velocity
 
@@ -531,8 +546,9 @@ def loop_step(
     (:func:`axis_step`) toward ``target = (position, velocity)`` of the arm.
     """
     measured_force, measured_velocity = measured
-    vd = admittance_step(state.desired_velocity, measured_force, gains.mass, gains.damping,
-                         plant.time_step)
+    vd = admittance_step(
+        state.desired_velocity, measured_force, gains.mass, gains.damping, plant.time_step
+    )
     command = controller_force(plant, vd, measured_velocity, gains.gain_scale, gains.damping_scale)
     limit = plant.force_limit
     if limit is not None:
@@ -563,16 +579,23 @@ def linear_modes(plant: AxisPlant, arm: HumanArm, gains: Gains) -> np.ndarray:
     def to_state(x: np.ndarray) -> LoopState:
         a, b = 4, 4 + sizes[0]
         c = b + sizes[1]
-        return LoopState(AxisState(*map(float, x[:3])), float(x[3]), tuple(map(float, x[a:b])),
-                         tuple(map(float, x[b:c])), tuple(map(float, x[c:])))
+        return LoopState(
+            AxisState(*map(float, x[:3])),
+            float(x[3]),
+            tuple(map(float, x[a:b])),
+            tuple(map(float, x[b:c])),
+            tuple(map(float, x[c:])),
+        )
 
     def step(x: np.ndarray) -> np.ndarray:
         state = to_state(x)
         force = handle_force(arm, state.axis, 0.0, 0.0)
-        new, _ = loop_step(linear, arm, state, force, sense(state, force, 0.0, 0.0), gains,
-                           (0.0, 0.0))
-        return np.array([*new.axis, new.desired_velocity, *new.forces, *new.velocities,
-                         *new.commands])
+        new, _ = loop_step(
+            linear, arm, state, force, sense(state, force, 0.0, 0.0), gains, (0.0, 0.0)
+        )
+        return np.array(
+            [*new.axis, new.desired_velocity, *new.forces, *new.velocities, *new.commands]
+        )
 
     matrix = np.column_stack([step(e) for e in np.eye(n)])
     z = np.linalg.eigvals(matrix)
@@ -619,18 +642,39 @@ def tremor_force(rms: float, steps: int, time_step: float, rng: np.random.Genera
 #: Values the paper gives (section 7) and the ones it does not, chosen in docs/simulate.md.
 PLANTS: dict[str, dict[str, Any]] = {
     "slider": {
-        "name": "slider", "mass": 2.0, "damping": 60.0, "gain": 0.01,
-        "actuator_gain": 4.0e5, "actuator_delay": 0.006, "force_limit": 400.0,
-        "inertia": 40.0, "viscous_friction": 100.0, "coulomb_friction": 10.0,
-        "friction_compensation": 1.0, "force_noise": 0.02, "velocity_noise": 1.0e-4,
-        "force_delay": 0.004, "velocity_delay": 0.002, "added_damping": 4000.0,
+        "name": "slider",
+        "mass": 2.0,
+        "damping": 60.0,
+        "gain": 0.01,
+        "actuator_gain": 4.0e5,
+        "actuator_delay": 0.006,
+        "force_limit": 400.0,
+        "inertia": 40.0,
+        "viscous_friction": 100.0,
+        "coulomb_friction": 10.0,
+        "friction_compensation": 1.0,
+        "force_noise": 0.02,
+        "velocity_noise": 1.0e-4,
+        "force_delay": 0.004,
+        "velocity_delay": 0.002,
+        "added_damping": 4000.0,
     },
     "iad": {
-        "name": "iad", "mass": 9.0, "damping": 30.0, "gain": 0.06,
-        "actuator_gain": 1.0e5, "actuator_delay": 0.004, "force_limit": 1000.0,
-        "inertia": {"x": 500.0, "y": 325.0}, "viscous_friction": 2000.0,
-        "coulomb_friction": 20.0, "friction_compensation": 1.0, "force_noise": 0.1,
-        "velocity_noise": 1.0e-4, "force_delay": 0.002, "velocity_delay": 0.004,
+        "name": "iad",
+        "mass": 9.0,
+        "damping": 30.0,
+        "gain": 0.06,
+        "actuator_gain": 1.0e5,
+        "actuator_delay": 0.004,
+        "force_limit": 1000.0,
+        "inertia": {"x": 500.0, "y": 325.0},
+        "viscous_friction": 2000.0,
+        "coulomb_friction": 20.0,
+        "friction_compensation": 1.0,
+        "force_noise": 0.1,
+        "velocity_noise": 1.0e-4,
+        "force_delay": 0.002,
+        "velocity_delay": 0.004,
         "added_damping": 6000.0,
     },
 }
@@ -653,8 +697,10 @@ def axis_plant(name: str, axis: str = "y", **overrides: Any) -> AxisPlant:
         raise ConfigError(f"unknown plant {name!r}; valid plants: {', '.join(PLANTS)}") from None
     if isinstance(base["inertia"], dict):
         if axis not in base["inertia"]:
-            raise ConfigError(f"unknown axis {axis!r} for plant {name!r}; valid axes: "
-                              f"{', '.join(base['inertia'])}")
+            raise ConfigError(
+                f"unknown axis {axis!r} for plant {name!r}; valid axes: "
+                f"{', '.join(base['inertia'])}"
+            )
         base["inertia"] = base["inertia"][axis]
         base["name"] = f"{name}-{axis}"
     base.update({k: v for k, v in overrides.items() if v is not None})

@@ -12,9 +12,9 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import ObserverConfig, config_to_json, config_to_toml
-from .errors import ConfigError, VibtoolWarning
-from .windows import WindowSizes, window_sizes
+from ..errors import ConfigError, VibtoolWarning
+from ..observer.config import ObserverConfig, config_to_json, config_to_toml
+from ..observer.windows import WindowSizes, window_sizes
 
 __all__ = ["Tuning", "table1", "tune_bands", "tuning_format"]
 
@@ -49,8 +49,7 @@ class Tuning:
     def tables(self) -> dict[str, dict[str, object]]:
         """Informational tables written beside the parameters."""
         tables: dict[str, dict[str, object]] = {
-            "report": {"method": "Table 1", "f_low_hz": self.f_low_hz,
-                       "f_high_hz": self.f_high_hz},
+            "report": {"method": "Table 1", "f_low_hz": self.f_low_hz, "f_high_hz": self.f_high_hz},
         }
         tables["report"].update(self.report)
         if self.windows is not None and self.rate_hz is not None:
@@ -85,8 +84,10 @@ def tuning_format(path: str | None, fmt: str | None) -> str:
     """
     by_suffix = {".toml": "toml", ".json": "json"}.get(Path(path).suffix.lower()) if path else None
     if fmt and by_suffix and fmt != by_suffix:
-        raise ConfigError(f"--format {fmt} does not match the suffix of {path!r}; "
-                          f"name the file .{fmt} or drop --format")
+        raise ConfigError(
+            f"--format {fmt} does not match the suffix of {path!r}; "
+            f"name the file .{fmt} or drop --format"
+        )
     return fmt or by_suffix or "toml"
 
 

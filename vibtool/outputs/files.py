@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["atomic_output", "atomic_outputs", "check_output_path", "format_by_suffix"]
 

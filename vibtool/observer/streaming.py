@@ -24,7 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._kernel import (
+from ..errors import DataError
+from .config import ObserverConfig
+from .kernel import (
     F_BACKSUM,
     F_LASTT,
     F_LASTY,
@@ -42,9 +44,7 @@ from ._kernel import (
     KernelState,
     run_kernel,
 )
-from .config import ObserverConfig
-from .errors import DataError
-from .observer import kernel_limits
+from .offline import kernel_limits
 from .windows import WindowSizes, window_sizes
 
 __all__ = ["StreamChunk", "StreamingObserver"]
@@ -135,8 +135,10 @@ class StreamingObserver:
         for i, (ti, yi) in enumerate(self._recent, start=n - len(self._recent)):
             ks.ring_t[i & rmask] = ti
             ks.ring_y[i & rmask] = yi
-        for queue, idx_arr, val_arr in ((self._maxq, ks.maxq, ks.maxv),
-                                        (self._minq, ks.minq, ks.minv)):
+        for queue, idx_arr, val_arr in (
+            (self._maxq, ks.maxq, ks.maxv),
+            (self._minq, ks.minq, ks.minv),
+        ):
             for pos, (idx, val) in enumerate(queue):
                 idx_arr[pos] = idx
                 val_arr[pos] = val
@@ -147,11 +149,26 @@ class StreamingObserver:
             ks.pair_d[pos] = d
         for pos, first in enumerate(self._firsts):
             ks.pair_first[pos] = first
-        ks.istate[[I_N, I_MAXH, I_MAXT, I_MINH, I_MINT, I_HEAD, I_MID, I_TAIL, I_LASTK,
-                   I_HAVELAST]] = [n, 0, len(self._maxq), 0, len(self._minq), 0, nfront,
-                                   len(self._firsts), self._lastk, int(self._havelast)]
+        ks.istate[
+            [I_N, I_MAXH, I_MAXT, I_MINH, I_MINT, I_HEAD, I_MID, I_TAIL, I_LASTK, I_HAVELAST]
+        ] = [
+            n,
+            0,
+            len(self._maxq),
+            0,
+            len(self._minq),
+            0,
+            nfront,
+            len(self._firsts),
+            self._lastk,
+            int(self._havelast),
+        ]
         ks.fstate[[F_BACKSUM, F_LASTT, F_LASTY, F_V]] = [
-            self._backsum, self._lastt, self._lasty, self._v]
+            self._backsum,
+            self._lastt,
+            self._lasty,
+            self._v,
+        ]
         return ks
 
     def _from_kernel_state(self, ks: KernelState) -> None:
@@ -161,14 +178,20 @@ class StreamingObserver:
         n = ist[I_N]
         self._n = n
         self._recent = deque(
-            ((float(ks.ring_t[i & rmask]), float(ks.ring_y[i & rmask]))
-             for i in range(max(0, n - self._h - 1), n)),
+            (
+                (float(ks.ring_t[i & rmask]), float(ks.ring_y[i & rmask]))
+                for i in range(max(0, n - self._h - 1), n)
+            ),
             maxlen=self._h + 1,
         )
-        self._maxq = deque((int(ks.maxq[p & rmask]), float(ks.maxv[p & rmask]))
-                           for p in range(ist[I_MAXH], ist[I_MAXT]))
-        self._minq = deque((int(ks.minq[p & rmask]), float(ks.minv[p & rmask]))
-                           for p in range(ist[I_MINH], ist[I_MINT]))
+        self._maxq = deque(
+            (int(ks.maxq[p & rmask]), float(ks.maxv[p & rmask]))
+            for p in range(ist[I_MAXH], ist[I_MAXT])
+        )
+        self._minq = deque(
+            (int(ks.minq[p & rmask]), float(ks.minv[p & rmask]))
+            for p in range(ist[I_MINH], ist[I_MINT])
+        )
         head, mid, tail = ist[I_HEAD], ist[I_MID], ist[I_TAIL]
         self._firsts = deque(int(ks.pair_first[p & pmask]) for p in range(head, tail))
         self._front = [float(ks.pair_suf[p & pmask]) for p in range(mid - 1, head - 1, -1)]
@@ -299,7 +322,7 @@ class StreamingObserver:
         StreamChunk
             ``index_raw, index, eta`` per sample, and the decided extremum kinds.
         """
-        from .observer import check_samples
+        from .offline import check_samples
 
         t, y = check_samples(t, y)
         if t.size == 0:
@@ -312,8 +335,19 @@ class StreamingObserver:
             )
         ks = self._kernel_mode()
         raw, index, eta, kind = run_kernel(
-            ks, t, y, self._h, self._w, self._scale, self._sat, self._rise, self._fall,
-            self._vmin, self._vmax, self._etamin, self._minamp,
+            ks,
+            t,
+            y,
+            self._h,
+            self._w,
+            self._scale,
+            self._sat,
+            self._rise,
+            self._fall,
+            self._vmin,
+            self._vmax,
+            self._etamin,
+            self._minamp,
         )
         self._last_time = float(t[-1])
         self.last_kind = int(kind[-1])

@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError
+from ..errors import ConfigError
 
 __all__ = [
     "PRESETS",
@@ -102,12 +102,12 @@ class ObserverConfig:
         if self.saturation is not None:
             _require(self.saturation > 0, "saturation", self.saturation, "> 0 (or omitted)")
         if self.v_min >= self.v_max:
-            raise ConfigError(
-                f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})"
-            )
+            raise ConfigError(f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})")
         _require(0 <= self.eta_min <= 1, "eta_min", self.eta_min, "between 0 and 1")
         _require(
-            self.min_amplitude >= 0, "min_amplitude", self.min_amplitude,
+            self.min_amplitude >= 0,
+            "min_amplitude",
+            self.min_amplitude,
             ">= 0 signal units (0 turns the deadband off)",
         )
         # -0.0 would pass and then print as "-0.0"; store the plain zero.
@@ -175,9 +175,7 @@ def preset(name: str) -> ObserverConfig:
     try:
         return PRESETS[name]
     except KeyError:
-        raise ConfigError(
-            f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}"
-        ) from None
+        raise ConfigError(f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}") from None
 
 
 def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:

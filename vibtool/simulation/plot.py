@@ -12,15 +12,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .errors import InputError
-from .fileio import atomic_output
-from .plotting import envelope_indices, plot_format
+from ..errors import InputError
+from ..outputs.files import atomic_output
+from ..outputs.plotting import envelope_indices, plot_format
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .simulation import Comparison, SimulationRun
+    from .run import Comparison, SimulationRun
 
 __all__ = ["plot_comparison"]
 
@@ -42,11 +42,19 @@ def _line(ax: Axes, run: SimulationRun, name: str, **style) -> None:
 
 def _velocity_panel(ax: Axes, run: SimulationRun, reference: SimulationRun | None) -> None:
     _line(ax, run, "velocity", color=MEASURED_COLOR, lw=1.0, label="velocity")
-    _line(ax, run, "desired_velocity", color=DESIRED_COLOR, lw=1.0, ls="--",
-          label="desired velocity")
+    _line(
+        ax, run, "desired_velocity", color=DESIRED_COLOR, lw=1.0, ls="--", label="desired velocity"
+    )
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
-        _line(ax, reference, "velocity", color=REFERENCE_COLOR, lw=1.0, ls="-.",
-              label="velocity, η held at 0")
+        _line(
+            ax,
+            reference,
+            "velocity",
+            color=REFERENCE_COLOR,
+            lw=1.0,
+            ls="-.",
+            label="velocity, η held at 0",
+        )
     ax.set_ylabel("velocity (m/s)")
     ax.legend(loc="upper right", fontsize="small", framealpha=0.85)
 
@@ -111,8 +119,9 @@ def plot_comparison(
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(3, len(runs), sharex=True, sharey="row", squeeze=False,
-                        height_ratios=(1.3, 1.0, 0.8))
+    axes = fig.subplots(
+        3, len(runs), sharex=True, sharey="row", squeeze=False, height_ratios=(1.3, 1.0, 0.8)
+    )
     top = 1.3 * max(max(float(r["index"].max()) for r in runs), runs[0].config.v_max)
     for col, run in enumerate(runs):
         reference = comparison.reference if run.controlled else None
@@ -131,9 +140,11 @@ def plot_comparison(
 
 def _default_title(run: SimulationRun) -> str:
     cfg = run.config
-    return (f"vibtool simulate: plant {run.plant}, scenario {run.scenario}; observer on the "
-            f"measured velocity, T_w = {cfg.wide_window:g} s, T_n = {cfg.narrow_window:g} s, "
-            f"λ = {cfg.scale:g}")
+    return (
+        f"vibtool simulate: plant {run.plant}, scenario {run.scenario}; observer on the "
+        f"measured velocity, T_w = {cfg.wide_window:g} s, T_n = {cfg.narrow_window:g} s, "
+        f"λ = {cfg.scale:g}"
+    )
 
 
 def _save(fig: Figure, path: str | Path, overwrite: bool) -> None:

@@ -23,8 +23,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import InputError, VibtoolError
-from .progress import Progress
+from ..errors import InputError, VibtoolError
+from ..outputs.progress import Progress
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -163,9 +163,7 @@ class TopicInfo:
             "message_count": self.timing.count,
             "declared_count": self.declared_count,
             **self.timing.to_dict(),
-            "fields": [
-                {"path": f.path, "type": f.type, "length": f.length} for f in self.fields
-            ],
+            "fields": [{"path": f.path, "type": f.type, "length": f.length} for f in self.fields],
         }
 
 
@@ -256,7 +254,7 @@ def _finite(value: float | None) -> float | None:
 def _iso(ns: int | None) -> str | None:
     if ns is None:
         return None
-    from .readers._messages import iso_utc
+    from ._messages import iso_utc
 
     return iso_utc(ns)
 
@@ -283,8 +281,8 @@ def inventory(source: str | Path, *, ros_distro: str | None = None) -> LogInvent
     InputError
         If the log is missing, damaged or of unknown format.
     """
-    from .readers import format_of
-    from .readers.rosbag2 import storage_files
+    from . import format_of
+    from .rosbag2 import storage_files
 
     name = str(source)
     fmt = format_of(source)
@@ -303,7 +301,7 @@ def inventory(source: str | Path, *, ros_distro: str | None = None) -> LogInvent
 def _rosbags_inventory(
     path: Path, fmt: str, storage: list[Path] | None, ros_distro: str | None
 ) -> LogInventory:
-    from .readers import _messages as msgs
+    from . import _messages as msgs
 
     source = str(path)
     paths = msgs.folder_or_storage([path], storage, source)
@@ -325,20 +323,20 @@ def _rosbags_inventory(
     for topic in topics:
         if topic.declared_count is not None and topic.timing.count != topic.declared_count:
             notes.append(
-                f"{topic.name}: {topic.declared_count} messages declared, "
-                f"{topic.timing.count} read"
+                f"{topic.name}: {topic.declared_count} messages declared, {topic.timing.count} read"
             )
     return LogInventory(source, fmt, tuple(topics), notes=tuple(notes))
 
 
 def _keep_declared(direct: TopicInfo, declared: TopicInfo) -> TopicInfo:
-    return TopicInfo(direct.name, direct.type, direct.timing, direct.fields,
-                     declared.declared_count)
+    return TopicInfo(
+        direct.name, direct.type, direct.timing, direct.fields, declared.declared_count
+    )
 
 
 def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> list[TopicInfo]:
     """One pass over every message: log times per topic, the first message of each decoded."""
-    from .readers import _messages as msgs
+    from . import _messages as msgs
 
     infos = reader.topics
     times: dict[str, array] = {name: array("q") for name in infos}
@@ -367,7 +365,7 @@ def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> l
 def _rosbags_fields(
     reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
 ) -> tuple[FieldInfo, ...]:
-    from .readers import _messages as msgs
+    from . import _messages as msgs
     from .rosmsg import field_value, leaf_fields
 
     decoder = msgs.Decoder(reader, msgtype, ros_distro, source)
@@ -398,7 +396,7 @@ def _rosbags_fields(
 
 
 def _mcap_inventory(path: Path, ros_distro: str | None) -> LogInventory:
-    from .readers.mcap import mcap_info
+    from .mcap import mcap_info
 
     info = mcap_info(path)
     if info.all_cdr:
@@ -410,9 +408,11 @@ def _mcap_inventory(path: Path, ros_distro: str | None) -> LogInventory:
         timing = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
         declared = info.counts.get(name) if info.counts is not None else None
         topics.append(TopicInfo(name, msgtype, timing, _decoded_fields(firsts.get(name)), declared))
-    notes = [] if info.counts is not None else [
-        f"{path} has no Statistics record; counts are of the messages read"
-    ]
+    notes = (
+        []
+        if info.counts is not None
+        else [f"{path} has no Statistics record; counts are of the messages read"]
+    )
     return LogInventory(str(path), "mcap", tuple(topics), notes=tuple(notes))
 
 
@@ -420,7 +420,7 @@ def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[st
     """Log times of every message; the first message of each topic decoded."""
     from mcap.reader import make_reader
 
-    from .readers import _messages as msgs
+    from . import _messages as msgs
 
     times = {name: array("q") for name in topics}
     firsts: dict[str, Any] = {}
@@ -441,7 +441,7 @@ def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[st
 
 
 def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
-    from .readers.mcap import decoder_factories
+    from .mcap import decoder_factories
 
     for factory in decoder_factories():
         decode = factory.decoder_for(channel.message_encoding, schema)
@@ -454,7 +454,7 @@ def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
 
 
 def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
-    from .readers.mcap import decoded_leaves, decoded_value
+    from .mcap import decoded_leaves, decoded_value
     from .rosmsg import parse_field_path
 
     if message is None:
@@ -463,8 +463,10 @@ def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
     for path, length in decoded_leaves(message):
         value = decoded_value(message, parse_field_path(path))
         sample = value[0] if length is not None else value
-        kind = "bool" if isinstance(sample, bool | np.bool_) else (
-            "int" if isinstance(sample, int | np.integer) else "float"
+        kind = (
+            "bool"
+            if isinstance(sample, bool | np.bool_)
+            else ("int" if isinstance(sample, int | np.integer) else "float")
         )
         out.append(FieldInfo(path, kind, length))
     return tuple(out)
@@ -474,8 +476,8 @@ def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
 
 
 def _table_inventory(source: str | Path, name: str, fmt: str) -> LogInventory:
-    from .readers import read_table
-    from .timeseries import SignalRequest, header_columns, parse_time_unit
+    from ..series.timeseries import SignalRequest, header_columns, parse_time_unit
+    from . import read_table
 
     frame = read_table(source)
     names = [str(c) for c in frame.columns]
@@ -499,8 +501,15 @@ def _table_inventory(source: str | Path, name: str, fmt: str) -> LogInventory:
     )
     if time_name is None:
         notes.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
-    return LogInventory(name, fmt, columns=columns, timing=timing, rows=len(frame),
-                        time_column=time_name, notes=tuple(notes))
+    return LogInventory(
+        name,
+        fmt,
+        columns=columns,
+        timing=timing,
+        rows=len(frame),
+        time_column=time_name,
+        notes=tuple(notes),
+    )
 
 
 def _numeric(column: pd.Series) -> bool:
@@ -520,8 +529,9 @@ def _num(value: float | None, digits: int = 4) -> str:
 def _table(rows: list[list[str]], right: set[int]) -> Iterator[str]:
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for row in rows:
-        cells = [c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in
-                 enumerate(zip(row, widths))]
+        cells = [
+            c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(row, widths))
+        ]
         yield "  ".join(cells).rstrip()
 
 
@@ -540,7 +550,9 @@ def format_inventory(inv: LogInventory) -> str:
 
 def _topics_text(inv: LogInventory) -> list[str]:
     whole = inv.to_dict()
-    head = f"{inv.source}: {inv.format}, {len(inv.topics)} topics, {whole['message_count']} messages"
+    head = (
+        f"{inv.source}: {inv.format}, {len(inv.topics)} topics, {whole['message_count']} messages"
+    )
     if whole["start_utc"] is not None:
         head += f", span {_num(whole['span_s'], 6)} s from {whole['start_utc']}"
     lines = [head, ""]
@@ -548,8 +560,16 @@ def _topics_text(inv: LogInventory) -> list[str]:
         return lines[:1]
     rows = [["topic", "type", "messages", "span (s)", "rate (Hz)", "jitter (s)"]]
     for t in inv.topics:
-        rows.append([t.name, t.type, str(t.timing.count), _num(t.timing.span_s, 6),
-                     _num(t.timing.rate_hz), _num(t.timing.jitter_s, 3)])
+        rows.append(
+            [
+                t.name,
+                t.type,
+                str(t.timing.count),
+                _num(t.timing.span_s, 6),
+                _num(t.timing.rate_hz),
+                _num(t.timing.jitter_s, 3),
+            ]
+        )
     lines += _table(rows, {2, 3, 4, 5})
     lines += ["", "numeric fields (--signal /topic.field):"]
     for t in inv.topics:
@@ -562,9 +582,13 @@ def _table_text(inv: LogInventory) -> list[str]:
     timing = inv.timing or Timing(0)
     head = f"{inv.source}: {inv.format}, {inv.rows} rows, {len(inv.columns)} columns"
     if inv.time_column is not None:
-        head += (f"; time column {inv.time_column!r}: span {_num(timing.span_s, 6)} s, "
-                 f"rate {_num(timing.rate_hz)} Hz, jitter {_num(timing.jitter_s, 3)} s")
+        head += (
+            f"; time column {inv.time_column!r}: span {_num(timing.span_s, 6)} s, "
+            f"rate {_num(timing.rate_hz)} Hz, jitter {_num(timing.jitter_s, 3)} s"
+        )
     rows = [["column", "type", ""]]
     for c in inv.columns:
-        rows.append([c.name, c.dtype, "time" if c.is_time else ("" if c.numeric else "not numeric")])
+        rows.append(
+            [c.name, c.dtype, "time" if c.is_time else ("" if c.numeric else "not numeric")]
+        )
     return [head, "", *_table(rows, set())]

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError, DataError
+from ..errors import ConfigError, DataError
 
 __all__ = [
     "SPECTRAL_COLUMNS",
@@ -96,8 +96,9 @@ class SpectralConfig:
 
     def __post_init__(self) -> None:
         if int(self.window_samples) != self.window_samples or self.window_samples < 4:
-            raise ConfigError(f"--fft-window must be a whole number >= 4 of samples, "
-                              f"got {self.window_samples!r}")
+            raise ConfigError(
+                f"--fft-window must be a whole number >= 4 of samples, got {self.window_samples!r}"
+            )
         if not (math.isfinite(self.cutoff) and self.cutoff >= 0.0):
             raise ConfigError(f"--cutoff must be a finite number >= 0 of Hz, got {self.cutoff!r}")
         if not (0.0 < self.smoothing <= 1.0):
@@ -188,8 +189,10 @@ class SpectralResult:
             f"(raw peak {float(self.index_raw.max()):.4g}, at {float(self.frequency[top]):.4g} Hz)",
         ]
         if above.any():
-            lines.append(f"above {c.threshold:.4g}    first at t = {float(t[int(np.argmax(above))]):.3f} s, "
-                         f"{np.count_nonzero(above) * self.sample_period:.3f} s in all")
+            lines.append(
+                f"above {c.threshold:.4g}    first at t = {float(t[int(np.argmax(above))]):.3f} s, "
+                f"{np.count_nonzero(above) * self.sample_period:.3f} s in all"
+            )
         else:
             lines.append(f"above {c.threshold:.4g}    never")
         return "\n".join(lines) + "\n"
@@ -200,7 +203,9 @@ class _Spectrum:
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
         if not (math.isfinite(sample_period) and sample_period > 0.0):
-            raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
+            raise ConfigError(
+                f"sample period must be a positive number of s, got {sample_period!r}"
+            )
         n = int(config.window_samples)
         self.n = n
         self.taper = config.taper()
@@ -210,12 +215,12 @@ class _Spectrum:
         if n % 2 == 0:
             scale[-1] = 1.0
         # only the watched bins are kept, so both paths compute exactly these products
-        self.scale = scale[self.k0:] / float(np.sum(self.taper))
+        self.scale = scale[self.k0 :] / float(np.sum(self.taper))
         self.centres = np.arange(self.k0, n // 2 + 1) / (n * sample_period)
 
     def peaks(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Largest amplitude at or above the cut-off, and its bin's centre, for each row."""
-        amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0:]) * self.scale
+        amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0 :]) * self.scale
         arg = np.argmax(amp, axis=-1)
         return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
 
@@ -264,8 +269,8 @@ def spectral_observer(
     """
     from numpy.lib.stride_tricks import sliding_window_view
 
-    from .observer import check_samples
-    from .windows import sample_period as median_period
+    from ..observer.offline import check_samples
+    from ..observer.windows import sample_period as median_period
 
     config = config or SpectralConfig()
     t, y = check_samples(t, y)

@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .observer import ObserverResult
+from ..observer.offline import ObserverResult
 
 __all__ = ["Summary", "SummaryBuilder", "summarize"]
 
@@ -128,8 +128,7 @@ class SummaryBuilder:
         starts = [self._open] if was_below else []
         starts += [float(x) for x in time[np.flatnonzero(edges == 1)]]
         # a run ending at index i ended on sample i - 1, maybe the previous chunk's last
-        ends = [float(time[i - 1]) if i > 0 else self._prev_t
-                for i in np.flatnonzero(edges == -1)]
+        ends = [float(time[i - 1]) if i > 0 else self._prev_t for i in np.flatnonzero(edges == -1)]
         self._spans.extend(zip(starts, ends))
         self._open = starts[len(ends)] if len(starts) > len(ends) else None
         self._prev_t = float(time[-1])
@@ -163,6 +162,7 @@ class SummaryBuilder:
 def summarize(result: ObserverResult) -> Summary:
     """Summarise an :class:`~vibtool.observer.ObserverResult`."""
     builder = SummaryBuilder(result.signal_name, result.windows.sample_period)
-    builder.add(result.time, result.index_raw, result.index, result.eta,
-                result.kind[result.kind != 0])
+    builder.add(
+        result.time, result.index_raw, result.index, result.eta, result.kind[result.kind != 0]
+    )
     return builder.summary()

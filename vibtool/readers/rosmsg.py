@@ -25,7 +25,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError
+from ..errors import InputError
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -53,8 +53,19 @@ DEFAULT_DISTRO = "humble"
 #: ROS primitive types whose values are numbers (bool as 0/1).
 NUMERIC_TYPES = frozenset(
     {
-        "bool", "byte", "char", "float32", "float64",
-        "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
+        "bool",
+        "byte",
+        "char",
+        "float32",
+        "float64",
+        "int8",
+        "uint8",
+        "int16",
+        "uint16",
+        "int32",
+        "uint32",
+        "int64",
+        "uint64",
     }
 )
 
@@ -154,8 +165,7 @@ def typestore_for(distro: str | None) -> Typestore:
     store = stores.get(key) or stores.get(key.split("_", 1)[-1])
     if store is None:
         raise InputError(
-            f"unknown ROS distribution {distro!r} for --ros-distro; use one of "
-            f"{', '.join(stores)}"
+            f"unknown ROS distribution {distro!r} for --ros-distro; use one of {', '.join(stores)}"
         )
     return get_typestore(store)
 
@@ -215,7 +225,9 @@ def has_header(msgtype: str, typestore: Typestore) -> bool:
     )
 
 
-def numeric_paths(msgtype: str, typestore: Typestore, sizes: dict[str, int] | None = None) -> list[str]:
+def numeric_paths(
+    msgtype: str, typestore: Typestore, sizes: dict[str, int] | None = None
+) -> list[str]:
     """The numeric field paths users can pass after the topic, for listings.
 
     Arrays are shown as ``position[6]`` (fixed size or, from ``sizes``, the
@@ -303,13 +315,12 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
     shown = repr(format_field_path(path))
     leaves = {leaf.path: leaf for leaf in leaf_fields(msgtype, typestore)}
     leaf = leaves.get(wanted)
-    index = path[len(fields_text):]
+    index = path[len(fields_text) :]
     problem = None
     inner = [p for p in leaves if p.startswith(wanted + ".")]
     if leaf is None and inner:
         problem = (
-            f"field {shown} is a message, not a number; choose one of its fields, e.g. "
-            f"{inner[0]}"
+            f"field {shown} is a message, not a number; choose one of its fields, e.g. {inner[0]}"
         )
     elif leaf is None:
         problem = f"has no field {shown}"
@@ -352,7 +363,9 @@ def field_value(message: Any, path: FieldPath) -> Any:
             holder, value = value, getattr(value, part)
         elif isinstance(part, int):
             if part >= len(value):
-                raise LookupError(f"index {part} is out of range: the array has {len(value)} elements")
+                raise LookupError(
+                    f"index {part} is out of range: the array has {len(value)} elements"
+                )
             value = value[part]
         else:
             names = list(getattr(holder, "name", None) or [])

@@ -14,7 +14,7 @@ from typing import BinaryIO, Protocol
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["FORMATS", "RowWriter", "format_for_path", "open_writer"]
 
@@ -86,7 +86,7 @@ class JsonWriter:
         text = ",\n".join(rows)
         if not text:
             return
-        self._out.write(((("\n" if self._first else ",\n") + text)).encode())
+        self._out.write((("\n" if self._first else ",\n") + text).encode())
         self._first = False
 
     def close(self) -> None:
@@ -121,8 +121,9 @@ class ParquetWriter:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_arrays([_arrow_array(col) for col in columns.values()],
-                                     names=list(columns))
+        table = pa.Table.from_arrays(
+            [_arrow_array(col) for col in columns.values()], names=list(columns)
+        )
         if self._writer is None:
             # Dictionary encoding suits repeated values, not float measurements: trying
             # it costs six times the rest of the write and saves ~3% of the size.

@@ -40,9 +40,33 @@ N_FSTATE = 4
 
 @njit(cache=True, nogil=True)
 def observe_chunk(
-    t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp,
-    istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first,
-    out_raw, out_index, out_eta, out_kind,
+    t,
+    y,
+    h,
+    w,
+    scale,
+    saturation,
+    rise_step,
+    fall_step,
+    v_min,
+    v_max,
+    eta_min,
+    min_amp,
+    istate,
+    fstate,
+    ring_t,
+    ring_y,
+    maxq,
+    maxv,
+    minq,
+    minv,
+    pair_d,
+    pair_suf,
+    pair_first,
+    out_raw,
+    out_index,
+    out_eta,
+    out_kind,
 ):  # pragma: no cover - compiled; exercised through the Python wrappers
     """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
 
@@ -174,8 +198,19 @@ class KernelState:
     Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
     """
 
-    __slots__ = ("istate", "fstate", "ring_t", "ring_y", "maxq", "maxv", "minq", "minv",
-                 "pair_d", "pair_suf", "pair_first")
+    __slots__ = (
+        "istate",
+        "fstate",
+        "ring_t",
+        "ring_y",
+        "maxq",
+        "maxv",
+        "minq",
+        "minv",
+        "pair_d",
+        "pair_suf",
+        "pair_first",
+    )
 
     def __init__(self, h: int, w: int) -> None:
         j = _pow2_at_least(2 * h + 1)
@@ -221,9 +256,32 @@ def run_kernel(
     eta = np.empty(n, dtype=np.float64)
     kind = np.empty(n, dtype=np.int8)
     observe_chunk(
-        t, y, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min,
-        float(min_amp), state.istate, state.fstate, state.ring_t, state.ring_y, state.maxq,
-        state.maxv, state.minq, state.minv, state.pair_d, state.pair_suf, state.pair_first,
-        raw, index, eta, kind,
+        t,
+        y,
+        h,
+        w,
+        scale,
+        saturation,
+        rise_step,
+        fall_step,
+        v_min,
+        v_max,
+        eta_min,
+        float(min_amp),
+        state.istate,
+        state.fstate,
+        state.ring_t,
+        state.ring_y,
+        state.maxq,
+        state.maxv,
+        state.minq,
+        state.minv,
+        state.pair_d,
+        state.pair_suf,
+        state.pair_first,
+        raw,
+        index,
+        eta,
+        kind,
     )
     return raw, index, eta, kind

@@ -13,8 +13,8 @@ import warnings
 
 import click
 
-from ._version import __version__
-from .errors import VibtoolError, VibtoolWarning
+from .._version import __version__
+from ..errors import VibtoolError, VibtoolWarning
 
 EXIT_FAIL_ABOVE = 1
 EXIT_ERROR = 2
@@ -30,7 +30,11 @@ OBSERVER_FLAGS = (
     ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
     ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
     ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
-    ("--min-amplitude", "min_amplitude", "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer."),
+    (
+        "--min-amplitude",
+        "min_amplitude",
+        "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer.",
+    ),
 )
 
 
@@ -39,11 +43,17 @@ def observer_options(func):
     for flag, dest, text in reversed(OBSERVER_FLAGS):
         func = click.option(flag, dest, type=float, default=None, help=text)(func)
     func = click.option(
-        "--preset", "preset_name", type=click.Choice(["slider", "iad"]), default=None,
+        "--preset",
+        "preset_name",
+        type=click.Choice(["slider", "iad"]),
+        default=None,
         help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
     )(func)
     func = click.option(
-        "--config", "config_file", type=click.Path(dir_okay=False), default=None,
+        "--config",
+        "config_file",
+        type=click.Path(dir_okay=False),
+        default=None,
         help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
     )(func)
     return func
@@ -51,7 +61,7 @@ def observer_options(func):
 
 def config_from_options(options: dict):
     """Pop the observer options out of a command's keyword arguments; return the config."""
-    from .config import resolve_config
+    from ..observer.config import resolve_config
 
     overrides = {dest: options.pop(dest) for _, dest, _ in OBSERVER_FLAGS}
     return resolve_config(options.pop("config_file"), options.pop("preset_name"), **overrides)
@@ -162,33 +172,61 @@ def output_options(func):
     return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
 
 
-def log_options(signal_help: str, *, rate: bool = True, resample: bool = True,
-                ros2_csv: bool = False):
+def log_options(
+    signal_help: str, *, rate: bool = True, resample: bool = True, ros2_csv: bool = False
+):
     """Add the options that say how to read a signal from a log (see :class:`SignalRequest`)."""
     options = [
         click.option("--signal", help=signal_help),
         click.option("--time", "time_column", help="Time column (name or 1-based position)."),
-        click.option("--time-unit", type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
-                     default="auto", show_default=True, help="Unit of the time column."),
-        click.option("--rate", type=float,
-                     help="Sample rate (Hz) when there is no time column.") if rate else None,
-        click.option("--nan", "nan_policy", type=click.Choice(["error", "drop", "interpolate"]),
-                     default="error", show_default=True,
-                     help="What to do with NaN or missing values."),
-        click.option("--resample", is_flag=True,
-                     help="Put irregular samples on a uniform grid.") if resample else None,
-        click.option("--dedupe", is_flag=True,
-                     help="Drop samples that repeat the previous time and value (logged twice)."),
-        click.option("--time-source", type=click.Choice(["auto", "header", "log"]),
-                     default="auto", show_default=True,
-                     help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
-                          "the message was logged (auto: the header where there is one)."),
-        click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
-                     "whose message types to assume [default: humble]."),
-        click.option("--ros2-csv", "ros2_csv", metavar="TYPE",
-                     help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
-                          "geometry_msgs/msg/WrenchStamped); --signal names a field.")
-        if ros2_csv else None,
+        click.option(
+            "--time-unit",
+            type=click.Choice(["auto", "s", "ms", "us", "ns", "datetime"]),
+            default="auto",
+            show_default=True,
+            help="Unit of the time column.",
+        ),
+        click.option("--rate", type=float, help="Sample rate (Hz) when there is no time column.")
+        if rate
+        else None,
+        click.option(
+            "--nan",
+            "nan_policy",
+            type=click.Choice(["error", "drop", "interpolate"]),
+            default="error",
+            show_default=True,
+            help="What to do with NaN or missing values.",
+        ),
+        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
+        if resample
+        else None,
+        click.option(
+            "--dedupe",
+            is_flag=True,
+            help="Drop samples that repeat the previous time and value (logged twice).",
+        ),
+        click.option(
+            "--time-source",
+            type=click.Choice(["auto", "header", "log"]),
+            default="auto",
+            show_default=True,
+            help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
+            "the message was logged (auto: the header where there is one).",
+        ),
+        click.option(
+            "--ros-distro",
+            help="Bags without type definitions: the ROS distribution "
+            "whose message types to assume [default: humble].",
+        ),
+        click.option(
+            "--ros2-csv",
+            "ros2_csv",
+            metavar="TYPE",
+            help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
+            "geometry_msgs/msg/WrenchStamped); --signal names a field.",
+        )
+        if ros2_csv
+        else None,
     ]
 
     def decorate(func):
@@ -200,15 +238,23 @@ def log_options(signal_help: str, *, rate: bool = True, resample: bool = True,
 
 
 #: SignalRequest fields by the keyword argument of the option that sets them.
-_REQUEST_FIELDS = {"signal": "signal", "time_column": "time", "time_unit": "time_unit",
-                   "rate": "rate", "nan_policy": "nan", "resample": "resample",
-                   "dedupe": "dedupe", "time_source": "time_source",
-                   "ros_distro": "ros_distro", "ros2_csv": "ros2_csv"}
+_REQUEST_FIELDS = {
+    "signal": "signal",
+    "time_column": "time",
+    "time_unit": "time_unit",
+    "rate": "rate",
+    "nan_policy": "nan",
+    "resample": "resample",
+    "dedupe": "dedupe",
+    "time_source": "time_source",
+    "ros_distro": "ros_distro",
+    "ros2_csv": "ros2_csv",
+}
 
 
 def request_from_options(options: dict, **extra):
     """Pop the :func:`log_options` out of a command's keyword arguments; return the request."""
-    from .timeseries import SignalRequest
+    from ..series.timeseries import SignalRequest
 
     given = {field: options.pop(key) for key, field in _REQUEST_FIELDS.items() if key in options}
     return SignalRequest(**given, **extra)
@@ -216,66 +262,108 @@ def request_from_options(options: dict, **extra):
 
 #: Options of the baselines, shared by ``analyze`` and ``compare``: (flag, dest, type, default, help).
 BASELINE_FLAGS = (
-    ("--fft-window", "fft_window", int, 256,
-     "spectral: N, samples in the sliding FFT."),
-    ("--cutoff", "cutoff", float, 4.0,
-     "spectral: f_c (Hz), watch the FFT bins at or above it."),
-    ("--smoothing", "smoothing", float, 0.1,
-     "spectral: beta in (0, 1], exponential smoothing of the index (1: none)."),
-    ("--fft-taper", "fft_taper", click.Choice(["hann", "rectangular"]), "hann",
-     "spectral: window applied before the FFT."),
-    ("--spectral-threshold", "spectral_threshold", float, 0.01,
-     "spectral: alarm above this index (signal units; m/s for a velocity)."),
-    ("--velocity-floor", "velocity_floor", float, 1e-6,
-     "passivity: alpha = 0 below this speed (m/s), where no damping can dissipate."),
+    ("--fft-window", "fft_window", int, 256, "spectral: N, samples in the sliding FFT."),
+    ("--cutoff", "cutoff", float, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    (
+        "--smoothing",
+        "smoothing",
+        float,
+        0.1,
+        "spectral: beta in (0, 1], exponential smoothing of the index (1: none).",
+    ),
+    (
+        "--fft-taper",
+        "fft_taper",
+        click.Choice(["hann", "rectangular"]),
+        "hann",
+        "spectral: window applied before the FFT.",
+    ),
+    (
+        "--spectral-threshold",
+        "spectral_threshold",
+        float,
+        0.01,
+        "spectral: alarm above this index (signal units; m/s for a velocity).",
+    ),
+    (
+        "--velocity-floor",
+        "velocity_floor",
+        float,
+        1e-6,
+        "passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
+    ),
 )
 
 
 def baseline_options(func):
     """Add ``--force-column``, ``--velocity-column`` and :data:`BASELINE_FLAGS`."""
     for flag, dest, kind, default, text in reversed(BASELINE_FLAGS):
-        func = click.option(flag, dest, type=kind, default=default, show_default=True,
-                            help=text)(func)
-    func = click.option("--velocity-column", metavar="COL",
-                        help="passivity: velocity at the port (m/s); name or 1-based position.")(func)
-    return click.option("--force-column", metavar="COL",
-                        help="passivity: force on the robot at the port (N), same time "
-                             "column; name or 1-based position.")(func)
+        func = click.option(flag, dest, type=kind, default=default, show_default=True, help=text)(
+            func
+        )
+    func = click.option(
+        "--velocity-column",
+        metavar="COL",
+        help="passivity: velocity at the port (m/s); name or 1-based position.",
+    )(func)
+    return click.option(
+        "--force-column",
+        metavar="COL",
+        help="passivity: force on the robot at the port (N), same time "
+        "column; name or 1-based position.",
+    )(func)
 
 
 def spectral_from_options(options: dict):
     """Pop the spectral options out of a command's keyword arguments; return the config."""
-    from .spectral import SpectralConfig
+    from ..baselines.spectral import SpectralConfig
 
     return SpectralConfig(
-        window_samples=options.pop("fft_window"), cutoff=options.pop("cutoff"),
-        smoothing=options.pop("smoothing"), window=options.pop("fft_taper"),
+        window_samples=options.pop("fft_window"),
+        cutoff=options.pop("cutoff"),
+        smoothing=options.pop("smoothing"),
+        window=options.pop("fft_taper"),
         threshold=options.pop("spectral_threshold"),
     )
 
 
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE|-")
-@log_options("Column to analyse (name or 1-based position; /topic.field in a bag).",
-             ros2_csv=True)
+@log_options("Column to analyse (name or 1-based position; /topic.field in a bag).", ros2_csv=True)
 @observer_options
 @click.option(
-    "--format", "fmt", type=click.Choice(["csv", "json", "parquet", "table"]),
+    "--format",
+    "fmt",
+    type=click.Choice(["csv", "json", "parquet", "table"]),
     help="Output format [default: table on a terminal, else csv].",
 )
-@click.option("--output", "-o", type=click.Path(dir_okay=False),
-              help="Write the timeline here (format by suffix; - is stdout).")
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Write the timeline here (format by suffix; - is stdout).",
+)
 @click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
-@click.option("--plot", type=click.Path(dir_okay=False),
-              help="Draw signal, index and eta (.png, .pdf or .svg).")
-@click.option("--stream", is_flag=True,
-              help="Rows out as input comes in, constant memory (CSV input). Without "
-                   "--rate the first 256 samples are held back to measure T_s.")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="Draw signal, index and eta (.png, .pdf or .svg).",
+)
+@click.option(
+    "--stream",
+    is_flag=True,
+    help="Rows out as input comes in, constant memory (CSV input). Without "
+    "--rate the first 256 samples are held back to measure T_s.",
+)
 @click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
-@click.option("--observer", type=click.Choice(["time", "passivity", "spectral"]), default="time",
-              show_default=True,
-              help="time: the paper's observer; passivity: Hannaford & Ryu's PO/PC on "
-                   "--force-column and --velocity-column; spectral: sliding-FFT observer.")
+@click.option(
+    "--observer",
+    type=click.Choice(["time", "passivity", "spectral"]),
+    default="time",
+    show_default=True,
+    help="time: the paper's observer; passivity: Hannaford & Ryu's PO/PC on "
+    "--force-column and --velocity-column; spectral: sliding-FFT observer.",
+)
 @baseline_options
 @output_options
 def analyze(log: str, **options) -> int:
@@ -310,7 +398,7 @@ def analyze(log: str, **options) -> int:
           --velocity-column velocity
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
     """
-    from .analysis import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
+    from ..analysis.run import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
 
     observer = options.pop("observer")
     force_column, velocity_column = options.pop("force_column"), options.pop("velocity_column")
@@ -320,19 +408,35 @@ def analyze(log: str, **options) -> int:
     request = request_from_options(options)
     terminal = _stdout_is_terminal()
     plan = plan_outputs(
-        log, fmt=options["fmt"], output=options["output"], extrema=options["extrema"],
-        plot=options["plot"], overwrite=options["force"], stream=options["stream"],
+        log,
+        fmt=options["fmt"],
+        output=options["output"],
+        extrema=options["extrema"],
+        plot=options["plot"],
+        overwrite=options["force"],
+        stream=options["stream"],
         terminal=terminal,
     )
-    check_baseline_plan(observer, plan, stream=options["stream"],
-                        fail_above=options["fail_above"],
-                        port_columns=bool(force_column or velocity_column))
+    check_baseline_plan(
+        observer,
+        plan,
+        stream=options["stream"],
+        fail_above=options["fail_above"],
+        port_columns=bool(force_column or velocity_column),
+    )
     if observer != "time":
-        from .analysis import analyze_passivity, analyze_spectral
+        from ..analysis.run import analyze_passivity, analyze_spectral
 
         if observer == "passivity":
-            baseline = analyze_passivity(log, request, force_column, velocity_column, plan,
-                                         sys.stdout.buffer, velocity_floor=velocity_floor)
+            baseline = analyze_passivity(
+                log,
+                request,
+                force_column,
+                velocity_column,
+                plan,
+                sys.stdout.buffer,
+                velocity_floor=velocity_floor,
+            )
         else:
             baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
         for note in baseline.notes:
@@ -340,8 +444,10 @@ def analyze(log: str, **options) -> int:
         if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
             click.echo(baseline.text, nl=False)
         if baseline.exceeds(options["fail_above"]):
-            _tell(f"vibtool: spectral index {baseline.peak!r} exceeds --fail-above "
-                  f"{options['fail_above']!r}")
+            _tell(
+                f"vibtool: spectral index {baseline.peak!r} exceeds --fail-above "
+                f"{options['fail_above']!r}"
+            )
             return EXIT_FAIL_ABOVE
         return 0
     if options["stream"]:
@@ -355,8 +461,10 @@ def analyze(log: str, **options) -> int:
         click.echo(report.summary.to_text(), nl=False)
     if report.exceeds(options["fail_above"]):
         s = report.summary
-        _tell(f"vibtool: index {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
-              f"--fail-above {options['fail_above']!r}")
+        _tell(
+            f"vibtool: index {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
+            f"--fail-above {options['fail_above']!r}"
+        )
         return EXIT_FAIL_ABOVE
     return 0
 
@@ -364,25 +472,48 @@ def analyze(log: str, **options) -> int:
 @cli.command(context_settings={"max_content_width": 100})
 @click.option("--fl", "f_low", type=float, help="f_l, lowest frequency (Hz).")
 @click.option("--fh", "f_high", type=float, help="f_h, highest frequency (Hz).")
-@click.option("--from", "source", metavar="LOG",
-              help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.")
-@click.option("--calm", multiple=True, metavar="T0:T1",
-              help="With --from: a segment of normal use, seconds from the start of the log "
-                   "(repeat for several).")
-@click.option("--vibrating", multiple=True, metavar="T2:T3",
-              help="With --from: a segment with vibration (repeat for several).")
-@log_options("With --from: column to tune for (name or 1-based position).", rate=False,
-             resample=False)
-@click.option("--rate", type=float,
-              help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
-                   "of a log without a time column.")
+@click.option(
+    "--from",
+    "source",
+    metavar="LOG",
+    help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
+)
+@click.option(
+    "--calm",
+    multiple=True,
+    metavar="T0:T1",
+    help="With --from: a segment of normal use, seconds from the start of the log "
+    "(repeat for several).",
+)
+@click.option(
+    "--vibrating",
+    multiple=True,
+    metavar="T2:T3",
+    help="With --from: a segment with vibration (repeat for several).",
+)
+@log_options(
+    "With --from: column to tune for (name or 1-based position).", rate=False, resample=False
+)
+@click.option(
+    "--rate",
+    type=float,
+    help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
+    "of a log without a time column.",
+)
 @click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
-@click.option("--format", "fmt", type=click.Choice(["toml", "json"]),
-              help="Output format [default: by --output suffix, else toml].")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["toml", "json"]),
+    help="Output format [default: by --output suffix, else toml].",
+)
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
-@click.option("--plot", type=click.Path(dir_okay=False),
-              help="With --from: draw the spectra with the bands and the index distributions "
-                   "with V_min/V_max (.png, .pdf or .svg).")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="With --from: draw the spectra with the bands and the index distributions "
+    "with V_min/V_max (.png, .pdf or .svg).",
+)
 @output_options
 def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
     """Turn the frequency band to watch into observer parameters (Table 1).
@@ -412,17 +543,24 @@ def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
     """
     from click.core import ParameterSource
 
-    from .tuning import tune_bands, tuning_format
+    from ..tuning.table1 import tune_bands, tuning_format
 
     ctx = click.get_current_context()
     if source is not None:
         if f_low is not None or f_high is not None:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
-        from .autotune import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
-        from .autotune import tuning_text as tuned_text
+        from ..tuning.fromlog import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
+        from ..tuning.fromlog import tuning_text as tuned_text
+
         request = request_from_options(log, rate=rate)
-        plan = plan_tune_outputs(source, output=output, plot=log["plot"], fmt=fmt,
-                                 overwrite=force, segments=bool(log["calm"] or log["vibrating"]))
+        plan = plan_tune_outputs(
+            source,
+            output=output,
+            plot=log["plot"],
+            fmt=fmt,
+            overwrite=force,
+            segments=bool(log["calm"] or log["vibrating"]),
+        )
         result = tune_from_log(source, request, log["calm"], log["vibrating"], scale=scale)
         written = write_tune_outputs(result, plan)
         if isinstance(result, LogSurvey):
@@ -444,15 +582,16 @@ def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
     if given:
         raise click.UsageError(f"{flags[given[0]]} needs --from LOG")
     if f_low is None or f_high is None:
-        raise click.UsageError("give --fl and --fh (Table 1 for a band), or --from LOG (tune "
-                               "from a log)")
+        raise click.UsageError(
+            "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+        )
     fmt = tuning_format(output, fmt)
     tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
     text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
     if output is None:
         click.echo(text, nl=False)
         return 0
-    from .fileio import atomic_output
+    from ..outputs.files import atomic_output
 
     with atomic_output(output, overwrite=force) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -463,24 +602,49 @@ def tune(f_low, f_high, source, scale, rate, fmt, output, force, **log) -> int:
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="[FILE|-]", required=False)
 @log_options("Column for the time-domain and spectral observers [default: --velocity-column].")
-@click.option("--calm", multiple=True, metavar="T0:T1",
-              help="A segment without vibration (s from the start of the log); repeatable.")
-@click.option("--vibrating", multiple=True, metavar="T2:T3",
-              help="A segment with vibration (s from the start of the log); repeatable.")
-@click.option("--scenario", multiple=True,
-              type=click.Choice(["stiff-hold", "stiff-move", "free-move"]),
-              help="Instead of a log: a simulated run without the controller, labelled from "
-                   "its true velocity; repeatable.")
-@click.option("--plant", default="slider", show_default=True,
-              type=click.Choice(["slider", "iad"]), help="--scenario: the simulated plant.")
+@click.option(
+    "--calm",
+    multiple=True,
+    metavar="T0:T1",
+    help="A segment without vibration (s from the start of the log); repeatable.",
+)
+@click.option(
+    "--vibrating",
+    multiple=True,
+    metavar="T2:T3",
+    help="A segment with vibration (s from the start of the log); repeatable.",
+)
+@click.option(
+    "--scenario",
+    multiple=True,
+    type=click.Choice(["stiff-hold", "stiff-move", "free-move"]),
+    help="Instead of a log: a simulated run without the controller, labelled from "
+    "its true velocity; repeatable.",
+)
+@click.option(
+    "--plant",
+    default="slider",
+    show_default=True,
+    type=click.Choice(["slider", "iad"]),
+    help="--scenario: the simulated plant.",
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="--scenario: noise seed.")
 @click.option("--duration", type=float, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
 @baseline_options
-@click.option("--repeats", type=click.IntRange(1), default=3, show_default=True,
-              help="Timings are the best of this many runs.")
-@click.option("--format", "fmt", type=click.Choice(["table", "json"]),
-              help="Report format [default: table on a terminal, else json].")
+@click.option(
+    "--repeats",
+    type=click.IntRange(1),
+    default=3,
+    show_default=True,
+    help="Timings are the best of this many runs.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json"]),
+    help="Report format [default: table on a terminal, else json].",
+)
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the report here.")
 @output_options
 def compare(log: str | None, **options) -> int:
@@ -504,7 +668,7 @@ def compare(log: str | None, **options) -> int:
       vibtool compare log.csv --force-column force --velocity-column velocity \\
           --calm 0:4 --vibrating 5:10
     """
-    from .compare import compare_log, compare_scenarios, parse_segment
+    from ..baselines.compare import compare_log, compare_scenarios, parse_segment
 
     scenarios = options.pop("scenario")
     if options["config_file"] is None and options["preset_name"] is None and scenarios:
@@ -515,16 +679,27 @@ def compare(log: str | None, **options) -> int:
     if (log is None) == (not scenarios):
         raise click.UsageError("give a LOG with --calm/--vibrating segments, or --scenario")
     if options["output"] is not None:
-        from .fileio import check_output_path
+        from ..outputs.files import check_output_path
 
         check_output_path(options["output"], overwrite=options["force"])
     if scenarios:
-        report = compare_scenarios(scenarios, options["plant"], config, spectral,
-                                   seed=options["seed"], duration=options["duration"], **timing)
+        report = compare_scenarios(
+            scenarios,
+            options["plant"],
+            config,
+            spectral,
+            seed=options["seed"],
+            duration=options["duration"],
+            **timing,
+        )
     else:
         request = request_from_options(options)
         report = compare_log(
-            log, request, config, spectral, force=options["force_column"],
+            log,
+            request,
+            config,
+            spectral,
+            force=options["force_column"],
             velocity=options["velocity_column"],
             calm=tuple(parse_segment(x, "--calm") for x in options["calm"]),
             vibrating=tuple(parse_segment(x, "--vibrating") for x in options["vibrating"]),
@@ -540,7 +715,7 @@ def compare(log: str | None, **options) -> int:
     if options["output"] is None:
         click.echo(text, nl=False)
         return 0
-    from .fileio import atomic_output
+    from ..outputs.files import atomic_output
 
     with atomic_output(options["output"], overwrite=options["force"]) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -550,10 +725,17 @@ def compare(log: str | None, **options) -> int:
 
 @cli.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]),
-              help="Output format [default: text on a terminal, else json].")
-@click.option("--ros-distro", help="Bags without type definitions: the ROS distribution "
-              "whose message types to assume [default: humble].")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["text", "json"]),
+    help="Output format [default: text on a terminal, else json].",
+)
+@click.option(
+    "--ros-distro",
+    help="Bags without type definitions: the ROS distribution "
+    "whose message types to assume [default: humble].",
+)
 def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
     """List what a log holds, to choose --signal.
 
@@ -567,7 +749,7 @@ def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
       vibtool topics rosbag2_folder/ --format json | jq '.topics[].name'
       vibtool topics log.csv
     """
-    from .inventory import format_inventory, inventory
+    from ..readers.inventory import format_inventory, inventory
 
     inv = inventory(log, ros_distro=ros_distro)
     fmt = fmt or ("text" if _stdout_is_terminal() else "json")
@@ -581,65 +763,124 @@ def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
 
 
 @cli.command(context_settings={"max_content_width": 100})
-@click.option("--plant", default="slider", show_default=True,
-              type=click.Choice(["slider", "iad", "section5"]),
-              help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).")
-@click.option("--axis", default="y", show_default=True, type=click.Choice(["x", "y"]),
-              help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.")
-@click.option("--scenario", type=click.Choice(["free-move", "stiff-hold", "stiff-move", "profile"]),
-              help="What the person does [default: stiff-hold; profile for section5].")
-@click.option("--strategy", default="gain", show_default=True,
-              type=click.Choice(["gain", "admittance", "damping"]),
-              help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added "
-                   "damping (5.2).")
-@click.option("--no-control", is_flag=True,
-              help="Only the run without the controller (eta held at 1).")
-@click.option("--check", is_flag=True,
-              help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.")
-@click.option("--duration", type=float,
-              help="Seconds per run [default: 10; stiff-move 6; profile 40].")
-@click.option("--seed", type=int, default=0, show_default=True,
-              help="Seed of sensor noise and tremor.")
-@click.option("--admittance-ratio", type=float, default=10.0, show_default=True,
-              help="admittance strategy: m and c at eta = 0 over their values at eta = 1.")
-@click.option("--virtual-mass", "mass", type=float,
-              help="m, admittance mass (kg) [slider 2, iad 9, section5 18].")
-@click.option("--virtual-damping", "damping", type=float,
-              help="c, admittance damping (N s/m) [slider 60, iad 30, section5 18].")
-@click.option("--gain", type=float, help="K*, proportional gain (command per m/s) "
-              "[slider 0.01, iad 0.06].")
-@click.option("--actuator-gain", type=float,
-              help="G_a, N per unit of command [slider 4e5, iad 1e5].")
-@click.option("--actuator-delay", type=float,
-              help="s, whole 2 ms steps [slider 0.006, iad 0.004].")
-@click.option("--force-limit", type=float,
-              help="Largest actuator force (N), inf for none [slider 400, iad 1000].")
-@click.option("--inertia", type=float,
-              help="M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45].")
-@click.option("--viscous-friction", type=float,
-              help="N s/m [slider 100, iad 2000; section5: C_r 409.09].")
+@click.option(
+    "--plant",
+    default="slider",
+    show_default=True,
+    type=click.Choice(["slider", "iad", "section5"]),
+    help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
+)
+@click.option(
+    "--axis",
+    default="y",
+    show_default=True,
+    type=click.Choice(["x", "y"]),
+    help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
+)
+@click.option(
+    "--scenario",
+    type=click.Choice(["free-move", "stiff-hold", "stiff-move", "profile"]),
+    help="What the person does [default: stiff-hold; profile for section5].",
+)
+@click.option(
+    "--strategy",
+    default="gain",
+    show_default=True,
+    type=click.Choice(["gain", "admittance", "damping"]),
+    help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
+)
+@click.option(
+    "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
+)
+@click.option(
+    "--duration", type=float, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
+)
+@click.option(
+    "--seed", type=int, default=0, show_default=True, help="Seed of sensor noise and tremor."
+)
+@click.option(
+    "--admittance-ratio",
+    type=float,
+    default=10.0,
+    show_default=True,
+    help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+)
+@click.option(
+    "--virtual-mass",
+    "mass",
+    type=float,
+    help="m, admittance mass (kg) [slider 2, iad 9, section5 18].",
+)
+@click.option(
+    "--virtual-damping",
+    "damping",
+    type=float,
+    help="c, admittance damping (N s/m) [slider 60, iad 30, section5 18].",
+)
+@click.option(
+    "--gain", type=float, help="K*, proportional gain (command per m/s) [slider 0.01, iad 0.06]."
+)
+@click.option(
+    "--actuator-gain", type=float, help="G_a, N per unit of command [slider 4e5, iad 1e5]."
+)
+@click.option("--actuator-delay", type=float, help="s, whole 2 ms steps [slider 0.006, iad 0.004].")
+@click.option(
+    "--force-limit",
+    type=float,
+    help="Largest actuator force (N), inf for none [slider 400, iad 1000].",
+)
+@click.option(
+    "--inertia",
+    type=float,
+    help="M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45].",
+)
+@click.option(
+    "--viscous-friction", type=float, help="N s/m [slider 100, iad 2000; section5: C_r 409.09]."
+)
 @click.option("--coulomb-friction", type=float, help="N [slider 10, iad 20].")
-@click.option("--friction-compensation", type=float,
-              help="Fraction of the friction fed forward [1].")
+@click.option(
+    "--friction-compensation", type=float, help="Fraction of the friction fed forward [1]."
+)
 @click.option("--force-noise", type=float, help="Force sensor noise, N RMS [slider 0.02, iad 0.1].")
 @click.option("--velocity-noise", type=float, help="Velocity noise, m/s RMS [1e-4].")
 @click.option("--force-delay", type=float, help="Force sensor delay, s [0.004 slider, 0.002 iad].")
 @click.option("--velocity-delay", type=float, help="Velocity delay, s [0.002 slider, 0.004 iad].")
-@click.option("--added-damping", type=float,
-              help="D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].")
+@click.option(
+    "--added-damping",
+    type=float,
+    help="D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].",
+)
 @click.option("--hand-mass", type=float, help="Hand mass, kg [0.8].")
-@click.option("--arm-stiffness", type=float,
-              help="Arm stiffness, N/m [free-move 300, stiff 5000].")
-@click.option("--arm-damping", type=float,
-              help="Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].")
+@click.option("--arm-stiffness", type=float, help="Arm stiffness, N/m [free-move 300, stiff 5000].")
+@click.option(
+    "--arm-damping",
+    type=float,
+    help="Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].",
+)
 @click.option("--tremor", type=float, help="Tremor force, N RMS [free-move 0.1, stiff 0.5].")
 @observer_options
-@click.option("--format", "fmt", type=click.Choice(["json", "table"]),
-              help="Summary format [default: table on a terminal, else json].")
-@click.option("--output", "-o", type=click.Path(dir_okay=False),
-              help="Timeline of the run with the controller (.csv or .parquet).")
-@click.option("--plot", type=click.Path(dir_okay=False),
-              help="Figure without and with the controller (.png, .pdf or .svg).")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["json", "table"]),
+    help="Summary format [default: table on a terminal, else json].",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Timeline of the run with the controller (.csv or .parquet).",
+)
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="Figure without and with the controller (.png, .pdf or .svg).",
+)
 @output_options
 def simulate(**options) -> int:
     """Simulate a plant held by a person, with and without the vibration controller.
@@ -664,23 +905,46 @@ def simulate(**options) -> int:
       vibtool simulate --plant section5 --strategy admittance --v-min 15 --v-max 25 \\
           --eta-min 0 --plot fig9.png
     """
-    from .simulation import SimulationRequest, check_outputs, write_outputs
-    from .simulation import simulate as run_simulation
+    from ..simulation.run import SimulationRequest, check_outputs, write_outputs
+    from ..simulation.run import simulate as run_simulation
 
     if options["config_file"] is None and options["preset_name"] is None:
         options["preset_name"] = "iad" if options["plant"] == "iad" else "slider"
     config = config_from_options(options)
     check_outputs(options["output"], options["plot"], options["force"])
-    plant_keys = ("mass", "damping", "gain", "actuator_gain", "actuator_delay", "force_limit",
-                  "inertia", "viscous_friction", "coulomb_friction", "friction_compensation",
-                  "force_noise", "velocity_noise", "force_delay", "velocity_delay",
-                  "added_damping")
-    arm_keys = {"hand_mass": "mass", "arm_stiffness": "stiffness", "arm_damping": "damping",
-                "tremor": "tremor"}
+    plant_keys = (
+        "mass",
+        "damping",
+        "gain",
+        "actuator_gain",
+        "actuator_delay",
+        "force_limit",
+        "inertia",
+        "viscous_friction",
+        "coulomb_friction",
+        "friction_compensation",
+        "force_noise",
+        "velocity_noise",
+        "force_delay",
+        "velocity_delay",
+        "added_damping",
+    )
+    arm_keys = {
+        "hand_mass": "mass",
+        "arm_stiffness": "stiffness",
+        "arm_damping": "damping",
+        "tremor": "tremor",
+    }
     request = SimulationRequest(
-        plant=options["plant"], scenario=options["scenario"], strategy=options["strategy"],
-        config=config, axis=options["axis"], duration=options["duration"],
-        seed=options["seed"], control=not options["no_control"], check=options["check"],
+        plant=options["plant"],
+        scenario=options["scenario"],
+        strategy=options["strategy"],
+        config=config,
+        axis=options["axis"],
+        duration=options["duration"],
+        seed=options["seed"],
+        control=not options["no_control"],
+        check=options["check"],
         plant_overrides={k: options[k] for k in plant_keys if options[k] is not None},
         arm_overrides={v: options[k] for k, v in arm_keys.items() if options[k] is not None},
         admittance_ratio=options["admittance_ratio"],

@@ -1,0 +1,5 @@
+"""The ``vibtool`` command: parse options, call the library, format its results."""
+
+from .app import main
+
+__all__ = ["main"]

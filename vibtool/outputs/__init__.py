@@ -1,0 +1,1 @@
+"""What results become: atomic files, timeline writers, summaries, figures, progress."""

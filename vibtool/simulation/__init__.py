@@ -1,0 +1,2 @@
+"""Closed-loop checks before deployment: the paper's plants, a person's arm, the loop,
+its metrics and a verdict."""
