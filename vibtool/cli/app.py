@@ -14,7 +14,7 @@ import warnings
 import click
 
 from .._version import __version__
-from ..errors import VibtoolError, VibtoolWarning
+from ..errors import VibtoolError, VibtoolWarning, spell
 
 EXIT_FAIL_ABOVE = 1
 EXIT_ERROR = 2
@@ -67,6 +67,15 @@ def config_from_options(options: dict):
     return resolve_config(options.pop("config_file"), options.pop("preset_name"), **overrides)
 
 
+#: Library names whose flag is not ``--`` + the name with ``-`` for ``_``.
+FLAG_EXCEPTIONS: dict[str, str] = {"overwrite": "--force"}
+
+
+def flag_of(name: str) -> str:
+    """The command-line flag that sets the library argument or field ``name``."""
+    return FLAG_EXCEPTIONS.get(name, "--" + name.replace("_", "-"))
+
+
 def _stdout_is_terminal() -> bool:
     return sys.stdout.isatty()
 
@@ -86,7 +95,9 @@ def _tell(text: str) -> None:
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     if issubclass(category, VibtoolWarning):
-        _tell(f"Warning: {message}")
+        _tell(
+            f"Warning: {spell(str(message.args[0]) if isinstance(message, Warning) else str(message), flag_of)}"
+        )
     else:
         _tell(warnings.formatwarning(message, category, filename, lineno, line).rstrip())
 
@@ -131,7 +142,7 @@ class VibtoolGroup(click.Group):
         except click.ClickException as exc:
             _fail(exc.format_message())
         except VibtoolError as exc:
-            _fail(str(exc))
+            _fail(exc.spelled(flag_of))
         except _ReaderGone:
             # point stdout at /dev/null so the interpreter's final flush does not fail
             # too, and exit as a process killed by SIGPIPE would (not 1: --fail-above)
@@ -440,7 +451,7 @@ def analyze(log: str, **options) -> int:
         else:
             baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
         for note in baseline.notes:
-            _tell(f"Note: {note}")
+            _tell(f"Note: {spell(note, flag_of)}")
         if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
             click.echo(baseline.text, nl=False)
         if baseline.exceeds(options["fail_above"]):
@@ -456,7 +467,7 @@ def analyze(log: str, **options) -> int:
     else:
         report = analyze_log(log, request, config, plan, sys.stdout.buffer)
     for note in report.notes:
-        _tell(f"Note: {note}")
+        _tell(f"Note: {spell(note, flag_of)}")
     if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
         click.echo(report.summary.to_text(), nl=False)
     if report.exceeds(options["fail_above"]):
