@@ -14,7 +14,9 @@ from __future__ import annotations
 from _timing import best_of
 
 import vibtool
-from vibtool.simulation.run import SimulationRequest, run_metrics, simulate_run
+from vibtool.simulation.engine import simulate_run
+from vibtool.simulation.metrics import run_metrics
+from vibtool.simulation.request import SimulationRequest
 
 TARGET_S = 1.0
 DURATION_S = 60.0

@@ -1,4 +1,4 @@
-"""Tuning from a log (``vibtool.tuning.fromlog``): bands, remedies, thresholds, errors, output."""
+"""Tuning from a log (``vibtool.tuning``): bands, remedies, thresholds, errors, output."""
 
 from __future__ import annotations
 
@@ -11,16 +11,13 @@ import pytest
 from vibtool import observe, preset
 from vibtool.errors import DataError, InputError
 from vibtool.observer.config import config_from_mapping
+from vibtool.series.segments import Segment, parse_segment
 from vibtool.simulation.run import SimulationRequest, high_pass, simulate_run
-from vibtool.tuning.fromlog import (
-    REQUIRED_SEPARATION,
-    LogTuning,
-    Segment,
-    parse_segment,
-    survey_signal,
-    tune_from_signal,
-)
+from vibtool.tuning.fromlog import tune_from_signal
 from vibtool.tuning.plot import plot_log_tuning, plot_survey
+from vibtool.tuning.result import LogTuning
+from vibtool.tuning.search import REQUIRED_SEPARATION
+from vibtool.tuning.survey import survey_signal
 
 RATE = 500.0
 

@@ -214,7 +214,7 @@ def test_empty_bag_has_no_signal():
 
 def test_logged_twice_needs_dedupe_with_header_times():
     path = realdata("plotjuggler/tilt_laser.bag")
-    with pytest.raises(DataError, match="--dedupe"):
+    with pytest.raises(DataError, match="dedupe=True"):
         read(path, "/velocity.twist.linear.x")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VibtoolWarning)
@@ -332,7 +332,7 @@ def test_folder_without_metadata_is_refused(tmp_path):
 
 
 def test_bags_are_no_tables():
-    with pytest.raises(InputError, match="--signal /topic.field.path"):
+    with pytest.raises(InputError, match="signal='/topic.field.path'"):
         read_table(realdata("plotjuggler/fake_joint_state.bag"))
 
 
@@ -385,7 +385,7 @@ def test_header_time_source_needs_a_header(tmp_path):
         for k in range(5)
     ]
     path = write_ros2_bag(tmp_path / "v", msgs)
-    with pytest.raises(InputError, match="no header.stamp.*--time-source log"):
+    with pytest.raises(InputError, match="no header.stamp.*time_source='log'"):
         read(path, "/v.x", time_source="header")
     got = read(path, "/v.x")  # auto: the log time, said in a note
     assert any("has no header" in n for n in got.notes)
@@ -419,7 +419,7 @@ def test_joint_by_name_follows_the_name_array(tmp_path):
 
 def test_time_options_of_tables_are_refused(tmp_path):
     path = write_ros2_bag(tmp_path / "w", _wrench_log(5, 2_000_000))
-    with pytest.raises(InputError, match="--time-source"):
+    with pytest.raises(InputError, match="time_source"):
         read(path, "/wrench.wrench.force.x", rate=100.0)
 
 
@@ -435,7 +435,7 @@ def test_errors_list_topics_and_fields(tmp_path):
         read(path, "/wrench.wrench.force.w")
     with pytest.raises(InputError, match="is a message, not a number"):
         read(path, "/wrench.wrench.force")
-    with pytest.raises(InputError, match="--signal /topic.field.path"):
+    with pytest.raises(InputError, match="signal='/topic.field.path'"):
         read_signal(path, SignalRequest())
 
 
@@ -510,7 +510,7 @@ def test_bad_header_stamps_point_to_the_log_time(tmp_path):
         for k in range(6)
     ]  # one stamp for all
     path = write_ros2_bag(tmp_path / "w", msgs)
-    with pytest.raises(DataError, match="--time-source log"):
+    with pytest.raises(DataError, match="time_source='log'"):
         read(path, "/wrench.wrench.force.x", time_source="header")
     got = read(path, "/wrench.wrench.force.x", time_source="log")
     np.testing.assert_array_equal(got.value, np.arange(6.0))

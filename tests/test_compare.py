@@ -8,20 +8,24 @@ import numpy as np
 import pytest
 from cli_helpers import SMOOTH_CSV, STIFF_CSV, assert_clean_error, run
 
-from vibtool import preset
+from vibtool import SignalRequest, preset
 from vibtool.baselines.compare import (
     LabelledCase,
-    _judge,
     compare_case,
+    compare_log,
     parse_segment,
     scenario_case,
 )
+from vibtool.baselines.judge import judge
 from vibtool.baselines.spectral import SpectralConfig
 from vibtool.errors import InputError
+from vibtool.series.segments import Segment
 
 
 def _case(n: int, calm=(), vibrating=()) -> LabelledCase:
     t = np.arange(n) * 0.5
+    calm = tuple(Segment(a, b, "calm") for a, b in calm)
+    vibrating = tuple(Segment(a, b, "vibrating") for a, b in vibrating)
     return LabelledCase("hand", t, np.zeros(n), None, None, calm, vibrating, 0.5)
 
 
@@ -29,7 +33,7 @@ def test_judging_a_hand_made_alarm():
     # t = 0, 0.5, ..., 4.5; calm 0-2 s (samples 0-4), vibrating 2.5-4.5 s (samples 5-9)
     alarm = np.array([0, 1, 1, 0, 1, 0, 0, 1, 1, 0], dtype=bool)
     case = _case(10, calm=((0.0, 2.0),), vibrating=((2.5, 4.5),))
-    out = _judge(case.time - case.time[0], alarm, case)
+    out = judge(case.time - case.time[0], alarm, case)
     assert out["detected"] is True
     assert out["delay_s"] == 1.0  # first alarm at 3.5 s, segment from 2.5 s
     assert out["vibrating_on_fraction"] == 2 / 5
@@ -39,7 +43,7 @@ def test_judging_a_hand_made_alarm():
 
 def test_an_alarm_that_never_comes_on_does_not_detect():
     case = _case(6, vibrating=((0.0, 2.5),))
-    out = _judge(case.time, np.zeros(6, dtype=bool), case)
+    out = judge(case.time, np.zeros(6, dtype=bool), case)
     assert out["detected"] is False and out["delay_s"] is None
     assert out["vibrating_on_fraction"] == 0.0
 
@@ -47,7 +51,8 @@ def test_an_alarm_that_never_comes_on_does_not_detect():
 def test_a_log_without_port_columns_reports_passivity_as_not_run():
     t = np.arange(1000) / 500.0
     y = np.where(t > 1.0, 0.05 * np.sin(2 * np.pi * 21.5 * t), 0.0)
-    case = LabelledCase("sine", t, y, None, None, ((0.0, 0.9),), ((1.0, 1.998),), 0.002)
+    calm, vibrating = (Segment(0.0, 0.9, "calm"),), (Segment(1.0, 1.998, "vibrating"),)
+    case = LabelledCase("sine", t, y, None, None, calm, vibrating, 0.002)
     res = compare_case(case, preset("slider"), SpectralConfig(), repeats=1, stream_samples=300)
     by = {o.observer: o for o in res.outcomes}
     assert not by["passivity"].ran and "--force-column" in by["passivity"].reason
@@ -57,16 +62,57 @@ def test_a_log_without_port_columns_reports_passivity_as_not_run():
 
 def test_simulated_cases_are_labelled_from_the_true_velocity():
     stiff = scenario_case("stiff-hold", "slider", preset("slider"), duration=3.0)
-    assert stiff.vibrating and not stiff.calm and stiff.vibrating[0][0] < 0.1
+    assert stiff.vibrating and not stiff.calm and stiff.vibrating[0].start < 0.1
+    assert stiff.vibrating[0].kind == "vibrating"
     free = scenario_case("free-move", "slider", preset("slider"), duration=3.0)
-    assert free.calm == ((0.0, pytest.approx(3.0)),) and not free.vibrating
+    assert free.calm == (Segment(0.0, pytest.approx(3.0), "calm"),) and not free.vibrating
 
 
-def test_parse_segment():
-    assert parse_segment("2.5:4") == (2.5, 4.0)
+def test_parse_segment_shim_takes_the_flag_of_the_old_call():
+    assert parse_segment("2.5:4") == Segment(2.5, 4.0, "calm")
+    assert parse_segment("2.5:4", "--vibrating") == Segment(2.5, 4.0, "vibrating")
     for bad in ("4:2", "1", "a:b", "-1:2", "1:inf"):
         with pytest.raises(InputError):
             parse_segment(bad)
+
+
+def test_compare_log_takes_segments_or_their_text():
+    request = SignalRequest(signal="velocity")
+    kwargs = {"repeats": 1, "stream_samples": 200}
+    cfg, spec = preset("slider"), SpectralConfig()
+    texts = compare_log(STIFF_CSV, request, cfg, spec, calm=["0:2.5"], vibrating=["3:8"], **kwargs)
+    segs = compare_log(
+        STIFF_CSV,
+        request,
+        cfg,
+        spec,
+        calm=[Segment(0.0, 2.5, "calm")],
+        vibrating=[Segment(3.0, 8.0, "vibrating")],
+        **kwargs,
+    )
+    (a,), (b,) = texts.to_dict()["cases"], segs.to_dict()["cases"]
+    assert a["calm"] == b["calm"] == [[0.0, 2.5]] and a["vibrating"] == [[3.0, 8.0]]
+    timing = {"offline_ns", "stream_us", "offline_ratio", "stream_ratio"}
+    for x, y in zip(a["observers"], b["observers"], strict=True):
+        assert {k: v for k, v in x.items() if k not in timing} == {
+            k: v for k, v in y.items() if k not in timing
+        }
+
+
+@pytest.mark.parametrize(
+    "segments, words",
+    [
+        ({}, "calm='T0:T1' and/or vibrating='T2:T3'"),
+        ({"calm": ["0:2.5"], "vibrating": ["2:8"]}, "calm 0:2.5 and vibrating 2:8 overlap"),
+        ({"vibrating": ["3:18"]}, "vibrating 3:18 ends after the log"),
+        ({"calm": ["0-2"]}, "calm '0-2' is not T0:T1"),
+    ],
+)
+def test_compare_log_errors_name_the_library_arguments(segments, words):
+    request = SignalRequest(signal="velocity")
+    with pytest.raises(InputError) as info:
+        compare_log(STIFF_CSV, request, preset("slider"), SpectralConfig(), **segments)
+    assert words in str(info.value) and "--" not in str(info.value)
 
 
 # --------------------------------------------------------------------------- command

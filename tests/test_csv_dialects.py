@@ -14,15 +14,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_helpers import assert_clean_error, run
-from test_stream_reader import assert_agree
+from test_stream_reader import assert_agree, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
-from vibtool.readers.csv import read_dialect
-from vibtool.series.timeseries import SignalRequest
+from vibtool.readers.csv_dialect import read_dialect
+from vibtool.series.request import SignalRequest
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 CSV_FILES = [
+    "panda-comanip/symbol17_rec2.csv",
+    "panda-comanip/symbol17_rec3.csv",
     "plotjuggler/fake_joints.csv",
     "plotjuggler/motor_data.csv",
     "plotjuggler/simple.csv",
@@ -74,7 +76,7 @@ def test_every_real_csv_reads_or_says_what_to_pass(name):
     try:
         signal = quiet_read(path, SignalRequest())
     except VibtoolError as exc:
-        message = str(exc)
+        message = shown(exc)
         assert "--signal" in message or "--nan" in message, message
         assert "np.float64" not in message
         return
@@ -84,6 +86,7 @@ def test_every_real_csv_reads_or_says_what_to_pass(name):
 @pytest.mark.parametrize(
     ("name", "signal"),
     [
+        ("panda-comanip/symbol17_rec2.csv", "Fz"),
         ("plotjuggler/fake_joints.csv", "position0"),
         ("plotjuggler/motor_data.csv", "force"),
         ("plotjuggler/simple.csv", "B"),
@@ -142,7 +145,7 @@ def test_plotjuggler_text_in_a_cell_is_still_a_bad_value(tmp_path):
 def test_empty_cells_elsewhere_are_still_missing_values():
     """Only a PlotJuggler export (time column ``__time``) is sparse by design."""
     with pytest.raises(
-        DataError, match=r"'A' has a missing value \(empty cell or NaN\) at row 1.*--nan drop"
+        DataError, match=r"'A' has a missing value \(empty cell or NaN\) at row 1.*nan='drop'"
     ):
         read_signal(real("plotjuggler/simple.csv"), SignalRequest(signal="A"))
 
@@ -185,7 +188,7 @@ def test_rostopic_header_stamp_as_the_time(request_):
 
 
 def test_time_source_header_without_a_stamp_column():
-    with pytest.raises(InputError, match="--time-source header needs one header stamp column"):
+    with pytest.raises(InputError, match="time_source='header' needs one header stamp column"):
         read_signal(real("plotjuggler/motor_data.csv"), SignalRequest(time_source="header"))
 
 

@@ -92,3 +92,43 @@ def test_the_stream_counts_every_gap_whatever_the_chunking(gaps, cuts):
     at = float(t[50 * (gaps.index(largest) + 1)])
     assert f"the largest was {(largest + 1) * 0.002:.6g} s" in note
     assert f"before t = {at!r} s" in note
+
+
+@given(
+    n=st.integers(2, 600),
+    seed=st.integers(0, 50),
+    cuts=st.lists(st.integers(0, 600), max_size=10),
+    updates=st.integers(0, 60),
+)
+def test_stream_chunks_place_their_extrema_after_any_updates(n, seed, cuts, updates):
+    # StreamingObserver.process places the extrema it decides itself, also those that
+    # lie before the chunk, and after per-sample update() calls (the Python state).
+    t, y = signal(n, seed)
+    ref = vibtool.observe(t, y, CONFIG, sample_period=0.002)
+    obs = vibtool.StreamingObserver(CONFIG, 0.002)
+    updates = min(updates, n)
+    for i in range(updates):
+        obs.update(t[i], y[i])
+    chunks = [obs.process(a, b) for a, b in split(t[updates:], y[updates:], cuts)]
+    h = obs.windows.half_narrow
+    k = ref.extrema_indices()
+    k = k[k >= updates - h]  # decided at sample k + h, by process()
+    got = {
+        name: np.concatenate([np.empty(0)] + [getattr(c, name) for c in chunks])
+        for name in ("extrema_time", "extrema_value", "extrema_kind")
+    }
+    np.testing.assert_array_equal(got["extrema_time"], ref.time[k])
+    np.testing.assert_array_equal(got["extrema_value"], ref.value[k])
+    np.testing.assert_array_equal(got["extrema_kind"], ref.kind[k])
+    for c in chunks:
+        assert c.sample_period == 0.002 and len(c) == c.index.size
+        assert list(c.extrema_columns()) == ["time", "value", "kind"]
+
+
+def test_timeline_chunk_is_the_stream_chunk():
+    from vibtool.analysis.pipeline import TimelineChunk
+
+    t, y = signal(300, 3)
+    (chunk,) = observe_chunks([(t, y)], CONFIG, sample_period=0.002)
+    assert TimelineChunk is vibtool.StreamChunk and isinstance(chunk, vibtool.StreamChunk)
+    assert list(chunk.columns()) == ["time", "value", "index_raw", "index", "eta"]

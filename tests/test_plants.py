@@ -10,25 +10,20 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError
-from vibtool.simulation.plants import (
+from vibtool.simulation.axis import AxisState, Gains, HumanArm, axis_step, initial_loop_state
+from vibtool.simulation.common import admittance_step, delay_steps
+from vibtool.simulation.modes import linear_modes
+from vibtool.simulation.names import AXES, PLANTS, PROTOTYPES, SAMPLE_PERIOD
+from vibtool.simulation.noise import sensor_noise
+from vibtool.simulation.prototypes import PROTOTYPE_PARAMETERS, axis_plant
+from vibtool.simulation.section5 import (
     CONTROLLER_1,
     CONTROLLER_2,
-    TIME_STEP,
-    AxisState,
-    Gains,
-    HumanArm,
     PDController,
     Section5Plant,
     Section5State,
-    admittance_step,
-    axis_plant,
-    axis_step,
-    delay_steps,
-    initial_loop_state,
-    linear_modes,
     section5_robot,
     section5_step,
-    sensor_noise,
     steady_state_ratio,
     time_constant,
 )
@@ -43,7 +38,7 @@ STEP_INPUT = {"mass": 1e-9, "damping": 1.0}
 def step_response(plant: Section5Plant, controller: PDController, seconds: float) -> np.ndarray:
     """Velocity after each step for a unit step of v_d at t = 0."""
     state, out = Section5State(), []
-    for _ in range(int(round(seconds / plant.time_step))):
+    for _ in range(int(round(seconds / plant.sample_period))):
         state = section5_step(plant, state, 1.0, controller, **STEP_INPUT)
         out.append(state.velocity)
     return np.array(out)
@@ -81,7 +76,7 @@ def test_eqs_10_11_give_the_papers_figures(controller, ratio, tau):
 def test_simulated_step_response_gives_s_r_and_tau_within_3_percent(controller, ratio, tau):
     plant = Section5Plant()
     v = step_response(plant, controller, seconds=12 * tau)
-    got_ratio, got_tau = measured_ratio_and_tau(v, plant.time_step)
+    got_ratio, got_tau = measured_ratio_and_tau(v, plant.sample_period)
     assert got_ratio == pytest.approx(ratio, rel=0.03)
     assert got_tau == pytest.approx(tau, rel=0.03)
 
@@ -100,7 +95,7 @@ def test_step_response_matches_eq_9_for_any_pd_and_robot(gain, derivative_time, 
     tau = time_constant(gain, derivative_time, inertia, damping)
     jump = gain * derivative_time / (inertia + gain * derivative_time)
     v = step_response(plant, controller, seconds=0.1)
-    t = TIME_STEP * np.arange(1, v.size + 1)
+    t = SAMPLE_PERIOD * np.arange(1, v.size + 1)
     np.testing.assert_allclose(v, ratio + (jump - ratio) * np.exp(-t / tau), rtol=1e-9, atol=1e-12)
 
 
@@ -108,9 +103,9 @@ def test_step_response_matches_eq_9_for_any_pd_and_robot(gain, derivative_time, 
 def test_admittance_is_exact_for_a_held_force(mass, damping, force):
     vd, out = 0.0, []
     for _ in range(50):
-        vd = admittance_step(vd, force, mass, damping, TIME_STEP)
+        vd = admittance_step(vd, force, mass, damping, SAMPLE_PERIOD)
         out.append(vd)
-    t = TIME_STEP * np.arange(1, 51)
+    t = SAMPLE_PERIOD * np.arange(1, 51)
     expected = force / damping * (1.0 - np.exp(-damping * t / mass))
     np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-12)
 
@@ -144,6 +139,11 @@ def test_unknown_plant_and_axis_list_the_valid_ones():
         axis_plant("crane")
     with pytest.raises(ConfigError, match="valid axes: x, y"):
         axis_plant("iad", axis="z")
+
+
+def test_choice_lists_match_the_parameter_table():
+    assert tuple(PROTOTYPE_PARAMETERS) == PROTOTYPES == PLANTS[:2]
+    assert tuple(PROTOTYPE_PARAMETERS["iad"]["inertia"]) == AXES
 
 
 def test_iad_axes_have_the_table_2_inertias():

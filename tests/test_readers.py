@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import sys
 from pathlib import Path
@@ -13,10 +14,18 @@ import pytest
 from vibtool import readers
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table, reader_for
-from vibtool.readers.base import Reader, TableReader
+from vibtool.readers.base import BaseReader, Reader, TableReader, source_name
 from vibtool.readers.csv import CsvReader, detect_delimiter
+from vibtool.readers.inventory import (
+    FieldInfo,
+    LogInventory,
+    Timing,
+    TopicInfo,
+    format_inventory,
+    inventory,
+)
 from vibtool.readers.parquet import ParquetReader
-from vibtool.series.timeseries import SignalRequest
+from vibtool.series.timeseries import SignalRequest, signal_from_frame
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
 
@@ -201,7 +210,7 @@ def test_nan_error_drop_interpolate(tmp_path):
     path = write(tmp_path, "t,y\n0.0,1\n0.1,2\n0.2,\n0.3,4\n0.4,5\n")
     with pytest.raises(DataError) as info:
         read_signal(path, REQ)
-    assert "row 3" in str(info.value) and "--nan drop" in str(info.value)
+    assert "row 3" in str(info.value) and "nan='drop'" in str(info.value)
     with pytest.warns(VibtoolWarning):
         dropped = read_signal(path, SignalRequest(signal="y", nan="drop"))
     assert dropped.value.tolist() == [1, 2, 4, 5]
@@ -217,7 +226,7 @@ def test_non_increasing_times(tmp_path):
 
 def test_jitter_warning_and_resample(tmp_path):
     path = write(tmp_path, "t,y\n0.0,0\n0.01,1\n0.02,2\n0.035,3\n0.04,4\n0.05,5\n")
-    with pytest.warns(VibtoolWarning, match="row 4.*--resample"):
+    with pytest.warns(VibtoolWarning, match="row 4.*resample=True"):
         read_signal(path, REQ)
     signal = read_signal(path, SignalRequest(signal="y", resample=True))
     np.testing.assert_allclose(np.diff(signal.time), 0.01)
@@ -368,7 +377,7 @@ def test_real_motor_data():
     assert signal.time_name == "t" and signal.time.size == 756
     assert np.median(np.diff(signal.time)) == pytest.approx(0.001)
     assert signal.value[:3].tolist() == [0.0, 0.054, 0.108]
-    with pytest.raises(InputError, match="--signal NAME") as info:
+    with pytest.raises(InputError, match="signal='NAME'") as info:
         read_signal(real("motor_data.csv"), SignalRequest())
     assert "'velocity'" in str(info.value) and "'motor_speed'" in str(info.value)
 
@@ -406,3 +415,132 @@ def test_real_nanosecond_log():
     assert signal.time_name == "%time"
     assert any("nanoseconds" in note for note in signal.notes)
     assert 1.0 / np.median(np.diff(signal.time)) == pytest.approx(1000.0, rel=0.01)
+
+
+# --------------------------------------------------------------------------- the registry is the plugin
+
+
+class _ToyStream:
+    """A stream of the toy format: two chunks of three samples."""
+
+    def __init__(self, label: str) -> None:
+        self.source, self.signal_name, self.time_name, self.notes = label, "y", "t", []
+
+    def chunks(self):
+        yield np.array([0.0, 0.1, 0.2]), np.array([1.0, 2.0, 3.0])
+        yield np.array([0.3, 0.4, 0.5]), np.array([4.0, 5.0, 6.0])
+
+    def pending(self) -> bool:
+        return False
+
+
+class Toy(BaseReader):
+    """A format no vibtool module knows: files starting with TOY, or folders holding TOY.txt."""
+
+    name = "toy"
+    kind = "toy log"
+    suffixes = (".toy",)
+    folder_marker = "TOY.txt"
+
+    def sniff(self, head: bytes) -> bool:
+        return head.startswith(b"TOY\n")
+
+    def read_signal(self, source, request):
+        frame = pd.DataFrame({"t": [0.0, 0.5, 1.0], "y": [7.0, 8.0, 9.0]})
+        return signal_from_frame(frame, request, source=source_name(source))
+
+    @contextlib.contextmanager
+    def open_stream(self, source, request, *, label):
+        yield _ToyStream(label)
+
+    def inventory(self, source, *, label, ros_distro=None):
+        timing = Timing.of_ns(np.array([0, 500_000_000, 1_000_000_000]))
+        topic = TopicInfo("/toy", "toy/Sample", timing, (FieldInfo("y", "float64"),))
+        return LogInventory(label, self.name, (topic,))
+
+
+class ToyTwice(BaseReader):
+    """A variant of the toy format that the request picks (signal "twice")."""
+
+    name = "toy_twice"
+    kind = "doubled toy log"
+    variant_of = "toy"
+
+    def wants(self, request) -> bool:
+        return request.signal == "twice"
+
+    def read_signal(self, source, request):
+        frame = pd.DataFrame({"t": [0.0, 0.5], "twice": [14.0, 16.0]})
+        return signal_from_frame(frame, request, source=source_name(source))
+
+
+@pytest.fixture
+def toy_registry(monkeypatch):
+    monkeypatch.setattr(readers, "_READERS", list(readers.readers()))
+    readers.register(Toy())
+    readers.register(ToyTwice())
+
+
+def test_every_registered_reader_satisfies_the_protocol(toy_registry):
+    for reader in readers.readers():
+        assert isinstance(reader, Reader), reader
+
+
+def test_a_registered_format_is_read_listed_and_streamed(toy_registry, tmp_path):
+    """One class and one register() call: no other module knows the toy format."""
+    path = tmp_path / "run.log"  # not its suffix: the content says toy
+    path.write_bytes(b"TOY\nanything")
+    assert reader_for(path, b"TOY\n").name == "toy"
+    assert read_signal(path, SignalRequest(signal="y")).value.tolist() == [7.0, 8.0, 9.0]
+    assert read_signal(path, SignalRequest(signal="twice")).value.tolist() == [14.0, 16.0]
+    listed = inventory(path)
+    assert (listed.format, listed.source, listed.topics[0].name) == ("toy", str(path), "/toy")
+    assert "/toy: y" in format_inventory(listed)
+    with readers.open_stream(path, SignalRequest(signal="y")) as stream:
+        values = np.concatenate([y for _t, y in stream.chunks()])
+    assert stream.source == str(path) and values.tolist() == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    by_suffix = tmp_path / "b.toy"
+    by_suffix.write_bytes(b"\x00binary")
+    assert read_signal(by_suffix, SignalRequest(signal="y")).name == "y"
+
+
+def test_a_registered_folder_format(toy_registry, tmp_path):
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "TOY.txt").write_text("toy\n")
+    assert readers.format_of(folder) == "toy"
+    assert read_signal(folder, SignalRequest(signal="y")).value.tolist() == [7.0, 8.0, 9.0]
+    assert inventory(folder).format == "toy"
+    (folder / "TOY.txt").unlink()
+    with pytest.raises(InputError, match="without TOY.txt or metadata.yaml"):
+        read_signal(folder, SignalRequest(signal="y"))
+
+
+def test_capabilities_a_reader_lacks_are_refused_by_name(toy_registry, tmp_path):
+    path = tmp_path / "a.toy"
+    path.write_bytes(b"TOY\n")
+    with pytest.raises(InputError, match="a.toy is a toy log, which holds no table"):
+        read_table(path)
+    with pytest.raises(
+        InputError, match="a.toy is a doubled toy log, which stream=True cannot read"
+    ):
+        with readers.open_stream(path, SignalRequest(signal="twice")):
+            pass
+
+
+def test_streams_are_chosen_by_the_registry(tmp_path, monkeypatch):
+    path = write(tmp_path, "t,y\n0.0,1\n0.1,2\n0.2,3\n")
+    with readers.open_stream(path, SignalRequest(signal="y")) as stream:
+        values = np.concatenate([y for _t, y in stream.chunks()])
+    assert values.tolist() == [1.0, 2.0, 3.0] and stream.time_name == "t"
+    parquet = tmp_path / "log.parquet"
+    pd.DataFrame({"t": [0.0, 0.5], "y": [1.0, 2.0]}).to_parquet(parquet)
+    with pytest.raises(InputError, match="is Parquet; stream=True reads CSV"):
+        with readers.open_stream(parquet, SignalRequest(signal="y")):
+            pass
+    piped = write(tmp_path, "t,y\n0,5\n1,6\n", "piped.csv")
+    with piped.open("rb") as raw:  # streams read a file descriptor, as stdin has
+        monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(raw))
+        with readers.open_stream("-", SignalRequest(signal="y")) as stream:
+            values = np.concatenate([y for _t, y in stream.chunks()])
+    assert stream.source == "<stdin>" and values.tolist() == [5.0, 6.0]

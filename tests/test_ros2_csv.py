@@ -22,12 +22,12 @@ import pytest
 from cli_helpers import assert_clean_error, run, vibtool_command
 from hypothesis import given
 from hypothesis import strategies as st
-from test_stream_reader import ROWS, same_bits
+from test_stream_reader import ROWS, same_bits, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
-from vibtool.readers import csv_stream, read_signal
+from vibtool.readers import line_input, read_signal
 from vibtool.readers.ros2_csv import Ros2CsvStream, read_ros2_csv
-from vibtool.series.timeseries import SignalRequest
+from vibtool.series.request import SignalRequest
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 JOINTS = "sensor_msgs/msg/JointState"
@@ -107,7 +107,7 @@ def read(data: bytes, request: SignalRequest):
         try:
             signal = read_ros2_csv(data, request, source="log")
         except VibtoolError as exc:
-            return "error", type(exc), str(exc)
+            return "error", type(exc), shown(exc)
     return "ok", signal.time, signal.value, list(signal.notes)
 
 
@@ -116,13 +116,13 @@ def read_stream(data: bytes, request: SignalRequest, block: int | None):
     with tempfile.TemporaryFile() as handle:
         handle.write(data)
         handle.seek(0)
-        patch = mock.patch.object(csv_stream, "BLOCK_BYTES", block or csv_stream.BLOCK_BYTES)
+        patch = mock.patch.object(line_input, "BLOCK_BYTES", block or line_input.BLOCK_BYTES)
         with patch:
             try:
                 stream = Ros2CsvStream(handle, request, source="log")
                 parts = list(stream.chunks())
             except VibtoolError as exc:
-                return "error", type(exc), str(exc)
+                return "error", type(exc), shown(exc)
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     y = np.concatenate([p[1] for p in parts]) if parts else np.empty(0)
     return "ok", t, y, list(stream.notes)

@@ -9,17 +9,13 @@ from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError, DataError
 from vibtool.observer.config import preset
-from vibtool.simulation.run import (
-    TIMELINE_COLUMNS,
-    VIBRATION_THRESHOLD,
-    Comparison,
-    SimulationRequest,
-    check_tuning,
-    force_profile,
-    high_pass,
-    simulate,
-    simulate_run,
-)
+from vibtool.simulation.comparison import Comparison
+from vibtool.simulation.engine import simulate, simulate_run
+from vibtool.simulation.metrics import VIBRATION_THRESHOLD, high_pass
+from vibtool.simulation.request import SimulationRequest
+from vibtool.simulation.scenarios import force_profile
+from vibtool.simulation.timeline import TIMELINE_COLUMNS
+from vibtool.simulation.verdict import check_tuning
 
 
 def request(plant="slider", scenario="stiff-hold", strategy="gain", **kw) -> SimulationRequest:
@@ -182,7 +178,7 @@ def test_an_unstable_simulation_names_the_step_and_state():
         ({"strategy": "luck"}, "valid strategys: gain, admittance, damping"),
         ({"plant": "section5", "scenario": "free-move"}, "no person in the loop"),
         ({"duration": 0.5}, "at least 1 s"),
-        ({"control": False, "check": True}, "drop --no-control"),
+        ({"control": False, "check": True}, "drop control$"),
         ({"plant_overrides": {"inertia": -1.0}}, "inertia must be > 0"),
         ({"arm_overrides": {"stiffness": -1.0}}, "stiffness must be >= 0"),
     ],

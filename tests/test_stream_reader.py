@@ -25,10 +25,11 @@ from hypothesis import event, given
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolError
-from vibtool.readers import csv_stream, read_signal
-from vibtool.readers.csv import detect_delimiter, read_dialect
+from vibtool.readers import line_input, read_signal
+from vibtool.readers.csv_dialect import read_dialect
 from vibtool.readers.csv_stream import WARMUP_ROWS, CsvStream
-from vibtool.series.timeseries import SignalRequest
+from vibtool.readers.delimited import detect_delimiter
+from vibtool.series.request import SignalRequest
 
 ROWS = re.compile(r"\brow (\d+)")
 
@@ -36,26 +37,31 @@ ROWS = re.compile(r"\brow (\d+)")
 # --------------------------------------------------------------------------- helpers
 
 
+def shown(exc: VibtoolError) -> str:
+    """The message of ``exc`` as the command line shows it: arguments spelled as flags."""
+    return exc.spelled(lambda name: "--" + name.replace("_", "-"))
+
+
 def read_offline(path: Path, request: SignalRequest):
-    """``("ok", t, y, notes)`` or ``("error", class, message)``."""
+    """``("ok", t, y, notes)`` or ``("error", class, message)`` (see :func:`shown`)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
             signal = read_signal(path, request)
         except VibtoolError as exc:
-            return "error", type(exc), str(exc)
+            return "error", type(exc), shown(exc)
     return "ok", signal.time, signal.value, list(signal.notes)
 
 
 def read_stream(path: Path, request: SignalRequest, block: int | None = None):
     """As :func:`read_offline`, through :class:`CsvStream` with reads of ``block`` bytes."""
-    patch = mock.patch.object(csv_stream, "BLOCK_BYTES", block or csv_stream.BLOCK_BYTES)
+    patch = mock.patch.object(line_input, "BLOCK_BYTES", block or line_input.BLOCK_BYTES)
     with patch, open(path, "rb") as raw:
         try:
             stream = CsvStream(raw, request, source=str(path))
             parts = list(stream.chunks())
         except VibtoolError as exc:
-            return "error", type(exc), str(exc)
+            return "error", type(exc), shown(exc)
     t = np.concatenate([p[0] for p in parts]) if parts else np.empty(0)
     y = np.concatenate([p[1] for p in parts]) if parts else np.empty(0)
     return "ok", t, y, list(stream.notes)
@@ -359,7 +365,7 @@ def test_parquet_is_refused_clearly(tmp_path):
     pd.DataFrame({"time": [0.0, 0.1], "y": [1.0, 2.0]}).to_parquet(path)
     with open(path, "rb") as raw, pytest.raises(InputError) as info:
         CsvStream(raw, Y, source=str(path))
-    assert "is Parquet; --stream reads CSV: run without --stream" in str(info.value)
+    assert "is Parquet; --stream reads CSV: run without --stream" in shown(info.value)
     read_fd, write_fd = os.pipe()
     os.write(write_fd, path.read_bytes()[:1000])
     os.close(write_fd)

@@ -6,7 +6,9 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vibtool.outputs.summary import SummaryBuilder
+import vibtool
+from vibtool.observer.summary import SummaryBuilder
+from vibtool.outputs.result import Result
 
 
 def spans_by_hand(t, eta):
@@ -42,3 +44,34 @@ def test_chunked_summary_equals_whole(below, cuts):
     assert list(whole.summary().eta_spans) == spans_by_hand(t.tolist(), eta.tolist())
     assert whole.summary().time_below_one_s == sum(below) * 0.5
     assert whole.summary().peak_index == 3.0 * (n - 1) and whole.summary().maxima == 1
+
+
+def test_observer_result_follows_the_result_protocol():
+    t = np.arange(2000) / 500.0
+    y = np.where(t > 2.0, np.sin(2 * np.pi * 12 * t), 0.1 * np.sin(2 * np.pi * t))
+    res = vibtool.observe(t, y, vibtool.preset("slider"), signal_name="v")
+    assert isinstance(res, Result)
+    columns = res.columns()
+    assert list(columns) == ["time", "value", "index_raw", "index", "eta"]
+    assert all(columns[name] is getattr(res, name) for name in columns)
+    assert list(res.to_frame().columns) == list(columns)
+    # the text is the summary the terminal shows, built as a stream would build it
+    parts = SummaryBuilder("v", res.sample_period)
+    for a in range(0, len(res), 700):
+        b = a + 700
+        k = res.extrema_indices()
+        k = k[(k >= a) & (k < b)]
+        parts.add(res.time[a:b], res.index_raw[a:b], res.index[a:b], res.eta[a:b], res.kind[k])
+    assert res.summary() == parts.summary()
+    assert res.to_text() == parts.summary().to_text()
+    assert res.to_text().startswith("signal        v\n")
+    assert res.extrema_kind.tolist() == res.kind[res.kind != 0].tolist()
+
+
+def test_outputs_summary_still_exports_the_summary():
+    from vibtool.outputs import summary
+
+    t = np.arange(600) / 500.0
+    res = vibtool.observe(t, np.sin(2 * np.pi * 15 * t), vibtool.preset("slider"))
+    assert summary.SummaryBuilder is SummaryBuilder
+    assert summary.summarize(res) == res.summary()

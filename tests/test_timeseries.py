@@ -1,9 +1,14 @@
-"""Tests of vibtool.series.timeseries: column choice, time parsing, NaN policy, timing checks."""
+"""Tests of vibtool.series: column choice, time parsing, NaN policy, timing checks.
+
+Names are read as the readers read them (:data:`vibtool.readers.dialects.LOG_NAMING`),
+except in the tests of the plain naming :mod:`vibtool.series` assumes by itself.
+"""
 
 from __future__ import annotations
 
 import re
 import warnings
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -12,20 +17,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.series.timeseries import (
-    TIME_COLUMN_NAMES,
-    SampleBuilder,
-    Signal,
-    SignalRequest,
-    choose_columns,
-    header_columns,
-    is_time_name,
-    parse_time,
-    parse_time_unit,
-    signal_from_frame,
-)
+from vibtool.readers.dialects import LOG_NAMING, TIME_COLUMN_NAMES
+from vibtool.series import builder, columns, timebase
+from vibtool.series.builder import signal_from_numbers
+from vibtool.series.naming import PLAIN_NAMING
+from vibtool.series.request import Signal, SignalRequest
 
 SRC = "log.csv"
+
+# The series functions with the naming the readers give them.
+SampleBuilder = partial(builder.SampleBuilder, naming=LOG_NAMING)
+signal_from_frame = partial(builder.signal_from_frame, naming=LOG_NAMING)
+choose_columns = partial(columns.choose_columns, naming=LOG_NAMING)
+header_columns = partial(columns.header_columns, naming=LOG_NAMING)
+parse_time = partial(timebase.parse_time, naming=LOG_NAMING)
+parse_time_unit = partial(timebase.parse_time_unit, naming=LOG_NAMING)
+is_time_name = LOG_NAMING.is_time_name
+
+
+def cli(problem: Exception | Warning) -> str:
+    """The message of an error or warning as the command line shows it (flags for arguments)."""
+    return problem.spelled(lambda name: "--" + name.replace("_", "-"))  # type: ignore[union-attr]
 
 
 def uniform_frame(n: int = 50, rate: float = 100.0, **extra) -> pd.DataFrame:
@@ -54,7 +66,7 @@ def test_request_rejects_bad_options(kwargs, words):
     with pytest.raises(InputError) as info:
         SignalRequest(**kwargs)
     for word in words:
-        assert word in str(info.value)
+        assert word in cli(info.value)
 
 
 # --------------------------------------------------------------------------- columns
@@ -106,14 +118,14 @@ def test_several_numeric_columns_need_signal_flag():
     with pytest.raises(InputError) as info:
         read(uniform_frame(force=np.ones(50), torque=np.ones(50)))
     message = str(info.value)
-    assert "--signal NAME" in message
+    assert "signal='NAME'" in message and "--signal NAME" in cli(info.value)
     assert "'velocity'" in message and "'force'" in message and "'torque'" in message
     assert "'time'" not in message.split(":", 1)[1]
 
 
 def test_no_numeric_column():
     frame = pd.DataFrame({"time": [0.0, 1.0], "label": ["a", "b"]})
-    with pytest.raises(InputError, match="no numeric column.*--signal"):
+    with pytest.raises(InputError, match="no numeric column.*signal='NAME'"):
         read(frame)
 
 
@@ -185,7 +197,7 @@ def test_no_time_column_suggests_time_and_rate():
     frame = pd.DataFrame({"clock": np.arange(5) / 10.0, "y": np.arange(5.0)})
     with pytest.raises(InputError) as info:
         read(frame, signal="y")
-    message = str(info.value)
+    message = cli(info.value)
     assert "--time NAME" in message and "--rate HZ" in message and "'clock'" in message
 
 
@@ -314,7 +326,7 @@ def test_timedelta_columns():
 def test_unit_that_does_not_fit_the_column():
     with pytest.raises(DataError, match="holds numbers, not dates"):
         parse_time(pd.Series([1.0, 2.0]), "datetime", name="t")
-    with pytest.raises(DataError, match="--time-unit datetime"):
+    with pytest.raises(DataError, match="time_unit='datetime'"):
         parse_time(pd.Series(pd.to_datetime(["2024-05-01"])), "ms", name="t")
     with pytest.raises(DataError, match="true/false"):
         parse_time(pd.Series([True, False]), "auto", name="t")
@@ -354,10 +366,11 @@ def frame_with_gap() -> pd.DataFrame:
 def test_nan_error_names_first_row_value_and_fixes():
     with pytest.raises(DataError) as info:
         read(frame_with_gap())
-    message = str(info.value)
+    message = cli(info.value)
     assert "row 5" in message and "'y'" in message and "missing value" in message
     assert "2 bad rows" in message
     assert "--nan drop" in message and "--nan interpolate" in message
+    assert "nan='drop'" in str(info.value) and "nan='interpolate'" in str(info.value)
 
 
 def test_non_numeric_signal_text_is_quoted():
@@ -383,7 +396,7 @@ def test_nan_drop_removes_rows():
 
 
 def test_nan_drop_leaves_gaps_that_count_as_jitter():
-    with pytest.warns(VibtoolWarning, match="--resample"):
+    with pytest.warns(VibtoolWarning, match="resample=True"):
         read(frame_with_gap(), nan="drop", resample=False)
 
 
@@ -457,7 +470,7 @@ def test_jitter_warning_names_row_and_resample():
     frame = pd.DataFrame({"t": t, "y": np.ones(20)})
     with pytest.warns(VibtoolWarning) as record:
         read(frame)
-    message = str(record[0].message)
+    message = cli(record[0].message)
     assert "row 8" in message and "--resample" in message and "0.012" in message
 
 
@@ -642,7 +655,7 @@ def test_dedupe_drops_exact_repeats_and_notes_them():
     with pytest.raises(DataError) as info:
         read(frame)
     assert "repeats at row 3" in str(info.value) and "same value 2.0" in str(info.value)
-    assert "pass --dedupe" in str(info.value)
+    assert "pass --dedupe" in cli(info.value) and "pass dedupe=True" in str(info.value)
     signal = read(frame, dedupe=True)
     assert signal.time.tolist() == [0.0, 0.1, 0.2, 0.3]
     assert signal.value.tolist() == [1.0, 2.0, 3.0, 4.0]
@@ -657,7 +670,7 @@ def test_repeated_time_with_another_value_stays_an_error():
     for dedupe in (False, True):
         with pytest.raises(DataError) as info:
             read(frame, dedupe=dedupe)
-        message = str(info.value)
+        message = cli(info.value)
         assert "repeats at row 3" in message and "different value (2.0, then 5.0)" in message
         assert "--dedupe drops only repeats" in message and "sort the log" in message
 
@@ -678,7 +691,7 @@ def test_time_going_backwards_does_not_suggest_dedupe():
     frame = pd.DataFrame({"t": [0.0, 0.2, 0.1], "y": [1.0, 2.0, 2.0]})
     with pytest.raises(DataError, match="goes backwards at row 3") as info:
         read(frame, dedupe=True)
-    assert "--dedupe" not in str(info.value)
+    assert "dedupe" not in str(info.value)
 
 
 def test_gaps_are_counted_in_the_one_jitter_warning():
@@ -689,7 +702,7 @@ def test_gaps_are_counted_in_the_one_jitter_warning():
     with pytest.warns(VibtoolWarning) as record:
         read(frame)
     assert len(record) == 1
-    message = str(record[0].message)
+    message = cli(record[0].message)
     assert "2 gaps (steps longer than 1.5 T_s" in message
     assert "the largest is 0.06 s (6 T_s) before row 41 (0.45 s in)" in message
     assert "the first before row 41" in message and "--resample to fill the gaps" in message
@@ -749,8 +762,6 @@ def _outcome(make):
 def test_signal_from_numbers_is_signal_from_frame(steps, values, dedupe, resample):
     # Bags hand their samples over as arrays; the result, notes, warnings and errors
     # must be those of the same samples as a two-column table.
-    from vibtool.series.timeseries import signal_from_numbers
-
     t = np.concatenate(([0.0], np.cumsum(steps)))
     y = np.asarray(values[: t.size])
     request = SignalRequest(dedupe=dedupe, resample=resample)
@@ -767,3 +778,30 @@ def test_signal_from_numbers_is_signal_from_frame(steps, values, dedupe, resampl
     )
     by_numbers = _outcome(lambda: signal_from_numbers(t, y, request, source="log", name=name))
     assert by_numbers == by_frame
+
+
+# --------------------------------------------------------------------------- plain naming
+
+
+def test_plain_naming_knows_no_log_dialects():
+    # vibtool.series by itself: no PlotJuggler, rostopic or unit-in-name conventions.
+    frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2], "field.position0": [1.0, 2.0, 3.0]})
+    with pytest.raises(InputError, match="no time column"):
+        builder.signal_from_frame(frame, SignalRequest(), source=SRC)
+    request = SignalRequest(time="__time", signal="position0")
+    with pytest.raises(InputError, match="no signal column 'position0'"):
+        builder.signal_from_frame(frame, request, source=SRC)
+    assert read(frame, signal="position0").name == "field.position0"
+    assert PLAIN_NAMING.is_time_name(" Time ") and not PLAIN_NAMING.is_time_name("time_ms")
+    assert timebase.parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "s"
+    assert parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "ms"
+
+
+def test_plain_naming_keeps_empty_cells_as_missing_values():
+    frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2, 0.3], "y": [1.0, np.nan, 3.0, 4.0]})
+    request = SignalRequest(time="__time")
+    with pytest.raises(DataError, match="'y' has a missing value"):
+        builder.signal_from_frame(frame, request, source=SRC)
+    with pytest.warns(VibtoolWarning):  # the skipped row leaves a gap
+        skipped = signal_from_frame(frame, request, source=SRC)
+    assert skipped.value.tolist() == [1.0, 3.0, 4.0] and "PlotJuggler" in skipped.notes[0]

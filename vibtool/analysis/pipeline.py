@@ -1,87 +1,61 @@
-"""The online pipeline behind ``analyze --stream``: chunks in, timeline chunks out.
+"""The online pipeline behind ``analyze --stream``: ``(t, y)`` chunks in, timeline chunks out.
 
 A stream's sample period is not known in advance. Unless it is given (``1 /
 rate``), the first ``warmup`` samples are held back and ``T_s`` is the median
 of their steps; for a uniformly sampled log this is the ``T_s`` of the offline
 run, so the timelines are the same. Afterwards every chunk is passed to a
-:class:`~vibtool.streaming.StreamingObserver` as soon as it arrives.
+:class:`~vibtool.observer.streaming.StreamingObserver` as soon as it arrives,
+and its :class:`~vibtool.observer.timeline.StreamChunk` (rows and placed
+extrema) is passed on as it is. The pipeline adds what only a stream needs:
+one live warning on jitter, and a closing note on the gaps.
 """
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import VibtoolWarning
+from ..errors import VibtoolWarning, arg
 from ..observer.config import ObserverConfig
-from ..observer.offline import TIMELINE_COLUMNS, check_samples, extrema_columns
+from ..observer.offline import check_samples
 from ..observer.streaming import StreamingObserver
+from ..observer.timeline import StreamChunk
 from ..observer.windows import sample_period as median_period
 from ..series.timeseries import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 
-__all__ = ["TimelineChunk", "observe_chunks"]
+__all__ = ["DEFAULT_WARMUP", "StreamChunk", "TimelineChunk", "observe_chunks"]
 
 #: Samples held back to estimate the sample period when no rate is given.
 DEFAULT_WARMUP = 256
 
-
-@dataclass(frozen=True)
-class TimelineChunk:
-    """Consecutive timeline rows, plus the extrema decided while computing them."""
-
-    time: np.ndarray
-    value: np.ndarray
-    index_raw: np.ndarray
-    index: np.ndarray
-    eta: np.ndarray
-    extrema_time: np.ndarray
-    extrema_value: np.ndarray
-    extrema_kind: np.ndarray
-    sample_period: float
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The rows as the timeline's columns ``time,value,index_raw,index,eta``."""
-        return {name: getattr(self, name) for name in TIMELINE_COLUMNS}
-
-    def extrema_columns(self) -> dict[str, np.ndarray]:
-        """Extrema as columns ``time,value,kind`` (kind ``max``/``min``)."""
-        return extrema_columns(self.extrema_time, self.extrema_value, self.extrema_kind)
+#: The former name of the chunks :func:`observe_chunks` yields (they are StreamChunks).
+TimelineChunk = StreamChunk
 
 
 class _Online:
-    """A streaming observer plus the last ``h`` samples, to place decided extrema."""
+    """A streaming observer, and what the stream's steps were (jitter, gaps)."""
 
     def __init__(self, config: ObserverConfig, ts: float) -> None:
         self.observer = StreamingObserver(config, ts)
         self.ts = ts
-        self.h = self.observer.windows.half_narrow
-        self.hist_t = np.empty(0)
-        self.hist_y = np.empty(0)
+        self.last_t = np.empty(0)  # the previous chunk's last time, if any
         self.jitter_warned = False
         self.gaps = 0
         self.largest_gap = (0.0, 0.0)  # (step, time of the sample after it), s
 
-    def step(self, t: np.ndarray, y: np.ndarray) -> TimelineChunk:
-        out = self.observer.process(t, y)  # first: it rejects times that do not increase
-        self._check_jitter(t)
-        all_t = np.concatenate((self.hist_t, t))
-        all_y = np.concatenate((self.hist_y, y))
-        # kind[i] belongs to the sample h before the i-th of this chunk
-        hit = np.flatnonzero(out.kind)
-        pos = hit + self.hist_t.size - self.h
-        self.hist_t = all_t[-self.h :]
-        self.hist_y = all_y[-self.h :]
-        return TimelineChunk(
-            t, y, out.index_raw, out.index, out.eta, all_t[pos], all_y[pos], out.kind[hit], self.ts
-        )
+    def step(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
+        chunk = self.observer.process(t, y)  # first: it rejects times that do not increase
+        self._check_jitter(chunk.time)
+        if chunk.time.size:
+            self.last_t = chunk.time[-1:]
+        return chunk
 
     def _check_jitter(self, t: np.ndarray) -> None:
         if t.size == 0:
             return
-        steps = np.diff(np.concatenate((self.hist_t[-1:], t)))
+        steps = np.diff(np.concatenate((self.last_t, t)))
         if not steps.size:
             return
         self._count_gaps(steps, t)
@@ -89,7 +63,10 @@ class _Online:
             return
         k = int(np.argmax(np.abs(steps - self.ts)))
         if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
-            fix = "run without --stream and with --resample to put the log on a uniform grid"
+            fix = (
+                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
+                "the log on a uniform grid"
+            )
             warnings.warn(
                 jitter_message(
                     "stream", f"at t = {float(t[max(k - 1, 0)])!r} s", float(steps[k]), self.ts, fix
@@ -126,7 +103,7 @@ def observe_chunks(
     sample_period: float | None = None,
     warmup: int = DEFAULT_WARMUP,
     notes: list[str] | None = None,
-) -> Iterator[TimelineChunk]:
+) -> Iterator[StreamChunk]:
     """Run the observer over ``(t, y)`` chunks as they come, yielding timeline chunks.
 
     Parameters
@@ -140,6 +117,22 @@ def observe_chunks(
         Samples held back to estimate ``T_s`` when it is not given.
     notes : list of str, optional
         When the chunks run out, how many gaps the stream had is appended here.
+
+    Yields
+    ------
+    StreamChunk
+        Rows as they are computed (the same, concatenated, as :func:`vibtool.observe`
+        gives for the whole signal) and the extrema decided with them.
+
+    Raises
+    ------
+    DataError
+        If the samples break the observer's input contract, across chunks too.
+
+    Warns
+    -----
+    VibtoolWarning
+        Once, at the first step that is not ``T_s`` (jitter).
     """
     online = None if sample_period is None else _Online(config, float(sample_period))
     held_t: list[np.ndarray] = []
@@ -163,6 +156,8 @@ def observe_chunks(
         notes.append(note)
 
 
-def _start(config, held_t, held_y) -> tuple[_Online, np.ndarray, np.ndarray]:
+def _start(
+    config: ObserverConfig, held_t: list[np.ndarray], held_y: list[np.ndarray]
+) -> tuple[_Online, np.ndarray, np.ndarray]:
     t, y = check_samples(np.concatenate(held_t), np.concatenate(held_y))
     return _Online(config, median_period(t)), t, y

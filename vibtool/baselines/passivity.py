@@ -42,10 +42,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ConfigError, DataError
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
 
 __all__ = [
     "PASSIVITY_COLUMNS",
@@ -139,8 +145,14 @@ class PassivityResult:
         return int(self.time.shape[0])
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The timeline as :data:`PASSIVITY_COLUMNS`."""
+        """The timeline as :data:`PASSIVITY_COLUMNS`, in that order."""
         return {name: getattr(self, name) for name in PASSIVITY_COLUMNS}
+
+    def to_frame(self) -> pd.DataFrame:
+        """The timeline as a DataFrame with the columns of :meth:`columns`."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
 
     @property
     def active(self) -> np.ndarray:
@@ -148,7 +160,10 @@ class PassivityResult:
         return self.energy < 0.0
 
     def to_text(self, force_name: str = "force", velocity_name: str = "velocity") -> str:
-        """A few lines for a terminal: final and lowest energy, when ``E < 0``, largest ``α``."""
+        """A few lines for a terminal: final and lowest energy, when ``E < 0``, largest ``α``.
+
+        ``force_name`` and ``velocity_name`` are the columns' names, as the first line gives them.
+        """
         t, e = self.time, self.energy
         low = int(np.argmin(e))
         top = int(np.argmax(self.alpha))
@@ -172,6 +187,17 @@ class PassivityResult:
         else:
             lines.append("E < 0         never (passive at the port: the PC would not act)")
         return "\n".join(lines) + "\n"
+
+    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
+        """Draw force and velocity, the energy ``E`` with its ``E < 0`` alarm, and ``alpha``.
+
+        Delegates to :func:`vibtool.baselines.plot.plot_passivity`, which takes
+        the same ``path`` and keyword arguments and saves the figure to ``path``
+        if given.
+        """
+        from .plot import plot_passivity
+
+        return plot_passivity(self, path, **kwargs)
 
 
 def _check_port(t, f, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -200,7 +226,7 @@ def passivity_observer(
         Force on the robot at the port (N) and port velocity (m/s), same length.
     sample_period : float, optional
         ``T_s`` (s); by default the median step of ``t``
-        (:func:`vibtool.windows.sample_period`).
+        (:func:`vibtool.observer.windows.sample_period`).
     velocity_floor : float
         ``v_ε`` (m/s), see :func:`passivity_damping`.
 
@@ -230,7 +256,7 @@ def passivity_observer(
     power = f * v
     # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
-    alpha = passivity_damping(energy, v, ts, velocity_floor)
+    alpha = np.asarray(passivity_damping(energy, v, ts, velocity_floor))
     return PassivityResult(t, f, v, power, energy, alpha, ts)
 
 

@@ -44,10 +44,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError, DataError
+from ..errors import ConfigError, DataError, arg
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
 
 __all__ = [
     "SPECTRAL_COLUMNS",
@@ -97,12 +103,15 @@ class SpectralConfig:
     def __post_init__(self) -> None:
         if int(self.window_samples) != self.window_samples or self.window_samples < 4:
             raise ConfigError(
-                f"--fft-window must be a whole number >= 4 of samples, got {self.window_samples!r}"
+                f"{arg('window_samples')} must be a whole number >= 4 of samples, "
+                f"got {self.window_samples!r}"
             )
         if not (math.isfinite(self.cutoff) and self.cutoff >= 0.0):
-            raise ConfigError(f"--cutoff must be a finite number >= 0 of Hz, got {self.cutoff!r}")
+            raise ConfigError(
+                f"{arg('cutoff')} must be a finite number >= 0 of Hz, got {self.cutoff!r}"
+            )
         if not (0.0 < self.smoothing <= 1.0):
-            raise ConfigError(f"--smoothing must be in (0, 1], got {self.smoothing!r}")
+            raise ConfigError(f"{arg('smoothing')} must be in (0, 1], got {self.smoothing!r}")
         if self.window not in WINDOWS:
             raise ConfigError(f"unknown FFT window {self.window!r}; valid: {', '.join(WINDOWS)}")
         if not math.isfinite(self.threshold):
@@ -118,6 +127,15 @@ class SpectralConfig:
     def first_bin(self, sample_period: float) -> int:
         """Lowest bin ``k`` with ``k f_s / N >= f_c``.
 
+        Parameters
+        ----------
+        sample_period : float
+            ``T_s`` (s); ``f_s = 1 / T_s``.
+
+        Returns
+        -------
+        int
+
         Raises
         ------
         ConfigError
@@ -129,7 +147,7 @@ class SpectralConfig:
         if k > n // 2:
             top = (n // 2) / (n * sample_period)
             raise ConfigError(
-                f"--cutoff {self.cutoff!r} Hz is above the highest FFT bin, {top:.6g} Hz "
+                f"{arg('cutoff', self.cutoff)} Hz is above the highest FFT bin, {top:.6g} Hz "
                 f"(N = {n} at {1.0 / sample_period:.6g} Hz); no bin to watch"
             )
         return k
@@ -165,8 +183,14 @@ class SpectralResult:
         return int(self.time.shape[0])
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The timeline as :data:`SPECTRAL_COLUMNS`."""
+        """The timeline as :data:`SPECTRAL_COLUMNS`, in that order."""
         return {name: getattr(self, name) for name in SPECTRAL_COLUMNS}
+
+    def to_frame(self) -> pd.DataFrame:
+        """The timeline as a DataFrame with the columns of :meth:`columns`."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
 
     @property
     def detected(self) -> np.ndarray:
@@ -174,7 +198,10 @@ class SpectralResult:
         return self.index > self.config.threshold
 
     def to_text(self, signal_name: str = "value") -> str:
-        """A few lines for a terminal: the settings, the peak index, when above the threshold."""
+        """A few lines for a terminal: the settings, the peak index, when above the threshold.
+
+        ``signal_name`` is the signal's name, as the first line gives it.
+        """
         c = self.config
         n = int(c.window_samples)
         t = self.time
@@ -196,6 +223,17 @@ class SpectralResult:
         else:
             lines.append(f"above {c.threshold:.4g}    never")
         return "\n".join(lines) + "\n"
+
+    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
+        """Draw the signal, the index with its threshold, and the frequency of the peak bin.
+
+        Delegates to :func:`vibtool.baselines.plot.plot_spectral`, which takes
+        the same ``path`` and keyword arguments and saves the figure to ``path``
+        if given.
+        """
+        from .plot import plot_spectral
+
+        return plot_spectral(self, path, **kwargs)
 
 
 class _Spectrum:
@@ -258,6 +296,14 @@ def spectral_observer(
     Returns
     -------
     SpectralResult
+
+    Raises
+    ------
+    DataError
+        On unequal lengths, non-finite values or non-increasing times.
+    ConfigError
+        If ``sample_period`` is not a positive number, or the cut-off is above
+        the highest FFT bin.
 
     Examples
     --------

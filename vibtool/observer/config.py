@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError
+from ..errors import ConfigError, arg
 
 __all__ = [
     "PRESETS",
@@ -171,11 +171,31 @@ PRESETS: dict[str, ObserverConfig] = {
 
 
 def preset(name: str) -> ObserverConfig:
-    """Return the paper's parameter set ``name`` (``slider`` or ``iad``)."""
+    """Return the paper's parameter set ``name`` (``slider`` or ``iad``).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`.
+
+    Returns
+    -------
+    ObserverConfig
+        Section 7.1 (``slider``) or 7.2 (``iad``) parameters.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name (the message lists the presets).
+    """
     try:
         return PRESETS[name]
     except KeyError:
         raise ConfigError(f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}") from None
+
+
+#: :func:`preset`, for :func:`resolve_config`, whose argument of that name hides it.
+_preset = preset
 
 
 def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:
@@ -183,6 +203,23 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
 
     Unknown keys are an error (a misspelt key silently ignored is a tuning
     silently not applied); the tables in ``INFORMATIONAL_TABLES`` are skipped.
+
+    Parameters
+    ----------
+    data : mapping
+        Field names of :class:`ObserverConfig` to values, and informational tables.
+    source : str
+        Where the mapping came from, to start messages with.
+
+    Returns
+    -------
+    ObserverConfig
+        The validated config.
+
+    Raises
+    ------
+    ConfigError
+        For unknown or missing keys, or invalid values.
     """
     params = {k: v for k, v in data.items() if k not in INFORMATIONAL_TABLES}
     unknown = sorted(set(params) - set(FIELD_NAMES))
@@ -200,7 +237,24 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
 
 
 def load_config(path: str | Path) -> ObserverConfig:
-    """Read a config from a TOML file (or JSON, by suffix) written by ``vibtool tune``."""
+    """Read a config from a TOML file (or JSON, by suffix) written by ``vibtool tune``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; ``.json`` is read as JSON, anything else as TOML.
+
+    Returns
+    -------
+    ObserverConfig
+        The validated config.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable, not valid TOML/JSON, or its values
+        are not a valid config.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -232,7 +286,20 @@ def _toml_value(value: Any) -> str:
 def config_to_toml(
     config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
 ) -> str:
-    """Render ``config`` as TOML (floats in repr precision); ``tables`` add sections."""
+    """Render ``config`` as TOML (floats in repr precision); ``tables`` add sections.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The parameters; those that are None (off) are omitted.
+    tables : mapping of str to mapping, optional
+        Informational sections (``[samples]``, ``[report]``), not read back.
+
+    Returns
+    -------
+    str
+        The file's text, ending with a newline.
+    """
     lines = ["# vibtool observer parameters: seconds, index units, index units per second"]
     for name, value in _file_items(config).items():
         if value is not None:  # TOML has no null: an omitted key means "off"
@@ -247,25 +314,56 @@ def config_to_toml(
 def config_to_json(
     config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
 ) -> str:
-    """Render ``config`` as JSON; ``None`` (off) is ``null``; ``min_amplitude`` 0 is omitted."""
+    """Render ``config`` as JSON; ``None`` (off) is ``null``; ``min_amplitude`` 0 is omitted.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The parameters.
+    tables : mapping of str to mapping, optional
+        Informational objects added beside the parameters.
+
+    Returns
+    -------
+    str
+        The file's text, indented, ending with a newline.
+    """
     data: dict[str, Any] = dict(_file_items(config))
     data.update({k: dict(v) for k, v in (tables or {}).items()})
     return json.dumps(data, indent=2) + "\n"
 
 
 def resolve_config(
-    config_file: str | Path | None = None,
-    preset_name: str | None = None,
+    config: str | Path | None = None,
+    preset: str | None = None,
     **overrides: float | None,
 ) -> ObserverConfig:
     """The config a command runs with: a file or a preset (default ``slider``), then overrides.
 
-    ``overrides`` are field names of :class:`ObserverConfig`; ``None`` values are
-    ignored, so unset command-line flags change nothing.
+    Parameters
+    ----------
+    config : str or Path, optional
+        A TOML or JSON config file (:func:`load_config`).
+    preset : str, optional
+        A name of :data:`PRESETS`; not with ``config``.
+    **overrides : float or None
+        Field names of :class:`ObserverConfig`; ``None`` values are ignored,
+        so unset command-line flags change nothing.
+
+    Returns
+    -------
+    ObserverConfig
+        The validated config.
+
+    Raises
+    ------
+    ConfigError
+        For both ``config`` and ``preset``, an unknown preset or field, a
+        file that cannot be read, or invalid values.
     """
-    if config_file is not None and preset_name is not None:
-        raise ConfigError("give --config FILE or --preset NAME, not both")
-    base = load_config(config_file) if config_file is not None else preset(preset_name or "slider")
+    if config is not None and preset is not None:
+        raise ConfigError(f"give {arg('config', 'FILE')} or {arg('preset', 'NAME')}, not both")
+    base = load_config(config) if config is not None else _preset(preset or "slider")
     unknown = sorted(set(overrides) - set(FIELD_NAMES))
     if unknown:
         raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")

@@ -2,48 +2,59 @@
 
 This is the paper's observer (section 3, eqs. 4-6) followed by saturation, the
 rate limiter and the control ratio (eqs. 12-13), computed in one compiled O(N)
-pass. :class:`vibtool.streaming.StreamingObserver` gives bit-identical results
-one sample or one chunk at a time.
+pass. :class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
+results one sample or one chunk at a time. Also here: the input contract both
+check (:func:`check_samples`) and the kernel's limits for a config
+(:func:`kernel_limits`). The result types are in :mod:`vibtool.observer.timeline`
+(``ObserverResult`` is re-exported here, where it has always been imported from).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import DataError
 from .config import ObserverConfig
-from .windows import WindowSizes, window_sizes
+from .timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, extrema_columns
 from .windows import sample_period as median_period
+from .windows import window_sizes
 
-if TYPE_CHECKING:
-    import pandas as pd
-
+# Re-exported: imported from here by the analysis pipeline and older code.
 __all__ = [
+    "EXTREMA_COLUMNS",
+    "TIMELINE_COLUMNS",
     "ObserverResult",
+    "extrema_columns",
     "check_samples",
     "control_ratio",
     "kernel_limits",
     "observe",
 ]
 
-TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
-EXTREMA_COLUMNS = ("time", "value", "kind")
 
-
-def extrema_columns(time: np.ndarray, value: np.ndarray, kind: np.ndarray) -> dict[str, np.ndarray]:
-    """Extrema as the columns ``time,value,kind``, kind spelt ``max`` or ``min``."""
-    return {"time": time, "value": value, "kind": np.where(kind > 0, "max", "min")}
-
-
-def control_ratio(index: np.ndarray | float, v_min: float, v_max: float, eta_min: float):
+def control_ratio(
+    index: np.ndarray | float, v_min: float, v_max: float, eta_min: float
+) -> np.ndarray | float:
     """Return the control ratio ``eta`` for index values (eqs. 12-13).
 
     ``eta' = 1`` at or below ``v_min``, 0 at or above ``v_max``, linear between;
     ``eta = max(eta', eta_min)``.
+
+    Parameters
+    ----------
+    index : ndarray or float
+        Index values (index units).
+    v_min, v_max : float
+        ``V_min`` and ``V_max`` (index units).
+    eta_min : float
+        The smallest control ratio.
+
+    Returns
+    -------
+    ndarray or float
+        ``eta``, of the shape of ``index`` (a float for a scalar).
     """
     v = np.asarray(index, dtype=np.float64)
     ramp = (v_max - v) / (v_max - v_min)
@@ -52,19 +63,43 @@ def control_ratio(index: np.ndarray | float, v_min: float, v_max: float, eta_min
     return eta if eta.ndim else float(eta)
 
 
-def kernel_limits(config: ObserverConfig, ts: float) -> tuple[float, float, float]:
+def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, float, float]:
     """``(saturation, rise_step, fall_step)`` for the kernel; ``inf`` means off.
 
     Steps are the largest change of the index in one sample: ``L * T_s``.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        Its ``saturation``, ``rise_limit`` and ``fall_limit`` (None: off).
+    sample_period : float
+        ``T_s`` (s).
+
+    Returns
+    -------
+    tuple of float
+        ``(V_sat, L_r T_s, L_f T_s)``, each ``inf`` when off.
     """
     sat = math.inf if config.saturation is None else config.saturation
-    rise = math.inf if config.rise_limit is None else config.rise_limit * ts
-    fall = math.inf if config.fall_limit is None else config.fall_limit * ts
+    rise = math.inf if config.rise_limit is None else config.rise_limit * sample_period
+    fall = math.inf if config.fall_limit is None else config.fall_limit * sample_period
     return sat, rise, fall
 
 
 def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return ``t, y`` as float64 arrays after checking the observer's input contract.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s).
+    y : array_like
+        Signal values, as many as ``t``.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``t`` and ``y`` as contiguous float64 arrays (not copied if they are already).
 
     Raises
     ------
@@ -93,71 +128,6 @@ def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return t, y
 
 
-@dataclass(frozen=True)
-class ObserverResult:
-    """The observer's timeline, one entry per input sample.
-
-    Attributes
-    ----------
-    time, value : ndarray
-        The input samples (s, signal units).
-    index_raw : ndarray
-        Eq. (6) before saturation and rate limiting (pairs inside the amplitude
-        deadband ``config.min_amplitude``, if set, add 0).
-    index : ndarray
-        The index after saturation and the rate limiter: what drives ``eta``.
-    eta : ndarray
-        The control ratio (eqs. 12-13), in ``[eta_min, 1]``.
-    kind : ndarray of int8
-        1 where the sample is a maximum, -1 a minimum, 0 neither.
-    config : ObserverConfig
-    windows : WindowSizes
-    """
-
-    time: np.ndarray
-    value: np.ndarray
-    index_raw: np.ndarray
-    index: np.ndarray
-    eta: np.ndarray
-    kind: np.ndarray
-    config: ObserverConfig
-    windows: WindowSizes
-    signal_name: str = field(default="value")
-
-    def __len__(self) -> int:
-        return int(self.time.shape[0])
-
-    def to_frame(self) -> pd.DataFrame:
-        """The timeline as a DataFrame with columns ``time,value,index_raw,index,eta``."""
-        import pandas as pd
-
-        return pd.DataFrame({name: getattr(self, name) for name in TIMELINE_COLUMNS})
-
-    def extrema_indices(self) -> np.ndarray:
-        """Sample numbers of the detected extrema, in time order."""
-        return np.flatnonzero(self.kind)
-
-    def extrema_columns(self) -> dict[str, np.ndarray]:
-        """Detected extrema as columns ``time,value,kind`` (kind ``max``/``min``)."""
-        k = self.extrema_indices()
-        return extrema_columns(self.time[k], self.value[k], self.kind[k])
-
-    def extrema_frame(self) -> pd.DataFrame:
-        """Detected extrema as a DataFrame ``time,value,kind`` (kind ``max``/``min``)."""
-        import pandas as pd
-
-        return pd.DataFrame(self.extrema_columns())
-
-    def plot(self, path=None, **kwargs):
-        """Draw the signal with extrema, the index with V_min/V_max, and eta.
-
-        Delegates to :func:`vibtool.plotting.plot_result`.
-        """
-        from ..outputs.plotting import plot_result
-
-        return plot_result(self, path, **kwargs)
-
-
 def observe(
     t: np.ndarray,
     y: np.ndarray,
@@ -177,11 +147,22 @@ def observe(
     config : ObserverConfig
         Windows, scale, limits and thresholds.
     sample_period : float, optional
-        ``T_s``; by default the median of ``diff(t)``.
+        ``T_s`` (s); by default the median of ``diff(t)``
+        (:func:`vibtool.observer.windows.sample_period`).
+    signal_name : str
+        The signal's name, for the summary and the figure.
 
     Returns
     -------
     ObserverResult
+        The timeline, one entry per sample, with the extrema.
+
+    Raises
+    ------
+    DataError
+        If the samples break the input contract (:func:`check_samples`).
+    ConfigError
+        If the windows do not fit the sample period (:func:`~vibtool.window_sizes`).
 
     Examples
     --------

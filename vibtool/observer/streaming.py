@@ -9,7 +9,9 @@ work, instead of rescanning the wide window.
 
 * :meth:`StreamingObserver.update` is a per-sample pure-Python step (no call
   into compiled code, so it is cheap per call);
-* :meth:`StreamingObserver.process` runs a chunk through the compiled kernel.
+* :meth:`StreamingObserver.process` runs a chunk through the compiled kernel
+  and returns a :class:`~vibtool.observer.timeline.StreamChunk`, which also
+  places the extrema decided in it (they may lie in the previous chunk).
 
 Both perform the same floating-point operations in the same order as
 :func:`vibtool.observe`, so whole-array, chunked and sample-by-sample runs give
@@ -20,7 +22,6 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -44,24 +45,12 @@ from .kernel import (
     KernelState,
     run_kernel,
 )
-from .offline import kernel_limits
+from .offline import check_samples, kernel_limits
+from .timeline import StreamChunk
 from .windows import WindowSizes, window_sizes
 
+# StreamChunk is defined in .timeline; re-exported here, where it has always been imported from.
 __all__ = ["StreamChunk", "StreamingObserver"]
-
-
-@dataclass(frozen=True)
-class StreamChunk:
-    """What :meth:`StreamingObserver.process` returns for a chunk.
-
-    ``kind[i]`` is the kind of the sample ``h`` samples before the i-th one of
-    the chunk (an extremum is known ``h`` samples after it happened).
-    """
-
-    index_raw: np.ndarray
-    index: np.ndarray
-    eta: np.ndarray
-    kind: np.ndarray
 
 
 class StreamingObserver:
@@ -214,6 +203,21 @@ class StreamingObserver:
     def update(self, t: float, y: float) -> tuple[float, float, float]:
         """Advance by one sample; return ``(index_raw, index, eta)`` for it.
 
+        The kind of the sample decided by this step (``h`` samples back) is
+        then in :attr:`last_kind`.
+
+        Parameters
+        ----------
+        t : float
+            The sample's time (s), after every time seen so far.
+        y : float
+            The signal's value.
+
+        Returns
+        -------
+        tuple of float
+            ``(index_raw, index, eta)`` at this sample.
+
         Raises
         ------
         DataError
@@ -317,23 +321,36 @@ class StreamingObserver:
     def process(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
         """Advance by a chunk of samples through the compiled kernel.
 
+        Parameters
+        ----------
+        t : array_like
+            Sample times (s), strictly increasing and after every time seen so far.
+        y : array_like
+            Signal values, as many as ``t``.
+
         Returns
         -------
         StreamChunk
-            ``index_raw, index, eta`` per sample, and the decided extremum kinds.
-        """
-        from .offline import check_samples
+            ``index_raw, index, eta`` per sample, the decided extremum kinds, and
+            the extrema decided in this chunk with their times and values.
 
+        Raises
+        ------
+        DataError
+            If a time does not exceed the previous one or a value is not finite.
+        """
         t, y = check_samples(t, y)
         if t.size == 0:
             empty = np.empty(0)
-            return StreamChunk(empty, empty, empty, np.empty(0, dtype=np.int8))
+            kind = np.empty(0, dtype=np.int8)
+            return StreamChunk(t, y, empty, empty, empty, kind, self.windows, empty, empty)
         if not t[0] > self._last_time:
             raise DataError(
                 f"times must strictly increase: sample {self.samples_seen} has t = "
                 f"{float(t[0])!r} s after t = {self._last_time!r} s"
             )
         ks = self._kernel_mode()
+        lead_t, lead_y = self._lead(ks)  # before the kernel moves the ring on
         raw, index, eta, kind = run_kernel(
             ks,
             t,
@@ -351,4 +368,18 @@ class StreamingObserver:
         )
         self._last_time = float(t[-1])
         self.last_kind = int(kind[-1])
-        return StreamChunk(raw, index, eta, kind)
+        return StreamChunk(t, y, raw, index, eta, kind, self.windows, lead_t, lead_y)
+
+    def _lead(self, ks: KernelState) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the last ``h`` samples seen (fewer at the start), from the kernel's ring."""
+        n = int(ks.istate[I_N])
+        size = ks.ring_t.shape[0]  # a power of two, more than h
+        start = max(n - self._h, 0) & (size - 1)
+        stop = start + min(self._h, n)
+        if stop <= size:  # slices, not fancy indexing: this runs once per chunk
+            return ks.ring_t[start:stop].copy(), ks.ring_y[start:stop].copy()
+        wrap = stop - size
+        return (
+            np.concatenate((ks.ring_t[start:], ks.ring_t[:wrap])),
+            np.concatenate((ks.ring_y[start:], ks.ring_y[:wrap])),
+        )

@@ -21,6 +21,16 @@ def round_half_up(x: float) -> int:
     ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary floating point;
     the tolerance makes it count as 7.5 so that ``T_n = 0.03 s`` at 500 Hz gives
     ``h = 8`` as a person computing by hand would expect.
+
+    Parameters
+    ----------
+    x : float
+        The value to round.
+
+    Returns
+    -------
+    int
+        The nearest integer, halves up.
     """
     floor = math.floor(x)
     if abs(x - (floor + 0.5)) <= HALF_TOLERANCE * abs(x):
@@ -43,6 +53,16 @@ def sample_period(t: np.ndarray) -> float:
     median within ``SNAP_TOLERANCE`` (relative) of the period of a whole number
     of hertz is taken as exactly that period. The change is at most 1e-9
     relative, far below anything the windows or the rate limiter can resolve.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s).
+
+    Returns
+    -------
+    float
+        ``T_s`` (s).
 
     Raises
     ------
@@ -89,6 +109,18 @@ def window_sizes(wide_window: float, narrow_window: float, sample_period: float)
     """Convert window durations (s) into sample counts for ``T_s = sample_period``.
 
     ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up.
+
+    Parameters
+    ----------
+    wide_window, narrow_window : float
+        ``T_w`` and ``T_n`` (s).
+    sample_period : float
+        ``T_s`` (s).
+
+    Returns
+    -------
+    WindowSizes
+        ``h``, ``w`` and ``T_s``.
 
     Raises
     ------

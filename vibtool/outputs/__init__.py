@@ -1,1 +1,2 @@
-"""What results become: atomic files, timeline writers, summaries, figures, progress."""
+"""What results become: the result protocol (:mod:`.result`), the output planner
+(:mod:`.plan`), atomic files, column writers, figures and progress."""

@@ -21,6 +21,22 @@ def format_by_suffix(
     ``what`` names the file in the message (``"plot"``) and ``kind`` its formats
     (``"figure"``; ``what`` by default).
 
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    formats : mapping of str to str
+        Format by lower-case suffix with the dot.
+    what : str
+        The file's role, for the message.
+    kind : str, optional
+        What its formats are called, for the message.
+
+    Returns
+    -------
+    str
+        The format.
+
     Raises
     ------
     InputError
@@ -38,6 +54,18 @@ def format_by_suffix(
 
 def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     """Return ``path`` after checking it can be written without clobbering anything.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    overwrite : bool
+        Whether an existing file may be replaced.
+
+    Returns
+    -------
+    Path
+        ``path``.
 
     Raises
     ------
@@ -83,6 +111,24 @@ def atomic_outputs(
 
     On any exception every temporary file is removed and no target is touched,
     so a run that fails half-way leaves none of its outputs behind.
+
+    Parameters
+    ----------
+    paths : mapping of str to path
+        The output files by key, each checked with :func:`check_output_path`.
+    overwrite : bool
+        Whether existing files may be replaced.
+
+    Returns
+    -------
+    context manager of dict of str to Path
+        Temporary files by the same keys, to write while the block runs.
+
+    Raises
+    ------
+    InputError
+        If a file may not be written (see :func:`check_output_path`) or no
+        temporary file can be made beside it.
     """
     targets = {key: check_output_path(path, overwrite=overwrite) for key, path in paths.items()}
     temps: dict[str, Path] = {}
@@ -104,6 +150,23 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path
     """Yield a temporary path beside ``path``; move it into place only on success.
 
     On any exception the temporary file is removed and ``path`` is untouched.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    overwrite : bool
+        Whether an existing file may be replaced.
+
+    Returns
+    -------
+    context manager of Path
+        The temporary file to write while the block runs.
+
+    Raises
+    ------
+    InputError
+        As :func:`atomic_outputs`.
     """
     with atomic_outputs({"out": path}, overwrite=overwrite) as temps:
         yield temps["out"]

@@ -9,7 +9,7 @@ figure state, and figures are freed like any other object.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,15 +20,24 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from ..observer.offline import ObserverResult
+    from ..observer.timeline import ObserverResult
 
-__all__ = ["MAX_MARKERS", "envelope_indices", "plot_result"]
+__all__ = [
+    "DPI",
+    "FIGSIZE",
+    "MAX_MARKERS",
+    "PLOT_FORMATS",
+    "envelope_indices",
+    "plot_format",
+    "plot_result",
+]
 
 #: Extrema are marked only when there are at most this many; more would hide the line.
 MAX_MARKERS = 5000
 #: Lines longer than this many points are drawn as a min/max envelope.
 ENVELOPE_BUCKETS = 2000
 
+#: Size (inches) and resolution of vibtool's figures, shared by every plotting module.
 FIGSIZE = (10.0, 7.5)
 DPI = 110
 SIGNAL_COLOR = "#1f77b4"
@@ -87,7 +96,14 @@ def _mark_extrema(ax: Axes, result: ObserverResult) -> None:
         (-1, "v", MIN_COLOR, "minima"),
     ):
         k = extrema[result.kind[extrema] == kind]
-        style = {"ls": "none", "marker": marker, "ms": 5, "mfc": "none", "mec": color, "mew": 1.1}
+        style: dict[str, Any] = {
+            "ls": "none",
+            "marker": marker,
+            "ms": 5,
+            "mfc": "none",
+            "mec": color,
+            "mew": 1.1,
+        }
         ax.plot(result.time[k], result.value[k], label=f"{label} ({k.size})", **style)
 
 
@@ -154,6 +170,16 @@ PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 
 def plot_format(path: str | Path) -> str:
     """The figure format for ``path``'s suffix (png, pdf or svg).
+
+    Parameters
+    ----------
+    path : str or Path
+        The figure file.
+
+    Returns
+    -------
+    str
+        ``png``, ``pdf`` or ``svg``.
 
     Raises
     ------

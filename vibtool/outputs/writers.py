@@ -8,18 +8,32 @@ the shortest text that round-trips to the same float64.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import BinaryIO, Protocol
+from typing import TYPE_CHECKING, BinaryIO, Protocol
 
 import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["FORMATS", "RowWriter", "format_for_path", "open_writer"]
+if TYPE_CHECKING:
+    import pyarrow.parquet as pq
 
+__all__ = [
+    "FORMATS",
+    "SUFFIX_FORMATS",
+    "RowWriter",
+    "format_for_path",
+    "open_writer",
+    "write_columns",
+]
+
+#: Formats of columns: files and pipes take all but ``table``, which is for a terminal.
 FORMATS = ("csv", "json", "parquet", "table")
-_SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet"}
+#: The format of a columns file by its suffix.
+SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet"}
+#: Rows formatted at a time when writing whole columns (bounds the text in memory).
+WRITE_ROWS = 1 << 16
 
 
 class RowWriter(Protocol):
@@ -31,8 +45,21 @@ class RowWriter(Protocol):
 
 
 def format_for_path(path: str | Path, default: str = "csv") -> str:
-    """The output format implied by a file's suffix (``.csv``, ``.json``, ``.parquet``)."""
-    return _SUFFIX_FORMATS.get(Path(path).suffix.lower(), default)
+    """The output format implied by a file's suffix (``.csv``, ``.json``, ``.parquet``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    default : str
+        The format for any other suffix.
+
+    Returns
+    -------
+    str
+        A format of :data:`FORMATS`.
+    """
+    return SUFFIX_FORMATS.get(Path(path).suffix.lower(), default)
 
 
 def _text_columns(columns: Mapping[str, np.ndarray | Sequence]) -> list[list]:
@@ -115,7 +142,7 @@ class ParquetWriter:
     def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
         self._out = out
         self._names = list(names)
-        self._writer = None
+        self._writer: pq.ParquetWriter | None = None
 
     def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
         import pyarrow as pa
@@ -160,13 +187,70 @@ class TableWriter:
         self._out.flush()
 
 
-_WRITERS = {"csv": CsvWriter, "json": JsonWriter, "parquet": ParquetWriter, "table": TableWriter}
+_WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
+    "csv": CsvWriter,
+    "json": JsonWriter,
+    "parquet": ParquetWriter,
+    "table": TableWriter,
+}
 
 
 def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
-    """Return a writer of format ``fmt`` (one of :data:`FORMATS`) on binary stream ``out``."""
+    """Return a writer of format ``fmt`` on binary stream ``out``.
+
+    Parameters
+    ----------
+    fmt : str
+        One of :data:`FORMATS`.
+    out : binary file
+        Where the rows go.
+    names : sequence of str
+        The column names, in order (the header).
+
+    Returns
+    -------
+    RowWriter
+        Call ``write`` with each chunk of columns, then ``close``.
+
+    Raises
+    ------
+    InputError
+        For an unknown format.
+    """
     try:
         cls = _WRITERS[fmt]
     except KeyError:
         raise InputError(f"unknown output format {fmt!r}; valid: {', '.join(FORMATS)}") from None
     return cls(out, names)
+
+
+def write_columns(
+    out: BinaryIO | str | Path, fmt: str, columns: Mapping[str, np.ndarray | Sequence]
+) -> None:
+    """Write whole columns in format ``fmt``, a block of :data:`WRITE_ROWS` rows at a time.
+
+    The bytes are those of writing the same rows chunk by chunk (``--stream``).
+
+    Parameters
+    ----------
+    out : binary file, str or Path
+        A stream (left open, flushed), or a file to create.
+    fmt : str
+        One of :data:`FORMATS`.
+    columns : mapping of str to array
+        Equal-length columns, in output order.
+
+    Raises
+    ------
+    InputError
+        For an unknown format.
+    """
+    if isinstance(out, (str, Path)):
+        with open(out, "wb") as handle:
+            write_columns(handle, fmt, columns)
+        return
+    writer = open_writer(fmt, out, list(columns))
+    rows = len(next(iter(columns.values()))) if columns else 0
+    for start in range(0, rows, WRITE_ROWS):
+        writer.write({k: v[start : start + WRITE_ROWS] for k, v in columns.items()})
+    writer.close()

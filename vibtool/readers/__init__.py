@@ -1,39 +1,56 @@
-"""Log readers: pick a reader for a file and read one signal from it.
+"""Log readers: the registry that picks a reader for a log, and reads, streams or lists it.
+
+A reader (see :class:`~vibtool.readers.base.Reader`) declares how it recognises
+its input and what it can do; the registry asks it and nothing else, so a new
+format is one module and one :func:`register` line::
+
+    class MyReader(BaseReader):
+        name, kind, suffixes = "mine", "my log", (".my",)
+        def sniff(self, head): return head.startswith(b"MY")
+        def read_signal(self, source, request): ...
+
+    register(MyReader())
 
 Readers are tried newest-registered first, so a later :func:`register` can
 replace a built-in. A file's content decides first (each reader's ``sniff`` of
-its first bytes), then its suffix. ``"-"`` reads CSV (or Parquet, by content)
-from standard input. A folder is a ROS 2 bag when it holds ``metadata.yaml``
-(read by the ``rosbag2`` reader); other folders are refused.
+its first bytes), then its suffix; a folder belongs to the reader whose
+``folder_marker`` it holds (a ROS 2 bag's ``metadata.yaml``); other folders are
+refused. ``"-"`` is standard input, read by the reader its content fits, else by
+the ``fallback`` reader (CSV). A reader that is a ``variant_of`` the chosen one
+replaces it when it ``wants`` the request (``ros2 topic echo --csv`` output when
+``ros2_csv`` is set).
 """
 
 from __future__ import annotations
 
 import io
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
 from ..series.timeseries import Signal, SignalRequest
-from .base import STDIN_NAME, Reader, TableReader
-from .csv import CsvReader
+from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
 from .mcap import McapReader
-from .parquet import ParquetReader
 from .rosbag1 import Rosbag1Reader
-from .rosbag2 import Rosbag2Reader, is_bag_folder
+from .rosbag2 import Rosbag2Reader
+from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 
 if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
     "HEAD_BYTES",
-    "MESSAGE_FORMATS",
-    "format_of",
-    "is_message_log",
-    "open_input",
+    "STDIN_NAME",
+    "BaseReader",
     "Reader",
+    "SignalStream",
     "TableReader",
+    "format_of",
+    "open_source",
+    "open_stream",
     "read_signal",
     "read_table",
     "reader_for",
@@ -46,41 +63,65 @@ HEAD_BYTES = 4096
 
 _READERS: list[Reader] = []
 
-#: Readers of message logs (bags, MCAP): no ``read_table``, no ``--stream``.
-MESSAGE_FORMATS = ("rosbag1", "rosbag2", "mcap")
-
 
 def register(reader: Reader) -> None:
-    """Add ``reader``, replacing any reader of the same name; it is tried first."""
+    """Add ``reader``, replacing any reader of the same name; it is tried first.
+
+    Parameters
+    ----------
+    reader : Reader
+        An instance of a reader class.
+    """
     _READERS[:] = [r for r in _READERS if r.name != reader.name]
     _READERS.insert(0, reader)
 
 
 def readers() -> tuple[Reader, ...]:
-    """The registered readers in the order they are tried."""
+    """The registered readers in the order they are tried.
+
+    Returns
+    -------
+    tuple of Reader
+    """
     return tuple(_READERS)
 
 
+def _recognisable() -> list[Reader]:
+    """The readers a log's content, suffix or folder can select (not the variants)."""
+    return [r for r in _READERS if not r.variant_of]
+
+
 def _known_formats() -> str:
-    return "; ".join(f"{r.name} ({', '.join(r.suffixes)})" for r in _READERS)
+    return "; ".join(f"{r.name} ({', '.join(r.suffixes)})" for r in _recognisable())
 
 
 def reader_for(path: Path, head: bytes) -> Reader:
-    """Choose the reader for ``path`` whose first bytes are ``head``.
+    """Choose the reader for the file ``path`` whose first bytes are ``head``.
 
     Content wins over the name: the first reader whose ``sniff(head)`` is true,
     else the first that lists ``path``'s suffix.
+
+    Parameters
+    ----------
+    path : Path
+        The file (only its suffix is used).
+    head : bytes
+        Its first bytes (up to :data:`HEAD_BYTES`).
+
+    Returns
+    -------
+    Reader
 
     Raises
     ------
     InputError
         If no reader fits; the message lists the known formats.
     """
-    for reader in _READERS:
+    for reader in _recognisable():
         if reader.sniff(head):
             return reader
     suffix = Path(path).suffix.lower()
-    for reader in _READERS:
+    for reader in _recognisable():
         if suffix in reader.suffixes:
             return reader
     raise InputError(
@@ -89,15 +130,34 @@ def reader_for(path: Path, head: bytes) -> Reader:
     )
 
 
+def _folder_reader(path: Path) -> Reader | None:
+    if not path.is_dir():
+        return None
+    return next(
+        (r for r in _recognisable() if r.folder_marker and (path / r.folder_marker).is_file()),
+        None,
+    )
+
+
+def _not_a_folder(path: Path) -> InputError:
+    """The error for a folder that no reader's ``folder_marker`` is in."""
+    claims = [r for r in _recognisable() if r.folder_marker]
+    if not claims:
+        return InputError(f"{str(path)!r} is a directory; pass a log file")
+    markers = " or ".join(r.folder_marker for r in claims)
+    kinds = " or ".join(r.kind or r.name for r in claims)
+    return InputError(
+        f"{str(path)!r} is a directory without {markers}, so not a {kinds}; "
+        f"pass a log file or a {kinds} folder"
+    )
+
+
 def _check_file(path: Path) -> bytes:
     """Return the head of ``path`` after checking it is a readable, non-empty file."""
     if not path.exists():
         raise InputError(f"file {str(path)!r} does not exist; check the path")
     if path.is_dir():
-        raise InputError(
-            f"{str(path)!r} is a directory without metadata.yaml, so not a ROS 2 bag; "
-            f"pass a log file or a ROS 2 bag folder"
-        )
+        raise _not_a_folder(path)
     try:
         with path.open("rb") as handle:
             head = handle.read(HEAD_BYTES)
@@ -108,86 +168,103 @@ def _check_file(path: Path) -> bytes:
     return head
 
 
-def open_input(source: str | Path) -> BinaryIO:
-    """Open a log for reading as bytes, with the same checks and messages as :func:`read_signal`.
-
-    ``"-"`` is standard input (not checked: it may not have arrived yet).
-    """
-    if str(source) == "-":
-        return sys.stdin.buffer
-    path = Path(source)
-    if is_message_log(path):
+def _fallback() -> Reader:
+    reader = next((r for r in _recognisable() if r.fallback), None)
+    if reader is None:
         raise InputError(
-            f"{str(path)!r} is a bag or MCAP file; --stream reads CSV only. Run without "
-            f"--stream: bags and MCAP are read one topic at a time with bounded memory"
+            f"no reader reads input of unknown format; known formats: {_known_formats()}"
         )
-    return path.open("rb")
+    return reader
 
 
-def is_message_log(path: Path) -> bool:
-    """True if ``path`` is a bag folder, or a file that a message-log reader claims.
+def _variant(reader: Reader, request: SignalRequest | None) -> Reader:
+    """The variant of ``reader``'s format that ``request`` asks for, else ``reader``."""
+    if request is None:
+        return reader
+    return next((r for r in _READERS if r.variant_of == reader.name and r.wants(request)), reader)
+
+
+def _path_reader(path: Path, *, fallback: bool = False) -> Reader:
+    """The reader of the file or folder ``path`` (checked to exist and be readable)."""
+    folder = _folder_reader(path)
+    if folder is not None:
+        return folder
+    head = _check_file(path)
+    try:
+        return reader_for(path, head)
+    except InputError:
+        if not fallback:
+            raise
+        return _fallback()  # of no known format: the fallback reader says what is wrong with it
+
+
+def open_source(
+    source: str | Path, request: SignalRequest | None = None
+) -> tuple[Path | BinaryIO, Reader]:
+    """A log ready for a reader, and the reader that fits it.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log file, a log folder, or ``"-"`` for standard input (read into
+        memory at once, so that it can be read again after ``seek(0)``).
+    request : SignalRequest, optional
+        Picks a variant of the format the content has (``ros2_csv``).
+
+    Returns
+    -------
+    tuple
+        The path (or an in-memory copy of standard input) and its reader.
 
     Raises
     ------
     InputError
-        If ``path`` is missing, empty, unreadable or a folder that is no bag.
+        If the file is missing, a folder of no known format, empty, unreadable
+        or of unknown format.
     """
-    if is_bag_folder(path):
-        return True
-    head = _check_file(path)
-    try:
-        return reader_for(path, head).name in MESSAGE_FORMATS
-    except InputError:
-        return False  # of no known format: the CSV reader says what is wrong with it
+    if str(source) == "-":
+        data = sys.stdin.buffer.read()
+        if not data:
+            raise InputError(f"{STDIN_NAME} is empty; pipe a CSV log in or pass a file name")
+        head = data[:HEAD_BYTES]
+        # Piped data has no suffix, so content decides, else the fallback reader.
+        reader = next((r for r in _recognisable() if r.sniff(head)), None) or _fallback()
+        return io.BytesIO(data), _variant(reader, request)
+    path = Path(source)
+    return path, _variant(_path_reader(path), request)
 
 
 def format_of(source: str | Path) -> str:
-    """The name of the reader for ``source`` (``"-"``: ``"csv"``, as piped data is CSV).
+    """The name of the reader for ``source``.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log; ``"-"`` (standard input, not read here) gives the fallback
+        reader's name.
+
+    Returns
+    -------
+    str
 
     Raises
     ------
     InputError
         If ``source`` is missing, empty, unreadable, of unknown format, or a
-        folder that is no ROS 2 bag.
+        folder of no known format.
     """
     if str(source) == "-":
-        return "csv"
-    path = Path(source)
-    if is_bag_folder(path):
-        return "rosbag2"
-    return reader_for(path, _check_file(path)).name
-
-
-def _stdin() -> tuple[BinaryIO, Reader]:
-    data = sys.stdin.buffer.read()
-    if not data:
-        raise InputError(f"{STDIN_NAME} is empty; pipe a CSV log in or pass a file name")
-    head = data[:HEAD_BYTES]
-    # Piped data has no suffix, so content decides and text means CSV.
-    reader = next((r for r in _READERS if r.sniff(head)), None) or _by_name("csv")
-    return io.BytesIO(data), reader
-
-
-def _by_name(name: str) -> Reader:
-    return next(r for r in _READERS if r.name == name)
-
-
-def _open(source: str | Path) -> tuple[Path | BinaryIO, Reader]:
-    if str(source) == "-":
-        return _stdin()
-    path = Path(source)
-    if is_bag_folder(path):
-        return path, _by_name("rosbag2")
-    return path, reader_for(path, _check_file(path))
+        return _fallback().name
+    return _path_reader(Path(source)).name
 
 
 def read_signal(source: str | Path, request: SignalRequest) -> Signal:
-    """Read the signal ``request`` asks for from a log file (``"-"``: standard input).
+    """Read the signal ``request`` asks for from a log (``"-"``: standard input).
 
     Parameters
     ----------
     source : str or Path
-        Log file, or ``"-"`` for CSV on standard input.
+        Log file or folder, or ``"-"`` for standard input.
     request : SignalRequest
         Columns and cleaning options.
 
@@ -201,26 +278,77 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the file is missing, a directory, empty, of unknown format, or the
         columns asked for do not exist.
     DataError
-        If the samples are unusable (see :func:`vibtool.timeseries.signal_from_frame`).
+        If the samples are unusable (see
+        :func:`vibtool.series.timeseries.signal_from_frame`).
     """
-    handle, reader = _open(source)
+    handle, reader = open_source(source, request)
     return reader.read_signal(handle, request)
 
 
 def read_table(source: str | Path) -> pd.DataFrame:
     """Read a tabular log (``"-"``: standard input) into a DataFrame.
 
+    Parameters
+    ----------
+    source : str or Path
+        Log file, or ``"-"`` for standard input.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per sample; a header-only file gives a table with no rows.
+
     Raises
     ------
     InputError
-        As :func:`read_signal`; a header-only file gives a table with no rows.
+        As :func:`read_signal`, and for message logs, which are no tables.
     """
-    handle, reader = _open(source)
+    handle, reader = open_source(source)
     return reader.read_table(handle)
 
 
-register(CsvReader())
-register(ParquetReader())
+@contextmanager
+def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalStream]:
+    """Open the signal ``request`` asks for as a stream, for ``analyze --stream``.
+
+    Standard input is not read ahead: it goes to the ``fallback`` reader (CSV),
+    or to its variant the request asks for (``ros2_csv``). A file goes to its
+    reader, or to the fallback reader when its format is unknown (which then
+    says what is wrong with it); readers that cannot stream refuse.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log file, or ``"-"`` for standard input.
+    request : SignalRequest
+        Columns and cleaning options.
+
+    Yields
+    ------
+    SignalStream
+        Its ``chunks()`` give the samples as the input arrives; a file is
+        closed when the context ends (standard input is not).
+
+    Raises
+    ------
+    InputError
+        If the file is missing, empty or unreadable, its format cannot be
+        streamed (message logs, Parquet), or the request does not fit it.
+    """
+    if str(source) == "-":
+        reader = _variant(_fallback(), request)
+        with reader.open_stream(sys.stdin.buffer, request, label=STDIN_NAME) as stream:
+            yield stream
+        return
+    path = Path(source)
+    reader = _variant(_path_reader(path, fallback=True), request)
+    with reader.open_stream(path, request, label=str(path)) as stream:
+        yield stream
+
+
+register(CsvFormat())
+register(ParquetFormat())
+register(Ros2CsvFormat())
 register(Rosbag1Reader())
 register(Rosbag2Reader())
 register(McapReader())

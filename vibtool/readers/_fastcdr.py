@@ -27,41 +27,21 @@ How it stays exact:
 
 Any doubt returns None, and the caller deserialises every message itself.
 
-Storage access (what this module relies on):
-
-* rosbag2 sqlite3 (old and new schemas): tables ``topics(id, name, type,
-  serialization_format)`` and ``messages(id, topic_id, timestamp, data)``,
-  read in ``id`` order and stable-sorted by ``timestamp`` (what rosbags'
-  ``ORDER BY timestamp`` gives). Compressed messages are not CDR: None.
-* MCAP: the ``mcap`` library reads the summary (channels, schemas, chunk
-  indexes, statistics) and each Chunk record, and decompresses it (validating
-  its CRC). Two fixed layouts of the MCAP specification are read directly,
-  always at offsets that an index gives: a MessageIndex record (opcode ``0x07``,
-  ``uint64`` record length, ``uint16`` channel id, ``uint32`` byte length of the
-  entries, then ``(uint64 log_time, uint64 offset)`` entries), found through
-  ``ChunkIndex.message_index_offsets``; and the Message records it points at in
-  the decompressed chunk (opcode ``0x05``, ``uint64`` record length, ``uint16``
-  channel id, ``uint32`` sequence, ``uint64`` log_time, ``uint64`` publish_time,
-  then the payload). The opcode, length and channel of every one are checked.
-  Files without chunk indexes (unchunked) are read message by message with
-  ``mcap``'s own reader; files without a summary, or with chunks but no message
-  indexes, are not handled (None).
+Reading the raw messages from sqlite3 and MCAP storage is :mod:`vibtool.readers._cdrstore`'s.
 """
 
 from __future__ import annotations
 
-import gc
-import io
 import logging
 import sqlite3
 import struct
-from collections.abc import Iterator
-from contextlib import closing, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ._cdrstore import NoFastPath, RawMessages, read_raw
 
 __all__ = ["FastField", "fast_field"]
 
@@ -73,8 +53,6 @@ MAX_COUNTS = 512
 
 _log = logging.getLogger(__name__)
 
-_SQLITE_MAGIC = b"SQLite format 3\x00"
-_MCAP_MAGIC = b"\x89MCAP0\r\n"
 _CDR_LE = b"\x00\x01"
 
 # rosbags' Python types for the ROS primitives (see rosbags.serde.primitives)
@@ -116,19 +94,6 @@ class FastField:
     values: np.ndarray
 
 
-@dataclass(frozen=True)
-class _Raw:
-    """Equal-length raw messages of one topic in storage order: ``data`` is ``n * length`` bytes."""
-
-    log_ns: np.ndarray
-    data: bytes
-    length: int
-
-
-class _NoFastPath(Exception):
-    """The fast path does not apply; the caller deserialises instead."""
-
-
 def fast_field(
     storage: Path, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
 ) -> FastField | None:
@@ -159,13 +124,8 @@ def fast_field(
     """
     from rosbags.serde import SerdeError
 
-    try:
-        raw = _read_raw(Path(storage), topic, msgtype)
-        if raw is None:
-            return None
-        return _extract(raw, msgtype, tuple(path), typestore)
-    except (
-        _NoFastPath,
+    declined: tuple[type[Exception], ...] = (
+        NoFastPath,
         SerdeError,
         OSError,
         EOFError,
@@ -176,7 +136,13 @@ def fast_field(
         struct.error,
         sqlite3.Error,
         *_mcap_errors(),
-    ) as exc:
+    )
+    try:
+        raw = read_raw(Path(storage), topic, msgtype)
+        if raw is None:
+            return None
+        return _extract(raw, msgtype, tuple(path), typestore)
+    except declined as exc:
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return None
 
@@ -192,16 +158,6 @@ def _mcap_errors() -> tuple[type[Exception], ...]:
     except ImportError:  # mcap then reports zstd chunks as unsupported
         pass
     return tuple(errors)
-
-
-def _read_raw(storage: Path, topic: str, msgtype: str) -> _Raw | None:
-    with open(storage, "rb") as f:
-        head = f.read(16)
-    if head.startswith(_SQLITE_MAGIC):
-        return _read_sqlite(storage, topic, msgtype)
-    if head.startswith(_MCAP_MAGIC):
-        return _read_mcap(storage, topic, msgtype)
-    return None
 
 
 # --- the layout walk -----------------------------------------------------------------------
@@ -247,7 +203,7 @@ class _Walker:
         elif kind == Nodetype.SEQUENCE:
             self.elements(rest[0], self.count(), here)
         else:
-            raise _NoFastPath(f"unknown node type {kind}")
+            raise NoFastPath(f"unknown node type {kind}")
 
     def elements(self, desc: tuple, count: int, here: tuple[str | int, ...]) -> None:
         from rosbags.interfaces import Nodetype
@@ -274,7 +230,7 @@ class _Walker:
             self.string()
             return
         if typ not in _DTYPES:  # float128, wstring, ...: rosbags' own business
-            raise _NoFastPath(f"unsupported primitive {typ}")
+            raise NoFastPath(f"unsupported primitive {typ}")
         size = np.dtype(_DTYPES[typ]).itemsize
         self.align(size)
         if here in self.wanted:
@@ -284,7 +240,7 @@ class _Walker:
     def string(self) -> None:
         length = self.count()
         if length == 0:  # a CDR string holds at least its NUL
-            raise _NoFastPath("empty CDR string")
+            raise NoFastPath("empty CDR string")
         self.advance(length)
         self.checks.append((4 + self.pos - 1, "u1", 0))
 
@@ -293,7 +249,7 @@ class _Walker:
         (value,) = struct.unpack_from("<I", self.body, self.pos)
         self.checks.append((4 + self.pos, "<u4", value))
         if len(self.checks) > MAX_COUNTS:
-            raise _NoFastPath("too many counts to check")
+            raise NoFastPath("too many counts to check")
         self.advance(4)
         return value
 
@@ -303,7 +259,7 @@ class _Walker:
     def advance(self, size: int) -> None:
         self.pos += size
         if self.pos > len(self.body):
-            raise _NoFastPath("the layout runs past the end of the message")
+            raise NoFastPath("the layout runs past the end of the message")
 
 
 def _layout(
@@ -324,24 +280,26 @@ def _normalise(path: tuple[str | int, ...]) -> tuple[str | int, ...]:
 # --- extraction and verification -----------------------------------------------------------
 
 
-def _column(raw: _Raw, n: int, offset: int, dtype: str) -> np.ndarray:
+def _column(raw: RawMessages, n: int, offset: int, dtype: str) -> np.ndarray:
     """The ``dtype`` at byte ``offset`` of each message, as a strided view of the raw bytes."""
     return np.ndarray(
         (n,), dtype=np.dtype(dtype), buffer=raw.data, offset=offset, strides=(raw.length,)
     )
 
 
-def _values(raw: _Raw, n: int, offset: int, typ: str) -> np.ndarray:
+def _values(raw: RawMessages, n: int, offset: int, typ: str) -> np.ndarray:
     column = _column(raw, n, offset, _DTYPES[typ])
     if typ == "bool":  # rosbags reads any non-zero byte as True
         return (column != 0).astype(np.float64)
     return column.astype(np.float64)
 
 
-def _extract(raw: _Raw, msgtype: str, path: tuple[str | int, ...], typestore: Any) -> FastField:
+def _extract(
+    raw: RawMessages, msgtype: str, path: tuple[str | int, ...], typestore: Any
+) -> FastField:
     n = len(raw.log_ns)
     if n == 0:
-        raise _NoFastPath("no messages")
+        raise NoFastPath("no messages")
     first = raw.data[: raw.length]
     target = _normalise(path)
     fields = typestore.get_msgdef(msgtype).fields
@@ -349,7 +307,7 @@ def _extract(raw: _Raw, msgtype: str, path: tuple[str | int, ...], typestore: An
     layout = _layout(typestore, msgtype, first, {target, *(_STAMP if has_header else ())})
     # rosbags accepts up to 3 bytes of padding after the last field, no more
     if target not in layout.fields or not layout.end <= raw.length <= layout.end + 3:
-        raise _NoFastPath("field not found, or the message does not end where its layout does")
+        raise NoFastPath("field not found, or the message does not end where its layout does")
     _check_layout(raw, n, layout)
     values = _values(raw, n, *layout.fields[target])
     header_ns = None
@@ -362,13 +320,13 @@ def _extract(raw: _Raw, msgtype: str, path: tuple[str | int, ...], typestore: An
     return result
 
 
-def _check_layout(raw: _Raw, n: int, layout: _Layout) -> None:
+def _check_layout(raw: RawMessages, n: int, layout: _Layout) -> None:
     """Every message is little-endian CDR with the first message's counts: the same layout."""
     if not (_column(raw, n, 0, "<u2") == 0x0100).all():  # bytes 00 01: CDR_LE
-        raise _NoFastPath("not all messages are little-endian CDR")
+        raise NoFastPath("not all messages are little-endian CDR")
     for offset, dtype, value in layout.checks:
         if not (_column(raw, n, offset, dtype) == value).all():
-            raise _NoFastPath("the layout varies between messages")
+            raise NoFastPath("the layout varies between messages")
 
 
 def _sample(n: int) -> np.ndarray:
@@ -380,7 +338,7 @@ def _sample(n: int) -> np.ndarray:
 
 
 def _verify(
-    raw: _Raw, result: FastField, msgtype: str, target: tuple[str | int, ...], typestore: Any
+    raw: RawMessages, result: FastField, msgtype: str, target: tuple[str | int, ...], typestore: Any
 ) -> None:
     """Deserialise a sample of messages with rosbags; any difference means no fast path."""
     for i in _sample(len(raw.log_ns)).tolist():
@@ -388,11 +346,11 @@ def _verify(
             raw.data[i * raw.length : (i + 1) * raw.length], msgtype
         )
         if not _same(_follow(message, target), result.values[i]):
-            raise _NoFastPath(f"message {i} disagrees with full deserialisation")
+            raise NoFastPath(f"message {i} disagrees with full deserialisation")
         if result.header_ns is not None:
             stamp = message.header.stamp
             if stamp.sec * 1_000_000_000 + stamp.nanosec != int(result.header_ns[i]):
-                raise _NoFastPath(f"header stamp of message {i} disagrees")
+                raise NoFastPath(f"header stamp of message {i} disagrees")
 
 
 def _follow(message: Any, path: tuple[str | int, ...]) -> Any:
@@ -403,235 +361,8 @@ def _follow(message: Any, path: tuple[str | int, ...]) -> Any:
 
 
 def _same(decoded: Any, fast: float) -> bool:
-    if isinstance(decoded, (str, bytes)) or not np.isscalar(decoded):
+    scalar = bool(np.isscalar(decoded))  # a plain bool: np.isscalar's narrowing is too tight
+    if isinstance(decoded, (str, bytes)) or not scalar:
         return False
     expected = float(decoded)
     return expected == fast or (np.isnan(expected) and np.isnan(fast))
-
-
-# --- rosbag2 sqlite3 -----------------------------------------------------------------------
-
-_FETCH_ROWS = 65536
-
-
-@contextmanager
-def _gc_paused() -> Iterator[None]:
-    # fetching a million rows makes a million tuples: the cyclic collector, which
-    # can find no cycles among them, would otherwise run hundreds of times
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
-def _read_sqlite(storage: Path, topic: str, msgtype: str) -> _Raw | None:
-    # as rosbags opens it: immutable, so no -shm/-wal files appear beside a WAL-mode
-    # bag (even in a read-only folder) and both read the same rows
-    uri = storage.resolve().as_uri() + "?mode=ro&immutable=1"
-    with closing(sqlite3.connect(uri, uri=True)) as db:
-        rows = db.execute(
-            "SELECT id, type, serialization_format FROM topics WHERE name = ?", (topic,)
-        ).fetchall()
-        if not rows or any(t != msgtype or fmt != "cdr" for _, t, fmt in rows):
-            return None
-        ids = [r[0] for r in rows]
-        # rowid order is a plain table scan; sorting by time afterwards (stable) gives
-        # ORDER BY timestamp, id without the index lookups
-        cursor = db.execute(
-            f"SELECT timestamp, data FROM messages WHERE topic_id IN "
-            f"({','.join('?' * len(ids))}) ORDER BY id",
-            ids,
-        )
-        with _gc_paused():
-            return _gather_rows(cursor)
-
-
-def _gather_rows(cursor: sqlite3.Cursor) -> _Raw | None:
-    stamps: list[np.ndarray] = []
-    parts: list[bytes] = []
-    length = None
-    while rows := cursor.fetchmany(_FETCH_ROWS):
-        times, datas = zip(*rows)
-        lengths = np.fromiter(map(len, datas), dtype=np.int64, count=len(datas))
-        length = int(lengths[0]) if length is None else length
-        if not (lengths == length).all():
-            return None
-        stamps.append(np.array(times, dtype=np.int64))
-        parts.append(b"".join(datas))
-    if length is None:
-        return None
-    return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
-
-
-def _in_time_order(log_ns: np.ndarray, data: bytes, length: int) -> _Raw:
-    """Stable-sort messages given in storage order by log time (usually they already are)."""
-    if len(log_ns) > 1 and (np.diff(log_ns) < 0).any():
-        order = np.argsort(log_ns, kind="stable")
-        rows = np.frombuffer(data, dtype=np.uint8).reshape(len(log_ns), length)
-        return _Raw(log_ns[order], rows[order].tobytes(), length)
-    return _Raw(log_ns, data, length)
-
-
-# --- MCAP ----------------------------------------------------------------------------------
-
-_MESSAGE_OPCODE = 0x05  # mcap.opcode.Opcode.MESSAGE
-_MESSAGE_INDEX_OPCODE = 0x07  # mcap.opcode.Opcode.MESSAGE_INDEX
-_MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
-
-
-def _read_mcap(storage: Path, topic: str, msgtype: str) -> _Raw | None:
-    from mcap.reader import make_reader
-
-    with open(storage, "rb") as f:
-        summary = make_reader(f).get_summary()
-        if summary is None:
-            return None
-        channels = _topic_channels(summary, topic, msgtype)
-        if channels is None:
-            return None
-        if not summary.chunk_indexes:
-            return _mcap_unchunked(f, channels)
-        raw = _mcap_chunked(f, summary, channels)
-    if raw is not None and summary.statistics is not None:
-        # the index must account for every message the file says the topic has
-        counts = summary.statistics.channel_message_counts
-        if sum(counts.get(c, 0) for c in channels) != len(raw.log_ns):
-            return None
-    return raw
-
-
-def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
-    """The ids of the channels of ``topic``, when all are CDR messages of ``msgtype``."""
-    channels = [c for c in summary.channels.values() if c.topic == topic]
-    for channel in channels:
-        schema = summary.schemas.get(channel.schema_id)
-        if channel.message_encoding != "cdr" or schema is None or schema.name != msgtype:
-            return None
-    return {c.id for c in channels} or None
-
-
-def _mcap_unchunked(f: io.BufferedReader, channels: set[int]) -> _Raw | None:
-    """Messages outside chunks have no index: read them one by one with ``mcap``.
-
-    No faster than deserialising, but it stops at the first message of another
-    length, so a topic the fast path cannot read costs little before the caller
-    deserialises it.
-    """
-    from mcap.reader import make_reader
-
-    f.seek(0)
-    stamps: list[int] = []
-    parts: list[bytes] = []
-    with _gc_paused():
-        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
-            if channel.id not in channels:
-                continue
-            if parts and len(message.data) != len(parts[0]):
-                return None
-            stamps.append(message.log_time)
-            parts.append(message.data)
-    if not parts:
-        return None
-    return _in_time_order(np.array(stamps, dtype=np.int64), b"".join(parts), len(parts[0]))
-
-
-def _mcap_chunked(f: io.BufferedReader, summary: Any, channels: set[int]) -> _Raw | None:
-    stamps: list[np.ndarray] = []
-    parts: list[bytes] = []
-    length = None
-    for chunk_index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
-        if not chunk_index.message_index_offsets:
-            return None  # no message index: which messages the chunk holds is unknown
-        offsets = [
-            _message_index(f, chunk_index.message_index_offsets[c], c)
-            for c in channels
-            if c in chunk_index.message_index_offsets
-        ]
-        if not offsets:
-            continue
-        chunk = _chunk_bytes(f, chunk_index)
-        got = _chunk_messages(chunk, np.sort(np.concatenate(offsets)), channels, length)
-        if got is None:
-            return None
-        length = got[2]
-        stamps.append(got[0])
-        parts.append(got[1])
-    if length is None:
-        return None
-    return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
-
-
-def _message_index(f: io.BufferedReader, offset: int, channel: int) -> np.ndarray:
-    """The offsets (in the decompressed chunk) listed by the MessageIndex record at ``offset``."""
-    f.seek(offset)
-    head = f.read(15)
-    opcode, _, channel_id, size = struct.unpack("<BQHI", head)
-    if opcode != _MESSAGE_INDEX_OPCODE or channel_id != channel or size % 16:
-        raise _NoFastPath("not a message index record where the chunk index points")
-    entries = f.read(size)
-    if len(entries) != size:
-        raise _NoFastPath("truncated message index")
-    return np.frombuffer(entries, dtype="<u8").reshape(-1, 2)[:, 1].astype(np.int64)
-
-
-def _chunk_bytes(f: io.BufferedReader, chunk_index: Any) -> bytes:
-    """The decompressed records of a chunk, read and checked (CRC) by ``mcap``."""
-    from mcap.data_stream import ReadDataStream
-    from mcap.records import Chunk
-    from mcap.stream_reader import get_chunk_data_stream
-
-    f.seek(chunk_index.chunk_start_offset + 1 + 8)  # past the opcode and record length
-    chunk = Chunk.read(ReadDataStream(f))
-    stream, size = get_chunk_data_stream(chunk, validate_crc=True)
-    data = stream.read(size)
-    if len(data) != size:
-        raise _NoFastPath("short chunk")
-    return data
-
-
-def _rows(buf: np.ndarray, offsets: np.ndarray, start: int, width: int) -> np.ndarray:
-    """``width`` bytes from ``start`` past each offset, as an ``(n, width)`` matrix."""
-    steps = np.diff(offsets)
-    if len(steps) and (steps == steps[0]).all():
-        # messages evenly spaced (the usual case: one topic, one length): a strided view
-        return np.ndarray(
-            (len(offsets), width),
-            dtype=np.uint8,
-            buffer=buf,
-            offset=int(offsets[0]) + start,
-            strides=(int(steps[0]), 1),
-        )
-    return buf[(offsets + start)[:, None] + np.arange(width)]
-
-
-def _field(rows: np.ndarray, start: int, dtype: str) -> np.ndarray:
-    return (
-        np.ascontiguousarray(rows[:, start : start + np.dtype(dtype).itemsize]).view(dtype).ravel()
-    )
-
-
-def _chunk_messages(
-    chunk: bytes, offsets: np.ndarray, channels: set[int], length: int | None
-) -> tuple[np.ndarray, bytes, int] | None:
-    """Log times and payloads of the Message records at ``offsets`` (sorted) in ``chunk``."""
-    buf = np.frombuffer(chunk, dtype=np.uint8)
-    if offsets[0] < 0 or offsets[-1] + _MESSAGE_HEAD > len(buf):
-        return None
-    head = _rows(buf, offsets, 0, _MESSAGE_HEAD)
-    record_len = _field(head, 1, "<u8")
-    size = int(record_len[0]) - (_MESSAGE_HEAD - 9)
-    if size < 4 or (length is not None and size != length):
-        return None
-    if (
-        (head[:, 0] != _MESSAGE_OPCODE).any()
-        or (record_len != record_len[0]).any()
-        or not np.isin(_field(head, 9, "<u2"), list(channels)).all()
-        or offsets[-1] + _MESSAGE_HEAD + size > len(buf)
-        or (np.diff(offsets) < _MESSAGE_HEAD + size).any()
-    ):  # listed twice, or overlapping
-        return None
-    log_ns = _field(head, 15, "<u8").astype(np.int64)
-    return log_ns, _rows(buf, offsets, _MESSAGE_HEAD, size).tobytes(), size

@@ -1,58 +1,170 @@
-"""The reader protocol and what the table readers share.
+"""The reader protocol: what a log format declares, and the defaults a reader starts from.
 
-A reader turns one log format into a :class:`~vibtool.timeseries.Signal`.
-Tabular formats (CSV, Parquet) only need :meth:`Reader.read_table`; they get
-``read_signal`` from :class:`TableReader`. Message-based formats (bags, MCAP)
-implement ``read_signal`` themselves and may refuse ``read_table``.
+A reader is one log format. It says how it recognises its input (:attr:`~Reader.sniff`
+of the first bytes, :attr:`~Reader.suffixes`, :attr:`~Reader.folder_marker` for
+formats stored as folders, :attr:`~Reader.variant_of` with :meth:`~Reader.wants`
+for a variant of another format's content that the request asks for) and what
+it can do: read one signal, read a table, open a stream for ``analyze
+--stream``, list what a log holds for ``vibtool topics``. :class:`BaseReader`
+gives every capability a default that refuses with a message naming the format,
+so a reader overrides only what it can do. Tabular formats (CSV, Parquet) derive
+from :class:`TableReader`, which reads signals and lists columns through
+:meth:`~Reader.read_table`; message logs derive from
+:class:`~vibtool.readers.messages.MessageReader`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
-from ..errors import InputError
+from ..errors import InputError, arg
 from ..series.timeseries import Signal, SignalRequest, signal_from_frame
+from .contents import LogInventory
 
 if TYPE_CHECKING:
+    import numpy as np
     import pandas as pd
 
-__all__ = ["STDIN_NAME", "Reader", "TableReader", "read_bytes", "source_name"]
+__all__ = [
+    "STDIN_NAME",
+    "BaseReader",
+    "Reader",
+    "SignalStream",
+    "TableReader",
+    "read_bytes",
+    "source_name",
+    "stream_from",
+]
 
 #: How standard input is called in messages and in :attr:`Signal.source`.
 STDIN_NAME = "<stdin>"
 
 
 @runtime_checkable
+class SignalStream(Protocol):
+    """A signal read chunk by chunk as the input arrives (``analyze --stream``).
+
+    Attributes
+    ----------
+    source : str
+        Name of the input for messages.
+    signal_name, time_name : str or None
+        The signal and time column (``time_name`` None when times come from a rate).
+    notes : list of str
+        How the data were read; complete once :meth:`chunks` is exhausted.
+    """
+
+    @property
+    def source(self) -> str: ...
+
+    @property
+    def signal_name(self) -> str | None: ...
+
+    @property
+    def time_name(self) -> str | None: ...
+
+    @property
+    def notes(self) -> list[str]: ...
+
+    def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Yield ``(t, y)`` float64 arrays as the input arrives."""
+        ...
+
+    def pending(self) -> bool:
+        """True if more input can be read at once (without waiting)."""
+        ...
+
+
+@runtime_checkable
 class Reader(Protocol):
-    """One log format.
+    """One log format: how it is recognised and what it can do.
+
+    Attributes are read-only here so that a reader may declare them as class
+    variables (``suffixes: ClassVar[tuple[str, ...]] = (".bag",)``).
 
     Attributes
     ----------
     name : str
         Short format name shown to users, e.g. ``"csv"``.
+    kind : str
+        How messages call a log of this format, e.g. ``"ROS 2 bag"``.
     suffixes : tuple of str
         Lower-case file suffixes with the dot, used when :meth:`sniff` says no.
+    folder_marker : str
+        A folder holding a file of this name is a log of this format (``""``:
+        the format is not stored as folders).
+    variant_of : str
+        The name of the format whose content this one shares; the registry
+        picks this reader over that one when :meth:`wants` the request (``""``:
+        none).
+    fallback : bool
+        Reads input that no reader recognises by its content: standard input,
+        and files streamed with ``analyze --stream``.
     """
 
-    name: str
-    suffixes: tuple[str, ...]
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def suffixes(self) -> tuple[str, ...]: ...
+
+    @property
+    def folder_marker(self) -> str: ...
+
+    @property
+    def variant_of(self) -> str: ...
+
+    @property
+    def fallback(self) -> bool: ...
 
     def sniff(self, head: bytes) -> bool:
         """Return True if ``head``, the first bytes of a file, look like this format."""
         ...
 
-    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read the whole log as a table, one row per sample."""
+    def wants(self, request: SignalRequest) -> bool:
+        """Return True if ``request`` asks for this variant (see :attr:`variant_of`)."""
         ...
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the one signal ``request`` asks for."""
         ...
 
+    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
+        """Read the whole log as a table, one row per sample."""
+        ...
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Open the signal ``request`` asks for as a stream (or raise why this format cannot)."""
+        ...
+
+    def inventory(
+        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+    ) -> LogInventory:
+        """List what the log holds (``label``: how to call it)."""
+        ...
+
 
 def source_name(source: Path | BinaryIO | str) -> str:
-    """The name of ``source`` for messages: the path as given, or ``"<stdin>"``."""
+    """The name of ``source`` for messages.
+
+    Parameters
+    ----------
+    source : Path, str or binary file
+        A path, or an open file (standard input, a buffer).
+
+    Returns
+    -------
+    str
+        The path as given, or ``"<stdin>"`` for a file without a useful name.
+    """
     if isinstance(source, str | Path):
         return str(source)
     name = getattr(source, "name", None)
@@ -62,6 +174,15 @@ def source_name(source: Path | BinaryIO | str) -> str:
 
 def read_bytes(source: Path | BinaryIO) -> bytes:
     """All bytes of ``source``.
+
+    Parameters
+    ----------
+    source : Path or binary file
+        What to read.
+
+    Returns
+    -------
+    bytes
 
     Raises
     ------
@@ -76,11 +197,94 @@ def read_bytes(source: Path | BinaryIO) -> bytes:
         raise InputError(f"cannot read {source_name(source)}: {exc.strerror or exc}") from exc
 
 
-class TableReader:
-    """Base for readers of tabular formats: ``read_signal`` via ``read_table``."""
+@contextmanager
+def stream_from(
+    make: Callable[..., SignalStream],
+    source: Path | BinaryIO,
+    request: SignalRequest,
+    *,
+    label: str,
+) -> Iterator[SignalStream]:
+    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path.
 
-    name: str = ""
-    suffixes: tuple[str, ...] = ()
+    Parameters
+    ----------
+    make : callable
+        A stream class, e.g. :class:`~vibtool.readers.csv_stream.CsvStream`.
+    source : Path or binary file
+        A path is opened (and closed when the context ends); a file is used as it is.
+    request : SignalRequest
+        What to read.
+    label : str
+        Name of the input for messages.
+
+    Yields
+    ------
+    SignalStream
+    """
+    if isinstance(source, Path):
+        with source.open("rb") as handle:
+            yield make(handle, request, source=label)
+    else:
+        yield make(source, request, source=label)
+
+
+class BaseReader:
+    """Defaults for every member of :class:`Reader`: each capability refuses.
+
+    A reader sets the class variables that describe its format and overrides
+    the methods it supports.
+    """
+
+    name: ClassVar[str] = ""
+    kind: ClassVar[str] = ""
+    suffixes: ClassVar[tuple[str, ...]] = ()
+    folder_marker: ClassVar[str] = ""
+    variant_of: ClassVar[str] = ""
+    fallback: ClassVar[bool] = False
+
+    def _kind(self) -> str:
+        return self.kind or self.name
+
+    def sniff(self, head: bytes) -> bool:
+        """No content sniffing: the format is known by its suffix (or folder)."""
+        return False
+
+    def wants(self, request: SignalRequest) -> bool:
+        """Not a variant chosen by the request."""
+        return False
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Refuse: a reader that reads signals overrides this."""
+        raise InputError(
+            f"{source_name(source)}: vibtool cannot read signals from a {self._kind()}"
+        )
+
+    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
+        """Refuse: a log of this format is no table."""
+        raise InputError(f"{source_name(source)} is a {self._kind()}, which holds no table")
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Refuse: this format cannot be read as a stream."""
+        raise InputError(
+            f"{label} is a {self._kind()}, which {arg('stream', True)} cannot read; "
+            f"run without {arg('stream', True)}"
+        )
+
+    def inventory(
+        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+    ) -> LogInventory:
+        """Refuse: vibtool cannot list what this format holds."""
+        raise InputError(f"{label}: vibtool cannot list what a {self._kind()} holds")
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name!r} {', '.join(self.suffixes)}>"
+
+
+class TableReader(BaseReader):
+    """Base for readers of tabular formats: signals and listings through ``read_table``."""
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:  # pragma: no cover
         """Read the whole log as a table; subclasses implement this."""
@@ -90,5 +294,8 @@ class TableReader:
         """Read the table, then pick and check the signal (see ``signal_from_frame``)."""
         return signal_from_frame(self.read_table(source), request, source=source_name(source))
 
-    def __repr__(self) -> str:
-        return f"<{type(self).__name__} {self.name!r} {', '.join(self.suffixes)}>"
+    def inventory(
+        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+    ) -> LogInventory:
+        """The columns, rows and time column of the table (see :meth:`LogInventory.of_table`)."""
+        return LogInventory.of_table(self.read_table(source), label, self.name)

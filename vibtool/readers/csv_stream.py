@@ -1,16 +1,17 @@
 """Incremental CSV reading for ``analyze --stream``: bounded memory, no waiting for EOF.
 
-Reads whatever the input has (``os.read`` returns what is available, blocking
-only when nothing is), turns the complete lines into a chunk of samples, and
-tells the caller whether more input is ready so output is flushed exactly when
-the input goes quiet, not after every line.
+Reads lines as they arrive (:class:`~vibtool.readers.line_input.LineInput`),
+turns the complete lines into a chunk of samples, and tells the caller whether
+more input is ready so output is flushed exactly when the input goes quiet,
+not after every line.
 
 A stream gives the same samples, notes and errors as the offline reader
-(:mod:`vibtool.readers.csv` and :func:`vibtool.timeseries.signal_from_frame`)
+(:mod:`vibtool.readers.csv` and :func:`vibtool.series.builder.signal_from_frame`)
 because it shares their code: the header, delimiter and names come from
-:func:`~vibtool.readers.csv.read_dialect` (leading blank and ``#`` comment lines
-skipped), rows are parsed by :meth:`~vibtool.readers.csv.Dialect.read`, and a
-:class:`~vibtool.timeseries.SampleBuilder` converts times, applies the NaN policy
+:func:`~vibtool.readers.csv_dialect.read_dialect` (leading blank and ``#`` comment
+lines skipped), rows are parsed by :meth:`~vibtool.readers.csv_dialect.Dialect.read`,
+column names are read by :data:`~vibtool.readers.dialects.LOG_NAMING`, and a
+:class:`~vibtool.series.builder.SampleBuilder` converts times, applies the NaN policy
 and checks that times strictly increase across the whole stream. What offline
 decides from whole columns (the time unit ``auto`` stands for, which column is
 the one numeric signal, whether a column is text) the stream decides from its
@@ -28,81 +29,35 @@ offline parser does; any other block goes through the offline parser itself.
 from __future__ import annotations
 
 import io
-import os
-import re
-import select
 from collections.abc import Iterator
 from typing import BinaryIO
 
 import numpy as np
 
-from ..errors import DataError, InputError
-from ..series.timeseries import SampleBuilder, SignalRequest, header_columns, unit_from_name
-from .csv import (
+from ..errors import DataError, InputError, arg
+from ..series.builder import SampleBuilder
+from ..series.cells import EXACT_FLOAT_INTS
+from ..series.cleaning import Samples
+from ..series.columns import header_columns
+from ..series.request import SignalRequest
+from .csv_cells import UNNAMED
+from .csv_dialect import Dialect, read_dialect
+from .delimited import (
     SNIFF_LINES,
-    Dialect,
     decode,
     find_header,
     header_delimiters,
     is_blank,
     no_header_error,
-    preamble_request,
-    read_dialect,
 )
+from .dialects import LOG_NAMING, preamble_request
+from .line_input import LineInput
 from .parquet import MAGIC as PARQUET_MAGIC
 
-__all__ = ["BLOCK_BYTES", "WARMUP_ROWS", "CsvStream", "LineInput"]
+__all__ = ["WARMUP_ROWS", "CsvStream"]
 
-#: Bytes asked of the input per read.
-BLOCK_BYTES = 1 << 16
 #: Rows read before deciding what offline decides from whole columns (see the module).
 WARMUP_ROWS = 256
-# Integers from this size on are not all exact in float64.
-_EXACT_FLOAT_INTS = 2.0**53
-_UNNAMED = re.compile(r"^Unnamed: \d+$")
-
-
-class LineInput:
-    """Complete lines from a byte stream, as they arrive, without waiting for its end.
-
-    Parameters
-    ----------
-    raw : binary file
-        Standard input or an open file (must have a file descriptor).
-    """
-
-    def __init__(self, raw: BinaryIO) -> None:
-        self._fd = raw.fileno()
-        self._buf = b""
-        self._eof = False
-
-    # -- raw input -------------------------------------------------------------
-    def _fill(self) -> None:
-        """Read what the input has into the buffer; at its end, close the last line."""
-        if self._eof:
-            return
-        block = os.read(self._fd, BLOCK_BYTES)
-        if block:
-            self._buf += block
-            return
-        self._eof = True
-        if self._buf and not self._buf.endswith(b"\n"):
-            self._buf += b"\n"
-
-    def _take_lines(self) -> bytes:
-        """Remove and return the complete lines at the start of the buffer."""
-        cut = self._buf.rfind(b"\n") + 1
-        block, self._buf = self._buf[:cut], self._buf[cut:]
-        return block
-
-    def pending(self) -> bool:
-        """True when more input can be read right now without waiting."""
-        if b"\n" in self._buf:
-            return True
-        if self._eof:
-            return False
-        ready, _, _ = select.select([self._fd], [], [], 0)
-        return bool(ready)
 
 
 class CsvStream(LineInput):
@@ -139,7 +94,10 @@ class CsvStream(LineInput):
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         if request.nan == "interpolate":
-            raise InputError("--nan interpolate needs the whole log; use --nan drop with --stream")
+            raise InputError(
+                f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
+                f"with {arg('stream', True)}"
+            )
         super().__init__(raw)
         self.source = source
         self._cols: tuple[int, ...] | None = None  # fields numpy reads, once decided
@@ -147,10 +105,14 @@ class CsvStream(LineInput):
         self.delimiter = self.dialect.delimiter
         self.names = list(self.dialect.names)
         # As offline: a header preamble can set the time unit (and says so first).
-        request, self._preamble_notes = preamble_request(self.dialect, request, source=source)
+        request, self._preamble_notes = preamble_request(
+            self.dialect.names, self.dialect.preamble, request, source=source
+        )
         self._request = request
-        self._builder = SampleBuilder(request, source=source)
-        self._signal, self._time = header_columns(self.names, request, source=source)
+        self._builder = SampleBuilder(request, source=source, naming=LOG_NAMING)
+        self._signal, self._time = header_columns(
+            self.names, request, source=source, naming=LOG_NAMING
+        )
 
     # -- what was decided ------------------------------------------------------
     @property
@@ -160,7 +122,7 @@ class CsvStream(LineInput):
 
     @property
     def time_name(self) -> str | None:
-        """The time column; None when times come from ``--rate``."""
+        """The time column; None when times come from ``rate``."""
         return self._builder.time_name if self._builder.started else self._time
 
     @property
@@ -172,9 +134,12 @@ class CsvStream(LineInput):
         while len(self._buf) < len(PARQUET_MAGIC) and not self._eof:
             self._fill()
         if self._buf.startswith(PARQUET_MAGIC):
-            raise InputError(f"{self.source} is Parquet; --stream reads CSV: run without --stream")
+            raise InputError(
+                f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
+                f"{arg('stream', True)}"
+            )
         if b"\x00" in self._buf[:4096]:
-            raise InputError(f"{self.source} is not text; --stream reads CSV")
+            raise InputError(f"{self.source} is not text; {arg('stream', True)} reads CSV")
         if self._buf.startswith(b"\xef\xbb\xbf"):
             self._buf = self._buf[3:]
         while True:
@@ -241,7 +206,7 @@ class CsvStream(LineInput):
         """The first rows: they decide columns and unit, as offline would on them."""
         b = self._builder
         decided, fast = self._decided_by(block)
-        if decided and fast is not None and not any(_UNNAMED.match(n) for n in self.names):
+        if decided and fast is not None and not any(UNNAMED.match(n) for n in self.names):
             # Names and numbers alone decide: no need for the table parser.
             b.start_numbers(self.names, fast[0])
             s = self._add_numbers(*fast)
@@ -272,13 +237,13 @@ class CsvStream(LineInput):
             s = b.add_frame(frame)
         return s.t, s.y
 
-    def _add_numbers(self, t: np.ndarray | None, y: np.ndarray):
+    def _add_numbers(self, t: np.ndarray | None, y: np.ndarray) -> Samples | None:
         """Add plain numbers to the samples; None if the times need their text.
 
         (Integers of 2**53 and more in ms, us or ns are exact only as text.)
         """
         b = self._builder
-        if t is not None and b.unit != "s" and t.size and np.max(np.abs(t)) >= _EXACT_FLOAT_INTS:
+        if t is not None and b.unit != "s" and t.size and np.max(np.abs(t)) >= EXACT_FLOAT_INTS:
             return None
         return b.add_numbers(t, y)
 
@@ -303,7 +268,7 @@ class CsvStream(LineInput):
         if t is None or self._request.time_unit != "auto":
             return True, fast
         assert self._time is not None
-        named = unit_from_name(self._time) is not None
+        named = LOG_NAMING.unit_from_name(self._time) is not None
         return named or bool(np.any(t != np.round(t))), fast
 
     def _numbers(
@@ -333,14 +298,15 @@ class CsvStream(LineInput):
         if delimiter is None or quoted:
             # Every field must then be a number: numpy insists on the same number
             # of fields on every line only when it reads them all.
-            columns = _read_all(block, delimiter, fields, quoted, lines)
-            if columns is None:
+            table = _read_all(block, delimiter, fields, quoted, lines)
+            if table is None:
                 return None
-            columns = [columns[:, k] for k in cols]
+            columns = [table[:, k] for k in cols]
         else:
-            columns = _read_some(block, delimiter, fields, cols, lines)
-            if columns is None:
+            some = _read_some(block, delimiter, fields, cols, lines)
+            if some is None:
                 return None
+            columns = some
         if not all(np.isfinite(c).all() for c in columns):
             return None
         values = np.ascontiguousarray(columns[-1])
@@ -408,5 +374,5 @@ def _even_per_line(block: bytes, mark: int, lines: int) -> bool:
 
 
 def _blank(line: bytes) -> bool:
-    """A line the CSV parser skips (see :func:`vibtool.readers.csv.is_blank`)."""
+    """A line the CSV parser skips (see :func:`vibtool.readers.delimited.is_blank`)."""
     return not line.strip(b" \t\r\n")

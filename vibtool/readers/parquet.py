@@ -1,4 +1,8 @@
-"""Apache Parquet logs, read with pyarrow."""
+"""Apache Parquet logs, read with pyarrow.
+
+Column names are read as robot logs write them
+(:data:`~vibtool.readers.dialects.LOG_NAMING`), as in CSV logs.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +10,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
+from ..series.builder import signal_from_frame
+from ..series.request import Signal, SignalRequest
 from .base import TableReader, source_name
+from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -49,3 +56,8 @@ class ParquetReader(TableReader):
         if frame.index.name is not None or frame.index.nlevels > 1:
             frame = frame.reset_index()
         return frame
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read the table, then pick and check the signal (see ``signal_from_frame``)."""
+        frame = self.read_table(source)
+        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)

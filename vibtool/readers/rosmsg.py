@@ -25,7 +25,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from ..errors import InputError, arg
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -136,7 +136,13 @@ def _stores() -> dict[str, Any]:
 
 
 def distro_names() -> list[str]:
-    """The names :func:`typestore_for` accepts, e.g. ``['noetic', 'foxy', 'humble', ...]``."""
+    """The names :func:`typestore_for` accepts.
+
+    Returns
+    -------
+    list of str
+        E.g. ``['noetic', 'foxy', 'humble', ...]``.
+    """
     return list(_stores())
 
 
@@ -165,7 +171,8 @@ def typestore_for(distro: str | None) -> Typestore:
     store = stores.get(key) or stores.get(key.split("_", 1)[-1])
     if store is None:
         raise InputError(
-            f"unknown ROS distribution {distro!r} for --ros-distro; use one of {', '.join(stores)}"
+            f"unknown ROS distribution {distro!r} for {arg('ros_distro')}; use one of "
+            f"{', '.join(stores)}"
         )
     return get_typestore(store)
 
@@ -209,6 +216,17 @@ def leaf_fields(msgtype: str, typestore: Typestore) -> list[LeafField]:
     :class:`LeafField` whose ``type`` is the element message type, so a caller
     can refuse it as a signal.
 
+    Parameters
+    ----------
+    msgtype : str
+        E.g. ``"geometry_msgs/msg/WrenchStamped"``.
+    typestore : rosbags Typestore
+        Holds the definition of ``msgtype`` and the types it uses.
+
+    Returns
+    -------
+    list of LeafField
+
     Raises
     ------
     InputError
@@ -218,7 +236,19 @@ def leaf_fields(msgtype: str, typestore: Typestore) -> list[LeafField]:
 
 
 def has_header(msgtype: str, typestore: Typestore) -> bool:
-    """True if the message has a top-level ``header`` of type ``std_msgs/Header``."""
+    """Whether messages of ``msgtype`` have a top-level ``header`` of type ``std_msgs/Header``.
+
+    Parameters
+    ----------
+    msgtype : str
+        The message type.
+    typestore : rosbags Typestore
+        Holds its definition.
+
+    Returns
+    -------
+    bool
+    """
     return any(
         name == "header" and detail == "std_msgs/msg/Header"
         for name, (_, detail) in _fields(msgtype, typestore)
@@ -230,8 +260,20 @@ def numeric_paths(
 ) -> list[str]:
     """The numeric field paths users can pass after the topic, for listings.
 
-    Arrays are shown as ``position[6]`` (fixed size or, from ``sizes``, the
-    length in a message) or ``position[]`` when the length is unknown.
+    Parameters
+    ----------
+    msgtype : str
+        The message type.
+    typestore : rosbags Typestore
+        Holds its definition.
+    sizes : dict, optional
+        Path to the length of that sequence in a message.
+
+    Returns
+    -------
+    list of str
+        Arrays are shown as ``position[6]`` (fixed size or, from ``sizes``, the
+        length in a message) or ``position[]`` when the length is unknown.
     """
     shown = []
     for leaf in leaf_fields(msgtype, typestore):
@@ -252,6 +294,11 @@ _PART = re.compile(r"([^.\[\]]+)((?:\[[^\[\]]*\])*)")
 
 def parse_field_path(text: str) -> FieldPath:
     """Split ``"wrench.force.x"``, ``"velocity[2]"`` or ``"velocity[elbow_joint]"`` into parts.
+
+    Parameters
+    ----------
+    text : str
+        The path as written after the topic.
 
     Returns
     -------
@@ -283,7 +330,18 @@ def parse_field_path(text: str) -> FieldPath:
 
 
 def format_field_path(path: Sequence[str | int | NameKey]) -> str:
-    """The text of a parsed path, the inverse of :func:`parse_field_path`."""
+    """The text of a parsed path, the inverse of :func:`parse_field_path`.
+
+    Parameters
+    ----------
+    path : sequence of str, int or NameKey
+        A parsed path.
+
+    Returns
+    -------
+    str
+        E.g. ``"velocity[2]"``.
+    """
     out = ""
     for part in path:
         if isinstance(part, str):
@@ -301,8 +359,24 @@ def _listing(paths: list[str]) -> str:
 def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: str) -> LeafField:
     """Check that ``path`` names one number in messages of ``msgtype``.
 
-    Returns the :class:`LeafField` the path ends in; a path into an array must
-    index it (``position[2]``) and may not go through an array of messages.
+    A path into an array must index it (``position[2]``) and may not go through
+    an array of messages.
+
+    Parameters
+    ----------
+    msgtype : str
+        The message type.
+    path : FieldPath
+        From :func:`parse_field_path`.
+    typestore : rosbags Typestore
+        Holds the definition of ``msgtype``.
+    topic : str
+        For messages.
+
+    Returns
+    -------
+    LeafField
+        The field the path ends in.
 
     Raises
     ------
@@ -350,6 +424,18 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
 
 def field_value(message: Any, path: FieldPath) -> Any:
     """The value at ``path`` in a deserialised rosbags message.
+
+    Parameters
+    ----------
+    message : object
+        A rosbags message.
+    path : FieldPath
+        From :func:`parse_field_path`.
+
+    Returns
+    -------
+    object
+        The value (a number when ``path`` passed :func:`resolve_path`).
 
     Raises
     ------

@@ -4,7 +4,7 @@ Two columns, without and with the vibration controller, over three panels
 sharing the time axis: measured velocity (solid blue) against desired velocity
 (dashed red), the vibration index with ``V_min`` and ``V_max``, and the control
 ratio ``eta``. Matplotlib's object-oriented API only (no ``pyplot``), as in
-:mod:`vibtool.plotting`.
+:mod:`vibtool.outputs.plotting`.
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .run import Comparison, SimulationRun
+    from .comparison import Comparison
+    from .timeline import SimulationRun
 
 __all__ = ["plot_comparison"]
 

@@ -1,6 +1,6 @@
 """Figures of ``vibtool tune --from``: the spectra with the bands, the index distributions.
 
-Like :mod:`vibtool.plotting`, only matplotlib's object-oriented API is used (a
+Like :mod:`vibtool.outputs.plotting`, only matplotlib's object-oriented API is used (a
 :class:`~matplotlib.figure.Figure` with an Agg canvas, no ``pyplot``), imported
 inside the functions.
 """
@@ -15,7 +15,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .fromlog import LogSurvey, LogTuning, Spectrum
+    from .result import LogSurvey, LogTuning
+    from .spectra import Spectrum
 
 __all__ = ["plot_log_tuning", "plot_survey"]
 
@@ -97,7 +98,7 @@ def _index_panel(ax: Axes, result: LogTuning) -> None:
         share = np.full(values.size, 1.0 / max(values.size, 1))
         ax.hist(
             np.maximum(values, bins[0]),
-            bins=bins,
+            bins=bins.tolist(),
             weights=share,
             color=color,
             alpha=0.55,
@@ -115,9 +116,15 @@ def _index_panel(ax: Axes, result: LogTuning) -> None:
 def plot_log_tuning(result: LogTuning) -> Figure:
     """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max.
 
+    Parameters
+    ----------
+    result : LogTuning
+        A tuning from a log; without a tuning the lower panel says so.
+
     Returns
     -------
     matplotlib.figure.Figure
+        Two panels, on an Agg canvas.
     """
     fig, (top, bottom) = _figure(2)
     _spectra_panel(top, result)
@@ -139,9 +146,14 @@ def plot_log_tuning(result: LogTuning) -> Figure:
 def plot_survey(survey: LogSurvey) -> Figure:
     """Draw a log's spectrum with its peaks, noise floor and suggested band.
 
+    Parameters
+    ----------
+    survey : LogSurvey
+
     Returns
     -------
     matplotlib.figure.Figure
+        One panel, on an Agg canvas.
     """
     fig, (ax,) = _figure(1)
     _spectrum(ax, survey.spectrum, "whole log", HUMAN_COLOR)

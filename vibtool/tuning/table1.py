@@ -12,7 +12,7 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import ConfigError, VibtoolWarning
+from ..errors import ConfigError, VibtoolWarning, arg
 from ..observer.config import ObserverConfig, config_to_json, config_to_toml
 from ..observer.windows import WindowSizes, window_sizes
 
@@ -76,6 +76,18 @@ class Tuning:
 def tuning_format(path: str | None, fmt: str | None) -> str:
     """``toml`` or ``json``: as asked, else by the suffix of ``path``, else ``toml``.
 
+    Parameters
+    ----------
+    path : str or None
+        The tuning file (None: standard output).
+    fmt : str or None
+        The format asked for, if any.
+
+    Returns
+    -------
+    str
+        ``toml`` or ``json``.
+
     Raises
     ------
     ConfigError
@@ -85,14 +97,25 @@ def tuning_format(path: str | None, fmt: str | None) -> str:
     by_suffix = {".toml": "toml", ".json": "json"}.get(Path(path).suffix.lower()) if path else None
     if fmt and by_suffix and fmt != by_suffix:
         raise ConfigError(
-            f"--format {fmt} does not match the suffix of {path!r}; "
-            f"name the file .{fmt} or drop --format"
+            f"{arg('fmt', fmt)} does not match the suffix of {path!r}; "
+            f"name the file .{fmt} or drop {arg('fmt')}"
         )
     return fmt or by_suffix or "toml"
 
 
 def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
     """Return the paper's Table 1 parameters for the band ``[f_low, f_high]`` (Hz).
+
+    Parameters
+    ----------
+    f_low, f_high : float
+        The band's edges (Hz), ``0 < f_low < f_high``.
+    scale : float
+        ``lambda``, the index scaling factor (Table 1: 20).
+
+    Returns
+    -------
+    ObserverConfig
 
     Raises
     ------
@@ -128,6 +151,26 @@ def tune_bands(
     (:class:`~vibtool.errors.VibtoolWarning`) when the wide window, in whole
     samples, is not longer than ``1 / f_low`` (eq. 1) or when rounding moves a
     window by more than 10 %.
+
+    Parameters
+    ----------
+    f_low, f_high : float
+        The band's edges (Hz), ``0 < f_low < f_high``.
+    scale : float
+        ``lambda``, the index scaling factor (Table 1: 20).
+    rate : float, optional
+        The sample rate (Hz) the parameters are for.
+
+    Returns
+    -------
+    Tuning
+        With window sizes in samples when ``rate`` is given.
+
+    Raises
+    ------
+    ConfigError
+        On a band :func:`table1` rejects, a rate that is not positive and
+        finite, ``f_high`` at or above Nyquist, or a window shorter than a sample.
     """
     config = table1(f_low, f_high, scale)
     if rate is None:

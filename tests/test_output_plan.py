@@ -1,0 +1,110 @@
+"""The output planner: every check before any work, then all files or none."""
+
+from __future__ import annotations
+
+import pytest
+
+from vibtool.errors import InputError
+from vibtool.outputs.plan import (
+    COLUMNS,
+    FIGURE,
+    STDOUT,
+    OutputKind,
+    Plan,
+    output_for,
+    plan_files,
+)
+
+TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"}, default="toml", match_suffix=True)
+STRICT = OutputKind("timeline", {".csv": "csv", ".parquet": "parquet"}, binary=("parquet",))
+
+
+def flag(name: str) -> str:
+    return {"overwrite": "--force"}.get(name, "--" + name.replace("_", "-"))
+
+
+def test_format_from_suffix_explicit_or_default(tmp_path):
+    assert output_for("timeline", tmp_path / "a.PQ", COLUMNS).format == "parquet"
+    assert output_for("timeline", tmp_path / "a.txt", COLUMNS).format == "csv"
+    assert output_for("timeline", tmp_path / "a.csv", COLUMNS, format="json").format == "json"
+    assert output_for("plot", tmp_path / "a.svg", FIGURE).format == "svg"
+    out = output_for("timeline", STDOUT, COLUMNS, stdout_format="table", terminal=True)
+    assert out.to_stdout and out.format == "table"
+    assert output_for("tuning", STDOUT, TUNING).format == "toml"
+    with pytest.raises(InputError, match="not a figure format; use .png, .pdf, .svg"):
+        output_for("plot", tmp_path / "a.txt", FIGURE)
+    with pytest.raises(InputError, match="not a timeline format"):
+        output_for("timeline", tmp_path / "a.json", STRICT)
+    with pytest.raises(InputError, match="unknown timeline format 'xml'"):
+        output_for("timeline", tmp_path / "a.csv", COLUMNS, format="xml")
+
+
+def test_where_a_format_may_go(tmp_path):
+    with pytest.raises(InputError) as table:
+        output_for("timeline", tmp_path / "a.csv", COLUMNS, format="table")
+    assert str(table.value) == "format='table' is for the terminal; write csv, json or parquet"
+    assert table.value.spelled(flag) == (
+        "--format table is for the terminal; write csv, json or parquet"
+    )
+    assert output_for("timeline", STDOUT, COLUMNS, format="table").format == "table"  # a pipe
+    with pytest.raises(InputError) as binary:
+        output_for("timeline", STDOUT, STRICT, format="parquet", argument="output", terminal=True)
+    assert binary.value.spelled(flag) == (
+        "Parquet is binary: write it with --output FILE.parquet or a pipe"
+    )
+    assert output_for("timeline", STDOUT, STRICT, format="parquet").format == "parquet"
+    with pytest.raises(InputError) as mismatch:
+        output_for("tuning", tmp_path / "t.toml", TUNING, format="json")
+    assert mismatch.value.spelled(flag).startswith("--format json does not match the suffix")
+    assert output_for("tuning", tmp_path / "t.cfg", TUNING, format="json").format == "json"
+
+
+def test_files_are_checked_together(tmp_path):
+    log = tmp_path / "log.csv"
+    log.write_text("time,v\n")
+    a = output_for("timeline", tmp_path / "a.csv", COLUMNS)
+    with pytest.raises(InputError, match="the timeline file .* is the input"):
+        plan_files([output_for("timeline", log, COLUMNS)], inputs=[log, STDOUT], overwrite=True)
+    with pytest.raises(InputError, match="the extrema and timeline files are both"):
+        plan_files([a, output_for("extrema", tmp_path / "." / "a.csv", COLUMNS)])
+    with pytest.raises(InputError, match="both go to standard output"):
+        plan_files([output_for("a", STDOUT, COLUMNS), output_for("b", STDOUT, COLUMNS)])
+    with pytest.raises(InputError, match="does not exist"):
+        plan_files([output_for("plot", tmp_path / "no" / "p.png", FIGURE)])
+    with pytest.raises(InputError) as exists:
+        plan_files([output_for("timeline", log, COLUMNS)])
+    assert "--force" in exists.value.spelled(flag)
+    plan = plan_files([a, None, output_for("plot", tmp_path / "p.png", FIGURE)], inputs=[log])
+    assert isinstance(plan, Plan) and plan.stdout() is None
+    assert plan.files() == {"timeline": tmp_path / "a.csv", "plot": tmp_path / "p.png"}
+    assert "plot" in plan and "extrema" not in plan and plan.get("extrema") is None
+
+
+def test_all_files_or_none(tmp_path):
+    plan = plan_files(
+        [
+            output_for("timeline", tmp_path / "a.csv", COLUMNS),
+            output_for("report", tmp_path / "r.txt", COLUMNS, format="csv"),
+            output_for("summary", STDOUT, COLUMNS),
+        ]
+    )
+
+    def fail(path):
+        path.write_text("half")
+        raise RuntimeError("the work failed half-way")
+
+    with pytest.raises(RuntimeError):
+        plan.write({"timeline": lambda p: p.write_text("t"), "report": fail})
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    with pytest.raises(ValueError, match="no writer for the report"):
+        plan.write({"timeline": lambda p: p.write_text("t")})
+    written = plan.write(
+        {
+            "timeline": lambda p: p.write_text("t"),
+            "report": lambda p: p.write_text("r"),
+            "unused": lambda p: 1 / 0,
+        }
+    )
+    assert written == [tmp_path / "a.csv", tmp_path / "r.txt"]
+    assert (tmp_path / "a.csv").read_text() == "t" and (tmp_path / "r.txt").read_text() == "r"
+    assert plan.stdout() is plan["summary"]

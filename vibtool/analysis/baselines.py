@@ -1,0 +1,151 @@
+"""The baselines of ``analyze --observer passivity|spectral``: read, observe, write the timeline."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, BinaryIO
+
+import numpy as np
+
+from ..errors import InputError, arg
+from ..outputs.writers import write_columns
+from ..series.timeseries import SignalRequest
+from .inputs import given_period, read_columns
+from .plan import OutputPlan
+from .reports import BaselineReport
+
+if TYPE_CHECKING:
+    from ..baselines.spectral import SpectralConfig
+
+__all__ = ["analyze_passivity", "analyze_spectral"]
+
+
+def _write_timeline(
+    columns: dict[str, np.ndarray], plan: OutputPlan, stdout: BinaryIO | None
+) -> None:
+    """The timeline to its file, or (not ``table``: the summary) to ``stdout``."""
+    fmt = plan.timeline_format
+    plan.write({"timeline": lambda path: write_columns(path, fmt, columns)})
+    if plan.timeline is None and fmt != "table":
+        write_columns(stdout or sys.stdout.buffer, fmt, columns)
+
+
+def analyze_passivity(
+    source: str | Path,
+    request: SignalRequest,
+    force_column: str | None,
+    velocity_column: str | None,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+    *,
+    velocity_floor: float | None = None,
+) -> BaselineReport:
+    """Read a force and a velocity column, run the passivity observer, write its timeline.
+
+    The timeline has :data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`
+    (s, N, m/s, W, J, N s/m). See :mod:`vibtool.baselines.passivity` for the formulas.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log, or ``"-"`` for stdin (read once).
+    request : SignalRequest
+        Time column and cleaning options (its ``signal`` is not used).
+    force_column, velocity_column : str
+        The force on the robot (N) and the velocity at the same port (m/s).
+    plan : OutputPlan
+        From :func:`~vibtool.analysis.plan.plan_outputs`, checked by
+        :func:`~vibtool.analysis.plan.check_baseline_plan`.
+    stdout : binary file, optional
+        Where a timeline without a file goes (default ``sys.stdout.buffer``).
+    velocity_floor : float, optional
+        ``v_ε`` (m/s), no damping below it (default: the module's).
+
+    Returns
+    -------
+    BaselineReport
+        The summary text, the notes on reading, and the whole result.
+
+    Raises
+    ------
+    InputError
+        If a column is not given or not in the log.
+    DataError
+        If the two columns do not share their times.
+    """
+    from ..baselines.passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
+
+    if not force_column or not velocity_column:
+        raise InputError(
+            f"{arg('observer', 'passivity')} needs {arg('force_column', 'COL')} and "
+            f"{arg('velocity_column', 'COL')} (the force on the robot and the velocity at "
+            "the same port); 'vibtool topics LOG' lists the columns"
+        )
+    signals = read_columns(
+        source, request, {"force_column": force_column, "velocity_column": velocity_column}
+    )
+    f, v = signals["force_column"], signals["velocity_column"]
+    result = passivity_observer(
+        f.time,
+        f.value,
+        v.value,
+        sample_period=given_period(request, f.time_name),
+        velocity_floor=DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor,
+    )
+    _write_timeline(result.columns(), plan, stdout)
+    notes = tuple(dict.fromkeys(f.notes + v.notes))  # once each, in order
+    return BaselineReport(result.to_text(f.name, v.name), notes, result)
+
+
+def analyze_spectral(
+    source: str | Path,
+    request: SignalRequest,
+    config: SpectralConfig,
+    plan: OutputPlan,
+    stdout: BinaryIO | None = None,
+) -> BaselineReport:
+    """Read one signal, run the frequency-domain observer, write its timeline.
+
+    The timeline has :data:`vibtool.baselines.spectral.SPECTRAL_COLUMNS` (s,
+    signal units, signal units, Hz, signal units). See
+    :mod:`vibtool.baselines.spectral` for the definition.
+
+    Parameters
+    ----------
+    source : str or Path
+        A log, or ``"-"`` for stdin.
+    request : SignalRequest
+        Which column, time unit, rate, NaN policy.
+    config : SpectralConfig
+        Window, cut-off, smoothing and threshold.
+    plan : OutputPlan
+        As for :func:`analyze_passivity`.
+    stdout : binary file, optional
+        Where a timeline without a file goes (default ``sys.stdout.buffer``).
+
+    Returns
+    -------
+    BaselineReport
+        The summary text, the notes, the result, and the peak index (for a limit).
+
+    Raises
+    ------
+    InputError, DataError, ConfigError
+        From reading the log, the samples, or a cut-off above the highest bin.
+    """
+    from ..baselines.spectral import spectral_observer
+    from ..readers import read_signal
+
+    signal = read_signal(source, request)
+    result = spectral_observer(
+        signal.time, signal.value, config, sample_period=given_period(request, signal.time_name)
+    )
+    notes = signal.notes
+    if len(result) < config.window_samples:
+        notes += (
+            f"the log has {len(result)} samples, fewer than the FFT window of "
+            f"{config.window_samples}: the index is 0 throughout",
+        )
+    _write_timeline(result.columns(), plan, stdout)
+    return BaselineReport(result.to_text(signal.name), notes, result, float(np.max(result.index)))

@@ -1,0 +1,60 @@
+"""What a finished analysis reports: the summary and notes, and the result itself."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..observer.summary import Summary
+from ..observer.timeline import ObserverResult
+from ..outputs.result import Result
+
+__all__ = ["AnalysisReport", "BaselineReport"]
+
+
+@dataclass(frozen=True)
+class AnalysisReport:
+    """What a run of the time-domain observer reports.
+
+    Attributes
+    ----------
+    summary : Summary
+        Key figures (peak index, extrema, spans of ``eta < 1``).
+    notes : tuple of str
+        How the data were read (messages may hold :func:`vibtool.errors.arg` references).
+    result : ObserverResult or None
+        The whole timeline; offline runs only (a stream keeps none).
+    """
+
+    summary: Summary
+    notes: tuple[str, ...] = ()
+    result: ObserverResult | None = None
+
+    def exceeds(self, limit: float | None) -> bool:
+        """Whether the index ever went above ``limit`` (None: never)."""
+        return limit is not None and self.summary.peak_index > limit
+
+
+@dataclass(frozen=True)
+class BaselineReport:
+    """What a baseline run (``--observer passivity|spectral``) reports.
+
+    Attributes
+    ----------
+    text : str
+        The summary for a terminal.
+    notes : tuple of str
+        How the data were read.
+    result : Result
+        The whole timeline (a PassivityResult or a SpectralResult).
+    peak : float or None
+        The largest index (spectral) for ``--fail-above``; None for passivity.
+    """
+
+    text: str
+    notes: tuple[str, ...]
+    result: Result
+    peak: float | None = None
+
+    def exceeds(self, limit: float | None) -> bool:
+        """Whether the index ever went above ``limit`` (None: never)."""
+        return limit is not None and self.peak is not None and self.peak > limit

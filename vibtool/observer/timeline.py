@@ -1,0 +1,237 @@
+"""The observer's timeline: a whole run (:class:`ObserverResult`) or a piece of a stream.
+
+Both types have the same columns (:data:`TIMELINE_COLUMNS`) and the same
+extrema (``extrema_time``, ``extrema_value``, ``extrema_kind``, placed at the
+sample where each extremum happened), so writers and the summary take either.
+They differ in ``kind``: a whole run knows it for every sample, a chunk of a
+stream knows the kind of the sample ``h`` samples back (an extremum is decided
+``h`` samples after it happened); :class:`StreamChunk` carries the ``h``
+samples before it, so it places its extrema itself and nobody downstream has
+to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .config import ObserverConfig
+from .summary import Summary, SummaryBuilder
+from .windows import WindowSizes
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "EXTREMA_COLUMNS",
+    "TIMELINE_COLUMNS",
+    "ObserverResult",
+    "StreamChunk",
+    "TimelineRows",
+    "extrema_columns",
+]
+
+#: Columns of a timeline, in output order: s, signal units, index units, index units, -.
+TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
+#: Columns of the extrema: s, signal units, ``max`` or ``min``.
+EXTREMA_COLUMNS = ("time", "value", "kind")
+
+
+def extrema_columns(time: np.ndarray, value: np.ndarray, kind: np.ndarray) -> dict[str, np.ndarray]:
+    """Extrema as the columns :data:`EXTREMA_COLUMNS`.
+
+    Parameters
+    ----------
+    time, value : ndarray
+        Where the extrema are (s) and their values (signal units).
+    kind : ndarray of int8
+        1 for a maximum, -1 for a minimum.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``time``, ``value`` and ``kind`` spelt ``max`` or ``min``.
+    """
+    return {"time": time, "value": value, "kind": np.where(kind > 0, "max", "min")}
+
+
+class TimelineRows:
+    """What both timelines have: rows of :data:`TIMELINE_COLUMNS` and placed extrema.
+
+    The base of :class:`ObserverResult` and :class:`StreamChunk`, so code that
+    writes or summarises rows takes either.
+    """
+
+    if TYPE_CHECKING:  # provided by the dataclasses below
+        time: np.ndarray
+        windows: WindowSizes
+
+        @property
+        def extrema_time(self) -> np.ndarray: ...
+        @property
+        def extrema_value(self) -> np.ndarray: ...
+        @property
+        def extrema_kind(self) -> np.ndarray: ...
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    @property
+    def sample_period(self) -> float:
+        """``T_s`` (s) the windows were sized for."""
+        return self.windows.sample_period
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The timeline's columns :data:`TIMELINE_COLUMNS`, in output order."""
+        return {name: getattr(self, name) for name in TIMELINE_COLUMNS}
+
+    def extrema_columns(self) -> dict[str, np.ndarray]:
+        """The extrema as columns ``time,value,kind`` (kind ``max``/``min``), in time order."""
+        return extrema_columns(self.extrema_time, self.extrema_value, self.extrema_kind)
+
+
+@dataclass(frozen=True)
+class ObserverResult(TimelineRows):
+    """The observer's timeline over a whole run, one entry per input sample.
+
+    Implements :class:`vibtool.outputs.result.Result` (``columns``, ``to_frame``,
+    ``to_text``, ``plot``).
+
+    Attributes
+    ----------
+    time, value : ndarray
+        The input samples (s, signal units).
+    index_raw : ndarray
+        Eq. (6) before saturation and rate limiting (pairs inside the amplitude
+        deadband ``config.min_amplitude``, if set, add 0).
+    index : ndarray
+        The index after saturation and the rate limiter: what drives ``eta``.
+    eta : ndarray
+        The control ratio (eqs. 12-13), in ``[eta_min, 1]``.
+    kind : ndarray of int8
+        1 where the sample is a maximum, -1 a minimum, 0 neither.
+    config : ObserverConfig
+    windows : WindowSizes
+    signal_name : str
+        The signal's name, for the summary and the figure.
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    index_raw: np.ndarray
+    index: np.ndarray
+    eta: np.ndarray
+    kind: np.ndarray
+    config: ObserverConfig
+    windows: WindowSizes
+    signal_name: str = field(default="value")
+
+    def to_frame(self) -> pd.DataFrame:
+        """The timeline as a DataFrame with columns ``time,value,index_raw,index,eta``."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+    def summary(self) -> Summary:
+        """Key figures of the run (peak index, extrema, spans of ``eta < 1``)."""
+        builder = SummaryBuilder(self.signal_name, self.sample_period)
+        builder.add(self.time, self.index_raw, self.index, self.eta, self.extrema_kind)
+        return builder.summary()
+
+    def to_text(self) -> str:
+        """The summary as the terminal shows it (``analyze`` on a terminal)."""
+        return self.summary().to_text()
+
+    def extrema_indices(self) -> np.ndarray:
+        """Sample numbers of the detected extrema, in time order."""
+        return np.flatnonzero(self.kind)
+
+    @property
+    def extrema_time(self) -> np.ndarray:
+        """Times (s) of the detected extrema."""
+        return self.time[self.extrema_indices()]
+
+    @property
+    def extrema_value(self) -> np.ndarray:
+        """Values of the detected extrema (signal units)."""
+        return self.value[self.extrema_indices()]
+
+    @property
+    def extrema_kind(self) -> np.ndarray:
+        """Kinds of the detected extrema: 1 maximum, -1 minimum."""
+        return self.kind[self.extrema_indices()]
+
+    def extrema_frame(self) -> pd.DataFrame:
+        """Detected extrema as a DataFrame ``time,value,kind`` (kind ``max``/``min``)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.extrema_columns())
+
+    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
+        """Draw the signal with extrema, the index with V_min/V_max, and eta.
+
+        Delegates to :func:`vibtool.outputs.plotting.plot_result` (``path``:
+        save there too; ``kwargs``: its options).
+        """
+        from ..outputs.plotting import plot_result
+
+        return plot_result(self, path, **kwargs)
+
+
+@dataclass(frozen=True)
+class StreamChunk(TimelineRows):
+    """Consecutive timeline rows of a stream, and the extrema decided while computing them.
+
+    What :meth:`vibtool.StreamingObserver.process` returns for a chunk.
+
+    Attributes
+    ----------
+    time, value : ndarray
+        The chunk's input samples (s, signal units).
+    index_raw, index, eta : ndarray
+        As in :class:`ObserverResult`, one per sample of the chunk.
+    kind : ndarray of int8
+        ``kind[i]`` is the kind (1, -1, 0) of the sample ``h`` samples before
+        the i-th one of the chunk: an extremum is known ``h`` samples after it
+        happened.
+    windows : WindowSizes
+        The window sizes (``h`` is ``windows.half_narrow``) and ``T_s``.
+    lead_time, lead_value : ndarray
+        The last ``h`` samples before the chunk (fewer at the start of the
+        stream): where the extrema decided early in the chunk lie.
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    index_raw: np.ndarray
+    index: np.ndarray
+    eta: np.ndarray
+    kind: np.ndarray
+    windows: WindowSizes
+    lead_time: np.ndarray = field(repr=False)
+    lead_value: np.ndarray = field(repr=False)
+
+    @cached_property
+    def _positions(self) -> np.ndarray:
+        """Where the decided extrema are in ``lead + chunk`` (kind[i] is of sample i - h)."""
+        return np.flatnonzero(self.kind) + (self.lead_time.size - self.windows.half_narrow)
+
+    @cached_property
+    def extrema_time(self) -> np.ndarray:
+        """Times (s) of the extrema decided in this chunk, in time order."""
+        return np.concatenate((self.lead_time, self.time))[self._positions]
+
+    @cached_property
+    def extrema_value(self) -> np.ndarray:
+        """Values of the extrema decided in this chunk (signal units)."""
+        return np.concatenate((self.lead_value, self.value))[self._positions]
+
+    @cached_property
+    def extrema_kind(self) -> np.ndarray:
+        """Kinds of the extrema decided in this chunk: 1 maximum, -1 minimum."""
+        return self.kind[self.kind != 0]

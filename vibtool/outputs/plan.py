@@ -1,0 +1,373 @@
+"""One planner for the outputs of every command: check all of them before any work, then
+write all of them together.
+
+A command describes each output it may write with :func:`output_for`: its
+*role* (the word messages use: ``"timeline"``, ``"plot"``, ``"tuning"``), where
+it goes (a path, or ``"-"`` for standard output) and its :class:`OutputKind`
+(formats by suffix, which of them are binary, which are only for a terminal).
+:func:`output_for` decides the format and refuses a format that cannot go where
+it is asked to; :func:`plan_files` then checks the outputs together and
+returns a :class:`Plan`. Only then does the command do its work, and
+:meth:`Plan.write` (or :meth:`Plan.writing`, for outputs written while the work
+goes on) writes every file atomically: all of them appear, or (on any error)
+none does. What goes to standard output (:meth:`Plan.stdout`) the command
+writes itself, after the files.
+
+The checks, each before any work:
+
+* the format: an explicit ``format``, else the file's suffix, else the kind's
+  default (no default: an unknown suffix is an error naming the valid ones);
+  with ``match_suffix`` an explicit format must agree with a known suffix;
+* a format only for a terminal (``table``) is not written to a file; a binary
+  format (``parquet``) is not written to standard output when it is a terminal;
+* a file that exists (unless ``overwrite``), a folder that does not, a path
+  that is a folder, an output that is an input or another output, two outputs
+  both to standard output.
+
+Example: ``simulate`` with a timeline and a figure (``tune`` and ``compare``
+work the same way with their own kinds)::
+
+    from vibtool.outputs.plan import FIGURE, OutputKind, output_for, plan_files
+    from vibtool.outputs.writers import write_columns
+
+    TIMELINE = OutputKind("timeline", {".csv": "csv", ".parquet": "parquet"},
+                          binary=("parquet",))
+    plan = plan_files(
+        [output_for("timeline", "run.parquet", TIMELINE, argument="output"),
+         output_for("plot", "run.png", FIGURE)],
+        overwrite=False,
+    )                                   # raises InputError before any work
+    run = simulate_run(...)             # the work
+    plan.write({
+        "timeline": lambda path: write_columns(path, plan["timeline"].format, run.columns()),
+        "plot": lambda path: run.plot().savefig(path, format=plan["plot"].format),
+    })                                  # both files, or neither
+
+    # tune: a .toml/.json tuning whose explicit format must match its suffix
+    TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"},
+                        default="toml", match_suffix=True)
+    # compare: a report to a file or stdout, in the format asked for
+    REPORT = OutputKind("report", {".json": "json"}, formats=("table", "json"), default="json")
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError, arg
+from .files import atomic_outputs, check_output_path, format_by_suffix
+from .plotting import PLOT_FORMATS
+from .writers import FORMATS, SUFFIX_FORMATS
+
+__all__ = [
+    "COLUMNS",
+    "FIGURE",
+    "STDOUT",
+    "Output",
+    "OutputKind",
+    "Plan",
+    "output_for",
+    "plan_files",
+]
+
+#: The path that means standard output.
+STDOUT = "-"
+
+
+@dataclass(frozen=True)
+class OutputKind:
+    """A sort of output file: its formats and where each may go.
+
+    Attributes
+    ----------
+    name : str
+        What the files are, for messages (``"figure"``: "not a figure format").
+    suffixes : mapping of str to str
+        Format by lower-case suffix with the dot, e.g. ``{".png": "png"}``.
+    formats : tuple of str
+        Every format an explicit ``format`` may ask for; by default the
+        suffixes' formats, in order.
+    default : str or None
+        The format of a file whose suffix is not in ``suffixes``, and of standard
+        output; None: such a suffix is an error.
+    terminal_only : tuple of str
+        Formats for a person at a terminal, never written to a file.
+    binary : tuple of str
+        Formats that are bytes, never written to standard output on a terminal.
+    match_suffix : bool
+        An explicit format must be the format of a known suffix (for files that
+        are read back by their suffix, as configs are).
+    """
+
+    name: str
+    suffixes: Mapping[str, str]
+    formats: tuple[str, ...] = ()
+    default: str | None = None
+    terminal_only: tuple[str, ...] = ()
+    binary: tuple[str, ...] = ()
+    match_suffix: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.formats:
+            object.__setattr__(self, "formats", tuple(dict.fromkeys(self.suffixes.values())))
+
+    def file_formats(self) -> tuple[str, ...]:
+        """The formats that may be written to a file."""
+        return tuple(f for f in self.formats if f not in self.terminal_only)
+
+
+#: Columns (timelines, extrema): csv, json, parquet; ``table`` for a terminal only.
+COLUMNS = OutputKind(
+    "columns",
+    SUFFIX_FORMATS,
+    formats=FORMATS,
+    default="csv",
+    terminal_only=("table",),
+    binary=("parquet",),
+)
+#: Figures: png, pdf or svg by suffix.
+FIGURE = OutputKind("figure", PLOT_FORMATS)
+
+
+@dataclass(frozen=True)
+class Output:
+    """One output of a command, its format decided.
+
+    Attributes
+    ----------
+    role : str
+        What it is (``"timeline"``, ``"plot"``): its key in a :class:`Plan` and
+        its name in messages.
+    path : Path or None
+        The file; None for standard output.
+    format : str
+        The format to write it in.
+    """
+
+    role: str
+    path: Path | None
+    format: str
+
+    @property
+    def to_stdout(self) -> bool:
+        """Whether it goes to standard output."""
+        return self.path is None
+
+
+def _either(names: Sequence[str]) -> str:
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
+
+
+def output_for(
+    role: str,
+    path: str | Path,
+    kind: OutputKind,
+    *,
+    argument: str | None = None,
+    format: str | None = None,
+    stdout_format: str | None = None,
+    terminal: bool = False,
+) -> Output:
+    """Decide the format of one output and check that it can go where it is asked to.
+
+    Parameters
+    ----------
+    role : str
+        What the output is, for messages and as its key in the plan.
+    path : str or Path
+        The file, or :data:`STDOUT` (``"-"``) for standard output.
+    kind : OutputKind
+        Its formats.
+    argument : str, optional
+        The argument that names the file, for messages (default: ``role``).
+    format : str, optional
+        The format asked for; by default from the suffix (a file) or
+        ``stdout_format`` (standard output), else ``kind.default``.
+    stdout_format : str, optional
+        The format for standard output when none is asked for.
+    terminal : bool
+        Whether standard output is a terminal.
+
+    Returns
+    -------
+    Output
+        The output with its format.
+
+    Raises
+    ------
+    InputError
+        For a format the kind does not have, a suffix of no format (a kind
+        without default), a format that contradicts the suffix (``match_suffix``),
+        a terminal-only format to a file, or a binary format to a terminal.
+    """
+    if format is not None and format not in kind.formats:
+        raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
+    if str(path) == STDOUT:
+        fmt = format or stdout_format or kind.default
+        if fmt is None:
+            raise ValueError(f"no format for the {role} on standard output")
+        if fmt in kind.binary and terminal:
+            suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
+            raise InputError(
+                f"{fmt.capitalize()} is binary: write it with "
+                f"{arg(argument or role, 'FILE' + suffix)} or a pipe"
+            )
+        return Output(role, None, fmt)
+    by_suffix = kind.suffixes.get(Path(path).suffix.lower())
+    if format is not None:
+        if kind.match_suffix and by_suffix is not None and by_suffix != format:
+            raise InputError(
+                f"{arg('format', format)} does not match the suffix of {str(path)!r}; "
+                f"name the file .{format} or drop {arg('format')}"
+            )
+        fmt = format
+    elif by_suffix is not None:
+        fmt = by_suffix
+    elif kind.default is not None:
+        fmt = kind.default
+    else:
+        fmt = format_by_suffix(path, kind.suffixes, role, kind.name)
+    if fmt in kind.terminal_only:
+        raise InputError(
+            f"{arg('format', fmt)} is for the terminal; write {_either(kind.file_formats())}"
+        )
+    return Output(role, Path(path), fmt)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The checked outputs of a command; writes its files all together.
+
+    Attributes
+    ----------
+    outputs : tuple of Output
+        In the order they were planned (and are checked and written).
+    overwrite : bool
+        Replace existing files.
+    """
+
+    outputs: tuple[Output, ...]
+    overwrite: bool = False
+
+    def __post_init__(self) -> None:
+        roles = [out.role for out in self.outputs]
+        if len(set(roles)) != len(roles):
+            raise ValueError(f"two outputs have the same role: {roles}")
+
+    def __getitem__(self, role: str) -> Output:
+        out = self.get(role)
+        if out is None:
+            raise KeyError(role)
+        return out
+
+    def __contains__(self, role: object) -> bool:
+        return self.get(str(role)) is not None
+
+    def get(self, role: str) -> Output | None:
+        """The output of ``role``, or None if it was not asked for."""
+        return next((out for out in self.outputs if out.role == role), None)
+
+    def files(self) -> dict[str, Path]:
+        """The file outputs' paths by role, in order."""
+        return {out.role: out.path for out in self.outputs if out.path is not None}
+
+    def stdout(self) -> Output | None:
+        """The output that goes to standard output, if any."""
+        return next((out for out in self.outputs if out.path is None), None)
+
+    @contextlib.contextmanager
+    def writing(self) -> Iterator[dict[str, Path]]:
+        """Temporary paths by role for the files; all moved into place together on success.
+
+        For outputs written while the work goes on (a stream); on any exception
+        no file appears and no temporary file is left.
+        """
+        with atomic_outputs(self.files(), overwrite=self.overwrite) as temps:
+            yield temps
+
+    def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
+        """Write every file, each by ``writers[role](temporary_path)``, all or nothing.
+
+        Parameters
+        ----------
+        writers : mapping of str to callable
+            For each file's role, a function that writes the file at the path given
+            (a temporary file beside the target). Writers of roles the plan has no
+            file for are not called (so one mapping serves every plan of a command).
+
+        Raises
+        ------
+        ValueError
+            If a file of the plan has no writer.
+
+        Returns
+        -------
+        list of Path
+            The files written, in order.
+        """
+        files = self.files()
+        missing = [role for role in files if role not in writers]
+        if missing:
+            raise ValueError(f"no writer for the {', '.join(missing)} file(s)")
+        with self.writing() as temps:
+            for role, temp in temps.items():
+                writers[role](temp)
+        return list(files.values())
+
+
+def plan_files(
+    outputs: Iterable[Output | None],
+    *,
+    inputs: Iterable[str | Path] = (),
+    overwrite: bool = False,
+) -> Plan:
+    """Check the outputs of a command together, before any work.
+
+    Parameters
+    ----------
+    outputs : iterable of Output or None
+        From :func:`output_for`; None (an output not asked for) is skipped.
+    inputs : iterable of str or Path
+        The command's input files (``"-"``, standard input, is none).
+    overwrite : bool
+        Replace existing files.
+
+    Returns
+    -------
+    Plan
+        The outputs, checked, ready to be written.
+
+    Raises
+    ------
+    InputError
+        On an existing file (unless ``overwrite``), a path that is a folder, a
+        missing folder, an output that is an input or another output, or two
+        outputs to standard output.
+    """
+    planned = tuple(out for out in outputs if out is not None)
+    to_stdout = [out.role for out in planned if out.path is None]
+    if len(to_stdout) > 1:
+        raise InputError(
+            f"the {to_stdout[0]} and {to_stdout[1]} both go to standard output; "
+            f"write one of them to a file"
+        )
+    sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
+    seen: dict[Path, str] = {}
+    for out in planned:
+        if out.path is None:
+            continue
+        check_output_path(out.path, overwrite=overwrite)
+        resolved = out.path.resolve()
+        if resolved in sources:
+            raise InputError(
+                f"the {out.role} file {str(out.path)!r} is the input; choose another path"
+            )
+        if resolved in seen:
+            raise InputError(
+                f"the {out.role} and {seen[resolved]} files are both {str(out.path)!r}"
+            )
+        seen[resolved] = out.role
+    return Plan(planned, overwrite)

@@ -1,0 +1,266 @@
+"""Opening and decoding logs through ``rosbags``: ROS 1 bags, ROS 2 bags and ROS 2 MCAP files.
+
+* :func:`open_rosbags` opens them with rosbags' ``AnyReader``, with errors that
+  name the file and say what is wrong, and the distribution's type store for
+  bags that carry no type definitions;
+* :class:`Decoder` deserialises messages, falling back to the distribution's
+  definition when the stored one is truncated;
+* :func:`storage_files` and :func:`folder_or_storage` find a ROS 2 bag folder's
+  storage files, and read them directly when metadata.yaml lists files the
+  folder does not hold.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import InputError, VibtoolError, VibtoolWarning, arg
+from .choice import damaged
+from .rosmsg import DEFAULT_DISTRO, typestore_for
+
+if TYPE_CHECKING:
+    from rosbags.highlevel import AnyReader
+
+__all__ = [
+    "Decoder",
+    "folder_or_storage",
+    "open_rosbags",
+    "storage_files",
+    "topics_of",
+    "types_note",
+]
+
+
+@contextmanager
+def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iterator[AnyReader]:
+    """Open ``paths`` with rosbags' ``AnyReader``; errors name the file and say what is wrong.
+
+    Parameters
+    ----------
+    paths : list of Path
+        One ROS 1 bag, one ROS 2 bag folder, or ROS 2 storage files.
+    source : str
+        Name of the log for messages.
+    ros_distro : str or None
+        The distribution whose type store serves bags without type definitions.
+
+    Yields
+    ------
+    rosbags.highlevel.AnyReader
+        Open; closed when the context ends.
+
+    Raises
+    ------
+    InputError
+        If the log cannot be opened (damaged, truncated, another format).
+    """
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    try:
+        try:
+            # Most bags carry their definitions; building a distribution's type store
+            # (humble imports every older one) costs a third of a second, so only
+            # bags without definitions pay for it.
+            reader = AnyReader(paths)
+            reader.open()
+        except AnyReaderError as exc:
+            if "no type definitions" not in str(exc):
+                raise
+            reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
+            reader.open()
+    except VibtoolError:
+        raise
+    except Exception as exc:  # rosbags' storage back ends raise many types (apsw, struct, ...)
+        raise damaged(source, exc) from exc
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+def topics_of(reader: AnyReader) -> tuple[dict[str, str], dict[str, int]]:
+    """The topics of an open log with their types, and the message counts it declares.
+
+    Parameters
+    ----------
+    reader : rosbags.highlevel.AnyReader
+        An open log.
+
+    Returns
+    -------
+    tuple of dict
+        Topic to message type (``"(several types)"`` when it has more than
+        one), and topic to declared message count.
+    """
+    infos = reader.topics
+    types = {name: info.msgtype or "(several types)" for name, info in infos.items()}
+    return types, {name: info.msgcount for name, info in infos.items()}
+
+
+class Decoder:
+    """Deserialise raw messages of one type, falling back to a distribution's definition.
+
+    Bags can store truncated type definitions (rosbag2's ``talker.db3`` stores
+    ``rcl_interfaces/Log`` as just ``uint8 level``): when the stored definition
+    fails on a message and the distribution's type store knows the type and
+    decodes it, that definition is used from then on, with a warning.
+    """
+
+    def __init__(
+        self,
+        reader: AnyReader,
+        msgtype: str,
+        ros_distro: str | None,
+        source: str,
+        *,
+        distro_first: bool = False,
+    ) -> None:
+        self.reader, self.msgtype, self.source = reader, msgtype, source
+        self.ros_distro = ros_distro
+        self._decode: Callable[[bytes], Any] = lambda raw: reader.deserialize(raw, msgtype)
+        self._fell_back = not reader.is2  # ROS 1 bags always carry full definitions
+        #: The type store whose definition decodes the messages.
+        self.typestore = reader.typestore
+        if distro_first:
+            # The stored definition lacks the field asked for: use the distribution's.
+            self._use(typestore_for(ros_distro))
+
+    def _use(self, store: Any) -> None:
+        self.typestore = store
+        self._decode = lambda raw: store.deserialize_cdr(raw, self.msgtype)
+        self._fell_back = True
+
+    def __call__(self, raw: bytes, number: int) -> Any:
+        try:
+            return self._decode(raw)
+        except Exception as exc:  # rosbags wraps struct/Unicode errors in several types
+            if not self._fell_back:
+                self._fell_back = True
+                fallback = self._fallback(raw)
+                if fallback is not None:
+                    return fallback
+            raise InputError(
+                f"cannot decode message {number} of type {self.msgtype} in {self.source}: {exc}; "
+                f"the type definition stored in the log may be truncated or not match the data"
+            ) from exc
+
+    def _fallback(self, raw: bytes) -> Any:
+        store = typestore_for(self.ros_distro)
+        if self.msgtype not in store.fielddefs:
+            return None
+        try:
+            message = store.deserialize_cdr(raw, self.msgtype)
+        except Exception:  # the distribution's definition does not fit either
+            return None
+        warnings.warn(
+            f"{self.source}: the type definition of {self.msgtype} stored in the log does not "
+            f"match its messages (it is probably truncated); decoded them with the "
+            f"{self.ros_distro or DEFAULT_DISTRO} definition instead ({arg('ros_distro')})",
+            VibtoolWarning,
+            stacklevel=4,
+        )
+        self._use(store)
+        return message
+
+
+def types_note(reader: AnyReader, ros_distro: str | None) -> str | None:
+    """Say so when the log has no type definitions and the distribution's were assumed.
+
+    Parameters
+    ----------
+    reader : rosbags.highlevel.AnyReader
+        An open log.
+    ros_distro : str or None
+        The distribution assumed.
+
+    Returns
+    -------
+    str or None
+        The note, or None when the log carries its definitions.
+    """
+    from rosbags.interfaces import MessageDefinitionFormat
+
+    if not reader.connections or any(
+        c.msgdef.format != MessageDefinitionFormat.NONE for c in reader.connections
+    ):
+        return None
+    # A note, which compare and topics print as is (unspelled): so the flag, literally.
+    return (
+        f"the log holds no message definitions; assumed the ROS {ros_distro or DEFAULT_DISTRO} "
+        f"types (choose others with --ros-distro)"
+    )
+
+
+def _listed_names(directory: Path) -> list[str]:
+    """The storage file names metadata.yaml lists (by name, as rosbags looks them up)."""
+    from ruamel.yaml import YAML
+
+    try:
+        meta = YAML(typ="safe").load((directory / "metadata.yaml").read_text())
+        listed = meta["rosbag2_bagfile_information"]["relative_file_paths"]
+        return [Path(str(name)).name for name in listed]
+    except Exception:  # unreadable metadata: rosbags says what is wrong when it opens it
+        return []
+
+
+def _listed_missing(directory: Path) -> list[str]:
+    return [n for n in _listed_names(directory) if not (directory / n).is_file()]
+
+
+def folder_or_storage(paths: list[Path], storage: list[Path] | None, source: str) -> list[Path]:
+    """``paths``, or the storage files when a folder's metadata.yaml lists files it lacks.
+
+    rosbags refuses such a folder outright; the storage files that are there
+    still hold the messages. (Without any, rosbags' error names the missing files.)
+
+    Parameters
+    ----------
+    paths : list of Path
+        What the log is: a ROS 2 bag folder, or files.
+    storage : list of Path or None
+        The folder's storage files (see :func:`storage_files`).
+    source : str
+        Name of the log for the warning.
+
+    Returns
+    -------
+    list of Path
+        What to open.
+    """
+    if not (storage and len(paths) == 1 and paths[0].is_dir()):
+        return paths
+    missing = _listed_missing(paths[0])
+    if not missing:
+        return paths
+    warnings.warn(
+        f"{source}: metadata.yaml lists {', '.join(missing)}, which the folder does not hold; "
+        f"reading the storage files that are there directly: "
+        f"{', '.join(p.name for p in storage)}",
+        VibtoolWarning,
+        stacklevel=3,
+    )
+    return storage
+
+
+def storage_files(directory: Path) -> list[Path]:
+    """The storage files of a ROS 2 bag folder.
+
+    Parameters
+    ----------
+    directory : Path
+        A ROS 2 bag folder.
+
+    Returns
+    -------
+    list of Path
+        Those metadata.yaml lists, if all are there, else the ``.db3`` and
+        ``.mcap`` files the folder holds.
+    """
+    files = [directory / name for name in _listed_names(directory)]
+    if not files or not all(f.is_file() for f in files):
+        files = sorted(p for p in directory.iterdir() if p.suffix in (".db3", ".mcap"))
+    return files

@@ -1,0 +1,135 @@
+"""What a log that ``rosbags`` reads holds: the listing behind ``vibtool topics`` for bags.
+
+One pass over every message collects the log times of each topic; only the
+first message of each topic is deserialised, for the lengths of its arrays.
+"""
+
+from __future__ import annotations
+
+from array import array
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import InputError, VibtoolError
+from ..outputs.progress import Progress
+from .bagio import Decoder, folder_or_storage, open_rosbags, types_note
+from .choice import damaged
+from .contents import FieldInfo, LogInventory, Timing, TopicInfo
+from .rosmsg import field_value, leaf_fields
+
+if TYPE_CHECKING:
+    from rosbags.highlevel import AnyReader
+
+__all__ = ["rosbags_inventory"]
+
+
+def rosbags_inventory(
+    path: Path, fmt: str, storage: list[Path] | None, ros_distro: str | None
+) -> LogInventory:
+    """What a log that rosbags reads holds: every topic with its timing and numeric fields.
+
+    Parameters
+    ----------
+    path : Path
+        A ROS 1 bag, a ROS 2 bag folder, or a ``.db3`` or ``.mcap`` storage file.
+    fmt : str
+        The reader's name, for :attr:`LogInventory.format`.
+    storage : list of Path or None
+        ROS 2 only: the storage files, read directly when a folder's
+        metadata.yaml disagrees with them.
+    ros_distro : str or None
+        The distribution whose types serve logs without type definitions.
+
+    Returns
+    -------
+    LogInventory
+
+    Raises
+    ------
+    InputError
+        If the log is damaged (never a silent partial count).
+    """
+    source = str(path)
+    paths = folder_or_storage([path], storage, source)
+    with open_rosbags(paths, source, ros_distro) as reader:
+        topics = _rosbags_topics(reader, source, ros_distro)
+        notes = [n for n in [types_note(reader, ros_distro)] if n]
+    short = [t for t in topics if t.declared_count and t.timing.count < t.declared_count]
+    if short and storage and path.is_dir():
+        # metadata.yaml disagrees with the storage (QoS, file list): read the storage itself.
+        with open_rosbags(storage, source, ros_distro) as reader:
+            direct = {t.name: t for t in _rosbags_topics(reader, source, ros_distro)}
+        names = ", ".join(p.name for p in storage)
+        notes.append(
+            f"reading the folder gave fewer messages than metadata.yaml declares on "
+            f"{', '.join(t.name for t in short)} (its QoS or file list disagrees with the "
+            f"storage); counted {names} directly instead"
+        )
+        topics = [_keep_declared(direct.get(t.name, t), t) if t in short else t for t in topics]
+    for topic in topics:
+        if topic.declared_count is not None and topic.timing.count != topic.declared_count:
+            notes.append(
+                f"{topic.name}: {topic.declared_count} messages declared, {topic.timing.count} read"
+            )
+    return LogInventory(source, fmt, tuple(topics), notes=tuple(notes))
+
+
+def _keep_declared(direct: TopicInfo, declared: TopicInfo) -> TopicInfo:
+    return TopicInfo(
+        direct.name, direct.type, direct.timing, direct.fields, declared.declared_count
+    )
+
+
+def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> list[TopicInfo]:
+    """One pass over every message: log times per topic, the first message of each decoded."""
+    infos = reader.topics
+    times: dict[str, array] = {name: array("q") for name in infos}
+    first: dict[str, bytes] = {}
+    done = 0
+    with Progress(f"listing {source}", reader.message_count) as progress:
+        try:
+            for conn, log_ns, raw in reader.messages():
+                done += 1
+                times[conn.topic].append(log_ns)
+                first.setdefault(conn.topic, raw)
+                progress.update()
+        except VibtoolError:
+            raise
+        except Exception as exc:  # damaged chunk mid-file: never a silent partial count
+            raise damaged(source, exc, done) from exc
+    topics = []
+    for name, info in sorted(infos.items()):
+        msgtype = info.msgtype or "(several types)"
+        fields = _rosbags_fields(reader, msgtype, first.get(name), source, ros_distro)
+        timing = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
+        topics.append(TopicInfo(name, msgtype, timing, fields, info.msgcount))
+    return topics
+
+
+def _rosbags_fields(
+    reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
+) -> tuple[FieldInfo, ...]:
+    decoder = Decoder(reader, msgtype, ros_distro, source)
+    message = None
+    if raw is not None:
+        try:
+            message = decoder(raw, 1)
+        except InputError:
+            message = None  # listed from the type alone; reading it will say what is wrong
+    try:
+        # The decoder's store: the distribution's when the stored definition was truncated.
+        leaves = [leaf for leaf in leaf_fields(msgtype, decoder.typestore) if leaf.numeric]
+    except InputError:
+        return ()
+    out = []
+    for leaf in leaves:
+        length = leaf.count
+        if length == -1 and message is not None:
+            try:
+                length = len(field_value(message, tuple(leaf.path.split("."))))
+            except (AttributeError, TypeError, LookupError):
+                length = -1
+        out.append(FieldInfo(leaf.path, leaf.type, length))
+    return tuple(out)

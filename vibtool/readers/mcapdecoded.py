@@ -1,0 +1,303 @@
+"""MCAP files whose messages are not ROS 2 CDR (ROS 1, JSON, protobuf), decoded by ``mcap``.
+
+Fields are found in the decoded objects (attributes, dict keys or protobuf
+fields, all written the same way in ``/topic.field.path``); the numeric fields
+of a topic are those of its first message.
+"""
+
+from __future__ import annotations
+
+from array import array
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, VibtoolError
+from ..outputs.progress import Progress
+from ..series.timeseries import SignalRequest
+from .choice import damaged, single_numeric_field
+from .contents import FieldInfo, LogInventory, Timing, TopicInfo
+from .mcapfile import ENCODINGS, McapInfo, decoder_factories, open_decoded
+from .rosmsg import FieldPath, format_field_path, parse_field_path
+from .samples import Samples, TopicSamples, header_stamp_ns
+
+__all__ = ["DecodedMcapLog", "decoded_leaves", "decoded_value"]
+
+
+class DecodedMcapLog:
+    """An MCAP file read message by message with ``mcap``'s decoders.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    info : McapInfo
+        What its summary says.
+    """
+
+    def __init__(self, path: Path, info: McapInfo) -> None:
+        self.path, self.info, self.source = path, info, str(path)
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Topic name to schema name (or encoding)."""
+        return self.info.topics
+
+    @contextmanager
+    def open(self, ros_distro: str | None) -> Iterator[DecodedMcapLog]:
+        """Nothing to open: the summary is read; the messages are read per topic."""
+        yield self
+
+    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
+        """The field ``text`` of every message on ``topic``, decoded.
+
+        Raises
+        ------
+        InputError
+            If the topic's encoding is not one vibtool decodes, or its first
+            message has no such numeric field.
+        """
+        encoding = self.info.encodings[topic]
+        if encoding not in ENCODINGS:
+            raise InputError(
+                f"{self.source}: topic {topic} uses the message encoding {encoding!r}, which "
+                f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
+            )
+        msgtype = self.info.topics[topic]
+        counts = self.info.counts
+        total = counts.get(topic, 0) if counts is not None else None
+        samples, has_stamp = _collect(self.path, topic, msgtype, text, request, total)
+        return TopicSamples(samples, msgtype, has_stamp, total)
+
+    def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
+        """Every topic with its timing, and the numeric fields of its first message."""
+        info, path = self.info, self.path
+        times, firsts = _mcap_pass(path, list(info.topics))
+        topics = []
+        for name, msgtype in sorted(info.topics.items()):
+            timing = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
+            declared = info.counts.get(name) if info.counts is not None else None
+            fields = _decoded_fields(firsts.get(name))
+            topics.append(TopicInfo(name, msgtype, timing, fields, declared))
+        notes = (
+            []
+            if info.counts is not None
+            else [f"{path} has no Statistics record; counts are of the messages read"]
+        )
+        return LogInventory(str(path), fmt, tuple(topics), notes=tuple(notes))
+
+
+# --------------------------------------------------------------------------- decoded objects
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, bool | int | float | np.number | np.bool_)
+
+
+def _children(obj: Any) -> Iterator[tuple[str, Any]] | None:
+    """The named fields of a decoded message, or None if it is not a message."""
+    if isinstance(obj, dict):
+        return iter(obj.items())
+    descriptor = getattr(obj, "DESCRIPTOR", None)
+    if descriptor is not None and hasattr(descriptor, "fields"):  # protobuf
+        return ((f.name, getattr(obj, f.name)) for f in descriptor.fields)
+    slots = getattr(type(obj), "__slots__", None)
+    if slots:  # mcap-ros1 (genpy) and mcap-ros2 objects
+        return ((name, getattr(obj, name)) for name in slots if not name.startswith("_"))
+    return None
+
+
+def _is_sequence(value: Any) -> bool:
+    if isinstance(value, str | bytes | dict):
+        return False
+    return hasattr(value, "__len__") and hasattr(value, "__getitem__")
+
+
+def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None]]:
+    """Every numeric field of a decoded message.
+
+    Arrays of messages, strings and empty arrays (whose element type a decoded
+    message does not tell) are left out.
+
+    Parameters
+    ----------
+    obj : object
+        A decoded message (object with slots, dict or protobuf message).
+    prefix : str
+        Put before each path (for nested messages).
+
+    Yields
+    ------
+    tuple
+        ``(path, length)``: ``length`` is None for a scalar and the array's
+        length in this message for an array of numbers.
+    """
+    children = _children(obj)
+    if children is None:
+        return
+    for name, value in children:
+        path = f"{prefix}{name}"
+        if _is_number(value):
+            yield path, None
+        elif _is_sequence(value):
+            if len(value) and all(_is_number(v) for v in value):
+                yield path, len(value)
+        else:
+            yield from decoded_leaves(value, f"{path}.")
+
+
+def _show(leaves: list[tuple[str, int | None]]) -> str:
+    return ", ".join(p if n is None else f"{p}[{n}]" for p, n in leaves) or "(none)"
+
+
+def _get(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj[name]
+    return getattr(obj, name)
+
+
+def decoded_value(message: Any, path: FieldPath) -> Any:
+    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields).
+
+    Parameters
+    ----------
+    message : object
+        A decoded message.
+    path : FieldPath
+        From :func:`~vibtool.readers.rosmsg.parse_field_path`.
+
+    Returns
+    -------
+    object
+        The value (a number, when the path names a numeric field).
+
+    Raises
+    ------
+    LookupError, AttributeError, TypeError
+        If the path does not fit this message.
+    """
+    value, holder = message, message
+    for part in path:
+        if isinstance(part, str):
+            holder, value = value, _get(value, part)
+        elif isinstance(part, int):
+            value = value[part]
+        else:
+            names = list(_get(holder, "name"))
+            if part.name not in names:
+                raise LookupError(f"{part.name!r} is not in the name array {names}")
+            value = value[names.index(part.name)]
+    return value
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
+    """Parse ``text`` and check it on the first message; errors list its numeric fields."""
+    leaves = list(decoded_leaves(message))
+    if text == "":
+        scalars = [p for p, n in leaves if n is None and not p.startswith("header.")]
+        text = single_numeric_field(scalars, topic, msgtype)
+    path = parse_field_path(text)
+    try:
+        value = decoded_value(message, path)
+    except (LookupError, AttributeError, TypeError):
+        value = None
+    if not _is_number(value):
+        raise InputError(
+            f"topic {topic} ({msgtype}) has no numeric field {format_field_path(path)!r} in "
+            f"its first message; its numeric fields are: {_show(leaves)}"
+        )
+    return path
+
+
+def _collect(
+    path: Path, topic: str, msgtype: str, text: str, request: SignalRequest, total: int | None
+) -> tuple[Samples, bool]:
+    samples = Samples()
+    field: FieldPath | None = None
+    stamps = request.time_source != "log"
+    done = 0
+    with path.open("rb") as handle, Progress(f"reading {topic}", total) as progress:
+        try:
+            for _topic, log_ns, message in open_decoded(handle, [topic]):
+                done += 1
+                if field is None:
+                    field = _first_path(message, text, topic, msgtype)
+                    stamps = stamps and header_stamp_ns(message) is not None
+                samples.add(
+                    log_ns,
+                    _value(message, field, done, str(path)),
+                    (header_stamp_ns(message) or 0) if stamps else 0,
+                )
+                progress.update()
+        except VibtoolError:
+            raise
+        except Exception as exc:  # decoding or chunk errors in a damaged file
+            raise damaged(str(path), exc, done) from exc
+    return samples, stamps
+
+
+def _value(message: Any, path: FieldPath, number: int, source: str) -> float:
+    try:
+        return float(decoded_value(message, path))
+    except (LookupError, AttributeError, TypeError, ValueError) as exc:
+        shown = format_field_path(path)
+        why = str(exc) if isinstance(exc, LookupError) else "it is missing or not a number"
+        raise InputError(f"{source}: message {number} has no usable {shown}: {why}") from exc
+
+
+# --------------------------------------------------------------------------- listing
+
+
+def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[str, Any]]:
+    """Log times of every message; the first message of each topic decoded."""
+    from mcap.reader import make_reader
+
+    times = {name: array("q") for name in topics}
+    firsts: dict[str, Any] = {}
+    done = 0
+    with path.open("rb") as handle:
+        reader = make_reader(handle)
+        try:
+            for schema, channel, message in reader.iter_messages():
+                done += 1
+                times[channel.topic].append(message.log_time)
+                if channel.topic not in firsts:
+                    firsts[channel.topic] = _decode_first(schema, channel, message.data)
+        except VibtoolError:
+            raise
+        except Exception as exc:  # damaged chunk: never a silent partial count
+            raise damaged(str(path), exc, done) from exc
+    return times, firsts
+
+
+def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
+    for factory in decoder_factories():
+        decode = factory.decoder_for(channel.message_encoding, schema)
+        if decode is not None:
+            try:
+                return decode(data)
+            except Exception:  # listed without fields; reading the topic says what is wrong
+                return None
+    return None
+
+
+def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
+    if message is None:
+        return ()
+    out = []
+    for path, length in decoded_leaves(message):
+        value = decoded_value(message, parse_field_path(path))
+        sample = value[0] if length is not None else value
+        kind = (
+            "bool"
+            if isinstance(sample, bool | np.bool_)
+            else ("int" if isinstance(sample, int | np.integer) else "float")
+        )
+        out.append(FieldInfo(path, kind, length))
+    return tuple(out)

@@ -1,0 +1,139 @@
+"""The base of the message-log readers (ROS 1 bags, ROS 2 bags, MCAP): the skeleton they share.
+
+Reading a signal is the same for every message log:
+
+1. the subclass says what the file is (:meth:`MessageReader.log`), a
+   :class:`MessageLog`: through rosbags (:class:`~vibtool.readers.bagread.RosbagsLog`)
+   or decoded by ``mcap`` (:class:`~vibtool.readers.mcapdecoded.DecodedMcapLog`);
+2. the time options of CSV are refused (:func:`~vibtool.readers.choice.check_request`);
+3. the log is opened and the topic chosen from ``/topic.field.path``
+   (:func:`~vibtool.readers.choice.choose_topic`, errors listing the topics);
+4. the log collects the field of every message on the topic (with its own fast
+   path and fallbacks);
+5. fewer messages than declared is a warning, and the signal is built and
+   checked as CSV input is (:func:`~vibtool.readers.samples.build_signal`,
+   which chooses header stamps or log times).
+
+Message logs are no tables, cannot be streamed, and cannot be read from
+standard input; each refusal says why and what to do instead.
+"""
+
+from __future__ import annotations
+
+from contextlib import AbstractContextManager
+from pathlib import Path
+from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
+
+from ..errors import InputError, arg
+from ..series.timeseries import Signal, SignalRequest
+from .base import BaseReader, SignalStream, source_name
+from .choice import check_request, choose_topic, refuse_table
+from .contents import LogInventory
+from .samples import TopicSamples, build_signal, warn_partial
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["MessageLog", "MessageReader", "OpenLog"]
+
+
+class OpenLog(Protocol):
+    """A message log, open: its topics, and one topic's field on request."""
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Topic name to message type (or schema name)."""
+        ...
+
+    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
+        """The field ``text`` (``""``: the message's one numeric field) of every message."""
+        ...
+
+
+class MessageLog(Protocol):
+    """A message log a :class:`MessageReader` has recognised, ready to open or list."""
+
+    def open(self, ros_distro: str | None) -> AbstractContextManager[OpenLog]:
+        """Open the log (types without definitions from ``ros_distro``)."""
+        ...
+
+    def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
+        """Every topic with its timing and numeric fields (``fmt``: the reader's name)."""
+        ...
+
+
+class MessageReader(BaseReader):
+    """A message-log format; subclasses say how to recognise it and what :meth:`log` it is.
+
+    Attributes
+    ----------
+    kind : str
+        What the log is called in messages, e.g. ``"ROS 1 bag"``.
+    stdin_refusal : str
+        The error for a log of this format piped to standard input.
+    """
+
+    stdin_refusal: ClassVar[str] = "a message log cannot be read from standard input"
+
+    def log(self, path: Path) -> MessageLog:  # pragma: no cover - every subclass says
+        """What ``path`` is, ready to open; raises :class:`InputError` if it is damaged."""
+        raise NotImplementedError
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read ``request.signal`` (``/topic.field.path``).
+
+        Raises
+        ------
+        InputError
+            Unknown topic or field (the message lists what exists), CSV time
+            options, a damaged or truncated file, standard input.
+        DataError
+            As :func:`~vibtool.series.timeseries.signal_from_frame`.
+        """
+        if not isinstance(source, Path):
+            raise InputError(self.stdin_refusal)
+        log = self.log(source)
+        name = str(source)
+        check_request(request, name)
+        with log.open(request.ros_distro) as opened:
+            topic, text = choose_topic(request.signal, opened.topics, name)
+            got = opened.collect(topic, text, request)
+        if got.declared is not None:
+            warn_partial(len(got.samples), got.declared, topic, name)
+        return build_signal(
+            got.samples,
+            request,
+            source=name,
+            name=request.signal or topic,
+            topic=topic,
+            msgtype=got.msgtype,
+            has_stamp=got.has_stamp,
+            notes=got.notes,
+        )
+
+    def inventory(
+        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+    ) -> LogInventory:
+        """Every topic with its type, timing and numeric fields.
+
+        Raises
+        ------
+        InputError
+            If the log is damaged, or comes from standard input.
+        """
+        if not isinstance(source, Path):
+            raise refuse_table(source_name(source), self.kind)
+        return self.log(source).inventory(self.name, ros_distro)
+
+    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
+        """A message log holds messages, not a table: always raises :class:`InputError`."""
+        raise refuse_table(source_name(source), self.kind)
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Message logs cannot be streamed: always raises :class:`InputError`."""
+        raise InputError(
+            f"{label!r} is a bag or MCAP file; {arg('stream', True)} reads CSV only. Run without "
+            f"{arg('stream', True)}: bags and MCAP are read one topic at a time with bounded memory"
+        )

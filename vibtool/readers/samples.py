@@ -1,0 +1,249 @@
+"""One field of a message log's messages, and the checked signal made of it.
+
+* :class:`Samples` collects one field of every message into typed arrays (24
+  bytes a message, not message objects, so memory stays bounded);
+* :func:`build_signal` chooses the time source (``header.stamp`` or the log
+  time) and builds the :class:`~vibtool.series.timeseries.Signal` through the
+  checks CSV input gets, so every message is the same.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from array import array
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import DataError, InputError, VibtoolWarning, arg
+from ..series.timeseries import Signal, SignalRequest, signal_from_frame, signal_from_numbers
+from .contents import iso_utc
+
+__all__ = ["Samples", "TopicSamples", "build_signal", "header_stamp_ns", "warn_partial"]
+
+
+class Samples:
+    """One field of consecutive messages: log time, header stamp and value.
+
+    Stored in typed arrays (24 bytes a message), so reading a long log does not
+    hold message objects.
+    """
+
+    def __init__(self) -> None:
+        self.log_ns = array("q")
+        self.header_ns = array("q")
+        self.values = array("d")
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
+        """Append one message's log time, field value and (0 if none) header stamp."""
+        self.log_ns.append(log_ns)
+        self.values.append(value)
+        self.header_ns.append(header_ns)
+
+    def extend(self, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray) -> None:
+        """Append many messages at once (``header_ns`` None: no header, stored as 0)."""
+        log_ns = np.ascontiguousarray(log_ns, dtype=np.int64)
+        header = np.zeros_like(log_ns) if header_ns is None else header_ns
+        self.log_ns.frombytes(log_ns.tobytes())
+        self.header_ns.frombytes(np.ascontiguousarray(header, dtype=np.int64).tobytes())
+        self.values.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+    def sorted_by_log_time(self) -> Samples:
+        """A copy in log-time order (stable: equal times keep their order)."""
+        log_ns, header_ns, values = self.arrays()
+        order = np.argsort(log_ns, kind="stable")
+        out = Samples()
+        out.extend(log_ns[order], header_ns[order], values[order])
+        return out
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(log_ns, header_ns, values)`` as numpy arrays (views, no copy)."""
+        return (
+            np.frombuffer(self.log_ns, dtype=np.int64),
+            np.frombuffer(self.header_ns, dtype=np.int64),
+            np.frombuffer(self.values, dtype=np.float64),
+        )
+
+
+@dataclass(frozen=True)
+class TopicSamples:
+    """What reading one field of one topic gave.
+
+    Attributes
+    ----------
+    samples : Samples
+        The field of every message read.
+    msgtype : str
+        The topic's message type (or schema name).
+    has_stamp : bool
+        Whether ``samples`` hold header stamps.
+    declared : int or None
+        The message count the log declares for the topic (None: it declares none).
+    notes : tuple of str
+        How the topic was read (fallbacks, assumed types).
+    """
+
+    samples: Samples
+    msgtype: str
+    has_stamp: bool
+    declared: int | None
+    notes: tuple[str, ...] = ()
+
+
+def header_stamp_ns(message: Any) -> int | None:
+    """``header.stamp`` of a decoded message in ns.
+
+    Works for rosbags and mcap-ros2 objects (``sec``/``nanosec``), genpy-style
+    ROS 1 objects (``secs``/``nsecs``) and JSON dicts.
+
+    Parameters
+    ----------
+    message : object
+        A decoded message.
+
+    Returns
+    -------
+    int or None
+        Nanoseconds since the epoch, or None if the message has no header stamp.
+    """
+    header = _child(message, "header")
+    stamp = _child(header, "stamp") if header is not None else None
+    if stamp is None:
+        return None
+    for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
+        s, n = _child(stamp, sec), _child(stamp, nsec)
+        if s is not None and n is not None:
+            return int(s) * 1_000_000_000 + int(n)
+    return None
+
+
+def _child(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj.get(name)
+    return getattr(obj, name, None)
+
+
+def _time_source(
+    request: SignalRequest, header_ns: np.ndarray | None, topic: str, msgtype: str
+) -> tuple[str, str]:
+    """``("header" | "log", why)`` for the time source ``request`` asks for."""
+    if request.time_source == "log":
+        # Part of a note, which compare prints as is (unspelled): so the flag, literally.
+        return "log", "the log time of each message (--time-source log)"
+    if header_ns is None:
+        if request.time_source == "header":
+            raise InputError(
+                f"topic {topic} ({msgtype}) has no header.stamp, so "
+                f"{arg('time_source', 'header')} cannot be used; pass "
+                f"{arg('time_source', 'log')} (or auto) to use the log time"
+            )
+        return "log", f"the log time of each message ({msgtype} has no header)"
+    if request.time_source == "auto" and not header_ns.any():
+        return "log", "the log time of each message (every header.stamp is zero)"
+    return "header", "header.stamp of each message"
+
+
+def _checked_signal(
+    seconds: np.ndarray, values: np.ndarray, request: SignalRequest, source: str, name: str
+) -> Signal:
+    """The samples through the checks every reader shares; without pandas when all are finite."""
+    if np.isfinite(values).all():
+        return signal_from_numbers(seconds, values, request, source=source, name=name)
+    import pandas as pd
+
+    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
+    return signal_from_frame(pd.DataFrame({"time": seconds, name: values}), derived, source=source)
+
+
+def build_signal(
+    samples: Samples,
+    request: SignalRequest,
+    *,
+    source: str,
+    name: str,
+    topic: str,
+    msgtype: str,
+    has_stamp: bool,
+    notes: Iterable[str] = (),
+) -> Signal:
+    """The checked :class:`~vibtool.series.timeseries.Signal` of collected samples.
+
+    Times are seconds since the first sample, computed from integer ns (exact
+    subtraction, then one division), because float epoch seconds would lose
+    sub-microsecond precision; a note gives the absolute start and the time
+    source. All checks (NaN policy, increasing times, dedupe, jitter,
+    resampling) are those of :func:`~vibtool.series.timeseries.signal_from_frame`.
+
+    Parameters
+    ----------
+    samples : Samples
+        The field of every message read.
+    request : SignalRequest
+        The cleaning options and the time source.
+    source, name, topic, msgtype : str
+        The log, the signal's name, its topic and message type, for messages.
+    has_stamp : bool
+        Whether ``samples`` hold header stamps.
+    notes : iterable of str
+        How the log was read, put first in the signal's notes.
+
+    Returns
+    -------
+    Signal
+
+    Raises
+    ------
+    InputError
+        If ``request`` asks for header stamps the messages do not have.
+    DataError
+        If the topic has no messages, or as ``signal_from_frame``.
+    """
+    log_ns, header_ns, values = samples.arrays()
+    which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
+    t_ns = header_ns if which == "header" else log_ns
+    if not len(t_ns):
+        raise DataError(f"{source}: topic {topic} has no messages")
+    seconds = (t_ns - t_ns[0]) / 1e9
+    try:
+        signal = _checked_signal(seconds, values, request, source, name)
+    except DataError as exc:
+        if which != "header":
+            raise
+        # Publishers that stamp badly are common; the log time is the usual way out.
+        raise DataError(
+            f"{exc} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"message was logged instead)"
+        ) from exc
+    time_note = (
+        f"times are {why}, in seconds since the first sample at {iso_utc(int(t_ns[0]))} "
+        f"(row numbers count messages of {topic})"
+    )
+    time_name = f"{topic}.header.stamp" if which == "header" else "log_time"
+    return dataclasses.replace(
+        signal, time_name=time_name, notes=(*notes, time_note, *signal.notes)
+    )
+
+
+def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
+    """Warn when fewer (or more) messages were read than the log declares.
+
+    Parameters
+    ----------
+    read, declared : int
+        Messages read, and declared by the log's index or metadata.
+    topic, source : str
+        For the message.
+    """
+    if read != declared:
+        warnings.warn(
+            f"{source}: the log declares {declared} messages on {topic} but {read} were read; "
+            f"the file may be truncated or its index out of date",
+            VibtoolWarning,
+            stacklevel=3,
+        )

@@ -1,0 +1,78 @@
+"""What the text and table readers can do besides reading a signal: their registry entries.
+
+The parsers live in :mod:`~vibtool.readers.csv`, :mod:`~vibtool.readers.csv_stream`,
+:mod:`~vibtool.readers.ros2_csv` and :mod:`~vibtool.readers.parquet`; the classes
+here declare the rest of each format's capabilities, as the registry asks for
+them:
+
+* :class:`CsvFormat`: CSV streams (``analyze --stream``) and reads whatever no
+  reader recognises by its content (standard input);
+* :class:`ParquetFormat`: Parquet cannot be streamed, and says so;
+* :class:`Ros2CsvFormat`: ``ros2 topic echo --csv`` output, a variant of CSV's
+  content that the request picks (``ros2_csv`` set).
+"""
+
+from __future__ import annotations
+
+from contextlib import AbstractContextManager
+from pathlib import Path
+from typing import BinaryIO
+
+from ..errors import InputError, arg
+from ..series.timeseries import Signal, SignalRequest
+from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
+from .csv import CsvReader
+from .csv_stream import CsvStream
+from .parquet import ParquetReader
+from .ros2_csv import Ros2CsvStream, read_ros2_csv
+
+__all__ = ["CsvFormat", "ParquetFormat", "Ros2CsvFormat"]
+
+
+class CsvFormat(CsvReader):
+    """Delimited text: read, listed, streamed; the reader of input no other recognises."""
+
+    kind = "CSV"
+    fallback = True
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the signal as rows arrive (see :class:`~vibtool.readers.csv_stream.CsvStream`)."""
+        return stream_from(CsvStream, source, request, label=label)
+
+
+class ParquetFormat(ParquetReader):
+    """Parquet: read and listed as a table; not streamed."""
+
+    kind = "Parquet"
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Parquet has its index at the end, so it cannot be streamed: always raises."""
+        raise InputError(
+            f"{label} is Parquet; {arg('stream', True)} reads CSV: run without {arg('stream', True)}"
+        )
+
+
+class Ros2CsvFormat(BaseReader):
+    """``ros2 topic echo --csv`` output: CSV's content, chosen when ``request.ros2_csv`` names a type."""
+
+    name = "ros2_csv"
+    kind = "ros2 topic echo --csv output"
+    variant_of = "csv"
+
+    def wants(self, request: SignalRequest) -> bool:
+        """True when the request names the message type (``ros2_csv``)."""
+        return request.ros2_csv is not None
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read the field ``request.signal`` (see :func:`~vibtool.readers.ros2_csv.read_ros2_csv`)."""
+        return read_ros2_csv(read_bytes(source), request, source=source_name(source))
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the field as lines arrive (see :class:`~vibtool.readers.ros2_csv.Ros2CsvStream`)."""
+        return stream_from(Ros2CsvStream, source, request, label=label)

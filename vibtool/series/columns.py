@@ -1,0 +1,302 @@
+"""Which columns of a log are the time and the signal.
+
+A column is named by its exact name, its name in any case, its 1-based
+position, or a looser spelling the log's :class:`~vibtool.series.naming.ColumnNaming`
+accepts; without a name the time column is found by name and the signal is
+the one numeric column left. Errors list the columns there are.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Collection, Iterable, Sequence
+from typing import TYPE_CHECKING
+
+from ..errors import InputError, arg
+from .naming import PLAIN_NAMING, ColumnNaming
+from .request import SignalRequest
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = [
+    "choose_columns",
+    "find_time_column",
+    "header_columns",
+    "is_number_column",
+    "list_columns",
+    "unique_names",
+]
+
+_MAX_LISTED = 20
+
+
+def list_columns(names: Sequence[str]) -> str:
+    """Column names as messages list them: quoted, at most 20, then how many more.
+
+    Parameters
+    ----------
+    names : sequence of str
+
+    Returns
+    -------
+    str
+    """
+    shown = ", ".join(repr(n) for n in names[:_MAX_LISTED])
+    more = len(names) - _MAX_LISTED
+    return shown + (f", ... ({more} more)" if more > 0 else "")
+
+
+def unique_names(columns: Iterable[object]) -> list[str]:
+    """Column names as strings, repeats numbered ``a.1``, ``a.2`` as pandas does for CSV.
+
+    Parameters
+    ----------
+    columns : iterable
+        A table's column labels.
+
+    Returns
+    -------
+    list of str
+    """
+    names: list[str] = []
+    for column in columns:
+        name, k = str(column), 0
+        while name in names:
+            k += 1
+            name = f"{column}.{k}"
+        names.append(name)
+    return names
+
+
+def _resolve_column(
+    names: list[str], key: str, *, role: str, source: str, naming: ColumnNaming
+) -> str:
+    """Find ``key`` by exact name, in any case, as a 1-based position, then as an alias."""
+    key = str(key).strip()
+    if key in names:
+        return key
+    folded = [n for n in names if n.lower() == key.lower()]
+    if len(folded) == 1:
+        return folded[0]
+    if len(folded) > 1:
+        raise InputError(
+            f"{source}: {role} column {key!r} matches several columns when case is ignored: "
+            f"{list_columns(folded)}; give the exact name"
+        )
+    if key.isdigit():
+        position = int(key)
+        if 1 <= position <= len(names):
+            return names[position - 1]
+        raise InputError(
+            f"{source}: {role} column position {position} is out of range; positions start "
+            f"at 1 and the file has {len(names)} columns: {list_columns(names)}"
+        )
+    aliases = naming.aliases(names, key)
+    if len(aliases) == 1:
+        return aliases[0]
+    if aliases:
+        raise InputError(
+            f"{source}: {role} column {key!r} could be any of {list_columns(aliases)}; "
+            f"give the exact name"
+        )
+    close = difflib.get_close_matches(key, names, n=3)
+    hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    raise InputError(
+        f"{source} has no {role} column {key!r}{hint}; its columns are: "
+        f"{list_columns(names)}. Pass a column name or a 1-based position"
+    )
+
+
+def find_time_column(names: Sequence[str], naming: ColumnNaming = PLAIN_NAMING) -> str | None:
+    """The first column named exactly like a time column, else the first time name with a unit.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Column names in file order.
+    naming : ColumnNaming
+        Which names are time names.
+
+    Returns
+    -------
+    str or None
+        None if no column has a time name.
+    """
+    wanted = set(naming.time_names)
+    exact = next((n for n in names if n.strip().lower() in wanted), None)
+    return exact if exact is not None else next((n for n in names if naming.is_time_name(n)), None)
+
+
+def is_number_column(column: pd.Series) -> bool:
+    """Whether a column holds numbers, or text whose cells are mostly numbers.
+
+    Parameters
+    ----------
+    column : pandas.Series
+        One column of a log (a few corrupt cells leave it numeric).
+
+    Returns
+    -------
+    bool
+        False for booleans, dates and durations.
+    """
+    import pandas as pd
+
+    types = pd.api.types
+    if types.is_bool_dtype(column) or types.is_datetime64_any_dtype(column):
+        return False
+    if types.is_numeric_dtype(column):
+        return True
+    if types.is_timedelta64_dtype(column):
+        return False
+    text = column.astype("string").str.strip().replace({"": pd.NA})
+    numbers = pd.to_numeric(text, errors="coerce")
+    return bool(numbers.notna().sum() * 2 > text.notna().sum())
+
+
+def _pick_signal(
+    names: list[str],
+    numeric: Collection[str] | None,
+    exclude: Collection[str | None],
+    source: str,
+) -> str:
+    """The only numeric column that is not the time, or an error listing the choices."""
+    kind = "numeric " if numeric is not None else ""
+    choices = [n for n in names if n not in exclude and (numeric is None or n in numeric)]
+    if len(choices) == 1:
+        return choices[0]
+    if not choices:
+        raise InputError(
+            f"{source} has no {kind}column to use as the signal; its columns are: "
+            f"{list_columns(names)}. Pass {arg('signal', 'NAME')}"
+        )
+    raise InputError(
+        f"{source} has {len(choices)} {kind}columns besides the time: {list_columns(choices)}; "
+        f"choose one with {arg('signal', 'NAME')} (or a 1-based column position)"
+    )
+
+
+def _header_stamp(names: list[str], source: str, naming: ColumnNaming) -> str:
+    """The column of message header stamps, for ``time_source='header'``."""
+    found = naming.header_stamps(names)
+    if len(found) != 1:
+        raise InputError(
+            f"{source}: {arg('time_source', 'header')} needs one header stamp column such as "
+            f"{naming.header_stamp_example!r}; its columns are: {list_columns(names)}. "
+            f"Pass {arg('time', 'NAME')}"
+        )
+    return found[0]
+
+
+def _time_column(
+    names: list[str], request: SignalRequest, source: str, naming: ColumnNaming
+) -> str | None:
+    if request.time is not None:
+        return _resolve_column(names, request.time, role="time", source=source, naming=naming)
+    if request.time_source == "header" and request.rate is None:
+        return _header_stamp(names, source, naming)
+    found = find_time_column(names, naming)
+    if found is None and request.rate is None:
+        raise InputError(
+            f"{source} has no time column (looked for {', '.join(naming.time_names)}); "
+            f"its columns are: {list_columns(names)}. Pass {arg('time', 'NAME')} to name it, "
+            f"or {arg('rate', 'HZ')} if the log was sampled at a fixed rate"
+        )
+    return found
+
+
+def choose_columns(
+    names: list[str],
+    request: SignalRequest,
+    *,
+    numeric: Collection[str] | None = None,
+    source: str,
+    naming: ColumnNaming = PLAIN_NAMING,
+) -> tuple[str, str | None]:
+    """Pick the signal and time columns ``request`` asks for among ``names``.
+
+    Parameters
+    ----------
+    names : list of str
+        Column names in file order.
+    request : SignalRequest
+        ``signal`` and ``time`` by name (exact, then any case) or 1-based position.
+    numeric : collection of str, optional
+        Names of the numeric columns, the candidates when ``request.signal`` is
+        None; None (e.g. only a header is known) makes every column a candidate.
+    source : str
+        File name for messages.
+    naming : ColumnNaming
+        The log's naming conventions (time names, aliases, header stamps).
+
+    Returns
+    -------
+    signal_name : str
+    time_name : str or None
+        None when times come from ``request.rate``.
+
+    Raises
+    ------
+    InputError
+        On an unknown or ambiguous column (the message lists the columns), no
+        time column and no rate, or no single obvious signal column.
+    """
+    time_name = _time_column(names, request, source, naming)
+    # Even when a rate replaces it, a time column is never offered as the signal.
+    exclude = {time_name} if time_name is not None else set()
+    if request.signal is None:
+        signal_name = _pick_signal(names, numeric, exclude, source)
+    else:
+        signal_name = _resolve_column(
+            names, request.signal, role="signal", source=source, naming=naming
+        )
+        if signal_name in exclude and request.rate is None:
+            raise InputError(
+                f"{source}: column {signal_name!r} is the time column and cannot also be the "
+                f"signal; pass {arg('time', 'NAME')} to use another time column, "
+                f"or {arg('rate', 'HZ')}"
+            )
+    return signal_name, (None if request.rate is not None else time_name)
+
+
+def header_columns(
+    names: list[str],
+    request: SignalRequest,
+    *,
+    source: str,
+    naming: ColumnNaming = PLAIN_NAMING,
+) -> tuple[str | None, str | None]:
+    """What column names alone decide, for a stream that has read only its header.
+
+    Parameters
+    ----------
+    names : list of str
+        Column names in file order.
+    request : SignalRequest
+        As for :func:`choose_columns`.
+    source : str
+        File name for messages.
+    naming : ColumnNaming
+        The log's naming conventions.
+
+    Returns
+    -------
+    signal : str or None
+        As :func:`choose_columns` gives it, except None when ``request.signal``
+        is None: picking the one numeric column needs data.
+    time : str or None
+        None when times come from ``request.rate``.
+
+    Raises
+    ------
+    InputError
+        As :func:`choose_columns` for unknown or ambiguous names, no time column
+        and no rate, or no candidate.
+    """
+    time_name = _time_column(names, request, source, naming)
+    if request.signal is None:
+        if not [n for n in names if n != time_name]:
+            _pick_signal(names, None, {time_name}, source)  # raises: no candidate
+        return None, (None if request.rate is not None else time_name)
+    return choose_columns(names, request, source=source, naming=naming)

@@ -1,0 +1,125 @@
+"""What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`).
+
+Also the choice lists a request is checked against: :data:`TIME_UNITS`,
+:data:`NAN_POLICIES` and :data:`TIME_SOURCES`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, arg
+
+__all__ = ["NAN_POLICIES", "TIME_SOURCES", "TIME_UNITS", "Signal", "SignalRequest"]
+
+#: Units of a time column: ``auto`` guesses (see :func:`~vibtool.series.timebase.parse_time_unit`).
+TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
+#: What to do with missing or non-numeric values.
+NAN_POLICIES = ("error", "drop", "interpolate")
+#: Where message logs take a sample's time: ``header`` (``header.stamp``), ``log``
+#: (when the recorder logged it), or ``auto`` (the header where there is one).
+TIME_SOURCES = ("auto", "header", "log")
+
+
+@dataclass(frozen=True)
+class SignalRequest:
+    """What the user asked for, usually built from command-line flags.
+
+    Attributes
+    ----------
+    signal : str or None
+        Signal column name, or its 1-based position as a string such as ``"3"``;
+        None picks the only numeric column that is not the time.
+    time : str or None
+        Time column name or 1-based position; None finds it by name (see
+        :class:`~vibtool.series.naming.ColumnNaming`) unless ``rate`` is given.
+    time_unit : str
+        One of :data:`TIME_UNITS`.
+    rate : float or None
+        Sample rate in Hz for logs without a time column: ``t = k / rate``.
+    nan : str
+        What to do with missing or non-numeric values: ``error``, ``drop`` or
+        ``interpolate`` (signal values only; bad times can only be dropped).
+    resample : bool
+        Put the samples on a uniform grid by linear interpolation.
+    dedupe : bool
+        Drop a sample whose time and value repeat the previous one (a message
+        logged twice).
+    time_source : str
+        For message logs (bags, MCAP): one of :data:`TIME_SOURCES`.
+    ros_distro : str or None
+        For message logs without type definitions: the ROS distribution whose
+        message types to assume; None uses the default.
+    ros2_csv : str or None
+        A ROS 2 message type such as ``geometry_msgs/msg/WrenchStamped``: the
+        input is ``ros2 topic echo --csv`` output of that type (no header).
+
+    Raises
+    ------
+    InputError
+        On an unknown unit or NaN policy, a non-positive rate, or both
+        ``time`` and ``rate``.
+    """
+
+    signal: str | None = None
+    time: str | None = None
+    time_unit: str = "auto"
+    rate: float | None = None
+    nan: str = "error"
+    resample: bool = False
+    dedupe: bool = False
+    time_source: str = "auto"
+    ros_distro: str | None = None
+    ros2_csv: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.time_source not in TIME_SOURCES:
+            raise InputError(
+                f"unknown time source {self.time_source!r}; use one of {', '.join(TIME_SOURCES)}"
+            )
+        if self.time_unit not in TIME_UNITS:
+            raise InputError(
+                f"unknown time unit {self.time_unit!r}; use one of {', '.join(TIME_UNITS)}"
+            )
+        if self.nan not in NAN_POLICIES:
+            raise InputError(
+                f"unknown NaN policy {self.nan!r}; use one of {', '.join(NAN_POLICIES)}"
+            )
+        if self.rate is not None and not (math.isfinite(self.rate) and self.rate > 0):
+            raise InputError(f"{arg('rate')} must be a positive number of Hz, got {self.rate!r}")
+        if self.rate is not None and self.time is not None:
+            raise InputError(
+                f"pass either {arg('time')} (use a time column) or {arg('rate')} (the log has "
+                f"no time column and was sampled at a fixed rate), not both"
+            )
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One signal, ready for the observer.
+
+    Attributes
+    ----------
+    time : ndarray
+        float64 seconds, strictly increasing.
+    value : ndarray
+        float64 signal values.
+    name : str
+        Signal column name.
+    time_name : str or None
+        Time column used; None when times were made from ``rate``.
+    source : str
+        File name, or ``"<stdin>"``.
+    notes : tuple of str
+        How the data were interpreted or changed, for the user to read.
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    name: str
+    time_name: str | None
+    source: str
+    notes: tuple[str, ...] = ()

@@ -1,0 +1,147 @@
+"""The entry points of a simulation: one run of a request, and a request to its report.
+
+Each scenario runs twice on the same seeded noise, with the controller and with
+``eta`` held at 1, so the two runs differ only by what the controller did.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from ..errors import ConfigError, arg
+from .axis import HumanArm
+from .comparison import Comparison
+from .loop import run_axis, run_section5
+from .names import SAMPLE_PERIOD
+from .prototypes import axis_plant
+from .report import SimulationReport
+from .request import SimulationRequest, section5_plant, validate_request
+from .scenarios import DEFAULT_DURATION, default_arm
+from .strategies import axis_strategy, section5_strategy
+from .timeline import SimulationRun
+from .verdict import check_tuning
+
+__all__ = ["simulate", "simulate_run"]
+
+
+def _steps(duration: float) -> int:
+    if not (math.isfinite(duration) and duration >= 1.0):
+        raise ConfigError(
+            f"duration must be at least 1 s (the metrics use the last second), was {duration!r} s"
+        )
+    return int(round(duration / SAMPLE_PERIOD)) + 1
+
+
+def simulate_run(
+    request: SimulationRequest, scenario: str, controlled: bool, held_eta: float = 1.0
+) -> SimulationRun:
+    """One run of ``scenario`` for ``request``, with the controller or with ``eta`` held.
+
+    Parameters
+    ----------
+    request : SimulationRequest
+        Plant, strategy, observer, duration, seed and overrides (its own
+        scenario is not used).
+    scenario : str
+        The scenario to run.
+    controlled : bool
+        Apply the observer's ``eta``; False holds it at ``held_eta``.
+    held_eta : float
+        Without the controller: 1 (the default, the controller off) or 0 (the
+        other end of the strategy: high ``m, c``, section 5.3's second
+        controller, or all of ``D``).
+
+    Returns
+    -------
+    SimulationRun
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name or an invalid parameter.
+    DataError
+        If the simulation goes unstable (the message names the step and state).
+    """
+    duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
+    steps = _steps(duration)
+    held = None if controlled else held_eta
+    if request.plant == "section5":
+        plant5 = section5_plant(request.plant_overrides)
+        gains5 = section5_strategy(request.strategy, plant5, request.admittance_ratio)
+        columns = run_section5(plant5, gains5, request.config, held, steps)
+        name = "section5"
+    else:
+        plant = axis_plant(request.plant, request.axis, **request.plant_overrides)
+        if scenario == "profile":
+            arm = HumanArm(0.0, 0.0, 0.0, 0.0)
+        else:
+            arm = default_arm(request.plant, scenario).replace(**request.arm_overrides)
+        gains_of = axis_strategy(request.strategy, plant, request.admittance_ratio)
+        columns = run_axis(
+            plant, arm, scenario, gains_of, request.config, held, steps, request.seed
+        )
+        name = plant.name
+    return SimulationRun(
+        name,
+        scenario,
+        request.strategy,
+        controlled,
+        request.config,
+        columns,
+        None if controlled else held_eta,
+    )
+
+
+def _compare(request: SimulationRequest, scenario: str, control: bool) -> Comparison:
+    without = simulate_run(request, scenario, controlled=False)
+    with_ = simulate_run(request, scenario, controlled=True) if control else None
+    reference = None
+    if scenario == "profile" and control:
+        reference = simulate_run(request, scenario, controlled=False, held_eta=0.0)
+    return Comparison(scenario, without, with_, reference)
+
+
+def simulate(request: SimulationRequest) -> SimulationReport:
+    """Run the requested scenario with and without the controller (and the check's scenarios).
+
+    Parameters
+    ----------
+    request : SimulationRequest
+        What to run; a scenario of None runs ``profile`` on ``section5`` and
+        ``stiff-hold`` otherwise.
+
+    Returns
+    -------
+    SimulationReport
+        The requested scenario's comparison first; with ``check``, stiff-hold
+        and free-move too, and the verdict.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown plant, scenario or strategy, an invalid parameter, or a
+        combination that does not exist (``section5`` in a closed-loop scenario,
+        the check without the controller).
+    DataError
+        If a simulation goes unstable.
+    """
+    scenario = request.scenario
+    if scenario is None:
+        scenario = "profile" if request.plant == "section5" else "stiff-hold"
+        request = dataclasses.replace(request, scenario=scenario)
+    validate_request(request, scenario)
+    if request.check and not request.control:
+        raise ConfigError(
+            f"the check compares runs with and without the controller; drop {arg('control')}"
+        )
+    comparisons = [_compare(request, scenario, request.control)]
+    verdict = None
+    if request.check:
+        done = {scenario: comparisons[0]}
+        for scenario in ("stiff-hold", "free-move"):
+            if scenario not in done:
+                done[scenario] = _compare(request, scenario, True)
+                comparisons.append(done[scenario])
+        verdict = check_tuning(done["stiff-hold"], done["free-move"])
+    return SimulationReport(request, tuple(comparisons), verdict)

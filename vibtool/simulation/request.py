@@ -1,0 +1,153 @@
+"""What a ``simulate`` run is asked to do, and the checks of a request before it runs."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ConfigError
+from ..observer.config import ObserverConfig
+from .names import PLANTS, SCENARIOS, STRATEGIES, unknown_choice
+from .section5 import Section5Plant
+
+__all__ = ["SECTION5_FIELDS", "SimulationRequest", "section5_plant", "validate_request"]
+
+
+@dataclass(frozen=True)
+class SimulationRequest:
+    """Everything a ``simulate`` run needs; validated by :func:`validate_request`.
+
+    Attributes
+    ----------
+    plant : str
+        One of :data:`~vibtool.simulation.names.PLANTS`: ``slider``, ``iad`` or
+        ``section5`` (Fig. 7, scenario ``profile`` only).
+    scenario : str or None
+        One of :data:`~vibtool.simulation.names.SCENARIOS`; None: ``profile``
+        for ``section5``, else ``stiff-hold``.
+    strategy : str
+        One of :data:`~vibtool.simulation.names.STRATEGIES`.
+    config : ObserverConfig
+        The observer's parameters.
+    axis : str
+        IAD axis, one of :data:`~vibtool.simulation.names.AXES`.
+    duration : float or None
+        Seconds; None: the scenario's default.
+    seed : int
+        Seed of the sensor noise and tremor.
+    control : bool
+        False: only the run without the controller.
+    check : bool
+        Also run stiff-hold and free-move and judge the tuning.
+    plant_overrides, arm_overrides : mapping
+        Plant and arm fields to change (None values are ignored).
+    admittance_ratio : float
+        High/low ratio of ``m`` and ``c`` for the admittance strategy.
+    """
+
+    plant: str
+    scenario: str | None
+    strategy: str
+    config: ObserverConfig
+    axis: str = "y"
+    duration: float | None = None
+    seed: int = 0
+    control: bool = True
+    check: bool = False
+    plant_overrides: Mapping[str, Any] = field(default_factory=dict)
+    arm_overrides: Mapping[str, Any] = field(default_factory=dict)
+    admittance_ratio: float = 10.0
+
+
+def validate_request(request: SimulationRequest, scenario: str) -> None:
+    """Reject names that do not exist and combinations that cannot run.
+
+    Parameters
+    ----------
+    request : SimulationRequest
+        The request.
+    scenario : str
+        The scenario it will run (its own, or the default).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ConfigError
+        For an unknown plant, scenario or strategy; ``section5`` in a
+        closed-loop scenario or with the check; arm parameters for ``profile``;
+        an invalid ``admittance_ratio``.
+    """
+    for what, value, valid in (
+        ("plant", request.plant, PLANTS),
+        ("scenario", scenario, SCENARIOS),
+        ("strategy", request.strategy, STRATEGIES),
+    ):
+        if value not in valid:
+            raise unknown_choice(what, value, valid)
+    if request.plant == "section5" and scenario != "profile":
+        raise ConfigError(
+            f"plant 'section5' (Fig. 7) has no person in the loop; scenario "
+            f"{scenario!r} needs plant slider or iad "
+            f"(section5 runs scenario 'profile')"
+        )
+    if request.check and request.plant == "section5":
+        raise ConfigError(
+            "the check runs stiff-hold and free-move, which need plant slider or iad, not section5"
+        )
+    if (
+        request.arm_overrides
+        and any(v is not None for v in request.arm_overrides.values())
+        and scenario == "profile"
+        and not request.check
+    ):
+        raise ConfigError(
+            "arm parameters do not apply to scenario 'profile': its force is "
+            "the open-loop profile of Fig. 8, no arm holds the handle"
+        )
+    if not (math.isfinite(request.admittance_ratio) and request.admittance_ratio > 0):
+        raise ConfigError(
+            f"admittance_ratio must be a finite number > 0, was {request.admittance_ratio!r}"
+        )
+
+
+#: Plant overrides (named as the axis plants' fields) that ``section5`` takes, and
+#: the :class:`Section5Plant` field each sets.
+SECTION5_FIELDS = {
+    "mass": "mass",
+    "damping": "damping",
+    "inertia": "robot_inertia",
+    "viscous_friction": "robot_damping",
+    "added_damping": "added_damping",
+}
+
+
+def section5_plant(overrides: Mapping[str, Any]) -> Section5Plant:
+    """The Fig. 7 plant with a request's plant overrides applied.
+
+    Parameters
+    ----------
+    overrides : mapping
+        Keys of :data:`SECTION5_FIELDS`; None values are ignored.
+
+    Returns
+    -------
+    Section5Plant
+
+    Raises
+    ------
+    ConfigError
+        For a parameter the Fig. 7 plant does not have, or an invalid value.
+    """
+    given = {k: v for k, v in overrides.items() if v is not None}
+    foreign = sorted(set(given) - set(SECTION5_FIELDS))
+    if foreign:
+        raise ConfigError(
+            f"plant 'section5' has no parameter(s) {', '.join(foreign)}; its "
+            f"parameters: {', '.join(SECTION5_FIELDS)}"
+        )
+    return Section5Plant().replace(**{SECTION5_FIELDS[k]: v for k, v in given.items()})

@@ -1,0 +1,170 @@
+"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any.
+
+The results hold the data; their text is made by :mod:`vibtool.tuning.report`
+and their figures by :mod:`vibtool.tuning.plot`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from ..series.segments import Segment
+from .report import survey_report, tuning_report
+from .search import Candidate
+from .spectra import Bands, Peak, Spectrum
+from .table1 import Tuning
+from .verify import Verification
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["LogSurvey", "LogTuning"]
+
+
+@dataclass(frozen=True)
+class LogTuning:
+    """A tuning from a log, with what it rests on; ``tuning`` is None if it failed.
+
+    Attributes
+    ----------
+    segments : tuple of Segment
+    calm_spectrum, vibrating_spectrum : Spectrum
+    bands : Bands or None
+        None when the vibrating spectrum rises nowhere above the calm one.
+    table1 : Tuning or None
+        Table 1 for the measured band.
+    tuning : Tuning or None
+        The tuning fitted to the data (None: the segments cannot be separated).
+    chosen : Candidate or None
+        The narrow window and deadband used.
+    remedy : str
+        ``table1`` (Table 1's T_n separates), ``narrow`` (longer T_n),
+        ``deadband`` (min_amplitude), ``both`` or ``none``.
+    best_longer, best_deadband : float
+        Best separation a longer T_n / a deadband reached (0: not tried).
+    table1_separation : float
+        The separation with Table 1's narrow window and no deadband.
+    verification : Verification or None
+    changes : tuple of str
+        What differs from Table 1, and why.
+    problem : str or None
+        Why no tuning was made.
+    """
+
+    segments: tuple[Segment, ...]
+    calm_spectrum: Spectrum
+    vibrating_spectrum: Spectrum
+    bands: Bands | None
+    table1: Tuning | None = None
+    tuning: Tuning | None = None
+    chosen: Candidate | None = None
+    remedy: str = "none"
+    best_longer: float = 0.0
+    best_deadband: float = 0.0
+    table1_separation: float = 0.0
+    verification: Verification | None = None
+    changes: tuple[str, ...] = ()
+    problem: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether a tuning was made."""
+        return self.tuning is not None
+
+    def margins(self) -> tuple[float, float]:
+        """``V_min / calm high index`` and ``vibrating typical index / V_max``."""
+        assert self.tuning is not None and self.chosen is not None
+        cfg, c = self.tuning.config, self.chosen
+        calm = cfg.v_min / c.calm_high if c.calm_high > 0 else math.inf
+        return calm, c.vibrating_typical / cfg.v_max
+
+    def report_items(self) -> dict[str, object]:
+        """The ``[report]`` table of the tuning file: flat, TOML-friendly values."""
+        items: dict[str, object] = {
+            "method": "tune --from: Table 1 for the measured band, fitted to the segments",
+            "calm_segments": " ".join(s.label for s in self.segments if s.kind == "calm"),
+            "vibrating_segments": " ".join(s.label for s in self.segments if s.kind == "vibrating"),
+            "resolution_hz": self.calm_spectrum.resolution_hz,
+        }
+        if self.bands is not None:
+            b = self.bands
+            items.update(
+                peak_hz=b.peak_hz,
+                human_band_top_hz=b.human_top_hz,
+                noise_floor=b.noise_floor,
+                rise_at_peak=b.rise_at_peak,
+            )
+        if self.chosen is not None and self.tuning is not None:
+            calm_margin, vib_margin = self.margins()
+            items.update(
+                remedy=self.remedy,
+                calm_index_p99_5=self.chosen.calm_high,
+                calm_index_max=self.chosen.calm_max,
+                vibrating_index_median=self.chosen.vibrating_typical,
+                separation=self.chosen.separation,
+                calm_margin=calm_margin,
+                vibrating_margin=vib_margin,
+            )
+        if self.verification is not None:
+            v = self.verification
+            items.update(calm_peak_index=v.calm_peak_index, calm_alarm_s=v.calm_alarm_s)
+            known = [d for d in v.delays_s if d is not None]
+            if known:
+                items["detection_delay_s"] = max(known)
+            items["detected_segments"] = f"{len(known)} of {len(v.delays_s)}"
+        if self.changes:
+            items["changes"] = "; ".join(self.changes)
+        return items
+
+    def to_text(self) -> str:
+        """A report for people."""
+        return tuning_report(self)
+
+    def plot(self) -> Figure:
+        """Both spectra with the bands, and both index distributions with V_min/V_max."""
+        from .plot import plot_log_tuning
+
+        return plot_log_tuning(self)
+
+
+@dataclass(frozen=True)
+class LogSurvey:
+    """What a log shows without segments: spectrum, peaks, a band and segments to try.
+
+    Attributes
+    ----------
+    spectrum : Spectrum
+        The whole log's Welch spectrum.
+    noise_floor : float
+    peaks : tuple of Peak
+        The most prominent peaks, strongest first.
+    band : tuple of float or None
+        ``(f_l, f_h)``: half-power edges of the strongest peak above
+        :data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; None if there is none.
+    calm, vibrating : Segment or None
+        The longest stretches whose power in ``band`` is low / high: segments to try.
+    duration_s : float
+    signal_name : str or None
+        The signal's column, for the command the report suggests.
+    """
+
+    spectrum: Spectrum
+    noise_floor: float
+    peaks: tuple[Peak, ...]
+    band: tuple[float, float] | None
+    calm: Segment | None
+    vibrating: Segment | None
+    duration_s: float
+    signal_name: str | None = None
+
+    def to_text(self, source: str = "LOG") -> str:
+        """A report for people, ending with the command to run next."""
+        return survey_report(self, source)
+
+    def plot(self) -> Figure:
+        """The log's spectrum with its peaks, noise floor and suggested band."""
+        from .plot import plot_survey
+
+        return plot_survey(self)

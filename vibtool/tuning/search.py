@@ -1,0 +1,266 @@
+"""The narrow window and deadband that separate the calm index from the vibrating one.
+
+Each :class:`Candidate` is the raw index (no rate limits) of one narrow window
+and amplitude deadband on the segments. :func:`search` tries Table 1's narrow
+window, longer ones (up to one period of ``f_h``) and deadbands drawn from the
+calm segments' extremum-to-extremum steps; :func:`choose` keeps the remedy
+that separates better, with its smallest change that reaches
+:data:`REQUIRED_SEPARATION`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..observer.config import ObserverConfig
+from ..observer.offline import observe
+from .samples import Piece, SegmentSamples
+
+__all__ = [
+    "CALM_PERCENTILE",
+    "MARGIN",
+    "MIN_RAMP",
+    "REQUIRED_SEPARATION",
+    "VIBRATING_PERCENTILE",
+    "Candidate",
+    "Search",
+    "best_separation",
+    "choose",
+    "search",
+]
+
+#: The calm segment's "high" index: this percentile of its raw index.
+CALM_PERCENTILE = 99.5
+#: The vibrating segment's "typical" index: this percentile (the median).
+VIBRATING_PERCENTILE = 50.0
+#: V_min at least this factor above the calm index; V_max this factor below the vibrating.
+MARGIN = 1.25
+#: V_max at least this factor above V_min: a ramp, not a switch.
+MIN_RAMP = 1.5
+#: Calm-to-vibrating index ratio needed to place V_min and V_max with the margins.
+REQUIRED_SEPARATION = MARGIN * MARGIN * MIN_RAMP
+#: Most narrow-window lengths tried.
+MAX_NARROW_CANDIDATES = 12
+#: Quantiles of the calm segment's extremum-to-extremum steps tried as deadbands.
+DEADBAND_QUANTILES = (0.5, 0.75, 0.9, 0.95, 0.99)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """The index statistics of one narrow window and deadband on the segments.
+
+    Attributes
+    ----------
+    half_narrow : int
+        ``h``: the narrow window is ``2h + 1`` samples.
+    min_amplitude : float
+        Deadband in signal units (0: off).
+    calm_high : float
+        :data:`CALM_PERCENTILE` of the calm segments' raw index.
+    calm_max : float
+        Largest raw index on the calm segments.
+    vibrating_typical : float
+        :data:`VIBRATING_PERCENTILE` of the vibrating segments' raw index.
+    """
+
+    half_narrow: int
+    min_amplitude: float
+    calm_high: float
+    calm_max: float
+    vibrating_typical: float
+
+    @property
+    def separation(self) -> float:
+        """Typical vibrating index over the calm segment's high index."""
+        if self.calm_high <= 0.0:
+            return math.inf if self.vibrating_typical > 0 else 0.0
+        return self.vibrating_typical / self.calm_high
+
+    @property
+    def separated(self) -> bool:
+        """Whether V_min and V_max fit between the two with the margins."""
+        return self.separation >= REQUIRED_SEPARATION
+
+
+def _probe_config(wide: float, h: int, ts: float, min_amplitude: float) -> ObserverConfig:
+    """A config measuring the raw index only: no rate limits (they come later)."""
+    return ObserverConfig(
+        wide_window=wide, narrow_window=2 * h * ts, scale=1.0, min_amplitude=min_amplitude
+    )
+
+
+def _settled(
+    pieces: tuple[Piece, ...], config: ObserverConfig, ts: float, scale: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Raw index (times ``scale``) after the first wide window of each piece; extrema steps."""
+    values, steps = [], []
+    skip = int(round(config.wide_window / ts))
+    for _, t, y in pieces:
+        result = observe(t, y, config, sample_period=ts)
+        values.append(scale * result.index_raw[skip:])
+        k = result.extrema_indices()
+        steps.append(np.abs(np.diff(y[k])))
+    return np.concatenate(values), np.concatenate(steps)
+
+
+def _candidate(
+    p: SegmentSamples, wide: float, h: int, d: float, scale: float
+) -> tuple[Candidate, np.ndarray, np.ndarray]:
+    ts = p.sample_period
+    config = _probe_config(wide, h, ts, d)
+    calm, calm_steps = _settled(p.calm, config, ts, scale)
+    vib, vib_steps = _settled(p.vibrating, config, ts, scale)
+    cand = Candidate(
+        h,
+        d,
+        float(np.percentile(calm, CALM_PERCENTILE)),
+        float(calm.max()),
+        float(np.percentile(vib, VIBRATING_PERCENTILE)),
+    )
+    return cand, calm_steps, vib_steps
+
+
+def _narrow_range(h_table: int, f_high: float, ts: float, w: int) -> list[int]:
+    """``h`` from Table 1's up to a narrow window one period of ``f_high`` long."""
+    h_max = max(h_table, min(int(math.floor(1.0 / (2.0 * f_high * ts))), w - 1))
+    hs = np.unique(np.round(np.linspace(h_table, h_max, MAX_NARROW_CANDIDATES)).astype(int))
+    return [int(h) for h in hs]
+
+
+def _round2(x: float) -> float:
+    """``x`` to two significant digits: a deadband a person can read and type."""
+    if x <= 0:
+        return 0.0
+    return float(f"{x:.2g}")
+
+
+def _deadbands(calm_steps: np.ndarray, vib_steps: np.ndarray) -> list[float]:
+    """Deadbands to try: quantiles of the calm steps, well below the vibrating ones."""
+    if calm_steps.size == 0 or vib_steps.size == 0:
+        return []
+    ceiling = float(np.median(vib_steps)) / MARGIN  # typical vibration pairs must still count
+    found = {_round2(float(np.quantile(calm_steps, q))) for q in DEADBAND_QUANTILES}
+    return sorted(d for d in found if 0 < d < ceiling)
+
+
+@dataclass(frozen=True)
+class Search:
+    """What the narrow-window and deadband searches found.
+
+    Attributes
+    ----------
+    table1 : Candidate
+        Table 1's narrow window, no deadband.
+    longer : list of Candidate
+        Longer narrow windows, shortest first (empty when Table 1's separates).
+    deadband : list of Candidate
+        Table 1's narrow window with deadbands, smallest first.
+    both : list of Candidate
+        The best longer window with deadbands; tried only when neither alone separates.
+    """
+
+    table1: Candidate
+    longer: list[Candidate]
+    deadband: list[Candidate]
+    both: list[Candidate]
+
+    def best(self) -> Candidate:
+        """The candidate that separates best of all those tried."""
+        every = [self.table1, *self.longer, *self.deadband, *self.both]
+        return max(every, key=lambda c: c.separation)
+
+
+def search(
+    samples: SegmentSamples, wide_window: float, half_narrow: int, f_high: float, scale: float
+) -> Search:
+    """Measure the index for Table 1's narrow window and, if it does not separate, remedies.
+
+    Parameters
+    ----------
+    samples : SegmentSamples
+    wide_window : float
+        ``T_w`` (s), Table 1's.
+    half_narrow : int
+        Table 1's ``h`` at the log's rate.
+    f_high : float
+        Top of the vibration band (Hz): the longest narrow window spans one period of it.
+    scale : float
+        ``lambda``.
+
+    Returns
+    -------
+    Search
+    """
+    p, wide = samples, wide_window
+    w = int(round(wide / p.sample_period))
+    base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
+    if base.separated:
+        return Search(base, [], [], [])
+    longer = [
+        _candidate(p, wide, h, 0.0, scale)[0]
+        for h in _narrow_range(half_narrow, f_high, p.sample_period, w)[1:]
+    ]
+    deadband = [
+        _candidate(p, wide, half_narrow, d, scale)[0] for d in _deadbands(calm_steps, vib_steps)
+    ]
+    both: list[Candidate] = []
+    if not any(c.separated for c in longer + deadband) and longer:
+        best = max(longer, key=lambda c: c.separation)
+        _, calm_steps, vib_steps = _candidate(p, wide, best.half_narrow, 0.0, scale)
+        both = [
+            _candidate(p, wide, best.half_narrow, d, scale)[0]
+            for d in _deadbands(calm_steps, vib_steps)
+        ]
+    return Search(base, longer, deadband, both)
+
+
+def _smallest_separated(cands: list[Candidate]) -> Candidate | None:
+    return next((c for c in cands if c.separated), None)
+
+
+def best_separation(cands: list[Candidate]) -> float:
+    """The best separation among ``cands``.
+
+    Parameters
+    ----------
+    cands : list of Candidate
+
+    Returns
+    -------
+    float
+        0 when ``cands`` is empty (nothing was tried).
+    """
+    return max((c.separation for c in cands), default=0.0)
+
+
+def choose(s: Search) -> tuple[Candidate | None, str]:
+    """The candidate to use and which remedy it is.
+
+    A longer narrow window and a deadband are compared by the best separation
+    each can reach; the one that separates better is used, with its smallest
+    change that reaches :data:`REQUIRED_SEPARATION`.
+
+    Parameters
+    ----------
+    s : Search
+
+    Returns
+    -------
+    tuple
+        The candidate (None when nothing separates) and the remedy: ``table1``,
+        ``narrow``, ``deadband``, ``both`` or ``none``.
+    """
+    if s.table1.separated:
+        return s.table1, "table1"
+    longer, deadband = _smallest_separated(s.longer), _smallest_separated(s.deadband)
+    if longer and deadband:
+        if best_separation(s.deadband) > best_separation(s.longer):
+            return deadband, "deadband"
+        return longer, "narrow"
+    if longer or deadband:
+        return (longer, "narrow") if longer else (deadband, "deadband")
+    both = _smallest_separated(s.both)
+    return (both, "both") if both else (None, "none")

@@ -1,0 +1,317 @@
+"""Welch spectra of a log's segments, and what they show: the human and vibration bands, peaks.
+
+``tune --from`` finds the band to watch where the vibrating segments' spectrum
+rises :data:`RISE_RATIO` above the calm one, above the *human band* of the
+calm segments; a log without segments is described by its spectrum's peaks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "BAND_EDGE",
+    "HUMAN_MAX_HZ",
+    "HUMAN_POWER",
+    "MIN_NPERSEG",
+    "RISE_RATIO",
+    "Bands",
+    "Peak",
+    "Spectrum",
+    "fft_length",
+    "half_power_band",
+    "human_band_top",
+    "segment_spectrum",
+    "spectrum_peaks",
+    "vibration_bands",
+]
+
+#: The vibrating spectrum must exceed the calm one by this factor (10 dB) in the band.
+RISE_RATIO = 10.0
+#: The band's edges are where the excess power falls to this fraction of its peak (-3 dB).
+BAND_EDGE = 0.5
+#: The human band holds this share of the calm segment's power above its noise floor.
+HUMAN_POWER = 0.95
+#: Voluntary human motion lies below this (Hz): the human band never reaches above it.
+HUMAN_MAX_HZ = 2.0
+#: The noise floor is the median spectral density above this fraction of Nyquist.
+FLOOR_FROM = 0.5
+#: Spectral resolution aimed at (Hz); the FFT length is the power of two that reaches it.
+TARGET_RESOLUTION = 0.5
+#: Fewest samples per Welch segment.
+MIN_NPERSEG = 32
+#: Peaks listed are at least this prominent (dB) in the log's spectrum.
+PEAK_PROMINENCE_DB = 6.0
+#: Peaks listed stand at least this far (dB) above the noise floor.
+PEAK_ABOVE_FLOOR_DB = 10.0
+#: Most peaks listed.
+MAX_PEAKS = 5
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """A Welch power spectral density, averaged over segments.
+
+    Attributes
+    ----------
+    frequency : ndarray
+        Hz, from 0 to Nyquist.
+    psd : ndarray
+        Signal units squared per Hz.
+    resolution_hz : float
+        ``rate / nperseg`` of the shortest Welch segment used (the coarsest).
+    """
+
+    frequency: np.ndarray
+    psd: np.ndarray
+    resolution_hz: float
+
+    def noise_floor(self) -> float:
+        """Median density over the upper half of the band: white sensor noise's level."""
+        upper = self.frequency >= FLOOR_FROM * self.frequency[-1]
+        return float(np.median(self.psd[upper]))
+
+
+def fft_length(rate: float) -> int:
+    """The power-of-two FFT length that reaches :data:`TARGET_RESOLUTION`.
+
+    Parameters
+    ----------
+    rate : float
+        Sample rate (Hz).
+
+    Returns
+    -------
+    int
+        At least :data:`MIN_NPERSEG`.
+    """
+    return max(MIN_NPERSEG, 1 << math.ceil(math.log2(rate / TARGET_RESOLUTION)))
+
+
+def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
+    """Welch spectrum (Hann, half overlap, linear detrend) of pieces of signal, averaged.
+
+    Every piece is transformed with the same FFT length, so the spectra share one
+    frequency grid; a piece shorter than twice that length uses Welch segments
+    of half its length (at least :data:`MIN_NPERSEG`); pieces are weighted by length.
+
+    Parameters
+    ----------
+    pieces : sequence of ndarray
+        At least one piece of signal, each at least :data:`MIN_NPERSEG` samples.
+    rate : float
+        Sample rate (Hz).
+
+    Returns
+    -------
+    Spectrum
+    """
+    from scipy.signal import welch
+
+    nfft = fft_length(rate)
+    total = None
+    weight = 0
+    coarsest = 0.0
+    for y in pieces:
+        nperseg = min(nfft, max(y.size // 2, min(y.size, MIN_NPERSEG)))
+        freq, psd = welch(
+            y,
+            fs=rate,
+            window="hann",
+            nperseg=nperseg,
+            noverlap=nperseg // 2,
+            nfft=nfft,
+            detrend="linear",
+        )
+        total = psd * y.size if total is None else total + psd * y.size
+        weight += y.size
+        coarsest = max(coarsest, rate / nperseg)
+    assert total is not None
+    return Spectrum(freq, total / weight, coarsest)
+
+
+@dataclass(frozen=True)
+class Bands:
+    """What the spectra say.
+
+    Attributes
+    ----------
+    human_top_hz : float
+        Top of the human band: below it lies :data:`HUMAN_POWER` of the calm power.
+    noise_floor : float
+        The calm spectrum's noise floor (signal units squared per Hz).
+    peak_hz : float
+        Frequency of the largest excess of the vibrating spectrum over the calm one.
+    f_low_hz, f_high_hz : float
+        Half-power edges of the excess around the peak: the vibration band.
+    rise_at_peak : float
+        Vibrating over calm density at the peak.
+    """
+
+    human_top_hz: float
+    noise_floor: float
+    peak_hz: float
+    f_low_hz: float
+    f_high_hz: float
+    rise_at_peak: float
+
+
+def human_band_top(spec: Spectrum) -> float:
+    """Frequency below which :data:`HUMAN_POWER` of the power above the noise floor lies.
+
+    At most :data:`HUMAN_MAX_HZ`: a narrow disturbance in the calm segment (a hum,
+    a resonance) can hold more than the rest of the power once the linear
+    detrend of each Welch segment has taken the slowest motion out.
+
+    Parameters
+    ----------
+    spec : Spectrum
+        The calm segments' spectrum.
+
+    Returns
+    -------
+    float
+        Hz.
+    """
+    excess = np.clip(spec.psd - spec.noise_floor(), 0.0, None)
+    excess[0] = 0.0  # the detrended DC bin says nothing about motion
+    cumulative = np.cumsum(excess)
+    if cumulative[-1] <= 0.0:
+        return float(spec.frequency[1])
+    k = int(np.searchsorted(cumulative, HUMAN_POWER * cumulative[-1]))
+    return min(float(spec.frequency[max(k, 1)]), HUMAN_MAX_HZ)
+
+
+def _edge(freq: np.ndarray, excess: np.ndarray, inside: int, outside: int, level: float) -> float:
+    """Where the excess crosses ``level`` between two neighbouring bins (linear)."""
+    a, b = excess[inside], excess[outside]
+    if b >= level or a <= b:
+        return float(freq[inside])
+    return float(freq[inside] + (freq[outside] - freq[inside]) * (a - level) / (a - b))
+
+
+def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
+    """The vibration band and human band from the two spectra.
+
+    The band is the run of bins around the largest excess (above the human band)
+    where the vibrating density is at least :data:`RISE_RATIO` times the calm one
+    and the excess is at least :data:`BAND_EDGE` of its peak; its edges are
+    interpolated to the half-power crossing.
+
+    Parameters
+    ----------
+    calm, vibrating : Spectrum
+        The spectra of the calm and of the vibrating segments, on one frequency grid.
+
+    Returns
+    -------
+    Bands or None
+        None if the vibrating spectrum rises nowhere above the human band.
+    """
+    freq = calm.frequency
+    human = human_band_top(calm)
+    excess = vibrating.psd - calm.psd
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rise = np.where(calm.psd > 0, vibrating.psd / calm.psd, np.inf)
+    ok = (freq > human) & (rise >= RISE_RATIO) & (excess > 0)
+    if not ok.any():
+        return None
+    peak = int(np.argmax(np.where(ok, excess, -np.inf)))
+    level = BAND_EDGE * excess[peak]
+    lo = peak
+    while lo - 1 >= 0 and ok[lo - 1] and excess[lo - 1] >= level:
+        lo -= 1
+    hi = peak
+    while hi + 1 < freq.size and ok[hi + 1] and excess[hi + 1] >= level:
+        hi += 1
+    f_low = _edge(freq, excess, lo, lo - 1, level) if lo > 0 else float(freq[lo])
+    f_high = _edge(freq, excess, hi, hi + 1, level) if hi + 1 < freq.size else float(freq[hi])
+    f_low = max(f_low, human)
+    return Bands(human, calm.noise_floor(), float(freq[peak]), f_low, f_high, float(rise[peak]))
+
+
+@dataclass(frozen=True)
+class Peak:
+    """A peak of a spectrum.
+
+    Attributes
+    ----------
+    frequency_hz : float
+    density : float
+        Signal units squared per Hz.
+    above_floor_db : float
+        Height above the noise floor.
+    prominence_db : float
+        Height above the surrounding spectrum (:func:`scipy.signal.find_peaks`).
+    """
+
+    frequency_hz: float
+    density: float
+    above_floor_db: float
+    prominence_db: float
+
+
+def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
+    """The most prominent peaks of ``spec`` that stand well above the noise floor.
+
+    Parameters
+    ----------
+    spec : Spectrum
+    floor : float
+        The noise floor (signal units squared per Hz).
+
+    Returns
+    -------
+    tuple of Peak
+        At most :data:`MAX_PEAKS` of at least :data:`PEAK_PROMINENCE_DB`
+        prominence and :data:`PEAK_ABOVE_FLOOR_DB` above ``floor``, strongest first.
+    """
+    from scipy.signal import find_peaks
+
+    db = 10.0 * np.log10(np.maximum(spec.psd, np.finfo(float).tiny))
+    found, props = find_peaks(db, prominence=PEAK_PROMINENCE_DB)
+    order = np.argsort(props["prominences"])[::-1][:MAX_PEAKS]
+    peaks = [
+        Peak(
+            float(spec.frequency[k]),
+            float(spec.psd[k]),
+            float(db[k] - 10.0 * math.log10(floor)) if floor > 0 else math.inf,
+            float(props["prominences"][i]),
+        )
+        for i, k in ((i, found[i]) for i in order)
+    ]
+    peaks = [p for p in peaks if p.above_floor_db >= PEAK_ABOVE_FLOOR_DB]
+    return tuple(sorted(peaks, key=lambda p: p.density, reverse=True))
+
+
+def half_power_band(spec: Spectrum, k: int, floor: float) -> tuple[float, float]:
+    """The half-power edges, above the noise floor, of the peak at bin ``k``.
+
+    Parameters
+    ----------
+    spec : Spectrum
+    k : int
+        The peak's bin.
+    floor : float
+        The noise floor (signal units squared per Hz).
+
+    Returns
+    -------
+    tuple of float
+        ``(f_l, f_h)`` in Hz, interpolated between bins.
+    """
+    excess = spec.psd - floor
+    level = BAND_EDGE * excess[k]
+    lo, hi = k, k
+    while lo - 1 > 0 and excess[lo - 1] >= level:
+        lo -= 1
+    while hi + 1 < excess.size and excess[hi + 1] >= level:
+        hi += 1
+    f = spec.frequency
+    low = _edge(f, excess, lo, lo - 1, level) if lo > 0 else float(f[lo])
+    high = _edge(f, excess, hi, hi + 1, level) if hi + 1 < f.size else float(f[hi])
+    return low, high

@@ -1,0 +1,115 @@
+"""V_min, V_max and the rate limits fitted to the chosen narrow window and deadband.
+
+Table 1's ``V_min`` and ``V_max`` are kept where they respect the margins
+(:data:`~vibtool.tuning.search.MARGIN` above the calm index, below the
+vibrating one, :data:`~vibtool.tuning.search.MIN_RAMP` apart) and moved to the
+margin otherwise; the rate limits follow ``V_max``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..observer.config import ObserverConfig
+from .search import MARGIN, MIN_RAMP, Candidate
+
+__all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "thresholds"]
+
+#: The rise limit lets the index reach V_max within this many wide windows.
+RISE_WINDOWS = 4.0
+
+
+def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
+    """V_min and V_max: Table 1's where they keep the margins, else at the margin.
+
+    Parameters
+    ----------
+    cand : Candidate
+        The index statistics of the chosen narrow window and deadband.
+    table : ObserverConfig
+        Table 1's parameters.
+
+    Returns
+    -------
+    tuple of float
+        ``(v_min, v_max)``, to three significant digits rounded away from the margin.
+    """
+    lowest_vmin = MARGIN * cand.calm_high
+    highest_vmax = cand.vibrating_typical / MARGIN
+    v_min = table.v_min if lowest_vmin <= table.v_min <= highest_vmax / MIN_RAMP else lowest_vmin
+    v_max = table.v_max if MIN_RAMP * v_min <= table.v_max <= highest_vmax else highest_vmax
+    return _round_sig(v_min, up=True), _round_sig(v_max, up=False)
+
+
+def _round_sig(x: float, *, up: bool) -> float:
+    """Three significant digits, rounded away from the side the margin protects."""
+    if x <= 0:
+        return x
+    e = math.floor(math.log10(x)) - 2
+    q = 10.0**e
+    return float(f"{(math.ceil(x / q) if up else math.floor(x / q)) * q:.3g}")
+
+
+def rate_limits(table: ObserverConfig, v_max: float) -> tuple[float | None, float | None]:
+    """``L_r, L_f``: Table 1's, in the index units of the fitted V_max, and fast enough.
+
+    Table 1's limits are in the index units its thresholds assume, so they are
+    scaled by ``v_max / V_max(Table 1)``; and ``L_r`` is raised, if need be, so
+    the index can climb from 0 to ``v_max`` within :data:`RISE_WINDOWS` wide
+    windows (Table 1's ``L_r = T_w lambda`` needs ``V_max / L_r = 1.5 / T_w =
+    f_l / 2`` seconds: 10 s for a 20 Hz band). ``L_f`` keeps Table 1's ratio
+    ``L_r / 20``.
+
+    Parameters
+    ----------
+    table : ObserverConfig
+        Table 1's parameters.
+    v_max : float
+        The fitted ``V_max``.
+
+    Returns
+    -------
+    tuple
+        ``(rise_limit, fall_limit)``; Table 1's (None: off) when they need no change.
+    """
+    if table.rise_limit is None or table.fall_limit is None:
+        return table.rise_limit, table.fall_limit
+    rise = table.rise_limit * v_max / table.v_max
+    rise = max(rise, v_max / (RISE_WINDOWS * table.wide_window))
+    if math.isclose(rise, table.rise_limit, rel_tol=1e-12):
+        return table.rise_limit, table.fall_limit
+    rise = _round_sig(rise, up=True)
+    return rise, rise * table.fall_limit / table.rise_limit
+
+
+def fitted_config(
+    cand: Candidate, table: ObserverConfig, sample_period: float, *, keep_narrow: bool
+) -> ObserverConfig:
+    """Table 1's parameters with the chosen narrow window, deadband, thresholds and limits.
+
+    Parameters
+    ----------
+    cand : Candidate
+        The chosen narrow window and deadband, with their index statistics.
+    table : ObserverConfig
+        Table 1's parameters.
+    sample_period : float
+        ``T_s`` (s): ``cand``'s narrow window is ``2 h T_s``.
+    keep_narrow : bool
+        Keep Table 1's narrow window (``cand`` has its ``h``) rather than ``2 h T_s``.
+
+    Returns
+    -------
+    ObserverConfig
+    """
+    v_min, v_max = thresholds(cand, table)
+    rise, fall = rate_limits(table, v_max)
+    narrow = table.narrow_window if keep_narrow else 2 * cand.half_narrow * sample_period
+    return table.replace(
+        narrow_window=narrow,
+        rise_limit=rise,
+        fall_limit=fall,
+        v_min=v_min,
+        v_max=v_max,
+        min_amplitude=cand.min_amplitude,
+    )
