@@ -116,7 +116,7 @@ def test_no_private_names_across_modules() -> None:
             private = [n for n in names if n.startswith("_") and n != "__version__"]
             private_module = any(p.startswith("_") for p in target.split(".")[1:])
             # a package's private module serves that package and everything under it
-            inside = module.startswith(target.rsplit(".", 1)[0] + ".")
+            inside = (module + ".").startswith(target.rsplit(".", 1)[0] + ".")
             if private or (private_module and not inside):
                 offences.append(f"{module} imports {private or ''} from {target}")
     assert not offences, "\n".join(offences)
@@ -152,3 +152,21 @@ def test_exported_functions_have_numpydoc(module: str, name: str) -> None:
     assert returns_none or "Returns\n-------" in doc or "Yields\n------" in doc, (
         f"{module}.{name} has no Returns section"
     )
+
+
+def test_lazy_exports_match_what_type_checkers_see() -> None:
+    """``vibtool.__init__``'s lazy table and its ``TYPE_CHECKING`` imports name the same things."""
+    import vibtool
+
+    tree = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
+    static: dict[str, str] = {}
+    for node in tree.body:
+        if isinstance(node, ast.If) and _is_type_checking(node.test):
+            for imp in node.body:
+                assert isinstance(imp, ast.ImportFrom)
+                for alias in imp.names:
+                    static[alias.name] = (imp.module or "").lstrip(".")
+    assert static == vibtool._LAZY
+    assert set(vibtool._LAZY) <= set(vibtool.__all__)
+    for name in vibtool.__all__:
+        assert getattr(vibtool, name) is not None, name

@@ -27,7 +27,7 @@ from cli_helpers import STIFF_CSV, assert_clean_error, run
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table
-from vibtool.series.timeseries import SignalRequest
+from vibtool.series.request import SignalRequest
 
 
 def direct(paths: list[Path], topic: str, getter, *, default=None, decode_with=None):

@@ -1,4 +1,10 @@
-"""End-to-end tests of the installed ``vibtool`` command: real processes, real bytes."""
+"""End-to-end tests of the ``vibtool`` command: real bytes, in this process or a real one.
+
+Most run the command in-process (:func:`cli_helpers.run`); what only a real
+process shows (the console script's exit status, a pipe held open or closed
+early, terminals, ``python -m vibtool``, shell completion) uses
+:func:`cli_helpers.run_process` or ``subprocess`` directly.
+"""
 
 from __future__ import annotations
 
@@ -9,11 +15,20 @@ import select
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pandas as pd
 import pytest
-from cli_helpers import SAMPLE, SMOOTH_CSV, STIFF_CSV, assert_clean_error, run, vibtool_command
+from cli_helpers import (
+    SAMPLE,
+    SMOOTH_CSV,
+    STIFF_CSV,
+    assert_clean_error,
+    run,
+    run_process,
+    vibtool_command,
+)
 
 import vibtool
 
@@ -52,9 +67,10 @@ def test_stdin_dash_reads_csv():
 
 
 def test_stream_output_equals_offline_output():
+    """Streamed from a real pipe, which hands over the input in pieces of its own size."""
     data = STIFF_CSV.read_bytes()
     offline = run("analyze", "-", "--signal", "velocity", input=data)
-    streamed = run("analyze", "-", "--signal", "velocity", "--stream", input=data)
+    streamed = run_process("analyze", "-", "--signal", "velocity", "--stream", input=data)
     assert streamed.returncode == 0, streamed.stderr.decode()
     assert streamed.stdout == offline.stdout
 
@@ -114,8 +130,9 @@ def test_plot_writes_a_png(tmp_path):
 
 
 def test_fail_above_gates_a_script():
-    stiff = run("analyze", STIFF_CSV, "--signal", "velocity", "--fail-above", "34")
-    smooth = run("analyze", SMOOTH_CSV, "--signal", "velocity", "--fail-above", "34")
+    """The exit status of the console script itself."""
+    stiff = run_process("analyze", STIFF_CSV, "--signal", "velocity", "--fail-above", "34")
+    smooth = run_process("analyze", SMOOTH_CSV, "--signal", "velocity", "--fail-above", "34")
     assert stiff.returncode == 1
     assert "exceeds" in stiff.stderr.decode()
     assert smooth.returncode == 0
@@ -358,3 +375,138 @@ def test_a_closed_pipe_is_not_an_error(tmp_path, stream):
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 141
     assert err == ""
+
+
+def test_a_failed_run_leaves_nothing_for_the_next(tmp_path):
+    """In one process, a run that warned and then failed, then a clean one: the warning
+    goes with the failed run, and the warning hook is the caller's again."""
+    out = tmp_path / "tuning.toml"
+    out.write_text("precious\n")
+    hook, filters = warnings.showwarning, list(warnings.filters)
+    failed = run("tune", "--fl", "2", "--fh", "100", "--rate", "500", "-o", out)
+    assert "already exists" in assert_clean_error(failed)
+    assert "rounding" not in failed.stderr.decode()
+    clean = run("tune", "--fl", "2", "--fh", "15")
+    assert clean.returncode == 0
+    assert clean.stderr == b""
+    assert warnings.showwarning is hook and warnings.filters == filters
+    assert out.read_text() == "precious\n"
+
+
+def test_warnings_of_one_run_are_said_once_by_each():
+    """Two runs in one process that warn alike both say it (no warning registry left over)."""
+    first = run("tune", "--fl", "2", "--fh", "100", "--rate", "500")
+    second = run("tune", "--fl", "2", "--fh", "100", "--rate", "500")
+    assert first.stderr == second.stderr
+    assert first.stderr.decode().count("Warning: rounding the narrow window") == 1
+
+
+def _choices(command, name):
+    param = next(p for p in command.params if p.name == name)
+    return tuple(param.type.choices)
+
+
+def test_choice_lists_are_the_librarys():
+    """Where the CLI spells a library list out (to start fast), it is the same list."""
+    from vibtool.analysis.run import OBSERVERS
+    from vibtool.baselines.spectral import WINDOWS
+    from vibtool.cli.analyze import analyze
+    from vibtool.cli.compare import compare
+    from vibtool.cli.simulate import simulate
+    from vibtool.cli.tune import tune
+    from vibtool.observer.config import PRESETS
+    from vibtool.outputs.writers import FORMATS
+    from vibtool.series.timeseries import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+    from vibtool.simulation.names import CLOSED_LOOP_SCENARIOS, PLANTS, PROTOTYPES
+
+    assert _choices(analyze, "time_unit") == TIME_UNITS
+    assert _choices(analyze, "nan") == NAN_POLICIES
+    assert _choices(analyze, "time_source") == TIME_SOURCES
+    assert _choices(tune, "time_unit") == TIME_UNITS
+    assert _choices(analyze, "window") == WINDOWS
+    assert _choices(analyze, "observer") == OBSERVERS
+    assert _choices(analyze, "fmt") == FORMATS
+    assert _choices(analyze, "preset") == tuple(PRESETS)
+    assert set(_choices(compare, "scenarios")) == set(CLOSED_LOOP_SCENARIOS)
+    assert _choices(compare, "plant") == PROTOTYPES
+    assert _choices(simulate, "plant") == PLANTS
+
+
+def test_commands_take_typed_parameters():
+    """No command gathers its options in ``**kwargs``: each has a typed parameter."""
+    import inspect
+
+    from vibtool.cli.app import cli
+
+    for name, command in cli.commands.items():
+        func = inspect.unwrap(command.callback)
+        signature = inspect.signature(func)
+        kinds = {p.kind for p in signature.parameters.values()}
+        assert inspect.Parameter.VAR_KEYWORD not in kinds, name
+        untyped = [p.name for p in signature.parameters.values() if p.annotation is p.empty]
+        assert not untyped, (name, untyped)
+
+
+def test_bash_completion_script():
+    """What the README tells a user to put in ~/.bashrc completes in a real bash."""
+    import shutil
+
+    script = vibtool_command()
+    if shutil.which("bash") is None or len(script) != 1:
+        pytest.skip("needs bash and the installed console script")
+    proc = run_process(env={"_VIBTOOL_COMPLETE": "bash_source"})
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert b"complete -o nosort -F _vibtool_completion vibtool" in proc.stdout
+    session = (
+        'eval "$(_VIBTOOL_COMPLETE=bash_source "$0")"\n'
+        'COMP_WORDS=(vibtool simulate --plant ""); COMP_CWORD=3\n'
+        '_vibtool_completion "$0"; echo "${COMPREPLY[@]}"\n'
+    )
+    shell = subprocess.run(
+        ["bash", "-c", session, script[0]], capture_output=True, check=False, timeout=120
+    )
+    assert shell.stdout.split() == [b"slider", b"iad", b"section5"], shell.stderr.decode()
+
+
+@pytest.mark.parametrize(
+    ("words", "expected"),
+    [
+        ("vibtool ana", "plain,analyze"),
+        ("vibtool analyze --time-u", "plain,--time-unit"),
+        ("vibtool simulate --plant ", "plain,section5"),
+    ],
+)
+def test_completion_offers_commands_options_and_choices(words, expected):
+    cword = len(words.split()) - (0 if words.endswith(" ") else 1)
+    env = {"_VIBTOOL_COMPLETE": "bash_complete", "COMP_WORDS": words, "COMP_CWORD": str(cword)}
+    proc = run(env=env)
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert expected in proc.stdout.decode().splitlines()
+
+
+def test_the_command_line_loads_no_numpy_to_start():
+    """`vibtool --help` stays fast: options and choice lists load no numerical library."""
+    code = "import sys, vibtool.cli.app; sys.exit('numpy' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, check=False)
+    assert proc.returncode == 0, proc.stderr.decode()
+
+
+def test_flag_exceptions_are_flags_the_commands_have():
+    from vibtool.cli.app import cli
+    from vibtool.cli.flags import FLAG_EXCEPTIONS, flag_of
+
+    flags = {
+        opt
+        for command in cli.commands.values()
+        for param in command.params
+        for opt in (*param.opts, *param.secondary_opts)
+    }
+    assert set(FLAG_EXCEPTIONS.values()) <= flags
+    assert flag_of("time_unit") == "--time-unit" and flag_of("overwrite") == "--force"
+
+
+def test_a_missing_port_column_is_named_by_its_flag():
+    """compare_log's ``force`` argument is set by --force-column, not --force."""
+    args = ["--force-column", "nope", "--velocity-column", "velocity", "--calm", "0:2"]
+    line = assert_clean_error(run("compare", STIFF_CSV, *args, "--vibrating", "3:8"))
+    assert line.startswith("Error: --force-column: ") and "'nope'" in line

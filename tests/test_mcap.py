@@ -16,7 +16,7 @@ from bag_helpers import EPOCH_NS, humble, noetic, realdata, wrench_message, writ
 
 from vibtool.errors import InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table
-from vibtool.series.timeseries import SignalRequest
+from vibtool.series.request import SignalRequest
 
 
 def read(path, signal: str, **options):

@@ -16,6 +16,7 @@ from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table, reader_for
 from vibtool.readers.base import BaseReader, Reader, TableReader, source_name
 from vibtool.readers.csv import CsvReader, detect_delimiter
+from vibtool.readers.dialects import LOG_NAMING
 from vibtool.readers.inventory import (
     FieldInfo,
     LogInventory,
@@ -25,7 +26,8 @@ from vibtool.readers.inventory import (
     inventory,
 )
 from vibtool.readers.parquet import ParquetReader
-from vibtool.series.timeseries import SignalRequest, signal_from_frame
+from vibtool.series.builder import signal_from_frame
+from vibtool.series.request import SignalRequest
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
 
@@ -447,7 +449,7 @@ class Toy(BaseReader):
 
     def read_signal(self, source, request):
         frame = pd.DataFrame({"t": [0.0, 0.5, 1.0], "y": [7.0, 8.0, 9.0]})
-        return signal_from_frame(frame, request, source=source_name(source))
+        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
 
     @contextlib.contextmanager
     def open_stream(self, source, request, *, label):
@@ -471,7 +473,7 @@ class ToyTwice(BaseReader):
 
     def read_signal(self, source, request):
         frame = pd.DataFrame({"t": [0.0, 0.5], "twice": [14.0, 16.0]})
-        return signal_from_frame(frame, request, source=source_name(source))
+        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
 
 
 @pytest.fixture

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import InputError, arg
 from ..outputs.writers import write_columns
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from .inputs import given_period, read_columns
 from .plan import OutputPlan
 from .reports import BaselineReport

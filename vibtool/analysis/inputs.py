@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import DataError, InputError, arg
 from ..readers import open_source
-from ..series.timeseries import Signal, SignalRequest
+from ..series.request import Signal, SignalRequest
 
 __all__ = ["given_period", "read_columns"]
 

@@ -9,7 +9,7 @@ from typing import BinaryIO
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..outputs.writers import write_columns
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from .inputs import given_period
 from .plan import OutputPlan
 from .reports import AnalysisReport

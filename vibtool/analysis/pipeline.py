@@ -23,7 +23,7 @@ from ..observer.offline import check_samples
 from ..observer.streaming import StreamingObserver
 from ..observer.timeline import StreamChunk
 from ..observer.windows import sample_period as median_period
-from ..series.timeseries import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
+from ..series.sampling import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 
 __all__ = ["DEFAULT_WARMUP", "StreamChunk", "TimelineChunk", "observe_chunks"]
 

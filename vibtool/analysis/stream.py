@@ -12,7 +12,7 @@ from ..observer.config import ObserverConfig
 from ..observer.summary import SummaryBuilder
 from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS
 from ..outputs.writers import RowWriter, open_writer
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from .inputs import given_period
 from .pipeline import DEFAULT_WARMUP, observe_chunks
 from .plan import OutputPlan

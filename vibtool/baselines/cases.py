@@ -104,8 +104,10 @@ def scenario_case(
     ConfigError
         For an unknown plant.
     """
-    from ..simulation.plants import TIME_STEP
-    from ..simulation.run import SimulationRequest, run_metrics, simulate_run
+    from ..simulation.engine import simulate_run
+    from ..simulation.metrics import run_metrics
+    from ..simulation.names import SAMPLE_PERIOD
+    from ..simulation.request import SimulationRequest
 
     if scenario not in COMPARE_SCENARIOS:
         raise InputError(f"unknown scenario {scenario!r}; valid: {', '.join(COMPARE_SCENARIOS)}")
@@ -143,7 +145,7 @@ def scenario_case(
         velocity=run["measured_velocity"],
         calm=calm,
         vibrating=vibrating,
-        sample_period=TIME_STEP,
+        sample_period=SAMPLE_PERIOD,
         signal_name="measured_velocity",
         notes=notes,
     )

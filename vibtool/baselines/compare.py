@@ -47,8 +47,8 @@ import numpy as np
 from ..errors import InputError, arg
 from ..observer.config import ObserverConfig
 from ..series import segments
+from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments
-from ..series.timeseries import SignalRequest
 from .cases import COMPARE_SCENARIOS, LabelledCase, scenario_case
 from .costs import REPEATS, STREAM_TIMING_SAMPLES, Streamer, observer_costs
 from .judge import OBSERVER_NAMES, alarm_rules, judge, passivity_details

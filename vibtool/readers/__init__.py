@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError
-from ..series.timeseries import Signal, SignalRequest
+from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
 from .mcap import McapReader
 from .rosbag1 import Rosbag1Reader

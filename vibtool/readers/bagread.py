@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, VibtoolError, VibtoolWarning, arg
 from ..outputs.progress import Progress
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from ._fastcdr import fast_field
 from .bagio import Decoder, folder_or_storage, open_rosbags, topics_of, types_note
 from .baglist import rosbags_inventory

@@ -21,8 +21,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
 from ..errors import InputError, arg
-from ..series.timeseries import Signal, SignalRequest, signal_from_frame
+from ..series.builder import signal_from_frame
+from ..series.request import Signal, SignalRequest
 from .contents import LogInventory
+from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import numpy as np
@@ -292,7 +294,9 @@ class TableReader(BaseReader):
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the table, then pick and check the signal (see ``signal_from_frame``)."""
-        return signal_from_frame(self.read_table(source), request, source=source_name(source))
+        return signal_from_frame(
+            self.read_table(source), request, source=source_name(source), naming=LOG_NAMING
+        )
 
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None

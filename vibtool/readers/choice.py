@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, arg
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from .base import STDIN_NAME
 
 __all__ = [

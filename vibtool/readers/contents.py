@@ -24,7 +24,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, VibtoolError
-from ..series.timeseries import SignalRequest, header_columns, parse_time_unit
+from ..series.columns import header_columns
+from ..series.request import SignalRequest
+from ..series.timebase import parse_time_unit
+from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -233,7 +236,7 @@ class LogInventory:
         """The inventory of a table: its columns, rows and the time column found by name."""
         names = [str(c) for c in frame.columns]
         try:
-            _, time_name = header_columns(names, SignalRequest(), source=source)
+            _, time_name = header_columns(names, SignalRequest(), source=source, naming=LOG_NAMING)
         except InputError:
             time_name = None
         notes: list[str] = []
@@ -241,7 +244,7 @@ class LogInventory:
         if time_name is not None and len(frame):
             try:
                 seconds, _unit, note = parse_time_unit(
-                    frame[time_name], name=time_name, strict=False
+                    frame[time_name], name=time_name, strict=False, naming=LOG_NAMING
                 )
                 timing = Timing.of_seconds(np.asarray(seconds, dtype=np.float64))
                 if note:

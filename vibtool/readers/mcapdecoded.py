@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InputError, VibtoolError
 from ..outputs.progress import Progress
-from ..series.timeseries import SignalRequest
+from ..series.request import SignalRequest
 from .choice import damaged, single_numeric_field
 from .contents import FieldInfo, LogInventory, Timing, TopicInfo
 from .mcapfile import ENCODINGS, McapInfo, decoder_factories, open_decoded

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
 from ..errors import InputError, arg
-from ..series.timeseries import Signal, SignalRequest
+from ..series.request import Signal, SignalRequest
 from .base import BaseReader, SignalStream, source_name
 from .choice import check_request, choose_topic, refuse_table
 from .contents import LogInventory

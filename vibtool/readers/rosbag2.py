@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from ..series.timeseries import Signal, SignalRequest
+from ..series.request import Signal, SignalRequest
 from ._cdrstore import SQLITE_MAGIC
 from .bagio import storage_files as folder_storage
 from .bagread import RosbagsLog

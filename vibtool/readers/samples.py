@@ -19,8 +19,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import DataError, InputError, VibtoolWarning, arg
-from ..series.timeseries import Signal, SignalRequest, signal_from_frame, signal_from_numbers
+from ..series.builder import signal_from_frame, signal_from_numbers
+from ..series.request import Signal, SignalRequest
 from .contents import iso_utc
+from .dialects import LOG_NAMING
 
 __all__ = ["Samples", "TopicSamples", "build_signal", "header_stamp_ns", "warn_partial"]
 
@@ -158,7 +160,8 @@ def _checked_signal(
     import pandas as pd
 
     derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
-    return signal_from_frame(pd.DataFrame({"time": seconds, name: values}), derived, source=source)
+    frame = pd.DataFrame({"time": seconds, name: values})
+    return signal_from_frame(frame, derived, source=source, naming=LOG_NAMING)
 
 
 def build_signal(

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 from ..errors import InputError, arg
-from ..series.timeseries import Signal, SignalRequest
+from ..series.request import Signal, SignalRequest
 from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
 from .csv import CsvReader
 from .csv_stream import CsvStream

@@ -36,8 +36,8 @@ import numpy as np
 from ..errors import InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
+from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments, parse_segment
-from ..series.timeseries import SignalRequest
 from . import report
 from .outputs import plan_tune_outputs, tuning_text, write_tune_outputs
 from .result import LogSurvey, LogTuning

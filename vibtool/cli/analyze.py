@@ -1,0 +1,181 @@
+"""``vibtool analyze``: the vibration index of a log, or one of the two baselines on it."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .flags import spelled
+from .options import (
+    BaselineOptions,
+    LogOptions,
+    ObserverOptions,
+    baseline_options,
+    log_options,
+    observer_options,
+    output_options,
+)
+from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
+
+__all__ = ["analyze"]
+
+# As the library's analysis.run.OBSERVERS and outputs.writers.FORMATS, which load
+# numpy: `vibtool --help` must start fast (a test holds them equal).
+#: The observers ``--observer`` chooses from.
+OBSERVERS = ("time", "passivity", "spectral")
+#: What the timeline can be written as.
+TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="FILE|-")
+@log_options("Column to analyse (name or 1-based position; /topic.field in a bag).", ros2_csv=True)
+@observer_options
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(TIMELINE_FORMATS),
+    help="Output format [default: table on a terminal, else csv].",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Write the timeline here (format by suffix; - is stdout).",
+)
+@click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="Draw signal, index and eta (.png, .pdf or .svg).",
+)
+@click.option(
+    "--stream",
+    is_flag=True,
+    help="Rows out as input comes in, constant memory (CSV input). Without "
+    "--rate the first 256 samples are held back to measure T_s.",
+)
+@click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
+@click.option(
+    "--observer",
+    type=click.Choice(OBSERVERS),
+    default="time",
+    show_default=True,
+    help="time: the paper's observer; passivity: Hannaford & Ryu's PO/PC on "
+    "--force-column and --velocity-column; spectral: sliding-FFT observer.",
+)
+@baseline_options
+@output_options
+@pass_session
+def analyze(
+    session: Session,
+    log: str,
+    log_opts: LogOptions,
+    observer_opts: ObserverOptions,
+    fmt: str | None,
+    output: str | None,
+    extrema: str | None,
+    plot: str | None,
+    stream: bool,
+    fail_above: float | None,
+    observer: str,
+    baseline_opts: BaselineOptions,
+    force: bool,
+) -> int:
+    """Compute the vibration index and control ratio of a log.
+
+    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or
+    its .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
+    /topic.field.path, e.g. /wrench.wrench.force.x, /joint_states.velocity[2]
+    or /joint_states.velocity[elbow_joint]. Output is one row per
+    sample with columns time,value,index_raw,index,eta (s, signal units,
+    index units, -): CSV when stdout is not a terminal, a summary when it is.
+
+    The baselines the paper is judged against: --observer passivity writes
+    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
+    power f v into the robot positive, energy E = T_s sum(f v) and the
+    passivity controller's damping alpha = -E/(T_s v^2) while E < 0.
+    --observer spectral writes time,value,index_raw,frequency,index (s, signal
+    units, signal units, Hz, signal units): the largest single-sided amplitude
+    2|X_k|/sum(w) of the last --fft-window samples at or above --cutoff, and
+    its exponential smoothing. Neither supports --stream, --extrema or --plot.
+
+    \b
+    Examples:
+      vibtool analyze sample_data/stiff_interaction.csv --signal velocity
+      vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
+      vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
+      tail -f log.csv | vibtool analyze - --signal velocity --stream
+      vibtool analyze run.bag --signal /wrench.wrench.force.x
+      ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
+          --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
+      vibtool analyze log.csv --observer passivity --force-column force \\
+          --velocity-column velocity
+      vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
+    """
+    from ..analysis.run import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
+
+    spectral = baseline_opts.spectral()
+    config = observer_opts.resolve()
+    request = log_opts.request()
+    terminal = stdout_is_terminal()
+    plan = plan_outputs(
+        log,
+        fmt=fmt,
+        output=output,
+        extrema=extrema,
+        plot=plot,
+        overwrite=force,
+        stream=stream,
+        terminal=terminal,
+    )
+    check_baseline_plan(
+        observer,
+        plan,
+        stream=stream,
+        fail_above=fail_above,
+        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
+    )
+    if observer != "time":
+        from ..analysis.run import analyze_passivity, analyze_spectral
+
+        if observer == "passivity":
+            baseline = analyze_passivity(
+                log,
+                request,
+                baseline_opts.force_column,
+                baseline_opts.velocity_column,
+                plan,
+                sys.stdout.buffer,
+                velocity_floor=baseline_opts.velocity_floor,
+            )
+        else:
+            baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
+        for note in baseline.notes:
+            session.tell(f"Note: {spelled(note)}")
+        if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+            click.echo(baseline.text, nl=False)
+        if baseline.exceeds(fail_above):
+            session.tell(
+                f"vibtool: spectral index {baseline.peak!r} exceeds --fail-above {fail_above!r}"
+            )
+            return EXIT_FAILED
+        return 0
+    if stream:
+        session.go_live()  # a stream may never end: say things as they happen
+        report = analyze_stream(log, request, config, plan, sys.stdout.buffer)
+    else:
+        report = analyze_log(log, request, config, plan, sys.stdout.buffer)
+    for note in report.notes:
+        session.tell(f"Note: {spelled(note)}")
+    if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+        click.echo(report.summary.to_text(), nl=False)
+    if report.exceeds(fail_above):
+        s = report.summary
+        session.tell(
+            f"vibtool: index {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
+            f"--fail-above {fail_above!r}"
+        )
+        return EXIT_FAILED
+    return 0

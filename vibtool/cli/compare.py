@@ -1,0 +1,161 @@
+"""``vibtool compare``: the paper's observer beside the two baselines, on a log or in simulation."""
+
+from __future__ import annotations
+
+import click
+
+from ..simulation.names import PROTOTYPES
+from .options import (
+    BaselineOptions,
+    LogOptions,
+    ObserverOptions,
+    baseline_options,
+    log_options,
+    observer_options,
+    output_options,
+)
+from .session import Session, pass_session, stdout_is_terminal
+
+__all__ = ["compare"]
+
+# The closed-loop scenarios, in the order --help has always listed them
+# (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
+COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")
+#: What the report can be written as.
+REPORT_FORMATS = ("table", "json")
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="[FILE|-]", required=False)
+@log_options("Column for the time-domain and spectral observers [default: --velocity-column].")
+@click.option(
+    "--calm",
+    multiple=True,
+    metavar="T0:T1",
+    help="A segment without vibration (s from the start of the log); repeatable.",
+)
+@click.option(
+    "--vibrating",
+    multiple=True,
+    metavar="T2:T3",
+    help="A segment with vibration (s from the start of the log); repeatable.",
+)
+@click.option(
+    "--scenario",
+    "scenarios",
+    multiple=True,
+    type=click.Choice(COMPARED_SCENARIOS),
+    help="Instead of a log: a simulated run without the controller, labelled from "
+    "its true velocity; repeatable.",
+)
+@click.option(
+    "--plant",
+    default="slider",
+    show_default=True,
+    type=click.Choice(PROTOTYPES),
+    help="--scenario: the simulated plant.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="--scenario: noise seed.")
+@click.option("--duration", type=float, help="--scenario: seconds per run [10; stiff-move 6].")
+@observer_options
+@baseline_options
+@click.option(
+    "--repeats",
+    type=click.IntRange(1),
+    default=3,
+    show_default=True,
+    help="Timings are the best of this many runs.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(REPORT_FORMATS),
+    help="Report format [default: table on a terminal, else json].",
+)
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the report here.")
+@output_options
+@pass_session
+def compare(
+    session: Session,
+    log: str | None,
+    log_opts: LogOptions,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
+    scenarios: tuple[str, ...],
+    plant: str,
+    seed: int,
+    duration: float | None,
+    observer_opts: ObserverOptions,
+    baseline_opts: BaselineOptions,
+    repeats: int,
+    fmt: str | None,
+    output: str | None,
+    force: bool,
+) -> int:
+    """Compare the paper's observer with the two baselines on the same data.
+
+    For each observer: whether and when it detects the vibration on the
+    --vibrating segments (time: eta < 1; passivity: energy E < 0, when its
+    controller would add damping; spectral: index above --spectral-threshold),
+    the share of vibrating time with the alarm on, false alarms on the --calm
+    segments (share of calm time, and how often the alarm came on), and the
+    cost per sample measured in this run: offline (whole arrays, ns) and
+    streaming (one sample per call, us), with ratios to the time-domain
+    observer. Passivity needs --force-column and --velocity-column. With
+    --scenario the closed-loop simulation makes the labelled cases (measured
+    velocity and force at the handle); units as in 'vibtool simulate'.
+
+    \b
+    Examples:
+      vibtool compare --scenario stiff-hold --scenario free-move --scenario stiff-move
+      vibtool compare --scenario stiff-hold --plant iad --format json
+      vibtool compare log.csv --force-column force --velocity-column velocity \\
+          --calm 0:4 --vibrating 5:10
+    """
+    from ..baselines.compare import compare_log, compare_scenarios, parse_segment
+
+    floor = baseline_opts.velocity_floor
+    spectral = baseline_opts.spectral()
+    # as simulate: each plant's paper preset
+    config = observer_opts.resolve(plant if scenarios else None)
+    if (log is None) == (not scenarios):
+        raise click.UsageError("give a LOG with --calm/--vibrating segments, or --scenario")
+    if output is not None:
+        from ..outputs.files import check_output_path
+
+        check_output_path(output, overwrite=force)
+    if scenarios:
+        report = compare_scenarios(
+            scenarios,
+            plant,
+            config,
+            spectral,
+            seed=seed,
+            duration=duration,
+            repeats=repeats,
+            velocity_floor=floor,
+        )
+    else:
+        assert log is not None  # checked above: a log or scenarios
+        request = log_opts.request()
+        report = compare_log(
+            log,
+            request,
+            config,
+            spectral,
+            force=baseline_opts.force_column,
+            velocity=baseline_opts.velocity_column,
+            calm=tuple(parse_segment(x, "--calm") for x in calm),
+            vibrating=tuple(parse_segment(x, "--vibrating") for x in vibrating),
+            repeats=repeats,
+            velocity_floor=floor,
+        )
+    fmt = fmt or ("table" if stdout_is_terminal() else "json")
+    if fmt == "table":
+        text = report.to_text()
+    else:
+        import json
+
+        text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
+    session.put(text, output, overwrite=force)
+    return 0

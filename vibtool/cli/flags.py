@@ -1,0 +1,63 @@
+"""How the command line spells the library's argument names: the one table of flags.
+
+Library messages name parameters with :func:`vibtool.errors.arg` (``dedupe=True``
+for a Python caller); the command line shows the flag that sets the parameter
+(``--dedupe``). Errors, warnings and notes all go through :func:`spelled`.
+"""
+
+from __future__ import annotations
+
+from ..errors import spell
+
+__all__ = ["FLAG_EXCEPTIONS", "flag_of", "spelled"]
+
+#: Library names whose flag is not ``--`` + the name with ``-`` for ``_``.
+FLAG_EXCEPTIONS: dict[str, str] = {
+    "overwrite": "--force",
+    "fmt": "--format",
+    "source": "--from",
+    "f_low": "--fl",
+    "f_high": "--fh",
+    "scenarios": "--scenario",
+    # compare_log(force=..., velocity=...): the port's columns
+    "force": "--force-column",
+    "velocity": "--velocity-column",
+    # SpectralConfig's fields
+    "window_samples": "--fft-window",
+    "window": "--fft-taper",
+    "threshold": "--spectral-threshold",
+    # SimulationRequest(control=False) is --no-control
+    "control": "--no-control",
+}
+
+
+def flag_of(name: str) -> str:
+    """The command-line flag that sets the library argument or field ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A library argument or field name, e.g. ``"time_unit"``.
+
+    Returns
+    -------
+    str
+        The flag, e.g. ``"--time-unit"``; see :data:`FLAG_EXCEPTIONS`.
+    """
+    return FLAG_EXCEPTIONS.get(name, "--" + name.replace("_", "-"))
+
+
+def spelled(message: str) -> str:
+    """A library message with its parameter references spelled as flags.
+
+    Parameters
+    ----------
+    message : str
+        Text that may hold references made by :func:`vibtool.errors.arg`.
+
+    Returns
+    -------
+    str
+        The message as the command line shows it.
+    """
+    return spell(message, flag_of)

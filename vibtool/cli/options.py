@@ -1,0 +1,443 @@
+"""The option groups commands share, each handed to the command as one typed value.
+
+A group decorator adds its click options, whose destinations are the library's
+own argument names, and takes their values back out of the command's keyword
+arguments: the command receives one object (:class:`LogOptions`,
+:class:`ObserverOptions`, :class:`BaselineOptions`) that builds the library's
+request or config when the command asks for it. The command chooses that
+moment, so which of several bad options is reported first does not depend on
+the order of the decorators.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeVar
+
+import click
+
+from ..observer.config import PRESETS
+
+if TYPE_CHECKING:
+    from ..baselines.spectral import SpectralConfig
+    from ..observer.config import ObserverConfig
+    from ..series.timeseries import SignalRequest
+
+__all__ = [
+    "BaselineOptions",
+    "LogOptions",
+    "ObserverOptions",
+    "baseline_options",
+    "log_options",
+    "observer_options",
+    "option_group",
+    "output_options",
+    "ros_distro_option",
+]
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+# The library's choice lists (series.timeseries.TIME_UNITS, NAN_POLICIES,
+# TIME_SOURCES; baselines.spectral.WINDOWS) live in modules that load numpy, and
+# `vibtool --help` must start fast: the same lists, which a test holds equal.
+#: Units of a time column.
+TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
+#: What to do with NaN or missing values.
+NAN_POLICIES = ("error", "drop", "interpolate")
+#: Where message logs take their times from.
+TIME_SOURCES = ("auto", "header", "log")
+#: Windows of the spectral observer's FFT.
+FFT_TAPERS = ("hann", "rectangular")
+#: One option: its destination (the name the library gives the value) and its decorator.
+Option = tuple[str, Callable[[Any], Any]]
+
+
+def option_group(
+    into: str, make: Callable[[dict[str, Any]], object], options: Sequence[Option]
+) -> Callable[[F], F]:
+    """Add ``options`` to a command, which receives ``make(their values)`` as ``into``.
+
+    Parameters
+    ----------
+    into : str
+        The command's parameter that receives the built value.
+    make : callable
+        Builds that value from the options' values, keyed by destination.
+    options : sequence of (str, decorator)
+        Each option's destination and its ``click.option`` decorator, in the
+        order ``--help`` lists them.
+
+    Returns
+    -------
+    decorator
+        Applies to the command function, below ``@click.command``.
+    """
+
+    def decorate(func: F) -> F:
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            values = {name: kwargs.pop(name) for name, _ in options}
+            return func(*args, **{into: make(values)}, **kwargs)
+
+        decorated: Any = wrapper
+        for _, option in reversed(options):
+            decorated = option(decorated)
+        return decorated
+
+    return decorate
+
+
+@dataclass(frozen=True)
+class LogOptions:
+    """How to read the signal from a log, as the options gave it.
+
+    Attributes
+    ----------
+    fields : mapping
+        :class:`~vibtool.series.timeseries.SignalRequest` fields by name.
+    """
+
+    fields: Mapping[str, Any]
+
+    def request(self, **extra: Any) -> SignalRequest:
+        """The :class:`~vibtool.series.timeseries.SignalRequest`, with ``extra`` fields added."""
+        from ..series.timeseries import SignalRequest
+
+        return SignalRequest(**self.fields, **extra)
+
+
+def log_options(
+    signal_help: str, *, rate: bool = True, resample: bool = True, ros2_csv: bool = False
+) -> Callable[[F], F]:
+    """The options that say how to read a signal from a log, passed as ``log_opts``.
+
+    Parameters
+    ----------
+    signal_help : str
+        Help of ``--signal``, which differs between commands.
+    rate, resample, ros2_csv : bool
+        Whether the command has ``--rate``, ``--resample`` and ``--ros2-csv``.
+
+    Returns
+    -------
+    decorator
+        Gives the command ``log_opts: LogOptions``.
+    """
+    options: list[Option | None] = [
+        ("signal", click.option("--signal", "signal", help=signal_help)),
+        ("time", click.option("--time", "time", help="Time column (name or 1-based position).")),
+        (
+            "time_unit",
+            click.option(
+                "--time-unit",
+                type=click.Choice(TIME_UNITS),
+                default="auto",
+                show_default=True,
+                help="Unit of the time column.",
+            ),
+        ),
+        (
+            "rate",
+            click.option(
+                "--rate", type=float, help="Sample rate (Hz) when there is no time column."
+            ),
+        )
+        if rate
+        else None,
+        (
+            "nan",
+            click.option(
+                "--nan",
+                "nan",
+                type=click.Choice(NAN_POLICIES),
+                default="error",
+                show_default=True,
+                help="What to do with NaN or missing values.",
+            ),
+        ),
+        (
+            "resample",
+            click.option(
+                "--resample", is_flag=True, help="Put irregular samples on a uniform grid."
+            ),
+        )
+        if resample
+        else None,
+        (
+            "dedupe",
+            click.option(
+                "--dedupe",
+                is_flag=True,
+                help="Drop samples that repeat the previous time and value (logged twice).",
+            ),
+        ),
+        (
+            "time_source",
+            click.option(
+                "--time-source",
+                type=click.Choice(TIME_SOURCES),
+                default="auto",
+                show_default=True,
+                help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
+                "the message was logged (auto: the header where there is one).",
+            ),
+        ),
+        ("ros_distro", ros_distro_option()),
+        (
+            "ros2_csv",
+            click.option(
+                "--ros2-csv",
+                "ros2_csv",
+                metavar="TYPE",
+                help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
+                "geometry_msgs/msg/WrenchStamped); --signal names a field.",
+            ),
+        )
+        if ros2_csv
+        else None,
+    ]
+    return option_group("log_opts", LogOptions, [o for o in options if o is not None])
+
+
+def ros_distro_option() -> Callable[[F], F]:
+    """``--ros-distro``: the message types to assume for bags without definitions.
+
+    Returns
+    -------
+    decorator
+        A ``click.option`` with destination ``ros_distro``.
+    """
+    return click.option(
+        "--ros-distro",
+        help="Bags without type definitions: the ROS distribution "
+        "whose message types to assume [default: humble].",
+    )
+
+
+@dataclass(frozen=True)
+class ObserverOptions:
+    """The observer's parameters as the options gave them.
+
+    Attributes
+    ----------
+    config : str or None
+        ``--config`` file.
+    preset : str or None
+        ``--preset`` name.
+    overrides : mapping
+        :class:`~vibtool.observer.config.ObserverConfig` fields by name; None where unset.
+    """
+
+    config: str | None
+    preset: str | None
+    overrides: Mapping[str, float | None]
+
+    def resolve(self, default_preset: str | None = None) -> ObserverConfig:
+        """The config to run with (:func:`~vibtool.observer.config.resolve_config`).
+
+        ``default_preset`` applies when neither ``--config`` nor ``--preset`` was given.
+        """
+        from ..observer.config import resolve_config
+
+        preset = self.preset
+        if self.config is None and preset is None:
+            preset = default_preset
+        return resolve_config(self.config, preset, **self.overrides)
+
+
+#: The single-value overrides of the observer: (flag, ObserverConfig field, help).
+OBSERVER_FLAGS = (
+    ("--wide-window", "wide_window", "T_w, wide time window (s)."),
+    ("--narrow-window", "narrow_window", "T_n, narrow time window (s)."),
+    ("--scale", "scale", "lambda, index scaling factor."),
+    ("--rise-limit", "rise_limit", "L_r, largest index rise (index units per s)."),
+    ("--fall-limit", "fall_limit", "L_f, largest index fall (index units per s)."),
+    ("--saturation", "saturation", "V_sat, clip the raw index to this (index units)."),
+    ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
+    ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
+    ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
+    (
+        "--min-amplitude",
+        "min_amplitude",
+        "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer.",
+    ),
+)
+
+
+def _observer(values: dict[str, Any]) -> ObserverOptions:
+    return ObserverOptions(values.pop("config"), values.pop("preset"), values)
+
+
+def observer_options(func: F) -> F:
+    """Add ``--config``, ``--preset`` and :data:`OBSERVER_FLAGS`, passed as ``observer_opts``.
+
+    Parameters
+    ----------
+    func : callable
+        The command function; it takes ``observer_opts: ObserverOptions``.
+
+    Returns
+    -------
+    callable
+        The command function with the options.
+    """
+    options: list[Option] = [
+        (
+            "config",
+            click.option(
+                "--config",
+                "config",
+                type=click.Path(dir_okay=False),
+                default=None,
+                help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
+            ),
+        ),
+        (
+            "preset",
+            click.option(
+                "--preset",
+                "preset",
+                type=click.Choice(list(PRESETS)),
+                default=None,
+                help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
+            ),
+        ),
+    ]
+    options += [
+        (dest, click.option(flag, dest, type=float, default=None, help=text))
+        for flag, dest, text in OBSERVER_FLAGS
+    ]
+    return option_group("observer_opts", _observer, options)(func)
+
+
+@dataclass(frozen=True)
+class BaselineOptions:
+    """The options of the two baselines the paper's observer is judged against.
+
+    Attributes
+    ----------
+    force_column, velocity_column : str or None
+        Passivity: the port's force (N) and velocity (m/s) columns.
+    velocity_floor : float
+        Passivity: no damping below this speed (m/s).
+    spectral_fields : mapping
+        :class:`~vibtool.baselines.spectral.SpectralConfig` fields by name.
+    """
+
+    force_column: str | None
+    velocity_column: str | None
+    velocity_floor: float
+    spectral_fields: Mapping[str, Any]
+
+    def spectral(self) -> SpectralConfig:
+        """The spectral observer's :class:`~vibtool.baselines.spectral.SpectralConfig`."""
+        from ..baselines.spectral import SpectralConfig
+
+        return SpectralConfig(**self.spectral_fields)
+
+
+#: Options of the spectral baseline: (flag, SpectralConfig field, type, default, help).
+SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
+    ("--fft-window", "window_samples", int, 256, "spectral: N, samples in the sliding FFT."),
+    ("--cutoff", "cutoff", float, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    (
+        "--smoothing",
+        "smoothing",
+        float,
+        0.1,
+        "spectral: beta in (0, 1], exponential smoothing of the index (1: none).",
+    ),
+    (
+        "--fft-taper",
+        "window",
+        click.Choice(FFT_TAPERS),
+        "hann",
+        "spectral: window applied before the FFT.",
+    ),
+    (
+        "--spectral-threshold",
+        "threshold",
+        float,
+        0.01,
+        "spectral: alarm above this index (signal units; m/s for a velocity).",
+    ),
+)
+
+
+def _baselines(values: dict[str, Any]) -> BaselineOptions:
+    return BaselineOptions(
+        force_column=values.pop("force_column"),
+        velocity_column=values.pop("velocity_column"),
+        velocity_floor=values.pop("velocity_floor"),
+        spectral_fields=values,
+    )
+
+
+def baseline_options(func: F) -> F:
+    """Add the passivity and spectral baselines' options, passed as ``baseline_opts``.
+
+    Parameters
+    ----------
+    func : callable
+        The command function; it takes ``baseline_opts: BaselineOptions``.
+
+    Returns
+    -------
+    callable
+        The command function with the options.
+    """
+    options: list[Option] = [
+        (
+            "force_column",
+            click.option(
+                "--force-column",
+                metavar="COL",
+                help="passivity: force on the robot at the port (N), same time "
+                "column; name or 1-based position.",
+            ),
+        ),
+        (
+            "velocity_column",
+            click.option(
+                "--velocity-column",
+                metavar="COL",
+                help="passivity: velocity at the port (m/s); name or 1-based position.",
+            ),
+        ),
+    ]
+    options += [
+        (dest, click.option(flag, dest, type=kind, default=default, show_default=True, help=text))
+        for flag, dest, kind, default, text in SPECTRAL_FLAGS
+    ]
+    options.append(
+        (
+            "velocity_floor",
+            click.option(
+                "--velocity-floor",
+                "velocity_floor",
+                type=float,
+                default=1e-6,
+                show_default=True,
+                help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
+            ),
+        )
+    )
+    return option_group("baseline_opts", _baselines, options)(func)
+
+
+def output_options(func: F) -> F:
+    """Add ``--force`` (overwrite existing output files), passed as ``force: bool``.
+
+    Parameters
+    ----------
+    func : callable
+        The command function.
+
+    Returns
+    -------
+    callable
+        The command function with the option.
+    """
+    return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)

@@ -1,0 +1,134 @@
+"""One run of the ``vibtool`` command: the notes and warnings it holds until it succeeds.
+
+Nothing here is module state: :class:`~vibtool.cli.app.VibtoolGroup` makes a new
+:class:`Session` for every invocation and hands it to the commands through
+click's context, so two runs in one process (tests, a notebook) never see each
+other's notes, and the warning hook is restored when the run ends.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import TextIO
+
+import click
+
+from ..errors import VibtoolWarning
+from .flags import spelled
+
+__all__ = [
+    "EXIT_BROKEN_PIPE",
+    "EXIT_ERROR",
+    "EXIT_FAILED",
+    "EXIT_INTERRUPTED",
+    "Session",
+    "pass_session",
+    "stdout_is_terminal",
+]
+
+#: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``, or
+#: ``tune --from`` segments that cannot be separated).
+EXIT_FAILED = 1
+#: Exit status of bad input or bad options: one ``Error:`` line on stderr.
+EXIT_ERROR = 2
+#: Exit status when the reader of stdout went away (``| head``), as if killed by SIGPIPE.
+EXIT_BROKEN_PIPE = 128 + 13
+#: Exit status on Ctrl-C, as a shell reports SIGINT.
+EXIT_INTERRUPTED = 130
+
+
+class Session:
+    """What one invocation says on stderr besides an error.
+
+    Warnings and notes wait until the command has succeeded, so that bad input
+    gives exactly one line on stderr (the ``Error:`` line). After
+    :meth:`go_live` (``--stream``: a stream may never end) they are said as
+    they come.
+
+    Attributes
+    ----------
+    held : list of str
+        Lines waiting for the command to succeed.
+    live : bool
+        Whether lines are said at once instead of held.
+    """
+
+    def __init__(self) -> None:
+        self.held: list[str] = []
+        self.live = False
+
+    def tell(self, text: str) -> None:
+        """Say ``text`` on stderr: now when live, else once the command has succeeded."""
+        if self.live:
+            click.echo(text, err=True)
+        else:
+            self.held.append(text)
+
+    def go_live(self) -> None:
+        """From now on say things as they happen (what is held still waits)."""
+        self.live = True
+
+    def say_held(self) -> None:
+        """Say what was held, in order: the command succeeded."""
+        for text in self.held:
+            click.echo(text, err=True)
+        self.held.clear()
+
+    def put(self, text: str, output: str | None, *, overwrite: bool = False) -> None:
+        """Print ``text`` on stdout, or write it to the file ``output`` and say so.
+
+        The file is written atomically (:func:`~vibtool.outputs.files.atomic_output`):
+        an existing one is kept unless ``overwrite``.
+        """
+        if output is None:
+            click.echo(text, nl=False)
+            return
+        from ..outputs.files import atomic_output
+
+        with atomic_output(output, overwrite=overwrite) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        self.tell(f"wrote {output}")
+
+    def show_warning(
+        self,
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        """:func:`warnings.showwarning` for this run: a ``Warning:`` line, held or said."""
+        if issubclass(category, VibtoolWarning):
+            text = str(message.args[0]) if isinstance(message, Warning) else str(message)
+            self.tell(f"Warning: {spelled(text)}")
+        else:
+            self.tell(warnings.formatwarning(message, category, filename, lineno, line).rstrip())
+
+    @contextmanager
+    def catching_warnings(self) -> Iterator[None]:
+        """Route warnings to :meth:`show_warning` while the run lasts; restore them after."""
+        with warnings.catch_warnings():
+            # The command's warnings are lines of its output, never exceptions, whatever
+            # filters the caller set (pytest turns VibtoolWarning into errors).
+            warnings.filterwarnings("default", category=VibtoolWarning)
+            warnings.showwarning = self.show_warning
+            yield
+
+
+#: Decorator passing the invocation's :class:`Session` as a command's first argument.
+pass_session = click.make_pass_decorator(Session)
+
+
+def stdout_is_terminal() -> bool:
+    """Whether standard output is a terminal (tables), not a pipe or a file (CSV, JSON).
+
+    Returns
+    -------
+    bool
+        ``sys.stdout.isatty()``.
+    """
+    return sys.stdout.isatty()

@@ -1,0 +1,252 @@
+"""``vibtool simulate``: a plant held by a person, with and without the vibration controller."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import click
+
+from ..simulation.names import AXES, PLANTS, SCENARIOS, STRATEGIES
+from .options import ObserverOptions, Option, observer_options, option_group, output_options
+from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
+
+__all__ = ["simulate"]
+
+#: What the summary can be written as.
+SUMMARY_FORMATS = ("json", "table")
+
+#: Plant overrides: (flag, plant parameter, help).
+PLANT_FLAGS = (
+    ("--virtual-mass", "mass", "m, admittance mass (kg) [slider 2, iad 9, section5 18]."),
+    (
+        "--virtual-damping",
+        "damping",
+        "c, admittance damping (N s/m) [slider 60, iad 30, section5 18].",
+    ),
+    ("--gain", "gain", "K*, proportional gain (command per m/s) [slider 0.01, iad 0.06]."),
+    ("--actuator-gain", "actuator_gain", "G_a, N per unit of command [slider 4e5, iad 1e5]."),
+    ("--actuator-delay", "actuator_delay", "s, whole 2 ms steps [slider 0.006, iad 0.004]."),
+    (
+        "--force-limit",
+        "force_limit",
+        "Largest actuator force (N), inf for none [slider 400, iad 1000].",
+    ),
+    ("--inertia", "inertia", "M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45]."),
+    (
+        "--viscous-friction",
+        "viscous_friction",
+        "N s/m [slider 100, iad 2000; section5: C_r 409.09].",
+    ),
+    ("--coulomb-friction", "coulomb_friction", "N [slider 10, iad 20]."),
+    (
+        "--friction-compensation",
+        "friction_compensation",
+        "Fraction of the friction fed forward [1].",
+    ),
+    ("--force-noise", "force_noise", "Force sensor noise, N RMS [slider 0.02, iad 0.1]."),
+    ("--velocity-noise", "velocity_noise", "Velocity noise, m/s RMS [1e-4]."),
+    ("--force-delay", "force_delay", "Force sensor delay, s [0.004 slider, 0.002 iad]."),
+    ("--velocity-delay", "velocity_delay", "Velocity delay, s [0.002 slider, 0.004 iad]."),
+    (
+        "--added-damping",
+        "added_damping",
+        "D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].",
+    ),
+)
+#: Arm overrides: (flag, option name, arm parameter, help).
+ARM_FLAGS = (
+    ("--hand-mass", "hand_mass", "mass", "Hand mass, kg [0.8]."),
+    (
+        "--arm-stiffness",
+        "arm_stiffness",
+        "stiffness",
+        "Arm stiffness, N/m [free-move 300, stiff 5000].",
+    ),
+    (
+        "--arm-damping",
+        "arm_damping",
+        "damping",
+        "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].",
+    ),
+    ("--tremor", "tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
+)
+
+
+def overrides_options(
+    into: str, table: Sequence[tuple[str, str, str, str]]
+) -> Callable[[Any], Any]:
+    """Float options of ``table`` (flag, option name, parameter, help), passed as ``into``.
+
+    Parameters
+    ----------
+    into : str
+        The command's parameter that receives ``{parameter: value}`` of the options set.
+    table : sequence of (str, str, str, str)
+        Flag, option name, the parameter it overrides, help.
+
+    Returns
+    -------
+    decorator
+        Adds the options to a command.
+    """
+    options: list[Option] = [
+        (dest, click.option(flag, dest, type=float, help=text)) for flag, dest, _, text in table
+    ]
+    parameter = {dest: name for _, dest, name, _ in table}
+
+    def given(values: dict[str, Any]) -> dict[str, float]:
+        return {parameter[k]: v for k, v in values.items() if v is not None}
+
+    return option_group(into, given, options)
+
+
+plant_options = overrides_options("plant_overrides", [(f, n, n, h) for f, n, h in PLANT_FLAGS])
+arm_options = overrides_options("arm_overrides", ARM_FLAGS)
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.option(
+    "--plant",
+    default="slider",
+    show_default=True,
+    type=click.Choice(PLANTS),
+    help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
+)
+@click.option(
+    "--axis",
+    default="y",
+    show_default=True,
+    type=click.Choice(AXES),
+    help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
+)
+@click.option(
+    "--scenario",
+    type=click.Choice(SCENARIOS),
+    help="What the person does [default: stiff-hold; profile for section5].",
+)
+@click.option(
+    "--strategy",
+    default="gain",
+    show_default=True,
+    type=click.Choice(STRATEGIES),
+    help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
+)
+@click.option(
+    "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
+)
+@click.option(
+    "--duration", type=float, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
+)
+@click.option(
+    "--seed", type=int, default=0, show_default=True, help="Seed of sensor noise and tremor."
+)
+@click.option(
+    "--admittance-ratio",
+    type=float,
+    default=10.0,
+    show_default=True,
+    help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+)
+@plant_options
+@arm_options
+@observer_options
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(SUMMARY_FORMATS),
+    help="Summary format [default: table on a terminal, else json].",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Timeline of the run with the controller (.csv or .parquet).",
+)
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="Figure without and with the controller (.png, .pdf or .svg).",
+)
+@output_options
+@pass_session
+def simulate(
+    session: Session,
+    plant: str,
+    axis: str,
+    scenario: str | None,
+    strategy: str,
+    no_control: bool,
+    check: bool,
+    duration: float | None,
+    seed: int,
+    admittance_ratio: float,
+    plant_overrides: dict[str, float],
+    arm_overrides: dict[str, float],
+    observer_opts: ObserverOptions,
+    fmt: str | None,
+    output: str | None,
+    plot: str | None,
+    force: bool,
+) -> int:
+    """Simulate a plant held by a person, with and without the vibration controller.
+
+    The observer is in the loop on the measured velocity, every 2 ms. The
+    summary puts the run with the controller beside the same run (same noise)
+    with eta held at 1: vibration RMS above 1 Hz and peak-to-peak in the last
+    second (m/s), onset to suppression (s), lowest eta, time with eta < 1 (s),
+    tracking RMS (m/s) and the human's work (J). The timeline (--output, of the
+    run with the controller, or without it with --no-control) has one row per
+    2 ms step: time (s), force, measured_force (N), desired_velocity, velocity,
+    measured_velocity (m/s), position (m), actuator_force (N), index_raw, index
+    (index units) and eta (-). Plant and arm flags override the defaults shown
+    in brackets; docs/simulate.md says where each comes from.
+
+    \b
+    Examples:
+      vibtool simulate --plant slider --scenario stiff-hold --plot stiff.png
+      vibtool simulate --plant iad --check
+      vibtool simulate --plant slider --check --v-min 1000 --v-max 2000
+      vibtool simulate --scenario free-move --format json -o free.csv
+      vibtool simulate --plant section5 --strategy admittance --v-min 15 --v-max 25 \\
+          --eta-min 0 --plot fig9.png
+    """
+    from ..simulation.run import SimulationRequest, check_outputs, write_outputs
+    from ..simulation.run import simulate as run_simulation
+
+    config = observer_opts.resolve("iad" if plant == "iad" else "slider")
+    check_outputs(output, plot, force)
+    request = SimulationRequest(
+        plant=plant,
+        scenario=scenario,
+        strategy=strategy,
+        config=config,
+        axis=axis,
+        duration=duration,
+        seed=seed,
+        control=not no_control,
+        check=check,
+        plant_overrides=plant_overrides,
+        arm_overrides=arm_overrides,
+        admittance_ratio=admittance_ratio,
+    )
+    report = run_simulation(request)
+    for path in write_outputs(report, output, plot, force):
+        session.tell(f"wrote {path}")
+    fmt = fmt or ("table" if stdout_is_terminal() else "json")
+    if fmt == "table":
+        click.echo(report.to_text(), nl=False)
+    else:
+        import json
+
+        click.echo(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+    if report.verdict is not None and not report.verdict.passed:
+        failed = [c.reason for c in report.verdict.criteria if not c.passed]
+        session.tell(f"vibtool: check failed: {'; '.join(failed)}")
+        return EXIT_FAILED
+    return 0

@@ -1,0 +1,48 @@
+"""``vibtool topics``: what a log holds (topics, fields, columns), to choose ``--signal``."""
+
+from __future__ import annotations
+
+import click
+
+from .options import ros_distro_option
+from .session import stdout_is_terminal
+
+__all__ = ["topics"]
+
+#: What the listing can be written as.
+LISTING_FORMATS = ("text", "json")
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.argument("log", metavar="FILE")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(LISTING_FORMATS),
+    help="Output format [default: text on a terminal, else json].",
+)
+@ros_distro_option()
+def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
+    """List what a log holds, to choose --signal.
+
+    For bags and MCAP: each topic with its type, message count, time span,
+    mean rate (Hz) and jitter, and its numeric field paths (arrays with their
+    lengths). For CSV and Parquet: columns, types, rows and rate.
+
+    \b
+    Examples:
+      vibtool topics run.bag
+      vibtool topics rosbag2_folder/ --format json | jq '.topics[].name'
+      vibtool topics log.csv
+    """
+    from ..readers.inventory import format_inventory, inventory
+
+    inv = inventory(log, ros_distro=ros_distro)
+    fmt = fmt or ("text" if stdout_is_terminal() else "json")
+    if fmt == "json":
+        import json
+
+        click.echo(json.dumps(inv.to_dict(), indent=2, allow_nan=False))
+    else:
+        click.echo(format_inventory(inv), nl=False)
+    return 0

@@ -1,0 +1,201 @@
+"""``vibtool tune``: observer parameters from a frequency band (Table 1) or from a log."""
+
+from __future__ import annotations
+
+import click
+from click.core import ParameterSource
+
+from .options import LogOptions, log_options, output_options
+from .session import EXIT_FAILED, Session, pass_session
+
+__all__ = ["tune"]
+
+#: What a tuning can be written as (as tuning.table1.tuning_format knows them).
+TUNING_FORMATS = ("toml", "json")
+#: The parameters of ``tune`` that Table 1 uses; every other one needs ``--from``.
+TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", "output", "force"})
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.option("--fl", "f_low", type=float, help="f_l, lowest frequency (Hz).")
+@click.option("--fh", "f_high", type=float, help="f_h, highest frequency (Hz).")
+@click.option(
+    "--from",
+    "source",
+    metavar="LOG",
+    help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
+)
+@click.option(
+    "--calm",
+    multiple=True,
+    metavar="T0:T1",
+    help="With --from: a segment of normal use, seconds from the start of the log "
+    "(repeat for several).",
+)
+@click.option(
+    "--vibrating",
+    multiple=True,
+    metavar="T2:T3",
+    help="With --from: a segment with vibration (repeat for several).",
+)
+@log_options(
+    "With --from: column to tune for (name or 1-based position).", rate=False, resample=False
+)
+@click.option(
+    "--rate",
+    type=float,
+    help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
+    "of a log without a time column.",
+)
+@click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(TUNING_FORMATS),
+    help="Output format [default: by --output suffix, else toml].",
+)
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    help="With --from: draw the spectra with the bands and the index distributions "
+    "with V_min/V_max (.png, .pdf or .svg).",
+)
+@output_options
+@pass_session
+def tune(
+    session: Session,
+    f_low: float | None,
+    f_high: float | None,
+    source: str | None,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
+    log_opts: LogOptions,
+    rate: float | None,
+    scale: float,
+    fmt: str | None,
+    output: str | None,
+    plot: str | None,
+    force: bool,
+) -> int:
+    """Turn the frequency band to watch into observer parameters (Table 1).
+
+    T_w = 3/f_l, T_n = 1/(2 f_h), lambda = 20, L_r = T_w lambda,
+    L_f = T_w lambda/20, V_min = lambda/2, V_max = V_min + lambda, eta_min = 0.02.
+    With --rate it also gives the windows in samples and checks them.
+
+    With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
+    log: Welch spectra of the segments give f_l, f_h (where the vibrating
+    spectrum rises 10 dB above the calm one), Table 1 is applied, then T_n (or
+    an amplitude deadband), V_min, V_max and the rate limits are fitted so the
+    calm segments' index stays under V_min and the vibrating ones' goes over
+    V_max. The report (margins, detection delay, what changed and why) goes to
+    stdout with --output, else to stderr. Exit 1, writing nothing, when the
+    segments cannot be separated. Without segments it shows the log's spectrum
+    peaks, noise floor, a band and segments to try.
+
+    \b
+    Examples:
+      vibtool tune --fl 2 --fh 15
+      vibtool tune --fl 2 --fh 15 --rate 500 -o tuning.toml
+      vibtool tune --from sample_data/stiff_interaction.csv --signal velocity
+      vibtool tune --from sample_data/stiff_interaction.csv --signal velocity \\
+          --calm 0:2.5 --vibrating 3:8 -o tuned.toml --plot tuned.png
+      vibtool analyze log.csv --signal velocity --config tuning.toml
+    """
+    if source is not None:
+        if f_low is not None or f_high is not None:
+            raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
+        return tune_log(
+            session, source, log_opts, calm, vibrating, rate, scale, fmt, output, plot, force
+        )
+    ctx = click.get_current_context()
+    flags = {p.name: p.opts[0] for p in ctx.command.params}
+    given = [
+        name
+        for name in ctx.params
+        if name not in TABLE1_PARAMS
+        and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
+    ]
+    if given:
+        raise click.UsageError(f"{flags[given[0]]} needs --from LOG")
+    if f_low is None or f_high is None:
+        raise click.UsageError(
+            "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+        )
+    from ..tuning.table1 import tune_bands, tuning_format
+
+    fmt = tuning_format(output, fmt)
+    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
+    text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
+    session.put(text, output, overwrite=force)
+    return 0
+
+
+def tune_log(
+    session: Session,
+    source: str,
+    log_opts: LogOptions,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
+    rate: float | None,
+    scale: float,
+    fmt: str | None,
+    output: str | None,
+    plot: str | None,
+    force: bool,
+) -> int:
+    """``tune --from LOG``: fit the tuning to the segments, or survey the log without them.
+
+    Parameters
+    ----------
+    session : Session
+        The invocation, which says the report and what was written.
+    source : str
+        The log.
+    log_opts : LogOptions
+        How to read its signal.
+    calm, vibrating : tuple of str
+        ``T0:T1`` segments.
+    rate : float or None
+        Sample rate of a log without a time column (Hz).
+    scale : float
+        lambda.
+    fmt, output, plot : str or None
+        Format and files of the tuning and of the figure.
+    force : bool
+        Overwrite existing files.
+
+    Returns
+    -------
+    int
+        The exit status: 1 when the segments cannot be separated.
+    """
+    from ..tuning.fromlog import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
+    from ..tuning.fromlog import tuning_text as tuned_text
+
+    request = log_opts.request(rate=rate)
+    plan = plan_tune_outputs(
+        source,
+        output=output,
+        plot=plot,
+        fmt=fmt,
+        overwrite=force,
+        segments=bool(calm or vibrating),
+    )
+    result = tune_from_log(source, request, calm, vibrating, scale=scale)
+    written = write_tune_outputs(result, plan)
+    if isinstance(result, LogSurvey):
+        click.echo(result.to_text(source), nl=False)
+    elif not result.ok:
+        click.echo(result.to_text(), nl=False)
+        session.tell(f"vibtool: no tuning written: {result.problem}")
+        return EXIT_FAILED
+    elif output is None:
+        click.echo(tuned_text(result, plan.fmt), nl=False)
+        session.tell(result.to_text().rstrip("\n"))
+    else:
+        click.echo(result.to_text(), nl=False)
+    for path in written:
+        session.tell(f"wrote {path}")
+    return 0
