@@ -408,7 +408,7 @@ def _choices(command, name):
 
 def test_choice_lists_are_the_librarys():
     """Where the CLI spells a library list out (to start fast), it is the same list."""
-    from vibtool.analysis.run import OBSERVERS
+    from vibtool.analysis.plan import OBSERVERS
     from vibtool.baselines.spectral import WINDOWS
     from vibtool.cli.analyze import analyze
     from vibtool.cli.compare import compare
@@ -416,7 +416,7 @@ def test_choice_lists_are_the_librarys():
     from vibtool.cli.tune import tune
     from vibtool.observer.config import PRESETS
     from vibtool.outputs.writers import FORMATS
-    from vibtool.series.timeseries import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+    from vibtool.series.request import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
     from vibtool.simulation.names import CLOSED_LOOP_SCENARIOS, PLANTS, PROTOTYPES
 
     assert _choices(analyze, "time_unit") == TIME_UNITS

@@ -13,13 +13,12 @@ from vibtool.baselines.compare import (
     LabelledCase,
     compare_case,
     compare_log,
-    parse_segment,
     scenario_case,
 )
 from vibtool.baselines.judge import judge
 from vibtool.baselines.spectral import SpectralConfig
 from vibtool.errors import InputError
-from vibtool.series.segments import Segment
+from vibtool.series.segments import Segment, parse_segment
 
 
 def _case(n: int, calm=(), vibrating=()) -> LabelledCase:
@@ -68,12 +67,12 @@ def test_simulated_cases_are_labelled_from_the_true_velocity():
     assert free.calm == (Segment(0.0, pytest.approx(3.0), "calm"),) and not free.vibrating
 
 
-def test_parse_segment_shim_takes_the_flag_of_the_old_call():
-    assert parse_segment("2.5:4") == Segment(2.5, 4.0, "calm")
-    assert parse_segment("2.5:4", "--vibrating") == Segment(2.5, 4.0, "vibrating")
+def test_segments_parse_as_tune_parses_them():
+    assert parse_segment("2.5:4", "calm") == Segment(2.5, 4.0, "calm")
+    assert parse_segment("2.5:4", "vibrating") == Segment(2.5, 4.0, "vibrating")
     for bad in ("4:2", "1", "a:b", "-1:2", "1:inf"):
-        with pytest.raises(InputError):
-            parse_segment(bad)
+        with pytest.raises(InputError, match="^calm '"):
+            parse_segment(bad, "calm")
 
 
 def test_compare_log_takes_segments_or_their_text():

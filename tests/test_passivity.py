@@ -313,7 +313,7 @@ def test_the_figure_renders_with_labelled_axes(tmp_path):
     assert image.shape[:2] == (height, width)
     pixels = image[..., :3].reshape(-1, 3)
     assert pixels.min() < 0.2 and pixels.max() > 0.9  # ink on paper, not a blank page
-    assert len(np.unique(pixels, axis=0)) > 50
+    assert len(np.unique((pixels * 255).round() @ [65536, 256, 1])) > 50  # many colours
     labels = {ax.get_ylabel() for ax in fig.axes}
     assert {"force (N)", "velocity (m/s)", "energy E (J)", "damping α (N s/m)"} <= labels
     assert fig.axes[0].get_xlabel() == "" and "time (s)" in {ax.get_xlabel() for ax in fig.axes}

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from cli_helpers import STIFF_CSV, assert_clean_error, run
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -63,6 +63,7 @@ def test_index_of_a_bin_centred_sine_above_the_cutoff_is_its_amplitude(window, s
     st.floats(0.0, 60.0),
     st.sampled_from(["hann", "rectangular"]),
 )
+@example(16, 1.0, 1.0, 5e-324, "rectangular")  # once took 0 Hz in: the cut-off underflowed
 def test_index_of_a_pure_sine_equals_its_fft_magnitude(n, freq, amplitude, cutoff, window):
     t = np.arange(n + 40) / RATE
     y = amplitude * np.sin(2 * np.pi * freq * t)
@@ -260,7 +261,7 @@ def test_the_figure_renders_with_labelled_axes(tmp_path):
     assert image.shape[:2] == (height, width)
     pixels = image[..., :3].reshape(-1, 3)
     assert pixels.min() < 0.2 and pixels.max() > 0.9  # ink on paper, not a blank page
-    assert len(np.unique(pixels, axis=0)) > 50
+    assert len(np.unique((pixels * 255).round() @ [65536, 256, 1])) > 50  # many colours
     labels = [ax.get_ylabel() for ax in fig.axes]
     assert labels == ["velocity (m/s)", "amplitude (m/s)", "frequency (Hz)"]
     assert fig.axes[2].get_xlabel() == "time (s)"

@@ -66,12 +66,3 @@ def test_observer_result_follows_the_result_protocol():
     assert res.to_text() == parts.summary().to_text()
     assert res.to_text().startswith("signal        v\n")
     assert res.extrema_kind.tolist() == res.kind[res.kind != 0].tolist()
-
-
-def test_outputs_summary_still_exports_the_summary():
-    from vibtool.outputs import summary
-
-    t = np.arange(600) / 500.0
-    res = vibtool.observe(t, np.sin(2 * np.pi * 15 * t), vibtool.preset("slider"))
-    assert summary.SummaryBuilder is SummaryBuilder
-    assert summary.summarize(res) == res.summary()

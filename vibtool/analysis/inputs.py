@@ -59,7 +59,7 @@ def read_columns(
     Returns
     -------
     dict of str to Signal
-        Argument name to :class:`~vibtool.series.timeseries.Signal`.
+        Argument name to :class:`~vibtool.series.request.Signal`.
 
     Raises
     ------

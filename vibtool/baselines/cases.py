@@ -72,7 +72,7 @@ def scenario_case(
     """A closed-loop simulation without the controller, labelled from its true velocity.
 
     Vibrating from the simulation's vibration onset
-    (:attr:`vibtool.simulation.run.RunMetrics.onset_s`) to the end; calm
+    (:attr:`vibtool.simulation.metrics.RunMetrics.onset_s`) to the end; calm
     throughout if it never starts. The time-domain and spectral observers
     watch the measured velocity, the passivity observer the measured force
     and velocity at the handle.

@@ -26,7 +26,7 @@ to the time-domain observer (:mod:`vibtool.baselines.costs`).
 Simulated cases (``--scenario``) are runs without the controller (``eta`` held
 at 1, so a vibration persists), labelled from the true velocity: vibrating
 from the simulation's vibration onset (running RMS above 1 Hz beyond 0.01 m/s,
-:func:`vibtool.simulation.run.run_metrics`) to the end, calm throughout if it
+:func:`vibtool.simulation.metrics.run_metrics`) to the end, calm throughout if it
 never starts (:mod:`vibtool.baselines.cases`). The time-domain and spectral
 observers watch the measured velocity; the passivity observer the measured
 force and measured velocity at the handle.
@@ -64,39 +64,11 @@ __all__ = [
     "compare_case",
     "compare_log",
     "compare_scenarios",
-    "parse_segment",
     "scenario_case",
 ]
 
 #: Why the passivity observer did not run, as the report says it.
 NO_PORT_REASON = "needs --force-column and --velocity-column"
-
-
-def parse_segment(text: str, option: str = "--calm") -> Segment:
-    """Parse ``T0:T1`` for the flag ``option``: a shim for the command line's old call.
-
-    New code uses :func:`vibtool.series.segments.parse_segment` (``kind``
-    ``"calm"`` or ``"vibrating"``), or passes the ``T0:T1`` texts to
-    :func:`compare_log` as they are.
-
-    Parameters
-    ----------
-    text : str
-        Two numbers of seconds from the start of the log, separated by ``:``.
-    option : str
-        ``"--calm"`` or ``"--vibrating"`` (or the kind without dashes).
-
-    Returns
-    -------
-    Segment
-        Of kind ``option`` without its leading dashes.
-
-    Raises
-    ------
-    InputError
-        As :func:`vibtool.series.segments.parse_segment`.
-    """
-    return segments.parse_segment(text, option.lstrip("-"))
 
 
 def _segments(given: Sequence[Segment | str], kind: str) -> tuple[Segment, ...]:

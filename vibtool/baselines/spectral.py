@@ -144,6 +144,8 @@ class SpectralConfig:
         n = int(self.window_samples)
         # a cut-off that is a bin centre up to rounding counts as that bin
         k = math.ceil(self.cutoff * n * sample_period * (1.0 - 1e-9))
+        if self.cutoff > 0.0:
+            k = max(k, 1)  # a cut-off so small its product underflows still excludes 0 Hz
         if k > n // 2:
             top = (n // 2) / (n * sample_period)
             raise ConfigError(

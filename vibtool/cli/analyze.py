@@ -20,7 +20,7 @@ from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 __all__ = ["analyze"]
 
-# As the library's analysis.run.OBSERVERS and outputs.writers.FORMATS, which load
+# As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
 # numpy: `vibtool --help` must start fast (a test holds them equal).
 #: The observers ``--observer`` chooses from.
 OBSERVERS = ("time", "passivity", "spectral")
@@ -114,7 +114,9 @@ def analyze(
           --velocity-column velocity
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
     """
-    from ..analysis.run import analyze_log, analyze_stream, check_baseline_plan, plan_outputs
+    from ..analysis.offline import analyze_log
+    from ..analysis.plan import check_baseline_plan, plan_outputs
+    from ..analysis.stream import analyze_stream
 
     spectral = baseline_opts.spectral()
     config = observer_opts.resolve()
@@ -138,7 +140,7 @@ def analyze(
         port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
     )
     if observer != "time":
-        from ..analysis.run import analyze_passivity, analyze_spectral
+        from ..analysis.baselines import analyze_passivity, analyze_spectral
 
         if observer == "passivity":
             baseline = analyze_passivity(

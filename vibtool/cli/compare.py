@@ -112,7 +112,7 @@ def compare(
       vibtool compare log.csv --force-column force --velocity-column velocity \\
           --calm 0:4 --vibrating 5:10
     """
-    from ..baselines.compare import compare_log, compare_scenarios, parse_segment
+    from ..baselines.compare import compare_log, compare_scenarios
 
     floor = baseline_opts.velocity_floor
     spectral = baseline_opts.spectral()
@@ -145,8 +145,8 @@ def compare(
             spectral,
             force=baseline_opts.force_column,
             velocity=baseline_opts.velocity_column,
-            calm=tuple(parse_segment(x, "--calm") for x in calm),
-            vibrating=tuple(parse_segment(x, "--vibrating") for x in vibrating),
+            calm=calm,
+            vibrating=vibrating,
             repeats=repeats,
             velocity_floor=floor,
         )

@@ -23,7 +23,7 @@ from ..observer.config import PRESETS
 if TYPE_CHECKING:
     from ..baselines.spectral import SpectralConfig
     from ..observer.config import ObserverConfig
-    from ..series.timeseries import SignalRequest
+    from ..series.request import SignalRequest
 
 __all__ = [
     "BaselineOptions",
@@ -39,7 +39,7 @@ __all__ = [
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-# The library's choice lists (series.timeseries.TIME_UNITS, NAN_POLICIES,
+# The library's choice lists (series.request.TIME_UNITS, NAN_POLICIES,
 # TIME_SOURCES; baselines.spectral.WINDOWS) live in modules that load numpy, and
 # `vibtool --help` must start fast: the same lists, which a test holds equal.
 #: Units of a time column.
@@ -96,14 +96,14 @@ class LogOptions:
     Attributes
     ----------
     fields : mapping
-        :class:`~vibtool.series.timeseries.SignalRequest` fields by name.
+        :class:`~vibtool.series.request.SignalRequest` fields by name.
     """
 
     fields: Mapping[str, Any]
 
     def request(self, **extra: Any) -> SignalRequest:
-        """The :class:`~vibtool.series.timeseries.SignalRequest`, with ``extra`` fields added."""
-        from ..series.timeseries import SignalRequest
+        """The :class:`~vibtool.series.request.SignalRequest`, with ``extra`` fields added."""
+        from ..series.request import SignalRequest
 
         return SignalRequest(**self.fields, **extra)
 

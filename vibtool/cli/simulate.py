@@ -216,8 +216,9 @@ def simulate(
       vibtool simulate --plant section5 --strategy admittance --v-min 15 --v-max 25 \\
           --eta-min 0 --plot fig9.png
     """
-    from ..simulation.run import SimulationRequest, check_outputs, write_outputs
-    from ..simulation.run import simulate as run_simulation
+    from ..simulation.engine import simulate as run_simulation
+    from ..simulation.files import check_outputs, write_outputs
+    from ..simulation.request import SimulationRequest
 
     config = observer_opts.resolve("iad" if plant == "iad" else "slider")
     check_outputs(output, plot, force)

@@ -171,8 +171,10 @@ def tune_log(
     int
         The exit status: 1 when the segments cannot be separated.
     """
-    from ..tuning.fromlog import LogSurvey, plan_tune_outputs, tune_from_log, write_tune_outputs
-    from ..tuning.fromlog import tuning_text as tuned_text
+    from ..tuning.fromlog import tune_from_log
+    from ..tuning.outputs import plan_tune_outputs, write_tune_outputs
+    from ..tuning.outputs import tuning_text as tuned_text
+    from ..tuning.result import LogSurvey
 
     request = log_opts.request(rate=rate)
     plan = plan_tune_outputs(

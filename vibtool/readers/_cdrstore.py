@@ -26,6 +26,7 @@ relies on):
 
 from __future__ import annotations
 
+import functools
 import gc
 import io
 import sqlite3
@@ -82,6 +83,15 @@ def read_raw(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
     OSError, sqlite3.Error, McapError
         On unreadable storage (the caller declines the fast path).
     """
+    stat = storage.stat()
+    return _read_raw(str(storage.resolve()), stat.st_size, stat.st_mtime_ns, topic, msgtype)
+
+
+@functools.lru_cache(maxsize=2)
+def _read_raw(path: str, size: int, mtime_ns: int, topic: str, msgtype: str) -> RawMessages | None:
+    # the fields of one topic are read one after the other from the same raw
+    # messages; (size, mtime_ns) make a changed file a new entry
+    storage = Path(path)
     with open(storage, "rb") as f:
         head = f.read(16)
     if head.startswith(SQLITE_MAGIC):
@@ -164,11 +174,24 @@ _MESSAGE_INDEX_OPCODE = 0x07  # mcap.opcode.Opcode.MESSAGE_INDEX
 _MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
 
 
-def _read_mcap(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
+@functools.lru_cache(maxsize=8)
+def _summary(path: str, size: int, mtime_ns: int) -> Any:
+    """The summary of the MCAP file ``path`` as it is at (``size``, ``mtime_ns``).
+
+    Reading a summary walks its records (milliseconds on a file with many
+    channels); several fields of one file are read one after the other, so the
+    summary is read once per version of the file.
+    """
     from mcap.reader import make_reader
 
+    with open(path, "rb") as f:
+        return make_reader(f).get_summary()
+
+
+def _read_mcap(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
+    stat = storage.stat()
+    summary = _summary(str(storage.resolve()), stat.st_size, stat.st_mtime_ns)
     with open(storage, "rb") as f:
-        summary = make_reader(f).get_summary()
         if summary is None:
             return None
         channels = _topic_channels(summary, topic, msgtype)

@@ -88,7 +88,7 @@ class MessageReader(BaseReader):
             Unknown topic or field (the message lists what exists), CSV time
             options, a damaged or truncated file, standard input.
         DataError
-            As :func:`~vibtool.series.timeseries.signal_from_frame`.
+            As :func:`~vibtool.series.builder.signal_from_frame`.
         """
         if not isinstance(source, Path):
             raise InputError(self.stdin_refusal)

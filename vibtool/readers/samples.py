@@ -3,7 +3,7 @@
 * :class:`Samples` collects one field of every message into typed arrays (24
   bytes a message, not message objects, so memory stays bounded);
 * :func:`build_signal` chooses the time source (``header.stamp`` or the log
-  time) and builds the :class:`~vibtool.series.timeseries.Signal` through the
+  time) and builds the :class:`~vibtool.series.request.Signal` through the
   checks CSV input gets, so every message is the same.
 """
 
@@ -175,13 +175,13 @@ def build_signal(
     has_stamp: bool,
     notes: Iterable[str] = (),
 ) -> Signal:
-    """The checked :class:`~vibtool.series.timeseries.Signal` of collected samples.
+    """The checked :class:`~vibtool.series.request.Signal` of collected samples.
 
     Times are seconds since the first sample, computed from integer ns (exact
     subtraction, then one division), because float epoch seconds would lose
     sub-microsecond precision; a note gives the absolute start and the time
     source. All checks (NaN policy, increasing times, dedupe, jitter,
-    resampling) are those of :func:`~vibtool.series.timeseries.signal_from_frame`.
+    resampling) are those of :func:`~vibtool.series.builder.signal_from_frame`.
 
     Parameters
     ----------

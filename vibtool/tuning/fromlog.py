@@ -39,7 +39,6 @@ from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments, parse_segment
 from . import report
-from .outputs import plan_tune_outputs, tuning_text, write_tune_outputs
 from .result import LogSurvey, LogTuning
 from .samples import SegmentSamples, check_lengths, check_sizes, segment_samples
 from .search import best_separation, choose, search
@@ -49,18 +48,7 @@ from .table1 import Tuning, tune_bands
 from .thresholds import fitted_config
 from .verify import verify
 
-# plan_tune_outputs, tuning_text and write_tune_outputs live in .outputs and
-# LogSurvey in .result; they are re-exported for the command line, which
-# imports them from here.
-__all__ = [
-    "LogSurvey",
-    "LogTuning",
-    "plan_tune_outputs",
-    "tune_from_log",
-    "tune_from_signal",
-    "tuning_text",
-    "write_tune_outputs",
-]
+__all__ = ["tune_from_log", "tune_from_signal"]
 
 
 def tune_from_signal(
