@@ -2,8 +2,8 @@
 
 Profiles (choose with ``HYPOTHESIS_PROFILE=<name>``; ``ci`` is the default):
 
-* ``ci``: enough examples to find the usual edge cases, the whole suite in well
-  under a minute on two cores;
+* ``ci``: enough examples to find the usual edge cases (the whole suite takes
+  about two minutes on two cores);
 * ``dev``: a quick smoke run while editing;
 * ``thorough``: many examples, for a nightly or a pre-release run.
 
@@ -18,6 +18,7 @@ import os
 import sys
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # ``import reference``
@@ -29,3 +30,14 @@ settings.register_profile("ci", max_examples=200, derandomize=bool(os.environ.ge
 settings.register_profile("dev", max_examples=15, **_common)
 settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Run the property-based tests first.
+
+    They are the longest; started last, one of them would leave the other
+    worker idle while it finishes. The order of the others is kept.
+    """
+    items.sort(
+        key=lambda item: not getattr(getattr(item, "obj", None), "is_hypothesis_test", False)
+    )

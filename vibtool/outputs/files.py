@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, arg
 
 __all__ = ["atomic_output", "atomic_outputs", "check_output_path", "format_by_suffix"]
 
@@ -75,7 +75,7 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     path = Path(path)
     if path.exists() and not overwrite:
         raise InputError(
-            f"output file {str(path)!r} already exists; pass --force (overwrite=True) to "
+            f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
             f"overwrite it"
         )
     if path.is_dir():
