@@ -8,14 +8,15 @@ from vibtool.errors import InputError
 from vibtool.outputs.plan import (
     COLUMNS,
     FIGURE,
+    REPORT,
     STDOUT,
+    TUNING,
     OutputKind,
     Plan,
     output_for,
     plan_files,
 )
 
-TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"}, default="toml", match_suffix=True)
 STRICT = OutputKind("timeline", {".csv": "csv", ".parquet": "parquet"}, binary=("parquet",))
 
 
@@ -108,3 +109,36 @@ def test_all_files_or_none(tmp_path):
     assert written == [tmp_path / "a.csv", tmp_path / "r.txt"]
     assert (tmp_path / "a.csv").read_text() == "t" and (tmp_path / "r.txt").read_text() == "r"
     assert plan.stdout() is plan["summary"]
+
+
+def test_stdout_dash_name_and_format_argument(tmp_path):
+    assert output_for("report", None, REPORT, format="table").to_stdout
+    dash = output_for("report", "-", REPORT, format="json", dash=False)
+    assert not dash.to_stdout and dash.path is not None and dash.name == "-"
+    assert output_for("plot", "./p.png", FIGURE).name == "./p.png"
+    assert output_for("a", STDOUT, COLUMNS).name == STDOUT
+    with pytest.raises(InputError, match="the suffix '.none.' is not a figure format"):
+        output_for("plot", "-", FIGURE, dash=False)
+    assert output_for("tuning", tmp_path / "t.png", TUNING).format == "toml"
+    with pytest.raises(InputError) as mismatch:
+        output_for("output", "t.json", TUNING, format="toml", format_argument="fmt")
+    assert str(mismatch.value).startswith("fmt='toml' does not match the suffix of 't.json'")
+
+
+def test_clash_message_and_checks_in_order(tmp_path):
+    (tmp_path / "a.csv").write_text("")
+    with pytest.raises(InputError, match="^same: timeline then plot$"):
+        plan_files(
+            [
+                output_for("timeline", tmp_path / "x.csv", COLUMNS),
+                output_for("plot", tmp_path / "x.csv", COLUMNS),
+            ],
+            clash=lambda first, later: f"same: {first.role} then {later.role}",
+        )
+
+    def outputs():
+        yield output_for("timeline", tmp_path / "a.csv", COLUMNS)
+        yield output_for("plot", tmp_path / "a.txt", FIGURE)  # never decided
+
+    with pytest.raises(InputError, match="already exists"):
+        plan_files(outputs())

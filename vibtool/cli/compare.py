@@ -120,10 +120,20 @@ def compare(
     config = observer_opts.resolve(plant if scenarios else None)
     if (log is None) == (not scenarios):
         raise click.UsageError("give a LOG with --calm/--vibrating segments, or --scenario")
-    if output is not None:
-        from ..outputs.files import check_output_path
+    from ..outputs.plan import REPORT, output_for, plan_files
 
-        check_output_path(output, overwrite=force)
+    plan = plan_files(
+        [
+            output_for(
+                "report",
+                output,
+                REPORT,
+                format=fmt or ("table" if stdout_is_terminal() else "json"),
+                dash=False,
+            )
+        ],
+        overwrite=force,
+    )
     if scenarios:
         report = compare_scenarios(
             scenarios,
@@ -150,12 +160,11 @@ def compare(
             repeats=repeats,
             velocity_floor=floor,
         )
-    fmt = fmt or ("table" if stdout_is_terminal() else "json")
-    if fmt == "table":
+    if plan["report"].format == "table":
         text = report.to_text()
     else:
         import json
 
         text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
-    session.put(text, output, overwrite=force)
+    session.put(text, plan, "report")
     return 0

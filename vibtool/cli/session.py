@@ -12,12 +12,15 @@ import sys
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import click
 
 from ..errors import VibtoolWarning
 from .flags import spelled
+
+if TYPE_CHECKING:
+    from ..outputs.plan import Plan
 
 __all__ = [
     "EXIT_BROKEN_PIPE",
@@ -77,20 +80,27 @@ class Session:
             click.echo(text, err=True)
         self.held.clear()
 
-    def put(self, text: str, output: str | None, *, overwrite: bool = False) -> None:
-        """Print ``text`` on stdout, or write it to the file ``output`` and say so.
+    def put(self, text: str, plan: Plan, role: str) -> None:
+        """Print ``text`` on stdout, or write it to the file of ``role`` and say so.
 
-        The file is written atomically (:func:`~vibtool.outputs.files.atomic_output`):
-        an existing one is kept unless ``overwrite``.
+        The file is written by :meth:`Plan.write <vibtool.outputs.plan.Plan.write>`:
+        atomically, and an existing one is kept unless the plan overwrites.
+
+        Parameters
+        ----------
+        text : str
+            What to print or write.
+        plan : Plan
+            The checked outputs; ``role`` is its only file, if it has one.
+        role : str
+            The output ``text`` is.
         """
-        if output is None:
+        out = plan[role]
+        if out.path is None:
             click.echo(text, nl=False)
             return
-        from ..outputs.files import atomic_output
-
-        with atomic_output(output, overwrite=overwrite) as tmp:
-            tmp.write_text(text, encoding="utf-8")
-        self.tell(f"wrote {output}")
+        plan.write({role: lambda tmp: tmp.write_text(text, encoding="utf-8")})
+        self.tell(f"wrote {out.name}")
 
     def show_warning(
         self,

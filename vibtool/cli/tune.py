@@ -10,7 +10,7 @@ from .session import EXIT_FAILED, Session, pass_session
 
 __all__ = ["tune"]
 
-#: What a tuning can be written as (as tuning.table1.tuning_format knows them).
+#: What a tuning can be written as (as vibtool.outputs.plan.TUNING knows them).
 TUNING_FORMATS = ("toml", "json")
 #: The parameters of ``tune`` that Table 1 uses; every other one needs ``--from``.
 TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", "output", "force"})
@@ -123,12 +123,14 @@ def tune(
         raise click.UsageError(
             "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
         )
-    from ..tuning.table1 import tune_bands, tuning_format
+    from ..outputs.plan import TUNING, output_for, plan_files
+    from ..tuning.table1 import tune_bands
 
-    fmt = tuning_format(output, fmt)
-    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)
-    text = tuning.to_toml() if fmt == "toml" else tuning.to_json()
-    session.put(text, output, overwrite=force)
+    tuned = output_for("output", output, TUNING, format=fmt, dash=False, format_argument="fmt")
+    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors come before the file's
+    plan = plan_files([tuned], overwrite=force)
+    text = tuning.to_toml() if tuned.format == "toml" else tuning.to_json()
+    session.put(text, plan, "output")
     return 0
 
 

@@ -3,15 +3,16 @@ write all of them together.
 
 A command describes each output it may write with :func:`output_for`: its
 *role* (the word messages use: ``"timeline"``, ``"plot"``, ``"tuning"``), where
-it goes (a path, or ``"-"`` for standard output) and its :class:`OutputKind`
+it goes (a path, or None or ``"-"`` for standard output) and its :class:`OutputKind`
 (formats by suffix, which of them are binary, which are only for a terminal).
 :func:`output_for` decides the format and refuses a format that cannot go where
 it is asked to; :func:`plan_files` then checks the outputs together and
-returns a :class:`Plan`. Only then does the command do its work, and
-:meth:`Plan.write` (or :meth:`Plan.writing`, for outputs written while the work
-goes on) writes every file atomically: all of them appear, or (on any error)
-none does. What goes to standard output (:meth:`Plan.stdout`) the command
-writes itself, after the files.
+returns a :class:`Plan` (each output is checked as it is taken, so a generator
+of :func:`output_for` calls checks each file just after its format). Only then
+does the command do its work, and :meth:`Plan.write` (or :meth:`Plan.writing`,
+for outputs written while the work goes on) writes every file atomically: all
+of them appear, or (on any error) none does. What goes to standard output
+(:meth:`Plan.stdout`) the command writes itself, after the files.
 
 The checks, each before any work:
 
@@ -43,11 +44,8 @@ work the same way with their own kinds)::
         "plot": lambda path: run.plot().savefig(path, format=plan["plot"].format),
     })                                  # both files, or neither
 
-    # tune: a .toml/.json tuning whose explicit format must match its suffix
-    TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"},
-                        default="toml", match_suffix=True)
-    # compare: a report to a file or stdout, in the format asked for
-    REPORT = OutputKind("report", {".json": "json"}, formats=("table", "json"), default="json")
+    # tune: a .toml/.json tuning whose explicit format must match its suffix: TUNING
+    # compare: a report to a file or stdout, in the format asked for: REPORT
 """
 
 from __future__ import annotations
@@ -65,7 +63,9 @@ from .writers import FORMATS, SUFFIX_FORMATS
 __all__ = [
     "COLUMNS",
     "FIGURE",
+    "REPORT",
     "STDOUT",
+    "TUNING",
     "Output",
     "OutputKind",
     "Plan",
@@ -130,6 +130,10 @@ COLUMNS = OutputKind(
 )
 #: Figures: png, pdf or svg by suffix.
 FIGURE = OutputKind("figure", PLOT_FORMATS)
+#: Tunings (observer configs): toml or json by suffix, else toml; read back by suffix.
+TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"}, default="toml", match_suffix=True)
+#: Reports: a table or JSON, as asked (any suffix; json by default).
+REPORT = OutputKind("report", {".json": "json"}, formats=("table", "json"), default="json")
 
 
 @dataclass(frozen=True)
@@ -145,11 +149,19 @@ class Output:
         The file; None for standard output.
     format : str
         The format to write it in.
+    name : str
+        The path as it was given (``./run.csv``, where :attr:`path` reads
+        ``run.csv``), for messages; ``"-"`` for standard output.
     """
 
     role: str
     path: Path | None
     format: str
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            object.__setattr__(self, "name", STDOUT if self.path is None else str(self.path))
 
     @property
     def to_stdout(self) -> bool:
@@ -163,13 +175,15 @@ def _either(names: Sequence[str]) -> str:
 
 def output_for(
     role: str,
-    path: str | Path,
+    path: str | Path | None,
     kind: OutputKind,
     *,
     argument: str | None = None,
     format: str | None = None,
     stdout_format: str | None = None,
     terminal: bool = False,
+    dash: bool = True,
+    format_argument: str = "format",
 ) -> Output:
     """Decide the format of one output and check that it can go where it is asked to.
 
@@ -177,8 +191,9 @@ def output_for(
     ----------
     role : str
         What the output is, for messages and as its key in the plan.
-    path : str or Path
-        The file, or :data:`STDOUT` (``"-"``) for standard output.
+    path : str or Path or None
+        The file; None, or :data:`STDOUT` (``"-"``) unless ``dash`` is false, for
+        standard output.
     kind : OutputKind
         Its formats.
     argument : str, optional
@@ -190,6 +205,10 @@ def output_for(
         The format for standard output when none is asked for.
     terminal : bool
         Whether standard output is a terminal.
+    dash : bool
+        Whether ``"-"`` means standard output; false: it is a file of that name.
+    format_argument : str
+        The argument that names the format, for messages.
 
     Returns
     -------
@@ -205,7 +224,7 @@ def output_for(
     """
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
-    if str(path) == STDOUT:
+    if path is None or (dash and str(path) == STDOUT):
         fmt = format or stdout_format or kind.default
         if fmt is None:
             raise ValueError(f"no format for the {role} on standard output")
@@ -220,8 +239,8 @@ def output_for(
     if format is not None:
         if kind.match_suffix and by_suffix is not None and by_suffix != format:
             raise InputError(
-                f"{arg('format', format)} does not match the suffix of {str(path)!r}; "
-                f"name the file .{format} or drop {arg('format')}"
+                f"{arg(format_argument, format)} does not match the suffix of {str(path)!r}; "
+                f"name the file .{format} or drop {arg(format_argument)}"
             )
         fmt = format
     elif by_suffix is not None:
@@ -232,9 +251,9 @@ def output_for(
         fmt = format_by_suffix(path, kind.suffixes, role, kind.name)
     if fmt in kind.terminal_only:
         raise InputError(
-            f"{arg('format', fmt)} is for the terminal; write {_either(kind.file_formats())}"
+            f"{arg(format_argument, fmt)} is for the terminal; write {_either(kind.file_formats())}"
         )
-    return Output(role, Path(path), fmt)
+    return Output(role, Path(path), fmt, str(path))
 
 
 @dataclass(frozen=True)
@@ -323,17 +342,22 @@ def plan_files(
     *,
     inputs: Iterable[str | Path] = (),
     overwrite: bool = False,
+    clash: Callable[[Output, Output], str] | None = None,
 ) -> Plan:
     """Check the outputs of a command together, before any work.
 
     Parameters
     ----------
     outputs : iterable of Output or None
-        From :func:`output_for`; None (an output not asked for) is skipped.
+        From :func:`output_for`; None (an output not asked for) is skipped. Each
+        is checked as it is taken (with a generator, before the next is decided).
     inputs : iterable of str or Path
         The command's input files (``"-"``, standard input, is none).
     overwrite : bool
         Replace existing files.
+    clash : callable, optional
+        The message when two outputs are one file, from the earlier and the later
+        output; by default it names their roles and the file.
 
     Returns
     -------
@@ -347,17 +371,20 @@ def plan_files(
         missing folder, an output that is an input or another output, or two
         outputs to standard output.
     """
-    planned = tuple(out for out in outputs if out is not None)
-    to_stdout = [out.role for out in planned if out.path is None]
-    if len(to_stdout) > 1:
-        raise InputError(
-            f"the {to_stdout[0]} and {to_stdout[1]} both go to standard output; "
-            f"write one of them to a file"
-        )
     sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
-    seen: dict[Path, str] = {}
-    for out in planned:
+    planned: list[Output] = []
+    seen: dict[Path, Output] = {}
+    for out in outputs:
+        if out is None:
+            continue
         if out.path is None:
+            first = next((o for o in planned if o.path is None), None)
+            if first is not None:
+                raise InputError(
+                    f"the {first.role} and {out.role} both go to standard output; "
+                    f"write one of them to a file"
+                )
+            planned.append(out)
             continue
         check_output_path(out.path, overwrite=overwrite)
         resolved = out.path.resolve()
@@ -366,8 +393,12 @@ def plan_files(
                 f"the {out.role} file {str(out.path)!r} is the input; choose another path"
             )
         if resolved in seen:
+            earlier = seen[resolved]
             raise InputError(
-                f"the {out.role} and {seen[resolved]} files are both {str(out.path)!r}"
+                clash(earlier, out)
+                if clash is not None
+                else f"the {out.role} and {earlier.role} files are both {str(out.path)!r}"
             )
-        seen[resolved] = out.role
-    return Plan(planned, overwrite)
+        seen[resolved] = out
+        planned.append(out)
+    return Plan(tuple(planned), overwrite)

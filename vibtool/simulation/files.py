@@ -1,20 +1,25 @@
 """The files ``simulate`` writes: the timeline of the requested run and its figure.
 
-Checked before anything is simulated, written all or nothing.
+Planned with :mod:`vibtool.outputs.plan`: checked before anything is simulated,
+written all or nothing.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 
-from ..errors import InputError, arg
+from ..errors import arg
+from ..outputs.plan import FIGURE, Output, OutputKind, Plan, output_for, plan_files
 from .report import SimulationReport
 from .timeline import TIMELINE_COLUMNS
 
-__all__ = ["TIMELINE_SUFFIXES", "check_outputs", "timeline_format", "write_outputs"]
+__all__ = ["TIMELINE", "TIMELINE_SUFFIXES", "check_outputs", "timeline_format", "write_outputs"]
 
 #: Timeline file suffixes and the format each means.
 TIMELINE_SUFFIXES = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
+#: The timeline file: its format by suffix, no other suffix.
+TIMELINE = OutputKind("timeline", TIMELINE_SUFFIXES, binary=("parquet",))
 
 
 def timeline_format(path: str | Path) -> str:
@@ -35,12 +40,10 @@ def timeline_format(path: str | Path) -> str:
     InputError
         For any other suffix.
     """
-    from ..outputs.files import format_by_suffix
-
-    return format_by_suffix(path, TIMELINE_SUFFIXES, "timeline")
+    return output_for("timeline", path, TIMELINE, dash=False).format
 
 
-def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> None:
+def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> Plan:
     """Fail before simulating if an output could not be written.
 
     Parameters
@@ -54,7 +57,8 @@ def check_outputs(output: str | None, plot: str | None, overwrite: bool = False)
 
     Returns
     -------
-    None
+    Plan
+        The checked outputs, with the roles ``timeline`` and ``plot``.
 
     Raises
     ------
@@ -62,17 +66,19 @@ def check_outputs(output: str | None, plot: str | None, overwrite: bool = False)
         For an unknown suffix, a missing folder, an existing file (without
         ``overwrite``), or both outputs being the same file.
     """
-    from ..outputs.files import check_output_path
-    from ..outputs.plotting import plot_format
 
-    if output is not None:
-        timeline_format(output)
-        check_output_path(output, overwrite=overwrite)
-    if plot is not None:
-        plot_format(plot)
-        check_output_path(plot, overwrite=overwrite)
-    if output is not None and plot is not None and Path(output).resolve() == Path(plot).resolve():
-        raise InputError(f"{arg('output')} and {arg('plot')} are the same file {output!r}")
+    def outputs() -> Iterator[Output]:
+        # each file is checked right after its format, the timeline first
+        if output is not None:
+            yield output_for("timeline", output, TIMELINE, dash=False)
+        if plot is not None:
+            yield output_for("plot", plot, FIGURE, dash=False)
+
+    return plan_files(
+        outputs(),
+        overwrite=overwrite,
+        clash=lambda *_: f"{arg('output')} and {arg('plot')} are the same file {output!r}",
+    )
 
 
 def write_outputs(
@@ -100,20 +106,21 @@ def write_outputs(
     InputError
         As :func:`check_outputs`, or if a file cannot be written.
     """
-    from ..outputs.files import atomic_outputs
-    from ..outputs.plotting import plot_format
     from ..outputs.writers import open_writer
 
-    check_outputs(output, plot, overwrite)
-    targets = {k: v for k, v in (("output", output), ("plot", plot)) if v is not None}
-    with atomic_outputs(targets, overwrite=overwrite) as temps:
-        if output is not None:
-            run = report.main.timeline_run
-            with open(temps["output"], "wb") as fh:
-                writer = open_writer(timeline_format(output), fh, TIMELINE_COLUMNS)
-                writer.write({name: run[name] for name in TIMELINE_COLUMNS})
-                writer.close()
-        if plot is not None:
-            fig = report.main.plot()
-            fig.savefig(temps["plot"], format=plot_format(plot))
-    return list(targets.values())
+    plan = check_outputs(output, plot, overwrite)
+
+    def write_timeline(path: Path) -> None:
+        run = report.main.timeline_run
+        with open(path, "wb") as fh:
+            writer = open_writer(plan["timeline"].format, fh, TIMELINE_COLUMNS)
+            writer.write({name: run[name] for name in TIMELINE_COLUMNS})
+            writer.close()
+
+    plan.write(
+        {
+            "timeline": write_timeline,
+            "plot": lambda path: report.main.plot().savefig(path, format=plan["plot"].format),
+        }
+    )
+    return [out.name for out in plan.outputs]

@@ -1,4 +1,8 @@
-"""The files of ``tune --from``: checked before any work, written all or nothing."""
+"""The files of ``tune --from``: checked before any work, written all or nothing.
+
+Planned with :mod:`vibtool.outputs.plan`: the tuning (role ``output``, a
+:data:`~vibtool.outputs.plan.TUNING`) and the figure (role ``plot``).
+"""
 
 from __future__ import annotations
 
@@ -6,37 +10,35 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, arg
-from ..outputs.files import atomic_outputs, check_output_path
-from ..outputs.plotting import plot_format
+from ..outputs.plan import FIGURE, TUNING, Plan, output_for, plan_files
 from .result import LogSurvey, LogTuning
-from .table1 import tuning_format
 
 __all__ = ["TuneOutputs", "plan_tune_outputs", "tuning_text", "write_tune_outputs"]
 
 
 @dataclass(frozen=True)
-class TuneOutputs:
-    """Where ``tune --from`` writes: the tuning (and its format) and the figure.
+class TuneOutputs(Plan):
+    """Where ``tune --from`` writes: a :class:`~vibtool.outputs.plan.Plan` with the
+    roles ``output`` (the tuning: a file, or standard output) and ``plot``.
 
-    Attributes
-    ----------
-    fmt : str
-        ``toml`` or ``json``: the tuning file's format.
-    output, plot : Path or None
-        The tuning file and the figure (None: not written).
-    overwrite : bool
-        Whether existing files may be replaced.
+    The properties name them as ``tune`` does.
     """
 
-    fmt: str
-    output: Path | None = None
-    plot: Path | None = None
-    overwrite: bool = False
+    @property
+    def fmt(self) -> str:
+        """``toml`` or ``json``: the tuning's format."""
+        return self["output"].format
 
-    def files(self) -> dict[str, Path]:
-        """Output files by role."""
-        roles = {"output": self.output, "plot": self.plot}
-        return {role: path for role, path in roles.items() if path is not None}
+    @property
+    def output(self) -> Path | None:
+        """The tuning file (None: not written)."""
+        return self["output"].path
+
+    @property
+    def plot(self) -> Path | None:
+        """The figure (None: not written)."""
+        out = self.get("plot")
+        return None if out is None else out.path
 
 
 def plan_tune_outputs(
@@ -74,31 +76,24 @@ def plan_tune_outputs(
     InputError
         On an existing file (without ``overwrite``), a missing folder, a figure
         suffix that is no format, an output that is the input or the other
-        output, or ``output`` without segments (there is nothing to write).
-    ConfigError
-        When ``fmt`` contradicts the output's suffix.
+        output, ``output`` without segments (there is nothing to write), or
+        ``fmt`` contradicting the output's suffix.
     """
     if output is not None and not segments:
         raise InputError(
             f"{arg('output')} needs {arg('calm')} and {arg('vibrating')} segments: without "
             f"them there is no tuning to write"
         )
-    if plot is not None:
-        plot_format(plot)
-    plan = TuneOutputs(
-        tuning_format(output, fmt),
-        Path(output) if output else None,
-        Path(plot) if plot else None,
-        overwrite,
+    # the figure's suffix is checked first, then the tuning's format, then the files
+    figure = output_for("plot", plot, FIGURE, dash=False) if plot is not None else None
+    tuning = output_for("output", output, TUNING, format=fmt, dash=False, format_argument="fmt")
+    plan = plan_files(
+        [tuning, figure],
+        inputs=(source,),
+        overwrite=overwrite,
+        clash=lambda first, _: f"{arg('output')} and {arg('plot')} are both {str(first.path)!r}",
     )
-    inp = None if source == "-" else Path(source).resolve()
-    for role, path in plan.files().items():
-        check_output_path(path, overwrite=overwrite)
-        if path.resolve() == inp:
-            raise InputError(f"the {role} file {str(path)!r} is the input; choose another path")
-    if plan.output and plan.plot and plan.output.resolve() == plan.plot.resolve():
-        raise InputError(f"{arg('output')} and {arg('plot')} are both {str(plan.output)!r}")
-    return plan
+    return TuneOutputs(plan.outputs, plan.overwrite)
 
 
 def tuning_text(result: LogTuning, fmt: str) -> str:
@@ -138,13 +133,16 @@ def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list
     """
     if isinstance(result, LogTuning) and not result.ok:
         return []
-    files = plan.files()
     if isinstance(result, LogSurvey):
-        files.pop("output", None)
-    with atomic_outputs(files, overwrite=plan.overwrite) as temps:
-        if "output" in temps:
-            assert isinstance(result, LogTuning)
-            temps["output"].write_text(tuning_text(result, plan.fmt), encoding="utf-8")
-        if "plot" in temps:
-            result.plot().savefig(temps["plot"], format=plot_format(files["plot"]))
-    return list(files.values())
+        plan = TuneOutputs(tuple(o for o in plan.outputs if o.role != "output"), plan.overwrite)
+
+    def write_tuning(path: Path) -> None:
+        assert isinstance(result, LogTuning)
+        path.write_text(tuning_text(result, plan.fmt), encoding="utf-8")
+
+    return plan.write(
+        {
+            "output": write_tuning,
+            "plot": lambda path: result.plot().savefig(path, format=plan["plot"].format),
+        }
+    )

@@ -10,13 +10,12 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
-from ..errors import ConfigError, VibtoolWarning, arg
+from ..errors import ConfigError, VibtoolWarning
 from ..observer.config import ObserverConfig, config_to_json, config_to_toml
 from ..observer.windows import WindowSizes, window_sizes
 
-__all__ = ["Tuning", "table1", "tune_bands", "tuning_format"]
+__all__ = ["Tuning", "table1", "tune_bands"]
 
 #: Largest relative change of a window by rounding to samples before a warning.
 ROUNDING_TOLERANCE = 0.10
@@ -71,36 +70,6 @@ class Tuning:
     def to_json(self) -> str:
         """The tuning as JSON (same keys as the TOML)."""
         return config_to_json(self.config, self.tables())
-
-
-def tuning_format(path: str | None, fmt: str | None) -> str:
-    """``toml`` or ``json``: as asked, else by the suffix of ``path``, else ``toml``.
-
-    Parameters
-    ----------
-    path : str or None
-        The tuning file (None: standard output).
-    fmt : str or None
-        The format asked for, if any.
-
-    Returns
-    -------
-    str
-        ``toml`` or ``json``.
-
-    Raises
-    ------
-    ConfigError
-        When the asked format contradicts the suffix (``analyze --config`` reads a
-        file by its suffix, so a JSON file named ``.toml`` would not read back).
-    """
-    by_suffix = {".toml": "toml", ".json": "json"}.get(Path(path).suffix.lower()) if path else None
-    if fmt and by_suffix and fmt != by_suffix:
-        raise ConfigError(
-            f"{arg('fmt', fmt)} does not match the suffix of {path!r}; "
-            f"name the file .{fmt} or drop {arg('fmt')}"
-        )
-    return fmt or by_suffix or "toml"
 
 
 def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
