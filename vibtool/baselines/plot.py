@@ -24,9 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..outputs.files import atomic_output
-from ..outputs.plotting import DPI, FIGSIZE, envelope_indices, plot_format
+from ..outputs.plotting import DPI, FIGSIZE, envelope_indices, save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -100,12 +98,7 @@ def _finish(
         ax.grid(True, lw=0.4, alpha=0.5)
     fig.suptitle(title, fontsize="medium")
     if path is not None:
-        fmt = file_format or plot_format(path)
-        try:
-            with atomic_output(path, overwrite=overwrite) as tmp:
-                fig.savefig(tmp, format=fmt)
-        except OSError as exc:
-            raise InputError(f"cannot write plot {str(path)!r}: {exc.strerror or exc}") from None
+        save_figure(fig, path, overwrite=overwrite, file_format=file_format)
     return fig
 
 

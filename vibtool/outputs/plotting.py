@@ -30,6 +30,7 @@ __all__ = [
     "envelope_indices",
     "plot_format",
     "plot_result",
+    "save_figure",
 ]
 
 #: Extrema are marked only when there are at most this many; more would hide the line.
@@ -191,9 +192,28 @@ def plot_format(path: str | Path) -> str:
     return format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
 
 
-def _save(fig: Figure, path: str | Path, overwrite: bool, fmt: str | None) -> None:
-    """Write ``fig`` to ``path`` (format: ``fmt``, else by suffix): whole or not at all."""
-    fmt = fmt or plot_format(path)
+def save_figure(
+    fig: Figure, path: str | Path, *, overwrite: bool = False, file_format: str | None = None
+) -> None:
+    """Write ``fig`` to ``path``: the file appears whole or not at all.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or Path
+        ``.png``, ``.pdf`` or ``.svg``.
+    overwrite : bool
+        Replace ``path`` if it exists.
+    file_format : str, optional
+        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
+
+    Raises
+    ------
+    InputError
+        If the suffix is unknown, ``path`` exists (and ``overwrite`` is false),
+        its folder does not exist, or the file cannot be written.
+    """
+    fmt = file_format or plot_format(path)
     try:
         with atomic_output(path, overwrite=overwrite) as tmp:
             fig.savefig(tmp, format=fmt)
@@ -262,5 +282,5 @@ def plot_result(
         ax.grid(True, lw=0.4, alpha=0.5)
     fig.suptitle(_default_title(result) if title is None else title, fontsize="medium")
     if path is not None:
-        _save(fig, path, overwrite, file_format)
+        save_figure(fig, path, overwrite=overwrite, file_format=file_format)
     return fig

@@ -12,9 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import InputError
-from ..outputs.files import atomic_output
-from ..outputs.plotting import envelope_indices, plot_format
+from ..outputs.plotting import envelope_indices, save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -135,7 +133,7 @@ def plot_comparison(
         ax.grid(True, lw=0.4, alpha=0.5)
     fig.suptitle(title or _default_title(runs[0]), fontsize="medium")
     if path is not None:
-        _save(fig, path, overwrite)
+        save_figure(fig, path, overwrite=overwrite)
     return fig
 
 
@@ -146,12 +144,3 @@ def _default_title(run: SimulationRun) -> str:
         f"measured velocity, T_w = {cfg.wide_window:g} s, T_n = {cfg.narrow_window:g} s, "
         f"λ = {cfg.scale:g}"
     )
-
-
-def _save(fig: Figure, path: str | Path, overwrite: bool) -> None:
-    fmt = plot_format(path)
-    try:
-        with atomic_output(path, overwrite=overwrite) as tmp:
-            fig.savefig(tmp, format=fmt)
-    except OSError as exc:
-        raise InputError(f"cannot write plot {str(path)!r}: {exc.strerror or exc}") from None
