@@ -155,7 +155,7 @@ def fast_path(log: Path):
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
-    from vibtool.readers._fastcdr import fast_field
+    from vibtool.readers.messages._fastcdr import fast_field
 
     storage = storage_file(log)
     with AnyReader([storage], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:

@@ -20,7 +20,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from vibtool.readers._fastcdr import FastField, fast_field
+from vibtool.readers.messages._fastcdr import FastField, fast_field
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 HUMBLE = get_typestore(Stores.ROS2_HUMBLE)

@@ -15,8 +15,6 @@ from vibtool import readers
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import read_signal, read_table, reader_for
 from vibtool.readers.base import BaseReader, Reader, TableReader, source_name
-from vibtool.readers.csv import CsvReader, detect_delimiter
-from vibtool.readers.dialects import LOG_NAMING
 from vibtool.readers.inventory import (
     FieldInfo,
     LogInventory,
@@ -25,7 +23,9 @@ from vibtool.readers.inventory import (
     format_inventory,
     inventory,
 )
-from vibtool.readers.parquet import ParquetReader
+from vibtool.readers.tabular.csv import CsvReader, detect_delimiter
+from vibtool.readers.tabular.dialects import LOG_NAMING
+from vibtool.readers.tabular.parquet import ParquetReader
 from vibtool.series.builder import signal_from_frame
 from vibtool.series.request import SignalRequest
 

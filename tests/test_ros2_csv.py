@@ -25,8 +25,9 @@ from hypothesis import strategies as st
 from test_stream_reader import ROWS, same_bits, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
-from vibtool.readers import line_input, read_signal
-from vibtool.readers.ros2_csv import Ros2CsvStream, read_ros2_csv
+from vibtool.readers import read_signal
+from vibtool.readers.tabular import line_input
+from vibtool.readers.tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
 from vibtool.series.request import SignalRequest
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"

@@ -1,11 +1,11 @@
-"""Message types and field paths (vibtool.readers.rosmsg)."""
+"""Message types and field paths (vibtool.readers.messages.rosmsg)."""
 
 from __future__ import annotations
 
 import pytest
 
 from vibtool.errors import InputError
-from vibtool.readers.rosmsg import (
+from vibtool.readers.messages.rosmsg import (
     DEFAULT_DISTRO,
     LeafField,
     NameKey,

@@ -25,10 +25,11 @@ from hypothesis import event, given
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolError
-from vibtool.readers import line_input, read_signal
-from vibtool.readers.csv_dialect import read_dialect
-from vibtool.readers.csv_stream import WARMUP_ROWS, CsvStream
-from vibtool.readers.delimited import detect_delimiter
+from vibtool.readers import read_signal
+from vibtool.readers.tabular import line_input
+from vibtool.readers.tabular.csv_dialect import read_dialect
+from vibtool.readers.tabular.csv_stream import WARMUP_ROWS, CsvStream
+from vibtool.readers.tabular.delimited import detect_delimiter
 from vibtool.series.request import SignalRequest
 
 ROWS = re.compile(r"\brow (\d+)")

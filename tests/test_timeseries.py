@@ -1,6 +1,6 @@
 """Tests of vibtool.series: column choice, time parsing, NaN policy, timing checks.
 
-Names are read as the readers read them (:data:`vibtool.readers.dialects.LOG_NAMING`),
+Names are read as the readers read them (:data:`vibtool.readers.tabular.dialects.LOG_NAMING`),
 except in the tests of the plain naming :mod:`vibtool.series` assumes by itself.
 """
 
@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.readers.dialects import LOG_NAMING, TIME_COLUMN_NAMES
+from vibtool.readers.tabular.dialects import LOG_NAMING, TIME_COLUMN_NAMES
 from vibtool.series import builder, columns, timebase
 from vibtool.series.builder import signal_from_numbers
 from vibtool.series.naming import PLAIN_NAMING

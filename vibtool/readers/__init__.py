@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING, BinaryIO
 from ..errors import InputError
 from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
-from .mcap import McapReader
-from .rosbag1 import Rosbag1Reader
-from .rosbag2 import Rosbag2Reader
+from .messages.mcap import McapReader
+from .messages.rosbag1 import Rosbag1Reader
+from .messages.rosbag2 import Rosbag2Reader
 from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 
 if TYPE_CHECKING:

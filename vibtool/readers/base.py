@@ -10,7 +10,7 @@ gives every capability a default that refuses with a message naming the format,
 so a reader overrides only what it can do. Tabular formats (CSV, Parquet) derive
 from :class:`TableReader`, which reads signals and lists columns through
 :meth:`~Reader.read_table`; message logs derive from
-:class:`~vibtool.readers.messages.MessageReader`.
+:class:`~vibtool.readers.messages.reader.MessageReader`.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from ..errors import InputError, arg
 from ..series.builder import signal_from_frame
 from ..series.request import Signal, SignalRequest
 from .contents import LogInventory
-from .dialects import LOG_NAMING
+from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import numpy as np
@@ -212,7 +212,7 @@ def stream_from(
     Parameters
     ----------
     make : callable
-        A stream class, e.g. :class:`~vibtool.readers.csv_stream.CsvStream`.
+        A stream class, e.g. :class:`~vibtool.readers.tabular.csv_stream.CsvStream`.
     source : Path or binary file
         A path is opened (and closed when the context ends); a file is used as it is.
     request : SignalRequest

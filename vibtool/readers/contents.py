@@ -27,7 +27,7 @@ from ..errors import InputError, VibtoolError
 from ..series.columns import header_columns
 from ..series.request import SignalRequest
 from ..series.timebase import parse_time_unit
-from .dialects import LOG_NAMING
+from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -1,7 +1,7 @@
 """What the text and table readers can do besides reading a signal: their registry entries.
 
-The parsers live in :mod:`~vibtool.readers.csv`, :mod:`~vibtool.readers.csv_stream`,
-:mod:`~vibtool.readers.ros2_csv` and :mod:`~vibtool.readers.parquet`; the classes
+The parsers live in :mod:`~vibtool.readers.tabular.csv`, :mod:`~vibtool.readers.tabular.csv_stream`,
+:mod:`~vibtool.readers.tabular.ros2_csv` and :mod:`~vibtool.readers.tabular.parquet`; the classes
 here declare the rest of each format's capabilities, as the registry asks for
 them:
 
@@ -21,10 +21,10 @@ from typing import BinaryIO
 from ..errors import InputError, arg
 from ..series.request import Signal, SignalRequest
 from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
-from .csv import CsvReader
-from .csv_stream import CsvStream
-from .parquet import ParquetReader
-from .ros2_csv import Ros2CsvStream, read_ros2_csv
+from .tabular.csv import CsvReader
+from .tabular.csv_stream import CsvStream
+from .tabular.parquet import ParquetReader
+from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
 
 __all__ = ["CsvFormat", "ParquetFormat", "Ros2CsvFormat"]
 
@@ -38,7 +38,7 @@ class CsvFormat(CsvReader):
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the signal as rows arrive (see :class:`~vibtool.readers.csv_stream.CsvStream`)."""
+        """Chunks of the signal as rows arrive (see :class:`~vibtool.readers.tabular.csv_stream.CsvStream`)."""
         return stream_from(CsvStream, source, request, label=label)
 
 
@@ -68,11 +68,11 @@ class Ros2CsvFormat(BaseReader):
         return request.ros2_csv is not None
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the field ``request.signal`` (see :func:`~vibtool.readers.ros2_csv.read_ros2_csv`)."""
+        """Read the field ``request.signal`` (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv`)."""
         return read_ros2_csv(read_bytes(source), request, source=source_name(source))
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the field as lines arrive (see :class:`~vibtool.readers.ros2_csv.Ros2CsvStream`)."""
+        """Chunks of the field as lines arrive (see :class:`~vibtool.readers.tabular.ros2_csv.Ros2CsvStream`)."""
         return stream_from(Ros2CsvStream, source, request, label=label)

@@ -7,7 +7,7 @@ the observer assumes. Row numbers in messages are 1-based data rows, the
 header not counted, so "row 57" is the 57th line of numbers in a CSV file.
 
 The work is done by a :class:`SampleBuilder`, which ``analyze --stream``
-(:mod:`vibtool.readers.csv_stream`) feeds chunk by chunk: every cell is read
+(:mod:`vibtool.readers.tabular.csv_stream`) feeds chunk by chunk: every cell is read
 on its own, so a stream gives the same samples as the whole table, and what
 needs whole columns (column choice, the time unit ``auto`` resolves to) is
 decided by the first table it is given.

@@ -8,7 +8,7 @@ than a missing value. :mod:`vibtool.series` knows none of these habits: it asks
 a :class:`ColumnNaming`. The plain naming it uses by default
 (:data:`PLAIN_NAMING`) knows only the names in :attr:`ColumnNaming.time_names`,
 in any case; the readers define the naming of the logs they read (see
-:mod:`vibtool.readers.dialects`).
+:mod:`vibtool.readers.tabular.dialects`).
 """
 
 from __future__ import annotations

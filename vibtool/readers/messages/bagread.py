@@ -1,15 +1,15 @@
 """One field of one topic, from a log that ``rosbags`` reads (ROS 1 bag, ROS 2 bag, ROS 2 MCAP).
 
 :class:`RosbagsLog` is the message log a
-:class:`~vibtool.readers.messages.MessageReader` reads through rosbags. Reading
+:class:`~vibtool.readers.messages.reader.MessageReader` reads through rosbags. Reading
 a topic's field:
 
 1. the field path is checked against the stored type definition, or the
    distribution's when the stored one is truncated (with a warning);
 2. ROS 2 storage files are tried on the fast CDR path
-   (:func:`vibtool.readers._fastcdr.fast_field`), which reads a whole column
+   (:func:`vibtool.readers.messages._fastcdr.fast_field`), which reads a whole column
    with numpy or declines;
-3. otherwise every message is deserialised (:class:`~vibtool.readers.bagio.Decoder`);
+3. otherwise every message is deserialised (:class:`~vibtool.readers.messages.bagio.Decoder`);
 4. when reading a folder gave fewer messages than metadata.yaml declares (its
    QoS or file list disagrees with the storage), the storage files are read
    directly, with a warning and a note.
@@ -23,14 +23,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError, VibtoolError, VibtoolWarning, arg
-from ..outputs.progress import Progress
-from ..series.request import SignalRequest
+from ...errors import InputError, VibtoolError, VibtoolWarning, arg
+from ...outputs.progress import Progress
+from ...series.request import SignalRequest
+from ..contents import LogInventory
 from ._fastcdr import fast_field
 from .bagio import Decoder, folder_or_storage, open_rosbags, topics_of, types_note
 from .baglist import rosbags_inventory
 from .choice import damaged, single_numeric_field
-from .contents import LogInventory
 from .rosmsg import (
     DEFAULT_DISTRO,
     FieldPath,
@@ -146,7 +146,7 @@ def _resolve(
 def _fast(
     files: list[Path], topic: str, msgtype: str, path: FieldPath, store: Any
 ) -> Samples | None:
-    """The field through :func:`vibtool.readers._fastcdr.fast_field`, or None if it declines."""
+    """The field through :func:`vibtool.readers.messages._fastcdr.fast_field`, or None if it declines."""
     if any(isinstance(p, NameKey) for p in path):
         return None
     plain = tuple(p for p in path if isinstance(p, str | int))

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from ..errors import InputError, VibtoolError
+from ...errors import InputError, VibtoolError
 from .choice import damaged
 
 __all__ = ["ENCODINGS", "MAGIC", "McapInfo", "decoder_factories", "mcap_info", "open_decoded"]

@@ -1,8 +1,8 @@
 """Lines of delimited text logs: decoding, blank and comment lines, the header, the delimiter.
 
-Shared by the offline reader (:mod:`vibtool.readers.csv`), the stream
-(:mod:`vibtool.readers.csv_stream`) and ``ros2 topic echo --csv`` input
-(:mod:`vibtool.readers.ros2_csv`), so that they read the same lines alike.
+Shared by the offline reader (:mod:`vibtool.readers.tabular.csv`), the stream
+(:mod:`vibtool.readers.tabular.csv_stream`) and ``ros2 topic echo --csv`` input
+(:mod:`vibtool.readers.tabular.ros2_csv`), so that they read the same lines alike.
 Leading blank lines and lines starting with ``#`` are skipped; the next line is
 the header, and the delimiter is decided from it and at most
 :data:`SNIFF_LINES` lines after it.
@@ -15,7 +15,7 @@ import io
 import re
 from collections.abc import Sequence
 
-from ..errors import InputError
+from ...errors import InputError
 
 __all__ = [
     "COMMENT",

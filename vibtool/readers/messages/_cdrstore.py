@@ -2,7 +2,7 @@
 
 :func:`read_raw` gathers the payloads of a topic's messages when they all have
 one byte length (else None), in log-time order, for
-:func:`vibtool.readers._fastcdr.fast_field`. Storage access (what this module
+:func:`vibtool.readers.messages._fastcdr.fast_field`. Storage access (what this module
 relies on):
 
 * rosbag2 sqlite3 (old and new schemas): tables ``topics(id, name, type,

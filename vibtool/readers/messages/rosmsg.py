@@ -25,7 +25,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError, arg
+from ...errors import InputError, arg
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore

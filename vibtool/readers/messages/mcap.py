@@ -2,8 +2,8 @@
 
 A file whose channels are all ``cdr`` (ROS 2; a bare rosbag2 ``.mcap`` is one)
 is read like a ROS 2 bag, through rosbags and the fast CDR path
-(:class:`~vibtool.readers.bagread.RosbagsLog`). Other files are decoded with
-``mcap``'s own decoders (:class:`~vibtool.readers.mcapdecoded.DecodedMcapLog`).
+(:class:`~vibtool.readers.messages.bagread.RosbagsLog`). Other files are decoded with
+``mcap``'s own decoders (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 from .bagread import RosbagsLog
 from .mcapdecoded import DecodedMcapLog
 from .mcapfile import MAGIC, mcap_info
-from .messages import MessageLog, MessageReader
+from .reader import MessageLog, MessageReader
 
 __all__ = ["McapReader"]
 

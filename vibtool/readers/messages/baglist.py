@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import InputError, VibtoolError
-from ..outputs.progress import Progress
+from ...errors import InputError, VibtoolError
+from ...outputs.progress import Progress
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from .bagio import Decoder, folder_or_storage, open_rosbags, types_note
 from .choice import damaged
-from .contents import FieldInfo, LogInventory, Timing, TopicInfo
 from .rosmsg import field_value, leaf_fields
 
 if TYPE_CHECKING:

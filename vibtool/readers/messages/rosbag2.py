@@ -1,6 +1,6 @@
 """ROS 2 bags: a folder with ``metadata.yaml``, or a bare ``.db3`` (sqlite3) storage file.
 
-Bare ``.mcap`` storage files are MCAP files; :mod:`vibtool.readers.mcap` reads
+Bare ``.mcap`` storage files are MCAP files; :mod:`vibtool.readers.messages.mcap` reads
 them (through rosbags too when every channel is CDR). Bags without type
 definitions (old sqlite3 bags) use the ``ros_distro`` type store.
 """
@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
-from ..series.request import Signal, SignalRequest
+from ...errors import InputError
+from ...series.request import Signal, SignalRequest
 from ._cdrstore import SQLITE_MAGIC
 from .bagio import storage_files as folder_storage
 from .bagread import RosbagsLog
-from .messages import MessageReader
+from .reader import MessageReader
 
 __all__ = ["SQLITE_MAGIC", "Rosbag2Reader", "is_bag_folder", "read_rosbag2", "storage_files"]
 

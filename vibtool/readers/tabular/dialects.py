@@ -28,9 +28,9 @@ import re
 from collections.abc import Sequence
 from dataclasses import replace
 
-from ..series.columns import header_columns
-from ..series.naming import ColumnNaming
-from ..series.request import SignalRequest
+from ...series.columns import header_columns
+from ...series.naming import ColumnNaming
+from ...series.request import SignalRequest
 
 __all__ = [
     "LOG_NAMING",

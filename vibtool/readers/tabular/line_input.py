@@ -3,8 +3,8 @@
 Reads whatever the input has (``os.read`` returns what is available, blocking
 only when nothing is) and says whether more input is ready, so that output is
 flushed exactly when the input goes quiet, not after every line. Shared by the
-CSV stream (:mod:`vibtool.readers.csv_stream`) and ``ros2 topic echo --csv``
-input (:mod:`vibtool.readers.ros2_csv`).
+CSV stream (:mod:`vibtool.readers.tabular.csv_stream`) and ``ros2 topic echo --csv``
+input (:mod:`vibtool.readers.tabular.ros2_csv`).
 """
 
 from __future__ import annotations

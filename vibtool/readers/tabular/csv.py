@@ -6,11 +6,11 @@ taken as data and the columns are called ``column_1``, ``column_2``, ...).
 Spaces around names and values are stripped, blank cells are missing values,
 and in files not separated by commas a cell such as ``0,25`` is a decimal.
 
-The lines are found by :mod:`vibtool.readers.delimited`, the dialect
-(delimiter, column names) by :func:`~vibtool.readers.csv_dialect.read_dialect`
-and the rows read by :meth:`~vibtool.readers.csv_dialect.Dialect.read`, which
-``analyze --stream`` (:mod:`vibtool.readers.csv_stream`) uses as well. Column
-names are read as robot logs write them (:data:`~vibtool.readers.dialects.LOG_NAMING`).
+The lines are found by :mod:`vibtool.readers.tabular.delimited`, the dialect
+(delimiter, column names) by :func:`~vibtool.readers.tabular.csv_dialect.read_dialect`
+and the rows read by :meth:`~vibtool.readers.tabular.csv_dialect.Dialect.read`, which
+``analyze --stream`` (:mod:`vibtool.readers.tabular.csv_stream`) uses as well. Column
+names are read as robot logs write them (:data:`~vibtool.readers.tabular.dialects.LOG_NAMING`).
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ..series.builder import signal_from_frame
-from ..series.request import Signal, SignalRequest
-from .base import TableReader, read_bytes, source_name
+from ...series.builder import signal_from_frame
+from ...series.request import Signal, SignalRequest
+from ..base import TableReader, read_bytes, source_name
 from .csv_dialect import Dialect, read_dialect
 from .delimited import decode, head, no_header_error
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
@@ -65,10 +65,10 @@ class CsvReader(TableReader):
         """Read the signal ``request`` asks for.
 
         With ``request.ros2_csv`` the input is ``ros2 topic echo --csv`` output
-        (see :mod:`vibtool.readers.ros2_csv`); otherwise as
+        (see :mod:`vibtool.readers.tabular.ros2_csv`); otherwise as
         :func:`~vibtool.series.builder.signal_from_frame` on the table, with the
         time unit a header preamble implies (see
-        :func:`~vibtool.readers.dialects.preamble_request`).
+        :func:`~vibtool.readers.tabular.dialects.preamble_request`).
         """
         name = source_name(source)
         if request.ros2_csv is not None:

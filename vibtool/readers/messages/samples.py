@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DataError, InputError, VibtoolWarning, arg
-from ..series.builder import signal_from_frame, signal_from_numbers
-from ..series.request import Signal, SignalRequest
-from .contents import iso_utc
-from .dialects import LOG_NAMING
+from ...errors import DataError, InputError, VibtoolWarning, arg
+from ...series.builder import signal_from_frame, signal_from_numbers
+from ...series.request import Signal, SignalRequest
+from ..contents import iso_utc
+from ..tabular.dialects import LOG_NAMING
 
 __all__ = ["Samples", "TopicSamples", "build_signal", "header_stamp_ns", "warn_partial"]
 

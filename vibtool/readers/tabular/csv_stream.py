@@ -1,16 +1,16 @@
 """Incremental CSV reading for ``analyze --stream``: bounded memory, no waiting for EOF.
 
-Reads lines as they arrive (:class:`~vibtool.readers.line_input.LineInput`),
+Reads lines as they arrive (:class:`~vibtool.readers.tabular.line_input.LineInput`),
 turns the complete lines into a chunk of samples, and tells the caller whether
 more input is ready so output is flushed exactly when the input goes quiet,
 not after every line.
 
 A stream gives the same samples, notes and errors as the offline reader
-(:mod:`vibtool.readers.csv` and :func:`vibtool.series.builder.signal_from_frame`)
+(:mod:`vibtool.readers.tabular.csv` and :func:`vibtool.series.builder.signal_from_frame`)
 because it shares their code: the header, delimiter and names come from
-:func:`~vibtool.readers.csv_dialect.read_dialect` (leading blank and ``#`` comment
-lines skipped), rows are parsed by :meth:`~vibtool.readers.csv_dialect.Dialect.read`,
-column names are read by :data:`~vibtool.readers.dialects.LOG_NAMING`, and a
+:func:`~vibtool.readers.tabular.csv_dialect.read_dialect` (leading blank and ``#`` comment
+lines skipped), rows are parsed by :meth:`~vibtool.readers.tabular.csv_dialect.Dialect.read`,
+column names are read by :data:`~vibtool.readers.tabular.dialects.LOG_NAMING`, and a
 :class:`~vibtool.series.builder.SampleBuilder` converts times, applies the NaN policy
 and checks that times strictly increase across the whole stream. What offline
 decides from whole columns (the time unit ``auto`` stands for, which column is
@@ -34,12 +34,12 @@ from typing import BinaryIO
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg
-from ..series.builder import SampleBuilder
-from ..series.cells import EXACT_FLOAT_INTS
-from ..series.cleaning import Samples
-from ..series.columns import header_columns
-from ..series.request import SignalRequest
+from ...errors import DataError, InputError, arg
+from ...series.builder import SampleBuilder
+from ...series.cells import EXACT_FLOAT_INTS
+from ...series.cleaning import Samples
+from ...series.columns import header_columns
+from ...series.request import SignalRequest
 from .csv_cells import UNNAMED
 from .csv_dialect import Dialect, read_dialect
 from .delimited import (
@@ -374,5 +374,5 @@ def _even_per_line(block: bytes, mark: int, lines: int) -> bool:
 
 
 def _blank(line: bytes) -> bool:
-    """A line the CSV parser skips (see :func:`vibtool.readers.delimited.is_blank`)."""
+    """A line the CSV parser skips (see :func:`vibtool.readers.tabular.delimited.is_blank`)."""
     return not line.strip(b" \t\r\n")

@@ -1,7 +1,7 @@
 """Apache Parquet logs, read with pyarrow.
 
 Column names are read as robot logs write them
-(:data:`~vibtool.readers.dialects.LOG_NAMING`), as in CSV logs.
+(:data:`~vibtool.readers.tabular.dialects.LOG_NAMING`), as in CSV logs.
 """
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ..errors import InputError
-from ..series.builder import signal_from_frame
-from ..series.request import Signal, SignalRequest
-from .base import TableReader, source_name
+from ...errors import InputError
+from ...series.builder import signal_from_frame
+from ...series.request import Signal, SignalRequest
+from ..base import TableReader, source_name
 from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:

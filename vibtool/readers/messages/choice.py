@@ -12,9 +12,9 @@ import difflib
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, arg
-from ..series.request import SignalRequest
-from .base import STDIN_NAME
+from ...errors import InputError, arg
+from ...series.request import SignalRequest
+from ..base import STDIN_NAME
 
 __all__ = [
     "check_request",

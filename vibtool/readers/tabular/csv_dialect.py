@@ -2,9 +2,9 @@
 
 The dialect (delimiter, column names, whether the first line is data, a header
 preamble) is decided from the header and at most
-:data:`~vibtool.readers.delimited.SNIFF_LINES` lines after it by
+:data:`~vibtool.readers.tabular.delimited.SNIFF_LINES` lines after it by
 :func:`read_dialect`, and rows are read by :meth:`Dialect.read`, so that
-``analyze --stream`` (:mod:`vibtool.readers.csv_stream`) reads any chunk of
+``analyze --stream`` (:mod:`vibtool.readers.tabular.csv_stream`) reads any chunk of
 rows exactly as the whole file is read.
 """
 
@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
+from ...errors import InputError
 from .csv_cells import exact_integers, tidy
 from .delimited import find_delimiter, is_blank, sample_lines
 from .dialects import preamble_rate, split_preamble
@@ -109,7 +109,7 @@ class Dialect:
     preamble : str
         Text before the first column name on the header line, such as ``Freq
         1000 --> Features`` in ``Freq 1000 --> Features: time; x (m); ...``
-        (see :func:`~vibtool.readers.dialects.split_preamble`); empty if none.
+        (see :func:`~vibtool.readers.tabular.dialects.split_preamble`); empty if none.
     """
 
     delimiter: str | None
@@ -275,9 +275,9 @@ def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:
         The header line (a byte-order mark and the line end are dropped).
     after : sequence of str
         The lines after the header; only the first
-        :data:`~vibtool.readers.delimited.SNIFF_LINES` non-blank ones are used,
+        :data:`~vibtool.readers.tabular.delimited.SNIFF_LINES` non-blank ones are used,
         and only when the header holds several candidate delimiters (see
-        :func:`~vibtool.readers.delimited.detect_delimiter`).
+        :func:`~vibtool.readers.tabular.delimited.detect_delimiter`).
 
     Returns
     -------

@@ -27,7 +27,7 @@ How it stays exact:
 
 Any doubt returns None, and the caller deserialises every message itself.
 
-Reading the raw messages from sqlite3 and MCAP storage is :mod:`vibtool.readers._cdrstore`'s.
+Reading the raw messages from sqlite3 and MCAP storage is :mod:`vibtool.readers.messages._cdrstore`'s.
 """
 
 from __future__ import annotations

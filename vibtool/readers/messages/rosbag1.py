@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .bagread import RosbagsLog
-from .messages import MessageReader
+from .reader import MessageReader
 
 __all__ = ["MAGIC", "Rosbag1Reader"]
 

@@ -11,14 +11,14 @@ import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from ..series.cells import EXACT_FLOAT_INTS
+from ...series.cells import EXACT_FLOAT_INTS
 
 if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = ["UNNAMED", "exact_integers", "tidy"]
 
-#: The name pandas (and :func:`~vibtool.readers.csv_dialect.read_dialect`) gives a
+#: The name pandas (and :func:`~vibtool.readers.tabular.csv_dialect.read_dialect`) gives a
 #: column whose header field is blank: ``Unnamed: k``.
 UNNAMED = re.compile(r"^Unnamed: \d+$")
 

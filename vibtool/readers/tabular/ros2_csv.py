@@ -4,11 +4,11 @@ ros2cli writes each message as its fields in declaration order, nested
 messages flattened, each array or sequence inline with its elements
 comma-separated, strings unquoted, numbers as Python's ``str()``. Nothing is
 quoted or named, so the columns come from the type definition
-(:mod:`vibtool.readers.rosmsg`), and where a message has sequences the number
+(:mod:`vibtool.readers.messages.rosmsg`), and where a message has sequences the number
 of fields varies from line to line.
 
-How a line is split into the type's fields is :mod:`vibtool.readers.ros2_layout`'s
-concern (:func:`~vibtool.readers.ros2_layout.layout`).
+How a line is split into the type's fields is :mod:`vibtool.readers.tabular.ros2_layout`'s
+concern (:func:`~vibtool.readers.tabular.ros2_layout.layout`).
 
 Times are ``header.stamp`` (``sec`` and ``nanosec``, exact integer nanoseconds)
 in seconds since the first message, whose absolute time a note gives in UTC;
@@ -27,13 +27,10 @@ from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg
-from ..series.builder import SampleBuilder, signal_from_frame
-from ..series.request import Signal, SignalRequest
-from .delimited import decode
-from .line_input import LineInput
-from .ros2_layout import Layout, layout, message_tree, token_kind, token_value
-from .rosmsg import (
+from ...errors import DataError, InputError, arg
+from ...series.builder import SampleBuilder, signal_from_frame
+from ...series.request import Signal, SignalRequest
+from ..messages.rosmsg import (
     NameKey,
     format_field_path,
     has_header,
@@ -43,6 +40,9 @@ from .rosmsg import (
     resolve_path,
     typestore_for,
 )
+from .delimited import decode
+from .line_input import LineInput
+from .ros2_layout import Layout, layout, message_tree, token_kind, token_value
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -289,7 +289,7 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
 class Ros2CsvStream(LineInput):
     """``ros2 topic echo --csv`` from a byte stream, chunk by chunk (``--stream``).
 
-    The same interface as :class:`~vibtool.readers.csv_stream.CsvStream`: the
+    The same interface as :class:`~vibtool.readers.tabular.csv_stream.CsvStream`: the
     samples, notes and errors are those of :func:`read_ros2_csv`.
 
     Raises

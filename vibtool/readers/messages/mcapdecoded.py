@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, VibtoolError
-from ..outputs.progress import Progress
-from ..series.request import SignalRequest
+from ...errors import InputError, VibtoolError
+from ...outputs.progress import Progress
+from ...series.request import SignalRequest
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from .choice import damaged, single_numeric_field
-from .contents import FieldInfo, LogInventory, Timing, TopicInfo
 from .mcapfile import ENCODINGS, McapInfo, decoder_factories, open_decoded
 from .rosmsg import FieldPath, format_field_path, parse_field_path
 from .samples import Samples, TopicSamples, header_stamp_ns
@@ -167,7 +167,7 @@ def decoded_value(message: Any, path: FieldPath) -> Any:
     message : object
         A decoded message.
     path : FieldPath
-        From :func:`~vibtool.readers.rosmsg.parse_field_path`.
+        From :func:`~vibtool.readers.messages.rosmsg.parse_field_path`.
 
     Returns
     -------

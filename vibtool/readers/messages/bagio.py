@@ -18,7 +18,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError, VibtoolError, VibtoolWarning, arg
+from ...errors import InputError, VibtoolError, VibtoolWarning, arg
 from .choice import damaged
 from .rosmsg import DEFAULT_DISTRO, typestore_for
 

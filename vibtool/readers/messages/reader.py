@@ -3,15 +3,15 @@
 Reading a signal is the same for every message log:
 
 1. the subclass says what the file is (:meth:`MessageReader.log`), a
-   :class:`MessageLog`: through rosbags (:class:`~vibtool.readers.bagread.RosbagsLog`)
-   or decoded by ``mcap`` (:class:`~vibtool.readers.mcapdecoded.DecodedMcapLog`);
-2. the time options of CSV are refused (:func:`~vibtool.readers.choice.check_request`);
+   :class:`MessageLog`: through rosbags (:class:`~vibtool.readers.messages.bagread.RosbagsLog`)
+   or decoded by ``mcap`` (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`);
+2. the time options of CSV are refused (:func:`~vibtool.readers.messages.choice.check_request`);
 3. the log is opened and the topic chosen from ``/topic.field.path``
-   (:func:`~vibtool.readers.choice.choose_topic`, errors listing the topics);
+   (:func:`~vibtool.readers.messages.choice.choose_topic`, errors listing the topics);
 4. the log collects the field of every message on the topic (with its own fast
    path and fallbacks);
 5. fewer messages than declared is a warning, and the signal is built and
-   checked as CSV input is (:func:`~vibtool.readers.samples.build_signal`,
+   checked as CSV input is (:func:`~vibtool.readers.messages.samples.build_signal`,
    which chooses header stamps or log times).
 
 Message logs are no tables, cannot be streamed, and cannot be read from
@@ -24,11 +24,11 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
-from ..errors import InputError, arg
-from ..series.request import Signal, SignalRequest
-from .base import BaseReader, SignalStream, source_name
+from ...errors import InputError, arg
+from ...series.request import Signal, SignalRequest
+from ..base import BaseReader, SignalStream, source_name
+from ..contents import LogInventory
 from .choice import check_request, choose_topic, refuse_table
-from .contents import LogInventory
 from .samples import TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:

@@ -4,7 +4,7 @@ ros2cli writes each message as its fields in declaration order, nested
 messages flattened, each array or sequence inline with its elements
 comma-separated, strings unquoted, numbers as Python's ``str()``. Nothing is
 quoted or named, so the fields come from the type definition
-(:mod:`vibtool.readers.rosmsg`, flattened by :func:`message_tree`), and where a
+(:mod:`vibtool.readers.messages.rosmsg`, flattened by :func:`message_tree`), and where a
 message has sequences the number of fields varies from line to line.
 
 How a line is split into fields (:func:`layout`):
@@ -38,8 +38,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import InputError, arg
-from .rosmsg import NUMERIC_TYPES, LeafField, leaf_fields
+from ...errors import InputError, arg
+from ..messages.rosmsg import NUMERIC_TYPES, LeafField, leaf_fields
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -93,7 +93,7 @@ class _Messages:
 
 
 def message_tree(leaves: list[LeafField], typestore: Typestore, prefix: str = "") -> Message:
-    """The nesting that :func:`~vibtool.readers.rosmsg.leaf_fields` flattened into dotted paths.
+    """The nesting that :func:`~vibtool.readers.messages.rosmsg.leaf_fields` flattened into dotted paths.
 
     Parameters
     ----------
