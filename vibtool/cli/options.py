@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import click
 
 from ..observer.config import PRESETS
+from ..series.choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 
 if TYPE_CHECKING:
     from ..baselines.spectral import SpectralConfig
@@ -39,15 +40,8 @@ __all__ = [
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-# The library's choice lists (series.request.TIME_UNITS, NAN_POLICIES,
-# TIME_SOURCES; baselines.spectral.WINDOWS) live in modules that load numpy, and
-# `vibtool --help` must start fast: the same lists, which a test holds equal.
-#: Units of a time column.
-TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
-#: What to do with NaN or missing values.
-NAN_POLICIES = ("error", "drop", "interpolate")
-#: Where message logs take their times from.
-TIME_SOURCES = ("auto", "header", "log")
+# baselines.spectral.WINDOWS lives in a module that loads numpy, and `vibtool --help`
+# must start fast: the same list, which a test holds equal.
 #: Windows of the spectral observer's FFT.
 FFT_TAPERS = ("hann", "rectangular")
 #: One option: its destination (the name the library gives the value) and its decorator.

@@ -1,7 +1,7 @@
 """What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`).
 
-Also the choice lists a request is checked against: :data:`TIME_UNITS`,
-:data:`NAN_POLICIES` and :data:`TIME_SOURCES`.
+Also the choice lists a request is checked against (from :mod:`.choices`): ``TIME_UNITS``,
+``NAN_POLICIES`` and ``TIME_SOURCES``.
 """
 
 from __future__ import annotations
@@ -12,16 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError, arg
+from .choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 
-__all__ = ["NAN_POLICIES", "TIME_SOURCES", "TIME_UNITS", "Signal", "SignalRequest"]
-
-#: Units of a time column: ``auto`` guesses (see :func:`~vibtool.series.timebase.parse_time_unit`).
-TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
-#: What to do with missing or non-numeric values.
-NAN_POLICIES = ("error", "drop", "interpolate")
-#: Where message logs take a sample's time: ``header`` (``header.stamp``), ``log``
-#: (when the recorder logged it), or ``auto`` (the header where there is one).
-TIME_SOURCES = ("auto", "header", "log")
+__all__ = ["Signal", "SignalRequest"]
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ import numpy as np
 
 from ..errors import DataError, InputError, arg
 from .cells import EXACT_FLOAT_INTS, describe, present
+from .choices import TIME_UNITS
 from .naming import PLAIN_NAMING, ColumnNaming
-from .request import TIME_UNITS
 
 if TYPE_CHECKING:
     import pandas as pd
