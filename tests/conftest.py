@@ -41,3 +41,13 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     items.sort(
         key=lambda item: not getattr(getattr(item, "obj", None), "is_hypothesis_test", False)
     )
+
+
+@pytest.fixture(scope="session")
+def hostile():
+    """A :class:`hostile.Worker` that runs cases under a memory and time bound."""
+    from hostile import Worker
+
+    worker = Worker()
+    yield worker
+    worker.close()
