@@ -23,8 +23,13 @@ __all__ = [
     "VibtoolError",
     "VibtoolWarning",
     "arg",
+    "number",
+    "quote",
     "spell",
 ]
+
+#: Characters of an input value a message quotes before cutting it with an ellipsis.
+QUOTE_LIMIT = 60
 
 # A parameter reference inside a message: RS name [US python-text US cli-text] RS.
 # Control characters no log, path or number contains, so the text around them is
@@ -60,6 +65,63 @@ def arg(name: str, value: object = None) -> str:
         return f"{_RS}{name}{_RS}"
     cli = "" if value is True else str(value)
     return f"{_RS}{name}{_US}{value!r}{_US}{cli}{_RS}"
+
+
+def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
+    """``repr(value)``, cut to ``limit`` characters with ``…`` so a message fits a terminal.
+
+    Parameters
+    ----------
+    value : object
+        What to quote: usually a cell, a field or a line of the input.
+    limit : int
+        Longest result, in characters.
+
+    Returns
+    -------
+    str
+        The representation, whole when short, else its start and ``…`` and how
+        long the value was.
+
+    Examples
+    --------
+    >>> quote("1.5")
+    "'1.5'"
+    >>> quote("9" * 100, limit=20)
+    "'999999999999…' (100 characters)"
+    """
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    size = len(value) if isinstance(value, str | bytes) else len(str(value))
+    unit = "bytes" if isinstance(value, bytes) else "characters"
+    closing = text[-1] if text[-1] in "'\"" else ""
+    return f"{text[: max(limit - 7, 1)]}…{closing} ({size} {unit})"
+
+
+def number(value: float, digits: int = 6) -> str:
+    """``value`` with at most ``digits`` significant digits, for messages and reports.
+
+    Parameters
+    ----------
+    value : float
+        The figure to show.
+    digits : int
+        Significant digits kept; trailing zeros are dropped.
+
+    Returns
+    -------
+    str
+        E.g. ``0.036`` for ``0.036000000000001364``, ``1e+12`` for ``1e12``.
+
+    Examples
+    --------
+    >>> number(0.036000000000001364)
+    '0.036'
+    >>> number(0.9099999999999999)
+    '0.91'
+    """
+    return f"{value:.{digits}g}"
 
 
 def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
