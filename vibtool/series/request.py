@@ -108,6 +108,12 @@ class Signal:
         File name, or ``"<stdin>"``.
     notes : tuple of str
         How the data were interpreted or changed, for the user to read.
+    unit : str or None
+        Unit of ``value`` where the log says it (a ROS message type, a column
+        named ``Fx (N)``), e.g. ``"N"``; None when it does not.
+    start_utc_ns : int or None
+        Absolute time of the first sample, in ns since the Unix epoch, where the
+        log knows it (a bag's or MCAP's log time, a CSV's epoch time stamps).
     """
 
     time: np.ndarray
@@ -116,3 +122,5 @@ class Signal:
     time_name: str | None
     source: str
     notes: tuple[str, ...] = ()
+    unit: str | None = None
+    start_utc_ns: int | None = None

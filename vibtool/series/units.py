@@ -1,0 +1,94 @@
+"""The physical unit of a signal, where the log says it: a column's name or a ROS field.
+
+Units feed messages (a force under a preset made for m/s) and figure axes; a
+unit vibtool cannot be sure of is None, never a guess.
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["unit_of_column", "unit_of_field"]
+
+# "Fx (N)", "Fx [N]", "velocity_m/s" is not claimed: only a bracketed suffix is a unit.
+_BRACKETED = re.compile(r"[\(\[]\s*([^()\[\]]{1,16}?)\s*[\)\]]\s*$")
+
+# (message type suffix, field path prefix) -> unit; the first match wins. Joint states
+# are left out: a joint is revolute (rad) or prismatic (m), and the message does not say.
+_FIELDS: tuple[tuple[str, str, str], ...] = (
+    ("Wrench", "force.", "N"),
+    ("Wrench", "torque.", "N m"),
+    ("WrenchStamped", "wrench.force.", "N"),
+    ("WrenchStamped", "wrench.torque.", "N m"),
+    ("Twist", "linear.", "m/s"),
+    ("Twist", "angular.", "rad/s"),
+    ("TwistStamped", "twist.linear.", "m/s"),
+    ("TwistStamped", "twist.angular.", "rad/s"),
+    ("Accel", "linear.", "m/s^2"),
+    ("Accel", "angular.", "rad/s^2"),
+    ("AccelStamped", "accel.linear.", "m/s^2"),
+    ("AccelStamped", "accel.angular.", "rad/s^2"),
+    ("Odometry", "twist.twist.linear.", "m/s"),
+    ("Odometry", "twist.twist.angular.", "rad/s"),
+    ("Odometry", "pose.pose.position.", "m"),
+    ("Imu", "linear_acceleration.", "m/s^2"),
+    ("Imu", "angular_velocity.", "rad/s"),
+    ("PoseStamped", "pose.position.", "m"),
+    ("Pose", "position.", "m"),
+    ("Point", "", "m"),
+    ("PointStamped", "point.", "m"),
+)
+
+
+def unit_of_column(name: str) -> str | None:
+    """The unit a column's name states in a bracketed suffix, e.g. ``"N"`` for ``"Fx (N)"``.
+
+    Parameters
+    ----------
+    name : str
+        A column name.
+
+    Returns
+    -------
+    str or None
+        The text in the final ``(…)`` or ``[…]``, or None when there is none.
+
+    Examples
+    --------
+    >>> unit_of_column("Fx (N)"), unit_of_column("v [m/s]"), unit_of_column("force")
+    ('N', 'm/s', None)
+    """
+    match = _BRACKETED.search(name)
+    return match.group(1) if match else None
+
+
+def unit_of_field(msgtype: str, path: str) -> str | None:
+    """The unit ROS conventions (REP 103) give a field of a message type.
+
+    Parameters
+    ----------
+    msgtype : str
+        The message type, e.g. ``"geometry_msgs/msg/WrenchStamped"`` (ROS 1's
+        ``geometry_msgs/WrenchStamped`` too).
+    path : str
+        The field path inside the message, e.g. ``"wrench.force.x"``.
+
+    Returns
+    -------
+    str or None
+        E.g. ``"N"``; None for a type or field the table does not cover.
+
+    Examples
+    --------
+    >>> unit_of_field("geometry_msgs/msg/WrenchStamped", "wrench.force.z")
+    'N'
+    >>> unit_of_field("nav_msgs/Odometry", "twist.twist.linear.x")
+    'm/s'
+    >>> unit_of_field("sensor_msgs/msg/JointState", "velocity[0]") is None
+    True
+    """
+    name = msgtype.rsplit("/", 1)[-1]
+    for kind, prefix, unit in _FIELDS:
+        if name == kind and path.startswith(prefix):
+            return unit
+    return None
