@@ -80,7 +80,7 @@ def joint_state_message(store, ns: int, names: list[str], velocity: list[float],
     )
 
 
-def _stiff_messages(store, *, ros1: bool, log_offset_ns: int):
+def stiff_messages(store, *, ros1: bool, log_offset_ns: int):
     """(topic, msgtype, log_ns, message) for the stiff log: /wrench (force), /twist (velocity)."""
     frame = stiff_frame()
     t = store.types
@@ -141,13 +141,13 @@ def write_ros1_bag(path: Path, messages, *, compression: str | None = None) -> P
 def stiff_ros2_bag(path: Path, *, storage: str = "sqlite3", log_offset_ns: int = 150_000) -> Path:
     """The stiff-interaction log as a ROS 2 bag (log time = header stamp + ``log_offset_ns``)."""
     return write_ros2_bag(
-        path, _stiff_messages(humble(), ros1=False, log_offset_ns=log_offset_ns), storage=storage
+        path, stiff_messages(humble(), ros1=False, log_offset_ns=log_offset_ns), storage=storage
     )
 
 
 def stiff_ros1_bag(path: Path, *, log_offset_ns: int = 150_000) -> Path:
     """The stiff-interaction log as a ROS 1 bag."""
-    return write_ros1_bag(path, _stiff_messages(noetic(), ros1=True, log_offset_ns=log_offset_ns))
+    return write_ros1_bag(path, stiff_messages(noetic(), ros1=True, log_offset_ns=log_offset_ns))
 
 
 def write_json_mcap(path: Path, records: list[tuple[str, int, dict]]) -> Path:
