@@ -1,0 +1,229 @@
+"""Can the observer see this log? Its rate, its scale and its amount of data, checked.
+
+A tuning watches a band: the wide window ``T_w = 3 / f_l`` and the narrow one
+``T_n = 1 / (2 f_h)`` (Table 1, inverted by :func:`watched_band`). A log sampled
+too slowly for that band cannot show it (:func:`check_rate` refuses, with a
+``vibtool tune`` command that fits the log); an index held above ``V_max`` from
+the first wide window on, a log shorter than that window, or a constant signal
+give figures nobody should act on, and :func:`caveats` says so in words.
+"""
+
+from __future__ import annotations
+
+import math
+import shlex
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DataError, arg, number
+from .config import ObserverConfig
+
+__all__ = [
+    "HELD_FRACTION",
+    "Caveats",
+    "caveats",
+    "check_rate",
+    "fitting_band",
+    "tune_command",
+    "watched_band",
+]
+
+#: Share of the samples after the first wide window above ``V_max`` that counts as
+#: "held above V_max for most of the log": a burst is short, a wrong scale is everywhere.
+HELD_FRACTION = 0.8
+
+
+def watched_band(config: ObserverConfig) -> tuple[float, float]:
+    """The band ``(f_l, f_h)`` (Hz) a config watches: ``3 / T_w`` and ``1 / (2 T_n)``.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        Its windows.
+
+    Returns
+    -------
+    tuple of float
+        ``(f_l, f_h)`` as Table 1 would have made the windows from them.
+    """
+    return 3.0 / config.wide_window, 1.0 / (2.0 * config.narrow_window)
+
+
+def _round_down(x: float, digits: int = 2) -> float:
+    """``x`` cut (never raised) to ``digits`` significant digits: a band edge people type."""
+    if x <= 0 or not math.isfinite(x):
+        return x
+    step = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / step + 1e-9) * step
+
+
+def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, float]:
+    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds.
+
+    ``f_h`` is kept if it is at most a quarter of the sample rate (half of
+    Nyquist: the narrow window then spans at least two samples each side),
+    else lowered to that; ``f_l`` is kept if it is below a quarter of the new
+    ``f_h``, else lowered to that, so the band stays wider than two octaves.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The tuning the log cannot hold.
+    sample_period : float
+        The log's ``T_s`` (s).
+
+    Returns
+    -------
+    tuple of float
+        ``(f_l, f_h)`` in Hz, rounded down to two significant digits.
+    """
+    f_low, f_high = watched_band(config)
+    rate = 1.0 / sample_period
+    f_high = _round_down(min(f_high, rate / 4.0))
+    f_low = _round_down(min(f_low, f_high / 4.0))
+    return f_low, f_high
+
+
+def tune_command(f_low: float, f_high: float, rate: float, output: str = "tuning.toml") -> str:
+    """The ``vibtool tune`` command line that makes Table 1 parameters for a band and rate.
+
+    Parameters
+    ----------
+    f_low, f_high : float
+        The band (Hz).
+    rate : float
+        The log's sample rate (Hz).
+    output : str
+        The tuning file the command writes.
+
+    Returns
+    -------
+    str
+        E.g. ``vibtool tune --fl 0.5 --fh 6.9 --rate 27.8 -o tuning.toml``.
+    """
+    return (
+        f"vibtool tune --fl {number(f_low, 3)} --fh {number(f_high, 3)} "
+        f"--rate {number(rate, 6)} -o {output}"
+    )
+
+
+def check_rate(config: ObserverConfig, sample_period: float) -> None:
+    """Refuse a log sampled too slowly for the band ``config`` watches.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The windows to run.
+    sample_period : float
+        The log's ``T_s`` (s).
+
+    Raises
+    ------
+    DataError
+        When the narrow window is under one sample period or the band's top
+        ``f_h = 1 / (2 T_n)`` is at or above the log's Nyquist frequency: the
+        message gives the log's rate, the band, and a ``vibtool tune`` command
+        whose parameters fit the log.
+    """
+    rate = 1.0 / sample_period
+    nyquist = rate / 2.0
+    f_low, f_high = watched_band(config)
+    if f_high < nyquist and config.narrow_window >= sample_period:
+        return
+    fit_low, fit_high = fitting_band(config, sample_period)
+    raise DataError(
+        f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
+        f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
+        f"{arg('narrow_window')} {number(config.narrow_window)} s looks for "
+        f"{number(f_low, 3)}-{number(f_high, 3)} Hz. Make a tuning that fits the log: "
+        f"{tune_command(fit_low, fit_high, rate)}, then pass {arg('config', 'tuning.toml')}"
+    )
+
+
+@dataclass(frozen=True)
+class Caveats:
+    """Why an observer run's figures should not be acted on, if they should not.
+
+    Attributes
+    ----------
+    too_short : bool
+        The log is shorter than the wide window: the index never saw a whole window.
+    constant : bool
+        The signal never changes: there is nothing to observe.
+    held_fraction : float
+        Share of the samples after the first wide window with the raw index above
+        ``V_max`` (nan when there are none).
+    messages : tuple of str
+        One sentence per caveat, with the figures and the way out.
+    """
+
+    too_short: bool
+    constant: bool
+    held_fraction: float
+    messages: tuple[str, ...]
+
+    @property
+    def judged(self) -> bool:
+        """Whether the run saw enough to say the controller would or would not act."""
+        return not (self.too_short or self.constant)
+
+
+def caveats(
+    time: np.ndarray,
+    value: np.ndarray,
+    index_raw: np.ndarray,
+    config: ObserverConfig,
+    *,
+    signal: str = "value",
+    unit: str | None = None,
+    source: str = "LOG",
+) -> Caveats:
+    """What makes a run's figures untrustworthy: too little data, no change, a wrong scale.
+
+    Parameters
+    ----------
+    time, value, index_raw : ndarray
+        The run's samples (s, signal units) and its raw index.
+    config : ObserverConfig
+        The parameters it ran with.
+    signal : str
+        The signal's name, for the advice.
+    unit : str, optional
+        The signal's unit where the log says it, named in the scale caveat.
+    source : str
+        The log, for the advice's command line.
+
+    Returns
+    -------
+    Caveats
+        Empty ``messages`` when the run can be trusted as far as these checks go.
+    """
+    messages = []
+    duration = float(time[-1] - time[0]) if len(time) > 1 else 0.0
+    too_short = duration < config.wide_window
+    if too_short:
+        messages.append(
+            f"{signal}: the log lasts {number(duration, 3)} s, shorter than the wide window "
+            f"{arg('wide_window')} {number(config.wide_window)} s: the index never saw a whole "
+            "window, so it cannot say whether the signal vibrates"
+        )
+    constant = len(value) > 0 and bool(np.all(value == value[0]))
+    if constant:
+        messages.append(
+            f"{signal}: the signal is constant ({number(float(value[0]))} throughout): "
+            "there is nothing to observe"
+        )
+    after = np.asarray(index_raw)[np.asarray(time) >= time[0] + config.wide_window]
+    held = float(np.mean(after > config.v_max)) if after.size else math.nan
+    if held >= HELD_FRACTION and not constant:
+        said = f" (the log says {unit})" if unit else ""
+        messages.append(
+            f"{signal}: the raw index is above {arg('v_max')} {number(config.v_max)} for "
+            f"{number(100 * held, 3)} % of the log after its first wide window (median "
+            f"{number(float(np.median(after)), 3)}): the signal{said} may be in other units "
+            "than the tuning's, or carry noise the narrow window cannot reject. Tune from "
+            f"this log (vibtool tune --from {shlex.quote(source)} --signal {shlex.quote(signal)})"
+            f" or set {arg('scale')}"
+        )
+    return Caveats(too_short, constant, held, tuple(messages))
