@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from vibtool.errors import DataError
 from vibtool.observer.config import PRESETS, load_config
-from vibtool.observer.visibility import caveats, check_rate, fitting_band, watched_band
+from vibtool.observer.offline import observe
+from vibtool.observer.visibility import check_rate, fitting_band, watched_band
 from vibtool.tuning.table1 import table1
 
 
@@ -56,28 +57,30 @@ def test_the_advice_for_a_slow_log_is_a_command_that_runs_and_fits(tmp_path):
     check_rate(load_config(tmp_path / "tuning.toml"), 1 / rate)
 
 
-def _run(t, y, config):
-    from vibtool.observer.offline import observe
-
-    return observe(t, y, config)
+def _summary(t, y, config, **kwargs):
+    return observe(t, y, config, signal_name=kwargs.pop("signal", "value")).summary(**kwargs)
 
 
 def test_a_log_shorter_than_the_wide_window_is_not_judged():
     config = PRESETS["iad"]
     t = np.arange(200) / 500.0  # 0.4 s, T_w = 1 s
     y = np.sin(2 * np.pi * 5 * t)
-    found = caveats(t, y, _run(t, y, config).index_raw, config)
-    assert found.too_short and not found.judged
-    assert "shorter than the wide window" in found.messages[0]
+    found = _summary(t, y, config)
+    assert not found.judged and not found.eta_spans
+    assert "shorter than the wide window" in found.caveats[0]
+    assert "not judged: value: the log lasts 0.398 s" in found.to_text()
+    assert "eta < 1       never" not in found.to_text()
 
 
 def test_a_constant_signal_is_not_judged():
     config = PRESETS["slider"]
     t = np.arange(2000) / 500.0
     y = np.full_like(t, 0.25)
-    found = caveats(t, y, _run(t, y, config).index_raw, config)
-    assert found.constant and not found.judged
-    assert any("constant" in m for m in found.messages)
+    found = _summary(t, y, config)
+    assert not found.judged
+    assert found.caveats == (
+        "value: the signal is constant (0.25 throughout): there is nothing to observe",
+    )
 
 
 @given(gain=st.floats(1e3, 1e6))
@@ -87,15 +90,16 @@ def test_a_signal_in_other_units_is_held_above_v_max_and_said_so(gain):
     rng = np.random.default_rng(1)
     t = np.arange(3000) / 1000.0
     y = gain * (0.001 * rng.standard_normal(t.size) + 0.01 * np.sin(2 * np.pi * 4 * t))
-    found = caveats(t, y, _run(t, y, config).index_raw, config, unit="N", signal="Fz")
-    assert found.held_fraction >= 0.8 and found.judged
-    assert any("the log says N" in m and "vibtool tune --from" in m for m in found.messages)
+    found = _summary(t, y, config, unit="N", signal="Fz", source="my log.csv")
+    assert found.judged and len(found.caveats) == 1
+    assert "the signal (the log says N) may be in other units" in found.caveats[0]
+    assert "vibtool tune --from 'my log.csv' --signal Fz" in found.caveats[0]
 
 
 def test_a_burst_is_not_a_wrong_scale():
     config = PRESETS["slider"]
     t = np.arange(5000) / 500.0
-    y = np.where((t > 4) & (t < 5), 0.05 * np.sin(2 * np.pi * 12 * t), 0.0)
+    y = np.where((t > 4) & (t < 5.5), 0.5 * np.sin(2 * np.pi * 12 * t), 0.0)
     y = y + 1e-6 * np.sin(2 * np.pi * 0.3 * t)
-    found = caveats(t, y, _run(t, y, config).index_raw, config)
-    assert found.messages == ()
+    found = _summary(t, y, config)
+    assert found.caveats == () and found.judged and found.eta_spans

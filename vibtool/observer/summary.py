@@ -8,9 +8,14 @@ whole run (one chunk) and ``--stream`` (many chunks) report the same figures;
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from ..errors import spell
+from .config import ObserverConfig
+from .visibility import caveats
 
 __all__ = ["Summary", "SummaryBuilder"]
 
@@ -37,6 +42,18 @@ class Summary:
         ``(start, end)`` times of the runs of samples where ``eta < 1``.
     time_below_one_s : float
         Total duration of those runs (sample count times ``T_s``).
+    signal : str
+    eta_recovery_s : tuple of float
+        Per span, the time from the raw index falling to ``V_min`` or below (and
+        staying there) to ``eta`` returning to 1: how long the rate limiter kept
+        the controller acting after the vibration stopped. nan for a span still
+        open at the end of the run; empty when the builder was given no ``V_min``.
+    caveats : tuple of str
+        Why the figures should not be acted on (:mod:`~vibtool.observer.visibility`).
+    judged : bool
+        False when the run saw too little to say whether the signal vibrates (a
+        log shorter than the wide window, a constant signal): ``eta < 1`` never
+        happening then means nothing.
     """
 
     samples: int
@@ -52,15 +69,26 @@ class Summary:
     eta_spans: tuple[tuple[float, float], ...]
     time_below_one_s: float
     signal: str = "value"
+    eta_recovery_s: tuple[float, ...] = ()
+    caveats: tuple[str, ...] = ()
+    judged: bool = True
+
+    @property
+    def worst_recovery_s(self) -> float:
+        """The longest recovery of a span that ended (nan when none did)."""
+        ended = [r for r in self.eta_recovery_s if math.isfinite(r)]
+        return max(ended) if ended else math.nan
 
     def to_dict(self) -> dict:
         """The summary as JSON-ready plain types."""
         data = asdict(self)
         data["eta_spans"] = [list(span) for span in self.eta_spans]
+        data["eta_recovery_s"] = list(self.eta_recovery_s)
+        data["caveats"] = [spell(c) for c in self.caveats]
         return data
 
-    def to_text(self) -> str:
-        """A few lines for a terminal."""
+    def to_text(self, flag: Callable[[str], str] | None = None) -> str:
+        """A few lines for a terminal; ``flag`` spells parameters (:func:`~vibtool.errors.spell`)."""
         lines = [
             f"signal        {self.signal}",
             f"samples       {self.samples} over {self.duration_s:.3f} s at {self.rate_hz:.6g} Hz",
@@ -76,8 +104,15 @@ class Summary:
                 f"eta < 1       {len(self.eta_spans)} span(s), {self.time_below_one_s:.3f} s in all: "
                 f"{shown}{more}"
             )
-        else:
+        elif self.judged:
             lines.append("eta < 1       never (the controller would not act)")
+        else:  # the first caveats are the ones that leave a run unjudged
+            lines.append(f"eta < 1       not judged: {spell(self.caveats[0], flag)}")
+        if math.isfinite(self.worst_recovery_s):
+            lines.append(
+                f"recovery      eta back to 1 at most {self.worst_recovery_s:.3f} s after the "
+                "raw index fell to V_min"
+            )
         return "\n".join(lines) + "\n"
 
 
@@ -85,12 +120,32 @@ class SummaryBuilder:
     """Builds a :class:`Summary` from timeline chunks, in constant memory.
 
     The offline summary is the same builder fed one chunk, so ``--stream`` and
-    the whole-log run report the same figures.
+    the whole-log run report the same figures. Given the run's ``config``, it
+    also measures each span's recovery and what makes the run untrustworthy
+    (:func:`~vibtool.observer.visibility.caveats`; ``unit`` and ``source`` go
+    into their advice); given only the signal name and ``T_s``, neither.
     """
 
-    def __init__(self, signal: str, sample_period: float) -> None:
+    def __init__(
+        self,
+        signal: str,
+        sample_period: float,
+        config: ObserverConfig | None = None,
+        *,
+        unit: str | None = None,
+        source: str = "LOG",
+    ) -> None:
         self._signal = signal
         self._ts = sample_period
+        self._config = config
+        self._unit, self._source = unit, source
+        self._v_min = None if config is None else config.v_min
+        self._constant: float | None = None  # the first value while none differs
+        self._varies = False
+        self._after = self._above = 0  # samples after the first wide window; raw > V_max
+        self._after_sum = 0.0
+        self._recovery: list[float] = []
+        self._calm_from = math.nan  # when the raw index last fell to V_min; nan: above it
         self._n = 0
         self._first = self._last = math.nan
         self._maxima = self._minima = 0
@@ -104,8 +159,11 @@ class SummaryBuilder:
         self._open: float | None = None  # start of a run of eta < 1 still going on
         self._prev_t = math.nan  # time of the last sample added
 
-    def add(self, time, index_raw, index, eta, kinds) -> None:
-        """Add consecutive rows and the kinds (1 / -1) of the extrema decided with them."""
+    def add(self, time, index_raw, index, eta, kinds, value=None) -> None:
+        """Add consecutive rows and the kinds (1 / -1) of the extrema decided with them.
+
+        ``value``, the rows' signal values, lets the builder tell a constant signal.
+        """
         kinds = np.asarray(kinds)
         self._maxima += int(np.count_nonzero(kinds > 0))
         self._minima += int(np.count_nonzero(kinds < 0))
@@ -122,7 +180,39 @@ class SummaryBuilder:
         i = int(np.argmin(eta))
         if eta[i] < self._eta:
             self._eta, self._eta_t = float(eta[i]), float(time[i])
-        self._add_spans(np.asarray(time), np.asarray(eta) < 1.0)
+        below = np.asarray(eta) < 1.0
+        if self._config is not None:
+            self._add_stats(np.asarray(time), np.asarray(index_raw), value)
+        if self._v_min is not None:
+            self._add_recoveries(np.asarray(time), np.asarray(index_raw) <= self._v_min, below)
+        self._add_spans(np.asarray(time), below)
+
+    def _add_stats(self, time: np.ndarray, index_raw: np.ndarray, value) -> None:
+        assert self._config is not None
+        if value is not None and not self._varies and len(value):
+            if self._constant is None:
+                self._constant = float(value[0])
+            self._varies = bool(np.any(np.asarray(value) != self._constant))
+        after = index_raw[time >= self._first + self._config.wide_window]
+        self._after += after.size
+        self._above += int(np.count_nonzero(after > self._config.v_max))
+        self._after_sum += float(after.sum())
+
+    def _add_recoveries(self, time: np.ndarray, calm: np.ndarray, below: np.ndarray) -> None:
+        # the time each sample's run of calm (raw index <= V_min) began, nan where not calm
+        was_calm = not math.isnan(self._calm_from)
+        starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
+        begun = np.full(time.size, -1, dtype=np.int64)
+        begun[starts] = starts
+        begun = np.maximum.accumulate(begun)
+        calm_from = np.where(begun >= 0, time[np.maximum(begun, 0)], self._calm_from)
+        calm_from = np.where(calm, calm_from, np.nan)
+        was_below = self._open is not None
+        returns = np.flatnonzero(~below & np.concatenate(([was_below], below[:-1])))
+        for i in returns:
+            since = calm_from[i]
+            self._recovery.append(float(time[i] - since) if np.isfinite(since) else 0.0)
+        self._calm_from = float(calm_from[-1])
 
     def _add_spans(self, time: np.ndarray, below: np.ndarray) -> None:
         self._below += int(np.count_nonzero(below))
@@ -145,6 +235,18 @@ class SummaryBuilder:
 
     def summary(self) -> Summary:
         """The figures of all rows added so far."""
+        found = None
+        if self._config is not None and self._n:
+            found = caveats(
+                self._last - self._first,
+                None if self._varies else self._constant,
+                self._above / self._after if self._after else math.nan,
+                self._after_sum / self._after if self._after else math.nan,
+                self._config,
+                signal=self._signal,
+                unit=self._unit,
+                source=self._source,
+            )
         return Summary(
             samples=self._n,
             duration_s=self._last - self._first,
@@ -159,4 +261,13 @@ class SummaryBuilder:
             eta_spans=self.spans(),
             time_below_one_s=self._below * self._ts,
             signal=self._signal,
+            eta_recovery_s=self.recoveries(),
+            caveats=() if found is None else found.messages,
+            judged=True if found is None else found.judged,
         )
+
+    def recoveries(self) -> tuple[float, ...]:
+        """Per span so far, its recovery (s); nan for a span still open; empty without V_min."""
+        if self._v_min is None:
+            return ()
+        return (*self._recovery, *((math.nan,) if self._open is not None else ()))

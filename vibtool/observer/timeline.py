@@ -137,10 +137,17 @@ class ObserverResult(TimelineRows):
 
         return pd.DataFrame(self.columns())
 
-    def summary(self) -> Summary:
-        """Key figures of the run (peak index, extrema, spans of ``eta < 1``)."""
-        builder = SummaryBuilder(self.signal_name, self.sample_period)
-        builder.add(self.time, self.index_raw, self.index, self.eta, self.extrema_kind)
+    def summary(self, *, unit: str | None = None, source: str = "LOG") -> Summary:
+        """Key figures of the run (peak index, extrema, spans of ``eta < 1``, caveats).
+
+        ``unit`` and ``source`` (the log) go into the caveats' advice.
+        """
+        builder = SummaryBuilder(
+            self.signal_name, self.sample_period, self.config, unit=unit, source=source
+        )
+        builder.add(
+            self.time, self.index_raw, self.index, self.eta, self.extrema_kind, value=self.value
+        )
         return builder.summary()
 
     def to_text(self) -> str:

@@ -14,8 +14,6 @@ import math
 import shlex
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..errors import DataError, arg, number
 from .config import ObserverConfig
 
@@ -135,7 +133,7 @@ def check_rate(config: ObserverConfig, sample_period: float) -> None:
     raise DataError(
         f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
         f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
-        f"{arg('narrow_window')} {number(config.narrow_window)} s looks for "
+        f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
         f"{number(f_low, 3)}-{number(f_high, 3)} Hz. Make a tuning that fits the log: "
         f"{tune_command(fit_low, fit_high, rate)}, then pass {arg('config', 'tuning.toml')}"
     )
@@ -170,9 +168,10 @@ class Caveats:
 
 
 def caveats(
-    time: np.ndarray,
-    value: np.ndarray,
-    index_raw: np.ndarray,
+    duration: float,
+    constant: float | None,
+    held_fraction: float,
+    typical_index: float,
     config: ObserverConfig,
     *,
     signal: str = "value",
@@ -183,10 +182,17 @@ def caveats(
 
     Parameters
     ----------
-    time, value, index_raw : ndarray
-        The run's samples (s, signal units) and its raw index.
+    duration : float
+        Time from the run's first sample to its last (s).
+    constant : float or None
+        The signal's only value if it never changed, else None.
+    held_fraction : float
+        Share of the samples after the first wide window whose raw index is above
+        ``V_max`` (nan when the run is shorter than that window).
+    typical_index : float
+        The mean raw index over those samples, for the message.
     config : ObserverConfig
-        The parameters it ran with.
+        The parameters the run used.
     signal : str
         The signal's name, for the advice.
     unit : str, optional
@@ -200,30 +206,26 @@ def caveats(
         Empty ``messages`` when the run can be trusted as far as these checks go.
     """
     messages = []
-    duration = float(time[-1] - time[0]) if len(time) > 1 else 0.0
     too_short = duration < config.wide_window
     if too_short:
         messages.append(
             f"{signal}: the log lasts {number(duration, 3)} s, shorter than the wide window "
-            f"{arg('wide_window')} {number(config.wide_window)} s: the index never saw a whole "
-            "window, so it cannot say whether the signal vibrates"
+            f"T_w = {number(config.wide_window)} s ({arg('wide_window')}): the index never saw "
+            "a whole window, so it cannot say whether the signal vibrates"
         )
-    constant = len(value) > 0 and bool(np.all(value == value[0]))
-    if constant:
+    if constant is not None:
         messages.append(
-            f"{signal}: the signal is constant ({number(float(value[0]))} throughout): "
+            f"{signal}: the signal is constant ({number(constant)} throughout): "
             "there is nothing to observe"
         )
-    after = np.asarray(index_raw)[np.asarray(time) >= time[0] + config.wide_window]
-    held = float(np.mean(after > config.v_max)) if after.size else math.nan
-    if held >= HELD_FRACTION and not constant:
+    if held_fraction >= HELD_FRACTION and constant is None:
         said = f" (the log says {unit})" if unit else ""
         messages.append(
-            f"{signal}: the raw index is above {arg('v_max')} {number(config.v_max)} for "
-            f"{number(100 * held, 3)} % of the log after its first wide window (median "
-            f"{number(float(np.median(after)), 3)}): the signal{said} may be in other units "
-            "than the tuning's, or carry noise the narrow window cannot reject. Tune from "
-            f"this log (vibtool tune --from {shlex.quote(source)} --signal {shlex.quote(signal)})"
-            f" or set {arg('scale')}"
+            f"{signal}: the raw index is above V_max = {number(config.v_max)} ({arg('v_max')}) for "
+            f"{number(100 * held_fraction, 3)} % of the log after its first wide window (mean "
+            f"{number(typical_index, 3)}): the signal{said} may be in other units than the "
+            "tuning's, or carry noise the narrow window cannot reject. Tune from this log "
+            f"(vibtool tune --from {shlex.quote(source)} --signal {shlex.quote(signal)}) or set "
+            f"{arg('scale')}"
         )
-    return Caveats(too_short, constant, held, tuple(messages))
+    return Caveats(too_short, constant is not None, held_fraction, tuple(messages))
