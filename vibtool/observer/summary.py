@@ -143,6 +143,7 @@ class SummaryBuilder:
         self._constant: float | None = None  # the first value while none differs
         self._varies = False
         self._after = self._above = 0  # samples after the first wide window; raw > V_max
+        self._early = self._early_above = 0  # the same over the two wide windows after it
         self._after_sum = 0.0
         self._recovery: list[float] = []
         self._calm_from = math.nan  # when the raw index last fell to V_min; nan: above it
@@ -193,10 +194,15 @@ class SummaryBuilder:
             if self._constant is None:
                 self._constant = float(value[0])
             self._varies = bool(np.any(np.asarray(value) != self._constant))
-        after = index_raw[time >= self._first + self._config.wide_window]
+        wide, v_max = self._config.wide_window, self._config.v_max
+        since = time - self._first
+        after = index_raw[since >= wide]
         self._after += after.size
-        self._above += int(np.count_nonzero(after > self._config.v_max))
+        self._above += int(np.count_nonzero(after > v_max))
         self._after_sum += float(after.sum())
+        early = index_raw[(since >= wide) & (since < 3 * wide)]
+        self._early += early.size
+        self._early_above += int(np.count_nonzero(early > v_max))
 
     def _add_recoveries(self, time: np.ndarray, calm: np.ndarray, below: np.ndarray) -> None:
         # the time each sample's run of calm (raw index <= V_min) began, nan where not calm
@@ -241,6 +247,7 @@ class SummaryBuilder:
                 self._last - self._first,
                 None if self._varies else self._constant,
                 self._above / self._after if self._after else math.nan,
+                self._early_above / self._early if self._early else math.nan,
                 self._after_sum / self._after if self._after else math.nan,
                 self._config,
                 signal=self._signal,

@@ -18,6 +18,7 @@ from ..errors import DataError, arg, number
 from .config import ObserverConfig
 
 __all__ = [
+    "EARLY_FRACTION",
     "HELD_FRACTION",
     "Caveats",
     "caveats",
@@ -27,9 +28,13 @@ __all__ = [
     "watched_band",
 ]
 
-#: Share of the samples after the first wide window above ``V_max`` that counts as
-#: "held above V_max for most of the log": a burst is short, a wrong scale is everywhere.
-HELD_FRACTION = 0.8
+#: An index "held above V_max from the first wide window": above it for this share of
+#: the two wide windows after the first (a recording starts before contact, a wrong
+#: scale or unrejected noise is there from the start) ...
+EARLY_FRACTION = 0.8
+#: ... and for at least this share of the whole log after the first wide window
+#: ("most of the log": a burst is short, a wrong scale is everywhere).
+HELD_FRACTION = 0.5
 
 
 def watched_band(config: ObserverConfig) -> tuple[float, float]:
@@ -171,6 +176,7 @@ def caveats(
     duration: float,
     constant: float | None,
     held_fraction: float,
+    early_fraction: float,
     typical_index: float,
     config: ObserverConfig,
     *,
@@ -189,6 +195,8 @@ def caveats(
     held_fraction : float
         Share of the samples after the first wide window whose raw index is above
         ``V_max`` (nan when the run is shorter than that window).
+    early_fraction : float
+        The same share over the two wide windows after the first.
     typical_index : float
         The mean raw index over those samples, for the message.
     config : ObserverConfig
@@ -218,11 +226,11 @@ def caveats(
             f"{signal}: the signal is constant ({number(constant)} throughout): "
             "there is nothing to observe"
         )
-    if held_fraction >= HELD_FRACTION and constant is None:
+    if held_fraction >= HELD_FRACTION and early_fraction >= EARLY_FRACTION and constant is None:
         said = f" (the log says {unit})" if unit else ""
         messages.append(
-            f"{signal}: the raw index is above V_max = {number(config.v_max)} ({arg('v_max')}) for "
-            f"{number(100 * held_fraction, 3)} % of the log after its first wide window (mean "
+            f"{signal}: the raw index is above V_max = {number(config.v_max)} ({arg('v_max')}) "
+            f"from the first wide window on, for {number(100 * held_fraction, 3)} % of the log (mean "
             f"{number(typical_index, 3)}): the signal{said} may be in other units than the "
             "tuning's, or carry noise the narrow window cannot reject. Tune from this log "
             f"(vibtool tune --from {shlex.quote(source)} --signal {shlex.quote(signal)}) or set "
