@@ -1,20 +1,67 @@
-"""An analysis of a whole log in memory: read, observe, write the planned outputs."""
+"""An analysis of a whole log in memory: read, observe, write the planned outputs.
+
+Besides columns (CSV, JSON, Parquet), the timeline may be written as messages:
+an MCAP file, a ROS 2 bag, or a copy of an MCAP input with vibtool's channels
+added (:mod:`vibtool.outputs.mcapout`, :mod:`~vibtool.outputs.bagout`,
+:mod:`~vibtool.outputs.merge`), stamped with the log's absolute times.
+"""
 
 from __future__ import annotations
 
+import json
 import sys
+from dataclasses import asdict
 from pathlib import Path
 from typing import BinaryIO
 
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
+from ..observer.timeline import ObserverResult
+from ..outputs.plan import BAG, MCAP
+from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_columns
-from ..series.request import SignalRequest
+from ..series.request import Signal, SignalRequest
 from .inputs import given_period
 from .plan import OutputPlan
 from .reports import AnalysisReport
 
-__all__ = ["analyze_log"]
+__all__ = ["analyze_log", "message_timeline"]
+
+
+def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
+    """The timeline of ``result`` as the message outputs write it, with ``signal``'s
+    unit and absolute start.
+
+    Parameters
+    ----------
+    result : ObserverResult
+        The observer's run on ``signal``.
+    signal : Signal
+        What was read (its name, unit and ``start_utc_ns``).
+
+    Returns
+    -------
+    SignalTimeline
+    """
+    return SignalTimeline.of(
+        signal.name,
+        result.columns(),
+        v_min=result.config.v_min,
+        sample_period=result.sample_period,
+        unit=signal.unit,
+        start_utc_ns=signal.start_utc_ns,
+    )
+
+
+def _file_metadata(source: str | Path, signal: Signal, config: ObserverConfig) -> dict[str, str]:
+    """What a message file records of how it was made."""
+    return {
+        "source": str(source),
+        "signal": signal.name,
+        "unit": signal.unit or "",
+        "time": "absolute" if signal.start_utc_ns is not None else "timeline",
+        "observer": json.dumps(asdict(config), sort_keys=True),
+    }
 
 
 def analyze_log(
@@ -65,15 +112,44 @@ def analyze_log(
     )
     columns = result.columns()
     fmt = plan.timeline_format
+    notes = signal.notes
+    messages: list[SignalTimeline] = []
+    meta = _file_metadata(source, signal, config)
+    if plan.messages:
+        messages.append(message_timeline(result, signal))
+        if signal.start_utc_ns is None:
+            outputs = {MCAP: "the MCAP file", BAG: "the bag"}
+            named = [outputs[fmt]] if fmt in outputs else []
+            named += ["the merged copy"] if plan.merge is not None else []
+            notes += tuple(relative_time_note(what) for what in named)
+
+    def timeline(path: Path) -> None:
+        if fmt == MCAP:
+            from ..outputs.mcapout import write_mcap
+
+            write_mcap(path, messages, metadata=meta)
+        elif fmt == BAG:
+            from ..outputs.bagout import write_bag
+
+            write_bag(path, messages, metadata=meta)
+        else:
+            write_columns(path, fmt, columns)
+
+    def merged(path: Path) -> None:
+        from ..outputs.merge import merge_into
+
+        merge_into(source, path, messages, metadata=meta)
+
     plan.write(
         {
-            "timeline": lambda path: write_columns(path, fmt, columns),
+            "timeline": timeline,
             "extrema": lambda path: write_columns(
                 path, plan["extrema"].format, result.extrema_columns()
             ),
             "plot": lambda path: result.plot().savefig(path, format=plan["plot"].format),
+            "merge": merged,
         }
     )
     if plan.timeline is None and fmt != "table":
         write_columns(stdout or sys.stdout.buffer, fmt, columns)
-    return AnalysisReport(result.summary(), signal.notes, result)
+    return AnalysisReport(result.summary(), notes, result)

@@ -1,9 +1,9 @@
 """What an analysis may write, and which observer may write it: checked before any work.
 
 :func:`plan_outputs` decides and checks the outputs of ``vibtool analyze``
-(timeline, extrema, figure) with the general planner of
-:mod:`vibtool.outputs.plan`; :func:`check_baseline_plan` refuses what a
-baseline observer does not produce.
+(timeline, extrema, figure, a merged copy of an MCAP input) with the general
+planner of :mod:`vibtool.outputs.plan`; :func:`check_baseline_plan` refuses
+what a baseline observer does not produce.
 """
 
 from __future__ import annotations
@@ -11,10 +11,21 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputError, arg
-from ..outputs.plan import COLUMNS, FIGURE, STDOUT, Plan, output_for, plan_files
+from ..errors import InputError, arg, quote
+from ..outputs.plan import (
+    BAG,
+    COLUMNS,
+    FIGURE,
+    MCAP,
+    MCAP_COPY,
+    STDOUT,
+    TIMELINE,
+    Plan,
+    output_for,
+    plan_files,
+)
 
-__all__ = ["OBSERVERS", "OutputPlan", "check_baseline_plan", "plan_outputs"]
+__all__ = ["OBSERVERS", "OutputPlan", "check_baseline_plan", "check_mcap_source", "plan_outputs"]
 
 #: ``analyze --observer``: the paper's time-domain observer, and the two baselines.
 OBSERVERS = ("time", "passivity", "spectral")
@@ -23,16 +34,30 @@ OBSERVERS = ("time", "passivity", "spectral")
 @dataclass(frozen=True)
 class OutputPlan(Plan):
     """Where an analysis's results go: a :class:`~vibtool.outputs.plan.Plan` with the
-    roles ``timeline`` (always; to a file or standard output), ``extrema`` and ``plot``.
+    roles ``timeline`` (always; to a file, a bag folder or standard output),
+    ``extrema``, ``plot`` and ``merge`` (a copy of the MCAP input with vibtool's
+    channels).
 
     The properties name them as ``analyze`` does.
     """
 
     @property
     def timeline_format(self) -> str:
-        """``csv``, ``json``, ``parquet`` or ``table`` (on a terminal: the summary;
-        with ``--stream``, the rows as they come, then the summary)."""
+        """``csv``, ``json``, ``parquet``, ``mcap``, ``rosbag2`` or ``table`` (on a
+        terminal: the summary; with ``--stream``, the rows as they come, then the
+        summary)."""
         return self["timeline"].format
+
+    @property
+    def messages(self) -> bool:
+        """Whether the timeline, or a merged copy, is written as messages (MCAP, a bag)."""
+        return self.timeline_format in (MCAP, BAG) or self.merge is not None
+
+    @property
+    def merge(self) -> Path | None:
+        """The MCAP copy of the input with vibtool's channels added, if asked for."""
+        out = self.get("merge")
+        return None if out is None else out.path
 
     @property
     def timeline(self) -> Path | None:
@@ -63,6 +88,7 @@ def plan_outputs(
     stream: bool = False,
     terminal: bool = False,
     fmt: str | None = None,
+    merge_into: str | None = None,
 ) -> OutputPlan:
     """Decide and check every output of an analysis before any work is done.
 
@@ -71,11 +97,15 @@ def plan_outputs(
     source : str
         The log (``"-"``: standard input); no output may be it.
     format : str, optional
-        Timeline format (``csv``, ``json``, ``parquet``, ``table``); by default
-        from the suffix of ``output`` (``csv`` for others), and for standard
-        output ``table`` (a summary) on a terminal, else ``csv``.
+        Timeline format (``csv``, ``json``, ``parquet``, ``table``, ``mcap``,
+        ``rosbag2``); by default from ``output``: its suffix (``.csv``, ``.json``,
+        ``.parquet``, ``.pq``, ``.mcap``; another suffix is an error), or a ROS 2
+        bag for a folder (a path ending in ``/``, an existing folder, or a name
+        without suffix); for standard output ``table`` (a summary) on a
+        terminal, else ``csv``.
     output : str, optional
-        Timeline file; None or ``"-"`` (then always ``csv`` by default) is stdout.
+        Timeline file or bag folder; None or ``"-"`` (then always ``csv`` by
+        default) is stdout.
     extrema, plot : str, optional
         Files for the extrema (format by suffix) and the figure (png, pdf, svg).
     overwrite : bool
@@ -86,6 +116,9 @@ def plan_outputs(
         Whether stdout is a terminal.
     fmt : str, optional
         Former name of ``format``.
+    merge_into : str, optional
+        A ``.mcap`` file to write: a copy of ``source`` (which must be MCAP) with
+        vibtool's channels added.
 
     Returns
     -------
@@ -96,14 +129,16 @@ def plan_outputs(
     ------
     InputError
         On an existing file (unless ``overwrite``), a missing folder, an output
-        that is the input or another output, or a format that cannot go there.
+        that is the input or another output, a suffix of no format, a format
+        that cannot go there, MCAP or a bag with ``stream``, or ``merge_into``
+        with an input that is not an MCAP file.
     """
     format = format or fmt
     stdout_format = "table" if terminal and output is None else "csv"
     timeline = output_for(
         "timeline",
         STDOUT if output is None else output,
-        COLUMNS,
+        TIMELINE,
         argument="output",
         format=format,
         stdout_format=stdout_format,
@@ -113,16 +148,71 @@ def plan_outputs(
         raise InputError(
             f"{arg('plot')} needs the whole log; run without {arg('stream', True)} to plot"
         )
+    if stream and timeline.format in (MCAP, BAG):
+        raise InputError(
+            f"{arg('output', timeline.name)} ({_format_name(timeline.format)}) needs the "
+            f"whole log; run without {arg('stream', True)}, or stream CSV"
+        )
+    merge = None
+    if merge_into is not None:
+        if stream:
+            raise InputError(
+                f"{arg('merge_into')} needs the whole log; run without {arg('stream', True)}"
+            )
+        check_mcap_source(source)
+        merge = output_for("merge", merge_into, MCAP_COPY, argument="merge_into", dash=False)
     plan = plan_files(
         [
             timeline,
             output_for("extrema", extrema, COLUMNS) if extrema else None,
             output_for("plot", plot, FIGURE) if plot is not None else None,
+            merge,
         ],
         inputs=(source,),
         overwrite=overwrite,
     )
     return OutputPlan(plan.outputs, plan.overwrite)
+
+
+def _format_name(fmt: str) -> str:
+    return "a ROS 2 bag" if fmt == BAG else fmt.upper()
+
+
+def check_mcap_source(source: str | Path) -> None:
+    """Refuse an input that :func:`vibtool.outputs.merge.merge_into` cannot copy.
+
+    Parameters
+    ----------
+    source : str or Path
+        The log (``"-"``: standard input).
+
+    Raises
+    ------
+    InputError
+        For standard input, a folder (a bag: its ``.mcap`` file is wanted), or a
+        file that does not start with the MCAP magic bytes. A file that does
+        not exist is left to the reader, which says so.
+    """
+    from ..outputs.merge import MAGIC
+
+    why = None
+    path = Path(source)
+    if str(source) == STDOUT:
+        why = "standard input is not one; pass the .mcap file"
+    elif path.is_dir():
+        mcaps = sorted(p.name for p in path.glob("*.mcap"))
+        hint = f" ({', '.join(mcaps)})" if mcaps else ""
+        why = f"{quote(str(source))} is a folder; pass its .mcap file{hint}"
+    elif path.is_file():
+        try:
+            with path.open("rb") as handle:
+                head = handle.read(len(MAGIC))
+        except OSError as exc:
+            raise InputError(f"cannot read {quote(str(source))}: {exc.strerror}") from None
+        if head != MAGIC:
+            why = f"{quote(str(source))} is not one (it does not start with the MCAP magic bytes)"
+    if why is not None:
+        raise InputError(f"{arg('merge_into')} copies an MCAP input and adds to it; {why}")
 
 
 def check_baseline_plan(
@@ -152,8 +242,8 @@ def check_baseline_plan(
     ------
     InputError
         For an unknown observer; port columns without the passivity observer;
-        a stream, extrema or a figure with a baseline; ``fail_above`` with the
-        passivity observer (it has no index).
+        a stream, extrema, a figure, MCAP, a bag or a merged copy with a
+        baseline; ``fail_above`` with the passivity observer (it has no index).
     """
     if observer not in OBSERVERS:
         raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
@@ -169,10 +259,16 @@ def check_baseline_plan(
             f"{arg('fail_above')} compares an index; the passivity observer has none "
             "(it reports energy and damping)"
         )
+    if plan.timeline_format in (MCAP, BAG):
+        raise InputError(
+            f"{_format_name(plan.timeline_format)} output is for the time-domain observer; "
+            f"{arg('observer', observer)} writes its timeline as csv, json or parquet"
+        )
     for name, given in (
         ("stream", stream),
         ("extrema", plan.extrema is not None),
         ("plot", plan.plot is not None),
+        ("merge_into", plan.merge is not None),
     ):
         if given:
             raise InputError(

@@ -4,21 +4,60 @@ One place names them so that a result written to a file and the same result
 served live line up in a viewer: per signal a channel ``/vibtool/<signal>``
 whose messages carry :data:`FIELDS` at each sample, and ``/vibtool/<signal>/spans``
 with one message per span of η < 1.
+
+Files that carry message definitions (MCAP, the live view) type them with
+:data:`SAMPLE_TYPE` and :data:`SPAN_TYPE`, whose ROS 2 ``.msg`` definitions
+(:data:`SAMPLE_DEFINITION`, :data:`SPAN_DEFINITION`) ship in the file, so a
+viewer decodes them without any package installed. A ROS 2 bag, which
+``ros2 bag play`` can only publish with installed types, carries the same
+numbers as ``std_msgs`` (see :mod:`vibtool.outputs.bagout`).
 """
 
 from __future__ import annotations
 
 import re
 
-__all__ = ["FIELDS", "PREFIX", "SPAN_FIELDS", "spans_topic", "topic_of"]
+__all__ = [
+    "FIELDS",
+    "PREFIX",
+    "SAMPLE_DEFINITION",
+    "SAMPLE_TYPE",
+    "SPAN_DEFINITION",
+    "SPAN_FIELDS",
+    "SPAN_TYPE",
+    "spans_topic",
+    "topic_of",
+]
 
 #: Every vibtool channel's topic starts here.
 PREFIX = "/vibtool"
 #: What a sample message carries, in this order (signal units, index units, index units, -).
 FIELDS = ("value", "index_raw", "index", "eta")
-#: What a span message carries: start and end (s from the log's first sample), least η,
-#: and the recovery time (s) after the raw index fell back below V_min.
+#: What a span message carries: start and end (s, the timeline's time: from the log's first
+#: sample for a bag or MCAP), least η, and the recovery time (s) after the raw index fell
+#: back below V_min (see :mod:`vibtool.outputs.spans`).
 SPAN_FIELDS = ("start", "end", "eta_min", "recovery")
+
+#: The ROS 2 type of a sample message (its definition ships in the file).
+SAMPLE_TYPE = "vibtool_msgs/msg/ObserverSample"
+#: The ROS 2 type of a span message.
+SPAN_TYPE = "vibtool_msgs/msg/EtaSpan"
+#: ``SAMPLE_TYPE``'s definition: :data:`FIELDS` as float64, in order.
+SAMPLE_DEFINITION = (
+    "# One sample of vibtool's time-domain vibration observer; its time is the log time.\n"
+    "float64 value      # the signal, in its unit (the channel's metadata 'unit')\n"
+    "float64 index_raw  # the vibration index before saturation and rate limits\n"
+    "float64 index      # the index that drives eta\n"
+    "float64 eta        # the control ratio, in [eta_min, 1]\n"
+)
+#: ``SPAN_TYPE``'s definition: :data:`SPAN_FIELDS` as float64, in order.
+SPAN_DEFINITION = (
+    "# One span of eta < 1, sent at its start.\n"
+    "float64 start      # s, time of its first sample (the timeline's time)\n"
+    "float64 end        # s, time of its last sample\n"
+    "float64 eta_min    # the least eta in it\n"
+    "float64 recovery   # s, time it went on after the raw index fell to V_min (NaN: at the end)\n"
+)
 
 _SEPARATOR = re.compile(r"[.\[\]/]+")
 _OTHER = re.compile(r"[^A-Za-z0-9_/]+")

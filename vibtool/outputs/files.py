@@ -1,20 +1,42 @@
-"""Atomic output files: a file appears whole or not at all, and nothing is overwritten unasked."""
+"""Atomic output files: a file appears whole or not at all, and nothing is overwritten unasked.
+
+A folder output (a ROS 2 bag) is atomic the same way: it is written inside a
+temporary folder beside its place and renamed into place when whole. An
+existing folder is replaced (with ``overwrite``) only if it is a ROS 2 bag
+(it holds ``metadata.yaml``): no other folder is ever deleted.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
 from pathlib import Path
 
 from ..errors import InputError, arg
 
-__all__ = ["atomic_output", "atomic_outputs", "check_output_path", "format_by_suffix"]
+__all__ = [
+    "BAG_MARKER",
+    "atomic_output",
+    "atomic_outputs",
+    "check_output_folder",
+    "check_output_path",
+    "format_by_suffix",
+]
+
+#: The file that makes a folder a ROS 2 bag (and so replaceable with ``overwrite``).
+BAG_MARKER = "metadata.yaml"
 
 
 def format_by_suffix(
-    path: str | Path, formats: Mapping[str, str], what: str, kind: str | None = None
+    path: str | Path,
+    formats: Mapping[str, str],
+    what: str,
+    kind: str | None = None,
+    *,
+    also: str = "",
 ) -> str:
     """The format that ``path``'s suffix names in ``formats`` (suffix → format).
 
@@ -31,6 +53,8 @@ def format_by_suffix(
         The file's role, for the message.
     kind : str, optional
         What its formats are called, for the message.
+    also : str
+        What else may be given, after the suffixes in the message (``", or a folder"``).
 
     Returns
     -------
@@ -48,7 +72,7 @@ def format_by_suffix(
     except KeyError:
         raise InputError(
             f"{what} file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a {kind or what} "
-            f"format; use {', '.join(formats)}"
+            f"format; use {', '.join(formats)}{also}"
         ) from None
 
 
@@ -80,10 +104,54 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
         )
     if path.is_dir():
         raise InputError(f"output path {str(path)!r} is a directory")
+    return _in_a_folder(path, "output file")
+
+
+def _in_a_folder(path: Path, what: str) -> Path:
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"folder {str(parent)!r} of output file {str(path)!r} does not exist")
+        raise InputError(f"folder {str(parent)!r} of {what} {str(path)!r} does not exist")
     return path
+
+
+def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
+    """Return ``path`` after checking a folder output (a ROS 2 bag) may be made there.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder to create.
+    overwrite : bool
+        Whether an existing ROS 2 bag folder may be replaced.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        If something exists there (unless ``overwrite`` and it is a bag's
+        folder), or the folder that would hold it does not exist.
+    """
+    path = Path(path)
+    if path.exists() or path.is_symlink():
+        if not path.is_dir() or path.is_symlink():
+            raise InputError(
+                f"output path {str(path)!r} is a file, not a folder; choose a new path"
+            )
+        if not overwrite:
+            raise InputError(
+                f"output folder {str(path)!r} already exists; pass {arg('overwrite', True)} to "
+                f"replace it"
+            )
+        if not (path / BAG_MARKER).is_file():
+            raise InputError(
+                f"output folder {str(path)!r} exists and is not a ROS 2 bag (it has no "
+                f"{BAG_MARKER}); vibtool replaces only a bag's folder: choose a new path"
+            )
+    return _in_a_folder(path, "output")
 
 
 def _umask() -> int:
@@ -103,9 +171,39 @@ def _temporary_beside(path: Path) -> Path:
     return Path(tmp)
 
 
+def _folder_beside(path: Path) -> Path:
+    """A new temporary folder beside ``path``; the output is made inside it, named as ``path``."""
+    try:
+        holder = tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write in {str(path.parent)!r}: {exc.strerror}") from None
+    os.chmod(holder, 0o777 & ~_umask())
+    # named as the target, so what is inside it (a bag's own file) is named right too
+    return Path(holder) / path.name
+
+
+def _move_folder(temp: Path, target: Path) -> None:
+    """Rename the finished folder ``temp`` to ``target``; a bag already there goes into
+    ``temp``'s holder, which the caller removes."""
+    if target.exists():
+        os.rename(target, temp.parent / f"{target.name}.old")  # same file system
+    os.rename(temp, target)
+
+
+def _remove_temporary(temp: Path, folder: bool) -> None:
+    if folder:
+        shutil.rmtree(temp.parent, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            temp.unlink()
+
+
 @contextlib.contextmanager
 def atomic_outputs(
-    paths: Mapping[str, str | Path], *, overwrite: bool = False
+    paths: Mapping[str, str | Path],
+    *,
+    overwrite: bool = False,
+    folders: Collection[str] = (),
 ) -> Iterator[dict[str, Path]]:
     """Yield temporary paths beside ``paths`` (same keys); move them all into place on success.
 
@@ -115,33 +213,45 @@ def atomic_outputs(
     Parameters
     ----------
     paths : mapping of str to path
-        The output files by key, each checked with :func:`check_output_path`.
+        The outputs by key, each checked with :func:`check_output_path` (or
+        :func:`check_output_folder`).
     overwrite : bool
-        Whether existing files may be replaced.
+        Whether existing files (and bag folders) may be replaced.
+    folders : collection of str
+        The keys whose outputs are folders: their temporary path does not exist
+        yet (the writer creates the folder there, e.g. rosbags' writer).
 
     Returns
     -------
     context manager of dict of str to Path
-        Temporary files by the same keys, to write while the block runs.
+        Temporary paths by the same keys, to write while the block runs.
 
     Raises
     ------
     InputError
-        If a file may not be written (see :func:`check_output_path`) or no
+        If an output may not be written (see :func:`check_output_path`) or no
         temporary file can be made beside it.
     """
-    targets = {key: check_output_path(path, overwrite=overwrite) for key, path in paths.items()}
+    targets = {
+        key: (check_output_folder if key in folders else check_output_path)(
+            path, overwrite=overwrite
+        )
+        for key, path in paths.items()
+    }
     temps: dict[str, Path] = {}
     try:
         for key, target in targets.items():
-            temps[key] = _temporary_beside(target)
+            temps[key] = (_folder_beside if key in folders else _temporary_beside)(target)
         yield temps
         for key, target in targets.items():
-            os.replace(temps[key], target)
+            if key in folders:
+                _move_folder(temps[key], target)
+                shutil.rmtree(temps[key].parent, ignore_errors=True)
+            else:
+                os.replace(temps[key], target)
     except BaseException:
-        for tmp in temps.values():
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
+        for key, tmp in temps.items():
+            _remove_temporary(tmp, key in folders)
         raise
 
 

@@ -16,14 +16,19 @@ of them appear, or (on any error) none does. What goes to standard output
 
 The checks, each before any work:
 
-* the format: an explicit ``format``, else the file's suffix, else the kind's
-  default (no default: an unknown suffix is an error naming the valid ones);
-  with ``match_suffix`` an explicit format must agree with a known suffix;
+* the format: an explicit ``format``, else the file's suffix (a suffix the
+  kind does not know is an error naming the ones it does), else, for a kind
+  that writes a folder (a ROS 2 bag), a path ending in ``/``, an existing folder
+  or a name without suffix is that folder; with ``match_suffix`` an explicit
+  format must agree with a known suffix; standard output takes the kind's
+  default;
 * a format only for a terminal (``table``) is not written to a file; a binary
   format (``parquet``) is not written to standard output when it is a terminal;
+  a format only for files (``mcap``, a bag) is never written to standard output;
 * a file that exists (unless ``overwrite``), a folder that does not, a path
   that is a folder, an output that is an input or another output, two outputs
-  both to standard output.
+  both to standard output; a bag folder that exists (unless ``overwrite``, and
+  only a bag's folder is ever replaced).
 
 Example: ``simulate`` with a timeline and a figure (``tune`` and ``compare``
 work the same way with their own kinds)::
@@ -51,20 +56,25 @@ work the same way with their own kinds)::
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputError, arg
-from .files import atomic_outputs, check_output_path, format_by_suffix
+from ..errors import InputError, arg, quote
+from .files import atomic_outputs, check_output_folder, check_output_path, format_by_suffix
 from .plotting import PLOT_FORMATS
 from .writers import FORMATS, SUFFIX_FORMATS
 
 __all__ = [
+    "BAG",
     "COLUMNS",
     "FIGURE",
+    "MCAP",
+    "MCAP_COPY",
     "REPORT",
     "STDOUT",
+    "TIMELINE",
     "TUNING",
     "Output",
     "OutputKind",
@@ -75,6 +85,10 @@ __all__ = [
 
 #: The path that means standard output.
 STDOUT = "-"
+#: The format of an MCAP file.
+MCAP = "mcap"
+#: The format of a ROS 2 bag (a folder with mcap storage).
+BAG = "rosbag2"
 
 
 @dataclass(frozen=True)
@@ -91,8 +105,8 @@ class OutputKind:
         Every format an explicit ``format`` may ask for; by default the
         suffixes' formats, in order.
     default : str or None
-        The format of a file whose suffix is not in ``suffixes``, and of standard
-        output; None: such a suffix is an error.
+        The format of standard output when none is asked for. (A file whose
+        suffix is not in ``suffixes`` is an error, whatever the default.)
     terminal_only : tuple of str
         Formats for a person at a terminal, never written to a file.
     binary : tuple of str
@@ -100,6 +114,11 @@ class OutputKind:
     match_suffix : bool
         An explicit format must be the format of a known suffix (for files that
         are read back by their suffix, as configs are).
+    file_only : tuple of str
+        Formats that need a file (or folder), never standard output.
+    folder : str or None
+        The format written as a folder, chosen for a path ending in ``/``, an
+        existing folder or a name without suffix; None: outputs are files.
     """
 
     name: str
@@ -109,6 +128,8 @@ class OutputKind:
     terminal_only: tuple[str, ...] = ()
     binary: tuple[str, ...] = ()
     match_suffix: bool = False
+    file_only: tuple[str, ...] = ()
+    folder: str | None = None
 
     def __post_init__(self) -> None:
         if not self.formats:
@@ -130,10 +151,26 @@ COLUMNS = OutputKind(
 )
 #: Figures: png, pdf or svg by suffix.
 FIGURE = OutputKind("figure", PLOT_FORMATS)
-#: Tunings (observer configs): toml or json by suffix, else toml; read back by suffix.
+#: Tunings (observer configs): toml or json by suffix (toml on standard output); read back
+#: by suffix.
 TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"}, default="toml", match_suffix=True)
-#: Reports: a table or JSON, as asked (any suffix; json by default).
-REPORT = OutputKind("report", {".json": "json"}, formats=("table", "json"), default="json")
+#: Reports: a table (.txt) or JSON (.json), or as asked (json by default on standard output).
+REPORT = OutputKind(
+    "report", {".json": "json", ".txt": "table"}, formats=("table", "json"), default="json"
+)
+#: ``analyze``'s timeline: the columns' formats, MCAP (.mcap) and a ROS 2 bag (a folder).
+TIMELINE = OutputKind(
+    "timeline",
+    {**SUFFIX_FORMATS, ".mcap": MCAP},
+    formats=(*FORMATS, MCAP, BAG),
+    default="csv",
+    terminal_only=("table",),
+    binary=("parquet",),
+    file_only=(MCAP, BAG),
+    folder=BAG,
+)
+#: A copy of an MCAP file with vibtool's channels added (``.mcap``).
+MCAP_COPY = OutputKind("MCAP", {".mcap": MCAP}, file_only=(MCAP,))
 
 
 @dataclass(frozen=True)
@@ -152,12 +189,15 @@ class Output:
     name : str
         The path as it was given (``./run.csv``, where :attr:`path` reads
         ``run.csv``), for messages; ``"-"`` for standard output.
+    folder : bool
+        The output is a folder (a ROS 2 bag), not a file.
     """
 
     role: str
     path: Path | None
     format: str
     name: str = ""
+    folder: bool = False
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -218,42 +258,65 @@ def output_for(
     Raises
     ------
     InputError
-        For a format the kind does not have, a suffix of no format (a kind
-        without default), a format that contradicts the suffix (``match_suffix``),
-        a terminal-only format to a file, or a binary format to a terminal.
+        For a format the kind does not have, a suffix the kind does not know (no
+        format given), a format that contradicts the suffix (``match_suffix``), a
+        folder (``DIR/``) for a file format, a terminal-only format to a file, a
+        binary format to a terminal, or a file-only format to standard output.
     """
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
     if path is None or (dash and str(path) == STDOUT):
-        fmt = format or stdout_format or kind.default
-        if fmt is None:
-            raise ValueError(f"no format for the {role} on standard output")
-        if fmt in kind.binary and terminal:
-            suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
-            raise InputError(
-                f"{fmt.capitalize()} is binary: write it with "
-                f"{arg(argument or role, 'FILE' + suffix)} or a pipe"
-            )
-        return Output(role, None, fmt)
+        return _to_stdout(role, kind, format or stdout_format or kind.default, argument, terminal)
+    text = str(path)
+    slash = text.endswith(("/", os.sep))
+    names_folder = slash or Path(path).is_dir() or not Path(path).suffix
     by_suffix = kind.suffixes.get(Path(path).suffix.lower())
     if format is not None:
         if kind.match_suffix and by_suffix is not None and by_suffix != format:
             raise InputError(
-                f"{arg(format_argument, format)} does not match the suffix of {str(path)!r}; "
+                f"{arg(format_argument, format)} does not match the suffix of {quote(text)}; "
                 f"name the file .{format} or drop {arg(format_argument)}"
+            )
+        if slash and format != kind.folder:
+            raise InputError(
+                f"{quote(text)} names a folder, and {arg(format_argument, format)} is written "
+                f"to a file: name a file, or drop the final /"
             )
         fmt = format
     elif by_suffix is not None:
         fmt = by_suffix
-    elif kind.default is not None:
-        fmt = kind.default
+    elif kind.folder is not None and names_folder:
+        fmt = kind.folder
     else:
-        fmt = format_by_suffix(path, kind.suffixes, role, kind.name)
+        also = "" if kind.folder is None else f", or a folder ({Path(path).stem}/) for a ROS 2 bag"
+        fmt = format_by_suffix(path, kind.suffixes, role, kind.name, also=also)
     if fmt in kind.terminal_only:
         raise InputError(
             f"{arg(format_argument, fmt)} is for the terminal; write {_either(kind.file_formats())}"
         )
-    return Output(role, Path(path), fmt, str(path))
+    return Output(role, Path(path), fmt, text, folder=fmt == kind.folder)
+
+
+def _to_stdout(
+    role: str, kind: OutputKind, fmt: str | None, argument: str | None, terminal: bool
+) -> Output:
+    """The output to standard output in ``fmt``, if it may go there."""
+    if fmt is None:
+        raise ValueError(f"no format for the {role} on standard output")
+    suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
+    if fmt in kind.file_only:
+        where = "FOLDER/" if fmt == kind.folder else "FILE" + suffix
+        raise InputError(
+            f"{'a ROS 2 bag' if fmt == BAG else fmt.upper()} is written to a "
+            f"{'folder' if fmt == kind.folder else 'file'}, not to standard output: "
+            f"give {arg(argument or role, where)}"
+        )
+    if fmt in kind.binary and terminal:
+        raise InputError(
+            f"{fmt.capitalize()} is binary: write it with "
+            f"{arg(argument or role, 'FILE' + suffix)} or a pipe"
+        )
+    return Output(role, None, fmt)
 
 
 @dataclass(frozen=True)
@@ -302,9 +365,11 @@ class Plan:
         """Temporary paths by role for the files; all moved into place together on success.
 
         For outputs written while the work goes on (a stream); on any exception
-        no file appears and no temporary file is left.
+        no file appears and no temporary file is left. A folder output's temporary
+        path does not exist yet: its writer creates the folder.
         """
-        with atomic_outputs(self.files(), overwrite=self.overwrite) as temps:
+        folders = [out.role for out in self.outputs if out.folder]
+        with atomic_outputs(self.files(), overwrite=self.overwrite, folders=folders) as temps:
             yield temps
 
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
@@ -386,12 +451,12 @@ def plan_files(
                 )
             planned.append(out)
             continue
-        check_output_path(out.path, overwrite=overwrite)
         resolved = out.path.resolve()
-        if resolved in sources:
+        if resolved in sources:  # first: --force must not make the input an output
             raise InputError(
                 f"the {out.role} file {str(out.path)!r} is the input; choose another path"
             )
+        (check_output_folder if out.folder else check_output_path)(out.path, overwrite=overwrite)
         if resolved in seen:
             earlier = seen[resolved]
             raise InputError(

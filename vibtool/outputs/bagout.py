@@ -1,0 +1,180 @@
+"""Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types.
+
+``ros2 bag play`` can publish a topic only when its message type is installed
+(it loads the type support library by name), so a bag of vibtool's own types
+would need a ``vibtool_msgs`` package on every machine. Instead each field of a
+signal's samples is its own ``std_msgs/msg/Float64`` topic,
+``/vibtool/<signal>/<field>`` for each of :data:`~vibtool.outputs.channels.FIELDS`,
+and the spans of η < 1 are ``std_msgs/msg/Float64MultiArray`` on
+``/vibtool/<signal>/spans``, ``data`` = :data:`~vibtool.outputs.channels.SPAN_FIELDS`
+in order (the layout's one dimension is labelled with their names). Every ROS 2
+install has std_msgs, so the bag plays anywhere, and rqt_plot, PlotJuggler or
+Foxglove plot ``/vibtool/<signal>/index/data`` as it plays.
+
+The bag is written by rosbags' writer: metadata version 8 (Jazzy's; rosbags'
+version 9 writes QoS by name, in the newer layout that releases before it may
+not read), zstd
+chunks inside the MCAP, the definitions and RIHS01 hashes from rosbags' type
+store, a reliable, volatile, keep-last-10 QoS profile, and ``custom_data``
+naming each topic's signal and unit. The price of stock types is four messages
+per sample where MCAP has one: the bag is the slowest output to write.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Final, Literal
+
+import numpy as np
+
+from .._version import __version__
+from .cdr import float64_payloads
+from .channels import FIELDS, SPAN_FIELDS
+from .timelines import SignalTimeline
+
+__all__ = ["BAG_VERSION", "FLOAT64", "MULTIARRAY", "field_topic", "write_bag"]
+
+#: rosbag2 metadata version written (ROS 2 Jazzy's; rosbags writes 8 or 9).
+BAG_VERSION: Final[Literal[8]] = 8
+#: The type of each sample field's topic.
+FLOAT64 = "std_msgs/msg/Float64"
+#: The type of the spans' topic.
+MULTIARRAY = "std_msgs/msg/Float64MultiArray"
+
+
+def field_topic(timeline: SignalTimeline, field: str) -> str:
+    """The bag topic of one field of a signal's samples.
+
+    Parameters
+    ----------
+    timeline : SignalTimeline
+        The signal.
+    field : str
+        One of :data:`~vibtool.outputs.channels.FIELDS`.
+
+    Returns
+    -------
+    str
+        ``/vibtool/<signal>/<field>``.
+    """
+    return f"{timeline.topic}/{field}"
+
+
+def _qos() -> list:
+    from rosbags.interfaces import (
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
+
+    zero = QosTime(0, 0)  # 0: the middleware's default (infinite)
+    return [
+        Qos(
+            QosHistory.KEEP_LAST,
+            10,
+            QosReliability.RELIABLE,
+            QosDurability.VOLATILE,
+            zero,
+            zero,
+            QosLiveliness.AUTOMATIC,
+            zero,
+            False,
+        )
+    ]
+
+
+def _span_payloads(store, rows: np.ndarray) -> list[bytes]:
+    types = store.types
+    layout = types["std_msgs/msg/MultiArrayLayout"](
+        dim=[
+            types["std_msgs/msg/MultiArrayDimension"](
+                label=",".join(SPAN_FIELDS), size=len(SPAN_FIELDS), stride=len(SPAN_FIELDS)
+            )
+        ],
+        data_offset=0,
+    )
+    message = types[MULTIARRAY]
+    return [
+        bytes(store.serialize_cdr(message(layout=layout, data=row.copy()), MULTIARRAY))
+        for row in rows
+    ]
+
+
+def write_bag(
+    path: str | Path,
+    timelines: Sequence[SignalTimeline],
+    *,
+    metadata: Mapping[str, str] | None = None,
+) -> None:
+    """Write ``timelines`` as a ROS 2 bag folder with mcap storage.
+
+    Parameters
+    ----------
+    path : str or Path
+        The bag's folder, which must not exist (rosbags creates it; the caller
+        makes it atomic: see :func:`vibtool.outputs.files.atomic_outputs`). Its
+        storage file is ``<folder name>.mcap`` inside it.
+    timelines : sequence of SignalTimeline
+        One per signal.
+    metadata : mapping of str to str, optional
+        Added to the bag's ``custom_data`` under ``vibtool.<key>``.
+
+    Raises
+    ------
+    DataError
+        If a time does not fit the bag's log times.
+    """
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    qos = _qos()
+    stamps: list[np.ndarray] = []
+    owners: list[np.ndarray] = []
+    payloads: list[bytes] = []
+    writer = Writer(Path(path), version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+    # zstd chunks inside the MCAP, as `ros2 bag record --storage-preset-profile zstd_fast`:
+    # the storage plugin reads them itself, and the bag is a third of the size
+    writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    with writer:
+        connections = []
+        signals: dict[str, dict[str, str]] = {}
+        for timeline in timelines:
+            times = timeline.log_times()
+            samples = timeline.samples()
+            for k, field in enumerate(FIELDS):
+                topic = field_topic(timeline, field)
+                signals[topic] = {"signal": timeline.signal, "unit": timeline.unit or ""}
+                connections.append(
+                    writer.add_connection(topic, FLOAT64, typestore=store, offered_qos_profiles=qos)
+                )
+                stamps.append(times)
+                payloads += float64_payloads(samples[:, k])
+                owners.append(np.full(len(times), len(connections) - 1))
+            connections.append(
+                writer.add_connection(
+                    timeline.spans_topic, MULTIARRAY, typestore=store, offered_qos_profiles=qos
+                )
+            )
+            signals[timeline.spans_topic] = {
+                "signal": timeline.signal,
+                "fields": "|".join(SPAN_FIELDS),
+            }
+            span_times = timeline.span_log_times()
+            stamps.append(span_times)
+            payloads += _span_payloads(store, timeline.span_rows())
+            owners.append(np.full(len(span_times), len(connections) - 1))
+        writer.set_custom_data("vibtool.version", __version__)
+        writer.set_custom_data("vibtool.topics", json.dumps(signals, sort_keys=True))
+        for key, value in (metadata or {}).items():
+            writer.set_custom_data(f"vibtool.{key}", value)
+        if stamps:
+            times = np.concatenate(stamps)
+            who = np.concatenate(owners)
+            for i in np.argsort(times, kind="stable").tolist():
+                writer.write(connections[who[i]], int(times[i]), payloads[i])

@@ -1,0 +1,200 @@
+"""A copy of an MCAP log with vibtool's channels added, so one file holds both.
+
+:func:`merge_into` reads the source record by record and writes every schema,
+channel, message, attachment and metadata record to the copy with the ``mcap``
+writer, message data byte for byte, and vibtool's channels
+(:mod:`vibtool.outputs.mcapout`) beside them, their messages interleaved in log
+time. The ``mcap`` writer numbers schemas and channels itself (1, 2, 3...): the
+source's are registered first, in the order of their ids, from its summary, so
+a source numbered that way (as ROS 2 and the ``mcap`` writers number them) keeps
+its ids, and one numbered otherwise (a filtered file: 3, 6, 8) is renumbered in
+the same order; topics, encodings, schemas and metadata are kept. Indexes, statistics
+and the summary are the writer's own, made for the new contents. Chunks are
+written zstd-compressed, whatever the source used.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, BinaryIO
+
+from .._version import __version__
+from ..errors import DataError, InputError, quote
+from ..readers.messages.mcapfile import MAGIC
+from .mcapout import TimelineChannels, library_name
+from .timelines import SignalTimeline
+
+if TYPE_CHECKING:
+    from mcap.writer import Writer
+
+__all__ = ["MAGIC", "merge_into"]
+
+
+def _decode_errors() -> tuple[type[BaseException], ...]:
+    """What mcap's stream reader raises on damaged bytes: its own errors, CRC errors
+    (ValueError), short reads (struct, EOF) and the decompressors' errors."""
+    from mcap.exceptions import McapError
+
+    errors: list[type[BaseException]] = [McapError, ValueError, struct.error, EOFError]
+    try:
+        import zstandard
+
+        errors.append(zstandard.ZstdError)
+    except ImportError:  # pragma: no cover - mcap needs it for zstd chunks only
+        pass
+    errors.append(RuntimeError)  # lz4.frame's
+    return tuple(errors)
+
+
+def _records(handle: BinaryIO, source: str) -> Iterator[Any]:
+    from mcap.stream_reader import StreamReader
+
+    records = StreamReader(handle, validate_crcs=True).records
+    errors = _decode_errors()
+    while True:
+        try:
+            record = next(records)
+        except StopIteration:
+            return
+        except errors as exc:
+            raise InputError(
+                f"cannot copy {quote(source)}: it is damaged ({exc or type(exc).__name__})"
+            ) from exc
+        yield record
+
+
+class _Copy:
+    """The source's schemas and channels on the writer, by their ids in the source."""
+
+    def __init__(self, writer: Writer, timelines: Sequence[SignalTimeline]) -> None:
+        self.writer = writer
+        self.schemas: dict[int, int] = {0: 0}  # 0: no schema
+        self.channels: dict[int, int] = {}
+        self.ours = {t.topic: t.signal for t in timelines}
+        self.ours.update({t.spans_topic: t.signal for t in timelines})
+
+    def schema(self, record: Any) -> None:
+        if record.id not in self.schemas:
+            self.schemas[record.id] = self.writer.register_schema(
+                record.name, record.encoding, record.data
+            )
+
+    def channel(self, record: Any, source: str) -> None:
+        if record.id in self.channels:
+            return
+        if record.topic in self.ours:
+            raise DataError(
+                f"{quote(source)} has a channel {record.topic} already, where vibtool would "
+                f"write {quote(self.ours[record.topic])} (a file vibtool merged into before?); "
+                "merge into the original log"
+            )
+        if record.schema_id not in self.schemas:
+            raise InputError(
+                f"cannot copy {quote(source)}: channel {record.topic} names schema "
+                f"{record.schema_id}, which the file does not define"
+            )
+        self.channels[record.id] = self.writer.register_channel(
+            record.topic,
+            record.message_encoding,
+            self.schemas[record.schema_id],
+            dict(record.metadata),
+        )
+
+
+def _summary(handle: BinaryIO) -> Any:
+    """The source's summary (schemas and channels), or None without one."""
+    from mcap.reader import make_reader
+
+    errors = _decode_errors()
+    try:
+        summary = make_reader(handle).get_summary()
+    except errors:
+        summary = None  # the record-by-record copy reports what is wrong
+    handle.seek(0)
+    return summary
+
+
+def merge_into(
+    source: str | Path,
+    target: str | Path,
+    timelines: Sequence[SignalTimeline],
+    *,
+    metadata: Mapping[str, str] | None = None,
+) -> None:
+    """Write ``target``: the MCAP file ``source`` with ``timelines``' channels added.
+
+    Parameters
+    ----------
+    source : str or Path
+        An MCAP file.
+    target : str or Path
+        The copy to create (the caller makes it atomic and refuses to overwrite:
+        see :class:`vibtool.outputs.plan.Plan`).
+    timelines : sequence of SignalTimeline
+        A channel pair each, as :func:`~vibtool.outputs.mcapout.write_mcap` writes them.
+    metadata : mapping of str to str, optional
+        Written as a ``vibtool`` metadata record after the source's own.
+
+    Raises
+    ------
+    InputError
+        If ``source`` is damaged, or cannot be read.
+    DataError
+        If a signal's topic is one the source has already (a file vibtool has
+        merged into before), or a time does not fit MCAP's log times.
+    """
+    from mcap.records import Attachment, Channel, DataEnd, Header, Message, Metadata, Schema
+    from mcap.writer import CompressionType, Writer
+
+    name = str(source)
+    try:
+        handle = open(source, "rb")
+    except OSError as exc:
+        raise InputError(f"cannot read {quote(name)}: {exc.strerror}") from None
+    with handle, open(target, "wb") as out:
+        summary = _summary(handle)
+        writer = Writer(out, compression=CompressionType.ZSTD)
+        copy = _Copy(writer, timelines)
+        ours: TimelineChannels | None = None
+        for record in _records(handle, name):
+            if isinstance(record, Header):
+                library = f"{record.library}; {library_name()}" if record.library else None
+                writer.start(profile=record.profile, library=library or library_name())
+                if summary is not None:  # the source's ids first, in order
+                    for schema in sorted(summary.schemas.values(), key=lambda s: s.id):
+                        copy.schema(schema)
+                    for channel in sorted(summary.channels.values(), key=lambda c: c.id):
+                        copy.channel(channel, name)
+                ours = TimelineChannels(writer, timelines)
+            elif ours is None:
+                continue  # nothing comes before the header in a valid file
+            elif isinstance(record, Schema):
+                copy.schema(record)
+            elif isinstance(record, Channel):
+                copy.channel(record, name)
+            elif isinstance(record, Message):
+                ours.write_until(record.log_time)
+                channel = copy.channels.get(record.channel_id)
+                if channel is None:
+                    raise InputError(
+                        f"cannot copy {quote(name)}: a message is on channel "
+                        f"{record.channel_id}, which the file does not define before it"
+                    )
+                writer.add_message(
+                    channel, record.log_time, record.data, record.publish_time, record.sequence
+                )
+            elif isinstance(record, Attachment):
+                writer.add_attachment(
+                    record.create_time, record.log_time, record.name, record.media_type, record.data
+                )
+            elif isinstance(record, Metadata):
+                writer.add_metadata(record.name, dict(record.metadata))
+            elif isinstance(record, DataEnd):
+                break  # what follows is the summary, which the writer makes anew
+        if ours is None:
+            raise InputError(f"cannot copy {quote(name)}: it has no MCAP header")
+        ours.write_until(None)
+        writer.add_metadata("vibtool", {"vibtool": __version__, **(metadata or {})})
+        writer.finish()

@@ -1,0 +1,185 @@
+"""One signal's timeline as the message outputs publish it: samples, spans, absolute times.
+
+A :class:`SignalTimeline` is what MCAP, a ROS 2 bag and a merged copy write for one
+signal: its columns (``time`` and :data:`~vibtool.outputs.channels.FIELDS`), its
+spans of η < 1 (:mod:`vibtool.outputs.spans`), its unit and the absolute time
+of its first sample. A result of several signals is several of them, a
+channel each.
+
+Log times are integer ns since the Unix epoch: the first sample's absolute time
+plus each sample's offset from it. A signal without an absolute time is
+stamped with its own times (``time`` in ns) so that the file reads like the
+CSV; :attr:`SignalTimeline.absolute` says which.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import DataError
+from .channels import FIELDS, SPAN_FIELDS, spans_topic, topic_of
+from .spans import eta_spans
+
+__all__ = ["SignalTimeline", "relative_time_note"]
+
+#: The largest log time MCAP and rosbag2 hold (uint64 there; int64 in rosbags and numpy).
+_MAX_NS = 2**63 - 1
+
+
+@dataclass(frozen=True)
+class SignalTimeline:
+    """One signal's timeline, ready to be written as messages.
+
+    Attributes
+    ----------
+    signal : str
+        The signal's name (its channels are :func:`~vibtool.outputs.channels.topic_of` it).
+    columns : mapping of str to ndarray
+        ``time`` (s) and :data:`~vibtool.outputs.channels.FIELDS`, equal lengths.
+    spans : mapping of str to ndarray
+        :data:`~vibtool.outputs.channels.SPAN_FIELDS`, a row per span of η < 1.
+    unit : str or None
+        The signal's unit, where the log says it.
+    start_utc_ns : int or None
+        Absolute time of the first sample (ns since the Unix epoch); None: unknown.
+    """
+
+    signal: str
+    columns: Mapping[str, np.ndarray]
+    spans: Mapping[str, np.ndarray] = field(default_factory=dict)
+    unit: str | None = None
+    start_utc_ns: int | None = None
+
+    def __post_init__(self) -> None:
+        missing = [n for n in ("time", *FIELDS) if n not in self.columns]
+        if missing:
+            raise ValueError(f"a timeline needs the columns {', '.join(missing)}")
+        if self.spans and set(self.spans) != set(SPAN_FIELDS):
+            raise ValueError(f"spans need exactly the columns {', '.join(SPAN_FIELDS)}")
+
+    @classmethod
+    def of(
+        cls,
+        signal: str,
+        columns: Mapping[str, np.ndarray],
+        *,
+        v_min: float,
+        sample_period: float,
+        unit: str | None = None,
+        start_utc_ns: int | None = None,
+    ) -> SignalTimeline:
+        """The timeline of an observer run, its spans found from its columns.
+
+        Parameters
+        ----------
+        signal : str
+            The signal's name.
+        columns : mapping of str to ndarray
+            ``time`` and :data:`~vibtool.outputs.channels.FIELDS` (e.g.
+            :meth:`vibtool.ObserverResult.columns`).
+        v_min : float
+            The observer's ``V_min`` (for the spans' recovery).
+        sample_period : float
+            ``T_s`` (s).
+        unit, start_utc_ns
+            As the attributes.
+
+        Returns
+        -------
+        SignalTimeline
+        """
+        spans = eta_spans(
+            columns["time"],
+            columns["index_raw"],
+            columns["eta"],
+            v_min=v_min,
+            sample_period=sample_period,
+        )
+        return cls(signal, columns, spans, unit, start_utc_ns)
+
+    @property
+    def topic(self) -> str:
+        """The samples' topic."""
+        return topic_of(self.signal)
+
+    @property
+    def spans_topic(self) -> str:
+        """The spans' topic."""
+        return spans_topic(self.signal)
+
+    @property
+    def absolute(self) -> bool:
+        """Whether the log times are absolute (the log knew when its first sample was)."""
+        return self.start_utc_ns is not None
+
+    def __len__(self) -> int:
+        return len(self.columns["time"])
+
+    def samples(self) -> np.ndarray:
+        """The :data:`~vibtool.outputs.channels.FIELDS` as an ``(n, 4)`` float64 array."""
+        return np.column_stack([np.asarray(self.columns[n], dtype=np.float64) for n in FIELDS])
+
+    def span_rows(self) -> np.ndarray:
+        """The spans as an ``(m, 4)`` float64 array of :data:`SPAN_FIELDS`."""
+        if not self.spans:
+            return np.empty((0, len(SPAN_FIELDS)))
+        return np.column_stack(
+            [np.asarray(self.spans[n], dtype=np.float64) for n in SPAN_FIELDS]
+        ).reshape(-1, len(SPAN_FIELDS))
+
+    def log_times(self) -> np.ndarray:
+        """Each sample's log time (int64 ns since the epoch).
+
+        Raises
+        ------
+        DataError
+            If a time does not fit MCAP's log times (before 1970 or after 2262).
+        """
+        return self._ns(self.columns["time"])
+
+    def span_log_times(self) -> np.ndarray:
+        """Each span's log time, that of its first sample (int64 ns)."""
+        starts = self.spans.get("start", np.empty(0))
+        return self._ns(starts)
+
+    def _ns(self, times: np.ndarray) -> np.ndarray:
+        t = np.asarray(times, dtype=np.float64)
+        all_t = np.asarray(self.columns["time"], dtype=np.float64)
+        if t.size == 0 or all_t.size == 0:
+            return np.empty(0, dtype=np.int64)
+        t0 = float(all_t[0])
+        if self.start_utc_ns is not None:
+            ns = np.rint((t - t0) * 1e9) + float(self.start_utc_ns)
+            exact = np.rint((t - t0) * 1e9)
+        else:
+            base = 0.0 if t0 >= 0 else t0  # times from 0: a negative start is moved to 0
+            exact = np.rint((t - base) * 1e9)
+            ns = exact
+        if not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
+            raise DataError(
+                f"the times of {self.signal} do not fit MCAP's log times (ns from 1970 to 2262)"
+            )
+        offsets = exact.astype(np.int64)
+        return offsets + np.int64(self.start_utc_ns or 0)
+
+
+def relative_time_note(what: str) -> str:
+    """The note for a message output of a log without absolute time.
+
+    Parameters
+    ----------
+    what : str
+        The output, e.g. ``"the MCAP file"``, ``"the bag"``.
+
+    Returns
+    -------
+    str
+        What its log times are instead.
+    """
+    return (
+        f"the log has no absolute time, so the log times in {what} are the timeline's own "
+        "(its time column as ns since 1970-01-01): it will not line up with another log"
+    )
