@@ -26,7 +26,9 @@ def flag(name: str) -> str:
 
 def test_format_from_suffix_explicit_or_default(tmp_path):
     assert output_for("timeline", tmp_path / "a.PQ", COLUMNS).format == "parquet"
-    assert output_for("timeline", tmp_path / "a.txt", COLUMNS).format == "csv"
+    # a suffix vibtool does not know is refused, not written as CSV under that name
+    with pytest.raises(InputError, match="not a columns format"):
+        output_for("timeline", tmp_path / "a.txt", COLUMNS)
     assert output_for("timeline", tmp_path / "a.csv", COLUMNS, format="json").format == "json"
     assert output_for("plot", tmp_path / "a.svg", FIGURE).format == "svg"
     out = output_for("timeline", STDOUT, COLUMNS, stdout_format="table", terminal=True)
@@ -119,7 +121,8 @@ def test_stdout_dash_name_and_format_argument(tmp_path):
     assert output_for("a", STDOUT, COLUMNS).name == STDOUT
     with pytest.raises(InputError, match="the suffix '.none.' is not a figure format"):
         output_for("plot", "-", FIGURE, dash=False)
-    assert output_for("tuning", tmp_path / "t.png", TUNING).format == "toml"
+    with pytest.raises(InputError, match="not a tuning format"):
+        output_for("tuning", tmp_path / "t.png", TUNING)
     with pytest.raises(InputError) as mismatch:
         output_for("output", "t.json", TUNING, format="toml", format_argument="fmt")
     assert str(mismatch.value).startswith("fmt='toml' does not match the suffix of 't.json'")
