@@ -47,7 +47,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError, DataError
+from ..errors import ConfigError, DataError, arg, number
+from ..observer.config import finite_number
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -69,9 +70,10 @@ DEFAULT_VELOCITY_FLOOR = 1e-6
 
 
 def _check_floor(velocity_floor: float) -> float:
-    if not (math.isfinite(velocity_floor) and velocity_floor >= 0.0):
-        raise ConfigError(f"velocity floor must be a finite number >= 0, got {velocity_floor!r}")
-    return float(velocity_floor)
+    floor = finite_number("velocity_floor", velocity_floor)
+    if not floor >= 0.0:
+        raise ConfigError(f"{arg('velocity_floor')} must be >= 0 m/s, got {number(floor)}")
+    return floor
 
 
 def _check_period(sample_period: float) -> float:

@@ -43,13 +43,17 @@ floating-point operations, so their results are equal.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError, DataError, arg
+from ..errors import ConfigError, DataError, arg, number, quote
+from ..observer.budget import check_budget
+from ..observer.config import finite_number
+from ..observer.windows import count_text
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -66,8 +70,12 @@ __all__ = [
 #: Timeline columns: s, signal units, signal units, Hz, signal units.
 SPECTRAL_COLUMNS = ("time", "value", "index_raw", "frequency", "index")
 WINDOWS = ("hann", "rectangular")
-#: Rows of the sliding view transformed at a time (bounds the memory to ~ BLOCK * N floats).
+#: Rows of the sliding view transformed at a time, at most (and at most BLOCK_BYTES).
 BLOCK_ROWS = 4096
+#: Bytes of one block's transforms: bounds the memory whatever N is.
+BLOCK_BYTES = 2**26
+#: Longest FFT window: frequencies are computed in floats, exact for counts up to 2**53.
+MAX_WINDOW_SAMPLES = 2**53
 
 
 @dataclass(frozen=True)
@@ -101,21 +109,55 @@ class SpectralConfig:
     threshold: float = 0.01
 
     def __post_init__(self) -> None:
-        if int(self.window_samples) != self.window_samples or self.window_samples < 4:
+        given: object = self.window_samples
+        n = None
+        if isinstance(given, numbers.Integral) and not isinstance(given, bool):
+            n = int(given)
+        elif isinstance(given, float) and given.is_integer():
+            n = int(given)
+        if n is None or not 4 <= n <= MAX_WINDOW_SAMPLES:
             raise ConfigError(
-                f"{arg('window_samples')} must be a whole number >= 4 of samples, "
-                f"got {self.window_samples!r}"
+                f"{arg('window_samples')} must be a whole number of samples from 4 to 2**53, "
+                f"got {quote(given)}"
             )
-        if not (math.isfinite(self.cutoff) and self.cutoff >= 0.0):
+        object.__setattr__(self, "window_samples", n)
+        for name in ("cutoff", "smoothing", "threshold"):
+            object.__setattr__(self, name, finite_number(name, getattr(self, name)))
+        if not self.cutoff >= 0.0:
             raise ConfigError(
-                f"{arg('cutoff')} must be a finite number >= 0 of Hz, got {self.cutoff!r}"
+                f"{arg('cutoff')} must be a finite number >= 0 of Hz, got {number(self.cutoff)}"
             )
         if not (0.0 < self.smoothing <= 1.0):
-            raise ConfigError(f"{arg('smoothing')} must be in (0, 1], got {self.smoothing!r}")
+            raise ConfigError(f"{arg('smoothing')} must be in (0, 1], got {number(self.smoothing)}")
         if self.window not in WINDOWS:
-            raise ConfigError(f"unknown FFT window {self.window!r}; valid: {', '.join(WINDOWS)}")
-        if not math.isfinite(self.threshold):
-            raise ConfigError(f"spectral threshold must be finite, got {self.threshold!r}")
+            raise ConfigError(
+                f"unknown FFT window {quote(self.window)}; valid: {', '.join(WINDOWS)}"
+            )
+
+    def working_bytes(self) -> int:
+        """Bytes the transform of one window takes: its samples, taper, spectrum and ring."""
+        return 8 * 6 * int(self.window_samples)
+
+    def check_budget(self, sample_period: float) -> None:
+        """Refuse a window whose transform would take more than the memory budget.
+
+        Parameters
+        ----------
+        sample_period : float
+            ``T_s`` (s), for the message.
+
+        Raises
+        ------
+        ConfigError
+            Naming ``window_samples``, its length in seconds and the budget.
+        """
+        n = int(self.window_samples)
+        check_budget(
+            self.working_bytes(),
+            f"the FFT of {arg('window_samples')} {count_text(n)} samples "
+            f"({number(n * sample_period)} s)",
+            f"give a shorter {arg('window_samples')}",
+        )
 
     def taper(self) -> np.ndarray:
         """The window ``w`` (periodic Hann, so a bin-centred sine leaks into its two neighbours only)."""
@@ -242,10 +284,8 @@ class _Spectrum:
     """What both implementations share: window, scale per bin, first bin, bin centres."""
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
-        if not (math.isfinite(sample_period) and sample_period > 0.0):
-            raise ConfigError(
-                f"sample period must be a positive number of s, got {sample_period!r}"
-            )
+        _check_period(sample_period)
+        config.check_budget(sample_period)
         n = int(config.window_samples)
         self.n = n
         self.taper = config.taper()
@@ -263,6 +303,11 @@ class _Spectrum:
         amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0 :]) * self.scale
         arg = np.argmax(amp, axis=-1)
         return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
+
+
+def _check_period(sample_period: float) -> None:
+    if not (math.isfinite(sample_period) and sample_period > 0.0):
+        raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
 
 
 def _smooth(raw: list[float], beta: float) -> list[float]:
@@ -304,8 +349,10 @@ def spectral_observer(
     DataError
         On unequal lengths, non-finite values or non-increasing times.
     ConfigError
-        If ``sample_period`` is not a positive number, or the cut-off is above
-        the highest FFT bin.
+        If ``sample_period`` is not a positive number, the cut-off is above
+        the highest FFT bin, or a window no longer than the log would take more
+        than the memory budget. A window longer than the log is no error: the
+        index is then 0 throughout, and nothing of the window's length is made.
 
     Examples
     --------
@@ -323,14 +370,17 @@ def spectral_observer(
     config = config or SpectralConfig()
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
-    spec = _Spectrum(config, ts)
+    _check_period(ts)
+    config.first_bin(ts)  # a cut-off above the top bin is refused whatever the log's length
     raw = np.zeros(t.size)
     freq = np.full(t.size, np.nan)
-    n = spec.n
-    if t.size >= n:
+    n = int(config.window_samples)
+    if t.size >= n:  # else nothing of the window's length is made: the index is 0
+        spec = _Spectrum(config, ts)
+        rows = max(1, min(BLOCK_ROWS, BLOCK_BYTES // (32 * n)))
         view = sliding_window_view(y, n)  # row r is samples r .. r + N - 1: no copy
-        for start in range(0, view.shape[0], BLOCK_ROWS):
-            peak, centre = spec.peaks(view[start : start + BLOCK_ROWS])
+        for start in range(0, view.shape[0], rows):
+            peak, centre = spec.peaks(view[start : start + rows])
             raw[n - 1 + start : n - 1 + start + peak.size] = peak
             freq[n - 1 + start : n - 1 + start + peak.size] = centre
     index = np.zeros(t.size)
@@ -350,6 +400,12 @@ class StreamingSpectral:
     config : SpectralConfig
     sample_period : float
         ``T_s`` (s).
+
+    Raises
+    ------
+    ConfigError
+        If ``sample_period`` is not a positive number, the cut-off is above the
+        highest bin, or the window (held whole) would take more than the memory budget.
     """
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:

@@ -66,11 +66,11 @@ class VibtoolGroup(click.Group):
             sys.exit(0)
         except click.UsageError as exc:
             hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx else ""
-            _fail(f"{exc.format_message()}{hint}")
+            _fail(f"{_fit(exc.format_message())}{hint}")
         except click.exceptions.Abort:
             sys.exit(EXIT_INTERRUPTED)
         except click.ClickException as exc:
-            _fail(exc.format_message())
+            _fail(_fit(exc.format_message()))
         except VibtoolError as exc:
             _fail(exc.spelled(flag_of))
         except _ReaderGone:
@@ -80,6 +80,18 @@ class VibtoolGroup(click.Group):
             sys.exit(EXIT_BROKEN_PIPE)
         except KeyboardInterrupt:
             sys.exit(EXIT_INTERRUPTED)
+
+
+#: Longest word of a click message kept whole: click quotes what was typed in full.
+WORD_LIMIT = 80
+
+
+def _fit(message: str) -> str:
+    """Click's message with every overlong word (a value typed, an unknown option) cut with ``…``."""
+    return " ".join(
+        w if len(w) <= WORD_LIMIT else f"{w[: WORD_LIMIT - 20]}…({len(w)} characters)"
+        for w in message.split()
+    )
 
 
 def _fail(message: str) -> NoReturn:
@@ -106,7 +118,9 @@ def cli() -> None:
     """
 
 
-for _command in (analyze, tune, compare, topics, simulate):
+from .survey import survey  # noqa: E402  (vibtool survey; kept beside its registration)
+
+for _command in (analyze, tune, compare, topics, simulate, survey):
     cli.add_command(_command)
 
 

@@ -6,8 +6,11 @@ import click
 
 from ..simulation.names import PROTOTYPES
 from .options import (
+    FINITE,
+    SEED,
     BaselineOptions,
     LogOptions,
+    Number,
     ObserverOptions,
     baseline_options,
     log_options,
@@ -21,6 +24,8 @@ __all__ = ["compare"]
 # The closed-loop scenarios, in the order --help has always listed them
 # (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
 COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")
+#: Most repeats of the timings: each repeat runs every observer again.
+MAX_REPEATS = 100
 #: What the report can be written as.
 REPORT_FORMATS = ("table", "json")
 
@@ -55,16 +60,16 @@ REPORT_FORMATS = ("table", "json")
     type=click.Choice(PROTOTYPES),
     help="--scenario: the simulated plant.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="--scenario: noise seed.")
-@click.option("--duration", type=float, help="--scenario: seconds per run [10; stiff-move 6].")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="--scenario: noise seed.")
+@click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
 @baseline_options
 @click.option(
     "--repeats",
-    type=click.IntRange(1),
+    type=Number(int, 1, MAX_REPEATS),
     default=3,
     show_default=True,
-    help="Timings are the best of this many runs.",
+    help=f"Timings are the best of this many runs (1 to {MAX_REPEATS}).",
 )
 @click.option(
     "--format",

@@ -20,6 +20,7 @@ import click
 
 from ..observer.config import PRESETS
 from ..series.choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+from .values import FINITE, SEED, WHOLE, Number
 
 if TYPE_CHECKING:
     from ..baselines.spectral import SpectralConfig
@@ -27,7 +28,11 @@ if TYPE_CHECKING:
     from ..series.request import SignalRequest
 
 __all__ = [
+    "FINITE",
+    "SEED",
+    "WHOLE",
     "BaselineOptions",
+    "Number",
     "LogOptions",
     "ObserverOptions",
     "baseline_options",
@@ -135,7 +140,7 @@ def log_options(
         (
             "rate",
             click.option(
-                "--rate", type=float, help="Sample rate (Hz) when there is no time column."
+                "--rate", type=FINITE, help="Sample rate (Hz) when there is no time column."
             ),
         )
         if rate
@@ -300,7 +305,7 @@ def observer_options(func: F) -> F:
         ),
     ]
     options += [
-        (dest, click.option(flag, dest, type=float, default=None, help=text))
+        (dest, click.option(flag, dest, type=FINITE, default=None, help=text))
         for flag, dest, text in OBSERVER_FLAGS
     ]
     return option_group("observer_opts", _observer, options)(func)
@@ -334,12 +339,12 @@ class BaselineOptions:
 
 #: Options of the spectral baseline: (flag, SpectralConfig field, type, default, help).
 SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
-    ("--fft-window", "window_samples", int, 256, "spectral: N, samples in the sliding FFT."),
-    ("--cutoff", "cutoff", float, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    ("--fft-window", "window_samples", WHOLE, 256, "spectral: N, samples in the sliding FFT."),
+    ("--cutoff", "cutoff", FINITE, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
     (
         "--smoothing",
         "smoothing",
-        float,
+        FINITE,
         0.1,
         "spectral: beta in (0, 1], exponential smoothing of the index (1: none).",
     ),
@@ -353,7 +358,7 @@ SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
     (
         "--spectral-threshold",
         "threshold",
-        float,
+        FINITE,
         0.01,
         "spectral: alarm above this index (signal units; m/s for a velocity).",
     ),
@@ -411,7 +416,7 @@ def baseline_options(func: F) -> F:
             click.option(
                 "--velocity-floor",
                 "velocity_floor",
-                type=float,
+                type=FINITE,
                 default=1e-6,
                 show_default=True,
                 help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",

@@ -8,7 +8,16 @@ from typing import Any
 import click
 
 from ..simulation.names import AXES, PLANTS, SCENARIOS, STRATEGIES
-from .options import ObserverOptions, Option, observer_options, option_group, output_options
+from .options import (
+    FINITE,
+    SEED,
+    Number,
+    ObserverOptions,
+    Option,
+    observer_options,
+    option_group,
+    output_options,
+)
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 __all__ = ["simulate"]
@@ -54,6 +63,8 @@ PLANT_FLAGS = (
         "D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].",
     ),
 )
+#: Plant overrides whose flag takes inf (the plant reads it as "none").
+UNBOUNDED = {"force_limit": Number(infinity=True)}
 #: Arm overrides: (flag, option name, arm parameter, help).
 ARM_FLAGS = (
     ("--hand-mass", "hand_mass", "mass", "Hand mass, kg [0.8]."),
@@ -91,7 +102,8 @@ def overrides_options(
         Adds the options to a command.
     """
     options: list[Option] = [
-        (dest, click.option(flag, dest, type=float, help=text)) for flag, dest, _, text in table
+        (dest, click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text))
+        for flag, dest, _, text in table
     ]
     parameter = {dest: name for _, dest, name, _ in table}
 
@@ -141,14 +153,14 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
     help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
 )
 @click.option(
-    "--duration", type=float, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
+    "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
 )
 @click.option(
-    "--seed", type=int, default=0, show_default=True, help="Seed of sensor noise and tremor."
+    "--seed", type=SEED, default=0, show_default=True, help="Seed of sensor noise and tremor."
 )
 @click.option(
     "--admittance-ratio",
-    type=float,
+    type=FINITE,
     default=10.0,
     show_default=True,
     help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 from click.core import ParameterSource
 
-from .options import LogOptions, log_options, output_options
+from .options import FINITE, LogOptions, log_options, output_options
 from .session import EXIT_FAILED, Session, pass_session
 
 __all__ = ["tune"]
@@ -17,8 +17,8 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
 
 
 @click.command(context_settings={"max_content_width": 100})
-@click.option("--fl", "f_low", type=float, help="f_l, lowest frequency (Hz).")
-@click.option("--fh", "f_high", type=float, help="f_h, highest frequency (Hz).")
+@click.option("--fl", "f_low", type=FINITE, help="f_l, lowest frequency (Hz).")
+@click.option("--fh", "f_high", type=FINITE, help="f_h, highest frequency (Hz).")
 @click.option(
     "--from",
     "source",
@@ -43,11 +43,11 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
 )
 @click.option(
     "--rate",
-    type=float,
+    type=FINITE,
     help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
     "of a log without a time column.",
 )
-@click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
+@click.option("--scale", type=FINITE, default=20.0, show_default=True, help="lambda.")
 @click.option(
     "--format",
     "fmt",

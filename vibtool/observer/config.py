@@ -10,13 +10,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, arg
+from ..errors import ConfigError, arg, quote
 
 __all__ = [
     "PRESETS",
@@ -82,11 +83,7 @@ class ObserverConfig:
             value = getattr(self, f.name)
             if value is None and f.name in _OPTIONAL:
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{f.name} must be a number, was {value!r}")
-            if not math.isfinite(value):
-                raise ConfigError(f"{f.name} must be finite, was {value!r}")
-            object.__setattr__(self, f.name, float(value))
+            object.__setattr__(self, f.name, finite_number(f.name, value))
         _require(self.wide_window > 0, "wide_window", self.wide_window, "> 0 s")
         _require(self.narrow_window > 0, "narrow_window", self.narrow_window, "> 0 s")
         if self.wide_window <= self.narrow_window:
@@ -143,6 +140,63 @@ def _file_items(config: ObserverConfig) -> dict[str, float | None]:
 def _require(ok: bool, name: str, value: float, valid: str) -> None:
     if not ok:
         raise ConfigError(f"{name} must be {valid}, was {value!r}")
+
+
+def described(value: object) -> str:
+    """What a value that should have been a number is, for a message: ``the string '0.25'``.
+
+    Parameters
+    ----------
+    value : object
+        A value from a file or a caller.
+
+    Returns
+    -------
+    str
+        Its kind as a TOML or JSON file would call it, and the value quoted short.
+    """
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"the string {quote(value)}"
+    if isinstance(value, Mapping):
+        return f"a table ({len(value)} key(s))"
+    if isinstance(value, list | tuple):
+        return f"an array ({len(value)} item(s))"
+    return f"{type(value).__name__} {quote(value)}"
+
+
+def finite_number(name: str, value: object) -> float:
+    """``value`` as a finite float, or a :class:`~vibtool.errors.ConfigError` naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter, named in the message with :func:`~vibtool.errors.arg`.
+    value : object
+        An ``int`` or ``float`` (not a ``bool``).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    ConfigError
+        For anything else, NaN, an infinity, or an integer too large for a float.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{arg(name)} must be a number, was {described(value)}")
+    try:
+        result = float(value)
+    except OverflowError:  # an integer of more than 308 digits
+        raise ConfigError(
+            f"{arg(name)} must be a finite number, was an integer of more than 308 digits"
+        ) from None
+    if not math.isfinite(result):
+        raise ConfigError(f"{arg(name)} must be finite, was {result!r}")
+    return result
 
 
 #: Section 7.1 (one-DOF slider) and 7.2 (intelligent assist device) parameter sets.
@@ -219,13 +273,21 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
     Raises
     ------
     ConfigError
-        For unknown or missing keys, or invalid values.
+        For unknown or missing keys, an informational entry that is not a
+        table, or invalid values (the message names the key).
     """
+    for table in INFORMATIONAL_TABLES:
+        if table in data and not isinstance(data[table], Mapping):
+            raise ConfigError(
+                f"{source}: {table} must be a table ([{table}]), was {described(data[table])}"
+            )
     params = {k: v for k, v in data.items() if k not in INFORMATIONAL_TABLES}
     unknown = sorted(set(params) - set(FIELD_NAMES))
     if unknown:
+        shown = ", ".join(quote(k, 30) for k in unknown[:MAX_LISTED])
+        more = f" and {len(unknown) - MAX_LISTED} more" if len(unknown) > MAX_LISTED else ""
         raise ConfigError(
-            f"{source}: unknown key(s) {', '.join(unknown)}; valid keys: {', '.join(FIELD_NAMES)}"
+            f"{source}: unknown key(s) {shown}{more}; valid keys: {', '.join(FIELD_NAMES)}"
         )
     missing = [k for k in ("wide_window", "narrow_window") if k not in params]
     if missing:
@@ -236,8 +298,46 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
         raise ConfigError(f"{source}: {exc}") from None
 
 
+#: Unknown keys a message lists before "and N more".
+MAX_LISTED = 5
+#: Characters of a config file's path a message shows (its name is at the end: more than
+#: :data:`~vibtool.errors.QUOTE_LIMIT`).
+PATH_LIMIT = 160
+#: Largest config file read, in bytes: a tuning is under 2 KB, so a larger file is not one.
+CONFIG_FILE_LIMIT = 2**20
+
+
+def _read_text(path: Path, shown: str) -> str:
+    """The file's text: at most :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped)."""
+    try:
+        with path.open("rb") as file:
+            raw = file.read(CONFIG_FILE_LIMIT + 1)
+    except FileNotFoundError:
+        raise ConfigError(f"config file {shown} does not exist") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {shown}: {exc.strerror or exc}") from exc
+    if len(raw) > CONFIG_FILE_LIMIT:
+        raise ConfigError(
+            f"config file {shown} is larger than {CONFIG_FILE_LIMIT // 1024} KiB, so it is not "
+            "a parameter file (a tuning 'vibtool tune' writes is under 2 KB)"
+        )
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"config file {shown} is not UTF-8 text (byte {exc.start} is "
+            f"{raw[exc.start : exc.start + 1]!r}): a parameter file is TOML, or JSON by "
+            "its .json suffix, as 'vibtool tune' writes"
+        ) from exc
+
+
 def load_config(path: str | Path) -> ObserverConfig:
     """Read a config from a TOML file (or JSON, by suffix) written by ``vibtool tune``.
+
+    The file is untrusted input: it is read with a size limit, decoded as
+    UTF-8 and parsed with :mod:`tomllib` or :mod:`json` (which build plain
+    values and run nothing), and every failure of those is a
+    :class:`~vibtool.errors.ConfigError` naming the file.
 
     Parameters
     ----------
@@ -252,23 +352,29 @@ def load_config(path: str | Path) -> ObserverConfig:
     Raises
     ------
     ConfigError
-        If the file is missing, unreadable, not valid TOML/JSON, or its values
-        are not a valid config.
+        If the file is missing, unreadable, larger than :data:`CONFIG_FILE_LIMIT`,
+        not UTF-8, not valid TOML/JSON, or its keys and values are not a valid
+        config (the message names the key).
     """
     path = Path(path)
+    shown = quote(str(path), PATH_LIMIT)
+    text = _read_text(path, shown)
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"config file {str(path)!r} does not exist") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read config file {str(path)!r}: {exc.strerror}") from None
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"config file {str(path)!r} is not valid: {exc}") from None
+        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
+    except RecursionError as exc:
+        raise ConfigError(f"config file {shown} nests too deeply to be a parameter file") from exc
+    except ValueError as exc:  # the decode errors, and integers of over 4300 digits
+        reason = str(exc).split(";")[0]
+        if len(reason) > 160:
+            reason = reason[:159] + "…"
+        raise ConfigError(f"config file {shown} is not valid {kind}: {reason}") from exc
     if not isinstance(data, dict):
-        raise ConfigError(f"config file {str(path)!r} must hold a table of parameters")
-    return config_from_mapping(data, source=str(path))
+        raise ConfigError(
+            f"config file {shown} must hold a table of parameters (key = value), not "
+            f"{described(data)}"
+        )
+    return config_from_mapping(data, source=f"config file {shown}")
 
 
 def _toml_value(value: Any) -> str:

@@ -192,6 +192,23 @@ def _pow2_at_least(n: int) -> int:
     return 1 << max(n - 1, 0).bit_length()
 
 
+def state_bytes(h: int, w: int) -> int:
+    """Bytes a :class:`KernelState` for ``h`` and ``w`` takes, before it is made.
+
+    Parameters
+    ----------
+    h, w : int
+        Half the narrow window and the wide window, in samples (any size).
+
+    Returns
+    -------
+    int
+        Six arrays of the narrow window's power-of-two capacity and three of
+        the wide window's, eight bytes an entry.
+    """
+    return 8 * (6 * _pow2_at_least(2 * h + 1) + 3 * _pow2_at_least(w + 1))
+
+
 class KernelState:
     """The arrays ``observe_chunk`` carries from one call to the next.
 

@@ -4,8 +4,10 @@ This is the paper's observer (section 3, eqs. 4-6) followed by saturation, the
 rate limiter and the control ratio (eqs. 12-13), computed in one compiled O(N)
 pass. :class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
 results one sample or one chunk at a time. Also here: the input contract both
-check (:func:`check_samples`) and the kernel's limits for a config
-(:func:`kernel_limits`). The result types are in :mod:`vibtool.observer.timeline`
+check (:func:`check_samples`), the kernel's limits for a config
+(:func:`kernel_limits`) and the window sizes it is given (:func:`kernel_windows`:
+sized to the log when a window is longer, and held to the memory budget). The
+result types are in :mod:`vibtool.observer.timeline`
 (``ObserverResult`` is re-exported here, where it has always been imported from).
 """
 
@@ -15,11 +17,12 @@ import math
 
 import numpy as np
 
-from ..errors import DataError
+from ..errors import DataError, arg, number
+from .budget import check_budget
 from .config import ObserverConfig
 from .timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, extrema_columns
+from .windows import WindowSizes, count_text, window_sizes
 from .windows import sample_period as median_period
-from .windows import window_sizes
 
 # Re-exported: imported from here by the analysis pipeline and older code.
 __all__ = [
@@ -30,6 +33,7 @@ __all__ = [
     "check_samples",
     "control_ratio",
     "kernel_limits",
+    "kernel_windows",
     "observe",
 ]
 
@@ -84,6 +88,52 @@ def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, 
     rise = math.inf if config.rise_limit is None else config.rise_limit * sample_period
     fall = math.inf if config.fall_limit is None else config.fall_limit * sample_period
     return sat, rise, fall
+
+
+def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[int, int]:
+    """``(h, w)`` to size the kernel with: capped at the log's length, within the budget.
+
+    With the log's length known, ``h`` is capped at ``ceil(samples / 2)`` and
+    ``w`` at ``samples``, which changes no result: a narrow window of more than
+    ``samples`` samples decides no extremum either way, and a wide window of
+    ``samples`` already holds every pair. So a window longer than the log
+    allocates nothing of its own length. Without it (a stream), the windows are
+    what the state must hold.
+
+    Parameters
+    ----------
+    windows : WindowSizes
+        The windows in samples.
+    samples : int, optional
+        How many samples the run has, when known.
+
+    Returns
+    -------
+    tuple of int
+        ``h`` and ``w`` for :class:`~vibtool.observer.kernel.KernelState` and the kernel.
+
+    Raises
+    ------
+    ConfigError
+        If that state would take more than
+        :data:`~vibtool.observer.budget.MEMORY_BUDGET` (the message names the
+        window and its length in samples).
+    """
+    from .kernel import state_bytes
+
+    h, w = windows.half_narrow, windows.wide
+    if samples is not None:
+        h, w = min(h, (samples + 1) // 2), min(w, samples)
+    ts = windows.sample_period
+    name, size = ("narrow_window", 2 * h + 1) if 2 * h + 1 > w else ("wide_window", w)
+    seconds = 2 * windows.half_narrow * ts if name == "narrow_window" else windows.wide * ts
+    check_budget(
+        state_bytes(h, w),
+        f"the observer's state for {arg(name)} {number(seconds)} s ({count_text(size)} "
+        f"samples at T_s = {number(ts)} s)",
+        f"give a shorter {arg(name)}",
+    )
+    return h, w
 
 
 def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -178,7 +228,7 @@ def observe(
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
     win = window_sizes(config.wide_window, config.narrow_window, ts)
-    h, w = win.half_narrow, win.wide
+    h, w = kernel_windows(win, t.shape[0])
     raw, index, eta, decided = run_kernel(
         KernelState(h, w),
         t,

@@ -45,7 +45,7 @@ from .kernel import (
     KernelState,
     run_kernel,
 )
-from .offline import check_samples, kernel_limits
+from .offline import check_samples, kernel_limits, kernel_windows
 from .timeline import StreamChunk
 from .windows import WindowSizes, window_sizes
 
@@ -64,6 +64,12 @@ class StreamingObserver:
         ``T_s`` in seconds. A stream's median step is not known in advance, so it
         is given (``1 / rate``, or the median step of a warm-up block).
 
+    Raises
+    ------
+    ConfigError
+        If the windows do not fit the sample period, or holding them would
+        take more than :data:`~vibtool.observer.budget.MEMORY_BUDGET`.
+
     Examples
     --------
     >>> from vibtool import StreamingObserver, preset
@@ -78,6 +84,8 @@ class StreamingObserver:
         self.windows: WindowSizes = window_sizes(
             config.wide_window, config.narrow_window, float(sample_period)
         )
+        # a stream may last as long as its windows: they are held whole, within the budget
+        kernel_windows(self.windows)
         self._h = self.windows.half_narrow
         self._w = self.windows.wide
         self._j = self.windows.narrow

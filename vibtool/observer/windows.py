@@ -1,15 +1,29 @@
-"""Sampling period and window sizes in samples (the observer contract's rounding)."""
+"""Sampling period and window sizes in samples (the observer contract's rounding).
+
+Window sizes are counted here, never allocated: a window longer than the log is
+no error (the observer's result is well defined; the summary's caveats say the
+index never saw a whole window), and the kernel is sized to the log
+(:func:`vibtool.observer.offline.kernel_windows`).
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from decimal import ROUND_CEILING, Decimal
 
 import numpy as np
 
-from ..errors import ConfigError, DataError
+from ..errors import ConfigError, DataError, arg, number
 
-__all__ = ["WindowSizes", "round_half_up", "sample_period", "window_sizes"]
+__all__ = [
+    "WindowSizes",
+    "count_text",
+    "round_half_up",
+    "sample_period",
+    "shown_at_least",
+    "window_sizes",
+]
 
 #: A value within this relative distance of ``k + 0.5`` counts as the half and rounds up.
 HALF_TOLERANCE = 1e-9
@@ -74,9 +88,12 @@ def sample_period(t: np.ndarray) -> float:
         raise DataError(f"need at least 2 samples to find the sample period, got {t.size}")
     ts = float(np.median(np.diff(t)))
     if not ts > 0.0 or not math.isfinite(ts):
-        raise DataError(f"the median time step is {ts!r} s; times must increase")
-    hertz = round(1.0 / ts)
-    if hertz >= 1 and abs(1.0 / ts - hertz) <= SNAP_TOLERANCE * hertz:
+        raise DataError(f"the median time step is {number(ts)} s; times must increase")
+    rate = 1.0 / ts
+    if not math.isfinite(rate):  # a step so small its rate overflows: nothing to snap to
+        return ts
+    hertz = round(rate)
+    if hertz >= 1 and abs(rate - hertz) <= SNAP_TOLERANCE * hertz:
         return 1.0 / hertz
     return ts
 
@@ -105,10 +122,70 @@ class WindowSizes:
         return 2 * self.half_narrow + 1
 
 
+def count_text(n: int) -> str:
+    """A count for a message: whole up to a trillion, then ``5e+14``, beyond floats ``2**1100``.
+
+    Parameters
+    ----------
+    n : int
+        A count of samples, points or steps, of any size.
+
+    Returns
+    -------
+    str
+        The count, short.
+    """
+    if n < 10**12:
+        return str(n)
+    if n.bit_length() <= 1000:
+        return number(float(n))
+    return f"about 2**{n.bit_length() - 1}"
+
+
+def shown_at_least(x: float, digits: int = 6) -> str:
+    """``x`` shown with ``digits`` significant digits, rounded up (never below ``x``).
+
+    A message that names the smallest valid value must name one that is valid:
+    ``0.0123454321`` is shown ``0.0123455``, not ``0.0123454``.
+
+    Parameters
+    ----------
+    x : float
+        A positive, finite value.
+    digits : int
+        Significant digits shown.
+
+    Returns
+    -------
+    str
+        The shortest text of at most ``digits`` digits whose value is at least
+        ``x`` (to 1e-10 relative, far inside the windows' rounding tolerance).
+    """
+    text = number(x, digits)
+    if float(text) >= x * (1.0 - 1e-10):
+        return text
+    exact = Decimal(repr(x))
+    step = Decimal(1).scaleb(exact.adjusted() - (digits - 1))
+    return number(float(exact.quantize(step, rounding=ROUND_CEILING)), digits)
+
+
+def _samples(duration: float, per: float, name: str, sample_period: float) -> int:
+    """``round_half_up(duration / per)``, refusing a count no float can hold."""
+    ratio = duration / per
+    if not math.isfinite(ratio):
+        raise ConfigError(
+            f"{arg(name)} {number(duration)} s is more samples at T_s = "
+            f"{number(sample_period)} s than can be counted; give a shorter window"
+        )
+    return round_half_up(ratio)
+
+
 def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
     """Convert window durations (s) into sample counts for ``T_s = sample_period``.
 
     ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up.
+    The counts are Python integers of any size: nothing is allocated here
+    (see :func:`vibtool.observer.offline.kernel_windows`).
 
     Parameters
     ----------
@@ -125,22 +202,26 @@ def window_sizes(wide_window: float, narrow_window: float, sample_period: float)
     Raises
     ------
     ConfigError
-        If ``h < 1`` (the message names the smallest valid ``T_n``) or ``w <= h``.
+        If ``T_s`` is not positive and finite, a window is more samples than a
+        float can count, ``h < 1`` (the message names the smallest valid
+        ``T_n``) or ``w <= h``.
     """
-    if not sample_period > 0.0:
-        raise ConfigError(f"sample period must be positive, was {sample_period!r} s")
-    h = round_half_up(narrow_window / (2.0 * sample_period))
+    if not (sample_period > 0.0 and math.isfinite(sample_period)):
+        raise ConfigError(
+            f"sample period must be a positive, finite number of s, was {sample_period!r}"
+        )
+    h = _samples(narrow_window, 2.0 * sample_period, "narrow_window", sample_period)
     if h < 1:
         raise ConfigError(
-            f"narrow window {narrow_window!r} s is shorter than one sample period at "
-            f"T_s = {sample_period!r} s (h = {h}); the smallest valid narrow window is "
-            f"{sample_period!r} s"
+            f"narrow window {number(narrow_window)} s is shorter than one sample period at "
+            f"T_s = {number(sample_period)} s (h = {h}); the smallest valid narrow window is "
+            f"{shown_at_least(sample_period)} s"
         )
-    w = round_half_up(wide_window / sample_period)
+    w = _samples(wide_window, sample_period, "wide_window", sample_period)
     if w <= h:
         raise ConfigError(
-            f"wide window {wide_window!r} s is {w} samples at T_s = {sample_period!r} s, "
-            f"not more than half the narrow window ({h} samples); make it longer than "
-            f"{narrow_window!r} s"
+            f"wide window {number(wide_window)} s is {count_text(w)} samples at T_s = "
+            f"{number(sample_period)} s, not more than half the narrow window "
+            f"({count_text(h)} samples); make it longer than {number(narrow_window)} s"
         )
     return WindowSizes(half_narrow=h, wide=w, sample_period=sample_period)

@@ -9,18 +9,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from ..errors import ConfigError
+from ..errors import ConfigError, number, quote
 from .names import SAMPLE_PERIOD
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
 
-__all__ = ["admittance_step", "check_fields", "delay_steps", "replace_given"]
+__all__ = ["MAX_DELAY", "admittance_step", "check_fields", "delay_steps", "replace_given"]
 
 T = TypeVar("T", bound="DataclassInstance")
+
+#: Below this ``c T_s / m`` the admittance step is computed without ``f / c`` (the
+#: prototypes' are 1e-3 to 0.1, so their runs are computed as they always were).
+SMALL_DECAY = 1e-6
+#: Longest sensor or actuator delay, s: each step copies the delay lines, so their length
+#: bounds the cost of every step.
+MAX_DELAY = 1.0
 
 
 def check_fields(
@@ -53,11 +61,16 @@ def check_fields(
         value = getattr(obj, f.name)
         if f.type in ("str", str) or value is None:
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{what}: {f.name} must be a number, was {value!r}")
-        if not math.isfinite(value):
-            raise ConfigError(f"{what}: {f.name} must be finite, was {value!r}")
-        object.__setattr__(obj, f.name, float(value))
+        # the plain field name, not arg(): its flag is not always --name (--virtual-mass)
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ConfigError(f"{what}: {f.name} must be a number, was {quote(value)}")
+        try:
+            as_float = float(value)
+        except OverflowError:  # an integer of more than 308 digits
+            as_float = math.inf
+        if not math.isfinite(as_float):
+            raise ConfigError(f"{what}: {f.name} must be finite, was {quote(value, 30)}")
+        object.__setattr__(obj, f.name, as_float)
     for names, ok, valid in (
         (positive, lambda x: x > 0, "> 0"),
         (non_negative, lambda x: x >= 0, ">= 0"),
@@ -108,6 +121,11 @@ def delay_steps(delay: float, sample_period: float = SAMPLE_PERIOD, name: str = 
         If ``delay`` is negative or not a whole multiple of ``sample_period``
         (within 1e-9 relative), e.g. 0.003 s at 2 ms.
     """
+    if not delay <= MAX_DELAY:  # NaN too
+        raise ConfigError(
+            f"{name} must be at most {number(MAX_DELAY)} s (the loop carries its delay line "
+            f"from step to step; the prototypes' delays are a few ms), was {number(delay)} s"
+        )
     steps = delay / sample_period
     whole = round(steps)
     if delay < 0 or abs(steps - whole) > 1e-9 * max(1.0, abs(steps)):
@@ -139,5 +157,11 @@ def admittance_step(
     float
         ``v_d`` after the step, m/s.
     """
+    decay = damping * sample_period / mass
+    if decay < SMALL_DECAY:
+        # f/c would be huge and (v_d - f/c) lose v_d to rounding (f/c overflows at c =
+        # 5e-324): the same solution written without it, (1 - e^-a)/c = (T_s/m)(1 - e^-a)/a
+        gain = 1.0 if decay == 0.0 else -math.expm1(-decay) / decay
+        return desired_velocity * math.exp(-decay) + force * sample_period / mass * gain
     target = force / damping
     return target + (desired_velocity - target) * math.exp(-damping * sample_period / mass)

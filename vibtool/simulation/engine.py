@@ -9,7 +9,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ..errors import ConfigError, arg
+from ..errors import ConfigError, arg, number
+from ..observer.budget import check_budget
+from ..observer.windows import count_text
 from .axis import HumanArm
 from .comparison import Comparison
 from .loop import run_axis, run_section5
@@ -25,12 +27,23 @@ from .verdict import check_tuning
 __all__ = ["simulate", "simulate_run"]
 
 
+#: Bytes a run holds per step (its rows, then their columns; measured with tracemalloc).
+STEP_BYTES = 600
+
+
 def _steps(duration: float) -> int:
     if not (math.isfinite(duration) and duration >= 1.0):
         raise ConfigError(
             f"duration must be at least 1 s (the metrics use the last second), was {duration!r} s"
         )
-    return int(round(duration / SAMPLE_PERIOD)) + 1
+    steps = int(round(duration / SAMPLE_PERIOD)) + 1
+    check_budget(
+        steps * STEP_BYTES,
+        f"a run of {arg('duration')} {number(duration)} s ({count_text(steps)} steps of "
+        f"{number(SAMPLE_PERIOD * 1000)} ms)",
+        f"give a shorter {arg('duration')}",
+    )
+    return steps
 
 
 def simulate_run(

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import ConfigError
-from ..observer.config import ObserverConfig
+from ..errors import ConfigError, arg, number, quote
+from ..observer.config import ObserverConfig, finite_number
 from .names import PLANTS, SCENARIOS, STRATEGIES, unknown_choice
 from .section5 import Section5Plant
 
@@ -17,7 +17,11 @@ __all__ = ["SECTION5_FIELDS", "SimulationRequest", "section5_plant", "validate_r
 
 @dataclass(frozen=True)
 class SimulationRequest:
-    """Everything a ``simulate`` run needs; validated by :func:`validate_request`.
+    """Everything a ``simulate`` run needs.
+
+    Its numbers are checked on construction (finite; ``seed`` a whole number
+    >= 0, ``admittance_ratio`` > 0), its names and combinations by
+    :func:`validate_request`, the duration against the memory budget when it runs.
 
     Attributes
     ----------
@@ -60,6 +64,24 @@ class SimulationRequest:
     arm_overrides: Mapping[str, Any] = field(default_factory=dict)
     admittance_ratio: float = 10.0
 
+    def __post_init__(self) -> None:
+        # the numbers here; the names, and what the plant and arm take, in validate_request
+        if not isinstance(self.config, ObserverConfig):
+            raise ConfigError(f"config must be an ObserverConfig, was {quote(self.config)}")
+        if self.duration is not None:
+            object.__setattr__(self, "duration", finite_number("duration", self.duration))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral):
+            raise ConfigError(f"{arg('seed')} must be a whole number, was {quote(self.seed)}")
+        if self.seed < 0:
+            raise ConfigError(f"{arg('seed')} must be >= 0 (numpy's seeds are), was {self.seed}")
+        ratio = finite_number("admittance_ratio", self.admittance_ratio)
+        if not ratio > 0:
+            raise ConfigError(f"{arg('admittance_ratio')} must be > 0, was {number(ratio)}")
+        object.__setattr__(self, "admittance_ratio", ratio)
+        for name in ("plant_overrides", "arm_overrides"):
+            if not isinstance(getattr(self, name), Mapping):
+                raise ConfigError(f"{name} must be a mapping of parameter names to numbers")
+
 
 def validate_request(request: SimulationRequest, scenario: str) -> None:
     """Reject names that do not exist and combinations that cannot run.
@@ -79,8 +101,7 @@ def validate_request(request: SimulationRequest, scenario: str) -> None:
     ------
     ConfigError
         For an unknown plant, scenario or strategy; ``section5`` in a
-        closed-loop scenario or with the check; arm parameters for ``profile``;
-        an invalid ``admittance_ratio``.
+        closed-loop scenario or with the check; arm parameters for ``profile``.
     """
     for what, value, valid in (
         ("plant", request.plant, PLANTS),
@@ -108,10 +129,6 @@ def validate_request(request: SimulationRequest, scenario: str) -> None:
         raise ConfigError(
             "arm parameters do not apply to scenario 'profile': its force is "
             "the open-loop profile of Fig. 8, no arm holds the handle"
-        )
-    if not (math.isfinite(request.admittance_ratio) and request.admittance_ratio > 0):
-        raise ConfigError(
-            f"admittance_ratio must be a finite number > 0, was {request.admittance_ratio!r}"
         )
 
 

@@ -13,6 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError, arg, number
+from ..observer.budget import check_budget
+from ..observer.windows import count_text
+
 __all__ = [
     "BAND_EDGE",
     "HUMAN_MAX_HZ",
@@ -88,7 +92,14 @@ def fft_length(rate: float) -> int:
     -------
     int
         At least :data:`MIN_NPERSEG`.
+
+    Raises
+    ------
+    ConfigError
+        If ``rate`` is not positive and finite.
     """
+    if not (math.isfinite(rate) and rate > 0):
+        raise ConfigError(f"the sample rate must be a positive, finite number of Hz, was {rate!r}")
     return max(MIN_NPERSEG, 1 << math.ceil(math.log2(rate / TARGET_RESOLUTION)))
 
 
@@ -109,6 +120,12 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
     Returns
     -------
     Spectrum
+
+    Raises
+    ------
+    ConfigError
+        If the FFT the rate needs would take more than the memory budget (a
+        sample rate of 1e300 Hz: a time unit or ``rate`` that is wrong).
     """
     from scipy.signal import welch
 
@@ -118,6 +135,7 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
     coarsest = 0.0
     for y in pieces:
         nperseg = min(nfft, max(y.size // 2, min(y.size, MIN_NPERSEG)))
+        _check_welch(y.size, nperseg, nfft, rate)
         freq, psd = welch(
             y,
             fs=rate,
@@ -132,6 +150,22 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
         coarsest = max(coarsest, rate / nperseg)
     assert total is not None
     return Spectrum(freq, total / weight, coarsest)
+
+
+#: Bytes per FFT point and Welch segment that scipy's ``welch`` holds (segments, padded
+#: copies, the complex spectra).
+WELCH_BYTES = 32
+
+
+def _check_welch(size: int, nperseg: int, nfft: int, rate: float) -> None:
+    """Refuse a Welch spectrum that would take more than the memory budget, before scipy does."""
+    segments = max(1, (size - nperseg) // max(nperseg // 2, 1) + 1)
+    check_budget(
+        WELCH_BYTES * segments * nfft,
+        f"a spectrum of {TARGET_RESOLUTION:g} Hz resolution at {number(rate)} Hz "
+        f"({count_text(segments)} Welch segments of {count_text(nfft)} points)",
+        f"check the sample rate ({arg('rate')}, {arg('time_unit')}) or tune from shorter segments",
+    )
 
 
 @dataclass(frozen=True)

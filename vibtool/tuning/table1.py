@@ -11,8 +11,8 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from ..errors import ConfigError, VibtoolWarning
-from ..observer.config import ObserverConfig, config_to_json, config_to_toml
+from ..errors import ConfigError, VibtoolWarning, arg, number
+from ..observer.config import ObserverConfig, config_to_json, config_to_toml, finite_number
 from ..observer.windows import WindowSizes, window_sizes
 
 __all__ = ["Tuning", "table1", "tune_bands"]
@@ -89,14 +89,24 @@ def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
     Raises
     ------
     ConfigError
-        If a frequency is not positive and finite or ``f_low >= f_high``.
+        If a frequency is not positive and finite, ``f_low >= f_high``, ``scale``
+        is not positive and finite, or the parameters overflow a float.
     """
     for name, f in (("f_low", f_low), ("f_high", f_high)):
         if not (math.isfinite(f) and f > 0):
             raise ConfigError(f"{name} must be a positive frequency in Hz, was {f!r}")
     if f_low >= f_high:
         raise ConfigError(f"f_low ({f_low!r} Hz) must be below f_high ({f_high!r} Hz)")
+    scale = finite_number("scale", scale)
+    if not scale > 0:
+        raise ConfigError(f"{arg('scale')} must be > 0, was {number(scale)}")
     wide = 3.0 / f_low
+    if not math.isfinite(wide * scale * 1.5):  # L_r = T_w lambda and V_max = 1.5 lambda
+        raise ConfigError(
+            f"{arg('f_low')} {number(f_low)} Hz and {arg('scale')} {number(scale)} give "
+            f"T_w = 3/f_l = {number(wide)} s and L_r = T_w lambda = {number(wide * scale)}, "
+            "beyond what a float holds; give a higher f_low or a smaller scale"
+        )
     v_min = scale / 2.0
     return ObserverConfig(
         wide_window=wide,

@@ -1,0 +1,79 @@
+"""How much memory one working buffer may take, checked before anything is allocated.
+
+Sizes that come from outside (a window of ``1e12`` s, an FFT of ``10**12``
+samples, a simulation of ``1e12`` s, a sample rate of ``1e300`` Hz) would
+otherwise reach ``numpy.zeros`` and fail there, as a ``MemoryError`` with no
+word of which option asked for it. Every place that sizes a buffer from a
+parameter first asks :func:`check_budget`, which refuses, as a
+:class:`~vibtool.errors.ConfigError` naming the parameter, any buffer larger
+than :data:`MEMORY_BUDGET`. The log itself is not counted: it is in memory
+already when its windows are sized.
+"""
+
+from __future__ import annotations
+
+from ..errors import ConfigError, number
+
+__all__ = ["MEMORY_BUDGET", "check_budget", "size_text"]
+
+#: Bytes the working buffers of one observer, FFT or simulation run may take. A window
+#: longer than the log is sized to the log (see the observer), so only windows that would
+#: be held whole (streaming) or spectra and simulations of absurd size reach it.
+MEMORY_BUDGET = 2**30
+
+_UNITS = ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
+
+
+def size_text(nbytes: float) -> str:
+    """A byte count for a message: ``1 GiB``, ``4 PiB``, ``1.2e+24 bytes``.
+
+    Parameters
+    ----------
+    nbytes : float
+        The size in bytes (an int of any size is fine).
+
+    Returns
+    -------
+    str
+        Three significant digits in binary units up to EiB; beyond, in bytes.
+
+    Examples
+    --------
+    >>> size_text(2**30)
+    '1 GiB'
+    >>> size_text(1536)
+    '1.5 KiB'
+    """
+    value = float(nbytes)
+    for unit in _UNITS:
+        if value < 1024 or unit == _UNITS[-1]:
+            break
+        value /= 1024
+    if value >= 1024:
+        return f"{number(float(nbytes), 3)} bytes"
+    return f"{number(value, 3)} {unit}"
+
+
+def check_budget(nbytes: int | float, what: str, fix: str) -> None:
+    """Refuse a buffer of ``nbytes`` larger than :data:`MEMORY_BUDGET`.
+
+    Parameters
+    ----------
+    nbytes : int or float
+        What the buffer would take, in bytes.
+    what : str
+        What the buffer is for, naming the parameter that sized it (with
+        :func:`~vibtool.errors.arg`) and its value.
+    fix : str
+        What to do instead.
+
+    Raises
+    ------
+    ConfigError
+        ``"<what> would take <size>, more than the memory budget of 1 GiB; <fix>"``.
+    """
+    if nbytes > MEMORY_BUDGET:
+        raise ConfigError(
+            f"{what} would take {size_text(nbytes)}, more than vibtool's memory budget "
+            f"of {size_text(MEMORY_BUDGET)}; {fix}"
+        )
