@@ -57,23 +57,23 @@ def tune_synthetic(**kwargs) -> LogTuning:
     )
 
 
-def segment_run(result: LogTuning, t: np.ndarray, y: np.ndarray, seg: Segment):
-    """The tuned observer (rate limiter included) on one segment from its start."""
-    assert result.tuning is not None
-    keep = (t >= t[0] + seg.start) & (t <= t[0] + seg.end)
-    return observe(t[keep], y[keep], result.tuning.config, sample_period=1 / RATE)
-
-
 def assert_separates(result: LogTuning, t: np.ndarray, y: np.ndarray) -> None:
-    """Calm segments stay below V_min and vibrating ones go above V_max."""
+    """One pass of the tuning over the whole log: calm stays at eta = 1 once a burst's
+    window and recovery have passed, and eta < 1 for most of each vibrating segment."""
     cfg = result.tuning.config
+    run = observe(t, y, cfg, sample_period=1 / RATE)
+    since = t - t[0]
+    grace = cfg.wide_window + (cfg.saturation - cfg.v_min) / cfg.fall_limit
     for seg in result.segments:
-        run = segment_run(result, t, y, seg)
+        inside = (since >= seg.start) & (since <= seg.end)
         if seg.kind == "calm":
-            assert run.index.max() < cfg.v_min, (seg, run.index.max(), cfg.v_min)
-            assert run.eta.min() == 1.0
+            before = [v.end for v in result.segments if v.kind != "calm" and v.end <= seg.start]
+            settled = inside & (since >= max(before, default=-np.inf) + grace)
+            assert run.eta[settled].min() == 1.0, seg
         else:
-            assert run.index.max() > cfg.v_max, (seg, run.index.max(), cfg.v_max)
+            assert np.mean(run.eta[inside] < 1.0) >= 0.5, seg
+    # nan when no span of eta < 1 ended (the vibration lasts to the end of the log)
+    assert not run.summary().worst_recovery_s > result.recovery_s + 1 / RATE
 
 
 # --------------------------------------------------------------------------- the band
@@ -90,7 +90,8 @@ def test_f_high_is_recovered_within_the_spectral_resolution(f_vib):
     assert r.bands.human_top_hz < 2.0
     # Table 1 is applied to the measured band
     assert r.table1.config.wide_window == pytest.approx(3 / r.bands.f_low_hz)
-    assert r.tuning.config.wide_window == r.table1.config.wide_window
+    # to six significant digits, as the tuning file carries it
+    assert r.tuning.config.wide_window == pytest.approx(r.table1.config.wide_window, rel=1e-6)
 
 
 def _stiff_then_free(seed: int = 0) -> tuple[np.ndarray, np.ndarray, float]:
@@ -126,7 +127,7 @@ def test_clean_signal_keeps_table_1_narrow_window():
     t, y = synthetic()
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
     assert r.remedy == "table1"
-    assert r.tuning.config.narrow_window == r.table1.config.narrow_window
+    assert r.tuning.config.narrow_window == pytest.approx(r.table1.config.narrow_window, rel=1e-6)
     assert r.tuning.config.min_amplitude == 0.0
     assert r.chosen.separation >= REQUIRED_SEPARATION
     assert_separates(r, t, y)
@@ -140,7 +141,7 @@ def test_white_noise_is_answered_with_a_deadband():
     assert r.best_deadband > r.best_longer
     cfg = r.tuning.config
     assert 0 < cfg.min_amplitude < 2 * 0.01  # below the vibration's peak-to-peak
-    assert cfg.narrow_window == r.table1.config.narrow_window
+    assert cfg.narrow_window == pytest.approx(r.table1.config.narrow_window, rel=1e-6)
     assert any("min_amplitude" in c for c in r.changes)
     assert_separates(r, t, y)
 
@@ -167,9 +168,11 @@ def test_thresholds_keep_their_margins():
     assert cfg.v_max >= 1.5 * cfg.v_min
     calm_margin, vib_margin = r.margins()
     assert calm_margin >= 1.25 and vib_margin >= 1.25
-    # the rate limits follow V_max and keep Table 1's ratio L_f = L_r / 20
-    assert cfg.fall_limit == pytest.approx(cfg.rise_limit / 20)
-    assert cfg.rise_limit >= cfg.v_max / (4 * cfg.wide_window)
+    # the index rises to V_max within a wide window, saturates one ramp above it, and falls
+    # from there to V_min within the recovery
+    assert cfg.rise_limit >= cfg.v_max / cfg.wide_window
+    assert cfg.saturation == pytest.approx(2 * cfg.v_max - cfg.v_min, rel=1e-6)
+    assert (cfg.saturation - cfg.v_min) / cfg.fall_limit == pytest.approx(r.recovery_s, rel=1e-5)
 
 
 # --------------------------------------------------------------------------- inseparable
@@ -227,7 +230,7 @@ def test_segment_parsing():
         (["0:21"], ["20:30"], InputError, "overlap"),
         (["0:5", "4:10"], ["20:30"], InputError, "overlap"),
         (["0:20"], ["20:20.05"], DataError, "samples"),
-        (["0:20"], ["20:20.2"], DataError, "wide window"),
+        (["0:20"], ["20:20.2"], DataError, "at least 0.25 s"),
         ([], ["20:30"], InputError, "at least one"),
     ],
 )
@@ -274,7 +277,8 @@ def test_tuning_file_reads_back_with_its_report():
 def test_report_text_names_the_choice_and_the_delay():
     text = tune_synthetic(noise=1e-3).to_text()
     assert "an amplitude deadband" in text
-    assert "detection delay" in text and "changed from Table 1" in text
+    assert "one pass over the whole log" in text and "changed from Table 1" in text
+    assert "vibrating 20:30: eta < 1 for" in text
 
 
 def test_survey_finds_the_band_and_segments():

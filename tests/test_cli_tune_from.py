@@ -28,7 +28,7 @@ def test_stiff_sample_tunes_and_analyze_reads_the_file(tmp_path):
     assert proc.returncode == 0, proc.stderr.decode()
     report = proc.stdout.decode()
     assert "vibration band: 7.27 to 8.14 Hz" in report
-    assert "detection delay" in report
+    assert "vibrating 3:8: eta < 1 for" in report
     assert f"wrote {out}" in proc.stderr.decode()
     data = tomllib.loads(out.read_text())
     assert data["report"]["vibrating_segments"] == "3:8"
@@ -164,7 +164,7 @@ def test_simulated_log_tunes(tmp_path):
         (("--calm", "0:2.5", "--vibrating", "3:11"), "ends after the log"),
         (("--calm", "0:4", "--vibrating", "3:8"), "overlap"),
         (("--calm", "0:2.5", "--calm", "2:3", "--vibrating", "3:8"), "overlap"),
-        (("--calm", "0:0.5", "--vibrating", "3:8"), "wide window"),
+        (("--calm", "0:0.2", "--vibrating", "3:8"), "at least 0.25 s"),
         (("--calm", "2.5:0", "--vibrating", "3:8"), "T0 must be before T1"),
         (("--calm", "1:1", "--vibrating", "3:8"), "T0 must be before T1"),
         (("--calm", "zero:2", "--vibrating", "3:8"), "is not T0:T1"),

@@ -10,16 +10,17 @@ marked *calm* (normal use) and *vibrating*, :func:`tune_from_signal`
    largest excess above the **human band** (:mod:`vibtool.tuning.spectra`);
    its half-power edges are ``f_l, f_h``;
 2. applies Table 1 (:func:`vibtool.tuning.table1.tune_bands`);
-3. runs the observer on every segment and compares the calm segment's high
-   index with the vibrating segment's typical one; when Table 1's narrow
+3. runs the observer over the whole log and compares the calm segments' high
+   index with the vibrating segments' typical one; when Table 1's narrow
    window does not separate them, lengthens ``T_n`` or adds an amplitude
    deadband, whichever separates better (:mod:`vibtool.tuning.search`);
 4. keeps Table 1's ``V_min`` and ``V_max`` where they respect the margins and
-   moves them to the margin otherwise; the rate limits follow ``V_max``
-   (:mod:`vibtool.tuning.thresholds`);
-5. verifies the result with the full observer (rate limiter included) on each
-   segment: the calm index's peak and the detection delay on the vibrating one
-   (:mod:`vibtool.tuning.verify`).
+   moves them to the margin otherwise; the rise limit follows ``V_max``, and a
+   saturation ``V_sat`` with a fall limit bring the index back from ``V_sat``
+   to ``V_min`` within ``recovery`` seconds (:mod:`vibtool.tuning.thresholds`);
+5. judges the result as it will run: one pass of the full observer over the
+   whole log, read on the segments (:mod:`vibtool.tuning.verify`). A tuning that
+   would alarm on a calm segment or miss most of a vibrating one is refused.
 
 When the segments cannot be separated, the result says why and holds no tuning.
 :func:`tune_from_log` reads the signal from a log first, and surveys it
@@ -29,18 +30,19 @@ When the segments cannot be separated, the result says why and holds no tuning.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import InputError, arg
+from ..errors import ConfigError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .samples import SegmentSamples, check_lengths, check_sizes, segment_samples
+from .samples import SegmentSamples, check_sizes, labelled_log, segment_samples
 from .search import best_separation, choose, search
 from .spectra import Spectrum, segment_spectrum, vibration_bands
 from .survey import survey_signal
@@ -48,7 +50,11 @@ from .table1 import Tuning, tune_bands
 from .thresholds import fitted_config
 from .verify import verify
 
-__all__ = ["tune_from_log", "tune_from_signal"]
+__all__ = ["DEFAULT_RECOVERY", "tune_from_log", "tune_from_signal"]
+
+#: Seconds the index may take from V_sat back to V_min, unless told: a quarter of a
+#: second, so that a calm stretch is back to eta = 1 within T_w + 0.25 s of a burst.
+DEFAULT_RECOVERY = 0.25
 
 
 def tune_from_signal(
@@ -59,6 +65,7 @@ def tune_from_signal(
     *,
     scale: float = 20.0,
     sample_period: float | None = None,
+    recovery: float = DEFAULT_RECOVERY,
 ) -> LogTuning:
     """Tune the observer from calm and vibrating segments of one signal.
 
@@ -72,20 +79,27 @@ def tune_from_signal(
         ``lambda`` (Table 1: 20).
     sample_period : float, optional
         ``T_s`` (s); by default the median step of ``time``.
+    recovery : float
+        Seconds the index may take from ``V_sat`` back to ``V_min``
+        (:data:`DEFAULT_RECOVERY`).
 
     Returns
     -------
     LogTuning
         With ``tuning`` None (and ``problem`` saying why) when the segments
-        cannot be separated.
+        cannot be separated or the fitted tuning fails on them.
 
     Raises
     ------
     InputError
         On a missing kind of segment, a segment outside the log, or overlapping segments.
     DataError
-        On a segment too short for its spectrum or for two wide windows.
+        On a segment shorter than :func:`~vibtool.tuning.samples.least_length`.
+    ConfigError
+        On a recovery time that is not positive and finite.
     """
+    if not (math.isfinite(recovery) and recovery > 0):
+        raise ConfigError(f"{arg('recovery', recovery)} s must be a positive time in seconds")
     if not calm or not vibrating:
         raise InputError(f"give at least one {arg('calm')} and one {arg('vibrating')} segment")
     segments = (*calm, *vibrating)
@@ -102,10 +116,8 @@ def tune_from_signal(
         return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
-    check_lengths(segments, table.config.wide_window)
-    found = search(
-        samples, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale
-    )
+    log = labelled_log(time, value, segments, ts)
+    found = search(log, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale)
     chosen, remedy = choose(found)
     result = dataclasses.replace(
         result,
@@ -119,17 +131,17 @@ def tune_from_signal(
     if chosen is None:
         return dataclasses.replace(result, problem=report.inseparable_problem(found.best()))
     keep_narrow = remedy in ("table1", "deadband")
-    config = fitted_config(chosen, table.config, ts, keep_narrow=keep_narrow)
+    config = fitted_config(chosen, table.config, ts, keep_narrow=keep_narrow, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
-    checked = verify(config, samples)
+    checked = verify(config, log)
     result = dataclasses.replace(
         result,
         verification=checked,
-        changes=report.changes(table.config, config, chosen, result),
+        recovery_s=recovery,
+        changes=report.changes(table.config, config, chosen, result, recovery),
     )
-    missed = [seg.label for (seg, _, _), d in zip(samples.vibrating, checked.delays_s) if d is None]
-    if missed:
-        return dataclasses.replace(result, problem=report.undetected_problem(missed))
+    if not checked.passed:
+        return dataclasses.replace(result, problem=report.refused_problem(checked))
     plain = Tuning(config, bands.f_low_hz, bands.f_high_hz, 1.0 / ts, windows)
     items = dataclasses.replace(result, tuning=plain).report_items()
     tuning = dataclasses.replace(plain, report=tuple(items.items()))
@@ -151,6 +163,7 @@ def tune_from_log(
     vibrating: Sequence[str] = (),
     *,
     scale: float = 20.0,
+    recovery: float = DEFAULT_RECOVERY,
 ) -> LogTuning | LogSurvey:
     """Read one signal of a log and tune from its segments, or survey it without any.
 
@@ -165,6 +178,8 @@ def tune_from_log(
         log is surveyed (:func:`~vibtool.tuning.survey.survey_signal`).
     scale : float
         ``lambda`` (Table 1: 20).
+    recovery : float
+        As :func:`tune_from_signal`.
 
     Returns
     -------
@@ -193,5 +208,11 @@ def tune_from_log(
         survey = survey_signal(signal.time, signal.value, sample_period=ts)
         return dataclasses.replace(survey, signal_name=signal.name)
     return tune_from_signal(
-        signal.time, signal.value, calm_segs, vib_segs, scale=scale, sample_period=ts
+        signal.time,
+        signal.value,
+        calm_segs,
+        vib_segs,
+        scale=scale,
+        sample_period=ts,
+        recovery=recovery,
     )

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import shlex
-from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from .search import CALM_PERCENTILE, MARGIN, MIN_RAMP, REQUIRED_SEPARATION, Candidate
@@ -18,14 +17,15 @@ from .thresholds import RISE_WINDOWS
 if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
     from .result import LogSurvey, LogTuning
+    from .verify import Verification
 
 __all__ = [
     "changes",
     "inseparable_problem",
     "no_band_problem",
     "survey_report",
+    "refused_problem",
     "tuning_report",
-    "undetected_problem",
 ]
 
 _REMEDY = {
@@ -76,12 +76,13 @@ def tuning_report(r: LogTuning) -> str:
             f"{r.table1_separation:.3g}x (needed {REQUIRED_SEPARATION:.3g}x)"
         )
     if r.tuning is None:
+        if r.verification is not None:
+            lines += _pass_lines(r)
         lines.append(f"no tuning: {r.problem}")
         return "\n".join(lines) + "\n"
     c, cfg = r.chosen, r.tuning.config
     assert c is not None and r.verification is not None
     calm_m, vib_m = r.margins()
-    v = r.verification
     lines += [
         f"chosen: {_REMEDY[r.remedy]} (T_n {cfg.narrow_window:.4g} s, min_amplitude "
         f"{cfg.min_amplitude:g}); separation {c.separation:.3g}x",
@@ -89,17 +90,41 @@ def tuning_report(r: LogTuning) -> str:
         f" V_min {cfg.v_min:g} is {calm_m:.2f}x above",
         f"vibrating index: median {c.vibrating_typical:.3g}; V_max {cfg.v_max:g} is "
         f"{vib_m:.2f}x below",
-        f"with the rate limiter: calm peak {v.calm_peak_index:.3g}, eta < 1 for "
-        f"{v.calm_alarm_s:.3g} s of calm; detection delay "
-        f"{', '.join(_delay_text(d) for d in v.delays_s)}; V_max reached after "
-        f"{', '.join(_delay_text(d) for d in v.full_suppression_s)}",
     ]
+    lines += _pass_lines(r)
     lines += (
         ["changed from Table 1:"] + [f"  {x}" for x in r.changes]
         if r.changes
         else ["nothing changed from Table 1"]
     )
     return "\n".join(lines) + "\n"
+
+
+def _pass_lines(r: LogTuning) -> list[str]:
+    """What one pass of the fitted tuning over the whole log did on each segment."""
+    v = r.verification
+    assert v is not None
+    recovery = "" if r.recovery_s is None else f"recovery {r.recovery_s:.3g} s, "
+    lines = [
+        f"one pass over the whole log ({recovery}grace {v.grace_s:.3g} s = T_w + recovery "
+        f"for a calm segment that starts right after a burst):"
+    ]
+    for c in v.segments:
+        if c.segment.kind == "calm":
+            lines.append(
+                f"  calm {c.segment.label}: eta < 1 for {c.below_s:.3g} s, "
+                f"{c.alarm_s:.3g} s of it a false alarm; peak index {c.peak_index:.3g}"
+            )
+        else:
+            lines.append(
+                f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
+                f"from {_delay_text(c.delay_s)} after its start; peak index {c.peak_index:.3g}"
+            )
+    if math.isfinite(v.worst_recovery_s):
+        lines.append(
+            f"  eta back to 1 at most {v.worst_recovery_s:.3g} s after the raw index fell to V_min"
+        )
+    return lines
 
 
 def survey_report(s: LogSurvey, source: str = "LOG") -> str:
@@ -194,28 +219,30 @@ def inseparable_problem(best: Candidate) -> str:
     )
 
 
-def undetected_problem(labels: Sequence[str]) -> str:
-    """Why there is no tuning when the fitted observer misses vibrating segments.
-
-    The text names the command-line flag: the command line prints it as it is.
+def refused_problem(v: Verification) -> str:
+    """Why a fitted tuning is not written: what its one pass did wrong on the segments.
 
     Parameters
     ----------
-    labels : sequence of str
-        The missed segments, ``T0:T1``.
+    v : Verification
+        The failed pass.
 
     Returns
     -------
     str
     """
     return (
-        f"with the fitted parameters eta never falls below 1 on --vibrating "
-        f"{', '.join(labels)}: the tuning would not react to that vibration"
+        f"with the fitted parameters, {v.problem()}: the tuning would act on normal use "
+        f"or miss the vibration; check the segments or observe another signal"
     )
 
 
 def changes(
-    table: ObserverConfig, config: ObserverConfig, c: Candidate, r: LogTuning
+    table: ObserverConfig,
+    config: ObserverConfig,
+    c: Candidate,
+    r: LogTuning,
+    recovery: float,
 ) -> tuple[str, ...]:
     """What the data changed in Table 1's parameters, and why, in words.
 
@@ -227,6 +254,8 @@ def changes(
         The chosen narrow window and deadband.
     r : LogTuning
         The result so far: its ``remedy`` and the separations reached.
+    recovery : float
+        The recovery time the saturation and fall limit were set for (s).
 
     Returns
     -------
@@ -264,9 +293,13 @@ def changes(
         )
     if config.rise_limit != table.rise_limit:
         out.append(
-            f"rise_limit {table.rise_limit:.4g} -> {config.rise_limit:.4g} and "
-            f"fall_limit {table.fall_limit:.4g} -> {config.fall_limit:.4g} (L_r/20 as in "
-            f"Table 1): scaled with v_max and fast enough to reach it within "
-            f"{RISE_WINDOWS:g} wide windows"
+            f"rise_limit {table.rise_limit:.4g} -> {config.rise_limit:.4g}: scaled with "
+            f"v_max and fast enough to reach it within {RISE_WINDOWS:g} wide windows"
         )
+    assert config.saturation is not None and config.fall_limit is not None
+    out.append(
+        f"saturation off -> {config.saturation:g} (v_max + (v_max - v_min)) and fall_limit "
+        f"{table.fall_limit:.4g} -> {config.fall_limit:.4g}: the index comes back from "
+        f"saturation to v_min within the recovery, {recovery:g} s"
+    )
     return tuple(out)

@@ -23,6 +23,11 @@ if TYPE_CHECKING:
 __all__ = ["LogSurvey", "LogTuning"]
 
 
+def _six(x: float) -> float:
+    """A report figure to six significant digits: what matters, and no float noise."""
+    return float(f"{x:.6g}") if math.isfinite(x) else x
+
+
 @dataclass(frozen=True)
 class LogTuning:
     """A tuning from a log, with what it rests on; ``tuning`` is None if it failed.
@@ -47,6 +52,9 @@ class LogTuning:
     table1_separation : float
         The separation with Table 1's narrow window and no deadband.
     verification : Verification or None
+        The fitted tuning's one pass over the whole log, read on the segments.
+    recovery_s : float or None
+        The recovery the saturation and fall limit were set for (s).
     changes : tuple of str
         What differs from Table 1, and why.
     problem : str or None
@@ -65,6 +73,7 @@ class LogTuning:
     best_deadband: float = 0.0
     table1_separation: float = 0.0
     verification: Verification | None = None
+    recovery_s: float | None = None
     changes: tuple[str, ...] = ()
     problem: str | None = None
 
@@ -109,11 +118,21 @@ class LogTuning:
             )
         if self.verification is not None:
             v = self.verification
-            items.update(calm_peak_index=v.calm_peak_index, calm_alarm_s=v.calm_alarm_s)
             known = [d for d in v.delays_s if d is not None]
+            items.update(
+                recovery_s=self.recovery_s,
+                grace_s=v.grace_s,
+                calm_peak_index=v.calm_peak_index,
+                calm_alarm_s=v.calm_alarm_s,
+                detected_segments=f"{sum(c.passed for c in v.segments if c.segment.kind == 'vibrating')} of {len(v.delays_s)}",
+            )
             if known:
                 items["detection_delay_s"] = max(known)
-            items["detected_segments"] = f"{len(known)} of {len(v.delays_s)}"
+            if math.isfinite(v.worst_recovery_s):
+                items["worst_recovery_s"] = v.worst_recovery_s
+        items = {
+            k: _six(x) if isinstance(x, float) else x for k, x in items.items() if x is not None
+        }
         if self.changes:
             items["changes"] = "; ".join(self.changes)
         return items

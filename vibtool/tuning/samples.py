@@ -7,24 +7,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import DataError, arg
+from ..errors import DataError, arg, number
 from ..series.segments import Segment
 from .spectra import MIN_NPERSEG
 
 __all__ = [
-    "MIN_WIDE_WINDOWS",
+    "MIN_SEGMENT_S",
+    "LabelledLog",
     "Piece",
     "SegmentSamples",
-    "check_lengths",
     "check_sizes",
+    "labelled_log",
+    "least_length",
     "segment_samples",
 ]
 
-#: Segments must last at least this many wide windows (the first one fills the window).
-MIN_WIDE_WINDOWS = 2.0
-
+#: The shortest segment, in seconds: a quarter of a second holds a few periods of any
+#: vibration above the human band (2 Hz), and its spectrum resolves 4 Hz ...
+MIN_SEGMENT_S = 0.25
 #: One segment with its times (s) and values.
 Piece = tuple[Segment, np.ndarray, np.ndarray]
+
+
+def least_length(sample_period: float) -> float:
+    """The shortest segment a log sampled every ``sample_period`` can use (s).
+
+    :data:`MIN_SEGMENT_S`, or :data:`~vibtool.tuning.spectra.MIN_NPERSEG`
+    samples if that is longer (a slow log): both known before any tuning, so
+    the least length does not move with the band the segments will show.
+
+    Parameters
+    ----------
+    sample_period : float
+        ``T_s`` (s).
+
+    Returns
+    -------
+    float
+        Seconds.
+    """
+    return max(MIN_SEGMENT_S, MIN_NPERSEG * sample_period)
 
 
 @dataclass(frozen=True)
@@ -74,7 +96,7 @@ def segment_samples(
 
 
 def check_sizes(samples: SegmentSamples) -> None:
-    """Check that every segment holds enough samples for a spectrum.
+    """Check that every segment lasts at least :func:`least_length`.
 
     Parameters
     ----------
@@ -83,35 +105,92 @@ def check_sizes(samples: SegmentSamples) -> None:
     Raises
     ------
     DataError
-        On a segment of fewer than :data:`~vibtool.tuning.spectra.MIN_NPERSEG` samples.
+        On a shorter segment, naming the least length.
     """
-    for seg, _, y in (*samples.calm, *samples.vibrating):
-        if y.size < MIN_NPERSEG:
+    ts = samples.sample_period
+    need = least_length(ts)
+    for seg, t, _ in (*samples.calm, *samples.vibrating):
+        # a segment of N samples is spoken of as N T_s long
+        if t.size * ts < need * (1 - 1e-9):
             raise DataError(
-                f"{arg(seg.kind)} {seg.label} holds {y.size} samples; a segment needs "
-                f"at least {MIN_NPERSEG} for a spectrum"
+                f"{arg(seg.kind)} {seg.label} holds {t.size} samples ({number(t.size * ts)} s); "
+                f"a segment needs at least {number(need)} s (the larger of {MIN_SEGMENT_S:g} s "
+                f"and {MIN_NPERSEG} samples). Several short segments of a kind add up: give "
+                f"each one with its own {arg(seg.kind)}"
             )
 
 
-def check_lengths(segments: Sequence[Segment], wide_window: float) -> None:
-    """Check that every segment spans :data:`MIN_WIDE_WINDOWS` wide windows (one fills it).
+@dataclass(frozen=True)
+class LabelledLog:
+    """A whole log with its segments as masks: what one observer pass is judged on.
+
+    Attributes
+    ----------
+    time, value : ndarray
+        The log's samples (s, signal units).
+    segments : tuple of Segment
+    calm, vibrating : ndarray of bool
+        Which samples lie in a calm / vibrating segment.
+    sample_period : float
+        ``T_s`` (s).
+    """
+
+    time: np.ndarray
+    value: np.ndarray
+    segments: tuple[Segment, ...]
+    calm: np.ndarray
+    vibrating: np.ndarray
+    sample_period: float
+
+    def mask(self, seg: Segment) -> np.ndarray:
+        """The samples of one segment, its start and end included."""
+        since = self.time - self.time[0]
+        return (since >= seg.start - 1e-9 * self.sample_period) & (
+            since <= seg.end + 1e-9 * self.sample_period
+        )
+
+    def settled_calm(self, wide_window: float) -> np.ndarray:
+        """Calm samples whose wide window holds no labelled vibration.
+
+        A calm segment that begins right after a vibrating one still has the
+        vibration's extrema in its window for ``T_w``: those samples say how
+        long the index remembers, not how high calm goes.
+        """
+        since = self.time - self.time[0]
+        shadow = np.zeros_like(self.calm)
+        for seg in self.segments:
+            if seg.kind == "vibrating":
+                shadow |= (since > seg.end) & (since < seg.end + wide_window)
+        settled = self.calm & ~shadow
+        return settled if settled.any() else self.calm
+
+
+def labelled_log(
+    time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
+) -> LabelledLog:
+    """A log and its segments, as :class:`LabelledLog`.
 
     Parameters
     ----------
+    time, value : ndarray
+        The log's samples.
     segments : sequence of Segment
-    wide_window : float
-        ``T_w`` (s).
+        Seconds from the first sample.
+    sample_period : float
+        ``T_s`` (s).
 
-    Raises
-    ------
-    DataError
-        On a segment shorter than that.
+    Returns
+    -------
+    LabelledLog
     """
-    need = MIN_WIDE_WINDOWS * wide_window
+    log = LabelledLog(
+        time,
+        value,
+        tuple(segments),
+        np.zeros(time.size, bool),
+        np.zeros(time.size, bool),
+        sample_period,
+    )
     for seg in segments:
-        if seg.duration < need:
-            raise DataError(
-                f"{arg(seg.kind)} {seg.label} lasts {seg.duration:g} s, shorter than "
-                f"{MIN_WIDE_WINDOWS:g} wide windows ({need:.3g} s; T_w = {wide_window:.3g} s "
-                f"for the measured band): the first wide window of a segment only fills it"
-            )
+        (log.calm if seg.kind == "calm" else log.vibrating)[:] |= log.mask(seg)
+    return log

@@ -1,7 +1,9 @@
 """The narrow window and deadband that separate the calm index from the vibrating one.
 
 Each :class:`Candidate` is the raw index (no rate limits) of one narrow window
-and amplitude deadband on the segments. :func:`search` tries Table 1's narrow
+and amplitude deadband, from one observer pass over the whole log, read on the
+segments: the windows at a segment's start hold what came before it, as they
+will when the tuning runs. :func:`search` tries Table 1's narrow
 window, longer ones (up to one period of ``f_h``) and deadbands drawn from the
 calm segments' extremum-to-extremum steps; :func:`choose` keeps the remedy
 that separates better, with its smallest change that reaches
@@ -17,7 +19,7 @@ import numpy as np
 
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
-from .samples import Piece, SegmentSamples
+from .samples import LabelledLog
 
 __all__ = [
     "CALM_PERCENTILE",
@@ -92,27 +94,21 @@ def _probe_config(wide: float, h: int, ts: float, min_amplitude: float) -> Obser
     )
 
 
-def _settled(
-    pieces: tuple[Piece, ...], config: ObserverConfig, ts: float, scale: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Raw index (times ``scale``) after the first wide window of each piece; extrema steps."""
-    values, steps = [], []
-    skip = int(round(config.wide_window / ts))
-    for _, t, y in pieces:
-        result = observe(t, y, config, sample_period=ts)
-        values.append(scale * result.index_raw[skip:])
-        k = result.extrema_indices()
-        steps.append(np.abs(np.diff(y[k])))
-    return np.concatenate(values), np.concatenate(steps)
+def _steps(value: np.ndarray, k: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Extremum-to-extremum steps of consecutive extrema both inside a mask."""
+    both = inside[k[:-1]] & inside[k[1:]]
+    return np.abs(np.diff(value[k]))[both]
 
 
 def _candidate(
-    p: SegmentSamples, wide: float, h: int, d: float, scale: float
+    log: LabelledLog, wide: float, h: int, d: float, scale: float
 ) -> tuple[Candidate, np.ndarray, np.ndarray]:
-    ts = p.sample_period
-    config = _probe_config(wide, h, ts, d)
-    calm, calm_steps = _settled(p.calm, config, ts, scale)
-    vib, vib_steps = _settled(p.vibrating, config, ts, scale)
+    ts = log.sample_period
+    result = observe(log.time, log.value, _probe_config(wide, h, ts, d), sample_period=ts)
+    raw = scale * result.index_raw
+    calm = raw[log.settled_calm(wide)]
+    vib = raw[log.vibrating]
+    k = result.extrema_indices()
     cand = Candidate(
         h,
         d,
@@ -120,7 +116,7 @@ def _candidate(
         float(calm.max()),
         float(np.percentile(vib, VIBRATING_PERCENTILE)),
     )
-    return cand, calm_steps, vib_steps
+    return cand, _steps(log.value, k, log.calm), _steps(log.value, k, log.vibrating)
 
 
 def _narrow_range(h_table: int, f_high: float, ts: float, w: int) -> list[int]:
@@ -174,13 +170,14 @@ class Search:
 
 
 def search(
-    samples: SegmentSamples, wide_window: float, half_narrow: int, f_high: float, scale: float
+    log: LabelledLog, wide_window: float, half_narrow: int, f_high: float, scale: float
 ) -> Search:
     """Measure the index for Table 1's narrow window and, if it does not separate, remedies.
 
     Parameters
     ----------
-    samples : SegmentSamples
+    log : LabelledLog
+        The whole log and its segments.
     wide_window : float
         ``T_w`` (s), Table 1's.
     half_narrow : int
@@ -194,7 +191,7 @@ def search(
     -------
     Search
     """
-    p, wide = samples, wide_window
+    p, wide = log, wide_window
     w = int(round(wide / p.sample_period))
     base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
     if base.separated:

@@ -13,10 +13,10 @@ import math
 from ..observer.config import ObserverConfig
 from .search import MARGIN, MIN_RAMP, Candidate
 
-__all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "thresholds"]
+__all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "recovery_limits", "thresholds"]
 
 #: The rise limit lets the index reach V_max within this many wide windows.
-RISE_WINDOWS = 4.0
+RISE_WINDOWS = 1.0
 
 
 def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
@@ -82,8 +82,42 @@ def rate_limits(table: ObserverConfig, v_max: float) -> tuple[float | None, floa
     return rise, rise * table.fall_limit / table.rise_limit
 
 
+def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float, float]:
+    """``V_sat`` and ``L_f`` that bring the index from ``V_sat`` back to ``V_min`` in ``recovery``.
+
+    ``V_sat = V_max + (V_max - V_min)``: the index can go one ramp beyond full
+    suppression, so a strong vibration holds ``eta = eta_min`` through short
+    dips, but no further, so that it comes back within ``recovery`` seconds once
+    the raw index has fallen to ``V_min``: ``L_f = (V_sat - V_min) / recovery``.
+
+    Parameters
+    ----------
+    v_min, v_max : float
+        The fitted thresholds.
+    recovery : float
+        Seconds from the raw index at ``V_min`` to ``eta`` back at 1, at most.
+
+    Returns
+    -------
+    tuple of float
+        ``(saturation, fall_limit)``, to six significant digits.
+    """
+    saturation = _six(2.0 * v_max - v_min)
+    return saturation, _six((saturation - v_min) / recovery)
+
+
+def _six(x: float) -> float:
+    """Six significant digits: what a tuning file carries and the observer then uses."""
+    return float(f"{x:.6g}")
+
+
 def fitted_config(
-    cand: Candidate, table: ObserverConfig, sample_period: float, *, keep_narrow: bool
+    cand: Candidate,
+    table: ObserverConfig,
+    sample_period: float,
+    *,
+    keep_narrow: bool,
+    recovery: float,
 ) -> ObserverConfig:
     """Table 1's parameters with the chosen narrow window, deadband, thresholds and limits.
 
@@ -97,18 +131,26 @@ def fitted_config(
         ``T_s`` (s): ``cand``'s narrow window is ``2 h T_s``.
     keep_narrow : bool
         Keep Table 1's narrow window (``cand`` has its ``h``) rather than ``2 h T_s``.
+    recovery : float
+        Seconds the index may take from ``V_sat`` to ``V_min``
+        (:func:`recovery_limits` sets the saturation and the fall limit).
 
     Returns
     -------
     ObserverConfig
+        Every value to six significant digits, so the file written and the
+        parameters judged are the same.
     """
     v_min, v_max = thresholds(cand, table)
-    rise, fall = rate_limits(table, v_max)
+    rise, _ = rate_limits(table, v_max)
+    saturation, fall = recovery_limits(v_min, v_max, recovery)
     narrow = table.narrow_window if keep_narrow else 2 * cand.half_narrow * sample_period
     return table.replace(
-        narrow_window=narrow,
-        rise_limit=rise,
+        wide_window=_six(table.wide_window),
+        narrow_window=_six(narrow),
+        rise_limit=None if rise is None else _six(rise),
         fall_limit=fall,
+        saturation=saturation,
         v_min=v_min,
         v_max=v_max,
         min_amplitude=cand.min_amplitude,

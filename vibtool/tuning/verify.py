@@ -1,88 +1,274 @@
-"""The fitted observer, rate limiter included, checked on each segment: alarms and delays."""
+"""A tuning judged as it will run: one observer pass over a whole log, read on its segments.
+
+The observer runs once over the log, rate limiter and saturation included, so a
+calm segment that follows a burst starts with the burst still in its window and
+the index still falling, as it will on the robot. :func:`check_run` reads that
+pass on labelled segments:
+
+* a **calm** segment must keep ``eta = 1``; only a span of ``eta < 1`` that was
+  already open when the segment began is excused, and only if it closes within
+  the grace ``T_w + recovery`` (:func:`grace_period`) of the segment's start;
+* a **vibrating** segment must have ``eta < 1`` for most of it
+  (:data:`MOST_OF_VIBRATION`); its delay is from its start to the first
+  ``eta < 1``.
+
+``tune --from`` judges every tuning it writes this way, and ``analyze`` with
+``--calm``/``--vibrating`` judges a tuning on another recording with the same
+figures (:func:`check_run` is both).
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import number
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
-from .samples import SegmentSamples
+from ..observer.timeline import ObserverResult
+from ..series.segments import Segment
+from .samples import LabelledLog, labelled_log
 
-__all__ = ["Verification", "verify"]
+__all__ = [
+    "MOST_OF_VIBRATION",
+    "SegmentCheck",
+    "Verification",
+    "check_run",
+    "grace_period",
+    "recovery_bound",
+    "verify",
+]
+
+#: A vibrating segment is caught when eta < 1 for at least this share of it.
+MOST_OF_VIBRATION = 0.5
+
+
+@dataclass(frozen=True)
+class SegmentCheck:
+    """One segment as the pass saw it.
+
+    Attributes
+    ----------
+    segment : Segment
+    below_s : float
+        Seconds of the segment with ``eta < 1`` (sample count times ``T_s``).
+    share_below : float
+        That, as a share of the segment's samples.
+    alarm_s : float
+        Calm segments: seconds of ``eta < 1`` not excused as recovery from what came
+        before (0 for vibrating segments).
+    delay_s : float or None
+        Vibrating segments: seconds from the segment's start to the first ``eta < 1``
+        (0 when it began below 1); None when ``eta`` stayed 1. None for calm ones.
+    peak_index : float
+        Largest index in the segment.
+    """
+
+    segment: Segment
+    below_s: float
+    share_below: float
+    alarm_s: float
+    delay_s: float | None
+    peak_index: float
+
+    @property
+    def passed(self) -> bool:
+        """Calm: no alarm. Vibrating: ``eta < 1`` for most of it."""
+        if self.segment.kind == "calm":
+            return self.alarm_s == 0.0
+        return self.share_below >= MOST_OF_VIBRATION
 
 
 @dataclass(frozen=True)
 class Verification:
-    """The tuned observer, rate limiter included, run on each segment from its start.
+    """A tuning's one pass over a log, read on the log's segments.
 
     Attributes
     ----------
-    calm_peak_index : float
-        Largest index on the calm segments.
-    calm_alarm_s : float
-        Seconds of calm segments with ``eta < 1`` (false alarms).
-    delays_s : tuple of (float or None)
-        Per vibrating segment, seconds from its start until ``eta < 1``; None: never.
-    vibrating_peak_index : float
-        Largest index on the vibrating segments.
+    segments : tuple of SegmentCheck
+        In the order given.
+    grace_s : float
+        How long a calm segment may start still recovering (:func:`grace_period`).
+    worst_recovery_s : float
+        Longest time, over the whole pass, from the raw index falling to ``V_min`` to
+        ``eta`` back at 1 (nan when no span of ``eta < 1`` ended).
     full_suppression_s : tuple of (float or None)
-        Per vibrating segment, seconds from its start until the index reaches V_max.
+        Per vibrating segment, seconds from its start until the index reaches ``V_max``.
     calm_index, vibrating_index : ndarray
-        The raw index (eq. 6, with the tuned scale and deadband) after the first
-        wide window of each segment: the distributions V_min and V_max are set against.
+        The raw index on the calm (settled: no labelled vibration in the window)
+        and vibrating samples: the distributions ``V_min`` and ``V_max`` are set against.
     """
 
-    calm_peak_index: float
-    calm_alarm_s: float
-    delays_s: tuple[float | None, ...]
-    vibrating_peak_index: float
+    segments: tuple[SegmentCheck, ...]
+    grace_s: float
+    worst_recovery_s: float
     full_suppression_s: tuple[float | None, ...]
     calm_index: np.ndarray
     vibrating_index: np.ndarray
 
+    def _of(self, kind: str) -> list[SegmentCheck]:
+        return [c for c in self.segments if c.segment.kind == kind]
 
-def _first_time(t: np.ndarray, hit: np.ndarray) -> float | None:
-    k = np.flatnonzero(hit)
-    return float(t[k[0]] - t[0]) if k.size else None
+    @property
+    def calm_alarm_s(self) -> float:
+        """Seconds of calm segments with ``eta < 1`` beyond the grace (false alarms)."""
+        return sum(c.alarm_s for c in self._of("calm"))
+
+    @property
+    def calm_peak_index(self) -> float:
+        """Largest index on the calm segments."""
+        return max((c.peak_index for c in self._of("calm")), default=math.nan)
+
+    @property
+    def delays_s(self) -> tuple[float | None, ...]:
+        """Per vibrating segment, its detection delay (None: never)."""
+        return tuple(c.delay_s for c in self._of("vibrating"))
+
+    @property
+    def passed(self) -> bool:
+        """Every segment passed: no calm alarm, every vibration caught."""
+        return all(c.passed for c in self.segments)
+
+    def problem(self) -> str | None:
+        """Why the tuning fails on these segments, in words; None when it passes."""
+        alarms = [c for c in self._of("calm") if not c.passed]
+        missed = [c for c in self._of("vibrating") if not c.passed]
+        said = []
+        if alarms:
+            said.append(
+                "eta < 1 on calm "
+                + ", ".join(f"{c.segment.label} for {number(c.alarm_s, 3)} s" for c in alarms)
+                + f" (beyond the {number(self.grace_s, 3)} s a calm segment may take to "
+                "recover from what came before)"
+            )
+        if missed:
+            said.append(
+                "eta < 1 for under "
+                f"{MOST_OF_VIBRATION:.0%} of vibrating "
+                + ", ".join(f"{c.segment.label} ({c.share_below:.0%})" for c in missed)
+            )
+        return "; ".join(said) if said else None
 
 
-def verify(config: ObserverConfig, samples: SegmentSamples) -> Verification:
-    """Run ``config`` on each segment on its own and measure alarms and delays.
+def recovery_bound(config: ObserverConfig) -> float:
+    """Longest time the index can take to fall to ``V_min`` once the raw index is there (s).
+
+    With a saturation ``V_sat`` and a fall limit ``L_f``: ``(V_sat - V_min) / L_f``.
+    Without a fall limit the index falls at once (0). Without a saturation there is
+    no bound (inf): the index may have climbed arbitrarily high.
 
     Parameters
     ----------
     config : ObserverConfig
-        The fitted parameters.
-    samples : SegmentSamples
-        The segments, at least one of each kind.
+
+    Returns
+    -------
+    float
+        Seconds; inf when unbounded.
+    """
+    if config.fall_limit is None:
+        return 0.0
+    if config.saturation is None:
+        return math.inf
+    return max(config.saturation - config.v_min, 0.0) / config.fall_limit
+
+
+def grace_period(config: ObserverConfig) -> float:
+    """How long after its start a calm segment may still be recovering: ``T_w`` + recovery.
+
+    The wide window remembers a burst's extrema for ``T_w`` after it; then the
+    index needs up to :func:`recovery_bound` to fall. Without a saturation the
+    recovery is unbounded, and the grace is ``T_w`` alone.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+
+    Returns
+    -------
+    float
+        Seconds.
+    """
+    bound = recovery_bound(config)
+    return config.wide_window + (bound if math.isfinite(bound) else 0.0)
+
+
+def _first(since: np.ndarray, hit: np.ndarray) -> float | None:
+    k = np.flatnonzero(hit)
+    return float(since[k[0]]) if k.size else None
+
+
+def _check(log: LabelledLog, run: ObserverResult, seg: Segment, grace: float) -> SegmentCheck:
+    ts = log.sample_period
+    inside = log.mask(seg)
+    t = log.time[inside] - log.time[0] - seg.start
+    below = run.eta[inside] < 1.0
+    peak = float(run.index[inside].max()) if inside.any() else math.nan
+    share = float(below.mean()) if below.size else 0.0
+    if seg.kind == "vibrating":
+        return SegmentCheck(
+            seg, below.sum() * ts, share, 0.0, _first(np.maximum(t, 0), below), peak
+        )
+    excused = np.zeros_like(below)
+    if below.size and below[0]:
+        # a span open when the segment began: excused if it closes within the grace
+        closes = np.flatnonzero(~below)
+        end = int(closes[0]) if closes.size else below.size
+        if end == below.size or t[end] <= grace:
+            excused[:end] = True
+    alarm = float(np.count_nonzero(below & ~excused)) * ts
+    return SegmentCheck(seg, below.sum() * ts, share, alarm, None, peak)
+
+
+def check_run(run: ObserverResult, segments: Sequence[Segment]) -> Verification:
+    """Read one observer pass over a whole log on labelled segments.
+
+    Parameters
+    ----------
+    run : ObserverResult
+        The pass, over the whole log, with the tuning to judge.
+    segments : sequence of Segment
+        Calm and vibrating segments, seconds from the log's first sample.
 
     Returns
     -------
     Verification
     """
-    ts = samples.sample_period
-    skip = int(round(config.wide_window / ts))
-    calm_peak, alarm, calm_raw = 0.0, 0.0, []
-    for _, t, y in samples.calm:
-        r = observe(t, y, config, sample_period=ts)
-        calm_peak = max(calm_peak, float(r.index.max()))
-        alarm += float(np.count_nonzero(r.eta < 1.0)) * ts
-        calm_raw.append(r.index_raw[skip:])
-    delays, full, vib_peak, vib_raw = [], [], 0.0, []
-    for _, t, y in samples.vibrating:
-        r = observe(t, y, config, sample_period=ts)
-        vib_peak = max(vib_peak, float(r.index.max()))
-        delays.append(_first_time(t, r.eta < 1.0))
-        full.append(_first_time(t, r.index >= config.v_max))
-        vib_raw.append(r.index_raw[skip:])
+    log = labelled_log(run.time, run.value, segments, run.sample_period)
+    grace = grace_period(run.config)
+    checks = tuple(_check(log, run, seg, grace) for seg in segments)
+    since = run.time - run.time[0]
+    full = []
+    for seg in segments:
+        if seg.kind == "vibrating":
+            inside = log.mask(seg)
+            full.append(_first(since[inside] - seg.start, run.index[inside] >= run.config.v_max))
     return Verification(
-        calm_peak,
-        alarm,
-        tuple(delays),
-        vib_peak,
+        checks,
+        grace,
+        run.summary().worst_recovery_s,
         tuple(full),
-        np.concatenate(calm_raw),
-        np.concatenate(vib_raw),
+        run.index_raw[log.settled_calm(run.config.wide_window)],
+        run.index_raw[log.vibrating],
     )
+
+
+def verify(config: ObserverConfig, log: LabelledLog) -> Verification:
+    """Run ``config`` once over the whole log and read it on the log's segments.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The tuning to judge.
+    log : LabelledLog
+        The log and its segments.
+
+    Returns
+    -------
+    Verification
+    """
+    run = observe(log.time, log.value, config, sample_period=log.sample_period)
+    return check_run(run, log.segments)
