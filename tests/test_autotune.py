@@ -137,11 +137,12 @@ def test_white_noise_is_answered_with_a_deadband():
     t, y = synthetic(noise=1e-3)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
     assert r.table1_separation < REQUIRED_SEPARATION  # Table 1's T_n lets noise through
-    assert r.remedy == "deadband"
-    assert r.best_deadband > r.best_longer
+    assert r.remedy in ("deadband", "both") and r.tuning.config.min_amplitude > 0
     cfg = r.tuning.config
     assert 0 < cfg.min_amplitude < 2 * 0.01  # below the vibration's peak-to-peak
-    assert cfg.narrow_window == pytest.approx(r.table1.config.narrow_window, rel=1e-6)
+    # a narrow window kept, or lengthened with the deadband when that separates better
+    assert cfg.narrow_window >= r.table1.config.narrow_window * (1 - 1e-6)
+    assert (r.remedy == "both") == (cfg.narrow_window > r.table1.config.narrow_window * 1.001)
     assert any("min_amplitude" in c for c in r.changes)
     assert_separates(r, t, y)
 
@@ -189,8 +190,8 @@ def test_vibration_drowned_in_noise_gives_no_tuning():
     t, y = synthetic(amp=0.005, noise=2e-3)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
     assert r.bands is not None  # the spectrum sees it ...
-    assert not r.ok  # ... but the index cannot tell the segments apart
-    assert "cannot be separated" in r.problem
+    assert not r.ok  # ... but the index cannot tell the segments apart, or not without alarms
+    assert "cannot be separated" in r.problem or "eta < 1 on calm" in r.problem
     assert r.report_items()["calm_segments"] == "0:20"
 
 
@@ -264,19 +265,19 @@ def test_tuning_file_reads_back_with_its_report():
     data = tomllib.loads(r.tuning.to_toml())
     assert config_from_mapping(data) == r.tuning.config
     report = data["report"]
-    assert report["remedy"] == "deadband"
+    assert report["remedy"] in ("deadband", "both")
     assert report["f_high_hz"] == r.bands.f_high_hz
     assert report["detection_delay_s"] > 0
     assert "min_amplitude" in report["changes"]
     assert data["samples"]["half_narrow"] == r.tuning.windows.half_narrow
     js = json.loads(r.tuning.to_json())
     assert config_from_mapping(js) == r.tuning.config
-    assert js["report"]["remedy"] == "deadband"
+    assert js["report"]["remedy"] == report["remedy"]
 
 
 def test_report_text_names_the_choice_and_the_delay():
     text = tune_synthetic(noise=1e-3).to_text()
-    assert "an amplitude deadband" in text
+    assert "deadband" in text
     assert "one pass over the whole log" in text and "changed from Table 1" in text
     assert "vibrating 20:30: eta < 1 for" in text
 

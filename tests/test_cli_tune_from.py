@@ -102,8 +102,10 @@ def test_smooth_sample_surveys_and_its_halves_cannot_be_separated(tmp_path):
     assert proc.returncode == 1
     assert "no tuning written" in proc.stderr.decode()
     assert "Traceback" not in proc.stderr.decode()
-    assert not out.exists() and not fig.exists()
-    assert list(tmp_path.iterdir()) == []
+    # no tuning that would not work, but the figure that shows why
+    assert not out.exists()
+    assert fig.stat().st_size > 0 and f"wrote {fig}" in proc.stderr.decode()
+    assert list(tmp_path.iterdir()) == [fig]
 
 
 def _sim_log(tmp_path):

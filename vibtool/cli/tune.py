@@ -38,9 +38,7 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     metavar="T2:T3",
     help="With --from: a segment with vibration (repeat for several).",
 )
-@log_options(
-    "With --from: column to tune for (name or 1-based position).", rate=False, resample=False
-)
+@log_options("With --from: column to tune for (name or 1-based position).", rate=False)
 @click.option(
     "--rate",
     type=float,
@@ -48,6 +46,15 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     "of a log without a time column.",
 )
 @click.option("--scale", type=float, default=20.0, show_default=True, help="lambda.")
+@click.option(
+    "--recovery",
+    type=float,
+    default=0.25,
+    show_default=True,
+    metavar="SECONDS",
+    help="With --from: the index comes back from its saturation V_sat to V_min within "
+    "this time once the vibration stops (sets V_sat and L_f).",
+)
 @click.option(
     "--format",
     "fmt",
@@ -73,6 +80,7 @@ def tune(
     log_opts: LogOptions,
     rate: float | None,
     scale: float,
+    recovery: float,
     fmt: str | None,
     output: str | None,
     plot: str | None,
@@ -87,12 +95,18 @@ def tune(
     With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
     log: Welch spectra of the segments give f_l, f_h (where the vibrating
     spectrum rises 10 dB above the calm one), Table 1 is applied, then T_n (or
-    an amplitude deadband), V_min, V_max and the rate limits are fitted so the
+    an amplitude deadband), V_min, V_max and the rise limit are fitted so the
     calm segments' index stays under V_min and the vibrating ones' goes over
-    V_max. The report (margins, detection delay, what changed and why) goes to
-    stdout with --output, else to stderr. Exit 1, writing nothing, when the
-    segments cannot be separated. Without segments it shows the log's spectrum
-    peaks, noise floor, a band and segments to try.
+    V_max, and a saturation V_sat with a fall limit bring the index back to
+    V_min within --recovery. The tuning is judged as it will run: one observer
+    pass over the whole log, read on the segments (a calm segment may start
+    still recovering from what came before, for T_w + recovery). The report
+    goes to stdout with --output, else to stderr. Exit 1, writing no tuning
+    (but the --plot), when the segments cannot be separated or the tuning
+    alarms on a calm segment or misses most of a vibrating one. Segments last
+    at least 0.25 s (and 32 samples); repeat --calm and --vibrating to add
+    short ones up. Without segments it shows the log's spectrum peaks, noise
+    floor, a band and segments to try.
 
     \b
     Examples:
@@ -107,7 +121,18 @@ def tune(
         if f_low is not None or f_high is not None:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
         return tune_log(
-            session, source, log_opts, calm, vibrating, rate, scale, fmt, output, plot, force
+            session,
+            source,
+            log_opts,
+            calm,
+            vibrating,
+            rate,
+            scale,
+            fmt,
+            output,
+            plot,
+            force,
+            recovery=recovery,
         )
     ctx = click.get_current_context()
     flags = {p.name: p.opts[0] for p in ctx.command.params}
@@ -146,6 +171,8 @@ def tune_log(
     output: str | None,
     plot: str | None,
     force: bool,
+    *,
+    recovery: float,
 ) -> int:
     """``tune --from LOG``: fit the tuning to the segments, or survey the log without them.
 
@@ -167,11 +194,13 @@ def tune_log(
         Format and files of the tuning and of the figure.
     force : bool
         Overwrite existing files.
+    recovery : float
+        Seconds from V_sat back to V_min.
 
     Returns
     -------
     int
-        The exit status: 1 when the segments cannot be separated.
+        The exit status: 1 when no tuning passes on the segments.
     """
     from ..tuning.fromlog import tune_from_log
     from ..tuning.outputs import plan_tune_outputs, write_tune_outputs
@@ -187,13 +216,15 @@ def tune_log(
         overwrite=force,
         segments=bool(calm or vibrating),
     )
-    result = tune_from_log(source, request, calm, vibrating, scale=scale)
+    result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
     written = write_tune_outputs(result, plan)
     if isinstance(result, LogSurvey):
         click.echo(result.to_text(source), nl=False)
     elif not result.ok:
         click.echo(result.to_text(), nl=False)
         session.tell(f"vibtool: no tuning written: {result.problem}")
+        for path in written:
+            session.tell(f"wrote {path}")
         return EXIT_FAILED
     elif output is None:
         click.echo(tuned_text(result, plan.fmt), nl=False)

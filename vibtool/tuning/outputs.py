@@ -117,8 +117,9 @@ def tuning_text(result: LogTuning, fmt: str) -> str:
 def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list[Path]:
     """Write the tuning and the figure, all or nothing.
 
-    Nothing is written for a failed tuning (no tuning that would not work, and
-    no figure: its run did not succeed). A survey writes only its figure.
+    A failed tuning writes no tuning (none that would not work) but still its
+    figure: the spectra and whatever index distributions it got to are what
+    show why. A survey writes only its figure.
 
     Parameters
     ----------
@@ -131,9 +132,7 @@ def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list
     list of Path
         The files written.
     """
-    if isinstance(result, LogTuning) and not result.ok:
-        return []
-    if isinstance(result, LogSurvey):
+    if isinstance(result, LogSurvey) or not result.ok:
         plan = TuneOutputs(tuple(o for o in plan.outputs if o.role != "output"), plan.overwrite)
 
     def write_tuning(path: Path) -> None:

@@ -150,19 +150,36 @@ class LabelledLog:
         )
 
     def settled_calm(self, wide_window: float) -> np.ndarray:
-        """Calm samples whose wide window holds no labelled vibration.
+        """Calm samples whose wide window lies inside their calm segment.
 
-        A calm segment that begins right after a vibrating one still has the
-        vibration's extrema in its window for ``T_w``: those samples say how
-        long the index remembers, not how high calm goes.
+        For ``T_w`` after a calm segment begins, its window still holds what came
+        before, often the tail of a burst just outside the label: those samples
+        say how long the index remembers, not how high calm goes. A segment
+        shorter than ``2 T_w`` keeps its second half.
         """
         since = self.time - self.time[0]
-        shadow = np.zeros_like(self.calm)
+        settled = np.zeros_like(self.calm)
+        for seg in self.segments:
+            if seg.kind == "calm":
+                skip = min(wide_window, seg.duration / 2)
+                settled |= (since >= seg.start + skip) & (since <= seg.end)
+        return settled if settled.any() else self.calm
+
+    def responding(self, wide_window: float) -> np.ndarray:
+        """Samples whose index responds to a vibrating segment: the segment, half a wide
+        window later.
+
+        The window fills for ``T_w`` after a vibration starts and still holds it for
+        ``T_w`` after it ends; half a window on, it is at least half full of it. On
+        a segment shorter than ``T_w`` this is what the index of the vibration is.
+        """
+        since = self.time - self.time[0]
+        shift = wide_window / 2
+        found = np.zeros_like(self.vibrating)
         for seg in self.segments:
             if seg.kind == "vibrating":
-                shadow |= (since > seg.end) & (since < seg.end + wide_window)
-        settled = self.calm & ~shadow
-        return settled if settled.any() else self.calm
+                found |= (since >= seg.start + shift) & (since <= seg.end + shift)
+        return found if found.any() else self.vibrating
 
 
 def labelled_log(

@@ -4,10 +4,9 @@ Each :class:`Candidate` is the raw index (no rate limits) of one narrow window
 and amplitude deadband, from one observer pass over the whole log, read on the
 segments: the windows at a segment's start hold what came before it, as they
 will when the tuning runs. :func:`search` tries Table 1's narrow
-window, longer ones (up to one period of ``f_h``) and deadbands drawn from the
-calm segments' extremum-to-extremum steps; :func:`choose` keeps the remedy
-that separates better, with its smallest change that reaches
-:data:`REQUIRED_SEPARATION`.
+window, longer ones (up to :data:`LONGEST_NARROW_PERIODS` periods of ``f_h``) and deadbands drawn from the
+calm segments' extremum-to-extremum steps, and both together; :func:`choose`
+keeps the candidate that separates best.
 """
 
 from __future__ import annotations
@@ -46,8 +45,13 @@ MIN_RAMP = 1.5
 REQUIRED_SEPARATION = MARGIN * MARGIN * MIN_RAMP
 #: Most narrow-window lengths tried.
 MAX_NARROW_CANDIDATES = 12
-#: Quantiles of the calm segment's extremum-to-extremum steps tried as deadbands.
+#: Quantiles of the calm segment's extremum-to-extremum steps tried as deadbands ...
 DEADBAND_QUANTILES = (0.5, 0.75, 0.9, 0.95, 0.99)
+#: ... and multiples of the largest calm step, for noise that another recording of the
+#: same kind may carry a little larger.
+DEADBAND_MULTIPLES = (1.0, 1.25, 1.5)
+#: Separations beyond this are all as good: past it, the choice goes to the smallest change.
+ENOUGH_SEPARATION = math.inf
 
 
 @dataclass(frozen=True)
@@ -61,7 +65,10 @@ class Candidate:
     min_amplitude : float
         Deadband in signal units (0: off).
     calm_high : float
-        :data:`CALM_PERCENTILE` of the calm segments' raw index.
+        :data:`CALM_PERCENTILE` of the calm segments' raw index, and at least the
+        index one extremum pair just past the deadband gives across a whole wide
+        window (``lambda d / T_w``): a calm stretch where the deadband rejected
+        every pair says the calm index is below that, not that it is 0.
     calm_max : float
         Largest raw index on the calm segments.
     vibrating_typical : float
@@ -107,21 +114,27 @@ def _candidate(
     result = observe(log.time, log.value, _probe_config(wide, h, ts, d), sample_period=ts)
     raw = scale * result.index_raw
     calm = raw[log.settled_calm(wide)]
-    vib = raw[log.vibrating]
+    vib = raw[log.responding(wide)]
     k = result.extrema_indices()
     cand = Candidate(
         h,
         d,
-        float(np.percentile(calm, CALM_PERCENTILE)),
+        max(float(np.percentile(calm, CALM_PERCENTILE)), scale * d / wide),
         float(calm.max()),
         float(np.percentile(vib, VIBRATING_PERCENTILE)),
     )
     return cand, _steps(log.value, k, log.calm), _steps(log.value, k, log.vibrating)
 
 
+#: The longest narrow window tried, in periods of f_h: a sine at f_h keeps its peaks alone
+#: in a centred window up to two periods long; 1.5 leaves room for noise on it.
+LONGEST_NARROW_PERIODS = 1.5
+
+
 def _narrow_range(h_table: int, f_high: float, ts: float, w: int) -> list[int]:
-    """``h`` from Table 1's up to a narrow window one period of ``f_high`` long."""
-    h_max = max(h_table, min(int(math.floor(1.0 / (2.0 * f_high * ts))), w - 1))
+    """``h`` from Table 1's up to a narrow window :data:`LONGEST_NARROW_PERIODS` of ``f_high``."""
+    longest = LONGEST_NARROW_PERIODS / (2.0 * f_high * ts)
+    h_max = max(h_table, min(int(math.floor(longest)), w - 1))
     hs = np.unique(np.round(np.linspace(h_table, h_max, MAX_NARROW_CANDIDATES)).astype(int))
     return [int(h) for h in hs]
 
@@ -137,8 +150,10 @@ def _deadbands(calm_steps: np.ndarray, vib_steps: np.ndarray) -> list[float]:
     """Deadbands to try: quantiles of the calm steps, well below the vibrating ones."""
     if calm_steps.size == 0 or vib_steps.size == 0:
         return []
-    ceiling = float(np.median(vib_steps)) / MARGIN  # typical vibration pairs must still count
+    # the larger half of the vibration's pairs must still count, with the margin
+    ceiling = float(np.quantile(vib_steps, 0.75)) / MARGIN
     found = {_round2(float(np.quantile(calm_steps, q))) for q in DEADBAND_QUANTILES}
+    found |= {_round2(m * float(calm_steps.max())) for m in DEADBAND_MULTIPLES}
     return sorted(d for d in found if 0 < d < ceiling)
 
 
@@ -155,7 +170,7 @@ class Search:
     deadband : list of Candidate
         Table 1's narrow window with deadbands, smallest first.
     both : list of Candidate
-        The best longer window with deadbands; tried only when neither alone separates.
+        Every longer window with deadbands.
     """
 
     table1: Candidate
@@ -196,26 +211,20 @@ def search(
     base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
     if base.separated:
         return Search(base, [], [], [])
-    longer = [
-        _candidate(p, wide, h, 0.0, scale)[0]
-        for h in _narrow_range(half_narrow, f_high, p.sample_period, w)[1:]
-    ]
+    longer, steps = [], {}
+    for h in _narrow_range(half_narrow, f_high, p.sample_period, w)[1:]:
+        cand, calm_h, vib_h = _candidate(p, wide, h, 0.0, scale)
+        longer.append(cand)
+        steps[h] = (calm_h, vib_h)
     deadband = [
         _candidate(p, wide, half_narrow, d, scale)[0] for d in _deadbands(calm_steps, vib_steps)
     ]
-    both: list[Candidate] = []
-    if not any(c.separated for c in longer + deadband) and longer:
-        best = max(longer, key=lambda c: c.separation)
-        _, calm_steps, vib_steps = _candidate(p, wide, best.half_narrow, 0.0, scale)
-        both = [
-            _candidate(p, wide, best.half_narrow, d, scale)[0]
-            for d in _deadbands(calm_steps, vib_steps)
-        ]
+    both = [
+        _candidate(p, wide, h, d, scale)[0]
+        for h, (calm_h, vib_h) in steps.items()
+        for d in _deadbands(calm_h, vib_h)
+    ]
     return Search(base, longer, deadband, both)
-
-
-def _smallest_separated(cands: list[Candidate]) -> Candidate | None:
-    return next((c for c in cands if c.separated), None)
 
 
 def best_separation(cands: list[Candidate]) -> float:
@@ -233,12 +242,30 @@ def best_separation(cands: list[Candidate]) -> float:
     return max((c.separation for c in cands), default=0.0)
 
 
+def _change(c: Candidate) -> tuple[int, float]:
+    """How far a candidate is from Table 1: its narrow window, then its deadband."""
+    return c.half_narrow, c.min_amplitude
+
+
+def _pick(cands: list[Candidate]) -> Candidate | None:
+    """The separated candidate with the best separation (all past :data:`ENOUGH_SEPARATION`
+    count alike), the smallest change among equals."""
+    separated = [c for c in cands if c.separated]
+    if not separated:
+        return None
+    return max(
+        separated,
+        key=lambda c: (min(c.separation, ENOUGH_SEPARATION), [-x for x in _change(c)]),
+    )
+
+
 def choose(s: Search) -> tuple[Candidate | None, str]:
     """The candidate to use and which remedy it is.
 
-    A longer narrow window and a deadband are compared by the best separation
-    each can reach; the one that separates better is used, with its smallest
-    change that reaches :data:`REQUIRED_SEPARATION`.
+    Table 1's narrow window when it separates. Otherwise the candidate that
+    separates best, of a longer narrow window, a deadband or both: a wider
+    separation leaves room on both sides for another recording, whose calm
+    noise may be a little larger and whose vibration a little weaker.
 
     Parameters
     ----------
@@ -252,12 +279,9 @@ def choose(s: Search) -> tuple[Candidate | None, str]:
     """
     if s.table1.separated:
         return s.table1, "table1"
-    longer, deadband = _smallest_separated(s.longer), _smallest_separated(s.deadband)
-    if longer and deadband:
-        if best_separation(s.deadband) > best_separation(s.longer):
-            return deadband, "deadband"
-        return longer, "narrow"
-    if longer or deadband:
-        return (longer, "narrow") if longer else (deadband, "deadband")
-    both = _smallest_separated(s.both)
-    return (both, "both") if both else (None, "none")
+    best = _pick([*s.longer, *s.deadband, *s.both])
+    if best is None:
+        return None, "none"
+    if best in s.longer:
+        return best, "narrow"
+    return best, ("deadband" if best in s.deadband else "both")

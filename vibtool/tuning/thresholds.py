@@ -2,8 +2,9 @@
 
 Table 1's ``V_min`` and ``V_max`` are kept where they respect the margins
 (:data:`~vibtool.tuning.search.MARGIN` above the calm index, below the
-vibrating one, :data:`~vibtool.tuning.search.MIN_RAMP` apart) and moved to the
-margin otherwise; the rate limits follow ``V_max``.
+vibrating one, :data:`~vibtool.tuning.search.MIN_RAMP` apart) and centred
+between the calm and vibrating index otherwise; the rise limit follows
+``V_max``; the saturation and fall limit follow the recovery time.
 """
 
 from __future__ import annotations
@@ -16,11 +17,15 @@ from .search import MARGIN, MIN_RAMP, Candidate
 __all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "recovery_limits", "thresholds"]
 
 #: The rise limit lets the index reach V_max within this many wide windows.
-RISE_WINDOWS = 1.0
+RISE_WINDOWS = 0.25
 
 
 def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
-    """V_min and V_max: Table 1's where they keep the margins, else at the margin.
+    """V_min and V_max: Table 1's where they keep the margins, else centred between the data.
+
+    Centred: ``V_max = MIN_RAMP V_min`` and both the same factor from the data,
+    ``V_min / calm_high = vibrating_typical / V_max``, so another recording has
+    as much room for louder calm noise as for weaker vibration.
 
     Parameters
     ----------
@@ -36,9 +41,11 @@ def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
     """
     lowest_vmin = MARGIN * cand.calm_high
     highest_vmax = cand.vibrating_typical / MARGIN
-    v_min = table.v_min if lowest_vmin <= table.v_min <= highest_vmax / MIN_RAMP else lowest_vmin
-    v_max = table.v_max if MIN_RAMP * v_min <= table.v_max <= highest_vmax else highest_vmax
-    return _round_sig(v_min, up=True), _round_sig(v_max, up=False)
+    if lowest_vmin <= table.v_min and MIN_RAMP * table.v_min <= table.v_max <= highest_vmax:
+        return table.v_min, table.v_max
+    room = math.sqrt(cand.vibrating_typical / (MIN_RAMP * cand.calm_high))
+    v_min = _round_sig(cand.calm_high * room, up=True)
+    return v_min, _round_sig(MIN_RAMP * v_min, up=True)
 
 
 def _round_sig(x: float, *, up: bool) -> float:
