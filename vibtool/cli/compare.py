@@ -133,7 +133,8 @@ def compare(
                 "report",
                 output,
                 REPORT,
-                format=fmt or ("table" if stdout_is_terminal() else "json"),
+                format=fmt,
+                stdout_format="table" if stdout_is_terminal() else "json",
                 dash=False,
             )
         ],

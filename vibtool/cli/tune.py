@@ -48,7 +48,7 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
 @click.option("--scale", type=FINITE, default=20.0, show_default=True, help="lambda.")
 @click.option(
     "--recovery",
-    type=float,
+    type=FINITE,
     default=0.25,
     show_default=True,
     metavar="SECONDS",

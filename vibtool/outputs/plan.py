@@ -269,7 +269,10 @@ def output_for(
         return _to_stdout(role, kind, format or stdout_format or kind.default, argument, terminal)
     text = str(path)
     slash = text.endswith(("/", os.sep))
-    names_folder = slash or Path(path).is_dir() or not Path(path).suffix
+    try:
+        names_folder = slash or Path(path).is_dir() or not Path(path).suffix
+    except OSError as exc:  # a name the file system refuses, e.g. too long
+        raise InputError(f"{arg(role)} {quote(text)}: {exc.strerror or exc}") from exc
     by_suffix = kind.suffixes.get(Path(path).suffix.lower())
     if format is not None:
         if kind.match_suffix and by_suffix is not None and by_suffix != format:
