@@ -266,7 +266,7 @@ def test_tuning_file_reads_back_with_its_report():
     assert config_from_mapping(data) == r.tuning.config
     report = data["report"]
     assert report["remedy"] in ("deadband", "both")
-    assert report["f_high_hz"] == r.bands.f_high_hz
+    assert report["f_high_hz"] == pytest.approx(r.bands.f_high_hz, rel=1e-6)  # six digits
     assert report["detection_delay_s"] > 0
     assert "min_amplitude" in report["changes"]
     assert data["samples"]["half_narrow"] == r.tuning.windows.half_narrow

@@ -21,6 +21,7 @@ from ..errors import DataError, arg, number
 from .budget import check_budget
 from .config import ObserverConfig
 from .timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, extrema_columns
+from .visibility import check_rate
 from .windows import WindowSizes, count_text, window_sizes
 from .windows import sample_period as median_period
 
@@ -227,6 +228,7 @@ def observe(
 
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
+    check_rate(config, ts)  # before the windows: its message says what fits the log
     win = window_sizes(config.wide_window, config.narrow_window, ts)
     h, w = kernel_windows(win, t.shape[0])
     raw, index, eta, decided = run_kernel(

@@ -47,6 +47,7 @@ from .kernel import (
 )
 from .offline import check_samples, kernel_limits, kernel_windows
 from .timeline import StreamChunk
+from .visibility import check_rate
 from .windows import WindowSizes, window_sizes
 
 # StreamChunk is defined in .timeline; re-exported here, where it has always been imported from.
@@ -81,6 +82,7 @@ class StreamingObserver:
 
     def __init__(self, config: ObserverConfig, sample_period: float) -> None:
         self.config = config
+        check_rate(config, float(sample_period))
         self.windows: WindowSizes = window_sizes(
             config.wide_window, config.narrow_window, float(sample_period)
         )

@@ -1,5 +1,12 @@
 """Figures of ``vibtool tune --from``: the spectra with the bands, the index distributions.
 
+Spectra are drawn on a logarithmic frequency axis limited to what matters: the
+bands found (the human band, ``f_l..f_h``, the peaks) and a neighbourhood of
+them, not zero to Nyquist, so a band of a few hertz in a 1 kHz log is not a
+sliver at the left edge. Densities are labelled in the signal's unit squared
+per hertz, the index in the signal's unit per second (see
+:mod:`vibtool.outputs.figure_parts`), and legends stand beside the axes.
+
 Like :mod:`vibtool.outputs.plotting`, only matplotlib's object-oriented API is used (a
 :class:`~matplotlib.figure.Figure` with an Agg canvas, no ``pyplot``), imported
 inside the functions.
@@ -7,9 +14,14 @@ inside the functions.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from ..outputs.figure_parts import FIGSIZE, index_unit, legend_outside, new_figure, squared
+from ..outputs.plotting import result_unit
+from .spectra import HUMAN_MAX_HZ
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -17,27 +29,43 @@ if TYPE_CHECKING:
 
     from .result import LogSurvey, LogTuning
     from .spectra import Spectrum
+__all__ = ["frequency_range", "plot_log_tuning", "plot_survey"]
 
-__all__ = ["plot_log_tuning", "plot_survey"]
-
-FIGSIZE = (10.0, 7.5)
-DPI = 110
 CALM_COLOR = "#2ca02c"
 VIBRATING_COLOR = "#d62728"
 BAND_COLOR = "#ff7f0e"
 HUMAN_COLOR = "#1f77b4"
 #: Histogram bins of the index distributions (log-spaced: they span decades).
 BINS = 60
+#: How far the frequency axis reaches beyond the lowest and the highest frequency that matters.
+REACH = 4.0
 
 
-def _figure(rows: int) -> tuple[Figure, list[Axes]]:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+def frequency_range(spectrum: Spectrum, marks: Iterable[float]) -> tuple[float, float]:
+    """The stretch of a log-frequency axis that shows ``marks`` and their neighbourhood.
 
-    fig = Figure(figsize=FIGSIZE if rows > 1 else (10.0, 4.5), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, 1, squeeze=False)[:, 0]
-    return fig, list(axes)
+    Parameters
+    ----------
+    spectrum : Spectrum
+        Its first bin above 0 Hz and its Nyquist frequency bound the range.
+    marks : iterable of float
+        Frequencies that matter (Hz): band edges, peaks.
+
+    Returns
+    -------
+    (float, float)
+        From :data:`REACH` times below the lowest mark to :data:`REACH` times
+        above the highest (within the spectrum); the whole spectrum above 0 Hz
+        when there is no mark.
+    """
+    f = spectrum.frequency
+    first, nyquist = float(f[1]) if f.size > 1 else 1.0, float(f[-1])
+    known = [m for m in marks if m > 0 and np.isfinite(m)]
+    if not known:
+        return first, max(nyquist, first * 10.0)
+    lo = max(first, min(known) / REACH)
+    hi = min(nyquist, max(known) * REACH)
+    return (lo, hi) if hi > lo else (first, max(nyquist, first * 10.0))
 
 
 def _positive(psd: np.ndarray) -> np.ndarray:
@@ -47,16 +75,54 @@ def _positive(psd: np.ndarray) -> np.ndarray:
 
 
 def _spectrum(ax: Axes, spec: Spectrum, label: str, color: str) -> None:
-    ax.semilogy(spec.frequency[1:], _positive(spec.psd)[1:], color=color, lw=1.0, label=label)
+    ax.loglog(spec.frequency[1:], _positive(spec.psd)[1:], color=color, lw=1.0, label=label)
 
 
-def _spectra_panel(ax: Axes, result: LogTuning) -> None:
+def _frequency_ticks(ax: Axes, span: tuple[float, float]) -> None:
+    """Plain numbers on the log-frequency axis (``20``, not ``2 × 10¹``), and a light minor grid."""
+    from matplotlib.ticker import FuncFormatter
+
+    decades = np.log10(span[1] / span[0])
+
+    def minor(value: float, _: object) -> str:
+        lead = round(value / 10 ** np.floor(np.log10(value)), 6)
+        return f"{value:g}" if decades < 2.5 and lead in (2.0, 5.0) else ""
+
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(minor))
+    ax.grid(True, which="major", lw=0.4, alpha=0.5)
+    ax.grid(True, which="minor", axis="x", lw=0.3, alpha=0.25)
+
+
+def _frame(
+    ax: Axes, spectra: Iterable[Spectrum], span: tuple[float, float], floor: float, unit: str | None
+) -> None:
+    """Limits that fit the densities inside ``span`` (and the noise floor), ticks and labels."""
+    seen = [floor] if floor > 0 else []
+    for spec in spectra:
+        inside = (spec.frequency >= span[0]) & (spec.frequency <= span[1]) & (spec.psd > 0)
+        seen += [
+            float(spec.psd[inside].min(initial=np.inf)),
+            float(spec.psd[inside].max(initial=0)),
+        ]
+    seen = [v for v in seen if 0 < v < np.inf]
+    ax.set_xlim(*span)
+    _frequency_ticks(ax, span)
+    if seen:
+        ax.set_ylim(min(seen) / 3.0, max(seen) * 3.0)
+    ax.set_xlabel("frequency (Hz, log scale)")
+    ax.set_ylabel(f"PSD ({squared(unit)}/Hz)")
+
+
+def _spectra_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     _spectrum(ax, result.calm_spectrum, "calm segments", CALM_COLOR)
     _spectrum(ax, result.vibrating_spectrum, "vibrating segments", VIBRATING_COLOR)
     b = result.bands
+    marks: list[float] = []
+    floor = 0.0
     if b is not None:
         ax.axvspan(
-            0.0,
+            float(result.calm_spectrum.frequency[1]),  # 0 Hz has no place on a log axis
             b.human_top_hz,
             color=HUMAN_COLOR,
             alpha=0.12,
@@ -70,10 +136,10 @@ def _spectra_panel(ax: Axes, result: LogTuning) -> None:
             label=f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz",
         )
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("PSD (units²/Hz)")
-    ax.set_xlim(0.0, float(result.calm_spectrum.frequency[-1]))
-    ax.legend(loc="upper right", fontsize="small")
+        marks, floor = [b.human_top_hz, b.f_low_hz, b.f_high_hz], b.noise_floor
+    span = frequency_range(result.calm_spectrum, marks)
+    _frame(ax, (result.calm_spectrum, result.vibrating_spectrum), span, floor, unit)
+    legend_outside(ax)
 
 
 def _bins(values: list[np.ndarray]) -> np.ndarray:
@@ -85,7 +151,7 @@ def _bins(values: list[np.ndarray]) -> np.ndarray:
     return np.geomspace(lo, hi * 1.001 if hi > lo else lo * 10.0, BINS)
 
 
-def _index_panel(ax: Axes, result: LogTuning) -> None:
+def _index_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     v, cfg = result.verification, result.tuning
     if v is None or cfg is None:
         ax.text(0.5, 0.5, "no tuning", ha="center", va="center", transform=ax.transAxes)
@@ -108,29 +174,36 @@ def _index_panel(ax: Axes, result: LogTuning) -> None:
     ax.axvline(c.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {c.v_min:.3g}")
     ax.axvline(c.v_max, color="k", ls="-", lw=1.0, label=f"V_max = {c.v_max:.3g}")
     ax.set_xscale("log")
-    ax.set_xlabel("raw index (eq. 6) after the first wide window of each segment")
-    ax.set_ylabel("share of samples")
-    ax.legend(loc="upper left", fontsize="small")
+    ax.set_xlabel(
+        f"raw index (eq. 6) after the first wide window of each segment ({index_unit(unit)}, "
+        "log scale)"
+    )
+    ax.set_ylabel("share of samples (dimensionless)")
+    legend_outside(ax)
 
 
-def plot_log_tuning(result: LogTuning) -> Figure:
+def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Figure:
     """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max.
 
     Parameters
     ----------
     result : LogTuning
         A tuning from a log; without a tuning the lower panel says so.
+    signal_unit : str, optional
+        The signal's unit, for the density's and the index's labels; by default
+        the one the result carries, if any.
 
     Returns
     -------
     matplotlib.figure.Figure
         Two panels, on an Agg canvas.
     """
-    fig, (top, bottom) = _figure(2)
-    _spectra_panel(top, result)
-    _index_panel(bottom, result)
-    for ax in (top, bottom):
-        ax.grid(True, lw=0.4, alpha=0.5)
+    unit = result_unit(result, signal_unit)
+    fig, grid = new_figure(2, 1)
+    top, bottom = grid[:, 0]
+    _spectra_panel(top, result, unit)
+    _index_panel(bottom, result, unit)
+    bottom.grid(True, which="major", lw=0.4, alpha=0.5)
     title = "tune --from: Welch spectra and the index on the segments"
     if result.tuning is not None:
         c = result.tuning.config
@@ -143,21 +216,28 @@ def plot_log_tuning(result: LogTuning) -> Figure:
     return fig
 
 
-def plot_survey(survey: LogSurvey) -> Figure:
+def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
     """Draw a log's spectrum with its peaks, noise floor and suggested band.
 
     Parameters
     ----------
     survey : LogSurvey
+    signal_unit : str, optional
+        The signal's unit, for the density's label; by default the one the
+        survey carries or its signal's name states.
 
     Returns
     -------
     matplotlib.figure.Figure
         One panel, on an Agg canvas.
     """
-    fig, (ax,) = _figure(1)
+    unit = result_unit(survey, signal_unit)
+    fig, grid = new_figure(1, 1, figsize=(FIGSIZE[0], 4.5))
+    ax = grid[0, 0]
     _spectrum(ax, survey.spectrum, "whole log", HUMAN_COLOR)
     ax.axhline(survey.noise_floor, color="0.4", ls=":", lw=0.8, label="noise floor")
+    # the human band matters too: the survey is where a user first looks at the log
+    marks = [HUMAN_MAX_HZ] + [p.frequency_hz for p in survey.peaks]
     if survey.band is not None:
         ax.axvspan(
             *survey.band,
@@ -165,8 +245,16 @@ def plot_survey(survey: LogSurvey) -> Figure:
             alpha=0.35,
             label=f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz",
         )
+        marks += list(survey.band)
+    peak_style: dict[str, Any] = {"ls": "none", "marker": "v", "color": VIBRATING_COLOR, "ms": 6}
+    if survey.peaks:
+        ax.plot(
+            [p.frequency_hz for p in survey.peaks],
+            [p.density for p in survey.peaks],
+            label="peaks",
+            **peak_style,
+        )
     for p in survey.peaks:
-        ax.plot(p.frequency_hz, p.density, "v", color=VIBRATING_COLOR, ms=6)
         ax.annotate(
             f"{p.frequency_hz:.3g} Hz",
             (p.frequency_hz, p.density),
@@ -174,10 +262,8 @@ def plot_survey(survey: LogSurvey) -> Figure:
             xytext=(4, 6),
             fontsize="small",
         )
-    ax.set_xlim(0.0, float(survey.spectrum.frequency[-1]))
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("PSD (units²/Hz)")
-    ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend(loc="upper right", fontsize="small")
+    span = frequency_range(survey.spectrum, marks)
+    _frame(ax, (survey.spectrum,), span, survey.noise_floor, unit)
+    legend_outside(ax)
     fig.suptitle("tune --from without segments: the log's Welch spectrum", fontsize="medium")
     return fig

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ..observer.config import significant
 from ..series.segments import Segment
 from .report import survey_report, tuning_report
 from .search import Candidate
@@ -21,11 +22,6 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["LogSurvey", "LogTuning"]
-
-
-def _six(x: float) -> float:
-    """A report figure to six significant digits: what matters, and no float noise."""
-    return float(f"{x:.6g}") if math.isfinite(x) else x
 
 
 @dataclass(frozen=True)
@@ -131,7 +127,9 @@ class LogTuning:
             if math.isfinite(v.worst_recovery_s):
                 items["worst_recovery_s"] = v.worst_recovery_s
         items = {
-            k: _six(x) if isinstance(x, float) else x for k, x in items.items() if x is not None
+            k: significant(x) if isinstance(x, float) else x
+            for k, x in items.items()
+            if x is not None
         }
         if self.changes:
             items["changes"] = "; ".join(self.changes)

@@ -12,7 +12,14 @@ import warnings
 from dataclasses import dataclass
 
 from ..errors import ConfigError, VibtoolWarning, arg, number
-from ..observer.config import ObserverConfig, config_to_json, config_to_toml, finite_number
+from ..observer.config import (
+    ObserverConfig,
+    config_to_json,
+    config_to_toml,
+    finite_number,
+    rounded,
+    significant,
+)
 from ..observer.windows import WindowSizes, window_sizes
 
 __all__ = ["Tuning", "table1", "tune_bands"]
@@ -48,7 +55,11 @@ class Tuning:
     def tables(self) -> dict[str, dict[str, object]]:
         """Informational tables written beside the parameters."""
         tables: dict[str, dict[str, object]] = {
-            "report": {"method": "Table 1", "f_low_hz": self.f_low_hz, "f_high_hz": self.f_high_hz},
+            "report": {
+                "method": "Table 1",
+                "f_low_hz": significant(self.f_low_hz),
+                "f_high_hz": significant(self.f_high_hz),
+            },
         }
         tables["report"].update(self.report)
         if self.windows is not None and self.rate_hz is not None:
@@ -58,8 +69,8 @@ class Tuning:
                 "half_narrow": win.half_narrow,
                 "narrow": win.narrow,
                 "wide": win.wide,
-                "narrow_window_s": 2 * win.half_narrow * win.sample_period,
-                "wide_window_s": win.wide * win.sample_period,
+                "narrow_window_s": significant(2 * win.half_narrow * win.sample_period),
+                "wide_window_s": significant(win.wide * win.sample_period),
             }
         return tables
 
@@ -151,7 +162,7 @@ def tune_bands(
         On a band :func:`table1` rejects, a rate that is not positive and
         finite, ``f_high`` at or above Nyquist, or a window shorter than a sample.
     """
-    config = table1(f_low, f_high, scale)
+    config = rounded(table1(f_low, f_high, scale))  # what the file will carry
     if rate is None:
         return Tuning(config, f_low, f_high)
     if not (math.isfinite(rate) and rate > 0):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from ..observer.config import ObserverConfig
+from ..observer.config import ObserverConfig, significant
 from .search import MARGIN, MIN_RAMP, Candidate
 
 __all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "recovery_limits", "thresholds"]
@@ -109,13 +109,8 @@ def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float,
     tuple of float
         ``(saturation, fall_limit)``, to six significant digits.
     """
-    saturation = _six(2.0 * v_max - v_min)
-    return saturation, _six((saturation - v_min) / recovery)
-
-
-def _six(x: float) -> float:
-    """Six significant digits: what a tuning file carries and the observer then uses."""
-    return float(f"{x:.6g}")
+    saturation = significant(2.0 * v_max - v_min)
+    return saturation, significant((saturation - v_min) / recovery)
 
 
 def fitted_config(
@@ -153,9 +148,9 @@ def fitted_config(
     saturation, fall = recovery_limits(v_min, v_max, recovery)
     narrow = table.narrow_window if keep_narrow else 2 * cand.half_narrow * sample_period
     return table.replace(
-        wide_window=_six(table.wide_window),
-        narrow_window=_six(narrow),
-        rise_limit=None if rise is None else _six(rise),
+        wide_window=significant(table.wide_window),
+        narrow_window=significant(narrow),
+        rise_limit=None if rise is None else significant(rise),
         fall_limit=fall,
         saturation=saturation,
         v_min=v_min,
