@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import json
 import sys
+import warnings
 from dataclasses import asdict
 from pathlib import Path
 from typing import BinaryIO
 
+from ..errors import VibtoolWarning
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..observer.timeline import ObserverResult
@@ -152,4 +154,7 @@ def analyze_log(
     )
     if plan.timeline is None and fmt != "table":
         write_columns(stdout or sys.stdout.buffer, fmt, columns)
-    return AnalysisReport(result.summary(), notes, result)
+    summary = result.summary(unit=signal.unit, source=str(source))
+    for caveat in summary.caveats:  # a run nobody should act on says so, whatever the output
+        warnings.warn(caveat, VibtoolWarning, stacklevel=2)
+    return AnalysisReport(summary, notes, result)
