@@ -54,8 +54,8 @@ def test_three_panels_with_labels_thresholds_and_extrema():
     sig, idx, eta = fig.axes
     assert fig.get_suptitle() == "my run"
     assert sig.get_ylabel() == "velocity (m/s)"
-    assert idx.get_ylabel() == "index (-)"
-    assert eta.get_ylabel() == "η (-)"
+    assert idx.get_ylabel() == "index (m/s²)"
+    assert eta.get_ylabel() == "η (dimensionless)"
     assert eta.get_xlabel() == "time (s)"
     assert sig.get_shared_x_axes().joined(sig, eta)
     assert eta.get_ylim() == (0.0, 1.05)

@@ -11,9 +11,10 @@ from __future__ import annotations
 import json
 import sys
 import warnings
+from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
-from typing import BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import VibtoolWarning
 from ..observer.config import ObserverConfig
@@ -23,9 +24,13 @@ from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_columns
 from ..series.request import Signal, SignalRequest
+from ..series.segments import check_segments, parse_segment
 from .inputs import given_period
 from .plan import OutputPlan
 from .reports import AnalysisReport
+
+if TYPE_CHECKING:
+    from ..outputs.figure_options import FigureOptions
 
 __all__ = ["analyze_log", "message_timeline"]
 
@@ -72,6 +77,10 @@ def analyze_log(
     config: ObserverConfig,
     plan: OutputPlan,
     stdout: BinaryIO | None = None,
+    *,
+    calm: Sequence[str] = (),
+    vibrating: Sequence[str] = (),
+    figure: FigureOptions | None = None,
 ) -> AnalysisReport:
     """Read a whole log, run the observer, and write what ``plan`` asks for.
 
@@ -91,6 +100,12 @@ def analyze_log(
         From :func:`~vibtool.analysis.plan.plan_outputs`.
     stdout : binary file, optional
         Where a timeline without a file goes (default ``sys.stdout.buffer``).
+    calm, vibrating : sequence of str
+        ``T0:T1`` segments (seconds from the log's first sample) to judge the run
+        on, as ``tune --from`` judges a tuning (:func:`vibtool.tuning.verify.check_run`):
+        how a tuning made on one recording does on another.
+    figure : FigureOptions, optional
+        How to draw the figure, if the plan has one (extrema, a stretch of time).
 
     Returns
     -------
@@ -104,6 +119,8 @@ def analyze_log(
     """
     from ..readers import read_signal
 
+    segments = [parse_segment(text, "calm") for text in calm]
+    segments += [parse_segment(text, "vibrating") for text in vibrating]
     signal = read_signal(source, request)
     result = observe(
         signal.time,
@@ -148,13 +165,21 @@ def analyze_log(
             "extrema": lambda path: write_columns(
                 path, plan["extrema"].format, result.extrema_columns()
             ),
-            "plot": lambda path: result.plot().savefig(path, format=plan["plot"].format),
+            "plot": lambda path: result.plot(signal_unit=signal.unit, options=figure).savefig(
+                path, format=plan["plot"].format
+            ),
             "merge": merged,
         }
     )
     if plan.timeline is None and fmt != "table":
         write_columns(stdout or sys.stdout.buffer, fmt, columns)
+    verification = None
+    if segments:
+        from ..tuning.verify import check_run
+
+        check_segments(segments, float(signal.time[-1] - signal.time[0]), result.sample_period)
+        verification = check_run(result, segments)
     summary = result.summary(unit=signal.unit, source=str(source))
     for caveat in summary.caveats:  # a run nobody should act on says so, whatever the output
         warnings.warn(caveat, VibtoolWarning, stacklevel=2)
-    return AnalysisReport(summary, notes, result)
+    return AnalysisReport(summary, notes, result, verification)

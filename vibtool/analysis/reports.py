@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
 from ..outputs.result import Result
+
+if TYPE_CHECKING:
+    from ..tuning.verify import Verification
 
 __all__ = ["AnalysisReport", "BaselineReport"]
 
@@ -23,11 +27,14 @@ class AnalysisReport:
         How the data were read (messages may hold :func:`vibtool.errors.arg` references).
     result : ObserverResult or None
         The whole timeline; offline runs only (a stream keeps none).
+    verification : Verification or None
+        The run read on labelled calm and vibrating segments, when some were given.
     """
 
     summary: Summary
     notes: tuple[str, ...] = ()
     result: ObserverResult | None = None
+    verification: Verification | None = None
 
     def exceeds(self, limit: float | None) -> bool:
         """Whether the index ever went above ``limit`` (None: never)."""

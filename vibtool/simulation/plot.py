@@ -2,17 +2,31 @@
 
 Two columns, without and with the vibration controller, over three panels
 sharing the time axis: measured velocity (solid blue) against desired velocity
-(dashed red), the vibration index with ``V_min`` and ``V_max``, and the control
-ratio ``eta``. Matplotlib's object-oriented API only (no ``pyplot``), as in
+(dashed red), the vibration index with ``V_min`` and ``V_max`` (the observer
+watches the velocity, so the index is in m/s per second), and the control
+ratio ``eta``. The time the controller acts (``eta < 1``) is shaded on every
+panel of its column; the legends stand to the right of the last column.
+Matplotlib's object-oriented API only (no ``pyplot``), as in
 :mod:`vibtool.outputs.plotting`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..outputs.plotting import envelope_indices, save_figure
+from ..outputs.figure_options import FigureOptions, Window
+from ..outputs.figure_parts import (
+    ETA_LABEL,
+    index_unit,
+    legend_outside,
+    new_figure,
+    shade_spans,
+    time_label,
+    true_spans,
+)
+from ..outputs.plotting import SHADE_LABEL, envelope_indices, save_figure, unique_handles
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -24,7 +38,8 @@ if TYPE_CHECKING:
 __all__ = ["plot_comparison"]
 
 FIGSIZE = (12.0, 7.5)
-DPI = 110
+#: The observer of a simulation watches the velocity.
+VELOCITY_UNIT = "m/s"
 MEASURED_COLOR = "#1f77b4"
 DESIRED_COLOR = "#d62728"
 INDEX_COLOR = "#ff7f0e"
@@ -32,48 +47,64 @@ ETA_COLOR = "#9467bd"
 REFERENCE_COLOR = "#2ca02c"
 
 
-def _line(ax: Axes, run: SimulationRun, name: str, **style) -> None:
-    """Plot a column against time, through its min/max envelope when long."""
-    y = run[name]
+def _line(ax: Axes, run: SimulationRun, name: str, window: Window, **style) -> None:
+    """Plot a column against time in ``window``, through its min/max envelope when long."""
+    y = run[name][window.drawn]
     k = envelope_indices(y)
-    ax.plot(run["time"][k], y[k], **style)
+    ax.plot(run["time"][window.drawn][k], y[k], **style)
 
 
-def _velocity_panel(ax: Axes, run: SimulationRun, reference: SimulationRun | None) -> None:
-    _line(ax, run, "velocity", color=MEASURED_COLOR, lw=1.0, label="velocity")
+def _velocity_panel(
+    ax: Axes, run: SimulationRun, reference: SimulationRun | None, window: Window
+) -> None:
+    _line(ax, run, "velocity", window, color=MEASURED_COLOR, lw=1.0, label="velocity")
     _line(
-        ax, run, "desired_velocity", color=DESIRED_COLOR, lw=1.0, ls="--", label="desired velocity"
+        ax,
+        run,
+        "desired_velocity",
+        window,
+        color=DESIRED_COLOR,
+        lw=1.0,
+        ls="--",
+        label="desired velocity",
     )
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
         _line(
             ax,
             reference,
             "velocity",
+            window,
             color=REFERENCE_COLOR,
             lw=1.0,
             ls="-.",
             label="velocity, η held at 0",
         )
-    ax.set_ylabel("velocity (m/s)")
-    ax.legend(loc="upper right", fontsize="small", framealpha=0.85)
+    ax.set_ylabel(f"velocity ({VELOCITY_UNIT})")
 
 
-def _index_panel(ax: Axes, run: SimulationRun, top: float) -> None:
+def _index_panel(ax: Axes, run: SimulationRun, top: float, window: Window) -> None:
     cfg = run.config
-    _line(ax, run, "index", color=INDEX_COLOR, lw=1.8, label="index")
+    _line(ax, run, "index", window, color=INDEX_COLOR, lw=1.8, label="index")
     ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {cfg.v_min:g}")
     ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {cfg.v_max:g}")
     ax.set_ylim(0.0, top)
-    ax.set_ylabel("index (-)")
-    ax.legend(loc="upper right", fontsize="small", framealpha=0.85)
+    ax.set_ylabel(f"index ({index_unit(VELOCITY_UNIT)})")
 
 
-def _eta_panel(ax: Axes, run: SimulationRun) -> None:
-    _line(ax, run, "eta", color=ETA_COLOR, lw=1.8, label="control ratio η")
+def _eta_panel(ax: Axes, run: SimulationRun, window: Window) -> None:
+    _line(ax, run, "eta", window, color=ETA_COLOR, lw=1.8, label="control ratio η")
     ax.set_ylim(0.0, 1.05)
-    ax.set_ylabel("η (-)")
-    ax.set_xlabel("time (s)")
-    ax.legend(loc="lower right", fontsize="small", framealpha=0.85)
+    ax.set_ylabel(ETA_LABEL)
+    ax.set_xlabel(time_label(0.0))
+
+
+def _shade(axes: Sequence[Axes], run: SimulationRun, window: Window) -> None:
+    """The time with ``eta < 1`` over the column's panels, each legend naming it."""
+    t = run["time"][window.drawn]
+    spans = true_spans(t, run["eta"][window.drawn] < 1.0)
+    step = float(t[1] - t[0]) if t.size > 1 else 0.0
+    for ax in axes:
+        shade_spans(ax, spans, label=SHADE_LABEL, min_width=step)
 
 
 def _column_title(run: SimulationRun) -> str:
@@ -88,6 +119,7 @@ def plot_comparison(
     *,
     overwrite: bool = False,
     title: str | None = None,
+    options: FigureOptions | None = None,
 ) -> Figure:
     """Draw a scenario without (left) and with (right) the controller.
 
@@ -101,6 +133,8 @@ def plot_comparison(
         Replace ``path`` if it exists.
     title : str, optional
         Figure title; by default plant, scenario and observer parameters.
+    options : FigureOptions, optional
+        The stretch of time to show (``start``, ``end``, s from the start).
 
     Returns
     -------
@@ -108,27 +142,33 @@ def plot_comparison(
 
     Raises
     ------
+    ConfigError
+        If the stretch asked for holds fewer than two samples.
     InputError
         If ``path`` has an unknown suffix, exists (without ``overwrite``) or
         cannot be written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+    options = options or FigureOptions()
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]
-    fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(
-        3, len(runs), sharex=True, sharey="row", squeeze=False, height_ratios=(1.3, 1.0, 0.8)
+    fig, axes = new_figure(
+        3, len(runs), figsize=FIGSIZE, sharex=True, sharey="row", height_ratios=(1.3, 1.0, 0.8)
     )
-    top = 1.3 * max(max(float(r["index"].max()) for r in runs), runs[0].config.v_max)
-    for col, run in enumerate(runs):
+    windows = [options.window(r["time"], float(r["time"][0]), "the run") for r in runs]
+    top = 1.3 * max(
+        max(float(r["index"][w.drawn].max()) for r, w in zip(runs, windows)), runs[0].config.v_max
+    )
+    for col, (run, window) in enumerate(zip(runs, windows)):
         reference = comparison.reference if run.controlled else None
-        _velocity_panel(axes[0, col], run, reference)
-        _index_panel(axes[1, col], run, top)
-        _eta_panel(axes[2, col], run)
+        _velocity_panel(axes[0, col], run, reference, window)
+        _index_panel(axes[1, col], run, top, window)
+        _eta_panel(axes[2, col], run, window)
+        _shade(list(axes[:, col]), run, window)
         axes[0, col].set_title(_column_title(run), fontsize="medium")
-        axes[2, col].set_xlim(float(run["time"][0]), float(run["time"][-1]))
+        t0, t1 = float(run["time"][0]), float(run["time"][-1])
+        lo, hi = options.limits(t1 - t0)
+        axes[2, col].set_xlim(t0 + lo, t0 + hi)
+    for row in axes:  # the columns' styles are the same: one legend per row, beside the last
+        legend_outside(row[-1], unique_handles(row))
     for ax in axes.flat:
         ax.grid(True, lw=0.4, alpha=0.5)
     fig.suptitle(title or _default_title(runs[0]), fontsize="medium")

@@ -26,6 +26,7 @@ __all__ = [
     "survey_report",
     "refused_problem",
     "tuning_report",
+    "verification_lines",
 ]
 
 _REMEDY = {
@@ -102,9 +103,28 @@ def tuning_report(r: LogTuning) -> str:
 
 def _pass_lines(r: LogTuning) -> list[str]:
     """What one pass of the fitted tuning over the whole log did on each segment."""
-    v = r.verification
-    assert v is not None
-    recovery = "" if r.recovery_s is None else f"recovery {r.recovery_s:.3g} s, "
+    assert r.verification is not None
+    return verification_lines(r.verification, r.recovery_s)
+
+
+def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
+    """One line per segment of a tuning's pass over a log, and its worst recovery.
+
+    ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
+    checked on another recording is judged in the same words and figures.
+
+    Parameters
+    ----------
+    v : Verification
+        The pass, read on the segments.
+    recovery_s : float, optional
+        The recovery the tuning was made for, when known (s).
+
+    Returns
+    -------
+    list of str
+    """
+    recovery = "" if recovery_s is None else f"recovery {recovery_s:.3g} s, "
     lines = [
         f"one pass over the whole log ({recovery}grace {v.grace_s:.3g} s = T_w + recovery "
         f"for a calm segment that starts right after a burst):"

@@ -1,0 +1,126 @@
+"""The options of a command's figure: ``--no-extrema``, ``--start`` and ``--end``, as one value.
+
+:func:`plot_options` adds them to a command that has ``--plot``; the command
+receives ``plot_opts`` (:class:`PlotOptions`) and asks it for the library's
+:class:`~vibtool.outputs.figure_options.FigureOptions` before any work, so
+that a bad stretch of time, or figure options without a figure, fail first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeVar
+
+import click
+
+from .options import option_group
+
+if TYPE_CHECKING:
+    from ..outputs.figure_options import FigureOptions
+
+__all__ = ["PlotOptions", "plot_options"]
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+@dataclass(frozen=True)
+class PlotOptions:
+    """How to draw the figure, as the options gave it.
+
+    Attributes
+    ----------
+    fields : mapping
+        ``no_extrema``, ``start`` and ``end`` as given (None: not given).
+    """
+
+    fields: Mapping[str, Any]
+
+    @property
+    def given(self) -> list[str]:
+        """The flags given, as typed."""
+        flags = {"no_extrema": "--no-extrema", "start": "--start", "end": "--end"}
+        return [flags[name] for name, value in self.fields.items() if value not in (None, False)]
+
+    def figure(self, plot: str | None) -> FigureOptions | None:
+        """The library's figure options; None when there is no figure to draw.
+
+        Parameters
+        ----------
+        plot : str or None
+            The command's ``--plot`` file.
+
+        Returns
+        -------
+        FigureOptions or None
+
+        Raises
+        ------
+        click.UsageError
+            If figure options are given without ``--plot``.
+        ConfigError
+            If ``--start`` is negative or not before ``--end``.
+        """
+        if plot is None:
+            if self.given:
+                verb = "changes" if len(self.given) == 1 else "change"
+                raise click.UsageError(
+                    f"{' and '.join(self.given)} {verb} the figure; add --plot FILE.png to draw one"
+                )
+            return None
+        from ..outputs.figure_options import FigureOptions
+
+        f = self.fields
+        return FigureOptions(extrema=not f["no_extrema"], start=f["start"], end=f["end"])
+
+
+def _plot(values: dict[str, Any]) -> PlotOptions:
+    return PlotOptions(values)
+
+
+def plot_options(func: F) -> F:
+    """The figure's options, passed to the command as ``plot_opts``.
+
+    Parameters
+    ----------
+    func : callable
+        The command function (below ``@click.command``).
+
+    Returns
+    -------
+    callable
+        The command with ``--no-extrema``, ``--start`` and ``--end``.
+    """
+    return option_group(
+        "plot_opts",
+        _plot,
+        [
+            (
+                "no_extrema",
+                click.option(
+                    "--no-extrema",
+                    is_flag=True,
+                    help="With --plot: do not mark maxima and minima (by default they are "
+                    "marked, thinned where they would pile up).",
+                ),
+            ),
+            (
+                "start",
+                click.option(
+                    "--start",
+                    type=float,
+                    metavar="SECONDS",
+                    help="With --plot: show the log from this time (s from its first sample).",
+                ),
+            ),
+            (
+                "end",
+                click.option(
+                    "--end",
+                    type=float,
+                    metavar="SECONDS",
+                    help="With --plot: show the log up to this time (s from its first sample).",
+                ),
+            ),
+        ],
+    )(func)
