@@ -128,6 +128,7 @@ def analyze_log(
         config,
         sample_period=given_period(request, signal.time_name),
         signal_name=signal.name,
+        signal_unit=signal.unit,
     )
     columns = result.columns()
     fmt = plan.timeline_format
@@ -179,7 +180,7 @@ def analyze_log(
 
         check_segments(segments, float(signal.time[-1] - signal.time[0]), result.sample_period)
         verification = check_run(result, segments)
-    summary = result.summary(unit=signal.unit, source=str(source))
+    summary = result.summary(source=str(source))
     for caveat in summary.caveats:  # a run nobody should act on says so, whatever the output
         warnings.warn(caveat, VibtoolWarning, stacklevel=2)
     return AnalysisReport(summary, notes, result, verification)

@@ -28,12 +28,7 @@ __all__ = [
     "load_config",
     "preset",
     "resolve_config",
-    "rounded",
-    "significant",
 ]
-
-#: Significant digits of the values a tuning file carries: what matters, no float noise.
-SIGNIFICANT_DIGITS = 6
 
 #: Tables a config file may hold besides the parameters; they are information
 #: for people (window sizes in samples, tuning report) and are not read back.
@@ -392,45 +387,6 @@ def _toml_value(value: Any) -> str:
     if isinstance(value, int):
         return str(value)
     return json.dumps(str(value))
-
-
-def significant(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
-    """``value`` to ``digits`` significant digits (``0.9099999999999999`` is ``0.91``).
-
-    Parameters
-    ----------
-    value : float
-    digits : int
-
-    Returns
-    -------
-    float
-        Non-finite values unchanged.
-    """
-    return float(f"{value:.{digits}g}") if math.isfinite(value) else value
-
-
-def rounded(config: ObserverConfig, digits: int = SIGNIFICANT_DIGITS) -> ObserverConfig:
-    """``config`` with every parameter to ``digits`` significant digits.
-
-    A tuning is rounded when it is made, so that what is written to its file,
-    what it was judged with and what ``analyze --config`` runs are one thing.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-    digits : int
-
-    Returns
-    -------
-    ObserverConfig
-    """
-    values = {
-        f.name: significant(v, digits) if isinstance(v, float) else v
-        for f in fields(config)
-        for v in (getattr(config, f.name),)
-    }
-    return ObserverConfig(**values)
 
 
 def config_to_toml(

@@ -186,6 +186,7 @@ def observe(
     *,
     sample_period: float | None = None,
     signal_name: str = "value",
+    signal_unit: str | None = None,
 ) -> ObserverResult:
     """Run the vibration observer and control ratio over whole arrays.
 
@@ -200,8 +201,8 @@ def observe(
     sample_period : float, optional
         ``T_s`` (s); by default the median of ``diff(t)``
         (:func:`vibtool.observer.windows.sample_period`).
-    signal_name : str
-        The signal's name, for the summary and the figure.
+    signal_name, signal_unit : str
+        The signal's name and its unit (None: unknown), for the summary and the figure.
 
     Returns
     -------
@@ -257,4 +258,5 @@ def observe(
         config=config,
         windows=win,
         signal_name=signal_name,
+        signal_unit=signal_unit,
     )

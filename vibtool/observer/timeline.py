@@ -119,6 +119,8 @@ class ObserverResult(TimelineRows):
     windows : WindowSizes
     signal_name : str
         The signal's name, for the summary and the figure.
+    signal_unit : str or None
+        Its unit where the log says it (``"N"``), for the figure and the caveats.
     """
 
     time: np.ndarray
@@ -130,6 +132,7 @@ class ObserverResult(TimelineRows):
     config: ObserverConfig
     windows: WindowSizes
     signal_name: str = field(default="value")
+    signal_unit: str | None = None
 
     def to_frame(self) -> pd.DataFrame:
         """The timeline as a DataFrame with columns ``time,value,index_raw,index,eta``."""
@@ -140,10 +143,15 @@ class ObserverResult(TimelineRows):
     def summary(self, *, unit: str | None = None, source: str = "LOG") -> Summary:
         """Key figures of the run (peak index, extrema, spans of ``eta < 1``, caveats).
 
-        ``unit`` and ``source`` (the log) go into the caveats' advice.
+        ``unit`` (by default :attr:`signal_unit`) and ``source`` (the log) go into
+        the caveats' advice.
         """
         builder = SummaryBuilder(
-            self.signal_name, self.sample_period, self.config, unit=unit, source=source
+            self.signal_name,
+            self.sample_period,
+            self.config,
+            unit=unit or self.signal_unit,
+            source=source,
         )
         builder.add(
             self.time, self.index_raw, self.index, self.eta, self.extrema_kind, value=self.value

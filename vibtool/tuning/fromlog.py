@@ -206,8 +206,8 @@ def tune_from_log(
     ts = 1.0 / request.rate if signal.time_name is None and request.rate else None
     if not calm_segs:
         survey = survey_signal(signal.time, signal.value, sample_period=ts)
-        return dataclasses.replace(survey, signal_name=signal.name)
-    return tune_from_signal(
+        return dataclasses.replace(survey, signal_name=signal.name, signal_unit=signal.unit)
+    tuned = tune_from_signal(
         signal.time,
         signal.value,
         calm_segs,
@@ -216,3 +216,4 @@ def tune_from_log(
         sample_period=ts,
         recovery=recovery,
     )
+    return dataclasses.replace(tuned, signal_name=signal.name, signal_unit=signal.unit)

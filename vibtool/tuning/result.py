@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..observer.config import significant
+from ..observer.rounding import significant
 from ..series.segments import Segment
 from .report import survey_report, tuning_report
 from .search import Candidate
@@ -55,6 +55,8 @@ class LogTuning:
         What differs from Table 1, and why.
     problem : str or None
         Why no tuning was made.
+    signal_name, signal_unit : str or None
+        The signal's name and unit where known, for the figure.
     """
 
     segments: tuple[Segment, ...]
@@ -72,6 +74,8 @@ class LogTuning:
     recovery_s: float | None = None
     changes: tuple[str, ...] = ()
     problem: str | None = None
+    signal_name: str | None = None
+    signal_unit: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -165,6 +169,8 @@ class LogSurvey:
     duration_s : float
     signal_name : str or None
         The signal's column, for the command the report suggests.
+    signal_unit : str or None
+        The signal's unit where the log says it, for the figure.
     """
 
     spectrum: Spectrum
@@ -175,6 +181,7 @@ class LogSurvey:
     vibrating: Segment | None
     duration_s: float
     signal_name: str | None = None
+    signal_unit: str | None = None
 
     def to_text(self, source: str = "LOG") -> str:
         """A report for people, ending with the command to run next."""

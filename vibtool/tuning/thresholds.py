@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 
-from ..observer.config import ObserverConfig, significant
+from ..observer.config import ObserverConfig
+from ..observer.rounding import significant
 from .search import MARGIN, MIN_RAMP, Candidate
 
 __all__ = ["RISE_WINDOWS", "fitted_config", "rate_limits", "recovery_limits", "thresholds"]
