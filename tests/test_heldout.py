@@ -32,9 +32,15 @@ from vibtool.observer.config import load_config
 PANDA = REALDATA / "panda-comanip"
 #: (calm, vibrating) segments per recording, seconds from its start.
 LABELS = {
-    "symbol17_rec2.csv": (["0:0.6", "3.8:4.2", "8.1:8.6"], ["1:1.5", "3.3:3.7", "4.75:5", "7.1:7.4"]),
+    "symbol17_rec2.csv": (
+        ["0:0.6", "3.8:4.2", "8.1:8.6"],
+        ["1:1.5", "3.3:3.7", "4.75:5", "7.1:7.4"],
+    ),
     "symbol17_rec3.csv": (["0:0.6", "5.3:6.7", "7:7.6", "8.6:9.6"], ["3.9:4.6"]),
-    "symbol17_rec5.parquet": (["0:1.4", "5:7.5", "10.5:11", "11.8:12.9"], ["9.45:9.85", "14.2:14.7"]),
+    "symbol17_rec5.parquet": (
+        ["0:1.4", "5:7.5", "10.5:11", "11.8:12.9"],
+        ["9.45:9.85", "14.2:14.7"],
+    ),
 }
 #: Calm stretches that begin a few tenths of a second after a burst.
 AFTER_A_BURST = {"symbol17_rec3.csv": "5.3:6.7", "symbol17_rec5.parquet": "10.5:11"}
@@ -54,9 +60,15 @@ def _tune(log, calm, vibrating, out, signal="Fz"):
     return load_config(out)
 
 
-def _timeline(log, config_path, signal="Fz") -> pd.DataFrame:
-    done = run("analyze", log, "--signal", signal, "--config", config_path, "--format", "csv")
+def _timeline(log, config_path, signal="Fz", calm=(), vibrating=()) -> pd.DataFrame:
+    """The timeline of ``analyze --config``, judged on the segments by analyze itself too."""
+    done = run(
+        "analyze", log, "--signal", signal, "--config", config_path, "--format", "csv",
+        *_segment_flags("calm", list(calm)), *_segment_flags("vibrating", list(vibrating)),
+    )  # fmt: skip
     assert done.returncode == 0, done.stderr.decode()
+    if calm or vibrating:
+        assert "one pass over the whole log" in done.stderr.decode()
     return pd.read_csv(io.BytesIO(done.stdout))
 
 
@@ -94,8 +106,23 @@ def panda_tuning(tmp_path_factory):
 def test_a_tuning_from_one_panda_recording_holds_on_another(panda_tuning, name):
     path, config = panda_tuning
     calm, vibrating = LABELS[name]
-    shares = assert_holds(_timeline(PANDA / name, path), calm, vibrating, config)
+    timeline = _timeline(PANDA / name, path, calm=calm, vibrating=vibrating)
+    shares = assert_holds(timeline, calm, vibrating, config)
     assert AFTER_A_BURST[name] in " ".join(shares)
+
+
+def test_analyze_says_when_a_tuning_fails_on_labelled_segments(panda_tuning):
+    path, _ = panda_tuning
+    # the labels swapped: the vibration is called calm, a calm stretch vibrating
+    done = run(
+        "analyze", PANDA / "symbol17_rec3.csv", "--signal", "Fz", "--config", path,
+        "--calm", "3.9:4.6", "--vibrating", "5.3:6.7", "-o", "-",
+    )  # fmt: skip
+    assert done.returncode == 1
+    err = done.stderr.decode()
+    assert "the tuning fails on the segments: eta < 1 on calm 3.9:4.6" in err
+    assert "under 50% of vibrating 5.3:6.7 (" in err
+    assert done.stdout.count(b"\n") > 9000  # the timeline is still written
 
 
 def test_the_tuned_index_comes_back_within_the_recovery(panda_tuning):
@@ -123,7 +150,9 @@ def recording(seed: int, *, bursts, duration=12.0, noise=0.05, tone=0.1, vib=0.6
     """A guided-robot force log: slow human force, a 70 Hz tone, held samples, 8-20 Hz bursts."""
     rng = np.random.default_rng(seed)
     t = np.arange(int(duration * RATE)) / RATE
-    human = 2.0 * np.sin(2 * np.pi * 0.3 * t + rng.uniform(0, 6)) + 0.5 * np.sin(2 * np.pi * 1.3 * t)
+    human = 2.0 * np.sin(2 * np.pi * 0.3 * t + rng.uniform(0, 6)) + 0.5 * np.sin(
+        2 * np.pi * 1.3 * t
+    )
     y = human + tone * np.sin(2 * np.pi * 71.8 * t) + noise * rng.standard_normal(t.size)
     for start, end in bursts:
         inside = (t >= start) & (t < end)
@@ -168,8 +197,9 @@ def test_a_tuning_holds_on_recordings_of_the_same_kind_it_never_saw(
     calm, vibrating = _labels(TRAIN_BURSTS, 12.0)
     config = _tune(train, calm, vibrating, tmp_path / "tuned.toml")
     other = tmp_path / "other.csv"
-    recording(
-        seed, bursts=bursts, noise=0.05 * louder, tone=0.1 * louder, vib=0.6 * weaker
-    ).to_csv(other, index=False)
+    recording(seed, bursts=bursts, noise=0.05 * louder, tone=0.1 * louder, vib=0.6 * weaker).to_csv(
+        other, index=False
+    )
     calm, vibrating = _labels(bursts, 12.0)
-    assert_holds(_timeline(other, tmp_path / "tuned.toml"), calm, vibrating, config)
+    timeline = _timeline(other, tmp_path / "tuned.toml", calm=calm, vibrating=vibrating)
+    assert_holds(timeline, calm, vibrating, config)
