@@ -112,12 +112,31 @@ PRODUCERS: dict[str, Callable[[Path], bytes]] = {
 }
 
 
+#: Where the README's paths to the shared logs point, in this checkout.
+SHARED = {"../shared/realdata": str(REALDATA)}
+_ASSIGNMENT = re.compile(r"^([A-Z_][A-Z0-9_]*)=(\S+)$")
+
+
 def readme_commands() -> list[str]:
-    """The commands of the README's ``sh`` blocks, continuation lines joined, comments cut."""
+    """The commands of the README's ``sh`` blocks, continuation lines joined, comments cut.
+
+    A line ``NAME=value`` sets a shell variable for the rest of its block; ``$NAME``
+    in later lines is replaced by its value.
+    """
     blocks = re.findall(r"^```sh\n(.*?)^```", README.read_text(), flags=re.M | re.S)
     commands = []
     for block in blocks:
+        variables: dict[str, str] = {}
         for line in block.replace("\\\n", " ").splitlines():
+            assigned = _ASSIGNMENT.match(line.strip())
+            if assigned:
+                value = assigned.group(2)
+                for shown, real in SHARED.items():
+                    value = value.replace(shown, real)
+                variables[assigned.group(1)] = value
+                continue
+            for name, value in variables.items():
+                line = line.replace(f"${name}", value)
             words = shlex.split(line, comments=True)
             if words:
                 commands.append(shlex.join(words) if "|" not in line else _uncomment(line))
@@ -142,6 +161,20 @@ def _split_command(command: str) -> tuple[str | None, list[str], str | None]:
 
 
 COMMANDS = readme_commands()
+
+
+def _written_by_readme(name: str) -> Callable[[Path], None]:
+    """Make ``name`` by running the README command that writes it (``-o name``)."""
+
+    def make(path: Path) -> None:
+        words = next(w for c in COMMANDS if (w := shlex.split(c))[-2:] == ["-o", name])
+        done = run(*words[1:-1], path)
+        assert done.returncode == 0, done.stderr
+
+    return make
+
+
+PLACEHOLDERS["panda.toml"] = _written_by_readme("panda.toml")
 
 
 @pytest.fixture(scope="module")
