@@ -13,7 +13,7 @@ one live warning on jitter, and a closing note on the gaps.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Generator, Iterable
 
 import numpy as np
 
@@ -103,7 +103,7 @@ def observe_chunks(
     sample_period: float | None = None,
     warmup: int = DEFAULT_WARMUP,
     notes: list[str] | None = None,
-) -> Iterator[StreamChunk]:
+) -> Generator[StreamChunk, None, None]:
     """Run the observer over ``(t, y)`` chunks as they come, yielding timeline chunks.
 
     Parameters

@@ -1,16 +1,25 @@
-"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known."""
+"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known.
+
+Besides the planned outputs, a stream can be watched live (a
+:class:`~vibtool.outputs.live.LiveView`) and gated: with ``fail_above`` it ends
+at the first sample whose index exceeds the limit, once the rows up to it are
+out, without waiting for the input to end.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import sys
 from pathlib import Path
-from typing import BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
+
+import numpy as np
 
 from ..errors import DataError, InputError, arg
 from ..observer.config import ObserverConfig
 from ..observer.summary import SummaryBuilder
-from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS
+from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, StreamChunk
 from ..outputs.writers import RowWriter, open_writer
 from ..series.request import SignalRequest
 from .inputs import given_period
@@ -18,7 +27,59 @@ from .pipeline import DEFAULT_WARMUP, observe_chunks
 from .plan import OutputPlan
 from .reports import AnalysisReport
 
-__all__ = ["analyze_stream"]
+if TYPE_CHECKING:
+    from ..outputs.live import LiveSignal, LiveView
+
+__all__ = ["StreamInterrupted", "analyze_stream", "first_above"]
+
+
+class StreamInterrupted(KeyboardInterrupt):
+    """Ctrl-C ended a stream: a KeyboardInterrupt that carries what was seen until then.
+
+    Attributes
+    ----------
+    report : AnalysisReport
+        The summary of the rows written before the interrupt (no files are kept).
+    """
+
+    def __init__(self, report: AnalysisReport) -> None:
+        super().__init__()
+        self.report = report
+
+
+def first_above(index: np.ndarray, limit: float | None) -> int | None:
+    """Position of the first value of ``index`` above ``limit``.
+
+    Parameters
+    ----------
+    index : ndarray
+        Index values, in time order.
+    limit : float or None
+        The gate (None: no gate).
+
+    Returns
+    -------
+    int or None
+        The position, or None if no value exceeds ``limit`` (or there is none).
+    """
+    if limit is None:
+        return None
+    above = np.flatnonzero(np.asarray(index) > limit)
+    return int(above[0]) if above.size else None
+
+
+def _head(chunk: StreamChunk, rows: int) -> StreamChunk:
+    """The chunk's first ``rows`` rows, and the extrema decided with them."""
+    cut = slice(0, rows)
+    return dataclasses.replace(
+        chunk,
+        time=chunk.time[cut],
+        value=chunk.value[cut],
+        index_raw=chunk.index_raw[cut],
+        index=chunk.index[cut],
+        eta=chunk.eta[cut],
+        kind=chunk.kind[cut],
+    )
 
 
 def analyze_stream(
@@ -29,6 +90,8 @@ def analyze_stream(
     stdout: BinaryIO | None = None,
     *,
     warmup: int | None = None,
+    fail_above: float | None = None,
+    live: LiveView | None = None,
 ) -> AnalysisReport:
     """Stream a CSV (a path, or ``"-"`` for stdin) through the observer, in constant memory.
 
@@ -36,7 +99,8 @@ def analyze_stream(
     ``stdout`` is flushed whenever the input has nothing more to read at that
     moment (not after every row while input is plentiful). Without a rate
     (``request.rate``) the first ``warmup`` samples are held back to measure
-    ``T_s``. Files are moved into place together when the stream ends.
+    ``T_s``. Files are moved into place together when the stream ends, or
+    when the gate ``fail_above`` ends it.
 
     Parameters
     ----------
@@ -53,6 +117,14 @@ def analyze_stream(
     warmup : int, optional
         Samples held back to measure ``T_s`` (default
         :data:`~vibtool.analysis.pipeline.DEFAULT_WARMUP`).
+    fail_above : float, optional
+        End the stream at the first sample whose index exceeds this, after
+        writing (and flushing) the rows up to and including it; the input is
+        not read further. The report's summary then covers those rows, so its
+        peak is that sample (``report.exceeds(fail_above)`` is true).
+    live : LiveView, optional
+        Also publish the rows as they come, and the spans of η < 1 as they close,
+        on this view's channels for the signal (left serving at the end).
 
     Returns
     -------
@@ -66,6 +138,9 @@ def analyze_stream(
         :func:`vibtool.readers.open_stream`).
     DataError
         If the stream has no data rows, or bad samples.
+    StreamInterrupted
+        On Ctrl-C (a KeyboardInterrupt) after some rows: their summary, for the
+        caller to show; no file is kept.
     """
     from ..readers import open_stream
 
@@ -89,22 +164,56 @@ def analyze_stream(
             )
         builder = None
         stream_notes: list[str] = []
-        chunks = observe_chunks(
-            reader.chunks(),
-            config,
-            notes=stream_notes,
-            sample_period=given_period(request, reader.time_name),
-            warmup=DEFAULT_WARMUP if warmup is None else warmup,
+        chunks = stack.enter_context(
+            contextlib.closing(
+                observe_chunks(
+                    reader.chunks(),
+                    config,
+                    notes=stream_notes,
+                    sample_period=given_period(request, reader.time_name),
+                    warmup=DEFAULT_WARMUP if warmup is None else warmup,
+                )
+            )
         )
-        for chunk in chunks:
-            name = reader.signal_name or "value"  # known once the header has been read
-            builder = builder or SummaryBuilder(name, chunk.sample_period)
-            builder.add(chunk.time, chunk.index_raw, chunk.index, chunk.eta, chunk.extrema_kind)
-            writer.write(chunk.columns())
-            if ext is not None and chunk.extrema_kind.size:
-                ext.write(chunk.extrema_columns())
-            if not reader.pending():
-                out.flush()
+        feed: LiveSignal | None = None
+        # a stream that knows its unit or absolute start offers them as a Signal does
+        unit = getattr(reader, "unit", None)
+        try:
+            for chunk in chunks:
+                name = reader.signal_name or "value"  # known once the header has been read
+                # as the offline analysis does, so that both modes say the same
+                builder = builder or SummaryBuilder(
+                    name, chunk.sample_period, config, unit=unit, source=str(source)
+                )
+                stop = first_above(chunk.index, fail_above)
+                if stop is not None:
+                    chunk = _head(chunk, stop + 1)
+                builder.add(
+                    chunk.time,
+                    chunk.index_raw,
+                    chunk.index,
+                    chunk.eta,
+                    chunk.extrema_kind,
+                    value=chunk.value,
+                )
+                writer.write(chunk.columns())
+                if ext is not None and chunk.extrema_kind.size:
+                    ext.write(chunk.extrema_columns())
+                if stop is not None or not reader.pending():
+                    out.flush()
+                if live is not None:
+                    feed = feed or live.signal(name, v_min=config.v_min, unit=unit)
+                    feed.publish(chunk, start_ns=getattr(reader, "start_utc_ns", None))
+                if stop is not None:
+                    break
+        except KeyboardInterrupt as exc:
+            if builder is None:
+                raise
+            raise StreamInterrupted(
+                AnalysisReport(builder.summary(), (*reader.notes, *stream_notes))
+            ) from exc
+        if feed is not None:
+            feed.finish()
         writer.close()
         if ext is not None:
             ext.close()

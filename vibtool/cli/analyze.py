@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
 import click
 
-from .flags import spelled
+from .flags import flag_of, spelled
 from .options import (
+    FINITE,
     BaselineOptions,
     LogOptions,
     ObserverOptions,
@@ -16,6 +18,7 @@ from .options import (
     observer_options,
     output_options,
 )
+from .plots import PlotOptions, plot_options
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 __all__ = ["analyze"]
@@ -41,8 +44,9 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.option(
     "--output",
     "-o",
-    type=click.Path(dir_okay=False),
-    help="Write the timeline here (format by suffix; - is stdout).",
+    type=click.Path(),
+    help="Write the timeline here: .csv, .json, .parquet or .mcap by suffix, a "
+    "ROS 2 bag for FOLDER/ (or a name without suffix); - is stdout.",
 )
 @click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
 @click.option(
@@ -50,13 +54,43 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     type=click.Path(dir_okay=False),
     help="Draw signal, index and eta (.png, .pdf or .svg).",
 )
+@plot_options
 @click.option(
     "--stream",
     is_flag=True,
     help="Rows out as input comes in, constant memory (CSV input). Without "
     "--rate the first 256 samples are held back to measure T_s.",
 )
-@click.option("--fail-above", type=float, help="Exit 1 if the index ever exceeds this value.")
+@click.option(
+    "--fail-above",
+    type=FINITE,
+    help="Exit 1 if the index ever exceeds this value (with --stream: at the first such "
+    "sample, its row the last one out, without waiting for the input to end).",
+)
+@click.option(
+    "--merge-into",
+    type=click.Path(dir_okay=False),
+    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap).",
+)
+@click.option(
+    "--foxglove",
+    metavar="[HOST:]PORT",
+    help="With --stream: serve the timeline live to Foxglove (WebSocket) on PORT, on "
+    "127.0.0.1 unless HOST is given (0.0.0.0: every interface); PORT 0 picks a free one.",
+)
+@click.option(
+    "--calm",
+    multiple=True,
+    metavar="T0:T1",
+    help="Judge the run on a segment of normal use (s from the start of the log; "
+    "repeat for several): eta must stay 1. Exit 1 if it does not.",
+)
+@click.option(
+    "--vibrating",
+    multiple=True,
+    metavar="T2:T3",
+    help="Judge the run on a segment with vibration: eta < 1 for most of it.",
+)
 @click.option(
     "--observer",
     type=click.Choice(OBSERVERS),
@@ -77,8 +111,13 @@ def analyze(
     output: str | None,
     extrema: str | None,
     plot: str | None,
+    plot_opts: PlotOptions,
     stream: bool,
     fail_above: float | None,
+    merge_into: str | None,
+    foxglove: str | None,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
     observer: str,
     baseline_opts: BaselineOptions,
     force: bool,
@@ -91,6 +130,10 @@ def analyze(
     or /joint_states.velocity[elbow_joint]. Output is one row per
     sample with columns time,value,index_raw,index,eta (s, signal units,
     index units, -): CSV when stdout is not a terminal, a summary when it is.
+    As MCAP (-o FILE.mcap) or a ROS 2 bag (-o FOLDER/) the same values are
+    messages on /vibtool/<signal> at the log's own times, to open beside it
+    in Foxglove or PlotJuggler; --merge-into writes them into a copy of an
+    MCAP log.
 
     The baselines the paper is judged against: --observer passivity writes
     time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
@@ -107,19 +150,34 @@ def analyze(
       vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
       vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
       tail -f log.csv | vibtool analyze - --signal velocity --stream
+      tail -f log.csv | vibtool analyze - --stream --fail-above 34 --foxglove 8765
       vibtool analyze run.bag --signal /wrench.wrench.force.x
+      vibtool analyze run.mcap --signal /odom.twist.twist.linear.x -o result.mcap
+      vibtool analyze run.mcap --signal /odom.twist.twist.linear.x \\
+          --merge-into both.mcap
+      vibtool analyze log.csv --signal velocity -o result_bag/
       ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
           --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
       vibtool analyze log.csv --observer passivity --force-column force \\
           --velocity-column velocity
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
+      vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
+          --calm 0:0.6 --vibrating 3.9:4.6
     """
     from ..analysis.offline import analyze_log
     from ..analysis.plan import check_baseline_plan, plan_outputs
-    from ..analysis.stream import analyze_stream
+    from ..analysis.stream import StreamInterrupted, analyze_stream
 
+    if foxglove is not None and not stream:
+        raise click.UsageError("--foxglove serves a stream live; add --stream")
+    if (calm or vibrating) and (stream or observer != "time"):
+        raise click.UsageError(
+            "--calm/--vibrating judge the time observer on a whole log; drop --stream "
+            "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
+        )
     spectral = baseline_opts.spectral()
     config = observer_opts.resolve()
+    figure = plot_opts.figure(plot)
     request = log_opts.request()
     terminal = stdout_is_terminal()
     plan = plan_outputs(
@@ -131,6 +189,7 @@ def analyze(
         overwrite=force,
         stream=stream,
         terminal=terminal,
+        merge_into=merge_into,
     )
     check_baseline_plan(
         observer,
@@ -166,13 +225,46 @@ def analyze(
         return 0
     if stream:
         session.go_live()  # a stream may never end: say things as they happen
-        report = analyze_stream(log, request, config, plan, sys.stdout.buffer)
+        with contextlib.ExitStack() as stack:
+            live = None
+            if foxglove is not None:  # before any input: a port in use is an Error at once
+                from ..outputs.live import LiveView, parse_address
+
+                live = stack.enter_context(LiveView.at(foxglove))
+                if parse_address(foxglove)[1] == 0:  # any free port: say which
+                    session.tell(f"vibtool: live view on {live.url}")
+            try:
+                report = analyze_stream(
+                    log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
+                )
+            except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
+                if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+                    click.echo(stop.report.summary.to_text(flag_of), nl=False)
+                raise
     else:
-        report = analyze_log(log, request, config, plan, sys.stdout.buffer)
+        report = analyze_log(
+            log,
+            request,
+            config,
+            plan,
+            sys.stdout.buffer,
+            calm=calm,
+            vibrating=vibrating,
+            figure=figure,
+        )
     for note in report.notes:
         session.tell(f"Note: {spelled(note)}")
     if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
-        click.echo(report.summary.to_text(), nl=False)
+        click.echo(report.summary.to_text(flag_of), nl=False)
+    if report.verification is not None:
+        from ..tuning.report import verification_lines
+
+        for line in verification_lines(report.verification):
+            session.tell(line)
+        problem = report.verification.problem()
+        if problem is not None:
+            session.tell(f"vibtool: the tuning fails on the segments: {problem}")
+            return EXIT_FAILED
     if report.exceeds(fail_above):
         s = report.summary
         session.tell(

@@ -1,0 +1,388 @@
+"""A live view of a timeline in Foxglove: the result's channels served over WebSocket.
+
+:class:`LiveView` runs a Foxglove WebSocket server (``foxglove-sdk``) on which
+each signal has the channels an MCAP result has (:mod:`vibtool.outputs.channels`,
+:mod:`vibtool.outputs.mcapout`): ``/vibtool/<signal>`` with a
+:data:`~vibtool.outputs.channels.SAMPLE_TYPE` message at every sample, stamped
+with the sample's log time, and ``/vibtool/<signal>/spans`` with a
+:data:`~vibtool.outputs.channels.SPAN_TYPE` message per span of η < 1
+(:mod:`vibtool.outputs.spans`), sent as the span closes and stamped, as in the
+file, with its start. The schemas are ``ros2msg`` (the definitions travel with
+the channel) and the messages ``cdr``: Foxglove decodes them with nothing
+installed, and a client reads the very float64 values the CSV output has.
+
+Log times follow :mod:`vibtool.outputs.timelines`: the first sample's absolute
+time plus each sample's offset from it, or, where the log has no absolute time,
+the timeline's own times (from 0 if it starts before 0).
+
+The server binds 127.0.0.1 unless a host is given: a live view is for the
+machine it runs on unless the user says otherwise.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from types import TracebackType
+from typing import Protocol
+
+import foxglove
+import numpy as np
+
+from ..errors import ConfigError, DataError, arg, quote
+from .cdr import float64_payloads
+from .channels import (
+    FIELDS,
+    SAMPLE_DEFINITION,
+    SAMPLE_TYPE,
+    SPAN_DEFINITION,
+    SPAN_FIELDS,
+    SPAN_TYPE,
+    spans_topic,
+    topic_of,
+)
+from .spans import SpanTracker
+
+__all__ = ["BACKLOG", "DEFAULT_HOST", "DEFAULT_PORT", "LiveSignal", "LiveView", "parse_address"]
+
+#: Where the server listens unless told otherwise: this machine only.
+DEFAULT_HOST = "127.0.0.1"
+#: Foxglove's usual WebSocket port (its "Open connection" dialog suggests it).
+DEFAULT_PORT = 8765
+
+# The SDK logs through `logging` (e.g. a client's subscription to an unknown channel);
+# without a handler Python prints those on stderr, amid vibtool's own lines. A
+# NullHandler, as a library should add for its loggers, leaves them to the application.
+logging.getLogger("foxglove").addHandler(logging.NullHandler())
+
+#: Messages queued per client before the oldest are dropped. Rows come in bursts (a
+#: read of the input is up to 64 KiB, thousands of rows); the SDK's default, 1024,
+#: would drop most of a burst that a viewer on this machine takes in a few ms.
+BACKLOG = 1 << 16
+
+# Log times are int64 ns in numpy, uint64 on the wire: 1970 to 2262.
+_MAX_NS = 2**63 - 1
+
+
+class _Rows(Protocol):
+    """Timeline rows: a :class:`~vibtool.observer.timeline.StreamChunk` or a whole result."""
+
+    @property
+    def time(self) -> np.ndarray: ...
+    @property
+    def value(self) -> np.ndarray: ...
+    @property
+    def index_raw(self) -> np.ndarray: ...
+    @property
+    def index(self) -> np.ndarray: ...
+    @property
+    def eta(self) -> np.ndarray: ...
+    @property
+    def sample_period(self) -> float: ...
+
+
+class _Clock:
+    """Log times of a signal whose first sample was at ``first`` (s), as the files stamp them."""
+
+    def __init__(self, signal: str, first: float, start_ns: int | None) -> None:
+        self.signal = signal
+        self.first = first
+        self.start_ns = start_ns
+        # no absolute time: the timeline's own times, moved to 0 if they start before it
+        self._origin = first if start_ns is not None else min(first, 0.0)
+
+    def __call__(self, times: np.ndarray) -> np.ndarray:
+        offsets = np.rint((np.asarray(times, dtype=np.float64) - self._origin) * 1e9)
+        ns = offsets + float(self.start_ns or 0)
+        if ns.size and not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
+            raise DataError(
+                f"the times of {self.signal} do not fit the live view's log times "
+                "(ns from 1970 to 2262)"
+            )
+        return offsets.astype(np.int64) + np.int64(self.start_ns or 0)
+
+
+class LiveSignal:
+    """One signal's channels on a :class:`LiveView`; made by :meth:`LiveView.signal`.
+
+    The channels are advertised with the first rows, when the time base is known.
+
+    Attributes
+    ----------
+    name : str
+        The signal, as vibtool names it.
+    topic, spans_topic : str
+        Its channels (:func:`~vibtool.outputs.channels.topic_of`,
+        :func:`~vibtool.outputs.channels.spans_topic`).
+    """
+
+    def __init__(
+        self, context: foxglove.Context, name: str, v_min: float, unit: str | None = None
+    ) -> None:
+        self.name = name
+        self.topic = topic_of(name)
+        self.spans_topic = spans_topic(name)
+        self._context = context
+        self._v_min = float(v_min)
+        self._unit = unit
+        self._clock: _Clock | None = None
+        self._tracker: SpanTracker | None = None
+        self._samples: foxglove.Channel | None = None
+        self._spans: foxglove.Channel | None = None
+
+    @property
+    def watched(self) -> bool:
+        """Whether a client is subscribed to the samples (False before the first rows)."""
+        return self._samples is not None and self._samples.has_sinks()
+
+    def publish(self, rows: _Rows, *, start_ns: int | None = None) -> int:
+        """Send the rows' samples, and the spans of η < 1 they closed.
+
+        Parameters
+        ----------
+        rows : StreamChunk or ObserverResult
+            Consecutive timeline rows, in order.
+        start_ns : int, optional
+            Absolute time of the log's first sample, ns since the Unix epoch, where
+            it is known; read with the first rows only.
+
+        Returns
+        -------
+        int
+            How many spans these rows closed.
+
+        Raises
+        ------
+        DataError
+            If a time cannot be a log time (before 1970 or after 2262).
+        """
+        time = np.asarray(rows.time, dtype=np.float64)
+        if time.size == 0:
+            return 0
+        if self._clock is None:
+            self._start(rows, float(time[0]), start_ns)
+        assert self._clock is not None and self._tracker is not None
+        assert self._samples is not None
+        if self._samples.has_sinks():  # nobody listening: no payloads to make
+            values = np.column_stack([np.asarray(getattr(rows, n)) for n in FIELDS])
+            log = self._samples.log
+            for payload, stamp in zip(float64_payloads(values), self._clock(time).tolist()):
+                log(payload, log_time=stamp)
+        return self._send_spans(self._tracker.add(time, rows.index_raw, rows.eta))
+
+    def finish(self) -> int:
+        """The rows have ended: send the span still open (its recovery NaN).
+
+        Returns
+        -------
+        int
+            1 if a span was open, else 0.
+        """
+        return 0 if self._tracker is None else self._send_spans(self._tracker.close())
+
+    def _start(self, rows: _Rows, first: float, start_ns: int | None) -> None:
+        self._clock = _Clock(self.name, first, start_ns)
+        self._tracker = SpanTracker(self._v_min, rows.sample_period)
+        meta = {
+            "signal": self.name,
+            "unit": self._unit or "",
+            "time": "absolute" if start_ns is not None else "timeline",
+        }
+        self._samples = self._channel(self.topic, SAMPLE_TYPE, SAMPLE_DEFINITION, meta)
+        self._spans = self._channel(self.spans_topic, SPAN_TYPE, SPAN_DEFINITION, meta)
+
+    def _channel(
+        self, topic: str, msgtype: str, definition: str, meta: dict[str, str]
+    ) -> foxglove.Channel:
+        schema = foxglove.Schema(name=msgtype, encoding="ros2msg", data=definition.encode())
+        return foxglove.Channel(
+            topic, schema=schema, message_encoding="cdr", context=self._context, metadata=meta
+        )
+
+    def _send_spans(self, spans: dict[str, np.ndarray]) -> int:
+        assert self._clock is not None and self._spans is not None
+        rows = np.column_stack([spans[n] for n in SPAN_FIELDS]).reshape(-1, len(SPAN_FIELDS))
+        stamps = self._clock(spans["start"]).tolist()
+        for payload, stamp in zip(float64_payloads(rows), stamps):
+            self._spans.log(payload, log_time=stamp)
+        return len(stamps)
+
+
+def parse_address(address: str | int) -> tuple[str, int]:
+    """The host and port of ``[HOST:]PORT``.
+
+    Parameters
+    ----------
+    address : str or int
+        ``PORT`` (on :data:`DEFAULT_HOST`), ``HOST:PORT`` or ``[IPv6]:PORT``;
+        port 0 asks for any free port.
+
+    Returns
+    -------
+    (str, int)
+        The host (brackets of an IPv6 address removed) and the port.
+
+    Raises
+    ------
+    ConfigError
+        If it is not of that form, or the port is not 0 to 65535.
+
+    Examples
+    --------
+    >>> parse_address("8765")
+    ('127.0.0.1', 8765)
+    >>> parse_address("0.0.0.0:9000")
+    ('0.0.0.0', 9000)
+    >>> parse_address("[::1]:8765")
+    ('::1', 8765)
+    """
+    text = str(address).strip()
+    host, colon, port = text.rpartition(":")
+    bracketed = host.startswith("[") and host.endswith("]")
+    host = host[1:-1] if bracketed else host
+    # an IPv6 host needs its brackets, else its last group would read as the port
+    host_ok = not colon or (host != "" and (bracketed or ":" not in host))
+    if not (port.isascii() and port.isdigit() and int(port) <= 65535 and host_ok):
+        raise ConfigError(
+            f"{arg('foxglove')} {quote(text)} is not [HOST:]PORT with a port of 0 to 65535; "
+            f"e.g. {arg('foxglove', DEFAULT_PORT)} (on {DEFAULT_HOST}), "
+            f"{arg('foxglove', f'0.0.0.0:{DEFAULT_PORT}')} (every interface) or "
+            f"{arg('foxglove', 0)} (any free port)"
+        )
+    return (host if colon else DEFAULT_HOST), int(port)
+
+
+class LiveView:
+    """A Foxglove WebSocket server publishing timelines as they are computed.
+
+    Use as a context manager (the server stops on exit), or call :meth:`close`.
+    Each signal's channels come from :meth:`signal`; call its ``publish`` with
+    every chunk of rows, and ``finish`` at the end (or pass the view to
+    :func:`vibtool.analysis.stream.analyze_stream`)::
+
+        with LiveView(port=8765) as view:
+            feed = view.signal("velocity", v_min=config.v_min)
+            for chunk in observe_chunks(chunks, config):
+                feed.publish(chunk)
+            feed.finish()
+
+    Parameters
+    ----------
+    host : str
+        Interface to listen on (:data:`DEFAULT_HOST`: this machine only;
+        ``"0.0.0.0"`` for every interface).
+    port : int
+        TCP port; 0 for any free one (see :attr:`port`).
+    name : str
+        The server's name, shown by Foxglove.
+
+    Raises
+    ------
+    ConfigError
+        If the server cannot listen there (the port is in use, the host unknown).
+    """
+
+    def __init__(
+        self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, name: str = "vibtool"
+    ) -> None:
+        self.host = host
+        self._context = foxglove.Context()  # its own: channels of two views never mix
+        try:
+            self._server = foxglove.start_server(
+                name=name,
+                host=host,
+                port=port,
+                context=self._context,
+                message_backlog_size=BACKLOG,
+            )
+        except RuntimeError as exc:  # the SDK's bind failure (FoxgloveError: ...)
+            reason = re.sub(r"^.*?Failed to bind port: |\s*\(os error \d+\)$", "", str(exc))
+            reason = reason.lower() or str(exc)
+            fix = (
+                f"give a host this machine has, e.g. {arg('foxglove', f'{DEFAULT_HOST}:{port}')}"
+                if "lookup" in reason or "assign" in reason
+                else f"choose another port with {arg('foxglove', 'PORT')}, or "
+                f"{arg('foxglove', 0)} for any free one"
+            )
+            raise ConfigError(
+                f"cannot serve the live view on {_join(host, port)}: {reason}; {fix}"
+            ) from exc
+        self._port = int(self._server.port)  # the server forgets it once stopped
+        self._signals: dict[str, LiveSignal] = {}
+        self._open = True
+
+    @classmethod
+    def at(cls, address: str | int, *, name: str = "vibtool") -> LiveView:
+        """A view served at ``[HOST:]PORT`` (see :func:`parse_address`).
+
+        Parameters
+        ----------
+        address : str or int
+            Where to listen.
+        name : str
+            The server's name.
+
+        Returns
+        -------
+        LiveView
+            Serving.
+
+        Raises
+        ------
+        ConfigError
+            For an address that is not ``[HOST:]PORT``, or one that cannot be served.
+        """
+        host, port = parse_address(address)
+        return cls(host, port, name=name)
+
+    @property
+    def port(self) -> int:
+        """The port the server listens on (the one chosen, for port 0)."""
+        return self._port
+
+    @property
+    def url(self) -> str:
+        """``ws://HOST:PORT``, what to give Foxglove's "Open connection"."""
+        return f"ws://{_join(self.host, self.port)}"
+
+    def signal(self, name: str, *, v_min: float, unit: str | None = None) -> LiveSignal:
+        """The channels of signal ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The signal, as vibtool names it (a column, ``/topic.field``).
+        v_min : float
+            The observer's ``v_min`` (index units), for the spans' recovery times.
+        unit : str, optional
+            The signal's unit, where the log says it (channel metadata).
+
+        Returns
+        -------
+        LiveSignal
+            The same object for the same name.
+        """
+        if name not in self._signals:
+            self._signals[name] = LiveSignal(self._context, name, v_min, unit)
+        return self._signals[name]
+
+    def close(self) -> None:
+        """Stop the server; clients are disconnected. Closing twice does nothing."""
+        if self._open:
+            self._open = False
+            self._server.stop()
+
+    def __enter__(self) -> LiveView:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _join(host: str, port: int) -> str:
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
