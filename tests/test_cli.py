@@ -177,7 +177,8 @@ def test_tune_writes_a_config_that_analyze_reads(tmp_path):
     ]:
         assert f"{key} = " in text
     loaded = vibtool.load_config(cfg)
-    assert loaded.wide_window == 1.5 and loaded.narrow_window == 1 / 30
+    # six significant digits: what matters, and what the observer then uses
+    assert loaded.wide_window == 1.5 and loaded.narrow_window == 0.0333333
     assert loaded.rise_limit == 30.0 and loaded.fall_limit == 1.5
     assert (loaded.v_min, loaded.v_max, loaded.eta_min) == (10.0, 30.0, 0.02)
     proc = run("analyze", STIFF_CSV, "--signal", "velocity", "--config", cfg)
