@@ -73,14 +73,21 @@ def test_observer_result_follows_the_result_protocol():
 
 
 def recoveries_by_hand(t, raw, eta, v_min):
-    """Per span of eta < 1: time from the raw index's last fall to <= v_min to eta = 1."""
+    """Per span of eta < 1: time from the raw index's last fall to <= v_min (or the span's
+    start, if later) to eta = 1."""
     out = []
     for i in range(1, len(t)):
         if eta[i] >= 1 > eta[i - 1]:
-            k = i
-            while k > 0 and raw[k - 1] <= v_min and raw[k] <= v_min:
+            start = i - 1
+            while start > 0 and eta[start - 1] < 1:
+                start -= 1
+            if raw[i - 1] > v_min:
+                out.append(0.0)
+                continue
+            k = i - 1
+            while k > 0 and raw[k - 1] <= v_min:
                 k -= 1
-            out.append(t[i] - t[k] if raw[i] <= v_min else 0.0)
+            out.append(t[i] - max(t[k], t[start]))
     if len(t) and eta[-1] < 1:
         out.append(math.nan)
     return out

@@ -114,8 +114,10 @@ def span_tuples(columns) -> list[tuple]:
 
 
 def same_spans(a: list[tuple], b: list[tuple]) -> bool:
+    # recoveries are time differences: equal to a count of T_s up to rounding
     return len(a) == len(b) and all(
-        x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+        math.isclose(x, y, rel_tol=1e-9, abs_tol=1e-12)
+        or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
         for ra, rb in zip(a, b, strict=True)
         for x, y in zip(ra, rb, strict=True)
     )
@@ -156,6 +158,9 @@ def test_spans_are_the_summarys_on_a_real_run():
     assert summary, "the stiff log has spans of eta < 1"
     assert list(zip(spans["start"], spans["end"], strict=True)) == list(summary)
     assert (spans["recovery"][:-1] >= 0).all() and (spans["eta_min"] < 1).all()
+    # one definition of a span: the files publish the summary's recoveries and least eta
+    np.testing.assert_array_equal(spans["recovery"], result.summary().eta_recovery_s)
+    np.testing.assert_array_equal(spans["eta_min"], result.summary().eta_span_min)
 
 
 # --- log times --------------------------------------------------------------------------

@@ -45,9 +45,13 @@ class Summary:
     signal : str
     eta_recovery_s : tuple of float
         Per span, the time from the raw index falling to ``V_min`` or below (and
-        staying there) to ``eta`` returning to 1: how long the rate limiter kept
-        the controller acting after the vibration stopped. nan for a span still
+        staying there to the span's last sample; the span's start if that was
+        before it) to ``eta`` returning to 1: how long the rate limiter kept the
+        controller acting after the vibration stopped (0 when the raw index was
+        above ``V_min`` to the end). nan for a span still
         open at the end of the run; empty when the builder was given no ``V_min``.
+    eta_span_min : tuple of float
+        Per span, the least ``eta`` in it.
     caveats : tuple of str
         Why the figures should not be acted on (:mod:`~vibtool.observer.visibility`).
     judged : bool
@@ -70,6 +74,7 @@ class Summary:
     time_below_one_s: float
     signal: str = "value"
     eta_recovery_s: tuple[float, ...] = ()
+    eta_span_min: tuple[float, ...] = ()
     caveats: tuple[str, ...] = ()
     judged: bool = True
 
@@ -84,6 +89,7 @@ class Summary:
         data = asdict(self)
         data["eta_spans"] = [list(span) for span in self.eta_spans]
         data["eta_recovery_s"] = list(self.eta_recovery_s)
+        data["eta_span_min"] = list(self.eta_span_min)
         data["caveats"] = [spell(c) for c in self.caveats]
         return data
 
@@ -123,7 +129,8 @@ class SummaryBuilder:
     the whole-log run report the same figures. Given the run's ``config``, it
     also measures each span's recovery and what makes the run untrustworthy
     (:func:`~vibtool.observer.visibility.caveats`; ``unit`` and ``source`` go
-    into their advice); given only the signal name and ``T_s``, neither.
+    into their advice); given only the signal name and ``T_s``, neither, and
+    with ``v_min`` alone the recoveries only.
     """
 
     def __init__(
@@ -134,12 +141,14 @@ class SummaryBuilder:
         *,
         unit: str | None = None,
         source: str = "LOG",
+        v_min: float | None = None,
     ) -> None:
         self._signal = signal
         self._ts = sample_period
         self._config = config
         self._unit, self._source = unit, source
-        self._v_min = None if config is None else config.v_min
+        # V_min for the recoveries: the config's, or given alone (spans without a summary)
+        self._v_min = v_min if config is None else config.v_min
         self._constant: float | None = None  # the first value while none differs
         self._varies = False
         self._after = self._above = 0  # samples after the first wide window; raw > V_max
@@ -158,6 +167,8 @@ class SummaryBuilder:
         self._below = 0
         self._spans: list[tuple[float, float]] = []
         self._open: float | None = None  # start of a run of eta < 1 still going on
+        self._open_eta = math.inf  # its least eta so far
+        self._span_eta: list[float] = []  # the least eta of each run that ended
         self._prev_t = math.nan  # time of the last sample added
 
     def add(self, time, index_raw, index, eta, kinds, value=None) -> None:
@@ -186,7 +197,7 @@ class SummaryBuilder:
             self._add_stats(np.asarray(time), np.asarray(index_raw), value)
         if self._v_min is not None:
             self._add_recoveries(np.asarray(time), np.asarray(index_raw) <= self._v_min, below)
-        self._add_spans(np.asarray(time), below)
+        self._add_spans(np.asarray(time), below, np.asarray(eta))
 
     def _add_stats(self, time: np.ndarray, index_raw: np.ndarray, value) -> None:
         assert self._config is not None
@@ -214,22 +225,46 @@ class SummaryBuilder:
         calm_from = np.where(begun >= 0, time[np.maximum(begun, 0)], self._calm_from)
         calm_from = np.where(calm, calm_from, np.nan)
         was_below = self._open is not None
-        returns = np.flatnonzero(~below & np.concatenate(([was_below], below[:-1])))
+        before = np.concatenate(([was_below], below[:-1]))
+        returns = np.flatnonzero(~below & before)
+        span_starts = np.flatnonzero(below & ~before)
+        # the calm run of each span's last sample (the row before eta is back at 1)
+        last_calm = np.concatenate(([self._calm_from], calm_from[:-1]))
         for i in returns:
-            since = calm_from[i]
-            self._recovery.append(float(time[i] - since) if np.isfinite(since) else 0.0)
+            # from the later of: the raw index calm for good, the span's own start
+            k = np.searchsorted(span_starts, i) - 1
+            began = float(time[span_starts[k]]) if k >= 0 else self._open
+            since = last_calm[i]
+            if not np.isfinite(since):
+                self._recovery.append(0.0)
+            else:
+                assert began is not None
+                self._recovery.append(float(time[i]) - max(float(since), began))
         self._calm_from = float(calm_from[-1])
 
-    def _add_spans(self, time: np.ndarray, below: np.ndarray) -> None:
+    def _add_spans(self, time: np.ndarray, below: np.ndarray, eta: np.ndarray) -> None:
         self._below += int(np.count_nonzero(below))
         was_below = self._open is not None
         edges = np.diff(below.astype(np.int8), prepend=np.int8(was_below))
-        starts: list[float] = [] if self._open is None else [self._open]
-        starts += [float(x) for x in time[np.flatnonzero(edges == 1)]]
-        # a run ending at index i ended on sample i - 1, maybe the previous chunk's last
-        ends = [float(time[i - 1]) if i > 0 else self._prev_t for i in np.flatnonzero(edges == -1)]
-        self._spans.extend(zip(starts, ends))
-        self._open = starts[len(ends)] if len(starts) > len(ends) else None
+        # each run as (first row in this chunk, or -1 for the run carried in; one past its last)
+        firsts = [-1] if was_below else []
+        firsts += np.flatnonzero(edges == 1).tolist()
+        stops = np.flatnonzero(edges == -1).tolist() + [len(time)]
+        for first, stop in zip(firsts, stops):
+            least = float(np.min(eta[max(first, 0) : stop])) if stop > max(first, 0) else math.inf
+            if first < 0:
+                least = min(least, self._open_eta)
+            else:
+                self._open = float(time[first])
+            assert self._open is not None
+            if stop == len(time):  # still below at the end of these rows
+                self._open_eta = least
+                break
+            # a run ending at row `stop` ended on the row before, maybe the previous chunk's last
+            end = float(time[stop - 1]) if stop > 0 else self._prev_t
+            self._spans.append((self._open, end))
+            self._span_eta.append(least)
+            self._open, self._open_eta = None, math.inf
         self._prev_t = float(time[-1])
 
     def spans(self) -> tuple[tuple[float, float], ...]:
@@ -269,9 +304,28 @@ class SummaryBuilder:
             time_below_one_s=self._below * self._ts,
             signal=self._signal,
             eta_recovery_s=self.recoveries(),
+            eta_span_min=(*self._span_eta, *((self._open_eta,) if self._open is not None else ())),
             caveats=() if found is None else found.messages,
             judged=True if found is None else found.judged,
         )
+
+    def ended(self) -> int:
+        """How many spans of ``eta < 1`` have ended so far (:meth:`span` reads one)."""
+        return len(self._spans)
+
+    def span(self, k: int) -> tuple[float, float, float, float]:
+        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``).
+
+        The one definition of a span that every output publishes (the summary,
+        MCAP and bag files, the live view). ``k == ended()`` is the span still
+        open, if any, whose recovery is nan.
+        """
+        if k < len(self._spans):
+            start, end = self._spans[k]
+            recovery = self._recovery[k] if k < len(self._recovery) else math.nan
+            return start, end, self._span_eta[k], recovery
+        assert self._open is not None
+        return self._open, self._last, self._open_eta, math.nan
 
     def recoveries(self) -> tuple[float, ...]:
         """Per span so far, its recovery (s); nan for a span still open; empty without V_min."""

@@ -3,10 +3,10 @@
 A span is a run of consecutive samples with ``eta < 1``; its ``start`` and ``end``
 are the times of its first and last sample (the spans of
 :attr:`vibtool.observer.summary.Summary.eta_spans`). ``eta_min`` is the least η
-in it. ``recovery`` is how long η stayed below 1 after the raw index had fallen
-back to ``V_min`` for good: ``T_s`` times the number of its samples after the
-last one whose raw index exceeds ``V_min`` (the rate limiter's lag, what a
-fall limit costs). A span still open when the log ends has not recovered: NaN.
+in it. ``recovery`` is the summary's (:attr:`~vibtool.observer.summary.Summary.eta_recovery_s`):
+the time from the raw index falling to ``V_min`` (and staying there) to η back
+at 1, what a fall limit costs. A span still open when the log ends has not
+recovered: NaN.
 
 :class:`SpanTracker` finds them chunk by chunk in constant memory, so a whole
 run (one chunk) and a stream (many) report the same spans; :func:`eta_spans`
@@ -15,10 +15,9 @@ is the whole-run call.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from ..observer.summary import SummaryBuilder
 from .channels import SPAN_FIELDS
 
 __all__ = ["SpanTracker", "eta_spans"]
@@ -30,7 +29,11 @@ def _columns(rows: list[tuple[float, float, float, float]]) -> dict[str, np.ndar
 
 
 class SpanTracker:
-    """Spans of ``eta < 1`` from consecutive timeline chunks.
+    """Spans of ``eta < 1`` from consecutive timeline chunks, as they close.
+
+    A view on :class:`~vibtool.observer.summary.SummaryBuilder`, which holds the
+    one definition of a span and its recovery: the summary, the files and the
+    live view publish the same spans.
 
     Parameters
     ----------
@@ -41,12 +44,8 @@ class SpanTracker:
     """
 
     def __init__(self, v_min: float, sample_period: float) -> None:
-        self._v_min = float(v_min)
-        self._ts = float(sample_period)
-        self._start: float | None = None  # the open span's first time
-        self._eta_min = math.inf  # its least eta so far
-        self._after = 0  # its samples since the last raw index above V_min
-        self._last_t = math.nan  # time of the last sample added
+        self._builder = SummaryBuilder("spans", float(sample_period), v_min=float(v_min))
+        self._sent = 0  # spans returned so far
 
     def add(
         self, time: np.ndarray, index_raw: np.ndarray, eta: np.ndarray
@@ -64,35 +63,11 @@ class SpanTracker:
             :data:`~vibtool.outputs.channels.SPAN_FIELDS` of each span that ended
             in these rows, in order.
         """
-        t = np.asarray(time, dtype=np.float64)
-        n = t.size
-        if n == 0:
-            return _columns([])
-        below = np.asarray(eta) < 1.0
-        hot = np.asarray(index_raw) > self._v_min
-        carried = self._start is not None
-        edges = np.diff(np.concatenate(([carried], below, [False])).astype(np.int8))
-        starts = np.flatnonzero(edges == 1).tolist()
-        ends = np.flatnonzero(edges == -1).tolist()  # one past each run's last row
-        closed: list[tuple[float, float, float, float]] = []
-        for k, (a, b) in enumerate(zip(([0] if carried else []) + starts, ends, strict=True)):
-            joins = carried and k == 0
-            if not joins:
-                self._start, self._eta_min, self._after = float(t[a]), math.inf, 0
-            if b > a:
-                self._eta_min = min(self._eta_min, float(np.min(eta[a:b])))
-                last_hot = np.flatnonzero(hot[a:b])
-                self._after = (
-                    b - a - 1 - int(last_hot[-1]) if last_hot.size else self._after + b - a
-                )
-            if b == n:  # still below at the end of these rows: open
-                break
-            end = float(t[b - 1]) if b > 0 else self._last_t
-            assert self._start is not None
-            closed.append((self._start, end, self._eta_min, self._after * self._ts))
-            self._start = None
-        self._last_t = float(t[-1])
-        return _columns(closed)
+        self._builder.add(time, index_raw, index_raw, eta, ())
+        ended = self._builder.ended()
+        rows = [self._builder.span(k) for k in range(self._sent, ended)]
+        self._sent = ended
+        return _columns(rows)
 
     def close(self) -> dict[str, np.ndarray]:
         """The span still open at the end of the log, if any (its recovery NaN).
@@ -102,11 +77,8 @@ class SpanTracker:
         dict of str to ndarray
             No row, or one.
         """
-        if self._start is None:
-            return _columns([])
-        row = (self._start, self._last_t, self._eta_min, math.nan)
-        self._start = None
-        return _columns([row])
+        open_span = len(self._builder.spans()) > self._builder.ended()
+        return _columns([self._builder.span(self._sent)] if open_span else [])
 
 
 def eta_spans(
