@@ -42,6 +42,10 @@ NOT_RUN = {
     "eval": "shell completion: tests/test_cli.py",
     "_VIBTOOL_COMPLETE=fish_source": "shell completion: tests/test_cli.py",
 }
+#: Commands not run on their own (their pipes still are), and why.
+NOT_RUN_ALONE = {
+    "ros2": "ROS 2 is not installed here: tests/test_viewer_files.py reads bags with rosbags"
+}
 #: Exit statuses a command may end with, by a flag it carries: a gate that trips says 1.
 GATES = ("--fail-above", "--check")
 
@@ -93,7 +97,20 @@ PLACEHOLDERS: dict[str, Callable[[Path], None]] = {
     "run.bag": _run_bag,
     "rosbag2_folder": _ros2_bag,
     "recording.mcap": _copy(REALDATA / "evo" / "nav2_turtlebot.mcap"),
+    "run.mcap": lambda path: _mcap_file(path),
 }
+
+
+def _mcap_file(path: Path) -> None:
+    """The stiff sample as one MCAP file (/wrench, /twist, /joint_states): a bag's storage."""
+    folder = path.with_name(path.name + ".bag")
+    write_ros2_bag(
+        folder, sorted(_messages(humble(), ros1=False), key=lambda m: m[2]), storage="mcap"
+    )
+    shutil.move(next(folder.glob("*.mcap")), path)
+    shutil.rmtree(folder)
+
+
 #: Files a command reads that an earlier README command writes.
 PLACEHOLDERS["tuning.toml"] = PLACEHOLDERS["tuned.toml"] = lambda path: _tuning(path)
 #: Options whose value is a file the command writes.
@@ -199,9 +216,12 @@ def test_the_readme_follows_a_growing_log_from_its_first_line():
     assert followed and all(c.startswith("tail -n +1 -f ") for c in followed), followed
 
 
-@pytest.mark.parametrize(
-    "command", [c for c in COMMANDS if shlex.split(c)[0] not in NOT_RUN], ids=lambda c: c[:70]
-)
+def _runs(command: str) -> bool:
+    first = shlex.split(command)[0]
+    return first not in NOT_RUN and ("|" in command or first not in NOT_RUN_ALONE)
+
+
+@pytest.mark.parametrize("command", [c for c in COMMANDS if _runs(c)], ids=lambda c: c[:70])
 def test_readme_command_runs(command: str, folder: Path, tmp_path: Path):
     if "--time-source log" in command:
         pytest.xfail("repeated log times in the nav2 MCAP: the policy is issue 9's")
