@@ -23,7 +23,8 @@ import numpy as np
 
 from ..errors import DataError, InputError
 from ..observer.offline import check_samples
-from .cells import count_rows, no_negative_zero, present
+from .bounds import TimesFrom, check_duration, check_sample_period
+from .cells import count_rows, name_of, no_negative_zero, present
 from .cleaning import (
     Last,
     Samples,
@@ -34,11 +35,11 @@ from .cleaning import (
     repeats,
     signal_values,
 )
-from .columns import choose_columns, find_time_column, is_number_column, unique_names
+from .columns import choose_columns, find_time_column, number_columns, unique_names
 from .naming import PLAIN_NAMING, ColumnNaming
 from .request import Signal, SignalRequest
 from .sampling import check_timing
-from .timebase import guess_numeric_unit, parse_time_unit, seconds_from_numbers
+from .timebase import guess_numeric_unit, read_time_column, seconds_from_numbers
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -102,6 +103,8 @@ class SampleBuilder:
         self._first_repeat = 0
         self._unsampled = 0
         self._first_unsampled = 0
+        self._start_at: tuple[float, int] | None = None  # the first sample's time and row
+        self._period_checked = False
 
     @property
     def started(self) -> bool:
@@ -124,7 +127,7 @@ class SampleBuilder:
             )
         if self._unsampled:
             notes.append(
-                f"skipped {count_rows(self._unsampled)} where {self.signal_name!r} is empty (the "
+                f"skipped {count_rows(self._unsampled)} where {name_of(self.signal_name)} is empty (the "
                 f"first is row {self._first_unsampled}): {self.naming.sparse_rows(self.time_name)}"
             )
         if self._repeats:
@@ -140,7 +143,7 @@ class SampleBuilder:
         if len(frame.columns) == 0:
             raise InputError(f"{self.source} has no columns")
         names = list(frame.columns)
-        self._choose(names, {n for n in names if is_number_column(frame[n])})
+        self._choose(names, number_columns(frame))
 
     def start_numbers(self, names: list[str], times: np.ndarray | None) -> None:
         """Decide columns and unit without a table, for first rows of plain numbers.
@@ -177,7 +180,9 @@ class SampleBuilder:
         )
         ignored = find_time_column(names, self.naming) if request.rate is not None else None
         if ignored is not None and ignored != self.signal_name:
-            self._notes.append(f"ignored time column {ignored!r} because a sample rate was given")
+            self._notes.append(
+                f"ignored time column {name_of(ignored)} because a sample rate was given"
+            )
         if self.time_name is None:
             self._notes.append(
                 f"times made from the sample rate: t = k / {float(request.rate):g} Hz"  # type: ignore[arg-type]
@@ -204,11 +209,12 @@ class SampleBuilder:
         if first:
             self._start(frame)
         rows = self._next_rows(len(frame))
+        far = None
         if self.time_name is None:
             t = self._rate_times(rows)
         else:
             # Unparseable cells become NaN so that the NaN policy decides about them.
-            t, unit, note = parse_time_unit(
+            read = read_time_column(
                 frame[self.time_name],
                 self.unit,
                 name=self.time_name,
@@ -216,15 +222,17 @@ class SampleBuilder:
                 column_checks=first,
                 naming=self.naming,
             )
+            t, far = read.seconds, read.out_of_range
             if first:
-                self.unit = unit
-                if note:
-                    self._notes.append(note)
+                self.unit = read.unit
+                if read.note:
+                    self._notes.append(read.note)
         assert self.signal_name is not None
         y = signal_values(
             frame[self.signal_name], name=self.signal_name, source=self.source, column_checks=first
         )
-        return self._keep(Samples(no_negative_zero(t), no_negative_zero(y), rows), frame, whole)
+        s = Samples(no_negative_zero(t), no_negative_zero(y), rows)
+        return self._keep(s, frame, whole, far)
 
     def add_numbers(self, times: np.ndarray | None, values: np.ndarray) -> Samples:
         """Add the next rows already read as finite float64 numbers (a stream's fast path).
@@ -264,8 +272,15 @@ class SampleBuilder:
         s.keep(~empty)
         return frame[~empty]
 
-    def _keep(self, s: Samples, frame: pd.DataFrame, whole: bool) -> Samples:
-        """Apply the NaN policy (interpolation comes later) and check the times."""
+    def _keep(
+        self, s: Samples, frame: pd.DataFrame, whole: bool, far: np.ndarray | None
+    ) -> Samples:
+        """Apply the NaN policy (interpolation comes later) and check the times.
+
+        ``far`` marks times out of range (see :class:`~vibtool.series.timebase.TimeColumn`).
+        """
+        if far is not None and self.naming.sparse_rows(self.time_name) is not None:
+            far = far[present(frame[self.signal_name])]  # as _skip_unsampled keeps rows
         frame = self._skip_unsampled(s, frame)
         bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
         policy = self.request.nan
@@ -275,7 +290,9 @@ class SampleBuilder:
                 first = int(np.flatnonzero(bad)[0])
                 self._check(Samples(s.t[:first], s.y[:first], s.rows[:first]))
                 where = [("time", self.time_name, bad_t), ("signal", self.signal_name, bad_y)]
-                raise bad_value_error(frame, where, s.rows, self.source, whole=whole)
+                raise bad_value_error(
+                    frame, where, s.rows, self.source, whole=whole, out_of_range=far
+                )
         else:
             drop = bad_t | bad_y if policy == "drop" else bad_t
             if drop.any():
@@ -296,9 +313,29 @@ class SampleBuilder:
                 self._repeats += int(repeat.sum())
                 s.keep(~repeat)
         check_increasing(s, self.source, self._last)
+        self._check_scale(s)
         if s.t.size:
             self._last = Last(float(s.t[-1]), float(s.y[-1]), int(s.rows[-1]))
             self.samples += s.t.size
+
+    def _check_scale(self, s: Samples) -> None:
+        """Refuse absurd time scales (see :mod:`~vibtool.series.bounds`) before anyone sizes from them.
+
+        The sample period is checked once, on the first samples that make two
+        (the whole log offline, the first chunk of a stream, whose median step is
+        the stream's ``T_s``); the span on every chunk, so both name the same row.
+        """
+        if not s.t.size:
+            return
+        unit = self.unit if self.time_name is not None else None
+        how = TimesFrom(unit, self.request.rate, self.time_name)
+        if self._start_at is None:
+            self._start_at = (float(s.t[0]), int(s.rows[0]))
+        check_duration(s.t, s.rows, self._start_at, how, source=self.source)
+        if not self._period_checked and self.samples + s.t.size >= 2:
+            t = s.t if self._last is None else np.concatenate(([self._last.t], s.t))
+            check_sample_period(t, how, source=self.source)
+            self._period_checked = True
 
     def check_length(self) -> None:
         """Raise unless at least 2 samples were kept."""

@@ -2,7 +2,9 @@
 
 Also :data:`EXACT_FLOAT_INTS`, the size from which integers (epoch
 nanoseconds) are no longer all exact in float64, which every reader that keeps
-such integers exact compares with.
+such integers exact compares with, and :data:`EPOCH_RANGE_S`, how far from 1970
+an absolute time may be. Cells and names are quoted cut to fit a terminal
+(:func:`~vibtool.errors.quote`, :func:`name_of`).
 """
 
 from __future__ import annotations
@@ -12,13 +14,48 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..errors import quote
+
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["EXACT_FLOAT_INTS", "count_rows", "describe", "no_negative_zero", "present"]
+__all__ = [
+    "EPOCH_RANGE_S",
+    "EXACT_FLOAT_INTS",
+    "NAME_LIMIT",
+    "RANGE_NOTE",
+    "count_rows",
+    "describe",
+    "name_of",
+    "no_negative_zero",
+    "present",
+]
 
 #: Integers from this size on are not all exact in float64.
 EXACT_FLOAT_INTS = 2.0**53
+#: The farthest an absolute time (a date, a stamp in ms, us or ns) may be from
+#: 1970-01-01 UTC, in s: what int64 nanoseconds hold (1677-09-21 to 2262-04-11).
+EPOCH_RANGE_S = 2**63 / 1e9
+#: Why an absolute time outside :data:`EPOCH_RANGE_S` is refused, for messages.
+RANGE_NOTE = "outside 1677-2262, the times int64 nanoseconds since 1970 hold"
+#: Characters of a column name a message quotes before cutting it (names run longer
+#: than cells: ``/panda/franka_state_controller/franka_states/O_F_ext_hat_K/0``).
+NAME_LIMIT = 120
+
+
+def name_of(name: object) -> str:
+    """A column name as messages quote it: its ``repr``, cut past :data:`NAME_LIMIT` characters.
+
+    Parameters
+    ----------
+    name : object
+        A column name (a header field, so outside input).
+
+    Returns
+    -------
+    str
+    """
+    return quote(name, NAME_LIMIT)
 
 
 def describe(raw: Any) -> str:
@@ -32,12 +69,16 @@ def describe(raw: Any) -> str:
     Returns
     -------
     str
-        E.g. ``the text 'abc'``, ``an empty cell`` or ``the value 1e+300``.
+        E.g. ``the text 'abc'``, ``an empty cell`` or ``the value 1e+300``;
+        long text is cut (see :func:`~vibtool.errors.quote`).
     """
     if isinstance(raw, str):
-        return f"the text {raw.strip()!r}" if raw.strip() else "an empty cell"
+        return f"the text {quote(raw.strip())}" if raw.strip() else "an empty cell"
     if isinstance(raw, np.generic):
         raw = raw.item()
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) >= 10**30:
+        # (str() of an int past 4300 digits raises)
+        return f"an integer of about {int(raw.bit_length() * 0.30103) + 1} digits"
     if isinstance(raw, int | float) and not isinstance(raw, bool) and not math.isnan(raw):
         return f"the value {raw!r}"
     return "a missing value (empty cell or NaN)"

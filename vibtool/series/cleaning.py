@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg
-from .cells import count_rows, describe, present
+from ..errors import DataError, InputError, arg, quote
+from .cells import RANGE_NOTE, count_rows, describe, name_of, present
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -92,7 +92,7 @@ def signal_values(
     types = pd.api.types
     if types.is_datetime64_any_dtype(column) or types.is_timedelta64_dtype(column):
         raise InputError(
-            f"{source}: column {name!r} holds times, not signal values; pass {arg('signal')}"
+            f"{source}: column {name_of(name)} holds times, not signal values; pass {arg('signal')}"
         )
     if types.is_numeric_dtype(column):
         return column.to_numpy(dtype=np.float64, na_value=np.nan)
@@ -100,7 +100,8 @@ def signal_values(
     values = numbers.to_numpy(dtype=np.float64, na_value=np.nan)
     if column_checks and present(column).any() and np.isnan(values).all():
         raise InputError(
-            f"{source}: column {name!r} holds text such as {str(column.dropna().iloc[0])!r}, "
+            f"{source}: column {name_of(name)} holds text such as "
+            f"{quote(str(column.dropna().iloc[0]))}, "
             f"not numbers; choose a numeric column with {arg('signal', 'NAME')}"
         )
     return values
@@ -113,6 +114,7 @@ def bad_value_error(
     source: str,
     *,
     whole: bool,
+    out_of_range: np.ndarray | None = None,
 ) -> DataError:
     """The error for the first bad cell over the time and signal columns.
 
@@ -128,6 +130,9 @@ def bad_value_error(
         File name, for the message.
     whole : bool
         ``frame`` is the whole log, so the count of bad rows in all can be given.
+    out_of_range : ndarray of bool, optional
+        Time cells that were read but are out of range (see
+        :class:`~vibtool.series.timebase.TimeColumn`): the message says so.
 
     Returns
     -------
@@ -141,9 +146,13 @@ def bad_value_error(
     fix = f"{arg('nan', 'drop')} to skip such rows"
     if role == "signal":
         fix += f" or {arg('nan', 'interpolate')} to fill them from their neighbours"
+    why = ""
+    if role == "time" and out_of_range is not None and out_of_range[index]:
+        why = f", {RANGE_NOTE}"
+        fix = f"{fix}, or check the log's clock"
     return DataError(
-        f"{source}: {role} column {col!r} has {describe(raw)} at row {int(rows[index])}"
-        f"{others}; pass {fix}"
+        f"{source}: {role} column {name_of(col)} has {describe(raw)} at row {int(rows[index])}"
+        f"{why}{others}; pass {fix}"
     )
 
 

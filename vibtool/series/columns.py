@@ -13,6 +13,7 @@ from collections.abc import Collection, Iterable, Sequence
 from typing import TYPE_CHECKING
 
 from ..errors import InputError, arg
+from .cells import name_of
 from .naming import PLAIN_NAMING, ColumnNaming
 from .request import SignalRequest
 
@@ -25,14 +26,17 @@ __all__ = [
     "header_columns",
     "is_number_column",
     "list_columns",
+    "number_columns",
     "unique_names",
 ]
 
 _MAX_LISTED = 20
+# Characters of names a list shows, so that the message fits a terminal line.
+_LIST_WIDTH = 100
 
 
 def list_columns(names: Sequence[str]) -> str:
-    """Column names as messages list them: quoted, at most 20, then how many more.
+    """Column names as messages list them: quoted, at most 20 (100 characters), then how many more.
 
     Parameters
     ----------
@@ -42,9 +46,16 @@ def list_columns(names: Sequence[str]) -> str:
     -------
     str
     """
-    shown = ", ".join(repr(n) for n in names[:_MAX_LISTED])
-    more = len(names) - _MAX_LISTED
-    return shown + (f", ... ({more} more)" if more > 0 else "")
+    shown: list[str] = []
+    width = 0
+    for name in names[:_MAX_LISTED]:
+        quoted = name_of(name)
+        if shown and width + len(quoted) > _LIST_WIDTH:
+            break
+        shown.append(quoted)
+        width += len(quoted) + 2
+    more = len(names) - len(shown)
+    return ", ".join(shown) + (f", ... ({more} more)" if more > 0 else "")
 
 
 def unique_names(columns: Iterable[object]) -> list[str]:
@@ -60,12 +71,18 @@ def unique_names(columns: Iterable[object]) -> list[str]:
     list of str
     """
     names: list[str] = []
+    # A set, and the last number given to each name: thousands of columns stay linear.
+    taken: set[str] = set()
+    last: dict[str, int] = {}
     for column in columns:
-        name, k = str(column), 0
-        while name in names:
+        base = str(column)
+        name, k = base, last.get(base, 0)
+        while name in taken:
             k += 1
             name = f"{column}.{k}"
+        last[base] = k
         names.append(name)
+        taken.add(name)
     return names
 
 
@@ -81,7 +98,7 @@ def _resolve_column(
         return folded[0]
     if len(folded) > 1:
         raise InputError(
-            f"{source}: {role} column {key!r} matches several columns when case is ignored: "
+            f"{source}: {role} column {name_of(key)} matches several columns when case is ignored: "
             f"{list_columns(folded)}; give the exact name"
         )
     if key.isdigit():
@@ -97,13 +114,13 @@ def _resolve_column(
         return aliases[0]
     if aliases:
         raise InputError(
-            f"{source}: {role} column {key!r} could be any of {list_columns(aliases)}; "
+            f"{source}: {role} column {name_of(key)} could be any of {list_columns(aliases)}; "
             f"give the exact name"
         )
     close = difflib.get_close_matches(key, names, n=3)
-    hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    hint = f" (did you mean {' or '.join(name_of(c) for c in close)}?)" if close else ""
     raise InputError(
-        f"{source} has no {role} column {key!r}{hint}; its columns are: "
+        f"{source} has no {role} column {name_of(key)}{hint}; its columns are: "
         f"{list_columns(names)}. Pass a column name or a 1-based position"
     )
 
@@ -126,6 +143,41 @@ def find_time_column(names: Sequence[str], naming: ColumnNaming = PLAIN_NAMING) 
     wanted = set(naming.time_names)
     exact = next((n for n in names if n.strip().lower() in wanted), None)
     return exact if exact is not None else next((n for n in names if naming.is_time_name(n)), None)
+
+
+def number_columns(frame: pd.DataFrame) -> set[str]:
+    """The columns of ``frame`` that :func:`is_number_column` accepts, found for all at once.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A log, its columns named by strings.
+
+    Returns
+    -------
+    set of str
+    """
+    import pandas as pd
+
+    types = pd.api.types
+    found: set[str] = set()
+    text: list[str] = []
+    for name, dtype in frame.dtypes.items():
+        if types.is_bool_dtype(dtype) or types.is_datetime64_any_dtype(dtype):
+            continue
+        if types.is_numeric_dtype(dtype):
+            found.add(str(name))
+        elif not types.is_timedelta64_dtype(dtype):
+            text.append(str(name))
+    if text and len(frame):
+        # The cells of all text columns as one series: a wide log costs what a narrow one does.
+        cells = pd.Series(frame[text].to_numpy(dtype=object).ravel(order="F"), dtype=object)
+        words = cells.astype("string").str.strip().replace({"": pd.NA})
+        held = words.notna().to_numpy(dtype=bool).reshape(len(text), len(frame)).sum(axis=1)
+        numbers = pd.to_numeric(words, errors="coerce").notna().to_numpy(dtype=bool)
+        count = numbers.reshape(len(text), len(frame)).sum(axis=1)
+        found.update(n for n, c, h in zip(text, count, held, strict=True) if c * 2 > h)
+    return found
 
 
 def is_number_column(column: pd.Series) -> bool:
@@ -183,7 +235,7 @@ def _header_stamp(names: list[str], source: str, naming: ColumnNaming) -> str:
     if len(found) != 1:
         raise InputError(
             f"{source}: {arg('time_source', 'header')} needs one header stamp column such as "
-            f"{naming.header_stamp_example!r}; its columns are: {list_columns(names)}. "
+            f"{name_of(naming.header_stamp_example)}; its columns are: {list_columns(names)}. "
             f"Pass {arg('time', 'NAME')}"
         )
     return found[0]
@@ -200,8 +252,8 @@ def _time_column(
     if found is None and request.rate is None:
         raise InputError(
             f"{source} has no time column (looked for {', '.join(naming.time_names)}); "
-            f"its columns are: {list_columns(names)}. Pass {arg('time', 'NAME')} to name it, "
-            f"or {arg('rate', 'HZ')} if the log was sampled at a fixed rate"
+            f"its columns: {list_columns(names)}. Pass {arg('time', 'NAME')}, or "
+            f"{arg('rate', 'HZ')} if it was sampled at a fixed rate"
         )
     return found
 
@@ -253,7 +305,7 @@ def choose_columns(
         )
         if signal_name in exclude and request.rate is None:
             raise InputError(
-                f"{source}: column {signal_name!r} is the time column and cannot also be the "
+                f"{source}: column {name_of(signal_name)} is the time column and cannot also be the "
                 f"signal; pass {arg('time', 'NAME')} to use another time column, "
                 f"or {arg('rate', 'HZ')}"
             )

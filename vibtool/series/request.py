@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 from .choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 
 __all__ = ["Signal", "SignalRequest"]
@@ -71,15 +71,15 @@ class SignalRequest:
     def __post_init__(self) -> None:
         if self.time_source not in TIME_SOURCES:
             raise InputError(
-                f"unknown time source {self.time_source!r}; use one of {', '.join(TIME_SOURCES)}"
+                f"unknown time source {quote(self.time_source)}; use one of {', '.join(TIME_SOURCES)}"
             )
         if self.time_unit not in TIME_UNITS:
             raise InputError(
-                f"unknown time unit {self.time_unit!r}; use one of {', '.join(TIME_UNITS)}"
+                f"unknown time unit {quote(self.time_unit)}; use one of {', '.join(TIME_UNITS)}"
             )
         if self.nan not in NAN_POLICIES:
             raise InputError(
-                f"unknown NaN policy {self.nan!r}; use one of {', '.join(NAN_POLICIES)}"
+                f"unknown NaN policy {quote(self.nan)}; use one of {', '.join(NAN_POLICIES)}"
             )
         if self.rate is not None and not (math.isfinite(self.rate) and self.rate > 0):
             raise InputError(f"{arg('rate')} must be a positive number of Hz, got {self.rate!r}")

@@ -4,7 +4,7 @@ The observer assumes a uniform rate. A step further than
 :data:`JITTER_TOLERANCE` ``T_s`` from the median step ``T_s`` is jitter, and
 steps longer than :data:`GAP_FACTOR` ``T_s`` are gaps (samples missing): one
 warning says so and points to ``resample``, which interpolates linearly onto
-``t0 + k T_s``.
+``t0 + k T_s`` (a grid no larger than :data:`~vibtool.series.bounds.MAX_SAMPLES`).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import VibtoolWarning, arg
 from ..observer.windows import sample_period
+from .bounds import check_sample_count
 from .cleaning import Samples
 from .request import SignalRequest
 
@@ -57,12 +58,29 @@ def _jitter(s: Samples) -> tuple[float, float, float, int]:
     return ts, float(steps[k]), float(deviation[k]), k + 1
 
 
-def _resample(s: Samples, ts: float, worst: float) -> str:
-    """Interpolate linearly onto ``t0 + k T_s``; return the note."""
+def _resample(s: Samples, ts: float, worst: float, source: str) -> str:
+    """Interpolate linearly onto ``t0 + k T_s``; return the note.
+
+    The grid's size is checked against the memory budget before it is made.
+    """
     n_in = s.t.size
     # The tolerance keeps the last sample when (t_end - t0) / T_s is a whole
     # number give or take rounding.
-    count = int(math.floor((s.t[-1] - s.t[0]) / ts + 1e-9)) + 1
+    span = float(s.t[-1] - s.t[0])
+    steps = span / ts + 1e-9
+    check_sample_count(
+        math.floor(steps) + 1.0 if math.isfinite(steps) else steps,
+        what=(
+            f"resampling {n_in} samples over {span:.6g} s onto a uniform grid at the median "
+            f"step T_s = {ts:.6g} s"
+        ),
+        fix=(
+            f"the longest step is {float(np.max(np.diff(s.t))):.6g} s: analyse the parts "
+            f"before and after it apart, or run without {arg('resample', True)}"
+        ),
+        source=source,
+    )
+    count = int(math.floor(steps)) + 1
     # Interpolating in time since the first sample keeps one rounding, not two,
     # when t holds epoch seconds (~1.7e9 s, so 2.4e-7 s per ulp).
     offset = np.arange(count, dtype=np.float64) * ts
@@ -107,6 +125,11 @@ def check_timing(s: Samples, request: SignalRequest, source: str) -> list[str]:
     list of str
         The note on resampling, if any.
 
+    Raises
+    ------
+    DataError
+        If the grid would hold more than :data:`~vibtool.series.bounds.MAX_SAMPLES`.
+
     Warns
     -----
     VibtoolWarning
@@ -115,7 +138,7 @@ def check_timing(s: Samples, request: SignalRequest, source: str) -> list[str]:
     """
     ts, step, worst, after = _jitter(s)
     if request.resample:
-        return [_resample(s, ts, worst)]
+        return [_resample(s, ts, worst, source)]
     if worst > JITTER_TOLERANCE * ts:
         gaps = _gaps(s, ts)
         what = "interpolate" if gaps is None else "fill the gaps by interpolating"

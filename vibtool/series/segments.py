@@ -11,7 +11,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 
 __all__ = ["Segment", "check_segments", "parse_segment"]
 
@@ -75,19 +75,19 @@ def parse_segment(text: str, kind: str) -> Segment:
     name = arg(kind)
     if match is None:
         raise InputError(
-            f"{name} {text!r} is not T0:T1 (two numbers of seconds from the "
+            f"{name} {quote(text)} is not T0:T1 (two numbers of seconds from the "
             f"start of the log, e.g. 2.5:8)"
         )
     start, end = float(match.group(1)), float(match.group(2))
     if not (math.isfinite(start) and math.isfinite(end)):
-        raise InputError(f"{name} {text!r}: times must be finite")
+        raise InputError(f"{name} {quote(text)}: times must be finite")
     if start < 0:
         raise InputError(
-            f"{name} {text!r} starts before the log (times are seconds from "
+            f"{name} {quote(text)} starts before the log (times are seconds from "
             f"its start, so not negative)"
         )
     if start >= end:
-        raise InputError(f"{name} {text!r}: T0 must be before T1")
+        raise InputError(f"{name} {quote(text)}: T0 must be before T1")
     return Segment(start, end, kind)
 
 

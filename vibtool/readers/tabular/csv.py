@@ -23,8 +23,9 @@ from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
 from ..base import TableReader, read_bytes, source_name
 from .csv_dialect import Dialect, read_dialect
-from .delimited import decode, head, no_header_error
+from .decoding import UNICODE_MARKS, check_cells, decode_log
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
+from .delimited import head, no_header_error
 from .dialects import LOG_NAMING, preamble_request
 from .ros2_csv import read_ros2_csv
 
@@ -41,7 +42,9 @@ class CsvReader(TableReader):
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:
-        """True if ``head`` is text: no NUL bytes and valid UTF-8 (or Latin-1 letters)."""
+        """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or valid UTF-8 without NUL bytes."""
+        if head.startswith(UNICODE_MARKS):
+            return True
         if not head or b"\x00" in head:
             return False
         try:
@@ -57,9 +60,12 @@ class CsvReader(TableReader):
         Raises
         ------
         InputError
-            If the file cannot be read, is empty or is not consistently delimited.
+            If the file cannot be read, is empty, is not text (see
+        :func:`~vibtool.readers.tabular.decoding.decode_log`) or is not
+        consistently delimited.
         """
-        return parse_csv_text(decode(read_bytes(source)), source=source_name(source))
+        name = source_name(source)
+        return parse_csv_text(decode_log(read_bytes(source), source=name), source=name)
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the signal ``request`` asks for.
@@ -73,7 +79,7 @@ class CsvReader(TableReader):
         name = source_name(source)
         if request.ros2_csv is not None:
             return read_ros2_csv(read_bytes(source), request, source=name)
-        dialect, frame = _parse(decode(read_bytes(source)), source=name)
+        dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
         request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
         signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
         return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
@@ -99,8 +105,9 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     Raises
     ------
     InputError
-        If the text is empty, holds only comments, or a row has more fields
-        than the header.
+        If the text is empty, holds only comments, a row has more fields
+        than the header, or a cell is longer than
+        :data:`~vibtool.readers.tabular.decoding.MAX_CELL_BYTES`.
     """
     return _parse(text, source=source)[1]
 
@@ -114,5 +121,7 @@ def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
         raise no_header_error(source, comments=True)
     offset, header, after = found
     dialect = read_dialect(header, after)
+    check_cells(header, dialect.delimiter, source=source, first_row=0)
+    dialect.check_width(source)
     data = text[offset:] if dialect.headerless else text[offset + len(header) :]
     return dialect, dialect.read(data, source=source)

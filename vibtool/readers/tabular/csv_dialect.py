@@ -17,15 +17,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ...errors import InputError
+from ...errors import InputError, quote
 from .csv_cells import exact_integers, tidy
+from .decoding import check_cells
 from .delimited import find_delimiter, is_blank, sample_lines
 from .dialects import preamble_rate, split_preamble
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["Dialect", "read_dialect", "split_fields"]
+__all__ = ["MAX_COLUMNS", "Dialect", "read_dialect", "split_fields"]
+
+#: The most columns a delimited log may have: each costs the table parser a fixed
+#: time, so a line of a million fields would keep it busy for an hour.
+MAX_COLUMNS = 10_000
 
 
 def _csv_options(delimiter: str | None) -> dict[str, Any]:
@@ -60,13 +65,18 @@ def split_fields(line: str, delimiter: str | None) -> list[str]:
         return line.split() if delimiter is None else line.split(delimiter)
     import pandas as pd
 
-    row = pd.read_csv(
-        io.StringIO(line),
-        dtype=str,
-        keep_default_na=False,
-        na_filter=False,
-        **_csv_options(delimiter),
-    )
+    try:
+        row = pd.read_csv(
+            io.StringIO(line),
+            dtype=str,
+            keep_default_na=False,
+            na_filter=False,
+            **_csv_options(delimiter),
+        )
+    except (pd.errors.ParserError, ValueError):
+        # A quote that is never closed: the plain split, and the rows say the rest.
+        line = line.rstrip("\r\n")
+        return line.split() if delimiter is None else line.split(delimiter)
     return [str(f) for f in row.iloc[0]] if len(row) else []
 
 
@@ -84,13 +94,18 @@ def _is_number(text: str, *, decimal_comma: bool) -> bool:
 def _names(fields: Sequence[str]) -> tuple[str, ...]:
     """Stripped names; blanks called ``Unnamed: k`` and repeats ``a.1``, as pandas does."""
     names: list[str] = []
+    # A set, and the last number given to each name: thousands of names stay linear.
+    taken: set[str] = set()
+    last: dict[str, int] = {}
     for k, field in enumerate(fields):
         base = field.strip() or f"Unnamed: {k}"
-        name, n = base, 0
-        while name in names:
+        name, n = base, last.get(base, 0)
+        while name in taken:
             n += 1
             name = f"{base}.{n}"
+        last[base] = n
         names.append(name)
+        taken.add(name)
     return tuple(names)
 
 
@@ -127,6 +142,20 @@ class Dialect:
         """Whether ``0,25`` can be a number: in files not separated by commas."""
         return self.delimiter != ","
 
+    def check_width(self, source: str) -> None:
+        """Refuse a header of more than :data:`MAX_COLUMNS` fields.
+
+        Raises
+        ------
+        InputError
+        """
+        if len(self.names) > MAX_COLUMNS:
+            raise InputError(
+                f"{source}: the header has {len(self.names)} fields, more than the "
+                f"{MAX_COLUMNS} columns vibtool reads; keep the columns you need (the time "
+                f"and the signal) in a copy of the log"
+            )
+
     def split(self, line: str) -> list[str]:
         """The fields of one line, as :meth:`read` tokenises it."""
         return split_fields(line, self.delimiter)
@@ -135,7 +164,10 @@ class Dialect:
         """The number of fields of one line (for messages and the first-line check)."""
         line = line.rstrip("\r\n")
         if '"' in line:
-            return len(next(csv.reader([line], **self._csv_module()), []))
+            try:
+                return len(next(csv.reader([line], **self._csv_module()), []))
+            except csv.Error:
+                pass  # (a line break or NUL inside the line) count the plain fields
         return len(line.split()) if self.delimiter is None else line.count(self.delimiter) + 1
 
     def opens_quote(self, line: str) -> bool:
@@ -187,13 +219,21 @@ class Dialect:
         Raises
         ------
         InputError
-            If a row has more fields than the header, or a quoted cell runs over
-            a line break (the message gives the row), or the text cannot be
-            tokenised.
+            If a row has more fields than the header, a quoted cell runs over
+            a line break, a cell is longer than
+            :data:`~vibtool.readers.tabular.decoding.MAX_CELL_BYTES` (the message
+            gives the row), or the text cannot be tokenised.
         """
         import pandas as pd
 
+        check_cells(text, self.delimiter, source=source, first_row=first_row)
         options = {**_csv_options(self.delimiter), "names": list(self.names)}
+        if all(is_blank(line) for line in io.StringIO(text)):
+            # (no rows: the parser takes seconds over a header of thousands of names)
+            empty = pd.DataFrame(columns=list(self.names), dtype=object)
+            return tidy(
+                empty, decimal_comma=self.decimal_comma, columns=columns, drop_empty=drop_empty
+            )
         # pandas lets a first line with too many fields pass (dropping them) when
         # the extra ones are empty; later lines it holds to the count. Check it.
         first = next((line for line in io.StringIO(text) if not is_blank(line)), "")
@@ -208,7 +248,9 @@ class Dialect:
             except (pd.errors.ParserWarning, pd.errors.ParserError) as exc:
                 raise self._bad_rows(text, source, first_row, exc) from None
             except ValueError as exc:
-                raise InputError(f"{source} is not consistently delimited text: {exc}") from exc
+                raise InputError(
+                    f"{source} is not consistently delimited text: {_said(exc)}"
+                ) from exc
         if '"' in text and _has_line_breaks(frame):
             raise self._bad_rows(text, source, first_row)
         frame = tidy(
@@ -242,7 +284,13 @@ class Dialect:
                     f"{source} is not consistently delimited text: row {row} has {fields} "
                     f"fields, the header has {len(self.names)}"
                 )
-        return InputError(f"{source} is not consistently delimited text: {exc}")
+        return InputError(f"{source} is not consistently delimited text: {_said(exc)}")
+
+
+def _said(exc: Exception | None) -> str:
+    """What the parser said, cut to fit a line (its messages can quote the input)."""
+    text = str(exc)
+    return text if len(text) <= 200 else quote(text, 200)
 
 
 def _has_line_breaks(frame: pd.DataFrame) -> bool:
@@ -253,13 +301,17 @@ def _has_line_breaks(frame: pd.DataFrame) -> bool:
     """
     import pandas as pd
 
-    for name in frame.columns:
-        column = frame[name]
-        if pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
-            continue
-        if column.astype("string").str.contains("\n", regex=False).fillna(False).any():
-            return True
-    return False
+    types = pd.api.types
+    text = [
+        n
+        for n, dtype in frame.dtypes.items()
+        if not (types.is_numeric_dtype(dtype) or types.is_bool_dtype(dtype))
+    ]
+    if not text:
+        return False
+    # All text columns as one series: a wide log costs what a narrow one does.
+    cells = pd.Series(frame[text].to_numpy(dtype=object).ravel(), dtype=object)
+    return bool(cells.astype("string").str.contains("\n", regex=False).fillna(False).any())
 
 
 def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:

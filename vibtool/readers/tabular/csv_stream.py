@@ -15,7 +15,8 @@ column names are read by :data:`~vibtool.readers.tabular.dialects.LOG_NAMING`, a
 and checks that times strictly increase across the whole stream. What offline
 decides from whole columns (the time unit ``auto`` stands for, which column is
 the one numeric signal, whether a column is text) the stream decides from its
-first :data:`WARMUP_ROWS` rows (or all rows, if the input ends sooner), exactly
+first :data:`WARMUP_ROWS` rows (or all rows, if the input ends sooner, or as
+many as fill :data:`WARMUP_BYTES`), exactly
 as offline would on those rows; it decides sooner only when more rows cannot
 change the answer: every cell so far a plain finite number, the signal column
 named (or the only candidate), and the time unit given, written in the time
@@ -42,9 +43,9 @@ from ...series.columns import header_columns
 from ...series.request import SignalRequest
 from .csv_cells import UNNAMED
 from .csv_dialect import Dialect, read_dialect
+from .decoding import cells_fit, check_cells, decode
 from .delimited import (
     SNIFF_LINES,
-    decode,
     find_header,
     header_delimiters,
     is_blank,
@@ -54,10 +55,13 @@ from .dialects import LOG_NAMING, preamble_request
 from .line_input import LineInput
 from .parquet import MAGIC as PARQUET_MAGIC
 
-__all__ = ["WARMUP_ROWS", "CsvStream"]
+__all__ = ["WARMUP_BYTES", "WARMUP_ROWS", "CsvStream"]
 
 #: Rows read before deciding what offline decides from whole columns (see the module).
 WARMUP_ROWS = 256
+#: Bytes of rows held at most before deciding (and of lines read for the delimiter),
+#: so that rows of huge lines do not fill memory: 4 MiB.
+WARMUP_BYTES = 1 << 22
 
 
 class CsvStream(LineInput):
@@ -98,8 +102,8 @@ class CsvStream(LineInput):
                 f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
                 f"with {arg('stream', True)}"
             )
-        super().__init__(raw)
         self.source = source
+        super().__init__(raw, source=source)
         self._cols: tuple[int, ...] | None = None  # fields numpy reads, once decided
         self.dialect = self._read_header()
         self.delimiter = self.dialect.delimiter
@@ -130,34 +134,58 @@ class CsvStream(LineInput):
         """How the data were read, as the offline reader says it."""
         return [*self._preamble_notes, *self._builder.notes]
 
-    def _read_header(self) -> Dialect:
-        while len(self._buf) < len(PARQUET_MAGIC) and not self._eof:
-            self._fill()
-        if self._buf.startswith(PARQUET_MAGIC):
+    def _check_start(self, head: bytes) -> None:
+        if head.startswith(PARQUET_MAGIC):
             raise InputError(
                 f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
                 f"{arg('stream', True)}"
             )
-        if b"\x00" in self._buf[:4096]:
-            raise InputError(f"{self.source} is not text; {arg('stream', True)} reads CSV")
-        if self._buf.startswith(b"\xef\xbb\xbf"):
-            self._buf = self._buf[3:]
+
+    def _read_header(self) -> Dialect:
+        """Skip leading blank and comment lines, read the header and the lines the dialect needs.
+
+        Lines are looked at once each as they arrive, and the lines after the
+        header are held only up to :data:`SNIFF_LINES` (or :data:`WARMUP_BYTES`).
+        """
+        comments = False
+        header: str | None = None  # the header line, once found (at the buffer's start)
+        pos = size = 0  # bytes of the buffer looked at; of the header line
+        after: list[str] = []
         while True:
-            # Lines end at "\n" only, as offline (a lone "\r" stays in its line).
-            lines = [line + b"\n" for line in self._buf.split(b"\n")[:-1]]
-            texts = [decode(line) for line in lines]
-            start = find_header(texts)
-            if start is not None:
-                after = texts[start + 1 :]
-                enough = sum(1 for a in after if not is_blank(a)) >= SNIFF_LINES
+            if header is None:
+                drop = 0  # leading blank and comment lines, dropped as they come
+                while True:
+                    end = self._buf.find(b"\n", drop)
+                    if end < 0:
+                        break
+                    text = decode(self._buf[drop : end + 1])
+                    if find_header([text]) == 0:
+                        header, pos = text, end + 1 - drop
+                        size = pos
+                        break
+                    comments = comments or bool(text.strip())
+                    drop = end + 1
+                self._buf = self._buf[drop:]
+            if header is not None:
                 # Only a header with several candidate delimiters needs lines after it.
-                if enough or self._eof or len(header_delimiters(texts[start])) <= 1:
-                    dialect = read_dialect(texts[start], after)
-                    skip = sum(len(line) for line in lines[: start + (not dialect.headerless)])
-                    self._buf = self._buf[skip:]
+                needed = len(header_delimiters(header)) > 1
+                while needed and len(after) < SNIFF_LINES and pos < WARMUP_BYTES:
+                    end = self._buf.find(b"\n", pos)
+                    if end < 0:
+                        break
+                    line = decode(self._buf[pos : end + 1])
+                    if not is_blank(line):
+                        after.append(line)
+                    pos = end + 1
+                if not needed or len(after) >= SNIFF_LINES or pos >= WARMUP_BYTES or self._eof:
+                    dialect = read_dialect(header, after)
+                    check_cells(header, dialect.delimiter, source=self.source, first_row=0)
+                    dialect.check_width(self.source)
+                    if not dialect.headerless:
+                        self._buf = self._buf[size:]
                     return dialect
             if self._eof:
-                raise no_header_error(self.source, comments=any(t.strip() for t in texts))
+                raise no_header_error(self.source, comments=comments)
             self._fill()
 
     # -- chunks ----------------------------------------------------------------
@@ -174,13 +202,13 @@ class CsvStream(LineInput):
         undecided = True  # False once the first rows cannot decide early
         while True:
             grew = False
-            while rows < WARMUP_ROWS:
+            while rows < WARMUP_ROWS and pos < WARMUP_BYTES:
                 end = self._buf.find(b"\n", pos)
                 if end < 0:
                     break
                 rows += not _blank(self._buf[pos:end])
                 pos, grew = end + 1, True
-            if rows >= WARMUP_ROWS or self._eof:
+            if rows >= WARMUP_ROWS or pos >= WARMUP_BYTES or self._eof:
                 break
             if grew and rows and undecided:
                 decided, _ = self._decided_by(self._buf[:pos])
@@ -257,8 +285,8 @@ class CsvStream(LineInput):
         """
         others = [n for n in self.names if n != self._time]
         signal = self._signal or (others[0] if len(others) == 1 else None)
-        if signal is None:
-            return None, None
+        if signal is None or (self._time is not None and self._request.time_unit == "datetime"):
+            return None, None  # (numbers as dates: the table says what is wrong)
         names = self.names
         cols = tuple(names.index(n) for n in (self._time, signal) if n is not None)
         fast = self._numbers(block, cols)
@@ -281,8 +309,8 @@ class CsvStream(LineInput):
         every line, every used cell a finite number (decimal commas allowed where
         offline allows them).
         """
-        if cols is None:
-            return None
+        if cols is None or not cells_fit(block, self.dialect.delimiter):
+            return None  # (the table parser refuses the long cell)
         if self.dialect.decimal_comma and b"," in block:
             # Offline reads a cell such as 0,25 as 0.25 when it is no number as it
             # stands; no number has a comma, and two commas make none either way.

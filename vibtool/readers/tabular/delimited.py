@@ -1,8 +1,9 @@
-"""Lines of delimited text logs: decoding, blank and comment lines, the header, the delimiter.
+"""Lines of delimited text logs: blank and comment lines, the header, the delimiter.
 
 Shared by the offline reader (:mod:`vibtool.readers.tabular.csv`), the stream
 (:mod:`vibtool.readers.tabular.csv_stream`) and ``ros2 topic echo --csv`` input
-(:mod:`vibtool.readers.tabular.ros2_csv`), so that they read the same lines alike.
+(:mod:`vibtool.readers.tabular.ros2_csv`), so that they read the same lines alike
+(the bytes became these lines in :mod:`~vibtool.readers.tabular.decoding`).
 Leading blank lines and lines starting with ``#`` are skipped; the next line is
 the header, and the delimiter is decided from it and at most
 :data:`SNIFF_LINES` lines after it.
@@ -21,7 +22,6 @@ __all__ = [
     "COMMENT",
     "DELIMITERS",
     "SNIFF_LINES",
-    "decode",
     "detect_delimiter",
     "find_delimiter",
     "find_header",
@@ -40,25 +40,6 @@ SNIFF_LINES = 64
 #: Leading lines starting with this (after spaces) are comments, skipped.
 COMMENT = "#"
 _QUOTED = re.compile(r'"[^"]*"')
-
-
-def decode(data: bytes) -> str:
-    """Text of ``data``: UTF-8 (a byte-order mark dropped), else Latin-1.
-
-    Parameters
-    ----------
-    data : bytes
-
-    Returns
-    -------
-    str
-    """
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        # Older loggers write Windows-1252/Latin-1 units such as "°C"; Latin-1
-        # never fails and keeps ASCII digits and delimiters intact.
-        return data.decode("latin-1")
 
 
 # --------------------------------------------------------------------------- lines

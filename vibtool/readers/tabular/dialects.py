@@ -28,6 +28,8 @@ import re
 from collections.abc import Sequence
 from dataclasses import replace
 
+from ...errors import quote
+from ...series.cells import name_of
 from ...series.columns import header_columns
 from ...series.naming import ColumnNaming
 from ...series.request import SignalRequest
@@ -209,13 +211,13 @@ def preamble_request(
     _, time_name = header_columns(list(names), request, source=source, naming=LOG_NAMING)
     if time_name != names[0]:
         return request, []
-    said = f"the header says {preamble!r}, a sample rate of {rate:g} Hz"
+    said = f"the header says {quote(preamble)}, a sample rate of {rate:g} Hz"
     unit = _INDEX_UNITS.get(rate)
     if unit is None:
         # A note, not an error: notes are printed as they are, so the flag is spelled out.
         return request, [
-            f"{said}, but time column {time_name!r} was read as it stands; pass --rate "
+            f"{said}, but time column {name_of(time_name)} was read as it stands; pass --rate "
             f"{rate:g} if it counts samples"
         ]
-    note = f"time column {time_name!r} read as sample indices in {unit} ({said})"
+    note = f"time column {name_of(time_name)} read as sample indices in {unit} ({said})"
     return replace(request, time_unit=unit), [note]

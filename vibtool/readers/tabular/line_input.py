@@ -5,6 +5,12 @@ only when nothing is) and says whether more input is ready, so that output is
 flushed exactly when the input goes quiet, not after every line. Shared by the
 CSV stream (:mod:`vibtool.readers.tabular.csv_stream`) and ``ros2 topic echo --csv``
 input (:mod:`vibtool.readers.tabular.ros2_csv`).
+
+The bytes read become text as the offline readers' do, through
+:class:`~vibtool.readers.tabular.decoding.TextBytes` (encodings, line ends, NUL
+bytes, and no line longer than
+:data:`~vibtool.readers.tabular.decoding.MAX_LINE_BYTES`, so the buffer stays
+bounded whatever the input).
 """
 
 from __future__ import annotations
@@ -13,10 +19,14 @@ import os
 import select
 from typing import BinaryIO
 
-__all__ = ["BLOCK_BYTES", "LineInput"]
+from .decoding import TextBytes
+
+__all__ = ["BLOCK_BYTES", "HEAD_BYTES", "LineInput"]
 
 #: Bytes asked of the input per read.
 BLOCK_BYTES = 1 << 16
+#: Raw bytes at the start of the input that :meth:`LineInput._check_start` is shown.
+HEAD_BYTES = 8
 
 
 class LineInput:
@@ -24,17 +34,33 @@ class LineInput:
 
     Subclasses read through ``_fill`` (more input into the buffer ``_buf``) and
     ``_take_lines`` (the complete lines in it); ``_eof`` says the input ended.
+    ``_check_start`` sees the first raw bytes before they are decoded (to tell a
+    binary format by its magic).
 
     Parameters
     ----------
     raw : binary file
         Standard input or an open file (must have a file descriptor).
+    source : str
+        Its name, for messages.
+
+    Raises
+    ------
+    InputError
+        When the input reaches bytes that are not text (see
+        :class:`~vibtool.readers.tabular.decoding.TextBytes`).
     """
 
-    def __init__(self, raw: BinaryIO) -> None:
+    def __init__(self, raw: BinaryIO, *, source: str = "<stdin>") -> None:
         self._fd = raw.fileno()
         self._buf = b""
         self._eof = False
+        self._text = TextBytes(source)
+        self._head = b""
+        self._started = False
+
+    def _check_start(self, head: bytes) -> None:
+        """Look at the first :data:`HEAD_BYTES` raw bytes (fewer if the input is shorter)."""
 
     # -- raw input -------------------------------------------------------------
     def _fill(self) -> None:
@@ -42,10 +68,16 @@ class LineInput:
         if self._eof:
             return
         block = os.read(self._fd, BLOCK_BYTES)
+        if not self._started:
+            self._head += block[: HEAD_BYTES - len(self._head)]
+            if len(self._head) >= HEAD_BYTES or not block:
+                self._started = True
+                self._check_start(self._head)
         if block:
-            self._buf += block
+            self._buf += self._text.feed(block)
             return
         self._eof = True
+        self._buf += self._text.feed(b"", final=True)
         if self._buf and not self._buf.endswith(b"\n"):
             self._buf += b"\n"
 

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
-from ...errors import DataError, InputError, arg
+from ...errors import DataError, InputError, arg, quote
 from ...series.builder import SampleBuilder, signal_from_frame
 from ...series.request import Signal, SignalRequest
 from ..messages.rosmsg import (
@@ -40,7 +40,7 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from .delimited import decode
+from .decoding import MAX_CELL_BYTES, cell_error, decode, decode_log
 from .line_input import LineInput
 from .ros2_layout import Layout, layout, message_tree, token_kind, token_value
 
@@ -53,8 +53,12 @@ __all__ = ["TIME_NAME", "Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv"]
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
 _STAMP = ("header.stamp.sec", "header.stamp.nanosec")
-# Layouts kept per line shape (the token classes of a line).
+# Layouts kept per line shape (the token classes of a line), of shapes up to this long.
 _CACHE_SIZE = 4096
+_CACHE_SHAPE = 4096
+# builtin_interfaces/msg/Time: sec is an int32, nanosec a uint32.
+_SEC_RANGE = (-(2**31), 2**31)
+_NANOSEC_RANGE = (0, 2**32)
 
 
 def _msgtype(name: str) -> str:
@@ -190,20 +194,37 @@ class Ros2CsvParser:
 
     def _line(self, line: str) -> tuple[float, float]:
         tokens = line.split(",")
+        if len(line) > MAX_CELL_BYTES:
+            longest = max(tokens, key=len)
+            size = len(longest.encode("utf-8", "surrogatepass"))
+            if size > MAX_CELL_BYTES:
+                raise cell_error(self.source, f"row {self.rows}", longest, size)
         kinds = "".join(token_kind(t) for t in tokens)
         found = self._layouts.get(kinds)
         if found is None:
             found = layout(
                 self._tree, kinds, msgtype=self.msgtype, source=self.source, row=self.rows
             )
-            if len(self._layouts) < _CACHE_SIZE:
+            if len(self._layouts) < _CACHE_SIZE and len(kinds) <= _CACHE_SHAPE:
                 self._layouts[kinds] = found
         return self._time(tokens, found), self._value(tokens, found)
 
     def _time(self, tokens: list[str], found: Layout) -> float:
         if self.time_name is None:
             return float("nan")
-        sec, nanosec = (int(tokens[found.slots[name]]) for name in _STAMP)
+        sec_text, nanosec_text = (tokens[found.slots[name]] for name in _STAMP)
+        # Lengths first: int() of a long run of digits is slow, and no int32 is long.
+        sec = int(sec_text) if len(sec_text) <= 12 else _SEC_RANGE[1]
+        nanosec = int(nanosec_text) if len(nanosec_text) <= 12 else _NANOSEC_RANGE[1]
+        if not (
+            _SEC_RANGE[0] <= sec < _SEC_RANGE[1]
+            and _NANOSEC_RANGE[0] <= nanosec < _NANOSEC_RANGE[1]
+        ):
+            raise DataError(
+                f"{self.source}: row {self.rows}: header.stamp is sec {quote(sec_text)}, nanosec "
+                f"{quote(nanosec_text)}, not a ROS 2 time (sec is an int32, nanosec a uint32); "
+                f"check the type passed to {arg('ros2_csv')}"
+            )
         ns = sec * 10**9 + nanosec
         if self._origin is None:
             self._origin = ns
@@ -215,9 +236,11 @@ class Ros2CsvParser:
             holder = ".".join([str(f) for f in fields[:-1]] + ["name"])
             names = _elements(tokens, found, holder)
             if last.name not in names:
+                listed = ", ".join(names[:20]) + (", ..." if len(names) > 20 else "")
+                listed = listed if len(listed) <= 200 else listed[:199] + "…"
                 raise DataError(
-                    f"{self.source}: row {self.rows}: {last.name!r} is not in {holder} "
-                    f"({', '.join(names) or 'empty'}); choose a joint that is"
+                    f"{self.source}: row {self.rows}: {quote(last.name)} is not in {holder} "
+                    f"({listed or 'empty'}); choose a joint that is"
                 )
             last = names.index(last.name)
         key = format_field_path((*fields, last))
@@ -275,7 +298,7 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
         As :func:`~vibtool.series.builder.signal_from_frame`.
     """
     parser = Ros2CsvParser(request, source=source)
-    columns, error = parser.parse(decode(data))
+    columns, error = parser.parse(decode_log(data, source=source))
     if error is not None:
         # Samples before the bad line may hold an earlier error: it wins, as in a stream.
         SampleBuilder(parser.request, source=source).add_frame(_frame(columns))
@@ -304,7 +327,7 @@ class Ros2CsvStream(LineInput):
                 f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
                 f"with {arg('stream', True)}"
             )
-        super().__init__(raw)
+        super().__init__(raw, source=source)
         self.source = source
         self._parser = Ros2CsvParser(request, source=source)
         self._builder = SampleBuilder(self._parser.request, source=source)

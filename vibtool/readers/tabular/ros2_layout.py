@@ -428,6 +428,6 @@ def token_value(token: str, type_: str) -> float:
     if type_ == "byte" and not _INT.fullmatch(token):
         raw = ast.literal_eval(token) if _BYTES.fullmatch(token) else b""
         return float(raw[0]) if len(raw) == 1 else float("nan")
-    if type_ in _FLOATS:
-        return float(token)
-    return float(int(token))
+    # Integers too: float() of the text rounds as float(int()) does, without int()'s
+    # limit of 4300 digits or its overflow past 1e308.
+    return float(token)
