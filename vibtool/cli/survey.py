@@ -1,0 +1,196 @@
+"""``vibtool survey``: every log under some paths, every signal a pattern names, one row each."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import click
+
+from .flags import flag_of
+from .options import (
+    FINITE,
+    LogOptions,
+    Number,
+    ObserverOptions,
+    log_options,
+    observer_options,
+    output_options,
+)
+from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
+
+__all__ = ["survey"]
+
+# As the library's survey.table.FORMATS less parquet (files only), which load the
+# survey package: `vibtool --help` must start fast.
+#: What the survey can be printed as.
+PRINT_FORMATS = ("table", "csv", "json")
+
+SIGNAL_HELP = (
+    "Signal to survey; repeat for more. A name (a column, /topic.field.path) or a "
+    "pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*] (every element). "
+    "Default: each log's one signal."
+)
+
+
+def _repeatable_signal(func: Any) -> Any:
+    """Let ``--signal`` of :func:`~vibtool.cli.options.log_options` repeat (a tuple of patterns)."""
+    params = func.__click_params__
+    for k, param in enumerate(params):
+        if param.name == "signal":
+            params[k] = click.Option(
+                ["--signal", "signal"], multiple=True, metavar="PATTERN", help=SIGNAL_HELP
+            )
+    return func
+
+
+def _ticker(bar: Any) -> Callable[[int, int], None]:
+    def tick(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.done)
+
+    return tick
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.argument("paths", nargs=-1, required=True, metavar="PATH...")
+@_repeatable_signal
+@log_options(SIGNAL_HELP)
+@observer_options
+@click.option(
+    "--jobs",
+    type=Number(int, 1),
+    help="Worker processes on this machine [default: the number of cores]; 1: in this process.",
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    envvar="DASK_SCHEDULER_ADDRESS",
+    show_envvar=True,
+    help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786. Every worker must "
+    "read the paths (and write --timelines).",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Write the rows here: .csv, .json or .parquet (- is stdout).",
+)
+@click.option(
+    "--timelines",
+    type=click.Path(file_okay=False),
+    help="Also write each row's timeline CSV in this folder (new or empty; "
+    "named LOG__SIGNAL.csv, made safe).",
+)
+@click.option(
+    "--fail-above",
+    type=FINITE,
+    help="Exit 1 if the index of any row exceeds this value.",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(PRINT_FORMATS),
+    help="What stdout gets [default: a table, worst first, on a terminal; else json; "
+    "with --output, nothing but the table on a terminal].",
+)
+@output_options
+@pass_session
+def survey(
+    session: Session,
+    paths: tuple[str, ...],
+    log_opts: LogOptions,
+    observer_opts: ObserverOptions,
+    jobs: int | None,
+    scheduler: str | None,
+    output: str | None,
+    timelines: str | None,
+    fail_above: float | None,
+    fmt: str | None,
+    force: bool,
+) -> int:
+    """Survey many logs: one row per (log, signal) with the figures analyze gives.
+
+    PATH is a log (CSV, Parquet, MCAP, ROS 1 bag, ROS 2 bag folder), a folder
+    searched recursively (a bag folder counts as one log; files by their
+    suffix), or a glob (quoted or not; ** for any depth). Each row has log,
+    signal, start_utc, duration_s, samples, rate_hz, peak_index, peak_time_s,
+    eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
+    eta < 1), worst_recovery_s, unit, warnings, notes, error and config (the
+    observer's parameters as JSON). A log that cannot be read gets rows with
+    its error and the survey goes on. Files and JSON list the rows by log,
+    then signal; the table shows the worst first.
+
+    Exit status: 2 if any row has an error, else 1 if any row's index exceeds
+    --fail-above, else 0.
+
+    \b
+    Examples:
+      vibtool survey logs/ --signal velocity -o survey.csv
+      vibtool survey 'runs/**/*.mcap' --signal '/wrench.wrench.force.*' --jobs 4
+      vibtool survey bags/ --signal '/joint_states.velocity[*]' --fail-above 34
+      vibtool survey logs/ --signal 'F?' --config tuning.toml --timelines timelines/
+      vibtool survey /shared/logs --signal force --scheduler tcp://HOST:8786 -o s.parquet
+    """
+    from ..outputs.files import atomic_output, check_output_path
+    from ..outputs.progress import Progress
+    from ..survey import survey as run_survey
+    from ..survey.table import survey_format, write_rows
+
+    fields = dict(log_opts.fields)
+    patterns = fields.pop("signal")
+    request = LogOptions(fields).request()
+    config = observer_opts.resolve()
+    if output == "-":
+        output, fmt = None, fmt or "json"
+    file_format = None if output is None else survey_format(output)
+    if output is not None:
+        check_output_path(output, overwrite=force)  # before the work, not after it
+    terminal = stdout_is_terminal()
+    shown = fmt or ("table" if terminal else None if output else "json")
+    with Progress("surveying", None) as bar:
+        result = run_survey(
+            paths,
+            patterns,
+            config,
+            request,
+            jobs=jobs,
+            scheduler=scheduler,
+            timelines=timelines,
+            overwrite=force,
+            exclude=[output] if output else [],
+            progress=_ticker(bar),
+            flag=flag_of,
+        )
+    if output is not None and file_format is not None:
+        with atomic_output(output, overwrite=force) as tmp, open(tmp, "wb") as handle:
+            write_rows(handle, file_format, result.rows)
+        session.tell(f"wrote {output}")
+    if shown is not None:
+        rows = result.worst_first() if shown == "table" else result.rows
+        write_rows(sys.stdout.buffer, shown, rows)
+    return _status(session, result, fail_above)
+
+
+def _status(session: Session, result: Any, fail_above: float | None) -> int:
+    """Say what failed or crossed ``--fail-above`` on stderr; the exit status."""
+    failed = result.failed
+    if failed:
+        first = failed[0]
+        where = " ".join(filter(None, (first.log, first.signal)))
+        session.tell(
+            f"vibtool: {len(failed)} of {len(result)} rows have an error (exit status 2); "
+            f"the first: {where}: {first.error}"
+        )
+        return EXIT_ERROR
+    over = result.exceeding(fail_above)
+    if over:
+        worst = over[0]
+        session.tell(
+            f"vibtool: {len(over)} of {len(result)} rows exceed --fail-above {fail_above!r}; "
+            f"the worst: index {worst.peak_index!r} at t = {worst.peak_time_s!r} s in "
+            f"{worst.log} {worst.signal}"
+        )
+        return EXIT_FAILED
+    return 0

@@ -1,0 +1,32 @@
+"""The fleet survey: many logs, many signals, one row per (log, signal), on one machine or on Dask.
+
+* :mod:`~vibtool.survey.fleet`: :func:`survey`, the library call behind ``vibtool survey``;
+* :mod:`~vibtool.survey.discover`: the logs under the paths;
+* :mod:`~vibtool.survey.patterns`: the signals a pattern names in a log;
+* :mod:`~vibtool.survey.configs`: the observer's parameters by signal;
+* :mod:`~vibtool.survey.run`: one log's rows, in whichever process runs it;
+* :mod:`~vibtool.survey.executors`: this process, local processes, Dask;
+* :mod:`~vibtool.survey.rows` and :mod:`~vibtool.survey.table`: the rows, and
+  their CSV, JSON, Parquet and terminal forms;
+* :mod:`~vibtool.survey.names`: the file names of the timelines.
+"""
+
+from __future__ import annotations
+
+from .configs import SignalConfigs
+from .discover import FoundLog, find_logs
+from .fleet import survey
+from .rows import COLUMNS, SurveyResult, SurveyRow
+from .table import format_table, write_rows
+
+__all__ = [
+    "COLUMNS",
+    "FoundLog",
+    "SignalConfigs",
+    "SurveyResult",
+    "SurveyRow",
+    "find_logs",
+    "format_table",
+    "survey",
+    "write_rows",
+]

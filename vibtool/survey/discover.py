@@ -1,0 +1,158 @@
+"""Which logs a survey reads: every log under the paths it is given.
+
+* a file given by name is a log, whatever its suffix (its reader decides by
+  content, as ``analyze`` does; a path that does not exist gives that log's error);
+* a folder that holds a reader's ``folder_marker`` (a ROS 2 bag's
+  ``metadata.yaml``) is one log;
+* any other folder is searched, recursively and without following links into
+  folders, for regular files whose suffix a registered reader knows
+  (``.csv``, ``.parquet``, ``.bag``, ``.mcap``, ...) and for bag folders, whose
+  files are not searched; names starting with ``.`` (hidden files, the
+  temporary files of an output being written) are skipped;
+* a path holding ``*``, ``?`` or ``[`` that does not exist is a glob
+  (:func:`glob.glob`, ``**`` for any depth), so quoted patterns work as the
+  shell's; a file it matches inside a bag folder stands for the folder.
+
+A glob that matches nothing, or a folder without logs, is reported as a
+:class:`FoundLog` with its ``error``. Each log is found once (by its real
+path), and the logs come out in natural order of their paths
+(:func:`~vibtool.survey.patterns.natural_key`).
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import quote
+from ..readers import readers
+from .patterns import natural_key
+
+__all__ = ["FoundLog", "find_logs", "log_suffixes"]
+
+
+@dataclass(frozen=True)
+class FoundLog:
+    """A log a survey reads, or a path that gave none.
+
+    Attributes
+    ----------
+    path : str
+        The log's path as found (relative paths stay relative).
+    error : str or None
+        Why the path gave no log (a glob matching nothing, a folder without
+        logs); None for a log.
+    """
+
+    path: str
+    error: str | None = None
+
+
+def log_suffixes() -> tuple[str, ...]:
+    """The file suffixes of the registered readers (not their variants).
+
+    Returns
+    -------
+    tuple of str
+        Lower case, with the dot, in registry order.
+    """
+    found: list[str] = []
+    for reader in readers():
+        if not reader.variant_of:
+            found += [s for s in reader.suffixes if s not in found]
+    return tuple(found)
+
+
+def _markers() -> tuple[str, ...]:
+    return tuple(r.folder_marker for r in readers() if r.folder_marker and not r.variant_of)
+
+
+def _is_log_folder(path: Path, markers: tuple[str, ...]) -> bool:
+    return path.is_dir() and any((path / m).is_file() for m in markers)
+
+
+def _walk(root: Path, suffixes: tuple[str, ...], markers: tuple[str, ...]) -> Iterator[Path]:
+    """Logs under the folder ``root`` (not itself a log folder)."""
+    for folder, dirs, files in os.walk(root):
+        here = Path(folder)
+        dirs[:] = sorted((d for d in dirs if not d.startswith(".")), key=natural_key)
+        for d in list(dirs):
+            if _is_log_folder(here / d, markers):
+                dirs.remove(d)  # a bag's files are the bag: not logs of their own
+                yield here / d
+        for name in files:
+            path = here / name
+            if not name.startswith(".") and path.suffix.lower() in suffixes and path.is_file():
+                yield path
+
+
+def _none_under(path: str, suffixes: tuple[str, ...], markers: tuple[str, ...]) -> str:
+    return (
+        f"no log in folder {quote(path)}: logs are files named *{', *'.join(suffixes)} "
+        f"or folders holding {' or '.join(markers) or 'a log'}"
+    )
+
+
+def _matched(pattern: str, markers: tuple[str, ...]) -> list[Path]:
+    """What a glob matches, a file in a bag folder standing for the folder."""
+    out = []
+    for match in sorted(glob.glob(pattern, recursive=True), key=natural_key):
+        path = Path(match)
+        if path.name.startswith("."):
+            continue
+        if not path.is_dir() and _is_log_folder(path.parent, markers):
+            path = path.parent
+        out.append(path)
+    return out
+
+
+def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()) -> list[FoundLog]:
+    """Every log under ``paths``, each once, in natural order of their paths.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+        Log files, log folders, folders to search, and globs (see the module).
+    exclude : iterable of str or Path
+        Files and folders not to survey (the survey's own outputs).
+
+    Returns
+    -------
+    list of FoundLog
+        The logs, and the paths that gave none (with their ``error``).
+    """
+    suffixes, markers = log_suffixes(), _markers()
+    skip = {os.path.realpath(p) for p in exclude}
+    seen: set[str] = set()
+    found: list[FoundLog] = []
+
+    def add(path: Path) -> None:
+        real = os.path.realpath(path)
+        if real not in seen and real not in skip:
+            seen.add(real)
+            found.append(FoundLog(str(path)))
+
+    for given in map(str, paths):
+        path = Path(given)
+        if not os.path.lexists(given) and any(c in given for c in "*?["):
+            matches = _matched(given, markers)
+            if not matches:
+                found.append(FoundLog(given, f"no file or folder matches {quote(given)}"))
+            targets = matches
+        else:
+            targets = [path]
+        for target in targets:
+            if not target.is_dir() or _is_log_folder(target, markers):
+                add(target)  # a file, a log folder, or a path the reader will say is missing
+                continue
+            if os.path.realpath(target) in skip:
+                continue
+            logs = [p for p in _walk(target, suffixes, markers) if os.path.realpath(p) not in skip]
+            if not logs and target == path:
+                found.append(FoundLog(given, _none_under(given, suffixes, markers)))
+            for log in logs:
+                add(log)
+    return sorted(found, key=lambda f: natural_key(f.path))

@@ -1,0 +1,232 @@
+"""A fleet survey: every log under some paths, every signal a pattern names, one row each.
+
+:func:`survey` is what ``vibtool survey`` runs, and a library call of its own,
+so that a survey can be run from a script or from one's own Dask code::
+
+    from distributed import Client
+    from vibtool.survey import survey
+
+    client = Client("tcp://scheduler:8786")
+    result = survey(["/data/bags"], ["/wrench.wrench.force.*"], scheduler=client)
+    worst = result.worst_first()[0]
+
+The logs are found (:func:`~vibtool.survey.discover.find_logs`) and sorted by
+path before anything runs, each log is one task (:class:`~vibtool.survey.run.LogTask`),
+and the rows come back sorted by (log, signal) whichever executor ran them
+(:mod:`~vibtool.survey.executors`): the same rows, in the same order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..errors import ConfigError, InputError, arg, quote
+from ..observer.config import ObserverConfig
+from ..series.request import SignalRequest
+from .configs import SignalConfigs
+from .discover import find_logs
+from .executors import run_dask, run_inline, run_local
+from .names import unique_parts
+from .rows import SurveyResult, SurveyRow
+from .run import LogTask, error_rows
+
+__all__ = ["check_timelines", "default_jobs", "survey"]
+
+
+def default_jobs() -> int:
+    """How many worker processes a survey starts by default: the cores this process may use.
+
+    Returns
+    -------
+    int
+    """
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # no affinity on this system (macOS, Windows)
+        return os.cpu_count() or 1
+
+
+def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
+    """Check, and make, the folder a survey writes its timelines in.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder; made if it does not exist (the folder holding it must).
+    overwrite : bool
+        Whether it may already hold files (a timeline then replaces one of its name).
+
+    Returns
+    -------
+    Path
+        The folder, absolute.
+
+    Raises
+    ------
+    InputError
+        If it is a file, its parent does not exist, or it holds files and
+        ``overwrite`` is false.
+    """
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"timelines folder {quote(str(path))} is a file; choose a folder")
+    if path.is_dir():
+        if not overwrite and any(path.iterdir()):
+            raise InputError(
+                f"timelines folder {quote(str(path))} is not empty; choose a new folder, or "
+                f"pass {arg('overwrite', True)} to replace its timelines of the same names"
+            )
+    else:
+        parent = path.parent if str(path.parent) else Path(".")
+        if not parent.is_dir():
+            raise InputError(
+                f"folder {quote(str(parent))} of timelines folder {quote(str(path))} does not exist"
+            )
+        try:
+            path.mkdir()
+        except OSError as exc:
+            raise InputError(f"cannot make folder {quote(str(path))}: {exc.strerror}") from None
+    return path.absolute()
+
+
+def _signals(signals: str | Sequence[str], request: SignalRequest) -> tuple[str, ...]:
+    if isinstance(signals, str):
+        signals = (signals,)
+    if request.signal is not None:
+        if signals:
+            raise ConfigError(
+                f"give the signals as {arg('signals')} or as request.signal, not both"
+            )
+        return (request.signal,)
+    return tuple(dict.fromkeys(signals))
+
+
+def survey(
+    paths: str | Path | Iterable[str | Path],
+    signals: str | Sequence[str] = (),
+    config: ObserverConfig | SignalConfigs | str | Path | None = None,
+    request: SignalRequest | None = None,
+    *,
+    jobs: int | None = None,
+    scheduler: Any = None,
+    timelines: str | Path | None = None,
+    overwrite: bool = False,
+    exclude: Iterable[str | Path] = (),
+    progress: Callable[[int, int], None] | None = None,
+    before_read: Callable[[str], None] | None = None,
+    flag: Callable[[str], str] | None = None,
+) -> SurveyResult:
+    """Survey every log under ``paths``: one row per (log, signal), in (log, signal) order.
+
+    Parameters
+    ----------
+    paths : str, Path or iterable of them
+        Log files, log folders (a ROS 2 bag), folders to search recursively,
+        and globs (:mod:`~vibtool.survey.discover`).
+    signals : str or sequence of str
+        Signal names and patterns (:mod:`~vibtool.survey.patterns`), e.g.
+        ``"/wrench.wrench.force.*"``, ``"/joint_states.velocity[*]"``, ``"F?"``;
+        empty: each log's one signal, as ``analyze`` without ``--signal``.
+    config : ObserverConfig, SignalConfigs, str or Path, optional
+        The observer's parameters: for every signal, by signal pattern
+        (:class:`~vibtool.survey.configs.SignalConfigs`), or a TOML/JSON file;
+        default the ``slider`` preset.
+    request : SignalRequest, optional
+        How to read the logs (time column, NaN policy, ...), as for ``analyze``.
+    jobs : int, optional
+        Worker processes on this machine (default: the cores this process may
+        use, :func:`default_jobs`); 1 surveys in this process.
+    scheduler : str or distributed.Client, optional
+        Run on a Dask cluster instead: its scheduler's address
+        (``tcp://HOST:8786``) or a client. Every worker must be able to read
+        the paths (and write ``timelines``).
+    timelines : str or Path, optional
+        A folder for each row's timeline CSV (:func:`check_timelines`; names
+        by :mod:`~vibtool.survey.names`).
+    overwrite : bool
+        Whether timelines may replace files of the same name.
+    exclude : iterable of str or Path
+        Files and folders under ``paths`` not to survey.
+    progress : callable, optional
+        Called as ``progress(done, total)`` each time a log is finished.
+    before_read : callable, optional
+        Called with each log's path, in the process that surveys it, before it
+        is read: to fetch it from storage, to log, or (tests) to end that
+        process. It must be picklable (a module-level function) for workers.
+    flag : callable, optional
+        Spells the parameters that messages name (the command line passes
+        :func:`vibtool.cli.flags.flag_of`); default as Python (``dedupe=True``).
+
+    Returns
+    -------
+    SurveyResult
+        The rows, sorted by log then signal (natural order). A ``VibtoolError``
+        that ``before_read`` raises becomes that log's error.
+
+    Raises
+    ------
+    ConfigError
+        If ``jobs`` is below 1, the signals are given twice, or the config is invalid.
+    InputError
+        If no path is given, the timelines folder cannot be used, or no Dask
+        scheduler answers at ``scheduler``. A log that cannot be read is no
+        error: its rows say why.
+
+    Notes
+    -----
+    Local worker processes start by ``forkserver`` (``spawn`` where there is
+    none), which imports the calling script's main module in each worker: a
+    script that calls :func:`survey` with ``jobs`` above 1 needs the usual
+    ``if __name__ == "__main__":`` guard of :mod:`multiprocessing`.
+    """
+    paths = [paths] if isinstance(paths, str | Path) else list(paths)
+    if not paths:
+        raise InputError("no path to survey; give log files, folders or globs")
+    if jobs is not None and jobs < 1:
+        raise ConfigError(f"{arg('jobs')} must be 1 or more, got {jobs!r}")
+    request = request or SignalRequest()
+    patterns = _signals(signals, request)
+    request = dataclasses.replace(request, signal=None)
+    configs = SignalConfigs.of(config)
+    folder = None if timelines is None else check_timelines(timelines, overwrite=overwrite)
+    found = find_logs(paths, exclude=[*exclude, *([folder] if folder else [])])
+    logs = [f for f in found if f.error is None]
+    parts = unique_parts((f.path for f in logs), "log")
+    tasks = [
+        LogTask(
+            log=f.path,
+            path=os.path.abspath(f.path),
+            signals=patterns,
+            request=request,
+            configs=configs,
+            timelines=None if folder is None else str(folder),
+            timeline_part=part,
+            overwrite=overwrite,
+            before_read=before_read,
+        )
+        for f, part in zip(logs, parts)
+    ]
+    finished = 0
+
+    def done() -> None:
+        nonlocal finished
+        finished += 1
+        if progress is not None:
+            progress(finished, len(tasks))
+
+    if scheduler is not None:
+        per_task = run_dask(tasks, scheduler, done)
+    elif min(jobs or default_jobs(), len(tasks)) <= 1:
+        per_task = run_inline(tasks, done)
+    else:
+        per_task = run_local(tasks, min(jobs or default_jobs(), len(tasks)), done)
+    rows: list[SurveyRow] = [r for rows in per_task for r in rows]
+    for f in found:
+        if f.error is not None:
+            rows += error_rows(f.path, patterns, configs, f.error)
+    rows.sort(key=SurveyRow.sort_key)
+    return SurveyResult(tuple(r.spelled(flag) for r in rows))

@@ -1,0 +1,206 @@
+"""Which signals of a log a survey's ``signals`` patterns name.
+
+A pattern without ``*``, ``?`` or ``[`` is a signal as ``analyze --signal``
+takes it (a column's name or 1-based position, ``/topic.field.path``) and goes
+to the reader as it is. Any other pattern is matched against what the log
+holds (:func:`vibtool.readers.inventory.inventory`), case-sensitively, as
+:func:`fnmatch.fnmatchcase` matches:
+
+* in a table (CSV, Parquet), against the numeric columns but the time column:
+  ``F?`` is ``Fx``, ``Fy``, ``Fz``; ``F[xy]`` is ``Fx`` and ``Fy``; a pattern
+  equal to a column's name is that column;
+* in a message log (bag, MCAP), against ``/topic.field.path`` of every numeric
+  field but the header's: ``*`` and ``?`` as in :mod:`fnmatch`, ``[*]`` every
+  element of an array (``/joint_states.velocity[*]`` is ``velocity[0]``,
+  ``velocity[1]``, ... as many as the first message holds), and any other
+  bracket the element it names (``/*.velocity[2]``).
+
+Signals come out in natural order (:func:`natural_key`), each once.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+
+from ..readers.contents import LogInventory
+
+__all__ = [
+    "ELEMENT",
+    "candidates",
+    "expand",
+    "is_pattern",
+    "listed",
+    "matches",
+    "natural_key",
+]
+
+#: The bracket that stands for every element of an array field.
+ELEMENT = "[*]"
+
+_DIGITS = re.compile(r"(\d+)")
+
+
+def natural_key(text: str) -> tuple[tuple[int, int | str], ...]:
+    """A sort key that orders the digits in ``text`` as numbers (``f[2]`` before ``f[10]``).
+
+    Parameters
+    ----------
+    text : str
+        A log's path or a signal's name.
+
+    Returns
+    -------
+    tuple
+        Compares as ``text`` with each run of digits compared by value.
+    """
+    return tuple(
+        (0, int(piece)) if i % 2 else (1, piece) for i, piece in enumerate(_DIGITS.split(text))
+    )
+
+
+def is_pattern(text: str) -> bool:
+    """Whether ``text`` is matched against the log's signals, not passed to the reader.
+
+    Parameters
+    ----------
+    text : str
+        One ``signals`` entry.
+
+    Returns
+    -------
+    bool
+        True if it holds ``*``, ``?`` or ``[``.
+    """
+    return any(c in text for c in "*?[")
+
+
+def _regex(pattern: str, *, table: bool) -> re.Pattern[str]:
+    """``pattern`` as a regular expression (fnmatch's syntax, and ``[*]`` in messages)."""
+    out, i = [], 0
+    while i < len(pattern):
+        c = pattern[i]
+        if not table and pattern.startswith(ELEMENT, i):
+            out.append(r"\[[^\]]*\]")
+            i += len(ELEMENT)
+        elif c == "*":
+            out.append(".*")
+            i += 1
+        elif c == "?":
+            out.append(".")
+            i += 1
+        elif c == "[" and table and "]" in pattern[i + 2 :]:
+            end = pattern.index("]", i + 2)
+            body = pattern[i + 1 : end]
+            negate = body.startswith("!")
+            body = re.escape(body[1:] if negate else body).replace(r"\-", "-")
+            out.append(f"[{'^' if negate else ''}{body}]")
+            i = end + 1
+        else:
+            out.append(re.escape(c))
+            i += 1
+    return re.compile("".join(out), re.DOTALL)
+
+
+def matches(pattern: str, name: str, *, table: bool = True) -> bool:
+    """Whether the signal ``name`` is one ``pattern`` names.
+
+    Parameters
+    ----------
+    pattern : str
+        A pattern of the module's syntax.
+    name : str
+        A column's name, or ``/topic.field.path``.
+    table : bool
+        Brackets are character classes (a table) or elements (a message log).
+
+    Returns
+    -------
+    bool
+    """
+    return pattern == name or _regex(pattern, table=table).fullmatch(name) is not None
+
+
+def candidates(inv: LogInventory, *, time: str | None = None) -> list[str]:
+    """The signals of a log a pattern can name.
+
+    Parameters
+    ----------
+    inv : LogInventory
+        What the log holds.
+    time : str, optional
+        A time column asked for by name, left out as the one found by name is.
+
+    Returns
+    -------
+    list of str
+        Numeric columns but the time; or ``/topic.field`` of every numeric
+        field (``[i]`` for each element of an array) but ``header.*``.
+    """
+    if inv.is_table:
+        return [c.name for c in inv.columns if c.numeric and not c.is_time and c.name != time]
+    names = []
+    for topic in inv.topics:
+        for f in topic.fields:
+            if f.path == "header" or f.path.startswith("header."):
+                continue
+            base = f"{topic.name}.{f.path}"
+            if f.length is None:
+                names.append(base)
+            else:
+                names += [f"{base}[{k}]" for k in range(max(f.length, 0))]
+    return names
+
+
+def expand(
+    patterns: Sequence[str], inv: LogInventory, *, time: str | None = None
+) -> tuple[list[str], list[str]]:
+    """The signals ``patterns`` name in a log, and the patterns that name none.
+
+    Parameters
+    ----------
+    patterns : sequence of str
+        Patterns (:func:`is_pattern`) and names.
+    inv : LogInventory
+        What the log holds.
+    time : str, optional
+        As :func:`candidates`.
+
+    Returns
+    -------
+    (list of str, list of str)
+        The signals in natural order, each once (a name that is no pattern
+        is kept as given), and the patterns that matched nothing.
+    """
+    names = candidates(inv, time=time)
+    found: set[str] = set()
+    unmatched = []
+    for pattern in patterns:
+        if not is_pattern(pattern):
+            found.add(pattern)
+            continue
+        hits = [n for n in names if matches(pattern, n, table=inv.is_table)]
+        found.update(hits)
+        if not hits:
+            unmatched.append(pattern)
+    return sorted(found, key=natural_key), unmatched
+
+
+def listed(names: Iterable[str], limit: int = 12) -> str:
+    """``names`` for a message: the first ``limit`` of them, and how many more.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Signals a log holds.
+    limit : int
+        How many to name.
+
+    Returns
+    -------
+    str
+        ``"a, b, c"``, ``"a, b and 3 more"``, or ``"(none)"``.
+    """
+    names = list(names)
+    shown = ", ".join(names[:limit]) or "(none)"
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")

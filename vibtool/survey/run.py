@@ -1,0 +1,242 @@
+"""One log of a survey: its signals read, observed and summed up as rows, in the process that runs it.
+
+:func:`survey_log` is what every executor runs, in this process, a local worker
+process or a Dask worker: it gets a :class:`LogTask` (paths and options, never
+data) and returns the log's rows, so a worker holds one log's chosen signals at
+a time. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
+summary (:func:`vibtool.analysis.offline.analyze_log`): the same reader, the
+same given or measured ``T_s`` (:func:`~vibtool.analysis.inputs.given_period`),
+the same observer. Library errors (:class:`~vibtool.errors.VibtoolError`)
+become the row's ``error``; warnings become its ``warnings``; messages keep
+their parameter references, which the survey spells at the end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shlex
+import threading
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..analysis.inputs import given_period
+from ..errors import VibtoolError, VibtoolWarning, quote
+from ..observer.offline import observe
+from ..outputs.files import atomic_output
+from ..outputs.writers import write_columns
+from ..readers import read_signal
+from ..readers.contents import iso_utc
+from ..readers.inventory import inventory
+from ..series.request import SignalRequest
+from .configs import SignalConfigs, config_json
+from .names import safe_part, timeline_name, unique_parts
+from .patterns import candidates, expand, is_pattern, listed
+from .rows import SurveyRow
+
+__all__ = ["LogTask", "died_rows", "error_rows", "survey_log"]
+
+# Warnings are collected per process (warnings.catch_warnings is process state), so the
+# logs of one process are surveyed one at a time, whatever threads a Dask worker runs.
+_ONE_AT_A_TIME = threading.Lock()
+
+
+@dataclass(frozen=True)
+class LogTask:
+    """What a worker needs to survey one log: its path and the options, no data.
+
+    Attributes
+    ----------
+    log : str
+        The log's path as the rows show it.
+    path : str
+        The path to read (absolute, so that any worker finds it).
+    signals : tuple of str
+        Patterns and names (:mod:`~vibtool.survey.patterns`); empty: the
+        reader chooses, as ``analyze`` without ``--signal``.
+    request : SignalRequest
+        How to read (its ``signal`` is replaced by each signal's name).
+    configs : SignalConfigs
+        The observer's parameters by signal.
+    timelines : str or None
+        A folder to write each signal's timeline CSV in (absolute).
+    timeline_part : str
+        The log's part of its timelines' names (:mod:`~vibtool.survey.names`).
+    overwrite : bool
+        Whether a timeline file may replace one of the same name.
+    before_read : callable or None
+        Called with ``path`` in the worker before the log is read.
+    """
+
+    log: str
+    path: str
+    signals: tuple[str, ...]
+    request: SignalRequest
+    configs: SignalConfigs
+    timelines: str | None = None
+    timeline_part: str = "log"
+    overwrite: bool = False
+    before_read: Callable[[str], None] | None = None
+
+
+def _message(exc: VibtoolError) -> str:
+    """The error's text with its parameter references kept, for the survey to spell."""
+    return Exception.__str__(exc)
+
+
+def error_rows(
+    log: str, signals: Sequence[str], configs: SignalConfigs, message: str
+) -> list[SurveyRow]:
+    """One row per signal pattern (one row when none) of a log, each with ``message`` as its error.
+
+    Parameters
+    ----------
+    log : str
+        The log's path as shown.
+    signals : sequence of str
+        The survey's patterns.
+    configs : SignalConfigs
+        For each row's ``config``.
+    message : str
+        Why the log gave no figures.
+
+    Returns
+    -------
+    list of SurveyRow
+    """
+    return [
+        SurveyRow(log, s, error=message, config=config_json(configs.for_signal(s)))
+        for s in (signals or ("",))
+    ]
+
+
+def died_rows(task: LogTask, times: int) -> list[SurveyRow]:
+    """The rows of a log whose worker process died ``times`` times while surveying it.
+
+    Parameters
+    ----------
+    task : LogTask
+        The log.
+    times : int
+        How many workers died on it.
+
+    Returns
+    -------
+    list of SurveyRow
+        One per pattern, with the error.
+    """
+    message = (
+        f"the worker process surveying this log died {times} time(s) (killed, out of memory, "
+        f"or a crash while reading); look at it alone with "
+        f"{quote('vibtool topics ' + shlex.quote(task.log), 200)}"
+    )
+    return error_rows(task.log, task.signals, task.configs, message)
+
+
+def _text(message: Warning | str) -> str:
+    """A warning's text with its parameter references kept."""
+    return str(message.args[0]) if isinstance(message, Warning) and message.args else str(message)
+
+
+def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
+    """The signals the task's patterns name in its log, and rows for patterns naming none."""
+    if not task.signals:
+        return [None], []
+    if not any(map(is_pattern, task.signals)):
+        return list(dict.fromkeys(task.signals)), []
+    try:
+        inv = inventory(task.path, ros_distro=task.request.ros_distro)
+    except VibtoolError as exc:
+        # the names can still be read (and fail on their own); the patterns cannot be expanded
+        names = [s for s in task.signals if not is_pattern(s)]
+        bad = [s for s in task.signals if is_pattern(s)]
+        return list(dict.fromkeys(names)), error_rows(task.log, bad, task.configs, _message(exc))
+    names, unmatched = expand(task.signals, inv, time=task.request.time)
+    have = listed(candidates(inv, time=task.request.time))
+    rows = [
+        row
+        for p in unmatched
+        for row in error_rows(
+            task.log,
+            [p],
+            task.configs,
+            f"no signal matches {quote(p)} in {quote(task.log)}; it has {have} "
+            f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})",
+        )
+    ]
+    return list(names), rows
+
+
+def _row(task: LogTask, name: str | None, part: str | None) -> SurveyRow:
+    """The row of one signal: read, observed, summed up (and its timeline written)."""
+    shown = name or ""
+    config = task.configs.for_signal(shown)
+    request = dataclasses.replace(task.request, signal=name)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", VibtoolWarning)
+        try:
+            signal = read_signal(task.path, request)
+            result = observe(
+                signal.time,
+                signal.value,
+                config,
+                sample_period=given_period(request, signal.time_name),
+                signal_name=signal.name,
+            )
+            if task.timelines is not None:
+                stem = part or safe_part(signal.name, "signal")
+                target = Path(task.timelines) / timeline_name(task.timeline_part, stem)
+                with atomic_output(target, overwrite=task.overwrite) as tmp:
+                    write_columns(tmp, "csv", result.columns())
+        except VibtoolError as exc:
+            return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
+    summary = result.summary(unit=signal.unit, source=task.log)
+    said = [_text(w.message) for w in seen if issubclass(w.category, VibtoolWarning)]
+    for w in seen:  # not ours: let them be seen as they would have been
+        if not issubclass(w.category, VibtoolWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return SurveyRow.of_summary(
+        task.log,
+        name if name is not None else signal.name,
+        summary,
+        start_utc=None if signal.start_utc_ns is None else iso_utc(signal.start_utc_ns),
+        unit=signal.unit,
+        warnings=(*said, *summary.caveats),
+        notes=tuple(signal.notes),
+        config=config_json(config),
+    )
+
+
+def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
+    """Survey one log: a row per signal its patterns name, in natural order of the signals.
+
+    Parameters
+    ----------
+    task : LogTask
+        The log and the options.
+
+    Returns
+    -------
+    tuple of SurveyRow
+        With their messages unspelled (parameter references kept).
+
+    Raises
+    ------
+    Exception
+        Any exception but a :class:`~vibtool.errors.VibtoolError` (a bug, or
+        what ``task.before_read`` raises) is not caught; a ``VibtoolError``
+        becomes the rows' ``error``.
+    """
+    with _ONE_AT_A_TIME:
+        if task.before_read is not None:
+            try:
+                task.before_read(task.path)
+            except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
+                return tuple(error_rows(task.log, task.signals, task.configs, _message(exc)))
+        names, rows = _signals(task)
+        parts: list[str | None] = [None]
+        if names != [None]:
+            parts = list(unique_parts((n or "" for n in names), "signal"))
+        rows += [_row(task, name, part) for name, part in zip(names, parts)]
+    return tuple(sorted(rows, key=SurveyRow.sort_key))
