@@ -192,6 +192,7 @@ def _written_by_readme(name: str) -> Callable[[Path], None]:
 
 
 PLACEHOLDERS["panda.toml"] = _written_by_readme("panda.toml")
+PLACEHOLDERS["odom.toml"] = _written_by_readme("odom.toml")
 
 
 @pytest.fixture(scope="module")
@@ -223,8 +224,6 @@ def _runs(command: str) -> bool:
 
 @pytest.mark.parametrize("command", [c for c in COMMANDS if _runs(c)], ids=lambda c: c[:70])
 def test_readme_command_runs(command: str, folder: Path, tmp_path: Path):
-    if "--time-source log" in command:
-        pytest.xfail("repeated log times in the nav2 MCAP: the policy is issue 9's")
     producer, words, redirect = _split_command(command)
     stdin = None
     if producer is not None:

@@ -21,6 +21,7 @@ import numpy as np
 from ...errors import DataError, InputError, VibtoolWarning, arg
 from ...series.builder import signal_from_frame, signal_from_numbers
 from ...series.request import Signal, SignalRequest
+from ...series.units import unit_of_field
 from ..contents import iso_utc
 from ..tabular.dialects import LOG_NAMING
 
@@ -212,6 +213,9 @@ def build_signal(
     t_ns = header_ns if which == "header" else log_ns
     if not len(t_ns):
         raise DataError(f"{source}: topic {topic} has no messages")
+    burst_note = ()
+    if which == "log":
+        t_ns, log_ns, values, burst_note = _last_of_bursts(t_ns, log_ns, values, topic)
     seconds = (t_ns - t_ns[0]) / 1e9
     try:
         signal = _checked_signal(seconds, values, request, source, name)
@@ -228,9 +232,39 @@ def build_signal(
         f"(row numbers count messages of {topic})"
     )
     time_name = f"{topic}.header.stamp" if which == "header" else "log_time"
+    # where the first kept sample lies on the log's own clock, what viewers line up by
+    first_ns = int(log_ns[0]) + round(float(signal.time[0]) * 1e9)
     return dataclasses.replace(
-        signal, time_name=time_name, notes=(*notes, time_note, *signal.notes)
+        signal,
+        time_name=time_name,
+        notes=(*notes, time_note, *burst_note, *signal.notes),
+        unit=unit_of_field(msgtype, name.split(".", 1)[1]) if "." in name else None,
+        start_utc_ns=first_ns,
     )
+
+
+def _last_of_bursts(
+    t_ns: np.ndarray, log_ns: np.ndarray, values: np.ndarray, topic: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Keep the last message of each burst that shares one log time.
+
+    A recorder that receives messages in batches logs several at the same
+    instant: their log times say nothing of when they were measured, and only
+    the last of a burst is the latest value. (With ``header.stamp`` times a
+    repeat is an error, as in any table: the stamps are the publisher's.)
+    """
+    last = np.ones(t_ns.size, dtype=bool)
+    last[:-1] = t_ns[1:] != t_ns[:-1]
+    dropped = int(t_ns.size - np.count_nonzero(last))
+    if not dropped:
+        return t_ns, log_ns, values, ()
+    bursts = int(np.count_nonzero(~last[:-1] & last[1:])) if t_ns.size > 1 else 0
+    note = (
+        f"{dropped} messages of {topic} share their log time with the next one (batched "
+        f"delivery, {bursts} burst{'s' if bursts != 1 else ''}); the last of each burst is kept (use "
+        f"{arg('time_source', 'header')} for the publisher's stamps)"
+    )
+    return t_ns[last], log_ns[last], values[last], (note,)
 
 
 def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
