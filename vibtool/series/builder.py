@@ -40,6 +40,7 @@ from .naming import PLAIN_NAMING, ColumnNaming
 from .request import Signal, SignalRequest
 from .sampling import check_timing
 from .timebase import guess_numeric_unit, read_time_column, seconds_from_numbers
+from .units import unit_of_column
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -436,4 +437,5 @@ def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: 
     notes += check_timing(s, request, source)
     t, y = check_samples(s.t, s.y)
     assert builder.signal_name is not None
-    return Signal(t, y, builder.signal_name, builder.time_name, source, tuple(notes))
+    name = builder.signal_name
+    return Signal(t, y, name, builder.time_name, source, tuple(notes), unit=unit_of_column(name))
