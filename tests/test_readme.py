@@ -40,6 +40,8 @@ NOT_RUN = {
     "ruff": "lint: CI",
     "mypy": "types: CI",
     "eval": "shell completion: tests/test_cli.py",
+    "export": "sets the environment of the Dask commands below it",
+    "dask": "a Dask cluster: tests/test_survey.py runs a two-worker LocalCluster",
     "_VIBTOOL_COMPLETE=fish_source": "shell completion: tests/test_cli.py",
 }
 #: Commands not run on their own (their pipes still are), and why.
@@ -98,7 +100,27 @@ PLACEHOLDERS: dict[str, Callable[[Path], None]] = {
     "rosbag2_folder": _ros2_bag,
     "recording.mcap": _copy(REALDATA / "evo" / "nav2_turtlebot.mcap"),
     "run.mcap": lambda path: _mcap_file(path),
+    "logs": lambda path: _folder(
+        path,
+        {"a.csv": SAMPLE / "stiff_interaction.csv", "b.csv": SAMPLE / "smooth_interaction.csv"},
+    ),
+    "runs": lambda path: _mcap_file(_mkdir(path / "monday") / "run.mcap"),
+    "bags": lambda path: (_run_bag(_mkdir(path) / "run.bag"), _ros2_bag(path / "ros2")),
+    "panda": lambda path: _folder(
+        path, {p.name: p for p in (REALDATA / "panda-comanip").glob("symbol17_*")}
+    ),
 }
+
+
+def _mkdir(path: Path) -> Path:
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _folder(path: Path, files: dict[str, Path]) -> None:
+    _mkdir(path)
+    for name, source in files.items():
+        (path / name).symlink_to(source)
 
 
 def _mcap_file(path: Path) -> None:
@@ -114,7 +136,7 @@ def _mcap_file(path: Path) -> None:
 #: Files a command reads that an earlier README command writes.
 PLACEHOLDERS["tuning.toml"] = PLACEHOLDERS["tuned.toml"] = lambda path: _tuning(path)
 #: Options whose value is a file the command writes.
-OUTPUTS = ("-o", "--output", "--plot", "--extrema")
+OUTPUTS = ("-o", "--output", "--plot", "--extrema", "--timelines")
 
 
 def _tuning(path: Path) -> None:
@@ -217,8 +239,14 @@ def test_the_readme_follows_a_growing_log_from_its_first_line():
     assert followed and all(c.startswith("tail -n +1 -f ") for c in followed), followed
 
 
+#: Commands with these words need what a test machine has not, and are not run.
+NOT_RUN_WITH = {"tcp://SCHEDULER": "a Dask scheduler: tests/test_survey.py runs a LocalCluster"}
+
+
 def _runs(command: str) -> bool:
     first = shlex.split(command)[0]
+    if any(word in command for word in NOT_RUN_WITH):
+        return False
     return first not in NOT_RUN and ("|" in command or first not in NOT_RUN_ALONE)
 
 

@@ -55,7 +55,7 @@ def list_columns(names: Sequence[str]) -> str:
         shown.append(quoted)
         width += len(quoted) + 2
     more = len(names) - len(shown)
-    return ", ".join(shown) + (f", ... ({more} more)" if more > 0 else "")
+    return ", ".join(shown) + (f", … ({more} more)" if more > 0 else "")
 
 
 def unique_names(columns: Iterable[object]) -> list[str]:
