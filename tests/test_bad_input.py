@@ -101,10 +101,11 @@ def test_jitter_warns_and_resample_fixes(tmp_path):
     proc = run("analyze", path)
     assert proc.returncode == 0
     err = proc.stderr.decode()
-    assert "Warning:" in err and "--resample" in err
+    assert "Warning:" in err and "irregular" in err and "--resample" in err
     proc = run("analyze", path, "--resample")
     assert proc.returncode == 0
-    assert "Warning:" not in proc.stderr.decode()
+    # the jitter is gone (a sawtooth under the slider preset still warns of its scale)
+    assert "irregular" not in proc.stderr.decode()
 
 
 @pytest.mark.parametrize(

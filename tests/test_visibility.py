@@ -92,7 +92,7 @@ def test_a_signal_in_other_units_is_held_above_v_max_and_said_so(gain):
     y = gain * (0.001 * rng.standard_normal(t.size) + 0.01 * np.sin(2 * np.pi * 4 * t))
     found = _summary(t, y, config, unit="N", signal="Fz", source="my log.csv")
     assert found.judged and len(found.caveats) == 1
-    assert "the signal (the log says N) may be in other units" in found.caveats[0]
+    assert "other units than the tuning's (the log says N)" in found.caveats[0]
     assert "vibtool tune --from 'my log.csv' --signal Fz" in found.caveats[0]
 
 

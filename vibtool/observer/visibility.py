@@ -229,11 +229,10 @@ def caveats(
     if held_fraction >= HELD_FRACTION and early_fraction >= EARLY_FRACTION and constant is None:
         said = f" (the log says {unit})" if unit else ""
         messages.append(
-            f"{signal}: the raw index is above V_max = {number(config.v_max)} ({arg('v_max')}) "
-            f"from the first wide window on, for {number(100 * held_fraction, 3)} % of the log (mean "
-            f"{number(typical_index, 3)}): the signal{said} may be in other units than the "
-            "tuning's, or carry noise the narrow window cannot reject. Tune from this log "
-            f"(vibtool tune --from {shlex.quote(source)} --signal {shlex.quote(signal)}) or set "
-            f"{arg('scale')}"
+            f"{signal}: raw index over V_max = {number(config.v_max)} ({arg('v_max')}) from the "
+            f"start, {number(100 * held_fraction, 3)} % of the log (mean "
+            f"{number(typical_index, 3)}): other units than the tuning's{said}, or noise the "
+            f"narrow window passes. Tune on it: vibtool tune --from "
+            f"{shlex.quote(source)} --signal {shlex.quote(signal)} (or set {arg('scale')})"
         )
     return Caveats(too_short, constant is not None, held_fraction, tuple(messages))
