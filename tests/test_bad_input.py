@@ -111,7 +111,10 @@ def test_jitter_warns_and_resample_fixes(tmp_path):
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["--narrow-window", "0.001"], "smallest valid narrow window is 0.002"),
+        (
+            ["--narrow-window", "0.001"],
+            "T_n = 0.001 s (--narrow-window) looks for 12-500 Hz (it must be longer than T_s)",
+        ),
         (["--wide-window", "0.01"], "wide_window"),
         (["--v-min", "40", "--v-max", "30"], "v_min"),
         (["--rise-limit", "-1"], "rise_limit"),

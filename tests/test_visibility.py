@@ -48,7 +48,7 @@ def test_the_advice_for_a_slow_log_is_a_command_that_runs_and_fits(tmp_path):
     message = str(caught.value)
     assert "27.78 Hz" in message and "Nyquist 13.89 Hz" in message, message
     assert "0.036000000000001364" not in message
-    command = message.split("Make a tuning that fits the log: ")[1].split(", then")[0]
+    command = message.split("tuning that fits the log: ")[1].split(", then")[0]
     words = shlex.split(command)
     assert words[:2] == ["vibtool", "tune"]
     words[words.index("-o") + 1] = str(tmp_path / "tuning.toml")

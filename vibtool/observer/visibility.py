@@ -139,7 +139,8 @@ def check_rate(config: ObserverConfig, sample_period: float) -> None:
         f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
         f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
         f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
-        f"{number(f_low, 3)}-{number(f_high, 3)} Hz. Make a tuning that fits the log: "
+        f"{number(f_low, 3)}-{number(f_high, 3)} Hz (it must be longer than T_s). Make a "
+        f"tuning that fits the log: "
         f"{tune_command(fit_low, fit_high, rate)}, then pass {arg('config', 'tuning.toml')}"
     )
 
