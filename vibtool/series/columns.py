@@ -12,7 +12,7 @@ import difflib
 from collections.abc import Collection, Iterable, Sequence
 from typing import TYPE_CHECKING
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 from .cells import name_of
 from .naming import PLAIN_NAMING, ColumnNaming
 from .request import SignalRequest
@@ -102,12 +102,14 @@ def _resolve_column(
             f"{list_columns(folded)}; give the exact name"
         )
     if key.isdigit():
-        position = int(key)
-        if 1 <= position <= len(names):
+        # a position has as many digits as the count of columns at most: no int() of a
+        # 5000-digit string (Python refuses those), and a short message
+        position = int(key) if len(key) <= len(str(len(names))) else None
+        if position is not None and 1 <= position <= len(names):
             return names[position - 1]
         raise InputError(
-            f"{source}: {role} column position {position} is out of range; positions start "
-            f"at 1 and the file has {len(names)} columns: {list_columns(names)}"
+            f"{source}: {role} column position {quote(key, 20)} is out of range; positions "
+            f"start at 1 and the file has {len(names)} columns: {list_columns(names)}"
         )
     aliases = naming.aliases(names, key)
     if len(aliases) == 1:
