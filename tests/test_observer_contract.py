@@ -107,9 +107,9 @@ def test_narrow_window_too_short_names_smallest_valid():
 def test_too_short_narrow_window_through_observe_and_stream():
     # the slider preset (T_n = 0.03 s) at 20 Hz: h = 0.03 / 0.1 = 0.3 -> 0
     t = np.arange(50) / 20.0
-    with pytest.raises(ConfigError, match=r"smallest valid narrow window is 0\.05"):
+    with pytest.raises(ConfigError, match=r"sampled at 20 Hz \(T_s = 0\.05 s, Nyquist 10 Hz\)"):
         observe(t, np.zeros_like(t), preset("slider"))
-    with pytest.raises(ConfigError, match=r"0\.05"):
+    with pytest.raises(ConfigError, match=r"T_s = 0\.05 s"):
         StreamingObserver(preset("slider"), 0.05)
 
 

@@ -11,7 +11,7 @@ from cli_helpers import run
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vibtool.errors import DataError
+from vibtool.errors import ConfigError
 from vibtool.observer.config import PRESETS, load_config
 from vibtool.observer.offline import observe
 from vibtool.observer.visibility import check_rate, fitting_band, watched_band
@@ -30,7 +30,7 @@ def test_a_tuning_is_refused_exactly_when_its_band_reaches_nyquist(rate, f_low, 
     if f_high < rate / 2 and config.narrow_window >= 1 / rate:
         check_rate(config, 1 / rate)
     else:
-        with pytest.raises(DataError, match="vibtool tune --fl"):
+        with pytest.raises(ConfigError, match="vibtool tune --fl"):
             check_rate(config, 1 / rate)
 
 
@@ -43,7 +43,7 @@ def test_the_suggested_band_fits_the_log_it_was_suggested_for(rate, name):
 
 def test_the_advice_for_a_slow_log_is_a_command_that_runs_and_fits(tmp_path):
     rate = 1 / 0.036000000000001364  # the nav2 odometry's rate, as its stamps give it
-    with pytest.raises(DataError) as caught:
+    with pytest.raises(ConfigError) as caught:
         check_rate(PRESETS["slider"], 1 / rate)
     message = str(caught.value)
     assert "27.78 Hz" in message and "Nyquist 13.89 Hz" in message, message

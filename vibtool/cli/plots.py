@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import click
 
 from .options import option_group
+from .values import FINITE
 
 if TYPE_CHECKING:
     from ..outputs.figure_options import FigureOptions
@@ -108,7 +109,7 @@ def plot_options(func: F) -> F:
                 "start",
                 click.option(
                     "--start",
-                    type=float,
+                    type=FINITE,
                     metavar="SECONDS",
                     help="With --plot: show the log from this time (s from its first sample).",
                 ),
@@ -117,7 +118,7 @@ def plot_options(func: F) -> F:
                 "end",
                 click.option(
                     "--end",
-                    type=float,
+                    type=FINITE,
                     metavar="SECONDS",
                     help="With --plot: show the log up to this time (s from its first sample).",
                 ),

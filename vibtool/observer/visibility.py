@@ -14,7 +14,7 @@ import math
 import shlex
 from dataclasses import dataclass
 
-from ..errors import DataError, arg, number
+from ..errors import ConfigError, arg, number
 from .config import ObserverConfig
 
 __all__ = [
@@ -123,7 +123,7 @@ def check_rate(config: ObserverConfig, sample_period: float) -> None:
 
     Raises
     ------
-    DataError
+    ConfigError
         When the narrow window is under one sample period or the band's top
         ``f_h = 1 / (2 T_n)`` is at or above the log's Nyquist frequency: the
         message gives the log's rate, the band, and a ``vibtool tune`` command
@@ -135,7 +135,7 @@ def check_rate(config: ObserverConfig, sample_period: float) -> None:
     if f_high < nyquist and config.narrow_window >= sample_period:
         return
     fit_low, fit_high = fitting_band(config, sample_period)
-    raise DataError(
+    raise ConfigError(
         f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
         f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
         f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
