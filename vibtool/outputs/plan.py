@@ -272,7 +272,7 @@ def output_for(
     try:
         names_folder = slash or Path(path).is_dir() or not Path(path).suffix
     except OSError as exc:  # a name the file system refuses, e.g. too long
-        raise InputError(f"{arg(role)} {quote(text)}: {exc.strerror or exc}") from exc
+        raise InputError(f"the {role} file {quote(text)}: {exc.strerror or exc}") from exc
     by_suffix = kind.suffixes.get(Path(path).suffix.lower())
     if format is not None:
         if kind.match_suffix and by_suffix is not None and by_suffix != format:
