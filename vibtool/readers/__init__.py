@@ -13,7 +13,9 @@ format is one module and one :func:`register` line::
 
 Readers are tried newest-registered first, so a later :func:`register` can
 replace a built-in. A file's content decides first (each reader's ``sniff`` of
-its first bytes), then its suffix; a folder belongs to the reader whose
+its first bytes; a file cut off inside a reader's ``magic`` bytes is that
+reader's too, so a few bytes of a bag are a truncated bag, not text), then its
+suffix; a folder belongs to the reader whose
 ``folder_marker`` it holds (a ROS 2 bag's ``metadata.yaml``); other folders are
 refused. ``"-"`` is standard input, read by the reader its content fits, else by
 the ``fallback`` reader (CSV). A reader that is a ``variant_of`` the chosen one
@@ -98,8 +100,11 @@ def _known_formats() -> str:
 def reader_for(path: Path, head: bytes) -> Reader:
     """Choose the reader for the file ``path`` whose first bytes are ``head``.
 
-    Content wins over the name: the first reader whose ``sniff(head)`` is true,
-    else the first that lists ``path``'s suffix.
+    Content wins over the name: the first reader whose ``sniff(head)`` is true
+    (the ``fallback`` reader last, since it takes any text); else, for a file
+    shorter than a reader's ``magic`` and equal to its start (four bytes or
+    more, or any with that reader's suffix), that reader, whose error then says
+    the file is truncated; else the first that lists ``path``'s suffix.
 
     Parameters
     ----------
@@ -117,10 +122,10 @@ def reader_for(path: Path, head: bytes) -> Reader:
     InputError
         If no reader fits; the message lists the known formats.
     """
-    for reader in _recognisable():
-        if reader.sniff(head):
-            return reader
     suffix = Path(path).suffix.lower()
+    found = _by_content(head, suffix)
+    if found is not None:
+        return found
     for reader in _recognisable():
         if suffix in reader.suffixes:
             return reader
@@ -128,6 +133,31 @@ def reader_for(path: Path, head: bytes) -> Reader:
         f"cannot tell the format of {str(path)!r} from its content or its suffix "
         f"{suffix or '(none)'!r}; known formats: {_known_formats()}"
     )
+
+
+#: Bytes of a magic a file must hold to be taken for a truncated file of that format
+#: without the format's suffix (fewer could be the start of anything).
+_CUT_MAGIC = 4
+
+
+def _cut_magic(reader: Reader, head: bytes, suffix: str) -> bool:
+    """``head`` is the whole of a file cut off inside ``reader``'s magic bytes."""
+    magic: bytes = getattr(reader, "magic", b"")
+    if not (0 < len(head) < len(magic) and magic.startswith(head)):
+        return False
+    return len(head) >= _CUT_MAGIC or suffix in reader.suffixes
+
+
+def _by_content(head: bytes, suffix: str = "") -> Reader | None:
+    """The reader ``head`` belongs to by its content, or None."""
+    candidates = _recognisable()
+    for reader in candidates:
+        if not reader.fallback and reader.sniff(head):
+            return reader
+    for reader in candidates:
+        if _cut_magic(reader, head, suffix):
+            return reader
+    return next((r for r in candidates if r.fallback and r.sniff(head)), None)
 
 
 def _folder_reader(path: Path) -> Reader | None:
@@ -228,7 +258,7 @@ def open_source(
             raise InputError(f"{STDIN_NAME} is empty; pipe a CSV log in or pass a file name")
         head = data[:HEAD_BYTES]
         # Piped data has no suffix, so content decides, else the fallback reader.
-        reader = next((r for r in _recognisable() if r.sniff(head)), None) or _fallback()
+        reader = _by_content(head) or _fallback()
         return io.BytesIO(data), _variant(reader, request)
     path = Path(source)
     return path, _variant(_path_reader(path), request)

@@ -1,7 +1,8 @@
 """The reader protocol: what a log format declares, and the defaults a reader starts from.
 
 A reader is one log format. It says how it recognises its input (:attr:`~Reader.sniff`
-of the first bytes, :attr:`~Reader.suffixes`, :attr:`~Reader.folder_marker` for
+of the first bytes, and a reader's ``magic`` bytes, :attr:`~Reader.suffixes`,
+:attr:`~Reader.folder_marker` for
 formats stored as folders, :attr:`~Reader.variant_of` with :meth:`~Reader.wants`
 for a variant of another format's content that the request asks for) and what
 it can do: read one signal, read a table, open a stream for ``analyze
@@ -11,6 +12,11 @@ so a reader overrides only what it can do. Tabular formats (CSV, Parquet) derive
 from :class:`TableReader`, which reads signals and lists columns through
 :meth:`~Reader.read_table`; message logs derive from
 :class:`~vibtool.readers.messages.reader.MessageReader`.
+
+A reader raises :class:`DamagedLogError` for content it cannot decode, and says
+which format the file was taken for and why (:func:`read_as`: its magic bytes,
+its suffix, its folder's marker), since a damaged file is often one of another
+format, or a cut-off one.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 from ..series.builder import signal_from_frame
 from ..series.request import Signal, SignalRequest
 from .contents import LogInventory
@@ -33,9 +39,11 @@ if TYPE_CHECKING:
 __all__ = [
     "STDIN_NAME",
     "BaseReader",
+    "DamagedLogError",
     "Reader",
     "SignalStream",
     "TableReader",
+    "read_as",
     "read_bytes",
     "source_name",
     "stream_from",
@@ -43,6 +51,14 @@ __all__ = [
 
 #: How standard input is called in messages and in :attr:`Signal.source`.
 STDIN_NAME = "<stdin>"
+
+
+class DamagedLogError(InputError):
+    """A log whose bytes cannot be decoded: truncated, damaged, or another format.
+
+    Readers raise it for what is wrong with a file's content; the reader that
+    read the file adds which format it was read as, and why (:func:`read_as`).
+    """
 
 
 @runtime_checkable
@@ -231,6 +247,44 @@ def stream_from(
         yield make(source, request, source=label)
 
 
+def read_as(reader: Reader, source: Path | BinaryIO) -> str:
+    """Why ``source`` is read as ``reader``'s format, for errors about its content.
+
+    Parameters
+    ----------
+    reader : Reader
+        The reader the registry chose.
+    source : Path or binary file
+        What it reads.
+
+    Returns
+    -------
+    str
+        E.g. ``"detected as ROS 1 bag by its magic bytes"``, or
+        ``"detected as ROS 1 bag by its suffix '.bag'; it does not start with ..."``.
+    """
+    kind = reader.kind or reader.name
+    if not isinstance(source, Path):
+        return f"detected as {kind} by its content"
+    if source.is_dir():
+        return f"detected as {kind} folder: it holds {reader.folder_marker}"
+    magic: bytes = getattr(reader, "magic", b"")
+    try:
+        with source.open("rb") as handle:
+            head = handle.read(max(len(magic), 16))
+    except OSError:
+        head = b""
+    shown = quote(magic.decode("latin-1"))
+    if magic and head.startswith(magic):
+        return f"detected as {kind} by its magic bytes"
+    if reader.sniff(head):
+        return f"detected as {kind} by its first bytes {quote(head.decode('latin-1'))}"
+    if magic and head and magic.startswith(head):
+        return f"detected as {kind}: its {len(head)} bytes are the start of its magic {shown}"
+    lacks = f"; it does not start with {shown}" if magic else ""
+    return f"detected as {kind} by its suffix {source.suffix!r}{lacks}"
+
+
 class BaseReader:
     """Defaults for every member of :class:`Reader`: each capability refuses.
 
@@ -240,6 +294,9 @@ class BaseReader:
 
     name: ClassVar[str] = ""
     kind: ClassVar[str] = ""
+    #: The bytes every file of this format starts with (``b""``: none); the registry
+    #: also recognises a file cut off inside them (see :func:`vibtool.readers.reader_for`).
+    magic: ClassVar[bytes] = b""
     suffixes: ClassVar[tuple[str, ...]] = ()
     folder_marker: ClassVar[str] = ""
     variant_of: ClassVar[str] = ""

@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from .mcapfile import MAGIC as MCAP_MAGIC
+from .mcapframe import MAGIC as MCAP_MAGIC
 
 __all__ = ["SQLITE_MAGIC", "NoFastPath", "RawMessages", "read_raw"]
 

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from ._cdrstore import NoFastPath, RawMessages, read_raw
+from .damage import cdr_errors, mcap_errors
 
 __all__ = ["FastField", "fast_field"]
 
@@ -122,20 +123,13 @@ def fast_field(
         is not numeric, a verification mismatch, ...); the caller then
         deserialises every message.
     """
-    from rosbags.serde import SerdeError
-
+    # What reading and decoding raw storage raises on a damaged file: the caller then
+    # deserialises message by message, whose errors say what is wrong.
     declined: tuple[type[Exception], ...] = (
         NoFastPath,
-        SerdeError,
-        OSError,
-        EOFError,
-        ValueError,
-        KeyError,
-        IndexError,
-        TypeError,
-        struct.error,
         sqlite3.Error,
-        *_mcap_errors(),
+        *cdr_errors(),
+        *mcap_errors(),
     )
     try:
         raw = read_raw(Path(storage), topic, msgtype)
@@ -145,19 +139,6 @@ def fast_field(
     except declined as exc:
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return None
-
-
-def _mcap_errors() -> tuple[type[Exception], ...]:
-    from mcap.exceptions import McapError
-
-    errors: list[type[Exception]] = [McapError, RuntimeError]  # lz4 raises RuntimeError
-    try:
-        import zstandard
-
-        errors.append(zstandard.ZstdError)
-    except ImportError:  # mcap then reports zstd chunks as unsupported
-        pass
-    return tuple(errors)
 
 
 # --- the layout walk -----------------------------------------------------------------------

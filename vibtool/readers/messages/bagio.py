@@ -2,33 +2,50 @@
 
 * :func:`open_rosbags` opens them with rosbags' ``AnyReader``, with errors that
   name the file and say what is wrong, and the distribution's type store for
-  bags that carry no type definitions;
+  bags that carry no type definitions; it checks the topics the storage
+  declares (names and types are text, counts are integers) before anyone uses
+  them;
+* :func:`raw_messages` gives the raw messages of an open log, each checked
+  (an integer time, bytes), the errors of a damaged chunk made one
+  :class:`~vibtool.readers.messages.damage.DamagedLogError`;
 * :class:`Decoder` deserialises messages, falling back to the distribution's
   definition when the stored one is truncated;
 * :func:`storage_files` and :func:`folder_or_storage` find a ROS 2 bag folder's
-  storage files, and read them directly when metadata.yaml lists files the
-  folder does not hold.
+  storage files (as its checked metadata.yaml lists them,
+  :mod:`~vibtool.readers.messages.bagmeta`), and read them directly when it
+  lists files the folder does not hold.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ...errors import InputError, VibtoolError, VibtoolWarning, arg
-from .choice import damaged
+from ...errors import VibtoolWarning, arg, quote
+from .bagmeta import bag_metadata
+from .damage import (
+    MAX_NAME_CHARS,
+    DamagedLogError,
+    cdr_errors,
+    damaged,
+    guarded,
+    library_text,
+    rosbags_errors,
+)
 from .rosmsg import DEFAULT_DISTRO, typestore_for
 
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
+    from rosbags.interfaces import Connection
 
 __all__ = [
     "Decoder",
     "folder_or_storage",
     "open_rosbags",
+    "raw_messages",
     "storage_files",
     "topics_of",
     "types_note",
@@ -72,14 +89,79 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
                 raise
             reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
             reader.open()
-    except VibtoolError:
-        raise
-    except Exception as exc:  # rosbags' storage back ends raise many types (apsw, struct, ...)
+    except rosbags_errors() as exc:  # what rosbags and its storage back ends raise on bad bytes
         raise damaged(source, exc) from exc
     try:
+        _check_connections(reader.connections, source)
         yield reader
     finally:
         reader.close()
+
+
+def _check_connections(connections: Collection[Connection], source: str) -> None:
+    """The topics a storage declares are what rosbags' users assume: text, and integer counts."""
+    for connection in connections:
+        for label, value, kind in (
+            ("name", connection.topic, str),
+            ("message type", connection.msgtype, str),
+            ("message count", connection.msgcount, int),
+        ):
+            if not isinstance(value, kind) or isinstance(value, bool):
+                what = "text" if kind is str else "an integer"
+            elif isinstance(value, str) and len(value) > MAX_NAME_CHARS:
+                what = f"a name of at most {MAX_NAME_CHARS} characters"
+            else:
+                continue
+            raise DamagedLogError(
+                f"cannot read {source}: the {label} of topic {quote(connection.topic)} "
+                f"(connection {connection.id}) is {quote(value)}, not {what}; the log is damaged"
+            )
+
+
+def raw_messages(
+    reader: AnyReader, source: str, connections: Collection[Connection] = ()
+) -> Iterator[tuple[Connection, int, bytes]]:
+    """The raw messages of an open log (``connections``: only these), each checked.
+
+    Parameters
+    ----------
+    reader : rosbags.highlevel.AnyReader
+        An open log.
+    source : str
+        Name of the log for messages.
+    connections : collection of Connection, optional
+        The connections to read (default: all).
+
+    Yields
+    ------
+    tuple
+        ``(connection, log time in ns, raw bytes)``.
+
+    Raises
+    ------
+    DamagedLogError
+        If the log is damaged at a message (a chunk that does not decompress or
+        parse, a time that is no integer, data that are no bytes); the message
+        says how many messages were read before.
+    """
+    done = 0
+    for connection, log_ns, raw in guarded(reader.messages(connections), source, rosbags_errors()):
+        done += 1
+        if (
+            not isinstance(log_ns, int)
+            or isinstance(log_ns, bool)
+            or not -(2**63) <= log_ns < 2**63
+        ):
+            raise DamagedLogError(
+                f"cannot read {source}: message {done} (on {connection.topic}) has the time "
+                f"{quote(log_ns)}, not an integer of nanoseconds; the log is damaged"
+            )
+        if not isinstance(raw, bytes | memoryview):
+            raise DamagedLogError(
+                f"cannot read {source}: message {done} (on {connection.topic}) holds "
+                f"{quote(raw)}, not bytes; the log is damaged"
+            )
+        yield connection, log_ns, raw
 
 
 def topics_of(reader: AnyReader) -> tuple[dict[str, str], dict[str, int]]:
@@ -137,15 +219,16 @@ class Decoder:
     def __call__(self, raw: bytes, number: int) -> Any:
         try:
             return self._decode(raw)
-        except Exception as exc:  # rosbags wraps struct/Unicode errors in several types
+        except cdr_errors() as exc:  # the bytes do not fit the definition
             if not self._fell_back:
                 self._fell_back = True
                 fallback = self._fallback(raw)
                 if fallback is not None:
                     return fallback
-            raise InputError(
-                f"cannot decode message {number} of type {self.msgtype} in {self.source}: {exc}; "
-                f"the type definition stored in the log may be truncated or not match the data"
+            raise DamagedLogError(
+                f"cannot decode message {number} of type {self.msgtype} in {self.source}: "
+                f"{library_text(exc)}; the message is damaged, or the type definition the log "
+                f"stores does not fit it"
             ) from exc
 
     def _fallback(self, raw: bytes) -> Any:
@@ -154,7 +237,7 @@ class Decoder:
             return None
         try:
             message = store.deserialize_cdr(raw, self.msgtype)
-        except Exception:  # the distribution's definition does not fit either
+        except cdr_errors():  # the distribution's definition does not fit either
             return None
         warnings.warn(
             f"{self.source}: the type definition of {self.msgtype} stored in the log does not "
@@ -197,14 +280,7 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> str | None:
 
 def _listed_names(directory: Path) -> list[str]:
     """The storage file names metadata.yaml lists (by name, as rosbags looks them up)."""
-    from ruamel.yaml import YAML
-
-    try:
-        meta = YAML(typ="safe").load((directory / "metadata.yaml").read_text())
-        listed = meta["rosbag2_bagfile_information"]["relative_file_paths"]
-        return [Path(str(name)).name for name in listed]
-    except Exception:  # unreadable metadata: rosbags says what is wrong when it opens it
-        return []
+    return list(bag_metadata(directory).files)
 
 
 def _listed_missing(directory: Path) -> list[str]:

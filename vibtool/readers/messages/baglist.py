@@ -12,11 +12,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...errors import InputError, VibtoolError
+from ...errors import InputError
 from ...outputs.progress import Progress
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
-from .bagio import Decoder, folder_or_storage, open_rosbags, types_note
-from .choice import damaged
+from .bagio import Decoder, folder_or_storage, open_rosbags, raw_messages, types_note
 from .rosmsg import field_value, leaf_fields
 
 if TYPE_CHECKING:
@@ -87,18 +86,12 @@ def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> l
     infos = reader.topics
     times: dict[str, array] = {name: array("q") for name in infos}
     first: dict[str, bytes] = {}
-    done = 0
     with Progress(f"listing {source}", reader.message_count) as progress:
-        try:
-            for conn, log_ns, raw in reader.messages():
-                done += 1
-                times[conn.topic].append(log_ns)
-                first.setdefault(conn.topic, raw)
-                progress.update()
-        except VibtoolError:
-            raise
-        except Exception as exc:  # damaged chunk mid-file: never a silent partial count
-            raise damaged(source, exc, done) from exc
+        # a damaged chunk mid-file is an error, never a silent partial count
+        for conn, log_ns, raw in raw_messages(reader, source):
+            times[conn.topic].append(log_ns)
+            first.setdefault(conn.topic, raw)
+            progress.update()
     topics = []
     for name, info in sorted(infos.items()):
         msgtype = info.msgtype or "(several types)"

@@ -23,14 +23,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ...errors import InputError, VibtoolError, VibtoolWarning, arg
+from ...errors import InputError, VibtoolWarning, arg
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import LogInventory
 from ._fastcdr import fast_field
-from .bagio import Decoder, folder_or_storage, open_rosbags, topics_of, types_note
+from .bagio import Decoder, folder_or_storage, open_rosbags, raw_messages, topics_of, types_note
 from .baglist import rosbags_inventory
-from .choice import damaged, single_numeric_field
+from .choice import single_numeric_field
 from .rosmsg import (
     DEFAULT_DISTRO,
     FieldPath,
@@ -179,18 +179,13 @@ def _slow(
     samples = Samples()
     done = 0
     with Progress(f"reading {topic}", sum(c.msgcount for c in connections)) as progress:
-        try:
-            for _conn, log_ns, raw in reader.messages(connections=connections):
-                done += 1
-                message = decode(raw, done)
-                value = _number(message, path, done, source)
-                stamp = header_stamp_ns(message) if stamps else 0
-                samples.add(log_ns, value, stamp or 0)
-                progress.update()
-        except VibtoolError:
-            raise
-        except Exception as exc:  # a chunk that fails to decompress or parse mid-file
-            raise damaged(source, exc, done) from exc
+        for _conn, log_ns, raw in raw_messages(reader, source, connections):
+            done += 1
+            message = decode(raw, done)
+            value = _number(message, path, done, source)
+            stamp = header_stamp_ns(message) if stamps else 0
+            samples.add(log_ns, value, stamp or 0)
+            progress.update()
     return samples
 
 

@@ -3,7 +3,8 @@
 * the topic and field of ``signal="/topic.field.path"``, with errors that list
   what exists;
 * the options that message logs have no use for (a time column, a rate);
-* the errors for a message log read as a table, and for a damaged file.
+* the error for a message log read as a table (a damaged file's is
+  :mod:`~vibtool.readers.messages.damage`'s).
 """
 
 from __future__ import annotations
@@ -12,39 +13,85 @@ import difflib
 from pathlib import Path
 from typing import Any
 
-from ...errors import InputError, arg
+from ...errors import InputError, arg, quote
 from ...series.request import SignalRequest
 from ..base import STDIN_NAME
 
 __all__ = [
+    "LISTING_CHARS",
     "check_request",
     "choose_topic",
-    "damaged",
+    "cut_list",
     "format_topics",
     "refuse_table",
     "single_numeric_field",
 ]
 
-_MAX_TOPICS = 40
 _SIGNAL_FORM = "/topic.field.path"
+#: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
+LISTING_CHARS = 150
+#: Characters of one listed item (a name from a damaged log can be any length).
+_ITEM_CHARS = 80
 
 
-def format_topics(topics: dict[str, str]) -> str:
+def cut_list(items: list[str], budget: int = LISTING_CHARS) -> str:
+    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more.
+
+    Parameters
+    ----------
+    items : list of str
+        What to list, in order (one longer than 80 characters is cut with
+        :func:`~vibtool.errors.quote`).
+    budget : int
+        Characters the listing may take (the first item is always shown).
+
+    Returns
+    -------
+    str
+        E.g. ``"a, b, c, … (12 more)"``; ``""`` for no items.
+    """
+    shown: list[str] = []
+    used = 0
+    for item in items:
+        text = _item(item)
+        if shown and used + len(text) + 2 > budget:
+            break
+        shown.append(text)
+        used += len(text) + 2
+    more = len(items) - len(shown)
+    return ", ".join(shown) + (f", … ({more} more)" if more else "")
+
+
+def _item(text: str, limit: int = _ITEM_CHARS) -> str:
+    """``text`` as it is, or quoted (and cut) when long or unprintable (a damaged log's name)."""
+    return text if len(text) <= limit and text.isprintable() else quote(text, limit)
+
+
+def format_topics(topics: dict[str, str], budget: int = LISTING_CHARS) -> str:
     """The topics of a log for error messages.
 
     Parameters
     ----------
     topics : dict
         Topic name to message type.
+    budget : int
+        Characters the listing may take (see :func:`cut_list`).
 
     Returns
     -------
     str
-        ``/a (type), /b (type)``, sorted, at most 40 of them.
+        ``/a (type), /b (type)``, sorted, as many as fit ``budget``.
     """
-    items = [f"{name} ({msgtype})" for name, msgtype in sorted(topics.items())]
-    more = len(items) - _MAX_TOPICS
-    return ", ".join(items[:_MAX_TOPICS]) + (f", ... ({more} more)" if more > 0 else "")
+    return cut_list([f"{name} ({msgtype})" for name, msgtype in sorted(topics.items())], budget)
+
+
+#: Characters of a whole message that lists topics (the CLI adds ``Error: ``).
+_MESSAGE_CHARS = 360
+
+
+def _budget(source: str) -> int:
+    """What a listing may take in a message that names ``source`` twice."""
+    return max(60, LISTING_CHARS + 100 - 2 * len(source))
 
 
 def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tuple[str, str]:
@@ -81,7 +128,7 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
         raise InputError(
             f"{source} is a message log; choose the signal with {arg('signal', _SIGNAL_FORM)} "
             f"(e.g. {arg('signal', f'{example}.<field>')}; `vibtool topics {source}` lists the "
-            f"fields). Its topics are: {format_topics(topics)}"
+            f"fields). Its topics are: {format_topics(topics, _budget(source))}"
         )
     text = signal.strip()
     for candidate in (text, "/" + text):
@@ -90,11 +137,17 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
                 return topic, candidate[len(topic) + 1 :]
     wanted = text.split(".", 1)[0]
     close = difflib.get_close_matches(wanted, list(topics), n=2)
-    hint = f" (did you mean {' or '.join(close)}?)" if close else ""
-    raise InputError(
-        f"{source} has no topic {wanted!r}{hint}; its topics are: {format_topics(topics)}. "
-        f"Pass {arg('signal', _SIGNAL_FORM)}"
-    )
+    hint = f" (did you mean {' or '.join(_item(c, 40) for c in close)}?)" if close else ""
+    head = f"{source} has no topic {quote(wanted, 40)}{hint}"
+    every = f"`vibtool topics {source}` lists them all"
+    tail = f". Pass {arg('signal', _SIGNAL_FORM)}"
+    # what is left of a terminal-wide line for the listing
+    budget = _MESSAGE_CHARS - len(head) - len(tail) - len(every) - 25
+    if budget < 40:
+        raise InputError(f"{head}; it has {len(topics)} topics ({every}){tail}")
+    listed = format_topics(topics, budget)
+    every = f" ({every})" if "more)" in listed else ""
+    raise InputError(f"{head}; its topics are: {listed}{every}{tail}")
 
 
 def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
@@ -122,7 +175,7 @@ def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
     raise InputError(
         f"topic {topic} ({msgtype}) has {len(names) or 'no'} numeric fields, so {arg('signal')} "
         f"must name one after the topic, e.g. {topic}.{names[0] if names else 'field'}; its "
-        f"numeric fields are: {', '.join(names) if names else '(none)'}"
+        f"numeric fields are: {cut_list(names) or '(none)'}"
     )
 
 
@@ -169,43 +222,3 @@ def check_request(request: SignalRequest, source: str) -> None:
             f"(choose with {arg('time_source')}), so {arg('time')}, {arg('rate')} and "
             f"{arg('time_unit')} do not apply"
         )
-
-
-# What the storage libraries' messages about damaged files mean, in the user's words.
-_DAMAGE_HINTS = (
-    (
-        "end magic is invalid",
-        "the file ends early (no MCAP footer): it is truncated, or was still being written",
-    ),
-    (
-        "index looks damaged",
-        "the bag index is damaged or missing: the file is truncated, or was "
-        "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
-    ),
-    ("malformed", "the SQLite database is damaged or truncated"),
-    ("not a database", "the file is not an SQLite database (damaged, or another format)"),
-    ("magic", "the file does not start like this format: it is damaged or another format"),
-)
-
-
-def damaged(source: str, exc: BaseException, done: int | None = None) -> InputError:
-    """An error naming ``source`` and what is wrong with it.
-
-    Parameters
-    ----------
-    source : str
-        Name of the log.
-    exc : BaseException
-        What the storage library raised.
-    done : int, optional
-        How many messages were read before it.
-
-    Returns
-    -------
-    InputError
-    """
-    text = str(exc) or type(exc).__name__
-    hint = next((h for key, h in _DAMAGE_HINTS if key in text.lower()), None)
-    where = f" after {done} messages" if done else ""
-    what = f"{hint} ({text})" if hint else text
-    return InputError(f"cannot read {source}{where}: {what}")

@@ -4,6 +4,9 @@ A file whose channels are all ``cdr`` (ROS 2; a bare rosbag2 ``.mcap`` is one)
 is read like a ROS 2 bag, through rosbags and the fast CDR path
 (:class:`~vibtool.readers.messages.bagread.RosbagsLog`). Other files are decoded with
 ``mcap``'s own decoders (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`).
+Either way the file's framing is checked first
+(:func:`~vibtool.readers.messages.mcapframe.check_mcap`, through
+:func:`~vibtool.readers.messages.mcapfile.mcap_info`).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ class McapReader(MessageReader):
 
     name = "mcap"
     kind = "MCAP file"
+    magic = MAGIC
     suffixes = (".mcap",)
     stdin_refusal = "MCAP cannot be read from standard input; pass the file name"
 
@@ -31,12 +35,15 @@ class McapReader(MessageReader):
         return head.startswith(MAGIC)
 
     def log(self, path: Path) -> MessageLog:
-        """Through rosbags when every channel is ROS 2 CDR, else decoded by ``mcap``.
+        """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``.
 
         Raises
         ------
-        InputError
+        DamagedLogError
             If the file is damaged or truncated.
         """
         info = mcap_info(path)
-        return RosbagsLog(path, [path]) if info.all_cdr else DecodedMcapLog(path, info)
+        # rosbags picks its MCAP reader by the suffix; under another name, mcap decodes CDR too
+        if info.all_cdr and path.suffix.lower() == ".mcap":
+            return RosbagsLog(path, [path])
+        return DecodedMcapLog(path, info)

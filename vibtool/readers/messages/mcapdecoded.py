@@ -15,12 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from ...errors import InputError, VibtoolError
+from ...errors import InputError
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
-from .choice import damaged, single_numeric_field
-from .mcapfile import ENCODINGS, McapInfo, decoder_factories, open_decoded
+from .choice import cut_list, single_numeric_field
+from .damage import DamagedLogError, mcap_errors
+from .mcapfile import ENCODINGS, McapInfo, decoder_factories, guarded_messages, open_decoded
 from .rosmsg import FieldPath, format_field_path, parse_field_path
 from .samples import Samples, TopicSamples, header_stamp_ns
 
@@ -150,7 +151,7 @@ def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None
 
 
 def _show(leaves: list[tuple[str, int | None]]) -> str:
-    return ", ".join(p if n is None else f"{p}[{n}]" for p, n in leaves) or "(none)"
+    return cut_list([p if n is None else f"{p}[{n}]" for p, n in leaves]) or "(none)"
 
 
 def _get(obj: Any, name: str) -> Any:
@@ -222,24 +223,32 @@ def _collect(
     field: FieldPath | None = None
     stamps = request.time_source != "log"
     done = 0
+    source = str(path)
     with path.open("rb") as handle, Progress(f"reading {topic}", total) as progress:
-        try:
-            for _topic, log_ns, message in open_decoded(handle, [topic]):
-                done += 1
-                if field is None:
-                    field = _first_path(message, text, topic, msgtype)
-                    stamps = stamps and header_stamp_ns(message) is not None
-                samples.add(
-                    log_ns,
-                    _value(message, field, done, str(path)),
-                    (header_stamp_ns(message) or 0) if stamps else 0,
-                )
-                progress.update()
-        except VibtoolError:
-            raise
-        except Exception as exc:  # decoding or chunk errors in a damaged file
-            raise damaged(str(path), exc, done) from exc
+        for _topic, log_ns, message in open_decoded(handle, source, [topic]):
+            done += 1
+            if field is None:
+                field = _first_path(message, text, topic, msgtype)
+                stamps = stamps and _stamp(message, done, source) is not None
+            stamp = (_stamp(message, done, source) or 0) if stamps else 0
+            samples.add(log_ns, _value(message, field, done, source), stamp)
+            progress.update()
     return samples, stamps
+
+
+def _stamp(message: Any, number: int, source: str) -> int | None:
+    """``header.stamp`` in ns of a decoded message, checked to be a time (JSON holds anything)."""
+    try:
+        stamp = header_stamp_ns(message)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise DamagedLogError(
+            f"{source}: message {number} has a header.stamp that is not a time ({exc})"
+        ) from exc
+    if stamp is not None and not -(2**63) <= stamp < 2**63:
+        raise DamagedLogError(
+            f"{source}: message {number} has the header.stamp {stamp} ns, beyond any time"
+        )
+    return stamp
 
 
 def _value(message: Any, path: FieldPath, number: int, source: str) -> float:
@@ -260,30 +269,25 @@ def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[st
 
     times = {name: array("q") for name in topics}
     firsts: dict[str, Any] = {}
-    done = 0
     with path.open("rb") as handle:
-        reader = make_reader(handle)
-        try:
-            for schema, channel, message in reader.iter_messages():
-                done += 1
-                times[channel.topic].append(message.log_time)
-                if channel.topic not in firsts:
-                    firsts[channel.topic] = _decode_first(schema, channel, message.data)
-        except VibtoolError:
-            raise
-        except Exception as exc:  # damaged chunk: never a silent partial count
-            raise damaged(str(path), exc, done) from exc
+        # a damaged chunk is an error, never a silent partial count
+        for schema, channel, message in guarded_messages(make_reader(handle), str(path)):
+            times[channel.topic].append(message.log_time)
+            if channel.topic not in firsts:
+                firsts[channel.topic] = _decode_first(schema, channel, message.data)
     return times, firsts
 
 
 def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
+    # listed without fields when the schema or the message does not decode; reading
+    # the topic then says what is wrong
     for factory in decoder_factories():
-        decode = factory.decoder_for(channel.message_encoding, schema)
-        if decode is not None:
-            try:
+        try:
+            decode = factory.decoder_for(channel.message_encoding, schema)
+            if decode is not None:
                 return decode(data)
-            except Exception:  # listed without fields; reading the topic says what is wrong
-                return None
+        except mcap_errors():
+            return None
     return None
 
 

@@ -1,9 +1,13 @@
 """MCAP files: what their summary says, and ``mcap``'s decoders for every message encoding.
 
 :func:`mcap_info` reads the channels (topics, schemas, encodings) and counts of
-a file, refusing a truncated one with a message that says so;
-:func:`open_decoded` decodes its messages with ``mcap-ros1-support``,
-``mcap-ros2-support``, ``mcap-protobuf-support`` or :mod:`json`.
+a file after checking its framing
+(:func:`~vibtool.readers.messages.mcapframe.check_mcap`: a truncated or
+damaged file is refused with a message that says where);
+:func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
+decoded with ``mcap-ros1-support``, ``mcap-ros2-support``,
+``mcap-protobuf-support`` or :mod:`json`, the decoders' errors on bad bytes
+made one :class:`~vibtool.readers.messages.damage.DamagedLogError`.
 """
 
 from __future__ import annotations
@@ -14,13 +18,20 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from ...errors import InputError, VibtoolError
-from .choice import damaged
+from ...errors import quote
+from .damage import MAX_NAME_CHARS, DamagedLogError, damaged, guarded, mcap_errors
+from .mcapframe import MAGIC, check_mcap
 
-__all__ = ["ENCODINGS", "MAGIC", "McapInfo", "decoder_factories", "mcap_info", "open_decoded"]
+__all__ = [
+    "ENCODINGS",
+    "MAGIC",
+    "McapInfo",
+    "decoder_factories",
+    "guarded_messages",
+    "mcap_info",
+    "open_decoded",
+]
 
-#: The first bytes of every MCAP file.
-MAGIC = b"\x89MCAP0\r\n"
 #: Message encodings vibtool decodes.
 ENCODINGS = ("cdr", "ros1", "json", "protobuf")
 
@@ -70,69 +81,90 @@ def mcap_info(path: Path) -> McapInfo:
 
     Raises
     ------
-    InputError
+    DamagedLogError
         If the file is damaged or truncated (the message says what is wrong).
     """
     from mcap.reader import make_reader
 
     source = str(path)
-    _check_ends(path)
+    check_mcap(path)
     try:
         with path.open("rb") as handle:
             summary = make_reader(handle).get_summary()
             if summary is None or not summary.channels:
                 # Written without a summary (or without channels in it): one pass finds them.
-                return _scan(make_reader(handle))
-    except VibtoolError:
-        raise
-    except Exception as exc:  # mcap raises its own and struct/EOF errors on damaged files
+                return _scan(make_reader(handle), source)
+    except mcap_errors() as exc:  # mcap's own errors, and struct/EOF errors on damaged files
         raise damaged(source, exc) from exc
     topics, encodings = {}, {}
     for channel in summary.channels.values():
         schema = summary.schemas.get(channel.schema_id)
-        topics[channel.topic] = (
-            schema.name if schema is not None and schema.name else (channel.message_encoding)
-        )
+        named = schema.name if schema is not None else ""
+        topics[channel.topic] = named or channel.message_encoding
         encodings[channel.topic] = channel.message_encoding
     counts = None
     if summary.statistics is not None:
         counts = {t: 0 for t in topics}
         for cid, n in summary.statistics.channel_message_counts.items():
+            if cid not in summary.channels:
+                raise DamagedLogError(
+                    f"cannot read {source}: its statistics count {n} messages on channel "
+                    f"{cid}, which its summary does not define; the file is damaged"
+                )
             counts[summary.channels[cid].topic] += n
-    return McapInfo(topics, encodings, counts)
+    return _checked(McapInfo(topics, encodings, counts), source)
 
 
-def _scan(reader: Any) -> McapInfo:
+def _checked(info: McapInfo, source: str) -> McapInfo:
+    """``info``, after checking its names are names (a damaged file's can be any bytes)."""
+    for topic, schema in info.topics.items():
+        for label, name in (("topic", topic), ("schema", schema)):
+            if len(name) > MAX_NAME_CHARS:
+                raise DamagedLogError(
+                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
+                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
+                )
+    return info
+
+
+def _scan(reader: Any, source: str) -> McapInfo:
     """Channels and counts of an MCAP without a usable summary, from its messages."""
     topics: dict[str, str] = {}
     encodings: dict[str, str] = {}
     counts: dict[str, int] = {}
-    for schema, channel, _message in reader.iter_messages(log_time_order=False):
+    for schema, channel, _message in guarded_messages(reader, source, log_time_order=False):
         if channel.topic not in topics:
             named = schema is not None and schema.name
             topics[channel.topic] = schema.name if named else channel.message_encoding
             encodings[channel.topic] = channel.message_encoding
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
-    return McapInfo(topics, encodings, counts, indexed=False)
+    return _checked(McapInfo(topics, encodings, counts, indexed=False), source)
 
 
-def _check_ends(path: Path) -> None:
-    """Refuse a file that does not end with the magic: mcap's own errors on a cut file
-    are about garbage record lengths, which does not tell the user what happened."""
-    try:
-        with path.open("rb") as handle:
-            handle.seek(0, 2)
-            size = handle.tell()
-            handle.seek(max(0, size - len(MAGIC)))
-            tail = handle.read()
-    except OSError as exc:
-        raise InputError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    if size < 2 * len(MAGIC) or tail != MAGIC:
-        raise InputError(
-            f"cannot read {path}: the file does not end with the MCAP magic bytes, so it is "
-            f"truncated (a recording cut off, or still being written; `mcap recover` can "
-            f"rescue the complete chunks) or not an MCAP file"
-        )
+def guarded_messages(reader: Any, source: str, **options: Any) -> Iterator[tuple[Any, Any, Any]]:
+    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`.
+
+    Parameters
+    ----------
+    reader : mcap.reader.McapReader
+        A reader of a file whose framing was checked.
+    source : str
+        Name of the file for messages.
+    **options
+        For ``iter_messages`` (``topics``, ``log_time_order``).
+
+    Returns
+    -------
+    iterator of tuple
+        ``(schema, channel, message)``.
+
+    Raises
+    ------
+    DamagedLogError
+        If a chunk does not decompress or parse, or a message names a channel
+        the file does not define.
+    """
+    return guarded(reader.iter_messages(**options), source, mcap_errors())
 
 
 class _JsonDecoderFactory:
@@ -160,14 +192,16 @@ def decoder_factories() -> list[Any]:
 
 
 def open_decoded(
-    handle: BinaryIO, topics: list[str] | None = None
+    handle: BinaryIO, source: str, topics: list[str] | None = None
 ) -> Iterator[tuple[str, int, Any]]:
     """Decode the messages of an MCAP file.
 
     Parameters
     ----------
     handle : binary file
-        The open file.
+        The open file (its framing checked, see :func:`mcap_info`).
+    source : str
+        Name of the file for messages.
     topics : list of str, optional
         Only these topics (default: all).
 
@@ -175,9 +209,15 @@ def open_decoded(
     ------
     tuple
         ``(topic, log_ns, decoded message)`` for each message, in log-time order.
+
+    Raises
+    ------
+    DamagedLogError
+        If a chunk, a schema or a message cannot be decoded.
     """
     from mcap.reader import make_reader
 
     reader = make_reader(handle, decoder_factories=decoder_factories())
-    for _schema, channel, message, decoded in reader.iter_decoded_messages(topics=topics):
-        yield channel.topic, message.log_time, decoded
+    decoded = reader.iter_decoded_messages(topics=topics)
+    for _schema, channel, message, value in guarded(decoded, source, mcap_errors()):
+        yield channel.topic, message.log_time, value

@@ -15,20 +15,25 @@ Reading a signal is the same for every message log:
    which chooses header stamps or log times).
 
 Message logs are no tables, cannot be streamed, and cannot be read from
-standard input; each refusal says why and what to do instead.
+standard input; each refusal says why and what to do instead. An error about
+a damaged file (:class:`~vibtool.readers.messages.damage.DamagedLogError`)
+also says which format the file was read as, and why (its magic bytes, its
+suffix, its folder's ``metadata.yaml``).
 """
 
 from __future__ import annotations
 
-from contextlib import AbstractContextManager
+from collections.abc import Iterator
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
 from ...errors import InputError, arg
 from ...series.request import Signal, SignalRequest
-from ..base import BaseReader, SignalStream, source_name
+from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
 from .choice import check_request, choose_topic, refuse_table
+from .damage import DamagedLogError
 from .samples import TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:
@@ -92,12 +97,13 @@ class MessageReader(BaseReader):
         """
         if not isinstance(source, Path):
             raise InputError(self.stdin_refusal)
-        log = self.log(source)
         name = str(source)
         check_request(request, name)
-        with log.open(request.ros_distro) as opened:
-            topic, text = choose_topic(request.signal, opened.topics, name)
-            got = opened.collect(topic, text, request)
+        with self._explained(source):
+            log = self.log(source)
+            with log.open(request.ros_distro) as opened:
+                topic, text = choose_topic(request.signal, opened.topics, name)
+                got = opened.collect(topic, text, request)
         if got.declared is not None:
             warn_partial(len(got.samples), got.declared, topic, name)
         return build_signal(
@@ -123,7 +129,16 @@ class MessageReader(BaseReader):
         """
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
-        return self.log(source).inventory(self.name, ros_distro)
+        with self._explained(source):
+            return self.log(source).inventory(self.name, ros_distro)
+
+    @contextmanager
+    def _explained(self, source: Path) -> Iterator[None]:
+        """Add to an error about damaged content which format it was read as, and why."""
+        try:
+            yield
+        except DamagedLogError as exc:
+            raise DamagedLogError(f"{exc.args[0]} ({read_as(self, source)})") from exc
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """A message log holds messages, not a table: always raises :class:`InputError`."""

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ...errors import InputError, arg
+from .choice import cut_list
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -69,7 +70,6 @@ NUMERIC_TYPES = frozenset(
     }
 )
 
-_MAX_LISTED = 30
 # Primitive names that are not numbers, to tell them from message type names.
 _PRIMITIVES = NUMERIC_TYPES | {"string", "bounded_string", "wstring", "float128"}
 
@@ -351,11 +351,6 @@ def format_field_path(path: Sequence[str | int | NameKey]) -> str:
     return out
 
 
-def _listing(paths: list[str]) -> str:
-    more = len(paths) - _MAX_LISTED
-    return ", ".join(paths[:_MAX_LISTED]) + (f", ... ({more} more)" if more > 0 else "")
-
-
 def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: str) -> LeafField:
     """Check that ``path`` names one number in messages of ``msgtype``.
 
@@ -418,7 +413,7 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
     hint = f" (did you mean {close[0]!r}?)" if close else ""
     raise InputError(
         f"topic {topic} ({msgtype}) {problem}{hint}; its numeric fields are: "
-        f"{_listing(numeric_paths(msgtype, typestore)) or '(none)'}"
+        f"{cut_list(numeric_paths(msgtype, typestore)) or '(none)'}"
     )
 
 

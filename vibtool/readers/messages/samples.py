@@ -213,7 +213,7 @@ def build_signal(
     t_ns = header_ns if which == "header" else log_ns
     if not len(t_ns):
         raise DataError(f"{source}: topic {topic} has no messages")
-    burst_note = ()
+    burst_note: tuple[str, ...] = ()
     if which == "log":
         t_ns, log_ns, values, burst_note = _last_of_bursts(t_ns, log_ns, values, topic)
     seconds = (t_ns - t_ns[0]) / 1e9

@@ -2,32 +2,53 @@
 
 Column names are read as robot logs write them
 (:data:`~vibtool.readers.tabular.dialects.LOG_NAMING`), as in CSV logs.
+
+pyarrow is the decoder of a Parquet file's bytes: a file that does not start
+and end with ``PAR1`` (cut off, or another format) is refused before it is
+opened, and what pyarrow raises on a damaged footer or page is one
+:class:`~vibtool.readers.base.DamagedLogError` naming the file and what was
+read it as. The ``pandas`` entry of the schema metadata (which pandas writes
+to restore its index) is optional to the file: when it is damaged (not JSON,
+or naming columns the file lacks), the columns are read as stored, with a
+warning, since the data themselves are intact.
 """
 
 from __future__ import annotations
 
+import io
+import json
+import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
-from ...errors import InputError
+from ...errors import VibtoolWarning, quote
 from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
-from ..base import TableReader, source_name
+from ..base import DamagedLogError, TableReader, read_as, source_name
 from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
+    import pyarrow as pa
 
 __all__ = ["MAGIC", "ParquetReader"]
 
 #: Parquet files start (and end) with these four bytes.
 MAGIC = b"PAR1"
+#: The smallest Parquet file: the magic, a 4-byte footer length, the magic.
+_SMALLEST = 12
+#: The schema metadata key pandas keeps its index and column types under.
+_PANDAS = b"pandas"
+#: What pyarrow's pandas reconstruction raises on pandas metadata that does not fit the file
+#: (besides its own ArrowException).
+_PANDAS_METADATA_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError)
 
 
 class ParquetReader(TableReader):
     """Reader for Parquet files."""
 
     name = "parquet"
+    magic = MAGIC
     suffixes = (".parquet", ".pq")
 
     def sniff(self, head: bytes) -> bool:
@@ -39,18 +60,25 @@ class ParquetReader(TableReader):
 
         Raises
         ------
-        InputError
-            If the file cannot be read or is not valid Parquet.
+        DamagedLogError
+            If the file is truncated, not Parquet, or damaged (the message says
+            which format it was read as, and why).
         """
         import pyarrow as pa
         import pyarrow.parquet as pq
 
         name = source_name(source)
+        data: Path | BinaryIO = source
+        if not isinstance(source, Path):
+            data = io.BytesIO(source.read())
         try:
-            table = pq.read_table(str(source) if isinstance(source, Path) else source)
+            _check_ends(data, name)
+            table = pq.read_table(str(data) if isinstance(data, Path) else data)
         except (pa.ArrowException, OSError) as exc:
-            raise InputError(f"{name} is not a readable Parquet file: {exc}") from exc
-        frame = table.to_pandas()
+            raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
+        except DamagedLogError as exc:
+            raise self._damaged(source, exc.args[0]) from exc
+        frame = _to_pandas(table, name, lambda text: self._damaged(source, text))
         # pandas stores a named index (often the time) in metadata; to_pandas hides
         # it from the columns, where column selection needs it.
         if frame.index.name is not None or frame.index.nlevels > 1:
@@ -61,3 +89,73 @@ class ParquetReader(TableReader):
         """Read the table, then pick and check the signal (see ``signal_from_frame``)."""
         frame = self.read_table(source)
         return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
+
+    def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
+        shown = text if len(text) <= 300 else quote(text, 300)
+        return DamagedLogError(f"{shown} ({read_as(self, source)})")
+
+
+def _check_ends(data: Path | BinaryIO, name: str) -> None:
+    """Refuse a file that does not end with ``PAR1``: pyarrow's error does not say it is cut."""
+    if isinstance(data, Path):
+        size = data.stat().st_size
+        with data.open("rb") as handle:
+            handle.seek(max(size - len(MAGIC), 0))
+            tail = handle.read()
+    else:
+        size = data.seek(0, io.SEEK_END)
+        data.seek(max(size - len(MAGIC), 0))
+        tail = data.read()
+        data.seek(0)
+    if size < _SMALLEST or tail != MAGIC:
+        raise DamagedLogError(
+            f"{name} is not a readable Parquet file: it is {size} bytes and does not end with "
+            f"{MAGIC.decode()} as every Parquet file does, so it is truncated (a copy or a write "
+            f"cut off) or another format"
+        )
+
+
+def _to_pandas(table: pa.Table, name: str, damaged: Any) -> pd.DataFrame:
+    """The table as a DataFrame; damaged pandas metadata is left out, with a warning."""
+    import pyarrow as pa
+
+    metadata = table.schema.metadata or {}
+    why = _bad_pandas_metadata(metadata.get(_PANDAS)) if _PANDAS in metadata else None
+    if why is None and _PANDAS in metadata:
+        try:
+            return table.to_pandas()
+        except (pa.ArrowException, *_PANDAS_METADATA_ERRORS) as exc:
+            # pyarrow applying metadata that does not fit the columns; if the columns
+            # themselves are damaged, reading them without it says so below
+            why = f"it does not fit the columns: {type(exc).__name__}: {quote(str(exc))}"
+    if why is not None:
+        warnings.warn(
+            f"{name}: the pandas metadata in its schema is damaged ({why}); read the columns "
+            f"as stored, without the index and column types pandas recorded",
+            VibtoolWarning,
+            stacklevel=4,
+        )
+        table = table.replace_schema_metadata(
+            {k: v for k, v in metadata.items() if k != _PANDAS} or None
+        )
+    try:
+        return table.to_pandas()
+    except pa.ArrowException as exc:
+        raise damaged(f"cannot read the data of {name}: {exc}") from exc
+
+
+def _bad_pandas_metadata(raw: bytes | None) -> str | None:
+    """What is wrong with the pandas metadata ``raw`` at first sight, or None."""
+    try:
+        value = json.loads(raw or b"")
+    except (UnicodeDecodeError, ValueError) as exc:  # JSONDecodeError is a ValueError
+        return f"it is not JSON: {exc}"
+    if not isinstance(value, dict):
+        return f"it is {quote(value)}, not a JSON object"
+    for key in ("index_columns", "column_indexes", "columns"):
+        if not isinstance(value.get(key, []), list):
+            return f"its {key!r} is {quote(value[key])}, not a list"
+    for column in value.get("columns", []):
+        if not isinstance(column, dict):
+            return f"a column is {quote(column)}, not a JSON object"
+    return None

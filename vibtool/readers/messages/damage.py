@@ -1,0 +1,229 @@
+"""Damaged message logs: the exceptions each decoder raises on bad bytes, and the error vibtool gives.
+
+The libraries that decode bags and MCAP (rosbags, mcap and its decoders, apsw,
+the decompressors) were written for files that are whole. On damaged bytes
+they raise their own errors, and also the built-in ones their parsers run into
+(an ``IndexError`` past a cut buffer, a ``KeyError`` for an id no record
+defined, an ``assert`` on a record size, a ``TypeError`` from ``ord(b"")``).
+Each tuple here lists what one decoder raises on bad input, and is caught
+only around that decoder's own calls (:func:`guarded`, and the ``try`` blocks
+of the readers): our own code never runs inside, so its bugs still surface as
+tracebacks. ``MemoryError`` is never caught: sizes a file declares are checked
+against the file before any library reads them
+(:mod:`~vibtool.readers.messages.bag1frame`,
+:mod:`~vibtool.readers.messages.mcapframe`).
+
+:class:`~vibtool.readers.base.DamagedLogError` (re-exported here) is the
+:class:`~vibtool.errors.InputError` for a damaged file; the reader that read it
+adds why it was read as its format.
+"""
+
+from __future__ import annotations
+
+import functools
+import sqlite3
+import struct
+from collections.abc import Iterable, Iterator
+from typing import TypeVar
+
+from ...errors import quote
+from ..base import DamagedLogError
+
+__all__ = [
+    "BUILTIN_PARSE_ERRORS",
+    "MAX_NAME_CHARS",
+    "DamagedLogError",
+    "cdr_errors",
+    "damaged",
+    "guarded",
+    "library_text",
+    "mcap_errors",
+    "rosbags_errors",
+]
+
+_T = TypeVar("_T")
+
+#: Characters of a library's own message that an error quotes.
+LIBRARY_TEXT_LIMIT = 80
+#: Longer topic names and message types are no ROS names (ROS 2 allows 255 characters):
+#: a damaged log's, which messages would otherwise quote whole.
+MAX_NAME_CHARS = 1024
+
+#: What pure-Python parsers raise when the bytes they index do not hold what they expect.
+BUILTIN_PARSE_ERRORS: tuple[type[Exception], ...] = (
+    struct.error,
+    UnicodeDecodeError,
+    EOFError,
+    AssertionError,
+    IndexError,
+    KeyError,
+    ValueError,
+    TypeError,
+    OverflowError,
+)
+
+
+# What the storage libraries' messages about damaged files mean, in the user's words.
+_DAMAGE_HINTS = (
+    (
+        "end magic is invalid",
+        "the file ends early (no MCAP footer): it is truncated, or was still being written",
+    ),
+    (
+        "index looks damaged",
+        "the bag index is damaged or missing: the file is truncated, or was "
+        "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
+    ),
+    ("malformed", "the SQLite database is damaged or truncated"),
+    ("not a database", "the file is not an SQLite database (damaged, or another format)"),
+    ("magic", "the file does not start like this format: it is damaged or another format"),
+)
+
+
+def library_text(exc: BaseException) -> str:
+    """What a library said about ``exc``, cut to fit a message.
+
+    Parameters
+    ----------
+    exc : BaseException
+        What the library raised.
+
+    Returns
+    -------
+    str
+        ``str(exc)`` on one line (the exception's type when it says nothing),
+        quoted and cut with :func:`~vibtool.errors.quote` when long.
+    """
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= LIBRARY_TEXT_LIMIT else quote(text, LIBRARY_TEXT_LIMIT)
+
+
+def damaged(source: str, exc: BaseException, done: int | None = None) -> DamagedLogError:
+    """An error naming ``source`` and what is wrong with it.
+
+    Parameters
+    ----------
+    source : str
+        Name of the log.
+    exc : BaseException
+        What the storage library raised.
+    done : int, optional
+        How many messages were read before it.
+
+    Returns
+    -------
+    DamagedLogError
+    """
+    text = library_text(exc)
+    raw = " ".join(str(exc).split()).lower()
+    hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
+    where = f" after {done} messages" if done else ""
+    what = (
+        f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
+    )
+    return DamagedLogError(f"cannot read {source}{where}: {what}")
+
+
+def guarded(
+    items: Iterable[_T], source: str, errors: tuple[type[BaseException], ...]
+) -> Iterator[_T]:
+    """``items``, with the decoder ``errors`` raised while producing one made a :class:`DamagedLogError`.
+
+    Only the library's own ``next()`` is inside the ``try``: what the caller
+    does with each item is not.
+
+    Parameters
+    ----------
+    items : iterable
+        A library's iterator over a log's messages.
+    source : str
+        Name of the log.
+    errors : tuple of exception types
+        What the library raises on damaged bytes (e.g. :func:`rosbags_errors`).
+
+    Yields
+    ------
+    object
+        Each item.
+
+    Raises
+    ------
+    DamagedLogError
+        Naming the log and how many items were read before the damage.
+    """
+    iterator = iter(items)
+    done = 0
+    while True:
+        try:
+            item = next(iterator)
+        except StopIteration:
+            return
+        except errors as exc:
+            raise damaged(source, exc, done) from exc
+        done += 1
+        yield item
+
+
+def _decompression_errors() -> list[type[Exception]]:
+    errors: list[type[Exception]] = [OSError, RuntimeError]  # bz2 and lz4 raise these
+    try:
+        import zstandard
+
+        errors.append(zstandard.ZstdError)
+    except ImportError:  # then nothing decodes zstd chunks, and nothing raises its error
+        pass
+    try:
+        from backports import zstd  # what rosbags decompresses zstd with before Python 3.14
+
+        errors.append(zstd.ZstdError)
+    except ImportError:
+        pass
+    return errors
+
+
+@functools.cache
+def rosbags_errors() -> tuple[type[Exception], ...]:
+    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP.
+
+    Returns
+    -------
+    tuple of exception types
+    """
+    import apsw
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.rosbag1 import ReaderError as Rosbag1Error
+    from rosbags.rosbag2 import ReaderError as Rosbag2Error
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import TypesysError
+
+    own = (AnyReaderError, Rosbag1Error, Rosbag2Error, SerdeError, TypesysError)
+    return (*own, apsw.Error, sqlite3.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
+
+
+@functools.cache
+def cdr_errors() -> tuple[type[Exception], ...]:
+    """What deserialising one message's bytes with rosbags raises when they do not fit its type.
+
+    Returns
+    -------
+    tuple of exception types
+    """
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.serde import SerdeError
+
+    return (AnyReaderError, SerdeError, *BUILTIN_PARSE_ERRORS)
+
+
+@functools.cache
+def mcap_errors() -> tuple[type[Exception], ...]:
+    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes.
+
+    Returns
+    -------
+    tuple of exception types
+    """
+    from google.protobuf.message import DecodeError  # type: ignore[import-untyped]
+    from mcap.exceptions import McapError
+
+    # mcap-ros1's, mcap-ros2's and mcap-protobuf's own errors derive from McapError
+    return (McapError, DecodeError, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
