@@ -32,7 +32,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ..errors import InputError
+from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
 from .messages.mcap import McapReader
@@ -216,10 +216,13 @@ def _variant(reader: Reader, request: SignalRequest | None) -> Reader:
 
 def _path_reader(path: Path, *, fallback: bool = False) -> Reader:
     """The reader of the file or folder ``path`` (checked to exist and be readable)."""
-    folder = _folder_reader(path)
-    if folder is not None:
-        return folder
-    head = _check_file(path)
+    try:
+        folder = _folder_reader(path)
+        if folder is not None:
+            return folder
+        head = _check_file(path)
+    except OSError as exc:  # a name the file system refuses (too long, a loop of links)
+        raise InputError(f"cannot open {quote(str(path))}: {exc.strerror or exc}") from exc
     try:
         return reader_for(path, head)
     except InputError:
