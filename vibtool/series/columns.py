@@ -108,7 +108,8 @@ def _resolve_column(
         if position is not None and 1 <= position <= len(names):
             return names[position - 1]
         raise InputError(
-            f"{source}: {role} column position {quote(key, 20)} is out of range; positions "
+            f"{source}: {role} column position {key if position else quote(key, 20)} is out "
+            f"of range; positions "
             f"start at 1 and the file has {len(names)} columns: {list_columns(names)}"
         )
     aliases = naming.aliases(names, key)
