@@ -258,8 +258,7 @@ def test_mcap_of_a_bag_is_stamped_with_the_bags_times(tmp_path):
     from bag_helpers import stiff_frame
 
     expected = [EPOCH_NS + 150_000 + round(t * 1e9) for t in stiff_frame()["time"]]
-    if "no absolute time" in proc.stderr.decode():
-        pytest.xfail("the ROS 2 bag reader does not fill Signal.start_utc_ns yet")
+    assert "no absolute time" not in proc.stderr.decode()
     assert stamps == expected
 
 
@@ -404,8 +403,7 @@ def test_merge_keeps_every_original_message_byte_for_byte(tmp_path):
     merged = mcap_messages(out, [ours, "/odom"])
     rows = csv_rows(*args)
     assert_samples_are_the_csv(rows, [d for _, d in merged[ours]])
-    if "no absolute time" in proc.stderr.decode():
-        pytest.xfail("the MCAP reader does not fill Signal.start_utc_ns yet")
+    assert "no absolute time" not in proc.stderr.decode()
     # lined up with its source: the first sample at its message's log time (the header
     # stamps are simulation time, near 1970), the others at their offsets from it
     first = min(m.log_time for m, _ in merged["/odom"])
