@@ -29,7 +29,7 @@ from typing import Protocol
 import foxglove
 import numpy as np
 
-from ..errors import ConfigError, DataError, arg, quote
+from ..errors import ConfigError, arg, quote
 from .cdr import float64_payloads
 from .channels import (
     FIELDS,
@@ -42,6 +42,7 @@ from .channels import (
     topic_of,
 )
 from .spans import SpanTracker
+from .timelines import LogClock
 
 __all__ = ["BACKLOG", "DEFAULT_HOST", "DEFAULT_PORT", "LiveSignal", "LiveView", "parse_address"]
 
@@ -60,9 +61,6 @@ logging.getLogger("foxglove").addHandler(logging.NullHandler())
 #: would drop most of a burst that a viewer on this machine takes in a few ms.
 BACKLOG = 1 << 16
 
-# Log times are int64 ns in numpy, uint64 on the wire: 1970 to 2262.
-_MAX_NS = 2**63 - 1
-
 
 class _Rows(Protocol):
     """Timeline rows: a :class:`~vibtool.observer.timeline.StreamChunk` or a whole result."""
@@ -79,27 +77,6 @@ class _Rows(Protocol):
     def eta(self) -> np.ndarray: ...
     @property
     def sample_period(self) -> float: ...
-
-
-class _Clock:
-    """Log times of a signal whose first sample was at ``first`` (s), as the files stamp them."""
-
-    def __init__(self, signal: str, first: float, start_ns: int | None) -> None:
-        self.signal = signal
-        self.first = first
-        self.start_ns = start_ns
-        # no absolute time: the timeline's own times, moved to 0 if they start before it
-        self._origin = first if start_ns is not None else min(first, 0.0)
-
-    def __call__(self, times: np.ndarray) -> np.ndarray:
-        offsets = np.rint((np.asarray(times, dtype=np.float64) - self._origin) * 1e9)
-        ns = offsets + float(self.start_ns or 0)
-        if ns.size and not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
-            raise DataError(
-                f"the times of {self.signal} do not fit the live view's log times "
-                "(ns from 1970 to 2262)"
-            )
-        return offsets.astype(np.int64) + np.int64(self.start_ns or 0)
 
 
 class LiveSignal:
@@ -125,7 +102,7 @@ class LiveSignal:
         self._context = context
         self._v_min = float(v_min)
         self._unit = unit
-        self._clock: _Clock | None = None
+        self._clock: LogClock | None = None
         self._tracker: SpanTracker | None = None
         self._samples: foxglove.Channel | None = None
         self._spans: foxglove.Channel | None = None
@@ -166,7 +143,9 @@ class LiveSignal:
         if self._samples.has_sinks():  # nobody listening: no payloads to make
             values = np.column_stack([np.asarray(getattr(rows, n)) for n in FIELDS])
             log = self._samples.log
-            for payload, stamp in zip(float64_payloads(values), self._clock(time).tolist()):
+            for payload, stamp in zip(
+                float64_payloads(values), self._clock(time, "the live view's").tolist()
+            ):
                 log(payload, log_time=stamp)
         return self._send_spans(self._tracker.add(time, rows.index_raw, rows.eta))
 
@@ -181,7 +160,7 @@ class LiveSignal:
         return 0 if self._tracker is None else self._send_spans(self._tracker.close())
 
     def _start(self, rows: _Rows, first: float, start_ns: int | None) -> None:
-        self._clock = _Clock(self.name, first, start_ns)
+        self._clock = LogClock(self.name, first, start_ns)
         self._tracker = SpanTracker(self._v_min, rows.sample_period)
         meta = {
             "signal": self.name,
@@ -202,7 +181,7 @@ class LiveSignal:
     def _send_spans(self, spans: dict[str, np.ndarray]) -> int:
         assert self._clock is not None and self._spans is not None
         rows = np.column_stack([spans[n] for n in SPAN_FIELDS]).reshape(-1, len(SPAN_FIELDS))
-        stamps = self._clock(spans["start"]).tolist()
+        stamps = self._clock(spans["start"], "the live view's").tolist()
         for payload, stamp in zip(float64_payloads(rows), stamps):
             self._spans.log(payload, log_time=stamp)
         return len(stamps)

@@ -23,7 +23,7 @@ from ..errors import DataError
 from .channels import FIELDS, SPAN_FIELDS, spans_topic, topic_of
 from .spans import eta_spans
 
-__all__ = ["SignalTimeline", "relative_time_note"]
+__all__ = ["LogClock", "SignalTimeline", "relative_time_note"]
 
 #: The largest log time MCAP and rosbag2 hold (uint64 there; int64 in rosbags and numpy).
 _MAX_NS = 2**63 - 1
@@ -146,24 +146,49 @@ class SignalTimeline:
         return self._ns(starts)
 
     def _ns(self, times: np.ndarray) -> np.ndarray:
-        t = np.asarray(times, dtype=np.float64)
         all_t = np.asarray(self.columns["time"], dtype=np.float64)
-        if t.size == 0 or all_t.size == 0:
+        if np.asarray(times).size == 0 or all_t.size == 0:
             return np.empty(0, dtype=np.int64)
-        t0 = float(all_t[0])
-        if self.start_utc_ns is not None:
-            ns = np.rint((t - t0) * 1e9) + float(self.start_utc_ns)
-            exact = np.rint((t - t0) * 1e9)
-        else:
-            base = 0.0 if t0 >= 0 else t0  # times from 0: a negative start is moved to 0
-            exact = np.rint((t - base) * 1e9)
-            ns = exact
-        if not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
+        return LogClock(self.signal, float(all_t[0]), self.start_utc_ns)(times, "MCAP's")
+
+
+class LogClock:
+    """The log times (int64 ns since 1970) of a signal's samples: one rule for every output.
+
+    With the log's absolute start, a time is that start plus its offset from the
+    first sample; without it, the timeline's own times, moved to 0 if they begin
+    before it. The files and the live view stamp alike with it.
+
+    Parameters
+    ----------
+    signal : str
+        The signal, for messages.
+    first : float
+        Time of the first sample (s).
+    start_ns : int or None
+        Absolute time of the first sample (ns since the epoch), where known.
+    """
+
+    def __init__(self, signal: str, first: float, start_ns: int | None) -> None:
+        self.signal = signal
+        self.start_ns = start_ns
+        self._origin = first if start_ns is not None else min(first, 0.0)
+
+    def __call__(self, times: np.ndarray, what: str = "the") -> np.ndarray:
+        """The log times of ``times`` (s).
+
+        Raises
+        ------
+        DataError
+            If one does not fit log times (before 1970 or after 2262).
+        """
+        offsets = np.rint((np.asarray(times, dtype=np.float64) - self._origin) * 1e9)
+        ns = offsets + float(self.start_ns or 0)
+        if ns.size and not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
             raise DataError(
-                f"the times of {self.signal} do not fit MCAP's log times (ns from 1970 to 2262)"
+                f"the times of {self.signal} do not fit {what} log times (ns from 1970 to 2262)"
             )
-        offsets = exact.astype(np.int64)
-        return offsets + np.int64(self.start_utc_ns or 0)
+        return offsets.astype(np.int64) + np.int64(self.start_ns or 0)
 
 
 def relative_time_note(what: str) -> str:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import DataError, arg, number
+from ..observer.budget import MEMORY_BUDGET
 from .cells import name_of
 
 __all__ = [
@@ -41,9 +42,9 @@ __all__ = [
 MIN_SAMPLE_PERIOD = 1e-9
 #: The longest a log may last, in s (about 3.2 years).
 MAX_DURATION = 1e8
-#: The memory budget: the most samples a signal vibtool makes (a resampling grid)
-#: may hold, 2**26: its times and values as float64 take 1 GiB (1.9 hours at 10 kHz).
-MAX_SAMPLES = 2**26
+#: The most samples a signal vibtool makes (a resampling grid) may hold: its times and
+#: values as float64 within the one memory budget (2**26 for 1 GiB: 1.9 hours at 10 kHz).
+MAX_SAMPLES = MEMORY_BUDGET // 16
 
 # Nanosecond stamps one apart, as float seconds, can round to a hair under 1 ns.
 _ROUNDING = 1e-6
