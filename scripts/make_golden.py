@@ -14,12 +14,13 @@ sys.path.insert(0, str(REPO / "tests"))
 
 from golden_cases import CASES  # noqa: E402
 
-REAL = REPO.parent / "shared" / "realdata"
+# relative to the repository (the working directory), as tests/test_golden.py runs them
+REAL = "../shared/realdata"
 
 
 def record(name: str, argv: list[str], target: Path) -> None:
     with tempfile.TemporaryDirectory() as out:
-        args = [a.format(sample="sample_data", real=str(REAL), out=out) for a in argv]
+        args = [a.format(sample="sample_data", real=REAL, out=out) for a in argv]
         vibtool = Path(sys.executable).with_name("vibtool")
         proc = subprocess.run([str(vibtool), *args], cwd=REPO, capture_output=True, check=False)
         case = target / name
@@ -27,7 +28,7 @@ def record(name: str, argv: list[str], target: Path) -> None:
             shutil.rmtree(case)
         case.mkdir(parents=True)
         for stream, data in (("stdout", proc.stdout), ("stderr", proc.stderr)):
-            data = data.replace(out.encode(), b"{out}").replace(str(REAL).encode(), b"{real}")
+            data = data.replace(out.encode(), b"{out}").replace(REAL.encode(), b"{real}")
             (case / stream).write_bytes(data)
         (case / "status").write_text(f"{proc.returncode}\n")
         for path in sorted(Path(out).iterdir()):

@@ -23,12 +23,14 @@ def test_output_unchanged(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyP
     monkeypatch.chdir(REPO)
     out = tmp_path / "out"
     out.mkdir()
-    args = [a.format(sample="sample_data", real=str(REALDATA), out=str(out)) for a in CASES[name]]
+    # relative, so that a message cut to fit a terminal is cut alike wherever the clone lives
+    real = "../shared/realdata"
+    args = [a.format(sample="sample_data", real=real, out=str(out)) for a in CASES[name]]
     proc = run(*args, cwd=REPO)
     case = GOLDEN / name
 
     def tidy(data: bytes) -> bytes:
-        return data.replace(str(out).encode(), b"{out}").replace(str(REALDATA).encode(), b"{real}")
+        return data.replace(str(out).encode(), b"{out}").replace(real.encode(), b"{real}")
 
     assert proc.returncode == int((case / "status").read_text())
     assert tidy(proc.stdout) == (case / "stdout").read_bytes()
