@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import io
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
@@ -54,6 +54,7 @@ __all__ = [
     "open_source",
     "open_stream",
     "read_signal",
+    "read_signals",
     "read_table",
     "reader_for",
     "readers",
@@ -316,6 +317,28 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
     """
     handle, reader = open_source(source, request)
     return reader.read_signal(handle, request)
+
+
+def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
+    """Read several signals of one log, in the order of ``requests``.
+
+    Parameters
+    ----------
+    source : str or Path
+        Log file or folder, or ``"-"`` for standard input.
+    requests : sequence of SignalRequest
+        One per signal; they differ only in the signal they name.
+
+    Returns
+    -------
+    list of Signal
+
+    Raises
+    ------
+    InputError, DataError
+        As :func:`read_signal`, for the first signal that cannot be read.
+    """
+    return [read_signal(source, request) for request in requests]
 
 
 def read_table(source: str | Path) -> pd.DataFrame:
