@@ -43,6 +43,10 @@ def analyze_passivity(
 ) -> BaselineReport:
     """Read a force and a velocity column, run the passivity observer, write its timeline.
 
+    The force and the velocity may be two topics of one message log (e.g.
+    ``/wrench`` and ``/joint_states``): the force is then interpolated onto the
+    velocity's times where both have data (:mod:`vibtool.analysis.align`).
+
     The timeline has :data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`
     (s, N, m/s, W, J, N s/m). See :mod:`vibtool.baselines.passivity` for the formulas.
 
@@ -72,7 +76,9 @@ def analyze_passivity(
     InputError
         If a column is not given or not in the log.
     DataError
-        If the two columns do not share their times.
+        If the two columns cannot be put on one time base: columns of one table
+        must share their times; signals of two topics of a message log are put
+        on the velocity's times (:mod:`vibtool.analysis.align`).
     """
     from ..baselines.passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
 
@@ -83,7 +89,10 @@ def analyze_passivity(
             "the same port); 'vibtool topics LOG' lists the columns"
         )
     signals = read_columns(
-        source, request, {"force_column": force_column, "velocity_column": velocity_column}
+        source,
+        request,
+        {"force_column": force_column, "velocity_column": velocity_column},
+        base="velocity_column",
     )
     f, v = signals["force_column"], signals["velocity_column"]
     result = passivity_observer(

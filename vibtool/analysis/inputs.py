@@ -6,11 +6,10 @@ import dataclasses
 from collections.abc import Mapping
 from pathlib import Path
 
-import numpy as np
-
-from ..errors import DataError, InputError, arg
+from ..errors import InputError, arg
 from ..readers import open_source
 from ..series.request import Signal, SignalRequest
+from .align import align_signals, check_same_times
 
 __all__ = ["given_period", "read_columns"]
 
@@ -42,9 +41,18 @@ def _named(option: str) -> str:
 
 
 def read_columns(
-    source: str | Path, request: SignalRequest, columns: Mapping[str, str | None]
+    source: str | Path,
+    request: SignalRequest,
+    columns: Mapping[str, str | None],
+    *,
+    base: str | None = None,
 ) -> dict[str, Signal]:
-    """Read several signals of one log, on the same time column, checked to share their times.
+    """Read several signals of one log, on one time base.
+
+    Without ``base`` the signals must share their times. With it, signals of
+    different topics of a message log are put on the times of ``columns[base]``
+    by the rule of :mod:`vibtool.analysis.align` (linear interpolation inside
+    their overlap); signals that share their times are returned as read.
 
     Parameters
     ----------
@@ -55,6 +63,8 @@ def read_columns(
     columns : mapping of str to str or None
         Argument name (for messages, e.g. ``"force_column"``) to column name;
         None lets the reader choose the signal column (or say which there are).
+    base : str, optional
+        The key of ``columns`` whose times the others are put on.
 
     Returns
     -------
@@ -66,7 +76,8 @@ def read_columns(
     InputError
         If a column is missing (the message names the argument and lists the columns).
     DataError
-        If the signals do not have the same times (e.g. after ``nan="drop"``).
+        If the signals do not have the same times (e.g. after ``nan="drop"``),
+        or (with ``base``) cannot be put on one time base.
     """
     # "-" is read once, into memory; a file is opened (and its errors named) per column
     stdin = open_source(source, request) if str(source) == "-" else None
@@ -81,22 +92,7 @@ def read_columns(
         except InputError as exc:
             # the message as raised, so that its argument references keep their CLI spelling
             raise InputError(f"{_named(option)}: {Exception.__str__(exc)}") from None
-    _check_same_times(signals)
-    return signals
-
-
-def _check_same_times(signals: dict[str, Signal]) -> None:
-    (first, a), *rest = signals.items()
-    for option, b in rest:
-        if a.time.shape == b.time.shape and np.array_equal(a.time, b.time):
-            continue
-        if a.time.shape != b.time.shape:
-            detail = f"{a.time.size} and {b.time.size} samples"
-        else:
-            k = int(np.flatnonzero(a.time != b.time)[0])
-            detail = f"sample {k} at t = {float(a.time[k])!r} s and {float(b.time[k])!r} s"
-        raise DataError(
-            f"the {_named(first)} column {a.name!r} and the {_named(option)} column {b.name!r} "
-            f"do not have the same times ({detail}); they must come from the same "
-            f"rows (check {arg('nan')}, or the topics' time stamps)"
-        )
+    if base is None:
+        check_same_times(signals)
+        return signals
+    return align_signals(signals, base)

@@ -183,7 +183,10 @@ def compare_log(
 
     The time-domain and spectral observers watch ``request.signal`` (by default
     the ``velocity`` column when one is given); the passivity observer needs
-    ``force`` and ``velocity`` and is reported as not run without them.
+    ``force`` and ``velocity`` and is reported as not run without them. They
+    may be other topics of a message log than the watched signal's: they are
+    then interpolated onto its times where all have data, and the segments count
+    from the first such sample (:mod:`vibtool.analysis.align`).
 
     Parameters
     ----------
@@ -213,7 +216,7 @@ def compare_log(
         On missing columns, unparseable segments, no segments, segments
         outside the log or overlapping.
     DataError
-        If the columns do not share their times.
+        If the columns cannot be put on one time base (see above).
     """
     from ..analysis.inputs import given_period, read_columns
 
@@ -226,7 +229,7 @@ def compare_log(
     columns: dict[str, Any] = {"signal": request.signal}
     if force and velocity:
         columns |= {"force": force, "velocity": velocity}
-    signals = read_columns(source, request, columns)
+    signals = read_columns(source, request, columns, base="signal")
     s = signals["signal"]
     have_port = "force" in signals
     case = LabelledCase(

@@ -114,6 +114,11 @@ class Signal:
     start_utc_ns : int or None
         Absolute time of the first sample, in ns since the Unix epoch, where the
         log knows it (a bag's or MCAP's log time, a CSV's epoch time stamps).
+    origin_ns : int or None
+        For message logs: the instant ``time = 0`` stands for, in ns since the
+        Unix epoch on the clock ``time_name`` names (the first message's
+        ``header.stamp`` or log time), so that signals of two topics can be put
+        on one time base; None for tables (their columns share rows).
     """
 
     time: np.ndarray
@@ -124,3 +129,4 @@ class Signal:
     notes: tuple[str, ...] = ()
     unit: str | None = None
     start_utc_ns: int | None = None
+    origin_ns: int | None = None

@@ -240,6 +240,7 @@ def build_signal(
         notes=(*notes, time_note, *burst_note, *signal.notes),
         unit=unit_of_field(msgtype, name.split(".", 1)[1]) if "." in name else None,
         start_utc_ns=first_ns,
+        origin_ns=int(t_ns[0]),
     )
 
 

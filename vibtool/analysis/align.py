@@ -1,0 +1,222 @@
+"""Signals of one log on one time base: the rule for a force and a velocity from two topics.
+
+A method that needs two signals (the passivity observer, ``compare``) reads
+each by itself; they may come from the same rows of a table or from different
+topics of a message log (``/wrench`` and ``/joint_states``). The rule
+(:func:`align_signals`):
+
+* signals whose times are equal are used as they are, bit for bit;
+* otherwise, columns of one table (no time origin: they share rows) must have
+  the same times, as before (they differ only when ``nan="drop"`` dropped
+  different rows), and the error says so;
+* signals of a message log are put on the times of the **base** signal (the one
+  the observer watches: the velocity for passivity, the watched ``signal`` for
+  ``compare``): each other signal is interpolated linearly (:func:`numpy.interp`)
+  at the base's times, on the log's absolute clock (``Signal.origin_ns``).
+  Base samples outside the overlap of all the signals are dropped, so nothing
+  is extrapolated; a note says how many samples were kept and dropped.
+
+It refuses, with an error naming the signals, when
+
+* their times are on different clocks (one ``header.stamp``, the other the log
+  time): ``time_source="log"`` times both by the log;
+* they do not overlap (fewer than 2 base samples inside the overlap);
+* one rate is more than :data:`MAX_RATE_RATIO` times the other (median steps):
+  the slower signal would then be mostly invented between its samples, or the
+  faster one mostly thrown away;
+* an interpolated signal has a gap, a step longer than :data:`GAP_STEPS` times
+  the longer of the two median steps, with base samples inside it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..errors import DataError, arg, number
+from ..series.request import Signal
+
+__all__ = ["GAP_STEPS", "MAX_RATE_RATIO", "align_signals", "check_same_times"]
+
+#: Most the two median sample steps may differ by (either way) for one to be interpolated.
+MAX_RATE_RATIO = 10.0
+#: A step of an interpolated signal longer than this many times the longer median step is a gap.
+GAP_STEPS = 5.0
+
+
+def _named(option: str) -> str:
+    """``option`` in a message: an argument name, or (as older callers pass) a ``--flag``."""
+    return option if option.startswith("-") else arg(option)
+
+
+def _word(option: str) -> str:
+    """``force_column`` → ``force``: the signal's role, for notes (printed as they are)."""
+    return option.lstrip("-").removesuffix("_column").removesuffix("-column")
+
+
+def _clock(signal: Signal) -> str:
+    return "the log time" if signal.time_name == "log_time" else "header.stamp"
+
+
+def _rate(step: float) -> str:
+    return f"{number(1.0 / step, 4)} Hz"
+
+
+def check_same_times(signals: dict[str, Signal]) -> None:
+    """Refuse signals that do not have the same times (the rule for columns of one table).
+
+    Parameters
+    ----------
+    signals : dict of str to Signal
+        Argument name to signal; the first is compared with each other.
+
+    Raises
+    ------
+    DataError
+        Naming the two columns and the first sample where their times differ.
+    """
+    (first, a), *rest = signals.items()
+    for option, b in rest:
+        if not _same_times(a, b):
+            _refuse_other_rows(first, a, option, b)
+
+
+def _same_times(a: Signal, b: Signal) -> bool:
+    return a.time.shape == b.time.shape and bool(np.array_equal(a.time, b.time))
+
+
+def _refuse_other_rows(first: str, a: Signal, option: str, b: Signal) -> None:
+    if a.time.shape != b.time.shape:
+        detail = f"{a.time.size} and {b.time.size} samples"
+    else:
+        k = int(np.flatnonzero(a.time != b.time)[0])
+        detail = f"sample {k} at t = {float(a.time[k])!r} s and {float(b.time[k])!r} s"
+    raise DataError(
+        f"the {_named(first)} column {a.name!r} and the {_named(option)} column {b.name!r} "
+        f"do not have the same times ({detail}); they must come from the same "
+        f"rows (check {arg('nan')}, or the topics' time stamps)"
+    )
+
+
+def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
+    """Put ``signals`` on the times of ``signals[base]`` by the rule of this module.
+
+    Parameters
+    ----------
+    signals : dict of str to Signal
+        Argument name (for messages, e.g. ``"force_column"``) to signal.
+    base : str
+        The key whose times the others are put on.
+
+    Returns
+    -------
+    dict of str to Signal
+        The same keys, in order; ``signals`` itself when all share the base's
+        times. Otherwise every signal has the base's times inside the overlap,
+        and each interpolated signal a note saying so.
+
+    Raises
+    ------
+    DataError
+        For columns of one table with different times, different clocks, no
+        overlap, rates too far apart, or a gap (see the module text).
+    """
+    b = signals[base]
+    others = [k for k, s in signals.items() if k != base and not _same_times(b, s)]
+    if not others:
+        return signals
+    for option in others:
+        s = signals[option]
+        if b.origin_ns is None or s.origin_ns is None:
+            _refuse_other_rows(base, b, option, s)
+        if _clock(b) != _clock(s):
+            raise DataError(
+                f"the {_named(option)} signal {s.name!r} is timed by {_clock(s)} and the "
+                f"{_named(base)} signal {b.name!r} by {_clock(b)}, which need not be the same "
+                f"clock; pass {arg('time_source', 'log')} to time both by the log"
+            )
+    # each other signal's times on the base's axis: origins differ by whole ns, exactly
+    zero = b.origin_ns or 0  # checked above: every origin is known
+    shifted = {k: signals[k].time + ((signals[k].origin_ns or 0) - zero) / 1e9 for k in others}
+    lo = max([float(b.time[0])] + [float(x[0]) for x in shifted.values()])
+    hi = min([float(b.time[-1])] + [float(x[-1]) for x in shifted.values()])
+    keep = (b.time >= lo) & (b.time <= hi)
+    kept = int(np.count_nonzero(keep))
+    if kept < 2:
+        spans = ", ".join(
+            f"{_named(k)} {_span(shifted[k] if k in shifted else s.time)}"
+            for k, s in signals.items()
+        )
+        raise DataError(
+            f"the signals do not overlap in time ({spans}, in s from the first "
+            f"{_named(base)} sample): they cannot be put on one time base"
+        )
+    t = b.time[keep]
+    before = int(np.count_nonzero(b.time < lo))
+    after = b.time.size - kept - before
+    step_b = _median_step(b)
+    out = {}
+    for option, s in signals.items():
+        if option not in shifted:
+            out[option] = dataclasses.replace(s, time=t, value=s.value[keep])
+            continue
+        x = shifted[option]
+        _check_steps(option, s, x, t, base, b, step_b)
+        note = (
+            f"the {_word(option)} {s.name} ({_rate(_median_step(s))}) was interpolated "
+            f"linearly onto the times of the {_word(base)} {b.name} ({_rate(step_b)}): "
+            f"{kept} samples, where both have data"
+        )
+        if before or after:
+            note += f" ({before} {_word(base)} samples before and {after} after were dropped)"
+        out[option] = dataclasses.replace(
+            s,
+            time=t,
+            value=np.interp(t, x, s.value),
+            time_name=b.time_name,
+            notes=(*s.notes, note),
+            start_utc_ns=b.start_utc_ns,
+            origin_ns=b.origin_ns,
+        )
+    if before or after:
+        out[base] = dataclasses.replace(out[base], time=t, value=b.value[keep])
+    return out
+
+
+def _span(x: np.ndarray) -> str:
+    return f"{number(float(x[0]))} to {number(float(x[-1]))}"
+
+
+def _median_step(s: Signal) -> float:
+    if s.time.size < 2:
+        raise DataError(f"the signal {s.name!r} has {s.time.size} sample; it needs 2 or more")
+    return float(np.median(np.diff(s.time)))
+
+
+def _check_steps(
+    option: str, s: Signal, x: np.ndarray, t: np.ndarray, base: str, b: Signal, step_b: float
+) -> None:
+    """Refuse rates too far apart, and gaps of ``s`` (times ``x``) with base samples inside."""
+    step_s = _median_step(s)
+    ratio = max(step_s, step_b) / min(step_s, step_b)
+    if ratio > MAX_RATE_RATIO:
+        raise DataError(
+            f"the {_named(option)} signal {s.name!r} ({_rate(step_s)}) and the {_named(base)} "
+            f"signal {b.name!r} ({_rate(step_b)}) differ in rate by a factor of "
+            f"{number(ratio, 3)}, more than {number(MAX_RATE_RATIO)}: one cannot be "
+            f"interpolated onto the other's times faithfully"
+        )
+    # the step of ``s`` around each base sample it is interpolated at (exact hits need none)
+    right = np.clip(np.searchsorted(x, t, side="right"), 1, x.size - 1)
+    steps = np.where(x[right - 1] == t, 0.0, x[right] - x[right - 1])
+    limit = GAP_STEPS * max(step_s, step_b)
+    wide = np.flatnonzero(steps > limit)
+    if wide.size:
+        k = int(right[wide[0]])
+        raise DataError(
+            f"the {_named(option)} signal {s.name!r} has a gap of {number(float(x[k] - x[k - 1]))} s "
+            f"after t = {number(float(x[k - 1]))} s (more than {number(GAP_STEPS)} times the "
+            f"longer median step, {number(max(step_s, step_b))} s), with {_named(base)} samples "
+            f"inside: it cannot be interpolated across it"
+        )
