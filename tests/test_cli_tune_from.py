@@ -194,7 +194,8 @@ def test_bad_segments_are_one_error_line(tmp_path, segments, needle):
 def test_bad_options_are_one_error_line(tmp_path, args, needle):
     args = tuple(a.format(tmp=tmp_path) for a in args)
     segments = () if "-o" in args and "--format" not in args else STIFF_SEGMENTS
-    proc = run("tune", "--from", STIFF_CSV, "--signal", "velocity", *segments, *args)
+    signal = () if "--signal" in args else ("--signal", "velocity")  # an option given once
+    proc = run("tune", "--from", STIFF_CSV, *signal, *segments, *args)
     assert needle in assert_clean_error(proc)
     assert list(tmp_path.iterdir()) == []
 

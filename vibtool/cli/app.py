@@ -3,7 +3,8 @@
 No algorithm lives here, and no command (each has its module). Library errors
 (:class:`~vibtool.errors.VibtoolError`) and usage errors become one ``Error:``
 line on stderr and exit status 2; the notes and warnings of a run that failed
-are dropped with it.
+are dropped with it. An option that cannot repeat, given twice, is such a usage
+error for every command (:mod:`vibtool.cli.repeats`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..errors import VibtoolError
 from .analyze import analyze
 from .compare import compare
 from .flags import flag_of
+from .repeats import check_repeats
 from .session import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Session
 from .simulate import simulate
 from .topics import topics
@@ -47,6 +49,18 @@ class VibtoolGroup(click.Group):
         except BrokenPipeError:
             # click would turn EPIPE into exit status 1, which --fail-above uses
             raise _ReaderGone() from None
+
+    def resolve_command(  # noqa: D102
+        self, ctx: click.Context, args: list[str]
+    ) -> tuple[str | None, click.Command | None, list[str]]:
+        name, command, rest = super().resolve_command(ctx, args)
+        if command is not None and name is not None and not ctx.resilient_parsing:
+            # every command, however it was registered: no option silently keeps its last value
+            sub = command.context_class(
+                command, info_name=name, parent=ctx, **command.context_settings
+            )
+            check_repeats(command, sub, rest)
+        return name, command, rest
 
     def main(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
         kwargs["standalone_mode"] = False

@@ -106,7 +106,9 @@ def compare(
     segments (share of calm time, and how often the alarm came on), and the
     cost per sample measured in this run: offline (whole arrays, ns) and
     streaming (one sample per call, us), with ratios to the time-domain
-    observer. Passivity needs --force-column and --velocity-column. With
+    observer. Passivity needs --force-column and --velocity-column; when
+    they are two topics of a message log, they are interpolated onto the
+    times of the watched signal where all have data (a note says so). With
     --scenario the closed-loop simulation makes the labelled cases (measured
     velocity and force at the handle); units as in 'vibtool simulate'.
 

@@ -1,0 +1,111 @@
+"""An option that cannot repeat, given twice, is a usage error: never "the last one wins".
+
+click keeps the last value of an option given twice (``--rate 100 --rate
+200`` runs at 200 Hz, silently). :func:`check_repeats` parses a command's
+arguments once more, beforehand, with every option that takes one value
+collecting all of them, and refuses an option given more than once:
+
+    Error: --rate given twice (100 and 200); give it once (see 'vibtool analyze --help')
+
+The rule, for every command of the group (:class:`~vibtool.cli.app.VibtoolGroup`
+calls it for each):
+
+* an option that takes a value, given twice or more, is refused even with equal
+  values (a repeated value is usually an edit gone wrong);
+* a flag given twice the same way (``--force --force``) is accepted: it asks
+  for the same thing twice and no value is lost; a flag and its opposite
+  (``--resample --no-resample``) are refused;
+* options meant to repeat (``multiple=True``, e.g. ``--calm``) and counters
+  repeat as before.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Any
+
+import click
+
+__all__ = ["check_repeats"]
+
+_COUNT_WORDS = {2: "twice", 3: "three times"}
+
+
+def _once_options(command: click.Command) -> list[click.Option]:
+    """The options of ``command`` that keep one value (neither ``multiple`` nor counters)."""
+    return [
+        p
+        for p in command.params
+        if isinstance(p, click.Option) and not p.multiple and not p.count and p.name
+    ]
+
+
+def _spelling(option: click.Option) -> str:
+    """The option's long name if it has one (``--output`` for ``-o/--output``)."""
+    longs = [o for o in option.opts if o.startswith("--")]
+    return (longs or option.opts)[0]
+
+
+def _shown(option: click.Option, value: Any) -> str:
+    """One value as typed: a flag by the spelling that gives it, a value as given."""
+    if option.is_flag:
+        if option.is_bool_flag and option.secondary_opts and value is False:
+            return option.secondary_opts[0]
+        return _spelling(option)
+    if isinstance(value, tuple | list):
+        return " ".join(_shown_text(str(v)) for v in value)
+    return _shown_text(str(value))
+
+
+def _shown_text(text: str) -> str:
+    return text if text and not any(c.isspace() for c in text) else repr(text)
+
+
+def _listed(items: Sequence[str]) -> str:
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} and {items[-1]}"
+
+
+def check_repeats(command: click.Command, ctx: click.Context, args: Sequence[str]) -> None:
+    """Refuse an option of ``command`` given more than once in ``args`` (see the module text).
+
+    Parameters
+    ----------
+    command : click.Command
+        The command about to parse ``args``.
+    ctx : click.Context
+        A context for ``command`` (its parser settings, and the error's help hint).
+    args : sequence of str
+        The command's arguments, as typed.
+
+    Raises
+    ------
+    click.UsageError
+        Naming the option and the values it was given, e.g. ``--rate given
+        twice (100 and 200); give it once``.
+    """
+    once = {id(p): p for p in _once_options(command)}
+    if not once or not args:
+        return
+    collecting = []
+    for param in command.params:
+        if id(param) in once:
+            param = copy.copy(param)
+            param.multiple = True  # the parser then appends every value it is given
+        collecting.append(param)
+    parser = click.Command(command.name, params=collecting).make_parser(ctx)
+    try:
+        opts, _, _ = parser.parse_args(args=list(args))
+    except click.UsageError:
+        return  # the command's own parse says what is wrong, as it always has
+    for param in once.values():
+        given = opts.get(param.name) if param.name else None
+        if not isinstance(given, list) or len(given) < 2:
+            continue
+        if param.is_flag and all(v == given[0] for v in given):
+            continue  # --force --force: the same request twice
+        times = _COUNT_WORDS.get(len(given), f"{len(given)} times")
+        values = _listed([_shown(param, v) for v in given])
+        raise click.UsageError(
+            f"{_spelling(param)} given {times} ({values}); give it once", ctx=ctx
+        )
