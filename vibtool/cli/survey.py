@@ -120,7 +120,9 @@ def survey(
     eta < 1), worst_recovery_s, unit, warnings, notes, error and config (the
     observer's parameters as JSON). A log that cannot be read gets rows with
     its error and the survey goes on. Files and JSON list the rows by log,
-    then signal; the table shows the worst first.
+    then signal; the table shows the worst first. A --config file may hold a
+    table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
+    differ from its top-level default; the first table that names a signal wins.
 
     Exit status: 2 if any row has an error, else 1 if any row's index exceeds
     --fail-above, else 0.
@@ -141,7 +143,12 @@ def survey(
     fields = dict(log_opts.fields)
     patterns = fields.pop("signal")
     request = LogOptions(fields).request()
-    config = observer_opts.resolve()
+    from ..survey.configs import load_signal_configs
+
+    # a --config file may hold tables per signal pattern ([signal."PATTERN"])
+    config = load_signal_configs(
+        observer_opts.config, observer_opts.preset, **observer_opts.overrides
+    )
     if output == "-":
         output, fmt = None, fmt or "json"
     file_format = None if output is None else survey_format(output)

@@ -11,13 +11,13 @@ import dataclasses
 import json
 import math
 import numbers
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, arg, quote
+from .config_file import CONFIG_FILE_LIMIT, PATH_LIMIT, described, read_config_file  # noqa: F401
 
 __all__ = [
     "PRESETS",
@@ -33,6 +33,9 @@ __all__ = [
 #: Tables a config file may hold besides the parameters; they are information
 #: for people (window sizes in samples, tuning report) and are not read back.
 INFORMATIONAL_TABLES = ("samples", "report")
+#: The table of parameters per signal pattern (``[signal."/wrench.*"]``), see
+#: :func:`vibtool.survey.configs.load_signal_configs`.
+SIGNAL_TABLES = "signal"
 
 
 @dataclass(frozen=True)
@@ -140,30 +143,6 @@ def _file_items(config: ObserverConfig) -> dict[str, float | None]:
 def _require(ok: bool, name: str, value: float, valid: str) -> None:
     if not ok:
         raise ConfigError(f"{name} must be {valid}, was {value!r}")
-
-
-def described(value: object) -> str:
-    """What a value that should have been a number is, for a message: ``the string '0.25'``.
-
-    Parameters
-    ----------
-    value : object
-        A value from a file or a caller.
-
-    Returns
-    -------
-    str
-        Its kind as a TOML or JSON file would call it, and the value quoted short.
-    """
-    if isinstance(value, bool):
-        return f"the boolean {str(value).lower()}"
-    if isinstance(value, str):
-        return f"the string {quote(value)}"
-    if isinstance(value, Mapping):
-        return f"a table ({len(value)} key(s))"
-    if isinstance(value, list | tuple):
-        return f"an array ({len(value)} item(s))"
-    return f"{type(value).__name__} {quote(value)}"
 
 
 def finite_number(name: str, value: object) -> float:
@@ -283,6 +262,11 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
             )
     params = {k: v for k, v in data.items() if k not in INFORMATIONAL_TABLES}
     unknown = sorted(set(params) - set(FIELD_NAMES))
+    if SIGNAL_TABLES in unknown:
+        raise ConfigError(
+            f'{source} holds parameters per signal ([{SIGNAL_TABLES}."PATTERN"]), which only '
+            "commands that look them up by signal read (survey); here one config is used"
+        )
     if unknown:
         shown = ", ".join(quote(k, 30) for k in unknown[:MAX_LISTED])
         more = f" and {len(unknown) - MAX_LISTED} more" if len(unknown) > MAX_LISTED else ""
@@ -298,37 +282,9 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
         raise ConfigError(f"{source}: {exc}") from None
 
 
+# CONFIG_FILE_LIMIT and PATH_LIMIT stay importable from here, where they were defined.
 #: Unknown keys a message lists before "and N more".
 MAX_LISTED = 5
-#: Characters of a config file's path a message shows (its name is at the end: more than
-#: :data:`~vibtool.errors.QUOTE_LIMIT`).
-PATH_LIMIT = 160
-#: Largest config file read, in bytes: a tuning is under 2 KB, so a larger file is not one.
-CONFIG_FILE_LIMIT = 2**20
-
-
-def _read_text(path: Path, shown: str) -> str:
-    """The file's text: at most :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped)."""
-    try:
-        with path.open("rb") as file:
-            raw = file.read(CONFIG_FILE_LIMIT + 1)
-    except FileNotFoundError:
-        raise ConfigError(f"config file {shown} does not exist") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read config file {shown}: {exc.strerror or exc}") from exc
-    if len(raw) > CONFIG_FILE_LIMIT:
-        raise ConfigError(
-            f"config file {shown} is larger than {CONFIG_FILE_LIMIT // 1024} KiB, so it is not "
-            "a parameter file (a tuning 'vibtool tune' writes is under 2 KB)"
-        )
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(
-            f"config file {shown} is not UTF-8 text (byte {exc.start} is "
-            f"{raw[exc.start : exc.start + 1]!r}): a parameter file is TOML, or JSON by "
-            "its .json suffix, as 'vibtool tune' writes"
-        ) from exc
 
 
 def load_config(path: str | Path) -> ObserverConfig:
@@ -337,7 +293,8 @@ def load_config(path: str | Path) -> ObserverConfig:
     The file is untrusted input: it is read with a size limit, decoded as
     UTF-8 and parsed with :mod:`tomllib` or :mod:`json` (which build plain
     values and run nothing), and every failure of those is a
-    :class:`~vibtool.errors.ConfigError` naming the file.
+    :class:`~vibtool.errors.ConfigError` naming the file. Tables per signal
+    (:func:`vibtool.survey.configs.load_signal_configs`) are refused.
 
     Parameters
     ----------
@@ -353,27 +310,10 @@ def load_config(path: str | Path) -> ObserverConfig:
     ------
     ConfigError
         If the file is missing, unreadable, larger than :data:`CONFIG_FILE_LIMIT`,
-        not UTF-8, not valid TOML/JSON, or its keys and values are not a valid
-        config (the message names the key).
+        not UTF-8, not valid TOML/JSON, holds tables per signal, or its keys and
+        values are not a valid config (the message names the key).
     """
-    path = Path(path)
-    shown = quote(str(path), PATH_LIMIT)
-    text = _read_text(path, shown)
-    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-    try:
-        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
-    except RecursionError as exc:
-        raise ConfigError(f"config file {shown} nests too deeply to be a parameter file") from exc
-    except ValueError as exc:  # the decode errors, and integers of over 4300 digits
-        reason = str(exc).split(";")[0]
-        if len(reason) > 160:
-            reason = reason[:159] + "…"
-        raise ConfigError(f"config file {shown} is not valid {kind}: {reason}") from exc
-    if not isinstance(data, dict):
-        raise ConfigError(
-            f"config file {shown} must hold a table of parameters (key = value), not "
-            f"{described(data)}"
-        )
+    data, shown = read_config_file(path)
     return config_from_mapping(data, source=f"config file {shown}")
 
 

@@ -2,21 +2,64 @@
 
 A survey looks its config up per signal (:meth:`SignalConfigs.for_signal`), so a
 tuning per axis is a table of patterns (``/wrench.wrench.force.*`` one tuning,
-``/joint_states.velocity[*]`` another) with a default for the rest. Files that
-hold such a table are for later; today a file or a preset gives the default.
+``/joint_states.velocity[*]`` another) with a default for the rest.
+
+A config file (:func:`load_signal_configs`) holds them so::
+
+    # the default: every parameter, as 'vibtool tune' writes it
+    wide_window = 0.5
+    narrow_window = 0.02
+    scale = 20.0
+
+    [signal."/wrench.wrench.force.*"]     # what differs for these signals
+    scale = 5.0
+
+    [signal."/joint_states.velocity[*]"]
+    wide_window = 0.3
+    narrow_window = 0.01
+
+(in JSON, ``"signal": {"PATTERN": {...}}``). The rule:
+
+* the top-level keys are the default config, for every signal no table names:
+  a file ``vibtool tune`` writes is one, and a file without tables is read as
+  before (``wide_window`` and ``narrow_window`` are required);
+* a ``[signal."PATTERN"]`` table changes the fields it gives, for the signals
+  its pattern names (the syntax of :mod:`~vibtool.survey.patterns`, in table
+  or message syntax); each is validated whole, and an unknown field is an error
+  naming the field and the table. A limit the default sets cannot be turned
+  off in a table (TOML has no null): set it in the tables that want it instead;
+* the first table, in file order, whose pattern names a signal gives its
+  config: write the narrower patterns first;
+* the command line's parameter flags (``--wide-window``...) change every
+  config, the default's and each table's;
+* a pattern that names no signal of a log is nothing to that log (a survey
+  mixes logs of other kinds); one that names no signal of the whole survey is a
+  warning (:meth:`SignalConfigs.unmatched`), as a misspelt pattern would
+  otherwise leave the default in force unseen.
 """
 
 from __future__ import annotations
 
 import json
+import warnings
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from ..errors import ConfigError
-from ..observer.config import ObserverConfig, resolve_config
+from ..errors import ConfigError, VibtoolWarning, quote
+from ..observer.config import (
+    FIELD_NAMES,
+    INFORMATIONAL_TABLES,
+    SIGNAL_TABLES,
+    ObserverConfig,
+    config_from_mapping,
+    resolve_config,
+)
+from ..observer.config_file import read_config_file
 from .patterns import matches
 
-__all__ = ["SignalConfigs", "config_json"]
+__all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
 
 
 def config_json(config: ObserverConfig) -> str:
@@ -70,11 +113,107 @@ class SignalConfigs:
             return config
         if isinstance(config, ObserverConfig):
             return cls(config)
-        return cls(resolve_config(config))
+        return load_signal_configs(config)
 
     def for_signal(self, signal: str) -> ObserverConfig:
         """The config of ``signal`` (a column's name or ``/topic.field.path``)."""
         for pattern, config in self.patterns:
-            if matches(pattern, signal, table=True) or matches(pattern, signal, table=False):
+            if _names(pattern, signal):
                 return config
         return self.default
+
+    def unmatched(self, signals: Iterable[str], *, warn: bool = False) -> tuple[str, ...]:
+        """The patterns that name none of ``signals``, in file order.
+
+        Parameters
+        ----------
+        signals : iterable of str
+            The signals that were observed (e.g. every row of a survey).
+        warn : bool
+            Also warn (:class:`~vibtool.errors.VibtoolWarning`) once for them.
+
+        Returns
+        -------
+        tuple of str
+        """
+        seen = set(signals)
+        unused = tuple(p for p, _ in self.patterns if not any(_names(p, s) for s in seen))
+        if warn and unused:
+            warnings.warn(
+                f"the config's table(s) {', '.join(_table(p) for p in unused)} named none of "
+                f"the {len(seen)} signal(s) observed, so their parameters were not used; "
+                "check the patterns' spelling",
+                VibtoolWarning,
+                stacklevel=2,
+            )
+        return unused
+
+
+def _names(pattern: str, signal: str) -> bool:
+    return matches(pattern, signal, table=True) or matches(pattern, signal, table=False)
+
+
+def _table(pattern: str) -> str:
+    """``[signal."PATTERN"]``, as the file writes it."""
+    return f"[{SIGNAL_TABLES}.{json.dumps(pattern)}]"
+
+
+def load_signal_configs(
+    config: str | Path | None = None, preset: str | None = None, **overrides: float | None
+) -> SignalConfigs:
+    """The configs a run uses by signal: a file's default and tables, or a preset; then overrides.
+
+    Parameters
+    ----------
+    config : str or Path, optional
+        A TOML or JSON config file, with tables per signal or without (the
+        layout and the rule are in the module text).
+    preset : str, optional
+        A preset's name, for every signal; not with ``config``. Neither: ``slider``.
+    **overrides : float or None
+        :class:`~vibtool.observer.config.ObserverConfig` fields, set in every
+        config (None values are ignored, so unset flags change nothing).
+
+    Returns
+    -------
+    SignalConfigs
+
+    Raises
+    ------
+    ConfigError
+        As :func:`~vibtool.observer.config.resolve_config`, and for a
+        ``signal`` entry that is no table of tables, an empty pattern, or a
+        table with unknown fields or invalid values (the message names the
+        field and the table).
+    """
+    if config is None or preset is not None:
+        return SignalConfigs(resolve_config(config, preset, **overrides))
+    data, shown = read_config_file(config)
+    source = f"config file {shown}"
+    tables = data.pop(SIGNAL_TABLES, {})
+    if not isinstance(tables, Mapping):
+        raise ConfigError(
+            f"{source}: {SIGNAL_TABLES} must be tables of parameters by signal pattern "
+            f'([{SIGNAL_TABLES}."PATTERN"]), was {tables!r}'
+        )
+    unknown = sorted(set(overrides) - set(FIELD_NAMES))
+    if unknown:
+        raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")
+    base = config_from_mapping(data, source=source)
+    default = base.replace(**overrides)
+    patterns = []
+    for pattern, table in tables.items():
+        where = f"{source}, {_table(pattern)}"
+        if not pattern:
+            raise ConfigError(f"{source}: {_table(pattern)} has an empty pattern")
+        if not isinstance(table, Mapping):
+            raise ConfigError(f"{where} must be a table of parameters, was {table!r}")
+        unknown = sorted(set(table) - set(FIELD_NAMES) - set(INFORMATIONAL_TABLES))
+        if unknown:
+            raise ConfigError(
+                f"{where}: unknown key(s) {', '.join(quote(k, 30) for k in unknown)}; valid "
+                f"keys: {', '.join(FIELD_NAMES)}"
+            )
+        merged: dict[str, Any] = {k: v for k, v in base.to_dict().items() if v is not None}
+        patterns.append((pattern, config_from_mapping(merged | dict(table), source=where)))
+    return SignalConfigs(default, tuple((p, c.replace(**overrides)) for p, c in patterns))

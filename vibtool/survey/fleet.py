@@ -229,4 +229,5 @@ def survey(
         if f.error is not None:
             rows += error_rows(f.path, patterns, configs, f.error)
     rows.sort(key=SurveyRow.sort_key)
+    configs.unmatched((r.signal for r in rows if r.error is None), warn=True)
     return SurveyResult(tuple(r.spelled(flag) for r in rows))
