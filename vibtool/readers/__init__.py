@@ -320,7 +320,12 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
-    """Read several signals of one log, in the order of ``requests``.
+    """Read several signals of one log, in the order of ``requests``: the log is read once.
+
+    A table is parsed once and each signal taken from it; standard input is
+    read once; a message log is opened once, the fields of one topic are
+    collected in one pass over its messages. Each signal, its notes and its
+    warnings are those :func:`read_signal` gives for it alone.
 
     Parameters
     ----------
@@ -336,9 +341,14 @@ def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[
     Raises
     ------
     InputError, DataError
-        As :func:`read_signal`, for the first signal that cannot be read.
+        As :func:`read_signal`, for the first signal (in the order of
+        ``requests``) that cannot be read.
     """
-    return [read_signal(source, request) for request in requests]
+    if not requests:
+        return []
+    # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
+    handle, reader = open_source(source, requests[0])
+    return reader.read_signals(handle, requests)
 
 
 def read_table(source: str | Path) -> pd.DataFrame:

@@ -21,7 +21,8 @@ format, or a cut-off one.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import io
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
@@ -153,6 +154,12 @@ class Reader(Protocol):
         """Read the one signal ``request`` asks for."""
         ...
 
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Read the signals ``requests`` ask for (they differ only in ``signal``), reading the log once."""
+        ...
+
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Read the whole log as a table, one row per sample."""
         ...
@@ -247,6 +254,14 @@ def stream_from(
         yield make(source, request, source=label)
 
 
+def _named_buffer(data: bytes, name: str) -> BinaryIO:
+    """``data`` as a file object that :func:`source_name` calls ``name``."""
+    buffer = io.BytesIO(data)
+    if name != STDIN_NAME:
+        buffer.name = name  # type: ignore[attr-defined]
+    return buffer
+
+
 def read_as(reader: Reader, source: Path | BinaryIO) -> str:
     """Why ``source`` is read as ``reader``'s format, for errors about its content.
 
@@ -319,6 +334,19 @@ class BaseReader:
             f"{source_name(source)}: vibtool cannot read signals from a {self._kind()}"
         )
 
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Each signal by :meth:`read_signal`; a file object is read once, into memory.
+
+        A reader that can read several signals in one pass over its log overrides this.
+        """
+        if isinstance(source, Path) or len(requests) < 2:
+            return [self.read_signal(source, request) for request in requests]
+        data = read_bytes(source)  # standard input can be read only once
+        name = source_name(source)
+        return [self.read_signal(_named_buffer(data, name), request) for request in requests]
+
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Refuse: a log of this format is no table."""
         raise InputError(f"{source_name(source)} is a {self._kind()}, which holds no table")
@@ -354,6 +382,15 @@ class TableReader(BaseReader):
         return signal_from_frame(
             self.read_table(source), request, source=source_name(source), naming=LOG_NAMING
         )
+
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Read the table once, then pick and check each signal."""
+        if not requests:
+            return []
+        frame, name = self.read_table(source), source_name(source)
+        return [signal_from_frame(frame, r, source=name, naming=LOG_NAMING) for r in requests]
 
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None

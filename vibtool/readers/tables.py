@@ -14,6 +14,7 @@ them:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import BinaryIO
@@ -24,7 +25,7 @@ from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
 from .tabular.csv import CsvReader
 from .tabular.csv_stream import CsvStream
 from .tabular.parquet import ParquetReader
-from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
+from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv, read_ros2_csv_signals
 
 __all__ = ["CsvFormat", "ParquetFormat", "Ros2CsvFormat"]
 
@@ -70,6 +71,12 @@ class Ros2CsvFormat(BaseReader):
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the field ``request.signal`` (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv`)."""
         return read_ros2_csv(read_bytes(source), request, source=source_name(source))
+
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Several fields, the input read and decoded once (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv_signals`)."""
+        return read_ros2_csv_signals(read_bytes(source), requests, source=source_name(source))
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str

@@ -15,6 +15,7 @@ names are read as robot logs write them (:data:`~vibtool.readers.tabular.dialect
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
@@ -27,7 +28,7 @@ from .decoding import UNICODE_MARKS, check_cells, decode_log
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
 from .delimited import head, no_header_error
 from .dialects import LOG_NAMING, preamble_request
-from .ros2_csv import read_ros2_csv
+from .ros2_csv import read_ros2_csv_signals
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -76,13 +77,31 @@ class CsvReader(TableReader):
         time unit a header preamble implies (see
         :func:`~vibtool.readers.tabular.dialects.preamble_request`).
         """
+        return self.read_signals(source, [request])[0]
+
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Read the signals ``requests`` ask for from one reading and parsing of the file.
+
+        Each is what :meth:`read_signal` gives for it alone.
+        """
+        if not requests:
+            return []
         name = source_name(source)
-        if request.ros2_csv is not None:
-            return read_ros2_csv(read_bytes(source), request, source=name)
+        if requests[0].ros2_csv is not None:
+            return read_ros2_csv_signals(read_bytes(source), requests, source=name)
         dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
-        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-        signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
-        return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+        return [_table_signal(dialect, frame, request, name) for request in requests]
+
+
+def _table_signal(
+    dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
+) -> Signal:
+    """One signal of a parsed file, with the time unit its header preamble implies."""
+    request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+    signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
+    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:

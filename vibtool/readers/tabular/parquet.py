@@ -22,10 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 from ...errors import VibtoolWarning, quote
-from ...series.builder import signal_from_frame
-from ...series.request import Signal, SignalRequest
 from ..base import DamagedLogError, TableReader, read_as, source_name
-from .dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -84,11 +81,6 @@ class ParquetReader(TableReader):
         if frame.index.name is not None or frame.index.nlevels > 1:
             frame = frame.reset_index()
         return frame
-
-    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the table, then pick and check the signal (see ``signal_from_frame``)."""
-        frame = self.read_table(source)
-        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)

@@ -20,7 +20,7 @@ give the same samples, notes and errors (rows count non-blank lines from 1).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from datetime import UTC, datetime
 from typing import TYPE_CHECKING, BinaryIO
@@ -48,7 +48,13 @@ if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["TIME_NAME", "Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv"]
+__all__ = [
+    "TIME_NAME",
+    "Ros2CsvParser",
+    "Ros2CsvStream",
+    "read_ros2_csv",
+    "read_ros2_csv_signals",
+]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -297,8 +303,42 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
     DataError
         As :func:`~vibtool.series.builder.signal_from_frame`.
     """
+    return _read_text(decode_log(data, source=source), request, source=source)
+
+
+def read_ros2_csv_signals(
+    data: bytes, requests: Sequence[SignalRequest], *, source: str
+) -> list[Signal]:
+    """Several fields of one ``ros2 topic echo --csv`` log, decoded once.
+
+    Parameters
+    ----------
+    data : bytes
+        The whole log.
+    requests : sequence of SignalRequest
+        One per field (they differ only in ``signal``).
+    source : str
+        Name for messages.
+
+    Returns
+    -------
+    list of Signal
+        Each as :func:`read_ros2_csv` gives it alone.
+
+    Raises
+    ------
+    InputError, DataError
+        As :func:`read_ros2_csv`, for the first field that cannot be read.
+    """
+    if not requests:
+        return []
+    text = decode_log(data, source=source)
+    return [_read_text(text, request, source=source) for request in requests]
+
+
+def _read_text(text: str, request: SignalRequest, *, source: str) -> Signal:
     parser = Ros2CsvParser(request, source=source)
-    columns, error = parser.parse(decode_log(data, source=source))
+    columns, error = parser.parse(text)
     if error is not None:
         # Samples before the bad line may hold an earlier error: it wins, as in a stream.
         SampleBuilder(parser.request, source=source).add_frame(_frame(columns))
