@@ -258,7 +258,7 @@ def _named_buffer(data: bytes, name: str) -> BinaryIO:
     """``data`` as a file object that :func:`source_name` calls ``name``."""
     buffer = io.BytesIO(data)
     if name != STDIN_NAME:
-        buffer.name = name  # type: ignore[attr-defined]
+        buffer.name = name
     return buffer
 
 

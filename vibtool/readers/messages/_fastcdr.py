@@ -35,6 +35,7 @@ from __future__ import annotations
 import logging
 import sqlite3
 import struct
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,7 @@ import numpy as np
 from ._cdrstore import NoFastPath, RawMessages, read_raw
 from .damage import cdr_errors, mcap_errors
 
-__all__ = ["FastField", "fast_field"]
+__all__ = ["FastField", "fast_field", "fast_fields"]
 
 #: How many messages, besides the first and the last, are deserialised to verify.
 VERIFY_SAMPLE = 100
@@ -123,6 +124,32 @@ def fast_field(
         is not numeric, a verification mismatch, ...); the caller then
         deserialises every message.
     """
+    return fast_fields(storage, topic, msgtype, [path], typestore)[0]
+
+
+def fast_fields(
+    storage: Path,
+    topic: str,
+    msgtype: str,
+    paths: Sequence[tuple[str | int, ...]],
+    typestore: Any,
+) -> list[FastField | None]:
+    """Several fields of every message on ``topic``, each payload read once.
+
+    Parameters
+    ----------
+    storage, topic, msgtype, typestore
+        As :func:`fast_field`.
+    paths : sequence of tuple of str or int
+        The field paths (as :func:`fast_field`'s ``path``).
+
+    Returns
+    -------
+    list of FastField or None
+        One per path, each what :func:`fast_field` gives for that path alone:
+        the raw messages are read once, the layout walked once, and each
+        verification message deserialised once for all the paths.
+    """
     # What reading and decoding raw storage raises on a damaged file: the caller then
     # deserialises message by message, whose errors say what is wrong.
     declined: tuple[type[Exception], ...] = (
@@ -134,11 +161,11 @@ def fast_field(
     try:
         raw = read_raw(Path(storage), topic, msgtype)
         if raw is None:
-            return None
-        return _extract(raw, msgtype, tuple(path), typestore)
+            return [None] * len(paths)
+        return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)
     except declined as exc:
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
-        return None
+        return [None] * len(paths)
 
 
 # --- the layout walk -----------------------------------------------------------------------
@@ -276,29 +303,32 @@ def _values(raw: RawMessages, n: int, offset: int, typ: str) -> np.ndarray:
 
 
 def _extract(
-    raw: RawMessages, msgtype: str, path: tuple[str | int, ...], typestore: Any
-) -> FastField:
+    raw: RawMessages, msgtype: str, paths: list[tuple[str | int, ...]], typestore: Any
+) -> list[FastField | None]:
     n = len(raw.log_ns)
     if n == 0:
         raise NoFastPath("no messages")
     first = raw.data[: raw.length]
-    target = _normalise(path)
+    targets = [_normalise(path) for path in paths]
     fields = typestore.get_msgdef(msgtype).fields
     has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
-    layout = _layout(typestore, msgtype, first, {target, *(_STAMP if has_header else ())})
+    layout = _layout(typestore, msgtype, first, {*targets, *(_STAMP if has_header else ())})
     # rosbags accepts up to 3 bytes of padding after the last field, no more
-    if target not in layout.fields or not layout.end <= raw.length <= layout.end + 3:
-        raise NoFastPath("field not found, or the message does not end where its layout does")
+    if not layout.end <= raw.length <= layout.end + 3:
+        raise NoFastPath("the message does not end where its layout does")
+    found = [t for t in targets if t in layout.fields]
+    if not found:
+        raise NoFastPath("field not found")
     _check_layout(raw, n, layout)
-    values = _values(raw, n, *layout.fields[target])
     header_ns = None
     if has_header:
         sec = _column(raw, n, layout.fields[_STAMP[0]][0], "<i4").astype(np.int64)
         nsec = _column(raw, n, layout.fields[_STAMP[1]][0], "<u4").astype(np.int64)
         header_ns = sec * 1_000_000_000 + nsec
-    result = FastField(np.asarray(raw.log_ns, dtype=np.int64), header_ns, values)
-    _verify(raw, result, msgtype, target, typestore)
-    return result
+    log_ns = np.asarray(raw.log_ns, dtype=np.int64)
+    columns = {t: _values(raw, n, *layout.fields[t]) for t in found}
+    kept = _verify(raw, columns, header_ns, msgtype, typestore)
+    return [FastField(log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
 
 
 def _check_layout(raw: RawMessages, n: int, layout: _Layout) -> None:
@@ -319,19 +349,32 @@ def _sample(n: int) -> np.ndarray:
 
 
 def _verify(
-    raw: RawMessages, result: FastField, msgtype: str, target: tuple[str | int, ...], typestore: Any
-) -> None:
-    """Deserialise a sample of messages with rosbags; any difference means no fast path."""
+    raw: RawMessages,
+    columns: dict[tuple[str | int, ...], np.ndarray],
+    header_ns: np.ndarray | None,
+    msgtype: str,
+    typestore: Any,
+) -> set[tuple[str | int, ...]]:
+    """Deserialise a sample of messages with rosbags: the fields that agree with it in all.
+
+    A field that differs in one message is left out; stamps that differ leave out all.
+    """
+    kept = set(columns)
     for i in _sample(len(raw.log_ns)).tolist():
         message = typestore.deserialize_cdr(
             raw.data[i * raw.length : (i + 1) * raw.length], msgtype
         )
-        if not _same(_follow(message, target), result.values[i]):
-            raise NoFastPath(f"message {i} disagrees with full deserialisation")
-        if result.header_ns is not None:
+        for target in list(kept):
+            if not _same(_follow(message, target), columns[target][i]):
+                _log.debug("message %d disagrees with full deserialisation at %s", i, target)
+                kept.discard(target)
+        if header_ns is not None:
             stamp = message.header.stamp
-            if stamp.sec * 1_000_000_000 + stamp.nanosec != int(result.header_ns[i]):
+            if stamp.sec * 1_000_000_000 + stamp.nanosec != int(header_ns[i]):
                 raise NoFastPath(f"header stamp of message {i} disagrees")
+        if not kept:
+            raise NoFastPath(f"message {i} disagrees with full deserialisation")
+    return kept
 
 
 def _follow(message: Any, path: tuple[str | int, ...]) -> Any:

@@ -7,15 +7,17 @@ of a topic are those of its first message.
 
 from __future__ import annotations
 
+import dataclasses
 from array import array
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import DataError, InputError
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
@@ -23,7 +25,7 @@ from .choice import cut_list, single_numeric_field
 from .damage import DamagedLogError, mcap_errors
 from .mcapfile import ENCODINGS, McapInfo, decoder_factories, guarded_messages, open_decoded
 from .rosmsg import FieldPath, format_field_path, parse_field_path
-from .samples import Samples, TopicSamples, header_stamp_ns
+from .samples import Samples, TopicSamples, header_stamp_ns, unwrap
 
 __all__ = ["DecodedMcapLog", "decoded_leaves", "decoded_value"]
 
@@ -61,17 +63,46 @@ class DecodedMcapLog:
             If the topic's encoding is not one vibtool decodes, or its first
             message has no such numeric field.
         """
-        encoding = self.info.encodings[topic]
-        if encoding not in ENCODINGS:
-            raise InputError(
-                f"{self.source}: topic {topic} uses the message encoding {encoding!r}, which "
-                f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
-            )
-        msgtype = self.info.topics[topic]
+        return unwrap(self.collect_many([(topic, text)], request)[0])
+
+    def collect_many(
+        self, fields: Sequence[tuple[str, str]], request: SignalRequest
+    ) -> list[TopicSamples | Exception]:
+        """Several ``(topic, field text)`` in one pass over the file, each message decoded once.
+
+        Each item is what :meth:`collect` gives for that field alone, or the
+        error it raises. When the pass over several topics meets a damaged
+        message, each topic is read again alone, so that its error counts the
+        messages as reading it alone does.
+        """
+        out: list[TopicSamples | Exception | None] = [None] * len(fields)
+        wants: dict[str, list[_Want]] = {}
+        for k, (topic, text) in enumerate(fields):
+            encoding = self.info.encodings[topic]
+            if encoding not in ENCODINGS:
+                out[k] = InputError(
+                    f"{self.source}: topic {topic} uses the message encoding {encoding!r}, which "
+                    f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
+                )
+                continue
+            wants.setdefault(topic, []).append(_Want(k, text))
         counts = self.info.counts
-        total = counts.get(topic, 0) if counts is not None else None
-        samples, has_stamp = _collect(self.path, topic, msgtype, text, request, total)
-        return TopicSamples(samples, msgtype, has_stamp, total)
+        totals = {t: counts.get(t, 0) if counts is not None else None for t in wants}
+        types = self.info.topics
+        got = _collect(self.path, wants, types, request, totals)
+        if len(wants) > 1 and any(isinstance(v, DamagedLogError) for v in got.values()):
+            got = {}
+            for topic, want in wants.items():
+                got.update(_collect(self.path, {topic: want}, types, request, totals))
+        for topic, want in wants.items():
+            for w in want:
+                value = got[w.k]
+                out[w.k] = (
+                    value
+                    if isinstance(value, Exception)
+                    else TopicSamples(value[0], types[topic], value[1], totals[topic])
+                )
+        return [item for item in out if item is not None]
 
     def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
         """Every topic with its timing, and the numeric fields of its first message."""
@@ -216,24 +247,96 @@ def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
     return path
 
 
-def _collect(
-    path: Path, topic: str, msgtype: str, text: str, request: SignalRequest, total: int | None
-) -> tuple[Samples, bool]:
-    samples = Samples()
+@dataclass
+class _Want:
+    """One field to collect from a topic: its place among the fields asked for, and its state."""
+
+    k: int
+    text: str
     field: FieldPath | None = None
-    stamps = request.time_source != "log"
-    done = 0
+    samples: Samples = dataclasses.field(default_factory=Samples)
+    error: Exception | None = None
+
+
+@dataclass
+class _Topic:
+    """A topic being read: its fields, the messages read, and whether they have stamps."""
+
+    name: str
+    msgtype: str
+    wants: list[_Want]
+    stamps: bool
+    done: int = 0
+
+    def live(self) -> list[_Want]:
+        """The fields still read (no error yet)."""
+        return [w for w in self.wants if w.error is None]
+
+    def fail(self, exc: Exception) -> None:
+        """Give ``exc`` to every field still read."""
+        for want in self.live():
+            want.error = exc
+
+    def add(self, log_ns: int, message: Any, source: str) -> None:
+        """Keep the fields of the next message (errors go to the fields they concern)."""
+        self.done += 1
+        done = self.done
+        try:
+            if done == 1:
+                for want in self.live():
+                    try:
+                        want.field = _first_path(message, want.text, self.name, self.msgtype)
+                    except InputError as exc:
+                        want.error = exc
+                if not self.live():
+                    return
+                self.stamps = self.stamps and _stamp(message, done, source) is not None
+            stamp = (_stamp(message, done, source) or 0) if self.stamps else 0
+        except (InputError, DataError) as exc:
+            self.fail(exc)
+            return
+        for want in self.live():
+            assert want.field is not None
+            try:
+                want.samples.add(log_ns, _value(message, want.field, done, source), stamp)
+            except InputError as exc:
+                want.error = exc
+
+
+def _collect(
+    path: Path,
+    wants: dict[str, list[_Want]],
+    msgtypes: dict[str, str],
+    request: SignalRequest,
+    totals: dict[str, int | None],
+) -> dict[int, tuple[Samples, bool] | Exception]:
+    """Read the fields of each topic of ``wants`` in one pass: samples and stamps, or the error."""
     source = str(path)
-    with path.open("rb") as handle, Progress(f"reading {topic}", total) as progress:
-        for _topic, log_ns, message in open_decoded(handle, source, [topic]):
-            done += 1
-            if field is None:
-                field = _first_path(message, text, topic, msgtype)
-                stamps = stamps and _stamp(message, done, source) is not None
-            stamp = (_stamp(message, done, source) or 0) if stamps else 0
-            samples.add(log_ns, _value(message, field, done, source), stamp)
-            progress.update()
-    return samples, stamps
+    reading = {
+        topic: _Topic(
+            topic, msgtypes[topic], [_Want(w.k, w.text) for w in want], request.time_source != "log"
+        )
+        for topic, want in wants.items()
+    }
+    known = [t for t in totals.values() if t is not None]
+    total = sum(known) if len(known) == len(totals) else None
+    try:
+        with path.open("rb") as handle, Progress(f"reading {', '.join(reading)}", total) as bar:
+            for topic, log_ns, message in open_decoded(handle, source, list(reading)):
+                state = reading[topic]
+                if state.live():
+                    state.add(log_ns, message, source)
+                    if not any(s.live() for s in reading.values()):
+                        break
+                bar.update()
+    except (InputError, DataError) as exc:
+        for state in reading.values():
+            state.fail(exc)
+    out: dict[int, tuple[Samples, bool] | Exception] = {}
+    for state in reading.values():
+        for want in state.wants:
+            out[want.k] = want.error if want.error is not None else (want.samples, state.stamps)
+    return out
 
 
 def _stamp(message: Any, number: int, source: str) -> int | None:

@@ -23,7 +23,7 @@ suffix, its folder's ``metadata.yaml``).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
@@ -34,7 +34,7 @@ from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
-from .samples import TopicSamples, build_signal, warn_partial
+from .samples import TopicSamples, build_signal, unwrap, warn_partial
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -52,6 +52,12 @@ class OpenLog(Protocol):
 
     def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
         """The field ``text`` (``""``: the message's one numeric field) of every message."""
+        ...
+
+    def collect_many(
+        self, fields: Sequence[tuple[str, str]], request: SignalRequest
+    ) -> list[TopicSamples | Exception]:
+        """Several ``(topic, field text)``, each as :meth:`collect` gives it alone or the error it raises."""
         ...
 
 
@@ -95,27 +101,57 @@ class MessageReader(BaseReader):
         DataError
             As :func:`~vibtool.series.builder.signal_from_frame`.
         """
+        return self.read_signals(source, [request])[0]
+
+    def read_signals(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[Signal]:
+        """Read several signals, the log opened once and each topic's fields collected together.
+
+        Each signal, its notes, warnings and error are those :meth:`read_signal`
+        gives for it alone; the error raised is that of the first request
+        that fails.
+        """
+        if not requests:
+            return []
         if not isinstance(source, Path):
             raise InputError(self.stdin_refusal)
         name = str(source)
-        check_request(request, name)
+        request = requests[0]
+        check_request(request, name)  # the requests differ only in the signal
         with self._explained(source):
             log = self.log(source)
             with log.open(request.ros_distro) as opened:
-                topic, text = choose_topic(request.signal, opened.topics, name)
-                got = opened.collect(topic, text, request)
-        if got.declared is not None:
-            warn_partial(len(got.samples), got.declared, topic, name)
-        return build_signal(
-            got.samples,
-            request,
-            source=name,
-            name=request.signal or topic,
-            topic=topic,
-            msgtype=got.msgtype,
-            has_stamp=got.has_stamp,
-            notes=got.notes,
-        )
+                chosen: list[tuple[str, str] | Exception] = []
+                for r in requests:
+                    try:
+                        chosen.append(choose_topic(r.signal, opened.topics, name))
+                    except InputError as exc:
+                        chosen.append(exc)
+                fields = [c for c in chosen if not isinstance(c, Exception)]
+                collected = iter(opened.collect_many(fields, request) if fields else [])
+        signals = []
+        for r, choice in zip(requests, chosen):
+            with self._explained(source):
+                if isinstance(choice, Exception):
+                    raise choice
+                got = unwrap(next(collected))
+            topic = choice[0]
+            if got.declared is not None:
+                warn_partial(len(got.samples), got.declared, topic, name)
+            signals.append(
+                build_signal(
+                    got.samples,
+                    r,
+                    source=name,
+                    name=r.signal or topic,
+                    topic=topic,
+                    msgtype=got.msgtype,
+                    has_stamp=got.has_stamp,
+                    notes=got.notes,
+                )
+            )
+        return signals
 
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None

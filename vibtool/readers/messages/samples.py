@@ -25,7 +25,14 @@ from ...series.units import unit_of_field
 from ..contents import iso_utc
 from ..tabular.dialects import LOG_NAMING
 
-__all__ = ["Samples", "TopicSamples", "build_signal", "header_stamp_ns", "warn_partial"]
+__all__ = [
+    "Samples",
+    "TopicSamples",
+    "build_signal",
+    "header_stamp_ns",
+    "unwrap",
+    "warn_partial",
+]
 
 
 class Samples:
@@ -40,17 +47,40 @@ class Samples:
         self.header_ns = array("q")
         self.values = array("d")
 
+    @classmethod
+    def of_arrays(
+        cls, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray
+    ) -> Samples:
+        """Samples holding these arrays as they are (no copy; several fields may share the times).
+
+        The arrays are copied into typed arrays only if more samples are added.
+        """
+        out = cls()
+        header = np.zeros_like(log_ns) if header_ns is None else header_ns
+        out._fixed = (log_ns, header, values)
+        return out
+
+    _fixed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def _unfix(self) -> None:
+        if self._fixed is not None:
+            log_ns, header_ns, values = self._fixed
+            self._fixed = None
+            self.extend(log_ns, header_ns, values)
+
     def __len__(self) -> int:
-        return len(self.values)
+        return len(self._fixed[2]) if self._fixed is not None else len(self.values)
 
     def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
         """Append one message's log time, field value and (0 if none) header stamp."""
+        self._unfix()
         self.log_ns.append(log_ns)
         self.values.append(value)
         self.header_ns.append(header_ns)
 
     def extend(self, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray) -> None:
         """Append many messages at once (``header_ns`` None: no header, stored as 0)."""
+        self._unfix()
         log_ns = np.ascontiguousarray(log_ns, dtype=np.int64)
         header = np.zeros_like(log_ns) if header_ns is None else header_ns
         self.log_ns.frombytes(log_ns.tobytes())
@@ -67,6 +97,8 @@ class Samples:
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(log_ns, header_ns, values)`` as numpy arrays (views, no copy)."""
+        if self._fixed is not None:
+            return self._fixed
         return (
             np.frombuffer(self.log_ns, dtype=np.int64),
             np.frombuffer(self.header_ns, dtype=np.int64),
@@ -97,6 +129,28 @@ class TopicSamples:
     has_stamp: bool
     declared: int | None
     notes: tuple[str, ...] = ()
+
+
+def unwrap(got: TopicSamples | Exception) -> TopicSamples:
+    """``got``, or raise it if it is the error of collecting a field.
+
+    Parameters
+    ----------
+    got : TopicSamples or Exception
+        What collecting one field gave.
+
+    Returns
+    -------
+    TopicSamples
+
+    Raises
+    ------
+    Exception
+        ``got``, when it is one.
+    """
+    if isinstance(got, Exception):
+        raise got
+    return got
 
 
 def header_stamp_ns(message: Any) -> int | None:
