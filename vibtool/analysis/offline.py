@@ -23,6 +23,7 @@ from ..observer.timeline import ObserverResult
 from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_columns
+from ..series.clock import start_utc
 from ..series.request import Signal, SignalRequest
 from ..series.segments import check_segments, parse_segment
 from .inputs import given_period
@@ -180,7 +181,7 @@ def analyze_log(
 
         check_segments(segments, float(signal.time[-1] - signal.time[0]), result.sample_period)
         verification = check_run(result, segments)
-    summary = result.summary(source=str(source))
+    summary = result.summary(source=str(source)).with_start(start_utc(signal.start_utc_ns))
     for caveat in summary.caveats:  # a run nobody should act on says so, whatever the output
         warnings.warn(caveat, VibtoolWarning, stacklevel=2)
     return AnalysisReport(summary, notes, result, verification)

@@ -18,9 +18,10 @@ import numpy as np
 
 from ..errors import DataError, InputError, arg
 from ..observer.config import ObserverConfig
-from ..observer.summary import SummaryBuilder
+from ..observer.summary import Summary, SummaryBuilder
 from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, StreamChunk
 from ..outputs.writers import RowWriter, open_writer
+from ..series.clock import start_utc
 from ..series.request import SignalRequest
 from .inputs import given_period
 from .pipeline import DEFAULT_WARMUP, observe_chunks
@@ -210,7 +211,7 @@ def analyze_stream(
             if builder is None:
                 raise
             raise StreamInterrupted(
-                AnalysisReport(builder.summary(), (*reader.notes, *stream_notes))
+                AnalysisReport(_summary(builder, reader), (*reader.notes, *stream_notes))
             ) from exc
         if feed is not None:
             feed.finish()
@@ -219,4 +220,9 @@ def analyze_stream(
             ext.close()
         if builder is None:
             raise DataError(f"{reader.source} has no data rows")
-    return AnalysisReport(builder.summary(), (*reader.notes, *stream_notes))
+    return AnalysisReport(_summary(builder, reader), (*reader.notes, *stream_notes))
+
+
+def _summary(builder: SummaryBuilder, reader: object) -> Summary:
+    """The stream's summary, with its absolute start where the reader knows it."""
+    return builder.summary().with_start(start_utc(getattr(reader, "start_utc_ns", None)))

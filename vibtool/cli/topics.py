@@ -26,8 +26,10 @@ def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
     """List what a log holds, to choose --signal.
 
     For bags and MCAP: each topic with its type, message count, time span,
-    mean rate (Hz) and jitter, and its numeric field paths (arrays with their
-    lengths). For CSV and Parquet: columns, types, rows and rate.
+    rate (Hz, as analyze --time-source log reads it), mean rate and jitter,
+    and its numeric field paths (arrays with their lengths). For CSV and
+    Parquet: columns, types, rows, and the rate, span and start analyze
+    reports.
 
     \b
     Examples:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -58,6 +58,9 @@ class Summary:
         False when the run saw too little to say whether the signal vibrates (a
         log shorter than the wide window, a constant signal): ``eta < 1`` never
         happening then means nothing.
+    start_utc : str or None
+        ISO 8601 UTC time of the first sample, where the log knows it (times are
+        then seconds from it); see :meth:`with_start`.
     """
 
     samples: int
@@ -77,6 +80,11 @@ class Summary:
     eta_span_min: tuple[float, ...] = ()
     caveats: tuple[str, ...] = ()
     judged: bool = True
+    start_utc: str | None = None
+
+    def with_start(self, start_utc: str | None) -> Summary:
+        """This summary with the first sample's absolute time (ISO 8601 UTC), if known."""
+        return self if start_utc is None else replace(self, start_utc=start_utc)
 
     @property
     def worst_recovery_s(self) -> float:
@@ -98,6 +106,11 @@ class Summary:
         lines = [
             f"signal        {self.signal}",
             f"samples       {self.samples} over {self.duration_s:.3f} s at {self.rate_hz:.6g} Hz",
+            *(
+                [f"start         {self.start_utc} (t = 0 is the first sample)"]
+                if self.start_utc is not None
+                else []
+            ),
             f"extrema       {self.maxima + self.minima} ({self.maxima} maxima, {self.minima} minima)",
             f"peak index    {self.peak_index:.4g} at t = {self.peak_index_time_s:.3f} s "
             f"(raw peak {self.peak_index_raw:.4g})",

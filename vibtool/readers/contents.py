@@ -1,32 +1,41 @@
 """What a log holds, to choose ``--signal``: the records ``vibtool topics`` shows.
 
-For bags and MCAP, each topic with its type, message count, time span, mean
-rate, jitter and numeric field paths; for CSV and Parquet, the columns with
-their types, the row count and the rate of the time column. Readers build these
+For bags and MCAP, each topic with its type, message count, time span, rate,
+jitter and numeric field paths; for CSV and Parquet, the columns with their
+types, the row count and the timing of the time column (and, in a table where
+a row is a sample of some columns only, of each column). Readers build these
 (their ``inventory`` capability); :mod:`vibtool.readers.inventory` lists a log
 and formats the result.
 
-Units are in the key names: ``span_s`` (seconds from the first to the last
-message or row), ``rate_hz`` (mean rate: intervals per second, ``(n - 1) /
-span_s``), ``jitter_s`` (standard deviation of the intervals between
-consecutive messages or rows, in seconds). Message times are log times (when
-the recorder got each message), so listing a log deserialises only the first
-message of each topic. ``start_utc`` is ISO 8601 UTC.
+Rate, span and start are those ``analyze`` reports for the same samples (one
+source of truth): ``rate_hz`` is ``1 / T_s`` with ``T_s`` the median step
+(:func:`~vibtool.series.sampling.sample_rate`), ``span_s`` the seconds from the
+first sample to the last, ``start_utc`` the first sample's time (ISO 8601 UTC)
+where the log knows it. A table's times are read by the
+:class:`~vibtool.series.clock.TableClock` ``analyze`` reads them with (the unit
+a header preamble implies included). A topic's samples are its log times (when
+the recorder got each message; listing a log deserialises only the first
+message of each topic) with a burst logged at one instant counted once, as
+``analyze --time-source log`` reads them; ``analyze`` takes ``header.stamp``
+by default where a message has one. ``mean_rate_hz`` is ``(n - 1) / span``
+over all messages or rows, ``jitter_s`` the standard deviation of the steps.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError, VibtoolError
+from ..series.cells import present
+from ..series.clock import TableClock, iso_utc, start_utc
 from ..series.columns import header_columns
 from ..series.request import SignalRequest
-from ..series.timebase import parse_time_unit
+from ..series.sampling import sample_rate
 from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
@@ -35,36 +44,25 @@ if TYPE_CHECKING:
 __all__ = ["ColumnInfo", "FieldInfo", "LogInventory", "Timing", "TopicInfo", "iso_utc"]
 
 
-def iso_utc(ns: int) -> str:
-    """ISO 8601 UTC with nanoseconds, from integer ns (no float rounding).
-
-    Parameters
-    ----------
-    ns : int
-        Nanoseconds since the epoch.
-
-    Returns
-    -------
-    str
-        E.g. ``"2024-03-01T12:00:00.000000001Z"``.
-    """
-    sec, frac = divmod(int(ns), 1_000_000_000)
-    return datetime.fromtimestamp(sec, UTC).strftime("%Y-%m-%dT%H:%M:%S") + f".{frac:09d}Z"
-
-
 @dataclass(frozen=True)
 class Timing:
-    """When the messages (or rows) of a series were logged.
+    """When the messages (or rows) of a series were logged, and the samples ``analyze`` reads.
 
     Attributes
     ----------
     count : int
-        Number of messages or rows with a time.
+        Number of messages, or of rows with a time.
     start_ns, end_ns : int or None
-        First and last message time, ns since the epoch (None for tables and
-        without messages).
+        First and last sample time, ns since the epoch (None for tables whose
+        times are not stamps since 1970, and without samples).
     span_s, rate_hz, jitter_s : float or None
-        See the module docstring; None when there are fewer than 2 times.
+        See the module docstring; None when there are fewer than 2 samples.
+    samples : int or None
+        The samples ``analyze`` reads: for messages, one per log time (a burst
+        logged at one instant is its last message, as ``analyze --time-source
+        log`` keeps it); for tables, the rows with a time.
+    mean_rate_hz : float or None
+        ``(count - 1) / span_s`` over all messages or rows.
     """
 
     count: int
@@ -73,46 +71,61 @@ class Timing:
     span_s: float | None = None
     rate_hz: float | None = None
     jitter_s: float | None = None
+    samples: int | None = None
+    mean_rate_hz: float | None = None
 
     @classmethod
-    def of_seconds(cls, seconds: np.ndarray) -> Timing:
-        """Timing of a table's times in seconds, in row order (NaN left out)."""
+    def of_seconds(cls, seconds: np.ndarray, start_ns: int | None = None) -> Timing:
+        """Timing of a table's times in seconds, in row order (NaN left out).
+
+        ``start_ns``: the first time's ns since 1970, for stamps since 1970
+        (``seconds`` then count from it).
+        """
         seconds = seconds[np.isfinite(seconds)]
-        if seconds.size < 2:
-            return cls(int(seconds.size))
+        n = int(seconds.size)
+        if n < 2:
+            return cls(n, start_ns, start_ns, samples=n)
         steps = np.diff(seconds)
         span = float(seconds[-1] - seconds[0])
-        rate = (seconds.size - 1) / span if span > 0 else None
         jitter = float(np.std(steps))
         # Decimal times (0.001 * k printed and read back) do not subtract exactly:
         # noise at the float rounding level is no jitter.
         if jitter <= 1e-9 * float(np.median(np.abs(steps))):
             jitter = 0.0
-        return cls(int(seconds.size), span_s=span, rate_hz=rate, jitter_s=jitter)
+        end = None if start_ns is None else start_ns + round(span * 1e9)
+        mean = (n - 1) / span if span > 0 else None
+        return cls(n, start_ns, end, span, sample_rate(seconds), jitter, n, mean)
 
     @classmethod
     def of_ns(cls, log_ns: np.ndarray) -> Timing:
         """Timing of integer ns epoch times (sorted here: storage order may differ)."""
         if log_ns.size == 0:
-            return cls(0)
+            return cls(0, samples=0)
         log_ns = np.sort(log_ns)
-        first, last = int(log_ns[0]), int(log_ns[-1])
-        if log_ns.size < 2:
-            return cls(1, first, last)
+        count = int(log_ns.size)
+        # One sample per log time, the last message of a burst (as analyze reads them).
+        kept = log_ns[np.concatenate((log_ns[1:] != log_ns[:-1], [True]))]
+        first, last = int(kept[0]), int(kept[-1])
+        whole = (int(log_ns[-1]) - int(log_ns[0])) / 1e9
+        mean = (count - 1) / whole if whole > 0 else None
+        if kept.size < 2:
+            return cls(count, first, last, samples=int(kept.size), mean_rate_hz=mean)
         # Integer steps first: float epoch ns would lose the sub-µs digits, and a
         # perfectly regular log then has a jitter of exactly 0, not rounding noise.
-        steps = np.diff(log_ns)
+        steps = np.diff(kept)
         span = (last - first) / 1e9
-        rate = (log_ns.size - 1) / span if span > 0 else None
+        rate = sample_rate((kept - first) / 1e9)
         jitter = float(np.std(steps - int(np.median(steps)))) / 1e9
-        return cls(int(log_ns.size), first, last, span, rate, jitter)
+        return cls(count, first, last, span, rate, jitter, int(kept.size), mean)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able: finite floats or None."""
         return {
-            "start_utc": _iso(self.start_ns),
+            "start_utc": start_utc(self.start_ns),
+            "samples": self.samples,
             "span_s": _finite(self.span_s),
             "rate_hz": _finite(self.rate_hz),
+            "mean_rate_hz": _finite(self.mean_rate_hz),
             "jitter_s": _finite(self.jitter_s),
         }
 
@@ -190,12 +203,28 @@ class ColumnInfo:
         Numbers (not text, dates or true/false).
     is_time : bool
         The column ``analyze`` takes as the time when ``--time`` is not given.
+    timing : Timing or None
+        In a table where a row is a sample of some columns only (a PlotJuggler
+        export), the samples of this column; None in other tables.
     """
 
     name: str
     dtype: str
     numeric: bool
     is_time: bool = False
+    timing: Timing | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able description of the column."""
+        out: dict[str, Any] = {
+            "name": self.name,
+            "dtype": self.dtype,
+            "numeric": self.numeric,
+            "time": self.is_time,
+        }
+        if self.timing is not None:
+            out.update(self.timing.to_dict())
+        return out
 
 
 @dataclass(frozen=True)
@@ -232,32 +261,55 @@ class LogInventory:
     notes: tuple[str, ...] = field(default_factory=tuple)
 
     @classmethod
-    def of_table(cls, frame: pd.DataFrame, source: str, fmt: str) -> LogInventory:
-        """The inventory of a table: its columns, rows and the time column found by name."""
+    def of_table(
+        cls,
+        frame: pd.DataFrame,
+        source: str,
+        fmt: str,
+        *,
+        request: SignalRequest | None = None,
+        notes: Sequence[str] = (),
+    ) -> LogInventory:
+        """The inventory of a table: its columns, rows and the time column found by name.
+
+        The times are read as ``analyze`` reads them (a
+        :class:`~vibtool.series.clock.TableClock`, with ``request``'s time unit,
+        e.g. the one a header preamble implies), so both report the same rate,
+        span and start. ``notes``: how the reader read the table, put first.
+        """
+        request = request or SignalRequest()
         names = [str(c) for c in frame.columns]
         try:
-            _, time_name = header_columns(names, SignalRequest(), source=source, naming=LOG_NAMING)
+            _, time_name = header_columns(names, request, source=source, naming=LOG_NAMING)
         except InputError:
             time_name = None
-        notes: list[str] = []
+        found: list[str] = list(notes)
         timing = None
+        clock = None
         if time_name is not None and len(frame):
             try:
-                seconds, _unit, note = parse_time_unit(
-                    frame[time_name], name=time_name, strict=False, naming=LOG_NAMING
-                )
-                timing = Timing.of_seconds(np.asarray(seconds, dtype=np.float64))
-                if note:
-                    notes.append(note)
+                clock = TableClock(time_name, request.time_unit, LOG_NAMING)
+                timing = Timing.of_seconds(clock.whole(frame[time_name]), clock.start_ns)
+                found += [n for n in (clock.note, clock.start_note) if n]
             except VibtoolError as exc:
-                notes.append(f"time column {time_name!r} could not be read: {exc}")
+                clock = None
+                found.append(f"time column {time_name!r} could not be read: {exc}")
+        sparse = time_name is not None and LOG_NAMING.sparse_rows(time_name) is not None
         columns = tuple(
-            ColumnInfo(str(c), str(frame[c].dtype), _numeric(frame[c]), str(c) == time_name)
+            ColumnInfo(
+                str(c),
+                str(frame[c].dtype),
+                _numeric(frame[c]),
+                str(c) == time_name,
+                _column_timing(frame, str(c), time_name, clock)
+                if sparse and str(c) != time_name and _numeric(frame[c])
+                else None,
+            )
             for c in frame.columns
         )
         if time_name is None:
             # A note, not an error, and shown as is (not spelled), so it names the flags.
-            notes.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
+            found.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
         return cls(
             source,
             fmt,
@@ -265,7 +317,7 @@ class LogInventory:
             timing=timing,
             rows=len(frame),
             time_column=time_name,
-            notes=tuple(notes),
+            notes=tuple(found),
         )
 
     @property
@@ -280,27 +332,31 @@ class LogInventory:
             out["rows"] = self.rows
             out["time_column"] = self.time_column
             out.update((self.timing or Timing(0)).to_dict())
-            out["columns"] = [
-                {"name": c.name, "dtype": c.dtype, "numeric": c.numeric, "time": c.is_time}
-                for c in self.columns
-            ]
+            out["columns"] = [c.to_dict() for c in self.columns]
         else:
             out["message_count"] = sum(t.timing.count for t in self.topics)
             starts = [t.timing.start_ns for t in self.topics if t.timing.start_ns is not None]
             ends = [t.timing.end_ns for t in self.topics if t.timing.end_ns is not None]
-            out["start_utc"] = _iso(min(starts)) if starts else None
+            out["start_utc"] = start_utc(min(starts)) if starts else None
             out["span_s"] = (max(ends) - min(starts)) / 1e9 if starts else None
             out["topics"] = [t.to_dict() for t in self.topics]
         out["notes"] = list(self.notes)
         return out
 
 
+def _column_timing(
+    frame: pd.DataFrame, name: str, time_name: str | None, clock: TableClock | None
+) -> Timing | None:
+    """The samples of one column of a sparse table: the rows where it has a value."""
+    if time_name is None or clock is None:
+        return None
+    rows = present(frame[name])
+    own = TableClock(time_name, clock.unit, LOG_NAMING)  # the unit the whole column decided
+    return Timing.of_seconds(own.whole(frame[time_name][rows]), own.start_ns)
+
+
 def _finite(value: float | None) -> float | None:
     return value if value is not None and math.isfinite(value) else None
-
-
-def _iso(ns: int | None) -> str | None:
-    return None if ns is None else iso_utc(ns)
 
 
 def _numeric(column: pd.Series) -> bool:

@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from . import open_source
-from .contents import ColumnInfo, FieldInfo, LogInventory, Timing, TopicInfo
+from .contents import ColumnInfo, FieldInfo, LogInventory, Timing, TopicInfo, iso_utc
 
 __all__ = [
     "ColumnInfo",
@@ -94,7 +94,7 @@ def _topics_text(inv: LogInventory) -> list[str]:
     lines = [head, ""]
     if not inv.topics:
         return lines[:1]
-    rows = [["topic", "type", "messages", "span (s)", "rate (Hz)", "jitter (s)"]]
+    rows = [["topic", "type", "messages", "span (s)", "rate (Hz)", "mean (Hz)", "jitter (s)"]]
     for t in inv.topics:
         rows.append(
             [
@@ -103,10 +103,11 @@ def _topics_text(inv: LogInventory) -> list[str]:
                 str(t.timing.count),
                 _num(t.timing.span_s, 6),
                 _num(t.timing.rate_hz),
+                _num(t.timing.mean_rate_hz),
                 _num(t.timing.jitter_s, 3),
             ]
         )
-    lines += _table(rows, {2, 3, 4, 5})
+    lines += _table(rows, {2, 3, 4, 5, 6})
     lines += ["", "numeric fields (--signal /topic.field):"]
     for t in inv.topics:
         shown = ", ".join(f.shown() for f in t.fields) or "(none)"
@@ -122,6 +123,8 @@ def _table_text(inv: LogInventory) -> list[str]:
             f"; time column {inv.time_column!r}: span {_num(timing.span_s, 6)} s, "
             f"rate {_num(timing.rate_hz)} Hz, jitter {_num(timing.jitter_s, 3)} s"
         )
+        if timing.start_ns is not None:
+            head += f", from {iso_utc(timing.start_ns)}"
     rows = [["column", "type", ""]]
     for c in inv.columns:
         rows.append(

@@ -38,8 +38,9 @@ from .cleaning import (
 from .columns import choose_columns, find_time_column, number_columns, unique_names
 from .naming import PLAIN_NAMING, ColumnNaming
 from .request import Signal, SignalRequest
+from .clock import TableClock, stamps_ns
 from .sampling import check_timing
-from .timebase import guess_numeric_unit, read_time_column, seconds_from_numbers
+from .timebase import guess_numeric_unit, seconds_from_numbers
 from .units import unit_of_column
 
 if TYPE_CHECKING:
@@ -106,6 +107,9 @@ class SampleBuilder:
         self._first_unsampled = 0
         self._start_at: tuple[float, int] | None = None  # the first sample's time and row
         self._period_checked = False
+        self._clock: TableClock | None = None  # reads the time column, once it is known
+        # the last chunk's time cells, their seconds and first row, for exact stamps
+        self._cells: tuple[pd.Series | np.ndarray, np.ndarray, int] | None = None
 
     @property
     def started(self) -> bool:
@@ -113,9 +117,17 @@ class SampleBuilder:
         return self._started
 
     @property
+    def start_utc_ns(self) -> int | None:
+        """The first sample's time in ns since 1970, for times since 1970 (see :mod:`.clock`)."""
+        return None if self._clock is None else self._clock.start_ns
+
+    @property
     def notes(self) -> list[str]:
         """How the data were read or changed so far, as offline would say it."""
         notes = list(self._notes)
+        start = None if self._clock is None else self._clock.start_note
+        if start is not None:
+            notes.append(start)
         if self._dropped:
             what = (
                 "missing or non-numeric values"
@@ -173,6 +185,8 @@ class SampleBuilder:
             )
             if note:
                 self._notes.append(note)
+        if self._clock is not None:
+            self._clock.start(self.unit, None)
 
     def _choose(self, names: list[str], numeric: Collection[str] | None) -> None:
         request = self.request
@@ -188,6 +202,8 @@ class SampleBuilder:
             self._notes.append(
                 f"times made from the sample rate: t = k / {float(request.rate):g} Hz"  # type: ignore[arg-type]
             )
+        else:
+            self._clock = TableClock(self.time_name, self.unit, self.naming)
         self._started = True
 
     def _rate_times(self, rows: np.ndarray) -> np.ndarray:
@@ -215,15 +231,11 @@ class SampleBuilder:
             t = self._rate_times(rows)
         else:
             # Unparseable cells become NaN so that the NaN policy decides about them.
-            read = read_time_column(
-                frame[self.time_name],
-                self.unit,
-                name=self.time_name,
-                strict=False,
-                column_checks=first,
-                naming=self.naming,
-            )
+            assert self._clock is not None
+            read = self._clock.read(frame[self.time_name])
             t, far = read.seconds, read.out_of_range
+            first_row = int(rows[0]) if rows.size else 0
+            self._cells = (frame[self.time_name].reset_index(drop=True), t, first_row)
             if first:
                 self.unit = read.unit
                 if read.note:
@@ -250,6 +262,7 @@ class SampleBuilder:
         else:
             assert times is not None
             t = times if self.unit == "s" else seconds_from_numbers(times, self.unit)
+            self._cells = (times, t, int(rows[0])) if rows.size else None
         s = Samples(no_negative_zero(t), no_negative_zero(values), rows)
         self._check(s)
         return s
@@ -304,8 +317,19 @@ class SampleBuilder:
         self._check(s)
         return s
 
+    def _stamps(self, rows: np.ndarray) -> np.ndarray:
+        """The exact stamps (ns since 1970) of the time cells of these rows of the last chunk."""
+        assert self._cells is not None
+        cells, seconds, first = self._cells
+        at = rows - first
+        picked = cells.iloc[at] if not isinstance(cells, np.ndarray) else cells[at]
+        return stamps_ns(picked, self.unit, seconds[at])
+
     def _check(self, s: Samples) -> None:
-        """Drop repeats (``dedupe``), then check that times strictly increase."""
+        """Report times as the clock says, drop repeats (``dedupe``), check times increase."""
+        if self._clock is not None and s.t.size:
+            rows = s.rows
+            s.t = self._clock.reported(s.t, lambda: self._stamps(rows))
         if self.request.dedupe:
             repeat = repeats(s, self._last)
             if repeat.any():
@@ -438,4 +462,13 @@ def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: 
     t, y = check_samples(s.t, s.y)
     assert builder.signal_name is not None
     name = builder.signal_name
-    return Signal(t, y, name, builder.time_name, source, tuple(notes), unit=unit_of_column(name))
+    return Signal(
+        t,
+        y,
+        name,
+        builder.time_name,
+        source,
+        tuple(notes),
+        unit=unit_of_column(name),
+        start_utc_ns=builder.start_utc_ns,
+    )

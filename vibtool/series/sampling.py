@@ -21,7 +21,14 @@ from .bounds import check_sample_count
 from .cleaning import Samples
 from .request import SignalRequest
 
-__all__ = ["GAP_FACTOR", "JITTER_TOLERANCE", "Gaps", "check_timing", "jitter_message"]
+__all__ = [
+    "GAP_FACTOR",
+    "JITTER_TOLERANCE",
+    "Gaps",
+    "check_timing",
+    "jitter_message",
+    "sample_rate",
+]
 
 #: A step further than this fraction of ``T_s`` from ``T_s`` counts as jitter.
 JITTER_TOLERANCE = 0.05
@@ -47,6 +54,28 @@ class Gaps:
     largest: float
     where: str
     first: str
+
+
+def sample_rate(t: np.ndarray) -> float | None:
+    """The rate a log is analysed at: ``1 / T_s``, ``T_s`` the median step.
+
+    The one definition ``analyze`` (its summary's rate) and ``topics`` share
+    (:func:`~vibtool.observer.windows.sample_period`, whole hertz snapped alike).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s), in order.
+
+    Returns
+    -------
+    float or None
+        None for fewer than 2 times or a median step that is not positive.
+    """
+    steps = np.diff(t)
+    if steps.size == 0 or not float(np.median(steps)) > 0:
+        return None
+    return 1.0 / sample_period(t)
 
 
 def _jitter(s: Samples) -> tuple[float, float, float, int]:

@@ -19,9 +19,11 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
+from ...errors import InputError
 from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
 from ..base import TableReader, read_bytes, source_name
+from ..contents import LogInventory
 from .csv_dialect import Dialect, read_dialect
 from .decoding import UNICODE_MARKS, check_cells, decode_log
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
@@ -83,6 +85,21 @@ class CsvReader(TableReader):
         request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
         signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
         return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+
+
+    def inventory(
+        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+    ) -> LogInventory:
+        """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
+        name = source_name(source)
+        dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
+        try:
+            request, notes = preamble_request(
+                dialect.names, dialect.preamble, SignalRequest(), source=name
+            )
+        except InputError:  # no time column by name: the inventory says so
+            request, notes = SignalRequest(), []
+        return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
 
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:

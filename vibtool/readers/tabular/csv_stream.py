@@ -130,6 +130,11 @@ class CsvStream(LineInput):
         return self._builder.time_name if self._builder.started else self._time
 
     @property
+    def start_utc_ns(self) -> int | None:
+        """The first sample's time in ns since 1970, for times since 1970 (None before it)."""
+        return self._builder.start_utc_ns
+
+    @property
     def notes(self) -> list[str]:
         """How the data were read, as the offline reader says it."""
         return [*self._preamble_notes, *self._builder.notes]
