@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import warnings
+from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
@@ -111,7 +112,10 @@ def test_plotjuggler_export_gives_one_topics_samples():
     sampled = [r for r in data if r[column] != ""]
     signal = quiet_read(path, SignalRequest(signal="/turtle1/cmd_vel/linear/x"))
     assert signal.time_name == "__time"
-    np.testing.assert_array_equal(signal.time, [float(r[0]) for r in sampled])
+    # epoch stamps: seconds from the column's first sample, which the summary gives
+    start = Decimal(sampled[0][0])
+    np.testing.assert_array_equal(signal.time, [float(Decimal(r[0]) - start) for r in sampled])
+    assert signal.start_utc_ns == int(start * 10**9)
     np.testing.assert_array_equal(signal.value, [float(r[column]) for r in sampled])
     first = next(k for k, r in enumerate(data, 1) if r[column] == "")
     skipped = len(data) - len(sampled)
@@ -164,8 +168,9 @@ def test_rostopic_fields_by_any_name(key):
     assert signal.name == "field.position1" and signal.time_name == "%time"
     np.testing.assert_array_equal(signal.value, [float(r[names.index(signal.name)]) for r in data])
     ns = np.array([int(r[0]) for r in data])
-    assert np.abs(signal.time - ns / 1e9).max() < 5e-7  # float64 epoch seconds, to 1 ulp
-    np.testing.assert_allclose(np.diff(signal.time), np.diff(ns) / 1e9, atol=1e-6)
+    # epoch stamps: seconds from the first sample, exact from the integers
+    np.testing.assert_array_equal(signal.time, (ns - ns[0]) / 1e9)
+    assert signal.start_utc_ns == ns[0]
     assert "time column '%time' read as integer nanoseconds" in signal.notes
 
 
@@ -183,7 +188,8 @@ def test_rostopic_header_stamp_as_the_time(request_):
     signal = quiet_read(path, request_)
     assert signal.time_name == "field.header.stamp"
     stamps = np.array([int(r[names.index("field.header.stamp")]) for r in data])
-    assert np.abs(signal.time - stamps / 1e9).max() < 5e-7  # float64 epoch seconds, to 1 ulp
+    np.testing.assert_array_equal(signal.time, (stamps - stamps[0]) / 1e9)
+    assert signal.start_utc_ns == stamps[0]
     assert_agree(path, request_, block=8192)
 
 
@@ -283,6 +289,8 @@ def test_cli_plotjuggler_and_rostopic_files():
         "/turtle1/cmd_vel/linear/x",
         "--format",
         "csv",
+        "--narrow-window",  # 33.3 Hz: T_s is exactly the default T_n of 0.03 s
+        "0.06",
     )
     assert proc.returncode == 0, proc.stderr.decode()
     assert "Note: skipped 207 rows" in proc.stderr.decode()

@@ -35,10 +35,10 @@ from .cleaning import (
     repeats,
     signal_values,
 )
+from .clock import TableClock, stamps_ns
 from .columns import choose_columns, find_time_column, number_columns, unique_names
 from .naming import PLAIN_NAMING, ColumnNaming
 from .request import Signal, SignalRequest
-from .clock import TableClock, stamps_ns
 from .sampling import check_timing
 from .timebase import guess_numeric_unit, seconds_from_numbers
 from .units import unit_of_column

@@ -38,7 +38,15 @@ from .timebase import TimeColumn, read_time_column
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["EPOCH_FROM_S", "EPOCH_UNTIL_S", "TableClock", "is_epoch", "iso_utc", "stamps_ns", "start_utc"]
+__all__ = [
+    "EPOCH_FROM_S",
+    "EPOCH_UNTIL_S",
+    "TableClock",
+    "is_epoch",
+    "iso_utc",
+    "stamps_ns",
+    "start_utc",
+]
 
 #: A first time at or after this many seconds since 1970 (2001-09-09T01:46:40Z) ...
 EPOCH_FROM_S = 1e9
@@ -268,4 +276,3 @@ class TableClock:
             lambda: stamps_ns(column.iloc[kept], self.unit, read.seconds[kept]),
         )
         return out
-

@@ -86,7 +86,6 @@ class CsvReader(TableReader):
         signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
         return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
-
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
     ) -> LogInventory:
