@@ -74,7 +74,17 @@ def iso_utc(ns: int) -> str:
 
 
 def start_utc(ns: int | None) -> str | None:
-    """:func:`iso_utc` of ``ns``, or None for a log that does not know its absolute start."""
+    """:func:`iso_utc` of ``ns``, or None for a log that does not know its absolute start.
+
+    Parameters
+    ----------
+    ns : int or None
+        Nanoseconds since the epoch, or None.
+
+    Returns
+    -------
+    str or None
+    """
     return None if ns is None else iso_utc(ns)
 
 
