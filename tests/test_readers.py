@@ -189,16 +189,18 @@ def test_integer_nanosecond_times(tmp_path):
     rows = "".join(f"{start + k * 2_000_000},{k}\n" for k in range(5))
     signal = read_signal(write(tmp_path, "stamp,y\n" + rows), SignalRequest())
     # float64 epoch seconds are quantised to 2.4e-7 s (one ulp at 1.7e9).
-    np.testing.assert_allclose(np.diff(signal.time), 0.002, atol=3e-7)
-    assert signal.time[0] == pytest.approx(1.7e9)
+    # stamps since 1970: seconds from the first sample, exact; the start is kept
+    np.testing.assert_allclose(np.diff(signal.time), 0.002, atol=1e-12)
+    assert signal.time[0] == 0.0 and signal.start_utc_ns == pytest.approx(1.7e18, rel=1e-6)
     assert any("nanoseconds" in note for note in signal.notes)
 
 
 def test_iso_datetime_times(tmp_path):
     rows = "".join(f"2024-03-01T12:00:00.{k:03d}Z,{k}\n" for k in range(0, 500, 100))
     signal = read_signal(write(tmp_path, "timestamp,y\n" + rows), SignalRequest())
-    assert signal.time[0] == pd.Timestamp("2024-03-01T12:00:00Z").timestamp()
-    np.testing.assert_allclose(np.diff(signal.time), 0.1, rtol=1e-5)
+    assert signal.time[0] == 0.0
+    assert signal.start_utc_ns == pd.Timestamp("2024-03-01T12:00:00Z").value
+    np.testing.assert_allclose(np.diff(signal.time), 0.1, rtol=1e-12)
     assert any("1970-01-01 UTC" in note for note in signal.notes)
 
 
@@ -354,8 +356,8 @@ def test_parquet_datetime_and_index(tmp_path):
     frame.to_parquet(path)
     signal = read_signal(path, SignalRequest())
     assert signal.time_name == "timestamp"
-    np.testing.assert_allclose(np.diff(signal.time), 0.01, rtol=1e-6)
-    assert signal.time[0] == stamps[0].timestamp()
+    np.testing.assert_allclose(np.diff(signal.time), 0.01, rtol=1e-12)
+    assert signal.time[0] == 0.0 and signal.start_utc_ns == stamps[0].value
 
 
 def test_parquet_by_content_whatever_the_name(tmp_path):
@@ -407,7 +409,8 @@ def test_real_datetime_stamps():
     signal = read_signal(
         real("simple_parse_timestamp.csv"), SignalRequest(signal="C", resample=True)
     )
-    assert signal.time[0] == pytest.approx(pd.Timestamp("2021-01-20T10:11:32.332Z").timestamp())
+    assert signal.time[0] == 0.0
+    assert signal.start_utc_ns == pd.Timestamp("2021-01-20T10:11:32.332Z").value
     assert any("dates and times" in note for note in signal.notes)
 
 
