@@ -96,15 +96,6 @@ class CsvReader(TableReader):
         dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
         return [_table_signal(dialect, frame, request, name) for request in requests]
 
-
-def _table_signal(
-    dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
-) -> Signal:
-    """One signal of a parsed file, with the time unit its header preamble implies."""
-    request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-    signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
-    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
-
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
     ) -> LogInventory:
@@ -118,6 +109,15 @@ def _table_signal(
         except InputError:  # no time column by name: the inventory says so
             request, notes = SignalRequest(), []
         return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
+
+
+def _table_signal(
+    dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
+) -> Signal:
+    """One signal of a parsed file, with the time unit its header preamble implies."""
+    request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+    signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
+    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
