@@ -37,10 +37,10 @@ from vibtool.observer.config import preset
 from vibtool.readers import read_signal
 from vibtool.readers.contents import iso_utc
 from vibtool.readers.inventory import inventory
+from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
 from vibtool.survey import SignalConfigs, SurveyRow, find_logs, survey
 from vibtool.survey.names import safe_part, unique_parts
-from vibtool.survey.patterns import expand, matches
 
 SAFE_NAME = re.compile(
     r"[A-Za-z0-9](?:[A-Za-z0-9.-]|_(?!_))*__[A-Za-z0-9](?:[A-Za-z0-9.-]|_(?!_))*\.csv"

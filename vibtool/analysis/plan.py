@@ -8,6 +8,7 @@ what a baseline observer does not produce.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,15 +21,29 @@ from ..outputs.plan import (
     MCAP_COPY,
     STDOUT,
     TIMELINE,
+    Output,
+    OutputKind,
     Plan,
     output_for,
     plan_files,
 )
 
-__all__ = ["OBSERVERS", "OutputPlan", "check_baseline_plan", "check_mcap_source", "plan_outputs"]
+__all__ = [
+    "OBSERVERS",
+    "SUMMARY",
+    "OutputPlan",
+    "check_baseline_plan",
+    "check_mcap_source",
+    "check_signals",
+    "plan_outputs",
+]
 
 #: ``analyze --observer``: the paper's time-domain observer, and the two baselines.
 OBSERVERS = ("time", "passivity", "spectral")
+#: ``analyze --summary``, ``--summary-output``: JSON (.json) or the terminal's table (.txt).
+SUMMARY = OutputKind(
+    "summary", {".json": "json", ".txt": "table"}, formats=("table", "json"), default="json"
+)
 
 
 @dataclass(frozen=True)
@@ -45,8 +60,21 @@ class OutputPlan(Plan):
     def timeline_format(self) -> str:
         """``csv``, ``json``, ``parquet``, ``mcap``, ``rosbag2`` or ``table`` (on a
         terminal: the summary; with ``--stream``, the rows as they come, then the
-        summary)."""
-        return self["timeline"].format
+        summary); ``""`` when no timeline is written (``--summary`` alone)."""
+        out = self.get("timeline")
+        return "" if out is None else out.format
+
+    @property
+    def timeline_to_stdout(self) -> bool:
+        """Whether timeline rows go to standard output (not a file, not a terminal's summary)."""
+        out = self.get("timeline")
+        return out is not None and out.path is None and out.format != "table"
+
+    @property
+    def summary(self) -> Path | None:
+        """File for the summary (``--summary-output``), if asked for."""
+        out = self.get("summary")
+        return None if out is None else out.path
 
     @property
     def messages(self) -> bool:
@@ -61,8 +89,9 @@ class OutputPlan(Plan):
 
     @property
     def timeline(self) -> Path | None:
-        """File for the timeline; None writes it to stdout."""
-        return self["timeline"].path
+        """File for the timeline; None writes it to stdout (or writes none: ``--summary``)."""
+        out = self.get("timeline")
+        return None if out is None else out.path
 
     @property
     def extrema(self) -> Path | None:
@@ -89,6 +118,8 @@ def plan_outputs(
     terminal: bool = False,
     fmt: str | None = None,
     merge_into: str | None = None,
+    summary: bool = False,
+    summary_output: str | None = None,
 ) -> OutputPlan:
     """Decide and check every output of an analysis before any work is done.
 
@@ -119,6 +150,13 @@ def plan_outputs(
     merge_into : str, optional
         A ``.mcap`` file to write: a copy of ``source`` (which must be MCAP) with
         vibtool's channels added.
+    summary : bool
+        Print the summary (:mod:`vibtool.analysis.summaries`) instead of the
+        timeline: ``format`` is then its form (``table``, ``json``; by default a
+        table on a terminal, else JSON), and a timeline is written only to
+        ``output`` (in the format of its suffix).
+    summary_output : str, optional
+        A file for the summary beside the timeline: ``.json``, or ``.txt`` for the table.
 
     Returns
     -------
@@ -134,21 +172,28 @@ def plan_outputs(
         with an input that is not an MCAP file.
     """
     format = format or fmt
+    summary_out = _summary_output(summary, summary_output, format, stream, terminal)
+    if summary:
+        format = None  # it was the summary's
     stdout_format = "table" if terminal and output is None else "csv"
-    timeline = output_for(
-        "timeline",
-        STDOUT if output is None else output,
-        TIMELINE,
-        argument="output",
-        format=format,
-        stdout_format=stdout_format,
-        terminal=terminal,
+    timeline = (
+        None
+        if summary and output in (None, STDOUT)
+        else output_for(
+            "timeline",
+            STDOUT if output is None else output,
+            TIMELINE,
+            argument="output",
+            format=format,
+            stdout_format=stdout_format,
+            terminal=terminal,
+        )
     )
     if plot is not None and stream:
         raise InputError(
             f"{arg('plot')} needs the whole log; run without {arg('stream', True)} to plot"
         )
-    if stream and timeline.format in (MCAP, BAG):
+    if stream and timeline is not None and timeline.format in (MCAP, BAG):
         raise InputError(
             f"{arg('output', timeline.name)} ({_format_name(timeline.format)}) needs the "
             f"whole log; run without {arg('stream', True)}, or stream CSV"
@@ -167,11 +212,82 @@ def plan_outputs(
             output_for("extrema", extrema, COLUMNS) if extrema else None,
             output_for("plot", plot, FIGURE) if plot is not None else None,
             merge,
+            summary_out,
         ],
         inputs=(source,),
         overwrite=overwrite,
     )
     return OutputPlan(plan.outputs, plan.overwrite)
+
+
+def _summary_output(
+    summary: bool, path: str | None, format: str | None, stream: bool, terminal: bool
+) -> Output | None:
+    """The summary's output (``--summary`` to stdout, or ``--summary-output``), if asked for."""
+    if summary and path is not None:
+        raise InputError(
+            f"{arg('summary', True)} prints the summary and {arg('summary_output')} writes it "
+            f"to a file; give one of them"
+        )
+    if stream and (summary or path is not None):
+        given = arg("summary", True) if summary else arg("summary_output")
+        raise InputError(
+            f"{given} sums up the whole log; run without {arg('stream', True)} "
+            "(a stream prints its summary at the end on a terminal)"
+        )
+    if summary:
+        if format is not None and format not in SUMMARY.formats:
+            raise InputError(
+                f"{arg('summary', True)} prints a table or JSON, not {arg('format', format)}; "
+                f"write the timeline to a file with {arg('output', 'FILE')}"
+            )
+        return output_for(
+            "summary",
+            STDOUT,
+            SUMMARY,
+            argument="summary_output",
+            format=format,
+            stdout_format="table" if terminal else "json",
+            terminal=terminal,
+        )
+    if path is None:
+        return None
+    return output_for("summary", path, SUMMARY, argument="summary_output", dash=False)
+
+
+def check_signals(signals: Sequence[str], *, observer: str = "time", stream: bool = False) -> None:
+    """Refuse several signals (or a pattern) where only one can be followed, before any work.
+
+    Parameters
+    ----------
+    signals : sequence of str
+        What ``--signal`` was given: names and patterns.
+    observer : str
+        One of :data:`OBSERVERS`; the baselines watch one signal.
+    stream : bool
+        The run is streamed: one signal, as it comes.
+
+    Raises
+    ------
+    InputError
+        For more than one signal, or a pattern, with ``stream`` or a baseline.
+    """
+    from ..readers.patterns import is_pattern
+
+    several = len(signals) > 1 or any(map(is_pattern, signals))
+    if not several:
+        return
+    what = "several signals" if len(signals) > 1 else f"a pattern ({quote(signals[0])})"
+    if stream:
+        raise InputError(
+            f"{arg('stream', True)} follows one signal, and {arg('signal')} names {what}; "
+            f"drop {arg('stream', True)}, or pass one {arg('signal')}"
+        )
+    if observer != "time":
+        raise InputError(
+            f"{arg('observer', observer)} watches one signal, and {arg('signal')} names {what}; "
+            f"pass one {arg('signal')}, or run the time observer"
+        )
 
 
 def _format_name(fmt: str) -> str:
@@ -269,6 +385,7 @@ def check_baseline_plan(
         ("extrema", plan.extrema is not None),
         ("plot", plan.plot is not None),
         ("merge_into", plan.merge is not None),
+        ("summary", "summary" in plan),
     ):
         if given:
             raise InputError(

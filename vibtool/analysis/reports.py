@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
@@ -12,7 +12,7 @@ from ..outputs.result import Result
 if TYPE_CHECKING:
     from ..tuning.verify import Verification
 
-__all__ = ["AnalysisReport", "BaselineReport"]
+__all__ = ["AnalysisReport", "BaselineReport", "SignalsReport"]
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,36 @@ class AnalysisReport:
     def exceeds(self, limit: float | None) -> bool:
         """Whether the index ever went above ``limit`` (None: never)."""
         return limit is not None and self.summary.peak_index > limit
+
+
+@dataclass(frozen=True)
+class SignalsReport:
+    """What a run of the time-domain observer on one or several signals of a log reports.
+
+    Attributes
+    ----------
+    reports : tuple of AnalysisReport
+        One per signal, in output order, each as a run on that signal alone reports
+        (its own notes, result and verification).
+    notes : tuple of str
+        How the data were read, each note once, for all signals.
+    document : dict
+        The summary for scripts (:func:`vibtool.analysis.summaries.summary_document`).
+    """
+
+    reports: tuple[AnalysisReport, ...]
+    notes: tuple[str, ...] = ()
+    document: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def several(self) -> bool:
+        """Whether there is more than one signal (then outputs are in long form)."""
+        return len(self.reports) > 1
+
+    def exceeding(self, limit: float | None) -> list[AnalysisReport]:
+        """The signals whose index ever went above ``limit``, the highest first."""
+        over = [r for r in self.reports if r.exceeds(limit)]
+        return sorted(over, key=lambda r: -r.summary.peak_index)
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+from typing import TYPE_CHECKING
 
 import click
 
@@ -21,6 +22,9 @@ from .options import (
 from .plots import PlotOptions, plot_options
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
+if TYPE_CHECKING:
+    from ..analysis.reports import AnalysisReport
+
 __all__ = ["analyze"]
 
 # As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
@@ -33,13 +37,19 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE|-")
-@log_options("Column to analyse (name or 1-based position; /topic.field in a bag).", ros2_csv=True)
+@log_options(
+    "Signal to analyse: a column (name or 1-based position; /topic.field in a bag); repeat "
+    "for several, or a pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*].",
+    ros2_csv=True,
+    repeat_signal=True,
+)
 @observer_options
 @click.option(
     "--format",
     "fmt",
     type=click.Choice(TIMELINE_FORMATS),
-    help="Output format [default: table on a terminal, else csv].",
+    help="Output format [default: table on a terminal, else csv; with --summary: "
+    "table on a terminal, else json].",
 )
 @click.option(
     "--output",
@@ -47,6 +57,18 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     type=click.Path(),
     help="Write the timeline here: .csv, .json, .parquet or .mcap by suffix, a "
     "ROS 2 bag for FOLDER/ (or a name without suffix); - is stdout.",
+)
+@click.option(
+    "--summary",
+    "summary",
+    is_flag=True,
+    help="Print the summary instead of the timeline: a table on a terminal, else JSON "
+    "(--format table|json); -o still writes the timeline.",
+)
+@click.option(
+    "--summary-output",
+    type=click.Path(dir_okay=False),
+    help="Write the summary here too: .json, or .txt for the table.",
 )
 @click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
 @click.option(
@@ -109,6 +131,8 @@ def analyze(
     observer_opts: ObserverOptions,
     fmt: str | None,
     output: str | None,
+    summary: bool,
+    summary_output: str | None,
     extrema: str | None,
     plot: str | None,
     plot_opts: PlotOptions,
@@ -135,6 +159,15 @@ def analyze(
     in Foxglove or PlotJuggler; --merge-into writes them into a copy of an
     MCAP log.
 
+    Several signals: repeat --signal, or give a pattern (a column glob F?,
+    /wrench.wrench.force.*, /joint_states.velocity[*]); the log is read once.
+    The timeline and extrema are then in long form, a first column signal
+    and each signal's rows as its own run gives them; MCAP and bags get a
+    channel per signal in one file; --plot draws a row per signal.
+    --summary prints, and --summary-output FILE writes, per signal the
+    samples, rate, span, peak index and when, the time with eta < 1, each
+    span of eta < 1 (start, end, least eta, recovery) and the warnings.
+
     The baselines the paper is judged against: --observer passivity writes
     time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
     power f v into the robot positive, energy E = T_s sum(f v) and the
@@ -156,6 +189,9 @@ def analyze(
       vibtool analyze run.mcap --signal /odom.twist.twist.linear.x \\
           --merge-into both.mcap
       vibtool analyze log.csv --signal velocity -o result_bag/
+      vibtool analyze log.csv --signal force --signal velocity -o both.csv
+      vibtool analyze run.mcap --signal '/wrench.wrench.force.*' --plot forces.png
+      vibtool analyze log.csv --signal 'F?' --summary --format json
       ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
           --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
       vibtool analyze log.csv --observer passivity --force-column force \\
@@ -164,8 +200,8 @@ def analyze(
       vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
           --calm 0:0.6 --vibrating 3.9:4.6
     """
-    from ..analysis.offline import analyze_log
-    from ..analysis.plan import check_baseline_plan, plan_outputs
+    from ..analysis.offline import analyze_signals
+    from ..analysis.plan import check_baseline_plan, check_signals, plan_outputs
     from ..analysis.stream import StreamInterrupted, analyze_stream
 
     if foxglove is not None and not stream:
@@ -175,10 +211,14 @@ def analyze(
             "--calm/--vibrating judge the time observer on a whole log; drop --stream "
             "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
         )
+    signals = log_opts.signals
+    check_signals(signals, observer=observer, stream=stream)
     spectral = baseline_opts.spectral()
     config = observer_opts.resolve()
     figure = plot_opts.figure(plot)
-    request = log_opts.request()
+    # one signal (or none: the reader chooses) for a stream and the baselines
+    one = signals[0] if signals and (stream or observer != "time") else None
+    request = log_opts.request(signal=one)
     terminal = stdout_is_terminal()
     plan = plan_outputs(
         log,
@@ -190,6 +230,8 @@ def analyze(
         stream=stream,
         terminal=terminal,
         merge_into=merge_into,
+        summary=summary,
+        summary_output=summary_output,
     )
     check_baseline_plan(
         observer,
@@ -198,6 +240,7 @@ def analyze(
         fail_above=fail_above,
         port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
     )
+    shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
     if observer != "time":
         from ..analysis.baselines import analyze_passivity, analyze_spectral
 
@@ -215,7 +258,7 @@ def analyze(
             baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
         for note in baseline.notes:
             session.tell(f"Note: {spelled(note)}")
-        if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+        if shows_summary:
             click.echo(baseline.text, nl=False)
         if baseline.exceeds(fail_above):
             session.tell(
@@ -238,38 +281,62 @@ def analyze(
                     log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
                 )
             except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
-                if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
+                if shows_summary:
                     click.echo(stop.report.summary.to_text(flag_of), nl=False)
                 raise
+        reports = [report]
+        notes = report.notes
     else:
-        report = analyze_log(
+        several = analyze_signals(
             log,
             request,
+            signals,
             config,
             plan,
             sys.stdout.buffer,
             calm=calm,
             vibrating=vibrating,
             figure=figure,
+            flag=flag_of,
         )
-    for note in report.notes:
+        reports, notes = list(several.reports), several.notes
+    for note in notes:
         session.tell(f"Note: {spelled(note)}")
-    if plan.timeline_format == "table" or (plan.timeline is not None and terminal):
-        click.echo(report.summary.to_text(flag_of), nl=False)
-    if report.verification is not None:
+    printed = "summary" in plan and plan.summary is None  # --summary: it was the output
+    if shows_summary and not printed:
+        click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
+    return _status(session, reports, fail_above)
+
+
+def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:
+    """Say how the segments went and what crossed ``--fail-above`` on stderr; the exit status."""
+    several = len(reports) > 1
+    failed = False
+    for report in reports:
+        if report.verification is None:
+            continue
         from ..tuning.report import verification_lines
 
+        name = report.summary.signal
         for line in verification_lines(report.verification):
-            session.tell(line)
+            session.tell(f"{name}: {line}" if several else line)
         problem = report.verification.problem()
         if problem is not None:
-            session.tell(f"vibtool: the tuning fails on the segments: {problem}")
-            return EXIT_FAILED
-    if report.exceeds(fail_above):
-        s = report.summary
+            where = f" of {name}" if several else ""
+            session.tell(f"vibtool: the tuning fails on the segments{where}: {problem}")
+            failed = True
+    if failed:
+        return EXIT_FAILED
+    over = sorted(
+        (r for r in reports if r.exceeds(fail_above)), key=lambda r: -r.summary.peak_index
+    )
+    if over:
+        s = over[0].summary
+        of = f" of {s.signal}" if several else ""
+        more = f" ({len(over)} of {len(reports)} signals exceed it)" if several else ""
         session.tell(
-            f"vibtool: index {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
-            f"--fail-above {fail_above!r}"
+            f"vibtool: index{of} {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
+            f"--fail-above {fail_above!r}{more}"
         )
         return EXIT_FAILED
     return 0

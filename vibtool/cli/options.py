@@ -96,19 +96,28 @@ class LogOptions:
     ----------
     fields : mapping
         :class:`~vibtool.series.request.SignalRequest` fields by name.
+    signals : tuple of str
+        Every ``--signal`` given, names and patterns, where it repeats
+        (``log_options(repeat_signal=True)``); empty otherwise or when none was given.
     """
 
     fields: Mapping[str, Any]
+    signals: tuple[str, ...] = ()
 
     def request(self, **extra: Any) -> SignalRequest:
         """The :class:`~vibtool.series.request.SignalRequest`, with ``extra`` fields added."""
         from ..series.request import SignalRequest
 
-        return SignalRequest(**self.fields, **extra)
+        return SignalRequest(**{**self.fields, **extra})
 
 
 def log_options(
-    signal_help: str, *, rate: bool = True, resample: bool = True, ros2_csv: bool = False
+    signal_help: str,
+    *,
+    rate: bool = True,
+    resample: bool = True,
+    ros2_csv: bool = False,
+    repeat_signal: bool = False,
 ) -> Callable[[F], F]:
     """The options that say how to read a signal from a log, passed as ``log_opts``.
 
@@ -118,14 +127,29 @@ def log_options(
         Help of ``--signal``, which differs between commands.
     rate, resample, ros2_csv : bool
         Whether the command has ``--rate``, ``--resample`` and ``--ros2-csv``.
+    repeat_signal : bool
+        ``--signal`` may repeat and take patterns: :attr:`LogOptions.signals`
+        holds them all (``fields["signal"]`` is then None).
 
     Returns
     -------
     decorator
         Gives the command ``log_opts: LogOptions``.
     """
+    signal = (
+        click.option("--signal", "signal", multiple=True, metavar="PATTERN", help=signal_help)
+        if repeat_signal
+        else click.option("--signal", "signal", help=signal_help)
+    )
+
+    def make(values: dict[str, Any]) -> LogOptions:
+        if not repeat_signal:
+            return LogOptions(values)
+        signals = tuple(values.pop("signal") or ())
+        return LogOptions({**values, "signal": None}, signals)
+
     options: list[Option | None] = [
-        ("signal", click.option("--signal", "signal", help=signal_help)),
+        ("signal", signal),
         ("time", click.option("--time", "time", help="Time column (name or 1-based position).")),
         (
             "time_unit",
@@ -197,7 +221,7 @@ def log_options(
         if ros2_csv
         else None,
     ]
-    return option_group("log_opts", LogOptions, [o for o in options if o is not None])
+    return option_group("log_opts", make, [o for o in options if o is not None])
 
 
 def ros_distro_option() -> Callable[[F], F]:

@@ -34,17 +34,6 @@ SIGNAL_HELP = (
 )
 
 
-def _repeatable_signal(func: Any) -> Any:
-    """Let ``--signal`` of :func:`~vibtool.cli.options.log_options` repeat (a tuple of patterns)."""
-    params = func.__click_params__
-    for k, param in enumerate(params):
-        if param.name == "signal":
-            params[k] = click.Option(
-                ["--signal", "signal"], multiple=True, metavar="PATTERN", help=SIGNAL_HELP
-            )
-    return func
-
-
 def _ticker(bar: Any) -> Callable[[int, int], None]:
     def tick(done: int, total: int) -> None:
         bar.total = total
@@ -55,8 +44,7 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
-@_repeatable_signal
-@log_options(SIGNAL_HELP)
+@log_options(SIGNAL_HELP, repeat_signal=True)
 @observer_options
 @click.option(
     "--jobs",
@@ -138,9 +126,8 @@ def survey(
     from ..survey import survey as run_survey
     from ..survey.table import survey_format, write_rows
 
-    fields = dict(log_opts.fields)
-    patterns = fields.pop("signal")
-    request = LogOptions(fields).request()
+    patterns = log_opts.signals
+    request = log_opts.request()
     config = observer_opts.resolve()
     if output == "-":
         output, fmt = None, fmt or "json"

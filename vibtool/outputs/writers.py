@@ -7,6 +7,7 @@ the shortest text that round-trips to the same float64.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -26,6 +27,7 @@ __all__ = [
     "format_for_path",
     "open_writer",
     "write_columns",
+    "write_parts",
 ]
 
 #: Formats of columns: files and pipes take all but ``table``, which is for a terminal.
@@ -71,7 +73,18 @@ def _json_cell(value: object) -> str:
     if isinstance(value, float):
         # JSON has no inf or NaN: null, rather than a file json.load rejects
         return repr(value) if math.isfinite(value) else "null"
-    return '"' + str(value) + '"'
+    return json.dumps(str(value), ensure_ascii=False)
+
+
+def _csv_cell(text: str) -> str:
+    """``text`` as a CSV field: quoted (quotes doubled) when it holds a comma, quote or line break."""
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def _needs_quotes(column: list) -> bool:
+    return any(_csv_cell(v) is not v for v in set(column))
 
 
 class CsvWriter:
@@ -86,6 +99,10 @@ class CsvWriter:
         cols = _text_columns(columns)
         if not cols or not cols[0]:
             return
+        cols = [
+            [_csv_cell(v) for v in c] if isinstance(c[0], str) and _needs_quotes(c) else c
+            for c in cols
+        ]
         # one %-format per row, in C: %r for floats (round-trip), %s for the rest
         row = ",".join("%r" if isinstance(c[0], float) else "%s" for c in cols) + "\n"
         self._out.write("".join(map(row.__mod__, zip(*cols))).encode())
@@ -253,4 +270,58 @@ def write_columns(
     rows = len(next(iter(columns.values()))) if columns else 0
     for start in range(0, rows, WRITE_ROWS):
         writer.write({k: v[start : start + WRITE_ROWS] for k, v in columns.items()})
+    writer.close()
+
+
+def write_parts(
+    out: BinaryIO | str | Path,
+    fmt: str,
+    parts: Sequence[tuple[str, Mapping[str, np.ndarray | Sequence]]],
+    *,
+    key: str = "signal",
+) -> None:
+    """Write several sets of columns as one table in long form: a first column ``key``.
+
+    Each part's rows follow the previous part's, with ``key`` holding the part's
+    name; the other columns are those of the parts (the same names, in the same
+    order). With one part this is :func:`write_columns` of its columns, without
+    ``key``.
+
+    Parameters
+    ----------
+    out : binary file, str or Path
+        A stream (left open, flushed), or a file to create.
+    fmt : str
+        One of :data:`FORMATS`.
+    parts : sequence of (str, mapping of str to array)
+        Each part's name and its equal-length columns.
+    key : str
+        The name of the first column.
+
+    Raises
+    ------
+    InputError
+        For an unknown format.
+    ValueError
+        If the parts do not have the same columns, or there is none.
+    """
+    if not parts:
+        raise ValueError("nothing to write: no parts")
+    if len(parts) == 1:
+        write_columns(out, fmt, parts[0][1])
+        return
+    if isinstance(out, (str, Path)):
+        with open(out, "wb") as handle:
+            write_parts(handle, fmt, parts, key=key)
+        return
+    names = list(parts[0][1])
+    if any(list(columns) != names for _, columns in parts):
+        raise ValueError(f"the parts do not all have the columns {', '.join(names)}")
+    writer = open_writer(fmt, out, [key, *names])
+    for name, columns in parts:
+        rows = len(next(iter(columns.values()))) if columns else 0
+        for start in range(0, rows, WRITE_ROWS):
+            block = {k: v[start : start + WRITE_ROWS] for k, v in columns.items()}
+            count = len(next(iter(block.values())))
+            writer.write({key: np.full(count, name, dtype=object), **block})
     writer.close()

@@ -2,7 +2,7 @@
 
 * :mod:`~vibtool.survey.fleet`: :func:`survey`, the library call behind ``vibtool survey``;
 * :mod:`~vibtool.survey.discover`: the logs under the paths;
-* :mod:`~vibtool.survey.patterns`: the signals a pattern names in a log;
+* :mod:`vibtool.readers.patterns`: the signals a pattern names in a log (shared with ``analyze``);
 * :mod:`~vibtool.survey.configs`: the observer's parameters by signal;
 * :mod:`~vibtool.survey.run`: one log's rows, in whichever process runs it;
 * :mod:`~vibtool.survey.executors`: this process, local processes, Dask;

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from ..observer.config import ObserverConfig, resolve_config
-from .patterns import matches
+from ..readers.patterns import matches
 
 __all__ = ["SignalConfigs", "config_json"]
 
@@ -44,7 +44,7 @@ class SignalConfigs:
     default : ObserverConfig
         For a signal no pattern names.
     patterns : tuple of (str, ObserverConfig)
-        The first pattern (:func:`~vibtool.survey.patterns.matches`, in table or
+        The first pattern (:func:`~vibtool.readers.patterns.matches`, in table or
         message syntax) that names a signal gives its config.
     """
 

@@ -16,7 +16,7 @@
 A glob that matches nothing, or a folder without logs, is reported as a
 :class:`FoundLog` with its ``error``. Each log is found once (by its real
 path), and the logs come out in natural order of their paths
-(:func:`~vibtool.survey.patterns.natural_key`).
+(:func:`~vibtool.readers.patterns.natural_key`).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from pathlib import Path
 
 from ..errors import quote
 from ..readers import readers
-from .patterns import natural_key
+from ..readers.patterns import natural_key
 
 __all__ = ["FoundLog", "find_logs", "log_suffixes"]
 

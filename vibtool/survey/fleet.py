@@ -128,7 +128,7 @@ def survey(
         Log files, log folders (a ROS 2 bag), folders to search recursively,
         and globs (:mod:`~vibtool.survey.discover`).
     signals : str or sequence of str
-        Signal names and patterns (:mod:`~vibtool.survey.patterns`), e.g.
+        Signal names and patterns (:mod:`~vibtool.readers.patterns`), e.g.
         ``"/wrench.wrench.force.*"``, ``"/joint_states.velocity[*]"``, ``"F?"``;
         empty: each log's one signal, as ``analyze`` without ``--signal``.
     config : ObserverConfig, SignalConfigs, str or Path, optional

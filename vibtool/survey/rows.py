@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import spell
 from ..observer.summary import Summary
-from .patterns import natural_key
+from ..readers.patterns import natural_key
 
 __all__ = ["COLUMNS", "SurveyResult", "SurveyRow", "figure"]
 

@@ -29,10 +29,10 @@ from ..outputs.writers import write_columns
 from ..readers import read_signal
 from ..readers.contents import iso_utc
 from ..readers.inventory import inventory
+from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json
 from .names import safe_part, timeline_name, unique_parts
-from .patterns import candidates, expand, is_pattern, listed
 from .rows import SurveyRow
 
 __all__ = ["LogTask", "died_rows", "error_rows", "survey_log"]
@@ -53,7 +53,7 @@ class LogTask:
     path : str
         The path to read (absolute, so that any worker finds it).
     signals : tuple of str
-        Patterns and names (:mod:`~vibtool.survey.patterns`); empty: the
+        Patterns and names (:mod:`~vibtool.readers.patterns`); empty: the
         reader chooses, as ``analyze`` without ``--signal``.
     request : SignalRequest
         How to read (its ``signal`` is replaced by each signal's name).

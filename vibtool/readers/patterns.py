@@ -1,4 +1,4 @@
-"""Which signals of a log a survey's ``signals`` patterns name.
+"""Which signals of a log the patterns of ``--signal`` name (``analyze``, ``survey``).
 
 A pattern without ``*``, ``?`` or ``[`` is a signal as ``analyze --signal``
 takes it (a column's name or 1-based position, ``/topic.field.path``) and goes
@@ -23,7 +23,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 
-from ..readers.contents import LogInventory
+from .contents import LogInventory
 
 __all__ = [
     "ELEMENT",
