@@ -15,8 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bag_helpers import EPOCH_NS, humble, joint_state_message, realdata, stiff_frame
-from bag_helpers import wrench_message, write_ros2_bag
+from bag_helpers import (
+    EPOCH_NS,
+    humble,
+    joint_state_message,
+    realdata,
+    stiff_frame,
+    wrench_message,
+    write_ros2_bag,
+)
 from cli_helpers import STIFF_CSV, assert_clean_error, run, run_process
 
 STIFF_SIGNALS = ("force", "velocity", "desired_velocity")
@@ -67,8 +74,11 @@ def joint_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
                 ns,
                 joint_state_message(store, ns, ["a", "b", "c"], joints),
             )
-            yield "/wrench", "geometry_msgs/msg/WrenchStamped", ns, wrench_message(
-                store, ns, float(force)
+            yield (
+                "/wrench",
+                "geometry_msgs/msg/WrenchStamped",
+                ns,
+                wrench_message(store, ns, float(force)),
             )
 
     return write_ros2_bag(tmp_path_factory.mktemp("bags") / "joints", messages(), storage="mcap")
