@@ -319,3 +319,18 @@ def test_no_file_on_error(tmp_path: Path) -> None:
     proc = run("analyze", STIFF_CSV, "--signal", "force", "--signal", "nope", "-o", out)
     assert "nope" in assert_clean_error(proc)
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_an_element_by_name_is_a_name_not_a_pattern(joint_bag: Path) -> None:
+    # [b] looks the joint up in the message's name array: the reader's, as before
+    by_name = _single_csv(joint_bag, "/joint_states.velocity[b]")
+    assert by_name == _single_csv(joint_bag, "/joint_states.velocity[1]")
+    proc = _ok("analyze", joint_bag, "--signal", "/joint_states.velocity[b]",
+               "--signal", "/joint_states.velocity[c]")  # fmt: skip
+    rows = _long_csv(proc.stdout.decode())
+    assert list(rows.values()) == [by_name, _single_csv(joint_bag, "/joint_states.velocity[2]")]
+
+
+def test_a_bracket_in_a_table_is_a_character_class() -> None:
+    rows = _long_csv(_ok("analyze", STIFF_CSV, "--signal", "[fv]*").stdout.decode())
+    assert list(rows) == ["force", "velocity"]

@@ -274,7 +274,7 @@ def check_signals(signals: Sequence[str], *, observer: str = "time", stream: boo
     """
     from ..readers.patterns import is_pattern
 
-    several = len(signals) > 1 or any(map(is_pattern, signals))
+    several = len(signals) > 1 or any(is_pattern(s, table=False) for s in signals)
     if not several:
         return
     what = "several signals" if len(signals) > 1 else f"a pattern ({quote(signals[0])})"

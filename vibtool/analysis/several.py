@@ -94,6 +94,21 @@ def _topics_hint(source: str | Path) -> str:
     return quote("vibtool topics " + shlex.quote(str(source)), 200)
 
 
+def _is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
+    """Whether brackets in ``signals`` are character classes: the log is a table.
+
+    Only asked (of the file's first bytes) when a bracket is all that could make
+    an entry a pattern; standard input counts as a message log, brackets there
+    being names.
+    """
+    if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
+        return str(source) != "-"
+    from ..readers import open_source
+    from ..readers.base import TableReader
+
+    return isinstance(open_source(source, request)[1], TableReader)
+
+
 def expand_signals(
     source: str | Path, request: SignalRequest, signals: Sequence[str]
 ) -> list[str | None]:
@@ -126,14 +141,14 @@ def expand_signals(
     """
     if not signals:
         return [request.signal]
-    patterns = [s for s in signals if is_pattern(s)]
+    table = _is_table(source, request, signals)
+    patterns = [s for s in signals if is_pattern(s, table=table)]
     if patterns and str(source) == "-":
         raise InputError(
             f"{arg('signal', patterns[0])} is a pattern, matched against what a log holds; "
             "standard input cannot be listed first: name each signal, or pass the file"
         )
     names: list[str] = []
-    table = True
     if patterns:
         from ..readers.inventory import inventory
 
@@ -141,7 +156,7 @@ def expand_signals(
         names, table = candidates(inv, time=request.time), inv.is_table
     found: list[str] = []
     for given in signals:
-        if not is_pattern(given):
+        if not is_pattern(given, table=table):
             found.append(given)
             continue
         hits = sorted((n for n in names if matches(given, n, table=table)), key=natural_key)

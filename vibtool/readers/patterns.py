@@ -59,20 +59,24 @@ def natural_key(text: str) -> tuple[tuple[int, int | str], ...]:
     )
 
 
-def is_pattern(text: str) -> bool:
+def is_pattern(text: str, *, table: bool = True) -> bool:
     """Whether ``text`` is matched against the log's signals, not passed to the reader.
 
     Parameters
     ----------
     text : str
         One ``signals`` entry.
+    table : bool
+        The log is a table, where a bracket is a character class; in a message
+        log a bracket without ``*`` names an element (``velocity[2]``,
+        ``velocity[elbow_joint]``), which the reader resolves.
 
     Returns
     -------
     bool
-        True if it holds ``*``, ``?`` or ``[``.
+        True if it holds ``*`` or ``?``, or in a table ``[``.
     """
-    return any(c in text for c in "*?[")
+    return any(c in text for c in ("*?[" if table else "*?"))
 
 
 def _regex(pattern: str, *, table: bool) -> re.Pattern[str]:
