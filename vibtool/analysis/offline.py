@@ -37,6 +37,7 @@ from .summaries import summary_document, write_summary
 
 if TYPE_CHECKING:
     from ..outputs.figure_options import FigureOptions
+    from ..tuning.verify import Verification
 
 __all__ = ["analyze_log", "analyze_signals", "message_timeline"]
 
@@ -98,7 +99,7 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     return tuple(dict.fromkeys(notes))
 
 
-def _verify(run: SignalRun, segments: Sequence[Segment]):
+def _verify(run: SignalRun, segments: Sequence[Segment]) -> Verification | None:
     if not segments:
         return None
     from ..tuning.verify import check_run

@@ -65,11 +65,6 @@ class SignalsReport:
         """Whether there is more than one signal (then outputs are in long form)."""
         return len(self.reports) > 1
 
-    def exceeding(self, limit: float | None) -> list[AnalysisReport]:
-        """The signals whose index ever went above ``limit``, the highest first."""
-        over = [r for r in self.reports if r.exceeds(limit)]
-        return sorted(over, key=lambda r: -r.summary.peak_index)
-
 
 @dataclass(frozen=True)
 class BaselineReport:
