@@ -57,7 +57,7 @@ from ..observer.config import (
     resolve_config,
 )
 from ..observer.config_file import read_config_file
-from .patterns import matches
+from ..readers.patterns import matches
 
 __all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
 
@@ -87,7 +87,7 @@ class SignalConfigs:
     default : ObserverConfig
         For a signal no pattern names.
     patterns : tuple of (str, ObserverConfig)
-        The first pattern (:func:`~vibtool.survey.patterns.matches`, in table or
+        The first pattern (:func:`~vibtool.readers.patterns.matches`, in table or
         message syntax) that names a signal gives its config.
     """
 
