@@ -70,8 +70,8 @@ def test_equal_values_are_refused_too_and_spellings_are_one_option(tmp_path):
 
 
 def test_a_value_with_spaces_is_quoted(tmp_path):
-    line = assert_clean_error(run("analyze", STIFF_CSV, "--signal", "a b", "--signal", "c"))
-    assert "--signal given twice ('a b' and c)" in line
+    line = assert_clean_error(run("analyze", STIFF_CSV, "--rate", "1 0", "--rate", "2"))
+    assert "--rate given twice ('1 0' and 2)" in line
 
 
 def test_a_flag_given_twice_alike_runs_as_given_once(tmp_path):

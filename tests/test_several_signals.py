@@ -304,9 +304,6 @@ def test_a_pattern_on_stdin_is_an_error() -> None:
     assert "name each signal" in assert_clean_error(proc)
 
 
-@pytest.mark.xfail(
-    reason="needs readers.read_signals to read standard input once (branch reads)", strict=False
-)
 def test_names_on_stdin() -> None:
     proc = run("analyze", "-", "--signal", "force", "--signal", "velocity",
                input=STIFF_CSV.read_bytes())  # fmt: skip
