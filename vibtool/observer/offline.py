@@ -1,8 +1,9 @@
 """The offline vibration observer: whole arrays in, an :class:`ObserverResult` out.
 
 This is the paper's observer (section 3, eqs. 4-6) followed by saturation, the
-rate limiter and the control ratio (eqs. 12-13), computed in one compiled O(N)
-pass. :class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
+rate limiter and the control ratio (eqs. 12-13), computed in one O(N) pass,
+compiled or (for a small log) interpreted, with the same bits
+(:mod:`vibtool.observer.engine`). :class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
 results one sample or one chunk at a time. Also here: the input contract both
 check (:func:`check_samples`), the kernel's limits for a config
 (:func:`kernel_limits`) and the window sizes it is given (:func:`kernel_windows`:
@@ -111,7 +112,7 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
     Returns
     -------
     tuple of int
-        ``h`` and ``w`` for :class:`~vibtool.observer.kernel.KernelState` and the kernel.
+        ``h`` and ``w`` for :class:`~vibtool.observer.loop.KernelState` and the kernel.
 
     Raises
     ------
@@ -120,7 +121,7 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
         :data:`~vibtool.observer.budget.MEMORY_BUDGET` (the message names the
         window and its length in samples).
     """
-    from .kernel import state_bytes
+    from .loop import state_bytes
 
     h, w = windows.half_narrow, windows.wide
     if samples is not None:
@@ -225,14 +226,15 @@ def observe(
     >>> bool(r.index_raw.max() > r.config.v_max)
     True
     """
-    from .kernel import KernelState, run_kernel
+    from .engine import run_observer
+    from .loop import KernelState
 
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
     check_rate(config, ts)  # before the windows: its message says what fits the log
     win = window_sizes(config.wide_window, config.narrow_window, ts)
     h, w = kernel_windows(win, t.shape[0])
-    raw, index, eta, decided = run_kernel(
+    raw, index, eta, decided = run_observer(
         KernelState(h, w),
         t,
         y,

@@ -27,7 +27,8 @@ import numpy as np
 
 from ..errors import DataError
 from .config import ObserverConfig
-from .kernel import (
+from .engine import run_observer
+from .loop import (
     F_BACKSUM,
     F_LASTT,
     F_LASTY,
@@ -43,7 +44,6 @@ from .kernel import (
     I_N,
     I_TAIL,
     KernelState,
-    run_kernel,
 )
 from .offline import check_samples, kernel_limits, kernel_windows
 from .timeline import StreamChunk
@@ -361,7 +361,7 @@ class StreamingObserver:
             )
         ks = self._kernel_mode()
         lead_t, lead_y = self._lead(ks)  # before the kernel moves the ring on
-        raw, index, eta, kind = run_kernel(
+        raw, index, eta, kind = run_observer(
             ks,
             t,
             y,

@@ -1,0 +1,326 @@
+"""The observer loop: extrema, index, saturation, rate limiter and eta, compiled or interpreted.
+
+One pass over samples with explicit state carried in and out (as
+``scipy.signal.lfilter`` carries ``zi``/``zf``), so a whole array, chunks with
+any boundaries and single samples give bit-identical results.
+
+:func:`observe_loop` is plain Python. :mod:`vibtool.observer.kernel` compiles
+it with numba; :func:`run_observer` runs it compiled, or as it is over
+memoryviews of the same arrays, which performs the same IEEE double operations
+in the same order, so both give the same bits and leave the same state (a test
+holds them equal). Which of the two runs is :mod:`vibtool.observer.engine`'s
+choice: it changes no result, only the time.
+
+Algorithm (per sample ``n``, O(1) amortised):
+
+* monotonic deques give the max and min of ``y[n-2h .. n]``, the narrow window
+  centred on ``k = n - h``, which is therefore decided at sample ``n``;
+* a new extremum forms a *pair* with the previous one; each pair's term
+  ``|dy| / dt`` goes into a queue tagged with the index of its first extremum;
+* amplitude deadband (``min_amp``, an extension; 0 turns it off): a pair with
+  ``|dy| < min_amp`` (strictly) has the term ``0.0``. It is still queued and its
+  second extremum still becomes the "previous" one, so the extrema and the pairs
+  are exactly the paper's and only that pair's contribution is removed. Adding
+  ``0.0`` to the non-negative sums is exact, and with ``min_amp = 0`` the test is
+  never true, so the deadband off is bit for bit the paper's observer;
+* pairs whose first extremum is older than ``n - w`` leave the queue;
+* the queue's sum is kept with the two-stack method (a front stack of suffix
+  sums and a running back sum): only non-negative terms are ever added and
+  nothing is subtracted, so the sum is accurate to a few ulps however long the
+  run is, unlike a running sum with subtraction, which drifts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = ["KernelState", "observe_loop", "run_loop", "state_bytes"]
+
+# Layout of the integer state vector.
+I_N, I_MAXH, I_MAXT, I_MINH, I_MINT, I_HEAD, I_MID, I_TAIL, I_LASTK, I_HAVELAST = range(10)
+N_ISTATE = 10
+# Layout of the float state vector.
+F_BACKSUM, F_LASTT, F_LASTY, F_V = range(4)
+N_FSTATE = 4
+
+
+def observe_loop(
+    t,
+    y,
+    h,
+    w,
+    scale,
+    saturation,
+    rise_step,
+    fall_step,
+    v_min,
+    v_max,
+    eta_min,
+    min_amp,
+    istate,
+    fstate,
+    ring_t,
+    ring_y,
+    maxq,
+    maxv,
+    minq,
+    minv,
+    pair_d,
+    pair_suf,
+    pair_first,
+    out_raw,
+    out_index,
+    out_eta,
+    out_kind,
+):
+    """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
+
+    ``out_kind[i]`` is the kind of sample ``n_i - h`` (decided at the i-th input).
+    The arrays are numpy arrays (compiled) or memoryviews of them (interpreted):
+    only ``len`` and item access are used, so both run the same code.
+
+    Parameters
+    ----------
+    t, y : array
+        Times (s) and values of the new samples.
+    h, w : int
+        Half the narrow window and the wide window, in samples.
+    scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp : float
+        The observer's parameters (see :func:`run_loop`).
+    istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first : array
+        The state (a :class:`KernelState`'s arrays, in its order), updated in place.
+    out_raw, out_index, out_eta, out_kind : array
+        Filled with ``index_raw``, ``index``, ``eta`` and the decided kinds.
+
+    Returns
+    -------
+    None
+    """
+    j = 2 * h + 1
+    rmask = len(ring_t) - 1  # capacities are powers of two: masks, not modulo
+    pmask = len(pair_d) - 1
+    n = istate[I_N]
+    maxh = istate[I_MAXH]
+    maxt = istate[I_MAXT]
+    minh = istate[I_MINH]
+    mint = istate[I_MINT]
+    head = istate[I_HEAD]
+    mid = istate[I_MID]
+    tail = istate[I_TAIL]
+    lastk = istate[I_LASTK]
+    havelast = istate[I_HAVELAST]
+    backsum = fstate[F_BACKSUM]
+    lastt = fstate[F_LASTT]
+    lasty = fstate[F_LASTY]
+    v = fstate[F_V]
+    for i in range(len(t)):
+        tn = t[i]
+        yn = y[i]
+        slot = n & rmask
+        ring_t[slot] = tn
+        ring_y[slot] = yn
+        # sliding max / min of y[n-2h .. n]
+        while maxt > maxh and maxv[(maxt - 1) & rmask] < yn:
+            maxt -= 1
+        maxq[maxt & rmask] = n
+        maxv[maxt & rmask] = yn
+        maxt += 1
+        if maxq[maxh & rmask] <= n - j:
+            maxh += 1
+        while mint > minh and minv[(mint - 1) & rmask] > yn:
+            mint -= 1
+        minq[mint & rmask] = n
+        minv[mint & rmask] = yn
+        mint += 1
+        if minq[minh & rmask] <= n - j:
+            minh += 1
+        kind = 0
+        k = n - h
+        if k >= h:
+            yk = ring_y[k & rmask]
+            is_max = yk == maxv[maxh & rmask]
+            is_min = yk == minv[minh & rmask]
+            if is_max != is_min:
+                kind = 1 if is_max else -1
+                tk = ring_t[k & rmask]
+                if havelast == 1 and lastk >= n - w:
+                    dy = abs(yk - lasty)
+                    # deadband: the same |dy| as the term's numerator, so the reference
+                    # (and StreamingObserver.update) decide identically
+                    d = 0.0 if dy < min_amp else dy / (tk - lastt)
+                    pair_d[tail & pmask] = d
+                    pair_first[tail & pmask] = lastk
+                    tail += 1
+                    backsum = backsum + d
+                lastk = k
+                lastt = tk
+                lasty = yk
+                havelast = 1
+        out_kind[i] = kind
+        # pairs whose first extremum left the wide window
+        while head < tail and pair_first[head & pmask] < n - w:
+            if head == mid:
+                # front stack empty: turn the back part into suffix sums
+                acc = pair_d[(tail - 1) & pmask]
+                pair_suf[(tail - 1) & pmask] = acc
+                for p in range(tail - 2, mid - 1, -1):
+                    acc = pair_d[p & pmask] + acc
+                    pair_suf[p & pmask] = acc
+                mid = tail
+                backsum = 0.0
+            head += 1
+        if head == tail:
+            raw = 0.0
+        elif head == mid:
+            raw = scale * backsum
+        else:
+            raw = scale * (pair_suf[head & pmask] + backsum)
+        out_raw[i] = raw
+        target = raw if raw < saturation else saturation
+        step = target - v
+        if step > rise_step:
+            v = v + rise_step
+        elif step < -fall_step:
+            v = v - fall_step
+        else:
+            v = target
+        out_index[i] = v
+        # control ratio, eqs. 12-13
+        if v <= v_min:
+            eta = 1.0
+        elif v >= v_max:
+            eta = 0.0
+        else:
+            eta = (v_max - v) / (v_max - v_min)
+        if eta < eta_min:
+            eta = eta_min
+        out_eta[i] = eta
+        n += 1
+    istate[I_N] = n
+    istate[I_MAXH] = maxh
+    istate[I_MAXT] = maxt
+    istate[I_MINH] = minh
+    istate[I_MINT] = mint
+    istate[I_HEAD] = head
+    istate[I_MID] = mid
+    istate[I_TAIL] = tail
+    istate[I_LASTK] = lastk
+    istate[I_HAVELAST] = havelast
+    fstate[F_BACKSUM] = backsum
+    fstate[F_LASTT] = lastt
+    fstate[F_LASTY] = lasty
+    fstate[F_V] = v
+
+
+def _pow2_at_least(n: int) -> int:
+    return 1 << max(n - 1, 0).bit_length()
+
+
+def state_bytes(h: int, w: int) -> int:
+    """Bytes a :class:`KernelState` for ``h`` and ``w`` takes, before it is made.
+
+    Parameters
+    ----------
+    h, w : int
+        Half the narrow window and the wide window, in samples (any size).
+
+    Returns
+    -------
+    int
+        Six arrays of the narrow window's power-of-two capacity and three of
+        the wide window's, eight bytes an entry.
+    """
+    return 8 * (6 * _pow2_at_least(2 * h + 1) + 3 * _pow2_at_least(w + 1))
+
+
+class KernelState:
+    """The arrays ``observe_chunk`` carries from one call to the next.
+
+    Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
+    """
+
+    __slots__ = (
+        "istate",
+        "fstate",
+        "ring_t",
+        "ring_y",
+        "maxq",
+        "maxv",
+        "minq",
+        "minv",
+        "pair_d",
+        "pair_suf",
+        "pair_first",
+    )
+
+    def __init__(self, h: int, w: int) -> None:
+        j = _pow2_at_least(2 * h + 1)
+        cap = _pow2_at_least(w + 1)
+        self.istate = np.zeros(N_ISTATE, dtype=np.int64)
+        self.fstate = np.zeros(N_FSTATE, dtype=np.float64)
+        self.ring_t = np.zeros(j, dtype=np.float64)
+        self.ring_y = np.zeros(j, dtype=np.float64)
+        self.maxq = np.zeros(j, dtype=np.int64)  # monotonic deques: sample numbers,
+        self.maxv = np.zeros(j, dtype=np.float64)  # and their values
+        self.minq = np.zeros(j, dtype=np.int64)
+        self.minv = np.zeros(j, dtype=np.float64)
+        self.pair_d = np.zeros(cap, dtype=np.float64)
+        self.pair_suf = np.zeros(cap, dtype=np.float64)
+        self.pair_first = np.zeros(cap, dtype=np.int64)
+
+
+def run_loop(
+    loop: Callable[..., None],
+    state: KernelState,
+    t: np.ndarray,
+    y: np.ndarray,
+    h: int,
+    w: int,
+    params: tuple[float, ...],
+    *,
+    views: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Advance ``state`` over ``t, y`` with ``loop``; return ``(raw, index, eta, kind)`` arrays.
+
+    ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
+
+    Parameters
+    ----------
+    loop : callable
+        :func:`observe_loop`, or it compiled (:data:`vibtool.observer.kernel.observe_chunk`).
+    state : KernelState
+        Carried from the previous call (sized for ``h`` and ``w``); updated in place.
+    t, y : ndarray
+        Times (s) and values, checked (:func:`~vibtool.observer.offline.check_samples`).
+    h, w : int
+        Half the narrow window and the wide window, in samples.
+    params : tuple of float
+        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
+        (see :func:`~vibtool.observer.offline.kernel_limits`; ``min_amp`` is the
+        amplitude deadband, 0: off).
+    views : bool
+        Give ``loop`` memoryviews of the arrays (items as Python floats and ints,
+        which interpreted code reads fastest) instead of the arrays.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8), one per sample.
+    """
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    n = t.shape[0]
+    raw = np.empty(n, dtype=np.float64)
+    index = np.empty(n, dtype=np.float64)
+    eta = np.empty(n, dtype=np.float64)
+    kind = np.empty(n, dtype=np.int8)
+    arrays: list[Any] = [t, y, *(getattr(state, name) for name in KernelState.__slots__)]
+    arrays += [raw, index, eta, kind]
+    if views:
+        arrays = [memoryview(a) for a in arrays]
+    floats = tuple(float(p) for p in params)  # one compiled signature, whatever the caller gave
+    loop(*arrays[:2], h, w, *floats, *arrays[2:])
+    return raw, index, eta, kind
