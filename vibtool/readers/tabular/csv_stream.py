@@ -29,7 +29,6 @@ offline parser does; any other block goes through the offline parser itself.
 
 from __future__ import annotations
 
-import io
 from collections.abc import Iterator
 from typing import BinaryIO
 
@@ -43,7 +42,8 @@ from ...series.columns import header_columns
 from ...series.request import SignalRequest
 from .csv_cells import UNNAMED
 from .csv_dialect import Dialect, read_dialect
-from .decoding import cells_fit, check_cells, decode
+from .csv_numbers import Numbers, decided_numbers, plain_numbers
+from .decoding import check_cells, decode
 from .delimited import (
     SNIFF_LINES,
     find_header,
@@ -275,130 +275,17 @@ class CsvStream(LineInput):
             return None
         return b.add_numbers(t, y)
 
-    def _decided_by(
-        self, block: bytes
-    ) -> tuple[bool | None, tuple[np.ndarray | None, np.ndarray] | None]:
+    def _decided_by(self, block: bytes) -> tuple[bool | None, Numbers | None]:
         """Whether these first rows decide what the warm-up would (see the module).
 
         Returns ``(decided, numbers)``: ``decided`` is None when the rows are not
         all plain numbers, which more rows cannot change; ``numbers`` are theirs.
         """
-        others = [n for n in self.names if n != self._time]
-        signal = self._signal or (others[0] if len(others) == 1 else None)
-        if signal is None or (self._time is not None and self._request.time_unit == "datetime"):
-            return None, None  # (numbers as dates: the table says what is wrong)
-        names = self.names
-        cols = tuple(names.index(n) for n in (self._time, signal) if n is not None)
-        fast = self._numbers(block, cols)
-        if fast is None:
-            return None, None
-        t, _ = fast
-        if t is None or self._request.time_unit != "auto":
-            return True, fast
-        assert self._time is not None
-        named = LOG_NAMING.unit_from_name(self._time) is not None
-        return named or bool(np.any(t != np.round(t))), fast
+        return decided_numbers(block, self.dialect, self._request, self._signal, self._time)
 
-    def _numbers(
-        self, block: bytes, cols: tuple[int, ...] | None
-    ) -> tuple[np.ndarray | None, np.ndarray] | None:
-        """``(times or None, values)`` of a block of plain finite numbers, else None.
-
-        Plain: balanced quotes on every line (and then only numbers), no lone
-        carriage returns, no blank lines, exactly the header's number of fields on
-        every line, every used cell a finite number (decimal commas allowed where
-        offline allows them).
-        """
-        if cols is None or not cells_fit(block, self.dialect.delimiter):
-            return None  # (the table parser refuses the long cell)
-        if self.dialect.decimal_comma and b"," in block:
-            # Offline reads a cell such as 0,25 as 0.25 when it is no number as it
-            # stands; no number has a comma, and two commas make none either way.
-            block = block.replace(b",", b".")
-        if b"\r" in block and block.count(b"\r") != block.count(b"\r\n"):
-            return None
-        lines = block.count(b"\n")
-        fields = len(self.names)
-        delimiter = self.dialect.delimiter
-        quoted = b'"' in block
-        if quoted and not _even_per_line(block, ord('"'), lines):
-            return None  # a quoted cell would run over a line end
-        if delimiter is None or quoted:
-            # Every field must then be a number: numpy insists on the same number
-            # of fields on every line only when it reads them all.
-            table = _read_all(block, delimiter, fields, quoted, lines)
-            if table is None:
-                return None
-            columns = [table[:, k] for k in cols]
-        else:
-            some = _read_some(block, delimiter, fields, cols, lines)
-            if some is None:
-                return None
-            columns = some
-        if not all(np.isfinite(c).all() for c in columns):
-            return None
-        values = np.ascontiguousarray(columns[-1])
-        times = np.ascontiguousarray(columns[0]) if len(cols) == 2 else None
-        return times, values
-
-
-def _read_all(
-    block: bytes, delimiter: str | None, fields: int, quoted: bool, lines: int
-) -> np.ndarray | None:
-    """Every field of every line as float64, or None."""
-    try:
-        table = np.loadtxt(
-            io.BytesIO(block),
-            delimiter=delimiter,
-            dtype=np.float64,
-            ndmin=2,
-            comments=None,
-            encoding=None,
-            quotechar='"' if quoted else None,
-        )
-    except ValueError:
-        return None
-    return table if table.shape == (lines, fields) else None
-
-
-def _read_some(
-    block: bytes, delimiter: str, fields: int, cols: tuple[int, ...], lines: int
-) -> list[np.ndarray] | None:
-    """Fields ``cols`` of every line as float64, if every line has ``fields`` fields."""
-    # The total count of delimiters is right and (reading the last field too)
-    # no line has fewer than ``fields``: then none has more.
-    if block.count(delimiter.encode()) != lines * (fields - 1):
-        return None
-    last = [] if fields - 1 in cols else [fields - 1]
-    dtype = [(f"f{k}", np.float64) for k in range(len(cols))] + [("last", "S1")] * len(last)
-    try:
-        table = np.loadtxt(
-            io.BytesIO(block),
-            delimiter=delimiter,
-            usecols=[*cols, *last],
-            dtype=dtype,
-            ndmin=1,
-            comments=None,
-            encoding=None,
-            quotechar=None,
-        )
-    except ValueError:
-        return None
-    if table.shape[0] != lines:
-        return None
-    return [table[f"f{k}"] for k in range(len(cols))]
-
-
-def _per_line(block: bytes, mark: int) -> np.ndarray:
-    """How many bytes ``mark`` each line of ``block`` (complete lines) holds."""
-    arr = np.frombuffer(block, dtype=np.uint8)
-    at = np.flatnonzero(arr == mark)
-    return np.diff(np.searchsorted(at, np.flatnonzero(arr == 10)), prepend=0)
-
-
-def _even_per_line(block: bytes, mark: int, lines: int) -> bool:
-    """Whether every line of ``block`` holds an even number of bytes ``mark``."""
-    return not np.any(_per_line(block, mark) % 2)
+    def _numbers(self, block: bytes, cols: tuple[int, ...] | None) -> Numbers | None:
+        """``(times or None, values)`` of a block of plain finite numbers, else None."""
+        return plain_numbers(block, self.dialect, cols)
 
 
 def _blank(line: bytes) -> bool:
