@@ -45,7 +45,7 @@ from .units import unit_of_column
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["SampleBuilder", "signal_from_frame", "signal_from_numbers"]
+__all__ = ["SampleBuilder", "signal_from_frame", "signal_from_numbers", "signal_from_plain"]
 
 
 class SampleBuilder:
@@ -425,6 +425,54 @@ def signal_from_numbers(
         np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
     )
     return _finish(builder, s, request, source)
+
+
+def signal_from_plain(
+    names: list[str],
+    times: np.ndarray | None,
+    values: np.ndarray,
+    request: SignalRequest,
+    *,
+    source: str,
+    naming: ColumnNaming = PLAIN_NAMING,
+) -> Signal:
+    """:func:`signal_from_frame` of a table whose used cells are all finite numbers, without pandas.
+
+    For a small delimited log read whole as numbers
+    (:mod:`vibtool.readers.tabular.csv_plain`): the columns and the time unit
+    must be decided by ``names`` and ``times`` alone (see
+    :meth:`SampleBuilder.start_numbers`); then the :class:`Signal`, notes and
+    errors are those of the table.
+
+    Parameters
+    ----------
+    names : list of str
+        The log's column names, in file order.
+    times : ndarray or None
+        The time column's numbers (in its unit), or None when times come from ``request.rate``.
+    values : ndarray
+        The signal column's numbers.
+    request : SignalRequest
+        Columns, time unit (after any header preamble), rate and cleaning options.
+    source : str
+        Name for messages.
+    naming : ColumnNaming
+        The log's naming conventions.
+
+    Returns
+    -------
+    Signal
+
+    Raises
+    ------
+    ValueError
+        If these numbers do not decide the time unit (whole numbers, ``auto``).
+    InputError, DataError
+        As :func:`signal_from_frame`.
+    """
+    builder = SampleBuilder(request, source=source, naming=naming)
+    builder.start_numbers(names, times)
+    return _finish(builder, builder.add_numbers(times, values), request, source)
 
 
 def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: str) -> Signal:

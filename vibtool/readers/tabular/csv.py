@@ -19,10 +19,12 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
+from ...errors import VibtoolError
 from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
 from ..base import TableReader, read_bytes, source_name
 from .csv_dialect import Dialect, read_dialect
+from .csv_plain import PLAIN_BYTES, plain_signal
 from .decoding import UNICODE_MARKS, check_cells, decode_log
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
 from .delimited import head, no_header_error
@@ -79,10 +81,15 @@ class CsvReader(TableReader):
         name = source_name(source)
         if request.ros2_csv is not None:
             return read_ros2_csv(read_bytes(source), request, source=name)
-        dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
-        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-        signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
-        return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+        raw = read_bytes(source)
+        dialect, data = _dialect(decode_log(raw, source=name), source=name)
+        signal = _plain(dialect, data, request, name) if len(raw) <= PLAIN_BYTES else None
+        if signal is None:
+            frame = dialect.read(data, source=name)
+            request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+            signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
+            signal = replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+        return signal
 
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
@@ -112,8 +119,26 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     return _parse(text, source=source)[1]
 
 
+def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
+    """The signal read without a table (:func:`~.csv_plain.plain_signal`), or None."""
+    try:
+        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=source)
+    except VibtoolError:
+        return None  # the table's errors come first
+    signal = plain_signal(dialect, data, request, source=source)
+    if signal is None or not notes:
+        return signal
+    return replace(signal, notes=(*notes, *signal.notes))
+
+
 def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
     """The dialect and the table of a whole file (see :func:`parse_csv_text`)."""
+    dialect, data = _dialect(text, source=source)
+    return dialect, dialect.read(data, source=source)
+
+
+def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
+    """The dialect of a whole file and its data lines (see :func:`parse_csv_text`)."""
     if not text.strip():
         raise no_header_error(source, comments=False)
     found = head(text)
@@ -123,5 +148,4 @@ def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
     dialect = read_dialect(header, after)
     check_cells(header, dialect.delimiter, source=source, first_row=0)
     dialect.check_width(source)
-    data = text[offset:] if dialect.headerless else text[offset + len(header) :]
-    return dialect, dialect.read(data, source=source)
+    return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
