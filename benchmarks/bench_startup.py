@@ -50,7 +50,8 @@ LOOP = (
     "w=window_sizes(c.wide_window, c.narrow_window, 0.002); s=time.perf_counter(); "
     "run_observer(KernelState(w.half_narrow, w.wide), t, y, w.half_narrow, w.wide, c.scale, "
     "*kernel_limits(c, 0.002), c.v_min, c.v_max, c.eta_min, c.min_amplitude, compiled=False); "
-    "print((time.perf_counter()-s)/n); print(int('numba' in sys.modules))"
+    "print((time.perf_counter()-s)/n); print(int('numba' in sys.modules)); "
+    "from vibtool.observer.engine import PYTHON_SAMPLES; print(PYTHON_SAMPLES)"
 )
 
 
@@ -120,7 +121,7 @@ def main() -> None:
             print(f"  {name:<34} {seconds:7.3f} s  {ratio:5.2f} x floor{verdict}")
         kernel = min(float(_output([sys.executable, "-c", KERNEL], env)[0]) for _ in range(repeats))
         n = 50_000 if opts.quick else 200_000
-        per, numba = _output([sys.executable, "-c", LOOP, str(n)], env)
+        per, numba, limit = _output([sys.executable, "-c", LOOP, str(n)], env)
         per_sample = float(per)
         print("observer loop, compiled or interpreted:")
         print(f"  loading the compiled kernel (numba, cache, first call): {kernel:.3f} s")
@@ -128,11 +129,7 @@ def main() -> None:
             f"  interpreted loop: {per_sample * 1e6:.2f} us a sample ({n} samples; numba "
             f"imported: {'yes' if int(numba) else 'no'})"
         )
-        from vibtool.observer.engine import PYTHON_SAMPLES
-
-        print(
-            f"  crossover: {kernel / per_sample:,.0f} samples; PYTHON_SAMPLES = {PYTHON_SAMPLES:,}"
-        )
+        print(f"  crossover: {kernel / per_sample:,.0f} samples; PYTHON_SAMPLES = {int(limit):,}")
 
 
 if __name__ == "__main__":
