@@ -20,12 +20,13 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ...errors import InputError
+from ...errors import InputError, VibtoolError
 from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
 from ..base import TableReader, read_bytes, source_name
 from ..contents import LogInventory
 from .csv_dialect import Dialect, read_dialect
+from .csv_plain import PLAIN_BYTES, plain_signal
 from .decoding import UNICODE_MARKS, check_cells, decode_log
 from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
 from .delimited import head, no_header_error
@@ -93,8 +94,17 @@ class CsvReader(TableReader):
         name = source_name(source)
         if requests[0].ros2_csv is not None:
             return read_ros2_csv_signals(read_bytes(source), requests, source=name)
-        dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
-        return [_table_signal(dialect, frame, request, name) for request in requests]
+        raw = read_bytes(source)
+        dialect, data = _dialect(decode_log(raw, source=name), source=name)
+        small = len(raw) <= PLAIN_BYTES
+        signals = [_plain(dialect, data, r, name) if small else None for r in requests]
+        if any(signal is None for signal in signals):  # the table, parsed once for the rest
+            frame = dialect.read(data, source=name)
+            signals = [
+                _table_signal(dialect, frame, r, name) if signal is None else signal
+                for r, signal in zip(requests, signals, strict=True)
+            ]
+        return [signal for signal in signals if signal is not None]
 
     def inventory(
         self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
@@ -147,8 +157,26 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     return _parse(text, source=source)[1]
 
 
+def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
+    """The signal read without a table (:func:`~.csv_plain.plain_signal`), or None."""
+    try:
+        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=source)
+    except VibtoolError:
+        return None  # the table's errors come first
+    signal = plain_signal(dialect, data, request, source=source)
+    if signal is None or not notes:
+        return signal
+    return replace(signal, notes=(*notes, *signal.notes))
+
+
 def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
     """The dialect and the table of a whole file (see :func:`parse_csv_text`)."""
+    dialect, data = _dialect(text, source=source)
+    return dialect, dialect.read(data, source=source)
+
+
+def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
+    """The dialect of a whole file and its data lines (see :func:`parse_csv_text`)."""
     if not text.strip():
         raise no_header_error(source, comments=False)
     found = head(text)
@@ -158,5 +186,4 @@ def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
     dialect = read_dialect(header, after)
     check_cells(header, dialect.delimiter, source=source, first_row=0)
     dialect.check_width(source)
-    data = text[offset:] if dialect.headerless else text[offset + len(header) :]
-    return dialect, dialect.read(data, source=source)
+    return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
