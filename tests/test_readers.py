@@ -26,8 +26,8 @@ from vibtool.readers.inventory import (
 from vibtool.readers.tabular.csv import CsvReader, detect_delimiter
 from vibtool.readers.tabular.dialects import LOG_NAMING
 from vibtool.readers.tabular.parquet import ParquetReader
-from vibtool.series.builder import signal_from_frame
 from vibtool.series.request import SignalRequest
+from vibtool.series.whole import signal_from_frame
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
 

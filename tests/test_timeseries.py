@@ -18,16 +18,16 @@ from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers.tabular.dialects import LOG_NAMING, TIME_COLUMN_NAMES
-from vibtool.series import builder, columns, timebase
-from vibtool.series.builder import signal_from_numbers
+from vibtool.series import builder, columns, timebase, whole
 from vibtool.series.naming import PLAIN_NAMING
 from vibtool.series.request import Signal, SignalRequest
+from vibtool.series.whole import signal_from_numbers
 
 SRC = "log.csv"
 
 # The series functions with the naming the readers give them.
 SampleBuilder = partial(builder.SampleBuilder, naming=LOG_NAMING)
-signal_from_frame = partial(builder.signal_from_frame, naming=LOG_NAMING)
+signal_from_frame = partial(whole.signal_from_frame, naming=LOG_NAMING)
 choose_columns = partial(columns.choose_columns, naming=LOG_NAMING)
 header_columns = partial(columns.header_columns, naming=LOG_NAMING)
 parse_time = partial(timebase.parse_time, naming=LOG_NAMING)
@@ -787,10 +787,10 @@ def test_plain_naming_knows_no_log_dialects():
     # vibtool.series by itself: no PlotJuggler, rostopic or unit-in-name conventions.
     frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2], "field.position0": [1.0, 2.0, 3.0]})
     with pytest.raises(InputError, match="no time column"):
-        builder.signal_from_frame(frame, SignalRequest(), source=SRC)
+        whole.signal_from_frame(frame, SignalRequest(), source=SRC)
     request = SignalRequest(time="__time", signal="position0")
     with pytest.raises(InputError, match="no signal column 'position0'"):
-        builder.signal_from_frame(frame, request, source=SRC)
+        whole.signal_from_frame(frame, request, source=SRC)
     assert read(frame, signal="position0").name == "field.position0"
     assert PLAIN_NAMING.is_time_name(" Time ") and not PLAIN_NAMING.is_time_name("time_ms")
     assert timebase.parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "s"
@@ -801,7 +801,7 @@ def test_plain_naming_keeps_empty_cells_as_missing_values():
     frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2, 0.3], "y": [1.0, np.nan, 3.0, 4.0]})
     request = SignalRequest(time="__time")
     with pytest.raises(DataError, match="'y' has a missing value"):
-        builder.signal_from_frame(frame, request, source=SRC)
+        whole.signal_from_frame(frame, request, source=SRC)
     with pytest.warns(VibtoolWarning):  # the skipped row leaves a gap
         skipped = signal_from_frame(frame, request, source=SRC)
     assert skipped.value.tolist() == [1.0, 3.0, 4.0] and "PlotJuggler" in skipped.notes[0]

@@ -161,6 +161,10 @@ def expand_signals(
             found.append(given)
             continue
         hits = sorted((n for n in names if matches(given, n, table=table)), key=natural_key)
+        if not hits and not any(c in given for c in "*?"):
+            # brackets alone may be a reader's own syntax (``position[0]`` of a ROS CSV)
+            found.append(given)
+            continue
         if not hits:
             raise InputError(
                 f"no signal matches {arg('signal', given)} in {quote(str(source))}; it has "

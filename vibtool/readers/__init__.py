@@ -313,7 +313,7 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         columns asked for do not exist.
     DataError
         If the samples are unusable (see
-        :func:`vibtool.series.builder.signal_from_frame`).
+        :func:`vibtool.series.whole.signal_from_frame`).
     """
     handle, reader = open_source(source, request)
     return reader.read_signal(handle, request)

@@ -28,8 +28,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
 from ..errors import InputError, arg, quote
-from ..series.builder import signal_from_frame
 from ..series.request import Signal, SignalRequest
+from ..series.whole import signal_from_frame
 from .contents import LogInventory
 from .tabular.dialects import LOG_NAMING
 

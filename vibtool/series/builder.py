@@ -1,6 +1,6 @@
 """From a table of logged columns to one clean, evenly sampled :class:`~vibtool.series.request.Signal`.
 
-:func:`signal_from_frame` picks the time and signal columns the user asked for
+:func:`~vibtool.series.whole.signal_from_frame` picks the time and signal columns the user asked for
 (or the obvious ones), converts times to float seconds, applies the NaN policy
 and checks that times strictly increase and are (nearly) uniform, which is what
 the observer assumes. Row numbers in messages are 1-based data rows, the
@@ -15,14 +15,12 @@ decided by the first table it is given.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Collection
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import DataError, InputError
-from ..observer.offline import check_samples
+from ..errors import InputError
 from .bounds import TimesFrom, check_duration, check_sample_period
 from .cells import count_rows, name_of, no_negative_zero, present
 from .cleaning import (
@@ -31,22 +29,19 @@ from .cleaning import (
     bad_value_error,
     check_increasing,
     check_length,
-    interpolate_gaps,
     repeats,
     signal_values,
 )
 from .clock import TableClock, stamps_ns
 from .columns import choose_columns, find_time_column, number_columns, unique_names
 from .naming import PLAIN_NAMING, ColumnNaming
-from .request import Signal, SignalRequest
-from .sampling import check_timing
+from .request import SignalRequest
 from .timebase import guess_numeric_unit, seconds_from_numbers
-from .units import unit_of_column
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["SampleBuilder", "signal_from_frame", "signal_from_numbers", "signal_from_plain"]
+__all__ = ["SampleBuilder"]
 
 
 class SampleBuilder:
@@ -365,158 +360,3 @@ class SampleBuilder:
     def check_length(self) -> None:
         """Raise unless at least 2 samples were kept."""
         check_length(self.samples, self.source)
-
-
-def signal_from_frame(
-    frame: pd.DataFrame,
-    request: SignalRequest,
-    *,
-    source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
-) -> Signal:
-    """Pick, convert and check one signal from a table.
-
-    Parameters
-    ----------
-    frame : pandas.DataFrame
-        The log, one row per sample in file order.
-    request : SignalRequest
-        Which columns to use and how to treat bad samples.
-    source : str
-        File name (or ``"<stdin>"``) for messages.
-    naming : ColumnNaming
-        The log's naming conventions; the readers pass the one of their logs.
-
-    Returns
-    -------
-    Signal
-        float64 contiguous arrays with strictly increasing times.
-
-    Raises
-    ------
-    InputError
-        On unknown or ambiguous columns, or when no time column or rate is known.
-    DataError
-        On no data rows, bad cells (unless dropped or interpolated), times that do
-        not strictly increase, or fewer than 2 samples. Messages give 1-based rows;
-        the first bad row wins (see :class:`SampleBuilder`).
-
-    Warns
-    -----
-    VibtoolWarning
-        When a step differs from the median step by more than 5% and
-        ``request.resample`` is false (one warning, which counts the gaps).
-    """
-    if len(frame.columns) == 0:
-        raise InputError(f"{source} has no columns")
-    if len(frame) == 0:
-        raise DataError(f"{source} has a header but no data rows")
-    builder = SampleBuilder(request, source=source, naming=naming)
-    return _finish(builder, builder.add_frame(frame, whole=True), request, source)
-
-
-def signal_from_numbers(
-    time_s: np.ndarray, values: np.ndarray, request: SignalRequest, *, source: str, name: str
-) -> Signal:
-    """:func:`signal_from_frame` of a two-column table of finite numbers, without pandas.
-
-    For readers that already hold the samples as arrays (bags, MCAP). Gives the
-    same :class:`Signal`, notes and errors as a table with the columns ``time``
-    and ``name`` would, at the cost of no table (importing pandas alone takes a
-    third of a second).
-
-    Parameters
-    ----------
-    time_s : ndarray
-        Times in seconds, finite float64.
-    values : ndarray
-        Signal values, finite float64.
-    request : SignalRequest
-        How to treat bad samples; its column choice is replaced by ``name``.
-    source : str
-        Name for messages.
-    name : str
-        The signal's name.
-
-    Returns
-    -------
-    Signal
-    """
-    request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
-    builder = SampleBuilder(request, source=source)
-    builder.start_numbers(["time", name], time_s)
-    s = builder.add_numbers(
-        np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
-    )
-    return _finish(builder, s, request, source)
-
-
-def signal_from_plain(
-    names: list[str],
-    times: np.ndarray | None,
-    values: np.ndarray,
-    request: SignalRequest,
-    *,
-    source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
-) -> Signal:
-    """:func:`signal_from_frame` of a table whose used cells are all finite numbers, without pandas.
-
-    For a small delimited log read whole as numbers
-    (:mod:`vibtool.readers.tabular.csv_plain`): the columns and the time unit
-    must be decided by ``names`` and ``times`` alone (see
-    :meth:`SampleBuilder.start_numbers`); then the :class:`Signal`, notes and
-    errors are those of the table.
-
-    Parameters
-    ----------
-    names : list of str
-        The log's column names, in file order.
-    times : ndarray or None
-        The time column's numbers (in its unit), or None when times come from ``request.rate``.
-    values : ndarray
-        The signal column's numbers.
-    request : SignalRequest
-        Columns, time unit (after any header preamble), rate and cleaning options.
-    source : str
-        Name for messages.
-    naming : ColumnNaming
-        The log's naming conventions.
-
-    Returns
-    -------
-    Signal
-
-    Raises
-    ------
-    ValueError
-        If these numbers do not decide the time unit (whole numbers, ``auto``).
-    InputError, DataError
-        As :func:`signal_from_frame`.
-    """
-    builder = SampleBuilder(request, source=source, naming=naming)
-    builder.start_numbers(names, times)
-    return _finish(builder, builder.add_numbers(times, values), request, source)
-
-
-def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: str) -> Signal:
-    """The checks and notes after all rows are in: length, interpolation, timing."""
-    check_length(s.t.size, source)
-    notes = builder.notes
-    if request.nan == "interpolate":
-        notes += interpolate_gaps(s, source)
-        check_length(s.t.size, source)
-    notes += check_timing(s, request, source)
-    t, y = check_samples(s.t, s.y)
-    assert builder.signal_name is not None
-    name = builder.signal_name
-    return Signal(
-        t,
-        y,
-        name,
-        builder.time_name,
-        source,
-        tuple(notes),
-        unit=unit_of_column(name),
-        start_utc_ns=builder.start_utc_ns,
-    )

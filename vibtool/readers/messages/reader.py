@@ -99,7 +99,7 @@ class MessageReader(BaseReader):
             Unknown topic or field (the message lists what exists), CSV time
             options, a damaged or truncated file, standard input.
         DataError
-            As :func:`~vibtool.series.builder.signal_from_frame`.
+            As :func:`~vibtool.series.whole.signal_from_frame`.
         """
         return self.read_signals(source, [request])[0]
 

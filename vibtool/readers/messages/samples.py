@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolWarning, arg
-from ...series.builder import signal_from_frame, signal_from_numbers
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
+from ...series.whole import signal_from_frame, signal_from_numbers
 from ..contents import iso_utc
 from ..tabular.dialects import LOG_NAMING
 
@@ -236,7 +236,7 @@ def build_signal(
     subtraction, then one division), because float epoch seconds would lose
     sub-microsecond precision; a note gives the absolute start and the time
     source. All checks (NaN policy, increasing times, dedupe, jitter,
-    resampling) are those of :func:`~vibtool.series.builder.signal_from_frame`.
+    resampling) are those of :func:`~vibtool.series.whole.signal_from_frame`.
 
     Parameters
     ----------

@@ -21,8 +21,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 from ...errors import InputError, VibtoolError
-from ...series.builder import signal_from_frame
 from ...series.request import Signal, SignalRequest
+from ...series.whole import signal_from_frame
 from ..base import TableReader, read_bytes, source_name
 from ..contents import LogInventory
 from .csv_dialect import Dialect, read_dialect
@@ -76,7 +76,7 @@ class CsvReader(TableReader):
 
         With ``request.ros2_csv`` the input is ``ros2 topic echo --csv`` output
         (see :mod:`vibtool.readers.tabular.ros2_csv`); otherwise as
-        :func:`~vibtool.series.builder.signal_from_frame` on the table, with the
+        :func:`~vibtool.series.whole.signal_from_frame` on the table, with the
         time unit a header preamble implies (see
         :func:`~vibtool.readers.tabular.dialects.preamble_request`).
         """

@@ -39,7 +39,7 @@ def decided_numbers(
     besides the time, and the time unit is given, written in the time column's
     name, or seconds because a time has a fractional part: then column names
     and these numbers alone give what
-    :func:`~vibtool.series.builder.signal_from_frame` would decide from the table.
+    :func:`~vibtool.series.whole.signal_from_frame` would decide from the table.
 
     Parameters
     ----------

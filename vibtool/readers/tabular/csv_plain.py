@@ -29,10 +29,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
-from ...series.builder import signal_from_plain
 from ...series.cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS
 from ...series.columns import header_columns
 from ...series.request import Signal, SignalRequest
+from ...series.whole import signal_from_plain
 from .csv_cells import UNNAMED
 from .csv_dialect import Dialect
 from .csv_numbers import decided_numbers
@@ -72,7 +72,7 @@ def plain_signal(
     Returns
     -------
     Signal or None
-        What :func:`~vibtool.series.builder.signal_from_frame` gives for the table
+        What :func:`~vibtool.series.whole.signal_from_frame` gives for the table
         of ``data`` (raising what it raises), or None when the table must decide
         (see the module).
 

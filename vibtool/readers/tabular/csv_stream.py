@@ -6,7 +6,7 @@ more input is ready so output is flushed exactly when the input goes quiet,
 not after every line.
 
 A stream gives the same samples, notes and errors as the offline reader
-(:mod:`vibtool.readers.tabular.csv` and :func:`vibtool.series.builder.signal_from_frame`)
+(:mod:`vibtool.readers.tabular.csv` and :func:`vibtool.series.whole.signal_from_frame`)
 because it shares their code: the header, delimiter and names come from
 :func:`~vibtool.readers.tabular.csv_dialect.read_dialect` (leading blank and ``#`` comment
 lines skipped), rows are parsed by :meth:`~vibtool.readers.tabular.csv_dialect.Dialect.read`,

@@ -28,8 +28,9 @@ from typing import TYPE_CHECKING, BinaryIO
 import numpy as np
 
 from ...errors import DataError, InputError, arg, quote
-from ...series.builder import SampleBuilder, signal_from_frame
+from ...series.builder import SampleBuilder
 from ...series.request import Signal, SignalRequest
+from ...series.whole import signal_from_frame
 from ..messages.rosmsg import (
     NameKey,
     format_field_path,
@@ -301,7 +302,7 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
     InputError
         As :class:`Ros2CsvParser`, on no lines, or on a line that does not fit the type.
     DataError
-        As :func:`~vibtool.series.builder.signal_from_frame`.
+        As :func:`~vibtool.series.whole.signal_from_frame`.
     """
     return _read_text(decode_log(data, source=source), request, source=source)
 
