@@ -136,7 +136,7 @@ def _mcap_file(path: Path) -> None:
 #: Files a command reads that an earlier README command writes.
 PLACEHOLDERS["tuning.toml"] = PLACEHOLDERS["tuned.toml"] = lambda path: _tuning(path)
 #: Options whose value is a file the command writes.
-OUTPUTS = ("-o", "--output", "--plot", "--extrema", "--timelines")
+OUTPUTS = ("-o", "--output", "--plot", "--extrema", "--timelines", "--summary-output")
 
 
 def _tuning(path: Path) -> None:
