@@ -18,8 +18,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "vibtool"
 MAX_LINES = 500
-#: Allowed to be longer: the compiled kernel reads best as one piece.
-LONG_MODULES = {"vibtool.observer.kernel"}
+#: Allowed to be longer (none today: the kernel's loop fits in one module).
+LONG_MODULES: set[str] = set()
 
 
 def _module_name(path: Path) -> str:
