@@ -155,7 +155,8 @@ def test_help_shows_examples_and_units():
     ],
 )
 def test_bad_input_is_one_error_line(tmp_path, args, needle):
-    proc = run("simulate", *SHORT, *args, cwd=tmp_path)
+    short = () if "--duration" in args else SHORT  # an option given twice is its own error
+    proc = run("simulate", *short, *args, cwd=tmp_path)
     line = assert_clean_error(proc)
     assert needle in line, line
     assert list(tmp_path.iterdir()) == []  # no output, no temporary file
