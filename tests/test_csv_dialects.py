@@ -313,3 +313,17 @@ def test_cli_repeated_rows_suggest_dedupe(tmp_path):
         assert proc.returncode == 0, proc.stderr.decode()
         assert len(proc.stdout.decode().splitlines()) == 401
         assert "dropped 400 repeated samples" in proc.stderr.decode()
+
+
+def test_short_rows_with_huge_whole_numbers_and_gaps_are_read_without_a_traceback(tmp_path):
+    # the exact-integer re-read (usecols) is stricter about short rows than the first read
+    path = tmp_path / "short.csv"
+    rows = [
+        "0.001 0.0 1e300",
+        "0.003 0.0 NA",
+        *(f"{0.005 + 0.002 * k!r} 0.0 0.0" for k in range(20)),
+    ]
+    path.write_text('"time" Fx (N) "other"\n\n' + "\n".join(rows) + "\n")
+    proc = run("analyze", path, "--signal", "Fx", "--rate", "500", "--format", "csv")
+    assert b"Traceback" not in proc.stderr
+    assert proc.returncode in (0, 2), proc.stderr.decode()

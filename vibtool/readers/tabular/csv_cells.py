@@ -247,7 +247,11 @@ def exact_integers(frame: pd.DataFrame, text: str, options: dict[str, Any]) -> p
     redo = [n for n, w, b, g in zip(floats, whole, big, gaps, strict=True) if w and b and g]
     if not redo:
         return frame
-    again = pd.read_csv(io.StringIO(text), low_memory=False, dtype=str, usecols=redo, **options)
+    try:
+        again = pd.read_csv(io.StringIO(text), low_memory=False, dtype=str, usecols=redo, **options)
+    except pd.errors.ParserError:
+        # usecols holds rows shorter than the header to the count the first read let pass
+        again = pd.read_csv(io.StringIO(text), low_memory=False, dtype=str, **options)[redo]
     for name in redo:
         numbers = pd.to_numeric(again[name].astype("string").str.strip(), errors="coerce")
         if pd.api.types.is_unsigned_integer_dtype(numbers) and (numbers > INT64_MAX).any():
