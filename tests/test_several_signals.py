@@ -163,7 +163,8 @@ def test_bag_patterns_field_star_and_every_element(joint_bag: Path, tmp_path: Pa
         "--signal", "/wrench.wrench.force.*",
     )  # fmt: skip
     rows = _long_csv(proc.stdout.decode())
-    joints = [f"/joint_states.velocity[{k}]" for k in range(3)]
+    # one signal per joint name, in the message's order (not velocity[0], [1], [2])
+    joints = [f"/joint_states.velocity[{k}]" for k in "abc"]
     forces = [f"/wrench.wrench.force.{a}" for a in "xyz"]
     assert list(rows) == joints + forces
     for signal in (*joints, forces[0], forces[1]):
@@ -198,8 +199,8 @@ def test_bag_output_of_several_signals(joint_bag: Path, tmp_path: Path) -> None:
     _ok("analyze", joint_bag, "--signal", "/joint_states.velocity[*]", "-o", f"{out}/")
     inv = json.loads(_ok("topics", out, "--format", "json").stdout)
     names = {t["name"] for t in inv["topics"]}
-    for k in range(3):
-        assert any(f"/velocity/_{k}/" in n for n in names), names
+    for k in "abc":  # velocity[a]: a channel per joint name
+        assert any(f"/velocity/{k}/" in n for n in names), names
 
 
 def test_figure_has_a_row_per_signal(tmp_path: Path) -> None:

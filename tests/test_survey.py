@@ -164,7 +164,7 @@ def test_patterns_expand_against_the_log(tmp_path):
     assert expand(["*"], inv)[0] == ["Fx", "Fy", "Fz", "Tx"]  # never the time column
     joints = inventory(realdata("plotjuggler/fake_joint_state.bag"))
     names, _ = expand(["/fake_joints_state.position[*]"], joints)
-    assert names == [f"/fake_joints_state.position[{k}]" for k in range(6)]
+    assert names == [f"/fake_joints_state.position[joint_{k}]" for k in range(6)]  # by name
     wrench = inventory(stiff_ros2_bag(tmp_path / "bag"))
     assert expand(["/wrench.*.force.*"], wrench)[0] == [
         f"/wrench.wrench.force.{a}" for a in "xyz"

@@ -25,12 +25,19 @@ from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
-from ..readers.patterns import candidates, is_pattern, listed, matches, natural_key
+from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.clock import start_utc
 from ..series.request import Signal, SignalRequest
 from .inputs import given_period
 
-__all__ = ["ConfigLookup", "SignalRun", "config_for", "expand_signals", "observe_signals"]
+__all__ = [
+    "ConfigLookup",
+    "SignalRun",
+    "config_for",
+    "expand_signals",
+    "log_is_table",
+    "observe_signals",
+]
 
 
 @runtime_checkable
@@ -95,12 +102,32 @@ def _topics_hint(source: str | Path) -> str:
     return quote("vibtool topics " + shlex.quote(str(source)), 200)
 
 
-def _is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
+def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
     """Whether brackets in ``signals`` are character classes: the log is a table.
 
     Only asked (of the file's first bytes) when a bracket is all that could make
     an entry a pattern; standard input counts as a message log, brackets there
-    being names.
+    being names (``velocity[elbow_joint]``).
+
+    Parameters
+    ----------
+    source : str or Path
+        The log (``"-"``: standard input).
+    request : SignalRequest
+        How to read it (``ros2_csv`` picks a reader).
+    signals : sequence of str
+        What ``--signal`` was given.
+
+    Returns
+    -------
+    bool
+        True for a table; for a file whose kind does not matter to ``signals``,
+        True, since the answer changes nothing.
+
+    Raises
+    ------
+    InputError
+        If the log must be asked and cannot be opened.
     """
     if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
         return str(source) != "-"
@@ -132,7 +159,8 @@ def expand_signals(
         The names to read; ``[request.signal]`` (None: the reader chooses) when
         ``signals`` is empty. A name that is no pattern is kept as given (the
         reader says if it does not exist); a pattern's signals come in natural
-        order.
+        order (:func:`~vibtool.readers.patterns.expand`: the elements of a
+        JointState array by joint name, in the message's order).
 
     Raises
     ------
@@ -142,36 +170,25 @@ def expand_signals(
     """
     if not signals:
         return [request.signal]
-    table = _is_table(source, request, signals)
+    table = log_is_table(source, request, signals)
     patterns = [s for s in signals if is_pattern(s, table=table)]
-    if patterns and str(source) == "-":
+    if not patterns:
+        return list(dict.fromkeys(signals))
+    if str(source) == "-":
         raise InputError(
             f"{arg('signal', patterns[0])} is a pattern, matched against what a log holds; "
             "standard input cannot be listed first: name each signal, or pass the file"
         )
-    names: list[str] = []
-    if patterns:
-        from ..readers.inventory import inventory
+    from ..readers.inventory import inventory
 
-        inv = inventory(source, ros_distro=request.ros_distro)
-        names, table = candidates(inv, time=request.time), inv.is_table
-    found: list[str] = []
-    for given in signals:
-        if not is_pattern(given, table=table):
-            found.append(given)
-            continue
-        hits = sorted((n for n in names if matches(given, n, table=table)), key=natural_key)
-        if not hits and not any(c in given for c in "*?"):
-            # brackets alone may be a reader's own syntax (``position[0]`` of a ROS CSV)
-            found.append(given)
-            continue
-        if not hits:
-            raise InputError(
-                f"no signal matches {arg('signal', given)} in {quote(str(source))}; it has "
-                f"{listed(names)} (see {_topics_hint(source)})"
-            )
-        found += hits
-    return list(dict.fromkeys(found))
+    inv = inventory(source, ros_distro=request.ros_distro)
+    found, unmatched = expand(signals, inv, time=request.time)
+    if unmatched:
+        raise InputError(
+            f"no signal matches {arg('signal', unmatched[0])} in {quote(str(source))}; it has "
+            f"{listed(candidates(inv, time=request.time))} (see {_topics_hint(source)})"
+        )
+    return list(found)
 
 
 def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:

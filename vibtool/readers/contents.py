@@ -41,7 +41,15 @@ from .tabular.dialects import LOG_NAMING
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["ColumnInfo", "FieldInfo", "LogInventory", "Timing", "TopicInfo", "iso_utc"]
+__all__ = [
+    "ColumnInfo",
+    "FieldInfo",
+    "LogInventory",
+    "Timing",
+    "TopicInfo",
+    "element_names",
+    "iso_utc",
+]
 
 
 @dataclass(frozen=True)
@@ -144,17 +152,83 @@ class FieldInfo:
     length : int or None
         None for a scalar; for an array, its length in the first message (or
         its fixed size); -1 when unknown (a topic without messages).
+    names : tuple of str or None
+        For an array whose elements have names (:func:`element_names`: the
+        ``name`` array beside it, as in ``sensor_msgs/JointState``), those of
+        the first message, in its order; None otherwise.
     """
 
     path: str
     type: str
     length: int | None = None
+    names: tuple[str, ...] | None = None
 
     def shown(self) -> str:
         """``path``, or ``path[n]`` for an array (``path[]`` when the length is unknown)."""
         if self.length is None:
             return self.path
         return f"{self.path}[{self.length if self.length >= 0 else ''}]"
+
+    def elements(self) -> list[str]:
+        """What to write after the topic for each element: ``path[name]``, else ``path[i]``.
+
+        Empty for a scalar or an array of unknown length.
+        """
+        if self.length is None:
+            return []
+        if self.names is not None:
+            return [f"{self.path}[{n}]" for n in self.names]
+        return [f"{self.path}[{k}]" for k in range(max(self.length, 0))]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able: path, type, length, and ``names`` where the elements have names."""
+        out: dict[str, Any] = {"path": self.path, "type": self.type, "length": self.length}
+        if self.names is not None:
+            out["names"] = list(self.names)
+        return out
+
+
+#: Characters a name cannot hold and still be read back in ``field[name]``.
+_NOT_IN_NAMES = frozenset("[].*?")
+
+
+def element_names(names: object, length: int | None) -> tuple[str, ...] | None:
+    """The names of an array's elements, if they can name them in ``field[name]``.
+
+    A message's readers resolve ``velocity[elbow_joint]`` by the ``name``
+    array beside ``velocity`` (:mod:`vibtool.readers.messages.rosmsg`), so
+    ``/joint_states.velocity[*]`` is a signal per joint name. That holds when
+    the names can be written back: a sequence of ``length`` distinct strings,
+    each non-empty, without surrounding spaces, not all digits (``[2]`` is an
+    index) and without ``[``, ``]``, ``.``, ``*`` or ``?``. Otherwise the
+    elements are named by index.
+
+    Parameters
+    ----------
+    names : object
+        The ``name`` field beside the array in the first message (anything).
+    length : int or None
+        The array's length in that message.
+
+    Returns
+    -------
+    tuple of str or None
+        The names in the message's order, or None.
+    """
+    if length is None or length <= 0 or isinstance(names, str | bytes):
+        return None
+    try:
+        listed = list(names)  # type: ignore[call-overload]
+    except TypeError:
+        return None
+    if len(listed) != length or len(set(listed)) != length:
+        return None
+    for name in listed:
+        if not isinstance(name, str) or not name or name != name.strip() or name.isdigit():
+            return None
+        if _NOT_IN_NAMES & set(name):
+            return None
+    return tuple(listed)
 
 
 @dataclass(frozen=True)
@@ -187,7 +261,7 @@ class TopicInfo:
             "message_count": self.timing.count,
             "declared_count": self.declared_count,
             **self.timing.to_dict(),
-            "fields": [{"path": f.path, "type": f.type, "length": f.length} for f in self.fields],
+            "fields": [f.to_dict() for f in self.fields],
         }
 
 

@@ -112,6 +112,12 @@ def _topics_text(inv: LogInventory) -> list[str]:
     for t in inv.topics:
         shown = ", ".join(f.shown() for f in t.fields) or "(none)"
         lines.append(f"  {t.name}: {shown}")
+        named: dict[tuple[str, ...], list[str]] = {}
+        for f in t.fields:
+            if f.names is not None:
+                named.setdefault(f.names, []).append(f"{f.path}[NAME]")
+        for names, paths in named.items():
+            lines.append(f"    NAME in {', '.join(paths)}: {', '.join(names)}")
     return lines
 
 

@@ -1,9 +1,10 @@
-"""Which signals of a log the patterns of ``--signal`` name (``analyze``, ``survey``).
+"""Which signals of a log the patterns of ``--signal`` name (``analyze``, ``survey``, ``compare``).
 
-A pattern without ``*``, ``?`` or ``[`` is a signal as ``analyze --signal``
-takes it (a column's name or 1-based position, ``/topic.field.path``) and goes
-to the reader as it is. Any other pattern is matched against what the log
-holds (:func:`vibtool.readers.inventory.inventory`), case-sensitively, as
+A pattern without ``*`` or ``?`` (in a table: nor ``[``) is a signal as
+``analyze --signal`` takes it (a column's name or 1-based position,
+``/topic.field.path``, ``/joint_states.velocity[elbow_joint]``) and goes to the
+reader as it is. Any other pattern is matched against what the log holds
+(:func:`vibtool.readers.inventory.inventory`), case-sensitively, as
 :func:`fnmatch.fnmatchcase` matches:
 
 * in a table (CSV, Parquet), against the numeric columns but the time column:
@@ -11,11 +12,21 @@ holds (:func:`vibtool.readers.inventory.inventory`), case-sensitively, as
   equal to a column's name is that column;
 * in a message log (bag, MCAP), against ``/topic.field.path`` of every numeric
   field but the header's: ``*`` and ``?`` as in :mod:`fnmatch`, ``[*]`` every
-  element of an array (``/joint_states.velocity[*]`` is ``velocity[0]``,
-  ``velocity[1]``, ... as many as the first message holds), and any other
-  bracket the element it names (``/*.velocity[2]``).
+  element of an array, as many as the first message holds, and any other
+  bracket the element it names (``/*.velocity[2]``). An array with a ``name``
+  array beside it (``sensor_msgs/JointState``) has its elements named by name,
+  in the first message's order: ``/joint_states.velocity[*]`` is
+  ``velocity[shoulder_joint]``, ``velocity[elbow_joint]``, ..., one signal per
+  joint, which the readers find by name in every message (joint order may
+  change). Where the names could not be written back in brackets (one empty,
+  all digits, holding ``[ ] . * ?`` or spaces around it, two alike, or not one
+  per element: :func:`~vibtool.readers.contents.element_names`), that field's
+  elements are ``velocity[0]``, ``velocity[1]``, ... as in any other array.
+  ``velocity[2]`` still names element 2 when given as it is.
 
-Signals come out in natural order (:func:`natural_key`), each once.
+A pattern's signals come in natural order (:func:`natural_key`), elements by
+name in their message's order; :func:`expand` keeps the patterns' order and
+gives each signal once.
 """
 
 from __future__ import annotations
@@ -125,6 +136,25 @@ def matches(pattern: str, name: str, *, table: bool = True) -> bool:
     return pattern == name or _regex(pattern, table=table).fullmatch(name) is not None
 
 
+def _signals(inv: LogInventory, time: str | None) -> list[tuple[str, str]]:
+    """Each signal a pattern can name, with the text it sorts by (elements by their index)."""
+    if inv.is_table:
+        return [
+            (c.name, c.name) for c in inv.columns if c.numeric and not c.is_time and c.name != time
+        ]
+    out = []
+    for topic in inv.topics:
+        for f in topic.fields:
+            if f.path == "header" or f.path.startswith("header."):
+                continue
+            base = f"{topic.name}.{f.path}"
+            if f.length is None:
+                out.append((base, base))
+            else:
+                out += [(f"{topic.name}.{e}", f"{base}[{k}]") for k, e in enumerate(f.elements())]
+    return out
+
+
 def candidates(inv: LogInventory, *, time: str | None = None) -> list[str]:
     """The signals of a log a pattern can name.
 
@@ -139,21 +169,10 @@ def candidates(inv: LogInventory, *, time: str | None = None) -> list[str]:
     -------
     list of str
         Numeric columns but the time; or ``/topic.field`` of every numeric
-        field (``[i]`` for each element of an array) but ``header.*``.
+        field (``[name]`` or ``[i]`` for each element of an array, see the
+        module text) but ``header.*``.
     """
-    if inv.is_table:
-        return [c.name for c in inv.columns if c.numeric and not c.is_time and c.name != time]
-    names = []
-    for topic in inv.topics:
-        for f in topic.fields:
-            if f.path == "header" or f.path.startswith("header."):
-                continue
-            base = f"{topic.name}.{f.path}"
-            if f.length is None:
-                names.append(base)
-            else:
-                names += [f"{base}[{k}]" for k in range(max(f.length, 0))]
-    return names
+    return [name for name, _ in _signals(inv, time)]
 
 
 def expand(
@@ -164,7 +183,7 @@ def expand(
     Parameters
     ----------
     patterns : sequence of str
-        Patterns (:func:`is_pattern`) and names.
+        Patterns (:func:`is_pattern`, in the log's syntax) and names.
     inv : LogInventory
         What the log holds.
     time : str, optional
@@ -173,21 +192,33 @@ def expand(
     Returns
     -------
     (list of str, list of str)
-        The signals in natural order, each once (a name that is no pattern
-        is kept as given), and the patterns that matched nothing.
+        The signals in the order of ``patterns``, each once: a name that is no
+        pattern as given, a pattern's signals in natural order (elements by name
+        in their message's order); and the patterns that matched nothing. A
+        pattern of brackets alone that matches nothing (``position[0]`` of a
+        ROS CSV, where the reader knows the name) is kept as a name.
     """
-    names = candidates(inv, time=time)
-    found: set[str] = set()
+    table = inv.is_table
+    signals = _signals(inv, time)
+    found: list[str] = []
     unmatched = []
     for pattern in patterns:
-        if not is_pattern(pattern):
-            found.add(pattern)
+        if not is_pattern(pattern, table=table):
+            found.append(pattern)
             continue
-        hits = [n for n in names if matches(pattern, n, table=inv.is_table)]
-        found.update(hits)
-        if not hits:
+        hits = sorted(
+            (
+                (natural_key(key), name)
+                for name, key in signals
+                if matches(pattern, name, table=table)
+            )
+        )
+        if not hits and not any(c in pattern for c in "*?"):
+            found.append(pattern)
+        elif not hits:
             unmatched.append(pattern)
-    return sorted(found, key=natural_key), unmatched
+        found += [name for _, name in hits]
+    return list(dict.fromkeys(found)), unmatched
 
 
 def listed(names: Iterable[str], limit: int = 12) -> str:

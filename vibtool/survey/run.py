@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.inputs import given_period
+from ..analysis.several import log_is_table
 from ..errors import VibtoolError, VibtoolWarning, quote
 from ..observer.offline import observe
 from ..outputs.files import atomic_output
@@ -143,14 +144,18 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
     """The signals the task's patterns name in its log, and rows for patterns naming none."""
     if not task.signals:
         return [None], []
-    if not any(map(is_pattern, task.signals)):
+    try:  # in a message log a bracket is an element's name (velocity[elbow_joint])
+        table = log_is_table(task.path, task.request, task.signals)
+    except VibtoolError:
+        table = True  # the log's own error comes with its rows
+    if not any(is_pattern(s, table=table) for s in task.signals):
         return list(dict.fromkeys(task.signals)), []
     try:
         inv = inventory(task.path, ros_distro=task.request.ros_distro)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
-        names = [s for s in task.signals if not is_pattern(s)]
-        bad = [s for s in task.signals if is_pattern(s)]
+        names = [s for s in task.signals if not is_pattern(s, table=table)]
+        bad = [s for s in task.signals if is_pattern(s, table=table)]
         return list(dict.fromkeys(names)), error_rows(task.log, bad, task.configs, _message(exc))
     names, unmatched = expand(task.signals, inv, time=task.request.time)
     have = listed(candidates(inv, time=task.request.time))

@@ -1,7 +1,8 @@
 """What a log that ``rosbags`` reads holds: the listing behind ``vibtool topics`` for bags.
 
 One pass over every message collects the log times of each topic; only the
-first message of each topic is deserialised, for the lengths of its arrays.
+first message of each topic is deserialised, for the lengths of its arrays
+and the names of their elements (the ``name`` array of a JointState).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...outputs.progress import Progress
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from .bagio import Decoder, folder_or_storage, open_rosbags, raw_messages, types_note
 from .rosmsg import field_value, leaf_fields
 
@@ -119,10 +120,18 @@ def _rosbags_fields(
     out = []
     for leaf in leaves:
         length = leaf.count
+        path = tuple(leaf.path.split("."))
         if length == -1 and message is not None:
             try:
-                length = len(field_value(message, tuple(leaf.path.split("."))))
+                length = len(field_value(message, path))
             except (AttributeError, TypeError, LookupError):
                 length = -1
-        out.append(FieldInfo(leaf.path, leaf.type, length))
+        names = None
+        if length is not None and message is not None:
+            try:  # the ``name`` array beside it, as readers resolve ``field[name]``
+                holder = field_value(message, path[:-1])
+                names = element_names(getattr(holder, "name", None), length)
+            except (AttributeError, TypeError, LookupError):
+                names = None
+        out.append(FieldInfo(leaf.path, leaf.type, length, names))
     return tuple(out)

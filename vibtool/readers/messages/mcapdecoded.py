@@ -20,7 +20,7 @@ import numpy as np
 from ...errors import DataError, InputError
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from .choice import cut_list, single_numeric_field
 from .damage import DamagedLogError, mcap_errors
 from .mcapfile import ENCODINGS, McapInfo, decoder_factories, guarded_messages, open_decoded
@@ -406,5 +406,16 @@ def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
             if isinstance(sample, bool | np.bool_)
             else ("int" if isinstance(sample, int | np.integer) else "float")
         )
-        out.append(FieldInfo(path, kind, length))
+        out.append(FieldInfo(path, kind, length, _element_names(message, path, length)))
     return tuple(out)
+
+
+def _element_names(message: Any, path: str, length: int | None) -> tuple[str, ...] | None:
+    """The names of an array's elements: the ``name`` array beside it, as reading resolves them."""
+    if length is None:
+        return None
+    try:
+        holder = decoded_value(message, parse_field_path(path)[:-1])
+        return element_names(_get(holder, "name"), length)
+    except (LookupError, AttributeError, TypeError, InputError):
+        return None
