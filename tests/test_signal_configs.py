@@ -134,8 +134,10 @@ def test_the_default_must_be_whole(tmp_path):
 
 def test_a_command_that_runs_one_config_refuses_tables_per_signal(tmp_path):
     path = _file(tmp_path, PER_AXIS)
-    line = assert_clean_error(run("analyze", STIFF_CSV, "--signal", "velocity", "--config", path))
-    assert "per signal" in line and "survey" in line
+    # analyze and survey read them (tests/test_analyze_configs.py); simulate and compare do not
+    for args in (("simulate",), ("compare", STIFF_CSV, "--vibrating", "0:1")):
+        line = assert_clean_error(run(*args, "--config", path))
+        assert "per signal" in line and "analyze and survey" in line
     with pytest.raises(ConfigError, match="per signal"):
         load_config(path)
 

@@ -24,6 +24,7 @@ from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 if TYPE_CHECKING:
     from ..analysis.reports import AnalysisReport
+    from ..survey.configs import SignalConfigs
 
 __all__ = ["analyze"]
 
@@ -166,7 +167,11 @@ def analyze(
     channel per signal in one file; --plot draws a row per signal.
     --summary prints, and --summary-output FILE writes, per signal the
     samples, rate, span, peak index and when, the time with eta < 1, each
-    span of eta < 1 (start, end, least eta, recovery) and the warnings.
+    span of eta < 1 (start, end, least eta, recovery) and the warnings. A
+    --config file may hold a table per signal pattern, [signal."PATTERN"] in
+    TOML, with the fields that differ from its top-level default; the first
+    table that names a signal wins (as in survey), and a table that names
+    none of the signals is warned about.
 
     The baselines the paper is judged against: --observer passivity writes
     time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
@@ -214,7 +219,8 @@ def analyze(
     signals = log_opts.signals
     check_signals(signals, observer=observer, stream=stream)
     spectral = baseline_opts.spectral()
-    config = observer_opts.resolve()
+    configs = _configs(observer_opts)
+    config = configs.default if not configs.patterns else configs
     figure = plot_opts.figure(plot)
     # one signal (or none: the reader chooses) for a stream and the baselines
     one = signals[0] if signals and (stream or observer != "time") else None
@@ -277,9 +283,12 @@ def analyze(
                 if parse_address(foxglove)[1] == 0:  # any free port: say which
                     session.tell(f"vibtool: live view on {live.url}")
             try:
+                # a stream has one signal: its table's config, as a survey looks it up
+                one_config = configs.for_signal(one or "")
                 report = analyze_stream(
-                    log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
-                )
+                    log, request, one_config, plan, sys.stdout.buffer, fail_above=fail_above,
+                    live=live,
+                )  # fmt: skip
             except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
                 if shows_summary:
                     click.echo(stop.report.summary.to_text(flag_of), nl=False)
@@ -300,12 +309,23 @@ def analyze(
             flag=flag_of,
         )
         reports, notes = list(several.reports), several.notes
+        # a table of --config that named none of the signals: probably misspelt
+        configs.unmatched((r.summary.signal for r in reports), warn=True)
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
     printed = "summary" in plan and plan.summary is None  # --summary: it was the output
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
+
+
+def _configs(observer_opts: ObserverOptions) -> SignalConfigs:
+    """The configs by signal: a --config file may hold tables per signal ([signal."PATTERN"])."""
+    from ..survey.configs import load_signal_configs
+
+    return load_signal_configs(
+        observer_opts.config, observer_opts.preset, **observer_opts.overrides
+    )
 
 
 def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:

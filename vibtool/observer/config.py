@@ -264,8 +264,9 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
     unknown = sorted(set(params) - set(FIELD_NAMES))
     if SIGNAL_TABLES in unknown:
         raise ConfigError(
-            f'{source} holds parameters per signal ([{SIGNAL_TABLES}."PATTERN"]), which only '
-            "commands that look them up by signal read (survey); here one config is used"
+            f'{source} holds parameters per signal ([{SIGNAL_TABLES}."PATTERN"]), which '
+            "analyze and survey read (a config per signal); this command uses one config "
+            f'for every signal: give it a file without [{SIGNAL_TABLES}."..."] tables'
         )
     if unknown:
         shown = ", ".join(quote(k, 30) for k in unknown[:MAX_LISTED])
@@ -294,7 +295,9 @@ def load_config(path: str | Path) -> ObserverConfig:
     UTF-8 and parsed with :mod:`tomllib` or :mod:`json` (which build plain
     values and run nothing), and every failure of those is a
     :class:`~vibtool.errors.ConfigError` naming the file. Tables per signal
-    (:func:`vibtool.survey.configs.load_signal_configs`) are refused.
+    (:func:`vibtool.survey.configs.load_signal_configs`, which ``analyze`` and
+    ``survey`` read) are refused: the commands that read one config (``tune``,
+    ``simulate``, ``compare``) would not know which to use.
 
     Parameters
     ----------
