@@ -173,31 +173,39 @@ def compare_log(
     config: ObserverConfig,
     spectral: SpectralConfig,
     *,
+    signals: Sequence[str] = (),
     force: str | None = None,
     velocity: str | None = None,
     calm: Sequence[Segment | str] = (),
     vibrating: Sequence[Segment | str] = (),
     **options: Any,
 ) -> CompareReport:
-    """Compare the three observers on a log with labelled segments.
+    """Compare the three observers on a log with labelled segments, a case per watched signal.
 
-    The time-domain and spectral observers watch ``request.signal`` (by default
-    the ``velocity`` column when one is given); the passivity observer needs
-    ``force`` and ``velocity`` and is reported as not run without them. They
-    may be other topics of a message log than the watched signal's: they are
-    then interpolated onto its times where all have data, and the segments count
-    from the first such sample (:mod:`vibtool.analysis.align`).
+    The time-domain and spectral observers watch ``request.signal``, or each
+    of ``signals`` (by default the ``velocity`` column when one is given); the
+    passivity observer needs ``force`` and ``velocity`` and is reported as not
+    run without them. They may be other topics of a message log than a watched
+    signal's: they are then interpolated onto its times where all have data,
+    and the segments count from the first such sample
+    (:mod:`vibtool.analysis.align`). With several signals the log is read once
+    (:func:`vibtool.readers.read_signals`) and each case is the one a compare
+    of that signal alone gives (the port's force and velocity are the same for
+    every case; the segments are checked against each signal's span).
 
     Parameters
     ----------
     source : str or Path
         The log, or ``"-"`` for standard input.
     request : SignalRequest
-        The signal to watch and how to read it.
+        The signal to watch (when ``signals`` is empty) and how to read it.
     config : ObserverConfig
         The time-domain observer's parameters.
     spectral : SpectralConfig
         The frequency-domain observer's parameters and threshold.
+    signals : sequence of str
+        Names and patterns to watch, as ``analyze --signal`` takes them
+        (:func:`vibtool.analysis.several.expand_signals`).
     force, velocity : str, optional
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
@@ -208,28 +216,68 @@ def compare_log(
     Returns
     -------
     CompareReport
-        With one case.
+        With one case per watched signal, in the order of ``signals``.
 
     Raises
     ------
     InputError
-        On missing columns, unparseable segments, no segments, segments
-        outside the log or overlapping.
+        On missing columns, a pattern that names nothing, unparseable
+        segments, no segments, segments outside a signal's span or overlapping.
     DataError
         If the columns cannot be put on one time base (see above).
     """
-    from ..analysis.inputs import given_period, read_columns
+    from ..analysis.inputs import read_columns
+    from ..analysis.several import expand_signals
 
     calm_segments = _segments(calm, "calm")
     vibrating_segments = _segments(vibrating, "vibrating")
-    if request.signal is None and velocity:
+    if request.signal is None and velocity and not signals:
         request = dataclasses.replace(request, signal=velocity)
+    names = expand_signals(source, request, signals)
     # keyed by this function's argument names, which read_columns' messages name
     # (no signal named: the reader chooses one or explains, as analyze does)
-    columns: dict[str, Any] = {"signal": request.signal}
-    if force and velocity:
-        columns |= {"force": force, "velocity": velocity}
-    signals = read_columns(source, request, columns, base="signal")
+    port = {"force": force, "velocity": velocity} if force and velocity else {}
+    if len(names) == 1:
+        request = dataclasses.replace(request, signal=names[0])
+        read = [read_columns(source, request, {"signal": request.signal, **port}, base="signal")]
+    else:
+        read = _read_several(source, request, names, port)
+    cases = [_labelled(got, request, calm_segments, vibrating_segments) for got in read]
+    return CompareReport(tuple(compare_case(case, config, spectral, **options) for case in cases))
+
+
+def _read_several(
+    source: str | Path, request: SignalRequest, names: Sequence[str | None], port: dict[str, Any]
+) -> list[dict[str, Any]]:
+    """Each watched signal with the port's force and velocity on its times; the log read once."""
+    from ..analysis.align import align_signals
+    from ..analysis.inputs import read_columns
+    from ..readers import read_signals
+
+    requests = [dataclasses.replace(request, signal=n) for n in (*names, *port.values())]
+    try:
+        read = read_signals(source, requests)
+    except InputError:
+        if str(source) != "-":  # the error as one signal's compare names it (its option)
+            for name in names:
+                read_columns(source, request, {"signal": name, **port}, base="signal")
+        raise
+    theirs = dict(zip(port, read[len(names) :]))
+    return [
+        align_signals({"signal": s, **theirs}, "signal") if theirs else {"signal": s}
+        for s in read[: len(names)]
+    ]
+
+
+def _labelled(
+    signals: dict[str, Any],
+    request: SignalRequest,
+    calm: tuple[Segment, ...],
+    vibrating: tuple[Segment, ...],
+) -> LabelledCase:
+    """The case of one watched signal (with the port, if read), its segments checked."""
+    from ..analysis.inputs import given_period
+
     s = signals["signal"]
     have_port = "force" in signals
     case = LabelledCase(
@@ -238,8 +286,8 @@ def compare_log(
         signal=s.value,
         force=signals["force"].value if have_port else None,
         velocity=signals["velocity"].value if have_port else None,
-        calm=calm_segments,
-        vibrating=vibrating_segments,
+        calm=calm,
+        vibrating=vibrating,
         sample_period=given_period(request, s.time_name),
         signal_name=s.name,
         notes=tuple(dict.fromkeys(n for sig in signals.values() for n in sig.notes)),
@@ -251,7 +299,7 @@ def compare_log(
             f"or {arg('scenario')}"
         )
     check_segments(case.segments, float(case.time[-1] - case.time[0]))
-    return CompareReport((compare_case(case, config, spectral, **options),))
+    return case
 
 
 def compare_scenarios(

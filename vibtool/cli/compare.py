@@ -32,7 +32,11 @@ REPORT_FORMATS = ("table", "json")
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="[FILE|-]", required=False)
-@log_options("Column for the time-domain and spectral observers [default: --velocity-column].")
+@log_options(
+    "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "
+    "for several, or a pattern (as analyze): a case per signal, the log read once.",
+    repeat_signal=True,
+)
 @click.option(
     "--calm",
     multiple=True,
@@ -112,12 +116,18 @@ def compare(
     --scenario the closed-loop simulation makes the labelled cases (measured
     velocity and force at the handle); units as in 'vibtool simulate'.
 
+    Several --signal (or a pattern: F?, /joint_states.velocity[*]) give a
+    case per signal, each as a compare of that signal alone: the same
+    segments, the same port for the passivity observer (interpolated onto
+    each signal's times when they differ); the log is read once.
+
     \b
     Examples:
       vibtool compare --scenario stiff-hold --scenario free-move --scenario stiff-move
       vibtool compare --scenario stiff-hold --plant iad --format json
       vibtool compare log.csv --force-column force --velocity-column velocity \\
           --calm 0:4 --vibrating 5:10
+      vibtool compare run.bag --signal '/joint_states.velocity[*]' --vibrating 2:5
     """
     from ..baselines.compare import compare_log, compare_scenarios
 
@@ -161,6 +171,7 @@ def compare(
             request,
             config,
             spectral,
+            signals=log_opts.signals,
             force=baseline_opts.force_column,
             velocity=baseline_opts.velocity_column,
             calm=calm,
