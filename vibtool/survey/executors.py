@@ -2,33 +2,43 @@
 
 Each executor runs :func:`~vibtool.survey.run.survey_log` once per
 :class:`~vibtool.survey.run.LogTask` and returns the rows in the tasks' order,
-whichever finished first; ``done()`` is called as each log finishes.
+whichever finished first; ``done()`` is called as each log finishes. They share
+one loop (:func:`_drive`): keep up to ``slots`` logs in flight, take each as it
+finishes, until none is left; what differs is how a log is started, how a
+finished one is waited for, and what a worker's death means (an :class:`_Executor`).
 
 * :func:`run_inline`: in this process, one log after the other (``jobs=1``).
 * :func:`run_local`: a :class:`concurrent.futures.ProcessPoolExecutor` of
-  ``jobs`` processes, each given paths, never data. They fork from a
-  ``forkserver`` (so that a caller's threads are not forked) that has loaded
-  :mod:`~vibtool.survey.warm`, so a worker starts in milliseconds. A worker that
-  dies (killed, out of memory, a crash in a reader) breaks the pool: the logs it
-  and the others were surveying are tried once more, one at a time in a worker
-  of their own (a new one after each death), so that a second death is that
-  log's; the logs not yet started go on in a new pool. A log that kills its
-  worker twice gets rows with the error.
+  ``jobs`` processes, each given paths, never data, and never more logs than it
+  has workers, largest log first (:func:`largest_first`), so that no worker
+  queues logs while another idles and the long logs do not come last. Workers
+  fork from a ``forkserver`` (so that a caller's threads are not forked) that
+  has loaded :mod:`~vibtool.survey.warm`, so a worker starts in milliseconds
+  with the kernel and the readers' libraries loaded, and keeps the memory it
+  frees for its next log (:func:`_keep_freed_memory`). A worker that dies
+  (killed, out of memory, a crash in a reader) breaks the pool: the logs it and
+  the others were surveying are tried once more, one at a time in a worker of
+  their own (a new one after each death), so that a second death is that log's;
+  the logs not yet started go on in a new pool. A log that kills its worker
+  twice gets rows with the error.
 * :func:`run_dask`: the same tasks on a ``dask.distributed`` cluster, submitted
-  with ``retries=1``. Dask itself reschedules a task whose worker died, up to the
-  scheduler's ``distributed.scheduler.allowed-failures`` times (default 3; set 1
-  to retry once), then raises ``KilledWorker``, which becomes the log's rows.
+  with ``retries=1``, largest first (by priority). Dask itself reschedules a
+  task whose worker died, up to the scheduler's
+  ``distributed.scheduler.allowed-failures`` times (default 3; set 1 to retry
+  once), then raises ``KilledWorker``, which becomes the log's rows.
 
 Ctrl-C (:class:`KeyboardInterrupt`) stops the workers and is raised again.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import signal
 import uuid
-from collections.abc import Callable, Sequence
+from collections import deque
+from collections.abc import Callable, Collection, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import TYPE_CHECKING, Any
@@ -40,14 +50,36 @@ from .run import LogTask, died_rows, survey_log
 if TYPE_CHECKING:
     from multiprocessing.context import BaseContext
 
-__all__ = ["Rows", "run_dask", "run_inline", "run_local"]
+__all__ = ["Rows", "largest_first", "run_dask", "run_inline", "run_local"]
 
 #: The rows of each task, in the tasks' order.
 Rows = list[tuple[SurveyRow, ...]]
+_Results = dict[int, tuple[SurveyRow, ...]]
 
 # In a worker process: which tasks it began (1) and ended (2), shared with the survey,
 # so that after a worker died the survey knows which logs were in flight.
 _STARTED: Any = None
+
+# glibc's mallopt parameters, and what a worker sets them to: freed memory is kept
+# (a log's arrays come from the heap and go back to it, not to the system)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_KEEP = ((_M_TRIM_THRESHOLD, 2**31 - 1), (_M_MMAP_THRESHOLD, 32 * 2**20))
+
+
+def _keep_freed_memory() -> None:
+    """Have this process's malloc keep what it frees, so the next log reuses it.
+
+    By default glibc gives large blocks (a log's arrays) back to the system
+    when freed, and the next log's arrays fault their pages in again, zeroed by
+    the kernel: about a tenth of a large log's time on a virtual machine. A
+    worker keeps its peak (one log's) instead. Nothing where malloc is not glibc's.
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # not glibc (macOS, musl builds without it, Windows)
+        return
+    for parameter, value in _KEEP:
+        mallopt(parameter, value)
 
 
 def _end_worker(signum: int, frame: object) -> None:
@@ -60,6 +92,7 @@ def _start_worker(started: Any) -> None:
     global _STARTED
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _end_worker)
+    _keep_freed_memory()
     _STARTED = started
 
 
@@ -71,6 +104,102 @@ def _run_numbered(number: int, task: LogTask) -> tuple[SurveyRow, ...]:
         os._exit(stop.code if isinstance(stop.code, int) else 1)
     _STARTED[number] = 2
     return rows
+
+
+def _size(path: str) -> int:
+    """A log's bytes: its file's, or a bag folder's files'; 0 if it cannot be seen."""
+    try:
+        if not os.path.isdir(path):
+            return os.stat(path).st_size
+        with os.scandir(path) as entries:
+            return sum(e.stat().st_size for e in entries if e.is_file())
+    except OSError:
+        return 0
+
+
+def largest_first(tasks: Sequence[LogTask]) -> list[int]:
+    """The tasks' numbers, largest log first (ties in the tasks' order).
+
+    Parameters
+    ----------
+    tasks : sequence of LogTask
+        The logs.
+
+    Returns
+    -------
+    list of int
+        Indices into ``tasks``: started in this order, the longest logs do not
+        come last, when one worker would survey them while the others idle.
+    """
+    sizes = [_size(t.path) for t in tasks]
+    return sorted(range(len(tasks)), key=lambda i: -sizes[i])
+
+
+class _Executor:
+    """How one way of running logs starts them, waits for them and reads what they gave."""
+
+    #: How many logs may be in flight at once.
+    slots = 1
+
+    def __init__(self, tasks: Sequence[LogTask]) -> None:
+        self.tasks = tasks
+        #: Set when the executor can take no more logs (a broken pool).
+        self.broken = False
+
+    def submit(self, number: int) -> Any:
+        """Start the log ``number``; a future of its rows."""
+        raise NotImplementedError
+
+    def wait(self, futures: Collection[Any]) -> Iterable[Any]:
+        """Wait until at least one of ``futures`` is done; the done ones."""
+        done, _ = wait(futures, return_when=FIRST_COMPLETED)
+        return done
+
+    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
+        """The rows of a finished log; None if it did not finish (to be run again)."""
+        return future.result()
+
+    def stop(self, futures: Collection[Any]) -> None:
+        """Stop what is in flight now (on an exception: Ctrl-C, a bug)."""
+
+    def close(self) -> None:
+        """Release the workers, once all is done."""
+
+
+def _drive(
+    executor: _Executor, numbers: Sequence[int], results: _Results, done: Callable[[], None]
+) -> list[int]:
+    """Run the logs ``numbers`` in order, ``executor.slots`` at a time; the numbers left undone.
+
+    A log is undone when the executor broke before it finished (its rows were None).
+    """
+    queue = deque(numbers)
+    running: dict[Any, int] = {}
+    try:
+        while running or (queue and not executor.broken):
+            while queue and not executor.broken and len(running) < executor.slots:
+                number = queue.popleft()
+                running[executor.submit(number)] = number
+            for future in executor.wait(list(running)):
+                number = running.pop(future)
+                rows = executor.rows(number, future)
+                if rows is not None:
+                    results[number] = rows
+                    done()
+    except BaseException:
+        executor.stop(list(running))
+        raise
+    executor.close()
+    return [i for i in numbers if i not in results]
+
+
+class _Inline(_Executor):
+    """This process: a log is surveyed as it is submitted, its future already done."""
+
+    def submit(self, number: int) -> Future:
+        future: Future = Future()
+        future.set_result(survey_log(self.tasks[number]))
+        return future
 
 
 def run_inline(tasks: Sequence[LogTask], done: Callable[[], None]) -> Rows:
@@ -88,11 +217,9 @@ def run_inline(tasks: Sequence[LogTask], done: Callable[[], None]) -> Rows:
     list of tuple of SurveyRow
         Each task's rows, in the tasks' order.
     """
-    out = []
-    for task in tasks:
-        out.append(survey_log(task))
-        done()
-    return out
+    results: _Results = {}
+    _drive(_Inline(tasks), range(len(tasks)), results, done)
+    return [results[i] for i in range(len(tasks))]
 
 
 def _context() -> BaseContext:
@@ -100,7 +227,7 @@ def _context() -> BaseContext:
     method = "forkserver" if "forkserver" in methods else "spawn"
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
-        # workers fork from a server that has loaded vibtool and its kernel once
+        # workers fork from a server that has loaded vibtool, its kernel and readers once
         ctx.set_forkserver_preload(["vibtool.survey.warm"])
     return ctx
 
@@ -119,69 +246,54 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _pool(ctx: BaseContext, workers: int, started: Any) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(
-        workers, mp_context=ctx, initializer=_start_worker, initargs=(started,)
-    )
+class _Pool(_Executor):
+    """Local worker processes, given no more logs than there are workers.
 
+    A death breaks the pool: the logs that finished are kept, the others are
+    left undone (:func:`run_local` sorts out whose death it was). ``alone``: one
+    worker, and a death is the log's own (its rows say so), the next log going
+    on in a new worker.
+    """
 
-def _round(
-    tasks: Sequence[LogTask],
-    numbers: list[int],
-    workers: int,
-    ctx: BaseContext,
-    started: Any,
-    results: dict[int, tuple[SurveyRow, ...]],
-    done: Callable[[], None],
-) -> list[int]:
-    """Run ``numbers`` in one pool until all are done or it breaks; the numbers left over."""
-    pool = _pool(ctx, workers, started)
-    try:
-        futures: dict[Future, int] = {pool.submit(_run_numbered, i, tasks[i]): i for i in numbers}
-        waiting = set(futures)
-        broken = False
-        while waiting and not broken:
-            finished, waiting = wait(waiting, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                try:
-                    results[futures[fut]] = fut.result()
-                except BrokenProcessPool:
-                    broken = True
-                    continue
-                done()
-    except BaseException:
-        _stop(pool)
-        raise
-    pool.shutdown(wait=True)
-    return [i for i in numbers if i not in results]
+    def __init__(
+        self,
+        tasks: Sequence[LogTask],
+        ctx: BaseContext,
+        started: Any,
+        workers: int,
+        *,
+        alone: bool = False,
+    ) -> None:
+        super().__init__(tasks)
+        self.ctx, self.started, self.alone = ctx, started, alone
+        self.slots = 1 if alone else workers
+        self.pool = self._new()
 
+    def _new(self) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(
+            self.slots, mp_context=self.ctx, initializer=_start_worker, initargs=(self.started,)
+        )
 
-def _alone(
-    tasks: Sequence[LogTask],
-    numbers: list[int],
-    ctx: BaseContext,
-    started: Any,
-    results: dict[int, tuple[SurveyRow, ...]],
-    done: Callable[[], None],
-) -> None:
-    """Run ``numbers`` one at a time in one worker, so that a death is the log's own."""
-    left = list(numbers)
-    while left:
-        pool = _pool(ctx, 1, started)
+    def submit(self, number: int) -> Future:
+        return self.pool.submit(_run_numbered, number, self.tasks[number])
+
+    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
         try:
-            while left:
-                i = left.pop(0)
-                try:
-                    results[i] = pool.submit(_run_numbered, i, tasks[i]).result()
-                except BrokenProcessPool:  # its second death: report it, go on in a new worker
-                    results[i] = tuple(died_rows(tasks[i], 2))
-                    done()
-                    break
-                done()
-        except BaseException:
-            _stop(pool)
-            raise
-        pool.shutdown(wait=True)
+            return future.result()
+        except BrokenProcessPool:
+            if not self.alone:
+                self.broken = True
+                return None
+        # its second death: report it, go on in a new worker
+        self.pool.shutdown(wait=True)
+        self.pool = self._new()
+        return tuple(died_rows(self.tasks[number], 2))
+
+    def stop(self, futures: Collection[Any]) -> None:
+        _stop(self.pool)
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True)
 
 
 def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> Rows:
@@ -203,19 +315,21 @@ def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> 
     """
     ctx = _context()
     started = ctx.RawArray("b", max(len(tasks), 1))
-    results: dict[int, tuple[SurveyRow, ...]] = {}
-    left = list(range(len(tasks)))
+    results: _Results = {}
+    left = largest_first(tasks)
     suspects: list[int] = []
     while left:
         before = len(left)
-        left = _round(tasks, left, min(jobs, len(left)), ctx, started, results, done)
+        pool = _Pool(tasks, ctx, started, min(jobs, len(left)))
+        left = _drive(pool, left, results, done)
         # begun and not ended when the pool broke: one of them killed it
         suspects += [i for i in left if started[i] == 1]
         left = [i for i in left if started[i] != 1]
         if len(left) == before:  # the pool broke before any log began: try each alone
             suspects += left
             left = []
-    _alone(tasks, suspects, ctx, started, results, done)
+    if suspects:
+        _drive(_Pool(tasks, ctx, started, 1, alone=True), suspects, results, done)
     return [results[i] for i in range(len(tasks))]
 
 
@@ -232,6 +346,46 @@ def _client(scheduler: Any) -> tuple[Any, bool]:
             f"cannot reach a Dask scheduler at {quote(str(scheduler))} ({exc}); start one with "
             f"'dask scheduler' and workers with 'dask worker ADDRESS', or check the address"
         ) from None
+
+
+class _Dask(_Executor):
+    """A Dask cluster: every log submitted at once, the scheduler placing them, largest first."""
+
+    def __init__(self, tasks: Sequence[LogTask], client: Any) -> None:
+        super().__init__(tasks)
+        self.client = client
+        self.slots = max(len(tasks), 1)
+        self.run = uuid.uuid4().hex[:8]
+        self.priority = {i: -rank for rank, i in enumerate(largest_first(tasks))}
+        from distributed import as_completed
+
+        self.completed = as_completed(loop=client.loop)
+
+    def submit(self, number: int) -> Any:
+        future = self.client.submit(
+            survey_log,
+            self.tasks[number],
+            key=f"vibtool-survey-{self.run}-{number}",
+            retries=1,
+            pure=False,
+            priority=self.priority[number],
+        )
+        self.completed.add(future)
+        return future
+
+    def wait(self, futures: Collection[Any]) -> Iterable[Any]:
+        return [next(self.completed)]
+
+    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
+        from distributed.scheduler import KilledWorker
+
+        try:
+            return future.result()
+        except KilledWorker as exc:
+            return tuple(died_rows(self.tasks[number], exc.allowed_failures + 1))
+
+    def stop(self, futures: Collection[Any]) -> None:
+        self.client.cancel(list(futures))
 
 
 def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Callable[[], None]) -> Rows:
@@ -257,29 +411,10 @@ def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Callable[[], None])
     InputError
         If no scheduler answers at the address.
     """
-    from distributed import as_completed
-    from distributed.scheduler import KilledWorker
-
     client, ours = _client(scheduler)
-    run = uuid.uuid4().hex[:8]
     try:
-        futures = [
-            client.submit(survey_log, task, key=f"vibtool-survey-{run}-{i}", retries=1, pure=False)
-            for i, task in enumerate(tasks)
-        ]
-        number = {f.key: i for i, f in enumerate(futures)}
-        results: dict[int, tuple[SurveyRow, ...]] = {}
-        try:
-            for fut in as_completed(futures, loop=client.loop):
-                i = number[fut.key]
-                try:
-                    results[i] = fut.result()
-                except KilledWorker as exc:
-                    results[i] = tuple(died_rows(tasks[i], exc.allowed_failures + 1))
-                done()
-        except BaseException:
-            client.cancel(futures)
-            raise
+        results: _Results = {}
+        _drive(_Dask(tasks, client), range(len(tasks)), results, done)
         return [results[i] for i in range(len(tasks))]
     finally:
         if ours:
