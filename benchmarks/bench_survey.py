@@ -3,19 +3,34 @@
 Run: ``python benchmarks/bench_survey.py`` (``--loop N``: how many ``vibtool
 analyze`` processes the shell loop runs, default 20, scaled to 200; ``--loop
 200`` runs them all; ``--keep DIR`` writes the logs into DIR and reuses them).
+About a minute and a half.
 
 1. 200 CSV logs of 5000 rows (500 Hz, a 20 Hz burst in each, seeds differ):
    ``vibtool survey DIR --signal velocity -o survey.json`` as one process
    (default ``--jobs``: the cores), against a shell loop of ``vibtool analyze
    LOG --signal velocity`` processes, one per log. Target: >= 10x.
 2. 4 Parquet logs of 2,000,000 samples: ``vibtool survey DIR --jobs 2`` against
-   ``--jobs 1``, whole processes (target >= 1.6x on 2 cores), and ``--scheduler``
-   on a two-worker ``dask.distributed.LocalCluster`` (processes, one thread
-   each; target: within 20 % of ``--jobs 2``). The cluster is started before the
-   clock; its first survey (its workers loading the compiled kernel) and its
-   best are both shown. Beside them, what two cores give at that moment: two
-   ``--jobs 1`` processes side by side, half the logs each (on a shared
-   machine, less than 2x; ``--jobs 2`` cannot beat it).
+   ``--jobs 1``, whole processes (target >= 1.6x on 2 cores), timed in turns so
+   that both see the same machine. Beside it, what bounds it:
+
+   * the machine's ceiling at that moment: a CPU-bound numpy task (sorting a
+     cached array, no new memory) in one process, then in two side by side
+     (2.00x on two free cores; less when the cores are shared), and the same
+     for a task that touches new memory (a fresh process's first use of its
+     memory, which a survey worker pays on its first log);
+   * the start-up's bound (Amdahl): ``--jobs 1`` on one log is the fixed cost
+     (interpreter, imports, the kernel, the first log's fresh memory) plus one
+     log; on two ideal cores ``--jobs 2`` cannot take less than that plus one
+     more log;
+   * the work alone: :func:`vibtool.survey.survey` called again in a process
+     that already has everything loaded (``jobs=2`` still starts two workers).
+
+   And ``--scheduler`` on a two-worker ``dask.distributed.LocalCluster``
+   (processes, one thread each, started as ``dask worker --preload
+   vibtool.survey.warm`` starts them: loading the kernel and the readers once,
+   as the forkserver of ``--jobs`` does; target: within 20 % of ``--jobs 2``,
+   timed in turns with it). The cluster is started before the clock; its first
+   survey (its workers' first logs, in fresh memory) and its best are shown.
 
 Each figure is the best of a few repeats (the machine is shared: other work only
 adds time). Not a test: it prints, and checks only that every way gives the
@@ -25,12 +40,15 @@ same rows.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
+import multiprocessing
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -94,57 +112,125 @@ def small_logs(small: Path, loop: int, out: Path) -> None:
     print(f"  ratio {looped / surveyed:6.1f}x  (target >= 10x)")
 
 
+def in_turns(repeats: int, funcs: dict[str, Callable[[], object]]) -> dict[str, float]:
+    """The best wall time (s) of each function, called in turns so all see the same machine."""
+    best = dict.fromkeys(funcs, float("inf"))
+    for _ in range(repeats):
+        for name, func in funcs.items():
+            best[name] = min(best[name], best_of(1, func))
+    return best
+
+
+def _sorts() -> None:
+    """CPU-bound, no new memory: sort a cached array again and again."""
+    values = np.random.default_rng(0).standard_normal(20_000)
+    for _ in range(1500):
+        np.sort(values)
+
+
+def _fresh_memory() -> None:
+    """What a fresh worker's first log pays: first use of 256 MB of new memory."""
+    for _ in range(16):
+        np.ones(2_000_000)  # 16 MB, given back when freed (glibc's default)
+
+
+def side_by_side(task: Callable[[], None]) -> float:
+    """Throughput of two processes running ``task`` side by side against one: 2.0 at best."""
+    ctx = multiprocessing.get_context("fork")  # before the cluster's threads exist
+
+    def run(n: int) -> None:
+        procs = [ctx.Process(target=task) for _ in range(n)]
+        for proc in procs:
+            proc.start()
+        for proc in procs:
+            proc.join()
+
+    best = in_turns(3, {"one": lambda: run(1), "two": lambda: run(2)})
+    return 2 * best["one"] / best["two"]
+
+
+def _in_process(large: Path) -> dict[str, float]:
+    """The library call in a process that has it all loaded: the survey's work alone."""
+    from vibtool.survey import survey
+
+    ways = {
+        f"jobs={jobs}": functools.partial(survey, [large], ["velocity"], jobs=jobs)
+        for jobs in (1, 2)
+    }
+    for func in ways.values():
+        func()  # load everything: the readers, the kernel, the forkserver
+    return in_turns(2, ways)
+
+
 def large_logs(large: Path, out: Path) -> None:
     from distributed import Client, LocalCluster
 
     base = [*vibtool(), "survey", str(large), "--signal", "velocity", "-o", str(out), "--force"]
     rows = {}
 
-    def timed(name: str, repeats: int, *how: str) -> float:
+    def whole(name: str, *how: str) -> Callable[[], None]:
         def once() -> None:
             subprocess.run([*base, *how], check=True, stderr=subprocess.DEVNULL)
             rows[name] = json.loads(out.read_text())
 
-        return best_of(repeats, once)
+        return once
 
-    one = timed("jobs=1", 2, "--jobs", "1")
-    two = timed("jobs=2", 2, "--jobs", "2")
-    logs = sorted(map(str, large.glob("*.parquet")))
-    halves = [logs[: len(logs) // 2], logs[len(logs) // 2 :]]
-
-    def side_by_side() -> None:
-        procs = [
-            subprocess.Popen(
-                [*vibtool(), "survey", *half, "--signal", "velocity", "--jobs", "1"],
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-            )
-            for half in halves
-        ]
-        for proc in procs:
-            proc.wait()
-
-    ceiling = one / best_of(2, side_by_side)
+    cpu, memory = side_by_side(_sorts), side_by_side(_fresh_memory)
+    first = sorted(map(str, large.glob("*.parquet")))[0]
+    one_log = [*vibtool(), "survey", first, "--signal", "velocity", "--jobs", "1"]
+    times = in_turns(
+        3,
+        {
+            "jobs=1": whole("jobs=1", "--jobs", "1"),
+            "jobs=2": whole("jobs=2", "--jobs", "2"),
+            "one log": lambda: subprocess.run(one_log, check=True, capture_output=True),
+        },
+    )
+    one, two, single = times["jobs=1"], times["jobs=2"], times["one log"]
+    per_log = (one - single) / (LARGE_LOGS - 1)  # a log once the process is warm
+    bound = one / (single + per_log * (LARGE_LOGS / 2 - 1))
+    work = _in_process(large)
     with (
         LocalCluster(
-            n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+            n_workers=2,
+            processes=True,
+            threads_per_worker=1,
+            dashboard_address=None,
+            preload=["vibtool.survey.warm"],  # as `dask worker --preload vibtool.survey.warm`
         ) as cluster,
         Client(cluster),
     ):
         address = cluster.scheduler_address
-        cold = timed("dask", 1, "--scheduler", address)  # the workers load the kernel
-        warm = min(cold, timed("dask", 2, "--scheduler", address))
+        cold = best_of(1, whole("dask", "--scheduler", address))  # the workers' first logs
+        dask = in_turns(
+            2,
+            {
+                "dask": whole("dask", "--scheduler", address),
+                "jobs=2": whole("jobs=2", "--jobs", "2"),
+            },
+        )
+    warm, two_now = min(cold, dask["dask"]), dask["jobs=2"]
     assert rows["jobs=1"] == rows["jobs=2"] == rows["dask"], "the executors disagree"
     print(f"{LARGE_LOGS} logs of {LARGE_ROWS:,} samples, whole processes:")
     print(f"  --jobs 1: {one:8.2f} s")
     print(f"  --jobs 2: {two:8.2f} s   speed-up {one / two:4.2f}x  (target >= 1.6x)")
+    print("  what bounds it:")
     print(
-        f"  what this machine gives now: two --jobs 1 processes side by side, "
-        f"{LARGE_LOGS // 2} logs each: {ceiling:4.2f}x"
+        f"    this machine now, two processes against one: CPU-bound numpy {cpu:4.2f}x,"
+        f" first use of new memory {memory:4.2f}x  (2.00x on two free cores)"
     )
     print(
-        f"  --scheduler (LocalCluster, 2 workers): first {cold:6.2f} s ({cold / two - 1:+.0%}), "
-        f"best {warm:6.2f} s ({warm / two - 1:+.0%} against --jobs 2; target within 20 %)"
+        f"    start-up: --jobs 1 on one log {single:5.2f} s, each further log {per_log:5.2f} s;"
+        f" on two ideal cores --jobs 2 gives at most {bound:4.2f}x"
+    )
+    print(
+        f"    the work alone (survey() again in a warm process): jobs=1 {work['jobs=1']:5.2f} s,"
+        f" jobs=2 {work['jobs=2']:5.2f} s: {work['jobs=1'] / work['jobs=2']:4.2f}x"
+    )
+    print(
+        f"  --scheduler (LocalCluster, 2 workers): first {cold:6.2f} s, best {warm:6.2f} s;"
+        f" --jobs 2 beside it {two_now:6.2f} s: first {cold / two_now - 1:+.0%},"
+        f" best {warm / two_now - 1:+.0%}  (target within 20 %)"
     )
 
 
