@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ def note(journal: str, path: str) -> None:
     """``before_read``: one line per log: its name, this process, and what it had loaded."""
     loaded = all(m in sys.modules for m in ("pandas", "pyarrow.dataset", "numba"))
     with open(journal, "a") as out:
-        out.write(f"{Path(path).name} {os.getpid()} {int(loaded)}\n")
+        out.write(f"{Path(path).name} {os.getpid()} {int(loaded)} {time.time()}\n")
 
 
 def _logs(root: Path, rows: list[int]) -> list[Path]:
@@ -67,18 +68,26 @@ def test_local_workers_take_largest_first_and_all_start_warm(tmp_path):
     logs = _logs(tmp_path / "logs", rows)
     journal = tmp_path / "journal.txt"
     hook = functools.partial(note, str(journal))
-    pooled = survey(logs, ["velocity"], jobs=2, before_read=hook)
-    inline = survey(logs, ["velocity"], jobs=1)
-    assert pooled == inline
+    finished: list[float] = []
+    pooled = survey(
+        logs,
+        ["velocity"],
+        jobs=2,
+        before_read=hook,
+        progress=lambda *_: finished.append(time.time()),
+    )
+    assert pooled == survey(logs, ["velocity"], jobs=1)
     lines = [line.split() for line in journal.read_text().splitlines()]
-    started = [name for name, _, _ in lines]
-    # two workers, never more logs handed out than free workers: the two largest start first
-    assert sorted(started[:2]) == ["log1.csv", "log3.csv"]
-    assert sorted(started[2:]) == ["log0.csv", "log2.csv"]
-    pids = {pid for _, pid, _ in lines}
+    began = {name: float(at) for name, _, _, at in lines}
+    assert sorted(began) == [p.name for p in logs] and len(finished) == len(logs)
+    # two workers, never more logs handed out than free workers, the largest first: the
+    # two smaller logs are handed out only once a log has finished (a worker reaches
+    # before_read some time after it takes a log, so the largest two may begin in any order)
+    assert min(began["log0.csv"], began["log2.csv"]) > finished[0]
+    pids = {pid for _, pid, _, _ in lines}
     assert 1 <= len(pids) <= 2 and str(os.getpid()) not in pids  # in at most two workers
     # the forkserver loaded the readers' libraries and the kernel: no worker imports them
-    assert all(loaded == "1" for _, _, loaded in lines)
+    assert all(loaded == "1" for _, _, loaded, _ in lines)
 
 
 def test_inline_surveys_in_the_given_order_in_this_process(tmp_path):
@@ -86,8 +95,8 @@ def test_inline_surveys_in_the_given_order_in_this_process(tmp_path):
     journal = tmp_path / "journal.txt"
     survey(logs, ["velocity"], jobs=1, before_read=functools.partial(note, str(journal)))
     lines = [line.split() for line in journal.read_text().splitlines()]
-    assert [name for name, _, _ in lines] == ["log0.csv", "log1.csv", "log2.csv"]
-    assert {pid for _, pid, _ in lines} == {str(os.getpid())}
+    assert [name for name, *_ in lines] == ["log0.csv", "log1.csv", "log2.csv"]
+    assert {pid for _, pid, *_ in lines} == {str(os.getpid())}
 
 
 @pytest.mark.parametrize("jobs", [2, 3])

@@ -22,7 +22,7 @@ finished one is waited for, and what a worker's death means (an :class:`_Executo
   the logs not yet started go on in a new pool. A log that kills its worker
   twice gets rows with the error.
 * :func:`run_dask`: the same tasks on a ``dask.distributed`` cluster, submitted
-  with ``retries=1``, largest first (by priority). Dask itself reschedules a
+  with ``retries=1``, in the tasks' order. Dask itself reschedules a
   task whose worker died, up to the scheduler's
   ``distributed.scheduler.allowed-failures`` times (default 3; set 1 to retry
   once), then raises ``KilledWorker``, which becomes the log's rows.
@@ -349,14 +349,19 @@ def _client(scheduler: Any) -> tuple[Any, bool]:
 
 
 class _Dask(_Executor):
-    """A Dask cluster: every log submitted at once, the scheduler placing them, largest first."""
+    """A Dask cluster: every log submitted at once, in the tasks' order, the scheduler placing them.
+
+    Not largest first: a worker holds more than one task at a time (its
+    ``worker-saturation``), and all the tasks on a worker that dies count a
+    death, so an order that puts other logs beside one that kills its worker
+    would report them as killers too.
+    """
 
     def __init__(self, tasks: Sequence[LogTask], client: Any) -> None:
         super().__init__(tasks)
         self.client = client
         self.slots = max(len(tasks), 1)
         self.run = uuid.uuid4().hex[:8]
-        self.priority = {i: -rank for rank, i in enumerate(largest_first(tasks))}
         from distributed import as_completed
 
         self.completed = as_completed(loop=client.loop)
@@ -368,7 +373,6 @@ class _Dask(_Executor):
             key=f"vibtool-survey-{self.run}-{number}",
             retries=1,
             pure=False,
-            priority=self.priority[number],
         )
         self.completed.add(future)
         return future
