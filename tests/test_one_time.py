@@ -255,3 +255,34 @@ def test_chunks_and_whole_column_give_the_same_exact_offsets(first, step, cut):
     parts = [clock.whole(pd.Series(ms[:cut])), clock.whole(pd.Series(ms[cut:]))]
     np.testing.assert_array_equal(np.concatenate(parts), whole)
     assert clock.start_ns == int(ms[0]) * 10**6
+
+
+@pytest.mark.parametrize("rate", [1000.0, 250.0, 50.0])
+def test_integer_ms_since_1970_in_a_plain_time_column_are_found(tmp_path, rate):
+    # a logger's epoch milliseconds under a bare name: no unit in the name to go by
+    first_ms = 1_709_294_400_123
+    cells = [first_ms + round(k * 1000 / rate) for k in range(1500)]
+    path = tmp_path / "ms.csv"
+    y = np.sin(np.arange(1500) * 0.3)
+    path.write_text("time,force\n" + "".join(f"{c},{v!r}\n" for c, v in zip(cells, y.tolist())))
+    offline = run_process("analyze", path, "--signal", "force", "--format", "csv")
+    assert offline.returncode == 0, offline.stderr.decode()
+    assert "milliseconds since 1970" in offline.stderr.decode()
+    stream = run_process("analyze", path, "--signal", "force", "--format", "csv", "--stream")
+    assert stream.stdout == offline.stdout
+    times = [float(line.split(",")[0]) for line in offline.stdout.decode().splitlines()[1:]]
+    np.testing.assert_array_equal(times, [(c - first_ms) / 1e3 for c in cells])
+    listed = json.loads(run_process("topics", path, "--format", "json").stdout)
+    assert listed["start_utc"] == iso_utc(first_ms * 1_000_000)
+    assert listed["rate_hz"] == pytest.approx(rate, rel=1e-9)
+
+
+@pytest.mark.parametrize("first", [0, 1_396_293_906, 10**11])
+def test_other_whole_number_times_are_not_taken_for_epoch_ms(tmp_path, first):
+    # counters from 0, epoch seconds and large counters below the ms window stay seconds
+    path = tmp_path / "s.csv"
+    path.write_text("time,force\n" + "".join(f"{first + k},{k % 7}.5\n" for k in range(400)))
+    listed = json.loads(run_process("topics", path, "--format", "json").stdout)
+    assert listed["rate_hz"] == 1.0  # as seconds (as ms it would be 1000 Hz)
+    epoch_s = EPOCH_FROM_S <= first < EPOCH_UNTIL_S
+    assert listed["start_utc"] == (iso_utc(first * 1_000_000_000) if epoch_s else None)

@@ -20,7 +20,9 @@ if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
+    "EPOCH_FROM_S",
     "EPOCH_RANGE_S",
+    "EPOCH_UNTIL_S",
     "EXACT_FLOAT_INTS",
     "NAME_LIMIT",
     "RANGE_NOTE",
@@ -36,6 +38,10 @@ EXACT_FLOAT_INTS = 2.0**53
 #: The farthest an absolute time (a date, a stamp in ms, us or ns) may be from
 #: 1970-01-01 UTC, in s: what int64 nanoseconds hold (1677-09-21 to 2262-04-11).
 EPOCH_RANGE_S = 2**63 / 1e9
+#: A first time at or after this many seconds since 1970 (2001-09-09T01:46:40Z) ...
+EPOCH_FROM_S = 1e9
+#: ... and before this one (2100-01-01T00:00:00Z) is a time stamp since 1970.
+EPOCH_UNTIL_S = 4102444800.0
 #: Why an absolute time outside :data:`EPOCH_RANGE_S` is refused, for messages.
 RANGE_NOTE = "outside 1677-2262, the times int64 nanoseconds since 1970 hold"
 #: Characters of a column name a message quotes before cutting it (names run longer

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .cells import EPOCH_RANGE_S, name_of
+from .cells import EPOCH_FROM_S, EPOCH_RANGE_S, EPOCH_UNTIL_S, name_of
 from .naming import PLAIN_NAMING, ColumnNaming
 from .timebase import TimeColumn, read_time_column
 
@@ -48,10 +48,6 @@ __all__ = [
     "start_utc",
 ]
 
-#: A first time at or after this many seconds since 1970 (2001-09-09T01:46:40Z) ...
-EPOCH_FROM_S = 1e9
-#: ... and before this one (2100-01-01T00:00:00Z) is a time stamp since 1970.
-EPOCH_UNTIL_S = datetime(2100, 1, 1, tzinfo=UTC).timestamp()
 
 _NS_PER = {"s": 10**9, "ms": 10**6, "us": 10**3, "ns": 1}
 

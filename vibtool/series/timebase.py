@@ -24,7 +24,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import DataError, InputError, arg, quote
-from .cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS, RANGE_NOTE, describe, name_of, present
+from .cells import (
+    EPOCH_FROM_S,
+    EPOCH_RANGE_S,
+    EPOCH_UNTIL_S,
+    EXACT_FLOAT_INTS,
+    RANGE_NOTE,
+    describe,
+    name_of,
+    present,
+)
 from .choices import TIME_UNITS
 from .naming import PLAIN_NAMING, ColumnNaming
 
@@ -171,6 +180,13 @@ def guess_numeric_unit(
     top = float(np.max(np.abs(finite))) if finite.size else 0.0
     if step >= 1e4 or top >= 1e15:
         return "ns", f"time column {name_of(name)} read as integer nanoseconds"
+    # Whole numbers stepping by less than 1e4 whose first is a date in ms since 1970
+    # (a logger's epoch milliseconds); as seconds the log would span centuries.
+    if finite.size and EPOCH_FROM_S <= float(finite[0]) / 1e3 < EPOCH_UNTIL_S:
+        return "ms", (
+            f"time column {name_of(name)} read as integer milliseconds since 1970 "
+            f"(pass --time-unit s if they are seconds)"
+        )
     if not typed_int:
         return "s", None  # whole-number floats such as 0.0, 1.0 are plainly seconds
     # A note, not an error: notes are printed as they are, so the flag is spelled out.
