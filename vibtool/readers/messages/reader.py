@@ -34,7 +34,7 @@ from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
-from .samples import TopicSamples, build_signal, unwrap, warn_partial
+from .samples import SharedTimes, TopicSamples, build_signal, unwrap, warn_partial
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -131,6 +131,8 @@ class MessageReader(BaseReader):
                 fields = [c for c in chosen if not isinstance(c, Exception)]
                 collected = iter(opened.collect_many(fields, request) if fields else [])
         signals = []
+        # fields of one topic read together share their times, and so the checks of them
+        shared = SharedTimes() if len(requests) > 1 else None
         for r, choice in zip(requests, chosen):
             with self._explained(source):
                 if isinstance(choice, Exception):
@@ -149,6 +151,7 @@ class MessageReader(BaseReader):
                     msgtype=got.msgtype,
                     has_stamp=got.has_stamp,
                     notes=got.notes,
+                    shared=shared,
                 )
             )
         return signals

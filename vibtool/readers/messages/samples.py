@@ -4,15 +4,20 @@
   bytes a message, not message objects, so memory stays bounded);
 * :func:`build_signal` chooses the time source (``header.stamp`` or the log
   time) and builds the :class:`~vibtool.series.request.Signal` through the
-  checks CSV input gets, so every message is the same.
+  checks CSV input gets, so every message is the same;
+* :class:`SharedTimes` lets the fields of one topic, read together, share
+  those checks: they depend on the times alone when every value is finite and
+  no sample is dropped, so the first field's result serves the others.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import sys
 import warnings
 from array import array
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +32,7 @@ from ..tabular.dialects import LOG_NAMING
 
 __all__ = [
     "Samples",
+    "SharedTimes",
     "TopicSamples",
     "build_signal",
     "header_stamp_ns",
@@ -229,6 +235,7 @@ def build_signal(
     msgtype: str,
     has_stamp: bool,
     notes: Iterable[str] = (),
+    shared: SharedTimes | None = None,
 ) -> Signal:
     """The checked :class:`~vibtool.series.request.Signal` of collected samples.
 
@@ -250,6 +257,9 @@ def build_signal(
         Whether ``samples`` hold header stamps.
     notes : iterable of str
         How the log was read, put first in the signal's notes.
+    shared : SharedTimes, optional
+        The time checks already made on these samples' times (by another field
+        of the topic): used when they apply, else made and kept there.
 
     Returns
     -------
@@ -267,20 +277,15 @@ def build_signal(
     t_ns = header_ns if which == "header" else log_ns
     if not len(t_ns):
         raise DataError(f"{source}: topic {topic} has no messages")
-    burst_note: tuple[str, ...] = ()
-    if which == "log":
-        t_ns, log_ns, values, burst_note = _last_of_bursts(t_ns, log_ns, values, topic)
-    seconds = (t_ns - t_ns[0]) / 1e9
-    try:
-        signal = _checked_signal(seconds, values, request, source, name)
-    except DataError as exc:
-        if which != "header":
-            raise
-        # Publishers that stamp badly are common; the log time is the usual way out.
-        raise DataError(
-            f"{exc} (times are header.stamp; {arg('time_source', 'log')} uses when each "
-            f"message was logged instead)"
-        ) from exc
+    key = _Key(t_ns, log_ns, which, dataclasses.replace(request, signal=None))
+    done = shared.find(key) if shared is not None else None
+    if done is not None and np.isfinite(values).all():
+        signal, t_ns, log_ns, burst_note = done.like(values, name)
+        _warn_again(done.said)
+    else:
+        signal, t_ns, log_ns, burst_note = _checked(
+            t_ns, log_ns, values, request, source, name, topic, which, key, shared
+        )
     time_note = (
         f"times are {why}, in seconds since the first sample at {iso_utc(int(t_ns[0]))} "
         f"(row numbers count messages of {topic})"
@@ -298,28 +303,172 @@ def build_signal(
     )
 
 
-def _last_of_bursts(
-    t_ns: np.ndarray, log_ns: np.ndarray, values: np.ndarray, topic: str
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+def _checked(
+    t_ns: np.ndarray,
+    log_ns: np.ndarray,
+    values: np.ndarray,
+    request: SignalRequest,
+    source: str,
+    name: str,
+    topic: str,
+    which: str,
+    key: _Key,
+    shared: SharedTimes | None,
+) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """The checked signal (and the times kept) of one field, its checks kept in ``shared``."""
+    kept, burst_note = _last_of_bursts(t_ns, topic) if which == "log" else (None, ())
+    if kept is not None:
+        t_ns, log_ns, values = t_ns[kept], log_ns[kept], values[kept]
+    seconds = (t_ns - t_ns[0]) / 1e9
+    finite = shared is not None and bool(np.isfinite(values).all())
+    said: list[warnings.WarningMessage] = []
+    try:
+        with _recorded(said) if finite else _unrecorded():
+            signal = _checked_signal(seconds, values, request, source, name)
+    except DataError as exc:
+        if which != "header":
+            raise
+        # Publishers that stamp badly are common; the log time is the usual way out.
+        raise DataError(
+            f"{exc} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"message was logged instead)"
+        ) from exc
+    finally:
+        _warn_again(said)
+    # Shared only when the checks cannot have depended on the values: all finite
+    # (so no NaN policy applied), none dropped (so no dedupe), none resampled.
+    if finite and signal.time.size == seconds.size and not request.resample:
+        assert shared is not None
+        shared.keep(key, _Checked(signal, t_ns, log_ns, burst_note, kept, tuple(said)))
+    return signal, t_ns, log_ns, burst_note
+
+
+@dataclass(frozen=True)
+class _Key:
+    """What a field's time checks depend on: its times (the arrays themselves), their source, the options."""
+
+    t_ns: np.ndarray
+    log_ns: np.ndarray
+    which: str
+    request: SignalRequest
+
+    def same(self, other: _Key) -> bool:
+        return (
+            self.t_ns is other.t_ns
+            and self.log_ns is other.log_ns
+            and self.which == other.which
+            and self.request == other.request
+        )
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """One field's checked signal, which the other fields of its times can be made like."""
+
+    signal: Signal
+    t_ns: np.ndarray
+    log_ns: np.ndarray
+    burst_note: tuple[str, ...]
+    kept: np.ndarray | None  # the messages kept of bursts, None: all
+    said: tuple[warnings.WarningMessage, ...]
+
+    def like(
+        self, values: np.ndarray, name: str
+    ) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The signal of finite ``values`` on the same times, as the checks would make it."""
+        if self.kept is not None:
+            values = values[self.kept]
+        # as SampleBuilder makes the values: float64, -0.0 made 0.0, a new contiguous array
+        value = np.asarray(values, dtype=np.float64) + 0.0
+        signal = dataclasses.replace(self.signal, value=value, name=name)
+        return signal, self.t_ns, self.log_ns, self.burst_note
+
+
+class SharedTimes:
+    """The time checks of the signals read in one go, made once for fields that share their times.
+
+    The fields of one topic that a fast path reads together share one array of
+    times. Every check of a signal but those of its values (finite, and no
+    dedupe, which needs a repeated time) depends on the times alone, so once
+    one field has passed them without a sample dropped, another field on the
+    very same times (the same array object, the same time source and options)
+    gets the same times, notes and warnings without running them again.
+    """
+
+    def __init__(self) -> None:
+        self._done: list[tuple[_Key, _Checked]] = []
+
+    def find(self, key: _Key) -> _Checked | None:
+        """The checks made on these very times, source and options, if any were kept."""
+        for known, done in self._done:
+            if known.same(key):
+                return done
+        return None
+
+    def keep(self, key: _Key, done: _Checked) -> None:
+        """Keep the checks of ``key`` for the next field on the same times."""
+        self._done.append((key, done))
+
+
+@contextmanager
+def _recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
+    """Record the warnings of the block into ``said`` (to be shown again, once per field)."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        try:
+            yield
+        finally:
+            said.extend(seen)
+
+
+@contextmanager
+def _unrecorded() -> Iterator[None]:
+    yield
+
+
+def _warn_again(said: Iterable[warnings.WarningMessage]) -> None:
+    """Issue recorded warnings again, from where they were issued, as :func:`warnings.warn` would."""
+    for w in said:
+        module = next(
+            (m for m in list(sys.modules.values()) if getattr(m, "__file__", None) == w.filename),
+            None,
+        )
+        if module is None:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            continue
+        space = vars(module)
+        warnings.warn_explicit(
+            w.message,
+            w.category,
+            w.filename,
+            w.lineno,
+            module=space["__name__"],
+            registry=space.setdefault("__warningregistry__", {}),
+            module_globals=space,
+        )
+
+
+def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
     """Keep the last message of each burst that shares one log time.
 
     A recorder that receives messages in batches logs several at the same
     instant: their log times say nothing of when they were measured, and only
     the last of a burst is the latest value. (With ``header.stamp`` times a
-    repeat is an error, as in any table: the stamps are the publisher's.)
+    repeat is an error, as in any table: the stamps are the publisher's.) Returns
+    the messages to keep (None: all of them) and the note saying so.
     """
     last = np.ones(t_ns.size, dtype=bool)
     last[:-1] = t_ns[1:] != t_ns[:-1]
     dropped = int(t_ns.size - np.count_nonzero(last))
     if not dropped:
-        return t_ns, log_ns, values, ()
+        return None, ()
     bursts = int(np.count_nonzero(~last[:-1] & last[1:])) if t_ns.size > 1 else 0
     note = (
         f"{dropped} messages of {topic} share their log time with the next one (batched "
         f"delivery, {bursts} burst{'s' if bursts != 1 else ''}); the last of each burst is kept (use "
         f"{arg('time_source', 'header')} for the publisher's stamps)"
     )
-    return t_ns[last], log_ns[last], values[last], (note,)
+    return last, (note,)
 
 
 def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
