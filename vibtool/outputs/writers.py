@@ -11,7 +11,7 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Protocol
+from typing import TYPE_CHECKING, BinaryIO, Protocol, TypeGuard
 
 import numpy as np
 
@@ -69,6 +69,58 @@ def _text_columns(columns: Mapping[str, np.ndarray | Sequence]) -> list[list]:
     return [c.tolist() if isinstance(c, np.ndarray) else list(c) for c in columns.values()]
 
 
+#: Float dtypes whose ``tolist()`` gives Python floats of the same values.
+_FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
+
+
+def _is_floats(column: np.ndarray | Sequence) -> TypeGuard[np.ndarray]:
+    return isinstance(column, np.ndarray) and column.ndim == 1 and column.dtype in _FLOATS
+
+
+def _float_texts(column: np.ndarray) -> list[str]:
+    """``repr`` of each value as a Python float: the shortest text that round-trips.
+
+    A column that holds runs of one value (a flag, an index that rests) is
+    formatted once a run: runs are told apart by the bits of the values, so
+    ``-0.0`` and ``0.0``, and NaNs, keep their own text.
+    """
+    values = np.ascontiguousarray(column, dtype=np.float64)
+    if values.size > 1:
+        bits = values.view(np.int64)
+        starts = np.flatnonzero(bits[1:] != bits[:-1]) + 1
+        if 4 * starts.size < values.size:
+            starts = np.concatenate(([0], starts))
+            texts = np.array(list(map(float.__repr__, values[starts].tolist())), dtype=object)
+            return np.repeat(texts, np.diff(np.append(starts, values.size))).tolist()
+    return list(map(float.__repr__, values.tolist()))
+
+
+def _cell_texts(column: np.ndarray | Sequence) -> list[str]:
+    """The CSV text of each cell: ``repr`` of floats (round-trip), ``str`` of the rest, quoted if need be."""
+    if _is_floats(column):
+        return _float_texts(column)
+    cells = column.tolist() if isinstance(column, np.ndarray) else list(column)
+    if not cells:
+        return []
+    if isinstance(cells[0], float):  # a column is formatted as its first cell is
+        return list(map(repr, cells))
+    if isinstance(cells[0], str) and _needs_quotes(cells):
+        cells = [_csv_cell(v) for v in cells]
+    return list(map(str, cells))
+
+
+def _json_texts(column: np.ndarray | Sequence) -> list[str]:
+    """The JSON text of each cell: ``repr`` of finite floats, null for the others, strings for the rest."""
+    if _is_floats(column):
+        texts = _float_texts(column)
+        bad = np.flatnonzero(~np.isfinite(column))
+        for k in bad.tolist():
+            texts[k] = "null"
+        return texts
+    cells = column.tolist() if isinstance(column, np.ndarray) else list(column)
+    return [_json_cell(v) for v in cells]
+
+
 def _json_cell(value: object) -> str:
     if isinstance(value, float):
         # JSON has no inf or NaN: null, rather than a file json.load rejects
@@ -96,16 +148,11 @@ class CsvWriter:
         out.write((",".join(self._names) + "\n").encode())
 
     def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
-        cols = _text_columns(columns)
+        # each column's cells formatted at once, then the rows joined
+        cols = [_cell_texts(c) for c in columns.values()]
         if not cols or not cols[0]:
             return
-        cols = [
-            [_csv_cell(v) for v in c] if isinstance(c[0], str) and _needs_quotes(c) else c
-            for c in cols
-        ]
-        # one %-format per row, in C: %r for floats (round-trip), %s for the rest
-        row = ",".join("%r" if isinstance(c[0], float) else "%s" for c in cols) + "\n"
-        self._out.write("".join(map(row.__mod__, zip(*cols))).encode())
+        self._out.write(("\n".join(map(",".join, zip(*cols))) + "\n").encode())
 
     def close(self) -> None:
         self._out.flush()
@@ -116,18 +163,18 @@ class JsonWriter:
 
     def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
         self._out = out
-        self._keys = [f'"{n}": ' for n in names]
+        keys = [f'"{n}": '.replace("%", "%%") for n in names]
+        # one %-format a row, of the cells' texts
+        self._row = "{" + ", ".join(k + "%s" for k in keys) + "}"
+        self._width = len(keys)
         self._first = True
         out.write(b"[")
 
     def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
-        cols = _text_columns(columns)
-        keys = self._keys
-        rows = (
-            "{" + ", ".join(k + _json_cell(v) for k, v in zip(keys, row, strict=True)) + "}"
-            for row in zip(*cols)
-        )
-        text = ",\n".join(rows)
+        cols = [_json_texts(c) for c in columns.values()]
+        if len(cols) != self._width:
+            raise ValueError(f"{len(cols)} columns, not the {self._width} named")
+        text = ",\n".join(map(self._row.__mod__, zip(*cols))) if cols else ""
         if not text:
             return
         self._out.write((("\n" if self._first else ",\n") + text).encode())
