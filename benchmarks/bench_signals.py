@@ -12,10 +12,12 @@ one with mcap storage, written by real writers. In the same run:
   cached from an earlier read), the reading alone and reading plus
   ``vibtool.observe`` of every signal read. Target for the MCAP file: six signals
   take <= 1.5 x the time of one;
-* ``vibtool analyze BAG --signal /wrench.wrench.force.x -o out.parquet`` on the
-  sqlite3 bag, the whole process: target <= 3 s; and, for where the time goes, the
-  same read in one process split into opening the bag with rosbags and reading
-  the field.
+* ``vibtool analyze LOG --signal /wrench.wrench.force.x ... -o out.parquet``, the
+  whole process, with the six ``--signal`` options against the first alone, for
+  each log. Target for the MCAP file: six signals take <= 1.5 x the time of one
+  (the issue's figure; the library figures above say where the time goes);
+* the one-signal ``analyze`` of the sqlite3 bag, the whole process: target
+  <= 3 s; and, for where the time goes, opening the bag with rosbags alone.
 
 Each figure is the best of three runs. Not a test: it prints, it does not assert.
 """
@@ -31,7 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_readers import make_logs, run_analyze
+from bench_readers import make_logs, run_analyze, vibtool_command
 
 N = 1_000_000
 FIELDS = [f"/wrench.wrench.{a}.{b}" for a in ("force", "torque") for b in "xyz"]
@@ -71,6 +73,18 @@ def timed(log: Path, names: list[str], observe: bool) -> dict[str, float]:
         )
         got = json.loads(done.stdout)
         best = {k: min(best[k], got[k]) for k in best}
+    return best
+
+
+def analyze_wall(log: Path, names: list[str], out: Path) -> float:
+    """The best wall time of ``vibtool analyze LOG --signal NAME ... -o out``, the whole process."""
+    cmd = [*vibtool_command(), "analyze", str(log), *(a for n in names for a in ("--signal", n))]
+    cmd += ["-o", str(out), "--force"]
+    best = float("inf")
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        best = min(best, time.perf_counter() - start)
     return best
 
 
@@ -130,6 +144,15 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as scratch:
         out = Path(scratch) / "out.parquet"
         run_analyze(bag, out)  # load the observer kernel's cache
+        print("vibtool analyze LOG --signal ... -o out.parquet, whole process, six against one:")
+        for name in ("mcap", "bag-sqlite3", "bag-mcap"):
+            one_wall = analyze_wall(logs[name], FIELDS[:1], out)
+            six_wall = analyze_wall(logs[name], FIELDS, out)
+            ratio = six_wall / one_wall
+            mark = ""
+            if name == "mcap":
+                mark = f" (target <= 1.5 x {'PASS' if ratio <= 1.5 else 'FAIL'})"
+            print(f"  {name}: one {one_wall:.2f} s, six {six_wall:.2f} s: {ratio:.2f} x{mark}")
         walls = [run_analyze(bag, out) for _ in range(REPEATS)]
     numbers = [w for w in walls if isinstance(w, float)]
     if not numbers:
