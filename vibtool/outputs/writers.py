@@ -193,6 +193,8 @@ def _arrow_array(column: np.ndarray | Sequence):
     """
     import pyarrow as pa
 
+    if isinstance(column, pa.Array):
+        return column
     values = np.asarray(column)
     if values.dtype != np.float64:
         return pa.array(values)
@@ -367,6 +369,11 @@ def write_parts(
     writer = open_writer(fmt, out, [key, *names])
     for name, columns in parts:
         rows = len(next(iter(columns.values()))) if columns else 0
+        if fmt == "parquet":  # a row group per part, its name repeated in C, not per row
+            import pyarrow as pa
+
+            writer.write({key: pa.repeat(pa.scalar(name, pa.string()), rows), **columns})
+            continue
         for start in range(0, rows, WRITE_ROWS):
             block = {k: v[start : start + WRITE_ROWS] for k, v in columns.items()}
             count = len(next(iter(block.values())))
