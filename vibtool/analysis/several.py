@@ -181,7 +181,7 @@ def expand_signals(
         )
     from ..readers.inventory import inventory
 
-    inv = inventory(source, ros_distro=request.ros_distro)
+    inv = inventory(source, ros_distro=request.ros_distro, timing=False)
     found, unmatched = expand(signals, inv, time=request.time)
     if unmatched:
         raise InputError(

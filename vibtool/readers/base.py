@@ -171,9 +171,18 @@ class Reader(Protocol):
         ...
 
     def inventory(
-        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
     ) -> LogInventory:
-        """List what the log holds (``label``: how to call it)."""
+        """List what the log holds (``label``: how to call it).
+
+        With ``timing`` False a message log may leave its topics' timing out
+        (reading one message per topic, not all): enough to match signal names.
+        """
         ...
 
 
@@ -361,7 +370,12 @@ class BaseReader:
         )
 
     def inventory(
-        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
     ) -> LogInventory:
         """Refuse: vibtool cannot list what this format holds."""
         raise InputError(f"{label}: vibtool cannot list what a {self._kind()} holds")
@@ -393,7 +407,12 @@ class TableReader(BaseReader):
         return [signal_from_frame(frame, r, source=name, naming=LOG_NAMING) for r in requests]
 
     def inventory(
-        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
     ) -> LogInventory:
         """The columns, rows and time column of the table (see :meth:`LogInventory.of_table`)."""
         return LogInventory.of_table(self.read_table(source), label, self.name)

@@ -26,7 +26,9 @@ __all__ = [
 ]
 
 
-def inventory(source: str | Path, *, ros_distro: str | None = None) -> LogInventory:
+def inventory(
+    source: str | Path, *, ros_distro: str | None = None, timing: bool = True
+) -> LogInventory:
     """List what the log ``source`` holds (``"-"``: standard input).
 
     Parameters
@@ -36,6 +38,9 @@ def inventory(source: str | Path, *, ros_distro: str | None = None) -> LogInvent
         file, or a log of any registered format.
     ros_distro : str, optional
         For bags without type definitions: the distribution whose types to assume.
+    timing : bool
+        False when only the names matter (signal patterns): a message log then
+        reads one message per topic instead of all, and its timing is left out.
 
     Returns
     -------
@@ -47,7 +52,7 @@ def inventory(source: str | Path, *, ros_distro: str | None = None) -> LogInvent
         If the log is missing, damaged or of unknown format.
     """
     handle, reader = open_source(source)
-    return reader.inventory(handle, label=str(source), ros_distro=ros_distro)
+    return reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
 
 
 # --------------------------------------------------------------------------- text

@@ -151,7 +151,7 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
     if not any(is_pattern(s, table=table) for s in task.signals):
         return list(dict.fromkeys(task.signals)), []
     try:
-        inv = inventory(task.path, ros_distro=task.request.ros_distro)
+        inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
         names = [s for s in task.signals if not is_pattern(s, table=table)]

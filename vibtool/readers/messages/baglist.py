@@ -26,7 +26,7 @@ __all__ = ["rosbags_inventory"]
 
 
 def rosbags_inventory(
-    path: Path, fmt: str, storage: list[Path] | None, ros_distro: str | None
+    path: Path, fmt: str, storage: list[Path] | None, ros_distro: str | None, *, timing: bool = True
 ) -> LogInventory:
     """What a log that rosbags reads holds: every topic with its timing and numeric fields.
 
@@ -41,6 +41,9 @@ def rosbags_inventory(
         metadata.yaml disagrees with them.
     ros_distro : str or None
         The distribution whose types serve logs without type definitions.
+    timing : bool
+        False: read only the first message of each topic (its fields, for
+        matching signal names); the timing is then that of no messages.
 
     Returns
     -------
@@ -54,6 +57,13 @@ def rosbags_inventory(
     source = str(path)
     paths = folder_or_storage([path], storage, source)
     with open_rosbags(paths, source, ros_distro) as reader:
+        if not timing:
+            quick, unread = _first_fields(reader, source, ros_distro)
+            if unread and storage and path.is_dir():  # as below: the storage holds them
+                with open_rosbags(storage, source, ros_distro) as files:
+                    again = {t.name: t for t in _first_fields(files, source, ros_distro)[0]}
+                quick = [again.get(t.name, t) if t.name in unread else t for t in quick]
+            return LogInventory(source, fmt, tuple(quick))
         topics = _rosbags_topics(reader, source, ros_distro)
         notes = [n for n in [types_note(reader, ros_distro)] if n]
     short = [t for t in topics if t.declared_count and t.timing.count < t.declared_count]
@@ -100,6 +110,21 @@ def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> l
         timing = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
         topics.append(TopicInfo(name, msgtype, timing, fields, info.msgcount))
     return topics
+
+
+def _first_fields(
+    reader: AnyReader, source: str, ros_distro: str | None
+) -> tuple[list[TopicInfo], set[str]]:
+    """Each topic's fields from its first message alone, and the topics that gave none."""
+    topics, unread = [], set()
+    for name, info in sorted(reader.topics.items()):
+        msgtype = info.msgtype or "(several types)"
+        raw = next((m[2] for m in raw_messages(reader, source, info.connections)), None)
+        if raw is None and info.msgcount:
+            unread.add(name)
+        fields = _rosbags_fields(reader, msgtype, raw, source, ros_distro)
+        topics.append(TopicInfo(name, msgtype, Timing(0, samples=0), fields, info.msgcount))
+    return topics, unread
 
 
 def _rosbags_fields(

@@ -74,9 +74,9 @@ class RosbagsLog:
         with open_rosbags(paths, self.source, ros_distro) as reader:
             yield _OpenBag(reader, paths, self.storage, self.source)
 
-    def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
+    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing and numeric fields (see :func:`rosbags_inventory`)."""
-        return rosbags_inventory(self.path, fmt, self.storage, ros_distro)
+        return rosbags_inventory(self.path, fmt, self.storage, ros_distro, timing=timing)
 
 
 class _OpenBag:

@@ -104,16 +104,16 @@ class DecodedMcapLog:
                 )
         return [item for item in out if item is not None]
 
-    def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
+    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing, and the numeric fields of its first message."""
         info, path = self.info, self.path
-        times, firsts = _mcap_pass(path, list(info.topics))
+        times, firsts = _mcap_pass(path, list(info.topics), timing=timing)
         topics = []
         for name, msgtype in sorted(info.topics.items()):
-            timing = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
+            told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
             declared = info.counts.get(name) if info.counts is not None else None
             fields = _decoded_fields(firsts.get(name))
-            topics.append(TopicInfo(name, msgtype, timing, fields, declared))
+            topics.append(TopicInfo(name, msgtype, told, fields, declared))
         notes = (
             []
             if info.counts is not None
@@ -366,8 +366,10 @@ def _value(message: Any, path: FieldPath, number: int, source: str) -> float:
 # --------------------------------------------------------------------------- listing
 
 
-def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[str, Any]]:
-    """Log times of every message; the first message of each topic decoded."""
+def _mcap_pass(
+    path: Path, topics: list[str], *, timing: bool = True
+) -> tuple[dict[str, array], dict[str, Any]]:
+    """Log times of every message (``timing``); the first message of each topic decoded."""
     from mcap.reader import make_reader
 
     times = {name: array("q") for name in topics}
@@ -375,9 +377,12 @@ def _mcap_pass(path: Path, topics: list[str]) -> tuple[dict[str, array], dict[st
     with path.open("rb") as handle:
         # a damaged chunk is an error, never a silent partial count
         for schema, channel, message in guarded_messages(make_reader(handle), str(path)):
-            times[channel.topic].append(message.log_time)
+            if timing:
+                times[channel.topic].append(message.log_time)
             if channel.topic not in firsts:
                 firsts[channel.topic] = _decode_first(schema, channel, message.data)
+                if not timing and len(firsts) == len(topics):
+                    break
     return times, firsts
 
 

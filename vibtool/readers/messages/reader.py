@@ -68,8 +68,11 @@ class MessageLog(Protocol):
         """Open the log (types without definitions from ``ros_distro``)."""
         ...
 
-    def inventory(self, fmt: str, ros_distro: str | None) -> LogInventory:
-        """Every topic with its timing and numeric fields (``fmt``: the reader's name)."""
+    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
+        """Every topic with its timing and numeric fields (``fmt``: the reader's name).
+
+        With ``timing`` False, the timing may be left out (one message per topic read).
+        """
         ...
 
 
@@ -157,7 +160,12 @@ class MessageReader(BaseReader):
         return signals
 
     def inventory(
-        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
     ) -> LogInventory:
         """Every topic with its type, timing and numeric fields.
 
@@ -169,7 +177,7 @@ class MessageReader(BaseReader):
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
         with self._explained(source):
-            return self.log(source).inventory(self.name, ros_distro)
+            return self.log(source).inventory(self.name, ros_distro, timing=timing)
 
     @contextmanager
     def _explained(self, source: Path) -> Iterator[None]:

@@ -107,7 +107,12 @@ class CsvReader(TableReader):
         return [signal for signal in signals if signal is not None]
 
     def inventory(
-        self, source: Path | BinaryIO, *, label: str, ros_distro: str | None = None
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
     ) -> LogInventory:
         """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
         name = source_name(source)
