@@ -458,7 +458,7 @@ class Toy(BaseReader):
     def open_stream(self, source, request, *, label):
         yield _ToyStream(label)
 
-    def inventory(self, source, *, label, ros_distro=None):
+    def inventory(self, source, *, label, ros_distro=None, timing=True):
         timing = Timing.of_ns(np.array([0, 500_000_000, 1_000_000_000]))
         topic = TopicInfo("/toy", "toy/Sample", timing, (FieldInfo("y", "float64"),))
         return LogInventory(label, self.name, (topic,))

@@ -180,13 +180,9 @@ def guess_numeric_unit(
     top = float(np.max(np.abs(finite))) if finite.size else 0.0
     if step >= 1e4 or top >= 1e15:
         return "ns", f"time column {name_of(name)} read as integer nanoseconds"
-    # Whole numbers stepping by less than 1e4 whose first is a date in ms since 1970
-    # (a logger's epoch milliseconds); as seconds the log would span centuries.
-    if finite.size and EPOCH_FROM_S <= float(finite[0]) / 1e3 < EPOCH_UNTIL_S:
-        return "ms", (
-            f"time column {name_of(name)} read as integer milliseconds since 1970 "
-            f"(pass --time-unit s if they are seconds)"
-        )
+    if finite.size and EPOCH_FROM_S <= float(finite[0]) / 1e3 < EPOCH_UNTIL_S:  # as s: centuries
+        unit = "integer milliseconds since 1970 (pass --time-unit s if they are seconds)"
+        return "ms", f"time column {name_of(name)} read as {unit}"
     if not typed_int:
         return "s", None  # whole-number floats such as 0.0, 1.0 are plainly seconds
     # A note, not an error: notes are printed as they are, so the flag is spelled out.
