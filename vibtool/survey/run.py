@@ -3,7 +3,10 @@
 :func:`survey_log` is what every executor runs, in this process, a local worker
 process or a Dask worker: it gets a :class:`LogTask` (paths and options, never
 data) and returns the log's rows, so a worker holds one log's chosen signals at
-a time. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
+a time. The log is read once for all its signals
+(:func:`vibtool.readers.read_signals`), unless that reading warns or fails:
+then each signal is read alone, so that each row holds its own warnings and
+error. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
 summary (:func:`vibtool.analysis.offline.analyze_log`): the same reader, the
 same given or measured ``T_s`` (:func:`~vibtool.analysis.inputs.given_period`),
 the same observer. Library errors (:class:`~vibtool.errors.VibtoolError`)
@@ -27,11 +30,11 @@ from ..errors import VibtoolError, VibtoolWarning, quote
 from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.writers import write_columns
-from ..readers import read_signal
+from ..readers import read_signal, read_signals
 from ..readers.contents import iso_utc
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
-from ..series.request import SignalRequest
+from ..series.request import Signal, SignalRequest
 from .configs import SignalConfigs, config_json
 from .names import safe_part, timeline_name, unique_parts
 from .rows import SurveyRow
@@ -173,15 +176,30 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
     return list(names), rows
 
 
-def _row(task: LogTask, name: str | None, part: str | None) -> SurveyRow:
-    """The row of one signal: read, observed, summed up (and its timeline written)."""
+def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
+    """The texts of vibtool's warnings in ``seen``; the others shown again, as they would have been."""
+    for w in seen:
+        if not issubclass(w.category, VibtoolWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return tuple(_text(w.message) for w in seen if issubclass(w.category, VibtoolWarning))
+
+
+def _row(
+    task: LogTask, name: str | None, part: str | None, signal: Signal | None = None
+) -> SurveyRow:
+    """The row of one signal: read (unless ``signal`` is given, read already), observed, summed up.
+
+    Its timeline is written too. A signal given has been read with the others of
+    its log without a warning, so its row is the one reading it alone gives.
+    """
     shown = name or ""
     config = task.configs.for_signal(shown)
     request = dataclasses.replace(task.request, signal=name)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         try:
-            signal = read_signal(task.path, request)
+            if signal is None:
+                signal = read_signal(task.path, request)
             result = observe(
                 signal.time,
                 signal.value,
@@ -197,10 +215,7 @@ def _row(task: LogTask, name: str | None, part: str | None) -> SurveyRow:
         except VibtoolError as exc:
             return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
     summary = result.summary(unit=signal.unit, source=task.log)
-    said = [_text(w.message) for w in seen if issubclass(w.category, VibtoolWarning)]
-    for w in seen:  # not ours: let them be seen as they would have been
-        if not issubclass(w.category, VibtoolWarning):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    said = _recorded_vibtool(seen)
     return SurveyRow.of_summary(
         task.log,
         name if name is not None else signal.name,
@@ -211,6 +226,26 @@ def _row(task: LogTask, name: str | None, part: str | None) -> SurveyRow:
         notes=tuple(signal.notes),
         config=config_json(config),
     )
+
+
+def _read_once(task: LogTask, names: Sequence[str | None]) -> list[Signal] | None:
+    """The signals ``names`` of the log, read in one pass; None when rows need each read alone.
+
+    A row holds the warnings of reading its signal alone; reading all at once
+    says each warning once, for no signal in particular. So when that reading
+    warns, or fails (its error is the first failing signal's; each signal needs
+    its own), None: the rows read their signals one by one, as they did.
+    """
+    requests = [dataclasses.replace(task.request, signal=n) for n in names]
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", VibtoolWarning)
+        try:
+            signals = read_signals(task.path, requests)
+        except VibtoolError:
+            signals = None
+    if _recorded_vibtool(seen):
+        return None
+    return signals
 
 
 def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
@@ -243,5 +278,10 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
         parts: list[str | None] = [None]
         if names != [None]:
             parts = list(unique_parts((n or "" for n in names), "signal"))
-        rows += [_row(task, name, part) for name, part in zip(names, parts)]
+        read = _read_once(task, names) if len(names) > 1 else None
+        if read is None:
+            rows += [_row(task, name, part) for name, part in zip(names, parts)]
+        else:
+            read.reverse()  # popped in order: each signal let go once observed
+            rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
     return tuple(sorted(rows, key=SurveyRow.sort_key))
