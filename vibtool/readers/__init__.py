@@ -38,6 +38,7 @@ from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
 from .messages.mcap import McapReader
 from .messages.rosbag1 import Rosbag1Reader
 from .messages.rosbag2 import Rosbag2Reader
+from .outcome import SignalOutcome, signals_of
 from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 
 if TYPE_CHECKING:
@@ -48,12 +49,14 @@ __all__ = [
     "STDIN_NAME",
     "BaseReader",
     "Reader",
+    "SignalOutcome",
     "SignalStream",
     "TableReader",
     "format_of",
     "open_source",
     "open_stream",
     "read_signal",
+    "read_signal_outcomes",
     "read_signals",
     "read_table",
     "reader_for",
@@ -322,10 +325,9 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
     """Read several signals of one log, in the order of ``requests``: the log is read once.
 
-    A table is parsed once and each signal taken from it; standard input is
-    read once; a message log is opened once, the fields of one topic are
-    collected in one pass over its messages. Each signal, its notes and its
-    warnings are those :func:`read_signal` gives for it alone.
+    The signals of :func:`read_signal_outcomes`: each signal, its notes and its
+    warnings are those :func:`read_signal` gives for it alone (a warning several
+    signals share, such as one about the whole file, is issued once).
 
     Parameters
     ----------
@@ -344,11 +346,47 @@ def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[
         As :func:`read_signal`, for the first signal (in the order of
         ``requests``) that cannot be read.
     """
+    return signals_of(read_signal_outcomes(source, requests))
+
+
+def read_signal_outcomes(
+    source: str | Path, requests: Sequence[SignalRequest]
+) -> list[SignalOutcome]:
+    """Read several signals of one log once, each with its own error and warnings.
+
+    A table is parsed once and each signal taken from it; standard input is
+    read once; a message log is opened once, the fields of one topic are
+    collected in one pass over its messages. Each outcome is what
+    :func:`read_signal` gives for its request alone: the signal, or the
+    error it raises, and the warnings it issues (recorded, not issued: those
+    about the whole file, or one topic's collection, are in the outcome of
+    every signal they concern). :meth:`SignalOutcome.result` issues them and
+    gives the signal or raises the error.
+
+    Parameters
+    ----------
+    source : str or Path
+        Log file or folder, or ``"-"`` for standard input.
+    requests : sequence of SignalRequest
+        One per signal; they differ only in the signal they name.
+
+    Returns
+    -------
+    list of SignalOutcome
+        In the order of ``requests``.
+
+    Raises
+    ------
+    InputError
+        For errors of the whole log: the file is missing, a directory, empty,
+        of unknown format, damaged (a message log's header, a table's text),
+        or read from standard input when its format cannot be.
+    """
     if not requests:
         return []
     # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
     handle, reader = open_source(source, requests[0])
-    return reader.read_signals(handle, requests)
+    return reader.read_signal_outcomes(handle, requests)
 
 
 def read_table(source: str | Path) -> pd.DataFrame:

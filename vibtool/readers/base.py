@@ -22,8 +22,10 @@ format, or a cut-off one.
 from __future__ import annotations
 
 import io
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
@@ -31,6 +33,7 @@ from ..errors import InputError, arg, quote
 from ..series.request import Signal, SignalRequest
 from ..series.whole import signal_from_frame
 from .contents import LogInventory
+from .outcome import SignalOutcome, attempt, shared, signals_of
 from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
@@ -158,6 +161,12 @@ class Reader(Protocol):
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[Signal]:
         """Read the signals ``requests`` ask for (they differ only in ``signal``), reading the log once."""
+        ...
+
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
+        """As :meth:`read_signals`, each signal's error and warnings kept with it (see :mod:`.outcome`)."""
         ...
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
@@ -346,15 +355,21 @@ class BaseReader:
     def read_signals(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[Signal]:
+        """The signals of :meth:`read_signal_outcomes`, their warnings issued, the first error raised."""
+        return signals_of(self.read_signal_outcomes(source, requests))
+
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
         """Each signal by :meth:`read_signal`; a file object is read once, into memory.
 
         A reader that can read several signals in one pass over its log overrides this.
         """
         if isinstance(source, Path) or len(requests) < 2:
-            return [self.read_signal(source, request) for request in requests]
+            return [attempt(partial(self.read_signal, source, r)) for r in requests]
         data = read_bytes(source)  # standard input can be read only once
         name = source_name(source)
-        return [self.read_signal(_named_buffer(data, name), request) for request in requests]
+        return [attempt(partial(self.read_signal, _named_buffer(data, name), r)) for r in requests]
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Refuse: a log of this format is no table."""
@@ -397,14 +412,19 @@ class TableReader(BaseReader):
             self.read_table(source), request, source=source_name(source), naming=LOG_NAMING
         )
 
-    def read_signals(
+    def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """Read the table once, then pick and check each signal."""
+    ) -> list[SignalOutcome]:
+        """Read the table once (its errors raised, its warnings every signal's), then pick and check each signal."""
         if not requests:
             return []
-        frame, name = self.read_table(source), source_name(source)
-        return [signal_from_frame(frame, r, source=name, naming=LOG_NAMING) for r in requests]
+        said: list[warnings.WarningMessage] = []
+        with shared(said):
+            frame, name = self.read_table(source), source_name(source)
+        return [
+            attempt(partial(signal_from_frame, frame, r, source=name, naming=LOG_NAMING), said)
+            for r in requests
+        ]
 
     def inventory(
         self,

@@ -41,6 +41,10 @@ class DecodedMcapLog:
         What its summary says.
     """
 
+    #: :meth:`collect_many` reads every topic in one pass over the file (see
+    #: :class:`~vibtool.readers.messages.reader.MessageReader`, which then asks once).
+    one_pass = True
+
     def __init__(self, path: Path, info: McapInfo) -> None:
         self.path, self.info, self.source = path, info, str(path)
 

@@ -23,18 +23,21 @@ suffix, its folder's ``metadata.yaml``).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
-from ...errors import InputError, arg
+from ...errors import InputError, VibtoolError, arg
 from ...series.request import Signal, SignalRequest
 from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
+from ..outcome import SignalOutcome, attempt, recorded, shared
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
-from .samples import SharedTimes, TopicSamples, build_signal, unwrap, warn_partial
+from .samples import SharedTimes, TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -106,14 +109,16 @@ class MessageReader(BaseReader):
         """
         return self.read_signals(source, [request])[0]
 
-    def read_signals(
+    def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
+    ) -> list[SignalOutcome]:
         """Read several signals, the log opened once and each topic's fields collected together.
 
-        Each signal, its notes, warnings and error are those :meth:`read_signal`
-        gives for it alone; the error raised is that of the first request
-        that fails.
+        Each outcome, its signal, notes, warnings and error, is what
+        :meth:`read_signal` gives for it alone: the warnings of opening the log
+        belong to every signal, those of collecting a topic to each signal of
+        the topic. An error of the whole log (damaged, truncated, standard
+        input, CSV time options) is raised.
         """
         if not requests:
             return []
@@ -122,42 +127,29 @@ class MessageReader(BaseReader):
         name = str(source)
         request = requests[0]
         check_request(request, name)  # the requests differ only in the signal
-        with self._explained(source):
+        opening: list[warnings.WarningMessage] = []
+        with self._explained(source), shared(opening):
             log = self.log(source)
             with log.open(request.ros_distro) as opened:
-                chosen: list[tuple[str, str] | Exception] = []
-                for r in requests:
-                    try:
-                        chosen.append(choose_topic(r.signal, opened.topics, name))
-                    except InputError as exc:
-                        chosen.append(exc)
-                fields = [c for c in chosen if not isinstance(c, Exception)]
-                collected = iter(opened.collect_many(fields, request) if fields else [])
-        signals = []
+                chosen = [_choose(r, opened.topics, name) for r in requests]
+                fields = [c for c, _ in chosen if not isinstance(c, Exception)]
+                collected = iter(_collect(opened, fields, request) if fields else [])
+        outcomes = []
         # fields of one topic read together share their times, and so the checks of them
-        shared = SharedTimes() if len(requests) > 1 else None
-        for r, choice in zip(requests, chosen):
-            with self._explained(source):
-                if isinstance(choice, Exception):
-                    raise choice
-                got = unwrap(next(collected))
-            topic = choice[0]
-            if got.declared is not None:
-                warn_partial(len(got.samples), got.declared, topic, name)
-            signals.append(
-                build_signal(
-                    got.samples,
-                    r,
-                    source=name,
-                    name=r.signal or topic,
-                    topic=topic,
-                    msgtype=got.msgtype,
-                    has_stamp=got.has_stamp,
-                    notes=got.notes,
-                    shared=shared,
-                )
-            )
-        return signals
+        times = SharedTimes() if len(requests) > 1 else None
+        for r, (choice, said) in zip(requests, chosen):
+            before = (*opening, *said)
+            if isinstance(choice, Exception):
+                outcomes.append(SignalOutcome(error=self._explain(choice, source), warnings=before))
+                continue
+            got, collecting = next(collected)
+            if isinstance(got, Exception):
+                error = self._explain(got, source)
+                outcomes.append(SignalOutcome(error=error, warnings=(*before, *collecting)))
+                continue
+            build = partial(_build, got, r, name, choice[0], times)
+            outcomes.append(attempt(build, (*before, *collecting)))
+        return outcomes
 
     def inventory(
         self,
@@ -179,6 +171,16 @@ class MessageReader(BaseReader):
         with self._explained(source):
             return self.log(source).inventory(self.name, ros_distro, timing=timing)
 
+    def _explain(self, exc: Exception, source: Path) -> VibtoolError:
+        """``exc`` (a :class:`VibtoolError`; any other is raised), with the format read as if it is about damage."""
+        if not isinstance(exc, VibtoolError):
+            raise exc
+        if isinstance(exc, DamagedLogError):
+            explained = DamagedLogError(f"{exc.args[0]} ({read_as(self, source)})")
+            explained.__cause__ = exc
+            return explained
+        return exc
+
     @contextmanager
     def _explained(self, source: Path) -> Iterator[None]:
         """Add to an error about damaged content which format it was read as, and why."""
@@ -199,3 +201,68 @@ class MessageReader(BaseReader):
             f"{label!r} is a bag or MCAP file; {arg('stream', True)} reads CSV only. Run without "
             f"{arg('stream', True)}: bags and MCAP are read one topic at a time with bounded memory"
         )
+
+
+_Said = tuple[warnings.WarningMessage, ...]
+
+
+def _choose(
+    request: SignalRequest, topics: dict[str, str], name: str
+) -> tuple[tuple[str, str] | Exception, _Said]:
+    """The topic and field text ``request`` names, or why none; and the warnings of choosing."""
+    said: list[warnings.WarningMessage] = []
+    try:
+        with recorded(said):
+            return choose_topic(request.signal, topics, name), tuple(said)
+    except InputError as exc:
+        return exc, tuple(said)
+
+
+def _collect(
+    opened: OpenLog, fields: list[tuple[str, str]], request: SignalRequest
+) -> list[tuple[TopicSamples | Exception, _Said]]:
+    """Each field's samples (or error), with the warnings of collecting its topic.
+
+    A log that reads every topic in one pass over the file (``one_pass``) is asked
+    once, its warnings every field's; another topic by topic, so that a topic's
+    warnings and errors go to its own fields.
+    """
+    if getattr(opened, "one_pass", False):
+        said: list[warnings.WarningMessage] = []
+        with shared(said):
+            got = opened.collect_many(fields, request)
+        return [(g, tuple(said)) for g in got]
+    by_topic: dict[str, list[int]] = {}
+    for k, (topic, _text) in enumerate(fields):
+        by_topic.setdefault(topic, []).append(k)
+    out: list[tuple[TopicSamples | Exception, _Said] | None] = [None] * len(fields)
+    for ks in by_topic.values():
+        said = []
+        items: list[TopicSamples | Exception]
+        try:
+            with recorded(said):
+                items = opened.collect_many([fields[k] for k in ks], request)
+        except VibtoolError as exc:
+            items = [exc] * len(ks)
+        for k, item in zip(ks, items, strict=True):
+            out[k] = (item, tuple(said))
+    return [item for item in out if item is not None]
+
+
+def _build(
+    got: TopicSamples, request: SignalRequest, name: str, topic: str, times: SharedTimes | None
+) -> Signal:
+    """The checked signal of a topic's collected field, with the warning of a partial count."""
+    if got.declared is not None:
+        warn_partial(len(got.samples), got.declared, topic, name)
+    return build_signal(
+        got.samples,
+        request,
+        source=name,
+        name=request.signal or topic,
+        topic=topic,
+        msgtype=got.msgtype,
+        has_stamp=got.has_stamp,
+        notes=got.notes,
+        shared=times,
+    )

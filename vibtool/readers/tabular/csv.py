@@ -15,8 +15,10 @@ names are read as robot logs write them (:data:`~vibtool.readers.tabular.dialect
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
@@ -25,6 +27,7 @@ from ...series.request import Signal, SignalRequest
 from ...series.whole import signal_from_frame
 from ..base import TableReader, read_bytes, source_name
 from ..contents import LogInventory
+from ..outcome import SignalOutcome, attempt, recorded, shared
 from .csv_dialect import Dialect, read_dialect
 from .csv_plain import PLAIN_BYTES, plain_signal
 from .decoding import UNICODE_MARKS, check_cells, decode_log
@@ -82,29 +85,45 @@ class CsvReader(TableReader):
         """
         return self.read_signals(source, [request])[0]
 
-    def read_signals(
+    def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """Read the signals ``requests`` ask for from one reading and parsing of the file.
+    ) -> list[SignalOutcome]:
+        """The signals ``requests`` ask for from one reading and parsing of the file.
 
-        Each is what :meth:`read_signal` gives for it alone.
+        Each is what :meth:`read_signal` gives for it alone, its error and
+        warnings kept with it; an error of the file's text or header is raised.
         """
         if not requests:
             return []
         name = source_name(source)
-        if requests[0].ros2_csv is not None:
-            return read_ros2_csv_signals(read_bytes(source), requests, source=name)
         raw = read_bytes(source)
-        dialect, data = _dialect(decode_log(raw, source=name), source=name)
+        if requests[0].ros2_csv is not None:
+            return _ros2_outcomes(raw, requests, name)
+        opening: list[warnings.WarningMessage] = []
+        with shared(opening):
+            dialect, data = _dialect(decode_log(raw, source=name), source=name)
         small = len(raw) <= PLAIN_BYTES
-        signals = [_plain(dialect, data, r, name) if small else None for r in requests]
-        if any(signal is None for signal in signals):  # the table, parsed once for the rest
-            frame = dialect.read(data, source=name)
-            signals = [
-                _table_signal(dialect, frame, r, name) if signal is None else signal
-                for r, signal in zip(requests, signals, strict=True)
-            ]
-        return [signal for signal in signals if signal is not None]
+        outcomes: list[SignalOutcome | None] = []
+        said: list[list[warnings.WarningMessage]] = []
+        for r in requests:
+            said.append(list(opening))
+            outcomes.append(_plain_outcome(dialect, data, r, name, said[-1]) if small else None)
+        rest = [k for k, outcome in enumerate(outcomes) if outcome is None]
+        if rest:  # the table, parsed once for the rest
+            parsing: list[warnings.WarningMessage] = []
+            try:
+                with recorded(parsing):
+                    frame = dialect.read(data, source=name)
+            except VibtoolError as exc:
+                for k in rest:
+                    outcomes[k] = SignalOutcome(error=exc, warnings=(*said[k], *parsing))
+            else:
+                for k in rest:
+                    outcomes[k] = attempt(
+                        partial(_table_signal, dialect, frame, requests[k], name),
+                        (*said[k], *parsing),
+                    )
+        return [outcome for outcome in outcomes if outcome is not None]
 
     def inventory(
         self,
@@ -160,6 +179,41 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
         :data:`~vibtool.readers.tabular.decoding.MAX_CELL_BYTES`.
     """
     return _parse(text, source=source)[1]
+
+
+def _plain_outcome(
+    dialect: Dialect,
+    data: str,
+    request: SignalRequest,
+    source: str,
+    said: list[warnings.WarningMessage],
+) -> SignalOutcome | None:
+    """The outcome of reading the signal without a table, or None (its warnings left in ``said``)."""
+    try:
+        with recorded(said):
+            signal = _plain(dialect, data, request, source)
+    except VibtoolError as exc:
+        return SignalOutcome(error=exc, warnings=tuple(said))
+    return None if signal is None else SignalOutcome(signal=signal, warnings=tuple(said))
+
+
+def _ros2_outcomes(raw: bytes, requests: Sequence[SignalRequest], name: str) -> list[SignalOutcome]:
+    """The fields of ``ros2 topic echo --csv`` output: decoded once, or one by one when that warns or fails."""
+    said: list[warnings.WarningMessage] = []
+    try:
+        with recorded(said):
+            signals = read_ros2_csv_signals(raw, requests, source=name)
+    except VibtoolError as exc:
+        if len(requests) == 1:
+            return [SignalOutcome(error=exc, warnings=tuple(said))]
+    else:
+        if len(requests) == 1 or not said:
+            return [SignalOutcome(signal=s, warnings=tuple(said)) for s in signals]
+    return [attempt(partial(_ros2_signal, raw, r, name)) for r in requests]
+
+
+def _ros2_signal(raw: bytes, request: SignalRequest, name: str) -> Signal:
+    return read_ros2_csv_signals(raw, [request], source=name)[0]
 
 
 def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
