@@ -4,9 +4,9 @@
 process or a Dask worker: it gets a :class:`LogTask` (paths and options, never
 data) and returns the log's rows, so a worker holds one log's chosen signals at
 a time. The log is read once for all its signals
-(:func:`vibtool.readers.read_signals`), unless that reading warns or fails:
-then each signal is read alone, so that each row holds its own warnings and
-error. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
+(:func:`vibtool.readers.read_signal_outcomes`), which keeps each signal's
+warnings and error with it, so that each row holds those of reading its signal
+alone. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
 summary (:func:`vibtool.analysis.offline.analyze_log`): the same reader, the
 same given or measured ``T_s`` (:func:`~vibtool.analysis.inputs.given_period`),
 the same observer. Library errors (:class:`~vibtool.errors.VibtoolError`)
@@ -30,11 +30,11 @@ from ..errors import VibtoolError, VibtoolWarning, quote
 from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.writers import write_columns
-from ..readers import read_signal, read_signals
+from ..readers import SignalOutcome, read_signal, read_signal_outcomes
 from ..readers.contents import iso_utc
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
-from ..series.request import Signal, SignalRequest
+from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json
 from .names import safe_part, timeline_name, unique_parts
 from .rows import SurveyRow
@@ -185,12 +185,12 @@ def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
 
 
 def _row(
-    task: LogTask, name: str | None, part: str | None, signal: Signal | None = None
+    task: LogTask, name: str | None, part: str | None, read: SignalOutcome | None = None
 ) -> SurveyRow:
-    """The row of one signal: read (unless ``signal`` is given, read already), observed, summed up.
+    """The row of one signal: read (unless ``read``, what reading it gave, is given), observed, summed up.
 
-    Its timeline is written too. A signal given has been read with the others of
-    its log without a warning, so its row is the one reading it alone gives.
+    Its timeline is written too. What reading it with the others of its log gave
+    holds its own warnings and error, so its row is the one reading it alone gives.
     """
     shown = name or ""
     config = task.configs.for_signal(shown)
@@ -198,8 +198,7 @@ def _row(
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         try:
-            if signal is None:
-                signal = read_signal(task.path, request)
+            signal = read_signal(task.path, request) if read is None else read.result()
             result = observe(
                 signal.time,
                 signal.value,
@@ -228,24 +227,17 @@ def _row(
     )
 
 
-def _read_once(task: LogTask, names: Sequence[str | None]) -> list[Signal] | None:
-    """The signals ``names`` of the log, read in one pass; None when rows need each read alone.
+def _read_once(task: LogTask, names: Sequence[str | None]) -> list[SignalOutcome]:
+    """What reading each of the signals ``names`` alone gives, from one reading of the log.
 
-    A row holds the warnings of reading its signal alone; reading all at once
-    says each warning once, for no signal in particular. So when that reading
-    warns, or fails (its error is the first failing signal's; each signal needs
-    its own), None: the rows read their signals one by one, as they did.
+    An error of the whole log (missing, damaged) is every signal's, as each
+    alone would raise it.
     """
     requests = [dataclasses.replace(task.request, signal=n) for n in names]
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", VibtoolWarning)
-        try:
-            signals = read_signals(task.path, requests)
-        except VibtoolError:
-            signals = None
-    if _recorded_vibtool(seen):
-        return None
-    return signals
+    try:
+        return read_signal_outcomes(task.path, requests)
+    except VibtoolError as exc:
+        return [SignalOutcome(error=exc) for _ in requests]
 
 
 def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
@@ -278,10 +270,10 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
         parts: list[str | None] = [None]
         if names != [None]:
             parts = list(unique_parts((n or "" for n in names), "signal"))
-        read = _read_once(task, names) if len(names) > 1 else None
-        if read is None:
-            rows += [_row(task, name, part) for name, part in zip(names, parts)]
-        else:
+        if len(names) > 1:
+            read = _read_once(task, names)
             read.reverse()  # popped in order: each signal let go once observed
             rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
+        else:
+            rows += [_row(task, name, part) for name, part in zip(names, parts)]
     return tuple(sorted(rows, key=SurveyRow.sort_key))
