@@ -225,7 +225,8 @@ def _collect(
 
     A log that reads every topic in one pass over the file (``one_pass``) is asked
     once, its warnings every field's; another topic by topic, so that a topic's
-    warnings and errors go to its own fields.
+    warnings and errors go to its own fields (and when collecting a topic warns,
+    field by field: a warning may be of one field alone).
     """
     if getattr(opened, "one_pass", False):
         said: list[warnings.WarningMessage] = []
@@ -237,16 +238,28 @@ def _collect(
         by_topic.setdefault(topic, []).append(k)
     out: list[tuple[TopicSamples | Exception, _Said] | None] = [None] * len(fields)
     for ks in by_topic.values():
-        said = []
-        items: list[TopicSamples | Exception]
-        try:
-            with recorded(said):
-                items = opened.collect_many([fields[k] for k in ks], request)
-        except VibtoolError as exc:
-            items = [exc] * len(ks)
+        items = _collect_topic(opened, [fields[k] for k in ks], request)
+        if len(ks) > 1 and items[0][1]:
+            # The topic's warnings may be of one field (a definition that lacks it): each
+            # field is collected alone, so that it has the warnings reading it alone gives.
+            items = [_collect_topic(opened, [fields[k]], request)[0] for k in ks]
         for k, item in zip(ks, items, strict=True):
-            out[k] = (item, tuple(said))
+            out[k] = item
     return [item for item in out if item is not None]
+
+
+def _collect_topic(
+    opened: OpenLog, fields: list[tuple[str, str]], request: SignalRequest
+) -> list[tuple[TopicSamples | Exception, _Said]]:
+    """The fields of one topic collected together (or their error), with the warnings of collecting."""
+    said: list[warnings.WarningMessage] = []
+    items: list[TopicSamples | Exception]
+    try:
+        with recorded(said):
+            items = opened.collect_many(fields, request)
+    except VibtoolError as exc:
+        items = [exc] * len(fields)
+    return [(item, tuple(said)) for item in items]
 
 
 def _build(
