@@ -1,7 +1,8 @@
 """A survey reads each log once for all its chosen signals, and its rows are those of one at a time.
 
-A log's signals are read in one :func:`vibtool.readers.read_signals` call
-(:func:`vibtool.survey.run.survey_log`); that the log is read once is shown by
+A log's signals are read in one :func:`vibtool.readers.read_signal_outcomes`
+call (:func:`vibtool.survey.run.survey_log`), also when some of them cannot be
+read or their reading warns; that the log is read once is shown by
 what the process does, the ``open`` and ``sqlite3.connect`` audit events
 (:func:`sys.addaudithook`) on the log's files, as ``tests/test_read_signals.py``
 shows it for ``read_signals``. The rows are held to those of surveying each
@@ -116,11 +117,7 @@ def test_a_log_is_opened_as_for_one_signal(tmp_path: Path, kind: str) -> None:
     log, signals = _logs(tmp_path)[kind]
 
     def opens(picked: list[str], where: str) -> list[str]:
-        copy = _copy(log, tmp_path / where)
-        with _opens(copy) as seen:
-            rows = survey([copy], picked, jobs=1)
-        assert len(rows) == len(picked) and not rows.failed
-        return seen
+        return _survey_opens(log, picked, tmp_path / where)
 
     one = opens(signals[:1], "one")
     assert one  # the observable works: surveying the log opens it
@@ -132,6 +129,35 @@ def test_a_log_is_opened_as_for_one_signal(tmp_path: Path, kind: str) -> None:
     # reading each signal alone, as the survey did, opens the log once per signal
     alone = [e for k, s in enumerate(signals) for e in opens([s], f"alone{k}")]
     assert len(alone) > len(every)
+
+
+def _survey_opens(log: Path, picked: list[str], where: Path, failed: int = 0) -> list[str]:
+    """The files a survey of ``picked`` in a fresh copy of ``log`` opens; ``failed`` rows fail."""
+    copy = _copy(log, where)
+    with _opens(copy) as seen:
+        rows = survey([copy], picked, jobs=1)
+    assert len(rows) == len(picked) and len(rows.failed) == failed
+    return seen
+
+
+@pytest.mark.parametrize("kind", ["json_mcap", "ros1", "ros2_sqlite3"])
+def test_bad_signals_do_not_read_the_log_again(tmp_path: Path, kind: str) -> None:
+    """Good signals with a bad field and an unknown topic: the log is opened as for the good ones."""
+    log, good = _logs(tmp_path)[kind]
+    topic = good[0].split(".")[0]
+    mixed = [good[0], f"{topic}.no_such_field", good[1], "/no/such/topic.x", good[2]]
+    assert sorted(_survey_opens(log, mixed, tmp_path / "mixed", failed=2)) == sorted(
+        _survey_opens(log, good, tmp_path / "good")
+    )
+
+
+def test_a_warning_does_not_read_the_log_again(tmp_path: Path) -> None:
+    """A signal whose reading warns, and a bad one: one pass over the file, as for one signal."""
+    log = _json_mcap(tmp_path / "jitter.mcap", jitter=True)
+    signals = ["/a.x", "/j.v", "/b.z", "/a.no_such_field"]
+    every = _survey_opens(log, signals, tmp_path / "every", failed=1)
+    one = _survey_opens(log, ["/j.v"], tmp_path / "one")
+    assert one and sorted(every) == sorted(one)
 
 
 @pytest.mark.parametrize("kind", ["json_mcap", "ros1", "ros2_sqlite3"])
