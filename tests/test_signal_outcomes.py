@@ -205,6 +205,22 @@ def test_generated_logs(logs: dict[str, Path], kind: str) -> None:
     assert_outcomes(logs[kind], _requests(signals[::-1]))
 
 
+def test_ros2_csv_output(tmp_path: Path) -> None:
+    """``ros2 topic echo --csv`` output, read once, with a field that does not exist."""
+    rng = np.random.default_rng(1)
+    lines = []
+    for k in range(300):
+        ns = EPOCH_NS + k * 2_000_000 + (300_000 if k >= 150 else 0)
+        f = ",".join(repr(float(v)) for v in rng.standard_normal(6))
+        lines.append(f"{ns // 10**9},{ns % 10**9},tool,{f}")
+    log = tmp_path / "echo.csv"
+    log.write_text("\n".join(lines) + "\n")
+    fields = ["wrench.force.x", "wrench.no_such_field", "wrench.torque.z"]
+    requests = _requests(fields, ros2_csv="geometry_msgs/msg/WrenchStamped")
+    outcomes = assert_outcomes(log, requests)
+    assert [o.error is None for o in outcomes] == [True, False, True]
+
+
 def test_result_issues_its_warnings_and_raises_its_error(logs: dict[str, Path]) -> None:
     outcomes = read_signal_outcomes(logs["json_mcap"], _requests(["/j.v", "/a.no_such_field"]))
     with warnings.catch_warnings(record=True) as seen:

@@ -22,10 +22,11 @@ from typing import BinaryIO
 from ..errors import InputError, arg
 from ..series.request import Signal, SignalRequest
 from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
-from .tabular.csv import CsvReader
+from .outcome import SignalOutcome
+from .tabular.csv import CsvReader, ros2_csv_outcomes
 from .tabular.csv_stream import CsvStream
 from .tabular.parquet import ParquetReader
-from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv, read_ros2_csv_signals
+from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
 
 __all__ = ["CsvFormat", "ParquetFormat", "Ros2CsvFormat"]
 
@@ -72,11 +73,13 @@ class Ros2CsvFormat(BaseReader):
         """Read the field ``request.signal`` (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv`)."""
         return read_ros2_csv(read_bytes(source), request, source=source_name(source))
 
-    def read_signals(
+    def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """Several fields, the input read and decoded once (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv_signals`)."""
-        return read_ros2_csv_signals(read_bytes(source), requests, source=source_name(source))
+    ) -> list[SignalOutcome]:
+        """Several fields, the input read once (see :func:`~vibtool.readers.tabular.csv.ros2_csv_outcomes`)."""
+        if not requests:
+            return []
+        return ros2_csv_outcomes(read_bytes(source), requests, source_name(source))
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str

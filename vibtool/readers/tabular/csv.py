@@ -39,7 +39,7 @@ from .ros2_csv import read_ros2_csv_signals
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["CsvReader", "parse_csv_text"]
+__all__ = ["CsvReader", "parse_csv_text", "ros2_csv_outcomes"]
 
 
 class CsvReader(TableReader):
@@ -98,7 +98,7 @@ class CsvReader(TableReader):
         name = source_name(source)
         raw = read_bytes(source)
         if requests[0].ros2_csv is not None:
-            return _ros2_outcomes(raw, requests, name)
+            return ros2_csv_outcomes(raw, requests, name)
         opening: list[warnings.WarningMessage] = []
         with shared(opening):
             dialect, data = _dialect(decode_log(raw, source=name), source=name)
@@ -197,8 +197,27 @@ def _plain_outcome(
     return None if signal is None else SignalOutcome(signal=signal, warnings=tuple(said))
 
 
-def _ros2_outcomes(raw: bytes, requests: Sequence[SignalRequest], name: str) -> list[SignalOutcome]:
-    """The fields of ``ros2 topic echo --csv`` output: decoded once, or one by one when that warns or fails."""
+def ros2_csv_outcomes(
+    raw: bytes, requests: Sequence[SignalRequest], name: str
+) -> list[SignalOutcome]:
+    """The fields of ``ros2 topic echo --csv`` output, each as read alone.
+
+    Decoded once for all (:func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv_signals`),
+    or, when that warns or fails, one field at a time from the same bytes.
+
+    Parameters
+    ----------
+    raw : bytes
+        The whole log.
+    requests : sequence of SignalRequest
+        One per field.
+    name : str
+        The log's name for messages.
+
+    Returns
+    -------
+    list of SignalOutcome
+    """
     said: list[warnings.WarningMessage] = []
     try:
         with recorded(said):
