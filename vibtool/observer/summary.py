@@ -229,31 +229,35 @@ class SummaryBuilder:
         self._early_above += int(np.count_nonzero(early > v_max))
 
     def _add_recoveries(self, time: np.ndarray, calm: np.ndarray, below: np.ndarray) -> None:
-        # the time each sample's run of calm (raw index <= V_min) began, nan where not calm
+        # runs of calm (raw index <= V_min) begin at `starts`; one carried in has none here
         was_calm = not math.isnan(self._calm_from)
         starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
-        begun = np.full(time.size, -1, dtype=np.int64)
-        begun[starts] = starts
-        begun = np.maximum.accumulate(begun)
-        calm_from = np.where(begun >= 0, time[np.maximum(begun, 0)], self._calm_from)
-        calm_from = np.where(calm, calm_from, np.nan)
+
+        def calm_from(j: int) -> float:
+            """When the calm run of row ``j`` began (``j`` < 0: the previous rows'); nan if none."""
+            if j < 0:
+                return self._calm_from
+            if not calm[j]:
+                return math.nan
+            k = int(np.searchsorted(starts, j, side="right")) - 1
+            return float(time[starts[k]]) if k >= 0 else self._calm_from
+
         was_below = self._open is not None
         before = np.concatenate(([was_below], below[:-1]))
         returns = np.flatnonzero(~below & before)
         span_starts = np.flatnonzero(below & ~before)
-        # the calm run of each span's last sample (the row before eta is back at 1)
-        last_calm = np.concatenate(([self._calm_from], calm_from[:-1]))
-        for i in returns:
-            # from the later of: the raw index calm for good, the span's own start
+        for i in returns.tolist():
+            # from the later of: the raw index calm for good (the calm run of the span's
+            # last sample, the row before eta is back at 1), the span's own start
             k = np.searchsorted(span_starts, i) - 1
             began = float(time[span_starts[k]]) if k >= 0 else self._open
-            since = last_calm[i]
+            since = calm_from(i - 1)
             if not np.isfinite(since):
                 self._recovery.append(0.0)
             else:
                 assert began is not None
                 self._recovery.append(float(time[i]) - max(float(since), began))
-        self._calm_from = float(calm_from[-1])
+        self._calm_from = calm_from(time.size - 1)
 
     def _add_spans(self, time: np.ndarray, below: np.ndarray, eta: np.ndarray) -> None:
         self._below += int(np.count_nonzero(below))
