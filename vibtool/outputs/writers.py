@@ -202,6 +202,23 @@ def _arrow_array(column: np.ndarray | Sequence):
     return pa.Array.from_buffers(pa.float64(), values.size, [None, pa.py_buffer(values)])
 
 
+def _repeated(text: str, rows: int):
+    """A pyarrow string array of ``text`` ``rows`` times, built from its buffers.
+
+    ``pa.repeat(pa.scalar(text))`` gives the same array, but ``pa.scalar`` imports
+    pandas (a fifth of a second) and ``pa.repeat`` pyarrow.compute.
+    """
+    import pyarrow as pa
+
+    data = text.encode()
+    if rows * len(data) >= 2**31:  # past 32-bit offsets: let pyarrow say what it does
+        return pa.repeat(pa.scalar(text, pa.string()), rows)
+    offsets = np.arange(rows + 1, dtype=np.int32) * np.int32(len(data))
+    return pa.Array.from_buffers(
+        pa.string(), rows, [None, pa.py_buffer(offsets), pa.py_buffer(data * rows)]
+    )
+
+
 class ParquetWriter:
     """One Parquet row group per chunk (constant memory while streaming)."""
 
@@ -370,9 +387,7 @@ def write_parts(
     for name, columns in parts:
         rows = len(next(iter(columns.values()))) if columns else 0
         if fmt == "parquet":  # a row group per part, its name repeated in C, not per row
-            import pyarrow as pa
-
-            writer.write({key: pa.repeat(pa.scalar(name, pa.string()), rows), **columns})
+            writer.write({key: _repeated(name, rows), **columns})
             continue
         for start in range(0, rows, WRITE_ROWS):
             block = {k: v[start : start + WRITE_ROWS] for k, v in columns.items()}
