@@ -219,14 +219,29 @@ class SummaryBuilder:
                 self._constant = float(value[0])
             self._varies = bool(np.any(np.asarray(value) != self._constant))
         wide, v_max = self._config.wide_window, self._config.v_max
-        since = time - self._first
-        after = index_raw[since >= wide]
+        ordered = index_raw.flags.c_contiguous and bool(np.all(time[1:] > time[:-1]))
+        if ordered:  # the rows past each bound are a tail: slices, not masks and copies
+            after = index_raw[self._since_index(time, wide) :]
+            early = index_raw[self._since_index(time, wide) : self._since_index(time, 3 * wide)]
+        else:
+            since = time - self._first
+            after = index_raw[since >= wide]
+            early = index_raw[(since >= wide) & (since < 3 * wide)]
         self._after += after.size
         self._above += int(np.count_nonzero(after > v_max))
         self._after_sum += float(after.sum())
-        early = index_raw[(since >= wide) & (since < 3 * wide)]
         self._early += early.size
         self._early_above += int(np.count_nonzero(early > v_max))
+
+    def _since_index(self, time: np.ndarray, bound: float) -> int:
+        """The first row of increasing ``time`` with ``time - first >= bound`` (``len``: none)."""
+        k = int(np.searchsorted(time, self._first + bound))
+        # the sum rounds: step to where the difference itself crosses the bound
+        while k > 0 and time[k - 1] - self._first >= bound:
+            k -= 1
+        while k < time.size and time[k] - self._first < bound:
+            k += 1
+        return k
 
     def _add_recoveries(self, time: np.ndarray, calm: np.ndarray, below: np.ndarray) -> None:
         # runs of calm (raw index <= V_min) begin at `starts`; one carried in has none here
