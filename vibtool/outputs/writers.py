@@ -203,28 +203,36 @@ def _arrow_array(column: np.ndarray | Sequence):
 
 
 def _repeated(text: str, rows: int):
-    """A pyarrow string array of ``text`` ``rows`` times, built from its buffers.
+    """``text`` ``rows`` times as a pyarrow dictionary array: one value, zero indices.
 
-    ``pa.repeat(pa.scalar(text))`` gives the same array, but ``pa.scalar`` imports
-    pandas (a fifth of a second) and ``pa.repeat`` pyarrow.compute.
+    Built from buffers: ``pa.repeat(pa.scalar(text))`` imports pandas (a fifth
+    of a second) and pyarrow.compute, and makes ``rows`` strings that the
+    Parquet writer then has to encode one by one.
     """
     import pyarrow as pa
 
     data = text.encode()
-    if rows * len(data) >= 2**31:  # past 32-bit offsets: let pyarrow say what it does
-        return pa.repeat(pa.scalar(text, pa.string()), rows)
-    offsets = np.arange(rows + 1, dtype=np.int32) * np.int32(len(data))
-    return pa.Array.from_buffers(
-        pa.string(), rows, [None, pa.py_buffer(offsets), pa.py_buffer(data * rows)]
+    offsets = np.array([0, len(data)], dtype=np.int32)
+    values = pa.Array.from_buffers(
+        pa.string(), 1, [None, pa.py_buffer(offsets), pa.py_buffer(data)]
     )
+    zeros = np.zeros(rows, dtype=np.int32)
+    indices = pa.Array.from_buffers(pa.int32(), rows, [None, pa.py_buffer(zeros)])
+    return pa.DictionaryArray.from_arrays(indices, values)
 
 
 class ParquetWriter:
-    """One Parquet row group per chunk (constant memory while streaming)."""
+    """One Parquet row group per chunk (constant memory while streaming).
 
-    def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
+    ``key`` names a column that each chunk gives as a dictionary array (one
+    name repeated, :func:`write_parts`): it is written dictionary-encoded and,
+    without pyarrow's schema in the file, read back as plain strings.
+    """
+
+    def __init__(self, out: BinaryIO, names: Sequence[str], key: str | None = None) -> None:
         self._out = out
         self._names = list(names)
+        self._key = key
         self._writer: pq.ParquetWriter | None = None
 
     def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
@@ -237,7 +245,12 @@ class ParquetWriter:
         if self._writer is None:
             # Dictionary encoding suits repeated values, not float measurements: trying
             # it costs six times the rest of the write and saves ~3% of the size.
-            self._writer = pq.ParquetWriter(self._out, table.schema, use_dictionary=False)
+            if self._key is None:
+                self._writer = pq.ParquetWriter(self._out, table.schema, use_dictionary=False)
+            else:  # pyarrow's schema would say dictionary: readers would make it categorical
+                self._writer = pq.ParquetWriter(
+                    self._out, table.schema, use_dictionary=[self._key], store_schema=False
+                )
         self._writer.write_table(table)
 
     def close(self) -> None:
@@ -383,7 +396,11 @@ def write_parts(
     names = list(parts[0][1])
     if any(list(columns) != names for _, columns in parts):
         raise ValueError(f"the parts do not all have the columns {', '.join(names)}")
-    writer = open_writer(fmt, out, [key, *names])
+    writer: RowWriter = (
+        ParquetWriter(out, [key, *names], key)
+        if fmt == "parquet"
+        else open_writer(fmt, out, [key, *names])
+    )
     for name, columns in parts:
         rows = len(next(iter(columns.values()))) if columns else 0
         if fmt == "parquet":  # a row group per part, its name repeated in C, not per row
