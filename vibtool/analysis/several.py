@@ -205,15 +205,21 @@ def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:
 
 
 def _observe_one(
-    source: str | Path, request: SignalRequest, signal: Signal, config: ObserverConfig
+    source: str | Path,
+    request: SignalRequest,
+    signal: Signal,
+    config: ObserverConfig,
+    measured: float | None = None,
 ) -> SignalRun:
+    """One signal's run; ``measured``: the ``T_s`` a run on the same times found."""
+    given = given_period(request, signal.time_name)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         result = observe(
             signal.time,
             signal.value,
             config,
-            sample_period=given_period(request, signal.time_name),
+            sample_period=measured if given is None else given,
             signal_name=signal.name,
             signal_unit=signal.unit,
         )
@@ -263,7 +269,14 @@ def observe_signals(
         read = read_signals(source, requests)
     said = _shown(seen)
     runs: dict[str, SignalRun] = {}
+    # signals of one topic share their times: the median step is measured once
+    periods: dict[int, float] = {}
     for req, signal in zip(requests, read):
         if signal.name not in runs:
-            runs[signal.name] = _observe_one(source, req, signal, config_for(config, signal.name))
+            run = _observe_one(
+                source, req, signal, config_for(config, signal.name), periods.get(id(signal.time))
+            )
+            if given_period(req, signal.time_name) is None:
+                periods[id(signal.time)] = run.result.sample_period
+            runs[signal.name] = run
     return list(runs.values()), said
