@@ -20,13 +20,12 @@ import shutil
 import subprocess
 import sys
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from audit_helpers import opens
 from bag_helpers import (
     EPOCH_NS,
     REALDATA,
@@ -397,32 +396,6 @@ def test_standard_input_refused_for_message_logs(logs: dict[str, Path]) -> None:
 # --------------------------------------------------------------------------- one read
 
 
-_WATCHED: list[tuple[str, list[str]]] = []
-
-
-def _audit(event: str, args: tuple) -> None:
-    if not _WATCHED or event not in ("open", "sqlite3.connect"):
-        return
-    name = str(args[0]) if args else ""
-    prefix, seen = _WATCHED[-1]
-    if name.startswith(prefix) and not name.endswith("metadata.yaml"):
-        seen.append(f"{event} {Path(name).name}")
-
-
-sys.addaudithook(_audit)
-
-
-@contextmanager
-def _opens(folder: Path) -> Iterator[list[str]]:
-    """The files under ``folder`` this process opens (and the databases it connects to)."""
-    seen: list[str] = []
-    _WATCHED.append((str(folder), seen))
-    try:
-        yield seen
-    finally:
-        _WATCHED.pop()
-
-
 def _copy(log: Path, to: Path) -> Path:
     """A fresh copy (a new path, so nothing read before is cached for it)."""
     to.mkdir(parents=True)
@@ -445,22 +418,22 @@ def test_the_log_is_opened_as_often_as_for_one_signal(
     per_topic = [next(s for s in signals if s.startswith(t)) for t in topics]
     options = {"nan": "drop"}
 
-    def opens(picked: list[str], where: str) -> list[str]:
+    def opened(picked: list[str], where: str) -> list[str]:
         log = _copy(logs[kind], tmp_path / where)
-        with _opens(log) as seen:
+        with opens(log) as seen:
             read_signals(log, _requests(picked, **options))
         return seen
 
-    one = opens(signals[:1], "one")
+    one = opened(signals[:1], "one")
     assert one  # the observable works: reading opens the log
-    every = opens(signals, "every")
-    topic_each = opens(per_topic, "topics")
+    every = opened(signals, "every")
+    topic_each = opened(per_topic, "topics")
     assert sorted(every) == sorted(topic_each)
     if kind in ("json_mcap", "csv", "ros1"):  # one pass over the file for every topic
         assert sorted(every) == sorted(one)
     loop = tmp_path / "loop"
     log = _copy(logs[kind], loop)
-    with _opens(log) as seen:
+    with opens(log) as seen:
         for request in _requests(signals, **options):
             read_signal(log, request)
     assert len(seen) > len(every)

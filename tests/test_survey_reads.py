@@ -15,41 +15,14 @@ from __future__ import annotations
 
 import math
 import shutil
-import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from audit_helpers import opens
 from bag_helpers import EPOCH_NS, stiff_ros1_bag, stiff_ros2_bag, write_json_mcap
 
 from vibtool.series.request import SignalRequest
 from vibtool.survey import survey
-
-_WATCHED: list[tuple[str, list[str]]] = []
-
-
-def _audit(event: str, args: tuple) -> None:
-    if not _WATCHED or event not in ("open", "sqlite3.connect"):
-        return
-    name = str(args[0]) if args else ""
-    prefix, seen = _WATCHED[-1]
-    if name.startswith(prefix) and not name.endswith("metadata.yaml"):
-        seen.append(f"{event} {Path(name).name}")
-
-
-sys.addaudithook(_audit)
-
-
-@contextmanager
-def _opens(folder: Path) -> Iterator[list[str]]:
-    """The files under ``folder`` this process opens (and the databases it connects to)."""
-    seen: list[str] = []
-    _WATCHED.append((str(folder), seen))
-    try:
-        yield seen
-    finally:
-        _WATCHED.pop()
 
 
 def _json_mcap(path: Path, *, jitter: bool = False) -> Path:
@@ -116,25 +89,25 @@ def test_a_log_is_opened_as_for_one_signal(tmp_path: Path, kind: str) -> None:
     """Three signals on two topics: the file opens of one signal, not three times one."""
     log, signals = _logs(tmp_path)[kind]
 
-    def opens(picked: list[str], where: str) -> list[str]:
+    def opened(picked: list[str], where: str) -> list[str]:
         return _survey_opens(log, picked, tmp_path / where)
 
-    one = opens(signals[:1], "one")
+    one = opened(signals[:1], "one")
     assert one  # the observable works: surveying the log opens it
-    every = opens(signals, "every")
+    every = opened(signals, "every")
     per_topic = list({s.split(".")[0]: s for s in signals}.values())
-    assert sorted(every) == sorted(opens(per_topic, "topics"))
+    assert sorted(every) == sorted(opened(per_topic, "topics"))
     if kind in ("json_mcap", "ros1"):  # one pass over the file for every topic
         assert sorted(every) == sorted(one)
     # reading each signal alone, as the survey did, opens the log once per signal
-    alone = [e for k, s in enumerate(signals) for e in opens([s], f"alone{k}")]
+    alone = [e for k, s in enumerate(signals) for e in opened([s], f"alone{k}")]
     assert len(alone) > len(every)
 
 
 def _survey_opens(log: Path, picked: list[str], where: Path, failed: int = 0) -> list[str]:
     """The files a survey of ``picked`` in a fresh copy of ``log`` opens; ``failed`` rows fail."""
     copy = _copy(log, where)
-    with _opens(copy) as seen:
+    with opens(copy) as seen:
         rows = survey([copy], picked, jobs=1)
     assert len(rows) == len(picked) and len(rows.failed) == failed
     return seen

@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 import warnings
 from array import array
 from collections.abc import Iterable, Iterator
@@ -28,6 +27,7 @@ from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_numbers
 from ..contents import iso_utc
+from ..outcome import reissue
 from ..tabular.dialects import LOG_NAMING
 
 __all__ = [
@@ -281,7 +281,7 @@ def build_signal(
     done = shared.find(key) if shared is not None else None
     if done is not None and np.isfinite(values).all():
         signal, t_ns, log_ns, burst_note = done.like(values, name)
-        _warn_again(done.said)
+        reissue(done.said)
     else:
         signal, t_ns, log_ns, burst_note = _checked(
             t_ns, log_ns, values, request, source, name, topic, which, key, shared
@@ -334,7 +334,7 @@ def _checked(
             f"message was logged instead)"
         ) from exc
     finally:
-        _warn_again(said)
+        reissue(said)
     # Shared only when the checks cannot have depended on the values: all finite
     # (so no NaN policy applied), none dropped (so no dedupe), none resampled.
     if finite and signal.time.size == seconds.size and not request.resample:
@@ -424,28 +424,6 @@ def _recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
 @contextmanager
 def _unrecorded() -> Iterator[None]:
     yield
-
-
-def _warn_again(said: Iterable[warnings.WarningMessage]) -> None:
-    """Issue recorded warnings again, from where they were issued, as :func:`warnings.warn` would."""
-    for w in said:
-        module = next(
-            (m for m in list(sys.modules.values()) if getattr(m, "__file__", None) == w.filename),
-            None,
-        )
-        if module is None:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-            continue
-        space = vars(module)
-        warnings.warn_explicit(
-            w.message,
-            w.category,
-            w.filename,
-            w.lineno,
-            module=space["__name__"],
-            registry=space.setdefault("__warningregistry__", {}),
-            module_globals=space,
-        )
 
 
 def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
