@@ -49,7 +49,7 @@ WRENCH_FIELDS = [f"wrench.{a}.{b}" for a in ("force", "torque") for b in "xyz"]
 # --------------------------------------------------------------------------- comparing
 
 
-def _outcome(source: str | Path, request: SignalRequest) -> tuple[Signal | tuple, set[str]]:
+def _outcome(source: str | Path, request: SignalRequest) -> tuple[Signal | tuple, list[str]]:
     """What ``read_signal`` gives for one request alone: the signal or the error, and the warnings."""
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
@@ -57,7 +57,7 @@ def _outcome(source: str | Path, request: SignalRequest) -> tuple[Signal | tuple
             got: Signal | tuple = read_signal(source, request)
         except VibtoolError as exc:
             got = (type(exc), str(exc))
-    return got, {str(w.message) for w in seen}
+    return got, [str(w.message) for w in seen]
 
 
 def assert_same_signal(a: Signal, b: Signal) -> None:
@@ -65,18 +65,19 @@ def assert_same_signal(a: Signal, b: Signal) -> None:
     assert a.time.dtype == b.time.dtype and a.value.dtype == b.value.dtype
     assert a.time.tobytes() == b.time.tobytes()
     assert a.value.tobytes() == b.value.tobytes()
-    assert (a.name, a.unit, a.time_name, a.source, a.start_utc_ns, a.notes) == (
-        b.name,
-        b.unit,
-        b.time_name,
-        b.source,
-        b.start_utc_ns,
-        b.notes,
-    )
+    for field in ("name", "unit", "time_name", "source", "notes", "start_utc_ns", "origin_ns"):
+        assert getattr(a, field) == getattr(b, field), field
 
 
-def assert_agree(source: str | Path, requests: list[SignalRequest]) -> list[Signal]:
-    """``read_signals`` gives what ``read_signal`` gives request by request (or its first error)."""
+def assert_agree(
+    source: str | Path, requests: list[SignalRequest], *, counted: bool = False
+) -> list[Signal]:
+    """``read_signals`` gives what ``read_signal`` gives request by request (or its first error).
+
+    The warnings are the same messages; with ``counted``, each as often as reading
+    the signals one by one says it (a warning about the whole file is said once
+    per call otherwise).
+    """
     alone = [_outcome(source, r) for r in requests]
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
@@ -92,7 +93,12 @@ def assert_agree(source: str | Path, requests: list[SignalRequest]) -> list[Sign
     for (got, _), signal in zip(alone, together):
         assert isinstance(got, Signal)
         assert_same_signal(signal, got)
-    assert {str(w.message) for w in seen} == set().union(*(w for _, w in alone))
+    said = [str(w.message) for w in seen]
+    every = [m for _, messages in alone for m in messages]
+    if counted:
+        assert sorted(said) == sorted(every)
+    else:
+        assert set(said) == set(every)
     return together
 
 

@@ -26,8 +26,8 @@ from bag_helpers import EPOCH_NS, humble, write_ros2_bag
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+from test_read_signals import assert_agree
 
-from vibtool.errors import VibtoolError
 from vibtool.outputs.writers import write_columns
 from vibtool.readers import read_signal, read_signals
 from vibtool.series.request import Signal, SignalRequest
@@ -54,43 +54,9 @@ def _wrench_bag(path: Path, log_ns: list[int], stamp_ns: list[int], values: np.n
     return write_ros2_bag(path, messages())
 
 
-def _alone(log: Path, request: SignalRequest) -> tuple[Signal | tuple, list[str]]:
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always")
-        try:
-            got: Signal | tuple = read_signal(log, request)
-        except VibtoolError as exc:
-            got = (type(exc), str(exc))
-    return got, [str(w.message) for w in seen]
-
-
-def _same(a: Signal, b: Signal) -> None:
-    assert a.time.tobytes() == b.time.tobytes() and a.value.tobytes() == b.value.tobytes()
-    assert a.time.dtype == b.time.dtype == a.value.dtype == b.value.dtype == np.float64
-    for field in ("name", "unit", "time_name", "source", "notes", "start_utc_ns", "origin_ns"):
-        assert getattr(a, field) == getattr(b, field), field
-
-
 def _agree(log: Path, **options: object) -> list[Signal]:
     requests = [SignalRequest(signal=f, **options) for f in FIELDS]  # type: ignore[arg-type]
-    alone = [_alone(log, r) for r in requests]
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always")
-        try:
-            together: list[Signal] | tuple = read_signals(log, requests)
-        except VibtoolError as exc:
-            together = (type(exc), str(exc))
-    errors = [got for got, _ in alone if isinstance(got, tuple)]
-    if errors:
-        assert together == errors[0]
-        return []
-    assert isinstance(together, list)
-    for (got, _), signal in zip(alone, together):
-        assert isinstance(got, Signal)
-        _same(signal, got)
-    # every warning of every signal, as often as reading them one by one says it
-    assert sorted(str(w.message) for w in seen) == sorted(m for _, said in alone for m in said)
-    return together
+    return assert_agree(log, requests, counted=True)
 
 
 N = 240
