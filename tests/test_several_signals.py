@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from bag_helpers import (
     EPOCH_NS,
+    REALDATA,
     humble,
     joint_state_message,
     realdata,
@@ -332,3 +333,17 @@ def test_an_element_by_name_is_a_name_not_a_pattern(joint_bag: Path) -> None:
 def test_a_bracket_in_a_table_is_a_character_class() -> None:
     rows = _long_csv(_ok("analyze", STIFF_CSV, "--signal", "[fv]*").stdout.decode())
     assert list(rows) == ["force", "velocity"]
+
+
+def test_what_is_said_of_the_log_is_said_once_for_all_its_signals() -> None:
+    # every joint of this bag shares one irregular clock: one warning, not one per joint
+    bag = REALDATA / "plotjuggler" / "fake_joint_state.bag"
+    if not bag.is_file():
+        pytest.skip("shared/realdata is not beside the repository")
+    proc = run_process("analyze", bag, "--signal", "/fake_joints_state.velocity[*]", "--summary")
+    assert proc.returncode == 0, proc.stderr.decode()
+    lines = proc.stderr.decode().splitlines()
+    irregular = [line for line in lines if "sample times are irregular" in line]
+    assert len(irregular) == 1
+    per_joint = [line for line in lines if "velocity[joint_" in line]
+    assert len(per_joint) == 6 and len(set(per_joint)) == 6  # each joint's own warning stays

@@ -62,6 +62,7 @@ class Session:
     def __init__(self) -> None:
         self.held: list[str] = []
         self.live = False
+        self._warned: set[str] = set()
 
     def tell(self, text: str) -> None:
         """Say ``text`` on stderr: now when live, else once the command has succeeded."""
@@ -114,9 +115,12 @@ class Session:
         """:func:`warnings.showwarning` for this run: a ``Warning:`` line, held or said."""
         if issubclass(category, VibtoolWarning):
             text = str(message.args[0]) if isinstance(message, Warning) else str(message)
-            self.tell(f"Warning: {spelled(text)}")
+            said = f"Warning: {spelled(text)}"
         else:
-            self.tell(warnings.formatwarning(message, category, filename, lineno, line).rstrip())
+            said = warnings.formatwarning(message, category, filename, lineno, line).rstrip()
+        if said not in self._warned:  # several signals of one log share what is said of the log
+            self._warned.add(said)
+            self.tell(said)
 
     @contextmanager
     def catching_warnings(self) -> Iterator[None]:
