@@ -164,3 +164,13 @@ print(*(run(n) for n in [int(a) for a in sys.argv[1:]]))
     assert done.stdout.split() == ["False", "False", "True", "True"]
     done = _python(code, str(engine.PYTHON_SAMPLES))
     assert done.stdout.split() == ["True"], done.stderr
+
+
+def test_a_parquet_log_is_read_without_pyarrows_dataset_layer():
+    # ParquetFile reads the same table as read_table without importing pyarrow.dataset (0.3 s)
+    code = _CLI.replace(repr(HEAVY), repr(("pyarrow.dataset",)))
+    done = _python(code, "analyze", str(REPO / "sample_data" / "stiff_interaction.parquet"),
+                   "--signal", "force", "--format", "json")  # fmt: skip
+    loaded, status = done.stderr.rsplit("\nLOADED ", 1)[-1].split(" EXIT ")
+    assert status == "0", done.stderr
+    assert json.loads(loaded) == []

@@ -4,8 +4,8 @@ Importing this module is its work: it imports what reading and observing a log
 needs and runs the observer once on a made-up signal, which loads the compiled
 kernel (a process's first call of it costs about a second, more than surveying
 a log of thousands of samples). It also imports the tabular readers'
-libraries, which the readers import on first use: pandas and the Parquet
-dataset layer cost about 0.7 s, which each worker would otherwise pay again on
+libraries, which the readers import on first use: pandas and pyarrow's
+Parquet reader cost about 0.5 s, which each worker would otherwise pay again on
 its first log. :mod:`~vibtool.survey.executors` names it in
 :func:`multiprocessing.set_forkserver_preload`, so every worker, and every
 worker started again after one died, inherits all of it instead of paying it
@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas  # noqa: F401  (the CSV and Parquet readers' frames)
-import pyarrow.dataset  # noqa: F401  (what pyarrow.parquet.read_table imports on first use)
 import pyarrow.parquet  # noqa: F401
 
 from ..observer.config import preset

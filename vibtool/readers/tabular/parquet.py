@@ -70,7 +70,8 @@ class ParquetReader(TableReader):
             data = io.BytesIO(source.read())
         try:
             _check_ends(data, name)
-            table = pq.read_table(str(data) if isinstance(data, Path) else data)
+            # ParquetFile, not read_table: the same table without importing pyarrow.dataset (0.3 s)
+            table = pq.ParquetFile(str(data) if isinstance(data, Path) else data).read()
         except (pa.ArrowException, OSError) as exc:
             raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
         except DamagedLogError as exc:
