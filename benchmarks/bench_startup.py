@@ -37,9 +37,10 @@ FLOOR = (
 )
 KERNEL = (
     "import time,numpy as np; s=time.perf_counter(); "
-    "from vibtool.observer.kernel import KernelState, run_kernel; "
-    "run_kernel(KernelState(2, 4), np.arange(8.0), np.zeros(8), 2, 4, 1.0, 1.0, 1.0, 1.0, "
-    "0.5, 1.0, 0.0); print(time.perf_counter()-s)"
+    "from vibtool.observer.engine import run_observer; "
+    "from vibtool.observer.loop import KernelState; "
+    "run_observer(KernelState(2, 4), np.arange(8.0), np.zeros(8), 2, 4, 1.0, 1.0, 1.0, 1.0, "
+    "0.5, 1.0, 0.0, compiled=True); print(time.perf_counter()-s)"
 )
 LOOP = (
     "import sys,time,numpy as np; from vibtool import preset; "
@@ -119,6 +120,7 @@ def main() -> None:
             if name.startswith("analyze"):
                 verdict = "  ok" if ratio <= TARGET else f"  ABOVE the {TARGET}x target"
             print(f"  {name:<34} {seconds:7.3f} s  {ratio:5.2f} x floor{verdict}")
+        _output([sys.executable, "-c", KERNEL], env)  # byte-compile what it imports, untimed
         kernel = min(float(_output([sys.executable, "-c", KERNEL], env)[0]) for _ in range(repeats))
         n = 50_000 if opts.quick else 200_000
         per, numba, limit = _output([sys.executable, "-c", LOOP, str(n)], env)

@@ -27,7 +27,7 @@ from vibtool import (
     preset,
     window_sizes,
 )
-from vibtool.observer.kernel import I_HEAD, I_MAXH, I_MAXT, I_MINH, I_MINT, I_TAIL
+from vibtool.observer.loop import I_HEAD, I_MAXH, I_MAXT, I_MINH, I_MINT, I_TAIL
 from vibtool.observer.offline import check_samples
 from vibtool.observer.windows import round_half_up, sample_period
 

@@ -25,7 +25,6 @@ from test_agreement import assert_bits_equal, scenarios
 
 import vibtool.observer.engine as engine
 from vibtool import observe
-from vibtool.observer.kernel import run_kernel
 from vibtool.observer.loop import KernelState
 from vibtool.observer.offline import kernel_limits
 
@@ -51,7 +50,7 @@ def test_interpreted_loop_is_the_compiled_kernel_bit_for_bit(s, cuts, modes):
     params = (*_params(s), s.config.min_amplitude)
     for a, b in zip(edges, edges[1:], strict=False):
         t, y = s.t[a:b], s.y[a:b]
-        want = run_kernel(compiled, t, y, s.h, s.w, *params)
+        want = engine.run_observer(compiled, t, y, s.h, s.w, *params, compiled=True)
         got = engine.run_observer(interpreted, t, y, s.h, s.w, *params, compiled=False)
         pick = modes.draw(st.booleans())
         mix = engine.run_observer(mixed, t, y, s.h, s.w, *params, compiled=pick)
