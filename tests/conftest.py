@@ -51,3 +51,25 @@ def hostile():
     worker = Worker()
     yield worker
     worker.close()
+    _HOSTILE_RUNS[0] += worker.runs
+
+
+# Hostile cases run in this process, and (on the controller) by the xdist workers: the
+# fuzz profile's case count, printed at the end of the run.
+_HOSTILE_RUNS = [0]
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    if hasattr(session.config, "workeroutput"):  # an xdist worker: report to the controller
+        session.config.workeroutput["hostile_runs"] = _HOSTILE_RUNS[0]
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error) -> None:
+    _HOSTILE_RUNS[0] += getattr(node, "workeroutput", {}).get("hostile_runs", 0)
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    if _HOSTILE_RUNS[0]:
+        profile = os.environ.get("VIBTOOL_FUZZ") or "ci"
+        terminalreporter.write_line(f"hostile cases run: {_HOSTILE_RUNS[0]} ({profile} profile)")

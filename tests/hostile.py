@@ -79,6 +79,7 @@ class Worker:
 
     def __init__(self, budget: int = MEMORY_BUDGET) -> None:
         self.budget = budget
+        self.runs = 0  # cases run, for the session's count (conftest)
         self._start()
 
     def _start(self) -> None:
@@ -106,6 +107,7 @@ class Worker:
     ) -> Outcome:
         """Run ``vibtool *args``; kill and replace the worker if it takes over ``timeout``."""
         argv = tuple(str(a) for a in args)
+        self.runs += 1
         start = time.perf_counter()
         try:
             self._conn.send((argv, stdin, None if cwd is None else str(cwd)))
