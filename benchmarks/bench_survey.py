@@ -3,7 +3,7 @@
 Run: ``python benchmarks/bench_survey.py`` (``--loop N``: how many ``vibtool
 analyze`` processes the shell loop runs, default 20, scaled to 200; ``--loop
 200`` runs them all; ``--keep DIR`` writes the logs into DIR and reuses them).
-About a minute and a half.
+About two minutes.
 
 1. 200 CSV logs of 5000 rows (500 Hz, a 20 Hz burst in each, seeds differ):
    ``vibtool survey DIR --signal velocity -o survey.json`` as one process
@@ -24,6 +24,8 @@ About a minute and a half.
      more log;
    * the work alone: :func:`vibtool.survey.survey` called again in a process
      that already has everything loaded (``jobs=2`` still starts two workers).
+   * the same four logs as CSV, where each log is more work (parsing text)
+     against the same start-up: how the speed-up grows with the work to share.
 
    And ``--scheduler`` on a two-worker ``dask.distributed.LocalCluster``
    (processes, one thread each, started as ``dask worker --preload
@@ -80,6 +82,11 @@ def make_logs(root: Path) -> tuple[Path, Path]:
         large.mkdir(parents=True, exist_ok=True)
         for k in range(LARGE_LOGS):
             signal(LARGE_ROWS, 1000 + k).to_parquet(large / f"big{k}.parquet")
+    text = root / "large_csv"
+    if not (text / f"big{LARGE_LOGS - 1}.csv").exists():
+        text.mkdir(parents=True, exist_ok=True)
+        for k in range(LARGE_LOGS):
+            signal(LARGE_ROWS, 1000 + k).to_csv(text / f"big{k}.csv", index=False)
     return small, large
 
 
@@ -162,33 +169,42 @@ def _in_process(large: Path) -> dict[str, float]:
     return in_turns(2, ways)
 
 
-def large_logs(large: Path, out: Path) -> None:
-    from distributed import Client, LocalCluster
+def whole(folder: Path, rows: dict, name: str, *how: str) -> Callable[[], None]:
+    """A survey of ``folder`` as one process, its rows kept in ``rows[name]``."""
+    out = folder.with_name(folder.name + ".json")
+    base = [*vibtool(), "survey", str(folder), "--signal", "velocity", "-o", str(out), "--force"]
 
-    base = [*vibtool(), "survey", str(large), "--signal", "velocity", "-o", str(out), "--force"]
-    rows = {}
+    def once() -> None:
+        subprocess.run([*base, *how], check=True, stderr=subprocess.DEVNULL)
+        rows[name] = json.loads(out.read_text())
 
-    def whole(name: str, *how: str) -> Callable[[], None]:
-        def once() -> None:
-            subprocess.run([*base, *how], check=True, stderr=subprocess.DEVNULL)
-            rows[name] = json.loads(out.read_text())
+    return once
 
-        return once
 
-    cpu, memory = side_by_side(_sorts), side_by_side(_fresh_memory)
-    first = sorted(map(str, large.glob("*.parquet")))[0]
+def speed_up(folder: Path, glob: str, rows: dict) -> tuple[float, ...]:
+    """``--jobs 1``, ``--jobs 2`` and one log, whole processes; per further log; the bound."""
+    first = sorted(map(str, folder.glob(glob)))[0]
     one_log = [*vibtool(), "survey", first, "--signal", "velocity", "--jobs", "1"]
     times = in_turns(
         3,
         {
-            "jobs=1": whole("jobs=1", "--jobs", "1"),
-            "jobs=2": whole("jobs=2", "--jobs", "2"),
+            "jobs=1": whole(folder, rows, "jobs=1", "--jobs", "1"),
+            "jobs=2": whole(folder, rows, "jobs=2", "--jobs", "2"),
             "one log": lambda: subprocess.run(one_log, check=True, capture_output=True),
         },
     )
     one, two, single = times["jobs=1"], times["jobs=2"], times["one log"]
     per_log = (one - single) / (LARGE_LOGS - 1)  # a log once the process is warm
     bound = one / (single + per_log * (LARGE_LOGS / 2 - 1))
+    return one, two, single, per_log, bound
+
+
+def large_logs(large: Path) -> None:
+    from distributed import Client, LocalCluster
+
+    rows: dict = {}
+    cpu, memory = side_by_side(_sorts), side_by_side(_fresh_memory)
+    one, two, single, per_log, bound = speed_up(large, "*.parquet", rows)
     work = _in_process(large)
     with (
         LocalCluster(
@@ -201,12 +217,14 @@ def large_logs(large: Path, out: Path) -> None:
         Client(cluster),
     ):
         address = cluster.scheduler_address
-        cold = best_of(1, whole("dask", "--scheduler", address))  # the workers' first logs
+        cold = best_of(
+            1, whole(large, rows, "dask", "--scheduler", address)
+        )  # the workers' first logs
         dask = in_turns(
             2,
             {
-                "dask": whole("dask", "--scheduler", address),
-                "jobs=2": whole("jobs=2", "--jobs", "2"),
+                "dask": whole(large, rows, "dask", "--scheduler", address),
+                "jobs=2": whole(large, rows, "jobs=2", "--jobs", "2"),
             },
         )
     warm, two_now = min(cold, dask["dask"]), dask["jobs=2"]
@@ -227,6 +245,12 @@ def large_logs(large: Path, out: Path) -> None:
         f"    the work alone (survey() again in a warm process): jobs=1 {work['jobs=1']:5.2f} s,"
         f" jobs=2 {work['jobs=2']:5.2f} s: {work['jobs=1'] / work['jobs=2']:4.2f}x"
     )
+    one, two, single, per_log, bound = speed_up(large.with_name("large_csv"), "*.csv", {})
+    print("  the same logs as CSV (more work a log: parsing text):")
+    print(
+        f"    --jobs 1: {one:6.2f} s, --jobs 2: {two:6.2f} s, speed-up {one / two:4.2f}x;"
+        f" start-up {single:5.2f} s, each further log {per_log:5.2f} s, bound {bound:4.2f}x"
+    )
     print(
         f"  --scheduler (LocalCluster, 2 workers): first {cold:6.2f} s, best {warm:6.2f} s;"
         f" --jobs 2 beside it {two_now:6.2f} s: first {cold / two_now - 1:+.0%},"
@@ -245,7 +269,7 @@ def main() -> None:
         with open("/proc/loadavg") as load:
             print(f"load average before: {load.read().split()[0]} on {os.cpu_count()} cores")
         small_logs(small, min(args.loop, SMALL_LOGS), root / "survey.json")
-        large_logs(large, root / "large.json")
+        large_logs(large)
     finally:
         if args.keep is None:
             shutil.rmtree(root, ignore_errors=True)
