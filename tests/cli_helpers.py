@@ -167,6 +167,7 @@ def assert_clean_error(proc: Completed | subprocess.CompletedProcess[bytes]) -> 
     err = proc.stderr.decode()
     assert proc.returncode == 2, (proc.returncode, err)
     assert "Traceback" not in err, err
+    assert not proc.stdout, f"stdout before the error: {proc.stdout[:200]!r}"
     lines = [line for line in err.splitlines() if not line.startswith("Warning:")]
     assert len(lines) == 1, err
     assert lines[0].startswith("Error: "), err

@@ -53,6 +53,15 @@ def test_several_numeric_columns_need_signal(tmp_path):
     assert "--signal" in line and "velocity" in line
 
 
+@pytest.mark.parametrize("way", [[], ["--format", "json"], ["--foxglove", "0"]])
+def test_a_stream_refused_at_its_header_writes_nothing_to_stdout(way):
+    # the timeline's header waits for the first rows: no header line, then an error
+    proc = run("analyze", "-", "--stream", *way, input=STIFF_CSV.read_bytes())
+    assert proc.returncode == 2 and proc.stdout == b""
+    errors = [line for line in proc.stderr.decode().splitlines() if line.startswith("Error: ")]
+    assert len(errors) == 1 and "--signal" in errors[0]
+
+
 @pytest.mark.parametrize("stream", [False, True])
 def test_non_numeric_value_names_the_row(tmp_path, stream):
     text = GOOD.replace("\n0.02,", "\n0.02,abc\n0.0201,", 1).replace(",abc\n0.0201,", ",abc\n", 1)

@@ -155,14 +155,9 @@ def analyze_stream(
         reader = stack.enter_context(open_stream(source, request))
         temps = stack.enter_context(plan.writing())
         out = stack.enter_context(open(temps["timeline"], "wb")) if plan.timeline else stdout
-        writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
+        # opened at the first rows: an input refused at its header leaves stdout empty
+        writer: RowWriter | None = None
         ext: RowWriter | None = None
-        if plan.extrema is not None:
-            ext = open_writer(
-                plan["extrema"].format,
-                stack.enter_context(open(temps["extrema"], "wb")),
-                list(EXTREMA_COLUMNS),
-            )
         builder = None
         stream_notes: list[str] = []
         chunks = stack.enter_context(
@@ -197,6 +192,14 @@ def analyze_stream(
                     chunk.extrema_kind,
                     value=chunk.value,
                 )
+                if writer is None:
+                    writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
+                    if plan.extrema is not None:
+                        ext = open_writer(
+                            plan["extrema"].format,
+                            stack.enter_context(open(temps["extrema"], "wb")),
+                            list(EXTREMA_COLUMNS),
+                        )
                 writer.write(chunk.columns())
                 if ext is not None and chunk.extrema_kind.size:
                     ext.write(chunk.extrema_columns())
@@ -215,11 +218,11 @@ def analyze_stream(
             ) from exc
         if feed is not None:
             feed.finish()
+        if builder is None or writer is None:
+            raise DataError(f"{reader.source} has no data rows")
         writer.close()
         if ext is not None:
             ext.close()
-        if builder is None:
-            raise DataError(f"{reader.source} has no data rows")
     return AnalysisReport(_summary(builder, reader), (*reader.notes, *stream_notes))
 
 
