@@ -251,6 +251,7 @@ def test_a_websocket_client_receives_the_csv_values_while_stdin_is_open():
         assert channels[1]["encoding"] == "cdr" and channels[1]["schemaName"] == SAMPLE_TYPE
         assert channels[1]["schema"] == SAMPLE_DEFINITION and channels[2]["schemaName"] == SPAN_TYPE
         assert channels[1]["metadata"]["signal"] == "velocity"
+        assert channels[1]["metadata"]["unit"] == channels[1]["metadata"]["index_unit"] == ""
         for start in range(100, len(data), 400):  # a tail -f writer: rows now and then
             end = min(start + 400, len(data))
             feed(proc, b"".join(data[start:end]))
@@ -307,6 +308,7 @@ def test_the_library_view_stamps_absolute_times_and_closes_spans_as_they_end():
             assert channels[1]["metadata"] == {
                 "signal": "/wrench.wrench.force.x",
                 "unit": "N",
+                "index_unit": "N/s",
                 "time": "absolute",
             }
             deadline = time.monotonic() + 30

@@ -262,6 +262,36 @@ def test_mcap_of_a_bag_is_stamped_with_the_bags_times(tmp_path):
     assert stamps == expected
 
 
+def test_each_field_carries_its_own_unit_in_every_message_file(tmp_path):
+    """The bag's per-field topics and the MCAP's channels say the field's unit: the
+    signal's for value, per second for the index, none for eta (the figures' units)."""
+
+    def custom_topics(folder: Path) -> dict:
+        info = yaml.safe_load((folder / "metadata.yaml").read_text())
+        return json.loads(info["rosbag2_bagfile_information"]["custom_data"]["vibtool.topics"])
+
+    bag = stiff_ros2_bag(tmp_path / "bag", storage="mcap")
+    args = (bag, "--signal", "/twist.twist.linear.x")
+    out_bag, out_mcap = tmp_path / "result_bag", tmp_path / "result.mcap"
+    for out in (f"{out_bag}/", out_mcap):
+        proc = run("analyze", *args, "-o", out)
+        assert proc.returncode == 0, proc.stderr.decode()
+    topics = custom_topics(out_bag)
+    ours = "/vibtool/twist/twist/linear/x"
+    expected = {"value": "m/s", "index_raw": "m/s²", "index": "m/s²", "eta": "dimensionless"}
+    assert {f: topics[f"{ours}/{f}"]["unit"] for f in FIELDS} == expected
+    from mcap.reader import make_reader
+
+    with out_mcap.open("rb") as handle:
+        channels = make_reader(handle).get_summary().channels.values()
+    meta = next(c.metadata for c in channels if c.topic == ours)
+    assert (meta["unit"], meta["index_unit"]) == ("m/s", "m/s²")
+    # a CSV of seconds does not say: empty, not a guess; eta has none either way
+    assert run("analyze", *STIFF, "-o", tmp_path / "csv_bag").returncode == 0
+    topics = custom_topics(tmp_path / "csv_bag")
+    assert [topics[f"{TOPIC}/{f}"]["unit"] for f in FIELDS] == ["", "", "", "dimensionless"]
+
+
 # --- ROS 2 bag ------------------------------------------------------------------------------
 
 

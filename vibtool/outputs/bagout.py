@@ -16,7 +16,8 @@ version 9 writes QoS by name, in the newer layout that releases before it may
 not read), zstd
 chunks inside the MCAP, the definitions and RIHS01 hashes from rosbags' type
 store, a reliable, volatile, keep-last-10 QoS profile, and ``custom_data``
-naming each topic's signal and unit. The price of stock types is four messages
+naming each topic's signal and unit (its field's:
+:func:`~vibtool.outputs.channels.field_units`). The price of stock types is four messages
 per sample where MCAP has one: the bag is the slowest output to write.
 """
 
@@ -31,7 +32,7 @@ import numpy as np
 
 from .._version import __version__
 from .cdr import float64_payloads
-from .channels import FIELDS, SPAN_FIELDS
+from .channels import FIELDS, SPAN_FIELDS, field_units
 from .timelines import SignalTimeline
 
 __all__ = ["BAG_VERSION", "FLOAT64", "MULTIARRAY", "field_topic", "write_bag"]
@@ -147,9 +148,10 @@ def write_bag(
         for timeline in timelines:
             times = timeline.log_times()
             samples = timeline.samples()
+            units = field_units(timeline.unit)
             for k, field in enumerate(FIELDS):
                 topic = field_topic(timeline, field)
-                signals[topic] = {"signal": timeline.signal, "unit": timeline.unit or ""}
+                signals[topic] = {"signal": timeline.signal, "unit": units[field]}
                 connections.append(
                     writer.add_connection(topic, FLOAT64, typestore=store, offered_qos_profiles=qos)
                 )

@@ -17,7 +17,10 @@ from __future__ import annotations
 
 import re
 
+from .figure_parts import index_unit
+
 __all__ = [
+    "DIMENSIONLESS",
     "FIELDS",
     "PREFIX",
     "SAMPLE_DEFINITION",
@@ -25,6 +28,8 @@ __all__ = [
     "SPAN_DEFINITION",
     "SPAN_FIELDS",
     "SPAN_TYPE",
+    "field_units",
+    "sample_metadata",
     "spans_topic",
     "topic_of",
 ]
@@ -37,6 +42,9 @@ FIELDS = ("value", "index_raw", "index", "eta")
 #: sample for a bag or MCAP), least η, and the recovery time (s) after the raw index fell
 #: back below V_min (see :mod:`vibtool.outputs.spans`).
 SPAN_FIELDS = ("start", "end", "eta_min", "recovery")
+
+#: The unit vibtool writes for η, which has none.
+DIMENSIONLESS = "dimensionless"
 
 #: The ROS 2 type of a sample message (its definition ships in the file).
 SAMPLE_TYPE = "vibtool_msgs/msg/ObserverSample"
@@ -110,3 +118,58 @@ def spans_topic(signal: str) -> str:
         E.g. ``/vibtool/wrench/wrench/force/x/spans``.
     """
     return f"{topic_of(signal)}/spans"
+
+
+def field_units(unit: str | None) -> dict[str, str]:
+    """The unit of each of :data:`FIELDS`, given the signal's.
+
+    Parameters
+    ----------
+    unit : str or None
+        The signal's unit, where the log says it.
+
+    Returns
+    -------
+    dict of str to str
+        ``value`` the signal's unit, ``index_raw`` and ``index`` its unit per
+        second (:func:`~vibtool.outputs.figure_parts.index_unit`; both empty when
+        the signal's unit is unknown), ``eta`` :data:`DIMENSIONLESS`.
+
+    Examples
+    --------
+    >>> field_units("N")
+    {'value': 'N', 'index_raw': 'N/s', 'index': 'N/s', 'eta': 'dimensionless'}
+    >>> field_units(None)["index"]
+    ''
+    """
+    index = index_unit(unit) if unit else ""
+    return {"value": unit or "", "index_raw": index, "index": index, "eta": DIMENSIONLESS}
+
+
+def sample_metadata(signal: str, unit: str | None, *, absolute: bool) -> dict[str, str]:
+    """What a viewer shows of a signal's channels: the signal, its units and the time base.
+
+    One definition for the files (MCAP, a merged copy) and the live view.
+
+    Parameters
+    ----------
+    signal : str
+        The signal's name.
+    unit : str or None
+        Its unit, where the log says it.
+    absolute : bool
+        Whether the log times are absolute (the log knew when its first sample was).
+
+    Returns
+    -------
+    dict of str to str
+        ``signal``, ``unit`` (the signal's, empty when unknown), ``index_unit``
+        (that of ``index_raw`` and ``index``: :func:`field_units`) and ``time``
+        (``absolute``, or ``timeline`` when the log had no absolute time).
+    """
+    return {
+        "signal": signal,
+        "unit": unit or "",
+        "index_unit": field_units(unit)["index"],
+        "time": "absolute" if absolute else "timeline",
+    }

@@ -38,6 +38,7 @@ from .channels import (
     SPAN_DEFINITION,
     SPAN_FIELDS,
     SPAN_TYPE,
+    sample_metadata,
     spans_topic,
     topic_of,
 )
@@ -162,11 +163,7 @@ class LiveSignal:
     def _start(self, rows: _Rows, first: float, start_ns: int | None) -> None:
         self._clock = LogClock(self.name, first, start_ns)
         self._tracker = SpanTracker(self._v_min, rows.sample_period)
-        meta = {
-            "signal": self.name,
-            "unit": self._unit or "",
-            "time": "absolute" if start_ns is not None else "timeline",
-        }
+        meta = sample_metadata(self.name, self._unit, absolute=start_ns is not None)
         self._samples = self._channel(self.topic, SAMPLE_TYPE, SAMPLE_DEFINITION, meta)
         self._spans = self._channel(self.spans_topic, SPAN_TYPE, SPAN_DEFINITION, meta)
 

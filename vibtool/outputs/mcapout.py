@@ -25,7 +25,13 @@ import numpy as np
 from .._version import __version__
 from ..errors import DataError, quote
 from .cdr import float64_payloads
-from .channels import SAMPLE_DEFINITION, SAMPLE_TYPE, SPAN_DEFINITION, SPAN_TYPE
+from .channels import (
+    SAMPLE_DEFINITION,
+    SAMPLE_TYPE,
+    SPAN_DEFINITION,
+    SPAN_TYPE,
+    sample_metadata,
+)
 from .timelines import SignalTimeline
 
 if TYPE_CHECKING:
@@ -35,7 +41,7 @@ __all__ = ["TimelineChannels", "channel_metadata", "library_name", "write_mcap"]
 
 
 def channel_metadata(timeline: SignalTimeline) -> dict[str, str]:
-    """What a viewer shows of a channel: the signal, its unit and the time base.
+    """What a viewer shows of a channel: the signal, its units and the time base.
 
     Parameters
     ----------
@@ -45,14 +51,11 @@ def channel_metadata(timeline: SignalTimeline) -> dict[str, str]:
     Returns
     -------
     dict of str to str
-        ``signal``, ``unit`` (empty when unknown) and ``time`` (``absolute``, or
+        :func:`~vibtool.outputs.channels.sample_metadata`: ``signal``, ``unit``
+        (empty when unknown), ``index_unit`` and ``time`` (``absolute``, or
         ``timeline`` when the log had no absolute time).
     """
-    return {
-        "signal": timeline.signal,
-        "unit": timeline.unit or "",
-        "time": "absolute" if timeline.absolute else "timeline",
-    }
+    return sample_metadata(timeline.signal, timeline.unit, absolute=timeline.absolute)
 
 
 def _check_topics(timelines: Sequence[SignalTimeline]) -> None:
