@@ -355,6 +355,36 @@ def test_bag_folder_is_never_clobbered_and_only_a_bag_is_replaced(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["photos", "result_bag", "short.csv"]
 
 
+def test_a_pipe_or_device_is_never_replaced_by_an_output(tmp_path):
+    """Outputs are renamed into place: onto a FIFO (or /dev/null, as root) that would
+    replace the node itself, so a path that is not a regular file is refused, with
+    --force too, and a file where a bag folder would go says why a folder."""
+    import os
+    import stat
+
+    from vibtool.outputs.files import atomic_output
+
+    fifos = [tmp_path / name for name in ("pipe.csv", "pipe.png", "pipe.json")]
+    for fifo in fifos:
+        os.mkfifo(fifo)
+    for extra in (
+        ("--format", "csv", "-o", fifos[0]),
+        ("-o", tmp_path / "t.csv", "--plot", fifos[1]),
+        ("-o", tmp_path / "t.csv", "--extrema", fifos[2]),
+    ):
+        line = assert_clean_error(run("analyze", *STIFF, *extra, "--force"))
+        assert "not a regular file" in line, line
+    with pytest.raises(InputError, match="not a regular file"):
+        with atomic_output(fifos[0], overwrite=True) as tmp:
+            Path(tmp).write_text("x")
+    assert all(stat.S_ISFIFO(fifo.lstat().st_mode) for fifo in fifos)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f.name for f in fifos)
+    plain = tmp_path / "result"  # no suffix: a bag's folder, but a file is there
+    plain.write_text("precious")
+    line = assert_clean_error(run("analyze", *STIFF, "-o", plain, "--force"))
+    assert "ROS 2 bag" in line and "--format" in line and plain.read_text() == "precious"
+
+
 def test_a_failed_bag_leaves_no_folder(tmp_path):
     from vibtool.analysis.plan import plan_outputs
     from vibtool.outputs.bagout import write_bag

@@ -94,9 +94,19 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     Raises
     ------
     InputError
-        If the file exists and ``overwrite`` is false, or its folder does not exist.
+        If the file exists and ``overwrite`` is false, or its folder does not exist,
+        or it is not a regular file (a device such as ``/dev/null``, a pipe), which
+        the atomic rename would replace.
     """
     path = Path(path)
+    if path.exists() and not path.is_file() and not path.is_dir():
+        # the file is made beside it and renamed onto it: that would replace the
+        # device itself (/dev/null, as root), not write to it
+        raise InputError(
+            f"output path {str(path)!r} is not a regular file (a device, pipe or socket); "
+            "vibtool writes a new file and renames it into place, which would replace it: "
+            "choose a file's path (for standard output, leave the option out)"
+        )
     if path.exists() and not overwrite:
         raise InputError(
             f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
@@ -139,7 +149,9 @@ def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
     if path.exists() or path.is_symlink():
         if not path.is_dir() or path.is_symlink():
             raise InputError(
-                f"output path {str(path)!r} is a file, not a folder; choose a new path"
+                f"output path {str(path)!r} would be a ROS 2 bag, which is a folder (the path "
+                "has no suffix, or ends in /), but it is a file: choose a new path, or name "
+                "the format with a suffix (result.csv) or --format"
             )
         if not overwrite:
             raise InputError(
