@@ -2,8 +2,8 @@
 
 Each figure is made the way a user makes it: the command line where the figure
 has a command (``analyze --plot``, ``tune --from ... --plot``, ``simulate
---plot``), the library where it has none yet (several signals in one figure,
-the baselines' figures). The PNGs are then stored with a 256-colour palette
+--plot``, several signals in one figure), the library where it has none (the
+baselines' figures). The PNGs are then stored with a 256-colour palette
 (Pillow's adaptive palette, optimised), which keeps each under about 150 KB for
 the README; the figures vibtool writes are full colour.
 
@@ -68,21 +68,16 @@ def simulate(out: Path, real: Path) -> None:
 
 def signals(out: Path, real: Path) -> None:
     """The three forces of the Tecnalia log, a row each, with a tuning from its Fy."""
-    import vibtool as vt
-    from vibtool.outputs.plotting import plot_result
-
     log = real / "tecnalia-force" / "Trial_3.csv"
     tuning = out.with_suffix(".toml")
     vibtool(
         "tune", "--from", log, "--signal", "objectLeftFy", "--calm", "0:3.2",
         "--vibrating", "4:7.6", "-o", tuning,
     )  # fmt: skip
-    config = vt.load_config(tuning)
-    runs = []
-    for column in ("objectLeftFx", "objectLeftFy", "objectLeftFz"):
-        s = vt.read_signal(log, vt.SignalRequest(signal=column))
-        runs.append(vt.observe(s.time, s.value, config, signal_name=s.name))
-    plot_result(runs, out)
+    forces = [arg for column in ("Fx", "Fy", "Fz") for arg in ("--signal", f"objectLeft{column}")]
+    vibtool(
+        "analyze", log, *forces, "--config", tuning, "--plot", out, "-o", out.with_suffix(".csv")
+    )
 
 
 def passivity(out: Path, real: Path) -> None:
