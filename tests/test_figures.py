@@ -280,6 +280,26 @@ def test_units_from_the_log_and_a_row_per_signal(tmp_path):
     assert plot_result(rs[0], signal_unit="kN").axes[1].get_ylabel() == "index (kN/s)"
 
 
+def test_several_signals_from_the_command_are_the_librarys_figure(tmp_path):
+    """``analyze --signal A --signal B --plot``: one figure, a row each, what plot_result draws."""
+    from vibtool.observer.config import resolve_config
+
+    png = tmp_path / "two.png"
+    columns = ["objectLeftFx", "objectLeftFz"]
+    args = [a for c in columns for a in ("--signal", c)]
+    proc = run("analyze", TECNALIA, *args, "--plot", png, "-o", tmp_path / "t.csv")
+    assert proc.returncode == 0, proc.stderr.decode()
+    config = resolve_config(None, None)  # what analyze uses without --preset or --config
+    runs = []
+    for column in columns:
+        s = vibtool.read_signal(TECNALIA, vibtool.SignalRequest(signal=column))
+        runs.append(vibtool.observe(s.time, s.value, config, signal_name=s.name))
+    fig = plot_result(runs, tmp_path / "lib.png")
+    size = tuple(fig.get_size_inches())
+    assert len(fig.axes) == 6 and size[0] > FIGSIZE[0]  # a row per signal, three columns
+    np.testing.assert_array_equal(_image(png, size), _image(tmp_path / "lib.png", size))
+
+
 def test_markers_pile_up_no_more_on_a_plateau():
     t = np.arange(6000) / 1000.0
     rng = np.random.default_rng(3)
