@@ -177,6 +177,30 @@ def test_absolute_log_times_come_back_to_the_ns(offsets):
     assert timeline.log_times().tolist() == stamps.tolist()
 
 
+@given(
+    st.lists(st.integers(1, 10**10), min_size=2, max_size=40),
+    st.lists(st.integers(-(10**8), 10**8), min_size=40, max_size=40),
+)
+def test_header_timed_samples_are_stamped_when_their_message_was_logged(steps, lags):
+    """With the messages' log times (stamps that drift from the logging clock), a sample at
+    a message's time gets that message's very log time; between two, a time in between;
+    before the first or after the last, its offset from that one."""
+    header = np.cumsum([0, *steps]).astype(np.int64)
+    log_ns = EPOCH_NS + header + np.array(lags[: len(header)], dtype=np.int64)
+    time = header / 1e9
+    cols = {"time": time, **{f: np.zeros(len(time)) for f in FIELDS}}
+    timeline = SignalTimeline("x", cols, start_utc_ns=int(log_ns[0]), log_clock=(time, log_ns))
+    assert timeline.log_times().tolist() == log_ns.tolist()
+    mid = (time[:-1] + time[1:]) / 2
+    got = SignalTimeline("x", {**cols, "time": mid}, start_utc_ns=1, log_clock=(time, log_ns))
+    stamps = got.log_times()
+    lo, hi = np.minimum(log_ns[:-1], log_ns[1:]), np.maximum(log_ns[:-1], log_ns[1:])
+    assert ((stamps >= lo) & (stamps <= hi)).all()
+    outside = np.array([time[0] - 0.5, time[-1] + 2.0])
+    edge = SignalTimeline("x", {**cols, "time": outside}, start_utc_ns=1, log_clock=(time, log_ns))
+    assert edge.log_times().tolist() == [log_ns[0] - 500_000_000, log_ns[-1] + 2_000_000_000]
+
+
 def test_relative_and_impossible_log_times():
     cols = {"time": np.array([2.5, 3.0]), **{f: np.zeros(2) for f in FIELDS}}
     assert SignalTimeline("x", cols).log_times().tolist() == [2_500_000_000, 3_000_000_000]
@@ -464,11 +488,20 @@ def test_merge_keeps_every_original_message_byte_for_byte(tmp_path):
     rows = csv_rows(*args)
     assert_samples_are_the_csv(rows, [d for _, d in merged[ours]])
     assert "no absolute time" not in proc.stderr.decode()
-    # lined up with its source: the first sample at its message's log time (the header
-    # stamps are simulation time, near 1970), the others at their offsets from it
-    first = min(m.log_time for m, _ in merged["/odom"])
+    # lined up with its source: each sample at the log time of the message it came from
+    # (its header stamp is the sample's time; the stamps are simulation time, near 1970,
+    # and drift from the log time by 0.7 s over the log), not at the stamps' offsets
+    odom = [
+        (d.header.stamp.sec * 10**9 + d.header.stamp.nanosec, m.log_time)
+        for m, d in merged["/odom"]
+    ]
+    logged: dict[int, set[int]] = {}
+    for stamp, log_time in odom:
+        logged.setdefault(stamp - odom[0][0], set()).add(log_time)
     stamps = [m.log_time for m, _ in merged[ours]]
-    assert stamps == [first + round(float(r[0]) * 1e9) for r in rows[1:]]
+    assert all(t in logged[round(float(r[0]) * 1e9)] for t, r in zip(stamps, rows[1:], strict=True))
+    offsets = [odom[0][1] + round(float(r[0]) * 1e9) for r in rows[1:]]
+    assert max(abs(a - b) for a, b in zip(stamps, offsets, strict=True)) > 0.5e9  # they differ
 
 
 def test_merge_keeps_attachments_metadata_and_schemaless_channels(tmp_path):

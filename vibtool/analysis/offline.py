@@ -51,7 +51,7 @@ def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
     result : ObserverResult
         The observer's run on ``signal``.
     signal : Signal
-        What was read (its name, unit and ``start_utc_ns``).
+        What was read (its name, unit, ``start_utc_ns`` and ``log_clock``).
 
     Returns
     -------
@@ -64,6 +64,7 @@ def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
         sample_period=result.sample_period,
         unit=signal.unit,
         start_utc_ns=signal.start_utc_ns,
+        log_clock=signal.log_clock if signal.start_utc_ns is not None else None,
     )
 
 

@@ -7,7 +7,10 @@ of its first sample. A result of several signals is several of them, a
 channel each.
 
 Log times are integer ns since the Unix epoch: the first sample's absolute time
-plus each sample's offset from it. A signal without an absolute time is
+plus each sample's offset from it; for a message log timed by ``header.stamp``,
+the log time of the message at that time (interpolated between messages, e.g.
+after resampling), so that a sample sits where its message sits in a viewer
+however the stamps drift from the logging clock. A signal without an absolute time is
 stamped with its own times (``time`` in ns) so that the file reads like the
 CSV; :attr:`SignalTimeline.absolute` says which.
 """
@@ -45,6 +48,11 @@ class SignalTimeline:
         The signal's unit, where the log says it.
     start_utc_ns : int or None
         Absolute time of the first sample (ns since the Unix epoch); None: unknown.
+    log_clock : tuple of ndarray, or None
+        Times (s, increasing) and their log times (int64 ns since the epoch) of
+        the messages the samples came from
+        (:attr:`vibtool.series.request.Signal.log_clock`); None: the times are
+        the log's own clock, offsets from ``start_utc_ns``.
     """
 
     signal: str
@@ -52,6 +60,7 @@ class SignalTimeline:
     spans: Mapping[str, np.ndarray] = field(default_factory=dict)
     unit: str | None = None
     start_utc_ns: int | None = None
+    log_clock: tuple[np.ndarray, np.ndarray] | None = None
 
     def __post_init__(self) -> None:
         missing = [n for n in ("time", *FIELDS) if n not in self.columns]
@@ -70,6 +79,7 @@ class SignalTimeline:
         sample_period: float,
         unit: str | None = None,
         start_utc_ns: int | None = None,
+        log_clock: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> SignalTimeline:
         """The timeline of an observer run, its spans found from its columns.
 
@@ -84,7 +94,7 @@ class SignalTimeline:
             The observer's ``V_min`` (for the spans' recovery).
         sample_period : float
             ``T_s`` (s).
-        unit, start_utc_ns
+        unit, start_utc_ns, log_clock
             As the attributes.
 
         Returns
@@ -98,7 +108,7 @@ class SignalTimeline:
             v_min=v_min,
             sample_period=sample_period,
         )
-        return cls(signal, columns, spans, unit, start_utc_ns)
+        return cls(signal, columns, spans, unit, start_utc_ns, log_clock)
 
     @property
     def topic(self) -> str:
@@ -149,15 +159,19 @@ class SignalTimeline:
         all_t = np.asarray(self.columns["time"], dtype=np.float64)
         if np.asarray(times).size == 0 or all_t.size == 0:
             return np.empty(0, dtype=np.int64)
-        return LogClock(self.signal, float(all_t[0]), self.start_utc_ns)(times, "MCAP's")
+        clock = LogClock(self.signal, float(all_t[0]), self.start_utc_ns, self.log_clock)
+        return clock(times, "MCAP's")
 
 
 class LogClock:
     """The log times (int64 ns since 1970) of a signal's samples: one rule for every output.
 
     With the log's absolute start, a time is that start plus its offset from the
-    first sample; without it, the timeline's own times, moved to 0 if they begin
-    before it. The files and the live view stamp alike with it.
+    first sample; with the messages' log times (``log_clock``), the log time at
+    that time: a message's own at its time, interpolated between two, and the
+    offset from the first or last message outside them. Without an absolute
+    start, the timeline's own times, moved to 0 if they begin before it. The
+    files and the live view stamp alike with it.
 
     Parameters
     ----------
@@ -167,12 +181,26 @@ class LogClock:
         Time of the first sample (s).
     start_ns : int or None
         Absolute time of the first sample (ns since the epoch), where known.
+    log_clock : tuple of ndarray, optional
+        Times (s, increasing) and their log times (int64 ns since the epoch),
+        used when ``start_ns`` is known.
     """
 
-    def __init__(self, signal: str, first: float, start_ns: int | None) -> None:
+    def __init__(
+        self,
+        signal: str,
+        first: float,
+        start_ns: int | None,
+        log_clock: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         self.signal = signal
         self.start_ns = start_ns
         self._origin = first if start_ns is not None else min(first, 0.0)
+        self._clock: tuple[np.ndarray, np.ndarray, int] | None = None
+        if start_ns is not None and log_clock is not None and len(log_clock[0]):
+            times, log_ns = (np.asarray(a) for a in log_clock)
+            base = int(log_ns[0])  # offsets from it are exact in float64 (< 104 days)
+            self._clock = (times.astype(np.float64), (log_ns - base).astype(np.float64), base)
 
     def __call__(self, times: np.ndarray, what: str = "the") -> np.ndarray:
         """The log times of ``times`` (s).
@@ -182,13 +210,28 @@ class LogClock:
         DataError
             If one does not fit log times (before 1970 or after 2262).
         """
-        offsets = np.rint((np.asarray(times, dtype=np.float64) - self._origin) * 1e9)
-        ns = offsets + float(self.start_ns or 0)
+        t = np.asarray(times, dtype=np.float64)
+        if self._clock is not None:
+            return self._mapped(t, what)
+        offsets = np.rint((t - self._origin) * 1e9)
+        return self._checked(offsets, self.start_ns or 0, what)
+
+    def _mapped(self, t: np.ndarray, what: str) -> np.ndarray:
+        assert self._clock is not None
+        xs, offsets, base = self._clock
+        at = np.interp(t, xs, offsets)
+        before, after = t < xs[0], t > xs[-1]  # beyond the messages: their own offsets
+        at[before] = offsets[0] + (t[before] - xs[0]) * 1e9
+        at[after] = offsets[-1] + (t[after] - xs[-1]) * 1e9
+        return self._checked(np.rint(at), base, what)
+
+    def _checked(self, offsets: np.ndarray, base: int, what: str) -> np.ndarray:
+        ns = offsets + float(base)
         if ns.size and not (np.isfinite(ns).all() and ns.min() >= 0 and ns.max() < _MAX_NS):
             raise DataError(
                 f"the times of {self.signal} do not fit {what} log times (ns from 1970 to 2262)"
             )
-        return offsets.astype(np.int64) + np.int64(self.start_ns or 0)
+        return offsets.astype(np.int64) + np.int64(base)
 
 
 def relative_time_note(what: str) -> str:

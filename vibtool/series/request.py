@@ -119,6 +119,12 @@ class Signal:
         Unix epoch on the clock ``time_name`` names (the first message's
         ``header.stamp`` or log time), so that signals of two topics can be put
         on one time base; None for tables (their columns share rows).
+    log_clock : tuple of ndarray, or None
+        For message logs timed by ``header.stamp``: each message's time (s, as
+        ``time``, increasing) and its log time (int64 ns since the Unix epoch),
+        so that outputs stamp a sample when its message was logged and line up
+        with the log in a viewer; None when ``time`` is the log time already,
+        or for tables.
     """
 
     time: np.ndarray
@@ -130,3 +136,4 @@ class Signal:
     unit: str | None = None
     start_utc_ns: int | None = None
     origin_ns: int | None = None
+    log_clock: tuple[np.ndarray, np.ndarray] | None = None

@@ -300,7 +300,18 @@ def build_signal(
         unit=unit_of_field(msgtype, name.split(".", 1)[1]) if "." in name else None,
         start_utc_ns=first_ns,
         origin_ns=int(t_ns[0]),
+        log_clock=_log_clock(t_ns, log_ns) if which == "header" else None,
     )
+
+
+def _log_clock(t_ns: np.ndarray, log_ns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each message's time (s from the first stamp, increasing) and its log time (ns):
+    where outputs stamp the samples of header-timed messages (the first message of
+    a stamp that repeats)."""
+    seconds = (t_ns - t_ns[0]) / 1e9
+    order = np.argsort(seconds, kind="stable")
+    times, first = np.unique(seconds[order], return_index=True)
+    return times, np.asarray(log_ns, dtype=np.int64)[order][first]
 
 
 def _checked(
