@@ -177,6 +177,30 @@ def test_absolute_log_times_come_back_to_the_ns(offsets):
     assert timeline.log_times().tolist() == stamps.tolist()
 
 
+@given(
+    st.lists(st.integers(1, 10**10), min_size=2, max_size=40),
+    st.lists(st.integers(-(10**8), 10**8), min_size=40, max_size=40),
+)
+def test_header_timed_samples_are_stamped_when_their_message_was_logged(steps, lags):
+    """With the messages' log times (stamps that drift from the logging clock), a sample at
+    a message's time gets that message's very log time; between two, a time in between;
+    before the first or after the last, its offset from that one."""
+    header = np.cumsum([0, *steps]).astype(np.int64)
+    log_ns = EPOCH_NS + header + np.array(lags[: len(header)], dtype=np.int64)
+    time = header / 1e9
+    cols = {"time": time, **{f: np.zeros(len(time)) for f in FIELDS}}
+    timeline = SignalTimeline("x", cols, start_utc_ns=int(log_ns[0]), log_clock=(time, log_ns))
+    assert timeline.log_times().tolist() == log_ns.tolist()
+    mid = (time[:-1] + time[1:]) / 2
+    got = SignalTimeline("x", {**cols, "time": mid}, start_utc_ns=1, log_clock=(time, log_ns))
+    stamps = got.log_times()
+    lo, hi = np.minimum(log_ns[:-1], log_ns[1:]), np.maximum(log_ns[:-1], log_ns[1:])
+    assert ((stamps >= lo) & (stamps <= hi)).all()
+    outside = np.array([time[0] - 0.5, time[-1] + 2.0])
+    edge = SignalTimeline("x", {**cols, "time": outside}, start_utc_ns=1, log_clock=(time, log_ns))
+    assert edge.log_times().tolist() == [log_ns[0] - 500_000_000, log_ns[-1] + 2_000_000_000]
+
+
 def test_relative_and_impossible_log_times():
     cols = {"time": np.array([2.5, 3.0]), **{f: np.zeros(2) for f in FIELDS}}
     assert SignalTimeline("x", cols).log_times().tolist() == [2_500_000_000, 3_000_000_000]
@@ -262,6 +286,36 @@ def test_mcap_of_a_bag_is_stamped_with_the_bags_times(tmp_path):
     assert stamps == expected
 
 
+def test_each_field_carries_its_own_unit_in_every_message_file(tmp_path):
+    """The bag's per-field topics and the MCAP's channels say the field's unit: the
+    signal's for value, per second for the index, none for eta (the figures' units)."""
+
+    def custom_topics(folder: Path) -> dict:
+        info = yaml.safe_load((folder / "metadata.yaml").read_text())
+        return json.loads(info["rosbag2_bagfile_information"]["custom_data"]["vibtool.topics"])
+
+    bag = stiff_ros2_bag(tmp_path / "bag", storage="mcap")
+    args = (bag, "--signal", "/twist.twist.linear.x")
+    out_bag, out_mcap = tmp_path / "result_bag", tmp_path / "result.mcap"
+    for out in (f"{out_bag}/", out_mcap):
+        proc = run("analyze", *args, "-o", out)
+        assert proc.returncode == 0, proc.stderr.decode()
+    topics = custom_topics(out_bag)
+    ours = "/vibtool/twist/twist/linear/x"
+    expected = {"value": "m/s", "index_raw": "m/s²", "index": "m/s²", "eta": "dimensionless"}
+    assert {f: topics[f"{ours}/{f}"]["unit"] for f in FIELDS} == expected
+    from mcap.reader import make_reader
+
+    with out_mcap.open("rb") as handle:
+        channels = make_reader(handle).get_summary().channels.values()
+    meta = next(c.metadata for c in channels if c.topic == ours)
+    assert (meta["unit"], meta["index_unit"]) == ("m/s", "m/s²")
+    # a CSV of seconds does not say: empty, not a guess; eta has none either way
+    assert run("analyze", *STIFF, "-o", tmp_path / "csv_bag").returncode == 0
+    topics = custom_topics(tmp_path / "csv_bag")
+    assert [topics[f"{TOPIC}/{f}"]["unit"] for f in FIELDS] == ["", "", "", "dimensionless"]
+
+
 # --- ROS 2 bag ------------------------------------------------------------------------------
 
 
@@ -323,6 +377,36 @@ def test_bag_folder_is_never_clobbered_and_only_a_bag_is_replaced(tmp_path):
     line = assert_clean_error(run("analyze", *log, "-o", f"{other}/", "--force"))
     assert "not a ROS 2 bag" in line and (other / "a.jpg").read_text() == "x"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["photos", "result_bag", "short.csv"]
+
+
+def test_a_pipe_or_device_is_never_replaced_by_an_output(tmp_path):
+    """Outputs are renamed into place: onto a FIFO (or /dev/null, as root) that would
+    replace the node itself, so a path that is not a regular file is refused, with
+    --force too, and a file where a bag folder would go says why a folder."""
+    import os
+    import stat
+
+    from vibtool.outputs.files import atomic_output
+
+    fifos = [tmp_path / name for name in ("pipe.csv", "pipe.png", "pipe.json")]
+    for fifo in fifos:
+        os.mkfifo(fifo)
+    for extra in (
+        ("--format", "csv", "-o", fifos[0]),
+        ("-o", tmp_path / "t.csv", "--plot", fifos[1]),
+        ("-o", tmp_path / "t.csv", "--extrema", fifos[2]),
+    ):
+        line = assert_clean_error(run("analyze", *STIFF, *extra, "--force"))
+        assert "not a regular file" in line, line
+    with pytest.raises(InputError, match="not a regular file"):
+        with atomic_output(fifos[0], overwrite=True) as tmp:
+            Path(tmp).write_text("x")
+    assert all(stat.S_ISFIFO(fifo.lstat().st_mode) for fifo in fifos)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f.name for f in fifos)
+    plain = tmp_path / "result"  # no suffix: a bag's folder, but a file is there
+    plain.write_text("precious")
+    line = assert_clean_error(run("analyze", *STIFF, "-o", plain, "--force"))
+    assert "ROS 2 bag" in line and "--format" in line and plain.read_text() == "precious"
 
 
 def test_a_failed_bag_leaves_no_folder(tmp_path):
@@ -404,11 +488,20 @@ def test_merge_keeps_every_original_message_byte_for_byte(tmp_path):
     rows = csv_rows(*args)
     assert_samples_are_the_csv(rows, [d for _, d in merged[ours]])
     assert "no absolute time" not in proc.stderr.decode()
-    # lined up with its source: the first sample at its message's log time (the header
-    # stamps are simulation time, near 1970), the others at their offsets from it
-    first = min(m.log_time for m, _ in merged["/odom"])
+    # lined up with its source: each sample at the log time of the message it came from
+    # (its header stamp is the sample's time; the stamps are simulation time, near 1970,
+    # and drift from the log time by 0.7 s over the log), not at the stamps' offsets
+    odom = [
+        (d.header.stamp.sec * 10**9 + d.header.stamp.nanosec, m.log_time)
+        for m, d in merged["/odom"]
+    ]
+    logged: dict[int, set[int]] = {}
+    for stamp, log_time in odom:
+        logged.setdefault(stamp - odom[0][0], set()).add(log_time)
     stamps = [m.log_time for m, _ in merged[ours]]
-    assert stamps == [first + round(float(r[0]) * 1e9) for r in rows[1:]]
+    assert all(t in logged[round(float(r[0]) * 1e9)] for t, r in zip(stamps, rows[1:], strict=True))
+    offsets = [odom[0][1] + round(float(r[0]) * 1e9) for r in rows[1:]]
+    assert max(abs(a - b) for a, b in zip(stamps, offsets, strict=True)) > 0.5e9  # they differ
 
 
 def test_merge_keeps_attachments_metadata_and_schemaless_channels(tmp_path):
