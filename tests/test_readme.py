@@ -133,8 +133,16 @@ def _mcap_file(path: Path) -> None:
     shutil.rmtree(folder)
 
 
+def _force_tuning(path: Path) -> None:
+    trial = REALDATA / "tecnalia-force" / "Trial_3.csv"
+    args = ("--signal", "objectLeftFy", "--calm", "0:3.2", "--vibrating", "4:7.6", "-o", path)
+    done = run("tune", "--from", trial, *args)
+    assert done.returncode == 0, done.stderr
+
+
 #: Files a command reads that an earlier README command writes.
 PLACEHOLDERS["tuning.toml"] = PLACEHOLDERS["tuned.toml"] = lambda path: _tuning(path)
+PLACEHOLDERS["fy.toml"] = _force_tuning
 #: Options whose value is a file the command writes.
 OUTPUTS = ("-o", "--output", "--plot", "--extrema", "--timelines", "--summary-output")
 
