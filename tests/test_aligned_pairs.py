@@ -331,3 +331,32 @@ def test_alignment_equals_numpy_interpolation_and_never_extrapolates(base_hz, ra
     assert np.array_equal(out["v"].value, np.cos(tb)[keep])
     np.testing.assert_allclose(out["f"].value, np.interp(tb[keep], shifted, vo), atol=1e-12)
     assert list(out) == ["f", "v"]
+
+
+def test_topics_with_the_same_steps_but_other_start_times_are_not_paired_row_by_row(tmp_path):
+    # the same relative times, 20 s apart on the log's clock: no overlap, not "the same rows"
+    force_ns = _stamps(500.0, 20.0, 1.0)
+    velocity_ns = _stamps(500.0, 0.0, 1.0)
+    path = write_rosbags_mcap(tmp_path / "log", _records(force_ns, velocity_ns))
+    line = assert_clean_error(_passivity(path))
+    assert "do not overlap" in line and "--force-column 20 to 20.998" in line, line
+    # 1 ms apart: interpolated onto the velocity's times, not paired sample by sample
+    force_ns = _stamps(500.0, 0.001, 1.0)
+    path = write_rosbags_mcap(tmp_path / "near", _records(force_ns, velocity_ns))
+    proc = _passivity(path)
+    assert proc.returncode == 0, proc.stderr.decode()
+    rows = pd.DataFrame(json.loads(proc.stdout))
+    t, f, v, dropped = _reference(force_ns, velocity_ns)
+    assert dropped == 1 and np.array_equal(rows["time"].to_numpy(), t)
+    np.testing.assert_allclose(rows["force"].to_numpy(), f, rtol=0, atol=1e-9)
+    assert "interpolated linearly" in proc.stderr.decode()
+
+
+def test_topics_with_the_same_steps_on_two_clocks_are_refused(tmp_path):
+    force_ns = _stamps(500.0, 0.0, 1.0)
+    path = write_rosbags_mcap(
+        tmp_path / "log", _records(force_ns, force_ns, velocity_topic="/twist")
+    )
+    args = ["--force-column", FORCE, "--velocity-column", "/twist.linear.x"]
+    line = assert_clean_error(run("analyze", path, "--observer", "passivity", *args))
+    assert "header.stamp" in line and "--time-source log" in line

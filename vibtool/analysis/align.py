@@ -5,7 +5,10 @@ each by itself; they may come from the same rows of a table or from different
 topics of a message log (``/wrench`` and ``/joint_states``). The rule
 (:func:`align_signals`):
 
-* signals whose times are equal are used as they are, bit for bit;
+* signals with equal times are used as they are, bit for bit: the same rows of
+  a table, or topics whose times are equal on one clock from one origin (two
+  topics whose steps match but whose first samples differ are not the same
+  rows, and are aligned or refused as below);
 * otherwise, columns of one table (no time origin: they share rows) must have
   the same times, as before (they differ only when ``nan="drop"`` dropped
   different rows), and the error says so;
@@ -86,6 +89,11 @@ def _same_times(a: Signal, b: Signal) -> bool:
     return a.time.shape == b.time.shape and bool(np.array_equal(a.time, b.time))
 
 
+def _same_instants(a: Signal, b: Signal) -> bool:
+    """Equal times that stand for the same instants: from one origin, on one clock."""
+    return a.origin_ns == b.origin_ns and _clock(a) == _clock(b) and _same_times(a, b)
+
+
 def _refuse_other_rows(first: str, a: Signal, option: str, b: Signal) -> None:
     if a.time.shape != b.time.shape:
         detail = f"{a.time.size} and {b.time.size} samples"
@@ -123,7 +131,7 @@ def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
         overlap, rates too far apart, or a gap (see the module text).
     """
     b = signals[base]
-    others = [k for k, s in signals.items() if k != base and not _same_times(b, s)]
+    others = [k for k, s in signals.items() if k != base and not _same_instants(b, s)]
     if not others:
         return signals
     for option in others:
