@@ -37,11 +37,13 @@ from vibtool.outputs.figure_parts import (
     SHADE_ALPHA,
     SHADE_COLOR,
     index_unit,
+    plain_name,
     squared,
     thin_points,
     true_spans,
 )
 from vibtool.outputs.plotting import plot_result
+from vibtool.series.units import unit_of_column
 from vibtool.simulation.engine import simulate
 from vibtool.simulation.request import SimulationRequest
 from vibtool.tuning.fromlog import tune_from_log
@@ -278,6 +280,29 @@ def test_units_from_the_log_and_a_row_per_signal(tmp_path):
     _legends_off_data(fig)
     # a unit the caller knows wins over the name's
     assert plot_result(rs[0], signal_unit="kN").axes[1].get_ylabel() == "index (kN/s)"
+
+
+def test_an_array_element_in_brackets_is_no_unit(tmp_path):
+    # /topic.array[name] and [2] index an array: they are not a unit like "Fx [N]"
+    bag = REALDATA / "plotjuggler" / "fake_joint_state.bag"
+    if not bag.exists():
+        pytest.skip("real fixture plotjuggler/fake_joint_state.bag is not available")
+    names = ["/fake_joints_state.position[joint_0]", "/fake_joints_state.position[2]"]
+    rs = []
+    for name in names:
+        s = vibtool.read_signal(bag, vibtool.SignalRequest(signal=name, resample=True))
+        rs.append(vibtool.observe(s.time, s.value, vibtool.preset("slider"), signal_name=s.name))
+    fig = plot_result(rs)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[0] == f"{names[0]} (signal units)" and labels[1] == "index (index units)"
+    assert labels[3] == f"{names[1]} (signal units)" and labels[4] == "index (index units)"
+    assert f"{names[0]}, {names[1]}" in fig.get_suptitle()
+    assert unit_of_column("/joint_states.velocity[elbow]") is None
+    assert plain_name("/joint_states.velocity[elbow]") == "/joint_states.velocity[elbow]"
+    assert unit_of_column("Fx [N]") == unit_of_column("/wrench/force/x (N)") == "N"
+    pattern = "/fake_joints_state.position[*]"
+    proc = run("analyze", bag, "--signal", pattern, "--resample", "--plot", tmp_path / "j.png")
+    assert proc.returncode == 0, proc.stderr.decode()
 
 
 def test_markers_pile_up_no_more_on_a_plateau():

@@ -12,6 +12,8 @@ __all__ = ["unit_of_column", "unit_of_field"]
 
 # "Fx (N)", "Fx [N]", "velocity_m/s" is not claimed: only a bracketed suffix is a unit.
 _BRACKETED = re.compile(r"[\(\[]\s*([^()\[\]]{1,16}?)\s*[\)\]]\s*$")
+# /topic.field[k] or /topic.velocity[elbow_joint]: the bracket picks an array's element
+_ELEMENT = re.compile(r"^/\S*\.\S*[^\s\[\]]\[[^\s\[\]]*\]$")
 
 # (message type suffix, field path prefix) -> unit; the first match wins. Joint states
 # are left out: a joint is revolute (rad) or prismatic (m), and the message does not say.
@@ -51,13 +53,19 @@ def unit_of_column(name: str) -> str | None:
     Returns
     -------
     str or None
-        The text in the final ``(…)`` or ``[…]``, or None when there is none.
+        The text in the final ``(…)`` or ``[…]``, or None when there is none,
+        or when the name is a message field's element (``/topic.array[k]``,
+        ``/joint_states.velocity[elbow]``), whose bracket is no unit.
 
     Examples
     --------
     >>> unit_of_column("Fx (N)"), unit_of_column("v [m/s]"), unit_of_column("force")
     ('N', 'm/s', None)
+    >>> unit_of_column("/joint_states.velocity[elbow]") is None
+    True
     """
+    if _ELEMENT.match(name):
+        return None
     match = _BRACKETED.search(name)
     return match.group(1) if match else None
 
