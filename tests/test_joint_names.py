@@ -152,17 +152,22 @@ def test_topics_lists_the_names(joint_log: Path) -> None:
     assert f"NAME in position[NAME], velocity[NAME], effort[NAME]: {', '.join(JOINTS)}" in text
 
 
-def test_survey_rows_use_the_names(joint_log: Path) -> None:
-    proc = _ok(
-        "survey", joint_log, "--signal", "/joint_states.velocity[*]",
-        "--signal", "/joint_states.position[elbow]", "--format", "json",
-    )  # fmt: skip
+def test_survey_rows_use_the_names_in_the_order_analyze_gives(joint_log: Path) -> None:
+    patterns = [
+        "--signal",
+        "/joint_states.position[elbow]",
+        "--signal",
+        "/joint_states.velocity[*]",
+    ]
+    proc = run("survey", joint_log, *patterns, "--signal", "nope*", "--format", "json", "--jobs", 1)
+    assert proc.returncode == 2, proc.stderr.decode()  # the pattern that names nothing
     rows = json.loads(proc.stdout)
-    rows = rows["rows"] if isinstance(rows, dict) else rows
-    signals = sorted(r["signal"] for r in rows)
-    wanted = [f"/joint_states.velocity[{j}]" for j in JOINTS] + ["/joint_states.position[elbow]"]
-    assert signals == sorted(wanted)
-    assert all(r["error"] is None for r in rows), rows
+    # the patterns' order, the joints as the message names them (not sorted), a miss in its place
+    wanted = ["/joint_states.position[elbow]"] + [f"/joint_states.velocity[{j}]" for j in JOINTS]
+    assert [r["signal"] for r in rows] == [*wanted, "nope*"]
+    assert all(r["error"] is None for r in rows[:-1]), rows
+    analyzed = _ok("analyze", joint_log, *patterns, "--summary", "--format", "json")
+    assert [s["signal"] for s in json.loads(analyzed.stdout)["signals"]] == wanted
 
 
 @pytest.mark.parametrize(

@@ -171,7 +171,7 @@ def test_patterns_expand_against_the_log(tmp_path):
     ]  # and no header.stamp fields
     # each expanded row is the row of that signal alone
     result = survey(tmp_path / "ft.csv", ["F?", "missing*", "Tx"], jobs=1)
-    assert [r.signal for r in result] == ["Fx", "Fy", "Fz", "Tx", "missing*"]
+    assert [r.signal for r in result] == ["Fx", "Fy", "Fz", "missing*", "Tx"]  # as given
     for row in result:
         if row.signal == "missing*":
             assert "no signal matches 'missing*'" in row.error and "Fx, Fy, Fz, Tx" in row.error

@@ -108,7 +108,8 @@ def survey(
     eta < 1), worst_recovery_s, unit, warnings, notes, error and config (the
     observer's parameters as JSON). A log that cannot be read gets rows with
     its error and the survey goes on. Files and JSON list the rows by log,
-    then signal; the table shows the worst first. A --config file may hold a
+    then signal in the order analyze gives them (the patterns' order; joints
+    as the message names them); the table shows the worst first. A --config file may hold a
     table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
     differ from its top-level default; the first table that names a signal wins.
 

@@ -12,7 +12,8 @@ so that a survey can be run from a script or from one's own Dask code::
 
 The logs are found (:func:`~vibtool.survey.discover.find_logs`) and sorted by
 path before anything runs, each log is one task (:class:`~vibtool.survey.run.LogTask`),
-and the rows come back sorted by (log, signal) whichever executor ran them
+and the rows come back by log, each log's in the order ``analyze`` gives its
+signals (:func:`~vibtool.survey.run.survey_log`), whichever executor ran them
 (:mod:`~vibtool.survey.executors`): the same rows, in the same order.
 """
 
@@ -120,7 +121,7 @@ def survey(
     before_read: Callable[[str], None] | None = None,
     flag: Callable[[str], str] | None = None,
 ) -> SurveyResult:
-    """Survey every log under ``paths``: one row per (log, signal), in (log, signal) order.
+    """Survey every log under ``paths``: one row per (log, signal), by log, then signal.
 
     Parameters
     ----------
@@ -164,7 +165,8 @@ def survey(
     Returns
     -------
     SurveyResult
-        The rows, sorted by log then signal (natural order). A ``VibtoolError``
+        The rows, by log (natural order), then signal (in the order ``analyze``
+        gives them: the patterns' order, each pattern's as it expands). A ``VibtoolError``
         that ``before_read`` raises becomes that log's error.
 
     Raises
@@ -228,6 +230,6 @@ def survey(
     for f in found:
         if f.error is not None:
             rows += error_rows(f.path, patterns, configs, f.error)
-    rows.sort(key=SurveyRow.sort_key)
+    rows.sort(key=SurveyRow.log_key)  # stable: each log's rows stay in its order
     configs.unmatched((r.signal for r in rows if r.error is None), warn=True)
     return SurveyResult(tuple(r.spelled(flag) for r in rows))

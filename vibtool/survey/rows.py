@@ -133,8 +133,15 @@ class SurveyRow:
             error=None if self.error is None else one(self.error),
         )
 
+    def log_key(self) -> tuple:
+        """The survey's order of logs: by path, digits compared as numbers.
+
+        Within a log the rows keep the order of its signals (:func:`~vibtool.survey.run.survey_log`).
+        """
+        return natural_key(self.log)
+
     def sort_key(self) -> tuple:
-        """The survey's order: by log, then signal, digits compared as numbers."""
+        """By log, then signal, digits compared as numbers: the worst-first table's tie break."""
         return natural_key(self.log), natural_key(self.signal)
 
     def severity_key(self) -> tuple:
@@ -150,7 +157,7 @@ COLUMNS = tuple(f.name for f in fields(SurveyRow))
 
 @dataclass(frozen=True)
 class SurveyResult:
-    """The rows of a survey, in its order (by log, then signal).
+    """The rows of a survey, in its order (by log, then each log's signals as ``analyze`` orders them).
 
     Attributes
     ----------

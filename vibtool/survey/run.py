@@ -31,7 +31,7 @@ from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.writers import write_columns
 from ..readers import SignalOutcome, read_signal, read_signal_outcomes
-from ..readers.contents import iso_utc
+from ..readers.contents import LogInventory, iso_utc
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
@@ -143,23 +143,34 @@ def _text(message: Warning | str) -> str:
     return str(message.args[0]) if isinstance(message, Warning) and message.args else str(message)
 
 
-def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
-    """The signals the task's patterns name in its log, and rows for patterns naming none."""
+def _order(task: LogTask, inv: LogInventory) -> list[str]:
+    """The rows' signals in the order ``analyze`` gives them: the patterns' order, each
+    pattern's signals as it expands them, a pattern that names none in its place."""
+    order: list[str] = []
+    for p in task.signals:
+        names, unmatched = expand([p], inv, time=task.request.time)
+        order += unmatched or names
+    return list(dict.fromkeys(order))
+
+
+def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str]]:
+    """The signals the task's patterns name in its log, rows for patterns naming none, the order."""
     if not task.signals:
-        return [None], []
+        return [None], [], []
     try:  # in a message log a bracket is an element's name (velocity[elbow_joint])
         table = log_is_table(task.path, task.request, task.signals)
     except VibtoolError:
         table = True  # the log's own error comes with its rows
     if not any(is_pattern(s, table=table) for s in task.signals):
-        return list(dict.fromkeys(task.signals)), []
+        return list(dict.fromkeys(task.signals)), [], list(task.signals)
     try:
         inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
         names = [s for s in task.signals if not is_pattern(s, table=table)]
         bad = [s for s in task.signals if is_pattern(s, table=table)]
-        return list(dict.fromkeys(names)), error_rows(task.log, bad, task.configs, _message(exc))
+        rows = error_rows(task.log, bad, task.configs, _message(exc))
+        return list(dict.fromkeys(names)), rows, list(task.signals)
     names, unmatched = expand(task.signals, inv, time=task.request.time)
     have = listed(candidates(inv, time=task.request.time))
     rows = [
@@ -173,7 +184,7 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow]]:
             f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})",
         )
     ]
-    return list(names), rows
+    return list(names), rows, _order(task, inv)
 
 
 def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
@@ -241,7 +252,12 @@ def _read_once(task: LogTask, names: Sequence[str | None]) -> list[SignalOutcome
 
 
 def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
-    """Survey one log: a row per signal its patterns name, in natural order of the signals.
+    """Survey one log: a row per signal its patterns name, in the order ``analyze`` gives them.
+
+    That is the patterns' order, each pattern's signals in its order (natural
+    order, the elements of an array in their message's order: joints as the
+    first message names them), each once; a pattern that names none has its
+    error row in its place.
 
     Parameters
     ----------
@@ -266,7 +282,7 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
                 task.before_read(task.path)
             except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
                 return tuple(error_rows(task.log, task.signals, task.configs, _message(exc)))
-        names, rows = _signals(task)
+        names, rows, order = _signals(task)
         parts: list[str | None] = [None]
         if names != [None]:
             parts = list(unique_parts((n or "" for n in names), "signal"))
@@ -276,4 +292,5 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
             rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
         else:
             rows += [_row(task, name, part) for name, part in zip(names, parts)]
-    return tuple(sorted(rows, key=SurveyRow.sort_key))
+    place = {signal: k for k, signal in enumerate(order)}
+    return tuple(sorted(rows, key=lambda r: place.get(r.signal, len(place))))
