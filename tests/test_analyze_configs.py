@@ -187,3 +187,20 @@ def test_joint_tables_by_name(tmp_path: Path) -> None:
         table = elbow if name.endswith("[elbow]") else star  # the first table that names it
         alone = _ok("analyze", bag, "--signal", name, "--config", base, *_flags(table))
         assert rows[name] == alone.stdout.decode().splitlines()[1:], name
+
+
+def test_a_table_by_index_of_named_joints_is_warned_about_with_the_names(tmp_path: Path) -> None:
+    # [*] names joints by name: a table for velocity[0] names none, and the warning says the names
+    bag = _joint_bag(tmp_path / "joints")
+    config = tmp_path / "index.toml"
+    config.write_text(_toml({"/joint_states.velocity[0]": {"scale": 3.0}}))
+    names = [f"/joint_states.velocity[{j}]" for j in ("shoulder", "elbow", "wrist")]
+    pattern = ["--signal", "/joint_states.velocity[*]", "--config", config]
+    for command in (["analyze", bag, *pattern, "--summary"], ["survey", bag, *pattern]):
+        proc = _ok(*command, "--format", "json")
+        warned = [
+            x for x in proc.stderr.decode().splitlines() if x.startswith("Warning: the config")
+        ]
+        assert len(warned) == 1, proc.stderr.decode()
+        assert '[signal."/joint_states.velocity[0]"] named none of the 3 signal(s)' in warned[0]
+        assert f"({', '.join(names)})" in warned[0], warned[0]

@@ -57,7 +57,7 @@ from ..observer.config import (
     resolve_config,
 )
 from ..observer.config_file import read_config_file
-from ..readers.patterns import matches
+from ..readers.patterns import listed, matches
 
 __all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
 
@@ -136,13 +136,13 @@ class SignalConfigs:
         -------
         tuple of str
         """
-        seen = set(signals)
+        seen = list(dict.fromkeys(signals))
         unused = tuple(p for p, _ in self.patterns if not any(_names(p, s) for s in seen))
         if warn and unused:
             warnings.warn(
                 f"the config's table(s) {', '.join(_table(p) for p in unused)} named none of "
-                f"the {len(seen)} signal(s) observed, so their parameters were not used; "
-                "check the patterns' spelling",
+                f"the {len(seen)} signal(s) observed ({listed(seen, 8)}), so their parameters "
+                "were not used; check the patterns' spelling against these names",
                 VibtoolWarning,
                 stacklevel=2,
             )
