@@ -7,16 +7,39 @@ is written at all, so logs and captured output stay clean.
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from types import TracebackType
 from typing import TextIO
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "silenced"]
 
 # Redraw at most this often: drawing on every message would cost more than reading it.
 _REDRAW_S = 0.2
 _WIDTH = 30
+# How many silenced() blocks are open in this process: bars made inside one draw nothing.
+_silence = threading.local()
+
+
+@contextlib.contextmanager
+def silenced() -> Iterator[None]:
+    """Draw no bar made inside the block (in this thread): a caller draws its own.
+
+    A survey draws one bar over its logs; the bars of reading each log (in this
+    process or a worker's, which shares the terminal) would overwrite it.
+
+    Yields
+    ------
+    None
+    """
+    _silence.depth = getattr(_silence, "depth", 0) + 1
+    try:
+        yield
+    finally:
+        _silence.depth -= 1
 
 
 class Progress:
@@ -40,7 +63,7 @@ class Progress:
         self.total = total or None
         self.done = 0
         self._stream = stream if stream is not None else sys.stderr
-        self._active = _is_terminal(self._stream)
+        self._active = not getattr(_silence, "depth", 0) and _is_terminal(self._stream)
         self._next_draw = 0.0
 
     @property

@@ -29,6 +29,7 @@ from ..analysis.several import log_is_table
 from ..errors import VibtoolError, VibtoolWarning, quote
 from ..observer.offline import observe
 from ..outputs.files import atomic_output
+from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
 from ..readers import SignalOutcome, read_signal, read_signal_outcomes
 from ..readers.contents import LogInventory, iso_utc
@@ -276,7 +277,7 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
         what ``task.before_read`` raises) is not caught; a ``VibtoolError``
         becomes the rows' ``error``.
     """
-    with _ONE_AT_A_TIME:
+    with _ONE_AT_A_TIME, silenced():  # the survey's bar is over logs; no bar per log
         if task.before_read is not None:
             try:
                 task.before_read(task.path)
