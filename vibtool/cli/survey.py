@@ -167,6 +167,19 @@ def survey(
     return _status(session, result, fail_above)
 
 
+#: Characters of the first failed row's log and signal, and of its error, the summary
+#: line shows (the rows hold them whole), so the line fits a terminal.
+WHERE_SHOWN = 60
+ERROR_SHOWN = 180
+
+
+def _cut(text: str, width: int, *, keep_end: bool = False) -> str:
+    """``text`` cut to ``width`` characters with ``…``: its end kept (a path) or its start."""
+    if len(text) <= width:
+        return text
+    return "…" + text[-(width - 1) :] if keep_end else text[: width - 1] + "…"
+
+
 def _status(session: Session, result: Any, fail_above: float | None) -> int:
     """Say what failed or crossed ``--fail-above`` on stderr; the exit status."""
     failed = result.failed
@@ -175,7 +188,8 @@ def _status(session: Session, result: Any, fail_above: float | None) -> int:
         where = " ".join(filter(None, (first.log, first.signal)))
         session.tell(
             f"vibtool: {len(failed)} of {len(result)} rows have an error (exit status 2); "
-            f"the first: {where}: {first.error}"
+            f"the first: {_cut(where, WHERE_SHOWN, keep_end=True)}: "
+            f"{_cut(first.error or '', ERROR_SHOWN)}"
         )
         return EXIT_ERROR
     over = result.exceeding(fail_above)

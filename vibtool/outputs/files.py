@@ -15,7 +15,7 @@ import tempfile
 from collections.abc import Collection, Iterator, Mapping
 from pathlib import Path
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 
 __all__ = [
     "BAG_MARKER",
@@ -94,9 +94,11 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     Raises
     ------
     InputError
-        If the file exists and ``overwrite`` is false, or its folder does not exist.
+        If the file exists and ``overwrite`` is false, its folder does not exist, or
+        the file system refuses its name (too long).
     """
     path = Path(path)
+    _name_allowed(path, "output file")
     if path.exists() and not overwrite:
         raise InputError(
             f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
@@ -105,6 +107,20 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     if path.is_dir():
         raise InputError(f"output path {str(path)!r} is a directory")
     return _in_a_folder(path, "output file")
+
+
+def _name_allowed(path: Path, what: str) -> None:
+    """Refuse a path the file system will not look up (a name too long, a loop of links).
+
+    ``Path.exists`` and ``is_dir`` raise for these (``ENAMETOOLONG``) rather than
+    answering; a path that is merely missing is for the caller to judge.
+    """
+    try:
+        os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as exc:
+        raise InputError(f"{what} {quote(str(path))}: {exc.strerror or exc}") from None
 
 
 def _in_a_folder(path: Path, what: str) -> Path:
@@ -133,9 +149,11 @@ def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
     ------
     InputError
         If something exists there (unless ``overwrite`` and it is a bag's
-        folder), or the folder that would hold it does not exist.
+        folder), the folder that would hold it does not exist, or the file
+        system refuses its name (too long).
     """
     path = Path(path)
+    _name_allowed(path, "output folder")
     if path.exists() or path.is_symlink():
         if not path.is_dir() or path.is_symlink():
             raise InputError(

@@ -70,6 +70,15 @@ def _markers() -> tuple[str, ...]:
     return tuple(r.folder_marker for r in readers() if r.folder_marker and not r.variant_of)
 
 
+def _a_folder(path: Path) -> bool:
+    """Whether ``path`` is a folder; False for a name the file system will not look up
+    (too long): read as a file, its reader then says why it cannot be opened."""
+    try:
+        return path.is_dir()
+    except OSError:
+        return False
+
+
 def _is_log_folder(path: Path, markers: tuple[str, ...]) -> bool:
     return path.is_dir() and any((path / m).is_file() for m in markers)
 
@@ -145,7 +154,7 @@ def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()
         else:
             targets = [path]
         for target in targets:
-            if not target.is_dir() or _is_log_folder(target, markers):
+            if not _a_folder(target) or _is_log_folder(target, markers):
                 add(target)  # a file, a log folder, or a path the reader will say is missing
                 continue
             if os.path.realpath(target) in skip:

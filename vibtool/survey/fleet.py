@@ -68,13 +68,20 @@ def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
     Raises
     ------
     InputError
-        If it is a file, its parent does not exist, or it holds files and
-        ``overwrite`` is false.
+        If the file system refuses its name (too long), it is a file, its parent
+        does not exist, or it holds files and ``overwrite`` is false.
     """
     path = Path(folder)
-    if path.exists() and not path.is_dir():
+    try:
+        is_dir = path.is_dir()
+        is_file = not is_dir and path.exists()
+    except OSError as exc:  # a name the file system refuses, e.g. too long
+        raise InputError(
+            f"timelines folder {quote(str(path))}: {exc.strerror or exc}; choose another name"
+        ) from None
+    if is_file:
         raise InputError(f"timelines folder {quote(str(path))} is a file; choose a folder")
-    if path.is_dir():
+    if is_dir:
         if not overwrite and any(path.iterdir()):
             raise InputError(
                 f"timelines folder {quote(str(path))} is not empty; choose a new folder, or "
