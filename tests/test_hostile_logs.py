@@ -471,6 +471,31 @@ def test_metadata_yaml_is_loaded_safely(hostile, tmp_path):
     assert not planted.exists()
 
 
+@pytest.mark.parametrize(
+    ("value", "needle"),
+    [
+        ("9" * 5000, "not valid YAML ('an integer of more than 4300 digits')"),
+        ("2021-13-45", "not valid YAML ('month must be in 1..12')"),
+        ("'a: 2021-13-45'", "offered_qos_profiles is not valid YAML (month must be in 1..12)"),
+    ],
+)
+def test_metadata_yaml_values_its_constructors_refuse(hostile, tmp_path, value, needle):
+    """Found by fuzzing: ruamel's constructors raise ValueError (Python's 4300-digit limit,
+    a date that is no date), once a traceback in analyze and topics."""
+    bag = _bag_folder(tmp_path, "rosbag2/sqlite3/cdr_test")
+    meta = bag / "metadata.yaml"
+    text = meta.read_text()
+    if value.startswith("'"):  # inside the YAML string the QoS profiles are
+        text = re.sub(r"offered_qos_profiles: .*", f"offered_qos_profiles: {value}", text, count=1)
+    else:
+        text = re.sub(r"message_count: \d+", f"message_count: {value}", text, count=1)
+    meta.write_text(text)
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, bag, "/test_topic.float64_value")
+        assert needle in line and "metadata.yaml" in line and len(line) < 400, line
+
+
 def _set(data: bytes, offset: int, fmt: str, value: int) -> bytes:
     out = bytearray(data)
     struct.pack_into(fmt, out, offset, value)

@@ -324,6 +324,9 @@ def test_wide_window_1e12(hostile, log, tmp_path):
     whole = timeline(hostile, [*base, "--wide-window", "2.4"], tmp_path / "b")  # 1200 samples
     assert huge == whole
     assert huge.count(b"\n") == 601
+    # and says so: a window longer than the log is a warning, not silence
+    said = hostile.run([*base, "--wide-window", "1e12", "--force"], cwd=tmp_path / "a").stderr
+    assert b"shorter than the wide window T_w = 1e+12 s (--wide-window)" in said, said
 
 
 def test_wide_window_1e12_streaming_is_refused_with_the_figures(hostile, log, tmp_path):

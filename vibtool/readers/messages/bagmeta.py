@@ -12,6 +12,7 @@ field (``topics_with_message_count[1].message_count``) and what it holds.
 from __future__ import annotations
 
 import functools
+import sys
 from dataclasses import dataclass
 from pathlib import Path, PurePath
 from typing import Any
@@ -101,15 +102,26 @@ def _load(name: str, size: int, mtime_ns: int) -> BagMetadata:
         ) from exc
     try:
         loaded = YAML(typ="safe").load(text)
-    except (YAMLError, RecursionError) as exc:  # RecursionError: nesting deeper than any bag's
+    # RecursionError: nesting deeper than any bag's; ValueError: a value its constructors
+    # refuse (an integer of over 4300 digits, a date such as 2021-13-45)
+    except (YAMLError, RecursionError, ValueError) as exc:
         where = getattr(exc, "problem_mark", None)
         at = f" at line {where.line + 1}, column {where.column + 1}" if where else ""
-        problem = getattr(exc, "problem", None) or type(exc).__name__
+        problem = getattr(exc, "problem", None) or _reason(exc)
         raise DamagedLogError(
             f"{name} is not valid YAML{at} ({quote(str(problem))}): it is damaged; rewrite "
             f"it, or read the storage file in its folder directly"
         ) from exc
     return _checked(_Fields(name), loaded)
+
+
+def _reason(exc: BaseException) -> str:
+    """What a YAML constructor's ValueError says, without Python's advice; else the type."""
+    if not isinstance(exc, ValueError) or isinstance(exc, UnicodeError):
+        return type(exc).__name__
+    if "integer string conversion" in str(exc):
+        return f"an integer of more than {sys.get_int_max_str_digits()} digits"
+    return str(exc).split(";")[0]
 
 
 class _Fields:
@@ -202,8 +214,8 @@ def _check_qos(fields: _Fields, topic: dict[str, Any], where: str) -> None:
             return
         try:
             profiles = YAML(typ="safe").load(profiles)
-        except (YAMLError, RecursionError) as exc:
-            raise fields.fail(at, f"is not valid YAML ({type(exc).__name__})") from exc
+        except (YAMLError, RecursionError, ValueError) as exc:  # as in _load
+            raise fields.fail(at, f"is not valid YAML ({_reason(exc)})") from exc
     if not profiles:
         return
     for i, profile in enumerate(fields.typed(profiles, list, at)):
