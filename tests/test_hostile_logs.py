@@ -630,3 +630,46 @@ def test_a_topic_name_no_ros_log_has_is_refused_in_a_line(hostile, tmp_path):
     outcome = hostile.run(["topics", path])
     assert problems(outcome) == []  # one line that fits a terminal
     assert "not a name of at most 1024 characters" in _error(outcome)
+
+
+@pytest.mark.parametrize(
+    ("definition", "cycle"),
+    [
+        ("float64 x\nfoo/Rec[] inner\n", "'foo/msg/Rec.inner'"),
+        (
+            "float64 x\nfoo/Other y\n" + "=" * 80 + "\nMSG: foo/Other\nfoo/Rec[3] back\n",
+            "'foo/msg/Rec.y > foo/msg/Other.back'",
+        ),
+    ],
+)
+def test_a_message_type_that_holds_itself_is_refused(hostile, tmp_path, definition, cycle):
+    """Found by fuzzing (``string`` made ``Header`` in a schema): rosbags recursed without
+    end building the type's deserializer, a RecursionError traceback."""
+    from mcap.writer import Writer
+
+    path = tmp_path / "rec.mcap"
+    with path.open("wb") as handle:
+        writer = Writer(handle)
+        writer.start(profile="ros2")
+        schema = writer.register_schema(
+            name="foo/msg/Rec", encoding="ros2msg", data=definition.encode()
+        )
+        channel = writer.register_channel(topic="/rec", message_encoding="cdr", schema_id=schema)
+        for k in range(50):
+            data = b"\x00\x01\x00\x00" + struct.pack("<dI", k * 0.1, 0)
+            writer.add_message(channel_id=channel, log_time=k, publish_time=k, data=data)
+        writer.finish()
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, path, "/rec.x")
+        assert f"its message type foo/msg/Rec holds itself ({cycle})" in line, line
+
+
+def test_a_real_schema_made_to_hold_itself_is_refused(hostile, tmp_path):
+    data = _real("evo/nav2_turtlebot.mcap").read_bytes()
+    path = tmp_path / "header.mcap"
+    path.write_bytes(data.replace(b"string frame_id", b"Header frame_id"))  # same length
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, path, "/odom.twist.twist.linear.x")
+        assert "std_msgs/msg/Header holds itself ('std_msgs/msg/Header.frame_id')" in line, line

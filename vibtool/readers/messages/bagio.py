@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Callable, Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from ...errors import VibtoolWarning, arg, quote
 from .bagmeta import bag_metadata
@@ -93,9 +93,44 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
         raise damaged(source, exc) from exc
     try:
         _check_connections(reader.connections, source)
+        _check_types(reader, source)
         yield reader
     finally:
         reader.close()
+
+
+def _check_types(reader: AnyReader, source: str) -> None:
+    """Refuse a type that holds itself: no ROS message can, and rosbags would recurse
+    without end building its (de)serializer. Only definitions a log carries can."""
+    from rosbags.interfaces import Nodetype
+
+    fielddefs = reader.typestore.fielddefs
+    done: set[str] = set()
+
+    def visit(msgtype: str, trail: list[tuple[str, str]]) -> None:
+        if msgtype in done or msgtype not in fielddefs:
+            return  # an unknown type: the readers say so when they meet it
+        for name, field in fielddefs[msgtype][1]:
+            kind, detail = cast("tuple[Any, Any]", field)
+            if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+                kind, detail = detail[0]  # the element's kind and type
+            if kind != Nodetype.NAME:
+                continue
+            inner = str(detail)
+            here = [*trail, (msgtype, name)]
+            held = [k for k, (outer, _) in enumerate(here) if outer == inner]
+            if held:
+                path = " > ".join(f"{outer}.{field}" for outer, field in here[held[0] :])
+                raise DamagedLogError(
+                    f"cannot read {source}: its message type {inner} holds itself "
+                    f"({quote(path, 200)}), which no message can; its type definitions "
+                    f"are damaged"
+                )
+            visit(inner, here)
+        done.add(msgtype)
+
+    for connection in reader.connections:
+        visit(connection.msgtype, [])
 
 
 def _check_connections(connections: Collection[Connection], source: str) -> None:
