@@ -525,3 +525,21 @@ def test_a_json_config_that_nests_too_deeply(tmp_path):
         load_config(path)
     path.write_text(json.dumps({"wide_window": 1e12, "narrow_window": 0.01}), encoding="utf-8")
     assert load_config(path).wide_window == 1e12
+
+
+@pytest.mark.parametrize("pattern", ["F[!]", "v[z-a]*", "velocit[!]"])
+def test_bracket_patterns_fnmatch_reads_as_text_are_one_error_line(hostile, log, tmp_path, pattern):
+    """Found by fuzzing: ``F[!]`` (fnmatch: the text ``F[!]``, no class) once compiled to an
+    invalid regex, a traceback; a reversed range (``z-a``) matches nothing, as in fnmatch."""
+    out = tmp_path / "out"
+    out.mkdir()
+    for args in (
+        ["analyze", log, "--signal", pattern, "-o", out / "t.csv"],
+        ["survey", log, "--jobs", "1", "--signal", pattern, "-o", out / "s.csv"],
+    ):
+        outcome = hostile.run(args)
+        assert outcome.returncode == 2 and b"Traceback" not in outcome.stderr, outcome.stderr
+        said = outcome.stderr.decode()
+        assert f"no signal column '{pattern}'" in said or "no signal matches" in said, said
+        if args[0] == "analyze":
+            assert problems(outcome, out) == []

@@ -27,7 +27,7 @@ import pandas as pd
 import pytest
 from bag_helpers import REALDATA, realdata, stiff_ros2_bag
 from cli_helpers import SMOOTH_CSV, STIFF_CSV, run, vibtool_command
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from vibtool.analysis.offline import analyze_log
@@ -184,6 +184,17 @@ _TOKENS = st.sampled_from(["a", "b", ".", "/", "_", "*", "?", "[ab]", "[!a]", "[
 
 @given(st.lists(_TOKENS, max_size=6).map("".join), st.text("ab./_c", max_size=8))
 def test_table_patterns_match_as_fnmatch(pattern, name):
+    assert matches(pattern, name, table=True) == fnmatch.fnmatchcase(name, pattern)
+
+
+@given(st.text("ab]![-*?", min_size=1, max_size=8), st.text("ab]![-", max_size=6))
+def test_any_bracket_text_matches_as_fnmatch(pattern, name):
+    """Brackets as typed, not only well-formed classes: ``F[!]`` once made an invalid regex
+    (a traceback in analyze and survey). fnmatch's one quirk is left out: a reversed range
+    it drops can leave a ``!`` first in the class, which it then reads as any character
+    (and a name equal to the pattern is that signal, whatever fnmatch says)."""
+    assume(pattern != name)
+    assume("!" not in pattern[pattern.find("-") :] if "-" in pattern else True)
     assert matches(pattern, name, table=True) == fnmatch.fnmatchcase(name, pattern)
 
 

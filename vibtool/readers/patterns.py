@@ -90,6 +90,39 @@ def is_pattern(text: str, *, table: bool = True) -> bool:
     return any(c in text for c in ("*?[" if table else "*?"))
 
 
+def _class_end(pattern: str, start: int) -> int:
+    """Where the class opened by the ``[`` at ``start`` closes, or -1: as fnmatch, a ``]``
+    first in it (after a ``!``) is one of its characters, not its end."""
+    j = start + 1
+    j += pattern.startswith("!", j)
+    j += pattern.startswith("]", j)
+    return pattern.find("]", j)
+
+
+def _class(body: str) -> str:
+    """A character class of fnmatch's (``body`` between the brackets) as a regex.
+
+    Each character is escaped; ``a-z`` stays a range and a reversed one (``z-a``)
+    matches nothing, as in fnmatch. A class left empty matches no character (or,
+    negated, any).
+    """
+    negate = body.startswith("!")
+    chars = body[1:] if negate else body
+    parts, k = [], 0
+    while k < len(chars):
+        if k + 2 < len(chars) and chars[k + 1] == "-":
+            low, high = chars[k], chars[k + 2]
+            if low <= high:
+                parts.append(f"{re.escape(low)}-{re.escape(high)}")
+            k += 3
+        else:
+            parts.append(re.escape(chars[k]))
+            k += 1
+    if not parts:
+        return "." if negate else "(?!)"
+    return f"[{'^' if negate else ''}{''.join(parts)}]"
+
+
 def _regex(pattern: str, *, table: bool) -> re.Pattern[str]:
     """``pattern`` as a regular expression (fnmatch's syntax, and ``[*]`` in messages)."""
     out, i = [], 0
@@ -104,12 +137,8 @@ def _regex(pattern: str, *, table: bool) -> re.Pattern[str]:
         elif c == "?":
             out.append(".")
             i += 1
-        elif c == "[" and table and "]" in pattern[i + 2 :]:
-            end = pattern.index("]", i + 2)
-            body = pattern[i + 1 : end]
-            negate = body.startswith("!")
-            body = re.escape(body[1:] if negate else body).replace(r"\-", "-")
-            out.append(f"[{'^' if negate else ''}{body}]")
+        elif c == "[" and table and (end := _class_end(pattern, i)) > 0:
+            out.append(_class(pattern[i + 1 : end]))
             i = end + 1
         else:
             out.append(re.escape(c))
