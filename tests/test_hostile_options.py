@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import random
+import shutil
 from pathlib import Path
 
 import click
@@ -543,3 +544,26 @@ def test_bracket_patterns_fnmatch_reads_as_text_are_one_error_line(hostile, log,
         assert f"no signal column '{pattern}'" in said or "no signal matches" in said, said
         if args[0] == "analyze":
             assert problems(outcome, out) == []
+
+
+def test_a_pattern_that_matches_nothing_is_refused_in_a_line(hostile, log, tmp_path):
+    """Found by fuzzing: the signals of a message log were listed twelve whole (600 characters
+    and more), and a pattern of 5000 characters was shown whole."""
+    from bag_helpers import REALDATA
+
+    real = REALDATA / "plotjuggler" / "fake_joint_state.bag"
+    if not real.exists():
+        pytest.skip("real fixture plotjuggler/fake_joint_state.bag is not available")
+    bag, csv = tmp_path / "j.bag", tmp_path / "small.csv"  # named short: the message is judged
+    shutil.copyfile(real, bag)
+    shutil.copyfile(log, csv)
+    long = "*" + "x" * 5000
+    for source, pattern in ((bag, "/fake_joints_state.position[0]*b"), (csv, long), (bag, long)):
+        outcome = hostile.run(["analyze", source.name, "--signal", pattern], cwd=tmp_path)
+        assert problems(outcome) == [] and outcome.returncode == 2, outcome.stderr
+        (line,) = outcome.stderr.decode().splitlines()
+        assert line.startswith("Error: no signal matches --signal ") and len(line) < 400, line
+        if pattern is long:
+            assert "xxx… (5001 characters) in " in line, line
+        if source is bag:
+            assert " more (see 'vibtool topics " in line, line

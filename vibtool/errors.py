@@ -30,6 +30,8 @@ __all__ = [
 
 #: Characters of an input value a message quotes before cutting it with an ellipsis.
 QUOTE_LIMIT = 60
+#: Characters of a text value :func:`arg` shows (a signal, a path) before cutting it.
+ARG_LIMIT = 80
 
 # A parameter reference inside a message: RS name [US python-text US cli-text] RS.
 # Control characters no log, path or number contains, so the text around them is
@@ -52,7 +54,8 @@ def arg(name: str, value: object = None) -> str:
     -------
     str
         Text that reads ``name=value`` (``repr`` of the value) in ``str(error)``
-        and ``--name value`` (``--name`` alone for ``True``) on the command line.
+        and ``--name value`` (``--name`` alone for ``True``) on the command line;
+        a text value longer than :data:`ARG_LIMIT` is cut with ``…`` and its length.
 
     Examples
     --------
@@ -64,6 +67,9 @@ def arg(name: str, value: object = None) -> str:
     if value is None:
         return f"{_RS}{name}{_RS}"
     cli = "" if value is True else str(value)
+    if isinstance(value, str) and len(value) > ARG_LIMIT:  # typed or read, not suggested
+        cut = f"{value[: ARG_LIMIT - 1]}… ({len(value)} characters)"
+        return f"{_RS}{name}{_US}{quote(value, ARG_LIMIT)}{_US}{cut}{_RS}"
     return f"{_RS}{name}{_US}{value!r}{_US}{cli}{_RS}"
 
 

@@ -250,15 +250,19 @@ def expand(
     return list(dict.fromkeys(found)), unmatched
 
 
-def listed(names: Iterable[str], limit: int = 12) -> str:
-    """``names`` for a message: the first ``limit`` of them, and how many more.
+def listed(names: Iterable[str], limit: int = 12, width: int = 100) -> str:
+    """``names`` for a message: the first ``limit`` of them that fit ``width``, and how many more.
 
     Parameters
     ----------
     names : iterable of str
         Signals a log holds.
     limit : int
-        How many to name.
+        How many to name at most.
+    width : int
+        Characters the names may take (the first is named whatever its length, cut
+        with ``…`` to ``width``), so a message of a log with long topic names fits a
+        terminal.
 
     Returns
     -------
@@ -266,5 +270,12 @@ def listed(names: Iterable[str], limit: int = 12) -> str:
         ``"a, b, c"``, ``"a, b and 3 more"``, or ``"(none)"``.
     """
     names = list(names)
-    shown = ", ".join(names[:limit]) or "(none)"
-    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+    shown: list[str] = []
+    used = 0
+    for name in names[:limit]:
+        if shown and used + len(name) > width:
+            break
+        shown.append(name if len(name) <= width else name[: width - 1] + "…")
+        used += len(shown[-1]) + 2
+    more = len(names) - len(shown)
+    return (", ".join(shown) or "(none)") + (f" and {more} more" if more else "")
