@@ -10,6 +10,8 @@ commands that do not write MCAP. ``--format`` decides where it is given.
 from __future__ import annotations
 
 import json
+import os
+import stat
 
 import pytest
 from cli_helpers import STIFF_CSV, assert_clean_error, run, run_process
@@ -121,3 +123,23 @@ def test_the_survey_summary_line_fits_a_terminal(tmp_path):
     assert len(summary) < 320, summary
     (row,) = json.loads((tmp_path / "s.json").read_text())
     assert row["error"].startswith("the log is sampled at 20 Hz") and len(row["error"]) > 180
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        ([*ANALYZE, "--format", "csv"], "p.csv"),
+        (["survey", STIFF_CSV, "--signal", "velocity", "--jobs", "1"], "p.csv"),
+        (["tune", "--fl", "2", "--fh", "15"], "p.toml"),
+        (["simulate", "--duration", "0.5"], "p.csv"),
+    ],
+)
+def test_a_special_file_is_never_replaced(tmp_path, args, name):
+    """Found while fuzzing: ``-o /dev/null --force`` moved the new file over the device (as
+    root, /dev/null became a regular file). A FIFO stands for it here."""
+    fifo = tmp_path / name
+    os.mkfifo(fifo)
+    line = assert_clean_error(run(*args, "-o", name, "--force", cwd=tmp_path))
+    assert f"output path '{name}' is not a regular file but a named pipe (FIFO)" in line, line
+    assert "use - for standard output" in line
+    assert stat.S_ISFIFO(fifo.lstat().st_mode) and [p.name for p in tmp_path.iterdir()] == [name]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Collection, Iterator, Mapping
 from pathlib import Path
@@ -94,11 +95,19 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     Raises
     ------
     InputError
-        If the file exists and ``overwrite`` is false, its folder does not exist, or
-        the file system refuses its name (too long).
+        If the file exists and ``overwrite`` is false, it is not a regular file (a
+        device such as ``/dev/null``, a FIFO: moving a file there would replace it),
+        its folder does not exist, or the file system refuses its name (too long).
     """
     path = Path(path)
     _name_allowed(path, "output file")
+    if path.exists() and not (path.is_file() or path.is_dir()):
+        # a device (/dev/null), a FIFO or a socket: the file written beside it would
+        # replace it (as root, /dev/null itself), not write into it
+        raise InputError(
+            f"output path {str(path)!r} is not a regular file but a {_kind(path)}; vibtool "
+            f"writes a new file and moves it there: name a file, or use - for standard output"
+        )
     if path.exists() and not overwrite:
         raise InputError(
             f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
@@ -107,6 +116,20 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     if path.is_dir():
         raise InputError(f"output path {str(path)!r} is a directory")
     return _in_a_folder(path, "output file")
+
+
+def _kind(path: Path) -> str:
+    """What a path that is neither a file nor a folder is, for a message."""
+    mode = path.stat().st_mode
+    for test, kind in (
+        (stat.S_ISCHR, "character device"),
+        (stat.S_ISBLK, "block device"),
+        (stat.S_ISFIFO, "named pipe (FIFO)"),
+        (stat.S_ISSOCK, "socket"),
+    ):
+        if test(mode):
+            return kind
+    return "special file"
 
 
 def _name_allowed(path: Path, what: str) -> None:
