@@ -18,6 +18,7 @@ Below the fuzz test, one named regression test per example of issue 13.
 
 from __future__ import annotations
 
+import json
 import random
 import re
 import shutil
@@ -673,3 +674,36 @@ def test_a_real_schema_made_to_hold_itself_is_refused(hostile, tmp_path):
         (tmp_path / command).mkdir()
         line = _refused(hostile, tmp_path / command, command, path, "/odom.twist.twist.linear.x")
         assert "std_msgs/msg/Header holds itself ('std_msgs/msg/Header.frame_id')" in line, line
+
+
+def test_parquet_columns_pandas_would_stumble_on(hostile, tmp_path):
+    """Found by fuzzing: a binary column (strings not marked UTF-8) holding bytes that are not
+    UTF-8 was a UnicodeDecodeError traceback, and a name twice an AttributeError one. Binary
+    columns read as text, and repeated names as pandas' CSV reader makes them (``v.1``)."""
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = np.arange(600) / 500.0
+    v = 0.01 * np.sin(2 * np.pi * 3 * t)
+    path = tmp_path / "odd.parquet"
+    columns = [pa.array(t), pa.array(v), pa.array(2 * v), pa.array([b"\x00\xff"] * 600)]
+    columns.append(pa.array([repr(float(x)).encode() for x in v], pa.binary()))  # numbers as bytes
+    names = ["time", "velocity", "velocity", "blob", "text_velocity"]
+    pq.write_table(pa.Table.from_arrays(columns, names=names), path)
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    shown = [c["name"] for c in json.loads(listed.stdout)["columns"]]
+    assert shown == ["time", "velocity", "velocity.1", "blob", "text_velocity"]
+    timelines = {}
+    for signal in ("velocity", "velocity.1", "text_velocity"):
+        out = tmp_path / signal
+        out.mkdir()
+        outcome = hostile.run(["analyze", path, "--signal", signal, "-o", out / "t.csv"])
+        assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
+        timelines[signal] = np.genfromtxt(out / "t.csv", delimiter=",", names=True)
+    assert np.array_equal(timelines["velocity"]["value"], v)
+    assert np.array_equal(timelines["velocity.1"]["value"], 2 * v)
+    assert np.array_equal(timelines["text_velocity"]["value"], v)
+    line = _refused(hostile, tmp_path, "analyze", path, "blob")
+    assert "column 'blob' holds text such as '\\x00\ufffd', not numbers" in line, line

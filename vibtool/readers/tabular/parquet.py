@@ -76,16 +76,46 @@ class ParquetReader(TableReader):
             raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
         except DamagedLogError as exc:
             raise self._damaged(source, exc.args[0]) from exc
-        frame = _to_pandas(table, name, lambda text: self._damaged(source, text))
+        frame = _to_pandas(_text_columns(table), name, lambda text: self._damaged(source, text))
         # pandas stores a named index (often the time) in metadata; to_pandas hides
         # it from the columns, where column selection needs it.
         if frame.index.name is not None or frame.index.nlevels > 1:
             frame = frame.reset_index()
+        if not frame.columns.is_unique:  # Parquet allows a name twice; a column is named once
+            frame.columns = _distinct([str(c) for c in frame.columns])
         return frame
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
+
+
+def _text_columns(table: pa.Table) -> pa.Table:
+    """Binary columns as text: writers that do not mark strings UTF-8 store them so, and
+    pandas would decode their bytes later, failing on any that are not UTF-8."""
+    import pyarrow as pa
+
+    binary = (pa.types.is_binary, pa.types.is_large_binary, pa.types.is_fixed_size_binary)
+    for i, field in enumerate(table.schema):
+        if any(test(field.type) for test in binary):
+            cells = table.column(i).to_pylist()
+            text = [None if b is None else b.decode("utf-8", "replace") for b in cells]
+            table = table.set_column(i, field.name, pa.array(text, pa.string()))
+    return table
+
+
+def _distinct(names: list[str]) -> list[str]:
+    """Column names made distinct as pandas' CSV reader makes them: ``v``, ``v.1``, ``v.2``."""
+    used: set[str] = set()
+    out = []
+    for name in names:
+        new, k = name, 0
+        while new in used:
+            k += 1
+            new = f"{name}.{k}"
+        used.add(new)
+        out.append(new)
+    return out
 
 
 def _check_ends(data: Path | BinaryIO, name: str) -> None:
