@@ -537,3 +537,14 @@ def test_ros2_csv_stamps_out_of_their_types_are_errors(hostile, tmp_path, stream
     assert found == [] and outcome.returncode == 2
     line = error_line(outcome)
     assert "row 1: header.stamp is sec '9999" in line and "int32" in line
+
+
+def test_tune_from_a_log_sampled_slower_than_half_a_hertz(hostile, tmp_path):
+    """Found by fuzzing (a Parquet log of dates, a sample a day): the FFT length took a
+    negative shift, a ValueError traceback. Now the shortest Welch segment, and the survey."""
+    data = ("time,velocity\n" + lines_of(200, step=4.0)).encode()
+    args = ["tune", "--from", "-", "--signal", "velocity"]
+    outcome, found = run_case(hostile, tmp_path, "slow", args, stdin=data)
+    assert found == [] and outcome.returncode == 0, outcome.stderr
+    said = (outcome.stdout + outcome.stderr).decode()  # the survey of the log's spectrum
+    assert "spectrum peaks:" in said and "suggested band: none" in said, said

@@ -100,7 +100,8 @@ def fft_length(rate: float) -> int:
     """
     if not (math.isfinite(rate) and rate > 0):
         raise ConfigError(f"the sample rate must be a positive, finite number of Hz, was {rate!r}")
-    return max(MIN_NPERSEG, 1 << math.ceil(math.log2(rate / TARGET_RESOLUTION)))
+    # below TARGET_RESOLUTION Hz (a sample a day) the log2 is negative: MIN_NPERSEG then
+    return max(MIN_NPERSEG, 1 << max(0, math.ceil(math.log2(rate / TARGET_RESOLUTION))))
 
 
 def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
