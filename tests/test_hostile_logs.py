@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+import numpy as np
 import pytest
 from bag_helpers import REALDATA
 from cli_helpers import SAMPLE
@@ -707,3 +708,29 @@ def test_parquet_columns_pandas_would_stumble_on(hostile, tmp_path):
     assert np.array_equal(timelines["text_velocity"]["value"], v)
     line = _refused(hostile, tmp_path, "analyze", path, "blob")
     assert "column 'blob' holds text such as '\\x00\ufffd', not numbers" in line, line
+
+
+def test_parquet_text_cells_longer_than_a_log_cell_are_left_out(hostile, tmp_path):
+    """Found by fuzzing: 50 KB of Parquet holding 300 MB of repeated text took 1.6 GB (pandas
+    copies it cell by cell to look for numbers). Such a column (an image, a blob) cannot be
+    a signal: it is left out with a warning, and the log is read."""
+    import pandas as pd
+
+    t = np.arange(600) / 500.0
+    frame = pd.DataFrame({"time": t, "velocity": 0.01 * np.sin(20 * t)})
+    frame["image"] = [b"\x00" * 70_000] * len(t)
+    frame["note"] = ["x" * 100_000] * len(t)
+    path = tmp_path / "blobs.parquet"
+    frame.to_parquet(path)
+    assert path.stat().st_size < 200_000  # 102 MB of cells
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    assert [c["name"] for c in json.loads(listed.stdout)["columns"]] == ["time", "velocity"]
+    said = listed.stderr.decode()
+    assert "left out the column(s) 'image' (70000 bytes), 'note' (100000 bytes)" in said, said
+    out = tmp_path / "out"
+    out.mkdir()
+    outcome = hostile.run(["analyze", path, "--signal", "velocity", "-o", out / "t.csv"])
+    assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
+    rows = np.genfromtxt(out / "t.csv", delimiter=",", names=True)
+    assert np.array_equal(rows["value"], frame["velocity"].to_numpy())

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 
 from ...errors import VibtoolWarning, quote
 from ..base import DamagedLogError, TableReader, read_as, source_name
+from .decoding import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -76,7 +77,8 @@ class ParquetReader(TableReader):
             raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
         except DamagedLogError as exc:
             raise self._damaged(source, exc.args[0]) from exc
-        frame = _to_pandas(_text_columns(table), name, lambda text: self._damaged(source, text))
+        table = _text_columns(_without_long_text(table, name))
+        frame = _to_pandas(table, name, lambda text: self._damaged(source, text))
         # pandas stores a named index (often the time) in metadata; to_pandas hides
         # it from the columns, where column selection needs it.
         if frame.index.name is not None or frame.index.nlevels > 1:
@@ -88,6 +90,34 @@ class ParquetReader(TableReader):
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
+
+
+def _without_long_text(table: pa.Table, name: str) -> pa.Table:
+    """``table`` without its text and binary columns whose cells are longer than a CSV log's
+    may be (images, blobs), with a warning: no number is that long, so none is a signal,
+    and a few kilobytes of Parquet can hold gigabytes of such text for pandas to copy."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    texts = [pa.types.is_string, pa.types.is_large_string]
+    texts += [pa.types.is_binary, pa.types.is_large_binary]
+    left: list[str] = []
+    for i in reversed(range(table.num_columns)):
+        field = table.schema.field(i)
+        if any(test(field.type) for test in texts):
+            longest = pc.max(pc.binary_length(table.column(i))).as_py()
+            if longest is not None and longest > MAX_CELL_BYTES:
+                left.append(f"{quote(field.name)} ({longest} bytes)")
+                table = table.remove_column(i)
+    if left:
+        warnings.warn(
+            f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}"
+            f"{f' and {len(left) - 3} more' if len(left) > 3 else ''}, whose cells are longer "
+            f"than the {MAX_CELL_BYTES} bytes a log's cell may hold: no number is that long",
+            VibtoolWarning,
+            stacklevel=4,
+        )
+    return table
 
 
 def _text_columns(table: pa.Table) -> pa.Table:
