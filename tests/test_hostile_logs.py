@@ -18,6 +18,7 @@ Below the fuzz test, one named regression test per example of issue 13.
 
 from __future__ import annotations
 
+import json
 import random
 import re
 import shutil
@@ -27,6 +28,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+import numpy as np
 import pytest
 from bag_helpers import REALDATA
 from cli_helpers import SAMPLE
@@ -471,6 +473,31 @@ def test_metadata_yaml_is_loaded_safely(hostile, tmp_path):
     assert not planted.exists()
 
 
+@pytest.mark.parametrize(
+    ("value", "needle"),
+    [
+        ("9" * 5000, "not valid YAML ('an integer of more than 4300 digits')"),
+        ("2021-13-45", "not valid YAML ('month must be in 1..12')"),
+        ("'a: 2021-13-45'", "offered_qos_profiles is not valid YAML (month must be in 1..12)"),
+    ],
+)
+def test_metadata_yaml_values_its_constructors_refuse(hostile, tmp_path, value, needle):
+    """Found by fuzzing: ruamel's constructors raise ValueError (Python's 4300-digit limit,
+    a date that is no date), once a traceback in analyze and topics."""
+    bag = _bag_folder(tmp_path, "rosbag2/sqlite3/cdr_test")
+    meta = bag / "metadata.yaml"
+    text = meta.read_text()
+    if value.startswith("'"):  # inside the YAML string the QoS profiles are
+        text = re.sub(r"offered_qos_profiles: .*", f"offered_qos_profiles: {value}", text, count=1)
+    else:
+        text = re.sub(r"message_count: \d+", f"message_count: {value}", text, count=1)
+    meta.write_text(text)
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, bag, "/test_topic.float64_value")
+        assert needle in line and "metadata.yaml" in line and len(line) < 400, line
+
+
 def _set(data: bytes, offset: int, fmt: str, value: int) -> bytes:
     out = bytearray(data)
     struct.pack_into(fmt, out, offset, value)
@@ -605,3 +632,105 @@ def test_a_topic_name_no_ros_log_has_is_refused_in_a_line(hostile, tmp_path):
     outcome = hostile.run(["topics", path])
     assert problems(outcome) == []  # one line that fits a terminal
     assert "not a name of at most 1024 characters" in _error(outcome)
+
+
+@pytest.mark.parametrize(
+    ("definition", "cycle"),
+    [
+        ("float64 x\nfoo/Rec[] inner\n", "'foo/msg/Rec.inner'"),
+        (
+            "float64 x\nfoo/Other y\n" + "=" * 80 + "\nMSG: foo/Other\nfoo/Rec[3] back\n",
+            "'foo/msg/Rec.y > foo/msg/Other.back'",
+        ),
+    ],
+)
+def test_a_message_type_that_holds_itself_is_refused(hostile, tmp_path, definition, cycle):
+    """Found by fuzzing (``string`` made ``Header`` in a schema): rosbags recursed without
+    end building the type's deserializer, a RecursionError traceback."""
+    from mcap.writer import Writer
+
+    path = tmp_path / "rec.mcap"
+    with path.open("wb") as handle:
+        writer = Writer(handle)
+        writer.start(profile="ros2")
+        schema = writer.register_schema(
+            name="foo/msg/Rec", encoding="ros2msg", data=definition.encode()
+        )
+        channel = writer.register_channel(topic="/rec", message_encoding="cdr", schema_id=schema)
+        for k in range(50):
+            data = b"\x00\x01\x00\x00" + struct.pack("<dI", k * 0.1, 0)
+            writer.add_message(channel_id=channel, log_time=k, publish_time=k, data=data)
+        writer.finish()
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, path, "/rec.x")
+        assert f"its message type foo/msg/Rec holds itself ({cycle})" in line, line
+
+
+def test_a_real_schema_made_to_hold_itself_is_refused(hostile, tmp_path):
+    data = _real("evo/nav2_turtlebot.mcap").read_bytes()
+    path = tmp_path / "header.mcap"
+    path.write_bytes(data.replace(b"string frame_id", b"Header frame_id"))  # same length
+    for command in ("topics", "analyze"):
+        (tmp_path / command).mkdir()
+        line = _refused(hostile, tmp_path / command, command, path, "/odom.twist.twist.linear.x")
+        assert "std_msgs/msg/Header holds itself ('std_msgs/msg/Header.frame_id')" in line, line
+
+
+def test_parquet_columns_pandas_would_stumble_on(hostile, tmp_path):
+    """Found by fuzzing: a binary column (strings not marked UTF-8) holding bytes that are not
+    UTF-8 was a UnicodeDecodeError traceback, and a name twice an AttributeError one. Binary
+    columns read as text, and repeated names as pandas' CSV reader makes them (``v.1``)."""
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = np.arange(600) / 500.0
+    v = 0.01 * np.sin(2 * np.pi * 3 * t)
+    path = tmp_path / "odd.parquet"
+    columns = [pa.array(t), pa.array(v), pa.array(2 * v), pa.array([b"\x00\xff"] * 600)]
+    columns.append(pa.array([repr(float(x)).encode() for x in v], pa.binary()))  # numbers as bytes
+    names = ["time", "velocity", "velocity", "blob", "text_velocity"]
+    pq.write_table(pa.Table.from_arrays(columns, names=names), path)
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    shown = [c["name"] for c in json.loads(listed.stdout)["columns"]]
+    assert shown == ["time", "velocity", "velocity.1", "blob", "text_velocity"]
+    timelines = {}
+    for signal in ("velocity", "velocity.1", "text_velocity"):
+        out = tmp_path / signal
+        out.mkdir()
+        outcome = hostile.run(["analyze", path, "--signal", signal, "-o", out / "t.csv"])
+        assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
+        timelines[signal] = np.genfromtxt(out / "t.csv", delimiter=",", names=True)
+    assert np.array_equal(timelines["velocity"]["value"], v)
+    assert np.array_equal(timelines["velocity.1"]["value"], 2 * v)
+    assert np.array_equal(timelines["text_velocity"]["value"], v)
+    line = _refused(hostile, tmp_path, "analyze", path, "blob")
+    assert "column 'blob' holds text such as '\\x00\ufffd', not numbers" in line, line
+
+
+def test_parquet_text_cells_longer_than_a_log_cell_are_left_out(hostile, tmp_path):
+    """Found by fuzzing: 50 KB of Parquet holding 300 MB of repeated text took 1.6 GB (pandas
+    copies it cell by cell to look for numbers). Such a column (an image, a blob) cannot be
+    a signal: it is left out with a warning, and the log is read."""
+    import pandas as pd
+
+    t = np.arange(600) / 500.0
+    frame = pd.DataFrame({"time": t, "velocity": 0.01 * np.sin(20 * t)})
+    frame["image"] = [b"\x00" * 70_000] * len(t)
+    frame["note"] = ["x" * 100_000] * len(t)
+    path = tmp_path / "blobs.parquet"
+    frame.to_parquet(path)
+    assert path.stat().st_size < 200_000  # 102 MB of cells
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    assert [c["name"] for c in json.loads(listed.stdout)["columns"]] == ["time", "velocity"]
+    said = listed.stderr.decode()
+    assert "left out the column(s) 'image' (70000 bytes), 'note' (100000 bytes)" in said, said
+    out = tmp_path / "out"
+    out.mkdir()
+    outcome = hostile.run(["analyze", path, "--signal", "velocity", "-o", out / "t.csv"])
+    assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
+    rows = np.genfromtxt(out / "t.csv", delimiter=",", names=True)
+    assert np.array_equal(rows["value"], frame["velocity"].to_numpy())

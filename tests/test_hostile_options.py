@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import random
+import shutil
 from pathlib import Path
 
 import click
@@ -324,6 +325,9 @@ def test_wide_window_1e12(hostile, log, tmp_path):
     whole = timeline(hostile, [*base, "--wide-window", "2.4"], tmp_path / "b")  # 1200 samples
     assert huge == whole
     assert huge.count(b"\n") == 601
+    # and says so: a window longer than the log is a warning, not silence
+    said = hostile.run([*base, "--wide-window", "1e12", "--force"], cwd=tmp_path / "a").stderr
+    assert b"shorter than the wide window T_w = 1e+12 s (--wide-window)" in said, said
 
 
 def test_wide_window_1e12_streaming_is_refused_with_the_figures(hostile, log, tmp_path):
@@ -522,3 +526,44 @@ def test_a_json_config_that_nests_too_deeply(tmp_path):
         load_config(path)
     path.write_text(json.dumps({"wide_window": 1e12, "narrow_window": 0.01}), encoding="utf-8")
     assert load_config(path).wide_window == 1e12
+
+
+@pytest.mark.parametrize("pattern", ["F[!]", "v[z-a]*", "velocit[!]"])
+def test_bracket_patterns_fnmatch_reads_as_text_are_one_error_line(hostile, log, tmp_path, pattern):
+    """Found by fuzzing: ``F[!]`` (fnmatch: the text ``F[!]``, no class) once compiled to an
+    invalid regex, a traceback; a reversed range (``z-a``) matches nothing, as in fnmatch."""
+    out = tmp_path / "out"
+    out.mkdir()
+    for args in (
+        ["analyze", log, "--signal", pattern, "-o", out / "t.csv"],
+        ["survey", log, "--jobs", "1", "--signal", pattern, "-o", out / "s.csv"],
+    ):
+        outcome = hostile.run(args)
+        assert outcome.returncode == 2 and b"Traceback" not in outcome.stderr, outcome.stderr
+        said = outcome.stderr.decode()
+        assert f"no signal column '{pattern}'" in said or "no signal matches" in said, said
+        if args[0] == "analyze":
+            assert problems(outcome, out) == []
+
+
+def test_a_pattern_that_matches_nothing_is_refused_in_a_line(hostile, log, tmp_path):
+    """Found by fuzzing: the signals of a message log were listed twelve whole (600 characters
+    and more), and a pattern of 5000 characters was shown whole."""
+    from bag_helpers import REALDATA
+
+    real = REALDATA / "plotjuggler" / "fake_joint_state.bag"
+    if not real.exists():
+        pytest.skip("real fixture plotjuggler/fake_joint_state.bag is not available")
+    bag, csv = tmp_path / "j.bag", tmp_path / "small.csv"  # named short: the message is judged
+    shutil.copyfile(real, bag)
+    shutil.copyfile(log, csv)
+    long = "*" + "x" * 5000
+    for source, pattern in ((bag, "/fake_joints_state.position[0]*b"), (csv, long), (bag, long)):
+        outcome = hostile.run(["analyze", source.name, "--signal", pattern], cwd=tmp_path)
+        assert problems(outcome) == [] and outcome.returncode == 2, outcome.stderr
+        (line,) = outcome.stderr.decode().splitlines()
+        assert line.startswith("Error: no signal matches --signal ") and len(line) < 400, line
+        if pattern is long:
+            assert "xxx… (5001 characters) in " in line, line
+        if source is bag:
+            assert " more (see 'vibtool topics " in line, line

@@ -11,11 +11,12 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Collection, Iterator, Mapping
 from pathlib import Path
 
-from ..errors import InputError, arg
+from ..errors import InputError, arg, quote
 
 __all__ = [
     "BAG_MARKER",
@@ -94,19 +95,13 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     Raises
     ------
     InputError
-        If the file exists and ``overwrite`` is false, or its folder does not exist,
-        or it is not a regular file (a device such as ``/dev/null``, a pipe), which
-        the atomic rename would replace.
+        If the file exists and ``overwrite`` is false, it is not a regular file (a
+        device such as ``/dev/null``, a FIFO: moving a file there would replace it),
+        its folder does not exist, or the file system refuses its name (too long).
     """
     path = Path(path)
-    if path.exists() and not path.is_file() and not path.is_dir():
-        # the file is made beside it and renamed onto it: that would replace the
-        # device itself (/dev/null, as root), not write to it
-        raise InputError(
-            f"output path {str(path)!r} is not a regular file (a device, pipe or socket); "
-            "vibtool writes a new file and renames it into place, which would replace it: "
-            "choose a file's path (for standard output, leave the option out)"
-        )
+    _name_allowed(path, "output file")
+    _not_special(path)
     if path.exists() and not overwrite:
         raise InputError(
             f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
@@ -115,6 +110,47 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     if path.is_dir():
         raise InputError(f"output path {str(path)!r} is a directory")
     return _in_a_folder(path, "output file")
+
+
+def _not_special(path: Path) -> None:
+    """Refuse a device (/dev/null), a FIFO or a socket as an output path.
+
+    The output is written beside it and moved onto it, which would replace it
+    (as root, /dev/null itself) rather than write into it.
+    """
+    if path.exists() and not (path.is_file() or path.is_dir()):
+        raise InputError(
+            f"output path {str(path)!r} is not a regular file but a {_kind(path)}; vibtool "
+            f"writes a new file and moves it there: name a file, or use - for standard output"
+        )
+
+
+def _kind(path: Path) -> str:
+    """What a path that is neither a file nor a folder is, for a message."""
+    mode = path.stat().st_mode
+    for test, kind in (
+        (stat.S_ISCHR, "character device"),
+        (stat.S_ISBLK, "block device"),
+        (stat.S_ISFIFO, "named pipe (FIFO)"),
+        (stat.S_ISSOCK, "socket"),
+    ):
+        if test(mode):
+            return kind
+    return "special file"
+
+
+def _name_allowed(path: Path, what: str) -> None:
+    """Refuse a path the file system will not look up (a name too long, a loop of links).
+
+    ``Path.exists`` and ``is_dir`` raise for these (``ENAMETOOLONG``) rather than
+    answering; a path that is merely missing is for the caller to judge.
+    """
+    try:
+        os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as exc:
+        raise InputError(f"{what} {quote(str(path))}: {exc.strerror or exc}") from None
 
 
 def _in_a_folder(path: Path, what: str) -> Path:
@@ -143,9 +179,12 @@ def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
     ------
     InputError
         If something exists there (unless ``overwrite`` and it is a bag's
-        folder), or the folder that would hold it does not exist.
+        folder), the folder that would hold it does not exist, or the file
+        system refuses its name (too long).
     """
     path = Path(path)
+    _name_allowed(path, "output folder")
+    _not_special(path)
     if path.exists() or path.is_symlink():
         if not path.is_dir() or path.is_symlink():
             raise InputError(
