@@ -143,4 +143,5 @@ def test_errors_are_those_of_one_signal(port_bag: Path) -> None:
     )  # fmt: skip
     assert several == one and "force" in several
     line = assert_clean_error(run("compare", port_bag, "--signal", "/nope.*", *BAG_SEGMENTS))
-    assert "no signal matches" in line and "/joint_states.velocity[a_joint]" in line
+    assert "no signal matches" in line and "/joint_states.position[a_joint]" in line
+    assert "more (see 'vibtool topics" in line  # the rest, cut to fit a terminal
