@@ -172,3 +172,41 @@ def assert_clean_error(proc: Completed | subprocess.CompletedProcess[bytes]) -> 
     assert len(lines) == 1, err
     assert lines[0].startswith("Error: "), err
     return lines[0]
+
+
+def run_on_a_terminal(*args: object) -> tuple[int, str]:
+    """Run ``vibtool *args`` as a real process, stdout and stderr on a pseudo-terminal.
+
+    Returns
+    -------
+    tuple of (int, str)
+        Its exit status and everything it drew on the terminal.
+    """
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        proc = subprocess.run(
+            [*vibtool_command(), *map(str, args)],
+            stdin=subprocess.DEVNULL,
+            stdout=slave,
+            stderr=slave,
+            timeout=120,
+            check=False,
+        )
+        os.close(slave)
+        slave = -1
+        drawn = b""
+        while True:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:  # the terminal's other side is closed: all is read
+                break
+            if not chunk:
+                break
+            drawn += chunk
+    finally:
+        os.close(master)
+        if slave >= 0:
+            os.close(slave)
+    return proc.returncode, drawn.decode()

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from bag_helpers import REALDATA, realdata, stiff_ros2_bag
-from cli_helpers import SMOOTH_CSV, STIFF_CSV, run, vibtool_command
+from cli_helpers import SMOOTH_CSV, STIFF_CSV, run, run_on_a_terminal, vibtool_command
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -466,36 +466,10 @@ def test_bad_arguments_are_errors():
 
 
 def test_a_terminal_gets_a_progress_bar_and_the_table(tmp_path):
-    pty = pytest.importorskip("pty")
     shutil.copy(STIFF_CSV, tmp_path / "stiff.csv")
     shutil.copy(SMOOTH_CSV, tmp_path / "smooth.csv")
-    master, slave = pty.openpty()
-    try:
-        proc = subprocess.run(
-            [*vibtool_command(), "survey", tmp_path, "--signal", "velocity", "--jobs", "1"],
-            stdin=subprocess.DEVNULL,
-            stdout=slave,
-            stderr=slave,
-            timeout=120,
-            check=False,
-        )
-        os.close(slave)
-        slave = -1
-        drawn = b""
-        while True:
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:
-                break
-            if not chunk:
-                break
-            drawn += chunk
-    finally:
-        os.close(master)
-        if slave >= 0:
-            os.close(slave)
-    assert proc.returncode == 0
-    text = drawn.decode()
+    code, text = run_on_a_terminal("survey", tmp_path, "--signal", "velocity", "--jobs", "1")
+    assert code == 0
     assert "surveying [" in text and "\x1b[2K" in text  # drawn, then cleared
     assert "log" in text and "peak" in text and "stiff.csv" in text
 

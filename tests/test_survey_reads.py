@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 from audit_helpers import opens
 from bag_helpers import EPOCH_NS, stiff_ros1_bag, stiff_ros2_bag, write_json_mcap
+from cli_helpers import run_on_a_terminal
 
 from vibtool.series.request import SignalRequest
 from vibtool.survey import survey
@@ -163,55 +164,19 @@ def test_a_warning_of_one_signal_stays_in_its_row(tmp_path: Path) -> None:
     assert [_key(r) for r in rows] == _alone(log, signals)
 
 
-def _on_a_terminal(*args: object) -> tuple[int, str]:
-    """Run ``vibtool *args`` with stdout and stderr on a pseudo-terminal: status and what it drew."""
-    import os
-    import subprocess
-
-    from cli_helpers import vibtool_command
-
-    pty = pytest.importorskip("pty")
-    master, slave = pty.openpty()
-    try:
-        proc = subprocess.run(
-            [*vibtool_command(), *map(str, args)],
-            stdin=subprocess.DEVNULL,
-            stdout=slave,
-            stderr=slave,
-            timeout=120,
-            check=False,
-        )
-        os.close(slave)
-        slave = -1
-        drawn = b""
-        while True:
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:
-                break
-            if not chunk:
-                break
-            drawn += chunk
-    finally:
-        os.close(master)
-        if slave >= 0:
-            os.close(slave)
-    return proc.returncode, drawn.decode()
-
-
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_on_a_terminal_only_the_survey_draws_a_bar(tmp_path, jobs):
     # a log's own reading bar ("reading /wrench [...]") would overwrite the bar over logs
     stiff_ros2_bag(tmp_path / "one")
     stiff_ros1_bag(tmp_path / "two.bag")
-    status, drawn = _on_a_terminal(
+    status, drawn = run_on_a_terminal(
         "survey", tmp_path, "--signal", "/wrench.wrench.force.*", "--jobs", jobs
     )
     assert status == 0, drawn
     assert "surveying [" in drawn and "force.x" in drawn
     assert "reading /" not in drawn, drawn
     # analyze alone still shows its reading bar on a terminal
-    status, drawn = _on_a_terminal(
+    status, drawn = run_on_a_terminal(
         "analyze",
         tmp_path / "two.bag",
         "--signal",
