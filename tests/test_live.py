@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 import signal
 import socket
 import struct
@@ -377,9 +378,12 @@ def test_the_gate_fires_at_the_first_row_above_while_the_pipe_is_open():
         assert out.closed() == b"".join(expected[: first + 1])  # ends with the row above 34
         cells = expected[first].split(b",")
         t, index = float(cells[0]), float(cells[3])
-        assert err.closed().decode() == (
-            f"vibtool: index {index!r} at t = {t!r} s exceeds --fail-above 34.0\n"
+        said = re.fullmatch(
+            r"vibtool: index (\S+) at t = (\S+) s exceeds --fail-above 34\n", err.closed().decode()
         )
+        assert said, err.closed()
+        assert float(said[2]) == t and float(said[1]) > 34  # the row's time, read as above 34
+        assert abs(float(said[1]) - index) <= 1e-5 * index and len(said[1]) < 12
 
 
 CASES = [
@@ -426,7 +430,7 @@ def test_the_gate_stops_a_table_and_still_ends_with_the_summary():
     k = next(k for k, line in enumerate(lines) if line.startswith("signal "))
     assert lines[k - 1].split()[0] == "6.238" and lines[k - 1].split()[3] == "34"
     assert "peak index    34 at t = 6.238 s" in lines[k + 3]
-    assert "index 34.000021978020655 at t = 6.238 s" in proc.stderr.decode()
+    assert "index 34.00002 at t = 6.238 s" in proc.stderr.decode()
 
 
 # --------------------------------------------------------------------------- live table

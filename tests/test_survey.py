@@ -254,7 +254,7 @@ def test_fail_above_exits_1_and_the_table_is_worst_first(tmp_path):
     shutil.copy(SMOOTH_CSV, tmp_path / "smooth.csv")
     over = run("survey", tmp_path, "--signal", "velocity", "--fail-above", "40", "--jobs", "1")
     assert over.returncode == 1
-    assert b"1 of 2 rows exceed --fail-above 40.0" in over.stderr
+    assert b"1 of 2 rows exceed --fail-above 40;" in over.stderr
     under = run("survey", tmp_path, "--signal", "velocity", "--fail-above", "50", "--jobs", "1")
     assert under.returncode == 0
     assert [r["log"] for r in json.loads(under.stdout)] == [

@@ -24,6 +24,7 @@ __all__ = [
     "VibtoolWarning",
     "arg",
     "number",
+    "number_over",
     "quote",
     "spell",
 ]
@@ -128,6 +129,37 @@ def number(value: float, digits: int = 6) -> str:
     '0.91'
     """
     return f"{value:.{digits}g}"
+
+
+def number_over(value: float, limit: float) -> str:
+    """``value`` with the fewest digits (six at least) that still read as above ``limit``.
+
+    Parameters
+    ----------
+    value : float
+        A figure above ``limit`` (an index over ``--fail-above``).
+    limit : float
+        The limit it is compared with, shown as :func:`number` shows it.
+
+    Returns
+    -------
+    str
+        ``number(value, d)`` for the least ``d`` from 6 to 17 whose text is above
+        the limit's text, so that a message never reads "34 exceeds 34".
+
+    Examples
+    --------
+    >>> number_over(46.81957855048209, 34.0)
+    '46.8196'
+    >>> number_over(34.000021978020655, 34.0)
+    '34.00002'
+    """
+    shown = float(number(limit))
+    for digits in range(6, 17):
+        text = number(value, digits)
+        if float(text) > shown:
+            return text
+    return number(value, 17)
 
 
 def spell(message: str, flag: Callable[[str], str] | None = None) -> str:

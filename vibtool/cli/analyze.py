@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from ..errors import number, number_over
 from .flags import flag_of, spelled
 from .options import (
     FINITE,
@@ -266,9 +267,10 @@ def analyze(
             session.tell(f"Note: {spelled(note)}")
         if shows_summary:
             click.echo(baseline.text, nl=False)
-        if baseline.exceeds(fail_above):
+        if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
             session.tell(
-                f"vibtool: spectral index {baseline.peak!r} exceeds --fail-above {fail_above!r}"
+                f"vibtool: spectral index {number_over(baseline.peak, fail_above)} exceeds "
+                f"--fail-above {number(fail_above)}"
             )
             return EXIT_FAILED
         return 0
@@ -350,13 +352,13 @@ def _status(session: Session, reports: list[AnalysisReport], fail_above: float |
     over = sorted(
         (r for r in reports if r.exceeds(fail_above)), key=lambda r: -r.summary.peak_index
     )
-    if over:
+    if over and fail_above is not None:
         s = over[0].summary
         of = f" of {s.signal}" if several else ""
         more = f" ({len(over)} of {len(reports)} signals exceed it)" if several else ""
         session.tell(
-            f"vibtool: index{of} {s.peak_index!r} at t = {s.peak_index_time_s!r} s exceeds "
-            f"--fail-above {fail_above!r}{more}"
+            f"vibtool: index{of} {number_over(s.peak_index, fail_above)} at "
+            f"t = {number(s.peak_index_time_s, 12)} s exceeds --fail-above {number(fail_above)}{more}"
         )
         return EXIT_FAILED
     return 0

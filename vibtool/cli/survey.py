@@ -8,6 +8,7 @@ from typing import Any
 
 import click
 
+from ..errors import number, number_over
 from .flags import flag_of
 from .options import (
     FINITE,
@@ -194,11 +195,12 @@ def _status(session: Session, result: Any, fail_above: float | None) -> int:
         )
         return EXIT_ERROR
     over = result.exceeding(fail_above)
-    if over:
+    if over and fail_above is not None:
         worst = over[0]
         session.tell(
-            f"vibtool: {len(over)} of {len(result)} rows exceed --fail-above {fail_above!r}; "
-            f"the worst: index {worst.peak_index!r} at t = {worst.peak_time_s!r} s in "
+            f"vibtool: {len(over)} of {len(result)} rows exceed --fail-above {number(fail_above)}; "
+            f"the worst: index {number_over(worst.peak_index, fail_above)} at "
+            f"t = {number(worst.peak_time_s, 12)} s in "
             f"{worst.log} {worst.signal}"
         )
         return EXIT_FAILED
