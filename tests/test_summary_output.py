@@ -13,7 +13,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from cli_helpers import SMOOTH_CSV, STIFF_CSV, assert_clean_error, run, run_process
+from cli_helpers import (
+    SMOOTH_CSV,
+    STIFF_CSV,
+    assert_clean_error,
+    run,
+    run_on_a_terminal,
+    run_process,
+)
 
 
 def _ok(*args: object):
@@ -142,3 +149,20 @@ def test_existing_summary_file_is_kept(tmp_path: Path) -> None:
     _ok("analyze", STIFF_CSV, "--signal", "velocity", "-o", tmp_path / "t.csv",
         "--summary-output", summary, "--force")  # fmt: skip
     assert json.loads(summary.read_text())["signals"][0]["signal"] == "velocity"
+
+
+def test_a_terminal_sees_each_warning_once(tmp_path: Path) -> None:
+    # the summary table lists the warnings; on the same screen stderr does not repeat them
+    panda = Path(__file__).resolve().parents[2] / "shared/realdata/panda-comanip/symbol17_rec2.csv"
+    if not panda.exists():
+        pytest.skip("the real Panda log is not available")
+    status, drawn = run_on_a_terminal("analyze", panda, "--signal", "F?", "--summary")
+    assert status == 0, drawn
+    lines = drawn.splitlines()
+    shown = [line for line in lines if line.startswith("warning: ")]
+    assert len(shown) == 3 and not [line for line in lines if line.startswith("Warning: ")]
+    piped = run("analyze", panda, "--signal", "F?", "--summary")  # JSON; stderr says them
+    said = [line for line in piped.stderr.decode().splitlines() if line.startswith("Warning: ")]
+    assert [s.removeprefix("Warning: ") for s in said] == [
+        s.removeprefix("warning: ") for s in shown
+    ]

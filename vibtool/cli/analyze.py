@@ -313,6 +313,13 @@ def analyze(
         reports, notes = list(several.reports), several.notes
         # a table of --config that named none of the signals: probably misspelt
         configs.unmatched((r.summary.signal for r in reports), warn=True)
+        summary_out = plan.get("summary")
+        if summary_out is not None and summary_out.path is None and summary_out.format == "table":
+            if terminal and sys.stderr.isatty():  # one screen: the table's warnings are said
+                doc = several.document
+                session.shown(
+                    [*doc["warnings"], *(w for s in doc["signals"] for w in s["warnings"])]
+                )
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
     printed = "summary" in plan and plan.summary is None  # --summary: it was the output

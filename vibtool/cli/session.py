@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, TextIO
 
@@ -80,6 +80,11 @@ class Session:
         for text in self.held:
             click.echo(text, err=True)
         self.held.clear()
+
+    def shown(self, warnings_shown: Iterable[str]) -> None:
+        """Hold back no ``Warning:`` line for these texts: stdout has shown them on this terminal."""
+        lines = {f"Warning: {text}" for text in warnings_shown}
+        self.held = [text for text in self.held if text not in lines]
 
     def put(self, text: str, plan: Plan, role: str) -> None:
         """Print ``text`` on stdout, or write it to the file of ``role`` and say so.
