@@ -276,3 +276,26 @@ def test_bag_without_definitions_notes_the_assumed_types():
         "assumed the ROS humble types" in n for n in listing("plotjuggler/rosbag2_test").notes
     )
     assert not any("assumed" in n for n in listing("rosbag2/mcap/cdr_test").notes)
+
+
+@pytest.mark.parametrize("suffix", [".parquet", ".csv"])
+def test_topics_calls_numeric_what_analyze_can_read(tmp_path, suffix):
+    # text cells that are numbers (a Parquet string column; a CSV column with one bad cell)
+    import pandas as pd
+
+    n = 600
+    frame = pd.DataFrame(
+        {
+            "time": [k * 0.002 for k in range(n)],
+            "v": [str((k % 7) * 0.01) for k in range(n)],
+            "w": [float(k % 5) for k in range(n)],
+            "label": ["on" if k % 2 else "off" for k in range(n)],
+        }
+    )
+    frame.loc[3, "v"] = "x"
+    log = tmp_path / f"log{suffix}"
+    frame.to_parquet(log) if suffix == ".parquet" else frame.to_csv(log, index=False)
+    listed = json.loads(run("topics", log, "--format", "json").stdout)
+    numeric = {c["name"] for c in listed["columns"] if c["numeric"] and not c["time"]}
+    line = assert_clean_error(run("analyze", log))  # it lists the columns it could use
+    assert numeric == {"v", "w"} and "'v', 'w'" in line and "label" not in line

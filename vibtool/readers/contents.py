@@ -33,7 +33,7 @@ import numpy as np
 from ..errors import InputError, VibtoolError
 from ..series.cells import present
 from ..series.clock import TableClock, iso_utc, start_utc
-from ..series.columns import header_columns
+from ..series.columns import header_columns, is_number_column
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
 from .tabular.dialects import LOG_NAMING
@@ -373,10 +373,10 @@ class LogInventory:
             ColumnInfo(
                 str(c),
                 str(frame[c].dtype),
-                _numeric(frame[c]),
+                is_number_column(frame[c]),
                 str(c) == time_name,
                 _column_timing(frame, str(c), time_name, clock)
-                if sparse and str(c) != time_name and _numeric(frame[c])
+                if sparse and str(c) != time_name and is_number_column(frame[c])
                 else None,
             )
             for c in frame.columns
@@ -431,10 +431,3 @@ def _column_timing(
 
 def _finite(value: float | None) -> float | None:
     return value if value is not None and math.isfinite(value) else None
-
-
-def _numeric(column: pd.Series) -> bool:
-    import pandas as pd
-
-    types = pd.api.types
-    return bool(types.is_numeric_dtype(column) and not types.is_bool_dtype(column))
