@@ -571,6 +571,30 @@ def test_parquet_with_damaged_pandas_metadata(hostile, tmp_path, damage):
     assert listed.returncode == 0 and b"velocity" in listed.stdout
 
 
+def test_a_small_parquet_file_of_too_many_rows_is_refused_before_reading(hostile, tmp_path):
+    # 30 M rows of zeros: a few hundred KB of file, gigabytes once decoded; the harness
+    # allows 2 GiB more than its worker has, so reading them would fail (or, without a
+    # limit, be killed) instead of saying why
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = tmp_path / "zeros.parquet"
+    zeros = pa.array(np.zeros(1_000_000))
+    block = pa.table({"time": zeros, "velocity": zeros})
+    with pq.ParquetWriter(path, block.schema, compression="zstd") as writer:
+        for _ in range(30):
+            writer.write_table(block)
+    assert path.stat().st_size < 4_000_000
+    out = tmp_path / "out"
+    out.mkdir()
+    for args in (["analyze", path, "--signal", "velocity", "-o", out / "t.csv"], ["topics", path]):
+        outcome = hostile.run(args)
+        assert problems(outcome, out) == [] and outcome.returncode == 2, outcome.stderr
+        line = outcome.stderr.decode().strip()
+        assert "holds 30,000,000 rows of 2 column(s)" in line and "more than the" in line
+
+
 def test_ros1_bag_with_a_damaged_header_says_what_it_declares(hostile, tmp_path):
     source = _real("evo/tf_example.bag")
     data = source.read_bytes()

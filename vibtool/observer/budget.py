@@ -12,9 +12,11 @@ already when its windows are sized.
 
 from __future__ import annotations
 
+import os
+
 from ..errors import ConfigError, number
 
-__all__ = ["MEMORY_BUDGET", "check_budget", "size_text"]
+__all__ = ["MEMORY_BUDGET", "check_budget", "free_memory", "size_text"]
 
 #: Bytes the working buffers of one observer, FFT or simulation run may take. A window
 #: longer than the log is sized to the log (see the observer), so only windows that would
@@ -77,3 +79,41 @@ def check_budget(nbytes: int | float, what: str, fix: str) -> None:
             f"{what} would take {size_text(nbytes)}, more than vibtool's memory budget "
             f"of {size_text(MEMORY_BUDGET)}; {fix}"
         )
+
+
+def free_memory() -> int | None:
+    """Bytes this process may still allocate, or None where the system does not say.
+
+    The system's available memory (``MemAvailable`` of ``/proc/meminfo``), and no
+    more than what the process's address-space limit (``RLIMIT_AS``) leaves: what
+    a log may take once read, where a few kilobytes of compressed input can
+    declare gigabytes.
+
+    Returns
+    -------
+    int or None
+    """
+    free = _meminfo("/proc/meminfo", "MemAvailable:")
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    except (ImportError, OSError, ValueError):  # no resource module (Windows)
+        return free
+    used = _meminfo(f"/proc/{os.getpid()}/status", "VmSize:")
+    if soft == resource.RLIM_INFINITY or used is None:
+        return free
+    left = max(soft - used, 0)
+    return left if free is None else min(free, left)
+
+
+def _meminfo(path: str, key: str) -> int | None:
+    """A ``key: N kB`` line of a /proc file, in bytes; None where there is none."""
+    try:
+        with open(path, encoding="ascii") as lines:
+            for line in lines:
+                if line.startswith(key):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None

@@ -21,7 +21,8 @@ import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
-from ...errors import VibtoolWarning, quote
+from ...errors import InputError, VibtoolWarning, quote
+from ...observer.budget import free_memory, size_text
 from ..base import DamagedLogError, TableReader, read_as, source_name
 from .decoding import MAX_CELL_BYTES
 
@@ -72,7 +73,9 @@ class ParquetReader(TableReader):
         try:
             _check_ends(data, name)
             # ParquetFile, not read_table: the same table without importing pyarrow.dataset (0.3 s)
-            table = pq.ParquetFile(str(data) if isinstance(data, Path) else data).read()
+            parquet = pq.ParquetFile(str(data) if isinstance(data, Path) else data)
+            _check_room(parquet.metadata, name)
+            table = parquet.read()
         except (pa.ArrowException, OSError) as exc:
             raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
         except DamagedLogError as exc:
@@ -90,6 +93,30 @@ class ParquetReader(TableReader):
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
+
+
+#: Bytes a row takes once read, per column (the Arrow table and the frame made of it,
+#: 8 bytes a cell each) and in all (the signal's time and value, the observer's outputs).
+_ROW_BYTES_PER_COLUMN, _ROW_BYTES = 16, 80
+
+
+def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
+    """Refuse a file whose rows would not fit in memory once decoded, before decoding them.
+
+    Parquet's encodings hold a long run of equal values in a few bytes, so a file
+    of a megabyte can declare billions of rows; reading them would end the
+    process (out of memory, killed) instead of saying why.
+    """
+    rows, columns = metadata.num_rows, metadata.num_columns
+    need = rows * (columns * _ROW_BYTES_PER_COLUMN + _ROW_BYTES)
+    free = free_memory()
+    if free is not None and need > free:
+        raise InputError(
+            f"{name} holds {rows:,} rows of {columns} column(s): reading and observing them "
+            f"takes about {size_text(need)}, more than the {size_text(free)} of memory this "
+            f"process can use; read it on a machine with more memory, or split it into "
+            f"shorter logs"
+        )
 
 
 def _without_long_text(table: pa.Table, name: str) -> pa.Table:
