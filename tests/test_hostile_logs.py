@@ -758,3 +758,25 @@ def test_parquet_text_cells_longer_than_a_log_cell_are_left_out(hostile, tmp_pat
     assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
     rows = np.genfromtxt(out / "t.csv", delimiter=",", names=True)
     assert np.array_equal(rows["value"], frame["velocity"].to_numpy())
+
+
+def test_parquet_fixed_size_binary_columns_are_read_as_the_others(hostile, tmp_path):
+    """Found in review: a fixed-size binary column skipped the long-cell check (70 KB cells,
+    1 GB to read a 25 KB file) and was copied cell by cell; a short one is text as any."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = np.arange(600) / 500.0
+    v = 0.01 * np.sin(20 * t)
+    columns = [pa.array(t), pa.array(v), pa.array([b"\x00" * 70_000] * 600, pa.binary(70_000))]
+    columns.append(pa.array([b"ok"] * 600, pa.binary(2)))
+    path = tmp_path / "fixed.parquet"
+    table = pa.Table.from_arrays(columns, names=["time", "velocity", "image", "tag"])
+    pq.write_table(table, path, compression="zstd")
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    names = [c["name"] for c in json.loads(listed.stdout)["columns"]]
+    assert names == ["time", "velocity", "tag"]
+    assert "left out the column(s) 'image' (70000 bytes)" in listed.stderr.decode()
+    line = _refused(hostile, tmp_path, "analyze", path, "tag")
+    assert "column 'tag' holds text such as 'ok', not numbers" in line, line

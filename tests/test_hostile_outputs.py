@@ -141,5 +141,5 @@ def test_a_special_file_is_never_replaced(tmp_path, args, name):
     os.mkfifo(fifo)
     line = assert_clean_error(run(*args, "-o", name, "--force", cwd=tmp_path))
     assert f"output path '{name}' is not a regular file but a named pipe (FIFO)" in line, line
-    assert "use - for standard output" in line
+    assert "leave the option out and redirect standard output" in line
     assert stat.S_ISFIFO(fifo.lstat().st_mode) and [p.name for p in tmp_path.iterdir()] == [name]

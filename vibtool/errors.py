@@ -23,6 +23,8 @@ __all__ = [
     "VibtoolError",
     "VibtoolWarning",
     "arg",
+    "cut",
+    "exact",
     "number",
     "number_over",
     "quote",
@@ -72,6 +74,32 @@ def arg(name: str, value: object = None) -> str:
         cut = f"{value[: ARG_LIMIT - 1]}… ({len(value)} characters)"
         return f"{_RS}{name}{_US}{quote(value, ARG_LIMIT)}{_US}{cut}{_RS}"
     return f"{_RS}{name}{_US}{value!r}{_US}{cli}{_RS}"
+
+
+def cut(text: str, width: int, *, keep_end: bool = False) -> str:
+    """``text`` cut to ``width`` characters with ``…``, for a line that must fit a terminal.
+
+    Parameters
+    ----------
+    text : str
+        What to show.
+    width : int
+        Longest result, in characters (at least 1).
+    keep_end : bool
+        Keep the end (a path: its file name) instead of the start.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> cut("abcdef", 4), cut("runs/monday/run.mcap", 9, keep_end=True)
+    ('abc…', '…run.mcap')
+    """
+    if len(text) <= width:
+        return text
+    return "…" + text[-(width - 1) :] if keep_end else text[: width - 1] + "…"
 
 
 def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
@@ -139,27 +167,50 @@ def number_over(value: float, limit: float) -> str:
     value : float
         A figure above ``limit`` (an index over ``--fail-above``).
     limit : float
-        The limit it is compared with, shown as :func:`number` shows it.
+        The limit it is compared with, shown as :func:`exact` shows it.
 
     Returns
     -------
     str
-        ``number(value, d)`` for the least ``d`` from 6 to 17 whose text is above
-        the limit's text, so that a message never reads "34 exceeds 34".
+        ``number(value, d)`` for the least ``d`` from 6 at which it differs from
+        the limit's and is above it, so that a message never reads "34 exceeds 34"
+        (nor "34 exceeds 33.99999996").
 
     Examples
     --------
     >>> number_over(46.81957855048209, 34.0)
     '46.8196'
-    >>> number_over(34.000021978020655, 34.0)
-    '34.00002'
+    >>> number_over(34.000021978020655, 34.00002)
+    '34.000022'
+    >>> number_over(33.99999997, 33.99999996)
+    '33.99999997'
     """
-    shown = float(number(limit))
     for digits in range(6, 17):
         text = number(value, digits)
-        if float(text) > shown:
+        if text != number(limit, digits) and float(text) > limit:
             return text
-    return number(value, 17)
+    return repr(value)
+
+
+def exact(value: float) -> str:
+    """A number as typed: the shortest text that reads back as ``value``, ``34`` for ``34.0``.
+
+    Parameters
+    ----------
+    value : float
+        A figure the user gave (a limit), shown whole.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> exact(34.0), exact(34.00002), exact(1e300)
+    ('34', '34.00002', '1e+300')
+    """
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
 
 
 def spell(message: str, flag: Callable[[str], str] | None = None) -> str:

@@ -186,6 +186,7 @@ def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
             notes=(*s.notes, note),
             start_utc_ns=b.start_utc_ns,
             origin_ns=b.origin_ns,
+            log_clock=b.log_clock,  # its times are the base's now
         )
     if before or after:
         out[base] = dataclasses.replace(out[base], time=t, value=b.value[keep])

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import number, number_over
+from ..errors import exact, number, number_over
 from .flags import flag_of, spelled
 from .options import (
     FINITE,
@@ -270,7 +270,7 @@ def analyze(
         if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
             session.tell(
                 f"vibtool: spectral index {number_over(baseline.peak, fail_above)} exceeds "
-                f"--fail-above {number(fail_above)}"
+                f"--fail-above {exact(fail_above)}"
             )
             return EXIT_FAILED
         return 0
@@ -365,7 +365,7 @@ def _status(session: Session, reports: list[AnalysisReport], fail_above: float |
         more = f" ({len(over)} of {len(reports)} signals exceed it)" if several else ""
         session.tell(
             f"vibtool: index{of} {number_over(s.peak_index, fail_above)} at "
-            f"t = {number(s.peak_index_time_s, 12)} s exceeds --fail-above {number(fail_above)}{more}"
+            f"t = {number(s.peak_index_time_s, 12)} s exceeds --fail-above {exact(fail_above)}{more}"
         )
         return EXIT_FAILED
     return 0

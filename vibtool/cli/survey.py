@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from ..errors import number, number_over
+from ..errors import cut, exact, number, number_over
 from .flags import flag_of
 from .options import (
     FINITE,
@@ -175,13 +175,6 @@ WHERE_SHOWN = 60
 ERROR_SHOWN = 180
 
 
-def _cut(text: str, width: int, *, keep_end: bool = False) -> str:
-    """``text`` cut to ``width`` characters with ``…``: its end kept (a path) or its start."""
-    if len(text) <= width:
-        return text
-    return "…" + text[-(width - 1) :] if keep_end else text[: width - 1] + "…"
-
-
 def _status(session: Session, result: Any, fail_above: float | None) -> int:
     """Say what failed or crossed ``--fail-above`` on stderr; the exit status."""
     failed = result.failed
@@ -190,15 +183,15 @@ def _status(session: Session, result: Any, fail_above: float | None) -> int:
         where = " ".join(filter(None, (first.log, first.signal)))
         session.tell(
             f"vibtool: {len(failed)} of {len(result)} rows have an error (exit status 2); "
-            f"the first: {_cut(where, WHERE_SHOWN, keep_end=True)}: "
-            f"{_cut(first.error or '', ERROR_SHOWN)}"
+            f"the first: {cut(where, WHERE_SHOWN, keep_end=True)}: "
+            f"{cut(first.error or '', ERROR_SHOWN)}"
         )
         return EXIT_ERROR
     over = result.exceeding(fail_above)
     if over and fail_above is not None:
         worst = over[0]
         session.tell(
-            f"vibtool: {len(over)} of {len(result)} rows exceed --fail-above {number(fail_above)}; "
+            f"vibtool: {len(over)} of {len(result)} rows exceed --fail-above {exact(fail_above)}; "
             f"the worst: index {number_over(worst.peak_index, fail_above)} at "
             f"t = {number(worst.peak_time_s, 12)} s in "
             f"{worst.log} {worst.signal}"

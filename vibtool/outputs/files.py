@@ -18,6 +18,10 @@ from pathlib import Path
 
 from ..errors import InputError, arg, quote
 
+#: Characters of a path a message quotes before cutting it (a path of 300 characters
+#: would not fit a terminal line; its start says which it is).
+PATH_LIMIT = 120
+
 __all__ = [
     "BAG_MARKER",
     "atomic_output",
@@ -72,7 +76,7 @@ def format_by_suffix(
         return formats[suffix]
     except KeyError:
         raise InputError(
-            f"{what} file {str(path)!r}: the suffix {suffix or '(none)'!r} is not a {kind or what} "
+            f"{what} file {quote(str(path), PATH_LIMIT)}: the suffix {suffix or '(none)'!r} is not a {kind or what} "
             f"format; use {', '.join(formats)}{also}"
         ) from None
 
@@ -104,11 +108,11 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
     _not_special(path)
     if path.exists() and not overwrite:
         raise InputError(
-            f"output file {str(path)!r} already exists; pass {arg('overwrite', True)} to "
+            f"output file {quote(str(path), PATH_LIMIT)} already exists; pass {arg('overwrite', True)} to "
             f"overwrite it"
         )
     if path.is_dir():
-        raise InputError(f"output path {str(path)!r} is a directory")
+        raise InputError(f"output path {quote(str(path), PATH_LIMIT)} is a directory")
     return _in_a_folder(path, "output file")
 
 
@@ -120,8 +124,9 @@ def _not_special(path: Path) -> None:
     """
     if path.exists() and not (path.is_file() or path.is_dir()):
         raise InputError(
-            f"output path {str(path)!r} is not a regular file but a {_kind(path)}; vibtool "
-            f"writes a new file and moves it there: name a file, or use - for standard output"
+            f"output path {quote(str(path), PATH_LIMIT)} is not a regular file but a {_kind(path)}; vibtool "
+            f"writes a new file and moves it there: name a regular file, or leave the option "
+            f"out and redirect standard output"
         )
 
 
@@ -156,7 +161,9 @@ def _name_allowed(path: Path, what: str) -> None:
 def _in_a_folder(path: Path, what: str) -> Path:
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"folder {str(parent)!r} of {what} {str(path)!r} does not exist")
+        raise InputError(
+            f"folder {quote(str(parent), PATH_LIMIT)} of {what} {quote(str(path), PATH_LIMIT)} does not exist"
+        )
     return path
 
 
@@ -188,18 +195,18 @@ def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
     if path.exists() or path.is_symlink():
         if not path.is_dir() or path.is_symlink():
             raise InputError(
-                f"output path {str(path)!r} would be a ROS 2 bag, which is a folder (the path "
+                f"output path {quote(str(path), PATH_LIMIT)} would be a ROS 2 bag, which is a folder (the path "
                 "has no suffix, or ends in /), but it is a file: choose a new path, or name "
                 "the format with a suffix (result.csv) or --format"
             )
         if not overwrite:
             raise InputError(
-                f"output folder {str(path)!r} already exists; pass {arg('overwrite', True)} to "
+                f"output folder {quote(str(path), PATH_LIMIT)} already exists; pass {arg('overwrite', True)} to "
                 f"replace it"
             )
         if not (path / BAG_MARKER).is_file():
             raise InputError(
-                f"output folder {str(path)!r} exists and is not a ROS 2 bag (it has no "
+                f"output folder {quote(str(path), PATH_LIMIT)} exists and is not a ROS 2 bag (it has no "
                 f"{BAG_MARKER}); vibtool replaces only a bag's folder: choose a new path"
             )
     return _in_a_folder(path, "output")

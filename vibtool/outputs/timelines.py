@@ -171,7 +171,8 @@ class LogClock:
     that time: a message's own at its time, interpolated between two, and the
     offset from the first or last message outside them. Without an absolute
     start, the timeline's own times, moved to 0 if they begin before it. The
-    files and the live view stamp alike with it.
+    files and the live view stamp alike with it (the live view's input is a
+    stream of rows, which has no messages' log times: it stamps by the start).
 
     Parameters
     ----------

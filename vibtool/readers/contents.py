@@ -369,14 +369,15 @@ class LogInventory:
                 clock = None
                 found.append(f"time column {time_name!r} could not be read: {exc}")
         sparse = time_name is not None and LOG_NAMING.sparse_rows(time_name) is not None
+        numeric = {c: is_number_column(frame[c]) for c in frame.columns}
         columns = tuple(
             ColumnInfo(
                 str(c),
                 str(frame[c].dtype),
-                is_number_column(frame[c]),
+                numeric[c],
                 str(c) == time_name,
                 _column_timing(frame, str(c), time_name, clock)
-                if sparse and str(c) != time_name and is_number_column(frame[c])
+                if sparse and str(c) != time_name and numeric[c]
                 else None,
             )
             for c in frame.columns

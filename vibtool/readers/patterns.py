@@ -34,6 +34,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 
+from ..errors import cut
 from .contents import LogInventory
 
 __all__ = [
@@ -275,7 +276,7 @@ def listed(names: Iterable[str], limit: int = 12, width: int = 100) -> str:
     for name in names[:limit]:
         if shown and used + len(name) > width:
             break
-        shown.append(name if len(name) <= width else name[: width - 1] + "…")
+        shown.append(cut(name, width))
         used += len(shown[-1]) + 2
     more = len(names) - len(shown)
     return (", ".join(shown) or "(none)") + (f" and {more} more" if more else "")

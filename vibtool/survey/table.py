@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
 
-from ..errors import InputError
+from ..errors import InputError, cut
 from .rows import COLUMNS, SurveyRow
 
 __all__ = ["FORMATS", "JOIN", "SUFFIX_FORMATS", "format_table", "survey_format", "write_rows"]
@@ -146,10 +146,6 @@ def write_rows(out: BinaryIO, fmt: str, rows: Sequence[SurveyRow]) -> None:
     out.flush()
 
 
-def _cut_left(text: str, width: int) -> str:
-    return text if len(text) <= width else "…" + text[-(width - 1) :]
-
-
 def _num(value: float | int | None, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
@@ -162,7 +158,7 @@ def _remark(row: SurveyRow, width: int = 100) -> str:
         text = f"{len(row.warnings)} warning(s): {row.warnings[0]}"
     else:
         return ""
-    return text if len(text) <= width else text[: width - 1] + "…"
+    return cut(text, width)
 
 
 def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width: int = 32) -> str:
@@ -186,8 +182,8 @@ def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width
     for r in rows:
         lines.append(
             [
-                _cut_left(r.log, log_width),
-                _cut_left(r.signal, signal_width),
+                cut(r.log, log_width, keep_end=True),
+                cut(r.signal, signal_width, keep_end=True),
                 _num(r.peak_index, ".4g"),
                 _num(r.peak_time_s, ".3f"),
                 _num(r.eta_min, ".3g"),

@@ -131,11 +131,14 @@ def _without_long_text(table: pa.Table, name: str) -> pa.Table:
     left: list[str] = []
     for i in reversed(range(table.num_columns)):
         field = table.schema.field(i)
-        if any(test(field.type) for test in texts):
+        longest = None
+        if pa.types.is_fixed_size_binary(field.type):
+            longest = field.type.byte_width if len(table) else None
+        elif any(test(field.type) for test in texts):
             longest = pc.max(pc.binary_length(table.column(i))).as_py()
-            if longest is not None and longest > MAX_CELL_BYTES:
-                left.append(f"{quote(field.name)} ({longest} bytes)")
-                table = table.remove_column(i)
+        if longest is not None and longest > MAX_CELL_BYTES:
+            left.append(f"{quote(field.name)} ({longest} bytes)")
+            table = table.remove_column(i)
     if left:
         warnings.warn(
             f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}"
@@ -155,9 +158,17 @@ def _text_columns(table: pa.Table) -> pa.Table:
     binary = (pa.types.is_binary, pa.types.is_large_binary, pa.types.is_fixed_size_binary)
     for i, field in enumerate(table.schema):
         if any(test(field.type) for test in binary):
-            cells = table.column(i).to_pylist()
-            text = [None if b is None else b.decode("utf-8", "replace") for b in cells]
-            table = table.set_column(i, field.name, pa.array(text, pa.string()))
+            column = table.column(i)
+            if pa.types.is_fixed_size_binary(field.type):
+                column = column.cast(pa.binary())
+            try:  # valid UTF-8, as nearly always: checked and cast in one pass
+                text = column.cast(pa.string())
+            except pa.ArrowInvalid:  # else cell by cell, the bad bytes replaced
+                cells = column.to_pylist()
+                text = pa.array(
+                    [None if b is None else b.decode("utf-8", "replace") for b in cells]
+                )
+            table = table.set_column(i, field.name, text)
     return table
 
 
