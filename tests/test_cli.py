@@ -331,6 +331,14 @@ def test_output_dash_is_stdout():
     assert proc.stdout == run("analyze", SMOOTH_CSV, "--signal", "velocity").stdout
 
 
+@pytest.mark.parametrize("fmt", [[], ["--format", "json"]])
+def test_tune_output_dash_is_stdout(tmp_path, fmt):
+    band = ("tune", "--fl", "2", "--fh", "15", *fmt)
+    proc = run(*band, "-o", "-", cwd=tmp_path)
+    assert proc.returncode == 0 and proc.stdout == run(*band).stdout
+    assert list(tmp_path.iterdir()) == []  # no file named "-"
+
+
 def test_json_never_holds_inf(tmp_path):
     path = tmp_path / "huge.csv"
     path.write_text(

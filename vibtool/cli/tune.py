@@ -61,7 +61,12 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     type=click.Choice(TUNING_FORMATS),
     help="Output format [default: by --output suffix, else toml].",
 )
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the tuning here.")
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    help="Write the tuning here (- for stdout, as without it, from --fl/--fh).",
+)
 @click.option(
     "--plot",
     type=click.Path(dir_okay=False),
@@ -151,7 +156,7 @@ def tune(
     from ..outputs.plan import TUNING, output_for, plan_files
     from ..tuning.table1 import tune_bands
 
-    tuned = output_for("output", output, TUNING, format=fmt, dash=False, format_argument="fmt")
+    tuned = output_for("output", output, TUNING, format=fmt, format_argument="fmt")
     tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors come before the file's
     plan = plan_files([tuned], overwrite=force)
     text = tuning.to_toml() if tuned.format == "toml" else tuning.to_json()
