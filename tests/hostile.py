@@ -168,6 +168,12 @@ def fuzz_budget(ci: int, long: int) -> int:
     return long if os.environ.get("VIBTOOL_FUZZ") == "long" else ci
 
 
+def fuzz_seed(default: int) -> int:
+    """A fuzz test's seed: fixed (``default``), so CI runs the same cases every time;
+    ``VIBTOOL_FUZZ_SEED=N`` moves every fuzz test to other cases, to explore."""
+    return default + int(os.environ.get("VIBTOOL_FUZZ_SEED", "0"))
+
+
 def describe(outcome: Outcome, found: list[str]) -> str:
     """A failure report for one case: its command line and what went wrong."""
     shown = " ".join(a if len(a) < 80 else a[:77] + "…" for a in outcome.args)

@@ -32,9 +32,9 @@ import numpy as np
 import pytest
 from bag_helpers import REALDATA
 from cli_helpers import SAMPLE
-from hostile import describe, fuzz_budget, problems
+from hostile import describe, fuzz_budget, fuzz_seed, problems
 
-SEED = 20240613
+SEED = fuzz_seed(20240613)
 #: Suffixes of the binary logs fuzzed here; folders holding metadata.yaml are ROS 2 bags.
 SUFFIXES = (".bag", ".mcap", ".db3", ".parquet")
 

@@ -21,7 +21,7 @@ import click
 import numpy as np
 import pytest
 from cli_helpers import run_process
-from hostile import describe, fuzz_budget, problems
+from hostile import describe, fuzz_budget, fuzz_seed, problems
 
 from vibtool import ConfigError, ObserverConfig, StreamingObserver, load_config, observe, preset
 from vibtool.baselines.spectral import SpectralConfig, StreamingSpectral, spectral_observer
@@ -32,7 +32,7 @@ from vibtool.observer.config import FIELD_NAMES, INFORMATIONAL_TABLES, config_to
 from vibtool.observer.windows import shown_at_least, window_sizes
 from vibtool.simulation.request import SimulationRequest
 
-SEED = 13
+SEED = fuzz_seed(13)
 COMMANDS = ("analyze", "tune", "compare", "simulate")
 #: Options left out of the fuzz: --foxglove with a valid port would open a listener.
 NOT_FUZZED = {"--foxglove"}
@@ -465,7 +465,7 @@ def test_windows_longer_than_the_log_change_nothing_and_allocate_nothing():
         y = rng.standard_normal(n)
         base = ObserverConfig(wide_window=1.0, narrow_window=0.01)  # 500 samples >= n
         whole = observe(t, y, base, sample_period=0.002)
-        assert n < 7 or whole.kind.any()  # there are extrema to count
+        assert n < 64 or whole.kind.any()  # there are extrema to count (any seed)
         for wide in (2.0, 1e12, 1e300):
             r = observe(t, y, base.replace(wide_window=wide), sample_period=0.002)
             assert np.array_equal(r.index, whole.index) and np.array_equal(r.kind, whole.kind)

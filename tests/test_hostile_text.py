@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 from bag_helpers import REALDATA
 from cli_helpers import STIFF_CSV
-from hostile import describe, fuzz_budget, problems
+from hostile import describe, fuzz_budget, fuzz_seed, problems
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 #: Seconds a case may take here: cases are small files (a 2 MB cell at most).
@@ -328,7 +328,7 @@ WAYS = ["file", "stdin", "file --stream", "stdin --stream", "topics"]
 
 
 def test_fuzzed_text_input_keeps_the_promise(hostile, tmp_path):
-    rng = random.Random(13)
+    rng = random.Random(fuzz_seed(13))
     failures = []
     for k in range(FUZZ_CASES):
         what, data, options = ros2_case(rng) if rng.random() < 0.15 else csv_case(rng)
@@ -529,7 +529,7 @@ def test_nul_bytes_are_refused_naming_the_line(hostile, tmp_path, stream):
 
 @pytest.mark.parametrize("stream", [[], ["--stream"]])
 def test_ros2_csv_stamps_out_of_their_types_are_errors(hostile, tmp_path, stream):
-    rng = random.Random(3)
+    rng = random.Random(fuzz_seed(3))
     good = wrench_log(rng)
     data = good.replace(good.split(",", 1)[0], "9" * 5000, 1).encode()
     args = ["analyze", "-", "--ros2-csv", WRENCH, "--signal", "wrench.force.x", *stream]

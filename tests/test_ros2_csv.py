@@ -479,3 +479,18 @@ def test_tempfile_helper_reads_like_a_pipe():
 def test_no_lines():
     off = assert_agree(b"\n\n", SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x"))
     assert off[1] is InputError and "has no lines" in off[2]
+
+
+@pytest.mark.parametrize(
+    ("given", "meant"),
+    [("WrenchStampd", "geometry_msgs/msg/WrenchStamped"), ("Twst", "geometry_msgs/msg/Twist")],
+)
+def test_a_misspelt_bare_type_gets_the_types_it_may_mean(given, meant):
+    line = assert_clean_error(run("analyze", "-", "--ros2-csv", given, input=b"1,2\n"))
+    assert f"unknown message type {given!r}; did you mean {meant}" in line
+
+
+def test_a_type_of_thousands_of_characters_is_quoted_short():
+    # found by fuzzing options with another seed: the type was quoted whole (5000 characters)
+    line = assert_clean_error(run("analyze", "-", "--ros2-csv", "1" * 5000, input=b"1,2\n"))
+    assert "(5000 characters)" in line and len(line) < 200

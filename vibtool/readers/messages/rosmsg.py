@@ -25,7 +25,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ...errors import InputError, arg
+from ...errors import InputError, arg, quote
 from .choice import cut_list
 
 if TYPE_CHECKING:
@@ -171,7 +171,7 @@ def typestore_for(distro: str | None) -> Typestore:
     store = stores.get(key) or stores.get(key.split("_", 1)[-1])
     if store is None:
         raise InputError(
-            f"unknown ROS distribution {distro!r} for {arg('ros_distro')}; use one of "
+            f"unknown ROS distribution {quote(distro)} for {arg('ros_distro')}; use one of "
             f"{', '.join(stores)}"
         )
     return get_typestore(store)
@@ -188,10 +188,15 @@ def _fields(msgtype: str, typestore: Typestore) -> list[tuple[str, tuple[Any, An
         # A bare "WrenchStamped" or ROS 1 style "geometry_msgs/WrenchStamped" is a
         # common slip; match on the last part as well as on the whole name.
         tail = msgtype.rsplit("/", 1)[-1]
-        close = difflib.get_close_matches(msgtype, known, n=3)
+        # difflib is quadratic in the name's length: no type is named in hundreds of characters
+        close = difflib.get_close_matches(msgtype, known, n=3) if len(msgtype) <= 200 else []
+        tails = {k.rsplit("/", 1)[-1]: k for k in known}
+        near = difflib.get_close_matches(tail, tails, n=3) if len(tail) <= 200 else []
+        close += [tails[t] for t in near if tails[t] not in close]  # a bare name, misspelt
         close += [k for k in known if k.rsplit("/", 1)[-1] == tail and k not in close][:3]
+        close = close[:3]
         hint = f"; did you mean {' or '.join(close)}?" if close else ""
-        raise InputError(f"unknown message type {msgtype!r}{hint}") from None
+        raise InputError(f"unknown message type {quote(msgtype)}{hint}") from None
 
 
 def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafField]:
