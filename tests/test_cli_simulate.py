@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -187,3 +188,14 @@ def test_a_failed_run_leaves_no_files(tmp_path):
     )
     assert_clean_error(proc)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_noise_that_drives_the_admittance_beyond_any_speed_is_unstable():
+    # found by fuzzing options with another seed: --force-noise 1e300 made a desired
+    # velocity of 1e296 m/s, whose RMS overflowed to inf and broke the JSON (a traceback)
+    line = assert_clean_error(
+        run("simulate", "--duration", "1", "--format", "json", "--force-noise", "1e300")
+    )
+    assert "went unstable at step 0" in line
+    assert re.search(r"desired_velocity = \d\.\d{1,5}e\+29\d,", line), line  # six digits
+    assert len(line) < 300

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from ..errors import DataError
+from ..errors import DataError, number
 from ..observer.config import ObserverConfig
 from .axis import AxisPlant, Gains, HumanArm, handle_force, initial_loop_state, loop_step, sense
 from .noise import sensor_noise
@@ -24,15 +24,17 @@ from .timeline import TIMELINE_COLUMNS
 
 __all__ = ["VELOCITY_BOUND", "run_axis", "run_section5"]
 
-#: Beyond this speed (m/s) the simulation has gone unstable, whatever the plant.
+#: Beyond this speed (m/s), of the robot or of what the admittance commands, the
+#: simulation has gone unstable, whatever the plant.
 VELOCITY_BOUND = 100.0
 
 
 def _unstable(k: int, dt: float, state: Mapping[str, float]) -> DataError:
-    shown = ", ".join(f"{name} = {value!r}" for name, value in state.items())
+    shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
     return DataError(
         f"the simulation went unstable at step {k} (t = {k * dt:.3f} s): {shown}; "
-        f"check the plant parameters (a force limit bounds a vibration, none lets it grow)"
+        f"check the plant, noise and tremor parameters (a force limit bounds a vibration, "
+        f"none lets it grow)"
     )
 
 
@@ -76,7 +78,8 @@ def run_axis(
     Raises
     ------
     DataError
-        If the velocity leaves :data:`VELOCITY_BOUND` (names the step and state).
+        If the velocity or the desired velocity leaves :data:`VELOCITY_BOUND` (names
+        the step and state).
     """
     from ..observer.streaming import StreamingObserver
 
@@ -120,7 +123,9 @@ def run_axis(
                 eta,
             )
         )
-        if not abs(new.axis.velocity) < VELOCITY_BOUND:
+        if not (
+            abs(new.axis.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND
+        ):
             raise _unstable(
                 k,
                 dt,
@@ -165,7 +170,7 @@ def run_section5(
     Raises
     ------
     DataError
-        If the velocity leaves :data:`VELOCITY_BOUND`.
+        If the velocity or the desired velocity leaves :data:`VELOCITY_BOUND`.
     """
     from ..observer.streaming import StreamingObserver
 
@@ -200,7 +205,7 @@ def run_section5(
             )
         )
         x += dt * new.velocity
-        if not abs(new.velocity) < VELOCITY_BOUND:
+        if not (abs(new.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND):
             raise _unstable(
                 k, dt, {"velocity": new.velocity, "desired_velocity": new.desired_velocity}
             )
