@@ -207,3 +207,24 @@ def test_stream_refuses_what_needs_the_whole_log(tmp_path):
     assert "--plot" in assert_clean_error(
         run("analyze", STIFF_CSV, "--signal", "velocity", "--stream", "--plot", tmp_path / "p.png")
     )
+
+
+def test_a_column_named_with_an_invisible_character_is_found_by_its_visible_name(tmp_path):
+    # found by fuzzing with another seed: a BOM before a name in the header (files pasted
+    # together) made the column unreachable: '\ufeffvelocity' is not what anyone types
+    log = write(tmp_path, GOOD.replace("velocity", "\ufeffvelocity", 1))
+    for stream in ([], ["--stream"]):
+        proc = run("analyze", log, "--signal", "velocity", *stream)
+        assert proc.returncode == 0, proc.stderr.decode()
+        assert proc.stdout == run("analyze", write(tmp_path, GOOD, "good.csv"), *stream).stdout
+
+
+@pytest.mark.parametrize("option", ["--extrema", "--plot"])
+def test_extrema_and_plot_go_to_files_only(tmp_path, option):
+    # found by fuzzing with another seed: --plot - was a ValueError traceback, and
+    # --extrema - with -o FILE wrote the extrema nowhere (exit 0)
+    out = tmp_path / "t.csv"
+    line = assert_clean_error(
+        run("analyze", STIFF_CSV, "--signal", "velocity", option, "-", "-o", out)
+    )
+    assert "file '-': the suffix '(none)'" in line and not out.exists()

@@ -209,8 +209,10 @@ def plan_outputs(
     plan = plan_files(
         [
             timeline,
-            output_for("extrema", extrema, COLUMNS) if extrema else None,
-            output_for("plot", plot, FIGURE) if plot is not None else None,
+            # files only, as in every command ("-" would be a file's name): standard
+            # output holds the timeline, or the summary
+            output_for("extrema", extrema, COLUMNS, dash=False) if extrema else None,
+            output_for("plot", plot, FIGURE, dash=False) if plot is not None else None,
             merge,
             summary_out,
         ],

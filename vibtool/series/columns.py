@@ -9,6 +9,7 @@ the one numeric column left. Errors list the columns there are.
 from __future__ import annotations
 
 import difflib
+import unicodedata
 from collections.abc import Collection, Iterable, Sequence
 from typing import TYPE_CHECKING
 
@@ -86,6 +87,11 @@ def unique_names(columns: Iterable[object]) -> list[str]:
     return names
 
 
+def _visible(name: str) -> str:
+    """``name`` without the format characters no one can see or type (U+FEFF, U+200B)."""
+    return "".join(c for c in name if unicodedata.category(c) != "Cf").strip()
+
+
 def _resolve_column(
     names: list[str], key: str, *, role: str, source: str, naming: ColumnNaming
 ) -> str:
@@ -94,6 +100,8 @@ def _resolve_column(
     if key in names:
         return key
     folded = [n for n in names if n.lower() == key.lower()]
+    if not folded:  # a name with an invisible character in it (a BOM mid-header, U+200B)
+        folded = [n for n in names if _visible(n).lower() == key.lower()]
     if len(folded) == 1:
         return folded[0]
     if len(folded) > 1:
