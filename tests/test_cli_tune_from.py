@@ -227,3 +227,15 @@ def test_rate_option_reads_a_log_without_time(tmp_path):
     with_rate = run("tune", "--from", log, "--rate", "500", *STIFF_SEGMENTS)
     assert with_rate.returncode == 0, with_rate.stderr.decode()
     assert with_rate.stdout == tune_stiff().stdout  # the same samples give the same tuning
+
+
+@pytest.mark.parametrize("scale", ["5e-324", "1e-300", "1e300"])
+def test_a_scale_that_puts_the_index_beyond_a_double_is_refused(tmp_path, scale):
+    # found by fuzzing options with another seed: --scale 5e-324 divided by zero rounding
+    # the thresholds, 1e300 overflowed them (tracebacks)
+    out = tmp_path / "t.toml"
+    args = ("tune", "--from", STIFF_CSV, "--signal", "velocity", *STIFF_SEGMENTS, "--scale", scale)
+    line = assert_clean_error(run(*args, "-o", out))
+    assert f"with --scale {float(scale)!r} this log's index is" in line, line
+    assert "leave out --scale" in line and not out.exists()
+    assert run(*args[:-2], "-o", out).returncode in (0, 1)  # and without it, a tuning is made

@@ -10,7 +10,9 @@ between the calm and vibrating index otherwise; the rise limit follows
 from __future__ import annotations
 
 import math
+import sys
 
+from ..errors import ConfigError, arg, number
 from ..observer.config import ObserverConfig
 from ..observer.rounding import significant
 from .search import MARGIN, MIN_RAMP, Candidate
@@ -51,7 +53,7 @@ def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
 
 def _round_sig(x: float, *, up: bool) -> float:
     """Three significant digits, rounded away from the side the margin protects."""
-    if x <= 0:
+    if not x >= sys.float_info.min:  # zero, or subnormal: 10**e below would be 0
         return x
     e = math.floor(math.log10(x)) - 2
     q = 10.0**e
@@ -114,6 +116,23 @@ def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float,
     return saturation, significant((saturation - v_min) / recovery)
 
 
+#: The index's calm and vibrating figures a tuning is fitted to lie within these, or the
+#: thresholds and limits made from them underflow or overflow a double.
+INDEX_RANGE = (1e-100, 1e100)
+
+
+def _check_index_scale(cand: Candidate, table: ObserverConfig) -> None:
+    """Refuse a scale that puts the log's index where no tuning can be fitted."""
+    low, high = cand.calm_high, cand.vibrating_typical
+    if 0 < low < INDEX_RANGE[0] or not INDEX_RANGE[0] <= high <= INDEX_RANGE[1]:
+        raise ConfigError(
+            f"with {arg('scale', table.scale)} this log's index is {number(low)} when calm "
+            f"and {number(high)} when vibrating, beyond what a tuning can hold "
+            f"({number(INDEX_RANGE[0])} to {number(INDEX_RANGE[1])}); leave out "
+            f"{arg('scale')} (Table 1's) or give one nearer 1"
+        )
+
+
 def fitted_config(
     cand: Candidate,
     table: ObserverConfig,
@@ -144,6 +163,7 @@ def fitted_config(
         Every value to six significant digits, so the file written and the
         parameters judged are the same.
     """
+    _check_index_scale(cand, table)
     v_min, v_max = thresholds(cand, table)
     rise, _ = rate_limits(table, v_max)
     saturation, fall = recovery_limits(v_min, v_max, recovery)
