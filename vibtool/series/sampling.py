@@ -170,8 +170,7 @@ def check_timing(s: Samples, request: SignalRequest, source: str) -> list[str]:
         return [_resample(s, ts, worst, source)]
     if worst > JITTER_TOLERANCE * ts:
         gaps = _gaps(s, ts)
-        what = "interpolate" if gaps is None else "fill the gaps by interpolating"
-        fix = f"pass {arg('resample', True)} to {what} onto a uniform grid"
+        fix = f"pass {arg('resample', True)} to interpolate onto a uniform grid"
         # Attributed to signal_from_frame (which calls this through its finish).
         warnings.warn(
             jitter_message(source, _place(s, after), step, ts, fix, gaps=gaps),
