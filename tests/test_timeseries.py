@@ -705,7 +705,10 @@ def test_gaps_are_counted_in_the_one_jitter_warning():
     message = cli(record[0].message)
     assert "2 gaps (steps longer than 1.5 T_s" in message
     assert "the largest is 0.06 s (6 T_s) before row 41 (0.45 s in)" in message
-    assert "the first before row 41" in message and "--resample to interpolate onto a uniform grid" in message
+    assert (
+        "the first before row 41" in message
+        and "--resample to interpolate onto a uniform grid" in message
+    )
 
 
 def test_steps_up_to_one_and_a_half_periods_are_jitter_not_gaps():
