@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -31,3 +32,15 @@ def opens(folder: Path) -> Iterator[list[str]]:
         yield seen
     finally:
         _WATCHED.pop()
+
+
+def fresh_copy(log: Path, to: Path) -> Path:
+    """A copy of ``log`` (file or bag folder) in the new folder ``to``: a new path, so
+    nothing read before is cached for it."""
+    to.mkdir(parents=True)
+    target = to / log.name
+    if log.is_dir():
+        shutil.copytree(log, target)
+    else:
+        shutil.copy(log, target)
+    return target

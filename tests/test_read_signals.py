@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import shutil
 import subprocess
 import sys
 import warnings
@@ -25,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from audit_helpers import opens
+from audit_helpers import fresh_copy, opens
 from bag_helpers import (
     EPOCH_NS,
     REALDATA,
@@ -121,7 +120,7 @@ def _real_logs() -> list[Path]:
     return logs
 
 
-def _signals_of(log: Path) -> list[str]:
+def signals_of(log: Path) -> list[str]:
     """Up to six numeric signals of a log, taken from as many topics as it has (round robin)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # what listing the log warns of, reading it warns of too
@@ -154,7 +153,7 @@ REAL_LOGS = _real_logs()
 @pytest.mark.parametrize("log", REAL_LOGS, ids=[str(p.relative_to(REALDATA)) for p in REAL_LOGS])
 def test_real_logs(log: Path) -> None:
     try:
-        signals = _signals_of(log)
+        signals = signals_of(log)
     except VibtoolError:
         pytest.skip("vibtool cannot list this log")
     if not signals:
@@ -402,17 +401,6 @@ def test_standard_input_refused_for_message_logs(logs: dict[str, Path]) -> None:
 # --------------------------------------------------------------------------- one read
 
 
-def _copy(log: Path, to: Path) -> Path:
-    """A fresh copy (a new path, so nothing read before is cached for it)."""
-    to.mkdir(parents=True)
-    target = to / log.name
-    if log.is_dir():
-        shutil.copytree(log, target)
-    else:
-        shutil.copy(log, target)
-    return target
-
-
 @pytest.mark.parametrize("kind", ["mcap", "json_mcap", "ros1", "ros2_sqlite3", "ros2_mcap", "csv"])
 @pytest.mark.filterwarnings("ignore::vibtool.errors.VibtoolWarning")
 def test_the_log_is_opened_as_often_as_for_one_signal(
@@ -425,7 +413,7 @@ def test_the_log_is_opened_as_often_as_for_one_signal(
     options = {"nan": "drop"}
 
     def opened(picked: list[str], where: str) -> list[str]:
-        log = _copy(logs[kind], tmp_path / where)
+        log = fresh_copy(logs[kind], tmp_path / where)
         with opens(log) as seen:
             read_signals(log, _requests(picked, **options))
         return seen
@@ -438,7 +426,7 @@ def test_the_log_is_opened_as_often_as_for_one_signal(
     if kind in ("json_mcap", "csv", "ros1"):  # one pass over the file for every topic
         assert sorted(every) == sorted(one)
     loop = tmp_path / "loop"
-    log = _copy(logs[kind], loop)
+    log = fresh_copy(logs[kind], loop)
     with opens(log) as seen:
         for request in _requests(signals, **options):
             read_signal(log, request)

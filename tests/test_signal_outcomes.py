@@ -34,8 +34,7 @@ from bag_helpers import (
     write_ros1_bag,
     write_ros2_bag,
 )
-from test_read_signals import REAL_LOGS, REALDATA, assert_same_signal
-from test_read_signals import _signals_of as signals_of
+from test_read_signals import REAL_LOGS, REALDATA, assert_same_signal, signals_of
 
 from vibtool.errors import VibtoolError
 from vibtool.readers import SignalOutcome, read_signal, read_signal_outcomes

@@ -14,11 +14,10 @@ cannot be read, and a signal whose reading warns.
 from __future__ import annotations
 
 import math
-import shutil
 from pathlib import Path
 
 import pytest
-from audit_helpers import opens
+from audit_helpers import fresh_copy, opens
 from bag_helpers import EPOCH_NS, stiff_ros1_bag, stiff_ros2_bag, write_json_mcap
 from cli_helpers import run_on_a_terminal
 
@@ -52,17 +51,6 @@ def _logs(tmp_path: Path) -> dict[str, tuple[Path, list[str]]]:
             ["/wrench.wrench.force.x", "/wrench.wrench.force.z", "/twist.twist.linear.x"],
         ),
     }
-
-
-def _copy(log: Path, to: Path) -> Path:
-    """A fresh copy (a new path, so nothing read before is cached for it)."""
-    to.mkdir(parents=True)
-    target = to / log.name
-    if log.is_dir():
-        shutil.copytree(log, target)
-    else:
-        shutil.copy(log, target)
-    return target
 
 
 def _key(row: object) -> tuple:
@@ -107,7 +95,7 @@ def test_a_log_is_opened_as_for_one_signal(tmp_path: Path, kind: str) -> None:
 
 def _survey_opens(log: Path, picked: list[str], where: Path, failed: int = 0) -> list[str]:
     """The files a survey of ``picked`` in a fresh copy of ``log`` opens; ``failed`` rows fail."""
-    copy = _copy(log, where)
+    copy = fresh_copy(log, where)
     with opens(copy) as seen:
         rows = survey([copy], picked, jobs=1)
     assert len(rows) == len(picked) and len(rows.failed) == failed
