@@ -15,8 +15,8 @@ from __future__ import annotations
 import dataclasses
 import warnings
 from array import array
-from collections.abc import Iterable, Iterator
-from contextlib import contextmanager
+from collections.abc import Iterable
+from contextlib import nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +27,7 @@ from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_numbers
 from ..contents import iso_utc
-from ..outcome import reissue
+from ..outcome import recorded, reissue
 from ..tabular.dialects import LOG_NAMING
 
 __all__ = [
@@ -334,7 +334,7 @@ def _checked(
     finite = shared is not None and bool(np.isfinite(values).all())
     said: list[warnings.WarningMessage] = []
     try:
-        with _recorded(said) if finite else _unrecorded():
+        with recorded(said) if finite else nullcontext():
             signal = _checked_signal(seconds, values, request, source, name)
     except DataError as exc:
         if which != "header":
@@ -419,22 +419,6 @@ class SharedTimes:
     def keep(self, key: _Key, done: _Checked) -> None:
         """Keep the checks of ``key`` for the next field on the same times."""
         self._done.append((key, done))
-
-
-@contextmanager
-def _recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
-    """Record the warnings of the block into ``said`` (to be shown again, once per field)."""
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always")
-        try:
-            yield
-        finally:
-            said.extend(seen)
-
-
-@contextmanager
-def _unrecorded() -> Iterator[None]:
-    yield
 
 
 def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
