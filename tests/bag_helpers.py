@@ -8,13 +8,19 @@ the tests decode independently with rosbags or mcap.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+#: The larger fixture set beside the repository (CI has it; a clone may not).
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
+#: The few real logs the repository carries, under the same relative paths (tests/data/SOURCES.md).
+DATA = Path(__file__).resolve().parent / "data"
+#: Set (by .ci/run) where ``REALDATA`` must be present: a missing fixture fails, not skips.
+REQUIRE_SHARED = bool(os.environ.get("VIBTOOL_REQUIRE_SHARED"))
 STIFF_CSV = Path(__file__).resolve().parents[1] / "sample_data" / "stiff_interaction.csv"
 
 #: 2023-11-14T22:13:20 UTC: epoch times where float seconds lose sub-µs digits.
@@ -22,11 +28,17 @@ EPOCH_NS = 1_700_000_000_000_000_000
 
 
 def realdata(relative: str) -> Path:
-    """A file or folder of the shared real fixtures; skip the test if absent."""
-    path = REALDATA / relative
-    if not path.exists():
-        pytest.skip(f"real fixture {relative} is not available")
-    return path
+    """A real log by its path under ``REALDATA``: the repository's copy in ``DATA`` if it
+    carries one, else the shared one; skip the test if neither is here.
+
+    The one way a test reaches ``../shared``, so that a clone without it passes with skips.
+    """
+    for root in (DATA, REALDATA):
+        if (root / relative).exists():
+            return root / relative
+    if REQUIRE_SHARED:
+        pytest.fail(f"real fixture {relative} is missing from {REALDATA}")
+    pytest.skip(f"real fixture {relative} is not available (../shared/realdata is not here)")
 
 
 def humble():

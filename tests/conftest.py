@@ -32,6 +32,15 @@ settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Where ``../shared`` must be here (CI, ``.ci/run``), its absence stops the run at once:
+    otherwise every test of the shared logs would skip and the run would look green."""
+    from bag_helpers import REALDATA, REQUIRE_SHARED
+
+    if REQUIRE_SHARED and not REALDATA.is_dir():
+        raise pytest.UsageError(f"VIBTOOL_REQUIRE_SHARED is set but {REALDATA} is not there")
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Run the property-based tests first.
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from bag_helpers import REALDATA
+from bag_helpers import realdata
 from cli_helpers import STIFF_CSV, run
 from hypothesis import given
 from hypothesis import strategies as st
@@ -50,8 +50,8 @@ from vibtool.tuning.fromlog import tune_from_log
 from vibtool.tuning.plot import REACH, frequency_range
 from vibtool.tuning.result import LogSurvey, LogTuning
 
-TECNALIA = REALDATA / "tecnalia-force" / "Trial_3.csv"
-PANDA = REALDATA / "panda-comanip" / "symbol17_rec2.csv"
+TECNALIA = "tecnalia-force/Trial_3.csv"  # GPL: only in ../shared (realdata skips without it)
+PANDA = "panda-comanip/symbol17_rec2.csv"
 #: ``analyze`` has the figure's options (cli/plots.py, wired in cli/analyze.py).
 WIRED = {"no_extrema", "start", "end"} <= {p.name for p in analyze_command.params}
 needs_wiring = pytest.mark.skipif(not WIRED, reason="analyze has no --no-extrema/--start/--end")
@@ -129,7 +129,7 @@ def _tecnalia(columns: list[str]) -> list[vibtool.ObserverResult]:
     config = vibtool.tune_bands(2.0, 15.0).config
     out = []
     for column in columns:
-        s = vibtool.read_signal(TECNALIA, vibtool.SignalRequest(signal=column))
+        s = vibtool.read_signal(realdata(TECNALIA), vibtool.SignalRequest(signal=column))
         out.append(vibtool.observe(s.time, s.value, config, signal_name=s.name))
     return out
 
@@ -289,12 +289,13 @@ def test_several_signals_from_the_command_are_the_librarys_figure(tmp_path):
     png = tmp_path / "two.png"
     columns = ["objectLeftFx", "objectLeftFz"]
     args = [a for c in columns for a in ("--signal", c)]
-    proc = run("analyze", TECNALIA, *args, "--plot", png, "-o", tmp_path / "t.csv")
+    tecnalia = realdata(TECNALIA)
+    proc = run("analyze", tecnalia, *args, "--plot", png, "-o", tmp_path / "t.csv")
     assert proc.returncode == 0, proc.stderr.decode()
     config = resolve_config(None, None)  # what analyze uses without --preset or --config
     runs = []
     for column in columns:
-        s = vibtool.read_signal(TECNALIA, vibtool.SignalRequest(signal=column))
+        s = vibtool.read_signal(tecnalia, vibtool.SignalRequest(signal=column))
         runs.append(vibtool.observe(s.time, s.value, config, signal_name=s.name))
     fig = plot_result(runs, tmp_path / "lib.png")
     size = tuple(fig.get_size_inches())
@@ -304,9 +305,7 @@ def test_several_signals_from_the_command_are_the_librarys_figure(tmp_path):
 
 def test_an_array_element_in_brackets_is_no_unit(tmp_path):
     # /topic.array[name] and [2] index an array: they are not a unit like "Fx [N]"
-    bag = REALDATA / "plotjuggler" / "fake_joint_state.bag"
-    if not bag.exists():
-        pytest.skip("real fixture plotjuggler/fake_joint_state.bag is not available")
+    bag = realdata("plotjuggler/fake_joint_state.bag")
     names = ["/fake_joints_state.position[joint_0]", "/fake_joints_state.position[2]"]
     rs = []
     for name in names:
@@ -414,11 +413,11 @@ def test_tune_plot_on_a_band_shows_the_band_on_a_log_axis(tmp_path):
 
 
 def test_tune_from_a_real_log_without_segments_shows_its_peaks(tmp_path):
-    png = tmp_path / "survey.png"
-    proc = run("tune", "--from", PANDA, "--signal", "Fz", "--dedupe", "--plot", png)
+    png, panda = tmp_path / "survey.png", realdata(PANDA)
+    proc = run("tune", "--from", panda, "--signal", "Fz", "--dedupe", "--plot", png)
     assert proc.returncode == 0, proc.stderr.decode()
     _image(png, (FIGSIZE[0], 4.5))
-    survey = tune_from_log(str(PANDA), vibtool.SignalRequest(signal="Fz", dedupe=True))
+    survey = tune_from_log(str(panda), vibtool.SignalRequest(signal="Fz", dedupe=True))
     assert isinstance(survey, LogSurvey) and survey.peaks
     ax = survey.plot().axes[0]
     lo, hi = ax.get_xlim()

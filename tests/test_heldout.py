@@ -1,6 +1,6 @@
 """A tuning made on one recording holds on the next: the Panda logs, and logs of our own.
 
-``../shared/realdata/panda-comanip`` holds three recordings of a person guiding a
+``tests/data/panda-comanip`` holds three recordings of a person guiding a
 Franka Panda; ``Fz`` oscillates at 8-20 Hz during faster motion. The segments
 below were labelled as a user would: from a plot of the 8-20 Hz band's RMS in
 0.1 s bins, calm where it stays under 0.1 N, vibrating where it passes 0.35 N
@@ -24,12 +24,11 @@ import io
 import numpy as np
 import pandas as pd
 import pytest
-from bag_helpers import REALDATA
+from bag_helpers import realdata
 from cli_helpers import run
 
 from vibtool.observer.config import load_config
 
-PANDA = REALDATA / "panda-comanip"
 #: (calm, vibrating) segments per recording, seconds from its start.
 LABELS = {
     "symbol17_rec2.csv": (
@@ -44,6 +43,10 @@ LABELS = {
 }
 #: Calm stretches that begin a few tenths of a second after a burst.
 AFTER_A_BURST = {"symbol17_rec3.csv": "5.3:6.7", "symbol17_rec5.parquet": "10.5:11"}
+
+
+def panda(name: str):
+    return realdata(f"panda-comanip/{name}")
 
 
 def _segment_flags(kind: str, texts: list[str]) -> list[str]:
@@ -99,14 +102,14 @@ def assert_holds(timeline: pd.DataFrame, calm, vibrating, config) -> dict[str, f
 def panda_tuning(tmp_path_factory):
     out = tmp_path_factory.mktemp("panda") / "tuned.toml"
     calm, vibrating = LABELS["symbol17_rec2.csv"]
-    return out, _tune(PANDA / "symbol17_rec2.csv", calm, vibrating, out)
+    return out, _tune(panda("symbol17_rec2.csv"), calm, vibrating, out)
 
 
 @pytest.mark.parametrize("name", ["symbol17_rec3.csv", "symbol17_rec5.parquet"])
 def test_a_tuning_from_one_panda_recording_holds_on_another(panda_tuning, name):
     path, config = panda_tuning
     calm, vibrating = LABELS[name]
-    timeline = _timeline(PANDA / name, path, calm=calm, vibrating=vibrating)
+    timeline = _timeline(panda(name), path, calm=calm, vibrating=vibrating)
     shares = assert_holds(timeline, calm, vibrating, config)
     assert AFTER_A_BURST[name] in " ".join(shares)
 
@@ -115,7 +118,7 @@ def test_analyze_says_when_a_tuning_fails_on_labelled_segments(panda_tuning):
     path, _ = panda_tuning
     # the labels swapped: the vibration is called calm, a calm stretch vibrating
     done = run(
-        "analyze", PANDA / "symbol17_rec3.csv", "--signal", "Fz", "--config", path,
+        "analyze", panda("symbol17_rec3.csv"), "--signal", "Fz", "--config", path,
         "--calm", "3.9:4.6", "--vibrating", "5.3:6.7", "-o", "-",
     )  # fmt: skip
     assert done.returncode == 1
@@ -129,7 +132,7 @@ def test_the_tuned_index_comes_back_within_the_recovery(panda_tuning):
     path, config = panda_tuning
     assert config.saturation is not None and config.fall_limit is not None
     assert (config.saturation - config.v_min) / config.fall_limit == pytest.approx(0.25, rel=1e-3)
-    timeline = _timeline(PANDA / "symbol17_rec5.parquet", path)
+    timeline = _timeline(panda("symbol17_rec5.parquet"), path)
     raw, eta, t = timeline["index_raw"], timeline["eta"], timeline["time"]
     # every time eta returns to 1, the raw index has been at or under V_min for at most 0.25 s
     returns = np.flatnonzero((eta.to_numpy()[1:] == 1) & (eta.to_numpy()[:-1] < 1)) + 1

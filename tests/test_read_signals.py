@@ -1,6 +1,7 @@
 """``read_signals``: several signals of one log, the log read once, each as ``read_signal`` gives it.
 
-For every real log in ``../shared/realdata`` with numeric signals, and for logs
+For every real log (``tests/data``, and ``../shared/realdata`` where it is here) with
+numeric signals, and for logs
 written here by the formats' own writers (CSV, Parquet, ``ros2 topic echo
 --csv``, MCAP by ``mcap`` with ros2msg schemas and with JSON, ROS 1 bags, ROS 2
 bags with sqlite3 and mcap storage by rosbags), ``read_signals(src, reqs)[i]``
@@ -26,9 +27,11 @@ import pandas as pd
 import pytest
 from audit_helpers import fresh_copy, opens
 from bag_helpers import (
+    DATA,
     EPOCH_NS,
     REALDATA,
     humble,
+    realdata,
     stiff_ros1_bag,
     stiff_ros2_bag,
     write_json_mcap,
@@ -108,16 +111,18 @@ def _requests(signals: list[str | None], **options: object) -> list[SignalReques
 # --------------------------------------------------------------------------- real logs
 
 
-def _real_logs() -> list[Path]:
-    logs = []
-    for path in sorted(REALDATA.rglob("*")):
-        if path.is_dir() and (path / "metadata.yaml").is_file():
-            logs.append(path)
-        elif path.suffix in (".csv", ".parquet", ".bag", ".mcap") and not any(
-            (parent / "metadata.yaml").is_file() for parent in path.parents
-        ):
-            logs.append(path)
-    return logs
+def _real_logs() -> dict[str, Path]:
+    """The real logs by their path under the fixture folders, the repository's copy first."""
+    logs: dict[str, Path] = {}
+    for root in (DATA, REALDATA):
+        for path in sorted(root.rglob("*")):
+            if path.is_dir() and (path / "metadata.yaml").is_file():
+                logs.setdefault(str(path.relative_to(root)), path)
+            elif path.suffix in (".csv", ".parquet", ".bag", ".mcap") and not any(
+                (parent / "metadata.yaml").is_file() for parent in path.parents
+            ):
+                logs.setdefault(str(path.relative_to(root)), path)
+    return dict(sorted(logs.items()))
 
 
 def signals_of(log: Path) -> list[str]:
@@ -147,10 +152,11 @@ def signals_of(log: Path) -> list[str]:
     return chosen
 
 
-REAL_LOGS = _real_logs()
+_REAL = _real_logs()
+REAL_IDS, REAL_LOGS = list(_REAL), list(_REAL.values())
 
 
-@pytest.mark.parametrize("log", REAL_LOGS, ids=[str(p.relative_to(REALDATA)) for p in REAL_LOGS])
+@pytest.mark.parametrize("log", REAL_LOGS, ids=REAL_IDS)
 def test_real_logs(log: Path) -> None:
     try:
         signals = signals_of(log)
@@ -169,12 +175,14 @@ def test_real_logs(log: Path) -> None:
 
 def test_real_logs_are_found() -> None:
     names = {p.name for p in REAL_LOGS}
-    assert {"tilt_laser.bag", "nav2_turtlebot.mcap", "motor_data.csv", "test_bag_sqlite3"} <= names
+    assert {"fake_joint_state.bag", "symbol17_rec5.parquet", "test_bag_sqlite3", "cdr_test"} <= names
+    realdata("evo/nav2_turtlebot.mcap")  # the rest are in ../shared only
+    assert {"tilt_laser.bag", "nav2_turtlebot.mcap", "motor_data.csv"} <= names
 
 
 def test_real_bag_several_topics() -> None:
     """Several topics of a real ROS 1 bag, read together, agree (and the duplicates are kept in place)."""
-    log = REALDATA / "plotjuggler" / "tilt_laser.bag"
+    log = realdata("plotjuggler/tilt_laser.bag")
     signals = [
         "/velocity.twist.linear.x",
         "/imu_data.angular_velocity.z",

@@ -34,7 +34,7 @@ from bag_helpers import (
     write_ros1_bag,
     write_ros2_bag,
 )
-from test_read_signals import REAL_LOGS, REALDATA, assert_same_signal, signals_of
+from test_read_signals import REAL_IDS, REAL_LOGS, assert_same_signal, signals_of
 
 from vibtool.errors import VibtoolError
 from vibtool.readers import SignalOutcome, read_signal, read_signal_outcomes
@@ -80,7 +80,7 @@ def _requests(signals: list[str], **options: object) -> list[SignalRequest]:
 # --------------------------------------------------------------------------- real logs
 
 
-@pytest.mark.parametrize("log", REAL_LOGS, ids=[str(p.relative_to(REALDATA)) for p in REAL_LOGS])
+@pytest.mark.parametrize("log", REAL_LOGS, ids=REAL_IDS)
 def test_real_logs(log: Path) -> None:
     try:
         signals = signals_of(log)

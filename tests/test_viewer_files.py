@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from bag_helpers import EPOCH_NS, REALDATA, stiff_ros2_bag
+from bag_helpers import EPOCH_NS, realdata, stiff_ros2_bag
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 from hypothesis import given
 from hypothesis import strategies as st
@@ -35,7 +35,7 @@ from vibtool.outputs.timelines import SignalTimeline
 
 STIFF = (STIFF_CSV, "--signal", "velocity")
 TOPIC = "/vibtool/velocity"
-EVO = REALDATA / "evo" / "nav2_turtlebot.mcap"
+EVO = "evo/nav2_turtlebot.mcap"  # GPL: only in ../shared (realdata skips without it)
 # the simulated TurtleBot's odometry at 28 Hz: windows for it, and one message logged twice
 ODOM = ("--signal", "/odom.twist.twist.linear.x", "--dedupe", "--narrow-window", "0.1")
 ODOM += ("--wide-window", "1")
@@ -179,7 +179,8 @@ def test_absolute_log_times_come_back_to_the_ns(offsets):
 
 @given(
     st.lists(st.integers(1, 10**10), min_size=2, max_size=40),
-    st.lists(st.integers(-(10**8), 10**8), min_size=40, max_size=40),
+    # a lag for each header time: up to 41 (the first, then one after each step)
+    st.lists(st.integers(-(10**8), 10**8), min_size=41, max_size=41),
 )
 def test_header_timed_samples_are_stamped_when_their_message_was_logged(steps, lags):
     """With the messages' log times (stamps that drift from the logging clock), a sample at
@@ -470,11 +471,11 @@ def channels_by_topic(records) -> dict[str, tuple]:
 
 
 def test_merge_keeps_every_original_message_byte_for_byte(tmp_path):
-    out = tmp_path / "both.mcap"
-    args = (EVO, *ODOM)
+    out, evo = tmp_path / "both.mcap", realdata(EVO)
+    args = (evo, *ODOM)
     proc = run("analyze", *args, "--merge-into", out)
     assert proc.returncode == 0, proc.stderr.decode()
-    old, new = records_of(EVO), records_of(out)
+    old, new = records_of(evo), records_of(out)
     ours = "/vibtool/odom/twist/twist/linear/x"
     assert channels_by_topic(new) == {
         **channels_by_topic(old),  # each with its schema, byte for byte
@@ -539,22 +540,24 @@ def test_merge_keeps_attachments_metadata_and_schemaless_channels(tmp_path):
     [
         (STIFF_CSV, (), "copies an MCAP input"),
         ("-", (), "standard input is not one"),
-        (REALDATA / "rosbag2" / "mcap" / "cdr_test", (), "cdr_test_0.mcap"),
+        ("rosbag2/mcap/cdr_test", (), "cdr_test_0.mcap"),
         (EVO, ("--stream",), "needs the whole log"),
         (EVO, ("--observer", "spectral"), "time-domain observer"),
     ],
 )
 def test_merge_refuses_what_it_cannot_copy(tmp_path, log, extra, says):
+    if isinstance(log, str) and log != "-":  # a real log, by its path under realdata
+        log = realdata(log)
     out = tmp_path / "both.mcap"
     line = assert_clean_error(run("analyze", log, *ODOM, "--merge-into", out, *extra))
     assert says in line and not out.exists()
 
 
 def test_merge_never_overwrites_the_input_or_a_file(tmp_path):
-    copy = tmp_path / "log.mcap"
-    copy.write_bytes(EVO.read_bytes())
+    copy, evo = tmp_path / "log.mcap", realdata(EVO)
+    copy.write_bytes(evo.read_bytes())
     assert "is the input" in assert_clean_error(run("analyze", copy, *ODOM, "--merge-into", copy))
-    assert copy.read_bytes() == EVO.read_bytes()
+    assert copy.read_bytes() == evo.read_bytes()
     out = tmp_path / "both.mcap"
     out.write_text("precious")
     assert "--force" in assert_clean_error(run("analyze", copy, *ODOM, "--merge-into", out))
@@ -565,7 +568,7 @@ def test_merge_never_overwrites_the_input_or_a_file(tmp_path):
 
 def test_merging_a_merged_file_is_refused(tmp_path):
     once = tmp_path / "once.mcap"
-    assert run("analyze", EVO, *ODOM, "--merge-into", once).returncode == 0
+    assert run("analyze", realdata(EVO), *ODOM, "--merge-into", once).returncode == 0
     line = assert_clean_error(run("analyze", once, *ODOM, "--merge-into", tmp_path / "twice.mcap"))
     assert "merge into the original log" in line and not (tmp_path / "twice.mcap").exists()
 
