@@ -441,9 +441,13 @@ def test_a_dask_local_cluster_gives_the_local_rows(tmp_path, cluster):
     dask = survey(logs, ["velocity", "f*"], scheduler=cluster, before_read=hook)
     killed = [r for r in dask if Path(r.log).name == "killer.csv"]
     assert killed and all("died 2 time(s)" in r.error for r in killed)
-    assert [r for r in dask if r not in killed] == [
-        r for r in local if Path(r.log).name != "killer.csv"
-    ]
+    # Dask charges a death to every task assigned to the worker that died, queued ones too:
+    # a log queued twice behind the killer is reported as died, never as other rows
+    for log in (a, b, tmp_path / "none.csv"):
+        got = [r for r in dask if r.log == str(log)]
+        died = bool(got) and all(r.error and "died 2 time(s)" in r.error for r in got)
+        assert got == [r for r in local if r.log == str(log)] or died, log
+    assert list(dict.fromkeys(r.log for r in dask)) == list(dict.fromkeys(r.log for r in local))
     # the command line, pointed at the cluster by the environment, prints the same rows
     address = cluster.scheduler.address
     proc = run("survey", *logs, "--signal", "velocity", env={"DASK_SCHEDULER_ADDRESS": address})
