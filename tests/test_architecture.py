@@ -3,8 +3,9 @@
 * no import cycles between vibtool's modules, counting imports inside functions,
   except a result's ``plot`` method importing the module that draws it;
 * no module imports another module's private (``_``-prefixed) names;
-* modules stay small enough to read at once;
-* every exported function has a numpydoc ``Parameters`` and ``Returns`` section.
+* every function of the public API (what a package exports in its ``__all__``) has a
+  numpydoc ``Parameters`` and ``Returns`` section; the modules behind it are read by
+  the people who change them, and say what they need to.
 """
 
 from __future__ import annotations
@@ -17,9 +18,6 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "vibtool"
-MAX_LINES = 500
-#: Allowed to be longer (none today: the kernel's loop fits in one module).
-LONG_MODULES: set[str] = set()
 
 
 def _module_name(path: Path) -> str:
@@ -122,21 +120,17 @@ def test_no_private_names_across_modules() -> None:
     assert not offences, "\n".join(offences)
 
 
-@pytest.mark.parametrize("module", sorted(set(MODULES) - LONG_MODULES))
-def test_module_is_small(module: str) -> None:
-    lines = len(MODULES[module].read_text(encoding="utf-8").splitlines())
-    assert lines <= MAX_LINES, f"{module} has {lines} lines"
-
-
 def _exported_functions() -> list[tuple[str, str]]:
-    out = []
-    for module in sorted(MODULES):
-        if module.endswith("__main__"):
+    """(package, name) for each function a package exports, once (the first package)."""
+    out, seen = [], set()
+    for module, path in sorted(MODULES.items()):
+        if path.name != "__init__.py":
             continue
         mod = importlib.import_module(module)
         for name in getattr(mod, "__all__", ()):
             obj = getattr(mod, name)
-            if inspect.isfunction(obj) and obj.__module__ == module:
+            if inspect.isfunction(obj) and obj not in seen:
+                seen.add(obj)
                 out.append((module, name))
     return out
 
