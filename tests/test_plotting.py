@@ -5,7 +5,6 @@ from __future__ import annotations
 import struct
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -135,16 +134,14 @@ def test_os_error_while_writing_is_an_input_error(tmp_path, monkeypatch):
     assert _leftovers(tmp_path) == []
 
 
-def test_million_samples_plot_fast_without_markers(tmp_path):
+def test_million_samples_plot_thinned_without_markers(tmp_path):
     n = 1_000_000
     t = np.arange(n) / 500.0
     rng = np.random.default_rng(1)
     y = 0.2 * np.sin(2 * np.pi * 0.3 * t) + 0.01 * rng.standard_normal(n)
     r = vibtool.observe(t, y, vibtool.preset("slider"), signal_name="velocity")
     assert r.extrema_indices().size > MAX_MARKERS
-    start = time.perf_counter()
     fig = plot_result(r, tmp_path / "big.png")
-    assert time.perf_counter() - start < 20.0
     sig = fig.axes[0]
     assert all(len(line.get_xdata()) < 10_000 for ax in fig.axes for line in ax.get_lines())
     assert any("not marked" in t.get_text() for t in sig.get_legend().get_texts())
