@@ -27,18 +27,20 @@ STIFF_CSV = Path(__file__).resolve().parents[1] / "sample_data" / "stiff_interac
 EPOCH_NS = 1_700_000_000_000_000_000
 
 
-def realdata(relative: str) -> Path:
-    """A real log by its path under ``REALDATA``: the repository's copy in ``DATA`` if it
-    carries one, else the shared one; skip the test if neither is here.
+def realdata(relative: str = "") -> Path:
+    """A real log by its path under ``REALDATA``; skip the test if it is not here.
 
-    The one way a test reaches ``../shared``, so that a clone without it passes with skips.
+    The shared one where ``../shared`` is beside the repository (CI), else the
+    repository's copy in ``DATA`` if it carries one. With no argument, the shared folder
+    itself (for a test of all of it). The one way a test reaches ``../shared``, so that a
+    clone without it passes with skips; under ``VIBTOOL_REQUIRE_SHARED`` a miss fails.
     """
-    for root in (DATA, REALDATA):
-        if (root / relative).exists():
-            return root / relative
+    for path in (REALDATA / relative, DATA / relative if relative else None):
+        if path is not None and path.exists():
+            return path
     if REQUIRE_SHARED:
-        pytest.fail(f"real fixture {relative} is missing from {REALDATA}")
-    pytest.skip(f"real fixture {relative} is not available (../shared/realdata is not here)")
+        pytest.fail(f"real fixture {relative or '.'} is missing from {REALDATA}")
+    pytest.skip(f"real fixture {relative or REALDATA} is not here (nor in tests/data)")
 
 
 def humble():

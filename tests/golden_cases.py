@@ -1,8 +1,8 @@
 """Commands whose output must not change when the code is reorganised.
 
 Each case is the argument list of one ``vibtool`` invocation, run from the
-repository root: ``{sample}`` is ``sample_data``, ``{real}`` the shared real logs,
-``{out}`` a fresh folder for output files. ``scripts/make_golden.py`` records
+repository root: ``{sample}`` is ``sample_data``, ``{real}`` the shared real logs
+(or, without them, ``tests/data`` for the logs it carries), ``{out}`` a fresh folder for output files. ``scripts/make_golden.py`` records
 stdout, stderr, the exit status and every file written under ``{out}`` in
 ``tests/golden/``; ``tests/test_golden.py`` runs the same commands and compares
 byte for byte. Timings (``compare``) and figures (PNG metadata) are left out.

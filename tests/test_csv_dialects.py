@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import realdata
 from cli_helpers import assert_clean_error, run
 from test_stream_reader import assert_agree, shown
 
@@ -22,7 +23,6 @@ from vibtool.readers import read_signal
 from vibtool.readers.tabular.csv_dialect import read_dialect
 from vibtool.series.request import SignalRequest
 
-REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 CSV_FILES = [
     "panda-comanip/symbol17_rec2.csv",
     "panda-comanip/symbol17_rec3.csv",
@@ -37,10 +37,7 @@ CSV_FILES = [
 
 
 def real(name: str) -> Path:
-    path = REALDATA / name
-    if not path.is_file():
-        pytest.skip(f"real data file {path} is not present")
-    return path
+    return realdata(name)
 
 
 def rows(path: Path, delimiter: str = ",") -> tuple[list[str], list[list[str]]]:
@@ -60,12 +57,9 @@ def quiet_read(path: Path, request: SignalRequest):
 
 
 def test_the_list_covers_every_csv_in_realdata():
-    if not REALDATA.is_dir():
-        pytest.skip("no realdata folder")
+    shared = realdata()
     found = {
-        str(p.relative_to(REALDATA))
-        for p in REALDATA.rglob("*.csv")
-        if "_no-license" not in p.parts
+        str(p.relative_to(shared)) for p in shared.rglob("*.csv") if "_no-license" not in p.parts
     }
     assert found == set(CSV_FILES)
 

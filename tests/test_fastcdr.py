@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import realdata
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rosbags.highlevel import AnyReader
@@ -22,7 +23,6 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from vibtool.readers.messages._fastcdr import FastField, fast_field
 
-REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 HUMBLE = get_typestore(Stores.ROS2_HUMBLE)
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 FEW = min(40, settings().max_examples)  # each example writes a bag: fewer than the profile's
@@ -105,10 +105,7 @@ def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False
 
 # --- real logs ------------------------------------------------------------------------------
 
-needs_realdata = pytest.mark.skipif(not REALDATA.is_dir(), reason="shared/realdata is absent")
 
-
-@needs_realdata
 @pytest.mark.parametrize(
     "name",
     [
@@ -125,27 +122,24 @@ def test_every_topic_of_the_rosbags_test_bags(name):
         "/test/sensor_msgs/joint_state",
         "/test/nav_msgs/odometry",
     }
-    read = check_topics(REALDATA / name, must=fixed)
+    read = check_topics(realdata(name), must=fixed)
     assert len(read) == 94
     assert read["/test/geometry_msgs/wrench_stamped"] == 2 + 6  # the stamp, force and torque
     assert read["/test/sensor_msgs/joint_state"] == 2 + 9
 
 
-@needs_realdata
 def test_odometry_in_zstd_chunks():
-    read = check_topics(REALDATA / "evo" / "nav2_turtlebot.mcap")
+    read = check_topics(realdata("evo/nav2_turtlebot.mcap"))
     assert read["/odom"] == 2 + 3 + 4 + 36 + 3 + 3 + 36
     assert read["/amcl_pose"] == 2 + 3 + 4 + 36
 
 
-@needs_realdata
 def test_old_db3_schema_without_definitions():
-    storage = REALDATA / "plotjuggler" / "rosbag2_test" / "rosbag2_test_0.db3"
+    storage = realdata("plotjuggler/rosbag2_test/rosbag2_test_0.db3")
     read = check_topics(storage, get_typestore(Stores.ROS2_FOXY), must={"/imu", "/pose"})
     assert read["/imu"] == 2 + 4 + 9 + 3 + 9 + 3 + 9
 
 
-@needs_realdata
 @pytest.mark.parametrize(
     "name",
     [
@@ -157,12 +151,11 @@ def test_old_db3_schema_without_definitions():
     ],
 )
 def test_other_real_logs_are_exact_or_declined(name):
-    assert check_topics(REALDATA / name)
+    assert check_topics(realdata(name))
 
 
-@needs_realdata
 def test_declines_what_it_cannot_read():
-    storage = REALDATA / "rosbags-rs" / "test_bag_mcap" / "test_bag_mcap.mcap"
+    storage = realdata("rosbags-rs/test_bag_mcap/test_bag_mcap.mcap")
     twist, kind = "/test/geometry_msgs/twist_stamped", "geometry_msgs/msg/TwistStamped"
     assert fast_field(storage, twist, kind, ("twist", "linear", "x"), HUMBLE) is not None
     assert fast_field(storage, twist, WRENCH, ("wrench", "force", "x"), HUMBLE) is None
@@ -174,7 +167,7 @@ def test_declines_what_it_cannot_read():
     assert fast_field(storage, joints, kind, ("velocity", 2), HUMBLE) is not None
     assert fast_field(storage, joints, kind, ("velocity", 3), HUMBLE) is None  # 3 joints
     assert fast_field(storage, joints, kind, ("velocity", -1), HUMBLE) is None
-    assert fast_field(REALDATA / "SOURCES.md", joints, kind, ("velocity", 0), HUMBLE) is None
+    assert fast_field(realdata("SOURCES.md"), joints, kind, ("velocity", 0), HUMBLE) is None
 
 
 # --- generated logs ---------------------------------------------------------------------------

@@ -5,17 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from bag_helpers import REALDATA
 
 from vibtool.errors import VibtoolError
 from vibtool.readers.inventory import inventory
 
-REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 MESSAGE_SUFFIXES = {".bag", ".mcap", ".db3"}
 
 
 def _message_logs() -> list[Path]:
-    if not REALDATA.is_dir():
-        return []
     found = [p for p in REALDATA.rglob("*") if p.suffix in MESSAGE_SUFFIXES and p.is_file()]
     found += [p.parent for p in REALDATA.rglob("metadata.yaml")]
     return sorted(set(found))

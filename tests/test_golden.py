@@ -6,10 +6,11 @@ of behaviour that is meant re-records them in the same commit.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
-from bag_helpers import REALDATA
+from bag_helpers import DATA, realdata
 from cli_helpers import REPO, run
 from golden_cases import CASES
 
@@ -18,13 +19,13 @@ GOLDEN = REPO / "tests" / "golden"
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_output_unchanged(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    if not REALDATA.is_dir() and any("{real}" in a for a in CASES[name]):
-        pytest.skip("shared/realdata is not beside the repository")
+    logs = [realdata(m) for a in CASES[name] for m in re.findall(r"\{real\}/(\S+)", a)]
     monkeypatch.chdir(REPO)
     out = tmp_path / "out"
     out.mkdir()
-    # relative, so that a message cut to fit a terminal is cut alike wherever the clone lives
-    real = "../shared/realdata"
+    # relative, so that a message cut to fit a terminal is cut alike wherever the clone lives;
+    # the logs tests/data carries give the same bytes from there
+    real = "tests/data" if any(p.is_relative_to(DATA) for p in logs) else "../shared/realdata"
     args = [a.format(sample="sample_data", real=real, out=str(out)) for a in CASES[name]]
     proc = run(*args, cwd=REPO)
     case = GOLDEN / name

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bag_helpers import REALDATA
+from bag_helpers import REALDATA, realdata
 from cli_helpers import SAMPLE
 from hostile import describe, fuzz_budget, fuzz_seed, problems
 
@@ -405,9 +405,7 @@ def test_mutated_logs_keep_the_promise(hostile, tmp_path, group, made):
 
 def _bag_folder(tmp_path: Path, relative: str) -> Path:
     """A writable copy of a real ROS 2 bag folder."""
-    source = REALDATA / relative
-    if not source.is_dir():
-        pytest.skip(f"real fixture {relative} is not available")
+    source = realdata(relative)
     copy = tmp_path / source.name
     shutil.copytree(source, copy)
     for file in copy.iterdir():
@@ -416,10 +414,7 @@ def _bag_folder(tmp_path: Path, relative: str) -> Path:
 
 
 def _real(relative: str) -> Path:
-    path = REALDATA / relative
-    if not path.exists():
-        pytest.skip(f"real fixture {relative} is not available")
-    return path
+    return realdata(relative)
 
 
 def _error(outcome) -> str:

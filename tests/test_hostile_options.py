@@ -549,11 +549,9 @@ def test_bracket_patterns_fnmatch_reads_as_text_are_one_error_line(hostile, log,
 def test_a_pattern_that_matches_nothing_is_refused_in_a_line(hostile, log, tmp_path):
     """Found by fuzzing: the signals of a message log were listed twelve whole (600 characters
     and more), and a pattern of 5000 characters was shown whole."""
-    from bag_helpers import REALDATA
+    from bag_helpers import realdata
 
-    real = REALDATA / "plotjuggler" / "fake_joint_state.bag"
-    if not real.exists():
-        pytest.skip("real fixture plotjuggler/fake_joint_state.bag is not available")
+    real = realdata("plotjuggler/fake_joint_state.bag")
     bag, csv = tmp_path / "j.bag", tmp_path / "small.csv"  # named short: the message is judged
     shutil.copyfile(real, bag)
     shutil.copyfile(log, csv)

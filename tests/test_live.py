@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from bag_helpers import REALDATA
+from bag_helpers import realdata
 from cli_helpers import STIFF_CSV, assert_clean_error, run, vibtool_command
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from websockets.exceptions import ConnectionClosed
@@ -388,14 +388,13 @@ def test_the_gate_fires_at_the_first_row_above_while_the_pipe_is_open():
 
 CASES = [
     (STIFF_CSV, ["--signal", "velocity"]),
-    (REALDATA / "tecnalia-force" / "Trial_3.csv", ["--signal", "objectRightFx"]),
+    ("tecnalia-force/Trial_3.csv", ["--signal", "objectRightFx"]),  # a real log: realdata
 ]
 
 
 @pytest.mark.parametrize(("path", "args"), CASES, ids=["stiff", "tecnalia"])
 def test_the_gate_writes_every_output_up_to_its_row(tmp_path: Path, path: Path, args: list[str]):
-    if not path.exists():
-        pytest.skip(f"{path} is not here")
+    path = realdata(path) if isinstance(path, str) else path
     data = path.read_bytes()
     rows = offline_rows(data, *args)
     index = np.array([float(r.split(b",")[3]) for r in rows[1:]])

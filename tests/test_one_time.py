@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from bag_helpers import REALDATA, realdata
 from cli_helpers import run_process
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -30,7 +31,6 @@ from vibtool.series.clock import EPOCH_FROM_S, EPOCH_UNTIL_S, TableClock, is_epo
 from vibtool.series.request import SignalRequest
 from vibtool.series.sampling import sample_rate
 
-REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 LOGS = sorted(
     p for p in REALDATA.rglob("*") if p.suffix in (".csv", ".parquet", ".bag", ".mcap", ".db3")
 )
@@ -61,7 +61,6 @@ def _signals(path: Path):
 # --------------------------------------------------------------------------- every real log
 
 
-@pytest.mark.skipif(not LOGS, reason="no real logs")
 @pytest.mark.parametrize("path", LOGS, ids=lambda p: str(p.relative_to(REALDATA)))
 def test_topics_and_analyze_agree_on_every_real_log(path):
     compared = candidates = 0
@@ -104,9 +103,7 @@ def _summary(stdout: bytes) -> tuple[int, float, float, str | None]:
     ],
 )
 def test_cli_topics_and_analyze_summary_agree(name, signal):
-    path = REALDATA / name
-    if not path.exists():
-        pytest.skip(f"{path} is not present")
+    path = realdata(name)
     listed = run_process("topics", path, "--format", "json")
     assert listed.returncode == 0, listed.stderr.decode()
     inv = json.loads(listed.stdout)

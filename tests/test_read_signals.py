@@ -112,9 +112,9 @@ def _requests(signals: list[str | None], **options: object) -> list[SignalReques
 
 
 def _real_logs() -> dict[str, Path]:
-    """The real logs by their path under the fixture folders, the repository's copy first."""
+    """The real logs by their path under the fixture folders (as realdata() finds them)."""
     logs: dict[str, Path] = {}
-    for root in (DATA, REALDATA):
+    for root in (REALDATA, DATA):
         for path in sorted(root.rglob("*")):
             if path.is_dir() and (path / "metadata.yaml").is_file():
                 logs.setdefault(str(path.relative_to(root)), path)
@@ -175,7 +175,12 @@ def test_real_logs(log: Path) -> None:
 
 def test_real_logs_are_found() -> None:
     names = {p.name for p in REAL_LOGS}
-    assert {"fake_joint_state.bag", "symbol17_rec5.parquet", "test_bag_sqlite3", "cdr_test"} <= names
+    assert {
+        "fake_joint_state.bag",
+        "symbol17_rec5.parquet",
+        "test_bag_sqlite3",
+        "cdr_test",
+    } <= names
     realdata("evo/nav2_turtlebot.mcap")  # the rest are in ../shared only
     assert {"tilt_laser.bag", "nav2_turtlebot.mcap", "motor_data.csv"} <= names
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from bag_helpers import realdata
 
 from vibtool import readers
 from vibtool.errors import DataError, InputError, VibtoolWarning
@@ -29,14 +30,9 @@ from vibtool.readers.tabular.parquet import ParquetReader
 from vibtool.series.request import SignalRequest
 from vibtool.series.whole import signal_from_frame
 
-REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata" / "plotjuggler"
-
 
 def real(name: str) -> Path:
-    path = REALDATA / name
-    if not path.is_file():
-        pytest.skip(f"real data file {path} is not present")
-    return path
+    return realdata(f"plotjuggler/{name}")
 
 
 def write(tmp_path: Path, text: str, name: str = "log.csv", encoding: str = "utf-8") -> Path:

@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 from bag_helpers import (
     EPOCH_NS,
-    REALDATA,
     humble,
     joint_state_message,
     realdata,
@@ -337,9 +336,7 @@ def test_a_bracket_in_a_table_is_a_character_class() -> None:
 
 def test_what_is_said_of_the_log_is_said_once_for_all_its_signals() -> None:
     # every joint of this bag shares one irregular clock: one warning, not one per joint
-    bag = REALDATA / "plotjuggler" / "fake_joint_state.bag"
-    if not bag.is_file():
-        pytest.skip("shared/realdata is not beside the repository")
+    bag = realdata("plotjuggler/fake_joint_state.bag")
     proc = run_process("analyze", bag, "--signal", "/fake_joints_state.velocity[*]", "--summary")
     assert proc.returncode == 0, proc.stderr.decode()
     lines = proc.stderr.decode().splitlines()

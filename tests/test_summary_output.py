@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from bag_helpers import realdata
 from cli_helpers import (
     SMOOTH_CSV,
     STIFF_CSV,
@@ -153,9 +154,7 @@ def test_existing_summary_file_is_kept(tmp_path: Path) -> None:
 
 def test_a_terminal_sees_each_warning_once(tmp_path: Path) -> None:
     # the summary table lists the warnings; on the same screen stderr does not repeat them
-    panda = Path(__file__).resolve().parents[2] / "shared/realdata/panda-comanip/symbol17_rec2.csv"
-    if not panda.exists():
-        pytest.skip("the real Panda log is not available")
+    panda = realdata("panda-comanip/symbol17_rec2.csv")
     status, drawn = run_on_a_terminal("analyze", panda, "--signal", "F?", "--summary")
     assert status == 0, drawn
     lines = drawn.splitlines()

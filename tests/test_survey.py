@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from bag_helpers import REALDATA, realdata, stiff_ros2_bag
+from bag_helpers import realdata, stiff_ros2_bag
 from cli_helpers import SMOOTH_CSV, STIFF_CSV, run, run_on_a_terminal, vibtool_command
 from hypothesis import assume, given
 from hypothesis import strategies as st
@@ -480,9 +480,8 @@ def test_a_terminal_gets_a_progress_bar_and_the_table(tmp_path):
 
 def test_the_whole_real_tree_is_surveyed_without_surprises():
     """Every real log: figures, or an error as ``analyze`` says it; never an exception."""
-    if not REALDATA.exists():
-        pytest.skip("no real fixtures")
-    picks = [REALDATA / "plotjuggler", REALDATA / "panda-comanip"]
+    shared = realdata()
+    picks = [shared / "plotjuggler", shared / "panda-comanip"]
     result = survey(picks, ["velocity", "F?", "/imu.linear_acceleration.z"], jobs=1)
     assert result.logs == len(find_logs(picks))
     ok = [r for r in result if r.error is None]
