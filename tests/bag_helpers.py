@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-#: The larger fixture set beside the repository (CI has it; a clone may not).
+#: The larger fixture set beside the repository (CI has it; a clone may not). A test of named
+#: logs reaches it through :func:`realdata`; one of every shared log lists it (nothing without it).
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"
 #: The few real logs the repository carries, under the same relative paths (tests/data/SOURCES.md).
 DATA = Path(__file__).resolve().parent / "data"
