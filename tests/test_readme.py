@@ -78,8 +78,14 @@ OUTPUTS = (
     "--summary-output",
     "--merge-into",
 )
-#: Where the pages' paths to the shared logs point, in this checkout.
-SHARED = {"../shared/realdata": str(REALDATA)}
+#: How the pages spell the folder of shared logs (beside the repository).
+SHARED = "../shared/realdata"
+
+
+def _checkout(word: str) -> str:
+    return str(REALDATA) + word[len(SHARED) :] if word.startswith(SHARED) else word
+
+
 _ASSIGNMENT = re.compile(r"^([A-Z_][A-Z0-9_]*)=(\S+)$")
 _ENVIRONMENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*=")
 
@@ -93,8 +99,14 @@ class Command:
     text: str
 
     @property
-    def words(self) -> list[str]:
+    def shell_words(self) -> list[str]:
+        """The words as a shell splits the line."""
         return shlex.split(self.text, comments=True)
+
+    @property
+    def words(self) -> list[str]:
+        """The words, with the paths to the shared logs as they are in this checkout."""
+        return [_checkout(word) for word in self.shell_words]
 
     @property
     def first(self) -> str:
@@ -123,10 +135,7 @@ def page_commands(page: Path) -> list[Command]:
         for line in block.replace("\\\n", " ").splitlines():
             assigned = _ASSIGNMENT.match(line.strip())
             if assigned:
-                value = assigned.group(2)
-                for shown, real in SHARED.items():
-                    value = value.replace(shown, real)
-                variables[assigned.group(1)] = value
+                variables[assigned.group(1)] = assigned.group(2)
                 continue
             for variable, value in variables.items():
                 line = line.replace(f"${variable}", value)
@@ -385,6 +394,9 @@ def test_page_command_runs(command: Command, files: Files, tmp_path: Path):
     if producer is not None:
         assert producer in PRODUCERS, f"no stand-in for {producer!r}: add one to PRODUCERS"
         stdin = PRODUCERS[producer](work)
+    if "--foxglove" in words:
+        # the page's port may be taken on a shared machine: any free one serves as well
+        words[words.index("--foxglove") + 1] = "0"
     done = run(*words[1:], input=stdin, cwd=work)
     allowed = {0, 1} if any(gate in words for gate in GATES) else {0}
     assert done.returncode in allowed, (str(command), done.stderr.decode()[-2000:])
@@ -494,7 +506,7 @@ def test_bash_and_zsh_give_each_command_its_words(shell: str, tmp_path: Path):
         assert done.returncode == 0, (str(command), done.stderr.decode())
         recorded = [line.split("\0")[:-1] for line in out.read_text().split("\n")[:-1]]
         # the programs of a pipeline run side by side: their order in the file is not theirs
-        assert sorted(recorded) == sorted(_programs(command.words)), str(command)
+        assert sorted(recorded) == sorted(_programs(command.shell_words)), str(command)
 
 
 #: A page's own headings, as GitHub makes anchors of them.
