@@ -459,9 +459,10 @@ SHELLS = {
     "zsh": ["zsh", "-f", "-c"],
 }
 _STUBBED = ("vibtool", "tail", "ros2", "pip", "python", "ruff", "mypy", "dask")
+# One printf per program, ending its record with an empty word: the programs of a
+# pipeline append to the file side by side, and one write each keeps them apart.
 _STUBS = " ".join(
-    f'{name}() {{ printf \'%s\\0\' {name} "$@" >> "$OUT"; printf \'\\n\' >> "$OUT"; }};'
-    for name in _STUBBED
+    f"{name}() {{ printf '%s\\0' {name} \"$@\" '' >> \"$OUT\"; }};" for name in _STUBBED
 )
 
 
@@ -504,7 +505,7 @@ def test_bash_and_zsh_give_each_command_its_words(shell: str, tmp_path: Path):
             timeout=60,
         )
         assert done.returncode == 0, (str(command), done.stderr.decode())
-        recorded = [line.split("\0")[:-1] for line in out.read_text().split("\n")[:-1]]
+        recorded = [r.split("\0") for r in out.read_text().split("\0\0")[:-1]]
         # the programs of a pipeline run side by side: their order in the file is not theirs
         assert sorted(recorded) == sorted(_programs(command.shell_words)), str(command)
 
