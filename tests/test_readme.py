@@ -416,43 +416,6 @@ def test_page_command_runs(command: Command, files: Files, tmp_path: Path):
 
 # --- what the pages promise without running ----------------------------------
 
-_GLOB = set("*?[")
-
-
-def _unquoted_globs(text: str) -> list[str]:
-    """The words of a command line with a glob character outside quotes."""
-    found, word, quote, globbed = [], "", "", False
-    for char in text + " ":
-        if quote:
-            quote = "" if char == quote else quote
-        elif char in "'\"":
-            quote = char
-        elif char.isspace():
-            if globbed:
-                found.append(word)
-            word, globbed = "", False
-            continue
-        elif char == "#" and not word:
-            break
-        elif char in _GLOB:
-            globbed = True
-        word += char
-    return found
-
-
-def test_every_glob_in_a_command_is_quoted():
-    unquoted = {str(c): w for c in COMMANDS if (w := _unquoted_globs(c.text))}
-    assert not unquoted
-
-
-def test_the_glob_check_sees_what_a_shell_would_expand():
-    assert _unquoted_globs("vibtool tune --signal /joint_states.velocity[2] -o x") == [
-        "/joint_states.velocity[2]"
-    ]
-    assert _unquoted_globs("vibtool analyze x --signal 'F?' --signal \"a*\"  # [2] F*") == []
-    assert _unquoted_globs("vibtool survey panda/objectLeftF* ") == ["panda/objectLeftF*"]
-
-
 #: Each shell, set to refuse a glob that matches nothing (zsh does by default).
 SHELLS = {
     "bash": ["bash", "--norc", "--noprofile", "-O", "failglob", "-c"],
@@ -488,7 +451,12 @@ def _programs(words: list[str]) -> list[list[str]]:
 
 @pytest.mark.parametrize("shell", SHELLS)
 def test_bash_and_zsh_give_each_command_its_words(shell: str, tmp_path: Path):
-    """Run every command in the shell, each program a function that records its words."""
+    """Run every command in the shell, each program a function that records its words.
+
+    An unquoted glob (``/joint_states.velocity[2]``, ``objectLeftF*``) that matches
+    no file is refused (zsh's default, bash's ``failglob``); one that matches a file
+    changes the words, which the comparison with ``shlex`` sees.
+    """
     if shutil.which(shell) is None:
         pytest.skip(f"{shell} is not installed")
     # completion lines run a command substitution and write to ~: tests/test_cli.py
