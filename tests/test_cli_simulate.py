@@ -13,7 +13,7 @@ from cli_helpers import assert_clean_error, run
 from vibtool.observer.config import preset
 from vibtool.simulation.engine import simulate_run
 from vibtool.simulation.request import SimulationRequest
-from vibtool.simulation.timeline import TIMELINE_COLUMNS
+from vibtool.simulation.run import TIMELINE_COLUMNS
 
 SHORT = ("--duration", "3")
 

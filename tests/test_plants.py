@@ -10,12 +10,20 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError
-from vibtool.simulation.axis import AxisState, Gains, HumanArm, axis_step, initial_loop_state
-from vibtool.simulation.common import admittance_step, delay_steps
-from vibtool.simulation.modes import linear_modes
 from vibtool.simulation.names import AXES, PLANTS, PROTOTYPES, SAMPLE_PERIOD
-from vibtool.simulation.noise import sensor_noise
-from vibtool.simulation.prototypes import PROTOTYPE_PARAMETERS, axis_plant
+from vibtool.simulation.plants import (
+    PROTOTYPE_PARAMETERS,
+    AxisState,
+    Gains,
+    HumanArm,
+    admittance_step,
+    axis_plant,
+    axis_step,
+    delay_steps,
+    initial_loop_state,
+    linear_modes,
+    sensor_noise,
+)
 from vibtool.simulation.section5 import (
     CONTROLLER_1,
     CONTROLLER_2,

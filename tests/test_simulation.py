@@ -9,13 +9,11 @@ from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError, DataError
 from vibtool.observer.config import preset
-from vibtool.simulation.comparison import Comparison
 from vibtool.simulation.engine import simulate, simulate_run
 from vibtool.simulation.metrics import VIBRATION_THRESHOLD, high_pass
+from vibtool.simulation.report import Comparison, check_tuning
 from vibtool.simulation.request import SimulationRequest
-from vibtool.simulation.scenarios import force_profile
-from vibtool.simulation.timeline import TIMELINE_COLUMNS
-from vibtool.simulation.verdict import check_tuning
+from vibtool.simulation.run import TIMELINE_COLUMNS, force_profile
 
 
 def request(plant="slider", scenario="stiff-hold", strategy="gain", **kw) -> SimulationRequest:

@@ -12,19 +12,21 @@ import math
 from ..errors import ConfigError, arg, number
 from ..observer.budget import check_budget
 from ..observer.windows import count_text
-from .axis import HumanArm
-from .comparison import Comparison
-from .loop import run_axis, run_section5
 from .names import SAMPLE_PERIOD
-from .prototypes import axis_plant
-from .report import SimulationReport
+from .plants import HumanArm, axis_plant
+from .report import Comparison, SimulationReport, check_tuning
 from .request import SimulationRequest, section5_plant, validate_request
-from .scenarios import DEFAULT_DURATION, default_arm
-from .strategies import axis_strategy, section5_strategy
-from .timeline import SimulationRun
-from .verdict import check_tuning
+from .run import (
+    DEFAULT_DURATION,
+    SimulationRun,
+    axis_strategy,
+    default_arm,
+    run_axis,
+    run_section5,
+    section5_strategy,
+)
 
-__all__ = ["simulate", "simulate_run"]
+__all__ = ["simulate"]
 
 
 #: Bytes a run holds per step (its rows, then their columns; measured with tracemalloc).
@@ -51,30 +53,9 @@ def simulate_run(
 ) -> SimulationRun:
     """One run of ``scenario`` for ``request``, with the controller or with ``eta`` held.
 
-    Parameters
-    ----------
-    request : SimulationRequest
-        Plant, strategy, observer, duration, seed and overrides (its own
-        scenario is not used).
-    scenario : str
-        The scenario to run.
-    controlled : bool
-        Apply the observer's ``eta``; False holds it at ``held_eta``.
-    held_eta : float
-        Without the controller: 1 (the default, the controller off) or 0 (the
-        other end of the strategy: high ``m, c``, section 5.3's second
-        controller, or all of ``D``).
-
-    Returns
-    -------
-    SimulationRun
-
-    Raises
-    ------
-    ConfigError
-        For an unknown name or an invalid parameter.
-    DataError
-        If the simulation goes unstable (the message names the step and state).
+    ``held_eta`` applies without the controller: 1 (the controller off) or 0 (the
+    other end of the strategy: high ``m, c``, section 5.3's second controller, or
+    all of ``D``). The request's own scenario is not used.
     """
     duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
     steps = _steps(duration)

@@ -12,59 +12,18 @@ from pathlib import Path
 from ..errors import arg
 from ..outputs.plan import FIGURE, Output, OutputKind, Plan, output_for, plan_files
 from .report import SimulationReport
-from .timeline import TIMELINE_COLUMNS
+from .run import TIMELINE_COLUMNS
 
-__all__ = ["TIMELINE", "TIMELINE_SUFFIXES", "check_outputs", "timeline_format", "write_outputs"]
-
-#: Timeline file suffixes and the format each means.
-TIMELINE_SUFFIXES = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 #: The timeline file: its format by suffix, no other suffix.
-TIMELINE = OutputKind("timeline", TIMELINE_SUFFIXES, binary=("parquet",))
-
-
-def timeline_format(path: str | Path) -> str:
-    """The timeline file's format, from its suffix.
-
-    Parameters
-    ----------
-    path : str or Path
-        The timeline file.
-
-    Returns
-    -------
-    str
-        ``csv`` or ``parquet``.
-
-    Raises
-    ------
-    InputError
-        For any other suffix.
-    """
-    return output_for("timeline", path, TIMELINE, dash=False).format
+TIMELINE = OutputKind(
+    "timeline", {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}, binary=("parquet",)
+)
 
 
 def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> Plan:
-    """Fail before simulating if an output could not be written.
+    """Fail before simulating if the timeline (``output``) or figure (``plot``) could not be written.
 
-    Parameters
-    ----------
-    output : str or None
-        Timeline file (``.csv``, ``.parquet``).
-    plot : str or None
-        Figure file (``.png``, ``.pdf``, ``.svg``).
-    overwrite : bool
-        Existing files may be replaced.
-
-    Returns
-    -------
-    Plan
-        The checked outputs, with the roles ``timeline`` and ``plot``.
-
-    Raises
-    ------
-    InputError
-        For an unknown suffix, a missing folder, an existing file (without
-        ``overwrite``), or both outputs being the same file.
+    The :class:`~vibtool.outputs.plan.Plan` has the roles ``timeline`` and ``plot``.
     """
 
     def outputs() -> Iterator[Output]:
@@ -84,28 +43,7 @@ def check_outputs(output: str | None, plot: str | None, overwrite: bool = False)
 def write_outputs(
     report: SimulationReport, output: str | None, plot: str | None, overwrite: bool = False
 ) -> list[str]:
-    """Write the requested scenario's timeline and figure, all or nothing.
-
-    Parameters
-    ----------
-    report : SimulationReport
-        Its main comparison's :attr:`~.comparison.Comparison.timeline_run` is
-        written, and the comparison drawn.
-    output, plot : str or None
-        As for :func:`check_outputs`.
-    overwrite : bool
-        Existing files may be replaced.
-
-    Returns
-    -------
-    list of str
-        The paths written, timeline first.
-
-    Raises
-    ------
-    InputError
-        As :func:`check_outputs`, or if a file cannot be written.
-    """
+    """Write the requested scenario's timeline and figure, all or nothing; the paths written."""
     from ..outputs.writers import open_writer
 
     plan = check_outputs(output, plot, overwrite)

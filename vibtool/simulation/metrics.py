@@ -12,17 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .names import SAMPLE_PERIOD
-from .timeline import SimulationRun
-
-__all__ = [
-    "ENVELOPE_WINDOW",
-    "HUMAN_BAND_HZ",
-    "VIBRATION_THRESHOLD",
-    "RunMetrics",
-    "high_pass",
-    "run_metrics",
-    "vibration_times",
-]
+from .run import SimulationRun
 
 #: Velocity content above this frequency is vibration, below it is the human's motion.
 HUMAN_BAND_HZ = 1.0
@@ -36,28 +26,11 @@ ENVELOPE_WINDOW = 0.25
 class RunMetrics:
     """What a run did, in SI units (m/s, s, J); None where a figure does not exist.
 
-    Attributes
-    ----------
-    vibration_rms : float
-        RMS of the velocity above the human band (:data:`HUMAN_BAND_HZ`), whole run.
-    vibration_rms_last_s : float
-        The same over the last second: the vibration that is left.
-    vibration_p2p_last_s : float
-        Peak-to-peak of that high-passed velocity in the last second.
-    onset_s, suppressed_s : float or None
-        When the vibration's 0.25 s running RMS first exceeded
-        :data:`VIBRATION_THRESHOLD`, and when it last fell below it for good
-        (None: never started, or never stopped).
-    time_to_suppression_s : float or None
-        ``suppressed_s - onset_s``.
-    min_eta, time_eta_below_1_s : float
-        Lowest control ratio applied, and how long it was below 1.
-    peak_index : float
-        Largest (rate-limited) index.
-    tracking_rms : float
-        RMS of velocity minus desired velocity.
-    human_work_j, human_positive_work_j : float
-        Work of the handle force on the handle (net, and its positive part only).
+    ``vibration_rms`` is the RMS of the velocity above :data:`HUMAN_BAND_HZ`, the
+    ``_last_s`` figures the same over the last second; ``onset_s`` and
+    ``suppressed_s`` are when the 0.25 s running RMS first exceeded
+    :data:`VIBRATION_THRESHOLD` and last fell below it for good; ``human_work_j``
+    is the work of the handle force on the handle (net, and its positive part).
     """
 
     vibration_rms: float
@@ -113,20 +86,6 @@ def high_pass(
     Zero phase, as ``scipy.signal.sosfiltfilt``: the signal is extended by odd
     reflection at both ends, and each pass starts in the steady state of its
     first value (a high-pass from rest fed ``x - x[0]``), so the ends do not ring.
-
-    Parameters
-    ----------
-    velocity : array_like
-        Samples, m/s, evenly spaced.
-    sample_period : float
-        Seconds between samples.
-    cutoff : float
-        Hz.
-
-    Returns
-    -------
-    numpy.ndarray
-        The high-passed velocity, same length.
     """
     v = np.asarray(velocity, dtype=np.float64)
     n = v.size
@@ -143,23 +102,10 @@ def high_pass(
 
 
 def vibration_times(hp: np.ndarray, sample_period: float) -> tuple[float | None, float | None]:
-    """When a vibration started and when it stopped for good.
+    """Onset and suppression (s) of a vibration in ``hp``; None: it never started or stopped.
 
     The envelope is a trailing running RMS over :data:`ENVELOPE_WINDOW`; the
     vibration is on while it exceeds :data:`VIBRATION_THRESHOLD`.
-
-    Parameters
-    ----------
-    hp : numpy.ndarray
-        High-passed velocity (:func:`high_pass`), m/s, from time 0.
-    sample_period : float
-        Seconds between samples.
-
-    Returns
-    -------
-    tuple of (float or None, float or None)
-        Onset and suppression, s: ``(None, None)`` if it never started, onset and
-        None if it never stopped.
     """
     dt = sample_period
     width = max(1, int(round(ENVELOPE_WINDOW / dt)))
@@ -177,17 +123,7 @@ def vibration_times(hp: np.ndarray, sample_period: float) -> tuple[float | None,
 
 
 def run_metrics(run: SimulationRun) -> RunMetrics:
-    """The figures of :class:`RunMetrics` for a run.
-
-    Parameters
-    ----------
-    run : SimulationRun
-        At least one second long (the last second's figures).
-
-    Returns
-    -------
-    RunMetrics
-    """
+    """The :class:`RunMetrics` of a run at least one second long."""
     dt = SAMPLE_PERIOD
     v, vd, f, eta = run["velocity"], run["desired_velocity"], run["force"], run["eta"]
     hp = high_pass(v, dt)

@@ -1,28 +1,13 @@
-"""The choice lists of ``simulate``: plants, IAD axes, scenarios, strategies; the control period.
-
-One definition of each, without heavy imports (no numpy), so that the command
-line can build its options from them and still start fast.
-"""
+"""The choice lists of ``simulate`` and ``T_s``, without numpy, so that the CLI starts fast."""
 
 from __future__ import annotations
 
 from ..errors import ConfigError
 
-__all__ = [
-    "AXES",
-    "CLOSED_LOOP_SCENARIOS",
-    "PLANTS",
-    "PROTOTYPES",
-    "SAMPLE_PERIOD",
-    "SCENARIOS",
-    "STRATEGIES",
-    "unknown_choice",
-]
-
 #: The control period ``T_s`` of both prototypes (section 6) and of every run, seconds.
 SAMPLE_PERIOD = 0.002
 
-#: The paper's prototypes of section 7 (parameters in :mod:`.prototypes`).
+#: The paper's prototypes of section 7 (parameters in :mod:`.plants`).
 PROTOTYPES = ("slider", "iad")
 #: Every plant: the prototypes and ``section5``, the one-DOF system of Fig. 7.
 PLANTS = (*PROTOTYPES, "section5")
@@ -37,20 +22,5 @@ STRATEGIES = ("gain", "admittance", "damping")
 
 
 def unknown_choice(what: str, value: str, valid: tuple[str, ...]) -> ConfigError:
-    """The error for a name that is not one of ``valid``.
-
-    Parameters
-    ----------
-    what : str
-        What was asked for (``"plant"``, ``"scenario"``, ``"strategy"``).
-    value : str
-        The name given.
-    valid : tuple of str
-        The names that exist.
-
-    Returns
-    -------
-    ConfigError
-        ``unknown plant 'crane'; valid plants: slider, iad, section5``.
-    """
+    """``unknown plant 'crane'; valid plants: slider, iad, section5``."""
     return ConfigError(f"unknown {what} {value!r}; valid {what}s: {', '.join(valid)}")

@@ -32,10 +32,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .comparison import Comparison
-    from .timeline import SimulationRun
-
-__all__ = ["plot_comparison"]
+    from .report import Comparison
+    from .run import SimulationRun
 
 FIGSIZE = (12.0, 7.5)
 #: The observer of a simulation watches the velocity.
@@ -123,30 +121,9 @@ def plot_comparison(
 ) -> Figure:
     """Draw a scenario without (left) and with (right) the controller.
 
-    Parameters
-    ----------
-    comparison : Comparison
-        The two runs; with only the run without the controller, one column.
-    path : str or Path, optional
-        PNG, PDF or SVG by suffix, written atomically (whole or not at all).
-    overwrite : bool
-        Replace ``path`` if it exists.
-    title : str, optional
-        Figure title; by default plant, scenario and observer parameters.
-    options : FigureOptions, optional
-        The stretch of time to show (``start``, ``end``, s from the start).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-
-    Raises
-    ------
-    ConfigError
-        If the stretch asked for holds fewer than two samples.
-    InputError
-        If ``path`` has an unknown suffix, exists (without ``overwrite``) or
-        cannot be written.
+    ``path`` (PNG, PDF or SVG by suffix) is written atomically; ``options`` gives the
+    stretch of time to show (s from the start); ``title`` defaults to plant,
+    scenario and observer parameters.
     """
     options = options or FigureOptions()
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]

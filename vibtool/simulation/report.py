@@ -1,17 +1,175 @@
-"""What ``simulate`` hands back: the comparisons and the verdict, as JSON or as a table."""
+"""What ``simulate`` hands back: each scenario with and without the controller, the check.
+
+The check records each criterion's value against its limit and says why it
+passed or failed, so that ``simulate --check`` can explain a failure in one line.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from .comparison import Comparison
-from .metrics import HUMAN_BAND_HZ
+from ..errors import ConfigError, arg
+from .metrics import HUMAN_BAND_HZ, VIBRATION_THRESHOLD, RunMetrics, run_metrics
 from .names import SAMPLE_PERIOD
 from .request import SimulationRequest
-from .verdict import Verdict
+from .run import SimulationRun
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["SimulationReport"]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A scenario run with the controller and without it (``eta`` held at 1), on the same noise.
+
+    ``controlled`` is None when only the run without was asked for; ``reference``
+    is the run with ``eta`` held at 0 for ``profile`` (the third curve of Figs. 9
+    and 10). Both runs' metrics are computed on construction.
+    """
+
+    scenario: str
+    uncontrolled: SimulationRun
+    controlled: SimulationRun | None
+    reference: SimulationRun | None = None
+    uncontrolled_metrics: RunMetrics = field(init=False)
+    controlled_metrics: RunMetrics | None = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "uncontrolled_metrics", run_metrics(self.uncontrolled))
+        metrics = None if self.controlled is None else run_metrics(self.controlled)
+        object.__setattr__(self, "controlled_metrics", metrics)
+
+    @property
+    def timeline_run(self) -> SimulationRun:
+        """The run whose timeline is written: with the controller, if there is one."""
+        return self.controlled if self.controlled is not None else self.uncontrolled
+
+    def to_dict(self) -> dict[str, Any]:
+        """Both runs' metrics, JSON-ready."""
+        with_ = None if self.controlled_metrics is None else self.controlled_metrics.to_dict()
+        data = {
+            "scenario": self.scenario,
+            "without_controller": self.uncontrolled_metrics.to_dict(),
+            "with_controller": with_,
+        }
+        if self.reference is not None:
+            data["eta_held_at_0"] = run_metrics(self.reference).to_dict()
+        return data
+
+    def plot(self, path: str | Path | None = None, *, overwrite: bool = False) -> Figure:
+        """Draw both runs side by side (:func:`vibtool.simulation.plot.plot_comparison`)."""
+        from .plot import plot_comparison
+
+        return plot_comparison(self, path, overwrite=overwrite)
+
+
+#: Limits of the check: stiff-hold amplitude ratio, free-move tracking change.
+MAX_AMPLITUDE_RATIO = 0.2
+MAX_TRACKING_CHANGE = 0.01
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """One test of the check: its value (None: nothing to measure) against its limit, and why."""
+
+    name: str
+    passed: bool
+    value: float | None
+    limit: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of :func:`check_tuning`: passed when every criterion passed."""
+
+    criteria: tuple[Criterion, ...]
+
+    @property
+    def passed(self) -> bool:
+        """True when every criterion passed."""
+        return all(c.passed for c in self.criteria)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {"passed": self.passed, "criteria": [dict(c.__dict__) for c in self.criteria]}
+
+
+def _with_controller(comp: Comparison) -> RunMetrics:
+    if comp.controlled_metrics is None:
+        raise ConfigError(
+            "the check compares runs with and without the controller; "
+            f"it cannot run with the controller off ({arg('control')})"
+        )
+    return comp.controlled_metrics
+
+
+def _suppression(stiff: Comparison) -> Criterion:
+    before = stiff.uncontrolled_metrics.vibration_rms_last_s
+    after = _with_controller(stiff).vibration_rms_last_s
+    name = "stiff-hold suppression"
+    if before <= VIBRATION_THRESHOLD:
+        return Criterion(
+            name,
+            True,
+            None,
+            MAX_AMPLITUDE_RATIO,
+            f"no vibration to suppress: without the controller the last second's "
+            f"RMS is {before:.3g} m/s (<= {VIBRATION_THRESHOLD} m/s)",
+        )
+    ratio = after / before
+    ok = ratio <= MAX_AMPLITUDE_RATIO
+    return Criterion(
+        name,
+        ok,
+        ratio,
+        MAX_AMPLITUDE_RATIO,
+        f"vibration RMS in the last second {after:.3g} m/s with the controller vs "
+        f"{before:.3g} m/s without: ratio {ratio:.3g} "
+        f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}",
+    )
+
+
+def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
+    m = _with_controller(free)
+    eta_ok = m.min_eta >= 1.0
+    eta = Criterion(
+        "free-move eta stays 1",
+        eta_ok,
+        m.min_eta,
+        1.0,
+        "eta never dropped below 1"
+        if eta_ok
+        else f"eta dropped to {m.min_eta:.3g} (below 1 for {m.time_eta_below_1_s:.3f} s, "
+        f"peak index {m.peak_index:.3g})",
+    )
+    base = free.uncontrolled_metrics.tracking_rms
+    change = abs(m.tracking_rms - base) / base if base > 0 else abs(m.tracking_rms)
+    ok = change <= MAX_TRACKING_CHANGE
+    tracking = Criterion(
+        "free-move tracking unchanged",
+        ok,
+        change,
+        MAX_TRACKING_CHANGE,
+        f"tracking RMS {m.tracking_rms:.4g} m/s with vs {base:.4g} m/s without: "
+        f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}",
+    )
+    return eta, tracking
+
+
+def check_tuning(stiff_hold: Comparison, free_move: Comparison) -> Verdict:
+    """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched.
+
+    Stiff-hold: the vibration RMS of the last second with the controller is at
+    most :data:`MAX_AMPLITUDE_RATIO` times the one without (the suppression the
+    paper reports, measured once the index has had time to act). Free-move:
+    ``eta`` never below 1 and tracking RMS changed by at most 1 %.
+    """
+    return Verdict((_suppression(stiff_hold), *_free_motion(free_move)))
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from ..observer.config import ObserverConfig, finite_number
 from .names import PLANTS, SCENARIOS, STRATEGIES, unknown_choice
 from .section5 import Section5Plant
 
-__all__ = ["SECTION5_FIELDS", "SimulationRequest", "section5_plant", "validate_request"]
+__all__ = ["SimulationRequest"]
 
 
 @dataclass(frozen=True)
@@ -84,25 +84,7 @@ class SimulationRequest:
 
 
 def validate_request(request: SimulationRequest, scenario: str) -> None:
-    """Reject names that do not exist and combinations that cannot run.
-
-    Parameters
-    ----------
-    request : SimulationRequest
-        The request.
-    scenario : str
-        The scenario it will run (its own, or the default).
-
-    Returns
-    -------
-    None
-
-    Raises
-    ------
-    ConfigError
-        For an unknown plant, scenario or strategy; ``section5`` in a
-        closed-loop scenario or with the check; arm parameters for ``profile``.
-    """
+    """Reject names that do not exist and combinations that cannot run ``scenario``."""
     for what, value, valid in (
         ("plant", request.plant, PLANTS),
         ("scenario", scenario, SCENARIOS),
@@ -144,22 +126,7 @@ SECTION5_FIELDS = {
 
 
 def section5_plant(overrides: Mapping[str, Any]) -> Section5Plant:
-    """The Fig. 7 plant with a request's plant overrides applied.
-
-    Parameters
-    ----------
-    overrides : mapping
-        Keys of :data:`SECTION5_FIELDS`; None values are ignored.
-
-    Returns
-    -------
-    Section5Plant
-
-    Raises
-    ------
-    ConfigError
-        For a parameter the Fig. 7 plant does not have, or an invalid value.
-    """
+    """The Fig. 7 plant with a request's plant overrides (keys of :data:`SECTION5_FIELDS`)."""
     given = {k: v for k, v in overrides.items() if v is not None}
     foreign = sorted(set(given) - set(SECTION5_FIELDS))
     if foreign:

@@ -4,9 +4,6 @@ Admittance ``m, c`` (eq. 7/8), a PD velocity controller ``K, T_d`` and a robot
 of inertia ``M_r`` with damping ``C_r``, whose closed loop is eq. (9). ``M_r``
 and ``C_r`` are not given by the paper; :func:`section5_robot` derives them
 from the two controllers of section 5.3 through eqs. (10)-(11).
-
-:class:`Section5Plant` holds parameters only; state moves through
-:func:`section5_step`. SI units: kg, N, m, s.
 """
 
 from __future__ import annotations
@@ -15,61 +12,19 @@ import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from .common import admittance_step, check_fields, replace_given
 from .names import SAMPLE_PERIOD
-
-__all__ = [
-    "CONTROLLER_1",
-    "CONTROLLER_2",
-    "PDController",
-    "Section5Plant",
-    "Section5State",
-    "section5_robot",
-    "section5_step",
-    "steady_state_ratio",
-    "time_constant",
-]
+from .plants import admittance_step, check_fields, replace_given
 
 
 def steady_state_ratio(gain: float, robot_damping: float) -> float:
-    """``S_r = K / (K + C)``, eq. (10).
-
-    Parameters
-    ----------
-    gain : float
-        ``K``, N per (m/s).
-    robot_damping : float
-        ``C``, N s/m.
-
-    Returns
-    -------
-    float
-        ``S_r``, the steady-state ratio of ``v`` to ``v_d``.
-    """
+    """``S_r = K / (K + C)``, eq. (10)."""
     return gain / (gain + robot_damping)
 
 
 def time_constant(
     gain: float, derivative_time: float, robot_inertia: float, robot_damping: float
 ) -> float:
-    """``tau = (M + K T_d) / (K + C)``, eq. (11), seconds.
-
-    Parameters
-    ----------
-    gain : float
-        ``K``, N per (m/s).
-    derivative_time : float
-        ``T_d``, s.
-    robot_inertia : float
-        ``M``, kg.
-    robot_damping : float
-        ``C``, N s/m.
-
-    Returns
-    -------
-    float
-        ``tau``, s.
-    """
+    """``tau = (M + K T_d) / (K + C)``, eq. (11), seconds."""
     return (robot_inertia + gain * derivative_time) / (gain + robot_damping)
 
 
@@ -78,27 +33,6 @@ def section5_robot(
 ) -> tuple[float, float]:
     """``(M_r, C_r)`` for which a PD controller gives ``S_r`` and ``tau`` (eqs. 10-11 inverted).
 
-    ``C = K (1 - S_r) / S_r`` from eq. (10), then ``M = tau (K + C) - K T_d`` from
-    eq. (11).
-
-    Parameters
-    ----------
-    gain : float
-        ``K``, N per (m/s).
-    derivative_time : float
-        ``T_d``, s.
-    steady_ratio : float
-        ``S_r`` the controller is said to give.
-    tau : float
-        ``tau`` the controller is said to give, s.
-
-    Returns
-    -------
-    tuple of float
-        ``(M_r, C_r)`` in kg and N s/m.
-
-    Examples
-    --------
     >>> m_r, c_r = section5_robot(500.0, 0.484, 0.55, 0.82)
     >>> round(m_r, 2), round(c_r, 2)
     (503.45, 409.09)
@@ -112,12 +46,7 @@ def section5_robot(
 class PDController:
     """A PD velocity controller of section 5.3: ``u = K (e + T_d de/dt)``, ``e = v_d - v``.
 
-    Attributes
-    ----------
-    gain : float
-        ``K``, N per (m/s).
-    derivative_time : float
-        ``T_d``, s.
+    ``gain`` is ``K`` (N per m/s), ``derivative_time`` is ``T_d`` (s).
     """
 
     gain: float
@@ -146,20 +75,10 @@ _M_R, _C_R = section5_robot(CONTROLLER_2.gain, CONTROLLER_2.derivative_time, 0.5
 
 @dataclass(frozen=True)
 class Section5Plant:
-    """The one-DOF system of Fig. 7: admittance, PD velocity controller, robot.
+    """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11).
 
-    Attributes
-    ----------
-    mass, damping : float
-        Admittance virtual mass ``m`` (kg) and damping ``c`` (N s/m), the low
-        values of section 5.1.1 (18, 18).
-    robot_inertia, robot_damping : float
-        ``M_r`` (kg) and ``C_r`` (N s/m), derived from eqs. (10)-(11).
-    added_damping : float
-        ``D``, N s/m, of the damping strategy, added to ``C_r`` as ``D (1 - eta)``;
-        40000 makes ``S_r`` at ``eta = 0`` equal controller 2's 0.55.
-    sample_period : float
-        Control period ``T_s``, s.
+    ``added_damping`` is the damping strategy's ``D``, added to ``C_r`` as
+    ``D (1 - eta)``; 40000 makes ``S_r`` at ``eta = 0`` equal controller 2's 0.55.
     """
 
     mass: float = 18.0
@@ -206,26 +125,6 @@ def section5_step(
     system of eq. (9), solved exactly: ``v`` relaxes to ``S_r v_d`` with the time
     constant ``tau`` of eq. (11). So eqs. (10)-(11) hold for any step size, and a
     controller blended per step (the adaptive law) stays stable.
-
-    Parameters
-    ----------
-    plant : Section5Plant
-        The robot and the control period.
-    state : Section5State
-        ``v_d`` and ``v`` before the step.
-    force : float
-        ``f_H``, N, held over the step.
-    controller : PDController
-        The controller for this step (blended by the gain strategy).
-    mass, damping : float
-        The admittance's ``m`` (kg) and ``c`` (N s/m) for this step.
-    added_damping : float
-        N s/m added to ``C_r`` for this step (the damping strategy).
-
-    Returns
-    -------
-    Section5State
-        ``v_d`` and ``v`` after the step.
     """
     vd = admittance_step(state.desired_velocity, force, mass, damping, plant.sample_period)
     k, kt = controller.gain, controller.gain * controller.derivative_time

@@ -1,0 +1,481 @@
+"""One axis of the prototypes of section 7 held by a person, and what every plant shares.
+
+Plants are frozen parameters with pure step functions (as python-control's
+``dynamics(t, x, u, params)``): admittance (eq. 8), a velocity controller with
+friction compensation (eq. 14), an actuator with delay and force limit, the
+robot's inertia with viscous and Coulomb friction, the hand and arm, delayed
+noisy sensors; the paper's two prototypes, their noise and tremor, and the poles
+of an axis's loop. Values the paper does not give are sourced in
+docs/simulate.md. SI units throughout: kg, N, m, s. Fig. 7's plant is in
+:mod:`.section5`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar
+
+import numpy as np
+
+from ..errors import ConfigError, number, quote
+from .names import PROTOTYPES, SAMPLE_PERIOD, unknown_choice
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T", bound="DataclassInstance")
+
+#: Below this ``c T_s / m`` the admittance step is computed without ``f / c`` (the
+#: prototypes' are 1e-3 to 0.1, so their runs are computed as they always were).
+SMALL_DECAY = 1e-6
+#: Longest sensor or actuator delay, s: each step copies the delay lines, so their length
+#: bounds the cost of every step.
+MAX_DELAY = 1.0
+
+
+def check_fields(
+    obj: Any, what: str, positive: tuple[str, ...], non_negative: tuple[str, ...]
+) -> None:
+    """Make every number field of a frozen dataclass a finite float, in place; check signs."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if f.type in ("str", str) or value is None:
+            continue
+        # the plain field name, not arg(): its flag is not always --name (--virtual-mass)
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ConfigError(f"{what}: {f.name} must be a number, was {quote(value)}")
+        try:
+            as_float = float(value)
+        except OverflowError:  # an integer of more than 308 digits
+            as_float = math.inf
+        if not math.isfinite(as_float):
+            raise ConfigError(f"{what}: {f.name} must be finite, was {quote(value, 30)}")
+        object.__setattr__(obj, f.name, as_float)
+    for names, ok, valid in (
+        (positive, lambda x: x > 0, "> 0"),
+        (non_negative, lambda x: x >= 0, ">= 0"),
+    ):
+        for name in names:
+            if not ok(getattr(obj, name)):
+                raise ConfigError(f"{what}: {name} must be {valid}, was {getattr(obj, name)!r}")
+
+
+def replace_given(obj: T, changes: dict[str, Any]) -> T:
+    """A validated copy of ``obj`` with the changes that are not None."""
+    return dataclasses.replace(obj, **{k: v for k, v in changes.items() if v is not None})
+
+
+def delay_steps(delay: float, sample_period: float = SAMPLE_PERIOD, name: str = "delay") -> int:
+    """``delay`` (s) as a whole number of control periods; ConfigError otherwise."""
+    if not delay <= MAX_DELAY:  # NaN too
+        raise ConfigError(
+            f"{name} must be at most {number(MAX_DELAY)} s (the loop carries its delay line "
+            f"from step to step; the prototypes' delays are a few ms), was {number(delay)} s"
+        )
+    steps = delay / sample_period
+    whole = round(steps)
+    if delay < 0 or abs(steps - whole) > 1e-9 * max(1.0, abs(steps)):
+        raise ConfigError(
+            f"{name} must be a whole number of {sample_period * 1000:g} ms steps (>= 0), "
+            f"was {delay!r} s ({steps:.4g} steps)"
+        )
+    return int(whole)
+
+
+def admittance_step(
+    desired_velocity: float, force: float, mass: float, damping: float, sample_period: float
+) -> float:
+    """One step of eq. (8), ``m dv_d/dt + c v_d = f``, exact for a force held over the step."""
+    decay = damping * sample_period / mass
+    if decay < SMALL_DECAY:
+        # f/c would be huge and (v_d - f/c) lose v_d to rounding (f/c overflows at c =
+        # 5e-324): the same solution written without it, (1 - e^-a)/c = (T_s/m)(1 - e^-a)/a
+        gain = 1.0 if decay == 0.0 else -math.expm1(-decay) / decay
+        return desired_velocity * math.exp(-decay) + force * sample_period / mass * gain
+    target = force / damping
+    return target + (desired_velocity - target) * math.exp(-damping * sample_period / mass)
+
+
+@dataclass(frozen=True)
+class AxisPlant:
+    """One robot axis under admittance control (section 7), all values SI.
+
+    ``mass, damping``: admittance ``m, c``; ``gain``: ``K*`` in command per m/s;
+    ``actuator_gain``: ``G_a``, N per unit of command (the loop's gain is ``K* G_a``
+    N s/m); delays are whole numbers of periods; ``force_limit`` None is unlimited;
+    ``inertia``: ``M_r``; ``friction_compensation``: fraction of the friction model
+    fed forward on ``v_d``; ``force_noise``, ``velocity_noise``: the sensors' white
+    noise (N, m/s); ``added_damping``: ``D`` of the damping strategy, ``-D (1 - eta) v``.
+    """
+
+    name: str
+    mass: float
+    damping: float
+    gain: float
+    actuator_gain: float
+    actuator_delay: float
+    force_limit: float | None
+    inertia: float
+    viscous_friction: float
+    coulomb_friction: float
+    friction_compensation: float
+    force_noise: float
+    velocity_noise: float
+    force_delay: float
+    velocity_delay: float
+    added_damping: float
+    sample_period: float = SAMPLE_PERIOD
+
+    def __post_init__(self) -> None:
+        if self.force_limit == math.inf:  # "no limit", as on the command line
+            object.__setattr__(self, "force_limit", None)
+        check_fields(
+            self,
+            f"plant {self.name}",
+            ("mass", "damping", "gain", "actuator_gain", "inertia", "sample_period"),
+            (
+                "viscous_friction",
+                "coulomb_friction",
+                "friction_compensation",
+                "force_noise",
+                "velocity_noise",
+                "added_damping",
+            ),
+        )
+        if self.force_limit is not None and not self.force_limit > 0:
+            raise ConfigError(
+                f"plant {self.name}: force_limit must be > 0 N (or inf for none), "
+                f"was {self.force_limit!r}"
+            )
+        for name in ("actuator_delay", "force_delay", "velocity_delay"):
+            delay_steps(getattr(self, name), self.sample_period, name)
+
+    @property
+    def loop_gain(self) -> float:
+        """``K* G_a``, the velocity loop's gain at ``eta = 1``, N s/m."""
+        return self.gain * self.actuator_gain
+
+    def steps(self, name: str) -> int:
+        """A delay field (``actuator_delay``, ...) in control periods."""
+        return delay_steps(getattr(self, name), self.sample_period, name)
+
+    def replace(self, **changes: Any) -> AxisPlant:
+        """A validated copy with some fields changed; None values are ignored."""
+        return replace_given(self, changes)
+
+
+@dataclass(frozen=True)
+class HumanArm:
+    """The operator's arm at the handle: hand mass (kg), stiffness (N/m), damping (N s/m).
+
+    The hand grips the handle rigidly; the arm pulls it toward the intended
+    position and velocity through a spring and a damper, and the muscles add
+    physiological tremor of RMS ``tremor`` N (8-12 Hz).
+    """
+
+    mass: float
+    stiffness: float
+    damping: float
+    tremor: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_fields(self, "arm", (), ("mass", "stiffness", "damping", "tremor"))
+
+    def replace(self, **changes: Any) -> HumanArm:
+        """A validated copy with some fields changed; None values are ignored."""
+        return replace_given(self, changes)
+
+
+class AxisState(NamedTuple):
+    """Mechanical state after a step: position (m), velocity (m/s), acceleration (m/s^2)."""
+
+    position: float = 0.0
+    velocity: float = 0.0
+    acceleration: float = 0.0
+
+
+class Gains(NamedTuple):
+    """What a strategy sets for one step from ``eta``.
+
+    The admittance's ``mass`` and ``damping``; ``gain_scale`` multiplies the
+    proportional gain and the friction compensation (eq. 14); ``damping_scale``
+    multiplies the added damping ``D``.
+    """
+
+    mass: float
+    damping: float
+    gain_scale: float = 1.0
+    damping_scale: float = 0.0
+
+
+class LoopState(NamedTuple):
+    """State of the closed loop between two steps.
+
+    ``forces`` and ``velocities`` are the last true handle forces and velocities,
+    newest first, as many as the sensor delays have steps; ``commands`` are the
+    actuator forces on their way, oldest first. The delays are these lengths.
+    """
+
+    axis: AxisState
+    desired_velocity: float
+    forces: tuple[float, ...]
+    velocities: tuple[float, ...]
+    commands: tuple[float, ...]
+
+
+def initial_loop_state(plant: AxisPlant) -> LoopState:
+    """Everything at rest at position 0, delay lines full of zeros."""
+    return LoopState(
+        AxisState(),
+        0.0,
+        (0.0,) * plant.steps("force_delay"),
+        (0.0,) * plant.steps("velocity_delay"),
+        (0.0,) * plant.steps("actuator_delay"),
+    )
+
+
+def controller_force(
+    plant: AxisPlant,
+    desired_velocity: float,
+    measured_velocity: float,
+    gain_scale: float,
+    damping_scale: float,
+) -> float:
+    """The velocity controller's force command, N, before the force limit.
+
+    ``gain_scale * (K* G_a (v_d - v) + friction compensation) - D damping_scale v``.
+    Compensation uses ``v_d``, not the noisy measured velocity, so sensor noise
+    cannot make it chatter; its sign is smoothed over +-5 mm/s.
+    """
+    vd = desired_velocity
+    sign = max(-1.0, min(1.0, vd / 0.005))
+    comp = plant.friction_compensation * (
+        plant.coulomb_friction * sign + plant.viscous_friction * vd
+    )
+    force = gain_scale * (plant.loop_gain * (vd - measured_velocity) + comp)
+    return force - plant.added_damping * damping_scale * measured_velocity
+
+
+def handle_force(
+    arm: HumanArm,
+    state: AxisState,
+    target_position: float,
+    target_velocity: float,
+    muscle: float = 0.0,
+) -> float:
+    """Force the hand puts on the handle (what the force sensor measures), N.
+
+    The arm's spring and damper pull toward the intended motion, ``muscle`` adds
+    tremor (or, without an arm, is the whole applied force); part of that force
+    accelerates the hand itself, so the sensor also sees ``-m_h a``.
+    """
+    return (
+        arm.stiffness * (target_position - state.position)
+        + arm.damping * (target_velocity - state.velocity)
+        + muscle
+        - arm.mass * state.acceleration
+    )
+
+
+def axis_step(
+    plant: AxisPlant,
+    arm: HumanArm,
+    state: AxisState,
+    actuator_force: float,
+    target_position: float,
+    target_velocity: float,
+    muscle: float = 0.0,
+) -> AxisState:
+    """Advance robot and hand by one period with the actuator force held (pure).
+
+    Semi-implicit Euler: the damping terms (friction, arm) are taken at the new
+    velocity, so they cannot destabilise the step; the spring at the old
+    position. Coulomb friction is an impulse of at most ``F_c T_s``: a velocity
+    it can stop is set to zero (sticking), so it never chatters through zero.
+    """
+    dt = plant.sample_period
+    total = plant.inertia + arm.mass
+    push = actuator_force + muscle + arm.stiffness * (target_position - state.position)
+    push += arm.damping * target_velocity
+    denom = total + dt * (plant.viscous_friction + arm.damping)
+    v_free = (total * state.velocity + dt * push) / denom
+    stop = dt * plant.coulomb_friction / denom
+    if abs(v_free) <= stop:
+        v = 0.0
+    else:
+        v = v_free - math.copysign(stop, v_free)
+    return AxisState(state.position + dt * v, v, (v - state.velocity) / dt)
+
+
+def sense(
+    state: LoopState, force: float, force_noise: float, velocity_noise: float
+) -> tuple[float, float]:
+    """``(force, velocity)`` as measured: the delayed true values plus this step's noise."""
+    forces, velocities = state.forces, state.velocities
+    f = forces[-1] if forces else force
+    v = velocities[-1] if velocities else state.axis.velocity
+    return f + force_noise, v + velocity_noise
+
+
+def loop_step(
+    plant: AxisPlant,
+    arm: HumanArm,
+    state: LoopState,
+    force: float,
+    measured: tuple[float, float],
+    gains: Gains,
+    target: tuple[float, float],
+    muscle: float = 0.0,
+) -> tuple[LoopState, float]:
+    """One control period of the closed loop (pure): the new state and the force applied.
+
+    Admittance (eq. 8) on the measured force gives ``v_d``; the velocity
+    controller's command, limited to ``+-force_limit``, goes down the actuator's
+    delay line; the force that comes out of it moves robot and hand toward the
+    arm's ``target`` ``(position, velocity)``. ``force`` (the true handle force)
+    enters the force sensor's delay line.
+    """
+    measured_force, measured_velocity = measured
+    vd = admittance_step(
+        state.desired_velocity, measured_force, gains.mass, gains.damping, plant.sample_period
+    )
+    command = controller_force(plant, vd, measured_velocity, gains.gain_scale, gains.damping_scale)
+    limit = plant.force_limit
+    if limit is not None:
+        command = max(-limit, min(limit, command))
+    pending = state.commands + (command,)
+    applied = pending[0]
+    axis = axis_step(plant, arm, state.axis, applied, target[0], target[1], muscle)
+    forces = ((force,) + state.forces)[: len(state.forces)]
+    velocities = ((state.axis.velocity,) + state.velocities)[: len(state.velocities)]
+    return LoopState(axis, vd, forces, velocities, pending[1:]), applied
+
+
+#: :class:`AxisPlant` fields of each prototype; the IAD's inertia is per axis (Table 2).
+PROTOTYPE_PARAMETERS: dict[str, dict[str, Any]] = {
+    "slider": {
+        "name": "slider",
+        "mass": 2.0,
+        "damping": 60.0,
+        "gain": 0.01,
+        "actuator_gain": 4.0e5,
+        "actuator_delay": 0.006,
+        "force_limit": 400.0,
+        "inertia": 40.0,
+        "viscous_friction": 100.0,
+        "coulomb_friction": 10.0,
+        "friction_compensation": 1.0,
+        "force_noise": 0.02,
+        "velocity_noise": 1.0e-4,
+        "force_delay": 0.004,
+        "velocity_delay": 0.002,
+        "added_damping": 4000.0,
+    },
+    "iad": {
+        "name": "iad",
+        "mass": 9.0,
+        "damping": 30.0,
+        "gain": 0.06,
+        "actuator_gain": 1.0e5,
+        "actuator_delay": 0.004,
+        "force_limit": 1000.0,
+        "inertia": {"x": 500.0, "y": 325.0},
+        "viscous_friction": 2000.0,
+        "coulomb_friction": 20.0,
+        "friction_compensation": 1.0,
+        "force_noise": 0.1,
+        "velocity_noise": 1.0e-4,
+        "force_delay": 0.002,
+        "velocity_delay": 0.004,
+        "added_damping": 6000.0,
+    },
+}
+
+
+def axis_plant(name: str, axis: str = "y", **overrides: Any) -> AxisPlant:
+    """The prototype ``name`` (the IAD's ``axis`` sets its inertia), some fields changed."""
+    if name not in PROTOTYPES:
+        raise unknown_choice("plant", name, PROTOTYPES)
+    base = dict(PROTOTYPE_PARAMETERS[name])
+    if isinstance(base["inertia"], dict):
+        if axis not in base["inertia"]:
+            raise ConfigError(
+                f"unknown axis {axis!r} for plant {name!r}; valid axes: "
+                f"{', '.join(base['inertia'])}"
+            )
+        base["inertia"] = base["inertia"][axis]
+        base["name"] = f"{name}-{axis}"
+    base.update({k: v for k, v in overrides.items() if v is not None})
+    return AxisPlant(**base)
+
+
+def sensor_noise(
+    plant: AxisPlant, arm: HumanArm, steps: int, seed: int | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded force noise (N), velocity noise (m/s) and tremor (N) for a run.
+
+    The same seed gives the same three arrays, so a run with and a run without
+    the controller see exactly the same noise.
+    """
+    rng = np.random.default_rng(seed)
+    force = plant.force_noise * rng.standard_normal(steps)
+    velocity = plant.velocity_noise * rng.standard_normal(steps)
+    return force, velocity, tremor_force(arm.tremor, steps, plant.sample_period, rng)
+
+
+def tremor_force(
+    rms: float, steps: int, sample_period: float, rng: np.random.Generator
+) -> np.ndarray:
+    """White noise (``steps`` draws, also at ``rms`` 0) shaped to the 8-12 Hz tremor band.
+
+    The shape is the magnitude of a 2nd-order Butterworth band-pass applied in
+    the frequency domain (numpy's FFT: scipy.signal would cost a second of
+    import time per run), then scaled to the requested RMS.
+    """
+    white = rng.standard_normal(steps)
+    if rms == 0.0 or steps < 2:
+        return np.zeros(steps)
+    f = np.fft.rfftfreq(steps, sample_period)
+    centre, width = math.sqrt(8.0 * 12.0), 12.0 - 8.0
+    with np.errstate(divide="ignore"):
+        detune = (f * f - centre * centre) / (f * width)
+    gain = 1.0 / np.sqrt(1.0 + detune * detune)
+    shaped = np.fft.irfft(np.fft.rfft(white) * gain, n=steps)
+    return shaped * (rms / math.sqrt(float(np.mean(shaped * shaped))))
+
+
+def linear_modes(plant: AxisPlant, arm: HumanArm, gains: Gains) -> np.ndarray:
+    """Poles ``s = ln(z) / T_s`` (1/s) of the loop linearised at rest: why an axis vibrates.
+
+    Coulomb friction, the force limit and noise are left out; the arm holds still
+    at 0. The step map is linear then, so its matrix is found exactly column by
+    column. Pure delays (``z = 0``) are not modes and left out. A pole with
+    positive real part grows until a nonlinearity (the force limit) bounds it.
+    """
+    linear = dataclasses.replace(plant.replace(coulomb_friction=0.0), force_limit=None)
+    base = initial_loop_state(linear)
+    sizes = (len(base.forces), len(base.velocities), len(base.commands))
+    n = 4 + sum(sizes)
+
+    def step(x: np.ndarray) -> np.ndarray:
+        b = 4 + sizes[0]
+        c = b + sizes[1]
+        vals = list(map(float, x))
+        state = LoopState(
+            AxisState(*vals[:3]), vals[3], tuple(vals[4:b]), tuple(vals[b:c]), tuple(vals[c:])
+        )
+        force = handle_force(arm, state.axis, 0.0, 0.0)
+        new, _ = loop_step(
+            linear, arm, state, force, sense(state, force, 0.0, 0.0), gains, (0.0, 0.0)
+        )
+        return np.array(
+            [*new.axis, new.desired_velocity, *new.forces, *new.velocities, *new.commands]
+        )
+
+    matrix = np.column_stack([step(e) for e in np.eye(n)])
+    z = np.linalg.eigvals(matrix)
+    z = z[np.abs(z) > 1e-12]
+    return np.log(z.astype(complex)) / plant.sample_period

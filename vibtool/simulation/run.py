@@ -1,0 +1,291 @@
+"""What a run is: the person's scenario, the strategy ``eta`` drives, the loop, its timeline.
+
+Every control period the :class:`~vibtool.observer.streaming.StreamingObserver`
+sees the **measured velocity** (the signal the paper's section 7 observes, and
+the one its presets are scaled for), and its control ratio ``eta`` drives a
+strategy. Scenario values and their sources are in docs/simulate.md.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from ..errors import DataError, number
+from ..observer.config import ObserverConfig
+from .names import SAMPLE_PERIOD, STRATEGIES, unknown_choice
+from .plants import (
+    AxisPlant,
+    Gains,
+    HumanArm,
+    handle_force,
+    initial_loop_state,
+    loop_step,
+    sense,
+    sensor_noise,
+)
+from .section5 import (
+    CONTROLLER_1,
+    CONTROLLER_2,
+    PDController,
+    Section5Plant,
+    Section5State,
+    section5_step,
+)
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: Timeline columns: s, N, N, m/s, m/s, m/s, m, N, index units, index units, -.
+TIMELINE_COLUMNS = (
+    "time",
+    "force",
+    "measured_force",
+    "desired_velocity",
+    "velocity",
+    "measured_velocity",
+    "position",
+    "actuator_force",
+    "index_raw",
+    "index",
+    "eta",
+)
+
+#: Seconds per run of each scenario when none is asked for.
+DEFAULT_DURATION = {"free-move": 10.0, "stiff-hold": 10.0, "stiff-move": 6.0, "profile": 40.0}
+#: Intended motion of free-move: back and forth at 0.4 Hz, 0.3 m/s peak (as Fig. 13).
+FREE_FREQUENCY, FREE_SPEED = 0.4, 0.3
+#: stiff-hold: the hand holds 1 mm from where the robot starts (a minimal perturbation).
+HOLD_OFFSET = 0.001
+#: stiff-move: the intended speed of Fig. 16, reached smoothly over 0.5 s.
+MOVE_SPEED, MOVE_RAMP = 0.5, 0.5
+#: Beyond this speed (m/s), of the robot or of what the admittance commands, the
+#: simulation has gone unstable, whatever the plant.
+VELOCITY_BOUND = 100.0
+
+
+@dataclass(frozen=True)
+class SimulationRun:
+    """One simulated run: its timeline (one row per control period) and what produced it.
+
+    ``plant`` is ``slider``, ``iad-x``, ``iad-y`` or ``section5``; ``columns`` holds
+    :data:`TIMELINE_COLUMNS` (``eta`` is the ratio applied: ``held_eta`` throughout
+    when ``controlled`` is false, while ``index`` still shows what the observer saw).
+    """
+
+    plant: str
+    scenario: str
+    strategy: str
+    controlled: bool
+    config: ObserverConfig
+    columns: Mapping[str, np.ndarray]
+    held_eta: float | None = 1.0
+
+    def __len__(self) -> int:
+        return int(self.columns["time"].shape[0])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def to_frame(self) -> pd.DataFrame:
+        """The timeline as a DataFrame with :data:`TIMELINE_COLUMNS`."""
+        import pandas as pd
+
+        return pd.DataFrame({name: self.columns[name] for name in TIMELINE_COLUMNS})
+
+
+def default_arm(plant: str, scenario: str) -> HumanArm:
+    """The operator's arm: relaxed for free motion, stiff otherwise (docs/simulate.md)."""
+    if scenario == "free-move":
+        return HumanArm(mass=0.8, stiffness=300.0, damping=15.0, tremor=0.1)
+    damping = 100.0 if plant == "iad" else 150.0
+    return HumanArm(mass=0.8, stiffness=5000.0, damping=damping, tremor=0.5)
+
+
+def _smoothstep(t: np.ndarray, t1: float) -> np.ndarray:
+    s = np.clip(t / t1, 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def intention(scenario: str, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(position, velocity)`` the arm pulls toward in a closed-loop scenario."""
+    if scenario == "stiff-hold":
+        return np.full_like(time, HOLD_OFFSET), np.zeros_like(time)
+    if scenario == "free-move":
+        # faded in over 2 s: a person starts a motion smoothly
+        w = 2.0 * math.pi * FREE_FREQUENCY
+        velocity = FREE_SPEED * np.sin(w * time) * _smoothstep(time, 2.0)
+    else:
+        velocity = MOVE_SPEED * _smoothstep(time, MOVE_RAMP)
+    position = np.concatenate(([0.0], np.cumsum(velocity[:-1]) * SAMPLE_PERIOD))
+    return position, velocity
+
+
+def force_profile(time: np.ndarray) -> np.ndarray:
+    """The open-loop force input of Fig. 8, N (its numbers chosen: docs/simulate.md).
+
+    Low-frequency sine 0-13 s (20 N at 0.25 Hz), constant 10 N 13-20 s,
+    high-frequency sine 20-30 s (20 N at 8 Hz about 10 N), constant 10 N after.
+    """
+    low = 20.0 * np.sin(2.0 * math.pi * 0.25 * time)
+    high = 10.0 + 20.0 * np.sin(2.0 * math.pi * 8.0 * (time - 20.0))
+    return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
+
+
+# The strategies, eta -> settings: ``gain`` (eq. 14) scales the proportional gain and
+# friction compensation by eta (on section 5, the PD controller blended from the first
+# controller of 5.3 at eta = 1 to the second at 0); ``admittance`` (5.1.1) moves m and c
+# from their low values to ``ratio`` times them; ``damping`` (5.2) adds D (1 - eta) v.
+
+
+class Section5Gains(NamedTuple):
+    """What a strategy sets for one step of the Fig. 7 loop."""
+
+    controller: PDController
+    mass: float
+    damping: float
+    added_damping: float
+
+
+def _blend(eta: float, at_one: float, at_zero: float) -> float:
+    return at_zero + eta * (at_one - at_zero)
+
+
+def axis_strategy(strategy: str, plant: AxisPlant, ratio: float) -> Callable[[float], Gains]:
+    """``eta -> Gains`` for an axis plant."""
+    m, c = plant.mass, plant.damping
+    if strategy == "gain":
+        return lambda eta: Gains(m, c, eta, 0.0)
+    if strategy == "admittance":
+        return lambda eta: Gains(_blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 1.0, 0.0)
+    if strategy == "damping":
+        return lambda eta: Gains(m, c, 1.0, 1.0 - eta)
+    raise unknown_choice("strategy", strategy, STRATEGIES)
+
+
+def section5_strategy(
+    strategy: str, plant: Section5Plant, ratio: float
+) -> Callable[[float], Section5Gains]:
+    """``eta -> Section5Gains`` for the Fig. 7 plant."""
+    m, c = plant.mass, plant.damping
+    if strategy == "gain":
+        return lambda eta: Section5Gains(CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
+    if strategy == "admittance":
+        return lambda eta: Section5Gains(
+            CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0
+        )
+    if strategy == "damping":
+        return lambda eta: Section5Gains(CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
+    raise unknown_choice("strategy", strategy, STRATEGIES)
+
+
+def _unstable(k: int, dt: float, state: Mapping[str, float]) -> DataError:
+    shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
+    return DataError(
+        f"the simulation went unstable at step {k} (t = {k * dt:.3f} s): {shown}; "
+        f"check the plant, noise and tremor parameters (a force limit bounds a vibration, "
+        f"none lets it grow)"
+    )
+
+
+def run_axis(
+    plant: AxisPlant,
+    arm: HumanArm,
+    scenario: str,
+    gains_of: Callable[[float], Gains],
+    config: ObserverConfig,
+    held_eta: float | None,
+    steps: int,
+    seed: int | None,
+) -> dict[str, np.ndarray]:
+    """The timeline's columns of one axis held by a person, with the observer in the loop.
+
+    ``held_eta`` None applies the observer's ``eta``; a number is applied instead
+    (the observer still runs). For ``profile`` ``arm`` is zeros and the force
+    profile is the applied force. DataError when a velocity leaves
+    :data:`VELOCITY_BOUND`.
+    """
+    from ..observer.streaming import StreamingObserver
+
+    dt = plant.sample_period
+    time = np.arange(steps) * dt
+    f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
+    if scenario == "profile":
+        targets = (np.zeros(steps), np.zeros(steps))
+        tremor = force_profile(time)  # the whole applied force; the arm is absent
+    else:
+        targets = intention(scenario, time)
+    obs = StreamingObserver(config, dt)
+    state = initial_loop_state(plant)
+    rows: list[tuple[float, ...]] = []
+    append = rows.append
+    for k, t, xr, vr, mus, fn, vn in zip(
+        range(steps),
+        time.tolist(),
+        *map(np.ndarray.tolist, (targets[0], targets[1], tremor, f_noise, v_noise)),
+        strict=True,
+    ):
+        f = handle_force(arm, state.axis, xr, vr, mus)
+        measured = sense(state, f, fn, vn)
+        raw, index, eta = obs.update(t, measured[1])
+        if held_eta is not None:
+            eta = held_eta
+        new, applied = loop_step(plant, arm, state, f, measured, gains_of(eta), (xr, vr), mus)
+        axis = state.axis
+        m0, m1, vd, pos = measured[0], measured[1], new.desired_velocity, axis.position
+        append((t, f, m0, vd, axis.velocity, m1, pos, applied, raw, index, eta))
+        if not (
+            abs(new.axis.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND
+        ):
+            raise _unstable(
+                k,
+                dt,
+                {
+                    "velocity": new.axis.velocity,
+                    "position": new.axis.position,
+                    "desired_velocity": new.desired_velocity,
+                    "actuator_force": applied,
+                },
+            )
+        state = new
+    return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
+
+
+def run_section5(
+    plant: Section5Plant,
+    gains_of: Callable[[float], Section5Gains],
+    config: ObserverConfig,
+    held_eta: float | None,
+    steps: int,
+) -> dict[str, np.ndarray]:
+    """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
+    from ..observer.streaming import StreamingObserver
+
+    dt = plant.sample_period
+    time = np.arange(steps) * dt
+    forces = force_profile(time)
+    obs = StreamingObserver(config, dt)
+    state, x = Section5State(), 0.0
+    rows: list[tuple[float, ...]] = []
+    for k, (t, f) in enumerate(zip(time.tolist(), forces.tolist(), strict=True)):
+        raw, index, eta = obs.update(t, state.velocity)
+        if held_eta is not None:
+            eta = held_eta
+        controller, m, c, added = gains_of(eta)
+        new = section5_step(plant, state, f, controller, m, c, added)
+        # force on the robot over the step: inertia times acceleration plus its damping
+        robot = plant.robot_inertia * (new.velocity - state.velocity) / dt
+        robot += plant.robot_damping * new.velocity
+        v = state.velocity
+        rows.append((t, f, f, new.desired_velocity, v, v, x, robot, raw, index, eta))
+        x += dt * new.velocity
+        if not (abs(new.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND):
+            raise _unstable(
+                k, dt, {"velocity": new.velocity, "desired_velocity": new.desired_velocity}
+            )
+        state = new
+    return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
