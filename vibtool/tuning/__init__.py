@@ -1,9 +1,9 @@
 """Parameters for the observer: Table 1 from a band, or fitted to a labelled log.
 
-``table1`` (the paper's Table 1); for ``tune --from``: ``fromlog`` (the two entry
-points), ``spectra`` (Welch spectra, bands, peaks), ``samples`` (the segments'
-samples), ``search`` (narrow window and deadband), ``thresholds`` (V_min, V_max,
-rate limits), ``verify``, ``survey`` (a log without segments), ``result``,
-``report`` (the words), ``outputs`` (the files) and ``plot`` (the figures).
-Nothing is imported here, so that numpy and scipy load only when needed.
+:mod:`.table1` (the paper's Table 1); for ``tune --from``: :mod:`.fromlog` (the
+entry points and the survey of a log without segments), :mod:`.spectra` (Welch
+spectra, bands, peaks), :mod:`.search` (the segments' samples, the narrow window
+and deadband, thresholds and rate limits), :mod:`.verify`, :mod:`.result`,
+:mod:`.report` (the words), :mod:`.outputs` (the files) and :mod:`.plot` (the
+figures). Nothing is imported here, so that numpy and scipy load only when needed.
 """

@@ -17,14 +17,18 @@ marked *calm* (normal use) and *vibrating*, :func:`tune_from_signal`
 4. keeps Table 1's ``V_min`` and ``V_max`` where they respect the margins and
    moves them to the margin otherwise; the rise limit follows ``V_max``, and a
    saturation ``V_sat`` with a fall limit bring the index back from ``V_sat``
-   to ``V_min`` within ``recovery`` seconds (:mod:`vibtool.tuning.thresholds`);
+   to ``V_min`` within ``recovery`` seconds (:mod:`vibtool.tuning.search`);
 5. judges the result as it will run: one pass of the full observer over the
    whole log, read on the segments (:mod:`vibtool.tuning.verify`). A tuning that
    would alarm on a calm segment or miss most of a vibrating one is refused.
 
 When the segments cannot be separated, the result says why and holds no tuning.
 :func:`tune_from_log` reads the signal from a log first, and surveys it
-(:mod:`vibtool.tuning.survey`) when no segments are given.
+(:func:`survey_signal`) when no segments are given: the suggested band is the
+half-power width of the strongest peak above
+:data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; the suggested segments are the
+longest stretches, in :data:`SURVEY_FRAME_S` frames, whose power in that band is
+near the quietest frames' (calm) or :data:`VIBRATING_FRAME_RATIO` times above it.
 """
 
 from __future__ import annotations
@@ -35,22 +39,36 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ConfigError, InputError, arg
+from ..errors import ConfigError, DataError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .samples import SegmentSamples, check_sizes, labelled_log, segment_samples
-from .search import best_separation, choose, search
-from .spectra import Spectrum, segment_spectrum, vibration_bands
-from .survey import survey_signal
+from .search import (
+    SegmentSamples,
+    best_separation,
+    check_sizes,
+    choose,
+    fitted_config,
+    labelled_log,
+    search,
+    segment_samples,
+)
+from .spectra import (
+    HUMAN_MAX_HZ,
+    MIN_NPERSEG,
+    Spectrum,
+    half_power_band,
+    segment_spectrum,
+    spectrum_peaks,
+    vibration_bands,
+)
 from .table1 import Tuning, tune_bands
-from .thresholds import fitted_config
 from .verify import verify
 
-__all__ = ["DEFAULT_RECOVERY", "tune_from_log", "tune_from_signal"]
+__all__ = ["tune_from_log"]
 
 #: Seconds the index may take from V_sat back to V_min, unless told: a quarter of a
 #: second, so that a calm stretch is back to eta = 1 within T_w + 0.25 s of a burst.
@@ -67,36 +85,10 @@ def tune_from_signal(
     sample_period: float | None = None,
     recovery: float = DEFAULT_RECOVERY,
 ) -> LogTuning:
-    """Tune the observer from calm and vibrating segments of one signal.
+    """Tune the observer from calm and vibrating segments of one signal, as :func:`tune_from_log`.
 
-    Parameters
-    ----------
-    time, value : ndarray
-        The log's samples (s, signal units), times strictly increasing.
-    calm, vibrating : sequence of Segment
-        At least one of each, seconds from the first sample, not overlapping.
-    scale : float
-        ``lambda`` (Table 1: 20).
-    sample_period : float, optional
-        ``T_s`` (s); by default the median step of ``time``.
-    recovery : float
-        Seconds the index may take from ``V_sat`` back to ``V_min``
-        (:data:`DEFAULT_RECOVERY`).
-
-    Returns
-    -------
-    LogTuning
-        With ``tuning`` None (and ``problem`` saying why) when the segments
-        cannot be separated or the fitted tuning fails on them.
-
-    Raises
-    ------
-    InputError
-        On a missing kind of segment, a segment outside the log, or overlapping segments.
-    DataError
-        On a segment shorter than :func:`~vibtool.tuning.samples.least_length`.
-    ConfigError
-        On a recovery time that is not positive and finite.
+    ``time`` and ``value`` are the log's samples (times strictly increasing);
+    ``sample_period`` defaults to the median step of ``time``.
     """
     if not (math.isfinite(recovery) and recovery > 0):
         raise ConfigError(f"{arg('recovery', recovery)} s must be a positive time in seconds")
@@ -156,6 +148,79 @@ def _spectra(samples: SegmentSamples) -> tuple[Spectrum, Spectrum]:
     )
 
 
+#: Frames (s) over which the survey measures vibration-band power in time.
+SURVEY_FRAME_S = 0.5
+#: A frame is vibrating when its band power exceeds the quietest frames' by this factor.
+VIBRATING_FRAME_RATIO = 10.0
+#: A frame is calm when its band power is within this factor of the quietest frames'.
+CALM_FRAME_RATIO = 3.0
+
+
+def _longest_run(mask: np.ndarray) -> tuple[int, int] | None:
+    """``(first, end)`` of the longest run of True in ``mask``; None if there is none."""
+    edges = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    if starts.size == 0:
+        return None
+    i = int(np.argmax(ends - starts))
+    return int(starts[i]), int(ends[i])
+
+
+def _suggest_segments(
+    y: np.ndarray, rate: float, band: tuple[float, float]
+) -> tuple[Segment | None, Segment | None]:
+    """The longest quiet and loud stretches of power in ``band``, frame by frame."""
+    from scipy.signal import butter, sosfiltfilt
+
+    frame = max(int(SURVEY_FRAME_S * rate), 1)
+    frames = y.size // frame
+    if frames < 4:
+        return None, None
+    nyquist = rate / 2.0
+    lo, hi = max(band[0] * 0.8, 1e-3 * nyquist), min(band[1] * 1.25, 0.99 * nyquist)
+    sos = butter(4, [lo, hi], btype="bandpass", fs=rate, output="sos")
+    power = (sosfiltfilt(sos, y)[: frames * frame].reshape(frames, frame) ** 2).mean(axis=1)
+    quiet = float(np.median(np.sort(power)[: max(frames // 4, 1)]))
+    segments = []
+    for kind, mask in (
+        ("calm", power <= CALM_FRAME_RATIO * quiet),
+        ("vibrating", power >= VIBRATING_FRAME_RATIO * quiet),
+    ):
+        run = _longest_run(mask)
+        if run is not None and run[1] - run[0] >= 4:
+            run = (run[0] + 1, run[1] - 1)  # a frame off each end: edges are transitions
+        ok = run is not None and run[1] - run[0] >= 2
+        segments.append(
+            Segment(run[0] * frame / rate, run[1] * frame / rate, kind)
+            if ok and run is not None
+            else None
+        )
+    return segments[0], segments[1]
+
+
+def survey_signal(
+    time: np.ndarray, value: np.ndarray, *, sample_period: float | None = None
+) -> LogSurvey:
+    """What a log shows without segments: its spectrum's peaks, noise floor, a band, segments."""
+    time = np.asarray(time, dtype=np.float64)
+    value = np.asarray(value, dtype=np.float64)
+    if value.size < MIN_NPERSEG:
+        raise DataError(
+            f"the log holds {value.size} samples; a spectrum needs at least {MIN_NPERSEG}"
+        )
+    ts = median_period(time) if sample_period is None else float(sample_period)
+    spec = segment_spectrum([value], 1.0 / ts)
+    floor = spec.noise_floor()
+    peaks = spectrum_peaks(spec, floor)
+    above = [p for p in peaks if p.frequency_hz > HUMAN_MAX_HZ]
+    band = calm = vib = None
+    if above:
+        k = int(np.argmin(np.abs(spec.frequency - above[0].frequency_hz)))
+        band = half_power_band(spec, k, floor)
+        calm, vib = _suggest_segments(value, 1.0 / ts, band)
+    return LogSurvey(spec, floor, peaks, band, calm, vib, float(time[-1] - time[0]))
+
+
 def tune_from_log(
     source: str,
     request: SignalRequest,
@@ -175,23 +240,30 @@ def tune_from_log(
         Which signal to read, and how.
     calm, vibrating : sequence of str
         ``T0:T1`` texts (seconds from the start of the log); with neither, the
-        log is surveyed (:func:`~vibtool.tuning.survey.survey_signal`).
+        log is surveyed (:func:`survey_signal`).
     scale : float
         ``lambda`` (Table 1: 20).
     recovery : float
-        As :func:`tune_from_signal`.
+        Seconds the index may take from ``V_sat`` back to ``V_min``
+        (:data:`DEFAULT_RECOVERY`).
 
     Returns
     -------
     LogTuning or LogSurvey
-        A survey (naming the signal) when no segments are given.
+        A survey (naming the signal) when no segments are given. A tuning's
+        ``tuning`` is None (and ``problem`` says why) when the segments cannot be
+        separated or the fitted tuning fails on them.
 
     Raises
     ------
     InputError
-        On an unparseable segment, only one kind of segment, or an unreadable log.
+        On an unparseable segment, only one kind of segment, a segment outside the
+        log, overlapping segments, or an unreadable log.
     DataError
-        On unusable samples or segments (see :func:`tune_from_signal`).
+        On unusable samples, or a segment shorter than
+        :func:`~vibtool.tuning.search.least_length`.
+    ConfigError
+        On a recovery time that is not positive and finite.
     """
     from ..readers import read_signal
 

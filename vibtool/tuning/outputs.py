@@ -13,16 +13,10 @@ from ..errors import InputError, arg
 from ..outputs.plan import FIGURE, TUNING, Plan, output_for, plan_files
 from .result import LogSurvey, LogTuning
 
-__all__ = ["TuneOutputs", "plan_tune_outputs", "tuning_text", "write_tune_outputs"]
-
 
 @dataclass(frozen=True)
 class TuneOutputs(Plan):
-    """Where ``tune --from`` writes: a :class:`~vibtool.outputs.plan.Plan` with the
-    roles ``output`` (the tuning: a file, or standard output) and ``plot``.
-
-    The properties name them as ``tune`` does.
-    """
+    """Where ``tune --from`` writes: a :class:`~vibtool.outputs.plan.Plan` with the roles ``output`` (the tuning) and ``plot``."""
 
     @property
     def fmt(self) -> str:
@@ -52,32 +46,9 @@ def plan_tune_outputs(
 ) -> TuneOutputs:
     """Check every output of ``tune --from`` before any work.
 
-    Parameters
-    ----------
-    source : str
-        The log read (``-``: standard input), which no output may be.
-    output : str or None
-        The tuning file.
-    plot : str or None
-        The figure; its suffix says its format.
-    fmt : str or None
-        ``toml`` or ``json``; by default from the suffix of ``output``.
-    overwrite : bool
-        Whether existing files may be replaced.
-    segments : bool
-        Whether calm and vibrating segments were given (without them there is no tuning).
-
-    Returns
-    -------
-    TuneOutputs
-
-    Raises
-    ------
-    InputError
-        On an existing file (without ``overwrite``), a missing folder, a figure
-        suffix that is no format, an output that is the input or the other
-        output, ``output`` without segments (there is nothing to write), or
-        ``fmt`` contradicting the output's suffix.
+    InputError on an existing file (without ``overwrite``), a missing folder, a
+    figure suffix that is no format, an output that is the input or the other
+    output, ``output`` without segments, or ``fmt`` contradicting the suffix.
     """
     if output is not None and not segments:
         raise InputError(
@@ -97,40 +68,16 @@ def plan_tune_outputs(
 
 
 def tuning_text(result: LogTuning, fmt: str) -> str:
-    """The tuning file's text: as ``tune --fl --fh`` writes, plus the report.
-
-    Parameters
-    ----------
-    result : LogTuning
-        A tuning that succeeded.
-    fmt : str
-        ``toml`` or ``json``.
-
-    Returns
-    -------
-    str
-    """
+    """The tuning file's text, as ``tune --fl --fh`` writes it, plus the report."""
     assert result.tuning is not None
     return result.tuning.to_toml() if fmt == "toml" else result.tuning.to_json()
 
 
 def write_tune_outputs(result: LogTuning | LogSurvey, plan: TuneOutputs) -> list[Path]:
-    """Write the tuning and the figure, all or nothing.
+    """Write the tuning and the figure, all or nothing; the files written.
 
-    A failed tuning writes no tuning (none that would not work) but still its
-    figure: the spectra and whatever index distributions it got to are what
-    show why. A survey writes only its figure.
-
-    Parameters
-    ----------
-    result : LogTuning or LogSurvey
-    plan : TuneOutputs
-        From :func:`plan_tune_outputs`.
-
-    Returns
-    -------
-    list of Path
-        The files written.
+    A failed tuning writes no tuning but still its figure: the spectra and whatever
+    index distributions it got to are what show why. A survey writes only its figure.
     """
     if isinstance(result, LogSurvey) or not result.ok:
         plan = TuneOutputs(tuple(o for o in plan.outputs if o.role != "output"), plan.overwrite)

@@ -29,7 +29,6 @@ if TYPE_CHECKING:
 
     from .result import LogSurvey, LogTuning
     from .spectra import Spectrum
-__all__ = ["frequency_range", "plot_log_tuning", "plot_survey"]
 
 CALM_COLOR = "#2ca02c"
 VIBRATING_COLOR = "#d62728"
@@ -42,22 +41,7 @@ REACH = 4.0
 
 
 def frequency_range(spectrum: Spectrum, marks: Iterable[float]) -> tuple[float, float]:
-    """The stretch of a log-frequency axis that shows ``marks`` and their neighbourhood.
-
-    Parameters
-    ----------
-    spectrum : Spectrum
-        Its first bin above 0 Hz and its Nyquist frequency bound the range.
-    marks : iterable of float
-        Frequencies that matter (Hz): band edges, peaks.
-
-    Returns
-    -------
-    (float, float)
-        From :data:`REACH` times below the lowest mark to :data:`REACH` times
-        above the highest (within the spectrum); the whole spectrum above 0 Hz
-        when there is no mark.
-    """
+    """The stretch of a log-frequency axis from :data:`REACH` times below the lowest mark to as far above the highest (within the spectrum)."""
     f = spectrum.frequency
     first, nyquist = float(f[1]) if f.size > 1 else 1.0, float(f[-1])
     known = [m for m in marks if m > 0 and np.isfinite(m)]
@@ -183,21 +167,7 @@ def _index_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
 
 
 def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Figure:
-    """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max.
-
-    Parameters
-    ----------
-    result : LogTuning
-        A tuning from a log; without a tuning the lower panel says so.
-    signal_unit : str, optional
-        The signal's unit, for the density's and the index's labels; by default
-        the one the result carries, if any.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        Two panels, on an Agg canvas.
-    """
+    """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max."""
     unit = result_unit(result, signal_unit)
     fig, grid = new_figure(2, 1)
     top, bottom = grid[:, 0]
@@ -217,20 +187,7 @@ def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Fig
 
 
 def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
-    """Draw a log's spectrum with its peaks, noise floor and suggested band.
-
-    Parameters
-    ----------
-    survey : LogSurvey
-    signal_unit : str, optional
-        The signal's unit, for the density's label; by default the one the
-        survey carries or its signal's name states.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        One panel, on an Agg canvas.
-    """
+    """Draw a log's spectrum with its peaks, noise floor and suggested band."""
     unit = result_unit(survey, signal_unit)
     fig, grid = new_figure(1, 1, figsize=(FIGSIZE[0], 4.5))
     ax = grid[0, 0]

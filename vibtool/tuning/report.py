@@ -10,24 +10,21 @@ import math
 import shlex
 from typing import TYPE_CHECKING
 
-from .search import CALM_PERCENTILE, MARGIN, MIN_RAMP, REQUIRED_SEPARATION, Candidate
+from .search import (
+    CALM_PERCENTILE,
+    MARGIN,
+    MIN_RAMP,
+    REQUIRED_SEPARATION,
+    RISE_WINDOWS,
+    Candidate,
+)
 from .spectra import HUMAN_MAX_HZ, RISE_RATIO, Spectrum, human_band_top
-from .thresholds import RISE_WINDOWS
 
 if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
     from .result import LogSurvey, LogTuning
     from .verify import Verification
 
-__all__ = [
-    "changes",
-    "inseparable_problem",
-    "no_band_problem",
-    "survey_report",
-    "refused_problem",
-    "tuning_report",
-    "verification_lines",
-]
 
 _REMEDY = {
     "table1": "Table 1's narrow window",
@@ -42,19 +39,7 @@ def _delay_text(d: float | None) -> str:
 
 
 def tuning_report(r: LogTuning) -> str:
-    """The report of a tuning from a log, for people.
-
-    Parameters
-    ----------
-    r : LogTuning
-
-    Returns
-    -------
-    str
-        Lines ending in a newline: segments, bands, Table 1, then the fitted
-        parameters with their margins and delays and what changed, or why
-        there is no tuning.
-    """
+    """The report of a tuning from a log: segments, bands, Table 1, then the fit or why there is none."""
     lines = [
         f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
         f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
@@ -102,7 +87,6 @@ def tuning_report(r: LogTuning) -> str:
 
 
 def _pass_lines(r: LogTuning) -> list[str]:
-    """What one pass of the fitted tuning over the whole log did on each segment."""
     assert r.verification is not None
     return verification_lines(r.verification, r.recovery_s)
 
@@ -112,17 +96,6 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
 
     ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
     checked on another recording is judged in the same words and figures.
-
-    Parameters
-    ----------
-    v : Verification
-        The pass, read on the segments.
-    recovery_s : float, optional
-        The recovery the tuning was made for, when known (s).
-
-    Returns
-    -------
-    list of str
     """
     recovery = "" if recovery_s is None else f"recovery {recovery_s:.3g} s, "
     lines = [
@@ -148,22 +121,7 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
 
 
 def survey_report(s: LogSurvey, source: str = "LOG") -> str:
-    """The report of a log surveyed without segments, ending with the command to run next.
-
-    The command is a ``vibtool tune`` command line: this report is what
-    ``tune --from LOG`` prints without segments.
-
-    Parameters
-    ----------
-    s : LogSurvey
-    source : str
-        The log, as the suggested command names it.
-
-    Returns
-    -------
-    str
-        Lines ending in a newline.
-    """
+    """The report of a log surveyed without segments, ending with the ``vibtool tune`` command to run next."""
     lines = [
         f"log: {s.duration_s:g} s; spectral resolution "
         f"{s.spectrum.resolution_hz:.3g} Hz; noise floor {s.noise_floor:.3g} "
@@ -198,17 +156,7 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
 
 
 def no_band_problem(calm: Spectrum) -> str:
-    """Why there is no tuning when the vibrating spectrum rises nowhere above the calm one.
-
-    Parameters
-    ----------
-    calm : Spectrum
-        The calm segments' spectrum.
-
-    Returns
-    -------
-    str
-    """
+    """Why there is no tuning when the vibrating spectrum rises nowhere above the calm one."""
     return (
         f"the vibrating segments' spectrum nowhere rises {10 * math.log10(RISE_RATIO):.0f} "
         f"dB above the calm one above the human band (up to "
@@ -217,17 +165,7 @@ def no_band_problem(calm: Spectrum) -> str:
 
 
 def inseparable_problem(best: Candidate) -> str:
-    """Why there is no tuning when no narrow window or deadband separates the segments.
-
-    Parameters
-    ----------
-    best : Candidate
-        The candidate that separated best.
-
-    Returns
-    -------
-    str
-    """
+    """Why there is no tuning when no narrow window or deadband separates the segments."""
     return (
         f"the calm and vibrating segments cannot be separated: at best (narrow window "
         f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "
@@ -240,17 +178,7 @@ def inseparable_problem(best: Candidate) -> str:
 
 
 def refused_problem(v: Verification) -> str:
-    """Why a fitted tuning is not written: what its one pass did wrong on the segments.
-
-    Parameters
-    ----------
-    v : Verification
-        The failed pass.
-
-    Returns
-    -------
-    str
-    """
+    """Why a fitted tuning is not written: what its one pass did wrong on the segments."""
     return (
         f"with the fitted parameters, {v.problem()}: the tuning would act on normal use "
         f"or miss the vibration; check the segments or observe another signal"
@@ -264,24 +192,7 @@ def changes(
     r: LogTuning,
     recovery: float,
 ) -> tuple[str, ...]:
-    """What the data changed in Table 1's parameters, and why, in words.
-
-    Parameters
-    ----------
-    table, config : ObserverConfig
-        Table 1's parameters and the fitted ones.
-    c : Candidate
-        The chosen narrow window and deadband.
-    r : LogTuning
-        The result so far: its ``remedy`` and the separations reached.
-    recovery : float
-        The recovery time the saturation and fall limit were set for (s).
-
-    Returns
-    -------
-    tuple of str
-        One sentence per change.
-    """
+    """What the data changed in Table 1's parameters, and why: one sentence per change."""
     out: list[str] = []
     if r.remedy in ("narrow", "both"):
         out.append(

@@ -1,37 +1,157 @@
-"""The narrow window and deadband that separate the calm index from the vibrating one.
+"""Fitting the observer to a labelled log: its segments, the narrow window and deadband
+that separate the calm index from the vibrating one, then thresholds and rate limits.
 
 Each :class:`Candidate` is the raw index (no rate limits) of one narrow window
 and amplitude deadband, from one observer pass over the whole log, read on the
 segments: the windows at a segment's start hold what came before it, as they
-will when the tuning runs. :func:`search` tries Table 1's narrow
-window, longer ones (up to :data:`LONGEST_NARROW_PERIODS` periods of ``f_h``) and deadbands drawn from the
-calm segments' extremum-to-extremum steps, and both together; :func:`choose`
-keeps the candidate that separates best.
+will when the tuning runs. :func:`search` tries Table 1's narrow window, longer
+ones (up to :data:`LONGEST_NARROW_PERIODS` periods of ``f_h``) and deadbands
+drawn from the calm segments' extremum-to-extremum steps, and both together;
+:func:`choose` keeps the candidate that separates best. Table 1's ``V_min`` and
+``V_max`` are kept where they respect the margins (:data:`MARGIN` above the calm
+index, below the vibrating one, :data:`MIN_RAMP` apart) and centred between the
+calm and vibrating index otherwise; the rise limit follows ``V_max``; the
+saturation and fall limit follow the recovery time.
 """
 
 from __future__ import annotations
 
 import math
+import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError, DataError, arg, number
 from ..observer.config import ObserverConfig
 from ..observer.offline import observe
-from .samples import LabelledLog
+from ..observer.rounding import significant
+from ..series.segments import Segment
+from .spectra import MIN_NPERSEG
 
-__all__ = [
-    "CALM_PERCENTILE",
-    "MARGIN",
-    "MIN_RAMP",
-    "REQUIRED_SEPARATION",
-    "VIBRATING_PERCENTILE",
-    "Candidate",
-    "Search",
-    "best_separation",
-    "choose",
-    "search",
-]
+#: The shortest segment, in seconds: a quarter of a second holds a few periods of any
+#: vibration above the human band (2 Hz), and its spectrum resolves 4 Hz ...
+MIN_SEGMENT_S = 0.25
+#: One segment with its times (s) and values.
+Piece = tuple[Segment, np.ndarray, np.ndarray]
+
+
+def least_length(sample_period: float) -> float:
+    """The shortest segment (s) a log sampled every ``sample_period`` can use.
+
+    :data:`MIN_SEGMENT_S`, or :data:`~vibtool.tuning.spectra.MIN_NPERSEG` samples if
+    that is longer (a slow log): both known before any tuning, so the least length
+    does not move with the band the segments will show.
+    """
+    return max(MIN_SEGMENT_S, MIN_NPERSEG * sample_period)
+
+
+@dataclass(frozen=True)
+class SegmentSamples:
+    """The samples of the calm and vibrating segments (each with its times and values)."""
+
+    calm: tuple[Piece, ...]
+    vibrating: tuple[Piece, ...]
+    sample_period: float
+
+
+def segment_samples(
+    time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
+) -> SegmentSamples:
+    """Cut each segment's samples, ``start`` to ``end`` included, out of a log."""
+    t0 = float(time[0])
+    calm: list[Piece] = []
+    vibrating: list[Piece] = []
+    for seg in segments:
+        lo = int(np.searchsorted(time, t0 + seg.start, side="left"))
+        hi = int(np.searchsorted(time, t0 + seg.end, side="right"))
+        (calm if seg.kind == "calm" else vibrating).append((seg, time[lo:hi], value[lo:hi]))
+    return SegmentSamples(tuple(calm), tuple(vibrating), sample_period)
+
+
+def check_sizes(samples: SegmentSamples) -> None:
+    """DataError, naming the least length, on a segment shorter than :func:`least_length`."""
+    ts = samples.sample_period
+    need = least_length(ts)
+    for seg, t, _ in (*samples.calm, *samples.vibrating):
+        # a segment of N samples is spoken of as N T_s long
+        if t.size * ts < need * (1 - 1e-9):
+            raise DataError(
+                f"{arg(seg.kind)} {seg.label} holds {t.size} samples ({number(t.size * ts)} s); "
+                f"a segment needs at least {number(need)} s (the larger of {MIN_SEGMENT_S:g} s "
+                f"and {MIN_NPERSEG} samples). Several short segments of a kind add up: give "
+                f"each one with its own {arg(seg.kind)}"
+            )
+
+
+@dataclass(frozen=True)
+class LabelledLog:
+    """A whole log with its segments as masks: what one observer pass is judged on."""
+
+    time: np.ndarray
+    value: np.ndarray
+    segments: tuple[Segment, ...]
+    calm: np.ndarray
+    vibrating: np.ndarray
+    sample_period: float
+
+    def mask(self, seg: Segment) -> np.ndarray:
+        """The samples of one segment, its start and end included."""
+        since = self.time - self.time[0]
+        return (since >= seg.start - 1e-9 * self.sample_period) & (
+            since <= seg.end + 1e-9 * self.sample_period
+        )
+
+    def settled_calm(self, wide_window: float) -> np.ndarray:
+        """Calm samples whose wide window lies inside their calm segment.
+
+        For ``T_w`` after a calm segment begins, its window still holds what came
+        before, often the tail of a burst just outside the label: those samples
+        say how long the index remembers, not how high calm goes. A segment
+        shorter than ``2 T_w`` keeps its second half.
+        """
+        since = self.time - self.time[0]
+        settled = np.zeros_like(self.calm)
+        for seg in self.segments:
+            if seg.kind == "calm":
+                skip = min(wide_window, seg.duration / 2)
+                settled |= (since >= seg.start + skip) & (since <= seg.end)
+        return settled if settled.any() else self.calm
+
+    def responding(self, wide_window: float) -> np.ndarray:
+        """Samples whose index responds to a vibrating segment: the segment, half a wide
+        window later.
+
+        The window fills for ``T_w`` after a vibration starts and still holds it for
+        ``T_w`` after it ends; half a window on, it is at least half full of it. On
+        a segment shorter than ``T_w`` this is what the index of the vibration is.
+        """
+        since = self.time - self.time[0]
+        shift = wide_window / 2
+        found = np.zeros_like(self.vibrating)
+        for seg in self.segments:
+            if seg.kind == "vibrating":
+                found |= (since >= seg.start + shift) & (since <= seg.end + shift)
+        return found if found.any() else self.vibrating
+
+
+def labelled_log(
+    time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
+) -> LabelledLog:
+    """A log and its segments (seconds from the first sample) as :class:`LabelledLog`."""
+    log = LabelledLog(
+        time,
+        value,
+        tuple(segments),
+        np.zeros(time.size, bool),
+        np.zeros(time.size, bool),
+        sample_period,
+    )
+    for seg in segments:
+        (log.calm if seg.kind == "calm" else log.vibrating)[:] |= log.mask(seg)
+    return log
+
 
 #: The calm segment's "high" index: this percentile of its raw index.
 CALM_PERCENTILE = 99.5
@@ -56,23 +176,13 @@ ENOUGH_SEPARATION = math.inf
 
 @dataclass(frozen=True)
 class Candidate:
-    """The index statistics of one narrow window and deadband on the segments.
+    """The index statistics of one narrow window (``2h + 1`` samples) and deadband.
 
-    Attributes
-    ----------
-    half_narrow : int
-        ``h``: the narrow window is ``2h + 1`` samples.
-    min_amplitude : float
-        Deadband in signal units (0: off).
-    calm_high : float
-        :data:`CALM_PERCENTILE` of the calm segments' raw index, and at least the
-        index one extremum pair just past the deadband gives across a whole wide
-        window (``lambda d / T_w``): a calm stretch where the deadband rejected
-        every pair says the calm index is below that, not that it is 0.
-    calm_max : float
-        Largest raw index on the calm segments.
-    vibrating_typical : float
-        :data:`VIBRATING_PERCENTILE` of the vibrating segments' raw index.
+    ``calm_high`` is :data:`CALM_PERCENTILE` of the calm segments' raw index, and at
+    least the index one extremum pair just past the deadband gives across a whole
+    wide window (``lambda d / T_w``): a calm stretch where the deadband rejected
+    every pair says the calm index is below that, not that it is 0.
+    ``vibrating_typical`` is :data:`VIBRATING_PERCENTILE` of the vibrating ones'.
     """
 
     half_narrow: int
@@ -159,19 +269,7 @@ def _deadbands(calm_steps: np.ndarray, vib_steps: np.ndarray) -> list[float]:
 
 @dataclass(frozen=True)
 class Search:
-    """What the narrow-window and deadband searches found.
-
-    Attributes
-    ----------
-    table1 : Candidate
-        Table 1's narrow window, no deadband.
-    longer : list of Candidate
-        Longer narrow windows, shortest first (empty when Table 1's separates).
-    deadband : list of Candidate
-        Table 1's narrow window with deadbands, smallest first.
-    both : list of Candidate
-        Every longer window with deadbands.
-    """
+    """What the searches found: Table 1's window, longer ones, deadbands, and both."""
 
     table1: Candidate
     longer: list[Candidate]
@@ -187,25 +285,7 @@ class Search:
 def search(
     log: LabelledLog, wide_window: float, half_narrow: int, f_high: float, scale: float
 ) -> Search:
-    """Measure the index for Table 1's narrow window and, if it does not separate, remedies.
-
-    Parameters
-    ----------
-    log : LabelledLog
-        The whole log and its segments.
-    wide_window : float
-        ``T_w`` (s), Table 1's.
-    half_narrow : int
-        Table 1's ``h`` at the log's rate.
-    f_high : float
-        Top of the vibration band (Hz): the longest narrow window spans one period of it.
-    scale : float
-        ``lambda``.
-
-    Returns
-    -------
-    Search
-    """
+    """Measure the index for Table 1's narrow window and, if it does not separate, remedies."""
     p, wide = log, wide_window
     w = int(round(wide / p.sample_period))
     base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
@@ -228,17 +308,7 @@ def search(
 
 
 def best_separation(cands: list[Candidate]) -> float:
-    """The best separation among ``cands``.
-
-    Parameters
-    ----------
-    cands : list of Candidate
-
-    Returns
-    -------
-    float
-        0 when ``cands`` is empty (nothing was tried).
-    """
+    """The best separation among ``cands`` (0 when nothing was tried)."""
     return max((c.separation for c in cands), default=0.0)
 
 
@@ -260,22 +330,13 @@ def _pick(cands: list[Candidate]) -> Candidate | None:
 
 
 def choose(s: Search) -> tuple[Candidate | None, str]:
-    """The candidate to use and which remedy it is.
+    """The candidate to use (None: nothing separates) and its remedy.
 
-    Table 1's narrow window when it separates. Otherwise the candidate that
-    separates best, of a longer narrow window, a deadband or both: a wider
-    separation leaves room on both sides for another recording, whose calm
-    noise may be a little larger and whose vibration a little weaker.
-
-    Parameters
-    ----------
-    s : Search
-
-    Returns
-    -------
-    tuple
-        The candidate (None when nothing separates) and the remedy: ``table1``,
-        ``narrow``, ``deadband``, ``both`` or ``none``.
+    Table 1's narrow window when it separates (``table1``). Otherwise the candidate
+    that separates best, of a longer narrow window, a deadband or both (``narrow``,
+    ``deadband``, ``both``): a wider separation leaves room on both sides for another
+    recording, whose calm noise may be a little larger and whose vibration a little
+    weaker.
     """
     if s.table1.separated:
         return s.table1, "table1"
@@ -285,3 +346,112 @@ def choose(s: Search) -> tuple[Candidate | None, str]:
     if best in s.longer:
         return best, "narrow"
     return best, ("deadband" if best in s.deadband else "both")
+
+
+#: The rise limit lets the index reach V_max within this many wide windows.
+RISE_WINDOWS = 0.25
+
+
+def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
+    """V_min and V_max: Table 1's where they keep the margins, else centred between the data.
+
+    Centred: ``V_max = MIN_RAMP V_min`` and both the same factor from the data,
+    ``V_min / calm_high = vibrating_typical / V_max``, so another recording has as
+    much room for louder calm noise as for weaker vibration. Three significant
+    digits, rounded away from the margin.
+    """
+    lowest_vmin = MARGIN * cand.calm_high
+    highest_vmax = cand.vibrating_typical / MARGIN
+    if lowest_vmin <= table.v_min and MIN_RAMP * table.v_min <= table.v_max <= highest_vmax:
+        return table.v_min, table.v_max
+    room = math.sqrt(cand.vibrating_typical / (MIN_RAMP * cand.calm_high))
+    v_min = _round_sig(cand.calm_high * room, up=True)
+    return v_min, _round_sig(MIN_RAMP * v_min, up=True)
+
+
+def _round_sig(x: float, *, up: bool) -> float:
+    """Three significant digits, rounded away from the side the margin protects."""
+    if not x >= sys.float_info.min:  # zero, or subnormal: 10**e below would be 0
+        return x
+    e = math.floor(math.log10(x)) - 2
+    q = 10.0**e
+    return float(f"{(math.ceil(x / q) if up else math.floor(x / q)) * q:.3g}")
+
+
+def rate_limits(table: ObserverConfig, v_max: float) -> tuple[float | None, float | None]:
+    """``L_r, L_f``: Table 1's, in the index units of the fitted V_max, and fast enough.
+
+    Table 1's limits are in the index units its thresholds assume, so they are
+    scaled by ``v_max / V_max(Table 1)``; and ``L_r`` is raised, if need be, so the
+    index can climb from 0 to ``v_max`` within :data:`RISE_WINDOWS` wide windows
+    (Table 1's ``L_r = T_w lambda`` needs ``V_max / L_r = 1.5 / T_w = f_l / 2``
+    seconds: 10 s for a 20 Hz band). ``L_f`` keeps Table 1's ratio ``L_r / 20``.
+    """
+    if table.rise_limit is None or table.fall_limit is None:
+        return table.rise_limit, table.fall_limit
+    rise = table.rise_limit * v_max / table.v_max
+    rise = max(rise, v_max / (RISE_WINDOWS * table.wide_window))
+    if math.isclose(rise, table.rise_limit, rel_tol=1e-12):
+        return table.rise_limit, table.fall_limit
+    rise = _round_sig(rise, up=True)
+    return rise, rise * table.fall_limit / table.rise_limit
+
+
+def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float, float]:
+    """``V_sat`` and ``L_f`` that bring the index from ``V_sat`` back to ``V_min`` in ``recovery``.
+
+    ``V_sat = V_max + (V_max - V_min)``: the index can go one ramp beyond full
+    suppression, so a strong vibration holds ``eta = eta_min`` through short dips,
+    but no further, so that it comes back within ``recovery`` seconds once the raw
+    index has fallen to ``V_min``: ``L_f = (V_sat - V_min) / recovery``.
+    """
+    saturation = significant(2.0 * v_max - v_min)
+    return saturation, significant((saturation - v_min) / recovery)
+
+
+#: The index's calm and vibrating figures a tuning is fitted to lie within these, or the
+#: thresholds and limits made from them underflow or overflow a double.
+INDEX_RANGE = (1e-100, 1e100)
+
+
+def _check_index_scale(cand: Candidate, table: ObserverConfig) -> None:
+    """Refuse a scale that puts the log's index where no tuning can be fitted."""
+    low, high = cand.calm_high, cand.vibrating_typical
+    if 0 < low < INDEX_RANGE[0] or not INDEX_RANGE[0] <= high <= INDEX_RANGE[1]:
+        raise ConfigError(
+            f"with {arg('scale', table.scale)} this log's index is {number(low)} when calm "
+            f"and {number(high)} when vibrating, beyond what a tuning can hold "
+            f"({number(INDEX_RANGE[0])} to {number(INDEX_RANGE[1])}); leave out "
+            f"{arg('scale')} (Table 1's) or give one nearer 1"
+        )
+
+
+def fitted_config(
+    cand: Candidate,
+    table: ObserverConfig,
+    sample_period: float,
+    *,
+    keep_narrow: bool,
+    recovery: float,
+) -> ObserverConfig:
+    """Table 1's parameters with the chosen narrow window, deadband, thresholds and limits.
+
+    ``keep_narrow`` keeps Table 1's narrow window rather than ``2 h T_s``. Every value
+    to six significant digits, so the file written and the parameters judged are
+    the same.
+    """
+    _check_index_scale(cand, table)
+    v_min, v_max = thresholds(cand, table)
+    rise, _ = rate_limits(table, v_max)
+    saturation, fall = recovery_limits(v_min, v_max, recovery)
+    narrow = table.narrow_window if keep_narrow else 2 * cand.half_narrow * sample_period
+    return table.replace(
+        wide_window=significant(table.wide_window),
+        narrow_window=significant(narrow),
+        rise_limit=None if rise is None else significant(rise),
+        fall_limit=fall,
+        saturation=saturation,
+        v_min=v_min,
+        v_max=v_max,
+        min_amplitude=cand.min_amplitude,
+    )

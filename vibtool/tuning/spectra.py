@@ -17,23 +17,6 @@ from ..errors import ConfigError, arg, number
 from ..observer.budget import check_budget
 from ..observer.windows import count_text
 
-__all__ = [
-    "BAND_EDGE",
-    "HUMAN_MAX_HZ",
-    "HUMAN_POWER",
-    "MIN_NPERSEG",
-    "RISE_RATIO",
-    "Bands",
-    "Peak",
-    "Spectrum",
-    "fft_length",
-    "half_power_band",
-    "human_band_top",
-    "segment_spectrum",
-    "spectrum_peaks",
-    "vibration_bands",
-]
-
 #: The vibrating spectrum must exceed the calm one by this factor (10 dB) in the band.
 RISE_RATIO = 10.0
 #: The band's edges are where the excess power falls to this fraction of its peak (-3 dB).
@@ -58,16 +41,9 @@ MAX_PEAKS = 5
 
 @dataclass(frozen=True)
 class Spectrum:
-    """A Welch power spectral density, averaged over segments.
+    """A Welch power spectral density (signal units squared per Hz) averaged over segments.
 
-    Attributes
-    ----------
-    frequency : ndarray
-        Hz, from 0 to Nyquist.
-    psd : ndarray
-        Signal units squared per Hz.
-    resolution_hz : float
-        ``rate / nperseg`` of the shortest Welch segment used (the coarsest).
+    ``resolution_hz`` is ``rate / nperseg`` of the shortest Welch segment used (the coarsest).
     """
 
     frequency: np.ndarray
@@ -81,23 +57,7 @@ class Spectrum:
 
 
 def fft_length(rate: float) -> int:
-    """The power-of-two FFT length that reaches :data:`TARGET_RESOLUTION`.
-
-    Parameters
-    ----------
-    rate : float
-        Sample rate (Hz).
-
-    Returns
-    -------
-    int
-        At least :data:`MIN_NPERSEG`.
-
-    Raises
-    ------
-    ConfigError
-        If ``rate`` is not positive and finite.
-    """
+    """The power-of-two FFT length (at least :data:`MIN_NPERSEG`) that reaches :data:`TARGET_RESOLUTION`."""
     if not (math.isfinite(rate) and rate > 0):
         raise ConfigError(f"the sample rate must be a positive, finite number of Hz, was {rate!r}")
     # below TARGET_RESOLUTION Hz (a sample a day) the log2 is negative: MIN_NPERSEG then
@@ -108,25 +68,9 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
     """Welch spectrum (Hann, half overlap, linear detrend) of pieces of signal, averaged.
 
     Every piece is transformed with the same FFT length, so the spectra share one
-    frequency grid; a piece shorter than twice that length uses Welch segments
-    of half its length (at least :data:`MIN_NPERSEG`); pieces are weighted by length.
-
-    Parameters
-    ----------
-    pieces : sequence of ndarray
-        At least one piece of signal, each at least :data:`MIN_NPERSEG` samples.
-    rate : float
-        Sample rate (Hz).
-
-    Returns
-    -------
-    Spectrum
-
-    Raises
-    ------
-    ConfigError
-        If the FFT the rate needs would take more than the memory budget (a
-        sample rate of 1e300 Hz: a time unit or ``rate`` that is wrong).
+    frequency grid; a piece shorter than twice that length uses Welch segments of
+    half its length (at least :data:`MIN_NPERSEG`); pieces are weighted by length.
+    ConfigError if the FFT would take more than the memory budget (a rate of 1e300 Hz).
     """
     from scipy.signal import welch
 
@@ -159,7 +103,6 @@ WELCH_BYTES = 32
 
 
 def _check_welch(size: int, nperseg: int, nfft: int, rate: float) -> None:
-    """Refuse a Welch spectrum that would take more than the memory budget, before scipy does."""
     segments = max(1, (size - nperseg) // max(nperseg // 2, 1) + 1)
     check_budget(
         WELCH_BYTES * segments * nfft,
@@ -171,21 +114,7 @@ def _check_welch(size: int, nperseg: int, nfft: int, rate: float) -> None:
 
 @dataclass(frozen=True)
 class Bands:
-    """What the spectra say.
-
-    Attributes
-    ----------
-    human_top_hz : float
-        Top of the human band: below it lies :data:`HUMAN_POWER` of the calm power.
-    noise_floor : float
-        The calm spectrum's noise floor (signal units squared per Hz).
-    peak_hz : float
-        Frequency of the largest excess of the vibrating spectrum over the calm one.
-    f_low_hz, f_high_hz : float
-        Half-power edges of the excess around the peak: the vibration band.
-    rise_at_peak : float
-        Vibrating over calm density at the peak.
-    """
+    """What the spectra say: the human band's top, the calm noise floor, the vibration band."""
 
     human_top_hz: float
     noise_floor: float
@@ -196,21 +125,11 @@ class Bands:
 
 
 def human_band_top(spec: Spectrum) -> float:
-    """Frequency below which :data:`HUMAN_POWER` of the power above the noise floor lies.
+    """Frequency (Hz) below which :data:`HUMAN_POWER` of the power above the noise floor lies.
 
     At most :data:`HUMAN_MAX_HZ`: a narrow disturbance in the calm segment (a hum,
-    a resonance) can hold more than the rest of the power once the linear
-    detrend of each Welch segment has taken the slowest motion out.
-
-    Parameters
-    ----------
-    spec : Spectrum
-        The calm segments' spectrum.
-
-    Returns
-    -------
-    float
-        Hz.
+    a resonance) can hold more than the rest of the power once the linear detrend
+    of each Welch segment has taken the slowest motion out.
     """
     excess = np.clip(spec.psd - spec.noise_floor(), 0.0, None)
     excess[0] = 0.0  # the detrended DC bin says nothing about motion
@@ -230,22 +149,12 @@ def _edge(freq: np.ndarray, excess: np.ndarray, inside: int, outside: int, level
 
 
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
-    """The vibration band and human band from the two spectra.
+    """The vibration band and human band from the two spectra (None: no rise above the human band).
 
     The band is the run of bins around the largest excess (above the human band)
-    where the vibrating density is at least :data:`RISE_RATIO` times the calm one
-    and the excess is at least :data:`BAND_EDGE` of its peak; its edges are
-    interpolated to the half-power crossing.
-
-    Parameters
-    ----------
-    calm, vibrating : Spectrum
-        The spectra of the calm and of the vibrating segments, on one frequency grid.
-
-    Returns
-    -------
-    Bands or None
-        None if the vibrating spectrum rises nowhere above the human band.
+    where the vibrating density is at least :data:`RISE_RATIO` times the calm one and
+    the excess is at least :data:`BAND_EDGE` of its peak; its edges are interpolated
+    to the half-power crossing.
     """
     freq = calm.frequency
     human = human_band_top(calm)
@@ -271,18 +180,7 @@ def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
 
 @dataclass(frozen=True)
 class Peak:
-    """A peak of a spectrum.
-
-    Attributes
-    ----------
-    frequency_hz : float
-    density : float
-        Signal units squared per Hz.
-    above_floor_db : float
-        Height above the noise floor.
-    prominence_db : float
-        Height above the surrounding spectrum (:func:`scipy.signal.find_peaks`).
-    """
+    """A peak of a spectrum: its height above the noise floor and its prominence (dB)."""
 
     frequency_hz: float
     density: float
@@ -291,20 +189,7 @@ class Peak:
 
 
 def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
-    """The most prominent peaks of ``spec`` that stand well above the noise floor.
-
-    Parameters
-    ----------
-    spec : Spectrum
-    floor : float
-        The noise floor (signal units squared per Hz).
-
-    Returns
-    -------
-    tuple of Peak
-        At most :data:`MAX_PEAKS` of at least :data:`PEAK_PROMINENCE_DB`
-        prominence and :data:`PEAK_ABOVE_FLOOR_DB` above ``floor``, strongest first.
-    """
+    """At most :data:`MAX_PEAKS` prominent peaks of ``spec`` well above ``floor``, strongest first."""
     from scipy.signal import find_peaks
 
     db = 10.0 * np.log10(np.maximum(spec.psd, np.finfo(float).tiny))
@@ -324,21 +209,7 @@ def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
 
 
 def half_power_band(spec: Spectrum, k: int, floor: float) -> tuple[float, float]:
-    """The half-power edges, above the noise floor, of the peak at bin ``k``.
-
-    Parameters
-    ----------
-    spec : Spectrum
-    k : int
-        The peak's bin.
-    floor : float
-        The noise floor (signal units squared per Hz).
-
-    Returns
-    -------
-    tuple of float
-        ``(f_l, f_h)`` in Hz, interpolated between bins.
-    """
+    """``(f_l, f_h)``, Hz: the half-power edges, above the noise floor, of the peak at bin ``k``."""
     excess = spec.psd - floor
     level = BAND_EDGE * excess[k]
     lo, hi = k, k

@@ -21,7 +21,7 @@ from ..observer.config import (
 from ..observer.rounding import rounded, significant
 from ..observer.windows import WindowSizes, window_sizes
 
-__all__ = ["Tuning", "table1", "tune_bands"]
+__all__ = ["Tuning", "tune_bands"]
 
 #: Largest relative change of a window by rounding to samples before a warning.
 ROUNDING_TOLERANCE = 0.10
@@ -83,25 +83,7 @@ class Tuning:
 
 
 def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
-    """Return the paper's Table 1 parameters for the band ``[f_low, f_high]`` (Hz).
-
-    Parameters
-    ----------
-    f_low, f_high : float
-        The band's edges (Hz), ``0 < f_low < f_high``.
-    scale : float
-        ``lambda``, the index scaling factor (Table 1: 20).
-
-    Returns
-    -------
-    ObserverConfig
-
-    Raises
-    ------
-    ConfigError
-        If a frequency is not positive and finite, ``f_low >= f_high``, ``scale``
-        is not positive and finite, or the parameters overflow a float.
-    """
+    """The paper's Table 1 parameters for the band ``[f_low, f_high]`` (Hz); ConfigError for a bad band or scale."""
     for name, f in (("f_low", f_low), ("f_high", f_high)):
         if not (math.isfinite(f) and f > 0):
             raise ConfigError(f"{name} must be a positive frequency in Hz, was {f!r}")

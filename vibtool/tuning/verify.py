@@ -30,17 +30,7 @@ from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..observer.timeline import ObserverResult
 from ..series.segments import Segment
-from .samples import LabelledLog, labelled_log
-
-__all__ = [
-    "MOST_OF_VIBRATION",
-    "SegmentCheck",
-    "Verification",
-    "check_run",
-    "grace_period",
-    "recovery_bound",
-    "verify",
-]
+from .search import LabelledLog, labelled_log
 
 #: A vibrating segment is caught when eta < 1 for at least this share of it.
 MOST_OF_VIBRATION = 0.5
@@ -50,21 +40,9 @@ MOST_OF_VIBRATION = 0.5
 class SegmentCheck:
     """One segment as the pass saw it.
 
-    Attributes
-    ----------
-    segment : Segment
-    below_s : float
-        Seconds of the segment with ``eta < 1`` (sample count times ``T_s``).
-    share_below : float
-        That, as a share of the segment's samples.
-    alarm_s : float
-        Calm segments: seconds of ``eta < 1`` not excused as recovery from what came
-        before (0 for vibrating segments).
-    delay_s : float or None
-        Vibrating segments: seconds from the segment's start to the first ``eta < 1``
-        (0 when it began below 1); None when ``eta`` stayed 1. None for calm ones.
-    peak_index : float
-        Largest index in the segment.
+    ``alarm_s`` (calm): seconds of ``eta < 1`` not excused as recovery from what came
+    before; ``delay_s`` (vibrating): seconds from its start to the first ``eta < 1``
+    (None: never; None for calm ones).
     """
 
     segment: Segment
@@ -86,20 +64,11 @@ class SegmentCheck:
 class Verification:
     """A tuning's one pass over a log, read on the log's segments.
 
-    Attributes
-    ----------
-    segments : tuple of SegmentCheck
-        In the order given.
-    grace_s : float
-        How long a calm segment may start still recovering (:func:`grace_period`).
-    worst_recovery_s : float
-        Longest time, over the whole pass, from the raw index falling to ``V_min`` to
-        ``eta`` back at 1 (nan when no span of ``eta < 1`` ended).
-    full_suppression_s : tuple of (float or None)
-        Per vibrating segment, seconds from its start until the index reaches ``V_max``.
-    calm_index, vibrating_index : ndarray
-        The raw index on the calm (settled: no labelled vibration in the window)
-        and vibrating samples: the distributions ``V_min`` and ``V_max`` are set against.
+    ``worst_recovery_s`` is the longest time from the raw index falling to ``V_min``
+    to ``eta`` back at 1 (nan when no span of ``eta < 1`` ended);
+    ``full_suppression_s`` per vibrating segment, until the index reaches ``V_max``;
+    ``calm_index``, ``vibrating_index`` the raw index on the settled calm and the
+    vibrating samples.
     """
 
     segments: tuple[SegmentCheck, ...]
@@ -154,20 +123,9 @@ class Verification:
 
 
 def recovery_bound(config: ObserverConfig) -> float:
-    """Longest time the index can take to fall to ``V_min`` once the raw index is there (s).
+    """Longest time (s) the index can take to fall to ``V_min`` once the raw index is there.
 
-    With a saturation ``V_sat`` and a fall limit ``L_f``: ``(V_sat - V_min) / L_f``.
-    Without a fall limit the index falls at once (0). Without a saturation there is
-    no bound (inf): the index may have climbed arbitrarily high.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-
-    Returns
-    -------
-    float
-        Seconds; inf when unbounded.
+    ``(V_sat - V_min) / L_f``; 0 without a fall limit, inf without a saturation.
     """
     if config.fall_limit is None:
         return 0.0
@@ -179,18 +137,8 @@ def recovery_bound(config: ObserverConfig) -> float:
 def grace_period(config: ObserverConfig) -> float:
     """How long after its start a calm segment may still be recovering: ``T_w`` + recovery.
 
-    The wide window remembers a burst's extrema for ``T_w`` after it; then the
-    index needs up to :func:`recovery_bound` to fall. Without a saturation the
-    recovery is unbounded, and the grace is ``T_w`` alone.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-
-    Returns
-    -------
-    float
-        Seconds.
+    The wide window remembers a burst's extrema for ``T_w`` after it; then the index
+    needs up to :func:`recovery_bound` to fall (unbounded: ``T_w`` alone).
     """
     bound = recovery_bound(config)
     return config.wide_window + (bound if math.isfinite(bound) else 0.0)
@@ -224,19 +172,7 @@ def _check(log: LabelledLog, run: ObserverResult, seg: Segment, grace: float) ->
 
 
 def check_run(run: ObserverResult, segments: Sequence[Segment]) -> Verification:
-    """Read one observer pass over a whole log on labelled segments.
-
-    Parameters
-    ----------
-    run : ObserverResult
-        The pass, over the whole log, with the tuning to judge.
-    segments : sequence of Segment
-        Calm and vibrating segments, seconds from the log's first sample.
-
-    Returns
-    -------
-    Verification
-    """
+    """Read one observer pass over a whole log on labelled segments (s from its first sample)."""
     log = labelled_log(run.time, run.value, segments, run.sample_period)
     grace = grace_period(run.config)
     checks = tuple(_check(log, run, seg, grace) for seg in segments)
@@ -257,18 +193,6 @@ def check_run(run: ObserverResult, segments: Sequence[Segment]) -> Verification:
 
 
 def verify(config: ObserverConfig, log: LabelledLog) -> Verification:
-    """Run ``config`` once over the whole log and read it on the log's segments.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The tuning to judge.
-    log : LabelledLog
-        The log and its segments.
-
-    Returns
-    -------
-    Verification
-    """
+    """Run ``config`` once over the whole log and read it on the log's segments."""
     run = observe(log.time, log.value, config, sample_period=log.sample_period)
     return check_run(run, log.segments)
