@@ -13,9 +13,9 @@ from vibtool.baselines.compare import (
     LabelledCase,
     compare_case,
     compare_log,
+    judge,
     scenario_case,
 )
-from vibtool.baselines.judge import judge
 from vibtool.baselines.spectral import SpectralConfig
 from vibtool.errors import InputError
 from vibtool.series.segments import Segment, parse_segment

@@ -16,31 +16,32 @@ On a vibrating segment an observer *detects* if its alarm is on at any sample
 of it, and its *delay* is the time from the segment's start to the first such
 sample (0 if the alarm was already on); ``vibrating_on_fraction`` is the share
 of the vibrating time with the alarm on (an alarm that flickers on once would
-not stop a vibration). On a calm segment every sample with
-the alarm on is a *false alarm*: the report gives their share of the calm time
-and the number of times the alarm came on (:mod:`vibtool.baselines.judge`). The
-cost per sample of each observer is measured in the same run, offline (whole
-arrays) and streaming (one sample per call), best of a few repeats, with ratios
-to the time-domain observer (:mod:`vibtool.baselines.costs`).
+not stop a vibration). On a calm segment every sample with the alarm on is a
+*false alarm*: the report gives their share of the calm time and the number of
+times the alarm came on (:func:`judge`). The cost per sample
+of each observer is measured in the same run, back to back, offline (whole
+arrays, ns per sample) and streaming (one call per sample from a pure-Python
+loop over the first :data:`STREAM_TIMING_SAMPLES` samples, us per sample), best
+of a few repeats, with ratios to the time-domain observer.
 
 Simulated cases (``--scenario``) are runs without the controller (``eta`` held
 at 1, so a vibration persists), labelled from the true velocity: vibrating
 from the simulation's vibration onset (running RMS above 1 Hz beyond 0.01 m/s,
 :func:`vibtool.simulation.metrics.run_metrics`) to the end, calm throughout if it
-never starts (:mod:`vibtool.baselines.cases`). The time-domain and spectral
+never starts (:func:`scenario_case`). The time-domain and spectral
 observers watch the measured velocity; the passivity observer the measured
 force and measured velocity at the handle.
-
-This module runs the cases; the cases, the judging, the timing and the report
-are in the modules named above, and its names are importable from here.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+import math
+import time as _time
+from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -49,23 +50,181 @@ from ..observer.config import ObserverConfig
 from ..series import segments
 from ..series.request import SignalRequest
 from ..series.segments import Segment, check_segments
-from .cases import COMPARE_SCENARIOS, LabelledCase, scenario_case
-from .costs import REPEATS, STREAM_TIMING_SAMPLES, Streamer, observer_costs
-from .judge import OBSERVER_NAMES, alarm_rules, judge, passivity_details
-from .report import CaseResult, CompareReport, Outcome
+from .report import COMPARE_SCENARIOS, CaseResult, CompareReport, LabelledCase, Outcome
 from .spectral import SpectralConfig
 
-__all__ = [
-    "COMPARE_SCENARIOS",
-    "CaseResult",
-    "CompareReport",
-    "LabelledCase",
-    "Outcome",
-    "compare_case",
-    "compare_log",
-    "compare_scenarios",
-    "scenario_case",
-]
+if TYPE_CHECKING:
+    from .passivity import PassivityResult
+
+__all__ = ["compare_log", "compare_scenarios"]
+
+
+def scenario_case(
+    scenario: str,
+    plant: str,
+    config: ObserverConfig,
+    *,
+    seed: int = 0,
+    duration: float | None = None,
+    axis: str = "y",
+) -> LabelledCase:
+    """A closed-loop simulation without the controller, labelled from its true velocity.
+
+    Vibrating from the simulation's vibration onset
+    (:attr:`vibtool.simulation.metrics.RunMetrics.onset_s`) to the end; calm
+    throughout if it never starts.
+    """
+    from ..simulation.engine import simulate_run
+    from ..simulation.metrics import run_metrics
+    from ..simulation.names import SAMPLE_PERIOD
+    from ..simulation.request import SimulationRequest
+
+    if scenario not in COMPARE_SCENARIOS:
+        raise InputError(f"unknown scenario {scenario!r}; valid: {', '.join(COMPARE_SCENARIOS)}")
+    request = SimulationRequest(
+        plant, scenario, "gain", config, axis=axis, duration=duration, seed=seed, control=False
+    )
+    run = simulate_run(request, scenario, controlled=False)
+    t = run["time"]
+    end = float(t[-1] - t[0])
+    metrics = run_metrics(run)
+    onset = metrics.onset_s
+    # the true port (force and velocity without sensor delay or noise), as simulate reports it
+    notes: tuple[str, ...] = (
+        f"work by the human at the true handle port: {metrics.human_work_j:.4g} J",
+    )
+    calm: tuple[Segment, ...] = ()
+    vibrating: tuple[Segment, ...] = ()
+    if onset is None:
+        calm = (Segment(0.0, end, "calm"),)
+        notes += ("no vibration in this run: labelled calm throughout",)
+    else:
+        vibrating = (Segment(onset, end, "vibrating"),)
+    v = run["measured_velocity"]
+    name = f"{scenario} ({plant}, without controller, seed {seed})"
+    return LabelledCase(
+        name,
+        t,
+        v,
+        run["measured_force"],
+        v,
+        calm,
+        vibrating,
+        SAMPLE_PERIOD,
+        "measured_velocity",
+        notes,
+    )
+
+
+#: The observers ``compare`` runs, in report order.
+OBSERVER_NAMES = ("time", "passivity", "spectral")
+
+
+def alarm_rules(spectral: SpectralConfig) -> dict[str, str]:
+    """Each observer's alarm rule as the report states it."""
+    return {
+        "time": "eta < 1",
+        "passivity": "E < 0",
+        "spectral": f"index > {spectral.threshold:.4g}",
+    }
+
+
+def segment_masks(rel: np.ndarray, segments: Sequence[Segment]) -> list[np.ndarray]:
+    """Which samples (times ``rel`` s from the first) lie in each segment, both ends included."""
+    return [(rel >= s.start) & (rel <= s.end) for s in segments]
+
+
+def _share(part: np.ndarray, whole: np.ndarray) -> float:
+    return int(np.count_nonzero(part)) / max(int(np.count_nonzero(whole)), 1)
+
+
+def judge(rel: np.ndarray, alarm: np.ndarray, case: LabelledCase) -> dict[str, Any]:
+    """Detection and delay on vibrating segments; false-alarm share and count on calm ones.
+
+    The fields of :class:`~vibtool.baselines.report.Outcome`: always
+    ``segment_delays_s`` (None where the alarm never came on); with vibrating
+    segments ``detected``, ``delay_s`` (of the first) and ``vibrating_on_fraction``;
+    with calm ones ``false_alarm_fraction`` and ``false_alarms`` (times the alarm came
+    on, or was on at the start of a calm stretch).
+    """
+    delays: list[float | None] = []
+    for seg, mask in zip(case.vibrating, segment_masks(rel, case.vibrating), strict=True):
+        hits = np.flatnonzero(alarm & mask)
+        delays.append(float(rel[hits[0]] - seg.start) if hits.size else None)
+    out: dict[str, Any] = {"segment_delays_s": tuple(delays)}
+    if delays:
+        out["detected"] = any(d is not None for d in delays)
+        out["delay_s"] = delays[0]
+        # an alarm that flickers on once is not one that would stop a vibration: say how long
+        vib = np.any(segment_masks(rel, case.vibrating), axis=0)
+        out["vibrating_on_fraction"] = _share(alarm & vib, vib)
+    if case.calm:
+        calm = np.any(segment_masks(rel, case.calm), axis=0)
+        on = alarm & calm
+        starts = on & ~np.concatenate(([False], on[:-1]))  # alarm comes on (or is on at start)
+        out["false_alarm_fraction"] = _share(on, calm)
+        out["false_alarms"] = int(np.count_nonzero(starts))
+    return out
+
+
+def passivity_details(result: PassivityResult) -> dict[str, float | None]:
+    """What the report says about the energy at the port, beyond the alarm (times s from the start)."""
+    low = int(np.argmin(result.energy))
+    active = result.active
+    t0 = result.time[0]
+    return {
+        "final_energy_j": float(result.energy[-1]),
+        "min_energy_j": float(result.energy[low]),
+        "min_energy_time_s": float(result.time[low] - t0),
+        "first_negative_s": float(result.time[int(np.argmax(active))] - t0)
+        if active.any()
+        else None,
+        "max_alpha_n_s_per_m": float(result.alpha.max()),
+    }
+
+
+#: Samples timed one call at a time (a pure-Python loop per observer; enough for a stable figure).
+STREAM_TIMING_SAMPLES = 5000
+#: Timings are the best of this many runs.
+REPEATS = 3
+
+#: How to time an observer one sample at a time: a factory of its ``update``, and its inputs.
+Streamer = tuple[Callable[[], Callable[..., object]], Sequence[np.ndarray]]
+
+
+def best_time(func: Callable[[], object], repeats: int) -> float:
+    """The shortest wall time (s) of ``repeats`` calls of ``func``."""
+    best = math.inf
+    for _ in range(repeats):
+        start = _time.perf_counter()
+        func()
+        best = min(best, _time.perf_counter() - start)
+    return best
+
+
+def _stream_loop(make: Callable[[], Callable[..., object]], columns: list[list[float]]) -> None:
+    """Feed a fresh observer one sample per call, from Python floats as a caller would."""
+    update = make()
+    for args in zip(*columns, strict=True):
+        update(*args)
+
+
+def observer_costs(
+    samples: int,
+    runners: Mapping[str, Callable[[], object]],
+    streamers: Mapping[str, Streamer],
+    repeats: int = REPEATS,
+    stream_samples: int = STREAM_TIMING_SAMPLES,
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Offline ns/sample and streaming us/sample of each observer, measured now, back to back."""
+    offline = {name: best_time(run, repeats) / samples * 1e9 for name, run in runners.items()}
+    stream = {}
+    for name, (make, columns) in streamers.items():
+        cols = [c[:stream_samples].tolist() for c in columns]
+        m = len(cols[0])
+        stream[name] = best_time(partial(_stream_loop, make, cols), repeats) / m * 1e6
+    return offline, stream
+
 
 #: Why the passivity observer did not run, as the report says it.
 NO_PORT_REASON = "needs --force-column and --velocity-column"
@@ -84,33 +243,7 @@ def compare_case(
     repeats: int = REPEATS,
     stream_samples: int = STREAM_TIMING_SAMPLES,
 ) -> CaseResult:
-    """Run the three observers on ``case``, judge them, and time them.
-
-    The passivity observer runs only when the case has a force and a velocity.
-
-    Parameters
-    ----------
-    case : LabelledCase
-    config : ObserverConfig
-        The time-domain observer's parameters.
-    spectral : SpectralConfig
-        The frequency-domain observer's parameters and threshold.
-    velocity_floor : float, optional
-        The passivity controller's ``v_ε`` (m/s).
-    repeats : int
-        Timings are the best of this many runs.
-    stream_samples : int
-        How many samples (from the start) the per-sample timings use.
-
-    Returns
-    -------
-    CaseResult
-
-    Raises
-    ------
-    DataError
-        If the samples are unusable (non-finite, times not increasing).
-    """
+    """Run the three observers on ``case`` (passivity only with a port), judge and time them."""
     from ..observer.offline import check_samples, observe
     from ..observer.streaming import StreamingObserver
     from ..observer.windows import sample_period
@@ -317,7 +450,7 @@ def compare_scenarios(
     Parameters
     ----------
     scenarios : sequence of str
-        Each one of :data:`~vibtool.baselines.cases.COMPARE_SCENARIOS`.
+        Each one of :data:`COMPARE_SCENARIOS`.
     plant : str
         The simulated plant.
     config : ObserverConfig

@@ -54,13 +54,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = [
-    "PASSIVITY_COLUMNS",
-    "PassivityResult",
-    "StreamingPassivity",
-    "passivity_damping",
-    "passivity_observer",
-]
+__all__ = ["PASSIVITY_COLUMNS", "PassivityResult", "StreamingPassivity", "passivity_observer"]
 
 #: Timeline columns: s, N, m/s, W, J, N s/m.
 PASSIVITY_COLUMNS = ("time", "force", "velocity", "power", "energy", "alpha")
@@ -88,24 +82,7 @@ def passivity_damping(
     sample_period: float,
     velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
 ) -> np.ndarray | float:
-    """The PC's damping ``α = -E / (T_s v²)`` where ``E < 0`` and ``|v| >= v_ε``, else 0.
-
-    Parameters
-    ----------
-    energy : array_like
-        Observed energy ``E_n`` (J).
-    velocity : array_like
-        Port velocity ``v_n`` (m/s).
-    sample_period : float
-        ``T_s`` (s).
-    velocity_floor : float
-        ``v_ε``: no damping below this speed.
-
-    Returns
-    -------
-    ndarray or float
-        ``α_n`` (N s/m), >= 0.
-    """
+    """The PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and ``|v| >= v_ε``, else 0."""
     ts = _check_period(sample_period)
     floor = _check_floor(velocity_floor)
     e = np.asarray(energy, dtype=np.float64)
@@ -265,15 +242,6 @@ def passivity_observer(
 class StreamingPassivity:
     """The passivity observer one sample at a time, equal to :func:`passivity_observer`.
 
-    Parameters
-    ----------
-    sample_period : float
-        ``T_s`` (s).
-    velocity_floor : float
-        ``v_ε`` (m/s).
-
-    Examples
-    --------
     >>> po = StreamingPassivity(0.5)
     >>> po.update(1.0, 1.0), po.update(-4.0, 1.0)
     ((1.0, 0.5, 0.0), (-4.0, -1.5, 3.0))

@@ -49,7 +49,6 @@ if TYPE_CHECKING:
     from .passivity import PassivityResult
     from .spectral import SpectralResult
 
-__all__ = ["plot_passivity", "plot_spectral"]
 
 FORCE_COLOR = "#1f77b4"
 VELOCITY_COLOR = "#2ca02c"
@@ -92,7 +91,6 @@ def _finish(
 
 
 def _window(t: np.ndarray, options: FigureOptions, name: str) -> tuple[Window, np.ndarray]:
-    """The samples drawn and their times from the first sample."""
     origin = float(t[0]) if t.size else 0.0
     w = options.window(t, origin, name)
     return w, t[w.drawn] - origin
@@ -111,42 +109,9 @@ def plot_passivity(
 ) -> Figure:
     """Draw a passivity observer run: port force and velocity, energy ``E``, damping ``alpha``.
 
-    Four panels: the force (N), the velocity (m/s), the energy ``E`` (J,
-    into the robot positive) with the line ``E = 0``, and the damping
-    ``alpha`` (N s/m) the passivity controller would apply. The time with
-    ``E < 0`` (the observer's alarm: the robot has given back more energy
-    than it received) is shaded on every panel.
-
-    Parameters
-    ----------
-    result : PassivityResult
-        The run to draw.
-    path : str or Path, optional
-        Where to save the figure, as PNG, PDF or SVG by its suffix; written
-        atomically (whole or not at all).
-    title : str, optional
-        Figure title; by default the column names and ``T_s``.
-    overwrite : bool
-        Replace ``path`` if it exists; by default an existing file is an error.
-    file_format : str, optional
-        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
-    force_name, velocity_name : str
-        The columns' names for the legend.
-    options : FigureOptions, optional
-        The stretch of time to show (``start``, ``end``).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, also when it has been saved.
-
-    Raises
-    ------
-    ConfigError
-        If the stretch asked for holds fewer than two samples.
-    InputError
-        If ``path`` has an unknown suffix, exists (and ``overwrite`` is false),
-        its folder does not exist, or the file cannot be written.
+    The time with ``E < 0`` (the observer's alarm) is shaded on every panel.
+    ``path`` (PNG, PDF or SVG by its suffix, or ``file_format``) is written
+    atomically; ``options`` gives the stretch of time to show.
     """
     options = options or FigureOptions()
     w, t = _window(result.time, options, force_name)
@@ -184,44 +149,8 @@ def plot_spectral(
 ) -> Figure:
     """Draw a spectral observer run: the signal, the index with its threshold, the frequency.
 
-    The top panel has the signal; the middle one ``index_raw`` (thin) and the
-    smoothed ``index`` (thick), both single-sided amplitudes in signal units,
-    with the threshold; the bottom one the centre of the peak bin (Hz) with
-    the cut-off ``f_c`` (empty until the first window is full). The time
-    above the threshold (the observer's alarm) is shaded on every panel.
-
-    Parameters
-    ----------
-    result : SpectralResult
-        The run to draw.
-    path : str or Path, optional
-        Where to save the figure, as PNG, PDF or SVG by its suffix; written
-        atomically (whole or not at all).
-    title : str, optional
-        Figure title; by default the signal's name and the observer's settings.
-    overwrite : bool
-        Replace ``path`` if it exists; by default an existing file is an error.
-    file_format : str, optional
-        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
-    signal_name : str
-        The signal's name for the axis label.
-    signal_unit : str, optional
-        Its unit (e.g. ``"m/s"``) for the signal's and the index's axis labels.
-    options : FigureOptions, optional
-        The stretch of time to show (``start``, ``end``).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, also when it has been saved.
-
-    Raises
-    ------
-    ConfigError
-        If the stretch asked for holds fewer than two samples.
-    InputError
-        If ``path`` has an unknown suffix, exists (and ``overwrite`` is false),
-        its folder does not exist, or the file cannot be written.
+    The time above the threshold (the observer's alarm) is shaded on every panel;
+    ``path`` and ``options`` as :func:`plot_passivity`.
     """
     cfg = result.config
     unit = signal_unit or "signal units"

@@ -1,14 +1,45 @@
-"""What ``compare`` reports: each observer's outcome on a case, as a table or JSON-ready fields."""
+"""What ``compare`` judges and reports: labelled cases, each observer's outcome, a table or JSON."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..series.segments import Segment
-from .cases import LabelledCase
+import numpy as np
 
-__all__ = ["CaseResult", "CompareReport", "Outcome"]
+from ..series.segments import Segment
+
+__all__ = ["CompareReport"]
+
+
+#: The simulated scenarios ``compare --scenario`` accepts.
+COMPARE_SCENARIOS = ("free-move", "stiff-hold", "stiff-move")
+
+
+@dataclass(frozen=True)
+class LabelledCase:
+    """Samples with segments of known behaviour (seconds from the first sample).
+
+    ``signal`` is what the time-domain and spectral observers watch, ``force`` and
+    ``velocity`` the port the passivity observer needs (None: not read);
+    ``sample_period`` is None for the median step.
+    """
+
+    name: str
+    time: np.ndarray
+    signal: np.ndarray
+    force: np.ndarray | None
+    velocity: np.ndarray | None
+    calm: tuple[Segment, ...]
+    vibrating: tuple[Segment, ...]
+    sample_period: float | None = None
+    signal_name: str = "value"
+    notes: tuple[str, ...] = ()
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The calm segments, then the vibrating ones."""
+        return (*self.calm, *self.vibrating)
 
 
 @dataclass(frozen=True)
@@ -49,16 +80,7 @@ class Outcome:
 
 @dataclass(frozen=True)
 class CaseResult:
-    """The three outcomes on one case.
-
-    Attributes
-    ----------
-    case : LabelledCase
-    outcomes : tuple of Outcome
-        In the order time, passivity, spectral.
-    rate_hz : float
-        ``1 / T_s`` used by all three.
-    """
+    """The three outcomes on one case (time, passivity, spectral) and the rate all three used."""
 
     case: LabelledCase
     outcomes: tuple[Outcome, ...]

@@ -139,18 +139,7 @@ class SpectralConfig:
         return 8 * 6 * int(self.window_samples)
 
     def check_budget(self, sample_period: float) -> None:
-        """Refuse a window whose transform would take more than the memory budget.
-
-        Parameters
-        ----------
-        sample_period : float
-            ``T_s`` (s), for the message.
-
-        Raises
-        ------
-        ConfigError
-            Naming ``window_samples``, its length in seconds and the budget.
-        """
+        """Refuse (ConfigError) a window whose transform would take more than the memory budget."""
         n = int(self.window_samples)
         check_budget(
             self.working_bytes(),
@@ -167,22 +156,7 @@ class SpectralConfig:
         return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
 
     def first_bin(self, sample_period: float) -> int:
-        """Lowest bin ``k`` with ``k f_s / N >= f_c``.
-
-        Parameters
-        ----------
-        sample_period : float
-            ``T_s`` (s); ``f_s = 1 / T_s``.
-
-        Returns
-        -------
-        int
-
-        Raises
-        ------
-        ConfigError
-            If the cut-off is above the highest bin (about the Nyquist frequency).
-        """
+        """Lowest bin ``k`` with ``k f_s / N >= f_c``; ConfigError if the cut-off is above the highest."""
         n = int(self.window_samples)
         # a cut-off that is a bin centre up to rounding counts as that bin
         k = math.ceil(self.cutoff * n * sample_period * (1.0 - 1e-9))
@@ -392,20 +366,8 @@ class StreamingSpectral:
     """The frequency-domain observer one sample at a time, equal to :func:`spectral_observer`.
 
     Keeps the last ``N`` samples in a ring written twice (positions ``i`` and
-    ``i + N``), so the current window is always one contiguous slice, and runs
-    one ``rfft`` per sample.
-
-    Parameters
-    ----------
-    config : SpectralConfig
-    sample_period : float
-        ``T_s`` (s).
-
-    Raises
-    ------
-    ConfigError
-        If ``sample_period`` is not a positive number, the cut-off is above the
-        highest bin, or the window (held whole) would take more than the memory budget.
+    ``i + N``), so the current window is always one contiguous slice, and runs one
+    ``rfft`` per sample.
     """
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
