@@ -116,19 +116,6 @@ def scenario_case(
     )
 
 
-#: The observers ``compare`` runs, in report order.
-OBSERVER_NAMES = ("time", "passivity", "spectral")
-
-
-def alarm_rules(spectral: SpectralConfig) -> dict[str, str]:
-    """Each observer's alarm rule as the report states it."""
-    return {
-        "time": "eta < 1",
-        "passivity": "E < 0",
-        "spectral": f"index > {spectral.threshold:.4g}",
-    }
-
-
 def segment_masks(rel: np.ndarray, segments: Sequence[Segment]) -> list[np.ndarray]:
     """Which samples (times ``rel`` s from the first) lie in each segment, both ends included."""
     return [(rel >= s.start) & (rel <= s.end) for s in segments]
@@ -203,7 +190,7 @@ def best_time(func: Callable[[], object], repeats: int) -> float:
 
 
 def _stream_loop(make: Callable[[], Callable[..., object]], columns: list[list[float]]) -> None:
-    """Feed a fresh observer one sample per call, from Python floats as a caller would."""
+    # a fresh observer fed one sample per call, from Python floats as a caller would
     update = make()
     for args in zip(*columns, strict=True):
         update(*args)
@@ -224,10 +211,6 @@ def observer_costs(
         m = len(cols[0])
         stream[name] = best_time(partial(_stream_loop, make, cols), repeats) / m * 1e6
     return offline, stream
-
-
-#: Why the passivity observer did not run, as the report says it.
-NO_PORT_REASON = "needs --force-column and --velocity-column"
 
 
 def _segments(given: Sequence[Segment | str], kind: str) -> tuple[Segment, ...]:
@@ -279,11 +262,16 @@ def compare_case(
         )
         streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
     offline, stream = observer_costs(t.size, runners, streamers, repeats, stream_samples)
-    rules = alarm_rules(spectral)
+    rules = {
+        "time": "eta < 1",
+        "passivity": "E < 0",
+        "spectral": f"index > {spectral.threshold:.4g}",
+    }
     outcomes = []
-    for name in OBSERVER_NAMES:
+    for name in rules:  # the report's order
         if name not in alarms:
-            outcomes.append(Outcome(name, rules[name], ran=False, reason=NO_PORT_REASON))
+            reason = "needs --force-column and --velocity-column"
+            outcomes.append(Outcome(name, rules[name], ran=False, reason=reason))
             continue
         outcomes.append(
             Outcome(

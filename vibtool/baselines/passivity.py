@@ -1,41 +1,16 @@
-"""The passivity observer (PO) and the damping of its passivity controller (PC).
+"""The passivity observer (PO) and its controller's (PC) damping, the baseline of ref. [11].
 
-A baseline the paper compares its observer with (ref. [11], Hannaford & Ryu,
-"Time-domain passivity control of haptic interfaces", IEEE T-RA 18(1), 2002;
-section 7.1.1 and Fig. 17 of the paper).
-
-Sign convention and units
--------------------------
-The robot is a one-port seen from its handle. ``f`` is the force the
-environment (the person) applies to the robot at the handle and ``v`` the
-handle velocity, positive in the same direction, so ``p = f v`` is the power
-flowing *into the robot* (W when ``f`` is in N and ``v`` in m/s; a torque in
-N m and an angular velocity in rad/s give W as well). The observer is
-
-.. math::
-
-    E_n = T_s \\sum_{k=0}^{n} f_k v_k        \\quad\\text{(J)}
-
-with the sample period ``T_s`` (s) constant, as Hannaford & Ryu's
-``E_obsv(n) = ΔT Σ f(k) v(k)``, and zero stored energy before the first sample.
-``E_n >= 0`` for every ``n`` means the robot has never given back more energy
-than it received: it is passive as seen from the port. ``E_n < 0`` means it has
-produced energy (it is active), and the PC would add the damping
-
-.. math::
-
-    \\alpha_n = -E_n / (T_s v_n^2)  \\quad\\text{if } E_n < 0 \\text{ and } |v_n| \\ge v_\\epsilon,
-    \\qquad 0 \\text{ otherwise} \\quad\\text{(N s/m)}
-
-so that the force ``α_n v_n`` over one sample dissipates exactly the deficit
-``-E_n``. At ``|v_n| < v_ε`` no damping can dissipate anything in one sample
-(``α`` would be unbounded), so ``α_n = 0`` and the deficit stays in ``E``.
-
-This is an *observer over a recorded log*: the PC is not in the loop, so the
-recorded force does not contain its correction, and ``E`` is not credited
-with the energy the PC would have dissipated. ``α_n`` is therefore what the PC
-would apply at sample ``n`` if it had not acted before, the activation signal
-of the PO/PC; "detects" means ``E_n < 0``.
+Hannaford & Ryu, "Time-domain passivity control of haptic interfaces", IEEE T-RA
+18(1), 2002; section 7.1.1 and Fig. 17 of the paper. ``f`` is the force the
+person applies to the robot at the handle and ``v`` the handle velocity, positive
+the same way, so ``p = f v`` (W) flows into the robot. The observer is
+``E_n = T_s Σ_{k<=n} f_k v_k`` (J; no stored energy before the first sample):
+``E_n < 0`` means the robot has given back more energy than it received (it is
+active: the PO "detects"), and the PC would add the damping
+``α_n = -E_n / (T_s v_n²)`` (N s/m) where ``|v_n| >= v_ε``, else 0, so that
+``α_n v_n`` over one sample dissipates the deficit. Over a recorded log the PC is
+not in the loop, so ``E`` is not credited with what it would have dissipated:
+``α_n`` is what the PC would apply at sample ``n`` had it not acted before.
 """
 
 from __future__ import annotations
@@ -43,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -70,7 +45,8 @@ def _check_floor(velocity_floor: float) -> float:
     return floor
 
 
-def _check_period(sample_period: float) -> float:
+def check_period(sample_period: float) -> float:
+    """``T_s`` as a float; ConfigError unless it is a positive number of seconds."""
     if not (math.isfinite(sample_period) and sample_period > 0.0):
         raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
     return float(sample_period)
@@ -83,7 +59,7 @@ def passivity_damping(
     velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
 ) -> np.ndarray | float:
     """The PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and ``|v| >= v_ε``, else 0."""
-    ts = _check_period(sample_period)
+    ts = check_period(sample_period)
     floor = _check_floor(velocity_floor)
     e = np.asarray(energy, dtype=np.float64)
     v = np.asarray(velocity, dtype=np.float64)
@@ -94,8 +70,28 @@ def passivity_damping(
     return alpha if alpha.ndim else float(alpha)
 
 
+class Timeline:
+    """A baseline's result: its timeline is the arrays named in ``COLUMNS``, one entry per sample."""
+
+    COLUMNS: ClassVar[tuple[str, ...]] = ()
+    time: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The timeline as ``COLUMNS``, in that order."""
+        return {name: getattr(self, name) for name in self.COLUMNS}
+
+    def to_frame(self) -> pd.DataFrame:
+        """The timeline as a DataFrame with the columns of :meth:`columns`."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+
 @dataclass(frozen=True)
-class PassivityResult:
+class PassivityResult(Timeline):
     """The passivity observer's timeline, one entry per sample (see the module text).
 
     Attributes
@@ -119,19 +115,7 @@ class PassivityResult:
     energy: np.ndarray
     alpha: np.ndarray
     sample_period: float
-
-    def __len__(self) -> int:
-        return int(self.time.shape[0])
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The timeline as :data:`PASSIVITY_COLUMNS`, in that order."""
-        return {name: getattr(self, name) for name in PASSIVITY_COLUMNS}
-
-    def to_frame(self) -> pd.DataFrame:
-        """The timeline as a DataFrame with the columns of :meth:`columns`."""
-        import pandas as pd
-
-        return pd.DataFrame(self.columns())
+    COLUMNS: ClassVar[tuple[str, ...]] = PASSIVITY_COLUMNS
 
     @property
     def active(self) -> np.ndarray:
@@ -139,10 +123,7 @@ class PassivityResult:
         return self.energy < 0.0
 
     def to_text(self, force_name: str = "force", velocity_name: str = "velocity") -> str:
-        """A few lines for a terminal: final and lowest energy, when ``E < 0``, largest ``α``.
-
-        ``force_name`` and ``velocity_name`` are the columns' names, as the first line gives them.
-        """
+        """A few lines for a terminal: final and lowest energy, when ``E < 0``, largest ``α``."""
         t, e = self.time, self.energy
         low = int(np.argmin(e))
         top = int(np.argmax(self.alpha))
@@ -168,12 +149,7 @@ class PassivityResult:
         return "\n".join(lines) + "\n"
 
     def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
-        """Draw force and velocity, the energy ``E`` with its ``E < 0`` alarm, and ``alpha``.
-
-        Delegates to :func:`vibtool.baselines.plot.plot_passivity`, which takes
-        the same ``path`` and keyword arguments and saves the figure to ``path``
-        if given.
-        """
+        """Draw the run (:func:`vibtool.baselines.plot.plot_passivity`, same arguments)."""
         from .plot import plot_passivity
 
         return plot_passivity(self, path, **kwargs)
@@ -231,7 +207,7 @@ def passivity_observer(
         raise DataError("the passivity observer needs at least one sample")
     if sample_period is None:
         sample_period = median_period(t)
-    ts = _check_period(sample_period)
+    ts = check_period(sample_period)
     power = f * v
     # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
@@ -248,7 +224,7 @@ class StreamingPassivity:
     """
 
     def __init__(self, sample_period: float, velocity_floor: float = DEFAULT_VELOCITY_FLOOR):
-        self.sample_period = _check_period(sample_period)
+        self.sample_period = check_period(sample_period)
         self.velocity_floor = _check_floor(velocity_floor)
         self._sum = 0.0  # Σ f v, scaled by T_s on output as the offline cumsum is
 

@@ -1,25 +1,7 @@
-"""Figures of the two baselines' timelines: the passivity observer and the spectral observer.
+"""Figures of the two baselines' timelines, in the layout of the observer's figure.
 
-Each figure has panels sharing the time axis, in the layout of the observer's
-figure (:func:`vibtool.outputs.plotting.plot_result`):
-
-* passivity: the force (N) and the velocity (m/s) at the port; the observed
-  energy ``E`` (J); the PC's damping ``alpha`` (N s/m);
-* spectral: the signal; ``index_raw`` (thin) and the smoothed ``index``
-  (thick) with the threshold; the centre of the peak bin (Hz) with the
-  cut-off ``f_c``.
-
-The observer's alarm (``E < 0``: the PC would act; the index above the
-threshold) is shaded on every panel, as the time with ``eta < 1`` is on the
-observer's figure; every axis has its unit and the legends stand beside the
-axes. A stretch of time is shown with
-:class:`~vibtool.outputs.figure_options.FigureOptions` (``start``, ``end``).
-
-Only matplotlib's object API is used (a :class:`~matplotlib.figure.Figure`
-with an Agg canvas, no ``pyplot``), imported inside the functions. Long
-timelines are drawn through their min/max envelope
-(:func:`vibtool.outputs.figure_parts.line`); files are written whole or
-not at all (:func:`vibtool.outputs.files.atomic_output`).
+Panels share the time axis; the observer's alarm (``E < 0``; the index above the
+threshold) is shaded on every panel, as ``eta < 1`` is on the observer's figure.
 """
 
 from __future__ import annotations

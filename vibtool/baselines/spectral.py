@@ -1,43 +1,21 @@
-"""A frequency-domain stability observer: a sliding FFT's largest magnitude above a cut-off.
+"""A frequency-domain stability observer: a sliding FFT's largest amplitude above a cut-off.
 
-A baseline of the family of the paper's ref. [19] (Ryu, Song, Kang & Kim,
-"Frequency domain stability observer and active damping control for stable
-haptic interaction", IET Control Theory Appl. 2(4), 2008), which the paper
-says carries "the computational burden" of frequency-domain methods.
+A baseline of the family of the paper's ref. [19] (Ryu, Song, Kang & Kim, IET
+Control Theory Appl. 2(4), 2008), which the paper says carries "the computational
+burden" of frequency-domain methods. At sample ``n >= N - 1`` the last ``N``
+samples, times a window ``w`` (``hann`` or ``rectangular``), give the real DFT
+``X_k`` (``numpy.fft.rfft``) and the single-sided amplitudes
+``A_k = c_k |X_k| / Σ w`` (``c_k = 1`` at ``k = 0`` and ``N/2``, else 2), so a sine
+of amplitude ``a`` at a bin centre has ``A_k = a`` with either window. The raw
+index is the largest ``A_k`` at or above the cut-off (``k f_s / N >= f_c``) and
+``frequency`` that bin's centre (Hz); the index is its exponential smoothing from
+the first full window, ``s_{N-1} = A_{N-1}``, ``s_n = s_{n-1} + β (A_n - s_{n-1})``.
+Before the window is full the indices are 0 and the frequency NaN.
 
-Definition
-----------
-At sample ``n >= N - 1`` take the last ``N`` samples ``y_{n-N+1} … y_n``, multiply
-them by a window ``w`` (``hann``, the default, or ``rectangular``: all ones),
-and compute the real DFT ``X_k = Σ_m w_m y_{n-N+1+m} e^{-2πikm/N}``,
-``k = 0 … N/2`` (``numpy.fft.rfft``). The magnitude of bin ``k`` is the
-**single-sided amplitude**
-
-.. math::
-
-    A_k = c_k |X_k| / Σ_m w_m,\\qquad c_k = 1 \\text{ for } k = 0 \\text{ and } k = N/2,
-    \\; 2 \\text{ otherwise}
-
-in signal units: a sine ``a sin(2π f t)`` whose frequency is a bin centre
-``f = k f_s / N`` (``0 < k < N/2``) has ``A_k = a`` exactly, with either window
-(with the rectangular window ``A_k = 2|X_k|/N``). The raw index is the largest
-``A_k`` over the bins at or above the cut-off, ``k f_s / N >= f_c``, and
-``frequency`` is that bin's centre (Hz). The index is its exponential
-smoothing, started at the first full window:
-
-.. math::
-
-    s_{N-1} = A^{max}_{N-1},\\qquad s_n = s_{n-1} + β (A^{max}_n - s_{n-1})
-
-with ``0 < β <= 1`` (``β = 1``: no smoothing). Before the window is full
-(``n < N - 1``) the raw index and the index are 0 and the frequency is NaN.
-"Detects" means the index is above a threshold in signal units.
-
-:func:`spectral_observer` computes the whole timeline with numpy (a strided
-view of the signal, ``rfft`` in blocks of bounded memory); :class:`StreamingSpectral`
-computes the same values one sample at a time (a ring buffer and one ``rfft``
-per sample, the cost a real-time implementation pays). Both perform the same
-floating-point operations, so their results are equal.
+:func:`spectral_observer` computes the whole timeline with numpy (a strided view,
+``rfft`` in blocks of bounded memory), :class:`StreamingSpectral` one sample at a
+time (a ring buffer and one ``rfft`` per sample, what a real-time implementation
+pays); both perform the same floating-point operations, so their results are equal.
 """
 
 from __future__ import annotations
@@ -46,7 +24,7 @@ import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -54,9 +32,9 @@ from ..errors import ConfigError, DataError, arg, number, quote
 from ..observer.budget import check_budget
 from ..observer.config import finite_number
 from ..observer.windows import count_text
+from .passivity import Timeline, check_period
 
 if TYPE_CHECKING:
-    import pandas as pd
     from matplotlib.figure import Figure
 
 __all__ = [
@@ -172,7 +150,7 @@ class SpectralConfig:
 
 
 @dataclass(frozen=True)
-class SpectralResult:
+class SpectralResult(Timeline):
     """The spectral observer's timeline (see the module text).
 
     Attributes
@@ -196,19 +174,7 @@ class SpectralResult:
     index: np.ndarray
     config: SpectralConfig
     sample_period: float
-
-    def __len__(self) -> int:
-        return int(self.time.shape[0])
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The timeline as :data:`SPECTRAL_COLUMNS`, in that order."""
-        return {name: getattr(self, name) for name in SPECTRAL_COLUMNS}
-
-    def to_frame(self) -> pd.DataFrame:
-        """The timeline as a DataFrame with the columns of :meth:`columns`."""
-        import pandas as pd
-
-        return pd.DataFrame(self.columns())
+    COLUMNS: ClassVar[tuple[str, ...]] = SPECTRAL_COLUMNS
 
     @property
     def detected(self) -> np.ndarray:
@@ -216,10 +182,7 @@ class SpectralResult:
         return self.index > self.config.threshold
 
     def to_text(self, signal_name: str = "value") -> str:
-        """A few lines for a terminal: the settings, the peak index, when above the threshold.
-
-        ``signal_name`` is the signal's name, as the first line gives it.
-        """
+        """A few lines for a terminal: the settings, the peak index, when above the threshold."""
         c = self.config
         n = int(c.window_samples)
         t = self.time
@@ -243,12 +206,7 @@ class SpectralResult:
         return "\n".join(lines) + "\n"
 
     def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
-        """Draw the signal, the index with its threshold, and the frequency of the peak bin.
-
-        Delegates to :func:`vibtool.baselines.plot.plot_spectral`, which takes
-        the same ``path`` and keyword arguments and saves the figure to ``path``
-        if given.
-        """
+        """Draw the run (:func:`vibtool.baselines.plot.plot_spectral`, same arguments)."""
         from .plot import plot_spectral
 
         return plot_spectral(self, path, **kwargs)
@@ -258,7 +216,7 @@ class _Spectrum:
     """What both implementations share: window, scale per bin, first bin, bin centres."""
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
-        _check_period(sample_period)
+        check_period(sample_period)
         config.check_budget(sample_period)
         n = int(config.window_samples)
         self.n = n
@@ -277,11 +235,6 @@ class _Spectrum:
         amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0 :]) * self.scale
         arg = np.argmax(amp, axis=-1)
         return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
-
-
-def _check_period(sample_period: float) -> None:
-    if not (math.isfinite(sample_period) and sample_period > 0.0):
-        raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
 
 
 def _smooth(raw: list[float], beta: float) -> list[float]:
@@ -344,7 +297,7 @@ def spectral_observer(
     config = config or SpectralConfig()
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
-    _check_period(ts)
+    check_period(ts)
     config.first_bin(ts)  # a cut-off above the top bin is refused whatever the log's length
     raw = np.zeros(t.size)
     freq = np.full(t.size, np.nan)

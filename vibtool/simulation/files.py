@@ -1,7 +1,5 @@
-"""The files ``simulate`` writes: the timeline of the requested run and its figure.
-
-Planned with :mod:`vibtool.outputs.plan`: checked before anything is simulated,
-written all or nothing.
+"""The files ``simulate`` writes, the run's timeline and its figure: checked first, written
+all or nothing.
 """
 
 from __future__ import annotations

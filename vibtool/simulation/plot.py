@@ -1,13 +1,8 @@
 """Figures of a simulation, in the paper's style (Figs. 9-10, 14-16, 18-19).
 
-Two columns, without and with the vibration controller, over three panels
-sharing the time axis: measured velocity (solid blue) against desired velocity
-(dashed red), the vibration index with ``V_min`` and ``V_max`` (the observer
-watches the velocity, so the index is in m/s per second), and the control
-ratio ``eta``. The time the controller acts (``eta < 1``) is shaded on every
-panel of its column; the legends stand to the right of the last column.
-Matplotlib's object-oriented API only (no ``pyplot``), as in
-:mod:`vibtool.outputs.plotting`.
+Two columns, without and with the controller, over three panels: measured against
+desired velocity, the index with ``V_min`` and ``V_max``, and ``eta``; the time
+the controller acts (``eta < 1``) is shaded on every panel of its column.
 """
 
 from __future__ import annotations
@@ -55,28 +50,14 @@ def _line(ax: Axes, run: SimulationRun, name: str, window: Window, **style) -> N
 def _velocity_panel(
     ax: Axes, run: SimulationRun, reference: SimulationRun | None, window: Window
 ) -> None:
-    _line(ax, run, "velocity", window, color=MEASURED_COLOR, lw=1.0, label="velocity")
-    _line(
-        ax,
-        run,
-        "desired_velocity",
-        window,
-        color=DESIRED_COLOR,
-        lw=1.0,
-        ls="--",
-        label="desired velocity",
-    )
+    curves = [
+        (run, "velocity", MEASURED_COLOR, "-", "velocity"),
+        (run, "desired_velocity", DESIRED_COLOR, "--", "desired velocity"),
+    ]
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
-        _line(
-            ax,
-            reference,
-            "velocity",
-            window,
-            color=REFERENCE_COLOR,
-            lw=1.0,
-            ls="-.",
-            label="velocity, η held at 0",
-        )
+        curves.append((reference, "velocity", REFERENCE_COLOR, "-.", "velocity, η held at 0"))
+    for source, name, color, ls, label in curves:
+        _line(ax, source, name, window, color=color, lw=1.0, ls=ls, label=label)
     ax.set_ylabel(f"velocity ({VELOCITY_UNIT})")
 
 

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ConfigError, arg
 from .metrics import HUMAN_BAND_HZ, VIBRATION_THRESHOLD, RunMetrics, run_metrics
 from .names import SAMPLE_PERIOD
 from .request import SimulationRequest
@@ -99,18 +98,10 @@ class Verdict:
         return {"passed": self.passed, "criteria": [dict(c.__dict__) for c in self.criteria]}
 
 
-def _with_controller(comp: Comparison) -> RunMetrics:
-    if comp.controlled_metrics is None:
-        raise ConfigError(
-            "the check compares runs with and without the controller; "
-            f"it cannot run with the controller off ({arg('control')})"
-        )
-    return comp.controlled_metrics
-
-
 def _suppression(stiff: Comparison) -> Criterion:
     before = stiff.uncontrolled_metrics.vibration_rms_last_s
-    after = _with_controller(stiff).vibration_rms_last_s
+    assert stiff.controlled_metrics is not None  # simulate refuses the check without it
+    after = stiff.controlled_metrics.vibration_rms_last_s
     name = "stiff-hold suppression"
     if before <= VIBRATION_THRESHOLD:
         return Criterion(
@@ -135,7 +126,8 @@ def _suppression(stiff: Comparison) -> Criterion:
 
 
 def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
-    m = _with_controller(free)
+    m = free.controlled_metrics
+    assert m is not None
     eta_ok = m.min_eta >= 1.0
     eta = Criterion(
         "free-move eta stays 1",
@@ -244,25 +236,22 @@ _ROWS = (
 )
 
 
-def _cell(value: float | None, fmt: str, missing: str) -> str:
-    return missing if value is None else format(value, fmt)
-
-
 def _comparison_lines(comp: Comparison) -> list[str]:
     n = len(comp.uncontrolled)
     head = f"scenario {comp.scenario}: {(n - 1) * SAMPLE_PERIOD:g} s, {n} steps"
     lines = [head, f"{'':34}{'unit':>5}  {'without controller':>19}  {'with controller':>16}"]
-    without = comp.uncontrolled_metrics.to_dict()
-    with_ = comp.controlled_metrics.to_dict() if comp.controlled_metrics else None
+
+    def cell(metrics: RunMetrics | None, key: str, fmt: str) -> str:
+        if metrics is None:
+            return "(not run)"
+        value = metrics.to_dict()[key]
+        if value is not None:
+            return format(value, fmt)
+        # a figure of a vibration that never started is '-'; else why it is missing
+        missing = {"onset_s": "never", "time_to_suppression_s": "not suppressed"}
+        return missing.get(key, "-") if metrics.onset_s is not None else "-"
+
     for key, label, unit, fmt in _ROWS:
-        missing = "never" if key == "onset_s" else "-"
-        if key == "time_to_suppression_s":
-            missing = "not suppressed"
-        a = _cell(without[key], fmt, missing if without["onset_s"] is not None else "-")
-        b = (
-            "(not run)"
-            if with_ is None
-            else _cell(with_[key], fmt, missing if with_["onset_s"] is not None else "-")
-        )
+        a, b = cell(comp.uncontrolled_metrics, key, fmt), cell(comp.controlled_metrics, key, fmt)
         lines.append(f"{label:<34}{unit:>5}  {a:>19}  {b:>16}")
     return lines

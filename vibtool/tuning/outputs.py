@@ -1,7 +1,5 @@
-"""The files of ``tune --from``: checked before any work, written all or nothing.
-
-Planned with :mod:`vibtool.outputs.plan`: the tuning (role ``output``, a
-:data:`~vibtool.outputs.plan.TUNING`) and the figure (role ``plot``).
+"""The files of ``tune --from``, the tuning (role ``output``) and the figure (``plot``):
+checked before any work, written all or nothing.
 """
 
 from __future__ import annotations
@@ -22,17 +20,6 @@ class TuneOutputs(Plan):
     def fmt(self) -> str:
         """``toml`` or ``json``: the tuning's format."""
         return self["output"].format
-
-    @property
-    def output(self) -> Path | None:
-        """The tuning file (None: not written)."""
-        return self["output"].path
-
-    @property
-    def plot(self) -> Path | None:
-        """The figure (None: not written)."""
-        out = self.get("plot")
-        return None if out is None else out.path
 
 
 def plan_tune_outputs(

@@ -1,15 +1,8 @@
 """Figures of ``vibtool tune --from``: the spectra with the bands, the index distributions.
 
-Spectra are drawn on a logarithmic frequency axis limited to what matters: the
-bands found (the human band, ``f_l..f_h``, the peaks) and a neighbourhood of
-them, not zero to Nyquist, so a band of a few hertz in a 1 kHz log is not a
-sliver at the left edge. Densities are labelled in the signal's unit squared
-per hertz, the index in the signal's unit per second (see
-:mod:`vibtool.outputs.figure_parts`), and legends stand beside the axes.
-
-Like :mod:`vibtool.outputs.plotting`, only matplotlib's object-oriented API is used (a
-:class:`~matplotlib.figure.Figure` with an Agg canvas, no ``pyplot``), imported
-inside the functions.
+Spectra are drawn on a logarithmic frequency axis limited to the bands found and
+a neighbourhood of them, not zero to Nyquist, so a band of a few hertz in a 1 kHz
+log is not a sliver at the left edge.
 """
 
 from __future__ import annotations

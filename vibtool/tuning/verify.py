@@ -1,20 +1,12 @@
 """A tuning judged as it will run: one observer pass over a whole log, read on its segments.
 
-The observer runs once over the log, rate limiter and saturation included, so a
-calm segment that follows a burst starts with the burst still in its window and
-the index still falling, as it will on the robot. :func:`check_run` reads that
-pass on labelled segments:
-
-* a **calm** segment must keep ``eta = 1``; only a span of ``eta < 1`` that was
-  already open when the segment began is excused, and only if it closes within
-  the grace ``T_w + recovery`` (:func:`grace_period`) of the segment's start;
-* a **vibrating** segment must have ``eta < 1`` for most of it
-  (:data:`MOST_OF_VIBRATION`); its delay is from its start to the first
-  ``eta < 1``.
-
-``tune --from`` judges every tuning it writes this way, and ``analyze`` with
-``--calm``/``--vibrating`` judges a tuning on another recording with the same
-figures (:func:`check_run` is both).
+The pass includes the rate limiter and saturation, so a calm segment that follows
+a burst starts with the burst still in its window, as it will on the robot. A
+**calm** segment must keep ``eta = 1``, except for a span of ``eta < 1`` already
+open when it began that closes within the grace ``T_w + recovery``
+(:func:`grace_period`); a **vibrating** segment must have ``eta < 1`` for most of it
+(:data:`MOST_OF_VIBRATION`). ``tune --from`` judges every tuning it writes this
+way, and ``analyze --calm/--vibrating`` a tuning on another recording.
 """
 
 from __future__ import annotations
