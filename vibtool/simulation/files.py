@@ -5,7 +5,6 @@ all or nothing.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 
 from ..errors import arg
 from ..outputs.plan import FIGURE, Output, OutputKind, Plan, output_for, plan_files
@@ -42,20 +41,14 @@ def write_outputs(
     report: SimulationReport, output: str | None, plot: str | None, overwrite: bool = False
 ) -> list[str]:
     """Write the requested scenario's timeline and figure, all or nothing; the paths written."""
-    from ..outputs.writers import open_writer
+    from ..outputs.writers import write_columns
 
     plan = check_outputs(output, plot, overwrite)
-
-    def write_timeline(path: Path) -> None:
-        run = report.main.timeline_run
-        with open(path, "wb") as fh:
-            writer = open_writer(plan["timeline"].format, fh, TIMELINE_COLUMNS)
-            writer.write({name: run[name] for name in TIMELINE_COLUMNS})
-            writer.close()
-
+    run = report.main.timeline_run
+    columns = {name: run[name] for name in TIMELINE_COLUMNS}
     plan.write(
         {
-            "timeline": write_timeline,
+            "timeline": lambda path: write_columns(path, plan["timeline"].format, columns),
             "plot": lambda path: report.main.plot().savefig(path, format=plan["plot"].format),
         }
     )

@@ -98,19 +98,14 @@ def _spectra_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     marks: list[float] = []
     floor = 0.0
     if b is not None:
-        ax.axvspan(
-            float(result.calm_spectrum.frequency[1]),  # 0 Hz has no place on a log axis
-            b.human_top_hz,
-            color=HUMAN_COLOR,
-            alpha=0.12,
-            label=f"human band (< {b.human_top_hz:.3g} Hz)",
+        first = float(result.calm_spectrum.frequency[1])  # 0 Hz has no place on a log axis
+        human, band = (
+            f"human band (< {b.human_top_hz:.3g} Hz)",
+            f"{b.f_low_hz:.3g}..{b.f_high_hz:.3g}",
         )
+        ax.axvspan(first, b.human_top_hz, color=HUMAN_COLOR, alpha=0.12, label=human)
         ax.axvspan(
-            b.f_low_hz,
-            b.f_high_hz,
-            color=BAND_COLOR,
-            alpha=0.35,
-            label=f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz",
+            b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35, label=f"f_l..f_h = {band} Hz"
         )
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
         marks, floor = [b.human_top_hz, b.f_low_hz, b.f_high_hz], b.noise_floor
@@ -189,29 +184,16 @@ def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
     # the human band matters too: the survey is where a user first looks at the log
     marks = [HUMAN_MAX_HZ] + [p.frequency_hz for p in survey.peaks]
     if survey.band is not None:
-        ax.axvspan(
-            *survey.band,
-            color=BAND_COLOR,
-            alpha=0.35,
-            label=f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz",
-        )
+        label = f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz"
+        ax.axvspan(*survey.band, color=BAND_COLOR, alpha=0.35, label=label)
         marks += list(survey.band)
-    peak_style: dict[str, Any] = {"ls": "none", "marker": "v", "color": VIBRATING_COLOR, "ms": 6}
-    if survey.peaks:
-        ax.plot(
-            [p.frequency_hz for p in survey.peaks],
-            [p.density for p in survey.peaks],
-            label="peaks",
-            **peak_style,
-        )
-    for p in survey.peaks:
-        ax.annotate(
-            f"{p.frequency_hz:.3g} Hz",
-            (p.frequency_hz, p.density),
-            textcoords="offset points",
-            xytext=(4, 6),
-            fontsize="small",
-        )
+    peaks = [(p.frequency_hz, p.density) for p in survey.peaks]
+    if peaks:
+        f, d = zip(*peaks, strict=True)
+        ax.plot(f, d, label="peaks", ls="none", marker="v", color=VIBRATING_COLOR, ms=6)
+    for f_hz, density in peaks:
+        style: dict[str, Any] = {"textcoords": "offset points", "xytext": (4, 6)}
+        ax.annotate(f"{f_hz:.3g} Hz", (f_hz, density), fontsize="small", **style)
     span = frequency_range(survey.spectrum, marks)
     _frame(ax, (survey.spectrum,), span, survey.noise_floor, unit)
     legend_outside(ax)

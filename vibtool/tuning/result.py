@@ -34,29 +34,25 @@ class LogTuning:
     calm_spectrum, vibrating_spectrum : Spectrum
     bands : Bands or None
         None when the vibrating spectrum rises nowhere above the calm one.
-    table1 : Tuning or None
-        Table 1 for the measured band.
-    tuning : Tuning or None
-        The tuning fitted to the data (None: the segments cannot be separated).
+    table1, tuning : Tuning or None
+        Table 1 for the measured band, and the tuning fitted to the data (None:
+        the segments cannot be separated; ``problem`` says why).
     chosen : Candidate or None
         The narrow window and deadband used.
     remedy : str
         ``table1`` (Table 1's T_n separates), ``narrow`` (longer T_n),
         ``deadband`` (min_amplitude), ``both`` or ``none``.
-    best_longer, best_deadband : float
-        Best separation a longer T_n / a deadband reached (0: not tried).
-    table1_separation : float
-        The separation with Table 1's narrow window and no deadband.
+    best_longer, best_deadband, table1_separation : float
+        Best separation a longer T_n / a deadband reached (0: not tried), and
+        Table 1's.
     verification : Verification or None
         The fitted tuning's one pass over the whole log, read on the segments.
     recovery_s : float or None
         The recovery the saturation and fall limit were set for (s).
     changes : tuple of str
         What differs from Table 1, and why.
-    problem : str or None
-        Why no tuning was made.
-    signal_name, signal_unit : str or None
-        The signal's name and unit where known, for the figure.
+    problem, signal_name, signal_unit : str or None
+        Why no tuning was made; the signal's name and unit where known.
     """
 
     segments: tuple[Segment, ...]
@@ -158,7 +154,7 @@ class LogSurvey:
     ----------
     spectrum : Spectrum
         The whole log's Welch spectrum.
-    noise_floor : float
+    noise_floor, duration_s : float
     peaks : tuple of Peak
         The most prominent peaks, strongest first.
     band : tuple of float or None
@@ -166,11 +162,8 @@ class LogSurvey:
         :data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; None if there is none.
     calm, vibrating : Segment or None
         The longest stretches whose power in ``band`` is low / high: segments to try.
-    duration_s : float
-    signal_name : str or None
-        The signal's column, for the command the report suggests.
-    signal_unit : str or None
-        The signal's unit where the log says it, for the figure.
+    signal_name, signal_unit : str or None
+        The signal's column (for the command the report suggests) and unit.
     """
 
     spectrum: Spectrum

@@ -58,7 +58,6 @@ class Verification:
 
     ``worst_recovery_s`` is the longest time from the raw index falling to ``V_min``
     to ``eta`` back at 1 (nan when no span of ``eta < 1`` ended);
-    ``full_suppression_s`` per vibrating segment, until the index reaches ``V_max``;
     ``calm_index``, ``vibrating_index`` the raw index on the settled calm and the
     vibrating samples.
     """
@@ -66,7 +65,6 @@ class Verification:
     segments: tuple[SegmentCheck, ...]
     grace_s: float
     worst_recovery_s: float
-    full_suppression_s: tuple[float | None, ...]
     calm_index: np.ndarray
     vibrating_index: np.ndarray
 
@@ -168,17 +166,10 @@ def check_run(run: ObserverResult, segments: Sequence[Segment]) -> Verification:
     log = labelled_log(run.time, run.value, segments, run.sample_period)
     grace = grace_period(run.config)
     checks = tuple(_check(log, run, seg, grace) for seg in segments)
-    since = run.time - run.time[0]
-    full = []
-    for seg in segments:
-        if seg.kind == "vibrating":
-            inside = log.mask(seg)
-            full.append(_first(since[inside] - seg.start, run.index[inside] >= run.config.v_max))
     return Verification(
         checks,
         grace,
         run.summary().worst_recovery_s,
-        tuple(full),
         run.index_raw[log.settled_calm(run.config.wide_window)],
         run.index_raw[log.vibrating],
     )
