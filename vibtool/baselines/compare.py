@@ -1,36 +1,24 @@
 """``vibtool compare``: the paper's observer beside the two baselines, on the same data.
 
-For each labelled case (a log with ``calm``/``vibrating`` segments, or a
-closed-loop simulation) the three observers run on the same samples, and each
-is judged by its own alarm rule:
-
-* ``time`` (the paper's observer, :func:`vibtool.observe`): alarm while
-  ``eta < 1``, i.e. the rate-limited index is above ``V_min``;
-* ``passivity`` (:func:`vibtool.baselines.passivity.passivity_observer`): alarm
-  while ``E < 0`` (the passivity controller would then apply ``alpha > 0``);
-* ``spectral`` (:func:`vibtool.baselines.spectral.spectral_observer`): alarm
-  while the smoothed index is above :attr:`SpectralConfig.threshold` (default
-  0.01 signal units, i.e. m/s for a velocity).
-
-On a vibrating segment an observer *detects* if its alarm is on at any sample
-of it, and its *delay* is the time from the segment's start to the first such
-sample (0 if the alarm was already on); ``vibrating_on_fraction`` is the share
-of the vibrating time with the alarm on (an alarm that flickers on once would
-not stop a vibration). On a calm segment every sample with the alarm on is a
-*false alarm*: the report gives their share of the calm time and the number of
-times the alarm came on (:func:`judge`). The cost per sample
-of each observer is measured in the same run, back to back, offline (whole
-arrays, ns per sample) and streaming (one call per sample from a pure-Python
-loop over the first :data:`STREAM_TIMING_SAMPLES` samples, us per sample), best
+For each labelled case (a log with calm/vibrating segments, or a closed-loop
+simulation) the three observers run on the same samples, each judged by its own
+alarm: ``time`` (:func:`vibtool.observe`) while ``eta < 1``; ``passivity`` while
+``E < 0`` (the passivity controller would act); ``spectral`` while the smoothed
+index is above :attr:`SpectralConfig.threshold`. On a vibrating segment an
+observer *detects* if its alarm is on at any sample, its *delay* runs from the
+segment's start to the first such sample, and ``vibrating_on_fraction`` is the
+share of the vibrating time with the alarm on (an alarm that flickers on once
+would not stop a vibration); on a calm segment every sample with the alarm on is
+a *false alarm* (:func:`judge`). Each observer's cost per sample is measured in
+the same run, back to back: offline (whole arrays, ns) and streaming (one call per
+sample from a Python loop over the first :data:`STREAM_TIMING_SAMPLES`, us), best
 of a few repeats, with ratios to the time-domain observer.
 
-Simulated cases (``--scenario``) are runs without the controller (``eta`` held
-at 1, so a vibration persists), labelled from the true velocity: vibrating
-from the simulation's vibration onset (running RMS above 1 Hz beyond 0.01 m/s,
-:func:`vibtool.simulation.metrics.run_metrics`) to the end, calm throughout if it
-never starts (:func:`scenario_case`). The time-domain and spectral
-observers watch the measured velocity; the passivity observer the measured
-force and measured velocity at the handle.
+Simulated cases (``--scenario``) are runs without the controller (a vibration
+persists), vibrating from the vibration onset of :func:`~vibtool.simulation.metrics.run_metrics`
+to the end, or calm throughout if it never starts; the time-domain and spectral
+observers watch the measured velocity, the passivity observer the measured
+force and velocity at the handle.
 """
 
 from __future__ import annotations

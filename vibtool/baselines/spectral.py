@@ -112,15 +112,11 @@ class SpectralConfig:
                 f"unknown FFT window {quote(self.window)}; valid: {', '.join(WINDOWS)}"
             )
 
-    def working_bytes(self) -> int:
-        """Bytes the transform of one window takes: its samples, taper, spectrum and ring."""
-        return 8 * 6 * int(self.window_samples)
-
     def check_budget(self, sample_period: float) -> None:
         """Refuse (ConfigError) a window whose transform would take more than the memory budget."""
         n = int(self.window_samples)
         check_budget(
-            self.working_bytes(),
+            8 * 6 * n,  # bytes of one window's samples, taper, spectrum and ring
             f"the FFT of {arg('window_samples')} {count_text(n)} samples "
             f"({number(n * sample_period)} s)",
             f"give a shorter {arg('window_samples')}",

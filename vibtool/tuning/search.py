@@ -1,17 +1,12 @@
-"""Fitting the observer to a labelled log: its segments, the narrow window and deadband
-that separate the calm index from the vibrating one, then thresholds and rate limits.
+"""Steps 3 and 4 of :mod:`.fromlog`: a labelled log's segments, the narrow window and
+deadband that separate the calm index from the vibrating one, thresholds and limits.
 
-Each :class:`Candidate` is the raw index (no rate limits) of one narrow window
-and amplitude deadband, from one observer pass over the whole log, read on the
-segments: the windows at a segment's start hold what came before it, as they
-will when the tuning runs. :func:`search` tries Table 1's narrow window, longer
-ones (up to :data:`LONGEST_NARROW_PERIODS` periods of ``f_h``) and deadbands
-drawn from the calm segments' extremum-to-extremum steps, and both together;
-:func:`choose` keeps the candidate that separates best. Table 1's ``V_min`` and
-``V_max`` are kept where they respect the margins (:data:`MARGIN` above the calm
-index, below the vibrating one, :data:`MIN_RAMP` apart) and centred between the
-calm and vibrating index otherwise; the rise limit follows ``V_max``; the
-saturation and fall limit follow the recovery time.
+Each :class:`Candidate` is the raw index (no rate limits) of one narrow window and
+deadband, from one observer pass over the whole log read on the segments, so the
+windows at a segment's start hold what came before it, as they will when the
+tuning runs. :func:`search` tries Table 1's narrow window, longer ones (up to
+:data:`LONGEST_NARROW_PERIODS` periods of ``f_h``), deadbands drawn from the calm
+segments' extremum-to-extremum steps, and both; :func:`choose` keeps the best.
 """
 
 from __future__ import annotations
