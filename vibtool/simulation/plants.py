@@ -169,11 +169,8 @@ class AxisPlant:
 
 @dataclass(frozen=True)
 class HumanArm:
-    """The operator's arm at the handle: hand mass (kg), stiffness (N/m), damping (N s/m).
-
-    The hand grips the handle rigidly; the arm pulls it toward the intended
-    position and velocity through a spring and a damper, and the muscles add
-    physiological tremor of RMS ``tremor`` N (8-12 Hz).
+    """The operator's arm gripping the handle: hand mass (kg), stiffness (N/m) and damping (N s/m)
+    toward the intended motion, and the RMS of its 8-12 Hz tremor (N).
     """
 
     mass: float
@@ -198,11 +195,8 @@ class AxisState(NamedTuple):
 
 
 class Gains(NamedTuple):
-    """What a strategy sets for one step from ``eta``.
-
-    The admittance's ``mass`` and ``damping``; ``gain_scale`` multiplies the
-    proportional gain and the friction compensation (eq. 14); ``damping_scale``
-    multiplies the added damping ``D``.
+    """What a strategy sets for one step: the admittance's ``m, c``; ``gain_scale`` on the
+    proportional gain and friction compensation (eq. 14); ``damping_scale`` on ``D``.
     """
 
     mass: float
@@ -212,11 +206,8 @@ class Gains(NamedTuple):
 
 
 class LoopState(NamedTuple):
-    """State of the closed loop between two steps.
-
-    ``forces`` and ``velocities`` are the last true handle forces and velocities,
-    newest first, as many as the sensor delays have steps; ``commands`` are the
-    actuator forces on their way, oldest first. The delays are these lengths.
+    """The loop between two steps: the true handle forces and velocities in the sensors' delay
+    lines (newest first) and the commands in the actuator's (oldest first).
     """
 
     axis: AxisState
@@ -269,8 +260,8 @@ def handle_force(
     """Force the hand puts on the handle (what the force sensor measures), N.
 
     The arm's spring and damper pull toward the intended motion, ``muscle`` adds
-    tremor (or, without an arm, is the whole applied force); part of that force
-    accelerates the hand itself, so the sensor also sees ``-m_h a``.
+    tremor (without an arm, it is the whole applied force), and the sensor also sees
+    the hand's own inertia, ``-m_h a``.
     """
     return (
         arm.stiffness * (target_position - state.position)
@@ -415,11 +406,7 @@ def axis_plant(name: str, axis: str = "y", **overrides: Any) -> AxisPlant:
 def sensor_noise(
     plant: AxisPlant, arm: HumanArm, steps: int, seed: int | None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Seeded force noise (N), velocity noise (m/s) and tremor (N) for a run.
-
-    The same seed gives the same three arrays, so a run with and a run without
-    the controller see exactly the same noise.
-    """
+    """Seeded force noise (N), velocity noise (m/s) and tremor (N): the same for both runs."""
     rng = np.random.default_rng(seed)
     force = plant.force_noise * rng.standard_normal(steps)
     velocity = plant.velocity_noise * rng.standard_normal(steps)

@@ -165,8 +165,6 @@ DEADBAND_QUANTILES = (0.5, 0.75, 0.9, 0.95, 0.99)
 #: ... and multiples of the largest calm step, for noise that another recording of the
 #: same kind may carry a little larger.
 DEADBAND_MULTIPLES = (1.0, 1.25, 1.5)
-#: Separations beyond this are all as good: past it, the choice goes to the smallest change.
-ENOUGH_SEPARATION = math.inf
 
 
 @dataclass(frozen=True)
@@ -199,13 +197,6 @@ class Candidate:
         return self.separation >= REQUIRED_SEPARATION
 
 
-def _probe_config(wide: float, h: int, ts: float, min_amplitude: float) -> ObserverConfig:
-    """A config measuring the raw index only: no rate limits (they come later)."""
-    return ObserverConfig(
-        wide_window=wide, narrow_window=2 * h * ts, scale=1.0, min_amplitude=min_amplitude
-    )
-
-
 def _steps(value: np.ndarray, k: np.ndarray, inside: np.ndarray) -> np.ndarray:
     """Extremum-to-extremum steps of consecutive extrema both inside a mask."""
     both = inside[k[:-1]] & inside[k[1:]]
@@ -216,7 +207,9 @@ def _candidate(
     log: LabelledLog, wide: float, h: int, d: float, scale: float
 ) -> tuple[Candidate, np.ndarray, np.ndarray]:
     ts = log.sample_period
-    result = observe(log.time, log.value, _probe_config(wide, h, ts, d), sample_period=ts)
+    # the raw index only: the rate limits come later
+    probe = ObserverConfig(wide_window=wide, narrow_window=2 * h * ts, scale=1.0, min_amplitude=d)
+    result = observe(log.time, log.value, probe, sample_period=ts)
     raw = scale * result.index_raw
     calm = raw[log.settled_calm(wide)]
     vib = raw[log.responding(wide)]
@@ -307,23 +300,6 @@ def best_separation(cands: list[Candidate]) -> float:
     return max((c.separation for c in cands), default=0.0)
 
 
-def _change(c: Candidate) -> tuple[int, float]:
-    """How far a candidate is from Table 1: its narrow window, then its deadband."""
-    return c.half_narrow, c.min_amplitude
-
-
-def _pick(cands: list[Candidate]) -> Candidate | None:
-    """The separated candidate with the best separation (all past :data:`ENOUGH_SEPARATION`
-    count alike), the smallest change among equals."""
-    separated = [c for c in cands if c.separated]
-    if not separated:
-        return None
-    return max(
-        separated,
-        key=lambda c: (min(c.separation, ENOUGH_SEPARATION), [-x for x in _change(c)]),
-    )
-
-
 def choose(s: Search) -> tuple[Candidate | None, str]:
     """The candidate to use (None: nothing separates) and its remedy.
 
@@ -335,9 +311,11 @@ def choose(s: Search) -> tuple[Candidate | None, str]:
     """
     if s.table1.separated:
         return s.table1, "table1"
-    best = _pick([*s.longer, *s.deadband, *s.both])
-    if best is None:
+    separated = [c for c in (*s.longer, *s.deadband, *s.both) if c.separated]
+    if not separated:
         return None, "none"
+    # the best separation; among equals the smallest change: narrow window, then deadband
+    best = max(separated, key=lambda c: (c.separation, -c.half_narrow, -c.min_amplitude))
     if best in s.longer:
         return best, "narrow"
     return best, ("deadband" if best in s.deadband else "both")
