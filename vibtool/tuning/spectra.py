@@ -148,6 +148,21 @@ def _edge(freq: np.ndarray, excess: np.ndarray, inside: int, outside: int, level
     return float(freq[inside] + (freq[outside] - freq[inside]) * (a - level) / (a - b))
 
 
+def _band_edges(
+    freq: np.ndarray, excess: np.ndarray, k: int, ok: np.ndarray, first: int
+) -> tuple[float, float]:
+    """The half-power edges of the run of ``ok`` bins around the peak ``k``, from bin ``first``."""
+    level = BAND_EDGE * excess[k]
+    lo = hi = k
+    while lo - 1 >= first and ok[lo - 1] and excess[lo - 1] >= level:
+        lo -= 1
+    while hi + 1 < freq.size and ok[hi + 1] and excess[hi + 1] >= level:
+        hi += 1
+    low = _edge(freq, excess, lo, lo - 1, level) if lo > 0 else float(freq[lo])
+    high = _edge(freq, excess, hi, hi + 1, level) if hi + 1 < freq.size else float(freq[hi])
+    return low, high
+
+
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
     """The vibration band and human band from the two spectra (None: no rise above the human band).
 
@@ -165,15 +180,7 @@ def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
     if not ok.any():
         return None
     peak = int(np.argmax(np.where(ok, excess, -np.inf)))
-    level = BAND_EDGE * excess[peak]
-    lo = peak
-    while lo - 1 >= 0 and ok[lo - 1] and excess[lo - 1] >= level:
-        lo -= 1
-    hi = peak
-    while hi + 1 < freq.size and ok[hi + 1] and excess[hi + 1] >= level:
-        hi += 1
-    f_low = _edge(freq, excess, lo, lo - 1, level) if lo > 0 else float(freq[lo])
-    f_high = _edge(freq, excess, hi, hi + 1, level) if hi + 1 < freq.size else float(freq[hi])
+    f_low, f_high = _band_edges(freq, excess, peak, ok, 0)
     f_low = max(f_low, human)
     return Bands(human, calm.noise_floor(), float(freq[peak]), f_low, f_high, float(rise[peak]))
 
@@ -211,13 +218,4 @@ def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
 def half_power_band(spec: Spectrum, k: int, floor: float) -> tuple[float, float]:
     """``(f_l, f_h)``, Hz: the half-power edges, above the noise floor, of the peak at bin ``k``."""
     excess = spec.psd - floor
-    level = BAND_EDGE * excess[k]
-    lo, hi = k, k
-    while lo - 1 > 0 and excess[lo - 1] >= level:
-        lo -= 1
-    while hi + 1 < excess.size and excess[hi + 1] >= level:
-        hi += 1
-    f = spec.frequency
-    low = _edge(f, excess, lo, lo - 1, level) if lo > 0 else float(f[lo])
-    high = _edge(f, excess, hi, hi + 1, level) if hi + 1 < f.size else float(f[hi])
-    return low, high
+    return _band_edges(spec.frequency, excess, k, np.ones(excess.size, bool), 1)
