@@ -77,13 +77,7 @@ def simulate_run(
         )
         name = plant.name
     return SimulationRun(
-        name,
-        scenario,
-        request.strategy,
-        controlled,
-        request.config,
-        columns,
-        None if controlled else held_eta,
+        name, scenario, request.strategy, controlled, request.config, columns, held
     )
 
 

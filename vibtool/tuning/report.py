@@ -34,10 +34,6 @@ _REMEDY = {
 }
 
 
-def _delay_text(d: float | None) -> str:
-    return "never" if d is None else f"{d:.3g} s"
-
-
 def tuning_report(r: LogTuning) -> str:
     """The report of a tuning from a log: segments, bands, Table 1, then the fit or why there is none."""
     lines = [
@@ -63,7 +59,7 @@ def tuning_report(r: LogTuning) -> str:
         )
     if r.tuning is None:
         if r.verification is not None:
-            lines += _pass_lines(r)
+            lines += verification_lines(r.verification, r.recovery_s)
         lines.append(f"no tuning: {r.problem}")
         return "\n".join(lines) + "\n"
     c, cfg = r.chosen, r.tuning.config
@@ -77,18 +73,13 @@ def tuning_report(r: LogTuning) -> str:
         f"vibrating index: median {c.vibrating_typical:.3g}; V_max {cfg.v_max:g} is "
         f"{vib_m:.2f}x below",
     ]
-    lines += _pass_lines(r)
+    lines += verification_lines(r.verification, r.recovery_s)
     lines += (
         ["changed from Table 1:"] + [f"  {x}" for x in r.changes]
         if r.changes
         else ["nothing changed from Table 1"]
     )
     return "\n".join(lines) + "\n"
-
-
-def _pass_lines(r: LogTuning) -> list[str]:
-    assert r.verification is not None
-    return verification_lines(r.verification, r.recovery_s)
 
 
 def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
@@ -109,9 +100,10 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
                 f"{c.alarm_s:.3g} s of it a false alarm; peak index {c.peak_index:.3g}"
             )
         else:
+            delay = "never" if c.delay_s is None else f"{c.delay_s:.3g} s"
             lines.append(
                 f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
-                f"from {_delay_text(c.delay_s)} after its start; peak index {c.peak_index:.3g}"
+                f"from {delay} after its start; peak index {c.peak_index:.3g}"
             )
     if math.isfinite(v.worst_recovery_s):
         lines.append(
