@@ -32,9 +32,20 @@ from vibtool.simulation.section5 import (
     Section5State,
     section5_robot,
     section5_step,
-    steady_state_ratio,
-    time_constant,
 )
+
+
+def steady_state_ratio(gain: float, robot_damping: float) -> float:
+    """``S_r = K / (K + C)``, eq. (10)."""
+    return gain / (gain + robot_damping)
+
+
+def time_constant(
+    gain: float, derivative_time: float, robot_inertia: float, robot_damping: float
+) -> float:
+    """``tau = (M + K T_d) / (K + C)``, eq. (11), seconds."""
+    return (robot_inertia + gain * derivative_time) / (gain + robot_damping)
+
 
 #: The paper's figures for the two controllers of section 5.3: (controller, S_r, tau).
 PAPER = [(CONTROLLER_1, 0.99, 0.15), (CONTROLLER_2, 0.55, 0.82)]

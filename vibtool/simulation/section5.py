@@ -16,18 +16,6 @@ from .names import SAMPLE_PERIOD
 from .plants import admittance_step, check_fields, replace_given
 
 
-def steady_state_ratio(gain: float, robot_damping: float) -> float:
-    """``S_r = K / (K + C)``, eq. (10)."""
-    return gain / (gain + robot_damping)
-
-
-def time_constant(
-    gain: float, derivative_time: float, robot_inertia: float, robot_damping: float
-) -> float:
-    """``tau = (M + K T_d) / (K + C)``, eq. (11), seconds."""
-    return (robot_inertia + gain * derivative_time) / (gain + robot_damping)
-
-
 def section5_robot(
     gain: float, derivative_time: float, steady_ratio: float, tau: float
 ) -> tuple[float, float]:
