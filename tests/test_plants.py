@@ -10,12 +10,20 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError
-from vibtool.simulation.axis import AxisState, Gains, HumanArm, axis_step, initial_loop_state
-from vibtool.simulation.common import admittance_step, delay_steps
-from vibtool.simulation.modes import linear_modes
 from vibtool.simulation.names import AXES, PLANTS, PROTOTYPES, SAMPLE_PERIOD
-from vibtool.simulation.noise import sensor_noise
-from vibtool.simulation.prototypes import PROTOTYPE_PARAMETERS, axis_plant
+from vibtool.simulation.plants import (
+    PROTOTYPE_PARAMETERS,
+    AxisState,
+    Gains,
+    HumanArm,
+    admittance_step,
+    axis_plant,
+    axis_step,
+    delay_steps,
+    initial_loop_state,
+    linear_modes,
+    sensor_noise,
+)
 from vibtool.simulation.section5 import (
     CONTROLLER_1,
     CONTROLLER_2,
@@ -24,9 +32,20 @@ from vibtool.simulation.section5 import (
     Section5State,
     section5_robot,
     section5_step,
-    steady_state_ratio,
-    time_constant,
 )
+
+
+def steady_state_ratio(gain: float, robot_damping: float) -> float:
+    """``S_r = K / (K + C)``, eq. (10)."""
+    return gain / (gain + robot_damping)
+
+
+def time_constant(
+    gain: float, derivative_time: float, robot_inertia: float, robot_damping: float
+) -> float:
+    """``tau = (M + K T_d) / (K + C)``, eq. (11), seconds."""
+    return (robot_inertia + gain * derivative_time) / (gain + robot_damping)
+
 
 #: The paper's figures for the two controllers of section 5.3: (controller, S_r, tau).
 PAPER = [(CONTROLLER_1, 0.99, 0.15), (CONTROLLER_2, 0.55, 0.82)]

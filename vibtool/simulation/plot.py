@@ -1,13 +1,8 @@
 """Figures of a simulation, in the paper's style (Figs. 9-10, 14-16, 18-19).
 
-Two columns, without and with the vibration controller, over three panels
-sharing the time axis: measured velocity (solid blue) against desired velocity
-(dashed red), the vibration index with ``V_min`` and ``V_max`` (the observer
-watches the velocity, so the index is in m/s per second), and the control
-ratio ``eta``. The time the controller acts (``eta < 1``) is shaded on every
-panel of its column; the legends stand to the right of the last column.
-Matplotlib's object-oriented API only (no ``pyplot``), as in
-:mod:`vibtool.outputs.plotting`.
+Two columns, without and with the controller, over three panels: measured against
+desired velocity, the index with ``V_min`` and ``V_max``, and ``eta``; the time
+the controller acts (``eta < 1``) is shaded on every panel of its column.
 """
 
 from __future__ import annotations
@@ -32,10 +27,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .comparison import Comparison
-    from .timeline import SimulationRun
-
-__all__ = ["plot_comparison"]
+    from .report import Comparison
+    from .run import SimulationRun
 
 FIGSIZE = (12.0, 7.5)
 #: The observer of a simulation watches the velocity.
@@ -57,28 +50,14 @@ def _line(ax: Axes, run: SimulationRun, name: str, window: Window, **style) -> N
 def _velocity_panel(
     ax: Axes, run: SimulationRun, reference: SimulationRun | None, window: Window
 ) -> None:
-    _line(ax, run, "velocity", window, color=MEASURED_COLOR, lw=1.0, label="velocity")
-    _line(
-        ax,
-        run,
-        "desired_velocity",
-        window,
-        color=DESIRED_COLOR,
-        lw=1.0,
-        ls="--",
-        label="desired velocity",
-    )
+    curves = [
+        (run, "velocity", MEASURED_COLOR, "-", "velocity"),
+        (run, "desired_velocity", DESIRED_COLOR, "--", "desired velocity"),
+    ]
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
-        _line(
-            ax,
-            reference,
-            "velocity",
-            window,
-            color=REFERENCE_COLOR,
-            lw=1.0,
-            ls="-.",
-            label="velocity, η held at 0",
-        )
+        curves.append((reference, "velocity", REFERENCE_COLOR, "-.", "velocity, η held at 0"))
+    for source, name, color, ls, label in curves:
+        _line(ax, source, name, window, color=color, lw=1.0, ls=ls, label=label)
     ax.set_ylabel(f"velocity ({VELOCITY_UNIT})")
 
 
@@ -123,30 +102,9 @@ def plot_comparison(
 ) -> Figure:
     """Draw a scenario without (left) and with (right) the controller.
 
-    Parameters
-    ----------
-    comparison : Comparison
-        The two runs; with only the run without the controller, one column.
-    path : str or Path, optional
-        PNG, PDF or SVG by suffix, written atomically (whole or not at all).
-    overwrite : bool
-        Replace ``path`` if it exists.
-    title : str, optional
-        Figure title; by default plant, scenario and observer parameters.
-    options : FigureOptions, optional
-        The stretch of time to show (``start``, ``end``, s from the start).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-
-    Raises
-    ------
-    ConfigError
-        If the stretch asked for holds fewer than two samples.
-    InputError
-        If ``path`` has an unknown suffix, exists (without ``overwrite``) or
-        cannot be written.
+    ``path`` (PNG, PDF or SVG by suffix) is written atomically; ``options`` gives the
+    stretch of time to show (s from the start); ``title`` defaults to plant,
+    scenario and observer parameters.
     """
     options = options or FigureOptions()
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]

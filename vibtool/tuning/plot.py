@@ -1,15 +1,8 @@
 """Figures of ``vibtool tune --from``: the spectra with the bands, the index distributions.
 
-Spectra are drawn on a logarithmic frequency axis limited to what matters: the
-bands found (the human band, ``f_l..f_h``, the peaks) and a neighbourhood of
-them, not zero to Nyquist, so a band of a few hertz in a 1 kHz log is not a
-sliver at the left edge. Densities are labelled in the signal's unit squared
-per hertz, the index in the signal's unit per second (see
-:mod:`vibtool.outputs.figure_parts`), and legends stand beside the axes.
-
-Like :mod:`vibtool.outputs.plotting`, only matplotlib's object-oriented API is used (a
-:class:`~matplotlib.figure.Figure` with an Agg canvas, no ``pyplot``), imported
-inside the functions.
+Spectra are drawn on a logarithmic frequency axis limited to the bands found and
+a neighbourhood of them, not zero to Nyquist, so a band of a few hertz in a 1 kHz
+log is not a sliver at the left edge.
 """
 
 from __future__ import annotations
@@ -29,7 +22,6 @@ if TYPE_CHECKING:
 
     from .result import LogSurvey, LogTuning
     from .spectra import Spectrum
-__all__ = ["frequency_range", "plot_log_tuning", "plot_survey"]
 
 CALM_COLOR = "#2ca02c"
 VIBRATING_COLOR = "#d62728"
@@ -42,22 +34,7 @@ REACH = 4.0
 
 
 def frequency_range(spectrum: Spectrum, marks: Iterable[float]) -> tuple[float, float]:
-    """The stretch of a log-frequency axis that shows ``marks`` and their neighbourhood.
-
-    Parameters
-    ----------
-    spectrum : Spectrum
-        Its first bin above 0 Hz and its Nyquist frequency bound the range.
-    marks : iterable of float
-        Frequencies that matter (Hz): band edges, peaks.
-
-    Returns
-    -------
-    (float, float)
-        From :data:`REACH` times below the lowest mark to :data:`REACH` times
-        above the highest (within the spectrum); the whole spectrum above 0 Hz
-        when there is no mark.
-    """
+    """The stretch of a log-frequency axis from :data:`REACH` times below the lowest mark to as far above the highest (within the spectrum)."""
     f = spectrum.frequency
     first, nyquist = float(f[1]) if f.size > 1 else 1.0, float(f[-1])
     known = [m for m in marks if m > 0 and np.isfinite(m)]
@@ -121,19 +98,14 @@ def _spectra_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     marks: list[float] = []
     floor = 0.0
     if b is not None:
-        ax.axvspan(
-            float(result.calm_spectrum.frequency[1]),  # 0 Hz has no place on a log axis
-            b.human_top_hz,
-            color=HUMAN_COLOR,
-            alpha=0.12,
-            label=f"human band (< {b.human_top_hz:.3g} Hz)",
+        first = float(result.calm_spectrum.frequency[1])  # 0 Hz has no place on a log axis
+        human, band = (
+            f"human band (< {b.human_top_hz:.3g} Hz)",
+            f"{b.f_low_hz:.3g}..{b.f_high_hz:.3g}",
         )
+        ax.axvspan(first, b.human_top_hz, color=HUMAN_COLOR, alpha=0.12, label=human)
         ax.axvspan(
-            b.f_low_hz,
-            b.f_high_hz,
-            color=BAND_COLOR,
-            alpha=0.35,
-            label=f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz",
+            b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35, label=f"f_l..f_h = {band} Hz"
         )
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
         marks, floor = [b.human_top_hz, b.f_low_hz, b.f_high_hz], b.noise_floor
@@ -183,21 +155,7 @@ def _index_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
 
 
 def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Figure:
-    """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max.
-
-    Parameters
-    ----------
-    result : LogTuning
-        A tuning from a log; without a tuning the lower panel says so.
-    signal_unit : str, optional
-        The signal's unit, for the density's and the index's labels; by default
-        the one the result carries, if any.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        Two panels, on an Agg canvas.
-    """
+    """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max."""
     unit = result_unit(result, signal_unit)
     fig, grid = new_figure(2, 1)
     top, bottom = grid[:, 0]
@@ -217,20 +175,7 @@ def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Fig
 
 
 def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
-    """Draw a log's spectrum with its peaks, noise floor and suggested band.
-
-    Parameters
-    ----------
-    survey : LogSurvey
-    signal_unit : str, optional
-        The signal's unit, for the density's label; by default the one the
-        survey carries or its signal's name states.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        One panel, on an Agg canvas.
-    """
+    """Draw a log's spectrum with its peaks, noise floor and suggested band."""
     unit = result_unit(survey, signal_unit)
     fig, grid = new_figure(1, 1, figsize=(FIGSIZE[0], 4.5))
     ax = grid[0, 0]
@@ -239,29 +184,16 @@ def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
     # the human band matters too: the survey is where a user first looks at the log
     marks = [HUMAN_MAX_HZ] + [p.frequency_hz for p in survey.peaks]
     if survey.band is not None:
-        ax.axvspan(
-            *survey.band,
-            color=BAND_COLOR,
-            alpha=0.35,
-            label=f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz",
-        )
+        label = f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz"
+        ax.axvspan(*survey.band, color=BAND_COLOR, alpha=0.35, label=label)
         marks += list(survey.band)
-    peak_style: dict[str, Any] = {"ls": "none", "marker": "v", "color": VIBRATING_COLOR, "ms": 6}
-    if survey.peaks:
-        ax.plot(
-            [p.frequency_hz for p in survey.peaks],
-            [p.density for p in survey.peaks],
-            label="peaks",
-            **peak_style,
-        )
-    for p in survey.peaks:
-        ax.annotate(
-            f"{p.frequency_hz:.3g} Hz",
-            (p.frequency_hz, p.density),
-            textcoords="offset points",
-            xytext=(4, 6),
-            fontsize="small",
-        )
+    peaks = [(p.frequency_hz, p.density) for p in survey.peaks]
+    if peaks:
+        f, d = zip(*peaks, strict=True)
+        ax.plot(f, d, label="peaks", ls="none", marker="v", color=VIBRATING_COLOR, ms=6)
+    for f_hz, density in peaks:
+        style: dict[str, Any] = {"textcoords": "offset points", "xytext": (4, 6)}
+        ax.annotate(f"{f_hz:.3g} Hz", (f_hz, density), fontsize="small", **style)
     span = frequency_range(survey.spectrum, marks)
     _frame(ax, (survey.spectrum,), span, survey.noise_floor, unit)
     legend_outside(ax)
