@@ -136,6 +136,7 @@ from .survey import survey  # noqa: E402  (vibtool survey; kept beside its regis
 
 for _command in (analyze, tune, compare, topics, simulate, survey):
     cli.add_command(_command)
+cli.add_command(__import__("vibtool.cli.node", fromlist=["node"]).node)  # vibtool node (ROS 2)
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:

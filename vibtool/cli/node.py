@@ -1,0 +1,141 @@
+"""``vibtool node``: the observer as a ROS 2 node that publishes η (:mod:`vibtool.node`)."""
+
+from __future__ import annotations
+
+import click
+
+from ..errors import exact, number, number_over
+from .options import FINITE, Number, ObserverOptions, observer_options
+from .session import EXIT_FAILED, Session, pass_session
+
+__all__ = ["node"]
+
+# As vibtool.node.ros.TIME_CHOICES and QOS_CHOICES, which load numpy: `vibtool --help` must
+# start fast (a test holds them equal).
+TIME_CHOICES = ("auto", "header", "receipt")
+QOS_CHOICES = ("reliable", "sensor-data")
+
+
+@click.command(context_settings={"max_content_width": 100})
+@click.option(
+    "--signal",
+    "signals",
+    multiple=True,
+    required=True,
+    metavar="/TOPIC.FIELD",
+    help="Signal to watch: a topic and a numeric field, as analyze reads it from a bag "
+    "(/wrench.wrench.force.z, /joint_states.velocity[0], /joint_states.velocity[elbow]); "
+    "repeat for several.",
+)
+@observer_options
+@click.option(
+    "--rate",
+    type=FINITE,
+    help="Input rate (Hz): T_s = 1/rate and eta from the first message. Without it the "
+    "first 256 samples measure T_s, and their eta come together then.",
+)
+@click.option(
+    "--time-source",
+    type=click.Choice(TIME_CHOICES),
+    default="auto",
+    show_default=True,
+    help="A sample's time: its header.stamp, or when the node received it (auto: the "
+    "header where the type has one).",
+)
+@click.option(
+    "--qos",
+    type=click.Choice(QOS_CHOICES),
+    default="reliable",
+    show_default=True,
+    help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
+    "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
+)
+@click.option(
+    "--fail-above",
+    type=FINITE,
+    help="Exit 1 at the first sample whose index exceeds this, once its eta is published.",
+)
+@click.option(
+    "--stale-after",
+    type=Number(float, 0.0),
+    default=0.1,
+    show_default=True,
+    help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
+)
+@click.option("--name", default="vibtool", show_default=True, help="The node's name.")
+@click.option(
+    "--namespace",
+    default="",
+    help="The node's namespace; the output topics are relative to it (/NS/vibtool/...).",
+)
+@pass_session
+def node(
+    session: Session,
+    signals: tuple[str, ...],
+    observer_opts: ObserverOptions,
+    rate: float | None,
+    time_source: str,
+    qos: str,
+    fail_above: float | None,
+    stale_after: float,
+    name: str,
+    namespace: str,
+) -> int:
+    """Watch ROS 2 topics and publish the vibration index and eta, live.
+
+    Each --signal's topic is subscribed once it appears in the graph (its type
+    is the graph's); until then the node says it is waiting. Per signal, with
+    <name> the signal as analyze's outputs name it (/wrench.wrench.force.z is
+    wrench/wrench/force/z), relative to --namespace:
+
+    \b
+      vibtool/<name>/eta    std_msgs/msg/Float64, one per input message, in order
+      vibtool/<name>/index  std_msgs/msg/Float64, likewise
+      vibtool/<name>        sensor_msgs/msg/JointState: the input's header, name
+                            [value, index_raw, index, eta], position those values
+      /diagnostics          diagnostic_msgs/msg/DiagnosticArray, each second
+
+    A sample whose value is NaN or infinite, whose field is missing or whose
+    time is not after the previous one is skipped: its outputs repeat the
+    previous ones, it is counted, /diagnostics says ERROR, and a log line (at
+    most every 5 s) gives the counts. v_min, v_max and eta_min are ROS
+    parameters that `ros2 param set` changes while it runs; the other observer
+    parameters are shown and refused. SIGINT or SIGTERM stop it (exit 0).
+
+    \b
+    Examples:
+      vibtool node --signal /wrench.wrench.force.z --preset slider --rate 500
+      vibtool node --signal '/joint_states.velocity[0]' --config tuned.toml \\
+          --qos sensor-data --namespace /arm
+      ros2 param set /vibtool v_min 20
+    """
+    from ..node.ros import NodeOptions, run_node
+    from ..survey.configs import load_signal_configs
+
+    configs = load_signal_configs(
+        observer_opts.config, observer_opts.preset, **observer_opts.overrides
+    )
+    session.go_live()  # a node runs until stopped: say things as they happen
+    result = run_node(
+        NodeOptions(
+            signals,
+            configs,
+            rate=rate,
+            time_source=time_source,
+            qos=qos,
+            fail_above=fail_above,
+            name=name,
+            namespace=namespace,
+            stale_after=stale_after,
+        ),
+        session.tell,
+    )
+    if result.reason == "fail_above":
+        assert result.index is not None and result.time is not None and fail_above is not None
+        session.tell(
+            f"vibtool: index of {result.signal} {number_over(result.index, fail_above)} at "
+            f"t = {number(result.time, 12)} s exceeds --fail-above {exact(fail_above)}"
+        )
+        return EXIT_FAILED
+    session.tell(f"vibtool node: stopped by {result.reason} after {result.messages} messages")
+    return 0

@@ -1,0 +1,147 @@
+"""What ``--signal /topic.field.path`` names on a live graph: the topic, the field, the class.
+
+The field path is ``analyze``'s (:mod:`vibtool.readers.messages.rosmsg`): ``wrench.force.z``,
+``velocity[0]``, ``velocity[elbow_joint]``. A ROS 2 topic name holds no dot, so the topic is
+the text before the first one. The topic's type comes from the graph; its definition from the
+installed message class (``get_fields_and_field_types``), turned into a rosbags type store so
+that the path is checked, and its error worded, exactly as for a bag
+(:func:`~vibtool.readers.messages.rosmsg.resolve_path`). A custom message type works as long
+as its Python package is importable (a sourced workspace).
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..errors import InputError, arg, quote
+from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path, resolve_path
+
+if TYPE_CHECKING:
+    from rosbags.typesys.store import Typestore
+
+__all__ = ["SignalSpec", "message_class", "resolve_field", "split_signal"]
+
+_EXAMPLE = "/wrench.wrench.force.z"
+# rosidl's spelling of a primitive, where the .msg one differs
+_PRIMITIVES = {"double": "float64", "float": "float32", "boolean": "bool", "octet": "byte"}
+_SEQUENCE = re.compile(r"sequence<(.+?)(?:, ?(\d+))?>")
+_ARRAY = re.compile(r"(.+)\[(\d+)\]")
+_BOUNDED_STRING = re.compile(r"(w?string)<(\d+)>")
+
+
+@dataclass(frozen=True)
+class SignalSpec:
+    """One ``--signal``: its name as analyze reports it, its topic and its parsed field path.
+
+    Attributes
+    ----------
+    name : str
+        ``/topic.field.path`` as given.
+    topic : str
+        The topic (relative names resolve in the node's namespace).
+    path : FieldPath
+        The parsed field path.
+    """
+
+    name: str
+    topic: str
+    path: FieldPath
+
+
+def split_signal(text: str) -> SignalSpec:
+    """``/topic.field.path`` into its topic and field path.
+
+    Raises
+    ------
+    InputError
+        If there is no field after the topic, or the path cannot be read.
+    """
+    topic, _, fieldtext = text.strip().partition(".")
+    if not topic.strip("/") or not fieldtext:
+        raise InputError(
+            f"{arg('signal')} {quote(text)} names no field: write /topic.field.path, "
+            f"e.g. {arg('signal', _EXAMPLE)}"
+        )
+    return SignalSpec(text.strip(), topic, parse_field_path(fieldtext))
+
+
+def message_class(msgtype: str, topic: str) -> Any:
+    """The installed Python class of ``pkg/msg/Type``.
+
+    Raises
+    ------
+    InputError
+        If its package is not installed, saying how to install it.
+    """
+    pkg, _, name = msgtype.rpartition("/")
+    pkg = pkg.split("/")[0]
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError):
+        raise InputError(
+            f"topic {topic} has type {msgtype}, which is not installed here: install "
+            f"ros-{pkg.replace('_', '-')} (pip) or source the workspace that builds it"
+        ) from None
+
+
+def _msg_type(kind: str) -> str:
+    """A field type as rosidl's Python classes spell it, in ``.msg`` syntax."""
+    if m := _SEQUENCE.fullmatch(kind):
+        return f"{_msg_type(m[1])}[{'<=' + m[2] if m[2] else ''}]"
+    if m := _ARRAY.fullmatch(kind):
+        return f"{_msg_type(m[1])}[{m[2]}]"
+    if m := _BOUNDED_STRING.fullmatch(kind):
+        return f"{m[1]}<={m[2]}"
+    return _PRIMITIVES.get(kind, kind)
+
+
+def _nested(kind: str) -> str | None:
+    """The message type a field type holds (``pkg/Name``), or None for a primitive."""
+    inner = _msg_type(kind).split("[")[0]
+    return inner if "/" in inner else None
+
+
+def typestore_of(cls: Any, msgtype: str) -> Typestore:
+    """A rosbags type store that defines ``msgtype`` (and what it uses) from its classes."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    todo, seen = [(msgtype, cls)], set()
+    while todo:
+        name, klass = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        fields = klass.get_fields_and_field_types()
+        text = "\n".join(f"{_msg_type(kind)} {field}" for field, kind in fields.items())
+        store.register(get_types_from_msg(text, name))
+        for kind in fields.values():
+            if (inner := _nested(kind)) is not None:
+                pkg, type_name = inner.split("/")
+                full = f"{pkg}/msg/{type_name}"
+                todo.append((full, message_class(full, full)))
+    return store
+
+
+def resolve_field(spec: SignalSpec, msgtype: str, topic: str) -> Any:
+    """Check that ``spec`` names one number in ``msgtype``; the message class.
+
+    Raises
+    ------
+    InputError
+        If the type lacks the field; the message lists its numeric fields.
+    """
+    cls = message_class(msgtype, topic)
+    resolve_path(msgtype, spec.path, typestore_of(cls, msgtype), topic=topic)
+    return cls
+
+
+def value_of(message: Any, spec: SignalSpec) -> float | None:
+    """The signal's value in ``message``, or None where the message lacks it (a short array)."""
+    try:
+        return float(field_value(message, spec.path))
+    except LookupError:
+        return None

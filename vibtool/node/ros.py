@@ -1,0 +1,345 @@
+"""The ROS 2 node: subscriptions, publishers, parameters, diagnostics, and its run loop.
+
+rclpy is imported here only, when the node starts (:func:`require_rclpy`), so the rest of
+vibtool neither needs nor loads it. Per signal (``<name>`` is
+:func:`~vibtool.outputs.channels.topic_of` of the signal, relative to the node's namespace)::
+
+    vibtool/<name>/eta     std_msgs/msg/Float64      η, one per input message, in order
+    vibtool/<name>/index   std_msgs/msg/Float64      the index, likewise
+    vibtool/<name>         sensor_msgs/msg/JointState  header = the input's (stamp, frame_id),
+                                                     name = [value, index_raw, index, eta],
+                                                     position = those four numbers
+    /diagnostics           diagnostic_msgs/msg/DiagnosticArray, each second (vibtool.node.health)
+
+The outputs are reliable, keep-last 1000, so both reliable and best-effort subscribers match.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import InputError, VibtoolError
+from ..outputs.channels import FIELDS, topic_of
+from ..survey.configs import SignalConfigs
+from .fields import SignalSpec, resolve_field, split_signal, value_of
+from .health import LOG_PERIOD, assess, bad_line
+from .params import refusal, set_live
+from .tracker import Output, SignalTracker
+
+__all__ = ["NodeOptions", "NodeResult", "QOS_CHOICES", "TIME_CHOICES", "require_rclpy", "run_node"]
+
+#: ``--qos``: reliable (keep-last 1000) or ROS 2's sensor-data profile (best effort, depth 5).
+QOS_CHOICES = ("reliable", "sensor-data")
+#: ``--time-source``: the input's header.stamp, when it was received, or auto (header if any).
+TIME_CHOICES = ("auto", "header", "receipt")
+#: Depth of the reliable queues: a backlog this long is kept, not dropped.
+DEPTH = 1000
+#: Seconds the loop waits for work at most, so a stop signal is seen this soon.
+TICK = 0.05
+
+
+def require_rclpy() -> Any:
+    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it."""
+    try:
+        import rclpy
+    except ImportError as exc:
+        raise VibtoolError(
+            f"vibtool node needs ROS 2's rclpy, which cannot be imported ({exc}): "
+            "pip install 'vibtool[ros2]', or source a ROS 2 installation"
+        ) from None
+    return rclpy
+
+
+@dataclass(frozen=True)
+class NodeOptions:
+    """How the node runs, as the command line gave it.
+
+    Attributes
+    ----------
+    signals : tuple of str
+        ``/topic.field.path`` of each signal.
+    configs : SignalConfigs
+        The observer's parameters, per signal (``--config`` tables).
+    rate : float or None
+        Input rate (Hz); None: ``T_s`` measured on the first samples.
+    time_source : str
+        One of :data:`TIME_CHOICES`.
+    qos : str
+        One of :data:`QOS_CHOICES`, for the subscriptions.
+    fail_above : float or None
+        Stop, status 1, at the first index above this.
+    name, namespace : str
+        The node's.
+    stale_after : float
+        Seconds without input that make the diagnostics ERROR.
+    """
+
+    signals: tuple[str, ...]
+    configs: SignalConfigs
+    rate: float | None = None
+    time_source: str = "auto"
+    qos: str = "reliable"
+    fail_above: float | None = None
+    name: str = "vibtool"
+    namespace: str = ""
+    stale_after: float = 0.1
+
+
+@dataclass(frozen=True)
+class NodeResult:
+    """How the node ended.
+
+    Attributes
+    ----------
+    reason : str
+        ``"SIGINT"``, ``"SIGTERM"`` or ``"fail_above"``.
+    messages : int
+        Input messages handled, all signals together.
+    signal : str or None
+        With ``fail_above``: the signal whose index exceeded it, its index and time (s from
+        its first sample).
+    index, time : float or None
+    """
+
+    reason: str
+    messages: int
+    signal: str | None = None
+    index: float | None = None
+    time: float | None = None
+
+
+@dataclass
+class _Signal:
+    spec: SignalSpec
+    tracker: SignalTracker
+    publishers: tuple[Any, ...] = ()  # eta, index, record
+    header: bool = False  # its times are header.stamp
+    last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))
+    last_seen: float | None = None  # monotonic time of its last message
+    skipped_reported: int = 0  # skipped samples up to the last diagnostics
+    bad_logged: int = 0  # bad samples up to the last log line
+    logged_at: float = -math.inf
+
+
+class _ObserverNode:
+    """The node's state; rclpy objects are made by :func:`run_node` and handed in."""
+
+    def __init__(self, rclpy: Any, node: Any, options: NodeOptions, say: Callable[[str], None]):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64
+
+        self.rclpy, self.node, self.options, self.say = rclpy, node, options, say
+        self.Float64, self.JointState = Float64, JointState
+        reliable = QoSProfile(
+            depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
+        )
+        self.in_qos = reliable if options.qos == "reliable" else qos_profile_sensor_data
+        self.signals = [
+            _Signal(s, SignalTracker(options.configs.for_signal(s.name), options.rate))
+            for s in map(split_signal, options.signals)
+        ]
+        for sig in self.signals:
+            base = topic_of(sig.spec.name).lstrip("/")
+            sig.publishers = (
+                node.create_publisher(Float64, f"{base}/eta", reliable),
+                node.create_publisher(Float64, f"{base}/index", reliable),
+                node.create_publisher(JointState, base, reliable),
+            )
+        self.topics: dict[str, list[_Signal]] = {}
+        for sig in self.signals:
+            self.topics.setdefault(node.resolve_topic_name(sig.spec.topic), []).append(sig)
+        self.waiting = set(self.topics)
+        self.subscriptions: list[Any] = []
+        self.failed: NodeResult | None = None
+        self.messages = 0
+        self.diagnostics = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.DiagnosticArray = DiagnosticArray
+        node.create_timer(1.0, self.report)
+        self._declare_parameters()
+
+    # -- parameters --------------------------------------------------------------------------
+    def _declare_parameters(self) -> None:
+        from rcl_interfaces.msg import ParameterDescriptor
+
+        first = self.signals[0].tracker.config
+        for name, value in first.to_dict().items():
+            why = refusal(name)
+            text = why or "maps the index to eta; settable while the node runs"
+            self.node.declare_parameter(
+                name, value, ParameterDescriptor(description=text, dynamic_typing=True)
+            )
+        self.node.add_on_set_parameters_callback(self._on_set)
+
+    def _on_set(self, params: list[Any]) -> Any:
+        from rcl_interfaces.msg import SetParametersResult
+
+        why = set_live([s.tracker for s in self.signals], [(p.name, p.value) for p in params])
+        return SetParametersResult(successful=why is None, reason=why or "")
+
+    # -- graph -------------------------------------------------------------------------------
+    def find_topics(self) -> None:
+        """Subscribe to each awaited topic that the graph now has."""
+        if not self.waiting:
+            return
+        graph = dict(self.node.get_topic_names_and_types())
+        for topic in sorted(self.waiting):
+            types = graph.get(topic)
+            if not types:
+                continue
+            if len(types) > 1:
+                raise InputError(f"topic {topic} has several types ({', '.join(types)})")
+            self._subscribe(topic, types[0])
+            self.waiting.discard(topic)
+            self.say(f"vibtool node: subscribed to {topic} ({types[0]})")
+
+    def _subscribe(self, topic: str, msgtype: str) -> None:
+        signals = self.topics[topic]
+        cls = None
+        for sig in signals:
+            cls = resolve_field(sig.spec, msgtype, topic)
+            fields = cls.get_fields_and_field_types()
+            has = fields.get("header") == "std_msgs/Header"
+            if self.options.time_source == "header" and not has:
+                raise InputError(
+                    f"topic {topic} ({msgtype}) has no header, so its times cannot come from "
+                    f"header.stamp; pass --time-source receipt"
+                )
+            sig.header = has and self.options.time_source != "receipt"
+        self.subscriptions.append(
+            self.node.create_subscription(
+                cls, topic, lambda msg: self.on_message(msg, signals), self.in_qos
+            )
+        )
+
+    # -- data --------------------------------------------------------------------------------
+    def on_message(self, msg: Any, signals: list[_Signal]) -> None:
+        """Every signal of one message: push, publish, and check the gate."""
+        if self.failed is not None:
+            return
+        now = self.node.get_clock().now().nanoseconds
+        seen = time.monotonic()
+        self.messages += 1
+        for sig in signals:
+            sig.last_seen = seen
+            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if sig.header else now
+            for out in sig.tracker.push(stamp, value_of(msg, sig.spec)):
+                self._publish(sig, out, msg.header.frame_id if sig.header else "")
+                limit = self.options.fail_above
+                if limit is not None and out.kept and out.index > limit:
+                    origin = sig.tracker.first_stamp_ns
+                    self.failed = NodeResult(
+                        "fail_above",
+                        self.messages,
+                        sig.spec.name,
+                        out.index,
+                        (out.stamp_ns - (origin or 0)) / 10**9,
+                    )
+                    return
+
+    def _publish(self, sig: _Signal, out: Output, frame_id: str) -> None:
+        eta_pub, index_pub, record_pub = sig.publishers
+        eta_pub.publish(self.Float64(data=out.eta))
+        index_pub.publish(self.Float64(data=out.index))
+        record = self.JointState()
+        record.header.stamp.sec, record.header.stamp.nanosec = divmod(out.stamp_ns, 10**9)
+        record.header.frame_id = frame_id
+        record.name = list(FIELDS)
+        record.position = [out.value, out.index_raw, out.index, out.eta]
+        record_pub.publish(record)
+        sig.last = out
+
+    # -- diagnostics -------------------------------------------------------------------------
+    def report(self) -> None:
+        """The 1 Hz diagnostics, and a log line where bad data came since the last."""
+        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+        array = self.DiagnosticArray()
+        array.header.stamp = self.node.get_clock().now().to_msg()
+        now = time.monotonic()
+        for sig in self.signals:
+            health = assess(
+                sig.tracker,
+                sig.spec.topic,
+                age_s=None if sig.last_seen is None else now - sig.last_seen,
+                stale_after=self.options.stale_after,
+                skipped_before=sig.skipped_reported,
+                eta=sig.last.eta,
+                index=sig.last.index,
+            )
+            sig.skipped_reported = sum(sig.tracker.tally.skipped.values())
+            status = DiagnosticStatus(
+                level=bytes([health.level]),
+                name=f"vibtool: {sig.spec.name}",
+                message=health.message,
+                hardware_id=sig.spec.topic,
+                values=[KeyValue(key=k, value=v) for k, v in health.values.items()],
+            )
+            array.status.append(status)
+            bad = sig.tracker.tally.bad
+            if bad > sig.bad_logged and now - sig.logged_at >= LOG_PERIOD:
+                self.node.get_logger().warning(bad_line(sig.spec.name, sig.tracker))
+                sig.bad_logged, sig.logged_at = bad, now
+        self.diagnostics.publish(array)
+
+
+def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
+    """Run the node until SIGINT, SIGTERM or ``fail_above``.
+
+    Parameters
+    ----------
+    options : NodeOptions
+        How to run.
+    say : callable
+        Takes a line for the user (waiting for a topic, ...).
+
+    Returns
+    -------
+    NodeResult
+        Why it ended.
+
+    Raises
+    ------
+    VibtoolError
+        Without rclpy; InputError for a bad signal, a topic whose type lacks the field.
+    """
+    rclpy = require_rclpy()
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    stopped: list[str] = []
+
+    def stop(signum: int, _frame: Any) -> None:
+        stopped.append(signal.Signals(signum).name)
+
+    for spec in options.signals:  # before any DDS traffic: a typo is an error at once
+        split_signal(spec)
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = rclpy.create_node(options.name, namespace=options.namespace or None, context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        observer = _ObserverNode(rclpy, node, options, say)
+        observer.find_topics()
+        for topic in sorted(observer.waiting):
+            say(f"vibtool node: waiting for {topic} to appear in the graph")
+        while not stopped and observer.failed is None:
+            observer.find_topics()
+            executor.spin_once(timeout_sec=TICK)
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        if context.ok():
+            rclpy.shutdown(context=context)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    return observer.failed or NodeResult(stopped[0], observer.messages)

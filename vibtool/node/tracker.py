@@ -1,0 +1,221 @@
+"""One signal of the node: samples in as messages arrive, one output per message, bad data counted.
+
+:class:`SignalTracker` is the node's observer state for one ``--signal``, with no ROS in it:
+the node hands it each message's time and value and publishes what it gives back. It runs
+:class:`~vibtool.observer.streaming.StreamingObserver` as ``analyze --stream`` does, so the
+numbers are those of ``vibtool analyze`` of the same samples:
+
+* ``T_s`` is ``1 / rate`` when a rate is given; otherwise the first
+  :data:`~vibtool.analysis.pipeline.DEFAULT_WARMUP` samples are held back and ``T_s`` is their
+  median step (:func:`~vibtool.observer.windows.sample_period`, as the stream measures it),
+  and their outputs come together once it is known;
+* η comes from the index by :func:`~vibtool.observer.offline.control_ratio` with the current
+  ``v_min``, ``v_max`` and ``eta_min``, which may change while it runs (ROS parameters); they
+  do not enter the index, so a change takes effect at the next sample and alters nothing else.
+
+The rules for bad data (every input still gets exactly one output, in order):
+
+* a value that is NaN or infinite, a field the message lacks (an element index beyond a
+  sequence, a joint name not in ``name``), or a time that is not after the previous kept
+  sample's (it goes back or repeats) is **skipped**: the observer does not see it, and its
+  output repeats the previous one (index 0 and η 1 before any), with the input's value;
+* a step longer than :data:`~vibtool.series.sampling.GAP_FACTOR` ``T_s`` is a **gap**: the
+  sample is used (the observer counts in samples, as offline), and the gap is counted.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis.pipeline import DEFAULT_WARMUP
+from ..errors import InputError, arg
+from ..observer.config import ObserverConfig
+from ..observer.offline import control_ratio
+from ..observer.streaming import StreamingObserver
+from ..observer.windows import sample_period as median_period
+from ..series.sampling import GAP_FACTOR
+
+__all__ = ["SKIP_REASONS", "Output", "SignalTracker", "Tally"]
+
+#: Why a sample is skipped, as :attr:`Tally.skipped` counts them.
+SKIP_REASONS = ("not_finite", "missing", "time_not_increasing")
+
+
+@dataclass(frozen=True)
+class Output:
+    """What one input message gives: the values the node publishes for it.
+
+    Attributes
+    ----------
+    stamp_ns : int
+        The input's time (ns): its ``header.stamp`` or when it was received.
+    value : float
+        The signal's value (NaN where the field was missing).
+    index_raw, index, eta : float
+        The observer's outputs; for a skipped sample, the previous ones.
+    kept : bool
+        False for a skipped sample.
+    """
+
+    stamp_ns: int
+    value: float
+    index_raw: float
+    index: float
+    eta: float
+    kept: bool = True
+
+
+@dataclass
+class Tally:
+    """What a signal's input has been: counts since the start, for diagnostics and logs.
+
+    Attributes
+    ----------
+    messages : int
+        Inputs seen, skipped ones included.
+    skipped : dict of str to int
+        Skipped samples by reason (:data:`SKIP_REASONS`).
+    gaps : int
+        Steps longer than ``GAP_FACTOR`` ``T_s``.
+    """
+
+    messages: int = 0
+    skipped: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SKIP_REASONS, 0))
+    gaps: int = 0
+
+    @property
+    def bad(self) -> int:
+        """Skipped samples and gaps together: what a log line and an ERROR report."""
+        return sum(self.skipped.values()) + self.gaps
+
+
+class SignalTracker:
+    """The observer of one signal, fed one message at a time.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The observer's parameters at the start.
+    rate : float, optional
+        The input's rate (Hz): ``T_s = 1 / rate`` from the first sample. Without it the first
+        ``warmup`` samples are held back to measure ``T_s``.
+    warmup : int
+        Samples held back without a rate.
+    """
+
+    def __init__(
+        self, config: ObserverConfig, rate: float | None = None, warmup: int = DEFAULT_WARMUP
+    ) -> None:
+        self.config = config
+        self.warmup = warmup
+        self.observer: StreamingObserver | None = None
+        self.sample_period: float | None = None
+        self.tally = Tally()
+        self._origin_ns: int | None = None
+        self._last_t = -math.inf
+        self._last = Output(0, math.nan, 0.0, 0.0, 1.0)
+        # held back until T_s is known: (time in s or None if skipped, output so far)
+        self._held: list[tuple[float | None, Output]] = []
+        self._fed_t = np.empty(0)  # the last time the observer was given
+        if rate is not None:
+            if not rate > 0:
+                raise InputError(f"{arg('rate')} must be > 0 Hz, was {rate!r}")
+            self._start(1.0 / rate)
+
+    @property
+    def first_stamp_ns(self) -> int | None:
+        """The first input's time (ns), from which the observer's times count."""
+        return self._origin_ns
+
+    def set_ratio(self, **fields: float) -> ObserverConfig:
+        """Change ``v_min``, ``v_max`` or ``eta_min`` from the next sample on.
+
+        Returns
+        -------
+        ObserverConfig
+            The new config (validated: ``ConfigError`` leaves the old one in force).
+        """
+        self.config = self.config.replace(**fields)
+        return self.config
+
+    def push(self, stamp_ns: int, value: float | None) -> list[Output]:
+        """One input message: its time (ns) and value (None: the field was missing).
+
+        Returns
+        -------
+        list of Output
+            Its output, or none while ``T_s`` is being measured, or the held-back outputs
+            and its own once it is; always in input order.
+        """
+        self.tally.messages += 1
+        if self._origin_ns is None:
+            self._origin_ns = stamp_ns
+        t = (stamp_ns - self._origin_ns) / 10**9  # exact integers, one rounding (as ros2 CSV)
+        y = math.nan if value is None else float(value)
+        reason = self._reason(t, value)
+        if reason is not None:
+            self.tally.skipped[reason] += 1
+            out = self._repeat(stamp_ns, y)
+            if self.observer is None:
+                self._held.append((None, out))
+                return []
+            return [out]
+        self._last_t = t
+        if self.observer is None:
+            self._held.append((t, Output(stamp_ns, y, 0.0, 0.0, 1.0)))
+            kept = [t for t, _ in self._held if t is not None]
+            if len(kept) < self.warmup:
+                return []
+            self._start(median_period(np.array(kept)))
+            return self._release()
+        return [self._step(np.array([t]), np.array([y]), [Output(stamp_ns, y, 0.0, 0.0, 1.0)])[0]]
+
+    def _reason(self, t: float, value: float | None) -> str | None:
+        if value is None:
+            return "missing"
+        if not math.isfinite(value):
+            return "not_finite"
+        if not t > self._last_t:
+            return "time_not_increasing"
+        return None
+
+    def _repeat(self, stamp_ns: int, value: float) -> Output:
+        last = self._last
+        return Output(stamp_ns, value, last.index_raw, last.index, last.eta, kept=False)
+
+    def _start(self, ts: float) -> None:
+        self.sample_period = ts
+        self.observer = StreamingObserver(self.config, ts)
+
+    def _release(self) -> list[Output]:
+        """The held-back samples through the observer in one chunk; the skipped ones repeat."""
+        held, self._held = self._held, []
+        kept = [(t, out) for t, out in held if t is not None]
+        t = np.array([t for t, _ in kept])
+        y = np.array([out.value for _, out in kept])
+        done = iter(self._step(t, y, [out for _, out in kept]))
+        self._last = Output(0, math.nan, 0.0, 0.0, 1.0)
+        outs = []
+        for ti, out in held:
+            outs.append(next(done) if ti is not None else self._repeat(out.stamp_ns, out.value))
+            self._last = outs[-1]
+        return outs
+
+    def _step(self, t: np.ndarray, y: np.ndarray, inputs: list[Output]) -> list[Output]:
+        """Samples through the observer (one chunk), counting the gaps before each."""
+        assert self.observer is not None and self.sample_period is not None
+        chunk = self.observer.process(t, y)
+        steps = np.diff(np.concatenate((self._fed_t, t)))
+        self.tally.gaps += int(np.count_nonzero(steps > GAP_FACTOR * self.sample_period))
+        self._fed_t = t[-1:]
+        c = self.config
+        eta = np.atleast_1d(control_ratio(chunk.index, c.v_min, c.v_max, c.eta_min))
+        outs = [
+            Output(inp.stamp_ns, inp.value, float(r), float(i), float(e))
+            for inp, r, i, e in zip(inputs, chunk.index_raw, chunk.index, eta)
+        ]
+        self._last = outs[-1]
+        return outs
