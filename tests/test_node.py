@@ -14,6 +14,7 @@ import itertools
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -267,3 +268,169 @@ def test_eta_equals_analyze(tmp_path: Path, ros_env: dict[str, str], probe: Prob
     assert offline["eta"].min() < 0.9  # the run does vibrate: the comparison means something
     np.testing.assert_array_equal(got_eta, offline["eta"])
     np.testing.assert_array_equal(np.array([m.data for m in indices]), offline["index"])
+
+
+def send(feed: subprocess.Popen[str], count: int) -> None:
+    """Ask the feeder for its next ``count`` samples."""
+    assert feed.stdin is not None
+    feed.stdin.write(f"{count}\n")
+    feed.stdin.flush()
+
+
+@needs_rclpy
+def test_bad_data_is_skipped_counted_and_reported(
+    tmp_path: Path, ros_env: dict[str, str], probe: Probe
+) -> None:
+    """NaN, inf, a repeated and a backward time are skipped (η repeats), a gap is counted;
+    /diagnostics says ERROR with the counts, a log line says them, SIGTERM ends it cleanly;
+    the kept samples' η are analyze's of the kept samples."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from std_msgs.msg import Float64
+
+    samples = samples_of(vibration(700))
+    del samples[400:410]  # a gap of 11 T_s
+    samples[300][1] = math.nan
+    samples[310][1] = math.inf
+    samples[320][0] = samples[319][0]  # the same time again
+    samples[330][0] = samples[328][0]  # back in time
+    skipped = {300, 310, 320, 330}
+    etas = probe.listen(ETA_TOPIC, Float64)
+    reports = probe.listen("/diagnostics", DiagnosticArray, depth=100)
+    with node_process(ros_env, *OBSERVER) as (node, _, err):
+        probe.matched(ETA_TOPIC, "/diagnostics")
+        with feeder(tmp_path, samples, ros_env) as (feed, out, _):
+            out.wait_for("ready", feed)
+            send(feed, len(samples))
+            probe.spin_until(lambda: len(etas) >= len(samples), "every eta")
+
+            def counted() -> dict[str, str] | None:
+                for array in reports:
+                    values = {kv.key: kv.value for kv in array.status[0].values}
+                    if values["messages"] == str(len(samples)):
+                        return values
+                return None
+
+            probe.spin_until(lambda: counted() is not None, "a report of every message")
+            err.wait_for("samples skipped", node)
+        node.send_signal(signal.SIGTERM)
+        assert node.wait(DEADLINE) == 0
+        stderr = err.closed()
+    values = counted()
+    assert values is not None
+    assert values["skipped_not_finite"] == "2"
+    assert values["skipped_time_not_increasing"] == "2"
+    assert values["gaps"] == "5"  # the gap, and the two steps around each skipped sample
+    last = next(a.status[0] for a in reports if a.status[0].values[0].value == str(len(samples)))
+    assert last.level == bytes([2]), last  # ERROR: skipped since the last report, or stale
+    said = r"4 of \d+ samples skipped \(not finite 2, time not after the previous 2\); 5 gaps"
+    assert re.search(said, stderr), stderr
+    assert "stopped by SIGTERM after 690 messages" in stderr
+    assert "Traceback" not in stderr
+    got = np.array([m.data for m in etas])
+    assert len(got) == len(samples)
+    for k in skipped:  # a skipped sample repeats the previous η
+        assert got[k] == got[k - 1]
+    kept = [s for k, s in enumerate(samples) if k not in skipped]
+    offline = analyze_eta(tmp_path, kept, *OBSERVER)
+    np.testing.assert_array_equal(np.delete(got, sorted(skipped)), offline["eta"])
+
+
+@needs_rclpy
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_stop_signal_ends_cleanly(ros_env: dict[str, str], stop: signal.Signals) -> None:
+    """SIGINT and SIGTERM end a waiting node with status 0 and no traceback."""
+    with node_process(ros_env, "--preset", "iad") as (node, out, err):
+        err.wait_for("waiting for /wrench", node)
+        node.send_signal(stop)
+        assert node.wait(DEADLINE) == 0
+        stderr = err.closed()
+    assert "Traceback" not in stderr
+    assert stderr.splitlines()[-1] == f"vibtool node: stopped by {stop.name} after 0 messages"
+
+
+@needs_rclpy
+def test_type_without_the_field_is_an_error_listing_fields(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    """A field the topic's type lacks: one Error line, at start, listing the fields."""
+    with feeder(tmp_path, samples_of(np.zeros(3)), ros_env) as (feed, out, _):
+        out.wait_for("ready", feed)
+        cmd = [*vibtool_command(), "node", "--signal", "/wrench.wrench.force.q"]
+        done = subprocess.run(cmd, capture_output=True, text=True, env=ros_env, timeout=DEADLINE)
+    assert done.returncode == 2
+    errors = [line for line in done.stderr.splitlines() if line.startswith("Error:")]
+    assert len(errors) == 1 and done.stderr.splitlines()[-1] == errors[0], done.stderr
+    assert "topic /wrench (geometry_msgs/msg/WrenchStamped) has no field 'wrench.force.q'" in errors[0]
+    assert "wrench.force.x, wrench.force.y, wrench.force.z, wrench.torque.x" in errors[0]
+    assert "Traceback" not in done.stderr
+
+
+@needs_rclpy
+def test_parameters_set_at_run_time(tmp_path: Path, ros_env: dict[str, str], probe: Probe) -> None:
+    """v_min and v_max set by a parameter client change η from the next sample; a window,
+    or v_min above v_max, is refused with the reason and changes nothing."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    from std_msgs.msg import Float64
+
+    from vibtool import control_ratio, preset
+
+    samples = samples_of(vibration(700))
+    etas = probe.listen(ETA_TOPIC, Float64)
+    indices = probe.listen(INDEX_TOPIC, Float64)
+    client = AsyncParameterClient(probe.node, "vibtool")
+
+    def set_params(**values: float) -> Any:
+        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        probe.spin_until(future.done, "the parameter service")
+        return future.result().results
+
+    with node_process(ros_env, *OBSERVER, "--rate", "500") as (node, _, err):
+        probe.matched(ETA_TOPIC, INDEX_TOPIC)
+        probe.spin_until(lambda: client.services_are_ready(), "the parameter services")
+        with feeder(tmp_path, samples, ros_env) as (feed, out, _):
+            out.wait_for("ready", feed)
+            send(feed, 300)
+            probe.spin_until(lambda: len(etas) >= 300 and len(indices) >= 300, "300 eta")
+            (window,) = set_params(wide_window=0.5)
+            (crossed,) = set_params(v_min=100.0)
+            both = set_params(v_min=2.0, v_max=10.0)
+            send(feed, 400)
+            probe.spin_until(lambda: len(etas) >= 700 and len(indices) >= 700, "700 eta")
+        node.send_signal(signal.SIGINT)
+        assert node.wait(DEADLINE) == 0
+    assert not window.successful
+    assert "restart the node with --wide-window" in window.reason
+    assert not crossed.successful and "must be smaller than v_max" in crossed.reason
+    assert all(r.successful for r in both)
+    eta = np.array([m.data for m in etas])
+    index = np.array([m.data for m in indices])
+    slider = preset("slider")
+    before = control_ratio(index[:300], slider.v_min, slider.v_max, slider.eta_min)
+    after = control_ratio(index[300:], 2.0, 10.0, slider.eta_min)
+    np.testing.assert_array_equal(eta[:300], before)
+    np.testing.assert_array_equal(eta[300:], after)
+    assert (after < control_ratio(index[300:], slider.v_min, slider.v_max, slider.eta_min)).any()
+
+
+@needs_rclpy
+def test_fail_above_exits_1_after_the_crossing_sample(
+    tmp_path: Path, ros_env: dict[str, str], probe: Probe
+) -> None:
+    """--fail-above: exit 1 once the first index above it has been published, and say so."""
+    from std_msgs.msg import Float64
+
+    samples = samples_of(vibration(700))
+    indices = probe.listen(INDEX_TOPIC, Float64)
+    with node_process(ros_env, *OBSERVER, "--rate", "500", "--fail-above", "5") as (node, _, err):
+        probe.matched(INDEX_TOPIC)
+        with feeder(tmp_path, samples, ros_env) as (feed, out, _):
+            out.wait_for("ready", feed)
+            send(feed, len(samples))
+            assert node.wait(DEADLINE) == 1
+            stderr = err.closed()
+            probe.spin_until(lambda: bool(indices) and indices[-1].data > 5, "the crossing")
+    index = np.array([m.data for m in indices])
+    assert (index[:-1] <= 5).all()
+    assert f"exceeds --fail-above 5" in stderr.splitlines()[-1]
+    assert "Traceback" not in stderr

@@ -282,11 +282,15 @@ class _ObserverNode:
                 values=[KeyValue(key=k, value=v) for k, v in health.values.items()],
             )
             array.status.append(status)
-            bad = sig.tracker.tally.bad
-            if bad > sig.bad_logged and now - sig.logged_at >= LOG_PERIOD:
-                self.node.get_logger().warning(bad_line(sig.spec.name, sig.tracker))
-                sig.bad_logged, sig.logged_at = bad, now
+            self.log_bad(sig, now)
         self.diagnostics.publish(array)
+
+    def log_bad(self, sig: _Signal, now: float, *, period: float = LOG_PERIOD) -> None:
+        """Log the signal's counts if bad data came since the last line, ``period`` s ago."""
+        bad = sig.tracker.tally.bad
+        if bad > sig.bad_logged and now - sig.logged_at >= period:
+            self.node.get_logger().warning(bad_line(sig.spec.name, sig.tracker))
+            sig.bad_logged, sig.logged_at = bad, now
 
 
 def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
@@ -335,6 +339,8 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
         while not stopped and observer.failed is None:
             observer.find_topics()
             executor.spin_once(timeout_sec=TICK)
+        for sig in observer.signals:  # the counts at the end, if the last line missed some
+            observer.log_bad(sig, time.monotonic(), period=0.0)
         executor.shutdown()
         node.destroy_node()
     finally:
