@@ -114,7 +114,9 @@ def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
 
 
 @contextlib.contextmanager
-def process(args: list[str], env: dict[str, str]) -> Iterator[tuple[subprocess.Popen[str], Lines, Lines]]:
+def process(
+    args: list[str], env: dict[str, str]
+) -> Iterator[tuple[subprocess.Popen[str], Lines, Lines]]:
     """A real process with pipes; killed at the end if still running."""
     proc = subprocess.Popen(
         args,
@@ -165,7 +167,10 @@ class Probe:
 
         got = self.got.setdefault(topic, [])
         self.subs[topic] = self.node.create_subscription(
-            msgtype, topic, got.append, QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+            msgtype,
+            topic,
+            got.append,
+            QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE),
         )
         return got
 
@@ -227,7 +232,10 @@ def test_without_rclpy_one_error_line(tmp_path: Path) -> None:
     fake = tmp_path / "nothing"
     fake.mkdir()
     (fake / "rclpy.py").write_text("raise ImportError('No module named rclpy')\n")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")])}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]),
+    }
     done = subprocess.run(
         [*vibtool_command(), "node", "--signal", SIGNAL],
         capture_output=True,
@@ -360,7 +368,9 @@ def test_type_without_the_field_is_an_error_listing_fields(
     assert done.returncode == 2
     errors = [line for line in done.stderr.splitlines() if line.startswith("Error:")]
     assert len(errors) == 1 and done.stderr.splitlines()[-1] == errors[0], done.stderr
-    assert "topic /wrench (geometry_msgs/msg/WrenchStamped) has no field 'wrench.force.q'" in errors[0]
+    assert (
+        "topic /wrench (geometry_msgs/msg/WrenchStamped) has no field 'wrench.force.q'" in errors[0]
+    )
     assert "wrench.force.x, wrench.force.y, wrench.force.z, wrench.torque.x" in errors[0]
     assert "Traceback" not in done.stderr
 
@@ -432,5 +442,5 @@ def test_fail_above_exits_1_after_the_crossing_sample(
             probe.spin_until(lambda: bool(indices) and indices[-1].data > 5, "the crossing")
     index = np.array([m.data for m in indices])
     assert (index[:-1] <= 5).all()
-    assert f"exceeds --fail-above 5" in stderr.splitlines()[-1]
+    assert "exceeds --fail-above 5" in stderr.splitlines()[-1]
     assert "Traceback" not in stderr

@@ -68,8 +68,8 @@ def split_signal(text: str) -> SignalSpec:
     return SignalSpec(text.strip(), topic, parse_field_path(fieldtext))
 
 
-def message_class(msgtype: str, topic: str) -> Any:
-    """The installed Python class of ``pkg/msg/Type``.
+def message_class(msgtype: str, user: str) -> Any:
+    """The installed Python class of ``pkg/msg/Type``, which ``user`` (a topic, ...) needs.
 
     Raises
     ------
@@ -82,7 +82,7 @@ def message_class(msgtype: str, topic: str) -> Any:
         return getattr(importlib.import_module(f"{pkg}.msg"), name)
     except (ImportError, AttributeError):
         raise InputError(
-            f"topic {topic} has type {msgtype}, which is not installed here: install "
+            f"{user} needs {msgtype}, which is not installed here: install "
             f"ros-{pkg.replace('_', '-')} (pip) or source the workspace that builds it"
         ) from None
 
@@ -122,7 +122,7 @@ def typestore_of(cls: Any, msgtype: str) -> Typestore:
             if (inner := _nested(kind)) is not None:
                 pkg, type_name = inner.split("/")
                 full = f"{pkg}/msg/{type_name}"
-                todo.append((full, message_class(full, full)))
+                todo.append((full, message_class(full, name)))
     return store
 
 
@@ -134,7 +134,7 @@ def resolve_field(spec: SignalSpec, msgtype: str, topic: str) -> Any:
     InputError
         If the type lacks the field; the message lists its numeric fields.
     """
-    cls = message_class(msgtype, topic)
+    cls = message_class(msgtype, f"topic {topic}")
     resolve_path(msgtype, spec.path, typestore_of(cls, msgtype), topic=topic)
     return cls
 

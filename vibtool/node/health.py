@@ -128,7 +128,9 @@ def bad_line(signal: str, tracker: SignalTracker) -> str:
     why = ", ".join(f"{_SAID[r]} {n}" for r, n in tally.skipped.items() if n)
     gaps = f"{tally.gaps} {'gap' if tally.gaps == 1 else 'gaps'}"
     ts = tracker.sample_period
-    longer = "" if ts is None else f" (steps over {GAP_FACTOR:g} T_s = {number(GAP_FACTOR * ts, 6)} s)"
+    longer = (
+        "" if ts is None else f" (steps over {GAP_FACTOR:g} T_s = {number(GAP_FACTOR * ts, 6)} s)"
+    )
     return (
         f"{signal}: {skipped} of {tally.messages} samples skipped"
         f"{f' ({why})' if why else ''}; {gaps}{longer}"

@@ -26,7 +26,7 @@ from typing import Any
 from ..errors import InputError, VibtoolError
 from ..outputs.channels import FIELDS, topic_of
 from ..survey.configs import SignalConfigs
-from .fields import SignalSpec, resolve_field, split_signal, value_of
+from .fields import SignalSpec, message_class, resolve_field, split_signal, value_of
 from .health import LOG_PERIOD, assess, bad_line
 from .params import refusal, set_live
 from .tracker import Output, SignalTracker
@@ -37,10 +37,17 @@ __all__ = ["NodeOptions", "NodeResult", "QOS_CHOICES", "TIME_CHOICES", "require_
 QOS_CHOICES = ("reliable", "sensor-data")
 #: ``--time-source``: the input's header.stamp, when it was received, or auto (header if any).
 TIME_CHOICES = ("auto", "header", "receipt")
+#: The type of the stamped record of value, index_raw, index and eta.
+RECORD_TYPE = "sensor_msgs/msg/JointState"
 #: Depth of the reliable queues: a backlog this long is kept, not dropped.
 DEPTH = 1000
 #: Seconds the loop waits for work at most, so a stop signal is seen this soon.
 TICK = 0.05
+
+
+def _msg(msgtype: str) -> Any:
+    """An installed message class (the message packages have no type information)."""
+    return message_class(msgtype, "vibtool node")
 
 
 def require_rclpy() -> Any:
@@ -130,13 +137,10 @@ class _ObserverNode:
     """The node's state; rclpy objects are made by :func:`run_node` and handed in."""
 
     def __init__(self, rclpy: Any, node: Any, options: NodeOptions, say: Callable[[str], None]):
-        from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64
 
         self.rclpy, self.node, self.options, self.say = rclpy, node, options, say
-        self.Float64, self.JointState = Float64, JointState
+        self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
         reliable = QoSProfile(
             depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
         )
@@ -148,9 +152,9 @@ class _ObserverNode:
         for sig in self.signals:
             base = topic_of(sig.spec.name).lstrip("/")
             sig.publishers = (
-                node.create_publisher(Float64, f"{base}/eta", reliable),
-                node.create_publisher(Float64, f"{base}/index", reliable),
-                node.create_publisher(JointState, base, reliable),
+                node.create_publisher(self.Float64, f"{base}/eta", reliable),
+                node.create_publisher(self.Float64, f"{base}/index", reliable),
+                node.create_publisher(self.JointState, base, reliable),
             )
         self.topics: dict[str, list[_Signal]] = {}
         for sig in self.signals:
@@ -159,15 +163,14 @@ class _ObserverNode:
         self.subscriptions: list[Any] = []
         self.failed: NodeResult | None = None
         self.messages = 0
-        self.diagnostics = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.DiagnosticArray = DiagnosticArray
+        self.DiagnosticArray = _msg("diagnostic_msgs/msg/DiagnosticArray")
+        self.diagnostics = node.create_publisher(self.DiagnosticArray, "/diagnostics", 10)
         node.create_timer(1.0, self.report)
         self._declare_parameters()
 
     # -- parameters --------------------------------------------------------------------------
     def _declare_parameters(self) -> None:
-        from rcl_interfaces.msg import ParameterDescriptor
-
+        ParameterDescriptor = _msg("rcl_interfaces/msg/ParameterDescriptor")
         first = self.signals[0].tracker.config
         for name, value in first.to_dict().items():
             why = refusal(name)
@@ -178,10 +181,10 @@ class _ObserverNode:
         self.node.add_on_set_parameters_callback(self._on_set)
 
     def _on_set(self, params: list[Any]) -> Any:
-        from rcl_interfaces.msg import SetParametersResult
-
         why = set_live([s.tracker for s in self.signals], [(p.name, p.value) for p in params])
-        return SetParametersResult(successful=why is None, reason=why or "")
+        return _msg("rcl_interfaces/msg/SetParametersResult")(
+            successful=why is None, reason=why or ""
+        )
 
     # -- graph -------------------------------------------------------------------------------
     def find_topics(self) -> None:
@@ -258,8 +261,8 @@ class _ObserverNode:
     # -- diagnostics -------------------------------------------------------------------------
     def report(self) -> None:
         """The 1 Hz diagnostics, and a log line where bad data came since the last."""
-        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-
+        DiagnosticStatus = _msg("diagnostic_msgs/msg/DiagnosticStatus")
+        KeyValue = _msg("diagnostic_msgs/msg/KeyValue")
         array = self.DiagnosticArray()
         array.header.stamp = self.node.get_clock().now().to_msg()
         now = time.monotonic()

@@ -68,6 +68,10 @@ class Output:
     kept: bool = True
 
 
+#: The output before any sample: no index, η 1.
+_NOTHING = Output(0, math.nan, 0.0, 0.0, 1.0)
+
+
 @dataclass
 class Tally:
     """What a signal's input has been: counts since the start, for diagnostics and logs.
@@ -114,12 +118,12 @@ class SignalTracker:
         self.observer: StreamingObserver | None = None
         self.sample_period: float | None = None
         self.tally = Tally()
-        self._origin_ns: int | None = None
-        self._last_t = -math.inf
-        self._last = Output(0, math.nan, 0.0, 0.0, 1.0)
-        # held back until T_s is known: (time in s or None if skipped, output so far)
+        self._origin_ns: int | None = None  # the first kept sample's time: t = 0
+        self._last_ns: int | None = None  # the last kept sample's time
+        self._last_t: float | None = None  # the same, in s from the origin
+        self._last = _NOTHING
+        # held back until T_s is known: (time in s, or None for a skipped sample; output)
         self._held: list[tuple[float | None, Output]] = []
-        self._fed_t = np.empty(0)  # the last time the observer was given
         if rate is not None:
             if not rate > 0:
                 raise InputError(f"{arg('rate')} must be > 0 Hz, was {rate!r}")
@@ -127,7 +131,7 @@ class SignalTracker:
 
     @property
     def first_stamp_ns(self) -> int | None:
-        """The first input's time (ns), from which the observer's times count."""
+        """The first kept sample's time (ns), from which the observer's times count."""
         return self._origin_ns
 
     def set_ratio(self, **fields: float) -> ObserverConfig:
@@ -151,19 +155,19 @@ class SignalTracker:
             and its own once it is; always in input order.
         """
         self.tally.messages += 1
+        y = math.nan if value is None else float(value)
+        reason = self._reason(stamp_ns, value)
+        if reason is not None:
+            self.tally.skipped[reason] += 1
+            if self.observer is None:
+                self._held.append((None, Output(stamp_ns, y, 0.0, 0.0, 1.0, kept=False)))
+                return []
+            self._last = self._repeat(stamp_ns, y)
+            return [self._last]
         if self._origin_ns is None:
             self._origin_ns = stamp_ns
         t = (stamp_ns - self._origin_ns) / 10**9  # exact integers, one rounding (as ros2 CSV)
-        y = math.nan if value is None else float(value)
-        reason = self._reason(t, value)
-        if reason is not None:
-            self.tally.skipped[reason] += 1
-            out = self._repeat(stamp_ns, y)
-            if self.observer is None:
-                self._held.append((None, out))
-                return []
-            return [out]
-        self._last_t = t
+        self._last_ns = stamp_ns
         if self.observer is None:
             self._held.append((t, Output(stamp_ns, y, 0.0, 0.0, 1.0)))
             kept = [t for t, _ in self._held if t is not None]
@@ -171,16 +175,29 @@ class SignalTracker:
                 return []
             self._start(median_period(np.array(kept)))
             return self._release()
-        return [self._step(np.array([t]), np.array([y]), [Output(stamp_ns, y, 0.0, 0.0, 1.0)])[0]]
+        self._count_gap(t)
+        raw, index, _ = self.observer.update(t, y)
+        self._last = Output(stamp_ns, y, raw, index, self._eta(index))
+        return [self._last]
 
-    def _reason(self, t: float, value: float | None) -> str | None:
+    def _reason(self, stamp_ns: int, value: float | None) -> str | None:
         if value is None:
             return "missing"
         if not math.isfinite(value):
             return "not_finite"
-        if not t > self._last_t:
+        if self._last_ns is not None and not stamp_ns > self._last_ns:
             return "time_not_increasing"
         return None
+
+    def _eta(self, index: float) -> float:
+        c = self.config
+        return float(control_ratio(index, c.v_min, c.v_max, c.eta_min))
+
+    def _count_gap(self, t: float) -> None:
+        assert self.sample_period is not None
+        if self._last_t is not None and t - self._last_t > GAP_FACTOR * self.sample_period:
+            self.tally.gaps += 1
+        self._last_t = t
 
     def _repeat(self, stamp_ns: int, value: float) -> Output:
         last = self._last
@@ -192,30 +209,20 @@ class SignalTracker:
 
     def _release(self) -> list[Output]:
         """The held-back samples through the observer in one chunk; the skipped ones repeat."""
+        assert self.observer is not None
         held, self._held = self._held, []
-        kept = [(t, out) for t, out in held if t is not None]
-        t = np.array([t for t, _ in kept])
-        y = np.array([out.value for _, out in kept])
-        done = iter(self._step(t, y, [out for _, out in kept]))
-        self._last = Output(0, math.nan, 0.0, 0.0, 1.0)
+        t = np.array([ti for ti, _ in held if ti is not None])
+        y = np.array([out.value for ti, out in held if ti is not None])
+        chunk = self.observer.process(t, y)
+        for ti in t:
+            self._count_gap(float(ti))
+        done = iter(zip(chunk.index_raw, chunk.index))
         outs = []
         for ti, out in held:
-            outs.append(next(done) if ti is not None else self._repeat(out.stamp_ns, out.value))
-            self._last = outs[-1]
-        return outs
-
-    def _step(self, t: np.ndarray, y: np.ndarray, inputs: list[Output]) -> list[Output]:
-        """Samples through the observer (one chunk), counting the gaps before each."""
-        assert self.observer is not None and self.sample_period is not None
-        chunk = self.observer.process(t, y)
-        steps = np.diff(np.concatenate((self._fed_t, t)))
-        self.tally.gaps += int(np.count_nonzero(steps > GAP_FACTOR * self.sample_period))
-        self._fed_t = t[-1:]
-        c = self.config
-        eta = np.atleast_1d(control_ratio(chunk.index, c.v_min, c.v_max, c.eta_min))
-        outs = [
-            Output(inp.stamp_ns, inp.value, float(r), float(i), float(e))
-            for inp, r, i, e in zip(inputs, chunk.index_raw, chunk.index, eta)
-        ]
-        self._last = outs[-1]
+            if ti is None:
+                self._last = self._repeat(out.stamp_ns, out.value)
+            else:
+                raw, index = (float(v) for v in next(done))
+                self._last = Output(out.stamp_ns, out.value, raw, index, self._eta(index))
+            outs.append(self._last)
         return outs
