@@ -67,13 +67,19 @@ def measure(rate: float, messages: int) -> dict[str, np.ndarray]:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     pub = node.create_publisher(WrenchStamped, "/wrench", qos)
-    # arrival times: of the k-th η (one per input, in order), and of the echo of input k
-    eta_at: list[int] = []
+    # arrival times of the answers to input k: the node's record (its η, with the input's
+    # stamp, which says which input it answers) and the echo (the input's number)
+    eta_at: dict[int, int] = {}
     echo_at: dict[int, int] = {}
+    period = 1e9 / rate
+    stamp0 = time.time_ns()
+
+    def on_record(m: JointState) -> None:
+        ns = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+        eta_at.setdefault(round((ns - stamp0) / period), time.perf_counter_ns())
+
     subs = [
-        node.create_subscription(
-            Float64, ETA, lambda _m: eta_at.append(time.perf_counter_ns()), qos
-        ),
+        node.create_subscription(JointState, RECORD, on_record, qos),
         node.create_subscription(
             Float64, "/echo", lambda m: echo_at.setdefault(int(m.data), time.perf_counter_ns()), qos
         ),
