@@ -46,30 +46,38 @@ INDEX_TOPIC = "/vibtool/wrench/wrench/force/z/index"
 SIGNAL = "/wrench.wrench.force.z"
 _DOMAINS = itertools.count()
 
-# A feeder: publishes WrenchStamped samples [[stamp_ns, value], ...] from a JSON file, as many
-# as each line of stdin asks for, once the node's subscription has matched; then waits.
+# A feeder: publishes samples from a JSON file, as many as each line of stdin asks for, once
+# the node's subscription has matched; then waits. WrenchStamped on /wrench from
+# [stamp_ns, force_z], or JointState on /joint_states from [stamp_ns, names, velocities].
 FEEDER = r"""
 import json, sys
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from geometry_msgs.msg import WrenchStamped
+from sensor_msgs.msg import JointState
 
 samples = json.load(open(sys.argv[1]))
+joints = sys.argv[2] == "joints"
 rclpy.init()
 node = rclpy.create_node("feeder")
-pub = node.create_publisher(
-    WrenchStamped, "/wrench", QoSProfile(depth=len(samples) + 10, reliability=ReliabilityPolicy.RELIABLE)
-)
+qos = QoSProfile(depth=len(samples) + 10, reliability=ReliabilityPolicy.RELIABLE)
+if joints:
+    pub = node.create_publisher(JointState, "/joint_states", qos)
+else:
+    pub = node.create_publisher(WrenchStamped, "/wrench", qos)
 print("ready", flush=True)
 pos = 0
 for line in sys.stdin:
     while pub.get_subscription_count() < 1:
         rclpy.spin_once(node, timeout_sec=0.02)
-    for stamp, value in samples[pos : pos + int(line)]:
-        msg = WrenchStamped()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
+    for sample in samples[pos : pos + int(line)]:
+        msg = JointState() if joints else WrenchStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(sample[0], 10**9)
         msg.header.frame_id = "tool0"
-        msg.wrench.force.z = value
+        if joints:
+            msg.name, msg.velocity = sample[1], sample[2]
+        else:
+            msg.wrench.force.z = sample[1]
         pub.publish(msg)
     pos += int(line)
     print("sent", pos, flush=True)
@@ -138,12 +146,14 @@ def node_process(env: dict[str, str], *args: str) -> contextlib.AbstractContextM
     return process([*vibtool_command(), "node", "--signal", SIGNAL, *args], env)
 
 
-def feeder(tmp_path: Path, samples: list[list[Any]], env: dict[str, str]) -> Any:
+def feeder(
+    tmp_path: Path, samples: list[list[Any]], env: dict[str, str], kind: str = "wrench"
+) -> Any:
     script = tmp_path / "feeder.py"
     script.write_text(FEEDER)
-    data = tmp_path / "samples.json"
+    data = tmp_path / f"{kind}.json"
     data.write_text(json.dumps(samples))
-    return process([sys.executable, str(script), str(data)], env)
+    return process([sys.executable, str(script), str(data), kind], env)
 
 
 class Probe:
@@ -216,7 +226,7 @@ def vibration(n: int, seed: int = 3) -> np.ndarray:
 
 def analyze_eta(tmp_path: Path, samples: list[list[Any]], *flags: str) -> dict[str, np.ndarray]:
     """``vibtool analyze`` of the samples as CSV (time in s from the first stamp, exactly)."""
-    csv = tmp_path / "samples.csv"
+    csv = tmp_path / f"samples{next(_DOMAINS)}.csv"
     origin = samples[0][0]
     rows = [f"{(ns - origin) / 10**9!r},{float(v)!r}" for ns, v in samples]
     csv.write_text("time,value\n" + "\n".join(rows) + "\n")
@@ -444,3 +454,44 @@ def test_fail_above_exits_1_after_the_crossing_sample(
     assert (index[:-1] <= 5).all()
     assert "exceeds --fail-above 5" in stderr.splitlines()[-1]
     assert "Traceback" not in stderr
+
+
+@needs_rclpy
+def test_pattern_names_each_joint_by_name(
+    tmp_path: Path, ros_env: dict[str, str], probe: Probe
+) -> None:
+    """/joint_states.velocity[*]: a signal per joint, found by name in every message (the
+    order changes halfway), each η equal to analyze of that joint's samples."""
+    from std_msgs.msg import Float64
+
+    n = 600
+    first, second = vibration(n, seed=4), 0.5 * vibration(n, seed=5)
+    samples = samples_of(first)
+    for k, sample in enumerate(samples):  # the second half lists the joints the other way round
+        pair = [("shoulder", float(first[k])), ("elbow", float(second[k]))]
+        names, values = zip(*(pair if k < n // 2 else pair[::-1]))
+        samples[k] = [sample[0], list(names), list(values)]
+    base = {j: f"/vibtool/joint_states/velocity/{j}" for j in ("shoulder", "elbow")}
+    topics = {**{f"{j}/eta": f"{b}/eta" for j, b in base.items()}}
+    topics.update({f"{j}/index": f"{b}/index" for j, b in base.items()})
+    got = {key: probe.listen(topic, Float64) for key, topic in topics.items()}
+    signal_ = "/joint_states.velocity[*]"
+    with process([*vibtool_command(), "node", "--signal", signal_, *OBSERVER], ros_env) as (
+        node,
+        _,
+        err,
+    ):
+        with feeder(tmp_path, samples, ros_env, "joints") as (feed, out, _):
+            out.wait_for("ready", feed)
+            send(feed, 1)  # the first message makes the signals (and their publishers)
+            err.wait_for("watching /joint_states.velocity[elbow]", node)
+            probe.matched(*topics.values())
+            send(feed, n - 1)
+            probe.spin_until(lambda: all(len(e) >= n for e in got.values()), "every eta")
+        node.send_signal(signal.SIGINT)
+        assert node.wait(DEADLINE) == 0
+    for joint, values in (("shoulder", first), ("elbow", second)):
+        offline = analyze_eta(tmp_path, samples_of(values), *OBSERVER)
+        np.testing.assert_array_equal([m.data for m in got[f"{joint}/eta"]], offline["eta"])
+        # the index differs between the joints, so a lookup by position would show here
+        np.testing.assert_array_equal([m.data for m in got[f"{joint}/index"]], offline["index"])

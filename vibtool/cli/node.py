@@ -25,7 +25,8 @@ QOS_CHOICES = ("reliable", "sensor-data")
     metavar="/TOPIC.FIELD",
     help="Signal to watch: a topic and a numeric field, as analyze reads it from a bag "
     "(/wrench.wrench.force.z, /joint_states.velocity[0], /joint_states.velocity[elbow]); "
-    "repeat for several.",
+    "repeat for several, or a pattern (/wrench.wrench.force.*, /joint_states.velocity[*]) "
+    "that the topic's first message expands.",
 )
 @observer_options
 @click.option(
@@ -105,7 +106,7 @@ def node(
     \b
     Examples:
       vibtool node --signal /wrench.wrench.force.z --preset slider --rate 500
-      vibtool node --signal '/joint_states.velocity[0]' --config tuned.toml \\
+      vibtool node --signal '/joint_states.velocity[*]' --config tuned.toml \\
           --qos sensor-data --namespace /arm
       ros2 param set /vibtool v_min 20
     """

@@ -145,3 +145,40 @@ def value_of(message: Any, spec: SignalSpec) -> float | None:
         return float(field_value(message, spec.path))
     except LookupError:
         return None
+
+
+def expand_patterns(patterns: list[str], topic: str, msgtype: str, message: Any) -> list[str]:
+    """The signals ``patterns`` (``/joint_states.velocity[*]``) name in a topic's first message.
+
+    The syntax and the order are :mod:`vibtool.readers.patterns`' for a message log: ``[*]``
+    is every element of an array as long as this message holds it, by name where a ``name``
+    array names them.
+
+    Raises
+    ------
+    InputError
+        If a pattern names nothing; the message lists what it could have named.
+    """
+    from ..readers.contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
+    from ..readers.messages.rosmsg import leaf_fields
+    from ..readers.patterns import candidates, expand, listed
+
+    store = typestore_of(type(message), msgtype)
+    fields = []
+    for leaf in leaf_fields(msgtype, store):
+        if not leaf.numeric:
+            continue
+        path = tuple(leaf.path.split("."))
+        length, names = leaf.count, None
+        if length is not None:
+            length = len(field_value(message, path))
+            names = element_names(getattr(field_value(message, path[:-1]), "name", None), length)
+        fields.append(FieldInfo(leaf.path, leaf.type, length, names))
+    inv = LogInventory(topic, "ros2", topics=(TopicInfo(topic, msgtype, Timing(1), tuple(fields)),))
+    found, unmatched = expand(patterns, inv)
+    if unmatched:
+        raise InputError(
+            f"{arg('signal')} {quote(unmatched[0])} names no field of {topic} ({msgtype}) in "
+            f"its first message; it has: {listed(candidates(inv))}"
+        )
+    return found

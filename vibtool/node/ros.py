@@ -25,8 +25,16 @@ from typing import Any
 
 from ..errors import InputError, VibtoolError
 from ..outputs.channels import FIELDS, topic_of
+from ..readers.patterns import is_pattern
 from ..survey.configs import SignalConfigs
-from .fields import SignalSpec, message_class, resolve_field, split_signal, value_of
+from .fields import (
+    SignalSpec,
+    expand_patterns,
+    message_class,
+    resolve_field,
+    split_signal,
+    value_of,
+)
 from .health import LOG_PERIOD, assess, bad_line
 from .params import refusal, set_live
 from .tracker import Output, SignalTracker
@@ -125,7 +133,6 @@ class _Signal:
     spec: SignalSpec
     tracker: SignalTracker
     publishers: tuple[Any, ...] = ()  # eta, index, record
-    header: bool = False  # its times are header.stamp
     last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))
     last_seen: float | None = None  # monotonic time of its last message
     skipped_reported: int = 0  # skipped samples up to the last diagnostics
@@ -145,20 +152,19 @@ class _ObserverNode:
             depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
         )
         self.in_qos = reliable if options.qos == "reliable" else qos_profile_sensor_data
-        self.signals = [
-            _Signal(s, SignalTracker(options.configs.for_signal(s.name), options.rate))
-            for s in map(split_signal, options.signals)
-        ]
-        for sig in self.signals:
-            base = topic_of(sig.spec.name).lstrip("/")
-            sig.publishers = (
-                node.create_publisher(self.Float64, f"{base}/eta", reliable),
-                node.create_publisher(self.Float64, f"{base}/index", reliable),
-                node.create_publisher(self.JointState, base, reliable),
-            )
+        self.out_qos = reliable
+        self.live: dict[str, float] = {}  # the parameters set while running
+        self.signals: list[_Signal] = []
         self.topics: dict[str, list[_Signal]] = {}
-        for sig in self.signals:
-            self.topics.setdefault(node.resolve_topic_name(sig.spec.topic), []).append(sig)
+        # per topic, the patterns (/joint_states.velocity[*]) its first message expands
+        self.patterns: dict[str, list[str]] = {}
+        for text in options.signals:
+            topic = node.resolve_topic_name(split_signal(text).topic)
+            self.topics.setdefault(topic, [])
+            if is_pattern(text, table=False):
+                self.patterns.setdefault(topic, []).append(text)
+            else:
+                self._add_signal(text, topic)
         self.waiting = set(self.topics)
         self.subscriptions: list[Any] = []
         self.failed: NodeResult | None = None
@@ -168,10 +174,31 @@ class _ObserverNode:
         node.create_timer(1.0, self.report)
         self._declare_parameters()
 
+    def _add_signal(self, name: str, topic: str) -> _Signal:
+        """A signal's tracker and publishers."""
+        sig = _Signal(
+            split_signal(name),
+            SignalTracker(self.options.configs.for_signal(name), self.options.rate),
+        )
+        base = topic_of(name).lstrip("/")
+        sig.publishers = tuple(
+            self.node.create_publisher(kind, f"{base}{tail}", self.out_qos)
+            for kind, tail in (
+                (self.Float64, "/eta"),
+                (self.Float64, "/index"),
+                (self.JointState, ""),
+            )
+        )
+        if self.live:  # parameters set before this signal was known
+            sig.tracker.set_ratio(**self.live)
+        self.signals.append(sig)
+        self.topics[topic].append(sig)
+        return sig
+
     # -- parameters --------------------------------------------------------------------------
     def _declare_parameters(self) -> None:
         ParameterDescriptor = _msg("rcl_interfaces/msg/ParameterDescriptor")
-        first = self.signals[0].tracker.config
+        first = self.signals[0].tracker.config if self.signals else self.options.configs.default
         for name, value in first.to_dict().items():
             why = refusal(name)
             text = why or "maps the index to eta; settable while the node runs"
@@ -181,7 +208,10 @@ class _ObserverNode:
         self.node.add_on_set_parameters_callback(self._on_set)
 
     def _on_set(self, params: list[Any]) -> Any:
-        why = set_live([s.tracker for s in self.signals], [(p.name, p.value) for p in params])
+        changes = [(p.name, p.value) for p in params]
+        why = set_live([s.tracker for s in self.signals], changes)
+        if why is None:
+            self.live.update((name, float(value)) for name, value in changes)
         return _msg("rcl_interfaces/msg/SetParametersResult")(
             successful=why is None, reason=why or ""
         )
@@ -203,26 +233,34 @@ class _ObserverNode:
             self.say(f"vibtool node: subscribed to {topic} ({types[0]})")
 
     def _subscribe(self, topic: str, msgtype: str) -> None:
-        signals = self.topics[topic]
-        cls = None
-        for sig in signals:
-            cls = resolve_field(sig.spec, msgtype, topic)
-            fields = cls.get_fields_and_field_types()
-            has = fields.get("header") == "std_msgs/Header"
-            if self.options.time_source == "header" and not has:
-                raise InputError(
-                    f"topic {topic} ({msgtype}) has no header, so its times cannot come from "
-                    f"header.stamp; pass --time-source receipt"
-                )
-            sig.header = has and self.options.time_source != "receipt"
-        self.subscriptions.append(
-            self.node.create_subscription(
-                cls, topic, lambda msg: self.on_message(msg, signals), self.in_qos
+        cls = message_class(msgtype, f"topic {topic}")
+        for sig in self.topics[topic]:
+            resolve_field(sig.spec, msgtype, topic)
+        has = cls.get_fields_and_field_types().get("header") == "std_msgs/Header"
+        if self.options.time_source == "header" and not has:
+            raise InputError(
+                f"topic {topic} ({msgtype}) has no header, so its times cannot come from "
+                f"header.stamp; pass --time-source receipt"
             )
+        header = has and self.options.time_source != "receipt"
+        patterns = self.patterns.pop(topic, [])
+
+        def on_message(msg: Any) -> None:
+            if patterns:  # the first message says which signals the patterns name
+                known = {s.spec.name for s in self.topics[topic]}
+                for name in expand_patterns(patterns, topic, msgtype, msg):
+                    if name not in known:
+                        self._add_signal(name, topic)
+                        self.say(f"vibtool node: watching {name}")
+                patterns.clear()
+            self.on_message(msg, self.topics[topic], header)
+
+        self.subscriptions.append(
+            self.node.create_subscription(cls, topic, on_message, self.in_qos)
         )
 
     # -- data --------------------------------------------------------------------------------
-    def on_message(self, msg: Any, signals: list[_Signal]) -> None:
+    def on_message(self, msg: Any, signals: list[_Signal], header: bool) -> None:
         """Every signal of one message: push, publish, and check the gate."""
         if self.failed is not None:
             return
@@ -231,9 +269,9 @@ class _ObserverNode:
         self.messages += 1
         for sig in signals:
             sig.last_seen = seen
-            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if sig.header else now
+            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
             for out in sig.tracker.push(stamp, value_of(msg, sig.spec)):
-                self._publish(sig, out, msg.header.frame_id if sig.header else "")
+                self._publish(sig, out, msg.header.frame_id if header else "")
                 limit = self.options.fail_above
                 if limit is not None and out.kept and out.index > limit:
                     origin = sig.tracker.first_stamp_ns
