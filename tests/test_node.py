@@ -495,3 +495,40 @@ def test_pattern_names_each_joint_by_name(
         np.testing.assert_array_equal([m.data for m in got[f"{joint}/eta"]], offline["eta"])
         # the index differs between the joints, so a lookup by position would show here
         np.testing.assert_array_equal([m.data for m in got[f"{joint}/index"]], offline["index"])
+
+
+@needs_rclpy
+def test_record_holds_inputs_and_outputs(
+    tmp_path: Path, ros_env: dict[str, str], probe: Probe
+) -> None:
+    """--record: analyze of the recorded input topic gives the η recorded beside it, and the
+    η the node published; both read back by analyze's own MCAP reader."""
+    from std_msgs.msg import Float64
+
+    samples = samples_of(vibration(400))
+    etas = probe.listen(ETA_TOPIC, Float64)
+    rec = tmp_path / "run.mcap"
+    with node_process(ros_env, *OBSERVER, "--rate", "500", "--record", str(rec)) as (node, _, e):
+        probe.matched(ETA_TOPIC)
+        with feeder(tmp_path, samples, ros_env) as (feed, out, _):
+            out.wait_for("ready", feed)
+            send(feed, len(samples))
+            probe.spin_until(lambda: len(etas) >= len(samples), "every eta")
+        assert not rec.exists()  # written beside its name until the node stops
+        node.send_signal(signal.SIGTERM)
+        assert node.wait(DEADLINE) == 0, e.closed()
+
+    def timeline(signal_: str) -> dict[str, np.ndarray]:
+        out = tmp_path / f"{next(_DOMAINS)}.csv"
+        done = run_process("analyze", rec, "--signal", signal_, *OBSERVER, "-o", out, "--force")
+        assert done.returncode == 0, done.stderr.decode()
+        table = np.genfromtxt(out, delimiter=",", names=True)
+        return {name: np.asarray(table[name]) for name in ("value", "eta")}
+
+    offline = timeline(SIGNAL)
+    recorded = timeline("/vibtool/wrench/wrench/force/z.eta")["value"]
+    published = np.array([m.data for m in etas])
+    np.testing.assert_array_equal(offline["value"], [v for _, v in samples])
+    np.testing.assert_array_equal(recorded, published)
+    np.testing.assert_array_equal(offline["eta"], published)
+    assert published.min() < 1

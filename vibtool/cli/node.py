@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..errors import exact, number, number_over
-from .options import FINITE, Number, ObserverOptions, observer_options
+from .options import FINITE, Number, ObserverOptions, observer_options, output_options
 from .session import EXIT_FAILED, Session, pass_session
 
 __all__ = ["node"]
@@ -63,6 +63,13 @@ QOS_CHOICES = ("reliable", "sensor-data")
     show_default=True,
     help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
 )
+@click.option(
+    "--record",
+    type=click.Path(dir_okay=False),
+    help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
+    "analyze -o writes, and each input topic as received), complete when the node stops.",
+)
+@output_options
 @click.option("--name", default="vibtool", show_default=True, help="The node's name.")
 @click.option(
     "--namespace",
@@ -79,6 +86,8 @@ def node(
     qos: str,
     fail_above: float | None,
     stale_after: float,
+    record: str | None,
+    force: bool,
     name: str,
     namespace: str,
 ) -> int:
@@ -108,6 +117,7 @@ def node(
       vibtool node --signal /wrench.wrench.force.z --preset slider --rate 500
       vibtool node --signal '/joint_states.velocity[*]' --config tuned.toml \\
           --qos sensor-data --namespace /arm
+      vibtool node --signal /wrench.wrench.force.z --rate 500 --record run.mcap
       ros2 param set /vibtool v_min 20
     """
     from ..node.ros import NodeOptions, run_node
@@ -128,6 +138,8 @@ def node(
             name=name,
             namespace=namespace,
             stale_after=stale_after,
+            record=record,
+            overwrite=force,
         ),
         session.tell,
     )

@@ -22,7 +22,15 @@ from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path, 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
-__all__ = ["SignalSpec", "message_class", "resolve_field", "split_signal"]
+__all__ = [
+    "SignalSpec",
+    "expand_patterns",
+    "message_class",
+    "resolve_field",
+    "split_signal",
+    "typestore_of",
+    "value_of",
+]
 
 _EXAMPLE = "/wrench.wrench.force.z"
 # rosidl's spelling of a primitive, where the .msg one differs
@@ -126,17 +134,15 @@ def typestore_of(cls: Any, msgtype: str) -> Typestore:
     return store
 
 
-def resolve_field(spec: SignalSpec, msgtype: str, topic: str) -> Any:
-    """Check that ``spec`` names one number in ``msgtype``; the message class.
+def resolve_field(spec: SignalSpec, msgtype: str, store: Typestore, topic: str) -> None:
+    """Check that ``spec`` names one number in ``msgtype`` (defined in ``store``).
 
     Raises
     ------
     InputError
         If the type lacks the field; the message lists its numeric fields.
     """
-    cls = message_class(msgtype, f"topic {topic}")
-    resolve_path(msgtype, spec.path, typestore_of(cls, msgtype), topic=topic)
-    return cls
+    resolve_path(msgtype, spec.path, store, topic=topic)
 
 
 def value_of(message: Any, spec: SignalSpec) -> float | None:

@@ -33,10 +33,12 @@ from .fields import (
     message_class,
     resolve_field,
     split_signal,
+    typestore_of,
     value_of,
 )
 from .health import LOG_PERIOD, assess, bad_line
 from .params import refusal, set_live
+from .record import Recorder
 from .tracker import Output, SignalTracker
 
 __all__ = ["NodeOptions", "NodeResult", "QOS_CHOICES", "TIME_CHOICES", "require_rclpy", "run_node"]
@@ -92,6 +94,10 @@ class NodeOptions:
         The node's.
     stale_after : float
         Seconds without input that make the diagnostics ERROR.
+    record : str or None
+        An MCAP file to write the inputs and outputs to (:mod:`vibtool.node.record`).
+    overwrite : bool
+        Replace an existing ``record`` file.
     """
 
     signals: tuple[str, ...]
@@ -103,6 +109,8 @@ class NodeOptions:
     name: str = "vibtool"
     namespace: str = ""
     stale_after: float = 0.1
+    record: str | None = None
+    overwrite: bool = False
 
 
 @dataclass(frozen=True)
@@ -138,15 +146,24 @@ class _Signal:
     skipped_reported: int = 0  # skipped samples up to the last diagnostics
     bad_logged: int = 0  # bad samples up to the last log line
     logged_at: float = -math.inf
+    channel: int = -1  # its channel in the --record file
 
 
 class _ObserverNode:
     """The node's state; rclpy objects are made by :func:`run_node` and handed in."""
 
-    def __init__(self, rclpy: Any, node: Any, options: NodeOptions, say: Callable[[str], None]):
+    def __init__(
+        self,
+        rclpy: Any,
+        node: Any,
+        options: NodeOptions,
+        say: Callable[[str], None],
+        recorder: Recorder | None,
+    ):
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
         self.rclpy, self.node, self.options, self.say = rclpy, node, options, say
+        self.recorder = recorder
         self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
         reliable = QoSProfile(
             depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
@@ -189,6 +206,8 @@ class _ObserverNode:
                 (self.JointState, ""),
             )
         )
+        if self.recorder is not None:
+            sig.channel = self.recorder.output_channel(name)
         if self.live:  # parameters set before this signal was known
             sig.tracker.set_ratio(**self.live)
         self.signals.append(sig)
@@ -234,8 +253,9 @@ class _ObserverNode:
 
     def _subscribe(self, topic: str, msgtype: str) -> None:
         cls = message_class(msgtype, f"topic {topic}")
+        store = typestore_of(cls, msgtype)
         for sig in self.topics[topic]:
-            resolve_field(sig.spec, msgtype, topic)
+            resolve_field(sig.spec, msgtype, store, topic)
         has = cls.get_fields_and_field_types().get("header") == "std_msgs/Header"
         if self.options.time_source == "header" and not has:
             raise InputError(
@@ -244,6 +264,9 @@ class _ObserverNode:
             )
         header = has and self.options.time_source != "receipt"
         patterns = self.patterns.pop(topic, [])
+        recorded = None
+        if self.recorder is not None:
+            recorded = self.recorder.input_channel(topic, msgtype, store)
 
         def on_message(msg: Any) -> None:
             if patterns:  # the first message says which signals the patterns name
@@ -253,20 +276,27 @@ class _ObserverNode:
                         self._add_signal(name, topic)
                         self.say(f"vibtool node: watching {name}")
                 patterns.clear()
-            self.on_message(msg, self.topics[topic], header)
+            self.on_message(msg, self.topics[topic], header, recorded)
 
         self.subscriptions.append(
             self.node.create_subscription(cls, topic, on_message, self.in_qos)
         )
 
     # -- data --------------------------------------------------------------------------------
-    def on_message(self, msg: Any, signals: list[_Signal], header: bool) -> None:
+    def on_message(
+        self, msg: Any, signals: list[_Signal], header: bool, recorded: int | None
+    ) -> None:
         """Every signal of one message: push, publish, and check the gate."""
         if self.failed is not None:
             return
         now = self.node.get_clock().now().nanoseconds
         seen = time.monotonic()
         self.messages += 1
+        if recorded is not None and self.recorder is not None:
+            from rclpy.serialization import serialize_message
+
+            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
+            self.recorder.message(recorded, now, serialize_message(msg), stamp)
         for sig in signals:
             sig.last_seen = seen
             stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
@@ -295,6 +325,8 @@ class _ObserverNode:
         record.position = [out.value, out.index_raw, out.index, out.eta]
         record_pub.publish(record)
         sig.last = out
+        if self.recorder is not None:
+            self.recorder.output(sig.channel, out)
 
     # -- diagnostics -------------------------------------------------------------------------
     def report(self) -> None:
@@ -366,6 +398,7 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
 
     for spec in options.signals:  # before any DDS traffic: a typo is an error at once
         split_signal(spec)
+    recorder = Recorder(options.record, overwrite=options.overwrite) if options.record else None
     previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
     context = Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
@@ -373,7 +406,7 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
         node = rclpy.create_node(options.name, namespace=options.namespace or None, context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        observer = _ObserverNode(rclpy, node, options, say)
+        observer = _ObserverNode(rclpy, node, options, say, recorder)
         observer.find_topics()
         for topic in sorted(observer.waiting):
             say(f"vibtool node: waiting for {topic} to appear in the graph")
@@ -384,9 +417,15 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
             observer.log_bad(sig, time.monotonic(), period=0.0)
         executor.shutdown()
         node.destroy_node()
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
     finally:
         if context.ok():
             rclpy.shutdown(context=context)
         for s, handler in previous.items():
             signal.signal(s, handler)
+    if recorder is not None:
+        recorder.close()
     return observer.failed or NodeResult(stopped[0], observer.messages)
