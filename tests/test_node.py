@@ -48,21 +48,26 @@ _DOMAINS = itertools.count()
 
 # A feeder: publishes samples from a JSON file, as many as each line of stdin asks for, once
 # the node's subscription has matched; then waits. WrenchStamped on /wrench from
-# [stamp_ns, force_z], or JointState on /joint_states from [stamp_ns, names, velocities].
+# [stamp_ns, force_z], JointState on /joint_states from [stamp_ns, names, velocities], or
+# Float64 (no header) on /force from [_, value].
 FEEDER = r"""
 import json, sys
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 samples = json.load(open(sys.argv[1]))
-joints = sys.argv[2] == "joints"
+kind = sys.argv[2]
+joints = kind == "joints"
 rclpy.init()
 node = rclpy.create_node("feeder")
 qos = QoSProfile(depth=len(samples) + 10, reliability=ReliabilityPolicy.RELIABLE)
 if joints:
     pub = node.create_publisher(JointState, "/joint_states", qos)
+elif kind == "float":
+    pub = node.create_publisher(Float64, "/force", qos)
 else:
     pub = node.create_publisher(WrenchStamped, "/wrench", qos)
 print("ready", flush=True)
@@ -71,6 +76,9 @@ for line in sys.stdin:
     while pub.get_subscription_count() < 1:
         rclpy.spin_once(node, timeout_sec=0.02)
     for sample in samples[pos : pos + int(line)]:
+        if kind == "float":
+            pub.publish(Float64(data=sample[1]))
+            continue
         msg = JointState() if joints else WrenchStamped()
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(sample[0], 10**9)
         msg.header.frame_id = "tool0"
@@ -532,3 +540,66 @@ def test_record_holds_inputs_and_outputs(
     np.testing.assert_array_equal(recorded, published)
     np.testing.assert_array_equal(offline["eta"], published)
     assert published.min() < 1
+
+
+@needs_rclpy
+def test_receipt_time_namespace_name_and_sensor_data_qos(
+    tmp_path: Path, ros_env: dict[str, str], probe: Probe
+) -> None:
+    """A type without a header: times are when the node received each message (its record's
+    stamps), and η is the whole-array observer's of those times; outputs and parameters live under the
+    node's namespace and name; a best-effort subscription takes a reliable publisher."""
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    from vibtool import observe, preset
+
+    samples = samples_of(vibration(300))
+    ns = "/arm/vibtool/force/data"
+    etas = probe.listen(f"{ns}/eta", Float64)
+    records = probe.listen(ns, JointState)
+    args = ["--signal", "/force.data", "--preset", "slider", "--rate", "500", "--qos"]
+    args += ["sensor-data", "--namespace", "/arm", "--name", "vib"]
+    with process([*vibtool_command(), "node", *args], ros_env) as (node, _, err):
+        probe.matched(f"{ns}/eta", ns)
+        from rclpy.parameter_client import AsyncParameterClient
+
+        client = AsyncParameterClient(probe.node, "/arm/vib")
+        probe.spin_until(client.services_are_ready, "the node's parameters under /arm/vib")
+        future = client.get_parameters(["v_min"])
+        probe.spin_until(future.done, "v_min")
+        assert future.result().values[0].double_value == preset("slider").v_min
+        with feeder(tmp_path, samples, ros_env, "float") as (feed, out, _):
+            out.wait_for("ready", feed)
+            for k in range(len(samples)):  # one at a time: best effort keeps only 5
+                send(feed, 1)
+                probe.spin_until(lambda k=k: len(records) > k, f"record {k}")
+            probe.spin_until(lambda: len(etas) >= len(samples), "every eta")
+        node.send_signal(signal.SIGINT)
+        assert node.wait(DEADLINE) == 0
+    assert "subscribed to /force (std_msgs/msg/Float64)" in err.text
+    assert all(r.name == ["value", "index_raw", "index", "eta"] for r in records)
+    stamps = np.array([r.header.stamp.sec * 10**9 + r.header.stamp.nanosec for r in records])
+    assert [r.position[0] for r in records] == [v for _, v in samples]
+    assert (np.diff(stamps) > 0).all()  # receipt times
+    eta = np.array([m.data for m in etas])
+    np.testing.assert_array_equal(eta, [r.position[3] for r in records])
+    t = np.array([(ns - int(stamps[0])) / 10**9 for ns in stamps.tolist()])
+    whole = observe(t, np.array([v for _, v in samples]), preset("slider"), sample_period=0.002)
+    np.testing.assert_array_equal([r.position[2] for r in records], whole.index)
+    np.testing.assert_array_equal(eta, whole.eta)
+
+
+@needs_rclpy
+def test_header_time_asked_of_a_type_without_header(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    with feeder(tmp_path, samples_of(np.zeros(3)), ros_env, "float") as (feed, out, _):
+        out.wait_for("ready", feed)
+        cmd = [*vibtool_command(), "node", "--signal", "/force.data", "--time-source", "header"]
+        done = subprocess.run(cmd, capture_output=True, text=True, env=ros_env, timeout=DEADLINE)
+    assert done.returncode == 2
+    assert done.stderr.splitlines()[-1] == (
+        "Error: topic /force (std_msgs/msg/Float64) has no header, so its times cannot come "
+        "from header.stamp; pass --time-source receipt"
+    )
