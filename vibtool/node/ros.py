@@ -141,7 +141,7 @@ class _Signal:
     spec: SignalSpec
     tracker: SignalTracker
     publishers: tuple[Any, ...] = ()  # eta, index, record
-    last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))
+    last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))  # published
     last_seen: float | None = None  # monotonic time of its last message
     skipped_reported: int = 0  # skipped samples up to the last diagnostics
     bad_logged: int = 0  # bad samples up to the last log line
@@ -154,7 +154,6 @@ class _ObserverNode:
 
     def __init__(
         self,
-        rclpy: Any,
         node: Any,
         options: NodeOptions,
         say: Callable[[str], None],
@@ -162,7 +161,7 @@ class _ObserverNode:
     ):
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-        self.rclpy, self.node, self.options, self.say = rclpy, node, options, say
+        self.node, self.options, self.say = node, options, say
         self.recorder = recorder
         self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
         reliable = QoSProfile(
@@ -406,7 +405,7 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
         node = rclpy.create_node(options.name, namespace=options.namespace or None, context=context)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        observer = _ObserverNode(rclpy, node, options, say, recorder)
+        observer = _ObserverNode(node, options, say, recorder)
         observer.find_topics()
         for topic in sorted(observer.waiting):
             say(f"vibtool node: waiting for {topic} to appear in the graph")
