@@ -62,6 +62,15 @@ class SignalSpec:
 def split_signal(text: str) -> SignalSpec:
     """``/topic.field.path`` into its topic and field path.
 
+    Parameters
+    ----------
+    text : str
+        One ``--signal``.
+
+    Returns
+    -------
+    SignalSpec
+
     Raises
     ------
     InputError
@@ -78,6 +87,18 @@ def split_signal(text: str) -> SignalSpec:
 
 def message_class(msgtype: str, user: str) -> Any:
     """The installed Python class of ``pkg/msg/Type``, which ``user`` (a topic, ...) needs.
+
+    Parameters
+    ----------
+    msgtype : str
+        E.g. ``"geometry_msgs/msg/WrenchStamped"``.
+    user : str
+        What needs it, for the message (``"topic /wrench"``).
+
+    Returns
+    -------
+    type
+        The rosidl-generated class.
 
     Raises
     ------
@@ -113,7 +134,20 @@ def _nested(kind: str) -> str | None:
 
 
 def typestore_of(cls: Any, msgtype: str) -> Typestore:
-    """A rosbags type store that defines ``msgtype`` (and what it uses) from its classes."""
+    """A rosbags type store that defines ``msgtype`` (and what it uses) from its classes.
+
+    Parameters
+    ----------
+    cls : type
+        The installed class of ``msgtype``.
+    msgtype : str
+        Its name, ``pkg/msg/Type``.
+
+    Returns
+    -------
+    rosbags.typesys.store.Typestore
+        With ``msgtype`` and every message type it nests.
+    """
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.EMPTY)
@@ -137,6 +171,17 @@ def typestore_of(cls: Any, msgtype: str) -> Typestore:
 def resolve_field(spec: SignalSpec, msgtype: str, store: Typestore, topic: str) -> None:
     """Check that ``spec`` names one number in ``msgtype`` (defined in ``store``).
 
+    Parameters
+    ----------
+    spec : SignalSpec
+        The signal.
+    msgtype : str
+        Its topic's type.
+    store : rosbags.typesys.store.Typestore
+        Defines ``msgtype`` (:func:`typestore_of`).
+    topic : str
+        For the message.
+
     Raises
     ------
     InputError
@@ -146,7 +191,19 @@ def resolve_field(spec: SignalSpec, msgtype: str, store: Typestore, topic: str) 
 
 
 def value_of(message: Any, spec: SignalSpec) -> float | None:
-    """The signal's value in ``message``, or None where the message lacks it (a short array)."""
+    """The signal's value in ``message``, or None where the message lacks it (a short array).
+
+    Parameters
+    ----------
+    message : object
+        A received message.
+    spec : SignalSpec
+        The signal, whose path :func:`resolve_field` checked.
+
+    Returns
+    -------
+    float or None
+    """
     try:
         return float(field_value(message, spec.path))
     except LookupError:
@@ -159,6 +216,20 @@ def expand_patterns(patterns: list[str], topic: str, msgtype: str, message: Any)
     The syntax and the order are :mod:`vibtool.readers.patterns`' for a message log: ``[*]``
     is every element of an array as long as this message holds it, by name where a ``name``
     array names them.
+
+    Parameters
+    ----------
+    patterns : list of str
+        ``--signal`` patterns of ``topic``.
+    topic, msgtype : str
+        The topic and its type.
+    message : object
+        Its first message.
+
+    Returns
+    -------
+    list of str
+        The signals, ``/topic.field.path`` each, in the patterns' order.
 
     Raises
     ------

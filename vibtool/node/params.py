@@ -25,7 +25,17 @@ LIVE_FIELDS = ("v_min", "v_max", "eta_min")
 
 
 def refusal(name: str) -> str | None:
-    """Why the parameter ``name`` cannot be set now, or None if it can."""
+    """Why the parameter ``name`` cannot be set now, or None if it can.
+
+    Parameters
+    ----------
+    name : str
+        A parameter's name.
+
+    Returns
+    -------
+    str or None
+    """
     if name in LIVE_FIELDS:
         return None
     flag = "--" + name.replace("_", "-")
@@ -39,6 +49,13 @@ def refusal(name: str) -> str | None:
 
 def set_live(trackers: Sequence[SignalTracker], changes: Iterable[tuple[str, Any]]) -> str | None:
     """Apply ``(name, value)`` changes to every tracker, all or none.
+
+    Parameters
+    ----------
+    trackers : sequence of SignalTracker
+        The node's signals.
+    changes : iterable of (str, object)
+        Parameter names and their new values.
 
     Returns
     -------

@@ -61,7 +61,13 @@ def _msg(msgtype: str) -> Any:
 
 
 def require_rclpy() -> Any:
-    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it."""
+    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it.
+
+    Returns
+    -------
+    module
+        ``rclpy``.
+    """
     try:
         import rclpy
     except ImportError as exc:
