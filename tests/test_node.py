@@ -422,7 +422,7 @@ def test_parameters_set_at_run_time(tmp_path: Path, ros_env: dict[str, str], pro
             probe.spin_until(lambda: len(etas) >= 300 and len(indices) >= 300, "300 eta")
             (window,) = set_params(wide_window=0.5)
             (crossed,) = set_params(v_min=100.0)
-            both = set_params(v_min=2.0, v_max=10.0)
+            both = set_params(v_min=2, v_max=10)  # integers, as `ros2 param set` sends 2
             send(feed, 400)
             probe.spin_until(lambda: len(etas) >= 700 and len(indices) >= 700, "700 eta")
         node.send_signal(signal.SIGINT)
