@@ -1,0 +1,261 @@
+"""What ``--signal /topic.field.path`` names on a live graph: the topic, the field, the class.
+
+The field path is ``analyze``'s (:mod:`vibtool.readers.messages.rosmsg`): ``wrench.force.z``,
+``velocity[0]``, ``velocity[elbow_joint]``. A ROS 2 topic name holds no dot, so the topic is
+the text before the first one. The topic's type comes from the graph; its definition from the
+installed message class (``get_fields_and_field_types``), turned into a rosbags type store so
+that the path is checked, and its error worded, exactly as for a bag
+(:func:`~vibtool.readers.messages.rosmsg.resolve_path`). A custom message type works as long
+as its Python package is importable (a sourced workspace).
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..errors import InputError, arg, quote
+from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path, resolve_path
+
+if TYPE_CHECKING:
+    from rosbags.typesys.store import Typestore
+
+__all__ = [
+    "SignalSpec",
+    "expand_patterns",
+    "message_class",
+    "resolve_field",
+    "split_signal",
+    "typestore_of",
+    "value_of",
+]
+
+_EXAMPLE = "/wrench.wrench.force.z"
+# rosidl's spelling of a primitive, where the .msg one differs
+_PRIMITIVES = {"double": "float64", "float": "float32", "boolean": "bool", "octet": "byte"}
+_SEQUENCE = re.compile(r"sequence<(.+?)(?:, ?(\d+))?>")
+_ARRAY = re.compile(r"(.+)\[(\d+)\]")
+_BOUNDED_STRING = re.compile(r"(w?string)<(\d+)>")
+
+
+@dataclass(frozen=True)
+class SignalSpec:
+    """One ``--signal``: its name as analyze reports it, its topic and its parsed field path.
+
+    Attributes
+    ----------
+    name : str
+        ``/topic.field.path`` as given.
+    topic : str
+        The topic (relative names resolve in the node's namespace).
+    path : FieldPath
+        The parsed field path.
+    """
+
+    name: str
+    topic: str
+    path: FieldPath
+
+
+def split_signal(text: str) -> SignalSpec:
+    """``/topic.field.path`` into its topic and field path.
+
+    Parameters
+    ----------
+    text : str
+        One ``--signal``.
+
+    Returns
+    -------
+    SignalSpec
+
+    Raises
+    ------
+    InputError
+        If there is no field after the topic, or the path cannot be read.
+    """
+    topic, _, fieldtext = text.strip().partition(".")
+    if not topic.strip("/") or not fieldtext:
+        raise InputError(
+            f"{arg('signal')} {quote(text)} names no field: write /topic.field.path, "
+            f"e.g. {arg('signal', _EXAMPLE)}"
+        )
+    return SignalSpec(text.strip(), topic, parse_field_path(fieldtext))
+
+
+def message_class(msgtype: str, user: str) -> Any:
+    """The installed Python class of ``pkg/msg/Type``, which ``user`` (a topic, ...) needs.
+
+    Parameters
+    ----------
+    msgtype : str
+        E.g. ``"geometry_msgs/msg/WrenchStamped"``.
+    user : str
+        What needs it, for the message (``"topic /wrench"``).
+
+    Returns
+    -------
+    type
+        The rosidl-generated class.
+
+    Raises
+    ------
+    InputError
+        If its package is not installed, saying how to install it.
+    """
+    pkg, _, name = msgtype.rpartition("/")
+    pkg = pkg.split("/")[0]
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError):
+        raise InputError(
+            f"{user} needs {msgtype}, which is not installed here: install "
+            f"ros-{pkg.replace('_', '-')} (pip) or source the workspace that builds it"
+        ) from None
+
+
+def _msg_type(kind: str) -> str:
+    """A field type as rosidl's Python classes spell it, in ``.msg`` syntax."""
+    if m := _SEQUENCE.fullmatch(kind):
+        return f"{_msg_type(m[1])}[{'<=' + m[2] if m[2] else ''}]"
+    if m := _ARRAY.fullmatch(kind):
+        return f"{_msg_type(m[1])}[{m[2]}]"
+    if m := _BOUNDED_STRING.fullmatch(kind):
+        return f"{m[1]}<={m[2]}"
+    return _PRIMITIVES.get(kind, kind)
+
+
+def _nested(kind: str) -> str | None:
+    """The message type a field type holds (``pkg/Name``), or None for a primitive."""
+    inner = _msg_type(kind).split("[")[0]
+    return inner if "/" in inner else None
+
+
+def typestore_of(cls: Any, msgtype: str) -> Typestore:
+    """A rosbags type store that defines ``msgtype`` (and what it uses) from its classes.
+
+    Parameters
+    ----------
+    cls : type
+        The installed class of ``msgtype``.
+    msgtype : str
+        Its name, ``pkg/msg/Type``.
+
+    Returns
+    -------
+    rosbags.typesys.store.Typestore
+        With ``msgtype`` and every message type it nests.
+    """
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    todo, seen = [(msgtype, cls)], set()
+    while todo:
+        name, klass = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        fields = klass.get_fields_and_field_types()
+        text = "\n".join(f"{_msg_type(kind)} {field}" for field, kind in fields.items())
+        store.register(get_types_from_msg(text, name))
+        for kind in fields.values():
+            if (inner := _nested(kind)) is not None:
+                pkg, type_name = inner.split("/")
+                full = f"{pkg}/msg/{type_name}"
+                todo.append((full, message_class(full, name)))
+    return store
+
+
+def resolve_field(spec: SignalSpec, msgtype: str, store: Typestore, topic: str) -> None:
+    """Check that ``spec`` names one number in ``msgtype`` (defined in ``store``).
+
+    Parameters
+    ----------
+    spec : SignalSpec
+        The signal.
+    msgtype : str
+        Its topic's type.
+    store : rosbags.typesys.store.Typestore
+        Defines ``msgtype`` (:func:`typestore_of`).
+    topic : str
+        For the message.
+
+    Raises
+    ------
+    InputError
+        If the type lacks the field; the message lists its numeric fields.
+    """
+    resolve_path(msgtype, spec.path, store, topic=topic)
+
+
+def value_of(message: Any, spec: SignalSpec) -> float | None:
+    """The signal's value in ``message``, or None where the message lacks it (a short array).
+
+    Parameters
+    ----------
+    message : object
+        A received message.
+    spec : SignalSpec
+        The signal, whose path :func:`resolve_field` checked.
+
+    Returns
+    -------
+    float or None
+    """
+    try:
+        return float(field_value(message, spec.path))
+    except LookupError:
+        return None
+
+
+def expand_patterns(patterns: list[str], topic: str, msgtype: str, message: Any) -> list[str]:
+    """The signals ``patterns`` (``/joint_states.velocity[*]``) name in a topic's first message.
+
+    The syntax and the order are :mod:`vibtool.readers.patterns`' for a message log: ``[*]``
+    is every element of an array as long as this message holds it, by name where a ``name``
+    array names them.
+
+    Parameters
+    ----------
+    patterns : list of str
+        ``--signal`` patterns of ``topic``.
+    topic, msgtype : str
+        The topic and its type.
+    message : object
+        Its first message.
+
+    Returns
+    -------
+    list of str
+        The signals, ``/topic.field.path`` each, in the patterns' order.
+
+    Raises
+    ------
+    InputError
+        If a pattern names nothing; the message lists what it could have named.
+    """
+    from ..readers.contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
+    from ..readers.messages.rosmsg import leaf_fields
+    from ..readers.patterns import candidates, expand, listed
+
+    store = typestore_of(type(message), msgtype)
+    fields = []
+    for leaf in leaf_fields(msgtype, store):
+        if not leaf.numeric:
+            continue
+        path = tuple(leaf.path.split("."))
+        length, names = leaf.count, None
+        if length is not None:
+            length = len(field_value(message, path))
+            names = element_names(getattr(field_value(message, path[:-1]), "name", None), length)
+        fields.append(FieldInfo(leaf.path, leaf.type, length, names))
+    inv = LogInventory(topic, "ros2", topics=(TopicInfo(topic, msgtype, Timing(1), tuple(fields)),))
+    found, unmatched = expand(patterns, inv)
+    if unmatched:
+        raise InputError(
+            f"{arg('signal')} {quote(unmatched[0])} names no field of {topic} ({msgtype}) in "
+            f"its first message; it has: {listed(candidates(inv))}"
+        )
+    return found
