@@ -205,7 +205,7 @@ def test_unparseable_segments(text):
 
 
 @pytest.mark.parametrize(
-    ("text", "needle"), [("5:3", "before"), ("2:2", "before"), ("-1:2", "starts before the log")]
+    ("text", "needle"), [("5:3", "before"), ("2:2", "before")]
 )
 def test_bad_segment_bounds(text, needle):
     with pytest.raises(InputError, match=needle):

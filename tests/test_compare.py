@@ -70,7 +70,8 @@ def test_simulated_cases_are_labelled_from_the_true_velocity():
 def test_segments_parse_as_tune_parses_them():
     assert parse_segment("2.5:4", "calm") == Segment(2.5, 4.0, "calm")
     assert parse_segment("2.5:4", "vibrating") == Segment(2.5, 4.0, "vibrating")
-    for bad in ("4:2", "1", "a:b", "-1:2", "1:inf"):
+    assert parse_segment("-1:2", "calm") == Segment(-1.0, 2.0, "calm")  # a log's times may be
+    for bad in ("4:2", "1", "a:b", "1:inf"):
         with pytest.raises(InputError, match="^calm '"):
             parse_segment(bad, "calm")
 

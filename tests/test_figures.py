@@ -190,19 +190,20 @@ def test_zoom_and_no_extrema_in_the_library(tmp_path):
     assert counts["^"] <= np.count_nonzero(r.kind[inside] == 1)
 
 
-def test_time_counts_from_the_first_sample():
+def test_the_axis_is_the_logs_times_as_the_summary_gives_them():
     r = _stiff()
-    shifted = vibtool.observe(r.time + 1.7e9, r.value, r.config, signal_name="velocity")
-    fig = plot_result(shifted, options=FigureOptions(start=2.0, end=4.0))
-    assert fig.axes[-1].get_xlim() == (2.0, 4.0)
-    assert fig.axes[-1].get_xlabel() == "time from the first sample (s)"
+    shifted = vibtool.observe(r.time + 23.37, r.value, r.config, signal_name="velocity")
+    fig = plot_result(shifted, options=FigureOptions(start=25.0, end=27.0))
+    assert fig.axes[-1].get_xlim() == (25.0, 27.0)
+    assert fig.axes[-1].get_xlabel() == "time (s)"
+    whole = plot_result(shifted).axes[-1].get_xlim()
+    assert whole == (float(shifted.time[0]), float(shifted.time[-1]))
 
 
 @pytest.mark.parametrize(
     ("options", "match"),
     [
         ({"start": 5.0, "end": 2.0}, "end=2.0 must be after start=5.0"),
-        ({"start": -1.0}, "before the log"),
         ({"end": float("nan")}, "finite"),
     ],
 )
@@ -219,7 +220,7 @@ def test_nothing_to_draw_or_units_that_do_not_match_are_config_errors():
 
 
 def test_a_stretch_past_the_log_says_how_long_the_log_is():
-    with pytest.raises(ConfigError, match=r"start=50.0 leaves no samples of velocity.*lasts 10 s"):
+    with pytest.raises(ConfigError, match=r"start=50.0 leaves no samples of velocity.*runs from 0 s to 10 s"):
         plot_result(_stiff(), options=FigureOptions(start=50.0))
 
 

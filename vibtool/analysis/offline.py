@@ -29,7 +29,7 @@ from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_parts
 from ..series.request import Signal, SignalRequest
-from ..series.segments import Segment, check_segments, parse_segment
+from ..series.segments import Segment, on_log, parse_segment
 from .plan import OutputPlan
 from .reports import AnalysisReport, SignalsReport
 from .several import ConfigLookup, SignalRun, expand_signals, observe_signals
@@ -106,8 +106,7 @@ def _verify(run: SignalRun, segments: Sequence[Segment]) -> Verification | None:
     from ..tuning.verify import check_run
 
     signal, result = run.signal, run.result
-    check_segments(segments, float(signal.time[-1] - signal.time[0]), result.sample_period)
-    return check_run(result, segments)
+    return check_run(result, on_log(segments, signal.time, result.sample_period))
 
 
 def analyze_signals(
@@ -149,7 +148,7 @@ def analyze_signals(
     stdout : binary file, optional
         Where a timeline or summary without a file goes (default ``sys.stdout.buffer``).
     calm, vibrating : sequence of str
-        ``T0:T1`` segments (s from the log's first sample) to judge each signal's
+        ``T0:T1`` segments (s, the log's times) to judge each signal's
         run on (:func:`vibtool.tuning.verify.check_run`).
     figure : FigureOptions, optional
         How to draw the figure, if the plan has one (a row per signal).
@@ -264,7 +263,7 @@ def analyze_log(
     stdout : binary file, optional
         Where a timeline without a file goes (default ``sys.stdout.buffer``).
     calm, vibrating : sequence of str
-        ``T0:T1`` segments (seconds from the log's first sample) to judge the run
+        ``T0:T1`` segments (s, the log's times) to judge the run
         on, as ``tune --from`` judges a tuning (:func:`vibtool.tuning.verify.check_run`):
         how a tuning made on one recording does on another.
     figure : FigureOptions, optional

@@ -48,7 +48,7 @@ from ..errors import InputError, arg
 from ..observer.config import ObserverConfig
 from ..series import segments
 from ..series.request import SignalRequest
-from ..series.segments import Segment, check_segments
+from ..series.segments import Segment, on_log
 from .cases import COMPARE_SCENARIOS, LabelledCase, scenario_case
 from .costs import REPEATS, STREAM_TIMING_SAMPLES, Streamer, observer_costs
 from .judge import OBSERVER_NAMES, alarm_rules, judge, passivity_details
@@ -209,7 +209,7 @@ def compare_log(
     force, velocity : str, optional
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
-        Segments, or ``T0:T1`` texts (seconds from the start of the log).
+        Segments, or ``T0:T1`` texts (seconds, the log's times).
     **options
         ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
 
@@ -295,11 +295,13 @@ def _labelled(
     if not case.segments:
         raise InputError(
             f"compare needs labelled segments: {arg('calm', 'T0:T1')} and/or "
-            f"{arg('vibrating', 'T2:T3')} (seconds from the start of the log), "
+            f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
             f"or {arg('scenario')}"
         )
-    check_segments(case.segments, float(case.time[-1] - case.time[0]))
-    return case
+    placed = on_log(case.segments, case.time)  # in the log's times; judged from its first sample
+    return dataclasses.replace(
+        case, calm=placed[: len(case.calm)], vibrating=placed[len(case.calm) :]
+    )
 
 
 def compare_scenarios(

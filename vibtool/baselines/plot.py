@@ -79,9 +79,9 @@ def _finish(
     file_format: str | None,
 ) -> Figure:
     """Time axis, legends, grid and title; save to ``path`` if given."""
-    axes[-1].set_xlabel(time_label(float(t[0]) if t.size else 0.0))
+    axes[-1].set_xlabel(time_label())
     if t.size > 1:
-        axes[-1].set_xlim(*options.limits(float(t[-1] - t[0])))
+        axes[-1].set_xlim(*options.limits(float(t[-1] - t[0]), float(t[0])))
     for ax in axes:
         ax.grid(True, lw=0.4, alpha=0.5)
         legend_outside(ax)
@@ -92,10 +92,9 @@ def _finish(
 
 
 def _window(t: np.ndarray, options: FigureOptions, name: str) -> tuple[Window, np.ndarray]:
-    """The samples drawn and their times from the first sample."""
-    origin = float(t[0]) if t.size else 0.0
-    w = options.window(t, origin, name)
-    return w, t[w.drawn] - origin
+    """The samples drawn and their times (the log's, as every output gives them)."""
+    w = options.window(t, name=name)
+    return w, t[w.drawn]
 
 
 def plot_passivity(

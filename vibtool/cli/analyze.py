@@ -106,7 +106,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     "--calm",
     multiple=True,
     metavar="T0:T1",
-    help="Judge the run on a segment of normal use (s from the start of the log; "
+    help="Judge the run on a segment of normal use (s, the log's times as the summary gives them; "
     "repeat for several): eta must stay 1. Exit 1 if it does not.",
 )
 @click.option(

@@ -41,13 +41,13 @@ REPORT_FORMATS = ("table", "json")
     "--calm",
     multiple=True,
     metavar="T0:T1",
-    help="A segment without vibration (s from the start of the log); repeatable.",
+    help="A segment without vibration (s, the log's times as its summary gives them); repeatable.",
 )
 @click.option(
     "--vibrating",
     multiple=True,
     metavar="T2:T3",
-    help="A segment with vibration (s from the start of the log); repeatable.",
+    help="A segment with vibration (s, the log's times as its summary gives them); repeatable.",
 )
 @click.option(
     "--scenario",

@@ -111,7 +111,7 @@ def plot_options(func: F) -> F:
                     "--start",
                     type=FINITE,
                     metavar="SECONDS",
-                    help="With --plot: show the log from this time (s from its first sample).",
+                    help="With --plot: show the log from this time (s, the log's times as the summary gives them).",
                 ),
             ),
             (
@@ -120,7 +120,7 @@ def plot_options(func: F) -> F:
                     "--end",
                     type=FINITE,
                     metavar="SECONDS",
-                    help="With --plot: show the log up to this time (s from its first sample).",
+                    help="With --plot: show the log up to this time (s, the log's times as the summary gives them).",
                 ),
             ),
         ],

@@ -29,7 +29,7 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     "--calm",
     multiple=True,
     metavar="T0:T1",
-    help="With --from: a segment of normal use, seconds from the start of the log "
+    help="With --from: a segment of normal use, seconds, the log's times as analyze prints them "
     "(repeat for several).",
 )
 @click.option(

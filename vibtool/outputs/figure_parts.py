@@ -357,16 +357,11 @@ def squared(unit: str | None) -> str:
     return f"{unit}²" if unit.isalnum() else f"({unit})²"
 
 
-def time_label(origin: float) -> str:
-    """The time axis's label: seconds from the first sample.
-
-    Parameters
-    ----------
-    origin : float
-        The log's time at the first sample (s), which the axis shows as 0.
+def time_label() -> str:
+    """The time axis's label: the log's times, as its summary and timeline give them.
 
     Returns
     -------
     str
     """
-    return "time (s)" if origin == 0.0 else "time from the first sample (s)"
+    return "time (s)"

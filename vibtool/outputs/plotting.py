@@ -87,20 +87,19 @@ DATA_WIDTH = 0.72
 
 @dataclass(frozen=True)
 class _View:
-    """The part of one run a figure draws, with times from the figure's origin."""
+    """The part of one run a figure draws."""
 
     result: ObserverResult
     unit: str | None
     drawn: slice
     inner: slice
-    origin: float
 
     def __getitem__(self, column: str) -> np.ndarray:
         return getattr(self.result, column)[self.drawn]
 
     @property
     def t(self) -> np.ndarray:
-        return self.result.time[self.drawn] - self.origin
+        return self.result.time[self.drawn]
 
     @property
     def name(self) -> str:
@@ -304,15 +303,18 @@ def _views(
     units: Sequence[str | None],
     options: FigureOptions,
 ) -> tuple[list[_View], float, float]:
-    """What to draw of each run, the common origin (s) and the last time drawn after it."""
+    """What to draw of each run, the first time of any and how long they last after it.
+
+    Times are the runs' own (the log's, as the summary and timeline give them).
+    """
     timed = [r for r in results if len(r)]
-    origin = min((float(r.time[0]) for r in timed), default=0.0)
+    first = min((float(r.time[0]) for r in timed), default=0.0)
     views = []
     for r, unit in zip(results, units):
-        w = options.window(r.time, origin, plain_name(r.signal_name))
-        views.append(_View(r, unit, w.drawn, w.inner, origin))
-    duration = max((float(r.time[-1]) - origin for r in timed), default=0.0)
-    return views, origin, duration
+        w = options.window(r.time, name=plain_name(r.signal_name))
+        views.append(_View(r, unit, w.drawn, w.inner))
+    duration = max((float(r.time[-1]) - first for r in timed), default=0.0)
+    return views, first, duration
 
 
 def _one_run(view: _View, options: FigureOptions) -> tuple[Figure, list[Axes]]:
@@ -438,18 +440,18 @@ def plot_result(
             "give one per result, or one for all"
         )
     units = [result_unit(r, u) for r, u in zip(results, given)]
-    views, origin, duration = _views(results, units, options)
+    views, first, duration = _views(results, units, options)
     if len(views) == 1:
         fig, axes = _one_run(views[0], options)
     else:
         fig, axes = _several_runs(views, options)
     if duration > 0:
-        axes[-1].set_xlim(*options.limits(duration))
+        axes[-1].set_xlim(*options.limits(duration, first))
     for ax in axes:
         ax.grid(True, lw=0.4, alpha=0.5)
     bottom = axes[-3:] if len(views) > 1 else axes[-1:]
     for ax in bottom:
-        ax.set_xlabel(time_label(origin))
+        ax.set_xlabel(time_label())
     fig.suptitle(_default_title(results) if title is None else title, fontsize="medium")
     if path is not None:
         save_figure(fig, path, overwrite=overwrite, file_format=file_format)

@@ -1,5 +1,27 @@
-"""One rule for the times a table's samples are reported at, for ``analyze``, ``--stream`` and ``topics``.
+"""The time model: one zero for every output and option of a run.
 
+The rule
+--------
+A log's times are seconds on one axis, and everything a run prints, writes or
+takes uses that axis: the summary (spans, peak times), the CSV, Parquet and
+JSON timelines, plot axes, ``--calm``/``--vibrating`` (:mod:`.segments`),
+``--start``/``--end``, the notes, and ``start_utc``:
+
+* a table whose time column holds run times (seconds since the run began, say
+  from 23.37 s) keeps its times as the column gives them: t is the column;
+* a log on an absolute clock (a bag, an MCAP log, a ``ros2 topic echo --csv``
+  pipe, a table whose time column holds stamps since 1970) is timed from its
+  first sample, t = 0, and says once when that was: ``start_utc``, the first
+  sample's absolute time (in the summary's ``start`` line and its JSON);
+* a table without a time column (``--rate``) starts at t = 0.
+
+So a span printed by one command (``eta < 1 ... 25.116-27.779 s``) is a
+segment or a plot window of another as it stands. Code that must measure
+from the first sample (the tuning's spectra, the judges) gets segments in
+those terms from :func:`vibtool.series.segments.on_log`, at one place.
+
+Tables
+------
 A :class:`TableClock` reads a log's time column chunk by chunk
 (:func:`~vibtool.series.timebase.read_time_column`: the first chunk decides the
 unit ``auto`` stands for) and decides, on the first sample, whether the times

@@ -1,7 +1,11 @@
-"""Labelled stretches of a log: ``T0:T1`` in seconds from its first sample.
+"""Labelled stretches of a log: ``T0:T1`` in the log's own times.
 
-``tune --from`` and ``compare`` take calm and vibrating segments the same way;
-this module is the one definition of the syntax and of the checks against a log.
+``analyze``, ``tune --from`` and ``compare`` take calm and vibrating segments
+the same way; this module is the one definition of the syntax and of the
+checks against a log. ``T0`` and ``T1`` are times as the summary and the
+timeline of ``analyze`` print them (the time model of :mod:`.clock`), so a span
+copied from one command is a segment of another. The code that measures from
+the first sample gets each segment in those terms from :func:`on_log`.
 """
 
 from __future__ import annotations
@@ -9,11 +13,13 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from ..errors import InputError, arg, quote
+import numpy as np
 
-__all__ = ["Segment", "check_segments", "parse_segment"]
+from ..errors import InputError, arg, number, quote
+
+__all__ = ["Segment", "on_log", "parse_segment"]
 
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 _SEGMENT = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
@@ -21,24 +27,32 @@ _SEGMENT = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
 
 @dataclass(frozen=True)
 class Segment:
-    """A stretch of the log, in seconds from its first sample.
+    """A stretch of the log.
 
     Attributes
     ----------
     start, end : float
-        Seconds from the start of the log, ``start < end``.
+        Seconds, ``start < end``: log times as :func:`parse_segment` gives them,
+        from the first sample once :func:`on_log` placed them on a log.
     kind : str
         ``calm`` or ``vibrating``: the argument that gave it.
+    text : str
+        ``T0:T1`` as the user wrote it (in log times); empty: made from the numbers.
     """
 
     start: float
     end: float
     kind: str
+    text: str = field(default="", compare=False)
 
     @property
     def label(self) -> str:
-        """``T0:T1`` as the user would write it."""
-        return f"{self.start:g}:{self.end:g}"
+        """``T0:T1`` as the user would write it, in the log's times."""
+        return self.text or f"{self.start:g}:{self.end:g}"
+
+    def shifted(self, by: float) -> Segment:
+        """The same stretch ``by`` seconds later, its label in the new times."""
+        return Segment(self.start + by, self.end + by, self.kind)
 
     @property
     def duration(self) -> float:
@@ -47,7 +61,7 @@ class Segment:
 
 
 def parse_segment(text: str, kind: str) -> Segment:
-    """Parse ``T0:T1`` (seconds from the start of the log) into a :class:`Segment`.
+    """Parse ``T0:T1`` (seconds, the log's times) into a :class:`Segment`.
 
     Parameters
     ----------
@@ -64,37 +78,32 @@ def parse_segment(text: str, kind: str) -> Segment:
     ------
     InputError
         If ``text`` is not two numbers separated by ``:``, a number is not
-        finite or negative, or ``T0 >= T1``.
+        finite, or ``T0 >= T1``.
 
     Examples
     --------
     >>> parse_segment("2.5:8", "calm")
-    Segment(start=2.5, end=8.0, kind='calm')
+    Segment(start=2.5, end=8.0, kind='calm', text='2.5:8')
     """
     match = _SEGMENT.match(text)
     name = arg(kind)
     if match is None:
         raise InputError(
-            f"{name} {quote(text)} is not T0:T1 (two numbers of seconds from the "
-            f"start of the log, e.g. 2.5:8)"
+            f"{name} {quote(text)} is not T0:T1 (two numbers of seconds, the log's "
+            f"times as its summary and timeline give them, e.g. 2.5:8)"
         )
     start, end = float(match.group(1)), float(match.group(2))
     if not (math.isfinite(start) and math.isfinite(end)):
         raise InputError(f"{name} {quote(text)}: times must be finite")
-    if start < 0:
-        raise InputError(
-            f"{name} {quote(text)} starts before the log (times are seconds from "
-            f"its start, so not negative)"
-        )
     if start >= end:
         raise InputError(f"{name} {quote(text)}: T0 must be before T1")
-    return Segment(start, end, kind)
+    return Segment(start, end, kind, re.sub(r"\s+", "", text))
 
 
-def check_segments(
-    segments: Sequence[Segment], duration: float, sample_period: float = 0.0
-) -> None:
-    """Check that segments lie inside a log of ``duration`` seconds and do not overlap.
+def on_log(
+    segments: Sequence[Segment], time: np.ndarray, sample_period: float = 0.0
+) -> tuple[Segment, ...]:
+    """Check segments against a log's times; return them in seconds from its first sample.
 
     A segment may end up to one sample period after the last sample: a log of
     ``N`` samples lasts ``(N - 1) T_s`` but is spoken of as ``N T_s`` long.
@@ -102,22 +111,30 @@ def check_segments(
     Parameters
     ----------
     segments : sequence of Segment
-    duration : float
-        Seconds from the first to the last sample.
+        In the log's times (:func:`parse_segment`).
+    time : ndarray
+        The log's sample times (s), increasing, as its timeline gives them.
     sample_period : float, optional
         ``T_s`` (s); 0 allows no slack.
+
+    Returns
+    -------
+    tuple of Segment
+        Each segment measured from the first sample, its label kept.
 
     Raises
     ------
     InputError
-        On a segment ending after the log or two segments that overlap.
+        On a segment outside the log or two segments that overlap.
     """
+    first, last = float(time[0]), float(time[-1])
+    slack = sample_period * (1 + 1e-9) + 1e-9 * max(abs(first), abs(last))
+    runs = f"runs from {number(first, 10)} s to {number(last, 10)} s"
     for seg in segments:
-        if seg.end > duration + sample_period * (1 + 1e-9):
-            raise InputError(
-                f"{arg(seg.kind)} {seg.label} ends after the log, which lasts "
-                f"{duration:g} s from its first sample"
-            )
+        if seg.start < first - slack:
+            raise InputError(f"{arg(seg.kind)} {seg.label} starts before the log, which {runs}")
+        if seg.end > last + slack:
+            raise InputError(f"{arg(seg.kind)} {seg.label} ends after the log, which {runs}")
     ordered = sorted(segments, key=lambda s: s.start)
     for a, b in zip(ordered, ordered[1:]):
         if b.start < a.end:
@@ -125,3 +142,6 @@ def check_segments(
                 f"{arg(a.kind)} {a.label} and {arg(b.kind)} {b.label} overlap; "
                 f"segments must not share any time"
             )
+    return tuple(
+        Segment(max(s.start - first, 0.0), s.end - first, s.kind, s.label) for s in segments
+    )

@@ -95,7 +95,7 @@ def _eta_panel(ax: Axes, run: SimulationRun, window: Window) -> None:
     _line(ax, run, "eta", window, color=ETA_COLOR, lw=1.8, label="control ratio η")
     ax.set_ylim(0.0, 1.05)
     ax.set_ylabel(ETA_LABEL)
-    ax.set_xlabel(time_label(0.0))
+    ax.set_xlabel(time_label())
 
 
 def _shade(axes: Sequence[Axes], run: SimulationRun, window: Window) -> None:

@@ -39,7 +39,7 @@ from ..errors import ConfigError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
-from ..series.segments import Segment, check_segments, parse_segment
+from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
 from .samples import SegmentSamples, check_sizes, labelled_log, segment_samples
@@ -106,7 +106,7 @@ def tune_from_signal(
     time = np.asarray(time, dtype=np.float64)
     value = np.asarray(value, dtype=np.float64)
     ts = median_period(time) if sample_period is None else float(sample_period)
-    check_segments(segments, float(time[-1] - time[0]), ts)
+    segments = on_log(segments, time, ts)
     samples = segment_samples(time, value, segments, ts)
     check_sizes(samples)
     calm_spec, vib_spec = _spectra(samples)
@@ -174,7 +174,7 @@ def tune_from_log(
     request : SignalRequest
         Which signal to read, and how.
     calm, vibrating : sequence of str
-        ``T0:T1`` texts (seconds from the start of the log); with neither, the
+        ``T0:T1`` texts (seconds, the log's times); with neither, the
         log is surveyed (:func:`~vibtool.tuning.survey.survey_signal`).
     scale : float
         ``lambda`` (Table 1: 20).

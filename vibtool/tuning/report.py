@@ -58,7 +58,7 @@ def tuning_report(r: LogTuning) -> str:
     lines = [
         f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
         f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
-        f"(s from the start of the log)",
+        f"(s, the log's times)",
         f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz",
     ]
     b = r.bands
@@ -185,7 +185,7 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
         )
     lines.append(
         "to tune from the data, mark a segment of normal use and one with "
-        "vibration (seconds from the start of the log):"
+        "vibration (seconds, the log's times):"
     )
     calm = s.calm.label if s.calm else "T0:T1"
     vib = s.vibrating.label if s.vibrating else "T2:T3"

@@ -105,5 +105,7 @@ def survey_signal(
     if above:
         k = int(np.argmin(np.abs(spec.frequency - above[0].frequency_hz)))
         band = half_power_band(spec, k, floor)
-        calm, vib = _suggest_segments(value, 1.0 / ts, band)
+        found = _suggest_segments(value, 1.0 / ts, band)
+        # found from the first sample; suggested in the log's times, as --calm takes them
+        calm, vib = (None if s is None else s.shifted(float(time[0])) for s in found)
     return LogSurvey(spec, floor, peaks, band, calm, vib, float(time[-1] - time[0]))
