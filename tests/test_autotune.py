@@ -204,9 +204,7 @@ def test_unparseable_segments(text):
         parse_segment(text, "calm")
 
 
-@pytest.mark.parametrize(
-    ("text", "needle"), [("5:3", "before"), ("2:2", "before")]
-)
+@pytest.mark.parametrize(("text", "needle"), [("5:3", "before"), ("2:2", "before")])
 def test_bad_segment_bounds(text, needle):
     with pytest.raises(InputError, match=needle):
         parse_segment(text, "vibrating")

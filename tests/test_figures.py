@@ -220,7 +220,9 @@ def test_nothing_to_draw_or_units_that_do_not_match_are_config_errors():
 
 
 def test_a_stretch_past_the_log_says_how_long_the_log_is():
-    with pytest.raises(ConfigError, match=r"start=50.0 leaves no samples of velocity.*runs from 0 s to 10 s"):
+    with pytest.raises(
+        ConfigError, match=r"start=50.0 leaves no samples of velocity.*runs from 0 s to 10 s"
+    ):
         plot_result(_stiff(), options=FigureOptions(start=50.0))
 
 

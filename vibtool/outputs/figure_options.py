@@ -86,7 +86,10 @@ class FigureOptions:
             ``start`` (or the first sample) and ``end`` (or the last), never past the log.
         """
         last = first + duration
-        return (first if self.start is None else self.start, last if self.end is None else min(last, self.end))
+        return (
+            first if self.start is None else self.start,
+            last if self.end is None else min(last, self.end),
+        )
 
     def window(self, time: np.ndarray, origin: float = 0.0, name: str = "the signal") -> Window:
         """The samples of ``time`` that the figure draws.
