@@ -39,6 +39,7 @@ from vibtool.readers.contents import iso_utc
 from vibtool.readers.inventory import inventory
 from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
+from vibtool.series.units import without_unit
 from vibtool.survey import SignalConfigs, SurveyRow, find_logs, survey
 from vibtool.survey.names import safe_part, unique_parts
 
@@ -195,7 +196,8 @@ def test_any_bracket_text_matches_as_fnmatch(pattern, name):
     (and a name equal to the pattern is that signal, whatever fnmatch says)."""
     assume(pattern != name)
     assume("!" not in pattern[pattern.find("-") :] if "-" in pattern else True)
-    assert matches(pattern, name, table=True) == fnmatch.fnmatchcase(name, pattern)
+    either = fnmatch.fnmatchcase(name, pattern) or fnmatch.fnmatchcase(without_unit(name), pattern)
+    assert matches(pattern, name, table=True) == either
 
 
 @given(st.lists(st.sampled_from(["v", "[*]", "[2]", "*", "."]), max_size=5).map("".join))

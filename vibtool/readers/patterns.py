@@ -7,9 +7,11 @@ reader as it is. Any other pattern is matched against what the log holds
 (:func:`vibtool.readers.inventory.inventory`), case-sensitively, as
 :func:`fnmatch.fnmatchcase` matches:
 
-* in a table (CSV, Parquet), against the numeric columns but the time column:
-  ``F?`` is ``Fx``, ``Fy``, ``Fz``; ``F[xy]`` is ``Fx`` and ``Fy``; a pattern
-  equal to a column's name is that column;
+* in a table (CSV, Parquet), against the numeric columns but the time column,
+  each by its name and by its name without a unit in brackets
+  (:func:`~vibtool.series.units.without_unit`): ``F?`` is ``Fx``, ``Fy``,
+  ``Fz`` and ``Fx (N)``; ``F[xy]`` is ``Fx`` and ``Fy``; a pattern equal to a
+  column's name is that column;
 * in a message log (bag, MCAP), against ``/topic.field.path`` of every numeric
   field but the header's: ``*`` and ``?`` as in :mod:`fnmatch`, ``[*]`` every
   element of an array, as many as the first message holds, and any other
@@ -33,8 +35,11 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Sequence
+from fnmatch import fnmatchcase, translate
+from functools import lru_cache
 
 from ..errors import cut
+from ..series.units import without_unit
 from .contents import LogInventory
 
 __all__ = [
@@ -91,60 +96,12 @@ def is_pattern(text: str, *, table: bool = True) -> bool:
     return any(c in text for c in ("*?[" if table else "*?"))
 
 
-def _class_end(pattern: str, start: int) -> int:
-    """Where the class opened by the ``[`` at ``start`` closes, or -1: as fnmatch, a ``]``
-    first in it (after a ``!``) is one of its characters, not its end."""
-    j = start + 1
-    j += pattern.startswith("!", j)
-    j += pattern.startswith("]", j)
-    return pattern.find("]", j)
-
-
-def _class(body: str) -> str:
-    """A character class of fnmatch's (``body`` between the brackets) as a regex.
-
-    Each character is escaped; ``a-z`` stays a range and a reversed one (``z-a``)
-    matches nothing, as in fnmatch. A class left empty matches no character (or,
-    negated, any).
-    """
-    negate = body.startswith("!")
-    chars = body[1:] if negate else body
-    parts, k = [], 0
-    while k < len(chars):
-        if k + 2 < len(chars) and chars[k + 1] == "-":
-            low, high = chars[k], chars[k + 2]
-            if low <= high:
-                parts.append(f"{re.escape(low)}-{re.escape(high)}")
-            k += 3
-        else:
-            parts.append(re.escape(chars[k]))
-            k += 1
-    if not parts:
-        return "." if negate else "(?!)"
-    return f"[{'^' if negate else ''}{''.join(parts)}]"
-
-
-def _regex(pattern: str, *, table: bool) -> re.Pattern[str]:
-    """``pattern`` as a regular expression (fnmatch's syntax, and ``[*]`` in messages)."""
-    out, i = [], 0
-    while i < len(pattern):
-        c = pattern[i]
-        if not table and pattern.startswith(ELEMENT, i):
-            out.append(r"\[[^\]]*\]")
-            i += len(ELEMENT)
-        elif c == "*":
-            out.append(".*")
-            i += 1
-        elif c == "?":
-            out.append(".")
-            i += 1
-        elif c == "[" and table and (end := _class_end(pattern, i)) > 0:
-            out.append(_class(pattern[i + 1 : end]))
-            i = end + 1
-        else:
-            out.append(re.escape(c))
-            i += 1
-    return re.compile("".join(out), re.DOTALL)
+@lru_cache(maxsize=256)
+def _message_regex(pattern: str) -> re.Pattern[str]:
+    """A message log's pattern as fnmatch reads it, but for its brackets, which name
+    elements: ``[*]`` is any one element, any other ``[`` is itself."""
+    glob = "\0".join(piece.replace("[", "[[]") for piece in pattern.split(ELEMENT))
+    return re.compile(translate(glob).replace("\0", r"\[[^\]]*\]"))
 
 
 def matches(pattern: str, name: str, *, table: bool = True) -> bool:
@@ -158,12 +115,18 @@ def matches(pattern: str, name: str, *, table: bool = True) -> bool:
         A column's name, or ``/topic.field.path``.
     table : bool
         Brackets are character classes (a table) or elements (a message log).
+        A table's column matches by its name or its name without its unit
+        (``objectLeftF?`` is ``objectLeftFx (N)``).
 
     Returns
     -------
     bool
     """
-    return pattern == name or _regex(pattern, table=table).fullmatch(name) is not None
+    if pattern == name:
+        return True
+    if not table:
+        return _message_regex(pattern).match(name) is not None
+    return fnmatchcase(name, pattern) or fnmatchcase(without_unit(name), pattern)
 
 
 def _signals(inv: LogInventory, time: str | None) -> list[tuple[str, str]]:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["unit_of_column", "unit_of_field"]
+__all__ = ["unit_of_column", "unit_of_field", "without_unit"]
 
 # "Fx (N)", "Fx [N]", "velocity_m/s" is not claimed: only a bracketed suffix is a unit.
 _BRACKETED = re.compile(r"[\(\[]\s*([^()\[\]]{1,16}?)\s*[\)\]]\s*$")
@@ -68,6 +68,29 @@ def unit_of_column(name: str) -> str | None:
         return None
     match = _BRACKETED.search(name)
     return match.group(1) if match else None
+
+
+def without_unit(name: str) -> str:
+    """A column's name without the unit :func:`unit_of_column` reads in it.
+
+    Parameters
+    ----------
+    name : str
+        A column name.
+
+    Returns
+    -------
+    str
+        ``name`` without its bracketed unit and the spaces before it, else ``name``.
+
+    Examples
+    --------
+    >>> without_unit("objectLeftFx (N)"), without_unit("force")
+    ('objectLeftFx', 'force')
+    """
+    if unit_of_column(name) is None:
+        return name
+    return _BRACKETED.sub("", name).rstrip() or name
 
 
 def unit_of_field(msgtype: str, path: str) -> str | None:
