@@ -117,8 +117,8 @@ def test_the_survey_summary_line_fits_a_terminal(tmp_path):
     )
     proc = run("survey", folder, "--jobs", "1", "-o", tmp_path / "s.json", cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
-    (summary,) = [x for x in proc.stderr.decode().splitlines() if x.startswith("vibtool: ")]
-    assert summary.startswith("vibtool: 1 of 1 rows have an error (exit status 2); the first: …")
+    (summary,) = [x for x in proc.stderr.decode().splitlines() if x.startswith("Error: ")]
+    assert summary.startswith("Error: 1 of 1 rows have an error (exit status 2); the first: …")
     assert "/slow.csv: the log is sampled at 20 Hz" in summary and summary.endswith("…")
     assert len(summary) < 320, summary
     (row,) = json.loads((tmp_path / "s.json").read_text())

@@ -159,10 +159,10 @@ def test_a_terminal_sees_each_warning_once(tmp_path: Path) -> None:
     status, drawn = run_on_a_terminal("analyze", panda, "--signal", "F?", "--summary")
     assert status == 0, drawn
     lines = drawn.splitlines()
-    shown = [line for line in lines if line.startswith("warning: ")]
-    assert len(shown) == 3 and not [line for line in lines if line.startswith("Warning: ")]
+    shown = [line for line in lines if line.startswith("Warning: ")]
+    assert len(shown) == 3 == len(set(shown))  # the table's, not said again on stderr
     piped = run("analyze", panda, "--signal", "F?", "--summary")  # JSON; stderr says them
     said = [line for line in piped.stderr.decode().splitlines() if line.startswith("Warning: ")]
     assert [s.removeprefix("Warning: ") for s in said] == [
-        s.removeprefix("warning: ") for s in shown
+        s.removeprefix("Warning: ") for s in shown
     ]

@@ -174,8 +174,10 @@ def test_patterns_expand_against_the_log(tmp_path):
     result = survey(tmp_path / "ft.csv", ["F?", "missing*", "Tx"], jobs=1)
     assert [r.signal for r in result] == ["Fx", "Fy", "Fz", "missing*", "Tx"]  # as given
     for row in result:
-        if row.signal == "missing*":
-            assert "no signal matches 'missing*'" in row.error and "Fx, Fy, Fz, Tx" in row.error
+        if row.signal == "missing*":  # not an error: the other patterns name signals
+            assert row.error is None and row.peak_index is None
+            assert "no signal matches 'missing*'" in row.unmatched
+            assert "Fx, Fy, Fz, Tx" in row.unmatched
         else:
             _assert_row_is(row, _library_summary(tmp_path / "ft.csv", row.signal))
 
@@ -483,10 +485,10 @@ def test_the_whole_real_tree_is_surveyed_without_surprises():
     picks = [REALDATA / "plotjuggler", REALDATA / "panda-comanip"]
     result = survey(picks, ["velocity", "F?", "/imu.linear_acceleration.z"], jobs=1)
     assert result.logs == len(find_logs(picks))
-    ok = [r for r in result if r.error is None]
+    ok = [r for r in result if r.error is None and r.unmatched is None]
     assert {r.signal for r in ok} == {"velocity", "Fx", "Fy", "Fz"}
     imu = [r for r in result if r.signal == "/imu.linear_acceleration.z" and r.error is None]
     assert not imu  # 25 Hz: the slider preset's windows do not fit it
     for row in result:
-        assert (row.error is None) == (row.peak_index is not None)
+        assert (row.error is None and row.unmatched is None) == (row.peak_index is not None)
     assert json.loads(result.rows[0].config) == preset("slider").to_dict()

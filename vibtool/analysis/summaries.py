@@ -186,8 +186,8 @@ def summary_text(document: Mapping[str, Any]) -> str:
             )
     if len(spans) > 1:
         lines += ["", "spans of eta < 1:", *_rows(spans, {1, 2, 3, 4})]
-    said = [f"warning: {text}" for text in document["warnings"]]
-    said += [f"warning: {text}" for s in signals for text in s["warnings"]]
+    said = [f"Warning: {text}" for text in document["warnings"]]
+    said += [f"Warning: {text}" for s in signals for text in s["warnings"]]
     if said:
         lines += ["", *said]
     return "\n".join(lines) + "\n"

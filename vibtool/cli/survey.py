@@ -78,6 +78,12 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     help="Exit 1 if the index of any row exceeds this value.",
 )
 @click.option(
+    "--strict",
+    is_flag=True,
+    help="A pattern that names no signal in a log is an error of that log (exit 2); "
+    "by default its row says so in the unmatched column.",
+)
+@click.option(
     "--format",
     "fmt",
     type=click.Choice(PRINT_FORMATS),
@@ -97,6 +103,7 @@ def survey(
     timelines: str | None,
     fail_above: float | None,
     fmt: str | None,
+    strict: bool,
     force: bool,
 ) -> int:
     """Survey many logs: one row per (log, signal) with the figures analyze gives.
@@ -106,16 +113,22 @@ def survey(
     suffix), or a glob (quoted or not; ** for any depth). Each row has log,
     signal, start_utc, duration_s, samples, rate_hz, peak_index, peak_time_s,
     eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
-    eta < 1), worst_recovery_s, unit, warnings, notes, error and config (the
-    observer's parameters as JSON). A log that cannot be read gets rows with
-    its error and the survey goes on. Files and JSON list the rows by log,
+    eta < 1), worst_recovery_s, unit, warnings, notes, error, unmatched and
+    config (the observer's parameters as JSON). A log that cannot be read gets
+    rows with its error and the survey goes on. In a mixed fleet each pattern
+    names the signals of some logs: a pattern that names none in a log gets a
+    row that says so in its unmatched column, no error (--strict: an error); a
+    log where no pattern names any signal gets error rows. A name that is no
+    pattern goes to the reader as analyze --signal takes it, and a log that
+    lacks it is an error (in a table, [f]orce is the pattern of column force). Files and JSON list the rows by log,
     then signal in the order analyze gives them (the patterns' order; joints
     as the message names them); the table shows the worst first. A --config file may hold a
     table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
     differ from its top-level default; the first table that names a signal wins.
 
-    Exit status: 2 if any row has an error, else 1 if any row's index exceeds
-    --fail-above, else 0.
+    Exit status: 2 if any row has an error (a log that cannot be read, a signal
+    that cannot be analysed, a log no pattern names a signal of), else 1 if any
+    row's index exceeds --fail-above, else 0.
 
     \b
     Examples:
@@ -158,6 +171,7 @@ def survey(
             exclude=[output] if output else [],
             progress=_ticker(bar),
             flag=flag_of,
+            strict=strict,
         )
     if output is not None and file_format is not None:
         with atomic_output(output, overwrite=force) as tmp, open(tmp, "wb") as handle:
@@ -177,12 +191,18 @@ ERROR_SHOWN = 180
 
 def _status(session: Session, result: Any, fail_above: float | None) -> int:
     """Say what failed or crossed ``--fail-above`` on stderr; the exit status."""
+    unmatched = result.unmatched
+    if unmatched:
+        session.tell(
+            f"Note: {len(unmatched)} of {len(result)} rows are patterns that name no signal in "
+            f"their log (the unmatched column says why; --strict makes them errors)"
+        )
     failed = result.failed
     if failed:
         first = failed[0]
         where = " ".join(filter(None, (first.log, first.signal)))
         session.tell(
-            f"vibtool: {len(failed)} of {len(result)} rows have an error (exit status 2); "
+            f"Error: {len(failed)} of {len(result)} rows have an error (exit status 2); "
             f"the first: {cut(where, WHERE_SHOWN, keep_end=True)}: "
             f"{cut(first.error or '', ERROR_SHOWN)}"
         )

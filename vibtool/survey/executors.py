@@ -44,8 +44,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, quote
-from .rows import SurveyRow
-from .run import LogTask, died_rows, survey_log
+from .run import LogRows, LogTask, died_rows, survey_log
 
 if TYPE_CHECKING:
     from multiprocessing.context import BaseContext
@@ -53,8 +52,8 @@ if TYPE_CHECKING:
 __all__ = ["Rows", "largest_first", "run_dask", "run_inline", "run_local"]
 
 #: The rows of each task, in the tasks' order.
-Rows = list[tuple[SurveyRow, ...]]
-_Results = dict[int, tuple[SurveyRow, ...]]
+Rows = list[LogRows]
+_Results = dict[int, LogRows]
 
 # In a worker process: which tasks it began (1) and ended (2), shared with the survey,
 # so that after a worker died the survey knows which logs were in flight.
@@ -96,7 +95,7 @@ def _start_worker(started: Any) -> None:
     _STARTED = started
 
 
-def _run_numbered(number: int, task: LogTask) -> tuple[SurveyRow, ...]:
+def _run_numbered(number: int, task: LogTask) -> LogRows:
     _STARTED[number] = 1
     try:
         rows = survey_log(task)
@@ -155,7 +154,7 @@ class _Executor:
         done, _ = wait(futures, return_when=FIRST_COMPLETED)
         return done
 
-    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
+    def rows(self, number: int, future: Any) -> LogRows | None:
         """The rows of a finished log; None if it did not finish (to be run again)."""
         return future.result()
 
@@ -214,8 +213,8 @@ def run_inline(tasks: Sequence[LogTask], done: Callable[[], None]) -> Rows:
 
     Returns
     -------
-    list of tuple of SurveyRow
-        Each task's rows, in the tasks' order.
+    list of LogRows
+        Each task's rows (and warnings), in the tasks' order.
     """
     results: _Results = {}
     _drive(_Inline(tasks), range(len(tasks)), results, done)
@@ -277,7 +276,7 @@ class _Pool(_Executor):
     def submit(self, number: int) -> Future:
         return self.pool.submit(_run_numbered, number, self.tasks[number])
 
-    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
+    def rows(self, number: int, future: Any) -> LogRows | None:
         try:
             return future.result()
         except BrokenProcessPool:
@@ -287,7 +286,7 @@ class _Pool(_Executor):
         # its second death: report it, go on in a new worker
         self.pool.shutdown(wait=True)
         self.pool = self._new()
-        return tuple(died_rows(self.tasks[number], 2))
+        return LogRows(tuple(died_rows(self.tasks[number], 2)))
 
     def stop(self, futures: Collection[Any]) -> None:
         _stop(self.pool)
@@ -310,8 +309,8 @@ def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> 
 
     Returns
     -------
-    list of tuple of SurveyRow
-        Each task's rows, in the tasks' order.
+    list of LogRows
+        Each task's rows (and warnings), in the tasks' order.
     """
     ctx = _context()
     started = ctx.RawArray("b", max(len(tasks), 1))
@@ -380,13 +379,13 @@ class _Dask(_Executor):
     def wait(self, futures: Collection[Any]) -> Iterable[Any]:
         return [next(self.completed)]
 
-    def rows(self, number: int, future: Any) -> tuple[SurveyRow, ...] | None:
+    def rows(self, number: int, future: Any) -> LogRows | None:
         from distributed.scheduler import KilledWorker
 
         try:
             return future.result()
         except KilledWorker as exc:
-            return tuple(died_rows(self.tasks[number], exc.allowed_failures + 1))
+            return LogRows(tuple(died_rows(self.tasks[number], exc.allowed_failures + 1)))
 
     def stop(self, futures: Collection[Any]) -> None:
         self.client.cancel(list(futures))
@@ -407,8 +406,8 @@ def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Callable[[], None])
 
     Returns
     -------
-    list of tuple of SurveyRow
-        Each task's rows, in the tasks' order.
+    list of LogRows
+        Each task's rows (and warnings), in the tasks' order.
 
     Raises
     ------

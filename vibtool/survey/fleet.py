@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, InputError, arg, quote
+from ..errors import ConfigError, InputError, VibtoolWarning, arg, quote
 from ..observer.config import ObserverConfig
 from ..series.request import SignalRequest
 from .configs import SignalConfigs
@@ -127,6 +128,7 @@ def survey(
     progress: Callable[[int, int], None] | None = None,
     before_read: Callable[[str], None] | None = None,
     flag: Callable[[str], str] | None = None,
+    strict: bool = False,
 ) -> SurveyResult:
     """Survey every log under ``paths``: one row per (log, signal), by log, then signal.
 
@@ -168,6 +170,11 @@ def survey(
     flag : callable, optional
         Spells the parameters that messages name (the command line passes
         :func:`vibtool.cli.flags.flag_of`); default as Python (``dedupe=True``).
+    strict : bool
+        A pattern that names no signal in a log is an error row of that log.
+        By default it is a row with ``unmatched`` set (a mixed fleet: each
+        pattern names signals of some logs), and an error only in a log where
+        no pattern names any signal.
 
     Returns
     -------
@@ -216,6 +223,7 @@ def survey(
             timeline_part=part,
             overwrite=overwrite,
             before_read=before_read,
+            strict=strict,
         )
         for f, part in zip(logs, parts)
     ]
@@ -233,10 +241,14 @@ def survey(
         per_task = run_inline(tasks, done)
     else:
         per_task = run_local(tasks, min(jobs or default_jobs(), len(tasks)), done)
-    rows: list[SurveyRow] = [r for rows in per_task for r in rows]
+    rows: list[SurveyRow] = [r for one in per_task for r in one.rows]
+    for text in dict.fromkeys(w for one in per_task for w in one.warnings):
+        warnings.warn(text, VibtoolWarning, stacklevel=2)  # a worker's, said as if here
     for f in found:
         if f.error is not None:
             rows += error_rows(f.path, patterns, configs, f.error)
     rows.sort(key=SurveyRow.log_key)  # stable: each log's rows stay in its order
-    configs.unmatched((r.signal for r in rows if r.error is None), warn=True)
+    configs.unmatched(
+        (r.signal for r in rows if r.error is None and r.unmatched is None), warn=True
+    )
     return SurveyResult(tuple(r.spelled(flag) for r in rows))

@@ -72,6 +72,10 @@ class SurveyRow:
     error : str or None
         Why the log or signal could not be read or analysed (then every
         figure is None).
+    unmatched : str or None
+        Why the row has no figures without an error: its pattern names no
+        signal in this log, while another of the survey's names some (a mixed
+        fleet). With ``strict``, or when no pattern names any, it is an error.
     config : str
         The observer's parameters used, as compact JSON.
     """
@@ -92,6 +96,7 @@ class SurveyRow:
     warnings: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
     error: str | None = None
+    unmatched: str | None = None
     config: str = ""
 
     @classmethod
@@ -131,6 +136,7 @@ class SurveyRow:
             warnings=tuple(map(one, self.warnings)),
             notes=tuple(map(one, self.notes)),
             error=None if self.error is None else one(self.error),
+            unmatched=None if self.unmatched is None else one(self.unmatched),
         )
 
     def log_key(self) -> tuple:
@@ -176,6 +182,11 @@ class SurveyResult:
     def failed(self) -> tuple[SurveyRow, ...]:
         """The rows with an error."""
         return tuple(r for r in self.rows if r.error is not None)
+
+    @property
+    def unmatched(self) -> tuple[SurveyRow, ...]:
+        """The rows of patterns that name no signal in their log (not errors)."""
+        return tuple(r for r in self.rows if r.unmatched is not None)
 
     @property
     def logs(self) -> int:

@@ -40,7 +40,7 @@ from .configs import SignalConfigs, config_json
 from .names import safe_part, timeline_name, unique_parts
 from .rows import SurveyRow
 
-__all__ = ["LogTask", "died_rows", "error_rows", "survey_log"]
+__all__ = ["LogRows", "LogTask", "died_rows", "error_rows", "survey_log"]
 
 # Warnings are collected per process (warnings.catch_warnings is process state), so the
 # logs of one process are surveyed one at a time, whatever threads a Dask worker runs.
@@ -72,6 +72,9 @@ class LogTask:
         Whether a timeline file may replace one of the same name.
     before_read : callable or None
         Called with ``path`` in the worker before the log is read.
+    strict : bool
+        A pattern that names no signal in the log is an error row; otherwise
+        only when no pattern of the survey names any (else its row is ``unmatched``).
     """
 
     log: str
@@ -83,6 +86,25 @@ class LogTask:
     timeline_part: str = "log"
     overwrite: bool = False
     before_read: Callable[[str], None] | None = None
+    strict: bool = False
+
+
+@dataclass(frozen=True)
+class LogRows:
+    """What surveying one log gives, sent back from a worker as data.
+
+    Attributes
+    ----------
+    rows : tuple of SurveyRow
+        Its rows, messages unspelled (parameter references kept).
+    warnings : tuple of str
+        vibtool's warnings that are no one row's (listing the log for the
+        patterns, say), unspelled: the survey warns them again where it runs,
+        so a worker's are said as this process's are.
+    """
+
+    rows: tuple[SurveyRow, ...]
+    warnings: tuple[str, ...] = ()
 
 
 def _message(exc: VibtoolError) -> str:
@@ -174,17 +196,17 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
         return list(dict.fromkeys(names)), rows, list(task.signals)
     names, unmatched = expand(task.signals, inv, time=task.request.time)
     have = listed(candidates(inv, time=task.request.time))
-    rows = [
-        row
-        for p in unmatched
-        for row in error_rows(
-            task.log,
-            [p],
-            task.configs,
+    rows = []
+    for p in unmatched:
+        why = (
             f"no signal matches {quote(p)} in {quote(task.log)}; it has {have} "
-            f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})",
+            f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})"
         )
-    ]
+        if task.strict or not names:  # an error only where the log gives no row at all
+            rows += error_rows(task.log, [p], task.configs, why)
+        else:
+            config = config_json(task.configs.for_signal(p))
+            rows.append(SurveyRow(task.log, p, unmatched=why, config=config))
     return list(names), rows, _order(task, inv)
 
 
@@ -252,7 +274,7 @@ def _read_once(task: LogTask, names: Sequence[str | None]) -> list[SignalOutcome
         return [SignalOutcome(error=exc) for _ in requests]
 
 
-def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
+def survey_log(task: LogTask) -> LogRows:
     """Survey one log: a row per signal its patterns name, in the order ``analyze`` gives them.
 
     That is the patterns' order, each pattern's signals in its order (natural
@@ -267,8 +289,9 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
 
     Returns
     -------
-    tuple of SurveyRow
-        With their messages unspelled (parameter references kept).
+    LogRows
+        The rows and the log's other warnings, messages unspelled (parameter
+        references kept).
 
     Raises
     ------
@@ -277,21 +300,28 @@ def survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
         what ``task.before_read`` raises) is not caught; a ``VibtoolError``
         becomes the rows' ``error``.
     """
-    with _ONE_AT_A_TIME, silenced():  # the survey's bar is over logs; no bar per log
-        if task.before_read is not None:
-            try:
-                task.before_read(task.path)
-            except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
-                return tuple(error_rows(task.log, task.signals, task.configs, _message(exc)))
-        names, rows, order = _signals(task)
-        parts: list[str | None] = [None]
-        if names != [None]:
-            parts = list(unique_parts((n or "" for n in names), "signal"))
-        if len(names) > 1:
-            read = _read_once(task, names)
-            read.reverse()  # popped in order: each signal let go once observed
-            rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
-        else:
-            rows += [_row(task, name, part) for name, part in zip(names, parts)]
+    # the survey's bar is over logs: no bar per log; each row records its own warnings
+    with _ONE_AT_A_TIME, silenced(), warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", VibtoolWarning)
+        rows = _survey_log(task)
+    return LogRows(rows, tuple(dict.fromkeys(_recorded_vibtool(seen))))
+
+
+def _survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
+    if task.before_read is not None:
+        try:
+            task.before_read(task.path)
+        except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
+            return tuple(error_rows(task.log, task.signals, task.configs, _message(exc)))
+    names, rows, order = _signals(task)
+    parts: list[str | None] = [None]
+    if names != [None]:
+        parts = list(unique_parts((n or "" for n in names), "signal"))
+    if len(names) > 1:
+        read = _read_once(task, names)
+        read.reverse()  # popped in order: each signal let go once observed
+        rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
+    else:
+        rows += [_row(task, name, part) for name, part in zip(names, parts)]
     place = {signal: k for k, signal in enumerate(order)}
     return tuple(sorted(rows, key=lambda r: place.get(r.signal, len(place))))

@@ -33,7 +33,7 @@ JOIN = " | "
 
 _LISTS = ("warnings", "notes")
 _INTS = ("samples", "spans")
-_TEXTS = ("log", "signal", "start_utc", "unit", "error", "config")
+_TEXTS = ("log", "signal", "start_utc", "unit", "error", "unmatched", "config")
 
 
 def survey_format(path: str | Path) -> str:
@@ -151,11 +151,15 @@ def _num(value: float | int | None, spec: str) -> str:
 
 
 def _remark(row: SurveyRow, width: int = 100) -> str:
-    """The error, or how many warnings and the first, cut to ``width`` (files hold them whole)."""
+    """The error, why nothing matched, or the first warning and how many more, cut to
+    ``width`` (files hold them whole); spelled as the command line's messages are."""
     if row.error is not None:
-        text = f"error: {row.error}"
+        text = f"Error: {row.error}"
+    elif row.unmatched is not None:
+        text = f"Note: {row.unmatched}"
     elif row.warnings:
-        text = f"{len(row.warnings)} warning(s): {row.warnings[0]}"
+        more = len(row.warnings) - 1
+        text = f"Warning: {row.warnings[0]}" + (f" (and {more} more)" if more else "")
     else:
         return ""
     return cut(text, width)
