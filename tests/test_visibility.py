@@ -15,6 +15,7 @@ from vibtool.errors import ConfigError
 from vibtool.observer.config import PRESETS, load_config
 from vibtool.observer.offline import observe
 from vibtool.observer.visibility import check_rate, fitting_band, watched_band
+from vibtool.series.request import SignalRequest
 from vibtool.tuning.table1 import table1
 
 
@@ -90,7 +91,8 @@ def test_a_signal_in_other_units_is_held_above_v_max_and_said_so(gain):
     rng = np.random.default_rng(1)
     t = np.arange(3000) / 1000.0
     y = gain * (0.001 * rng.standard_normal(t.size) + 0.01 * np.sin(2 * np.pi * 4 * t))
-    found = _summary(t, y, config, unit="N", signal="Fz", source="my log.csv")
+    words = SignalRequest().command("my log.csv")  # the log as a command names it
+    found = _summary(t, y, config, unit="N", signal="Fz", source=words)
     assert found.judged and len(found.caveats) == 1
     assert "other units than the tuning's (the log says N)" in found.caveats[0]
     assert "vibtool tune --from 'my log.csv' --signal Fz" in found.caveats[0]

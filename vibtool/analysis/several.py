@@ -223,7 +223,8 @@ def _observe_one(
             signal_name=signal.name,
             signal_unit=signal.unit,
         )
-    summary = result.summary(source=str(source)).with_start(start_utc(signal.start_utc_ns))
+    summary = result.summary(source=request.command(str(source)))
+    summary = summary.with_start(start_utc(signal.start_utc_ns))
     return SignalRun(signal, result, summary, _shown(seen))
 
 

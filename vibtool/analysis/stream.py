@@ -179,7 +179,11 @@ def analyze_stream(
                 name = reader.signal_name or "value"  # known once the header has been read
                 # as the offline analysis does, so that both modes say the same
                 builder = builder or SummaryBuilder(
-                    name, chunk.sample_period, config, unit=unit, source=str(source)
+                    name,
+                    chunk.sample_period,
+                    config,
+                    unit=unit,
+                    source=request.command(str(source)),
                 )
                 stop = first_above(chunk.index, fail_above)
                 if stop is not None:

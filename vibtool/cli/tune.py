@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 from click.core import ParameterSource
 
+from .flags import spelled
 from .options import FINITE, LogOptions, log_options, output_options
 from .session import EXIT_FAILED, Session, pass_session
 
@@ -38,7 +39,9 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     metavar="T2:T3",
     help="With --from: a segment with vibration (repeat for several).",
 )
-@log_options("With --from: column to tune for (name or 1-based position).", rate=False)
+@log_options(
+    "With --from: column to tune for (name or 1-based position).", rate=False, ros2_csv=True
+)
 @click.option(
     "--rate",
     type=FINITE,
@@ -224,7 +227,7 @@ def tune_log(
     result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
     written = write_tune_outputs(result, plan)
     if isinstance(result, LogSurvey):
-        click.echo(result.to_text(source), nl=False)
+        click.echo(spelled(result.to_text(request.command(source))), nl=False)
     elif not result.ok:
         click.echo(result.to_text(), nl=False)
         session.tell(f"vibtool: no tuning written: {result.problem}")

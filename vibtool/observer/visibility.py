@@ -207,7 +207,8 @@ def caveats(
     unit : str, optional
         The signal's unit where the log says it, named in the scale caveat.
     source : str
-        The log, for the advice's command line.
+        The log as the advice's command line names it: quoted, with the options
+        it was read with (:meth:`vibtool.series.request.SignalRequest.command`).
 
     Returns
     -------
@@ -234,6 +235,6 @@ def caveats(
             f"start, {number(100 * held_fraction, 3)} % of the log (mean "
             f"{number(typical_index, 3)}): other units than the tuning's{said}, or noise the "
             f"narrow window passes. Tune on it: vibtool tune --from "
-            f"{shlex.quote(source)} --signal {shlex.quote(signal)} (or set {arg('scale')})"
+            f"{source} --signal {shlex.quote(signal)} (or set {arg('scale')})"
         )
     return Caveats(too_short, constant is not None, held_fraction, tuple(messages))

@@ -7,7 +7,8 @@ Also the choice lists a request is checked against (from :mod:`.choices`): ``TIM
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import shlex
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -88,6 +89,30 @@ class SignalRequest:
                 f"pass either {arg('time')} (use a time column) or {arg('rate')} (the log has "
                 f"no time column and was sampled at a fixed rate), not both"
             )
+
+    def command(self, source: str) -> str:
+        """The log and how it was read, as a command this message suggests names them.
+
+        Parameters
+        ----------
+        source : str
+            The log's path.
+
+        Returns
+        -------
+        str
+            ``source`` quoted for a shell, then each option that differs from
+            its default (``signal`` left out) as a parameter reference
+            (:func:`~vibtool.errors.arg`), which the command line spells as its
+            flag (``ros2.csv --ros2-csv geometry_msgs/msg/WrenchStamped``), so that
+            the suggested ``vibtool tune --from`` reads the log as this run did.
+        """
+        words = [shlex.quote(source)]
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name != "signal" and value != f.default:
+                words.append(arg(f.name, True if value is True else shlex.quote(str(value))))
+        return " ".join(words)
 
 
 @dataclass(frozen=True)

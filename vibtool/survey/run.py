@@ -247,7 +247,7 @@ def _row(
                     write_columns(tmp, "csv", result.columns())
         except VibtoolError as exc:
             return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
-    summary = result.summary(unit=signal.unit, source=task.log)
+    summary = result.summary(unit=signal.unit, source=task.request.command(task.log))
     said = _recorded_vibtool(seen)
     return SurveyRow.of_summary(
         task.log,
