@@ -176,9 +176,12 @@ def plan_outputs(
     if summary:
         format = None  # it was the summary's
     stdout_format = "table" if terminal and output is None else "csv"
+    # a merged copy is the output asked for: piped, stdout gets no timeline beside it
+    # unless -o - asks (a terminal still sees the summary)
+    copy_only = merge_into is not None and output is None and not terminal
     timeline = (
         None
-        if summary and output in (None, STDOUT)
+        if (summary and output in (None, STDOUT)) or copy_only
         else output_for(
             "timeline",
             STDOUT if output is None else output,

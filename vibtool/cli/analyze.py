@@ -94,7 +94,9 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.option(
     "--merge-into",
     type=click.Path(dir_okay=False),
-    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap).",
+    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap). "
+    "Without -o, stdout gets nothing when piped (the summary on a terminal; --summary "
+    "prints it, -o - the CSV timeline).",
 )
 @click.option(
     "--foxglove",
