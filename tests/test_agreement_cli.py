@@ -315,6 +315,14 @@ def test_topics_that_an_unknown_signal_points_to_runs(table_log):
     assert b"force" in _ok(*args).stdout
 
 
+def test_topics_that_a_bag_without_signal_points_to_runs(tmp_path):
+    bag = stiff_ros2_bag(tmp_path / "bag")
+    proc = run_process("analyze", bag)
+    assert proc.returncode == 2
+    args = _suggested(_said(proc), r"`(vibtool topics [^`]+)` lists")
+    assert b"/wrench" in _ok(*args).stdout
+
+
 def test_survey_says_warnings_alike_from_workers_and_in_process(tmp_path):
     talker = realdata("rosbag2/sqlite3/talker")
     shutil.copytree(talker, tmp_path / "logs" / "talker")
@@ -369,6 +377,8 @@ def test_a_pattern_that_names_nothing_in_some_logs_is_no_error(tmp_path):
     unmatched = [(Path(r["log"]).name, r["signal"]) for r in rows if r["unmatched"]]
     assert sorted(unmatched) == [("arm.csv", "/wrench.wrench.force.x*"), ("bag", "forc?")]
     assert "Note: 2 of 4 rows are patterns that name no signal" in _said(proc)
+    (why,) = [r["unmatched"] for r in rows if Path(r["log"]).name == "bag" and r["unmatched"]]
+    assert b"/wrench" in _ok(*_suggested(why, r"\(see '(vibtool topics [^']+)'\)")).stdout
     strict = run_process(*args, "--strict")
     assert strict.returncode == 2
     assert len([r for r in json.loads(strict.stdout) if r["error"]]) == 2

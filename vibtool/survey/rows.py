@@ -54,8 +54,8 @@ class SurveyRow:
     duration_s, samples, rate_hz : float, int, float or None
         Time from the first to the last sample, how many, and ``1 / T_s``.
     peak_index, peak_time_s : float or None
-        The largest (rate-limited) index, and when it first happened (s from
-        the log's first sample).
+        The largest (rate-limited) index, and when it first happened (s, the
+        log's times as ``analyze`` gives them: :mod:`vibtool.series.clock`).
     eta_min : float or None
         The smallest control ratio.
     eta_below_1_s, spans : float, int or None
