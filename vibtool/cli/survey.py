@@ -118,9 +118,9 @@ def survey(
     rows with its error and the survey goes on. In a mixed fleet each pattern
     names the signals of some logs: a pattern that names none in a log gets a
     row that says so in its unmatched column, no error (--strict: an error); a
-    log where no pattern names any signal gets error rows. A name that is no
-    pattern goes to the reader as analyze --signal takes it, and a log that
-    lacks it is an error (in a table, [f]orce is the pattern of column force). Files and JSON list the rows by log,
+    log where no pattern names any signal gets error rows. A name without * or
+    ? is read as analyze --signal reads it, and a log that lacks it is an
+    error: give a pattern (forc?) for a signal only some logs have. Files and JSON list the rows by log,
     then signal in the order analyze gives them (the patterns' order; joints
     as the message names them); the table shows the worst first. A --config file may hold a
     table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
