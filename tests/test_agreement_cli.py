@@ -28,6 +28,10 @@ from bag_helpers import (
     write_ros2_bag,
 )
 from cli_helpers import run_process
+from hypothesis import given
+from hypothesis import strategies as st
+
+from vibtool.series.segments import on_log, parse_segment
 
 #: The first sample of the table log: its time column does not start at 0.
 T0 = 23.37
@@ -99,9 +103,7 @@ def test_segments_and_plot_windows_outside_the_logs_times_say_where_it_runs(tabl
     # what "from the first sample" would have meant is before this log
     proc = run_process("analyze", table_log, "--signal", "force", "--vibrating", "1:2")
     assert proc.returncode == 2
-    assert "--vibrating 1:2 starts before the log, which runs from 23.37 s to 27.777 s" in _said(
-        proc
-    )
+    assert "--vibrating 1:2 is before the log, which runs from 23.37 s to 27.777 s" in _said(proc)
     proc = run_process("analyze", table_log, "--vibrating", "24:29")
     assert "ends after the log, which runs from 23.37 s to 27.777 s" in _said(proc)
     # the plot window is in the same times: 1-2 s draws nothing, 25-27 s draws
@@ -410,3 +412,17 @@ def test_merge_into_without_output_writes_the_copy_alone(tmp_path):
     assert asked.stdout.startswith(b"time,value,index_raw,index,eta\n")
     summary = _ok(*args, "--merge-into", tmp_path / "third.mcap", "--summary")
     assert json.loads(summary.stdout)["signals"][0]["signal"] == "/wrench.wrench.force.x"
+
+
+@given(
+    st.floats(-1e4, 1e4),
+    st.floats(0.0, 9.0),
+    st.floats(0.01, 1.0),
+)
+def test_a_segment_in_log_times_is_the_same_stretch_from_the_first_sample(t0, a, length):
+    time = t0 + np.arange(1001) / 100.0
+    (placed,) = on_log([parse_segment(f"{t0 + a!r}:{t0 + a + length!r}", "calm")], time)
+    assert placed.start == pytest.approx(a, abs=1e-9) and placed.label.startswith(repr(t0 + a))
+    assert placed.duration == pytest.approx(length, abs=1e-9)
+    (early,) = on_log([parse_segment(f"{t0 - 5!r}:{t0 + a + length!r}", "calm")], time)
+    assert early.start == 0.0  # a segment that starts before the log starts with it

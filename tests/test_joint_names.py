@@ -160,12 +160,14 @@ def test_survey_rows_use_the_names_in_the_order_analyze_gives(joint_log: Path) -
         "/joint_states.velocity[*]",
     ]
     proc = run("survey", joint_log, *patterns, "--signal", "nope*", "--format", "json", "--jobs", 1)
-    assert proc.returncode == 2, proc.stderr.decode()  # the pattern that names nothing
+    # the pattern that names nothing is no error while the others name signals
+    assert proc.returncode == 0, proc.stderr.decode()
     rows = json.loads(proc.stdout)
     # the patterns' order, the joints as the message names them (not sorted), a miss in its place
     wanted = ["/joint_states.position[elbow]"] + [f"/joint_states.velocity[{j}]" for j in JOINTS]
     assert [r["signal"] for r in rows] == [*wanted, "nope*"]
-    assert all(r["error"] is None for r in rows[:-1]), rows
+    assert all(r["error"] is None for r in rows), rows
+    assert "no signal matches 'nope*'" in rows[-1]["unmatched"]
     analyzed = _ok("analyze", joint_log, *patterns, "--summary", "--format", "json")
     assert [s["signal"] for s in json.loads(analyzed.stdout)["signals"]] == wanted
 

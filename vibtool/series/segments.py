@@ -106,7 +106,9 @@ def on_log(
     """Check segments against a log's times; return them in seconds from its first sample.
 
     A segment may end up to one sample period after the last sample: a log of
-    ``N`` samples lasts ``(N - 1) T_s`` but is spoken of as ``N T_s`` long.
+    ``N`` samples lasts ``(N - 1) T_s`` but is spoken of as ``N T_s`` long. One
+    that starts before the first sample but ends after it starts with the log
+    (``0:0.5`` of signals aligned from 0.014 s).
 
     Parameters
     ----------
@@ -125,14 +127,14 @@ def on_log(
     Raises
     ------
     InputError
-        On a segment outside the log or two segments that overlap.
+        On a segment before the log, one ending after it, or two that overlap.
     """
     first, last = float(time[0]), float(time[-1])
     slack = sample_period * (1 + 1e-9) + 1e-9 * max(abs(first), abs(last))
     runs = f"runs from {number(first, 10)} s to {number(last, 10)} s"
     for seg in segments:
-        if seg.start < first - slack:
-            raise InputError(f"{arg(seg.kind)} {seg.label} starts before the log, which {runs}")
+        if seg.end <= first:
+            raise InputError(f"{arg(seg.kind)} {seg.label} is before the log, which {runs}")
         if seg.end > last + slack:
             raise InputError(f"{arg(seg.kind)} {seg.label} ends after the log, which {runs}")
     ordered = sorted(segments, key=lambda s: s.start)
