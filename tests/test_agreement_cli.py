@@ -13,6 +13,7 @@ import json
 import re
 import shlex
 import shutil
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,9 @@ from cli_helpers import run_process
 from hypothesis import given
 from hypothesis import strategies as st
 
+from vibtool.errors import VibtoolWarning, arg
 from vibtool.series.segments import on_log, parse_segment
+from vibtool.survey import survey
 
 #: The first sample of the table log: its time column does not start at 0.
 T0 = 23.37
@@ -426,3 +429,21 @@ def test_a_segment_in_log_times_is_the_same_stretch_from_the_first_sample(t0, a,
     assert placed.duration == pytest.approx(length, abs=1e-9)
     (early,) = on_log([parse_segment(f"{t0 - 5!r}:{t0 + a + length!r}", "calm")], time)
     assert early.start == 0.0  # a segment that starts before the log starts with it
+
+
+def _warn_of(path: str) -> None:
+    """``before_read``: a warning of the log that is no one row's, raised in the worker."""
+    text = f"{Path(path).name}: said by its worker ({arg('ros_distro')})"
+    warnings.warn(text, VibtoolWarning, stacklevel=2)
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_a_workers_warnings_come_back_as_data_and_are_said_here(tmp_path, jobs):
+    for name in ("a.csv", "b.csv"):
+        shutil.copy(Path(__file__).parents[1] / "sample_data" / "stiff_interaction.csv",
+                    tmp_path / name)  # fmt: skip
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        survey(tmp_path, ["velocity"], jobs=jobs, before_read=_warn_of)
+    said = sorted(str(w.message) for w in seen if issubclass(w.category, VibtoolWarning))
+    assert said == [f"{n}: said by its worker (ros_distro)" for n in ("a.csv", "b.csv")]
