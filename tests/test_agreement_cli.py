@@ -100,6 +100,10 @@ def test_a_span_the_summary_prints_is_a_segment_of_analyze_and_tune(table_log, t
     tuned = _ok("tune", "--from", table_log, "--signal", "force",
                 "--calm", calm, "--vibrating", vibrating)  # fmt: skip
     assert f"vibrating: {vibrating}" in _said(tuned)
+    compared = _ok("compare", table_log, "--signal", "force", "--calm", calm,
+                   "--vibrating", vibrating, "--repeats", "1", "--format", "json")  # fmt: skip
+    (case,) = json.loads(compared.stdout)["cases"]
+    assert case["vibrating"] == [[float(start), float(end)]]
 
 
 def test_segments_and_plot_windows_outside_the_logs_times_say_where_it_runs(table_log, tmp_path):

@@ -120,7 +120,7 @@ def compare_case(
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    rel = t - t[0]
+    rel = t  # the log's times, as the segments are (vibtool.series.clock)
     observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
     timed = observe(t, y, config, sample_period=ts)
     details: dict[str, dict[str, float | None]] = {}
@@ -298,10 +298,8 @@ def _labelled(
             f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
             f"or {arg('scenario')}"
         )
-    placed = on_log(case.segments, case.time)  # in the log's times; judged from its first sample
-    return dataclasses.replace(
-        case, calm=placed[: len(case.calm)], vibrating=placed[len(case.calm) :]
-    )
+    on_log(case.segments, case.time)  # checked; judged and reported in the log's times
+    return case
 
 
 def compare_scenarios(
