@@ -39,6 +39,7 @@ from vibtool.readers.contents import iso_utc
 from vibtool.readers.inventory import inventory
 from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
+from vibtool.series.units import without_unit
 from vibtool.survey import SignalConfigs, SurveyRow, find_logs, survey
 from vibtool.survey.names import safe_part, unique_parts
 
@@ -173,8 +174,10 @@ def test_patterns_expand_against_the_log(tmp_path):
     result = survey(tmp_path / "ft.csv", ["F?", "missing*", "Tx"], jobs=1)
     assert [r.signal for r in result] == ["Fx", "Fy", "Fz", "missing*", "Tx"]  # as given
     for row in result:
-        if row.signal == "missing*":
-            assert "no signal matches 'missing*'" in row.error and "Fx, Fy, Fz, Tx" in row.error
+        if row.signal == "missing*":  # not an error: the other patterns name signals
+            assert row.error is None and row.peak_index is None
+            assert "no signal matches 'missing*'" in row.unmatched
+            assert "Fx, Fy, Fz, Tx" in row.unmatched
         else:
             _assert_row_is(row, _library_summary(tmp_path / "ft.csv", row.signal))
 
@@ -195,7 +198,8 @@ def test_any_bracket_text_matches_as_fnmatch(pattern, name):
     (and a name equal to the pattern is that signal, whatever fnmatch says)."""
     assume(pattern != name)
     assume("!" not in pattern[pattern.find("-") :] if "-" in pattern else True)
-    assert matches(pattern, name, table=True) == fnmatch.fnmatchcase(name, pattern)
+    either = fnmatch.fnmatchcase(name, pattern) or fnmatch.fnmatchcase(without_unit(name), pattern)
+    assert matches(pattern, name, table=True) == either
 
 
 @given(st.lists(st.sampled_from(["v", "[*]", "[2]", "*", "."]), max_size=5).map("".join))
@@ -484,10 +488,10 @@ def test_the_whole_real_tree_is_surveyed_without_surprises():
     picks = [shared / "plotjuggler", shared / "panda-comanip"]
     result = survey(picks, ["velocity", "F?", "/imu.linear_acceleration.z"], jobs=1)
     assert result.logs == len(find_logs(picks))
-    ok = [r for r in result if r.error is None]
+    ok = [r for r in result if r.error is None and r.unmatched is None]
     assert {r.signal for r in ok} == {"velocity", "Fx", "Fy", "Fz"}
     imu = [r for r in result if r.signal == "/imu.linear_acceleration.z" and r.error is None]
     assert not imu  # 25 Hz: the slider preset's windows do not fit it
     for row in result:
-        assert (row.error is None) == (row.peak_index is not None)
+        assert (row.error is None and row.unmatched is None) == (row.peak_index is not None)
     assert json.loads(result.rows[0].config) == preset("slider").to_dict()

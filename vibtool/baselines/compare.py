@@ -37,7 +37,7 @@ from ..errors import InputError, arg
 from ..observer.config import ObserverConfig
 from ..series import segments
 from ..series.request import SignalRequest
-from ..series.segments import Segment, check_segments
+from ..series.segments import Segment, on_log
 from .report import COMPARE_SCENARIOS, CaseResult, CompareReport, LabelledCase, Outcome
 from .spectral import SpectralConfig
 
@@ -224,7 +224,7 @@ def compare_case(
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    rel = t - t[0]
+    rel = t  # the log's times, as the segments are (vibtool.series.clock)
     observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
     timed = observe(t, y, config, sample_period=ts)
     details: dict[str, dict[str, float | None]] = {}
@@ -318,7 +318,7 @@ def compare_log(
     force, velocity : str, optional
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
-        Segments, or ``T0:T1`` texts (seconds from the start of the log).
+        Segments, or ``T0:T1`` texts (seconds, the log's times).
     **options
         ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
 
@@ -404,10 +404,10 @@ def _labelled(
     if not case.segments:
         raise InputError(
             f"compare needs labelled segments: {arg('calm', 'T0:T1')} and/or "
-            f"{arg('vibrating', 'T2:T3')} (seconds from the start of the log), "
+            f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
             f"or {arg('scenario')}"
         )
-    check_segments(case.segments, float(case.time[-1] - case.time[0]))
+    on_log(case.segments, case.time)  # checked; judged and reported in the log's times
     return case
 
 

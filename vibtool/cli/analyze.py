@@ -94,7 +94,9 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.option(
     "--merge-into",
     type=click.Path(dir_okay=False),
-    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap).",
+    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap). "
+    "Without -o, stdout gets nothing when piped (the summary on a terminal; --summary "
+    "prints it, -o - the CSV timeline).",
 )
 @click.option(
     "--foxglove",
@@ -106,7 +108,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     "--calm",
     multiple=True,
     metavar="T0:T1",
-    help="Judge the run on a segment of normal use (s from the start of the log; "
+    help="Judge the run on a segment of normal use (s, the log's times as the summary gives them; "
     "repeat for several): eta must stay 1. Exit 1 if it does not.",
 )
 @click.option(

@@ -43,7 +43,7 @@ from ..errors import ConfigError, DataError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
-from ..series.segments import Segment, check_segments, parse_segment
+from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
 from .search import (
@@ -98,7 +98,7 @@ def tune_from_signal(
     time = np.asarray(time, dtype=np.float64)
     value = np.asarray(value, dtype=np.float64)
     ts = median_period(time) if sample_period is None else float(sample_period)
-    check_segments(segments, float(time[-1] - time[0]), ts)
+    segments = on_log(segments, time, ts)
     samples = segment_samples(time, value, segments, ts)
     check_sizes(samples)
     calm_spec, vib_spec = _spectra(samples)
@@ -217,7 +217,9 @@ def survey_signal(
     if above:
         k = int(np.argmin(np.abs(spec.frequency - above[0].frequency_hz)))
         band = half_power_band(spec, k, floor)
-        calm, vib = _suggest_segments(value, 1.0 / ts, band)
+        found = _suggest_segments(value, 1.0 / ts, band)
+        # found from the first sample; suggested in the log's times, as --calm takes them
+        calm, vib = (None if s is None else s.shifted(float(time[0])) for s in found)
     return LogSurvey(spec, floor, peaks, band, calm, vib, float(time[-1] - time[0]))
 
 
@@ -239,7 +241,7 @@ def tune_from_log(
     request : SignalRequest
         Which signal to read, and how.
     calm, vibrating : sequence of str
-        ``T0:T1`` texts (seconds from the start of the log); with neither, the
+        ``T0:T1`` texts (seconds, the log's times); with neither, the
         log is surveyed (:func:`survey_signal`).
     scale : float
         ``lambda`` (Table 1: 20).

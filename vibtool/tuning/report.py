@@ -39,7 +39,7 @@ def tuning_report(r: LogTuning) -> str:
     lines = [
         f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
         f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
-        f"(s from the start of the log)",
+        f"(s, the log's times)",
         f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz",
     ]
     b = r.bands
@@ -135,14 +135,14 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
         )
     lines.append(
         "to tune from the data, mark a segment of normal use and one with "
-        "vibration (seconds from the start of the log):"
+        "vibration (seconds, the log's times):"
     )
     calm = s.calm.label if s.calm else "T0:T1"
     vib = s.vibrating.label if s.vibrating else "T2:T3"
     hint = "" if s.calm and s.vibrating else "  (no clear segments found)"
     signal = f" --signal {shlex.quote(s.signal_name)}" if s.signal_name else ""
     lines.append(
-        f"  vibtool tune --from {shlex.quote(source)}{signal} --calm {calm} --vibrating {vib}{hint}"
+        f"  vibtool tune --from {source}{signal} --calm {calm} --vibrating {vib}{hint}"
     )
     return "\n".join(lines) + "\n"
 
