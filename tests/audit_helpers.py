@@ -16,7 +16,7 @@ def _audit(event: str, args: tuple) -> None:
         return
     name = str(args[0]) if args else ""
     prefix, seen = _WATCHED[-1]
-    if name.startswith(prefix) and not name.endswith("metadata.yaml"):
+    if name.startswith(prefix):
         seen.append(f"{event} {Path(name).name}")
 
 

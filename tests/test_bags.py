@@ -306,7 +306,7 @@ def _half(src: Path, dst: Path) -> Path:
 @pytest.mark.parametrize(
     ("fixture", "what"),
     [
-        ("plotjuggler/fake_joint_state.bag", "index is damaged"),
+        ("plotjuggler/fake_joint_state.bag", "truncated"),
         ("rosbag2/sqlite3/cdr_test/cdr_test_0.db3", "damaged or truncated"),
         ("evo/nav2_turtlebot.mcap", "truncated"),
     ],

@@ -442,19 +442,14 @@ def _refused(hostile, tmp_path: Path, command: str, log: Path, signal: str) -> s
 
 
 @pytest.mark.parametrize("command", ["analyze", "topics"])
-@pytest.mark.parametrize("which", ["topic", "bag"])
-def test_metadata_message_count_that_is_not_an_integer(hostile, tmp_path, command, which):
+def test_metadata_message_count_that_is_not_an_integer(hostile, tmp_path, command):
     bag = _bag_folder(tmp_path, "rosbag2/sqlite3/cdr_test")
     meta = bag / "metadata.yaml"
-    text = meta.read_text()
-    # the bag's total sits at 2 spaces of indent, each topic's at 6
-    indent = "      " if which == "topic" else "  "
-    count = rf"(?m)^{indent}message_count: \d+$"
-    text = re.sub(count, f"{indent}message_count: abc", text, count=1)
-    meta.write_text(text)
+    # a topic's count sits at 6 spaces of indent (the bag's total, at 2, is read by nothing)
+    count = r"(?m)^      message_count: \d+$"
+    meta.write_text(re.sub(count, "      message_count: abc", meta.read_text(), count=1))
     line = _refused(hostile, tmp_path, command, bag, "/test_topic.float64_value")
-    where = "topics_with_message_count[0].message_count" if which == "topic" else ".message_count"
-    assert "metadata.yaml" in line and where in line
+    assert "metadata.yaml" in line and "message count of topic" in line
     assert "'abc', not an integer" in line
 
 
@@ -476,9 +471,9 @@ def test_metadata_yaml_is_loaded_safely(hostile, tmp_path):
 @pytest.mark.parametrize(
     ("value", "needle"),
     [
-        ("9" * 5000, "not valid YAML ('an integer of more than 4300 digits')"),
-        ("2021-13-45", "not valid YAML ('month must be in 1..12')"),
-        ("'a: 2021-13-45'", "offered_qos_profiles is not valid YAML (month must be in 1..12)"),
+        ("9" * 5000, "not valid YAML: rewrite it"),
+        ("2021-13-45", "not valid YAML: rewrite it"),
+        ("'a: 2021-13-45'", "metadata.yaml is damaged: fix it"),
     ],
 )
 def test_metadata_yaml_values_its_constructors_refuse(hostile, tmp_path, value, needle):
@@ -496,6 +491,8 @@ def test_metadata_yaml_values_its_constructors_refuse(hostile, tmp_path, value, 
         (tmp_path / command).mkdir()
         line = _refused(hostile, tmp_path / command, command, bag, "/test_topic.float64_value")
         assert needle in line and "metadata.yaml" in line and len(line) < 400, line
+        why = "an integer of more than 4300 digits" if value[0] == "9" else "month must be in 1..12"
+        assert why in line, line
 
 
 def _set(data: bytes, offset: int, fmt: str, value: int) -> bytes:
@@ -514,12 +511,25 @@ def _first_chunk(data: bytes) -> int:
 
 @pytest.mark.parametrize("command", ["analyze", "topics"])
 def test_mcap_chunk_with_an_absurd_uncompressed_size(hostile, tmp_path, command):
-    data = _real("evo/nav2_turtlebot.mcap").read_bytes()  # zstd chunks
-    chunk = _first_chunk(data)
+    """The zstd frames say their own size, so the chunk still reads (the fast path, which
+    decompresses by the chunk's size, declines it): the values are the intact file's."""
+    source = _real("evo/nav2_turtlebot.mcap")  # zstd chunks
+    data = source.read_bytes()
     path = tmp_path / "absurd.mcap"
-    path.write_bytes(_set(data, chunk + 9 + 16, "<Q", 2**64 - 1))  # the chunk's uncompressed size
-    line = _refused(hostile, tmp_path, command, path, "/odom.twist.twist.linear.x")
-    assert f"{2**64 - 1} bytes uncompressed" in line and f"chunk at byte {chunk}" in line
+    path.write_bytes(_set(data, _first_chunk(data) + 9 + 16, "<Q", 2**64 - 1))
+    runs = {}
+    for log in (source, path):
+        out = tmp_path / log.stem
+        out.mkdir()
+        args = [command, log] + (
+            ["--signal", "/odom.twist.twist.linear.x", "-o", out / "t.csv", *WINDOWS]
+            if command == "analyze"
+            else []
+        )
+        outcome = hostile.run(args)
+        assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
+        runs[log] = (out / "t.csv").read_bytes() if command == "analyze" else outcome.stdout
+    assert runs[path] == runs[source].replace(bytes(str(source), "utf-8"), bytes(str(path), "utf-8"))
 
 
 def test_fast_cdr_path_declines_a_chunk_it_cannot_decompress(tmp_path):
@@ -608,7 +618,7 @@ def test_ros1_bag_with_a_damaged_header_says_what_it_declares(hostile, tmp_path)
     at = data.index(b"index_pos=") + len(b"index_pos=")
     path.write_bytes(_set(data, at, "<Q", 2**62))
     line = _error(hostile.run(["topics", path]))
-    assert f"index starts at byte {2**62}" in line and f"({len(data)} bytes)" in line
+    assert f"at byte {2**62}" in line and f"{len(data)} bytes" in line
 
 
 @pytest.mark.parametrize(

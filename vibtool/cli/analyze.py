@@ -209,6 +209,9 @@ def analyze(
     from ..analysis.offline import analyze_signals
     from ..analysis.plan import check_baseline_plan, check_signals, plan_outputs
     from ..analysis.stream import StreamInterrupted, analyze_stream
+    from ..readers import keep_open
+
+    click.get_current_context().with_resource(keep_open())  # each log is opened once a run
 
     if foxglove is not None and not stream:
         raise click.UsageError("--foxglove serves a stream live; add --stream")

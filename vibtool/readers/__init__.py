@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, BinaryIO
 from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
+from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
 from .messages.rosbag1 import Rosbag1Reader
 from .messages.rosbag2 import Rosbag2Reader
@@ -53,6 +54,7 @@ __all__ = [
     "SignalStream",
     "TableReader",
     "format_of",
+    "keep_open",
     "open_source",
     "open_stream",
     "read_signal",
@@ -193,8 +195,7 @@ def _check_file(path: Path) -> bytes:
     if path.is_dir():
         raise _not_a_folder(path)
     try:
-        with path.open("rb") as handle:
-            head = handle.read(HEAD_BYTES)
+        head = read_head(path, HEAD_BYTES)
     except OSError as exc:
         raise InputError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
     if not head:
@@ -318,8 +319,9 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the samples are unusable (see
         :func:`vibtool.series.whole.signal_from_frame`).
     """
-    handle, reader = open_source(source, request)
-    return reader.read_signal(handle, request)
+    with keep_open():
+        handle, reader = open_source(source, request)
+        return reader.read_signal(handle, request)
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
@@ -384,9 +386,10 @@ def read_signal_outcomes(
     """
     if not requests:
         return []
-    # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
-    handle, reader = open_source(source, requests[0])
-    return reader.read_signal_outcomes(handle, requests)
+    with keep_open():
+        # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
+        handle, reader = open_source(source, requests[0])
+        return reader.read_signal_outcomes(handle, requests)
 
 
 def read_table(source: str | Path) -> pd.DataFrame:

@@ -302,9 +302,10 @@ def read_as(reader: Reader, source: Path | BinaryIO) -> str:
     if source.is_dir():
         return f"detected as {kind} folder: it holds {reader.folder_marker}"
     magic: bytes = getattr(reader, "magic", b"")
+    from .messages.files import read_head
+
     try:
-        with source.open("rb") as handle:
-            head = handle.read(max(len(magic), 16))
+        head = read_head(source, max(len(magic), 16))
     except OSError:
         head = b""
     shown = quote(magic.decode("latin-1"))

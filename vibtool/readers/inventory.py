@@ -12,7 +12,7 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
-from . import open_source
+from . import keep_open, open_source
 from .contents import ColumnInfo, FieldInfo, LogInventory, Timing, TopicInfo, iso_utc
 
 __all__ = [
@@ -51,8 +51,9 @@ def inventory(
     InputError
         If the log is missing, damaged or of unknown format.
     """
-    handle, reader = open_source(source)
-    return reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
+    with keep_open():
+        handle, reader = open_source(source)
+        return reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
 
 
 # --------------------------------------------------------------------------- text

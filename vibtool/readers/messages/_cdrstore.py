@@ -26,25 +26,25 @@ relies on):
 
 from __future__ import annotations
 
-import functools
 import gc
-import io
-import sqlite3
+import itertools
 import struct
 from collections.abc import Iterator
-from contextlib import closing, contextmanager
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .mcapframe import MAGIC as MCAP_MAGIC
+from .files import keep_open, log_file
 
-__all__ = ["SQLITE_MAGIC", "NoFastPath", "RawMessages", "read_raw"]
+__all__ = ["MCAP_MAGIC", "SQLITE_MAGIC", "NoFastPath", "RawMessages", "read_raw"]
 
 #: The first bytes of every SQLite 3 database (a rosbag2 ``.db3`` file).
 SQLITE_MAGIC = b"SQLite format 3\x00"
+#: The first (and last) bytes of every MCAP file.
+MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 @dataclass(frozen=True)
@@ -60,13 +60,15 @@ class NoFastPath(Exception):
     """The fast path does not apply; the caller deserialises instead."""
 
 
-def read_raw(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
-    """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` file, when all have one length.
+def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages | None:
+    """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` storage, when all have one length.
 
     Parameters
     ----------
-    storage : Path
-        A rosbag2 sqlite3 database or an MCAP file.
+    storage : Path or rosbags storage reader
+        An open storage of rosbags (its database ``dbconn`` or its file
+        ``bio`` is read, so the file is not opened again), or the path of a
+        rosbag2 sqlite3 database or an MCAP file.
     topic, msgtype : str
         The topic and the message type all its messages must have (CDR encoded).
 
@@ -80,25 +82,30 @@ def read_raw(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
     ------
     NoFastPath
         When an index points at something else than it should.
-    OSError, sqlite3.Error, McapError
+    OSError, apsw.Error, McapError
         On unreadable storage (the caller declines the fast path).
     """
-    stat = storage.stat()
-    return _read_raw(str(storage.resolve()), stat.st_size, stat.st_mtime_ns, topic, msgtype)
+    if isinstance(storage, Path):
+        with keep_open():
+            handle = log_file(storage)
+            head = handle.head(16)
+            if head.startswith(MCAP_MAGIC):
+                return _read_mcap(handle, topic, msgtype)
+        if head.startswith(SQLITE_MAGIC):
+            import apsw
 
-
-@functools.lru_cache(maxsize=2)
-def _read_raw(path: str, size: int, mtime_ns: int, topic: str, msgtype: str) -> RawMessages | None:
-    # the fields of one topic are read one after the other from the same raw
-    # messages; (size, mtime_ns) make a changed file a new entry
-    storage = Path(path)
-    with open(storage, "rb") as f:
-        head = f.read(16)
-    if head.startswith(SQLITE_MAGIC):
-        return _read_sqlite(storage, topic, msgtype)
-    if head.startswith(MCAP_MAGIC):
-        return _read_mcap(storage, topic, msgtype)
-    return None
+            db = apsw.Connection(
+                f"file:{storage}?immutable=1",
+                flags=apsw.SQLITE_OPEN_READONLY | apsw.SQLITE_OPEN_URI,
+            )
+            try:
+                return _read_sqlite(db, topic, msgtype)
+            finally:
+                db.close()
+        return None
+    if getattr(storage, "dbconn", None) is not None:
+        return _read_sqlite(storage.dbconn, topic, msgtype)
+    return _read_mcap(storage.bio, topic, msgtype)
 
 
 # --- rosbag2 sqlite3 -----------------------------------------------------------------------
@@ -119,40 +126,32 @@ def _gc_paused() -> Iterator[None]:
             gc.enable()
 
 
-def _read_sqlite(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
-    # as rosbags opens it: immutable, so no -shm/-wal files appear beside a WAL-mode
-    # bag (even in a read-only folder) and both read the same rows
-    uri = storage.resolve().as_uri() + "?mode=ro&immutable=1"
-    with closing(sqlite3.connect(uri, uri=True)) as db:
-        rows = db.execute(
-            "SELECT id, type, serialization_format FROM topics WHERE name = ?", (topic,)
-        ).fetchall()
-        if not rows or any(t != msgtype or fmt != "cdr" for _, t, fmt in rows):
-            return None
-        ids = [r[0] for r in rows]
-        # rowid order is a plain table scan; sorting by time afterwards (stable) gives
-        # ORDER BY timestamp, id without the index lookups
-        cursor = db.execute(
-            f"SELECT timestamp, data FROM messages WHERE topic_id IN "
-            f"({','.join('?' * len(ids))}) ORDER BY id",
-            ids,
-        )
-        with _gc_paused():
-            return _gather_rows(cursor)
-
-
-def _gather_rows(cursor: sqlite3.Cursor) -> RawMessages | None:
+def _read_sqlite(db: Any, topic: str, msgtype: str) -> RawMessages | None:
+    rows = list(
+        db.execute("SELECT id, type, serialization_format FROM topics WHERE name = ?", (topic,))
+    )
+    if not rows or any(t != msgtype or fmt != "cdr" for _, t, fmt in rows):
+        return None
+    ids = [r[0] for r in rows]
+    # rowid order is a plain table scan; sorting by time afterwards (stable) gives
+    # ORDER BY timestamp, id without the index lookups
+    cursor = db.execute(
+        f"SELECT timestamp, data FROM messages WHERE topic_id IN "
+        f"({','.join('?' * len(ids))}) ORDER BY id",
+        ids,
+    )
     stamps: list[np.ndarray] = []
     parts: list[bytes] = []
     length = None
-    while rows := cursor.fetchmany(_FETCH_ROWS):
-        times, datas = zip(*rows)
-        lengths = np.fromiter(map(len, datas), dtype=np.int64, count=len(datas))
-        length = int(lengths[0]) if length is None else length
-        if not (lengths == length).all():
-            return None
-        stamps.append(np.array(times, dtype=np.int64))
-        parts.append(b"".join(datas))
+    with _gc_paused():
+        while rows := list(itertools.islice(cursor, _FETCH_ROWS)):
+            times, datas = zip(*rows)
+            lengths = np.fromiter(map(len, datas), dtype=np.int64, count=len(datas))
+            length = int(lengths[0]) if length is None else length
+            if not (lengths == length).all():
+                return None
+            stamps.append(np.array(times, dtype=np.int64))
+            parts.append(b"".join(datas))
     if length is None:
         return None
     return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
@@ -174,32 +173,19 @@ _MESSAGE_INDEX_OPCODE = 0x07  # mcap.opcode.Opcode.MESSAGE_INDEX
 _MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log and publish time
 
 
-@functools.lru_cache(maxsize=8)
-def _summary(path: str, size: int, mtime_ns: int) -> Any:
-    """The summary of the MCAP file ``path`` as it is at (``size``, ``mtime_ns``).
+def _read_mcap(f: Any, topic: str, msgtype: str) -> RawMessages | None:
+    from mcap.reader import SeekingReader
 
-    Reading a summary walks its records (milliseconds on a file with many
-    channels); several fields of one file are read one after the other, so the
-    summary is read once per version of the file.
-    """
-    from mcap.reader import make_reader
-
-    with open(path, "rb") as f:
-        return make_reader(f).get_summary()
-
-
-def _read_mcap(storage: Path, topic: str, msgtype: str) -> RawMessages | None:
-    stat = storage.stat()
-    summary = _summary(str(storage.resolve()), stat.st_size, stat.st_mtime_ns)
-    with open(storage, "rb") as f:
-        if summary is None:
-            return None
-        channels = _topic_channels(summary, topic, msgtype)
-        if channels is None:
-            return None
-        if not summary.chunk_indexes:
-            return _mcap_unchunked(f, channels)
-        raw = _mcap_chunked(f, summary, channels)
+    f.seek(0)
+    summary = SeekingReader(f, record_size_limit=f.size).get_summary()
+    if summary is None:
+        return None
+    channels = _topic_channels(summary, topic, msgtype)
+    if channels is None:
+        return None
+    if not summary.chunk_indexes:
+        return _mcap_unchunked(f, channels)
+    raw = _mcap_chunked(f, summary, channels)
     if raw is not None and summary.statistics is not None:
         # the index must account for every message the file says the topic has
         counts = summary.statistics.channel_message_counts
@@ -218,20 +204,21 @@ def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
     return {c.id for c in channels} or None
 
 
-def _mcap_unchunked(f: io.BufferedReader, channels: set[int]) -> RawMessages | None:
+def _mcap_unchunked(f: Any, channels: set[int]) -> RawMessages | None:
     """Messages outside chunks have no index: read them one by one with ``mcap``.
 
     No faster than deserialising, but it stops at the first message of another
     length, so a topic the fast path cannot read costs little before the caller
     deserialises it.
     """
-    from mcap.reader import make_reader
+    from mcap.reader import SeekingReader
 
     f.seek(0)
     stamps: list[int] = []
     parts: list[bytes] = []
+    reader = SeekingReader(f, record_size_limit=f.size)
     with _gc_paused():
-        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+        for _, channel, message in reader.iter_messages(log_time_order=False):
             if channel.id not in channels:
                 continue
             if parts and len(message.data) != len(parts[0]):
@@ -243,7 +230,7 @@ def _mcap_unchunked(f: io.BufferedReader, channels: set[int]) -> RawMessages | N
     return _in_time_order(np.array(stamps, dtype=np.int64), b"".join(parts), len(parts[0]))
 
 
-def _mcap_chunked(f: io.BufferedReader, summary: Any, channels: set[int]) -> RawMessages | None:
+def _mcap_chunked(f: Any, summary: Any, channels: set[int]) -> RawMessages | None:
     stamps: list[np.ndarray] = []
     parts: list[bytes] = []
     length = None
@@ -269,7 +256,7 @@ def _mcap_chunked(f: io.BufferedReader, summary: Any, channels: set[int]) -> Raw
     return _in_time_order(np.concatenate(stamps), b"".join(parts), length)
 
 
-def _message_index(f: io.BufferedReader, offset: int, channel: int) -> np.ndarray:
+def _message_index(f: Any, offset: int, channel: int) -> np.ndarray:
     """The offsets (in the decompressed chunk) listed by the MessageIndex record at ``offset``."""
     f.seek(offset)
     head = f.read(15)
@@ -282,7 +269,7 @@ def _message_index(f: io.BufferedReader, offset: int, channel: int) -> np.ndarra
     return np.frombuffer(entries, dtype="<u8").reshape(-1, 2)[:, 1].astype(np.int64)
 
 
-def _chunk_bytes(f: io.BufferedReader, chunk_index: Any) -> bytes:
+def _chunk_bytes(f: Any, chunk_index: Any) -> bytes:
     """The decompressed records of a chunk, read and checked (CRC) by ``mcap``."""
     from mcap.data_stream import ReadDataStream
     from mcap.records import Chunk

@@ -33,17 +33,15 @@ Reading the raw messages from sqlite3 and MCAP storage is :mod:`vibtool.readers.
 from __future__ import annotations
 
 import logging
-import sqlite3
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._cdrstore import NoFastPath, RawMessages, read_raw
-from .damage import cdr_errors, mcap_errors
+from .damage import DamagedLogError, cdr_errors, mcap_errors
 
 __all__ = ["FastField", "fast_field", "fast_fields"]
 
@@ -97,14 +95,15 @@ class FastField:
 
 
 def fast_field(
-    storage: Path, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
+    storage: Any, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
 ) -> FastField | None:
     """The field at ``path`` of every message on ``topic`` of a ``.db3`` or ``.mcap`` file.
 
     Parameters
     ----------
-    storage : Path
-        A rosbag2 sqlite3 database or an MCAP file (ros2 profile, cdr encoding).
+    storage : Path or rosbags storage reader
+        A rosbag2 sqlite3 database or an MCAP file (ros2 profile, cdr encoding),
+        or rosbags' open reader of one (see :func:`~._cdrstore.read_raw`).
     topic : str
         The topic, e.g. ``"/wrench"``.
     msgtype : str
@@ -128,7 +127,7 @@ def fast_field(
 
 
 def fast_fields(
-    storage: Path,
+    storage: Any,
     topic: str,
     msgtype: str,
     paths: Sequence[tuple[str | int, ...]],
@@ -152,14 +151,11 @@ def fast_fields(
     """
     # What reading and decoding raw storage raises on a damaged file: the caller then
     # deserialises message by message, whose errors say what is wrong.
-    declined: tuple[type[Exception], ...] = (
-        NoFastPath,
-        sqlite3.Error,
-        *cdr_errors(),
-        *mcap_errors(),
-    )
+    import apsw
+
+    declined = (NoFastPath, apsw.Error, DamagedLogError, *cdr_errors(), *mcap_errors())
     try:
-        raw = read_raw(Path(storage), topic, msgtype)
+        raw = read_raw(storage, topic, msgtype)
         if raw is None:
             return [None] * len(paths)
         return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)

@@ -10,14 +10,13 @@
   :class:`~vibtool.readers.messages.damage.DamagedLogError`;
 * :class:`Decoder` deserialises messages, falling back to the distribution's
   definition when the stored one is truncated;
-* :func:`storage_files` and :func:`folder_or_storage` find a ROS 2 bag folder's
-  storage files (as its checked metadata.yaml lists them,
-  :mod:`~vibtool.readers.messages.bagmeta`), and read them directly when it
-  lists files the folder does not hold.
+* :func:`storages` gives the storage readers of an open ROS 2 log, whose open
+  files (or databases) the fast CDR path reads through.
 """
 
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Callable, Collection, Iterator
 from contextlib import contextmanager
@@ -25,7 +24,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from ...errors import VibtoolWarning, arg, quote
-from .bagmeta import bag_metadata
 from .damage import (
     MAX_NAME_CHARS,
     DamagedLogError,
@@ -35,6 +33,7 @@ from .damage import (
     library_text,
     rosbags_errors,
 )
+from .files import HeldPath
 from .rosmsg import DEFAULT_DISTRO, typestore_for
 
 if TYPE_CHECKING:
@@ -43,10 +42,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "Decoder",
-    "folder_or_storage",
     "open_rosbags",
     "raw_messages",
-    "storage_files",
+    "storages",
     "topics_of",
     "types_note",
 ]
@@ -55,6 +53,10 @@ __all__ = [
 @contextmanager
 def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iterator[AnyReader]:
     """Open ``paths`` with rosbags' ``AnyReader``; errors name the file and say what is wrong.
+
+    A ROS 2 folder whose metadata.yaml lists storage files it does not hold
+    (rosbags refuses it) is read from the storage files it does hold, with a
+    warning.
 
     Parameters
     ----------
@@ -68,27 +70,32 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
     Yields
     ------
     rosbags.highlevel.AnyReader
-        Open; closed when the context ends.
+        Open (its ``paths`` say what was opened); closed when the context ends.
 
     Raises
     ------
     InputError
         If the log cannot be opened (damaged, truncated, another format).
     """
-    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.highlevel import AnyReaderError
 
+    held = [HeldPath(p) for p in paths]
     try:
         try:
-            # Most bags carry their definitions; building a distribution's type store
-            # (humble imports every older one) costs a third of a second, so only
-            # bags without definitions pay for it.
-            reader = AnyReader(paths)
-            reader.open()
+            reader = _opened(held, ros_distro)
         except AnyReaderError as exc:
-            if "no type definitions" not in str(exc):
+            listed = re.findall(r"'([^']+)'", str(exc)) if "files are missing" in str(exc) else []
+            there = sorted(p for p in held[0].iterdir() if p.suffix in (".db3", ".mcap"))
+            if not (listed and there and held[0].is_dir()):
                 raise
-            reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
-            reader.open()
+            warnings.warn(
+                f"{source}: metadata.yaml lists {', '.join(Path(n).name for n in listed)}, "
+                f"which the folder does not hold; reading the storage files that are there "
+                f"directly: {', '.join(p.name for p in there)}",
+                VibtoolWarning,
+                stacklevel=3,
+            )
+            reader = _opened(there, ros_distro)
     except rosbags_errors() as exc:  # what rosbags and its storage back ends raise on bad bytes
         raise damaged(source, exc) from exc
     try:
@@ -97,6 +104,45 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
         yield reader
     finally:
         reader.close()
+
+
+def _opened(paths: list[Path], ros_distro: str | None) -> AnyReader:
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    try:
+        # Most bags carry their definitions; building a distribution's type store
+        # (humble imports every older one) costs a third of a second, so only
+        # bags without definitions pay for it.
+        reader = AnyReader(paths)
+        reader.open()
+    except AnyReaderError as exc:
+        if "no type definitions" not in str(exc):
+            raise
+        reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
+        reader.open()
+    return reader
+
+
+def storages(reader: AnyReader) -> list[Any]:
+    """The storage readers of an open ROS 2 log (none for ROS 1 bags), in the order read.
+
+    Parameters
+    ----------
+    reader : rosbags.highlevel.AnyReader
+        An open log.
+
+    Returns
+    -------
+    list
+        rosbags' MCAP storage readers (their open file is ``bio``) and sqlite3
+        ones (their database is ``dbconn``).
+    """
+    out: list[Any] = []
+    for part in reader.readers:
+        storage = getattr(part, "storage", None)
+        if storage is not None:
+            out.extend(getattr(storage, "storages", [storage]))
+    return out
 
 
 def _check_types(reader: AnyReader, source: str) -> None:
@@ -135,6 +181,8 @@ def _check_types(reader: AnyReader, source: str) -> None:
 
 def _check_connections(connections: Collection[Connection], source: str) -> None:
     """The topics a storage declares are what rosbags' users assume: text, and integer counts."""
+    folder = Path(source).is_dir()
+    damaged = "its metadata.yaml is damaged" if folder else "the log is damaged"
     for connection in connections:
         for label, value, kind in (
             ("name", connection.topic, str),
@@ -149,7 +197,7 @@ def _check_connections(connections: Collection[Connection], source: str) -> None
                 continue
             raise DamagedLogError(
                 f"cannot read {source}: the {label} of topic {quote(connection.topic)} "
-                f"(connection {connection.id}) is {quote(value)}, not {what}; the log is damaged"
+                f"(connection {connection.id}) is {quote(value)}, not {what}; {damaged}"
             )
 
 
@@ -311,67 +359,3 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> str | None:
         f"the log holds no message definitions; assumed the ROS {ros_distro or DEFAULT_DISTRO} "
         f"types (choose others with --ros-distro)"
     )
-
-
-def _listed_names(directory: Path) -> list[str]:
-    """The storage file names metadata.yaml lists (by name, as rosbags looks them up)."""
-    return list(bag_metadata(directory).files)
-
-
-def _listed_missing(directory: Path) -> list[str]:
-    return [n for n in _listed_names(directory) if not (directory / n).is_file()]
-
-
-def folder_or_storage(paths: list[Path], storage: list[Path] | None, source: str) -> list[Path]:
-    """``paths``, or the storage files when a folder's metadata.yaml lists files it lacks.
-
-    rosbags refuses such a folder outright; the storage files that are there
-    still hold the messages. (Without any, rosbags' error names the missing files.)
-
-    Parameters
-    ----------
-    paths : list of Path
-        What the log is: a ROS 2 bag folder, or files.
-    storage : list of Path or None
-        The folder's storage files (see :func:`storage_files`).
-    source : str
-        Name of the log for the warning.
-
-    Returns
-    -------
-    list of Path
-        What to open.
-    """
-    if not (storage and len(paths) == 1 and paths[0].is_dir()):
-        return paths
-    missing = _listed_missing(paths[0])
-    if not missing:
-        return paths
-    warnings.warn(
-        f"{source}: metadata.yaml lists {', '.join(missing)}, which the folder does not hold; "
-        f"reading the storage files that are there directly: "
-        f"{', '.join(p.name for p in storage)}",
-        VibtoolWarning,
-        stacklevel=3,
-    )
-    return storage
-
-
-def storage_files(directory: Path) -> list[Path]:
-    """The storage files of a ROS 2 bag folder.
-
-    Parameters
-    ----------
-    directory : Path
-        A ROS 2 bag folder.
-
-    Returns
-    -------
-    list of Path
-        Those metadata.yaml lists, if all are there, else the ``.db3`` and
-        ``.mcap`` files the folder holds.
-    """
-    files = [directory / name for name in _listed_names(directory)]
-    if not files or not all(f.is_file() for f in files):
-        files = sorted(p for p in directory.iterdir() if p.suffix in (".db3", ".mcap"))
-    return files

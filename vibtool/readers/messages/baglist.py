@@ -16,7 +16,7 @@ import numpy as np
 from ...errors import InputError
 from ...outputs.progress import Progress
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
-from .bagio import Decoder, folder_or_storage, open_rosbags, raw_messages, types_note
+from .bagio import Decoder, open_rosbags, raw_messages, storages, types_note
 from .rosmsg import field_value, leaf_fields
 
 if TYPE_CHECKING:
@@ -26,7 +26,7 @@ __all__ = ["rosbags_inventory"]
 
 
 def rosbags_inventory(
-    path: Path, fmt: str, storage: list[Path] | None, ros_distro: str | None, *, timing: bool = True
+    path: Path, fmt: str, ros_distro: str | None, *, timing: bool = True
 ) -> LogInventory:
     """What a log that rosbags reads holds: every topic with its timing and numeric fields.
 
@@ -36,9 +36,6 @@ def rosbags_inventory(
         A ROS 1 bag, a ROS 2 bag folder, or a ``.db3`` or ``.mcap`` storage file.
     fmt : str
         The reader's name, for :attr:`LogInventory.format`.
-    storage : list of Path or None
-        ROS 2 only: the storage files, read directly when a folder's
-        metadata.yaml disagrees with them.
     ros_distro : str or None
         The distribution whose types serve logs without type definitions.
     timing : bool
@@ -55,11 +52,14 @@ def rosbags_inventory(
         If the log is damaged (never a silent partial count).
     """
     source = str(path)
-    paths = folder_or_storage([path], storage, source)
-    with open_rosbags(paths, source, ros_distro) as reader:
+    with open_rosbags([path], source, ros_distro) as reader:
+        # a folder whose metadata.yaml disagrees with its storage (QoS, file list) is read
+        # from the storage files themselves
+        folder = Path(reader.paths[0]).is_dir()
+        storage = [Path(s.path) for s in storages(reader)] if folder else []
         if not timing:
             quick, unread = _first_fields(reader, source, ros_distro)
-            if unread and storage and path.is_dir():  # as below: the storage holds them
+            if unread and storage:  # as below: the storage holds them
                 with open_rosbags(storage, source, ros_distro) as files:
                     again = {t.name: t for t in _first_fields(files, source, ros_distro)[0]}
                 quick = [again.get(t.name, t) if t.name in unread else t for t in quick]
@@ -67,7 +67,7 @@ def rosbags_inventory(
         topics = _rosbags_topics(reader, source, ros_distro)
         notes = [n for n in [types_note(reader, ros_distro)] if n]
     short = [t for t in topics if t.declared_count and t.timing.count < t.declared_count]
-    if short and storage and path.is_dir():
+    if short and storage:
         # metadata.yaml disagrees with the storage (QoS, file list): read the storage itself.
         with open_rosbags(storage, source, ros_distro) as reader:
             direct = {t.name: t for t in _rosbags_topics(reader, source, ros_distro)}
@@ -97,7 +97,9 @@ def _rosbags_topics(reader: AnyReader, source: str, ros_distro: str | None) -> l
     infos = reader.topics
     times: dict[str, array] = {name: array("q") for name in infos}
     first: dict[str, bytes] = {}
-    with Progress(f"listing {source}", reader.message_count) as progress:
+    # the connections' counts are checked; metadata.yaml's total is not
+    total = sum(c.msgcount for c in reader.connections)
+    with Progress(f"listing {source}", total) as progress:
         # a damaged chunk mid-file is an error, never a silent partial count
         for conn, log_ns, raw in raw_messages(reader, source):
             times[conn.topic].append(log_ns)

@@ -29,7 +29,7 @@ from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import LogInventory
 from ._fastcdr import fast_fields
-from .bagio import Decoder, folder_or_storage, open_rosbags, raw_messages, topics_of, types_note
+from .bagio import Decoder, open_rosbags, raw_messages, storages, topics_of, types_note
 from .baglist import rosbags_inventory
 from .choice import single_numeric_field
 from .rosmsg import (
@@ -59,33 +59,28 @@ class RosbagsLog:
     ----------
     path : Path
         A ROS 1 bag, a ROS 2 bag folder, or a ``.db3`` or ``.mcap`` storage file.
-    storage : list of Path, optional
-        ROS 2 only: the storage files, for the fast CDR path and for reading
-        them directly when a folder's metadata.yaml disagrees with them.
     """
 
-    def __init__(self, path: Path, storage: list[Path] | None = None) -> None:
-        self.path, self.storage, self.source = path, storage, str(path)
+    def __init__(self, path: Path) -> None:
+        self.path, self.source = path, str(path)
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[_OpenBag]:
         """The open log: its topics, and one topic's field on request."""
-        paths = folder_or_storage([self.path], self.storage, self.source)
-        with open_rosbags(paths, self.source, ros_distro) as reader:
-            yield _OpenBag(reader, paths, self.storage, self.source)
+        with open_rosbags([self.path], self.source, ros_distro) as reader:
+            yield _OpenBag(reader, self.source)
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing and numeric fields (see :func:`rosbags_inventory`)."""
-        return rosbags_inventory(self.path, fmt, self.storage, ros_distro, timing=timing)
+        return rosbags_inventory(self.path, fmt, ros_distro, timing=timing)
 
 
 class _OpenBag:
     """A log open in rosbags' ``AnyReader``."""
 
-    def __init__(
-        self, reader: AnyReader, paths: list[Path], storage: list[Path] | None, source: str
-    ) -> None:
-        self.reader, self.paths, self.storage, self.source = reader, paths, storage, source
+    def __init__(self, reader: AnyReader, source: str) -> None:
+        self.reader, self.source = reader, source
+        self.storage = storages(reader)
         self.topics, self.declared = topics_of(reader)
 
     def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
@@ -139,10 +134,11 @@ class _OpenBag:
             if not isinstance(got[p.k], Exception) and len(_samples(got[p.k])) < declared
         ]
         direct: dict[int, Samples | Exception] = {}
-        if again and storage and self.paths[0].is_dir():
+        files = [Path(s.path) for s in storage]
+        if again and files and Path(reader.paths[0]).is_dir():
             for group in _by_decoder(again):
-                direct.update(_from_storage(storage, topic, group, request, source))
-        names = ", ".join(p.name for p in storage or [])
+                direct.update(_from_storage(files, topic, group, request, source))
+        names = ", ".join(p.name for p in files)
         for plan in plans:
             samples = got[plan.k]
             more = list(notes)
@@ -224,7 +220,7 @@ def _resolve(
 
 
 def _fast(
-    files: list[Path], topic: str, msgtype: str, plans: list[_Plan]
+    files: list[Any], topic: str, msgtype: str, plans: list[_Plan]
 ) -> dict[int, Samples | None]:
     """The fields through :func:`vibtool.readers.messages._fastcdr.fast_fields` (None: it declines)."""
     out: dict[int, Samples | None] = {p.k: None for p in plans}

@@ -63,6 +63,10 @@ BUILTIN_PARSE_ERRORS: tuple[type[Exception], ...] = (
 )
 
 
+_NOT_YAML = (
+    "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
+    "directly"
+)
 # What the storage libraries' messages about damaged files mean, in the user's words.
 _DAMAGE_HINTS = (
     (
@@ -75,6 +79,20 @@ _DAMAGE_HINTS = (
         "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
     ),
     ("malformed", "the SQLite database is damaged or truncated"),
+    (
+        "bag version",
+        "vibtool (through rosbags) reads ROS 1 bags of format 2.0 only (`rosbag fix` "
+        "converts older ones)",
+    ),
+    ("could not load yaml", _NOT_YAML),
+    (
+        "bag metadata",
+        "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly",
+    ),
+    (
+        "metadata key is missing",
+        "its metadata.yaml lacks a field: fix it, or read the storage file in its folder directly",
+    ),
     ("not a database", "the file is not an SQLite database (damaged, or another format)"),
     ("magic", "the file does not start like this format: it is damaged or another format"),
 )
@@ -117,11 +135,26 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
+    if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
+        why = str(exc).split(";")[0]
+        if "integer string conversion" in why:
+            why = "an integer of more than 4300 digits"
+        text, hint = quote(why), _NOT_YAML
     where = f" after {done} messages" if done else ""
     what = (
         f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
     )
     return DamagedLogError(f"cannot read {source}{where}: {what}")
+
+
+def _from_yaml(exc: BaseException) -> bool:
+    """``exc`` was raised inside ruamel.yaml (loading a metadata.yaml)."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if "ruamel" in tb.tb_frame.f_code.co_filename:
+            return True
+        tb = tb.tb_next
+    return False
 
 
 def guarded(

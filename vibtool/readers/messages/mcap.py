@@ -4,9 +4,6 @@ A file whose channels are all ``cdr`` (ROS 2; a bare rosbag2 ``.mcap`` is one)
 is read like a ROS 2 bag, through rosbags and the fast CDR path
 (:class:`~vibtool.readers.messages.bagread.RosbagsLog`). Other files are decoded with
 ``mcap``'s own decoders (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`).
-Either way the file's framing is checked first
-(:func:`~vibtool.readers.messages.mcapframe.check_mcap`, through
-:func:`~vibtool.readers.messages.mcapfile.mcap_info`).
 """
 
 from __future__ import annotations
@@ -45,5 +42,5 @@ class McapReader(MessageReader):
         info = mcap_info(path)
         # rosbags picks its MCAP reader by the suffix; under another name, mcap decodes CDR too
         if info.all_cdr and path.suffix.lower() == ".mcap":
-            return RosbagsLog(path, [path])
+            return RosbagsLog(path)
         return DecodedMcapLog(path, info)

@@ -23,7 +23,14 @@ from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from .choice import cut_list, single_numeric_field
 from .damage import DamagedLogError, mcap_errors
-from .mcapfile import ENCODINGS, McapInfo, decoder_factories, guarded_messages, open_decoded
+from .mcapfile import (
+    ENCODINGS,
+    McapInfo,
+    decoder_factories,
+    guarded_messages,
+    mcap_reader,
+    open_decoded,
+)
 from .rosmsg import FieldPath, format_field_path, parse_field_path
 from .samples import Samples, TopicSamples, header_stamp_ns, unwrap
 
@@ -325,8 +332,8 @@ def _collect(
     known = [t for t in totals.values() if t is not None]
     total = sum(known) if len(known) == len(totals) else None
     try:
-        with path.open("rb") as handle, Progress(f"reading {', '.join(reading)}", total) as bar:
-            for topic, log_ns, message in open_decoded(handle, source, list(reading)):
+        with Progress(f"reading {', '.join(reading)}", total) as bar:
+            for topic, log_ns, message in open_decoded(path, source, list(reading)):
                 state = reading[topic]
                 if state.live():
                     state.add(log_ns, message, source)
@@ -374,19 +381,16 @@ def _mcap_pass(
     path: Path, topics: list[str], *, timing: bool = True
 ) -> tuple[dict[str, array], dict[str, Any]]:
     """Log times of every message (``timing``); the first message of each topic decoded."""
-    from mcap.reader import make_reader
-
     times = {name: array("q") for name in topics}
     firsts: dict[str, Any] = {}
-    with path.open("rb") as handle:
-        # a damaged chunk is an error, never a silent partial count
-        for schema, channel, message in guarded_messages(make_reader(handle), str(path)):
-            if timing:
-                times[channel.topic].append(message.log_time)
-            if channel.topic not in firsts:
-                firsts[channel.topic] = _decode_first(schema, channel, message.data)
-                if not timing and len(firsts) == len(topics):
-                    break
+    # a damaged chunk is an error, never a silent partial count
+    for schema, channel, message in guarded_messages(mcap_reader(path), str(path)):
+        if timing:
+            times[channel.topic].append(message.log_time)
+        if channel.topic not in firsts:
+            firsts[channel.topic] = _decode_first(schema, channel, message.data)
+            if not timing and len(firsts) == len(topics):
+                break
     return times, firsts
 
 

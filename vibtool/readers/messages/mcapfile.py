@@ -1,10 +1,9 @@
 """MCAP files: what their summary says, and ``mcap``'s decoders for every message encoding.
 
+:func:`mcap_reader` is ``mcap``'s reader of the run's open file, with its own
+checks on (no record longer than the file, chunk CRCs validated);
 :func:`mcap_info` reads the channels (topics, schemas, encodings) and counts of
-a file after checking its framing
-(:func:`~vibtool.readers.messages.mcapframe.check_mcap`: a truncated or
-damaged file is refused with a message that says where);
-:func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
+a file; :func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
 decoded with ``mcap-ros1-support``, ``mcap-ros2-support``,
 ``mcap-protobuf-support`` or :mod:`json`, the decoders' errors on bad bytes
 made one :class:`~vibtool.readers.messages.damage.DamagedLogError`.
@@ -16,11 +15,11 @@ import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 from ...errors import quote
 from .damage import MAX_NAME_CHARS, DamagedLogError, damaged, guarded, mcap_errors
-from .mcapframe import MAGIC, check_mcap
+from .files import log_file
 
 __all__ = [
     "ENCODINGS",
@@ -29,8 +28,12 @@ __all__ = [
     "decoder_factories",
     "guarded_messages",
     "mcap_info",
+    "mcap_reader",
     "open_decoded",
 ]
+
+#: The first (and last) bytes of every MCAP file.
+MAGIC = b"\x89MCAP0\r\n"
 
 #: Message encodings vibtool decodes.
 ENCODINGS = ("cdr", "ros1", "json", "protobuf")
@@ -84,16 +87,12 @@ def mcap_info(path: Path) -> McapInfo:
     DamagedLogError
         If the file is damaged or truncated (the message says what is wrong).
     """
-    from mcap.reader import make_reader
-
     source = str(path)
-    check_mcap(path)
     try:
-        with path.open("rb") as handle:
-            summary = make_reader(handle).get_summary()
-            if summary is None or not summary.channels:
-                # Written without a summary (or without channels in it): one pass finds them.
-                return _scan(make_reader(handle), source)
+        summary = mcap_reader(path).get_summary()
+        if summary is None or not summary.channels:
+            # Written without a summary (or without channels in it): one pass finds them.
+            return _scan(mcap_reader(path), source)
     except mcap_errors() as exc:  # mcap's own errors, and struct/EOF errors on damaged files
         raise damaged(source, exc) from exc
     topics, encodings = {}, {}
@@ -113,6 +112,47 @@ def mcap_info(path: Path) -> McapInfo:
                 )
             counts[summary.channels[cid].topic] += n
     return _checked(McapInfo(topics, encodings, counts), source)
+
+
+def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
+    """``mcap``'s reader of ``path`` (the run's open file), its checks on.
+
+    Parameters
+    ----------
+    path : Path
+        An MCAP file.
+    decoders : list, optional
+        Decoder factories (see :func:`decoder_factories`).
+
+    Returns
+    -------
+    mcap.reader.SeekingReader
+
+    Raises
+    ------
+    DamagedLogError
+        If the file does not start and end with the MCAP magic.
+    """
+    from mcap.reader import SeekingReader
+
+    handle = log_file(path)
+    head, size = handle.head(len(MAGIC)), handle.size
+    handle.seek(max(size - len(MAGIC), 0))
+    if head != MAGIC or handle.read(min(size, len(MAGIC))) != MAGIC:
+        shown = quote(head.decode("latin-1"))
+        raise DamagedLogError(
+            f"cannot read {path}: it starts with {shown}, not the MCAP magic: it is damaged "
+            f"or not MCAP"
+            if head != MAGIC
+            else f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
+            f"(a recording cut off, or still being written; `mcap recover` rescues the "
+            f"complete chunks) or damaged"
+        )
+    handle.seek(0)
+    # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB)
+    return SeekingReader(
+        handle, validate_crcs=True, decoder_factories=decoders or (), record_size_limit=size
+    )
 
 
 def _checked(info: McapInfo, source: str) -> McapInfo:
@@ -147,7 +187,7 @@ def guarded_messages(reader: Any, source: str, **options: Any) -> Iterator[tuple
     Parameters
     ----------
     reader : mcap.reader.McapReader
-        A reader of a file whose framing was checked.
+        A reader of the file (see :func:`mcap_reader`).
     source : str
         Name of the file for messages.
     **options
@@ -192,14 +232,14 @@ def decoder_factories() -> list[Any]:
 
 
 def open_decoded(
-    handle: BinaryIO, source: str, topics: list[str] | None = None
+    path: Path, source: str, topics: list[str] | None = None
 ) -> Iterator[tuple[str, int, Any]]:
     """Decode the messages of an MCAP file.
 
     Parameters
     ----------
-    handle : binary file
-        The open file (its framing checked, see :func:`mcap_info`).
+    path : Path
+        The file.
     source : str
         Name of the file for messages.
     topics : list of str, optional
@@ -215,9 +255,7 @@ def open_decoded(
     DamagedLogError
         If a chunk, a schema or a message cannot be decoded.
     """
-    from mcap.reader import make_reader
-
-    reader = make_reader(handle, decoder_factories=decoder_factories())
+    reader = mcap_reader(path, decoder_factories())
     decoded = reader.iter_decoded_messages(topics=topics)
     for _schema, channel, message, value in guarded(decoded, source, mcap_errors()):
         yield channel.topic, message.log_time, value

@@ -30,13 +30,14 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
-from ...errors import InputError, VibtoolError, arg
+from ...errors import InputError, VibtoolError, arg, quote
 from ...series.request import Signal, SignalRequest
 from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
 from ..outcome import SignalOutcome, attempt, recorded, shared
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
+from .files import keep_open, log_file
 from .samples import SharedTimes, TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:
@@ -128,8 +129,8 @@ class MessageReader(BaseReader):
         request = requests[0]
         check_request(request, name)  # the requests differ only in the signal
         opening: list[warnings.WarningMessage] = []
-        with self._explained(source), shared(opening):
-            log = self.log(source)
+        with keep_open(), self._explained(source), shared(opening):
+            log = self._log(source)
             with log.open(request.ros_distro) as opened:
                 chosen = [_choose(r, opened.topics, name) for r in requests]
                 fields = [c for c, _ in chosen if not isinstance(c, Exception)]
@@ -168,8 +169,21 @@ class MessageReader(BaseReader):
         """
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
-        with self._explained(source):
-            return self.log(source).inventory(self.name, ros_distro, timing=timing)
+        with keep_open(), self._explained(source):
+            return self._log(source).inventory(self.name, ros_distro, timing=timing)
+
+    def _log(self, path: Path) -> MessageLog:
+        """:meth:`log`, after refusing a file cut off inside the magic (the libraries
+        would say only that the magic is wrong)."""
+        if self.magic and not path.is_dir():
+            head = log_file(path).head(len(self.magic))
+            if head != self.magic and self.magic.startswith(head):
+                raise DamagedLogError(
+                    f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
+                    f"magic {quote(self.magic.decode('latin-1'))} and nothing else: the file "
+                    f"is truncated"
+                )
+        return self.log(path)
 
     def _explain(self, exc: Exception, source: Path) -> VibtoolError:
         """``exc`` (a :class:`VibtoolError`; any other is raised), with the format read as if it is about damage."""

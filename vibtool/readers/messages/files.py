@@ -1,0 +1,150 @@
+"""Log files opened once per run (:func:`keep_open`), and read only where they hold bytes.
+
+rosbags and ``mcap`` open the files of a log by name; handed a :class:`HeldPath`,
+they get the run's one open :class:`LogFile` of it, which the registry's sniff, the
+listing, the fast CDR path and the decoding all share.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from ..base import DamagedLogError
+
+__all__ = ["HeldPath", "LogFile", "keep_open", "log_file", "read_head"]
+
+
+class LogFile:
+    """A log file open for reading, whose reads never ask for more than it holds."""
+
+    def __init__(self, path: str) -> None:
+        self._file = open(path, "rb")  # noqa: SIM115 - closed by keep_open
+        self.name = path
+        self.size = os.fstat(self._file.fileno()).st_size
+
+    def read(self, size: int | None = -1) -> bytes:
+        """``size`` bytes (all that is left if negative); refused if the file ends sooner.
+
+        The guard against a damaged length: rosbags and ``mcap`` read a record,
+        a header or a string by the length the file declares (a ``uint32`` of
+        4 GiB, a ``uint64`` of 2**63), and Python allocates that much before it
+        finds the file shorter: a ``MemoryError`` (or an ``OverflowError``),
+        not an error saying the file is damaged.
+        """
+        if size is None or size < 0:
+            return self._file.read()
+        at = self._file.tell()
+        if size > self.size - at:
+            raise DamagedLogError(
+                f"cannot read {self.name}: the file says {size} bytes follow at byte {at}, "
+                f"more than the {max(self.size - at, 0)} left of its {self.size}: it is "
+                f"truncated or damaged"
+            )
+        return self._file.read(size)
+
+    def head(self, size: int) -> bytes:
+        """The first ``size`` bytes, or the whole file if it is shorter."""
+        self._file.seek(0)
+        return self._file.read(min(size, self.size))
+
+    def readline(self, size: int = -1) -> bytes:
+        return self._file.readline(size)
+
+    def seek(self, offset: int, whence: int = 0) -> int:
+        """Go to a position inside the file; one outside it is a damaged position (refused)."""
+        at = offset + (0, self._file.tell(), self.size)[whence]
+        if not 0 <= at <= self.size:
+            raise DamagedLogError(
+                f"cannot read {self.name}: the file says its data go on at byte {at}, outside "
+                f"its {self.size} bytes: it is truncated or damaged"
+            )
+        return self._file.seek(at)
+
+    def tell(self) -> int:
+        return self._file.tell()
+
+    def seekable(self) -> bool:
+        return True
+
+    def readable(self) -> bool:
+        return True
+
+    def fileno(self) -> int:
+        return self._file.fileno()
+
+    def close(self) -> None:
+        """Nothing: the libraries that read the file close it when done, the run closes it."""
+
+    def __enter__(self) -> LogFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pass
+
+
+#: The files open in this run, by path (None: no run keeps files open).
+_OPEN: dict[str, LogFile] | None = None
+
+
+@contextmanager
+def keep_open() -> Iterator[None]:
+    """Within the block each log file is opened once, at its first read, and kept open.
+
+    Reentrant: the outermost block closes the files.
+    """
+    global _OPEN
+    if _OPEN is not None:
+        yield
+        return
+    _OPEN = {}
+    try:
+        yield
+    finally:
+        files, _OPEN = _OPEN, None
+        for held in files.values():
+            held._file.close()
+
+
+def log_file(path: str | Path) -> LogFile:
+    """The run's open file of ``path``, at its start (opened now if it is not yet).
+
+    Raises
+    ------
+    OSError
+        If it cannot be opened.
+    """
+    name = str(path)
+    held = _OPEN.get(name) if _OPEN is not None else None
+    if held is None:
+        held = LogFile(name)
+        if _OPEN is not None:
+            _OPEN[name] = held
+    held.seek(0)
+    return held
+
+
+class HeldPath(type(Path())):  # type: ignore[misc]
+    """A path whose binary ``open`` gives the run's one open :class:`LogFile` of it."""
+
+    def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
+        if mode == "rb" and _OPEN is not None:
+            return log_file(self)
+        return super().open(mode, *args, **kwargs)
+
+
+def read_head(path: str | Path, size: int) -> bytes:
+    """The first ``size`` bytes of ``path`` (fewer if it is shorter), through the run's open file.
+
+    Raises
+    ------
+    OSError
+        If it cannot be opened.
+    """
+    if _OPEN is None:
+        with open(path, "rb") as handle:
+            return handle.read(size)
+    return log_file(path).head(size)
