@@ -529,7 +529,9 @@ def test_mcap_chunk_with_an_absurd_uncompressed_size(hostile, tmp_path, command)
         outcome = hostile.run(args)
         assert problems(outcome, out) == [] and outcome.returncode == 0, outcome.stderr
         runs[log] = (out / "t.csv").read_bytes() if command == "analyze" else outcome.stdout
-    assert runs[path] == runs[source].replace(bytes(str(source), "utf-8"), bytes(str(path), "utf-8"))
+    assert runs[path] == runs[source].replace(
+        bytes(str(source), "utf-8"), bytes(str(path), "utf-8")
+    )
 
 
 def test_fast_cdr_path_declines_a_chunk_it_cannot_decompress(tmp_path):

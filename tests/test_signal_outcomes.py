@@ -220,14 +220,15 @@ def test_ros2_csv_output(tmp_path: Path) -> None:
     assert [o.error is None for o in outcomes] == [True, False, True]
 
 
-def test_result_issues_its_warnings_and_raises_its_error(logs: dict[str, Path]) -> None:
+def test_result_holds_its_warnings_and_raises_its_error(logs: dict[str, Path]) -> None:
     outcomes = read_signal_outcomes(logs["json_mcap"], _requests(["/j.v", "/a.no_such_field"]))
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         signal = outcomes[0].result()
-    assert signal is outcomes[0].signal
-    assert [str(w.message) for w in seen] == [str(w.message) for w in outcomes[0].warnings]
-    assert any("irregular" in str(w.message) for w in seen)
+    assert not seen  # warnings are data: the signal holds them, the caller says them
+    assert np.array_equal(signal.value, outcomes[0].signal.value)
+    assert list(signal.warnings) == [w.message.args[0] for w in outcomes[0].warnings]
+    assert any("irregular" in w for w in signal.warnings)
     with pytest.raises(VibtoolError) as caught:
         outcomes[1].result()
     assert caught.value is outcomes[1].error

@@ -39,7 +39,7 @@ from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
 from .messages.rosbag1 import Rosbag1Reader
 from .messages.rosbag2 import Rosbag2Reader
-from .outcome import SignalOutcome, signals_of
+from .outcome import SignalOutcome, say, signals_of
 from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 
 if TYPE_CHECKING:
@@ -319,17 +319,16 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the samples are unusable (see
         :func:`vibtool.series.whole.signal_from_frame`).
     """
-    with keep_open():
-        handle, reader = open_source(source, request)
-        return reader.read_signal(handle, request)
+    return read_signals(source, [request])[0]
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
     """Read several signals of one log, in the order of ``requests``: the log is read once.
 
     The signals of :func:`read_signal_outcomes`: each signal, its notes and its
-    warnings are those :func:`read_signal` gives for it alone (a warning several
-    signals share, such as one about the whole file, is issued once).
+    warnings (``Signal.warnings``) are those :func:`read_signal` gives for it
+    alone; each warning is also issued once (a :class:`~vibtool.errors.VibtoolWarning`),
+    also one several signals share, such as one about the whole file.
 
     Parameters
     ----------
@@ -348,7 +347,7 @@ def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[
         As :func:`read_signal`, for the first signal (in the order of
         ``requests``) that cannot be read.
     """
-    return signals_of(read_signal_outcomes(source, requests))
+    return say(signals_of(read_signal_outcomes(source, requests)))
 
 
 def read_signal_outcomes(

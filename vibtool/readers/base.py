@@ -33,7 +33,7 @@ from ..errors import InputError, arg, quote
 from ..series.request import Signal, SignalRequest
 from ..series.whole import signal_from_frame
 from .contents import LogInventory
-from .outcome import SignalOutcome, attempt, shared, signals_of
+from .outcome import SignalOutcome, attempt, say, shared, signals_of
 from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
@@ -302,10 +302,9 @@ def read_as(reader: Reader, source: Path | BinaryIO) -> str:
     if source.is_dir():
         return f"detected as {kind} folder: it holds {reader.folder_marker}"
     magic: bytes = getattr(reader, "magic", b"")
-    from .messages.files import read_head
-
-    try:
-        head = read_head(source, max(len(magic), 16))
+    try:  # an error's path: the log's open file may be gone
+        with source.open("rb") as handle:
+            head = handle.read(max(len(magic), 16))
     except OSError:
         head = b""
     shown = quote(magic.decode("latin-1"))
@@ -356,8 +355,8 @@ class BaseReader:
     def read_signals(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[Signal]:
-        """The signals of :meth:`read_signal_outcomes`, their warnings issued, the first error raised."""
-        return signals_of(self.read_signal_outcomes(source, requests))
+        """The signals of :meth:`read_signal_outcomes`, their warnings issued once, the first error raised."""
+        return say(signals_of(self.read_signal_outcomes(source, requests)))
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]

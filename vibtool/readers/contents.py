@@ -323,6 +323,9 @@ class LogInventory:
         For tables: the time column found by name.
     notes : tuple of str
         How the log was read (fallbacks, guesses).
+    warnings : tuple of str
+        What listing it warned of (a type definition that does not fit), for
+        the caller to say once.
     """
 
     source: str
@@ -333,6 +336,7 @@ class LogInventory:
     rows: int | None = None
     time_column: str | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    warnings: tuple[str, ...] = ()
 
     @classmethod
     def of_table(

@@ -9,9 +9,11 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
+from ..errors import VibtoolWarning
 from . import keep_open, open_source
 from .contents import ColumnInfo, FieldInfo, LogInventory, Timing, TopicInfo, iso_utc
 
@@ -53,7 +55,10 @@ def inventory(
     """
     with keep_open():
         handle, reader = open_source(source)
-        return reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
+        inv = reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
+    for text in dict.fromkeys(inv.warnings):  # data, and said once
+        warnings.warn(text, VibtoolWarning, stacklevel=2)
+    return inv
 
 
 # --------------------------------------------------------------------------- text

@@ -7,22 +7,33 @@ warnings included. The warnings of a step several signals share (opening the
 log, parsing a table, collecting a topic's fields) are recorded once
 (:func:`recorded`) and belong to every signal of that step; the warnings of
 one signal's own step (:func:`attempt`) to it alone. :func:`signals_of` turns
-the outcomes back into what :func:`vibtool.readers.read_signals` gives: the
-warnings issued again (a shared one once), the first error raised.
+the outcomes back into what :func:`vibtool.readers.read_signals` gives: each
+signal with the texts of its warnings in ``Signal.warnings`` (data, the same
+from a worker process), the first error raised.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from ..errors import VibtoolError
+from ..errors import VibtoolError, VibtoolWarning
 from ..series.request import Signal
 
-__all__ = ["SignalOutcome", "attempt", "recorded", "reissue", "shared", "signals_of"]
+__all__ = [
+    "SignalOutcome",
+    "attempt",
+    "recorded",
+    "reissue",
+    "say",
+    "shared",
+    "signals_of",
+    "texts",
+]
 
 
 @dataclass(frozen=True)
@@ -35,17 +46,17 @@ class SignalOutcome:
         The signal, None when it could not be read.
     error : VibtoolError or None
         Why it could not be read (None: it was).
-    warnings : tuple of warnings.WarningMessage
+    warnings : tuple of warnings.WarningMessage or str
         The warnings reading it alone issues, in order: those of the whole log
         first (shared with the other signals), then its own.
     """
 
     signal: Signal | None = None
     error: VibtoolError | None = None
-    warnings: tuple[warnings.WarningMessage, ...] = ()
+    warnings: tuple[warnings.WarningMessage | str, ...] = ()
 
     def result(self) -> Signal:
-        """Issue the warnings again, then give the signal or raise the error.
+        """The signal, vibtool's warnings in its ``warnings`` (others issued again); or raise the error.
 
         Returns
         -------
@@ -54,13 +65,40 @@ class SignalOutcome:
         Raises
         ------
         VibtoolError
-            The error, when the signal could not be read.
+            The error, when the signal could not be read (after issuing the warnings).
         """
-        reissue(self.warnings)
+        said = texts(self.warnings)
         if self.error is not None:
+            for text in said:
+                warnings.warn(text, VibtoolWarning, stacklevel=2)
             raise self.error
         assert self.signal is not None
-        return self.signal
+        signal = self.signal
+        return dataclasses.replace(signal, warnings=tuple(dict.fromkeys((*signal.warnings, *said))))
+
+
+def texts(said: Iterable[warnings.WarningMessage | str]) -> tuple[str, ...]:
+    """The texts of vibtool's warnings in ``said``; the others are issued again.
+
+    Parameters
+    ----------
+    said : iterable of warnings.WarningMessage or str
+        As :func:`recorded` recorded them (texts are kept as they are).
+
+    Returns
+    -------
+    tuple of str
+    """
+    out = []
+    for w in said:
+        if isinstance(w, str):
+            out.append(w)
+        elif issubclass(w.category, VibtoolWarning):
+            message = w.message
+            out.append(str(message.args[0]) if isinstance(message, Warning) else str(message))
+        else:
+            reissue([w])
+    return tuple(out)
 
 
 @contextmanager
@@ -162,7 +200,7 @@ def reissue(said: Iterable[warnings.WarningMessage]) -> None:
 
 
 def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
-    """The signals of ``outcomes``, their warnings issued again, a shared warning once.
+    """The signals of ``outcomes``, each with its warnings (:meth:`SignalOutcome.result`).
 
     Parameters
     ----------
@@ -176,16 +214,31 @@ def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
     Raises
     ------
     VibtoolError
-        The error of the first outcome that has one (after the warnings of
-        the outcomes up to it).
+        The error of the first outcome that has one (after issuing the
+        warnings of the outcomes up to it, each once).
     """
-    issued: set[int] = set()
-    signals = []
-    for outcome in outcomes:
-        reissue(w for w in outcome.warnings if id(w) not in issued)
-        issued.update(id(w) for w in outcome.warnings)
-        if outcome.error is not None:
-            raise outcome.error
-        assert outcome.signal is not None
-        signals.append(outcome.signal)
+    failed = next((k for k, o in enumerate(outcomes) if o.error is not None), None)
+    if failed is None:
+        return [o.result() for o in outcomes]
+    before = [w for o in outcomes[: failed + 1] for w in texts(o.warnings)]
+    for text in dict.fromkeys(before):
+        warnings.warn(text, VibtoolWarning, stacklevel=2)
+    raise outcomes[failed].error  # type: ignore[misc]
+
+
+def say(signals: list[Signal]) -> list[Signal]:
+    """``signals``, after issuing each of their warnings once (a :class:`VibtoolWarning`).
+
+    Parameters
+    ----------
+    signals : list of Signal
+        What was read.
+
+    Returns
+    -------
+    list of Signal
+        ``signals``, unchanged.
+    """
+    for text in dict.fromkeys(w for s in signals for w in s.warnings):
+        warnings.warn(text, VibtoolWarning, stacklevel=3)
     return signals

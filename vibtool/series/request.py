@@ -125,6 +125,9 @@ class Signal:
         so that outputs stamp a sample when its message was logged and line up
         with the log in a viewer; None when ``time`` is the log time already,
         or for tables.
+    warnings : tuple of str
+        What reading it warned of (a truncated file, an assumed type), for the
+        caller to say once.
     """
 
     time: np.ndarray
@@ -137,3 +140,4 @@ class Signal:
     start_utc_ns: int | None = None
     origin_ns: int | None = None
     log_clock: tuple[np.ndarray, np.ndarray] | None = None
+    warnings: tuple[str, ...] = ()

@@ -226,7 +226,7 @@ def _row(
         except VibtoolError as exc:
             return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
     summary = result.summary(unit=signal.unit, source=task.log)
-    said = _recorded_vibtool(seen)
+    said = tuple(dict.fromkeys((*signal.warnings, *_recorded_vibtool(seen))))
     return SurveyRow.of_summary(
         task.log,
         name if name is not None else signal.name,

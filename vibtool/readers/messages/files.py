@@ -8,6 +8,7 @@ listing, the fast CDR path and the decoding all share.
 from __future__ import annotations
 
 import os
+import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -88,6 +89,8 @@ class LogFile:
 
 #: The files open in this run, by path (None: no run keeps files open).
 _OPEN: dict[str, LogFile] | None = None
+#: The text files (a bag's metadata.yaml) read in this run, by path.
+_TEXTS: dict[str, str] = {}
 
 
 @contextmanager
@@ -95,6 +98,10 @@ def keep_open() -> Iterator[None]:
     """Within the block each log file is opened once, at its first read, and kept open.
 
     Reentrant: the outermost block closes the files.
+
+    Yields
+    ------
+    None
     """
     global _OPEN
     if _OPEN is not None:
@@ -105,12 +112,23 @@ def keep_open() -> Iterator[None]:
         yield
     finally:
         files, _OPEN = _OPEN, None
+        _TEXTS.clear()
         for held in files.values():
             held._file.close()
 
 
 def log_file(path: str | Path) -> LogFile:
     """The run's open file of ``path``, at its start (opened now if it is not yet).
+
+    Parameters
+    ----------
+    path : str or Path
+        A log file.
+
+    Returns
+    -------
+    LogFile
+        Kept open until :func:`keep_open` ends (outside one, closed when collected).
 
     Raises
     ------
@@ -123,12 +141,22 @@ def log_file(path: str | Path) -> LogFile:
         held = LogFile(name)
         if _OPEN is not None:
             _OPEN[name] = held
+        else:  # no run holds it: closed when it is let go
+            weakref.finalize(held, held._file.close)
     held.seek(0)
     return held
 
 
 class HeldPath(type(Path())):  # type: ignore[misc]
-    """A path whose binary ``open`` gives the run's one open :class:`LogFile` of it."""
+    """A path whose binary ``open`` gives the run's one open :class:`LogFile` of it,
+    and whose text is read once a run."""
+
+    def read_text(self, *args: Any, **kwargs: Any) -> str:
+        if _OPEN is None:
+            return super().read_text(*args, **kwargs)
+        if str(self) not in _TEXTS:
+            _TEXTS[str(self)] = super().read_text(*args, **kwargs)
+        return _TEXTS[str(self)]
 
     def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
         if mode == "rb" and _OPEN is not None:
@@ -138,6 +166,17 @@ class HeldPath(type(Path())):  # type: ignore[misc]
 
 def read_head(path: str | Path, size: int) -> bytes:
     """The first ``size`` bytes of ``path`` (fewer if it is shorter), through the run's open file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file.
+    size : int
+        How many bytes.
+
+    Returns
+    -------
+    bytes
 
     Raises
     ------

@@ -23,6 +23,7 @@ suffix, its folder's ``metadata.yaml``).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
@@ -34,7 +35,7 @@ from ...errors import InputError, VibtoolError, arg, quote
 from ...series.request import Signal, SignalRequest
 from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, shared
+from ..outcome import SignalOutcome, attempt, recorded, shared, texts
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
 from .files import keep_open, log_file
@@ -169,8 +170,10 @@ class MessageReader(BaseReader):
         """
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
-        with keep_open(), self._explained(source):
-            return self._log(source).inventory(self.name, ros_distro, timing=timing)
+        said: list[warnings.WarningMessage] = []
+        with keep_open(), self._explained(source), shared(said):
+            inv = self._log(source).inventory(self.name, ros_distro, timing=timing)
+        return dataclasses.replace(inv, warnings=texts(said))
 
     def _log(self, path: Path) -> MessageLog:
         """:meth:`log`, after refusing a file cut off inside the magic (the libraries

@@ -10,13 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from ...errors import InputError
-from ...series.request import Signal, SignalRequest
 from ..base import DamagedLogError
 from ._cdrstore import SQLITE_MAGIC
 from .bagread import RosbagsLog
 from .reader import MessageReader
 
-__all__ = ["METADATA", "SQLITE_MAGIC", "Rosbag2Reader", "is_bag_folder", "read_rosbag2"]
+__all__ = ["METADATA", "SQLITE_MAGIC", "Rosbag2Reader", "is_bag_folder"]
 
 #: The file every ROS 2 bag folder holds.
 METADATA = "metadata.yaml"
@@ -37,11 +36,6 @@ def is_bag_folder(path: Path) -> bool:
     bool
     """
     return path.is_dir() and (path / METADATA).is_file()
-
-
-def read_rosbag2(path: Path, request: SignalRequest) -> Signal:
-    """Read ``request.signal`` from a ROS 2 bag folder or storage file (see :class:`Rosbag2Reader`)."""
-    return Rosbag2Reader().read_signal(path, request)
 
 
 class Rosbag2Reader(MessageReader):
