@@ -153,7 +153,13 @@ def fast_fields(
     # deserialises message by message, whose errors say what is wrong.
     import apsw
 
-    declined = (NoFastPath, apsw.Error, DamagedLogError, *cdr_errors(), *mcap_errors())
+    declined: tuple[type[Exception], ...] = (
+        NoFastPath,
+        apsw.Error,
+        DamagedLogError,
+        *cdr_errors(),
+        *mcap_errors(),
+    )
     try:
         raw = read_raw(storage, topic, msgtype)
         if raw is None:

@@ -79,7 +79,7 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
     """
     from rosbags.highlevel import AnyReaderError
 
-    held = [HeldPath(p) for p in paths]
+    held: list[Path] = [HeldPath(p) for p in paths]
     try:
         try:
             reader = _opened(held, ros_distro)

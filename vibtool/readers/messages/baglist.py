@@ -55,8 +55,8 @@ def rosbags_inventory(
     with open_rosbags([path], source, ros_distro) as reader:
         # a folder whose metadata.yaml disagrees with its storage (QoS, file list) is read
         # from the storage files themselves
-        folder = Path(reader.paths[0]).is_dir()
-        storage = [Path(s.path) for s in storages(reader)] if folder else []
+        folder = Path(str(reader.paths[0])).is_dir()
+        storage = [Path(str(s.path)) for s in storages(reader)] if folder else []
         if not timing:
             quick, unread = _first_fields(reader, source, ros_distro)
             if unread and storage:  # as below: the storage holds them

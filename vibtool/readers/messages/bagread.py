@@ -134,8 +134,8 @@ class _OpenBag:
             if not isinstance(got[p.k], Exception) and len(_samples(got[p.k])) < declared
         ]
         direct: dict[int, Samples | Exception] = {}
-        files = [Path(s.path) for s in storage]
-        if again and files and Path(reader.paths[0]).is_dir():
+        files = [Path(str(s.path)) for s in storage]
+        if again and files and Path(str(reader.paths[0])).is_dir():
             for group in _by_decoder(again):
                 direct.update(_from_storage(files, topic, group, request, source))
         names = ", ".join(p.name for p in files)

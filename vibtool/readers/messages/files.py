@@ -158,7 +158,7 @@ class HeldPath(type(Path())):  # type: ignore[misc]
             _TEXTS[str(self)] = super().read_text(*args, **kwargs)
         return _TEXTS[str(self)]
 
-    def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
+    def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
         if mode == "rb" and _OPEN is not None:
             return log_file(self)
         return super().open(mode, *args, **kwargs)

@@ -151,7 +151,10 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     handle.seek(0)
     # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB)
     return SeekingReader(
-        handle, validate_crcs=True, decoder_factories=decoders or (), record_size_limit=size
+        handle,  # type: ignore[arg-type]  # it reads, seeks and tells as IO[bytes] does
+        validate_crcs=True,
+        decoder_factories=decoders or (),
+        record_size_limit=size,
     )
 
 
