@@ -11,6 +11,7 @@ import os
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
 from typing import Any
 
@@ -87,33 +88,38 @@ class LogFile:
         pass
 
 
-#: The files open in this run, by path (None: no run keeps files open).
-_OPEN: dict[str, LogFile] | None = None
-#: The text files (a bag's metadata.yaml) read in this run, by path.
-_TEXTS: dict[str, str] = {}
+class _Run:
+    """What one run holds: its open log files and the text files it read, by path."""
+
+    def __init__(self) -> None:
+        self.files: dict[str, LogFile] = {}
+        self.texts: dict[str, str] = {}
+
+
+#: The run of this thread (or task); None: no run keeps files open.
+_RUN: ContextVar[_Run | None] = ContextVar("vibtool_run", default=None)
 
 
 @contextmanager
 def keep_open() -> Iterator[None]:
     """Within the block each log file is opened once, at its first read, and kept open.
 
-    Reentrant: the outermost block closes the files.
+    Reentrant: the outermost block closes the files. Each thread has its own.
 
     Yields
     ------
     None
     """
-    global _OPEN
-    if _OPEN is not None:
+    if _RUN.get() is not None:
         yield
         return
-    _OPEN = {}
+    run = _Run()
+    token = _RUN.set(run)
     try:
         yield
     finally:
-        files, _OPEN = _OPEN, None
-        _TEXTS.clear()
-        for held in files.values():
+        _RUN.reset(token)
+        for held in run.files.values():
             held._file.close()
 
 
@@ -128,20 +134,20 @@ def log_file(path: str | Path) -> LogFile:
     Returns
     -------
     LogFile
-        Kept open until :func:`keep_open` ends (outside one, closed when collected).
+        Kept open until :func:`keep_open` ends (outside one, closed when let go).
 
     Raises
     ------
     OSError
         If it cannot be opened.
     """
-    name = str(path)
-    held = _OPEN.get(name) if _OPEN is not None else None
+    name, run = str(path), _RUN.get()
+    held = run.files.get(name) if run is not None else None
     if held is None:
         held = LogFile(name)
-        if _OPEN is not None:
-            _OPEN[name] = held
-        else:  # no run holds it: closed when it is let go
+        if run is not None:
+            run.files[name] = held
+        else:
             weakref.finalize(held, held._file.close)
     held.seek(0)
     return held
@@ -152,14 +158,15 @@ class HeldPath(type(Path())):  # type: ignore[misc]
     and whose text is read once a run."""
 
     def read_text(self, *args: Any, **kwargs: Any) -> str:
-        if _OPEN is None:
+        run = _RUN.get()
+        if run is None:
             return super().read_text(*args, **kwargs)
-        if str(self) not in _TEXTS:
-            _TEXTS[str(self)] = super().read_text(*args, **kwargs)
-        return _TEXTS[str(self)]
+        if str(self) not in run.texts:
+            run.texts[str(self)] = super().read_text(*args, **kwargs)
+        return run.texts[str(self)]
 
     def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
-        if mode == "rb" and _OPEN is not None:
+        if mode == "rb" and _RUN.get() is not None:
             return log_file(self)
         return super().open(mode, *args, **kwargs)
 
@@ -183,7 +190,7 @@ def read_head(path: str | Path, size: int) -> bytes:
     OSError
         If it cannot be opened.
     """
-    if _OPEN is None:
+    if _RUN.get() is None:
         with open(path, "rb") as handle:
             return handle.read(size)
     return log_file(path).head(size)
