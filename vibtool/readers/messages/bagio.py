@@ -84,9 +84,14 @@ def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iter
         try:
             reader = _opened(held, ros_distro)
         except AnyReaderError as exc:
-            listed = re.findall(r"'([^']+)'", str(exc)) if "files are missing" in str(exc) else []
-            there = sorted(p for p in held[0].iterdir() if p.suffix in (".db3", ".mcap"))
-            if not (listed and there and held[0].is_dir()):
+            missing = "files are missing" in str(exc) and held[0].is_dir()
+            listed = re.findall(r"'([^']+)'", str(exc)) if missing else []
+            there = (
+                []
+                if not listed
+                else [p for p in sorted(held[0].iterdir()) if p.suffix in (".db3", ".mcap")]
+            )
+            if not (listed and there):
                 raise
             warnings.warn(
                 f"{source}: metadata.yaml lists {', '.join(Path(n).name for n in listed)}, "
