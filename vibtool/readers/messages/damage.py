@@ -8,10 +8,9 @@ defined, an ``assert`` on a record size, a ``TypeError`` from ``ord(b"")``).
 Each tuple here lists what one decoder raises on bad input, and is caught
 only around that decoder's own calls (:func:`guarded`, and the ``try`` blocks
 of the readers): our own code never runs inside, so its bugs still surface as
-tracebacks. ``MemoryError`` is never caught: sizes a file declares are checked
-against the file before any library reads them
-(:mod:`~vibtool.readers.messages.bag1frame`,
-:mod:`~vibtool.readers.messages.mcapframe`).
+tracebacks. ``MemoryError`` is never caught: the libraries read through a
+:class:`~vibtool.readers.messages.files.LogFile`, which refuses a read longer
+than what the file has left.
 
 :class:`~vibtool.readers.base.DamagedLogError` (re-exported here) is the
 :class:`~vibtool.errors.InputError` for a damaged file; the reader that read it
@@ -21,7 +20,6 @@ adds why it was read as its format.
 from __future__ import annotations
 
 import functools
-import sqlite3
 import struct
 from collections.abc import Iterable, Iterator
 from typing import TypeVar
@@ -230,7 +228,7 @@ def rosbags_errors() -> tuple[type[Exception], ...]:
     from rosbags.typesys import TypesysError
 
     own = (AnyReaderError, Rosbag1Error, Rosbag2Error, SerdeError, TypesysError)
-    return (*own, apsw.Error, sqlite3.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
+    return (*own, apsw.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
 
 
 @functools.cache
