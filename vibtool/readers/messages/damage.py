@@ -84,6 +84,11 @@ _DAMAGE_HINTS = (
     ),
     ("could not load yaml", _NOT_YAML),
     (
+        "storage plugin",
+        "its metadata.yaml names a storage other than sqlite3 or mcap (the two rosbags "
+        "reads): fix its storage_identifier",
+    ),
+    (
         "bag metadata",
         "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly",
     ),
