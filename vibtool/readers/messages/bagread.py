@@ -44,7 +44,7 @@ from .rosmsg import (
     resolve_path,
     typestore_for,
 )
-from .samples import Samples, TopicSamples, header_stamp_ns, unwrap
+from .samples import Samples, TopicSamples, header_stamp_ns
 
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
@@ -83,10 +83,6 @@ class _OpenBag:
         self.storage = storages(reader)
         self.topics, self.declared = topics_of(reader)
 
-    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
-        """The field ``text`` of every message on ``topic``."""
-        return unwrap(self.collect_fields(topic, [text], request)[0])
-
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
@@ -105,7 +101,7 @@ class _OpenBag:
     ) -> list[TopicSamples | Exception]:
         """The fields ``texts`` of every message on ``topic``, in one pass over its messages.
 
-        Each item is what :meth:`collect` gives for that field alone, or the
+        Each item is what reading that field alone gives, or the
         error it raises.
         """
         reader, storage, source = self.reader, self.storage, self.source

@@ -32,7 +32,7 @@ from .mcapfile import (
     open_decoded,
 )
 from .rosmsg import FieldPath, format_field_path, parse_field_path
-from .samples import Samples, TopicSamples, header_stamp_ns, unwrap
+from .samples import Samples, TopicSamples, header_stamp_ns
 
 __all__ = ["DecodedMcapLog", "decoded_leaves", "decoded_value"]
 
@@ -65,23 +65,12 @@ class DecodedMcapLog:
         """Nothing to open: the summary is read; the messages are read per topic."""
         yield self
 
-    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
-        """The field ``text`` of every message on ``topic``, decoded.
-
-        Raises
-        ------
-        InputError
-            If the topic's encoding is not one vibtool decodes, or its first
-            message has no such numeric field.
-        """
-        return unwrap(self.collect_many([(topic, text)], request)[0])
-
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Several ``(topic, field text)`` in one pass over the file, each message decoded once.
 
-        Each item is what :meth:`collect` gives for that field alone, or the
+        Each item is what reading that field alone gives, or the
         error it raises. When the pass over several topics meets a damaged
         message, each topic is read again alone, so that its error counts the
         messages as reading it alone does.

@@ -55,14 +55,11 @@ class OpenLog(Protocol):
         """Topic name to message type (or schema name)."""
         ...
 
-    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
-        """The field ``text`` (``""``: the message's one numeric field) of every message."""
-        ...
-
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)``, each as :meth:`collect` gives it alone or the error it raises."""
+        """Several ``(topic, field text)`` (``""``: the message's one numeric field): each
+        field of every message, or the error reading it alone raises."""
         ...
 
 

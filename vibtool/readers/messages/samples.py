@@ -36,7 +36,6 @@ __all__ = [
     "TopicSamples",
     "build_signal",
     "header_stamp_ns",
-    "unwrap",
     "warn_partial",
 ]
 
@@ -135,28 +134,6 @@ class TopicSamples:
     has_stamp: bool
     declared: int | None
     notes: tuple[str, ...] = ()
-
-
-def unwrap(got: TopicSamples | Exception) -> TopicSamples:
-    """``got``, or raise it if it is the error of collecting a field.
-
-    Parameters
-    ----------
-    got : TopicSamples or Exception
-        What collecting one field gave.
-
-    Returns
-    -------
-    TopicSamples
-
-    Raises
-    ------
-    Exception
-        ``got``, when it is one.
-    """
-    if isinstance(got, Exception):
-        raise got
-    return got
 
 
 def header_stamp_ns(message: Any) -> int | None:
