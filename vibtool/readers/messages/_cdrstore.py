@@ -39,7 +39,7 @@ import numpy as np
 
 from .files import keep_open, log_file
 
-__all__ = ["MCAP_MAGIC", "SQLITE_MAGIC", "NoFastPath", "RawMessages", "read_raw"]
+__all__ = []
 
 #: The first bytes of every SQLite 3 database (a rosbag2 ``.db3`` file).
 SQLITE_MAGIC = b"SQLite format 3\x00"
@@ -61,30 +61,7 @@ class NoFastPath(Exception):
 
 
 def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages | None:
-    """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` storage, when all have one length.
-
-    Parameters
-    ----------
-    storage : Path or rosbags storage reader
-        An open storage of rosbags (its database ``dbconn`` or its file
-        ``bio`` is read, so the file is not opened again), or the path of a
-        rosbag2 sqlite3 database or an MCAP file.
-    topic, msgtype : str
-        The topic and the message type all its messages must have (CDR encoded).
-
-    Returns
-    -------
-    RawMessages or None
-        In log-time order; None when the topic does not qualify (another type
-        or encoding, messages of different lengths, compression, no index, ...).
-
-    Raises
-    ------
-    NoFastPath
-        When an index points at something else than it should.
-    OSError, apsw.Error, McapError
-        On unreadable storage (the caller declines the fast path).
-    """
+    """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` storage, when all have one length."""
     if isinstance(storage, Path):
         with keep_open():
             handle = log_file(storage)

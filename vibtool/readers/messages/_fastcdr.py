@@ -43,7 +43,7 @@ import numpy as np
 from ._cdrstore import NoFastPath, RawMessages, read_raw
 from .damage import DamagedLogError, cdr_errors, mcap_errors
 
-__all__ = ["FastField", "fast_field", "fast_fields"]
+__all__ = ["FastField", "fast_field"]
 
 #: How many messages, besides the first and the last, are deserialised to verify.
 VERIFY_SAMPLE = 100
@@ -133,22 +133,7 @@ def fast_fields(
     paths: Sequence[tuple[str | int, ...]],
     typestore: Any,
 ) -> list[FastField | None]:
-    """Several fields of every message on ``topic``, each payload read once.
-
-    Parameters
-    ----------
-    storage, topic, msgtype, typestore
-        As :func:`fast_field`.
-    paths : sequence of tuple of str or int
-        The field paths (as :func:`fast_field`'s ``path``).
-
-    Returns
-    -------
-    list of FastField or None
-        One per path, each what :func:`fast_field` gives for that path alone:
-        the raw messages are read once, the layout walked once, and each
-        verification message deserialised once for all the paths.
-    """
+    """Several fields of every message on ``topic``, each payload read once."""
     # What reading and decoding raw storage raises on a damaged file: the caller then
     # deserialises message by message, whose errors say what is wrong.
     import apsw

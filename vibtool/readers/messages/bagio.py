@@ -40,14 +40,7 @@ if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
     from rosbags.interfaces import Connection
 
-__all__ = [
-    "Decoder",
-    "open_rosbags",
-    "raw_messages",
-    "storages",
-    "topics_of",
-    "types_note",
-]
+__all__ = ["open_rosbags"]
 
 
 @contextmanager
@@ -129,19 +122,7 @@ def _opened(paths: list[Path], ros_distro: str | None) -> AnyReader:
 
 
 def storages(reader: AnyReader) -> list[Any]:
-    """The storage readers of an open ROS 2 log (none for ROS 1 bags), in the order read.
-
-    Parameters
-    ----------
-    reader : rosbags.highlevel.AnyReader
-        An open log.
-
-    Returns
-    -------
-    list
-        rosbags' MCAP storage readers (their open file is ``bio``) and sqlite3
-        ones (their database is ``dbconn``).
-    """
+    """The storage readers of an open ROS 2 log (none for ROS 1 bags), in the order read."""
     out: list[Any] = []
     for part in reader.readers:
         storage = getattr(part, "storage", None)
@@ -209,29 +190,7 @@ def _check_connections(connections: Collection[Connection], source: str) -> None
 def raw_messages(
     reader: AnyReader, source: str, connections: Collection[Connection] = ()
 ) -> Iterator[tuple[Connection, int, bytes]]:
-    """The raw messages of an open log (``connections``: only these), each checked.
-
-    Parameters
-    ----------
-    reader : rosbags.highlevel.AnyReader
-        An open log.
-    source : str
-        Name of the log for messages.
-    connections : collection of Connection, optional
-        The connections to read (default: all).
-
-    Yields
-    ------
-    tuple
-        ``(connection, log time in ns, raw bytes)``.
-
-    Raises
-    ------
-    DamagedLogError
-        If the log is damaged at a message (a chunk that does not decompress or
-        parse, a time that is no integer, data that are no bytes); the message
-        says how many messages were read before.
-    """
+    """The raw messages of an open log (``connections``: only these), each checked."""
     done = 0
     for connection, log_ns, raw in guarded(reader.messages(connections), source, rosbags_errors()):
         done += 1
@@ -253,19 +212,7 @@ def raw_messages(
 
 
 def topics_of(reader: AnyReader) -> tuple[dict[str, str], dict[str, int]]:
-    """The topics of an open log with their types, and the message counts it declares.
-
-    Parameters
-    ----------
-    reader : rosbags.highlevel.AnyReader
-        An open log.
-
-    Returns
-    -------
-    tuple of dict
-        Topic to message type (``"(several types)"`` when it has more than
-        one), and topic to declared message count.
-    """
+    """The topics of an open log with their types, and the message counts it declares."""
     infos = reader.topics
     types = {name: info.msgtype or "(several types)" for name, info in infos.items()}
     return types, {name: info.msgcount for name, info in infos.items()}
@@ -339,20 +286,7 @@ class Decoder:
 
 
 def types_note(reader: AnyReader, ros_distro: str | None) -> str | None:
-    """Say so when the log has no type definitions and the distribution's were assumed.
-
-    Parameters
-    ----------
-    reader : rosbags.highlevel.AnyReader
-        An open log.
-    ros_distro : str or None
-        The distribution assumed.
-
-    Returns
-    -------
-    str or None
-        The note, or None when the log carries its definitions.
-    """
+    """Say so when the log has no type definitions and the distribution's were assumed."""
     from rosbags.interfaces import MessageDefinitionFormat
 
     if not reader.connections or any(

@@ -22,35 +22,13 @@ from .rosmsg import field_value, leaf_fields
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
 
-__all__ = ["rosbags_inventory"]
+__all__ = []
 
 
 def rosbags_inventory(
     path: Path, fmt: str, ros_distro: str | None, *, timing: bool = True
 ) -> LogInventory:
-    """What a log that rosbags reads holds: every topic with its timing and numeric fields.
-
-    Parameters
-    ----------
-    path : Path
-        A ROS 1 bag, a ROS 2 bag folder, or a ``.db3`` or ``.mcap`` storage file.
-    fmt : str
-        The reader's name, for :attr:`LogInventory.format`.
-    ros_distro : str or None
-        The distribution whose types serve logs without type definitions.
-    timing : bool
-        False: read only the first message of each topic (its fields, for
-        matching signal names); the timing is then that of no messages.
-
-    Returns
-    -------
-    LogInventory
-
-    Raises
-    ------
-    InputError
-        If the log is damaged (never a silent partial count).
-    """
+    """What a log that rosbags reads holds: every topic with its timing and numeric fields."""
     source = str(path)
     with open_rosbags([path], source, ros_distro) as reader:
         # a folder whose metadata.yaml disagrees with its storage (QoS, file list) is read

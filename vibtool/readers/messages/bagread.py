@@ -49,17 +49,11 @@ from .samples import Samples, TopicSamples, header_stamp_ns
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
 
-__all__ = ["RosbagsLog"]
+__all__ = []
 
 
 class RosbagsLog:
-    """A message log read through rosbags.
-
-    Parameters
-    ----------
-    path : Path
-        A ROS 1 bag, a ROS 2 bag folder, or a ``.db3`` or ``.mcap`` storage file.
-    """
+    """A message log read through rosbags."""
 
     def __init__(self, path: Path) -> None:
         self.path, self.source = path, str(path)

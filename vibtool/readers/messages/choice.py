@@ -17,15 +17,7 @@ from ...errors import InputError, arg, quote
 from ...series.request import SignalRequest
 from ..base import STDIN_NAME
 
-__all__ = [
-    "LISTING_CHARS",
-    "check_request",
-    "choose_topic",
-    "cut_list",
-    "format_topics",
-    "refuse_table",
-    "single_numeric_field",
-]
+__all__ = []
 
 _SIGNAL_FORM = "/topic.field.path"
 #: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
@@ -35,21 +27,7 @@ _ITEM_CHARS = 80
 
 
 def cut_list(items: list[str], budget: int = LISTING_CHARS) -> str:
-    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more.
-
-    Parameters
-    ----------
-    items : list of str
-        What to list, in order (one longer than 80 characters is cut with
-        :func:`~vibtool.errors.quote`).
-    budget : int
-        Characters the listing may take (the first item is always shown).
-
-    Returns
-    -------
-    str
-        E.g. ``"a, b, c, … (12 more)"``; ``""`` for no items.
-    """
+    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more."""
     shown: list[str] = []
     used = 0
     for item in items:
@@ -68,20 +46,7 @@ def _item(text: str, limit: int = _ITEM_CHARS) -> str:
 
 
 def format_topics(topics: dict[str, str], budget: int = LISTING_CHARS) -> str:
-    """The topics of a log for error messages.
-
-    Parameters
-    ----------
-    topics : dict
-        Topic name to message type.
-    budget : int
-        Characters the listing may take (see :func:`cut_list`).
-
-    Returns
-    -------
-    str
-        ``/a (type), /b (type)``, sorted, as many as fit ``budget``.
-    """
+    """The topics of a log for error messages."""
     return cut_list([f"{name} ({msgtype})" for name, msgtype in sorted(topics.items())], budget)
 
 
@@ -100,26 +65,6 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
     The longest topic that ``signal`` starts with (followed by ``.`` or the end)
     wins, since MCAP topics may themselves hold dots. A missing leading ``/`` is
     forgiven.
-
-    Parameters
-    ----------
-    signal : str or None
-        What the request asks for.
-    topics : dict
-        Topic name to message type, of the log.
-    source : str
-        Name of the log for messages.
-
-    Returns
-    -------
-    tuple of str
-        The topic, and the field text (``""`` when only a topic is given).
-
-    Raises
-    ------
-    InputError
-        If no signal is given, or it names no topic; the message lists the
-        topics with their types.
     """
     if not topics:
         raise InputError(f"{source} holds no topics (no messages), so there is no signal to read")
@@ -151,25 +96,7 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
 
 
 def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
-    """The one numeric scalar field of a message (``std_msgs/Float64.data``) for a bare topic.
-
-    Parameters
-    ----------
-    names : list of str
-        The numeric scalar field paths of the message type (header left out).
-    topic, msgtype : str
-        For the message.
-
-    Returns
-    -------
-    str
-        The only name.
-
-    Raises
-    ------
-    InputError
-        If there is not exactly one; the message lists the numeric fields.
-    """
+    """The one numeric scalar field of a message (``std_msgs/Float64.data``) for a bare topic."""
     if len(names) == 1:
         return names[0]
     raise InputError(
@@ -180,19 +107,7 @@ def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
 
 
 def refuse_table(source: Path | Any, kind: str) -> InputError:
-    """The error for reading a message log as a table: it is no table.
-
-    Parameters
-    ----------
-    source : Path or str
-        Name of the log (``"<stdin>"`` for standard input).
-    kind : str
-        What the log is, e.g. ``"ROS 1 bag"``.
-
-    Returns
-    -------
-    InputError
-    """
+    """The error for reading a message log as a table: it is no table."""
     if str(source) == STDIN_NAME:
         return InputError(f"a {kind} cannot be read from standard input; pass the file name")
     return InputError(
@@ -202,20 +117,7 @@ def refuse_table(source: Path | Any, kind: str) -> InputError:
 
 
 def check_request(request: SignalRequest, source: str) -> None:
-    """Refuse the CSV time options, which message logs have no use for.
-
-    Parameters
-    ----------
-    request : SignalRequest
-        What is asked for.
-    source : str
-        Name of the log for messages.
-
-    Raises
-    ------
-    InputError
-        If ``request`` names a time column, a rate or a time unit.
-    """
+    """Refuse the CSV time options, which message logs have no use for."""
     if request.time is not None or request.rate is not None or request.time_unit != "auto":
         raise InputError(
             f"{source} is a message log: its times come from header.stamp or the log time "

@@ -27,17 +27,7 @@ from typing import TypeVar
 from ...errors import quote
 from ..base import DamagedLogError
 
-__all__ = [
-    "BUILTIN_PARSE_ERRORS",
-    "MAX_NAME_CHARS",
-    "DamagedLogError",
-    "cdr_errors",
-    "damaged",
-    "guarded",
-    "library_text",
-    "mcap_errors",
-    "rosbags_errors",
-]
+__all__ = []
 
 _T = TypeVar("_T")
 
@@ -102,39 +92,13 @@ _DAMAGE_HINTS = (
 
 
 def library_text(exc: BaseException) -> str:
-    """What a library said about ``exc``, cut to fit a message.
-
-    Parameters
-    ----------
-    exc : BaseException
-        What the library raised.
-
-    Returns
-    -------
-    str
-        ``str(exc)`` on one line (the exception's type when it says nothing),
-        quoted and cut with :func:`~vibtool.errors.quote` when long.
-    """
+    """What a library said about ``exc``, cut to fit a message."""
     text = " ".join(str(exc).split()) or type(exc).__name__
     return text if len(text) <= LIBRARY_TEXT_LIMIT else quote(text, LIBRARY_TEXT_LIMIT)
 
 
 def damaged(source: str, exc: BaseException, done: int | None = None) -> DamagedLogError:
-    """An error naming ``source`` and what is wrong with it.
-
-    Parameters
-    ----------
-    source : str
-        Name of the log.
-    exc : BaseException
-        What the storage library raised.
-    done : int, optional
-        How many messages were read before it.
-
-    Returns
-    -------
-    DamagedLogError
-    """
+    """An error naming ``source`` and what is wrong with it."""
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
@@ -167,25 +131,6 @@ def guarded(
 
     Only the library's own ``next()`` is inside the ``try``: what the caller
     does with each item is not.
-
-    Parameters
-    ----------
-    items : iterable
-        A library's iterator over a log's messages.
-    source : str
-        Name of the log.
-    errors : tuple of exception types
-        What the library raises on damaged bytes (e.g. :func:`rosbags_errors`).
-
-    Yields
-    ------
-    object
-        Each item.
-
-    Raises
-    ------
-    DamagedLogError
-        Naming the log and how many items were read before the damage.
     """
     iterator = iter(items)
     done = 0
@@ -219,12 +164,7 @@ def _decompression_errors() -> list[type[Exception]]:
 
 @functools.cache
 def rosbags_errors() -> tuple[type[Exception], ...]:
-    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP."""
     import apsw
     from rosbags.highlevel import AnyReaderError
     from rosbags.rosbag1 import ReaderError as Rosbag1Error
@@ -238,12 +178,7 @@ def rosbags_errors() -> tuple[type[Exception], ...]:
 
 @functools.cache
 def cdr_errors() -> tuple[type[Exception], ...]:
-    """What deserialising one message's bytes with rosbags raises when they do not fit its type.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What deserialising one message's bytes with rosbags raises when they do not fit its type."""
     from rosbags.highlevel import AnyReaderError
     from rosbags.serde import SerdeError
 
@@ -252,12 +187,7 @@ def cdr_errors() -> tuple[type[Exception], ...]:
 
 @functools.cache
 def mcap_errors() -> tuple[type[Exception], ...]:
-    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes."""
     from google.protobuf.message import DecodeError  # type: ignore[import-untyped]
     from mcap.exceptions import McapError
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..base import DamagedLogError
 
-__all__ = ["HeldPath", "LogFile", "keep_open", "log_file", "read_head"]
+__all__ = ["keep_open", "read_head"]
 
 
 class LogFile:
@@ -124,23 +124,7 @@ def keep_open() -> Iterator[None]:
 
 
 def log_file(path: str | Path) -> LogFile:
-    """The run's open file of ``path``, at its start (opened now if it is not yet).
-
-    Parameters
-    ----------
-    path : str or Path
-        A log file.
-
-    Returns
-    -------
-    LogFile
-        Kept open until :func:`keep_open` ends (outside one, closed when let go).
-
-    Raises
-    ------
-    OSError
-        If it cannot be opened.
-    """
+    """The run's open file of ``path``, at its start (opened now if it is not yet)."""
     name, run = str(path), _RUN.get()
     held = run.files.get(name) if run is not None else None
     if held is None:

@@ -34,19 +34,11 @@ from .mcapfile import (
 from .rosmsg import FieldPath, format_field_path, parse_field_path
 from .samples import Samples, TopicSamples, header_stamp_ns
 
-__all__ = ["DecodedMcapLog", "decoded_leaves", "decoded_value"]
+__all__ = []
 
 
 class DecodedMcapLog:
-    """An MCAP file read message by message with ``mcap``'s decoders.
-
-    Parameters
-    ----------
-    path : Path
-        The file.
-    info : McapInfo
-        What its summary says.
-    """
+    """An MCAP file read message by message with ``mcap``'s decoders."""
 
     #: :meth:`collect_many` reads every topic in one pass over the file (see
     #: :class:`~vibtool.readers.messages.reader.MessageReader`, which then asks once).
@@ -153,19 +145,6 @@ def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None
 
     Arrays of messages, strings and empty arrays (whose element type a decoded
     message does not tell) are left out.
-
-    Parameters
-    ----------
-    obj : object
-        A decoded message (object with slots, dict or protobuf message).
-    prefix : str
-        Put before each path (for nested messages).
-
-    Yields
-    ------
-    tuple
-        ``(path, length)``: ``length`` is None for a scalar and the array's
-        length in this message for an array of numbers.
     """
     children = _children(obj)
     if children is None:
@@ -192,25 +171,7 @@ def _get(obj: Any, name: str) -> Any:
 
 
 def decoded_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields).
-
-    Parameters
-    ----------
-    message : object
-        A decoded message.
-    path : FieldPath
-        From :func:`~vibtool.readers.messages.rosmsg.parse_field_path`.
-
-    Returns
-    -------
-    object
-        The value (a number, when the path names a numeric field).
-
-    Raises
-    ------
-    LookupError, AttributeError, TypeError
-        If the path does not fit this message.
-    """
+    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields)."""
     value, holder = message, message
     for part in path:
         if isinstance(part, str):

@@ -21,16 +21,7 @@ from ...errors import quote
 from .damage import MAX_NAME_CHARS, DamagedLogError, damaged, guarded, mcap_errors
 from .files import log_file
 
-__all__ = [
-    "ENCODINGS",
-    "MAGIC",
-    "McapInfo",
-    "decoder_factories",
-    "guarded_messages",
-    "mcap_info",
-    "mcap_reader",
-    "open_decoded",
-]
+__all__ = ["MAGIC"]
 
 #: The first (and last) bytes of every MCAP file.
 MAGIC = b"\x89MCAP0\r\n"
@@ -41,20 +32,7 @@ ENCODINGS = ("cdr", "ros1", "json", "protobuf")
 
 @dataclass(frozen=True)
 class McapInfo:
-    """What an MCAP file's summary says.
-
-    Attributes
-    ----------
-    topics : dict
-        Topic name to schema name (or the encoding when there is no schema).
-    encodings : dict
-        Topic name to message encoding (``cdr``, ``ros1``, ``json``, ...).
-    counts : dict or None
-        Topic name to message count, None when the file has no Statistics record.
-    indexed : bool
-        False when the file has no summary listing its channels (they were
-        found by reading every message).
-    """
+    """What an MCAP file's summary says."""
 
     topics: dict[str, str]
     encodings: dict[str, str]
@@ -69,24 +47,7 @@ class McapInfo:
 
 
 def mcap_info(path: Path) -> McapInfo:
-    """Read the summary of the MCAP file ``path``.
-
-    Parameters
-    ----------
-    path : Path
-        An MCAP file.
-
-    Returns
-    -------
-    McapInfo
-        From the summary, or from one pass over the messages when the file has
-        no summary listing its channels.
-
-    Raises
-    ------
-    DamagedLogError
-        If the file is damaged or truncated (the message says what is wrong).
-    """
+    """Read the summary of the MCAP file ``path``."""
     source = str(path)
     try:
         summary = mcap_reader(path).get_summary()
@@ -115,24 +76,7 @@ def mcap_info(path: Path) -> McapInfo:
 
 
 def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
-    """``mcap``'s reader of ``path`` (the run's open file), its checks on.
-
-    Parameters
-    ----------
-    path : Path
-        An MCAP file.
-    decoders : list, optional
-        Decoder factories (see :func:`decoder_factories`).
-
-    Returns
-    -------
-    mcap.reader.SeekingReader
-
-    Raises
-    ------
-    DamagedLogError
-        If the file does not start and end with the MCAP magic.
-    """
+    """``mcap``'s reader of ``path`` (the run's open file), its checks on."""
     from mcap.reader import SeekingReader
 
     handle = log_file(path)
@@ -185,28 +129,7 @@ def _scan(reader: Any, source: str) -> McapInfo:
 
 
 def guarded_messages(reader: Any, source: str, **options: Any) -> Iterator[tuple[Any, Any, Any]]:
-    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`.
-
-    Parameters
-    ----------
-    reader : mcap.reader.McapReader
-        A reader of the file (see :func:`mcap_reader`).
-    source : str
-        Name of the file for messages.
-    **options
-        For ``iter_messages`` (``topics``, ``log_time_order``).
-
-    Returns
-    -------
-    iterator of tuple
-        ``(schema, channel, message)``.
-
-    Raises
-    ------
-    DamagedLogError
-        If a chunk does not decompress or parse, or a message names a channel
-        the file does not define.
-    """
+    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`."""
     return guarded(reader.iter_messages(**options), source, mcap_errors())
 
 
@@ -220,13 +143,7 @@ class _JsonDecoderFactory:
 
 
 def decoder_factories() -> list[Any]:
-    """mcap decoder factories for every encoding in :data:`ENCODINGS`.
-
-    Returns
-    -------
-    list
-        ROS 2, ROS 1, protobuf and JSON decoder factories.
-    """
+    """mcap decoder factories for every encoding in :data:`ENCODINGS`."""
     from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders
     from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
     from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
@@ -237,27 +154,7 @@ def decoder_factories() -> list[Any]:
 def open_decoded(
     path: Path, source: str, topics: list[str] | None = None
 ) -> Iterator[tuple[str, int, Any]]:
-    """Decode the messages of an MCAP file.
-
-    Parameters
-    ----------
-    path : Path
-        The file.
-    source : str
-        Name of the file for messages.
-    topics : list of str, optional
-        Only these topics (default: all).
-
-    Yields
-    ------
-    tuple
-        ``(topic, log_ns, decoded message)`` for each message, in log-time order.
-
-    Raises
-    ------
-    DamagedLogError
-        If a chunk, a schema or a message cannot be decoded.
-    """
+    """Decode the messages of an MCAP file."""
     reader = mcap_reader(path, decoder_factories())
     decoded = reader.iter_decoded_messages(topics=topics)
     for _schema, channel, message, value in guarded(decoded, source, mcap_errors()):

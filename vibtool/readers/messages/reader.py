@@ -44,7 +44,7 @@ from .samples import SharedTimes, TopicSamples, build_signal, warn_partial
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MessageLog", "MessageReader", "OpenLog"]
+__all__ = ["MessageReader"]
 
 
 class OpenLog(Protocol):

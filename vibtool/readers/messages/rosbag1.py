@@ -7,7 +7,7 @@ from pathlib import Path
 from .bagread import RosbagsLog
 from .reader import MessageReader
 
-__all__ = ["MAGIC", "Rosbag1Reader"]
+__all__ = ["Rosbag1Reader"]
 
 #: The first line of every ROS 1 bag of format 2.0 (the only one rosbags reads).
 MAGIC = b"#ROSBAG V2.0\n"

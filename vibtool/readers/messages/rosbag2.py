@@ -15,7 +15,7 @@ from ._cdrstore import SQLITE_MAGIC
 from .bagread import RosbagsLog
 from .reader import MessageReader
 
-__all__ = ["METADATA", "SQLITE_MAGIC", "Rosbag2Reader", "is_bag_folder"]
+__all__ = ["Rosbag2Reader"]
 
 #: The file every ROS 2 bag folder holds.
 METADATA = "metadata.yaml"
@@ -24,17 +24,7 @@ _SQLITE_HEADER = 100
 
 
 def is_bag_folder(path: Path) -> bool:
-    """True if ``path`` is a folder holding a ROS 2 bag's ``metadata.yaml``.
-
-    Parameters
-    ----------
-    path : Path
-        Any path.
-
-    Returns
-    -------
-    bool
-    """
+    """True if ``path`` is a folder holding a ROS 2 bag's ``metadata.yaml``."""
     return path.is_dir() and (path / METADATA).is_file()
 
 

@@ -33,7 +33,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_DISTRO",
-    "FieldPath",
     "LeafField",
     "NUMERIC_TYPES",
     "NameKey",

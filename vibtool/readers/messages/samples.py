@@ -30,14 +30,7 @@ from ..contents import iso_utc
 from ..outcome import recorded, reissue
 from ..tabular.dialects import LOG_NAMING
 
-__all__ = [
-    "Samples",
-    "SharedTimes",
-    "TopicSamples",
-    "build_signal",
-    "header_stamp_ns",
-    "warn_partial",
-]
+__all__ = ["SharedTimes"]
 
 
 class Samples:
@@ -113,21 +106,7 @@ class Samples:
 
 @dataclass(frozen=True)
 class TopicSamples:
-    """What reading one field of one topic gave.
-
-    Attributes
-    ----------
-    samples : Samples
-        The field of every message read.
-    msgtype : str
-        The topic's message type (or schema name).
-    has_stamp : bool
-        Whether ``samples`` hold header stamps.
-    declared : int or None
-        The message count the log declares for the topic (None: it declares none).
-    notes : tuple of str
-        How the topic was read (fallbacks, assumed types).
-    """
+    """What reading one field of one topic gave."""
 
     samples: Samples
     msgtype: str
@@ -141,16 +120,6 @@ def header_stamp_ns(message: Any) -> int | None:
 
     Works for rosbags and mcap-ros2 objects (``sec``/``nanosec``), genpy-style
     ROS 1 objects (``secs``/``nsecs``) and JSON dicts.
-
-    Parameters
-    ----------
-    message : object
-        A decoded message.
-
-    Returns
-    -------
-    int or None
-        Nanoseconds since the epoch, or None if the message has no header stamp.
     """
     header = _child(message, "header")
     stamp = _child(header, "stamp") if header is not None else None
@@ -221,33 +190,6 @@ def build_signal(
     sub-microsecond precision; a note gives the absolute start and the time
     source. All checks (NaN policy, increasing times, dedupe, jitter,
     resampling) are those of :func:`~vibtool.series.whole.signal_from_frame`.
-
-    Parameters
-    ----------
-    samples : Samples
-        The field of every message read.
-    request : SignalRequest
-        The cleaning options and the time source.
-    source, name, topic, msgtype : str
-        The log, the signal's name, its topic and message type, for messages.
-    has_stamp : bool
-        Whether ``samples`` hold header stamps.
-    notes : iterable of str
-        How the log was read, put first in the signal's notes.
-    shared : SharedTimes, optional
-        The time checks already made on these samples' times (by another field
-        of the topic): used when they apply, else made and kept there.
-
-    Returns
-    -------
-    Signal
-
-    Raises
-    ------
-    InputError
-        If ``request`` asks for header stamps the messages do not have.
-    DataError
-        If the topic has no messages, or as ``signal_from_frame``.
     """
     log_ns, header_ns, values = samples.arrays()
     which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
@@ -422,15 +364,7 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
 
 
 def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
-    """Warn when fewer (or more) messages were read than the log declares.
-
-    Parameters
-    ----------
-    read, declared : int
-        Messages read, and declared by the log's index or metadata.
-    topic, source : str
-        For the message.
-    """
+    """Warn when fewer (or more) messages were read than the log declares."""
     if read != declared:
         warnings.warn(
             f"{source}: the log declares {declared} messages on {topic} but {read} were read; "
