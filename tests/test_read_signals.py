@@ -36,7 +36,7 @@ from bag_helpers import (
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vibtool.errors import VibtoolError
+from vibtool.errors import VibtoolError, VibtoolWarning
 from vibtool.readers import read_signal, read_signals
 from vibtool.readers.inventory import inventory
 from vibtool.series.request import Signal, SignalRequest
@@ -73,9 +73,8 @@ def assert_agree(
 ) -> list[Signal]:
     """``read_signals`` gives what ``read_signal`` gives request by request (or its first error).
 
-    The warnings are the same messages; with ``counted``, each as often as reading
-    the signals one by one says it (a warning about the whole file is said once
-    per call otherwise).
+    The warnings are the same messages, each said once; with ``counted``, each
+    signal holds (``Signal.warnings``) the very warnings reading it alone says.
     """
     alone = [_outcome(source, r) for r in requests]
     with warnings.catch_warnings(record=True) as seen:
@@ -94,10 +93,10 @@ def assert_agree(
         assert_same_signal(signal, got)
     said = [str(w.message) for w in seen]
     every = [m for _, messages in alone for m in messages]
+    assert set(said) == set(every)
     if counted:
-        assert sorted(said) == sorted(every)
-    else:
-        assert set(said) == set(every)
+        for (_, messages), signal in zip(alone, together):
+            assert [str(VibtoolWarning(w)) for w in signal.warnings] == messages
     return together
 
 
