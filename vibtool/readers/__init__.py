@@ -35,10 +35,11 @@ from typing import TYPE_CHECKING, BinaryIO
 from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
+from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
 from .messages.rosbag1 import Rosbag1Reader
 from .messages.rosbag2 import Rosbag2Reader
-from .outcome import SignalOutcome, signals_of
+from .outcome import SignalOutcome, say, signals_of
 from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 
 if TYPE_CHECKING:
@@ -53,6 +54,7 @@ __all__ = [
     "SignalStream",
     "TableReader",
     "format_of",
+    "keep_open",
     "open_source",
     "open_stream",
     "read_signal",
@@ -193,8 +195,7 @@ def _check_file(path: Path) -> bytes:
     if path.is_dir():
         raise _not_a_folder(path)
     try:
-        with path.open("rb") as handle:
-            head = handle.read(HEAD_BYTES)
+        head = read_head(path, HEAD_BYTES)
     except OSError as exc:
         raise InputError(f"cannot read {str(path)!r}: {exc.strerror or exc}") from exc
     if not head:
@@ -318,16 +319,16 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the samples are unusable (see
         :func:`vibtool.series.whole.signal_from_frame`).
     """
-    handle, reader = open_source(source, request)
-    return reader.read_signal(handle, request)
+    return read_signals(source, [request])[0]
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
     """Read several signals of one log, in the order of ``requests``: the log is read once.
 
     The signals of :func:`read_signal_outcomes`: each signal, its notes and its
-    warnings are those :func:`read_signal` gives for it alone (a warning several
-    signals share, such as one about the whole file, is issued once).
+    warnings (``Signal.warnings``) are those :func:`read_signal` gives for it
+    alone; each warning is also issued once (a :class:`~vibtool.errors.VibtoolWarning`),
+    also one several signals share, such as one about the whole file.
 
     Parameters
     ----------
@@ -346,7 +347,7 @@ def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[
         As :func:`read_signal`, for the first signal (in the order of
         ``requests``) that cannot be read.
     """
-    return signals_of(read_signal_outcomes(source, requests))
+    return say(signals_of(read_signal_outcomes(source, requests)))
 
 
 def read_signal_outcomes(
@@ -384,9 +385,10 @@ def read_signal_outcomes(
     """
     if not requests:
         return []
-    # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
-    handle, reader = open_source(source, requests[0])
-    return reader.read_signal_outcomes(handle, requests)
+    with keep_open():
+        # the requests differ only in the signal, so one of them picks the variant (ros2_csv)
+        handle, reader = open_source(source, requests[0])
+        return reader.read_signal_outcomes(handle, requests)
 
 
 def read_table(source: str | Path) -> pd.DataFrame:

@@ -9,10 +9,12 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
-from . import open_source
+from ..errors import VibtoolWarning
+from . import keep_open, open_source
 from .contents import ColumnInfo, FieldInfo, LogInventory, Timing, TopicInfo, iso_utc
 
 __all__ = [
@@ -51,8 +53,12 @@ def inventory(
     InputError
         If the log is missing, damaged or of unknown format.
     """
-    handle, reader = open_source(source)
-    return reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
+    with keep_open():
+        handle, reader = open_source(source)
+        inv = reader.inventory(handle, label=str(source), ros_distro=ros_distro, timing=timing)
+    for text in dict.fromkeys(inv.warnings):  # data, and said once
+        warnings.warn(text, VibtoolWarning, stacklevel=2)
+    return inv
 
 
 # --------------------------------------------------------------------------- text

@@ -187,7 +187,9 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
     if not any(is_pattern(s, table=table) for s in task.signals):
         return list(dict.fromkeys(task.signals)), [], list(task.signals)
     try:
-        inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
+        with warnings.catch_warnings():  # in inv.warnings; reading the signals says them again
+            warnings.simplefilter("ignore", VibtoolWarning)
+            inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
         names = [s for s in task.signals if not is_pattern(s, table=table)]
@@ -248,7 +250,7 @@ def _row(
         except VibtoolError as exc:
             return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
     summary = result.summary(unit=signal.unit, source=task.request.command(task.log))
-    said = _recorded_vibtool(seen)
+    said = tuple(dict.fromkeys((*signal.warnings, *_recorded_vibtool(seen))))
     return SurveyRow.of_summary(
         task.log,
         name if name is not None else signal.name,

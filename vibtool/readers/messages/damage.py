@@ -8,10 +8,9 @@ defined, an ``assert`` on a record size, a ``TypeError`` from ``ord(b"")``).
 Each tuple here lists what one decoder raises on bad input, and is caught
 only around that decoder's own calls (:func:`guarded`, and the ``try`` blocks
 of the readers): our own code never runs inside, so its bugs still surface as
-tracebacks. ``MemoryError`` is never caught: sizes a file declares are checked
-against the file before any library reads them
-(:mod:`~vibtool.readers.messages.bag1frame`,
-:mod:`~vibtool.readers.messages.mcapframe`).
+tracebacks. ``MemoryError`` is never caught: the libraries read through a
+:class:`~vibtool.readers.messages.files.LogFile`, which refuses a read longer
+than what the file has left.
 
 :class:`~vibtool.readers.base.DamagedLogError` (re-exported here) is the
 :class:`~vibtool.errors.InputError` for a damaged file; the reader that read it
@@ -21,7 +20,6 @@ adds why it was read as its format.
 from __future__ import annotations
 
 import functools
-import sqlite3
 import struct
 from collections.abc import Iterable, Iterator
 from typing import TypeVar
@@ -29,17 +27,7 @@ from typing import TypeVar
 from ...errors import quote
 from ..base import DamagedLogError
 
-__all__ = [
-    "BUILTIN_PARSE_ERRORS",
-    "MAX_NAME_CHARS",
-    "DamagedLogError",
-    "cdr_errors",
-    "damaged",
-    "guarded",
-    "library_text",
-    "mcap_errors",
-    "rosbags_errors",
-]
+__all__ = []
 
 _T = TypeVar("_T")
 
@@ -63,6 +51,10 @@ BUILTIN_PARSE_ERRORS: tuple[type[Exception], ...] = (
 )
 
 
+_NOT_YAML = (
+    "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
+    "directly"
+)
 # What the storage libraries' messages about damaged files mean, in the user's words.
 _DAMAGE_HINTS = (
     (
@@ -75,53 +67,61 @@ _DAMAGE_HINTS = (
         "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
     ),
     ("malformed", "the SQLite database is damaged or truncated"),
+    (
+        "bag version",
+        "vibtool (through rosbags) reads ROS 1 bags of format 2.0 only (`rosbag fix` "
+        "converts older ones)",
+    ),
+    ("could not load yaml", _NOT_YAML),
+    (
+        "storage plugin",
+        "its metadata.yaml names a storage other than sqlite3 or mcap (the two rosbags "
+        "reads): fix its storage_identifier",
+    ),
+    (
+        "bag metadata",
+        "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly",
+    ),
+    (
+        "metadata key is missing",
+        "its metadata.yaml lacks a field: fix it, or read the storage file in its folder directly",
+    ),
     ("not a database", "the file is not an SQLite database (damaged, or another format)"),
     ("magic", "the file does not start like this format: it is damaged or another format"),
 )
 
 
 def library_text(exc: BaseException) -> str:
-    """What a library said about ``exc``, cut to fit a message.
-
-    Parameters
-    ----------
-    exc : BaseException
-        What the library raised.
-
-    Returns
-    -------
-    str
-        ``str(exc)`` on one line (the exception's type when it says nothing),
-        quoted and cut with :func:`~vibtool.errors.quote` when long.
-    """
+    """What a library said about ``exc``, cut to fit a message."""
     text = " ".join(str(exc).split()) or type(exc).__name__
     return text if len(text) <= LIBRARY_TEXT_LIMIT else quote(text, LIBRARY_TEXT_LIMIT)
 
 
 def damaged(source: str, exc: BaseException, done: int | None = None) -> DamagedLogError:
-    """An error naming ``source`` and what is wrong with it.
-
-    Parameters
-    ----------
-    source : str
-        Name of the log.
-    exc : BaseException
-        What the storage library raised.
-    done : int, optional
-        How many messages were read before it.
-
-    Returns
-    -------
-    DamagedLogError
-    """
+    """An error naming ``source`` and what is wrong with it."""
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
+    if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
+        why = str(exc).split(";")[0]
+        if "integer string conversion" in why:
+            why = "an integer of more than 4300 digits"
+        text, hint = quote(why), _NOT_YAML
     where = f" after {done} messages" if done else ""
     what = (
         f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
     )
     return DamagedLogError(f"cannot read {source}{where}: {what}")
+
+
+def _from_yaml(exc: BaseException) -> bool:
+    """``exc`` was raised inside ruamel.yaml (loading a metadata.yaml)."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if "ruamel" in tb.tb_frame.f_code.co_filename:
+            return True
+        tb = tb.tb_next
+    return False
 
 
 def guarded(
@@ -131,25 +131,6 @@ def guarded(
 
     Only the library's own ``next()`` is inside the ``try``: what the caller
     does with each item is not.
-
-    Parameters
-    ----------
-    items : iterable
-        A library's iterator over a log's messages.
-    source : str
-        Name of the log.
-    errors : tuple of exception types
-        What the library raises on damaged bytes (e.g. :func:`rosbags_errors`).
-
-    Yields
-    ------
-    object
-        Each item.
-
-    Raises
-    ------
-    DamagedLogError
-        Naming the log and how many items were read before the damage.
     """
     iterator = iter(items)
     done = 0
@@ -183,12 +164,7 @@ def _decompression_errors() -> list[type[Exception]]:
 
 @functools.cache
 def rosbags_errors() -> tuple[type[Exception], ...]:
-    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP."""
     import apsw
     from rosbags.highlevel import AnyReaderError
     from rosbags.rosbag1 import ReaderError as Rosbag1Error
@@ -197,17 +173,12 @@ def rosbags_errors() -> tuple[type[Exception], ...]:
     from rosbags.typesys import TypesysError
 
     own = (AnyReaderError, Rosbag1Error, Rosbag2Error, SerdeError, TypesysError)
-    return (*own, apsw.Error, sqlite3.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
+    return (*own, apsw.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
 
 
 @functools.cache
 def cdr_errors() -> tuple[type[Exception], ...]:
-    """What deserialising one message's bytes with rosbags raises when they do not fit its type.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What deserialising one message's bytes with rosbags raises when they do not fit its type."""
     from rosbags.highlevel import AnyReaderError
     from rosbags.serde import SerdeError
 
@@ -216,12 +187,7 @@ def cdr_errors() -> tuple[type[Exception], ...]:
 
 @functools.cache
 def mcap_errors() -> tuple[type[Exception], ...]:
-    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes.
-
-    Returns
-    -------
-    tuple of exception types
-    """
+    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes."""
     from google.protobuf.message import DecodeError  # type: ignore[import-untyped]
     from mcap.exceptions import McapError
 

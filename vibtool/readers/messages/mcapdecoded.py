@@ -23,23 +23,22 @@ from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from .choice import cut_list, single_numeric_field
 from .damage import DamagedLogError, mcap_errors
-from .mcapfile import ENCODINGS, McapInfo, decoder_factories, guarded_messages, open_decoded
+from .mcapfile import (
+    ENCODINGS,
+    McapInfo,
+    decoder_factories,
+    guarded_messages,
+    mcap_reader,
+    open_decoded,
+)
 from .rosmsg import FieldPath, format_field_path, parse_field_path
-from .samples import Samples, TopicSamples, header_stamp_ns, unwrap
+from .samples import Samples, TopicSamples, header_stamp_ns
 
-__all__ = ["DecodedMcapLog", "decoded_leaves", "decoded_value"]
+__all__ = []
 
 
 class DecodedMcapLog:
-    """An MCAP file read message by message with ``mcap``'s decoders.
-
-    Parameters
-    ----------
-    path : Path
-        The file.
-    info : McapInfo
-        What its summary says.
-    """
+    """An MCAP file read message by message with ``mcap``'s decoders."""
 
     #: :meth:`collect_many` reads every topic in one pass over the file (see
     #: :class:`~vibtool.readers.messages.reader.MessageReader`, which then asks once).
@@ -58,23 +57,12 @@ class DecodedMcapLog:
         """Nothing to open: the summary is read; the messages are read per topic."""
         yield self
 
-    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
-        """The field ``text`` of every message on ``topic``, decoded.
-
-        Raises
-        ------
-        InputError
-            If the topic's encoding is not one vibtool decodes, or its first
-            message has no such numeric field.
-        """
-        return unwrap(self.collect_many([(topic, text)], request)[0])
-
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Several ``(topic, field text)`` in one pass over the file, each message decoded once.
 
-        Each item is what :meth:`collect` gives for that field alone, or the
+        Each item is what reading that field alone gives, or the
         error it raises. When the pass over several topics meets a damaged
         message, each topic is read again alone, so that its error counts the
         messages as reading it alone does.
@@ -157,19 +145,6 @@ def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None
 
     Arrays of messages, strings and empty arrays (whose element type a decoded
     message does not tell) are left out.
-
-    Parameters
-    ----------
-    obj : object
-        A decoded message (object with slots, dict or protobuf message).
-    prefix : str
-        Put before each path (for nested messages).
-
-    Yields
-    ------
-    tuple
-        ``(path, length)``: ``length`` is None for a scalar and the array's
-        length in this message for an array of numbers.
     """
     children = _children(obj)
     if children is None:
@@ -196,25 +171,7 @@ def _get(obj: Any, name: str) -> Any:
 
 
 def decoded_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields).
-
-    Parameters
-    ----------
-    message : object
-        A decoded message.
-    path : FieldPath
-        From :func:`~vibtool.readers.messages.rosmsg.parse_field_path`.
-
-    Returns
-    -------
-    object
-        The value (a number, when the path names a numeric field).
-
-    Raises
-    ------
-    LookupError, AttributeError, TypeError
-        If the path does not fit this message.
-    """
+    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields)."""
     value, holder = message, message
     for part in path:
         if isinstance(part, str):
@@ -325,8 +282,8 @@ def _collect(
     known = [t for t in totals.values() if t is not None]
     total = sum(known) if len(known) == len(totals) else None
     try:
-        with path.open("rb") as handle, Progress(f"reading {', '.join(reading)}", total) as bar:
-            for topic, log_ns, message in open_decoded(handle, source, list(reading)):
+        with Progress(f"reading {', '.join(reading)}", total) as bar:
+            for topic, log_ns, message in open_decoded(path, source, list(reading)):
                 state = reading[topic]
                 if state.live():
                     state.add(log_ns, message, source)
@@ -374,19 +331,16 @@ def _mcap_pass(
     path: Path, topics: list[str], *, timing: bool = True
 ) -> tuple[dict[str, array], dict[str, Any]]:
     """Log times of every message (``timing``); the first message of each topic decoded."""
-    from mcap.reader import make_reader
-
     times = {name: array("q") for name in topics}
     firsts: dict[str, Any] = {}
-    with path.open("rb") as handle:
-        # a damaged chunk is an error, never a silent partial count
-        for schema, channel, message in guarded_messages(make_reader(handle), str(path)):
-            if timing:
-                times[channel.topic].append(message.log_time)
-            if channel.topic not in firsts:
-                firsts[channel.topic] = _decode_first(schema, channel, message.data)
-                if not timing and len(firsts) == len(topics):
-                    break
+    # a damaged chunk is an error, never a silent partial count
+    for schema, channel, message in guarded_messages(mcap_reader(path), str(path)):
+        if timing:
+            times[channel.topic].append(message.log_time)
+        if channel.topic not in firsts:
+            firsts[channel.topic] = _decode_first(schema, channel, message.data)
+            if not timing and len(firsts) == len(topics):
+                break
     return times, firsts
 
 

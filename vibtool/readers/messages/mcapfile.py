@@ -1,10 +1,9 @@
 """MCAP files: what their summary says, and ``mcap``'s decoders for every message encoding.
 
+:func:`mcap_reader` is ``mcap``'s reader of the run's open file, with its own
+checks on (no record longer than the file, chunk CRCs validated);
 :func:`mcap_info` reads the channels (topics, schemas, encodings) and counts of
-a file after checking its framing
-(:func:`~vibtool.readers.messages.mcapframe.check_mcap`: a truncated or
-damaged file is refused with a message that says where);
-:func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
+a file; :func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
 decoded with ``mcap-ros1-support``, ``mcap-ros2-support``,
 ``mcap-protobuf-support`` or :mod:`json`, the decoders' errors on bad bytes
 made one :class:`~vibtool.readers.messages.damage.DamagedLogError`.
@@ -16,21 +15,16 @@ import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 from ...errors import quote
 from .damage import MAX_NAME_CHARS, DamagedLogError, damaged, guarded, mcap_errors
-from .mcapframe import MAGIC, check_mcap
+from .files import log_file
 
-__all__ = [
-    "ENCODINGS",
-    "MAGIC",
-    "McapInfo",
-    "decoder_factories",
-    "guarded_messages",
-    "mcap_info",
-    "open_decoded",
-]
+__all__ = ["MAGIC"]
+
+#: The first (and last) bytes of every MCAP file.
+MAGIC = b"\x89MCAP0\r\n"
 
 #: Message encodings vibtool decodes.
 ENCODINGS = ("cdr", "ros1", "json", "protobuf")
@@ -38,20 +32,7 @@ ENCODINGS = ("cdr", "ros1", "json", "protobuf")
 
 @dataclass(frozen=True)
 class McapInfo:
-    """What an MCAP file's summary says.
-
-    Attributes
-    ----------
-    topics : dict
-        Topic name to schema name (or the encoding when there is no schema).
-    encodings : dict
-        Topic name to message encoding (``cdr``, ``ros1``, ``json``, ...).
-    counts : dict or None
-        Topic name to message count, None when the file has no Statistics record.
-    indexed : bool
-        False when the file has no summary listing its channels (they were
-        found by reading every message).
-    """
+    """What an MCAP file's summary says."""
 
     topics: dict[str, str]
     encodings: dict[str, str]
@@ -66,34 +47,13 @@ class McapInfo:
 
 
 def mcap_info(path: Path) -> McapInfo:
-    """Read the summary of the MCAP file ``path``.
-
-    Parameters
-    ----------
-    path : Path
-        An MCAP file.
-
-    Returns
-    -------
-    McapInfo
-        From the summary, or from one pass over the messages when the file has
-        no summary listing its channels.
-
-    Raises
-    ------
-    DamagedLogError
-        If the file is damaged or truncated (the message says what is wrong).
-    """
-    from mcap.reader import make_reader
-
+    """Read the summary of the MCAP file ``path``."""
     source = str(path)
-    check_mcap(path)
     try:
-        with path.open("rb") as handle:
-            summary = make_reader(handle).get_summary()
-            if summary is None or not summary.channels:
-                # Written without a summary (or without channels in it): one pass finds them.
-                return _scan(make_reader(handle), source)
+        summary = mcap_reader(path).get_summary()
+        if summary is None or not summary.channels:
+            # Written without a summary (or without channels in it): one pass finds them.
+            return _scan(mcap_reader(path), source)
     except mcap_errors() as exc:  # mcap's own errors, and struct/EOF errors on damaged files
         raise damaged(source, exc) from exc
     topics, encodings = {}, {}
@@ -113,6 +73,33 @@ def mcap_info(path: Path) -> McapInfo:
                 )
             counts[summary.channels[cid].topic] += n
     return _checked(McapInfo(topics, encodings, counts), source)
+
+
+def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
+    """``mcap``'s reader of ``path`` (the run's open file), its checks on."""
+    from mcap.reader import SeekingReader
+
+    handle = log_file(path)
+    head, size = handle.head(len(MAGIC)), handle.size
+    handle.seek(max(size - len(MAGIC), 0))
+    if head != MAGIC or handle.read(min(size, len(MAGIC))) != MAGIC:
+        shown = quote(head.decode("latin-1"))
+        raise DamagedLogError(
+            f"cannot read {path}: it starts with {shown}, not the MCAP magic: it is damaged "
+            f"or not MCAP"
+            if head != MAGIC
+            else f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
+            f"(a recording cut off, or still being written; `mcap recover` rescues the "
+            f"complete chunks) or damaged"
+        )
+    handle.seek(0)
+    # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB)
+    return SeekingReader(
+        handle,  # type: ignore[arg-type]  # it reads, seeks and tells as IO[bytes] does
+        validate_crcs=True,
+        decoder_factories=decoders or (),
+        record_size_limit=size,
+    )
 
 
 def _checked(info: McapInfo, source: str) -> McapInfo:
@@ -142,28 +129,7 @@ def _scan(reader: Any, source: str) -> McapInfo:
 
 
 def guarded_messages(reader: Any, source: str, **options: Any) -> Iterator[tuple[Any, Any, Any]]:
-    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`.
-
-    Parameters
-    ----------
-    reader : mcap.reader.McapReader
-        A reader of a file whose framing was checked.
-    source : str
-        Name of the file for messages.
-    **options
-        For ``iter_messages`` (``topics``, ``log_time_order``).
-
-    Returns
-    -------
-    iterator of tuple
-        ``(schema, channel, message)``.
-
-    Raises
-    ------
-    DamagedLogError
-        If a chunk does not decompress or parse, or a message names a channel
-        the file does not define.
-    """
+    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`."""
     return guarded(reader.iter_messages(**options), source, mcap_errors())
 
 
@@ -177,13 +143,7 @@ class _JsonDecoderFactory:
 
 
 def decoder_factories() -> list[Any]:
-    """mcap decoder factories for every encoding in :data:`ENCODINGS`.
-
-    Returns
-    -------
-    list
-        ROS 2, ROS 1, protobuf and JSON decoder factories.
-    """
+    """mcap decoder factories for every encoding in :data:`ENCODINGS`."""
     from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders
     from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
     from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
@@ -192,32 +152,10 @@ def decoder_factories() -> list[Any]:
 
 
 def open_decoded(
-    handle: BinaryIO, source: str, topics: list[str] | None = None
+    path: Path, source: str, topics: list[str] | None = None
 ) -> Iterator[tuple[str, int, Any]]:
-    """Decode the messages of an MCAP file.
-
-    Parameters
-    ----------
-    handle : binary file
-        The open file (its framing checked, see :func:`mcap_info`).
-    source : str
-        Name of the file for messages.
-    topics : list of str, optional
-        Only these topics (default: all).
-
-    Yields
-    ------
-    tuple
-        ``(topic, log_ns, decoded message)`` for each message, in log-time order.
-
-    Raises
-    ------
-    DamagedLogError
-        If a chunk, a schema or a message cannot be decoded.
-    """
-    from mcap.reader import make_reader
-
-    reader = make_reader(handle, decoder_factories=decoder_factories())
+    """Decode the messages of an MCAP file."""
+    reader = mcap_reader(path, decoder_factories())
     decoded = reader.iter_decoded_messages(topics=topics)
     for _schema, channel, message, value in guarded(decoded, source, mcap_errors()):
         yield channel.topic, message.log_time, value

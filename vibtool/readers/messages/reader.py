@@ -23,6 +23,7 @@ suffix, its folder's ``metadata.yaml``).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
@@ -30,19 +31,20 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
-from ...errors import InputError, VibtoolError, arg
+from ...errors import InputError, VibtoolError, arg, quote
 from ...series.request import Signal, SignalRequest
 from ..base import BaseReader, SignalStream, read_as, source_name
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, shared
+from ..outcome import SignalOutcome, attempt, recorded, shared, texts
 from .choice import check_request, choose_topic, refuse_table
 from .damage import DamagedLogError
+from .files import keep_open, log_file
 from .samples import SharedTimes, TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MessageLog", "MessageReader", "OpenLog"]
+__all__ = ["MessageReader"]
 
 
 class OpenLog(Protocol):
@@ -53,14 +55,11 @@ class OpenLog(Protocol):
         """Topic name to message type (or schema name)."""
         ...
 
-    def collect(self, topic: str, text: str, request: SignalRequest) -> TopicSamples:
-        """The field ``text`` (``""``: the message's one numeric field) of every message."""
-        ...
-
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)``, each as :meth:`collect` gives it alone or the error it raises."""
+        """Several ``(topic, field text)`` (``""``: the message's one numeric field): each
+        field of every message, or the error reading it alone raises."""
         ...
 
 
@@ -128,8 +127,8 @@ class MessageReader(BaseReader):
         request = requests[0]
         check_request(request, name)  # the requests differ only in the signal
         opening: list[warnings.WarningMessage] = []
-        with self._explained(source), shared(opening):
-            log = self.log(source)
+        with keep_open(), self._explained(source), shared(opening):
+            log = self._log(source)
             with log.open(request.ros_distro) as opened:
                 chosen = [_choose(r, opened.topics, name) for r in requests]
                 fields = [c for c, _ in chosen if not isinstance(c, Exception)]
@@ -168,8 +167,23 @@ class MessageReader(BaseReader):
         """
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
-        with self._explained(source):
-            return self.log(source).inventory(self.name, ros_distro, timing=timing)
+        said: list[warnings.WarningMessage] = []
+        with keep_open(), self._explained(source), shared(said):
+            inv = self._log(source).inventory(self.name, ros_distro, timing=timing)
+        return dataclasses.replace(inv, warnings=texts(said))
+
+    def _log(self, path: Path) -> MessageLog:
+        """:meth:`log`, after refusing a file cut off inside the magic (the libraries
+        would say only that the magic is wrong)."""
+        if self.magic and not path.is_dir():
+            head = log_file(path).head(len(self.magic))
+            if head != self.magic and self.magic.startswith(head):
+                raise DamagedLogError(
+                    f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
+                    f"magic {quote(self.magic.decode('latin-1'))} and nothing else: the file "
+                    f"is truncated"
+                )
+        return self.log(path)
 
     def _explain(self, exc: Exception, source: Path) -> VibtoolError:
         """``exc`` (a :class:`VibtoolError`; any other is raised), with the format read as if it is about damage."""

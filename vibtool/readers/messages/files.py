@@ -1,0 +1,180 @@
+"""Log files opened once per run (:func:`keep_open`), and read only where they hold bytes.
+
+rosbags and ``mcap`` open the files of a log by name; handed a :class:`HeldPath`,
+they get the run's one open :class:`LogFile` of it, which the registry's sniff, the
+listing, the fast CDR path and the decoding all share.
+"""
+
+from __future__ import annotations
+
+import os
+import weakref
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
+from pathlib import Path
+from typing import Any
+
+from ..base import DamagedLogError
+
+__all__ = ["keep_open", "read_head"]
+
+
+class LogFile:
+    """A log file open for reading, whose reads never ask for more than it holds."""
+
+    def __init__(self, path: str) -> None:
+        self._file = open(path, "rb")  # noqa: SIM115 - closed by keep_open
+        self.name = path
+        self.size = os.fstat(self._file.fileno()).st_size
+
+    def read(self, size: int | None = -1) -> bytes:
+        """``size`` bytes (all that is left if negative); refused if the file ends sooner.
+
+        The guard against a damaged length: rosbags and ``mcap`` read a record,
+        a header or a string by the length the file declares (a ``uint32`` of
+        4 GiB, a ``uint64`` of 2**63), and Python allocates that much before it
+        finds the file shorter: a ``MemoryError`` (or an ``OverflowError``),
+        not an error saying the file is damaged.
+        """
+        if size is None or size < 0:
+            return self._file.read()
+        at = self._file.tell()
+        if size > self.size - at:
+            raise DamagedLogError(
+                f"cannot read {self.name}: the file says {size} bytes follow at byte {at}, "
+                f"more than the {max(self.size - at, 0)} left of its {self.size}: it is "
+                f"truncated or damaged"
+            )
+        return self._file.read(size)
+
+    def head(self, size: int) -> bytes:
+        """The first ``size`` bytes, or the whole file if it is shorter."""
+        self._file.seek(0)
+        return self._file.read(min(size, self.size))
+
+    def readline(self, size: int = -1) -> bytes:
+        return self._file.readline(size)
+
+    def seek(self, offset: int, whence: int = 0) -> int:
+        """Go to a position inside the file; one outside it is a damaged position (refused)."""
+        at = offset + (0, self._file.tell(), self.size)[whence]
+        if not 0 <= at <= self.size:
+            raise DamagedLogError(
+                f"cannot read {self.name}: the file says its data go on at byte {at}, outside "
+                f"its {self.size} bytes: it is truncated or damaged"
+            )
+        return self._file.seek(at)
+
+    def tell(self) -> int:
+        return self._file.tell()
+
+    def seekable(self) -> bool:
+        return True
+
+    def readable(self) -> bool:
+        return True
+
+    def fileno(self) -> int:
+        return self._file.fileno()
+
+    def close(self) -> None:
+        """Nothing: the libraries that read the file close it when done, the run closes it."""
+
+    def __enter__(self) -> LogFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pass
+
+
+class _Run:
+    """What one run holds: its open log files and the text files it read, by path."""
+
+    def __init__(self) -> None:
+        self.files: dict[str, LogFile] = {}
+        self.texts: dict[str, str] = {}
+
+
+#: The run of this thread (or task); None: no run keeps files open.
+_RUN: ContextVar[_Run | None] = ContextVar("vibtool_run", default=None)
+
+
+@contextmanager
+def keep_open() -> Iterator[None]:
+    """Within the block each log file is opened once, at its first read, and kept open.
+
+    Reentrant: the outermost block closes the files. Each thread has its own.
+
+    Yields
+    ------
+    None
+    """
+    if _RUN.get() is not None:
+        yield
+        return
+    run = _Run()
+    token = _RUN.set(run)
+    try:
+        yield
+    finally:
+        _RUN.reset(token)
+        for held in run.files.values():
+            held._file.close()
+
+
+def log_file(path: str | Path) -> LogFile:
+    """The run's open file of ``path``, at its start (opened now if it is not yet)."""
+    name, run = str(path), _RUN.get()
+    held = run.files.get(name) if run is not None else None
+    if held is None:
+        held = LogFile(name)
+        if run is not None:
+            run.files[name] = held
+        else:
+            weakref.finalize(held, held._file.close)
+    held.seek(0)
+    return held
+
+
+class HeldPath(type(Path())):  # type: ignore[misc]
+    """A path whose binary ``open`` gives the run's one open :class:`LogFile` of it,
+    and whose text is read once a run."""
+
+    def read_text(self, *args: Any, **kwargs: Any) -> str:
+        run = _RUN.get()
+        if run is None:
+            return super().read_text(*args, **kwargs)
+        if str(self) not in run.texts:
+            run.texts[str(self)] = super().read_text(*args, **kwargs)
+        return run.texts[str(self)]
+
+    def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
+        if mode == "rb" and _RUN.get() is not None:
+            return log_file(self)
+        return super().open(mode, *args, **kwargs)
+
+
+def read_head(path: str | Path, size: int) -> bytes:
+    """The first ``size`` bytes of ``path`` (fewer if it is shorter), through the run's open file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file.
+    size : int
+        How many bytes.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    OSError
+        If it cannot be opened.
+    """
+    if _RUN.get() is None:
+        with open(path, "rb") as handle:
+            return handle.read(size)
+    return log_file(path).head(size)
