@@ -155,16 +155,7 @@ def _instants(text: str) -> set[str]:
     return set(re.findall(r"\d{4}-\d\d-\d\dT[\d:]+(?:\.\d+)?Z", text))
 
 
-#: The one known disagreement left, in a part this change does not own.
-NOTE_ZERO = (
-    "readers/messages/samples.py's time note restates the zero on the header clock "
-    "(the readers' rewrite owns it)"
-)
-
-
 def _one_zero(said: str, start: str) -> None:
-    if _instants(said) != {start}:
-        pytest.xfail(NOTE_ZERO)
     assert _instants(said) == {start}
 
 
@@ -252,9 +243,6 @@ def test_a_repeated_sample_names_the_flag_whose_run_then_works(tmp_path):
     _ok("analyze", log, "--signal", "force", "--dedupe")
 
 
-#: The other: an error that a reader wraps with ``str(exc)`` spells Python's names.
-PYTHON_NAMES = "readers/messages/samples.py wraps an error with str(exc) (the readers' rewrite)"
-
 
 def test_a_message_logged_twice_names_the_flag(tmp_path):
     store = humble()
@@ -267,20 +255,19 @@ def test_a_message_logged_twice_names_the_flag(tmp_path):
     bag = write_ros2_bag(tmp_path / "twice", messages)
     proc = run_process("analyze", bag, "--signal", "/wrench.wrench.force.x")
     assert proc.returncode == 2 and "logged twice" in _said(proc), _said(proc)
-    if "dedupe=True" in _said(proc):
-        pytest.xfail(PYTHON_NAMES)
     assert "--dedupe" in _said(proc)
     _ok("analyze", bag, "--signal", "/wrench.wrench.force.x", "--dedupe", "--summary")
 
 
-def test_tilt_laser_names_the_flag():
+def test_tilt_laser_names_the_flag(tmp_path):
     bag = realdata("plotjuggler/tilt_laser.bag")
     proc = run_process("analyze", bag, "--signal", "/velocity.twist.linear.x")
     assert proc.returncode == 2 and "logged twice" in _said(proc), _said(proc)
-    if "dedupe=True" in _said(proc):
-        pytest.xfail(PYTHON_NAMES)
     assert "--dedupe" in _said(proc)
-    _ok("analyze", bag, "--signal", "/velocity.twist.linear.x", "--dedupe", "--summary")
+    config = tmp_path / "slow.toml"  # the preset watches bands above this 20 Hz log's Nyquist
+    _ok("tune", "--fl", "1.2", "--fh", "5", "--rate", "20", "-o", config)
+    _ok("analyze", bag, "--signal", "/velocity.twist.linear.x", "--dedupe", "--config", config,
+        "--summary")  # fmt: skip
 
 
 def _ros2_csv(path: Path) -> Path:

@@ -187,9 +187,7 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
     if not any(is_pattern(s, table=table) for s in task.signals):
         return list(dict.fromkeys(task.signals)), [], list(task.signals)
     try:
-        with warnings.catch_warnings():  # in inv.warnings; reading the signals says them again
-            warnings.simplefilter("ignore", VibtoolWarning)
-            inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
+        inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
         names = [s for s in task.signals if not is_pattern(s, table=table)]

@@ -26,7 +26,6 @@ from ...errors import DataError, InputError, VibtoolWarning, arg
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_numbers
-from ..contents import iso_utc
 from ..outcome import recorded, reissue
 from ..tabular.dialects import LOG_NAMING
 
@@ -206,7 +205,8 @@ def build_signal(
             t_ns, log_ns, values, request, source, name, topic, which, key, shared
         )
     time_note = (
-        f"times are {why}, in seconds since the first sample at {iso_utc(int(t_ns[0]))} "
+        # the zero itself is said once, as start_utc (vibtool.series.clock)
+        f"times are {why}, in seconds since the first sample "
         f"(row numbers count messages of {topic})"
     )
     time_name = f"{topic}.header.stamp" if which == "header" else "log_time"
@@ -260,7 +260,7 @@ def _checked(
             raise
         # Publishers that stamp badly are common; the log time is the usual way out.
         raise DataError(
-            f"{exc} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"{Exception.__str__(exc)} (times are header.stamp; {arg('time_source', 'log')} uses when each "
             f"message was logged instead)"
         ) from exc
     finally:
