@@ -7,9 +7,8 @@ Profiles (choose with ``HYPOTHESIS_PROFILE=<name>``; ``ci`` is the default):
 * ``dev``: a quick smoke run while editing;
 * ``thorough``: many examples, for a nightly or a pre-release run.
 
-``deadline=None`` everywhere: the first call compiles (or loads) the numba
-kernel, and the O(N w h) reference is slow on purpose, so per-example timing is
-noise, not a signal.
+``deadline=None`` everywhere: the O(N w h) reference is slow on purpose, so
+per-example timing is noise, not a signal.
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ from vibtool import (
     preset,
     window_sizes,
 )
-from vibtool.observer.loop import I_HEAD, I_MAXH, I_MAXT, I_MINH, I_MINT, I_TAIL
+from vibtool.observer import kernel
 from vibtool.observer.offline import check_samples
 from vibtool.observer.windows import round_half_up, sample_period
 
@@ -472,13 +472,15 @@ def test_short_inputs():
 
 
 # -- bounded streaming memory ------------------------------------------------------
-def assert_python_state_bounded(obs: StreamingObserver) -> None:
-    h, w, j = obs.windows.half_narrow, obs.windows.wide, obs.windows.narrow
-    # private state, read on purpose: this is what must not grow with the stream
-    assert len(obs._recent) <= h + 1
-    assert len(obs._maxq) <= j and len(obs._minq) <= j
-    assert len(obs._firsts) <= w
-    assert len(obs._front) + len(obs._back) == len(obs._firsts)
+def assert_state_bounded(obs: StreamingObserver, size: int) -> None:
+    """The state's bytes never change size, and its queues stay within the windows."""
+    h, w = obs.windows.half_narrow, obs.windows.wide
+    assert len(obs._state) == size  # private state, read on purpose: it must not grow
+    head = kernel.header(obs._state)
+    assert head["ring_mask"] < 2 * (2 * h + 1) and head["pair_mask"] < 2 * (w + 1)
+    assert head["tail"] - head["head"] <= w
+    assert head["maxt"] - head["maxh"] <= 2 * h + 1
+    assert head["mint"] - head["minh"] <= 2 * h + 1
 
 
 def stress_signal(n, seed=0):
@@ -497,26 +499,16 @@ def test_streaming_memory_is_bounded(h, w):
     n = 3000
     y = stress_signal(n, seed=h * 100 + w)
     t = np.arange(float(n))
+    size = len(obs._state)
     for i in range(n):
         obs.update(t[i], y[i])
-        assert_python_state_bounded(obs)
-    # kernel state: fixed-size arrays, and the queues inside them stay within the windows
-    shapes = None
+        assert_state_bounded(obs, size)
     for start in range(n, 201 * n, 20 * n):  # 10 chunks of 20 n samples
         tt = np.arange(start, start + 20 * n, dtype=float)
         obs.process(tt, np.resize(y, tt.size))
-        ks = obs._kernel
-        now = tuple(getattr(ks, name).shape for name in ks.__slots__)
-        assert shapes is None or now == shapes
-        shapes = now
-        assert ks.ring_t.size < 2 * (2 * h + 1) and ks.pair_d.size < 2 * (w + 1)
-        ist = ks.istate.tolist()
-        assert ist[I_TAIL] - ist[I_HEAD] <= w
-        assert ist[I_MAXT] - ist[I_MAXH] <= 2 * h + 1
-        assert ist[I_MINT] - ist[I_MINH] <= 2 * h + 1
-    # back to the pure-Python path: the state converted from the kernel is bounded too
+        assert_state_bounded(obs, size)
     obs.update(float(201 * n), 0.0)
-    assert_python_state_bounded(obs)
+    assert_state_bounded(obs, size)
     assert obs.samples_seen == 201 * n + 1
 
 

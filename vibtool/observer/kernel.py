@@ -1,22 +1,129 @@
-"""The compiled observer kernel: :func:`vibtool.observer.loop.observe_loop` compiled by numba.
+"""The observer's one compiled loop: the C step of ``csrc/vibtool_observer.c``, over numpy arrays.
 
-Importing this module imports numba (about half a second with loading the
-cached machine code), so only what runs the compiled loop imports it, when
-:func:`~vibtool.observer.engine.run_observer` decides to. The algorithm, the
-state layout and :class:`~vibtool.observer.loop.KernelState` are in
-:mod:`vibtool.observer.loop`; :func:`~vibtool.observer.engine.run_observer`
-with ``compiled=True`` runs this kernel. The per-sample
-pure-Python path in :mod:`vibtool.observer.streaming` performs the same
-floating-point operations in the same order, so it is bit-identical too.
+The step is C99 (``csrc/vibtool_observer.h`` is its API, for controllers too:
+``docs/controller.md``), built at install as the extension
+``vibtool.observer._observer`` (``setup.py``). It performs the IEEE double
+operations of :func:`vibtool.observer.loop.observe_loop` in the same order,
+so its results are that reference's bits (the tests hold them equal). Its
+state, ring buffers included, is one ``bytearray`` of :func:`state_bytes`:
+it pickles, copies and compares as bytes, and the extension checks it before
+every use. There is no slower fallback: without the extension importing this
+module fails, saying how to build it.
 """
 
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
 
-from .loop import observe_loop
+try:
+    from . import _observer
+except ImportError as exc:  # pragma: no cover - a build problem, not a code path
+    raise ImportError(
+        "vibtool's observer extension (vibtool.observer._observer) is not built: install "
+        "vibtool with pip, which compiles it (a C compiler is needed), or in a source "
+        "checkout run `python setup.py build_ext --inplace`"
+    ) from exc
 
-__all__ = ["observe_chunk"]
+__all__ = ["HEADER_BYTES", "header", "new_state", "recent", "run", "state_bytes", "step"]
 
-#: The loop compiled (cached on disk beside :mod:`vibtool.observer.loop`).
-observe_chunk = njit(cache=True, nogil=True)(observe_loop)
+#: Bytes of the state's fixed part (``vib_observer``); the ring buffers follow it.
+HEADER_BYTES: int = _observer.HEADER_BYTES
+
+#: ``step(state, t, y)``: one sample; ``(index_raw, index, eta)``, or None if rejected
+#: (a time not after the last one or not finite, or a value not finite).
+step = _observer.step
+
+#: ``header(state)``: the state's counters and sums (``n``, ``v``, ``kind``, ``last_time``...).
+header = _observer.header
+
+
+def _pow2_at_least(n: int) -> int:
+    return 1 << max(n - 1, 0).bit_length()
+
+
+def state_bytes(h: int, w: int) -> int:
+    """Bytes of state for ``h`` and ``w`` (``vib_size``), for windows of any size.
+
+    Parameters
+    ----------
+    h, w : int
+        Half the narrow window and the wide window, in samples.
+
+    Returns
+    -------
+    int
+        The fixed part, six rings of the narrow window's power-of-two capacity
+        and three of the wide window's, eight bytes an entry (the C ``vib_size``
+        for windows it can hold; a test holds the two equal).
+    """
+    return HEADER_BYTES + 8 * (6 * _pow2_at_least(2 * h + 1) + 3 * _pow2_at_least(w + 1))
+
+
+def new_state(h: int, w: int, params: tuple[float, ...]) -> bytearray:
+    """A fresh observer state for ``h``, ``w`` and the kernel's parameters.
+
+    Parameters
+    ----------
+    h, w : int
+        Half the narrow window and the wide window, in samples.
+    params : tuple of float
+        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
+        (:func:`~vibtool.observer.offline.kernel_limits`; ``inf`` turns a limit off).
+
+    Returns
+    -------
+    bytearray
+        The state, of :func:`state_bytes` ``(h, w)`` bytes.
+    """
+    state = bytearray(state_bytes(h, w))
+    _observer.init(state, h, w, *params)
+    return state
+
+
+def run(
+    state: bytearray, t: np.ndarray, y: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Advance ``state`` over checked samples; return ``(raw, index, eta, kind)``.
+
+    Parameters
+    ----------
+    state : bytearray
+        From :func:`new_state`; updated in place.
+    t, y : ndarray
+        Contiguous float64 times (s) and values that passed
+        :func:`~vibtool.observer.offline.check_samples`, the first time after
+        the state's last.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8): ``kind[i]``
+        is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
+    """
+    n = t.shape[0]
+    raw, index, eta = np.empty(n), np.empty(n), np.empty(n)
+    kind = np.empty(n, dtype=np.int8)
+    done = _observer.run(state, t, y, raw, index, eta, kind)
+    if done != n:  # the callers check first; a miss here is a bug, not bad input
+        raise AssertionError(f"the observer kernel refused checked sample {done}")
+    return raw, index, eta, kind
+
+
+def recent(state: bytearray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The times and values of the last ``m`` samples seen (fewer at the start), oldest first.
+
+    Parameters
+    ----------
+    state : bytearray
+        From :func:`new_state`.
+    m : int
+        How many, at most (no more than the narrow window, ``2h + 1``).
+
+    Returns
+    -------
+    tuple of ndarray
+        Times and values, float64.
+    """
+    t, y = np.empty(m), np.empty(m)
+    got = _observer.recent(state, t, y)
+    return t[:got], y[:got]

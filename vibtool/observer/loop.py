@@ -1,15 +1,14 @@
-"""The observer loop: extrema, index, saturation, rate limiter and eta, compiled or interpreted.
+"""The observer loop in plain Python: the reference the C kernel is held to, bit for bit.
 
 One pass over samples with explicit state carried in and out (as
 ``scipy.signal.lfilter`` carries ``zi``/``zf``), so a whole array, chunks with
 any boundaries and single samples give bit-identical results.
 
-:func:`observe_loop` is plain Python. :mod:`vibtool.observer.kernel` compiles
-it with numba; :func:`run_observer` runs it compiled, or as it is over
-memoryviews of the same arrays, which performs the same IEEE double operations
-in the same order, so both give the same bits and leave the same state (a test
-holds them equal). Which of the two runs is :mod:`vibtool.observer.engine`'s
-choice: it changes no result, only the time.
+:func:`observe_loop` is what ``csrc/vibtool_observer.c`` does, written to be
+read: vibtool runs the C step (:mod:`vibtool.observer.kernel`), and the tests
+run this loop beside it over the same samples and compare every output and
+every word of the state. It performs the same IEEE double operations in the
+same order as the C, so any difference is a bug in one of the two.
 
 Algorithm (per sample ``n``, O(1) amortised):
 
@@ -32,12 +31,11 @@ Algorithm (per sample ``n``, O(1) amortised):
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-__all__ = ["KernelState", "observe_loop", "run_loop", "state_bytes"]
+__all__ = ["KernelState", "observe_loop", "run_loop"]
 
 # Layout of the integer state vector.
 I_N, I_MAXH, I_MAXT, I_MINH, I_MINT, I_HEAD, I_MID, I_TAIL, I_LASTK, I_HAVELAST = range(10)
@@ -79,8 +77,8 @@ def observe_loop(
     """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
 
     ``out_kind[i]`` is the kind of sample ``n_i - h`` (decided at the i-th input).
-    The arrays are numpy arrays (compiled) or memoryviews of them (interpreted):
-    only ``len`` and item access are used, so both run the same code.
+    The arrays are numpy arrays or memoryviews of them (which interpreted code
+    reads fastest): only ``len`` and item access are used.
 
     Parameters
     ----------
@@ -148,8 +146,8 @@ def observe_loop(
                 tk = ring_t[k & rmask]
                 if havelast == 1 and lastk >= n - w:
                     dy = abs(yk - lasty)
-                    # deadband: the same |dy| as the term's numerator, so the reference
-                    # (and StreamingObserver.update) decide identically
+                    # deadband: the same |dy| as the term's numerator, so
+                    # tests/reference.py decides identically
                     d = 0.0 if dy < min_amp else dy / (tk - lastt)
                     pair_d[tail & pmask] = d
                     pair_first[tail & pmask] = lastk
@@ -219,25 +217,8 @@ def _pow2_at_least(n: int) -> int:
     return 1 << max(n - 1, 0).bit_length()
 
 
-def state_bytes(h: int, w: int) -> int:
-    """Bytes a :class:`KernelState` for ``h`` and ``w`` takes, before it is made.
-
-    Parameters
-    ----------
-    h, w : int
-        Half the narrow window and the wide window, in samples (any size).
-
-    Returns
-    -------
-    int
-        Six arrays of the narrow window's power-of-two capacity and three of
-        the wide window's, eight bytes an entry.
-    """
-    return 8 * (6 * _pow2_at_least(2 * h + 1) + 3 * _pow2_at_least(w + 1))
-
-
 class KernelState:
-    """The arrays ``observe_chunk`` carries from one call to the next.
+    """The arrays :func:`observe_loop` carries from one call to the next.
 
     Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
     """
@@ -273,24 +254,17 @@ class KernelState:
 
 
 def run_loop(
-    loop: Callable[..., None],
     state: KernelState,
     t: np.ndarray,
     y: np.ndarray,
     h: int,
     w: int,
     params: tuple[float, ...],
-    *,
-    views: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over ``t, y`` with ``loop``; return ``(raw, index, eta, kind)`` arrays.
-
-    ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
+    """Advance ``state`` over ``t, y`` with :func:`observe_loop`; return ``(raw, index, eta, kind)``.
 
     Parameters
     ----------
-    loop : callable
-        :func:`observe_loop`, or it compiled (:data:`vibtool.observer.kernel.observe_chunk`).
     state : KernelState
         Carried from the previous call (sized for ``h`` and ``w``); updated in place.
     t, y : ndarray
@@ -299,28 +273,22 @@ def run_loop(
         Half the narrow window and the wide window, in samples.
     params : tuple of float
         ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
-        (see :func:`~vibtool.observer.offline.kernel_limits`; ``min_amp`` is the
-        amplitude deadband, 0: off).
-    views : bool
-        Give ``loop`` memoryviews of the arrays (items as Python floats and ints,
-        which interpreted code reads fastest) instead of the arrays.
+        (see :func:`~vibtool.observer.offline.kernel_limits`).
 
     Returns
     -------
     tuple of ndarray
-        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8), one per sample.
+        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8), one per sample;
+        ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
     """
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     n = t.shape[0]
-    raw = np.empty(n, dtype=np.float64)
-    index = np.empty(n, dtype=np.float64)
-    eta = np.empty(n, dtype=np.float64)
+    raw, index, eta = np.empty(n), np.empty(n), np.empty(n)
     kind = np.empty(n, dtype=np.int8)
     arrays: list[Any] = [t, y, *(getattr(state, name) for name in KernelState.__slots__)]
     arrays += [raw, index, eta, kind]
-    if views:
-        arrays = [memoryview(a) for a in arrays]
-    floats = tuple(float(p) for p in params)  # one compiled signature, whatever the caller gave
-    loop(*arrays[:2], h, w, *floats, *arrays[2:])
+    views = [memoryview(a) for a in arrays]
+    args: list[Any] = [*views[:2], h, w, *(float(p) for p in params), *views[2:]]
+    observe_loop(*args)
     return raw, index, eta, kind

@@ -1,9 +1,9 @@
 """The offline vibration observer: whole arrays in, an :class:`ObserverResult` out.
 
 This is the paper's observer (section 3, eqs. 4-6) followed by saturation, the
-rate limiter and the control ratio (eqs. 12-13), computed in one O(N) pass,
-compiled or (for a small log) interpreted, with the same bits
-(:mod:`vibtool.observer.engine`). :class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
+rate limiter and the control ratio (eqs. 12-13), computed in one O(N) pass of
+the C kernel (:mod:`vibtool.observer.kernel`).
+:class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
 results one sample or one chunk at a time. Also here: the input contract both
 check (:func:`check_samples`), the kernel's limits for a config
 (:func:`kernel_limits`) and the window sizes it is given (:func:`kernel_windows`:
@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import DataError, arg, number
 from .budget import check_budget
 from .config import ObserverConfig
+from .kernel import new_state, run, state_bytes
 from .timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, extrema_columns
 from .visibility import check_rate
 from .windows import WindowSizes, count_text, window_sizes
@@ -35,6 +36,7 @@ __all__ = [
     "check_samples",
     "control_ratio",
     "kernel_limits",
+    "kernel_params",
     "kernel_windows",
     "observe",
 ]
@@ -92,6 +94,32 @@ def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, 
     return sat, rise, fall
 
 
+def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
+    """The kernel's eight parameters for ``config`` at ``T_s = sample_period``.
+
+    Parameters
+    ----------
+    config : ObserverConfig
+        The observer's parameters.
+    sample_period : float
+        ``T_s`` (s).
+
+    Returns
+    -------
+    tuple of float
+        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
+        (:func:`kernel_limits` for the middle three).
+    """
+    return (
+        config.scale,
+        *kernel_limits(config, sample_period),
+        config.v_min,
+        config.v_max,
+        config.eta_min,
+        config.min_amplitude,
+    )
+
+
 def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[int, int]:
     """``(h, w)`` to size the kernel with: capped at the log's length, within the budget.
 
@@ -112,7 +140,7 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
     Returns
     -------
     tuple of int
-        ``h`` and ``w`` for :class:`~vibtool.observer.loop.KernelState` and the kernel.
+        ``h`` and ``w`` for the kernel's state (:func:`~vibtool.observer.kernel.new_state`).
 
     Raises
     ------
@@ -121,8 +149,6 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
         :data:`~vibtool.observer.budget.MEMORY_BUDGET` (the message names the
         window and its length in samples).
     """
-    from .loop import state_bytes
-
     h, w = windows.half_narrow, windows.wide
     if samples is not None:
         h, w = min(h, (samples + 1) // 2), min(w, samples)
@@ -226,27 +252,13 @@ def observe(
     >>> bool(r.index_raw.max() > r.config.v_max)
     True
     """
-    from .engine import run_observer
-    from .loop import KernelState
-
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
     check_rate(config, ts)  # before the windows: its message says what fits the log
     win = window_sizes(config.wide_window, config.narrow_window, ts)
     h, w = kernel_windows(win, t.shape[0])
-    raw, index, eta, decided = run_observer(
-        KernelState(h, w),
-        t,
-        y,
-        h,
-        w,
-        config.scale,
-        *kernel_limits(config, ts),
-        config.v_min,
-        config.v_max,
-        config.eta_min,
-        config.min_amplitude,
-    )
+    state = new_state(h, w, kernel_params(config, ts))
+    raw, index, eta, decided = run(state, t, y)
     # decided[i] is the kind of sample i - h, known at sample i
     kind = np.zeros(t.shape[0], dtype=np.int8)
     kind[: max(t.shape[0] - h, 0)] = decided[h:]
