@@ -1,5 +1,11 @@
-"""Builds the observer's C step as the extension ``vibtool.observer._observer`` (the rest is in
-pyproject.toml). Installing from source needs a C compiler."""
+"""Builds the observer's C step as the extension ``_vibtool_observer`` (the rest is in
+pyproject.toml). Installing from source needs a C compiler.
+
+The extension is a top-level module, not inside ``vibtool/``, so that a source checkout
+run in place (``pip install .`` then ``python -m pytest`` in the clone, whose own
+``vibtool/`` comes first on ``sys.path`` and holds no build) still finds the installed
+build; ``python setup.py build_ext --inplace`` puts one at the checkout's root.
+"""
 
 import sys
 
@@ -13,7 +19,7 @@ FLAGS = ["/O2", "/fp:precise"] if sys.platform == "win32" else ["-O2", "-ffp-con
 setup(
     ext_modules=[
         Extension(
-            "vibtool.observer._observer",
+            "_vibtool_observer",
             sources=[CSRC + "pymodule.c", CSRC + "vibtool_observer.c"],
             depends=[CSRC + "vibtool_observer.h"],
             include_dirs=[CSRC],

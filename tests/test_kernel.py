@@ -23,8 +23,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_agreement import assert_bits_equal, scenarios
 
+import _vibtool_observer as _observer
 from vibtool import ConfigError, StreamingObserver, window_sizes
-from vibtool.observer import _observer, kernel
+from vibtool.observer import kernel
 from vibtool.observer.loop import (
     F_BACKSUM,
     F_LASTT,

@@ -28,9 +28,7 @@ from vibtool.survey.run import LogTask
 
 def note(journal: str, path: str) -> None:
     """``before_read``: one line per log: its name, this process, and what it had loaded."""
-    loaded = all(
-        m in sys.modules for m in ("pandas", "pyarrow.parquet", "vibtool.observer._observer")
-    )
+    loaded = all(m in sys.modules for m in ("pandas", "pyarrow.parquet", "_vibtool_observer"))
     with open(journal, "a") as out:
         out.write(f"{Path(path).name} {os.getpid()} {int(loaded)} {time.time()}\n")
 

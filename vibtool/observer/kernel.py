@@ -2,7 +2,7 @@
 
 The step is C99 (``csrc/vibtool_observer.h`` is its API, for controllers too:
 ``docs/controller.md``), built at install as the extension
-``vibtool.observer._observer`` (``setup.py``). It performs the IEEE double
+``_vibtool_observer`` (``setup.py`` says why it is a top-level module). It performs the IEEE double
 operations of :func:`vibtool.observer.loop.observe_loop` in the same order,
 so its results are that reference's bits (the tests hold them equal). Its
 state, ring buffers included, is one ``bytearray`` of :func:`state_bytes`:
@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 try:
-    from . import _observer
+    import _vibtool_observer as _observer
 except ImportError as exc:  # pragma: no cover - a build problem, not a code path
     raise ImportError(
-        "vibtool's observer extension (vibtool.observer._observer) is not built: install "
+        "vibtool's observer extension (_vibtool_observer) is not built: install "
         "vibtool with pip, which compiles it (a C compiler is needed), or in a source "
         "checkout run `python setup.py build_ext --inplace`"
     ) from exc

@@ -1,4 +1,4 @@
-/* vibtool.observer._observer: the C observer step (vibtool_observer.c) over Python buffers.
+/* _vibtool_observer: the C observer step (vibtool_observer.c) over Python buffers.
  *
  * Glue only: the state is any writable buffer (vibtool uses a bytearray, which pickles and
  * copies as bytes) checked with vib_valid before each use, so no Python object can make the
@@ -183,10 +183,10 @@ static PyMethodDef methods[] = {
      "windows(wide_window, narrow_window, sample_period): (h, w), or None if invalid"},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_observer",
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_vibtool_observer",
                                     "The observer's C step (vibtool_observer.h).", -1, methods};
 
-PyMODINIT_FUNC PyInit__observer(void) {
+PyMODINIT_FUNC PyInit__vibtool_observer(void) {
     PyObject *m = PyModule_Create(&module);
     if (m != NULL && PyModule_AddIntConstant(m, "HEADER_BYTES", (long)sizeof(vib_observer)) < 0) {
         Py_DECREF(m);

@@ -1,4 +1,4 @@
-# Types of the C extension built from csrc/pymodule.c (see vibtool/observer/kernel.py).
+# Types of the C extension built from vibtool/observer/csrc/pymodule.c (see vibtool/observer/kernel.py).
 # buffers are checked at run time (a C-contiguous float64 or int8 array, a bytearray state)
 from typing import Any as Buffer
 
