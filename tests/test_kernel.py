@@ -15,6 +15,7 @@ import pickle
 import struct
 import subprocess
 import sys
+from itertools import repeat
 
 import numpy as np
 import pytest
@@ -67,8 +68,25 @@ def assert_same_state(state: bytearray, ref: KernelState) -> None:
     assert {k: head[k] for k in INTS} == {k: int(ref.istate[i]) for k, i in INTS.items()}
     for name, i in FLOATS.items():  # as bits: -0.0 is not 0.0
         assert struct.pack("<d", head[name]) == ref.fstate[i : i + 1].tobytes(), name
-    rings = b"".join(getattr(ref, name).tobytes() for name in KernelState.__slots__[2:])
-    assert bytes(state[kernel.HEADER_BYTES :]) == rings
+    assert bytes(state[kernel.HEADER_BYTES :]) == b"".join(map(interleaved, RINGS, repeat(ref)))
+
+
+# The C state keeps the loop's arrays side by side (sample t and y, deque entry n and y,
+# pair d, suf and first), in this order after its fixed part.
+RINGS = (
+    ("ring_t", "ring_y"),
+    ("maxq", "maxv"),
+    ("minq", "minv"),
+    ("pair_d", "pair_suf", "pair_first"),
+)
+
+
+def interleaved(names: tuple[str, ...], ref: KernelState) -> bytes:
+    arrays = [getattr(ref, name) for name in names]
+    table = np.empty(arrays[0].size, dtype=[(name, a.dtype) for name, a in zip(names, arrays)])
+    for name, a in zip(names, arrays):
+        table[name] = a
+    return table.tobytes()
 
 
 def assert_same_outputs(got, want) -> None:

@@ -3,6 +3,7 @@
 #   make                 observe_csv (C99), the default
 #   make admittance_loop the C++ fixed-rate loop that scales a gain by eta (eq. 14)
 #   make sanitized       both with -fsanitize=address,undefined, as *_sanitized
+#   make bench_step      what one step costs (ns), against a 1 kHz loop's 1 ms
 #   make BUILD=/tmp/x    build somewhere else
 #
 # -ffp-contract=off and no -ffast-math: the kernel's results are then vibtool's bits
@@ -27,6 +28,10 @@ $(BUILD)/admittance_loop: admittance_loop.cpp $(KERNEL)/vibtool_observer.c $(KER
 	$(CC) $(CFLAGS) $(KFLAGS) -c -o $(BUILD)/vibtool_observer.o $(KERNEL)/vibtool_observer.c
 	$(CXX) $(CXXFLAGS) $(KFLAGS) -o $@ admittance_loop.cpp $(BUILD)/vibtool_observer.o -lm
 
+bench_step: $(BUILD)/bench_step
+$(BUILD)/bench_step: bench_step.c $(KERNEL)/vibtool_observer.c $(KERNEL)/vibtool_observer.h
+	$(CC) $(CFLAGS) $(KFLAGS) -o $@ bench_step.c $(KERNEL)/vibtool_observer.c -lm
+
 sanitized: $(BUILD)/observe_csv_sanitized $(BUILD)/admittance_loop_sanitized
 $(BUILD)/observe_csv_sanitized: observe_csv.c $(KERNEL)/vibtool_observer.c $(KERNEL)/vibtool_observer.h
 	$(CC) $(CFLAGS) $(KFLAGS) $(SANITIZE) -o $@ observe_csv.c $(KERNEL)/vibtool_observer.c -lm
@@ -35,6 +40,6 @@ $(BUILD)/admittance_loop_sanitized: admittance_loop.cpp $(KERNEL)/vibtool_observ
 	$(CXX) $(CXXFLAGS) $(KFLAGS) $(SANITIZE) -o $@ admittance_loop.cpp $(BUILD)/vibtool_observer_san.o -lm
 
 clean:
-	rm -f $(BUILD)/observe_csv $(BUILD)/admittance_loop $(BUILD)/*_sanitized $(BUILD)/*.o
+	rm -f $(BUILD)/observe_csv $(BUILD)/admittance_loop $(BUILD)/bench_step $(BUILD)/*_sanitized $(BUILD)/*.o
 
-.PHONY: all admittance_loop sanitized clean
+.PHONY: all admittance_loop bench_step sanitized clean

@@ -53,7 +53,13 @@ static int least_pow2(int64_t cap, int64_t n) {
     return cap >= 1 && (cap & (cap - 1)) == 0 && cap >= n && (cap == 1 || cap / 2 < n);
 }
 
-static double *ring_t(vib_observer *s) { return (double *)(s + 1); }
+/* The rings after the fixed part, entries side by side (loop.py keeps them as separate
+ * arrays; the values and their order are the same): fewer base pointers for the loop to
+ * hold in registers. A ring of the narrow window's capacity of samples, the max and the min
+ * deques, then the pair queue of the wide window's. */
+typedef struct sample { double t, y; } sample;
+typedef struct entry { int64_t n; double y; } entry;
+typedef struct pair { double d, suf; int64_t first; } pair;
 
 size_t vib_size(int64_t h, int64_t w) {
     uint64_t words;
@@ -101,13 +107,9 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
     const vib_params p = s->params;
     const int64_t h = s->h, w = s->w, j = 2 * s->h + 1;
     const int64_t rmask = s->ring_mask, pmask = s->pair_mask;
-    double *rt = ring_t(s), *ry = rt + rmask + 1;
-    int64_t *maxq = (int64_t *)(ry + rmask + 1);
-    double *maxv = (double *)(maxq + rmask + 1);
-    int64_t *minq = (int64_t *)(maxv + rmask + 1);
-    double *minv = (double *)(minq + rmask + 1);
-    double *pair_d = minv + rmask + 1, *pair_suf = pair_d + pmask + 1;
-    int64_t *pair_first = (int64_t *)(pair_suf + pmask + 1);
+    sample *ring = (sample *)(s + 1);
+    entry *maxd = (entry *)(ring + rmask + 1), *mind = maxd + rmask + 1;
+    pair *pairs = (pair *)(mind + rmask + 1);
     int64_t n = s->n, maxh = s->maxh, maxt = s->maxt, minh = s->minh, mint = s->mint;
     int64_t head = s->head, mid = s->mid, tail = s->tail, lastk = s->lastk;
     int64_t havelast = s->havelast, kind = s->kind;
@@ -118,37 +120,38 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
         const double tn = t[i], yn = y[i];
         double raw, target, step, eta;
         int64_t k, slot;
-        /* the input contract: times strictly increase and are finite, values finite */
-        if (!(tn > last_time) || tn - tn != 0.0 || yn - yn != 0.0) break;
+        /* the input contract: times strictly increase and are finite, values finite
+         * (x - x is 0 for a finite x and NaN for inf or NaN; one test for both) */
+        if (!(tn > last_time) || (tn - tn) + (yn - yn) != 0.0) break;
         last_time = tn;
         slot = n & rmask;
-        rt[slot] = tn;
-        ry[slot] = yn;
+        ring[slot].t = tn;
+        ring[slot].y = yn;
         /* sliding max / min of y[n-2h .. n] */
-        while (maxt > maxh && maxv[(maxt - 1) & rmask] < yn) maxt -= 1;
-        maxq[maxt & rmask] = n;
-        maxv[maxt & rmask] = yn;
+        while (maxt > maxh && maxd[(maxt - 1) & rmask].y < yn) maxt -= 1;
+        maxd[maxt & rmask].n = n;
+        maxd[maxt & rmask].y = yn;
         maxt += 1;
-        if (maxq[maxh & rmask] <= n - j) maxh += 1;
-        while (mint > minh && minv[(mint - 1) & rmask] > yn) mint -= 1;
-        minq[mint & rmask] = n;
-        minv[mint & rmask] = yn;
+        if (maxd[maxh & rmask].n <= n - j) maxh += 1;
+        while (mint > minh && mind[(mint - 1) & rmask].y > yn) mint -= 1;
+        mind[mint & rmask].n = n;
+        mind[mint & rmask].y = yn;
         mint += 1;
-        if (minq[minh & rmask] <= n - j) minh += 1;
+        if (mind[minh & rmask].n <= n - j) minh += 1;
         kind = 0;
         k = n - h;
         if (k >= h) {
-            const double yk = ry[k & rmask];
-            const int is_max = yk == maxv[maxh & rmask];
-            const int is_min = yk == minv[minh & rmask];
+            const double yk = ring[k & rmask].y;
+            const int is_max = yk == maxd[maxh & rmask].y;
+            const int is_min = yk == mind[minh & rmask].y;
             if (is_max != is_min) {
-                const double tk = rt[k & rmask];
+                const double tk = ring[k & rmask].t;
                 kind = is_max ? 1 : -1;
                 if (havelast == 1 && lastk >= n - w) {
                     const double dy = fabs(yk - lasty);
                     const double d = dy < p.min_amplitude ? 0.0 : dy / (tk - lastt);
-                    pair_d[tail & pmask] = d;
-                    pair_first[tail & pmask] = lastk;
+                    pairs[tail & pmask].d = d;
+                    pairs[tail & pmask].first = lastk;
                     tail += 1;
                     backsum = backsum + d;
                 }
@@ -160,15 +163,15 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
         }
         out_kind[i] = (int8_t)kind;
         /* pairs whose first extremum left the wide window */
-        while (head < tail && pair_first[head & pmask] < n - w) {
+        while (head < tail && pairs[head & pmask].first < n - w) {
             if (head == mid) {
                 /* front stack empty: turn the back part into suffix sums */
-                double acc = pair_d[(tail - 1) & pmask];
+                double acc = pairs[(tail - 1) & pmask].d;
                 int64_t q;
-                pair_suf[(tail - 1) & pmask] = acc;
+                pairs[(tail - 1) & pmask].suf = acc;
                 for (q = tail - 2; q >= mid; q--) {
-                    acc = pair_d[q & pmask] + acc;
-                    pair_suf[q & pmask] = acc;
+                    acc = pairs[q & pmask].d + acc;
+                    pairs[q & pmask].suf = acc;
                 }
                 mid = tail;
                 backsum = 0.0;
@@ -180,7 +183,7 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
         else if (head == mid)
             raw = p.scale * backsum;
         else
-            raw = p.scale * (pair_suf[head & pmask] + backsum);
+            raw = p.scale * (pairs[head & pmask].suf + backsum);
         out_raw[i] = raw;
         target = raw < p.saturation ? raw : p.saturation;
         step = target - v;
@@ -237,13 +240,13 @@ int vib_step(vib_observer *obs, double t, double y, vib_output *out) {
 
 size_t vib_recent(const vib_observer *obs, size_t m, double *t, double *y) {
     const int64_t cap = obs->ring_mask + 1;
-    const double *rt = (const double *)(obs + 1), *ry = rt + cap;
+    const sample *ring = (const sample *)(obs + 1);
     int64_t count = (int64_t)(m < (size_t)cap ? m : (size_t)cap), i;
     if (count > obs->n) count = obs->n;
     for (i = 0; i < count; i++) {
         const int64_t slot = (obs->n - count + i) & obs->ring_mask;
-        t[i] = rt[slot];
-        y[i] = ry[slot];
+        t[i] = ring[slot].t;
+        y[i] = ring[slot].y;
     }
     return (size_t)count;
 }
