@@ -1,14 +1,17 @@
-"""Speed of the observer against the targets of issue 2, printed as ratios.
+"""Speed of the observer's C kernel against its floors and targets (issues 2 and 19), as ratios.
 
 Run: ``python benchmarks/bench_observer.py`` (``--quick`` for a smaller, faster run).
 
-* offline observer over 10 million samples vs ``scipy.ndimage.maximum_filter1d``
+* offline observer over 10 million samples in memory vs ``scipy.ndimage.maximum_filter1d``
   plus ``minimum_filter1d`` over the same array and narrow window (the least
-  work the method needs): target ratio <= 2;
-* ``StreamingObserver.update``, one sample per call: target >= 250,000 samples/s;
+  work the method needs), and vs the same loop compiled by numba when numba is
+  installed (it is no longer a dependency): target <= 1 x numba;
+* ``StreamingObserver.update``, one sample per call: target >= 2.5 M calls/s;
 * ``StreamingObserver.process`` in chunks: target >= 20 x 250,000 samples/s;
 * ``vibtool analyze - --stream`` on stdin, end to end, as a real process:
-  target >= 200,000 rows/s, with peak memory that does not grow with the input.
+  target >= 200,000 rows/s, with peak memory that does not grow with the input;
+* ``examples/c/bench_step`` (built with ``make``): nanoseconds one ``vib_step``
+  costs in C, against the 1 ms period of a 1 kHz control loop.
 
 Each timing is the best of several repeats in this same run, so machine load
 affects all figures alike. Not a test: it prints, it does not assert.
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,6 +34,7 @@ from scipy.ndimage import maximum_filter1d, minimum_filter1d
 import vibtool
 from vibtool.observer.streaming import StreamingObserver
 
+ROOT = Path(__file__).resolve().parents[1]
 RATE = 500.0
 CONFIG = vibtool.preset("slider")
 
@@ -42,14 +47,58 @@ def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return t, y
 
 
+def numba_observe():
+    """The reference loop compiled by numba, driven as ``observe`` drives the C (None without numba)."""
+    try:
+        from numba import njit
+    except ImportError:
+        return None
+    from vibtool.observer.loop import KernelState, observe_loop
+    from vibtool.observer.offline import check_samples, kernel_params
+
+    compiled = njit(nogil=True)(observe_loop)
+    h, w = 8, 125  # the slider at 500 Hz
+    params = [float(p) for p in kernel_params(CONFIG, 1 / RATE)]
+
+    def run(t, y):
+        t, y = check_samples(t, y)
+        state = KernelState(h, w)
+        out = [np.empty(t.size), np.empty(t.size), np.empty(t.size), np.empty(t.size, np.int8)]
+        arrays = (getattr(state, name) for name in KernelState.__slots__)
+        compiled(t, y, h, w, *params, *arrays, *out)
+
+    return run
+
+
 def bench_offline(n: int, repeats: int) -> dict[str, float]:
     t, y = make_signal(n)
     h = vibtool.window_sizes(CONFIG.wide_window, CONFIG.narrow_window, 1 / RATE).half_narrow
-    vibtool.observe(t[:1000], y[:1000], CONFIG)  # compile / load the kernel first
     size = 2 * h + 1
     base = best_of(repeats, lambda: (maximum_filter1d(y, size), minimum_filter1d(y, size)))
     ours = best_of(repeats, lambda: vibtool.observe(t, y, CONFIG))
-    return {"samples": n, "observe_s": ours, "filters_s": base, "ratio": ours / base}
+    out = {"samples": n, "observe_s": ours, "filters_s": base, "ratio": ours / base}
+    numba = numba_observe()
+    if numba is not None:
+        numba(t[:1000], y[:1000])  # compile first
+        out["numba_s"] = best_of(repeats, lambda: numba(t, y))
+    return out
+
+
+def bench_c_step(samples: int) -> float | None:
+    """ns per vib_step of examples/c/bench_step (None without make and a C compiler)."""
+    if shutil.which("make") is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        build = ["make", "-s", "-C", str(ROOT / "examples" / "c"), f"BUILD={tmp}", "bench_step"]
+        if subprocess.run(build, capture_output=True, check=False).returncode != 0:
+            return None
+        done = subprocess.run(
+            [str(Path(tmp) / "bench_step"), f"samples={samples}"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    return float(done.stdout.split()[0])
 
 
 def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
@@ -66,7 +115,6 @@ def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
         for i in range(0, n, chunk):
             obs.process(t[i : i + chunk], y[i : i + chunk])
 
-    chunked()  # load the kernel
     one = n / best_of(repeats, per_sample)
     many = n / best_of(repeats, chunked)
     return {"per_sample_per_s": one, "chunked_per_s": many, "chunk": chunk}
@@ -110,7 +158,7 @@ def bench_stream_cli(n: int, repeats: int) -> dict[str, float]:
         small, big = Path(tmp, "small.csv"), Path(tmp, "big.csv")
         write_csv(small, n // 4)
         write_csv(big, n)
-        peak_rss_mib(small)  # warm the kernel cache
+        peak_rss_mib(small)  # byte-compile, warm the file cache
         best = min(peak_rss_mib(big)[0] for _ in range(repeats))
         rss_small = peak_rss_mib(small)[1]
         rss_big = peak_rss_mib(big)[1]
@@ -140,11 +188,19 @@ def main() -> None:
         f"{off['filters_s']:.3f} s; ratio {off['ratio']:.2f} (target <= 2) "
         f"{'PASS' if off['ratio'] <= 2 else 'FAIL'}"
     )
+    if "numba_s" in off:
+        to_numba = off["observe_s"] / off["numba_s"]
+        print(
+            f"  the same loop compiled by numba beside it: {off['numba_s']:.3f} s; C / numba "
+            f"{to_numba:.2f} (target <= 1) {'PASS' if to_numba <= 1 else 'FAIL'}"
+        )
+    else:
+        print("  (numba is not installed: no numba figure beside it)")
     st = bench_streaming(n_stream, 4096, repeats)
     one, many = st["per_sample_per_s"], st["chunked_per_s"]
     print(
-        f"streaming update(): {one:,.0f} samples/s; ratio to 250,000: {one / 250_000:.2f} "
-        f"(target >= 1) {'PASS' if one >= 250_000 else 'FAIL'}"
+        f"streaming update(): {one:,.0f} calls/s; ratio to 2,500,000: {one / 2_500_000:.2f} "
+        f"(target >= 1) {'PASS' if one >= 2_500_000 else 'FAIL'}"
     )
     print(
         f"streaming process() in chunks of {st['chunk']}: {many:,.0f} samples/s; ratio to "
@@ -160,6 +216,14 @@ def main() -> None:
         f"{cli['rss_big_mib']:.0f} MiB for {cli['rows']:,} rows (flat memory: ratio "
         f"{cli['rss_big_mib'] / cli['rss_small_mib']:.2f})"
     )
+    ns = bench_c_step(2_000_000 if args.quick else 10_000_000)
+    if ns is None:
+        print("examples/c/bench_step: not built (needs make and a C compiler)")
+    else:
+        print(
+            f"C step (examples/c/bench_step): {ns:.1f} ns a sample, {ns / 1e6:.2e} of a 1 kHz "
+            f"loop's 1 ms budget ({1e6 / ns:,.0f} steps fit in it)"
+        )
 
 
 if __name__ == "__main__":

@@ -9,9 +9,11 @@ methods (section 1, on ref. [19]). This compares like with like, on the same
 * per sample, streaming (one call per sample, as in a control loop):
   ``StreamingObserver.update`` against ``StreamingPassivity.update`` and
   ``StreamingSpectral.update`` (N = 256, one ``rfft`` per sample); also
-  ``StreamingObserver.process`` in chunks, the compiled streaming path;
+  ``StreamingObserver.process`` in chunks (the C kernel over a chunk);
 * offline (whole arrays): ``vibtool.observe`` against ``passivity_observer``
-  and ``spectral_observer`` (N = 256, a strided view and batched ``rfft``).
+  and ``spectral_observer`` (N = 256, a strided view and batched ``rfft``),
+  and the floor of the time-domain method: ``scipy.ndimage``'s max and min
+  filters of the narrow window over the same samples.
 
 Each timing is the best of several repeats in this same run, so machine load
 affects all figures alike. Not a test: it prints, it does not assert.
@@ -24,6 +26,7 @@ import os
 
 import numpy as np
 from _timing import best_of
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 import vibtool
 from vibtool.baselines.passivity import StreamingPassivity, passivity_observer
@@ -71,7 +74,6 @@ def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
         for b in vl:
             update(b)
 
-    time_process()  # load the compiled kernel
     runs = {
         "time update": time_update,
         "time process": time_process,
@@ -84,9 +86,9 @@ def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
 def bench_offline(n: int, repeats: int) -> dict[str, float]:
     """Nanoseconds per sample over whole arrays."""
     t, v, f = make_signal(n)
-    vibtool.observe(t[:1000], v[:1000], CONFIG)  # load the compiled kernel
     runs = {
         "time observe": lambda: vibtool.observe(t, v, CONFIG),
+        "scipy max+min floor": lambda: (maximum_filter1d(v, 17), minimum_filter1d(v, 17)),
         "passivity_observer": lambda: passivity_observer(t, f, v),
         "spectral_observer": lambda: spectral_observer(t, v, SPECTRAL),
     }

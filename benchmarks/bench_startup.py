@@ -7,9 +7,9 @@ Run: ``python benchmarks/bench_startup.py`` (``--repeats N``, default 7; ``--qui
 * ``vibtool analyze sample_data/stiff_interaction.csv --signal force`` (CSV to a
   pipe), ``-o FILE.csv`` and ``--format json``: target <= 2.5 x the floor;
 * ``vibtool --help``;
-* the crossover that sets :data:`vibtool.observer.engine.PYTHON_SAMPLES`: a fresh
-  process's cost of loading the compiled kernel (importing numba, loading its
-  cache, one tiny run) against the interpreted loop's time a sample.
+* a fresh process that imports vibtool and observes 1 M samples, against a fresh
+  process that imports numpy and ``scipy.ndimage`` and runs the max and min
+  filters of the narrow window over the same samples (issue 19): target <= 1.3 x.
 
 Each figure is the best of several runs in this same run, alternated, so machine
 load affects all alike. Modules are byte-compiled once first (into a temporary
@@ -35,25 +35,16 @@ FLOOR = (
     "import numpy as np,sys; a=np.loadtxt(sys.argv[1],delimiter=',',skiprows=1); "
     "np.savetxt(sys.stdout,a,delimiter=',')"
 )
-KERNEL = (
-    "import time,numpy as np; s=time.perf_counter(); "
-    "from vibtool.observer.engine import run_observer; "
-    "from vibtool.observer.loop import KernelState; "
-    "run_observer(KernelState(2, 4), np.arange(8.0), np.zeros(8), 2, 4, 1.0, 1.0, 1.0, 1.0, "
-    "0.5, 1.0, 0.0, compiled=True); print(time.perf_counter()-s)"
+SIGNAL = (
+    "import sys, numpy as np; n = int(sys.argv[1]); t = np.arange(n) / 500.0; "
+    "y = np.sin(2*np.pi*20*t) + 0.2*np.random.default_rng(0).normal(size=n); "
 )
-LOOP = (
-    "import sys,time,numpy as np; from vibtool import preset; "
-    "from vibtool.observer.engine import run_observer; from vibtool.observer.loop import "
-    "KernelState; from vibtool.observer.offline import kernel_limits; "
-    "from vibtool.observer.windows import window_sizes; n=int(sys.argv[1]); c=preset('slider'); "
-    "t=np.arange(n)/500.0; y=np.sin(2*np.pi*20*t)+0.2*np.random.default_rng(0).normal(size=n); "
-    "w=window_sizes(c.wide_window, c.narrow_window, 0.002); s=time.perf_counter(); "
-    "run_observer(KernelState(w.half_narrow, w.wide), t, y, w.half_narrow, w.wide, c.scale, "
-    "*kernel_limits(c, 0.002), c.v_min, c.v_max, c.eta_min, c.min_amplitude, compiled=False); "
-    "print((time.perf_counter()-s)/n); print(int('numba' in sys.modules)); "
-    "from vibtool.observer.engine import PYTHON_SAMPLES; print(PYTHON_SAMPLES)"
+FRESH_FLOOR = SIGNAL + (
+    "from scipy.ndimage import maximum_filter1d, minimum_filter1d; "
+    "maximum_filter1d(y, 17); minimum_filter1d(y, 17)"
 )
+FRESH_OBSERVE = SIGNAL + "from vibtool import observe, preset; observe(t, y, preset('slider'))"
+FRESH_TARGET = 1.3
 
 
 def _env(prefix: str) -> dict[str, str]:
@@ -87,7 +78,7 @@ def _output(cmd: list[str], env: dict[str, str]) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
-    parser.add_argument("--quick", action="store_true", help="3 repeats, a shorter crossover run")
+    parser.add_argument("--quick", action="store_true", help="3 repeats")
     opts = parser.parse_args()
     repeats = 3 if opts.quick else opts.repeats
     with tempfile.TemporaryDirectory() as tmp:
@@ -120,18 +111,24 @@ def main() -> None:
             if name.startswith("analyze"):
                 verdict = "  ok" if ratio <= TARGET else f"  ABOVE the {TARGET}x target"
             print(f"  {name:<34} {seconds:7.3f} s  {ratio:5.2f} x floor{verdict}")
-        _output([sys.executable, "-c", KERNEL], env)  # byte-compile what it imports, untimed
-        kernel = min(float(_output([sys.executable, "-c", KERNEL], env)[0]) for _ in range(repeats))
-        n = 50_000 if opts.quick else 200_000
-        per, numba, limit = _output([sys.executable, "-c", LOOP, str(n)], env)
-        per_sample = float(per)
-        print("observer loop, compiled or interpreted:")
-        print(f"  loading the compiled kernel (numba, cache, first call): {kernel:.3f} s")
-        print(
-            f"  interpreted loop: {per_sample * 1e6:.2f} us a sample ({n} samples; numba "
-            f"imported: {'yes' if int(numba) else 'no'})"
-        )
-        print(f"  crossover: {kernel / per_sample:,.0f} samples; PYTHON_SAMPLES = {int(limit):,}")
+        samples = str(1_000_000)
+        fresh = {
+            "numpy + scipy.ndimage max/min filters": [sys.executable, "-c", FRESH_FLOOR, samples],
+            "import vibtool + observe": [sys.executable, "-c", FRESH_OBSERVE, samples],
+        }
+        for cmd in fresh.values():
+            _wall(cmd, env)
+        fresh_best = {name: float("inf") for name in fresh}
+        for _ in range(repeats):
+            for name, cmd in fresh.items():
+                fresh_best[name] = min(fresh_best[name], _wall(cmd, env))
+        floor, ours = fresh_best.values()
+        ratio = ours / floor
+        print(f"fresh process, {int(samples):,} samples, best of {repeats}:")
+        for name, seconds in fresh_best.items():
+            print(f"  {name:<38} {seconds:7.3f} s  {seconds / floor:5.2f} x floor")
+        verdict = "ok" if ratio <= FRESH_TARGET else f"ABOVE the {FRESH_TARGET}x target"
+        print(f"  ratio {ratio:.2f} (target <= {FRESH_TARGET}) {verdict}")
 
 
 if __name__ == "__main__":

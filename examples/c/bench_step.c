@@ -4,7 +4,8 @@
  *
  * The slider's tuning at 500 Hz (h = 8, w = 125) over a slow motion with 12 Hz bursts and
  * noise (a deterministic generator, so every run steps the same samples), one vib_step a
- * sample, timed with CLOCK_MONOTONIC. Prints ns/step (the best of three passes).
+ * sample, timed in CPU time (CLOCK_PROCESS_CPUTIME_ID: a shared machine's other work does not
+ * count). Prints ns/step (the best of three passes).
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -17,7 +18,7 @@
 
 static double now(void) {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); /* CPU time: what a real-time thread spends */
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 

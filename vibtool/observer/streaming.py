@@ -32,6 +32,8 @@ from .windows import WindowSizes, window_sizes
 # StreamChunk is defined in .timeline; re-exported here, where it has always been imported from.
 __all__ = ["StreamChunk", "StreamingObserver"]
 
+_step = kernel.step  # one global lookup a call: update() is the per-sample path
+
 
 class StreamingObserver:
     """Vibration observer state that advances one sample or one chunk at a time.
@@ -108,7 +110,7 @@ class StreamingObserver:
         DataError
             If ``t`` does not exceed the previous time or a value is not finite.
         """
-        out = kernel.step(self._state, t, y)
+        out = _step(self._state, t, y)
         if out is None:
             raise self._refused(float(t), float(y))
         return out

@@ -84,6 +84,7 @@ static PyObject *py_init(PyObject *self, PyObject *const *args, Py_ssize_t nargs
 static PyObject *py_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     Py_buffer view;
     vib_output out;
+    PyObject *result;
     double t, y;
     int status;
     if (!arity("step", nargs, 3)) return NULL;
@@ -95,7 +96,16 @@ static PyObject *py_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     status = vib_step((vib_observer *)view.buf, t, y, &out);
     PyBuffer_Release(&view);
     if (status != VIB_OK) Py_RETURN_NONE; /* the caller words the error */
-    return Py_BuildValue("(ddd)", out.index_raw, out.index, out.eta);
+    result = PyTuple_New(3);                /* not Py_BuildValue: this is the per-sample path */
+    if (result == NULL) return NULL;
+    PyTuple_SET_ITEM(result, 0, PyFloat_FromDouble(out.index_raw));
+    PyTuple_SET_ITEM(result, 1, PyFloat_FromDouble(out.index));
+    PyTuple_SET_ITEM(result, 2, PyFloat_FromDouble(out.eta));
+    if (!PyTuple_GET_ITEM(result, 0) || !PyTuple_GET_ITEM(result, 1) || !PyTuple_GET_ITEM(result, 2)) {
+        Py_DECREF(result);
+        return NULL;
+    }
+    return result;
 }
 
 static PyObject *py_run(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
