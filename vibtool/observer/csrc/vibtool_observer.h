@@ -6,7 +6,7 @@
  * there are no globals, and a step costs O(1) amortised. The results are bit for bit those of
  * vibtool (the Python package built from the same source): see vibtool_observer.c for why.
  *
- * Usage (C or C++):
+ * Usage (C or C++; INFINITY is from <math.h>):
  *
  *     int64_t h, w;
  *     vib_windows(0.25, 0.03, 0.002, &h, &w);          // T_w, T_n, T_s (s) -> samples
@@ -76,7 +76,7 @@ typedef struct vib_output {
 
 #define VIB_LAYOUT 0x5642534f30303031LL /* "VBSO0001" */
 
-/* Bytes of state for windows h >= 1, w > h (0 if they are out of range or too large). */
+/* Bytes of state for windows h, w >= 0 (0 if they are negative or too large to hold). */
 size_t vib_size(int64_t h, int64_t w);
 
 /* Set up `memory` (bytes >= vib_size(h, w), aligned for double) as a fresh observer;
@@ -90,12 +90,14 @@ int vib_valid(const void *memory, size_t bytes);
 /* Advance by one sample; VIB_OK, or VIB_BAD_TIME / VIB_BAD_VALUE (then nothing changed). */
 int vib_step(vib_observer *obs, double t, double y, vib_output *out);
 
-/* Advance by n samples, writing each result (any output pointer may be NULL); returns the
- * samples done: n, or the number of the first rejected one (which, and the rest, are not). */
+/* Advance by n samples, writing each one's results (every array has room for n, none
+ * overlaps another or the state); returns the samples done: n, or the number of the first
+ * rejected one (neither it nor any after it is done). */
 size_t vib_run(vib_observer *obs, const double *t, const double *y, size_t n, double *index_raw,
                double *index, double *eta, int8_t *kind);
 
-/* Copy the last min(m, n, h) samples' times and values, oldest first; returns how many. */
+/* Copy the last min(m, n, ring capacity >= 2h + 1) samples' times and values, oldest
+ * first; returns how many. */
 size_t vib_recent(const vib_observer *obs, size_t m, double *t, double *y);
 
 /* Window sizes in samples as vibtool rounds them: h = round(T_n / (2 T_s)),
