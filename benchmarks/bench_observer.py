@@ -26,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 from _timing import best_of
@@ -48,40 +49,56 @@ def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
 
 
 def numba_observe():
-    """The reference loop compiled by numba, driven as ``observe`` drives the C (None without numba)."""
+    """``vibtool.observe`` with the reference loop compiled by numba in place of the C kernel
+    (None without numba): the same checks, windows and result, only the loop differs."""
     try:
         from numba import njit
     except ImportError:
         return None
+    from vibtool.observer import offline
     from vibtool.observer.loop import KernelState, observe_loop
-    from vibtool.observer.offline import check_samples, kernel_params
 
     compiled = njit(nogil=True)(observe_loop)
-    h, w = 8, 125  # the slider at 500 Hz
-    params = [float(p) for p in kernel_params(CONFIG, 1 / RATE)]
 
-    def run(t, y):
-        t, y = check_samples(t, y)
-        state = KernelState(h, w)
+    def new_state(h, w, params):
+        return KernelState(h, w), h, w, [float(p) for p in params]
+
+    def run(state, t, y):
+        ks, h, w, params = state
         out = [np.empty(t.size), np.empty(t.size), np.empty(t.size), np.empty(t.size, np.int8)]
-        arrays = (getattr(state, name) for name in KernelState.__slots__)
+        arrays = (getattr(ks, name) for name in KernelState.__slots__)
         compiled(t, y, h, w, *params, *arrays, *out)
+        return tuple(out)
 
-    return run
+    def observe(t, y):
+        with (
+            mock.patch.object(offline, "new_state", new_state),
+            mock.patch.object(offline, "run", run),
+        ):
+            return vibtool.observe(t, y, CONFIG)
+
+    return observe
 
 
 def bench_offline(n: int, repeats: int) -> dict[str, float]:
+    """Seconds for the filters, ``observe`` and (with numba) numba's loop in ``observe``,
+    each the best of ``repeats``, the three alternated so that load falls on all alike."""
     t, y = make_signal(n)
     h = vibtool.window_sizes(CONFIG.wide_window, CONFIG.narrow_window, 1 / RATE).half_narrow
     size = 2 * h + 1
-    base = best_of(repeats, lambda: (maximum_filter1d(y, size), minimum_filter1d(y, size)))
-    ours = best_of(repeats, lambda: vibtool.observe(t, y, CONFIG))
-    out = {"samples": n, "observe_s": ours, "filters_s": base, "ratio": ours / base}
+    runs = {
+        "filters_s": lambda: (maximum_filter1d(y, size), minimum_filter1d(y, size)),
+        "observe_s": lambda: vibtool.observe(t, y, CONFIG),
+    }
     numba = numba_observe()
     if numba is not None:
         numba(t[:1000], y[:1000])  # compile first
-        out["numba_s"] = best_of(repeats, lambda: numba(t, y))
-    return out
+        runs["numba_s"] = lambda: numba(t, y)
+    out = {name: float("inf") for name in runs}
+    for _ in range(repeats):
+        for name, func in runs.items():
+            out[name] = min(out[name], best_of(1, func))
+    return {"samples": n, **out, "ratio": out["observe_s"] / out["filters_s"]}
 
 
 def bench_c_step(samples: int) -> float | None:
