@@ -19,7 +19,7 @@ from test_stream_reader import assert_agree, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
-from vibtool.readers.tabular.csv_dialect import read_dialect
+from vibtool.readers.tabular.text import read_dialect
 from vibtool.series.request import SignalRequest
 
 REALDATA = Path(__file__).resolve().parents[2] / "shared" / "realdata"

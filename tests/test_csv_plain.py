@@ -204,9 +204,7 @@ ROUTED = {
     "nan cell": "time,force\n0.1,1\n0.2,nan\n0.3,3\n",
     "whole-number times": "time,force\n0,1\n1,2\n2,3\n",
     "ns epoch times": "time,force\n1700000000000000000,1\n1700000000002000000,2\n",
-    "blank line between rows": "time,force\n0.1,1\n\n0.2,2\n0.3,3\n",
     "unnamed column": "time,force,\n0.1,1,\n0.2,2,\n0.3,3,\n",
-    "missing field": "time,force,x\n0.1,1,1\n0.2,2\n0.3,3,3\n",
     "unknown column": "time,force\n0.1,1\n0.2,2\n",
     "dates": "time,force\n2024-01-01T00:00:00,1\n2024-01-01T00:00:01,2\n",
 }
@@ -219,6 +217,17 @@ def test_what_the_table_must_decide_goes_to_the_table(tmp_path, case):
     signal = "nope" if case == "unknown column" else "force"
     request = SignalRequest(signal=signal, nan="drop" if "cell" in case else "error")
     assert not assert_same(path, request), f"{case}: read as plain numbers"
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["time,force\n0.1,1\n\n0.2,2\n0.3,3\n", "time,force,x\n0.1,1,1\n0.2,2\n0.3,3,3\n"],
+    ids=["blank line between rows", "a field missing outside the columns used"],
+)
+def test_rows_the_one_tokenizer_reads_alike_take_the_plain_path(tmp_path, text):
+    path = tmp_path / "log.csv"
+    path.write_text(text, encoding="utf-8")
+    assert assert_same(path, SignalRequest(signal="force"))
 
 
 @pytest.mark.parametrize("path", [STIFF_CSV, SMOOTH_CSV], ids=["stiff", "smooth"])

@@ -26,7 +26,7 @@ from test_stream_reader import ROWS, same_bits, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
-from vibtool.readers.tabular import line_input
+from vibtool.readers.tabular import text as line_input
 from vibtool.readers.tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
 from vibtool.series.request import SignalRequest
 

@@ -1,9 +1,8 @@
 """What the text and table readers can do besides reading a signal: their registry entries.
 
-The parsers live in :mod:`~vibtool.readers.tabular.csv`, :mod:`~vibtool.readers.tabular.csv_stream`,
-:mod:`~vibtool.readers.tabular.ros2_csv` and :mod:`~vibtool.readers.tabular.parquet`; the classes
-here declare the rest of each format's capabilities, as the registry asks for
-them:
+The parsers live in :mod:`~vibtool.readers.tabular.csv`, :mod:`~vibtool.readers.tabular.ros2_csv`
+and :mod:`~vibtool.readers.tabular.parquet`; the classes here declare the rest of each
+format's capabilities, as the registry asks for them:
 
 * :class:`CsvFormat`: CSV streams (``analyze --stream``) and reads whatever no
   reader recognises by its content (standard input);
@@ -23,10 +22,9 @@ from ..errors import InputError, arg
 from ..series.request import Signal, SignalRequest
 from .base import BaseReader, SignalStream, read_bytes, source_name, stream_from
 from .outcome import SignalOutcome
-from .tabular.csv import CsvReader, ros2_csv_outcomes
-from .tabular.csv_stream import CsvStream
+from .tabular.csv import CsvReader, CsvStream
 from .tabular.parquet import ParquetReader
-from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv
+from .tabular.ros2_csv import Ros2CsvStream, read_ros2_csv, ros2_csv_outcomes
 
 __all__ = ["CsvFormat", "ParquetFormat", "Ros2CsvFormat"]
 
@@ -40,7 +38,7 @@ class CsvFormat(CsvReader):
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the signal as rows arrive (see :class:`~vibtool.readers.tabular.csv_stream.CsvStream`)."""
+        """Chunks of the signal as rows arrive (see :class:`~vibtool.readers.tabular.csv.CsvStream`)."""
         return stream_from(CsvStream, source, request, label=label)
 
 
@@ -76,7 +74,7 @@ class Ros2CsvFormat(BaseReader):
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Several fields, the input read once (see :func:`~vibtool.readers.tabular.csv.ros2_csv_outcomes`)."""
+        """Several fields, the input read once (see :func:`~vibtool.readers.tabular.ros2_csv.ros2_csv_outcomes`)."""
         if not requests:
             return []
         return ros2_csv_outcomes(read_bytes(source), requests, source_name(source))

@@ -1,45 +1,384 @@
-"""Delimited text logs: CSV, TSV, semicolon-, pipe- and whitespace-separated.
+"""Delimited text logs: CSV, TSV, semicolon-, pipe- and whitespace-separated; whole or streamed.
 
-Leading blank lines and lines starting with ``#`` (comments such as ``# logged
-by x``) are skipped; the next line is the header (a line of numbers only is
-taken as data and the columns are called ``column_1``, ``column_2``, ...).
-Spaces around names and values are stripped, blank cells are missing values,
-and in files not separated by commas a cell such as ``0,25`` is a decimal.
+One parser reads a whole file, standard input and ``analyze --stream`` alike:
+:func:`parse_rows` splits complete lines into cells (a plain split where a line
+has no quotes, the stdlib ``csv`` module where it has) and :func:`typed`
+makes a column's cells numbers or text, each cell on its own, so any split of
+the rows into blocks gives the same cells. Floats are parsed by Python's
+correctly rounded conversion, so every number written with enough digits reads
+back exactly.
 
-The lines are found by :mod:`vibtool.readers.tabular.delimited`, the dialect
-(delimiter, column names) by :func:`~vibtool.readers.tabular.csv_dialect.read_dialect`
-and the rows read by :meth:`~vibtool.readers.tabular.csv_dialect.Dialect.read`, which
-``analyze --stream`` (:mod:`vibtool.readers.tabular.csv_stream`) uses as well. Column
-names are read as robot logs write them (:data:`~vibtool.readers.tabular.dialects.LOG_NAMING`).
+Leading blank lines and ``#`` comment lines are skipped; the next line is the
+header (a line of numbers only is data, the columns then ``column_1``, ...;
+see :func:`~vibtool.readers.tabular.text.read_dialect`). Spaces around cells
+are stripped, blank cells and pandas' missing-value words (``NA``, ``nan``,
+``NULL``, ...) are missing values, and in files not separated by commas a cell
+such as ``0,25`` is a decimal. A column is numbers when every cell with
+something in it is one: int64 (float64 with gaps; nullable Int64 with gaps
+when integers reach 2**53; uint64 past int64), else float64; otherwise text.
+
+A small log (:data:`PLAIN_BYTES`) whose used cells are all finite numbers is
+read to a :class:`~vibtool.series.request.Signal` without pandas
+(:func:`plain_signal`), which saves a third of a second of imports; the rest
+becomes a table, checked by :func:`~vibtool.series.whole.signal_from_frame`.
+A stream (:class:`CsvStream`) decides what needs whole columns (the time unit
+``auto`` stands for, which column is the one numeric signal) from its first
+:data:`WARMUP_ROWS` rows, as the whole file would on those rows, and sooner
+only when more rows cannot change the answer.
 """
 
 from __future__ import annotations
 
+import csv
+import re
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
-from ...errors import InputError, VibtoolError
+import numpy as np
+
+from ...errors import DataError, InputError, VibtoolError, arg
+from ...series.builder import SampleBuilder
+from ...series.cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS
+from ...series.cleaning import Samples
+from ...series.columns import header_columns
 from ...series.request import Signal, SignalRequest
-from ...series.whole import signal_from_frame
+from ...series.whole import signal_from_frame, signal_from_plain
 from ..base import TableReader, read_bytes, source_name
 from ..contents import LogInventory
 from ..outcome import SignalOutcome, attempt, recorded, shared
-from .csv_dialect import Dialect, read_dialect
-from .csv_plain import PLAIN_BYTES, plain_signal
-from .decoding import UNICODE_MARKS, check_cells, decode_log
-from .delimited import detect_delimiter as detect_delimiter  # shim: tests/test_readers.py
-from .delimited import head, no_header_error
 from .dialects import LOG_NAMING, preamble_request
-from .ros2_csv import read_ros2_csv_signals
+from .text import (
+    SNIFF_LINES,
+    UNICODE_MARKS,
+    Dialect,
+    LineInput,
+    check_cells,
+    decode,
+    decode_log,
+    detect_delimiter,
+    head,
+    is_header,
+    needs_lines,
+    no_header_error,
+    read_dialect,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["CsvReader", "parse_csv_text", "ros2_csv_outcomes"]
+__all__ = [
+    "PLAIN_BYTES",
+    "WARMUP_ROWS",
+    "CsvReader",
+    "CsvStream",
+    "detect_delimiter",
+    "parse_csv_text",
+    "parse_rows",
+    "plain_signal",
+    "typed",
+]
+
+#: The largest log (bytes) read without pandas when its used cells are plain
+#: numbers: beyond it, pandas' import is a small share of the work.
+PLAIN_BYTES = 8 << 20
+#: Rows a stream reads before deciding what the whole file decides from whole columns.
+WARMUP_ROWS = 256
+#: Bytes of rows a stream holds at most before deciding (4 MiB).
+WARMUP_BYTES = 1 << 22
+
+#: Cells read as missing values: blank, and the words pandas' CSV reader takes for NaN.
+MISSING = frozenset(
+    ["", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND"]
+    + ["1.#QNAN", "<NA>", "N/A", "NA", "NULL", "NaN", "None", "n/a", "nan", "null"]
+)
+_NUMBER = re.compile(
+    r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)", re.IGNORECASE | re.ASCII
+)
+_INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
+# What the cells of a column of plain numbers are made of (joined): checked before
+# numpy converts them, since Python's conversion also takes "1_000" and "١٢".
+_PLAIN = re.compile(r"[0-9+\-.eE \t\r]*", re.ASCII)
+_DIGITS = re.compile(r"[0-9+\- \t\r]*", re.ASCII)
+_UNNAMED = re.compile(r"^Unnamed: \d+$")
+_INT64 = 2**63
+# Seconds per unit, as the table converts them.
+_DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
+
+
+# --------------------------------------------------------------------------- cells
+
+
+def parse_rows(
+    text: str, dialect: Dialect, *, source: str, first_row: int = 1
+) -> list[list[str]]:
+    """The cells of complete data lines, row by row (blank lines are no rows).
+
+    Rows shorter than the header are padded with blank cells.
+
+    Raises
+    ------
+    InputError
+        If a row has more fields than the header, a quoted cell runs past its
+        line end, or a cell is longer than
+        :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`; rows count from
+        ``first_row``.
+    """
+    check_cells(text, dialect.delimiter, source=source, first_row=first_row)
+    lines = [line for line in text.split("\n") if line.strip(" \t\r")]
+    if "\r" in text:
+        lines = [line.rstrip("\r") for line in lines]
+    d = dialect.delimiter
+    if '"' not in text:
+        rows = [line.split() for line in lines] if d is None else [line.split(d) for line in lines]
+    else:
+        rows = []
+        for k, line in enumerate(lines):
+            try:
+                rows.append(dialect.split(line))
+            except csv.Error:
+                raise _not_delimited(
+                    source,
+                    f"row {first_row + k} has a quoted cell that runs past the end of its "
+                    f'line (a " that is not closed); cells cannot hold line breaks',
+                ) from None
+    width = len(dialect.names)
+    if any(len(row) != width for row in rows):
+        for k, row in enumerate(rows):
+            if len(row) > width:
+                raise _not_delimited(
+                    source, f"row {first_row + k} has {len(row)} fields, the header has {width}"
+                )
+        rows = [row + [""] * (width - len(row)) for row in rows]
+    return rows
+
+
+def _not_delimited(source: str, why: str) -> InputError:
+    return InputError(f"{source} is not consistently delimited text: {why}")
+
+
+def typed(cells: Sequence[str], *, decimal_comma: bool) -> Any:
+    """One column's cells as numbers or text (see the module).
+
+    Returns
+    -------
+    ndarray or tuple or list
+        An int64, uint64 or float64 array; ``(dtype, ints, missing)`` for
+        nullable integers (``"Int64"``, ``"UInt64"``); or a list of stripped
+        text, None where missing.
+    """
+    joined = "".join(cells)
+    if len(joined) < 1 << 26 and _PLAIN.fullmatch(joined) and "" not in cells:
+        try:
+            if _DIGITS.fullmatch(joined):
+                return np.array(cells, dtype=np.int64)
+            return np.array(cells, dtype=np.float64)
+        except (ValueError, OverflowError):
+            pass  # a blank cell, "1-2", an integer past int64: cell by cell
+    words: list[str | None] = []
+    numbers: list[str] = []
+    for cell in cells:
+        cell = cell.strip()
+        if cell in MISSING:
+            words.append(None)
+            continue
+        if decimal_comma and not _NUMBER.fullmatch(cell) and "," in cell:
+            point = cell.replace(",", ".", 1)
+            if _NUMBER.fullmatch(point):
+                cell = point
+        words.append(cell)
+        numbers.append(cell)
+    if any(not _NUMBER.fullmatch(n) for n in numbers):
+        return words
+    gaps = len(numbers) < len(words)
+    if numbers and all(_INTEGER.fullmatch(n) for n in numbers):
+        try:
+            ints = [0 if w is None else int(w) for w in words]
+        except ValueError:  # (past Python's 4300 digits: no int64 anyway)
+            ints = []
+        if ints and -_INT64 <= min(ints) and max(ints) < 2 * _INT64:
+            unsigned = max(ints) >= _INT64
+            if not gaps:
+                return np.array(ints, dtype=np.uint64 if unsigned else np.int64)
+            if unsigned or max(map(abs, ints)) >= EXACT_FLOAT_INTS:
+                missing = np.array([w is None for w in words])
+                return ("UInt64" if unsigned else "Int64", ints, missing)
+    return np.array([np.nan if w is None else float(w) for w in words], dtype=np.float64)
+
+
+def _frame(names: Sequence[str], columns: Sequence[Any]) -> pd.DataFrame:
+    """A table of :func:`typed` columns, in file order."""
+    import pandas as pd
+
+    data: dict[str, Any] = {}
+    for name, column in zip(names, columns, strict=True):
+        if isinstance(column, tuple):
+            kind, ints, missing = column
+            data[name] = pd.array(ints, dtype=kind)
+            data[name][missing] = pd.NA
+        elif isinstance(column, list):
+            data[name] = np.array(column, dtype=object)
+        else:
+            data[name] = column
+    if not data:
+        return pd.DataFrame()
+    return pd.DataFrame(data, columns=list(names))
+
+
+def table(
+    text: str,
+    dialect: Dialect,
+    *,
+    source: str,
+    first_row: int = 1,
+    columns: Sequence[str] | None = None,
+    drop_empty: bool = True,
+) -> pd.DataFrame:
+    """Data lines as a table with :attr:`~Dialect.names` (only ``columns``, if given, made typed).
+
+    ``drop_empty`` drops unnamed columns that hold nothing (a delimiter at the
+    end of every line makes one).
+    """
+    import pandas as pd
+
+    rows = parse_rows(text, dialect, source=source, first_row=first_row)
+    names = list(dialect.names)
+    if not rows:  # as typed columns would be: float64
+        frame = _frame(names, [np.array([], dtype=np.float64)] * len(names))
+    else:
+        cells = list(zip(*rows, strict=True))
+        wanted = set(names if columns is None else columns)
+        frame = _frame(
+            names,
+            [
+                typed(c, decimal_comma=dialect.decimal_comma) if n in wanted else list(c)
+                for n, c in zip(names, cells, strict=True)
+            ],
+        )
+    if drop_empty:
+        empty = [n for n in names if _UNNAMED.match(n) and frame[n].isna().all()]
+        frame = frame.drop(columns=empty)
+    return frame
+
+
+def _numbers(
+    text: str, dialect: Dialect, used: Sequence[str | None], *, source: str, first_row: int = 1
+) -> list[np.ndarray] | None:
+    """The ``used`` columns (None: skipped) as finite float64 arrays, or None if a cell is not one."""
+    rows = parse_rows(text, dialect, source=source, first_row=first_row)
+    if not rows:
+        return None
+    names = dialect.names
+    out = []
+    for name in used:
+        if name is None:
+            continue
+        j = names.index(name)
+        column = typed([row[j] for row in rows], decimal_comma=dialect.decimal_comma)
+        if not isinstance(column, np.ndarray) or column.dtype == np.uint64:
+            return None
+        column = column.astype(np.float64)
+        if not np.isfinite(column).all():
+            return None
+        out.append(column)
+    return out
+
+
+# --------------------------------------------------------------------------- whole files
+
+
+def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
+    """The dialect of a whole file and its data lines."""
+    if not text.strip():
+        raise no_header_error(source, comments=False)
+    found = head(text)
+    if found is None:
+        raise no_header_error(source, comments=True)
+    offset, header, after = found
+    dialect = read_dialect(header, after).check(source, header)
+    return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
+
+
+def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
+    """Delimited text with a header row (or none, see the module) as a table.
+
+    Raises
+    ------
+    InputError
+        If the text is empty, holds only comments, or a row cannot be read
+        (see :func:`parse_rows`).
+    """
+    dialect, data = _dialect(text, source=source)
+    return table(data, dialect, source=source)
+
+
+def _decided(
+    dialect: Dialect, request: SignalRequest, signal: str | None, time: str | None
+) -> tuple[str | None, str | None] | None:
+    """The signal and time columns when names alone decide them (the signal named, or the
+    only column besides the time), else None."""
+    others = [n for n in dialect.names if n != time]
+    signal = signal or (others[0] if len(others) == 1 else None)
+    if signal is None or (time is not None and request.time_unit == "datetime"):
+        return None
+    return signal, time
+
+
+def _unit_known(request: SignalRequest, time: str | None, times: np.ndarray | None) -> bool:
+    """Whether numbers decide the time unit: given, named, or seconds since a time is fractional."""
+    if times is None or request.time_unit != "auto":
+        return True
+    assert time is not None
+    return LOG_NAMING.unit_from_name(time) is not None or bool(np.any(times != np.round(times)))
+
+
+def plain_signal(
+    dialect: Dialect, data: str, request: SignalRequest, *, source: str
+) -> Signal | None:
+    """The signal the table of ``data`` gives, read without pandas; None when the table must decide.
+
+    It must when a column has no name (the table may drop it), a column the
+    request names is missing (the table's error lists the columns), a used
+    cell is not a finite number, the numbers do not decide the time unit
+    (whole numbers with ``auto``), or times in ms, us or ns reach 2**53 (exact
+    only as integers) or leave the range of dates. ``request`` is the one after
+    the header's preamble.
+    """
+    names = list(dialect.names)
+    if request.ros2_csv is not None or any(_UNNAMED.match(n) for n in names):
+        return None
+    try:
+        signal, time = header_columns(names, request, source=source, naming=LOG_NAMING)
+    except InputError:
+        return None
+    used = _decided(dialect, request, signal, time)
+    if used is None:
+        return None
+    numbers = _numbers(data, dialect, [used[1], used[0]], source=source)
+    if numbers is None:
+        return None
+    times = numbers[0] if used[1] is not None else None
+    values = numbers[-1]
+    if not _unit_known(request, used[1], times):
+        return None
+    unit = request.time_unit
+    if unit == "auto" and used[1] is not None:
+        unit = LOG_NAMING.unit_from_name(used[1]) or "s"
+    if times is not None and unit in _DIVISORS and times.size:
+        top = float(np.max(np.abs(times)))
+        if top >= EXACT_FLOAT_INTS or top / _DIVISORS[unit] > EPOCH_RANGE_S:
+            return None
+    try:
+        return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
+    except ValueError:
+        return None
+
+
+def _with_notes(signal: Signal, notes: list[str]) -> Signal:
+    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
 class CsvReader(TableReader):
@@ -49,7 +388,7 @@ class CsvReader(TableReader):
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:
-        """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or valid UTF-8 without NUL bytes."""
+        """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or UTF-8 without NUL."""
         if head.startswith(UNICODE_MARKS):
             return True
         if not head or b"\x00" in head:
@@ -62,68 +401,79 @@ class CsvReader(TableReader):
         return True
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read delimited text into a table (see :func:`parse_csv_text`).
-
-        Raises
-        ------
-        InputError
-            If the file cannot be read, is empty, is not text (see
-        :func:`~vibtool.readers.tabular.decoding.decode_log`) or is not
-        consistently delimited.
-        """
+        """Read delimited text into a table (see :func:`parse_csv_text`)."""
         name = source_name(source)
         return parse_csv_text(decode_log(read_bytes(source), source=name), source=name)
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the signal ``request`` asks for.
-
-        With ``request.ros2_csv`` the input is ``ros2 topic echo --csv`` output
-        (see :mod:`vibtool.readers.tabular.ros2_csv`); otherwise as
-        :func:`~vibtool.series.whole.signal_from_frame` on the table, with the
-        time unit a header preamble implies (see
-        :func:`~vibtool.readers.tabular.dialects.preamble_request`).
-        """
+        """Read the signal ``request`` asks for, with the time unit a header preamble implies."""
         return self.read_signals(source, [request])[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """The signals ``requests`` ask for from one reading and parsing of the file.
-
-        Each is what :meth:`read_signal` gives for it alone, its error and
-        warnings kept with it; an error of the file's text or header is raised.
-        """
+        """The signals ``requests`` ask for, from one reading of the file; an error of its
+        text or header is raised, each signal's own kept with it."""
         if not requests:
             return []
         name = source_name(source)
         raw = read_bytes(source)
         if requests[0].ros2_csv is not None:
+            from .ros2_csv import ros2_csv_outcomes
+
             return ros2_csv_outcomes(raw, requests, name)
         opening: list[warnings.WarningMessage] = []
         with shared(opening):
             dialect, data = _dialect(decode_log(raw, source=name), source=name)
-        small = len(raw) <= PLAIN_BYTES
         outcomes: list[SignalOutcome | None] = []
-        said: list[list[warnings.WarningMessage]] = []
         for r in requests:
-            said.append(list(opening))
-            outcomes.append(_plain_outcome(dialect, data, r, name, said[-1]) if small else None)
+            said = list(opening)
+            outcome = None
+            if len(raw) <= PLAIN_BYTES:
+                try:
+                    with recorded(said):
+                        signal = self._plain(dialect, data, r, name)
+                except VibtoolError as exc:
+                    outcome = SignalOutcome(error=exc, warnings=tuple(said))
+                else:
+                    if signal is not None:
+                        outcome = SignalOutcome(signal=signal, warnings=tuple(said))
+            outcomes.append(outcome)
         rest = [k for k, outcome in enumerate(outcomes) if outcome is None]
         if rest:  # the table, parsed once for the rest
             parsing: list[warnings.WarningMessage] = []
             try:
                 with recorded(parsing):
-                    frame = dialect.read(data, source=name)
+                    frame = table(data, dialect, source=name)
             except VibtoolError as exc:
                 for k in rest:
-                    outcomes[k] = SignalOutcome(error=exc, warnings=(*said[k], *parsing))
+                    outcomes[k] = SignalOutcome(error=exc, warnings=(*opening, *parsing))
             else:
                 for k in rest:
-                    outcomes[k] = attempt(
-                        partial(_table_signal, dialect, frame, requests[k], name),
-                        (*said[k], *parsing),
-                    )
+                    read = partial(self._table_signal, dialect, frame, requests[k], name)
+                    outcomes[k] = attempt(read, (*opening, *parsing))
         return [outcome for outcome in outcomes if outcome is not None]
+
+    @staticmethod
+    def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
+        try:
+            request, notes = preamble_request(
+                dialect.names, dialect.preamble, request, source=source
+            )
+        except VibtoolError:
+            return None  # the table's errors come first
+        try:
+            signal = plain_signal(dialect, data, request, source=source)
+        except InputError:
+            return None  # (a row the table refuses: it says so, in its order)
+        return None if signal is None else _with_notes(signal, notes)
+
+    @staticmethod
+    def _table_signal(
+        dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
+    ) -> Signal:
+        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+        return _with_notes(signal_from_frame(frame, request, source=name, naming=LOG_NAMING), notes)
 
     def inventory(
         self,
@@ -135,7 +485,8 @@ class CsvReader(TableReader):
     ) -> LogInventory:
         """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
         name = source_name(source)
-        dialect, frame = _parse(decode_log(read_bytes(source), source=name), source=name)
+        dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
+        frame = table(data, dialect, source=name)
         try:
             request, notes = preamble_request(
                 dialect.names, dialect.preamble, SignalRequest(), source=name
@@ -145,123 +496,217 @@ class CsvReader(TableReader):
         return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
 
 
-def _table_signal(
-    dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
-) -> Signal:
-    """One signal of a parsed file, with the time unit its header preamble implies."""
-    request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-    signal = signal_from_frame(frame, request, source=name, naming=LOG_NAMING)
-    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+# --------------------------------------------------------------------------- streams
 
 
-def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
-    """Parse delimited text with a header row into a table.
+def no_interpolation(request: SignalRequest) -> None:
+    """Refuse ``--nan interpolate`` on a stream: it needs the whole log."""
+    if request.nan == "interpolate":
+        raise InputError(
+            f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
+            f"with {arg('stream', True)}"
+        )
+
+
+class CsvStream(LineInput):
+    """Chunks of ``(t, y)`` from a CSV byte stream, as the whole file would give them.
 
     Parameters
     ----------
-    text : str
-        The whole file. Leading blank lines and ``#`` comment lines are skipped.
+    raw : binary file
+        Standard input or an open file (must have a file descriptor).
+    request : SignalRequest
+        Column choice, time unit, rate and NaN policy (not ``interpolate``).
     source : str
-        File name for messages.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Columns in file order, names stripped; numeric columns as numbers,
-        other columns as stripped text with blank cells missing. Zero rows if
-        the file has only a header.
+        Name for messages.
 
     Raises
     ------
     InputError
-        If the text is empty, holds only comments, a row has more fields
-        than the header, or a cell is longer than
-        :data:`~vibtool.readers.tabular.decoding.MAX_CELL_BYTES`.
+        If the input is Parquet or binary, empty or only comments, or names a
+        column the header does not have.
     """
-    return _parse(text, source=source)[1]
 
+    def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
+        no_interpolation(request)
+        super().__init__(raw, source=source)
+        self._cols: list[str | None] | None = None  # the columns read as numbers, once decided
+        self.dialect = self._read_header()
+        self.names = list(self.dialect.names)
+        request, self._preamble_notes = preamble_request(
+            self.dialect.names, self.dialect.preamble, request, source=source
+        )
+        self._request = request
+        self._builder = SampleBuilder(request, source=source, naming=LOG_NAMING)
+        self._signal, self._time = header_columns(
+            self.names, request, source=source, naming=LOG_NAMING
+        )
 
-def _plain_outcome(
-    dialect: Dialect,
-    data: str,
-    request: SignalRequest,
-    source: str,
-    said: list[warnings.WarningMessage],
-) -> SignalOutcome | None:
-    """The outcome of reading the signal without a table, or None (its warnings left in ``said``)."""
-    try:
-        with recorded(said):
-            signal = _plain(dialect, data, request, source)
-    except VibtoolError as exc:
-        return SignalOutcome(error=exc, warnings=tuple(said))
-    return None if signal is None else SignalOutcome(signal=signal, warnings=tuple(said))
+    @property
+    def signal_name(self) -> str | None:
+        """The signal column (None until the first chunk if it had to be picked)."""
+        return self._builder.signal_name if self._builder.started else self._signal
 
+    @property
+    def time_name(self) -> str | None:
+        """The time column; None when times come from ``rate``."""
+        return self._builder.time_name if self._builder.started else self._time
 
-def ros2_csv_outcomes(
-    raw: bytes, requests: Sequence[SignalRequest], name: str
-) -> list[SignalOutcome]:
-    """The fields of ``ros2 topic echo --csv`` output, each as read alone.
+    @property
+    def start_utc_ns(self) -> int | None:
+        """The first sample's time in ns since 1970, for times since 1970."""
+        return self._builder.start_utc_ns
 
-    Decoded once for all (:func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv_signals`),
-    or, when that warns or fails, one field at a time from the same bytes.
+    @property
+    def notes(self) -> list[str]:
+        """How the data were read, as the whole file's reading says it."""
+        return [*self._preamble_notes, *self._builder.notes]
 
-    Parameters
-    ----------
-    raw : bytes
-        The whole log.
-    requests : sequence of SignalRequest
-        One per field.
-    name : str
-        The log's name for messages.
+    def _check_start(self, head: bytes) -> None:
+        if head.startswith(b"PAR1"):
+            raise InputError(
+                f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
+                f"{arg('stream', True)}"
+            )
 
-    Returns
-    -------
-    list of SignalOutcome
-    """
-    said: list[warnings.WarningMessage] = []
-    try:
-        with recorded(said):
-            signals = read_ros2_csv_signals(raw, requests, source=name)
-    except VibtoolError as exc:
-        if len(requests) == 1:
-            return [SignalOutcome(error=exc, warnings=tuple(said))]
-    else:
-        if len(requests) == 1 or not said:
-            return [SignalOutcome(signal=s, warnings=tuple(said)) for s in signals]
-    return [attempt(partial(_ros2_signal, raw, r, name)) for r in requests]
+    def _read_header(self) -> Dialect:
+        """Skip blank and comment lines; read the header and the lines the delimiter needs."""
+        comments = False
+        while True:
+            drop = 0  # leading blank and comment lines, dropped as they come
+            end = self._buf.find(b"\n")
+            while end >= 0:
+                line = decode(self._buf[drop : end + 1])
+                if is_header(line):
+                    self._buf = self._buf[drop:]
+                    return self._dialect_of(line, end + 1 - drop)
+                comments = comments or bool(line.strip())
+                drop = end + 1
+                end = self._buf.find(b"\n", drop)
+            self._buf = self._buf[drop:]
+            if self._eof:
+                raise no_header_error(self.source, comments=comments)
+            self._fill()
 
+    def _dialect_of(self, header: str, size: int) -> Dialect:
+        """The dialect of ``header`` (the first ``size`` bytes of the buffer)."""
+        if needs_lines(header):
+            while not self._eof and len(self._buf) < WARMUP_BYTES:
+                lines = self._buf[size:].split(b"\n")[:-1]
+                if sum(1 for line in lines if line.strip(b" \t\r")) >= SNIFF_LINES:
+                    break
+                self._fill()
+        after = decode(self._buf[size:]).split("\n")[:-1]
+        dialect = read_dialect(header, [f"{line}\n" for line in after])
+        dialect.check(self.source, header)
+        if not dialect.headerless:
+            self._buf = self._buf[size:]
+        return dialect
 
-def _ros2_signal(raw: bytes, request: SignalRequest, name: str) -> Signal:
-    return read_ros2_csv_signals(raw, [request], source=name)[0]
+    def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty).
 
+        Raises
+        ------
+        InputError, DataError
+            As the whole file's reading would for the same rows, when the stream reaches them.
+        """
+        pos = rows = 0
+        undecided = True  # False once the first rows cannot decide early
+        while True:
+            grew = False
+            while rows < WARMUP_ROWS and pos < WARMUP_BYTES:
+                end = self._buf.find(b"\n", pos)
+                if end < 0:
+                    break
+                rows += bool(self._buf[pos:end].strip(b" \t\r\n"))
+                pos, grew = end + 1, True
+            if rows >= WARMUP_ROWS or pos >= WARMUP_BYTES or self._eof:
+                break
+            if grew and rows and undecided:
+                decided = self._early(self._buf[:pos])
+                if decided:
+                    break
+                undecided = decided is not None  # not plain numbers stays so
+            self._fill()
+        block, self._buf = self._buf[:pos], self._buf[pos:]
+        if not rows:
+            raise DataError(f"{self.source} has a header but no data rows")
+        yield self._first(block)
+        while True:
+            block = self._take_lines()
+            if block:
+                yield self._next(block)
+            if self._eof and not self._buf:
+                break
+            self._fill()
+        self._builder.check_length()
 
-def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
-    """The signal read without a table (:func:`~.csv_plain.plain_signal`), or None."""
-    try:
-        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=source)
-    except VibtoolError:
-        return None  # the table's errors come first
-    signal = plain_signal(dialect, data, request, source=source)
-    if signal is None or not notes:
-        return signal
-    return replace(signal, notes=(*notes, *signal.notes))
+    def _used(self) -> tuple[str | None, str | None] | None:
+        return _decided(self.dialect, self._request, self._signal, self._time)
 
+    def _plain(self, block: bytes) -> list[np.ndarray] | None:
+        used = self._used()
+        if used is None or any(_UNNAMED.match(n) for n in self.names):
+            return None
+        try:
+            return _numbers(decode(block), self.dialect, [used[1], used[0]], source=self.source)
+        except InputError:
+            return None  # the table says it
 
-def _parse(text: str, *, source: str) -> tuple[Dialect, pd.DataFrame]:
-    """The dialect and the table of a whole file (see :func:`parse_csv_text`)."""
-    dialect, data = _dialect(text, source=source)
-    return dialect, dialect.read(data, source=source)
+    def _early(self, block: bytes) -> bool | None:
+        """True when these first rows decide what the warm-up would; None if not plain numbers."""
+        numbers = self._plain(block)
+        if numbers is None:
+            return None
+        used = self._used()
+        assert used is not None
+        return _unit_known(self._request, used[1], numbers[0] if used[1] is not None else None)
 
+    def _first(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+        """The first rows: they decide columns and unit, as the whole file would on them."""
+        b = self._builder
+        numbers = self._plain(block)
+        s = None
+        used = self._used()
+        if numbers is not None and used is not None:
+            times = numbers[0] if used[1] is not None else None
+            if _unit_known(self._request, used[1], times):
+                b.start_numbers(self.names, times)
+                s = self._add(times, numbers[-1])
+        if s is None:
+            s = b.add_frame(table(decode(block), self.dialect, source=self.source))
+        if b.unit in ("s", "ms", "us", "ns") or b.time_name is None:
+            self._cols = [b.time_name, b.signal_name]
+        return s.t, s.y
 
-def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
-    """The dialect of a whole file and its data lines (see :func:`parse_csv_text`)."""
-    if not text.strip():
-        raise no_header_error(source, comments=False)
-    found = head(text)
-    if found is None:
-        raise no_header_error(source, comments=True)
-    offset, header, after = found
-    dialect = read_dialect(header, after)
-    check_cells(header, dialect.delimiter, source=source, first_row=0)
-    dialect.check_width(source)
-    return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
+    def _next(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+        b = self._builder
+        text = decode(block)
+        s = None
+        if self._cols is not None:
+            numbers = _numbers(
+                text, self.dialect, self._cols, source=self.source, first_row=b.rows + 1
+            )
+            if numbers is not None:
+                s = self._add(numbers[0] if b.time_name is not None else None, numbers[-1])
+        if s is None:
+            used = [n for n in (b.time_name, b.signal_name) if n is not None]
+            frame = table(
+                text,
+                self.dialect,
+                source=self.source,
+                first_row=b.rows + 1,
+                columns=used,
+                drop_empty=False,
+            )
+            s = b.add_frame(frame)
+        return s.t, s.y
+
+    def _add(self, t: np.ndarray | None, y: np.ndarray) -> Samples | None:
+        """Add plain numbers; None if the times need their text (integers of 2**53 and
+        more in ms, us or ns are exact only as integers)."""
+        b = self._builder
+        if t is not None and b.unit != "s" and t.size and np.max(np.abs(t)) >= EXACT_FLOAT_INTS:
+            return None
+        return b.add_numbers(t, y)

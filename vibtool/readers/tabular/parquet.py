@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 from ...errors import InputError, VibtoolWarning, quote
 from ...observer.budget import free_memory, size_text
 from ..base import DamagedLogError, TableReader, read_as, source_name
-from .decoding import MAX_CELL_BYTES
+from .text import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
     import pandas as pd

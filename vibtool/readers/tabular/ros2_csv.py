@@ -1,37 +1,56 @@
 """``ros2 topic echo --csv`` output: one message a line, no header (``--ros2-csv TYPE``).
 
-ros2cli writes each message as its fields in declaration order, nested
-messages flattened, each array or sequence inline with its elements
-comma-separated, strings unquoted, numbers as Python's ``str()``. Nothing is
-quoted or named, so the columns come from the type definition
-(:mod:`vibtool.readers.messages.rosmsg`), and where a message has sequences the number
-of fields varies from line to line.
+ros2cli writes each message as its fields in declaration order, nested messages
+flattened, each array or sequence inline with its elements comma-separated,
+strings unquoted, numbers as Python's ``str()``. Nothing is quoted or named, so
+the fields come from the type definition (:mod:`vibtool.readers.messages.rosmsg`),
+and where a message has sequences the number of fields varies from line to line.
 
-How a line is split into the type's fields is :mod:`vibtool.readers.tabular.ros2_layout`'s
-concern (:func:`~vibtool.readers.tabular.ros2_layout.layout`).
+A line is split into fields (:func:`layout`) by classing every token (text
+between commas: integer, float, ``True``/``False``, empty, other text) and
+finding every way of giving the sequences lengths that fits: integer fields
+take integers, float fields integers or floats, strings anything. An empty
+sequence is an empty field, except that ros2cli writes no comma before a
+message's first non-empty field, so empty fields at the start of a message
+(``layout.dim`` of ``std_msgs/Float64MultiArray``) leave no trace. Of several
+ways, those where the non-empty sequences of one message have one length win
+(``sensor_msgs/JointState``: ``3 + 4 n`` fields, or ``3 + 2 n + 2`` without
+velocities and efforts); none or several left is an error naming the type.
+
+Limits: a string with a comma in it, or a sequence of strings starting with
+empty ones, cannot be told from other fields (such lines are errors or, if they
+happen to fit, misread); a line has at most :data:`_MAX_SPLITS` readings
+(:data:`_MAX_TRIES` search steps) before it counts as ambiguous; ``float32``
+fields read as the nearest float32, as rclpy prints them.
 
 Times are ``header.stamp`` (``sec`` and ``nanosec``, exact integer nanoseconds)
-in seconds since the first message, whose absolute time a note gives in UTC;
-a type without a header needs ``--rate``. The offline reader and the stream
-(:class:`Ros2CsvStream`) parse lines with the same :class:`Ros2CsvParser` and
-check samples with the same :class:`~vibtool.series.builder.SampleBuilder`, so they
-give the same samples, notes and errors (rows count non-blank lines from 1).
+in seconds since the first message, whose absolute time a note gives in UTC; a
+type without a header needs ``--rate``. Whole logs and streams parse lines with
+one :class:`Ros2CsvParser` and check samples with one
+:class:`~vibtool.series.builder.SampleBuilder`, so they give the same samples,
+notes and errors (rows count non-blank lines from 1).
 """
 
 from __future__ import annotations
 
+import ast
+import re
+import warnings
 from collections.abc import Iterator, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
+from functools import partial
 from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
-from ...errors import DataError, InputError, arg, quote
+from ...errors import DataError, InputError, VibtoolError, arg, quote
 from ...series.builder import SampleBuilder
 from ...series.request import Signal, SignalRequest
 from ...series.whole import signal_from_frame
 from ..messages.rosmsg import (
+    NUMERIC_TYPES,
+    LeafField,
     NameKey,
     format_field_path,
     has_header,
@@ -41,21 +60,14 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from .decoding import MAX_CELL_BYTES, cell_error, decode, decode_log
-from .line_input import LineInput
-from .ros2_layout import Layout, layout, message_tree, token_kind, token_value
+from ..outcome import SignalOutcome, attempt, recorded
+from .text import MAX_CELL_BYTES, LineInput, cell_error, decode, decode_log
 
 if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = [
-    "TIME_NAME",
-    "Ros2CsvParser",
-    "Ros2CsvStream",
-    "read_ros2_csv",
-    "read_ros2_csv_signals",
-]
+__all__ = ["TIME_NAME", "Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv", "ros2_csv_outcomes"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -66,6 +78,280 @@ _CACHE_SHAPE = 4096
 # builtin_interfaces/msg/Time: sec is an int32, nanosec a uint32.
 _SEC_RANGE = (-(2**31), 2**31)
 _NANOSEC_RANGE = (0, 2**32)
+# Ways of splitting one line, and steps of the search, before it counts as ambiguous.
+_MAX_SPLITS = 4096
+_MAX_TRIES = 200_000
+_INT = re.compile(r"[+-]?\d+")
+_FLOATS = frozenset({"float32", "float64", "float128"})
+_BYTES = re.compile(r"b'(?:[^'\\]|\\.)*'|b\"(?:[^\"\\]|\\.)*\"")
+_NO_LINES = "has no lines: pipe 'ros2 topic echo --csv TOPIC' in"
+
+
+# --------------------------------------------------------------------------- type tree
+
+
+@dataclass(frozen=True)
+class _Field:
+    """A field of primitives: a scalar (``count`` None), an array (n) or a sequence (-1)."""
+
+    path: str
+    type: str
+    count: int | None
+
+
+@dataclass(frozen=True)
+class _Message:
+    """A nested message type (``path`` empty for the whole type): its fields in order."""
+
+    path: str
+    fields: tuple[_Field | _Message | _Messages, ...]
+
+
+@dataclass(frozen=True)
+class _Messages:
+    """An array (``count`` n) or sequence (-1) of messages."""
+
+    path: str
+    element: _Message
+    count: int
+
+
+def _tree(leaves: list[LeafField], typestore: Typestore, prefix: str = "") -> _Message:
+    """The nesting that :func:`~vibtool.readers.messages.rosmsg.leaf_fields` flattened."""
+    fields: list[_Field | _Message | _Messages] = []
+    k = 0
+    while k < len(leaves):
+        leaf = leaves[k]
+        rest = leaf.path[len(prefix) :]
+        if "." in rest:
+            head = prefix + rest.split(".", 1)[0] + "."
+            end = k
+            while end < len(leaves) and leaves[end].path.startswith(head):
+                end += 1
+            fields.append(_tree(leaves[k:end], typestore, head))
+            k = end
+            continue
+        if leaf.count is not None and leaf.type not in NUMERIC_TYPES | {"string", "wstring"}:
+            element = _tree(leaf_fields(leaf.type, typestore), typestore)
+            fields.append(_Messages(leaf.path, element, leaf.count))
+        else:
+            fields.append(_Field(leaf.path, leaf.type, leaf.count))
+        k += 1
+    return _Message(prefix.rstrip("."), tuple(fields))
+
+
+# --------------------------------------------------------------------------- tokens
+
+
+def _kind(token: str) -> str:
+    """``e`` empty, ``i`` integer, ``f`` float, ``b`` bool, ``s`` other text."""
+    if not token:
+        return "e"
+    if _INT.fullmatch(token):
+        return "i"
+    if token in ("True", "False"):
+        return "b"
+    try:
+        float(token)
+    except ValueError:
+        return "s"
+    return "f"
+
+
+def _fits(kind: str, type_: str, *, first: bool) -> bool:
+    """Whether a token of class ``kind`` can be a value of ``type_`` (strings take anything,
+    empty too except as an array's ``first`` element: ros2cli drops those with their commas)."""
+    if type_ in _FLOATS:
+        return kind in ("i", "f")
+    if type_ == "bool":
+        return kind == "b"
+    if type_ == "byte":
+        return kind in ("i", "s")  # rclpy gives bytes objects: b'\x01'
+    if type_ in NUMERIC_TYPES:
+        return kind == "i"
+    return kind != "e" or not first
+
+
+def _least(msg: _Message) -> int:
+    """The fewest tokens a message can be written in (its numbers are never empty)."""
+    total = 0
+    for field in msg.fields:
+        if isinstance(field, _Message):
+            total += _least(field)
+        elif isinstance(field, _Messages):
+            total += max(field.count, 0) * _least(field.element)
+        elif field.type in NUMERIC_TYPES:
+            total += 1 if field.count is None else max(field.count, 0)
+    return total
+
+
+@dataclass(frozen=True)
+class _Split:
+    """One way of reading some tokens: where each primitive element is, sequence lengths."""
+
+    end: int
+    started: bool
+    slots: tuple[tuple[str, int], ...] = ()
+    lengths: tuple[tuple[str, int], ...] = ()
+
+
+class _Ambiguous(Exception):
+    """Too many ways to read one line."""
+
+
+def _parent(path: str) -> str:
+    return path.rsplit(".", 1)[0] if "." in path else ""
+
+
+class _Solver:
+    """All ways of reading the token classes of one line as a message type; with
+    ``parallel``, only those where the non-empty sequences of a message have one length."""
+
+    def __init__(self, kinds: str, *, parallel: bool) -> None:
+        self.kinds = kinds
+        self.parallel = parallel
+        self.tried = 0
+
+    def message(
+        self, msg: _Message, pos: int, started: bool, seen: tuple = (), k: int = 0
+    ) -> Iterator[_Split]:
+        """Fields ``k:`` of ``msg`` from token ``pos`` (``started``: a field was written,
+        so the next has a comma before it; ``seen``: sequence lengths so far)."""
+        if k == len(msg.fields):
+            yield _Split(pos, started)
+            return
+        self.tried += 1
+        if self.tried > _MAX_TRIES:
+            raise _Ambiguous
+        for piece in self.field(msg.fields[k], pos, seen):
+            if piece.started:
+                nxt, now = piece.end, True
+            elif started:
+                # An empty field after the first written one still has its comma.
+                if self.kinds[pos : pos + 1] != "e":
+                    continue
+                nxt, now = pos + 1, True
+            else:
+                nxt, now = pos, False
+            for rest in self.message(msg, nxt, now, seen + piece.lengths, k + 1):
+                yield _Split(
+                    rest.end, rest.started, piece.slots + rest.slots, piece.lengths + rest.lengths
+                )
+
+    def field(
+        self, field: _Field | _Message | _Messages, pos: int, seen: tuple
+    ) -> Iterator[_Split]:
+        if isinstance(field, _Message):
+            yield from self.message(field, pos, False, seen)
+        elif isinstance(field, _Messages):
+            left = len(self.kinds) - pos
+            least = _least(field.element)
+            most = left // least if least else left + 1
+            for n in self._lengths(field.path, field.count, seen, most):
+                length = ((_parent(field.path), n),) if field.count < 0 else ()
+                # Elements are joined as a message's fields are: leading empty ones vanish.
+                array = _Message(field.path, (field.element,) * n)
+                for split in self.message(array, pos, False, seen + length):
+                    yield _Split(split.end, split.started, (), length)
+        elif field.count is None:
+            kind = self.kinds[pos : pos + 1]
+            if field.type in ("string", "wstring"):
+                yield _Split(pos, False)  # an empty string: no token at a message's start
+            if kind and _fits(kind, field.type, first=True):
+                yield _Split(pos + 1, True, ((field.path, pos),))
+        else:
+            fit = 0  # tokens from pos that can be elements, one after the other
+            while pos + fit < len(self.kinds) and _fits(
+                self.kinds[pos + fit], field.type, first=fit == 0
+            ):
+                fit += 1
+            for n in self._lengths(field.path, field.count, seen, fit):
+                length = ((_parent(field.path), n),) if field.count < 0 else ()
+                if n == 0:
+                    yield _Split(pos, False, (), length)
+                elif n <= fit:
+                    slots = tuple((f"{field.path}[{i}]", pos + i) for i in range(n))
+                    yield _Split(pos + n, True, slots, length)
+
+    def _lengths(self, path: str, count: int, seen: tuple, most: int) -> range | tuple:
+        if count >= 0:
+            return (count,)
+        if self.parallel:
+            same = {n for parent, n in seen if parent == _parent(path) and n}
+            if same:
+                return (0, *same)
+        return range(most + 1)
+
+
+def _parallel(split: _Split) -> bool:
+    seen: dict[str, int] = {}
+    return all(not n or seen.setdefault(parent, n) == n for parent, n in split.lengths)
+
+
+def _splits(msg: _Message, kinds: str, *, parallel: bool) -> list[_Split]:
+    """Every way of reading the whole line; two (ambiguous) if the search is too long."""
+    solver = _Solver(kinds, parallel=parallel)
+    found: list[_Split] = []
+    try:
+        for split in solver.message(msg, 0, False):
+            if split.end == len(kinds):
+                found.append(split)
+                if len(found) > _MAX_SPLITS:
+                    raise _Ambiguous
+    except _Ambiguous:
+        return [_Split(0, False), _Split(0, False)]
+    return found
+
+
+def _shape(msg: _Message) -> str:
+    """The fields of a type as a line of them looks: ``a, b[3], c[]``."""
+    out = []
+    for field in msg.fields:
+        if isinstance(field, _Message):
+            out.append(_shape(field))
+        else:
+            n = field.count
+            out.append(field.path + ("" if n is None else f"[{'' if n < 0 else n}]"))
+    return ", ".join(out)
+
+
+def layout(msg: _Message, kinds: str, *, msgtype: str, source: str, row: int) -> dict[str, int]:
+    """Where each primitive element (``wrench.force.x``, ``position[2]``) is in a line whose
+    tokens have classes ``kinds``; raises :class:`InputError` if no way or several fit."""
+    found = _splits(msg, kinds, parallel=True)
+    if len(found) != 1:
+        found = _splits(msg, kinds, parallel=False)
+        if len(found) > 1:
+            found = [s for s in found if _parallel(s)] or found
+    if len(found) == 1:
+        return dict(found[0].slots)
+    one = len(kinds) == 1
+    what = (
+        f"{'does' if one else 'do'} not fit {msgtype}"
+        if not found
+        else f"{'fits' if one else 'fit'} {msgtype} in more than one way"
+    )
+    raise InputError(
+        f"{source}: row {row} has {len(kinds)} comma-separated {'field' if one else 'fields'}, "
+        f"which {what} (its fields: {_shape(msg)}); check the type passed to {arg('ros2_csv')}"
+    )
+
+
+def _value(token: str, type_: str) -> float:
+    """A numeric field's token as float64 (NaN for a ``byte`` that is not one byte)."""
+    if type_ == "bool":
+        return 1.0 if token == "True" else 0.0
+    if type_ == "float32":
+        return float(np.float32(token))  # rclpy prints float32 as numpy does: the nearest
+    if type_ == "byte" and not _INT.fullmatch(token):
+        raw = ast.literal_eval(token) if _BYTES.fullmatch(token) else b""
+        return float(raw[0]) if len(raw) == 1 else float("nan")
+    # Integers too: float() of the text rounds as float(int()) does, without int()'s
+    # limit of 4300 digits or its overflow past 1e308.
+    return float(token)
+
+
+# --------------------------------------------------------------------------- lines
 
 
 def _msgtype(name: str) -> str:
@@ -75,7 +361,6 @@ def _msgtype(name: str) -> str:
 
 
 def _iso(ns: int) -> str:
-    """Nanoseconds since the epoch as ISO 8601 UTC, to the nanosecond."""
     sec, frac = divmod(ns, 10**9)
     return datetime.fromtimestamp(sec, UTC).strftime("%Y-%m-%dT%H:%M:%S") + f".{frac:09d}Z"
 
@@ -91,15 +376,6 @@ class Ros2CsvParser:
         for types without a header.
     source : str
         Name for messages.
-
-    Attributes
-    ----------
-    signal_name : str
-        The field path read.
-    time_name : str or None
-        :data:`TIME_NAME`, or None when times come from ``rate``.
-    request : SignalRequest
-        What the sample checks get: the two columns of :meth:`frame`, times in s.
 
     Raises
     ------
@@ -117,18 +393,19 @@ class Ros2CsvParser:
             leaves = leaf_fields(self.msgtype, typestore)
         except InputError as exc:
             raise InputError(f"{arg('ros2_csv')}: {exc}") from None
-        self._tree = message_tree(leaves, typestore)
+        self._tree = _tree(leaves, typestore)
         self._types = {leaf.path: leaf.type for leaf in leaves}
         self._check_time(request, has_header(self.msgtype, typestore))
         self.time_name = None if request.rate is not None else TIME_NAME
         self._path = self._signal_path(request, typestore)
         self.signal_name = format_field_path(self._path)
+        #: What the sample checks get: the two columns of the rows, times in s.
         self.request = replace(
             request, signal=self.signal_name, time=self.time_name, time_unit="s", ros2_csv=None
         )
         self.rows = 0
         self._origin: int | None = None
-        self._layouts: dict[str, Layout] = {}
+        self._layouts: dict[str, dict[str, int]] = {}
 
     def _check_time(self, request: SignalRequest, header: bool) -> None:
         kind = f"ros2 topic echo --csv of {self.msgtype}"
@@ -149,9 +426,9 @@ class Ros2CsvParser:
             )
 
     def _signal_path(self, request: SignalRequest, typestore: Typestore) -> tuple:
-        topic = f"{self.source} as {arg('ros2_csv')}"
         if request.signal is not None:
             path = parse_field_path(request.signal)
+            topic = f"{self.source} as {arg('ros2_csv')}"
             resolve_path(self.msgtype, path, typestore, topic=topic)
             return path
         numbers = [p for p in numeric_paths(self.msgtype, typestore) if not p.startswith("header.")]
@@ -174,11 +451,8 @@ class Ros2CsvParser:
         ]
 
     def parse(self, text: str) -> tuple[dict[str, np.ndarray], InputError | DataError | None]:
-        """Columns for the complete lines of ``text``, and the error of the first bad one.
-
-        The columns hold the lines before that error, so a caller can check
-        them (an earlier bad sample is reported first) before raising it.
-        """
+        """Columns of the complete lines of ``text`` before the first bad one, and its error
+        (a caller checks the rows before it first: an earlier bad sample is reported first)."""
         times: list[float] = []
         values: list[float] = []
         error = None
@@ -206,20 +480,20 @@ class Ros2CsvParser:
             size = len(longest.encode("utf-8", "surrogatepass"))
             if size > MAX_CELL_BYTES:
                 raise cell_error(self.source, f"row {self.rows}", longest, size)
-        kinds = "".join(token_kind(t) for t in tokens)
-        found = self._layouts.get(kinds)
-        if found is None:
-            found = layout(
+        kinds = "".join(_kind(t) for t in tokens)
+        slots = self._layouts.get(kinds)
+        if slots is None:
+            slots = layout(
                 self._tree, kinds, msgtype=self.msgtype, source=self.source, row=self.rows
             )
             if len(self._layouts) < _CACHE_SIZE and len(kinds) <= _CACHE_SHAPE:
-                self._layouts[kinds] = found
-        return self._time(tokens, found), self._value(tokens, found)
+                self._layouts[kinds] = slots
+        return self._time(tokens, slots), self._field(tokens, slots)
 
-    def _time(self, tokens: list[str], found: Layout) -> float:
+    def _time(self, tokens: list[str], slots: dict[str, int]) -> float:
         if self.time_name is None:
             return float("nan")
-        sec_text, nanosec_text = (tokens[found.slots[name]] for name in _STAMP)
+        sec_text, nanosec_text = (tokens[slots[name]] for name in _STAMP)
         # Lengths first: int() of a long run of digits is slow, and no int32 is long.
         sec = int(sec_text) if len(sec_text) <= 12 else _SEC_RANGE[1]
         nanosec = int(nanosec_text) if len(nanosec_text) <= 12 else _NANOSEC_RANGE[1]
@@ -237,11 +511,11 @@ class Ros2CsvParser:
             self._origin = ns
         return (ns - self._origin) / 10**9  # exact integers, one rounding
 
-    def _value(self, tokens: list[str], found: Layout) -> float:
+    def _field(self, tokens: list[str], slots: dict[str, int]) -> float:
         *fields, last = self._path
         if isinstance(last, NameKey):
             holder = ".".join([str(f) for f in fields[:-1]] + ["name"])
-            names = _elements(tokens, found, holder)
+            names = _elements(tokens, slots, holder)
             if last.name not in names:
                 listed = ", ".join(names[:20]) + (", ..." if len(names) > 20 else "")
                 listed = listed if len(listed) <= 200 else listed[:199] + "…"
@@ -251,22 +525,22 @@ class Ros2CsvParser:
                 )
             last = names.index(last.name)
         key = format_field_path((*fields, last))
-        if key not in found.slots:
+        if key not in slots:
             array = format_field_path(tuple(fields))
-            count = len(_elements(tokens, found, array))
+            count = len(_elements(tokens, slots, array))
             raise DataError(
                 f"{self.source}: row {self.rows}: {array} has {count} elements here, so "
                 f"{self.signal_name} does not exist; choose an index below {count}"
             )
         base = format_field_path(tuple(f for f in self._path if isinstance(f, str)))
-        return token_value(tokens[found.slots[key]], self._types[base])
+        return _value(tokens[slots[key]], self._types[base])
 
 
-def _elements(tokens: list[str], found: Layout, path: str) -> list[str]:
+def _elements(tokens: list[str], slots: dict[str, int], path: str) -> list[str]:
     """The tokens of array ``path`` in this line."""
     out: list[str] = []
-    while f"{path}[{len(out)}]" in found.slots:
-        out.append(tokens[found.slots[f"{path}[{len(out)}]"]])
+    while f"{path}[{len(out)}]" in slots:
+        out.append(tokens[slots[f"{path}[{len(out)}]"]])
     return out
 
 
@@ -276,26 +550,22 @@ def _frame(columns: dict[str, np.ndarray]) -> pd.DataFrame:
     return pd.DataFrame(columns)
 
 
-def _with_notes(signal: Signal, notes: list[str]) -> Signal:
+def _read_text(text: str, request: SignalRequest, *, source: str) -> Signal:
+    parser = Ros2CsvParser(request, source=source)
+    columns, error = parser.parse(text)
+    if error is not None:
+        # Samples before the bad line may hold an earlier error: it wins, as in a stream.
+        SampleBuilder(parser.request, source=source).add_frame(_frame(columns))
+        raise error
+    if not parser.rows:
+        raise InputError(f"{source} {_NO_LINES}")
+    signal = signal_from_frame(_frame(columns), parser.request, source=source)
+    notes = parser.start_note
     return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
 def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal:
-    """Read a whole ``ros2 topic echo --csv`` log (see the module).
-
-    Parameters
-    ----------
-    data : bytes
-        The whole log.
-    request : SignalRequest
-        ``ros2_csv`` is the message type, ``signal`` the field (see
-        :class:`Ros2CsvParser`).
-    source : str
-        Name for messages.
-
-    Returns
-    -------
-    Signal
+    """Read the field ``request.signal`` of a whole ``ros2 topic echo --csv`` log (see the module).
 
     Raises
     ------
@@ -307,69 +577,37 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
     return _read_text(decode_log(data, source=source), request, source=source)
 
 
-def read_ros2_csv_signals(
-    data: bytes, requests: Sequence[SignalRequest], *, source: str
-) -> list[Signal]:
-    """Several fields of one ``ros2 topic echo --csv`` log, decoded once.
+def ros2_csv_outcomes(
+    raw: bytes, requests: Sequence[SignalRequest], name: str
+) -> list[SignalOutcome]:
+    """The fields ``requests`` ask for, each as read alone, the log decoded once.
 
-    Parameters
-    ----------
-    data : bytes
-        The whole log.
-    requests : sequence of SignalRequest
-        One per field (they differ only in ``signal``).
-    source : str
-        Name for messages.
-
-    Returns
-    -------
-    list of Signal
-        Each as :func:`read_ros2_csv` gives it alone.
-
-    Raises
-    ------
-    InputError, DataError
-        As :func:`read_ros2_csv`, for the first field that cannot be read.
+    When reading them together warns or fails, each is read again alone, so
+    that each keeps only its own warnings and error.
     """
-    if not requests:
-        return []
-    text = decode_log(data, source=source)
-    return [_read_text(text, request, source=source) for request in requests]
-
-
-def _read_text(text: str, request: SignalRequest, *, source: str) -> Signal:
-    parser = Ros2CsvParser(request, source=source)
-    columns, error = parser.parse(text)
-    if error is not None:
-        # Samples before the bad line may hold an earlier error: it wins, as in a stream.
-        SampleBuilder(parser.request, source=source).add_frame(_frame(columns))
-        raise error
-    if not parser.rows:
-        raise InputError(f"{source} has no lines: pipe 'ros2 topic echo --csv TOPIC' in")
-    signal = signal_from_frame(_frame(columns), parser.request, source=source)
-    return _with_notes(signal, parser.start_note)
+    said: list[warnings.WarningMessage] = []
+    try:
+        with recorded(said):
+            text = decode_log(raw, source=name)
+            signals = [_read_text(text, r, source=name) for r in requests]
+    except VibtoolError as exc:
+        if len(requests) == 1:
+            return [SignalOutcome(error=exc, warnings=tuple(said))]
+    else:
+        if len(requests) == 1 or not said:
+            return [SignalOutcome(signal=s, warnings=tuple(said)) for s in signals]
+    return [attempt(partial(read_ros2_csv, raw, r, source=name)) for r in requests]
 
 
 class Ros2CsvStream(LineInput):
-    """``ros2 topic echo --csv`` from a byte stream, chunk by chunk (``--stream``).
-
-    The same interface as :class:`~vibtool.readers.tabular.csv_stream.CsvStream`: the
-    samples, notes and errors are those of :func:`read_ros2_csv`.
-
-    Raises
-    ------
-    InputError
-        As :class:`Ros2CsvParser`; ``nan='interpolate'`` needs the whole log.
-    """
+    """``ros2 topic echo --csv`` from a byte stream, chunk by chunk (``--stream``), with the
+    samples, notes and errors of :func:`read_ros2_csv`."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
-        if request.nan == "interpolate":
-            raise InputError(
-                f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
-                f"with {arg('stream', True)}"
-            )
+        from .csv import no_interpolation
+
+        no_interpolation(request)
         super().__init__(raw, source=source)
-        self.source = source
         self._parser = Ros2CsvParser(request, source=source)
         self._builder = SampleBuilder(self._parser.request, source=source)
         self.signal_name = self._parser.signal_name
@@ -377,17 +615,11 @@ class Ros2CsvStream(LineInput):
 
     @property
     def notes(self) -> list[str]:
-        """How the data were read, as the offline reader says it."""
+        """How the data were read, as the whole log's reading says it."""
         return [*self._parser.start_note, *self._builder.notes]
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Yield ``(t, y)`` float64 arrays, one per block of complete lines.
-
-        Raises
-        ------
-        InputError, DataError
-            As the offline reader would for the same lines, when the stream reaches them.
-        """
+        """Yield ``(t, y)`` float64 arrays, one per block of complete lines."""
         while True:
             block = self._take_lines()
             if block:
@@ -401,5 +633,5 @@ class Ros2CsvStream(LineInput):
                 break
             self._fill()
         if not self._parser.rows:
-            raise InputError(f"{self.source} has no lines: pipe 'ros2 topic echo --csv TOPIC' in")
+            raise InputError(f"{self.source} {_NO_LINES}")
         self._builder.check_length()

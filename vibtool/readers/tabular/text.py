@@ -1,0 +1,465 @@
+"""Bytes of a text log made lines, and the dialect read from its header.
+
+Every text reader (CSV whole or ``--stream``, ``ros2 topic echo --csv``) makes
+its bytes text through :class:`TextBytes` (a stream's blocks) or
+:func:`decode_log` (a whole file), so the same bytes read alike either way:
+
+* **encoding**: a byte-order mark decides (UTF-8, UTF-16, UTF-32, either byte
+  order); without one UTF-8, else Latin-1 (older loggers write Windows-1252
+  units such as ``°C``; Latin-1 never fails and keeps digits and delimiters);
+* **NUL bytes** are refused: no text log holds one, while binary files, UTF-16
+  without a mark and the zeros a power cut leaves all do;
+* **line ends** ``\\n``, ``\\r\\n`` and a lone ``\\r`` (classic Mac OS, made ``\\n``);
+* **sizes**: no line longer than :data:`MAX_LINE_BYTES` (a stream's memory stays
+  bounded) and no cell longer than :data:`MAX_CELL_BYTES` (:func:`check_cells`),
+  checked in linear time before anything parses them.
+
+Leading blank lines and lines starting with ``#`` are skipped; the next line is
+the header, from which (and at most :data:`SNIFF_LINES` lines after it)
+:func:`read_dialect` decides the delimiter and the column names.
+"""
+
+from __future__ import annotations
+
+import codecs
+import csv
+import io
+import os
+import re
+import select
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, BinaryIO
+
+from ...errors import InputError, quote
+from .dialects import preamble_rate, split_preamble
+
+__all__ = [
+    "BLOCK_BYTES",
+    "MAX_CELL_BYTES",
+    "MAX_COLUMNS",
+    "MAX_LINE_BYTES",
+    "SNIFF_LINES",
+    "Dialect",
+    "LineInput",
+    "TextBytes",
+    "cell_error",
+    "check_cells",
+    "decode",
+    "decode_log",
+    "detect_delimiter",
+    "head",
+    "is_blank",
+    "is_header",
+    "needs_lines",
+    "no_header_error",
+    "read_dialect",
+]
+
+#: The longest line of a text log, in bytes (16 MiB).
+MAX_LINE_BYTES = 1 << 24
+#: The longest cell, in bytes (UTF-8): no number, time or name comes near it.
+MAX_CELL_BYTES = 1 << 16
+#: The most columns: each costs a fixed time, so a line of a million fields would take an hour.
+MAX_COLUMNS = 10_000
+#: Non-blank lines after the header that an ambiguous delimiter is guessed from.
+SNIFF_LINES = 64
+#: Bytes asked of a stream per read.
+BLOCK_BYTES = 1 << 16
+#: The candidate field delimiters (besides runs of whitespace).
+DELIMITERS = ",;\t|"
+
+# Byte-order marks, longest first (UTF-32-LE's starts with UTF-16-LE's).
+_BOMS = (
+    (codecs.BOM_UTF32_LE, "utf-32"),
+    (codecs.BOM_UTF32_BE, "utf-32"),
+    (codecs.BOM_UTF8, "utf-8"),
+    (codecs.BOM_UTF16_LE, "utf-16"),
+    (codecs.BOM_UTF16_BE, "utf-16"),
+)
+#: The marks of UTF-16 and UTF-32, whose text holds NUL bytes.
+UNICODE_MARKS = (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE, codecs.BOM_UTF32_BE)
+_LONE_CR = re.compile(rb"\r(?!\n)")
+_QUOTED = re.compile(r'"[^"]*"')
+
+
+def decode(data: bytes) -> str:
+    """Text of bytes :class:`TextBytes` passed: UTF-8, else Latin-1."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
+
+
+def decode_log(data: bytes, *, source: str) -> str:
+    """The text of a whole text log (see the module); raises :class:`InputError` as :class:`TextBytes`."""
+    return decode(TextBytes(source).feed(data, final=True))
+
+
+class TextBytes:
+    """Bytes of a text log, block by block, made into what :func:`decode` reads.
+
+    :meth:`feed` returns UTF-8 (or Latin-1) bytes with ``\\n`` or ``\\r\\n`` line
+    ends, for any split of the input alike, and raises :class:`InputError` on
+    a NUL byte, a line past :data:`MAX_LINE_BYTES`, or bytes after a UTF-16 or
+    UTF-32 mark that are not that encoding.
+    """
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.lines = 0  # line ends passed on so far
+        self._started = False
+        self._first = b""  # the first bytes, until there are enough to hold a mark
+        self._cr = b""  # a "\r" that ended the bytes so far: is "\n" next?
+        self._decoder: Any = None
+        self._name = ""
+        self._tail = 0  # length of the unfinished last line passed on
+
+    def feed(self, data: bytes, *, final: bool = False) -> bytes:
+        """The next bytes of text from the next bytes of input (a few may be held back)."""
+        if not self._started:
+            data = self._first + data
+            if len(data) < 4 and not final:
+                self._first = data
+                return b""
+            self._started, self._first = True, b""
+            for mark, codec in _BOMS:
+                if data.startswith(mark):
+                    if codec == "utf-8":
+                        data = data[len(mark) :]
+                    else:  # the codec reads the mark, and from it the byte order
+                        self._decoder = codecs.getincrementaldecoder(codec)("strict")
+                        self._name = codec.upper()
+                    break
+        if self._decoder is not None:
+            try:
+                data = str(self._decoder.decode(data, final)).encode("utf-8", "surrogatepass")
+            except UnicodeDecodeError as exc:
+                raise InputError(
+                    f"{self.source} starts with a {self._name} byte-order mark but is not "
+                    f"{self._name} text ({exc.reason}, after line {self.lines}); save it as UTF-8"
+                ) from None
+        data, self._cr = self._cr + data, b""
+        if data.endswith(b"\r") and not final:
+            data, self._cr = data[:-1], b"\r"
+        if b"\r" in data:
+            data = _LONE_CR.sub(b"\n", data)
+        self._check(data)
+        return data
+
+    def _check(self, data: bytes) -> None:
+        nul = data.find(b"\x00")
+        if nul >= 0:
+            line = self.lines + data.count(b"\n", 0, nul) + 1
+            raise InputError(
+                f"{self.source} is not text: line {line} "
+                f"holds a NUL byte (binary files, UTF-16 text without a byte-order mark and "
+                f"files cut short by a crash hold them; a text log never does)"
+            )
+        first, last = data.find(b"\n"), data.rfind(b"\n")
+        long = None
+        if self._tail + (len(data) if first < 0 else first) > MAX_LINE_BYTES:
+            long = self.lines + 1  # the line the bytes before continued
+        elif self._tail + len(data) > MAX_LINE_BYTES:
+            found = _long_run(data, b"\n", MAX_LINE_BYTES)
+            if found is not None:
+                long = self.lines + data.count(b"\n", 0, found[1]) + 1
+        if long is not None:
+            raise InputError(
+                f"{self.source}: line {long} is longer than {MAX_LINE_BYTES} bytes; the lines "
+                f"of a text log are far shorter, so it is not one (or its lines do not end in "
+                f"\\n, \\r\\n or \\r)"
+            )
+        self._tail = self._tail + len(data) if last < 0 else len(data) - last - 1
+        self.lines += data.count(b"\n")
+
+
+class LineInput:
+    """Complete lines from a byte stream as they arrive (``os.read`` takes what is there).
+
+    Subclasses read with ``_fill`` (more input into ``_buf``) and ``_take_lines``;
+    ``_eof`` says the input ended; ``_check_start`` sees the first raw bytes.
+    """
+
+    def __init__(self, raw: BinaryIO, *, source: str = "<stdin>") -> None:
+        self.source = source
+        self._fd = raw.fileno()
+        self._buf = b""
+        self._eof = False
+        self._text = TextBytes(source)
+        self._head: bytes | None = b""
+
+    def _check_start(self, head: bytes) -> None:
+        """Look at the first 8 raw bytes (fewer if the input is shorter)."""
+
+    def _fill(self) -> None:
+        """Read what the input has; at its end, close the last line."""
+        if self._eof:
+            return
+        block = os.read(self._fd, BLOCK_BYTES)
+        if self._head is not None:
+            self._head += block[: 8 - len(self._head)]
+            if len(self._head) >= 8 or not block:
+                head, self._head = self._head, None
+                self._check_start(head)
+        if block:
+            self._buf += self._text.feed(block)
+            return
+        self._eof = True
+        self._buf += self._text.feed(b"", final=True)
+        if self._buf and not self._buf.endswith(b"\n"):
+            self._buf += b"\n"
+
+    def _take_lines(self) -> bytes:
+        cut = self._buf.rfind(b"\n") + 1
+        block, self._buf = self._buf[:cut], self._buf[cut:]
+        return block
+
+    def pending(self) -> bool:
+        """True when more input can be read right now without waiting."""
+        if b"\n" in self._buf:
+            return True
+        if self._eof:
+            return False
+        return bool(select.select([self._fd], [], [], 0)[0])
+
+
+# --------------------------------------------------------------------------- cells
+
+
+def _long_run(
+    data: bytes, separators: bytes, limit: int = MAX_CELL_BYTES
+) -> tuple[int, int] | None:
+    """``(length, start)`` of a run of ``data`` without ``separators`` longer than ``limit``.
+
+    Looks at blocks of half the limit: a longer run holds a whole block, so only
+    blocks without a separator are looked at closer. Linear.
+    """
+    half = limit // 2 + 1
+    marks = [bytes([b]) for b in separators]
+    for at in range(0, len(data), half):
+        end = min(at + half, len(data))
+        if any(data.find(m, at, end) >= 0 for m in marks):
+            continue
+        start = max(data.rfind(m, 0, at) for m in marks) + 1
+        stop = min([i for i in (data.find(m, end) for m in marks) if i >= 0], default=len(data))
+        if stop - start > limit:
+            return stop - start, start
+    return None
+
+
+def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int) -> None:
+    """Refuse a cell longer than :data:`MAX_CELL_BYTES` before any parser reads it.
+
+    A cell is the text between delimiters or line ends; ``first_row`` is the
+    1-based data row of the first line (0: the header), for the message.
+    """
+    if len(text) <= MAX_CELL_BYTES:
+        return
+    data = text.encode("utf-8", "surrogatepass")
+    found = _long_run(data, b" \t\r\n" if delimiter is None else delimiter.encode() + b"\r\n")
+    if found is None:
+        return
+    size, start = found
+    before = data[:start].split(b"\n")
+    row = first_row + sum(1 for line in before[:-1] if line.strip(b" \t\r"))
+    where = "the header" if row < 1 else f"row {row}"
+    raise cell_error(source, where, data[start : start + size].decode("utf-8", "replace"), size)
+
+
+def cell_error(source: str, where: str, cell: str, size: int) -> InputError:
+    """The error for a cell of ``size`` bytes, longer than :data:`MAX_CELL_BYTES`."""
+    return InputError(
+        f"{source}: {where} has a cell of {size} bytes, {quote(cell, 40)}, over the "
+        f"{MAX_CELL_BYTES} a log's cell may hold: no number, time or name is that long "
+        f"(check the file, its delimiter and its quotes)"
+    )
+
+
+# --------------------------------------------------------------------------- header
+
+
+def is_blank(line: str) -> bool:
+    """True for a line of nothing but spaces, tabs and line ends (skipped, not a row)."""
+    return not line.strip(" \t\r\n")
+
+
+def is_header(line: str) -> bool:
+    """True for the header line: neither blank nor a ``#`` comment (a byte-order mark ignored)."""
+    line = line.lstrip("\ufeff")
+    return not is_blank(line) and not line.lstrip(" \t").startswith("#")
+
+
+def no_header_error(source: str, *, comments: bool) -> InputError:
+    """The error for a log without a header row (empty, or comments only)."""
+    if comments:
+        return InputError(f"{source} has only comment lines (starting with #), no header row")
+    return InputError(f"{source} is empty")
+
+
+def head(text: str) -> tuple[int, str, list[str]] | None:
+    """``(offset, header line, up to SNIFF_LINES non-blank lines after it)`` of ``text``, or None."""
+    lines = io.StringIO(text)
+    offset = 0
+    for line in lines:
+        if is_header(line):
+            break
+        offset += len(line)
+    else:
+        return None
+    after: list[str] = []
+    for more in lines:
+        if not is_blank(more):
+            after.append(more)
+            if len(after) >= SNIFF_LINES:
+                break
+    return offset, line, after
+
+
+def _candidates(header: str) -> list[str]:
+    outside = _QUOTED.sub("", header)
+    return [d for d in DELIMITERS if d in outside]
+
+
+def needs_lines(header: str) -> bool:
+    """Whether the delimiter of a log with this header needs the lines after it (several candidates)."""
+    return len(_candidates(header)) > 1
+
+
+def _find_delimiter(header: str, after: Sequence[str]) -> str | None:
+    outside = _QUOTED.sub("", header)
+    found = _candidates(header)
+    if len(found) == 1:
+        return found[0]
+    if not found:
+        return None if len(header.split()) > 1 else ","
+    # Several candidates in the header, e.g. "time;vel, m/s": the lines decide.
+    sample = [line.rstrip("\r\n") for line in after if not is_blank(line)][:SNIFF_LINES]
+    try:
+        sniffed = csv.Sniffer().sniff("\n".join([header, *sample]), delimiters=DELIMITERS)
+    except csv.Error:
+        return max(found, key=outside.count)
+    return sniffed.delimiter if sniffed.delimiter in found else max(found, key=outside.count)
+
+
+def detect_delimiter(text: str) -> str | None:
+    """The field delimiter of ``text`` (a log or its start), or None for runs of whitespace.
+
+    One of ``,;\\t|`` in the header (outside quotes) is it; of several,
+    ``csv.Sniffer`` picks from the :data:`SNIFF_LINES` lines after the header
+    (else the most frequent in it); a header with none is split on whitespace
+    if that gives several names.
+    """
+    found = head(text)
+    if found is None:
+        return ","
+    _, header, after = found
+    return _find_delimiter(header.lstrip("\ufeff").rstrip("\r\n"), after)
+
+
+def _is_number(text: str, *, decimal_comma: bool) -> bool:
+    text = text.strip()
+    for candidate in (text, text.replace(",", ".", 1)) if decimal_comma else (text,):
+        try:
+            float(candidate)
+        except ValueError:
+            continue
+        return True
+    return False
+
+
+def _names(fields: Sequence[str]) -> tuple[str, ...]:
+    """Stripped names; blanks called ``Unnamed: k`` and repeats ``a.1``, as pandas does."""
+    names: list[str] = []
+    taken: set[str] = set()
+    last: dict[str, int] = {}  # the last number given to each name: thousands stay linear
+    for k, field in enumerate(fields):
+        base = field.strip() or f"Unnamed: {k}"
+        name, n = base, last.get(base, 0)
+        while name in taken:
+            n += 1
+            name = f"{base}.{n}"
+        last[base] = n
+        names.append(name)
+        taken.add(name)
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class Dialect:
+    """How a delimited text log is written.
+
+    Attributes
+    ----------
+    delimiter : str or None
+        One of ``,;\\t|``, or None for runs of whitespace.
+    names : tuple of str
+        One name per field of the header.
+    headerless : bool
+        The first line holds numbers, not names: it is the first data row.
+    preamble : str
+        Text before the first name on the header line, such as ``Freq 1000 -->
+        Features`` in ``Freq 1000 --> Features: time; x (m)``; empty if none.
+    """
+
+    delimiter: str | None
+    names: tuple[str, ...]
+    headerless: bool
+    preamble: str = ""
+
+    @property
+    def sample_rate(self) -> float | None:
+        """The sample rate (Hz) the :attr:`preamble` states (``Freq 1000``), if any."""
+        return preamble_rate(self.preamble)
+
+    @property
+    def decimal_comma(self) -> bool:
+        """Whether ``0,25`` can be a number: in files not separated by commas."""
+        return self.delimiter != ","
+
+    def split(self, line: str) -> list[str]:
+        """The fields of one line (without its end); raises ``csv.Error`` on a quote not closed."""
+        if '"' not in line:
+            return line.split() if self.delimiter is None else line.split(self.delimiter)
+        line = line.lstrip(" \t")  # (spaces before a quote at the start, as after a delimiter)
+        if self.delimiter is None:
+            line = line.rstrip(" \t").replace("\t", " ")
+        options = {"delimiter": self.delimiter or " ", "skipinitialspace": True}
+        try:
+            return next(csv.reader([line], strict=True, **options), [])  # type: ignore[arg-type]
+        except csv.Error as exc:
+            if "unexpected end of data" in str(exc):
+                raise
+        # Text after a closing quote (`"a" ,b`, `"a"b`) joins the cell.
+        return next(csv.reader([line], **options), [])  # type: ignore[arg-type]
+
+    def check(self, source: str, header: str) -> Dialect:
+        """Refuse a header with a cell past :data:`MAX_CELL_BYTES` or past :data:`MAX_COLUMNS` fields."""
+        check_cells(header, self.delimiter, source=source, first_row=0)
+        if len(self.names) > MAX_COLUMNS:
+            raise InputError(
+                f"{source}: the header has {len(self.names)} fields, more than the "
+                f"{MAX_COLUMNS} columns vibtool reads; keep the columns you need (the time "
+                f"and the signal) in a copy of the log"
+            )
+        return self
+
+
+def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:
+    """The dialect of a log whose header line is ``header`` (``after``: the lines after it).
+
+    Names are the header's fields, stripped, blanks called ``Unnamed: k`` and
+    repeats ``a.1``; a first line of numbers only is data, its columns called
+    ``column_1``, ``column_2``, ...
+    """
+    header = header.lstrip("\ufeff").rstrip("\r\n")
+    delimiter = _find_delimiter(header, after)
+    probe = Dialect(delimiter, (), False)
+    try:
+        fields = probe.split(header)
+    except csv.Error:  # a quote never closed: the plain fields
+        fields = header.split() if delimiter is None else header.split(delimiter)
+    if all(_is_number(f, decimal_comma=delimiter != ",") for f in fields):
+        return Dialect(delimiter, tuple(f"column_{k + 1}" for k in range(len(fields))), True)
+    preamble, first = split_preamble(fields[0])
+    return Dialect(delimiter, _names([first, *fields[1:]]), False, preamble)
