@@ -27,9 +27,8 @@ from hypothesis import strategies as st
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
 from vibtool.readers.tabular import text as line_input
-from vibtool.readers.tabular.text import read_dialect
 from vibtool.readers.tabular.csv import WARMUP_ROWS, CsvStream
-from vibtool.readers.tabular.text import detect_delimiter
+from vibtool.readers.tabular.text import detect_delimiter, read_dialect
 from vibtool.series.request import SignalRequest
 
 ROWS = re.compile(r"\brow (\d+)")

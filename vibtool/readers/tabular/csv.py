@@ -112,9 +112,7 @@ _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 # --------------------------------------------------------------------------- cells
 
 
-def parse_rows(
-    text: str, dialect: Dialect, *, source: str, first_row: int = 1
-) -> list[list[str]]:
+def parse_rows(text: str, dialect: Dialect, *, source: str, first_row: int = 1) -> list[list[str]]:
     """The cells of complete data lines, row by row (blank lines are no rows).
 
     Rows shorter than the header are padded with blank cells.
@@ -242,7 +240,6 @@ def table(
     ``drop_empty`` drops unnamed columns that hold nothing (a delimiter at the
     end of every line makes one).
     """
-    import pandas as pd
 
     rows = parse_rows(text, dialect, source=source, first_row=first_row)
     names = list(dialect.names)
