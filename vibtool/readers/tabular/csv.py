@@ -1,30 +1,24 @@
-"""Delimited text logs: CSV, TSV, semicolon-, pipe- and whitespace-separated; whole or streamed.
+"""Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser.
 
-One parser reads a whole file, standard input and ``analyze --stream`` alike:
 :func:`parse_rows` splits complete lines into cells (a plain split where a line
-has no quotes, the stdlib ``csv`` module where it has) and :func:`typed`
-makes a column's cells numbers or text, each cell on its own, so any split of
-the rows into blocks gives the same cells. Floats are parsed by Python's
-correctly rounded conversion, so every number written with enough digits reads
-back exactly.
+has no quotes, the stdlib ``csv`` module where it has) and :func:`typed` makes
+a column numbers or text, each cell on its own, so a whole file, standard input
+and any split of a stream into blocks give the same cells. Floats are parsed by
+Python's correctly rounded conversion: every number reads back exactly.
 
-Leading blank lines and ``#`` comment lines are skipped; the next line is the
-header (a line of numbers only is data, the columns then ``column_1``, ...;
-see :func:`~vibtool.readers.tabular.text.read_dialect`). Spaces around cells
-are stripped, blank cells and pandas' missing-value words (``NA``, ``nan``,
-``NULL``, ...) are missing values, and in files not separated by commas a cell
-such as ``0,25`` is a decimal. A column is numbers when every cell with
-something in it is one: int64 (float64 with gaps; nullable Int64 with gaps
-when integers reach 2**53; uint64 past int64), else float64; otherwise text.
+Spaces around cells are stripped; blank cells and pandas' words for missing
+values (``NA``, ``nan``, ``NULL``, ...) are missing; in files not separated by
+commas ``0,25`` is a decimal. A column is numbers when every cell with something
+in it is one: int64 (float64 with gaps, nullable Int64 with gaps from 2**53,
+uint64 past int64) or float64; else text.
 
-A small log (:data:`PLAIN_BYTES`) whose used cells are all finite numbers is
-read to a :class:`~vibtool.series.request.Signal` without pandas
-(:func:`plain_signal`), which saves a third of a second of imports; the rest
-becomes a table, checked by :func:`~vibtool.series.whole.signal_from_frame`.
-A stream (:class:`CsvStream`) decides what needs whole columns (the time unit
-``auto`` stands for, which column is the one numeric signal) from its first
-:data:`WARMUP_ROWS` rows, as the whole file would on those rows, and sooner
-only when more rows cannot change the answer.
+A small log (:data:`PLAIN_BYTES`) whose used cells are finite numbers becomes a
+:class:`~vibtool.series.request.Signal` without pandas (:func:`plain_signal`,
+a third of a second of imports saved); the rest is a table for
+:func:`~vibtool.series.whole.signal_from_frame`. A stream (:class:`CsvStream`)
+decides what needs whole columns (the unit ``auto`` stands for, the one numeric
+signal) from its first :data:`WARMUP_ROWS` rows as the whole file would on
+them, sooner only when more rows cannot change the answer.
 """
 
 from __future__ import annotations
@@ -43,7 +37,6 @@ import numpy as np
 from ...errors import DataError, InputError, VibtoolError, arg
 from ...series.builder import SampleBuilder
 from ...series.cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS
-from ...series.cleaning import Samples
 from ...series.columns import header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import signal_from_frame, signal_from_plain
@@ -234,54 +227,30 @@ def table(
     first_row: int = 1,
     columns: Sequence[str] | None = None,
     drop_empty: bool = True,
+    rows: list[list[str]] | None = None,
 ) -> pd.DataFrame:
-    """Data lines as a table with :attr:`~Dialect.names` (only ``columns``, if given, made typed).
+    """Data lines (or their ``rows``, parsed) as a table with :attr:`~Dialect.names`.
 
-    ``drop_empty`` drops unnamed columns that hold nothing (a delimiter at the
-    end of every line makes one).
+    Only ``columns``, if given, are made typed; ``drop_empty`` drops unnamed
+    columns that hold nothing (a delimiter at the end of every line makes one).
     """
-
-    rows = parse_rows(text, dialect, source=source, first_row=first_row)
+    if rows is None:
+        rows = parse_rows(text, dialect, source=source, first_row=first_row)
     names = list(dialect.names)
     if not rows:  # as typed columns would be: float64
         frame = _frame(names, [np.array([], dtype=np.float64)] * len(names))
     else:
-        cells = list(zip(*rows, strict=True))
         wanted = set(names if columns is None else columns)
-        frame = _frame(
-            names,
-            [
-                typed(c, decimal_comma=dialect.decimal_comma) if n in wanted else list(c)
-                for n, c in zip(names, cells, strict=True)
-            ],
-        )
+        cells = zip(*rows, strict=True)
+        typed_cells = [
+            typed(c, decimal_comma=dialect.decimal_comma) if n in wanted else list(c)
+            for n, c in zip(names, cells, strict=True)
+        ]
+        frame = _frame(names, typed_cells)
     if drop_empty:
         empty = [n for n in names if _UNNAMED.match(n) and frame[n].isna().all()]
         frame = frame.drop(columns=empty)
     return frame
-
-
-def _numbers(
-    text: str, dialect: Dialect, used: Sequence[str | None], *, source: str, first_row: int = 1
-) -> list[np.ndarray] | None:
-    """The ``used`` columns (None: skipped) as finite float64 arrays, or None if a cell is not one."""
-    rows = parse_rows(text, dialect, source=source, first_row=first_row)
-    if not rows:
-        return None
-    names = dialect.names
-    out = []
-    for name in used:
-        if name is None:
-            continue
-        j = names.index(name)
-        column = typed([row[j] for row in rows], decimal_comma=dialect.decimal_comma)
-        if not isinstance(column, np.ndarray) or column.dtype == np.uint64:
-            return None
-        column = column.astype(np.float64)
-        if not np.isfinite(column).all():
-            return None
-        out.append(column)
-    return out
 
 
 # --------------------------------------------------------------------------- whole files
@@ -312,66 +281,72 @@ def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     return table(data, dialect, source=source)
 
 
-def _decided(
-    dialect: Dialect, request: SignalRequest, signal: str | None, time: str | None
-) -> tuple[str | None, str | None] | None:
-    """The signal and time columns when names alone decide them (the signal named, or the
-    only column besides the time), else None."""
+def _plain_numbers(
+    text: str,
+    dialect: Dialect,
+    request: SignalRequest,
+    columns: tuple[str | None, str | None],
+    *,
+    source: str,
+) -> tuple[bool | None, np.ndarray | None, np.ndarray]:
+    """``(decided, times, values)`` of rows whose used cells are all finite numbers.
+
+    ``columns`` are the signal and time columns :func:`header_columns` gave.
+    ``decided`` says whether these numbers decide what the table would: the
+    signal named (or the only column besides the time) and the time unit given,
+    named, or seconds since a time is fractional; times in ms, us or ns below
+    2**53 (exact only as integers) and in the range of dates. Raises
+    :class:`ValueError` when a used cell is not a finite number.
+    """
+    signal, time = columns
     others = [n for n in dialect.names if n != time]
     signal = signal or (others[0] if len(others) == 1 else None)
     if signal is None or (time is not None and request.time_unit == "datetime"):
-        return None
-    return signal, time
-
-
-def _unit_known(request: SignalRequest, time: str | None, times: np.ndarray | None) -> bool:
-    """Whether numbers decide the time unit: given, named, or seconds since a time is fractional."""
-    if times is None or request.time_unit != "auto":
-        return True
-    assert time is not None
-    return LOG_NAMING.unit_from_name(time) is not None or bool(np.any(times != np.round(times)))
+        raise ValueError("the table decides")
+    rows = parse_rows(text, dialect, source=source)
+    numbers = []
+    for name in (time, signal):
+        if name is not None:
+            j = dialect.names.index(name)
+            column = typed([row[j] for row in rows], decimal_comma=dialect.decimal_comma)
+            if not isinstance(column, np.ndarray) or column.dtype == np.uint64:
+                raise ValueError("not numbers")
+            column = column.astype(np.float64)
+            if not rows or not np.isfinite(column).all():
+                raise ValueError("not finite numbers")
+            numbers.append(column)
+    times = numbers[0] if time is not None else None
+    if times is None:
+        return True, None, numbers[-1]
+    unit = request.time_unit
+    if unit == "auto":
+        unit = LOG_NAMING.unit_from_name(str(time)) or ""
+        if not unit and np.all(times == np.round(times)):
+            return False, times, numbers[-1]  # (whole numbers: seconds or ns?)
+    top = float(np.max(np.abs(times)))
+    fits = unit not in _DIVISORS or (
+        top < EXACT_FLOAT_INTS and top / _DIVISORS[unit] <= EPOCH_RANGE_S
+    )
+    return fits, times, numbers[-1]
 
 
 def plain_signal(
     dialect: Dialect, data: str, request: SignalRequest, *, source: str
 ) -> Signal | None:
-    """The signal the table of ``data`` gives, read without pandas; None when the table must decide.
-
-    It must when a column has no name (the table may drop it), a column the
-    request names is missing (the table's error lists the columns), a used
-    cell is not a finite number, the numbers do not decide the time unit
-    (whole numbers with ``auto``), or times in ms, us or ns reach 2**53 (exact
-    only as integers) or leave the range of dates. ``request`` is the one after
-    the header's preamble.
-    """
+    """The signal the table of ``data`` gives, read without pandas; None when the table must
+    decide (see :func:`_plain_numbers`, and a column without a name, which the table may
+    drop). ``request`` is the one after the header's preamble."""
     names = list(dialect.names)
     if request.ros2_csv is not None or any(_UNNAMED.match(n) for n in names):
         return None
     try:
-        signal, time = header_columns(names, request, source=source, naming=LOG_NAMING)
-    except InputError:
-        return None
-    used = _decided(dialect, request, signal, time)
-    if used is None:
-        return None
-    numbers = _numbers(data, dialect, [used[1], used[0]], source=source)
-    if numbers is None:
-        return None
-    times = numbers[0] if used[1] is not None else None
-    values = numbers[-1]
-    if not _unit_known(request, used[1], times):
-        return None
-    unit = request.time_unit
-    if unit == "auto" and used[1] is not None:
-        unit = LOG_NAMING.unit_from_name(used[1]) or "s"
-    if times is not None and unit in _DIVISORS and times.size:
-        top = float(np.max(np.abs(times)))
-        if top >= EXACT_FLOAT_INTS or top / _DIVISORS[unit] > EPOCH_RANGE_S:
+        columns = header_columns(names, request, source=source, naming=LOG_NAMING)
+        decided, times, values = _plain_numbers(data, dialect, request, columns, source=source)
+        if not decided:
             return None
-    try:
         return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
-    except ValueError:
-        return None
+    except (ValueError, InputError):
+        return None  # the table decides, or says what is wrong in its order
 
 
 def _with_notes(signal: Signal, notes: list[str]) -> Signal:
@@ -527,7 +502,7 @@ class CsvStream(LineInput):
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         no_interpolation(request)
         super().__init__(raw, source=source)
-        self._cols: list[str | None] | None = None  # the columns read as numbers, once decided
+        self._fast = False  # later blocks of finite numbers skip the table's checks
         self.dialect = self._read_header()
         self.names = list(self.dialect.names)
         request, self._preamble_notes = preamble_request(
@@ -621,7 +596,7 @@ class CsvStream(LineInput):
             if rows >= WARMUP_ROWS or pos >= WARMUP_BYTES or self._eof:
                 break
             if grew and rows and undecided:
-                decided = self._early(self._buf[:pos])
+                decided = self._plain(self._buf[:pos])[0]
                 if decided:
                     break
                 undecided = decided is not None  # not plain numbers stays so
@@ -639,71 +614,49 @@ class CsvStream(LineInput):
             self._fill()
         self._builder.check_length()
 
-    def _used(self) -> tuple[str | None, str | None] | None:
-        return _decided(self.dialect, self._request, self._signal, self._time)
-
-    def _plain(self, block: bytes) -> list[np.ndarray] | None:
-        used = self._used()
-        if used is None or any(_UNNAMED.match(n) for n in self.names):
-            return None
+    def _plain(self, block: bytes) -> tuple[bool | None, np.ndarray | None, np.ndarray | None]:
+        """:func:`_plain_numbers` of the first rows; ``decided`` None if they are not plain."""
+        if any(_UNNAMED.match(n) for n in self.names):
+            return None, None, None
+        columns = (self._signal, self._time)
         try:
-            return _numbers(decode(block), self.dialect, [used[1], used[0]], source=self.source)
-        except InputError:
-            return None  # the table says it
-
-    def _early(self, block: bytes) -> bool | None:
-        """True when these first rows decide what the warm-up would; None if not plain numbers."""
-        numbers = self._plain(block)
-        if numbers is None:
-            return None
-        used = self._used()
-        assert used is not None
-        return _unit_known(self._request, used[1], numbers[0] if used[1] is not None else None)
+            return _plain_numbers(
+                decode(block), self.dialect, self._request, columns, source=self.source
+            )
+        except (ValueError, InputError):
+            return None, None, None  # (a row the table refuses: it says so)
 
     def _first(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
         """The first rows: they decide columns and unit, as the whole file would on them."""
         b = self._builder
-        numbers = self._plain(block)
-        s = None
-        used = self._used()
-        if numbers is not None and used is not None:
-            times = numbers[0] if used[1] is not None else None
-            if _unit_known(self._request, used[1], times):
-                b.start_numbers(self.names, times)
-                s = self._add(times, numbers[-1])
-        if s is None:
+        decided, times, values = self._plain(block)
+        if decided and values is not None:
+            b.start_numbers(self.names, times)
+            s = b.add_numbers(times, values)
+        else:
             s = b.add_frame(table(decode(block), self.dialect, source=self.source))
         if b.unit in ("s", "ms", "us", "ns") or b.time_name is None:
-            self._cols = [b.time_name, b.signal_name]
+            self._fast = True
         return s.t, s.y
 
     def _next(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
         b = self._builder
         text = decode(block)
-        s = None
-        if self._cols is not None:
-            numbers = _numbers(
-                text, self.dialect, self._cols, source=self.source, first_row=b.rows + 1
-            )
-            if numbers is not None:
-                s = self._add(numbers[0] if b.time_name is not None else None, numbers[-1])
-        if s is None:
-            used = [n for n in (b.time_name, b.signal_name) if n is not None]
-            frame = table(
-                text,
-                self.dialect,
-                source=self.source,
-                first_row=b.rows + 1,
-                columns=used,
-                drop_empty=False,
-            )
-            s = b.add_frame(frame)
+        rows = parse_rows(text, self.dialect, source=self.source, first_row=b.rows + 1)
+        used = [n for n in (b.time_name, b.signal_name) if n is not None]
+        if self._fast and rows:
+            at = [self.dialect.names.index(n) for n in used]
+            comma = self.dialect.decimal_comma
+            numbers = [typed([r[j] for r in rows], decimal_comma=comma) for j in at]
+            if all(isinstance(c, np.ndarray) and c.dtype.kind in "if" for c in numbers):
+                numbers = [c.astype(np.float64) for c in numbers]
+                t = numbers[0] if b.time_name is not None else None
+                exact = t is None or b.unit == "s" or np.max(np.abs(t)) < EXACT_FLOAT_INTS
+                if exact and all(np.isfinite(c).all() for c in numbers):
+                    s = b.add_numbers(t, numbers[-1])
+                    return s.t, s.y
+        frame = table(
+            text, self.dialect, source=self.source, columns=used, drop_empty=False, rows=rows
+        )
+        s = b.add_frame(frame)
         return s.t, s.y
-
-    def _add(self, t: np.ndarray | None, y: np.ndarray) -> Samples | None:
-        """Add plain numbers; None if the times need their text (integers of 2**53 and
-        more in ms, us or ns are exact only as integers)."""
-        b = self._builder
-        if t is not None and b.unit != "s" and t.size and np.max(np.abs(t)) >= EXACT_FLOAT_INTS:
-            return None
-        return b.add_numbers(t, y)

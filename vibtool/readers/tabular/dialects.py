@@ -132,20 +132,8 @@ LOG_NAMING = LogNaming()
 def split_preamble(field: str) -> tuple[str, str]:
     """``(preamble, name)`` of a first header field such as ``Freq 1000 --> Features: time``.
 
-    Only a time name after the last colon counts (``Features: time``), so that
-    an ordinary name with a colon in it (``pos: x``) stays whole.
-
-    Parameters
-    ----------
-    field : str
-        The first field of a header line.
-
-    Returns
-    -------
-    preamble : str
-        The text before the name, stripped; empty if there is none.
-    name : str
-        The first column name (``field`` itself when there is no preamble).
+    Only a time name after the last colon counts, so that an ordinary name with
+    a colon in it (``pos: x``) stays whole; the preamble is empty if there is none.
     """
     before, colon, after = field.rpartition(":")
     if colon and before.strip() and LOG_NAMING.is_time_name(after):
@@ -154,17 +142,7 @@ def split_preamble(field: str) -> tuple[str, str]:
 
 
 def preamble_rate(preamble: str) -> float | None:
-    """The sample rate (Hz) a header preamble states (``Freq 1000``, ``fs=1kHz``), if any.
-
-    Parameters
-    ----------
-    preamble : str
-        Text before the first column name (see :func:`split_preamble`).
-
-    Returns
-    -------
-    float or None
-    """
+    """The sample rate (Hz) a header preamble states (``Freq 1000``, ``fs=1kHz``), if any."""
     match = _RATE.search(preamble)
     if match is None:
         return None
@@ -176,34 +154,12 @@ def preamble_request(
 ) -> tuple[SignalRequest, list[str]]:
     """``request`` with the time unit a header preamble implies, and the note saying so.
 
-    A preamble that states a sample rate (``Freq 1000 --> Features: time; ...``)
-    says the first column counts samples: at 1 Hz, 1 kHz, 1 MHz or 1 GHz its
-    numbers are then read as s, ms, us or ns. This applies when that column is
-    the time column and neither ``time_unit`` nor ``rate`` was given; at other
-    rates the note suggests ``rate``.
-
-    Parameters
-    ----------
-    names : sequence of str
-        The column names of the header.
-    preamble : str
-        The header's preamble (empty if none).
-    request : SignalRequest
-        What the user asked for.
-    source : str
-        File name for messages.
-
-    Returns
-    -------
-    request : SignalRequest
-        With ``time_unit`` set if the preamble decides it.
-    notes : list of str
-        What was read from the preamble, for the user.
-
-    Raises
-    ------
-    InputError
-        As :func:`~vibtool.series.columns.header_columns` on the names.
+    A preamble stating a sample rate (``Freq 1000 --> Features: time; ...``) says
+    the first column counts samples: at 1 Hz, 1 kHz, 1 MHz or 1 GHz its numbers
+    are read as s, ms, us or ns, when that column is the time column and neither
+    ``time_unit`` nor ``rate`` was given; at other rates a note suggests
+    ``--rate``. Raises :class:`InputError` as
+    :func:`~vibtool.series.columns.header_columns` on the names.
     """
     rate = preamble_rate(preamble)
     if rate is None or request.time_unit != "auto" or request.rate is not None:

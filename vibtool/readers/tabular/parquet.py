@@ -1,28 +1,24 @@
 """Apache Parquet logs, read with pyarrow.
 
-Column names are read as robot logs write them
-(:data:`~vibtool.readers.tabular.dialects.LOG_NAMING`), as in CSV logs.
-
-pyarrow is the decoder of a Parquet file's bytes: a file that does not start
-and end with ``PAR1`` (cut off, or another format) is refused before it is
-opened, and what pyarrow raises on a damaged footer or page is one
-:class:`~vibtool.readers.base.DamagedLogError` naming the file and what was
-read it as. The ``pandas`` entry of the schema metadata (which pandas writes
-to restore its index) is optional to the file: when it is damaged (not JSON,
-or naming columns the file lacks), the columns are read as stored, with a
+A file that does not end with ``PAR1`` (cut off, or another format) is refused
+before pyarrow opens it, a file whose rows would not fit in memory before they
+are decoded, and what pyarrow raises on a damaged footer or page is one
+:class:`~vibtool.readers.base.DamagedLogError` naming the file and what it was
+read as. The ``pandas`` entry of the schema metadata (which restores pandas'
+index) is optional: when it is damaged the columns are read as stored, with a
 warning, since the data themselves are intact.
 """
 
 from __future__ import annotations
 
 import io
-import json
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 from ...errors import InputError, VibtoolWarning, quote
 from ...observer.budget import free_memory, size_text
+from ...series.columns import unique_names
 from ..base import DamagedLogError, TableReader, read_as, source_name
 from .text import MAX_CELL_BYTES
 
@@ -34,13 +30,12 @@ __all__ = ["MAGIC", "ParquetReader"]
 
 #: Parquet files start (and end) with these four bytes.
 MAGIC = b"PAR1"
-#: The smallest Parquet file: the magic, a 4-byte footer length, the magic.
-_SMALLEST = 12
-#: The schema metadata key pandas keeps its index and column types under.
-_PANDAS = b"pandas"
-#: What pyarrow's pandas reconstruction raises on pandas metadata that does not fit the file
-#: (besides its own ArrowException).
-_PANDAS_METADATA_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError)
+#: Bytes a row takes once read, per column (the Arrow table and the frame made of it,
+#: 8 bytes a cell each) and in all (the signal's time and value, the observer's outputs).
+_ROW_BYTES_PER_COLUMN, _ROW_BYTES = 16, 80
+#: What pyarrow's pandas reconstruction raises on pandas metadata that does not fit the
+#: file, besides its own ArrowException.
+_METADATA_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError)
 
 
 class ParquetReader(TableReader):
@@ -67,27 +62,25 @@ class ParquetReader(TableReader):
         import pyarrow.parquet as pq
 
         name = source_name(source)
-        data: Path | BinaryIO = source
-        if not isinstance(source, Path):
-            data = io.BytesIO(source.read())
+        data = source if isinstance(source, Path) else io.BytesIO(source.read())
         try:
             _check_ends(data, name)
-            # ParquetFile, not read_table: the same table without importing pyarrow.dataset (0.3 s)
+            # ParquetFile, not read_table: the same table without importing pyarrow.dataset
             parquet = pq.ParquetFile(str(data) if isinstance(data, Path) else data)
             _check_room(parquet.metadata, name)
-            table = parquet.read()
+            table = _text_columns(_without_long_text(parquet.read(), name))
+            frame = _to_pandas(table, name)
         except (pa.ArrowException, OSError) as exc:
-            raise self._damaged(source, f"{name} is not a readable Parquet file: {exc}") from exc
+            text = f"{name} is not a readable Parquet file: {exc}"
+            raise self._damaged(source, text) from exc
         except DamagedLogError as exc:
             raise self._damaged(source, exc.args[0]) from exc
-        table = _text_columns(_without_long_text(table, name))
-        frame = _to_pandas(table, name, lambda text: self._damaged(source, text))
         # pandas stores a named index (often the time) in metadata; to_pandas hides
         # it from the columns, where column selection needs it.
         if frame.index.name is not None or frame.index.nlevels > 1:
             frame = frame.reset_index()
         if not frame.columns.is_unique:  # Parquet allows a name twice; a column is named once
-            frame.columns = _distinct([str(c) for c in frame.columns])
+            frame.columns = unique_names(frame.columns)
         return frame
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
@@ -95,18 +88,29 @@ class ParquetReader(TableReader):
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
 
 
-#: Bytes a row takes once read, per column (the Arrow table and the frame made of it,
-#: 8 bytes a cell each) and in all (the signal's time and value, the observer's outputs).
-_ROW_BYTES_PER_COLUMN, _ROW_BYTES = 16, 80
+def _check_ends(data: Path | BinaryIO, name: str) -> None:
+    """Refuse a file that does not end with ``PAR1``: pyarrow's error does not say it is cut."""
+    handle = data.open("rb") if isinstance(data, Path) else data
+    try:
+        size = handle.seek(0, io.SEEK_END)
+        handle.seek(max(size - len(MAGIC), 0))
+        tail = handle.read()
+        handle.seek(0)
+    finally:
+        if handle is not data:
+            handle.close()
+    if size < 12 or tail != MAGIC:  # the magic, a 4-byte footer length, the magic
+        raise DamagedLogError(
+            f"{name} is not a readable Parquet file: it is {size} bytes and does not end with "
+            f"{MAGIC.decode()} as every Parquet file does, so it is truncated (a copy or a write "
+            f"cut off) or another format"
+        )
 
 
 def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
-    """Refuse a file whose rows would not fit in memory once decoded, before decoding them.
-
-    Parquet's encodings hold a long run of equal values in a few bytes, so a file
-    of a megabyte can declare billions of rows; reading them would end the
-    process (out of memory, killed) instead of saying why.
-    """
+    """Refuse rows that would not fit in memory once decoded, before decoding them: Parquet
+    holds a long run of equal values in a few bytes, so a megabyte can declare billions of
+    rows, and reading them would end the process instead of saying why."""
     rows, columns = metadata.num_rows, metadata.num_columns
     need = rows * (columns * _ROW_BYTES_PER_COLUMN + _ROW_BYTES)
     free = free_memory()
@@ -120,9 +124,9 @@ def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
 
 
 def _without_long_text(table: pa.Table, name: str) -> pa.Table:
-    """``table`` without its text and binary columns whose cells are longer than a CSV log's
-    may be (images, blobs), with a warning: no number is that long, so none is a signal,
-    and a few kilobytes of Parquet can hold gigabytes of such text for pandas to copy."""
+    """``table`` without its text and binary columns whose cells are longer than a log's
+    may be (images, blobs), with a warning: no number is that long, and a few kilobytes
+    of Parquet can hold gigabytes of such text for pandas to copy."""
     import pyarrow as pa
     import pyarrow.compute as pc
 
@@ -140,10 +144,11 @@ def _without_long_text(table: pa.Table, name: str) -> pa.Table:
             left.append(f"{quote(field.name)} ({longest} bytes)")
             table = table.remove_column(i)
     if left:
+        more = f" and {len(left) - 3} more" if len(left) > 3 else ""
         warnings.warn(
-            f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}"
-            f"{f' and {len(left) - 3} more' if len(left) > 3 else ''}, whose cells are longer "
-            f"than the {MAX_CELL_BYTES} bytes a log's cell may hold: no number is that long",
+            f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}{more}, whose cells "
+            f"are longer than the {MAX_CELL_BYTES} bytes a log's cell may hold: no number is "
+            f"that long",
             VibtoolWarning,
             stacklevel=4,
         )
@@ -172,81 +177,23 @@ def _text_columns(table: pa.Table) -> pa.Table:
     return table
 
 
-def _distinct(names: list[str]) -> list[str]:
-    """Column names made distinct as pandas' CSV reader makes them: ``v``, ``v.1``, ``v.2``."""
-    used: set[str] = set()
-    out = []
-    for name in names:
-        new, k = name, 0
-        while new in used:
-            k += 1
-            new = f"{name}.{k}"
-        used.add(new)
-        out.append(new)
-    return out
-
-
-def _check_ends(data: Path | BinaryIO, name: str) -> None:
-    """Refuse a file that does not end with ``PAR1``: pyarrow's error does not say it is cut."""
-    if isinstance(data, Path):
-        size = data.stat().st_size
-        with data.open("rb") as handle:
-            handle.seek(max(size - len(MAGIC), 0))
-            tail = handle.read()
-    else:
-        size = data.seek(0, io.SEEK_END)
-        data.seek(max(size - len(MAGIC), 0))
-        tail = data.read()
-        data.seek(0)
-    if size < _SMALLEST or tail != MAGIC:
-        raise DamagedLogError(
-            f"{name} is not a readable Parquet file: it is {size} bytes and does not end with "
-            f"{MAGIC.decode()} as every Parquet file does, so it is truncated (a copy or a write "
-            f"cut off) or another format"
-        )
-
-
-def _to_pandas(table: pa.Table, name: str, damaged: Any) -> pd.DataFrame:
+def _to_pandas(table: pa.Table, name: str) -> pd.DataFrame:
     """The table as a DataFrame; damaged pandas metadata is left out, with a warning."""
     import pyarrow as pa
 
     metadata = table.schema.metadata or {}
-    why = _bad_pandas_metadata(metadata.get(_PANDAS)) if _PANDAS in metadata else None
-    if why is None and _PANDAS in metadata:
+    if b"pandas" in metadata:
         try:
             return table.to_pandas()
-        except (pa.ArrowException, *_PANDAS_METADATA_ERRORS) as exc:
-            # pyarrow applying metadata that does not fit the columns; if the columns
-            # themselves are damaged, reading them without it says so below
-            why = f"it does not fit the columns: {type(exc).__name__}: {quote(str(exc))}"
-    if why is not None:
-        warnings.warn(
-            f"{name}: the pandas metadata in its schema is damaged ({why}); read the columns "
-            f"as stored, without the index and column types pandas recorded",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-        table = table.replace_schema_metadata(
-            {k: v for k, v in metadata.items() if k != _PANDAS} or None
-        )
-    try:
-        return table.to_pandas()
-    except pa.ArrowException as exc:
-        raise damaged(f"cannot read the data of {name}: {exc}") from exc
-
-
-def _bad_pandas_metadata(raw: bytes | None) -> str | None:
-    """What is wrong with the pandas metadata ``raw`` at first sight, or None."""
-    try:
-        value = json.loads(raw or b"")
-    except (UnicodeDecodeError, ValueError) as exc:  # JSONDecodeError is a ValueError
-        return f"it is not JSON: {exc}"
-    if not isinstance(value, dict):
-        return f"it is {quote(value)}, not a JSON object"
-    for key in ("index_columns", "column_indexes", "columns"):
-        if not isinstance(value.get(key, []), list):
-            return f"its {key!r} is {quote(value[key])}, not a list"
-    for column in value.get("columns", []):
-        if not isinstance(column, dict):
-            return f"a column is {quote(column)}, not a JSON object"
-    return None
+        except (pa.ArrowException, *_METADATA_ERRORS) as exc:
+            # if the columns themselves are damaged, reading them without it says so
+            warnings.warn(
+                f"{name}: the pandas metadata in its schema is damaged ({type(exc).__name__}: "
+                f"{quote(str(exc))}); read the columns as stored, without the index and column "
+                f"types pandas recorded",
+                VibtoolWarning,
+                stacklevel=4,
+            )
+        rest = {k: v for k, v in metadata.items() if k != b"pandas"}
+        table = table.replace_schema_metadata(rest or None)
+    return table.to_pandas()

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 from ...errors import InputError, quote
+from ...series.columns import unique_names
 from .dialects import preamble_rate, split_preamble
 
 __all__ = [
@@ -370,19 +371,7 @@ def _is_number(text: str, *, decimal_comma: bool) -> bool:
 
 def _names(fields: Sequence[str]) -> tuple[str, ...]:
     """Stripped names; blanks called ``Unnamed: k`` and repeats ``a.1``, as pandas does."""
-    names: list[str] = []
-    taken: set[str] = set()
-    last: dict[str, int] = {}  # the last number given to each name: thousands stay linear
-    for k, field in enumerate(fields):
-        base = field.strip() or f"Unnamed: {k}"
-        name, n = base, last.get(base, 0)
-        while name in taken:
-            n += 1
-            name = f"{base}.{n}"
-        last[base] = n
-        names.append(name)
-        taken.add(name)
-    return tuple(names)
+    return tuple(unique_names(f.strip() or f"Unnamed: {k}" for k, f in enumerate(fields)))
 
 
 @dataclass(frozen=True)
