@@ -1,12 +1,8 @@
-"""What the text and table readers can do besides reading a signal: their registry entries.
+"""The text and table readers' registry entries: what each format can do besides reading a signal.
 
-The parsers live in :mod:`~vibtool.readers.tabular.csv`, :mod:`~vibtool.readers.tabular.ros2_csv`
-and :mod:`~vibtool.readers.tabular.parquet`; the classes here declare the rest of each
-format's capabilities, as the registry asks for them:
-
-* :class:`CsvFormat`: CSV streams (``analyze --stream``) and reads whatever no
-  reader recognises by its content (standard input);
-* :class:`ParquetFormat`: Parquet cannot be streamed, and says so;
+* :class:`CsvFormat`: CSV, also streamed (``analyze --stream``), and the reader of
+  whatever no reader recognises by its content (standard input);
+* :class:`ParquetFormat`: Parquet, which cannot be streamed, and says so;
 * :class:`Ros2CsvFormat`: ``ros2 topic echo --csv`` output, a variant of CSV's
   content that the request picks (``ros2_csv`` set).
 """
@@ -43,21 +39,21 @@ class CsvFormat(CsvReader):
 
 
 class ParquetFormat(ParquetReader):
-    """Parquet: read and listed as a table; not streamed."""
+    """Parquet: read and listed as a table; not streamed (its index is at its end)."""
 
     kind = "Parquet"
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
-        """Parquet has its index at the end, so it cannot be streamed: always raises."""
+        """Always raises: a stream reads CSV."""
         raise InputError(
             f"{label} is Parquet; {arg('stream', True)} reads CSV: run without {arg('stream', True)}"
         )
 
 
 class Ros2CsvFormat(BaseReader):
-    """``ros2 topic echo --csv`` output: CSV's content, chosen when ``request.ros2_csv`` names a type."""
+    """``ros2 topic echo --csv`` output (see :mod:`~vibtool.readers.tabular.ros2_csv`)."""
 
     name = "ros2_csv"
     kind = "ros2 topic echo --csv output"
@@ -68,19 +64,19 @@ class Ros2CsvFormat(BaseReader):
         return request.ros2_csv is not None
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the field ``request.signal`` (see :func:`~vibtool.readers.tabular.ros2_csv.read_ros2_csv`)."""
+        """Read the field ``request.signal``."""
         return read_ros2_csv(read_bytes(source), request, source=source_name(source))
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Several fields, the input read once (see :func:`~vibtool.readers.tabular.ros2_csv.ros2_csv_outcomes`)."""
-        if not requests:
-            return []
-        return ros2_csv_outcomes(read_bytes(source), requests, source_name(source))
+        """Several fields, the input read once."""
+        return (
+            ros2_csv_outcomes(read_bytes(source), requests, source_name(source)) if requests else []
+        )
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the field as lines arrive (see :class:`~vibtool.readers.tabular.ros2_csv.Ros2CsvStream`)."""
+        """Chunks of the field as lines arrive."""
         return stream_from(Ros2CsvStream, source, request, label=label)

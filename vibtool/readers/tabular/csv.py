@@ -75,9 +75,9 @@ __all__ = [
     "typed",
 ]
 
-#: The largest log (bytes) read without pandas when its used cells are plain
-#: numbers: beyond it, pandas' import is a small share of the work.
-PLAIN_BYTES = 8 << 20
+#: The largest log (bytes) read without a table when its used cells are plain numbers
+#: (any size: the rows are parsed once either way; tests set it below 0 to force the table).
+PLAIN_BYTES = 1 << 62
 #: Rows a stream reads before deciding what the whole file decides from whole columns.
 WARMUP_ROWS = 256
 #: Bytes of rows a stream holds at most before deciding (4 MiB).
@@ -106,18 +106,10 @@ _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 
 
 def parse_rows(text: str, dialect: Dialect, *, source: str, first_row: int = 1) -> list[list[str]]:
-    """The cells of complete data lines, row by row (blank lines are no rows).
-
-    Rows shorter than the header are padded with blank cells.
-
-    Raises
-    ------
-    InputError
-        If a row has more fields than the header, a quoted cell runs past its
-        line end, or a cell is longer than
-        :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`; rows count from
-        ``first_row``.
-    """
+    """The cells of complete data lines, row by row (blank lines are no rows; short rows
+    padded with blank cells); raises :class:`InputError` if a row (counted from ``first_row``)
+    has more fields than the header, a quoted cell runs past its line end, or a cell is longer
+    than :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`."""
     check_cells(text, dialect.delimiter, source=source, first_row=first_row)
     lines = [line for line in text.split("\n") if line.strip(" \t\r")]
     if "\r" in text:
@@ -152,15 +144,9 @@ def _not_delimited(source: str, why: str) -> InputError:
 
 
 def typed(cells: Sequence[str], *, decimal_comma: bool) -> Any:
-    """One column's cells as numbers or text (see the module).
-
-    Returns
-    -------
-    ndarray or tuple or list
-        An int64, uint64 or float64 array; ``(dtype, ints, missing)`` for
-        nullable integers (``"Int64"``, ``"UInt64"``); or a list of stripped
-        text, None where missing.
-    """
+    """One column's cells as numbers or text (see the module): an int64, uint64 or float64
+    array; ``(dtype, ints, missing)`` for nullable integers (``"Int64"``, ``"UInt64"``); or a
+    list of stripped text, None where missing."""
     joined = "".join(cells)
     if len(joined) < 1 << 26 and _PLAIN.fullmatch(joined) and "" not in cells:
         try:
@@ -210,8 +196,8 @@ def _frame(names: Sequence[str], columns: Sequence[Any]) -> pd.DataFrame:
             kind, ints, missing = column
             data[name] = pd.array(ints, dtype=kind)
             data[name][missing] = pd.NA
-        elif isinstance(column, list):
-            data[name] = np.array(column, dtype=object)
+        elif isinstance(column, list):  # (object, not pandas' string dtype: as the series expect)
+            data[name] = pd.Series(column, dtype=object)
         else:
             data[name] = column
     if not data:
@@ -269,25 +255,17 @@ def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
 
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
-    """Delimited text with a header row (or none, see the module) as a table.
-
-    Raises
-    ------
-    InputError
-        If the text is empty, holds only comments, or a row cannot be read
-        (see :func:`parse_rows`).
-    """
+    """Delimited text with a header row (or none) as a table; raises :class:`InputError` if
+    the text is empty, holds only comments, or a row cannot be read (:func:`parse_rows`)."""
     dialect, data = _dialect(text, source=source)
     return table(data, dialect, source=source)
 
 
 def _plain_numbers(
-    text: str,
+    rows: list[list[str]],
     dialect: Dialect,
     request: SignalRequest,
     columns: tuple[str | None, str | None],
-    *,
-    source: str,
 ) -> tuple[bool | None, np.ndarray | None, np.ndarray]:
     """``(decided, times, values)`` of rows whose used cells are all finite numbers.
 
@@ -303,7 +281,6 @@ def _plain_numbers(
     signal = signal or (others[0] if len(others) == 1 else None)
     if signal is None or (time is not None and request.time_unit == "datetime"):
         raise ValueError("the table decides")
-    rows = parse_rows(text, dialect, source=source)
     numbers = []
     for name in (time, signal):
         if name is not None:
@@ -331,9 +308,9 @@ def _plain_numbers(
 
 
 def plain_signal(
-    dialect: Dialect, data: str, request: SignalRequest, *, source: str
+    dialect: Dialect, rows: list[list[str]], request: SignalRequest, *, source: str
 ) -> Signal | None:
-    """The signal the table of ``data`` gives, read without pandas; None when the table must
+    """The signal the table of ``rows`` gives, read without pandas; None when the table must
     decide (see :func:`_plain_numbers`, and a column without a name, which the table may
     drop). ``request`` is the one after the header's preamble."""
     names = list(dialect.names)
@@ -341,7 +318,7 @@ def plain_signal(
         return None
     try:
         columns = header_columns(names, request, source=source, naming=LOG_NAMING)
-        decided, times, values = _plain_numbers(data, dialect, request, columns, source=source)
+        decided, times, values = _plain_numbers(rows, dialect, request, columns)
         if not decided:
             return None
         return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
@@ -397,6 +374,10 @@ class CsvReader(TableReader):
         opening: list[warnings.WarningMessage] = []
         with shared(opening):
             dialect, data = _dialect(decode_log(raw, source=name), source=name)
+        try:
+            rows = parse_rows(data, dialect, source=name)
+        except VibtoolError as exc:
+            return [SignalOutcome(error=exc, warnings=tuple(opening)) for _ in requests]
         outcomes: list[SignalOutcome | None] = []
         for r in requests:
             said = list(opening)
@@ -404,7 +385,7 @@ class CsvReader(TableReader):
             if len(raw) <= PLAIN_BYTES:
                 try:
                     with recorded(said):
-                        signal = self._plain(dialect, data, r, name)
+                        signal = self._plain(dialect, rows, r, name)
                 except VibtoolError as exc:
                     outcome = SignalOutcome(error=exc, warnings=tuple(said))
                 else:
@@ -412,32 +393,24 @@ class CsvReader(TableReader):
                         outcome = SignalOutcome(signal=signal, warnings=tuple(said))
             outcomes.append(outcome)
         rest = [k for k, outcome in enumerate(outcomes) if outcome is None]
-        if rest:  # the table, parsed once for the rest
-            parsing: list[warnings.WarningMessage] = []
-            try:
-                with recorded(parsing):
-                    frame = table(data, dialect, source=name)
-            except VibtoolError as exc:
-                for k in rest:
-                    outcomes[k] = SignalOutcome(error=exc, warnings=(*opening, *parsing))
-            else:
-                for k in rest:
-                    read = partial(self._table_signal, dialect, frame, requests[k], name)
-                    outcomes[k] = attempt(read, (*opening, *parsing))
+        if rest:  # the table, made once for the rest
+            frame = table(data, dialect, source=name, rows=rows)
+            for k in rest:
+                read = partial(self._table_signal, dialect, frame, requests[k], name)
+                outcomes[k] = attempt(read, opening)
         return [outcome for outcome in outcomes if outcome is not None]
 
     @staticmethod
-    def _plain(dialect: Dialect, data: str, request: SignalRequest, source: str) -> Signal | None:
+    def _plain(
+        dialect: Dialect, rows: list[list[str]], request: SignalRequest, source: str
+    ) -> Signal | None:
         try:
             request, notes = preamble_request(
                 dialect.names, dialect.preamble, request, source=source
             )
         except VibtoolError:
             return None  # the table's errors come first
-        try:
-            signal = plain_signal(dialect, data, request, source=source)
-        except InputError:
-            return None  # (a row the table refuses: it says so, in its order)
+        signal = plain_signal(dialect, rows, request, source=source)
         return None if signal is None else _with_notes(signal, notes)
 
     @staticmethod
@@ -481,23 +454,9 @@ def no_interpolation(request: SignalRequest) -> None:
 
 
 class CsvStream(LineInput):
-    """Chunks of ``(t, y)`` from a CSV byte stream, as the whole file would give them.
-
-    Parameters
-    ----------
-    raw : binary file
-        Standard input or an open file (must have a file descriptor).
-    request : SignalRequest
-        Column choice, time unit, rate and NaN policy (not ``interpolate``).
-    source : str
-        Name for messages.
-
-    Raises
-    ------
-    InputError
-        If the input is Parquet or binary, empty or only comments, or names a
-        column the header does not have.
-    """
+    """Chunks of ``(t, y)`` from a CSV byte stream (``raw``: it must have a file descriptor)
+    as the whole file would give them; raises :class:`InputError` if the input is Parquet or
+    binary, empty or only comments, or lacks a column ``request`` names."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         no_interpolation(request)
@@ -576,13 +535,8 @@ class CsvStream(LineInput):
         return dialect
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty).
-
-        Raises
-        ------
-        InputError, DataError
-            As the whole file's reading would for the same rows, when the stream reaches them.
-        """
+        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty); raise as the
+        whole file's reading would for the same rows, when the stream reaches them."""
         pos = rows = 0
         undecided = True  # False once the first rows cannot decide early
         while True:
@@ -618,11 +572,10 @@ class CsvStream(LineInput):
         """:func:`_plain_numbers` of the first rows; ``decided`` None if they are not plain."""
         if any(_UNNAMED.match(n) for n in self.names):
             return None, None, None
-        columns = (self._signal, self._time)
         try:
-            return _plain_numbers(
-                decode(block), self.dialect, self._request, columns, source=self.source
-            )
+            rows = parse_rows(decode(block), self.dialect, source=self.source)
+            columns = (self._signal, self._time)
+            return _plain_numbers(rows, self.dialect, self._request, columns)
         except (ValueError, InputError):
             return None, None, None  # (a row the table refuses: it says so)
 

@@ -368,20 +368,11 @@ def _iso(ns: int) -> str:
 class Ros2CsvParser:
     """Lines of ``ros2 topic echo --csv`` output into ``(time, value)`` rows.
 
-    Parameters
-    ----------
-    request : SignalRequest
-        ``ros2_csv`` is the type; ``signal`` a field path such as
-        ``wrench.force.x``, ``position[2]`` or ``position[elbow_joint]``; ``rate``
-        for types without a header.
-    source : str
-        Name for messages.
-
-    Raises
-    ------
-    InputError
-        On an unknown type, a field that is not one number, ``time`` or
-        ``time_source='log'``, or a type without a header and no ``rate``.
+    ``request.ros2_csv`` is the type, ``signal`` a field path such as
+    ``wrench.force.x``, ``position[2]`` or ``position[elbow_joint]``, ``rate`` for
+    types without a header. Raises :class:`InputError` on an unknown type, a field
+    that is not one number, ``time`` or ``time_source='log'``, or a type without a
+    header and no ``rate``.
     """
 
     def __init__(self, request: SignalRequest, *, source: str) -> None:
@@ -565,15 +556,9 @@ def _read_text(text: str, request: SignalRequest, *, source: str) -> Signal:
 
 
 def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal:
-    """Read the field ``request.signal`` of a whole ``ros2 topic echo --csv`` log (see the module).
-
-    Raises
-    ------
-    InputError
-        As :class:`Ros2CsvParser`, on no lines, or on a line that does not fit the type.
-    DataError
-        As :func:`~vibtool.series.whole.signal_from_frame`.
-    """
+    """The field ``request.signal`` of a whole ``ros2 topic echo --csv`` log; raises as
+    :class:`Ros2CsvParser`, on no lines or a line that does not fit the type, and as
+    :func:`~vibtool.series.whole.signal_from_frame`."""
     return _read_text(decode_log(data, source=source), request, source=source)
 
 
