@@ -1,6 +1,6 @@
 """Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser.
 
-:func:`parse_rows` splits complete lines into cells (a plain split where a line
+:func:`parse_columns` splits complete lines into cells (a plain split where a line
 has no quotes, the stdlib ``csv`` module where it has) and :func:`typed` makes
 a column numbers or text, each cell on its own, so a whole file, standard input
 and any split of a stream into blocks give the same cells. Floats are parsed by
@@ -70,7 +70,7 @@ __all__ = [
     "CsvStream",
     "detect_delimiter",
     "parse_csv_text",
-    "parse_rows",
+    "parse_columns",
     "plain_signal",
     "typed",
 ]
@@ -97,6 +97,7 @@ _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
 _PLAIN = re.compile(r"[0-9+\-.eE \t\r]*", re.ASCII)
 _DIGITS = re.compile(r"[0-9+\- \t\r]*", re.ASCII)
 _UNNAMED = re.compile(r"^Unnamed: \d+$")
+_BLANK_LINES = re.compile(r"^[ \t]*\n", re.MULTILINE)
 _INT64 = 2**63
 # Seconds per unit, as the table converts them.
 _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
@@ -105,38 +106,50 @@ _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 # --------------------------------------------------------------------------- cells
 
 
-def parse_rows(text: str, dialect: Dialect, *, source: str, first_row: int = 1) -> list[list[str]]:
-    """The cells of complete data lines, row by row (blank lines are no rows; short rows
-    padded with blank cells); raises :class:`InputError` if a row (counted from ``first_row``)
-    has more fields than the header, a quoted cell runs past its line end, or a cell is longer
-    than :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`."""
+def parse_columns(
+    text: str, dialect: Dialect, *, source: str, first_row: int = 1
+) -> list[list[str]]:
+    """The cells of complete data lines, column by column (blank lines are no rows; short
+    rows padded with blank cells); raises :class:`InputError` if a row (counted from
+    ``first_row``) has more fields than the header, a quoted cell runs past its line end, or
+    a cell is longer than :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`."""
     check_cells(text, dialect.delimiter, source=source, first_row=first_row)
-    lines = [line for line in text.split("\n") if line.strip(" \t\r")]
+    width, d = len(dialect.names), dialect.delimiter
     if "\r" in text:
-        lines = [line.rstrip("\r") for line in lines]
-    d = dialect.delimiter
-    if '"' not in text:
-        rows = [line.split() for line in lines] if d is None else [line.split(d) for line in lines]
-    else:
-        rows = []
-        for k, line in enumerate(lines):
-            try:
-                rows.append(dialect.split(line))
-            except csv.Error:
-                raise _not_delimited(
-                    source,
-                    f"row {first_row + k} has a quoted cell that runs past the end of its "
-                    f'line (a " that is not closed); cells cannot hold line breaks',
-                ) from None
-    width = len(dialect.names)
-    if any(len(row) != width for row in rows):
-        for k, row in enumerate(rows):
-            if len(row) > width:
-                raise _not_delimited(
-                    source, f"row {first_row + k} has {len(row)} fields, the header has {width}"
-                )
-        rows = [row + [""] * (width - len(row)) for row in rows]
-    return rows
+        text = text.replace("\r\n", "\n")  # (a lone "\r" was made a line end)
+    text = text if text.endswith("\n") else text + "\n"
+    if text.startswith(("\n", " ", "\t")) or any(m in text for m in ("\n\n", "\n ", "\n\t")):
+        text = _BLANK_LINES.sub("", text)  # (only then: a regex over every line costs)
+    if d is not None and '"' not in text:
+        # Every line with the header's fields: one split of the whole block, no list a row.
+        flat = text.replace("\n", d).split(d)
+        lines = text.count("\n")
+        if len(flat) == lines * width + 1 and _each_line_has(text, d, width - 1):
+            return [flat[j : len(flat) - 1 : width] for j in range(width)]
+    rows = []
+    for k, line in enumerate(text.split("\n")[:-1]):
+        try:
+            row = dialect.split(line)
+        except csv.Error:
+            raise _not_delimited(
+                source,
+                f"row {first_row + k} has a quoted cell that runs past the end of its "
+                f'line (a " that is not closed); cells cannot hold line breaks',
+            ) from None
+        if len(row) > width:
+            raise _not_delimited(
+                source, f"row {first_row + k} has {len(row)} fields, the header has {width}"
+            )
+        rows.append(row + [""] * (width - len(row)) if len(row) < width else row)
+    return [list(c) for c in zip(*rows, strict=True)] if rows else [[] for _ in range(width)]
+
+
+def _each_line_has(text: str, delimiter: str, count: int) -> bool:
+    """Whether every line of ``text`` (complete lines) holds ``count`` delimiters."""
+    data = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    ends = np.flatnonzero(data == 10)
+    marks = np.flatnonzero(data == ord(delimiter))
+    return bool(np.all(np.diff(np.searchsorted(marks, ends), prepend=0) == count))
 
 
 def _not_delimited(source: str, why: str) -> InputError:
@@ -213,21 +226,20 @@ def table(
     first_row: int = 1,
     columns: Sequence[str] | None = None,
     drop_empty: bool = True,
-    rows: list[list[str]] | None = None,
+    cells: list[list[str]] | None = None,
 ) -> pd.DataFrame:
-    """Data lines (or their ``rows``, parsed) as a table with :attr:`~Dialect.names`.
+    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`.
 
     Only ``columns``, if given, are made typed; ``drop_empty`` drops unnamed
     columns that hold nothing (a delimiter at the end of every line makes one).
     """
-    if rows is None:
-        rows = parse_rows(text, dialect, source=source, first_row=first_row)
+    if cells is None:
+        cells = parse_columns(text, dialect, source=source, first_row=first_row)
     names = list(dialect.names)
-    if not rows:  # as typed columns would be: float64
+    if not cells or not cells[0]:  # as typed columns would be: float64
         frame = _frame(names, [np.array([], dtype=np.float64)] * len(names))
     else:
         wanted = set(names if columns is None else columns)
-        cells = zip(*rows, strict=True)
         typed_cells = [
             typed(c, decimal_comma=dialect.decimal_comma) if n in wanted else list(c)
             for n, c in zip(names, cells, strict=True)
@@ -256,13 +268,13 @@ def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
 
 def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
     """Delimited text with a header row (or none) as a table; raises :class:`InputError` if
-    the text is empty, holds only comments, or a row cannot be read (:func:`parse_rows`)."""
+    the text is empty, holds only comments, or a row cannot be read (:func:`parse_columns`)."""
     dialect, data = _dialect(text, source=source)
     return table(data, dialect, source=source)
 
 
 def _plain_numbers(
-    rows: list[list[str]],
+    cells: list[list[str]],
     dialect: Dialect,
     request: SignalRequest,
     columns: tuple[str | None, str | None],
@@ -285,11 +297,11 @@ def _plain_numbers(
     for name in (time, signal):
         if name is not None:
             j = dialect.names.index(name)
-            column = typed([row[j] for row in rows], decimal_comma=dialect.decimal_comma)
+            column = typed(cells[j], decimal_comma=dialect.decimal_comma)
             if not isinstance(column, np.ndarray) or column.dtype == np.uint64:
                 raise ValueError("not numbers")
             column = column.astype(np.float64)
-            if not rows or not np.isfinite(column).all():
+            if not column.size or not np.isfinite(column).all():
                 raise ValueError("not finite numbers")
             numbers.append(column)
     times = numbers[0] if time is not None else None
@@ -308,9 +320,9 @@ def _plain_numbers(
 
 
 def plain_signal(
-    dialect: Dialect, rows: list[list[str]], request: SignalRequest, *, source: str
+    dialect: Dialect, cells: list[list[str]], request: SignalRequest, *, source: str
 ) -> Signal | None:
-    """The signal the table of ``rows`` gives, read without pandas; None when the table must
+    """The signal the table of ``cells`` gives, read without pandas; None when the table must
     decide (see :func:`_plain_numbers`, and a column without a name, which the table may
     drop). ``request`` is the one after the header's preamble."""
     names = list(dialect.names)
@@ -318,7 +330,7 @@ def plain_signal(
         return None
     try:
         columns = header_columns(names, request, source=source, naming=LOG_NAMING)
-        decided, times, values = _plain_numbers(rows, dialect, request, columns)
+        decided, times, values = _plain_numbers(cells, dialect, request, columns)
         if not decided:
             return None
         return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
@@ -375,7 +387,7 @@ class CsvReader(TableReader):
         with shared(opening):
             dialect, data = _dialect(decode_log(raw, source=name), source=name)
         try:
-            rows = parse_rows(data, dialect, source=name)
+            cells = parse_columns(data, dialect, source=name)
         except VibtoolError as exc:
             return [SignalOutcome(error=exc, warnings=tuple(opening)) for _ in requests]
         outcomes: list[SignalOutcome | None] = []
@@ -385,7 +397,7 @@ class CsvReader(TableReader):
             if len(raw) <= PLAIN_BYTES:
                 try:
                     with recorded(said):
-                        signal = self._plain(dialect, rows, r, name)
+                        signal = self._plain(dialect, cells, r, name)
                 except VibtoolError as exc:
                     outcome = SignalOutcome(error=exc, warnings=tuple(said))
                 else:
@@ -394,7 +406,7 @@ class CsvReader(TableReader):
             outcomes.append(outcome)
         rest = [k for k, outcome in enumerate(outcomes) if outcome is None]
         if rest:  # the table, made once for the rest
-            frame = table(data, dialect, source=name, rows=rows)
+            frame = table(data, dialect, source=name, cells=cells)
             for k in rest:
                 read = partial(self._table_signal, dialect, frame, requests[k], name)
                 outcomes[k] = attempt(read, opening)
@@ -402,7 +414,7 @@ class CsvReader(TableReader):
 
     @staticmethod
     def _plain(
-        dialect: Dialect, rows: list[list[str]], request: SignalRequest, source: str
+        dialect: Dialect, cells: list[list[str]], request: SignalRequest, source: str
     ) -> Signal | None:
         try:
             request, notes = preamble_request(
@@ -410,7 +422,7 @@ class CsvReader(TableReader):
             )
         except VibtoolError:
             return None  # the table's errors come first
-        signal = plain_signal(dialect, rows, request, source=source)
+        signal = plain_signal(dialect, cells, request, source=source)
         return None if signal is None else _with_notes(signal, notes)
 
     @staticmethod
@@ -573,9 +585,9 @@ class CsvStream(LineInput):
         if any(_UNNAMED.match(n) for n in self.names):
             return None, None, None
         try:
-            rows = parse_rows(decode(block), self.dialect, source=self.source)
+            cells = parse_columns(decode(block), self.dialect, source=self.source)
             columns = (self._signal, self._time)
-            return _plain_numbers(rows, self.dialect, self._request, columns)
+            return _plain_numbers(cells, self.dialect, self._request, columns)
         except (ValueError, InputError):
             return None, None, None  # (a row the table refuses: it says so)
 
@@ -595,12 +607,12 @@ class CsvStream(LineInput):
     def _next(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
         b = self._builder
         text = decode(block)
-        rows = parse_rows(text, self.dialect, source=self.source, first_row=b.rows + 1)
+        cells = parse_columns(text, self.dialect, source=self.source, first_row=b.rows + 1)
         used = [n for n in (b.time_name, b.signal_name) if n is not None]
-        if self._fast and rows:
+        if self._fast and cells and cells[0]:
             at = [self.dialect.names.index(n) for n in used]
             comma = self.dialect.decimal_comma
-            numbers = [typed([r[j] for r in rows], decimal_comma=comma) for j in at]
+            numbers = [typed(cells[j], decimal_comma=comma) for j in at]
             if all(isinstance(c, np.ndarray) and c.dtype.kind in "if" for c in numbers):
                 numbers = [c.astype(np.float64) for c in numbers]
                 t = numbers[0] if b.time_name is not None else None
@@ -609,7 +621,7 @@ class CsvStream(LineInput):
                     s = b.add_numbers(t, numbers[-1])
                     return s.t, s.y
         frame = table(
-            text, self.dialect, source=self.source, columns=used, drop_empty=False, rows=rows
+            text, self.dialect, source=self.source, columns=used, drop_empty=False, cells=cells
         )
         s = b.add_frame(frame)
         return s.t, s.y

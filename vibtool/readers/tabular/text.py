@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import codecs
 import csv
-import io
 import os
 import re
 import select
@@ -300,21 +299,20 @@ def no_header_error(source: str, *, comments: bool) -> InputError:
 
 def head(text: str) -> tuple[int, str, list[str]] | None:
     """``(offset, header line, up to SNIFF_LINES non-blank lines after it)`` of ``text``, or None."""
-    lines = io.StringIO(text)
     offset = 0
-    for line in lines:
+    while offset < len(text):
+        end = text.find("\n", offset) + 1 or len(text)
+        line = text[offset:end]
         if is_header(line):
-            break
-        offset += len(line)
-    else:
-        return None
-    after: list[str] = []
-    for more in lines:
-        if not is_blank(more):
-            after.append(more)
-            if len(after) >= SNIFF_LINES:
-                break
-    return offset, line, after
+            after: list[str] = []
+            while end < len(text) and len(after) < SNIFF_LINES:
+                stop = text.find("\n", end) + 1 or len(text)
+                if not is_blank(text[end:stop]):
+                    after.append(text[end:stop])
+                end = stop
+            return offset, line, after
+        offset = end
+    return None
 
 
 def _candidates(header: str) -> list[str]:
