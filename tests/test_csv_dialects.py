@@ -19,6 +19,7 @@ from test_stream_reader import assert_agree, shown
 
 from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
+from vibtool.readers.tabular.dialects import preamble_rate
 from vibtool.readers.tabular.text import read_dialect
 from vibtool.series.request import SignalRequest
 
@@ -241,9 +242,13 @@ def test_semicolon_preamble_file_force_column():
 def test_preamble_rules():
     dialect = read_dialect("Freq 1000 --> Features: time; x (m); y (m)")
     assert dialect.names == ("time", "x (m)", "y (m)") and dialect.delimiter == ";"
-    assert dialect.preamble == "Freq 1000 --> Features" and dialect.sample_rate == 1000.0
-    assert read_dialect("rate: 2 kHz, info: t, x").sample_rate is None  # "t" is its own field
-    assert read_dialect("rate = 2 kHz: t;x").sample_rate == 2000.0
+    assert (
+        dialect.preamble == "Freq 1000 --> Features" and preamble_rate(dialect.preamble) == 1000.0
+    )
+    assert (
+        preamble_rate(read_dialect("rate: 2 kHz, info: t, x").preamble) is None
+    )  # "t" is its own field
+    assert preamble_rate(read_dialect("rate = 2 kHz: t;x").preamble) == 2000.0
     # Only a time name after the colon makes a preamble: other names stay whole.
     assert read_dialect("pos: x;time").names == ("pos: x", "time")
 

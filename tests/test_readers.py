@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vibtool import readers
 from vibtool.errors import DataError, InputError, VibtoolWarning
@@ -72,6 +74,25 @@ def test_spaces_around_names_and_values_and_quotes(tmp_path):
     signal = read_signal(path, SignalRequest())
     assert signal.name == "velocity" and signal.time_name == "time"
     np.testing.assert_allclose(signal.value, [1.5, 2.5, 3.5])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=2, max_size=50),
+    st.sampled_from(["repr", "%.17g", "%.17e"]),
+)
+def test_floats_read_back_bit_for_bit(tmp_path_factory, values, style):
+    """Every float written with enough digits reads back exactly, in a table and as a signal
+    (the parser's conversion is correctly rounded, not pandas' fast one)."""
+    cells = [repr(v) if style == "repr" else style % v for v in values]
+    text = "time,y,note\n" + "".join(
+        f"{k * 0.001!r},{c},{'x' if k % 2 else ''}\n" for k, c in enumerate(cells)
+    )
+    path = write(tmp_path_factory.mktemp("floats"), text)
+    table = read_table(path)
+    assert table["y"].to_numpy().tobytes() == np.array(values, dtype=np.float64).tobytes()
+    signal = read_signal(path, REQ)
+    assert signal.value.tobytes() == (np.array(values, dtype=np.float64) + 0.0).tobytes()
 
 
 def test_decimal_commas_with_semicolons(tmp_path):

@@ -69,7 +69,6 @@ __all__ = [
     "CsvReader",
     "CsvStream",
     "detect_delimiter",
-    "parse_csv_text",
     "parse_columns",
     "plain_signal",
     "typed",
@@ -266,13 +265,6 @@ def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
     return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
 
 
-def parse_csv_text(text: str, *, source: str) -> pd.DataFrame:
-    """Delimited text with a header row (or none) as a table; raises :class:`InputError` if
-    the text is empty, holds only comments, or a row cannot be read (:func:`parse_columns`)."""
-    dialect, data = _dialect(text, source=source)
-    return table(data, dialect, source=source)
-
-
 def _plain_numbers(
     cells: list[list[str]],
     dialect: Dialect,
@@ -362,9 +354,11 @@ class CsvReader(TableReader):
         return True
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read delimited text into a table (see :func:`parse_csv_text`)."""
+        """Read delimited text into a table; raises :class:`InputError` if it is empty, holds
+        only comments, or a row cannot be read (:func:`parse_columns`)."""
         name = source_name(source)
-        return parse_csv_text(decode_log(read_bytes(source), source=name), source=name)
+        dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
+        return table(data, dialect, source=name)
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the signal ``request`` asks for, with the time unit a header preamble implies."""

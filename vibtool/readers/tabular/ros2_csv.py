@@ -67,7 +67,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["TIME_NAME", "Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv", "ros2_csv_outcomes"]
+__all__ = ["Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv", "ros2_csv_outcomes"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"

@@ -32,7 +32,7 @@ from typing import Any, BinaryIO
 
 from ...errors import InputError, quote
 from ...series.columns import unique_names
-from .dialects import preamble_rate, split_preamble
+from .dialects import split_preamble
 
 __all__ = [
     "BLOCK_BYTES",
@@ -393,11 +393,6 @@ class Dialect:
     names: tuple[str, ...]
     headerless: bool
     preamble: str = ""
-
-    @property
-    def sample_rate(self) -> float | None:
-        """The sample rate (Hz) the :attr:`preamble` states (``Freq 1000``), if any."""
-        return preamble_rate(self.preamble)
 
     @property
     def decimal_comma(self) -> bool:
