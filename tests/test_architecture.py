@@ -18,8 +18,9 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "vibtool"
 MAX_LINES = 500
-#: Allowed to be longer (none today: the kernel's loop fits in one module).
-LONG_MODULES: set[str] = set()
+#: Allowed to be longer: one CSV parser for files and streams, and ``ros2 topic echo --csv``
+#: in one module, as issue 18 asks (which drops this cap altogether).
+LONG_MODULES: set[str] = {"vibtool.readers.tabular.csv", "vibtool.readers.tabular.ros2_csv"}
 
 
 def _module_name(path: Path) -> str:

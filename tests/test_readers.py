@@ -25,9 +25,10 @@ from vibtool.readers.inventory import (
     format_inventory,
     inventory,
 )
-from vibtool.readers.tabular.csv import CsvReader, detect_delimiter
+from vibtool.readers.tabular.csv import CsvReader
 from vibtool.readers.tabular.dialects import LOG_NAMING
 from vibtool.readers.tabular.parquet import ParquetReader
+from vibtool.readers.tabular.text import detect_delimiter
 from vibtool.series.request import SignalRequest
 from vibtool.series.whole import signal_from_frame
 
@@ -90,7 +91,9 @@ def test_floats_read_back_bit_for_bit(tmp_path_factory, values, style):
     )
     path = write(tmp_path_factory.mktemp("floats"), text)
     table = read_table(path)
-    assert table["y"].to_numpy().tobytes() == np.array(values, dtype=np.float64).tobytes()
+    # (cells such as "1" make an int64 column, whose values are the same)
+    column = table["y"].to_numpy(dtype=np.float64)
+    assert column.tobytes() == np.array(values, dtype=np.float64).tobytes()
     signal = read_signal(path, REQ)
     assert signal.value.tobytes() == (np.array(values, dtype=np.float64) + 0.0).tobytes()
 

@@ -52,11 +52,11 @@ from .text import (
     check_cells,
     decode,
     decode_log,
-    detect_delimiter,
     head,
     is_header,
     needs_lines,
     no_header_error,
+    no_interpolation,
     read_dialect,
 )
 
@@ -68,10 +68,6 @@ __all__ = [
     "WARMUP_ROWS",
     "CsvReader",
     "CsvStream",
-    "detect_delimiter",
-    "parse_columns",
-    "plain_signal",
-    "typed",
 ]
 
 #: The largest log (bytes) read without a table when its used cells are plain numbers
@@ -448,15 +444,6 @@ class CsvReader(TableReader):
 
 
 # --------------------------------------------------------------------------- streams
-
-
-def no_interpolation(request: SignalRequest) -> None:
-    """Refuse ``--nan interpolate`` on a stream: it needs the whole log."""
-    if request.nan == "interpolate":
-        raise InputError(
-            f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
-            f"with {arg('stream', True)}"
-        )
 
 
 class CsvStream(LineInput):

@@ -39,9 +39,6 @@ __all__ = [
     "PLOTJUGGLER_TIME",
     "TIME_COLUMN_NAMES",
     "LogNaming",
-    "preamble_rate",
-    "preamble_request",
-    "split_preamble",
 ]
 
 #: Column names taken as the time column when none is named (any case), also

@@ -61,13 +61,13 @@ from ..messages.rosmsg import (
     typestore_for,
 )
 from ..outcome import SignalOutcome, attempt, recorded
-from .text import MAX_CELL_BYTES, LineInput, cell_error, decode, decode_log
+from .text import MAX_CELL_BYTES, LineInput, cell_error, decode, decode_log, no_interpolation
 
 if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Ros2CsvParser", "Ros2CsvStream", "read_ros2_csv", "ros2_csv_outcomes"]
+__all__ = ["Ros2CsvParser", "Ros2CsvStream"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -589,8 +589,6 @@ class Ros2CsvStream(LineInput):
     samples, notes and errors of :func:`read_ros2_csv`."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
-        from .csv import no_interpolation
-
         no_interpolation(request)
         super().__init__(raw, source=source)
         self._parser = Ros2CsvParser(request, source=source)

@@ -30,8 +30,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
-from ...errors import InputError, quote
+from ...errors import InputError, arg, quote
 from ...series.columns import unique_names
+from ...series.request import SignalRequest
 from .dialects import split_preamble
 
 __all__ = [
@@ -43,17 +44,6 @@ __all__ = [
     "Dialect",
     "LineInput",
     "TextBytes",
-    "cell_error",
-    "check_cells",
-    "decode",
-    "decode_log",
-    "detect_delimiter",
-    "head",
-    "is_blank",
-    "is_header",
-    "needs_lines",
-    "no_header_error",
-    "read_dialect",
 ]
 
 #: The longest line of a text log, in bytes (16 MiB).
@@ -172,6 +162,15 @@ class TextBytes:
             )
         self._tail = self._tail + len(data) if last < 0 else len(data) - last - 1
         self.lines += data.count(b"\n")
+
+
+def no_interpolation(request: SignalRequest) -> None:
+    """Refuse ``--nan interpolate`` on a stream: it needs the whole log."""
+    if request.nan == "interpolate":
+        raise InputError(
+            f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
+            f"with {arg('stream', True)}"
+        )
 
 
 class LineInput:
