@@ -243,7 +243,6 @@ def test_a_repeated_sample_names_the_flag_whose_run_then_works(tmp_path):
     _ok("analyze", log, "--signal", "force", "--dedupe")
 
 
-
 def test_a_message_logged_twice_names_the_flag(tmp_path):
     store = humble()
     stamps = [EPOCH_NS + k * 2_000_000 for k in range(300)]

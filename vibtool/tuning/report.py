@@ -141,9 +141,7 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
     vib = s.vibrating.label if s.vibrating else "T2:T3"
     hint = "" if s.calm and s.vibrating else "  (no clear segments found)"
     signal = f" --signal {shlex.quote(s.signal_name)}" if s.signal_name else ""
-    lines.append(
-        f"  vibtool tune --from {source}{signal} --calm {calm} --vibrating {vib}{hint}"
-    )
+    lines.append(f"  vibtool tune --from {source}{signal} --calm {calm} --vibrating {vib}{hint}")
     return "\n".join(lines) + "\n"
 
 
