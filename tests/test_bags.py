@@ -363,7 +363,10 @@ def test_header_times_are_exact_seconds_since_the_first(tmp_path, kind):
     np.testing.assert_array_equal(got.time, np.arange(50) * 2_000_000 / 1e9)
     np.testing.assert_array_equal(got.value, np.sin(np.arange(50) / 7.0))
     assert got.time_name == "/wrench.header.stamp"
-    assert any("header.stamp" in n and "2023-11-14T22:13:20.000000000Z" in n for n in got.notes)
+    assert any("header.stamp" in n for n in got.notes)
+    # t = 0 is the first stamp (EPOCH_NS); the zero is said once, as start_utc, not in a note
+    assert got.origin_ns == EPOCH_NS
+    assert not any("2023-11-14T22:13:20" in n for n in got.notes)
 
 
 def test_log_time_source_uses_the_recorder_times(tmp_path):

@@ -89,7 +89,10 @@ def test_floats_read_back_bit_for_bit(tmp_path_factory, values, style):
     table = read_table(path)
     # (cells such as "1" make an int64 column, whose values are the same)
     column = table["y"].to_numpy(dtype=np.float64)
-    assert column.tobytes() == np.array(values, dtype=np.float64).tobytes()
+    expected = np.array(values, dtype=np.float64)
+    if table["y"].dtype.kind in "iu":  # "-0" in a column of integers is 0: ints have no sign bit
+        expected = expected + 0.0
+    assert column.tobytes() == expected.tobytes()
     signal = read_signal(path, REQ)
     assert signal.value.tobytes() == (np.array(values, dtype=np.float64) + 0.0).tobytes()
 
