@@ -132,11 +132,11 @@ def cli() -> None:
     """
 
 
-from .survey import survey  # noqa: E402  (vibtool survey; kept beside its registration)
+from .node import node  # noqa: E402  (vibtool node and survey; kept beside their registration)
+from .survey import survey  # noqa: E402
 
-for _command in (analyze, tune, compare, topics, simulate, survey):
+for _command in (analyze, tune, compare, topics, simulate, survey, node):
     cli.add_command(_command)
-cli.add_command(__import__("vibtool.cli.node", fromlist=["node"]).node)  # vibtool node (ROS 2)
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:
