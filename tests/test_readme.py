@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from bag_helpers import (
+    DATA,
     EPOCH_NS,
     REALDATA,
     humble,
@@ -83,7 +84,14 @@ SHARED = "../shared/realdata"
 
 
 def _checkout(word: str) -> str:
-    return str(REALDATA) + word[len(SHARED) :] if word.startswith(SHARED) else word
+    """A shared log's path as it is here: beside the repository, else the copy in tests/data."""
+    if not word.startswith(SHARED):
+        return word
+    rest = word[len(SHARED) :]
+    carried = Path(str(DATA) + rest)
+    if rest and not REALDATA.exists() and carried.exists():
+        return str(carried)
+    return str(REALDATA) + rest
 
 
 _ASSIGNMENT = re.compile(r"^([A-Z_][A-Z0-9_]*)=(\S+)$")
