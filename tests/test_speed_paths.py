@@ -252,3 +252,27 @@ def test_writers_blocks_and_nonfinite_policy() -> None:
     assert csv_text.count(b",nan\n") and csv_text.count(b",-inf\n") and b",-0.0\n" in csv_text
     rows = json.loads(json_text)
     assert len(rows) == n and rows[n // 5 + 1]["v"] is None and rows[-1]["v"] == 0.0
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    bits=st.lists(
+        st.lists(
+            st.one_of(
+                st.integers(-(2**63), 2**63 - 1),
+                FLOATS.map(lambda v: int(np.array(v).view(np.int64))),
+            ),
+            min_size=1,
+            max_size=40,
+        ),
+        min_size=1,
+        max_size=5,
+    )
+)
+def test_c_csv_rows_are_python_repr(bits: list[list[int]]) -> None:
+    """The C rows are float.__repr__'s text for any bits: NaN payloads, -0.0, subnormals."""
+    csv_rows = pytest.importorskip("_vibtool_observer").csv_rows
+    n = min(map(len, bits))
+    columns = [np.array(b[:n], dtype=np.int64).view(np.float64) for b in bits]
+    want = "".join(",".join(map(repr, row)) + "\n" for row in zip(*(c.tolist() for c in columns)))
+    assert csv_rows(columns) == want.encode()

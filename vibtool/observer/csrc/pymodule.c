@@ -176,6 +176,87 @@ static PyObject *py_windows(PyObject *self, PyObject *const *args, Py_ssize_t na
     return Py_BuildValue("(LL)", (long long)h, (long long)w);
 }
 
+
+/* csv_rows(columns): the CSV rows ("a,b,c\n" each) of equal-length 1-D float64 arrays, as
+ * bytes. Each cell is float.__repr__'s own text (PyOS_double_to_string, 'r', with the ".0"
+ * of repr), so the bytes are the Python writer's; a cell of the same bits as the one above
+ * reuses its text (a flag, an index at rest). */
+typedef struct {
+    Py_buffer view;
+    uint64_t bits;
+    int have;
+    size_t len;
+    char text[40];
+} csv_column;
+
+static PyObject *py_csv_rows(PyObject *self, PyObject *arg) {
+    PyObject *seq, *result = NULL;
+    csv_column *cols = NULL;
+    Py_ssize_t ncol, n = 0, k, i, got = 0;
+    char *buf = NULL, *at;
+    size_t cap;
+    seq = PySequence_Fast(arg, "csv_rows() takes a sequence of float64 arrays");
+    if (seq == NULL) return NULL;
+    ncol = PySequence_Fast_GET_SIZE(seq);
+    cols = PyMem_Calloc(ncol > 0 ? (size_t)ncol : 1, sizeof *cols);
+    if (cols == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (k = 0; k < ncol; k++, got++) {
+        if (array_view(PySequence_Fast_GET_ITEM(seq, k), &cols[k].view, PyBUF_SIMPLE, "d",
+                       k ? n : -1) < 0)
+            goto done;
+        if (k == 0) n = cols[0].view.shape[0];
+    }
+    if (ncol == 0 || n == 0) {
+        result = PyBytes_FromStringAndSize("", 0);
+        goto done;
+    }
+    /* a repr is at most 24 characters ("-2.2250738585072014e-308"), plus its separator */
+    cap = (size_t)n * (size_t)ncol * 25;
+    buf = PyMem_Malloc(cap);
+    if (buf == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    at = buf;
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < ncol; k++) {
+            csv_column *c = &cols[k];
+            double x = ((const double *)c->view.buf)[i];
+            uint64_t bits;
+            memcpy(&bits, &x, sizeof bits);
+            if (!c->have || bits != c->bits) {
+                char *text = PyOS_double_to_string(x, 'r', 0, Py_DTSF_ADD_DOT_0, NULL);
+                size_t len;
+                if (text == NULL) goto done;
+                len = strlen(text);
+                if (len >= sizeof c->text) {
+                    PyMem_Free(text);
+                    PyErr_SetString(PyExc_SystemError, "csv_rows: unexpected float text");
+                    goto done;
+                }
+                memcpy(c->text, text, len);
+                PyMem_Free(text);
+                c->len = len;
+                c->bits = bits;
+                c->have = 1;
+            }
+            memcpy(at, c->text, c->len);
+            at += c->len;
+            *at++ = k + 1 < ncol ? ',' : '\n';
+        }
+    }
+    result = PyBytes_FromStringAndSize(buf, at - buf);
+done:
+    PyMem_Free(buf);
+    while (got > 0) PyBuffer_Release(&cols[--got].view);
+    PyMem_Free(cols);
+    Py_DECREF(seq);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"size", (PyCFunction)(void (*)(void))py_size, METH_FASTCALL,
      "size(h, w): bytes of state for the windows"},
@@ -191,6 +272,8 @@ static PyMethodDef methods[] = {
     {"header", py_header, METH_O, "header(state): the state's counters and sums, as a dict"},
     {"windows", (PyCFunction)(void (*)(void))py_windows, METH_FASTCALL,
      "windows(wide_window, narrow_window, sample_period): (h, w), or None if invalid"},
+    {"csv_rows", py_csv_rows, METH_O,
+     "csv_rows(columns): CSV rows of equal-length float64 arrays, each cell as float.__repr__"},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_vibtool_observer",
