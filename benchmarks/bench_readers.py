@@ -17,7 +17,13 @@ mcap storage (``rosbags.rosbag2.Writer``). For each file, in the same run:
 * ``fast_field`` alone;
 
 and the ratio loop / analyze: target >= 5. Each timing is the best of several
-repeats. Not a test: it prints, it does not assert (except that the fast path
+repeats.
+
+``--whole`` (issue 19) measures instead, alternated in one run, the whole process
+on 1 M samples: ``vibtool analyze`` of a Parquet file and of the plain MCAP file
+with ``-o out.parquet`` against the floor (a fresh ``python -c`` that reads the
+same Parquet file with pyarrow and writes five float64 columns): target <= 1.3x;
+and ``-o out.csv`` against ``-o out.parquet``: target <= 0.3 s more. Not a test: it prints, it does not assert (except that the fast path
 and the loop read the same numbers).
 """
 
@@ -229,6 +235,61 @@ def floor_from_parquet(log: Path, tmp: Path, repeats: int) -> float | str:
     return best_analyze(repeats, table, tmp / "floor.parquet", "force")
 
 
+#: The floor of a whole ``analyze`` to Parquet: read the file, write five float64 columns.
+PARQUET_FLOOR = (
+    "import sys, pyarrow as pa, pyarrow.parquet as pq; t = pq.read_table(sys.argv[1]); "
+    "c = t.column(1); pq.write_table(pa.table({k: c for k in 'abcde'}), sys.argv[2])"
+)
+
+
+def whole_process(n: int, tmp: Path, repeats: int) -> None:
+    """Parquet and MCAP in, Parquet and CSV out, beside the pyarrow floor, alternated."""
+    import pandas as pd
+    from rosbags.typesys import Stores, get_typestore
+
+    log_ns, payloads = serialized_messages(n, get_typestore(Stores.ROS2_HUMBLE))
+    mcap = tmp / "big.mcap"
+    write_plain_mcap(mcap, log_ns, payloads, get_typestore(Stores.ROS2_HUMBLE))
+    del payloads
+    table = tmp / "big.parquet"
+    pd.DataFrame({"time": (log_ns - log_ns[0]) / 1e9, "v": make_force(n)}).to_parquet(table)
+    vib = vibtool_command()
+    runs = {
+        "floor: pyarrow read + write 5 columns": [
+            sys.executable, "-c", PARQUET_FLOOR, str(table), str(tmp / "floor.parquet")
+        ],
+        "analyze big.parquet -o out.parquet": [
+            *vib, "analyze", str(table), "--signal", "v", "-o", str(tmp / "a.parquet"), "--force"
+        ],
+        "analyze big.parquet -o out.csv": [
+            *vib, "analyze", str(table), "--signal", "v", "-o", str(tmp / "a.csv"), "--force"
+        ],
+        "analyze big.mcap -o out.parquet": [
+            *vib, "analyze", str(mcap), "--signal", SIGNAL, "-o", str(tmp / "m.parquet"), "--force"
+        ],
+        "analyze big.mcap -o out.csv": [
+            *vib, "analyze", str(mcap), "--signal", SIGNAL, "-o", str(tmp / "m.csv"), "--force"
+        ],
+    }  # fmt: skip
+    best = {name: float("inf") for name in runs}
+    for _ in range(repeats + 1):  # the first round warms the caches; best of all
+        for name, cmd in runs.items():
+            start = time.perf_counter()
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            best[name] = min(best[name], time.perf_counter() - start)
+    floor = best["floor: pyarrow read + write 5 columns"]
+    print(f"whole process, {n:,} samples, best of {repeats + 1}, alternated:")
+    for name, wall in best.items():
+        print(f"  {name:<40} {wall:6.2f} s  {wall / floor:5.2f} x floor")
+    for source in ("big.parquet", "big.mcap"):
+        ratio = best[f"analyze {source} -o out.parquet"] / floor
+        extra = best[f"analyze {source} -o out.csv"] - best[f"analyze {source} -o out.parquet"]
+        print(
+            f"  {source}: Parquet out {ratio:.2f} x floor (target <= 1.3 {'PASS' if ratio <= 1.3 else 'FAIL'}); "
+            f"CSV out adds {extra:.2f} s (target <= 0.3 {'PASS' if extra <= 0.3 else 'FAIL'})"
+        )
+
+
 def report(r: dict[str, float | str]) -> None:
     loop = float(r["loop_s"])
     print(f"{r['log']}, {r['messages']:,} messages:")
@@ -259,9 +320,16 @@ def main() -> None:
         default=None,
         help="write the logs into this folder and reuse them next time",
     )
+    parser.add_argument(
+        "--whole", action="store_true", help="whole processes beside the pyarrow floor (issue 19)"
+    )
     args = parser.parse_args()
     n = 200_000 if args.quick else 1_000_000
     repeats = 2 if args.quick else 3
+    if args.whole:
+        with tempfile.TemporaryDirectory() as scratch:
+            whole_process(n, Path(scratch), repeats)
+        return
 
     import vibtool
 

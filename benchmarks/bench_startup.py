@@ -3,9 +3,11 @@
 Run: ``python benchmarks/bench_startup.py`` (``--repeats N``, default 7; ``--quick`` for 3).
 
 * the floor: ``python -c`` that reads the 5000-row sample with ``numpy.loadtxt``
-  and writes it back with ``numpy.savetxt``;
+  and writes five of its columns with ``numpy.savetxt``;
 * ``vibtool analyze sample_data/stiff_interaction.csv --signal force`` (CSV to a
-  pipe), ``-o FILE.csv`` and ``--format json``: target <= 2.5 x the floor;
+  pipe), ``-o FILE.csv`` and ``--format json``: target <= 1.5 x the floor (issue 19);
+* which of vibtool's message readers (bag, MCAP) such a CSV run imports: none, by
+  ``python -X importtime``;
 * ``vibtool --help``;
 * a fresh process that imports vibtool and observes 1 M samples, against a fresh
   process that imports numpy and ``scipy.ndimage`` and runs the max and min
@@ -29,11 +31,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLE = ROOT / "sample_data" / "stiff_interaction.csv"
-TARGET = 2.5
+TARGET = 1.5
 
 FLOOR = (
     "import numpy as np,sys; a=np.loadtxt(sys.argv[1],delimiter=',',skiprows=1); "
-    "np.savetxt(sys.stdout,a,delimiter=',')"
+    "np.savetxt(sys.stdout,np.c_[a,a[:,:1]],delimiter=',')"
 )
 SIGNAL = (
     "import sys, numpy as np; n = int(sys.argv[1]); t = np.arange(n) / 500.0; "
@@ -45,6 +47,10 @@ FRESH_FLOOR = SIGNAL + (
 )
 FRESH_OBSERVE = SIGNAL + "from vibtool import observe, preset; observe(t, y, preset('slider'))"
 FRESH_TARGET = 1.3
+#: Modules a CSV input must not import (python -X importtime names them).
+MESSAGE_READERS = (
+    "rosbags", "mcap", "vibtool.readers.messages.bagread", "vibtool.readers.messages.mcapdecoded"
+)  # fmt: skip
 
 
 def _env(prefix: str) -> dict[str, str]:
@@ -111,6 +117,14 @@ def main() -> None:
             if name.startswith("analyze"):
                 verdict = "  ok" if ratio <= TARGET else f"  ABOVE the {TARGET}x target"
             print(f"  {name:<34} {seconds:7.3f} s  {ratio:5.2f} x floor{verdict}")
+        imported = subprocess.run(
+            [sys.executable, "-X", "importtime", *runs["analyze (CSV to a pipe)"][1:]],
+            env=env, cwd=ROOT, capture_output=True, text=True, check=True,
+        ).stderr  # fmt: skip
+        readers = sorted(
+            {m for m in MESSAGE_READERS if f" {m}\n" in imported or f" {m}." in imported}
+        )
+        print(f"  message readers imported for a CSV: {', '.join(readers) or 'none'}")
         samples = str(1_000_000)
         fresh = {
             "numpy + scipy.ndimage max/min filters": [sys.executable, "-c", FRESH_FLOOR, samples],

@@ -199,13 +199,26 @@ def speed_up(folder: Path, glob: str, rows: dict) -> tuple[float, ...]:
     return one, two, single, per_log, bound
 
 
-def large_logs(large: Path) -> None:
-    from distributed import Client, LocalCluster
-
+def large_logs(large: Path, dask_too: bool = True) -> None:
     rows: dict = {}
     cpu, memory = side_by_side(_sorts), side_by_side(_fresh_memory)
     one, two, single, per_log, bound = speed_up(large, "*.parquet", rows)
     work = _in_process(large)
+    ratio = work["jobs=1"] / work["jobs=2"]
+    # issue 19: the target on the library call, where start-up does not count
+    print(f"{LARGE_LOGS} logs of {LARGE_ROWS:,} samples, survey() in a warm process:")
+    print(
+        f"  jobs=1 {work['jobs=1']:5.2f} s, jobs=2 {work['jobs=2']:5.2f} s: {ratio:4.2f}x"
+        f"  (target >= 1.6x {'PASS' if ratio >= 1.6 else 'FAIL'})"
+    )
+    print(
+        f"  beside it, whole processes: --jobs 1 {one:5.2f} s, --jobs 2 {two:5.2f} s:"
+        f" {one / two:4.2f}x; start-up bound on two ideal cores {bound:4.2f}x"
+    )
+    if not dask_too:
+        return
+    from distributed import Client, LocalCluster
+
     with (
         LocalCluster(
             n_workers=2,
@@ -262,14 +275,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loop", type=int, default=20, help="analyze processes to time")
     parser.add_argument("--keep", type=Path, help="write the logs here and reuse them")
+    parser.add_argument(
+        "--large", action="store_true", help="only the 2 M-sample logs, without dask"
+    )
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="bench_survey."))
     try:
         small, large = make_logs(root)
         with open("/proc/loadavg") as load:
             print(f"load average before: {load.read().split()[0]} on {os.cpu_count()} cores")
-        small_logs(small, min(args.loop, SMALL_LOGS), root / "survey.json")
-        large_logs(large)
+        if not args.large:
+            small_logs(small, min(args.loop, SMALL_LOGS), root / "survey.json")
+        large_logs(large, dask_too=not args.large)
     finally:
         if args.keep is None:
             shutil.rmtree(root, ignore_errors=True)

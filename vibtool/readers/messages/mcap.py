@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .bagread import RosbagsLog
-from .mcapdecoded import DecodedMcapLog
 from .mcapfile import MAGIC, mcap_info
 from .reader import MessageLog, MessageReader
 
@@ -39,6 +37,10 @@ class McapReader(MessageReader):
         DamagedLogError
             If the file is damaged or truncated.
         """
+        # imported here: a CSV or Parquet input never loads the message readers
+        from .bagread import RosbagsLog
+        from .mcapdecoded import DecodedMcapLog
+
         info = mcap_info(path)
         # rosbags picks its MCAP reader by the suffix; under another name, mcap decodes CDR too
         if info.all_cdr and path.suffix.lower() == ".mcap":

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from .bagread import RosbagsLog
 from .reader import MessageReader
+
+if TYPE_CHECKING:
+    from .bagread import RosbagsLog
 
 __all__ = ["Rosbag1Reader"]
 
@@ -28,4 +31,6 @@ class Rosbag1Reader(MessageReader):
 
     def log(self, path: Path) -> RosbagsLog:
         """The bag, read through rosbags."""
+        from .bagread import RosbagsLog  # here: only a bag loads it
+
         return RosbagsLog(path)

@@ -8,12 +8,15 @@ definitions (old sqlite3 bags) use the ``ros_distro`` type store.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ...errors import InputError
 from ..base import DamagedLogError
 from ._cdrstore import SQLITE_MAGIC
-from .bagread import RosbagsLog
 from .reader import MessageReader
+
+if TYPE_CHECKING:
+    from .bagread import RosbagsLog
 
 __all__ = ["Rosbag2Reader"]
 
@@ -51,6 +54,8 @@ class Rosbag2Reader(MessageReader):
             If ``path`` is a folder without metadata.yaml, or a storage file
             rosbags cannot open under its name.
         """
+        from .bagread import RosbagsLog  # here: only a bag loads it
+
         if path.is_dir():
             if not is_bag_folder(path):
                 raise InputError(
