@@ -275,7 +275,7 @@ def whole_process(n: int, tmp: Path, repeats: int) -> None:
     for _ in range(repeats + 1):  # the first round warms the caches; best of all
         for name, cmd in runs.items():
             start = time.perf_counter()
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            subprocess.run(cmd, check=True, capture_output=True)
             best[name] = min(best[name], time.perf_counter() - start)
     floor = best["floor: pyarrow read + write 5 columns"]
     print(f"whole process, {n:,} samples, best of {repeats + 1}, alternated:")
