@@ -1,5 +1,6 @@
 # Types of the C extension built from vibtool/observer/csrc/pymodule.c (see vibtool/observer/kernel.py).
 # buffers are checked at run time (a C-contiguous float64 or int8 array, a bytearray state)
+from collections.abc import Sequence
 from typing import Any as Buffer
 
 HEADER_BYTES: int
@@ -28,3 +29,4 @@ def header(state: Buffer, /) -> dict[str, int | float]: ...
 def windows(
     wide_window: float, narrow_window: float, sample_period: float, /
 ) -> tuple[int, int] | None: ...
+def csv_rows(columns: Sequence[Buffer], /) -> bytes: ...

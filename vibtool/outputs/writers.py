@@ -22,7 +22,7 @@ from ..errors import InputError
 try:
     from _vibtool_observer import csv_rows as _csv_rows
 except ImportError:  # not built: the Python formatting below, the same bytes
-    _csv_rows = None
+    _csv_rows = None  # type: ignore[assignment]
 
 if TYPE_CHECKING:
     import pyarrow.parquet as pq

@@ -13,11 +13,35 @@
 
 from __future__ import annotations
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from .configs import SignalConfigs
-from .discover import FoundLog, find_logs
-from .fleet import survey
-from .rows import COLUMNS, SurveyResult, SurveyRow
-from .table import format_table, write_rows
+
+if TYPE_CHECKING:
+    from .discover import FoundLog, find_logs
+    from .fleet import survey
+    from .rows import COLUMNS, SurveyResult, SurveyRow
+    from .table import format_table, write_rows
+
+#: Loaded when first asked for: ``analyze`` needs only the configs (issue 19, start-up).
+_LAZY = {
+    "FoundLog": "discover",
+    "find_logs": "discover",
+    "survey": "fleet",
+    "COLUMNS": "rows",
+    "SurveyResult": "rows",
+    "SurveyRow": "rows",
+    "format_table": "table",
+    "write_rows": "table",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+
 
 __all__ = [
     "COLUMNS",
