@@ -215,6 +215,10 @@ def large_logs(large: Path, dask_too: bool = True) -> None:
         f"  beside it, whole processes: --jobs 1 {one:5.2f} s, --jobs 2 {two:5.2f} s:"
         f" {one / two:4.2f}x; start-up bound on two ideal cores {bound:4.2f}x"
     )
+    print(
+        f"  this machine now, two processes against one: CPU-bound numpy {cpu:4.2f}x,"
+        f" first use of new memory {memory:4.2f}x  (2.00x on two free cores)"
+    )
     if not dask_too:
         return
     from distributed import Client, LocalCluster
