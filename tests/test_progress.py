@@ -25,14 +25,22 @@ def test_nothing_is_written_when_stderr_is_not_a_terminal():
 def test_a_terminal_gets_a_bar_and_a_clean_line_after_it():
     master, slave = pty.openpty()
     try:
-        with open(slave, "w", closefd=False) as term:
+        with open(slave, "w") as term:  # closed here, so reading below ends at all it drew
             with Progress("reading /wrench", 4, stream=term) as bar:
                 bar.update(3)
             assert bar.active
-        drawn = os.read(master, 4096).decode()
+        drawn = b""
+        while True:  # one read may return only part of it (seen under load)
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # the terminal's other side is closed: all is read
+                break
+            if not chunk:
+                break
+            drawn += chunk
     finally:
         os.close(master)
-        os.close(slave)
-    assert "reading /wrench [" in drawn
-    assert "3/4" in drawn
-    assert drawn.endswith("\r\x1b[2K")  # the line is cleared for what follows
+    text = drawn.decode()
+    assert "reading /wrench [" in text
+    assert "3/4" in text
+    assert text.endswith("\r\x1b[2K")  # the line is cleared for what follows
