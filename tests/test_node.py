@@ -470,7 +470,7 @@ def test_pattern_names_each_joint_by_name(
 ) -> None:
     """/joint_states.velocity[*]: a signal per joint, found by name in every message (the
     order changes halfway), each η equal to analyze of that joint's samples."""
-    from std_msgs.msg import Float64
+    from sensor_msgs.msg import JointState
 
     n = 600
     first, second = vibration(n, seed=4), 0.5 * vibration(n, seed=5)
@@ -479,10 +479,12 @@ def test_pattern_names_each_joint_by_name(
         pair = [("shoulder", float(first[k])), ("elbow", float(second[k]))]
         names, values = zip(*(pair if k < n // 2 else pair[::-1]))
         samples[k] = [sample[0], list(names), list(values)]
-    base = {j: f"/vibtool/joint_states/velocity/{j}" for j in ("shoulder", "elbow")}
-    topics = {**{f"{j}/eta": f"{b}/eta" for j, b in base.items()}}
-    topics.update({f"{j}/index": f"{b}/index" for j, b in base.items()})
-    got = {key: probe.listen(topic, Float64) for key, topic in topics.items()}
+    # each joint's stamped record says which input it answers, so no answer can be taken
+    # for another: the first input's go out as their publishers are made, and the probe may
+    # not have matched them yet (under load it had not)
+    topics = {j: f"/vibtool/joint_states/velocity/{j}" for j in ("shoulder", "elbow")}
+    got = {joint: probe.listen(topic, JointState) for joint, topic in topics.items()}
+    last = samples[-1][0]
     signal_ = "/joint_states.velocity[*]"
     with process([*vibtool_command(), "node", "--signal", signal_, *OBSERVER], ros_env) as (
         node,
@@ -495,14 +497,22 @@ def test_pattern_names_each_joint_by_name(
             err.wait_for("watching /joint_states.velocity[elbow]", node)
             probe.matched(*topics.values())
             send(feed, n - 1)
-            probe.spin_until(lambda: all(len(e) >= n for e in got.values()), "every eta")
+            probe.spin_until(
+                lambda: all(r and _stamp_ns(r[-1]) == last for r in got.values()), "every record"
+            )
         node.send_signal(signal.SIGINT)
         assert node.wait(DEADLINE) == 0
     for joint, values in (("shoulder", first), ("elbow", second)):
         offline = analyze_eta(tmp_path, samples_of(values), *OBSERVER)
-        np.testing.assert_array_equal([m.data for m in got[f"{joint}/eta"]], offline["eta"])
+        k = [(_stamp_ns(m) - samples[0][0]) // 2_000_000 for m in got[joint]]
+        assert k == list(range(n - len(k), n)) and len(k) >= n - 1  # in order, none lost after
         # the index differs between the joints, so a lookup by position would show here
-        np.testing.assert_array_equal([m.data for m in got[f"{joint}/index"]], offline["index"])
+        np.testing.assert_array_equal([m.position[2] for m in got[joint]], offline["index"][k])
+        np.testing.assert_array_equal([m.position[3] for m in got[joint]], offline["eta"][k])
+
+
+def _stamp_ns(message: Any) -> int:
+    return message.header.stamp.sec * 10**9 + message.header.stamp.nanosec
 
 
 @needs_rclpy
