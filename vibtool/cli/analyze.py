@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import click
@@ -24,7 +25,11 @@ from .plots import PlotOptions, plot_options
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 if TYPE_CHECKING:
+    from ..analysis.plan import OutputPlan
     from ..analysis.reports import AnalysisReport
+    from ..baselines.spectral import SpectralConfig
+    from ..outputs.figure_options import FigureOptions
+    from ..series.request import SignalRequest
     from ..survey.configs import SignalConfigs
 
 __all__ = ["analyze"]
@@ -208,25 +213,15 @@ def analyze(
       vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
           --calm 0:0.6 --vibrating 3.9:4.6
     """
-    from ..analysis.offline import analyze_signals
-    from ..analysis.plan import check_baseline_plan, check_signals, plan_outputs
-    from ..analysis.stream import StreamInterrupted, analyze_stream
+    from ..analysis.plan import check_baseline_plan, plan_outputs
     from ..readers import keep_open
 
     click.get_current_context().with_resource(keep_open())  # each log is opened once a run
 
-    if foxglove is not None and not stream:
-        raise click.UsageError("--foxglove serves a stream live; add --stream")
-    if (calm or vibrating) and (stream or observer != "time"):
-        raise click.UsageError(
-            "--calm/--vibrating judge the time observer on a whole log; drop --stream "
-            "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
-        )
     signals = log_opts.signals
-    check_signals(signals, observer=observer, stream=stream)
+    _check_options(signals, stream, foxglove, calm, vibrating, observer)
     spectral = baseline_opts.spectral()
     configs = _configs(observer_opts)
-    config = configs.default if not configs.patterns else configs
     figure = plot_opts.figure(plot)
     # one signal (or none: the reader chooses) for a stream and the baselines
     one = signals[0] if signals and (stream or observer != "time") else None
@@ -254,83 +249,159 @@ def analyze(
     )
     shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
     if observer != "time":
-        from ..analysis.baselines import analyze_passivity, analyze_spectral
-
-        if observer == "passivity":
-            baseline = analyze_passivity(
-                log,
-                request,
-                baseline_opts.force_column,
-                baseline_opts.velocity_column,
-                plan,
-                sys.stdout.buffer,
-                velocity_floor=baseline_opts.velocity_floor,
-            )
-        else:
-            baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
-        for note in baseline.notes:
-            session.tell(f"Note: {spelled(note)}")
-        if shows_summary:
-            click.echo(baseline.text, nl=False)
-        if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
-            session.tell(
-                f"vibtool: spectral index {number_over(baseline.peak, fail_above)} exceeds "
-                f"--fail-above {exact(fail_above)}"
-            )
-            return EXIT_FAILED
-        return 0
+        return _baseline(
+            session, log, request, observer, baseline_opts, spectral, plan, shows_summary,
+            fail_above,
+        )  # fmt: skip
     if stream:
-        session.go_live()  # a stream may never end: say things as they happen
-        with contextlib.ExitStack() as stack:
-            live = None
-            if foxglove is not None:  # before any input: a port in use is an Error at once
-                from ..outputs.live import LiveView, parse_address
-
-                live = stack.enter_context(LiveView.at(foxglove))
-                if parse_address(foxglove)[1] == 0:  # any free port: say which
-                    session.tell(f"vibtool: live view on {live.url}")
-            try:
-                # a stream has one signal: its table's config, as a survey looks it up
-                one_config = configs.for_signal(one or "")
-                report = analyze_stream(
-                    log, request, one_config, plan, sys.stdout.buffer, fail_above=fail_above,
-                    live=live,
-                )  # fmt: skip
-            except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
-                if shows_summary:
-                    click.echo(stop.report.summary.to_text(flag_of), nl=False)
-                raise
-        reports = [report]
-        notes = report.notes
-    else:
-        several = analyze_signals(
-            log,
-            request,
-            signals,
-            config,
-            plan,
-            sys.stdout.buffer,
-            calm=calm,
-            vibrating=vibrating,
-            figure=figure,
-            flag=flag_of,
+        report = _stream(
+            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove
         )
-        reports, notes = list(several.reports), several.notes
-        # a table of --config that named none of the signals: probably misspelt
-        configs.unmatched((r.summary.signal for r in reports), warn=True)
-        summary_out = plan.get("summary")
-        if summary_out is not None and summary_out.path is None and summary_out.format == "table":
-            if terminal and sys.stderr.isatty():  # one screen: the table's warnings are said
-                doc = several.document
-                session.shown(
-                    [*doc["warnings"], *(w for s in doc["signals"] for w in s["warnings"])]
-                )
+        reports, notes = [report], report.notes
+    else:
+        reports, notes = _offline(
+            session, log, request, signals, configs, plan, terminal, calm, vibrating, figure
+        )
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
     printed = "summary" in plan and plan.summary is None  # --summary: it was the output
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
+
+
+def _check_options(
+    signals: Sequence[str],
+    stream: bool,
+    foxglove: str | None,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
+    observer: str,
+) -> None:
+    """Refuse options that do not go together, before anything is read."""
+    from ..analysis.plan import check_signals
+
+    if foxglove is not None and not stream:
+        raise click.UsageError("--foxglove serves a stream live; add --stream")
+    if (calm or vibrating) and (stream or observer != "time"):
+        raise click.UsageError(
+            "--calm/--vibrating judge the time observer on a whole log; drop --stream "
+            "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
+        )
+    check_signals(signals, observer=observer, stream=stream)
+
+
+def _baseline(
+    session: Session,
+    log: str,
+    request: SignalRequest,
+    observer: str,
+    baseline_opts: BaselineOptions,
+    spectral: SpectralConfig,
+    plan: OutputPlan,
+    shows_summary: bool,
+    fail_above: float | None,
+) -> int:
+    """Run one of the paper's baselines (passivity or spectral); the exit status."""
+    from ..analysis.baselines import analyze_passivity, analyze_spectral
+
+    if observer == "passivity":
+        baseline = analyze_passivity(
+            log,
+            request,
+            baseline_opts.force_column,
+            baseline_opts.velocity_column,
+            plan,
+            sys.stdout.buffer,
+            velocity_floor=baseline_opts.velocity_floor,
+        )
+    else:
+        baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
+    for note in baseline.notes:
+        session.tell(f"Note: {spelled(note)}")
+    if shows_summary:
+        click.echo(baseline.text, nl=False)
+    if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
+        session.tell(
+            f"vibtool: spectral index {number_over(baseline.peak, fail_above)} exceeds "
+            f"--fail-above {exact(fail_above)}"
+        )
+        return EXIT_FAILED
+    return 0
+
+
+def _stream(
+    session: Session,
+    log: str,
+    request: SignalRequest,
+    configs: SignalConfigs,
+    one: str | None,
+    plan: OutputPlan,
+    shows_summary: bool,
+    fail_above: float | None,
+    foxglove: str | None,
+) -> AnalysisReport:
+    """Analyse a stream as it comes in, served live to Foxglove if asked; its report."""
+    from ..analysis.stream import StreamInterrupted, analyze_stream
+
+    session.go_live()  # a stream may never end: say things as they happen
+    with contextlib.ExitStack() as stack:
+        live = None
+        if foxglove is not None:  # before any input: a port in use is an Error at once
+            from ..outputs.live import LiveView, parse_address
+
+            live = stack.enter_context(LiveView.at(foxglove))
+            if parse_address(foxglove)[1] == 0:  # any free port: say which
+                session.tell(f"vibtool: live view on {live.url}")
+        try:
+            # a stream has one signal: its table's config, as a survey looks it up
+            config = configs.for_signal(one or "")
+            return analyze_stream(
+                log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
+            )
+        except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
+            if shows_summary:
+                click.echo(stop.report.summary.to_text(flag_of), nl=False)
+            raise
+
+
+def _offline(
+    session: Session,
+    log: str,
+    request: SignalRequest,
+    signals: Sequence[str],
+    configs: SignalConfigs,
+    plan: OutputPlan,
+    terminal: bool,
+    calm: tuple[str, ...],
+    vibrating: tuple[str, ...],
+    figure: FigureOptions | None,
+) -> tuple[list[AnalysisReport], tuple[str, ...]]:
+    """Analyse a whole log, one signal or several read at once; the reports and notes."""
+    from ..analysis.offline import analyze_signals
+
+    config = configs.default if not configs.patterns else configs
+    several = analyze_signals(
+        log,
+        request,
+        signals,
+        config,
+        plan,
+        sys.stdout.buffer,
+        calm=calm,
+        vibrating=vibrating,
+        figure=figure,
+        flag=flag_of,
+    )
+    reports = list(several.reports)
+    # a table of --config that named none of the signals: probably misspelt
+    configs.unmatched((r.summary.signal for r in reports), warn=True)
+    summary_out = plan.get("summary")
+    if summary_out is not None and summary_out.path is None and summary_out.format == "table":
+        if terminal and sys.stderr.isatty():  # one screen: the table's warnings are said
+            doc = several.document
+            session.shown([*doc["warnings"], *(w for s in doc["signals"] for w in s["warnings"])])
+    return reports, several.notes
 
 
 def _configs(observer_opts: ObserverOptions) -> SignalConfigs:
