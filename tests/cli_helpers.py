@@ -174,6 +174,20 @@ def assert_clean_error(proc: Completed | subprocess.CompletedProcess[bytes]) -> 
     return lines[0]
 
 
+def read_terminal(master: int) -> bytes:
+    """All a pseudo-terminal's other side wrote, once that side is closed (one read may
+    return only part of it)."""
+    drawn = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:  # the terminal's other side is closed: all is read
+            return drawn
+        if not chunk:
+            return drawn
+        drawn += chunk
+
+
 def run_on_a_terminal(*args: object) -> tuple[int, str]:
     """Run ``vibtool *args`` as a real process, stdout and stderr on a pseudo-terminal.
 
@@ -196,15 +210,7 @@ def run_on_a_terminal(*args: object) -> tuple[int, str]:
         )
         os.close(slave)
         slave = -1
-        drawn = b""
-        while True:
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:  # the terminal's other side is closed: all is read
-                break
-            if not chunk:
-                break
-            drawn += chunk
+        drawn = read_terminal(master)
     finally:
         os.close(master)
         if slave >= 0:

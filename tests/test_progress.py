@@ -6,6 +6,7 @@ import io
 import os
 
 import pytest
+from cli_helpers import read_terminal
 
 from vibtool.outputs.progress import Progress
 
@@ -29,15 +30,7 @@ def test_a_terminal_gets_a_bar_and_a_clean_line_after_it():
             with Progress("reading /wrench", 4, stream=term) as bar:
                 bar.update(3)
             assert bar.active
-        drawn = b""
-        while True:  # one read may return only part of it (seen under load)
-            try:
-                chunk = os.read(master, 4096)
-            except OSError:  # the terminal's other side is closed: all is read
-                break
-            if not chunk:
-                break
-            drawn += chunk
+        drawn = read_terminal(master)
     finally:
         os.close(master)
     text = drawn.decode()
