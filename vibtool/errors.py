@@ -250,6 +250,12 @@ class VibtoolError(Exception):
         """The message with parameters named by ``flag`` (see :func:`spell`)."""
         return spell(super().__str__(), flag)
 
+    @property
+    def unspelled(self) -> str:
+        """The message with its parameter references kept: what an error that wraps this
+        one quotes, so that the CLI still spells them as flags."""
+        return super().__str__()
+
 
 class ConfigError(VibtoolError, ValueError):
     """Observer, controller or tuning parameters are invalid or inconsistent."""

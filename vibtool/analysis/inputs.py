@@ -90,8 +90,7 @@ def read_columns(
                 handle.seek(0)
             signals[option] = reader.read_signal(handle, req)
         except InputError as exc:
-            # the message as raised, so that its argument references keep their CLI spelling
-            raise InputError(f"{_named(option)}: {Exception.__str__(exc)}") from None
+            raise InputError(f"{_named(option)}: {exc.unspelled}") from None
     if base is None:
         check_same_times(signals)
         return signals

@@ -280,7 +280,7 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
     try:
         return ObserverConfig(**params)
     except ConfigError as exc:
-        raise ConfigError(f"{source}: {Exception.__str__(exc)}") from None
+        raise ConfigError(f"{source}: {exc.unspelled}") from None
 
 
 # CONFIG_FILE_LIMIT and PATH_LIMIT stay importable from here, where they were defined.

@@ -107,11 +107,6 @@ class LogRows:
     warnings: tuple[str, ...] = ()
 
 
-def _message(exc: VibtoolError) -> str:
-    """The error's text with its parameter references kept, for the survey to spell."""
-    return Exception.__str__(exc)
-
-
 def error_rows(
     log: str, signals: Sequence[str], configs: SignalConfigs, message: str
 ) -> list[SurveyRow]:
@@ -192,7 +187,7 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
         # the names can still be read (and fail on their own); the patterns cannot be expanded
         names = [s for s in task.signals if not is_pattern(s, table=table)]
         bad = [s for s in task.signals if is_pattern(s, table=table)]
-        rows = error_rows(task.log, bad, task.configs, _message(exc))
+        rows = error_rows(task.log, bad, task.configs, exc.unspelled)
         return list(dict.fromkeys(names)), rows, list(task.signals)
     names, unmatched = expand(task.signals, inv, time=task.request.time)
     have = listed(candidates(inv, time=task.request.time))
@@ -246,7 +241,7 @@ def _row(
                 with atomic_output(target, overwrite=task.overwrite) as tmp:
                     write_columns(tmp, "csv", result.columns())
         except VibtoolError as exc:
-            return SurveyRow(task.log, shown, error=_message(exc), config=config_json(config))
+            return SurveyRow(task.log, shown, error=exc.unspelled, config=config_json(config))
     summary = result.summary(unit=signal.unit, source=task.request.command(task.log))
     said = tuple(dict.fromkeys((*signal.warnings, *_recorded_vibtool(seen))))
     return SurveyRow.of_summary(
@@ -312,7 +307,7 @@ def _survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
         try:
             task.before_read(task.path)
         except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
-            return tuple(error_rows(task.log, task.signals, task.configs, _message(exc)))
+            return tuple(error_rows(task.log, task.signals, task.configs, exc.unspelled))
     names, rows, order = _signals(task)
     parts: list[str | None] = [None]
     if names != [None]:

@@ -260,7 +260,7 @@ def _checked(
             raise
         # Publishers that stamp badly are common; the log time is the usual way out.
         raise DataError(
-            f"{Exception.__str__(exc)} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"{exc.unspelled} (times are header.stamp; {arg('time_source', 'log')} uses when each "
             f"message was logged instead)"
         ) from exc
     finally:

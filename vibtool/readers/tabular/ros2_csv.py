@@ -383,7 +383,7 @@ class Ros2CsvParser:
         try:
             leaves = leaf_fields(self.msgtype, typestore)
         except InputError as exc:
-            raise InputError(f"{arg('ros2_csv')}: {Exception.__str__(exc)}") from None
+            raise InputError(f"{arg('ros2_csv')}: {exc.unspelled}") from None
         self._tree = _tree(leaves, typestore)
         self._types = {leaf.path: leaf.type for leaf in leaves}
         self._check_time(request, has_header(self.msgtype, typestore))
