@@ -79,11 +79,12 @@ def signal(kind: str, n: int, seed: int = 0) -> np.ndarray:
     raise ValueError(kind)
 
 
-def args_for(config: dict[str, float]) -> list[str]:
-    return [f"{k}={v!r}" for k, v in config.items()] + [f"sample_period={TS!r}"]
+def args_for(config: dict[str, float | str]) -> list[str]:
+    given = [f"{k}={v}" if isinstance(v, str) else f"{k}={v!r}" for k, v in config.items()]
+    return [*given, f"sample_period={TS!r}"]
 
 
-def run_observe_csv(exe: Path, t: np.ndarray, y: np.ndarray, config: dict[str, float]):
+def run_observe_csv(exe: Path, t: np.ndarray, y: np.ndarray, config: dict[str, float | str]):
     text = "time,value\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t.tolist(), y.tolist()))
     done = subprocess.run(
         [str(exe), *args_for(config)], input=text, capture_output=True, text=True, check=False
@@ -104,6 +105,10 @@ CONFIGS = {
     "paper": PAPER,
     "saturation and deadband": {**PAPER, "saturation": 40.0, "min_amplitude": 0.01},
     "no limits": {k: v for k, v in PAPER.items() if not k.endswith("_limit")},
+    # the other readings of the limits (docs/rate-limits.md), each where it bites
+    "per sample": {**PAPER, "rise_limit": 0.05, "fall_limit": 0.002, "limit_unit": "per-sample"},
+    "scaled": {**PAPER, "rise_limit": 0.5, "fall_limit": 0.02, "limit_unit": "scaled"},
+    "relative": {**PAPER, "saturation": 40.0, "limit_unit": "relative"},
 }
 
 
@@ -172,7 +177,14 @@ def test_sanitized_example_refuses_bad_rows_cleanly(built, text):
 
 
 @pytest.mark.parametrize(
-    "args", [[], ["wide_window=0.25"], ["colour=blue"], [*args_for(PAPER), "v_min=40"]]
+    "args",
+    [
+        [],
+        ["wide_window=0.25"],
+        ["colour=blue"],
+        [*args_for(PAPER), "v_min=40"],
+        [*args_for(PAPER), "limit_unit=per-minute"],
+    ],
 )
 def test_example_refuses_bad_arguments(built, args):
     done = subprocess.run(

@@ -3,13 +3,14 @@
 :mod:`vibtool.observer.kernel` (the C step, ``csrc/vibtool_observer.c``) against
 :func:`vibtool.observer.loop.observe_loop` (the reference it is written from) over
 the same chunks, with arbitrary boundaries, single-sample steps and states that
-went through pickle; the state's checks (``vib_valid``) against corrupted bytes;
-the C window rounding against :func:`vibtool.window_sizes`. ``tests/reference.py``
+went through pickle, in each reading of the rate limits (``limit_unit``); the state's
+checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.window_sizes`. ``tests/reference.py``
 holds the kernel to the contract in ``test_agreement.py``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import pickle
 import struct
@@ -22,7 +23,7 @@ import pytest
 from cli_helpers import REPO
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_agreement import assert_bits_equal, scenarios
+from test_agreement import Scenario, assert_bits_equal, scenarios
 
 import _vibtool_observer as _observer
 from vibtool import ConfigError, StreamingObserver, window_sizes
@@ -45,6 +46,7 @@ from vibtool.observer.loop import (
     KernelState,
     run_loop,
 )
+from vibtool.observer.config import LIMIT_UNITS
 from vibtool.observer.offline import kernel_params
 
 INTS = {
@@ -95,8 +97,25 @@ def assert_same_outputs(got, want) -> None:
     assert np.array_equal(got[3], want[3]) and got[3].dtype == np.int8
 
 
-@given(s=scenarios(), cuts=st.lists(st.integers(0, 250), max_size=8))
-@settings(deadline=None, max_examples=200)
+@st.composite
+def unit_scenarios(draw, max_n: int = 250) -> Scenario:
+    """:func:`scenarios` with each reading of the rate limits, limits sized to bite in each."""
+    s = draw(scenarios(max_n))
+    unit = draw(st.sampled_from(LIMIT_UNITS))
+    changes: dict[str, object] = {"limit_unit": unit}
+    for name in ("rise_limit", "fall_limit"):
+        value = getattr(s.config, name)
+        if value is None or unit == "per-second":
+            continue
+        if unit == "relative":  # a fraction of the index per second: 0 to 3 of it a sample
+            changes[name] = draw(st.sampled_from([0.0, 1.0]) | st.floats(0.0, 3.0)) / s.ts
+        else:  # the same step as the per-second limit drawn
+            changes[name] = value * s.ts if unit == "per-sample" else value / s.config.scale
+    return dataclasses.replace(s, config=dataclasses.replace(s.config, **changes))
+
+
+@given(s=unit_scenarios(), cuts=st.lists(st.integers(0, 250), max_size=8))
+@settings(deadline=None, max_examples=300)
 def test_c_kernel_is_the_python_loop_over_any_chunks(s, cuts):
     params = kernel_params(s.config, s.ts)
     state, ref = kernel.new_state(s.h, s.w, params), KernelState(s.h, s.w)
@@ -109,7 +128,7 @@ def test_c_kernel_is_the_python_loop_over_any_chunks(s, cuts):
         assert_same_state(state, ref)
 
 
-@given(s=scenarios(max_n=120), data=st.data())
+@given(s=unit_scenarios(max_n=120), data=st.data())
 @settings(deadline=None, max_examples=100)
 def test_single_steps_and_pickled_states_are_the_python_loop(s, data):
     """One sample at a time, the state pickled and restored at random points."""
@@ -125,7 +144,7 @@ def test_single_steps_and_pickled_states_are_the_python_loop(s, data):
         assert_same_state(obs._state, ref)  # private on purpose: the state is the contract
 
 
-@given(s=scenarios(max_n=150), cut=st.integers(0, 150))
+@given(s=unit_scenarios(max_n=150), cut=st.integers(0, 150))
 @settings(deadline=None, max_examples=60)
 def test_a_restored_observer_carries_on_as_the_one_that_was_saved(s, cut):
     cut = min(cut, s.t.size)

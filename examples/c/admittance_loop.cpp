@@ -48,7 +48,7 @@ int main(int argc, char **argv) {
     // The observer: sized once, before the loop (here on the heap; a static array works too).
     int64_t h, w;
     if (vib_windows(0.25, 0.03, dt, &h, &w) != VIB_OK) return 1;
-    const vib_params params = {0.02, INFINITY, 40.0 * dt, 2.0 * dt, 10.0, 30.0, 0.1, 0.0};
+    const vib_params params = {0.02, INFINITY, 40.0 * dt, 2.0 * dt, 10.0, 30.0, 0.1, 0.0, 0};
     std::vector<double> memory(vib_size(h, w) / sizeof(double) + 1);
     vib_observer *obs = vib_init(memory.data(), memory.size() * sizeof(double), h, w, &params);
     if (obs == nullptr) return 1;

@@ -25,7 +25,7 @@ static double now(void) {
 int main(int argc, char **argv) {
     const double ts = 0.002, pi = 3.14159265358979323846;
     long n = argc > 1 && strncmp(argv[1], "samples=", 8) == 0 ? atol(argv[1] + 8) : 10000000;
-    const vib_params p = {20.0, INFINITY, 12.5 * ts, 0.5 * ts, 17.0, 34.0, 0.02, 0.0};
+    const vib_params p = {20.0, INFINITY, 12.5 * ts, 0.5 * ts, 17.0, 34.0, 0.02, 0.0, 0};
     double best = INFINITY, sink = 0.0, *y, *memory;
     unsigned long seed = 1;
     int64_t h, w;

@@ -5,7 +5,8 @@
  *
  * prints `time,value,index_raw,index,eta`, one row a sample, with %.17g: the numbers
  * `vibtool analyze` writes for the same log (its tuning file's field names are the keys;
- * saturation=, rise_limit= and fall_limit= are off unless given, min_amplitude=0 is off).
+ * saturation=, rise_limit= and fall_limit= are off unless given, min_amplitude=0 is off;
+ * limit_unit= per-second (default), per-sample, scaled or relative, as docs/rate-limits.md).
  * It is built from vibtool's own kernel source (../../vibtool/observer/csrc), not a copy.
  * Exit status 2 and one line on stderr for a bad argument or a bad row.
  */
@@ -20,6 +21,8 @@ static const char *const KEYS[] = {"wide_window", "narrow_window", "sample_perio
                                    "rise_limit",  "fall_limit",    "saturation",    "v_min",
                                    "v_max",       "eta_min",       "min_amplitude"};
 enum { WIDE, NARROW, PERIOD, SCALE, RISE, FALL, SAT, VMIN, VMAX, ETAMIN, MINAMP, NKEYS };
+static const char *const UNITS[] = {"per-second", "per-sample", "scaled", "relative"};
+enum { PER_SECOND, PER_SAMPLE, SCALED, RELATIVE };
 
 static int fail(const char *what, const char *detail) {
     fprintf(stderr, "Error: %s%s\n", what, detail);
@@ -75,9 +78,17 @@ int main(int argc, char **argv) {
     double *memory;
     vib_observer *obs;
     vib_params p;
-    int i, k, status;
+    int i, k, status, unit = 0;
     for (i = 1; i < argc; i++) {
         const char *eq = strchr(argv[i], '=');
+        if (eq && eq - argv[i] == 10 && strncmp(argv[i], "limit_unit", 10) == 0) {
+            for (unit = 0; unit < 4; unit++)
+                if (strcmp(eq + 1, UNITS[unit]) == 0) break;
+            if (unit == 4)
+                return fail("limit_unit is per-second, per-sample, scaled or relative; got ",
+                            argv[i]);
+            continue;
+        }
         for (k = 0; k < NKEYS; k++)
             if (eq && strlen(KEYS[k]) == (size_t)(eq - argv[i]) &&
                 strncmp(argv[i], KEYS[k], (size_t)(eq - argv[i])) == 0)
@@ -85,7 +96,7 @@ int main(int argc, char **argv) {
         if (k == NKEYS)
             return fail("arguments are key=value with keys wide_window narrow_window "
                         "sample_period scale rise_limit fall_limit saturation v_min v_max "
-                        "eta_min min_amplitude; got ", argv[i]);
+                        "eta_min min_amplitude limit_unit; got ", argv[i]);
         if (!number(eq + 1, '\0', &v[k], NULL) || !isfinite(v[k]))
             return fail("not a finite number: ", argv[i]);
     }
@@ -100,8 +111,13 @@ int main(int argc, char **argv) {
     /* the kernel's parameters, as vibtool.observer.offline.kernel_params makes them */
     p.scale = v[SCALE];
     p.saturation = v[SAT];
-    p.rise_step = v[RISE] * v[PERIOD];
-    p.fall_step = v[FALL] * v[PERIOD];
+    if (unit == SCALED) { /* lambda index units per second: index units per second first */
+        v[RISE] = v[RISE] * v[SCALE];
+        v[FALL] = v[FALL] * v[SCALE];
+    }
+    p.rise_step = unit == PER_SAMPLE ? v[RISE] : v[RISE] * v[PERIOD];
+    p.fall_step = unit == PER_SAMPLE ? v[FALL] : v[FALL] * v[PERIOD];
+    p.relative = unit == RELATIVE;
     p.v_min = v[VMIN];
     p.v_max = v[VMAX];
     p.eta_min = v[ETAMIN];

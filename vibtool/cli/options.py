@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
-from ..observer.config import PRESETS
+from ..observer.config import LIMIT_UNITS, PRESETS
 from ..series.choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 from .values import FINITE, SEED, WHOLE, Number
 
@@ -255,7 +255,7 @@ class ObserverOptions:
 
     config: str | None
     preset: str | None
-    overrides: Mapping[str, float | None]
+    overrides: Mapping[str, Any]
 
     def resolve(self, default_preset: str | None = None) -> ObserverConfig:
         """The config to run with (:func:`~vibtool.observer.config.resolve_config`).
@@ -332,6 +332,16 @@ def observer_options(func: F) -> F:
         (dest, click.option(flag, dest, type=FINITE, default=None, help=text))
         for flag, dest, text in OBSERVER_FLAGS
     ]
+    unit = click.option(
+        "--limit-unit",
+        "limit_unit",
+        type=click.Choice(LIMIT_UNITS),
+        default=None,
+        help="How --rise-limit/--fall-limit read: index units per second (the paper, default), "
+        "per sample, lambda per second, or relative (a fraction of the index per second); "
+        "docs/rate-limits.md.",
+    )
+    options.append(("limit_unit", unit))
     return option_group("observer_opts", _observer, options)(func)
 
 

@@ -20,6 +20,7 @@ from ..errors import ConfigError, arg, quote
 from .config_file import CONFIG_FILE_LIMIT, PATH_LIMIT, described, read_config_file  # noqa: F401
 
 __all__ = [
+    "LIMIT_UNITS",
     "PRESETS",
     "ObserverConfig",
     "config_from_mapping",
@@ -67,6 +68,12 @@ class ObserverConfig:
         whose values differ by strictly less than this adds nothing to the index.
         0 (the default) turns it off, which is the paper's observer exactly.
         Not in the paper; an extension (issue 5) against small noise extrema.
+    limit_unit : str
+        How ``rise_limit`` and ``fall_limit`` are read (one of :data:`LIMIT_UNITS`;
+        docs/rate-limits.md): ``per-second`` (the default) index units per second;
+        ``per-sample`` index units per sample; ``scaled`` ``lambda`` index units per
+        second; ``relative`` a fraction per second of the larger of the index and its
+        target (saturated raw index).
     """
 
     wide_window: float
@@ -80,11 +87,17 @@ class ObserverConfig:
     eta_min: float = 0.02
     # Last, so positional construction and field order of older configs are unchanged.
     min_amplitude: float = 0.0
+    limit_unit: str = "per-second"
 
     def __post_init__(self) -> None:
+        if self.limit_unit not in LIMIT_UNITS:
+            raise ConfigError(
+                f"{arg('limit_unit')} must be one of {', '.join(LIMIT_UNITS)}, was "
+                f"{described(self.limit_unit)}"
+            )
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None and f.name in _OPTIONAL:
+            if f.name == "limit_unit" or (value is None and f.name in _OPTIONAL):
                 continue
             object.__setattr__(self, f.name, finite_number(f.name, value))
         _require(self.wide_window > 0, "wide_window", self.wide_window, "> 0 s")
@@ -118,16 +131,21 @@ class ObserverConfig:
         changes = {k: v for k, v in changes.items() if v is not None}
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict[str, float | None]:
-        """The parameters as a plain mapping, in field order."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a plain mapping, in field order; ``limit_unit`` only when not the default."""
+        items = {f.name: getattr(self, f.name) for f in fields(self)}
+        if items["limit_unit"] == LIMIT_UNITS[0]:
+            del items["limit_unit"]
+        return items
 
 
 _OPTIONAL = frozenset({"rise_limit", "fall_limit", "saturation"})
+#: Readings of the rate limits (docs/rate-limits.md); the first is the default, the paper's units.
+LIMIT_UNITS = ("per-second", "per-sample", "scaled", "relative")
 FIELD_NAMES = tuple(f.name for f in fields(ObserverConfig))
 
 
-def _file_items(config: ObserverConfig) -> dict[str, float | None]:
+def _file_items(config: ObserverConfig) -> dict[str, Any]:
     """The parameters a config file records.
 
     ``min_amplitude`` is left out when it is 0 (off): a paper-semantics tuning then

@@ -58,6 +58,7 @@ def observe_loop(
     v_max,
     eta_min,
     min_amp,
+    relative,
     istate,
     fstate,
     ring_t,
@@ -86,8 +87,8 @@ def observe_loop(
         Times (s) and values of the new samples.
     h, w : int
         Half the narrow window and the wide window, in samples.
-    scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp : float
-        The observer's parameters (see :func:`run_loop`).
+    scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative : float
+        The observer's parameters (see :func:`run_loop`); ``relative`` is 0 or 1.
     istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first : array
         The state (a :class:`KernelState`'s arrays, in its order), updated in place.
     out_raw, out_index, out_eta, out_kind : array
@@ -179,10 +180,17 @@ def observe_loop(
         out_raw[i] = raw
         target = raw if raw < saturation else saturation
         step = target - v
-        if step > rise_step:
-            v = v + rise_step
-        elif step < -fall_step:
-            v = v - fall_step
+        rise = rise_step
+        fall = fall_step
+        if relative:
+            # a NaN product (inf * 0) fails both tests below: the index takes its target
+            ref = target if target > v else v
+            rise = rise * ref
+            fall = fall * ref
+        if step > rise:
+            v = v + rise
+        elif step < -fall:
+            v = v - fall
         else:
             v = target
         out_index[i] = v
@@ -272,8 +280,8 @@ def run_loop(
     h, w : int
         Half the narrow window and the wide window, in samples.
     params : tuple of float
-        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
-        (see :func:`~vibtool.observer.offline.kernel_limits`).
+        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``
+        (see :func:`~vibtool.observer.offline.kernel_params`).
 
     Returns
     -------

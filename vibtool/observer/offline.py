@@ -74,28 +74,38 @@ def control_ratio(
 def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, float, float]:
     """``(saturation, rise_step, fall_step)`` for the kernel; ``inf`` means off.
 
-    Steps are the largest change of the index in one sample: ``L * T_s``.
+    Steps are the largest change of the index in one sample: ``L T_s`` (``per-second``
+    and ``relative``, whose kernel multiplies them by the index), ``L`` (``per-sample``),
+    ``(L lambda) T_s`` (``scaled``: the same steps as ``per-second`` limits of ``L lambda``).
 
     Parameters
     ----------
     config : ObserverConfig
-        Its ``saturation``, ``rise_limit`` and ``fall_limit`` (None: off).
+        Its ``saturation``, ``rise_limit``, ``fall_limit`` (None: off) and ``limit_unit``.
     sample_period : float
         ``T_s`` (s).
 
     Returns
     -------
     tuple of float
-        ``(V_sat, L_r T_s, L_f T_s)``, each ``inf`` when off.
+        ``(V_sat, rise_step, fall_step)``, each ``inf`` when off.
     """
+
+    def step(limit: float | None) -> float:
+        if limit is None:
+            return math.inf
+        if config.limit_unit == "per-sample":
+            return limit
+        if config.limit_unit == "scaled":
+            limit = limit * config.scale
+        return limit * sample_period
+
     sat = math.inf if config.saturation is None else config.saturation
-    rise = math.inf if config.rise_limit is None else config.rise_limit * sample_period
-    fall = math.inf if config.fall_limit is None else config.fall_limit * sample_period
-    return sat, rise, fall
+    return sat, step(config.rise_limit), step(config.fall_limit)
 
 
 def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
-    """The kernel's eight parameters for ``config`` at ``T_s = sample_period``.
+    """The kernel's nine parameters for ``config`` at ``T_s = sample_period``.
 
     Parameters
     ----------
@@ -107,8 +117,8 @@ def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, 
     Returns
     -------
     tuple of float
-        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
-        (:func:`kernel_limits` for the middle three).
+        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp,
+        relative`` (:func:`kernel_limits` for the middle three; ``relative`` 1.0 or 0.0).
     """
     return (
         config.scale,
@@ -117,6 +127,7 @@ def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, 
         config.v_max,
         config.eta_min,
         config.min_amplitude,
+        1.0 if config.limit_unit == "relative" else 0.0,
     )
 
 

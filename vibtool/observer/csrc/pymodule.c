@@ -53,16 +53,16 @@ static PyObject *py_size(PyObject *self, PyObject *const *args, Py_ssize_t nargs
 }
 
 static PyObject *py_init(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
-    double p[8];
+    double p[9];
     long long h, w;
     vib_params params;
     Py_buffer view;
     vib_observer *s;
     int i;
-    if (!arity("init", nargs, 11)) return NULL;
+    if (!arity("init", nargs, 12)) return NULL;
     h = PyLong_AsLongLong(args[1]);
     w = PyLong_AsLongLong(args[2]);
-    for (i = 0; i < 8; i++) p[i] = PyFloat_AsDouble(args[3 + i]);
+    for (i = 0; i < 9; i++) p[i] = PyFloat_AsDouble(args[3 + i]);
     if (PyErr_Occurred()) return NULL;
     params.scale = p[0];
     params.saturation = p[1];
@@ -72,6 +72,7 @@ static PyObject *py_init(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     params.v_max = p[5];
     params.eta_min = p[6];
     params.min_amplitude = p[7];
+    params.relative = p[8] != 0.0;
     if (PyObject_GetBuffer(args[0], &view, PyBUF_WRITABLE) < 0) return NULL;
     s = (size_t)view.len == vib_size((int64_t)h, (int64_t)w)
             ? vib_init(view.buf, (size_t)view.len, (int64_t)h, (int64_t)w, &params)
@@ -262,7 +263,7 @@ static PyMethodDef methods[] = {
      "size(h, w): bytes of state for the windows"},
     {"init", (PyCFunction)(void (*)(void))py_init, METH_FASTCALL,
      "init(state, h, w, scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, "
-     "min_amplitude): set up a fresh state in a writable buffer of size(h, w) bytes"},
+     "min_amplitude, relative): set up a fresh state in a writable buffer of size(h, w) bytes"},
     {"step", (PyCFunction)(void (*)(void))py_step, METH_FASTCALL,
      "step(state, t, y): (index_raw, index, eta), or None for a rejected sample"},
     {"run", (PyCFunction)(void (*)(void))py_run, METH_FASTCALL,

@@ -118,7 +118,7 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
     size_t i;
     for (i = 0; i < count; i++) {
         const double tn = t[i], yn = y[i];
-        double raw, target, step, eta;
+        double raw, target, step, rise, fall, eta;
         int64_t k, slot;
         /* the input contract: times strictly increase and are finite, values finite
          * (x - x is 0 for a finite x and NaN for inf or NaN; one test for both) */
@@ -187,10 +187,18 @@ static size_t advance(vib_observer *s, const double *t, const double *y, size_t 
         out_raw[i] = raw;
         target = raw < p.saturation ? raw : p.saturation;
         step = target - v;
-        if (step > p.rise_step)
-            v = v + p.rise_step;
-        else if (step < -p.fall_step)
-            v = v - p.fall_step;
+        rise = p.rise_step;
+        fall = p.fall_step;
+        if (p.relative) {
+            /* a NaN product (inf * 0) fails both tests below: the index takes its target */
+            const double ref = target > v ? target : v;
+            rise = rise * ref;
+            fall = fall * ref;
+        }
+        if (step > rise)
+            v = v + rise;
+        else if (step < -fall)
+            v = v - fall;
         else
             v = target;
         out_index[i] = v;

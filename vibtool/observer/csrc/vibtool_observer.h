@@ -10,8 +10,8 @@
  *
  *     int64_t h, w;
  *     vib_windows(0.25, 0.03, 0.002, &h, &w);          // T_w, T_n, T_s (s) -> samples
- *     vib_params p = {20.0, INFINITY, 12.5 * 0.002, 0.5 * 0.002, 17.0, 34.0, 0.02, 0.0};
- *     static double memory[1024];      // 8 KiB; vib_size(8, 125) is 4840 bytes (or malloc once)
+ *     vib_params p = {20.0, INFINITY, 12.5 * 0.002, 0.5 * 0.002, 17.0, 34.0, 0.02, 0.0, 0};
+ *     static double memory[1024];      // 8 KiB; vib_size(8, 125) is 4848 bytes (or malloc once)
  *     vib_observer *obs = vib_init(memory, sizeof memory, h, w, &p);
  *     vib_output out;
  *     if (vib_step(obs, t, force, &out) == VIB_OK) gain = out.eta * nominal_gain;
@@ -44,6 +44,8 @@ typedef struct vib_params {
     double v_max;         /* eta is eta_min at or above it */
     double eta_min;       /* the smallest eta, in [0, 1] */
     double min_amplitude; /* deadband: a pair of extrema with |dy| < it adds 0; 0: off (paper) */
+    int relative;         /* 0: the steps are index units (the paper, as Simulink's Rate Limiter);
+                           * 1: fractions of the larger of the index and its target (rate-limits.md) */
 } vib_params;
 
 /* The state's fixed part (read-only for the caller); the ring buffers follow it in memory. */
@@ -74,7 +76,7 @@ typedef struct vib_output {
     int kind;         /* kind of sample n - h, decided now: 1 maximum, -1 minimum, 0 neither */
 } vib_output;
 
-#define VIB_LAYOUT 0x5642534f30303031LL /* "VBSO0001" */
+#define VIB_LAYOUT 0x5642534f30303032LL /* "VBSO0002" */
 
 /* Bytes of state for windows h, w >= 0 (0 if they are negative or too large to hold). */
 size_t vib_size(int64_t h, int64_t w);
