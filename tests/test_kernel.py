@@ -28,6 +28,7 @@ from test_agreement import Scenario, assert_bits_equal, scenarios
 import _vibtool_observer as _observer
 from vibtool import ConfigError, StreamingObserver, window_sizes
 from vibtool.observer import kernel
+from vibtool.observer.config import LIMIT_UNITS
 from vibtool.observer.loop import (
     F_BACKSUM,
     F_LASTT,
@@ -46,7 +47,6 @@ from vibtool.observer.loop import (
     KernelState,
     run_loop,
 )
-from vibtool.observer.config import LIMIT_UNITS
 from vibtool.observer.offline import kernel_params
 
 INTS = {

@@ -48,9 +48,9 @@ def rounded(config: ObserverConfig, digits: int = SIGNIFICANT_DIGITS) -> Observe
     -------
     ObserverConfig
     """
-    values = {
-        f.name: significant(v, digits) if isinstance(v, float) else v
+    changes = {
+        f.name: significant(v, digits)
         for f in fields(config)
-        for v in (getattr(config, f.name),)
+        if isinstance(v := getattr(config, f.name), float)
     }
-    return ObserverConfig(**values)
+    return config.replace(**changes)
