@@ -10,7 +10,6 @@ holds the kernel to the contract in ``test_agreement.py``.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import pickle
 import struct
@@ -23,12 +22,12 @@ import pytest
 from cli_helpers import REPO
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_agreement import Scenario, assert_bits_equal, scenarios
+from test_agreement import assert_bits_equal
+from test_observer_contract import unit_scenarios
 
 import _vibtool_observer as _observer
 from vibtool import ConfigError, StreamingObserver, window_sizes
 from vibtool.observer import kernel
-from vibtool.observer.config import LIMIT_UNITS
 from vibtool.observer.loop import (
     F_BACKSUM,
     F_LASTT,
@@ -95,23 +94,6 @@ def assert_same_outputs(got, want) -> None:
     for name, g, w in zip(("index_raw", "index", "eta"), got, want, strict=False):
         assert_bits_equal(g, w, name)
     assert np.array_equal(got[3], want[3]) and got[3].dtype == np.int8
-
-
-@st.composite
-def unit_scenarios(draw, max_n: int = 250) -> Scenario:
-    """:func:`scenarios` with each reading of the rate limits, limits sized to bite in each."""
-    s = draw(scenarios(max_n))
-    unit = draw(st.sampled_from(LIMIT_UNITS))
-    changes: dict[str, object] = {"limit_unit": unit}
-    for name in ("rise_limit", "fall_limit"):
-        value = getattr(s.config, name)
-        if value is None or unit == "per-second":
-            continue
-        if unit == "relative":  # a fraction of the index per second: 0 to 3 of it a sample
-            changes[name] = draw(st.sampled_from([0.0, 1.0]) | st.floats(0.0, 3.0)) / s.ts
-        else:  # the same step as the per-second limit drawn
-            changes[name] = value * s.ts if unit == "per-sample" else value / s.config.scale
-    return dataclasses.replace(s, config=dataclasses.replace(s.config, **changes))
 
 
 @given(s=unit_scenarios(), cuts=st.lists(st.integers(0, 250), max_size=8))

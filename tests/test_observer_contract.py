@@ -16,11 +16,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from reference import reference_control_ratio, reference_extrema
-from test_agreement import assert_bits_equal, config_for, scenarios
+from test_agreement import Scenario, assert_bits_equal, config_for, scenarios
 
 from vibtool import (
     ConfigError,
     DataError,
+    ObserverConfig,
     StreamingObserver,
     control_ratio,
     observe,
@@ -28,6 +29,7 @@ from vibtool import (
     window_sizes,
 )
 from vibtool.observer import kernel
+from vibtool.observer.config import LIMIT_UNITS
 from vibtool.observer.offline import check_samples
 from vibtool.observer.windows import round_half_up, sample_period
 
@@ -288,18 +290,51 @@ def test_square_wave_by_hand_slider_preset():
 
 
 # -- saturation and the rate limiter ----------------------------------------------------
-@given(sc=scenarios(max_n=200))
+@st.composite
+def unit_scenarios(draw, max_n: int = 250) -> Scenario:
+    """:func:`scenarios` in each reading of the rate limits, with limits sized to bite."""
+    s = draw(scenarios(max_n))
+    unit = draw(st.sampled_from(LIMIT_UNITS))
+    changes: dict[str, object] = {"limit_unit": unit}
+    for name in ("rise_limit", "fall_limit"):
+        value = getattr(s.config, name)
+        if value is None or unit == "per-second":
+            continue
+        if unit == "relative":  # a fraction of the index per second: 0 to 3 of it a sample
+            changes[name] = draw(st.sampled_from([0.0, 1.0]) | st.floats(0.0, 3.0)) / s.ts
+        else:  # the same step as the per-second limit drawn
+            changes[name] = value * s.ts if unit == "per-sample" else value / s.config.scale
+    return dataclasses.replace(s, config=dataclasses.replace(s.config, **changes))
+
+
+def limit_steps(cfg: ObserverConfig, ts: float) -> tuple[float, float]:
+    """The largest rise and fall in one sample (times the index for ``relative``), by unit."""
+    steps = []
+    for limit in (cfg.rise_limit, cfg.fall_limit):
+        if limit is None:
+            steps.append(math.inf)
+        elif cfg.limit_unit == "per-sample":
+            steps.append(limit)
+        else:
+            steps.append(limit * cfg.scale * ts if cfg.limit_unit == "scaled" else limit * ts)
+    return steps[0], steps[1]
+
+
+@given(sc=unit_scenarios(max_n=200))
 def test_rate_limiter_semantics(sc):
-    """V_n = target if the step is within [-L_f T_s, L_r T_s] (exactly), else V_{n-1} + limit;
-    target = min(raw, V_sat); V_{-1} = 0."""
+    """V_n = target if the step is within [-fall, rise] (exactly), else V_{n-1} + the limit;
+    target = min(raw, V_sat); V_{-1} = 0. rise and fall are L T_s (per-second), L (per-sample),
+    L lambda T_s (scaled), or L T_s max(V_{n-1}, target) (relative)."""
     cfg = sc.config
     res = observe(sc.t, sc.y, cfg, sample_period=sc.ts)
-    hi = math.inf if cfg.rise_limit is None else cfg.rise_limit * sc.ts
-    lo = math.inf if cfg.fall_limit is None else cfg.fall_limit * sc.ts
+    rise, fall = limit_steps(cfg, sc.ts)
     prev = 0.0
     for n, (raw, v) in enumerate(zip(res.index_raw.tolist(), res.index.tolist(), strict=True)):
         target = raw if cfg.saturation is None else min(raw, cfg.saturation)
         step = target - prev
+        hi, lo = rise, fall
+        if cfg.limit_unit == "relative":  # inf * 0 is NaN: neither test holds, V = target
+            hi, lo = hi * max(prev, target), lo * max(prev, target)
         if step > hi:
             expected = prev + hi
         elif step < -lo:
@@ -311,6 +346,33 @@ def test_rate_limiter_semantics(sc):
     if cfg.saturation is not None:
         assert np.all(res.index <= cfg.saturation)
     assert np.all(res.index >= 0.0)
+
+
+def test_scaled_limits_are_per_second_limits_times_lambda():
+    t, y = square(3000)
+    y[1500:] = 0.0
+    cfg = preset("slider").replace(scale=7.0)
+    scaled = observe(t, y, cfg.replace(limit_unit="scaled"))
+    per_second = observe(t, y, cfg.replace(rise_limit=12.5 * 7.0, fall_limit=0.5 * 7.0))
+    assert_bits_equal(scaled.index, per_second.index, "index")
+    assert scaled.index.max() < scaled.index_raw.max()  # the limits bit
+
+
+def test_relative_limits_reach_any_target_in_one_over_l_r_and_decay_at_l_f():
+    """Rising, the index gains L_r T_s of its target a sample (the target within 1/L_r s);
+    falling to a target of 0, it loses L_f T_s of itself a sample (exp(-L_f t))."""
+    t, y = square(12000)
+    y[1000:] = -0.1
+    cfg = preset("slider").replace(limit_unit="relative", saturation=1000.0)
+    res = observe(t, y, cfg)
+    ts = res.windows.sample_period
+    reached = np.flatnonzero(res.index == 1000.0)
+    start = int(np.argmax(res.index > 0))
+    assert reached[0] - start + 1 == math.ceil(1 / (12.5 * ts))  # 40 samples: 80 ms
+    quiet = np.flatnonzero(res.index_raw == 0.0)
+    quiet = quiet[quiet > reached[-1]]
+    v = res.index[quiet[0] - 1 : quiet[0] + 2000]
+    np.testing.assert_allclose(v[1:] / v[:-1], 1 - 0.5 * ts, rtol=1e-12)
 
 
 def test_no_limits_index_is_exactly_the_saturated_raw():
