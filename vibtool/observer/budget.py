@@ -27,25 +27,7 @@ _UNITS = ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
 
 
 def size_text(nbytes: float) -> str:
-    """A byte count for a message: ``1 GiB``, ``4 PiB``, ``1.2e+24 bytes``.
-
-    Parameters
-    ----------
-    nbytes : float
-        The size in bytes (an int of any size is fine).
-
-    Returns
-    -------
-    str
-        Three significant digits in binary units up to EiB; beyond, in bytes.
-
-    Examples
-    --------
-    >>> size_text(2**30)
-    '1 GiB'
-    >>> size_text(1536)
-    '1.5 KiB'
-    """
+    """A byte count for a message, three digits: ``1 GiB``, ``1.5 KiB``, ``1.2e+24 bytes``."""
     value = float(nbytes)
     for unit in _UNITS:
         if value < 1024 or unit == _UNITS[-1]:
@@ -57,23 +39,8 @@ def size_text(nbytes: float) -> str:
 
 
 def check_budget(nbytes: int | float, what: str, fix: str) -> None:
-    """Refuse a buffer of ``nbytes`` larger than :data:`MEMORY_BUDGET`.
-
-    Parameters
-    ----------
-    nbytes : int or float
-        What the buffer would take, in bytes.
-    what : str
-        What the buffer is for, naming the parameter that sized it (with
-        :func:`~vibtool.errors.arg`) and its value.
-    fix : str
-        What to do instead.
-
-    Raises
-    ------
-    ConfigError
-        ``"<what> would take <size>, more than the memory budget of 1 GiB; <fix>"``.
-    """
+    """Refuse, as a ConfigError ``"<what> would take <size>, more than ...; <fix>"``, a buffer
+    of ``nbytes`` over :data:`MEMORY_BUDGET`; ``what`` names the parameter that sized it."""
     if nbytes > MEMORY_BUDGET:
         raise ConfigError(
             f"{what} would take {size_text(nbytes)}, more than vibtool's memory budget "
@@ -82,16 +49,10 @@ def check_budget(nbytes: int | float, what: str, fix: str) -> None:
 
 
 def free_memory() -> int | None:
-    """Bytes this process may still allocate, or None where the system does not say.
+    """Bytes this process may still allocate (``MemAvailable``, within ``RLIMIT_AS``), or None.
 
-    The system's available memory (``MemAvailable`` of ``/proc/meminfo``), and no
-    more than what the process's address-space limit (``RLIMIT_AS``) leaves: what
-    a log may take once read, where a few kilobytes of compressed input can
-    declare gigabytes.
-
-    Returns
-    -------
-    int or None
+    What a log may take once read, where a few kilobytes of compressed input can declare
+    gigabytes.
     """
     free = _meminfo("/proc/meminfo", "MemAvailable:")
     try:

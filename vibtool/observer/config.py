@@ -1,8 +1,8 @@
-"""Observer and controller parameters: one frozen, validated dataclass.
+"""Observer and controller parameters: one frozen, validated dataclass, and its files.
 
-The same :class:`ObserverConfig` is read from TOML (as written by
-``vibtool tune``), built from command-line flags, and passed to the library.
-All durations are in seconds, rates in index units per second.
+The same :class:`ObserverConfig` is read from TOML or JSON (as ``vibtool tune`` writes
+it; the file is untrusted text, read with a size limit), built from command-line flags,
+and passed to the library. Durations are in seconds.
 """
 
 from __future__ import annotations
@@ -11,13 +11,13 @@ import dataclasses
 import json
 import math
 import numbers
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, arg, quote
-from .config_file import CONFIG_FILE_LIMIT, PATH_LIMIT, described, read_config_file  # noqa: F401
 
 __all__ = [
     "LIMIT_UNITS",
@@ -146,12 +146,8 @@ FIELD_NAMES = tuple(f.name for f in fields(ObserverConfig))
 
 
 def _file_items(config: ObserverConfig) -> dict[str, Any]:
-    """The parameters a config file records.
-
-    ``min_amplitude`` is left out when it is 0 (off): a paper-semantics tuning then
-    writes the same file as before the deadband existed, and that file still loads
-    in an older vibtool (which rejects unknown keys). Reading it back gives 0.
-    """
+    """:meth:`ObserverConfig.to_dict` without ``min_amplitude`` 0: a paper tuning's file still
+    loads in an older vibtool (which rejects unknown keys), as with ``limit_unit``."""
     items = config.to_dict()
     if items["min_amplitude"] == 0.0:
         del items["min_amplitude"]
@@ -164,25 +160,7 @@ def _require(ok: bool, name: str, value: float, valid: str) -> None:
 
 
 def finite_number(name: str, value: object) -> float:
-    """``value`` as a finite float, or a :class:`~vibtool.errors.ConfigError` naming ``name``.
-
-    Parameters
-    ----------
-    name : str
-        The parameter, named in the message with :func:`~vibtool.errors.arg`.
-    value : object
-        An ``int`` or ``float`` (not a ``bool``).
-
-    Returns
-    -------
-    float
-        The value.
-
-    Raises
-    ------
-    ConfigError
-        For anything else, NaN, an infinity, or an integer too large for a float.
-    """
+    """``value`` (an int or float, not a bool) as a finite float, or a ConfigError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{arg(name)} must be a number, was {described(value)}")
     try:
@@ -250,28 +228,10 @@ _preset = preset
 
 
 def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:
-    """Build a config from a mapping such as a parsed TOML or JSON file.
+    """A config from a parsed file's table; ``source`` starts the messages.
 
-    Unknown keys are an error (a misspelt key silently ignored is a tuning
-    silently not applied); the tables in ``INFORMATIONAL_TABLES`` are skipped.
-
-    Parameters
-    ----------
-    data : mapping
-        Field names of :class:`ObserverConfig` to values, and informational tables.
-    source : str
-        Where the mapping came from, to start messages with.
-
-    Returns
-    -------
-    ObserverConfig
-        The validated config.
-
-    Raises
-    ------
-    ConfigError
-        For unknown or missing keys, an informational entry that is not a
-        table, or invalid values (the message names the key).
+    Unknown keys are an error (a misspelt key silently ignored is a tuning silently not
+    applied); the tables in ``INFORMATIONAL_TABLES`` are skipped.
     """
     for table in INFORMATIONAL_TABLES:
         if table in data and not isinstance(data[table], Mapping):
@@ -301,9 +261,75 @@ def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> O
         raise ConfigError(f"{source}: {exc.unspelled}") from None
 
 
-# CONFIG_FILE_LIMIT and PATH_LIMIT stay importable from here, where they were defined.
 #: Unknown keys a message lists before "and N more".
 MAX_LISTED = 5
+
+
+def described(value: object) -> str:
+    """What a value that should have been a number is, as TOML or JSON calls it: ``the string '0.25'``."""
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"the string {quote(value)}"
+    if isinstance(value, Mapping):
+        return f"a table ({len(value)} key(s))"
+    if isinstance(value, list | tuple):
+        return f"an array ({len(value)} item(s))"
+    return f"{type(value).__name__} {quote(value)}"
+
+
+#: Characters of a config file's path a message shows (its name is at the end: more than
+#: :data:`~vibtool.errors.QUOTE_LIMIT`).
+PATH_LIMIT = 160
+#: Largest config file read, in bytes: a tuning is under 2 KB, so a larger file is not one.
+CONFIG_FILE_LIMIT = 2**20
+
+
+def _read_text(path: Path, shown: str) -> str:
+    """The file's text: at most :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped)."""
+    try:
+        with path.open("rb") as file:
+            raw = file.read(CONFIG_FILE_LIMIT + 1)
+    except FileNotFoundError:
+        raise ConfigError(f"config file {shown} does not exist") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {shown}: {exc.strerror or exc}") from exc
+    if len(raw) > CONFIG_FILE_LIMIT:
+        raise ConfigError(
+            f"config file {shown} is larger than {CONFIG_FILE_LIMIT // 1024} KiB, so it is not "
+            "a parameter file (a tuning 'vibtool tune' writes is under 2 KB)"
+        )
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"config file {shown} is not UTF-8 text (byte {exc.start} is "
+            f"{raw[exc.start : exc.start + 1]!r}): a parameter file is TOML, or JSON by "
+            "its .json suffix, as 'vibtool tune' writes"
+        ) from exc
+
+
+def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
+    """The top-level table of a TOML (JSON by suffix) file, unchecked, and the path quoted."""
+    path = Path(path)
+    shown = quote(str(path), PATH_LIMIT)
+    text = _read_text(path, shown)
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
+    try:
+        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
+    except RecursionError as exc:
+        raise ConfigError(f"config file {shown} nests too deeply to be a parameter file") from exc
+    except ValueError as exc:  # the decode errors, and integers of over 4300 digits
+        reason = str(exc).split(";")[0]
+        if len(reason) > 160:
+            reason = reason[:159] + "…"
+        raise ConfigError(f"config file {shown} is not valid {kind}: {reason}") from exc
+    if not isinstance(data, dict):
+        raise ConfigError(
+            f"config file {shown} must hold a table of parameters (key = value), not "
+            f"{described(data)}"
+        )
+    return data, shown
 
 
 def load_config(path: str | Path) -> ObserverConfig:
@@ -353,20 +379,8 @@ def _toml_value(value: Any) -> str:
 def config_to_toml(
     config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
 ) -> str:
-    """Render ``config`` as TOML (floats in repr precision); ``tables`` add sections.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The parameters; those that are None (off) are omitted.
-    tables : mapping of str to mapping, optional
-        Informational sections (``[samples]``, ``[report]``), not read back.
-
-    Returns
-    -------
-    str
-        The file's text, ending with a newline.
-    """
+    """``config`` as TOML (floats in repr precision, an off value omitted), ``tables`` as
+    informational sections (``[samples]``, ``[report]``, not read back)."""
     lines = ["# vibtool observer parameters: seconds, index units, index units per second"]
     for name, value in _file_items(config).items():
         if value is not None:  # TOML has no null: an omitted key means "off"
@@ -381,20 +395,7 @@ def config_to_toml(
 def config_to_json(
     config: ObserverConfig, tables: Mapping[str, Mapping[str, Any]] | None = None
 ) -> str:
-    """Render ``config`` as JSON; ``None`` (off) is ``null``; ``min_amplitude`` 0 is omitted.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The parameters.
-    tables : mapping of str to mapping, optional
-        Informational objects added beside the parameters.
-
-    Returns
-    -------
-    str
-        The file's text, indented, ending with a newline.
-    """
+    """``config`` as indented JSON (``null`` for off), ``tables`` as objects beside it."""
     data: dict[str, Any] = dict(_file_items(config))
     data.update({k: dict(v) for k, v in (tables or {}).items()})
     return json.dumps(data, indent=2) + "\n"
@@ -403,31 +404,10 @@ def config_to_json(
 def resolve_config(
     config: str | Path | None = None,
     preset: str | None = None,
-    **overrides: float | None,
+    **overrides: Any,
 ) -> ObserverConfig:
-    """The config a command runs with: a file or a preset (default ``slider``), then overrides.
-
-    Parameters
-    ----------
-    config : str or Path, optional
-        A TOML or JSON config file (:func:`load_config`).
-    preset : str, optional
-        A name of :data:`PRESETS`; not with ``config``.
-    **overrides : float or None
-        Field names of :class:`ObserverConfig`; ``None`` values are ignored,
-        so unset command-line flags change nothing.
-
-    Returns
-    -------
-    ObserverConfig
-        The validated config.
-
-    Raises
-    ------
-    ConfigError
-        For both ``config`` and ``preset``, an unknown preset or field, a
-        file that cannot be read, or invalid values.
-    """
+    """The config a command runs with: a file or a preset (default ``slider``), then
+    ``overrides`` (field names; None values are ignored, so unset flags change nothing)."""
     if config is not None and preset is not None:
         raise ConfigError(f"give {arg('config', 'FILE')} or {arg('preset', 'NAME')}, not both")
     base = load_config(config) if config is not None else _preset(preset or "slider")

@@ -1,14 +1,11 @@
 """The observer's one compiled loop: the C step of ``csrc/vibtool_observer.c``, over numpy arrays.
 
 The step is C99 (``csrc/vibtool_observer.h`` is its API, for controllers too:
-``docs/controller.md``), built at install as the extension
-``_vibtool_observer`` (``setup.py`` says why it is a top-level module). It performs the IEEE double
-operations of :func:`vibtool.observer.loop.observe_loop` in the same order,
-so its results are that reference's bits (the tests hold them equal). Its
-state, ring buffers included, is one ``bytearray`` of :func:`state_bytes`:
-it pickles, copies and compares as bytes, and the extension checks it before
-every use. There is no slower fallback: without the extension importing this
-module fails, saying how to build it.
+``docs/controller.md``), built at install as the extension ``_vibtool_observer``
+(``setup.py`` says why it is a top-level module). Its results are the bits of
+:func:`vibtool.observer.loop.observe_loop`. Its state, ring buffers included, is one
+``bytearray``: it pickles, copies and compares as bytes, and the extension checks it
+before every use. There is no slower fallback.
 """
 
 from __future__ import annotations
@@ -42,39 +39,12 @@ def _pow2_at_least(n: int) -> int:
 
 
 def state_bytes(h: int, w: int) -> int:
-    """Bytes of state for ``h`` and ``w`` (``vib_size``), for windows of any size.
-
-    Parameters
-    ----------
-    h, w : int
-        Half the narrow window and the wide window, in samples.
-
-    Returns
-    -------
-    int
-        The fixed part, six rings of the narrow window's power-of-two capacity
-        and three of the wide window's, eight bytes an entry (the C ``vib_size``
-        for windows it can hold; a test holds the two equal).
-    """
+    """Bytes of state for windows of any size: the C ``vib_size`` where it can hold them."""
     return HEADER_BYTES + 8 * (6 * _pow2_at_least(2 * h + 1) + 3 * _pow2_at_least(w + 1))
 
 
 def new_state(h: int, w: int, params: tuple[float, ...]) -> bytearray:
-    """A fresh observer state for ``h``, ``w`` and the kernel's parameters.
-
-    Parameters
-    ----------
-    h, w : int
-        Half the narrow window and the wide window, in samples.
-    params : tuple of float
-        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp``
-        (:func:`~vibtool.observer.offline.kernel_limits`; ``inf`` turns a limit off).
-
-    Returns
-    -------
-    bytearray
-        The state, of :func:`state_bytes` ``(h, w)`` bytes.
-    """
+    """A fresh state for ``h``, ``w`` and :func:`~vibtool.observer.offline.kernel_params`."""
     state = bytearray(state_bytes(h, w))
     _observer.init(state, h, w, *params)
     return state
@@ -83,22 +53,9 @@ def new_state(h: int, w: int, params: tuple[float, ...]) -> bytearray:
 def run(
     state: bytearray, t: np.ndarray, y: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over checked samples; return ``(raw, index, eta, kind)``.
+    """Advance ``state`` over checked float64 samples; ``(raw, index, eta, kind)``.
 
-    Parameters
-    ----------
-    state : bytearray
-        From :func:`new_state`; updated in place.
-    t, y : ndarray
-        Contiguous float64 times (s) and values that passed
-        :func:`~vibtool.observer.offline.check_samples`, the first time after
-        the state's last.
-
-    Returns
-    -------
-    tuple of ndarray
-        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8): ``kind[i]``
-        is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
+    ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
     """
     n = t.shape[0]
     raw, index, eta = np.empty(n), np.empty(n), np.empty(n)
@@ -110,20 +67,7 @@ def run(
 
 
 def recent(state: bytearray, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """The times and values of the last ``m`` samples seen (fewer at the start), oldest first.
-
-    Parameters
-    ----------
-    state : bytearray
-        From :func:`new_state`.
-    m : int
-        How many, at most (no more than the narrow window, ``2h + 1``).
-
-    Returns
-    -------
-    tuple of ndarray
-        Times and values, float64.
-    """
+    """Times and values of the last ``m`` samples seen (``m <= 2h + 1``), oldest first."""
     t, y = np.empty(m), np.empty(m)
     got = _observer.recent(state, t, y)
     return t[:got], y[:got]

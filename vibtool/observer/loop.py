@@ -1,32 +1,15 @@
 """The observer loop in plain Python: the reference the C kernel is held to, bit for bit.
 
-One pass over samples with explicit state carried in and out (as
-``scipy.signal.lfilter`` carries ``zi``/``zf``), so a whole array, chunks with
-any boundaries and single samples give bit-identical results.
+:func:`observe_loop` is what ``csrc/vibtool_observer.c`` does, written to be read, with
+the same IEEE double operations in the same order; the tests run both over the same
+samples and compare every output and every word of the state. The algorithm is in
+docs/observer.md ("How it computes"). Two points it relies on:
 
-:func:`observe_loop` is what ``csrc/vibtool_observer.c`` does, written to be
-read: vibtool runs the C step (:mod:`vibtool.observer.kernel`), and the tests
-run this loop beside it over the same samples and compare every output and
-every word of the state. It performs the same IEEE double operations in the
-same order as the C, so any difference is a bug in one of the two.
-
-Algorithm (per sample ``n``, O(1) amortised):
-
-* monotonic deques give the max and min of ``y[n-2h .. n]``, the narrow window
-  centred on ``k = n - h``, which is therefore decided at sample ``n``;
-* a new extremum forms a *pair* with the previous one; each pair's term
-  ``|dy| / dt`` goes into a queue tagged with the index of its first extremum;
-* amplitude deadband (``min_amp``, an extension; 0 turns it off): a pair with
-  ``|dy| < min_amp`` (strictly) has the term ``0.0``. It is still queued and its
-  second extremum still becomes the "previous" one, so the extrema and the pairs
-  are exactly the paper's and only that pair's contribution is removed. Adding
-  ``0.0`` to the non-negative sums is exact, and with ``min_amp = 0`` the test is
-  never true, so the deadband off is bit for bit the paper's observer;
-* pairs whose first extremum is older than ``n - w`` leave the queue;
-* the queue's sum is kept with the two-stack method (a front stack of suffix
-  sums and a running back sum): only non-negative terms are ever added and
-  nothing is subtracted, so the sum is accurate to a few ulps however long the
-  run is, unlike a running sum with subtraction, which drifts.
+* deadband: a pair with ``|dy| < min_amp`` has the term ``0.0`` but is still queued and
+  its second extremum still becomes the previous one, so only that pair's contribution
+  goes; with ``min_amp = 0`` the test is never true (the paper's observer bit for bit);
+* the queue's sum is kept with two stacks (suffix sums in front, a running sum behind):
+  only non-negative terms are added and nothing is subtracted, so it does not drift.
 """
 
 from __future__ import annotations
@@ -75,28 +58,10 @@ def observe_loop(
     out_eta,
     out_kind,
 ):
-    """Advance the observer over ``t, y``; fill ``out_*`` and update the state in place.
+    """Advance over ``t, y``: fill ``out_*``, update the state arrays in place.
 
-    ``out_kind[i]`` is the kind of sample ``n_i - h`` (decided at the i-th input).
-    The arrays are numpy arrays or memoryviews of them (which interpreted code
-    reads fastest): only ``len`` and item access are used.
-
-    Parameters
-    ----------
-    t, y : array
-        Times (s) and values of the new samples.
-    h, w : int
-        Half the narrow window and the wide window, in samples.
-    scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative : float
-        The observer's parameters (see :func:`run_loop`); ``relative`` is 0 or 1.
-    istate, fstate, ring_t, ring_y, maxq, maxv, minq, minv, pair_d, pair_suf, pair_first : array
-        The state (a :class:`KernelState`'s arrays, in its order), updated in place.
-    out_raw, out_index, out_eta, out_kind : array
-        Filled with ``index_raw``, ``index``, ``eta`` and the decided kinds.
-
-    Returns
-    -------
-    None
+    ``out_kind[i]`` is the kind of sample ``n_i - h``. The arrays are numpy arrays or
+    memoryviews of them (which interpreted code reads fastest); ``relative`` is 0 or 1.
     """
     j = 2 * h + 1
     rmask = len(ring_t) - 1  # capacities are powers of two: masks, not modulo
@@ -226,10 +191,7 @@ def _pow2_at_least(n: int) -> int:
 
 
 class KernelState:
-    """The arrays :func:`observe_loop` carries from one call to the next.
-
-    Memory is bounded by the windows: ``2h + 1`` samples and ``w + 1`` pairs.
-    """
+    """The arrays :func:`observe_loop` carries from one call to the next."""
 
     __slots__ = (
         "istate",
@@ -269,25 +231,9 @@ def run_loop(
     w: int,
     params: tuple[float, ...],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over ``t, y`` with :func:`observe_loop`; return ``(raw, index, eta, kind)``.
+    """:func:`observe_loop` over ``t, y`` as :func:`vibtool.observer.kernel.run` runs the C step.
 
-    Parameters
-    ----------
-    state : KernelState
-        Carried from the previous call (sized for ``h`` and ``w``); updated in place.
-    t, y : ndarray
-        Times (s) and values, checked (:func:`~vibtool.observer.offline.check_samples`).
-    h, w : int
-        Half the narrow window and the wide window, in samples.
-    params : tuple of float
-        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``
-        (see :func:`~vibtool.observer.offline.kernel_params`).
-
-    Returns
-    -------
-    tuple of ndarray
-        ``index_raw``, ``index``, ``eta`` (float64) and ``kind`` (int8), one per sample;
-        ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
+    ``params`` are :func:`~vibtool.observer.offline.kernel_params`'s.
     """
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)

@@ -1,16 +1,6 @@
-"""The offline vibration observer: whole arrays in, an :class:`ObserverResult` out.
-
-This is the paper's observer (section 3, eqs. 4-6) followed by saturation, the
-rate limiter and the control ratio (eqs. 12-13), computed in one O(N) pass of
-the C kernel (:mod:`vibtool.observer.kernel`).
-:class:`vibtool.observer.streaming.StreamingObserver` gives bit-identical
-results one sample or one chunk at a time. Also here: the input contract both
-check (:func:`check_samples`), the kernel's limits for a config
-(:func:`kernel_limits`) and the window sizes it is given (:func:`kernel_windows`:
-sized to the log when a window is longer, and held to the memory budget). The
-result types are in :mod:`vibtool.observer.timeline`
-(``ObserverResult`` is re-exported here, where it has always been imported from).
-"""
+"""The offline observer: whole arrays in, an :class:`ObserverResult` out, in one pass of
+the C kernel (:mod:`vibtool.observer.kernel`); also the input contract both it and the
+streaming observer check, and the kernel's parameters and window sizes for a config."""
 
 from __future__ import annotations
 
@@ -22,17 +12,12 @@ from ..errors import DataError, arg, number
 from .budget import check_budget
 from .config import ObserverConfig
 from .kernel import new_state, run, state_bytes
-from .timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, ObserverResult, extrema_columns
+from .timeline import ObserverResult
 from .visibility import check_rate
 from .windows import WindowSizes, count_text, window_sizes
 from .windows import sample_period as median_period
 
-# Re-exported: imported from here by the analysis pipeline and older code.
 __all__ = [
-    "EXTREMA_COLUMNS",
-    "TIMELINE_COLUMNS",
-    "ObserverResult",
-    "extrema_columns",
     "check_samples",
     "control_ratio",
     "kernel_limits",
@@ -72,23 +57,9 @@ def control_ratio(
 
 
 def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, float, float]:
-    """``(saturation, rise_step, fall_step)`` for the kernel; ``inf`` means off.
-
-    Steps are the largest change of the index in one sample: ``L T_s`` (``per-second``
-    and ``relative``, whose kernel multiplies them by the index), ``L`` (``per-sample``),
-    ``(L lambda) T_s`` (``scaled``: the same steps as ``per-second`` limits of ``L lambda``).
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        Its ``saturation``, ``rise_limit``, ``fall_limit`` (None: off) and ``limit_unit``.
-    sample_period : float
-        ``T_s`` (s).
-
-    Returns
-    -------
-    tuple of float
-        ``(V_sat, rise_step, fall_step)``, each ``inf`` when off.
+    """``(V_sat, rise_step, fall_step)``, ``inf`` for off: the largest change of the index in
+    one sample, ``L T_s`` (``per-second``; ``relative``, whose kernel multiplies it by the
+    index), ``L`` (``per-sample``) or ``(L lambda) T_s`` (``scaled``, as per-second ``L lambda``).
     """
 
     def step(limit: float | None) -> float:
@@ -105,21 +76,8 @@ def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, 
 
 
 def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
-    """The kernel's nine parameters for ``config`` at ``T_s = sample_period``.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The observer's parameters.
-    sample_period : float
-        ``T_s`` (s).
-
-    Returns
-    -------
-    tuple of float
-        ``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp,
-        relative`` (:func:`kernel_limits` for the middle three; ``relative`` 1.0 or 0.0).
-    """
+    """``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``
+    (:func:`kernel_limits` for the middle three; ``relative`` 1.0 or 0.0)."""
     return (
         config.scale,
         *kernel_limits(config, sample_period),
@@ -132,33 +90,12 @@ def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, 
 
 
 def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[int, int]:
-    """``(h, w)`` to size the kernel with: capped at the log's length, within the budget.
+    """``(h, w)`` for the kernel's state, capped at the log's ``samples`` when known, within
+    the memory budget (a ConfigError naming the window otherwise).
 
-    With the log's length known, ``h`` is capped at ``ceil(samples / 2)`` and
-    ``w`` at ``samples``, which changes no result: a narrow window of more than
-    ``samples`` samples decides no extremum either way, and a wide window of
-    ``samples`` already holds every pair. So a window longer than the log
-    allocates nothing of its own length. Without it (a stream), the windows are
-    what the state must hold.
-
-    Parameters
-    ----------
-    windows : WindowSizes
-        The windows in samples.
-    samples : int, optional
-        How many samples the run has, when known.
-
-    Returns
-    -------
-    tuple of int
-        ``h`` and ``w`` for the kernel's state (:func:`~vibtool.observer.kernel.new_state`).
-
-    Raises
-    ------
-    ConfigError
-        If that state would take more than
-        :data:`~vibtool.observer.budget.MEMORY_BUDGET` (the message names the
-        window and its length in samples).
+    The cap changes no result: a narrow window of more than ``samples`` samples decides no
+    extremum either way, and a wide window of ``samples`` already holds every pair. So a
+    window longer than the log allocates nothing of its own length.
     """
     h, w = windows.half_narrow, windows.wide
     if samples is not None:
@@ -176,26 +113,8 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
 
 
 def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``t, y`` as float64 arrays after checking the observer's input contract.
-
-    Parameters
-    ----------
-    t : array_like
-        Sample times (s).
-    y : array_like
-        Signal values, as many as ``t``.
-
-    Returns
-    -------
-    tuple of ndarray
-        ``t`` and ``y`` as contiguous float64 arrays (not copied if they are already).
-
-    Raises
-    ------
-    DataError
-        On different lengths, non-finite values or times that do not strictly
-        increase (the message gives the 0-based sample number).
-    """
+    """``t, y`` as contiguous float64 arrays (not copied if they are already), or a DataError:
+    different lengths, non-finite values, times that do not strictly increase (0-based sample)."""
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:

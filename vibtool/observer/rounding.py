@@ -18,36 +18,12 @@ SIGNIFICANT_DIGITS = 6
 
 
 def significant(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
-    """``value`` to ``digits`` significant digits (``0.9099999999999999`` is ``0.91``).
-
-    Parameters
-    ----------
-    value : float
-    digits : int
-
-    Returns
-    -------
-    float
-        Non-finite values unchanged.
-    """
+    """``value`` to ``digits`` significant digits (``0.9099999999999999`` is ``0.91``); not finite: as is."""
     return float(f"{value:.{digits}g}") if math.isfinite(value) else value
 
 
 def rounded(config: ObserverConfig, digits: int = SIGNIFICANT_DIGITS) -> ObserverConfig:
-    """``config`` with every parameter to ``digits`` significant digits.
-
-    A tuning is rounded when it is made, so that what is written to its file,
-    what it was judged with and what ``analyze --config`` runs are one thing.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-    digits : int
-
-    Returns
-    -------
-    ObserverConfig
-    """
+    """``config`` with every number to ``digits`` significant digits."""
     changes = {
         f.name: significant(v, digits)
         for f in fields(config)

@@ -30,21 +30,10 @@ HALF_TOLERANCE = 1e-9
 
 
 def round_half_up(x: float) -> int:
-    """Round to the nearest integer, halves (within 1e-9 relative) rounding up.
+    """Round to the nearest integer, halves (within 1e-9 relative) up.
 
-    ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary floating point;
-    the tolerance makes it count as 7.5 so that ``T_n = 0.03 s`` at 500 Hz gives
-    ``h = 8`` as a person computing by hand would expect.
-
-    Parameters
-    ----------
-    x : float
-        The value to round.
-
-    Returns
-    -------
-    int
-        The nearest integer, halves up.
+    ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary; the tolerance makes it the
+    half, so ``T_n = 0.03 s`` at 500 Hz gives ``h = 8`` as a person computing by hand expects.
     """
     floor = math.floor(x)
     if abs(x - (floor + 0.5)) <= HALF_TOLERANCE * abs(x):
@@ -123,18 +112,7 @@ class WindowSizes:
 
 
 def count_text(n: int) -> str:
-    """A count for a message: whole up to a trillion, then ``5e+14``, beyond floats ``2**1100``.
-
-    Parameters
-    ----------
-    n : int
-        A count of samples, points or steps, of any size.
-
-    Returns
-    -------
-    str
-        The count, short.
-    """
+    """A count for a message: whole up to a trillion, then ``5e+14``, beyond floats ``2**1100``."""
     if n < 10**12:
         return str(n)
     if n.bit_length() <= 1000:
@@ -143,24 +121,8 @@ def count_text(n: int) -> str:
 
 
 def shown_at_least(x: float, digits: int = 6) -> str:
-    """``x`` shown with ``digits`` significant digits, rounded up (never below ``x``).
-
-    A message that names the smallest valid value must name one that is valid:
-    ``0.0123454321`` is shown ``0.0123455``, not ``0.0123454``.
-
-    Parameters
-    ----------
-    x : float
-        A positive, finite value.
-    digits : int
-        Significant digits shown.
-
-    Returns
-    -------
-    str
-        The shortest text of at most ``digits`` digits whose value is at least
-        ``x`` (to 1e-10 relative, far inside the windows' rounding tolerance).
-    """
+    """``x`` (positive, finite) in at most ``digits`` significant digits, rounded up (to 1e-10
+    relative): a message naming the smallest valid value must name a valid one."""
     text = number(x, digits)
     if float(text) >= x * (1.0 - 1e-10):
         return text

@@ -54,9 +54,9 @@ from ..observer.config import (
     SIGNAL_TABLES,
     ObserverConfig,
     config_from_mapping,
+    read_config_file,
     resolve_config,
 )
-from ..observer.config_file import read_config_file
 from ..readers.patterns import listed, matches
 
 __all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
