@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from vibtool import ConfigError, DataError, ObserverConfig, load_config, preset, window_sizes
 from vibtool.observer.config import (
     FIELD_NAMES,
+    LIMIT_UNITS,
     PRESETS,
     config_from_mapping,
     config_to_json,
@@ -128,6 +129,7 @@ def configs(draw) -> ObserverConfig:
         v_max=v_max,
         eta_min=draw(st.floats(0.0, 1.0, allow_subnormal=True)),
         min_amplitude=draw(st.just(0.0) | non_negative),
+        limit_unit=draw(st.sampled_from(LIMIT_UNITS)),
     )
 
 
@@ -135,8 +137,8 @@ def assert_same_bits(a: ObserverConfig, b: ObserverConfig) -> None:
     assert a == b
     for name in FIELD_NAMES:
         x, y = getattr(a, name), getattr(b, name)
-        if x is None:
-            assert y is None, name
+        if x is None or isinstance(x, str):
+            assert y == x, name
         else:  # == would let 0.0 and -0.0 pass
             assert np.float64(x).tobytes() == np.float64(y).tobytes(), (name, x, y)
 
@@ -174,7 +176,8 @@ def test_omitted_optional_keys_mean_off(tmp_path):
 
 def test_min_amplitude_validation_and_default():
     assert ObserverConfig(**BASE).min_amplitude == 0.0  # off: the paper's observer
-    assert FIELD_NAMES[-1] == "min_amplitude"  # last, so positional use is unchanged
+    # the newest fields last, so positional use is unchanged
+    assert FIELD_NAMES[-2:] == ("min_amplitude", "limit_unit")
     with pytest.raises(ConfigError, match=r"min_amplitude must be >= 0 signal units.*-0\.1"):
         ObserverConfig(**BASE, min_amplitude=-0.1)
     cfg = ObserverConfig(**BASE, min_amplitude=-0.0)  # accepted, stored as +0.0
