@@ -337,9 +337,9 @@ def observer_options(func: F) -> F:
         "limit_unit",
         type=click.Choice(LIMIT_UNITS),
         default=None,
-        help="How --rise-limit/--fall-limit read: index units per second (the paper, default), "
-        "per sample, lambda per second, or relative (a fraction of the index per second); "
-        "docs/rate-limits.md.",
+        help="How --rise-limit/--fall-limit are read: index units per second (default), per "
+        "sample, lambda index units per second (scaled), or a fraction per second of the larger "
+        "of the index and its target (relative); see docs/rate-limits.md.",
     )
     options.append(("limit_unit", unit))
     return option_group("observer_opts", _observer, options)(func)
