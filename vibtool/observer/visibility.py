@@ -38,18 +38,7 @@ HELD_FRACTION = 0.5
 
 
 def watched_band(config: ObserverConfig) -> tuple[float, float]:
-    """The band ``(f_l, f_h)`` (Hz) a config watches: ``3 / T_w`` and ``1 / (2 T_n)``.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        Its windows.
-
-    Returns
-    -------
-    tuple of float
-        ``(f_l, f_h)`` as Table 1 would have made the windows from them.
-    """
+    """The band ``(f_l, f_h)`` (Hz) a config watches, as Table 1 made its windows: ``3 / T_w``, ``1 / (2 T_n)``."""
     return 3.0 / config.wide_window, 1.0 / (2.0 * config.narrow_window)
 
 
@@ -62,24 +51,13 @@ def _round_down(x: float, digits: int = 2) -> float:
 
 
 def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, float]:
-    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds.
+    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds (Hz,
+    rounded down to two digits).
 
-    ``f_h`` is kept if it is at most a quarter of the sample rate (half of
-    Nyquist: the narrow window then spans at least two samples each side),
-    else lowered to that; ``f_l`` is kept if it is below a quarter of the new
-    ``f_h``, else lowered to that, so the band stays wider than two octaves.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The tuning the log cannot hold.
-    sample_period : float
-        The log's ``T_s`` (s).
-
-    Returns
-    -------
-    tuple of float
-        ``(f_l, f_h)`` in Hz, rounded down to two significant digits.
+    ``f_h`` is kept if it is at most a quarter of the sample rate (half of Nyquist: the
+    narrow window then spans at least two samples each side), else lowered to that; ``f_l``
+    is kept if it is below a quarter of the new ``f_h``, else lowered to that, so the band
+    stays wider than two octaves.
     """
     f_low, f_high = watched_band(config)
     rate = 1.0 / sample_period
@@ -89,22 +67,7 @@ def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, f
 
 
 def tune_command(f_low: float, f_high: float, rate: float, output: str = "tuning.toml") -> str:
-    """The ``vibtool tune`` command line that makes Table 1 parameters for a band and rate.
-
-    Parameters
-    ----------
-    f_low, f_high : float
-        The band (Hz).
-    rate : float
-        The log's sample rate (Hz).
-    output : str
-        The tuning file the command writes.
-
-    Returns
-    -------
-    str
-        E.g. ``vibtool tune --fl 0.5 --fh 6.9 --rate 27.8 -o tuning.toml``.
-    """
+    """``vibtool tune --fl 0.5 --fh 6.9 --rate 27.8 -o tuning.toml``: Table 1 for a band and rate."""
     return (
         f"vibtool tune --fl {number(f_low, 3)} --fh {number(f_high, 3)} "
         f"--rate {number(rate, 6)} -o {output}"
@@ -112,23 +75,8 @@ def tune_command(f_low: float, f_high: float, rate: float, output: str = "tuning
 
 
 def check_rate(config: ObserverConfig, sample_period: float) -> None:
-    """Refuse a log sampled too slowly for the band ``config`` watches.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The windows to run.
-    sample_period : float
-        The log's ``T_s`` (s).
-
-    Raises
-    ------
-    ConfigError
-        When the narrow window is under one sample period or the band's top
-        ``f_h = 1 / (2 T_n)`` is at or above the log's Nyquist frequency: the
-        message gives the log's rate, the band, and a ``vibtool tune`` command
-        whose parameters fit the log.
-    """
+    """Refuse (a ConfigError with a ``vibtool tune`` command that fits) a log sampled too
+    slowly for the band ``config`` watches: ``T_n`` under ``T_s``, or ``f_h`` at or above Nyquist."""
     rate = 1.0 / sample_period
     nyquist = rate / 2.0
     f_low, f_high = watched_band(config)
@@ -187,33 +135,11 @@ def caveats(
 ) -> Caveats:
     """What makes a run's figures untrustworthy: too little data, no change, a wrong scale.
 
-    Parameters
-    ----------
-    duration : float
-        Time from the run's first sample to its last (s).
-    constant : float or None
-        The signal's only value if it never changed, else None.
-    held_fraction : float
-        Share of the samples after the first wide window whose raw index is above
-        ``V_max`` (nan when the run is shorter than that window).
-    early_fraction : float
-        The same share over the two wide windows after the first.
-    typical_index : float
-        The mean raw index over those samples, for the message.
-    config : ObserverConfig
-        The parameters the run used.
-    signal : str
-        The signal's name, for the advice.
-    unit : str, optional
-        The signal's unit where the log says it, named in the scale caveat.
-    source : str
-        The log as the advice's command line names it: quoted, with the options
-        it was read with (:meth:`vibtool.series.request.SignalRequest.command`).
-
-    Returns
-    -------
-    Caveats
-        Empty ``messages`` when the run can be trusted as far as these checks go.
+    ``held_fraction`` is the share of the samples after the first wide window whose raw
+    index is above ``V_max`` (nan for a run shorter than that window), ``early_fraction``
+    the same over the two wide windows after the first, ``typical_index`` their mean raw
+    index; ``constant`` the signal's only value if it never changed. ``signal``, ``unit``
+    and ``source`` (the log as a command line names it) go into the advice.
     """
     messages = []
     too_short = duration < config.wide_window
