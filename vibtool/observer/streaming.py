@@ -1,20 +1,9 @@
 """The streaming observer: one sample or one chunk at a time, constant memory.
 
-:class:`StreamingObserver` holds the state of the observer between calls (the
-narrow window's monotonic deques and last samples, the extremum pairs of the
-wide window, the rate limiter's output), in the spirit of
-``scipy.signal.lfilter``'s ``zi``/``zf``. It reuses the previous window's
-results (section 3.3 of the paper): each new sample decides one candidate
-extremum and updates the index in O(1) amortised work, instead of rescanning
-the wide window.
-
-It is the C kernel's state and step (:mod:`vibtool.observer.kernel`), the one
-loop :func:`vibtool.observe` runs too: :meth:`StreamingObserver.update`
-advances it by one sample, :meth:`StreamingObserver.process` by a chunk (and
-returns a :class:`~vibtool.observer.timeline.StreamChunk`, which also places
-the extrema decided in it, which may lie in the previous chunk). So
-whole-array, chunked and sample-by-sample runs give bit-identical timelines,
-calls of both kinds mix freely, and the observer pickles (its state is bytes).
+:class:`StreamingObserver` holds the C kernel's state (:mod:`vibtool.observer.kernel`)
+between calls, as ``scipy.signal.lfilter`` carries ``zi``/``zf``, and advances it with the
+step :func:`vibtool.observe` runs too: whole-array, chunked and sample-by-sample runs give
+bit-identical timelines, calls of both kinds mix freely, and the observer pickles.
 """
 
 from __future__ import annotations
@@ -29,8 +18,7 @@ from .timeline import StreamChunk
 from .visibility import check_rate
 from .windows import WindowSizes, window_sizes
 
-# StreamChunk is defined in .timeline; re-exported here, where it has always been imported from.
-__all__ = ["StreamChunk", "StreamingObserver"]
+__all__ = ["StreamingObserver"]
 
 _step = kernel.step  # one global lookup a call: update() is the per-sample path
 
