@@ -165,6 +165,24 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
     show_default=True,
     help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
 )
+@click.option(
+    "--eta-delay",
+    type=Number(int, 0),
+    help="Control periods before a sample's eta is applied [0; 1 with --ros2, where "
+    "lock-step applies it from the next sample].",
+)
+@click.option(
+    "--ros2",
+    is_flag=True,
+    help="The plant as an rclpy node and the observer as a vibtool node process, over "
+    "DDS (lock-step: each sample waits for its eta).",
+)
+@click.option(
+    "--realtime",
+    is_flag=True,
+    help="With --ros2: pace the plant at its rate, take the newest eta at each sample, "
+    "report the eta that came after the next sample was due.",
+)
 @plant_options
 @arm_options
 @observer_options
@@ -198,6 +216,9 @@ def simulate(
     duration: float | None,
     seed: int,
     admittance_ratio: float,
+    eta_delay: int | None,
+    ros2: bool,
+    realtime: bool,
     plant_overrides: dict[str, float],
     arm_overrides: dict[str, float],
     observer_opts: ObserverOptions,
@@ -227,11 +248,26 @@ def simulate(
       vibtool simulate --scenario free-move --format json -o free.csv
       vibtool simulate --plant section5 --strategy admittance --v-min 15 --v-max 25 \\
           --eta-min 0 --plot fig9.png
+      vibtool simulate --plant slider --check --duration 2 --ros2
     """
+    import dataclasses
+
+    from ..errors import ConfigError, arg
     from ..simulation.engine import simulate as run_simulation
     from ..simulation.files import check_outputs, write_outputs
     from ..simulation.request import SimulationRequest
 
+    if realtime and not ros2:
+        raise ConfigError(
+            f"{arg('realtime', True)} paces the plant over DDS: add {arg('ros2', True)}"
+        )
+    if eta_delay is None:
+        eta_delay = 1 if ros2 else 0
+    if ros2 and eta_delay < 1:
+        raise ConfigError(
+            f"over DDS a sample's eta comes after it: {arg('eta_delay')} must be at least 1 "
+            f"with {arg('ros2', True)}"
+        )
     config = observer_opts.resolve("iad" if plant == "iad" else "slider")
     check_outputs(output, plot, force)
     request = SimulationRequest(
@@ -247,8 +283,20 @@ def simulate(
         plant_overrides=plant_overrides,
         arm_overrides=arm_overrides,
         admittance_ratio=admittance_ratio,
+        eta_delay=eta_delay,
     )
-    report = run_simulation(request)
+    if ros2:
+        from ..node.plant import DdsLoop
+
+        loop = DdsLoop(realtime)
+        try:
+            report = run_simulation(request, loop)
+        finally:
+            loop.close()
+        if realtime:
+            report = dataclasses.replace(report, deadlines=loop.deadlines())
+    else:
+        report = run_simulation(request)
     for path in write_outputs(report, output, plot, force):
         session.tell(f"wrote {path}")
     fmt = fmt or ("table" if stdout_is_terminal() else "json")

@@ -1,8 +1,4 @@
-"""The entry points of a simulation: one run of a request, and a request to its report.
-
-Each scenario runs twice on the same seeded noise, with the controller and with
-``eta`` held at 1, so the two runs differ only by what the controller did.
-"""
+"""The entry points of a simulation: one run of a request, and a request to its report."""
 
 from __future__ import annotations
 
@@ -18,6 +14,7 @@ from .report import Comparison, SimulationReport, check_tuning
 from .request import SimulationRequest, section5_plant, validate_request
 from .run import (
     DEFAULT_DURATION,
+    ObserverFactory,
     SimulationRun,
     axis_strategy,
     default_arm,
@@ -49,13 +46,18 @@ def _steps(duration: float) -> int:
 
 
 def simulate_run(
-    request: SimulationRequest, scenario: str, controlled: bool, held_eta: float = 1.0
+    request: SimulationRequest,
+    scenario: str,
+    controlled: bool,
+    held_eta: float = 1.0,
+    observer: ObserverFactory | None = None,
 ) -> SimulationRun:
     """One run of ``scenario`` for ``request``, with the controller or with ``eta`` held.
 
     ``held_eta`` applies without the controller: 1 (the controller off) or 0 (the
     other end of the strategy: high ``m, c``, section 5.3's second controller, or
-    all of ``D``). The request's own scenario is not used.
+    all of ``D``). The request's own scenario is not used. ``observer`` makes the
+    run's observer (None: a :class:`~vibtool.observer.streaming.StreamingObserver`).
     """
     duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
     steps = _steps(duration)
@@ -63,7 +65,9 @@ def simulate_run(
     if request.plant == "section5":
         plant5 = section5_plant(request.plant_overrides)
         gains5 = section5_strategy(request.strategy, plant5, request.admittance_ratio)
-        columns = run_section5(plant5, gains5, request.config, held, steps)
+        columns = run_section5(
+            plant5, gains5, request.config, held, steps, observer, request.eta_delay
+        )
         name = "section5"
     else:
         plant = axis_plant(request.plant, request.axis, **request.plant_overrides)
@@ -73,7 +77,16 @@ def simulate_run(
             arm = default_arm(request.plant, scenario).replace(**request.arm_overrides)
         gains_of = axis_strategy(request.strategy, plant, request.admittance_ratio)
         columns = run_axis(
-            plant, arm, scenario, gains_of, request.config, held, steps, request.seed
+            plant,
+            arm,
+            scenario,
+            gains_of,
+            request.config,
+            held,
+            steps,
+            request.seed,
+            observer,
+            request.eta_delay,
         )
         name = plant.name
     return SimulationRun(
@@ -81,16 +94,21 @@ def simulate_run(
     )
 
 
-def _compare(request: SimulationRequest, scenario: str, control: bool) -> Comparison:
+def _compare(
+    request: SimulationRequest, scenario: str, control: bool, observer: ObserverFactory | None
+) -> Comparison:
+    # eta held is not applied: only the run with the controller needs the given observer
     without = simulate_run(request, scenario, controlled=False)
-    with_ = simulate_run(request, scenario, controlled=True) if control else None
+    with_ = simulate_run(request, scenario, True, observer=observer) if control else None
     reference = None
     if scenario == "profile" and control:
         reference = simulate_run(request, scenario, controlled=False, held_eta=0.0)
     return Comparison(scenario, without, with_, reference)
 
 
-def simulate(request: SimulationRequest) -> SimulationReport:
+def simulate(
+    request: SimulationRequest, observer: ObserverFactory | None = None
+) -> SimulationReport:
     """Run the requested scenario with and without the controller (and the check's scenarios).
 
     Parameters
@@ -98,6 +116,12 @@ def simulate(request: SimulationRequest) -> SimulationReport:
     request : SimulationRequest
         What to run; a scenario of None runs ``profile`` on ``section5`` and
         ``stiff-hold`` otherwise.
+    observer : callable, optional
+        ``(config, sample_period) -> observer``, an object whose ``update(t, y)``
+        returns ``(index_raw, index, eta)`` as
+        :meth:`~vibtool.observer.streaming.StreamingObserver.update` does; one is
+        made for each run with the controller (the runs with ``eta`` held use a
+        ``StreamingObserver``). None: a ``StreamingObserver`` throughout.
 
     Returns
     -------
@@ -123,13 +147,13 @@ def simulate(request: SimulationRequest) -> SimulationReport:
         raise ConfigError(
             f"the check compares runs with and without the controller; drop {arg('control')}"
         )
-    comparisons = [_compare(request, scenario, request.control)]
+    comparisons = [_compare(request, scenario, request.control, observer)]
     verdict = None
     if request.check:
         done = {scenario: comparisons[0]}
         for scenario in ("stiff-hold", "free-move"):
             if scenario not in done:
-                done[scenario] = _compare(request, scenario, True)
+                done[scenario] = _compare(request, scenario, True, observer)
                 comparisons.append(done[scenario])
         verdict = check_tuning(done["stiff-hold"], done["free-move"])
     return SimulationReport(request, tuple(comparisons), verdict)

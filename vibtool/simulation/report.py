@@ -176,11 +176,15 @@ class SimulationReport:
         The requested scenario, then the check's other scenarios.
     verdict : Verdict or None
         The check's outcome; None without the check.
+    deadlines : dict or None
+        Of a run paced in real time over DDS: ``missed`` (samples whose eta came
+        after the next sample was due), ``samples`` and ``worst_late_s``.
     """
 
     request: SimulationRequest
     comparisons: tuple[Comparison, ...]
     verdict: Verdict | None
+    deadlines: dict[str, Any] | None = None
 
     @property
     def main(self) -> Comparison:
@@ -190,7 +194,7 @@ class SimulationReport:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary of every scenario and the verdict."""
         r = self.request
-        return {
+        data = {
             "plant": r.plant,
             "axis": r.axis if r.plant == "iad" else None,
             "strategy": r.strategy,
@@ -200,6 +204,11 @@ class SimulationReport:
             "scenarios": [c.to_dict() for c in self.comparisons],
             "check": None if self.verdict is None else self.verdict.to_dict(),
         }
+        if r.eta_delay:  # absent at 0, as the summaries were before the option
+            data["eta_delay_steps"] = r.eta_delay
+        if self.deadlines is not None:
+            data["deadlines"] = self.deadlines
+        return data
 
     def to_text(self) -> str:
         """Side-by-side tables and the verdict, for a terminal."""
@@ -208,7 +217,14 @@ class SimulationReport:
         lines = [
             f"vibtool simulate: plant {r.plant}{axis}, strategy {r.strategy}, seed {r.seed}, "
             f"T_s = {SAMPLE_PERIOD * 1000:g} ms"
+            + (f", eta applied {r.eta_delay} T_s late" if r.eta_delay else "")
         ]
+        if self.deadlines is not None:
+            d = self.deadlines
+            lines.append(
+                f"real time over DDS: {d['missed']} of {d['samples']} eta late for the next "
+                f"sample, worst by {d['worst_late_s']:.3g} s"
+            )
         for comp in self.comparisons:
             lines += ["", *_comparison_lines(comp)]
         if self.verdict is not None:

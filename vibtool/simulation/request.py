@@ -49,6 +49,9 @@ class SimulationRequest:
         Plant and arm fields to change (None values are ignored).
     admittance_ratio : float
         High/low ratio of ``m`` and ``c`` for the admittance strategy.
+    eta_delay : int
+        Control periods between a sample and the step that applies its ``eta``
+        (1: from the next sample, as over DDS in lock-step).
     """
 
     plant: str
@@ -63,6 +66,7 @@ class SimulationRequest:
     plant_overrides: Mapping[str, Any] = field(default_factory=dict)
     arm_overrides: Mapping[str, Any] = field(default_factory=dict)
     admittance_ratio: float = 10.0
+    eta_delay: int = 0
 
     def __post_init__(self) -> None:
         # the numbers here; the names, and what the plant and arm take, in validate_request
@@ -74,6 +78,9 @@ class SimulationRequest:
             raise ConfigError(f"{arg('seed')} must be a whole number, was {quote(self.seed)}")
         if self.seed < 0:
             raise ConfigError(f"{arg('seed')} must be >= 0 (numpy's seeds are), was {self.seed}")
+        delay = self.eta_delay
+        if isinstance(delay, bool) or not isinstance(delay, numbers.Integral) or delay < 0:
+            raise ConfigError(f"{arg('eta_delay')} must be a whole number >= 0, was {quote(delay)}")
         ratio = finite_number("admittance_ratio", self.admittance_ratio)
         if not ratio > 0:
             raise ConfigError(f"{arg('admittance_ratio')} must be > 0, was {number(ratio)}")

@@ -1,17 +1,12 @@
-"""What a run is: the person's scenario, the strategy ``eta`` drives, the loop, its timeline.
-
-Every control period the :class:`~vibtool.observer.streaming.StreamingObserver`
-sees the **measured velocity** (the signal the paper's section 7 observes, and
-the one its presets are scaled for), and its control ratio ``eta`` drives a
-strategy. Scenario values and their sources are in docs/simulate.md.
-"""
+"""What a run is: the person's scenario, the strategy ``eta`` drives, the loop, its timeline."""
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
@@ -66,6 +61,36 @@ MOVE_SPEED, MOVE_RAMP = 0.5, 0.5
 #: Beyond this speed (m/s), of the robot or of what the admittance commands, the
 #: simulation has gone unstable, whatever the plant.
 VELOCITY_BOUND = 100.0
+
+
+class Observer(Protocol):
+    """What a run feeds the measured velocity: :class:`~vibtool.observer.streaming.StreamingObserver`,
+    or the observer as a ``vibtool node`` over DDS (:mod:`vibtool.node.plant`)."""
+
+    def update(self, t: float, y: float) -> tuple[float, float, float]: ...
+
+
+#: Makes a run's observer from its config and ``T_s``.
+ObserverFactory = Callable[[ObserverConfig, float], Observer]
+
+
+def _observer(
+    factory: ObserverFactory | None, config: ObserverConfig, dt: float, delay: int
+) -> Callable[[float, float], tuple[float, float, float]]:
+    """``(t, y) -> (index_raw, index, eta)``, the eta of ``delay`` samples before (1 before any)."""
+    if factory is None:
+        from ..observer.streaming import StreamingObserver
+
+        factory = StreamingObserver
+    obs = factory(config, dt)
+    pending = deque([1.0] * delay)
+
+    def step(t: float, y: float) -> tuple[float, float, float]:
+        raw, index, eta = obs.update(t, y)
+        pending.append(eta)
+        return raw, index, pending.popleft()
+
+    return step
 
 
 @dataclass(frozen=True)
@@ -201,16 +226,16 @@ def run_axis(
     held_eta: float | None,
     steps: int,
     seed: int | None,
+    observer: ObserverFactory | None = None,
+    delay: int = 0,
 ) -> dict[str, np.ndarray]:
     """The timeline's columns of one axis held by a person, with the observer in the loop.
 
-    ``held_eta`` None applies the observer's ``eta``; a number is applied instead
-    (the observer still runs). For ``profile`` ``arm`` is zeros and the force
-    profile is the applied force. DataError when a velocity leaves
-    :data:`VELOCITY_BOUND`.
+    ``held_eta`` None applies the observer's ``eta`` from ``delay`` samples later; a
+    number is applied instead (the observer still runs). For ``profile`` ``arm`` is
+    zeros and the force profile is the applied force. DataError when a velocity
+    leaves :data:`VELOCITY_BOUND`.
     """
-    from ..observer.streaming import StreamingObserver
-
     dt = plant.sample_period
     time = np.arange(steps) * dt
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
@@ -219,7 +244,7 @@ def run_axis(
         tremor = force_profile(time)  # the whole applied force; the arm is absent
     else:
         targets = intention(scenario, time)
-    obs = StreamingObserver(config, dt)
+    observe = _observer(observer, config, dt, delay)
     state = initial_loop_state(plant)
     rows: list[tuple[float, ...]] = []
     append = rows.append
@@ -231,7 +256,7 @@ def run_axis(
     ):
         f = handle_force(arm, state.axis, xr, vr, mus)
         measured = sense(state, f, fn, vn)
-        raw, index, eta = obs.update(t, measured[1])
+        raw, index, eta = observe(t, measured[1])
         if held_eta is not None:
             eta = held_eta
         new, applied = loop_step(plant, arm, state, f, measured, gains_of(eta), (xr, vr), mus)
@@ -261,18 +286,18 @@ def run_section5(
     config: ObserverConfig,
     held_eta: float | None,
     steps: int,
+    observer: ObserverFactory | None = None,
+    delay: int = 0,
 ) -> dict[str, np.ndarray]:
     """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
-    from ..observer.streaming import StreamingObserver
-
     dt = plant.sample_period
     time = np.arange(steps) * dt
     forces = force_profile(time)
-    obs = StreamingObserver(config, dt)
+    observe = _observer(observer, config, dt, delay)
     state, x = Section5State(), 0.0
     rows: list[tuple[float, ...]] = []
     for k, (t, f) in enumerate(zip(time.tolist(), forces.tolist(), strict=True)):
-        raw, index, eta = obs.update(t, state.velocity)
+        raw, index, eta = observe(t, state.velocity)
         if held_eta is not None:
             eta = held_eta
         controller, m, c, added = gains_of(eta)
