@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from vibtool.errors import ConfigError, DataError
 from vibtool.observer.config import preset
+from vibtool.observer.offline import control_ratio
 from vibtool.simulation.engine import simulate, simulate_run
 from vibtool.simulation.metrics import VIBRATION_THRESHOLD, high_pass
 from vibtool.simulation.report import Comparison, check_tuning
@@ -214,3 +215,17 @@ def test_plot_has_two_columns_or_one_without_the_controller(slider_hold):
     ]
     alone = Comparison("stiff-hold", slider_hold.uncontrolled, None)
     assert len(alone.plot().axes) == 3
+
+
+@pytest.mark.parametrize("plant", ["slider", "iad"])
+@pytest.mark.parametrize("delay", [0, 1, 3])
+def test_eta_delay_applies_each_eta_that_many_steps_later(plant: str, delay: int) -> None:
+    """The eta applied at step k is the observer's of sample k - delay (1 before any)."""
+    scenario = "stiff-hold"
+    config = preset("slider").replace(v_min=4.0, v_max=8.0)
+    req = request(plant, scenario, config=config, duration=1.5, eta_delay=delay)
+    run = simulate_run(req, scenario, True)
+    seen = control_ratio(run["index"], config.v_min, config.v_max, config.eta_min)
+    assert seen.min() < 0.5  # eta does fall
+    np.testing.assert_array_equal(run["eta"][:delay], 1.0)
+    np.testing.assert_array_equal(run["eta"][delay:], seen[: len(seen) - delay])
