@@ -553,7 +553,7 @@ def test_record_holds_inputs_and_outputs(
 
 
 @needs_rclpy
-def test_receipt_time_namespace_name_and_sensor_data_qos(
+def test_log_time_namespace_name_and_sensor_data_qos(
     tmp_path: Path, ros_env: dict[str, str], probe: Probe
 ) -> None:
     """A type without a header: times are when the node received each message (its record's
@@ -611,5 +611,5 @@ def test_header_time_asked_of_a_type_without_header(
     assert done.returncode == 2
     assert done.stderr.splitlines()[-1] == (
         "Error: topic /force (std_msgs/msg/Float64) has no header, so its times cannot come "
-        "from header.stamp; pass --time-source receipt"
+        "from header.stamp; pass --time-source log"
     )

@@ -12,7 +12,7 @@ __all__ = ["node"]
 
 # As vibtool.node.ros.TIME_CHOICES and QOS_CHOICES, which load numpy: `vibtool --help` must
 # start fast (a test holds them equal).
-TIME_CHOICES = ("auto", "header", "receipt")
+TIME_CHOICES = ("auto", "header", "log")
 QOS_CHOICES = ("reliable", "sensor-data")
 
 
@@ -40,8 +40,8 @@ QOS_CHOICES = ("reliable", "sensor-data")
     type=click.Choice(TIME_CHOICES),
     default="auto",
     show_default=True,
-    help="A sample's time: its header.stamp, or when the node received it (auto: the "
-    "header where the type has one).",
+    help="A sample's time: its header.stamp, or its log time, which for a live node is when "
+    "it received the message (as --record logs it; auto: the header where the type has one).",
 )
 @click.option(
     "--qos",

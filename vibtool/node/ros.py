@@ -45,8 +45,9 @@ __all__ = ["NodeOptions", "NodeResult", "QOS_CHOICES", "TIME_CHOICES", "require_
 
 #: ``--qos``: reliable (keep-last 1000) or ROS 2's sensor-data profile (best effort, depth 5).
 QOS_CHOICES = ("reliable", "sensor-data")
-#: ``--time-source``: the input's header.stamp, when it was received, or auto (header if any).
-TIME_CHOICES = ("auto", "header", "receipt")
+#: ``--time-source``: the input's header.stamp, its log time (when the node received it), or
+#: auto (the header if the type has one): the words of ``analyze --time-source``.
+TIME_CHOICES = ("auto", "header", "log")
 #: The type of the stamped record of value, index_raw, index and eta.
 RECORD_TYPE = "sensor_msgs/msg/JointState"
 #: Depth of the reliable queues: a backlog this long is kept, not dropped.
@@ -265,9 +266,9 @@ class _ObserverNode:
         if self.options.time_source == "header" and not has:
             raise InputError(
                 f"topic {topic} ({msgtype}) has no header, so its times cannot come from "
-                f"header.stamp; pass --time-source receipt"
+                f"header.stamp; pass --time-source log"
             )
-        header = has and self.options.time_source != "receipt"
+        header = has and self.options.time_source != "log"
         patterns = self.patterns.pop(topic, [])
         recorded = None
         if self.recorder is not None:
