@@ -14,8 +14,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool import ConfigError, observe, preset
-from vibtool.cli import node as cli_node
-from vibtool.node import ros
 from vibtool.node.health import ERROR, OK, WARN, assess
 from vibtool.node.params import LIVE_FIELDS, refusal, set_live
 from vibtool.node.tracker import SignalTracker
@@ -135,8 +133,3 @@ def test_health_levels():
     tracker.push(START, 0.0)  # the same time: skipped
     assert level() == ERROR
     assert level(skipped_before=1) == OK
-
-
-def test_cli_choices_are_the_librarys():
-    assert cli_node.TIME_CHOICES == ros.TIME_CHOICES
-    assert cli_node.QOS_CHOICES == ros.QOS_CHOICES

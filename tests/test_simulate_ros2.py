@@ -34,9 +34,8 @@ def timeline(path: Path) -> dict[str, np.ndarray]:
 @needs_rclpy
 @pytest.mark.usefixtures("ros_env")
 def test_lock_step_over_dds_equals_the_run_with_one_sample_delay(tmp_path: Path) -> None:
-    """Every column bit for bit but index_raw: the node's times are integer ns / 1e9, the
-    in-process ones k * 0.002, which can differ in the last bit, and index_raw divides by
-    differences of those times; the rate limiter keeps the index (so eta) from seeing it."""
+    """Every column bit for bit: the run's times are whole nanoseconds over 1e9, as the node
+    times the plant's stamps."""
     dds, here, now = (tmp_path / f"{name}.csv" for name in ("dds", "here", "now"))
     over = simulate(*SHORT, "--ros2", "-o", dds)
     assert over.returncode == 0, over.stderr
@@ -45,10 +44,7 @@ def test_lock_step_over_dds_equals_the_run_with_one_sample_delay(tmp_path: Path)
     a, b, c = timeline(dds), timeline(here), timeline(now)
     assert b["eta"].min() < 0.5 and b["eta"][0] == 1.0  # eta falls: the loop does close
     for name, column in b.items():
-        if name == "index_raw":
-            np.testing.assert_allclose(a[name], column, rtol=1e-12, atol=0)
-        else:
-            np.testing.assert_array_equal(a[name], column, err_msg=name)
+        np.testing.assert_array_equal(a[name], column, err_msg=name)
     assert not np.array_equal(c["velocity"], b["velocity"])  # the delay is what they share
     assert json.loads(over.stdout) == json.loads(local.stdout)
     assert json.loads(over.stdout)["eta_delay_steps"] == 1

@@ -121,7 +121,8 @@ def test_timeline_has_one_row_per_2ms_step(slider_hold):
     run = slider_hold.controlled
     assert tuple(run.columns) == TIMELINE_COLUMNS
     assert len(run) == 2501
-    np.testing.assert_array_equal(run["time"], np.arange(2501) * 0.002)
+    # whole nanoseconds over 1e9, as vibtool node times a ROS stamp (simulate --ros2)
+    np.testing.assert_array_equal(run["time"], [k * 2_000_000 / 10**9 for k in range(2501)])
     assert list(run.to_frame().columns) == list(TIMELINE_COLUMNS)
 
 

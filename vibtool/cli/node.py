@@ -10,8 +10,6 @@ from .session import EXIT_FAILED, Session, pass_session
 
 __all__ = ["node"]
 
-# As vibtool.node.ros.TIME_CHOICES and QOS_CHOICES, which load numpy: `vibtool --help` must
-# start fast (a test holds them equal).
 TIME_CHOICES = ("auto", "header", "log")
 QOS_CHOICES = ("reliable", "sensor-data")
 

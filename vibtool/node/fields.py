@@ -1,12 +1,7 @@
 """What ``--signal /topic.field.path`` names on a live graph: the topic, the field, the class.
 
-The field path is ``analyze``'s (:mod:`vibtool.readers.messages.rosmsg`): ``wrench.force.z``,
-``velocity[0]``, ``velocity[elbow_joint]``. A ROS 2 topic name holds no dot, so the topic is
-the text before the first one. The topic's type comes from the graph; its definition from the
-installed message class (``get_fields_and_field_types``), turned into a rosbags type store so
-that the path is checked, and its error worded, exactly as for a bag
-(:func:`~vibtool.readers.messages.rosmsg.resolve_path`). A custom message type works as long
-as its Python package is importable (a sourced workspace).
+The installed class's fields become a rosbags type store, so that a path is checked, and its
+error worded, exactly as for a bag (:func:`~vibtool.readers.messages.rosmsg.resolve_path`).
 """
 
 from __future__ import annotations
@@ -17,7 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, arg, quote
-from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path, resolve_path
+from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -26,7 +21,6 @@ __all__ = [
     "SignalSpec",
     "expand_patterns",
     "message_class",
-    "resolve_field",
     "split_signal",
     "typestore_of",
     "value_of",
@@ -42,17 +36,7 @@ _BOUNDED_STRING = re.compile(r"(w?string)<(\d+)>")
 
 @dataclass(frozen=True)
 class SignalSpec:
-    """One ``--signal``: its name as analyze reports it, its topic and its parsed field path.
-
-    Attributes
-    ----------
-    name : str
-        ``/topic.field.path`` as given.
-    topic : str
-        The topic (relative names resolve in the node's namespace).
-    path : FieldPath
-        The parsed field path.
-    """
+    """One ``--signal``: its name as given, its topic (before the first dot) and field path."""
 
     name: str
     topic: str
@@ -60,22 +44,7 @@ class SignalSpec:
 
 
 def split_signal(text: str) -> SignalSpec:
-    """``/topic.field.path`` into its topic and field path.
-
-    Parameters
-    ----------
-    text : str
-        One ``--signal``.
-
-    Returns
-    -------
-    SignalSpec
-
-    Raises
-    ------
-    InputError
-        If there is no field after the topic, or the path cannot be read.
-    """
+    """``/topic.field.path`` into its topic and field path; InputError without a field."""
     topic, _, fieldtext = text.strip().partition(".")
     if not topic.strip("/") or not fieldtext:
         raise InputError(
@@ -86,25 +55,7 @@ def split_signal(text: str) -> SignalSpec:
 
 
 def message_class(msgtype: str, user: str) -> Any:
-    """The installed Python class of ``pkg/msg/Type``, which ``user`` (a topic, ...) needs.
-
-    Parameters
-    ----------
-    msgtype : str
-        E.g. ``"geometry_msgs/msg/WrenchStamped"``.
-    user : str
-        What needs it, for the message (``"topic /wrench"``).
-
-    Returns
-    -------
-    type
-        The rosidl-generated class.
-
-    Raises
-    ------
-    InputError
-        If its package is not installed, saying how to install it.
-    """
+    """The installed class of ``pkg/msg/Type``, or an InputError naming ``user`` (what needs it)."""
     pkg, _, name = msgtype.rpartition("/")
     pkg = pkg.split("/")[0]
     try:
@@ -134,20 +85,7 @@ def _nested(kind: str) -> str | None:
 
 
 def typestore_of(cls: Any, msgtype: str) -> Typestore:
-    """A rosbags type store that defines ``msgtype`` (and what it uses) from its classes.
-
-    Parameters
-    ----------
-    cls : type
-        The installed class of ``msgtype``.
-    msgtype : str
-        Its name, ``pkg/msg/Type``.
-
-    Returns
-    -------
-    rosbags.typesys.store.Typestore
-        With ``msgtype`` and every message type it nests.
-    """
+    """A rosbags type store of ``msgtype`` (installed as ``cls``) and every type it nests."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.EMPTY)
@@ -168,42 +106,8 @@ def typestore_of(cls: Any, msgtype: str) -> Typestore:
     return store
 
 
-def resolve_field(spec: SignalSpec, msgtype: str, store: Typestore, topic: str) -> None:
-    """Check that ``spec`` names one number in ``msgtype`` (defined in ``store``).
-
-    Parameters
-    ----------
-    spec : SignalSpec
-        The signal.
-    msgtype : str
-        Its topic's type.
-    store : rosbags.typesys.store.Typestore
-        Defines ``msgtype`` (:func:`typestore_of`).
-    topic : str
-        For the message.
-
-    Raises
-    ------
-    InputError
-        If the type lacks the field; the message lists its numeric fields.
-    """
-    resolve_path(msgtype, spec.path, store, topic=topic)
-
-
 def value_of(message: Any, spec: SignalSpec) -> float | None:
-    """The signal's value in ``message``, or None where the message lacks it (a short array).
-
-    Parameters
-    ----------
-    message : object
-        A received message.
-    spec : SignalSpec
-        The signal, whose path :func:`resolve_field` checked.
-
-    Returns
-    -------
-    float or None
-    """
+    """The signal's value in ``message``, or None where the message lacks it (a short array)."""
     try:
         return float(field_value(message, spec.path))
     except LookupError:
@@ -213,28 +117,8 @@ def value_of(message: Any, spec: SignalSpec) -> float | None:
 def expand_patterns(patterns: list[str], topic: str, msgtype: str, message: Any) -> list[str]:
     """The signals ``patterns`` (``/joint_states.velocity[*]``) name in a topic's first message.
 
-    The syntax and the order are :mod:`vibtool.readers.patterns`' for a message log: ``[*]``
-    is every element of an array as long as this message holds it, by name where a ``name``
-    array names them.
-
-    Parameters
-    ----------
-    patterns : list of str
-        ``--signal`` patterns of ``topic``.
-    topic, msgtype : str
-        The topic and its type.
-    message : object
-        Its first message.
-
-    Returns
-    -------
-    list of str
-        The signals, ``/topic.field.path`` each, in the patterns' order.
-
-    Raises
-    ------
-    InputError
-        If a pattern names nothing; the message lists what it could have named.
+    As :mod:`vibtool.readers.patterns` expands them for a log: ``[*]`` is every element this
+    message holds, by name where a ``name`` array names them. InputError if one names nothing.
     """
     from ..readers.contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
     from ..readers.messages.rosmsg import leaf_fields

@@ -1,17 +1,4 @@
-"""What ``/diagnostics`` says of a signal, and the rate-limited log line on bad data.
-
-One ``diagnostic_msgs/msg/DiagnosticStatus`` per signal, each second, named
-``vibtool: <signal>``; its level, first match wins:
-
-* ERROR, input stale: no message for longer than ``--stale-after`` since the last one;
-* ERROR, samples skipped since the previous report (the rules of :mod:`vibtool.node.tracker`);
-* WARN, no message yet, or ``T_s`` still being measured (no η published yet);
-* WARN while η < 1 (the observer sees a vibration);
-* OK otherwise.
-
-Its values (strings, as the message type has them) are the counts since the start, the last
-index and η, and ``T_s``.
-"""
+"""What ``/diagnostics`` says of a signal (levels: docs/robot.md), and the log line on bad data."""
 
 from __future__ import annotations
 
@@ -37,17 +24,7 @@ _SAID = {
 
 @dataclass(frozen=True)
 class Health:
-    """A signal's state for one diagnostics report.
-
-    Attributes
-    ----------
-    level : int
-        :data:`OK`, :data:`WARN` or :data:`ERROR`.
-    message : str
-        Why, in a few words.
-    values : dict of str to str
-        The counts and last outputs.
-    """
+    """A signal's report: :data:`OK`, :data:`WARN` or :data:`ERROR`, why, its counts and outputs."""
 
     level: int
     message: str
@@ -64,27 +41,7 @@ def assess(
     eta: float,
     index: float,
 ) -> Health:
-    """The report on one signal.
-
-    Parameters
-    ----------
-    tracker : SignalTracker
-        The signal's state.
-    topic : str
-        Its input topic, for the message.
-    age_s : float or None
-        Seconds since its last message (None: none yet).
-    stale_after : float
-        Seconds without a message that make the input stale.
-    skipped_before : int
-        Samples skipped up to the previous report.
-    eta, index : float
-        The last published η and index.
-
-    Returns
-    -------
-    Health
-    """
+    """The report on one signal, ``age_s`` after its last message (None: none yet)."""
     tally = tracker.tally
     skipped = sum(tally.skipped.values())
     values = {
@@ -109,20 +66,7 @@ def assess(
 
 
 def bad_line(signal: str, tracker: SignalTracker) -> str:
-    """The log line on a signal's bad data: every count since the start.
-
-    Parameters
-    ----------
-    signal : str
-        The signal's name.
-    tracker : SignalTracker
-        Its state.
-
-    Returns
-    -------
-    str
-        E.g. ``"/wrench.wrench.force.z: 3 of 1200 samples skipped (not finite 2, ...); 1 gap"``.
-    """
+    """``/wrench.wrench.force.z: 3 of 1200 samples skipped (not finite 2, ...); 1 gap``."""
     tally = tracker.tally
     skipped = sum(tally.skipped.values())
     why = ", ".join(f"{_SAID[r]} {n}" for r, n in tally.skipped.items() if n)

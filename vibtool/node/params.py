@@ -1,12 +1,5 @@
-"""The observer's fields as ROS parameters: which may change while the node runs, and why not.
-
-Every :class:`~vibtool.observer.config.ObserverConfig` field is a parameter of the node, of
-the same name, holding the first signal's value (a limit that is off is unset). ``v_min``,
-``v_max`` and ``eta_min`` map the index to η and nothing else, so they may be set at run time
-(``ros2 param set /vibtool v_min 20``); the change applies to every signal from its next
-sample, after the new values pass the config's checks (``v_min < v_max``, ``eta_min`` in
-[0, 1]). The other fields size the observer's windows and its rate limits when it starts,
-so setting one is refused with the reason; restart the node with the flag instead.
+"""The observer's fields as ROS parameters: ``v_min``, ``v_max`` and ``eta_min`` may change while
+the node runs (they only map the index to η); the others size the observer when it starts.
 """
 
 from __future__ import annotations
@@ -25,17 +18,7 @@ LIVE_FIELDS = ("v_min", "v_max", "eta_min")
 
 
 def refusal(name: str) -> str | None:
-    """Why the parameter ``name`` cannot be set now, or None if it can.
-
-    Parameters
-    ----------
-    name : str
-        A parameter's name.
-
-    Returns
-    -------
-    str or None
-    """
+    """Why the parameter ``name`` cannot be set now, or None if it can."""
     if name in LIVE_FIELDS:
         return None
     flag = "--" + name.replace("_", "-")
@@ -48,20 +31,7 @@ def refusal(name: str) -> str | None:
 
 
 def set_live(trackers: Sequence[SignalTracker], changes: Iterable[tuple[str, Any]]) -> str | None:
-    """Apply ``(name, value)`` changes to every tracker, all or none.
-
-    Parameters
-    ----------
-    trackers : sequence of SignalTracker
-        The node's signals.
-    changes : iterable of (str, object)
-        Parameter names and their new values.
-
-    Returns
-    -------
-    str or None
-        Why they were refused (nothing changed), or None once applied.
-    """
+    """Apply ``(name, value)`` changes to every tracker, all or none: why not, or None."""
     fields: dict[str, float] = {}
     for name, value in changes:
         why = refusal(name)

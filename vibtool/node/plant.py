@@ -65,10 +65,11 @@ class DdsLoop:
         """Spin until ``done()`` or the monotonic time ``until``; whether it was done."""
         while not done():
             left = until - time.monotonic()
-            if left <= 0:
-                return False
             run.check_alive()
-            self.executor.spin_once(timeout_sec=min(left, TICK))
+            # once at least, so a plant behind its schedule still takes what has arrived
+            self.executor.spin_once(timeout_sec=max(0.0, min(left, TICK)))
+            if left <= 0:
+                return done()
         return True
 
     def _finish(self) -> None:

@@ -1,14 +1,6 @@
-"""``vibtool node --record FILE.mcap``: the node's inputs and outputs, written as they come.
+"""``vibtool node --record FILE.mcap``: the MCAP ``analyze -o`` writes, and the inputs as received.
 
-The file is the MCAP that ``analyze -o FILE.mcap`` writes (:mod:`vibtool.outputs.mcapout`),
-profile ``ros2``, zstd chunks: per signal a channel ``/vibtool/<signal>`` of
-:data:`~vibtool.outputs.channels.SAMPLE_TYPE` messages (value, index_raw, index, η) at the
-input's time, whose definition ships in the file; and each input topic as it was received,
-CDR with its type's definition, at its receipt time (publish time: its stamp). So
-``vibtool analyze FILE.mcap --signal /wrench.wrench.force.z`` runs the observer offline on
-exactly what the node saw. The spans of η < 1 are not written (the timeline has them).
-The file is written beside its name with ``.part`` appended and moved into place when the
-node stops, so a file under the name is always whole.
+Written as ``FILE.mcap.part`` and moved into place when the node stops (docs/robot.md).
 """
 
 from __future__ import annotations
@@ -33,20 +25,7 @@ __all__ = ["Recorder"]
 
 
 class Recorder:
-    """An MCAP file being written: channels registered as signals and topics appear.
-
-    Parameters
-    ----------
-    path : str or Path
-        The ``.mcap`` file to write.
-    overwrite : bool
-        Replace an existing file.
-
-    Raises
-    ------
-    InputError
-        If the file exists (without ``overwrite``) or does not end in ``.mcap``.
-    """
+    """An MCAP file being written, channels registered as signals and topics appear."""
 
     def __init__(self, path: str | Path, *, overwrite: bool = False) -> None:
         from mcap.writer import CompressionType, Writer

@@ -1,17 +1,6 @@
-"""The ROS 2 node: subscriptions, publishers, parameters, diagnostics, and its run loop.
+"""The ROS 2 node: subscriptions, publishers, parameters, diagnostics, its run loop (docs/robot.md).
 
-rclpy is imported here only, when the node starts (:func:`require_rclpy`), so the rest of
-vibtool neither needs nor loads it. Per signal (``<name>`` is
-:func:`~vibtool.outputs.channels.topic_of` of the signal, relative to the node's namespace)::
-
-    vibtool/<name>/eta     std_msgs/msg/Float64      η, one per input message, in order
-    vibtool/<name>/index   std_msgs/msg/Float64      the index, likewise
-    vibtool/<name>         sensor_msgs/msg/JointState  header = the input's (stamp, frame_id),
-                                                     name = [value, index_raw, index, eta],
-                                                     position = those four numbers
-    /diagnostics           diagnostic_msgs/msg/DiagnosticArray, each second (vibtool.node.health)
-
-The outputs are reliable, keep-last 1000, so both reliable and best-effort subscribers match.
+rclpy loads when a node starts, so the rest of vibtool neither needs nor loads it.
 """
 
 from __future__ import annotations
@@ -25,13 +14,13 @@ from typing import Any
 
 from ..errors import InputError, VibtoolError
 from ..outputs.channels import FIELDS, topic_of
+from ..readers.messages.rosmsg import resolve_path
 from ..readers.patterns import is_pattern
 from ..survey.configs import SignalConfigs
 from .fields import (
     SignalSpec,
     expand_patterns,
     message_class,
-    resolve_field,
     split_signal,
     typestore_of,
     value_of,
@@ -41,13 +30,8 @@ from .params import refusal, set_live
 from .record import Recorder
 from .tracker import Output, SignalTracker
 
-__all__ = ["NodeOptions", "NodeResult", "QOS_CHOICES", "TIME_CHOICES", "require_rclpy", "run_node"]
+__all__ = ["NodeOptions", "NodeResult", "require_rclpy", "run_node"]
 
-#: ``--qos``: reliable (keep-last 1000) or ROS 2's sensor-data profile (best effort, depth 5).
-QOS_CHOICES = ("reliable", "sensor-data")
-#: ``--time-source``: the input's header.stamp, its log time (when the node received it), or
-#: auto (the header if the type has one): the words of ``analyze --time-source``.
-TIME_CHOICES = ("auto", "header", "log")
 #: The type of the stamped record of value, index_raw, index and eta.
 RECORD_TYPE = "sensor_msgs/msg/JointState"
 #: Depth of the reliable queues: a backlog this long is kept, not dropped.
@@ -57,18 +41,11 @@ TICK = 0.05
 
 
 def _msg(msgtype: str) -> Any:
-    """An installed message class (the message packages have no type information)."""
     return message_class(msgtype, "vibtool node")
 
 
 def require_rclpy() -> Any:
-    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it.
-
-    Returns
-    -------
-    module
-        ``rclpy``.
-    """
+    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it."""
     try:
         import rclpy
     except ImportError as exc:
@@ -92,9 +69,9 @@ class NodeOptions:
     rate : float or None
         Input rate (Hz); None: ``T_s`` measured on the first samples.
     time_source : str
-        One of :data:`TIME_CHOICES`.
+        ``auto``, ``header`` or ``log`` (when the node received the message).
     qos : str
-        One of :data:`QOS_CHOICES`, for the subscriptions.
+        ``reliable`` (keep-last 1000) or ``sensor-data`` (ROS 2's profile), for the subscriptions.
     fail_above : float or None
         Stop, status 1, at the first index above this.
     name, namespace : str
@@ -261,7 +238,7 @@ class _ObserverNode:
         cls = message_class(msgtype, f"topic {topic}")
         store = typestore_of(cls, msgtype)
         for sig in self.topics[topic]:
-            resolve_field(sig.spec, msgtype, store, topic)
+            resolve_path(msgtype, sig.spec.path, store, topic=topic)
         has = cls.get_fields_and_field_types().get("header") == "std_msgs/Header"
         if self.options.time_source == "header" and not has:
             raise InputError(

@@ -1,26 +1,7 @@
 """One signal of the node: samples in as messages arrive, one output per message, bad data counted.
 
-:class:`SignalTracker` is the node's observer state for one ``--signal``, with no ROS in it:
-the node hands it each message's time and value and publishes what it gives back. It runs
-:class:`~vibtool.observer.streaming.StreamingObserver` as ``analyze --stream`` does, so the
-numbers are those of ``vibtool analyze`` of the same samples:
-
-* ``T_s`` is ``1 / rate`` when a rate is given; otherwise the first
-  :data:`~vibtool.analysis.pipeline.DEFAULT_WARMUP` samples are held back and ``T_s`` is their
-  median step (:func:`~vibtool.observer.windows.sample_period`, as the stream measures it),
-  and their outputs come together once it is known;
-* η comes from the index by :func:`~vibtool.observer.offline.control_ratio` with the current
-  ``v_min``, ``v_max`` and ``eta_min``, which may change while it runs (ROS parameters); they
-  do not enter the index, so a change takes effect at the next sample and alters nothing else.
-
-The rules for bad data (every input still gets exactly one output, in order):
-
-* a value that is NaN or infinite, a field the message lacks (an element index beyond a
-  sequence, a joint name not in ``name``), or a time that is not after the previous kept
-  sample's (it goes back or repeats) is **skipped**: the observer does not see it, and its
-  output repeats the previous one (index 0 and η 1 before any), with the input's value;
-* a step longer than :data:`~vibtool.series.sampling.GAP_FACTOR` ``T_s`` is a **gap**: the
-  sample is used (the observer counts in samples, as offline), and the gap is counted.
+No ROS in it. It runs :class:`~vibtool.observer.streaming.StreamingObserver` as ``analyze
+--stream`` does, so the numbers are analyze's; the rules for bad data are in docs/robot.md.
 """
 
 from __future__ import annotations
@@ -74,17 +55,7 @@ _NOTHING = Output(0, math.nan, 0.0, 0.0, 1.0)
 
 @dataclass
 class Tally:
-    """What a signal's input has been: counts since the start, for diagnostics and logs.
-
-    Attributes
-    ----------
-    messages : int
-        Inputs seen, skipped ones included.
-    skipped : dict of str to int
-        Skipped samples by reason (:data:`SKIP_REASONS`).
-    gaps : int
-        Steps longer than ``GAP_FACTOR`` ``T_s``.
-    """
+    """Inputs seen, skipped samples by reason (:data:`SKIP_REASONS`), gaps: since the start."""
 
     messages: int = 0
     skipped: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SKIP_REASONS, 0))
@@ -92,7 +63,7 @@ class Tally:
 
     @property
     def bad(self) -> int:
-        """Skipped samples and gaps together: what a log line and an ERROR report."""
+        """Skipped samples and gaps together."""
         return sum(self.skipped.values()) + self.gaps
 
 
@@ -180,7 +151,7 @@ class SignalTracker:
         self._last = Output(stamp_ns, y, raw, index, self._eta(index))
         return [self._last]
 
-    def _reason(self, stamp_ns: int, value: float | None) -> str | None:
+    def _reason(self, stamp_ns: int, value: float | None) -> str | None:  # why it is skipped
         if value is None:
             return "missing"
         if not math.isfinite(value):

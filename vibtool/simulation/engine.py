@@ -18,6 +18,7 @@ from .run import (
     SimulationRun,
     axis_strategy,
     default_arm,
+    delayed_observer,
     run_axis,
     run_section5,
     section5_strategy,
@@ -62,12 +63,12 @@ def simulate_run(
     duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
     steps = _steps(duration)
     held = None if controlled else held_eta
+    delay = request.eta_delay
     if request.plant == "section5":
         plant5 = section5_plant(request.plant_overrides)
         gains5 = section5_strategy(request.strategy, plant5, request.admittance_ratio)
-        columns = run_section5(
-            plant5, gains5, request.config, held, steps, observer, request.eta_delay
-        )
+        observe = delayed_observer(observer, request.config, plant5.sample_period, delay)
+        columns = run_section5(plant5, gains5, observe, held, steps)
         name = "section5"
     else:
         plant = axis_plant(request.plant, request.axis, **request.plant_overrides)
@@ -76,18 +77,8 @@ def simulate_run(
         else:
             arm = default_arm(request.plant, scenario).replace(**request.arm_overrides)
         gains_of = axis_strategy(request.strategy, plant, request.admittance_ratio)
-        columns = run_axis(
-            plant,
-            arm,
-            scenario,
-            gains_of,
-            request.config,
-            held,
-            steps,
-            request.seed,
-            observer,
-            request.eta_delay,
-        )
+        observe = delayed_observer(observer, request.config, plant.sample_period, delay)
+        columns = run_axis(plant, arm, scenario, gains_of, observe, held, steps, request.seed)
         name = plant.name
     return SimulationRun(
         name, scenario, request.strategy, controlled, request.config, columns, held
@@ -117,11 +108,9 @@ def simulate(
         What to run; a scenario of None runs ``profile`` on ``section5`` and
         ``stiff-hold`` otherwise.
     observer : callable, optional
-        ``(config, sample_period) -> observer``, an object whose ``update(t, y)``
-        returns ``(index_raw, index, eta)`` as
-        :meth:`~vibtool.observer.streaming.StreamingObserver.update` does; one is
-        made for each run with the controller (the runs with ``eta`` held use a
-        ``StreamingObserver``). None: a ``StreamingObserver`` throughout.
+        ``(config, sample_period) ->`` an object with ``StreamingObserver``'s ``update``,
+        one for each run with the controller (:class:`~vibtool.node.plant.DdsLoop`).
+        None: a ``StreamingObserver``, as the runs with ``eta`` held always use.
 
     Returns
     -------

@@ -1,6 +1,4 @@
-"""The files ``simulate`` writes, the run's timeline and its figure: checked first, written
-all or nothing.
-"""
+"""The files ``simulate`` writes, the run's timeline and its figure: checked first, all or nothing."""
 
 from __future__ import annotations
 

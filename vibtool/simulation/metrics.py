@@ -1,7 +1,6 @@
 """What a run did: vibration above the human band, its onset and suppression, eta, work.
 
-The high-pass is a zero-phase 4th-order Butterworth written with numpy (as
-``scipy.signal.sosfiltfilt``, whose import would cost a second per run).
+The high-pass is a zero-phase 4th-order Butterworth in numpy (scipy's import costs a second).
 """
 
 from __future__ import annotations
@@ -81,12 +80,7 @@ def _biquads(x: list[float], sections: list[tuple[float, ...]]) -> list[float]:
 def high_pass(
     velocity: np.ndarray, sample_period: float, cutoff: float = HUMAN_BAND_HZ
 ) -> np.ndarray:
-    """Velocity content above ``cutoff`` Hz: 4th-order Butterworth, forward and backward.
-
-    Zero phase, as ``scipy.signal.sosfiltfilt``: the signal is extended by odd
-    reflection at both ends, and each pass starts in the steady state of its
-    first value (a high-pass from rest fed ``x - x[0]``), so the ends do not ring.
-    """
+    """Velocity above ``cutoff`` Hz, zero phase as ``scipy.signal.sosfiltfilt`` (odd-reflected ends)."""
     v = np.asarray(velocity, dtype=np.float64)
     n = v.size
     # short, as sosfiltfilt for two sections: a long mirror image would add the
@@ -102,11 +96,7 @@ def high_pass(
 
 
 def vibration_times(hp: np.ndarray, sample_period: float) -> tuple[float | None, float | None]:
-    """Onset and suppression (s) of a vibration in ``hp``; None: it never started or stopped.
-
-    The envelope is a trailing running RMS over :data:`ENVELOPE_WINDOW`; the
-    vibration is on while it exceeds :data:`VIBRATION_THRESHOLD`.
-    """
+    """Onset and suppression (s) of a vibration in ``hp`` (its running RMS); None: never."""
     dt = sample_period
     width = max(1, int(round(ENVELOPE_WINDOW / dt)))
     power = np.concatenate(([0.0], np.cumsum(hp * hp)))

@@ -1,13 +1,7 @@
 """One axis of the prototypes of section 7 held by a person, and what every plant shares.
 
-Plants are frozen parameters with pure step functions (as python-control's
-``dynamics(t, x, u, params)``): admittance (eq. 8), a velocity controller with
-friction compensation (eq. 14), an actuator with delay and force limit, the
-robot's inertia with viscous and Coulomb friction, the hand and arm, delayed
-noisy sensors; the paper's two prototypes, their noise and tremor, and the poles
-of an axis's loop. Values the paper does not give are sourced in
-docs/simulate.md. SI units throughout: kg, N, m, s. Fig. 7's plant is in
-:mod:`.section5`.
+Frozen parameters with pure step functions, SI units; values the paper does not give are
+sourced in docs/simulate.md. Fig. 7's plant is in :mod:`.section5`.
 """
 
 from __future__ import annotations
@@ -235,12 +229,8 @@ def controller_force(
     gain_scale: float,
     damping_scale: float,
 ) -> float:
-    """The velocity controller's force command, N, before the force limit.
-
-    ``gain_scale * (K* G_a (v_d - v) + friction compensation) - D damping_scale v``.
-    Compensation uses ``v_d``, not the noisy measured velocity, so sensor noise
-    cannot make it chatter; its sign is smoothed over +-5 mm/s.
-    """
+    """The velocity controller's force command before the limit, N (eq. 14; docs/simulate.md)."""
+    # compensation on v_d, not the noisy measured velocity, which would make it chatter
     vd = desired_velocity
     sign = max(-1.0, min(1.0, vd / 0.005))
     comp = plant.friction_compensation * (
@@ -257,12 +247,7 @@ def handle_force(
     target_velocity: float,
     muscle: float = 0.0,
 ) -> float:
-    """Force the hand puts on the handle (what the force sensor measures), N.
-
-    The arm's spring and damper pull toward the intended motion, ``muscle`` adds
-    tremor (without an arm, it is the whole applied force), and the sensor also sees
-    the hand's own inertia, ``-m_h a``.
-    """
+    """Force the hand puts on the handle (what the force sensor measures), N."""
     return (
         arm.stiffness * (target_position - state.position)
         + arm.damping * (target_velocity - state.velocity)
@@ -280,13 +265,9 @@ def axis_step(
     target_velocity: float,
     muscle: float = 0.0,
 ) -> AxisState:
-    """Advance robot and hand by one period with the actuator force held (pure).
-
-    Semi-implicit Euler: the damping terms (friction, arm) are taken at the new
-    velocity, so they cannot destabilise the step; the spring at the old
-    position. Coulomb friction is an impulse of at most ``F_c T_s``: a velocity
-    it can stop is set to zero (sticking), so it never chatters through zero.
-    """
+    """Advance robot and hand by one period, actuator force held (semi-implicit Euler; pure)."""
+    # damping at the new velocity cannot destabilise the step; Coulomb friction stops a
+    # velocity it can (an impulse of at most F_c T_s), so it never chatters through zero
     dt = plant.sample_period
     total = plant.inertia + arm.mass
     push = actuator_force + muscle + arm.stiffness * (target_position - state.position)
@@ -321,14 +302,7 @@ def loop_step(
     target: tuple[float, float],
     muscle: float = 0.0,
 ) -> tuple[LoopState, float]:
-    """One control period of the closed loop (pure): the new state and the force applied.
-
-    Admittance (eq. 8) on the measured force gives ``v_d``; the velocity
-    controller's command, limited to ``+-force_limit``, goes down the actuator's
-    delay line; the force that comes out of it moves robot and hand toward the
-    arm's ``target`` ``(position, velocity)``. ``force`` (the true handle force)
-    enters the force sensor's delay line.
-    """
+    """One control period of the closed loop (pure): the new state and the force applied."""
     measured_force, measured_velocity = measured
     vd = admittance_step(
         state.desired_velocity, measured_force, gains.mass, gains.damping, plant.sample_period
@@ -416,12 +390,8 @@ def sensor_noise(
 def tremor_force(
     rms: float, steps: int, sample_period: float, rng: np.random.Generator
 ) -> np.ndarray:
-    """White noise (``steps`` draws, also at ``rms`` 0) shaped to the 8-12 Hz tremor band.
-
-    The shape is the magnitude of a 2nd-order Butterworth band-pass applied in
-    the frequency domain (numpy's FFT: scipy.signal would cost a second of
-    import time per run), then scaled to the requested RMS.
-    """
+    """White noise shaped to the 8-12 Hz tremor band (a Butterworth's magnitude, by FFT), at ``rms``."""
+    # numpy's FFT: scipy.signal would cost a second of import time per run
     white = rng.standard_normal(steps)
     if rms == 0.0 or steps < 2:
         return np.zeros(steps)
@@ -435,13 +405,7 @@ def tremor_force(
 
 
 def linear_modes(plant: AxisPlant, arm: HumanArm, gains: Gains) -> np.ndarray:
-    """Poles ``s = ln(z) / T_s`` (1/s) of the loop linearised at rest: why an axis vibrates.
-
-    Coulomb friction, the force limit and noise are left out; the arm holds still
-    at 0. The step map is linear then, so its matrix is found exactly column by
-    column. Pure delays (``z = 0``) are not modes and left out. A pole with
-    positive real part grows until a nonlinearity (the force limit) bounds it.
-    """
+    """Poles ``s = ln(z) / T_s`` (1/s) of the loop linearised at rest: why an axis vibrates."""
     linear = dataclasses.replace(plant.replace(coulomb_friction=0.0), force_limit=None)
     base = initial_loop_state(linear)
     sizes = (len(base.forces), len(base.velocities), len(base.commands))

@@ -1,9 +1,4 @@
-"""Figures of a simulation, in the paper's style (Figs. 9-10, 14-16, 18-19).
-
-Two columns, without and with the controller, over three panels: measured against
-desired velocity, the index with ``V_min`` and ``V_max``, and ``eta``; the time
-the controller acts (``eta < 1``) is shaded on every panel of its column.
-"""
+"""Figures of a simulation in the paper's style (Figs. 9-10, 14-16, 18-19): without and with."""
 
 from __future__ import annotations
 

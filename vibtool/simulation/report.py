@@ -1,8 +1,4 @@
-"""What ``simulate`` hands back: each scenario with and without the controller, the check.
-
-The check records each criterion's value against its limit and says why it
-passed or failed, so that ``simulate --check`` can explain a failure in one line.
-"""
+"""What ``simulate`` hands back: each scenario with and without the controller, the check."""
 
 from __future__ import annotations
 
@@ -154,13 +150,7 @@ def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
 
 
 def check_tuning(stiff_hold: Comparison, free_move: Comparison) -> Verdict:
-    """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched.
-
-    Stiff-hold: the vibration RMS of the last second with the controller is at
-    most :data:`MAX_AMPLITUDE_RATIO` times the one without (the suppression the
-    paper reports, measured once the index has had time to act). Free-move:
-    ``eta`` never below 1 and tracking RMS changed by at most 1 %.
-    """
+    """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched (docs/simulate.md)."""
     return Verdict((_suppression(stiff_hold), *_free_motion(free_move)))
 
 

@@ -64,19 +64,20 @@ VELOCITY_BOUND = 100.0
 
 
 class Observer(Protocol):
-    """What a run feeds the measured velocity: :class:`~vibtool.observer.streaming.StreamingObserver`,
-    or the observer as a ``vibtool node`` over DDS (:mod:`vibtool.node.plant`)."""
+    """A run's observer: a ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
 
     def update(self, t: float, y: float) -> tuple[float, float, float]: ...
 
 
 #: Makes a run's observer from its config and ``T_s``.
 ObserverFactory = Callable[[ObserverConfig, float], Observer]
+#: ``(t, y) -> (index_raw, index, eta)``: a run's observer, its eta as applied.
+Observe = Callable[[float, float], tuple[float, float, float]]
 
 
-def _observer(
+def delayed_observer(
     factory: ObserverFactory | None, config: ObserverConfig, dt: float, delay: int
-) -> Callable[[float, float], tuple[float, float, float]]:
+) -> Observe:
     """``(t, y) -> (index_raw, index, eta)``, the eta of ``delay`` samples before (1 before any)."""
     if factory is None:
         from ..observer.streaming import StreamingObserver
@@ -161,12 +162,6 @@ def force_profile(time: np.ndarray) -> np.ndarray:
     return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
 
 
-# The strategies, eta -> settings: ``gain`` (eq. 14) scales the proportional gain and
-# friction compensation by eta (on section 5, the PD controller blended from the first
-# controller of 5.3 at eta = 1 to the second at 0); ``admittance`` (5.1.1) moves m and c
-# from their low values to ``ratio`` times them; ``damping`` (5.2) adds D (1 - eta) v.
-
-
 class Section5Gains(NamedTuple):
     """What a strategy sets for one step of the Fig. 7 loop."""
 
@@ -181,7 +176,7 @@ def _blend(eta: float, at_one: float, at_zero: float) -> float:
 
 
 def axis_strategy(strategy: str, plant: AxisPlant, ratio: float) -> Callable[[float], Gains]:
-    """``eta -> Gains`` for an axis plant."""
+    """``eta -> Gains`` for an axis plant (the strategies: docs/simulate.md)."""
     m, c = plant.mass, plant.damping
     if strategy == "gain":
         return lambda eta: Gains(m, c, eta, 0.0)
@@ -208,9 +203,12 @@ def section5_strategy(
     raise unknown_choice("strategy", strategy, STRATEGIES)
 
 
-def _unstable(k: int, dt: float, state: Mapping[str, float]) -> DataError:
+def _check_bounded(k: int, dt: float, **state: float) -> None:
+    """DataError once a velocity leaves :data:`VELOCITY_BOUND`: the run went unstable."""
+    if abs(state["velocity"]) < VELOCITY_BOUND and abs(state["desired_velocity"]) < VELOCITY_BOUND:
+        return
     shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
-    return DataError(
+    raise DataError(
         f"the simulation went unstable at step {k} (t = {k * dt:.3f} s): {shown}; "
         f"check the plant, noise and tremor parameters (a force limit bounds a vibration, "
         f"none lets it grow)"
@@ -222,29 +220,26 @@ def run_axis(
     arm: HumanArm,
     scenario: str,
     gains_of: Callable[[float], Gains],
-    config: ObserverConfig,
+    observe: Observe,
     held_eta: float | None,
     steps: int,
     seed: int | None,
-    observer: ObserverFactory | None = None,
-    delay: int = 0,
 ) -> dict[str, np.ndarray]:
     """The timeline's columns of one axis held by a person, with the observer in the loop.
 
-    ``held_eta`` None applies the observer's ``eta`` from ``delay`` samples later; a
-    number is applied instead (the observer still runs). For ``profile`` ``arm`` is
-    zeros and the force profile is the applied force. DataError when a velocity
-    leaves :data:`VELOCITY_BOUND`.
+    ``held_eta`` None applies the observer's ``eta``; a number is applied instead
+    (the observer still runs). For ``profile`` ``arm`` is zeros and the force
+    profile is the applied force. DataError when a velocity leaves
+    :data:`VELOCITY_BOUND`.
     """
     dt = plant.sample_period
-    time = np.arange(steps) * dt
+    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
     if scenario == "profile":
         targets = (np.zeros(steps), np.zeros(steps))
         tremor = force_profile(time)  # the whole applied force; the arm is absent
     else:
         targets = intention(scenario, time)
-    observe = _observer(observer, config, dt, delay)
     state = initial_loop_state(plant)
     rows: list[tuple[float, ...]] = []
     append = rows.append
@@ -263,19 +258,8 @@ def run_axis(
         axis = state.axis
         m0, m1, vd, pos = measured[0], measured[1], new.desired_velocity, axis.position
         append((t, f, m0, vd, axis.velocity, m1, pos, applied, raw, index, eta))
-        if not (
-            abs(new.axis.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND
-        ):
-            raise _unstable(
-                k,
-                dt,
-                {
-                    "velocity": new.axis.velocity,
-                    "position": new.axis.position,
-                    "desired_velocity": new.desired_velocity,
-                    "actuator_force": applied,
-                },
-            )
+        v, x = new.axis.velocity, new.axis.position
+        _check_bounded(k, dt, velocity=v, position=x, desired_velocity=vd, actuator_force=applied)
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
 
@@ -283,17 +267,14 @@ def run_axis(
 def run_section5(
     plant: Section5Plant,
     gains_of: Callable[[float], Section5Gains],
-    config: ObserverConfig,
+    observe: Observe,
     held_eta: float | None,
     steps: int,
-    observer: ObserverFactory | None = None,
-    delay: int = 0,
 ) -> dict[str, np.ndarray]:
     """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
     dt = plant.sample_period
-    time = np.arange(steps) * dt
+    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     forces = force_profile(time)
-    observe = _observer(observer, config, dt, delay)
     state, x = Section5State(), 0.0
     rows: list[tuple[float, ...]] = []
     for k, (t, f) in enumerate(zip(time.tolist(), forces.tolist(), strict=True)):
@@ -308,9 +289,6 @@ def run_section5(
         v = state.velocity
         rows.append((t, f, f, new.desired_velocity, v, v, x, robot, raw, index, eta))
         x += dt * new.velocity
-        if not (abs(new.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND):
-            raise _unstable(
-                k, dt, {"velocity": new.velocity, "desired_velocity": new.desired_velocity}
-            )
+        _check_bounded(k, dt, velocity=new.velocity, desired_velocity=new.desired_velocity)
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))

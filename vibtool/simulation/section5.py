@@ -1,9 +1,7 @@
 """The one-DOF system of Fig. 7 (section 5): admittance, PD velocity controller, robot.
 
-Admittance ``m, c`` (eq. 7/8), a PD velocity controller ``K, T_d`` and a robot
-of inertia ``M_r`` with damping ``C_r``, whose closed loop is eq. (9). ``M_r``
-and ``C_r`` are not given by the paper; :func:`section5_robot` derives them
-from the two controllers of section 5.3 through eqs. (10)-(11).
+``M_r`` and ``C_r`` are not given by the paper; :func:`section5_robot` derives them from the
+two controllers of section 5.3 through eqs. (10)-(11).
 """
 
 from __future__ import annotations
@@ -105,15 +103,7 @@ def section5_step(
     damping: float,
     added_damping: float = 0.0,
 ) -> Section5State:
-    """Advance the Fig. 7 loop by one period with the force ``f_H`` held (pure).
-
-    The admittance gives the new ``v_d``. The PD term ``K T_d de/dt`` turns a
-    jump of ``v_d`` into an impulse, which moves the inertia ``M_r`` by
-    ``K T_d dv_d / (M_r + K T_d)``; between samples the loop is the first-order
-    system of eq. (9), solved exactly: ``v`` relaxes to ``S_r v_d`` with the time
-    constant ``tau`` of eq. (11). So eqs. (10)-(11) hold for any step size, and a
-    controller blended per step (the adaptive law) stays stable.
-    """
+    """Advance the Fig. 7 loop by one period with ``f_H`` held, exactly (pure; docs/simulate.md)."""
     vd = admittance_step(state.desired_velocity, force, mass, damping, plant.sample_period)
     k, kt = controller.gain, controller.gain * controller.derivative_time
     inertia = plant.robot_inertia + kt
