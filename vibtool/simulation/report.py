@@ -1,8 +1,4 @@
-"""What ``simulate`` hands back: each scenario with and without the controller, the check.
-
-The check records each criterion's value against its limit and says why it
-passed or failed, so that ``simulate --check`` can explain a failure in one line.
-"""
+"""What ``simulate`` hands back: each scenario with and without the controller, the check."""
 
 from __future__ import annotations
 
@@ -154,13 +150,7 @@ def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
 
 
 def check_tuning(stiff_hold: Comparison, free_move: Comparison) -> Verdict:
-    """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched.
-
-    Stiff-hold: the vibration RMS of the last second with the controller is at
-    most :data:`MAX_AMPLITUDE_RATIO` times the one without (the suppression the
-    paper reports, measured once the index has had time to act). Free-move:
-    ``eta`` never below 1 and tracking RMS changed by at most 1 %.
-    """
+    """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched (docs/simulate.md)."""
     return Verdict((_suppression(stiff_hold), *_free_motion(free_move)))
 
 
@@ -176,11 +166,15 @@ class SimulationReport:
         The requested scenario, then the check's other scenarios.
     verdict : Verdict or None
         The check's outcome; None without the check.
+    deadlines : dict or None
+        Of a run paced in real time over DDS: ``missed`` (samples whose eta came
+        after the next sample was due), ``samples`` and ``worst_late_s``.
     """
 
     request: SimulationRequest
     comparisons: tuple[Comparison, ...]
     verdict: Verdict | None
+    deadlines: dict[str, Any] | None = None
 
     @property
     def main(self) -> Comparison:
@@ -190,7 +184,7 @@ class SimulationReport:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary of every scenario and the verdict."""
         r = self.request
-        return {
+        data = {
             "plant": r.plant,
             "axis": r.axis if r.plant == "iad" else None,
             "strategy": r.strategy,
@@ -200,6 +194,11 @@ class SimulationReport:
             "scenarios": [c.to_dict() for c in self.comparisons],
             "check": None if self.verdict is None else self.verdict.to_dict(),
         }
+        if r.eta_delay:  # absent at 0, as the summaries were before the option
+            data["eta_delay_steps"] = r.eta_delay
+        if self.deadlines is not None:
+            data["deadlines"] = self.deadlines
+        return data
 
     def to_text(self) -> str:
         """Side-by-side tables and the verdict, for a terminal."""
@@ -208,7 +207,14 @@ class SimulationReport:
         lines = [
             f"vibtool simulate: plant {r.plant}{axis}, strategy {r.strategy}, seed {r.seed}, "
             f"T_s = {SAMPLE_PERIOD * 1000:g} ms"
+            + (f", eta applied {r.eta_delay} T_s late" if r.eta_delay else "")
         ]
+        if self.deadlines is not None:
+            d = self.deadlines
+            lines.append(
+                f"real time over DDS: {d['missed']} of {d['samples']} eta late for the next "
+                f"sample, worst by {d['worst_late_s']:.3g} s"
+            )
         for comp in self.comparisons:
             lines += ["", *_comparison_lines(comp)]
         if self.verdict is not None:

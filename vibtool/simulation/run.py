@@ -1,17 +1,12 @@
-"""What a run is: the person's scenario, the strategy ``eta`` drives, the loop, its timeline.
-
-Every control period the :class:`~vibtool.observer.streaming.StreamingObserver`
-sees the **measured velocity** (the signal the paper's section 7 observes, and
-the one its presets are scaled for), and its control ratio ``eta`` drives a
-strategy. Scenario values and their sources are in docs/simulate.md.
-"""
+"""What a run is: the person's scenario, the strategy ``eta`` drives, the loop, its timeline."""
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
@@ -66,6 +61,37 @@ MOVE_SPEED, MOVE_RAMP = 0.5, 0.5
 #: Beyond this speed (m/s), of the robot or of what the admittance commands, the
 #: simulation has gone unstable, whatever the plant.
 VELOCITY_BOUND = 100.0
+
+
+class Observer(Protocol):
+    """A run's observer: a ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
+
+    def update(self, t: float, y: float) -> tuple[float, float, float]: ...
+
+
+#: Makes a run's observer from its config and ``T_s``.
+ObserverFactory = Callable[[ObserverConfig, float], Observer]
+#: ``(t, y) -> (index_raw, index, eta)``: a run's observer, its eta as applied.
+Observe = Callable[[float, float], tuple[float, float, float]]
+
+
+def delayed_observer(
+    factory: ObserverFactory | None, config: ObserverConfig, dt: float, delay: int
+) -> Observe:
+    """``(t, y) -> (index_raw, index, eta)``, the eta of ``delay`` samples before (1 before any)."""
+    if factory is None:
+        from ..observer.streaming import StreamingObserver
+
+        factory = StreamingObserver
+    obs = factory(config, dt)
+    pending = deque([1.0] * delay)
+
+    def step(t: float, y: float) -> tuple[float, float, float]:
+        raw, index, eta = obs.update(t, y)
+        pending.append(eta)
+        return raw, index, pending.popleft()
+
+    return step
 
 
 @dataclass(frozen=True)
@@ -136,12 +162,6 @@ def force_profile(time: np.ndarray) -> np.ndarray:
     return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
 
 
-# The strategies, eta -> settings: ``gain`` (eq. 14) scales the proportional gain and
-# friction compensation by eta (on section 5, the PD controller blended from the first
-# controller of 5.3 at eta = 1 to the second at 0); ``admittance`` (5.1.1) moves m and c
-# from their low values to ``ratio`` times them; ``damping`` (5.2) adds D (1 - eta) v.
-
-
 class Section5Gains(NamedTuple):
     """What a strategy sets for one step of the Fig. 7 loop."""
 
@@ -156,7 +176,7 @@ def _blend(eta: float, at_one: float, at_zero: float) -> float:
 
 
 def axis_strategy(strategy: str, plant: AxisPlant, ratio: float) -> Callable[[float], Gains]:
-    """``eta -> Gains`` for an axis plant."""
+    """``eta -> Gains`` for an axis plant (the strategies: docs/simulate.md)."""
     m, c = plant.mass, plant.damping
     if strategy == "gain":
         return lambda eta: Gains(m, c, eta, 0.0)
@@ -183,9 +203,12 @@ def section5_strategy(
     raise unknown_choice("strategy", strategy, STRATEGIES)
 
 
-def _unstable(k: int, dt: float, state: Mapping[str, float]) -> DataError:
+def _check_bounded(k: int, dt: float, **state: float) -> None:
+    """DataError once a velocity leaves :data:`VELOCITY_BOUND`: the run went unstable."""
+    if abs(state["velocity"]) < VELOCITY_BOUND and abs(state["desired_velocity"]) < VELOCITY_BOUND:
+        return
     shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
-    return DataError(
+    raise DataError(
         f"the simulation went unstable at step {k} (t = {k * dt:.3f} s): {shown}; "
         f"check the plant, noise and tremor parameters (a force limit bounds a vibration, "
         f"none lets it grow)"
@@ -197,7 +220,7 @@ def run_axis(
     arm: HumanArm,
     scenario: str,
     gains_of: Callable[[float], Gains],
-    config: ObserverConfig,
+    observe: Observe,
     held_eta: float | None,
     steps: int,
     seed: int | None,
@@ -209,17 +232,14 @@ def run_axis(
     profile is the applied force. DataError when a velocity leaves
     :data:`VELOCITY_BOUND`.
     """
-    from ..observer.streaming import StreamingObserver
-
     dt = plant.sample_period
-    time = np.arange(steps) * dt
+    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
     if scenario == "profile":
         targets = (np.zeros(steps), np.zeros(steps))
         tremor = force_profile(time)  # the whole applied force; the arm is absent
     else:
         targets = intention(scenario, time)
-    obs = StreamingObserver(config, dt)
     state = initial_loop_state(plant)
     rows: list[tuple[float, ...]] = []
     append = rows.append
@@ -231,26 +251,15 @@ def run_axis(
     ):
         f = handle_force(arm, state.axis, xr, vr, mus)
         measured = sense(state, f, fn, vn)
-        raw, index, eta = obs.update(t, measured[1])
+        raw, index, eta = observe(t, measured[1])
         if held_eta is not None:
             eta = held_eta
         new, applied = loop_step(plant, arm, state, f, measured, gains_of(eta), (xr, vr), mus)
         axis = state.axis
         m0, m1, vd, pos = measured[0], measured[1], new.desired_velocity, axis.position
         append((t, f, m0, vd, axis.velocity, m1, pos, applied, raw, index, eta))
-        if not (
-            abs(new.axis.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND
-        ):
-            raise _unstable(
-                k,
-                dt,
-                {
-                    "velocity": new.axis.velocity,
-                    "position": new.axis.position,
-                    "desired_velocity": new.desired_velocity,
-                    "actuator_force": applied,
-                },
-            )
+        v, x = new.axis.velocity, new.axis.position
+        _check_bounded(k, dt, velocity=v, position=x, desired_velocity=vd, actuator_force=applied)
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
 
@@ -258,21 +267,18 @@ def run_axis(
 def run_section5(
     plant: Section5Plant,
     gains_of: Callable[[float], Section5Gains],
-    config: ObserverConfig,
+    observe: Observe,
     held_eta: float | None,
     steps: int,
 ) -> dict[str, np.ndarray]:
     """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
-    from ..observer.streaming import StreamingObserver
-
     dt = plant.sample_period
-    time = np.arange(steps) * dt
+    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     forces = force_profile(time)
-    obs = StreamingObserver(config, dt)
     state, x = Section5State(), 0.0
     rows: list[tuple[float, ...]] = []
     for k, (t, f) in enumerate(zip(time.tolist(), forces.tolist(), strict=True)):
-        raw, index, eta = obs.update(t, state.velocity)
+        raw, index, eta = observe(t, state.velocity)
         if held_eta is not None:
             eta = held_eta
         controller, m, c, added = gains_of(eta)
@@ -283,9 +289,6 @@ def run_section5(
         v = state.velocity
         rows.append((t, f, f, new.desired_velocity, v, v, x, robot, raw, index, eta))
         x += dt * new.velocity
-        if not (abs(new.velocity) < VELOCITY_BOUND and abs(new.desired_velocity) < VELOCITY_BOUND):
-            raise _unstable(
-                k, dt, {"velocity": new.velocity, "desired_velocity": new.desired_velocity}
-            )
+        _check_bounded(k, dt, velocity=new.velocity, desired_velocity=new.desired_velocity)
         state = new
     return dict(zip(TIMELINE_COLUMNS, np.array(rows).T, strict=True))
