@@ -30,6 +30,13 @@ settings.register_profile("dev", max_examples=15, **_common)
 settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
+# Whatever ROS 2 process a test starts (the docs' `simulate --ros2` commands included) stays on
+# the loopback interface, in a domain of this worker's own; tests/test_node.py's ros_env gives
+# each of its tests a domain of its own below 90.
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["ROS_DOMAIN_ID"] = str(100 + int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0))
+os.environ.pop("ROS_STATIC_PEERS", None)
+
 
 def pytest_configure(config: pytest.Config) -> None:
     """Where ``../shared`` must be here (CI, ``.ci/run``), its absence stops the run at once:
