@@ -425,7 +425,7 @@ def test_choice_lists_are_the_librarys():
     from vibtool.cli.tune import tune
     from vibtool.observer.config import PRESETS
     from vibtool.outputs.writers import FORMATS
-    from vibtool.series.choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+    from vibtool.series.request import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
     from vibtool.simulation.names import CLOSED_LOOP_SCENARIOS, PLANTS, PROTOTYPES
 
     assert _choices(analyze, "time_unit") == TIME_UNITS

@@ -9,6 +9,7 @@ from __future__ import annotations
 import re
 import warnings
 from functools import partial
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -18,20 +19,35 @@ from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers.tabular.dialects import LOG_NAMING, TIME_COLUMN_NAMES
-from vibtool.series import builder, columns, timebase, whole
-from vibtool.series.naming import PLAIN_NAMING
+from vibtool.series import clock, columns, whole
+from vibtool.series.columns import PLAIN_NAMING, ColumnNaming
 from vibtool.series.request import Signal, SignalRequest
 from vibtool.series.whole import signal_from_numbers
 
 SRC = "log.csv"
 
 # The series functions with the naming the readers give them.
-SampleBuilder = partial(builder.SampleBuilder, naming=LOG_NAMING)
+SampleBuilder = partial(whole.SampleBuilder, naming=LOG_NAMING)
 signal_from_frame = partial(whole.signal_from_frame, naming=LOG_NAMING)
 choose_columns = partial(columns.choose_columns, naming=LOG_NAMING)
 header_columns = partial(columns.header_columns, naming=LOG_NAMING)
-parse_time = partial(timebase.parse_time, naming=LOG_NAMING)
-parse_time_unit = partial(timebase.parse_time_unit, naming=LOG_NAMING)
+
+
+def parse_time_unit(
+    column: pd.Series, unit: str = "auto", *, naming: ColumnNaming = LOG_NAMING, **options: Any
+) -> tuple[np.ndarray, str, str | None]:
+    """Seconds, unit and note of a time column, read with the naming the readers give."""
+    read = clock.read_time_column(column, unit, naming=naming, **options)
+    return read.seconds, read.unit, read.note
+
+
+def parse_time(
+    column: pd.Series, unit: str = "auto", **options: Any
+) -> tuple[np.ndarray, str | None]:
+    seconds, _, note = parse_time_unit(column, unit, **options)
+    return seconds, note
+
+
 is_time_name = LOG_NAMING.is_time_name
 
 
@@ -796,7 +812,7 @@ def test_plain_naming_knows_no_log_dialects():
         whole.signal_from_frame(frame, request, source=SRC)
     assert read(frame, signal="position0").name == "field.position0"
     assert PLAIN_NAMING.is_time_name(" Time ") and not PLAIN_NAMING.is_time_name("time_ms")
-    assert timebase.parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "s"
+    assert parse_time_unit(pd.Series([0, 1, 2]), name="time_ms", naming=PLAIN_NAMING)[1] == "s"
     assert parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "ms"
 
 

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import click
 
 from ..observer.config import PRESETS
-from ..series.choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+from ..series.request import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 from .values import FINITE, SEED, WHOLE, Number
 
 if TYPE_CHECKING:

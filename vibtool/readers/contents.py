@@ -31,9 +31,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, VibtoolError
-from ..series.cells import present
 from ..series.clock import TableClock, iso_utc, start_utc
-from ..series.columns import header_columns, is_number_column
+from ..series.columns import header_columns, is_number_column, present
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
 from .tabular.dialects import LOG_NAMING

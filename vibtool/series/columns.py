@@ -1,52 +1,130 @@
-"""Which columns of a log are the time and the signal.
+"""Which columns of a log are the time and the signal, and how messages speak of cells and columns.
 
 A column is named by its exact name, its name in any case, its 1-based
-position, or a looser spelling the log's :class:`~vibtool.series.naming.ColumnNaming`
-accepts; without a name the time column is found by name and the signal is
-the one numeric column left. Errors list the columns there are.
+position, or a looser spelling the log's :class:`ColumnNaming` accepts; without
+a name the time column is found by name and the signal is the one numeric
+column left. Errors list the columns there are.
 """
 
 from __future__ import annotations
 
 import difflib
+import math
 import unicodedata
 from collections.abc import Collection, Iterable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ..errors import InputError, arg, quote
-from .cells import name_of
-from .naming import PLAIN_NAMING, ColumnNaming
 from .request import SignalRequest
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = [
-    "choose_columns",
-    "find_time_column",
-    "header_columns",
-    "is_number_column",
-    "list_columns",
-    "number_columns",
-    "unique_names",
-]
-
+#: Integers from this size on are not all exact in float64.
+EXACT_FLOAT_INTS = 2.0**53
+#: The farthest an absolute time (a date, a stamp in ms, us or ns) may be from
+#: 1970-01-01 UTC, in s: what int64 nanoseconds hold (1677-09-21 to 2262-04-11).
+EPOCH_RANGE_S = 2**63 / 1e9
+#: A first time at or after this many seconds since 1970 (2001-09-09T01:46:40Z) ...
+EPOCH_FROM_S = 1e9
+#: ... and before this one (2100-01-01T00:00:00Z) is a time stamp since 1970.
+EPOCH_UNTIL_S = 4102444800.0
+#: Why an absolute time outside :data:`EPOCH_RANGE_S` is refused, for messages.
+RANGE_NOTE = "outside 1677-2262, the times int64 nanoseconds since 1970 hold"
+#: Characters of a column name a message quotes before cutting it (names run longer
+#: than cells: ``/panda/franka_state_controller/franka_states/O_F_ext_hat_K/0``).
+NAME_LIMIT = 120
 _MAX_LISTED = 20
 # Characters of names a list shows, so that the message fits a terminal line.
 _LIST_WIDTH = 100
 
 
-def list_columns(names: Sequence[str]) -> str:
-    """Column names as messages list them: quoted, at most 20 (100 characters), then how many more.
+class ColumnNaming:
+    """How a family of logs names its columns; subclass and override for one (the readers do).
 
-    Parameters
+    This plain naming knows only :attr:`time_names`, in any case: no unit in a
+    name, no aliases, and an empty cell is a missing value.
+
+    Attributes
     ----------
-    names : sequence of str
-
-    Returns
-    -------
-    str
+    time_names : tuple of str
+        Lower-case names taken as the time column when none is named, in the
+        order messages list them.
+    header_stamp_example : str
+        A name of a header-stamp column, for the message when none is found.
     """
+
+    time_names: tuple[str, ...] = ("time", "t", "timestamp")
+    header_stamp_example: str = "header.stamp"
+
+    def is_time_name(self, name: str) -> bool:
+        """Whether ``name`` (spaces around it and case aside) is taken as a time column's name."""
+        return str(name).strip().lower() in self.time_names
+
+    def unit_from_name(self, name: str) -> str | None:
+        """The time unit (``s``, ``ms``, ``us`` or ``ns``) written in ``name``, if any."""
+        return None
+
+    def aliases(self, names: Sequence[str], key: str) -> list[str]:
+        """The columns ``key`` could mean although it is none of ``names`` in any case."""
+        return []
+
+    def header_stamps(self, names: Sequence[str]) -> list[str]:
+        """The columns that can hold message header stamps (``time_source='header'``)."""
+        return [n for n in names if str(n).strip().lower() == "header.stamp"]
+
+    def sparse_rows(self, time_name: str | None) -> str | None:
+        """Why an empty signal cell is no sample (rather than a missing value) under ``time_name``.
+
+        Some exports write a row for each sample of any of several signals and
+        leave the other signals' cells empty; the note about skipped rows quotes
+        this reason. None: an empty cell is a missing value.
+        """
+        return None
+
+
+#: What :mod:`vibtool.series` assumes when it is given no naming.
+PLAIN_NAMING = ColumnNaming()
+
+
+def name_of(name: object) -> str:
+    """A column name as messages quote it: its ``repr``, cut past :data:`NAME_LIMIT` characters."""
+    return quote(name, NAME_LIMIT)
+
+
+def describe(raw: Any) -> str:
+    """What a bad cell held, in words a user recognises from the file (``the text 'abc'``)."""
+    if isinstance(raw, str):
+        return f"the text {quote(raw.strip())}" if raw.strip() else "an empty cell"
+    if isinstance(raw, np.generic):
+        raw = raw.item()
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) >= 10**30:
+        # (str() of an int past 4300 digits raises)
+        return f"an integer of about {int(raw.bit_length() * 0.30103) + 1} digits"
+    if isinstance(raw, int | float) and not isinstance(raw, bool) and not math.isnan(raw):
+        return f"the value {raw!r}"
+    return "a missing value (empty cell or NaN)"
+
+
+def present(column: pd.Series) -> np.ndarray:
+    """Mask of cells that hold something (not NaN/None, not blank text)."""
+    import pandas as pd
+
+    held = column.notna().to_numpy(dtype=bool)
+    if pd.api.types.is_numeric_dtype(column):
+        return held
+    text = column.astype("string").str.strip()
+    return held & (text != "").fillna(False).to_numpy(dtype=bool)
+
+
+def count_rows(count: int) -> str:
+    return f"{count} row" if count == 1 else f"{count} rows"
+
+
+def list_columns(names: Sequence[str]) -> str:
+    """Column names as messages list them: quoted, at most 20 (100 characters), then how many more."""
     shown: list[str] = []
     width = 0
     for name in names[:_MAX_LISTED]:
@@ -60,17 +138,7 @@ def list_columns(names: Sequence[str]) -> str:
 
 
 def unique_names(columns: Iterable[object]) -> list[str]:
-    """Column names as strings, repeats numbered ``a.1``, ``a.2`` as pandas does for CSV.
-
-    Parameters
-    ----------
-    columns : iterable
-        A table's column labels.
-
-    Returns
-    -------
-    list of str
-    """
+    """Column names as strings, repeats numbered ``a.1``, ``a.2`` as pandas does for CSV."""
     names: list[str] = []
     # A set, and the last number given to each name: thousands of columns stay linear.
     taken: set[str] = set()
@@ -137,37 +205,14 @@ def _resolve_column(
 
 
 def find_time_column(names: Sequence[str], naming: ColumnNaming = PLAIN_NAMING) -> str | None:
-    """The first column named exactly like a time column, else the first time name with a unit.
-
-    Parameters
-    ----------
-    names : sequence of str
-        Column names in file order.
-    naming : ColumnNaming
-        Which names are time names.
-
-    Returns
-    -------
-    str or None
-        None if no column has a time name.
-    """
+    """The first column named exactly like a time column, else the first time name with a unit."""
     wanted = set(naming.time_names)
     exact = next((n for n in names if n.strip().lower() in wanted), None)
     return exact if exact is not None else next((n for n in names if naming.is_time_name(n)), None)
 
 
 def number_columns(frame: pd.DataFrame) -> set[str]:
-    """The columns of ``frame`` that :func:`is_number_column` accepts, found for all at once.
-
-    Parameters
-    ----------
-    frame : pandas.DataFrame
-        A log, its columns named by strings.
-
-    Returns
-    -------
-    set of str
-    """
+    """The columns of ``frame`` that :func:`is_number_column` accepts, found for all at once."""
     import pandas as pd
 
     types = pd.api.types
@@ -192,18 +237,8 @@ def number_columns(frame: pd.DataFrame) -> set[str]:
 
 
 def is_number_column(column: pd.Series) -> bool:
-    """Whether a column holds numbers, or text whose cells are mostly numbers.
-
-    Parameters
-    ----------
-    column : pandas.Series
-        One column of a log (a few corrupt cells leave it numeric).
-
-    Returns
-    -------
-    bool
-        False for booleans, dates and durations.
-    """
+    """Whether a column holds numbers, or text whose cells are mostly numbers (not booleans,
+    dates or durations)."""
     import pandas as pd
 
     types = pd.api.types
@@ -240,33 +275,28 @@ def _pick_signal(
     )
 
 
-def _header_stamp(names: list[str], source: str, naming: ColumnNaming) -> str:
-    """The column of message header stamps, for ``time_source='header'``."""
-    found = naming.header_stamps(names)
-    if len(found) != 1:
-        raise InputError(
-            f"{source}: {arg('time_source', 'header')} needs one header stamp column such as "
-            f"{name_of(naming.header_stamp_example)}; its columns are: {list_columns(names)}. "
-            f"Pass {arg('time', 'NAME')}"
-        )
-    return found[0]
-
-
 def _time_column(
     names: list[str], request: SignalRequest, source: str, naming: ColumnNaming
 ) -> str | None:
     if request.time is not None:
         return _resolve_column(names, request.time, role="time", source=source, naming=naming)
     if request.time_source == "header" and request.rate is None:
-        return _header_stamp(names, source, naming)
-    found = find_time_column(names, naming)
-    if found is None and request.rate is None:
+        found = naming.header_stamps(names)
+        if len(found) != 1:
+            raise InputError(
+                f"{source}: {arg('time_source', 'header')} needs one header stamp column such as "
+                f"{name_of(naming.header_stamp_example)}; its columns are: {list_columns(names)}. "
+                f"Pass {arg('time', 'NAME')}"
+            )
+        return found[0]
+    found_time = find_time_column(names, naming)
+    if found_time is None and request.rate is None:
         raise InputError(
             f"{source} has no time column (looked for {', '.join(naming.time_names)}); "
             f"its columns: {list_columns(names)}. Pass {arg('time', 'NAME')}, or "
             f"{arg('rate', 'HZ')} if it was sampled at a fixed rate"
         )
-    return found
+    return found_time
 
 
 def choose_columns(
@@ -277,33 +307,12 @@ def choose_columns(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> tuple[str, str | None]:
-    """Pick the signal and time columns ``request`` asks for among ``names``.
+    """The signal and time columns ``request`` asks for among ``names``.
 
-    Parameters
-    ----------
-    names : list of str
-        Column names in file order.
-    request : SignalRequest
-        ``signal`` and ``time`` by name (exact, then any case) or 1-based position.
-    numeric : collection of str, optional
-        Names of the numeric columns, the candidates when ``request.signal`` is
-        None; None (e.g. only a header is known) makes every column a candidate.
-    source : str
-        File name for messages.
-    naming : ColumnNaming
-        The log's naming conventions (time names, aliases, header stamps).
-
-    Returns
-    -------
-    signal_name : str
-    time_name : str or None
-        None when times come from ``request.rate``.
-
-    Raises
-    ------
-    InputError
-        On an unknown or ambiguous column (the message lists the columns), no
-        time column and no rate, or no single obvious signal column.
+    ``numeric`` names the candidates when ``request.signal`` is None (None makes
+    every column one); the time is None when it comes from ``request.rate``.
+    Raises :class:`InputError` on an unknown or ambiguous column, no time column
+    and no rate, or no single obvious signal column.
     """
     time_name = _time_column(names, request, source, naming)
     # Even when a rate replaces it, a time column is never offered as the signal.
@@ -330,32 +339,10 @@ def header_columns(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> tuple[str | None, str | None]:
-    """What column names alone decide, for a stream that has read only its header.
+    """:func:`choose_columns` for a stream that has read only its header.
 
-    Parameters
-    ----------
-    names : list of str
-        Column names in file order.
-    request : SignalRequest
-        As for :func:`choose_columns`.
-    source : str
-        File name for messages.
-    naming : ColumnNaming
-        The log's naming conventions.
-
-    Returns
-    -------
-    signal : str or None
-        As :func:`choose_columns` gives it, except None when ``request.signal``
-        is None: picking the one numeric column needs data.
-    time : str or None
-        None when times come from ``request.rate``.
-
-    Raises
-    ------
-    InputError
-        As :func:`choose_columns` for unknown or ambiguous names, no time column
-        and no rate, or no candidate.
+    The signal is None when ``request.signal`` is: picking the one numeric
+    column needs data.
     """
     time_name = _time_column(names, request, source, naming)
     if request.signal is None:

@@ -1,7 +1,7 @@
 """What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`).
 
-Also the choice lists a request is checked against (from :mod:`.choices`): ``TIME_UNITS``,
-``NAN_POLICIES`` and ``TIME_SOURCES``.
+It imports nothing heavy: the command line builds its options from the choice
+lists here at start-up, before numpy loads.
 """
 
 from __future__ import annotations
@@ -9,13 +9,22 @@ from __future__ import annotations
 import math
 import shlex
 from dataclasses import dataclass, fields
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import InputError, arg, quote
-from .choices import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
 
-__all__ = ["Signal", "SignalRequest"]
+if TYPE_CHECKING:
+    import numpy as np
+
+__all__ = ["NAN_POLICIES", "TIME_SOURCES", "TIME_UNITS", "Signal", "SignalRequest"]
+
+#: Units of a time column: ``auto`` guesses (see :func:`~vibtool.series.clock.read_time_column`).
+TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
+#: What to do with missing or non-numeric values.
+NAN_POLICIES = ("error", "drop", "interpolate")
+#: Where message logs take a sample's time: ``header`` (``header.stamp``), ``log``
+#: (when the recorder logged it), or ``auto`` (the header where there is one).
+TIME_SOURCES = ("auto", "header", "log")
 
 
 @dataclass(frozen=True)
@@ -29,7 +38,7 @@ class SignalRequest:
         None picks the only numeric column that is not the time.
     time : str or None
         Time column name or 1-based position; None finds it by name (see
-        :class:`~vibtool.series.naming.ColumnNaming`) unless ``rate`` is given.
+        :class:`~vibtool.series.columns.ColumnNaming`) unless ``rate`` is given.
     time_unit : str
         One of :data:`TIME_UNITS`.
     rate : float or None
@@ -91,7 +100,7 @@ class SignalRequest:
             )
 
     def command(self, source: str) -> str:
-        """The log and how it was read, as a command this message suggests names them.
+        """The log and how it was read, as the arguments of a command a message suggests.
 
         Parameters
         ----------
@@ -101,11 +110,10 @@ class SignalRequest:
         Returns
         -------
         str
-            ``source`` quoted for a shell, then each option that differs from
-            its default (``signal`` left out) as a parameter reference
-            (:func:`~vibtool.errors.arg`), which the command line spells as its
-            flag (``ros2.csv --ros2-csv geometry_msgs/msg/WrenchStamped``), so that
-            the suggested ``vibtool tune --from`` reads the log as this run did.
+            ``source`` quoted for a shell, then each option that differs from its
+            default (``signal`` left out) as a parameter reference
+            (:func:`~vibtool.errors.arg`), so that the suggested ``vibtool tune
+            --from`` reads the log as this run did.
         """
         words = [shlex.quote(source)]
         for f in fields(self):
@@ -141,15 +149,13 @@ class Signal:
         log knows it (a bag's or MCAP's log time, a CSV's epoch time stamps).
     origin_ns : int or None
         For message logs: the instant ``time = 0`` stands for, in ns since the
-        Unix epoch on the clock ``time_name`` names (the first message's
-        ``header.stamp`` or log time), so that signals of two topics can be put
-        on one time base; None for tables (their columns share rows).
+        Unix epoch on the clock ``time_name`` names, so that signals of two
+        topics can be put on one time base; None for tables.
     log_clock : tuple of ndarray, or None
         For message logs timed by ``header.stamp``: each message's time (s, as
-        ``time``, increasing) and its log time (int64 ns since the Unix epoch),
-        so that outputs stamp a sample when its message was logged and line up
-        with the log in a viewer; None when ``time`` is the log time already,
-        or for tables.
+        ``time``) and its log time (int64 ns since the Unix epoch), so that
+        outputs stamp a sample when its message was logged; None when ``time``
+        is the log time already, or for tables.
     warnings : tuple of str
         What reading it warned of (a truncated file, an assumed type), for the
         caller to say once.

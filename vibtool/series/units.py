@@ -1,14 +1,8 @@
-"""The physical unit of a signal, where the log says it: a column's name or a ROS field.
-
-Units feed messages (a force under a preset made for m/s) and figure axes; a
-unit vibtool cannot be sure of is None, never a guess.
-"""
+"""The physical unit of a signal where the log says it (a column's name, a ROS field); never a guess."""
 
 from __future__ import annotations
 
 import re
-
-__all__ = ["unit_of_column", "unit_of_field", "without_unit"]
 
 # "Fx (N)", "Fx [N]", "velocity_m/s" is not claimed: only a bracketed suffix is a unit.
 _BRACKETED = re.compile(r"[\(\[]\s*([^()\[\]]{1,16}?)\s*[\)\]]\s*$")
@@ -43,19 +37,9 @@ _FIELDS: tuple[tuple[str, str, str], ...] = (
 
 
 def unit_of_column(name: str) -> str | None:
-    """The unit a column's name states in a bracketed suffix, e.g. ``"N"`` for ``"Fx (N)"``.
+    """The unit a column's name states in a final ``(…)`` or ``[…]``, or None.
 
-    Parameters
-    ----------
-    name : str
-        A column name.
-
-    Returns
-    -------
-    str or None
-        The text in the final ``(…)`` or ``[…]``, or None when there is none,
-        or when the name is a message field's element (``/topic.array[k]``,
-        ``/joint_states.velocity[elbow]``), whose bracket is no unit.
+    A message field's element (``/topic.array[k]``) has a bracket that is no unit.
 
     Examples
     --------
@@ -73,16 +57,6 @@ def unit_of_column(name: str) -> str | None:
 def without_unit(name: str) -> str:
     """A column's name without the unit :func:`unit_of_column` reads in it.
 
-    Parameters
-    ----------
-    name : str
-        A column name.
-
-    Returns
-    -------
-    str
-        ``name`` without its bracketed unit and the spaces before it, else ``name``.
-
     Examples
     --------
     >>> without_unit("objectLeftFx (N)"), without_unit("force")
@@ -94,20 +68,8 @@ def without_unit(name: str) -> str:
 
 
 def unit_of_field(msgtype: str, path: str) -> str | None:
-    """The unit ROS conventions (REP 103) give a field of a message type.
-
-    Parameters
-    ----------
-    msgtype : str
-        The message type, e.g. ``"geometry_msgs/msg/WrenchStamped"`` (ROS 1's
-        ``geometry_msgs/WrenchStamped`` too).
-    path : str
-        The field path inside the message, e.g. ``"wrench.force.x"``.
-
-    Returns
-    -------
-    str or None
-        E.g. ``"N"``; None for a type or field the table does not cover.
+    """The unit ROS conventions (REP 103) give a field path of a message type (ROS 1 or 2),
+    or None for one the table does not cover.
 
     Examples
     --------

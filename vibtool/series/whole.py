@@ -1,31 +1,589 @@
-"""A whole log's samples to one :class:`~vibtool.series.request.Signal`, through a :class:`~vibtool.series.builder.SampleBuilder`.
+"""From a log's rows to one clean, evenly sampled :class:`~vibtool.series.request.Signal`.
 
-:func:`signal_from_frame` takes a table (pandas), :func:`signal_from_numbers`
-and :func:`signal_from_plain` arrays a reader already holds; all three end in
-the same checks, so a log gives the same signal, notes and errors whichever
-way it was read.
+A :class:`SampleBuilder` picks the time and signal columns, converts times to
+seconds on the run's one time axis (:mod:`.clock`), applies the NaN policy,
+drops repeated samples (``dedupe``) and checks that times strictly increase and
+keep the bounds of :mod:`.sampling`. It takes a whole table or a stream's
+chunks: every cell is read on its own, so both give the same samples, and what
+needs whole columns (column choice, the unit ``auto`` stands for) is decided by
+the first table. :func:`signal_from_frame`, :func:`signal_from_numbers` and
+:func:`signal_from_plain` end in the same checks (length, interpolation,
+jitter or resampling), so a log gives the same signal, notes and errors
+whichever way it was read. Row numbers in messages are 1-based data rows, the
+header not counted; the first bad row wins.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+import warnings
+from collections.abc import Collection
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import DataError, InputError
+from ..errors import DataError, InputError, VibtoolWarning, arg, quote
 from ..observer.offline import check_samples
-from .builder import SampleBuilder
-from .cleaning import Samples, check_length, interpolate_gaps
-from .naming import PLAIN_NAMING, ColumnNaming
+from ..observer.windows import sample_period
+from .clock import TableClock, guess_numeric_unit, seconds_from_numbers, stamps_ns
+from .columns import (
+    PLAIN_NAMING,
+    RANGE_NOTE,
+    ColumnNaming,
+    choose_columns,
+    count_rows,
+    describe,
+    find_time_column,
+    name_of,
+    number_columns,
+    present,
+    unique_names,
+)
 from .request import Signal, SignalRequest
-from .sampling import check_timing
+from .sampling import (
+    GAP_FACTOR,
+    JITTER_TOLERANCE,
+    Gaps,
+    TimesFrom,
+    check_duration,
+    check_sample_count,
+    check_sample_period,
+    jitter_message,
+)
 from .units import unit_of_column
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["signal_from_frame", "signal_from_numbers", "signal_from_plain"]
+
+@dataclass
+class Samples:
+    """Samples being cleaned: float64 times (s) and values, and the 1-based data row of
+    each (-1 once resampled)."""
+
+    t: np.ndarray
+    y: np.ndarray
+    rows: np.ndarray
+
+    def keep(self, mask: np.ndarray | slice) -> None:
+        self.t, self.y, self.rows = self.t[mask], self.y[mask], self.rows[mask]
+
+
+@dataclass(frozen=True)
+class _Last:
+    """The last sample kept so far: where a later chunk's times continue from."""
+
+    t: float
+    y: float
+    row: int
+
+
+def _signal_values(
+    column: pd.Series, *, name: str, source: str, column_checks: bool = True
+) -> np.ndarray:
+    """The signal column as float64, NaN where a cell is missing or not a number.
+
+    Raises if the column holds times or (with ``column_checks``, false for a
+    stream's later chunks) only text.
+    """
+    import pandas as pd
+
+    types = pd.api.types
+    if types.is_datetime64_any_dtype(column) or types.is_timedelta64_dtype(column):
+        raise InputError(
+            f"{source}: column {name_of(name)} holds times, not signal values; pass {arg('signal')}"
+        )
+    if types.is_numeric_dtype(column):
+        return column.to_numpy(dtype=np.float64, na_value=np.nan)
+    numbers = pd.to_numeric(column.astype("string").str.strip(), errors="coerce")
+    values = numbers.to_numpy(dtype=np.float64, na_value=np.nan)
+    if column_checks and present(column).any() and np.isnan(values).all():
+        raise InputError(
+            f"{source}: column {name_of(name)} holds text such as "
+            f"{quote(str(column.dropna().iloc[0]))}, "
+            f"not numbers; choose a numeric column with {arg('signal', 'NAME')}"
+        )
+    return values
+
+
+def _bad_value_error(
+    frame: pd.DataFrame,
+    where: list[tuple[str, str | None, np.ndarray]],
+    rows: np.ndarray,
+    source: str,
+    *,
+    whole: bool,
+    out_of_range: np.ndarray | None = None,
+) -> DataError:
+    """The error for the first bad cell over ``(role, column, bad mask)`` of the time and
+    signal; ``whole``: the frame is the whole log, so bad rows can be counted."""
+    firsts = [(int(np.flatnonzero(bad)[0]), role, col) for role, col, bad in where if bad.any()]
+    index, role, col = min(firsts, key=lambda item: item[0])
+    total = int(np.logical_or.reduce([bad for _, _, bad in where]).sum())
+    raw = frame[col].iloc[index] if col is not None else None
+    others = f" ({total} bad rows in all)" if whole and total > 1 else ""
+    fix = f"{arg('nan', 'drop')} to skip such rows"
+    if role == "signal":
+        fix += f" or {arg('nan', 'interpolate')} to fill them from their neighbours"
+    why = ""
+    if role == "time" and out_of_range is not None and out_of_range[index]:
+        why = f", {RANGE_NOTE}"
+        fix = f"{fix}, or check the log's clock"
+    return DataError(
+        f"{source}: {role} column {name_of(col)} has {describe(raw)} at row {int(rows[index])}"
+        f"{why}{others}; pass {fix}"
+    )
+
+
+def _interpolate_gaps(s: Samples, source: str) -> list[str]:
+    """Fill interior non-finite values linearly in time, drop leading and trailing ones; the notes."""
+    good = np.isfinite(s.y)
+    if good.all():
+        return []
+    if good.sum() < 2:
+        raise DataError(
+            f"{source} has only {int(good.sum())} finite signal values; cannot interpolate the rest"
+        )
+    finite = np.flatnonzero(good)
+    first, last = int(finite[0]), int(finite[-1])
+    edge = first + (s.y.size - 1 - last)
+    s.keep(slice(first, last + 1))
+    notes = []
+    bad = ~np.isfinite(s.y)
+    if bad.any():
+        good = ~bad
+        s.y = s.y.copy()
+        s.y[bad] = np.interp(s.t[bad], s.t[good], s.y[good])
+        notes.append(
+            f"interpolated {int(bad.sum())} missing signal values (the first at row "
+            f"{int(s.rows[bad][0])})"
+        )
+    if edge:
+        notes.append(f"dropped {count_rows(edge)} with missing signal values at the start or end")
+    return notes
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Elementwise equality where two NaNs count as equal (a NaN logged twice is a repeat)."""
+    return (a == b) | (np.isnan(a) & np.isnan(b))
+
+
+def _with_before(s: Samples, before: _Last | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if before is None or not s.t.size:
+        return s.t, s.y, s.rows
+    return (
+        np.concatenate(([before.t], s.t)),
+        np.concatenate(([before.y], s.y)),
+        np.concatenate(([before.row], s.rows)),
+    )
+
+
+def _repeats(s: Samples, before: _Last | None) -> np.ndarray:
+    """Mask of samples whose time and value equal the sample just before them.
+
+    Comparing with the sample before in the log (not the last one kept) is the
+    same thing: a run of equal samples all equal its first.
+    """
+    t, y, _ = _with_before(s, before)
+    repeat = (t[1:] == t[:-1]) & _same(y[1:], y[:-1])
+    return repeat if t.size > s.t.size else np.concatenate(([False], repeat))[: s.t.size]
+
+
+def _check_increasing(s: Samples, source: str, before: _Last | None = None) -> None:
+    t, y, rows = _with_before(s, before)
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0)
+    if not bad.size:
+        return
+    k = int(bad[0]) + 1
+    where = (
+        f"at row {int(rows[k])}: t = {float(t[k])!r} s after t = {float(t[k - 1])!r} s at "
+        f"row {int(rows[k - 1])}"
+    )
+    if steps[k - 1] < 0:
+        raise DataError(
+            f"{source}: time goes backwards {where}; times must strictly increase (sort the "
+            f"log by time and remove duplicate rows)"
+        )
+    if _same(y[k : k + 1], y[k - 1 : k])[0]:
+        raise DataError(
+            f"{source}: time repeats {where}, with the same value {float(y[k])!r}: the sample "
+            f"was logged twice; pass {arg('dedupe', True)} to drop samples that repeat the time "
+            f"and value of the one before"
+        )
+    raise DataError(
+        f"{source}: time repeats {where}, with a different value ({float(y[k - 1])!r}, then "
+        f"{float(y[k])!r}); times must strictly increase and {arg('dedupe')} drops only "
+        f"repeats of both time and value, so sort the log by time and remove duplicate rows"
+    )
+
+
+def _check_length(count: int, source: str) -> None:
+    if count < 2:
+        raise DataError(
+            f"{source} has {count} usable samples; the observer needs at least 2 "
+            f"(and in practice many more than its wide window)"
+        )
+
+
+class SampleBuilder:
+    """Checked samples of one signal from a log's rows, in one table or in consecutive chunks.
+
+    The offline readers give the whole log as one table to :meth:`add_frame`; a
+    stream gives its rows chunk by chunk, in file order. The first table decides
+    what needs whole columns (which columns, the time unit ``auto`` stands for,
+    whether the signal column holds text); later chunks are read cell by cell
+    the same way. Rows count from 1 across all chunks, and times must strictly
+    increase across chunk boundaries too.
+
+    Attributes
+    ----------
+    signal_name, time_name : str or None
+        The columns used, known after the first table (``time_name`` stays None
+        when times come from ``request.rate``).
+    unit : str
+        The time unit, resolved from ``auto`` by the first table.
+    rows, samples : int
+        Data rows added and samples kept so far.
+    """
+
+    def __init__(
+        self, request: SignalRequest, *, source: str, naming: ColumnNaming = PLAIN_NAMING
+    ) -> None:
+        self.request = request
+        self.source = source
+        self.naming = naming
+        self.signal_name: str | None = None
+        self.time_name: str | None = None
+        self.unit = request.time_unit
+        self.rows = 0
+        self.samples = 0
+        self._started = False
+        self._notes: list[str] = []
+        self._last: _Last | None = None
+        self._dropped = 0
+        self._first_dropped = 0
+        self._repeats = 0
+        self._first_repeat = 0
+        self._unsampled = 0
+        self._first_unsampled = 0
+        self._start_at: tuple[float, int] | None = None  # the first sample's time and row
+        self._period_checked = False
+        self._clock: TableClock | None = None  # reads the time column, once it is known
+        # the last chunk's time cells, their seconds and first row, for exact stamps
+        self._cells: tuple[pd.Series | np.ndarray, np.ndarray, int] | None = None
+
+    @property
+    def started(self) -> bool:
+        """True once the first table has decided columns and unit."""
+        return self._started
+
+    @property
+    def start_utc_ns(self) -> int | None:
+        """The first sample's time in ns since 1970, for times since 1970 (see :mod:`.clock`)."""
+        return None if self._clock is None else self._clock.start_ns
+
+    @property
+    def notes(self) -> list[str]:
+        """How the data were read or changed so far, as offline would say it."""
+        notes = list(self._notes)
+        start = None if self._clock is None else self._clock.start_note
+        if start is not None:
+            notes.append(start)
+        if self._dropped:
+            what = (
+                "missing or non-numeric values"
+                if self.request.nan == "drop"
+                else "missing or unreadable times"
+            )
+            notes.append(
+                f"dropped {count_rows(self._dropped)} with {what} (the first is row "
+                f"{self._first_dropped})"
+            )
+        if self._unsampled:
+            notes.append(
+                f"skipped {count_rows(self._unsampled)} where {name_of(self.signal_name)} is empty (the "
+                f"first is row {self._first_unsampled}): {self.naming.sparse_rows(self.time_name)}"
+            )
+        if self._repeats:
+            # Notes are printed as they are (not spelled as flags), so the flag is written out.
+            notes.append(
+                f"dropped {self._repeats} repeated {'sample' if self._repeats == 1 else 'samples'}"
+                f" (--dedupe: the same time and value as the sample before; the first is row "
+                f"{self._first_repeat})"
+            )
+        return notes
+
+    def start_numbers(self, names: list[str], times: np.ndarray | None) -> None:
+        """Decide columns and unit without a table, for first rows of plain numbers.
+
+        Only where :meth:`add_frame` would decide the same from names alone: the
+        signal is named (or the only column besides the time) and the unit is
+        given, written in the time column's name, or (``auto``) seconds because
+        one of ``times`` has a fraction; else ValueError. The rows are then added
+        with :meth:`add_numbers`.
+        """
+        self._choose(names, None)
+        if self.time_name is not None and self.unit == "auto":
+            assert times is not None
+            named = self.naming.unit_from_name(self.time_name)
+            if named is None and bool(np.all(times == np.round(times))):
+                raise ValueError("whole-number times need a table to decide their unit")
+            # As read_time_column decides for a column with a fractional number.
+            self.unit, note = guess_numeric_unit(
+                times, integral=False, typed_int=False, name=self.time_name, named_unit=named
+            )
+            if note:
+                self._notes.append(note)
+        if self._clock is not None:
+            self._clock.start(self.unit, None)
+
+    def _choose(self, names: list[str], numeric: Collection[str] | None) -> None:
+        request = self.request
+        self.signal_name, self.time_name = choose_columns(
+            names, request, numeric=numeric, source=self.source, naming=self.naming
+        )
+        ignored = find_time_column(names, self.naming) if request.rate is not None else None
+        if ignored is not None and ignored != self.signal_name:
+            self._notes.append(
+                f"ignored time column {name_of(ignored)} because a sample rate was given"
+            )
+        if self.time_name is None:
+            self._notes.append(
+                f"times made from the sample rate: t = k / {float(request.rate):g} Hz"  # type: ignore[arg-type]
+            )
+        else:
+            self._clock = TableClock(self.time_name, self.unit, self.naming)
+        self._started = True
+
+    def _rate_times(self, rows: np.ndarray) -> np.ndarray:
+        # t = k / rate for the k-th data row, counting rows that are dropped later.
+        return (rows - 1).astype(np.float64) / float(self.request.rate)  # type: ignore[arg-type]
+
+    def _next_rows(self, n: int) -> np.ndarray:
+        rows = np.arange(self.rows + 1, self.rows + n + 1)
+        self.rows += n
+        return rows
+
+    def add_frame(self, frame: pd.DataFrame, *, whole: bool = False) -> Samples:
+        """Add the next rows as a table; return their samples after the NaN policy.
+
+        ``whole`` says the table is the whole log (for the count of bad rows in
+        messages). Raises as :func:`signal_from_frame` does.
+        """
+        frame = frame.set_axis(unique_names(frame.columns), axis=1)
+        first = not self._started
+        if first:
+            if len(frame.columns) == 0:
+                raise InputError(f"{self.source} has no columns")
+            self._choose(list(frame.columns), number_columns(frame))
+        rows = self._next_rows(len(frame))
+        far = None
+        if self.time_name is None:
+            t = self._rate_times(rows)
+        else:
+            # Unparseable cells become NaN so that the NaN policy decides about them.
+            assert self._clock is not None
+            read = self._clock.read(frame[self.time_name])
+            t, far = read.seconds, read.out_of_range
+            first_row = int(rows[0]) if rows.size else 0
+            self._cells = (frame[self.time_name].reset_index(drop=True), t, first_row)
+            if first:
+                self.unit = read.unit
+                if read.note:
+                    self._notes.append(read.note)
+        assert self.signal_name is not None
+        y = _signal_values(
+            frame[self.signal_name], name=self.signal_name, source=self.source, column_checks=first
+        )
+        # + 0.0 makes -0.0 0.0: a cell -0 is -0.0 among floats but 0 among integers
+        s = Samples(t + 0.0, y + 0.0, rows)
+        return self._keep(s, frame, whole, far)
+
+    def add_numbers(self, times: np.ndarray | None, values: np.ndarray) -> Samples:
+        """Add the next rows already read as finite float64 numbers (a stream's fast path).
+
+        ``times`` are in :attr:`unit` (below 2**53 if not seconds), or None when
+        times come from the rate.
+        """
+        if not self._started:
+            raise RuntimeError("the first rows must be added with add_frame")
+        rows = self._next_rows(values.size)
+        if self.time_name is None:
+            t = self._rate_times(rows)
+        else:
+            assert times is not None
+            t = times if self.unit == "s" else seconds_from_numbers(times, self.unit)
+            self._cells = (times, t, int(rows[0])) if rows.size else None
+        s = Samples(t + 0.0, values + 0.0, rows)
+        self._check(s)
+        return s
+
+    def _skip_unsampled(self, s: Samples, frame: pd.DataFrame) -> pd.DataFrame:
+        """Drop the rows where the signal's cell is empty, if the naming says they hold no sample.
+
+        (A PlotJuggler export has a row for each sample of any topic.) No NaN
+        policy applies to such rows; a cell with text or ``nan`` in it is still a
+        bad value.
+        """
+        if self.naming.sparse_rows(self.time_name) is None:
+            return frame
+        assert self.signal_name is not None
+        empty = ~present(frame[self.signal_name])
+        if not empty.any():
+            return frame
+        if not self._unsampled:
+            self._first_unsampled = int(s.rows[empty][0])
+        self._unsampled += int(empty.sum())
+        s.keep(~empty)
+        return frame[~empty]
+
+    def _keep(
+        self, s: Samples, frame: pd.DataFrame, whole: bool, far: np.ndarray | None
+    ) -> Samples:
+        """Apply the NaN policy (interpolation comes later) and check the times."""
+        if far is not None and self.naming.sparse_rows(self.time_name) is not None:
+            far = far[present(frame[self.signal_name])]  # as _skip_unsampled keeps rows
+        frame = self._skip_unsampled(s, frame)
+        bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
+        policy = self.request.nan
+        if policy == "error":
+            bad = bad_t | bad_y
+            if bad.any():
+                first = int(np.flatnonzero(bad)[0])
+                self._check(Samples(s.t[:first], s.y[:first], s.rows[:first]))
+                where = [("time", self.time_name, bad_t), ("signal", self.signal_name, bad_y)]
+                raise _bad_value_error(
+                    frame, where, s.rows, self.source, whole=whole, out_of_range=far
+                )
+        else:
+            drop = bad_t | bad_y if policy == "drop" else bad_t
+            if drop.any():
+                if not self._dropped:
+                    self._first_dropped = int(s.rows[drop][0])
+                self._dropped += int(drop.sum())
+                s.keep(~drop)
+        self._check(s)
+        return s
+
+    def _stamps(self, rows: np.ndarray) -> np.ndarray:
+        """The exact stamps (ns since 1970) of the time cells of these rows of the last chunk."""
+        assert self._cells is not None
+        cells, seconds, first = self._cells
+        at = rows - first
+        picked = cells.iloc[at] if not isinstance(cells, np.ndarray) else cells[at]
+        return stamps_ns(picked, self.unit, seconds[at])
+
+    def _check(self, s: Samples) -> None:
+        """Report times as the clock says, drop repeats (``dedupe``), check times increase."""
+        if self._clock is not None and s.t.size:
+            rows = s.rows
+            s.t = self._clock.reported(s.t, lambda: self._stamps(rows))
+        if self.request.dedupe:
+            repeat = _repeats(s, self._last)
+            if repeat.any():
+                if not self._repeats:
+                    self._first_repeat = int(s.rows[repeat][0])
+                self._repeats += int(repeat.sum())
+                s.keep(~repeat)
+        _check_increasing(s, self.source, self._last)
+        self._check_scale(s)
+        if s.t.size:
+            self._last = _Last(float(s.t[-1]), float(s.y[-1]), int(s.rows[-1]))
+            self.samples += s.t.size
+
+    def _check_scale(self, s: Samples) -> None:
+        """Refuse absurd time scales (see :mod:`.sampling`) before anyone sizes from them.
+
+        The sample period is checked once, on the first samples that make two
+        (the whole log offline, the first chunk of a stream, whose median step is
+        the stream's ``T_s``); the span on every chunk, so both name the same row.
+        """
+        if not s.t.size:
+            return
+        unit = self.unit if self.time_name is not None else None
+        how = TimesFrom(unit, self.request.rate, self.time_name)
+        if self._start_at is None:
+            self._start_at = (float(s.t[0]), int(s.rows[0]))
+        check_duration(s.t, s.rows, self._start_at, how, source=self.source)
+        if not self._period_checked and self.samples + s.t.size >= 2:
+            t = s.t if self._last is None else np.concatenate(([self._last.t], s.t))
+            check_sample_period(t, how, source=self.source)
+            self._period_checked = True
+
+    def check_length(self) -> None:
+        """Raise unless at least 2 samples were kept."""
+        _check_length(self.samples, self.source)
+
+
+def _resample(s: Samples, ts: float, worst: float, source: str) -> str:
+    """Interpolate linearly onto ``t0 + k T_s`` (the grid checked against the budget first);
+    return the note."""
+    n_in = s.t.size
+    # The tolerance keeps the last sample when (t_end - t0) / T_s is a whole
+    # number give or take rounding.
+    span = float(s.t[-1] - s.t[0])
+    steps = span / ts + 1e-9
+    check_sample_count(
+        math.floor(steps) + 1.0 if math.isfinite(steps) else steps,
+        what=(
+            f"resampling {n_in} samples over {span:.6g} s onto a uniform grid at the median "
+            f"step T_s = {ts:.6g} s"
+        ),
+        fix=(
+            f"the longest step is {float(np.max(np.diff(s.t))):.6g} s: analyse the parts "
+            f"before and after it apart, or run without {arg('resample', True)}"
+        ),
+        source=source,
+    )
+    count = int(math.floor(steps)) + 1
+    # Interpolating in time since the first sample keeps one rounding, not two,
+    # when t holds epoch seconds (~1.7e9 s, so 2.4e-7 s per ulp).
+    offset = np.arange(count, dtype=np.float64) * ts
+    s.y = np.interp(offset, s.t - s.t[0], s.y)
+    s.t = s.t[0] + offset
+    s.rows = np.full(count, -1)
+    return (
+        f"resampled {n_in} samples onto a uniform grid of {count} at {1 / ts:.6g} Hz "
+        f"(T_s = {ts:.6g} s, the median step; the largest deviation was {worst:.3g} s)"
+    )
+
+
+def _place(s: Samples, k: int) -> str:
+    """Where sample ``k`` is, by row and by time into the log (epoch times are unreadable)."""
+    return f"before row {int(s.rows[k])} ({float(s.t[k] - s.t[0]):.6g} s in)"
+
+
+def _gaps(s: Samples, ts: float) -> Gaps | None:
+    steps = np.diff(s.t)
+    long = np.flatnonzero(steps > GAP_FACTOR * ts)
+    if not long.size:
+        return None
+    k = int(long[np.argmax(steps[long])])
+    return Gaps(int(long.size), float(steps[k]), _place(s, k + 1), _place(s, int(long[0]) + 1))
+
+
+def _check_timing(s: Samples, request: SignalRequest, source: str) -> list[str]:
+    """Resample ``s`` in place if ``request.resample`` (the note), else warn once if its
+    steps are irregular."""
+    ts = sample_period(s.t)
+    steps = np.diff(s.t)
+    deviation = np.abs(steps - ts)
+    k = int(np.argmax(deviation))
+    step, worst = float(steps[k]), float(deviation[k])
+    if request.resample:
+        return [_resample(s, ts, worst, source)]
+    if worst > JITTER_TOLERANCE * ts:
+        fix = f"pass {arg('resample', True)} to interpolate onto a uniform grid"
+        # Attributed to signal_from_frame (which calls this through its finish).
+        warnings.warn(
+            jitter_message(source, _place(s, k + 1), step, ts, fix, gaps=_gaps(s, ts)),
+            VibtoolWarning,
+            stacklevel=3,
+        )
+    return []
 
 
 def signal_from_frame(
@@ -35,12 +593,12 @@ def signal_from_frame(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> Signal:
-    """Pick, convert and check one signal from a table.
+    """Pick, convert and check one signal from a table, one row per sample in file order.
 
     Parameters
     ----------
     frame : pandas.DataFrame
-        The log, one row per sample in file order.
+        The log.
     request : SignalRequest
         Which columns to use and how to treat bad samples.
     source : str
@@ -59,8 +617,7 @@ def signal_from_frame(
         On unknown or ambiguous columns, or when no time column or rate is known.
     DataError
         On no data rows, bad cells (unless dropped or interpolated), times that do
-        not strictly increase, or fewer than 2 samples. Messages give 1-based rows;
-        the first bad row wins (see :class:`SampleBuilder`).
+        not strictly increase, or fewer than 2 samples.
 
     Warns
     -----
@@ -79,30 +636,8 @@ def signal_from_frame(
 def signal_from_numbers(
     time_s: np.ndarray, values: np.ndarray, request: SignalRequest, *, source: str, name: str
 ) -> Signal:
-    """:func:`signal_from_frame` of a two-column table of finite numbers, without pandas.
-
-    For readers that already hold the samples as arrays (bags, MCAP). Gives the
-    same :class:`Signal`, notes and errors as a table with the columns ``time``
-    and ``name`` would, at the cost of no table (importing pandas alone takes a
-    third of a second).
-
-    Parameters
-    ----------
-    time_s : ndarray
-        Times in seconds, finite float64.
-    values : ndarray
-        Signal values, finite float64.
-    request : SignalRequest
-        How to treat bad samples; its column choice is replaced by ``name``.
-    source : str
-        Name for messages.
-    name : str
-        The signal's name.
-
-    Returns
-    -------
-    Signal
-    """
+    """:func:`signal_from_frame` of columns ``time`` (finite seconds) and ``name`` (finite
+    values), without pandas: for readers that hold the samples as arrays (bags, MCAP)."""
     request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
     builder = SampleBuilder(request, source=source)
     builder.start_numbers(["time", name], time_s)
@@ -123,37 +658,9 @@ def signal_from_plain(
 ) -> Signal:
     """:func:`signal_from_frame` of a table whose used cells are all finite numbers, without pandas.
 
-    For a small delimited log read whole as numbers
-    (:mod:`vibtool.readers.tabular.csv_plain`): the columns and the time unit
-    must be decided by ``names`` and ``times`` alone (see
-    :meth:`SampleBuilder.start_numbers`); then the :class:`Signal`, notes and
-    errors are those of the table.
-
-    Parameters
-    ----------
-    names : list of str
-        The log's column names, in file order.
-    times : ndarray or None
-        The time column's numbers (in its unit), or None when times come from ``request.rate``.
-    values : ndarray
-        The signal column's numbers.
-    request : SignalRequest
-        Columns, time unit (after any header preamble), rate and cleaning options.
-    source : str
-        Name for messages.
-    naming : ColumnNaming
-        The log's naming conventions.
-
-    Returns
-    -------
-    Signal
-
-    Raises
-    ------
-    ValueError
-        If these numbers do not decide the time unit (whole numbers, ``auto``).
-    InputError, DataError
-        As :func:`signal_from_frame`.
+    ``times`` are the time column's numbers in its unit (None with a rate); the
+    columns and unit must be decided by ``names`` and ``times`` alone (see
+    :meth:`SampleBuilder.start_numbers`, which raises ValueError otherwise).
     """
     builder = SampleBuilder(request, source=source, naming=naming)
     builder.start_numbers(names, times)
@@ -161,13 +668,12 @@ def signal_from_plain(
 
 
 def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: str) -> Signal:
-    """The checks and notes after all rows are in: length, interpolation, timing."""
-    check_length(s.t.size, source)
+    _check_length(s.t.size, source)
     notes = builder.notes
     if request.nan == "interpolate":
-        notes += interpolate_gaps(s, source)
-        check_length(s.t.size, source)
-    notes += check_timing(s, request, source)
+        notes += _interpolate_gaps(s, source)
+        _check_length(s.t.size, source)
+    notes += _check_timing(s, request, source)
     t, y = check_samples(s.t, s.y)
     assert builder.signal_name is not None
     name = builder.signal_name

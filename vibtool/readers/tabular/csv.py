@@ -35,11 +35,9 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, arg
-from ...series.builder import SampleBuilder
-from ...series.cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS
-from ...series.columns import header_columns
+from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, header_columns
 from ...series.request import Signal, SignalRequest
-from ...series.whole import signal_from_frame, signal_from_plain
+from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
 from ..base import TableReader, read_bytes, source_name
 from ..contents import LogInventory
 from ..outcome import SignalOutcome, attempt, recorded, shared

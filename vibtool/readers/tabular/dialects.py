@@ -1,6 +1,6 @@
 """The naming habits of the robot logs vibtool reads: ROS CSV dialects, units, preambles.
 
-:data:`LOG_NAMING` is the :class:`~vibtool.series.naming.ColumnNaming` every
+:data:`LOG_NAMING` is the :class:`~vibtool.series.columns.ColumnNaming` every
 table reader passes to :mod:`vibtool.series`:
 
 * time columns are found by the names in :data:`TIME_COLUMN_NAMES`, among them
@@ -29,9 +29,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 from ...errors import quote
-from ...series.cells import name_of
-from ...series.columns import header_columns
-from ...series.naming import ColumnNaming
+from ...series.columns import ColumnNaming, header_columns, name_of
 from ...series.request import SignalRequest
 
 __all__ = [

@@ -27,7 +27,7 @@ Times are ``header.stamp`` (``sec`` and ``nanosec``, exact integer nanoseconds)
 in seconds since the first message, whose absolute time a note gives in UTC; a
 type without a header needs ``--rate``. Whole logs and streams parse lines with
 one :class:`Ros2CsvParser` and check samples with one
-:class:`~vibtool.series.builder.SampleBuilder`, so they give the same samples,
+:class:`~vibtool.series.whole.SampleBuilder`, so they give the same samples,
 notes and errors (rows count non-blank lines from 1).
 """
 
@@ -45,9 +45,8 @@ from typing import TYPE_CHECKING, BinaryIO
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, arg, quote
-from ...series.builder import SampleBuilder
 from ...series.request import Signal, SignalRequest
-from ...series.whole import signal_from_frame
+from ...series.whole import SampleBuilder, signal_from_frame
 from ..messages.rosmsg import (
     NUMERIC_TYPES,
     LeafField,
