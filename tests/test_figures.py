@@ -30,20 +30,19 @@ from vibtool.baselines.passivity import passivity_observer
 from vibtool.baselines.spectral import SpectralConfig, spectral_observer
 from vibtool.cli.analyze import analyze as analyze_command
 from vibtool.errors import ConfigError
-from vibtool.outputs.figure_options import FigureOptions
-from vibtool.outputs.figure_parts import (
+from vibtool.outputs.plotting import (
     DPI,
     FIGSIZE,
     SHADE_ALPHA,
     SHADE_COLOR,
+    FigureOptions,
     index_unit,
-    plain_name,
+    plot_result,
     squared,
     thin_points,
     true_spans,
 )
-from vibtool.outputs.plotting import plot_result
-from vibtool.series.units import unit_of_column
+from vibtool.series.units import unit_of_column, without_unit
 from vibtool.simulation.engine import simulate
 from vibtool.simulation.request import SimulationRequest
 from vibtool.tuning.fromlog import tune_from_log
@@ -320,7 +319,7 @@ def test_an_array_element_in_brackets_is_no_unit(tmp_path):
     assert labels[3] == f"{names[1]} (signal units)" and labels[4] == "index (index units)"
     assert f"{names[0]}, {names[1]}" in fig.get_suptitle()
     assert unit_of_column("/joint_states.velocity[elbow]") is None
-    assert plain_name("/joint_states.velocity[elbow]") == "/joint_states.velocity[elbow]"
+    assert without_unit("/joint_states.velocity[elbow]") == "/joint_states.velocity[elbow]"
     assert unit_of_column("Fx [N]") == unit_of_column("/wrench/force/x (N)") == "N"
     pattern = "/fake_joints_state.position[*]"
     proc = run("analyze", bag, "--signal", pattern, "--resample", "--plot", tmp_path / "j.png")

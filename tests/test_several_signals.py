@@ -212,8 +212,7 @@ def test_figure_has_a_row_per_signal(tmp_path: Path) -> None:
         args = [a for s in STIFF_SIGNALS[:n] for a in ("--signal", s)]
         _ok("analyze", STIFF_CSV, *args, "--plot", fig, "-o", tmp_path / f"t{n}.csv")
         sizes[n] = Image.open(fig).size
-    from vibtool.outputs.figure_parts import DPI
-    from vibtool.outputs.plotting import ROW_HEIGHT
+    from vibtool.outputs.plotting import DPI, ROW_HEIGHT
 
     assert sizes[2][0] == sizes[3][0]
     assert sizes[3][1] - sizes[2][1] == pytest.approx(ROW_HEIGHT * DPI, abs=2)

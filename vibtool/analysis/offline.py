@@ -36,7 +36,7 @@ from .several import ConfigLookup, SignalRun, expand_signals, observe_signals
 from .summaries import summary_document, write_summary
 
 if TYPE_CHECKING:
-    from ..outputs.figure_options import FigureOptions
+    from ..outputs.plotting import FigureOptions
     from ..tuning.verify import Verification
 
 __all__ = ["analyze_log", "analyze_signals", "message_timeline"]

@@ -12,17 +12,18 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..outputs.figure_options import FigureOptions, Window
-from ..outputs.figure_parts import (
+from ..outputs.plotting import (
+    FigureOptions,
+    Window,
     legend_outside,
     line,
     new_figure,
+    save_figure,
     shade_spans,
     signal_label,
     time_label,
     true_spans,
 )
-from ..outputs.plotting import save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from ..analysis.plan import OutputPlan
     from ..analysis.reports import AnalysisReport
     from ..baselines.spectral import SpectralConfig
-    from ..outputs.figure_options import FigureOptions
+    from ..outputs.plotting import FigureOptions
     from ..series.request import SignalRequest
     from ..survey.configs import SignalConfigs
 

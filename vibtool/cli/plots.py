@@ -2,7 +2,7 @@
 
 :func:`plot_options` adds them to a command that has ``--plot``; the command
 receives ``plot_opts`` (:class:`PlotOptions`) and asks it for the library's
-:class:`~vibtool.outputs.figure_options.FigureOptions` before any work, so
+:class:`~vibtool.outputs.plotting.FigureOptions` before any work, so
 that a bad stretch of time, or figure options without a figure, fail first.
 """
 
@@ -18,7 +18,7 @@ from .options import option_group
 from .values import FINITE
 
 if TYPE_CHECKING:
-    from ..outputs.figure_options import FigureOptions
+    from ..outputs.plotting import FigureOptions
 
 __all__ = ["PlotOptions", "plot_options"]
 
@@ -69,7 +69,7 @@ class PlotOptions:
                     f"{' and '.join(self.given)} {verb} the figure; add --plot FILE.png to draw one"
                 )
             return None
-        from ..outputs.figure_options import FigureOptions
+        from ..outputs.plotting import FigureOptions
 
         f = self.fields
         return FigureOptions(extrema=not f["no_extrema"], start=f["start"], end=f["end"])

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import re
 
-from .figure_parts import index_unit
+from .plotting import index_unit
 
 __all__ = [
     "DIMENSIONLESS",
@@ -132,7 +132,7 @@ def field_units(unit: str | None) -> dict[str, str]:
     -------
     dict of str to str
         ``value`` the signal's unit, ``index_raw`` and ``index`` its unit per
-        second (:func:`~vibtool.outputs.figure_parts.index_unit`; both empty when
+        second (:func:`~vibtool.outputs.plotting.index_unit`; both empty when
         the signal's unit is unknown), ``eta`` :data:`DIMENSIONLESS`.
 
     Examples

@@ -1,22 +1,21 @@
-"""Figures of observer runs, in the style of the paper's Figs. 4-6 and 15.
+"""Figures: the observer's (in the style of the paper's Figs. 4-6 and 15) and the pieces every figure shares.
 
 One run is three panels sharing the time axis: the signal with its extrema,
-the index with ``V_min`` and ``V_max``, and the control ratio ``eta``. Several
-runs (say the three axes of a force sensor) are a row each, those three panels
-side by side. Every axis has its unit (the index has the signal's per second),
-the time the controller acts (``eta < 1``) is shaded on every panel, and the
-legends stand beside the axes, off the data. Pieces shared with the other
-figures are in :mod:`.figure_parts`; what to draw (extrema, a stretch of time)
-is a :class:`~.figure_options.FigureOptions`.
+the index with ``V_min`` and ``V_max``, and the control ratio ``eta``; several
+runs are a row each. Every axis has its unit (the index has the signal's per
+second), the time the controller acts (``eta < 1``) is shaded on every panel,
+and legends stand beside the axes. The tuning's, simulation's and baselines'
+figures are drawn from the same pieces. Times are the log's, as its summary,
+timeline and ``T0:T1`` segments give them (:mod:`vibtool.series.clock`).
 
-Matplotlib is imported inside the functions and only its object-oriented API
-is used (a :class:`matplotlib.figure.Figure` with an Agg canvas, no
-``pyplot``), so importing vibtool neither selects a backend nor creates global
-figure state, and figures are freed like any other object.
+Matplotlib is imported inside the functions and only its object API is used (a
+:class:`~matplotlib.figure.Figure` on an Agg canvas, no ``pyplot``), so
+importing vibtool neither selects a backend nor creates global figure state.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,47 +23,29 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError, InputError, arg
-from ..series.units import unit_of_column
-from .figure_options import FigureOptions
-from .figure_parts import (
-    DPI,
-    ETA_LABEL,
-    FIGSIZE,
-    envelope_indices,
-    index_unit,
-    legend_outside,
-    line,
-    new_figure,
-    plain_name,
-    shade_spans,
-    signal_label,
-    thin_points,
-    time_label,
-    true_spans,
-)
-from .files import atomic_output
+from ..errors import ConfigError, InputError, arg, number
+from ..series.units import unit_of_column, without_unit
+from .files import atomic_output, format_by_suffix
 
 if TYPE_CHECKING:
+    from matplotlib.artist import Artist
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
     from ..observer.timeline import ObserverResult
 
-__all__ = [
-    "DPI",
-    "FIGSIZE",
-    "MAX_MARKERS",
-    "PLOT_FORMATS",
-    "SHADE_LABEL",
-    "envelope_indices",
-    "plot_format",
-    "plot_result",
-    "result_unit",
-    "save_figure",
-    "unique_handles",
-]
-
+#: Size (inches) and resolution of vibtool's figures.
+FIGSIZE = (10.0, 7.5)
+DPI = 110
+#: Lines longer than this many points are drawn as a min/max envelope.
+ENVELOPE_BUCKETS = 2000
+#: Shading of the time the controller acts (``eta < 1``), over every panel.
+SHADE_COLOR = "#9467bd"
+SHADE_ALPHA = 0.13
+#: The legends' name for the shaded time.
+SHADE_LABEL = "η < 1 (controller acting)"
+#: The control ratio is a ratio of gains: it has no unit, and the label says so.
+ETA_LABEL = "η (dimensionless)"
 #: Extrema are marked only when the figure shows at most this many; more would hide the line.
 MAX_MARKERS = 5000
 #: Marker size (points); markers closer than this on the page are thinned to one.
@@ -74,8 +55,6 @@ MAX_COLOR = "#d62728"
 MIN_COLOR = "#2ca02c"
 INDEX_COLOR = "#ff7f0e"
 ETA_COLOR = "#9467bd"
-#: The legends' name for the shaded time.
-SHADE_LABEL = "η < 1 (controller acting)"
 #: Panel heights of one run: signal, index, eta.
 HEIGHTS = (1.3, 1.0, 0.8)
 #: One row of a figure of several runs (inches); its width.
@@ -83,6 +62,271 @@ ROW_HEIGHT = 2.4
 WIDE = 14.0
 #: The share of the figure's width the data take beside the legends (for marker thinning).
 DATA_WIDTH = 0.72
+#: Figure formats by file suffix.
+PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+@dataclass(frozen=True)
+class Window:
+    """The samples a figure draws of one timeline: ``inner``, inside the shown stretch
+    (extrema are counted there), and ``drawn``, one more on each side so lines reach
+    the axes' edges."""
+
+    inner: slice
+    drawn: slice
+
+
+@dataclass(frozen=True)
+class FigureOptions:
+    """How to draw a timeline figure.
+
+    Attributes
+    ----------
+    extrema : bool
+        Mark the detected maxima and minima (thinned where markers would
+        pile up on one another).
+    start, end : float or None
+        The stretch to show, in the log's times (s); None: from the first / to
+        the last sample.
+
+    Raises
+    ------
+    ConfigError
+        If ``start`` or ``end`` is not finite, or ``start`` is not before ``end``.
+    """
+
+    extrema: bool = True
+    start: float | None = None
+    end: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("start", "end"):
+            value = getattr(self, name)
+            if value is not None and not math.isfinite(value):
+                raise ConfigError(f"{arg(name)} must be a finite number of seconds, got {value!r}")
+        if self.start is not None and self.end is not None and self.end <= self.start:
+            raise ConfigError(f"{arg('end', self.end)} must be after {arg('start', self.start)}")
+
+    @property
+    def zoomed(self) -> bool:
+        """Whether a stretch was asked for."""
+        return self.start is not None or self.end is not None
+
+    def limits(self, duration: float, first: float = 0.0) -> tuple[float, float]:
+        """The time axis's limits (s) for a log of ``duration`` s from ``first``, never past it."""
+        last = first + duration
+        return (
+            first if self.start is None else self.start,
+            last if self.end is None else min(last, self.end),
+        )
+
+    def window(self, time: np.ndarray, origin: float = 0.0, name: str = "the signal") -> Window:
+        """The samples of ``time`` the figure draws (``start`` and ``end`` count from ``origin``);
+        ConfigError if fewer than two lie between them."""
+        n = time.shape[0]
+        if not self.zoomed:
+            return Window(slice(0, n), slice(0, n))
+        lo = -math.inf if self.start is None else origin + self.start
+        hi = math.inf if self.end is None else origin + self.end
+        i0 = int(np.searchsorted(time, lo, side="left"))
+        i1 = int(np.searchsorted(time, hi, side="right"))
+        if i1 - i0 < 2:
+            runs = (
+                f"from {number(time[0] - origin, 10)} s to {number(time[-1] - origin, 10)} s"
+                if n
+                else "nowhere: it has no samples"
+            )
+            given = [(k, v) for k, v in (("start", self.start), ("end", self.end)) if v is not None]
+            asked = " and ".join(arg(k, v) for k, v in given)
+            count = max(i1 - i0, 0)
+            raise ConfigError(
+                f"{asked} leave{'s' if len(given) == 1 else ''} "
+                f"{'no samples' if count == 0 else '1 sample'} of {name} to draw (at least 2 "
+                f"are needed); it runs {runs}"
+            )
+        return Window(slice(i0, i1), slice(max(i0 - 1, 0), min(i1 + 1, n)))
+
+
+def envelope_indices(y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> np.ndarray:
+    """Sample numbers that draw ``y`` like the full line at ``buckets`` pixel columns.
+
+    The samples are split into about ``buckets`` runs; the smallest and largest
+    of each are kept, in time order, with the first and last samples: a min/max
+    envelope that covers the same pixels as every sample, at ``O(N)`` once.
+    All samples when ``y`` is short.
+    """
+    n = y.shape[0]
+    if n <= 4 * buckets:
+        return np.arange(n)
+    size = n // buckets
+    runs = -(-n // size)  # ceil: the last run may be short, every run is non-empty
+    padded = np.pad(y, (0, size * runs - n), mode="edge").reshape(runs, size)
+    base = np.arange(runs) * size
+    keep = np.concatenate(([0, n - 1], base + padded.argmin(axis=1), base + padded.argmax(axis=1)))
+    return np.unique(np.minimum(keep, n - 1))
+
+
+def new_figure(
+    rows: int, cols: int = 1, *, figsize: tuple[float, float] = FIGSIZE, **grid: Any
+) -> tuple[Figure, np.ndarray]:
+    """A figure on an Agg canvas (constrained layout) and its ``rows × cols`` array of panels;
+    ``grid`` goes to :meth:`~matplotlib.figure.Figure.subplots`."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols, squeeze=False, **grid)
+    return fig, axes
+
+
+def line(ax: Axes, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
+    """Plot ``y`` against ``t``, through its min/max envelope when long (NaN left as gaps)."""
+    k = envelope_indices(np.nan_to_num(y, nan=0.0))
+    ax.plot(t[k], y[k], **style)
+
+
+def true_spans(t: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The runs of samples where ``mask`` holds, as ``(k, 2)`` times of their first and last
+    samples: the spans the summary lists for ``eta < 1``."""
+    edges = np.diff(
+        np.concatenate(([False], np.asarray(mask, dtype=bool), [False])).astype(np.int8)
+    )
+    starts = np.flatnonzero(edges == 1)
+    ends = np.flatnonzero(edges == -1) - 1
+    return np.column_stack((t[starts], t[ends])) if starts.size else np.empty((0, 2))
+
+
+def shade_spans(
+    ax: Axes,
+    spans: np.ndarray,
+    *,
+    label: str | None = None,
+    color: str = SHADE_COLOR,
+    alpha: float = SHADE_ALPHA,
+    min_width: float = 0.0,
+) -> None:
+    """Shade ``spans`` (:func:`true_spans`) over the full height of ``ax``, each at least
+    ``min_width`` s wide so that one of a single sample shows; ``label`` once in the legend."""
+    if len(spans) == 0:
+        return
+    widths = np.maximum(spans[:, 1] - spans[:, 0], min_width)
+    ax.broken_barh(
+        list(zip(spans[:, 0].tolist(), widths.tolist())),
+        (0.0, 1.0),
+        transform=ax.get_xaxis_transform(),
+        facecolor=color,
+        alpha=alpha,
+        lw=0.0,
+        zorder=0.5,
+        label=label,
+    )
+
+
+def legend_outside(
+    ax: Axes, handles: Sequence[Artist] | None = None, *, ncols: int = 1, **style: Any
+) -> None:
+    """A legend to the right of ``ax``, where it cannot hide data (constrained layout makes
+    room, and panels of one column keep one width, so their time axes stay aligned)."""
+    options: dict[str, Any] = {
+        "loc": "upper left",
+        "bbox_to_anchor": (1.01, 1.0),
+        "borderaxespad": 0.0,
+        "fontsize": "small",
+        "frameon": False,
+        "ncols": ncols,
+    }
+    options.update(style)
+    if handles is None:
+        ax.legend(**options)
+    else:
+        ax.legend(handles=list(handles), **options)
+
+
+def thin_points(
+    x: np.ndarray, y: np.ndarray, cell_x: float, cell_y: float, order: np.ndarray | None = None
+) -> np.ndarray:
+    """Which markers to draw so that none piles on another: one per cell of a grid.
+
+    In each occupied cell of ``cell_x × cell_y`` (about a marker's size, in data
+    units; not positive keeps all) the first marker in ``order`` (by default
+    time order) is kept. Returns their positions in increasing order.
+    """
+    n = x.shape[0]
+    if n == 0 or not (cell_x > 0 and cell_y > 0):
+        return np.arange(n)
+    order = np.arange(n) if order is None else np.asarray(order)
+    cells = np.column_stack(
+        (np.floor((x[order] - x.min()) / cell_x), np.floor((y[order] - y.min()) / cell_y))
+    )
+    _, first = np.unique(cells, axis=0, return_index=True)
+    return np.sort(order[first])
+
+
+def signal_label(name: str, unit: str | None) -> str:
+    """The axis label of a signal: ``Fx (N)``, ``velocity (signal units)`` when the log does not say."""
+    return f"{without_unit(name)} ({unit or 'signal units'})"
+
+
+def index_unit(unit: str | None) -> str:
+    """The vibration index's unit: the signal's per second (``V = λ Σ|Δy| / Δt``).
+
+    Examples
+    --------
+    >>> index_unit("N"), index_unit("m/s"), index_unit("m/s^2"), index_unit(None)
+    ('N/s', 'm/s²', 'm/s³', 'index units')
+    """
+    if not unit:
+        return "index units"
+    for per, more in (("/s", "/s²"), ("/s^2", "/s³"), ("/s²", "/s³")):
+        if unit.endswith(per):
+            return unit[: -len(per)] + more
+    return f"({unit})/s" if "/" in unit else f"{unit}/s"
+
+
+def squared(unit: str | None) -> str:
+    """A unit squared, for power spectral densities (``N²``, ``(m/s)²``)."""
+    if not unit:
+        return "(signal units)²"
+    return f"{unit}²" if unit.isalnum() else f"({unit})²"
+
+
+def time_label() -> str:
+    """The time axis's label: the log's times, as its summary and timeline give them."""
+    return "time (s)"
+
+
+def unique_handles(axes: Sequence[Axes]) -> list[Any]:
+    """The labelled artists of ``axes``, the first of each label, for one legend of several panels."""
+    seen: dict[str, Any] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(label, handle)
+    return list(seen.values())
+
+
+def save_figure(
+    fig: Figure, path: str | Path, *, overwrite: bool = False, file_format: str | None = None
+) -> None:
+    """Write ``fig`` to ``path`` (png, pdf or svg, by default by its suffix): whole or not at all.
+
+    InputError if the suffix is unknown, ``path`` exists (without ``overwrite``),
+    its folder does not exist, or the file cannot be written.
+    """
+    fmt = file_format or format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
+    try:
+        with atomic_output(path, overwrite=overwrite) as tmp:
+            fig.savefig(tmp, format=fmt)
+    except OSError as exc:
+        raise InputError(f"cannot write plot {str(path)!r}: {exc.strerror or exc}") from None
+
+
+def result_unit(result: Any, given: str | None = None) -> str | None:
+    """The unit to label a result's signal with: ``given``, else the one it carries
+    (``signal_unit``), else the one its name states (``Fx (N)``)."""
+    name = getattr(result, "signal_name", None)
+    carried = getattr(result, "signal_unit", None)
+    return given or carried or (unit_of_column(name) if name else None)
 
 
 @dataclass(frozen=True)
@@ -103,28 +347,7 @@ class _View:
 
     @property
     def name(self) -> str:
-        return plain_name(self.result.signal_name)
-
-
-def result_unit(result: Any, given: str | None = None) -> str | None:
-    """The unit to label a result's signal with.
-
-    Parameters
-    ----------
-    result : object
-        A result with a ``signal_name``, and perhaps a ``signal_unit``.
-    given : str, optional
-        A unit the caller knows; it wins.
-
-    Returns
-    -------
-    str or None
-        ``given``, else the unit the result carries, else the one its signal's
-        name states (``Fx (N)``); None when nobody says.
-    """
-    name = getattr(result, "signal_name", None)
-    carried = getattr(result, "signal_unit", None)
-    return given or carried or (unit_of_column(name) if name else None)
+        return without_unit(self.result.signal_name)
 
 
 def _mark_extrema(ax: Axes, view: _View, cell: tuple[float, float]) -> None:
@@ -236,66 +459,10 @@ def _parameters(result: ObserverResult) -> str:
 
 
 def _default_title(results: Sequence[ObserverResult]) -> str:
-    names = ", ".join(plain_name(r.signal_name) for r in results)
+    names = ", ".join(without_unit(r.signal_name) for r in results)
     params = {_parameters(r) for r in results}
     tail = f": {params.pop()}" if len(params) == 1 else " (parameters in each row's legend)"
     return f"Vibration observer on {names}{tail}"
-
-
-#: Figure formats by file suffix.
-PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
-
-
-def plot_format(path: str | Path) -> str:
-    """The figure format for ``path``'s suffix (png, pdf or svg).
-
-    Parameters
-    ----------
-    path : str or Path
-        The figure file.
-
-    Returns
-    -------
-    str
-        ``png``, ``pdf`` or ``svg``.
-
-    Raises
-    ------
-    InputError
-        For any other suffix.
-    """
-    from .files import format_by_suffix
-
-    return format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
-
-
-def save_figure(
-    fig: Figure, path: str | Path, *, overwrite: bool = False, file_format: str | None = None
-) -> None:
-    """Write ``fig`` to ``path``: the file appears whole or not at all.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-    path : str or Path
-        ``.png``, ``.pdf`` or ``.svg``.
-    overwrite : bool
-        Replace ``path`` if it exists.
-    file_format : str, optional
-        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
-
-    Raises
-    ------
-    InputError
-        If the suffix is unknown, ``path`` exists (and ``overwrite`` is false),
-        its folder does not exist, or the file cannot be written.
-    """
-    fmt = file_format or plot_format(path)
-    try:
-        with atomic_output(path, overwrite=overwrite) as tmp:
-            fig.savefig(tmp, format=fmt)
-    except OSError as exc:
-        raise InputError(f"cannot write plot {str(path)!r}: {exc.strerror or exc}") from None
 
 
 def _views(
@@ -311,7 +478,7 @@ def _views(
     first = min((float(r.time[0]) for r in timed), default=0.0)
     views = []
     for r, unit in zip(results, units):
-        w = options.window(r.time, name=plain_name(r.signal_name))
+        w = options.window(r.time, name=without_unit(r.signal_name))
         views.append(_View(r, unit, w.drawn, w.inner))
     duration = max((float(r.time[-1]) - first for r in timed), default=0.0)
     return views, first, duration
@@ -329,25 +496,6 @@ def _one_run(view: _View, options: FigureOptions) -> tuple[Figure, list[Axes]]:
     for ax in axes:
         legend_outside(ax)
     return fig, axes
-
-
-def unique_handles(axes: Sequence[Axes]) -> list[Any]:
-    """The labelled artists of ``axes``, one per label, for one legend of several panels.
-
-    Parameters
-    ----------
-    axes : sequence of Axes
-
-    Returns
-    -------
-    list of Artist
-        In the order the panels and their artists come, the first of each label.
-    """
-    seen: dict[str, Any] = {}
-    for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            seen.setdefault(label, handle)
-    return list(seen.values())
 
 
 def _several_runs(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[Axes]]:

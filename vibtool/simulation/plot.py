@@ -11,17 +11,21 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..outputs.figure_options import FigureOptions, Window
-from ..outputs.figure_parts import (
+from ..outputs.plotting import (
     ETA_LABEL,
+    SHADE_LABEL,
+    FigureOptions,
+    Window,
+    envelope_indices,
     index_unit,
     legend_outside,
     new_figure,
+    save_figure,
     shade_spans,
     time_label,
     true_spans,
+    unique_handles,
 )
-from ..outputs.plotting import SHADE_LABEL, envelope_indices, save_figure, unique_handles
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

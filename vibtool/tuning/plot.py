@@ -12,8 +12,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..outputs.figure_parts import FIGSIZE, index_unit, legend_outside, new_figure, squared
-from ..outputs.plotting import result_unit
+from ..outputs.plotting import (
+    FIGSIZE,
+    index_unit,
+    legend_outside,
+    new_figure,
+    result_unit,
+    squared,
+)
 from .spectra import HUMAN_MAX_HZ
 
 if TYPE_CHECKING:
