@@ -29,8 +29,9 @@ from vibtool.outputs.channels import (
     SPAN_DEFINITION,
     SPAN_FIELDS,
     SPAN_TYPE,
+    SpanTracker,
+    eta_spans,
 )
-from vibtool.outputs.spans import SpanTracker, eta_spans
 from vibtool.outputs.timelines import SignalTimeline
 
 STIFF = (STIFF_CSV, "--signal", "velocity")

@@ -21,8 +21,13 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import InputError, arg, quote
-from ..outputs.cdr import float64_payloads
-from ..outputs.channels import SAMPLE_DEFINITION, SAMPLE_TYPE, sample_metadata, topic_of
+from ..outputs.channels import (
+    SAMPLE_DEFINITION,
+    SAMPLE_TYPE,
+    float64_payloads,
+    sample_metadata,
+    topic_of,
+)
 from ..outputs.mcapout import library_name
 from .tracker import Output
 

@@ -1,24 +1,14 @@
 """Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types.
 
-``ros2 bag play`` can publish a topic only when its message type is installed
-(it loads the type support library by name), so a bag of vibtool's own types
-would need a ``vibtool_msgs`` package on every machine. Instead each field of a
-signal's samples is its own ``std_msgs/msg/Float64`` topic,
-``/vibtool/<signal>/<field>`` for each of :data:`~vibtool.outputs.channels.FIELDS`,
-and the spans of η < 1 are ``std_msgs/msg/Float64MultiArray`` on
-``/vibtool/<signal>/spans``, ``data`` = :data:`~vibtool.outputs.channels.SPAN_FIELDS`
-in order (the layout's one dimension is labelled with their names). Every ROS 2
-install has std_msgs, so the bag plays anywhere, and rqt_plot, PlotJuggler or
-Foxglove plot ``/vibtool/<signal>/index/data`` as it plays.
-
-The bag is written by rosbags' writer: metadata version 8 (Jazzy's; rosbags'
-version 9 writes QoS by name, in the newer layout that releases before it may
-not read), zstd
-chunks inside the MCAP, the definitions and RIHS01 hashes from rosbags' type
-store, a reliable, volatile, keep-last-10 QoS profile, and ``custom_data``
-naming each topic's signal and unit (its field's:
-:func:`~vibtool.outputs.channels.field_units`). The price of stock types is four messages
-per sample where MCAP has one: the bag is the slowest output to write.
+``ros2 bag play`` publishes only types that are installed, so rather than
+vibtool's own types each field of a signal's samples is its own
+``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans of
+η < 1 are ``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans``
+(``data`` = :data:`~vibtool.outputs.channels.SPAN_FIELDS`, its dimension labelled
+with their names): the bag plays on every ROS 2 install. Written by rosbags:
+metadata version 8 (Jazzy's; version 9's QoS layout older releases may not
+read), zstd chunks, a reliable, volatile, keep-last-10 QoS, and ``custom_data``
+naming each topic's signal and unit.
 """
 
 from __future__ import annotations
@@ -31,11 +21,8 @@ from typing import Final, Literal
 import numpy as np
 
 from .._version import __version__
-from .cdr import float64_payloads
-from .channels import FIELDS, SPAN_FIELDS, field_units
+from .channels import FIELDS, SPAN_FIELDS, field_units, float64_payloads
 from .timelines import SignalTimeline
-
-__all__ = ["BAG_VERSION", "FLOAT64", "MULTIARRAY", "field_topic", "write_bag"]
 
 #: rosbag2 metadata version written (ROS 2 Jazzy's; rosbags writes 8 or 9).
 BAG_VERSION: Final[Literal[8]] = 8
@@ -43,24 +30,6 @@ BAG_VERSION: Final[Literal[8]] = 8
 FLOAT64 = "std_msgs/msg/Float64"
 #: The type of the spans' topic.
 MULTIARRAY = "std_msgs/msg/Float64MultiArray"
-
-
-def field_topic(timeline: SignalTimeline, field: str) -> str:
-    """The bag topic of one field of a signal's samples.
-
-    Parameters
-    ----------
-    timeline : SignalTimeline
-        The signal.
-    field : str
-        One of :data:`~vibtool.outputs.channels.FIELDS`.
-
-    Returns
-    -------
-    str
-        ``/vibtool/<signal>/<field>``.
-    """
-    return f"{timeline.topic}/{field}"
 
 
 def _qos() -> list:
@@ -112,24 +81,8 @@ def write_bag(
     *,
     metadata: Mapping[str, str] | None = None,
 ) -> None:
-    """Write ``timelines`` as a ROS 2 bag folder with mcap storage.
-
-    Parameters
-    ----------
-    path : str or Path
-        The bag's folder, which must not exist (rosbags creates it; the caller
-        makes it atomic: see :func:`vibtool.outputs.files.atomic_outputs`). Its
-        storage file is ``<folder name>.mcap`` inside it.
-    timelines : sequence of SignalTimeline
-        One per signal.
-    metadata : mapping of str to str, optional
-        Added to the bag's ``custom_data`` under ``vibtool.<key>``.
-
-    Raises
-    ------
-    DataError
-        If a time does not fit the bag's log times.
-    """
+    """Write ``timelines`` as a ROS 2 bag folder ``path`` (which rosbags creates; the caller
+    makes it atomic), ``metadata`` in its ``custom_data`` as ``vibtool.<key>``."""
     from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -150,7 +103,7 @@ def write_bag(
             samples = timeline.samples()
             units = field_units(timeline.unit)
             for k, field in enumerate(FIELDS):
-                topic = field_topic(timeline, field)
+                topic = f"{timeline.topic}/{field}"
                 signals[topic] = {"signal": timeline.signal, "unit": units[field]}
                 connections.append(
                     writer.add_connection(topic, FLOAT64, typestore=store, offered_qos_profiles=qos)

@@ -3,36 +3,21 @@
 One place names them so that a result written to a file and the same result
 served live line up in a viewer: per signal a channel ``/vibtool/<signal>``
 whose messages carry :data:`FIELDS` at each sample, and ``/vibtool/<signal>/spans``
-with one message per span of η < 1.
-
+with one message per span of η < 1 (:data:`SPAN_FIELDS`, :class:`SpanTracker`).
 Files that carry message definitions (MCAP, the live view) type them with
-:data:`SAMPLE_TYPE` and :data:`SPAN_TYPE`, whose ROS 2 ``.msg`` definitions
-(:data:`SAMPLE_DEFINITION`, :data:`SPAN_DEFINITION`) ship in the file, so a
-viewer decodes them without any package installed. A ROS 2 bag, which
-``ros2 bag play`` can only publish with installed types, carries the same
-numbers as ``std_msgs`` (see :mod:`vibtool.outputs.bagout`).
+:data:`SAMPLE_TYPE` and :data:`SPAN_TYPE`, whose ROS 2 ``.msg`` definitions ship
+in the file, so a viewer decodes them with no package installed; a ROS 2 bag
+carries the same numbers as ``std_msgs`` (:mod:`vibtool.outputs.bagout`).
 """
 
 from __future__ import annotations
 
 import re
 
-from .plotting import index_unit
+import numpy as np
 
-__all__ = [
-    "DIMENSIONLESS",
-    "FIELDS",
-    "PREFIX",
-    "SAMPLE_DEFINITION",
-    "SAMPLE_TYPE",
-    "SPAN_DEFINITION",
-    "SPAN_FIELDS",
-    "SPAN_TYPE",
-    "field_units",
-    "sample_metadata",
-    "spans_topic",
-    "topic_of",
-]
+from ..observer.summary import SummaryBuilder
+from .plotting import index_unit
 
 #: Every vibtool channel's topic starts here.
 PREFIX = "/vibtool"
@@ -40,12 +25,11 @@ PREFIX = "/vibtool"
 FIELDS = ("value", "index_raw", "index", "eta")
 #: What a span message carries: start and end (s, the timeline's time: from the log's first
 #: sample for a bag or MCAP), least η, and the recovery time (s) after the raw index fell
-#: back below V_min (see :mod:`vibtool.outputs.spans`).
+#: back below V_min (:attr:`~vibtool.observer.summary.Summary.eta_recovery_s`; NaN for a
+#: span still open at the end).
 SPAN_FIELDS = ("start", "end", "eta_min", "recovery")
-
 #: The unit vibtool writes for η, which has none.
 DIMENSIONLESS = "dimensionless"
-
 #: The ROS 2 type of a sample message (its definition ships in the file).
 SAMPLE_TYPE = "vibtool_msgs/msg/ObserverSample"
 #: The ROS 2 type of a span message.
@@ -66,26 +50,18 @@ SPAN_DEFINITION = (
     "float64 eta_min    # the least eta in it\n"
     "float64 recovery   # s, time it went on after the raw index fell to V_min (NaN: at the end)\n"
 )
+#: CDR encapsulation: plain CDR, little-endian, no options.
+CDR_LE_HEADER = b"\x00\x01\x00\x00"
 
 _SEPARATOR = re.compile(r"[.\[\]/]+")
 _OTHER = re.compile(r"[^A-Za-z0-9_/]+")
 
 
 def topic_of(signal: str) -> str:
-    """The ROS-valid topic of ``signal``'s channel.
+    """The ROS-valid topic of ``signal``'s channel (a column, or ``/topic.field.path``).
 
-    Parameters
-    ----------
-    signal : str
-        The signal's name as vibtool reports it: a column (``Fx (N)``) or
-        ``/topic.field.path`` of a message log.
-
-    Returns
-    -------
-    str
-        ``/vibtool/`` and the name with field separators as ``/`` and other
-        characters as ``_`` (ROS 2 names allow letters, digits, ``_`` and ``/``,
-        and no token may start with a digit).
+    Field separators become ``/`` and other characters ``_``; no token starts
+    with a digit.
 
     Examples
     --------
@@ -93,10 +69,8 @@ def topic_of(signal: str) -> str:
     '/vibtool/wrench/wrench/force/x'
     >>> topic_of("/joint_states.velocity[elbow_joint]")
     '/vibtool/joint_states/velocity/elbow_joint'
-    >>> topic_of("Fx (N)")
-    '/vibtool/Fx_N'
-    >>> topic_of("2")
-    '/vibtool/_2'
+    >>> topic_of("Fx (N)"), topic_of("2")
+    ('/vibtool/Fx_N', '/vibtool/_2')
     """
     path = _OTHER.sub("_", _SEPARATOR.sub("/", signal))
     tokens = [re.sub("_+", "_", t).strip("_") or "_" for t in path.split("/") if t]
@@ -105,71 +79,96 @@ def topic_of(signal: str) -> str:
 
 
 def spans_topic(signal: str) -> str:
-    """The topic of ``signal``'s spans of η < 1: :func:`topic_of` and ``/spans``.
-
-    Parameters
-    ----------
-    signal : str
-        As :func:`topic_of`.
-
-    Returns
-    -------
-    str
-        E.g. ``/vibtool/wrench/wrench/force/x/spans``.
-    """
+    """The topic of ``signal``'s spans of η < 1: :func:`topic_of` and ``/spans``."""
     return f"{topic_of(signal)}/spans"
 
 
 def field_units(unit: str | None) -> dict[str, str]:
-    """The unit of each of :data:`FIELDS`, given the signal's.
-
-    Parameters
-    ----------
-    unit : str or None
-        The signal's unit, where the log says it.
-
-    Returns
-    -------
-    dict of str to str
-        ``value`` the signal's unit, ``index_raw`` and ``index`` its unit per
-        second (:func:`~vibtool.outputs.plotting.index_unit`; both empty when
-        the signal's unit is unknown), ``eta`` :data:`DIMENSIONLESS`.
+    """The unit of each of :data:`FIELDS`, given the signal's (the index's empty when unknown).
 
     Examples
     --------
     >>> field_units("N")
     {'value': 'N', 'index_raw': 'N/s', 'index': 'N/s', 'eta': 'dimensionless'}
-    >>> field_units(None)["index"]
-    ''
     """
     index = index_unit(unit) if unit else ""
     return {"value": unit or "", "index_raw": index, "index": index, "eta": DIMENSIONLESS}
 
 
 def sample_metadata(signal: str, unit: str | None, *, absolute: bool) -> dict[str, str]:
-    """What a viewer shows of a signal's channels: the signal, its units and the time base.
-
-    One definition for the files (MCAP, a merged copy) and the live view.
-
-    Parameters
-    ----------
-    signal : str
-        The signal's name.
-    unit : str or None
-        Its unit, where the log says it.
-    absolute : bool
-        Whether the log times are absolute (the log knew when its first sample was).
-
-    Returns
-    -------
-    dict of str to str
-        ``signal``, ``unit`` (the signal's, empty when unknown), ``index_unit``
-        (that of ``index_raw`` and ``index``: :func:`field_units`) and ``time``
-        (``absolute``, or ``timeline`` when the log had no absolute time).
-    """
+    """What a viewer shows of a signal's channels, in files and live: the signal, its unit,
+    the index's, and the time base (``absolute``, or ``timeline`` without an absolute time)."""
     return {
         "signal": signal,
         "unit": unit or "",
         "index_unit": field_units(unit)["index"],
         "time": "absolute" if absolute else "timeline",
     }
+
+
+def float64_payloads(rows: np.ndarray) -> list[bytes]:
+    """The ROS 2 CDR payload of each row of ``rows`` (``(n, k)``, or ``(n,)``): a message of
+    ``k`` float64 fields.
+
+    The header and fields in order, each at a multiple of 8 from the data's
+    start, so no padding: numpy builds every payload in one pass instead of a
+    serializer call per message.
+    """
+    values = np.asarray(rows, dtype="<f8")
+    if values.ndim == 1:
+        values = values[:, None]
+    n, k = values.shape
+    size = len(CDR_LE_HEADER) + 8 * k
+    buffer = np.empty((n, size), dtype=np.uint8)
+    buffer[:, : len(CDR_LE_HEADER)] = np.frombuffer(CDR_LE_HEADER, dtype=np.uint8)
+    buffer[:, len(CDR_LE_HEADER) :] = np.ascontiguousarray(values).view(np.uint8).reshape(n, 8 * k)
+    blob = buffer.tobytes()
+    return [blob[i : i + size] for i in range(0, n * size, size)]
+
+
+def _columns(rows: list[tuple[float, float, float, float]]) -> dict[str, np.ndarray]:
+    table = np.array(rows, dtype=np.float64).reshape(len(rows), len(SPAN_FIELDS))
+    return {name: table[:, k].copy() for k, name in enumerate(SPAN_FIELDS)}
+
+
+class SpanTracker:
+    """Spans of ``eta < 1`` (:data:`SPAN_FIELDS`) from consecutive timeline chunks, as they close.
+
+    A view on :class:`~vibtool.observer.summary.SummaryBuilder`, which holds the
+    one definition of a span and its recovery, so the summary, the files and the
+    live view publish the same spans, whole or streamed, in constant memory.
+    """
+
+    def __init__(self, v_min: float, sample_period: float) -> None:
+        self._builder = SummaryBuilder("spans", float(sample_period), v_min=float(v_min))
+        self._sent = 0  # spans returned so far
+
+    def add(
+        self, time: np.ndarray, index_raw: np.ndarray, eta: np.ndarray
+    ) -> dict[str, np.ndarray]:
+        """Add consecutive rows; return the spans they close."""
+        self._builder.add(time, index_raw, index_raw, eta, ())
+        ended = self._builder.ended()
+        rows = [self._builder.span(k) for k in range(self._sent, ended)]
+        self._sent = ended
+        return _columns(rows)
+
+    def close(self) -> dict[str, np.ndarray]:
+        """The span still open at the end of the log, if any (its recovery NaN)."""
+        open_span = len(self._builder.spans()) > self._builder.ended()
+        return _columns([self._builder.span(self._sent)] if open_span else [])
+
+
+def eta_spans(
+    time: np.ndarray,
+    index_raw: np.ndarray,
+    eta: np.ndarray,
+    *,
+    v_min: float,
+    sample_period: float,
+) -> dict[str, np.ndarray]:
+    """Every span of ``eta < 1`` of a whole timeline, a row per span in time order."""
+    tracker = SpanTracker(v_min, sample_period)
+    closed = tracker.add(time, index_raw, eta)
+    last = tracker.close()
+    return {name: np.concatenate((closed[name], last[name])) for name in SPAN_FIELDS}

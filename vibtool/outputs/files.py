@@ -22,15 +22,6 @@ from ..errors import InputError, arg, quote
 #: would not fit a terminal line; its start says which it is).
 PATH_LIMIT = 120
 
-__all__ = [
-    "BAG_MARKER",
-    "atomic_output",
-    "atomic_outputs",
-    "check_output_folder",
-    "check_output_path",
-    "format_by_suffix",
-]
-
 #: The file that makes a folder a ROS 2 bag (and so replaceable with ``overwrite``).
 BAG_MARKER = "metadata.yaml"
 
@@ -43,33 +34,10 @@ def format_by_suffix(
     *,
     also: str = "",
 ) -> str:
-    """The format that ``path``'s suffix names in ``formats`` (suffix → format).
+    """The format that ``path``'s suffix names in ``formats`` (suffix → format), else InputError.
 
-    ``what`` names the file in the message (``"plot"``) and ``kind`` its formats
-    (``"figure"``; ``what`` by default).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-    formats : mapping of str to str
-        Format by lower-case suffix with the dot.
-    what : str
-        The file's role, for the message.
-    kind : str, optional
-        What its formats are called, for the message.
-    also : str
-        What else may be given, after the suffixes in the message (``", or a folder"``).
-
-    Returns
-    -------
-    str
-        The format.
-
-    Raises
-    ------
-    InputError
-        For any other suffix; the message names the ``what`` file and the suffixes.
+    ``what`` names the file in the message (``"plot"``), ``kind`` its formats
+    (``"figure"``; ``what`` by default), ``also`` what else may be given.
     """
     suffix = Path(path).suffix.lower()
     try:
@@ -82,27 +50,8 @@ def format_by_suffix(
 
 
 def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
-    """Return ``path`` after checking it can be written without clobbering anything.
-
-    Parameters
-    ----------
-    path : str or Path
-        The output file.
-    overwrite : bool
-        Whether an existing file may be replaced.
-
-    Returns
-    -------
-    Path
-        ``path``.
-
-    Raises
-    ------
-    InputError
-        If the file exists and ``overwrite`` is false, it is not a regular file (a
-        device such as ``/dev/null``, a FIFO: moving a file there would replace it),
-        its folder does not exist, or the file system refuses its name (too long).
-    """
+    """``path``, checked: it does not exist (unless ``overwrite``), it is no device or FIFO
+    (moving a file there would replace it), its folder exists, and its name is allowed."""
     path = Path(path)
     _name_allowed(path, "output file")
     _not_special(path)
@@ -117,11 +66,8 @@ def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
 
 
 def _not_special(path: Path) -> None:
-    """Refuse a device (/dev/null), a FIFO or a socket as an output path.
-
-    The output is written beside it and moved onto it, which would replace it
-    (as root, /dev/null itself) rather than write into it.
-    """
+    """Refuse a device (/dev/null), a FIFO or a socket: the output, written beside it and
+    moved onto it, would replace it (as root, /dev/null itself)."""
     if path.exists() and not (path.is_file() or path.is_dir()):
         raise InputError(
             f"output path {quote(str(path), PATH_LIMIT)} is not a regular file but a {_kind(path)}; vibtool "
@@ -131,7 +77,6 @@ def _not_special(path: Path) -> None:
 
 
 def _kind(path: Path) -> str:
-    """What a path that is neither a file nor a folder is, for a message."""
     mode = path.stat().st_mode
     for test, kind in (
         (stat.S_ISCHR, "character device"),
@@ -145,11 +90,8 @@ def _kind(path: Path) -> str:
 
 
 def _name_allowed(path: Path, what: str) -> None:
-    """Refuse a path the file system will not look up (a name too long, a loop of links).
-
-    ``Path.exists`` and ``is_dir`` raise for these (``ENAMETOOLONG``) rather than
-    answering; a path that is merely missing is for the caller to judge.
-    """
+    """Refuse a path the file system will not look up (a name too long, a loop of links),
+    for which ``Path.exists`` raises rather than answers."""
     try:
         os.lstat(path)
     except (FileNotFoundError, NotADirectoryError):
@@ -168,27 +110,8 @@ def _in_a_folder(path: Path, what: str) -> Path:
 
 
 def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
-    """Return ``path`` after checking a folder output (a ROS 2 bag) may be made there.
-
-    Parameters
-    ----------
-    path : str or Path
-        The folder to create.
-    overwrite : bool
-        Whether an existing ROS 2 bag folder may be replaced.
-
-    Returns
-    -------
-    Path
-        ``path``.
-
-    Raises
-    ------
-    InputError
-        If something exists there (unless ``overwrite`` and it is a bag's
-        folder), the folder that would hold it does not exist, or the file
-        system refuses its name (too long).
-    """
+    """``path``, checked for a folder output (a ROS 2 bag): nothing is there (unless
+    ``overwrite`` and it is a bag's folder), its folder exists, its name is allowed."""
     path = Path(path)
     _name_allowed(path, "output folder")
     _not_special(path)
@@ -265,30 +188,9 @@ def atomic_outputs(
 ) -> Iterator[dict[str, Path]]:
     """Yield temporary paths beside ``paths`` (same keys); move them all into place on success.
 
-    On any exception every temporary file is removed and no target is touched,
-    so a run that fails half-way leaves none of its outputs behind.
-
-    Parameters
-    ----------
-    paths : mapping of str to path
-        The outputs by key, each checked with :func:`check_output_path` (or
-        :func:`check_output_folder`).
-    overwrite : bool
-        Whether existing files (and bag folders) may be replaced.
-    folders : collection of str
-        The keys whose outputs are folders: their temporary path does not exist
-        yet (the writer creates the folder there, e.g. rosbags' writer).
-
-    Returns
-    -------
-    context manager of dict of str to Path
-        Temporary paths by the same keys, to write while the block runs.
-
-    Raises
-    ------
-    InputError
-        If an output may not be written (see :func:`check_output_path`) or no
-        temporary file can be made beside it.
+    On any exception every temporary file is removed and no target is touched.
+    The temporary path of a key in ``folders`` does not exist yet: the writer
+    creates the folder there (rosbags' writer does).
     """
     targets = {
         key: (check_output_folder if key in folders else check_output_path)(
@@ -315,26 +217,6 @@ def atomic_outputs(
 
 @contextlib.contextmanager
 def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; move it into place only on success.
-
-    On any exception the temporary file is removed and ``path`` is untouched.
-
-    Parameters
-    ----------
-    path : str or Path
-        The output file.
-    overwrite : bool
-        Whether an existing file may be replaced.
-
-    Returns
-    -------
-    context manager of Path
-        The temporary file to write while the block runs.
-
-    Raises
-    ------
-    InputError
-        As :func:`atomic_outputs`.
-    """
+    """:func:`atomic_outputs` of one file."""
     with atomic_outputs({"out": path}, overwrite=overwrite) as temps:
         yield temps["out"]

@@ -1,22 +1,12 @@
 """A live view of a timeline in Foxglove: the result's channels served over WebSocket.
 
 :class:`LiveView` runs a Foxglove WebSocket server (``foxglove-sdk``) on which
-each signal has the channels an MCAP result has (:mod:`vibtool.outputs.channels`,
-:mod:`vibtool.outputs.mcapout`): ``/vibtool/<signal>`` with a
-:data:`~vibtool.outputs.channels.SAMPLE_TYPE` message at every sample, stamped
-with the sample's log time, and ``/vibtool/<signal>/spans`` with a
-:data:`~vibtool.outputs.channels.SPAN_TYPE` message per span of η < 1
-(:mod:`vibtool.outputs.spans`), sent as the span closes and stamped, as in the
-file, with its start. The schemas are ``ros2msg`` (the definitions travel with
-the channel) and the messages ``cdr``: Foxglove decodes them with nothing
-installed, and a client reads the very float64 values the CSV output has.
-
-Log times follow :mod:`vibtool.outputs.timelines`: the first sample's absolute
-time plus each sample's offset from it, or, where the log has no absolute time,
-the timeline's own times (from 0 if it starts before 0).
-
-The server binds 127.0.0.1 unless a host is given: a live view is for the
-machine it runs on unless the user says otherwise.
+each signal has the channels an MCAP result has (:mod:`vibtool.outputs.channels`):
+a sample message at every sample, stamped with its log time (as
+:mod:`vibtool.outputs.timelines` makes them), and a span message per span of
+η < 1, sent as the span closes and stamped with its start. The server binds
+127.0.0.1 unless a host is given: a live view is for the machine it runs on
+unless the user says otherwise.
 """
 
 from __future__ import annotations
@@ -30,7 +20,6 @@ import foxglove
 import numpy as np
 
 from ..errors import ConfigError, arg, quote
-from .cdr import float64_payloads
 from .channels import (
     FIELDS,
     SAMPLE_DEFINITION,
@@ -38,14 +27,13 @@ from .channels import (
     SPAN_DEFINITION,
     SPAN_FIELDS,
     SPAN_TYPE,
+    SpanTracker,
+    float64_payloads,
     sample_metadata,
     spans_topic,
     topic_of,
 )
-from .spans import SpanTracker
 from .timelines import LogClock
-
-__all__ = ["BACKLOG", "DEFAULT_HOST", "DEFAULT_PORT", "LiveSignal", "LiveView", "parse_address"]
 
 #: Where the server listens unless told otherwise: this machine only.
 DEFAULT_HOST = "127.0.0.1"
@@ -81,18 +69,8 @@ class _Rows(Protocol):
 
 
 class LiveSignal:
-    """One signal's channels on a :class:`LiveView`; made by :meth:`LiveView.signal`.
-
-    The channels are advertised with the first rows, when the time base is known.
-
-    Attributes
-    ----------
-    name : str
-        The signal, as vibtool names it.
-    topic, spans_topic : str
-        Its channels (:func:`~vibtool.outputs.channels.topic_of`,
-        :func:`~vibtool.outputs.channels.spans_topic`).
-    """
+    """One signal's channels on a :class:`LiveView` (:meth:`LiveView.signal`), advertised
+    with the first rows, when the time base is known."""
 
     def __init__(
         self, context: foxglove.Context, name: str, v_min: float, unit: str | None = None
@@ -114,25 +92,10 @@ class LiveSignal:
         return self._samples is not None and self._samples.has_sinks()
 
     def publish(self, rows: _Rows, *, start_ns: int | None = None) -> int:
-        """Send the rows' samples, and the spans of η < 1 they closed.
+        """Send the rows' samples and the spans of η < 1 they closed; return how many spans.
 
-        Parameters
-        ----------
-        rows : StreamChunk or ObserverResult
-            Consecutive timeline rows, in order.
-        start_ns : int, optional
-            Absolute time of the log's first sample, ns since the Unix epoch, where
-            it is known; read with the first rows only.
-
-        Returns
-        -------
-        int
-            How many spans these rows closed.
-
-        Raises
-        ------
-        DataError
-            If a time cannot be a log time (before 1970 or after 2262).
+        ``start_ns`` (the first sample's absolute time, where known) is read with
+        the first rows only. DataError if a time cannot be a log time.
         """
         time = np.asarray(rows.time, dtype=np.float64)
         if time.size == 0:
@@ -151,13 +114,7 @@ class LiveSignal:
         return self._send_spans(self._tracker.add(time, rows.index_raw, rows.eta))
 
     def finish(self) -> int:
-        """The rows have ended: send the span still open (its recovery NaN).
-
-        Returns
-        -------
-        int
-            1 if a span was open, else 0.
-        """
+        """The rows have ended: send the span still open (its recovery NaN); 1 if one was."""
         return 0 if self._tracker is None else self._send_spans(self._tracker.close())
 
     def _start(self, rows: _Rows, first: float, start_ns: int | None) -> None:
@@ -185,23 +142,8 @@ class LiveSignal:
 
 
 def parse_address(address: str | int) -> tuple[str, int]:
-    """The host and port of ``[HOST:]PORT``.
-
-    Parameters
-    ----------
-    address : str or int
-        ``PORT`` (on :data:`DEFAULT_HOST`), ``HOST:PORT`` or ``[IPv6]:PORT``;
-        port 0 asks for any free port.
-
-    Returns
-    -------
-    (str, int)
-        The host (brackets of an IPv6 address removed) and the port.
-
-    Raises
-    ------
-    ConfigError
-        If it is not of that form, or the port is not 0 to 65535.
+    """The host and port of ``PORT`` (on :data:`DEFAULT_HOST`), ``HOST:PORT`` or ``[IPv6]:PORT``;
+    ConfigError for anything else or a port past 65535 (0: any free port).
 
     Examples
     --------
@@ -289,25 +231,7 @@ class LiveView:
 
     @classmethod
     def at(cls, address: str | int, *, name: str = "vibtool") -> LiveView:
-        """A view served at ``[HOST:]PORT`` (see :func:`parse_address`).
-
-        Parameters
-        ----------
-        address : str or int
-            Where to listen.
-        name : str
-            The server's name.
-
-        Returns
-        -------
-        LiveView
-            Serving.
-
-        Raises
-        ------
-        ConfigError
-            For an address that is not ``[HOST:]PORT``, or one that cannot be served.
-        """
+        """A view served at ``[HOST:]PORT`` (see :func:`parse_address`)."""
         host, port = parse_address(address)
         return cls(host, port, name=name)
 
@@ -322,22 +246,8 @@ class LiveView:
         return f"ws://{_join(self.host, self.port)}"
 
     def signal(self, name: str, *, v_min: float, unit: str | None = None) -> LiveSignal:
-        """The channels of signal ``name``.
-
-        Parameters
-        ----------
-        name : str
-            The signal, as vibtool names it (a column, ``/topic.field``).
-        v_min : float
-            The observer's ``v_min`` (index units), for the spans' recovery times.
-        unit : str, optional
-            The signal's unit, where the log says it (channel metadata).
-
-        Returns
-        -------
-        LiveSignal
-            The same object for the same name.
-        """
+        """The channels of signal ``name`` (the same object for the same name); ``v_min`` for
+        the spans' recovery times, ``unit`` for the channels' metadata."""
         if name not in self._signals:
             self._signals[name] = LiveSignal(self._context, name, v_min, unit)
         return self._signals[name]

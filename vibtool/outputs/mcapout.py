@@ -1,17 +1,10 @@
-"""Timelines as MCAP: ROS 2 messages whose definitions ship in the file.
+"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.channels`, their definitions in the file.
 
-Per signal two channels (:mod:`vibtool.outputs.channels`): ``/vibtool/<signal>``
-with a :data:`~vibtool.outputs.channels.SAMPLE_TYPE` message at each sample's
-log time, and ``/vibtool/<signal>/spans`` with a
-:data:`~vibtool.outputs.channels.SPAN_TYPE` message at the start of each span of
-η < 1. The schemas are ``ros2msg`` and the messages ``cdr`` (profile ``ros2``):
-Foxglove, PlotJuggler, rosbags and ``mcap-ros2-support`` decode them from the
-definitions in the file, with nothing installed. Each channel's metadata holds
-the signal's name and unit; a ``vibtool`` metadata record says how the file was
-made. Messages are written in log-time order.
-
-:class:`TimelineChannels` registers the channels on any ``mcap`` writer, which
-is how :mod:`vibtool.outputs.merge` adds them to a copy of another file.
+The schemas are ``ros2msg`` and the messages ``cdr`` (profile ``ros2``), so
+Foxglove, PlotJuggler, rosbags and ``mcap-ros2-support`` decode them with
+nothing installed; a sample's message is at its log time, a span's at its
+start, in log-time order. :class:`TimelineChannels` registers them on any
+``mcap`` writer, which is how :mod:`vibtool.outputs.merge` adds them to a copy.
 """
 
 from __future__ import annotations
@@ -24,38 +17,18 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import DataError, quote
-from .cdr import float64_payloads
 from .channels import (
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
     SPAN_DEFINITION,
     SPAN_TYPE,
+    float64_payloads,
     sample_metadata,
 )
 from .timelines import SignalTimeline
 
 if TYPE_CHECKING:
     from mcap.writer import Writer
-
-__all__ = ["TimelineChannels", "channel_metadata", "library_name", "write_mcap"]
-
-
-def channel_metadata(timeline: SignalTimeline) -> dict[str, str]:
-    """What a viewer shows of a channel: the signal, its units and the time base.
-
-    Parameters
-    ----------
-    timeline : SignalTimeline
-        The channel's timeline.
-
-    Returns
-    -------
-    dict of str to str
-        :func:`~vibtool.outputs.channels.sample_metadata`: ``signal``, ``unit``
-        (empty when unknown), ``index_unit`` and ``time`` (``absolute``, or
-        ``timeline`` when the log had no absolute time).
-    """
-    return sample_metadata(timeline.signal, timeline.unit, absolute=timeline.absolute)
 
 
 def _check_topics(timelines: Sequence[SignalTimeline]) -> None:
@@ -71,26 +44,10 @@ def _check_topics(timelines: Sequence[SignalTimeline]) -> None:
 
 
 class TimelineChannels:
-    """vibtool's schemas and channels on an ``mcap`` writer, and their messages by log time.
+    """vibtool's schemas and channels (a pair per timeline) on a started ``mcap`` writer,
+    and their messages by log time; DataError if two signals share a topic."""
 
-    Parameters
-    ----------
-    writer : mcap.writer.Writer
-        A started writer.
-    timelines : sequence of SignalTimeline
-        A channel pair each.
-
-    Raises
-    ------
-    DataError
-        If two signals share a topic, or a time does not fit MCAP's log times.
-    """
-
-    def __init__(
-        self,
-        writer: Writer,
-        timelines: Sequence[SignalTimeline],
-    ) -> None:
+    def __init__(self, writer: Writer, timelines: Sequence[SignalTimeline]) -> None:
         _check_topics(timelines)
         self._writer = writer
         sample = writer.register_schema(SAMPLE_TYPE, "ros2msg", SAMPLE_DEFINITION.encode())
@@ -99,7 +56,7 @@ class TimelineChannels:
         channels: list[np.ndarray] = []
         self._payloads: list[bytes] = []
         for timeline in timelines:
-            meta = channel_metadata(timeline)
+            meta = sample_metadata(timeline.signal, timeline.unit, absolute=timeline.absolute)
             for topic, schema, stamps, rows in (
                 (timeline.topic, sample, timeline.log_times(), timeline.samples()),
                 (timeline.spans_topic, span, timeline.span_log_times(), timeline.span_rows()),
@@ -118,13 +75,7 @@ class TimelineChannels:
         return len(self._times)
 
     def write_until(self, log_time: int | None = None) -> None:
-        """Write the messages not yet written whose log time is at most ``log_time``.
-
-        Parameters
-        ----------
-        log_time : int, optional
-            ns; None writes all that are left.
-        """
+        """Write the messages not yet written whose log time is at most ``log_time`` ns (None: all)."""
         stop = (
             len(self._times)
             if log_time is None
@@ -139,12 +90,7 @@ class TimelineChannels:
 
 
 def library_name() -> str:
-    """The writer's name in an MCAP header: vibtool and the ``mcap`` library.
-
-    Returns
-    -------
-    str
-    """
+    """The writer's name in an MCAP header: vibtool and the ``mcap`` library."""
     from mcap.writer import LIBRARY_IDENTIFIER
 
     return f"vibtool {__version__}; {LIBRARY_IDENTIFIER}"
@@ -156,22 +102,8 @@ def write_mcap(
     *,
     metadata: Mapping[str, str] | None = None,
 ) -> None:
-    """Write ``timelines`` as an MCAP file (zstd chunks, indexed, with a summary).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file to create (the caller makes it atomic: see :mod:`vibtool.outputs.files`).
-    timelines : sequence of SignalTimeline
-        One per signal.
-    metadata : mapping of str to str, optional
-        Written as the file's ``vibtool`` metadata record (how the file was made).
-
-    Raises
-    ------
-    DataError
-        As :class:`TimelineChannels`.
-    """
+    """Write ``timelines`` as an MCAP file (zstd chunks, indexed, with a summary), ``metadata``
+    as its ``vibtool`` metadata record; the caller makes the file atomic."""
     from mcap.writer import CompressionType, Writer
 
     with open(path, "wb") as handle:

@@ -1,16 +1,12 @@
 """A copy of an MCAP log with vibtool's channels added, so one file holds both.
 
-:func:`merge_into` reads the source record by record and writes every schema,
-channel, message, attachment and metadata record to the copy with the ``mcap``
-writer, message data byte for byte, and vibtool's channels
-(:mod:`vibtool.outputs.mcapout`) beside them, their messages interleaved in log
-time. The ``mcap`` writer numbers schemas and channels itself (1, 2, 3...): the
-source's are registered first, in the order of their ids, from its summary, so
-a source numbered that way (as ROS 2 and the ``mcap`` writers number them) keeps
-its ids, and one numbered otherwise (a filtered file: 3, 6, 8) is renumbered in
-the same order; topics, encodings, schemas and metadata are kept. Indexes, statistics
-and the summary are the writer's own, made for the new contents. Chunks are
-written zstd-compressed, whatever the source used.
+Every schema, channel, message (byte for byte), attachment and metadata record
+of the source is copied with the ``mcap`` writer, vibtool's channels
+(:mod:`vibtool.outputs.mcapout`) interleaved in log time. The writer numbers
+schemas and channels itself (1, 2, 3...), so the source's are registered first,
+in the order of their ids: a source numbered that way keeps its ids, another
+(a filtered file: 3, 6, 8) is renumbered in order. Indexes, statistics and the
+summary are the writer's own; chunks are zstd, whatever the source used.
 """
 
 from __future__ import annotations
@@ -33,8 +29,8 @@ __all__ = ["MAGIC", "merge_into"]
 
 
 def _decode_errors() -> tuple[type[BaseException], ...]:
-    """What mcap's stream reader raises on damaged bytes: its own errors, CRC errors
-    (ValueError), short reads (struct, EOF) and the decompressors' errors."""
+    # what mcap's stream reader raises on damaged bytes: its own errors, CRC errors
+    # (ValueError), short reads (struct, EOF) and the decompressors' errors
     from mcap.exceptions import McapError
 
     errors: list[type[BaseException]] = [McapError, ValueError, struct.error, EOFError]
@@ -104,7 +100,6 @@ class _Copy:
 
 
 def _summary(handle: BinaryIO) -> Any:
-    """The source's summary (schemas and channels), or None without one."""
     from mcap.reader import make_reader
 
     errors = _decode_errors()
@@ -123,27 +118,11 @@ def merge_into(
     *,
     metadata: Mapping[str, str] | None = None,
 ) -> None:
-    """Write ``target``: the MCAP file ``source`` with ``timelines``' channels added.
+    """Write ``target``: the MCAP file ``source`` with ``timelines``' channels added, and
+    ``metadata`` as a ``vibtool`` record after the source's own (the caller makes it atomic).
 
-    Parameters
-    ----------
-    source : str or Path
-        An MCAP file.
-    target : str or Path
-        The copy to create (the caller makes it atomic and refuses to overwrite:
-        see :class:`vibtool.outputs.plan.Plan`).
-    timelines : sequence of SignalTimeline
-        A channel pair each, as :func:`~vibtool.outputs.mcapout.write_mcap` writes them.
-    metadata : mapping of str to str, optional
-        Written as a ``vibtool`` metadata record after the source's own.
-
-    Raises
-    ------
-    InputError
-        If ``source`` is damaged, or cannot be read.
-    DataError
-        If a signal's topic is one the source has already (a file vibtool has
-        merged into before), or a time does not fit MCAP's log times.
+    InputError if ``source`` is damaged or cannot be read; DataError if a
+    signal's topic is one the source has already (a file merged into before).
     """
     from mcap.records import Attachment, Channel, DataEnd, Header, Message, Metadata, Schema
     from mcap.writer import CompressionType, Writer

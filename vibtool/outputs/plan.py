@@ -1,56 +1,18 @@
 """One planner for the outputs of every command: check all of them before any work, then
 write all of them together.
 
-A command describes each output it may write with :func:`output_for`: its
-*role* (the word messages use: ``"timeline"``, ``"plot"``, ``"tuning"``), where
-it goes (a path, or None or ``"-"`` for standard output) and its :class:`OutputKind`
-(formats by suffix, which of them are binary, which are only for a terminal).
-:func:`output_for` decides the format and refuses a format that cannot go where
-it is asked to; :func:`plan_files` then checks the outputs together and
-returns a :class:`Plan` (each output is checked as it is taken, so a generator
-of :func:`output_for` calls checks each file just after its format). Only then
-does the command do its work, and :meth:`Plan.write` (or :meth:`Plan.writing`,
-for outputs written while the work goes on) writes every file atomically: all
-of them appear, or (on any error) none does. What goes to standard output
-(:meth:`Plan.stdout`) the command writes itself, after the files.
-
-The checks, each before any work:
-
-* the format: an explicit ``format``, else the file's suffix (a suffix the
-  kind does not know is an error naming the ones it does), else, for a kind
-  that writes a folder (a ROS 2 bag), a path ending in ``/``, an existing folder
-  or a name without suffix is that folder; with ``match_suffix`` an explicit
-  format must agree with a known suffix; standard output takes the kind's
-  default;
-* a format only for a terminal (``table``) is not written to a file; a binary
-  format (``parquet``) is not written to standard output when it is a terminal;
-  a format only for files (``mcap``, a bag) is never written to standard output;
-* a file that exists (unless ``overwrite``), a folder that does not, a path
-  that is a folder, an output that is an input or another output, two outputs
-  both to standard output; a bag folder that exists (unless ``overwrite``, and
-  only a bag's folder is ever replaced).
-
-Example: ``simulate`` with a timeline and a figure (``tune`` and ``compare``
-work the same way with their own kinds)::
-
-    from vibtool.outputs.plan import FIGURE, OutputKind, output_for, plan_files
-    from vibtool.outputs.writers import write_columns
-
-    TIMELINE = OutputKind("timeline", {".csv": "csv", ".parquet": "parquet"},
-                          binary=("parquet",))
-    plan = plan_files(
-        [output_for("timeline", "run.parquet", TIMELINE, argument="output"),
-         output_for("plot", "run.png", FIGURE)],
-        overwrite=False,
-    )                                   # raises InputError before any work
-    run = simulate_run(...)             # the work
-    plan.write({
-        "timeline": lambda path: write_columns(path, plan["timeline"].format, run.columns()),
-        "plot": lambda path: run.plot().savefig(path, format=plan["plot"].format),
-    })                                  # both files, or neither
-
-    # tune: a .toml/.json tuning whose explicit format must match its suffix: TUNING
-    # compare: a report to a file or stdout, in the format asked for: REPORT
+A command describes each output with :func:`output_for`: its *role* (the word
+messages use: ``"timeline"``, ``"plot"``), where it goes (a path, or None or
+``"-"`` for standard output) and its :class:`OutputKind` (formats by suffix,
+which are binary, which only for a terminal or only for files). That decides
+the format and refuses one that cannot go where it is asked to;
+:func:`plan_files` then checks the outputs together (an existing file unless
+``overwrite``, a missing folder, an output that is an input or another output,
+two outputs to standard output) and returns a :class:`Plan`. Only then does the
+command do its work, and :meth:`Plan.write` (or :meth:`Plan.writing`, for
+outputs written while the work goes on) writes every file atomically: all of
+them appear, or none does. What goes to standard output the command writes
+itself, after the files.
 """
 
 from __future__ import annotations
@@ -66,23 +28,6 @@ from .files import atomic_outputs, check_output_folder, check_output_path, forma
 from .plotting import PLOT_FORMATS
 from .writers import FORMATS, SUFFIX_FORMATS
 
-__all__ = [
-    "BAG",
-    "COLUMNS",
-    "FIGURE",
-    "MCAP",
-    "MCAP_COPY",
-    "REPORT",
-    "STDOUT",
-    "TIMELINE",
-    "TUNING",
-    "Output",
-    "OutputKind",
-    "Plan",
-    "output_for",
-    "plan_files",
-]
-
 #: The path that means standard output.
 STDOUT = "-"
 #: The format of an MCAP file.
@@ -95,30 +40,14 @@ BAG = "rosbag2"
 class OutputKind:
     """A sort of output file: its formats and where each may go.
 
-    Attributes
-    ----------
-    name : str
-        What the files are, for messages (``"figure"``: "not a figure format").
-    suffixes : mapping of str to str
-        Format by lower-case suffix with the dot, e.g. ``{".png": "png"}``.
-    formats : tuple of str
-        Every format an explicit ``format`` may ask for; by default the
-        suffixes' formats, in order.
-    default : str or None
-        The format of standard output when none is asked for. (A file whose
-        suffix is not in ``suffixes`` is an error, whatever the default.)
-    terminal_only : tuple of str
-        Formats for a person at a terminal, never written to a file.
-    binary : tuple of str
-        Formats that are bytes, never written to standard output on a terminal.
-    match_suffix : bool
-        An explicit format must be the format of a known suffix (for files that
-        are read back by their suffix, as configs are).
-    file_only : tuple of str
-        Formats that need a file (or folder), never standard output.
-    folder : str or None
-        The format written as a folder, chosen for a path ending in ``/``, an
-        existing folder or a name without suffix; None: outputs are files.
+    ``name`` is what the files are, for messages; ``suffixes`` the format by
+    lower-case suffix; ``formats`` every format an explicit ``format`` may ask
+    for (by default the suffixes'); ``default`` standard output's; formats
+    ``terminal_only`` never go to a file, ``binary`` ones never to a terminal,
+    ``file_only`` ones never to standard output; with ``match_suffix`` an
+    explicit format must agree with a known suffix (files read back by suffix);
+    ``folder`` is the format written as a folder (a path ending in ``/``, an
+    existing folder or a name without suffix).
     """
 
     name: str
@@ -175,23 +104,9 @@ MCAP_COPY = OutputKind("MCAP", {".mcap": MCAP}, file_only=(MCAP,))
 
 @dataclass(frozen=True)
 class Output:
-    """One output of a command, its format decided.
-
-    Attributes
-    ----------
-    role : str
-        What it is (``"timeline"``, ``"plot"``): its key in a :class:`Plan` and
-        its name in messages.
-    path : Path or None
-        The file; None for standard output.
-    format : str
-        The format to write it in.
-    name : str
-        The path as it was given (``./run.csv``, where :attr:`path` reads
-        ``run.csv``), for messages; ``"-"`` for standard output.
-    folder : bool
-        The output is a folder (a ROS 2 bag), not a file.
-    """
+    """One output of a command, its format decided: its ``role`` (its key in a :class:`Plan`),
+    ``path`` (None: standard output), ``format``, ``name`` as given (for messages) and
+    whether it is a ``folder`` (a ROS 2 bag)."""
 
     role: str
     path: Path | None
@@ -227,41 +142,13 @@ def output_for(
 ) -> Output:
     """Decide the format of one output and check that it can go where it is asked to.
 
-    Parameters
-    ----------
-    role : str
-        What the output is, for messages and as its key in the plan.
-    path : str or Path or None
-        The file; None, or :data:`STDOUT` (``"-"``) unless ``dash`` is false, for
-        standard output.
-    kind : OutputKind
-        Its formats.
-    argument : str, optional
-        The argument that names the file, for messages (default: ``role``).
-    format : str, optional
-        The format asked for; by default from the suffix (a file) or
-        ``stdout_format`` (standard output), else ``kind.default``.
-    stdout_format : str, optional
-        The format for standard output when none is asked for.
-    terminal : bool
-        Whether standard output is a terminal.
-    dash : bool
-        Whether ``"-"`` means standard output; false: it is a file of that name.
-    format_argument : str
-        The argument that names the format, for messages.
-
-    Returns
-    -------
-    Output
-        The output with its format.
-
-    Raises
-    ------
-    InputError
-        For a format the kind does not have, a suffix the kind does not know (no
-        format given), a format that contradicts the suffix (``match_suffix``), a
-        folder (``DIR/``) for a file format, a terminal-only format to a file, a
-        binary format to a terminal, or a file-only format to standard output.
+    ``path`` None, or ``"-"`` while ``dash``, is standard output; ``format`` is by
+    default the suffix's, or on standard output ``stdout_format`` or the kind's
+    default; ``argument`` and ``format_argument`` name the options in messages.
+    Raises InputError for a format or suffix the kind does not have, a format
+    that contradicts the suffix (``match_suffix``), a folder for a file format,
+    a terminal-only format to a file, binary to a terminal, or file-only to
+    standard output.
     """
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
@@ -324,15 +211,7 @@ def _to_stdout(
 
 @dataclass(frozen=True)
 class Plan:
-    """The checked outputs of a command; writes its files all together.
-
-    Attributes
-    ----------
-    outputs : tuple of Output
-        In the order they were planned (and are checked and written).
-    overwrite : bool
-        Replace existing files.
-    """
+    """The checked outputs of a command, in order; writes its files all together."""
 
     outputs: tuple[Output, ...]
     overwrite: bool = False
@@ -376,24 +255,10 @@ class Plan:
             yield temps
 
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
-        """Write every file, each by ``writers[role](temporary_path)``, all or nothing.
+        """Write every file, each by ``writers[role](temporary_path)``, all or nothing; return them.
 
-        Parameters
-        ----------
-        writers : mapping of str to callable
-            For each file's role, a function that writes the file at the path given
-            (a temporary file beside the target). Writers of roles the plan has no
-            file for are not called (so one mapping serves every plan of a command).
-
-        Raises
-        ------
-        ValueError
-            If a file of the plan has no writer.
-
-        Returns
-        -------
-        list of Path
-            The files written, in order.
+        Writers of roles the plan has no file for are not called, so one mapping
+        serves every plan of a command.
         """
         files = self.files()
         missing = [role for role in files if role not in writers]
@@ -412,32 +277,11 @@ def plan_files(
     overwrite: bool = False,
     clash: Callable[[Output, Output], str] | None = None,
 ) -> Plan:
-    """Check the outputs of a command together, before any work.
+    """Check the outputs of a command together, before any work (see the module).
 
-    Parameters
-    ----------
-    outputs : iterable of Output or None
-        From :func:`output_for`; None (an output not asked for) is skipped. Each
-        is checked as it is taken (with a generator, before the next is decided).
-    inputs : iterable of str or Path
-        The command's input files (``"-"``, standard input, is none).
-    overwrite : bool
-        Replace existing files.
-    clash : callable, optional
-        The message when two outputs are one file, from the earlier and the later
-        output; by default it names their roles and the file.
-
-    Returns
-    -------
-    Plan
-        The outputs, checked, ready to be written.
-
-    Raises
-    ------
-    InputError
-        On an existing file (unless ``overwrite``), a path that is a folder, a
-        missing folder, an output that is an input or another output, or two
-        outputs to standard output.
+    Each output is checked as it is taken (with a generator, before the next is
+    decided); None (not asked for) is skipped. ``clash`` makes the message when
+    two outputs are one file.
     """
     sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
     planned: list[Output] = []

@@ -1,9 +1,4 @@
-"""A progress bar on standard error, shown only when standard error is a terminal.
-
-Reading a large bag takes seconds to minutes; a bar tells the user it is
-working. When standard error is a file or a pipe (scripts, CI, tests) nothing
-is written at all, so logs and captured output stay clean.
-"""
+"""A progress bar on standard error, drawn only when it is a terminal (never into logs or pipes)."""
 
 from __future__ import annotations
 
@@ -15,8 +10,6 @@ from collections.abc import Iterator
 from types import TracebackType
 from typing import TextIO
 
-__all__ = ["Progress", "silenced"]
-
 # Redraw at most this often: drawing on every message would cost more than reading it.
 _REDRAW_S = 0.2
 _WIDTH = 30
@@ -26,15 +19,8 @@ _silence = threading.local()
 
 @contextlib.contextmanager
 def silenced() -> Iterator[None]:
-    """Draw no bar made inside the block (in this thread): a caller draws its own.
-
-    A survey draws one bar over its logs; the bars of reading each log (in this
-    process or a worker's, which shares the terminal) would overwrite it.
-
-    Yields
-    ------
-    None
-    """
+    """Draw no bar made inside the block (in this thread): a caller draws its own (a survey's
+    bar over its logs, which the bars of reading each log would overwrite)."""
     _silence.depth = getattr(_silence, "depth", 0) + 1
     try:
         yield
@@ -43,20 +29,9 @@ def silenced() -> Iterator[None]:
 
 
 class Progress:
-    """Count work done out of ``total`` and draw a bar on a terminal.
-
-    Use as a context manager; the bar line is cleared on exit.
-
-    Parameters
-    ----------
-    label : str
-        What is being done, e.g. ``"reading /wrench"``.
-    total : int or None
-        Expected number of steps; None or 0 draws a plain counter.
-    stream : text stream, optional
-        Where to draw; ``sys.stderr`` by default. Nothing is drawn unless it is
-        a terminal.
-    """
+    """Count work done out of ``total`` (None or 0: a plain counter) and draw a bar labelled
+    ``label`` on ``stream`` (standard error) if it is a terminal; a context manager that
+    clears the line on exit."""
 
     def __init__(self, label: str, total: int | None, stream: TextIO | None = None) -> None:
         self.label = label

@@ -11,10 +11,6 @@ structural protocol (nothing to inherit), checkable at run time::
     >>> t = np.arange(500) / 500.0
     >>> isinstance(vibtool.observe(t, np.sin(40 * t), vibtool.preset("slider")), Result)
     True
-
-As in python-control's time responses, a result knows its columns and how to
-become a DataFrame; ``plot`` only delegates to a plotting module, and pandas
-and matplotlib are imported when those methods are called, not before.
 """
 
 from __future__ import annotations
@@ -26,8 +22,6 @@ if TYPE_CHECKING:
     import numpy as np
     import pandas as pd
     from matplotlib.figure import Figure
-
-__all__ = ["Result"]
 
 
 @runtime_checkable

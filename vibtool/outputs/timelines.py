@@ -2,7 +2,7 @@
 
 A :class:`SignalTimeline` is what MCAP, a ROS 2 bag and a merged copy write for one
 signal: its columns (``time`` and :data:`~vibtool.outputs.channels.FIELDS`), its
-spans of η < 1 (:mod:`vibtool.outputs.spans`), its unit and the absolute time
+spans of η < 1 (:func:`vibtool.outputs.channels.eta_spans`), its unit and the absolute time
 of its first sample. A result of several signals is several of them, a
 channel each.
 
@@ -23,8 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DataError
-from .channels import FIELDS, SPAN_FIELDS, spans_topic, topic_of
-from .spans import eta_spans
+from .channels import FIELDS, SPAN_FIELDS, eta_spans, spans_topic, topic_of
 
 __all__ = ["LogClock", "SignalTimeline", "relative_time_note"]
 
