@@ -8,7 +8,7 @@ Everything the ``vibtool`` command does is a call here: :func:`observe` and
 :func:`inventory` (logs), :func:`tune_bands` and :func:`tune_from_log`
 (tuning), :func:`simulate` (closed-loop checks), :func:`passivity_observer`,
 :func:`spectral_observer` and :func:`compare_log` (the baselines). The
-subpackages hold the parts of the method; see the README's "Layout".
+subpackages hold the parts of the method; see docs/architecture.md.
 """
 
 from typing import TYPE_CHECKING

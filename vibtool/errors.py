@@ -1,35 +1,16 @@
-"""The exception and warning types vibtool raises, and how messages name parameters.
+"""The exception and warning types vibtool raises, and how messages name parameters and values.
 
 Every error vibtool raises on purpose derives from :class:`VibtoolError`; the
-command-line layer turns these (and only these) into one ``Error:`` line and
-exit status 2. Library code never prints.
-
-Messages name the library's own arguments and fields (``dedupe=True``,
-``narrow_window``), as scipy does, never a command-line flag: a message refers
-to a parameter with :func:`arg`, which reads ``name=value`` from Python and is
-spelled as the flag (``--dedupe``) by the command line, in one place
-(:func:`spell`).
+command line turns these (and only these) into one ``Error:`` line and exit
+status 2. A message refers to a parameter with :func:`arg`, which reads
+``name=value`` from Python and is spelled as the flag (``--dedupe``) by the
+command line, in one place (:func:`spell`).
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
-
-__all__ = [
-    "ConfigError",
-    "DataError",
-    "InputError",
-    "VibtoolError",
-    "VibtoolWarning",
-    "arg",
-    "cut",
-    "exact",
-    "number",
-    "number_over",
-    "quote",
-    "spell",
-]
 
 #: Characters of an input value a message quotes before cutting it with an ellipsis.
 QUOTE_LIMIT = 60
@@ -44,21 +25,10 @@ _REFERENCE = re.compile(f"{_RS}([A-Za-z_][A-Za-z0-9_.]*)(?:{_US}([^{_RS}]*){_US}
 
 
 def arg(name: str, value: object = None) -> str:
-    """Refer to parameter ``name`` (optionally with ``value``) in a message.
+    """Refer to parameter ``name`` (with a ``value`` to suggest; ``True`` for a flag) in a message.
 
-    Parameters
-    ----------
-    name : str
-        The argument or field name, e.g. ``"dedupe"`` or ``"narrow_window"``.
-    value : object, optional
-        A value to suggest; ``True`` for a flag.
-
-    Returns
-    -------
-    str
-        Text that reads ``name=value`` (``repr`` of the value) in ``str(error)``
-        and ``--name value`` (``--name`` alone for ``True``) on the command line;
-        a text value longer than :data:`ARG_LIMIT` is cut with ``…`` and its length.
+    It reads ``name=value`` in ``str(error)`` and ``--name value`` on the command
+    line; a text value longer than :data:`ARG_LIMIT` is cut with ``…`` and its length.
 
     Examples
     --------
@@ -77,20 +47,8 @@ def arg(name: str, value: object = None) -> str:
 
 
 def cut(text: str, width: int, *, keep_end: bool = False) -> str:
-    """``text`` cut to ``width`` characters with ``…``, for a line that must fit a terminal.
-
-    Parameters
-    ----------
-    text : str
-        What to show.
-    width : int
-        Longest result, in characters (at least 1).
-    keep_end : bool
-        Keep the end (a path: its file name) instead of the start.
-
-    Returns
-    -------
-    str
+    """``text`` cut to ``width`` characters with ``…`` (keeping the end of a path, with
+    ``keep_end``), for a line that must fit a terminal.
 
     Examples
     --------
@@ -103,20 +61,8 @@ def cut(text: str, width: int, *, keep_end: bool = False) -> str:
 
 
 def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
-    """``repr(value)``, cut to ``limit`` characters with ``…`` so a message fits a terminal.
-
-    Parameters
-    ----------
-    value : object
-        What to quote: usually a cell, a field or a line of the input.
-    limit : int
-        Longest result, in characters.
-
-    Returns
-    -------
-    str
-        The representation, whole when short, else its start and ``…`` and how
-        long the value was.
+    """``repr(value)``, cut to ``limit`` characters with ``…`` and its length so a message fits
+    a terminal.
 
     Examples
     --------
@@ -137,18 +83,6 @@ def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
 def number(value: float, digits: int = 6) -> str:
     """``value`` with at most ``digits`` significant digits, for messages and reports.
 
-    Parameters
-    ----------
-    value : float
-        The figure to show.
-    digits : int
-        Significant digits kept; trailing zeros are dropped.
-
-    Returns
-    -------
-    str
-        E.g. ``0.036`` for ``0.036000000000001364``, ``1e+12`` for ``1e12``.
-
     Examples
     --------
     >>> number(0.036000000000001364)
@@ -160,21 +94,8 @@ def number(value: float, digits: int = 6) -> str:
 
 
 def number_over(value: float, limit: float) -> str:
-    """``value`` with the fewest digits (six at least) that still read as above ``limit``.
-
-    Parameters
-    ----------
-    value : float
-        A figure above ``limit`` (an index over ``--fail-above``).
-    limit : float
-        The limit it is compared with, shown as :func:`exact` shows it.
-
-    Returns
-    -------
-    str
-        ``number(value, d)`` for the least ``d`` from 6 at which it differs from
-        the limit's and is above it, so that a message never reads "34 exceeds 34"
-        (nor "34 exceeds 33.99999996").
+    """``value`` with the fewest digits (six at least) that still read as above ``limit``, so that
+    a message never reads "34 exceeds 34" (nor "34 exceeds 33.99999996").
 
     Examples
     --------
@@ -195,15 +116,6 @@ def number_over(value: float, limit: float) -> str:
 def exact(value: float) -> str:
     """A number as typed: the shortest text that reads back as ``value``, ``34`` for ``34.0``.
 
-    Parameters
-    ----------
-    value : float
-        A figure the user gave (a limit), shown whole.
-
-    Returns
-    -------
-    str
-
     Examples
     --------
     >>> exact(34.0), exact(34.00002), exact(1e300)
@@ -214,21 +126,8 @@ def exact(value: float) -> str:
 
 
 def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
-    """Render the parameter references of ``message``.
-
-    Parameters
-    ----------
-    message : str
-        Text that may hold references made by :func:`arg`.
-    flag : callable, optional
-        Maps a parameter name to the command-line flag that sets it. Without
-        it, references read as Python (``name`` or ``name=value``).
-
-    Returns
-    -------
-    str
-        The message as a person reads it.
-    """
+    """Render the parameter references (:func:`arg`) of ``message``: as flags by ``flag`` (a
+    parameter name to its flag), else as Python (``name`` or ``name=value``)."""
 
     def one(match: re.Match[str]) -> str:
         name, python, cli = match.groups()
@@ -240,8 +139,8 @@ def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
     return _REFERENCE.sub(one, message)
 
 
-class VibtoolError(Exception):
-    """Base class of every error vibtool raises on purpose."""
+class _Spelled:
+    """A message whose parameter references read as Python, or as flags by :meth:`spelled`."""
 
     def __str__(self) -> str:
         return spell(super().__str__())
@@ -249,6 +148,10 @@ class VibtoolError(Exception):
     def spelled(self, flag: Callable[[str], str]) -> str:
         """The message with parameters named by ``flag`` (see :func:`spell`)."""
         return spell(super().__str__(), flag)
+
+
+class VibtoolError(_Spelled, Exception):
+    """Base class of every error vibtool raises on purpose."""
 
     @property
     def unspelled(self) -> str:
@@ -269,12 +172,5 @@ class DataError(VibtoolError, ValueError):
     """The samples themselves are unusable: NaN, non-increasing times, too short."""
 
 
-class VibtoolWarning(UserWarning):
+class VibtoolWarning(_Spelled, UserWarning):
     """Something the user should know that does not stop the run (e.g. jitter)."""
-
-    def __str__(self) -> str:
-        return spell(super().__str__())
-
-    def spelled(self, flag: Callable[[str], str]) -> str:
-        """The message with parameters named by ``flag`` (see :func:`spell`)."""
-        return spell(super().__str__(), flag)

@@ -1,10 +1,8 @@
 """The ``vibtool`` command group: one session per run, and the error boundary.
 
-No algorithm lives here, and no command (each has its module). Library errors
-(:class:`~vibtool.errors.VibtoolError`) and usage errors become one ``Error:``
-line on stderr and exit status 2; the notes and warnings of a run that failed
-are dropped with it. An option that cannot repeat, given twice, is such a usage
-error for every command (:mod:`vibtool.cli.repeats`).
+Library errors (:class:`~vibtool.errors.VibtoolError`) and usage errors become
+one ``Error:`` line on stderr and exit status 2; the notes and warnings of a
+run that failed are dropped with it.
 """
 
 from __future__ import annotations
@@ -26,8 +24,6 @@ from .simulate import simulate
 from .topics import topics
 from .tune import tune
 
-__all__ = ["VibtoolGroup", "cli", "main"]
-
 # click 8.2 names it NoArgsIsHelpError; older releases have no such exception
 _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
@@ -37,11 +33,8 @@ class _ReaderGone(Exception):
 
 
 class VibtoolGroup(click.Group):
-    """A group that runs each invocation in its own :class:`Session`.
-
-    Usage errors are one ``Error:`` line, like library errors; what the run
-    held (notes, warnings, files written) is said only once it has succeeded.
-    """
+    """A group that runs each invocation in its own :class:`Session`: what the run held (notes,
+    warnings, files written) is said only once it has succeeded."""
 
     def invoke(self, ctx: click.Context) -> Any:  # noqa: D102
         try:

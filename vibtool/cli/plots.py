@@ -1,10 +1,4 @@
-"""The options of a command's figure: ``--no-extrema``, ``--start`` and ``--end``, as one value.
-
-:func:`plot_options` adds them to a command that has ``--plot``; the command
-receives ``plot_opts`` (:class:`PlotOptions`) and asks it for the library's
-:class:`~vibtool.outputs.plotting.FigureOptions` before any work, so
-that a bad stretch of time, or figure options without a figure, fail first.
-"""
+"""The options of a command's figure: ``--no-extrema``, ``--start`` and ``--end``, as one value."""
 
 from __future__ import annotations
 
@@ -20,20 +14,12 @@ from .values import FINITE
 if TYPE_CHECKING:
     from ..outputs.plotting import FigureOptions
 
-__all__ = ["PlotOptions", "plot_options"]
-
 F = TypeVar("F", bound=Callable[..., Any])
 
 
 @dataclass(frozen=True)
 class PlotOptions:
-    """How to draw the figure, as the options gave it.
-
-    Attributes
-    ----------
-    fields : mapping
-        ``no_extrema``, ``start`` and ``end`` as given (None: not given).
-    """
+    """``no_extrema``, ``start`` and ``end`` as given (None: not given)."""
 
     fields: Mapping[str, Any]
 
@@ -44,23 +30,10 @@ class PlotOptions:
         return [flags[name] for name, value in self.fields.items() if value not in (None, False)]
 
     def figure(self, plot: str | None) -> FigureOptions | None:
-        """The library's figure options; None when there is no figure to draw.
+        """The library's figure options for the ``--plot`` file, None without one.
 
-        Parameters
-        ----------
-        plot : str or None
-            The command's ``--plot`` file.
-
-        Returns
-        -------
-        FigureOptions or None
-
-        Raises
-        ------
-        click.UsageError
-            If figure options are given without ``--plot``.
-        ConfigError
-            If ``--start`` is negative or not before ``--end``.
+        Asked for before any work, so that figure options without ``--plot``
+        (a usage error) or a bad stretch of time (ConfigError) fail first.
         """
         if plot is None:
             if self.given:
@@ -75,26 +48,12 @@ class PlotOptions:
         return FigureOptions(extrema=not f["no_extrema"], start=f["start"], end=f["end"])
 
 
-def _plot(values: dict[str, Any]) -> PlotOptions:
-    return PlotOptions(values)
-
-
 def plot_options(func: F) -> F:
-    """The figure's options, passed to the command as ``plot_opts``.
-
-    Parameters
-    ----------
-    func : callable
-        The command function (below ``@click.command``).
-
-    Returns
-    -------
-    callable
-        The command with ``--no-extrema``, ``--start`` and ``--end``.
-    """
+    """Add ``--no-extrema``, ``--start`` and ``--end`` to a command with ``--plot``; it
+    receives them as ``plot_opts`` (:class:`PlotOptions`)."""
     return option_group(
         "plot_opts",
-        _plot,
+        PlotOptions,
         [
             (
                 "no_extrema",

@@ -1,22 +1,11 @@
 """An option that cannot repeat, given twice, is a usage error: never "the last one wins".
 
-click keeps the last value of an option given twice (``--rate 100 --rate
-200`` runs at 200 Hz, silently). :func:`check_repeats` parses a command's
-arguments once more, beforehand, with every option that takes one value
-collecting all of them, and refuses an option given more than once:
-
-    Error: --rate given twice (100 and 200); give it once (see 'vibtool analyze --help')
-
-The rule, for every command of the group (:class:`~vibtool.cli.app.VibtoolGroup`
-calls it for each):
-
-* an option that takes a value, given twice or more, is refused even with equal
-  values (a repeated value is usually an edit gone wrong);
-* a flag given twice the same way (``--force --force``) is accepted: it asks
-  for the same thing twice and no value is lost; a flag and its opposite
-  (``--resample --no-resample``) are refused;
-* options meant to repeat (``multiple=True``, e.g. ``--calm``) and counters
-  repeat as before.
+click keeps the last value of an option given twice (``--rate 100 --rate 200``
+runs at 200 Hz, silently). So every command's arguments are parsed once more,
+beforehand, each option of one value collecting all of them: one given twice is
+refused even with equal values (usually an edit gone wrong), as is a flag and
+its opposite (``--resample --no-resample``); a flag given twice the same way,
+``multiple`` options and counters are accepted.
 """
 
 from __future__ import annotations
@@ -26,8 +15,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import click
-
-__all__ = ["check_repeats"]
 
 _COUNT_WORDS = {2: "twice", 3: "three times"}
 
@@ -67,23 +54,8 @@ def _listed(items: Sequence[str]) -> str:
 
 
 def check_repeats(command: click.Command, ctx: click.Context, args: Sequence[str]) -> None:
-    """Refuse an option of ``command`` given more than once in ``args`` (see the module text).
-
-    Parameters
-    ----------
-    command : click.Command
-        The command about to parse ``args``.
-    ctx : click.Context
-        A context for ``command`` (its parser settings, and the error's help hint).
-    args : sequence of str
-        The command's arguments, as typed.
-
-    Raises
-    ------
-    click.UsageError
-        Naming the option and the values it was given, e.g. ``--rate given
-        twice (100 and 200); give it once``.
-    """
+    """Raise a usage error (``--rate given twice (100 and 200); give it once``) for an option
+    of ``command`` given more than once in ``args`` (see the module)."""
     once = {id(p): p for p in _once_options(command)}
     if not once or not args:
         return

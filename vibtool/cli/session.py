@@ -1,9 +1,8 @@
 """One run of the ``vibtool`` command: the notes and warnings it holds until it succeeds.
 
-Nothing here is module state: :class:`~vibtool.cli.app.VibtoolGroup` makes a new
-:class:`Session` for every invocation and hands it to the commands through
-click's context, so two runs in one process (tests, a notebook) never see each
-other's notes, and the warning hook is restored when the run ends.
+:class:`~vibtool.cli.app.VibtoolGroup` makes a new :class:`Session` for every
+invocation (no module state), so two runs in one process never see each other's
+notes, and the warning hook is restored when the run ends.
 """
 
 from __future__ import annotations
@@ -22,16 +21,6 @@ from .flags import spelled
 if TYPE_CHECKING:
     from ..outputs.plan import Plan
 
-__all__ = [
-    "EXIT_BROKEN_PIPE",
-    "EXIT_ERROR",
-    "EXIT_FAILED",
-    "EXIT_INTERRUPTED",
-    "Session",
-    "pass_session",
-    "stdout_is_terminal",
-]
-
 #: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``, or
 #: ``tune --from`` segments that cannot be separated).
 EXIT_FAILED = 1
@@ -46,17 +35,9 @@ EXIT_INTERRUPTED = 130
 class Session:
     """What one invocation says on stderr besides an error.
 
-    Warnings and notes wait until the command has succeeded, so that bad input
-    gives exactly one line on stderr (the ``Error:`` line). After
-    :meth:`go_live` (``--stream``: a stream may never end) they are said as
-    they come.
-
-    Attributes
-    ----------
-    held : list of str
-        Lines waiting for the command to succeed.
-    live : bool
-        Whether lines are said at once instead of held.
+    Lines are ``held`` until the command has succeeded, so that bad input gives
+    exactly one line on stderr; after :meth:`go_live` (``--stream``, which may
+    never end) they are said as they come.
     """
 
     def __init__(self) -> None:
@@ -87,20 +68,8 @@ class Session:
         self.held = [text for text in self.held if text not in lines]
 
     def put(self, text: str, plan: Plan, role: str) -> None:
-        """Print ``text`` on stdout, or write it to the file of ``role`` and say so.
-
-        The file is written by :meth:`Plan.write <vibtool.outputs.plan.Plan.write>`:
-        atomically, and an existing one is kept unless the plan overwrites.
-
-        Parameters
-        ----------
-        text : str
-            What to print or write.
-        plan : Plan
-            The checked outputs; ``role`` is its only file, if it has one.
-        role : str
-            The output ``text`` is.
-        """
+        """Print ``text`` on stdout, or write it (atomically, by the plan) to the file of
+        ``role`` and say so."""
         out = plan[role]
         if out.path is None:
             click.echo(text, nl=False)
@@ -143,11 +112,5 @@ pass_session = click.make_pass_decorator(Session)
 
 
 def stdout_is_terminal() -> bool:
-    """Whether standard output is a terminal (tables), not a pipe or a file (CSV, JSON).
-
-    Returns
-    -------
-    bool
-        ``sys.stdout.isatty()``.
-    """
+    """Whether standard output is a terminal (tables), not a pipe or a file (CSV, JSON)."""
     return sys.stdout.isatty()

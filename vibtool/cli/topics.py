@@ -7,18 +7,13 @@ import click
 from .options import ros_distro_option
 from .session import stdout_is_terminal
 
-__all__ = ["topics"]
-
-#: What the listing can be written as.
-LISTING_FORMATS = ("text", "json")
-
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE")
 @click.option(
     "--format",
     "fmt",
-    type=click.Choice(LISTING_FORMATS),
+    type=click.Choice(("text", "json")),
     help="Output format [default: text on a terminal, else json].",
 )
 @ros_distro_option()

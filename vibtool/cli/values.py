@@ -1,7 +1,6 @@
 """The number types of the options: finite (``nan`` and ``inf`` refused), optionally bounded.
 
-:mod:`.options` re-exports them; every numeric option of every command is one of
-these (``tests/test_hostile_options.py`` holds the commands to it).
+Every numeric option of every command is one of these (``tests/test_hostile_options.py``).
 """
 
 from __future__ import annotations
@@ -13,26 +12,14 @@ import click
 
 from ..errors import number, quote
 
-__all__ = ["FINITE", "SEED", "WHOLE", "Number"]
-
 
 class Number(click.ParamType):
-    """A number option that refuses NaN and the infinities, and optionally bounds it.
+    """A number option (``float`` or ``int``) that refuses NaN and the infinities (unless
+    ``infinity``: ``--force-limit inf``), and optionally bounds it (inclusive).
 
     ``click``'s ``float`` takes ``nan`` and ``inf`` (and ``FloatRange`` lets NaN
-    through its comparisons), which no option of vibtool means: ``--fail-above
-    nan`` could never trip. Ranges the library checks with its own message
-    (an observer parameter, a plant parameter) are left to it; this type holds
-    what the library cannot see, the text typed.
-
-    Parameters
-    ----------
-    kind : type
-        ``float`` or ``int``.
-    low, high : float, optional
-        Bounds, inclusive.
-    infinity : bool
-        Whether ``inf`` is a value (``--force-limit inf``: no limit).
+    through its comparisons): ``--fail-above nan`` could never trip. Ranges the
+    library checks with its own message are left to it.
     """
 
     def __init__(
