@@ -157,7 +157,7 @@ class VibtoolError(_Spelled, Exception):
     def unspelled(self) -> str:
         """The message with its parameter references kept: what an error that wraps this
         one quotes, so that the CLI still spells them as flags."""
-        return super().__str__()
+        return Exception.__str__(self)
 
 
 class ConfigError(VibtoolError, ValueError):

@@ -171,33 +171,11 @@ def parse_address(address: str | int) -> tuple[str, int]:
 
 
 class LiveView:
-    """A Foxglove WebSocket server publishing timelines as they are computed.
+    """A Foxglove WebSocket server on ``host:port`` (port 0: any free one) publishing timelines
+    as they are computed; ConfigError if it cannot listen there.
 
-    Use as a context manager (the server stops on exit), or call :meth:`close`.
-    Each signal's channels come from :meth:`signal`; call its ``publish`` with
-    every chunk of rows, and ``finish`` at the end (or pass the view to
-    :func:`vibtool.analysis.stream.analyze_stream`)::
-
-        with LiveView(port=8765) as view:
-            feed = view.signal("velocity", v_min=config.v_min)
-            for chunk in observe_chunks(chunks, config):
-                feed.publish(chunk)
-            feed.finish()
-
-    Parameters
-    ----------
-    host : str
-        Interface to listen on (:data:`DEFAULT_HOST`: this machine only;
-        ``"0.0.0.0"`` for every interface).
-    port : int
-        TCP port; 0 for any free one (see :attr:`port`).
-    name : str
-        The server's name, shown by Foxglove.
-
-    Raises
-    ------
-    ConfigError
-        If the server cannot listen there (the port is in use, the host unknown).
+    A context manager (the server stops on exit). Each signal's channels come
+    from :meth:`signal`: ``publish`` every chunk of rows to them, and ``finish``.
     """
 
     def __init__(

@@ -524,20 +524,10 @@ def plot_result(
     file_format: str | None = None,
     options: FigureOptions | None = None,
 ) -> Figure:
-    """Draw observer runs: signal with extrema, index with thresholds, and eta.
+    """Draw observer runs: signal with extrema, index with thresholds, and eta (see the module).
 
-    One run is three stacked panels sharing the time axis: the signal with
-    its detected maxima and minima; ``index_raw`` (thin) and the rate-limited
-    ``index`` (thick) with the ``V_min`` and ``V_max`` lines; the control
-    ratio ``eta`` with ``eta_min``. Several runs are a row each, the same
-    three panels side by side, all on one time axis. Time is in seconds from
-    the (earliest) first sample; the time with ``eta < 1`` is shaded on every
-    panel; the index is labelled in the signal's unit per second, ``eta`` as
-    dimensionless; legends stand to the right of the axes.
-
-    Long logs are drawn through a min/max envelope (:func:`envelope_indices`),
-    so a million samples plot in about a second. Extrema markers that would
-    cover one another (a plateau, a dense buzz) are thinned to one per
+    Long logs are drawn through a min/max envelope (:func:`envelope_indices`).
+    Extrema markers that would cover one another are thinned to one per
     marker's size, the most extreme kept, and the legend counts both; beyond
     :data:`MAX_MARKERS` in view they are not marked, and the legend says so.
 
@@ -546,8 +536,7 @@ def plot_result(
     result : ObserverResult or sequence of ObserverResult
         The run, or the runs, to draw.
     path : str or Path, optional
-        Where to save the figure, as PNG, PDF or SVG by its suffix. Written atomically: on any error no
-        file (and no temporary file) is left behind.
+        Where to save the figure (PNG, PDF or SVG by its suffix), atomically.
     title : str, optional
         Figure title; by default the signal names and the observer parameters.
     overwrite : bool

@@ -212,7 +212,7 @@ def find_time_column(names: Sequence[str], naming: ColumnNaming = PLAIN_NAMING) 
 
 
 def number_columns(frame: pd.DataFrame) -> set[str]:
-    """The columns of ``frame`` that :func:`is_number_column` accepts, found for all at once."""
+    """The columns of ``frame`` that hold numbers, or text whose cells are mostly numbers."""
     import pandas as pd
 
     types = pd.api.types
@@ -239,18 +239,7 @@ def number_columns(frame: pd.DataFrame) -> set[str]:
 def is_number_column(column: pd.Series) -> bool:
     """Whether a column holds numbers, or text whose cells are mostly numbers (not booleans,
     dates or durations)."""
-    import pandas as pd
-
-    types = pd.api.types
-    if types.is_bool_dtype(column) or types.is_datetime64_any_dtype(column):
-        return False
-    if types.is_numeric_dtype(column):
-        return True
-    if types.is_timedelta64_dtype(column):
-        return False
-    text = column.astype("string").str.strip().replace({"": pd.NA})
-    numbers = pd.to_numeric(text, errors="coerce")
-    return bool(numbers.notna().sum() * 2 > text.notna().sum())
+    return bool(number_columns(column.to_frame(name="column")))
 
 
 def _pick_signal(

@@ -1,11 +1,9 @@
-"""Labelled stretches of a log: ``T0:T1`` in the log's own times.
+"""Labelled stretches of a log: ``T0:T1`` in the log's own times, for ``analyze``, ``tune --from``
+and ``compare`` alike.
 
-``analyze``, ``tune --from`` and ``compare`` take calm and vibrating segments
-the same way; this module is the one definition of the syntax and of the
-checks against a log. ``T0`` and ``T1`` are times as the summary and the
-timeline of ``analyze`` print them (the time model of :mod:`.clock`), so a span
-copied from one command is a segment of another. The code that measures from
-the first sample gets each segment in those terms from :func:`on_log`.
+``T0`` and ``T1`` are times as the summary and timeline print them (the time
+model of :mod:`.clock`), so a span copied from one command is a segment of
+another; code that measures from the first sample gets them so from :func:`on_log`.
 """
 
 from __future__ import annotations
@@ -61,24 +59,8 @@ class Segment:
 
 
 def parse_segment(text: str, kind: str) -> Segment:
-    """Parse ``T0:T1`` (seconds, the log's times) into a :class:`Segment`.
-
-    Parameters
-    ----------
-    text : str
-        Two numbers separated by ``:``.
-    kind : str
-        ``calm`` or ``vibrating``; named in errors as the argument of that name.
-
-    Returns
-    -------
-    Segment
-
-    Raises
-    ------
-    InputError
-        If ``text`` is not two numbers separated by ``:``, a number is not
-        finite, or ``T0 >= T1``.
+    """Parse ``T0:T1`` (seconds, the log's times) into a ``calm`` or ``vibrating`` :class:`Segment`;
+    InputError unless two finite numbers with ``T0 < T1``.
 
     Examples
     --------
@@ -103,31 +85,13 @@ def parse_segment(text: str, kind: str) -> Segment:
 def on_log(
     segments: Sequence[Segment], time: np.ndarray, sample_period: float = 0.0
 ) -> tuple[Segment, ...]:
-    """Check segments against a log's times; return them in seconds from its first sample.
+    """Check segments against a log's times (as its timeline gives them); return them in seconds
+    from its first sample, labels kept.
 
-    A segment may end up to one sample period after the last sample: a log of
-    ``N`` samples lasts ``(N - 1) T_s`` but is spoken of as ``N T_s`` long. One
-    that starts before the first sample but ends after it starts with the log
-    (``0:0.5`` of signals aligned from 0.014 s).
-
-    Parameters
-    ----------
-    segments : sequence of Segment
-        In the log's times (:func:`parse_segment`).
-    time : ndarray
-        The log's sample times (s), increasing, as its timeline gives them.
-    sample_period : float, optional
-        ``T_s`` (s); 0 allows no slack.
-
-    Returns
-    -------
-    tuple of Segment
-        Each segment measured from the first sample, its label kept.
-
-    Raises
-    ------
-    InputError
-        On a segment before the log, one ending after it, or two that overlap.
+    A segment may end up to one ``sample_period`` after the last sample (a log of
+    ``N`` samples is spoken of as ``N T_s`` long); one that starts before the
+    first sample but ends after it starts with the log. InputError on a segment
+    before the log, one ending after it, or two that overlap.
     """
     first, last = float(time[0]), float(time[-1])
     slack = sample_period * (1 + 1e-9) + 1e-9 * max(abs(first), abs(last))

@@ -263,12 +263,9 @@ class SampleBuilder:
         self._started = False
         self._notes: list[str] = []
         self._last: _Last | None = None
-        self._dropped = 0
-        self._first_dropped = 0
-        self._repeats = 0
-        self._first_repeat = 0
-        self._unsampled = 0
-        self._first_unsampled = 0
+        # how many samples were dropped, skipped as unsampled, or dropped as repeats, and
+        # the first one's row
+        self._tallies = {"dropped": [0, 0], "unsampled": [0, 0], "repeats": [0, 0]}
         self._start_at: tuple[float, int] | None = None  # the first sample's time and row
         self._period_checked = False
         self._clock: TableClock | None = None  # reads the time column, once it is known
@@ -289,30 +286,32 @@ class SampleBuilder:
     def notes(self) -> list[str]:
         """How the data were read or changed so far, as offline would say it."""
         notes = list(self._notes)
+        (dropped, first_dropped), (unsampled, first_unsampled), (repeats, first_repeat) = (
+            self._tallies.values()
+        )
         start = None if self._clock is None else self._clock.start_note
         if start is not None:
             notes.append(start)
-        if self._dropped:
+        if dropped:
             what = (
                 "missing or non-numeric values"
                 if self.request.nan == "drop"
                 else "missing or unreadable times"
             )
             notes.append(
-                f"dropped {count_rows(self._dropped)} with {what} (the first is row "
-                f"{self._first_dropped})"
+                f"dropped {count_rows(dropped)} with {what} (the first is row {first_dropped})"
             )
-        if self._unsampled:
+        if unsampled:
             notes.append(
-                f"skipped {count_rows(self._unsampled)} where {name_of(self.signal_name)} is empty (the "
-                f"first is row {self._first_unsampled}): {self.naming.sparse_rows(self.time_name)}"
+                f"skipped {count_rows(unsampled)} where {name_of(self.signal_name)} is empty (the "
+                f"first is row {first_unsampled}): {self.naming.sparse_rows(self.time_name)}"
             )
-        if self._repeats:
+        if repeats:
             # Notes are printed as they are (not spelled as flags), so the flag is written out.
             notes.append(
-                f"dropped {self._repeats} repeated {'sample' if self._repeats == 1 else 'samples'}"
+                f"dropped {repeats} repeated {'sample' if repeats == 1 else 'samples'}"
                 f" (--dedupe: the same time and value as the sample before; the first is row "
-                f"{self._first_repeat})"
+                f"{first_repeat})"
             )
         return notes
 
@@ -421,6 +420,14 @@ class SampleBuilder:
         self._check(s)
         return s
 
+    def _tally(self, what: str, s: Samples, out: np.ndarray) -> None:
+        """Count the samples ``out`` selects as ``what`` and drop them from ``s``."""
+        tally = self._tallies[what]
+        if not tally[0]:
+            tally[1] = int(s.rows[out][0])
+        tally[0] += int(out.sum())
+        s.keep(~out)
+
     def _skip_unsampled(self, s: Samples, frame: pd.DataFrame) -> pd.DataFrame:
         """Drop the rows where the signal's cell is empty, if the naming says they hold no sample.
 
@@ -434,10 +441,7 @@ class SampleBuilder:
         empty = ~present(frame[self.signal_name])
         if not empty.any():
             return frame
-        if not self._unsampled:
-            self._first_unsampled = int(s.rows[empty][0])
-        self._unsampled += int(empty.sum())
-        s.keep(~empty)
+        self._tally("unsampled", s, empty)
         return frame[~empty]
 
     def _keep(
@@ -461,10 +465,7 @@ class SampleBuilder:
         else:
             drop = bad_t | bad_y if policy == "drop" else bad_t
             if drop.any():
-                if not self._dropped:
-                    self._first_dropped = int(s.rows[drop][0])
-                self._dropped += int(drop.sum())
-                s.keep(~drop)
+                self._tally("dropped", s, drop)
         self._check(s)
         return s
 
@@ -484,10 +485,7 @@ class SampleBuilder:
         if self.request.dedupe:
             repeat = _repeats(s, self._last)
             if repeat.any():
-                if not self._repeats:
-                    self._first_repeat = int(s.rows[repeat][0])
-                self._repeats += int(repeat.sum())
-                s.keep(~repeat)
+                self._tally("repeats", s, repeat)
         _check_increasing(s, self.source, self._last)
         self._check_scale(s)
         if s.t.size:
@@ -639,12 +637,8 @@ def signal_from_numbers(
     """:func:`signal_from_frame` of columns ``time`` (finite seconds) and ``name`` (finite
     values), without pandas: for readers that hold the samples as arrays (bags, MCAP)."""
     request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
-    builder = SampleBuilder(request, source=source)
-    builder.start_numbers(["time", name], time_s)
-    s = builder.add_numbers(
-        np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
-    )
-    return _finish(builder, s, request, source)
+    as_float = np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
+    return signal_from_plain(["time", name], *as_float, request, source=source)
 
 
 def signal_from_plain(
