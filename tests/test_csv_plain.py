@@ -1,6 +1,6 @@
 """A small CSV read without pandas gives what the table gives: times, values, notes, warnings, errors.
 
-:func:`vibtool.readers.tabular.csv_plain.plain_signal` reads a small log's rows
+:func:`vibtool.readers.tabular.csv.plain_signal` reads a small log's rows
 as plain numbers, or answers None and leaves the log to the table. Each test
 reads the same file both ways through :func:`vibtool.read_signal` (the table
 alone by setting ``PLAIN_BYTES`` below any size) and compares the outcomes bit

@@ -32,7 +32,7 @@ def test_format_from_suffix_explicit_or_default(tmp_path):
     assert output_for("timeline", tmp_path / "a.csv", COLUMNS, format="json").format == "json"
     assert output_for("plot", tmp_path / "a.svg", FIGURE).format == "svg"
     out = output_for("timeline", STDOUT, COLUMNS, stdout_format="table", terminal=True)
-    assert out.to_stdout and out.format == "table"
+    assert out.path is None and out.format == "table"
     assert output_for("tuning", STDOUT, TUNING).format == "toml"
     with pytest.raises(InputError, match="not a figure format; use .png, .pdf, .svg"):
         output_for("plot", tmp_path / "a.txt", FIGURE)
@@ -78,7 +78,7 @@ def test_files_are_checked_together(tmp_path):
         plan_files([output_for("timeline", log, COLUMNS)])
     assert "--force" in exists.value.spelled(flag)
     plan = plan_files([a, None, output_for("plot", tmp_path / "p.png", FIGURE)], inputs=[log])
-    assert isinstance(plan, Plan) and plan.stdout() is None
+    assert isinstance(plan, Plan) and all(out.path is not None for out in plan.outputs)
     assert plan.files() == {"timeline": tmp_path / "a.csv", "plot": tmp_path / "p.png"}
     assert "plot" in plan and "extrema" not in plan and plan.get("extrema") is None
 
@@ -110,13 +110,13 @@ def test_all_files_or_none(tmp_path):
     )
     assert written == [tmp_path / "a.csv", tmp_path / "r.txt"]
     assert (tmp_path / "a.csv").read_text() == "t" and (tmp_path / "r.txt").read_text() == "r"
-    assert plan.stdout() is plan["summary"]
+    assert [out for out in plan.outputs if out.path is None] == [plan["summary"]]
 
 
 def test_stdout_dash_name_and_format_argument(tmp_path):
-    assert output_for("report", None, REPORT, format="table").to_stdout
+    assert output_for("report", None, REPORT, format="table").path is None
     dash = output_for("report", "-", REPORT, format="json", dash=False)
-    assert not dash.to_stdout and dash.path is not None and dash.name == "-"
+    assert dash.path is not None and dash.name == "-"
     assert output_for("plot", "./p.png", FIGURE).name == "./p.png"
     assert output_for("a", STDOUT, COLUMNS).name == STDOUT
     with pytest.raises(InputError, match="the suffix '.none.' is not a figure format"):

@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import re
 from types import TracebackType
-from typing import Protocol
+from typing import TYPE_CHECKING
 
 import foxglove
 import numpy as np
@@ -35,6 +35,9 @@ from .channels import (
 )
 from .timelines import LogClock
 
+if TYPE_CHECKING:
+    from ..observer.timeline import ObserverResult, StreamChunk
+
 #: Where the server listens unless told otherwise: this machine only.
 DEFAULT_HOST = "127.0.0.1"
 #: Foxglove's usual WebSocket port (its "Open connection" dialog suggests it).
@@ -49,23 +52,6 @@ logging.getLogger("foxglove").addHandler(logging.NullHandler())
 #: read of the input is up to 64 KiB, thousands of rows); the SDK's default, 1024,
 #: would drop most of a burst that a viewer on this machine takes in a few ms.
 BACKLOG = 1 << 16
-
-
-class _Rows(Protocol):
-    """Timeline rows: a :class:`~vibtool.observer.timeline.StreamChunk` or a whole result."""
-
-    @property
-    def time(self) -> np.ndarray: ...
-    @property
-    def value(self) -> np.ndarray: ...
-    @property
-    def index_raw(self) -> np.ndarray: ...
-    @property
-    def index(self) -> np.ndarray: ...
-    @property
-    def eta(self) -> np.ndarray: ...
-    @property
-    def sample_period(self) -> float: ...
 
 
 class LiveSignal:
@@ -91,7 +77,7 @@ class LiveSignal:
         """Whether a client is subscribed to the samples (False before the first rows)."""
         return self._samples is not None and self._samples.has_sinks()
 
-    def publish(self, rows: _Rows, *, start_ns: int | None = None) -> int:
+    def publish(self, rows: ObserverResult | StreamChunk, *, start_ns: int | None = None) -> int:
         """Send the rows' samples and the spans of η < 1 they closed; return how many spans.
 
         ``start_ns`` (the first sample's absolute time, where known) is read with
@@ -117,7 +103,9 @@ class LiveSignal:
         """The rows have ended: send the span still open (its recovery NaN); 1 if one was."""
         return 0 if self._tracker is None else self._send_spans(self._tracker.close())
 
-    def _start(self, rows: _Rows, first: float, start_ns: int | None) -> None:
+    def _start(
+        self, rows: ObserverResult | StreamChunk, first: float, start_ns: int | None
+    ) -> None:
         self._clock = LogClock(self.name, first, start_ns)
         self._tracker = SpanTracker(self._v_min, rows.sample_period)
         meta = sample_metadata(self.name, self._unit, absolute=start_ns is not None)

@@ -64,10 +64,6 @@ class OutputKind:
         if not self.formats:
             object.__setattr__(self, "formats", tuple(dict.fromkeys(self.suffixes.values())))
 
-    def file_formats(self) -> tuple[str, ...]:
-        """The formats that may be written to a file."""
-        return tuple(f for f in self.formats if f not in self.terminal_only)
-
 
 #: Columns (timelines, extrema): csv, json, parquet; ``table`` for a terminal only.
 COLUMNS = OutputKind(
@@ -117,11 +113,6 @@ class Output:
     def __post_init__(self) -> None:
         if not self.name:
             object.__setattr__(self, "name", STDOUT if self.path is None else str(self.path))
-
-    @property
-    def to_stdout(self) -> bool:
-        """Whether it goes to standard output."""
-        return self.path is None
 
 
 def _either(names: Sequence[str]) -> str:
@@ -182,7 +173,8 @@ def output_for(
         fmt = format_by_suffix(path, kind.suffixes, role, kind.name, also=also)
     if fmt in kind.terminal_only:
         raise InputError(
-            f"{arg(format_argument, fmt)} is for the terminal; write {_either(kind.file_formats())}"
+            f"{arg(format_argument, fmt)} is for the terminal; write "
+            f"{_either([f for f in kind.formats if f not in kind.terminal_only])}"
         )
     return Output(role, Path(path), fmt, text, folder=fmt == kind.folder)
 
@@ -237,10 +229,6 @@ class Plan:
     def files(self) -> dict[str, Path]:
         """The file outputs' paths by role, in order."""
         return {out.role: out.path for out in self.outputs if out.path is not None}
-
-    def stdout(self) -> Output | None:
-        """The output that goes to standard output, if any."""
-        return next((out for out in self.outputs if out.path is None), None)
 
     @contextlib.contextmanager
     def writing(self) -> Iterator[dict[str, Path]]:

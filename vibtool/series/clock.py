@@ -197,15 +197,19 @@ def _numeric_seconds(column: pd.Series, unit: str, name: str, naming: ColumnNami
     return TimeColumn(seconds, unit, note, far)
 
 
+def _naive_utc(dates: pd.Series) -> np.ndarray:
+    if getattr(dates.dt, "tz", None) is not None:
+        dates = dates.dt.tz_convert("UTC").dt.tz_localize(None)
+    return dates.to_numpy()
+
+
 def _datetime_seconds(parsed: pd.Series) -> tuple[np.ndarray, np.ndarray]:
     """Seconds since 1970-01-01 UTC (NaN where ``parsed`` is NaT), and the out-of-range mask.
 
     Read in the column's own resolution (pandas keeps dates in s, ms, us or ns),
     never through nanoseconds, which would wrap a date past 2262 silently.
     """
-    if getattr(parsed.dt, "tz", None) is not None:
-        parsed = parsed.dt.tz_convert("UTC").dt.tz_localize(None)
-    stamps = parsed.to_numpy()
+    stamps = _naive_utc(parsed)
     if np.datetime_data(stamps.dtype)[0] not in _DIVISORS:
         stamps = stamps.astype("datetime64[s]")  # days, minutes: whole seconds hold them
     divisor = _DIVISORS[np.datetime_data(stamps.dtype)[0]]
@@ -404,10 +408,7 @@ def stamps_ns(raw: pd.Series | np.ndarray, unit: str, seconds: np.ndarray) -> np
     elif unit == "datetime":
         numbers = None
         if pd.api.types.is_datetime64_any_dtype(raw):
-            column = raw.reset_index(drop=True)
-            if getattr(column.dt, "tz", None) is not None:
-                column = column.dt.tz_convert("UTC").dt.tz_localize(None)
-            stamps = column.to_numpy()
+            stamps = _naive_utc(raw.reset_index(drop=True))
             res = np.datetime_data(stamps.dtype)[0]
             if res in _NS_PER:
                 ints = stamps.view(np.int64)[valid]
