@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import logging
 import re
-from types import TracebackType
 from typing import TYPE_CHECKING
 
 import foxglove
@@ -227,12 +226,7 @@ class LiveView:
     def __enter__(self) -> LiveView:
         return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 

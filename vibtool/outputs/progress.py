@@ -7,7 +7,6 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
-from types import TracebackType
 from typing import TextIO
 
 # Redraw at most this often: drawing on every message would cost more than reading it.
@@ -69,12 +68,7 @@ class Progress:
     def __enter__(self) -> Progress:
         return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc: object) -> None:
         if self._active and self._next_draw:
             # Clear the line so that messages printed after the bar start clean.
             self._stream.write("\r\x1b[2K")
