@@ -54,11 +54,10 @@ class SignalRequest:
     time_source : str
         For message logs (bags, MCAP): one of :data:`TIME_SOURCES`.
     ros_distro : str or None
-        For message logs without type definitions: the ROS distribution whose
-        message types to assume; None uses the default.
+        For message logs without type definitions: the ROS distribution to assume.
     ros2_csv : str or None
-        A ROS 2 message type such as ``geometry_msgs/msg/WrenchStamped``: the
-        input is ``ros2 topic echo --csv`` output of that type (no header).
+        A ROS 2 message type (``geometry_msgs/msg/WrenchStamped``): the input is
+        ``ros2 topic echo --csv`` output of that type.
 
     Raises
     ------
@@ -142,23 +141,17 @@ class Signal:
     notes : tuple of str
         How the data were interpreted or changed, for the user to read.
     unit : str or None
-        Unit of ``value`` where the log says it (a ROS message type, a column
-        named ``Fx (N)``), e.g. ``"N"``; None when it does not.
+        Unit of ``value`` where the log says it (a ROS message type, ``Fx (N)``).
     start_utc_ns : int or None
-        Absolute time of the first sample, in ns since the Unix epoch, where the
-        log knows it (a bag's or MCAP's log time, a CSV's epoch time stamps).
+        Absolute time of the first sample (ns since the Unix epoch), where known.
     origin_ns : int or None
-        For message logs: the instant ``time = 0`` stands for, in ns since the
-        Unix epoch on the clock ``time_name`` names, so that signals of two
-        topics can be put on one time base; None for tables.
+        For message logs: the instant ``time = 0`` stands for (ns since the epoch),
+        to put signals of two topics on one time base.
     log_clock : tuple of ndarray, or None
-        For message logs timed by ``header.stamp``: each message's time (s, as
-        ``time``) and its log time (int64 ns since the Unix epoch), so that
-        outputs stamp a sample when its message was logged; None when ``time``
-        is the log time already, or for tables.
+        For message logs timed by ``header.stamp``: each message's time (s) and
+        log time (int64 ns), so outputs stamp a sample when it was logged.
     warnings : tuple of str
-        What reading it warned of (a truncated file, an assumed type), for the
-        caller to say once.
+        What reading it warned of, for the caller to say once.
     """
 
     time: np.ndarray
