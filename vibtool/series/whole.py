@@ -260,7 +260,7 @@ class SampleBuilder:
         self.unit = request.time_unit
         self.rows = 0
         self.samples = 0
-        self._started = False
+        self.started = False  # the first table has decided columns and unit
         self._notes: list[str] = []
         self._last: _Last | None = None
         # how many samples were dropped, skipped as unsampled, or dropped as repeats, and
@@ -271,11 +271,6 @@ class SampleBuilder:
         self._clock: TableClock | None = None  # reads the time column, once it is known
         # the last chunk's time cells, their seconds and first row, for exact stamps
         self._cells: tuple[pd.Series | np.ndarray, np.ndarray, int] | None = None
-
-    @property
-    def started(self) -> bool:
-        """True once the first table has decided columns and unit."""
-        return self._started
 
     @property
     def start_utc_ns(self) -> int | None:
@@ -355,7 +350,7 @@ class SampleBuilder:
             )
         else:
             self._clock = TableClock(self.time_name, self.unit, self.naming)
-        self._started = True
+        self.started = True
 
     def _rate_times(self, rows: np.ndarray) -> np.ndarray:
         # t = k / rate for the k-th data row, counting rows that are dropped later.
@@ -373,7 +368,7 @@ class SampleBuilder:
         messages). Raises as :func:`signal_from_frame` does.
         """
         frame = frame.set_axis(unique_names(frame.columns), axis=1)
-        first = not self._started
+        first = not self.started
         if first:
             if len(frame.columns) == 0:
                 raise InputError(f"{self.source} has no columns")
@@ -407,7 +402,7 @@ class SampleBuilder:
         ``times`` are in :attr:`unit` (below 2**53 if not seconds), or None when
         times come from the rate.
         """
-        if not self._started:
+        if not self.started:
             raise RuntimeError("the first rows must be added with add_frame")
         rows = self._next_rows(values.size)
         if self.time_name is None:
