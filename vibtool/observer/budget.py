@@ -1,14 +1,5 @@
-"""How much memory one working buffer may take, checked before anything is allocated.
-
-Sizes that come from outside (a window of ``1e12`` s, an FFT of ``10**12``
-samples, a simulation of ``1e12`` s, a sample rate of ``1e300`` Hz) would
-otherwise reach ``numpy.zeros`` and fail there, as a ``MemoryError`` with no
-word of which option asked for it. Every place that sizes a buffer from a
-parameter first asks :func:`check_budget`, which refuses, as a
-:class:`~vibtool.errors.ConfigError` naming the parameter, any buffer larger
-than :data:`MEMORY_BUDGET`. The log itself is not counted: it is in memory
-already when its windows are sized.
-"""
+"""The one memory budget: a buffer sized from an option is checked before it is allocated,
+so ``1e12`` s of window is a ConfigError naming the option, not a bare ``MemoryError``."""
 
 from __future__ import annotations
 
@@ -49,11 +40,7 @@ def check_budget(nbytes: int | float, what: str, fix: str) -> None:
 
 
 def free_memory() -> int | None:
-    """Bytes this process may still allocate (``MemAvailable``, within ``RLIMIT_AS``), or None.
-
-    What a log may take once read, where a few kilobytes of compressed input can declare
-    gigabytes.
-    """
+    """Bytes this process may still allocate (``MemAvailable``, within ``RLIMIT_AS``), or None."""
     free = _meminfo("/proc/meminfo", "MemAvailable:")
     try:
         import resource
@@ -69,7 +56,6 @@ def free_memory() -> int | None:
 
 
 def _meminfo(path: str, key: str) -> int | None:
-    """A ``key: N kB`` line of a /proc file, in bytes; None where there is none."""
     try:
         with open(path, encoding="ascii") as lines:
             for line in lines:

@@ -1,9 +1,4 @@
-"""Observer and controller parameters: one frozen, validated dataclass, and its files.
-
-The same :class:`ObserverConfig` is read from TOML or JSON (as ``vibtool tune`` writes
-it; the file is untrusted text, read with a size limit), built from command-line flags,
-and passed to the library. Durations are in seconds.
-"""
+"""Observer parameters: one frozen, validated dataclass, read from and written to files."""
 
 from __future__ import annotations
 
@@ -335,13 +330,8 @@ def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
 def load_config(path: str | Path) -> ObserverConfig:
     """Read a config from a TOML file (or JSON, by suffix) written by ``vibtool tune``.
 
-    The file is untrusted input: it is read with a size limit, decoded as
-    UTF-8 and parsed with :mod:`tomllib` or :mod:`json` (which build plain
-    values and run nothing), and every failure of those is a
-    :class:`~vibtool.errors.ConfigError` naming the file. Tables per signal
-    (:func:`vibtool.survey.configs.load_signal_configs`, which ``analyze`` and
-    ``survey`` read) are refused: the commands that read one config (``tune``,
-    ``simulate``, ``compare``) would not know which to use.
+    The file is untrusted: read with a size limit and parsed with :mod:`tomllib` or
+    :mod:`json`. Tables per signal are refused (one config is read here).
 
     Parameters
     ----------

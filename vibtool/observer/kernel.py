@@ -1,11 +1,7 @@
-"""The observer's one compiled loop: the C step of ``csrc/vibtool_observer.c``, over numpy arrays.
+"""The observer's one compiled loop, ``csrc/vibtool_observer.c``, over numpy arrays.
 
-The step is C99 (``csrc/vibtool_observer.h`` is its API, for controllers too:
-``docs/controller.md``), built at install as the extension ``_vibtool_observer``
-(``setup.py`` says why it is a top-level module). Its results are the bits of
-:func:`vibtool.observer.loop.observe_loop`. Its state, ring buffers included, is one
-``bytearray``: it pickles, copies and compares as bytes, and the extension checks it
-before every use. There is no slower fallback.
+Its state, ring buffers included, is one ``bytearray`` (it pickles and compares as bytes;
+the extension checks it before every use). There is no slower fallback.
 """
 
 from __future__ import annotations

@@ -1,10 +1,5 @@
-"""The streaming observer: one sample or one chunk at a time, constant memory.
-
-:class:`StreamingObserver` holds the C kernel's state (:mod:`vibtool.observer.kernel`)
-between calls, as ``scipy.signal.lfilter`` carries ``zi``/``zf``, and advances it with the
-step :func:`vibtool.observe` runs too: whole-array, chunked and sample-by-sample runs give
-bit-identical timelines, calls of both kinds mix freely, and the observer pickles.
-"""
+"""The streaming observer: the kernel's state carried between calls (as ``lfilter``'s
+``zi``/``zf``), so whole-array, chunked and sample-by-sample runs give the same bits."""
 
 from __future__ import annotations
 

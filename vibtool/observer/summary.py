@@ -1,9 +1,5 @@
-"""The figures a person wants from an observer run: peak index, extrema, spans of eta < 1.
-
-:class:`SummaryBuilder` computes them from timeline rows in constant memory, so a
-whole run (one chunk) and ``--stream`` (many chunks) report the same figures;
-:class:`Summary` holds them and renders them for a terminal.
-"""
+"""An observer run's figures (peak index, extrema, spans of eta < 1), built from timeline
+chunks in constant memory, so a whole run and ``--stream`` report the same."""
 
 from __future__ import annotations
 

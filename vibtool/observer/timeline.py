@@ -1,14 +1,5 @@
-"""The observer's timeline: a whole run (:class:`ObserverResult`) or a piece of a stream.
-
-Both types have the same columns (:data:`TIMELINE_COLUMNS`) and the same
-extrema (``extrema_time``, ``extrema_value``, ``extrema_kind``, placed at the
-sample where each extremum happened), so writers and the summary take either.
-They differ in ``kind``: a whole run knows it for every sample, a chunk of a
-stream knows the kind of the sample ``h`` samples back (an extremum is decided
-``h`` samples after it happened); :class:`StreamChunk` carries the ``h``
-samples before it, so it places its extrema itself and nobody downstream has
-to.
-"""
+"""The observer's timeline: a whole run (:class:`ObserverResult`) or a piece of a stream
+(:class:`StreamChunk`, which carries the ``h`` samples before it to place its extrema)."""
 
 from __future__ import annotations
 
@@ -33,7 +24,6 @@ __all__ = [
     "ObserverResult",
     "StreamChunk",
     "TimelineRows",
-    "extrema_columns",
 ]
 
 #: Columns of a timeline, in output order: s, signal units, index units, index units, -.
@@ -42,30 +32,9 @@ TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
 EXTREMA_COLUMNS = ("time", "value", "kind")
 
 
-def extrema_columns(time: np.ndarray, value: np.ndarray, kind: np.ndarray) -> dict[str, np.ndarray]:
-    """Extrema as the columns :data:`EXTREMA_COLUMNS`.
-
-    Parameters
-    ----------
-    time, value : ndarray
-        Where the extrema are (s) and their values (signal units).
-    kind : ndarray of int8
-        1 for a maximum, -1 for a minimum.
-
-    Returns
-    -------
-    dict of str to ndarray
-        ``time``, ``value`` and ``kind`` spelt ``max`` or ``min``.
-    """
-    return {"time": time, "value": value, "kind": np.where(kind > 0, "max", "min")}
-
-
 class TimelineRows:
-    """What both timelines have: rows of :data:`TIMELINE_COLUMNS` and placed extrema.
-
-    The base of :class:`ObserverResult` and :class:`StreamChunk`, so code that
-    writes or summarises rows takes either.
-    """
+    """What both timelines have, so writers and the summary take either: rows of
+    :data:`TIMELINE_COLUMNS` and placed extrema."""
 
     if TYPE_CHECKING:  # provided by the dataclasses below
         time: np.ndarray
@@ -92,7 +61,8 @@ class TimelineRows:
 
     def extrema_columns(self) -> dict[str, np.ndarray]:
         """The extrema as columns ``time,value,kind`` (kind ``max``/``min``), in time order."""
-        return extrema_columns(self.extrema_time, self.extrema_value, self.extrema_kind)
+        kind = np.where(self.extrema_kind > 0, "max", "min")
+        return {"time": self.extrema_time, "value": self.extrema_value, "kind": kind}
 
 
 @dataclass(frozen=True)
@@ -180,12 +150,6 @@ class ObserverResult(TimelineRows):
     def extrema_kind(self) -> np.ndarray:
         """Kinds of the detected extrema: 1 maximum, -1 minimum."""
         return self.kind[self.extrema_indices()]
-
-    def extrema_frame(self) -> pd.DataFrame:
-        """Detected extrema as a DataFrame ``time,value,kind`` (kind ``max``/``min``)."""
-        import pandas as pd
-
-        return pd.DataFrame(self.extrema_columns())
 
     def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
         """Draw the signal with extrema, the index with V_min/V_max, and eta.

@@ -1,12 +1,5 @@
-"""Can the observer see this log? Its rate, its scale and its amount of data, checked.
-
-A tuning watches a band: the wide window ``T_w = 3 / f_l`` and the narrow one
-``T_n = 1 / (2 f_h)`` (Table 1, inverted by :func:`watched_band`). A log sampled
-too slowly for that band cannot show it (:func:`check_rate` refuses, with a
-``vibtool tune`` command that fits the log); an index held above ``V_max`` from
-the first wide window on, a log shorter than that window, or a constant signal
-give figures nobody should act on, and :func:`caveats` says so in words.
-"""
+"""Can the observer see this log? Its rate (:func:`check_rate`), and the :func:`caveats`
+of a run: too short, constant, an index above ``V_max`` from the start."""
 
 from __future__ import annotations
 

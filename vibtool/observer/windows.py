@@ -1,10 +1,5 @@
-"""Sampling period and window sizes in samples (the observer contract's rounding).
-
-Window sizes are counted here, never allocated: a window longer than the log is
-no error (the observer's result is well defined; the summary's caveats say the
-index never saw a whole window), and the kernel is sized to the log
-(:func:`vibtool.observer.offline.kernel_windows`).
-"""
+"""Sampling period and window sizes in samples (the observer contract's rounding); counted
+here, never allocated (the kernel is sized to the log)."""
 
 from __future__ import annotations
 
@@ -49,13 +44,8 @@ SNAP_TOLERANCE = 1e-9
 def sample_period(t: np.ndarray) -> float:
     """Return ``T_s``, the median of ``diff(t)`` in seconds.
 
-    Time stamps printed as decimals (``0.002 * k``) do not subtract to exactly
-    the same step, so the median of a whole log and of its first seconds can
-    differ in the 12th digit; that alone would make a streamed run (which must
-    estimate ``T_s`` from its first samples) differ from the offline run. So a
-    median within ``SNAP_TOLERANCE`` (relative) of the period of a whole number
-    of hertz is taken as exactly that period. The change is at most 1e-9
-    relative, far below anything the windows or the rate limiter can resolve.
+    A median within ``SNAP_TOLERANCE`` (relative) of ``1 / f`` for a whole number of hertz
+    is that period exactly, so a stream's first seconds and the whole log agree.
 
     Parameters
     ----------

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from ..errors import ConfigError, arg, number
@@ -11,7 +10,7 @@ from ..observer.windows import count_text
 from .names import SAMPLE_PERIOD
 from .plants import HumanArm, axis_plant
 from .report import Comparison, SimulationReport, check_tuning
-from .request import SimulationRequest, section5_plant, validate_request
+from .request import SimulationRequest, section5_plant
 from .run import (
     DEFAULT_DURATION,
     ObserverFactory,
@@ -105,8 +104,7 @@ def simulate(
     Parameters
     ----------
     request : SimulationRequest
-        What to run; a scenario of None runs ``profile`` on ``section5`` and
-        ``stiff-hold`` otherwise.
+        What to run.
     observer : callable, optional
         ``(config, sample_period) ->`` an object with ``StreamingObserver``'s ``update``,
         one for each run with the controller (:class:`~vibtool.node.plant.DdsLoop`).
@@ -121,21 +119,12 @@ def simulate(
     Raises
     ------
     ConfigError
-        For an unknown plant, scenario or strategy, an invalid parameter, or a
-        combination that does not exist (``section5`` in a closed-loop scenario,
-        the check without the controller).
+        For a plant or arm parameter that the plant does not take, or a run too long.
     DataError
         If a simulation goes unstable.
     """
     scenario = request.scenario
-    if scenario is None:
-        scenario = "profile" if request.plant == "section5" else "stiff-hold"
-        request = dataclasses.replace(request, scenario=scenario)
-    validate_request(request, scenario)
-    if request.check and not request.control:
-        raise ConfigError(
-            f"the check compares runs with and without the controller; drop {arg('control')}"
-        )
+    assert scenario is not None  # filled in by the request
     comparisons = [_compare(request, scenario, request.control, observer)]
     verdict = None
     if request.check:

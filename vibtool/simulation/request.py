@@ -19,9 +19,8 @@ __all__ = ["SimulationRequest"]
 class SimulationRequest:
     """Everything a ``simulate`` run needs.
 
-    Its numbers are checked on construction (finite; ``seed`` a whole number
-    >= 0, ``admittance_ratio`` > 0), its names and combinations by
-    :func:`validate_request`, the duration against the memory budget when it runs.
+    Checked on construction (numbers, names, combinations; a scenario of None is
+    filled in), the duration against the memory budget when it runs.
 
     Attributes
     ----------
@@ -30,7 +29,7 @@ class SimulationRequest:
         ``section5`` (Fig. 7, scenario ``profile`` only).
     scenario : str or None
         One of :data:`~vibtool.simulation.names.SCENARIOS`; None: ``profile``
-        for ``section5``, else ``stiff-hold``.
+        for ``section5``, else ``stiff-hold`` (filled in on construction).
     strategy : str
         One of :data:`~vibtool.simulation.names.STRATEGIES`.
     config : ObserverConfig
@@ -69,7 +68,6 @@ class SimulationRequest:
     eta_delay: int = 0
 
     def __post_init__(self) -> None:
-        # the numbers here; the names, and what the plant and arm take, in validate_request
         if not isinstance(self.config, ObserverConfig):
             raise ConfigError(f"config must be an ObserverConfig, was {quote(self.config)}")
         if self.duration is not None:
@@ -88,37 +86,38 @@ class SimulationRequest:
         for name in ("plant_overrides", "arm_overrides"):
             if not isinstance(getattr(self, name), Mapping):
                 raise ConfigError(f"{name} must be a mapping of parameter names to numbers")
-
-
-def validate_request(request: SimulationRequest, scenario: str) -> None:
-    """Reject names that do not exist and combinations that cannot run ``scenario``."""
-    for what, value, valid in (
-        ("plant", request.plant, PLANTS),
-        ("scenario", scenario, SCENARIOS),
-        ("strategy", request.strategy, STRATEGIES),
-    ):
-        if value not in valid:
-            raise unknown_choice(what, value, valid)
-    if request.plant == "section5" and scenario != "profile":
-        raise ConfigError(
-            f"plant 'section5' (Fig. 7) has no person in the loop; scenario "
-            f"{scenario!r} needs plant slider or iad "
-            f"(section5 runs scenario 'profile')"
-        )
-    if request.check and request.plant == "section5":
-        raise ConfigError(
-            "the check runs stiff-hold and free-move, which need plant slider or iad, not section5"
-        )
-    if (
-        request.arm_overrides
-        and any(v is not None for v in request.arm_overrides.values())
-        and scenario == "profile"
-        and not request.check
-    ):
-        raise ConfigError(
-            "arm parameters do not apply to scenario 'profile': its force is "
-            "the open-loop profile of Fig. 8, no arm holds the handle"
-        )
+        scenario = self.scenario
+        if scenario is None:
+            scenario = "profile" if self.plant == "section5" else "stiff-hold"
+            object.__setattr__(self, "scenario", scenario)
+        for what, value, valid in (
+            ("plant", self.plant, PLANTS),
+            ("scenario", scenario, SCENARIOS),
+            ("strategy", self.strategy, STRATEGIES),
+        ):
+            if value not in valid:
+                raise unknown_choice(what, value, valid)
+        if self.plant == "section5" and scenario != "profile":
+            raise ConfigError(
+                f"plant 'section5' (Fig. 7) has no person in the loop; scenario "
+                f"{scenario!r} needs plant slider or iad "
+                f"(section5 runs scenario 'profile')"
+            )
+        if self.check and self.plant == "section5":
+            raise ConfigError(
+                "the check runs stiff-hold and free-move, which need plant slider or iad, "
+                "not section5"
+            )
+        given = any(v is not None for v in self.arm_overrides.values())
+        if given and scenario == "profile" and not self.check:
+            raise ConfigError(
+                "arm parameters do not apply to scenario 'profile': its force is "
+                "the open-loop profile of Fig. 8, no arm holds the handle"
+            )
+        if self.check and not self.control:
+            raise ConfigError(
+                f"the check compares runs with and without the controller; drop {arg('control')}"
+            )
 
 
 #: Plant overrides (named as the axis plants' fields) that ``section5`` takes, and
