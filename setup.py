@@ -12,7 +12,7 @@ import sys
 from setuptools import Extension, setup
 
 CSRC = "vibtool/observer/csrc/"
-# The exact IEEE operations of vibtool/observer/loop.py, so the same bits: no contraction
+# The exact IEEE operations of tests/kernel_reference.py, so the same bits: no contraction
 # into FMA, no fast-math (vibtool_observer.c says why); MSVC's /fp:precise does the same.
 FLAGS = ["/O2", "/fp:precise"] if sys.platform == "win32" else ["-O2", "-ffp-contract=off"]
 

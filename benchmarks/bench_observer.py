@@ -55,8 +55,10 @@ def numba_observe():
         from numba import njit
     except ImportError:
         return None
+    sys.path.insert(0, str(ROOT / "tests"))
+    from kernel_reference import KernelState, observe_loop
+
     from vibtool.observer import offline
-    from vibtool.observer.loop import KernelState, observe_loop
 
     compiled = njit(nogil=True)(observe_loop)
 

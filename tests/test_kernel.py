@@ -1,7 +1,7 @@
 """The C kernel is the plain-Python loop, bit for bit: outputs and every word of the state.
 
 :mod:`vibtool.observer.kernel` (the C step, ``csrc/vibtool_observer.c``) against
-:func:`vibtool.observer.loop.observe_loop` (the reference it is written from) over
+``kernel_reference.observe_loop`` (the reference it is written from) over
 the same chunks, with arbitrary boundaries, single-sample steps and states that
 went through pickle, in each reading of the rate limits (``limit_unit``); the state's
 checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.window_sizes`. ``tests/reference.py``
@@ -22,13 +22,7 @@ import pytest
 from cli_helpers import REPO
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_agreement import assert_bits_equal
-from test_observer_contract import unit_scenarios
-
-import _vibtool_observer as _observer
-from vibtool import ConfigError, StreamingObserver, window_sizes
-from vibtool.observer import kernel
-from vibtool.observer.loop import (
+from kernel_reference import (
     F_BACKSUM,
     F_LASTT,
     F_LASTY,
@@ -46,6 +40,12 @@ from vibtool.observer.loop import (
     KernelState,
     run_loop,
 )
+from test_agreement import assert_bits_equal
+from test_observer_contract import unit_scenarios
+
+import _vibtool_observer as _observer
+from vibtool import ConfigError, StreamingObserver, window_sizes
+from vibtool.observer import kernel
 from vibtool.observer.offline import kernel_params
 
 INTS = {

@@ -1,7 +1,7 @@
 """``limit_unit``: the readings of the paper's rate limits as a config field, file key and flag.
 
 The semantics of each reading are in ``test_observer_contract.py`` and the C step's
-bit identity with ``loop.py`` in ``test_kernel.py``; here the field is validated, round-trips
+bit identity with ``kernel_reference.py`` in ``test_kernel.py``; here the field is validated, round-trips
 through TOML and JSON (omitted at the default, so older files and outputs are unchanged),
 and ``--limit-unit`` means on the command line what the file key means.
 """

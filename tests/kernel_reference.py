@@ -1,6 +1,6 @@
 """The observer loop in plain Python: the reference the C kernel is held to, bit for bit.
 
-:func:`observe_loop` is what ``csrc/vibtool_observer.c`` does, written to be read, with
+:func:`observe_loop` is what ``vibtool/observer/csrc/vibtool_observer.c`` does, written to be read, with
 the same IEEE double operations in the same order; the tests run both over the same
 samples and compare every output and every word of the state. The algorithm is in
 docs/observer.md ("How it computes"). Two points it relies on:
