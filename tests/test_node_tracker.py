@@ -14,9 +14,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool import ConfigError, observe, preset
-from vibtool.node.health import ERROR, OK, WARN, assess
-from vibtool.node.params import LIVE_FIELDS, refusal, set_live
-from vibtool.node.tracker import SignalTracker
+from vibtool.node.tracker import (
+    ERROR,
+    LIVE_FIELDS,
+    OK,
+    WARN,
+    SignalTracker,
+    assess,
+    refusal,
+    set_live,
+)
 
 CONFIG = preset("slider").replace(rise_limit=2000.0, fall_limit=2000.0)
 START = 1_750_000_000_000_000_000

@@ -87,20 +87,8 @@ ARM_FLAGS = (
 def overrides_options(
     into: str, table: Sequence[tuple[str, str, str, str]]
 ) -> Callable[[Any], Any]:
-    """Float options of ``table`` (flag, option name, parameter, help), passed as ``into``.
-
-    Parameters
-    ----------
-    into : str
-        The command's parameter that receives ``{parameter: value}`` of the options set.
-    table : sequence of (str, str, str, str)
-        Flag, option name, the parameter it overrides, help.
-
-    Returns
-    -------
-    decorator
-        Adds the options to a command.
-    """
+    """Float options of ``table`` (flag, option name, parameter, help), passed to the
+    command as ``into``: ``{parameter: value}`` of the options set."""
     options: list[Option] = [
         (dest, click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text))
         for flag, dest, _, text in table

@@ -25,10 +25,8 @@ from .fields import (
     typestore_of,
     value_of,
 )
-from .health import LOG_PERIOD, assess, bad_line
-from .params import refusal, set_live
 from .record import Recorder
-from .tracker import Output, SignalTracker
+from .tracker import LOG_PERIOD, Output, SignalTracker, assess, bad_line, refusal, set_live
 
 __all__ = ["NodeOptions", "NodeResult", "require_rclpy", "run_node"]
 

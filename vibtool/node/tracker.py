@@ -1,28 +1,47 @@
-"""One signal of the node: samples in as messages arrive, one output per message, bad data counted.
-
-No ROS in it. It runs :class:`~vibtool.observer.streaming.StreamingObserver` as ``analyze
---stream`` does, so the numbers are analyze's; the rules for bad data are in docs/robot.md.
-"""
+"""One signal of the node, no ROS in it: samples in as messages arrive, one output per
+message (``analyze --stream``'s numbers), bad data counted and reported on ``/diagnostics``,
+the parameters that may change while it runs (docs/robot.md)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..analysis.pipeline import DEFAULT_WARMUP
-from ..errors import InputError, arg
-from ..observer.config import ObserverConfig
+from ..errors import ConfigError, InputError, arg, number
+from ..observer.config import FIELD_NAMES, ObserverConfig
 from ..observer.offline import control_ratio
 from ..observer.streaming import StreamingObserver
 from ..observer.windows import sample_period as median_period
 from ..series.sampling import GAP_FACTOR
 
-__all__ = ["SKIP_REASONS", "Output", "SignalTracker", "Tally"]
+__all__ = [
+    "ERROR",
+    "LIVE_FIELDS",
+    "LOG_PERIOD",
+    "OK",
+    "SKIP_REASONS",
+    "WARN",
+    "Health",
+    "Output",
+    "SignalTracker",
+    "Tally",
+    "assess",
+    "bad_line",
+    "refusal",
+    "set_live",
+]
 
-#: Why a sample is skipped, as :attr:`Tally.skipped` counts them.
-SKIP_REASONS = ("not_finite", "missing", "time_not_increasing")
+#: Why a sample is skipped, as :attr:`Tally.skipped` counts them, and as the log line says it.
+SKIP_REASONS = {
+    "not_finite": "not finite",
+    "missing": "field missing",
+    "time_not_increasing": "time not after the previous",
+}
 
 
 @dataclass(frozen=True)
@@ -197,3 +216,105 @@ class SignalTracker:
                 self._last = Output(out.stamp_ns, out.value, raw, index, self._eta(index))
             outs.append(self._last)
         return outs
+
+
+#: diagnostic_msgs/msg/DiagnosticStatus levels.
+OK, WARN, ERROR = 0, 1, 2
+#: Seconds between two log lines on bad data of one signal, at least.
+LOG_PERIOD = 5.0
+
+
+@dataclass(frozen=True)
+class Health:
+    """A signal's report: :data:`OK`, :data:`WARN` or :data:`ERROR`, why, its counts and outputs."""
+
+    level: int
+    message: str
+    values: dict[str, str]
+
+
+def assess(
+    tracker: SignalTracker,
+    topic: str,
+    *,
+    age_s: float | None,
+    stale_after: float,
+    skipped_before: int,
+    eta: float,
+    index: float,
+) -> Health:
+    """The report on one signal, ``age_s`` after its last message (None: none yet)."""
+    tally = tracker.tally
+    skipped = sum(tally.skipped.values())
+    values = {
+        "messages": str(tally.messages),
+        **{f"skipped_{reason}": str(tally.skipped[reason]) for reason in SKIP_REASONS},
+        "gaps": str(tally.gaps),
+        "index": repr(index),
+        "eta": repr(eta),
+        "sample_period_s": "" if tracker.sample_period is None else repr(tracker.sample_period),
+    }
+    if age_s is None:
+        return Health(WARN, f"no message on {topic} yet", values)
+    if age_s > stale_after:
+        return Health(ERROR, f"input stale: no message on {topic} for {number(age_s, 3)} s", values)
+    if skipped > skipped_before:
+        return Health(ERROR, f"{skipped - skipped_before} samples skipped", values)
+    if tracker.sample_period is None:
+        return Health(WARN, f"measuring T_s: {tally.messages} of {tracker.warmup} samples", values)
+    if eta < 1.0:
+        return Health(WARN, f"vibration: eta = {number(eta, 3)}", values)
+    return Health(OK, "eta = 1", values)
+
+
+def bad_line(signal: str, tracker: SignalTracker) -> str:
+    """``/wrench.wrench.force.z: 3 of 1200 samples skipped (not finite 2, ...); 1 gap``."""
+    tally = tracker.tally
+    skipped = sum(tally.skipped.values())
+    why = ", ".join(f"{SKIP_REASONS[r]} {n}" for r, n in tally.skipped.items() if n)
+    gaps = f"{tally.gaps} {'gap' if tally.gaps == 1 else 'gaps'}"
+    ts = tracker.sample_period
+    longer = (
+        "" if ts is None else f" (steps over {GAP_FACTOR:g} T_s = {number(GAP_FACTOR * ts, 6)} s)"
+    )
+    return (
+        f"{signal}: {skipped} of {tally.messages} samples skipped"
+        f"{f' ({why})' if why else ''}; {gaps}{longer}"
+    )
+
+
+#: The fields that may be set while the node runs.
+LIVE_FIELDS = ("v_min", "v_max", "eta_min")
+
+
+def refusal(name: str) -> str | None:
+    """Why the parameter ``name`` cannot be set now, or None if it can."""
+    if name in LIVE_FIELDS:
+        return None
+    flag = "--" + name.replace("_", "-")
+    if name in FIELD_NAMES:
+        return (
+            f"{name} fixes the observer's windows and rate limits when it starts; "
+            f"restart the node with {flag} (or --config) to change it"
+        )
+    return f"{name} is not an observer parameter; the settable ones are {', '.join(LIVE_FIELDS)}"
+
+
+def set_live(trackers: Sequence[SignalTracker], changes: Iterable[tuple[str, Any]]) -> str | None:
+    """Apply ``(name, value)`` changes to every tracker, all or none: why not, or None."""
+    fields: dict[str, float] = {}
+    for name, value in changes:
+        why = refusal(name)
+        if why is not None:
+            return why
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return f"{name} must be a number, was {value!r}"
+        fields[name] = float(value)
+    try:  # each config checked before any changes, so a refusal leaves all as they were
+        for tracker in trackers:
+            tracker.config.replace(**fields)
+    except ConfigError as exc:
+        return str(exc)
+    for tracker in trackers:
+        tracker.set_ratio(**fields)
+    return None

@@ -204,9 +204,8 @@ class SummaryBuilder:
         below = np.asarray(eta) < 1.0
         if self._config is not None:
             self._add_stats(np.asarray(time), np.asarray(index_raw), value)
-        if self._v_min is not None:
-            self._add_recoveries(np.asarray(time), np.asarray(index_raw) <= self._v_min, below)
-        self._add_spans(np.asarray(time), below, np.asarray(eta))
+        calm = None if self._v_min is None else np.asarray(index_raw) <= self._v_min
+        self._add_spans(np.asarray(time), below, np.asarray(eta), calm)
 
     def _add_stats(self, time: np.ndarray, index_raw: np.ndarray, value) -> None:
         assert self._config is not None
@@ -239,13 +238,19 @@ class SummaryBuilder:
             k += 1
         return k
 
-    def _add_recoveries(self, time: np.ndarray, calm: np.ndarray, below: np.ndarray) -> None:
-        # runs of calm (raw index <= V_min) begin at `starts`; one carried in has none here
-        was_calm = not math.isnan(self._calm_from)
-        starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
+    def _add_spans(
+        self, time: np.ndarray, below: np.ndarray, eta: np.ndarray, calm: np.ndarray | None
+    ) -> None:
+        """Runs of ``eta < 1``, and with ``calm`` (raw index <= V_min) each one's recovery."""
+        self._below += int(np.count_nonzero(below))
+        if calm is not None:
+            # runs of calm begin at `starts`; one carried in has none here
+            was_calm = not math.isnan(self._calm_from)
+            starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
 
         def calm_from(j: int) -> float:
             """When the calm run of row ``j`` began (``j`` < 0: the previous rows'); nan if none."""
+            assert calm is not None
             if j < 0:
                 return self._calm_from
             if not calm[j]:
@@ -253,25 +258,6 @@ class SummaryBuilder:
             k = int(np.searchsorted(starts, j, side="right")) - 1
             return float(time[starts[k]]) if k >= 0 else self._calm_from
 
-        was_below = self._open is not None
-        before = np.concatenate(([was_below], below[:-1]))
-        returns = np.flatnonzero(~below & before)
-        span_starts = np.flatnonzero(below & ~before)
-        for i in returns.tolist():
-            # from the later of: the raw index calm for good (the calm run of the span's
-            # last sample, the row before eta is back at 1), the span's own start
-            k = np.searchsorted(span_starts, i) - 1
-            began = float(time[span_starts[k]]) if k >= 0 else self._open
-            since = calm_from(i - 1)
-            if not np.isfinite(since):
-                self._recovery.append(0.0)
-            else:
-                assert began is not None
-                self._recovery.append(float(time[i]) - max(float(since), began))
-        self._calm_from = calm_from(time.size - 1)
-
-    def _add_spans(self, time: np.ndarray, below: np.ndarray, eta: np.ndarray) -> None:
-        self._below += int(np.count_nonzero(below))
         was_below = self._open is not None
         edges = np.diff(below.astype(np.int8), prepend=np.int8(was_below))
         # each run as (first row in this chunk, or -1 for the run carried in; one past its last)
@@ -292,7 +278,15 @@ class SummaryBuilder:
             end = float(time[stop - 1]) if stop > 0 else self._prev_t
             self._spans.append((self._open, end))
             self._span_eta.append(least)
+            if calm is not None:
+                # from the later of: the raw index calm for good (the calm run of the span's
+                # last row), the span's own start
+                since = calm_from(stop - 1)
+                recovery = float(time[stop]) - max(since, self._open)
+                self._recovery.append(recovery if math.isfinite(since) else 0.0)
             self._open, self._open_eta = None, math.inf
+        if calm is not None:
+            self._calm_from = calm_from(time.size - 1)
         self._prev_t = float(time[-1])
 
     def spans(self) -> tuple[tuple[float, float], ...]:
