@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..errors import VibtoolError
+from ..errors import VibtoolError, number
 from ..observer.config import ObserverConfig, config_to_toml
 from ..outputs.channels import topic_of
 from .fields import message_class
@@ -142,7 +142,9 @@ class _Run:
                 self,
             )
             if not up:
-                raise VibtoolError(f"the observer's vibtool node did not appear in {PATIENCE:g} s")
+                raise VibtoolError(
+                    f"the observer's vibtool node did not appear in {number(PATIENCE)} s"
+                )
         except BaseException:
             self.kill()
             raise
@@ -175,7 +177,9 @@ class _Run:
             loop.spin_until(lambda: k in self.got, due + self.dt, self)
             return self.latest
         if not loop.spin_until(lambda: k in self.got, time.monotonic() + PATIENCE, self):
-            raise VibtoolError(f"no eta for sample {k} from the observer's node in {PATIENCE:g} s")
+            raise VibtoolError(
+                f"no eta for sample {k} from the observer's node in {number(PATIENCE)} s"
+            )
         return self.got[k]
 
     def count_deadlines(self) -> None:

@@ -173,7 +173,6 @@ class _ObserverNode:
         self._declare_parameters()
 
     def _add_signal(self, name: str, topic: str) -> _Signal:
-        """A signal's tracker and publishers."""
         sig = _Signal(
             split_signal(name),
             SignalTracker(self.options.configs.for_signal(name), self.options.rate),
@@ -273,14 +272,13 @@ class _ObserverNode:
         now = self.node.get_clock().now().nanoseconds
         seen = time.monotonic()
         self.messages += 1
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
         if recorded is not None and self.recorder is not None:
             from rclpy.serialization import serialize_message
 
-            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
             self.recorder.message(recorded, now, serialize_message(msg), stamp)
         for sig in signals:
             sig.last_seen = seen
-            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
             for out in sig.tracker.push(stamp, value_of(msg, sig.spec)):
                 self._publish(sig, out, msg.header.frame_id if header else "")
                 limit = self.options.fail_above

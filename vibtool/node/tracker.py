@@ -275,7 +275,9 @@ def bad_line(signal: str, tracker: SignalTracker) -> str:
     gaps = f"{tally.gaps} {'gap' if tally.gaps == 1 else 'gaps'}"
     ts = tracker.sample_period
     longer = (
-        "" if ts is None else f" (steps over {GAP_FACTOR:g} T_s = {number(GAP_FACTOR * ts, 6)} s)"
+        ""
+        if ts is None
+        else f" (steps over {number(GAP_FACTOR)} T_s = {number(GAP_FACTOR * ts, 6)} s)"
     )
     return (
         f"{signal}: {skipped} of {tally.messages} samples skipped"

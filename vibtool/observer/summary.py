@@ -9,7 +9,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ..errors import spell
+from ..errors import number, spell
 from .config import ObserverConfig
 from .visibility import caveats
 
@@ -101,16 +101,16 @@ class Summary:
         """A few lines for a terminal; ``flag`` spells parameters (:func:`~vibtool.errors.spell`)."""
         lines = [
             f"signal        {self.signal}",
-            f"samples       {self.samples} over {self.duration_s:.3f} s at {self.rate_hz:.6g} Hz",
+            f"samples       {self.samples} over {self.duration_s:.3f} s at {number(self.rate_hz)} Hz",
             *(
                 [f"start         {self.start_utc} (t = 0 is the first sample)"]
                 if self.start_utc is not None
                 else []
             ),
             f"extrema       {self.maxima + self.minima} ({self.maxima} maxima, {self.minima} minima)",
-            f"peak index    {self.peak_index:.4g} at t = {self.peak_index_time_s:.3f} s "
-            f"(raw peak {self.peak_index_raw:.4g})",
-            f"smallest eta  {self.min_eta:.4g} at t = {self.min_eta_time_s:.3f} s",
+            f"peak index    {number(self.peak_index, 4)} at t = {self.peak_index_time_s:.3f} s "
+            f"(raw peak {number(self.peak_index_raw, 4)})",
+            f"smallest eta  {number(self.min_eta, 4)} at t = {self.min_eta_time_s:.3f} s",
         ]
         if self.eta_spans:
             shown = ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in self.eta_spans[:8])
@@ -298,7 +298,7 @@ class SummaryBuilder:
 
     def summary(self) -> Summary:
         """The figures of all rows added so far."""
-        found = None
+        found: tuple[tuple[str, ...], bool] = ((), True)
         if self._config is not None and self._n:
             found = caveats(
                 self._last - self._first,
@@ -327,8 +327,8 @@ class SummaryBuilder:
             signal=self._signal,
             eta_recovery_s=self.recoveries(),
             eta_span_min=(*self._span_eta, *((self._open_eta,) if self._open is not None else ())),
-            caveats=() if found is None else found.messages,
-            judged=True if found is None else found.judged,
+            caveats=found[0],
+            judged=found[1],
         )
 
     def ended(self) -> int:

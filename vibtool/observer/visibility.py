@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import shlex
-from dataclasses import dataclass
 
 from ..errors import ConfigError, arg, number
 from .config import ObserverConfig
@@ -13,11 +12,9 @@ from .config import ObserverConfig
 __all__ = [
     "EARLY_FRACTION",
     "HELD_FRACTION",
-    "Caveats",
     "caveats",
     "check_rate",
     "fitting_band",
-    "tune_command",
     "watched_band",
 ]
 
@@ -59,14 +56,6 @@ def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, f
     return f_low, f_high
 
 
-def tune_command(f_low: float, f_high: float, rate: float, output: str = "tuning.toml") -> str:
-    """``vibtool tune --fl 0.5 --fh 6.9 --rate 27.8 -o tuning.toml``: Table 1 for a band and rate."""
-    return (
-        f"vibtool tune --fl {number(f_low, 3)} --fh {number(f_high, 3)} "
-        f"--rate {number(rate, 6)} -o {output}"
-    )
-
-
 def check_rate(config: ObserverConfig, sample_period: float) -> None:
     """Refuse (a ConfigError with a ``vibtool tune`` command that fits) a log sampled too
     slowly for the band ``config`` watches: ``T_n`` under ``T_s``, or ``f_h`` at or above Nyquist."""
@@ -82,36 +71,9 @@ def check_rate(config: ObserverConfig, sample_period: float) -> None:
         f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
         f"{number(f_low, 3)}-{number(f_high, 3)} Hz (it must be longer than T_s). Make a "
         f"tuning that fits the log: "
-        f"{tune_command(fit_low, fit_high, rate)}, then pass {arg('config', 'tuning.toml')}"
+        f"vibtool tune --fl {number(fit_low, 3)} --fh {number(fit_high, 3)} --rate "
+        f"{number(rate, 6)} -o tuning.toml, then pass {arg('config', 'tuning.toml')}"
     )
-
-
-@dataclass(frozen=True)
-class Caveats:
-    """Why an observer run's figures should not be acted on, if they should not.
-
-    Attributes
-    ----------
-    too_short : bool
-        The log is shorter than the wide window: the index never saw a whole window.
-    constant : bool
-        The signal never changes: there is nothing to observe.
-    held_fraction : float
-        Share of the samples after the first wide window with the raw index above
-        ``V_max`` (nan when there are none).
-    messages : tuple of str
-        One sentence per caveat, with the figures and the way out.
-    """
-
-    too_short: bool
-    constant: bool
-    held_fraction: float
-    messages: tuple[str, ...]
-
-    @property
-    def judged(self) -> bool:
-        """Whether the run saw enough to say the controller would or would not act."""
-        return not (self.too_short or self.constant)
 
 
 def caveats(
@@ -125,8 +87,9 @@ def caveats(
     signal: str = "value",
     unit: str | None = None,
     source: str = "LOG",
-) -> Caveats:
-    """What makes a run's figures untrustworthy: too little data, no change, a wrong scale.
+) -> tuple[tuple[str, ...], bool]:
+    """What makes a run's figures untrustworthy (too little data, no change, a wrong scale), one
+    sentence each, and whether the run is judged at all (not too short, not constant).
 
     ``held_fraction`` is the share of the samples after the first wide window whose raw
     index is above ``V_max`` (nan for a run shorter than that window), ``early_fraction``
@@ -156,4 +119,4 @@ def caveats(
             f"narrow window passes. Tune on it: vibtool tune --from "
             f"{source} --signal {shlex.quote(signal)} (or set {arg('scale')})"
         )
-    return Caveats(too_short, constant is not None, held_fraction, tuple(messages))
+    return tuple(messages), not (too_short or constant is not None)

@@ -73,8 +73,8 @@ def delay_steps(delay: float, sample_period: float = SAMPLE_PERIOD, name: str = 
     whole = round(steps)
     if delay < 0 or abs(steps - whole) > 1e-9 * max(1.0, abs(steps)):
         raise ConfigError(
-            f"{name} must be a whole number of {sample_period * 1000:g} ms steps (>= 0), "
-            f"was {delay!r} s ({steps:.4g} steps)"
+            f"{name} must be a whole number of {number(sample_period * 1000)} ms steps (>= 0), "
+            f"was {delay!r} s ({number(steps, 4)} steps)"
         )
     return int(whole)
 

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import number
 from ..outputs.figure_options import FigureOptions, Window
 from ..outputs.figure_parts import (
     ETA_LABEL,
@@ -59,8 +60,8 @@ def _velocity_panel(
 def _index_panel(ax: Axes, run: SimulationRun, top: float, window: Window) -> None:
     cfg = run.config
     _line(ax, run, "index", window, color=INDEX_COLOR, lw=1.8, label="index")
-    ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {cfg.v_min:g}")
-    ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {cfg.v_max:g}")
+    ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {number(cfg.v_min)}")
+    ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {number(cfg.v_max)}")
     ax.set_ylim(0.0, top)
     ax.set_ylabel(f"index ({index_unit(VELOCITY_UNIT)})")
 
@@ -134,6 +135,6 @@ def _default_title(run: SimulationRun) -> str:
     cfg = run.config
     return (
         f"vibtool simulate: plant {run.plant}, scenario {run.scenario}; observer on the "
-        f"measured velocity, T_w = {cfg.wide_window:g} s, T_n = {cfg.narrow_window:g} s, "
-        f"λ = {cfg.scale:g}"
+        f"measured velocity, T_w = {number(cfg.wide_window)} s, T_n = {number(cfg.narrow_window)} s, "
+        f"λ = {number(cfg.scale)}"
     )

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..errors import number
 from .metrics import HUMAN_BAND_HZ, VIBRATION_THRESHOLD, RunMetrics, run_metrics
 from .names import SAMPLE_PERIOD
 from .request import SimulationRequest
@@ -106,7 +107,7 @@ def _suppression(stiff: Comparison) -> Criterion:
             None,
             MAX_AMPLITUDE_RATIO,
             f"no vibration to suppress: without the controller the last second's "
-            f"RMS is {before:.3g} m/s (<= {VIBRATION_THRESHOLD} m/s)",
+            f"RMS is {number(before, 3)} m/s (<= {VIBRATION_THRESHOLD} m/s)",
         )
     ratio = after / before
     ok = ratio <= MAX_AMPLITUDE_RATIO
@@ -115,8 +116,8 @@ def _suppression(stiff: Comparison) -> Criterion:
         ok,
         ratio,
         MAX_AMPLITUDE_RATIO,
-        f"vibration RMS in the last second {after:.3g} m/s with the controller vs "
-        f"{before:.3g} m/s without: ratio {ratio:.3g} "
+        f"vibration RMS in the last second {number(after, 3)} m/s with the controller vs "
+        f"{number(before, 3)} m/s without: ratio {number(ratio, 3)} "
         f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}",
     )
 
@@ -132,8 +133,8 @@ def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
         1.0,
         "eta never dropped below 1"
         if eta_ok
-        else f"eta dropped to {m.min_eta:.3g} (below 1 for {m.time_eta_below_1_s:.3f} s, "
-        f"peak index {m.peak_index:.3g})",
+        else f"eta dropped to {number(m.min_eta, 3)} (below 1 for {m.time_eta_below_1_s:.3f} s, "
+        f"peak index {number(m.peak_index, 3)})",
     )
     base = free.uncontrolled_metrics.tracking_rms
     change = abs(m.tracking_rms - base) / base if base > 0 else abs(m.tracking_rms)
@@ -143,7 +144,7 @@ def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
         ok,
         change,
         MAX_TRACKING_CHANGE,
-        f"tracking RMS {m.tracking_rms:.4g} m/s with vs {base:.4g} m/s without: "
+        f"tracking RMS {number(m.tracking_rms, 4)} m/s with vs {number(base, 4)} m/s without: "
         f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}",
     )
     return eta, tracking
@@ -206,14 +207,14 @@ class SimulationReport:
         axis = f" ({r.axis} axis)" if r.plant == "iad" else ""
         lines = [
             f"vibtool simulate: plant {r.plant}{axis}, strategy {r.strategy}, seed {r.seed}, "
-            f"T_s = {SAMPLE_PERIOD * 1000:g} ms"
+            f"T_s = {number(SAMPLE_PERIOD * 1000)} ms"
             + (f", eta applied {r.eta_delay} T_s late" if r.eta_delay else "")
         ]
         if self.deadlines is not None:
             d = self.deadlines
             lines.append(
                 f"real time over DDS: {d['missed']} of {d['samples']} eta late for the next "
-                f"sample, worst by {d['worst_late_s']:.3g} s"
+                f"sample, worst by {number(d['worst_late_s'], 3)} s"
             )
         for comp in self.comparisons:
             lines += ["", *_comparison_lines(comp)]
@@ -228,7 +229,7 @@ class SimulationReport:
 
 #: Rows of the terminal table: field, label, unit, format.
 _ROWS = (
-    ("vibration_rms", f"vibration RMS (> {HUMAN_BAND_HZ:g} Hz)", "m/s", ".4g"),
+    ("vibration_rms", f"vibration RMS (> {number(HUMAN_BAND_HZ)} Hz)", "m/s", ".4g"),
     ("vibration_rms_last_s", "  in the last second", "m/s", ".4g"),
     ("vibration_p2p_last_s", "  peak-to-peak, last second", "m/s", ".4g"),
     ("onset_s", "vibration onset", "s", ".3f"),
@@ -244,7 +245,7 @@ _ROWS = (
 
 def _comparison_lines(comp: Comparison) -> list[str]:
     n = len(comp.uncontrolled)
-    head = f"scenario {comp.scenario}: {(n - 1) * SAMPLE_PERIOD:g} s, {n} steps"
+    head = f"scenario {comp.scenario}: {number((n - 1) * SAMPLE_PERIOD)} s, {n} steps"
     lines = [head, f"{'':34}{'unit':>5}  {'without controller':>19}  {'with controller':>16}"]
 
     def cell(metrics: RunMetrics | None, key: str, fmt: str) -> str:
