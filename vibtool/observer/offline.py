@@ -20,7 +20,6 @@ from .windows import sample_period as median_period
 __all__ = [
     "check_samples",
     "control_ratio",
-    "kernel_limits",
     "kernel_params",
     "kernel_windows",
     "observe",
@@ -56,10 +55,12 @@ def control_ratio(
     return eta if eta.ndim else float(eta)
 
 
-def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, float, float]:
-    """``(V_sat, rise_step, fall_step)``, ``inf`` for off: the largest change of the index in
-    one sample, ``L T_s`` (``per-second``; ``relative``, whose kernel multiplies it by the
-    index), ``L`` (``per-sample``) or ``(L lambda) T_s`` (``scaled``, as per-second ``L lambda``).
+def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
+    """``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``.
+
+    The steps (``inf`` for off) are the largest change of the index in one sample: ``L T_s``
+    (``per-second``; ``relative``, whose kernel multiplies it by the index), ``L``
+    (``per-sample``) or ``(L lambda) T_s`` (``scaled``, as per-second ``L lambda``).
     """
 
     def step(limit: float | None) -> float:
@@ -71,16 +72,11 @@ def kernel_limits(config: ObserverConfig, sample_period: float) -> tuple[float, 
             limit = limit * config.scale
         return limit * sample_period
 
-    sat = math.inf if config.saturation is None else config.saturation
-    return sat, step(config.rise_limit), step(config.fall_limit)
-
-
-def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
-    """``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``
-    (:func:`kernel_limits` for the middle three; ``relative`` 1.0 or 0.0)."""
     return (
         config.scale,
-        *kernel_limits(config, sample_period),
+        math.inf if config.saturation is None else config.saturation,
+        step(config.rise_limit),
+        step(config.fall_limit),
         config.v_min,
         config.v_max,
         config.eta_min,
