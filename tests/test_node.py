@@ -44,7 +44,9 @@ OBSERVER = ("--preset", "slider", "--rise-limit", "2000", "--fall-limit", "2000"
 ETA_TOPIC = "/vibtool/wrench/wrench/force/z/eta"
 INDEX_TOPIC = "/vibtool/wrench/wrench/force/z/index"
 SIGNAL = "/wrench.wrench.force.z"
-_DOMAINS = itertools.count()
+# from this session's pid: two sessions on one machine (two worktrees) do not share a domain
+# test by test, which mixed one run's samples into the other's
+_DOMAINS = itertools.count(os.getpid())
 
 # A feeder: publishes samples from a JSON file, as many as each line of stdin asks for, once
 # the node's subscription has matched; then waits. WrenchStamped on /wrench from
