@@ -10,17 +10,14 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar
+from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
 from ..errors import ConfigError, number, quote
 from .names import PROTOTYPES, SAMPLE_PERIOD, unknown_choice
 
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
-
-T = TypeVar("T", bound="DataclassInstance")
+T = TypeVar("T", bound="Parameters")
 
 #: Below this ``c T_s / m`` the admittance step is computed without ``f / c`` (the
 #: prototypes' are 1e-3 to 0.1, so their runs are computed as they always were).
@@ -30,36 +27,47 @@ SMALL_DECAY = 1e-6
 MAX_DELAY = 1.0
 
 
-def check_fields(
-    obj: Any, what: str, positive: tuple[str, ...], non_negative: tuple[str, ...]
-) -> None:
-    """Make every number field of a frozen dataclass a finite float, in place; check signs."""
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if f.type in ("str", str) or value is None:
-            continue
-        # the plain field name, not arg(): its flag is not always --name (--virtual-mass)
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            raise ConfigError(f"{what}: {f.name} must be a number, was {quote(value)}")
-        try:
-            as_float = float(value)
-        except OverflowError:  # an integer of more than 308 digits
-            as_float = math.inf
-        if not math.isfinite(as_float):
-            raise ConfigError(f"{what}: {f.name} must be finite, was {quote(value, 30)}")
-        object.__setattr__(obj, f.name, as_float)
-    for names, ok, valid in (
-        (positive, lambda x: x > 0, "> 0"),
-        (non_negative, lambda x: x >= 0, ">= 0"),
-    ):
-        for name in names:
-            if not ok(getattr(obj, name)):
-                raise ConfigError(f"{what}: {name} must be {valid}, was {getattr(obj, name)!r}")
+class Parameters:
+    """A frozen dataclass of SI numbers: each made a finite float on construction, the fields
+    of ``positive`` checked > 0 and those of ``non_negative`` >= 0; ``replace`` for copies."""
 
+    positive: ClassVar[tuple[str, ...]] = ()
+    non_negative: ClassVar[tuple[str, ...]] = ()
 
-def replace_given(obj: T, changes: dict[str, Any]) -> T:
-    """A validated copy of ``obj`` with the changes that are not None."""
-    return dataclasses.replace(obj, **{k: v for k, v in changes.items() if v is not None})
+    def label(self) -> str:
+        """What the messages call it."""
+        return type(self).__name__
+
+    def __post_init__(self) -> None:
+        what = self.label()
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            if f.type in ("str", str) or value is None:
+                continue
+            # the plain field name, not arg(): its flag is not always --name (--virtual-mass)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ConfigError(f"{what}: {f.name} must be a number, was {quote(value)}")
+            try:
+                as_float = float(value)
+            except OverflowError:  # an integer of more than 308 digits
+                as_float = math.inf
+            if not math.isfinite(as_float):
+                raise ConfigError(f"{what}: {f.name} must be finite, was {quote(value, 30)}")
+            object.__setattr__(self, f.name, as_float)
+        for names, ok, valid in (
+            (self.positive, lambda x: x > 0, "> 0"),
+            (self.non_negative, lambda x: x >= 0, ">= 0"),
+        ):
+            for name in names:
+                if not ok(getattr(self, name)):
+                    raise ConfigError(
+                        f"{what}: {name} must be {valid}, was {getattr(self, name)!r}"
+                    )
+
+    def replace(self: T, **changes: Any) -> T:
+        """A validated copy with some fields changed; None values are ignored."""
+        given = {k: v for k, v in changes.items() if v is not None}
+        return dataclasses.replace(self, **given)  # type: ignore[type-var]
 
 
 def delay_steps(delay: float, sample_period: float = SAMPLE_PERIOD, name: str = "delay") -> int:
@@ -94,7 +102,7 @@ def admittance_step(
 
 
 @dataclass(frozen=True)
-class AxisPlant:
+class AxisPlant(Parameters):
     """One robot axis under admittance control (section 7), all values SI.
 
     ``mass, damping``: admittance ``m, c``; ``gain``: ``K*`` in command per m/s;
@@ -123,22 +131,23 @@ class AxisPlant:
     added_damping: float
     sample_period: float = SAMPLE_PERIOD
 
+    positive = ("mass", "damping", "gain", "actuator_gain", "inertia", "sample_period")
+    non_negative = (
+        "viscous_friction",
+        "coulomb_friction",
+        "friction_compensation",
+        "force_noise",
+        "velocity_noise",
+        "added_damping",
+    )
+
+    def label(self) -> str:
+        return f"plant {self.name}"
+
     def __post_init__(self) -> None:
         if self.force_limit == math.inf:  # "no limit", as on the command line
             object.__setattr__(self, "force_limit", None)
-        check_fields(
-            self,
-            f"plant {self.name}",
-            ("mass", "damping", "gain", "actuator_gain", "inertia", "sample_period"),
-            (
-                "viscous_friction",
-                "coulomb_friction",
-                "friction_compensation",
-                "force_noise",
-                "velocity_noise",
-                "added_damping",
-            ),
-        )
+        super().__post_init__()
         if self.force_limit is not None and not self.force_limit > 0:
             raise ConfigError(
                 f"plant {self.name}: force_limit must be > 0 N (or inf for none), "
@@ -156,13 +165,9 @@ class AxisPlant:
         """A delay field (``actuator_delay``, ...) in control periods."""
         return delay_steps(getattr(self, name), self.sample_period, name)
 
-    def replace(self, **changes: Any) -> AxisPlant:
-        """A validated copy with some fields changed; None values are ignored."""
-        return replace_given(self, changes)
-
 
 @dataclass(frozen=True)
-class HumanArm:
+class HumanArm(Parameters):
     """The operator's arm gripping the handle: hand mass (kg), stiffness (N/m) and damping (N s/m)
     toward the intended motion, and the RMS of its 8-12 Hz tremor (N).
     """
@@ -172,12 +177,10 @@ class HumanArm:
     damping: float
     tremor: float = 0.0
 
-    def __post_init__(self) -> None:
-        check_fields(self, "arm", (), ("mass", "stiffness", "damping", "tremor"))
+    non_negative = ("mass", "stiffness", "damping", "tremor")
 
-    def replace(self, **changes: Any) -> HumanArm:
-        """A validated copy with some fields changed; None values are ignored."""
-        return replace_given(self, changes)
+    def label(self) -> str:
+        return "arm"
 
 
 class AxisState(NamedTuple):

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 from .names import SAMPLE_PERIOD
-from .plants import admittance_step, check_fields, replace_given
+from .plants import Parameters, admittance_step
 
 
 def section5_robot(
@@ -29,7 +29,7 @@ def section5_robot(
 
 
 @dataclass(frozen=True)
-class PDController:
+class PDController(Parameters):
     """A PD velocity controller of section 5.3: ``u = K (e + T_d de/dt)``, ``e = v_d - v``.
 
     ``gain`` is ``K`` (N per m/s), ``derivative_time`` is ``T_d`` (s).
@@ -38,8 +38,11 @@ class PDController:
     gain: float
     derivative_time: float
 
-    def __post_init__(self) -> None:
-        check_fields(self, "PD controller", ("gain",), ("derivative_time",))
+    positive = ("gain",)
+    non_negative = ("derivative_time",)
+
+    def label(self) -> str:
+        return "PD controller"
 
     def blend(self, other: PDController, weight: float) -> PDController:
         """``weight * self + (1 - weight) * other``, parameter by parameter."""
@@ -60,7 +63,7 @@ _M_R, _C_R = section5_robot(CONTROLLER_2.gain, CONTROLLER_2.derivative_time, 0.5
 
 
 @dataclass(frozen=True)
-class Section5Plant:
+class Section5Plant(Parameters):
     """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11).
 
     ``added_damping`` is the damping strategy's ``D``, added to ``C_r`` as
@@ -74,17 +77,11 @@ class Section5Plant:
     added_damping: float = 40000.0
     sample_period: float = SAMPLE_PERIOD
 
-    def __post_init__(self) -> None:
-        check_fields(
-            self,
-            "plant section5",
-            ("mass", "damping", "robot_inertia", "robot_damping", "sample_period"),
-            ("added_damping",),
-        )
+    positive = ("mass", "damping", "robot_inertia", "robot_damping", "sample_period")
+    non_negative = ("added_damping",)
 
-    def replace(self, **changes: Any) -> Section5Plant:
-        """A validated copy with some fields changed; None values are ignored."""
-        return replace_given(self, changes)
+    def label(self) -> str:
+        return "plant section5"
 
 
 class Section5State(NamedTuple):
