@@ -25,10 +25,8 @@ from .fields import (
     typestore_of,
     value_of,
 )
-from .health import LOG_PERIOD, assess, bad_line
-from .params import refusal, set_live
 from .record import Recorder
-from .tracker import Output, SignalTracker
+from .tracker import LOG_PERIOD, Output, SignalTracker, assess, bad_line, refusal, set_live
 
 __all__ = ["NodeOptions", "NodeResult", "require_rclpy", "run_node"]
 
@@ -175,7 +173,6 @@ class _ObserverNode:
         self._declare_parameters()
 
     def _add_signal(self, name: str, topic: str) -> _Signal:
-        """A signal's tracker and publishers."""
         sig = _Signal(
             split_signal(name),
             SignalTracker(self.options.configs.for_signal(name), self.options.rate),
@@ -275,14 +272,13 @@ class _ObserverNode:
         now = self.node.get_clock().now().nanoseconds
         seen = time.monotonic()
         self.messages += 1
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
         if recorded is not None and self.recorder is not None:
             from rclpy.serialization import serialize_message
 
-            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
             self.recorder.message(recorded, now, serialize_message(msg), stamp)
         for sig in signals:
             sig.last_seen = seen
-            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec if header else now
             for out in sig.tracker.push(stamp, value_of(msg, sig.spec)):
                 self._publish(sig, out, msg.header.frame_id if header else "")
                 limit = self.options.fail_above
