@@ -24,11 +24,7 @@ marked *calm* (normal use) and *vibrating*, :func:`tune_from_signal`
 
 When the segments cannot be separated, the result says why and holds no tuning.
 :func:`tune_from_log` reads the signal from a log first, and surveys it
-(:func:`survey_signal`) when no segments are given: the suggested band is the
-half-power width of the strongest peak above
-:data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; the suggested segments are the
-longest stretches, in :data:`SURVEY_FRAME_S` frames, whose power in that band is
-near the quietest frames' (calm) or :data:`VIBRATING_FRAME_RATIO` times above it.
+(:mod:`.suggest`) when no segments are given.
 """
 
 from __future__ import annotations
@@ -39,7 +35,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ConfigError, DataError, InputError, arg
+from ..errors import ConfigError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
@@ -47,7 +43,6 @@ from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
 from .search import (
-    SegmentSamples,
     best_separation,
     check_sizes,
     choose,
@@ -56,15 +51,8 @@ from .search import (
     search,
     segment_samples,
 )
-from .spectra import (
-    HUMAN_MAX_HZ,
-    MIN_NPERSEG,
-    Spectrum,
-    half_power_band,
-    segment_spectrum,
-    spectrum_peaks,
-    vibration_bands,
-)
+from .spectra import segment_spectra, vibration_bands
+from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
 from .verify import verify
 
@@ -101,7 +89,9 @@ def tune_from_signal(
     segments = on_log(segments, time, ts)
     samples = segment_samples(time, value, segments, ts)
     check_sizes(samples)
-    calm_spec, vib_spec = _spectra(samples)
+    calm_spec, vib_spec = segment_spectra(
+        [y for _, _, y in samples.calm], [y for _, _, y in samples.vibrating], 1.0 / ts
+    )
     bands = vibration_bands(calm_spec, vib_spec)
     result = LogTuning(segments, calm_spec, vib_spec, bands)
     if bands is None:
@@ -138,89 +128,6 @@ def tune_from_signal(
     items = dataclasses.replace(result, tuning=plain).report_items()
     tuning = dataclasses.replace(plain, report=tuple(items.items()))
     return dataclasses.replace(result, tuning=tuning)
-
-
-def _spectra(samples: SegmentSamples) -> tuple[Spectrum, Spectrum]:
-    rate = 1.0 / samples.sample_period
-    return (
-        segment_spectrum([y for _, _, y in samples.calm], rate),
-        segment_spectrum([y for _, _, y in samples.vibrating], rate),
-    )
-
-
-#: Frames (s) over which the survey measures vibration-band power in time.
-SURVEY_FRAME_S = 0.5
-#: A frame is vibrating when its band power exceeds the quietest frames' by this factor.
-VIBRATING_FRAME_RATIO = 10.0
-#: A frame is calm when its band power is within this factor of the quietest frames'.
-CALM_FRAME_RATIO = 3.0
-
-
-def _longest_run(mask: np.ndarray) -> tuple[int, int] | None:
-    """``(first, end)`` of the longest run of True in ``mask``; None if there is none."""
-    edges = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
-    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    if starts.size == 0:
-        return None
-    i = int(np.argmax(ends - starts))
-    return int(starts[i]), int(ends[i])
-
-
-def _suggest_segments(
-    y: np.ndarray, rate: float, band: tuple[float, float]
-) -> tuple[Segment | None, Segment | None]:
-    """The longest quiet and loud stretches of power in ``band``, frame by frame."""
-    from scipy.signal import butter, sosfiltfilt
-
-    frame = max(int(SURVEY_FRAME_S * rate), 1)
-    frames = y.size // frame
-    if frames < 4:
-        return None, None
-    nyquist = rate / 2.0
-    lo, hi = max(band[0] * 0.8, 1e-3 * nyquist), min(band[1] * 1.25, 0.99 * nyquist)
-    sos = butter(4, [lo, hi], btype="bandpass", fs=rate, output="sos")
-    power = (sosfiltfilt(sos, y)[: frames * frame].reshape(frames, frame) ** 2).mean(axis=1)
-    quiet = float(np.median(np.sort(power)[: max(frames // 4, 1)]))
-    segments = []
-    for kind, mask in (
-        ("calm", power <= CALM_FRAME_RATIO * quiet),
-        ("vibrating", power >= VIBRATING_FRAME_RATIO * quiet),
-    ):
-        run = _longest_run(mask)
-        if run is not None and run[1] - run[0] >= 4:
-            run = (run[0] + 1, run[1] - 1)  # a frame off each end: edges are transitions
-        ok = run is not None and run[1] - run[0] >= 2
-        segments.append(
-            Segment(run[0] * frame / rate, run[1] * frame / rate, kind)
-            if ok and run is not None
-            else None
-        )
-    return segments[0], segments[1]
-
-
-def survey_signal(
-    time: np.ndarray, value: np.ndarray, *, sample_period: float | None = None
-) -> LogSurvey:
-    """What a log shows without segments: its spectrum's peaks, noise floor, a band, segments."""
-    time = np.asarray(time, dtype=np.float64)
-    value = np.asarray(value, dtype=np.float64)
-    if value.size < MIN_NPERSEG:
-        raise DataError(
-            f"the log holds {value.size} samples; a spectrum needs at least {MIN_NPERSEG}"
-        )
-    ts = median_period(time) if sample_period is None else float(sample_period)
-    spec = segment_spectrum([value], 1.0 / ts)
-    floor = spec.noise_floor()
-    peaks = spectrum_peaks(spec, floor)
-    above = [p for p in peaks if p.frequency_hz > HUMAN_MAX_HZ]
-    band = calm = vib = None
-    if above:
-        k = int(np.argmin(np.abs(spec.frequency - above[0].frequency_hz)))
-        band = half_power_band(spec, k, floor)
-        found = _suggest_segments(value, 1.0 / ts, band)
-        # found from the first sample; suggested in the log's times, as --calm takes them
-        calm, vib = (None if s is None else s.shifted(float(time[0])) for s in found)
-    return LogSurvey(spec, floor, peaks, band, calm, vib, float(time[-1] - time[0]))
 
 
 def tune_from_log(

@@ -18,7 +18,14 @@ from .search import (
     RISE_WINDOWS,
     Candidate,
 )
-from .spectra import HUMAN_MAX_HZ, RISE_RATIO, Spectrum, human_band_top
+from .spectra import (
+    HUMAN_MAX_HZ,
+    LOUD_PERCENTILE,
+    QUIET_PERCENTILE,
+    RISE_RATIO,
+    Spectrum,
+    human_band_top,
+)
 
 if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
@@ -125,23 +132,49 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
         f"prominence {p.prominence_db:.1f} dB"
         for p in s.peaks
     ]
-    if s.band is None:
-        lines.append(f"suggested band: none (no peak above {HUMAN_MAX_HZ:g} Hz)")
+    frame = f"over {s.frame_s:.3g} s frames"
+    if s.lines:
+        lines.append(
+            f"set aside, steady throughout (loud over quiet power {frame} under "
+            f"{RISE_RATIO:g}x): "
+            + ", ".join(f"{x.frequency_hz:.3g} Hz ({x.contrast:.2g}x)" for x in s.lines)
+        )
+    if s.episodes is None:
+        lines.append(
+            f"episodes: none (no band above {HUMAN_MAX_HZ + 1 / s.frame_s:.3g} Hz whose "
+            f"{LOUD_PERCENTILE:g}th "
+            f"percentile of power {frame} reaches {RISE_RATIO:g}x its {QUIET_PERCENTILE:g}th)"
+        )
     else:
         lines.append(
-            f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} "
-            f"(half-power edges of the strongest peak above "
-            f"{HUMAN_MAX_HZ:g} Hz; the human band is below it)"
+            f"episodes: power at {s.episodes[0]:.3g} to {s.episodes[1]:.3g} Hz comes and goes "
+            f"({LOUD_PERCENTILE:g}th percentile {frame} {s.band_contrast:.2g}x its "
+            f"{QUIET_PERCENTILE:g}th)"
         )
-    lines.append(
-        "to tune from the data, mark a segment of normal use and one with "
-        "vibration (seconds, the log's times):"
-    )
-    calm = s.calm.label if s.calm else "T0:T1"
-    vib = s.vibrating.label if s.vibrating else "T2:T3"
-    hint = "" if s.calm and s.vibrating else "  (no clear segments found)"
+    if s.band is not None:
+        how = (
+            "where the vibrating segments' spectrum rises "
+            f"{10 * math.log10(RISE_RATIO):.0f} dB above the calm ones', as tune measures it"
+            if s.band != s.episodes
+            else "the episodes' band"
+        )
+        lines.append(f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} ({how})")
+    if s.calm and s.vibrating:
+        lines.append(
+            "segments where that power is low (calm) and high (vibrating), the log's times:"
+        )
+        segments = " ".join(
+            [f"--calm {x.label}" for x in s.calm] + [f"--vibrating {x.label}" for x in s.vibrating]
+        )
+        hint = ""
+    else:
+        lines.append(
+            "to tune from the data, mark a segment of normal use and one with "
+            "vibration (seconds, the log's times):"
+        )
+        segments, hint = "--calm T0:T1 --vibrating T2:T3", "  (no clear segments found)"
     signal = f" --signal {shlex.quote(s.signal_name)}" if s.signal_name else ""
-    lines.append(f"  vibtool tune --from {source}{signal} --calm {calm} --vibrating {vib}{hint}")
+    lines.append(f"  vibtool tune --from {source}{signal} {segments}{hint}")
     return "\n".join(lines) + "\n"
 
 

@@ -21,7 +21,7 @@ from .verify import Verification
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["LogSurvey", "LogTuning"]
+__all__ = ["LogSurvey", "LogTuning", "SteadyLine"]
 
 
 @dataclass(frozen=True)
@@ -147,6 +147,18 @@ class LogTuning:
 
 
 @dataclass(frozen=True)
+class SteadyLine:
+    """A spectrum peak present at a steady level throughout the log, set aside by the survey.
+
+    ``contrast`` is its power's loud over quiet level, frame by frame
+    (:mod:`vibtool.tuning.suggest`), below the 10 of an episode.
+    """
+
+    frequency_hz: float
+    contrast: float
+
+
+@dataclass(frozen=True)
 class LogSurvey:
     """What a log shows without segments: spectrum, peaks, a band and segments to try.
 
@@ -154,14 +166,23 @@ class LogSurvey:
     ----------
     spectrum : Spectrum
         The whole log's Welch spectrum.
-    noise_floor, duration_s : float
+    noise_floor : float
     peaks : tuple of Peak
         The most prominent peaks, strongest first.
+    duration_s : float
+    lines : tuple of SteadyLine
+        Peaks set aside: at a steady level throughout, not episodes.
+    episodes : tuple of float or None
+        The band (Hz) whose power comes and goes most; None if none does.
     band : tuple of float or None
-        ``(f_l, f_h)``: half-power edges of the strongest peak above
-        :data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; None if there is none.
-    calm, vibrating : Segment or None
-        The longest stretches whose power in ``band`` is low / high: segments to try.
+        ``(f_l, f_h)``, as ``tune`` measures it from ``calm`` and ``vibrating``
+        (``episodes`` if it cannot).
+    frame_s : float
+        The frames (s) of the short-time spectrum the episodes are sought in.
+    band_contrast : float or None
+        The episodes' loud over quiet power, over those frames.
+    calm, vibrating : tuple of Segment
+        The longest stretches where the band is quiet / loud: segments to try.
     signal_name, signal_unit : str or None
         The signal's column (for the command the report suggests) and unit.
     """
@@ -169,10 +190,14 @@ class LogSurvey:
     spectrum: Spectrum
     noise_floor: float
     peaks: tuple[Peak, ...]
-    band: tuple[float, float] | None
-    calm: Segment | None
-    vibrating: Segment | None
     duration_s: float
+    lines: tuple[SteadyLine, ...] = ()
+    episodes: tuple[float, float] | None = None
+    band: tuple[float, float] | None = None
+    frame_s: float = math.nan
+    band_contrast: float | None = None
+    calm: tuple[Segment, ...] = ()
+    vibrating: tuple[Segment, ...] = ()
     signal_name: str | None = None
     signal_unit: str | None = None
 

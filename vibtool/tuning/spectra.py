@@ -37,6 +37,12 @@ PEAK_PROMINENCE_DB = 6.0
 PEAK_ABOVE_FLOOR_DB = 10.0
 #: Most peaks listed.
 MAX_PEAKS = 5
+#: Frames (s) of a log's short-time spectrum (:mod:`.suggest`): a quarter of a second resolves 4 Hz.
+FRAME_S = 0.25
+#: Percentiles of a frequency's power over the frames: its quiet level (calm for at
+#: least a quarter of the log) and its loud one (an episode of at least 5 % of it).
+QUIET_PERCENTILE = 25.0
+LOUD_PERCENTILE = 95.0
 
 
 @dataclass(frozen=True)
@@ -64,13 +70,20 @@ def fft_length(rate: float) -> int:
     return max(MIN_NPERSEG, 1 << max(0, math.ceil(math.log2(rate / TARGET_RESOLUTION))))
 
 
-def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
+def _nperseg(size: int, nfft: int) -> int:
+    return min(nfft, max(size // 2, min(size, MIN_NPERSEG)))
+
+
+def segment_spectrum(
+    pieces: Sequence[np.ndarray], rate: float, nperseg: int | None = None
+) -> Spectrum:
     """Welch spectrum (Hann, half overlap, linear detrend) of pieces of signal, averaged.
 
     Every piece is transformed with the same FFT length, so the spectra share one
     frequency grid; a piece shorter than twice that length uses Welch segments of
-    half its length (at least :data:`MIN_NPERSEG`); pieces are weighted by length.
-    ConfigError if the FFT would take more than the memory budget (a rate of 1e300 Hz).
+    half its length (at least :data:`MIN_NPERSEG`), unless ``nperseg`` caps them all;
+    pieces are weighted by length. ConfigError if the FFT would take more than the
+    memory budget (a rate of 1e300 Hz).
     """
     from scipy.signal import welch
 
@@ -79,7 +92,7 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
     weight = 0
     coarsest = 0.0
     for y in pieces:
-        nperseg = min(nfft, max(y.size // 2, min(y.size, MIN_NPERSEG)))
+        nperseg = min(_nperseg(y.size, nfft), nperseg or nfft)
         _check_welch(y.size, nperseg, nfft, rate)
         freq, psd = welch(
             y,
@@ -95,6 +108,19 @@ def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
         coarsest = max(coarsest, rate / nperseg)
     assert total is not None
     return Spectrum(freq, total / weight, coarsest)
+
+
+def segment_spectra(
+    calm: Sequence[np.ndarray], vibrating: Sequence[np.ndarray], rate: float
+) -> tuple[Spectrum, Spectrum]:
+    """The calm and vibrating pieces' spectra at one resolution, the shortest piece's.
+
+    At two resolutions a steady line's skirt is wider in one spectrum than in the
+    other, and would rise above the other there like a vibration.
+    """
+    nfft = fft_length(rate)
+    nperseg = min(_nperseg(y.size, nfft) for y in (*calm, *vibrating))
+    return segment_spectrum(calm, rate, nperseg), segment_spectrum(vibrating, rate, nperseg)
 
 
 #: Bytes per FFT point and Welch segment that scipy's ``welch`` holds (segments, padded
@@ -148,7 +174,7 @@ def _edge(freq: np.ndarray, excess: np.ndarray, inside: int, outside: int, level
     return float(freq[inside] + (freq[outside] - freq[inside]) * (a - level) / (a - b))
 
 
-def _band_edges(
+def band_edges(
     freq: np.ndarray, excess: np.ndarray, k: int, ok: np.ndarray, first: int
 ) -> tuple[float, float]:
     """The half-power edges of the run of ``ok`` bins around the peak ``k``, from bin ``first``."""
@@ -166,22 +192,25 @@ def _band_edges(
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
     """The vibration band and human band from the two spectra (None: no rise above the human band).
 
-    The band is the run of bins around the largest excess (above the human band)
-    where the vibrating density is at least :data:`RISE_RATIO` times the calm one and
-    the excess is at least :data:`BAND_EDGE` of its peak; its edges are interpolated
-    to the half-power crossing.
+    The band is the run of bins around the largest excess where the vibrating
+    density is at least :data:`RISE_RATIO` times the calm one and the excess is at
+    least :data:`BAND_EDGE` of its peak; its edges are interpolated to the
+    half-power crossing. It lies above the human band by the spectral resolution:
+    nearer, a Hann window's leakage of the motion in vibrating segments (faster
+    than in calm ones) rises above the calm spectrum too.
     """
     freq = calm.frequency
     human = human_band_top(calm)
     excess = vibrating.psd - calm.psd
     with np.errstate(divide="ignore", invalid="ignore"):
         rise = np.where(calm.psd > 0, vibrating.psd / calm.psd, np.inf)
-    ok = (freq > human) & (rise >= RISE_RATIO) & (excess > 0)
+    lowest = human + max(calm.resolution_hz, vibrating.resolution_hz)
+    ok = (freq > lowest) & (rise >= RISE_RATIO) & (excess > 0)
     if not ok.any():
         return None
     peak = int(np.argmax(np.where(ok, excess, -np.inf)))
-    f_low, f_high = _band_edges(freq, excess, peak, ok, 0)
-    f_low = max(f_low, human)
+    f_low, f_high = band_edges(freq, excess, peak, ok, 0)
+    f_low = max(f_low, lowest)
     return Bands(human, calm.noise_floor(), float(freq[peak]), f_low, f_high, float(rise[peak]))
 
 
@@ -213,9 +242,3 @@ def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
     ]
     peaks = [p for p in peaks if p.above_floor_db >= PEAK_ABOVE_FLOOR_DB]
     return tuple(sorted(peaks, key=lambda p: p.density, reverse=True))
-
-
-def half_power_band(spec: Spectrum, k: int, floor: float) -> tuple[float, float]:
-    """``(f_l, f_h)``, Hz: the half-power edges, above the noise floor, of the peak at bin ``k``."""
-    excess = spec.psd - floor
-    return _band_edges(spec.frequency, excess, k, np.ones(excess.size, bool), 1)
