@@ -15,10 +15,11 @@ from vibtool.series.segments import Segment, parse_segment
 from vibtool.simulation.engine import simulate_run
 from vibtool.simulation.metrics import high_pass
 from vibtool.simulation.request import SimulationRequest
-from vibtool.tuning.fromlog import survey_signal, tune_from_signal
+from vibtool.tuning.fromlog import tune_from_signal
 from vibtool.tuning.plot import plot_log_tuning, plot_survey
 from vibtool.tuning.result import LogTuning
 from vibtool.tuning.search import REQUIRED_SEPARATION
+from vibtool.tuning.suggest import survey_signal
 
 RATE = 500.0
 
@@ -135,7 +136,7 @@ def test_clean_signal_keeps_table_1_narrow_window():
 def test_white_noise_is_answered_with_a_deadband():
     t, y = synthetic(noise=1e-3)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
-    assert r.table1_separation < REQUIRED_SEPARATION  # Table 1's T_n lets noise through
+    assert r.separation("table1") < REQUIRED_SEPARATION  # Table 1's T_n lets noise through
     assert r.remedy in ("deadband", "both") and r.tuning.config.min_amplitude > 0
     cfg = r.tuning.config
     assert 0 < cfg.min_amplitude < 2 * 0.01  # below the vibration's peak-to-peak
@@ -152,7 +153,7 @@ def test_a_hum_faster_than_the_band_is_answered_with_a_longer_narrow_window():
     t, y = synthetic(f_vib=10.0, hum=0.006, f_hum=30.0)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
     assert r.remedy == "narrow"
-    assert r.best_longer > r.best_deadband
+    assert r.separation("narrow") > r.separation("deadband")
     assert r.tuning.config.narrow_window > r.table1.config.narrow_window
     # never longer than one period of f_h (the paper's eq. 3 asks for half a period)
     assert r.tuning.config.narrow_window <= 1 / r.bands.f_high_hz + 1e-12
@@ -284,17 +285,20 @@ def test_survey_finds_the_band_and_segments():
     s = survey_signal(t, y)
     assert s.band is not None and s.band[0] <= 20.0 <= s.band[1]
     assert s.peaks and abs(s.peaks[0].frequency_hz - 20.0) <= s.spectrum.resolution_hz
-    assert s.calm is not None and s.calm.end <= 20.0
-    assert s.vibrating is not None and s.vibrating.start >= 20.0
+    assert s.calm and all(x.end <= 20.0 for x in s.calm)
+    assert s.vibrating and all(x.start >= 20.0 - s.frame_s / 2 for x in s.vibrating)
     text = s.to_text("log.csv")
-    assert f"--calm {s.calm.label} --vibrating {s.vibrating.label}" in text
+    options = [f"--calm {x.label}" for x in s.calm] + [
+        f"--vibrating {x.label}" for x in s.vibrating
+    ]
+    assert " ".join(options) in text
 
 
 def test_survey_of_pure_noise_suggests_nothing():
     rng = np.random.default_rng(1)
     t = np.arange(5000) / RATE
     s = survey_signal(t, 1e-3 * rng.standard_normal(t.size))
-    assert s.band is None and s.vibrating is None
+    assert s.band is None and not s.vibrating
     assert "T2:T3" in s.to_text()
 
 

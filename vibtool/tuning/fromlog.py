@@ -43,7 +43,6 @@ from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
 from .search import (
-    best_separation,
     check_sizes,
     choose,
     fitted_config,
@@ -106,9 +105,7 @@ def tune_from_signal(
         table1=table,
         chosen=chosen,
         remedy=remedy,
-        best_longer=best_separation(found.longer),
-        best_deadband=best_separation(found.deadband),
-        table1_separation=found.table1.separation,
+        separations=found.separations(),
     )
     if chosen is None:
         return dataclasses.replace(result, problem=report.inseparable_problem(found.best()))
@@ -120,7 +117,7 @@ def tune_from_signal(
         result,
         verification=checked,
         recovery_s=recovery,
-        changes=report.changes(table.config, config, chosen, result, recovery),
+        changes=report.changes(table.config, config, recovery),
     )
     if not checked.passed:
         return dataclasses.replace(result, problem=report.refused_problem(checked))

@@ -10,6 +10,7 @@ import math
 import shlex
 from typing import TYPE_CHECKING
 
+from ..observer.rounding import significant
 from .search import (
     CALM_PERCENTILE,
     MARGIN,
@@ -31,6 +32,16 @@ if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
     from .result import LogSurvey, LogTuning
     from .verify import Verification
+
+
+def seconds(t: float) -> str:
+    """A time (s) to three digits, and to the nanosecond the log's clock keeps: 0, not 4.44e-16."""
+    return f"{round(t, 9):.3g}"
+
+
+def times(ratio: float) -> str:
+    """A ratio as every line of the reports states it: ``2.34x``."""
+    return f"{ratio:.3g}x"
 
 
 _REMEDY = {
@@ -61,24 +72,36 @@ def tuning_report(r: LogTuning) -> str:
         t = r.table1.config
         lines.append(
             f"Table 1: T_w {t.wide_window:.4g} s, T_n {t.narrow_window:.4g} s, "
-            f"V_min {t.v_min:g}, V_max {t.v_max:g}; separation "
-            f"{r.table1_separation:.3g}x (needed {REQUIRED_SEPARATION:.3g}x)"
+            f"V_min {t.v_min:g}, V_max {t.v_max:g}"
+        )
+    if r.separations:
+        lines.append(
+            f"separation, the vibrating raw index's median over the calm one's "
+            f"{CALM_PERCENTILE:g}th percentile (needed {times(REQUIRED_SEPARATION)}): "
+            + "; ".join(
+                f"{_REMEDY[k]} {times(x)}{'' if k == 'table1' else ' at best'}"
+                f"{' (chosen)' if k == r.remedy else ''}"
+                for k, x in r.separations
+            )
         )
     if r.tuning is None:
         if r.verification is not None:
             lines += verification_lines(r.verification, r.recovery_s)
         lines.append(f"no tuning: {r.problem}")
         return "\n".join(lines) + "\n"
-    c, cfg = r.chosen, r.tuning.config
+    c = r.chosen
     assert c is not None and r.verification is not None
     calm_m, vib_m = r.margins()
+    counted = (
+        f" (counted as {c.calm_high:.3g}: one extremum pair just past the deadband, across a "
+        f"wide window)"
+        if c.calm_floor > c.calm_percentile
+        else ""
+    )
     lines += [
-        f"chosen: {_REMEDY[r.remedy]} (T_n {cfg.narrow_window:.4g} s, min_amplitude "
-        f"{cfg.min_amplitude:g}); separation {c.separation:.3g}x",
-        f"calm index: {CALM_PERCENTILE:g}th percentile {c.calm_high:.3g}, max {c.calm_max:.3g};"
-        f" V_min {cfg.v_min:g} is {calm_m:.2f}x above",
-        f"vibrating index: median {c.vibrating_typical:.3g}; V_max {cfg.v_max:g} is "
-        f"{vib_m:.2f}x below",
+        f"calm raw index: {CALM_PERCENTILE:g}th percentile {c.calm_percentile:.3g}, max "
+        f"{c.calm_max:.3g}{counted}; V_min {times(calm_m)} above it",
+        f"vibrating raw index: median {c.vibrating_typical:.3g}; V_max {times(vib_m)} below it",
     ]
     lines += verification_lines(r.verification, r.recovery_s)
     lines += (
@@ -95,26 +118,27 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
     ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
     checked on another recording is judged in the same words and figures.
     """
-    recovery = "" if recovery_s is None else f"recovery {recovery_s:.3g} s, "
+    recovery = "" if recovery_s is None else f"recovery {seconds(recovery_s)} s, "
     lines = [
-        f"one pass over the whole log ({recovery}grace {v.grace_s:.3g} s = T_w + recovery "
+        f"one pass over the whole log ({recovery}grace {seconds(v.grace_s)} s = T_w + recovery "
         f"for a calm segment that starts right after a burst):"
     ]
     for c in v.segments:
         if c.segment.kind == "calm":
             lines.append(
-                f"  calm {c.segment.label}: eta < 1 for {c.below_s:.3g} s, "
-                f"{c.alarm_s:.3g} s of it a false alarm; peak index {c.peak_index:.3g}"
+                f"  calm {c.segment.label}: eta < 1 for {seconds(c.below_s)} s, "
+                f"{seconds(c.alarm_s)} s of it a false alarm; peak index {c.peak_index:.3g}"
             )
         else:
-            delay = "never" if c.delay_s is None else f"{c.delay_s:.3g} s"
+            delay = "never" if c.delay_s is None else f"{seconds(c.delay_s)} s"
             lines.append(
                 f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
                 f"from {delay} after its start; peak index {c.peak_index:.3g}"
             )
     if math.isfinite(v.worst_recovery_s):
         lines.append(
-            f"  eta back to 1 at most {v.worst_recovery_s:.3g} s after the raw index fell to V_min"
+            f"  eta back to 1 at most {seconds(v.worst_recovery_s)} s after the raw index fell "
+            f"to V_min"
         )
     return lines
 
@@ -192,9 +216,9 @@ def inseparable_problem(best: Candidate) -> str:
     return (
         f"the calm and vibrating segments cannot be separated: at best (narrow window "
         f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "
-        f"vibrating segments' median index is {best.separation:.2f} times the calm "
+        f"vibrating segments' median index is {times(best.separation)} the calm "
         f"segments' {CALM_PERCENTILE:g}th percentile, and a tuning needs "
-        f"{REQUIRED_SEPARATION:.2f} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
+        f"{times(REQUIRED_SEPARATION)} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
         f"vibrating, V_max >= {MIN_RAMP:g} V_min); check the segments or observe another "
         f"signal"
     )
@@ -208,42 +232,25 @@ def refused_problem(v: Verification) -> str:
     )
 
 
-def changes(
-    table: ObserverConfig,
-    config: ObserverConfig,
-    c: Candidate,
-    r: LogTuning,
-    recovery: float,
-) -> tuple[str, ...]:
+def changes(table: ObserverConfig, config: ObserverConfig, recovery: float) -> tuple[str, ...]:
     """What the data changed in Table 1's parameters, and why: one sentence per change."""
     out: list[str] = []
-    if r.remedy in ("narrow", "both"):
+    if config.narrow_window != significant(table.narrow_window):
         out.append(
-            f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: "
-            f"with Table 1's, calm noise extrema put the calm index within "
-            f"{r.table1_separation:.2f}x of the vibrating one; the longer window "
-            f"separates them {c.separation:.2f}x"
+            f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: a longer "
+            f"window passes over the extrema of calm noise"
         )
-    if r.remedy in ("deadband", "both"):
+    if config.min_amplitude != table.min_amplitude:
         out.append(
-            f"min_amplitude 0 -> {config.min_amplitude:g}: calm extrema closer than it "
-            f"are noise; a deadband separates better ({r.best_deadband:.2f}x at best) "
-            f"than a longer narrow window ({r.best_longer:.2f}x at best)"
+            f"min_amplitude {table.min_amplitude:g} -> {config.min_amplitude:g}: calm extrema "
+            f"closer than it are noise"
         )
-    elif r.remedy == "narrow" and r.best_deadband > 0:
+    if (config.v_min, config.v_max) != (table.v_min, table.v_max):
         out.append(
-            f"no min_amplitude: a longer narrow window separates better "
-            f"({r.best_longer:.2f}x at best) than a deadband ({r.best_deadband:.2f}x)"
-        )
-    if config.v_min != table.v_min:
-        out.append(
-            f"v_min {table.v_min:g} -> {config.v_min:g}: {MARGIN:g}x the calm index's "
-            f"{CALM_PERCENTILE:g}th percentile ({c.calm_high:.3g})"
-        )
-    if config.v_max != table.v_max:
-        out.append(
-            f"v_max {table.v_max:g} -> {config.v_max:g}: the vibrating index's median "
-            f"({c.vibrating_typical:.3g}) over {MARGIN:g}, or {MIN_RAMP:g} v_min"
+            f"v_min {table.v_min:g} -> {config.v_min:g}, v_max {table.v_max:g} -> "
+            f"{config.v_max:g}: Table 1's are not {MARGIN:g}x clear of the calm and vibrating "
+            f"raw index; centred between them, as many times above the one as below the "
+            f"other, v_max = {MIN_RAMP:g} v_min"
         )
     if config.rise_limit != table.rise_limit:
         out.append(

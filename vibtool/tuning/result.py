@@ -42,9 +42,8 @@ class LogTuning:
     remedy : str
         ``table1`` (Table 1's T_n separates), ``narrow`` (longer T_n),
         ``deadband`` (min_amplitude), ``both`` or ``none``.
-    best_longer, best_deadband, table1_separation : float
-        Best separation a longer T_n / a deadband reached (0: not tried), and
-        Table 1's.
+    separations : tuple of (str, float)
+        The best separation of each remedy tried (``table1`` first), by name.
     verification : Verification or None
         The fitted tuning's one pass over the whole log, read on the segments.
     recovery_s : float or None
@@ -63,9 +62,7 @@ class LogTuning:
     tuning: Tuning | None = None
     chosen: Candidate | None = None
     remedy: str = "none"
-    best_longer: float = 0.0
-    best_deadband: float = 0.0
-    table1_separation: float = 0.0
+    separations: tuple[tuple[str, float], ...] = ()
     verification: Verification | None = None
     recovery_s: float | None = None
     changes: tuple[str, ...] = ()
@@ -77,6 +74,10 @@ class LogTuning:
     def ok(self) -> bool:
         """Whether a tuning was made."""
         return self.tuning is not None
+
+    def separation(self, remedy: str) -> float:
+        """The best separation ``remedy`` reached (0: not tried)."""
+        return dict(self.separations).get(remedy, 0.0)
 
     def margins(self) -> tuple[float, float]:
         """``V_min / calm high index`` and ``vibrating typical index / V_max``."""
@@ -105,8 +106,9 @@ class LogTuning:
             calm_margin, vib_margin = self.margins()
             items.update(
                 remedy=self.remedy,
-                calm_index_p99_5=self.chosen.calm_high,
+                calm_index_p99_5=self.chosen.calm_percentile,
                 calm_index_max=self.chosen.calm_max,
+                calm_index_counted=self.chosen.calm_high,
                 vibrating_index_median=self.chosen.vibrating_typical,
                 separation=self.chosen.separation,
                 calm_margin=calm_margin,

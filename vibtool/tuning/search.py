@@ -171,18 +171,27 @@ DEADBAND_MULTIPLES = (1.0, 1.25, 1.5)
 class Candidate:
     """The index statistics of one narrow window (``2h + 1`` samples) and deadband.
 
-    ``calm_high`` is :data:`CALM_PERCENTILE` of the calm segments' raw index, and at
-    least the index one extremum pair just past the deadband gives across a whole
-    wide window (``lambda d / T_w``): a calm stretch where the deadband rejected
-    every pair says the calm index is below that, not that it is 0.
-    ``vibrating_typical`` is :data:`VIBRATING_PERCENTILE` of the vibrating ones'.
+    ``calm_percentile`` is :data:`CALM_PERCENTILE` of the calm segments' raw index;
+    ``calm_floor`` the index one extremum pair just past the deadband gives across a
+    whole wide window (``lambda d / T_w``). ``vibrating_typical`` is
+    :data:`VIBRATING_PERCENTILE` of the vibrating ones'.
     """
 
     half_narrow: int
     min_amplitude: float
-    calm_high: float
+    calm_percentile: float
     calm_max: float
+    calm_floor: float
     vibrating_typical: float
+
+    @property
+    def calm_high(self) -> float:
+        """The calm index the thresholds keep clear of: its percentile, at least the floor.
+
+        A calm stretch where the deadband rejected every pair says the calm index is
+        below the floor, not that it is 0.
+        """
+        return max(self.calm_percentile, self.calm_floor)
 
     @property
     def separation(self) -> float:
@@ -217,8 +226,9 @@ def _candidate(
     cand = Candidate(
         h,
         d,
-        max(float(np.percentile(calm, CALM_PERCENTILE)), scale * d / wide),
+        float(np.percentile(calm, CALM_PERCENTILE)),
         float(calm.max()),
+        scale * d / wide,
         float(np.percentile(vib, VIBRATING_PERCENTILE)),
     )
     return cand, _steps(log.value, k, log.calm), _steps(log.value, k, log.vibrating)
@@ -269,6 +279,12 @@ class Search:
         every = [self.table1, *self.longer, *self.deadband, *self.both]
         return max(every, key=lambda c: c.separation)
 
+    def separations(self) -> tuple[tuple[str, float], ...]:
+        """The best separation of each remedy tried, by :func:`choose`'s names."""
+        tried = {"table1": [self.table1], "narrow": self.longer, "deadband": self.deadband}
+        tried["both"] = self.both
+        return tuple((k, max(c.separation for c in v)) for k, v in tried.items() if v)
+
 
 def search(
     log: LabelledLog, wide_window: float, half_narrow: int, f_high: float, scale: float
@@ -293,11 +309,6 @@ def search(
         for d in _deadbands(calm_h, vib_h)
     ]
     return Search(base, longer, deadband, both)
-
-
-def best_separation(cands: list[Candidate]) -> float:
-    """The best separation among ``cands`` (0 when nothing was tried)."""
-    return max((c.separation for c in cands), default=0.0)
 
 
 def choose(s: Search) -> tuple[Candidate | None, str]:

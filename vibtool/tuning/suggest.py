@@ -111,12 +111,9 @@ def _segments(
     """
     quiet, loud, _ = _contrast(band_power)
     db = np.log(np.maximum(band_power, quiet) / quiet) / math.log(loud / quiet)
-    # within 10 dB of the loud level too: past 20 dB of contrast, halfway would count
-    # a frame that holds a tenth of a burst as loud
-    vibrating = (db >= 0.5) & (band_power >= loud / RISE_RATIO)
     # cell k (hop samples from k hop) lies in frames k - 1 and k
     found = []
-    for kind, frames in (("calm", db <= 0.25), ("vibrating", vibrating)):
+    for kind, frames in (("calm", db <= 0.25), ("vibrating", db >= 0.5)):
         cells = np.concatenate((frames, [True])) & np.concatenate(([True], frames))
         found.append(tuple(replace(s, kind=kind) for s in _runs(cells, hop_s, t0, least)))
     return found[0], found[1]
