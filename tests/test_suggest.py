@@ -47,7 +47,7 @@ def check_suggestion(s, f_line, f_burst, margin):
     """The survey names the bursts' band and the line, and segments on the right side of each burst."""
     assert s.band is not None and s.band[0] - margin <= f_burst <= s.band[1] + margin
     assert not s.band[0] <= f_line <= s.band[1]
-    assert any(abs(x.frequency_hz - f_line) <= margin for x in s.lines)
+    assert any(abs(f - f_line) <= margin for f, _ in s.lines)
     assert s.calm and s.vibrating
     for seg in s.calm:
         assert not any(overlaps(seg, a, b) for a, b in BURSTS), seg
@@ -85,11 +85,11 @@ def test_a_log_of_steady_lines_has_no_episodes(rate):
     y += 0.5 * np.sin(2 * np.pi * 60.0 * t)
     s = survey_signal(t, y)
     assert s.episodes is None and s.band is None and not s.calm and not s.vibrating
-    assert {round(x.frequency_hz / 4) for x in s.lines} >= {5, 15}
+    assert {round(f / 4) for f, _ in s.lines} >= {5, 15}
     text = s.to_text()
     assert "episodes: none" in text and "--calm T0:T1 --vibrating T2:T3" in text
     aside = next(line for line in text.splitlines() if line.startswith("set aside"))
-    assert all(f"{x.frequency_hz:.3g} Hz" in aside for x in s.lines)
+    assert all(f"{f:.3g} Hz" in aside for f, _ in s.lines)
 
 
 def test_segments_are_in_the_logs_times_and_rounded():

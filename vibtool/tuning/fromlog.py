@@ -1,30 +1,6 @@
-"""Tuning the observer from a log: Table 1 from the measured bands, then fitted to the data.
+"""``tune --from``: Table 1 for the band a log's segments show, fitted to them and judged on them.
 
-The paper's Table 1 turns a frequency band ``[f_l, f_h]`` into parameters but
-leaves two things to the engineer: knowing the band, and the narrow window,
-which "is largely dependent on the signal noise". Given segments of a log
-marked *calm* (normal use) and *vibrating*, :func:`tune_from_signal`
-
-1. estimates both Welch spectra; the **vibration band** is where the vibrating
-   spectrum rises at least ``RISE_RATIO`` above the calm one, around the
-   largest excess above the **human band** (:mod:`vibtool.tuning.spectra`);
-   its half-power edges are ``f_l, f_h``;
-2. applies Table 1 (:func:`vibtool.tuning.table1.tune_bands`);
-3. runs the observer over the whole log and compares the calm segments' high
-   index with the vibrating segments' typical one; when Table 1's narrow
-   window does not separate them, lengthens ``T_n`` or adds an amplitude
-   deadband, whichever separates better (:mod:`vibtool.tuning.search`);
-4. keeps Table 1's ``V_min`` and ``V_max`` where they respect the margins and
-   moves them to the margin otherwise; the rise limit follows ``V_max``, and a
-   saturation ``V_sat`` with a fall limit bring the index back from ``V_sat``
-   to ``V_min`` within ``recovery`` seconds (:mod:`vibtool.tuning.search`);
-5. judges the result as it will run: one pass of the full observer over the
-   whole log, read on the segments (:mod:`vibtool.tuning.verify`). A tuning that
-   would alarm on a calm segment or miss most of a vibrating one is refused.
-
-When the segments cannot be separated, the result says why and holds no tuning.
-:func:`tune_from_log` reads the signal from a log first, and surveys it
-(:mod:`.suggest`) when no segments are given.
+The method, step by step, is in ``docs/tuning.md``; without segments, :mod:`.suggest`.
 """
 
 from __future__ import annotations
@@ -42,14 +18,7 @@ from ..series.request import SignalRequest
 from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .search import (
-    check_sizes,
-    choose,
-    fitted_config,
-    labelled_log,
-    search,
-    segment_samples,
-)
+from .search import choose, fitted_config, labelled_log, search
 from .spectra import segment_spectra, vibration_bands
 from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
@@ -86,18 +55,15 @@ def tune_from_signal(
     value = np.asarray(value, dtype=np.float64)
     ts = median_period(time) if sample_period is None else float(sample_period)
     segments = on_log(segments, time, ts)
-    samples = segment_samples(time, value, segments, ts)
-    check_sizes(samples)
-    calm_spec, vib_spec = segment_spectra(
-        [y for _, _, y in samples.calm], [y for _, _, y in samples.vibrating], 1.0 / ts
-    )
+    log = labelled_log(time, value, segments, ts)
+    log.check_sizes()
+    calm_spec, vib_spec = segment_spectra(log.pieces("calm"), log.pieces("vibrating"), 1.0 / ts)
     bands = vibration_bands(calm_spec, vib_spec)
     result = LogTuning(segments, calm_spec, vib_spec, bands)
     if bands is None:
         return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
-    log = labelled_log(time, value, segments, ts)
     found = search(log, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale)
     chosen, remedy = choose(found)
     result = dataclasses.replace(

@@ -1,8 +1,4 @@
-"""The words of ``tune --from``: reports of its results, and why a tuning changed or failed.
-
-The texts a result stores (``changes``, ``problem``) are made here too, so
-that what the report says and what the tuning file says are written once.
-"""
+"""The words of ``tune --from``, and of the ``changes`` and ``problem`` its results store."""
 
 from __future__ import annotations
 
@@ -160,14 +156,13 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
     if s.lines:
         lines.append(
             f"set aside, steady throughout (loud over quiet power {frame} under "
-            f"{RISE_RATIO:g}x): "
-            + ", ".join(f"{x.frequency_hz:.3g} Hz ({x.contrast:.2g}x)" for x in s.lines)
+            f"{RISE_RATIO:g}x): " + ", ".join(f"{f:.3g} Hz ({c:.2g}x)" for f, c in s.lines)
         )
     if s.episodes is None:
         lines.append(
             f"episodes: none (no band above {HUMAN_MAX_HZ + 1 / s.frame_s:.3g} Hz whose "
-            f"{LOUD_PERCENTILE:g}th "
-            f"percentile of power {frame} reaches {RISE_RATIO:g}x its {QUIET_PERCENTILE:g}th)"
+            f"{LOUD_PERCENTILE:g}th percentile of power {frame} reaches {RISE_RATIO:g}x its "
+            f"{QUIET_PERCENTILE:g}th)"
         )
     else:
         lines.append(
@@ -176,12 +171,7 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
             f"{QUIET_PERCENTILE:g}th)"
         )
     if s.band is not None:
-        how = (
-            "where the vibrating segments' spectrum rises "
-            f"{10 * math.log10(RISE_RATIO):.0f} dB above the calm ones', as tune measures it"
-            if s.band != s.episodes
-            else "the episodes' band"
-        )
+        how = "the episodes'" if s.band == s.episodes else "as tune measures it from the segments"
         lines.append(f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} ({how})")
     if s.calm and s.vibrating:
         lines.append(

@@ -1,8 +1,4 @@
-"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any.
-
-The results hold the data; their text is made by :mod:`vibtool.tuning.report`
-and their figures by :mod:`vibtool.tuning.plot`.
-"""
+"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any."""
 
 from __future__ import annotations
 
@@ -21,7 +17,7 @@ from .verify import Verification
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["LogSurvey", "LogTuning", "SteadyLine"]
+__all__ = ["LogSurvey", "LogTuning"]
 
 
 @dataclass(frozen=True)
@@ -51,7 +47,6 @@ class LogTuning:
     changes : tuple of str
         What differs from Table 1, and why.
     problem, signal_name, signal_unit : str or None
-        Why no tuning was made; the signal's name and unit where known.
     """
 
     segments: tuple[Segment, ...]
@@ -128,8 +123,9 @@ class LogTuning:
                 items["detection_delay_s"] = max(known)
             if math.isfinite(v.worst_recovery_s):
                 items["worst_recovery_s"] = v.worst_recovery_s
+        # times to the nanosecond the log's clock keeps: 0, not 4.44e-16
         items = {
-            k: significant(x) if isinstance(x, float) else x
+            k: significant(round(x, 9) if k.endswith("_s") else x) if isinstance(x, float) else x
             for k, x in items.items()
             if x is not None
         }
@@ -149,51 +145,33 @@ class LogTuning:
 
 
 @dataclass(frozen=True)
-class SteadyLine:
-    """A spectrum peak present at a steady level throughout the log, set aside by the survey.
-
-    ``contrast`` is its power's loud over quiet level, frame by frame
-    (:mod:`vibtool.tuning.suggest`), below the 10 of an episode.
-    """
-
-    frequency_hz: float
-    contrast: float
-
-
-@dataclass(frozen=True)
 class LogSurvey:
     """What a log shows without segments: spectrum, peaks, a band and segments to try.
 
     Attributes
     ----------
     spectrum : Spectrum
-        The whole log's Welch spectrum.
-    noise_floor : float
+    noise_floor, duration_s : float
     peaks : tuple of Peak
         The most prominent peaks, strongest first.
-    duration_s : float
-    lines : tuple of SteadyLine
-        Peaks set aside: at a steady level throughout, not episodes.
-    episodes : tuple of float or None
-        The band (Hz) whose power comes and goes most; None if none does.
-    band : tuple of float or None
-        ``(f_l, f_h)``, as ``tune`` measures it from ``calm`` and ``vibrating``
-        (``episodes`` if it cannot).
+    lines : tuple of (float, float)
+        Peaks set aside, at a steady level throughout: (Hz, loud over quiet power).
+    episodes, band : tuple of float or None
+        The band (Hz) whose power comes and goes most (None: none does), and
+        ``(f_l, f_h)`` as ``tune`` measures it from ``calm`` and ``vibrating``.
     frame_s : float
-        The frames (s) of the short-time spectrum the episodes are sought in.
     band_contrast : float or None
-        The episodes' loud over quiet power, over those frames.
+        The episodes' loud over quiet power over frames of ``frame_s``.
     calm, vibrating : tuple of Segment
         The longest stretches where the band is quiet / loud: segments to try.
     signal_name, signal_unit : str or None
-        The signal's column (for the command the report suggests) and unit.
     """
 
     spectrum: Spectrum
     noise_floor: float
     peaks: tuple[Peak, ...]
     duration_s: float
-    lines: tuple[SteadyLine, ...] = ()
+    lines: tuple[tuple[float, float], ...] = ()
     episodes: tuple[float, float] | None = None
     band: tuple[float, float] | None = None
     frame_s: float = math.nan

@@ -1,12 +1,5 @@
-"""Steps 3 and 4 of :mod:`.fromlog`: a labelled log's segments, the narrow window and
-deadband that separate the calm index from the vibrating one, thresholds and limits.
-
-Each :class:`Candidate` is the raw index (no rate limits) of one narrow window and
-deadband, from one observer pass over the whole log read on the segments, so the
-windows at a segment's start hold what came before it, as they will when the
-tuning runs. :func:`search` tries Table 1's narrow window, longer ones (up to
-:data:`LONGEST_NARROW_PERIODS` periods of ``f_h``), deadbands drawn from the calm
-segments' extremum-to-extremum steps, and both; :func:`choose` keeps the best.
+"""``tune --from``'s fit: the segments' samples, the narrow window and deadband that separate
+calm from vibrating index (one observer pass over the whole log each), thresholds and limits.
 """
 
 from __future__ import annotations
@@ -28,56 +21,11 @@ from .spectra import MIN_NPERSEG
 #: The shortest segment, in seconds: a quarter of a second holds a few periods of any
 #: vibration above the human band (2 Hz), and its spectrum resolves 4 Hz ...
 MIN_SEGMENT_S = 0.25
-#: One segment with its times (s) and values.
-Piece = tuple[Segment, np.ndarray, np.ndarray]
 
 
 def least_length(sample_period: float) -> float:
-    """The shortest segment (s) a log sampled every ``sample_period`` can use.
-
-    :data:`MIN_SEGMENT_S`, or :data:`~vibtool.tuning.spectra.MIN_NPERSEG` samples if
-    that is longer (a slow log): both known before any tuning, so the least length
-    does not move with the band the segments will show.
-    """
+    """The shortest segment (s): known before any tuning, so it does not move with the band."""
     return max(MIN_SEGMENT_S, MIN_NPERSEG * sample_period)
-
-
-@dataclass(frozen=True)
-class SegmentSamples:
-    """The samples of the calm and vibrating segments (each with its times and values)."""
-
-    calm: tuple[Piece, ...]
-    vibrating: tuple[Piece, ...]
-    sample_period: float
-
-
-def segment_samples(
-    time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
-) -> SegmentSamples:
-    """Cut each segment's samples, ``start`` to ``end`` included, out of a log."""
-    t0 = float(time[0])
-    calm: list[Piece] = []
-    vibrating: list[Piece] = []
-    for seg in segments:
-        lo = int(np.searchsorted(time, t0 + seg.start, side="left"))
-        hi = int(np.searchsorted(time, t0 + seg.end, side="right"))
-        (calm if seg.kind == "calm" else vibrating).append((seg, time[lo:hi], value[lo:hi]))
-    return SegmentSamples(tuple(calm), tuple(vibrating), sample_period)
-
-
-def check_sizes(samples: SegmentSamples) -> None:
-    """DataError, naming the least length, on a segment shorter than :func:`least_length`."""
-    ts = samples.sample_period
-    need = least_length(ts)
-    for seg, t, _ in (*samples.calm, *samples.vibrating):
-        # a segment of N samples is spoken of as N T_s long
-        if t.size * ts < need * (1 - 1e-9):
-            raise DataError(
-                f"{arg(seg.kind)} {seg.label} holds {t.size} samples ({number(t.size * ts)} s); "
-                f"a segment needs at least {number(need)} s (the larger of {MIN_SEGMENT_S:g} s "
-                f"and {MIN_NPERSEG} samples). Several short segments of a kind add up: give "
-                f"each one with its own {arg(seg.kind)}"
-            )
 
 
 @dataclass(frozen=True)
@@ -98,13 +46,30 @@ class LabelledLog:
             since <= seg.end + 1e-9 * self.sample_period
         )
 
-    def settled_calm(self, wide_window: float) -> np.ndarray:
-        """Calm samples whose wide window lies inside their calm segment.
+    def pieces(self, kind: str) -> list[np.ndarray]:
+        """The values of each segment of one kind."""
+        return [self.value[self.mask(s)] for s in self.segments if s.kind == kind]
 
-        For ``T_w`` after a calm segment begins, its window still holds what came
-        before, often the tail of a burst just outside the label: those samples
-        say how long the index remembers, not how high calm goes. A segment
-        shorter than ``2 T_w`` keeps its second half.
+    def check_sizes(self) -> None:
+        """DataError, naming the least length, on a segment shorter than :func:`least_length`."""
+        ts = self.sample_period
+        need = least_length(ts)
+        for seg in self.segments:
+            size = int(np.count_nonzero(self.mask(seg)))
+            # a segment of N samples is spoken of as N T_s long
+            if size * ts < need * (1 - 1e-9):
+                raise DataError(
+                    f"{arg(seg.kind)} {seg.label} holds {size} samples ({number(size * ts)} s); "
+                    f"a segment needs at least {number(need)} s (the larger of {MIN_SEGMENT_S:g} "
+                    f"s and {MIN_NPERSEG} samples). Several short segments of a kind add up: "
+                    f"give each one with its own {arg(seg.kind)}"
+                )
+
+    def settled_calm(self, wide_window: float) -> np.ndarray:
+        """Calm samples whose wide window lies inside their calm segment (its second half, if shorter).
+
+        Before, the window holds what came before the label (a burst's tail): how
+        long the index remembers, not how high calm goes.
         """
         since = self.time - self.time[0]
         settled = np.zeros_like(self.calm)
@@ -115,13 +80,7 @@ class LabelledLog:
         return settled if settled.any() else self.calm
 
     def responding(self, wide_window: float) -> np.ndarray:
-        """Samples whose index responds to a vibrating segment: the segment, half a wide
-        window later.
-
-        The window fills for ``T_w`` after a vibration starts and still holds it for
-        ``T_w`` after it ends; half a window on, it is at least half full of it. On
-        a segment shorter than ``T_w`` this is what the index of the vibration is.
-        """
+        """The vibrating segments half a wide window later: there the window is at least half full of them."""
         since = self.time - self.time[0]
         shift = wide_window / 2
         found = np.zeros_like(self.vibrating)
@@ -169,12 +128,9 @@ DEADBAND_MULTIPLES = (1.0, 1.25, 1.5)
 
 @dataclass(frozen=True)
 class Candidate:
-    """The index statistics of one narrow window (``2h + 1`` samples) and deadband.
+    """The raw index of one narrow window (``2h + 1`` samples) and deadband on the segments.
 
-    ``calm_percentile`` is :data:`CALM_PERCENTILE` of the calm segments' raw index;
-    ``calm_floor`` the index one extremum pair just past the deadband gives across a
-    whole wide window (``lambda d / T_w``). ``vibrating_typical`` is
-    :data:`VIBRATING_PERCENTILE` of the vibrating ones'.
+    ``calm_floor``: one extremum pair just past the deadband across a wide window.
     """
 
     half_narrow: int
@@ -186,11 +142,8 @@ class Candidate:
 
     @property
     def calm_high(self) -> float:
-        """The calm index the thresholds keep clear of: its percentile, at least the floor.
-
-        A calm stretch where the deadband rejected every pair says the calm index is
-        below the floor, not that it is 0.
-        """
+        """The calm index the thresholds keep clear of: a deadband that rejected every calm
+        pair says the index is below the floor, not that it is 0."""
         return max(self.calm_percentile, self.calm_floor)
 
     @property
@@ -247,21 +200,15 @@ def _narrow_range(h_table: int, f_high: float, ts: float, w: int) -> list[int]:
     return [int(h) for h in hs]
 
 
-def _round2(x: float) -> float:
-    """``x`` to two significant digits: a deadband a person can read and type."""
-    if x <= 0:
-        return 0.0
-    return float(f"{x:.2g}")
-
-
 def _deadbands(calm_steps: np.ndarray, vib_steps: np.ndarray) -> list[float]:
     """Deadbands to try: quantiles of the calm steps, well below the vibrating ones."""
     if calm_steps.size == 0 or vib_steps.size == 0:
         return []
     # the larger half of the vibration's pairs must still count, with the margin
     ceiling = float(np.quantile(vib_steps, 0.75)) / MARGIN
-    found = {_round2(float(np.quantile(calm_steps, q))) for q in DEADBAND_QUANTILES}
-    found |= {_round2(m * float(calm_steps.max())) for m in DEADBAND_MULTIPLES}
+    # two digits: a deadband a person can read and type
+    found = {significant(float(np.quantile(calm_steps, q)), 2) for q in DEADBAND_QUANTILES}
+    found |= {significant(m * float(calm_steps.max()), 2) for m in DEADBAND_MULTIPLES}
     return sorted(d for d in found if 0 < d < ceiling)
 
 
@@ -312,14 +259,7 @@ def search(
 
 
 def choose(s: Search) -> tuple[Candidate | None, str]:
-    """The candidate to use (None: nothing separates) and its remedy.
-
-    Table 1's narrow window when it separates (``table1``). Otherwise the candidate
-    that separates best, of a longer narrow window, a deadband or both (``narrow``,
-    ``deadband``, ``both``): a wider separation leaves room on both sides for another
-    recording, whose calm noise may be a little larger and whose vibration a little
-    weaker.
-    """
+    """Table 1's narrow window if it separates, else the best separation (None: none does), and its remedy."""
     if s.table1.separated:
         return s.table1, "table1"
     separated = [c for c in (*s.longer, *s.deadband, *s.both) if c.separated]
@@ -337,17 +277,12 @@ RISE_WINDOWS = 0.25
 
 
 def thresholds(cand: Candidate, table: ObserverConfig) -> tuple[float, float]:
-    """V_min and V_max: Table 1's where they keep the margins, else centred between the data.
-
-    Centred: ``V_max = MIN_RAMP V_min`` and both the same factor from the data,
-    ``V_min / calm_high = vibrating_typical / V_max``, so another recording has as
-    much room for louder calm noise as for weaker vibration. Three significant
-    digits, rounded away from the margin.
-    """
+    """V_min and V_max: Table 1's where they keep the margins, else centred between the data."""
     lowest_vmin = MARGIN * cand.calm_high
     highest_vmax = cand.vibrating_typical / MARGIN
     if lowest_vmin <= table.v_min and MIN_RAMP * table.v_min <= table.v_max <= highest_vmax:
         return table.v_min, table.v_max
+    # V_min / calm = vibrating / V_max: as much room for louder calm as for weaker vibration
     room = math.sqrt(cand.vibrating_typical / (MIN_RAMP * cand.calm_high))
     v_min = _round_sig(cand.calm_high * room, up=True)
     return v_min, _round_sig(MIN_RAMP * v_min, up=True)
@@ -362,32 +297,22 @@ def _round_sig(x: float, *, up: bool) -> float:
     return float(f"{(math.ceil(x / q) if up else math.floor(x / q)) * q:.3g}")
 
 
-def rate_limits(table: ObserverConfig, v_max: float) -> tuple[float | None, float | None]:
-    """``L_r, L_f``: Table 1's, in the index units of the fitted V_max, and fast enough.
-
-    Table 1's limits are in the index units its thresholds assume, so they are
-    scaled by ``v_max / V_max(Table 1)``; and ``L_r`` is raised, if need be, so the
-    index can climb from 0 to ``v_max`` within :data:`RISE_WINDOWS` wide windows
-    (Table 1's ``L_r = T_w lambda`` needs ``V_max / L_r = 1.5 / T_w = f_l / 2``
-    seconds: 10 s for a 20 Hz band). ``L_f`` keeps Table 1's ratio ``L_r / 20``.
-    """
-    if table.rise_limit is None or table.fall_limit is None:
-        return table.rise_limit, table.fall_limit
-    rise = table.rise_limit * v_max / table.v_max
-    rise = max(rise, v_max / (RISE_WINDOWS * table.wide_window))
+def rise_limit(table: ObserverConfig, v_max: float) -> float | None:
+    """``L_r``: Table 1's in the units of the fitted V_max, reaching it within :data:`RISE_WINDOWS` wide windows."""
+    if table.rise_limit is None:
+        return None
+    # Table 1's L_r = T_w lambda needs V_max / L_r = f_l / 2 seconds: 10 s for a 20 Hz band
+    rise = max(table.rise_limit * v_max / table.v_max, v_max / (RISE_WINDOWS * table.wide_window))
     if math.isclose(rise, table.rise_limit, rel_tol=1e-12):
-        return table.rise_limit, table.fall_limit
-    rise = _round_sig(rise, up=True)
-    return rise, rise * table.fall_limit / table.rise_limit
+        return table.rise_limit
+    return _round_sig(rise, up=True)
 
 
 def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float, float]:
-    """``V_sat`` and ``L_f`` that bring the index from ``V_sat`` back to ``V_min`` in ``recovery``.
+    """``V_sat = V_max + (V_max - V_min)`` and ``L_f``, back from ``V_sat`` to ``V_min`` in ``recovery``.
 
-    ``V_sat = V_max + (V_max - V_min)``: the index can go one ramp beyond full
-    suppression, so a strong vibration holds ``eta = eta_min`` through short dips,
-    but no further, so that it comes back within ``recovery`` seconds once the raw
-    index has fallen to ``V_min``: ``L_f = (V_sat - V_min) / recovery``.
+    One ramp beyond full suppression holds ``eta_min`` through a strong vibration's
+    short dips, and no further, so the index comes back in time.
     """
     saturation = significant(2.0 * v_max - v_min)
     return saturation, significant((saturation - v_min) / recovery)
@@ -418,15 +343,13 @@ def fitted_config(
     keep_narrow: bool,
     recovery: float,
 ) -> ObserverConfig:
-    """Table 1's parameters with the chosen narrow window, deadband, thresholds and limits.
+    """Table 1's with the chosen narrow window (or Table 1's), deadband, thresholds and limits.
 
-    ``keep_narrow`` keeps Table 1's narrow window rather than ``2 h T_s``. Every value
-    to six significant digits, so the file written and the parameters judged are
-    the same.
+    Six significant digits: the file written and the parameters judged are the same.
     """
     _check_index_scale(cand, table)
     v_min, v_max = thresholds(cand, table)
-    rise, _ = rate_limits(table, v_max)
+    rise = rise_limit(table, v_max)
     saturation, fall = recovery_limits(v_min, v_max, recovery)
     narrow = table.narrow_window if keep_narrow else 2 * cand.half_narrow * sample_period
     return table.replace(

@@ -1,9 +1,4 @@
-"""Welch spectra of a log's segments, and what they show: the human and vibration bands, peaks.
-
-``tune --from`` finds the band to watch where the vibrating segments' spectrum
-rises :data:`RISE_RATIO` above the calm one, above the *human band* of the
-calm segments; a log without segments is described by its spectrum's peaks.
-"""
+"""Welch spectra of a log's segments, and what they show: the human and vibration bands, peaks."""
 
 from __future__ import annotations
 
@@ -47,10 +42,7 @@ LOUD_PERCENTILE = 95.0
 
 @dataclass(frozen=True)
 class Spectrum:
-    """A Welch power spectral density (signal units squared per Hz) averaged over segments.
-
-    ``resolution_hz`` is ``rate / nperseg`` of the shortest Welch segment used (the coarsest).
-    """
+    """A Welch density (units squared per Hz); ``resolution_hz`` the coarsest Welch segment's."""
 
     frequency: np.ndarray
     psd: np.ndarray
@@ -77,13 +69,10 @@ def _nperseg(size: int, nfft: int) -> int:
 def segment_spectrum(
     pieces: Sequence[np.ndarray], rate: float, nperseg: int | None = None
 ) -> Spectrum:
-    """Welch spectrum (Hann, half overlap, linear detrend) of pieces of signal, averaged.
+    """Welch spectrum (Hann, half overlap, linear detrend) of pieces, weighted by length.
 
-    Every piece is transformed with the same FFT length, so the spectra share one
-    frequency grid; a piece shorter than twice that length uses Welch segments of
-    half its length (at least :data:`MIN_NPERSEG`), unless ``nperseg`` caps them all;
-    pieces are weighted by length. ConfigError if the FFT would take more than the
-    memory budget (a rate of 1e300 Hz).
+    One FFT length, so one frequency grid; a piece shorter than two uses Welch
+    segments of half its length, at most ``nperseg``. ConfigError beyond the memory budget.
     """
     from scipy.signal import welch
 
@@ -113,11 +102,8 @@ def segment_spectrum(
 def segment_spectra(
     calm: Sequence[np.ndarray], vibrating: Sequence[np.ndarray], rate: float
 ) -> tuple[Spectrum, Spectrum]:
-    """The calm and vibrating pieces' spectra at one resolution, the shortest piece's.
-
-    At two resolutions a steady line's skirt is wider in one spectrum than in the
-    other, and would rise above the other there like a vibration.
-    """
+    """The calm and vibrating pieces' spectra at one resolution, the shortest piece's."""
+    # at two resolutions a steady line's skirt is wider in one, and rises there like a vibration
     nfft = fft_length(rate)
     nperseg = min(_nperseg(y.size, nfft) for y in (*calm, *vibrating))
     return segment_spectrum(calm, rate, nperseg), segment_spectrum(vibrating, rate, nperseg)
@@ -151,11 +137,9 @@ class Bands:
 
 
 def human_band_top(spec: Spectrum) -> float:
-    """Frequency (Hz) below which :data:`HUMAN_POWER` of the power above the noise floor lies.
+    """Below it lies :data:`HUMAN_POWER` of the power above the noise floor; at most :data:`HUMAN_MAX_HZ`.
 
-    At most :data:`HUMAN_MAX_HZ`: a narrow disturbance in the calm segment (a hum,
-    a resonance) can hold more than the rest of the power once the linear detrend
-    of each Welch segment has taken the slowest motion out.
+    At most: a hum in calm segments can outweigh the motion a linear detrend left.
     """
     excess = np.clip(spec.psd - spec.noise_floor(), 0.0, None)
     excess[0] = 0.0  # the detrended DC bin says nothing about motion
@@ -190,14 +174,10 @@ def band_edges(
 
 
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
-    """The vibration band and human band from the two spectra (None: no rise above the human band).
+    """The bins around the largest excess rising :data:`RISE_RATIO` above calm, to half power (None: none).
 
-    The band is the run of bins around the largest excess where the vibrating
-    density is at least :data:`RISE_RATIO` times the calm one and the excess is at
-    least :data:`BAND_EDGE` of its peak; its edges are interpolated to the
-    half-power crossing. It lies above the human band by the spectral resolution:
-    nearer, a Hann window's leakage of the motion in vibrating segments (faster
-    than in calm ones) rises above the calm spectrum too.
+    Above the human band by the resolution: nearer, the Hann window's leakage of
+    the faster motion in vibrating segments rises above calm too.
     """
     freq = calm.frequency
     human = human_band_top(calm)

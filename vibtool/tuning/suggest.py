@@ -1,14 +1,6 @@
 """``tune --from`` without segments: the band whose power comes and goes, and segments to try.
 
-A short-time spectrum of the log (frames of :data:`FRAME_S`, high-passed above
-the human band) gives each frequency's power frame by frame. Its *contrast* is
-the :data:`LOUD_PERCENTILE` of that power over the :data:`QUIET_PERCENTILE`: a
-line present at a steady level throughout (mains, PWM, a sensor's tone) stays
-near 1, an episode reaches :data:`~vibtool.tuning.spectra.RISE_RATIO` (10 dB).
-The episode band is the largest excess (loud minus quiet power) among the
-frequencies whose contrast reaches it; its power, frame by frame, gives the
-calm and vibrating segments; their Welch spectra give the band, as ``tune``
-will measure it from them.
+The method is in ``docs/tuning.md`` (Without segments).
 """
 
 from __future__ import annotations
@@ -18,13 +10,13 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import DataError
+from ..errors import DataError, arg
 from ..observer.budget import check_budget
 from ..observer.rounding import significant
 from ..observer.windows import sample_period as median_period
 from ..series.segments import Segment, on_log
-from .result import LogSurvey, SteadyLine
-from .search import least_length, segment_samples
+from .result import LogSurvey
+from .search import labelled_log, least_length
 from .spectra import (
     FRAME_S,
     HUMAN_MAX_HZ,
@@ -39,7 +31,8 @@ from .spectra import (
     vibration_bands,
 )
 
-#: Loud over quiet power beyond which the quiet level means nothing (60 dB).
+#: Loud over quiet power beyond which the quiet level means nothing (60 dB): a noiseless
+#: recording's quiet frames hold rounding errors.
 DYNAMIC_RANGE = 1e6
 #: Most segments of each kind suggested (the longest).
 MAX_SUGGESTED = 3
@@ -56,7 +49,7 @@ def _short_time_power(y: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarra
     check_budget(
         STFT_BYTES * (2 * y.size // n + 1) * (n // 2 + 1),
         f"a short-time spectrum of {y.size} samples in frames of {n}",
-        "survey a shorter stretch of the log",
+        f"give {arg('calm')} and {arg('vibrating')} segments instead of a survey",
     )
     if HUMAN_MAX_HZ < 0.5 * rate * 0.99:
         # the human band's motion would leak into every frame's lowest bins
@@ -68,11 +61,7 @@ def _short_time_power(y: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarra
 
 
 def _contrast(power: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Quiet and loud levels of power along its last axis, and their ratio.
-
-    The quiet level is at least :data:`DYNAMIC_RANGE` below the loud one: a
-    noiseless recording's quiet frames hold rounding errors, not a level.
-    """
+    """Quiet and loud levels of power along its last axis, and their ratio (at most :data:`DYNAMIC_RANGE`)."""
     loud = np.percentile(power, LOUD_PERCENTILE, axis=-1)
     quiet = np.maximum(np.percentile(power, QUIET_PERCENTILE, axis=-1), loud / DYNAMIC_RANGE)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -80,15 +69,11 @@ def _contrast(power: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _runs(cells: np.ndarray, hop_s: float, t0: float, least: float) -> tuple[Segment, ...]:
-    """The longest runs of True cells (at most :data:`MAX_SUGGESTED`, at least ``least`` s).
-
-    In the log's times (the first cell at ``t0``), in time order, each end rounded
-    inward to the 1, 2 or 5 times a power of ten just below the hop: what a cell
-    resolves, and nothing outside it.
-    """
+    """The longest runs of True cells, at least ``least`` s, in time order, the first cell at ``t0``."""
     edges = np.diff(np.concatenate(([0], cells.astype(np.int8), [0])))
     step = 10.0 ** math.floor(math.log10(hop_s))
     step *= max(m for m in (1, 2, 5) if m * step <= hop_s)
+    # inward to what a cell resolves, so that a segment holds nothing outside its cells
     runs = [
         (
             significant(math.ceil((t0 + a * hop_s) / step - 1e-9) * step),
@@ -103,12 +88,8 @@ def _runs(cells: np.ndarray, hop_s: float, t0: float, least: float) -> tuple[Seg
 def _segments(
     band_power: np.ndarray, hop_s: float, t0: float, least: float
 ) -> tuple[tuple[Segment, ...], tuple[Segment, ...]]:
-    """Calm and vibrating segments (the log's times) where the band's power is low / high.
-
-    Halfway in decibels from the band's quiet level to its loud one is loud; a
-    quarter of the way is still calm. A stretch is calm (loud) only where every
-    frame that holds it is.
-    """
+    """Calm and vibrating segments: where every frame is within a quarter of the way in decibels
+    from the band's quiet level to its loud one, or past halfway."""
     quiet, loud, _ = _contrast(band_power)
     db = np.log(np.maximum(band_power, quiet) / quiet) / math.log(loud / quiet)
     # cell k (hop samples from k hop) lies in frames k - 1 and k
@@ -139,12 +120,11 @@ def survey_signal(
     if power.shape[1] < 2:
         return survey
     quiet, loud, contrast = _contrast(power)
-    lines = tuple(
-        SteadyLine(p.frequency_hz, float(contrast[np.argmin(np.abs(freq - p.frequency_hz))]))
-        for p in peaks
-        if p.frequency_hz > HUMAN_MAX_HZ
-    )
-    survey = replace(survey, lines=tuple(x for x in lines if x.contrast < RISE_RATIO))
+    steady = [
+        (p.frequency_hz, float(contrast[np.abs(freq - p.frequency_hz).argmin()])) for p in peaks
+    ]
+    lines = tuple((f, c) for f, c in steady if f > HUMAN_MAX_HZ and c < RISE_RATIO)
+    survey = replace(survey, lines=lines)
     first = int(np.searchsorted(freq, HUMAN_MAX_HZ + freq[1]))
     ok = (np.arange(freq.size) >= first) & (contrast >= RISE_RATIO)
     if not ok.any():
@@ -162,11 +142,9 @@ def survey_signal(
     calm, vib = _segments(band_power, (n - n // 2) * ts, t0, least_length(ts))
     band = (low, high)
     if calm and vib:
-        samples = segment_samples(time, value, on_log((*calm, *vib), time, ts), ts)
+        log = labelled_log(time, value, on_log((*calm, *vib), time, ts), ts)
         measured = vibration_bands(
-            *segment_spectra(
-                [y for _, _, y in samples.calm], [y for _, _, y in samples.vibrating], rate
-            )
+            *segment_spectra(log.pieces("calm"), log.pieces("vibrating"), rate)
         )
         if measured is not None:
             band = (measured.f_low_hz, measured.f_high_hz)
