@@ -136,7 +136,7 @@ def test_clean_signal_keeps_table_1_narrow_window():
 def test_white_noise_is_answered_with_a_deadband():
     t, y = synthetic(noise=1e-3)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
-    assert r.separation("table1") < REQUIRED_SEPARATION  # Table 1's T_n lets noise through
+    assert dict(r.separations)["table1"] < REQUIRED_SEPARATION  # Table 1's T_n lets noise through
     assert r.remedy in ("deadband", "both") and r.tuning.config.min_amplitude > 0
     cfg = r.tuning.config
     assert 0 < cfg.min_amplitude < 2 * 0.01  # below the vibration's peak-to-peak
@@ -153,7 +153,7 @@ def test_a_hum_faster_than_the_band_is_answered_with_a_longer_narrow_window():
     t, y = synthetic(f_vib=10.0, hum=0.006, f_hum=30.0)
     r = tune_from_signal(t, y, segs("calm", "0:20"), segs("vibrating", "20:30"))
     assert r.remedy == "narrow"
-    assert r.separation("narrow") > r.separation("deadband")
+    assert dict(r.separations)["narrow"] > dict(r.separations).get("deadband", 0.0)
     assert r.tuning.config.narrow_window > r.table1.config.narrow_window
     # never longer than one period of f_h (the paper's eq. 3 asks for half a period)
     assert r.tuning.config.narrow_window <= 1 / r.bands.f_high_hz + 1e-12

@@ -75,8 +75,8 @@ def tune_from_signal(
     )
     if chosen is None:
         return dataclasses.replace(result, problem=report.inseparable_problem(found.best()))
-    keep_narrow = remedy in ("table1", "deadband")
-    config = fitted_config(chosen, table.config, ts, keep_narrow=keep_narrow, recovery=recovery)
+    keep = remedy in ("table1", "deadband")
+    config = fitted_config(chosen, table.config, ts, keep_narrow=keep, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
     checked = verify(config, log)
     result = dataclasses.replace(

@@ -8,7 +8,7 @@ log is not a sliver at the left edge.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -187,13 +187,17 @@ def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
         label = f"suggested band {survey.band[0]:.3g}..{survey.band[1]:.3g} Hz"
         ax.axvspan(*survey.band, color=BAND_COLOR, alpha=0.35, label=label)
         marks += list(survey.band)
-    peaks = [(p.frequency_hz, p.density) for p in survey.peaks]
-    if peaks:
-        f, d = zip(*peaks, strict=True)
-        ax.plot(f, d, label="peaks", ls="none", marker="v", color=VIBRATING_COLOR, ms=6)
-    for f_hz, density in peaks:
-        style: dict[str, Any] = {"textcoords": "offset points", "xytext": (4, 6)}
-        ax.annotate(f"{f_hz:.3g} Hz", (f_hz, density), fontsize="small", **style)
+    steady = {f for f, _ in survey.lines}
+    for label, color, peaks in (
+        ("peaks", VIBRATING_COLOR, [p for p in survey.peaks if p.frequency_hz not in steady]),
+        ("steady lines, set aside", "0.5", [p for p in survey.peaks if p.frequency_hz in steady]),
+    ):
+        f, d = [p.frequency_hz for p in peaks], [p.density for p in peaks]
+        ax.plot(f, d, label=label if peaks else None, ls="none", marker="v", color=color, ms=6)
+        for xy in zip(f, d, strict=True):
+            ax.annotate(
+                f"{xy[0]:.3g} Hz", xy, fontsize="small", textcoords="offset points", xytext=(4, 6)
+            )
     span = frequency_range(survey.spectrum, marks)
     _frame(ax, (survey.spectrum,), span, survey.noise_floor, unit)
     legend_outside(ax)

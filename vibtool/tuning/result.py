@@ -70,10 +70,6 @@ class LogTuning:
         """Whether a tuning was made."""
         return self.tuning is not None
 
-    def separation(self, remedy: str) -> float:
-        """The best separation ``remedy`` reached (0: not tried)."""
-        return dict(self.separations).get(remedy, 0.0)
-
     def margins(self) -> tuple[float, float]:
         """``V_min / calm high index`` and ``vibrating typical index / V_max``."""
         assert self.tuning is not None and self.chosen is not None
