@@ -27,7 +27,7 @@ def test_stiff_sample_tunes_and_analyze_reads_the_file(tmp_path):
     proc = tune_stiff("-o", out)
     assert proc.returncode == 0, proc.stderr.decode()
     report = proc.stdout.decode()
-    assert "vibration band: 7.06 to 8.4 Hz" in report
+    assert "vibration band: 7.27 to 8.14 Hz" in report
     assert "vibrating 3:8: eta < 1 for" in report
     assert f"wrote {out}" in proc.stderr.decode()
     data = tomllib.loads(out.read_text())

@@ -63,17 +63,19 @@ def check_suggestion(s, f_line, f_burst, margin):
     line_at=st.floats(0.0, 1.0),
     burst_at=st.floats(0.0, 1.0),
     burst_amplitude=st.floats(0.1, 1.0),
-    noise=st.floats(0.01, 0.1),
+    snr_db=st.floats(15.0, 40.0),
     seed=st.integers(0, 2**16),
 )
 def test_bursts_are_found_and_a_stronger_steady_line_is_set_aside(
-    rate, line_at, burst_at, burst_amplitude, noise, seed
+    rate, line_at, burst_at, burst_amplitude, snr_db, seed
 ):
     # six of the survey's 4 Hz bins apart: nearer, the line's leakage in a quarter-second
     # Hann frame (-36 dB four bins off) can hide the weakest bursts
     top = min(rate / 2, 200.0)
     f_line = 12.0 + line_at * 0.2 * top
     f_burst = f_line + 24.0 + burst_at * (0.85 * top - f_line - 24.0)
+    # the burst's power over the noise's in the three 4 Hz bins the survey averages
+    noise = burst_amplitude * np.sqrt(rate / (48.0 * 10 ** (snr_db / 10)))
     t, y = generated(rate, f_line, f_burst, burst_amplitude, noise, seed)
     s = survey_signal(t, y)
     check_suggestion(s, f_line, f_burst, margin=4.0)

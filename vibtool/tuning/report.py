@@ -170,7 +170,9 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
             f"({LOUD_PERCENTILE:g}th percentile {frame} {s.band_contrast:.2g}x its "
             f"{QUIET_PERCENTILE:g}th)"
         )
-    if s.band is not None:
+    if s.band is None:
+        lines.append("suggested band: none")
+    else:
         how = "the episodes'" if s.band == s.episodes else "as tune measures it from the segments"
         lines.append(f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} ({how})")
     if s.calm and s.vibrating:

@@ -42,7 +42,7 @@ LOUD_PERCENTILE = 95.0
 
 @dataclass(frozen=True)
 class Spectrum:
-    """A Welch density (units squared per Hz); ``resolution_hz`` the coarsest Welch segment's."""
+    """A Welch density (units squared per Hz); ``resolution_hz`` its pieces', weighted by length."""
 
     frequency: np.ndarray
     psd: np.ndarray
@@ -79,34 +79,28 @@ def segment_spectrum(
     nfft = fft_length(rate)
     total = None
     weight = 0
-    coarsest = 0.0
+    resolution = 0.0
     for y in pieces:
-        nperseg = min(_nperseg(y.size, nfft), nperseg or nfft)
-        _check_welch(y.size, nperseg, nfft, rate)
+        n = min(_nperseg(y.size, nfft), nperseg or nfft)
+        _check_welch(y.size, n, nfft, rate)
         freq, psd = welch(
-            y,
-            fs=rate,
-            window="hann",
-            nperseg=nperseg,
-            noverlap=nperseg // 2,
-            nfft=nfft,
-            detrend="linear",
+            y, fs=rate, window="hann", nperseg=n, noverlap=n // 2, nfft=nfft, detrend="linear"
         )
         total = psd * y.size if total is None else total + psd * y.size
         weight += y.size
-        coarsest = max(coarsest, rate / nperseg)
+        resolution += y.size * rate / n
     assert total is not None
-    return Spectrum(freq, total / weight, coarsest)
+    return Spectrum(freq, total / weight, resolution / weight)
 
 
 def segment_spectra(
     calm: Sequence[np.ndarray], vibrating: Sequence[np.ndarray], rate: float
 ) -> tuple[Spectrum, Spectrum]:
-    """The calm and vibrating pieces' spectra at one resolution, the shortest piece's."""
-    # at two resolutions a steady line's skirt is wider in one, and rises there like a vibration
+    """The calm and vibrating pieces' spectra, calm no finer than the coarsest vibrating piece."""
+    # finer, a steady line's skirt is narrower in calm, and the vibrating one rises above it
     nfft = fft_length(rate)
-    nperseg = min(_nperseg(y.size, nfft) for y in (*calm, *vibrating))
-    return segment_spectrum(calm, rate, nperseg), segment_spectrum(vibrating, rate, nperseg)
+    coarsest = min(_nperseg(y.size, nfft) for y in vibrating)
+    return segment_spectrum(calm, rate, coarsest), segment_spectrum(vibrating, rate)
 
 
 #: Bytes per FFT point and Welch segment that scipy's ``welch`` holds (segments, padded
@@ -177,18 +171,20 @@ def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
     """The bins around the largest excess rising :data:`RISE_RATIO` above calm, to half power (None: none).
 
     Above the human band by the resolution: nearer, the Hann window's leakage of
-    the faster motion in vibrating segments rises above calm too.
+    the faster motion in vibrating segments rises above calm too, falling from it.
     """
     freq = calm.frequency
     human = human_band_top(calm)
     excess = vibrating.psd - calm.psd
     with np.errstate(divide="ignore", invalid="ignore"):
         rise = np.where(calm.psd > 0, vibrating.psd / calm.psd, np.inf)
-    lowest = human + max(calm.resolution_hz, vibrating.resolution_hz)
+    lowest = human + vibrating.resolution_hz
     ok = (freq > lowest) & (rise >= RISE_RATIO) & (excess > 0)
-    if not ok.any():
+    # a peak, not the tail of the human band's leakage falling from below
+    peaks = ok & np.concatenate(([False], excess[1:] > excess[:-1]))
+    if not peaks.any():
         return None
-    peak = int(np.argmax(np.where(ok, excess, -np.inf)))
+    peak = int(np.argmax(np.where(peaks, excess, -np.inf)))
     f_low, f_high = band_edges(freq, excess, peak, ok, 0)
     f_low = max(f_low, lowest)
     return Bands(human, calm.noise_floor(), float(freq[peak]), f_low, f_high, float(rise[peak]))
