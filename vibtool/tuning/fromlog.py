@@ -1,34 +1,6 @@
-"""Tuning the observer from a log: Table 1 from the measured bands, then fitted to the data.
+"""``tune --from``: Table 1 for the band a log's segments show, fitted to them and judged on them.
 
-The paper's Table 1 turns a frequency band ``[f_l, f_h]`` into parameters but
-leaves two things to the engineer: knowing the band, and the narrow window,
-which "is largely dependent on the signal noise". Given segments of a log
-marked *calm* (normal use) and *vibrating*, :func:`tune_from_signal`
-
-1. estimates both Welch spectra; the **vibration band** is where the vibrating
-   spectrum rises at least ``RISE_RATIO`` above the calm one, around the
-   largest excess above the **human band** (:mod:`vibtool.tuning.spectra`);
-   its half-power edges are ``f_l, f_h``;
-2. applies Table 1 (:func:`vibtool.tuning.table1.tune_bands`);
-3. runs the observer over the whole log and compares the calm segments' high
-   index with the vibrating segments' typical one; when Table 1's narrow
-   window does not separate them, lengthens ``T_n`` or adds an amplitude
-   deadband, whichever separates better (:mod:`vibtool.tuning.search`);
-4. keeps Table 1's ``V_min`` and ``V_max`` where they respect the margins and
-   moves them to the margin otherwise; the rise limit follows ``V_max``, and a
-   saturation ``V_sat`` with a fall limit bring the index back from ``V_sat``
-   to ``V_min`` within ``recovery`` seconds (:mod:`vibtool.tuning.search`);
-5. judges the result as it will run: one pass of the full observer over the
-   whole log, read on the segments (:mod:`vibtool.tuning.verify`). A tuning that
-   would alarm on a calm segment or miss most of a vibrating one is refused.
-
-When the segments cannot be separated, the result says why and holds no tuning.
-:func:`tune_from_log` reads the signal from a log first, and surveys it
-(:func:`survey_signal`) when no segments are given: the suggested band is the
-half-power width of the strongest peak above
-:data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; the suggested segments are the
-longest stretches, in :data:`SURVEY_FRAME_S` frames, whose power in that band is
-near the quietest frames' (calm) or :data:`VIBRATING_FRAME_RATIO` times above it.
+The method, step by step, is in ``docs/tuning.md``; without segments, :mod:`.suggest`.
 """
 
 from __future__ import annotations
@@ -39,32 +11,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ConfigError, DataError, InputError, arg
+from ..errors import ConfigError, InputError, arg
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
 from ..series.segments import Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .search import (
-    SegmentSamples,
-    best_separation,
-    check_sizes,
-    choose,
-    fitted_config,
-    labelled_log,
-    search,
-    segment_samples,
-)
-from .spectra import (
-    HUMAN_MAX_HZ,
-    MIN_NPERSEG,
-    Spectrum,
-    half_power_band,
-    segment_spectrum,
-    spectrum_peaks,
-    vibration_bands,
-)
+from .search import choose, fitted_config, labelled_log, search
+from .spectra import segment_spectra, vibration_bands
+from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
 from .verify import verify
 
@@ -99,16 +55,15 @@ def tune_from_signal(
     value = np.asarray(value, dtype=np.float64)
     ts = median_period(time) if sample_period is None else float(sample_period)
     segments = on_log(segments, time, ts)
-    samples = segment_samples(time, value, segments, ts)
-    check_sizes(samples)
-    calm_spec, vib_spec = _spectra(samples)
+    log = labelled_log(time, value, segments, ts)
+    log.check_sizes()
+    calm_spec, vib_spec = segment_spectra(log.pieces("calm"), log.pieces("vibrating"), 1.0 / ts)
     bands = vibration_bands(calm_spec, vib_spec)
     result = LogTuning(segments, calm_spec, vib_spec, bands)
     if bands is None:
         return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
-    log = labelled_log(time, value, segments, ts)
     found = search(log, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale)
     chosen, remedy = choose(found)
     result = dataclasses.replace(
@@ -116,21 +71,19 @@ def tune_from_signal(
         table1=table,
         chosen=chosen,
         remedy=remedy,
-        best_longer=best_separation(found.longer),
-        best_deadband=best_separation(found.deadband),
-        table1_separation=found.table1.separation,
+        separations=found.separations(),
     )
     if chosen is None:
         return dataclasses.replace(result, problem=report.inseparable_problem(found.best()))
-    keep_narrow = remedy in ("table1", "deadband")
-    config = fitted_config(chosen, table.config, ts, keep_narrow=keep_narrow, recovery=recovery)
+    keep = remedy in ("table1", "deadband")
+    config = fitted_config(chosen, table.config, ts, keep_narrow=keep, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
     checked = verify(config, log)
     result = dataclasses.replace(
         result,
         verification=checked,
         recovery_s=recovery,
-        changes=report.changes(table.config, config, chosen, result, recovery),
+        changes=report.changes(table.config, config, recovery),
     )
     if not checked.passed:
         return dataclasses.replace(result, problem=report.refused_problem(checked))
@@ -138,89 +91,6 @@ def tune_from_signal(
     items = dataclasses.replace(result, tuning=plain).report_items()
     tuning = dataclasses.replace(plain, report=tuple(items.items()))
     return dataclasses.replace(result, tuning=tuning)
-
-
-def _spectra(samples: SegmentSamples) -> tuple[Spectrum, Spectrum]:
-    rate = 1.0 / samples.sample_period
-    return (
-        segment_spectrum([y for _, _, y in samples.calm], rate),
-        segment_spectrum([y for _, _, y in samples.vibrating], rate),
-    )
-
-
-#: Frames (s) over which the survey measures vibration-band power in time.
-SURVEY_FRAME_S = 0.5
-#: A frame is vibrating when its band power exceeds the quietest frames' by this factor.
-VIBRATING_FRAME_RATIO = 10.0
-#: A frame is calm when its band power is within this factor of the quietest frames'.
-CALM_FRAME_RATIO = 3.0
-
-
-def _longest_run(mask: np.ndarray) -> tuple[int, int] | None:
-    """``(first, end)`` of the longest run of True in ``mask``; None if there is none."""
-    edges = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
-    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    if starts.size == 0:
-        return None
-    i = int(np.argmax(ends - starts))
-    return int(starts[i]), int(ends[i])
-
-
-def _suggest_segments(
-    y: np.ndarray, rate: float, band: tuple[float, float]
-) -> tuple[Segment | None, Segment | None]:
-    """The longest quiet and loud stretches of power in ``band``, frame by frame."""
-    from scipy.signal import butter, sosfiltfilt
-
-    frame = max(int(SURVEY_FRAME_S * rate), 1)
-    frames = y.size // frame
-    if frames < 4:
-        return None, None
-    nyquist = rate / 2.0
-    lo, hi = max(band[0] * 0.8, 1e-3 * nyquist), min(band[1] * 1.25, 0.99 * nyquist)
-    sos = butter(4, [lo, hi], btype="bandpass", fs=rate, output="sos")
-    power = (sosfiltfilt(sos, y)[: frames * frame].reshape(frames, frame) ** 2).mean(axis=1)
-    quiet = float(np.median(np.sort(power)[: max(frames // 4, 1)]))
-    segments = []
-    for kind, mask in (
-        ("calm", power <= CALM_FRAME_RATIO * quiet),
-        ("vibrating", power >= VIBRATING_FRAME_RATIO * quiet),
-    ):
-        run = _longest_run(mask)
-        if run is not None and run[1] - run[0] >= 4:
-            run = (run[0] + 1, run[1] - 1)  # a frame off each end: edges are transitions
-        ok = run is not None and run[1] - run[0] >= 2
-        segments.append(
-            Segment(run[0] * frame / rate, run[1] * frame / rate, kind)
-            if ok and run is not None
-            else None
-        )
-    return segments[0], segments[1]
-
-
-def survey_signal(
-    time: np.ndarray, value: np.ndarray, *, sample_period: float | None = None
-) -> LogSurvey:
-    """What a log shows without segments: its spectrum's peaks, noise floor, a band, segments."""
-    time = np.asarray(time, dtype=np.float64)
-    value = np.asarray(value, dtype=np.float64)
-    if value.size < MIN_NPERSEG:
-        raise DataError(
-            f"the log holds {value.size} samples; a spectrum needs at least {MIN_NPERSEG}"
-        )
-    ts = median_period(time) if sample_period is None else float(sample_period)
-    spec = segment_spectrum([value], 1.0 / ts)
-    floor = spec.noise_floor()
-    peaks = spectrum_peaks(spec, floor)
-    above = [p for p in peaks if p.frequency_hz > HUMAN_MAX_HZ]
-    band = calm = vib = None
-    if above:
-        k = int(np.argmin(np.abs(spec.frequency - above[0].frequency_hz)))
-        band = half_power_band(spec, k, floor)
-        found = _suggest_segments(value, 1.0 / ts, band)
-        # found from the first sample; suggested in the log's times, as --calm takes them
-        calm, vib = (None if s is None else s.shifted(float(time[0])) for s in found)
-    return LogSurvey(spec, floor, peaks, band, calm, vib, float(time[-1] - time[0]))
 
 
 def tune_from_log(

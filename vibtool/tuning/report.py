@@ -1,8 +1,4 @@
-"""The words of ``tune --from``: reports of its results, and why a tuning changed or failed.
-
-The texts a result stores (``changes``, ``problem``) are made here too, so
-that what the report says and what the tuning file says are written once.
-"""
+"""The words of ``tune --from``, and of the ``changes`` and ``problem`` its results store."""
 
 from __future__ import annotations
 
@@ -10,6 +6,7 @@ import math
 import shlex
 from typing import TYPE_CHECKING
 
+from ..observer.rounding import significant
 from .search import (
     CALM_PERCENTILE,
     MARGIN,
@@ -18,12 +15,29 @@ from .search import (
     RISE_WINDOWS,
     Candidate,
 )
-from .spectra import HUMAN_MAX_HZ, RISE_RATIO, Spectrum, human_band_top
+from .spectra import (
+    HUMAN_MAX_HZ,
+    LOUD_PERCENTILE,
+    QUIET_PERCENTILE,
+    RISE_RATIO,
+    Spectrum,
+    human_band_top,
+)
 
 if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
     from .result import LogSurvey, LogTuning
     from .verify import Verification
+
+
+def seconds(t: float) -> str:
+    """A time (s) to three digits, and to the nanosecond the log's clock keeps: 0, not 4.44e-16."""
+    return f"{round(t, 9):.3g}"
+
+
+def times(ratio: float) -> str:
+    """A ratio as every line of the reports states it: ``2.34x``."""
+    return f"{ratio:.3g}x"
 
 
 _REMEDY = {
@@ -54,24 +68,36 @@ def tuning_report(r: LogTuning) -> str:
         t = r.table1.config
         lines.append(
             f"Table 1: T_w {t.wide_window:.4g} s, T_n {t.narrow_window:.4g} s, "
-            f"V_min {t.v_min:g}, V_max {t.v_max:g}; separation "
-            f"{r.table1_separation:.3g}x (needed {REQUIRED_SEPARATION:.3g}x)"
+            f"V_min {t.v_min:g}, V_max {t.v_max:g}"
+        )
+    if r.separations:
+        lines.append(
+            f"separation, the vibrating raw index's median over the calm one's "
+            f"{CALM_PERCENTILE:g}th percentile (needed {times(REQUIRED_SEPARATION)}): "
+            + "; ".join(
+                f"{_REMEDY[k]} {times(x)}{'' if k == 'table1' else ' at best'}"
+                f"{' (chosen)' if k == r.remedy else ''}"
+                for k, x in r.separations
+            )
         )
     if r.tuning is None:
         if r.verification is not None:
             lines += verification_lines(r.verification, r.recovery_s)
         lines.append(f"no tuning: {r.problem}")
         return "\n".join(lines) + "\n"
-    c, cfg = r.chosen, r.tuning.config
+    c = r.chosen
     assert c is not None and r.verification is not None
     calm_m, vib_m = r.margins()
+    counted = (
+        f" (counted as {c.calm_high:.3g}: one extremum pair just past the deadband, across a "
+        f"wide window)"
+        if c.calm_floor > c.calm_percentile
+        else ""
+    )
     lines += [
-        f"chosen: {_REMEDY[r.remedy]} (T_n {cfg.narrow_window:.4g} s, min_amplitude "
-        f"{cfg.min_amplitude:g}); separation {c.separation:.3g}x",
-        f"calm index: {CALM_PERCENTILE:g}th percentile {c.calm_high:.3g}, max {c.calm_max:.3g};"
-        f" V_min {cfg.v_min:g} is {calm_m:.2f}x above",
-        f"vibrating index: median {c.vibrating_typical:.3g}; V_max {cfg.v_max:g} is "
-        f"{vib_m:.2f}x below",
+        f"calm raw index: {CALM_PERCENTILE:g}th percentile {c.calm_percentile:.3g}, max "
+        f"{c.calm_max:.3g}{counted}; V_min {times(calm_m)} above it",
+        f"vibrating raw index: median {c.vibrating_typical:.3g}; V_max {times(vib_m)} below it",
     ]
     lines += verification_lines(r.verification, r.recovery_s)
     lines += (
@@ -88,26 +114,27 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
     ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
     checked on another recording is judged in the same words and figures.
     """
-    recovery = "" if recovery_s is None else f"recovery {recovery_s:.3g} s, "
+    recovery = "" if recovery_s is None else f"recovery {seconds(recovery_s)} s, "
     lines = [
-        f"one pass over the whole log ({recovery}grace {v.grace_s:.3g} s = T_w + recovery "
+        f"one pass over the whole log ({recovery}grace {seconds(v.grace_s)} s = T_w + recovery "
         f"for a calm segment that starts right after a burst):"
     ]
     for c in v.segments:
         if c.segment.kind == "calm":
             lines.append(
-                f"  calm {c.segment.label}: eta < 1 for {c.below_s:.3g} s, "
-                f"{c.alarm_s:.3g} s of it a false alarm; peak index {c.peak_index:.3g}"
+                f"  calm {c.segment.label}: eta < 1 for {seconds(c.below_s)} s, "
+                f"{seconds(c.alarm_s)} s of it a false alarm; peak index {c.peak_index:.3g}"
             )
         else:
-            delay = "never" if c.delay_s is None else f"{c.delay_s:.3g} s"
+            delay = "never" if c.delay_s is None else f"{seconds(c.delay_s)} s"
             lines.append(
                 f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
                 f"from {delay} after its start; peak index {c.peak_index:.3g}"
             )
     if math.isfinite(v.worst_recovery_s):
         lines.append(
-            f"  eta back to 1 at most {v.worst_recovery_s:.3g} s after the raw index fell to V_min"
+            f"  eta back to 1 at most {seconds(v.worst_recovery_s)} s after the raw index fell "
+            f"to V_min"
         )
     return lines
 
@@ -125,23 +152,45 @@ def survey_report(s: LogSurvey, source: str = "LOG") -> str:
         f"prominence {p.prominence_db:.1f} dB"
         for p in s.peaks
     ]
-    if s.band is None:
-        lines.append(f"suggested band: none (no peak above {HUMAN_MAX_HZ:g} Hz)")
+    frame = f"over {s.frame_s:.3g} s frames"
+    if s.lines:
+        lines.append(
+            f"set aside, steady throughout (loud over quiet power {frame} under "
+            f"{RISE_RATIO:g}x): " + ", ".join(f"{f:.3g} Hz ({c:.2g}x)" for f, c in s.lines)
+        )
+    if s.episodes is None:
+        lines.append(
+            f"episodes: none (no band above {HUMAN_MAX_HZ + 1 / s.frame_s:.3g} Hz whose "
+            f"{LOUD_PERCENTILE:g}th percentile of power {frame} reaches {RISE_RATIO:g}x its "
+            f"{QUIET_PERCENTILE:g}th)"
+        )
     else:
         lines.append(
-            f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} "
-            f"(half-power edges of the strongest peak above "
-            f"{HUMAN_MAX_HZ:g} Hz; the human band is below it)"
+            f"episodes: power at {s.episodes[0]:.3g} to {s.episodes[1]:.3g} Hz comes and goes "
+            f"({LOUD_PERCENTILE:g}th percentile {frame} {s.band_contrast:.2g}x its "
+            f"{QUIET_PERCENTILE:g}th)"
         )
-    lines.append(
-        "to tune from the data, mark a segment of normal use and one with "
-        "vibration (seconds, the log's times):"
-    )
-    calm = s.calm.label if s.calm else "T0:T1"
-    vib = s.vibrating.label if s.vibrating else "T2:T3"
-    hint = "" if s.calm and s.vibrating else "  (no clear segments found)"
+    if s.band is None:
+        lines.append("suggested band: none")
+    else:
+        how = "the episodes'" if s.band == s.episodes else "as tune measures it from the segments"
+        lines.append(f"suggested band: --fl {s.band[0]:.3g} --fh {s.band[1]:.3g} ({how})")
+    if s.calm and s.vibrating:
+        lines.append(
+            "segments where that power is low (calm) and high (vibrating), the log's times:"
+        )
+        segments = " ".join(
+            [f"--calm {x.label}" for x in s.calm] + [f"--vibrating {x.label}" for x in s.vibrating]
+        )
+        hint = ""
+    else:
+        lines.append(
+            "to tune from the data, mark a segment of normal use and one with "
+            "vibration (seconds, the log's times):"
+        )
+        segments, hint = "--calm T0:T1 --vibrating T2:T3", "  (no clear segments found)"
     signal = f" --signal {shlex.quote(s.signal_name)}" if s.signal_name else ""
-    lines.append(f"  vibtool tune --from {source}{signal} --calm {calm} --vibrating {vib}{hint}")
+    lines.append(f"  vibtool tune --from {source}{signal} {segments}{hint}")
     return "\n".join(lines) + "\n"
 
 
@@ -159,9 +208,9 @@ def inseparable_problem(best: Candidate) -> str:
     return (
         f"the calm and vibrating segments cannot be separated: at best (narrow window "
         f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "
-        f"vibrating segments' median index is {best.separation:.2f} times the calm "
+        f"vibrating segments' median index is {times(best.separation)} the calm "
         f"segments' {CALM_PERCENTILE:g}th percentile, and a tuning needs "
-        f"{REQUIRED_SEPARATION:.2f} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
+        f"{times(REQUIRED_SEPARATION)} (V_min {MARGIN:g}x above calm, V_max {MARGIN:g}x below "
         f"vibrating, V_max >= {MIN_RAMP:g} V_min); check the segments or observe another "
         f"signal"
     )
@@ -175,42 +224,25 @@ def refused_problem(v: Verification) -> str:
     )
 
 
-def changes(
-    table: ObserverConfig,
-    config: ObserverConfig,
-    c: Candidate,
-    r: LogTuning,
-    recovery: float,
-) -> tuple[str, ...]:
+def changes(table: ObserverConfig, config: ObserverConfig, recovery: float) -> tuple[str, ...]:
     """What the data changed in Table 1's parameters, and why: one sentence per change."""
     out: list[str] = []
-    if r.remedy in ("narrow", "both"):
+    if config.narrow_window != significant(table.narrow_window):
         out.append(
-            f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: "
-            f"with Table 1's, calm noise extrema put the calm index within "
-            f"{r.table1_separation:.2f}x of the vibrating one; the longer window "
-            f"separates them {c.separation:.2f}x"
+            f"narrow_window {table.narrow_window:.4g} -> {config.narrow_window:.4g} s: a longer "
+            f"window passes over the extrema of calm noise"
         )
-    if r.remedy in ("deadband", "both"):
+    if config.min_amplitude != table.min_amplitude:
         out.append(
-            f"min_amplitude 0 -> {config.min_amplitude:g}: calm extrema closer than it "
-            f"are noise; a deadband separates better ({r.best_deadband:.2f}x at best) "
-            f"than a longer narrow window ({r.best_longer:.2f}x at best)"
+            f"min_amplitude {table.min_amplitude:g} -> {config.min_amplitude:g}: calm extrema "
+            f"closer than it are noise"
         )
-    elif r.remedy == "narrow" and r.best_deadband > 0:
+    if (config.v_min, config.v_max) != (table.v_min, table.v_max):
         out.append(
-            f"no min_amplitude: a longer narrow window separates better "
-            f"({r.best_longer:.2f}x at best) than a deadband ({r.best_deadband:.2f}x)"
-        )
-    if config.v_min != table.v_min:
-        out.append(
-            f"v_min {table.v_min:g} -> {config.v_min:g}: {MARGIN:g}x the calm index's "
-            f"{CALM_PERCENTILE:g}th percentile ({c.calm_high:.3g})"
-        )
-    if config.v_max != table.v_max:
-        out.append(
-            f"v_max {table.v_max:g} -> {config.v_max:g}: the vibrating index's median "
-            f"({c.vibrating_typical:.3g}) over {MARGIN:g}, or {MIN_RAMP:g} v_min"
+            f"v_min {table.v_min:g} -> {config.v_min:g}, v_max {table.v_max:g} -> "
+            f"{config.v_max:g}: Table 1's are not {MARGIN:g}x clear of the calm and vibrating "
+            f"raw index; centred between them, as many times above the one as below the "
+            f"other, v_max = {MIN_RAMP:g} v_min"
         )
     if config.rise_limit != table.rise_limit:
         out.append(

@@ -1,8 +1,4 @@
-"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any.
-
-The results hold the data; their text is made by :mod:`vibtool.tuning.report`
-and their figures by :mod:`vibtool.tuning.plot`.
-"""
+"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any."""
 
 from __future__ import annotations
 
@@ -42,9 +38,8 @@ class LogTuning:
     remedy : str
         ``table1`` (Table 1's T_n separates), ``narrow`` (longer T_n),
         ``deadband`` (min_amplitude), ``both`` or ``none``.
-    best_longer, best_deadband, table1_separation : float
-        Best separation a longer T_n / a deadband reached (0: not tried), and
-        Table 1's.
+    separations : tuple of (str, float)
+        The best separation of each remedy tried (``table1`` first), by name.
     verification : Verification or None
         The fitted tuning's one pass over the whole log, read on the segments.
     recovery_s : float or None
@@ -52,7 +47,6 @@ class LogTuning:
     changes : tuple of str
         What differs from Table 1, and why.
     problem, signal_name, signal_unit : str or None
-        Why no tuning was made; the signal's name and unit where known.
     """
 
     segments: tuple[Segment, ...]
@@ -63,9 +57,7 @@ class LogTuning:
     tuning: Tuning | None = None
     chosen: Candidate | None = None
     remedy: str = "none"
-    best_longer: float = 0.0
-    best_deadband: float = 0.0
-    table1_separation: float = 0.0
+    separations: tuple[tuple[str, float], ...] = ()
     verification: Verification | None = None
     recovery_s: float | None = None
     changes: tuple[str, ...] = ()
@@ -105,8 +97,9 @@ class LogTuning:
             calm_margin, vib_margin = self.margins()
             items.update(
                 remedy=self.remedy,
-                calm_index_p99_5=self.chosen.calm_high,
+                calm_index_p99_5=self.chosen.calm_percentile,
                 calm_index_max=self.chosen.calm_max,
+                calm_index_counted=self.chosen.calm_high,
                 vibrating_index_median=self.chosen.vibrating_typical,
                 separation=self.chosen.separation,
                 calm_margin=calm_margin,
@@ -126,8 +119,9 @@ class LogTuning:
                 items["detection_delay_s"] = max(known)
             if math.isfinite(v.worst_recovery_s):
                 items["worst_recovery_s"] = v.worst_recovery_s
+        # times to the nanosecond the log's clock keeps: 0, not 4.44e-16
         items = {
-            k: significant(x) if isinstance(x, float) else x
+            k: significant(round(x, 9) if k.endswith("_s") else x) if isinstance(x, float) else x
             for k, x in items.items()
             if x is not None
         }
@@ -153,26 +147,33 @@ class LogSurvey:
     Attributes
     ----------
     spectrum : Spectrum
-        The whole log's Welch spectrum.
     noise_floor, duration_s : float
     peaks : tuple of Peak
         The most prominent peaks, strongest first.
-    band : tuple of float or None
-        ``(f_l, f_h)``: half-power edges of the strongest peak above
-        :data:`~vibtool.tuning.spectra.HUMAN_MAX_HZ`; None if there is none.
-    calm, vibrating : Segment or None
-        The longest stretches whose power in ``band`` is low / high: segments to try.
+    lines : tuple of (float, float)
+        Peaks set aside, at a steady level throughout: (Hz, loud over quiet power).
+    episodes, band : tuple of float or None
+        The band (Hz) whose power comes and goes most (None: none does), and
+        ``(f_l, f_h)`` as ``tune`` measures it from ``calm`` and ``vibrating``.
+    frame_s : float
+    band_contrast : float or None
+        The episodes' loud over quiet power over frames of ``frame_s``.
+    calm, vibrating : tuple of Segment
+        The longest stretches where the band is quiet / loud: segments to try.
     signal_name, signal_unit : str or None
-        The signal's column (for the command the report suggests) and unit.
     """
 
     spectrum: Spectrum
     noise_floor: float
     peaks: tuple[Peak, ...]
-    band: tuple[float, float] | None
-    calm: Segment | None
-    vibrating: Segment | None
     duration_s: float
+    lines: tuple[tuple[float, float], ...] = ()
+    episodes: tuple[float, float] | None = None
+    band: tuple[float, float] | None = None
+    frame_s: float = math.nan
+    band_contrast: float | None = None
+    calm: tuple[Segment, ...] = ()
+    vibrating: tuple[Segment, ...] = ()
     signal_name: str | None = None
     signal_unit: str | None = None
 

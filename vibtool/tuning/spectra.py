@@ -1,9 +1,4 @@
-"""Welch spectra of a log's segments, and what they show: the human and vibration bands, peaks.
-
-``tune --from`` finds the band to watch where the vibrating segments' spectrum
-rises :data:`RISE_RATIO` above the calm one, above the *human band* of the
-calm segments; a log without segments is described by its spectrum's peaks.
-"""
+"""Welch spectra of a log's segments, and what they show: the human and vibration bands, peaks."""
 
 from __future__ import annotations
 
@@ -37,14 +32,17 @@ PEAK_PROMINENCE_DB = 6.0
 PEAK_ABOVE_FLOOR_DB = 10.0
 #: Most peaks listed.
 MAX_PEAKS = 5
+#: Frames (s) of a log's short-time spectrum (:mod:`.suggest`): a quarter of a second resolves 4 Hz.
+FRAME_S = 0.25
+#: Percentiles of a frequency's power over the frames: its quiet level (calm for at
+#: least a quarter of the log) and its loud one (an episode of at least 5 % of it).
+QUIET_PERCENTILE = 25.0
+LOUD_PERCENTILE = 95.0
 
 
 @dataclass(frozen=True)
 class Spectrum:
-    """A Welch power spectral density (signal units squared per Hz) averaged over segments.
-
-    ``resolution_hz`` is ``rate / nperseg`` of the shortest Welch segment used (the coarsest).
-    """
+    """A Welch density (units squared per Hz); ``resolution_hz`` its pieces', weighted by length."""
 
     frequency: np.ndarray
     psd: np.ndarray
@@ -64,37 +62,45 @@ def fft_length(rate: float) -> int:
     return max(MIN_NPERSEG, 1 << max(0, math.ceil(math.log2(rate / TARGET_RESOLUTION))))
 
 
-def segment_spectrum(pieces: Sequence[np.ndarray], rate: float) -> Spectrum:
-    """Welch spectrum (Hann, half overlap, linear detrend) of pieces of signal, averaged.
+def _nperseg(size: int, nfft: int) -> int:
+    return min(nfft, max(size // 2, min(size, MIN_NPERSEG)))
 
-    Every piece is transformed with the same FFT length, so the spectra share one
-    frequency grid; a piece shorter than twice that length uses Welch segments of
-    half its length (at least :data:`MIN_NPERSEG`); pieces are weighted by length.
-    ConfigError if the FFT would take more than the memory budget (a rate of 1e300 Hz).
+
+def segment_spectrum(
+    pieces: Sequence[np.ndarray], rate: float, nperseg: int | None = None
+) -> Spectrum:
+    """Welch spectrum (Hann, half overlap, linear detrend) of pieces, weighted by length.
+
+    One FFT length, so one frequency grid; a piece shorter than two uses Welch
+    segments of half its length, at most ``nperseg``. ConfigError beyond the memory budget.
     """
     from scipy.signal import welch
 
     nfft = fft_length(rate)
     total = None
     weight = 0
-    coarsest = 0.0
+    resolution = 0.0
     for y in pieces:
-        nperseg = min(nfft, max(y.size // 2, min(y.size, MIN_NPERSEG)))
-        _check_welch(y.size, nperseg, nfft, rate)
+        n = min(_nperseg(y.size, nfft), nperseg or nfft)
+        _check_welch(y.size, n, nfft, rate)
         freq, psd = welch(
-            y,
-            fs=rate,
-            window="hann",
-            nperseg=nperseg,
-            noverlap=nperseg // 2,
-            nfft=nfft,
-            detrend="linear",
+            y, fs=rate, window="hann", nperseg=n, noverlap=n // 2, nfft=nfft, detrend="linear"
         )
         total = psd * y.size if total is None else total + psd * y.size
         weight += y.size
-        coarsest = max(coarsest, rate / nperseg)
+        resolution += y.size * rate / n
     assert total is not None
-    return Spectrum(freq, total / weight, coarsest)
+    return Spectrum(freq, total / weight, resolution / weight)
+
+
+def segment_spectra(
+    calm: Sequence[np.ndarray], vibrating: Sequence[np.ndarray], rate: float
+) -> tuple[Spectrum, Spectrum]:
+    """The calm and vibrating pieces' spectra, calm no finer than the coarsest vibrating piece."""
+    # finer, a steady line's skirt is narrower in calm, and the vibrating one rises above it
+    nfft = fft_length(rate)
+    coarsest = min(_nperseg(y.size, nfft) for y in vibrating)
+    return segment_spectrum(calm, rate, coarsest), segment_spectrum(vibrating, rate)
 
 
 #: Bytes per FFT point and Welch segment that scipy's ``welch`` holds (segments, padded
@@ -125,11 +131,9 @@ class Bands:
 
 
 def human_band_top(spec: Spectrum) -> float:
-    """Frequency (Hz) below which :data:`HUMAN_POWER` of the power above the noise floor lies.
+    """Below it lies :data:`HUMAN_POWER` of the power above the noise floor; at most :data:`HUMAN_MAX_HZ`.
 
-    At most :data:`HUMAN_MAX_HZ`: a narrow disturbance in the calm segment (a hum,
-    a resonance) can hold more than the rest of the power once the linear detrend
-    of each Welch segment has taken the slowest motion out.
+    At most: a hum in calm segments can outweigh the motion a linear detrend left.
     """
     excess = np.clip(spec.psd - spec.noise_floor(), 0.0, None)
     excess[0] = 0.0  # the detrended DC bin says nothing about motion
@@ -148,7 +152,7 @@ def _edge(freq: np.ndarray, excess: np.ndarray, inside: int, outside: int, level
     return float(freq[inside] + (freq[outside] - freq[inside]) * (a - level) / (a - b))
 
 
-def _band_edges(
+def band_edges(
     freq: np.ndarray, excess: np.ndarray, k: int, ok: np.ndarray, first: int
 ) -> tuple[float, float]:
     """The half-power edges of the run of ``ok`` bins around the peak ``k``, from bin ``first``."""
@@ -164,24 +168,25 @@ def _band_edges(
 
 
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
-    """The vibration band and human band from the two spectra (None: no rise above the human band).
+    """The bins around the largest excess rising :data:`RISE_RATIO` above calm, to half power (None: none).
 
-    The band is the run of bins around the largest excess (above the human band)
-    where the vibrating density is at least :data:`RISE_RATIO` times the calm one and
-    the excess is at least :data:`BAND_EDGE` of its peak; its edges are interpolated
-    to the half-power crossing.
+    Above the human band by the resolution: nearer, the Hann window's leakage of
+    the faster motion in vibrating segments rises above calm too, falling from it.
     """
     freq = calm.frequency
     human = human_band_top(calm)
     excess = vibrating.psd - calm.psd
     with np.errstate(divide="ignore", invalid="ignore"):
         rise = np.where(calm.psd > 0, vibrating.psd / calm.psd, np.inf)
-    ok = (freq > human) & (rise >= RISE_RATIO) & (excess > 0)
-    if not ok.any():
+    lowest = human + vibrating.resolution_hz
+    ok = (freq > lowest) & (rise >= RISE_RATIO) & (excess > 0)
+    # a peak, not the tail of the human band's leakage falling from below
+    peaks = ok & np.concatenate(([False], excess[1:] > excess[:-1]))
+    if not peaks.any():
         return None
-    peak = int(np.argmax(np.where(ok, excess, -np.inf)))
-    f_low, f_high = _band_edges(freq, excess, peak, ok, 0)
-    f_low = max(f_low, human)
+    peak = int(np.argmax(np.where(peaks, excess, -np.inf)))
+    f_low, f_high = band_edges(freq, excess, peak, ok, 0)
+    f_low = max(f_low, lowest)
     return Bands(human, calm.noise_floor(), float(freq[peak]), f_low, f_high, float(rise[peak]))
 
 
@@ -213,9 +218,3 @@ def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
     ]
     peaks = [p for p in peaks if p.above_floor_db >= PEAK_ABOVE_FLOOR_DB]
     return tuple(sorted(peaks, key=lambda p: p.density, reverse=True))
-
-
-def half_power_band(spec: Spectrum, k: int, floor: float) -> tuple[float, float]:
-    """``(f_l, f_h)``, Hz: the half-power edges, above the noise floor, of the peak at bin ``k``."""
-    excess = spec.psd - floor
-    return _band_edges(spec.frequency, excess, k, np.ones(excess.size, bool), 1)
