@@ -177,16 +177,209 @@ static PyObject *py_windows(PyObject *self, PyObject *const *args, Py_ssize_t na
 }
 
 
+/* The CSV text of float64 columns, float.__repr__'s bytes ("%r" of each cell, joined by ',' and
+ * '\n'), several times faster than PyOS_double_to_string: the shortest decimal that reads back as
+ * the same double, the one nearest it when several (ties to an even last digit), found by the
+ * Schubfach algorithm (R. Giulietti, "The Schubfach way to render doubles", 2020), written here
+ * from the paper, then laid out as repr lays it out. tests/test_csv_out.py holds it to repr. */
+
+enum { G_MIN = -292, G_MAX = 324, LIMBS = 42 };
+
+/* For m in G_MIN..G_MAX: 10^m = beta 2^r with 2^125 <= beta < 2^126, and g = floor(beta) + 1
+ * as its high and low 63 bits. Made exactly, once, from integers of 32-bit limbs. */
+typedef struct {
+    uint64_t g1, g0;
+    int r;
+} power_of_ten;
+static power_of_ten powers[G_MAX - G_MIN + 1];
+static int powers_made;
+
+static int bit_length(const uint32_t *x) {
+    int n = 32 * LIMBS;
+    while (n > 0 && !(x[(n - 1) / 32] >> ((n - 1) % 32) & 1)) n--;
+    return n;
+}
+
+static uint64_t bits_from(const uint32_t *x, int from, int count) {
+    uint64_t out = 0;
+    int i;
+    for (i = count - 1; i >= 0; i--) {
+        int at = from + i;
+        out = out << 1 | (at >= 0 && at < 32 * LIMBS ? (x[at / 32] >> (at % 32)) & 1 : 0);
+    }
+    return out;
+}
+
+/* beta = floor(x / 2^shift) (shift < 0: x shifted up) for a power of ten held as x / 2^shift */
+static void set_power(int m, const uint32_t *x, int shift, int r) {
+    power_of_ten *p = &powers[m - G_MIN];
+    uint64_t lo = bits_from(x, shift, 63) + 1, hi = bits_from(x, shift + 63, 63);
+    p->g0 = lo & (((uint64_t)1 << 63) - 1);
+    p->g1 = hi + (lo >> 63);
+    p->r = r;
+}
+
+static void make_powers(void) {
+    uint32_t x[LIMBS] = {1}, y[LIMBS] = {0};
+    int lengths[G_MAX + 1], m, i;
+    for (m = 0; m <= G_MAX; m++) { /* x = 10^m */
+        uint64_t carry = 0;
+        lengths[m] = bit_length(x);
+        set_power(m, x, lengths[m] - 126, lengths[m] - 126);
+        for (i = 0; i < LIMBS; i++, carry >>= 32) x[i] = (uint32_t)(carry += (uint64_t)x[i] * 10);
+    }
+    /* y = floor(2^top / 10^j): floors of floors are the floor of the whole quotient */
+    y[LIMBS - 1] = 1u << 31;
+    for (m = -1; m >= G_MIN; m--) {
+        int top = 32 * LIMBS - 1, n = lengths[-m] + 125; /* beta = floor(2^n / 10^-m) */
+        uint64_t rest = 0;
+        for (i = LIMBS - 1; i >= 0; i--) {
+            rest = rest << 32 | y[i];
+            y[i] = (uint32_t)(rest / 10);
+            rest %= 10;
+        }
+        set_power(m, y, top - n, -n);
+    }
+    powers_made = 1;
+}
+
+static uint64_t high64(uint64_t a, uint64_t b) {
+#ifdef __SIZEOF_INT128__
+    return (uint64_t)((unsigned __int128)a * b >> 64);
+#else
+    uint64_t a0 = a & 0xffffffffu, a1 = a >> 32, b0 = b & 0xffffffffu, b1 = b >> 32;
+    uint64_t mid = (a0 * b0 >> 32) + (a0 * b1 & 0xffffffffu) + (a1 * b0 & 0xffffffffu);
+    return a1 * b1 + (a0 * b1 >> 32) + (a1 * b0 >> 32) + (mid >> 32);
+#endif
+}
+
+/* floor(g cp / 2^127), its lowest bit set when the quotient is not exact (round to odd) */
+static uint64_t scaled(const power_of_ten *p, uint64_t cp) {
+    uint64_t z = (p->g1 * cp >> 1) + high64(p->g0, cp);
+    uint64_t low = z & (((uint64_t)1 << 63) - 1);
+    return (high64(p->g1, cp) + (z >> 63)) | (low != 0);
+}
+
+/* v = c 2^q > 0 as digits * 10^exponent, the digits the shortest that round to v */
+static uint64_t shortest(uint64_t c, int q, int *exponent) {
+    const uint64_t c_min = (uint64_t)1 << 52;
+    uint64_t out = c & 1, cb = c << 2, cbl, vb, vbl, vbr, s, t, s10, t10;
+    const power_of_ten *p;
+    int k, h;
+    if (c != c_min || q == -1074) { /* the neighbours of v are equally far */
+        cbl = cb - 2;
+        k = (int)((int64_t)q * 661971961083 >> 41); /* floor(log10(2^q)) */
+    } else {                                       /* the one below is half as far */
+        cbl = cb - 1;
+        k = (int)(((int64_t)q * 661971961083 - 274743187321) >> 41); /* floor(log10(2^q 3/4)) */
+    }
+    p = &powers[-k - G_MIN];
+    h = q + p->r + 127;
+    vb = scaled(p, cb << h); /* 4 v 10^-k, and the bounds of what rounds to v */
+    vbl = scaled(p, cbl << h) + out;
+    vbr = scaled(p, (cb + 2) << h) - out;
+    s = vb >> 2;
+    s10 = s / 10 * 10; /* one digit fewer: the rounding interval holds at most one of these */
+    t10 = s10 + 10;
+    if ((vbl <= s10 << 2) != ((t10 << 2) <= vbr)) {
+        *exponent = k;
+        return vbl <= s10 << 2 ? s10 : t10;
+    }
+    t = s + 1;
+    *exponent = k;
+    if ((vbl <= s << 2) != ((t << 2) <= vbr)) return vbl <= s << 2 ? s : t;
+    if (vb < 4 * s + 2 || (vb == 4 * s + 2 && (s & 1) == 0)) return s; /* the nearest */
+    return t;
+}
+
+static const char pairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+/* repr's text of x into text (at most 24 characters); its length */
+static size_t double_repr(double x, char *text) {
+    uint64_t bits, c, digits;
+    int biased, q, exponent, n, point, i;
+    char d[20], *at = text;
+    memcpy(&bits, &x, sizeof bits);
+    biased = (int)(bits >> 52 & 0x7ff);
+    c = bits & ((((uint64_t)1) << 52) - 1);
+    if (biased == 0x7ff) {
+        if (c != 0) { /* repr says nan whatever its sign and payload */
+            memcpy(text, "nan", 3);
+            return 3;
+        }
+        if (bits >> 63) *at++ = '-';
+        memcpy(at, "inf", 3);
+        return (size_t)(at + 3 - text);
+    }
+    if (bits >> 63) *at++ = '-';
+    if (biased == 0 && c == 0) {
+        memcpy(at, "0.0", 3);
+        return (size_t)(at + 3 - text);
+    }
+    q = biased ? biased - 1075 : -1074;
+    if (biased) c |= (uint64_t)1 << 52;
+    if (q < 0 && q > -53 && (c & ((((uint64_t)1) << -q) - 1)) == 0) { /* an integer */
+        digits = c >> -q;
+        exponent = 0;
+    } else {
+        digits = shortest(c, q, &exponent);
+    }
+    while (digits % 10 == 0) {
+        digits /= 10;
+        exponent++;
+    }
+    for (n = 0; digits >= 10; digits /= 100, n += 2) /* two digits a division */
+        memcpy(d + 18 - n, pairs + 2 * (digits % 100), 2);
+    if (digits) d[19 - n++] = (char)('0' + digits);
+    point = exponent + n; /* repr's "decpt": the value is 0.d1d2... 10^point */
+    if (point > -4 && point <= 16) {
+        if (point <= 0) {
+            memcpy(at, "0.", 2);
+            at += 2;
+            for (i = point; i < 0; i++) *at++ = '0';
+            memcpy(at, d + 20 - n, (size_t)n);
+            at += n;
+        } else if (point >= n) {
+            memcpy(at, d + 20 - n, (size_t)n);
+            at += n;
+            for (i = n; i < point; i++) *at++ = '0';
+            memcpy(at, ".0", 2);
+            at += 2;
+        } else {
+            memcpy(at, d + 20 - n, (size_t)point);
+            at += point;
+            *at++ = '.';
+            memcpy(at, d + 20 - n + point, (size_t)(n - point));
+            at += n - point;
+        }
+        return (size_t)(at - text);
+    }
+    *at++ = d[20 - n];
+    if (n > 1) {
+        *at++ = '.';
+        memcpy(at, d + 21 - n, (size_t)(n - 1));
+        at += n - 1;
+    }
+    point--;
+    *at++ = 'e';
+    *at++ = point < 0 ? '-' : '+';
+    if (point < 0) point = -point;
+    if (point >= 100) *at++ = (char)('0' + point / 100);
+    *at++ = (char)('0' + point / 10 % 10);
+    *at++ = (char)('0' + point % 10);
+    return (size_t)(at - text);
+}
+
 /* csv_rows(columns): the CSV rows ("a,b,c\n" each) of equal-length 1-D float64 arrays, as
- * bytes. Each cell is float.__repr__'s own text (PyOS_double_to_string, 'r', with the ".0"
- * of repr), so the bytes are the Python writer's; a cell of the same bits as the one above
- * reuses its text (a flag, an index at rest). */
+ * bytes; a cell of the same bits as the one above reuses its text (a flag, an index at rest). */
 typedef struct {
     Py_buffer view;
     uint64_t bits;
-    int have;
     size_t len;
-    char text[40];
+    char text[32];
 } csv_column;
 
 static PyObject *py_csv_rows(PyObject *self, PyObject *arg) {
@@ -194,7 +387,6 @@ static PyObject *py_csv_rows(PyObject *self, PyObject *arg) {
     csv_column *cols = NULL;
     Py_ssize_t ncol, n = 0, k, i, got = 0;
     char *buf = NULL, *at;
-    size_t cap;
     seq = PySequence_Fast(arg, "csv_rows() takes a sequence of float64 arrays");
     if (seq == NULL) return NULL;
     ncol = PySequence_Fast_GET_SIZE(seq);
@@ -213,41 +405,31 @@ static PyObject *py_csv_rows(PyObject *self, PyObject *arg) {
         result = PyBytes_FromStringAndSize("", 0);
         goto done;
     }
-    /* a repr is at most 24 characters ("-2.2250738585072014e-308"), plus its separator */
-    cap = (size_t)n * (size_t)ncol * 25;
-    buf = PyMem_Malloc(cap);
+    buf = PyMem_Malloc((size_t)n * (size_t)ncol * 25); /* 24 characters a cell at most, and , */
     if (buf == NULL) {
         PyErr_NoMemory();
         goto done;
     }
+    if (!powers_made) make_powers();
     at = buf;
+    Py_BEGIN_ALLOW_THREADS;
     for (i = 0; i < n; i++) {
         for (k = 0; k < ncol; k++) {
             csv_column *c = &cols[k];
-            double x = ((const double *)c->view.buf)[i];
             uint64_t bits;
-            memcpy(&bits, &x, sizeof bits);
-            if (!c->have || bits != c->bits) {
-                char *text = PyOS_double_to_string(x, 'r', 0, Py_DTSF_ADD_DOT_0, NULL);
-                size_t len;
-                if (text == NULL) goto done;
-                len = strlen(text);
-                if (len >= sizeof c->text) {
-                    PyMem_Free(text);
-                    PyErr_SetString(PyExc_SystemError, "csv_rows: unexpected float text");
-                    goto done;
-                }
-                memcpy(c->text, text, len);
-                PyMem_Free(text);
-                c->len = len;
+            memcpy(&bits, (const double *)c->view.buf + i, sizeof bits);
+            if (i == 0 || bits != c->bits) {
+                double x;
+                memcpy(&x, &bits, sizeof x);
+                c->len = double_repr(x, c->text);
                 c->bits = bits;
-                c->have = 1;
             }
             memcpy(at, c->text, c->len);
             at += c->len;
             *at++ = k + 1 < ncol ? ',' : '\n';
         }
     }
+    Py_END_ALLOW_THREADS;
     result = PyBytes_FromStringAndSize(buf, at - buf);
 done:
     PyMem_Free(buf);
