@@ -93,12 +93,26 @@ def test_a_log_is_opened_as_for_one_signal(tmp_path: Path, kind: str) -> None:
     assert len(alone) > len(every)
 
 
-def _survey_opens(log: Path, picked: list[str], where: Path, failed: int = 0) -> list[str]:
+@pytest.mark.parametrize("kind", ["json_mcap", "ros1", "ros2_sqlite3"])
+def test_a_pattern_lists_and_reads_the_log_in_one_opening(tmp_path: Path, kind: str) -> None:
+    """A pattern makes the survey list the log, then read it: each file is opened once."""
+    log, signals = _logs(tmp_path)[kind]
+    topic = signals[0].rsplit(".", 1)[0]
+    named = [s for s in signals if s.startswith(topic + ".")]
+    pattern = _survey_opens(log, [topic + ".*"], tmp_path / "pattern", rows=None)
+    assert pattern and sorted(pattern) == sorted(set(pattern))  # nothing opened twice
+    assert sorted(pattern) == sorted(_survey_opens(log, named, tmp_path / "named"))
+
+
+def _survey_opens(
+    log: Path, picked: list[str], where: Path, failed: int = 0, rows: int | None = -1
+) -> list[str]:
     """The files a survey of ``picked`` in a fresh copy of ``log`` opens; ``failed`` rows fail."""
     copy = fresh_copy(log, where)
     with opens(copy) as seen:
-        rows = survey([copy], picked, jobs=1)
-    assert len(rows) == len(picked) and len(rows.failed) == failed
+        got = survey([copy], picked, jobs=1)
+    assert rows is None or len(got) == len(picked)
+    assert len(got.failed) == failed
     return seen
 
 

@@ -15,7 +15,9 @@ finished one is waited for, and what a worker's death means (an :class:`_Executo
   fork from a ``forkserver`` (so that a caller's threads are not forked) that
   has loaded :mod:`~vibtool.survey.warm`, so a worker starts in milliseconds
   with the kernel and the readers' libraries loaded, and keeps the memory it
-  frees for its next log (:func:`_keep_freed_memory`). A worker that dies
+  frees for its next log (:func:`_keep_freed_memory`). The workers stay for the
+  next survey of this process (:func:`_workers`; they end with it), so a script
+  or notebook that surveys again finds them warm. A worker that dies
   (killed, out of memory, a crash in a reader) breaks the pool: the logs it and
   the others were surveying are tried once more, one at a time in a worker of
   their own (a new one after each death), so that a second death is that log's;
@@ -55,9 +57,11 @@ __all__ = ["Rows", "largest_first", "run_dask", "run_inline", "run_local"]
 Rows = list[LogRows]
 _Results = dict[int, LogRows]
 
-# In a worker process: which tasks it began (1) and ended (2), shared with the survey,
-# so that after a worker died the survey knows which logs were in flight.
-_STARTED: Any = None
+# In a worker process: the survey's array of the log each worker is on (its number + 1, or
+# 0) and this worker's place in it, so that after a worker died the survey knows which logs
+# were in flight.
+_ON: Any = None
+_PLACE = 0
 
 # glibc's mallopt parameters, and what a worker sets them to: freed memory is kept
 # (a log's arrays come from the heap and go back to it, not to the system)
@@ -86,22 +90,25 @@ def _end_worker(signum: int, frame: object) -> None:
     raise SystemExit(128 + signum)
 
 
-def _start_worker(started: Any) -> None:
+def _start_worker(on: Any, places: Any) -> None:
     """Initialise a local worker: Ctrl-C is the survey's to handle, not each worker's."""
-    global _STARTED
+    global _ON, _PLACE
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _end_worker)
     _keep_freed_memory()
-    _STARTED = started
+    with places.get_lock():
+        _PLACE = places.value
+        places.value += 1
+    _ON = on
 
 
 def _run_numbered(number: int, task: LogTask) -> LogRows:
-    _STARTED[number] = 1
+    _ON[_PLACE] = number + 1
     try:
         rows = survey_log(task)
     except SystemExit as stop:  # stopped mid-log: the pool would run its next task, so end here
         os._exit(stop.code if isinstance(stop.code, int) else 1)
-    _STARTED[number] = 2
+    _ON[_PLACE] = 0
     return rows
 
 
@@ -245,33 +252,44 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
+#: The pool of local workers the last survey left, its size and the logs its workers are on.
+_KEPT: list[tuple[int, ProcessPoolExecutor, Any]] = []
+
+
+def _workers(ctx: BaseContext, size: int, *, kept: bool = True) -> tuple[ProcessPoolExecutor, Any]:
+    """``size`` local workers and the logs they are on: the last survey's, if it had as many."""
+    if kept and _KEPT:
+        had, pool, on = _KEPT.pop()
+        if had == size:
+            return pool, on
+        pool.shutdown(wait=False)
+    on, places = ctx.RawArray("q", size), ctx.Value("i", 0)
+    pool = ProcessPoolExecutor(
+        size, mp_context=ctx, initializer=_start_worker, initargs=(on, places)
+    )
+    return pool, on
+
+
 class _Pool(_Executor):
     """Local worker processes, given no more logs than there are workers.
 
     A death breaks the pool: the logs that finished are kept, the others are
     left undone (:func:`run_local` sorts out whose death it was). ``alone``: one
     worker, and a death is the log's own (its rows say so), the next log going
-    on in a new worker.
+    on in a new worker; such a pool is not kept.
     """
 
     def __init__(
-        self,
-        tasks: Sequence[LogTask],
-        ctx: BaseContext,
-        started: Any,
-        workers: int,
-        *,
-        alone: bool = False,
+        self, tasks: Sequence[LogTask], ctx: BaseContext, workers: int, *, alone: bool = False
     ) -> None:
         super().__init__(tasks)
-        self.ctx, self.started, self.alone = ctx, started, alone
+        self.ctx, self.alone = ctx, alone
         self.slots = 1 if alone else workers
-        self.pool = self._new()
+        self.pool, self.on = _workers(ctx, self.slots, kept=not alone)
 
-    def _new(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(
-            self.slots, mp_context=self.ctx, initializer=_start_worker, initargs=(self.started,)
-        )
+    def in_flight(self) -> set[int]:
+        """The logs the workers were on (when the pool broke)."""
+        return {n - 1 for n in self.on if n}
 
     def submit(self, number: int) -> Future:
         return self.pool.submit(_run_numbered, number, self.tasks[number])
@@ -285,14 +303,17 @@ class _Pool(_Executor):
                 return None
         # its second death: report it, go on in a new worker
         self.pool.shutdown(wait=True)
-        self.pool = self._new()
+        self.pool, self.on = _workers(self.ctx, 1, kept=False)
         return LogRows(tuple(died_rows(self.tasks[number], 2)))
 
     def stop(self, futures: Collection[Any]) -> None:
         _stop(self.pool)
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True)
+        if self.alone or self.broken:
+            self.pool.shutdown(wait=True)
+        else:  # warm, for the next survey
+            _KEPT.append((self.slots, self.pool, self.on))
 
 
 def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> Rows:
@@ -313,22 +334,22 @@ def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> 
         Each task's rows (and warnings), in the tasks' order.
     """
     ctx = _context()
-    started = ctx.RawArray("b", max(len(tasks), 1))
     results: _Results = {}
     left = largest_first(tasks)
     suspects: list[int] = []
     while left:
         before = len(left)
-        pool = _Pool(tasks, ctx, started, min(jobs, len(left)))
+        pool = _Pool(tasks, ctx, min(jobs, len(left)))
         left = _drive(pool, left, results, done)
         # begun and not ended when the pool broke: one of them killed it
-        suspects += [i for i in left if started[i] == 1]
-        left = [i for i in left if started[i] != 1]
+        flying = pool.in_flight()
+        suspects += [i for i in left if i in flying]
+        left = [i for i in left if i not in flying]
         if len(left) == before:  # the pool broke before any log began: try each alone
             suspects += left
             left = []
     if suspects:
-        _drive(_Pool(tasks, ctx, started, 1, alone=True), suspects, results, done)
+        _drive(_Pool(tasks, ctx, 1, alone=True), suspects, results, done)
     return [results[i] for i in range(len(tasks))]
 
 

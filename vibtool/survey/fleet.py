@@ -34,7 +34,7 @@ from .discover import find_logs
 from .executors import run_dask, run_inline, run_local
 from .names import unique_parts
 from .rows import SurveyResult, SurveyRow
-from .run import LogTask, error_rows
+from .run import LogRows, LogTask, error_rows
 
 __all__ = ["check_timelines", "default_jobs", "survey"]
 
@@ -206,44 +206,25 @@ def survey(
         raise ConfigError(f"{arg('jobs')} must be 1 or more, got {jobs!r}")
     request = request or SignalRequest()
     patterns = _signals(signals, request)
-    request = dataclasses.replace(request, signal=None)
     configs = SignalConfigs.of(config)
     folder = None if timelines is None else check_timelines(timelines, overwrite=overwrite)
     found = find_logs(paths, exclude=[*exclude, *([folder] if folder else [])])
-    logs = [f for f in found if f.error is None]
-    parts = unique_parts((f.path for f in logs), "log")
-    tasks = [
-        LogTask(
-            log=f.path,
-            path=os.path.abspath(f.path),
-            signals=patterns,
-            request=request,
-            configs=configs,
-            timelines=None if folder is None else str(folder),
-            timeline_part=part,
-            overwrite=overwrite,
-            before_read=before_read,
-            strict=strict,
-        )
-        for f, part in zip(logs, parts)
-    ]
-    finished = 0
-
-    def done() -> None:
-        nonlocal finished
-        finished += 1
-        if progress is not None:
-            progress(finished, len(tasks))
-
-    if scheduler is not None:
-        per_task = run_dask(tasks, scheduler, done)
-    elif min(jobs or default_jobs(), len(tasks)) <= 1:
-        per_task = run_inline(tasks, done)
-    else:
-        per_task = run_local(tasks, min(jobs or default_jobs(), len(tasks)), done)
-    rows: list[SurveyRow] = [r for one in per_task for r in one.rows]
+    like = LogTask(
+        log="",
+        path="",
+        signals=patterns,
+        request=dataclasses.replace(request, signal=None),
+        configs=configs,
+        timelines=None if folder is None else str(folder),
+        overwrite=overwrite,
+        before_read=before_read,
+        strict=strict,
+    )
+    tasks = _tasks(like, [f.path for f in found if f.error is None])
+    per_task = _run(tasks, jobs, scheduler, progress)
     for text in dict.fromkeys(w for one in per_task for w in one.warnings):
         warnings.warn(text, VibtoolWarning, stacklevel=2)  # a worker's, said as if here
+    rows = [r for one in per_task for r in one.rows]
     for f in found:
         if f.error is not None:
             rows += error_rows(f.path, patterns, configs, f.error)
@@ -252,3 +233,35 @@ def survey(
         (r.signal for r in rows if r.error is None and r.unmatched is None), warn=True
     )
     return SurveyResult(tuple(r.spelled(flag) for r in rows))
+
+
+def _tasks(like: LogTask, logs: list[str]) -> list[LogTask]:
+    """A task per log, the others' fields as ``like``'s."""
+    parts = unique_parts(logs, "log")
+    return [
+        dataclasses.replace(like, log=log, path=os.path.abspath(log), timeline_part=part)
+        for log, part in zip(logs, parts)
+    ]
+
+
+def _run(
+    tasks: list[LogTask],
+    jobs: int | None,
+    scheduler: Any,
+    progress: Callable[[int, int], None] | None,
+) -> list[LogRows]:
+    """Each task's rows, by the executor the options choose."""
+    finished = 0
+
+    def done() -> None:
+        nonlocal finished
+        finished += 1
+        if progress is not None:
+            progress(finished, len(tasks))
+
+    workers = min(jobs or default_jobs(), len(tasks))
+    if scheduler is not None:
+        return run_dask(tasks, scheduler, done)
+    if workers <= 1:
+        return run_inline(tasks, done)
+    return run_local(tasks, workers, done)

@@ -31,7 +31,7 @@ from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
-from ..readers import SignalOutcome, read_signal, read_signal_outcomes
+from ..readers import SignalOutcome, keep_open, read_signal, read_signal_outcomes
 from ..readers.contents import LogInventory, iso_utc
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
@@ -295,8 +295,9 @@ def survey_log(task: LogTask) -> LogRows:
         what ``task.before_read`` raises) is not caught; a ``VibtoolError``
         becomes the rows' ``error``.
     """
-    # the survey's bar is over logs: no bar per log; each row records its own warnings
-    with _ONE_AT_A_TIME, silenced(), warnings.catch_warnings(record=True) as seen:
+    # the survey's bar is over logs: no bar per log; each row records its own warnings;
+    # the log is opened once, for its listing (patterns) and its reading alike
+    with _ONE_AT_A_TIME, silenced(), keep_open(), warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         rows = _survey_log(task)
     return LogRows(rows, tuple(dict.fromkeys(_recorded_vibtool(seen))))
