@@ -23,7 +23,8 @@ repeats.
 on 1 M samples: ``vibtool analyze`` of a Parquet file and of the plain MCAP file
 with ``-o out.parquet`` against the floor (a fresh ``python -c`` that reads the
 same Parquet file with pyarrow and writes five float64 columns): target <= 1.3x;
-and ``-o out.csv`` against ``-o out.parquet``: target <= 0.3 s more. Not a test: it prints, it does not assert (except that the fast path
+and ``-o out.csv`` against ``-o out.parquet``: target <= 0.3 s more. Modules are
+byte-compiled first, as an installed package has them. Not a test: it prints, it does not assert (except that the fast path
 and the loop read the same numbers).
 """
 
@@ -39,7 +40,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _timing import best_of
+from _timing import best_of, installed_env
 
 RATE = 500.0
 TOPIC = "/wrench"
@@ -272,10 +273,11 @@ def whole_process(n: int, tmp: Path, repeats: int) -> None:
         ],
     }  # fmt: skip
     best = {name: float("inf") for name in runs}
-    for _ in range(repeats + 1):  # the first round warms the caches; best of all
+    env = installed_env(tmp / "pyc")
+    for _ in range(repeats + 1):  # the first round byte-compiles, warms the caches; best of all
         for name, cmd in runs.items():
             start = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
+            subprocess.run(cmd, check=True, capture_output=True, env=env)
             best[name] = min(best[name], time.perf_counter() - start)
     floor = best["floor: pyarrow read + write 5 columns"]
     print(f"whole process, {n:,} samples, best of {repeats + 1}, alternated:")

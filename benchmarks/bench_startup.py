@@ -22,12 +22,13 @@ it does not assert.
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _timing import installed_env
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLE = ROOT / "sample_data" / "stiff_interaction.csv"
@@ -51,14 +52,6 @@ FRESH_TARGET = 1.3
 MESSAGE_READERS = (
     "rosbags", "mcap", "vibtool.readers.messages.bagread", "vibtool.readers.messages.mcapdecoded"
 )  # fmt: skip
-
-
-def _env(prefix: str) -> dict[str, str]:
-    env = dict(os.environ)
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
-    env["PYTHONPYCACHEPREFIX"] = prefix
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
 
 
 def _vibtool(*args: str) -> list[str]:
@@ -88,7 +81,7 @@ def main() -> None:
     opts = parser.parse_args()
     repeats = 3 if opts.quick else opts.repeats
     with tempfile.TemporaryDirectory() as tmp:
-        env = _env(str(Path(tmp) / "pyc"))
+        env = installed_env(Path(tmp) / "pyc")
         out = Path(tmp) / "out.csv"
         runs = {
             "floor: numpy loadtxt + savetxt": [sys.executable, "-c", FLOOR, str(SAMPLE)],
