@@ -1,15 +1,4 @@
-"""The fleet survey: many logs, many signals, one row per (log, signal), on one machine or on Dask.
-
-* :mod:`~vibtool.survey.fleet`: :func:`survey`, the library call behind ``vibtool survey``;
-* :mod:`~vibtool.survey.discover`: the logs under the paths;
-* :mod:`vibtool.readers.patterns`: the signals a pattern names in a log (shared with ``analyze``);
-* :mod:`~vibtool.survey.configs`: the observer's parameters by signal;
-* :mod:`~vibtool.survey.run`: one log's rows, in whichever process runs it;
-* :mod:`~vibtool.survey.executors`: this process, local processes, Dask;
-* :mod:`~vibtool.survey.rows` and :mod:`~vibtool.survey.table`: the rows, and
-  their CSV, JSON, Parquet and terminal forms;
-* :mod:`~vibtool.survey.names`: the file names of the timelines.
-"""
+"""The fleet survey: many logs, many signals, one row per (log, signal), on one machine or on Dask."""
 
 from __future__ import annotations
 

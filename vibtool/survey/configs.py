@@ -1,41 +1,9 @@
-"""Which observer parameters a survey uses for each signal: one config, or one per pattern.
+"""Which observer parameters a run uses for each signal: one config, or one per pattern.
 
-A survey looks its config up per signal (:meth:`SignalConfigs.for_signal`), so a
-tuning per axis is a table of patterns (``/wrench.wrench.force.*`` one tuning,
-``/joint_states.velocity[*]`` another) with a default for the rest.
-
-A config file (:func:`load_signal_configs`) holds them so::
-
-    # the default: every parameter, as 'vibtool tune' writes it
-    wide_window = 0.5
-    narrow_window = 0.02
-    scale = 20.0
-
-    [signal."/wrench.wrench.force.*"]     # what differs for these signals
-    scale = 5.0
-
-    [signal."/joint_states.velocity[*]"]
-    wide_window = 0.3
-    narrow_window = 0.01
-
-(in JSON, ``"signal": {"PATTERN": {...}}``). The rule:
-
-* the top-level keys are the default config, for every signal no table names:
-  a file ``vibtool tune`` writes is one, and a file without tables is read as
-  before (``wide_window`` and ``narrow_window`` are required);
-* a ``[signal."PATTERN"]`` table changes the fields it gives, for the signals
-  its pattern names (the syntax of :mod:`~vibtool.survey.patterns`, in table
-  or message syntax); each is validated whole, and an unknown field is an error
-  naming the field and the table. A limit the default sets cannot be turned
-  off in a table (TOML has no null): set it in the tables that want it instead;
-* the first table, in file order, whose pattern names a signal gives its
-  config: write the narrower patterns first;
-* the command line's parameter flags (``--wide-window``...) change every
-  config, the default's and each table's;
-* a pattern that names no signal of a log is nothing to that log (a survey
-  mixes logs of other kinds); one that names no signal of the whole survey is a
-  warning (:meth:`SignalConfigs.unmatched`), as a misspelt pattern would
-  otherwise leave the default in force unseen.
+A config file holds a default (its top-level keys, as ``vibtool tune`` writes them)
+and ``[signal."PATTERN"]`` tables of the fields that differ; the first table whose
+pattern names a signal gives its config; the command line's parameter flags change
+every config. The rule in full: ``docs/tuning.md``, "A tuning per signal".
 """
 
 from __future__ import annotations
@@ -63,18 +31,7 @@ __all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
 
 
 def config_json(config: ObserverConfig) -> str:
-    """``config`` as the compact JSON a survey row records.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The parameters.
-
-    Returns
-    -------
-    str
-        An object of every field in field order (``null`` for a limit that is off).
-    """
+    """``config`` as the compact JSON a survey row records (``null`` for a limit that is off)."""
     return json.dumps(config.to_dict(), separators=(",", ":"))
 
 

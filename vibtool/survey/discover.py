@@ -52,13 +52,7 @@ class FoundLog:
 
 
 def log_suffixes() -> tuple[str, ...]:
-    """The file suffixes of the registered readers (not their variants).
-
-    Returns
-    -------
-    tuple of str
-        Lower case, with the dot, in registry order.
-    """
+    """The file suffixes of the registered readers (not their variants), in registry order."""
     found: list[str] = []
     for reader in readers():
         if not reader.variant_of:

@@ -72,10 +72,9 @@ _KEEP = ((_M_TRIM_THRESHOLD, 2**31 - 1), (_M_MMAP_THRESHOLD, 32 * 2**20))
 def _keep_freed_memory() -> None:
     """Have this process's malloc keep what it frees, so the next log reuses it.
 
-    By default glibc gives large blocks (a log's arrays) back to the system
-    when freed, and the next log's arrays fault their pages in again, zeroed by
-    the kernel: about a tenth of a large log's time on a virtual machine. A
-    worker keeps its peak (one log's) instead. Nothing where malloc is not glibc's.
+    By default glibc gives large blocks (a log's arrays) back to the system, and the
+    next log's fault their pages in again, zeroed by the kernel: about a tenth of a
+    large log's time on a virtual machine. Nothing where malloc is not glibc's.
     """
     try:
         mallopt = ctypes.CDLL(None).mallopt
@@ -124,19 +123,8 @@ def _size(path: str) -> int:
 
 
 def largest_first(tasks: Sequence[LogTask]) -> list[int]:
-    """The tasks' numbers, largest log first (ties in the tasks' order).
-
-    Parameters
-    ----------
-    tasks : sequence of LogTask
-        The logs.
-
-    Returns
-    -------
-    list of int
-        Indices into ``tasks``: started in this order, the longest logs do not
-        come last, when one worker would survey them while the others idle.
-    """
+    """The tasks' numbers, largest log first (ties in the tasks' order): the longest logs
+    do not come last, when one worker would survey them while the others idle."""
     sizes = [_size(t.path) for t in tasks]
     return sorted(range(len(tasks)), key=lambda i: -sizes[i])
 
@@ -209,20 +197,7 @@ class _Inline(_Executor):
 
 
 def run_inline(tasks: Sequence[LogTask], done: Callable[[], None]) -> Rows:
-    """Survey the logs in this process, one after the other.
-
-    Parameters
-    ----------
-    tasks : sequence of LogTask
-        The logs.
-    done : callable
-        Called after each log.
-
-    Returns
-    -------
-    list of LogRows
-        Each task's rows (and warnings), in the tasks' order.
-    """
+    """Each task's rows, surveyed in this process one after the other; ``done()`` after each."""
     results: _Results = {}
     _drive(_Inline(tasks), range(len(tasks)), results, done)
     return [results[i] for i in range(len(tasks))]
@@ -317,22 +292,7 @@ class _Pool(_Executor):
 
 
 def run_local(tasks: Sequence[LogTask], jobs: int, done: Callable[[], None]) -> Rows:
-    """Survey the logs in ``jobs`` worker processes.
-
-    Parameters
-    ----------
-    tasks : sequence of LogTask
-        The logs.
-    jobs : int
-        How many processes at most.
-    done : callable
-        Called after each log.
-
-    Returns
-    -------
-    list of LogRows
-        Each task's rows (and warnings), in the tasks' order.
-    """
+    """Each task's rows, surveyed in ``jobs`` worker processes; ``done()`` after each."""
     ctx = _context()
     results: _Results = {}
     left = largest_first(tasks)
@@ -413,22 +373,8 @@ class _Dask(_Executor):
 
 
 def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Callable[[], None]) -> Rows:
-    """Survey the logs on a Dask cluster.
-
-    Parameters
-    ----------
-    tasks : sequence of LogTask
-        The logs; their paths must be readable by every worker.
-    scheduler : str or distributed.Client
-        The scheduler's address (``tcp://HOST:8786``), or a client of the
-        caller's (left open).
-    done : callable
-        Called after each log.
-
-    Returns
-    -------
-    list of LogRows
-        Each task's rows (and warnings), in the tasks' order.
+    """Each task's rows, surveyed on the Dask cluster of ``scheduler`` (an address, or a
+    client of the caller's, left open); ``done()`` after each.
 
     Raises
     ------

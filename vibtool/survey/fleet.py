@@ -1,15 +1,6 @@
 """A fleet survey: every log under some paths, every signal a pattern names, one row each.
 
-:func:`survey` is what ``vibtool survey`` runs, and a library call of its own,
-so that a survey can be run from a script or from one's own Dask code::
-
-    from distributed import Client
-    from vibtool.survey import survey
-
-    client = Client("tcp://scheduler:8786")
-    result = survey(["/data/bags"], ["/wrench.wrench.force.*"], scheduler=client)
-    worst = result.worst_first()[0]
-
+:func:`survey` is what ``vibtool survey`` runs, and a library call of its own.
 The logs are found (:func:`~vibtool.survey.discover.find_logs`) and sorted by
 path before anything runs, each log is one task (:class:`~vibtool.survey.run.LogTask`),
 and the rows come back by log, each log's in the order ``analyze`` gives its
@@ -40,12 +31,7 @@ __all__ = ["check_timelines", "default_jobs", "survey"]
 
 
 def default_jobs() -> int:
-    """How many worker processes a survey starts by default: the cores this process may use.
-
-    Returns
-    -------
-    int
-    """
+    """How many worker processes a survey starts by default: the cores this process may use."""
     try:
         return max(len(os.sched_getaffinity(0)), 1)
     except AttributeError:  # no affinity on this system (macOS, Windows)
@@ -53,19 +39,7 @@ def default_jobs() -> int:
 
 
 def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
-    """Check, and make, the folder a survey writes its timelines in.
-
-    Parameters
-    ----------
-    folder : str or Path
-        The folder; made if it does not exist (the folder holding it must).
-    overwrite : bool
-        Whether it may already hold files (a timeline then replaces one of its name).
-
-    Returns
-    -------
-    Path
-        The folder, absolute.
+    """The folder a survey writes its timelines in, absolute; made if it does not exist.
 
     Raises
     ------

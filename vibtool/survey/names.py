@@ -31,28 +31,11 @@ _UNDERSCORES = re.compile(r"_{2,}")
 
 
 def safe_part(text: str, fallback: str = "log") -> str:
-    """``text`` as one part of a file name, by the module's rule.
+    """``text`` (a log's path, a signal's name) as one part of a file name, by the module's
+    rule; ``fallback`` when nothing of it is left (``"/"``, ``"..."``).
 
-    Parameters
-    ----------
-    text : str
-        A log's path or a signal's name, as the survey shows it.
-    fallback : str
-        The part when nothing of ``text`` is left (``"/"``, ``"..."``).
-
-    Returns
-    -------
-    str
-        Letters, digits, ``.``, ``-`` and single ``_`` only, neither starting
-        nor ending with one of ``.-_``, at most :data:`PART_LIMIT` characters
-        and 9 more.
-
-    Examples
-    --------
-    >>> safe_part("../logs/robot 1/run.bag")
-    'logs_robot_1_run.bag'
-    >>> safe_part("/joint_states.velocity[2]")
-    'joint_states.velocity_2'
+    >>> safe_part("../logs/robot 1/run.bag"), safe_part("/joint_states.velocity[2]")
+    ('logs_robot_1_run.bag', 'joint_states.velocity_2')
     """
     part = _UNDERSCORES.sub("_", _UNSAFE.sub("_", text)).strip("._-") or fallback
     if len(part) > PART_LIMIT:
@@ -62,20 +45,8 @@ def safe_part(text: str, fallback: str = "log") -> str:
 
 
 def unique_parts(texts: Iterable[str], fallback: str = "log") -> list[str]:
-    """:func:`safe_part` of each text, those that would repeat (without case) numbered.
-
-    Parameters
-    ----------
-    texts : iterable of str
-        In the order that decides which keeps the plain part: the first.
-    fallback : str
-        As :func:`safe_part`.
-
-    Returns
-    -------
-    list of str
-        One part per text, no two equal without case.
-    """
+    """:func:`safe_part` of each text, those that would repeat (without case) numbered
+    after the first."""
     used: set[str] = set()
     parts = []
     for text in texts:
@@ -90,16 +61,5 @@ def unique_parts(texts: Iterable[str], fallback: str = "log") -> list[str]:
 
 
 def timeline_name(log_part: str, signal_part: str) -> str:
-    """The file name of one timeline.
-
-    Parameters
-    ----------
-    log_part, signal_part : str
-        From :func:`unique_parts`.
-
-    Returns
-    -------
-    str
-        ``<log_part>__<signal_part>.csv``.
-    """
+    """The file name of one timeline, of parts from :func:`unique_parts`."""
     return f"{log_part}{SEPARATOR}{signal_part}.csv"

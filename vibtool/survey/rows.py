@@ -23,17 +23,7 @@ __all__ = ["COLUMNS", "SurveyResult", "SurveyRow", "figure"]
 
 
 def figure(value: float) -> float | None:
-    """``value`` as a row holds it: a float, or None where it is not finite.
-
-    Parameters
-    ----------
-    value : float
-        A figure of a summary.
-
-    Returns
-    -------
-    float or None
-    """
+    """``value`` as a row holds it: a float, or None where it is not finite."""
     value = float(value)
     return value if math.isfinite(value) else None
 

@@ -49,41 +49,15 @@ _ONE_AT_A_TIME = threading.Lock()
 
 @dataclass(frozen=True)
 class LogTask:
-    """What a worker needs to survey one log: its path and the options, no data.
+    """What a worker needs to survey one log: its path and the survey's options, no data."""
 
-    Attributes
-    ----------
-    log : str
-        The log's path as the rows show it.
-    path : str
-        The path to read (absolute, so that any worker finds it).
-    signals : tuple of str
-        Patterns and names (:mod:`~vibtool.readers.patterns`); empty: the
-        reader chooses, as ``analyze`` without ``--signal``.
-    request : SignalRequest
-        How to read (its ``signal`` is replaced by each signal's name).
-    configs : SignalConfigs
-        The observer's parameters by signal.
-    timelines : str or None
-        A folder to write each signal's timeline CSV in (absolute).
-    timeline_part : str
-        The log's part of its timelines' names (:mod:`~vibtool.survey.names`).
-    overwrite : bool
-        Whether a timeline file may replace one of the same name.
-    before_read : callable or None
-        Called with ``path`` in the worker before the log is read.
-    strict : bool
-        A pattern that names no signal in the log is an error row; otherwise
-        only when no pattern of the survey names any (else its row is ``unmatched``).
-    """
-
-    log: str
-    path: str
-    signals: tuple[str, ...]
-    request: SignalRequest
+    log: str  # as the rows show it
+    path: str  # absolute, so that any worker finds it
+    signals: tuple[str, ...]  # empty: the reader chooses, as analyze without --signal
+    request: SignalRequest  # its signal is replaced by each signal's name
     configs: SignalConfigs
-    timelines: str | None = None
-    timeline_part: str = "log"
+    timelines: str | None = None  # the folder (absolute)
+    timeline_part: str = "log"  # the log's part of its timelines' names
     overwrite: bool = False
     before_read: Callable[[str], None] | None = None
     strict: bool = False
@@ -91,17 +65,9 @@ class LogTask:
 
 @dataclass(frozen=True)
 class LogRows:
-    """What surveying one log gives, sent back from a worker as data.
-
-    Attributes
-    ----------
-    rows : tuple of SurveyRow
-        Its rows, messages unspelled (parameter references kept).
-    warnings : tuple of str
-        vibtool's warnings that are no one row's (listing the log for the
-        patterns, say), unspelled: the survey warns them again where it runs,
-        so a worker's are said as this process's are.
-    """
+    """What surveying one log gives, sent back from a worker as data: its rows, and the
+    warnings that are no one row's (listing the log for the patterns, say), which the
+    survey says again where it runs; messages unspelled (parameter references kept)."""
 
     rows: tuple[SurveyRow, ...]
     warnings: tuple[str, ...] = ()
@@ -110,23 +76,7 @@ class LogRows:
 def error_rows(
     log: str, signals: Sequence[str], configs: SignalConfigs, message: str
 ) -> list[SurveyRow]:
-    """One row per signal pattern (one row when none) of a log, each with ``message`` as its error.
-
-    Parameters
-    ----------
-    log : str
-        The log's path as shown.
-    signals : sequence of str
-        The survey's patterns.
-    configs : SignalConfigs
-        For each row's ``config``.
-    message : str
-        Why the log gave no figures.
-
-    Returns
-    -------
-    list of SurveyRow
-    """
+    """One row per signal pattern (one row when none) of a log, each with ``message`` as its error."""
     return [
         SurveyRow(log, s, error=message, config=config_json(configs.for_signal(s)))
         for s in (signals or ("",))
@@ -134,20 +84,7 @@ def error_rows(
 
 
 def died_rows(task: LogTask, times: int) -> list[SurveyRow]:
-    """The rows of a log whose worker process died ``times`` times while surveying it.
-
-    Parameters
-    ----------
-    task : LogTask
-        The log.
-    times : int
-        How many workers died on it.
-
-    Returns
-    -------
-    list of SurveyRow
-        One per pattern, with the error.
-    """
+    """The error rows of a log whose worker process died ``times`` times while surveying it."""
     message = (
         f"the worker process surveying this log died {times} time(s) (killed, out of memory, "
         f"or a crash while reading); look at it alone with "
@@ -270,30 +207,14 @@ def _read_once(task: LogTask, names: Sequence[str | None]) -> list[SignalOutcome
 
 
 def survey_log(task: LogTask) -> LogRows:
-    """Survey one log: a row per signal its patterns name, in the order ``analyze`` gives them.
+    """One log's rows, a row per signal its patterns name, in the order ``analyze`` gives them.
 
-    That is the patterns' order, each pattern's signals in its order (natural
-    order, the elements of an array in their message's order: joints as the
-    first message names them), each once; a pattern that names none has its
-    error row in its place.
-
-    Parameters
-    ----------
-    task : LogTask
-        The log and the options.
-
-    Returns
-    -------
-    LogRows
-        The rows and the log's other warnings, messages unspelled (parameter
-        references kept).
-
-    Raises
-    ------
-    Exception
-        Any exception but a :class:`~vibtool.errors.VibtoolError` (a bug, or
-        what ``task.before_read`` raises) is not caught; a ``VibtoolError``
-        becomes the rows' ``error``.
+    That is the patterns' order, each pattern's signals in its order (the elements
+    of an array as the first message names them), each once; a pattern that names
+    none has its error row in its place. Messages are unspelled (parameter
+    references kept). A :class:`~vibtool.errors.VibtoolError` becomes the rows'
+    ``error``; any other exception (a bug, or what ``task.before_read`` raises) is
+    not caught.
     """
     # the survey's bar is over logs: no bar per log; each row records its own warnings;
     # the log is opened once, for its listing (patterns) and its reading alike

@@ -1,13 +1,6 @@
-"""Imported once by the server that local survey workers fork from, so that each starts ready.
-
-Importing this module is its work: it imports what reading and observing a log
-needs (the observer's C kernel loads with it, in about a millisecond), and the
-tabular readers' libraries, which the readers import on first use: pandas and pyarrow's
-Parquet reader cost about 0.5 s, which each worker would otherwise pay again on
-its first log. :mod:`~vibtool.survey.executors` names it in
-:func:`multiprocessing.set_forkserver_preload`, so every worker, and every
-worker started again after one died, inherits all of it instead of paying it
-again; the cost is paid once per survey, before the first worker starts.
+"""Imported once by the server that local survey workers fork from (and by Dask workers,
+``--preload``), so that each starts with the readers' libraries and the kernel loaded:
+pandas and pyarrow's Parquet reader cost about 0.5 s, which each worker would pay again.
 """
 
 from __future__ import annotations
