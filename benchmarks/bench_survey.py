@@ -23,7 +23,8 @@ About two minutes.
      log; on two ideal cores ``--jobs 2`` cannot take less than that plus one
      more log;
    * the work alone: :func:`vibtool.survey.survey` called again in a process
-     that already has everything loaded (``jobs=2`` still starts two workers).
+     that already has everything loaded (``jobs=2`` finds the workers the last
+     survey of the process left, warm).
    * the same four logs as CSV, where each log is more work (parsing text)
      against the same start-up: how the speed-up grows with the work to share.
 
