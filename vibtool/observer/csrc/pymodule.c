@@ -3,7 +3,8 @@
  * Glue only: the state is any writable buffer (vibtool uses a bytearray, which pickles and
  * copies as bytes) checked with vib_valid before each use, so no Python object can make the
  * step index outside its memory; arrays are C-contiguous buffers of float64 ('d') or int8
- * ('b') (numpy arrays). vibtool/observer/kernel.py is the Python side.
+ * ('b') (numpy arrays). vibtool/observer/kernel.py is the Python side. And csv_rows, the
+ * text of the CSV writers' float rows (vibtool/outputs/writers.py), at the end.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
