@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = {
     "bench_observer.py": [],
     "bench_observers.py": [],
+    "bench_csv.py": [],
     "bench_simulate.py": [],
     "bench_startup.py": ["--repeats", "5"],
     "bench_readers.py": ["--whole"],
