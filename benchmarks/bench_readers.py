@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -256,7 +257,7 @@ def whole_process(n: int, tmp: Path, repeats: int) -> None:
     pd.DataFrame({"time": (log_ns - log_ns[0]) / 1e9, "v": make_force(n)}).to_parquet(table)
     vib = vibtool_command()
     runs = {
-        "floor: pyarrow read + write 5 columns": [
+        FLOOR: [
             sys.executable, "-c", PARQUET_FLOOR, str(table), str(tmp / "floor.parquet")
         ],
         "analyze big.parquet -o out.parquet": [
@@ -273,23 +274,39 @@ def whole_process(n: int, tmp: Path, repeats: int) -> None:
         ],
     }  # fmt: skip
     best = {name: float("inf") for name in runs}
+    cpu = dict(best)  # CPU time (user + system) of the process: what load changes least
     env = installed_env(tmp / "pyc")
     for _ in range(repeats + 1):  # the first round byte-compiles, warms the caches; best of all
         for name, cmd in runs.items():
-            start = time.perf_counter()
+            start, before = time.perf_counter(), _children_cpu()
             subprocess.run(cmd, check=True, capture_output=True, env=env)
             best[name] = min(best[name], time.perf_counter() - start)
-    floor = best["floor: pyarrow read + write 5 columns"]
-    print(f"whole process, {n:,} samples, best of {repeats + 1}, alternated:")
-    for name, wall in best.items():
-        print(f"  {name:<40} {wall:6.2f} s  {wall / floor:5.2f} x floor")
-    for source in ("big.parquet", "big.mcap"):
-        ratio = best[f"analyze {source} -o out.parquet"] / floor
-        extra = best[f"analyze {source} -o out.csv"] - best[f"analyze {source} -o out.parquet"]
+            cpu[name] = min(cpu[name], _children_cpu() - before)
+    print(f"whole process, {n:,} samples, best of {repeats + 1}, alternated (wall; CPU):")
+    for name in runs:
         print(
-            f"  {source}: Parquet out {ratio:.2f} x floor (target <= 1.3 {'PASS' if ratio <= 1.3 else 'FAIL'}); "
-            f"CSV out adds {extra:.2f} s (target <= 0.3 {'PASS' if extra <= 0.3 else 'FAIL'})"
+            f"  {name:<40} {best[name]:6.2f} s  {best[name] / best[FLOOR]:5.2f} x floor;"
+            f"  CPU {cpu[name]:6.2f} s  {cpu[name] / cpu[FLOOR]:5.2f} x floor"
         )
+    for source in ("big.parquet", "big.mcap"):
+        for what, times in (("wall", best), ("CPU", cpu)):
+            ratio = times[f"analyze {source} -o out.parquet"] / times[FLOOR]
+            extra = (
+                times[f"analyze {source} -o out.csv"] - times[f"analyze {source} -o out.parquet"]
+            )
+            print(
+                f"  {source}, {what}: Parquet out {ratio:.2f} x floor (target <= 1.3 "
+                f"{'PASS' if ratio <= 1.3 else 'FAIL'}); CSV out adds {extra:.2f} s "
+                f"(target <= 0.3 {'PASS' if extra <= 0.3 else 'FAIL'})"
+            )
+
+
+FLOOR = "floor: pyarrow read + write 5 columns"
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def report(r: dict[str, float | str]) -> None:
