@@ -1,27 +1,4 @@
-"""Log readers: the registry that picks a reader for a log, and reads, streams or lists it.
-
-A reader (see :class:`~vibtool.readers.base.Reader`) declares how it recognises
-its input and what it can do; the registry asks it and nothing else, so a new
-format is one module and one :func:`register` line::
-
-    class MyReader(BaseReader):
-        name, kind, suffixes = "mine", "my log", (".my",)
-        def sniff(self, head): return head.startswith(b"MY")
-        def read_signal(self, source, request): ...
-
-    register(MyReader())
-
-Readers are tried newest-registered first, so a later :func:`register` can
-replace a built-in. A file's content decides first (each reader's ``sniff`` of
-its first bytes; a file cut off inside a reader's ``magic`` bytes is that
-reader's too, so a few bytes of a bag are a truncated bag, not text), then its
-suffix; a folder belongs to the reader whose
-``folder_marker`` it holds (a ROS 2 bag's ``metadata.yaml``); other folders are
-refused. ``"-"`` is standard input, read by the reader its content fits, else by
-the ``fallback`` reader (CSV). A reader that is a ``variant_of`` the chosen one
-replaces it when it ``wants`` the request (``ros2 topic echo --csv`` output when
-``ros2_csv`` is set).
-"""
+"""Log readers: the registry that picks a reader for a log, and reads, streams or lists it."""
 
 from __future__ import annotations
 

@@ -1,23 +1,4 @@
-"""The reader protocol: what a log format declares, and the defaults a reader starts from.
-
-A reader is one log format. It says how it recognises its input (:attr:`~Reader.sniff`
-of the first bytes, and a reader's ``magic`` bytes, :attr:`~Reader.suffixes`,
-:attr:`~Reader.folder_marker` for
-formats stored as folders, :attr:`~Reader.variant_of` with :meth:`~Reader.wants`
-for a variant of another format's content that the request asks for) and what
-it can do: read one signal, read a table, open a stream for ``analyze
---stream``, list what a log holds for ``vibtool topics``. :class:`BaseReader`
-gives every capability a default that refuses with a message naming the format,
-so a reader overrides only what it can do. Tabular formats (CSV, Parquet) derive
-from :class:`TableReader`, which reads signals and lists columns through
-:meth:`~Reader.read_table`; message logs derive from
-:class:`~vibtool.readers.messages.reader.MessageReader`.
-
-A reader raises :class:`DamagedLogError` for content it cannot decode, and says
-which format the file was taken for and why (:func:`read_as`: its magic bytes,
-its suffix, its folder's marker), since a damaged file is often one of another
-format, or a cut-off one.
-"""
+"""The reader protocol: what a log format declares, and the defaults a reader starts from."""
 
 from __future__ import annotations
 
@@ -58,11 +39,7 @@ STDIN_NAME = "<stdin>"
 
 
 class DamagedLogError(InputError):
-    """A log whose bytes cannot be decoded: truncated, damaged, or another format.
-
-    Readers raise it for what is wrong with a file's content; the reader that
-    read the file adds which format it was read as, and why (:func:`read_as`).
-    """
+    """A log whose bytes cannot be decoded: truncated, damaged, or another format."""
 
 
 @runtime_checkable
@@ -187,27 +164,12 @@ class Reader(Protocol):
         ros_distro: str | None = None,
         timing: bool = True,
     ) -> LogInventory:
-        """List what the log holds (``label``: how to call it).
-
-        With ``timing`` False a message log may leave its topics' timing out
-        (reading one message per topic, not all): enough to match signal names.
-        """
+        """List what the log holds (``label``: how to call it)."""
         ...
 
 
 def source_name(source: Path | BinaryIO | str) -> str:
-    """The name of ``source`` for messages.
-
-    Parameters
-    ----------
-    source : Path, str or binary file
-        A path, or an open file (standard input, a buffer).
-
-    Returns
-    -------
-    str
-        The path as given, or ``"<stdin>"`` for a file without a useful name.
-    """
+    """The name of ``source`` for messages."""
     if isinstance(source, str | Path):
         return str(source)
     name = getattr(source, "name", None)
@@ -216,22 +178,7 @@ def source_name(source: Path | BinaryIO | str) -> str:
 
 
 def read_bytes(source: Path | BinaryIO) -> bytes:
-    """All bytes of ``source``.
-
-    Parameters
-    ----------
-    source : Path or binary file
-        What to read.
-
-    Returns
-    -------
-    bytes
-
-    Raises
-    ------
-    InputError
-        If the file cannot be read (the message names it and says why).
-    """
+    """All bytes of ``source``."""
     try:
         if isinstance(source, str | Path):
             return Path(source).read_bytes()
@@ -248,23 +195,7 @@ def stream_from(
     *,
     label: str,
 ) -> Iterator[SignalStream]:
-    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path.
-
-    Parameters
-    ----------
-    make : callable
-        A stream class, e.g. :class:`~vibtool.readers.tabular.csv_stream.CsvStream`.
-    source : Path or binary file
-        A path is opened (and closed when the context ends); a file is used as it is.
-    request : SignalRequest
-        What to read.
-    label : str
-        Name of the input for messages.
-
-    Yields
-    ------
-    SignalStream
-    """
+    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path."""
     if isinstance(source, Path):
         with source.open("rb") as handle:
             yield make(handle, request, source=label)
@@ -281,21 +212,7 @@ def _named_buffer(data: bytes, name: str) -> BinaryIO:
 
 
 def read_as(reader: Reader, source: Path | BinaryIO) -> str:
-    """Why ``source`` is read as ``reader``'s format, for errors about its content.
-
-    Parameters
-    ----------
-    reader : Reader
-        The reader the registry chose.
-    source : Path or binary file
-        What it reads.
-
-    Returns
-    -------
-    str
-        E.g. ``"detected as ROS 1 bag by its magic bytes"``, or
-        ``"detected as ROS 1 bag by its suffix '.bag'; it does not start with ..."``.
-    """
+    """Why ``source`` is read as ``reader``'s format, for errors about its content."""
     kind = reader.kind or reader.name
     if not isinstance(source, Path):
         return f"detected as {kind} by its content"
@@ -361,10 +278,7 @@ class BaseReader:
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Each signal by :meth:`read_signal`; a file object is read once, into memory.
-
-        A reader that can read several signals in one pass over its log overrides this.
-        """
+        """Each signal by :meth:`read_signal`; a file object is read once, into memory."""
         if isinstance(source, Path) or len(requests) < 2:
             return [attempt(partial(self.read_signal, source, r)) for r in requests]
         data = read_bytes(source)  # standard input can be read only once

@@ -1,25 +1,4 @@
-"""What a log holds, to choose ``--signal``: the records ``vibtool topics`` shows.
-
-For bags and MCAP, each topic with its type, message count, time span, rate,
-jitter and numeric field paths; for CSV and Parquet, the columns with their
-types, the row count and the timing of the time column (and, in a table where
-a row is a sample of some columns only, of each column). Readers build these
-(their ``inventory`` capability); :mod:`vibtool.readers.inventory` lists a log
-and formats the result.
-
-Rate, span and start are those ``analyze`` reports for the same samples (one
-source of truth): ``rate_hz`` is ``1 / T_s`` with ``T_s`` the median step
-(:func:`~vibtool.series.sampling.sample_rate`), ``span_s`` the seconds from the
-first sample to the last, ``start_utc`` the first sample's time (ISO 8601 UTC)
-where the log knows it. A table's times are read by the
-:class:`~vibtool.series.clock.TableClock` ``analyze`` reads them with (the unit
-a header preamble implies included). A topic's samples are its log times (when
-the recorder got each message; listing a log deserialises only the first
-message of each topic) with a burst logged at one instant counted once, as
-``analyze --time-source log`` reads them; ``analyze`` takes ``header.stamp``
-by default where a message has one. ``mean_rate_hz`` is ``(n - 1) / span``
-over all messages or rows, ``jitter_s`` the standard deviation of the steps.
-"""
+"""What a log holds, to choose ``--signal``: the records ``vibtool topics`` shows."""
 
 from __future__ import annotations
 
@@ -54,24 +33,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Timing:
-    """When the messages (or rows) of a series were logged, and the samples ``analyze`` reads.
-
-    Attributes
-    ----------
-    count : int
-        Number of messages, or of rows with a time.
-    start_ns, end_ns : int or None
-        First and last sample time, ns since the epoch (None for tables whose
-        times are not stamps since 1970, and without samples).
-    span_s, rate_hz, jitter_s : float or None
-        See the module docstring; None when there are fewer than 2 samples.
-    samples : int or None
-        The samples ``analyze`` reads: for messages, one per log time (a burst
-        logged at one instant is its last message, as ``analyze --time-source
-        log`` keeps it); for tables, the rows with a time.
-    mean_rate_hz : float or None
-        ``(count - 1) / span_s`` over all messages or rows.
-    """
+    """When the messages (or rows) of a series were logged, and the samples ``analyze`` reads."""
 
     count: int
     start_ns: int | None = None
@@ -84,11 +46,7 @@ class Timing:
 
     @classmethod
     def of_seconds(cls, seconds: np.ndarray, start_ns: int | None = None) -> Timing:
-        """Timing of a table's times in seconds, in row order (NaN left out).
-
-        ``start_ns``: the first time's ns since 1970, for stamps since 1970
-        (``seconds`` then count from it).
-        """
+        """Timing of a table's times in seconds, in row order (NaN left out)."""
         seconds = seconds[np.isfinite(seconds)]
         n = int(seconds.size)
         if n < 2:
@@ -140,23 +98,7 @@ class Timing:
 
 @dataclass(frozen=True)
 class FieldInfo:
-    """One numeric field of a topic.
-
-    Attributes
-    ----------
-    path : str
-        What to write after the topic in ``--signal /topic.path``.
-    type : str
-        ROS primitive type (``float64``, ...) or, for decoded MCAP messages,
-        the Python type of the value in the first message.
-    length : int or None
-        None for a scalar; for an array, its length in the first message (or
-        its fixed size); -1 when unknown (a topic without messages).
-    names : tuple of str or None
-        For an array whose elements have names (:func:`element_names`: the
-        ``name`` array beside it, as in ``sensor_msgs/JointState``), those of
-        the first message, in its order; None otherwise.
-    """
+    """One numeric field of a topic."""
 
     path: str
     type: str
@@ -170,10 +112,7 @@ class FieldInfo:
         return f"{self.path}[{self.length if self.length >= 0 else ''}]"
 
     def elements(self) -> list[str]:
-        """What to write after the topic for each element: ``path[name]``, else ``path[i]``.
-
-        Empty for a scalar or an array of unknown length.
-        """
+        """What to write after the topic for each element: ``path[name]``, else ``path[i]``."""
         if self.length is None:
             return []
         if self.names is not None:
@@ -193,28 +132,7 @@ _NOT_IN_NAMES = frozenset("[].*?")
 
 
 def element_names(names: object, length: int | None) -> tuple[str, ...] | None:
-    """The names of an array's elements, if they can name them in ``field[name]``.
-
-    A message's readers resolve ``velocity[elbow_joint]`` by the ``name``
-    array beside ``velocity`` (:mod:`vibtool.readers.messages.rosmsg`), so
-    ``/joint_states.velocity[*]`` is a signal per joint name. That holds when
-    the names can be written back: a sequence of ``length`` distinct strings,
-    each non-empty, without surrounding spaces, not all digits (``[2]`` is an
-    index) and without ``[``, ``]``, ``.``, ``*`` or ``?``. Otherwise the
-    elements are named by index.
-
-    Parameters
-    ----------
-    names : object
-        The ``name`` field beside the array in the first message (anything).
-    length : int or None
-        The array's length in that message.
-
-    Returns
-    -------
-    tuple of str or None
-        The names in the message's order, or None.
-    """
+    """The names of an array's elements, if they can name them in ``field[name]``."""
     if length is None or length <= 0 or isinstance(names, str | bytes):
         return None
     try:
@@ -233,19 +151,7 @@ def element_names(names: object, length: int | None) -> tuple[str, ...] | None:
 
 @dataclass(frozen=True)
 class TopicInfo:
-    """One topic of a bag or MCAP file.
-
-    Attributes
-    ----------
-    name, type : str
-        Topic name and message type (schema name for decoded MCAP).
-    timing : Timing
-        Count and log times of the messages read.
-    fields : tuple of FieldInfo
-        Numeric fields, in declaration order.
-    declared_count : int or None
-        The count the log's index or metadata declares (None when it has none).
-    """
+    """One topic of a bag or MCAP file."""
 
     name: str
     type: str
@@ -267,20 +173,7 @@ class TopicInfo:
 
 @dataclass(frozen=True)
 class ColumnInfo:
-    """One column of a table.
-
-    Attributes
-    ----------
-    name, dtype : str
-        Column name and pandas dtype.
-    numeric : bool
-        Numbers (not text, dates or true/false).
-    is_time : bool
-        The column ``analyze`` takes as the time when ``--time`` is not given.
-    timing : Timing or None
-        In a table where a row is a sample of some columns only (a PlotJuggler
-        export), the samples of this column; None in other tables.
-    """
+    """One column of a table."""
 
     name: str
     dtype: str
@@ -348,13 +241,7 @@ class LogInventory:
         request: SignalRequest | None = None,
         notes: Sequence[str] = (),
     ) -> LogInventory:
-        """The inventory of a table: its columns, rows and the time column found by name.
-
-        The times are read as ``analyze`` reads them (a
-        :class:`~vibtool.series.clock.TableClock`, with ``request``'s time unit,
-        e.g. the one a header preamble implies), so both report the same rate,
-        span and start. ``notes``: how the reader read the table, put first.
-        """
+        """The inventory of a table: its columns, rows and the time column found by name."""
         request = request or SignalRequest()
         names = [str(c) for c in frame.columns]
         try:

@@ -1,10 +1,4 @@
-"""What a log holds, to choose ``--signal``: the library side of ``vibtool topics``.
-
-:func:`inventory` asks the log's reader (its ``inventory`` capability) and
-:func:`format_inventory` gives the text ``vibtool topics`` prints. The records
-(:class:`LogInventory`, :class:`TopicInfo`, ...) are defined in
-:mod:`vibtool.readers.contents`, with the units of their fields.
-"""
+"""What a log holds, to choose ``--signal``: the library side of ``vibtool topics``."""
 
 from __future__ import annotations
 
@@ -78,18 +72,7 @@ def _table(rows: list[list[str]], right: set[int]) -> Iterator[str]:
 
 
 def format_inventory(inv: LogInventory) -> str:
-    """The text ``vibtool topics`` prints: a table, then each topic's numeric fields.
-
-    Parameters
-    ----------
-    inv : LogInventory
-        From :func:`inventory`.
-
-    Returns
-    -------
-    str
-        Lines ending in a newline.
-    """
+    """The text ``vibtool topics`` prints: a table, then each topic's numeric fields."""
     lines = _table_text(inv) if inv.is_table else _topics_text(inv)
     lines += [f"note: {n}" for n in inv.notes]
     return "\n".join(lines) + "\n"

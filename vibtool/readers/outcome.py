@@ -1,16 +1,4 @@
-"""What reading one signal of several gave: the signal or its error, and its own warnings.
-
-A reader that reads several signals of one log in one go
-(:meth:`~vibtool.readers.base.Reader.read_signal_outcomes`) gives each a
-:class:`SignalOutcome`: what reading that signal alone would give, its
-warnings included. The warnings of a step several signals share (opening the
-log, parsing a table, collecting a topic's fields) are recorded once
-(:func:`recorded`) and belong to every signal of that step; the warnings of
-one signal's own step (:func:`attempt`) to it alone. :func:`signals_of` turns
-the outcomes back into what :func:`vibtool.readers.read_signals` gives: each
-signal with the texts of its warnings in ``Signal.warnings`` (data, the same
-from a worker process), the first error raised.
-"""
+"""What reading one signal of several gave: the signal or its error, and its own warnings."""
 
 from __future__ import annotations
 
@@ -56,17 +44,7 @@ class SignalOutcome:
     warnings: tuple[warnings.WarningMessage | str, ...] = ()
 
     def result(self) -> Signal:
-        """The signal, vibtool's warnings in its ``warnings`` (others issued again); or raise the error.
-
-        Returns
-        -------
-        Signal
-
-        Raises
-        ------
-        VibtoolError
-            The error, when the signal could not be read (after issuing the warnings).
-        """
+        """The signal, vibtool's warnings in its ``warnings`` (others issued again); or raise the error."""
         said = texts(self.warnings)
         if self.error is not None:
             for text in said:
@@ -78,17 +56,7 @@ class SignalOutcome:
 
 
 def texts(said: Iterable[warnings.WarningMessage | str]) -> tuple[str, ...]:
-    """The texts of vibtool's warnings in ``said``; the others are issued again.
-
-    Parameters
-    ----------
-    said : iterable of warnings.WarningMessage or str
-        As :func:`recorded` recorded them (texts are kept as they are).
-
-    Returns
-    -------
-    tuple of str
-    """
+    """The texts of vibtool's warnings in ``said``; the others are issued again."""
     out = []
     for w in said:
         if isinstance(w, str):
@@ -103,17 +71,7 @@ def texts(said: Iterable[warnings.WarningMessage | str]) -> tuple[str, ...]:
 
 @contextmanager
 def recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
-    """Record every warning of the block into ``said`` instead of issuing it.
-
-    Parameters
-    ----------
-    said : list of warnings.WarningMessage
-        Extended with the block's warnings (also when it raises).
-
-    Yields
-    ------
-    None
-    """
+    """Record every warning of the block into ``said`` instead of issuing it."""
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         try:
@@ -124,20 +82,7 @@ def recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
 
 @contextmanager
 def shared(said: list[warnings.WarningMessage]) -> Iterator[None]:
-    """Record the warnings of a step several signals share; issue them again if it raises.
-
-    A step that raises fails every signal of the call, as it fails each alone,
-    after its warnings; recorded, they belong to every signal that went through it.
-
-    Parameters
-    ----------
-    said : list of warnings.WarningMessage
-        Extended with the block's warnings.
-
-    Yields
-    ------
-    None
-    """
+    """Record the warnings of a step several signals share; issue them again if it raises."""
     try:
         with recorded(said):
             yield
@@ -149,19 +94,7 @@ def shared(said: list[warnings.WarningMessage]) -> Iterator[None]:
 def attempt(
     read: Callable[[], Signal], before: Iterable[warnings.WarningMessage] = ()
 ) -> SignalOutcome:
-    """The outcome of ``read()``: its signal or its :class:`VibtoolError`, and its warnings.
-
-    Parameters
-    ----------
-    read : callable
-        Builds one signal.
-    before : iterable of warnings.WarningMessage
-        The warnings of the shared steps the signal came through, put first.
-
-    Returns
-    -------
-    SignalOutcome
-    """
+    """The outcome of ``read()``: its signal or its :class:`VibtoolError`, and its warnings."""
     said = list(before)
     try:
         with recorded(said):
@@ -172,13 +105,7 @@ def attempt(
 
 
 def reissue(said: Iterable[warnings.WarningMessage]) -> None:
-    """Issue recorded warnings again, from where they were issued, through the filters in force.
-
-    Parameters
-    ----------
-    said : iterable of warnings.WarningMessage
-        As :func:`recorded` recorded them.
-    """
+    """Issue recorded warnings again, from where they were issued, through the filters in force."""
     for w in said:
         module = next(
             (m for m in list(sys.modules.values()) if getattr(m, "__file__", None) == w.filename),
@@ -200,23 +127,7 @@ def reissue(said: Iterable[warnings.WarningMessage]) -> None:
 
 
 def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
-    """The signals of ``outcomes``, each with its warnings (:meth:`SignalOutcome.result`).
-
-    Parameters
-    ----------
-    outcomes : sequence of SignalOutcome
-        In the order of the requests.
-
-    Returns
-    -------
-    list of Signal
-
-    Raises
-    ------
-    VibtoolError
-        The error of the first outcome that has one (after issuing the
-        warnings of the outcomes up to it, each once).
-    """
+    """The signals of ``outcomes``, each with its warnings (:meth:`SignalOutcome.result`)."""
     failed = next((k for k, o in enumerate(outcomes) if o.error is not None), None)
     if failed is None:
         return [o.result() for o in outcomes]
@@ -227,18 +138,7 @@ def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
 
 
 def say(signals: list[Signal]) -> list[Signal]:
-    """``signals``, after issuing each of their warnings once (a :class:`VibtoolWarning`).
-
-    Parameters
-    ----------
-    signals : list of Signal
-        What was read.
-
-    Returns
-    -------
-    list of Signal
-        ``signals``, unchanged.
-    """
+    """``signals``, after issuing each of their warnings once (a :class:`VibtoolWarning`)."""
     for text in dict.fromkeys(w for s in signals for w in s.warnings):
         warnings.warn(text, VibtoolWarning, stacklevel=3)
     return signals

@@ -1,11 +1,4 @@
-"""The text and table readers' registry entries: what each format can do besides reading a signal.
-
-* :class:`CsvFormat`: CSV, also streamed (``analyze --stream``), and the reader of
-  whatever no reader recognises by its content (standard input);
-* :class:`ParquetFormat`: Parquet, which cannot be streamed, and says so;
-* :class:`Ros2CsvFormat`: ``ros2 topic echo --csv`` output, a variant of CSV's
-  content that the request picks (``ros2_csv`` set).
-"""
+"""The text and table readers' registry entries: what each format can do besides reading a signal."""
 
 from __future__ import annotations
 

@@ -1,28 +1,4 @@
-"""Raw messages of one topic from ROS 2 storage files, for the fast CDR path.
-
-:func:`read_raw` gathers the payloads of a topic's messages when they all have
-one byte length (else None), in log-time order, for
-:func:`vibtool.readers.messages._fastcdr.fast_field`. Storage access (what this module
-relies on):
-
-* rosbag2 sqlite3 (old and new schemas): tables ``topics(id, name, type,
-  serialization_format)`` and ``messages(id, topic_id, timestamp, data)``,
-  read in ``id`` order and stable-sorted by ``timestamp`` (what rosbags'
-  ``ORDER BY timestamp`` gives). Compressed messages are not CDR: None.
-* MCAP: the ``mcap`` library reads the summary (channels, schemas, chunk
-  indexes, statistics) and each Chunk record, and decompresses it (validating
-  its CRC). Two fixed layouts of the MCAP specification are read directly,
-  always at offsets that an index gives: a MessageIndex record (opcode ``0x07``,
-  ``uint64`` record length, ``uint16`` channel id, ``uint32`` byte length of the
-  entries, then ``(uint64 log_time, uint64 offset)`` entries), found through
-  ``ChunkIndex.message_index_offsets``; and the Message records it points at in
-  the decompressed chunk (opcode ``0x05``, ``uint64`` record length, ``uint16``
-  channel id, ``uint32`` sequence, ``uint64`` log_time, ``uint64`` publish_time,
-  then the payload). The opcode, length and channel of every one are checked.
-  Files without chunk indexes (unchunked) are read message by message with
-  ``mcap``'s own reader; files without a summary, or with chunks but no message
-  indexes, are not handled (None).
-"""
+"""Raw messages of one topic from ROS 2 storage files, for the fast CDR path."""
 
 from __future__ import annotations
 
@@ -182,12 +158,7 @@ def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
 
 
 def _mcap_unchunked(f: Any, channels: set[int]) -> RawMessages | None:
-    """Messages outside chunks have no index: read them one by one with ``mcap``.
-
-    No faster than deserialising, but it stops at the first message of another
-    length, so a topic the fast path cannot read costs little before the caller
-    deserialises it.
-    """
+    """Messages outside chunks have no index: read them one by one with ``mcap``."""
     from mcap.reader import SeekingReader
 
     f.seek(0)

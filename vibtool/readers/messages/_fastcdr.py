@@ -1,34 +1,4 @@
-"""Fast extraction of one numeric field from raw ROS 2 CDR messages.
-
-Deserialising a ROS 2 message in Python costs microseconds, so a million
-messages cost seconds. When every message of a topic has the same byte length
-(WrenchStamped, TwistStamped, Float64: the usual case), the field sits at the
-same byte offset in every message, and numpy can read the whole column at once.
-
-How it stays exact:
-
-1. The raw payloads are gathered into one ``(n, L)`` byte matrix; any message
-   of another length, or not little-endian CDR, means no fast path.
-2. The first message is walked with the CDR layout rules of the type definition
-   (each primitive aligned to its size, counted from the byte after the 4-byte
-   encapsulation header; strings and sequences are a ``uint32`` count, then
-   their bytes), giving the field's offset. Every ``uint32`` count read on the
-   way, and every string's NUL terminator, is recorded. The walk covers the
-   whole message, which must end where rosbags expects (at most 3 bytes of
-   padding).
-3. Those counts are checked in *every* message (one numpy column compare each):
-   if they all equal the first message's, every message has the first's layout,
-   so the offset holds for all of them. Otherwise (a frame_id that changes
-   length, a JointState whose joint count changes, ...): no fast path. Equal
-   byte lengths alone would not do: a string of another length can move a
-   later field while padding keeps the total.
-4. The first, the last and a random sample of messages are deserialised with
-   rosbags and must match the extracted numbers exactly.
-
-Any doubt returns None, and the caller deserialises every message itself.
-
-Reading the raw messages from sqlite3 and MCAP storage is :mod:`vibtool.readers.messages._cdrstore`'s.
-"""
+"""Fast extraction of one numeric field from raw ROS 2 CDR messages."""
 
 from __future__ import annotations
 
@@ -77,17 +47,7 @@ _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
 @dataclass(frozen=True)
 class FastField:
-    """One field of every message of a topic, in storage order.
-
-    Attributes
-    ----------
-    log_ns : ndarray of int64
-        When each message was logged (ns since the epoch).
-    header_ns : ndarray of int64 or None
-        ``header.stamp`` of each message in ns, when the type has a header.
-    values : ndarray of float64
-        The field of each message.
-    """
+    """One field of every message of a topic, in storage order."""
 
     log_ns: np.ndarray
     header_ns: np.ndarray | None
@@ -97,32 +57,7 @@ class FastField:
 def fast_field(
     storage: Any, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
 ) -> FastField | None:
-    """The field at ``path`` of every message on ``topic`` of a ``.db3`` or ``.mcap`` file.
-
-    Parameters
-    ----------
-    storage : Path or rosbags storage reader
-        A rosbag2 sqlite3 database or an MCAP file (ros2 profile, cdr encoding),
-        or rosbags' open reader of one (see :func:`~._cdrstore.read_raw`).
-    topic : str
-        The topic, e.g. ``"/wrench"``.
-    msgtype : str
-        Its message type, e.g. ``"geometry_msgs/msg/WrenchStamped"``.
-    path : tuple of str or int
-        Field path from the message root, e.g. ``("wrench", "force", "x")`` or
-        ``("velocity", 2)`` (an int indexes an array or sequence).
-    typestore : rosbags Typestore
-        Holds the definition of ``msgtype`` and the types it uses.
-
-    Returns
-    -------
-    FastField or None
-        The values in storage (log-time) order, or None when the fast path does
-        not apply (messages of different byte lengths, a path through a count
-        that varies, compression it cannot read, big-endian CDR, a field that
-        is not numeric, a verification mismatch, ...); the caller then
-        deserialises every message.
-    """
+    """The field at ``path`` of every message on ``topic`` of a ``.db3`` or ``.mcap`` file."""
     return fast_fields(storage, topic, msgtype, [path], typestore)[0]
 
 
@@ -160,10 +95,7 @@ def fast_fields(
 
 @dataclass(frozen=True)
 class _Layout:
-    """Where fields sit in the first message, and what must hold for the others to match it.
-
-    Offsets count from the start of the message, encapsulation header included.
-    """
+    """Where fields sit in the first message, and what must hold for the others to match it."""
 
     fields: dict[tuple[str | int, ...], tuple[int, str]]  # path -> (offset, base type)
     checks: tuple[tuple[int, str, int], ...]  # (offset, dtype, value) every message must have
@@ -342,10 +274,7 @@ def _verify(
     msgtype: str,
     typestore: Any,
 ) -> set[tuple[str | int, ...]]:
-    """Deserialise a sample of messages with rosbags: the fields that agree with it in all.
-
-    A field that differs in one message is left out; stamps that differ leave out all.
-    """
+    """Deserialise a sample of messages with rosbags: the fields that agree with it in all."""
     kept = set(columns)
     for i in _sample(len(raw.log_ns)).tolist():
         message = typestore.deserialize_cdr(

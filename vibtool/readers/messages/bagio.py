@@ -1,18 +1,4 @@
-"""Opening and decoding logs through ``rosbags``: ROS 1 bags, ROS 2 bags and ROS 2 MCAP files.
-
-* :func:`open_rosbags` opens them with rosbags' ``AnyReader``, with errors that
-  name the file and say what is wrong, and the distribution's type store for
-  bags that carry no type definitions; it checks the topics the storage
-  declares (names and types are text, counts are integers) before anyone uses
-  them;
-* :func:`raw_messages` gives the raw messages of an open log, each checked
-  (an integer time, bytes), the errors of a damaged chunk made one
-  :class:`~vibtool.readers.messages.damage.DamagedLogError`;
-* :class:`Decoder` deserialises messages, falling back to the distribution's
-  definition when the stored one is truncated;
-* :func:`storages` gives the storage readers of an open ROS 2 log, whose open
-  files (or databases) the fast CDR path reads through.
-"""
+"""Opening and decoding logs through ``rosbags``: ROS 1 bags, ROS 2 bags and ROS 2 MCAP files."""
 
 from __future__ import annotations
 
@@ -45,31 +31,7 @@ __all__ = ["open_rosbags"]
 
 @contextmanager
 def open_rosbags(paths: list[Path], source: str, ros_distro: str | None) -> Iterator[AnyReader]:
-    """Open ``paths`` with rosbags' ``AnyReader``; errors name the file and say what is wrong.
-
-    A ROS 2 folder whose metadata.yaml lists storage files it does not hold
-    (rosbags refuses it) is read from the storage files it does hold, with a
-    warning.
-
-    Parameters
-    ----------
-    paths : list of Path
-        One ROS 1 bag, one ROS 2 bag folder, or ROS 2 storage files.
-    source : str
-        Name of the log for messages.
-    ros_distro : str or None
-        The distribution whose type store serves bags without type definitions.
-
-    Yields
-    ------
-    rosbags.highlevel.AnyReader
-        Open (its ``paths`` say what was opened); closed when the context ends.
-
-    Raises
-    ------
-    InputError
-        If the log cannot be opened (damaged, truncated, another format).
-    """
+    """Open ``paths`` with rosbags' ``AnyReader``; errors name the file and say what is wrong."""
     from rosbags.highlevel import AnyReaderError
 
     held: list[Path] = [HeldPath(p) for p in paths]
@@ -219,13 +181,7 @@ def topics_of(reader: AnyReader) -> tuple[dict[str, str], dict[str, int]]:
 
 
 class Decoder:
-    """Deserialise raw messages of one type, falling back to a distribution's definition.
-
-    Bags can store truncated type definitions (rosbag2's ``talker.db3`` stores
-    ``rcl_interfaces/Log`` as just ``uint8 level``): when the stored definition
-    fails on a message and the distribution's type store knows the type and
-    decodes it, that definition is used from then on, with a warning.
-    """
+    """Deserialise raw messages of one type, falling back to a distribution's definition."""
 
     def __init__(
         self,

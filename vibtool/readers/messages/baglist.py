@@ -1,9 +1,4 @@
-"""What a log that ``rosbags`` reads holds: the listing behind ``vibtool topics`` for bags.
-
-One pass over every message collects the log times of each topic; only the
-first message of each topic is deserialised, for the lengths of its arrays
-and the names of their elements (the ``name`` array of a JointState).
-"""
+"""What a log that ``rosbags`` reads holds: the listing behind ``vibtool topics`` for bags."""
 
 from __future__ import annotations
 

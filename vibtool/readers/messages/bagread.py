@@ -1,19 +1,4 @@
-"""One field of one topic, from a log that ``rosbags`` reads (ROS 1 bag, ROS 2 bag, ROS 2 MCAP).
-
-:class:`RosbagsLog` is the message log a
-:class:`~vibtool.readers.messages.reader.MessageReader` reads through rosbags. Reading
-a topic's field:
-
-1. the field path is checked against the stored type definition, or the
-   distribution's when the stored one is truncated (with a warning);
-2. ROS 2 storage files are tried on the fast CDR path
-   (:func:`vibtool.readers.messages._fastcdr.fast_field`), which reads a whole column
-   with numpy or declines;
-3. otherwise every message is deserialised (:class:`~vibtool.readers.messages.bagio.Decoder`);
-4. when reading a folder gave fewer messages than metadata.yaml declares (its
-   QoS or file list disagrees with the storage), the storage files are read
-   directly, with a warning and a note.
-"""
+"""One field of one topic, from a log that ``rosbags`` reads (ROS 1 bag, ROS 2 bag, ROS 2 MCAP)."""
 
 from __future__ import annotations
 
@@ -93,11 +78,7 @@ class _OpenBag:
     def collect_fields(
         self, topic: str, texts: Sequence[str], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """The fields ``texts`` of every message on ``topic``, in one pass over its messages.
-
-        Each item is what reading that field alone gives, or the
-        error it raises.
-        """
+        """The fields ``texts`` of every message on ``topic``, in one pass over its messages."""
         reader, storage, source = self.reader, self.storage, self.source
         msgtype = self.topics[topic]
         declared = self.declared[topic]
@@ -247,12 +228,7 @@ def _slow(
     request: SignalRequest,
     source: str,
 ) -> dict[int, Samples | Exception]:
-    """One pass over the topic's messages: deserialise each and keep the fields.
-
-    ``plans`` share a type store (see :func:`_by_decoder`). A field that a
-    message lacks gets its error and is no longer read; an error of the pass
-    (a damaged message) goes to the fields still read.
-    """
+    """One pass over the topic's messages: deserialise each and keep the fields."""
     connections = [c for c in reader.connections if c.topic == topic]
     decode = Decoder(reader, msgtype, request.ros_distro, source, distro_first=plans[0].distro)
     stamps = plans[0].stamps
@@ -300,11 +276,7 @@ def _from_storage(
     request: SignalRequest,
     source: str,
 ) -> dict[int, Samples | Exception]:
-    """Read the topic from the storage files directly, ignoring metadata.yaml.
-
-    rosbags matches metadata.yaml's topics to the storage's by type and QoS; when
-    they differ it yields nothing, without an error.
-    """
+    """Read the topic from the storage files directly, ignoring metadata.yaml."""
     try:
         with open_rosbags(storage, source, request.ros_distro) as reader:
             types, _ = topics_of(reader)

@@ -1,11 +1,4 @@
-"""What to read from a message log (ROS 1 bag, ROS 2 bag, MCAP), and how to say what went wrong.
-
-* the topic and field of ``signal="/topic.field.path"``, with errors that list
-  what exists;
-* the options that message logs have no use for (a time column, a rate);
-* the error for a message log read as a table (a damaged file's is
-  :mod:`~vibtool.readers.messages.damage`'s).
-"""
+"""What to read from a message log (ROS 1 bag, ROS 2 bag, MCAP), and how to say what went wrong."""
 
 from __future__ import annotations
 
@@ -60,12 +53,7 @@ def _budget(source: str) -> int:
 
 
 def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tuple[str, str]:
-    """Split ``/topic.field.path`` into a topic of the log and the field path text.
-
-    The longest topic that ``signal`` starts with (followed by ``.`` or the end)
-    wins, since MCAP topics may themselves hold dots. A missing leading ``/`` is
-    forgiven.
-    """
+    """Split ``/topic.field.path`` into a topic of the log and the field path text."""
     if not topics:
         raise InputError(f"{source} holds no topics (no messages), so there is no signal to read")
     if not signal:

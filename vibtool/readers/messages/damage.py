@@ -1,21 +1,4 @@
-"""Damaged message logs: the exceptions each decoder raises on bad bytes, and the error vibtool gives.
-
-The libraries that decode bags and MCAP (rosbags, mcap and its decoders, apsw,
-the decompressors) were written for files that are whole. On damaged bytes
-they raise their own errors, and also the built-in ones their parsers run into
-(an ``IndexError`` past a cut buffer, a ``KeyError`` for an id no record
-defined, an ``assert`` on a record size, a ``TypeError`` from ``ord(b"")``).
-Each tuple here lists what one decoder raises on bad input, and is caught
-only around that decoder's own calls (:func:`guarded`, and the ``try`` blocks
-of the readers): our own code never runs inside, so its bugs still surface as
-tracebacks. ``MemoryError`` is never caught: the libraries read through a
-:class:`~vibtool.readers.messages.files.LogFile`, which refuses a read longer
-than what the file has left.
-
-:class:`~vibtool.readers.base.DamagedLogError` (re-exported here) is the
-:class:`~vibtool.errors.InputError` for a damaged file; the reader that read it
-adds why it was read as its format.
-"""
+"""Damaged message logs: the exceptions each decoder raises on bad bytes, and the error vibtool gives."""
 
 from __future__ import annotations
 
@@ -127,11 +110,7 @@ def _from_yaml(exc: BaseException) -> bool:
 def guarded(
     items: Iterable[_T], source: str, errors: tuple[type[BaseException], ...]
 ) -> Iterator[_T]:
-    """``items``, with the decoder ``errors`` raised while producing one made a :class:`DamagedLogError`.
-
-    Only the library's own ``next()`` is inside the ``try``: what the caller
-    does with each item is not.
-    """
+    """``items``, with the decoder ``errors`` raised while producing one made a :class:`DamagedLogError`."""
     iterator = iter(items)
     done = 0
     while True:

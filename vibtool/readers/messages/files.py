@@ -1,9 +1,4 @@
-"""Log files opened once per run (:func:`keep_open`), and read only where they hold bytes.
-
-rosbags and ``mcap`` open the files of a log by name; handed a :class:`HeldPath`,
-they get the run's one open :class:`LogFile` of it, which the registry's sniff, the
-listing, the fast CDR path and the decoding all share.
-"""
+"""Log files opened once per run (:func:`keep_open`), and read only where they hold bytes."""
 
 from __future__ import annotations
 
@@ -29,14 +24,7 @@ class LogFile:
         self.size = os.fstat(self._file.fileno()).st_size
 
     def read(self, size: int | None = -1) -> bytes:
-        """``size`` bytes (all that is left if negative); refused if the file ends sooner.
-
-        The guard against a damaged length: rosbags and ``mcap`` read a record,
-        a header or a string by the length the file declares (a ``uint32`` of
-        4 GiB, a ``uint64`` of 2**63), and Python allocates that much before it
-        finds the file shorter: a ``MemoryError`` (or an ``OverflowError``),
-        not an error saying the file is damaged.
-        """
+        """``size`` bytes (all that is left if negative); refused if the file ends sooner."""
         if size is None or size < 0:
             return self._file.read()
         at = self._file.tell()
@@ -156,24 +144,7 @@ class HeldPath(type(Path())):  # type: ignore[misc]
 
 
 def read_head(path: str | Path, size: int) -> bytes:
-    """The first ``size`` bytes of ``path`` (fewer if it is shorter), through the run's open file.
-
-    Parameters
-    ----------
-    path : str or Path
-        A file.
-    size : int
-        How many bytes.
-
-    Returns
-    -------
-    bytes
-
-    Raises
-    ------
-    OSError
-        If it cannot be opened.
-    """
+    """The first ``size`` bytes of ``path`` (fewer if it is shorter), through the run's open file."""
     if _RUN.get() is None:
         with open(path, "rb") as handle:
             return handle.read(size)

@@ -1,10 +1,4 @@
-"""MCAP files: ROS 2 CDR, ROS 1, JSON and protobuf message encodings.
-
-A file whose channels are all ``cdr`` (ROS 2; a bare rosbag2 ``.mcap`` is one)
-is read like a ROS 2 bag, through rosbags and the fast CDR path
-(:class:`~vibtool.readers.messages.bagread.RosbagsLog`). Other files are decoded with
-``mcap``'s own decoders (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`).
-"""
+"""MCAP files: ROS 2 CDR, ROS 1, JSON and protobuf message encodings."""
 
 from __future__ import annotations
 
@@ -30,13 +24,7 @@ class McapReader(MessageReader):
         return head.startswith(MAGIC)
 
     def log(self, path: Path) -> MessageLog:
-        """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``.
-
-        Raises
-        ------
-        DamagedLogError
-            If the file is damaged or truncated.
-        """
+        """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``."""
         # imported here: a CSV or Parquet input never loads the message readers
         from .bagread import RosbagsLog
         from .mcapdecoded import DecodedMcapLog

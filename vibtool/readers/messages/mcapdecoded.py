@@ -1,9 +1,4 @@
-"""MCAP files whose messages are not ROS 2 CDR (ROS 1, JSON, protobuf), decoded by ``mcap``.
-
-Fields are found in the decoded objects (attributes, dict keys or protobuf
-fields, all written the same way in ``/topic.field.path``); the numeric fields
-of a topic are those of its first message.
-"""
+"""MCAP files whose messages are not ROS 2 CDR (ROS 1, JSON, protobuf), decoded by ``mcap``."""
 
 from __future__ import annotations
 
@@ -60,13 +55,7 @@ class DecodedMcapLog:
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)`` in one pass over the file, each message decoded once.
-
-        Each item is what reading that field alone gives, or the
-        error it raises. When the pass over several topics meets a damaged
-        message, each topic is read again alone, so that its error counts the
-        messages as reading it alone does.
-        """
+        """Several ``(topic, field text)`` in one pass over the file, each message decoded once."""
         out: list[TopicSamples | Exception | None] = [None] * len(fields)
         wants: dict[str, list[_Want]] = {}
         for k, (topic, text) in enumerate(fields):
@@ -141,11 +130,7 @@ def _is_sequence(value: Any) -> bool:
 
 
 def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None]]:
-    """Every numeric field of a decoded message.
-
-    Arrays of messages, strings and empty arrays (whose element type a decoded
-    message does not tell) are left out.
-    """
+    """Every numeric field of a decoded message."""
     children = _children(obj)
     if children is None:
         return

@@ -1,13 +1,4 @@
-"""MCAP files: what their summary says, and ``mcap``'s decoders for every message encoding.
-
-:func:`mcap_reader` is ``mcap``'s reader of the run's open file, with its own
-checks on (no record longer than the file, chunk CRCs validated);
-:func:`mcap_info` reads the channels (topics, schemas, encodings) and counts of
-a file; :func:`guarded_messages` and :func:`open_decoded` read its messages, raw or
-decoded with ``mcap-ros1-support``, ``mcap-ros2-support``,
-``mcap-protobuf-support`` or :mod:`json`, the decoders' errors on bad bytes
-made one :class:`~vibtool.readers.messages.damage.DamagedLogError`.
-"""
+"""MCAP files: what their summary says, and ``mcap``'s decoders for every message encoding."""
 
 from __future__ import annotations
 

@@ -1,25 +1,4 @@
-"""The base of the message-log readers (ROS 1 bags, ROS 2 bags, MCAP): the skeleton they share.
-
-Reading a signal is the same for every message log:
-
-1. the subclass says what the file is (:meth:`MessageReader.log`), a
-   :class:`MessageLog`: through rosbags (:class:`~vibtool.readers.messages.bagread.RosbagsLog`)
-   or decoded by ``mcap`` (:class:`~vibtool.readers.messages.mcapdecoded.DecodedMcapLog`);
-2. the time options of CSV are refused (:func:`~vibtool.readers.messages.choice.check_request`);
-3. the log is opened and the topic chosen from ``/topic.field.path``
-   (:func:`~vibtool.readers.messages.choice.choose_topic`, errors listing the topics);
-4. the log collects the field of every message on the topic (with its own fast
-   path and fallbacks);
-5. fewer messages than declared is a warning, and the signal is built and
-   checked as CSV input is (:func:`~vibtool.readers.messages.samples.build_signal`,
-   which chooses header stamps or log times).
-
-Message logs are no tables, cannot be streamed, and cannot be read from
-standard input; each refusal says why and what to do instead. An error about
-a damaged file (:class:`~vibtool.readers.messages.damage.DamagedLogError`)
-also says which format the file was read as, and why (its magic bytes, its
-suffix, its folder's ``metadata.yaml``).
-"""
+"""The base of the message-log readers (ROS 1 bags, ROS 2 bags, MCAP): the skeleton they share."""
 
 from __future__ import annotations
 
@@ -71,23 +50,12 @@ class MessageLog(Protocol):
         ...
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing and numeric fields (``fmt``: the reader's name).
-
-        With ``timing`` False, the timing may be left out (one message per topic read).
-        """
+        """Every topic with its timing and numeric fields (``fmt``: the reader's name)."""
         ...
 
 
 class MessageReader(BaseReader):
-    """A message-log format; subclasses say how to recognise it and what :meth:`log` it is.
-
-    Attributes
-    ----------
-    kind : str
-        What the log is called in messages, e.g. ``"ROS 1 bag"``.
-    stdin_refusal : str
-        The error for a log of this format piped to standard input.
-    """
+    """A message-log format; subclasses say how to recognise it and what :meth:`log` it is."""
 
     stdin_refusal: ClassVar[str] = "a message log cannot be read from standard input"
 
@@ -96,29 +64,13 @@ class MessageReader(BaseReader):
         raise NotImplementedError
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read ``request.signal`` (``/topic.field.path``).
-
-        Raises
-        ------
-        InputError
-            Unknown topic or field (the message lists what exists), CSV time
-            options, a damaged or truncated file, standard input.
-        DataError
-            As :func:`~vibtool.series.whole.signal_from_frame`.
-        """
+        """Read ``request.signal`` (``/topic.field.path``)."""
         return self.read_signals(source, [request])[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Read several signals, the log opened once and each topic's fields collected together.
-
-        Each outcome, its signal, notes, warnings and error, is what
-        :meth:`read_signal` gives for it alone: the warnings of opening the log
-        belong to every signal, those of collecting a topic to each signal of
-        the topic. An error of the whole log (damaged, truncated, standard
-        input, CSV time options) is raised.
-        """
+        """Read several signals, the log opened once and each topic's fields collected together."""
         if not requests:
             return []
         if not isinstance(source, Path):
@@ -158,13 +110,7 @@ class MessageReader(BaseReader):
         ros_distro: str | None = None,
         timing: bool = True,
     ) -> LogInventory:
-        """Every topic with its type, timing and numeric fields.
-
-        Raises
-        ------
-        InputError
-            If the log is damaged, or comes from standard input.
-        """
+        """Every topic with its type, timing and numeric fields."""
         if not isinstance(source, Path):
             raise refuse_table(source_name(source), self.kind)
         said: list[warnings.WarningMessage] = []
@@ -235,13 +181,7 @@ def _choose(
 def _collect(
     opened: OpenLog, fields: list[tuple[str, str]], request: SignalRequest
 ) -> list[tuple[TopicSamples | Exception, _Said]]:
-    """Each field's samples (or error), with the warnings of collecting its topic.
-
-    A log that reads every topic in one pass over the file (``one_pass``) is asked
-    once, its warnings every field's; another topic by topic, so that a topic's
-    warnings and errors go to its own fields (and when collecting a topic warns,
-    field by field: a warning may be of one field alone).
-    """
+    """Each field's samples (or error), with the warnings of collecting its topic."""
     if getattr(opened, "one_pass", False):
         said: list[warnings.WarningMessage] = []
         with shared(said):

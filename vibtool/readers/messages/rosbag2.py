@@ -1,9 +1,4 @@
-"""ROS 2 bags: a folder with ``metadata.yaml``, or a bare ``.db3`` (sqlite3) storage file.
-
-Bare ``.mcap`` storage files are MCAP files; :mod:`vibtool.readers.messages.mcap` reads
-them (through rosbags too when every channel is CDR). Bags without type
-definitions (old sqlite3 bags) use the ``ros_distro`` type store.
-"""
+"""ROS 2 bags: a folder with ``metadata.yaml``, or a bare ``.db3`` (sqlite3) storage file."""
 
 from __future__ import annotations
 
@@ -46,14 +41,7 @@ class Rosbag2Reader(MessageReader):
         return head.startswith(SQLITE_MAGIC)
 
     def log(self, path: Path) -> RosbagsLog:
-        """The bag, read through rosbags.
-
-        Raises
-        ------
-        InputError
-            If ``path`` is a folder without metadata.yaml, or a storage file
-            rosbags cannot open under its name.
-        """
+        """The bag, read through rosbags."""
         from .bagread import RosbagsLog  # here: only a bag loads it
 
         if path.is_dir():

@@ -1,21 +1,4 @@
-"""ROS message types and field paths, shared by the bag, MCAP and ``ros2 topic echo`` readers.
-
-Type definitions come from :mod:`rosbags` type stores: the one a bag embeds, or
-a built-in one for a ROS distribution (:func:`typestore_for`).
-
-A field path names one value inside a message, written as users write it after
-the topic in ``--signal /topic.field.path``:
-
-* ``wrench.force.x``: nested fields, separated by dots;
-* ``velocity[2]``: element 2 (0-based) of an array or sequence;
-* ``velocity[elbow_joint]``: the element whose position in the message's
-  ``name`` array (the sibling field, as in ``sensor_msgs/JointState``) is that of
-  ``elbow_joint``.
-
-:func:`parse_field_path` turns the text into a tuple of parts: ``str`` for a
-field, ``int`` for an index, and :class:`NameKey` for a lookup by name, so
-``"velocity[elbow_joint]"`` is ``("velocity", NameKey("elbow_joint"))``.
-"""
+"""ROS message types and field paths, shared by the bag, MCAP and ``ros2 topic echo`` readers."""
 
 from __future__ import annotations
 
@@ -75,12 +58,7 @@ _PRIMITIVES = NUMERIC_TYPES | {"string", "bounded_string", "wstring", "float128"
 
 @dataclass(frozen=True)
 class NameKey:
-    """A path part that selects an array element by name, ``velocity[elbow_joint]``.
-
-    The element's index is that of :attr:`name` in the ``name`` field beside
-    the array, looked up in each message (joint order may change between
-    messages).
-    """
+    """A path part that selects an array element by name, ``velocity[elbow_joint]``."""
 
     name: str
 
@@ -94,20 +72,7 @@ FieldPath = tuple[str | int | NameKey, ...]
 
 @dataclass(frozen=True)
 class LeafField:
-    """One field of a message type after nested messages are flattened.
-
-    Attributes
-    ----------
-    path : str
-        Dotted path from the message root, e.g. ``"header.stamp.sec"``,
-        ``"wrench.force.x"`` or ``"position"``.
-    type : str
-        ROS primitive name (``"float64"``, ``"int32"``, ``"string"``, ...) or,
-        for an array or sequence of messages, the message type name.
-    count : int or None
-        None for a scalar; ``n >= 0`` for a fixed-size array of ``n``; ``-1``
-        for an unbounded or bounded sequence.
-    """
+    """One field of a message type after nested messages are flattened."""
 
     path: str
     type: str
@@ -135,34 +100,12 @@ def _stores() -> dict[str, Any]:
 
 
 def distro_names() -> list[str]:
-    """The names :func:`typestore_for` accepts.
-
-    Returns
-    -------
-    list of str
-        E.g. ``['noetic', 'foxy', 'humble', ...]``.
-    """
+    """The names :func:`typestore_for` accepts."""
     return list(_stores())
 
 
 def typestore_for(distro: str | None) -> Typestore:
-    """The built-in rosbags type store of a ROS distribution.
-
-    Parameters
-    ----------
-    distro : str or None
-        ``"humble"``, ``"foxy"``, ``"noetic"``, ... (``"ros2_humble"`` also works);
-        None gives :data:`DEFAULT_DISTRO`.
-
-    Returns
-    -------
-    rosbags.typesys.store.Typestore
-
-    Raises
-    ------
-    InputError
-        On an unknown name; the message lists the valid ones.
-    """
+    """The built-in rosbags type store of a ROS distribution."""
     from rosbags.typesys import get_typestore
 
     key = (distro or DEFAULT_DISTRO).strip().lower()
@@ -214,45 +157,12 @@ def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafFie
 
 
 def leaf_fields(msgtype: str, typestore: Typestore) -> list[LeafField]:
-    """Every field of ``msgtype`` in declaration order, nested messages flattened.
-
-    An array or sequence of messages (``tf2_msgs/TFMessage.transforms``) is one
-    :class:`LeafField` whose ``type`` is the element message type, so a caller
-    can refuse it as a signal.
-
-    Parameters
-    ----------
-    msgtype : str
-        E.g. ``"geometry_msgs/msg/WrenchStamped"``.
-    typestore : rosbags Typestore
-        Holds the definition of ``msgtype`` and the types it uses.
-
-    Returns
-    -------
-    list of LeafField
-
-    Raises
-    ------
-    InputError
-        If ``typestore`` does not know ``msgtype``; the message suggests close names.
-    """
+    """Every field of ``msgtype`` in declaration order, nested messages flattened."""
     return list(_leaves(msgtype, typestore, ""))
 
 
 def has_header(msgtype: str, typestore: Typestore) -> bool:
-    """Whether messages of ``msgtype`` have a top-level ``header`` of type ``std_msgs/Header``.
-
-    Parameters
-    ----------
-    msgtype : str
-        The message type.
-    typestore : rosbags Typestore
-        Holds its definition.
-
-    Returns
-    -------
-    bool
-    """
+    """Whether messages of ``msgtype`` have a top-level ``header`` of type ``std_msgs/Header``."""
     return any(
         name == "header" and detail == "std_msgs/msg/Header"
         for name, (_, detail) in _fields(msgtype, typestore)
@@ -262,23 +172,7 @@ def has_header(msgtype: str, typestore: Typestore) -> bool:
 def numeric_paths(
     msgtype: str, typestore: Typestore, sizes: dict[str, int] | None = None
 ) -> list[str]:
-    """The numeric field paths users can pass after the topic, for listings.
-
-    Parameters
-    ----------
-    msgtype : str
-        The message type.
-    typestore : rosbags Typestore
-        Holds its definition.
-    sizes : dict, optional
-        Path to the length of that sequence in a message.
-
-    Returns
-    -------
-    list of str
-        Arrays are shown as ``position[6]`` (fixed size or, from ``sizes``, the
-        length in a message) or ``position[]`` when the length is unknown.
-    """
+    """The numeric field paths users can pass after the topic, for listings."""
     shown = []
     for leaf in leaf_fields(msgtype, typestore):
         if not leaf.numeric:
@@ -297,25 +191,7 @@ _PART = re.compile(r"([^.\[\]]+)((?:\[[^\[\]]*\])*)")
 
 
 def parse_field_path(text: str) -> FieldPath:
-    """Split ``"wrench.force.x"``, ``"velocity[2]"`` or ``"velocity[elbow_joint]"`` into parts.
-
-    Parameters
-    ----------
-    text : str
-        The path as written after the topic.
-
-    Returns
-    -------
-    tuple
-        ``("wrench", "force", "x")``, ``("velocity", 2)`` or
-        ``("velocity", NameKey("elbow_joint"))``: a bracket holding digits is
-        an index, anything else a name looked up in the ``name`` array.
-
-    Raises
-    ------
-    InputError
-        On an empty path, an empty part or bracket, or unbalanced brackets.
-    """
+    """Split ``"wrench.force.x"``, ``"velocity[2]"`` or ``"velocity[elbow_joint]"`` into parts."""
     parts: list[str | int | NameKey] = []
     for piece in text.strip().split("."):
         match = _PART.fullmatch(piece)
@@ -334,18 +210,7 @@ def parse_field_path(text: str) -> FieldPath:
 
 
 def format_field_path(path: Sequence[str | int | NameKey]) -> str:
-    """The text of a parsed path, the inverse of :func:`parse_field_path`.
-
-    Parameters
-    ----------
-    path : sequence of str, int or NameKey
-        A parsed path.
-
-    Returns
-    -------
-    str
-        E.g. ``"velocity[2]"``.
-    """
+    """The text of a parsed path, the inverse of :func:`parse_field_path`."""
     out = ""
     for part in path:
         if isinstance(part, str):
@@ -356,33 +221,7 @@ def format_field_path(path: Sequence[str | int | NameKey]) -> str:
 
 
 def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: str) -> LeafField:
-    """Check that ``path`` names one number in messages of ``msgtype``.
-
-    A path into an array must index it (``position[2]``) and may not go through
-    an array of messages.
-
-    Parameters
-    ----------
-    msgtype : str
-        The message type.
-    path : FieldPath
-        From :func:`parse_field_path`.
-    typestore : rosbags Typestore
-        Holds the definition of ``msgtype``.
-    topic : str
-        For messages.
-
-    Returns
-    -------
-    LeafField
-        The field the path ends in.
-
-    Raises
-    ------
-    InputError
-        If the path does not exist or does not end in one number; the message
-        lists the numeric field paths of ``topic``.
-    """
+    """Check that ``path`` names one number in messages of ``msgtype``."""
     fields_text = [p for p in path if isinstance(p, str)]
     wanted = ".".join(fields_text)
     shown = repr(format_field_path(path))
@@ -422,26 +261,7 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
 
 
 def field_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a deserialised rosbags message.
-
-    Parameters
-    ----------
-    message : object
-        A rosbags message.
-    path : FieldPath
-        From :func:`parse_field_path`.
-
-    Returns
-    -------
-    object
-        The value (a number when ``path`` passed :func:`resolve_path`).
-
-    Raises
-    ------
-    LookupError
-        If an index is out of range or a name is not in the ``name`` array, with
-        a message that says so (callers add the message number).
-    """
+    """The value at ``path`` in a deserialised rosbags message."""
     value, holder = message, message
     for part in path:
         if isinstance(part, str):

@@ -1,14 +1,4 @@
-"""One field of a message log's messages, and the checked signal made of it.
-
-* :class:`Samples` collects one field of every message into typed arrays (24
-  bytes a message, not message objects, so memory stays bounded);
-* :func:`build_signal` chooses the time source (``header.stamp`` or the log
-  time) and builds the :class:`~vibtool.series.request.Signal` through the
-  checks CSV input gets, so every message is the same;
-* :class:`SharedTimes` lets the fields of one topic, read together, share
-  those checks: they depend on the times alone when every value is finite and
-  no sample is dropped, so the first field's result serves the others.
-"""
+"""One field of a message log's messages, and the checked signal made of it."""
 
 from __future__ import annotations
 
@@ -33,11 +23,7 @@ __all__ = ["SharedTimes"]
 
 
 class Samples:
-    """One field of consecutive messages: log time, header stamp and value.
-
-    Stored in typed arrays (24 bytes a message), so reading a long log does not
-    hold message objects.
-    """
+    """One field of consecutive messages: log time, header stamp and value."""
 
     def __init__(self) -> None:
         self.log_ns = array("q")
@@ -48,10 +34,7 @@ class Samples:
     def of_arrays(
         cls, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray
     ) -> Samples:
-        """Samples holding these arrays as they are (no copy; several fields may share the times).
-
-        The arrays are copied into typed arrays only if more samples are added.
-        """
+        """Samples holding these arrays as they are (no copy; several fields may share the times)."""
         out = cls()
         header = np.zeros_like(log_ns) if header_ns is None else header_ns
         out._fixed = (log_ns, header, values)
@@ -115,11 +98,7 @@ class TopicSamples:
 
 
 def header_stamp_ns(message: Any) -> int | None:
-    """``header.stamp`` of a decoded message in ns.
-
-    Works for rosbags and mcap-ros2 objects (``sec``/``nanosec``), genpy-style
-    ROS 1 objects (``secs``/``nsecs``) and JSON dicts.
-    """
+    """``header.stamp`` of a decoded message in ns."""
     header = _child(message, "header")
     stamp = _child(header, "stamp") if header is not None else None
     if stamp is None:
@@ -182,14 +161,7 @@ def build_signal(
     notes: Iterable[str] = (),
     shared: SharedTimes | None = None,
 ) -> Signal:
-    """The checked :class:`~vibtool.series.request.Signal` of collected samples.
-
-    Times are seconds since the first sample, computed from integer ns (exact
-    subtraction, then one division), because float epoch seconds would lose
-    sub-microsecond precision; a note gives the absolute start and the time
-    source. All checks (NaN policy, increasing times, dedupe, jitter,
-    resampling) are those of :func:`~vibtool.series.whole.signal_from_frame`.
-    """
+    """The checked :class:`~vibtool.series.request.Signal` of collected samples."""
     log_ns, header_ns, values = samples.arrays()
     which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
     t_ns = header_ns if which == "header" else log_ns
@@ -315,15 +287,7 @@ class _Checked:
 
 
 class SharedTimes:
-    """The time checks of the signals read in one go, made once for fields that share their times.
-
-    The fields of one topic that a fast path reads together share one array of
-    times. Every check of a signal but those of its values (finite, and no
-    dedupe, which needs a repeated time) depends on the times alone, so once
-    one field has passed them without a sample dropped, another field on the
-    very same times (the same array object, the same time source and options)
-    gets the same times, notes and warnings without running them again.
-    """
+    """The time checks of the signals read in one go, made once for fields that share their times."""
 
     def __init__(self) -> None:
         self._done: list[tuple[_Key, _Checked]] = []
@@ -341,14 +305,7 @@ class SharedTimes:
 
 
 def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
-    """Keep the last message of each burst that shares one log time.
-
-    A recorder that receives messages in batches logs several at the same
-    instant: their log times say nothing of when they were measured, and only
-    the last of a burst is the latest value. (With ``header.stamp`` times a
-    repeat is an error, as in any table: the stamps are the publisher's.) Returns
-    the messages to keep (None: all of them) and the note saying so.
-    """
+    """Keep the last message of each burst that shares one log time."""
     last = np.ones(t_ns.size, dtype=bool)
     last[:-1] = t_ns[1:] != t_ns[:-1]
     dropped = int(t_ns.size - np.count_nonzero(last))

@@ -1,25 +1,4 @@
-"""Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser.
-
-:func:`parse_columns` splits complete lines into cells (a plain split where a line
-has no quotes, the stdlib ``csv`` module where it has) and :func:`typed` makes
-a column numbers or text, each cell on its own, so a whole file, standard input
-and any split of a stream into blocks give the same cells. Floats are parsed by
-Python's correctly rounded conversion: every number reads back exactly.
-
-Spaces around cells are stripped; blank cells and pandas' words for missing
-values (``NA``, ``nan``, ``NULL``, ...) are missing; in files not separated by
-commas ``0,25`` is a decimal. A column is numbers when every cell with something
-in it is one: int64 (float64 with gaps, nullable Int64 with gaps from 2**53,
-uint64 past int64) or float64; else text.
-
-A small log (:data:`PLAIN_BYTES`) whose used cells are finite numbers becomes a
-:class:`~vibtool.series.request.Signal` without pandas (:func:`plain_signal`,
-a third of a second of imports saved); the rest is a table for
-:func:`~vibtool.series.whole.signal_from_frame`. A stream (:class:`CsvStream`)
-decides what needs whole columns (the unit ``auto`` stands for, the one numeric
-signal) from its first :data:`WARMUP_ROWS` rows as the whole file would on
-them, sooner only when more rows cannot change the answer.
-"""
+"""Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser."""
 
 from __future__ import annotations
 
@@ -223,11 +202,7 @@ def table(
     drop_empty: bool = True,
     cells: list[list[str]] | None = None,
 ) -> pd.DataFrame:
-    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`.
-
-    Only ``columns``, if given, are made typed; ``drop_empty`` drops unnamed
-    columns that hold nothing (a delimiter at the end of every line makes one).
-    """
+    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`."""
     if cells is None:
         cells = parse_columns(text, dialect, source=source, first_row=first_row)
     names = list(dialect.names)
@@ -267,15 +242,7 @@ def _plain_numbers(
     request: SignalRequest,
     columns: tuple[str | None, str | None],
 ) -> tuple[bool | None, np.ndarray | None, np.ndarray]:
-    """``(decided, times, values)`` of rows whose used cells are all finite numbers.
-
-    ``columns`` are the signal and time columns :func:`header_columns` gave.
-    ``decided`` says whether these numbers decide what the table would: the
-    signal named (or the only column besides the time) and the time unit given,
-    named, or seconds since a time is fractional; times in ms, us or ns below
-    2**53 (exact only as integers) and in the range of dates. Raises
-    :class:`ValueError` when a used cell is not a finite number.
-    """
+    """``(decided, times, values)`` of rows whose used cells are all finite numbers."""
     signal, time = columns
     others = [n for n in dialect.names if n != time]
     signal = signal or (others[0] if len(others) == 1 else None)

@@ -1,26 +1,4 @@
-"""The naming habits of the robot logs vibtool reads: ROS CSV dialects, units, preambles.
-
-:data:`LOG_NAMING` is the :class:`~vibtool.series.naming.ColumnNaming` every
-table reader passes to :mod:`vibtool.series`:
-
-* time columns are found by the names in :data:`TIME_COLUMN_NAMES`, among them
-  PlotJuggler's ``__time`` and the ``%time`` of ``rostopic echo -p`` (integer
-  nanoseconds, which the unit guess recognises by their size), also with a unit
-  at the end (``time_ms``, ``time [s]``, ``t (us)``, ``stamp_ns``), which then
-  is the time unit;
-* ``rostopic echo -p`` writes ``field.position0`` for ``position[0]``, so
-  ``position0``, ``position[0]`` and ``field.position[0]`` all name that
-  column, and its header stamps are ``field.header.stamp``;
-* a unit at the end of a signal's name (``objectLeftFx (N)``, ``speed [m/s]``)
-  may be left out;
-* in a PlotJuggler export (time column ``__time``) each row is a sample of some
-  topic and an empty cell means that topic had none then: such rows are
-  skipped, not missing values.
-
-A header line may also start with a preamble that states the sample rate
-(``Freq 1000 --> Features: time; ...``): see :func:`split_preamble` and
-:func:`preamble_request`.
-"""
+"""The naming habits of the robot logs vibtool reads: ROS CSV dialects, units, preambles."""
 
 from __future__ import annotations
 
@@ -73,11 +51,7 @@ class LogNaming(ColumnNaming):
     header_stamp_example = "field.header.stamp"
 
     def is_time_name(self, name: str) -> bool:
-        """Whether ``name`` is one of :data:`TIME_COLUMN_NAMES`, in any case, perhaps with a unit.
-
-        ``time_ms``, ``time [s]``, ``t (us)`` and ``stamp_ns`` are time names:
-        the unit at the end (see :meth:`unit_from_name`) is taken off first.
-        """
+        """Whether ``name`` is one of :data:`TIME_COLUMN_NAMES`, in any case, perhaps with a unit."""
         key = str(name).strip().lower()
         if key in self.time_names:
             return True
@@ -92,13 +66,7 @@ class LogNaming(ColumnNaming):
         return "us" if match.group(1) == "µs" else match.group(1)
 
     def aliases(self, names: Sequence[str], key: str) -> list[str]:
-        """Columns ``key`` names once the optional parts of a name are left out.
-
-        ``rostopic echo -p`` writes ``field.position0`` for ``position[0]``, so
-        ``position0``, ``position[0]`` and ``field.position[0]`` all name it; a
-        unit at the end of a name (``objectLeftFx (N)``, ``speed [m/s]``) may be
-        left out too, if no column is called just that.
-        """
+        """Columns ``key`` names once the optional parts of a name are left out."""
         want = _canonical(key)
         same = [n for n in names if _canonical(n) == want]
         if same:
@@ -127,11 +95,7 @@ LOG_NAMING = LogNaming()
 
 
 def split_preamble(field: str) -> tuple[str, str]:
-    """``(preamble, name)`` of a first header field such as ``Freq 1000 --> Features: time``.
-
-    Only a time name after the last colon counts, so that an ordinary name with
-    a colon in it (``pos: x``) stays whole; the preamble is empty if there is none.
-    """
+    """``(preamble, name)`` of a first header field such as ``Freq 1000 --> Features: time``."""
     before, colon, after = field.rpartition(":")
     if colon and before.strip() and LOG_NAMING.is_time_name(after):
         return before.strip(), after.strip()
@@ -149,15 +113,7 @@ def preamble_rate(preamble: str) -> float | None:
 def preamble_request(
     names: Sequence[str], preamble: str, request: SignalRequest, *, source: str
 ) -> tuple[SignalRequest, list[str]]:
-    """``request`` with the time unit a header preamble implies, and the note saying so.
-
-    A preamble stating a sample rate (``Freq 1000 --> Features: time; ...``) says
-    the first column counts samples: at 1 Hz, 1 kHz, 1 MHz or 1 GHz its numbers
-    are read as s, ms, us or ns, when that column is the time column and neither
-    ``time_unit`` nor ``rate`` was given; at other rates a note suggests
-    ``--rate``. Raises :class:`InputError` as
-    :func:`~vibtool.series.columns.header_columns` on the names.
-    """
+    """``request`` with the time unit a header preamble implies, and the note saying so."""
     rate = preamble_rate(preamble)
     if rate is None or request.time_unit != "auto" or request.rate is not None:
         return request, []

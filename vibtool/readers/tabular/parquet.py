@@ -1,13 +1,4 @@
-"""Apache Parquet logs, read with pyarrow.
-
-A file that does not end with ``PAR1`` (cut off, or another format) is refused
-before pyarrow opens it, a file whose rows would not fit in memory before they
-are decoded, and what pyarrow raises on a damaged footer or page is one
-:class:`~vibtool.readers.base.DamagedLogError` naming the file and what it was
-read as. The ``pandas`` entry of the schema metadata (which restores pandas'
-index) is optional: when it is damaged the columns are read as stored, with a
-warning, since the data themselves are intact.
-"""
+"""Apache Parquet logs, read with pyarrow."""
 
 from __future__ import annotations
 
@@ -50,14 +41,7 @@ class ParquetReader(TableReader):
         return head[:4] == MAGIC
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read every column; a stored pandas index becomes ordinary columns.
-
-        Raises
-        ------
-        DamagedLogError
-            If the file is truncated, not Parquet, or damaged (the message says
-            which format it was read as, and why).
-        """
+        """Read every column; a stored pandas index becomes ordinary columns."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 

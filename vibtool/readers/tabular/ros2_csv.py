@@ -1,35 +1,4 @@
-"""``ros2 topic echo --csv`` output: one message a line, no header (``--ros2-csv TYPE``).
-
-ros2cli writes each message as its fields in declaration order, nested messages
-flattened, each array or sequence inline with its elements comma-separated,
-strings unquoted, numbers as Python's ``str()``. Nothing is quoted or named, so
-the fields come from the type definition (:mod:`vibtool.readers.messages.rosmsg`),
-and where a message has sequences the number of fields varies from line to line.
-
-A line is split into fields (:func:`layout`) by classing every token (text
-between commas: integer, float, ``True``/``False``, empty, other text) and
-finding every way of giving the sequences lengths that fits: integer fields
-take integers, float fields integers or floats, strings anything. An empty
-sequence is an empty field, except that ros2cli writes no comma before a
-message's first non-empty field, so empty fields at the start of a message
-(``layout.dim`` of ``std_msgs/Float64MultiArray``) leave no trace. Of several
-ways, those where the non-empty sequences of one message have one length win
-(``sensor_msgs/JointState``: ``3 + 4 n`` fields, or ``3 + 2 n + 2`` without
-velocities and efforts); none or several left is an error naming the type.
-
-Limits: a string with a comma in it, or a sequence of strings starting with
-empty ones, cannot be told from other fields (such lines are errors or, if they
-happen to fit, misread); a line has at most :data:`_MAX_SPLITS` readings
-(:data:`_MAX_TRIES` search steps) before it counts as ambiguous; ``float32``
-fields read as the nearest float32, as rclpy prints them.
-
-Times are ``header.stamp`` (``sec`` and ``nanosec``, exact integer nanoseconds)
-in seconds since the first message, whose absolute time a note gives in UTC; a
-type without a header needs ``--rate``. Whole logs and streams parse lines with
-one :class:`Ros2CsvParser` and check samples with one
-:class:`~vibtool.series.builder.SampleBuilder`, so they give the same samples,
-notes and errors (rows count non-blank lines from 1).
-"""
+"""``ros2 topic echo --csv`` output: one message a line, no header (``--ros2-csv TYPE``)."""
 
 from __future__ import annotations
 
@@ -366,14 +335,7 @@ def _iso(ns: int) -> str:
 
 
 class Ros2CsvParser:
-    """Lines of ``ros2 topic echo --csv`` output into ``(time, value)`` rows.
-
-    ``request.ros2_csv`` is the type, ``signal`` a field path such as
-    ``wrench.force.x``, ``position[2]`` or ``position[elbow_joint]``, ``rate`` for
-    types without a header. Raises :class:`InputError` on an unknown type, a field
-    that is not one number, ``time`` or ``time_source='log'``, or a type without a
-    header and no ``rate``.
-    """
+    """Lines of ``ros2 topic echo --csv`` output into ``(time, value)`` rows."""
 
     def __init__(self, request: SignalRequest, *, source: str) -> None:
         assert request.ros2_csv is not None
@@ -565,11 +527,7 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
 def ros2_csv_outcomes(
     raw: bytes, requests: Sequence[SignalRequest], name: str
 ) -> list[SignalOutcome]:
-    """The fields ``requests`` ask for, each as read alone, the log decoded once.
-
-    When reading them together warns or fails, each is read again alone, so
-    that each keeps only its own warnings and error.
-    """
+    """The fields ``requests`` ask for, each as read alone, the log decoded once."""
     said: list[warnings.WarningMessage] = []
     try:
         with recorded(said):

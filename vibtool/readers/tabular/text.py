@@ -1,23 +1,4 @@
-"""Bytes of a text log made lines, and the dialect read from its header.
-
-Every text reader (CSV whole or ``--stream``, ``ros2 topic echo --csv``) makes
-its bytes text through :class:`TextBytes` (a stream's blocks) or
-:func:`decode_log` (a whole file), so the same bytes read alike either way:
-
-* **encoding**: a byte-order mark decides (UTF-8, UTF-16, UTF-32, either byte
-  order); without one UTF-8, else Latin-1 (older loggers write Windows-1252
-  units such as ``°C``; Latin-1 never fails and keeps digits and delimiters);
-* **NUL bytes** are refused: no text log holds one, while binary files, UTF-16
-  without a mark and the zeros a power cut leaves all do;
-* **line ends** ``\\n``, ``\\r\\n`` and a lone ``\\r`` (classic Mac OS, made ``\\n``);
-* **sizes**: no line longer than :data:`MAX_LINE_BYTES` (a stream's memory stays
-  bounded) and no cell longer than :data:`MAX_CELL_BYTES` (:func:`check_cells`),
-  checked in linear time before anything parses them.
-
-Leading blank lines and lines starting with ``#`` are skipped; the next line is
-the header, from which (and at most :data:`SNIFF_LINES` lines after it)
-:func:`read_dialect` decides the delimiter and the column names.
-"""
+"""Bytes of a text log made lines, and the dialect read from its header."""
 
 from __future__ import annotations
 
@@ -87,13 +68,7 @@ def decode_log(data: bytes, *, source: str) -> str:
 
 
 class TextBytes:
-    """Bytes of a text log, block by block, made into what :func:`decode` reads.
-
-    :meth:`feed` returns UTF-8 (or Latin-1) bytes with ``\\n`` or ``\\r\\n`` line
-    ends, for any split of the input alike, and raises :class:`InputError` on
-    a NUL byte, a line past :data:`MAX_LINE_BYTES`, or bytes after a UTF-16 or
-    UTF-32 mark that are not that encoding.
-    """
+    """Bytes of a text log, block by block, made into what :func:`decode` reads."""
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -174,11 +149,7 @@ def no_interpolation(request: SignalRequest) -> None:
 
 
 class LineInput:
-    """Complete lines from a byte stream as they arrive (``os.read`` takes what is there).
-
-    Subclasses read with ``_fill`` (more input into ``_buf``) and ``_take_lines``;
-    ``_eof`` says the input ended; ``_check_start`` sees the first raw bytes.
-    """
+    """Complete lines from a byte stream as they arrive (``os.read`` takes what is there)."""
 
     def __init__(self, raw: BinaryIO, *, source: str = "<stdin>") -> None:
         self.source = source
@@ -229,11 +200,7 @@ class LineInput:
 def _long_run(
     data: bytes, separators: bytes, limit: int = MAX_CELL_BYTES
 ) -> tuple[int, int] | None:
-    """``(length, start)`` of a run of ``data`` without ``separators`` longer than ``limit``.
-
-    Looks at blocks of half the limit: a longer run holds a whole block, so only
-    blocks without a separator are looked at closer. Linear.
-    """
+    """``(length, start)`` of a run of ``data`` without ``separators`` longer than ``limit``."""
     half = limit // 2 + 1
     marks = [bytes([b]) for b in separators]
     for at in range(0, len(data), half):
@@ -248,11 +215,7 @@ def _long_run(
 
 
 def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int) -> None:
-    """Refuse a cell longer than :data:`MAX_CELL_BYTES` before any parser reads it.
-
-    A cell is the text between delimiters or line ends; ``first_row`` is the
-    1-based data row of the first line (0: the header), for the message.
-    """
+    """Refuse a cell longer than :data:`MAX_CELL_BYTES` before any parser reads it."""
     if len(text) <= MAX_CELL_BYTES:
         return
     data = text.encode("utf-8", "surrogatepass")
@@ -341,13 +304,7 @@ def _find_delimiter(header: str, after: Sequence[str]) -> str | None:
 
 
 def detect_delimiter(text: str) -> str | None:
-    """The field delimiter of ``text`` (a log or its start), or None for runs of whitespace.
-
-    One of ``,;\\t|`` in the header (outside quotes) is it; of several,
-    ``csv.Sniffer`` picks from the :data:`SNIFF_LINES` lines after the header
-    (else the most frequent in it); a header with none is split on whitespace
-    if that gives several names.
-    """
+    """The field delimiter of ``text`` (a log or its start), or None for runs of whitespace."""
     found = head(text)
     if found is None:
         return ","
@@ -373,20 +330,7 @@ def _names(fields: Sequence[str]) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Dialect:
-    """How a delimited text log is written.
-
-    Attributes
-    ----------
-    delimiter : str or None
-        One of ``,;\\t|``, or None for runs of whitespace.
-    names : tuple of str
-        One name per field of the header.
-    headerless : bool
-        The first line holds numbers, not names: it is the first data row.
-    preamble : str
-        Text before the first name on the header line, such as ``Freq 1000 -->
-        Features`` in ``Freq 1000 --> Features: time; x (m)``; empty if none.
-    """
+    """How a delimited text log is written."""
 
     delimiter: str | None
     names: tuple[str, ...]
@@ -427,12 +371,7 @@ class Dialect:
 
 
 def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:
-    """The dialect of a log whose header line is ``header`` (``after``: the lines after it).
-
-    Names are the header's fields, stripped, blanks called ``Unnamed: k`` and
-    repeats ``a.1``; a first line of numbers only is data, its columns called
-    ``column_1``, ``column_2``, ...
-    """
+    """The dialect of a log whose header line is ``header`` (``after``: the lines after it)."""
     header = header.lstrip("\ufeff").rstrip("\r\n")
     delimiter = _find_delimiter(header, after)
     probe = Dialect(delimiter, (), False)
