@@ -94,7 +94,7 @@ def split_read(bag: Path) -> str:
 import sys, time
 from pathlib import Path
 import rosbags.highlevel
-from vibtool.readers.messages.bagio import open_rosbags
+from vibtool.readers.messages.rosbag import open_rosbags
 start = time.perf_counter()
 with open_rosbags([Path(sys.argv[1])], sys.argv[1], None) as reader:
     opened = time.perf_counter() - start

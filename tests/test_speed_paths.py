@@ -1,7 +1,7 @@
 """The shortcuts taken for speed give what the plain ways give.
 
 * Fields of one topic read together share the checks of their times
-  (:class:`vibtool.readers.messages.samples.SharedTimes`): each signal, its
+  (:class:`vibtool.readers.messages.reader.SharedTimes`): each signal, its
   notes and its warnings (every one, counted) are those of reading it alone,
   on logs whose times are regular, jittered, batched (log times repeat), all
   header stamps zero, with values that are -0.0, NaN or repeated, with

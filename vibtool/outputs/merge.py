@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 
 from .._version import __version__
 from ..errors import DataError, InputError, quote
-from ..readers.messages.mcapfile import MAGIC
+from ..readers.messages.mcap import MAGIC
 from .mcapout import TimelineChannels, library_name
 from .timelines import SignalTimeline
 

@@ -14,8 +14,7 @@ from ..series.request import Signal, SignalRequest
 from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
 from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
-from .messages.rosbag1 import Rosbag1Reader
-from .messages.rosbag2 import Rosbag2Reader
+from .messages.rosbag import Rosbag1Reader, Rosbag2Reader
 from .outcome import SignalOutcome, say, signals_of
 from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
 

@@ -3,27 +3,607 @@
 from __future__ import annotations
 
 import dataclasses
+import difflib
+import functools
+import struct
 import warnings
-from collections.abc import Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from array import array
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import AbstractContextManager, contextmanager, nullcontext
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, Protocol, TypeVar
 
-from ...errors import InputError, VibtoolError, arg, quote
+import numpy as np
+
+from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
 from ...series.request import Signal, SignalRequest
-from ..base import BaseReader, SignalStream, read_as, source_name
+from ...series.units import unit_of_field
+from ...series.whole import signal_from_frame, signal_from_numbers
+from ..base import STDIN_NAME, BaseReader, DamagedLogError, SignalStream, read_as, source_name
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, shared, texts
-from .choice import check_request, choose_topic, refuse_table
-from .damage import DamagedLogError
+from ..outcome import SignalOutcome, attempt, recorded, reissue, shared, texts
+from ..tabular.dialects import LOG_NAMING
 from .files import keep_open, log_file
-from .samples import SharedTimes, TopicSamples, build_signal, warn_partial
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MessageReader"]
+__all__ = ["MessageReader", "SharedTimes"]
+
+
+_T = TypeVar("_T")
+
+#: Characters of a library's own message that an error quotes.
+LIBRARY_TEXT_LIMIT = 80
+#: Longer topic names and message types are no ROS names (ROS 2 allows 255 characters):
+#: a damaged log's, which messages would otherwise quote whole.
+MAX_NAME_CHARS = 1024
+
+#: What pure-Python parsers raise when the bytes they index do not hold what they expect.
+BUILTIN_PARSE_ERRORS: tuple[type[Exception], ...] = (
+    struct.error,
+    UnicodeDecodeError,
+    EOFError,
+    AssertionError,
+    IndexError,
+    KeyError,
+    ValueError,
+    TypeError,
+    OverflowError,
+)
+
+
+_NOT_YAML = (
+    "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
+    "directly"
+)
+# What the storage libraries' messages about damaged files mean, in the user's words.
+_DAMAGE_HINTS = (
+    (
+        "end magic is invalid",
+        "the file ends early (no MCAP footer): it is truncated, or was still being written",
+    ),
+    (
+        "index looks damaged",
+        "the bag index is damaged or missing: the file is truncated, or was "
+        "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
+    ),
+    ("malformed", "the SQLite database is damaged or truncated"),
+    (
+        "bag version",
+        "vibtool (through rosbags) reads ROS 1 bags of format 2.0 only (`rosbag fix` "
+        "converts older ones)",
+    ),
+    ("could not load yaml", _NOT_YAML),
+    (
+        "storage plugin",
+        "its metadata.yaml names a storage other than sqlite3 or mcap (the two rosbags "
+        "reads): fix its storage_identifier",
+    ),
+    (
+        "bag metadata",
+        "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly",
+    ),
+    (
+        "metadata key is missing",
+        "its metadata.yaml lacks a field: fix it, or read the storage file in its folder directly",
+    ),
+    ("not a database", "the file is not an SQLite database (damaged, or another format)"),
+    ("magic", "the file does not start like this format: it is damaged or another format"),
+)
+
+
+def library_text(exc: BaseException) -> str:
+    """What a library said about ``exc``, cut to fit a message."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= LIBRARY_TEXT_LIMIT else quote(text, LIBRARY_TEXT_LIMIT)
+
+
+def damaged(source: str, exc: BaseException, done: int | None = None) -> DamagedLogError:
+    """An error naming ``source`` and what is wrong with it."""
+    text = library_text(exc)
+    raw = " ".join(str(exc).split()).lower()
+    hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
+    if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
+        why = str(exc).split(";")[0]
+        if "integer string conversion" in why:
+            why = "an integer of more than 4300 digits"
+        text, hint = quote(why), _NOT_YAML
+    where = f" after {done} messages" if done else ""
+    what = (
+        f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
+    )
+    return DamagedLogError(f"cannot read {source}{where}: {what}")
+
+
+def _from_yaml(exc: BaseException) -> bool:
+    """``exc`` was raised inside ruamel.yaml (loading a metadata.yaml)."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if "ruamel" in tb.tb_frame.f_code.co_filename:
+            return True
+        tb = tb.tb_next
+    return False
+
+
+def guarded(
+    items: Iterable[_T], source: str, errors: tuple[type[BaseException], ...]
+) -> Iterator[_T]:
+    """``items``, with the decoder ``errors`` raised while producing one made a :class:`DamagedLogError`."""
+    iterator = iter(items)
+    done = 0
+    while True:
+        try:
+            item = next(iterator)
+        except StopIteration:
+            return
+        except errors as exc:
+            raise damaged(source, exc, done) from exc
+        done += 1
+        yield item
+
+
+def _decompression_errors() -> list[type[Exception]]:
+    errors: list[type[Exception]] = [OSError, RuntimeError]  # bz2 and lz4 raise these
+    try:
+        import zstandard
+
+        errors.append(zstandard.ZstdError)
+    except ImportError:  # then nothing decodes zstd chunks, and nothing raises its error
+        pass
+    try:
+        from backports import zstd  # what rosbags decompresses zstd with before Python 3.14
+
+        errors.append(zstd.ZstdError)
+    except ImportError:
+        pass
+    return errors
+
+
+@functools.cache
+def rosbags_errors() -> tuple[type[Exception], ...]:
+    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP."""
+    import apsw
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.rosbag1 import ReaderError as Rosbag1Error
+    from rosbags.rosbag2 import ReaderError as Rosbag2Error
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import TypesysError
+
+    own = (AnyReaderError, Rosbag1Error, Rosbag2Error, SerdeError, TypesysError)
+    return (*own, apsw.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
+
+
+@functools.cache
+def cdr_errors() -> tuple[type[Exception], ...]:
+    """What deserialising one message's bytes with rosbags raises when they do not fit its type."""
+    from rosbags.highlevel import AnyReaderError
+    from rosbags.serde import SerdeError
+
+    return (AnyReaderError, SerdeError, *BUILTIN_PARSE_ERRORS)
+
+
+@functools.cache
+def mcap_errors() -> tuple[type[Exception], ...]:
+    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes."""
+    from google.protobuf.message import DecodeError  # type: ignore[import-untyped]
+    from mcap.exceptions import McapError
+
+    # mcap-ros1's, mcap-ros2's and mcap-protobuf's own errors derive from McapError
+    return (McapError, DecodeError, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
+
+
+_SIGNAL_FORM = "/topic.field.path"
+#: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
+LISTING_CHARS = 150
+#: Characters of one listed item (a name from a damaged log can be any length).
+_ITEM_CHARS = 80
+
+
+def cut_list(items: list[str], budget: int = LISTING_CHARS) -> str:
+    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more."""
+    shown: list[str] = []
+    used = 0
+    for item in items:
+        text = _item(item)
+        if shown and used + len(text) + 2 > budget:
+            break
+        shown.append(text)
+        used += len(text) + 2
+    more = len(items) - len(shown)
+    return ", ".join(shown) + (f", … ({more} more)" if more else "")
+
+
+def _item(text: str, limit: int = _ITEM_CHARS) -> str:
+    """``text`` as it is, or quoted (and cut) when long or unprintable (a damaged log's name)."""
+    return text if len(text) <= limit and text.isprintable() else quote(text, limit)
+
+
+def format_topics(topics: dict[str, str], budget: int = LISTING_CHARS) -> str:
+    """The topics of a log for error messages."""
+    return cut_list([f"{name} ({msgtype})" for name, msgtype in sorted(topics.items())], budget)
+
+
+#: Characters of a whole message that lists topics (the CLI adds ``Error: ``).
+_MESSAGE_CHARS = 360
+
+
+def _budget(source: str) -> int:
+    """What a listing may take in a message that names ``source`` twice."""
+    return max(60, LISTING_CHARS + 100 - 2 * len(source))
+
+
+def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tuple[str, str]:
+    """Split ``/topic.field.path`` into a topic of the log and the field path text."""
+    if not topics:
+        raise InputError(f"{source} holds no topics (no messages), so there is no signal to read")
+    if not signal:
+        example = next(iter(sorted(topics)))
+        raise InputError(
+            f"{source} is a message log; choose the signal with {arg('signal', _SIGNAL_FORM)} "
+            f"(e.g. {arg('signal', f'{example}.<field>')}; `vibtool topics {source}` lists the "
+            f"fields). Its topics are: {format_topics(topics, _budget(source))}"
+        )
+    text = signal.strip()
+    for candidate in (text, "/" + text):
+        for topic in sorted(topics, key=len, reverse=True):
+            if candidate == topic or candidate.startswith(topic + "."):
+                return topic, candidate[len(topic) + 1 :]
+    wanted = text.split(".", 1)[0]
+    close = difflib.get_close_matches(wanted, list(topics), n=2)
+    hint = f" (did you mean {' or '.join(_item(c, 40) for c in close)}?)" if close else ""
+    head = f"{source} has no topic {quote(wanted, 40)}{hint}"
+    every = f"`vibtool topics {source}` lists them all"
+    tail = f". Pass {arg('signal', _SIGNAL_FORM)}"
+    # what is left of a terminal-wide line for the listing
+    budget = _MESSAGE_CHARS - len(head) - len(tail) - len(every) - 25
+    if budget < 40:
+        raise InputError(f"{head}; it has {len(topics)} topics ({every}){tail}")
+    listed = format_topics(topics, budget)
+    every = f" ({every})" if "more)" in listed else ""
+    raise InputError(f"{head}; its topics are: {listed}{every}{tail}")
+
+
+def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
+    """The one numeric scalar field of a message (``std_msgs/Float64.data``) for a bare topic."""
+    if len(names) == 1:
+        return names[0]
+    raise InputError(
+        f"topic {topic} ({msgtype}) has {len(names) or 'no'} numeric fields, so {arg('signal')} "
+        f"must name one after the topic, e.g. {topic}.{names[0] if names else 'field'}; its "
+        f"numeric fields are: {cut_list(names) or '(none)'}"
+    )
+
+
+def refuse_table(source: Path | Any, kind: str) -> InputError:
+    """The error for reading a message log as a table: it is no table."""
+    if str(source) == STDIN_NAME:
+        return InputError(f"a {kind} cannot be read from standard input; pass the file name")
+    return InputError(
+        f"{source} is a {kind}, which holds messages on topics, not one table; choose a signal "
+        f"with {arg('signal', _SIGNAL_FORM)} (`vibtool topics {source}` lists them)"
+    )
+
+
+def check_request(request: SignalRequest, source: str) -> None:
+    """Refuse the CSV time options, which message logs have no use for."""
+    if request.time is not None or request.rate is not None or request.time_unit != "auto":
+        raise InputError(
+            f"{source} is a message log: its times come from header.stamp or the log time "
+            f"(choose with {arg('time_source')}), so {arg('time')}, {arg('rate')} and "
+            f"{arg('time_unit')} do not apply"
+        )
+
+
+class Samples:
+    """One field of consecutive messages: log time, header stamp and value."""
+
+    def __init__(self) -> None:
+        self.log_ns = array("q")
+        self.header_ns = array("q")
+        self.values = array("d")
+
+    @classmethod
+    def of_arrays(
+        cls, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray
+    ) -> Samples:
+        """Samples holding these arrays as they are (no copy; several fields may share the times)."""
+        out = cls()
+        header = np.zeros_like(log_ns) if header_ns is None else header_ns
+        out._fixed = (log_ns, header, values)
+        return out
+
+    _fixed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def _unfix(self) -> None:
+        if self._fixed is not None:
+            log_ns, header_ns, values = self._fixed
+            self._fixed = None
+            self.extend(log_ns, header_ns, values)
+
+    def __len__(self) -> int:
+        return len(self._fixed[2]) if self._fixed is not None else len(self.values)
+
+    def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
+        """Append one message's log time, field value and (0 if none) header stamp."""
+        self._unfix()
+        self.log_ns.append(log_ns)
+        self.values.append(value)
+        self.header_ns.append(header_ns)
+
+    def extend(self, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray) -> None:
+        """Append many messages at once (``header_ns`` None: no header, stored as 0)."""
+        self._unfix()
+        log_ns = np.ascontiguousarray(log_ns, dtype=np.int64)
+        header = np.zeros_like(log_ns) if header_ns is None else header_ns
+        self.log_ns.frombytes(log_ns.tobytes())
+        self.header_ns.frombytes(np.ascontiguousarray(header, dtype=np.int64).tobytes())
+        self.values.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+    def sorted_by_log_time(self) -> Samples:
+        """A copy in log-time order (stable: equal times keep their order)."""
+        log_ns, header_ns, values = self.arrays()
+        order = np.argsort(log_ns, kind="stable")
+        out = Samples()
+        out.extend(log_ns[order], header_ns[order], values[order])
+        return out
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(log_ns, header_ns, values)`` as numpy arrays (views, no copy)."""
+        if self._fixed is not None:
+            return self._fixed
+        return (
+            np.frombuffer(self.log_ns, dtype=np.int64),
+            np.frombuffer(self.header_ns, dtype=np.int64),
+            np.frombuffer(self.values, dtype=np.float64),
+        )
+
+
+@dataclass(frozen=True)
+class TopicSamples:
+    """What reading one field of one topic gave."""
+
+    samples: Samples
+    msgtype: str
+    has_stamp: bool
+    declared: int | None
+    notes: tuple[str, ...] = ()
+
+
+def header_stamp_ns(message: Any) -> int | None:
+    """``header.stamp`` of a decoded message in ns."""
+    header = _child(message, "header")
+    stamp = _child(header, "stamp") if header is not None else None
+    if stamp is None:
+        return None
+    for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
+        s, n = _child(stamp, sec), _child(stamp, nsec)
+        if s is not None and n is not None:
+            return int(s) * 1_000_000_000 + int(n)
+    return None
+
+
+def _child(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj.get(name)
+    return getattr(obj, name, None)
+
+
+def _time_source(
+    request: SignalRequest, header_ns: np.ndarray | None, topic: str, msgtype: str
+) -> tuple[str, str]:
+    """``("header" | "log", why)`` for the time source ``request`` asks for."""
+    if request.time_source == "log":
+        # Part of a note, which compare prints as is (unspelled): so the flag, literally.
+        return "log", "the log time of each message (--time-source log)"
+    if header_ns is None:
+        if request.time_source == "header":
+            raise InputError(
+                f"topic {topic} ({msgtype}) has no header.stamp, so "
+                f"{arg('time_source', 'header')} cannot be used; pass "
+                f"{arg('time_source', 'log')} (or auto) to use the log time"
+            )
+        return "log", f"the log time of each message ({msgtype} has no header)"
+    if request.time_source == "auto" and not header_ns.any():
+        return "log", "the log time of each message (every header.stamp is zero)"
+    return "header", "header.stamp of each message"
+
+
+def _checked_signal(
+    seconds: np.ndarray, values: np.ndarray, request: SignalRequest, source: str, name: str
+) -> Signal:
+    """The samples through the checks every reader shares; without pandas when all are finite."""
+    if np.isfinite(values).all():
+        return signal_from_numbers(seconds, values, request, source=source, name=name)
+    import pandas as pd
+
+    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
+    frame = pd.DataFrame({"time": seconds, name: values})
+    return signal_from_frame(frame, derived, source=source, naming=LOG_NAMING)
+
+
+def build_signal(
+    samples: Samples,
+    request: SignalRequest,
+    *,
+    source: str,
+    name: str,
+    topic: str,
+    msgtype: str,
+    has_stamp: bool,
+    notes: Iterable[str] = (),
+    shared: SharedTimes | None = None,
+) -> Signal:
+    """The checked :class:`~vibtool.series.request.Signal` of collected samples."""
+    log_ns, header_ns, values = samples.arrays()
+    which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
+    t_ns = header_ns if which == "header" else log_ns
+    if not len(t_ns):
+        raise DataError(f"{source}: topic {topic} has no messages")
+    key = _Key(t_ns, log_ns, which, dataclasses.replace(request, signal=None))
+    done = shared.find(key) if shared is not None else None
+    if done is not None and np.isfinite(values).all():
+        signal, t_ns, log_ns, burst_note = done.like(values, name)
+        reissue(done.said)
+    else:
+        signal, t_ns, log_ns, burst_note = _checked(
+            t_ns, log_ns, values, request, source, name, topic, which, key, shared
+        )
+    time_note = (
+        # the zero itself is said once, as start_utc (vibtool.series.clock)
+        f"times are {why}, in seconds since the first sample "
+        f"(row numbers count messages of {topic})"
+    )
+    time_name = f"{topic}.header.stamp" if which == "header" else "log_time"
+    # where the first kept sample lies on the log's own clock, what viewers line up by
+    first_ns = int(log_ns[0]) + round(float(signal.time[0]) * 1e9)
+    return dataclasses.replace(
+        signal,
+        time_name=time_name,
+        notes=(*notes, time_note, *burst_note, *signal.notes),
+        unit=unit_of_field(msgtype, name.split(".", 1)[1]) if "." in name else None,
+        start_utc_ns=first_ns,
+        origin_ns=int(t_ns[0]),
+        log_clock=_log_clock(t_ns, log_ns) if which == "header" else None,
+    )
+
+
+def _log_clock(t_ns: np.ndarray, log_ns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each message's time (s from the first stamp, increasing) and its log time (ns):
+    where outputs stamp the samples of header-timed messages (the first message of
+    a stamp that repeats)."""
+    seconds = (t_ns - t_ns[0]) / 1e9
+    order = np.argsort(seconds, kind="stable")
+    times, first = np.unique(seconds[order], return_index=True)
+    return times, np.asarray(log_ns, dtype=np.int64)[order][first]
+
+
+def _checked(
+    t_ns: np.ndarray,
+    log_ns: np.ndarray,
+    values: np.ndarray,
+    request: SignalRequest,
+    source: str,
+    name: str,
+    topic: str,
+    which: str,
+    key: _Key,
+    shared: SharedTimes | None,
+) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """The checked signal (and the times kept) of one field, its checks kept in ``shared``."""
+    kept, burst_note = _last_of_bursts(t_ns, topic) if which == "log" else (None, ())
+    if kept is not None:
+        t_ns, log_ns, values = t_ns[kept], log_ns[kept], values[kept]
+    seconds = (t_ns - t_ns[0]) / 1e9
+    finite = shared is not None and bool(np.isfinite(values).all())
+    said: list[warnings.WarningMessage] = []
+    try:
+        with recorded(said) if finite else nullcontext():
+            signal = _checked_signal(seconds, values, request, source, name)
+    except DataError as exc:
+        if which != "header":
+            raise
+        # Publishers that stamp badly are common; the log time is the usual way out.
+        raise DataError(
+            f"{exc.unspelled} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"message was logged instead)"
+        ) from exc
+    finally:
+        reissue(said)
+    # Shared only when the checks cannot have depended on the values: all finite
+    # (so no NaN policy applied), none dropped (so no dedupe), none resampled.
+    if finite and signal.time.size == seconds.size and not request.resample:
+        assert shared is not None
+        shared.keep(key, _Checked(signal, t_ns, log_ns, burst_note, kept, tuple(said)))
+    return signal, t_ns, log_ns, burst_note
+
+
+@dataclass(frozen=True)
+class _Key:
+    """What a field's time checks depend on: its times (the arrays themselves), their source, the options."""
+
+    t_ns: np.ndarray
+    log_ns: np.ndarray
+    which: str
+    request: SignalRequest
+
+    def same(self, other: _Key) -> bool:
+        return (
+            self.t_ns is other.t_ns
+            and self.log_ns is other.log_ns
+            and self.which == other.which
+            and self.request == other.request
+        )
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """One field's checked signal, which the other fields of its times can be made like."""
+
+    signal: Signal
+    t_ns: np.ndarray
+    log_ns: np.ndarray
+    burst_note: tuple[str, ...]
+    kept: np.ndarray | None  # the messages kept of bursts, None: all
+    said: tuple[warnings.WarningMessage, ...]
+
+    def like(
+        self, values: np.ndarray, name: str
+    ) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The signal of finite ``values`` on the same times, as the checks would make it."""
+        if self.kept is not None:
+            values = values[self.kept]
+        # as SampleBuilder makes the values: float64, -0.0 made 0.0, a new contiguous array
+        value = np.asarray(values, dtype=np.float64) + 0.0
+        signal = dataclasses.replace(self.signal, value=value, name=name)
+        return signal, self.t_ns, self.log_ns, self.burst_note
+
+
+class SharedTimes:
+    """The time checks of the signals read in one go, made once for fields that share their times."""
+
+    def __init__(self) -> None:
+        self._done: list[tuple[_Key, _Checked]] = []
+
+    def find(self, key: _Key) -> _Checked | None:
+        """The checks made on these very times, source and options, if any were kept."""
+        for known, done in self._done:
+            if known.same(key):
+                return done
+        return None
+
+    def keep(self, key: _Key, done: _Checked) -> None:
+        """Keep the checks of ``key`` for the next field on the same times."""
+        self._done.append((key, done))
+
+
+def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
+    """Keep the last message of each burst that shares one log time."""
+    last = np.ones(t_ns.size, dtype=bool)
+    last[:-1] = t_ns[1:] != t_ns[:-1]
+    dropped = int(t_ns.size - np.count_nonzero(last))
+    if not dropped:
+        return None, ()
+    bursts = int(np.count_nonzero(~last[:-1] & last[1:])) if t_ns.size > 1 else 0
+    note = (
+        f"{dropped} messages of {topic} share their log time with the next one (batched "
+        f"delivery, {bursts} burst{'s' if bursts != 1 else ''}); the last of each burst is kept (use "
+        f"{arg('time_source', 'header')} for the publisher's stamps)"
+    )
+    return last, (note,)
+
+
+def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
+    """Warn when fewer (or more) messages were read than the log declares."""
+    if read != declared:
+        warnings.warn(
+            f"{source}: the log declares {declared} messages on {topic} but {read} were read; "
+            f"the file may be truncated or its index out of date",
+            VibtoolWarning,
+            stacklevel=3,
+        )
 
 
 class OpenLog(Protocol):

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ...errors import InputError, arg, quote
-from .choice import cut_list
+from .reader import cut_list
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
