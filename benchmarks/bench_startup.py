@@ -48,9 +48,7 @@ FRESH_FLOOR = SIGNAL + (
 FRESH_OBSERVE = SIGNAL + "from vibtool import observe, preset; observe(t, y, preset('slider'))"
 FRESH_TARGET = 1.3
 #: Modules a CSV input must not import (python -X importtime names them).
-MESSAGE_READERS = (
-    "rosbags", "mcap", "vibtool.readers.messages.bagread", "vibtool.readers.messages.mcapdecoded"
-)  # fmt: skip
+MESSAGE_READERS = ("rosbags", "mcap")
 
 
 def _env(prefix: str) -> dict[str, str]:

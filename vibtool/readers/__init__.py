@@ -11,12 +11,22 @@ from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
-from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
+from .base import (
+    STDIN_NAME,
+    BaseReader,
+    Reader,
+    SignalOutcome,
+    SignalStream,
+    TableReader,
+    say,
+    signals_of,
+)
 from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
 from .messages.rosbag import Rosbag1Reader, Rosbag2Reader
-from .outcome import SignalOutcome, say, signals_of
-from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
+from .tabular.csv import CsvReader
+from .tabular.parquet import ParquetReader
+from .tabular.ros2_csv import Ros2CsvReader
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -428,9 +438,9 @@ def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalSt
         yield stream
 
 
-register(CsvFormat())
-register(ParquetFormat())
-register(Ros2CsvFormat())
+register(CsvReader())
+register(ParquetReader())
+register(Ros2CsvReader())
 register(Rosbag1Reader())
 register(Rosbag2Reader())
 register(McapReader())

@@ -21,9 +21,21 @@ from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, 
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_numbers
-from ..base import STDIN_NAME, BaseReader, DamagedLogError, SignalStream, read_as, source_name
+from ..base import (
+    STDIN_NAME,
+    BaseReader,
+    DamagedLogError,
+    SignalOutcome,
+    SignalStream,
+    attempt,
+    read_as,
+    recorded,
+    reissue,
+    shared,
+    source_name,
+    texts,
+)
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, reissue, shared, texts
 from ..tabular.dialects import LOG_NAMING
 from .files import keep_open, log_file
 

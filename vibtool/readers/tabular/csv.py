@@ -6,6 +6,7 @@ import csv
 import re
 import warnings
 from collections.abc import Iterator, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
@@ -19,9 +20,18 @@ from ...series.cells import EPOCH_RANGE_S, EXACT_FLOAT_INTS
 from ...series.columns import header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import signal_from_frame, signal_from_plain
-from ..base import TableReader, read_bytes, source_name
+from ..base import (
+    SignalOutcome,
+    SignalStream,
+    TableReader,
+    attempt,
+    read_bytes,
+    recorded,
+    shared,
+    source_name,
+    stream_from,
+)
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, shared
 from .dialects import LOG_NAMING, preamble_request
 from .text import (
     SNIFF_LINES,
@@ -298,9 +308,11 @@ def _with_notes(signal: Signal, notes: list[str]) -> Signal:
 
 
 class CsvReader(TableReader):
-    """Reader for delimited text; the fallback for any text file."""
+    """Delimited text: read, listed, streamed; the reader of input no other recognises."""
 
     name = "csv"
+    kind = "CSV"
+    fallback = True
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:
@@ -408,6 +420,12 @@ class CsvReader(TableReader):
         except InputError:  # no time column by name: the inventory says so
             request, notes = SignalRequest(), []
         return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the signal as rows arrive (see :class:`CsvStream`)."""
+        return stream_from(CsvStream, source, request, label=label)
 
 
 # --------------------------------------------------------------------------- streams

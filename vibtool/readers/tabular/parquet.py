@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import io
 import warnings
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ...errors import InputError, VibtoolWarning, quote
+from ...errors import InputError, VibtoolWarning, arg, quote
 from ...observer.budget import free_memory, size_text
 from ...series.columns import unique_names
-from ..base import DamagedLogError, TableReader, read_as, source_name
+from ...series.request import SignalRequest
+from ..base import DamagedLogError, SignalStream, TableReader, read_as, source_name
 from .text import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
@@ -33,6 +35,7 @@ class ParquetReader(TableReader):
     """Reader for Parquet files."""
 
     name = "parquet"
+    kind = "Parquet"
     magic = MAGIC
     suffixes = (".parquet", ".pq")
 
@@ -66,6 +69,14 @@ class ParquetReader(TableReader):
         if not frame.columns.is_unique:  # Parquet allows a name twice; a column is named once
             frame.columns = unique_names(frame.columns)
         return frame
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Always raises: a stream reads CSV (a Parquet file's index is at its end)."""
+        raise InputError(
+            f"{label} is Parquet; {arg('stream', True)} reads CSV: run without {arg('stream', True)}"
+        )
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)

@@ -6,9 +6,11 @@ import ast
 import re
 import warnings
 from collections.abc import Iterator, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from functools import partial
+from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
@@ -17,6 +19,16 @@ from ...errors import DataError, InputError, VibtoolError, arg, quote
 from ...series.builder import SampleBuilder
 from ...series.request import Signal, SignalRequest
 from ...series.whole import signal_from_frame
+from ..base import (
+    BaseReader,
+    SignalOutcome,
+    SignalStream,
+    attempt,
+    read_bytes,
+    recorded,
+    source_name,
+    stream_from,
+)
 from ..messages.rosmsg import (
     NUMERIC_TYPES,
     LeafField,
@@ -29,14 +41,13 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from ..outcome import SignalOutcome, attempt, recorded
 from .text import MAX_CELL_BYTES, LineInput, cell_error, decode, decode_log, no_interpolation
 
 if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Ros2CsvParser", "Ros2CsvStream"]
+__all__ = ["Ros2CsvParser", "Ros2CsvReader", "Ros2CsvStream"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -576,3 +587,33 @@ class Ros2CsvStream(LineInput):
         if not self._parser.rows:
             raise InputError(f"{self.source} {_NO_LINES}")
         self._builder.check_length()
+
+
+class Ros2CsvReader(BaseReader):
+    """``ros2 topic echo --csv`` output ."""
+
+    name = "ros2_csv"
+    kind = "ros2 topic echo --csv output"
+    variant_of = "csv"
+
+    def wants(self, request: SignalRequest) -> bool:
+        """True when the request names the message type (``ros2_csv``)."""
+        return request.ros2_csv is not None
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read the field ``request.signal``."""
+        return read_ros2_csv(read_bytes(source), request, source=source_name(source))
+
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
+        """Several fields, the input read once."""
+        return (
+            ros2_csv_outcomes(read_bytes(source), requests, source_name(source)) if requests else []
+        )
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the field as lines arrive."""
+        return stream_from(Ros2CsvStream, source, request, label=label)
