@@ -305,7 +305,7 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the samples are unusable (see
         :func:`vibtool.series.whole.signal_from_frame`).
     """
-    return read_signals(source, [request])[0]
+    return say(signals_of(read_signal_outcomes(source, [request])), 2)[0]
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:

@@ -158,10 +158,10 @@ def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
     raise outcomes[failed].error  # type: ignore[misc]
 
 
-def say(signals: list[Signal]) -> list[Signal]:
+def say(signals: list[Signal], stacklevel: int = 3) -> list[Signal]:
     """``signals``, after issuing each of their warnings once (a :class:`VibtoolWarning`)."""
     for text in dict.fromkeys(w for s in signals for w in s.warnings):
-        warnings.warn(text, VibtoolWarning, stacklevel=3)
+        warnings.warn(text, VibtoolWarning, stacklevel=stacklevel)
     return signals
 
 
@@ -265,16 +265,10 @@ class Reader(Protocol):
         """Read the one signal ``request`` asks for."""
         ...
 
-    def read_signals(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """Read the signals ``requests`` ask for (they differ only in ``signal``), reading the log once."""
-        ...
-
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """As :meth:`read_signals`, each signal's error and warnings kept with it (see :mod:`.outcome`)."""
+        """Read the signals ``requests`` ask for (they differ only in ``signal``), the log read once."""
         ...
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
@@ -399,12 +393,6 @@ class BaseReader:
         raise InputError(
             f"{source_name(source)}: vibtool cannot read signals from a {self._kind()}"
         )
-
-    def read_signals(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """The signals of :meth:`read_signal_outcomes`, their warnings issued once, the first error raised."""
-        return say(signals_of(self.read_signal_outcomes(source, requests)))
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]

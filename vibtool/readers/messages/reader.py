@@ -31,7 +31,9 @@ from ..base import (
     read_as,
     recorded,
     reissue,
+    say,
     shared,
+    signals_of,
     source_name,
     texts,
 )
@@ -629,8 +631,8 @@ class OpenLog(Protocol):
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)`` (``""``: the message's one numeric field): each
-        field of every message, or the error reading it alone raises."""
+        """Fields ``(topic, field text)`` (``""``: the one numeric field) of one topic, or of
+        several if ``one_pass``: each field of every message, or the error reading it alone raises."""
         ...
 
 
@@ -657,7 +659,7 @@ class MessageReader(BaseReader):
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read ``request.signal`` (``/topic.field.path``)."""
-        return self.read_signals(source, [request])[0]
+        return say(signals_of(self.read_signal_outcomes(source, [request])), 2)[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
@@ -739,7 +741,7 @@ class MessageReader(BaseReader):
         try:
             yield
         except DamagedLogError as exc:
-            raise DamagedLogError(f"{exc.args[0]} ({read_as(self, source)})") from exc
+            raise self._explain(exc, source) from exc
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """A message log holds messages, not a table: always raises :class:`InputError`."""

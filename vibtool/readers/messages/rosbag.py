@@ -425,20 +425,9 @@ class _OpenBag:
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)``: the fields of each topic in one pass (see :meth:`collect_fields`)."""
-        topics: dict[str, list[int]] = {}
-        for k, (topic, _text) in enumerate(fields):
-            topics.setdefault(topic, []).append(k)
-        out: list[TopicSamples | Exception | None] = [None] * len(fields)
-        for topic, ks in topics.items():
-            for k, got in zip(ks, self.collect_fields(topic, [fields[k][1] for k in ks], request)):
-                out[k] = got
-        return [item for item in out if item is not None]
-
-    def collect_fields(
-        self, topic: str, texts: Sequence[str], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """The fields ``texts`` of every message on ``topic``, in one pass over its messages."""
+        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
+        topic = fields[0][0]
+        texts = [text for _topic, text in fields]
         reader, storage, source = self.reader, self.storage, self.source
         msgtype = self.topics[topic]
         declared = self.declared[topic]

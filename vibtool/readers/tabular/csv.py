@@ -27,7 +27,9 @@ from ..base import (
     attempt,
     read_bytes,
     recorded,
+    say,
     shared,
+    signals_of,
     source_name,
     stream_from,
 )
@@ -337,7 +339,7 @@ class CsvReader(TableReader):
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the signal ``request`` asks for, with the time unit a header preamble implies."""
-        return self.read_signals(source, [request])[0]
+        return say(signals_of(self.read_signal_outcomes(source, [request])), 2)[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
