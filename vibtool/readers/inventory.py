@@ -55,9 +55,6 @@ def inventory(
     return inv
 
 
-# --------------------------------------------------------------------------- text
-
-
 def _num(value: float | None, digits: int = 4) -> str:
     return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"
 

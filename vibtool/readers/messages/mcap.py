@@ -247,9 +247,6 @@ class DecodedMcapLog:
         return LogInventory(str(path), fmt, tuple(topics), notes=tuple(notes))
 
 
-# --------------------------------------------------------------------------- decoded objects
-
-
 def _is_number(value: Any) -> bool:
     return isinstance(value, bool | int | float | np.number | np.bool_)
 
@@ -313,9 +310,6 @@ def decoded_value(message: Any, path: FieldPath) -> Any:
                 raise LookupError(f"{part.name!r} is not in the name array {names}")
             value = value[names.index(part.name)]
     return value
-
-
-# --------------------------------------------------------------------------- reading
 
 
 def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
@@ -451,9 +445,6 @@ def _value(message: Any, path: FieldPath, number: int, source: str) -> float:
         shown = format_field_path(path)
         why = str(exc) if isinstance(exc, LookupError) else "it is missing or not a number"
         raise InputError(f"{source}: message {number} has no usable {shown}: {why}") from exc
-
-
-# --------------------------------------------------------------------------- listing
 
 
 def _mcap_pass(

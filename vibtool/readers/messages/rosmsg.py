@@ -84,9 +84,6 @@ class LeafField:
         return self.type in NUMERIC_TYPES
 
 
-# --------------------------------------------------------------------------- type stores
-
-
 def _stores() -> dict[str, Any]:
     """Short distribution names (``humble``, ``noetic``, ``latest``) to rosbags ``Stores``."""
     from rosbags.typesys import Stores
@@ -117,9 +114,6 @@ def typestore_for(distro: str | None) -> Typestore:
             f"{', '.join(stores)}"
         )
     return get_typestore(store)
-
-
-# --------------------------------------------------------------------------- fields
 
 
 def _fields(msgtype: str, typestore: Typestore) -> list[tuple[str, tuple[Any, Any]]]:
@@ -184,8 +178,6 @@ def numeric_paths(
             shown.append(f"{leaf.path}[{'' if n is None else n}]")
     return shown
 
-
-# --------------------------------------------------------------------------- paths
 
 _PART = re.compile(r"([^.\[\]]+)((?:\[[^\[\]]*\])*)")
 

@@ -89,9 +89,6 @@ _INT64 = 2**63
 _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 
 
-# --------------------------------------------------------------------------- cells
-
-
 def parse_columns(
     text: str, dialect: Dialect, *, source: str, first_row: int = 1
 ) -> list[list[str]]:
@@ -231,9 +228,6 @@ def table(
         empty = [n for n in names if _UNNAMED.match(n) and frame[n].isna().all()]
         frame = frame.drop(columns=empty)
     return frame
-
-
-# --------------------------------------------------------------------------- whole files
 
 
 def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
@@ -428,9 +422,6 @@ class CsvReader(TableReader):
     ) -> AbstractContextManager[SignalStream]:
         """Chunks of the signal as rows arrive (see :class:`CsvStream`)."""
         return stream_from(CsvStream, source, request, label=label)
-
-
-# --------------------------------------------------------------------------- streams
 
 
 class CsvStream(LineInput):

@@ -91,9 +91,6 @@ class LogNaming(ColumnNaming):
 LOG_NAMING = LogNaming()
 
 
-# --------------------------------------------------------------------------- preamble
-
-
 def split_preamble(field: str) -> tuple[str, str]:
     """``(preamble, name)`` of a first header field such as ``Freq 1000 --> Features: time``."""
     before, colon, after = field.rpartition(":")

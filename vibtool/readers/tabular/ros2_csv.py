@@ -67,9 +67,6 @@ _BYTES = re.compile(r"b'(?:[^'\\]|\\.)*'|b\"(?:[^\"\\]|\\.)*\"")
 _NO_LINES = "has no lines: pipe 'ros2 topic echo --csv TOPIC' in"
 
 
-# --------------------------------------------------------------------------- type tree
-
-
 @dataclass(frozen=True)
 class _Field:
     """A field of primitives: a scalar (``count`` None), an array (n) or a sequence (-1)."""
@@ -118,9 +115,6 @@ def _tree(leaves: list[LeafField], typestore: Typestore, prefix: str = "") -> _M
             fields.append(_Field(leaf.path, leaf.type, leaf.count))
         k += 1
     return _Message(prefix.rstrip("."), tuple(fields))
-
-
-# --------------------------------------------------------------------------- tokens
 
 
 def _kind(token: str) -> str:
@@ -329,9 +323,6 @@ def _value(token: str, type_: str) -> float:
     # Integers too: float() of the text rounds as float(int()) does, without int()'s
     # limit of 4300 digits or its overflow past 1e308.
     return float(token)
-
-
-# --------------------------------------------------------------------------- lines
 
 
 def _msgtype(name: str) -> str:

@@ -194,9 +194,6 @@ class LineInput:
         return bool(select.select([self._fd], [], [], 0)[0])
 
 
-# --------------------------------------------------------------------------- cells
-
-
 def _long_run(
     data: bytes, separators: bytes, limit: int = MAX_CELL_BYTES
 ) -> tuple[int, int] | None:
@@ -236,9 +233,6 @@ def cell_error(source: str, where: str, cell: str, size: int) -> InputError:
         f"{MAX_CELL_BYTES} a log's cell may hold: no number, time or name is that long "
         f"(check the file, its delimiter and its quotes)"
     )
-
-
-# --------------------------------------------------------------------------- header
 
 
 def is_blank(line: str) -> bool:
