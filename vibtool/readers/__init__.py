@@ -1,27 +1,4 @@
-"""Log readers: the registry that picks a reader for a log, and reads, streams or lists it.
-
-A reader (see :class:`~vibtool.readers.base.Reader`) declares how it recognises
-its input and what it can do; the registry asks it and nothing else, so a new
-format is one module and one :func:`register` line::
-
-    class MyReader(BaseReader):
-        name, kind, suffixes = "mine", "my log", (".my",)
-        def sniff(self, head): return head.startswith(b"MY")
-        def read_signal(self, source, request): ...
-
-    register(MyReader())
-
-Readers are tried newest-registered first, so a later :func:`register` can
-replace a built-in. A file's content decides first (each reader's ``sniff`` of
-its first bytes; a file cut off inside a reader's ``magic`` bytes is that
-reader's too, so a few bytes of a bag are a truncated bag, not text), then its
-suffix; a folder belongs to the reader whose
-``folder_marker`` it holds (a ROS 2 bag's ``metadata.yaml``); other folders are
-refused. ``"-"`` is standard input, read by the reader its content fits, else by
-the ``fallback`` reader (CSV). A reader that is a ``variant_of`` the chosen one
-replaces it when it ``wants`` the request (``ros2 topic echo --csv`` output when
-``ros2_csv`` is set).
-"""
+"""Log readers: the registry that picks a reader for a log, and reads, streams or lists it."""
 
 from __future__ import annotations
 
@@ -34,13 +11,22 @@ from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
-from .base import STDIN_NAME, BaseReader, Reader, SignalStream, TableReader
+from .base import (
+    STDIN_NAME,
+    BaseReader,
+    Reader,
+    SignalOutcome,
+    SignalStream,
+    TableReader,
+    say,
+    signals_of,
+)
 from .messages.files import keep_open, read_head
 from .messages.mcap import McapReader
-from .messages.rosbag1 import Rosbag1Reader
-from .messages.rosbag2 import Rosbag2Reader
-from .outcome import SignalOutcome, say, signals_of
-from .tables import CsvFormat, ParquetFormat, Ros2CsvFormat
+from .messages.rosbag import Rosbag1Reader, Rosbag2Reader
+from .tabular.csv import CsvReader
+from .tabular.parquet import ParquetReader
+from .tabular.ros2_csv import Ros2CsvReader
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -319,7 +305,7 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the samples are unusable (see
         :func:`vibtool.series.whole.signal_from_frame`).
     """
-    return read_signals(source, [request])[0]
+    return say(signals_of(read_signal_outcomes(source, [request])), 2)[0]
 
 
 def read_signals(source: str | Path, requests: Sequence[SignalRequest]) -> list[Signal]:
@@ -452,9 +438,9 @@ def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalSt
         yield stream
 
 
-register(CsvFormat())
-register(ParquetFormat())
-register(Ros2CsvFormat())
+register(CsvReader())
+register(ParquetReader())
+register(Ros2CsvReader())
 register(Rosbag1Reader())
 register(Rosbag2Reader())
 register(McapReader())

@@ -1,39 +1,22 @@
-"""The reader protocol: what a log format declares, and the defaults a reader starts from.
-
-A reader is one log format. It says how it recognises its input (:attr:`~Reader.sniff`
-of the first bytes, and a reader's ``magic`` bytes, :attr:`~Reader.suffixes`,
-:attr:`~Reader.folder_marker` for
-formats stored as folders, :attr:`~Reader.variant_of` with :meth:`~Reader.wants`
-for a variant of another format's content that the request asks for) and what
-it can do: read one signal, read a table, open a stream for ``analyze
---stream``, list what a log holds for ``vibtool topics``. :class:`BaseReader`
-gives every capability a default that refuses with a message naming the format,
-so a reader overrides only what it can do. Tabular formats (CSV, Parquet) derive
-from :class:`TableReader`, which reads signals and lists columns through
-:meth:`~Reader.read_table`; message logs derive from
-:class:`~vibtool.readers.messages.reader.MessageReader`.
-
-A reader raises :class:`DamagedLogError` for content it cannot decode, and says
-which format the file was taken for and why (:func:`read_as`: its magic bytes,
-its suffix, its folder's marker), since a damaged file is often one of another
-format, or a cut-off one.
-"""
+"""The reader protocol: what a log format declares, and the defaults a reader starts from."""
 
 from __future__ import annotations
 
+import dataclasses
 import io
+import sys
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol, runtime_checkable
 
-from ..errors import InputError, arg, quote
+from ..errors import InputError, VibtoolError, VibtoolWarning, arg, quote
 from ..series.request import Signal, SignalRequest
 from ..series.whole import signal_from_frame
 from .contents import LogInventory
-from .outcome import SignalOutcome, attempt, say, shared, signals_of
 from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
@@ -41,28 +24,153 @@ if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
-    "STDIN_NAME",
     "BaseReader",
     "DamagedLogError",
     "Reader",
+    "STDIN_NAME",
+    "SignalOutcome",
     "SignalStream",
     "TableReader",
+    "attempt",
     "read_as",
     "read_bytes",
+    "recorded",
+    "reissue",
+    "say",
+    "shared",
+    "signals_of",
     "source_name",
     "stream_from",
+    "texts",
 ]
+
+
+@dataclass(frozen=True)
+class SignalOutcome:
+    """What reading one signal gave, as reading it alone would give it.
+
+    Attributes
+    ----------
+    signal : Signal or None
+        The signal, None when it could not be read.
+    error : VibtoolError or None
+        Why it could not be read (None: it was).
+    warnings : tuple of warnings.WarningMessage or str
+        The warnings reading it alone issues, in order: those of the whole log
+        first (shared with the other signals), then its own.
+    """
+
+    signal: Signal | None = None
+    error: VibtoolError | None = None
+    warnings: tuple[warnings.WarningMessage | str, ...] = ()
+
+    def result(self) -> Signal:
+        """The signal, vibtool's warnings in its ``warnings`` (others issued again); or raise the error."""
+        said = texts(self.warnings)
+        if self.error is not None:
+            for text in said:
+                warnings.warn(text, VibtoolWarning, stacklevel=2)
+            raise self.error
+        assert self.signal is not None
+        signal = self.signal
+        return dataclasses.replace(signal, warnings=tuple(dict.fromkeys((*signal.warnings, *said))))
+
+
+def texts(said: Iterable[warnings.WarningMessage | str]) -> tuple[str, ...]:
+    """The texts of vibtool's warnings in ``said``; the others are issued again."""
+    out = []
+    for w in said:
+        if isinstance(w, str):
+            out.append(w)
+        elif issubclass(w.category, VibtoolWarning):
+            message = w.message
+            out.append(str(message.args[0]) if isinstance(message, Warning) else str(message))
+        else:
+            reissue([w])
+    return tuple(out)
+
+
+@contextmanager
+def recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
+    """Record every warning of the block into ``said`` instead of issuing it."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        try:
+            yield
+        finally:
+            said.extend(seen)
+
+
+@contextmanager
+def shared(said: list[warnings.WarningMessage]) -> Iterator[None]:
+    """Record the warnings of a step several signals share; issue them again if it raises."""
+    try:
+        with recorded(said):
+            yield
+    except BaseException:
+        reissue(said)
+        raise
+
+
+def attempt(
+    read: Callable[[], Signal], before: Iterable[warnings.WarningMessage] = ()
+) -> SignalOutcome:
+    """The outcome of ``read()``: its signal or its :class:`VibtoolError`, and its warnings."""
+    said = list(before)
+    try:
+        with recorded(said):
+            signal = read()
+    except VibtoolError as exc:
+        return SignalOutcome(error=exc, warnings=tuple(said))
+    return SignalOutcome(signal=signal, warnings=tuple(said))
+
+
+def reissue(said: Iterable[warnings.WarningMessage]) -> None:
+    """Issue recorded warnings again, from where they were issued, through the filters in force."""
+    for w in said:
+        module = next(
+            (m for m in list(sys.modules.values()) if getattr(m, "__file__", None) == w.filename),
+            None,
+        )
+        if module is None:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            continue
+        space = vars(module)
+        warnings.warn_explicit(
+            w.message,
+            w.category,
+            w.filename,
+            w.lineno,
+            module=space["__name__"],
+            registry=space.setdefault("__warningregistry__", {}),
+            module_globals=space,
+        )
+
+
+def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
+    """The signals of ``outcomes``, each with its warnings (:meth:`SignalOutcome.result`)."""
+    failed = next((k for k, o in enumerate(outcomes) if o.error is not None), None)
+    if failed is None:
+        return [o.result() for o in outcomes]
+    before = [w for o in outcomes[: failed + 1] for w in texts(o.warnings)]
+    for text in dict.fromkeys(before):
+        warnings.warn(text, VibtoolWarning, stacklevel=2)
+    raise outcomes[failed].error  # type: ignore[misc]
+
+
+def say(signals: list[Signal], stacklevel: int = 3) -> list[Signal]:
+    """``signals``, after issuing each of their warnings once (a :class:`VibtoolWarning`)."""
+    for text in dict.fromkeys(w for s in signals for w in s.warnings):
+        warnings.warn(text, VibtoolWarning, stacklevel=stacklevel)
+    return signals
+
 
 #: How standard input is called in messages and in :attr:`Signal.source`.
 STDIN_NAME = "<stdin>"
 
 
 class DamagedLogError(InputError):
-    """A log whose bytes cannot be decoded: truncated, damaged, or another format.
-
-    Readers raise it for what is wrong with a file's content; the reader that
-    read the file adds which format it was read as, and why (:func:`read_as`).
-    """
+    """A log whose bytes cannot be decoded: truncated, damaged, or another format."""
 
 
 @runtime_checkable
@@ -157,16 +265,10 @@ class Reader(Protocol):
         """Read the one signal ``request`` asks for."""
         ...
 
-    def read_signals(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """Read the signals ``requests`` ask for (they differ only in ``signal``), reading the log once."""
-        ...
-
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """As :meth:`read_signals`, each signal's error and warnings kept with it (see :mod:`.outcome`)."""
+        """Read the signals ``requests`` ask for (they differ only in ``signal``), the log read once."""
         ...
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
@@ -187,27 +289,12 @@ class Reader(Protocol):
         ros_distro: str | None = None,
         timing: bool = True,
     ) -> LogInventory:
-        """List what the log holds (``label``: how to call it).
-
-        With ``timing`` False a message log may leave its topics' timing out
-        (reading one message per topic, not all): enough to match signal names.
-        """
+        """List what the log holds (``label``: how to call it)."""
         ...
 
 
 def source_name(source: Path | BinaryIO | str) -> str:
-    """The name of ``source`` for messages.
-
-    Parameters
-    ----------
-    source : Path, str or binary file
-        A path, or an open file (standard input, a buffer).
-
-    Returns
-    -------
-    str
-        The path as given, or ``"<stdin>"`` for a file without a useful name.
-    """
+    """The name of ``source`` for messages."""
     if isinstance(source, str | Path):
         return str(source)
     name = getattr(source, "name", None)
@@ -216,22 +303,7 @@ def source_name(source: Path | BinaryIO | str) -> str:
 
 
 def read_bytes(source: Path | BinaryIO) -> bytes:
-    """All bytes of ``source``.
-
-    Parameters
-    ----------
-    source : Path or binary file
-        What to read.
-
-    Returns
-    -------
-    bytes
-
-    Raises
-    ------
-    InputError
-        If the file cannot be read (the message names it and says why).
-    """
+    """All bytes of ``source``."""
     try:
         if isinstance(source, str | Path):
             return Path(source).read_bytes()
@@ -248,23 +320,7 @@ def stream_from(
     *,
     label: str,
 ) -> Iterator[SignalStream]:
-    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path.
-
-    Parameters
-    ----------
-    make : callable
-        A stream class, e.g. :class:`~vibtool.readers.tabular.csv_stream.CsvStream`.
-    source : Path or binary file
-        A path is opened (and closed when the context ends); a file is used as it is.
-    request : SignalRequest
-        What to read.
-    label : str
-        Name of the input for messages.
-
-    Yields
-    ------
-    SignalStream
-    """
+    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path."""
     if isinstance(source, Path):
         with source.open("rb") as handle:
             yield make(handle, request, source=label)
@@ -281,21 +337,7 @@ def _named_buffer(data: bytes, name: str) -> BinaryIO:
 
 
 def read_as(reader: Reader, source: Path | BinaryIO) -> str:
-    """Why ``source`` is read as ``reader``'s format, for errors about its content.
-
-    Parameters
-    ----------
-    reader : Reader
-        The reader the registry chose.
-    source : Path or binary file
-        What it reads.
-
-    Returns
-    -------
-    str
-        E.g. ``"detected as ROS 1 bag by its magic bytes"``, or
-        ``"detected as ROS 1 bag by its suffix '.bag'; it does not start with ..."``.
-    """
+    """Why ``source`` is read as ``reader``'s format, for errors about its content."""
     kind = reader.kind or reader.name
     if not isinstance(source, Path):
         return f"detected as {kind} by its content"
@@ -352,19 +394,10 @@ class BaseReader:
             f"{source_name(source)}: vibtool cannot read signals from a {self._kind()}"
         )
 
-    def read_signals(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[Signal]:
-        """The signals of :meth:`read_signal_outcomes`, their warnings issued once, the first error raised."""
-        return say(signals_of(self.read_signal_outcomes(source, requests)))
-
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Each signal by :meth:`read_signal`; a file object is read once, into memory.
-
-        A reader that can read several signals in one pass over its log overrides this.
-        """
+        """Each signal by :meth:`read_signal`; a file object is read once, into memory."""
         if isinstance(source, Path) or len(requests) < 2:
             return [attempt(partial(self.read_signal, source, r)) for r in requests]
         data = read_bytes(source)  # standard input can be read only once

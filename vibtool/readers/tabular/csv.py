@@ -1,25 +1,4 @@
-"""Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser.
-
-:func:`parse_columns` splits complete lines into cells (a plain split where a line
-has no quotes, the stdlib ``csv`` module where it has) and :func:`typed` makes
-a column numbers or text, each cell on its own, so a whole file, standard input
-and any split of a stream into blocks give the same cells. Floats are parsed by
-Python's correctly rounded conversion: every number reads back exactly.
-
-Spaces around cells are stripped; blank cells and pandas' words for missing
-values (``NA``, ``nan``, ``NULL``, ...) are missing; in files not separated by
-commas ``0,25`` is a decimal. A column is numbers when every cell with something
-in it is one: int64 (float64 with gaps, nullable Int64 with gaps from 2**53,
-uint64 past int64) or float64; else text.
-
-A small log (:data:`PLAIN_BYTES`) whose used cells are finite numbers becomes a
-:class:`~vibtool.series.request.Signal` without pandas (:func:`plain_signal`,
-a third of a second of imports saved); the rest is a table for
-:func:`~vibtool.series.whole.signal_from_frame`. A stream (:class:`CsvStream`)
-decides what needs whole columns (the unit ``auto`` stands for, the one numeric
-signal) from its first :data:`WARMUP_ROWS` rows as the whole file would on
-them, sooner only when more rows cannot change the answer.
-"""
+"""Delimited text logs (CSV, TSV, ``;``, ``|`` or whitespace), whole or streamed, by one parser."""
 
 from __future__ import annotations
 
@@ -27,6 +6,7 @@ import csv
 import re
 import warnings
 from collections.abc import Iterator, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
@@ -38,9 +18,20 @@ from ...errors import DataError, InputError, VibtoolError, arg
 from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
-from ..base import TableReader, read_bytes, source_name
+from ..base import (
+    SignalOutcome,
+    SignalStream,
+    TableReader,
+    attempt,
+    read_bytes,
+    recorded,
+    say,
+    shared,
+    signals_of,
+    source_name,
+    stream_from,
+)
 from ..contents import LogInventory
-from ..outcome import SignalOutcome, attempt, recorded, shared
 from .dialects import LOG_NAMING, preamble_request
 from .text import (
     SNIFF_LINES,
@@ -94,9 +85,6 @@ _BLANK_LINES = re.compile(r"^[ \t]*\n", re.MULTILINE)
 _INT64 = 2**63
 # Seconds per unit, as the table converts them.
 _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
-
-
-# --------------------------------------------------------------------------- cells
 
 
 def parse_columns(
@@ -221,11 +209,7 @@ def table(
     drop_empty: bool = True,
     cells: list[list[str]] | None = None,
 ) -> pd.DataFrame:
-    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`.
-
-    Only ``columns``, if given, are made typed; ``drop_empty`` drops unnamed
-    columns that hold nothing (a delimiter at the end of every line makes one).
-    """
+    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`."""
     if cells is None:
         cells = parse_columns(text, dialect, source=source, first_row=first_row)
     names = list(dialect.names)
@@ -242,9 +226,6 @@ def table(
         empty = [n for n in names if _UNNAMED.match(n) and frame[n].isna().all()]
         frame = frame.drop(columns=empty)
     return frame
-
-
-# --------------------------------------------------------------------------- whole files
 
 
 def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
@@ -265,15 +246,7 @@ def _plain_numbers(
     request: SignalRequest,
     columns: tuple[str | None, str | None],
 ) -> tuple[bool | None, np.ndarray | None, np.ndarray]:
-    """``(decided, times, values)`` of rows whose used cells are all finite numbers.
-
-    ``columns`` are the signal and time columns :func:`header_columns` gave.
-    ``decided`` says whether these numbers decide what the table would: the
-    signal named (or the only column besides the time) and the time unit given,
-    named, or seconds since a time is fractional; times in ms, us or ns below
-    2**53 (exact only as integers) and in the range of dates. Raises
-    :class:`ValueError` when a used cell is not a finite number.
-    """
+    """``(decided, times, values)`` of rows whose used cells are all finite numbers."""
     signal, time = columns
     others = [n for n in dialect.names if n != time]
     signal = signal or (others[0] if len(others) == 1 else None)
@@ -329,9 +302,11 @@ def _with_notes(signal: Signal, notes: list[str]) -> Signal:
 
 
 class CsvReader(TableReader):
-    """Reader for delimited text; the fallback for any text file."""
+    """Delimited text: read, listed, streamed; the reader of input no other recognises."""
 
     name = "csv"
+    kind = "CSV"
+    fallback = True
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:
@@ -356,7 +331,7 @@ class CsvReader(TableReader):
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the signal ``request`` asks for, with the time unit a header preamble implies."""
-        return self.read_signals(source, [request])[0]
+        return say(signals_of(self.read_signal_outcomes(source, [request])), 2)[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
@@ -440,8 +415,11 @@ class CsvReader(TableReader):
             request, notes = SignalRequest(), []
         return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
 
-
-# --------------------------------------------------------------------------- streams
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the signal as rows arrive (see :class:`CsvStream`)."""
+        return stream_from(CsvStream, source, request, label=label)
 
 
 class CsvStream(LineInput):

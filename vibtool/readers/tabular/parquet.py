@@ -1,25 +1,18 @@
-"""Apache Parquet logs, read with pyarrow.
-
-A file that does not end with ``PAR1`` (cut off, or another format) is refused
-before pyarrow opens it, a file whose rows would not fit in memory before they
-are decoded, and what pyarrow raises on a damaged footer or page is one
-:class:`~vibtool.readers.base.DamagedLogError` naming the file and what it was
-read as. The ``pandas`` entry of the schema metadata (which restores pandas'
-index) is optional: when it is damaged the columns are read as stored, with a
-warning, since the data themselves are intact.
-"""
+"""Apache Parquet logs, read with pyarrow."""
 
 from __future__ import annotations
 
 import io
 import warnings
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-from ...errors import InputError, VibtoolWarning, quote
+from ...errors import InputError, VibtoolWarning, arg, quote
 from ...observer.budget import free_memory, size_text
 from ...series.columns import unique_names
-from ..base import DamagedLogError, TableReader, read_as, source_name
+from ...series.request import SignalRequest
+from ..base import DamagedLogError, SignalStream, TableReader, read_as, source_name
 from .text import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
@@ -42,6 +35,7 @@ class ParquetReader(TableReader):
     """Reader for Parquet files."""
 
     name = "parquet"
+    kind = "Parquet"
     magic = MAGIC
     suffixes = (".parquet", ".pq")
 
@@ -50,14 +44,7 @@ class ParquetReader(TableReader):
         return head[:4] == MAGIC
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read every column; a stored pandas index becomes ordinary columns.
-
-        Raises
-        ------
-        DamagedLogError
-            If the file is truncated, not Parquet, or damaged (the message says
-            which format it was read as, and why).
-        """
+        """Read every column; a stored pandas index becomes ordinary columns."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
@@ -82,6 +69,14 @@ class ParquetReader(TableReader):
         if not frame.columns.is_unique:  # Parquet allows a name twice; a column is named once
             frame.columns = unique_names(frame.columns)
         return frame
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Always raises: a stream reads CSV (a Parquet file's index is at its end)."""
+        raise InputError(
+            f"{label} is Parquet; {arg('stream', True)} reads CSV: run without {arg('stream', True)}"
+        )
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)

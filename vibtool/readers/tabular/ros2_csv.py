@@ -1,35 +1,4 @@
-"""``ros2 topic echo --csv`` output: one message a line, no header (``--ros2-csv TYPE``).
-
-ros2cli writes each message as its fields in declaration order, nested messages
-flattened, each array or sequence inline with its elements comma-separated,
-strings unquoted, numbers as Python's ``str()``. Nothing is quoted or named, so
-the fields come from the type definition (:mod:`vibtool.readers.messages.rosmsg`),
-and where a message has sequences the number of fields varies from line to line.
-
-A line is split into fields (:func:`layout`) by classing every token (text
-between commas: integer, float, ``True``/``False``, empty, other text) and
-finding every way of giving the sequences lengths that fits: integer fields
-take integers, float fields integers or floats, strings anything. An empty
-sequence is an empty field, except that ros2cli writes no comma before a
-message's first non-empty field, so empty fields at the start of a message
-(``layout.dim`` of ``std_msgs/Float64MultiArray``) leave no trace. Of several
-ways, those where the non-empty sequences of one message have one length win
-(``sensor_msgs/JointState``: ``3 + 4 n`` fields, or ``3 + 2 n + 2`` without
-velocities and efforts); none or several left is an error naming the type.
-
-Limits: a string with a comma in it, or a sequence of strings starting with
-empty ones, cannot be told from other fields (such lines are errors or, if they
-happen to fit, misread); a line has at most :data:`_MAX_SPLITS` readings
-(:data:`_MAX_TRIES` search steps) before it counts as ambiguous; ``float32``
-fields read as the nearest float32, as rclpy prints them.
-
-Times are ``header.stamp`` (``sec`` and ``nanosec``, exact integer nanoseconds)
-in seconds since the first message, whose absolute time a note gives in UTC; a
-type without a header needs ``--rate``. Whole logs and streams parse lines with
-one :class:`Ros2CsvParser` and check samples with one
-:class:`~vibtool.series.whole.SampleBuilder`, so they give the same samples,
-notes and errors (rows count non-blank lines from 1).
-"""
+"""``ros2 topic echo --csv`` output: one message a line, no header (``--ros2-csv TYPE``)."""
 
 from __future__ import annotations
 
@@ -37,9 +6,11 @@ import ast
 import re
 import warnings
 from collections.abc import Iterator, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from functools import partial
+from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
@@ -47,6 +18,16 @@ import numpy as np
 from ...errors import DataError, InputError, VibtoolError, arg, quote
 from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame
+from ..base import (
+    BaseReader,
+    SignalOutcome,
+    SignalStream,
+    attempt,
+    read_bytes,
+    recorded,
+    source_name,
+    stream_from,
+)
 from ..messages.rosmsg import (
     NUMERIC_TYPES,
     LeafField,
@@ -59,14 +40,13 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from ..outcome import SignalOutcome, attempt, recorded
 from .text import MAX_CELL_BYTES, LineInput, cell_error, decode, decode_log, no_interpolation
 
 if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Ros2CsvParser", "Ros2CsvStream"]
+__all__ = ["Ros2CsvParser", "Ros2CsvReader", "Ros2CsvStream"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -84,9 +64,6 @@ _INT = re.compile(r"[+-]?\d+")
 _FLOATS = frozenset({"float32", "float64", "float128"})
 _BYTES = re.compile(r"b'(?:[^'\\]|\\.)*'|b\"(?:[^\"\\]|\\.)*\"")
 _NO_LINES = "has no lines: pipe 'ros2 topic echo --csv TOPIC' in"
-
-
-# --------------------------------------------------------------------------- type tree
 
 
 @dataclass(frozen=True)
@@ -137,9 +114,6 @@ def _tree(leaves: list[LeafField], typestore: Typestore, prefix: str = "") -> _M
             fields.append(_Field(leaf.path, leaf.type, leaf.count))
         k += 1
     return _Message(prefix.rstrip("."), tuple(fields))
-
-
-# --------------------------------------------------------------------------- tokens
 
 
 def _kind(token: str) -> str:
@@ -350,9 +324,6 @@ def _value(token: str, type_: str) -> float:
     return float(token)
 
 
-# --------------------------------------------------------------------------- lines
-
-
 def _msgtype(name: str) -> str:
     """``pkg/msg/Type``; ``pkg/Type`` (ROS 1 style) is taken as that."""
     parts = name.strip().split("/")
@@ -365,14 +336,7 @@ def _iso(ns: int) -> str:
 
 
 class Ros2CsvParser:
-    """Lines of ``ros2 topic echo --csv`` output into ``(time, value)`` rows.
-
-    ``request.ros2_csv`` is the type, ``signal`` a field path such as
-    ``wrench.force.x``, ``position[2]`` or ``position[elbow_joint]``, ``rate`` for
-    types without a header. Raises :class:`InputError` on an unknown type, a field
-    that is not one number, ``time`` or ``time_source='log'``, or a type without a
-    header and no ``rate``.
-    """
+    """Lines of ``ros2 topic echo --csv`` output into ``(time, value)`` rows."""
 
     def __init__(self, request: SignalRequest, *, source: str) -> None:
         assert request.ros2_csv is not None
@@ -564,11 +528,7 @@ def read_ros2_csv(data: bytes, request: SignalRequest, *, source: str) -> Signal
 def ros2_csv_outcomes(
     raw: bytes, requests: Sequence[SignalRequest], name: str
 ) -> list[SignalOutcome]:
-    """The fields ``requests`` ask for, each as read alone, the log decoded once.
-
-    When reading them together warns or fails, each is read again alone, so
-    that each keeps only its own warnings and error.
-    """
+    """The fields ``requests`` ask for, each as read alone, the log decoded once."""
     said: list[warnings.WarningMessage] = []
     try:
         with recorded(said):
@@ -617,3 +577,33 @@ class Ros2CsvStream(LineInput):
         if not self._parser.rows:
             raise InputError(f"{self.source} {_NO_LINES}")
         self._builder.check_length()
+
+
+class Ros2CsvReader(BaseReader):
+    """``ros2 topic echo --csv`` output ."""
+
+    name = "ros2_csv"
+    kind = "ros2 topic echo --csv output"
+    variant_of = "csv"
+
+    def wants(self, request: SignalRequest) -> bool:
+        """True when the request names the message type (``ros2_csv``)."""
+        return request.ros2_csv is not None
+
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
+        """Read the field ``request.signal``."""
+        return read_ros2_csv(read_bytes(source), request, source=source_name(source))
+
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
+        """Several fields, the input read once."""
+        return (
+            ros2_csv_outcomes(read_bytes(source), requests, source_name(source)) if requests else []
+        )
+
+    def open_stream(
+        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
+    ) -> AbstractContextManager[SignalStream]:
+        """Chunks of the field as lines arrive."""
+        return stream_from(Ros2CsvStream, source, request, label=label)
