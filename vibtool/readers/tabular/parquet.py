@@ -3,16 +3,29 @@
 from __future__ import annotations
 
 import io
+import json
 import warnings
+from collections.abc import Sequence
 from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
+import numpy as np
+
 from ...errors import InputError, VibtoolWarning, arg, quote
 from ...observer.budget import free_memory, size_text
-from ...series.columns import unique_names
-from ...series.request import SignalRequest
-from ..base import DamagedLogError, SignalStream, TableReader, read_as, source_name
+from ...series.columns import header_columns, unique_names
+from ...series.request import Signal, SignalRequest
+from ...series.whole import signal_from_plain
+from ..base import (
+    DamagedLogError,
+    SignalOutcome,
+    SignalStream,
+    TableReader,
+    read_as,
+    source_name,
+)
+from .dialects import LOG_NAMING
 from .text import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
@@ -70,6 +83,17 @@ class ParquetReader(TableReader):
             frame.columns = unique_names(frame.columns)
         return frame
 
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
+        """One signal of float columns without pandas (its import is most of a large read),
+        else the signals of the whole table."""
+        if len(requests) == 1 and isinstance(source, Path):
+            signal = _plain_signal(source, requests[0])
+            if signal is not None:
+                return [SignalOutcome(signal=signal)]
+        return super().read_signal_outcomes(source, requests)
+
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
     ) -> AbstractContextManager[SignalStream]:
@@ -81,6 +105,66 @@ class ParquetReader(TableReader):
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
+
+
+def _plain_signal(path: Path, request: SignalRequest) -> Signal | None:
+    """The signal of a file whose time and signal columns are floats, all finite, read
+    alone; None where the whole table must decide (or say what is wrong, in its order)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    name = source_name(path)
+    try:
+        _check_ends(path, name)
+        parquet = pq.ParquetFile(str(path))
+        _check_room(parquet.metadata, name)
+        schema = parquet.schema_arrow
+        names = schema.names
+        # pandas' own layout of the columns, as written: anything else is the table's to
+        # warn about (see _to_pandas)
+        pandas = json.loads((schema.metadata or {}).get(b"pandas", b"{}"))
+        index = pandas.get("index_columns", [])
+        layout = [c.get("name") if isinstance(c, dict) else c for c in pandas.get("columns", [])]
+        table_decides = not all(isinstance(i, dict) for i in index)
+        table_decides |= not all(c is None or c in names for c in layout)
+        texts = [pa.types.is_string, pa.types.is_large_string, pa.types.is_binary]
+        texts += [pa.types.is_large_binary, pa.types.is_fixed_size_binary]
+        has_text = any(is_text(f.type) for f in schema for is_text in texts)
+        if table_decides or has_text or len(set(names)) != len(names):
+            return None
+        signal, time = header_columns(names, request, source=name, naming=LOG_NAMING)
+        others = [n for n in names if n != time]
+        signal = signal or (others[0] if len(others) == 1 else None)
+        used = [n for n in (time, signal) if n is not None]
+        floats: dict[object, np.dtype] = {
+            pa.float32(): np.dtype(np.float32),
+            pa.float64(): np.dtype(np.float64),
+        }
+        if signal is None or not all(schema.field(n).type in floats for n in used):
+            return None
+        table = parquet.read(columns=used)
+        read = [_floats(table.column(n), floats[schema.field(n).type]) for n in used]
+        arrays = [a for a in read if a is not None and a.size and np.isfinite(a).all()]
+        if len(arrays) != len(used):
+            return None
+        times = arrays[0] if time is not None else None
+        return signal_from_plain(names, times, arrays[-1], request, source=name, naming=LOG_NAMING)
+    except (pa.ArrowException, OSError, InputError, DamagedLogError, *_METADATA_ERRORS):
+        return None
+
+
+def _floats(column: pa.ChunkedArray, dtype: np.dtype) -> np.ndarray | None:
+    """A float column without nulls as float64, from its buffers: pyarrow's ``to_numpy``
+    imports pandas."""
+    if column.null_count:
+        return None
+    parts = [
+        np.frombuffer(
+            c.buffers()[1], dtype=dtype, count=len(c), offset=c.offset * c.type.byte_width
+        )
+        for c in column.chunks
+    ]
+    return np.concatenate(parts or [np.empty(0, dtype)]).astype(np.float64, copy=False)
 
 
 def _check_ends(data: Path | BinaryIO, name: str) -> None:
