@@ -96,7 +96,7 @@ def test_a_span_the_summary_prints_is_a_segment_of_analyze_and_tune(table_log, t
     calm = f"{T0 + 0.05:g}:{T0 + 1.2:g}"
     judged = _ok("analyze", table_log, "--signal", "force", "--format", "table",
                  "--calm", calm, "--vibrating", vibrating)  # fmt: skip
-    assert f"vibrating {vibrating}: eta < 1 for 100% of it" in _said(judged)
+    assert f"vibrating {vibrating}: eta < 1 for 100.0% of it" in _said(judged)
     tuned = _ok("tune", "--from", table_log, "--signal", "force",
                 "--calm", calm, "--vibrating", vibrating)  # fmt: skip
     assert f"vibrating: {vibrating}" in _said(tuned)

@@ -13,38 +13,11 @@ from vibtool.baselines.compare import (
     LabelledCase,
     compare_case,
     compare_log,
-    judge,
     scenario_case,
 )
 from vibtool.baselines.spectral import SpectralConfig
 from vibtool.errors import InputError
 from vibtool.series.segments import Segment, parse_segment
-
-
-def _case(n: int, calm=(), vibrating=()) -> LabelledCase:
-    t = np.arange(n) * 0.5
-    calm = tuple(Segment(a, b, "calm") for a, b in calm)
-    vibrating = tuple(Segment(a, b, "vibrating") for a, b in vibrating)
-    return LabelledCase("hand", t, np.zeros(n), None, None, calm, vibrating, 0.5)
-
-
-def test_judging_a_hand_made_alarm():
-    # t = 0, 0.5, ..., 4.5; calm 0-2 s (samples 0-4), vibrating 2.5-4.5 s (samples 5-9)
-    alarm = np.array([0, 1, 1, 0, 1, 0, 0, 1, 1, 0], dtype=bool)
-    case = _case(10, calm=((0.0, 2.0),), vibrating=((2.5, 4.5),))
-    out = judge(case.time - case.time[0], alarm, case)
-    assert out["detected"] is True
-    assert out["delay_s"] == 1.0  # first alarm at 3.5 s, segment from 2.5 s
-    assert out["vibrating_on_fraction"] == 2 / 5
-    assert out["false_alarm_fraction"] == 3 / 5
-    assert out["false_alarms"] == 2  # on at 0.5 s and again at 2.0 s
-
-
-def test_an_alarm_that_never_comes_on_does_not_detect():
-    case = _case(6, vibrating=((0.0, 2.5),))
-    out = judge(case.time, np.zeros(6, dtype=bool), case)
-    assert out["detected"] is False and out["delay_s"] is None
-    assert out["vibrating_on_fraction"] == 0.0
 
 
 def test_a_log_without_port_columns_reports_passivity_as_not_run():

@@ -1,24 +1,12 @@
 """``vibtool compare``: the paper's observer beside the two baselines, on the same data.
 
-For each labelled case (a log with calm/vibrating segments, or a closed-loop
-simulation) the three observers run on the same samples, each judged by its own
-alarm: ``time`` (:func:`vibtool.observe`) while ``eta < 1``; ``passivity`` while
-``E < 0`` (the passivity controller would act); ``spectral`` while the smoothed
-index is above :attr:`SpectralConfig.threshold`. On a vibrating segment an
-observer *detects* if its alarm is on at any sample, its *delay* runs from the
-segment's start to the first such sample, and ``vibrating_on_fraction`` is the
-share of the vibrating time with the alarm on (an alarm that flickers on once
-would not stop a vibration); on a calm segment every sample with the alarm on is
-a *false alarm* (:func:`judge`). Each observer's cost per sample is measured in
-the same run, back to back: offline (whole arrays, ns) and streaming (one call per
-sample from a Python loop over the first :data:`STREAM_TIMING_SAMPLES`, us), best
-of a few repeats, with ratios to the time-domain observer.
-
-Simulated cases (``--scenario``) are runs without the controller (a vibration
-persists), vibrating from the vibration onset of :func:`~vibtool.simulation.metrics.run_metrics`
-to the end, or calm throughout if it never starts; the time-domain and spectral
-observers watch the measured velocity, the passivity observer the measured
-force and velocity at the handle.
+Each observer is judged by its own alarm (``time``: ``eta < 1``; ``passivity``:
+``E < 0``; ``spectral``: smoothed index above the threshold) with the one judgement
+of :func:`vibtool.tuning.verify.judge` (docs/tuning.md, "How a tuning is judged"), and
+timed in the same run, back to back: offline (whole arrays, ns) and streaming (one
+call per sample over the first :data:`STREAM_TIMING_SAMPLES`, us), best of a few.
+Simulated cases (``--scenario``) run without the controller, vibrating from the
+vibration onset of :func:`~vibtool.simulation.metrics.run_metrics` to the end.
 """
 
 from __future__ import annotations
@@ -104,41 +92,21 @@ def scenario_case(
     )
 
 
-def segment_masks(rel: np.ndarray, segments: Sequence[Segment]) -> list[np.ndarray]:
-    """Which samples (times ``rel`` s from the first) lie in each segment, both ends included."""
-    return [(rel >= s.start) & (rel <= s.end) for s in segments]
+def judged(
+    t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
+) -> dict[str, Any]:
+    """The fields of :class:`~vibtool.baselines.report.Outcome` from the one judgement
+    (:func:`vibtool.tuning.verify.judge`) of ``alarm`` on the case's segments."""
+    from ..tuning.verify import judge
 
-
-def _share(part: np.ndarray, whole: np.ndarray) -> float:
-    return int(np.count_nonzero(part)) / max(int(np.count_nonzero(whole)), 1)
-
-
-def judge(rel: np.ndarray, alarm: np.ndarray, case: LabelledCase) -> dict[str, Any]:
-    """Detection and delay on vibrating segments; false-alarm share and count on calm ones.
-
-    The fields of :class:`~vibtool.baselines.report.Outcome`: always
-    ``segment_delays_s`` (None where the alarm never came on); with vibrating
-    segments ``detected``, ``delay_s`` (of the first) and ``vibrating_on_fraction``;
-    with calm ones ``false_alarm_fraction`` and ``false_alarms`` (times the alarm came
-    on, or was on at the start of a calm stretch).
-    """
-    delays: list[float | None] = []
-    for seg, mask in zip(case.vibrating, segment_masks(rel, case.vibrating), strict=True):
-        hits = np.flatnonzero(alarm & mask)
-        delays.append(float(rel[hits[0]] - seg.start) if hits.size else None)
-    out: dict[str, Any] = {"segment_delays_s": tuple(delays)}
-    if delays:
-        out["detected"] = any(d is not None for d in delays)
-        out["delay_s"] = delays[0]
-        # an alarm that flickers on once is not one that would stop a vibration: say how long
-        vib = np.any(segment_masks(rel, case.vibrating), axis=0)
-        out["vibrating_on_fraction"] = _share(alarm & vib, vib)
+    j = judge(t, alarm, on_log(case.segments, t), sample_period, grace=grace)
+    out: dict[str, Any] = {"segment_delays_s": j.delays_s}
+    on, false = j.fractions()
+    if case.vibrating:
+        found, of = j.detected
+        out.update(detected=found == of, delay_s=j.delays_s[0], vibrating_on_fraction=on)
     if case.calm:
-        calm = np.any(segment_masks(rel, case.calm), axis=0)
-        on = alarm & calm
-        starts = on & ~np.concatenate(([False], on[:-1]))  # alarm comes on (or is on at start)
-        out["false_alarm_fraction"] = _share(on, calm)
-        out["false_alarms"] = int(np.count_nonzero(starts))
+        out.update(false_alarm_fraction=false, false_alarms=j.false_alarms)
     return out
 
 
@@ -218,13 +186,13 @@ def compare_case(
     from ..observer.offline import check_samples, observe
     from ..observer.streaming import StreamingObserver
     from ..observer.windows import sample_period
+    from ..tuning.verify import grace_period
     from .passivity import DEFAULT_VELOCITY_FLOOR, StreamingPassivity, passivity_observer
     from .spectral import StreamingSpectral, spectral_observer
 
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    rel = t  # the log's times, as the segments are (vibtool.series.clock)
     observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
     timed = observe(t, y, config, sample_period=ts)
     details: dict[str, dict[str, float | None]] = {}
@@ -249,6 +217,8 @@ def compare_case(
             t, f, v, sample_period=ts, velocity_floor=floor
         )
         streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
+    # how long each observer's memory of what came before may keep its alarm on
+    graces = {"time": grace_period(config), "spectral": spectral.window_samples * ts}
     offline, stream = observer_costs(t.size, runners, streamers, repeats, stream_samples)
     rules = {
         "time": "eta < 1",
@@ -265,7 +235,7 @@ def compare_case(
             Outcome(
                 name,
                 rules[name],
-                **judge(rel, alarms[name], case),
+                **judged(t, case, alarms[name], ts, graces.get(name, 0.0)),
                 offline_ns=offline[name],
                 stream_us=stream[name],
                 offline_ratio=offline[name] / offline["time"],

@@ -420,7 +420,7 @@ def _status(session: Session, reports: list[AnalysisReport], fail_above: float |
     for report in reports:
         if report.verification is None:
             continue
-        from ..tuning.report import verification_lines
+        from ..tuning.verify import verification_lines
 
         name = report.summary.signal
         for line in verification_lines(report.verification):

@@ -19,6 +19,7 @@ from .search import (
     Candidate,
 )
 from .spectra import HUMAN_MAX_HZ, RISE_RATIO, Spectrum, human_band_top
+from .verify import verification_lines
 
 if TYPE_CHECKING:
     from ..observer.config import ObserverConfig
@@ -80,36 +81,6 @@ def tuning_report(r: LogTuning) -> str:
         else ["nothing changed from Table 1"]
     )
     return "\n".join(lines) + "\n"
-
-
-def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
-    """One line per segment of a tuning's pass over a log, and its worst recovery.
-
-    ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
-    checked on another recording is judged in the same words and figures.
-    """
-    recovery = "" if recovery_s is None else f"recovery {recovery_s:.3g} s, "
-    lines = [
-        f"one pass over the whole log ({recovery}grace {v.grace_s:.3g} s = T_w + recovery "
-        f"for a calm segment that starts right after a burst):"
-    ]
-    for c in v.segments:
-        if c.segment.kind == "calm":
-            lines.append(
-                f"  calm {c.segment.label}: eta < 1 for {c.below_s:.3g} s, "
-                f"{c.alarm_s:.3g} s of it a false alarm; peak index {c.peak_index:.3g}"
-            )
-        else:
-            delay = "never" if c.delay_s is None else f"{c.delay_s:.3g} s"
-            lines.append(
-                f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
-                f"from {delay} after its start; peak index {c.peak_index:.3g}"
-            )
-    if math.isfinite(v.worst_recovery_s):
-        lines.append(
-            f"  eta back to 1 at most {v.worst_recovery_s:.3g} s after the raw index fell to V_min"
-        )
-    return lines
 
 
 def survey_report(s: LogSurvey, source: str = "LOG") -> str:

@@ -1,19 +1,14 @@
-"""A tuning judged as it will run: one observer pass over a whole log, read on its segments.
+"""How a tuning is judged: one alarm timeline read on labelled segments (docs/tuning.md).
 
-The pass includes the rate limiter and saturation, so a calm segment that follows
-a burst starts with the burst still in its window, as it will on the robot. A
-**calm** segment must keep ``eta = 1``, except for a span of ``eta < 1`` already
-open when it began that closes within the grace ``T_w + recovery``
-(:func:`grace_period`); a **vibrating** segment must have ``eta < 1`` for most of it
-(:data:`MOST_OF_VIBRATION`). ``tune --from`` judges every tuning it writes this
-way, and ``analyze --calm/--vibrating`` a tuning on another recording.
+:func:`judge` is the one judgement of ``tune``, ``compare`` and ``analyze`` on segments;
+:func:`check_run` reads a time-domain observer's pass over a whole log with it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,57 +19,80 @@ from ..observer.timeline import ObserverResult
 from ..series.segments import Segment
 from .search import LabelledLog, labelled_log
 
-#: A vibrating segment is caught when eta < 1 for at least this share of it.
+__all__ = ["Judgement", "SegmentCheck", "Verification", "judge", "verification_lines"]
+
+#: A vibrating segment is detected when the alarm is on for at least this share of it.
 MOST_OF_VIBRATION = 0.5
 
 
 @dataclass(frozen=True)
 class SegmentCheck:
-    """One segment as the pass saw it.
+    """One segment as an alarm timeline saw it (seconds are samples times ``T_s``).
 
-    ``alarm_s`` (calm): seconds of ``eta < 1`` not excused as recovery from what came
-    before; ``delay_s`` (vibrating): seconds from its start to the first ``eta < 1``
-    (None: never; None for calm ones).
+    ``seconds``: its samples times ``T_s``; ``below_s``, ``share_below``: seconds and share of its samples with the alarm on
+    (``eta < 1``); ``alarm_s`` (calm): those not excused as recovery from what came
+    before, the false alarm, in ``false_alarms`` spans; ``delay_s`` (vibrating): from
+    its start to the first alarm (None: never, and for calm ones); ``peak_index``: the
+    largest index (nan without one); ``log``: its recording in a labels table.
     """
 
     segment: Segment
+    seconds: float
     below_s: float
     share_below: float
     alarm_s: float
+    false_alarms: int
     delay_s: float | None
     peak_index: float
+    log: str = ""
 
     @property
     def passed(self) -> bool:
-        """Calm: no alarm. Vibrating: ``eta < 1`` for most of it."""
+        """Calm: no false alarm. Vibrating: the alarm on for most of it (detected)."""
         if self.segment.kind == "calm":
             return self.alarm_s == 0.0
         return self.share_below >= MOST_OF_VIBRATION
 
+    @property
+    def name(self) -> str:
+        """The segment as a labels table or ``--calm``/``--vibrating`` names it."""
+        return f"{self.log} {self.segment.label}" if self.log else self.segment.label
+
 
 @dataclass(frozen=True)
-class Verification:
-    """A tuning's one pass over a log, read on the log's segments.
+class Judgement:
+    """An alarm timeline (or several recordings') read on labelled segments.
 
-    ``worst_recovery_s`` is the longest time from the raw index falling to ``V_min``
-    to ``eta`` back at 1 (nan when no span of ``eta < 1`` ended);
-    ``calm_index``, ``vibrating_index`` the raw index on the settled calm and the
-    vibrating samples.
+    ``grace_s``: how long a calm segment may take to recover from what came before it.
     """
 
     segments: tuple[SegmentCheck, ...]
-    grace_s: float
-    worst_recovery_s: float
-    calm_index: np.ndarray
-    vibrating_index: np.ndarray
+    grace_s: float = 0.0
 
     def _of(self, kind: str) -> list[SegmentCheck]:
         return [c for c in self.segments if c.segment.kind == kind]
 
+    def _seconds(self, kind: str) -> float:
+        return sum(c.seconds for c in self._of(kind))
+
+    @property
+    def logs(self) -> tuple[str, ...]:
+        """The recordings judged, in order ('' for one log)."""
+        return tuple(dict.fromkeys(c.log for c in self.segments))
+
+    def of_log(self, log: str) -> Judgement:
+        """The judgement of one recording's segments."""
+        return Judgement(tuple(c for c in self.segments if c.log == log), self.grace_s)
+
     @property
     def calm_alarm_s(self) -> float:
-        """Seconds of calm segments with ``eta < 1`` beyond the grace (false alarms)."""
+        """Seconds of calm segments with a false alarm."""
         return sum(c.alarm_s for c in self._of("calm"))
+
+    @property
+    def false_alarms(self) -> int:
+        """False alarms (spans of the alarm not excused) over all calm segments."""
+        return sum(c.false_alarms for c in self._of("calm"))
 
     @property
     def calm_peak_index(self) -> float:
@@ -87,8 +105,14 @@ class Verification:
         return tuple(c.delay_s for c in self._of("vibrating"))
 
     @property
+    def detected(self) -> tuple[int, int]:
+        """Vibrating segments detected, of how many."""
+        vib = self._of("vibrating")
+        return sum(c.passed for c in vib), len(vib)
+
+    @property
     def passed(self) -> bool:
-        """Every segment passed: no calm alarm, every vibration caught."""
+        """Every segment passed: no false alarm, every vibration detected."""
         return all(c.passed for c in self.segments)
 
     def problem(self) -> str | None:
@@ -99,17 +123,130 @@ class Verification:
         if alarms:
             said.append(
                 "eta < 1 on calm "
-                + ", ".join(f"{c.segment.label} for {number(c.alarm_s, 3)} s" for c in alarms)
+                + ", ".join(f"{c.name} for {number(c.alarm_s, 3)} s" for c in alarms)
                 + f" (beyond the {number(self.grace_s, 3)} s a calm segment may take to "
                 "recover from what came before)"
             )
         if missed:
             said.append(
-                "eta < 1 for under "
-                f"{MOST_OF_VIBRATION:.0%} of vibrating "
-                + ", ".join(f"{c.segment.label} ({c.share_below:.0%})" for c in missed)
+                f"eta < 1 for under {MOST_OF_VIBRATION:.0%} of vibrating "
+                + ", ".join(f"{c.name} ({c.share_below:.0%})" for c in missed)
             )
         return "; ".join(said) if said else None
+
+    def fractions(self) -> tuple[float | None, float | None]:
+        """Share of the vibrating time with the alarm on, and of the calm time with a false
+        alarm (None without such segments)."""
+        vib, calm = self._seconds("vibrating"), self._seconds("calm")
+        on = sum(c.below_s for c in self._of("vibrating"))
+        return (on / vib if self._of("vibrating") else None), (
+            self.calm_alarm_s / calm if self._of("calm") else None
+        )
+
+
+def _inside(since: np.ndarray, seg: Segment, ts: float) -> np.ndarray:
+    return (since >= seg.start - 1e-9 * ts) & (since <= seg.end + 1e-9 * ts)
+
+
+def _check(
+    since: np.ndarray,
+    alarm: np.ndarray,
+    index: np.ndarray | None,
+    seg: Segment,
+    ts: float,
+    grace: float,
+    log: str,
+) -> SegmentCheck:
+    inside = _inside(since, seg, ts)
+    on = alarm[inside]
+    t = since[inside] - seg.start
+    peak = float(index[inside].max()) if index is not None and on.size else math.nan
+    below = int(np.count_nonzero(on)) * ts
+    share = float(on.mean()) if on.size else 0.0
+    if seg.kind == "vibrating":
+        hits = np.flatnonzero(on)
+        # to the nanosecond: a first sample on the segment's start is 0, not 4e-16 s
+        delay = round(max(float(t[hits[0]]), 0.0), 9) if hits.size else None
+        return SegmentCheck(seg, on.size * ts, below, share, 0.0, 0, delay, peak, log)
+    excused = np.zeros_like(on)
+    if on.size and on[0]:
+        # a span open when the segment began: excused if it closes within the grace
+        closes = np.flatnonzero(~on)
+        end = int(closes[0]) if closes.size else on.size
+        if end == on.size or t[end] <= grace:
+            excused[:end] = True
+    false = on & ~excused
+    spans = int(np.count_nonzero(false & ~np.concatenate(([False], false[:-1]))))
+    alarm_s = int(np.count_nonzero(false)) * ts
+    return SegmentCheck(seg, on.size * ts, below, share, alarm_s, spans, None, peak, log)
+
+
+def judge(
+    time: np.ndarray,
+    alarm: np.ndarray,
+    segments: Sequence[Segment],
+    sample_period: float,
+    *,
+    grace: float = 0.0,
+    index: np.ndarray | None = None,
+    log: str = "",
+) -> Judgement:
+    """Read an alarm timeline on labelled segments: the one judgement (docs/tuning.md).
+
+    Parameters
+    ----------
+    time : ndarray
+        Sample times (s); segments count from the first.
+    alarm : ndarray of bool
+        Where the observer would act (``eta < 1`` for the time-domain observer).
+    segments : sequence of Segment
+        Seconds from the first sample (:func:`vibtool.series.segments.on_log`), ends
+        included.
+    sample_period : float
+        ``T_s`` (s): each sample with the alarm on counts for ``T_s``.
+    grace : float, optional
+        A span of alarm open when a calm segment begins is excused if it closes within
+        this many seconds (recovery from what came before).
+    index : ndarray, optional
+        The index, for each segment's peak.
+    log : str, optional
+        The recording's name, for a labels table.
+
+    Returns
+    -------
+    Judgement
+    """
+    since = np.asarray(time, float) - float(time[0])
+    alarm = np.asarray(alarm, bool)
+    checks = tuple(_check(since, alarm, index, seg, sample_period, grace, log) for seg in segments)
+    return Judgement(checks, grace)
+
+
+@dataclass(frozen=True)
+class Verification(Judgement):
+    """A tuning's pass over each log, read on its segments.
+
+    ``worst_recovery_s`` is the longest time from the raw index falling to ``V_min``
+    to ``eta`` back at 1 (nan when no span of ``eta < 1`` ended);
+    ``calm_index``, ``vibrating_index`` the raw index on the settled calm and the
+    vibrating samples.
+    """
+
+    worst_recovery_s: float = math.nan
+    calm_index: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    vibrating_index: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @classmethod
+    def of_logs(cls, parts: Sequence[Verification]) -> Verification:
+        """Several recordings' verifications (of one tuning) as one."""
+        recoveries = [p.worst_recovery_s for p in parts if math.isfinite(p.worst_recovery_s)]
+        return cls(
+            tuple(c for p in parts for c in p.segments),
+            parts[0].grace_s,
+            max(recoveries, default=math.nan),
+            np.concatenate([p.calm_index for p in parts]),
+            np.concatenate([p.vibrating_index for p in parts]),
+        )
 
 
 def recovery_bound(config: ObserverConfig) -> float:
@@ -134,48 +271,82 @@ def grace_period(config: ObserverConfig) -> float:
     return config.wide_window + (bound if math.isfinite(bound) else 0.0)
 
 
-def _first(since: np.ndarray, hit: np.ndarray) -> float | None:
-    k = np.flatnonzero(hit)
-    return float(since[k[0]]) if k.size else None
-
-
-def _check(log: LabelledLog, run: ObserverResult, seg: Segment, grace: float) -> SegmentCheck:
-    ts = log.sample_period
-    inside = log.mask(seg)
-    t = log.time[inside] - log.time[0] - seg.start
-    below = run.eta[inside] < 1.0
-    peak = float(run.index[inside].max()) if inside.any() else math.nan
-    share = float(below.mean()) if below.size else 0.0
-    if seg.kind == "vibrating":
-        return SegmentCheck(
-            seg, below.sum() * ts, share, 0.0, _first(np.maximum(t, 0), below), peak
-        )
-    excused = np.zeros_like(below)
-    if below.size and below[0]:
-        # a span open when the segment began: excused if it closes within the grace
-        closes = np.flatnonzero(~below)
-        end = int(closes[0]) if closes.size else below.size
-        if end == below.size or t[end] <= grace:
-            excused[:end] = True
-    alarm = float(np.count_nonzero(below & ~excused)) * ts
-    return SegmentCheck(seg, below.sum() * ts, share, alarm, None, peak)
-
-
-def check_run(run: ObserverResult, segments: Sequence[Segment]) -> Verification:
+def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -> Verification:
     """Read one observer pass over a whole log on labelled segments (s from its first sample)."""
-    log = labelled_log(run.time, run.value, segments, run.sample_period)
-    grace = grace_period(run.config)
-    checks = tuple(_check(log, run, seg, grace) for seg in segments)
+    labelled = labelled_log(run.time, run.value, segments, run.sample_period)
+    judged = judge(
+        run.time,
+        run.eta < 1.0,
+        segments,
+        run.sample_period,
+        grace=grace_period(run.config),
+        index=run.index,
+        log=log,
+    )
     return Verification(
-        checks,
-        grace,
+        judged.segments,
+        judged.grace_s,
         run.summary().worst_recovery_s,
-        run.index_raw[log.settled_calm(run.config.wide_window)],
-        run.index_raw[log.vibrating],
+        run.index_raw[labelled.settled_calm(run.config.wide_window)],
+        run.index_raw[labelled.vibrating],
     )
 
 
-def verify(config: ObserverConfig, log: LabelledLog) -> Verification:
+def verify(config: ObserverConfig, log: LabelledLog, name: str = "") -> Verification:
     """Run ``config`` once over the whole log and read it on the log's segments."""
     run = observe(log.time, log.value, config, sample_period=log.sample_period)
-    return check_run(run, log.segments)
+    return check_run(run, log.segments, name)
+
+
+def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
+    """One line per segment of a tuning's pass over each log, each log's total and the total.
+
+    ``tune``, ``analyze --calm/--vibrating/--labels`` print these, so a tuning checked on
+    another recording is judged in the same words and figures.
+    """
+    recovery = "" if recovery_s is None else f"recovery {number(recovery_s, 3)} s, "
+    which = "the whole log" if len(v.logs) == 1 else "each whole log"
+    lines = [
+        f"one pass over {which} ({recovery}grace {number(v.grace_s, 3)} s = T_w + "
+        f"recovery for a calm segment that starts right after a burst):"
+    ]
+    for log in v.logs:
+        part = v.of_log(log)
+        if log:
+            lines.append(f"  {log}:")
+        lines += [f"  {_segment_line(c)}" for c in part.segments]
+        if len(v.logs) > 1:
+            lines.append(f"  {log} total: {total_line(part)}")
+    lines.append(f"  total: {total_line(v)}")
+    if math.isfinite(v.worst_recovery_s):
+        lines.append(
+            f"  eta back to 1 at most {number(v.worst_recovery_s, 3)} s after the raw index "
+            f"fell to V_min"
+        )
+    return lines
+
+
+def _segment_line(c: SegmentCheck) -> str:
+    peak = f"; peak index {number(c.peak_index, 3)}" if math.isfinite(c.peak_index) else ""
+    if c.segment.kind == "calm":
+        return (
+            f"calm {c.segment.label}: eta < 1 for {number(c.below_s, 3)} s, "
+            f"{number(c.alarm_s, 3)} s of it a false alarm ({c.false_alarms}){peak}"
+        )
+    delay = "never" if c.delay_s is None else f"from {number(c.delay_s, 3)} s after its start"
+    return f"vibrating {c.segment.label}: eta < 1 for {c.share_below:.1%} of it, {delay}{peak}"
+
+
+def total_line(j: Judgement) -> str:
+    """A judgement's totals in one line: false alarms on calm, detections on vibrating."""
+    on, false = j.fractions()
+    found, of = j.detected
+    said = []
+    if false is not None:
+        said.append(
+            f"calm {number(j.calm_alarm_s, 3)} s false alarm ({false:.1%} of calm, "
+            f"{j.false_alarms} alarms)"
+        )
+    if on is not None:
+        said.append(f"vibrating {found} of {of} detected (eta < 1 for {on:.1%} of it)")
+    return "; ".join(said)
