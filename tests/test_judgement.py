@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
-from cli_helpers import run
 
 from vibtool.series.segments import Segment
 from vibtool.tuning.verify import Verification, judge, verification_lines

@@ -29,7 +29,7 @@ from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_parts
 from ..series.request import Signal, SignalRequest
-from ..series.segments import Segment, on_log, parse_segment
+from ..series.segments import Labelled, Segment, on_log, parse_segment
 from .plan import OutputPlan
 from .reports import AnalysisReport, SignalsReport
 from .several import ConfigLookup, SignalRun, expand_signals, observe_signals
@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from ..outputs.figure_options import FigureOptions
     from ..tuning.verify import Verification
 
-__all__ = ["analyze_log", "analyze_signals", "message_timeline"]
+__all__ = ["analyze_log", "analyze_signals", "judge_labels", "message_timeline"]
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
@@ -100,13 +100,52 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     return tuple(dict.fromkeys(notes))
 
 
-def _verify(run: SignalRun, segments: Sequence[Segment]) -> Verification | None:
+def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification | None:
     if not segments:
         return None
     from ..tuning.verify import check_run
 
     signal, result = run.signal, run.result
-    return check_run(result, on_log(segments, signal.time, result.sample_period))
+    return check_run(result, on_log(segments, signal.time, result.sample_period), log)
+
+
+def judge_labels(
+    labels: Sequence[Labelled],
+    request: SignalRequest,
+    signals: Sequence[str],
+    config: ObserverConfig | ConfigLookup,
+) -> dict[str, Verification]:
+    """Run the observer once over each log of a labels table and judge it on its segments.
+
+    Parameters
+    ----------
+    labels : sequence of Labelled
+        From :func:`vibtool.series.segments.read_labels`.
+    request, signals, config
+        As :func:`analyze_signals`; the same signals are read from every log.
+
+    Returns
+    -------
+    dict of str to Verification
+        Per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
+
+    Raises
+    ------
+    InputError, DataError, ConfigError
+        From reading a log, the observer, or a segment outside its log.
+    """
+    from ..tuning.verify import Verification
+
+    judged: dict[str, list[Verification]] = {}
+    for lab in labels:
+        runs, _ = observe_signals(
+            lab.path, request, expand_signals(lab.path, request, signals), config
+        )
+        for run in runs:
+            checked = _verify(run, lab.segments, lab.name)
+            assert checked is not None  # a labels table has segments
+            judged.setdefault(run.name, []).append(checked)
+    return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
 def analyze_signals(
@@ -121,6 +160,7 @@ def analyze_signals(
     vibrating: Sequence[str] = (),
     figure: FigureOptions | None = None,
     flag: Callable[[str], str] | None = None,
+    unit: str | None = None,
 ) -> SignalsReport:
     """Read several signals of a log at once, run the observer on each, write what ``plan`` asks for.
 
@@ -154,6 +194,8 @@ def analyze_signals(
         How to draw the figure, if the plan has one (a row per signal).
     flag : callable, optional
         Spells parameter references in the summary (:func:`~vibtool.errors.spell`).
+    unit : str, optional
+        The signals' unit where their columns name none.
 
     Returns
     -------
@@ -169,7 +211,7 @@ def analyze_signals(
     segments = [parse_segment(text, "calm") for text in calm]
     segments += [parse_segment(text, "vibrating") for text in vibrating]
     names = expand_signals(source, request, signals)
-    runs, read_warnings = observe_signals(source, request, names, config)
+    runs, read_warnings = observe_signals(source, request, names, config, unit)
     verifications = [_verify(run, segments) for run in runs]
     fmt = plan.timeline_format
     first = runs[0]

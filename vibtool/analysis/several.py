@@ -233,6 +233,7 @@ def observe_signals(
     request: SignalRequest,
     signals: Sequence[str | None],
     config: ObserverConfig | ConfigLookup,
+    unit: str | None = None,
 ) -> tuple[list[SignalRun], tuple[str, ...]]:
     """Read ``signals`` of ``source`` at once and run the observer on each.
 
@@ -249,6 +250,8 @@ def observe_signals(
         From :func:`expand_signals`.
     config : ObserverConfig or ConfigLookup
         One config for all, or a lookup by signal name.
+    unit : str, optional
+        The unit of a signal whose column names none.
 
     Returns
     -------
@@ -268,6 +271,7 @@ def observe_signals(
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         read = read_signals(source, requests)
+    read = [s if s.unit or not unit else dataclasses.replace(s, unit=unit) for s in read]
     said = _shown(seen)
     runs: dict[str, SignalRun] = {}
     # signals of one topic share their times: the median step is measured once

@@ -1,10 +1,4 @@
-"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known.
-
-Besides the planned outputs, a stream can be watched live (a
-:class:`~vibtool.outputs.live.LiveView`) and gated: with ``fail_above`` it ends
-at the first sample whose index exceeds the limit, once the rows up to it are
-out, without waiting for the input to end.
-"""
+"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known."""
 
 from __future__ import annotations
 
@@ -12,7 +6,7 @@ import contextlib
 import dataclasses
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
@@ -93,6 +87,7 @@ def analyze_stream(
     warmup: int | None = None,
     fail_above: float | None = None,
     live: LiveView | None = None,
+    unit: str | None = None,
 ) -> AnalysisReport:
     """Stream a CSV (a path, or ``"-"`` for stdin) through the observer, in constant memory.
 
@@ -126,6 +121,8 @@ def analyze_stream(
     live : LiveView, optional
         Also publish the rows as they come, and the spans of η < 1 as they close,
         on this view's channels for the signal (left serving at the end).
+    unit : str, optional
+        The signal's unit where its column names none.
 
     Returns
     -------
@@ -150,84 +147,100 @@ def analyze_stream(
             f"{arg('resample', True)} needs the whole log; run without "
             f"{arg('stream', True)} to resample"
         )
-    stdout = stdout or sys.stdout.buffer
     with contextlib.ExitStack() as stack:
         reader = stack.enter_context(open_stream(source, request))
-        temps = stack.enter_context(plan.writing())
-        out = stack.enter_context(open(temps["timeline"], "wb")) if plan.timeline else stdout
-        # opened at the first rows: an input refused at its header leaves stdout empty
-        writer: RowWriter | None = None
-        ext: RowWriter | None = None
-        builder = None
-        stream_notes: list[str] = []
-        chunks = stack.enter_context(
-            contextlib.closing(
-                observe_chunks(
-                    reader.chunks(),
-                    config,
-                    notes=stream_notes,
-                    sample_period=given_period(request, reader.time_name),
-                    warmup=DEFAULT_WARMUP if warmup is None else warmup,
-                )
-            )
-        )
-        feed: LiveSignal | None = None
+        out = _StreamOut(stack, plan, stdout or sys.stdout.buffer, reader, live)
         # a stream that knows its unit or absolute start offers them as a Signal does
-        unit = getattr(reader, "unit", None)
+        out.unit = getattr(reader, "unit", None) or unit
+        out.source = request.command(str(source))
+        notes: list[str] = []
+        chunks = observe_chunks(
+            reader.chunks(),
+            config,
+            notes=notes,
+            sample_period=given_period(request, reader.time_name),
+            warmup=DEFAULT_WARMUP if warmup is None else warmup,
+        )
+        stack.enter_context(contextlib.closing(chunks))
         try:
             for chunk in chunks:
-                name = reader.signal_name or "value"  # known once the header has been read
-                # as the offline analysis does, so that both modes say the same
-                builder = builder or SummaryBuilder(
-                    name,
-                    chunk.sample_period,
-                    config,
-                    unit=unit,
-                    source=request.command(str(source)),
-                )
                 stop = first_above(chunk.index, fail_above)
-                if stop is not None:
-                    chunk = _head(chunk, stop + 1)
-                builder.add(
-                    chunk.time,
-                    chunk.index_raw,
-                    chunk.index,
-                    chunk.eta,
-                    chunk.extrema_kind,
-                    value=chunk.value,
-                )
-                if writer is None:
-                    writer = open_writer(plan.timeline_format, out, list(TIMELINE_COLUMNS))
-                    if plan.extrema is not None:
-                        ext = open_writer(
-                            plan["extrema"].format,
-                            stack.enter_context(open(temps["extrema"], "wb")),
-                            list(EXTREMA_COLUMNS),
-                        )
-                writer.write(chunk.columns())
-                if ext is not None and chunk.extrema_kind.size:
-                    ext.write(chunk.extrema_columns())
-                if stop is not None or not reader.pending():
-                    out.flush()
-                if live is not None:
-                    feed = feed or live.signal(name, v_min=config.v_min, unit=unit)
-                    feed.publish(chunk, start_ns=getattr(reader, "start_utc_ns", None))
+                out.write(config, chunk if stop is None else _head(chunk, stop + 1), stop)
                 if stop is not None:
                     break
         except KeyboardInterrupt as exc:
-            if builder is None:
+            if out.builder is None:
                 raise
-            raise StreamInterrupted(
-                AnalysisReport(_summary(builder, reader), (*reader.notes, *stream_notes))
-            ) from exc
-        if feed is not None:
-            feed.finish()
-        if builder is None or writer is None:
-            raise DataError(f"{reader.source} has no data rows")
-        writer.close()
-        if ext is not None:
-            ext.close()
-    return AnalysisReport(_summary(builder, reader), (*reader.notes, *stream_notes))
+            raise StreamInterrupted(out.report(notes)) from exc
+        out.close(reader.source)
+    return out.report(notes)
+
+
+class _StreamOut:
+    """Where a stream's rows go as they come: timeline, extrema, live view, summary."""
+
+    unit: str | None = None
+    source: str = ""
+
+    def __init__(
+        self,
+        stack: contextlib.ExitStack,
+        plan: OutputPlan,
+        stdout: BinaryIO,
+        reader: Any,
+        live: LiveView | None,
+    ) -> None:
+        self.stack, self.plan, self.reader, self.live = stack, plan, reader, live
+        self.temps = stack.enter_context(plan.writing())
+        self.out = (
+            stack.enter_context(open(self.temps["timeline"], "wb")) if plan.timeline else stdout
+        )
+        # opened at the first rows: an input refused at its header leaves stdout empty
+        self.writer: RowWriter | None = None
+        self.ext: RowWriter | None = None
+        self.builder: SummaryBuilder | None = None
+        self.feed: LiveSignal | None = None
+
+    def write(self, config: ObserverConfig, chunk: StreamChunk, stop: int | None) -> None:
+        """One chunk's rows out (flushed at the gate or when the input waits)."""
+        name = self.reader.signal_name or "value"  # known once the header has been read
+        # as the offline analysis does, so that both modes say the same
+        self.builder = self.builder or SummaryBuilder(
+            name, chunk.sample_period, config, unit=self.unit, source=self.source
+        )
+        self.builder.add(
+            chunk.time, chunk.index_raw, chunk.index, chunk.eta, chunk.extrema_kind,
+            value=chunk.value,
+        )  # fmt: skip
+        if self.writer is None:
+            self.writer = open_writer(self.plan.timeline_format, self.out, list(TIMELINE_COLUMNS))
+            if self.plan.extrema is not None:
+                extrema = self.stack.enter_context(open(self.temps["extrema"], "wb"))
+                fmt = self.plan["extrema"].format
+                self.ext = open_writer(fmt, extrema, list(EXTREMA_COLUMNS))
+        self.writer.write(chunk.columns())
+        if self.ext is not None and chunk.extrema_kind.size:
+            self.ext.write(chunk.extrema_columns())
+        if stop is not None or not self.reader.pending():
+            self.out.flush()
+        if self.live is not None:
+            self.feed = self.feed or self.live.signal(name, v_min=config.v_min, unit=self.unit)
+            self.feed.publish(chunk, start_ns=getattr(self.reader, "start_utc_ns", None))
+
+    def close(self, source: str) -> None:
+        """End the live feed and the writers; DataError if no row came."""
+        if self.feed is not None:
+            self.feed.finish()
+        if self.builder is None or self.writer is None:
+            raise DataError(f"{source} has no data rows")
+        self.writer.close()
+        if self.ext is not None:
+            self.ext.close()
+
+    def report(self, notes: list[str]) -> AnalysisReport:
+        """The summary of the rows out so far, and the notes."""
+        assert self.builder is not None
+        return AnalysisReport(_summary(self.builder, self.reader), (*self.reader.notes, *notes))
 
 
 def _summary(builder: SummaryBuilder, reader: object) -> Summary:

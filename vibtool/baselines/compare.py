@@ -25,14 +25,14 @@ from ..errors import InputError, arg
 from ..observer.config import ObserverConfig
 from ..series import segments
 from ..series.request import SignalRequest
-from ..series.segments import Segment, on_log
+from ..series.segments import Labelled, Segment, on_log
 from .report import COMPARE_SCENARIOS, CaseResult, CompareReport, LabelledCase, Outcome
 from .spectral import SpectralConfig
 
 if TYPE_CHECKING:
     from .passivity import PassivityResult
 
-__all__ = ["compare_log", "compare_scenarios"]
+__all__ = ["compare_labels", "compare_log", "compare_scenarios"]
 
 
 def scenario_case(
@@ -257,6 +257,7 @@ def compare_log(
     velocity: str | None = None,
     calm: Sequence[Segment | str] = (),
     vibrating: Sequence[Segment | str] = (),
+    unit: str | None = None,
     **options: Any,
 ) -> CompareReport:
     """Compare the three observers on a log with labelled segments, a case per watched signal.
@@ -289,6 +290,8 @@ def compare_log(
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
         Segments, or ``T0:T1`` texts (seconds, the log's times).
+    unit : str, optional
+        The watched signal's unit where its column names none.
     **options
         ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
 
@@ -321,8 +324,31 @@ def compare_log(
         read = [read_columns(source, request, {"signal": request.signal, **port}, base="signal")]
     else:
         read = _read_several(source, request, names, port)
-    cases = [_labelled(got, request, calm_segments, vibrating_segments) for got in read]
+    cases = [_labelled(got, request, calm_segments, vibrating_segments, unit) for got in read]
     return CompareReport(tuple(compare_case(case, config, spectral, **options) for case in cases))
+
+
+def compare_labels(
+    labels: Sequence[Labelled],
+    request: SignalRequest,
+    config: ObserverConfig,
+    spectral: SpectralConfig,
+    **options: Any,
+) -> CompareReport:
+    """:func:`compare_log` on every log of a labels table, each read once: their cases in order.
+
+    ``options`` are those of :func:`compare_log` but the segments (``signals``,
+    ``force``, ``velocity``, ``velocity_floor``, ``repeats``, ``stream_samples``).
+    """
+    cases: list[CaseResult] = []
+    for lab in labels:
+        calm = [s for s in lab.segments if s.kind == "calm"]
+        vibrating = [s for s in lab.segments if s.kind == "vibrating"]
+        done = compare_log(
+            lab.path, request, config, spectral, calm=calm, vibrating=vibrating, **options
+        )
+        cases += done.cases
+    return CompareReport(tuple(cases))
 
 
 def _read_several(
@@ -353,6 +379,7 @@ def _labelled(
     request: SignalRequest,
     calm: tuple[Segment, ...],
     vibrating: tuple[Segment, ...],
+    unit: str | None,
 ) -> LabelledCase:
     """The case of one watched signal (with the port, if read), its segments checked."""
     from ..analysis.inputs import given_period
@@ -369,6 +396,7 @@ def _labelled(
         vibrating=vibrating,
         sample_period=given_period(request, s.time_name),
         signal_name=s.name,
+        signal_unit=s.unit or unit,
         notes=tuple(dict.fromkeys(n for sig in signals.values() for n in sig.notes)),
     )
     if not case.segments:

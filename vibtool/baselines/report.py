@@ -35,6 +35,7 @@ class LabelledCase:
     sample_period: float | None = None
     signal_name: str = "value"
     notes: tuple[str, ...] = ()
+    signal_unit: str | None = None
 
     @property
     def segments(self) -> tuple[Segment, ...]:
@@ -94,6 +95,7 @@ class CaseResult:
             "samples": int(c.time.size),
             "rate_hz": self.rate_hz,
             "signal": c.signal_name,
+            "unit": c.signal_unit,
             "calm": [[s.start, s.end] for s in c.calm],
             "vibrating": [[s.start, s.end] for s in c.vibrating],
             "notes": list(c.notes),
@@ -148,6 +150,17 @@ class CompareReport:
         """JSON-ready fields."""
         return {"cases": [c.to_dict() for c in self.cases]}
 
+    def problems(self) -> list[str]:
+        """Where the time-domain observer false-alarms on calm or misses a vibrating segment."""
+        said = []
+        for res in self.cases:
+            o = next(o for o in res.outcomes if o.observer == "time")
+            if o.false_alarms:
+                said.append(f"{res.case.name}: {o.false_alarms} false alarms on calm segments")
+            if o.detected is False:
+                said.append(f"{res.case.name}: a vibrating segment not detected")
+        return said
+
     def to_text(self) -> str:
         """A table per case, for a terminal."""
         lines: list[str] = []
@@ -158,7 +171,8 @@ class CompareReport:
             ]
             lines += [
                 f"case {c.name}: {c.time.size} samples at {res.rate_hz:.6g} Hz, signal "
-                f"{c.signal_name}; {'; '.join(labels)}",
+                f"{c.signal_name}{f' ({c.signal_unit})' if c.signal_unit else ''}; "
+                f"{'; '.join(labels)}",
                 _HEADER,
             ]
             lines += [_row(o) for o in res.outcomes]

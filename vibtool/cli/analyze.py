@@ -17,6 +17,7 @@ from .options import (
     LogOptions,
     ObserverOptions,
     baseline_options,
+    labels_option,
     log_options,
     observer_options,
     output_options,
@@ -43,12 +44,13 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 
 @click.command(context_settings={"max_content_width": 100})
-@click.argument("log", metavar="FILE|-")
+@click.argument("log", metavar="FILE|-", required=False)
 @log_options(
     "Signal to analyse: a column (name or 1-based position; /topic.field in a bag); repeat "
     "for several, or a pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*].",
     ros2_csv=True,
     repeat_signal=True,
+    unit=True,
 )
 @observer_options
 @click.option(
@@ -122,6 +124,10 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     metavar="T2:T3",
     help="Judge the run on a segment with vibration: eta < 1 for most of it.",
 )
+@labels_option(
+    "Instead of FILE: judge the run on the segments of several logs, each read once "
+    "(the report on stdout; exit 1 as with --calm/--vibrating)"
+)
 @click.option(
     "--observer",
     type=click.Choice(OBSERVERS),
@@ -151,6 +157,7 @@ def analyze(
     foxglove: str | None,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
+    labels: str | None,
     observer: str,
     baseline_opts: BaselineOptions,
     force: bool,
@@ -212,12 +219,15 @@ def analyze(
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
       vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
           --calm 0:0.6 --vibrating 3.9:4.6
+      vibtool analyze --labels held_out.csv --signal Fz --config tuned.toml
     """
-    from ..analysis.plan import check_baseline_plan, plan_outputs
     from ..readers import keep_open
 
     click.get_current_context().with_resource(keep_open())  # each log is opened once a run
-
+    if labels is not None:
+        return _labels(session, log, labels, log_opts, observer_opts)
+    if log is None:
+        raise click.UsageError("give a log (FILE or -), or --labels TABLE")
     signals = log_opts.signals
     _check_options(signals, stream, foxglove, calm, vibrating, observer)
     spectral = baseline_opts.spectral()
@@ -227,26 +237,10 @@ def analyze(
     one = signals[0] if signals and (stream or observer != "time") else None
     request = log_opts.request(signal=one)
     terminal = stdout_is_terminal()
-    plan = plan_outputs(
-        log,
-        fmt=fmt,
-        output=output,
-        extrema=extrema,
-        plot=plot,
-        overwrite=force,
-        stream=stream,
-        terminal=terminal,
-        merge_into=merge_into,
-        summary=summary,
-        summary_output=summary_output,
+    plan = _plan(
+        log, fmt, output, summary, summary_output, extrema, plot, stream, merge_into, force
     )
-    check_baseline_plan(
-        observer,
-        plan,
-        stream=stream,
-        fail_above=fail_above,
-        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
-    )
+    check_baseline_plan_of(observer, plan, stream, fail_above, baseline_opts)
     shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
     if observer != "time":
         return _baseline(
@@ -255,12 +249,13 @@ def analyze(
         )  # fmt: skip
     if stream:
         report = _stream(
-            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove
-        )
+            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove,
+            log_opts.unit,
+        )  # fmt: skip
         reports, notes = [report], report.notes
     else:
         reports, notes = _offline(
-            session, log, request, signals, configs, plan, terminal, calm, vibrating, figure
+            session, log, request, log_opts, configs, plan, terminal, calm, vibrating, figure
         )
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
@@ -268,6 +263,99 @@ def analyze(
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
+
+
+#: What ``analyze --labels`` leaves out: it writes no timeline, only its judgement.
+NOT_WITH_LABELS = (
+    "log", "fmt", "output", "summary", "summary_output", "extrema", "plot", "stream",
+    "fail_above", "merge_into", "foxglove", "calm", "vibrating", "observer",
+)  # fmt: skip
+
+
+def _labels(
+    session: Session,
+    log: str | None,
+    labels: str,
+    log_opts: LogOptions,
+    observer_opts: ObserverOptions,
+) -> int:
+    """``analyze --labels``: judge the run on every log of a labels table; the exit status."""
+    from click.core import ParameterSource
+
+    from ..analysis.offline import judge_labels
+    from ..series.segments import read_labels
+    from ..tuning.verify import verification_lines
+
+    ctx = click.get_current_context()
+    for name in NOT_WITH_LABELS:
+        if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
+            flag = "FILE" if name == "log" else flag_of(name)
+            raise click.UsageError(f"--labels judges the logs it names; drop {flag}")
+    configs = _configs(observer_opts)
+    config = configs.default if not configs.patterns else configs
+    judged = judge_labels(read_labels(labels), log_opts.request(), log_opts.signals, config)
+    failed = False
+    for name, verification in judged.items():
+        lines = verification_lines(verification)
+        click.echo(
+            "".join(f"{name}: {line}\n" if len(judged) > 1 else f"{line}\n" for line in lines),
+            nl=False,
+        )
+        problem = verification.problem()
+        if problem is not None:
+            where = f" of {name}" if len(judged) > 1 else ""
+            session.tell(f"vibtool: the tuning fails on the segments{where}: {problem}")
+            failed = True
+    return EXIT_FAILED if failed else 0
+
+
+def _plan(
+    log: str,
+    fmt: str | None,
+    output: str | None,
+    summary: bool,
+    summary_output: str | None,
+    extrema: str | None,
+    plot: str | None,
+    stream: bool,
+    merge_into: str | None,
+    force: bool,
+) -> OutputPlan:
+    """Every output of the analysis, checked before any work (:func:`plan_outputs`)."""
+    from ..analysis.plan import plan_outputs
+
+    return plan_outputs(
+        log,
+        fmt=fmt,
+        output=output,
+        extrema=extrema,
+        plot=plot,
+        overwrite=force,
+        stream=stream,
+        terminal=stdout_is_terminal(),
+        merge_into=merge_into,
+        summary=summary,
+        summary_output=summary_output,
+    )
+
+
+def check_baseline_plan_of(
+    observer: str,
+    plan: OutputPlan,
+    stream: bool,
+    fail_above: float | None,
+    baseline_opts: BaselineOptions,
+) -> None:
+    """Refuse what a baseline observer cannot do (:func:`check_baseline_plan`)."""
+    from ..analysis.plan import check_baseline_plan
+
+    check_baseline_plan(
+        observer,
+        plan,
+        stream=stream,
+        fail_above=fail_above,
+        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
+    )
 
 
 def _check_options(
@@ -340,6 +428,7 @@ def _stream(
     shows_summary: bool,
     fail_above: float | None,
     foxglove: str | None,
+    unit: str | None,
 ) -> AnalysisReport:
     """Analyse a stream as it comes in, served live to Foxglove if asked; its report."""
     from ..analysis.stream import StreamInterrupted, analyze_stream
@@ -357,8 +446,9 @@ def _stream(
             # a stream has one signal: its table's config, as a survey looks it up
             config = configs.for_signal(one or "")
             return analyze_stream(
-                log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
-            )
+                log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live,
+                unit=unit,
+            )  # fmt: skip
         except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
             if shows_summary:
                 click.echo(stop.report.summary.to_text(flag_of), nl=False)
@@ -369,7 +459,7 @@ def _offline(
     session: Session,
     log: str,
     request: SignalRequest,
-    signals: Sequence[str],
+    log_opts: LogOptions,
     configs: SignalConfigs,
     plan: OutputPlan,
     terminal: bool,
@@ -384,7 +474,7 @@ def _offline(
     several = analyze_signals(
         log,
         request,
-        signals,
+        log_opts.signals,
         config,
         plan,
         sys.stdout.buffer,
@@ -392,6 +482,7 @@ def _offline(
         vibrating=vibrating,
         figure=figure,
         flag=flag_of,
+        unit=log_opts.unit,
     )
     reports = list(several.reports)
     # a table of --config that named none of the signals: probably misspelt

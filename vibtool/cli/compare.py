@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
 from ..simulation.names import PROTOTYPES
@@ -13,11 +15,12 @@ from .options import (
     Number,
     ObserverOptions,
     baseline_options,
+    labels_option,
     log_options,
     observer_options,
     output_options,
 )
-from .session import Session, pass_session, stdout_is_terminal
+from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
 __all__ = ["compare"]
 
@@ -36,6 +39,7 @@ REPORT_FORMATS = ("table", "json")
     "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "
     "for several, or a pattern (as analyze): a case per signal, the log read once.",
     repeat_signal=True,
+    unit=True,
 )
 @click.option(
     "--calm",
@@ -48,6 +52,13 @@ REPORT_FORMATS = ("table", "json")
     multiple=True,
     metavar="T2:T3",
     help="A segment with vibration (s, the log's times as its summary gives them); repeatable.",
+)
+@labels_option("Instead of a LOG and its segments: the cases of several logs")
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Judge the time-domain observer on the segments: exit 0 pass, 1 fail (a false "
+    "alarm on a calm segment, or a vibrating one not detected).",
 )
 @click.option(
     "--scenario",
@@ -90,6 +101,8 @@ def compare(
     log_opts: LogOptions,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
+    labels: str | None,
+    check: bool,
     scenarios: tuple[str, ...],
     plant: str,
     seed: int,
@@ -121,6 +134,11 @@ def compare(
     segments, the same port for the passivity observer (interpolated onto
     each signal's times when they differ); the log is read once.
 
+    --labels TABLE (columns log, start_s, end_s, label) gives the cases of
+    several logs, each with its segments; --check exits 1 when the
+    time-domain observer false-alarms on a calm segment or does not detect a
+    vibrating one (eta < 1 for under half of it), as tune and analyze judge.
+
     \b
     Examples:
       vibtool compare --scenario stiff-hold --scenario free-move --scenario stiff-move
@@ -128,15 +146,20 @@ def compare(
       vibtool compare log.csv --force-column force --velocity-column velocity \\
           --calm 0:4 --vibrating 5:10
       vibtool compare run.bag --signal '/joint_states.velocity[*]' --vibrating 2:5
+      vibtool compare --labels held_out.csv --signal Fz --config tuned.toml --check
     """
-    from ..baselines.compare import compare_log, compare_scenarios
+    from ..baselines.compare import compare_labels, compare_log, compare_scenarios
 
     floor = baseline_opts.velocity_floor
     spectral = baseline_opts.spectral()
     # as simulate: each plant's paper preset
     config = observer_opts.resolve(plant if scenarios else None)
-    if (log is None) == (not scenarios):
-        raise click.UsageError("give a LOG with --calm/--vibrating segments, or --scenario")
+    if [log is not None, bool(scenarios), labels is not None].count(True) != 1:
+        raise click.UsageError(
+            "give a LOG with --calm/--vibrating segments, --labels TABLE, or --scenario"
+        )
+    if labels is not None and (calm or vibrating):
+        raise click.UsageError("--labels gives the segments; drop --calm/--vibrating")
     from ..outputs.plan import REPORT, output_for, plan_files
 
     plan = plan_files(
@@ -164,21 +187,25 @@ def compare(
             velocity_floor=floor,
         )
     else:
-        assert log is not None  # checked above: a log or scenarios
-        request = log_opts.request()
-        report = compare_log(
-            log,
-            request,
-            config,
-            spectral,
-            signals=log_opts.signals,
-            force=baseline_opts.force_column,
-            velocity=baseline_opts.velocity_column,
-            calm=calm,
-            vibrating=vibrating,
-            repeats=repeats,
-            velocity_floor=floor,
-        )
+        options: dict[str, Any] = {
+            "signals": log_opts.signals,
+            "force": baseline_opts.force_column,
+            "velocity": baseline_opts.velocity_column,
+            "repeats": repeats,
+            "velocity_floor": floor,
+            "unit": log_opts.unit,
+        }
+        if labels is not None:
+            from ..series.segments import read_labels
+
+            table = read_labels(labels)
+            report = compare_labels(table, log_opts.request(), config, spectral, **options)
+        else:
+            assert log is not None  # checked above: a log, labels or scenarios
+            report = compare_log(
+                log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating,
+                **options,
+            )  # fmt: skip
     if plan["report"].format == "table":
         text = report.to_text()
     else:
@@ -186,4 +213,8 @@ def compare(
 
         text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
     session.put(text, plan, "report")
+    problems = report.problems() if check else []
+    if problems:
+        session.tell(f"vibtool: check failed: {'; '.join(problems)}")
+        return EXIT_FAILED
     return 0

@@ -36,6 +36,7 @@ __all__ = [
     "LogOptions",
     "ObserverOptions",
     "baseline_options",
+    "labels_option",
     "log_options",
     "observer_options",
     "option_group",
@@ -99,10 +100,13 @@ class LogOptions:
     signals : tuple of str
         Every ``--signal`` given, names and patterns, where it repeats
         (``log_options(repeat_signal=True)``); empty otherwise or when none was given.
+    unit : str or None
+        ``--unit``: the signal's unit where its column names none.
     """
 
     fields: Mapping[str, Any]
     signals: tuple[str, ...] = ()
+    unit: str | None = None
 
     def request(self, **extra: Any) -> SignalRequest:
         """The :class:`~vibtool.series.request.SignalRequest`, with ``extra`` fields added."""
@@ -118,6 +122,7 @@ def log_options(
     resample: bool = True,
     ros2_csv: bool = False,
     repeat_signal: bool = False,
+    unit: bool = False,
 ) -> Callable[[F], F]:
     """The options that say how to read a signal from a log, passed as ``log_opts``.
 
@@ -130,6 +135,8 @@ def log_options(
     repeat_signal : bool
         ``--signal`` may repeat and take patterns: :attr:`LogOptions.signals`
         holds them all (``fields["signal"]`` is then None).
+    unit : bool
+        Whether the command has ``--unit`` (:attr:`LogOptions.unit`).
 
     Returns
     -------
@@ -143,10 +150,11 @@ def log_options(
     )
 
     def make(values: dict[str, Any]) -> LogOptions:
+        given = values.pop("unit", None)
         if not repeat_signal:
-            return LogOptions(values)
+            return LogOptions(values, unit=given)
         signals = tuple(values.pop("signal") or ())
-        return LogOptions({**values, "signal": None}, signals)
+        return LogOptions({**values, "signal": None}, signals, given)
 
     options: list[Option | None] = [
         ("signal", signal),
@@ -220,8 +228,34 @@ def log_options(
         )
         if ros2_csv
         else None,
+        ("unit", UNIT_OPTION) if unit else None,
     ]
     return option_group("log_opts", make, [o for o in options if o is not None])
+
+
+UNIT_OPTION = click.option(
+    "--unit",
+    metavar="UNIT",
+    help="The signal's unit where its column names none (e.g. N): figures and the summary "
+    "give it, and the index unit/s.",
+)
+
+
+def labels_option(what: str) -> Callable[[F], F]:
+    """``--labels TABLE``: calm and vibrating segments of one or several logs (``what`` they do).
+
+    Returns
+    -------
+    decorator
+        A ``click.option`` with destination ``labels``.
+    """
+    return click.option(
+        "--labels",
+        type=click.Path(dir_okay=False),
+        metavar="TABLE",
+        help=f"{what}: a CSV, Parquet or JSON table with columns log, start_s, end_s, label "
+        "(calm or vibrating; log relative to the table's folder; s, the log's times).",
+    )
 
 
 def ros_distro_option() -> Callable[[F], F]:

@@ -6,7 +6,7 @@ import click
 from click.core import ParameterSource
 
 from .flags import spelled
-from .options import FINITE, LogOptions, log_options, output_options
+from .options import FINITE, LogOptions, labels_option, log_options, output_options
 from .session import EXIT_FAILED, Session, pass_session
 
 __all__ = ["tune"]
@@ -39,8 +39,12 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     metavar="T2:T3",
     help="With --from: a segment with vibration (repeat for several).",
 )
+@labels_option("Instead of --from/--calm/--vibrating: tune from the segments of several logs")
 @log_options(
-    "With --from: column to tune for (name or 1-based position).", rate=False, ros2_csv=True
+    "With --from: column to tune for (name or 1-based position).",
+    rate=False,
+    ros2_csv=True,
+    unit=True,
 )
 @click.option(
     "--rate",
@@ -85,6 +89,7 @@ def tune(
     source: str | None,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
+    labels: str | None,
     log_opts: LogOptions,
     rate: float | None,
     scale: float,
@@ -116,6 +121,12 @@ def tune(
     short ones up. Without segments it shows the log's spectrum peaks, noise
     floor, a band and segments to try.
 
+    --labels TABLE (CSV, Parquet or JSON; columns log, start_s, end_s, label)
+    tunes from the calm and vibrating segments of several logs, each read once
+    and judged by one pass over the whole log; the report gives each log's
+    figures and the total (docs/tuning.md). --from LOG --calm --vibrating is
+    the one-log table.
+
     \b
     Examples:
       vibtool tune --fl 2 --fh 15
@@ -123,9 +134,14 @@ def tune(
       vibtool tune --from sample_data/stiff_interaction.csv --signal velocity
       vibtool tune --from sample_data/stiff_interaction.csv --signal velocity \\
           --calm 0:2.5 --vibrating 3:8 -o tuned.toml --plot tuned.png
+      vibtool tune --labels labels.csv --signal Fz -o tuning.toml
       vibtool analyze log.csv --signal velocity --config tuning.toml
     """
-    if source is not None:
+    if labels is not None and (source is not None or calm or vibrating):
+        raise click.UsageError(
+            "--labels gives the logs and segments; drop --from/--calm/--vibrating"
+        )
+    if source is not None or labels is not None:
         if f_low is not None or f_high is not None:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
         return tune_log(
@@ -141,6 +157,7 @@ def tune(
             plot,
             force,
             recovery=recovery,
+            labels=labels,
         )
     ctx = click.get_current_context()
     flags = {p.name: p.opts[0] for p in ctx.command.params}
@@ -151,7 +168,7 @@ def tune(
         and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
     ]
     if given:
-        raise click.UsageError(f"{flags[given[0]]} needs --from LOG")
+        raise click.UsageError(f"{flags[given[0]]} needs --from LOG (or --labels TABLE)")
     if f_low is None or f_high is None:
         raise click.UsageError(
             "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
@@ -169,7 +186,7 @@ def tune(
 
 def tune_log(
     session: Session,
-    source: str,
+    source: str | None,
     log_opts: LogOptions,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
@@ -181,15 +198,16 @@ def tune_log(
     force: bool,
     *,
     recovery: float,
+    labels: str | None = None,
 ) -> int:
-    """``tune --from LOG``: fit the tuning to the segments, or survey the log without them.
+    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log.
 
     Parameters
     ----------
     session : Session
         The invocation, which says the report and what was written.
-    source : str
-        The log.
+    source : str or None
+        The log (None: ``labels``).
     log_opts : LogOptions
         How to read its signal.
     calm, vibrating : tuple of str
@@ -204,30 +222,44 @@ def tune_log(
         Overwrite existing files.
     recovery : float
         Seconds from V_sat back to V_min.
+    labels : str or None
+        A labels table instead of ``source`` and its segments.
 
     Returns
     -------
     int
         The exit status: 1 when no tuning passes on the segments.
     """
-    from ..tuning.fromlog import tune_from_log
+    import dataclasses
+
+    from ..series.segments import read_labels
+    from ..tuning.fromlog import tune_from_labels, tune_from_log
     from ..tuning.outputs import plan_tune_outputs, write_tune_outputs
     from ..tuning.outputs import tuning_text as tuned_text
-    from ..tuning.result import LogSurvey
+    from ..tuning.result import LogSurvey, LogTuning
 
     request = log_opts.request(rate=rate)
+    given = labels if source is None else source
+    assert given is not None  # the command passes one of them
     plan = plan_tune_outputs(
-        source,
+        given,
         output=output,
         plot=plot,
         fmt=fmt,
         overwrite=force,
-        segments=bool(calm or vibrating),
+        segments=bool(calm or vibrating or labels),
     )
-    result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
+    result: LogTuning | LogSurvey
+    if source is None:
+        table = read_labels(given)
+        result = tune_from_labels(table, request, scale=scale, recovery=recovery)
+    else:
+        result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
+    if log_opts.unit is not None and result.signal_unit is None:
+        result = dataclasses.replace(result, signal_unit=log_opts.unit)
     written = write_tune_outputs(result, plan)
     if isinstance(result, LogSurvey):
-        click.echo(spelled(result.to_text(request.command(source))), nl=False)
+        click.echo(spelled(result.to_text(request.command(given))), nl=False)
     elif not result.ok:
         click.echo(result.to_text(), nl=False)
         session.tell(f"vibtool: no tuning written: {result.problem}")

@@ -12,14 +12,16 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import InputError, arg, number, quote
 
-__all__ = ["Segment", "on_log", "parse_segment"]
+__all__ = ["LABEL_COLUMNS", "Labelled", "Segment", "on_log", "parse_segment", "read_labels"]
 
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 _SEGMENT = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
@@ -38,12 +40,20 @@ class Segment:
         ``calm`` or ``vibrating``: the argument that gave it.
     text : str
         ``T0:T1`` as the user wrote it (in log times); empty: made from the numbers.
+    origin : str
+        Where errors say it came from (a labels table's row); empty: its option.
     """
 
     start: float
     end: float
     kind: str
     text: str = field(default="", compare=False)
+    origin: str = field(default="", compare=False)
+
+    @property
+    def said(self) -> str:
+        """The segment as an error names it: its option, or its labels table's row."""
+        return self.origin or f"{arg(self.kind)} {self.label}"
 
     @property
     def label(self) -> str:
@@ -134,16 +144,102 @@ def on_log(
     runs = f"runs from {number(first, 10)} s to {number(last, 10)} s"
     for seg in segments:
         if seg.end <= first:
-            raise InputError(f"{arg(seg.kind)} {seg.label} is before the log, which {runs}")
+            raise InputError(f"{seg.said} is before the log, which {runs}")
         if seg.end > last + slack:
-            raise InputError(f"{arg(seg.kind)} {seg.label} ends after the log, which {runs}")
+            raise InputError(f"{seg.said} ends after the log, which {runs}")
     ordered = sorted(segments, key=lambda s: s.start)
     for a, b in zip(ordered, ordered[1:]):
         if b.start < a.end:
-            raise InputError(
-                f"{arg(a.kind)} {a.label} and {arg(b.kind)} {b.label} overlap; "
-                f"segments must not share any time"
-            )
+            raise InputError(f"{a.said} and {b.said} overlap; segments must not share any time")
     return tuple(
-        Segment(max(s.start - first, 0.0), s.end - first, s.kind, s.label) for s in segments
+        Segment(max(s.start - first, 0.0), s.end - first, s.kind, s.label, s.origin)
+        for s in segments
     )
+
+
+#: The columns of a labels table, and the labels it may give.
+LABEL_COLUMNS = ("log", "start_s", "end_s", "label")
+LABELS = ("calm", "vibrating")
+
+
+@dataclass(frozen=True)
+class Labelled:
+    """One recording of a labels table: its path, its name there, its segments (log times)."""
+
+    path: str | Path
+    name: str
+    segments: tuple[Segment, ...]
+
+
+def read_labels(path: str | Path) -> tuple[Labelled, ...]:
+    """Read a labels table: columns ``log, start_s, end_s, label`` (CSV, Parquet or JSON).
+
+    Parameters
+    ----------
+    path : str or Path
+        The table; ``log`` is relative to its folder, or absolute. Times are the log's
+        (as ``analyze`` prints them); ``label`` is ``calm`` or ``vibrating``.
+
+    Returns
+    -------
+    tuple of Labelled
+        One per log, in the order the table first names them.
+
+    Raises
+    ------
+    InputError
+        On an unreadable table, a missing column, an unknown label, a span that is not
+        two finite times in order, or a log that does not exist.
+    """
+    import pandas as pd
+
+    path = Path(path)
+    table = _label_table(path)
+    missing = [c for c in LABEL_COLUMNS if c not in table.columns]
+    if missing:
+        raise InputError(
+            f"{arg('labels', str(path))}: no column {', '.join(map(repr, missing))}; it has "
+            f"{', '.join(map(repr, map(str, table.columns))) or 'none'} (needs "
+            f"{', '.join(LABEL_COLUMNS)})"
+        )
+    found: dict[str, list[Segment]] = {}
+    for row, (log, start, end, label) in enumerate(table[list(LABEL_COLUMNS)].itertuples(False), 2):
+        where = f"{arg('labels', str(path))} row {row}"
+        if label not in LABELS:
+            raise InputError(f"{where}: label {quote(label)} is not one of {', '.join(LABELS)}")
+        times = pd.to_numeric(pd.Series([start, end]), errors="coerce")
+        a, b = float(times[0]), float(times[1])
+        if not (math.isfinite(a) and math.isfinite(b) and a < b):
+            raise InputError(
+                f"{where}: start_s {quote(start)} and end_s {quote(end)} must be finite "
+                f"seconds, start_s before end_s"
+            )
+        text = f"{a:g}:{b:g}"
+        origin = f"{where} ({label} {text} of {log})"
+        found.setdefault(str(log), []).append(Segment(a, b, label, text, origin))
+    labelled = []
+    for log, segments in found.items():
+        file = Path(log) if Path(log).is_absolute() else path.parent / log
+        if not file.exists():
+            raise InputError(f"{arg('labels', str(path))}: log {quote(log)} not found ({file})")
+        labelled.append(Labelled(file, log, tuple(segments)))
+    if not labelled:
+        raise InputError(f"{arg('labels', str(path))} holds no segments")
+    return tuple(labelled)
+
+
+def _label_table(path: Path) -> Any:  # a pandas.DataFrame
+    import pandas as pd
+
+    readers: dict[str, Callable[..., Any]] = {
+        ".csv": pd.read_csv,
+        ".parquet": pd.read_parquet,
+        ".json": pd.read_json,
+    }
+    read = readers.get(path.suffix.lower())
+    if read is None:
+        raise InputError(f"{arg('labels', str(path))}: a labels table is .csv, .parquet or .json")
+    try:
+        return read(path)
+    except (OSError, ValueError) as err:
+        raise InputError(f"{arg('labels', str(path))}: cannot read it: {err}") from err

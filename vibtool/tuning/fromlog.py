@@ -39,11 +39,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ConfigError, DataError, InputError, arg
+from ..errors import ConfigError, DataError, InputError, arg, number
 from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
-from ..series.segments import Segment, on_log, parse_segment
+from ..series.segments import Labelled, Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
 from .search import (
@@ -66,9 +66,9 @@ from .spectra import (
     vibration_bands,
 )
 from .table1 import Tuning, tune_bands
-from .verify import verify
+from .verify import Verification, verify
 
-__all__ = ["tune_from_log"]
+__all__ = ["tune_from_labels", "tune_from_log", "tune_from_logs"]
 
 #: Seconds the index may take from V_sat back to V_min, unless told: a quarter of a
 #: second, so that a calm stretch is back to eta = 1 within T_w + 0.25 s of a burst.
@@ -90,16 +90,54 @@ def tune_from_signal(
     ``time`` and ``value`` are the log's samples (times strictly increasing);
     ``sample_period`` defaults to the median step of ``time``.
     """
+    one = ("", time, value, (*calm, *vibrating), sample_period)
+    return tune_from_logs([one], scale=scale, recovery=recovery)
+
+
+#: One recording to tune from: its name in a labels table ('' for one log), its times
+#: and values, its segments (the log's times) and ``T_s`` (None: the median step).
+LogSamples = tuple[str, np.ndarray, np.ndarray, Sequence[Segment], float | None]
+Placed = tuple[str, np.ndarray, np.ndarray, tuple[Segment, ...], float]
+
+
+def _placed(logs: Sequence[LogSamples]) -> list[Placed]:
+    """Each log's samples as floats, its segments from its first sample, its ``T_s``."""
+    placed: list[Placed] = []
+    for name, time, value, segments, ts in logs:
+        time = np.asarray(time, dtype=np.float64)
+        value = np.asarray(value, dtype=np.float64)
+        ts = median_period(time) if ts is None else float(ts)
+        placed.append((name, time, value, on_log(segments, time, ts), ts))
+    first = placed[0][4]
+    for name, *_, ts in placed[1:]:
+        if not math.isclose(ts, first, rel_tol=0.01):
+            raise DataError(
+                f"{name} is sampled every {number(ts)} s and {placed[0][0]} every "
+                f"{number(first)} s: a tuning is for one sample rate"
+            )
+    return placed
+
+
+def tune_from_logs(
+    logs: Sequence[LogSamples], *, scale: float = 20.0, recovery: float = DEFAULT_RECOVERY
+) -> LogTuning:
+    """Tune the observer from the calm and vibrating segments of one or several logs.
+
+    The spectra and the index statistics pool every log's segments; each candidate
+    and the tuning are judged by one observer pass over each whole log.
+    """
     if not (math.isfinite(recovery) and recovery > 0):
         raise ConfigError(f"{arg('recovery', recovery)} s must be a positive time in seconds")
-    if not calm or not vibrating:
+    kinds = {seg.kind for log in logs for seg in log[3]}
+    if kinds != {"calm", "vibrating"}:
         raise InputError(f"give at least one {arg('calm')} and one {arg('vibrating')} segment")
-    segments = (*calm, *vibrating)
-    time = np.asarray(time, dtype=np.float64)
-    value = np.asarray(value, dtype=np.float64)
-    ts = median_period(time) if sample_period is None else float(sample_period)
-    segments = on_log(segments, time, ts)
-    samples = segment_samples(time, value, segments, ts)
+    placed = _placed(logs)
+    ts = placed[0][4]
+    segments = tuple(seg for log in placed for seg in log[3])
+    pieces = [segment_samples(t, y, segs, ts) for _, t, y, segs, _ in placed]
+    samples = SegmentSamples(
+        tuple(p for s in pieces for p in s.calm), tuple(p for s in pieces for p in s.vibrating), ts
+    )
     check_sizes(samples)
     calm_spec, vib_spec = _spectra(samples)
     bands = vibration_bands(calm_spec, vib_spec)
@@ -108,8 +146,10 @@ def tune_from_signal(
         return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
-    log = labelled_log(time, value, segments, ts)
-    found = search(log, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale)
+    labelled = [labelled_log(t, y, segs, ts) for _, t, y, segs, _ in placed]
+    found = search(
+        labelled, table.config.wide_window, table.windows.half_narrow, bands.f_high_hz, scale
+    )
     chosen, remedy = choose(found)
     result = dataclasses.replace(
         result,
@@ -125,7 +165,9 @@ def tune_from_signal(
     keep_narrow = remedy in ("table1", "deadband")
     config = fitted_config(chosen, table.config, ts, keep_narrow=keep_narrow, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
-    checked = verify(config, log)
+    checked = Verification.of_logs(
+        [verify(config, log, p[0]) for p, log in zip(placed, labelled, strict=True)]
+    )
     result = dataclasses.replace(
         result,
         verification=checked,
@@ -267,8 +309,6 @@ def tune_from_log(
     ConfigError
         On a recovery time that is not positive and finite.
     """
-    from ..readers import read_signal
-
     calm_segs = [parse_segment(text, "calm") for text in calm]
     vib_segs = [parse_segment(text, "vibrating") for text in vibrating]
     if bool(calm_segs) != bool(vib_segs):
@@ -276,18 +316,51 @@ def tune_from_log(
             f"give both {arg('calm')} and {arg('vibrating')} segments (or neither, to see "
             f"what the log shows)"
         )
+    if calm_segs:  # the one-log shorthand of a labels table
+        labels = (Labelled(source, "", (*calm_segs, *vib_segs)),)
+        return tune_from_labels(labels, request, scale=scale, recovery=recovery)
+    from ..readers import read_signal
+
     signal = read_signal(source, request)
     ts = 1.0 / request.rate if signal.time_name is None and request.rate else None
-    if not calm_segs:
-        survey = survey_signal(signal.time, signal.value, sample_period=ts)
-        return dataclasses.replace(survey, signal_name=signal.name, signal_unit=signal.unit)
-    tuned = tune_from_signal(
-        signal.time,
-        signal.value,
-        calm_segs,
-        vib_segs,
-        scale=scale,
-        sample_period=ts,
-        recovery=recovery,
-    )
+    survey = survey_signal(signal.time, signal.value, sample_period=ts)
+    return dataclasses.replace(survey, signal_name=signal.name, signal_unit=signal.unit)
+
+
+def tune_from_labels(
+    labels: Sequence[Labelled],
+    request: SignalRequest,
+    *,
+    scale: float = 20.0,
+    recovery: float = DEFAULT_RECOVERY,
+) -> LogTuning:
+    """Read one signal of each log of a labels table once and tune from all their segments.
+
+    Parameters
+    ----------
+    labels : sequence of Labelled
+        From :func:`vibtool.series.segments.read_labels`.
+    request : SignalRequest
+        Which signal to read, and how (the same in every log).
+    scale, recovery : float
+        As :func:`tune_from_log`.
+
+    Returns
+    -------
+    LogTuning
+        Its verification gives each log's figures (:func:`vibtool.tuning.verify.judge`).
+
+    Raises
+    ------
+    InputError, DataError, ConfigError
+        As :func:`tune_from_log`; DataError too for logs of different sample rates.
+    """
+    from ..readers import read_signal
+
+    logs: list[LogSamples] = []
+    for lab in labels:
+        signal = read_signal(lab.path, request)
+        ts = 1.0 / request.rate if signal.time_name is None and request.rate else None
+        logs.append((lab.name, signal.time, signal.value, lab.segments, ts))
+    tuned = tune_from_logs(logs, scale=scale, recovery=recovery)
     return dataclasses.replace(tuned, signal_name=signal.name, signal_unit=signal.unit)

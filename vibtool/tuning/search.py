@@ -204,24 +204,29 @@ def _steps(value: np.ndarray, k: np.ndarray, inside: np.ndarray) -> np.ndarray:
 
 
 def _candidate(
-    log: LabelledLog, wide: float, h: int, d: float, scale: float
+    logs: Sequence[LabelledLog], wide: float, h: int, d: float, scale: float
 ) -> tuple[Candidate, np.ndarray, np.ndarray]:
-    ts = log.sample_period
+    ts = logs[0].sample_period
     # the raw index only: the rate limits come later
     probe = ObserverConfig(wide_window=wide, narrow_window=2 * h * ts, scale=1.0, min_amplitude=d)
-    result = observe(log.time, log.value, probe, sample_period=ts)
-    raw = scale * result.index_raw
-    calm = raw[log.settled_calm(wide)]
-    vib = raw[log.responding(wide)]
-    k = result.extrema_indices()
+    calm, vib, calm_steps, vib_steps = [], [], [], []
+    for log in logs:  # one pass over each whole log
+        result = observe(log.time, log.value, probe, sample_period=ts)
+        raw = scale * result.index_raw
+        calm.append(raw[log.settled_calm(wide)])
+        vib.append(raw[log.responding(wide)])
+        k = result.extrema_indices()
+        calm_steps.append(_steps(log.value, k, log.calm))
+        vib_steps.append(_steps(log.value, k, log.vibrating))
+    calm_raw, vib_raw = np.concatenate(calm), np.concatenate(vib)
     cand = Candidate(
         h,
         d,
-        max(float(np.percentile(calm, CALM_PERCENTILE)), scale * d / wide),
-        float(calm.max()),
-        float(np.percentile(vib, VIBRATING_PERCENTILE)),
+        max(float(np.percentile(calm_raw, CALM_PERCENTILE)), scale * d / wide),
+        float(calm_raw.max()),
+        float(np.percentile(vib_raw, VIBRATING_PERCENTILE)),
     )
-    return cand, _steps(log.value, k, log.calm), _steps(log.value, k, log.vibrating)
+    return cand, np.concatenate(calm_steps), np.concatenate(vib_steps)
 
 
 #: The longest narrow window tried, in periods of f_h: a sine at f_h keeps its peaks alone
@@ -271,16 +276,17 @@ class Search:
 
 
 def search(
-    log: LabelledLog, wide_window: float, half_narrow: int, f_high: float, scale: float
+    logs: Sequence[LabelledLog], wide_window: float, half_narrow: int, f_high: float, scale: float
 ) -> Search:
     """Measure the index for Table 1's narrow window and, if it does not separate, remedies."""
-    p, wide = log, wide_window
-    w = int(round(wide / p.sample_period))
+    p, wide = logs, wide_window
+    ts = logs[0].sample_period
+    w = int(round(wide / ts))
     base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
     if base.separated:
         return Search(base, [], [], [])
     longer, steps = [], {}
-    for h in _narrow_range(half_narrow, f_high, p.sample_period, w)[1:]:
+    for h in _narrow_range(half_narrow, f_high, ts, w)[1:]:
         cand, calm_h, vib_h = _candidate(p, wide, h, 0.0, scale)
         longer.append(cand)
         steps[h] = (calm_h, vib_h)

@@ -312,12 +312,13 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
     ]
     for log in v.logs:
         part = v.of_log(log)
+        indent = "    " if log else "  "
         if log:
             lines.append(f"  {log}:")
-        lines += [f"  {_segment_line(c)}" for c in part.segments]
-        if len(v.logs) > 1:
-            lines.append(f"  {log} total: {total_line(part)}")
-    lines.append(f"  total: {total_line(v)}")
+        lines += [f"{indent}{_segment_line(c)}" for c in part.segments]
+        lines.append(f"{indent}total: {total_line(part)}")
+    if len(v.logs) > 1:
+        lines.append(f"  all logs: {total_line(v)}")
     if math.isfinite(v.worst_recovery_s):
         lines.append(
             f"  eta back to 1 at most {number(v.worst_recovery_s, 3)} s after the raw index "
