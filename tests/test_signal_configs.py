@@ -16,7 +16,7 @@ import warnings
 import pytest
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 
-from vibtool.analysis.offline import analyze_log
+from vibtool.analysis.offline import analyze_signals
 from vibtool.analysis.plan import plan_outputs
 from vibtool.errors import ConfigError, VibtoolWarning
 from vibtool.observer.config import ObserverConfig, load_config, preset
@@ -147,7 +147,9 @@ def _summary(log, signal, config):
     plan = plan_outputs(str(log), format="table")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VibtoolWarning)  # the survey's rows hold them
-        return analyze_log(log, SignalRequest(signal=signal), config, plan).summary
+        return (
+            analyze_signals(log, SignalRequest(signal=signal), (), config, plan).reports[0].summary
+        )
 
 
 def test_survey_config_uses_each_signals_table(tmp_path):

@@ -30,7 +30,7 @@ from cli_helpers import SMOOTH_CSV, STIFF_CSV, run, run_on_a_terminal, vibtool_c
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from vibtool.analysis.offline import analyze_log
+from vibtool.analysis.offline import analyze_signals
 from vibtool.analysis.plan import plan_outputs
 from vibtool.errors import ConfigError, InputError, VibtoolWarning
 from vibtool.observer.config import preset
@@ -49,11 +49,13 @@ SAFE_NAME = re.compile(
 
 
 def _library_summary(log, signal, config=None):
-    """What ``vibtool analyze LOG --signal S`` computes: analyze_log's summary."""
+    """What ``vibtool analyze LOG --signal S`` computes: analyze_signals' summary."""
     plan = plan_outputs(str(log), format="table")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VibtoolWarning)  # the survey's rows hold them
-        report = analyze_log(log, SignalRequest(signal=signal), config or preset("slider"), plan)
+        report = analyze_signals(
+            log, SignalRequest(signal=signal), (), config or preset("slider"), plan
+        ).reports[0]
     return report.summary
 
 

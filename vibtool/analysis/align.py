@@ -1,34 +1,8 @@
 """Signals of one log on one time base: the rule for a force and a velocity from two topics.
 
-A method that needs two signals (the passivity observer, ``compare``) reads
-each by itself; they may come from the same rows of a table or from different
-topics of a message log (``/wrench`` and ``/joint_states``). The rule
-(:func:`align_signals`):
-
-* signals with equal times are used as they are, bit for bit: the same rows of
-  a table, or topics whose times are equal on one clock from one origin (two
-  topics whose steps match but whose first samples differ are not the same
-  rows, and are aligned or refused as below);
-* otherwise, columns of one table (no time origin: they share rows) must have
-  the same times, as before (they differ only when ``nan="drop"`` dropped
-  different rows), and the error says so;
-* signals of a message log are put on the times of the **base** signal (the one
-  the observer watches: the velocity for passivity, the watched ``signal`` for
-  ``compare``): each other signal is interpolated linearly (:func:`numpy.interp`)
-  at the base's times, on the log's absolute clock (``Signal.origin_ns``).
-  Base samples outside the overlap of all the signals are dropped, so nothing
-  is extrapolated; a note says how many samples were kept and dropped.
-
-It refuses, with an error naming the signals, when
-
-* their times are on different clocks (one ``header.stamp``, the other the log
-  time): ``time_source="log"`` times both by the log;
-* they do not overlap (fewer than 2 base samples inside the overlap);
-* one rate is more than :data:`MAX_RATE_RATIO` times the other (median steps):
-  the slower signal would then be mostly invented between its samples, or the
-  faster one mostly thrown away;
-* an interpolated signal has a gap, a step longer than :data:`GAP_STEPS` times
-  the longer of the two median steps, with base samples inside it.
+Equal times are used as they are; a message log's other signals are interpolated onto
+the base signal's times inside their overlap; docs/baselines.md gives the rule and
+when it refuses (other clocks, no overlap, rates :data:`MAX_RATE_RATIO` apart, gaps).
 """
 
 from __future__ import annotations

@@ -1,15 +1,7 @@
-"""An analysis of a whole log in memory: read, observe, write the planned outputs.
+"""An analysis of a whole log in memory, one signal or several: read, observe, write the plan.
 
-One signal or several (:mod:`.several`: names and patterns, the log read once,
-a config per signal): with several, the columns outputs (timeline, extrema)
-are in long form, a first column ``signal`` and each signal's rows as its own
-run writes them; message outputs get a channel per signal in one file; the
-figure has a row per signal; the summary (:mod:`.summaries`) lists each.
-
-Besides columns (CSV, JSON, Parquet), the timeline may be written as messages:
-an MCAP file, a ROS 2 bag, or a copy of an MCAP input with vibtool's channels
-added (:mod:`vibtool.outputs.mcapout`, :mod:`~vibtool.outputs.bagout`,
-:mod:`~vibtool.outputs.merge`), stamped with the log's absolute times.
+With several signals the columns outputs are in long form (a first column ``signal``),
+message outputs get a channel per signal, the figure a row per signal.
 """
 
 from __future__ import annotations
@@ -39,7 +31,7 @@ if TYPE_CHECKING:
     from ..outputs.figure_options import FigureOptions
     from ..tuning.verify import Verification
 
-__all__ = ["analyze_log", "analyze_signals", "judge_labels", "message_timeline"]
+__all__ = ["analyze_signals", "judge_labels", "message_timeline"]
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
@@ -167,8 +159,7 @@ def analyze_signals(
     The files are written atomically and together (all or none); the timeline
     (or, with ``--summary``, the summary) goes to ``stdout`` after them when
     the plan has no file for it (a ``table`` timeline is the summary, which the
-    caller shows). With one signal every output is the one
-    :func:`analyze_log` writes; with several, each signal's rows in the
+    caller shows). With several signals, each signal's rows in the
     long-form timeline and extrema (first column ``signal``) are the rows of
     its own run, its summary is its own run's, and its caveats are said.
 
@@ -275,53 +266,3 @@ def analyze_signals(
         notes = _notes([run], plan)
         reports.append(AnalysisReport(run.summary, notes, run.result, verification))
     return SignalsReport(tuple(reports), _notes(runs, plan), document)
-
-
-def analyze_log(
-    source: str | Path,
-    request: SignalRequest,
-    config: ObserverConfig,
-    plan: OutputPlan,
-    stdout: BinaryIO | None = None,
-    *,
-    calm: Sequence[str] = (),
-    vibrating: Sequence[str] = (),
-    figure: FigureOptions | None = None,
-) -> AnalysisReport:
-    """Read a whole log, run the observer on its one signal, and write what ``plan`` asks for.
-
-    :func:`analyze_signals` of ``request.signal`` alone.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log file of any format :func:`vibtool.read_signal` reads, or ``"-"`` for stdin.
-    request : SignalRequest
-        Which column, time unit, rate, NaN policy.
-    config : ObserverConfig
-        The observer's parameters.
-    plan : OutputPlan
-        From :func:`~vibtool.analysis.plan.plan_outputs`.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
-    calm, vibrating : sequence of str
-        ``T0:T1`` segments (s, the log's times) to judge the run
-        on, as ``tune --from`` judges a tuning (:func:`vibtool.tuning.verify.check_run`):
-        how a tuning made on one recording does on another.
-    figure : FigureOptions, optional
-        How to draw the figure, if the plan has one (extrema, a stretch of time).
-
-    Returns
-    -------
-    AnalysisReport
-        The summary, the notes on reading, and the whole result.
-
-    Raises
-    ------
-    InputError, DataError, ConfigError
-        From reading the log, the observer's input contract, or the windows.
-    """
-    report = analyze_signals(
-        source, request, (), config, plan, stdout, calm=calm, vibrating=vibrating, figure=figure
-    )
-    return report.reports[0]

@@ -1,20 +1,7 @@
-"""An analysis's summary for scripts: per signal the figures, each span of eta < 1, the warnings.
+"""An analysis's summary for scripts (``--summary``, ``--summary-output``), as JSON or a table.
 
-``analyze --summary`` prints it instead of the timeline and ``--summary-output FILE``
-writes it beside one. :func:`summary_document` builds it as plain types;
-:func:`write_summary` writes it as JSON (floats as ``repr``, so they round-trip;
-nan and inf as ``null``) or as a table for a terminal. Per signal:
-
-``signal``, ``unit``, ``samples``, ``rate_hz``, ``span_s`` (first to last
-sample), ``start_utc`` (where the log knows it), ``peak_index``,
-``peak_time_s``, ``peak_index_raw``, ``eta_min``, ``eta_min_time_s``,
-``eta_below_1_s`` (time with eta < 1), ``spans`` (each run of eta < 1:
-``start_s``, ``end_s``, ``eta_min``, ``recovery_s``; nan recovery, ``null``,
-for a span still open at the end), ``maxima``, ``minima``, ``judged`` (False:
-the run saw too little to say), ``warnings`` (what makes the figures
-untrustworthy, and what else was said of the signal), ``notes`` (how it was
-read) and ``config`` (the observer's parameters). The document also names
-the ``source`` and what was said while reading the log (``warnings``).
+Its fields per signal are listed in docs/outputs.md; JSON floats are ``repr`` (they
+round-trip), nan and inf ``null``.
 """
 
 from __future__ import annotations

@@ -44,12 +44,7 @@ def scenario_case(
     duration: float | None = None,
     axis: str = "y",
 ) -> LabelledCase:
-    """A closed-loop simulation without the controller, labelled from its true velocity.
-
-    Vibrating from the simulation's vibration onset
-    (:attr:`vibtool.simulation.metrics.RunMetrics.onset_s`) to the end; calm
-    throughout if it never starts.
-    """
+    """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
     from ..simulation.metrics import run_metrics
     from ..simulation.names import SAMPLE_PERIOD
@@ -95,8 +90,7 @@ def scenario_case(
 def judged(
     t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
 ) -> dict[str, Any]:
-    """The fields of :class:`~vibtool.baselines.report.Outcome` from the one judgement
-    (:func:`vibtool.tuning.verify.judge`) of ``alarm`` on the case's segments."""
+    """:class:`~vibtool.baselines.report.Outcome`'s figures: ``alarm`` judged on the segments."""
     from ..tuning.verify import judge
 
     j = judge(t, alarm, on_log(case.segments, t), sample_period, grace=grace)
@@ -262,16 +256,11 @@ def compare_log(
 ) -> CompareReport:
     """Compare the three observers on a log with labelled segments, a case per watched signal.
 
-    The time-domain and spectral observers watch ``request.signal``, or each
-    of ``signals`` (by default the ``velocity`` column when one is given); the
-    passivity observer needs ``force`` and ``velocity`` and is reported as not
-    run without them. They may be other topics of a message log than a watched
-    signal's: they are then interpolated onto its times where all have data,
-    and the segments count from the first such sample
-    (:mod:`vibtool.analysis.align`). With several signals the log is read once
-    (:func:`vibtool.readers.read_signals`) and each case is the one a compare
-    of that signal alone gives (the port's force and velocity are the same for
-    every case; the segments are checked against each signal's span).
+    The time-domain and spectral observers watch ``request.signal``, or each of
+    ``signals`` (by default the ``velocity`` column); the passivity observer needs
+    ``force`` and ``velocity`` (not run without them), interpolated onto a watched
+    signal's times when they are other topics (:mod:`vibtool.analysis.align`). The
+    log is read once; each case is the one a compare of that signal alone gives.
 
     Parameters
     ----------

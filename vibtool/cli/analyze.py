@@ -141,7 +141,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @pass_session
 def analyze(
     session: Session,
-    log: str,
+    log: str | None,
     log_opts: LogOptions,
     observer_opts: ObserverOptions,
     fmt: str | None,
@@ -188,34 +188,22 @@ def analyze(
     table that names a signal wins (as in survey), and a table that names
     none of the signals is warned about.
 
-    The baselines the paper is judged against: --observer passivity writes
-    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
-    power f v into the robot positive, energy E = T_s sum(f v) and the
-    passivity controller's damping alpha = -E/(T_s v^2) while E < 0.
+    The baselines (docs/baselines.md): --observer passivity writes
+    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m);
     --observer spectral writes time,value,index_raw,frequency,index (s, signal
-    units, signal units, Hz, signal units): the largest single-sided amplitude
-    2|X_k|/sum(w) of the last --fft-window samples at or above --cutoff, and
-    its exponential smoothing. Neither supports --stream, --extrema or --plot.
+    units, signal units, Hz, signal units). Neither supports --stream,
+    --extrema or --plot.
 
     \b
     Examples:
       vibtool analyze sample_data/stiff_interaction.csv --signal velocity
       vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
       vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
-      tail -f log.csv | vibtool analyze - --signal velocity --stream
       tail -f log.csv | vibtool analyze - --stream --fail-above 34 --foxglove 8765
       vibtool analyze run.bag --signal /wrench.wrench.force.x
       vibtool analyze run.mcap --signal /odom.twist.twist.linear.x -o result.mcap
-      vibtool analyze run.mcap --signal /odom.twist.twist.linear.x \\
-          --merge-into both.mcap
-      vibtool analyze log.csv --signal velocity -o result_bag/
-      vibtool analyze log.csv --signal force --signal velocity -o both.csv
       vibtool analyze run.mcap --signal '/wrench.wrench.force.*' --plot forces.png
       vibtool analyze log.csv --signal 'F?' --summary --format json
-      ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
-          --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
-      vibtool analyze log.csv --observer passivity --force-column force \\
-          --velocity-column velocity
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
       vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
           --calm 0:0.6 --vibrating 3.9:4.6

@@ -7,7 +7,7 @@ a time. The log is read once for all its signals
 (:func:`vibtool.readers.read_signal_outcomes`), which keeps each signal's
 warnings and error with it, so that each row holds those of reading its signal
 alone. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
-summary (:func:`vibtool.analysis.offline.analyze_log`): the same reader, the
+summary (:func:`vibtool.analysis.offline.analyze_signals`): the same reader, the
 same given or measured ``T_s`` (:func:`~vibtool.analysis.inputs.given_period`),
 the same observer. Library errors (:class:`~vibtool.errors.VibtoolError`)
 become the row's ``error``; warnings become its ``warnings``; messages keep
