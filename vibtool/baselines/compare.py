@@ -93,7 +93,7 @@ def judged(
     """:class:`~vibtool.baselines.report.Outcome`'s figures: ``alarm`` judged on the segments."""
     from ..tuning.verify import judge
 
-    j = judge(t, alarm, on_log(case.segments, t), sample_period, grace=grace)
+    j = judge(t, alarm, on_log(case.segments, t, sample_period), sample_period, grace=grace)
     out: dict[str, Any] = {"segment_delays_s": j.delays_s}
     on, false = j.fractions()
     if case.vibrating:
@@ -394,7 +394,10 @@ def _labelled(
             f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
             f"or {arg('scenario')}"
         )
-    on_log(case.segments, case.time)  # checked; judged and reported in the log's times
+    from ..observer.windows import sample_period
+
+    # checked as analyze and tune check them; judged and reported in the log's times
+    on_log(case.segments, case.time, case.sample_period or sample_period(case.time))
     return case
 
 

@@ -128,10 +128,12 @@ def tune_from_logs(
     """
     if not (math.isfinite(recovery) and recovery > 0):
         raise ConfigError(f"{arg('recovery', recovery)} s must be a positive time in seconds")
-    kinds = {seg.kind for log in logs for seg in log[3]}
-    if kinds != {"calm", "vibrating"}:
-        raise InputError(f"give at least one {arg('calm')} and one {arg('vibrating')} segment")
     placed = _placed(logs)
+    if {seg.kind for log in logs for seg in log[3]} != {"calm", "vibrating"}:
+        raise InputError(
+            f"give at least one {arg('calm')} and one {arg('vibrating')} segment (or rows "
+            f"of each label in {arg('labels')})"
+        )
     ts = placed[0][4]
     segments = tuple(seg for log in placed for seg in log[3])
     pieces = [segment_samples(t, y, segs, ts) for _, t, y, segs, _ in placed]
