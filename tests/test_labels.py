@@ -238,9 +238,13 @@ def test_unit_names_a_signal_whose_column_names_none(logs: Path) -> None:
     _ok("tune", "--from", c, "--signal", "Fz", "--plot", unnamed)
     assert "(N²/Hz)" in figure.read_text() and "signal units" not in figure.read_text()
     assert "(signal units)²/Hz" in unnamed.read_text()
+    drawn = logs / "analyze-unit.svg"
+    _ok("analyze", c, "--signal", "Fz", "--unit", "N", "--plot", drawn, "--summary")
+    assert "(N/s)" in drawn.read_text() and "index units" not in drawn.read_text()
 
 
-def _panda_rows(names: dict[str, tuple[list[str], list[str]]]) -> pd.DataFrame:
+def panda_rows(names: dict[str, tuple[list[str], list[str]]]) -> pd.DataFrame:
+    """A labels table of shared Panda recordings, their paths absolute (skips without them)."""
     rows = _rows(list(names), names)
     rows["log"] = [str(realdata(f"panda-comanip/{name}")) for name in rows["log"]]
     return rows
@@ -261,8 +265,8 @@ PANDA_HELD = {"symbol17_rec3.csv": (["0:0.6", "5.3:6.7", "7:7.6", "8.6:9.6"], ["
 
 def test_a_panda_tuning_from_two_recordings_holds_on_the_third(tmp_path: Path) -> None:
     train, held = tmp_path / "train.csv", tmp_path / "held.csv"
-    _panda_rows(PANDA_TRAIN).to_csv(train, index=False)
-    _panda_rows(PANDA_HELD).to_csv(held, index=False)
+    panda_rows(PANDA_TRAIN).to_csv(train, index=False)
+    panda_rows(PANDA_HELD).to_csv(held, index=False)
     tuned = tmp_path / "panda.toml"
     tune = _ok("tune", "--labels", train, "--signal", "Fz", "-o", tuned)
     assert "vibrating 5 of 5 detected" in tune.stdout.decode()

@@ -280,6 +280,26 @@ def _force_tuning(path: Path) -> None:
     assert done.returncode == 0, done.stderr
 
 
+def _panda_labels(table: str) -> Callable[[Path], None]:
+    """The Panda labels table ``train`` or ``held`` of tests/test_labels.py (logs absolute)."""
+
+    def make(path: Path) -> None:
+        import test_labels
+
+        rows = test_labels.PANDA_TRAIN if table == "train" else test_labels.PANDA_HELD
+        test_labels.panda_rows(rows).to_csv(path, index=False)
+
+    return make
+
+
+def _two_logs_tuning(path: Path) -> None:
+    table = path.with_name("train.csv")
+    if not table.exists():
+        _panda_labels("train")(table)
+    done = run("tune", "--labels", table, "--signal", "Fz", "-o", path)
+    assert done.returncode == 0, done.stderr
+
+
 def _page_files() -> dict[str, Callable[[Path], None]]:
     """The files the pages show whole: a ``toml`` block whose first line is ``# NAME``."""
     files: dict[str, Callable[[Path], None]] = {}
@@ -314,6 +334,9 @@ PLACEHOLDERS: dict[str, Callable[[Path], None]] = {
     "fy.toml": _force_tuning,
     "panda.toml": _written_by("panda.toml"),
     "odom.toml": _written_by("odom.toml"),
+    "train.csv": _panda_labels("train"),
+    "held_out.csv": _panda_labels("held"),
+    "two.toml": _two_logs_tuning,
     **_page_files(),
 }
 
