@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
 
 from vibtool.series.segments import Segment
 from vibtool.tuning.verify import Verification, judge, verification_lines
@@ -40,3 +42,28 @@ def test_a_delay_on_the_segments_start_is_zero_not_rounding_noise():
     j = judge(t, t > 0, (seg,), 0.1)
     said = "\n".join(verification_lines(Verification(j.segments, j.grace_s)))
     assert "from 0 s after its start" in said
+
+
+@given(
+    st.lists(st.booleans(), min_size=10, max_size=60),
+    st.floats(0.0, 3.0),
+    st.integers(0, 9),
+    st.integers(10, 59),
+)
+def test_the_figures_count_samples(on: list[bool], grace: float, lo: int, hi: int) -> None:
+    alarm = np.array(on)
+    t = np.arange(alarm.size) * 0.1
+    hi = min(hi, alarm.size - 1)
+    seg = Segment(lo * 0.1, hi * 0.1, "calm")
+    inside = alarm[lo : hi + 1]
+    (c,) = judge(t, alarm, (seg,), 0.1, grace=grace).segments
+    assert c.below_s == np.count_nonzero(inside) * 0.1 and c.seconds == inside.size * 0.1
+    assert 0 <= c.alarm_s <= c.below_s
+    edges = np.count_nonzero(np.diff(np.concatenate(([0], inside.astype(int)))) == 1)
+    assert c.false_alarms == (edges - 1 if c.alarm_s < c.below_s else edges)
+    if not inside[0]:  # nothing to recover from: every alarm sample is a false alarm
+        assert c.alarm_s == c.below_s
+    (v,) = judge(t, alarm, (Segment(seg.start, seg.end, "vibrating"),), 0.1).segments
+    first = np.flatnonzero(inside)
+    assert v.delay_s == (round(first[0] * 0.1, 9) if first.size else None)
+    assert v.passed == (inside.mean() >= 0.5)

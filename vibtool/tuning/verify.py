@@ -332,7 +332,7 @@ def _segment_line(c: SegmentCheck) -> str:
     if c.segment.kind == "calm":
         return (
             f"calm {c.segment.label}: eta < 1 for {number(c.below_s, 3)} s, "
-            f"{number(c.alarm_s, 3)} s of it a false alarm ({c.false_alarms}){peak}"
+            f"{number(c.alarm_s, 3)} s of it a false alarm ({c.false_alarms} alarms){peak}"
         )
     delay = "never" if c.delay_s is None else f"from {number(c.delay_s, 3)} s after its start"
     return f"vibrating {c.segment.label}: eta < 1 for {c.share_below:.1%} of it, {delay}{peak}"
