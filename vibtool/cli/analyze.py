@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import click
@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from ..outputs.figure_options import FigureOptions
     from ..series.request import SignalRequest
     from ..survey.configs import SignalConfigs
+    from ..tuning.verify import Verification
 
 __all__ = ["analyze"]
 
@@ -209,11 +210,12 @@ def analyze(
           --calm 0:0.6 --vibrating 3.9:4.6
       vibtool analyze --labels held_out.csv --signal Fz --config tuned.toml
     """
+    from ..analysis.plan import check_baseline_plan
     from ..readers import keep_open
 
     click.get_current_context().with_resource(keep_open())  # each log is opened once a run
     if labels is not None:
-        return _labels(session, log, labels, log_opts, observer_opts)
+        return _labels(session, labels, log_opts, observer_opts)
     if log is None:
         raise click.UsageError("give a log (FILE or -), or --labels TABLE")
     signals = log_opts.signals
@@ -228,7 +230,13 @@ def analyze(
     plan = _plan(
         log, fmt, output, summary, summary_output, extrema, plot, stream, merge_into, force
     )
-    check_baseline_plan_of(observer, plan, stream, fail_above, baseline_opts)
+    check_baseline_plan(
+        observer,
+        plan,
+        stream=stream,
+        fail_above=fail_above,
+        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
+    )
     shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
     if observer != "time":
         return _baseline(
@@ -262,7 +270,6 @@ NOT_WITH_LABELS = (
 
 def _labels(
     session: Session,
-    log: str | None,
     labels: str,
     log_opts: LogOptions,
     observer_opts: ObserverOptions,
@@ -272,7 +279,6 @@ def _labels(
 
     from ..analysis.offline import judge_labels
     from ..series.segments import read_labels
-    from ..tuning.verify import verification_lines
 
     ctx = click.get_current_context()
     for name in NOT_WITH_LABELS:
@@ -282,19 +288,7 @@ def _labels(
     configs = _configs(observer_opts)
     config = configs.default if not configs.patterns else configs
     judged = judge_labels(read_labels(labels), log_opts.request(), log_opts.signals, config)
-    failed = False
-    for name, verification in judged.items():
-        lines = verification_lines(verification)
-        click.echo(
-            "".join(f"{name}: {line}\n" if len(judged) > 1 else f"{line}\n" for line in lines),
-            nl=False,
-        )
-        problem = verification.problem()
-        if problem is not None:
-            where = f" of {name}" if len(judged) > 1 else ""
-            session.tell(f"vibtool: the tuning fails on the segments{where}: {problem}")
-            failed = True
-    return EXIT_FAILED if failed else 0
+    return EXIT_FAILED if _said_judged(session, judged, click.echo) else 0
 
 
 def _plan(
@@ -324,25 +318,6 @@ def _plan(
         merge_into=merge_into,
         summary=summary,
         summary_output=summary_output,
-    )
-
-
-def check_baseline_plan_of(
-    observer: str,
-    plan: OutputPlan,
-    stream: bool,
-    fail_above: float | None,
-    baseline_opts: BaselineOptions,
-) -> None:
-    """Refuse what a baseline observer cannot do (:func:`check_baseline_plan`)."""
-    from ..analysis.plan import check_baseline_plan
-
-    check_baseline_plan(
-        observer,
-        plan,
-        stream=stream,
-        fail_above=fail_above,
-        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
     )
 
 
@@ -492,24 +467,30 @@ def _configs(observer_opts: ObserverOptions) -> SignalConfigs:
     )
 
 
-def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:
-    """Say how the segments went and what crossed ``--fail-above`` on stderr; the exit status."""
-    several = len(reports) > 1
-    failed = False
-    for report in reports:
-        if report.verification is None:
-            continue
-        from ..tuning.verify import verification_lines
+def _said_judged(
+    session: Session, judged: dict[str, Verification], say: Callable[[str], object]
+) -> bool:
+    """Say each signal's judgement on its segments (``say``), why it fails (stderr); any failed."""
+    from ..tuning.verify import verification_lines
 
-        name = report.summary.signal
-        for line in verification_lines(report.verification):
-            session.tell(f"{name}: {line}" if several else line)
-        problem = report.verification.problem()
+    several = len(judged) > 1
+    failed = False
+    for name, verification in judged.items():
+        for line in verification_lines(verification):
+            say(f"{name}: {line}" if several else line)
+        problem = verification.problem()
         if problem is not None:
             where = f" of {name}" if several else ""
             session.tell(f"vibtool: the tuning fails on the segments{where}: {problem}")
             failed = True
-    if failed:
+    return failed
+
+
+def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:
+    """Say how the segments went and what crossed ``--fail-above`` on stderr; the exit status."""
+    several = len(reports) > 1
+    judged = {r.summary.signal: r.verification for r in reports if r.verification is not None}
+    if _said_judged(session, judged, session.tell):
         return EXIT_FAILED
     over = sorted(
         (r for r in reports if r.exceeds(fail_above)), key=lambda r: -r.summary.peak_index
