@@ -1,16 +1,9 @@
 """The passivity observer (PO) and its controller's (PC) damping, the baseline of ref. [11].
 
-Hannaford & Ryu, "Time-domain passivity control of haptic interfaces", IEEE T-RA
-18(1), 2002; section 7.1.1 and Fig. 17 of the paper. ``f`` is the force the
-person applies to the robot at the handle and ``v`` the handle velocity, positive
-the same way, so ``p = f v`` (W) flows into the robot. The observer is
-``E_n = T_s Σ_{k<=n} f_k v_k`` (J; no stored energy before the first sample):
-``E_n < 0`` means the robot has given back more energy than it received (it is
-active: the PO "detects"), and the PC would add the damping
-``α_n = -E_n / (T_s v_n²)`` (N s/m) where ``|v_n| >= v_ε``, else 0, so that
-``α_n v_n`` over one sample dissipates the deficit. Over a recorded log the PC is
-not in the loop, so ``E`` is not credited with what it would have dissipated:
-``α_n`` is what the PC would apply at sample ``n`` had it not acted before.
+Hannaford & Ryu, IEEE T-RA 18(1), 2002; section 7.1.1 and Fig. 17 of the paper;
+docs/baselines.md gives the definition. Over a recorded log the PC is not in the
+loop, so ``E`` is not credited with what it would have dissipated: ``α_n`` is what
+the PC would apply at sample ``n`` had it not acted before.
 """
 
 from __future__ import annotations

@@ -1,21 +1,9 @@
 """A frequency-domain stability observer: a sliding FFT's largest amplitude above a cut-off.
 
-A baseline of the family of the paper's ref. [19] (Ryu, Song, Kang & Kim, IET
-Control Theory Appl. 2(4), 2008), which the paper says carries "the computational
-burden" of frequency-domain methods. At sample ``n >= N - 1`` the last ``N``
-samples, times a window ``w`` (``hann`` or ``rectangular``), give the real DFT
-``X_k`` (``numpy.fft.rfft``) and the single-sided amplitudes
-``A_k = c_k |X_k| / Σ w`` (``c_k = 1`` at ``k = 0`` and ``N/2``, else 2), so a sine
-of amplitude ``a`` at a bin centre has ``A_k = a`` with either window. The raw
-index is the largest ``A_k`` at or above the cut-off (``k f_s / N >= f_c``) and
-``frequency`` that bin's centre (Hz); the index is its exponential smoothing from
-the first full window, ``s_{N-1} = A_{N-1}``, ``s_n = s_{n-1} + β (A_n - s_{n-1})``.
-Before the window is full the indices are 0 and the frequency NaN.
-
-:func:`spectral_observer` computes the whole timeline with numpy (a strided view,
-``rfft`` in blocks of bounded memory), :class:`StreamingSpectral` one sample at a
-time (a ring buffer and one ``rfft`` per sample, what a real-time implementation
-pays); both perform the same floating-point operations, so their results are equal.
+The family of the paper's ref. [19] (Ryu, Song, Kang & Kim, 2008); docs/baselines.md
+gives the definition. :func:`spectral_observer` (numpy, ``rfft`` in blocks of bounded
+memory) and :class:`StreamingSpectral` (a ring buffer, one ``rfft`` per sample)
+perform the same floating-point operations, so their results are equal.
 """
 
 from __future__ import annotations
