@@ -48,7 +48,7 @@ class Segment:
     end: float
     kind: str
     text: str = field(default="", compare=False)
-    origin: str = field(default="", compare=False)
+    origin: str = field(default="", compare=False, repr=False)
 
     @property
     def said(self) -> str:
