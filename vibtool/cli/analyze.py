@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import click
@@ -17,6 +17,7 @@ from .options import (
     LogOptions,
     ObserverOptions,
     baseline_options,
+    labels_option,
     log_options,
     observer_options,
     output_options,
@@ -31,6 +32,7 @@ if TYPE_CHECKING:
     from ..outputs.plotting import FigureOptions
     from ..series.request import SignalRequest
     from ..survey.configs import SignalConfigs
+    from ..tuning.verify import Verification
 
 __all__ = ["analyze"]
 
@@ -43,12 +45,13 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 
 @click.command(context_settings={"max_content_width": 100})
-@click.argument("log", metavar="FILE|-")
+@click.argument("log", metavar="FILE|-", required=False)
 @log_options(
     "Signal to analyse: a column (name or 1-based position; /topic.field in a bag); repeat "
     "for several, or a pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*].",
     ros2_csv=True,
     repeat_signal=True,
+    unit=True,
 )
 @observer_options
 @click.option(
@@ -122,6 +125,10 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     metavar="T2:T3",
     help="Judge the run on a segment with vibration: eta < 1 for most of it.",
 )
+@labels_option(
+    "Instead of FILE: judge the run on the segments of several logs, each read once "
+    "(the report on stdout; exit 1 as with --calm/--vibrating)"
+)
 @click.option(
     "--observer",
     type=click.Choice(OBSERVERS),
@@ -135,7 +142,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @pass_session
 def analyze(
     session: Session,
-    log: str,
+    log: str | None,
     log_opts: LogOptions,
     observer_opts: ObserverOptions,
     fmt: str | None,
@@ -151,6 +158,7 @@ def analyze(
     foxglove: str | None,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
+    labels: str | None,
     observer: str,
     baseline_opts: BaselineOptions,
     force: bool,
@@ -181,43 +189,35 @@ def analyze(
     table that names a signal wins (as in survey), and a table that names
     none of the signals is warned about.
 
-    The baselines the paper is judged against: --observer passivity writes
-    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m), with
-    power f v into the robot positive, energy E = T_s sum(f v) and the
-    passivity controller's damping alpha = -E/(T_s v^2) while E < 0.
+    The baselines (docs/baselines.md): --observer passivity writes
+    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m);
     --observer spectral writes time,value,index_raw,frequency,index (s, signal
-    units, signal units, Hz, signal units): the largest single-sided amplitude
-    2|X_k|/sum(w) of the last --fft-window samples at or above --cutoff, and
-    its exponential smoothing. Neither supports --stream, --extrema or --plot.
+    units, signal units, Hz, signal units). Neither supports --stream,
+    --extrema or --plot.
 
     \b
     Examples:
       vibtool analyze sample_data/stiff_interaction.csv --signal velocity
       vibtool analyze log.parquet --signal force --preset iad -o timeline.csv
       vibtool analyze log.csv --signal velocity --plot fig.png --fail-above 34
-      tail -f log.csv | vibtool analyze - --signal velocity --stream
       tail -f log.csv | vibtool analyze - --stream --fail-above 34 --foxglove 8765
       vibtool analyze run.bag --signal /wrench.wrench.force.x
       vibtool analyze run.mcap --signal /odom.twist.twist.linear.x -o result.mcap
-      vibtool analyze run.mcap --signal /odom.twist.twist.linear.x \\
-          --merge-into both.mcap
-      vibtool analyze log.csv --signal velocity -o result_bag/
-      vibtool analyze log.csv --signal force --signal velocity -o both.csv
       vibtool analyze run.mcap --signal '/wrench.wrench.force.*' --plot forces.png
       vibtool analyze log.csv --signal 'F?' --summary --format json
-      ros2 topic echo --csv /wrench | vibtool analyze - --stream \\
-          --ros2-csv geometry_msgs/msg/WrenchStamped --signal wrench.force.x
-      vibtool analyze log.csv --observer passivity --force-column force \\
-          --velocity-column velocity
       vibtool analyze log.csv --observer spectral --signal velocity --cutoff 4
       vibtool analyze other_run.csv --signal Fz --config tuned.toml \\
           --calm 0:0.6 --vibrating 3.9:4.6
+      vibtool analyze --labels held_out.csv --signal Fz --config tuned.toml
     """
-    from ..analysis.plan import check_baseline_plan, plan_outputs
+    from ..analysis.plan import check_baseline_plan
     from ..readers import keep_open
 
     click.get_current_context().with_resource(keep_open())  # each log is opened once a run
-
+    if labels is not None:
+        return _labels(session, labels, log_opts, observer_opts)
+    if log is None:
+        raise click.UsageError("give a log (FILE or -), or --labels TABLE")
     signals = log_opts.signals
     _check_options(signals, stream, foxglove, calm, vibrating, observer)
     spectral = baseline_opts.spectral()
@@ -227,18 +227,8 @@ def analyze(
     one = signals[0] if signals and (stream or observer != "time") else None
     request = log_opts.request(signal=one)
     terminal = stdout_is_terminal()
-    plan = plan_outputs(
-        log,
-        fmt=fmt,
-        output=output,
-        extrema=extrema,
-        plot=plot,
-        overwrite=force,
-        stream=stream,
-        terminal=terminal,
-        merge_into=merge_into,
-        summary=summary,
-        summary_output=summary_output,
+    plan = _plan(
+        log, fmt, output, summary, summary_output, extrema, plot, stream, merge_into, force
     )
     check_baseline_plan(
         observer,
@@ -255,12 +245,13 @@ def analyze(
         )  # fmt: skip
     if stream:
         report = _stream(
-            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove
-        )
+            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove,
+            log_opts.unit,
+        )  # fmt: skip
         reports, notes = [report], report.notes
     else:
         reports, notes = _offline(
-            session, log, request, signals, configs, plan, terminal, calm, vibrating, figure
+            session, log, request, log_opts, configs, plan, terminal, calm, vibrating, figure
         )
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
@@ -268,6 +259,66 @@ def analyze(
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
+
+
+#: What ``analyze --labels`` leaves out: it writes no timeline, only its judgement.
+NOT_WITH_LABELS = (
+    "log", "fmt", "output", "summary", "summary_output", "extrema", "plot", "stream",
+    "fail_above", "merge_into", "foxglove", "calm", "vibrating", "observer",
+)  # fmt: skip
+
+
+def _labels(
+    session: Session,
+    labels: str,
+    log_opts: LogOptions,
+    observer_opts: ObserverOptions,
+) -> int:
+    """``analyze --labels``: judge the run on every log of a labels table; the exit status."""
+    from click.core import ParameterSource
+
+    from ..analysis.offline import judge_labels
+    from ..series.segments import read_labels
+
+    ctx = click.get_current_context()
+    for name in NOT_WITH_LABELS:
+        if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
+            flag = "FILE" if name == "log" else flag_of(name)
+            raise click.UsageError(f"--labels judges the logs it names; drop {flag}")
+    configs = _configs(observer_opts)
+    config = configs.default if not configs.patterns else configs
+    judged = judge_labels(read_labels(labels), log_opts.request(), log_opts.signals, config)
+    return EXIT_FAILED if _said_judged(session, judged, click.echo) else 0
+
+
+def _plan(
+    log: str,
+    fmt: str | None,
+    output: str | None,
+    summary: bool,
+    summary_output: str | None,
+    extrema: str | None,
+    plot: str | None,
+    stream: bool,
+    merge_into: str | None,
+    force: bool,
+) -> OutputPlan:
+    """Every output of the analysis, checked before any work (:func:`plan_outputs`)."""
+    from ..analysis.plan import plan_outputs
+
+    return plan_outputs(
+        log,
+        fmt=fmt,
+        output=output,
+        extrema=extrema,
+        plot=plot,
+        overwrite=force,
+        stream=stream,
+        terminal=stdout_is_terminal(),
+        merge_into=merge_into,
+        summary=summary,
+        summary_output=summary_output,
+    )
 
 
 def _check_options(
@@ -340,6 +391,7 @@ def _stream(
     shows_summary: bool,
     fail_above: float | None,
     foxglove: str | None,
+    unit: str | None,
 ) -> AnalysisReport:
     """Analyse a stream as it comes in, served live to Foxglove if asked; its report."""
     from ..analysis.stream import StreamInterrupted, analyze_stream
@@ -357,8 +409,9 @@ def _stream(
             # a stream has one signal: its table's config, as a survey looks it up
             config = configs.for_signal(one or "")
             return analyze_stream(
-                log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live
-            )
+                log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live,
+                unit=unit,
+            )  # fmt: skip
         except StreamInterrupted as stop:  # Ctrl-C ends a live stream: its summary still
             if shows_summary:
                 click.echo(stop.report.summary.to_text(flag_of), nl=False)
@@ -369,7 +422,7 @@ def _offline(
     session: Session,
     log: str,
     request: SignalRequest,
-    signals: Sequence[str],
+    log_opts: LogOptions,
     configs: SignalConfigs,
     plan: OutputPlan,
     terminal: bool,
@@ -384,7 +437,7 @@ def _offline(
     several = analyze_signals(
         log,
         request,
-        signals,
+        log_opts.signals,
         config,
         plan,
         sys.stdout.buffer,
@@ -392,6 +445,7 @@ def _offline(
         vibrating=vibrating,
         figure=figure,
         flag=flag_of,
+        unit=log_opts.unit,
     )
     reports = list(several.reports)
     # a table of --config that named none of the signals: probably misspelt
@@ -413,24 +467,30 @@ def _configs(observer_opts: ObserverOptions) -> SignalConfigs:
     )
 
 
-def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:
-    """Say how the segments went and what crossed ``--fail-above`` on stderr; the exit status."""
-    several = len(reports) > 1
-    failed = False
-    for report in reports:
-        if report.verification is None:
-            continue
-        from ..tuning.report import verification_lines
+def _said_judged(
+    session: Session, judged: dict[str, Verification], say: Callable[[str], object]
+) -> bool:
+    """Say each signal's judgement on its segments (``say``), why it fails (stderr); any failed."""
+    from ..tuning.verify import verification_lines
 
-        name = report.summary.signal
-        for line in verification_lines(report.verification):
-            session.tell(f"{name}: {line}" if several else line)
-        problem = report.verification.problem()
+    several = len(judged) > 1
+    failed = False
+    for name, verification in judged.items():
+        for line in verification_lines(verification):
+            say(f"{name}: {line}" if several else line)
+        problem = verification.problem()
         if problem is not None:
             where = f" of {name}" if several else ""
             session.tell(f"vibtool: the tuning fails on the segments{where}: {problem}")
             failed = True
-    if failed:
+    return failed
+
+
+def _status(session: Session, reports: list[AnalysisReport], fail_above: float | None) -> int:
+    """Say how the segments went and what crossed ``--fail-above`` on stderr; the exit status."""
+    several = len(reports) > 1
+    judged = {r.summary.signal: r.verification for r in reports if r.verification is not None}
+    if _said_judged(session, judged, session.tell):
         return EXIT_FAILED
     over = sorted(
         (r for r in reports if r.exceeds(fail_above)), key=lambda r: -r.summary.peak_index
