@@ -99,7 +99,8 @@ def tune_from_logs(
         1.0 / ts,
     )
     bands = vibration_bands(calm_spec, vib_spec)
-    result = LogTuning(segments, calm_spec, vib_spec, bands)
+    names = tuple(name for name, log in placed for _ in log.segments) if len(placed) > 1 else ()
+    result = LogTuning(segments, calm_spec, vib_spec, bands, names)
     if bands is None:
         return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)

@@ -26,6 +26,9 @@ from .spectra import (
 from .verify import verification_lines
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from ..series.segments import Segment
     from ..observer.config import ObserverConfig
     from .result import LogSurvey, LogTuning
     from .verify import Verification
@@ -49,14 +52,21 @@ _REMEDY = {
 }
 
 
+def _segments(segments: Sequence[Segment]) -> str:
+    """``calm: 0:2   vibrating: 3:8``."""
+    said = {k: " ".join(s.label for s in segments if s.kind == k) for k in ("calm", "vibrating")}
+    return "   ".join(f"{kind}: {labels}" for kind, labels in said.items() if labels)
+
+
 def tuning_report(r: LogTuning) -> str:
     """The report of a tuning from a log: segments, bands, Table 1, then the fit or why there is none."""
-    lines = [
-        f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
-        f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
-        f"(s, the log's times)",
-        f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz",
-    ]
+    lines = [f"{_segments(r.segments)}   (s, the log's times)"]
+    if r.logs:
+        lines = ["segments (s, each log's times):"]
+        for log in dict.fromkeys(r.logs):
+            mine = [s for s, name in zip(r.segments, r.logs, strict=True) if name == log]
+            lines.append(f"  {log}: {_segments(mine)}")
+    lines.append(f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz")
     b = r.bands
     if b is not None:
         lines += [

@@ -27,6 +27,8 @@ class LogTuning:
     Attributes
     ----------
     segments : tuple of Segment
+    logs : tuple of str
+        The labels table's name of each segment's log (empty: one log).
     calm_spectrum, vibrating_spectrum : Spectrum
     bands : Bands or None
         None when the vibrating spectrum rises nowhere above the calm one.
@@ -53,6 +55,7 @@ class LogTuning:
     calm_spectrum: Spectrum
     vibrating_spectrum: Spectrum
     bands: Bands | None
+    logs: tuple[str, ...] = ()
     table1: Tuning | None = None
     tuning: Tuning | None = None
     chosen: Candidate | None = None

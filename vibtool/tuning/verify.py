@@ -330,12 +330,25 @@ def verification_lines(v: Verification, recovery_s: float | None = None) -> list
 def _segment_line(c: SegmentCheck) -> str:
     peak = f"; peak index {number(c.peak_index, 3)}" if math.isfinite(c.peak_index) else ""
     if c.segment.kind == "calm":
-        return (
-            f"calm {c.segment.label}: eta < 1 for {number(c.below_s, 3)} s, "
-            f"{number(c.alarm_s, 3)} s of it a false alarm ({c.false_alarms} alarms){peak}"
-        )
+        return f"calm {c.segment.label}: {_calm_said(c)}{peak}"
     delay = "never" if c.delay_s is None else f"from {number(c.delay_s, 3)} s after its start"
     return f"vibrating {c.segment.label}: eta < 1 for {c.share_below:.1%} of it, {delay}{peak}"
+
+
+def _calm_said(c: SegmentCheck) -> str:
+    if c.below_s == 0:
+        return "eta = 1 throughout (no false alarm)"
+    below = f"eta < 1 for {number(c.below_s, 3)} s"
+    if c.alarm_s == 0:
+        return f"{below}, all within the grace after a burst (no false alarm)"
+    alarms = f"{c.false_alarms} alarm{'' if c.false_alarms == 1 else 's'}"
+    if c.alarm_s == c.below_s:
+        return f"{below}, all of it a false alarm ({alarms})"
+    excused = number(c.below_s - c.alarm_s, 3)
+    return (
+        f"{below}: {number(c.alarm_s, 3)} s a false alarm ({alarms}), {excused} s within "
+        f"the grace after a burst"
+    )
 
 
 def total_line(j: Judgement) -> str:
