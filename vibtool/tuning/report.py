@@ -28,8 +28,8 @@ from .verify import verification_lines
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-    from ..series.segments import Segment
     from ..observer.config import ObserverConfig
+    from ..series.segments import Segment
     from .result import LogSurvey, LogTuning
     from .verify import Verification
 
