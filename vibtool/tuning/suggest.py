@@ -54,7 +54,9 @@ def _short_time_power(y: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarra
     if HUMAN_MAX_HZ < 0.5 * rate * 0.99:
         # the human band's motion would leak into every frame's lowest bins
         y = sosfiltfilt(butter(8, HUMAN_MAX_HZ, btype="highpass", fs=rate, output="sos"), y)
-    freq, _, power = spectrogram(y, fs=rate, nperseg=n, noverlap=n // 2, detrend="linear")
+    freq, _, power = spectrogram(
+        y, fs=rate, window="hann", nperseg=n, noverlap=n // 2, detrend="linear"
+    )
     # three neighbouring bins: one bin's power over noise scatters like chi-squared
     # with two degrees of freedom, and 95th over 25th percentile would be 10 for noise
     return freq, uniform_filter1d(power, 3, axis=0, mode="nearest"), n
@@ -126,7 +128,9 @@ def survey_signal(
     lines = tuple((f, c) for f, c in steady if f > HUMAN_MAX_HZ and c < RISE_RATIO)
     survey = replace(survey, lines=lines)
     first = int(np.searchsorted(freq, HUMAN_MAX_HZ + freq[1]))
-    ok = (np.arange(freq.size) >= first) & (contrast >= RISE_RATIO)
+    # the Nyquist bin is real: its power scatters like chi-squared with one degree of freedom
+    bins = np.arange(freq.size)
+    ok = (bins >= first) & (bins < freq.size - 1) & (contrast >= RISE_RATIO)
     if not ok.any():
         return survey
     excess = loud - quiet
