@@ -44,6 +44,23 @@ def test_a_delay_on_the_segments_start_is_zero_not_rounding_noise():
     assert "from 0 s after its start" in said
 
 
+def _calm_line(alarm: list[int], grace: float) -> str:
+    j = judge(T, np.array(alarm, dtype=bool), SEGMENTS, 0.5, grace=grace)
+    return verification_lines(Verification(j.segments, j.grace_s))[1].strip()
+
+
+def test_a_calm_line_says_what_its_eta_below_1_was():
+    """Its words follow its figures: none, all excused, all false, or some of each."""
+    assert _calm_line([0] * 10, 1.0).startswith("calm 0:2: eta = 1 throughout (no false alarm)")
+    excused = "eta < 1 for 1 s, all within the grace after a burst (no false alarm)"
+    assert excused in _calm_line([1, 1, 0, 0, 0, 0, 0, 0, 0, 0], 1.0)
+    assert "eta < 1 for 1 s, all of it a false alarm (1 alarm)" in _calm_line(
+        [0, 1, 1] + [0] * 7, 1.0
+    )
+    both = "eta < 1 for 1.5 s: 0.5 s a false alarm (1 alarm), 1 s within the grace after a burst"
+    assert both in _calm_line([1, 1, 0, 1, 0, 0, 0, 0, 0, 0], 1.0)
+
+
 @given(
     st.lists(st.booleans(), min_size=10, max_size=60),
     st.floats(0.0, 3.0),

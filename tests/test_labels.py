@@ -105,7 +105,7 @@ def test_tune_analyze_and_compare_judge_a_tuning_alike(logs: Path) -> None:
     said = _judged(tune.stdout.decode())
     assert said and said == _judged(analyze.stderr.decode()) == _judged(labelled.stdout.decode())
     # a calm segment right after a burst starts recovering: eta < 1, but no false alarm
-    assert "calm 3.1:4.5: eta < 1 for 0." in " ".join(said)
+    assert re.search(r"calm 3\.1:4\.5: eta < 1 for 0\.\d+ s, all within the grace", " ".join(said))
     assert "calm 0 s false alarm (0.0% of calm, 0 alarms)" in said[-1]
     compare = _ok(
         "compare", a, "--signal", "Fz", "--config", tuned, *_segment_flags("a.csv"),
@@ -135,6 +135,12 @@ def test_a_tuning_from_two_logs_holds_on_a_third(logs: Path) -> None:
     tune = _ok("tune", "--labels", logs / "train.json", "--signal", "Fz", "-o", tuned)
     report = tune.stdout.decode()
     assert "  a.csv:\n" in report and "  b.parquet:\n" in report
+    # each log's segments, in its own times, before the figures pooled from them
+    assert report.startswith(
+        "segments (s, each log's times):\n"
+        "  a.csv: calm: 0:1.5 3.1:4.5 6.5:8   vibrating: 2:3 5:6\n"
+        "  b.parquet: calm: 0:1.2 2.6:3.8 5.5:8   vibrating: 1.5:2.5 4:5.2\n"
+    )
     assert re.search(r"all logs: calm 0 s false alarm .* vibrating 4 of 4 detected", report)
     assert load_config(tuned).v_min > 0
     held = logs / "held.parquet"
