@@ -1,15 +1,7 @@
-"""An analysis of a whole log in memory: read, observe, write the planned outputs.
+"""An analysis of a whole log in memory, one signal or several: read, observe, write the plan.
 
-One signal or several (:mod:`.several`: names and patterns, the log read once,
-a config per signal): with several, the columns outputs (timeline, extrema)
-are in long form, a first column ``signal`` and each signal's rows as its own
-run writes them; message outputs get a channel per signal in one file; the
-figure has a row per signal; the summary (:mod:`.summaries`) lists each.
-
-Besides columns (CSV, JSON, Parquet), the timeline may be written as messages:
-an MCAP file, a ROS 2 bag, or a copy of an MCAP input with vibtool's channels
-added (:mod:`vibtool.outputs.mcapout`, :mod:`~vibtool.outputs.bagout`,
-:mod:`~vibtool.outputs.merge`), stamped with the log's absolute times.
+With several signals the columns outputs are in long form (a first column ``signal``),
+message outputs get a channel per signal, the figure a row per signal.
 """
 
 from __future__ import annotations
@@ -29,7 +21,7 @@ from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_parts
 from ..series.request import Signal, SignalRequest
-from ..series.segments import Segment, on_log, parse_segment
+from ..series.segments import Labelled, Segment, on_log, parse_segment
 from .plan import OutputPlan
 from .reports import AnalysisReport, SignalsReport
 from .several import ConfigLookup, SignalRun, expand_signals, observe_signals
@@ -39,7 +31,7 @@ if TYPE_CHECKING:
     from ..outputs.plotting import FigureOptions
     from ..tuning.verify import Verification
 
-__all__ = ["analyze_log", "analyze_signals", "message_timeline"]
+__all__ = ["analyze_signals", "judge_labels", "message_timeline"]
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
@@ -100,13 +92,52 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     return tuple(dict.fromkeys(notes))
 
 
-def _verify(run: SignalRun, segments: Sequence[Segment]) -> Verification | None:
+def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification | None:
     if not segments:
         return None
     from ..tuning.verify import check_run
 
     signal, result = run.signal, run.result
-    return check_run(result, on_log(segments, signal.time, result.sample_period))
+    return check_run(result, on_log(segments, signal.time, result.sample_period), log)
+
+
+def judge_labels(
+    labels: Sequence[Labelled],
+    request: SignalRequest,
+    signals: Sequence[str],
+    config: ObserverConfig | ConfigLookup,
+) -> dict[str, Verification]:
+    """Run the observer once over each log of a labels table and judge it on its segments.
+
+    Parameters
+    ----------
+    labels : sequence of Labelled
+        From :func:`vibtool.series.segments.read_labels`.
+    request, signals, config
+        As :func:`analyze_signals`; the same signals are read from every log.
+
+    Returns
+    -------
+    dict of str to Verification
+        Per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
+
+    Raises
+    ------
+    InputError, DataError, ConfigError
+        From reading a log, the observer, or a segment outside its log.
+    """
+    from ..tuning.verify import Verification
+
+    judged: dict[str, list[Verification]] = {}
+    for lab in labels:
+        runs, _ = observe_signals(
+            lab.path, request, expand_signals(lab.path, request, signals), config
+        )
+        for run in runs:
+            checked = _verify(run, lab.segments, lab.name)
+            assert checked is not None  # a labels table has segments
+            judged.setdefault(run.name, []).append(checked)
+    return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
 def analyze_signals(
@@ -121,14 +152,14 @@ def analyze_signals(
     vibrating: Sequence[str] = (),
     figure: FigureOptions | None = None,
     flag: Callable[[str], str] | None = None,
+    unit: str | None = None,
 ) -> SignalsReport:
     """Read several signals of a log at once, run the observer on each, write what ``plan`` asks for.
 
     The files are written atomically and together (all or none); the timeline
     (or, with ``--summary``, the summary) goes to ``stdout`` after them when
     the plan has no file for it (a ``table`` timeline is the summary, which the
-    caller shows). With one signal every output is the one
-    :func:`analyze_log` writes; with several, each signal's rows in the
+    caller shows). With several signals, each signal's rows in the
     long-form timeline and extrema (first column ``signal``) are the rows of
     its own run, its summary is its own run's, and its caveats are said.
 
@@ -154,6 +185,8 @@ def analyze_signals(
         How to draw the figure, if the plan has one (a row per signal).
     flag : callable, optional
         Spells parameter references in the summary (:func:`~vibtool.errors.spell`).
+    unit : str, optional
+        The signals' unit where their columns name none.
 
     Returns
     -------
@@ -169,7 +202,7 @@ def analyze_signals(
     segments = [parse_segment(text, "calm") for text in calm]
     segments += [parse_segment(text, "vibrating") for text in vibrating]
     names = expand_signals(source, request, signals)
-    runs, read_warnings = observe_signals(source, request, names, config)
+    runs, read_warnings = observe_signals(source, request, names, config, unit)
     verifications = [_verify(run, segments) for run in runs]
     fmt = plan.timeline_format
     first = runs[0]
@@ -233,53 +266,3 @@ def analyze_signals(
         notes = _notes([run], plan)
         reports.append(AnalysisReport(run.summary, notes, run.result, verification))
     return SignalsReport(tuple(reports), _notes(runs, plan), document)
-
-
-def analyze_log(
-    source: str | Path,
-    request: SignalRequest,
-    config: ObserverConfig,
-    plan: OutputPlan,
-    stdout: BinaryIO | None = None,
-    *,
-    calm: Sequence[str] = (),
-    vibrating: Sequence[str] = (),
-    figure: FigureOptions | None = None,
-) -> AnalysisReport:
-    """Read a whole log, run the observer on its one signal, and write what ``plan`` asks for.
-
-    :func:`analyze_signals` of ``request.signal`` alone.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log file of any format :func:`vibtool.read_signal` reads, or ``"-"`` for stdin.
-    request : SignalRequest
-        Which column, time unit, rate, NaN policy.
-    config : ObserverConfig
-        The observer's parameters.
-    plan : OutputPlan
-        From :func:`~vibtool.analysis.plan.plan_outputs`.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
-    calm, vibrating : sequence of str
-        ``T0:T1`` segments (s, the log's times) to judge the run
-        on, as ``tune --from`` judges a tuning (:func:`vibtool.tuning.verify.check_run`):
-        how a tuning made on one recording does on another.
-    figure : FigureOptions, optional
-        How to draw the figure, if the plan has one (extrema, a stretch of time).
-
-    Returns
-    -------
-    AnalysisReport
-        The summary, the notes on reading, and the whole result.
-
-    Raises
-    ------
-    InputError, DataError, ConfigError
-        From reading the log, the observer's input contract, or the windows.
-    """
-    report = analyze_signals(
-        source, request, (), config, plan, stdout, calm=calm, vibrating=vibrating, figure=figure
-    )
-    return report.reports[0]

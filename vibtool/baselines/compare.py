@@ -1,24 +1,12 @@
 """``vibtool compare``: the paper's observer beside the two baselines, on the same data.
 
-For each labelled case (a log with calm/vibrating segments, or a closed-loop
-simulation) the three observers run on the same samples, each judged by its own
-alarm: ``time`` (:func:`vibtool.observe`) while ``eta < 1``; ``passivity`` while
-``E < 0`` (the passivity controller would act); ``spectral`` while the smoothed
-index is above :attr:`SpectralConfig.threshold`. On a vibrating segment an
-observer *detects* if its alarm is on at any sample, its *delay* runs from the
-segment's start to the first such sample, and ``vibrating_on_fraction`` is the
-share of the vibrating time with the alarm on (an alarm that flickers on once
-would not stop a vibration); on a calm segment every sample with the alarm on is
-a *false alarm* (:func:`judge`). Each observer's cost per sample is measured in
-the same run, back to back: offline (whole arrays, ns) and streaming (one call per
-sample from a Python loop over the first :data:`STREAM_TIMING_SAMPLES`, us), best
-of a few repeats, with ratios to the time-domain observer.
-
-Simulated cases (``--scenario``) are runs without the controller (a vibration
-persists), vibrating from the vibration onset of :func:`~vibtool.simulation.metrics.run_metrics`
-to the end, or calm throughout if it never starts; the time-domain and spectral
-observers watch the measured velocity, the passivity observer the measured
-force and velocity at the handle.
+Each observer is judged by its own alarm (``time``: ``eta < 1``; ``passivity``:
+``E < 0``; ``spectral``: smoothed index above the threshold) with the one judgement
+of :func:`vibtool.tuning.verify.judge` (docs/tuning.md, "How a tuning is judged"), and
+timed in the same run, back to back: offline (whole arrays, ns) and streaming (one
+call per sample over the first :data:`STREAM_TIMING_SAMPLES`, us), best of a few.
+Simulated cases (``--scenario``) run without the controller, vibrating from the
+vibration onset of :func:`~vibtool.simulation.metrics.run_metrics` to the end.
 """
 
 from __future__ import annotations
@@ -37,14 +25,14 @@ from ..errors import InputError, arg
 from ..observer.config import ObserverConfig
 from ..series import segments
 from ..series.request import SignalRequest
-from ..series.segments import Segment, on_log
+from ..series.segments import Labelled, Segment, on_log
 from .report import COMPARE_SCENARIOS, CaseResult, CompareReport, LabelledCase, Outcome
 from .spectral import SpectralConfig
 
 if TYPE_CHECKING:
     from .passivity import PassivityResult
 
-__all__ = ["compare_log", "compare_scenarios"]
+__all__ = ["compare_labels", "compare_log", "compare_scenarios"]
 
 
 def scenario_case(
@@ -56,12 +44,7 @@ def scenario_case(
     duration: float | None = None,
     axis: str = "y",
 ) -> LabelledCase:
-    """A closed-loop simulation without the controller, labelled from its true velocity.
-
-    Vibrating from the simulation's vibration onset
-    (:attr:`vibtool.simulation.metrics.RunMetrics.onset_s`) to the end; calm
-    throughout if it never starts.
-    """
+    """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
     from ..simulation.metrics import run_metrics
     from ..simulation.names import SAMPLE_PERIOD
@@ -104,41 +87,20 @@ def scenario_case(
     )
 
 
-def segment_masks(rel: np.ndarray, segments: Sequence[Segment]) -> list[np.ndarray]:
-    """Which samples (times ``rel`` s from the first) lie in each segment, both ends included."""
-    return [(rel >= s.start) & (rel <= s.end) for s in segments]
+def judged(
+    t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
+) -> dict[str, Any]:
+    """:class:`~vibtool.baselines.report.Outcome`'s figures: ``alarm`` judged on the segments."""
+    from ..tuning.verify import judge
 
-
-def _share(part: np.ndarray, whole: np.ndarray) -> float:
-    return int(np.count_nonzero(part)) / max(int(np.count_nonzero(whole)), 1)
-
-
-def judge(rel: np.ndarray, alarm: np.ndarray, case: LabelledCase) -> dict[str, Any]:
-    """Detection and delay on vibrating segments; false-alarm share and count on calm ones.
-
-    The fields of :class:`~vibtool.baselines.report.Outcome`: always
-    ``segment_delays_s`` (None where the alarm never came on); with vibrating
-    segments ``detected``, ``delay_s`` (of the first) and ``vibrating_on_fraction``;
-    with calm ones ``false_alarm_fraction`` and ``false_alarms`` (times the alarm came
-    on, or was on at the start of a calm stretch).
-    """
-    delays: list[float | None] = []
-    for seg, mask in zip(case.vibrating, segment_masks(rel, case.vibrating), strict=True):
-        hits = np.flatnonzero(alarm & mask)
-        delays.append(float(rel[hits[0]] - seg.start) if hits.size else None)
-    out: dict[str, Any] = {"segment_delays_s": tuple(delays)}
-    if delays:
-        out["detected"] = any(d is not None for d in delays)
-        out["delay_s"] = delays[0]
-        # an alarm that flickers on once is not one that would stop a vibration: say how long
-        vib = np.any(segment_masks(rel, case.vibrating), axis=0)
-        out["vibrating_on_fraction"] = _share(alarm & vib, vib)
+    j = judge(t, alarm, on_log(case.segments, t, sample_period), sample_period, grace=grace)
+    out: dict[str, Any] = {"segment_delays_s": j.delays_s}
+    on, false = j.fractions()
+    if case.vibrating:
+        found, of = j.detected
+        out.update(detected=found == of, delay_s=j.delays_s[0], vibrating_on_fraction=on)
     if case.calm:
-        calm = np.any(segment_masks(rel, case.calm), axis=0)
-        on = alarm & calm
-        starts = on & ~np.concatenate(([False], on[:-1]))  # alarm comes on (or is on at start)
-        out["false_alarm_fraction"] = _share(on, calm)
-        out["false_alarms"] = int(np.count_nonzero(starts))
+        out.update(false_alarm_fraction=false, false_alarms=j.false_alarms)
     return out
 
 
@@ -218,13 +180,13 @@ def compare_case(
     from ..observer.offline import check_samples, observe
     from ..observer.streaming import StreamingObserver
     from ..observer.windows import sample_period
+    from ..tuning.verify import grace_period
     from .passivity import DEFAULT_VELOCITY_FLOOR, StreamingPassivity, passivity_observer
     from .spectral import StreamingSpectral, spectral_observer
 
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    rel = t  # the log's times, as the segments are (vibtool.series.clock)
     observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
     timed = observe(t, y, config, sample_period=ts)
     details: dict[str, dict[str, float | None]] = {}
@@ -249,6 +211,8 @@ def compare_case(
             t, f, v, sample_period=ts, velocity_floor=floor
         )
         streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
+    # how long each observer's memory of what came before may keep its alarm on
+    graces = {"time": grace_period(config), "spectral": spectral.window_samples * ts}
     offline, stream = observer_costs(t.size, runners, streamers, repeats, stream_samples)
     rules = {
         "time": "eta < 1",
@@ -265,7 +229,7 @@ def compare_case(
             Outcome(
                 name,
                 rules[name],
-                **judge(rel, alarms[name], case),
+                **judged(t, case, alarms[name], ts, graces.get(name, 0.0)),
                 offline_ns=offline[name],
                 stream_us=stream[name],
                 offline_ratio=offline[name] / offline["time"],
@@ -287,20 +251,16 @@ def compare_log(
     velocity: str | None = None,
     calm: Sequence[Segment | str] = (),
     vibrating: Sequence[Segment | str] = (),
+    unit: str | None = None,
     **options: Any,
 ) -> CompareReport:
     """Compare the three observers on a log with labelled segments, a case per watched signal.
 
-    The time-domain and spectral observers watch ``request.signal``, or each
-    of ``signals`` (by default the ``velocity`` column when one is given); the
-    passivity observer needs ``force`` and ``velocity`` and is reported as not
-    run without them. They may be other topics of a message log than a watched
-    signal's: they are then interpolated onto its times where all have data,
-    and the segments count from the first such sample
-    (:mod:`vibtool.analysis.align`). With several signals the log is read once
-    (:func:`vibtool.readers.read_signals`) and each case is the one a compare
-    of that signal alone gives (the port's force and velocity are the same for
-    every case; the segments are checked against each signal's span).
+    The time-domain and spectral observers watch ``request.signal``, or each of
+    ``signals`` (by default the ``velocity`` column); the passivity observer needs
+    ``force`` and ``velocity`` (not run without them), interpolated onto a watched
+    signal's times when they are other topics (:mod:`vibtool.analysis.align`). The
+    log is read once; each case is the one a compare of that signal alone gives.
 
     Parameters
     ----------
@@ -319,6 +279,8 @@ def compare_log(
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
         Segments, or ``T0:T1`` texts (seconds, the log's times).
+    unit : str, optional
+        The watched signal's unit where its column names none.
     **options
         ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
 
@@ -351,8 +313,31 @@ def compare_log(
         read = [read_columns(source, request, {"signal": request.signal, **port}, base="signal")]
     else:
         read = _read_several(source, request, names, port)
-    cases = [_labelled(got, request, calm_segments, vibrating_segments) for got in read]
+    cases = [_labelled(got, request, calm_segments, vibrating_segments, unit) for got in read]
     return CompareReport(tuple(compare_case(case, config, spectral, **options) for case in cases))
+
+
+def compare_labels(
+    labels: Sequence[Labelled],
+    request: SignalRequest,
+    config: ObserverConfig,
+    spectral: SpectralConfig,
+    **options: Any,
+) -> CompareReport:
+    """:func:`compare_log` on every log of a labels table, each read once: their cases in order.
+
+    ``options`` are those of :func:`compare_log` but the segments (``signals``,
+    ``force``, ``velocity``, ``velocity_floor``, ``repeats``, ``stream_samples``).
+    """
+    cases: list[CaseResult] = []
+    for lab in labels:
+        calm = [s for s in lab.segments if s.kind == "calm"]
+        vibrating = [s for s in lab.segments if s.kind == "vibrating"]
+        done = compare_log(
+            lab.path, request, config, spectral, calm=calm, vibrating=vibrating, **options
+        )
+        cases += done.cases
+    return CompareReport(tuple(cases))
 
 
 def _read_several(
@@ -383,6 +368,7 @@ def _labelled(
     request: SignalRequest,
     calm: tuple[Segment, ...],
     vibrating: tuple[Segment, ...],
+    unit: str | None,
 ) -> LabelledCase:
     """The case of one watched signal (with the port, if read), its segments checked."""
     from ..analysis.inputs import given_period
@@ -399,6 +385,7 @@ def _labelled(
         vibrating=vibrating,
         sample_period=given_period(request, s.time_name),
         signal_name=s.name,
+        signal_unit=s.unit or unit,
         notes=tuple(dict.fromkeys(n for sig in signals.values() for n in sig.notes)),
     )
     if not case.segments:
@@ -407,7 +394,10 @@ def _labelled(
             f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
             f"or {arg('scenario')}"
         )
-    on_log(case.segments, case.time)  # checked; judged and reported in the log's times
+    from ..observer.windows import sample_period
+
+    # checked as analyze and tune check them; judged and reported in the log's times
+    on_log(case.segments, case.time, case.sample_period or sample_period(case.time))
     return case
 
 

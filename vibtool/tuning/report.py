@@ -23,9 +23,13 @@ from .spectra import (
     Spectrum,
     human_band_top,
 )
+from .verify import verification_lines
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from ..observer.config import ObserverConfig
+    from ..series.segments import Segment
     from .result import LogSurvey, LogTuning
     from .verify import Verification
 
@@ -48,14 +52,21 @@ _REMEDY = {
 }
 
 
+def _segments(segments: Sequence[Segment]) -> str:
+    """``calm: 0:2   vibrating: 3:8``."""
+    said = {k: " ".join(s.label for s in segments if s.kind == k) for k in ("calm", "vibrating")}
+    return "   ".join(f"{kind}: {labels}" for kind, labels in said.items() if labels)
+
+
 def tuning_report(r: LogTuning) -> str:
     """The report of a tuning from a log: segments, bands, Table 1, then the fit or why there is none."""
-    lines = [
-        f"calm: {' '.join(s.label for s in r.segments if s.kind == 'calm')}   "
-        f"vibrating: {' '.join(s.label for s in r.segments if s.kind == 'vibrating')}   "
-        f"(s, the log's times)",
-        f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz",
-    ]
+    lines = [f"{_segments(r.segments)}   (s, the log's times)"]
+    if r.logs:
+        lines = ["segments (s, each log's times):"]
+        for log in dict.fromkeys(r.logs):
+            mine = [s for s, name in zip(r.segments, r.logs, strict=True) if name == log]
+            lines.append(f"  {log}: {_segments(mine)}")
+    lines.append(f"spectral resolution {r.calm_spectrum.resolution_hz:.3g} Hz")
     b = r.bands
     if b is not None:
         lines += [
@@ -106,37 +117,6 @@ def tuning_report(r: LogTuning) -> str:
         else ["nothing changed from Table 1"]
     )
     return "\n".join(lines) + "\n"
-
-
-def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
-    """One line per segment of a tuning's pass over a log, and its worst recovery.
-
-    ``tune --from`` and ``analyze --calm/--vibrating`` print these, so a tuning
-    checked on another recording is judged in the same words and figures.
-    """
-    recovery = "" if recovery_s is None else f"recovery {seconds(recovery_s)} s, "
-    lines = [
-        f"one pass over the whole log ({recovery}grace {seconds(v.grace_s)} s = T_w + recovery "
-        f"for a calm segment that starts right after a burst):"
-    ]
-    for c in v.segments:
-        if c.segment.kind == "calm":
-            lines.append(
-                f"  calm {c.segment.label}: eta < 1 for {seconds(c.below_s)} s, "
-                f"{seconds(c.alarm_s)} s of it a false alarm; peak index {c.peak_index:.3g}"
-            )
-        else:
-            delay = "never" if c.delay_s is None else f"{seconds(c.delay_s)} s"
-            lines.append(
-                f"  vibrating {c.segment.label}: eta < 1 for {c.share_below:.0%} of it, "
-                f"from {delay} after its start; peak index {c.peak_index:.3g}"
-            )
-    if math.isfinite(v.worst_recovery_s):
-        lines.append(
-            f"  eta back to 1 at most {seconds(v.worst_recovery_s)} s after the raw index fell "
-            f"to V_min"
-        )
-    return lines
 
 
 def survey_report(s: LogSurvey, source: str = "LOG") -> str:
