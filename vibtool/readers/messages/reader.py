@@ -490,8 +490,9 @@ def _log_clock(t_ns: np.ndarray, log_ns: np.ndarray) -> tuple[np.ndarray, np.nda
     a stamp that repeats)."""
     seconds = (t_ns - t_ns[0]) / 1e9
     order = np.argsort(seconds, kind="stable")
-    times, first = np.unique(seconds[order], return_index=True)
-    return times, np.asarray(log_ns, dtype=np.int64)[order][first]
+    ordered = seconds[order]
+    first = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])  # sorted: no np.unique
+    return ordered[first], np.asarray(log_ns, dtype=np.int64)[order][first]
 
 
 def _checked(
