@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import io
 import sys
@@ -572,3 +573,35 @@ def test_streams_are_chosen_by_the_registry(tmp_path, monkeypatch):
         with readers.open_stream("-", SignalRequest(signal="y")) as stream:
             values = np.concatenate([y for _t, y in stream.chunks()])
     assert stream.source == "<stdin>" and values.tolist() == [5.0, 6.0]
+
+
+@pytest.mark.parametrize("name", ["rosbag1", "rosbag2", "mcap"])
+def test_a_deferred_message_reader_declares_what_its_class_does(name):
+    from vibtool.readers.messages.mcap import McapReader
+    from vibtool.readers.messages.rosbag import Rosbag1Reader, Rosbag2Reader
+
+    real = {r.name: r for r in (Rosbag1Reader(), Rosbag2Reader(), McapReader())}[name]
+    deferred = next(r for r in readers.readers() if r.name == name)
+    for attr in ("kind", "suffixes", "magic", "folder_marker", "variant_of", "fallback"):
+        assert getattr(deferred, attr) == getattr(real, attr), attr
+    heads = [real.magic, real.magic[:-1], b"#ROSBAG V1.2\n", b"\x89MCAP", b"time,x\n", b""]
+    for head in heads:
+        assert deferred.sniff(head) == real.sniff(head), head
+    assert deferred.stdin_refusal == real.stdin_refusal  # the rest comes from the class
+
+
+def test_a_csv_run_imports_no_message_reader():
+    import subprocess
+
+    code = (
+        "import sys; from vibtool.readers import read_signal; from vibtool.series.request import "
+        "SignalRequest; read_signal(sys.argv[1], SignalRequest(signal='velocity')); "
+        "print(sorted(m for m in sys.modules if m.startswith('vibtool.readers.messages.')))"
+    )
+    sample = Path(__file__).resolve().parents[1] / "sample_data" / "stiff_interaction.csv"
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(sample)], capture_output=True, text=True, check=True
+    )
+    # files and rosmsg (the ROS types ``--ros2-csv`` needs) are small; the readers are not
+    loaded = set(ast.literal_eval(done.stdout))
+    assert loaded <= {"vibtool.readers.messages.files", "vibtool.readers.messages.rosmsg"}, loaded

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
 import io
 import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO, cast
 
 from ..errors import InputError, quote
 from ..series.request import Signal, SignalRequest
@@ -22,8 +23,6 @@ from .base import (
     signals_of,
 )
 from .messages.files import keep_open, read_head
-from .messages.mcap import McapReader
-from .messages.rosbag import Rosbag1Reader, Rosbag2Reader
 from .tabular.csv import CsvReader
 from .tabular.parquet import ParquetReader
 from .tabular.ros2_csv import Ros2CsvReader
@@ -438,9 +437,66 @@ def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalSt
         yield stream
 
 
+class _Deferred:
+    """A message reader as the registry sees it, its module imported at its first other use:
+    a CSV or Parquet run never loads the message readers (a tenth of a small run's time)."""
+
+    fallback = False
+    variant_of = ""
+
+    def __init__(
+        self, where: str, name: str, kind: str, suffixes: tuple[str, ...], **declared: Any
+    ):
+        self._where, self.name, self.kind, self.suffixes = where, name, kind, suffixes
+        self.magic: bytes = declared["magic"]
+        self.folder_marker: str = declared.get("folder_marker", "")
+        self._sniffed: bytes = declared.get("sniffed", self.magic)
+
+    def sniff(self, head: bytes) -> bool:
+        return head.startswith(self._sniffed)
+
+    def __getattr__(self, attr: str) -> Any:  # what __init__ does not declare
+        if "_reader" not in self.__dict__:
+            module, cls = self._where.split(":")
+            self.__dict__["_reader"] = getattr(importlib.import_module(module, __name__), cls)()
+        return getattr(self.__dict__["_reader"], attr)
+
+
 register(CsvReader())
 register(ParquetReader())
 register(Ros2CsvReader())
-register(Rosbag1Reader())
-register(Rosbag2Reader())
-register(McapReader())
+# Their declarations are the classes' (tests/test_readers.py holds them equal).
+register(
+    cast(
+        Reader,
+        _Deferred(
+            ".messages.rosbag:Rosbag1Reader",
+            "rosbag1",
+            "ROS 1 bag",
+            (".bag",),
+            magic=b"#ROSBAG V2.0\n",
+            sniffed=b"#ROSBAG V",
+        ),
+    )
+)
+register(
+    cast(
+        Reader,
+        _Deferred(
+            ".messages.rosbag:Rosbag2Reader",
+            "rosbag2",
+            "ROS 2 bag",
+            (".db3",),
+            magic=b"SQLite format 3\x00",
+            folder_marker="metadata.yaml",
+        ),
+    )
+)
+register(
+    cast(
+        Reader,
+        _Deferred(
+            ".messages.mcap:McapReader", "mcap", "MCAP file", (".mcap",), magic=b"\x89MCAP0\r\n"
+        ),
+    )
+)

@@ -25,7 +25,6 @@ from .reader import (
     MessageReader,
     Samples,
     TopicSamples,
-    cut_list,
     damaged,
     guarded,
     header_stamp_ns,
@@ -33,7 +32,7 @@ from .reader import (
     single_numeric_field,
 )
 from .rosbag import RosbagsLog
-from .rosmsg import FieldPath, format_field_path, parse_field_path
+from .rosmsg import FieldPath, cut_list, format_field_path, parse_field_path
 
 __all__ = ["MAGIC", "McapReader"]
 

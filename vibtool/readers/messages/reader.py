@@ -40,6 +40,7 @@ from ..base import (
 from ..contents import LogInventory
 from ..tabular.dialects import LOG_NAMING
 from .files import keep_open, log_file
+from .rosmsg import LISTING_CHARS, cut_list, listed_item
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -210,29 +211,6 @@ def mcap_errors() -> tuple[type[Exception], ...]:
 
 
 _SIGNAL_FORM = "/topic.field.path"
-#: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
-LISTING_CHARS = 150
-#: Characters of one listed item (a name from a damaged log can be any length).
-_ITEM_CHARS = 80
-
-
-def cut_list(items: list[str], budget: int = LISTING_CHARS) -> str:
-    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more."""
-    shown: list[str] = []
-    used = 0
-    for item in items:
-        text = _item(item)
-        if shown and used + len(text) + 2 > budget:
-            break
-        shown.append(text)
-        used += len(text) + 2
-    more = len(items) - len(shown)
-    return ", ".join(shown) + (f", … ({more} more)" if more else "")
-
-
-def _item(text: str, limit: int = _ITEM_CHARS) -> str:
-    """``text`` as it is, or quoted (and cut) when long or unprintable (a damaged log's name)."""
-    return text if len(text) <= limit and text.isprintable() else quote(text, limit)
 
 
 def format_topics(topics: dict[str, str], budget: int = LISTING_CHARS) -> str:
@@ -267,7 +245,7 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
                 return topic, candidate[len(topic) + 1 :]
     wanted = text.split(".", 1)[0]
     close = difflib.get_close_matches(wanted, list(topics), n=2)
-    hint = f" (did you mean {' or '.join(_item(c, 40) for c in close)}?)" if close else ""
+    hint = f" (did you mean {' or '.join(listed_item(c, 40) for c in close)}?)" if close else ""
     head = f"{source} has no topic {quote(wanted, 40)}{hint}"
     every = f"`vibtool topics {source}` lists them all"
     tail = f". Pass {arg('signal', _SIGNAL_FORM)}"

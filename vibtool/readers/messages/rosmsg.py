@@ -9,7 +9,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ...errors import InputError, arg, quote
-from .reader import cut_list
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
@@ -29,6 +28,31 @@ __all__ = [
     "resolve_path",
     "typestore_for",
 ]
+
+#: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
+LISTING_CHARS = 150
+#: Characters of one listed item (a name from a damaged log can be any length).
+_ITEM_CHARS = 80
+
+
+def cut_list(items: list[str], budget: int = LISTING_CHARS) -> str:
+    """``items`` joined with commas, as many as fit ``budget`` characters, then how many more."""
+    shown: list[str] = []
+    used = 0
+    for item in items:
+        text = listed_item(item)
+        if shown and used + len(text) + 2 > budget:
+            break
+        shown.append(text)
+        used += len(text) + 2
+    more = len(items) - len(shown)
+    return ", ".join(shown) + (f", … ({more} more)" if more else "")
+
+
+def listed_item(text: str, limit: int = _ITEM_CHARS) -> str:
+    """``text`` as it is, or quoted (and cut) when long or unprintable (a damaged log's name)."""
+    return text if len(text) <= limit and text.isprintable() else quote(text, limit)
+
 
 #: The distribution whose types are assumed for logs without type definitions.
 DEFAULT_DISTRO = "humble"
