@@ -1,6 +1,6 @@
 /* The vibration observer's step in C99: see vibtool_observer.h for the API.
  *
- * This is vibtool/observer/loop.py (the readable reference, which the tests hold this file
+ * This is tests/kernel_reference.py (the readable reference, which the tests hold this file
  * to, bit for bit) line for line: the same IEEE double operations in the same order, so a
  * controller running this step, `vibtool analyze` and StreamingObserver give the same bits.
  * That holds only if the compiler keeps each operation as written, so build it with
@@ -14,7 +14,7 @@
  * compiler says so; FLT_EVAL_METHOD != 0 (x87 without -mfpmath=sse) would round through
  * 80-bit registers, so it is refused too.
  *
- * Algorithm (per sample n, O(1) amortised; loop.py's docstring says it at length):
+ * Algorithm (per sample n, O(1) amortised; kernel_reference.py's docstring says it at length):
  * monotonic deques give the max and min of y[n-2h .. n], deciding sample k = n - h; a new
  * extremum forms a pair with the previous one, whose term |dy| / dt (0 inside the amplitude
  * deadband) is queued; pairs whose first extremum is older than n - w leave; the queue's sum
@@ -53,7 +53,7 @@ static int least_pow2(int64_t cap, int64_t n) {
     return cap >= 1 && (cap & (cap - 1)) == 0 && cap >= n && (cap == 1 || cap / 2 < n);
 }
 
-/* The rings after the fixed part, entries side by side (loop.py keeps them as separate
+/* The rings after the fixed part, entries side by side (kernel_reference.py keeps them as separate
  * arrays; the values and their order are the same): fewer base pointers for the loop to
  * hold in registers. A ring of the narrow window's capacity of samples, the max and the min
  * deques, then the pair queue of the wide window's. */
@@ -101,7 +101,7 @@ int vib_valid(const void *memory, size_t bytes) {
            (s->havelast == 0 || s->havelast == 1);
 }
 
-/* loop.py's observe_loop: the state in locals for the loop, stored back at the end */
+/* kernel_reference.py's observe_loop: the state in locals for the loop, stored back at the end */
 static size_t advance(vib_observer *s, const double *t, const double *y, size_t count,
                       double *out_raw, double *out_index, double *out_eta, int8_t *out_kind) {
     const vib_params p = s->params;

@@ -518,8 +518,6 @@ class McapReader(MessageReader):
 
     def log(self, path: Path) -> MessageLog:
         """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``."""
-        # imported here: a CSV or Parquet input never loads the message readers
-
         info = mcap_info(path)
         # rosbags picks its MCAP reader by the suffix; under another name, mcap decodes CDR too
         if info.all_cdr and path.suffix.lower() == ".mcap":
