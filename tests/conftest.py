@@ -31,10 +31,12 @@ settings.register_profile("thorough", max_examples=1000, **_common)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 # Whatever ROS 2 process a test starts (the docs' `simulate --ros2` commands included) stays on
-# the loopback interface, in a domain of this worker's own; tests/test_node.py's ros_env gives
-# each of its tests a domain of its own below 90.
+# the loopback interface, in a domain of this worker's own, which another test session on the
+# same machine is unlikely to share (its workers have another parent); tests/test_node.py's
+# ros_env gives each of its tests a domain of its own below 90.
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["ROS_DOMAIN_ID"] = str(100 + int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0))
+os.environ["ROS_DOMAIN_ID"] = str(100 + (2 * os.getppid() + _WORKER) % 120)  # Fast DDS: <= 232
 os.environ.pop("ROS_STATIC_PEERS", None)
 
 
