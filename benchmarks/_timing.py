@@ -22,14 +22,16 @@ def installed_env(prefix: str | Path) -> dict[str, str]:
     return env
 
 
-def best_of(repeats: int, func: Callable[[], object]) -> float:
-    """The shortest wall time (s) of ``repeats`` calls of ``func``.
+def best_of(
+    repeats: int, func: Callable[[], object], clock: Callable[[], float] = time.perf_counter
+) -> float:
+    """The shortest time (s, wall unless ``clock`` says otherwise) of ``repeats`` calls of ``func``.
 
     The best, not the mean: on a shared machine other work only ever adds time.
     """
     best = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         func()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, clock() - start)
     return best

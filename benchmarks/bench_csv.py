@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import io
 import time
-from collections.abc import Callable
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
+from _timing import best_of
 
 from vibtool.outputs.writers import write_columns
 
@@ -34,15 +34,6 @@ def columns() -> dict[str, np.ndarray]:
     }
 
 
-def cpu(func: Callable[[], object], repeats: int = 5) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.process_time()
-        func()
-        best = min(best, time.process_time() - start)
-    return best
-
-
 def main() -> None:
     cols = columns()
     out = io.BytesIO()
@@ -57,7 +48,7 @@ def main() -> None:
     }
     print(f"{N:,} rows x 5 float columns, CPU time, best of 5:")
     for name, func in ways.items():
-        seconds = cpu(func)
+        seconds = best_of(5, func, time.process_time)
         print(f"  {name:<30} {seconds:6.3f} s  {seconds / numbers * 1e9:5.0f} ns a number")
 
 
