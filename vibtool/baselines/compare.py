@@ -1,20 +1,14 @@
 """``vibtool compare``: the paper's observer beside the two baselines, on the same data.
 
-Each observer is judged by its own alarm (``time``: ``eta < 1``; ``passivity``:
-``E < 0``; ``spectral``: smoothed index above the threshold) with the one judgement
-of :func:`vibtool.tuning.verify.judge` (docs/tuning.md, "How a tuning is judged"), and
-timed in the same run, back to back: offline (whole arrays, ns) and streaming (one
-call per sample over the first :data:`STREAM_TIMING_SAMPLES`, us), best of a few.
-Simulated cases (``--scenario``) run without the controller, vibrating from the
-vibration onset of :func:`~vibtool.simulation.metrics.run_metrics` to the end.
+Each observer's own alarm is read with :func:`vibtool.tuning.verify.judge`, and each is
+timed in the same run, back to back (docs/baselines.md).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import time as _time
-from collections.abc import Callable, Mapping, Sequence
+import timeit
+from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -56,22 +50,20 @@ def scenario_case(
         plant, scenario, "gain", config, axis=axis, duration=duration, seed=seed, control=False
     )
     run = simulate_run(request, scenario, controlled=False)
-    t = run["time"]
+    t, v = run["time"], run["measured_velocity"]
     end = float(t[-1] - t[0])
     metrics = run_metrics(run)
-    onset = metrics.onset_s
     # the true port (force and velocity without sensor delay or noise), as simulate reports it
     notes: tuple[str, ...] = (
         f"work by the human at the true handle port: {metrics.human_work_j:.4g} J",
     )
     calm: tuple[Segment, ...] = ()
     vibrating: tuple[Segment, ...] = ()
-    if onset is None:
+    if metrics.onset_s is None:
         calm = (Segment(0.0, end, "calm"),)
         notes += ("no vibration in this run: labelled calm throughout",)
     else:
-        vibrating = (Segment(onset, end, "vibrating"),)
-    v = run["measured_velocity"]
+        vibrating = (Segment(metrics.onset_s, end, "vibrating"),)
     name = f"{scenario} ({plant}, without controller, seed {seed})"
     return LabelledCase(
         name,
@@ -129,14 +121,8 @@ REPEATS = 3
 Streamer = tuple[Callable[[], Callable[..., object]], Sequence[np.ndarray]]
 
 
-def best_time(func: Callable[[], object], repeats: int) -> float:
-    """The shortest wall time (s) of ``repeats`` calls of ``func``."""
-    best = math.inf
-    for _ in range(repeats):
-        start = _time.perf_counter()
-        func()
-        best = min(best, _time.perf_counter() - start)
-    return best
+def _best(func: Callable[[], object], repeats: int) -> float:
+    return min(timeit.repeat(func, number=1, repeat=repeats))
 
 
 def _stream_loop(make: Callable[[], Callable[..., object]], columns: list[list[float]]) -> None:
@@ -144,23 +130,6 @@ def _stream_loop(make: Callable[[], Callable[..., object]], columns: list[list[f
     update = make()
     for args in zip(*columns, strict=True):
         update(*args)
-
-
-def observer_costs(
-    samples: int,
-    runners: Mapping[str, Callable[[], object]],
-    streamers: Mapping[str, Streamer],
-    repeats: int = REPEATS,
-    stream_samples: int = STREAM_TIMING_SAMPLES,
-) -> tuple[dict[str, float], dict[str, float]]:
-    """Offline ns/sample and streaming us/sample of each observer, measured now, back to back."""
-    offline = {name: best_time(run, repeats) / samples * 1e9 for name, run in runners.items()}
-    stream = {}
-    for name, (make, columns) in streamers.items():
-        cols = [c[:stream_samples].tolist() for c in columns]
-        m = len(cols[0])
-        stream[name] = best_time(partial(_stream_loop, make, cols), repeats) / m * 1e6
-    return offline, stream
 
 
 def _segments(given: Sequence[Segment | str], kind: str) -> tuple[Segment, ...]:
@@ -213,7 +182,11 @@ def compare_case(
         streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
     # how long each observer's memory of what came before may keep its alarm on
     graces = {"time": grace_period(config), "spectral": spectral.window_samples * ts}
-    offline, stream = observer_costs(t.size, runners, streamers, repeats, stream_samples)
+    offline = {name: _best(run, repeats) / t.size * 1e9 for name, run in runners.items()}
+    stream = {}
+    for name, (make, columns) in streamers.items():
+        cols = [c[:stream_samples].tolist() for c in columns]
+        stream[name] = _best(partial(_stream_loop, make, cols), repeats) / len(cols[0]) * 1e6
     rules = {
         "time": "eta < 1",
         "passivity": "E < 0",
@@ -257,45 +230,25 @@ def compare_log(
     """Compare the three observers on a log with labelled segments, a case per watched signal.
 
     The time-domain and spectral observers watch ``request.signal``, or each of
-    ``signals`` (by default the ``velocity`` column); the passivity observer needs
-    ``force`` and ``velocity`` (not run without them), interpolated onto a watched
-    signal's times when they are other topics (:mod:`vibtool.analysis.align`). The
-    log is read once; each case is the one a compare of that signal alone gives.
-
-    Parameters
-    ----------
-    source : str or Path
-        The log, or ``"-"`` for standard input.
-    request : SignalRequest
-        The signal to watch (when ``signals`` is empty) and how to read it.
-    config : ObserverConfig
-        The time-domain observer's parameters.
-    spectral : SpectralConfig
-        The frequency-domain observer's parameters and threshold.
-    signals : sequence of str
-        Names and patterns to watch, as ``analyze --signal`` takes them
-        (:func:`vibtool.analysis.several.expand_signals`).
-    force, velocity : str, optional
-        The port's force and velocity columns (names or 1-based positions).
-    calm, vibrating : sequence of Segment or str
-        Segments, or ``T0:T1`` texts (seconds, the log's times).
-    unit : str, optional
-        The watched signal's unit where its column names none.
-    **options
-        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
+    ``signals`` (names and patterns as ``analyze --signal``; by default the
+    ``velocity`` column); the passivity observer needs ``force`` and ``velocity``,
+    interpolated onto a watched signal's times when they are other topics. The log
+    is read once. ``calm`` and ``vibrating`` are segments or ``T0:T1`` texts (the
+    log's times); ``unit`` is the watched signal's where its column names none;
+    ``options`` are :func:`compare_case`'s.
 
     Returns
     -------
     CompareReport
-        With one case per watched signal, in the order of ``signals``.
+        One case per watched signal, in the order of ``signals``.
 
     Raises
     ------
     InputError
-        On missing columns, a pattern that names nothing, unparseable
-        segments, no segments, segments outside a signal's span or overlapping.
+        On missing columns, a pattern that names nothing, or segments that are
+        missing, unparseable, outside a signal's span or overlapping.
     DataError
-        If the columns cannot be put on one time base (see above).
+        If the columns cannot be put on one time base.
     """
     from ..analysis.inputs import read_columns
     from ..analysis.several import expand_signals
@@ -324,11 +277,7 @@ def compare_labels(
     spectral: SpectralConfig,
     **options: Any,
 ) -> CompareReport:
-    """:func:`compare_log` on every log of a labels table, each read once: their cases in order.
-
-    ``options`` are those of :func:`compare_log` but the segments (``signals``,
-    ``force``, ``velocity``, ``velocity_floor``, ``repeats``, ``stream_samples``).
-    """
+    """:func:`compare_log` on every log of a labels table, each read once: their cases in order."""
     cases: list[CaseResult] = []
     for lab in labels:
         calm = [s for s in lab.segments if s.kind == "calm"]
@@ -411,36 +360,12 @@ def compare_scenarios(
     duration: float | None = None,
     **options: Any,
 ) -> CompareReport:
-    """Compare the three observers on simulated, labelled runs (see the module text).
+    """Compare the three observers on simulated runs of :data:`COMPARE_SCENARIOS`, one case each.
 
-    Parameters
-    ----------
-    scenarios : sequence of str
-        Each one of :data:`COMPARE_SCENARIOS`.
-    plant : str
-        The simulated plant.
-    config : ObserverConfig
-        The time-domain observer's parameters.
-    spectral : SpectralConfig
-        The frequency-domain observer's parameters and threshold.
-    seed : int
-        Noise seed of every run.
-    duration : float, optional
-        Seconds per run; by default each scenario's own length.
-    **options
-        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
-
-    Returns
-    -------
-    CompareReport
-        One case per scenario, in order.
-
-    Raises
-    ------
-    InputError
-        For an unknown scenario.
-    ConfigError
-        For an unknown plant.
+    Each runs without the controller (``duration`` s, by default the scenario's own;
+    noise ``seed``), vibrating from its vibration onset to the end, else calm
+    throughout; ``options`` are :func:`compare_case`'s. InputError for an unknown
+    scenario, ConfigError for an unknown plant.
     """
     cases = [scenario_case(s, plant, config, seed=seed, duration=duration) for s in scenarios]
     return CompareReport(tuple(compare_case(c, config, spectral, **options) for c in cases))

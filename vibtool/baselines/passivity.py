@@ -1,9 +1,8 @@
 """The passivity observer (PO) and its controller's (PC) damping, the baseline of ref. [11].
 
-Hannaford & Ryu, IEEE T-RA 18(1), 2002; section 7.1.1 and Fig. 17 of the paper;
-docs/baselines.md gives the definition. Over a recorded log the PC is not in the
-loop, so ``E`` is not credited with what it would have dissipated: ``α_n`` is what
-the PC would apply at sample ``n`` had it not acted before.
+Hannaford & Ryu, IEEE T-RA 18(1), 2002; docs/baselines.md gives the definition. Over a
+recorded log the PC is not in the loop: ``α_n`` is what the PC would apply at sample
+``n`` had it not acted before.
 """
 
 from __future__ import annotations
@@ -85,7 +84,7 @@ class Timeline:
 
 @dataclass(frozen=True)
 class PassivityResult(Timeline):
-    """The passivity observer's timeline, one entry per sample (see the module text).
+    """The passivity observer's timeline, one entry per sample.
 
     Attributes
     ----------
@@ -148,14 +147,6 @@ class PassivityResult(Timeline):
         return plot_passivity(self, path, **kwargs)
 
 
-def _check_port(t, f, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from ..observer.offline import check_samples
-
-    t, f = check_samples(t, f)
-    t, v = check_samples(t, v)
-    return t, f, v
-
-
 def passivity_observer(
     t: np.ndarray,
     force: np.ndarray,
@@ -173,8 +164,7 @@ def passivity_observer(
     force, velocity : array_like
         Force on the robot at the port (N) and port velocity (m/s), same length.
     sample_period : float, optional
-        ``T_s`` (s); by default the median step of ``t``
-        (:func:`vibtool.observer.windows.sample_period`).
+        ``T_s`` (s); by default the median step of ``t``.
     velocity_floor : float
         ``v_ε`` (m/s), see :func:`passivity_damping`.
 
@@ -193,14 +183,14 @@ def passivity_observer(
     >>> r.energy.tolist(), r.alpha.tolist()
     ([0.5, -1.5, -2.5], [0.0, 3.0, 5.0])
     """
+    from ..observer.offline import check_samples
     from ..observer.windows import sample_period as median_period
 
-    t, f, v = _check_port(t, force, velocity)
+    t, f = check_samples(t, force)
+    t, v = check_samples(t, velocity)
     if t.size == 0:
         raise DataError("the passivity observer needs at least one sample")
-    if sample_period is None:
-        sample_period = median_period(t)
-    ts = check_period(sample_period)
+    ts = check_period(median_period(t) if sample_period is None else sample_period)
     power = f * v
     # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
@@ -221,11 +211,6 @@ class StreamingPassivity:
         self.velocity_floor = _check_floor(velocity_floor)
         self._sum = 0.0  # Σ f v, scaled by T_s on output as the offline cumsum is
 
-    @property
-    def energy(self) -> float:
-        """``E_n`` of the last sample (J)."""
-        return self._sum * self.sample_period
-
     def update(self, force: float, velocity: float) -> tuple[float, float, float]:
         """Advance by one sample; return ``(power, energy, alpha)`` (W, J, N s/m)."""
         p = force * velocity
@@ -233,7 +218,6 @@ class StreamingPassivity:
             raise DataError(f"force {force!r} or velocity {velocity!r} is not finite")
         self._sum += p
         e = self._sum * self.sample_period
-        v2 = velocity * velocity
         if e < 0.0 and velocity != 0.0 and abs(velocity) >= self.velocity_floor:
-            return p, e, -e / (self.sample_period * v2)
+            return p, e, -e / (self.sample_period * (velocity * velocity))
         return p, e, 0.0

@@ -1,9 +1,8 @@
-"""A frequency-domain stability observer: a sliding FFT's largest amplitude above a cut-off.
+"""A frequency-domain stability observer (the family of the paper's ref. [19]): a sliding
+FFT's largest amplitude above a cut-off, defined in docs/baselines.md.
 
-The family of the paper's ref. [19] (Ryu, Song, Kang & Kim, 2008); docs/baselines.md
-gives the definition. :func:`spectral_observer` (numpy, ``rfft`` in blocks of bounded
-memory) and :class:`StreamingSpectral` (a ring buffer, one ``rfft`` per sample)
-perform the same floating-point operations, so their results are equal.
+:func:`spectral_observer` and :class:`StreamingSpectral` perform the same floating-point
+operations, so their results are equal.
 """
 
 from __future__ import annotations
@@ -53,19 +52,15 @@ class SpectralConfig:
     window_samples : int
         ``N``, samples in the sliding FFT (>= 4).
     cutoff : float
-        ``f_c`` (Hz): bins below it are the human's motion and are ignored.
-        The default 4 Hz keeps a voluntary motion below 1 Hz out of the
-        watched bins: the Hann window's main lobe is 2 bins wide on each side
-        (3.9 Hz at ``N = 256``, 500 Hz).
+        ``f_c`` (Hz): bins below it are the human's motion and are ignored (4 Hz:
+        the Hann main lobe of a motion below 1 Hz spans 3.9 Hz at N = 256, 500 Hz).
     smoothing : float
         ``β`` in ``(0, 1]``; 1 means no smoothing.
     window : str
-        ``hann`` (low leakage of the slow, large human motion into the bins
-        above ``f_c``) or ``rectangular``.
+        ``hann`` or ``rectangular``.
     threshold : float
-        Index above which the observer detects a vibration (signal units;
-        the default 0.01 is meant for a velocity in m/s, as the simulation's
-        vibration threshold of 0.01 m/s).
+        Index above which the observer detects a vibration (signal units; 0.01 is
+        the simulation's vibration threshold for a velocity in m/s).
     """
 
     window_samples: int = 256
@@ -135,7 +130,7 @@ class SpectralConfig:
 
 @dataclass(frozen=True)
 class SpectralResult(Timeline):
-    """The spectral observer's timeline (see the module text).
+    """The spectral observer's timeline.
 
     Attributes
     ----------
@@ -197,7 +192,7 @@ class SpectralResult(Timeline):
 
 
 class _Spectrum:
-    """What both implementations share: window, scale per bin, first bin, bin centres."""
+    """What both paths share: window, scale per bin, first bin, bin centres."""
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
         check_period(sample_period)
@@ -238,32 +233,19 @@ def spectral_observer(
     *,
     sample_period: float | None = None,
 ) -> SpectralResult:
-    """Run the frequency-domain observer over whole arrays (vectorised).
+    """Run the frequency-domain observer over whole arrays (``rfft`` in blocks of bounded memory).
 
-    Parameters
-    ----------
-    t : array_like
-        Sample times (s), strictly increasing.
-    y : array_like
-        The observed signal.
-    config : SpectralConfig, optional
-        Defaults: ``N = 256``, ``f_c = 4`` Hz, ``β = 0.1``, Hann window.
-    sample_period : float, optional
-        ``T_s`` (s); by default the median step of ``t``.
-
-    Returns
-    -------
-    SpectralResult
+    ``t`` (s, strictly increasing) and ``y`` are the samples; ``sample_period``
+    defaults to the median step of ``t``. A window longer than the log is no
+    error: the index is then 0 throughout.
 
     Raises
     ------
     DataError
         On unequal lengths, non-finite values or non-increasing times.
     ConfigError
-        If ``sample_period`` is not a positive number, the cut-off is above
-        the highest FFT bin, or a window no longer than the log would take more
-        than the memory budget. A window longer than the log is no error: the
-        index is then 0 throughout, and nothing of the window's length is made.
+        If ``sample_period`` is not positive, the cut-off is above the highest
+        FFT bin, or a window would take more than the memory budget.
 
     Examples
     --------
@@ -300,12 +282,7 @@ def spectral_observer(
 
 
 class StreamingSpectral:
-    """The frequency-domain observer one sample at a time, equal to :func:`spectral_observer`.
-
-    Keeps the last ``N`` samples in a ring written twice (positions ``i`` and
-    ``i + N``), so the current window is always one contiguous slice, and runs one
-    ``rfft`` per sample.
-    """
+    """The frequency-domain observer one sample at a time, equal to :func:`spectral_observer`."""
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
         self.config = config
@@ -323,6 +300,7 @@ class StreamingSpectral:
         n = self._spec.n
         i = self._seen % n
         ring = self._ring
+        # written twice, so that the last N samples are always one contiguous slice
         ring[i] = y
         ring[i + n] = y
         self._seen += 1
