@@ -28,6 +28,11 @@ def least_length(sample_period: float) -> float:
     return max(MIN_SEGMENT_S, MIN_NPERSEG * sample_period)
 
 
+def inside(since: np.ndarray, seg: Segment, ts: float) -> np.ndarray:
+    """The samples (``since`` the first, s) of one segment, its start and end included."""
+    return (since >= seg.start - 1e-9 * ts) & (since <= seg.end + 1e-9 * ts)
+
+
 @dataclass(frozen=True)
 class LabelledLog:
     """A whole log with its segments as masks: what one observer pass is judged on."""
@@ -40,14 +45,9 @@ class LabelledLog:
     sample_period: float
 
     def mask(self, seg: Segment) -> np.ndarray:
-        """The samples of one segment, its start and end included."""
-        since = self.time - self.time[0]
-        return (since >= seg.start - 1e-9 * self.sample_period) & (
-            since <= seg.end + 1e-9 * self.sample_period
-        )
+        return inside(self.time - self.time[0], seg, self.sample_period)
 
     def pieces(self, kind: str) -> list[np.ndarray]:
-        """The values of each segment of one kind."""
         return [self.value[self.mask(s)] for s in self.segments if s.kind == kind]
 
     def check_sizes(self) -> None:
@@ -68,8 +68,7 @@ class LabelledLog:
     def settled_calm(self, wide_window: float) -> np.ndarray:
         """Calm samples whose wide window lies inside their calm segment (its second half, if shorter).
 
-        Before, the window holds what came before the label (a burst's tail): how
-        long the index remembers, not how high calm goes.
+        Before, the window holds a burst's tail: how long the index remembers, not how high calm goes.
         """
         since = self.time - self.time[0]
         settled = np.zeros_like(self.calm)
@@ -80,7 +79,7 @@ class LabelledLog:
         return settled if settled.any() else self.calm
 
     def responding(self, wide_window: float) -> np.ndarray:
-        """The vibrating segments half a wide window later: there the window is at least half full of them."""
+        """The vibrating segments half a wide window later, where the window is half full of them."""
         since = self.time - self.time[0]
         shift = wide_window / 2
         found = np.zeros_like(self.vibrating)
@@ -93,7 +92,6 @@ class LabelledLog:
 def labelled_log(
     time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
 ) -> LabelledLog:
-    """A log and its segments (seconds from the first sample) as :class:`LabelledLog`."""
     log = LabelledLog(
         time,
         value,
@@ -159,9 +157,9 @@ class Candidate:
         return self.separation >= REQUIRED_SEPARATION
 
 
-def _steps(value: np.ndarray, k: np.ndarray, inside: np.ndarray) -> np.ndarray:
+def _steps(value: np.ndarray, k: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Extremum-to-extremum steps of consecutive extrema both inside a mask."""
-    both = inside[k[:-1]] & inside[k[1:]]
+    both = mask[k[:-1]] & mask[k[1:]]
     return np.abs(np.diff(value[k]))[both]
 
 
@@ -227,7 +225,6 @@ class Search:
     both: list[Candidate]
 
     def best(self) -> Candidate:
-        """The candidate that separates best of all those tried."""
         every = [self.table1, *self.longer, *self.deadband, *self.both]
         return max(every, key=lambda c: c.separation)
 
@@ -242,22 +239,23 @@ def search(
     logs: Sequence[LabelledLog], wide_window: float, half_narrow: int, f_high: float, scale: float
 ) -> Search:
     """Measure the index for Table 1's narrow window and, if it does not separate, remedies."""
-    p, wide = logs, wide_window
     ts = logs[0].sample_period
-    w = int(round(wide / ts))
-    base, calm_steps, vib_steps = _candidate(p, wide, half_narrow, 0.0, scale)
+    w = int(round(wide_window / ts))
+
+    def candidate(h: int, d: float) -> tuple[Candidate, np.ndarray, np.ndarray]:
+        return _candidate(logs, wide_window, h, d, scale)
+
+    base, calm_steps, vib_steps = candidate(half_narrow, 0.0)
     if base.separated:
         return Search(base, [], [], [])
     longer, steps = [], {}
     for h in _narrow_range(half_narrow, f_high, ts, w)[1:]:
-        cand, calm_h, vib_h = _candidate(p, wide, h, 0.0, scale)
+        cand, calm_h, vib_h = candidate(h, 0.0)
         longer.append(cand)
         steps[h] = (calm_h, vib_h)
-    deadband = [
-        _candidate(p, wide, half_narrow, d, scale)[0] for d in _deadbands(calm_steps, vib_steps)
-    ]
+    deadband = [candidate(half_narrow, d)[0] for d in _deadbands(calm_steps, vib_steps)]
     both = [
-        _candidate(p, wide, h, d, scale)[0]
+        candidate(h, d)[0]
         for h, (calm_h, vib_h) in steps.items()
         for d in _deadbands(calm_h, vib_h)
     ]
@@ -317,8 +315,8 @@ def rise_limit(table: ObserverConfig, v_max: float) -> float | None:
 def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float, float]:
     """``V_sat = V_max + (V_max - V_min)`` and ``L_f``, back from ``V_sat`` to ``V_min`` in ``recovery``.
 
-    One ramp beyond full suppression holds ``eta_min`` through a strong vibration's
-    short dips, and no further, so the index comes back in time.
+    One ramp beyond full suppression holds ``eta_min`` through a strong vibration's short
+    dips, and no further, so the index comes back in time.
     """
     saturation = significant(2.0 * v_max - v_min)
     return saturation, significant((saturation - v_min) / recovery)
@@ -330,7 +328,6 @@ INDEX_RANGE = (1e-100, 1e100)
 
 
 def _check_index_scale(cand: Candidate, table: ObserverConfig) -> None:
-    """Refuse a scale that puts the log's index where no tuning can be fitted."""
     low, high = cand.calm_high, cand.vibrating_typical
     if 0 < low < INDEX_RANGE[0] or not INDEX_RANGE[0] <= high <= INDEX_RANGE[1]:
         raise ConfigError(

@@ -1,8 +1,5 @@
-"""How a tuning is judged: one alarm timeline read on labelled segments (docs/tuning.md).
-
-:func:`judge` is the one judgement of ``tune``, ``compare`` and ``analyze`` on segments;
-:func:`check_run` reads a time-domain observer's pass over a whole log with it.
-"""
+"""How a tuning is judged: :func:`judge`, the one judgement of ``tune``, ``compare`` and
+``analyze`` on segments (docs/tuning.md)."""
 
 from __future__ import annotations
 
@@ -17,7 +14,7 @@ from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..observer.timeline import ObserverResult
 from ..series.segments import Segment
-from .search import LabelledLog, labelled_log
+from .search import LabelledLog, inside, labelled_log
 
 __all__ = ["Judgement", "SegmentCheck", "Verification", "judge", "verification_lines"]
 
@@ -29,11 +26,10 @@ MOST_OF_VIBRATION = 0.5
 class SegmentCheck:
     """One segment as an alarm timeline saw it (seconds are samples times ``T_s``).
 
-    ``seconds``: its samples times ``T_s``; ``below_s``, ``share_below``: seconds and share of its samples with the alarm on
-    (``eta < 1``); ``alarm_s`` (calm): those not excused as recovery from what came
-    before, the false alarm, in ``false_alarms`` spans; ``delay_s`` (vibrating): from
-    its start to the first alarm (None: never, and for calm ones); ``peak_index``: the
-    largest index (nan without one); ``log``: its recording in a labels table.
+    ``below_s``, ``share_below``: seconds and share with the alarm on; ``alarm_s``
+    (calm): those not excused as recovery, in ``false_alarms`` spans; ``delay_s``
+    (vibrating): from its start to the first alarm (None: never); ``peak_index``:
+    nan without an index; ``log``: its recording in a labels table.
     """
 
     segment: Segment
@@ -72,9 +68,6 @@ class Judgement:
     def _of(self, kind: str) -> list[SegmentCheck]:
         return [c for c in self.segments if c.segment.kind == kind]
 
-    def _seconds(self, kind: str) -> float:
-        return sum(c.seconds for c in self._of(kind))
-
     @property
     def logs(self) -> tuple[str, ...]:
         """The recordings judged, in order ('' for one log)."""
@@ -86,12 +79,12 @@ class Judgement:
 
     @property
     def calm_alarm_s(self) -> float:
-        """Seconds of calm segments with a false alarm."""
+        """Seconds of false alarm on the calm segments."""
         return sum(c.alarm_s for c in self._of("calm"))
 
     @property
     def false_alarms(self) -> int:
-        """False alarms (spans of the alarm not excused) over all calm segments."""
+        """Spans of false alarm on the calm segments."""
         return sum(c.false_alarms for c in self._of("calm"))
 
     @property
@@ -112,7 +105,7 @@ class Judgement:
 
     @property
     def passed(self) -> bool:
-        """Every segment passed: no false alarm, every vibration detected."""
+        """No false alarm, every vibration detected."""
         return all(c.passed for c in self.segments)
 
     def problem(self) -> str | None:
@@ -137,15 +130,11 @@ class Judgement:
     def fractions(self) -> tuple[float | None, float | None]:
         """Share of the vibrating time with the alarm on, and of the calm time with a false
         alarm (None without such segments)."""
-        vib, calm = self._seconds("vibrating"), self._seconds("calm")
-        on = sum(c.below_s for c in self._of("vibrating"))
-        return (on / vib if self._of("vibrating") else None), (
-            self.calm_alarm_s / calm if self._of("calm") else None
+        vib, calm = self._of("vibrating"), self._of("calm")
+        on = sum(c.below_s for c in vib)
+        return (on / sum(c.seconds for c in vib) if vib else None), (
+            self.calm_alarm_s / sum(c.seconds for c in calm) if calm else None
         )
-
-
-def _inside(since: np.ndarray, seg: Segment, ts: float) -> np.ndarray:
-    return (since >= seg.start - 1e-9 * ts) & (since <= seg.end + 1e-9 * ts)
 
 
 def _check(
@@ -157,10 +146,10 @@ def _check(
     grace: float,
     log: str,
 ) -> SegmentCheck:
-    inside = _inside(since, seg, ts)
-    on = alarm[inside]
-    t = since[inside] - seg.start
-    peak = float(index[inside].max()) if index is not None and on.size else math.nan
+    mask = inside(since, seg, ts)
+    on = alarm[mask]
+    t = since[mask] - seg.start
+    peak = float(index[mask].max()) if index is not None and on.size else math.nan
     below = int(np.count_nonzero(on)) * ts
     share = float(on.mean()) if on.size else 0.0
     if seg.kind == "vibrating":
@@ -196,12 +185,10 @@ def judge(
     Parameters
     ----------
     time : ndarray
-        Sample times (s); segments count from the first.
+        Sample times (s); segments count from the first, ends included.
     alarm : ndarray of bool
         Where the observer would act (``eta < 1`` for the time-domain observer).
     segments : sequence of Segment
-        Seconds from the first sample (:func:`vibtool.series.segments.on_log`), ends
-        included.
     sample_period : float
         ``T_s`` (s): each sample with the alarm on counts for ``T_s``.
     grace : float, optional
@@ -210,7 +197,7 @@ def judge(
     index : ndarray, optional
         The index, for each segment's peak.
     log : str, optional
-        The recording's name, for a labels table.
+        The recording's name in a labels table.
 
     Returns
     -------
@@ -224,13 +211,8 @@ def judge(
 
 @dataclass(frozen=True)
 class Verification(Judgement):
-    """A tuning's pass over each log, read on its segments.
-
-    ``worst_recovery_s`` is the longest time from the raw index falling to ``V_min``
-    to ``eta`` back at 1 (nan when no span of ``eta < 1`` ended);
-    ``calm_index``, ``vibrating_index`` the raw index on the settled calm and the
-    vibrating samples.
-    """
+    """A tuning's pass over each log, read on its segments, with the raw index on the settled
+    calm and the vibrating samples, and the longest recovery (nan: none ended)."""
 
     worst_recovery_s: float = math.nan
     calm_index: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -249,30 +231,19 @@ class Verification(Judgement):
         )
 
 
-def recovery_bound(config: ObserverConfig) -> float:
-    """Longest time (s) the index can take to fall to ``V_min`` once the raw index is there.
-
-    ``(V_sat - V_min) / L_f``; 0 without a fall limit, inf without a saturation.
-    """
-    if config.fall_limit is None:
-        return 0.0
-    if config.saturation is None:
-        return math.inf
-    return max(config.saturation - config.v_min, 0.0) / config.fall_limit
-
-
 def grace_period(config: ObserverConfig) -> float:
     """How long after its start a calm segment may still be recovering: ``T_w`` + recovery.
 
     The wide window remembers a burst's extrema for ``T_w`` after it; then the index
-    needs up to :func:`recovery_bound` to fall (unbounded: ``T_w`` alone).
+    needs up to ``(V_sat - V_min) / L_f`` to fall (no fall limit or no saturation: 0).
     """
-    bound = recovery_bound(config)
-    return config.wide_window + (bound if math.isfinite(bound) else 0.0)
+    if config.fall_limit is None or config.saturation is None:
+        return config.wide_window
+    return config.wide_window + max(config.saturation - config.v_min, 0.0) / config.fall_limit
 
 
 def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -> Verification:
-    """Read one observer pass over a whole log on labelled segments (s from its first sample)."""
+    """Read one observer pass over a whole log on its segments."""
     labelled = labelled_log(run.time, run.value, segments, run.sample_period)
     judged = judge(
         run.time,
@@ -293,17 +264,13 @@ def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -
 
 
 def verify(config: ObserverConfig, log: LabelledLog, name: str = "") -> Verification:
-    """Run ``config`` once over the whole log and read it on the log's segments."""
     run = observe(log.time, log.value, config, sample_period=log.sample_period)
     return check_run(run, log.segments, name)
 
 
 def verification_lines(v: Verification, recovery_s: float | None = None) -> list[str]:
-    """One line per segment of a tuning's pass over each log, each log's total and the total.
-
-    ``tune``, ``analyze --calm/--vibrating/--labels`` print these, so a tuning checked on
-    another recording is judged in the same words and figures.
-    """
+    """One line per segment of a tuning's pass over each log, each log's total and the total:
+    what ``tune`` and ``analyze`` on segments print."""
     recovery = "" if recovery_s is None else f"recovery {number(recovery_s, 3)} s, "
     which = "the whole log" if len(v.logs) == 1 else "each whole log"
     lines = [
@@ -352,7 +319,6 @@ def _calm_said(c: SegmentCheck) -> str:
 
 
 def total_line(j: Judgement) -> str:
-    """A judgement's totals in one line: false alarms on calm, detections on vibrating."""
     on, false = j.fractions()
     found, of = j.detected
     said = []
