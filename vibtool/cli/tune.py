@@ -234,9 +234,8 @@ def tune_log(
 
     from ..series.segments import read_labels
     from ..tuning.fromlog import tune_from_labels, tune_from_log
-    from ..tuning.outputs import plan_tune_outputs, write_tune_outputs
-    from ..tuning.outputs import tuning_text as tuned_text
-    from ..tuning.result import LogSurvey, LogTuning
+    from ..tuning.result import LogSurvey, LogTuning, plan_tune_outputs, write_tune_outputs
+    from ..tuning.result import tuning_text as tuned_text
 
     request = log_opts.request(rate=rate)
     given = labels if source is None else source
@@ -267,7 +266,7 @@ def tune_log(
             session.tell(f"wrote {path}")
         return EXIT_FAILED
     elif output is None:
-        click.echo(tuned_text(result, plan.fmt), nl=False)
+        click.echo(tuned_text(result, plan), nl=False)
         session.tell(result.to_text().rstrip("\n"))
     else:
         click.echo(result.to_text(), nl=False)

@@ -1,12 +1,17 @@
-"""What ``tune --from`` finds: a tuning from a log's segments, or a survey of a log without any."""
+"""What ``tune --from`` finds (a tuning from a log's segments, or a survey of a log without
+any) and its files: the tuning (role ``output``) and the figure (``plot``), checked before
+any work and written all or nothing."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import InputError, arg
 from ..observer.rounding import significant
+from ..outputs.plan import FIGURE, TUNING, Plan, output_for, plan_files
 from ..series.segments import Segment
 from .report import survey_report, tuning_report
 from .search import Candidate
@@ -189,3 +194,54 @@ class LogSurvey:
         from .plot import plot_survey
 
         return plot_survey(self)
+
+
+def plan_tune_outputs(
+    source: str,
+    *,
+    output: str | None,
+    plot: str | None,
+    fmt: str | None,
+    overwrite: bool,
+    segments: bool,
+) -> Plan:
+    """Check every output of ``tune --from`` before any work.
+
+    InputError on an existing file (without ``overwrite``), a missing folder, a
+    figure suffix that is no format, an output that is the input or the other
+    output, ``output`` without segments, or ``fmt`` contradicting the suffix.
+    """
+    if output is not None and not segments:
+        raise InputError(
+            f"{arg('output')} needs {arg('calm')} and {arg('vibrating')} segments: without "
+            f"them there is no tuning to write"
+        )
+    # the figure's suffix is checked first, then the tuning's format, then the files
+    figure = output_for("plot", plot, FIGURE, dash=False) if plot is not None else None
+    tuning = output_for("output", output, TUNING, format=fmt, dash=False, format_argument="fmt")
+    return plan_files(
+        [tuning, figure],
+        inputs=(source,),
+        overwrite=overwrite,
+        clash=lambda first, _: f"{arg('output')} and {arg('plot')} are both {str(first.path)!r}",
+    )
+
+
+def tuning_text(result: LogTuning, plan: Plan) -> str:
+    """The tuning file's text in the plan's format, as ``tune --fl --fh`` writes it, plus the report."""
+    assert result.tuning is not None
+    return result.tuning.to_toml() if plan["output"].format == "toml" else result.tuning.to_json()
+
+
+def write_tune_outputs(result: LogTuning | LogSurvey, plan: Plan) -> list[Path]:
+    """Write the tuning and the figure, all or nothing; the files written.
+
+    A failed tuning writes no tuning but still its figure: the spectra and whatever
+    index distributions it got to are what show why. A survey writes only its figure.
+    """
+    writers = {"plot": lambda path: result.plot().savefig(path, format=plan["plot"].format)}
+    if isinstance(result, LogTuning) and result.ok:
+        writers["output"] = lambda path: path.write_text(tuning_text(result, plan), "utf-8")
+    else:
+        plan = Plan(tuple(o for o in plan.outputs if o.role != "output"), plan.overwrite)
+    return plan.write(writers)
