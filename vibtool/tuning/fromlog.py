@@ -1,7 +1,5 @@
-"""``tune --from``: Table 1 for the band a log's segments show, fitted to them and judged on them.
-
-The method, step by step, is in ``docs/tuning.md``; without segments, :mod:`.suggest`.
-"""
+"""``tune --from``: Table 1 for the band a log's segments show, fitted to them and judged on
+them (docs/tuning.md)."""
 
 from __future__ import annotations
 
@@ -41,11 +39,7 @@ def tune_from_signal(
     sample_period: float | None = None,
     recovery: float = DEFAULT_RECOVERY,
 ) -> LogTuning:
-    """Tune the observer from calm and vibrating segments of one signal, as :func:`tune_from_log`.
-
-    ``time`` and ``value`` are the log's samples (times strictly increasing);
-    ``sample_period`` defaults to the median step of ``time``.
-    """
+    """Tune from calm and vibrating segments of one signal's samples, as :func:`tune_from_log`."""
     one = ("", time, value, (*calm, *vibrating), sample_period)
     return tune_from_logs([one], scale=scale, recovery=recovery)
 
@@ -56,7 +50,7 @@ LogSamples = tuple[str, np.ndarray, np.ndarray, Sequence[Segment], float | None]
 
 
 def _placed(logs: Sequence[LogSamples]) -> list[tuple[str, LabelledLog]]:
-    """Each log by name, its segments from its first sample, all at the first log's ``T_s``."""
+    """Each log by name with its segments, all at the first log's ``T_s``."""
     placed: list[tuple[str, LabelledLog]] = []
     for name, time, value, segments, ts in logs:
         time = np.asarray(time, dtype=np.float64)
@@ -147,27 +141,16 @@ def tune_from_log(
 ) -> LogTuning | LogSurvey:
     """Read one signal of a log and tune from its segments, or survey it without any.
 
-    Parameters
-    ----------
-    source : str
-        The log's path (``-``: standard input).
-    request : SignalRequest
-        Which signal to read, and how.
-    calm, vibrating : sequence of str
-        ``T0:T1`` texts (seconds, the log's times); with neither, the
-        log is surveyed (:func:`survey_signal`).
-    scale : float
-        ``lambda`` (Table 1: 20).
-    recovery : float
-        Seconds the index may take from ``V_sat`` back to ``V_min``
-        (:data:`DEFAULT_RECOVERY`).
+    ``calm`` and ``vibrating`` are ``T0:T1`` texts (the log's times); with neither,
+    the log is surveyed. ``scale`` is ``lambda`` (Table 1: 20); ``recovery`` the
+    seconds the index may take from ``V_sat`` back to ``V_min``.
 
     Returns
     -------
     LogTuning or LogSurvey
-        A survey (naming the signal) when no segments are given. A tuning's
-        ``tuning`` is None (and ``problem`` says why) when the segments cannot be
-        separated or the fitted tuning fails on them.
+        A survey when no segments are given. A tuning's ``tuning`` is None (and
+        ``problem`` says why) when the segments cannot be separated or the fitted
+        tuning fails on them.
 
     Raises
     ------
@@ -175,8 +158,7 @@ def tune_from_log(
         On an unparseable segment, only one kind of segment, a segment outside the
         log, overlapping segments, or an unreadable log.
     DataError
-        On unusable samples, or a segment shorter than
-        :func:`~vibtool.tuning.search.least_length`.
+        On unusable samples, or a segment too short.
     ConfigError
         On a recovery time that is not positive and finite.
     """
@@ -207,24 +189,8 @@ def tune_from_labels(
 ) -> LogTuning:
     """Read one signal of each log of a labels table once and tune from all their segments.
 
-    Parameters
-    ----------
-    labels : sequence of Labelled
-        From :func:`vibtool.series.segments.read_labels`.
-    request : SignalRequest
-        Which signal to read, and how (the same in every log).
-    scale, recovery : float
-        As :func:`tune_from_log`.
-
-    Returns
-    -------
-    LogTuning
-        Its verification gives each log's figures (:func:`vibtool.tuning.verify.judge`).
-
-    Raises
-    ------
-    InputError, DataError, ConfigError
-        As :func:`tune_from_log`; DataError too for logs of different sample rates.
+    As :func:`tune_from_log`; DataError too for logs of different sample rates. The
+    verification gives each log's figures.
     """
     from ..readers import read_signal
 

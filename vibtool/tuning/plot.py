@@ -1,8 +1,7 @@
 """Figures of ``vibtool tune --from``: the spectra with the bands, the index distributions.
 
-Spectra are drawn on a logarithmic frequency axis limited to the bands found and
-a neighbourhood of them, not zero to Nyquist, so a band of a few hertz in a 1 kHz
-log is not a sliver at the left edge.
+Spectra are drawn on a log frequency axis around the bands found, not zero to Nyquist,
+so a band of a few hertz in a 1 kHz log is not a sliver at the left edge.
 """
 
 from __future__ import annotations
@@ -40,7 +39,7 @@ REACH = 4.0
 
 
 def frequency_range(spectrum: Spectrum, marks: Iterable[float]) -> tuple[float, float]:
-    """The stretch of a log-frequency axis from :data:`REACH` times below the lowest mark to as far above the highest (within the spectrum)."""
+    """From :data:`REACH` times below the lowest mark to as far above the highest, within the spectrum."""
     f = spectrum.frequency
     first, nyquist = float(f[1]) if f.size > 1 else 1.0, float(f[-1])
     known = [m for m in marks if m > 0 and np.isfinite(m)]
@@ -51,14 +50,11 @@ def frequency_range(spectrum: Spectrum, marks: Iterable[float]) -> tuple[float, 
     return (lo, hi) if hi > lo else (first, max(nyquist, first * 10.0))
 
 
-def _positive(psd: np.ndarray) -> np.ndarray:
-    """The density with zeros lifted to the smallest positive value, for a log axis."""
-    positive = psd[psd > 0]
-    return np.maximum(psd, positive.min() if positive.size else 1e-300)
-
-
 def _spectrum(ax: Axes, spec: Spectrum, label: str, color: str) -> None:
-    ax.loglog(spec.frequency[1:], _positive(spec.psd)[1:], color=color, lw=1.0, label=label)
+    # zeros lifted to the smallest positive density, for the log axis
+    positive = spec.psd[spec.psd > 0]
+    psd = np.maximum(spec.psd, positive.min() if positive.size else 1e-300)
+    ax.loglog(spec.frequency[1:], psd[1:], color=color, lw=1.0, label=label)
 
 
 def _frequency_ticks(ax: Axes, span: tuple[float, float]) -> None:
@@ -80,7 +76,6 @@ def _frequency_ticks(ax: Axes, span: tuple[float, float]) -> None:
 def _frame(
     ax: Axes, spectra: Iterable[Spectrum], span: tuple[float, float], floor: float, unit: str | None
 ) -> None:
-    """Limits that fit the densities inside ``span`` (and the noise floor), ticks and labels."""
     seen = [floor] if floor > 0 else []
     for spec in spectra:
         inside = (spec.frequency >= span[0]) & (spec.frequency <= span[1]) & (spec.psd > 0)
@@ -105,14 +100,10 @@ def _spectra_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     floor = 0.0
     if b is not None:
         first = float(result.calm_spectrum.frequency[1])  # 0 Hz has no place on a log axis
-        human, band = (
-            f"human band (< {b.human_top_hz:.3g} Hz)",
-            f"{b.f_low_hz:.3g}..{b.f_high_hz:.3g}",
-        )
+        human = f"human band (< {b.human_top_hz:.3g} Hz)"
+        band = f"f_l..f_h = {b.f_low_hz:.3g}..{b.f_high_hz:.3g} Hz"
         ax.axvspan(first, b.human_top_hz, color=HUMAN_COLOR, alpha=0.12, label=human)
-        ax.axvspan(
-            b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35, label=f"f_l..f_h = {band} Hz"
-        )
+        ax.axvspan(b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35, label=band)
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
         marks, floor = [b.human_top_hz, b.f_low_hz, b.f_high_hz], b.noise_floor
     span = frequency_range(result.calm_spectrum, marks)
@@ -160,9 +151,9 @@ def _index_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
     legend_outside(ax)
 
 
-def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Figure:
+def plot_log_tuning(result: LogTuning) -> Figure:
     """Draw both spectra with the chosen bands, and both index distributions with V_min/V_max."""
-    unit = result_unit(result, signal_unit)
+    unit = result_unit(result)
     fig, grid = new_figure(2, 1)
     top, bottom = grid[:, 0]
     _spectra_panel(top, result, unit)
@@ -180,9 +171,9 @@ def plot_log_tuning(result: LogTuning, *, signal_unit: str | None = None) -> Fig
     return fig
 
 
-def plot_survey(survey: LogSurvey, *, signal_unit: str | None = None) -> Figure:
+def plot_survey(survey: LogSurvey) -> Figure:
     """Draw a log's spectrum with its peaks, noise floor and suggested band."""
-    unit = result_unit(survey, signal_unit)
+    unit = result_unit(survey)
     fig, grid = new_figure(1, 1, figsize=(FIGSIZE[0], 4.5))
     ax = grid[0, 0]
     _spectrum(ax, survey.spectrum, "whole log", HUMAN_COLOR)

@@ -27,33 +27,14 @@ __all__ = ["LogSurvey", "LogTuning"]
 
 @dataclass(frozen=True)
 class LogTuning:
-    """A tuning from a log, with what it rests on; ``tuning`` is None if it failed.
+    """A tuning from a log, with what it rests on; ``tuning`` is None (``problem`` says why)
+    if it failed.
 
-    Attributes
-    ----------
-    segments : tuple of Segment
-    logs : tuple of str
-        The labels table's name of each segment's log (empty: one log).
-    calm_spectrum, vibrating_spectrum : Spectrum
-    bands : Bands or None
-        None when the vibrating spectrum rises nowhere above the calm one.
-    table1, tuning : Tuning or None
-        Table 1 for the measured band, and the tuning fitted to the data (None:
-        the segments cannot be separated; ``problem`` says why).
-    chosen : Candidate or None
-        The narrow window and deadband used.
-    remedy : str
-        ``table1`` (Table 1's T_n separates), ``narrow`` (longer T_n),
-        ``deadband`` (min_amplitude), ``both`` or ``none``.
-    separations : tuple of (str, float)
-        The best separation of each remedy tried (``table1`` first), by name.
-    verification : Verification or None
-        The fitted tuning's one pass over the whole log, read on the segments.
-    recovery_s : float or None
-        The recovery the saturation and fall limit were set for (s).
-    changes : tuple of str
-        What differs from Table 1, and why.
-    problem, signal_name, signal_unit : str or None
+    ``logs`` names each segment's log in a labels table (empty: one log); ``bands`` is None
+    when the vibrating spectrum rises nowhere above the calm one; ``chosen`` is the narrow
+    window and deadband used, by ``remedy`` (``table1``, ``narrow``, ``deadband``, ``both``
+    or ``none``); ``separations`` the best of each remedy tried; ``verification`` the
+    fitted tuning's one pass over each log; ``changes`` what differs from Table 1, and why.
     """
 
     segments: tuple[Segment, ...]
@@ -152,23 +133,11 @@ class LogTuning:
 class LogSurvey:
     """What a log shows without segments: spectrum, peaks, a band and segments to try.
 
-    Attributes
-    ----------
-    spectrum : Spectrum
-    noise_floor, duration_s : float
-    peaks : tuple of Peak
-        The most prominent peaks, strongest first.
-    lines : tuple of (float, float)
-        Peaks set aside, at a steady level throughout: (Hz, loud over quiet power).
-    episodes, band : tuple of float or None
-        The band (Hz) whose power comes and goes most (None: none does), and
-        ``(f_l, f_h)`` as ``tune`` measures it from ``calm`` and ``vibrating``.
-    frame_s : float
-    band_contrast : float or None
-        The episodes' loud over quiet power over frames of ``frame_s``.
-    calm, vibrating : tuple of Segment
-        The longest stretches where the band is quiet / loud: segments to try.
-    signal_name, signal_unit : str or None
+    ``peaks`` strongest first; ``lines`` the peaks set aside, steady throughout (Hz, loud
+    over quiet power); ``episodes`` the band (Hz) whose power comes and goes most (None:
+    none does), by ``band_contrast`` over frames of ``frame_s``; ``band`` ``(f_l, f_h)`` as
+    ``tune`` measures it from ``calm`` and ``vibrating``, the longest stretches where the
+    band is quiet / loud.
     """
 
     spectrum: Spectrum

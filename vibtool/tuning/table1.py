@@ -29,20 +29,9 @@ ROUNDING_TOLERANCE = 0.10
 
 @dataclass(frozen=True)
 class Tuning:
-    """A tuning: the parameters, the band they came from, and (with a rate) samples.
-
-    Attributes
-    ----------
-    config : ObserverConfig
-    f_low_hz, f_high_hz : float
-        The frequency band ``[f_l, f_h]`` the index accounts for.
-    rate_hz : float or None
-    windows : WindowSizes or None
-        Window sizes in samples at ``rate_hz``.
-    report : tuple of (str, value) pairs
-        Extra ``[report]`` entries (``tune --from``: what the tuning rests on);
-        they replace the defaults of the same name.
-    """
+    """A tuning: the parameters, the band ``[f_l, f_h]`` they came from, and (with a rate) the
+    window sizes in samples; ``report`` holds extra ``[report]`` entries (``tune --from``:
+    what the tuning rests on), replacing the defaults of the same name."""
 
     config: ObserverConfig
     f_low_hz: float
@@ -52,7 +41,6 @@ class Tuning:
     report: tuple[tuple[str, object], ...] = ()
 
     def tables(self) -> dict[str, dict[str, object]]:
-        """Informational tables written beside the parameters."""
         tables: dict[str, dict[str, object]] = {
             "report": {
                 "method": "Table 1",
@@ -115,33 +103,13 @@ def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
 def tune_bands(
     f_low: float, f_high: float, *, scale: float = 20.0, rate: float | None = None
 ) -> Tuning:
-    """Table 1 parameters, checked against a sample rate when one is given.
+    """Table 1 parameters for the band ``[f_low, f_high]`` (Hz), with ``lambda = scale``.
 
-    With ``rate`` (Hz), it is an error when ``f_high`` is at or above Nyquist or
-    the narrow window is shorter than one sample; it warns
-    (:class:`~vibtool.errors.VibtoolWarning`) when the wide window, in whole
-    samples, is not longer than ``1 / f_low`` (eq. 1) or when rounding moves a
-    window by more than 10 %.
-
-    Parameters
-    ----------
-    f_low, f_high : float
-        The band's edges (Hz), ``0 < f_low < f_high``.
-    scale : float
-        ``lambda``, the index scaling factor (Table 1: 20).
-    rate : float, optional
-        The sample rate (Hz) the parameters are for.
-
-    Returns
-    -------
-    Tuning
-        With window sizes in samples when ``rate`` is given.
-
-    Raises
-    ------
-    ConfigError
-        On a band :func:`table1` rejects, a rate that is not positive and
-        finite, ``f_high`` at or above Nyquist, or a window shorter than a sample.
+    With a sample ``rate`` (Hz) the tuning has window sizes in samples, and warns
+    (:class:`~vibtool.errors.VibtoolWarning`) when the wide window, in whole samples,
+    is not longer than ``1 / f_low`` (eq. 1) or rounding moves a window by more than
+    10 %. ConfigError on a bad band or scale, a rate that is not positive and finite,
+    ``f_high`` at or above Nyquist, or a window shorter than a sample.
     """
     config = rounded(table1(f_low, f_high, scale))  # what the file will carry
     if rate is None:
