@@ -18,9 +18,8 @@ from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWar
 from .observer.config import PRESETS, ObserverConfig, load_config, preset
 
 if TYPE_CHECKING:  # what the lazy table below gives at run time, for type checkers
-    from .baselines.compare import compare_log, compare_scenarios
+    from .baselines.compare import CompareReport, compare_log, compare_scenarios
     from .baselines.passivity import PassivityResult, passivity_observer
-    from .baselines.report import CompareReport
     from .baselines.spectral import SpectralConfig, SpectralResult, spectral_observer
     from .observer.offline import control_ratio, observe
     from .observer.streaming import StreamingObserver
@@ -47,7 +46,7 @@ _LAZY = {
     "compare_scenarios": "baselines.compare",
     "PassivityResult": "baselines.passivity",
     "passivity_observer": "baselines.passivity",
-    "CompareReport": "baselines.report",
+    "CompareReport": "baselines.compare",
     "SpectralConfig": "baselines.spectral",
     "SpectralResult": "baselines.spectral",
     "spectral_observer": "baselines.spectral",
