@@ -85,11 +85,6 @@ class Outcome:
     stream_ratio: float | None = None
     details: dict[str, float | None] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
-        data = dict(self.__dict__)
-        data["segment_delays_s"] = list(self.segment_delays_s)
-        return data
-
 
 @dataclass(frozen=True)
 class CaseResult:
@@ -110,7 +105,7 @@ class CaseResult:
             "calm": [[s.start, s.end] for s in c.calm],
             "vibrating": [[s.start, s.end] for s in c.vibrating],
             "notes": list(c.notes),
-            "observers": [o.to_dict() for o in self.outcomes],
+            "observers": [dataclasses.asdict(o) for o in self.outcomes],
         }
 
 

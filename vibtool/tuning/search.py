@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,28 +65,26 @@ class LabelledLog:
                     f"give each one with its own {arg(seg.kind)}"
                 )
 
+    def _shifted(self, kind: str, shift: Callable[[Segment], tuple[float, float]]) -> np.ndarray:
+        """The segments of one kind with their start and end moved by ``shift`` (none left: as they are)."""
+        since = self.time - self.time[0]
+        found = np.zeros(since.size, bool)
+        for seg in self.segments:
+            if seg.kind == kind:
+                start, end = shift(seg)
+                found |= (since >= seg.start + start) & (since <= seg.end + end)
+        return found if found.any() else (self.calm if kind == "calm" else self.vibrating)
+
     def settled_calm(self, wide_window: float) -> np.ndarray:
         """Calm samples whose wide window lies inside their calm segment (its second half, if shorter).
 
         Before, the window holds a burst's tail: how long the index remembers, not how high calm goes.
         """
-        since = self.time - self.time[0]
-        settled = np.zeros_like(self.calm)
-        for seg in self.segments:
-            if seg.kind == "calm":
-                skip = min(wide_window, seg.duration / 2)
-                settled |= (since >= seg.start + skip) & (since <= seg.end)
-        return settled if settled.any() else self.calm
+        return self._shifted("calm", lambda seg: (min(wide_window, seg.duration / 2), 0.0))
 
     def responding(self, wide_window: float) -> np.ndarray:
         """The vibrating segments half a wide window later, where the window is half full of them."""
-        since = self.time - self.time[0]
-        shift = wide_window / 2
-        found = np.zeros_like(self.vibrating)
-        for seg in self.segments:
-            if seg.kind == "vibrating":
-                found |= (since >= seg.start + shift) & (since <= seg.end + shift)
-        return found if found.any() else self.vibrating
+        return self._shifted("vibrating", lambda seg: (wide_window / 2, wide_window / 2))
 
 
 def labelled_log(
