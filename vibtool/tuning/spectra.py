@@ -71,7 +71,7 @@ def segment_spectrum(
 ) -> Spectrum:
     """Welch spectrum (Hann, half overlap, linear detrend) of pieces, weighted by length.
 
-    One FFT length, so one frequency grid; a piece shorter than two uses Welch
+    One FFT length, so one frequency grid; a piece shorter than two FFTs uses Welch
     segments of half its length, at most ``nperseg``. ConfigError beyond the memory budget.
     """
     from scipy.signal import welch
@@ -206,15 +206,16 @@ def spectrum_peaks(spec: Spectrum, floor: float) -> tuple[Peak, ...]:
 
     db = 10.0 * np.log10(np.maximum(spec.psd, np.finfo(float).tiny))
     found, props = find_peaks(db, prominence=PEAK_PROMINENCE_DB)
+    above = db - 10.0 * math.log10(floor) if floor > 0 else np.full(db.shape, math.inf)
     order = np.argsort(props["prominences"])[::-1][:MAX_PEAKS]
     peaks = [
         Peak(
             float(spec.frequency[k]),
             float(spec.psd[k]),
-            float(db[k] - 10.0 * math.log10(floor)) if floor > 0 else math.inf,
+            float(above[k]),
             float(props["prominences"][i]),
         )
         for i, k in ((i, found[i]) for i in order)
+        if above[k] >= PEAK_ABOVE_FLOOR_DB
     ]
-    peaks = [p for p in peaks if p.above_floor_db >= PEAK_ABOVE_FLOOR_DB]
     return tuple(sorted(peaks, key=lambda p: p.density, reverse=True))
