@@ -316,59 +316,58 @@ def compare_case(
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
     observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
-    timed = observe(t, y, config, sample_period=ts)
-    details: dict[str, dict[str, float | None]] = {}
-    alarms = {
-        "time": timed.eta < 1.0,
-        "spectral": spectral_observer(t, y, spectral, sample_period=ts).detected,
-    }
-    runners: dict[str, Callable[[], object]] = {
-        "time": lambda: observe(t, y, config, sample_period=ts),
-        "spectral": lambda: spectral_observer(t, y, spectral, sample_period=ts),
-    }
-    streamers: dict[str, Streamer] = {
-        "time": (lambda: StreamingObserver(config, ts).update, (t, y)),
-        "spectral": (lambda: StreamingSpectral(spectral, ts).update, (y,)),
+    # each observer's run, its alarm, its update and inputs, and how long its memory of
+    # what came before may keep its alarm on
+    runs: dict[str, tuple[Callable[[], Any], Callable[[Any], np.ndarray], Streamer, float]] = {
+        "time": (
+            lambda: observe(t, y, config, sample_period=ts),
+            lambda r: r.eta < 1.0,
+            (lambda: StreamingObserver(config, ts).update, (t, y)),
+            grace_period(config),
+        ),
+        "spectral": (
+            lambda: spectral_observer(t, y, spectral, sample_period=ts),
+            lambda r: r.detected,
+            (lambda: StreamingSpectral(spectral, ts).update, (y,)),
+            spectral.window_samples * ts,
+        ),
     }
     if case.force is not None and case.velocity is not None:
         f, v = np.asarray(case.force, float), np.asarray(case.velocity, float)
-        po = passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor)
-        alarms["passivity"] = po.active
-        details["passivity"] = passivity_details(po)
-        runners["passivity"] = lambda: passivity_observer(
-            t, f, v, sample_period=ts, velocity_floor=floor
+        runs["passivity"] = (
+            lambda: passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor),
+            lambda r: r.active,
+            (lambda: StreamingPassivity(ts, floor).update, (f, v)),
+            0.0,
         )
-        streamers["passivity"] = (lambda: StreamingPassivity(ts, floor).update, (f, v))
-    # how long each observer's memory of what came before may keep its alarm on
-    graces = {"time": grace_period(config), "spectral": spectral.window_samples * ts}
-    offline = {name: _best(run, repeats) / t.size * 1e9 for name, run in runners.items()}
-    stream = {}
-    for name, (make, columns) in streamers.items():
+    figures: dict[str, dict[str, Any]] = {}
+    for name, (run, alarm, (make, columns), grace) in runs.items():
+        result = run()
         cols = [c[:stream_samples].tolist() for c in columns]
-        stream[name] = _best(partial(_stream_loop, make, cols), repeats) / len(cols[0]) * 1e6
+        figures[name] = {
+            **judged(t, case, alarm(result), ts, grace),
+            "offline_ns": _best(run, repeats) / t.size * 1e9,
+            "stream_us": _best(partial(_stream_loop, make, cols), repeats) / len(cols[0]) * 1e6,
+            "details": passivity_details(result) if name == "passivity" else {},
+        }
     rules = {
         "time": "eta < 1",
         "passivity": "E < 0",
         "spectral": f"index > {spectral.threshold:.4g}",
     }
+    base = figures["time"]
     outcomes = []
-    for name in rules:  # the report's order
-        if name not in alarms:
+    for name, rule in rules.items():  # the report's order
+        if name not in figures:
             reason = "needs --force-column and --velocity-column"
-            outcomes.append(Outcome(name, rules[name], ran=False, reason=reason))
+            outcomes.append(Outcome(name, rule, ran=False, reason=reason))
             continue
-        outcomes.append(
-            Outcome(
-                name,
-                rules[name],
-                **judged(t, case, alarms[name], ts, graces.get(name, 0.0)),
-                offline_ns=offline[name],
-                stream_us=stream[name],
-                offline_ratio=offline[name] / offline["time"],
-                stream_ratio=stream[name] / stream["time"],
-                details=details.get(name, {}),
-            )
-        )
+        got = figures[name]
+        ratios = {
+            "offline_ratio": got["offline_ns"] / base["offline_ns"],
+            "stream_ratio": got["stream_us"] / base["stream_us"],
+        }
+        outcomes.append(Outcome(name, rule, **got, **ratios))
     return CaseResult(case, tuple(outcomes), 1.0 / ts)
 
 
