@@ -387,13 +387,28 @@ def compare_log(
 ) -> CompareReport:
     """Compare the three observers on a log with labelled segments, a case per watched signal.
 
-    The time-domain and spectral observers watch ``request.signal``, or each of
-    ``signals`` (names and patterns as ``analyze --signal``; by default the
-    ``velocity`` column); the passivity observer needs ``force`` and ``velocity``,
-    interpolated onto a watched signal's times when they are other topics. The log
-    is read once. ``calm`` and ``vibrating`` are segments or ``T0:T1`` texts (the
-    log's times); ``unit`` is the watched signal's where its column names none;
-    ``options`` are :func:`compare_case`'s.
+    The log is read once; the passivity observer's force and velocity are
+    interpolated onto a watched signal's times when they are other topics.
+
+    Parameters
+    ----------
+    source : str or Path
+        The log, or ``"-"`` for standard input.
+    request : SignalRequest
+        The signal to watch (when ``signals`` is empty) and how to read it.
+    config, spectral : ObserverConfig, SpectralConfig
+        The time-domain and the frequency-domain observers' parameters.
+    signals : sequence of str
+        Names and patterns to watch, as ``analyze --signal`` takes them (by default
+        the ``velocity`` column).
+    force, velocity : str, optional
+        The port's force and velocity columns (the passivity observer runs only with both).
+    calm, vibrating : sequence of Segment or str
+        Segments, or ``T0:T1`` texts (seconds, the log's times).
+    unit : str, optional
+        The watched signal's unit where its column names none.
+    **options
+        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
 
     Returns
     -------
@@ -518,12 +533,36 @@ def compare_scenarios(
     duration: float | None = None,
     **options: Any,
 ) -> CompareReport:
-    """Compare the three observers on simulated runs of :data:`COMPARE_SCENARIOS`, one case each.
+    """Compare the three observers on simulated runs without the controller, one case each.
 
-    Each runs without the controller (``duration`` s, by default the scenario's own;
-    noise ``seed``), vibrating from its vibration onset to the end, else calm
-    throughout; ``options`` are :func:`compare_case`'s. InputError for an unknown
-    scenario, ConfigError for an unknown plant.
+    Each is labelled vibrating from its vibration onset to the end, else calm throughout.
+
+    Parameters
+    ----------
+    scenarios : sequence of str
+        Each one of :data:`COMPARE_SCENARIOS`.
+    plant : str
+        The simulated plant.
+    config, spectral : ObserverConfig, SpectralConfig
+        The time-domain and the frequency-domain observers' parameters.
+    seed : int
+        Noise seed of every run.
+    duration : float, optional
+        Seconds per run; by default each scenario's own length.
+    **options
+        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
+
+    Returns
+    -------
+    CompareReport
+        One case per scenario, in order.
+
+    Raises
+    ------
+    InputError
+        For an unknown scenario.
+    ConfigError
+        For an unknown plant.
     """
     cases = [scenario_case(s, plant, config, seed=seed, duration=duration) for s in scenarios]
     return CompareReport(tuple(compare_case(c, config, spectral, **options) for c in cases))

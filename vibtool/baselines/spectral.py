@@ -235,9 +235,21 @@ def spectral_observer(
 ) -> SpectralResult:
     """Run the frequency-domain observer over whole arrays (``rfft`` in blocks of bounded memory).
 
-    ``t`` (s, strictly increasing) and ``y`` are the samples; ``sample_period``
-    defaults to the median step of ``t``. A window longer than the log is no
-    error: the index is then 0 throughout.
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s), strictly increasing.
+    y : array_like
+        The observed signal.
+    config : SpectralConfig, optional
+        Defaults: ``N = 256``, ``f_c = 4`` Hz, ``β = 0.1``, Hann window.
+    sample_period : float, optional
+        ``T_s`` (s); by default the median step of ``t``.
+
+    Returns
+    -------
+    SpectralResult
+        A window longer than the log is no error: the index is then 0 throughout.
 
     Raises
     ------

@@ -141,9 +141,18 @@ def tune_from_log(
 ) -> LogTuning | LogSurvey:
     """Read one signal of a log and tune from its segments, or survey it without any.
 
-    ``calm`` and ``vibrating`` are ``T0:T1`` texts (the log's times); with neither,
-    the log is surveyed. ``scale`` is ``lambda`` (Table 1: 20); ``recovery`` the
-    seconds the index may take from ``V_sat`` back to ``V_min``.
+    Parameters
+    ----------
+    source : str
+        The log's path (``-``: standard input).
+    request : SignalRequest
+        Which signal to read, and how.
+    calm, vibrating : sequence of str
+        ``T0:T1`` texts (seconds, the log's times); with neither, the log is surveyed.
+    scale : float
+        ``lambda`` (Table 1: 20).
+    recovery : float
+        Seconds the index may take from ``V_sat`` back to ``V_min``.
 
     Returns
     -------

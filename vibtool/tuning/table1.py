@@ -103,13 +103,31 @@ def table1(f_low: float, f_high: float, scale: float = 20.0) -> ObserverConfig:
 def tune_bands(
     f_low: float, f_high: float, *, scale: float = 20.0, rate: float | None = None
 ) -> Tuning:
-    """Table 1 parameters for the band ``[f_low, f_high]`` (Hz), with ``lambda = scale``.
+    """Table 1 parameters, checked against a sample rate when one is given.
 
-    With a sample ``rate`` (Hz) the tuning has window sizes in samples, and warns
-    (:class:`~vibtool.errors.VibtoolWarning`) when the wide window, in whole samples,
-    is not longer than ``1 / f_low`` (eq. 1) or rounding moves a window by more than
-    10 %. ConfigError on a bad band or scale, a rate that is not positive and finite,
-    ``f_high`` at or above Nyquist, or a window shorter than a sample.
+    With ``rate`` it warns (:class:`~vibtool.errors.VibtoolWarning`) when the wide
+    window, in whole samples, is not longer than ``1 / f_low`` (eq. 1) or rounding
+    moves a window by more than 10 %.
+
+    Parameters
+    ----------
+    f_low, f_high : float
+        The band's edges (Hz), ``0 < f_low < f_high``.
+    scale : float
+        ``lambda``, the index scaling factor (Table 1: 20).
+    rate : float, optional
+        The sample rate (Hz) the parameters are for.
+
+    Returns
+    -------
+    Tuning
+        With window sizes in samples when ``rate`` is given.
+
+    Raises
+    ------
+    ConfigError
+        On a bad band or scale, a rate that is not positive and finite, ``f_high``
+        at or above Nyquist, or a window shorter than a sample.
     """
     config = rounded(table1(f_low, f_high, scale))  # what the file will carry
     if rate is None:
