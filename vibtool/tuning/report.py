@@ -34,11 +34,6 @@ if TYPE_CHECKING:
     from .verify import Verification
 
 
-def seconds(t: float) -> str:
-    """A time (s) to three digits, and to the nanosecond the log's clock keeps: 0, not 4.44e-16."""
-    return f"{round(t, 9):.3g}"
-
-
 def times(ratio: float) -> str:
     """A ratio as every line of the reports states it: ``2.34x``."""
     return f"{ratio:.3g}x"
