@@ -6,7 +6,7 @@ so a band of a few hertz in a 1 kHz log is not a sliver at the left edge.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -74,8 +74,10 @@ def _frequency_ticks(ax: Axes, span: tuple[float, float]) -> None:
 
 
 def _frame(
-    ax: Axes, spectra: Iterable[Spectrum], span: tuple[float, float], floor: float, unit: str | None
+    ax: Axes, spectra: Sequence[Spectrum], marks: Iterable[float], floor: float, unit: str | None
 ) -> None:
+    """The frequency axis around ``marks``, the density axis fitting what it shows, labels."""
+    span = frequency_range(spectra[0], marks)
     seen = [floor] if floor > 0 else []
     for spec in spectra:
         inside = (spec.frequency >= span[0]) & (spec.frequency <= span[1]) & (spec.psd > 0)
@@ -106,8 +108,7 @@ def _spectra_panel(ax: Axes, result: LogTuning, unit: str | None) -> None:
         ax.axvspan(b.f_low_hz, b.f_high_hz, color=BAND_COLOR, alpha=0.35, label=band)
         ax.axhline(b.noise_floor, color="0.4", ls=":", lw=0.8, label="calm noise floor")
         marks, floor = [b.human_top_hz, b.f_low_hz, b.f_high_hz], b.noise_floor
-    span = frequency_range(result.calm_spectrum, marks)
-    _frame(ax, (result.calm_spectrum, result.vibrating_spectrum), span, floor, unit)
+    _frame(ax, (result.calm_spectrum, result.vibrating_spectrum), marks, floor, unit)
     legend_outside(ax)
 
 
@@ -195,8 +196,7 @@ def plot_survey(survey: LogSurvey) -> Figure:
             ax.annotate(
                 f"{xy[0]:.3g} Hz", xy, fontsize="small", textcoords="offset points", xytext=(4, 6)
             )
-    span = frequency_range(survey.spectrum, marks)
-    _frame(ax, (survey.spectrum,), span, survey.noise_floor, unit)
+    _frame(ax, (survey.spectrum,), marks, survey.noise_floor, unit)
     legend_outside(ax)
     fig.suptitle("tune --from without segments: the log's Welch spectrum", fontsize="medium")
     return fig
