@@ -95,23 +95,6 @@ class SpectralConfig:
                 f"unknown FFT window {quote(self.window)}; valid: {', '.join(WINDOWS)}"
             )
 
-    def check_budget(self, sample_period: float) -> None:
-        """Refuse (ConfigError) a window whose transform would take more than the memory budget."""
-        n = int(self.window_samples)
-        check_budget(
-            8 * 6 * n,  # bytes of one window's samples, taper, spectrum and ring
-            f"the FFT of {arg('window_samples')} {count_text(n)} samples "
-            f"({number(n * sample_period)} s)",
-            f"give a shorter {arg('window_samples')}",
-        )
-
-    def taper(self) -> np.ndarray:
-        """The window ``w`` (periodic Hann, so a bin-centred sine leaks into its two neighbours only)."""
-        n = int(self.window_samples)
-        if self.window == "rectangular":
-            return np.ones(n)
-        return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
-
     def first_bin(self, sample_period: float) -> int:
         """Lowest bin ``k`` with ``k f_s / N >= f_c``; ConfigError if the cut-off is above the highest."""
         n = int(self.window_samples)
@@ -196,10 +179,16 @@ class _Spectrum:
 
     def __init__(self, config: SpectralConfig, sample_period: float) -> None:
         check_period(sample_period)
-        config.check_budget(sample_period)
-        n = int(config.window_samples)
-        self.n = n
-        self.taper = config.taper()
+        n = self.n = int(config.window_samples)
+        check_budget(
+            8 * 6 * n,  # bytes of one window's samples, taper, spectrum and ring
+            f"the FFT of {arg('window_samples')} {count_text(n)} samples "
+            f"({number(n * sample_period)} s)",
+            f"give a shorter {arg('window_samples')}",
+        )
+        # periodic Hann: a bin-centred sine leaks into its two neighbours only
+        hann = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+        self.taper = np.ones(n) if config.window == "rectangular" else hann
         self.k0 = config.first_bin(sample_period)
         scale = np.full(n // 2 + 1, 2.0)
         scale[0] = 1.0
