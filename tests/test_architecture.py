@@ -13,6 +13,8 @@ from __future__ import annotations
 import ast
 import importlib
 import inspect
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -149,7 +151,8 @@ def test_exported_functions_have_numpydoc(module: str, name: str) -> None:
 
 
 def test_lazy_exports_match_what_type_checkers_see() -> None:
-    """``vibtool.__init__``'s lazy table and its ``TYPE_CHECKING`` imports name the same things."""
+    """What ``vibtool``'s ``TYPE_CHECKING`` imports show mypy is what it gives at run time,
+    each name loaded on first use: a bare ``import vibtool`` loads none of their modules."""
     import vibtool
 
     tree = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
@@ -159,8 +162,18 @@ def test_lazy_exports_match_what_type_checkers_see() -> None:
             for imp in node.body:
                 assert isinstance(imp, ast.ImportFrom)
                 for alias in imp.names:
-                    static[alias.name] = (imp.module or "").lstrip(".")
-    assert static == vibtool._LAZY
-    assert set(vibtool._LAZY) <= set(vibtool.__all__)
-    for name in vibtool.__all__:
-        assert getattr(vibtool, name) is not None, name
+                    static[alias.name] = f"vibtool.{imp.module}"
+    assert len(static) > 40
+    code = "import sys, vibtool; print(sorted(m for m in sys.modules if m.startswith('vibtool')))"
+    loaded = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert loaded.split() == ["['vibtool',", "'vibtool._version']"]
+    assert vibtool.__all__ == sorted(static)
+    namespace: dict[str, object] = {}
+    exec("from vibtool import *", namespace)
+    for name, module in static.items():
+        assert getattr(vibtool, name) is getattr(importlib.import_module(module), name), name
+        assert namespace[name] is getattr(vibtool, name), name
+    with pytest.raises(AttributeError, match="no attribute 'simulate_run'"):
+        vibtool.simulate_run  # noqa: B018  (only the listed names)

@@ -11,17 +11,22 @@ Everything the ``vibtool`` command does is a call here: :func:`observe` and
 subpackages hold the parts of the method; see docs/architecture.md.
 """
 
+# ruff: noqa: F401  (the TYPE_CHECKING imports are the exports, used at run time by name)
 from typing import TYPE_CHECKING
 
 from ._version import __version__ as __version__
-from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
-from .observer.config import PRESETS, ObserverConfig, load_config, preset
 
-if TYPE_CHECKING:  # what the lazy table below gives at run time, for type checkers
+# The public API, listed once: type checkers read these imports; at run time each name
+# loads on first use (numpy, numba, pandas and the log libraries with it), from the
+# table _exports() reads off this block, so that `import vibtool` and `vibtool --help`
+# stay fast.
+if TYPE_CHECKING:
     from .baselines.compare import compare_log, compare_scenarios
     from .baselines.passivity import PassivityResult, passivity_observer
     from .baselines.report import CompareReport
     from .baselines.spectral import SpectralConfig, SpectralResult, spectral_observer
+    from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
+    from .observer.config import PRESETS, ObserverConfig, load_config, preset
     from .observer.offline import control_ratio, observe
     from .observer.streaming import StreamingObserver
     from .observer.summary import Summary
@@ -40,92 +45,28 @@ if TYPE_CHECKING:  # what the lazy table below gives at run time, for type check
     from .tuning.result import LogSurvey, LogTuning
     from .tuning.table1 import Tuning, tune_bands
 
-# numpy, numba, pandas and the log libraries load on first use, so that
-# `import vibtool` and `vibtool --help` stay fast
-_LAZY = {
-    "compare_log": "baselines.compare",
-    "compare_scenarios": "baselines.compare",
-    "PassivityResult": "baselines.passivity",
-    "passivity_observer": "baselines.passivity",
-    "CompareReport": "baselines.report",
-    "SpectralConfig": "baselines.spectral",
-    "SpectralResult": "baselines.spectral",
-    "spectral_observer": "baselines.spectral",
-    "control_ratio": "observer.offline",
-    "observe": "observer.offline",
-    "StreamingObserver": "observer.streaming",
-    "Summary": "observer.summary",
-    "ObserverResult": "observer.timeline",
-    "StreamChunk": "observer.timeline",
-    "WindowSizes": "observer.windows",
-    "sample_period": "observer.windows",
-    "window_sizes": "observer.windows",
-    "Result": "outputs.result",
-    "read_signal": "readers",
-    "LogInventory": "readers.contents",
-    "inventory": "readers.inventory",
-    "Signal": "series.request",
-    "SignalRequest": "series.request",
-    "Segment": "series.segments",
-    "simulate": "simulation.engine",
-    "SimulationReport": "simulation.report",
-    "SimulationRequest": "simulation.request",
-    "tune_from_log": "tuning.fromlog",
-    "LogSurvey": "tuning.result",
-    "LogTuning": "tuning.result",
-    "Tuning": "tuning.table1",
-    "tune_bands": "tuning.table1",
-}
+_table: dict[str, str] = {}
+
+
+def _exports() -> dict[str, str]:
+    """Each public name and its module, as the ``TYPE_CHECKING`` block above imports them."""
+    if not _table:
+        import ast
+        from pathlib import Path
+
+        tree = ast.parse(Path(__file__).read_text(encoding="utf-8"))
+        block = next(node for node in tree.body if isinstance(node, ast.If))
+        for imp in block.body:
+            assert isinstance(imp, ast.ImportFrom) and imp.module is not None
+            _table.update((alias.name, imp.module) for alias in imp.names)
+    return _table
 
 
 def __getattr__(name: str) -> object:
-    if name in _LAZY:
+    if name == "__all__":
+        return sorted(_exports())
+    if name in _exports():
         import importlib
 
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        return getattr(importlib.import_module(f".{_exports()[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-__all__ = [
-    "CompareReport",
-    "ConfigError",
-    "DataError",
-    "InputError",
-    "LogInventory",
-    "LogSurvey",
-    "LogTuning",
-    "ObserverConfig",
-    "ObserverResult",
-    "PRESETS",
-    "PassivityResult",
-    "Result",
-    "Segment",
-    "Signal",
-    "SignalRequest",
-    "SimulationReport",
-    "SimulationRequest",
-    "SpectralConfig",
-    "SpectralResult",
-    "StreamChunk",
-    "StreamingObserver",
-    "Summary",
-    "Tuning",
-    "VibtoolError",
-    "VibtoolWarning",
-    "WindowSizes",
-    "compare_log",
-    "compare_scenarios",
-    "control_ratio",
-    "inventory",
-    "load_config",
-    "observe",
-    "passivity_observer",
-    "preset",
-    "read_signal",
-    "sample_period",
-    "simulate",
-    "spectral_observer",
-    "tune_bands",
-    "tune_from_log",
-    "window_sizes",
-]

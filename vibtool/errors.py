@@ -1,10 +1,7 @@
-"""The exception and warning types vibtool raises, and how messages name parameters and values.
+"""The exceptions and warning vibtool raises, and how their messages name parameters and values.
 
-Every error vibtool raises on purpose derives from :class:`VibtoolError`; the
-command line turns these (and only these) into one ``Error:`` line and exit
-status 2. A message refers to a parameter with :func:`arg`, which reads
-``name=value`` from Python and is spelled as the flag (``--dedupe``) by the
-command line, in one place (:func:`spell`).
+The command line turns a :class:`VibtoolError` (and only that) into one ``Error:`` line and
+exit status 2, spelling each :func:`arg` reference as its flag (:func:`spell`).
 """
 
 from __future__ import annotations
@@ -17,9 +14,8 @@ QUOTE_LIMIT = 60
 #: Characters of a text value :func:`arg` shows (a signal, a path) before cutting it.
 ARG_LIMIT = 80
 
-# A parameter reference inside a message: RS name [US python-text US cli-text] RS.
-# Control characters no log, path or number contains, so the text around them is
-# never mistaken for one.
+# A reference inside a message: RS name [US python-text US cli-text] RS, control
+# characters no log, path or number contains, so no text around them reads as one.
 _RS, _US = "\x1e", "\x1f"
 _REFERENCE = re.compile(f"{_RS}([A-Za-z_][A-Za-z0-9_.]*)(?:{_US}([^{_RS}]*){_US}([^{_RS}]*))?{_RS}")
 
@@ -27,11 +23,6 @@ _REFERENCE = re.compile(f"{_RS}([A-Za-z_][A-Za-z0-9_.]*)(?:{_US}([^{_RS}]*){_US}
 def arg(name: str, value: object = None) -> str:
     """Refer to parameter ``name`` (with a ``value`` to suggest; ``True`` for a flag) in a message.
 
-    It reads ``name=value`` in ``str(error)`` and ``--name value`` on the command
-    line; a text value longer than :data:`ARG_LIMIT` is cut with ``…`` and its length.
-
-    Examples
-    --------
     >>> str(InputError(f"repeated samples; pass {arg('dedupe', True)} to drop them"))
     'repeated samples; pass dedupe=True to drop them'
     >>> spell(f"choose one with {arg('signal', 'NAME')}", lambda n: "--" + n)
@@ -47,11 +38,8 @@ def arg(name: str, value: object = None) -> str:
 
 
 def cut(text: str, width: int, *, keep_end: bool = False) -> str:
-    """``text`` cut to ``width`` characters with ``…`` (keeping the end of a path, with
-    ``keep_end``), for a line that must fit a terminal.
+    """``text`` cut to ``width`` characters with ``…``, keeping the end (of a path) with ``keep_end``.
 
-    Examples
-    --------
     >>> cut("abcdef", 4), cut("runs/monday/run.mcap", 9, keep_end=True)
     ('abc…', '…run.mcap')
     """
@@ -61,13 +49,8 @@ def cut(text: str, width: int, *, keep_end: bool = False) -> str:
 
 
 def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
-    """``repr(value)``, cut to ``limit`` characters with ``…`` and its length so a message fits
-    a terminal.
+    """``repr(value)`` cut to ``limit`` characters with ``…`` and its length.
 
-    Examples
-    --------
-    >>> quote("1.5")
-    "'1.5'"
     >>> quote("9" * 100, limit=20)
     "'999999999999…' (100 characters)"
     """
@@ -81,28 +64,19 @@ def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
 
 
 def number(value: float, digits: int = 6) -> str:
-    """``value`` with at most ``digits`` significant digits, for messages and reports.
+    """``value`` with at most ``digits`` significant digits.
 
-    Examples
-    --------
-    >>> number(0.036000000000001364)
-    '0.036'
-    >>> number(0.9099999999999999)
-    '0.91'
+    >>> number(0.036000000000001364), number(0.9099999999999999)
+    ('0.036', '0.91')
     """
     return f"{value:.{digits}g}"
 
 
 def number_over(value: float, limit: float) -> str:
-    """``value`` with the fewest digits (six at least) that still read as above ``limit``, so that
-    a message never reads "34 exceeds 34" (nor "34 exceeds 33.99999996").
+    """``value`` in the fewest digits (six at least) that still read above ``limit``.
 
-    Examples
-    --------
-    >>> number_over(46.81957855048209, 34.0)
-    '46.8196'
-    >>> number_over(34.000021978020655, 34.00002)
-    '34.000022'
+    >>> number_over(46.81957855048209, 34.0), number_over(34.000021978020655, 34.00002)
+    ('46.8196', '34.000022')
     >>> number_over(33.99999997, 33.99999996)
     '33.99999997'
     """
@@ -114,10 +88,8 @@ def number_over(value: float, limit: float) -> str:
 
 
 def exact(value: float) -> str:
-    """A number as typed: the shortest text that reads back as ``value``, ``34`` for ``34.0``.
+    """The shortest text that reads back as ``value``, ``34`` for ``34.0``.
 
-    Examples
-    --------
     >>> exact(34.0), exact(34.00002), exact(1e300)
     ('34', '34.00002', '1e+300')
     """
@@ -126,8 +98,7 @@ def exact(value: float) -> str:
 
 
 def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
-    """Render the parameter references (:func:`arg`) of ``message``: as flags by ``flag`` (a
-    parameter name to its flag), else as Python (``name`` or ``name=value``)."""
+    """The :func:`arg` references of ``message`` as flags by ``flag``, else as ``name=value``."""
 
     def one(match: re.Match[str]) -> str:
         name, python, cli = match.groups()
@@ -140,7 +111,7 @@ def spell(message: str, flag: Callable[[str], str] | None = None) -> str:
 
 
 class _Spelled:
-    """A message whose parameter references read as Python, or as flags by :meth:`spelled`."""
+    """A message whose references read as Python, or as flags by :meth:`spelled`."""
 
     def __str__(self) -> str:
         return spell(super().__str__())
@@ -155,8 +126,7 @@ class VibtoolError(_Spelled, Exception):
 
     @property
     def unspelled(self) -> str:
-        """The message with its parameter references kept: what an error that wraps this
-        one quotes, so that the CLI still spells them as flags."""
+        """The message with its references kept, for an error that wraps this one to quote."""
         return Exception.__str__(self)
 
 
