@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,26 +13,28 @@ from hypothesis import strategies as st
 from vibtool.errors import ConfigError
 from vibtool.simulation.names import AXES, PLANTS, PROTOTYPES, SAMPLE_PERIOD
 from vibtool.simulation.plants import (
+    CONTROLLER_1,
+    CONTROLLER_2,
     PROTOTYPE_PARAMETERS,
+    AxisPlant,
     AxisState,
     Gains,
     HumanArm,
+    LoopState,
+    PDController,
+    Section5Plant,
+    Section5State,
     admittance_step,
     axis_plant,
     axis_step,
     delay_steps,
+    handle_force,
     initial_loop_state,
-    linear_modes,
-    sensor_noise,
-)
-from vibtool.simulation.section5 import (
-    CONTROLLER_1,
-    CONTROLLER_2,
-    PDController,
-    Section5Plant,
-    Section5State,
+    loop_step,
     section5_robot,
     section5_step,
+    sense,
+    sensor_noise,
 )
 
 
@@ -211,6 +214,38 @@ def test_sensor_noise_is_seeded_and_tremor_has_its_rms():
     assert not np.array_equal(a[0], sensor_noise(plant, arm, 5000, 8)[0])
     assert np.sqrt(np.mean(a[2] ** 2)) == pytest.approx(0.5, rel=1e-9)
     assert np.std(a[1]) == pytest.approx(plant.velocity_noise, rel=0.05)
+
+
+def linear_modes(plant: AxisPlant, arm: HumanArm, gains: Gains) -> np.ndarray:
+    """Poles ``s = ln(z) / T_s`` (1/s) of the loop linearised at rest: why an axis vibrates.
+
+    Without Coulomb friction, the force limit and noise a step is linear in the state, so
+    its matrix comes out exactly from the steps of the unit vectors (docs/simulate.md).
+    """
+    linear = dataclasses.replace(plant.replace(coulomb_friction=0.0), force_limit=None)
+    base = initial_loop_state(linear)
+    sizes = (len(base.forces), len(base.velocities), len(base.commands))
+    n = 4 + sum(sizes)
+
+    def step(x: np.ndarray) -> np.ndarray:
+        b = 4 + sizes[0]
+        c = b + sizes[1]
+        vals = list(map(float, x))
+        state = LoopState(
+            AxisState(*vals[:3]), vals[3], tuple(vals[4:b]), tuple(vals[b:c]), tuple(vals[c:])
+        )
+        force = handle_force(arm, state.axis, 0.0, 0.0)
+        new, _ = loop_step(
+            linear, arm, state, force, sense(state, force, 0.0, 0.0), gains, (0.0, 0.0)
+        )
+        return np.array(
+            [*new.axis, new.desired_velocity, *new.forces, *new.velocities, *new.commands]
+        )
+
+    matrix = np.column_stack([step(e) for e in np.eye(n)])
+    z = np.linalg.eigvals(matrix)
+    z = z[np.abs(z) > 1e-12]
+    return np.log(z.astype(complex)) / plant.sample_period
 
 
 def _worst_pole(plant, arm, eta):

@@ -123,7 +123,7 @@ def test_timeline_has_one_row_per_2ms_step(slider_hold):
     assert len(run) == 2501
     # whole nanoseconds over 1e9, as vibtool node times a ROS stamp (simulate --ros2)
     np.testing.assert_array_equal(run["time"], [k * 2_000_000 / 10**9 for k in range(2501)])
-    assert list(run.to_frame().columns) == list(TIMELINE_COLUMNS)
+    assert list(run.columns) == list(TIMELINE_COLUMNS)
 
 
 def test_no_control_run_holds_eta_at_1_but_still_observes(slider_hold):

@@ -241,8 +241,8 @@ def simulate(
     import dataclasses
 
     from ..errors import ConfigError, arg
+    from ..simulation.engine import check_outputs, write_outputs
     from ..simulation.engine import simulate as run_simulation
-    from ..simulation.files import check_outputs, write_outputs
     from ..simulation.request import SimulationRequest
 
     if realtime and not ros2:

@@ -1,18 +1,21 @@
-"""The entry points of a simulation: one run of a request, and a request to its report."""
+"""The entry points of a simulation: one run of a request, a request to its report, its files."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 from ..errors import ConfigError, arg, number
 from ..observer.budget import check_budget
 from ..observer.windows import count_text
+from ..outputs.plan import FIGURE, Output, OutputKind, Plan, output_for, plan_files
 from .names import SAMPLE_PERIOD
 from .plants import HumanArm, axis_plant
 from .report import Comparison, SimulationReport, check_tuning
 from .request import SimulationRequest, section5_plant
 from .run import (
     DEFAULT_DURATION,
+    TIMELINE_COLUMNS,
     ObserverFactory,
     SimulationRun,
     axis_strategy,
@@ -135,3 +138,47 @@ def simulate(
                 comparisons.append(done[scenario])
         verdict = check_tuning(done["stiff-hold"], done["free-move"])
     return SimulationReport(request, tuple(comparisons), verdict)
+
+
+#: The timeline file: its format by suffix, no other suffix.
+TIMELINE = OutputKind(
+    "timeline", {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}, binary=("parquet",)
+)
+
+
+def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> Plan:
+    """Fail before simulating if the timeline (``output``) or figure (``plot``) could not be written.
+
+    The :class:`~vibtool.outputs.plan.Plan` has the roles ``timeline`` and ``plot``.
+    """
+
+    def outputs() -> Iterator[Output]:
+        # each file is checked right after its format, the timeline first
+        if output is not None:
+            yield output_for("timeline", output, TIMELINE, dash=False)
+        if plot is not None:
+            yield output_for("plot", plot, FIGURE, dash=False)
+
+    return plan_files(
+        outputs(),
+        overwrite=overwrite,
+        clash=lambda *_: f"{arg('output')} and {arg('plot')} are the same file {output!r}",
+    )
+
+
+def write_outputs(
+    report: SimulationReport, output: str | None, plot: str | None, overwrite: bool = False
+) -> list[str]:
+    """Write the requested scenario's timeline and figure, all or nothing; the paths written."""
+    from ..outputs.writers import write_columns
+
+    plan = check_outputs(output, plot, overwrite)
+    run = report.main.timeline_run
+    columns = {name: run[name] for name in TIMELINE_COLUMNS}
+    plan.write(
+        {
+            "timeline": lambda path: write_columns(path, plan["timeline"].format, columns),
+            "plot": lambda path: report.main.plot().savefig(path, format=plan["plot"].format),
+        }
+    )
+    return [out.name for out in plan.outputs]

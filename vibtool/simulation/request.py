@@ -10,7 +10,7 @@ from typing import Any
 from ..errors import ConfigError, arg, number, quote
 from ..observer.config import ObserverConfig, finite_number
 from .names import PLANTS, SCENARIOS, STRATEGIES, unknown_choice
-from .section5 import Section5Plant
+from .plants import Section5Plant
 
 __all__ = ["SimulationRequest"]
 

@@ -6,7 +6,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple, Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -14,26 +14,21 @@ from ..errors import DataError, number
 from ..observer.config import ObserverConfig
 from .names import SAMPLE_PERIOD, STRATEGIES, unknown_choice
 from .plants import (
+    CONTROLLER_1,
+    CONTROLLER_2,
     AxisPlant,
     Gains,
     HumanArm,
-    handle_force,
-    initial_loop_state,
-    loop_step,
-    sense,
-    sensor_noise,
-)
-from .section5 import (
-    CONTROLLER_1,
-    CONTROLLER_2,
     PDController,
     Section5Plant,
     Section5State,
+    handle_force,
+    initial_loop_state,
+    loop_step,
     section5_step,
+    sense,
+    sensor_noise,
 )
-
-if TYPE_CHECKING:
-    import pandas as pd
 
 #: Timeline columns: s, N, N, m/s, m/s, m/s, m, N, index units, index units, -.
 TIMELINE_COLUMNS = (
@@ -116,12 +111,6 @@ class SimulationRun:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.columns[name]
-
-    def to_frame(self) -> pd.DataFrame:
-        """The timeline as a DataFrame with :data:`TIMELINE_COLUMNS`."""
-        import pandas as pd
-
-        return pd.DataFrame({name: self.columns[name] for name in TIMELINE_COLUMNS})
 
 
 def default_arm(plant: str, scenario: str) -> HumanArm:
