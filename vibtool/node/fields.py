@@ -17,14 +17,6 @@ from ..readers.messages.rosmsg import FieldPath, field_value, parse_field_path
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
-__all__ = [
-    "SignalSpec",
-    "expand_patterns",
-    "message_class",
-    "split_signal",
-    "typestore_of",
-    "value_of",
-]
 
 _EXAMPLE = "/wrench.wrench.force.z"
 # rosidl's spelling of a primitive, where the .msg one differs

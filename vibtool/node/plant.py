@@ -17,8 +17,6 @@ from ..outputs.channels import topic_of
 from .fields import message_class
 from .ros import DEPTH, TICK, require_rclpy
 
-__all__ = ["DdsLoop"]
-
 #: Seconds to wait for the observer's node to come up, or for one eta in lock-step.
 PATIENCE = 60.0
 #: Seconds a run in real time waits at its end for the eta still on their way.

@@ -26,8 +26,6 @@ from .tracker import Output
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Recorder"]
-
 
 class Recorder:
     """An MCAP file being written, channels registered as signals and topics appear."""

@@ -28,8 +28,6 @@ from .fields import (
 from .record import Recorder
 from .tracker import LOG_PERIOD, Output, SignalTracker, assess, bad_line, refusal, set_live
 
-__all__ = ["NodeOptions", "NodeResult", "require_rclpy", "run_node"]
-
 #: The type of the stamped record of value, index_raw, index and eta.
 RECORD_TYPE = "sensor_msgs/msg/JointState"
 #: Depth of the reliable queues: a backlog this long is kept, not dropped.

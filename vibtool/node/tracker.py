@@ -19,23 +19,6 @@ from ..observer.streaming import StreamingObserver
 from ..observer.windows import sample_period as median_period
 from ..series.sampling import GAP_FACTOR
 
-__all__ = [
-    "ERROR",
-    "LIVE_FIELDS",
-    "LOG_PERIOD",
-    "OK",
-    "SKIP_REASONS",
-    "WARN",
-    "Health",
-    "Output",
-    "SignalTracker",
-    "Tally",
-    "assess",
-    "bad_line",
-    "refusal",
-    "set_live",
-]
-
 #: Why a sample is skipped, as :attr:`Tally.skipped` counts them, and as the log line says it.
 SKIP_REASONS = {
     "not_finite": "not finite",

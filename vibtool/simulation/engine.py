@@ -26,9 +26,6 @@ from .run import (
     section5_strategy,
 )
 
-__all__ = ["simulate"]
-
-
 #: Bytes a run holds per step (its rows, then their columns; measured with tracemalloc).
 STEP_BYTES = 600
 

@@ -27,14 +27,12 @@ MAX_DELAY = 1.0
 
 
 class Parameters:
-    """A frozen dataclass of SI numbers: each made a finite float on construction, the fields
-    of ``positive`` checked > 0 and those of ``non_negative`` >= 0; ``replace`` for copies."""
+    """A frozen dataclass of SI numbers, made finite floats and checked on construction."""
 
     positive: ClassVar[tuple[str, ...]] = ()
     non_negative: ClassVar[tuple[str, ...]] = ()
 
     def label(self) -> str:
-        """What the messages call it."""
         return type(self).__name__
 
     def __post_init__(self) -> None:
@@ -102,15 +100,7 @@ def admittance_step(
 
 @dataclass(frozen=True)
 class AxisPlant(Parameters):
-    """One robot axis under admittance control (section 7), all values SI.
-
-    ``mass, damping``: admittance ``m, c``; ``gain``: ``K*`` in command per m/s;
-    ``actuator_gain``: ``G_a``, N per unit of command (the loop's gain is ``K* G_a``
-    N s/m); delays are whole numbers of periods; ``force_limit`` None is unlimited;
-    ``inertia``: ``M_r``; ``friction_compensation``: fraction of the friction model
-    fed forward on ``v_d``; ``force_noise``, ``velocity_noise``: the sensors' white
-    noise (N, m/s); ``added_damping``: ``D`` of the damping strategy, ``-D (1 - eta) v``.
-    """
+    """One robot axis under admittance control (section 7); the fields: docs/simulate.md."""
 
     name: str
     mass: float
@@ -157,19 +147,17 @@ class AxisPlant(Parameters):
 
     @property
     def loop_gain(self) -> float:
-        """``K* G_a``, the velocity loop's gain at ``eta = 1``, N s/m."""
+        """``K* G_a``, N s/m."""
         return self.gain * self.actuator_gain
 
     def steps(self, name: str) -> int:
-        """A delay field (``actuator_delay``, ...) in control periods."""
         return delay_steps(getattr(self, name), self.sample_period, name)
 
 
 @dataclass(frozen=True)
 class HumanArm(Parameters):
-    """The operator's arm gripping the handle: hand mass (kg), stiffness (N/m) and damping (N s/m)
-    toward the intended motion, and the RMS of its 8-12 Hz tremor (N).
-    """
+    """The operator's arm: hand mass (kg), stiffness (N/m) and damping (N s/m) toward the
+    intended motion, the RMS of its 8-12 Hz tremor (N)."""
 
     mass: float
     stiffness: float
@@ -183,17 +171,13 @@ class HumanArm(Parameters):
 
 
 class AxisState(NamedTuple):
-    """Mechanical state after a step: position (m), velocity (m/s), acceleration (m/s^2)."""
-
     position: float = 0.0
     velocity: float = 0.0
     acceleration: float = 0.0
 
 
 class Gains(NamedTuple):
-    """What a strategy sets for one step: the admittance's ``m, c``; ``gain_scale`` on the
-    proportional gain and friction compensation (eq. 14); ``damping_scale`` on ``D``.
-    """
+    """What a strategy sets for one step: ``m, c``, a scale of ``K*`` (eq. 14), one of ``D``."""
 
     mass: float
     damping: float
@@ -202,9 +186,7 @@ class Gains(NamedTuple):
 
 
 class LoopState(NamedTuple):
-    """The loop between two steps: the true handle forces and velocities in the sensors' delay
-    lines (newest first) and the commands in the actuator's (oldest first).
-    """
+    """The loop between two steps; delay lines of the sensors newest first, the actuator's oldest first."""
 
     axis: AxisState
     desired_velocity: float
@@ -214,7 +196,6 @@ class LoopState(NamedTuple):
 
 
 def initial_loop_state(plant: AxisPlant) -> LoopState:
-    """Everything at rest at position 0, delay lines full of zeros."""
     return LoopState(
         AxisState(),
         0.0,
@@ -231,7 +212,7 @@ def controller_force(
     gain_scale: float,
     damping_scale: float,
 ) -> float:
-    """The velocity controller's force command before the limit, N (eq. 14; docs/simulate.md)."""
+    """The force command before the limit, N (eq. 14)."""
     # compensation on v_d, not the noisy measured velocity, which would make it chatter
     vd = desired_velocity
     sign = max(-1.0, min(1.0, vd / 0.005))
@@ -249,7 +230,7 @@ def handle_force(
     target_velocity: float,
     muscle: float = 0.0,
 ) -> float:
-    """Force the hand puts on the handle (what the force sensor measures), N."""
+    """The hand's force on the handle, N."""
     return (
         arm.stiffness * (target_position - state.position)
         + arm.damping * (target_velocity - state.velocity)
@@ -267,7 +248,7 @@ def axis_step(
     target_velocity: float,
     muscle: float = 0.0,
 ) -> AxisState:
-    """Advance robot and hand by one period, actuator force held (semi-implicit Euler; pure)."""
+    """Robot and hand one period on, the force held (semi-implicit Euler)."""
     # damping at the new velocity cannot destabilise the step; Coulomb friction stops a
     # velocity it can (an impulse of at most F_c T_s), so it never chatters through zero
     dt = plant.sample_period
@@ -287,7 +268,7 @@ def axis_step(
 def sense(
     state: LoopState, force: float, force_noise: float, velocity_noise: float
 ) -> tuple[float, float]:
-    """``(force, velocity)`` as measured: the delayed true values plus this step's noise."""
+    """``(force, velocity)`` as measured: delayed, plus this step's noise."""
     forces, velocities = state.forces, state.velocities
     f = forces[-1] if forces else force
     v = velocities[-1] if velocities else state.axis.velocity
@@ -304,7 +285,7 @@ def loop_step(
     target: tuple[float, float],
     muscle: float = 0.0,
 ) -> tuple[LoopState, float]:
-    """One control period of the closed loop (pure): the new state and the force applied."""
+    """One control period: the new state and the force applied."""
     measured_force, measured_velocity = measured
     vd = admittance_step(
         state.desired_velocity, measured_force, gains.mass, gains.damping, plant.sample_period
@@ -324,7 +305,6 @@ def loop_step(
 #: :class:`AxisPlant` fields of each prototype; the IAD's inertia is per axis (Table 2).
 PROTOTYPE_PARAMETERS: dict[str, dict[str, Any]] = {
     "slider": {
-        "name": "slider",
         "mass": 2.0,
         "damping": 60.0,
         "gain": 0.01,
@@ -342,7 +322,6 @@ PROTOTYPE_PARAMETERS: dict[str, dict[str, Any]] = {
         "added_damping": 4000.0,
     },
     "iad": {
-        "name": "iad",
         "mass": 9.0,
         "damping": 30.0,
         "gain": 0.06,
@@ -366,7 +345,7 @@ def axis_plant(name: str, axis: str = "y", **overrides: Any) -> AxisPlant:
     """The prototype ``name`` (the IAD's ``axis`` sets its inertia), some fields changed."""
     if name not in PROTOTYPES:
         raise unknown_choice("plant", name, PROTOTYPES)
-    base = dict(PROTOTYPE_PARAMETERS[name])
+    base = {"name": name, **PROTOTYPE_PARAMETERS[name]}
     if isinstance(base["inertia"], dict):
         if axis not in base["inertia"]:
             raise ConfigError(
@@ -382,7 +361,7 @@ def axis_plant(name: str, axis: str = "y", **overrides: Any) -> AxisPlant:
 def sensor_noise(
     plant: AxisPlant, arm: HumanArm, steps: int, seed: int | None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Seeded force noise (N), velocity noise (m/s) and tremor (N): the same for both runs."""
+    """Seeded force noise (N), velocity noise (m/s) and tremor (N)."""
     rng = np.random.default_rng(seed)
     force = plant.force_noise * rng.standard_normal(steps)
     velocity = plant.velocity_noise * rng.standard_normal(steps)
@@ -392,7 +371,7 @@ def sensor_noise(
 def tremor_force(
     rms: float, steps: int, sample_period: float, rng: np.random.Generator
 ) -> np.ndarray:
-    """White noise shaped to the 8-12 Hz tremor band (a Butterworth's magnitude, by FFT), at ``rms``."""
+    """White noise shaped to the 8-12 Hz band (a Butterworth's magnitude, by FFT), at ``rms``."""
     # numpy's FFT: scipy.signal would cost a second of import time per run
     white = rng.standard_normal(steps)
     if rms == 0.0 or steps < 2:
@@ -422,10 +401,7 @@ def section5_robot(
 
 @dataclass(frozen=True)
 class PDController(Parameters):
-    """A PD velocity controller of section 5.3: ``u = K (e + T_d de/dt)``, ``e = v_d - v``.
-
-    ``gain`` is ``K`` (N per m/s), ``derivative_time`` is ``T_d`` (s).
-    """
+    """A PD velocity controller of section 5.3: ``u = K (e + T_d de/dt)``, ``e = v_d - v``."""
 
     gain: float
     derivative_time: float
@@ -437,7 +413,6 @@ class PDController(Parameters):
         return "PD controller"
 
     def blend(self, other: PDController, weight: float) -> PDController:
-        """``weight * self + (1 - weight) * other``, parameter by parameter."""
         w = weight
         return PDController(
             w * self.gain + (1.0 - w) * other.gain,
@@ -456,11 +431,8 @@ _M_R, _C_R = section5_robot(CONTROLLER_2.gain, CONTROLLER_2.derivative_time, 0.5
 
 @dataclass(frozen=True)
 class Section5Plant(Parameters):
-    """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11).
-
-    ``added_damping`` is the damping strategy's ``D``, added to ``C_r`` as
-    ``D (1 - eta)``; 40000 makes ``S_r`` at ``eta = 0`` equal controller 2's 0.55.
-    """
+    """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11), the
+    damping strategy's ``D`` (40000: ``S_r`` at ``eta = 0`` is controller 2's 0.55)."""
 
     mass: float = 18.0
     damping: float = 18.0
@@ -477,8 +449,6 @@ class Section5Plant(Parameters):
 
 
 class Section5State(NamedTuple):
-    """State of the Fig. 7 loop after a step: ``v_d`` and ``v`` (m/s)."""
-
     desired_velocity: float = 0.0
     velocity: float = 0.0
 
@@ -492,7 +462,7 @@ def section5_step(
     damping: float,
     added_damping: float = 0.0,
 ) -> Section5State:
-    """Advance the Fig. 7 loop by one period with ``f_H`` held, exactly (pure; docs/simulate.md)."""
+    """The Fig. 7 loop one period on with ``f_H`` held, exactly (docs/simulate.md)."""
     vd = admittance_step(state.desired_velocity, force, mass, damping, plant.sample_period)
     k, kt = controller.gain, controller.gain * controller.derivative_time
     inertia = plant.robot_inertia + kt

@@ -15,8 +15,6 @@ from .run import SimulationRun
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationReport"]
-
 
 @dataclass(frozen=True)
 class Comparison:

@@ -12,8 +12,6 @@ from ..observer.config import ObserverConfig, finite_number
 from .names import PLANTS, SCENARIOS, STRATEGIES, unknown_choice
 from .plants import Section5Plant
 
-__all__ = ["SimulationRequest"]
-
 
 @dataclass(frozen=True)
 class SimulationRequest:
