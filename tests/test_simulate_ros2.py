@@ -8,6 +8,7 @@ ROS domain per test (:func:`test_node.ros_env`).
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from pathlib import Path
 
@@ -91,3 +92,25 @@ def test_options_that_need_dds(args: tuple[str, ...], said: str) -> None:
     done = simulate(*args)
     assert done.returncode == 2
     assert done.stderr.splitlines() == [said]
+
+
+@pytest.mark.parametrize(
+    "args", [("--no-control",), ("--inertia", "-1"), ("--plant", "section5", "--gain", "1")]
+)
+def test_rclpy_starts_only_for_a_run_with_the_observer(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, args: tuple[str, ...]
+) -> None:
+    """Without the controller no run needs the node, and a plant refused is refused before
+    DDS: neither imports rclpy (here one that cannot be imported)."""
+    (tmp_path / "rclpy").mkdir()
+    (tmp_path / "rclpy" / "__init__.py").write_text("raise ImportError('no rclpy here')\n")
+    path = [str(tmp_path), *filter(None, [os.environ.get("PYTHONPATH")])]
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(path))
+    done = simulate("--duration", "1", "--ros2", *args)
+    local = simulate("--duration", "1", "--eta-delay", "1", *args)
+    assert "rclpy" not in done.stderr
+    assert (done.returncode, done.stdout, done.stderr) == (
+        local.returncode,
+        local.stdout,
+        local.stderr,
+    )

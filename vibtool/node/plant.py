@@ -15,7 +15,7 @@ from ..errors import VibtoolError, number
 from ..observer.config import ObserverConfig, config_to_toml
 from ..outputs.channels import topic_of
 from .fields import message_class
-from .ros import DEPTH, TICK, require_rclpy
+from .ros import TICK, reliable_qos, start_node
 
 #: Seconds to wait for the observer's node to come up, or for one eta in lock-step.
 PATIENCE = 60.0
@@ -39,22 +39,15 @@ class DdsLoop:
     """
 
     def __init__(self, realtime: bool = False) -> None:
-        rclpy = require_rclpy()
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.signals import SignalHandlerOptions
-
         self.realtime = realtime
-        self.context = Context()
-        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = rclpy.create_node("vibtool_plant", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        self.context: Any = None  # rclpy starts with the first run that needs the observer
         self.runs: list[_Run] = []
         self.missed = self.samples = 0
         self.worst_late = 0.0
 
     def __call__(self, config: ObserverConfig, sample_period: float) -> _Run:
+        if self.context is None:
+            self.context, self.node, self.executor = start_node("vibtool_plant")
         self._finish()
         self.runs.append(_Run(self, config, sample_period, len(self.runs)))
         return self.runs[-1]
@@ -84,6 +77,8 @@ class DdsLoop:
 
     def close(self) -> None:
         """Stop the last run's node, then this one."""
+        if self.context is None:
+            return
         try:
             self._finish()
         finally:
@@ -91,16 +86,13 @@ class DdsLoop:
                 run.kill()
             self.executor.shutdown()
             self.node.destroy_node()
-            if self.context.ok():
-                self.context.try_shutdown()
+            self.context.try_shutdown()
 
 
 class _Run:
     """One run's ``vibtool node`` process, the plant's publisher and the record subscription."""
 
     def __init__(self, loop: DdsLoop, config: ObserverConfig, dt: float, n: int) -> None:
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-
         self.loop, self.dt = loop, dt
         self.step_ns = round(dt * 1e9)
         self.folder = tempfile.TemporaryDirectory(prefix="vibtool-plant-")
@@ -114,9 +106,7 @@ class _Run:
         command += ["--time-source", "header", "--name", f"vibtool_run{n}"]
         self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT)
         self.Twist = message_class("geometry_msgs/msg/TwistStamped", "vibtool simulate")
-        qos = QoSProfile(
-            depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
-        )
+        qos = reliable_qos()
         node = loop.node
         self.publisher = node.create_publisher(self.Twist, topic, qos)
         record = message_class("sensor_msgs/msg/JointState", "vibtool simulate")

@@ -52,6 +52,34 @@ def require_rclpy() -> Any:
     return rclpy
 
 
+def reliable_qos() -> Any:
+    """Reliable, keep-last :data:`DEPTH`: a backlog is kept, not dropped."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
+    )
+
+
+def start_node(name: str, namespace: str | None = None) -> tuple[Any, Any, Any]:
+    """A node in a context of its own, without rclpy's signal handlers: context, node, executor."""
+    rclpy = require_rclpy()
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = rclpy.create_node(name, namespace=namespace, context=context)
+    except BaseException:
+        context.try_shutdown()
+        raise
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    return context, node, executor
+
+
 @dataclass(frozen=True)
 class NodeOptions:
     """How the node runs, as the command line gave it.
@@ -139,14 +167,12 @@ class _ObserverNode:
         say: Callable[[str], None],
         recorder: Recorder | None,
     ):
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+        from rclpy.qos import qos_profile_sensor_data
 
         self.node, self.options, self.say = node, options, say
         self.recorder = recorder
         self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
-        reliable = QoSProfile(
-            depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
-        )
+        reliable = reliable_qos()
         self.in_qos = reliable if options.qos == "reliable" else qos_profile_sensor_data
         self.out_qos = reliable
         self.live: dict[str, float] = {}  # the parameters set while running
@@ -363,11 +389,6 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
     VibtoolError
         Without rclpy; InputError for a bad signal, a topic whose type lacks the field.
     """
-    rclpy = require_rclpy()
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
-
     stopped: list[str] = []
 
     def stop(signum: int, _frame: Any) -> None:
@@ -377,12 +398,9 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
         split_signal(spec)
     recorder = Recorder(options.record, overwrite=options.overwrite) if options.record else None
     previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    context = Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    context = None
     try:
-        node = rclpy.create_node(options.name, namespace=options.namespace or None, context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
+        context, node, executor = start_node(options.name, options.namespace or None)
         observer = _ObserverNode(node, options, say, recorder)
         observer.find_topics()
         for topic in sorted(observer.waiting):
@@ -399,8 +417,8 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
             recorder.abort()
         raise
     finally:
-        if context.ok():
-            rclpy.shutdown(context=context)
+        if context is not None:
+            context.try_shutdown()
         for s, handler in previous.items():
             signal.signal(s, handler)
     if recorder is not None:

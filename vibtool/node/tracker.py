@@ -91,32 +91,20 @@ class SignalTracker:
         self.observer: StreamingObserver | None = None
         self.sample_period: float | None = None
         self.tally = Tally()
-        self._origin_ns: int | None = None  # the first kept sample's time: t = 0
+        self.first_stamp_ns: int | None = None  # the first kept sample's: t = 0
         self._last_ns: int | None = None  # the last kept sample's time
-        self._last_t: float | None = None  # the same, in s from the origin
+        self._last_t: float | None = None  # the same, in s from the first
         self._last = _NOTHING
-        # held back until T_s is known: (time in s, or None for a skipped sample; output)
-        self._held: list[tuple[float | None, Output]] = []
+        # the pushes held back until T_s is known: time, value, why skipped (None: kept)
+        self._held: list[tuple[int, float, str | None]] = []
         if rate is not None:
             if not rate > 0:
                 raise InputError(f"{arg('rate')} must be > 0 Hz, was {rate!r}")
             self._start(1.0 / rate)
 
-    @property
-    def first_stamp_ns(self) -> int | None:
-        """The first kept sample's time (ns), from which the observer's times count."""
-        return self._origin_ns
-
-    def set_ratio(self, **fields: float) -> ObserverConfig:
-        """Change ``v_min``, ``v_max`` or ``eta_min`` from the next sample on.
-
-        Returns
-        -------
-        ObserverConfig
-            The new config (validated: ``ConfigError`` leaves the old one in force).
-        """
+    def set_ratio(self, **fields: float) -> None:
+        """Change ``v_min``, ``v_max`` or ``eta_min`` from the next sample on (ConfigError: not)."""
         self.config = self.config.replace(**fields)
-        return self.config
 
     def push(self, stamp_ns: int, value: float | None) -> list[Output]:
         """One input message: its time (ns) and value (None: the field was missing).
@@ -132,26 +120,19 @@ class SignalTracker:
         reason = self._reason(stamp_ns, value)
         if reason is not None:
             self.tally.skipped[reason] += 1
-            if self.observer is None:
-                self._held.append((None, Output(stamp_ns, y, 0.0, 0.0, 1.0, kept=False)))
-                return []
-            self._last = self._repeat(stamp_ns, y)
-            return [self._last]
-        if self._origin_ns is None:
-            self._origin_ns = stamp_ns
-        t = (stamp_ns - self._origin_ns) / 10**9  # exact integers, one rounding (as ros2 CSV)
-        self._last_ns = stamp_ns
-        if self.observer is None:
-            self._held.append((t, Output(stamp_ns, y, 0.0, 0.0, 1.0)))
-            kept = [t for t, _ in self._held if t is not None]
-            if len(kept) < self.warmup:
-                return []
-            self._start(median_period(np.array(kept)))
-            return self._release()
-        self._count_gap(t)
-        raw, index, _ = self.observer.update(t, y)
-        self._last = Output(stamp_ns, y, raw, index, self._eta(index))
-        return [self._last]
+        else:
+            if self.first_stamp_ns is None:
+                self.first_stamp_ns = stamp_ns
+            self._last_ns = stamp_ns
+        if self.observer is not None:
+            return [self._output(stamp_ns, y, reason)]
+        self._held.append((stamp_ns, y, reason))
+        kept = [self._time(ns) for ns, _, why in self._held if why is None]
+        if len(kept) < self.warmup:
+            return []
+        self._start(median_period(np.array(kept)))
+        held, self._held = self._held, []
+        return [self._output(*push) for push in held]
 
     def _reason(self, stamp_ns: int, value: float | None) -> str | None:  # why it is skipped
         if value is None:
@@ -162,43 +143,30 @@ class SignalTracker:
             return "time_not_increasing"
         return None
 
-    def _eta(self, index: float) -> float:
-        c = self.config
-        return float(control_ratio(index, c.v_min, c.v_max, c.eta_min))
+    def _time(self, stamp_ns: int) -> float:
+        assert self.first_stamp_ns is not None
+        return (stamp_ns - self.first_stamp_ns) / 10**9  # exact integers, one rounding
 
-    def _count_gap(self, t: float) -> None:
-        assert self.sample_period is not None
+    def _output(self, stamp_ns: int, y: float, reason: str | None) -> Output:
+        """A skipped sample repeats the last output; a kept one goes through the observer."""
+        assert self.observer is not None and self.sample_period is not None
+        last = self._last
+        if reason is not None:
+            self._last = Output(stamp_ns, y, last.index_raw, last.index, last.eta, kept=False)
+            return self._last
+        t = self._time(stamp_ns)
         if self._last_t is not None and t - self._last_t > GAP_FACTOR * self.sample_period:
             self.tally.gaps += 1
         self._last_t = t
-
-    def _repeat(self, stamp_ns: int, value: float) -> Output:
-        last = self._last
-        return Output(stamp_ns, value, last.index_raw, last.index, last.eta, kept=False)
+        raw, index, _ = self.observer.update(t, y)
+        c = self.config
+        eta = float(control_ratio(index, c.v_min, c.v_max, c.eta_min))
+        self._last = Output(stamp_ns, y, raw, index, eta)
+        return self._last
 
     def _start(self, ts: float) -> None:
         self.sample_period = ts
         self.observer = StreamingObserver(self.config, ts)
-
-    def _release(self) -> list[Output]:
-        """The held-back samples through the observer in one chunk; the skipped ones repeat."""
-        assert self.observer is not None
-        held, self._held = self._held, []
-        t = np.array([ti for ti, _ in held if ti is not None])
-        y = np.array([out.value for ti, out in held if ti is not None])
-        chunk = self.observer.process(t, y)
-        for ti in t:
-            self._count_gap(float(ti))
-        done = iter(zip(chunk.index_raw, chunk.index))
-        outs = []
-        for ti, out in held:
-            if ti is None:
-                self._last = self._repeat(out.stamp_ns, out.value)
-            else:
-                raw, index = (float(v) for v in next(done))
-                self._last = Output(out.stamp_ns, out.value, raw, index, self._eta(index))
-            outs.append(self._last)
-        return outs
 
 
 #: diagnostic_msgs/msg/DiagnosticStatus levels.
