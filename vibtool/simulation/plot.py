@@ -12,9 +12,9 @@ from ..outputs.plotting import (
     SHADE_LABEL,
     FigureOptions,
     Window,
-    envelope_indices,
     index_unit,
     legend_outside,
+    line,
     new_figure,
     save_figure,
     shade_spans,
@@ -41,10 +41,7 @@ REFERENCE_COLOR = "#2ca02c"
 
 
 def _line(ax: Axes, run: SimulationRun, name: str, window: Window, **style) -> None:
-    """Plot a column against time in ``window``, through its min/max envelope when long."""
-    y = run[name][window.drawn]
-    k = envelope_indices(y)
-    ax.plot(run["time"][window.drawn][k], y[k], **style)
+    line(ax, run["time"][window.drawn], run[name][window.drawn], **style)
 
 
 def _velocity_panel(
@@ -78,7 +75,6 @@ def _eta_panel(ax: Axes, run: SimulationRun, window: Window) -> None:
 
 
 def _shade(axes: Sequence[Axes], run: SimulationRun, window: Window) -> None:
-    """The time with ``eta < 1`` over the column's panels, each legend naming it."""
     t = run["time"][window.drawn]
     spans = true_spans(t, run["eta"][window.drawn] < 1.0)
     step = float(t[1] - t[0]) if t.size > 1 else 0.0
@@ -100,12 +96,8 @@ def plot_comparison(
     title: str | None = None,
     options: FigureOptions | None = None,
 ) -> Figure:
-    """Draw a scenario without (left) and with (right) the controller.
-
-    ``path`` (PNG, PDF or SVG by suffix) is written atomically; ``options`` gives the
-    stretch of time to show (s from the start); ``title`` defaults to plant,
-    scenario and observer parameters.
-    """
+    """A scenario without (left) and with (right) the controller, written to ``path`` if given
+    (PNG, PDF or SVG by suffix); ``options``: the stretch of time shown (s from the start)."""
     options = options or FigureOptions()
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]
     fig, axes = new_figure(

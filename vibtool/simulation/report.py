@@ -93,64 +93,43 @@ class Verdict:
         return {"passed": self.passed, "criteria": [dict(c.__dict__) for c in self.criteria]}
 
 
-def _suppression(stiff: Comparison) -> Criterion:
-    before = stiff.uncontrolled_metrics.vibration_rms_last_s
-    assert stiff.controlled_metrics is not None  # simulate refuses the check without it
-    after = stiff.controlled_metrics.vibration_rms_last_s
-    name = "stiff-hold suppression"
-    if before <= VIBRATION_THRESHOLD:
-        return Criterion(
-            name,
-            True,
-            None,
-            MAX_AMPLITUDE_RATIO,
-            f"no vibration to suppress: without the controller the last second's "
-            f"RMS is {number(before, 3)} m/s (<= {VIBRATION_THRESHOLD} m/s)",
-        )
-    ratio = after / before
-    ok = ratio <= MAX_AMPLITUDE_RATIO
-    return Criterion(
-        name,
-        ok,
-        ratio,
-        MAX_AMPLITUDE_RATIO,
-        f"vibration RMS in the last second {number(after, 3)} m/s with the controller vs "
-        f"{number(before, 3)} m/s without: ratio {number(ratio, 3)} "
-        f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}",
-    )
-
-
-def _free_motion(free: Comparison) -> tuple[Criterion, Criterion]:
-    m = free.controlled_metrics
-    assert m is not None
-    eta_ok = m.min_eta >= 1.0
-    eta = Criterion(
-        "free-move eta stays 1",
-        eta_ok,
-        m.min_eta,
-        1.0,
-        "eta never dropped below 1"
-        if eta_ok
-        else f"eta dropped to {number(m.min_eta, 3)} (below 1 for {m.time_eta_below_1_s:.3f} s, "
-        f"peak index {number(m.peak_index, 3)})",
-    )
-    base = free.uncontrolled_metrics.tracking_rms
-    change = abs(m.tracking_rms - base) / base if base > 0 else abs(m.tracking_rms)
-    ok = change <= MAX_TRACKING_CHANGE
-    tracking = Criterion(
-        "free-move tracking unchanged",
-        ok,
-        change,
-        MAX_TRACKING_CHANGE,
-        f"tracking RMS {number(m.tracking_rms, 4)} m/s with vs {number(base, 4)} m/s without: "
-        f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}",
-    )
-    return eta, tracking
-
-
 def check_tuning(stiff_hold: Comparison, free_move: Comparison) -> Verdict:
     """Pass when stiff-hold vibration is cut to 1/5 and free motion is untouched (docs/simulate.md)."""
-    return Verdict((_suppression(stiff_hold), *_free_motion(free_move)))
+    hold, free = stiff_hold.controlled_metrics, free_move.controlled_metrics
+    assert hold is not None and free is not None  # simulate refuses the check without them
+    before, after = stiff_hold.uncontrolled_metrics.vibration_rms_last_s, hold.vibration_rms_last_s
+    if before <= VIBRATION_THRESHOLD:
+        ratio, ok = None, True
+        why = (
+            f"no vibration to suppress: without the controller the last second's "
+            f"RMS is {number(before, 3)} m/s (<= {VIBRATION_THRESHOLD} m/s)"
+        )
+    else:
+        ratio = after / before
+        ok = ratio <= MAX_AMPLITUDE_RATIO
+        why = (
+            f"vibration RMS in the last second {number(after, 3)} m/s with the controller vs "
+            f"{number(before, 3)} m/s without: ratio {number(ratio, 3)} "
+            f"{'<=' if ok else '>'} {MAX_AMPLITUDE_RATIO}"
+        )
+    suppression = Criterion("stiff-hold suppression", ok, ratio, MAX_AMPLITUDE_RATIO, why)
+    ok = free.min_eta >= 1.0
+    why = "eta never dropped below 1"
+    if not ok:
+        why = (
+            f"eta dropped to {number(free.min_eta, 3)} (below 1 for "
+            f"{free.time_eta_below_1_s:.3f} s, peak index {number(free.peak_index, 3)})"
+        )
+    eta = Criterion("free-move eta stays 1", ok, free.min_eta, 1.0, why)
+    base = free_move.uncontrolled_metrics.tracking_rms
+    change = abs(free.tracking_rms - base) / base if base > 0 else abs(free.tracking_rms)
+    ok = change <= MAX_TRACKING_CHANGE
+    why = (
+        f"tracking RMS {number(free.tracking_rms, 4)} m/s with vs {number(base, 4)} m/s without: "
+        f"change {change:.3%} {'<=' if ok else '>'} {MAX_TRACKING_CHANGE:.0%}"
+    )
+    tracking = Criterion("free-move tracking unchanged", ok, change, MAX_TRACKING_CHANGE, why)
+    return Verdict((suppression, eta, tracking))
 
 
 @dataclass(frozen=True)
