@@ -52,13 +52,8 @@ def simulate_run(
     held_eta: float = 1.0,
     observer: ObserverFactory | None = None,
 ) -> SimulationRun:
-    """One run of ``scenario`` for ``request``, with the controller or with ``eta`` held.
-
-    ``held_eta`` applies without the controller: 1 (the controller off) or 0 (the
-    other end of the strategy: high ``m, c``, section 5.3's second controller, or
-    all of ``D``). The request's own scenario is not used. ``observer`` makes the
-    run's observer (None: a :class:`~vibtool.observer.streaming.StreamingObserver`).
-    """
+    """One run of ``scenario``, with the controller or with ``eta`` held at ``held_eta`` (1: the
+    controller off; 0: the strategy's far end); ``observer`` as for :func:`simulate`."""
     duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
     steps = _steps(duration)
     held = None if controlled else held_eta
@@ -144,10 +139,7 @@ TIMELINE = OutputKind(
 
 
 def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> Plan:
-    """Fail before simulating if the timeline (``output``) or figure (``plot``) could not be written.
-
-    The :class:`~vibtool.outputs.plan.Plan` has the roles ``timeline`` and ``plot``.
-    """
+    """The plan of the timeline and figure files: checked before simulating."""
 
     def outputs() -> Iterator[Output]:
         # each file is checked right after its format, the timeline first

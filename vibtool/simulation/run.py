@@ -59,7 +59,7 @@ VELOCITY_BOUND = 100.0
 
 
 class Observer(Protocol):
-    """A run's observer: a ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
+    """A ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
 
     def update(self, t: float, y: float) -> tuple[float, float, float]: ...
 
@@ -91,12 +91,8 @@ def delayed_observer(
 
 @dataclass(frozen=True)
 class SimulationRun:
-    """One simulated run: its timeline (one row per control period) and what produced it.
-
-    ``plant`` is ``slider``, ``iad-x``, ``iad-y`` or ``section5``; ``columns`` holds
-    :data:`TIMELINE_COLUMNS` (``eta`` is the ratio applied: ``held_eta`` throughout
-    when ``controlled`` is false, while ``index`` still shows what the observer saw).
-    """
+    """One run: its :data:`TIMELINE_COLUMNS`, a row per control period (``eta`` as applied,
+    ``held_eta`` without the controller), and what produced it."""
 
     plant: str
     scenario: str
@@ -114,7 +110,7 @@ class SimulationRun:
 
 
 def default_arm(plant: str, scenario: str) -> HumanArm:
-    """The operator's arm: relaxed for free motion, stiff otherwise (docs/simulate.md)."""
+    """Relaxed for free motion, stiff otherwise (docs/simulate.md)."""
     if scenario == "free-move":
         return HumanArm(mass=0.8, stiffness=300.0, damping=15.0, tremor=0.1)
     damping = 100.0 if plant == "iad" else 150.0
@@ -141,19 +137,14 @@ def intention(scenario: str, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def force_profile(time: np.ndarray) -> np.ndarray:
-    """The open-loop force input of Fig. 8, N (its numbers chosen: docs/simulate.md).
-
-    Low-frequency sine 0-13 s (20 N at 0.25 Hz), constant 10 N 13-20 s,
-    high-frequency sine 20-30 s (20 N at 8 Hz about 10 N), constant 10 N after.
-    """
+    """The open-loop force input of Fig. 8, N: 20 N at 0.25 Hz to 13 s, 10 N to 20 s, 20 N at
+    8 Hz about 10 N to 30 s, then 10 N (docs/simulate.md)."""
     low = 20.0 * np.sin(2.0 * math.pi * 0.25 * time)
     high = 10.0 + 20.0 * np.sin(2.0 * math.pi * 8.0 * (time - 20.0))
     return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
 
 
 class Section5Gains(NamedTuple):
-    """What a strategy sets for one step of the Fig. 7 loop."""
-
     controller: PDController
     mass: float
     damping: float
@@ -193,7 +184,6 @@ def section5_strategy(
 
 
 def _check_bounded(k: int, dt: float, **state: float) -> None:
-    """DataError once a velocity leaves :data:`VELOCITY_BOUND`: the run went unstable."""
     if abs(state["velocity"]) < VELOCITY_BOUND and abs(state["desired_velocity"]) < VELOCITY_BOUND:
         return
     shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
@@ -214,13 +204,8 @@ def run_axis(
     steps: int,
     seed: int | None,
 ) -> dict[str, np.ndarray]:
-    """The timeline's columns of one axis held by a person, with the observer in the loop.
-
-    ``held_eta`` None applies the observer's ``eta``; a number is applied instead
-    (the observer still runs). For ``profile`` ``arm`` is zeros and the force
-    profile is the applied force. DataError when a velocity leaves
-    :data:`VELOCITY_BOUND`.
-    """
+    """The columns of one axis held by a person (for ``profile``: pushed by the force profile),
+    the observer in the loop, its eta applied unless ``held_eta`` is."""
     dt = plant.sample_period
     time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
@@ -260,7 +245,7 @@ def run_section5(
     held_eta: float | None,
     steps: int,
 ) -> dict[str, np.ndarray]:
-    """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
+    """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5."""
     dt = plant.sample_period
     time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     forces = force_profile(time)
