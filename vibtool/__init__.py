@@ -1,25 +1,15 @@
-"""vibtool: find and suppress vibrations in physical human-robot interaction.
-
-The time-domain vibration observer and controller of Lecours, Otis, Belzile
-and Gosselin (Mechatronics, 2016) as a library and a command-line tool.
-
-Everything the ``vibtool`` command does is a call here: :func:`observe` and
-:class:`StreamingObserver` (the observer), :func:`read_signal` and
-:func:`inventory` (logs), :func:`tune_bands` and :func:`tune_from_log`
-(tuning), :func:`simulate` (closed-loop checks), :func:`passivity_observer`,
-:func:`spectral_observer` and :func:`compare_log` (the baselines). The
-subpackages hold the parts of the method; see docs/architecture.md.
-"""
+"""vibtool: find and suppress vibrations in physical human-robot interaction, with the
+time-domain vibration observer and controller of Lecours, Otis, Belzile and Gosselin
+(Mechatronics, 2016), as a library and a command-line tool (docs/architecture.md)."""
 
 # ruff: noqa: F401  (the TYPE_CHECKING imports are the exports, used at run time by name)
 from typing import TYPE_CHECKING
 
 from ._version import __version__ as __version__
 
-# The public API, listed once: type checkers read these imports; at run time each name
-# loads on first use (numpy, numba, pandas and the log libraries with it), from the
-# table _exports() reads off this block, so that `import vibtool` and `vibtool --help`
-# stay fast.
+# The public API, listed once: type checkers read these imports; at run time _exports()
+# reads them off this block and each name loads on first use (numpy, numba, pandas and
+# the log libraries with it), so that `import vibtool` and `vibtool --help` stay fast.
 if TYPE_CHECKING:
     from .baselines.compare import compare_log, compare_scenarios
     from .baselines.passivity import PassivityResult, passivity_observer

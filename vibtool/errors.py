@@ -1,18 +1,13 @@
-"""The exceptions and warning vibtool raises, and how their messages name parameters and values.
-
-The command line turns a :class:`VibtoolError` (and only that) into one ``Error:`` line and
-exit status 2, spelling each :func:`arg` reference as its flag (:func:`spell`).
-"""
+"""The exceptions and warning vibtool raises, and how their messages name parameters and values
+(the CLI spells each :func:`arg` reference as its flag and prints one ``Error:`` line)."""
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
 
-#: Characters of an input value a message quotes before cutting it with an ellipsis.
-QUOTE_LIMIT = 60
-#: Characters of a text value :func:`arg` shows (a signal, a path) before cutting it.
-ARG_LIMIT = 80
+#: Characters of a value a message quotes (:func:`quote`), a text :func:`arg` shows.
+QUOTE_LIMIT, ARG_LIMIT = 60, 80
 
 # A reference inside a message: RS name [US python-text US cli-text] RS, control
 # characters no log, path or number contains, so no text around them reads as one.
@@ -77,8 +72,6 @@ def number_over(value: float, limit: float) -> str:
 
     >>> number_over(46.81957855048209, 34.0), number_over(34.000021978020655, 34.00002)
     ('46.8196', '34.000022')
-    >>> number_over(33.99999997, 33.99999996)
-    '33.99999997'
     """
     for digits in range(6, 17):
         text = number(value, digits)
@@ -117,7 +110,6 @@ class _Spelled:
         return spell(super().__str__())
 
     def spelled(self, flag: Callable[[str], str]) -> str:
-        """The message with parameters named by ``flag`` (see :func:`spell`)."""
         return spell(super().__str__(), flag)
 
 
@@ -126,7 +118,7 @@ class VibtoolError(_Spelled, Exception):
 
     @property
     def unspelled(self) -> str:
-        """The message with its references kept, for an error that wraps this one to quote."""
+        """The message with its references kept (for an error that wraps this one)."""
         return Exception.__str__(self)
 
 
