@@ -74,9 +74,7 @@ def simulate_run(
         observe = delayed_observer(observer, request.config, plant.sample_period, delay)
         columns = run_axis(plant, arm, scenario, gains_of, observe, held, steps, request.seed)
         name = plant.name
-    return SimulationRun(
-        name, scenario, request.strategy, controlled, request.config, columns, held
-    )
+    return SimulationRun(name, scenario, request.strategy, request.config, columns, held)
 
 
 def _compare(

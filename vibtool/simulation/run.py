@@ -6,7 +6,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import NamedTuple, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -97,10 +97,14 @@ class SimulationRun:
     plant: str
     scenario: str
     strategy: str
-    controlled: bool
     config: ObserverConfig
     columns: Mapping[str, np.ndarray]
     held_eta: float | None = 1.0
+
+    @property
+    def controlled(self) -> bool:
+        """Whether the observer's eta was applied."""
+        return self.held_eta is None
 
     def __len__(self) -> int:
         return int(self.columns["time"].shape[0])
@@ -144,11 +148,8 @@ def force_profile(time: np.ndarray) -> np.ndarray:
     return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
 
 
-class Section5Gains(NamedTuple):
-    controller: PDController
-    mass: float
-    damping: float
-    added_damping: float
+#: What a strategy sets for one step of the Fig. 7 loop: the controller, ``m``, ``c``, ``D``.
+Section5Gains = tuple[PDController, float, float, float]
 
 
 def _blend(eta: float, at_one: float, at_zero: float) -> float:
@@ -173,13 +174,11 @@ def section5_strategy(
     """``eta -> Section5Gains`` for the Fig. 7 plant."""
     m, c = plant.mass, plant.damping
     if strategy == "gain":
-        return lambda eta: Section5Gains(CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
+        return lambda eta: (CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
     if strategy == "admittance":
-        return lambda eta: Section5Gains(
-            CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0
-        )
+        return lambda eta: (CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0)
     if strategy == "damping":
-        return lambda eta: Section5Gains(CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
+        return lambda eta: (CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
     raise unknown_choice("strategy", strategy, STRATEGIES)
 
 
