@@ -129,14 +129,17 @@ def test_health_levels():
     tracker = SignalTracker(CONFIG, rate=500.0)
 
     def level(**kw: float | None) -> int:
-        args = {"age_s": 0.0, "stale_after": 0.1, "skipped_before": 0, "eta": 1.0, "index": 0.0}
+        args = {"age_s": 0.0, "stale_after": 0.1, "skipped_before": 0}
         return assess(tracker, "/wrench", **{**args, **kw}).level  # type: ignore[arg-type]
 
     assert level(age_s=None) == WARN  # nothing yet
     tracker.push(START, 0.0)
     assert level() == OK
-    assert level(eta=0.5) == WARN
     assert level(age_s=0.2) == ERROR
     tracker.push(START, 0.0)  # the same time: skipped
     assert level() == ERROR
     assert level(skipped_before=1) == OK
+    tracker.set_ratio(v_min=-2.0, v_max=-1.0)  # any index is above V_max: eta falls
+    tracker.push(START + STEP, 0.0)
+    assert tracker.last.eta < 1.0
+    assert level(skipped_before=1) == WARN

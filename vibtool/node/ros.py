@@ -9,7 +9,7 @@ import math
 import signal
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InputError, VibtoolError
@@ -149,7 +149,6 @@ class _Signal:
     spec: SignalSpec
     tracker: SignalTracker
     publishers: tuple[Any, ...] = ()  # eta, index, record
-    last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))  # published
     last_seen: float | None = None  # monotonic time of its last message
     skipped_reported: int = 0  # skipped samples up to the last diagnostics
     bad_logged: int = 0  # bad samples up to the last log line
@@ -327,7 +326,6 @@ class _ObserverNode:
         record.name = list(FIELDS)
         record.position = [out.value, out.index_raw, out.index, out.eta]
         record_pub.publish(record)
-        sig.last = out
         if self.recorder is not None:
             self.recorder.output(sig.channel, out)
 
@@ -346,8 +344,6 @@ class _ObserverNode:
                 age_s=None if sig.last_seen is None else now - sig.last_seen,
                 stale_after=self.options.stale_after,
                 skipped_before=sig.skipped_reported,
-                eta=sig.last.eta,
-                index=sig.last.index,
             )
             sig.skipped_reported = sum(sig.tracker.tally.skipped.values())
             status = DiagnosticStatus(

@@ -92,9 +92,9 @@ class SignalTracker:
         self.sample_period: float | None = None
         self.tally = Tally()
         self.first_stamp_ns: int | None = None  # the first kept sample's: t = 0
-        self._last_ns: int | None = None  # the last kept sample's time
-        self._last_t: float | None = None  # the same, in s from the first
-        self._last = _NOTHING
+        self.last_ns: int | None = None  # the last kept sample's time
+        self.last_t: float | None = None  # the same, in s from the first
+        self.last = _NOTHING  # the last output: what the node published last
         # the pushes held back until T_s is known: time, value, why skipped (None: kept)
         self._held: list[tuple[int, float, str | None]] = []
         if rate is not None:
@@ -123,7 +123,7 @@ class SignalTracker:
         else:
             if self.first_stamp_ns is None:
                 self.first_stamp_ns = stamp_ns
-            self._last_ns = stamp_ns
+            self.last_ns = stamp_ns
         if self.observer is not None:
             return [self._output(stamp_ns, y, reason)]
         self._held.append((stamp_ns, y, reason))
@@ -139,7 +139,7 @@ class SignalTracker:
             return "missing"
         if not math.isfinite(value):
             return "not_finite"
-        if self._last_ns is not None and not stamp_ns > self._last_ns:
+        if self.last_ns is not None and not stamp_ns > self.last_ns:
             return "time_not_increasing"
         return None
 
@@ -150,19 +150,19 @@ class SignalTracker:
     def _output(self, stamp_ns: int, y: float, reason: str | None) -> Output:
         """A skipped sample repeats the last output; a kept one goes through the observer."""
         assert self.observer is not None and self.sample_period is not None
-        last = self._last
+        last = self.last
         if reason is not None:
-            self._last = Output(stamp_ns, y, last.index_raw, last.index, last.eta, kept=False)
-            return self._last
+            self.last = Output(stamp_ns, y, last.index_raw, last.index, last.eta, kept=False)
+            return self.last
         t = self._time(stamp_ns)
-        if self._last_t is not None and t - self._last_t > GAP_FACTOR * self.sample_period:
+        if self.last_t is not None and t - self.last_t > GAP_FACTOR * self.sample_period:
             self.tally.gaps += 1
-        self._last_t = t
+        self.last_t = t
         raw, index, _ = self.observer.update(t, y)
         c = self.config
         eta = float(control_ratio(index, c.v_min, c.v_max, c.eta_min))
-        self._last = Output(stamp_ns, y, raw, index, eta)
-        return self._last
+        self.last = Output(stamp_ns, y, raw, index, eta)
+        return self.last
 
     def _start(self, ts: float) -> None:
         self.sample_period = ts
@@ -191,17 +191,15 @@ def assess(
     age_s: float | None,
     stale_after: float,
     skipped_before: int,
-    eta: float,
-    index: float,
 ) -> Health:
     """The report on one signal, ``age_s`` after its last message (None: none yet)."""
-    tally = tracker.tally
+    tally, eta = tracker.tally, tracker.last.eta
     skipped = sum(tally.skipped.values())
     values = {
         "messages": str(tally.messages),
         **{f"skipped_{reason}": str(tally.skipped[reason]) for reason in SKIP_REASONS},
         "gaps": str(tally.gaps),
-        "index": repr(index),
+        "index": repr(tracker.last.index),
         "eta": repr(eta),
         "sample_period_s": "" if tracker.sample_period is None else repr(tracker.sample_period),
     }
