@@ -168,7 +168,7 @@ def test_lazy_exports_match_what_type_checkers_see() -> None:
     loaded = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
-    assert loaded.split() == ["['vibtool',", "'vibtool._version']"]
+    assert ast.literal_eval(loaded) == ["vibtool", "vibtool._version"]
     assert vibtool.__all__ == sorted(static)
     namespace: dict[str, object] = {}
     exec("from vibtool import *", namespace)
