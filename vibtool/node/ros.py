@@ -9,7 +9,7 @@ import math
 import signal
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InputError, VibtoolError
@@ -27,8 +27,6 @@ from .fields import (
 )
 from .record import Recorder
 from .tracker import LOG_PERIOD, Output, SignalTracker, assess, bad_line, refusal, set_live
-
-__all__ = ["NodeOptions", "NodeResult", "require_rclpy", "run_node"]
 
 #: The type of the stamped record of value, index_raw, index and eta.
 RECORD_TYPE = "sensor_msgs/msg/JointState"
@@ -52,6 +50,34 @@ def require_rclpy() -> Any:
             "pip install 'vibtool[ros2]', or source a ROS 2 installation"
         ) from None
     return rclpy
+
+
+def reliable_qos() -> Any:
+    """Reliable, keep-last :data:`DEPTH`: a backlog is kept, not dropped."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
+    )
+
+
+def start_node(name: str, namespace: str | None = None) -> tuple[Any, Any, Any]:
+    """A node in a context of its own, without rclpy's signal handlers: context, node, executor."""
+    rclpy = require_rclpy()
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = rclpy.create_node(name, namespace=namespace, context=context)
+    except BaseException:
+        context.try_shutdown()
+        raise
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    return context, node, executor
 
 
 @dataclass(frozen=True)
@@ -123,7 +149,6 @@ class _Signal:
     spec: SignalSpec
     tracker: SignalTracker
     publishers: tuple[Any, ...] = ()  # eta, index, record
-    last: Output = field(default_factory=lambda: Output(0, math.nan, 0.0, 0.0, 1.0))  # published
     last_seen: float | None = None  # monotonic time of its last message
     skipped_reported: int = 0  # skipped samples up to the last diagnostics
     bad_logged: int = 0  # bad samples up to the last log line
@@ -141,14 +166,12 @@ class _ObserverNode:
         say: Callable[[str], None],
         recorder: Recorder | None,
     ):
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+        from rclpy.qos import qos_profile_sensor_data
 
         self.node, self.options, self.say = node, options, say
         self.recorder = recorder
         self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
-        reliable = QoSProfile(
-            depth=DEPTH, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE
-        )
+        reliable = reliable_qos()
         self.in_qos = reliable if options.qos == "reliable" else qos_profile_sensor_data
         self.out_qos = reliable
         self.live: dict[str, float] = {}  # the parameters set while running
@@ -303,7 +326,6 @@ class _ObserverNode:
         record.name = list(FIELDS)
         record.position = [out.value, out.index_raw, out.index, out.eta]
         record_pub.publish(record)
-        sig.last = out
         if self.recorder is not None:
             self.recorder.output(sig.channel, out)
 
@@ -322,8 +344,6 @@ class _ObserverNode:
                 age_s=None if sig.last_seen is None else now - sig.last_seen,
                 stale_after=self.options.stale_after,
                 skipped_before=sig.skipped_reported,
-                eta=sig.last.eta,
-                index=sig.last.index,
             )
             sig.skipped_reported = sum(sig.tracker.tally.skipped.values())
             status = DiagnosticStatus(
@@ -365,11 +385,6 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
     VibtoolError
         Without rclpy; InputError for a bad signal, a topic whose type lacks the field.
     """
-    rclpy = require_rclpy()
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
-
     stopped: list[str] = []
 
     def stop(signum: int, _frame: Any) -> None:
@@ -379,12 +394,9 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
         split_signal(spec)
     recorder = Recorder(options.record, overwrite=options.overwrite) if options.record else None
     previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    context = Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    context = None
     try:
-        node = rclpy.create_node(options.name, namespace=options.namespace or None, context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
+        context, node, executor = start_node(options.name, options.namespace or None)
         observer = _ObserverNode(node, options, say, recorder)
         observer.find_topics()
         for topic in sorted(observer.waiting):
@@ -401,8 +413,8 @@ def run_node(options: NodeOptions, say: Callable[[str], None]) -> NodeResult:
             recorder.abort()
         raise
     finally:
-        if context.ok():
-            rclpy.shutdown(context=context)
+        if context is not None:
+            context.try_shutdown()
         for s, handler in previous.items():
             signal.signal(s, handler)
     if recorder is not None:

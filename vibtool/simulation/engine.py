@@ -1,18 +1,21 @@
-"""The entry points of a simulation: one run of a request, and a request to its report."""
+"""The entry points of a simulation: one run of a request, a request to its report, its files."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 from ..errors import ConfigError, arg, number
 from ..observer.budget import check_budget
 from ..observer.windows import count_text
+from ..outputs.plan import FIGURE, Output, OutputKind, Plan, output_for, plan_files
 from .names import SAMPLE_PERIOD
 from .plants import HumanArm, axis_plant
 from .report import Comparison, SimulationReport, check_tuning
 from .request import SimulationRequest, section5_plant
 from .run import (
     DEFAULT_DURATION,
+    TIMELINE_COLUMNS,
     ObserverFactory,
     SimulationRun,
     axis_strategy,
@@ -22,9 +25,6 @@ from .run import (
     run_section5,
     section5_strategy,
 )
-
-__all__ = ["simulate"]
-
 
 #: Bytes a run holds per step (its rows, then their columns; measured with tracemalloc).
 STEP_BYTES = 600
@@ -52,13 +52,8 @@ def simulate_run(
     held_eta: float = 1.0,
     observer: ObserverFactory | None = None,
 ) -> SimulationRun:
-    """One run of ``scenario`` for ``request``, with the controller or with ``eta`` held.
-
-    ``held_eta`` applies without the controller: 1 (the controller off) or 0 (the
-    other end of the strategy: high ``m, c``, section 5.3's second controller, or
-    all of ``D``). The request's own scenario is not used. ``observer`` makes the
-    run's observer (None: a :class:`~vibtool.observer.streaming.StreamingObserver`).
-    """
+    """One run of ``scenario``, with the controller or with ``eta`` held at ``held_eta`` (1: the
+    controller off; 0: the strategy's far end); ``observer`` as for :func:`simulate`."""
     duration = request.duration if request.duration is not None else DEFAULT_DURATION[scenario]
     steps = _steps(duration)
     held = None if controlled else held_eta
@@ -79,9 +74,7 @@ def simulate_run(
         observe = delayed_observer(observer, request.config, plant.sample_period, delay)
         columns = run_axis(plant, arm, scenario, gains_of, observe, held, steps, request.seed)
         name = plant.name
-    return SimulationRun(
-        name, scenario, request.strategy, controlled, request.config, columns, held
-    )
+    return SimulationRun(name, scenario, request.strategy, request.config, columns, held)
 
 
 def _compare(
@@ -135,3 +128,44 @@ def simulate(
                 comparisons.append(done[scenario])
         verdict = check_tuning(done["stiff-hold"], done["free-move"])
     return SimulationReport(request, tuple(comparisons), verdict)
+
+
+#: The timeline file: its format by suffix, no other suffix.
+TIMELINE = OutputKind(
+    "timeline", {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}, binary=("parquet",)
+)
+
+
+def check_outputs(output: str | None, plot: str | None, overwrite: bool = False) -> Plan:
+    """The plan of the timeline and figure files: checked before simulating."""
+
+    def outputs() -> Iterator[Output]:
+        # each file is checked right after its format, the timeline first
+        if output is not None:
+            yield output_for("timeline", output, TIMELINE, dash=False)
+        if plot is not None:
+            yield output_for("plot", plot, FIGURE, dash=False)
+
+    return plan_files(
+        outputs(),
+        overwrite=overwrite,
+        clash=lambda *_: f"{arg('output')} and {arg('plot')} are the same file {output!r}",
+    )
+
+
+def write_outputs(
+    report: SimulationReport, output: str | None, plot: str | None, overwrite: bool = False
+) -> list[str]:
+    """Write the requested scenario's timeline and figure, all or nothing; the paths written."""
+    from ..outputs.writers import write_columns
+
+    plan = check_outputs(output, plot, overwrite)
+    run = report.main.timeline_run
+    columns = {name: run[name] for name in TIMELINE_COLUMNS}
+    plan.write(
+        {
+            "timeline": lambda path: write_columns(path, plan["timeline"].format, columns),
+            "plot": lambda path: report.main.plot().savefig(path, format=plan["plot"].format),
+        }
+    )
+    return [out.name for out in plan.outputs]

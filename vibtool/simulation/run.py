@@ -6,7 +6,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -14,26 +14,21 @@ from ..errors import DataError, number
 from ..observer.config import ObserverConfig
 from .names import SAMPLE_PERIOD, STRATEGIES, unknown_choice
 from .plants import (
+    CONTROLLER_1,
+    CONTROLLER_2,
     AxisPlant,
     Gains,
     HumanArm,
-    handle_force,
-    initial_loop_state,
-    loop_step,
-    sense,
-    sensor_noise,
-)
-from .section5 import (
-    CONTROLLER_1,
-    CONTROLLER_2,
     PDController,
     Section5Plant,
     Section5State,
+    handle_force,
+    initial_loop_state,
+    loop_step,
     section5_step,
+    sense,
+    sensor_noise,
 )
-
-if TYPE_CHECKING:
-    import pandas as pd
 
 #: Timeline columns: s, N, N, m/s, m/s, m/s, m, N, index units, index units, -.
 TIMELINE_COLUMNS = (
@@ -64,7 +59,7 @@ VELOCITY_BOUND = 100.0
 
 
 class Observer(Protocol):
-    """A run's observer: a ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
+    """A ``StreamingObserver``, or a ``vibtool node`` over DDS (``node.plant``)."""
 
     def update(self, t: float, y: float) -> tuple[float, float, float]: ...
 
@@ -96,20 +91,20 @@ def delayed_observer(
 
 @dataclass(frozen=True)
 class SimulationRun:
-    """One simulated run: its timeline (one row per control period) and what produced it.
-
-    ``plant`` is ``slider``, ``iad-x``, ``iad-y`` or ``section5``; ``columns`` holds
-    :data:`TIMELINE_COLUMNS` (``eta`` is the ratio applied: ``held_eta`` throughout
-    when ``controlled`` is false, while ``index`` still shows what the observer saw).
-    """
+    """One run: its :data:`TIMELINE_COLUMNS`, a row per control period (``eta`` as applied,
+    ``held_eta`` without the controller), and what produced it."""
 
     plant: str
     scenario: str
     strategy: str
-    controlled: bool
     config: ObserverConfig
     columns: Mapping[str, np.ndarray]
     held_eta: float | None = 1.0
+
+    @property
+    def controlled(self) -> bool:
+        """Whether the observer's eta was applied."""
+        return self.held_eta is None
 
     def __len__(self) -> int:
         return int(self.columns["time"].shape[0])
@@ -117,15 +112,9 @@ class SimulationRun:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.columns[name]
 
-    def to_frame(self) -> pd.DataFrame:
-        """The timeline as a DataFrame with :data:`TIMELINE_COLUMNS`."""
-        import pandas as pd
-
-        return pd.DataFrame({name: self.columns[name] for name in TIMELINE_COLUMNS})
-
 
 def default_arm(plant: str, scenario: str) -> HumanArm:
-    """The operator's arm: relaxed for free motion, stiff otherwise (docs/simulate.md)."""
+    """Relaxed for free motion, stiff otherwise (docs/simulate.md)."""
     if scenario == "free-move":
         return HumanArm(mass=0.8, stiffness=300.0, damping=15.0, tremor=0.1)
     damping = 100.0 if plant == "iad" else 150.0
@@ -152,23 +141,15 @@ def intention(scenario: str, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def force_profile(time: np.ndarray) -> np.ndarray:
-    """The open-loop force input of Fig. 8, N (its numbers chosen: docs/simulate.md).
-
-    Low-frequency sine 0-13 s (20 N at 0.25 Hz), constant 10 N 13-20 s,
-    high-frequency sine 20-30 s (20 N at 8 Hz about 10 N), constant 10 N after.
-    """
+    """The open-loop force input of Fig. 8, N: 20 N at 0.25 Hz to 13 s, 10 N to 20 s, 20 N at
+    8 Hz about 10 N to 30 s, then 10 N (docs/simulate.md)."""
     low = 20.0 * np.sin(2.0 * math.pi * 0.25 * time)
     high = 10.0 + 20.0 * np.sin(2.0 * math.pi * 8.0 * (time - 20.0))
     return np.select([time < 13.0, time < 20.0, time < 30.0], [low, 10.0, high], 10.0)
 
 
-class Section5Gains(NamedTuple):
-    """What a strategy sets for one step of the Fig. 7 loop."""
-
-    controller: PDController
-    mass: float
-    damping: float
-    added_damping: float
+#: What a strategy sets for one step of the Fig. 7 loop: the controller, ``m``, ``c``, ``D``.
+Section5Gains = tuple[PDController, float, float, float]
 
 
 def _blend(eta: float, at_one: float, at_zero: float) -> float:
@@ -193,18 +174,15 @@ def section5_strategy(
     """``eta -> Section5Gains`` for the Fig. 7 plant."""
     m, c = plant.mass, plant.damping
     if strategy == "gain":
-        return lambda eta: Section5Gains(CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
+        return lambda eta: (CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
     if strategy == "admittance":
-        return lambda eta: Section5Gains(
-            CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0
-        )
+        return lambda eta: (CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0)
     if strategy == "damping":
-        return lambda eta: Section5Gains(CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
+        return lambda eta: (CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
     raise unknown_choice("strategy", strategy, STRATEGIES)
 
 
 def _check_bounded(k: int, dt: float, **state: float) -> None:
-    """DataError once a velocity leaves :data:`VELOCITY_BOUND`: the run went unstable."""
     if abs(state["velocity"]) < VELOCITY_BOUND and abs(state["desired_velocity"]) < VELOCITY_BOUND:
         return
     shown = ", ".join(f"{name} = {number(value)}" for name, value in state.items())
@@ -225,13 +203,8 @@ def run_axis(
     steps: int,
     seed: int | None,
 ) -> dict[str, np.ndarray]:
-    """The timeline's columns of one axis held by a person, with the observer in the loop.
-
-    ``held_eta`` None applies the observer's ``eta``; a number is applied instead
-    (the observer still runs). For ``profile`` ``arm`` is zeros and the force
-    profile is the applied force. DataError when a velocity leaves
-    :data:`VELOCITY_BOUND`.
-    """
+    """The columns of one axis held by a person (for ``profile``: pushed by the force profile),
+    the observer in the loop, its eta applied unless ``held_eta`` is."""
     dt = plant.sample_period
     time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
@@ -271,7 +244,7 @@ def run_section5(
     held_eta: float | None,
     steps: int,
 ) -> dict[str, np.ndarray]:
-    """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5 (as :func:`run_axis`)."""
+    """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5."""
     dt = plant.sample_period
     time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
     forces = force_profile(time)
