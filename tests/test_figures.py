@@ -51,7 +51,7 @@ from vibtool.tuning.result import LogSurvey, LogTuning
 
 TECNALIA = "tecnalia-force/Trial_3.csv"  # GPL: only in ../shared (realdata skips without it)
 PANDA = "panda-comanip/symbol17_rec2.csv"
-#: ``analyze`` has the figure's options (cli/plots.py, wired in cli/analyze.py).
+#: ``analyze`` has the figure's options (cli/options.py, wired in cli/analyze.py).
 WIRED = {"no_extrema", "start", "end"} <= {p.name for p in analyze_command.params}
 needs_wiring = pytest.mark.skipif(not WIRED, reason="analyze has no --no-extrema/--start/--end")
 SHADE = 1.0 - SHADE_ALPHA * (1.0 - np.array(to_rgb(SHADE_COLOR)))  # the tint over white

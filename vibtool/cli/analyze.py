@@ -9,26 +9,27 @@ from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import exact, number, number_over
 from .flags import flag_of, spelled
 from .options import (
     FINITE,
+    LOG_TIMES,
     BaselineOptions,
     LogOptions,
     ObserverOptions,
+    PlotOptions,
     baseline_options,
     labels_option,
     log_options,
     observer_options,
     output_options,
+    plot_options,
 )
-from .plots import PlotOptions, plot_options
-from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
+from .session import EXIT_FAILED, Session, exceeded, pass_session, stdout_is_terminal
 
 if TYPE_CHECKING:
     from ..analysis.plan import OutputPlan
     from ..analysis.reports import AnalysisReport
-    from ..baselines.spectral import SpectralConfig
+    from ..observer.config import ObserverConfig
     from ..outputs.plotting import FigureOptions
     from ..series.request import SignalRequest
     from ..survey.configs import SignalConfigs
@@ -116,8 +117,8 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     "--calm",
     multiple=True,
     metavar="T0:T1",
-    help="Judge the run on a segment of normal use (s, the log's times as the summary gives them; "
-    "repeat for several): eta must stay 1. Exit 1 if it does not.",
+    help=f"Judge the run on a segment of normal use ({LOG_TIMES}; repeat for several): "
+    "eta must stay 1. Exit 1 if it does not.",
 )
 @click.option(
     "--vibrating",
@@ -210,7 +211,7 @@ def analyze(
           --calm 0:0.6 --vibrating 3.9:4.6
       vibtool analyze --labels held_out.csv --signal Fz --config tuned.toml
     """
-    from ..analysis.plan import check_baseline_plan
+    from ..analysis.plan import check_baseline_plan, check_signals, plan_outputs
     from ..readers import keep_open
 
     click.get_current_context().with_resource(keep_open())  # each log is opened once a run
@@ -219,17 +220,25 @@ def analyze(
     if log is None:
         raise click.UsageError("give a log (FILE or -), or --labels TABLE")
     signals = log_opts.signals
-    _check_options(signals, stream, foxglove, calm, vibrating, observer)
+    if foxglove is not None and not stream:
+        raise click.UsageError("--foxglove serves a stream live; add --stream")
+    if (calm or vibrating) and (stream or observer != "time"):
+        raise click.UsageError(
+            "--calm/--vibrating judge the time observer on a whole log; drop --stream "
+            "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
+        )
+    check_signals(signals, observer=observer, stream=stream)
     spectral = baseline_opts.spectral()
-    configs = _configs(observer_opts)
+    configs = observer_opts.configs()
     figure = plot_opts.figure(plot)
     # one signal (or none: the reader chooses) for a stream and the baselines
     one = signals[0] if signals and (stream or observer != "time") else None
     request = log_opts.request(signal=one)
     terminal = stdout_is_terminal()
-    plan = _plan(
-        log, fmt, output, summary, summary_output, extrema, plot, stream, merge_into, force
-    )
+    plan = plan_outputs(
+        log, fmt=fmt, output=output, extrema=extrema, plot=plot, overwrite=force, stream=stream,
+        terminal=terminal, merge_into=merge_into, summary=summary, summary_output=summary_output,
+    )  # fmt: skip
     check_baseline_plan(
         observer,
         plan,
@@ -239,26 +248,52 @@ def analyze(
     )
     shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
     if observer != "time":
-        return _baseline(
-            session, log, request, observer, baseline_opts, spectral, plan, shows_summary,
-            fail_above,
-        )  # fmt: skip
+        from ..analysis.baselines import analyze_passivity, analyze_spectral
+
+        if observer == "passivity":
+            baseline = analyze_passivity(
+                log, request, baseline_opts.force_column, baseline_opts.velocity_column, plan,
+                sys.stdout.buffer, velocity_floor=baseline_opts.velocity_floor,
+            )  # fmt: skip
+        else:
+            baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
+        _notes(session, baseline.notes)
+        if shows_summary:
+            click.echo(baseline.text, nl=False)
+        if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
+            session.tell(exceeded("spectral index", baseline.peak, fail_above))
+            return EXIT_FAILED
+        return 0
     if stream:
-        report = _stream(
-            session, log, request, configs, one, plan, shows_summary, fail_above, foxglove,
-            log_opts.unit,
-        )  # fmt: skip
-        reports, notes = [report], report.notes
+        config = configs.for_signal(one or "")  # a stream's one signal: its table's config
+        reports = [
+            _stream(
+                session,
+                log,
+                request,
+                config,
+                plan,
+                shows_summary,
+                fail_above,
+                foxglove,
+                log_opts.unit,
+            )
+        ]
+        notes = reports[0].notes
     else:
         reports, notes = _offline(
             session, log, request, log_opts, configs, plan, terminal, calm, vibrating, figure
         )
-    for note in notes:
-        session.tell(f"Note: {spelled(note)}")
+    _notes(session, notes)
     printed = "summary" in plan and plan.summary is None  # --summary: it was the output
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
+
+
+def _notes(session: Session, notes: Sequence[str]) -> None:
+    for note in notes:
+        session.tell(f"Note: {spelled(note)}")
 
 
 #: What ``analyze --labels`` leaves out: it writes no timeline, only its judgement.
@@ -269,10 +304,7 @@ NOT_WITH_LABELS = (
 
 
 def _labels(
-    session: Session,
-    labels: str,
-    log_opts: LogOptions,
-    observer_opts: ObserverOptions,
+    session: Session, labels: str, log_opts: LogOptions, observer_opts: ObserverOptions
 ) -> int:
     """``analyze --labels``: judge the run on every log of a labels table; the exit status."""
     from click.core import ParameterSource
@@ -285,108 +317,17 @@ def _labels(
         if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
             flag = "FILE" if name == "log" else flag_of(name)
             raise click.UsageError(f"--labels judges the logs it names; drop {flag}")
-    configs = _configs(observer_opts)
+    configs = observer_opts.configs()
     config = configs.default if not configs.patterns else configs
     judged = judge_labels(read_labels(labels), log_opts.request(), log_opts.signals, config)
     return EXIT_FAILED if _said_judged(session, judged, click.echo) else 0
-
-
-def _plan(
-    log: str,
-    fmt: str | None,
-    output: str | None,
-    summary: bool,
-    summary_output: str | None,
-    extrema: str | None,
-    plot: str | None,
-    stream: bool,
-    merge_into: str | None,
-    force: bool,
-) -> OutputPlan:
-    """Every output of the analysis, checked before any work (:func:`plan_outputs`)."""
-    from ..analysis.plan import plan_outputs
-
-    return plan_outputs(
-        log,
-        fmt=fmt,
-        output=output,
-        extrema=extrema,
-        plot=plot,
-        overwrite=force,
-        stream=stream,
-        terminal=stdout_is_terminal(),
-        merge_into=merge_into,
-        summary=summary,
-        summary_output=summary_output,
-    )
-
-
-def _check_options(
-    signals: Sequence[str],
-    stream: bool,
-    foxglove: str | None,
-    calm: tuple[str, ...],
-    vibrating: tuple[str, ...],
-    observer: str,
-) -> None:
-    """Refuse options that do not go together, before anything is read."""
-    from ..analysis.plan import check_signals
-
-    if foxglove is not None and not stream:
-        raise click.UsageError("--foxglove serves a stream live; add --stream")
-    if (calm or vibrating) and (stream or observer != "time"):
-        raise click.UsageError(
-            "--calm/--vibrating judge the time observer on a whole log; drop --stream "
-            "(for the baselines on segments: vibtool compare LOG --calm ... --vibrating ...)"
-        )
-    check_signals(signals, observer=observer, stream=stream)
-
-
-def _baseline(
-    session: Session,
-    log: str,
-    request: SignalRequest,
-    observer: str,
-    baseline_opts: BaselineOptions,
-    spectral: SpectralConfig,
-    plan: OutputPlan,
-    shows_summary: bool,
-    fail_above: float | None,
-) -> int:
-    """Run one of the paper's baselines (passivity or spectral); the exit status."""
-    from ..analysis.baselines import analyze_passivity, analyze_spectral
-
-    if observer == "passivity":
-        baseline = analyze_passivity(
-            log,
-            request,
-            baseline_opts.force_column,
-            baseline_opts.velocity_column,
-            plan,
-            sys.stdout.buffer,
-            velocity_floor=baseline_opts.velocity_floor,
-        )
-    else:
-        baseline = analyze_spectral(log, request, spectral, plan, sys.stdout.buffer)
-    for note in baseline.notes:
-        session.tell(f"Note: {spelled(note)}")
-    if shows_summary:
-        click.echo(baseline.text, nl=False)
-    if fail_above is not None and baseline.peak is not None and baseline.exceeds(fail_above):
-        session.tell(
-            f"vibtool: spectral index {number_over(baseline.peak, fail_above)} exceeds "
-            f"--fail-above {exact(fail_above)}"
-        )
-        return EXIT_FAILED
-    return 0
 
 
 def _stream(
     session: Session,
     log: str,
     request: SignalRequest,
-    configs: SignalConfigs,
-    one: str | None,
+    config: ObserverConfig,
     plan: OutputPlan,
     shows_summary: bool,
     fail_above: float | None,
@@ -406,8 +347,6 @@ def _stream(
             if parse_address(foxglove)[1] == 0:  # any free port: say which
                 session.tell(f"vibtool: live view on {live.url}")
         try:
-            # a stream has one signal: its table's config, as a survey looks it up
-            config = configs.for_signal(one or "")
             return analyze_stream(
                 log, request, config, plan, sys.stdout.buffer, fail_above=fail_above, live=live,
                 unit=unit,
@@ -435,18 +374,9 @@ def _offline(
 
     config = configs.default if not configs.patterns else configs
     several = analyze_signals(
-        log,
-        request,
-        log_opts.signals,
-        config,
-        plan,
-        sys.stdout.buffer,
-        calm=calm,
-        vibrating=vibrating,
-        figure=figure,
-        flag=flag_of,
-        unit=log_opts.unit,
-    )
+        log, request, log_opts.signals, config, plan, sys.stdout.buffer, calm=calm,
+        vibrating=vibrating, figure=figure, flag=flag_of, unit=log_opts.unit,
+    )  # fmt: skip
     reports = list(several.reports)
     # a table of --config that named none of the signals: probably misspelt
     configs.unmatched((r.summary.signal for r in reports), warn=True)
@@ -456,15 +386,6 @@ def _offline(
             doc = several.document
             session.shown([*doc["warnings"], *(w for s in doc["signals"] for w in s["warnings"])])
     return reports, several.notes
-
-
-def _configs(observer_opts: ObserverOptions) -> SignalConfigs:
-    """The configs by signal: a --config file may hold tables per signal ([signal."PATTERN"])."""
-    from ..survey.configs import load_signal_configs
-
-    return load_signal_configs(
-        observer_opts.config, observer_opts.preset, **observer_opts.overrides
-    )
 
 
 def _said_judged(
@@ -499,9 +420,6 @@ def _status(session: Session, reports: list[AnalysisReport], fail_above: float |
         s = over[0].summary
         of = f" of {s.signal}" if several else ""
         more = f" ({len(over)} of {len(reports)} signals exceed it)" if several else ""
-        session.tell(
-            f"vibtool: index{of} {number_over(s.peak_index, fail_above)} at "
-            f"t = {number(s.peak_index_time_s, 12)} s exceeds --fail-above {exact(fail_above)}{more}"
-        )
+        session.tell(exceeded(f"index{of}", s.peak_index, fail_above, s.peak_index_time_s, more))
         return EXIT_FAILED
     return 0

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import click
 
-from ..errors import exact, number, number_over
 from .options import FINITE, Number, ObserverOptions, observer_options, output_options
-from .session import EXIT_FAILED, Session, pass_session
+from .session import EXIT_FAILED, Session, exceeded, pass_session
 
 __all__ = ["node"]
 
@@ -119,11 +118,8 @@ def node(
       ros2 param set /vibtool v_min 20
     """
     from ..node.ros import NodeOptions, run_node
-    from ..survey.configs import load_signal_configs
 
-    configs = load_signal_configs(
-        observer_opts.config, observer_opts.preset, **observer_opts.overrides
-    )
+    configs = observer_opts.configs()
     session.go_live()  # a node runs until stopped: say things as they happen
     result = run_node(
         NodeOptions(
@@ -143,10 +139,7 @@ def node(
     )
     if result.reason == "fail_above":
         assert result.index is not None and result.time is not None and fail_above is not None
-        session.tell(
-            f"vibtool: index of {result.signal} {number_over(result.index, fail_above)} at "
-            f"t = {number(result.time, 12)} s exceeds --fail-above {exact(fail_above)}"
-        )
+        session.tell(exceeded(f"index of {result.signal}", result.index, fail_above, result.time))
         return EXIT_FAILED
     session.tell(f"vibtool node: stopped by {result.reason} after {result.messages} messages")
     return 0

@@ -1,89 +1,127 @@
 """The option groups commands share, each handed to the command as one typed value.
 
-A group decorator adds its click options, whose destinations are the library's
-own argument names, and takes their values back out of the command's keyword
-arguments: the command receives one object (:class:`LogOptions`,
-:class:`ObserverOptions`, :class:`BaselineOptions`) that builds the library's
-request or config when the command asks for it. The command chooses that
-moment, so which of several bad options is reported first does not depend on
-the order of the decorators.
+A group adds its click options, whose destinations are the library's own argument
+names, and takes their values back out of the command's keyword arguments: the
+command receives one object that builds the library's request or config when the
+command asks for it, so which of several bad options is reported first does not
+depend on the order of the decorators.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
+from ..errors import number, quote
 from ..observer.config import LIMIT_UNITS, PRESETS
 from ..series.request import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
-from .values import FINITE, SEED, WHOLE, Number
 
 if TYPE_CHECKING:
     from ..baselines.spectral import SpectralConfig
     from ..observer.config import ObserverConfig
+    from ..outputs.plotting import FigureOptions
     from ..series.request import SignalRequest
-
-__all__ = [
-    "FINITE",
-    "SEED",
-    "WHOLE",
-    "BaselineOptions",
-    "Number",
-    "LogOptions",
-    "ObserverOptions",
-    "baseline_options",
-    "labels_option",
-    "log_options",
-    "observer_options",
-    "option_group",
-    "output_options",
-    "ros_distro_option",
-]
+    from ..survey.configs import SignalConfigs
 
 F = TypeVar("F", bound=Callable[..., Any])
+Decorator = Callable[[Any], Any]
 
+
+class Number(click.ParamType):
+    """A number option (``float`` or ``int``) that refuses NaN and the infinities (unless
+    ``infinity``: ``--force-limit inf``), and optionally bounds it (inclusive).
+
+    ``click``'s ``float`` takes ``nan`` and ``inf`` (and ``FloatRange`` lets NaN
+    through its comparisons): ``--fail-above nan`` could never trip. Ranges the
+    library checks with its own message are left to it. Every numeric option of
+    every command is one of these (``tests/test_hostile_options.py``).
+    """
+
+    def __init__(
+        self,
+        kind: type[float] | type[int] = float,
+        low: float | None = None,
+        high: float | None = None,
+        *,
+        infinity: bool = False,
+    ) -> None:
+        self.kind = kind
+        self.low, self.high = low, high
+        self.infinity = infinity
+        # the metavar click shows in --help, as for its own float and int
+        self.name = "float" if kind is float else "integer"
+
+    def _range(self) -> str:
+        if self.low is not None and self.high is not None:
+            return f"from {number(self.low)} to {number(self.high)}"
+        if self.low is not None:
+            return f">= {number(self.low)}"
+        assert self.high is not None
+        return f"<= {number(self.high)}"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        """The value as ``kind``; a usage error naming the option and the text otherwise."""
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            result: float | int = value  # a default, or a value given in Python
+            shown = repr(value)
+        else:
+            text = str(value).strip()
+            shown = quote(text)
+            try:
+                result = self.kind(text)
+            except (ValueError, OverflowError):  # not a number, or over 4300 digits
+                if text.lstrip("+-").isdigit():
+                    self.fail(f"{shown} has more digits than a number can be read with", param, ctx)
+                noun = "number" if self.kind is float else "whole number"
+                self.fail(f"{shown} is not a {noun}", param, ctx)
+        if isinstance(result, float) and not math.isfinite(result):
+            if not (self.infinity and result == math.inf):
+                hint = " (or inf)" if self.infinity else ""
+                self.fail(f"{shown} is not a finite number{hint}", param, ctx)
+        elif (self.low is not None and result < self.low) or (
+            self.high is not None and result > self.high
+        ):
+            self.fail(f"{shown} is not {self._range()}", param, ctx)
+        return result
+
+
+#: Any finite number: what every float option takes unless it says otherwise.
+FINITE = Number()
+#: Any whole number.
+WHOLE = Number(int)
+#: A noise seed: numpy takes whole numbers from 0.
+SEED = Number(int, 0)
 # baselines.spectral.WINDOWS lives in a module that loads numpy, and `vibtool --help`
 # must start fast: the same list, which a test holds equal.
-#: Windows of the spectral observer's FFT.
 FFT_TAPERS = ("hann", "rectangular")
-#: One option: its destination (the name the library gives the value) and its decorator.
-Option = tuple[str, Callable[[Any], Any]]
+#: Help of the options that take a time of the log.
+LOG_TIMES = "s, the log's times as the summary gives them"
 
 
 def option_group(
-    into: str, make: Callable[[dict[str, Any]], object], options: Sequence[Option]
+    into: str, make: Callable[[dict[str, Any]], object], *options: Decorator
 ) -> Callable[[F], F]:
-    """Add ``options`` to a command, which receives ``make(their values)`` as ``into``.
-
-    Parameters
-    ----------
-    into : str
-        The command's parameter that receives the built value.
-    make : callable
-        Builds that value from the options' values, keyed by destination.
-    options : sequence of (str, decorator)
-        Each option's destination and its ``click.option`` decorator, in the
-        order ``--help`` lists them.
-
-    Returns
-    -------
-    decorator
-        Applies to the command function, below ``@click.command``.
-    """
+    """Add ``options`` (``click.option`` decorators, in ``--help`` order) to a command,
+    which receives ``make({destination: value})`` as its parameter ``into``."""
 
     def decorate(func: F) -> F:
+        names: list[str] = []
+
         @functools.wraps(func)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
-            values = {name: kwargs.pop(name) for name, _ in options}
+            values = {name: kwargs.pop(name) for name in names}
             return func(*args, **{into: make(values)}, **kwargs)
 
         decorated: Any = wrapper
-        for _, option in reversed(options):
+        for option in reversed(options):
             decorated = option(decorated)
+        # click appends each option it makes to the function's __click_params__
+        names.extend(p.name for p in decorated.__click_params__[-len(options) :])
         return decorated
 
     return decorate
@@ -91,18 +129,8 @@ def option_group(
 
 @dataclass(frozen=True)
 class LogOptions:
-    """How to read the signal from a log, as the options gave it.
-
-    Attributes
-    ----------
-    fields : mapping
-        :class:`~vibtool.series.request.SignalRequest` fields by name.
-    signals : tuple of str
-        Every ``--signal`` given, names and patterns, where it repeats
-        (``log_options(repeat_signal=True)``); empty otherwise or when none was given.
-    unit : str or None
-        ``--unit``: the signal's unit where its column names none.
-    """
+    """How to read the signal from a log: :class:`~vibtool.series.request.SignalRequest`
+    ``fields``, every ``--signal`` where it repeats (``signals``), and ``--unit``."""
 
     fields: Mapping[str, Any]
     signals: tuple[str, ...] = ()
@@ -115,6 +143,15 @@ class LogOptions:
         return SignalRequest(**{**self.fields, **extra})
 
 
+def ros_distro_option() -> Decorator:
+    """``--ros-distro``: the message types to assume for bags without definitions."""
+    return click.option(
+        "--ros-distro",
+        help="Bags without type definitions: the ROS distribution "
+        "whose message types to assume [default: humble].",
+    )
+
+
 def log_options(
     signal_help: str,
     *,
@@ -124,131 +161,78 @@ def log_options(
     repeat_signal: bool = False,
     unit: bool = False,
 ) -> Callable[[F], F]:
-    """The options that say how to read a signal from a log, passed as ``log_opts``.
-
-    Parameters
-    ----------
-    signal_help : str
-        Help of ``--signal``, which differs between commands.
-    rate, resample, ros2_csv : bool
-        Whether the command has ``--rate``, ``--resample`` and ``--ros2-csv``.
-    repeat_signal : bool
-        ``--signal`` may repeat and take patterns: :attr:`LogOptions.signals`
-        holds them all (``fields["signal"]`` is then None).
-    unit : bool
-        Whether the command has ``--unit`` (:attr:`LogOptions.unit`).
-
-    Returns
-    -------
-    decorator
-        Gives the command ``log_opts: LogOptions``.
-    """
-    signal = (
-        click.option("--signal", "signal", multiple=True, metavar="PATTERN", help=signal_help)
-        if repeat_signal
-        else click.option("--signal", "signal", help=signal_help)
-    )
+    """The options that say how to read a signal from a log, passed as ``log_opts``
+    (:class:`LogOptions`); the flags say which optional ones the command has, and
+    whether ``--signal`` repeats and takes patterns (``LogOptions.signals``)."""
 
     def make(values: dict[str, Any]) -> LogOptions:
         given = values.pop("unit", None)
         if not repeat_signal:
             return LogOptions(values, unit=given)
-        signals = tuple(values.pop("signal") or ())
-        return LogOptions({**values, "signal": None}, signals, given)
+        return LogOptions({**values, "signal": None}, tuple(values["signal"]), given)
 
-    options: list[Option | None] = [
-        ("signal", signal),
-        ("time", click.option("--time", "time", help="Time column (name or 1-based position).")),
-        (
-            "time_unit",
-            click.option(
-                "--time-unit",
-                type=click.Choice(TIME_UNITS),
-                default="auto",
-                show_default=True,
-                help="Unit of the time column.",
-            ),
+    metavar: dict[str, Any] = {"multiple": True, "metavar": "PATTERN"} if repeat_signal else {}
+    options = [
+        click.option("--signal", "signal", help=signal_help, **metavar),
+        click.option("--time", "time", help="Time column (name or 1-based position)."),
+        click.option(
+            "--time-unit",
+            type=click.Choice(TIME_UNITS),
+            default="auto",
+            show_default=True,
+            help="Unit of the time column.",
         ),
-        (
-            "rate",
-            click.option(
-                "--rate", type=FINITE, help="Sample rate (Hz) when there is no time column."
-            ),
-        )
+        click.option("--rate", type=FINITE, help="Sample rate (Hz) when there is no time column.")
         if rate
         else None,
-        (
+        click.option(
+            "--nan",
             "nan",
-            click.option(
-                "--nan",
-                "nan",
-                type=click.Choice(NAN_POLICIES),
-                default="error",
-                show_default=True,
-                help="What to do with NaN or missing values.",
-            ),
+            type=click.Choice(NAN_POLICIES),
+            default="error",
+            show_default=True,
+            help="What to do with NaN or missing values.",
         ),
-        (
-            "resample",
-            click.option(
-                "--resample", is_flag=True, help="Put irregular samples on a uniform grid."
-            ),
-        )
+        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
         if resample
         else None,
-        (
-            "dedupe",
-            click.option(
-                "--dedupe",
-                is_flag=True,
-                help="Drop samples that repeat the previous time and value (logged twice).",
-            ),
+        click.option(
+            "--dedupe",
+            is_flag=True,
+            help="Drop samples that repeat the previous time and value (logged twice).",
         ),
-        (
-            "time_source",
-            click.option(
-                "--time-source",
-                type=click.Choice(TIME_SOURCES),
-                default="auto",
-                show_default=True,
-                help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
-                "the message was logged (auto: the header where there is one).",
-            ),
+        click.option(
+            "--time-source",
+            type=click.Choice(TIME_SOURCES),
+            default="auto",
+            show_default=True,
+            help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
+            "the message was logged (auto: the header where there is one).",
         ),
-        ("ros_distro", ros_distro_option()),
-        (
+        ros_distro_option(),
+        click.option(
+            "--ros2-csv",
             "ros2_csv",
-            click.option(
-                "--ros2-csv",
-                "ros2_csv",
-                metavar="TYPE",
-                help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
-                "geometry_msgs/msg/WrenchStamped); --signal names a field.",
-            ),
+            metavar="TYPE",
+            help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
+            "geometry_msgs/msg/WrenchStamped); --signal names a field.",
         )
         if ros2_csv
         else None,
-        ("unit", UNIT_OPTION) if unit else None,
+        click.option(
+            "--unit",
+            metavar="UNIT",
+            help="The signal's unit where its column names none (e.g. N): figures and the "
+            "summary give it, and the index unit/s.",
+        )
+        if unit
+        else None,
     ]
-    return option_group("log_opts", make, [o for o in options if o is not None])
+    return option_group("log_opts", make, *(o for o in options if o is not None))
 
 
-UNIT_OPTION = click.option(
-    "--unit",
-    metavar="UNIT",
-    help="The signal's unit where its column names none (e.g. N): figures and the summary "
-    "give it, and the index unit/s.",
-)
-
-
-def labels_option(what: str) -> Callable[[F], F]:
-    """``--labels TABLE``: calm and vibrating segments of one or several logs (``what`` they do).
-
-    Returns
-    -------
-    decorator
-        A ``click.option`` with destination ``labels``.
-    """
+def labels_option(what: str) -> Decorator:
+    """``--labels TABLE``: calm and vibrating segments of one or several logs (``what`` they do)."""
     return click.option(
         "--labels",
         type=click.Path(dir_okay=False),
@@ -258,50 +242,29 @@ def labels_option(what: str) -> Callable[[F], F]:
     )
 
 
-def ros_distro_option() -> Callable[[F], F]:
-    """``--ros-distro``: the message types to assume for bags without definitions.
-
-    Returns
-    -------
-    decorator
-        A ``click.option`` with destination ``ros_distro``.
-    """
-    return click.option(
-        "--ros-distro",
-        help="Bags without type definitions: the ROS distribution "
-        "whose message types to assume [default: humble].",
-    )
-
-
 @dataclass(frozen=True)
 class ObserverOptions:
-    """The observer's parameters as the options gave them.
-
-    Attributes
-    ----------
-    config : str or None
-        ``--config`` file.
-    preset : str or None
-        ``--preset`` name.
-    overrides : mapping
-        :class:`~vibtool.observer.config.ObserverConfig` fields by name; None where unset.
-    """
+    """The observer's parameters as the options gave them: ``--config``, ``--preset`` and
+    :class:`~vibtool.observer.config.ObserverConfig` ``overrides`` (None where unset)."""
 
     config: str | None
     preset: str | None
     overrides: Mapping[str, Any]
 
     def resolve(self, default_preset: str | None = None) -> ObserverConfig:
-        """The config to run with (:func:`~vibtool.observer.config.resolve_config`).
-
-        ``default_preset`` applies when neither ``--config`` nor ``--preset`` was given.
-        """
+        """The config to run with; ``default_preset`` without ``--config`` and ``--preset``."""
         from ..observer.config import resolve_config
 
         preset = self.preset
         if self.config is None and preset is None:
             preset = default_preset
         return resolve_config(self.config, preset, **self.overrides)
+
+    def configs(self) -> SignalConfigs:
+        """The configs by signal: a --config file may hold tables per signal pattern."""
+        from ..survey.configs import load_signal_configs
+
+        return load_signal_configs(self.config, self.preset, **self.overrides)
 
 
 #: The single-value overrides of the observer: (flag, ObserverConfig field, help).
@@ -322,76 +285,37 @@ OBSERVER_FLAGS = (
     ),
 )
 
-
-def _observer(values: dict[str, Any]) -> ObserverOptions:
-    return ObserverOptions(values.pop("config"), values.pop("preset"), values)
-
-
-def observer_options(func: F) -> F:
-    """Add ``--config``, ``--preset`` and :data:`OBSERVER_FLAGS`, passed as ``observer_opts``.
-
-    Parameters
-    ----------
-    func : callable
-        The command function; it takes ``observer_opts: ObserverOptions``.
-
-    Returns
-    -------
-    callable
-        The command function with the options.
-    """
-    options: list[Option] = [
-        (
-            "config",
-            click.option(
-                "--config",
-                "config",
-                type=click.Path(dir_okay=False),
-                default=None,
-                help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
-            ),
-        ),
-        (
-            "preset",
-            click.option(
-                "--preset",
-                "preset",
-                type=click.Choice(list(PRESETS)),
-                default=None,
-                help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
-            ),
-        ),
-    ]
-    options += [
-        (dest, click.option(flag, dest, type=FINITE, default=None, help=text))
-        for flag, dest, text in OBSERVER_FLAGS
-    ]
-    unit = click.option(
+observer_options = option_group(
+    "observer_opts",
+    lambda values: ObserverOptions(values.pop("config"), values.pop("preset"), values),
+    click.option(
+        "--config",
+        "config",
+        type=click.Path(dir_okay=False),
+        help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
+    ),
+    click.option(
+        "--preset",
+        "preset",
+        type=click.Choice(list(PRESETS)),
+        help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
+    ),
+    *(click.option(flag, dest, type=FINITE, help=text) for flag, dest, text in OBSERVER_FLAGS),
+    click.option(
         "--limit-unit",
         "limit_unit",
         type=click.Choice(LIMIT_UNITS),
-        default=None,
         help="How --rise-limit/--fall-limit are read: index units per second (default), per "
         "sample, lambda index units per second (scaled), or a fraction per second of the larger "
         "of the index and its target (relative); see docs/rate-limits.md.",
-    )
-    options.append(("limit_unit", unit))
-    return option_group("observer_opts", _observer, options)(func)
+    ),
+)
 
 
 @dataclass(frozen=True)
 class BaselineOptions:
-    """The options of the two baselines the paper's observer is judged against.
-
-    Attributes
-    ----------
-    force_column, velocity_column : str or None
-        Passivity: the port's force (N) and velocity (m/s) columns.
-    velocity_floor : float
-        Passivity: no damping below this speed (m/s).
-    spectral_fields : mapping
-        :class:`~vibtool.baselines.spectral.SpectralConfig` fields by name.
-    """
+    """The options of the two baselines: the passivity port's columns and velocity floor
+    (m/s), and :class:`~vibtool.baselines.spectral.SpectralConfig` ``spectral_fields``."""
 
     force_column: str | None
     velocity_column: str | None
@@ -432,79 +356,90 @@ SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
     ),
 )
 
-
-def _baselines(values: dict[str, Any]) -> BaselineOptions:
-    return BaselineOptions(
-        force_column=values.pop("force_column"),
-        velocity_column=values.pop("velocity_column"),
-        velocity_floor=values.pop("velocity_floor"),
-        spectral_fields=values,
-    )
-
-
-def baseline_options(func: F) -> F:
-    """Add the passivity and spectral baselines' options, passed as ``baseline_opts``.
-
-    Parameters
-    ----------
-    func : callable
-        The command function; it takes ``baseline_opts: BaselineOptions``.
-
-    Returns
-    -------
-    callable
-        The command function with the options.
-    """
-    options: list[Option] = [
-        (
-            "force_column",
-            click.option(
-                "--force-column",
-                metavar="COL",
-                help="passivity: force on the robot at the port (N), same time "
-                "column; name or 1-based position.",
-            ),
-        ),
-        (
-            "velocity_column",
-            click.option(
-                "--velocity-column",
-                metavar="COL",
-                help="passivity: velocity at the port (m/s); name or 1-based position.",
-            ),
-        ),
-    ]
-    options += [
-        (dest, click.option(flag, dest, type=kind, default=default, show_default=True, help=text))
+baseline_options = option_group(
+    "baseline_opts",
+    lambda values: BaselineOptions(
+        values.pop("force_column"),
+        values.pop("velocity_column"),
+        values.pop("velocity_floor"),
+        values,
+    ),
+    click.option(
+        "--force-column",
+        metavar="COL",
+        help="passivity: force on the robot at the port (N), same time "
+        "column; name or 1-based position.",
+    ),
+    click.option(
+        "--velocity-column",
+        metavar="COL",
+        help="passivity: velocity at the port (m/s); name or 1-based position.",
+    ),
+    *(
+        click.option(flag, dest, type=kind, default=default, show_default=True, help=text)
         for flag, dest, kind, default, text in SPECTRAL_FLAGS
-    ]
-    options.append(
-        (
-            "velocity_floor",
-            click.option(
-                "--velocity-floor",
-                "velocity_floor",
-                type=FINITE,
-                default=1e-6,
-                show_default=True,
-                help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
-            ),
-        )
-    )
-    return option_group("baseline_opts", _baselines, options)(func)
+    ),
+    click.option(
+        "--velocity-floor",
+        "velocity_floor",
+        type=FINITE,
+        default=1e-6,
+        show_default=True,
+        help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
+    ),
+)
 
 
-def output_options(func: F) -> F:
-    """Add ``--force`` (overwrite existing output files), passed as ``force: bool``.
+@dataclass(frozen=True)
+class PlotOptions:
+    """``no_extrema``, ``start`` and ``end`` as given (None: not given)."""
 
-    Parameters
-    ----------
-    func : callable
-        The command function.
+    no_extrema: bool
+    start: float | None
+    end: float | None
 
-    Returns
-    -------
-    callable
-        The command function with the option.
-    """
-    return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
+    def figure(self, plot: str | None) -> FigureOptions | None:
+        """The library's figure options for the ``--plot`` file, None without one.
+
+        Asked for before any work, so that figure options without ``--plot``
+        (a usage error) or a bad stretch of time (ConfigError) fail first.
+        """
+        if plot is None:
+            given = [f for f, v in zip(PLOT_FLAGS, vars(self).values()) if v not in (None, False)]
+            if given:
+                verb = "changes" if len(given) == 1 else "change"
+                raise click.UsageError(
+                    f"{' and '.join(given)} {verb} the figure; add --plot FILE.png to draw one"
+                )
+            return None
+        from ..outputs.plotting import FigureOptions
+
+        return FigureOptions(extrema=not self.no_extrema, start=self.start, end=self.end)
+
+
+PLOT_FLAGS = ("--no-extrema", "--start", "--end")
+plot_options = option_group(
+    "plot_opts",
+    lambda values: PlotOptions(**values),
+    click.option(
+        "--no-extrema",
+        is_flag=True,
+        help="With --plot: do not mark maxima and minima (by default they are "
+        "marked, thinned where they would pile up).",
+    ),
+    click.option(
+        "--start",
+        type=FINITE,
+        metavar="SECONDS",
+        help=f"With --plot: show the log from this time ({LOG_TIMES}).",
+    ),
+    click.option(
+        "--end",
+        type=FINITE,
+        metavar="SECONDS",
+        help=f"With --plot: show the log up to this time ({LOG_TIMES}).",
+    ),
+)
+
+#: ``--force``: overwrite existing output files.
+output_options = click.option("--force", is_flag=True, help="Overwrite existing output files.")

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, TextIO
 
 import click
 
-from ..errors import VibtoolWarning
+from ..errors import VibtoolWarning, exact, number, number_over
 from .flags import spelled
 
 if TYPE_CHECKING:
@@ -114,3 +114,13 @@ pass_session = click.make_pass_decorator(Session)
 def stdout_is_terminal() -> bool:
     """Whether standard output is a terminal (tables), not a pipe or a file (CSV, JSON)."""
     return sys.stdout.isatty()
+
+
+def exceeded(
+    what: str, index: float, limit: float, time: float | None = None, more: str = ""
+) -> str:
+    """The line that says ``what`` (an index) went over ``--fail-above`` (at ``time``, s)."""
+    at = "" if time is None else f" at t = {number(time, 12)} s"
+    return (
+        f"vibtool: {what} {number_over(index, limit)}{at} exceeds --fail-above {exact(limit)}{more}"
+    )

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 import click
 
@@ -11,9 +10,9 @@ from ..simulation.names import AXES, PLANTS, SCENARIOS, STRATEGIES
 from .options import (
     FINITE,
     SEED,
+    Decorator,
     Number,
     ObserverOptions,
-    Option,
     observer_options,
     option_group,
     output_options,
@@ -84,21 +83,18 @@ ARM_FLAGS = (
 )
 
 
-def overrides_options(
-    into: str, table: Sequence[tuple[str, str, str, str]]
-) -> Callable[[Any], Any]:
+def overrides_options(into: str, table: Sequence[tuple[str, str, str, str]]) -> Decorator:
     """Float options of ``table`` (flag, option name, parameter, help), passed to the
     command as ``into``: ``{parameter: value}`` of the options set."""
-    options: list[Option] = [
-        (dest, click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text))
-        for flag, dest, _, text in table
-    ]
     parameter = {dest: name for _, dest, name, _ in table}
-
-    def given(values: dict[str, Any]) -> dict[str, float]:
-        return {parameter[k]: v for k, v in values.items() if v is not None}
-
-    return option_group(into, given, options)
+    return option_group(
+        into,
+        lambda values: {parameter[k]: v for k, v in values.items() if v is not None},
+        *(
+            click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text)
+            for flag, dest, _, text in table
+        ),
+    )
 
 
 plant_options = overrides_options("plant_overrides", [(f, n, n, h) for f, n, h in PLANT_FLAGS])

@@ -143,14 +143,8 @@ def survey(
     from ..survey import survey as run_survey
     from ..survey.table import survey_format, write_rows
 
-    patterns = log_opts.signals
     request = log_opts.request()
-    from ..survey.configs import load_signal_configs
-
-    # a --config file may hold tables per signal pattern ([signal."PATTERN"])
-    config = load_signal_configs(
-        observer_opts.config, observer_opts.preset, **observer_opts.overrides
-    )
+    config = observer_opts.configs()
     if output == "-":
         output, fmt = None, fmt or "json"
     file_format = None if output is None else survey_format(output)
@@ -161,7 +155,7 @@ def survey(
     with Progress("surveying", None) as bar:
         result = run_survey(
             paths,
-            patterns,
+            log_opts.signals,
             config,
             request,
             jobs=jobs,
