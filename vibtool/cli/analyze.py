@@ -35,8 +35,6 @@ if TYPE_CHECKING:
     from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
-__all__ = ["analyze"]
-
 # As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
 # numpy: `vibtool --help` must start fast (a test holds them equal).
 #: The observers ``--observer`` chooses from.

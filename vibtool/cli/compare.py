@@ -22,8 +22,6 @@ from .options import (
 )
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-__all__ = ["compare"]
-
 # The closed-loop scenarios, in the order --help has always listed them
 # (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
 COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from ..errors import spell
 
-__all__ = ["FLAG_EXCEPTIONS", "flag_of", "spelled"]
-
 #: Library names whose flag is not ``--`` + the name with ``-`` for ``_``.
 FLAG_EXCEPTIONS: dict[str, str] = {
     "overwrite": "--force",
@@ -32,32 +30,10 @@ FLAG_EXCEPTIONS: dict[str, str] = {
 
 
 def flag_of(name: str) -> str:
-    """The command-line flag that sets the library argument or field ``name``.
-
-    Parameters
-    ----------
-    name : str
-        A library argument or field name, e.g. ``"time_unit"``.
-
-    Returns
-    -------
-    str
-        The flag, e.g. ``"--time-unit"``; see :data:`FLAG_EXCEPTIONS`.
-    """
+    """The flag that sets the library argument or field ``name`` (``time_unit``: ``--time-unit``)."""
     return FLAG_EXCEPTIONS.get(name, "--" + name.replace("_", "-"))
 
 
 def spelled(message: str) -> str:
-    """A library message with its parameter references spelled as flags.
-
-    Parameters
-    ----------
-    message : str
-        Text that may hold references made by :func:`vibtool.errors.arg`.
-
-    Returns
-    -------
-    str
-        The message as the command line shows it.
-    """
+    """A library message with its :func:`~vibtool.errors.arg` references spelled as flags."""
     return spell(message, flag_of)

@@ -7,8 +7,6 @@ import click
 from .options import FINITE, Number, ObserverOptions, observer_options, output_options
 from .session import EXIT_FAILED, Session, exceeded, pass_session
 
-__all__ = ["node"]
-
 TIME_CHOICES = ("auto", "header", "log")
 QOS_CHOICES = ("reliable", "sensor-data")
 

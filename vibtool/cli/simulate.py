@@ -19,8 +19,6 @@ from .options import (
 )
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-__all__ = ["simulate"]
-
 #: What the summary can be written as.
 SUMMARY_FORMATS = ("json", "table")
 
@@ -269,7 +267,7 @@ def simulate(
         admittance_ratio=admittance_ratio,
         eta_delay=eta_delay,
     )
-    if ros2:
+    if ros2 and not no_control:  # the runs with eta held need no observer over DDS
         from ..node.plant import DdsLoop
 
         loop = DdsLoop(realtime)

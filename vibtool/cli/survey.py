@@ -21,8 +21,6 @@ from .options import (
 )
 from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-__all__ = ["survey"]
-
 # As the library's survey.table.FORMATS less parquet (files only), which load the
 # survey package: `vibtool --help` must start fast.
 #: What the survey can be printed as.

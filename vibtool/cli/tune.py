@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
 from click.core import ParameterSource
 
@@ -9,7 +11,8 @@ from .flags import spelled
 from .options import FINITE, LogOptions, labels_option, log_options, output_options
 from .session import EXIT_FAILED, Session, pass_session
 
-__all__ = ["tune"]
+if TYPE_CHECKING:
+    from ..series.request import SignalRequest
 
 #: What a tuning can be written as (as vibtool.outputs.plan.TUNING knows them).
 TUNING_FORMATS = ("toml", "json")
@@ -144,21 +147,10 @@ def tune(
     if source is not None or labels is not None:
         if f_low is not None or f_high is not None:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
-        return tune_log(
-            session,
-            source,
-            log_opts,
-            calm,
-            vibrating,
-            rate,
-            scale,
-            fmt,
-            output,
-            plot,
-            force,
-            recovery=recovery,
-            labels=labels,
-        )
+        return _tune_log(
+            session, source, labels, log_opts.request(rate=rate), log_opts.unit, calm, vibrating,
+            scale, recovery, fmt, output, plot, force,
+        )  # fmt: skip
     ctx = click.get_current_context()
     flags = {p.name: p.opts[0] for p in ctx.command.params}
     given = [
@@ -184,93 +176,55 @@ def tune(
     return 0
 
 
-def tune_log(
+def _tune_log(
     session: Session,
     source: str | None,
-    log_opts: LogOptions,
+    labels: str | None,
+    request: SignalRequest,
+    unit: str | None,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
-    rate: float | None,
     scale: float,
+    recovery: float,
     fmt: str | None,
     output: str | None,
     plot: str | None,
     force: bool,
-    *,
-    recovery: float,
-    labels: str | None = None,
 ) -> int:
-    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log.
-
-    Parameters
-    ----------
-    session : Session
-        The invocation, which says the report and what was written.
-    source : str or None
-        The log (None: ``labels``).
-    log_opts : LogOptions
-        How to read its signal.
-    calm, vibrating : tuple of str
-        ``T0:T1`` segments.
-    rate : float or None
-        Sample rate of a log without a time column (Hz).
-    scale : float
-        lambda.
-    fmt, output, plot : str or None
-        Format and files of the tuning and of the figure.
-    force : bool
-        Overwrite existing files.
-    recovery : float
-        Seconds from V_sat back to V_min.
-    labels : str or None
-        A labels table instead of ``source`` and its segments.
-
-    Returns
-    -------
-    int
-        The exit status: 1 when no tuning passes on the segments.
-    """
+    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log."""
     import dataclasses
 
     from ..series.segments import read_labels
     from ..tuning.fromlog import tune_from_labels, tune_from_log
-    from ..tuning.outputs import plan_tune_outputs, write_tune_outputs
-    from ..tuning.outputs import tuning_text as tuned_text
+    from ..tuning.outputs import plan_tune_outputs, tuning_text, write_tune_outputs
     from ..tuning.result import LogSurvey, LogTuning
 
-    request = log_opts.request(rate=rate)
     given = labels if source is None else source
     assert given is not None  # the command passes one of them
+    segments = bool(calm or vibrating or labels)
     plan = plan_tune_outputs(
-        given,
-        output=output,
-        plot=plot,
-        fmt=fmt,
-        overwrite=force,
-        segments=bool(calm or vibrating or labels),
+        given, output=output, plot=plot, fmt=fmt, overwrite=force, segments=segments
     )
     result: LogTuning | LogSurvey
     if source is None:
-        table = read_labels(given)
-        result = tune_from_labels(table, request, scale=scale, recovery=recovery)
+        result = tune_from_labels(read_labels(given), request, scale=scale, recovery=recovery)
     else:
         result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
-    if log_opts.unit is not None and result.signal_unit is None:
-        result = dataclasses.replace(result, signal_unit=log_opts.unit)
+    if unit is not None and result.signal_unit is None:
+        result = dataclasses.replace(result, signal_unit=unit)
     written = write_tune_outputs(result, plan)
+    status = 0
     if isinstance(result, LogSurvey):
         click.echo(spelled(result.to_text(request.command(given))), nl=False)
     elif not result.ok:
         click.echo(result.to_text(), nl=False)
         session.tell(f"vibtool: no tuning written: {result.problem}")
-        for path in written:
-            session.tell(f"wrote {path}")
-        return EXIT_FAILED
+        status = EXIT_FAILED
     elif output is None:
-        click.echo(tuned_text(result, plan.fmt), nl=False)
+        click.echo(tuning_text(result, plan.fmt), nl=False)
         session.tell(result.to_text().rstrip("\n"))
     else:
         click.echo(result.to_text(), nl=False)
     for path in written:
         session.tell(f"wrote {path}")
-    return 0
+    return status
