@@ -18,11 +18,13 @@ from .options import (
     ObserverOptions,
     PlotOptions,
     baseline_options,
-    labels_option,
+    file_option,
+    format_option,
     log_options,
     observer_options,
     output_options,
     plot_options,
+    segment_options,
 )
 from .session import EXIT_FAILED, Session, exceeded, pass_session, stdout_is_terminal
 
@@ -53,11 +55,9 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     unit=True,
 )
 @observer_options
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(TIMELINE_FORMATS),
-    help="Output format [default: table on a terminal, else csv; with --summary: "
+@format_option(
+    TIMELINE_FORMATS,
+    "Output format [default: table on a terminal, else csv; with --summary: "
     "table on a terminal, else json].",
 )
 @click.option(
@@ -74,17 +74,9 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     help="Print the summary instead of the timeline: a table on a terminal, else JSON "
     "(--format table|json); -o still writes the timeline.",
 )
-@click.option(
-    "--summary-output",
-    type=click.Path(dir_okay=False),
-    help="Write the summary here too: .json, or .txt for the table.",
-)
-@click.option("--extrema", type=click.Path(dir_okay=False), help="Write extrema (time,value,kind).")
-@click.option(
-    "--plot",
-    type=click.Path(dir_okay=False),
-    help="Draw signal, index and eta (.png, .pdf or .svg).",
-)
+@file_option("--summary-output", help="Write the summary here too: .json, or .txt for the table.")
+@file_option("--extrema", help="Write extrema (time,value,kind).")
+@file_option("--plot", help="Draw signal, index and eta (.png, .pdf or .svg).")
 @plot_options
 @click.option(
     "--stream",
@@ -98,9 +90,8 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     help="Exit 1 if the index ever exceeds this value (with --stream: at the first such "
     "sample, its row the last one out, without waiting for the input to end).",
 )
-@click.option(
+@file_option(
     "--merge-into",
-    type=click.Path(dir_okay=False),
     help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap). "
     "Without -o, stdout gets nothing when piped (the summary on a terminal; --summary "
     "prints it, -o - the CSV timeline).",
@@ -111,22 +102,12 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     help="With --stream: serve the timeline live to Foxglove (WebSocket) on PORT, on "
     "127.0.0.1 unless HOST is given (0.0.0.0: every interface); PORT 0 picks a free one.",
 )
-@click.option(
-    "--calm",
-    multiple=True,
-    metavar="T0:T1",
-    help=f"Judge the run on a segment of normal use ({LOG_TIMES}; repeat for several): "
+@segment_options(
+    f"Judge the run on a segment of normal use ({LOG_TIMES}; repeat for several): "
     "eta must stay 1. Exit 1 if it does not.",
-)
-@click.option(
-    "--vibrating",
-    multiple=True,
-    metavar="T2:T3",
-    help="Judge the run on a segment with vibration: eta < 1 for most of it.",
-)
-@labels_option(
+    "Judge the run on a segment with vibration: eta < 1 for most of it.",
     "Instead of FILE: judge the run on the segments of several logs, each read once "
-    "(the report on stdout; exit 1 as with --calm/--vibrating)"
+    "(the report on stdout; exit 1 as with --calm/--vibrating)",
 )
 @click.option(
     "--observer",

@@ -9,16 +9,19 @@ import click
 from ..simulation.names import PROTOTYPES
 from .options import (
     FINITE,
+    LOG_TIMES,
     SEED,
     BaselineOptions,
     LogOptions,
     Number,
     ObserverOptions,
     baseline_options,
-    labels_option,
+    file_option,
+    format_option,
     log_options,
     observer_options,
     output_options,
+    segment_options,
 )
 from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
@@ -39,19 +42,11 @@ REPORT_FORMATS = ("table", "json")
     repeat_signal=True,
     unit=True,
 )
-@click.option(
-    "--calm",
-    multiple=True,
-    metavar="T0:T1",
-    help="A segment without vibration (s, the log's times as its summary gives them); repeatable.",
+@segment_options(
+    f"A segment without vibration ({LOG_TIMES}); repeatable.",
+    f"A segment with vibration ({LOG_TIMES}); repeatable.",
+    "Instead of a LOG and its segments: the cases of several logs",
 )
-@click.option(
-    "--vibrating",
-    multiple=True,
-    metavar="T2:T3",
-    help="A segment with vibration (s, the log's times as its summary gives them); repeatable.",
-)
-@labels_option("Instead of a LOG and its segments: the cases of several logs")
 @click.option(
     "--check",
     is_flag=True,
@@ -84,13 +79,8 @@ REPORT_FORMATS = ("table", "json")
     show_default=True,
     help=f"Timings are the best of this many runs (1 to {MAX_REPEATS}).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(REPORT_FORMATS),
-    help="Report format [default: table on a terminal, else json].",
-)
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the report here.")
+@format_option(REPORT_FORMATS, "Report format [default: table on a terminal, else json].")
+@file_option("--output", "-o", help="Write the report here.")
 @output_options
 @pass_session
 def compare(

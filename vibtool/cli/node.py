@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import click
 
-from .options import FINITE, Number, ObserverOptions, observer_options, output_options
+from .options import (
+    FINITE,
+    Number,
+    ObserverOptions,
+    file_option,
+    observer_options,
+    output_options,
+)
 from .session import EXIT_FAILED, Session, exceeded, pass_session
 
 TIME_CHOICES = ("auto", "header", "log")
@@ -58,9 +65,8 @@ QOS_CHOICES = ("reliable", "sensor-data")
     show_default=True,
     help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
 )
-@click.option(
+@file_option(
     "--record",
-    type=click.Path(dir_okay=False),
     help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
     "analyze -o writes, and each input topic as received), complete when the node stops.",
 )

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -231,15 +231,32 @@ def log_options(
     return option_group("log_opts", make, *(o for o in options if o is not None))
 
 
-def labels_option(what: str) -> Decorator:
-    """``--labels TABLE``: calm and vibrating segments of one or several logs (``what`` they do)."""
-    return click.option(
-        "--labels",
-        type=click.Path(dir_okay=False),
-        metavar="TABLE",
-        help=f"{what}: a CSV, Parquet or JSON table with columns log, start_s, end_s, label "
-        "(calm or vibrating; log relative to the table's folder; s, the log's times).",
-    )
+def segment_options(calm: str, vibrating: str, labels: str) -> Callable[[F], F]:
+    """``--calm`` and ``--vibrating`` (repeatable ``T0:T1``), and ``--labels TABLE`` (``labels``:
+    what it does instead)."""
+
+    def decorate(func: F) -> F:
+        func = click.option(
+            "--labels",
+            type=click.Path(dir_okay=False),
+            metavar="TABLE",
+            help=f"{labels}: a CSV, Parquet or JSON table with columns log, start_s, end_s, "
+            "label (calm or vibrating; log relative to the table's folder; s, the log's times).",
+        )(func)
+        func = click.option("--vibrating", multiple=True, metavar="T2:T3", help=vibrating)(func)
+        return click.option("--calm", multiple=True, metavar="T0:T1", help=calm)(func)
+
+    return decorate
+
+
+def format_option(choices: Sequence[str], help: str) -> Decorator:
+    """``--format`` (destination ``fmt``), one of ``choices``."""
+    return click.option("--format", "fmt", type=click.Choice(choices), help=help)
+
+
+def file_option(*decls: str, help: str) -> Decorator:
+    """An option that names a file to write."""
+    return click.option(*decls, type=click.Path(dir_okay=False), help=help)
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,8 @@ from .options import (
     Decorator,
     Number,
     ObserverOptions,
+    file_option,
+    format_option,
     observer_options,
     option_group,
     output_options,
@@ -168,23 +170,9 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @plant_options
 @arm_options
 @observer_options
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(SUMMARY_FORMATS),
-    help="Summary format [default: table on a terminal, else json].",
-)
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Timeline of the run with the controller (.csv or .parquet).",
-)
-@click.option(
-    "--plot",
-    type=click.Path(dir_okay=False),
-    help="Figure without and with the controller (.png, .pdf or .svg).",
-)
+@format_option(SUMMARY_FORMATS, "Summary format [default: table on a terminal, else json].")
+@file_option("--output", "-o", help="Timeline of the run with the controller (.csv or .parquet).")
+@file_option("--plot", help="Figure without and with the controller (.png, .pdf or .svg).")
 @output_options
 @pass_session
 def simulate(

@@ -15,6 +15,8 @@ from .options import (
     LogOptions,
     Number,
     ObserverOptions,
+    file_option,
+    format_option,
     log_options,
     observer_options,
     output_options,
@@ -58,12 +60,7 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786. Every worker must "
     "read the paths (and write --timelines).",
 )
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Write the rows here: .csv, .json or .parquet (- is stdout).",
-)
+@file_option("--output", "-o", help="Write the rows here: .csv, .json or .parquet (- is stdout).")
 @click.option(
     "--timelines",
     type=click.Path(file_okay=False),
@@ -81,11 +78,9 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     help="A pattern that names no signal in a log is an error of that log (exit 2); "
     "by default its row says so in the unmatched column.",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(PRINT_FORMATS),
-    help="What stdout gets [default: a table, worst first, on a terminal; else json; "
+@format_option(
+    PRINT_FORMATS,
+    "What stdout gets [default: a table, worst first, on a terminal; else json; "
     "with --output, nothing but the table on a terminal].",
 )
 @output_options

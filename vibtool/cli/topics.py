@@ -4,18 +4,13 @@ from __future__ import annotations
 
 import click
 
-from .options import ros_distro_option
+from .options import format_option, ros_distro_option
 from .session import stdout_is_terminal
 
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE")
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(("text", "json")),
-    help="Output format [default: text on a terminal, else json].",
-)
+@format_option(("text", "json"), "Output format [default: text on a terminal, else json].")
 @ros_distro_option()
 def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
     """List what a log holds, to choose --signal.

@@ -8,7 +8,15 @@ import click
 from click.core import ParameterSource
 
 from .flags import spelled
-from .options import FINITE, LogOptions, labels_option, log_options, output_options
+from .options import (
+    FINITE,
+    LogOptions,
+    file_option,
+    format_option,
+    log_options,
+    output_options,
+    segment_options,
+)
 from .session import EXIT_FAILED, Session, pass_session
 
 if TYPE_CHECKING:
@@ -29,20 +37,12 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     metavar="LOG",
     help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
 )
-@click.option(
-    "--calm",
-    multiple=True,
-    metavar="T0:T1",
-    help="With --from: a segment of normal use, seconds, the log's times as analyze prints them "
+@segment_options(
+    "With --from: a segment of normal use, seconds, the log's times as analyze prints them "
     "(repeat for several).",
+    "With --from: a segment with vibration (repeat for several).",
+    "Instead of --from/--calm/--vibrating: tune from the segments of several logs",
 )
-@click.option(
-    "--vibrating",
-    multiple=True,
-    metavar="T2:T3",
-    help="With --from: a segment with vibration (repeat for several).",
-)
-@labels_option("Instead of --from/--calm/--vibrating: tune from the segments of several logs")
 @log_options(
     "With --from: column to tune for (name or 1-based position).",
     rate=False,
@@ -65,21 +65,12 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     help="With --from: the index comes back from its saturation V_sat to V_min within "
     "this time once the vibration stops (sets V_sat and L_f).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(TUNING_FORMATS),
-    help="Output format [default: by --output suffix, else toml].",
+@format_option(TUNING_FORMATS, "Output format [default: by --output suffix, else toml].")
+@file_option(
+    "--output", "-o", help="Write the tuning here (- for stdout, as without it, from --fl/--fh)."
 )
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Write the tuning here (- for stdout, as without it, from --fl/--fh).",
-)
-@click.option(
+@file_option(
     "--plot",
-    type=click.Path(dir_okay=False),
     help="With --from: draw the spectra with the bands and the index distributions "
     "with V_min/V_max (.png, .pdf or .svg).",
 )
