@@ -156,18 +156,14 @@ def analyze(
     in Foxglove or PlotJuggler; --merge-into writes them into a copy of an
     MCAP log.
 
-    Several signals: repeat --signal, or give a pattern (a column glob F?,
-    /wrench.wrench.force.*, /joint_states.velocity[*]); the log is read once.
-    The timeline and extrema are then in long form, a first column signal
-    and each signal's rows as its own run gives them; MCAP and bags get a
-    channel per signal in one file; --plot draws a row per signal.
-    --summary prints, and --summary-output FILE writes, per signal the
-    samples, rate, span, peak index and when, the time with eta < 1, each
-    span of eta < 1 (start, end, least eta, recovery) and the warnings. A
-    --config file may hold a table per signal pattern, [signal."PATTERN"] in
-    TOML, with the fields that differ from its top-level default; the first
-    table that names a signal wins (as in survey), and a table that names
-    none of the signals is warned about.
+    Several signals (--signal repeated, or a pattern) are read in one pass:
+    the timeline and extrema are in long form, a first column signal; MCAP
+    and bags get a channel per signal; --plot draws a row per signal. The
+    summary gives per signal the samples, rate, span, peak index and when,
+    the time and each span of eta < 1 (start, end, least eta, recovery) and
+    the warnings. A --config file may hold a table per signal pattern
+    ([signal."PATTERN"], docs/tuning.md): the first that names a signal
+    wins, and one that names none is warned about.
 
     The baselines (docs/baselines.md): --observer passivity writes
     time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m);

@@ -29,12 +29,11 @@ _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
 class _ReaderGone(Exception):
-    """The reader of our stdout went away (``| head``): not an error of ours."""
+    """The reader of our stdout went away (``| head``)."""
 
 
 class VibtoolGroup(click.Group):
-    """A group that runs each invocation in its own :class:`Session`: what the run held (notes,
-    warnings, files written) is said only once it has succeeded."""
+    """A group that runs each invocation in its own :class:`Session`."""
 
     def invoke(self, ctx: click.Context) -> Any:  # noqa: D102
         try:
@@ -89,15 +88,10 @@ class VibtoolGroup(click.Group):
             sys.exit(EXIT_INTERRUPTED)
 
 
-#: Longest word of a click message kept whole: click quotes what was typed in full.
-WORD_LIMIT = 80
-
-
 def _fit(message: str) -> str:
-    """Click's message with every overlong word (a value typed, an unknown option) cut with ``…``."""
+    """Click's message with every word over 80 characters cut: click quotes what was typed."""
     return " ".join(
-        w if len(w) <= WORD_LIMIT else f"{w[: WORD_LIMIT - 20]}…({len(w)} characters)"
-        for w in message.split()
+        w if len(w) <= 80 else f"{w[:60]}…({len(w)} characters)" for w in message.split()
     )
 
 

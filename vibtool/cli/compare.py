@@ -23,7 +23,7 @@ from .options import (
     output_options,
     segment_options,
 )
-from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
+from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
 # The closed-loop scenarios, in the order --help has always listed them
 # (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
@@ -122,10 +122,8 @@ def compare(
     segments, the same port for the passivity observer (interpolated onto
     each signal's times when they differ); the log is read once.
 
-    --labels TABLE (columns log, start_s, end_s, label) gives the cases of
-    several logs, each with its segments; --check exits 1 when the
-    time-domain observer false-alarms on a calm segment or does not detect a
-    vibrating one (eta < 1 for under half of it), as tune and analyze judge.
+    --labels TABLE gives the cases of several logs, each with its segments;
+    --check judges as tune and analyze do (detected: eta < 1 for half of it).
 
     \b
     Examples:
@@ -194,13 +192,8 @@ def compare(
                 log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating,
                 **options,
             )  # fmt: skip
-    if plan["report"].format == "table":
-        text = report.to_text()
-    else:
-        import json
-
-        text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
-    session.put(text, plan, "report")
+    as_table = plan["report"].format == "table"
+    session.put(report.to_text() if as_table else as_json(report.to_dict()), plan, "report")
     problems = report.problems() if check else []
     if problems:
         session.tell(f"vibtool: check failed: {'; '.join(problems)}")

@@ -7,6 +7,7 @@ notes, and the warning hook is restored when the run ends.
 
 from __future__ import annotations
 
+import json
 import sys
 import warnings
 from collections.abc import Iterable, Iterator
@@ -109,6 +110,11 @@ class Session:
 
 #: Decorator passing the invocation's :class:`Session` as a command's first argument.
 pass_session = click.make_pass_decorator(Session)
+
+
+def as_json(document: object) -> str:
+    """A result's ``to_dict()`` as the JSON every command prints (strict: no NaN)."""
+    return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
 def stdout_is_terminal() -> bool:

@@ -19,7 +19,7 @@ from .options import (
     option_group,
     output_options,
 )
-from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
+from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
 #: What the summary can be written as.
 SUMMARY_FORMATS = ("json", "table")
@@ -270,12 +270,7 @@ def simulate(
     for path in write_outputs(report, output, plot, force):
         session.tell(f"wrote {path}")
     fmt = fmt or ("table" if stdout_is_terminal() else "json")
-    if fmt == "table":
-        click.echo(report.to_text(), nl=False)
-    else:
-        import json
-
-        click.echo(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+    click.echo(report.to_text() if fmt == "table" else as_json(report.to_dict()), nl=False)
     if report.verdict is not None and not report.verdict.passed:
         failed = [c.reason for c in report.verdict.criteria if not c.passed]
         session.tell(f"vibtool: check failed: {'; '.join(failed)}")

@@ -108,16 +108,12 @@ def survey(
     eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
     eta < 1), worst_recovery_s, unit, warnings, notes, error, unmatched and
     config (the observer's parameters as JSON). A log that cannot be read gets
-    rows with its error and the survey goes on. In a mixed fleet each pattern
-    names the signals of some logs: a pattern that names none in a log gets a
-    row that says so in its unmatched column, no error (--strict: an error); a
-    log where no pattern names any signal gets error rows. A name without * or
-    ? is read as analyze --signal reads it, and a log that lacks it is an
-    error: give a pattern (forc?) for a signal only some logs have. Files and JSON list the rows by log,
-    then signal in the order analyze gives them (the patterns' order; joints
-    as the message names them); the table shows the worst first. A --config file may hold a
-    table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
-    differ from its top-level default; the first table that names a signal wins.
+    rows with its error and the survey goes on; so does a log where no
+    pattern names a signal. A name without * or ? is read as analyze --signal
+    reads it, and a log that lacks it is an error: give a pattern (forc?) for
+    a signal only some logs have. Files and JSON list the rows by log, then
+    signal in the order analyze gives them; the table shows the worst first.
+    --config tables per signal pattern work as in analyze.
 
     Exit status: 2 if any row has an error (a log that cannot be read, a signal
     that cannot be analysed, a log no pattern names a signal of), else 1 if any

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .options import format_option, ros_distro_option
-from .session import stdout_is_terminal
+from .session import as_json, stdout_is_terminal
 
 
 @click.command(context_settings={"max_content_width": 100})
@@ -31,10 +31,5 @@ def topics(log: str, fmt: str | None, ros_distro: str | None) -> int:
 
     inv = inventory(log, ros_distro=ros_distro)
     fmt = fmt or ("text" if stdout_is_terminal() else "json")
-    if fmt == "json":
-        import json
-
-        click.echo(json.dumps(inv.to_dict(), indent=2, allow_nan=False))
-    else:
-        click.echo(format_inventory(inv), nl=False)
+    click.echo(as_json(inv.to_dict()) if fmt == "json" else format_inventory(inv), nl=False)
     return 0

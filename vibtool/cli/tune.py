@@ -115,11 +115,9 @@ def tune(
     short ones up. Without segments it shows the log's spectrum peaks, noise
     floor, a band and segments to try.
 
-    --labels TABLE (CSV, Parquet or JSON; columns log, start_s, end_s, label)
-    tunes from the calm and vibrating segments of several logs, each read once
-    and judged by one pass over the whole log; the report gives each log's
-    figures and the total (docs/tuning.md). --from LOG --calm --vibrating is
-    the one-log table.
+    --labels TABLE tunes in the same way from the segments of several logs,
+    each read once; the report gives each log's figures and the total
+    (docs/tuning.md).
 
     \b
     Examples:
