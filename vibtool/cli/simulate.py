@@ -64,40 +64,30 @@ PLANT_FLAGS = (
 )
 #: Plant overrides whose flag takes inf (the plant reads it as "none").
 UNBOUNDED = {"force_limit": Number(infinity=True)}
-#: Arm overrides: (flag, option name, arm parameter, help).
+#: Arm overrides: (flag, arm parameter, help).
 ARM_FLAGS = (
-    ("--hand-mass", "hand_mass", "mass", "Hand mass, kg [0.8]."),
-    (
-        "--arm-stiffness",
-        "arm_stiffness",
-        "stiffness",
-        "Arm stiffness, N/m [free-move 300, stiff 5000].",
-    ),
-    (
-        "--arm-damping",
-        "arm_damping",
-        "damping",
-        "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].",
-    ),
-    ("--tremor", "tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
+    ("--hand-mass", "mass", "Hand mass, kg [0.8]."),
+    ("--arm-stiffness", "stiffness", "Arm stiffness, N/m [free-move 300, stiff 5000]."),
+    ("--arm-damping", "damping", "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100]."),
+    ("--tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
 )
 
 
-def overrides_options(into: str, table: Sequence[tuple[str, str, str, str]]) -> Decorator:
-    """Float options of ``table`` (flag, option name, parameter, help), passed to the
-    command as ``into``: ``{parameter: value}`` of the options set."""
-    parameter = {dest: name for _, dest, name, _ in table}
+def overrides_options(into: str, table: Sequence[tuple[str, str, str]]) -> Decorator:
+    """Float options of ``table`` (flag, parameter, help), passed to the command as
+    ``into``: ``{parameter: value}`` of the options set."""
+    parameter = {flag[2:].replace("-", "_"): name for flag, name, _ in table}
     return option_group(
         into,
         lambda values: {parameter[k]: v for k, v in values.items() if v is not None},
         *(
-            click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text)
-            for flag, dest, _, text in table
+            click.option(flag, type=UNBOUNDED.get(name, FINITE), help=text)
+            for flag, name, text in table
         ),
     )
 
 
-plant_options = overrides_options("plant_overrides", [(f, n, n, h) for f, n, h in PLANT_FLAGS])
+plant_options = overrides_options("plant_overrides", PLANT_FLAGS)
 arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 
 
