@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from ..series.request import TIME_SOURCES
 from .options import (
     FINITE,
     Number,
@@ -13,9 +14,6 @@ from .options import (
     output_options,
 )
 from .session import EXIT_FAILED, Session, exceeded, pass_session
-
-TIME_CHOICES = ("auto", "header", "log")
-QOS_CHOICES = ("reliable", "sensor-data")
 
 
 @click.command(context_settings={"max_content_width": 100})
@@ -39,7 +37,7 @@ QOS_CHOICES = ("reliable", "sensor-data")
 )
 @click.option(
     "--time-source",
-    type=click.Choice(TIME_CHOICES),
+    type=click.Choice(TIME_SOURCES),
     default="auto",
     show_default=True,
     help="A sample's time: its header.stamp, or its log time, which for a live node is when "
@@ -47,7 +45,7 @@ QOS_CHOICES = ("reliable", "sensor-data")
 )
 @click.option(
     "--qos",
-    type=click.Choice(QOS_CHOICES),
+    type=click.Choice(("reliable", "sensor-data")),
     default="reliable",
     show_default=True,
     help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
