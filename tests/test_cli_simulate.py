@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -102,6 +104,22 @@ def test_no_control_timeline_has_eta_1(tmp_path):
     out = tmp_path / "off.csv"
     assert run("simulate", *SHORT, "--no-control", "-o", out).returncode == 0
     assert (pd.read_csv(out)["eta"] == 1.0).all()
+
+
+def test_ros2_without_the_controller_starts_no_dds_node(tmp_path):
+    """--no-control runs only with eta held, which needs no observer over DDS: the run is
+    the in-process one, and rclpy is never loaded (nor needed: it may be absent)."""
+    dds, local = tmp_path / "dds.csv", tmp_path / "local.csv"
+    code = (
+        "import sys\nfrom vibtool.cli import main\ntry:\n    main(sys.argv[1:])\n"
+        "except SystemExit as end:\n    assert end.code == 0, end.code\n"
+        "sys.exit('rclpy' in sys.modules)"
+    )
+    args = ["simulate", *SHORT, "--no-control", "--ros2", "-o", str(dds)]
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, check=False)
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert run("simulate", *SHORT, "--no-control", "--eta-delay", "1", "-o", local).returncode == 0
+    assert dds.read_bytes() == local.read_bytes()
 
 
 def test_same_seed_gives_the_same_bytes(tmp_path):
