@@ -13,6 +13,7 @@ from .flags import flag_of, spelled
 from .options import (
     FINITE,
     LOG_TIMES,
+    SIGNALS,
     BaselineOptions,
     LogOptions,
     ObserverOptions,
@@ -48,8 +49,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("log", metavar="FILE|-", required=False)
 @log_options(
-    "Signal to analyse: a column (name or 1-based position; /topic.field in a bag); repeat "
-    "for several, or a pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*].",
+    f"Signal to analyse: {SIGNALS}.",
     ros2_csv=True,
     repeat_signal=True,
     unit=True,

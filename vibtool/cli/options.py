@@ -99,6 +99,11 @@ SEED = Number(int, 0)
 # baselines.spectral.WINDOWS lives in a module that loads numpy, and `vibtool --help`
 # must start fast: the same list, which a test holds equal.
 FFT_TAPERS = ("hann", "rectangular")
+#: What a repeatable ``--signal`` takes.
+SIGNALS = (
+    "a column (name or 1-based position; /topic.field in a bag); repeat for several, or a "
+    "pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*] (every element)"
+)
 #: Help of the options that take a time of the log.
 LOG_TIMES = "s, the log's times as the summary gives them"
 

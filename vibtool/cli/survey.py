@@ -12,6 +12,7 @@ from ..errors import cut, exact, number, number_over
 from .flags import flag_of
 from .options import (
     FINITE,
+    SIGNALS,
     LogOptions,
     Number,
     ObserverOptions,
@@ -28,12 +29,6 @@ from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_t
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
 
-SIGNAL_HELP = (
-    "Signal to survey; repeat for more. A name (a column, /topic.field.path) or a "
-    "pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*] (every element). "
-    "Default: each log's one signal."
-)
-
 
 def _ticker(bar: Any) -> Callable[[int, int], None]:
     def tick(done: int, total: int) -> None:
@@ -45,7 +40,7 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
 
 @click.command(context_settings={"max_content_width": 100})
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
-@log_options(SIGNAL_HELP, repeat_signal=True)
+@log_options(f"Signal to survey: {SIGNALS}. Default: each log's one signal.", repeat_signal=True)
 @observer_options
 @click.option(
     "--jobs",
