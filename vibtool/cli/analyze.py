@@ -113,7 +113,6 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
     "--observer",
     type=click.Choice(OBSERVERS),
     default="time",
-    show_default=True,
     help="time: the paper's observer; passivity: Hannaford & Ryu's PO/PC on "
     "--force-column and --velocity-column; spectral: sliding-FFT observer.",
 )

@@ -101,7 +101,10 @@ def _fail(message: str) -> NoReturn:
     sys.exit(EXIT_ERROR)
 
 
-@click.group(cls=VibtoolGroup, context_settings={"help_option_names": ["-h", "--help"]})
+# every command's --help shows the defaults of its options
+@click.group(
+    cls=VibtoolGroup, context_settings={"help_option_names": ["-h", "--help"], "show_default": True}
+)
 @click.version_option(__version__, prog_name="vibtool")
 def cli() -> None:
     """Find and suppress vibrations in physical human-robot interaction.

@@ -64,11 +64,10 @@ REPORT_FORMATS = ("table", "json")
 @click.option(
     "--plant",
     default="slider",
-    show_default=True,
     type=click.Choice(PROTOTYPES),
     help="--scenario: the simulated plant.",
 )
-@click.option("--seed", type=SEED, default=0, show_default=True, help="--scenario: noise seed.")
+@click.option("--seed", type=SEED, default=0, help="--scenario: noise seed.")
 @click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
 @baseline_options
@@ -76,7 +75,6 @@ REPORT_FORMATS = ("table", "json")
     "--repeats",
     type=Number(int, 1, MAX_REPEATS),
     default=3,
-    show_default=True,
     help=f"Timings are the best of this many runs (1 to {MAX_REPEATS}).",
 )
 @format_option(REPORT_FORMATS, "Report format [default: table on a terminal, else json].")

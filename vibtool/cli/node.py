@@ -39,7 +39,6 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     "--time-source",
     type=click.Choice(TIME_SOURCES),
     default="auto",
-    show_default=True,
     help="A sample's time: its header.stamp, or its log time, which for a live node is when "
     "it received the message (as --record logs it; auto: the header where the type has one).",
 )
@@ -47,7 +46,6 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     "--qos",
     type=click.Choice(("reliable", "sensor-data")),
     default="reliable",
-    show_default=True,
     help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
     "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
 )
@@ -60,7 +58,6 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     "--stale-after",
     type=Number(float, 0.0),
     default=0.1,
-    show_default=True,
     help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
 )
 @file_option(
@@ -69,10 +66,11 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     "analyze -o writes, and each input topic as received), complete when the node stops.",
 )
 @output_options
-@click.option("--name", default="vibtool", show_default=True, help="The node's name.")
+@click.option("--name", default="vibtool", help="The node's name.")
 @click.option(
     "--namespace",
     default="",
+    show_default=False,
     help="The node's namespace; the output topics are relative to it (/NS/vibtool/...).",
 )
 @pass_session

@@ -184,7 +184,6 @@ def log_options(
             "--time-unit",
             type=click.Choice(TIME_UNITS),
             default="auto",
-            show_default=True,
             help="Unit of the time column.",
         ),
         click.option("--rate", type=FINITE, help="Sample rate (Hz) when there is no time column.")
@@ -195,7 +194,6 @@ def log_options(
             "nan",
             type=click.Choice(NAN_POLICIES),
             default="error",
-            show_default=True,
             help="What to do with NaN or missing values.",
         ),
         click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
@@ -210,7 +208,6 @@ def log_options(
             "--time-source",
             type=click.Choice(TIME_SOURCES),
             default="auto",
-            show_default=True,
             help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
             "the message was logged (auto: the header where there is one).",
         ),
@@ -398,7 +395,7 @@ baseline_options = option_group(
         help="passivity: velocity at the port (m/s); name or 1-based position.",
     ),
     *(
-        click.option(flag, dest, type=kind, default=default, show_default=True, help=text)
+        click.option(flag, dest, type=kind, default=default, help=text)
         for flag, dest, kind, default, text in SPECTRAL_FLAGS
     ),
     click.option(
@@ -406,7 +403,6 @@ baseline_options = option_group(
         "velocity_floor",
         type=FINITE,
         default=1e-6,
-        show_default=True,
         help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
     ),
 )

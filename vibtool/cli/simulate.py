@@ -95,14 +95,12 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @click.option(
     "--plant",
     default="slider",
-    show_default=True,
     type=click.Choice(PLANTS),
     help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
 )
 @click.option(
     "--axis",
     default="y",
-    show_default=True,
     type=click.Choice(AXES),
     help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
 )
@@ -114,7 +112,6 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @click.option(
     "--strategy",
     default="gain",
-    show_default=True,
     type=click.Choice(STRATEGIES),
     help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
 )
@@ -129,14 +126,11 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @click.option(
     "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
 )
-@click.option(
-    "--seed", type=SEED, default=0, show_default=True, help="Seed of sensor noise and tremor."
-)
+@click.option("--seed", type=SEED, default=0, help="Seed of sensor noise and tremor.")
 @click.option(
     "--admittance-ratio",
     type=FINITE,
     default=10.0,
-    show_default=True,
     help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
 )
 @click.option(

@@ -55,12 +55,11 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
     "of a log without a time column.",
 )
-@click.option("--scale", type=FINITE, default=20.0, show_default=True, help="lambda.")
+@click.option("--scale", type=FINITE, default=20.0, help="lambda.")
 @click.option(
     "--recovery",
     type=FINITE,
     default=0.25,
-    show_default=True,
     metavar="SECONDS",
     help="With --from: the index comes back from its saturation V_sat to V_min within "
     "this time once the vibration stops (sets V_sat and L_f).",
