@@ -46,7 +46,7 @@ OBSERVERS = ("time", "passivity", "spectral")
 TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("log", metavar="FILE|-", required=False)
 @log_options(
     f"Signal to analyse: {SIGNALS}.",

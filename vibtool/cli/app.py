@@ -101,10 +101,11 @@ def _fail(message: str) -> NoReturn:
     sys.exit(EXIT_ERROR)
 
 
-# every command's --help shows the defaults of its options
-@click.group(
-    cls=VibtoolGroup, context_settings={"help_option_names": ["-h", "--help"], "show_default": True}
-)
+#: Every command's: help up to 100 columns wide, with the options' defaults.
+CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100, "show_default": True}
+
+
+@click.group(cls=VibtoolGroup, context_settings=CONTEXT)
 @click.version_option(__version__, prog_name="vibtool")
 def cli() -> None:
     """Find and suppress vibrations in physical human-robot interaction.

@@ -34,7 +34,7 @@ MAX_REPEATS = 100
 REPORT_FORMATS = ("table", "json")
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("log", metavar="[FILE|-]", required=False)
 @log_options(
     "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "

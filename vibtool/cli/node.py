@@ -16,7 +16,7 @@ from .options import (
 from .session import EXIT_FAILED, Session, exceeded, pass_session
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.option(
     "--signal",
     "signals",

@@ -91,7 +91,7 @@ plant_options = overrides_options("plant_overrides", PLANT_FLAGS)
 arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.option(
     "--plant",
     default="slider",

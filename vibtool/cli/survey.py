@@ -38,7 +38,7 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     return tick
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
 @log_options(f"Signal to survey: {SIGNALS}. Default: each log's one signal.", repeat_signal=True)
 @observer_options

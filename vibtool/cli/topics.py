@@ -8,7 +8,7 @@ from .options import format_option, ros_distro_option
 from .session import as_json, stdout_is_terminal
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("log", metavar="FILE")
 @format_option(("text", "json"), "Output format [default: text on a terminal, else json].")
 @ros_distro_option()

@@ -28,7 +28,7 @@ TUNING_FORMATS = ("toml", "json")
 TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", "output", "force"})
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.option("--fl", "f_low", type=FINITE, help="f_l, lowest frequency (Hz).")
 @click.option("--fh", "f_high", type=FINITE, help="f_h, highest frequency (Hz).")
 @click.option(
