@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import click
 
@@ -92,46 +93,51 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 
 
 @click.command()
-@click.option(
-    "--plant",
-    default="slider",
-    type=click.Choice(PLANTS),
-    help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
-)
-@click.option(
-    "--axis",
-    default="y",
-    type=click.Choice(AXES),
-    help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
-)
-@click.option(
-    "--scenario",
-    type=click.Choice(SCENARIOS),
-    help="What the person does [default: stiff-hold; profile for section5].",
-)
-@click.option(
-    "--strategy",
-    default="gain",
-    type=click.Choice(STRATEGIES),
-    help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
-)
-@click.option(
-    "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
-)
-@click.option(
-    "--check",
-    is_flag=True,
-    help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
-)
-@click.option(
-    "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
-)
-@click.option("--seed", type=SEED, default=0, help="Seed of sensor noise and tremor.")
-@click.option(
-    "--admittance-ratio",
-    type=FINITE,
-    default=10.0,
-    help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+# the fields of the SimulationRequest, by the same names (--no-control: not control)
+@option_group(
+    "run",
+    dict,
+    click.option(
+        "--plant",
+        default="slider",
+        type=click.Choice(PLANTS),
+        help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
+    ),
+    click.option(
+        "--axis",
+        default="y",
+        type=click.Choice(AXES),
+        help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
+    ),
+    click.option(
+        "--scenario",
+        type=click.Choice(SCENARIOS),
+        help="What the person does [default: stiff-hold; profile for section5].",
+    ),
+    click.option(
+        "--strategy",
+        default="gain",
+        type=click.Choice(STRATEGIES),
+        help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
+    ),
+    click.option(
+        "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
+    ),
+    click.option(
+        "--check",
+        is_flag=True,
+        help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
+    ),
+    click.option(
+        "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
+    ),
+    click.option("--seed", type=SEED, default=0, help="Seed of sensor noise and tremor."),
+    click.option(
+        "--admittance-ratio",
+        type=FINITE,
+        default=10.0,
+        help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+    ),
 )
 @click.option(
     "--eta-delay",
@@ -161,15 +167,7 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @pass_session
 def simulate(
     session: Session,
-    plant: str,
-    axis: str,
-    scenario: str | None,
-    strategy: str,
-    no_control: bool,
-    check: bool,
-    duration: float | None,
-    seed: int,
-    admittance_ratio: float,
+    run: dict[str, Any],
     eta_delay: int | None,
     ros2: bool,
     realtime: bool,
@@ -222,24 +220,18 @@ def simulate(
             f"over DDS a sample's eta comes after it: {arg('eta_delay')} must be at least 1 "
             f"with {arg('ros2', True)}"
         )
-    config = observer_opts.resolve("iad" if plant == "iad" else "slider")
+    control = not run.pop("no_control")
+    config = observer_opts.resolve("iad" if run["plant"] == "iad" else "slider")
     check_outputs(output, plot, force)
     request = SimulationRequest(
-        plant=plant,
-        scenario=scenario,
-        strategy=strategy,
+        **run,
         config=config,
-        axis=axis,
-        duration=duration,
-        seed=seed,
-        control=not no_control,
-        check=check,
+        control=control,
         plant_overrides=plant_overrides,
         arm_overrides=arm_overrides,
-        admittance_ratio=admittance_ratio,
         eta_delay=eta_delay,
     )
-    if ros2 and not no_control:  # the runs with eta held need no observer over DDS
+    if ros2 and control:  # the runs with eta held need no observer over DDS
         from ..node.plant import DdsLoop
 
         loop = DdsLoop(realtime)
