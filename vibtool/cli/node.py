@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
 from ..series.request import TIME_SOURCES
@@ -11,6 +13,7 @@ from .options import (
     ObserverOptions,
     file_option,
     observer_options,
+    option_group,
     output_options,
 )
 from .session import EXIT_FAILED, Session, exceeded, pass_session
@@ -29,64 +32,61 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     "that the topic's first message expands.",
 )
 @observer_options
-@click.option(
-    "--rate",
-    type=FINITE,
-    help="Input rate (Hz): T_s = 1/rate and eta from the first message. Without it the "
-    "first 256 samples measure T_s, and their eta come together then.",
-)
-@click.option(
-    "--time-source",
-    type=click.Choice(TIME_SOURCES),
-    default="auto",
-    help="A sample's time: its header.stamp, or its log time, which for a live node is when "
-    "it received the message (as --record logs it; auto: the header where the type has one).",
-)
-@click.option(
-    "--qos",
-    type=click.Choice(("reliable", "sensor-data")),
-    default="reliable",
-    help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
-    "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
-)
-@click.option(
-    "--fail-above",
-    type=FINITE,
-    help="Exit 1 at the first sample whose index exceeds this, once its eta is published.",
-)
-@click.option(
-    "--stale-after",
-    type=Number(float, 0.0),
-    default=0.1,
-    help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
-)
-@file_option(
-    "--record",
-    help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
-    "analyze -o writes, and each input topic as received), complete when the node stops.",
-)
-@output_options
-@click.option("--name", default="vibtool", help="The node's name.")
-@click.option(
-    "--namespace",
-    default="",
-    show_default=False,
-    help="The node's namespace; the output topics are relative to it (/NS/vibtool/...).",
+# the fields of NodeOptions, by the same names (--force: overwrite)
+@option_group(
+    "fields",
+    dict,
+    click.option(
+        "--rate",
+        type=FINITE,
+        help="Input rate (Hz): T_s = 1/rate and eta from the first message. Without it the "
+        "first 256 samples measure T_s, and their eta come together then.",
+    ),
+    click.option(
+        "--time-source",
+        type=click.Choice(TIME_SOURCES),
+        default="auto",
+        help="A sample's time: its header.stamp, or its log time, which for a live node is when "
+        "it received the message (as --record logs it; auto: the header where the type has one).",
+    ),
+    click.option(
+        "--qos",
+        type=click.Choice(("reliable", "sensor-data")),
+        default="reliable",
+        help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
+        "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
+    ),
+    click.option(
+        "--fail-above",
+        type=FINITE,
+        help="Exit 1 at the first sample whose index exceeds this, once its eta is published.",
+    ),
+    click.option(
+        "--stale-after",
+        type=Number(float, 0.0),
+        default=0.1,
+        help="Seconds without a message after which /diagnostics reports the input stale (ERROR).",
+    ),
+    file_option(
+        "--record",
+        help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
+        "analyze -o writes, and each input topic as received), complete when the node stops.",
+    ),
+    output_options,
+    click.option("--name", default="vibtool", help="The node's name."),
+    click.option(
+        "--namespace",
+        default="",
+        show_default=False,
+        help="The node's namespace; the output topics are relative to it (/NS/vibtool/...).",
+    ),
 )
 @pass_session
 def node(
     session: Session,
     signals: tuple[str, ...],
     observer_opts: ObserverOptions,
-    rate: float | None,
-    time_source: str,
-    qos: str,
-    fail_above: float | None,
-    stale_after: float,
-    record: str | None,
-    force: bool,
-    name: str,
-    namespace: str,
+    fields: dict[str, Any],
 ) -> int:
     """Watch ROS 2 topics and publish the vibration index and eta, live.
 
@@ -121,23 +121,10 @@ def node(
 
     configs = observer_opts.configs()
     session.go_live()  # a node runs until stopped: say things as they happen
-    result = run_node(
-        NodeOptions(
-            signals,
-            configs,
-            rate=rate,
-            time_source=time_source,
-            qos=qos,
-            fail_above=fail_above,
-            name=name,
-            namespace=namespace,
-            stale_after=stale_after,
-            record=record,
-            overwrite=force,
-        ),
-        session.tell,
-    )
+    overwrite = fields.pop("force")
+    result = run_node(NodeOptions(signals, configs, overwrite=overwrite, **fields), session.tell)
     if result.reason == "fail_above":
+        fail_above = fields["fail_above"]
         assert result.index is not None and result.time is not None and fail_above is not None
         session.tell(exceeded(f"index of {result.signal}", result.index, fail_above, result.time))
         return EXIT_FAILED
