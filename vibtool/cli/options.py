@@ -126,7 +126,8 @@ def option_group(
         for option in reversed(options):
             decorated = option(decorated)
         # click appends each option it makes to the function's __click_params__
-        names.extend(p.name for p in decorated.__click_params__[-len(options) :])
+        made = decorated.__click_params__
+        names.extend(p.name for p in made[len(made) - len(options) :])
         return decorated
 
     return decorate
