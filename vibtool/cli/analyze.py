@@ -240,20 +240,10 @@ def analyze(
         return 0
     if stream:
         config = configs.for_signal(one or "")  # a stream's one signal: its table's config
-        reports = [
-            _stream(
-                session,
-                log,
-                request,
-                config,
-                plan,
-                shows_summary,
-                fail_above,
-                foxglove,
-                log_opts.unit,
-            )
-        ]
-        notes = reports[0].notes
+        report = _stream(
+            session, log, request, config, plan, shows_summary, fail_above, foxglove, log_opts.unit
+        )
+        reports, notes = [report], report.notes
     else:
         reports, notes = _offline(
             session, log, request, log_opts, configs, plan, terminal, calm, vibrating, figure
