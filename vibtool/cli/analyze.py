@@ -26,6 +26,7 @@ from .options import (
     output_options,
     plot_options,
     segment_options,
+    typed,
 )
 from .session import EXIT_FAILED, Session, exceeded, pass_session, stdout_is_terminal
 
@@ -271,16 +272,13 @@ def _labels(
     session: Session, labels: str, log_opts: LogOptions, observer_opts: ObserverOptions
 ) -> int:
     """``analyze --labels``: judge the run on every log of a labels table; the exit status."""
-    from click.core import ParameterSource
-
     from ..analysis.offline import judge_labels
     from ..series.segments import read_labels
 
-    ctx = click.get_current_context()
-    for name in NOT_WITH_LABELS:
-        if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
-            flag = "FILE" if name == "log" else flag_of(name)
-            raise click.UsageError(f"--labels judges the logs it names; drop {flag}")
+    given = typed(NOT_WITH_LABELS)
+    if given:
+        flag = "FILE" if given[0] == "log" else flag_of(given[0])
+        raise click.UsageError(f"--labels judges the logs it names; drop {flag}")
     configs = observer_opts.configs()
     config = configs.default if not configs.patterns else configs
     judged = judge_labels(read_labels(labels), log_opts.request(), log_opts.signals, config)

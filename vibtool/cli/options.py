@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
+from click.core import ParameterSource
 
 from ..errors import number, quote
 from ..observer.config import LIMIT_UNITS, PRESETS
@@ -106,6 +107,12 @@ SIGNALS = (
 )
 #: Help of the options that take a time of the log.
 LOG_TIMES = "s, the log's times as the summary gives them"
+
+
+def typed(names: Iterable[str]) -> list[str]:
+    """Those of ``names`` (the running command's parameters) given on the command line."""
+    ctx = click.get_current_context()
+    return [n for n in names if ctx.get_parameter_source(n) is ParameterSource.COMMANDLINE]
 
 
 def option_group(

@@ -5,9 +5,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import click
-from click.core import ParameterSource
 
-from .flags import spelled
+from .flags import flag_of, spelled
 from .options import (
     FINITE,
     LogOptions,
@@ -16,6 +15,7 @@ from .options import (
     log_options,
     output_options,
     segment_options,
+    typed,
 )
 from .session import EXIT_FAILED, Session, pass_session
 
@@ -139,16 +139,9 @@ def tune(
             session, source, labels, log_opts.request(rate=rate), log_opts.unit, calm, vibrating,
             scale, recovery, fmt, output, plot, force,
         )  # fmt: skip
-    ctx = click.get_current_context()
-    flags = {p.name: p.opts[0] for p in ctx.command.params}
-    given = [
-        name
-        for name in ctx.params
-        if name not in TABLE1_PARAMS
-        and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
-    ]
+    given = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
     if given:
-        raise click.UsageError(f"{flags[given[0]]} needs --from LOG (or --labels TABLE)")
+        raise click.UsageError(f"{flag_of(given[0])} needs --from LOG (or --labels TABLE)")
     if f_low is None or f_high is None:
         raise click.UsageError(
             "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
