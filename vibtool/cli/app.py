@@ -18,9 +18,11 @@ from ..errors import VibtoolError
 from .analyze import analyze
 from .compare import compare
 from .flags import flag_of
+from .node import node
 from .repeats import check_repeats
 from .session import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Session
 from .simulate import simulate
+from .survey import survey
 from .topics import topics
 from .tune import tune
 
@@ -35,14 +37,14 @@ class _ReaderGone(Exception):
 class VibtoolGroup(click.Group):
     """A group that runs each invocation in its own :class:`Session`."""
 
-    def invoke(self, ctx: click.Context) -> Any:  # noqa: D102
+    def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except BrokenPipeError:
             # click would turn EPIPE into exit status 1, which --fail-above uses
             raise _ReaderGone() from None
 
-    def resolve_command(  # noqa: D102
+    def resolve_command(
         self, ctx: click.Context, args: list[str]
     ) -> tuple[str | None, click.Command | None, list[str]]:
         name, command, rest = super().resolve_command(ctx, args)
@@ -54,7 +56,7 @@ class VibtoolGroup(click.Group):
             check_repeats(command, sub, rest)
         return name, command, rest
 
-    def main(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
+    def main(self, *args: Any, **kwargs: Any) -> NoReturn:
         kwargs["standalone_mode"] = False
         session = Session()
         kwargs["obj"] = session
@@ -105,7 +107,10 @@ def _fail(message: str) -> NoReturn:
 CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100, "show_default": True}
 
 
-@click.group(cls=VibtoolGroup, context_settings=CONTEXT)
+COMMANDS = [analyze, compare, node, simulate, survey, topics, tune]
+
+
+@click.group(cls=VibtoolGroup, context_settings=CONTEXT, commands=COMMANDS)
 @click.version_option(__version__, prog_name="vibtool")
 def cli() -> None:
     """Find and suppress vibrations in physical human-robot interaction.
@@ -121,13 +126,6 @@ def cli() -> None:
       vibtool simulate --plant slider --scenario stiff-hold --config tuning.toml --check
       vibtool compare --scenario stiff-hold --scenario free-move
     """
-
-
-from .node import node  # noqa: E402  (vibtool node and survey; kept beside their registration)
-from .survey import survey  # noqa: E402
-
-for _command in (analyze, tune, compare, topics, simulate, survey, node):
-    cli.add_command(_command)
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:
