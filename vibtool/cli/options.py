@@ -21,6 +21,7 @@ from click.core import ParameterSource
 from ..errors import number, quote
 from ..observer.config import LIMIT_UNITS, PRESETS
 from ..series.request import NAN_POLICIES, TIME_SOURCES, TIME_UNITS
+from .flags import flag_of
 
 if TYPE_CHECKING:
     from ..baselines.spectral import SpectralConfig
@@ -431,7 +432,7 @@ class PlotOptions:
         (a usage error) or a bad stretch of time (ConfigError) fail first.
         """
         if plot is None:
-            given = [f for f, v in zip(PLOT_FLAGS, vars(self).values()) if v not in (None, False)]
+            given = [flag_of(k) for k, v in vars(self).items() if v not in (None, False)]
             if given:
                 verb = "changes" if len(given) == 1 else "change"
                 raise click.UsageError(
@@ -443,7 +444,6 @@ class PlotOptions:
         return FigureOptions(extrema=not self.no_extrema, start=self.start, end=self.end)
 
 
-PLOT_FLAGS = ("--no-extrema", "--start", "--end")
 plot_options = option_group(
     "plot_opts",
     lambda values: PlotOptions(**values),
