@@ -18,9 +18,11 @@ from ..errors import VibtoolError
 from .analyze import analyze
 from .compare import compare
 from .flags import flag_of
+from .node import node
 from .repeats import check_repeats
 from .session import EXIT_BROKEN_PIPE, EXIT_ERROR, EXIT_INTERRUPTED, Session
 from .simulate import simulate
+from .survey import survey
 from .topics import topics
 from .tune import tune
 
@@ -29,21 +31,20 @@ _NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
 class _ReaderGone(Exception):
-    """The reader of our stdout went away (``| head``): not an error of ours."""
+    """The reader of our stdout went away (``| head``)."""
 
 
 class VibtoolGroup(click.Group):
-    """A group that runs each invocation in its own :class:`Session`: what the run held (notes,
-    warnings, files written) is said only once it has succeeded."""
+    """A group that runs each invocation in its own :class:`Session`."""
 
-    def invoke(self, ctx: click.Context) -> Any:  # noqa: D102
+    def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except BrokenPipeError:
             # click would turn EPIPE into exit status 1, which --fail-above uses
             raise _ReaderGone() from None
 
-    def resolve_command(  # noqa: D102
+    def resolve_command(
         self, ctx: click.Context, args: list[str]
     ) -> tuple[str | None, click.Command | None, list[str]]:
         name, command, rest = super().resolve_command(ctx, args)
@@ -55,7 +56,7 @@ class VibtoolGroup(click.Group):
             check_repeats(command, sub, rest)
         return name, command, rest
 
-    def main(self, *args: Any, **kwargs: Any) -> NoReturn:  # noqa: D102
+    def main(self, *args: Any, **kwargs: Any) -> NoReturn:
         kwargs["standalone_mode"] = False
         session = Session()
         kwargs["obj"] = session
@@ -89,15 +90,10 @@ class VibtoolGroup(click.Group):
             sys.exit(EXIT_INTERRUPTED)
 
 
-#: Longest word of a click message kept whole: click quotes what was typed in full.
-WORD_LIMIT = 80
-
-
 def _fit(message: str) -> str:
-    """Click's message with every overlong word (a value typed, an unknown option) cut with ``…``."""
+    """Click's message with every word over 80 characters cut: click quotes what was typed."""
     return " ".join(
-        w if len(w) <= WORD_LIMIT else f"{w[: WORD_LIMIT - 20]}…({len(w)} characters)"
-        for w in message.split()
+        w if len(w) <= 80 else f"{w[:60]}…({len(w)} characters)" for w in message.split()
     )
 
 
@@ -107,7 +103,14 @@ def _fail(message: str) -> NoReturn:
     sys.exit(EXIT_ERROR)
 
 
-@click.group(cls=VibtoolGroup, context_settings={"help_option_names": ["-h", "--help"]})
+#: Every command's: help up to 100 columns wide, with the options' defaults.
+CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100, "show_default": True}
+
+
+COMMANDS = [analyze, compare, node, simulate, survey, topics, tune]
+
+
+@click.group(cls=VibtoolGroup, context_settings=CONTEXT, commands=COMMANDS)
 @click.version_option(__version__, prog_name="vibtool")
 def cli() -> None:
     """Find and suppress vibrations in physical human-robot interaction.
@@ -123,13 +126,6 @@ def cli() -> None:
       vibtool simulate --plant slider --scenario stiff-hold --config tuning.toml --check
       vibtool compare --scenario stiff-hold --scenario free-move
     """
-
-
-from .node import node  # noqa: E402  (vibtool node and survey; kept beside their registration)
-from .survey import survey  # noqa: E402
-
-for _command in (analyze, tune, compare, topics, simulate, survey, node):
-    cli.add_command(_command)
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:

@@ -9,20 +9,21 @@ import click
 from ..simulation.names import PROTOTYPES
 from .options import (
     FINITE,
+    LOG_TIMES,
     SEED,
     BaselineOptions,
     LogOptions,
     Number,
     ObserverOptions,
     baseline_options,
-    labels_option,
+    file_option,
+    format_option,
     log_options,
     observer_options,
     output_options,
+    segment_options,
 )
-from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
-
-__all__ = ["compare"]
+from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
 # The closed-loop scenarios, in the order --help has always listed them
 # (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
@@ -33,7 +34,7 @@ MAX_REPEATS = 100
 REPORT_FORMATS = ("table", "json")
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("log", metavar="[FILE|-]", required=False)
 @log_options(
     "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "
@@ -41,19 +42,11 @@ REPORT_FORMATS = ("table", "json")
     repeat_signal=True,
     unit=True,
 )
-@click.option(
-    "--calm",
-    multiple=True,
-    metavar="T0:T1",
-    help="A segment without vibration (s, the log's times as its summary gives them); repeatable.",
+@segment_options(
+    f"A segment without vibration ({LOG_TIMES}); repeatable.",
+    f"A segment with vibration ({LOG_TIMES}); repeatable.",
+    "Instead of a LOG and its segments: the cases of several logs",
 )
-@click.option(
-    "--vibrating",
-    multiple=True,
-    metavar="T2:T3",
-    help="A segment with vibration (s, the log's times as its summary gives them); repeatable.",
-)
-@labels_option("Instead of a LOG and its segments: the cases of several logs")
 @click.option(
     "--check",
     is_flag=True,
@@ -71,11 +64,10 @@ REPORT_FORMATS = ("table", "json")
 @click.option(
     "--plant",
     default="slider",
-    show_default=True,
     type=click.Choice(PROTOTYPES),
     help="--scenario: the simulated plant.",
 )
-@click.option("--seed", type=SEED, default=0, show_default=True, help="--scenario: noise seed.")
+@click.option("--seed", type=SEED, default=0, help="--scenario: noise seed.")
 @click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
 @baseline_options
@@ -83,16 +75,10 @@ REPORT_FORMATS = ("table", "json")
     "--repeats",
     type=Number(int, 1, MAX_REPEATS),
     default=3,
-    show_default=True,
     help=f"Timings are the best of this many runs (1 to {MAX_REPEATS}).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(REPORT_FORMATS),
-    help="Report format [default: table on a terminal, else json].",
-)
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Write the report here.")
+@format_option(REPORT_FORMATS, "Report format [default: table on a terminal, else json].")
+@file_option("--output", "-o", help="Write the report here.")
 @output_options
 @pass_session
 def compare(
@@ -134,10 +120,8 @@ def compare(
     segments, the same port for the passivity observer (interpolated onto
     each signal's times when they differ); the log is read once.
 
-    --labels TABLE (columns log, start_s, end_s, label) gives the cases of
-    several logs, each with its segments; --check exits 1 when the
-    time-domain observer false-alarms on a calm segment or does not detect a
-    vibrating one (eta < 1 for under half of it), as tune and analyze judge.
+    --labels TABLE gives the cases of several logs, each with its segments;
+    --check judges as tune and analyze do (detected: eta < 1 for half of it).
 
     \b
     Examples:
@@ -206,13 +190,8 @@ def compare(
                 log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating,
                 **options,
             )  # fmt: skip
-    if plan["report"].format == "table":
-        text = report.to_text()
-    else:
-        import json
-
-        text = json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
-    session.put(text, plan, "report")
+    as_table = plan["report"].format == "table"
+    session.put(report.to_text() if as_table else as_json(report.to_dict()), plan, "report")
     problems = report.problems() if check else []
     if problems:
         session.tell(f"vibtool: check failed: {'; '.join(problems)}")

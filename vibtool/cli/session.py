@@ -7,6 +7,7 @@ notes, and the warning hook is restored when the run ends.
 
 from __future__ import annotations
 
+import json
 import sys
 import warnings
 from collections.abc import Iterable, Iterator
@@ -15,7 +16,7 @@ from typing import TYPE_CHECKING, TextIO
 
 import click
 
-from ..errors import VibtoolWarning
+from ..errors import VibtoolWarning, exact, number, number_over
 from .flags import spelled
 
 if TYPE_CHECKING:
@@ -111,6 +112,21 @@ class Session:
 pass_session = click.make_pass_decorator(Session)
 
 
+def as_json(document: object) -> str:
+    """A result's ``to_dict()`` as the JSON every command prints (strict: no NaN)."""
+    return json.dumps(document, indent=2, allow_nan=False) + "\n"
+
+
 def stdout_is_terminal() -> bool:
     """Whether standard output is a terminal (tables), not a pipe or a file (CSV, JSON)."""
     return sys.stdout.isatty()
+
+
+def exceeded(
+    what: str, index: float, limit: float, time: float | None = None, more: str = ""
+) -> str:
+    """The line that says ``what`` (an index) went over ``--fail-above`` (at ``time``, s)."""
+    at = "" if time is None else f" at t = {number(time, 12)} s"
+    return (
+        f"vibtool: {what} {number_over(index, limit)}{at} exceeds --fail-above {exact(limit)}{more}"
+    )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import click
@@ -11,16 +11,16 @@ from ..simulation.names import AXES, PLANTS, SCENARIOS, STRATEGIES
 from .options import (
     FINITE,
     SEED,
+    Decorator,
     Number,
     ObserverOptions,
-    Option,
+    file_option,
+    format_option,
     observer_options,
     option_group,
     output_options,
 )
-from .session import EXIT_FAILED, Session, pass_session, stdout_is_terminal
-
-__all__ = ["simulate"]
+from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
 #: What the summary can be written as.
 SUMMARY_FORMATS = ("json", "table")
@@ -65,93 +65,79 @@ PLANT_FLAGS = (
 )
 #: Plant overrides whose flag takes inf (the plant reads it as "none").
 UNBOUNDED = {"force_limit": Number(infinity=True)}
-#: Arm overrides: (flag, option name, arm parameter, help).
+#: Arm overrides: (flag, arm parameter, help).
 ARM_FLAGS = (
-    ("--hand-mass", "hand_mass", "mass", "Hand mass, kg [0.8]."),
-    (
-        "--arm-stiffness",
-        "arm_stiffness",
-        "stiffness",
-        "Arm stiffness, N/m [free-move 300, stiff 5000].",
-    ),
-    (
-        "--arm-damping",
-        "arm_damping",
-        "damping",
-        "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100].",
-    ),
-    ("--tremor", "tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
+    ("--hand-mass", "mass", "Hand mass, kg [0.8]."),
+    ("--arm-stiffness", "stiffness", "Arm stiffness, N/m [free-move 300, stiff 5000]."),
+    ("--arm-damping", "damping", "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100]."),
+    ("--tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
 )
 
 
-def overrides_options(
-    into: str, table: Sequence[tuple[str, str, str, str]]
-) -> Callable[[Any], Any]:
-    """Float options of ``table`` (flag, option name, parameter, help), passed to the
-    command as ``into``: ``{parameter: value}`` of the options set."""
-    options: list[Option] = [
-        (dest, click.option(flag, dest, type=UNBOUNDED.get(dest, FINITE), help=text))
-        for flag, dest, _, text in table
-    ]
-    parameter = {dest: name for _, dest, name, _ in table}
-
-    def given(values: dict[str, Any]) -> dict[str, float]:
-        return {parameter[k]: v for k, v in values.items() if v is not None}
-
-    return option_group(into, given, options)
+def overrides_options(into: str, table: Sequence[tuple[str, str, str]]) -> Decorator:
+    """Float options of ``table`` (flag, parameter, help), passed to the command as
+    ``into``: ``{parameter: value}`` of the options set."""
+    parameter = {flag[2:].replace("-", "_"): name for flag, name, _ in table}
+    return option_group(
+        into,
+        lambda values: {parameter[k]: v for k, v in values.items() if v is not None},
+        *(
+            click.option(flag, type=UNBOUNDED.get(name, FINITE), help=text)
+            for flag, name, text in table
+        ),
+    )
 
 
-plant_options = overrides_options("plant_overrides", [(f, n, n, h) for f, n, h in PLANT_FLAGS])
+plant_options = overrides_options("plant_overrides", PLANT_FLAGS)
 arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 
 
-@click.command(context_settings={"max_content_width": 100})
-@click.option(
-    "--plant",
-    default="slider",
-    show_default=True,
-    type=click.Choice(PLANTS),
-    help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
-)
-@click.option(
-    "--axis",
-    default="y",
-    show_default=True,
-    type=click.Choice(AXES),
-    help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
-)
-@click.option(
-    "--scenario",
-    type=click.Choice(SCENARIOS),
-    help="What the person does [default: stiff-hold; profile for section5].",
-)
-@click.option(
-    "--strategy",
-    default="gain",
-    show_default=True,
-    type=click.Choice(STRATEGIES),
-    help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
-)
-@click.option(
-    "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
-)
-@click.option(
-    "--check",
-    is_flag=True,
-    help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
-)
-@click.option(
-    "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
-)
-@click.option(
-    "--seed", type=SEED, default=0, show_default=True, help="Seed of sensor noise and tremor."
-)
-@click.option(
-    "--admittance-ratio",
-    type=FINITE,
-    default=10.0,
-    show_default=True,
-    help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+@click.command()
+# the fields of the SimulationRequest, by the same names (--no-control: not control)
+@option_group(
+    "run",
+    dict,
+    click.option(
+        "--plant",
+        default="slider",
+        type=click.Choice(PLANTS),
+        help="slider (section 7.1), iad (7.2) or section5 (Fig. 7, scenario profile).",
+    ),
+    click.option(
+        "--axis",
+        default="y",
+        type=click.Choice(AXES),
+        help="IAD axis: moving inertia 500 kg (x) or 325 kg (y), Table 2.",
+    ),
+    click.option(
+        "--scenario",
+        type=click.Choice(SCENARIOS),
+        help="What the person does [default: stiff-hold; profile for section5].",
+    ),
+    click.option(
+        "--strategy",
+        default="gain",
+        type=click.Choice(STRATEGIES),
+        help="What eta adapts: gains (eq. 14), admittance m and c (5.1.1), or added damping (5.2).",
+    ),
+    click.option(
+        "--no-control", is_flag=True, help="Only the run without the controller (eta held at 1)."
+    ),
+    click.option(
+        "--check",
+        is_flag=True,
+        help="Judge the tuning on stiff-hold and free-move: exit 0 pass, 1 fail.",
+    ),
+    click.option(
+        "--duration", type=FINITE, help="Seconds per run [default: 10; stiff-move 6; profile 40]."
+    ),
+    click.option("--seed", type=SEED, default=0, help="Seed of sensor noise and tremor."),
+    click.option(
+        "--admittance-ratio",
+        type=FINITE,
+        default=10.0,
+        help="admittance strategy: m and c at eta = 0 over their values at eta = 1.",
+    ),
 )
 @click.option(
     "--eta-delay",
@@ -174,36 +160,14 @@ arm_options = overrides_options("arm_overrides", ARM_FLAGS)
 @plant_options
 @arm_options
 @observer_options
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(SUMMARY_FORMATS),
-    help="Summary format [default: table on a terminal, else json].",
-)
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Timeline of the run with the controller (.csv or .parquet).",
-)
-@click.option(
-    "--plot",
-    type=click.Path(dir_okay=False),
-    help="Figure without and with the controller (.png, .pdf or .svg).",
-)
+@format_option(SUMMARY_FORMATS, "Summary format [default: table on a terminal, else json].")
+@file_option("--output", "-o", help="Timeline of the run with the controller (.csv or .parquet).")
+@file_option("--plot", help="Figure without and with the controller (.png, .pdf or .svg).")
 @output_options
 @pass_session
 def simulate(
     session: Session,
-    plant: str,
-    axis: str,
-    scenario: str | None,
-    strategy: str,
-    no_control: bool,
-    check: bool,
-    duration: float | None,
-    seed: int,
-    admittance_ratio: float,
+    run: dict[str, Any],
     eta_delay: int | None,
     ros2: bool,
     realtime: bool,
@@ -256,24 +220,18 @@ def simulate(
             f"over DDS a sample's eta comes after it: {arg('eta_delay')} must be at least 1 "
             f"with {arg('ros2', True)}"
         )
-    config = observer_opts.resolve("iad" if plant == "iad" else "slider")
+    control = not run.pop("no_control")
+    config = observer_opts.resolve("iad" if run["plant"] == "iad" else "slider")
     check_outputs(output, plot, force)
     request = SimulationRequest(
-        plant=plant,
-        scenario=scenario,
-        strategy=strategy,
+        **run,
         config=config,
-        axis=axis,
-        duration=duration,
-        seed=seed,
-        control=not no_control,
-        check=check,
+        control=control,
         plant_overrides=plant_overrides,
         arm_overrides=arm_overrides,
-        admittance_ratio=admittance_ratio,
         eta_delay=eta_delay,
     )
-    if ros2:
+    if ros2 and control:  # the runs with eta held need no observer over DDS
         from ..node.plant import DdsLoop
 
         loop = DdsLoop(realtime)
@@ -288,12 +246,7 @@ def simulate(
     for path in write_outputs(report, output, plot, force):
         session.tell(f"wrote {path}")
     fmt = fmt or ("table" if stdout_is_terminal() else "json")
-    if fmt == "table":
-        click.echo(report.to_text(), nl=False)
-    else:
-        import json
-
-        click.echo(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+    click.echo(report.to_text() if fmt == "table" else as_json(report.to_dict()), nl=False)
     if report.verdict is not None and not report.verdict.passed:
         failed = [c.reason for c in report.verdict.criteria if not c.passed]
         session.tell(f"vibtool: check failed: {'; '.join(failed)}")

@@ -12,27 +12,22 @@ from ..errors import cut, exact, number, number_over
 from .flags import flag_of
 from .options import (
     FINITE,
+    SIGNALS,
     LogOptions,
     Number,
     ObserverOptions,
+    file_option,
+    format_option,
     log_options,
     observer_options,
     output_options,
 )
 from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-__all__ = ["survey"]
-
 # As the library's survey.table.FORMATS less parquet (files only), which load the
 # survey package: `vibtool --help` must start fast.
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
-
-SIGNAL_HELP = (
-    "Signal to survey; repeat for more. A name (a column, /topic.field.path) or a "
-    "pattern: a column glob (F?, F[xyz]), /topic.field.*, /topic.array[*] (every element). "
-    "Default: each log's one signal."
-)
 
 
 def _ticker(bar: Any) -> Callable[[int, int], None]:
@@ -43,9 +38,9 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     return tick
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
-@log_options(SIGNAL_HELP, repeat_signal=True)
+@log_options(f"Signal to survey: {SIGNALS}. Default: each log's one signal.", repeat_signal=True)
 @observer_options
 @click.option(
     "--jobs",
@@ -60,12 +55,7 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786. Every worker must "
     "read the paths (and write --timelines).",
 )
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Write the rows here: .csv, .json or .parquet (- is stdout).",
-)
+@file_option("--output", "-o", help="Write the rows here: .csv, .json or .parquet (- is stdout).")
 @click.option(
     "--timelines",
     type=click.Path(file_okay=False),
@@ -83,11 +73,9 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     help="A pattern that names no signal in a log is an error of that log (exit 2); "
     "by default its row says so in the unmatched column.",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(PRINT_FORMATS),
-    help="What stdout gets [default: a table, worst first, on a terminal; else json; "
+@format_option(
+    PRINT_FORMATS,
+    "What stdout gets [default: a table, worst first, on a terminal; else json; "
     "with --output, nothing but the table on a terminal].",
 )
 @output_options
@@ -115,16 +103,12 @@ def survey(
     eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
     eta < 1), worst_recovery_s, unit, warnings, notes, error, unmatched and
     config (the observer's parameters as JSON). A log that cannot be read gets
-    rows with its error and the survey goes on. In a mixed fleet each pattern
-    names the signals of some logs: a pattern that names none in a log gets a
-    row that says so in its unmatched column, no error (--strict: an error); a
-    log where no pattern names any signal gets error rows. A name without * or
-    ? is read as analyze --signal reads it, and a log that lacks it is an
-    error: give a pattern (forc?) for a signal only some logs have. Files and JSON list the rows by log,
-    then signal in the order analyze gives them (the patterns' order; joints
-    as the message names them); the table shows the worst first. A --config file may hold a
-    table per signal pattern, [signal."PATTERN"] in TOML, with the fields that
-    differ from its top-level default; the first table that names a signal wins.
+    rows with its error and the survey goes on; so does a log where no
+    pattern names a signal. A name without * or ? is read as analyze --signal
+    reads it, and a log that lacks it is an error: give a pattern (forc?) for
+    a signal only some logs have. Files and JSON list the rows by log, then
+    signal in the order analyze gives them; the table shows the worst first.
+    --config tables per signal pattern work as in analyze.
 
     Exit status: 2 if any row has an error (a log that cannot be read, a signal
     that cannot be analysed, a log no pattern names a signal of), else 1 if any
@@ -143,14 +127,8 @@ def survey(
     from ..survey import survey as run_survey
     from ..survey.table import survey_format, write_rows
 
-    patterns = log_opts.signals
     request = log_opts.request()
-    from ..survey.configs import load_signal_configs
-
-    # a --config file may hold tables per signal pattern ([signal."PATTERN"])
-    config = load_signal_configs(
-        observer_opts.config, observer_opts.preset, **observer_opts.overrides
-    )
+    config = observer_opts.configs()
     if output == "-":
         output, fmt = None, fmt or "json"
     file_format = None if output is None else survey_format(output)
@@ -161,7 +139,7 @@ def survey(
     with Progress("surveying", None) as bar:
         result = run_survey(
             paths,
-            patterns,
+            log_opts.signals,
             config,
             request,
             jobs=jobs,

@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
-import click
-from click.core import ParameterSource
+from typing import TYPE_CHECKING
 
-from .flags import spelled
-from .options import FINITE, LogOptions, labels_option, log_options, output_options
+import click
+
+from .flags import flag_of, spelled
+from .options import (
+    FINITE,
+    LogOptions,
+    file_option,
+    format_option,
+    log_options,
+    output_options,
+    segment_options,
+    typed,
+)
 from .session import EXIT_FAILED, Session, pass_session
 
-__all__ = ["tune"]
+if TYPE_CHECKING:
+    from ..series.request import SignalRequest
 
 #: What a tuning can be written as (as vibtool.outputs.plan.TUNING knows them).
 TUNING_FORMATS = ("toml", "json")
@@ -17,7 +28,7 @@ TUNING_FORMATS = ("toml", "json")
 TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", "output", "force"})
 
 
-@click.command(context_settings={"max_content_width": 100})
+@click.command()
 @click.option("--fl", "f_low", type=FINITE, help="f_l, lowest frequency (Hz).")
 @click.option("--fh", "f_high", type=FINITE, help="f_h, highest frequency (Hz).")
 @click.option(
@@ -26,20 +37,12 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     metavar="LOG",
     help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
 )
-@click.option(
-    "--calm",
-    multiple=True,
-    metavar="T0:T1",
-    help="With --from: a segment of normal use, seconds, the log's times as analyze prints them "
+@segment_options(
+    "With --from: a segment of normal use, seconds, the log's times as analyze prints them "
     "(repeat for several).",
+    "With --from: a segment with vibration (repeat for several).",
+    "Instead of --from/--calm/--vibrating: tune from the segments of several logs",
 )
-@click.option(
-    "--vibrating",
-    multiple=True,
-    metavar="T2:T3",
-    help="With --from: a segment with vibration (repeat for several).",
-)
-@labels_option("Instead of --from/--calm/--vibrating: tune from the segments of several logs")
 @log_options(
     "With --from: column to tune for (name or 1-based position).",
     rate=False,
@@ -52,31 +55,21 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     help="Sample rate (Hz): windows in samples, and checks; with --from, the rate "
     "of a log without a time column.",
 )
-@click.option("--scale", type=FINITE, default=20.0, show_default=True, help="lambda.")
+@click.option("--scale", type=FINITE, default=20.0, help="lambda.")
 @click.option(
     "--recovery",
     type=FINITE,
     default=0.25,
-    show_default=True,
     metavar="SECONDS",
     help="With --from: the index comes back from its saturation V_sat to V_min within "
     "this time once the vibration stops (sets V_sat and L_f).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(TUNING_FORMATS),
-    help="Output format [default: by --output suffix, else toml].",
+@format_option(TUNING_FORMATS, "Output format [default: by --output suffix, else toml].")
+@file_option(
+    "--output", "-o", help="Write the tuning here (- for stdout, as without it, from --fl/--fh)."
 )
-@click.option(
-    "--output",
-    "-o",
-    type=click.Path(dir_okay=False),
-    help="Write the tuning here (- for stdout, as without it, from --fl/--fh).",
-)
-@click.option(
+@file_option(
     "--plot",
-    type=click.Path(dir_okay=False),
     help="With --from: draw the spectra with the bands and the index distributions "
     "with V_min/V_max (.png, .pdf or .svg).",
 )
@@ -121,11 +114,9 @@ def tune(
     short ones up. Without segments it shows the log's spectrum peaks, noise
     floor, a band and segments to try.
 
-    --labels TABLE (CSV, Parquet or JSON; columns log, start_s, end_s, label)
-    tunes from the calm and vibrating segments of several logs, each read once
-    and judged by one pass over the whole log; the report gives each log's
-    figures and the total (docs/tuning.md). --from LOG --calm --vibrating is
-    the one-log table.
+    --labels TABLE tunes in the same way from the segments of several logs,
+    each read once; the report gives each log's figures and the total
+    (docs/tuning.md).
 
     \b
     Examples:
@@ -144,31 +135,13 @@ def tune(
     if source is not None or labels is not None:
         if f_low is not None or f_high is not None:
             raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
-        return tune_log(
-            session,
-            source,
-            log_opts,
-            calm,
-            vibrating,
-            rate,
-            scale,
-            fmt,
-            output,
-            plot,
-            force,
-            recovery=recovery,
-            labels=labels,
-        )
-    ctx = click.get_current_context()
-    flags = {p.name: p.opts[0] for p in ctx.command.params}
-    given = [
-        name
-        for name in ctx.params
-        if name not in TABLE1_PARAMS
-        and ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE
-    ]
+        return _tune_log(
+            session, source, labels, log_opts.request(rate=rate), log_opts.unit, calm, vibrating,
+            scale, recovery, fmt, output, plot, force,
+        )  # fmt: skip
+    given = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
     if given:
-        raise click.UsageError(f"{flags[given[0]]} needs --from LOG (or --labels TABLE)")
+        raise click.UsageError(f"{flag_of(given[0])} needs --from LOG (or --labels TABLE)")
     if f_low is None or f_high is None:
         raise click.UsageError(
             "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
@@ -184,92 +157,60 @@ def tune(
     return 0
 
 
-def tune_log(
+def _tune_log(
     session: Session,
     source: str | None,
-    log_opts: LogOptions,
+    labels: str | None,
+    request: SignalRequest,
+    unit: str | None,
     calm: tuple[str, ...],
     vibrating: tuple[str, ...],
-    rate: float | None,
     scale: float,
+    recovery: float,
     fmt: str | None,
     output: str | None,
     plot: str | None,
     force: bool,
-    *,
-    recovery: float,
-    labels: str | None = None,
 ) -> int:
-    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log.
-
-    Parameters
-    ----------
-    session : Session
-        The invocation, which says the report and what was written.
-    source : str or None
-        The log (None: ``labels``).
-    log_opts : LogOptions
-        How to read its signal.
-    calm, vibrating : tuple of str
-        ``T0:T1`` segments.
-    rate : float or None
-        Sample rate of a log without a time column (Hz).
-    scale : float
-        lambda.
-    fmt, output, plot : str or None
-        Format and files of the tuning and of the figure.
-    force : bool
-        Overwrite existing files.
-    recovery : float
-        Seconds from V_sat back to V_min.
-    labels : str or None
-        A labels table instead of ``source`` and its segments.
-
-    Returns
-    -------
-    int
-        The exit status: 1 when no tuning passes on the segments.
-    """
+    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log."""
     import dataclasses
 
     from ..series.segments import read_labels
     from ..tuning.fromlog import tune_from_labels, tune_from_log
-    from ..tuning.result import LogSurvey, LogTuning, plan_tune_outputs, write_tune_outputs
-    from ..tuning.result import tuning_text as tuned_text
+    from ..tuning.result import (
+        LogSurvey,
+        LogTuning,
+        plan_tune_outputs,
+        tuning_text,
+        write_tune_outputs,
+    )
 
-    request = log_opts.request(rate=rate)
     given = labels if source is None else source
     assert given is not None  # the command passes one of them
+    segments = bool(calm or vibrating or labels)
     plan = plan_tune_outputs(
-        given,
-        output=output,
-        plot=plot,
-        fmt=fmt,
-        overwrite=force,
-        segments=bool(calm or vibrating or labels),
+        given, output=output, plot=plot, fmt=fmt, overwrite=force, segments=segments
     )
     result: LogTuning | LogSurvey
     if source is None:
-        table = read_labels(given)
-        result = tune_from_labels(table, request, scale=scale, recovery=recovery)
+        result = tune_from_labels(read_labels(given), request, scale=scale, recovery=recovery)
     else:
         result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
-    if log_opts.unit is not None and result.signal_unit is None:
-        result = dataclasses.replace(result, signal_unit=log_opts.unit)
+    if unit is not None and result.signal_unit is None:
+        result = dataclasses.replace(result, signal_unit=unit)
     written = write_tune_outputs(result, plan)
+    status = 0
     if isinstance(result, LogSurvey):
         click.echo(spelled(result.to_text(request.command(given))), nl=False)
     elif not result.ok:
         click.echo(result.to_text(), nl=False)
         session.tell(f"vibtool: no tuning written: {result.problem}")
-        for path in written:
-            session.tell(f"wrote {path}")
-        return EXIT_FAILED
+        status = EXIT_FAILED
     elif output is None:
-        click.echo(tuned_text(result, plan), nl=False)
+        click.echo(tuning_text(result, plan), nl=False)
         session.tell(result.to_text().rstrip("\n"))
     else:
         click.echo(result.to_text(), nl=False)
     for path in written:
         session.tell(f"wrote {path}")
-    return 0
+    return status
