@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import struct
 import subprocess
 import sys
@@ -83,6 +84,24 @@ def test_huge_raw_index_is_clipped_so_the_index_stays_readable():
 def test_default_title_names_signal_and_parameters():
     title = plot_result(_result()).get_suptitle()
     assert "velocity" in title and "T_w = 0.25 s" in title and "λ = 20" in title
+
+
+@pytest.mark.parametrize(
+    ("unit", "shown"),
+    [
+        ("per-second", "L_r = 12.5/s, L_f = 0.5/s"),
+        ("per-sample", "L_r = 12.5/sample, L_f = 0.5/sample"),
+        ("scaled", "L_r = 12.5 λ/s, L_f = 0.5 λ/s"),
+        ("relative", "L_r = 12.5/s (relative), L_f = 0.5/s (relative)"),
+    ],
+)
+def test_title_gives_the_rate_limits_in_their_unit(unit, shown):
+    config = dataclasses.replace(
+        vibtool.preset("slider"), rise_limit=12.5, fall_limit=0.5, limit_unit=unit
+    )
+    t = np.arange(1000) / 500.0
+    title = plot_result(vibtool.observe(t, np.sin(40 * t), config)).get_suptitle()
+    assert title.endswith(shown)
 
 
 def test_result_plot_method_delegates(tmp_path):

@@ -446,11 +446,20 @@ def _shade(axes: Sequence[Axes], view: _View) -> None:
         shade_spans(ax, spans, label=SHADE_LABEL, min_width=view.result.sample_period)
 
 
+#: How a rate limit reads in a title, by ``limit_unit`` (docs/rate-limits.md).
+_LIMIT_UNITS = {
+    "per-second": "/s",
+    "per-sample": "/sample",
+    "scaled": " λ/s",
+    "relative": "/s (relative)",
+}
+
+
 def _parameters(result: ObserverResult) -> str:
     cfg = result.config
 
     def rate(value: float | None) -> str:
-        return "off" if value is None else f"{value:g}/s"
+        return "off" if value is None else f"{value:g}{_LIMIT_UNITS[cfg.limit_unit]}"
 
     return (
         f"T_w = {cfg.wide_window:g} s, T_n = {cfg.narrow_window:g} s, λ = {cfg.scale:g}, "
