@@ -1,17 +1,16 @@
-"""Output writers for timelines and extrema: CSV, JSON, Parquet and a terminal table.
+"""Writers of columns: CSV, JSON, Parquet and a terminal table, chunk by chunk.
 
-Every writer takes columns chunk by chunk, so the offline run (one chunk) and
-``--stream`` (many) produce the same bytes. Floats are written as ``repr``
-writes them, the shortest text that round-trips to the same float64; a CSV
-chunk of float columns only is formatted in C (``_vibtool_observer.csv_rows``:
-the same bytes, five times faster).
+The offline run (one chunk) and ``--stream`` (many) produce the same bytes. Floats are
+written as ``repr`` writes them (the shortest text that round-trips); a CSV chunk of
+float columns only is formatted in C (``_vibtool_observer.csv_rows``: the same bytes,
+five times faster).
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, Protocol, TypeGuard
 
@@ -24,15 +23,7 @@ from ..errors import InputError
 if TYPE_CHECKING:
     import pyarrow.parquet as pq
 
-__all__ = [
-    "FORMATS",
-    "SUFFIX_FORMATS",
-    "RowWriter",
-    "format_for_path",
-    "open_writer",
-    "write_columns",
-    "write_parts",
-]
+__all__ = ["FORMATS", "SUFFIX_FORMATS", "RowWriter", "open_writer", "write_columns", "write_parts"]
 
 #: Formats of columns: files and pipes take all but ``table``, which is for a terminal.
 FORMATS = ("csv", "json", "parquet", "table")
@@ -41,39 +32,17 @@ SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": 
 #: Rows formatted at a time when writing whole columns (bounds the text in memory).
 WRITE_ROWS = 1 << 16
 
+Columns = Mapping[str, np.ndarray | Sequence]
+
 
 class RowWriter(Protocol):
     """Writes rows given as equal-length columns; ``close`` finishes the document."""
 
-    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None: ...
+    def write(self, columns: Columns) -> None: ...
 
     def close(self) -> None: ...
 
 
-def format_for_path(path: str | Path, default: str = "csv") -> str:
-    """The output format implied by a file's suffix (``.csv``, ``.json``, ``.parquet``).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-    default : str
-        The format for any other suffix.
-
-    Returns
-    -------
-    str
-        A format of :data:`FORMATS`.
-    """
-    return SUFFIX_FORMATS.get(Path(path).suffix.lower(), default)
-
-
-def _text_columns(columns: Mapping[str, np.ndarray | Sequence]) -> list[list]:
-    # tolist() turns float64 into Python floats, whose repr round-trips
-    return [c.tolist() if isinstance(c, np.ndarray) else list(c) for c in columns.values()]
-
-
-#: Float dtypes whose ``tolist()`` gives Python floats of the same values.
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
 
 
@@ -81,13 +50,14 @@ def _is_floats(column: np.ndarray | Sequence) -> TypeGuard[np.ndarray]:
     return isinstance(column, np.ndarray) and column.ndim == 1 and column.dtype in _FLOATS
 
 
-def _float_texts(column: np.ndarray) -> list[str]:
-    """``repr`` of each value as a Python float: the shortest text that round-trips.
+def _cells(column: np.ndarray | Sequence) -> list:
+    # tolist() turns float64 into Python floats, whose repr round-trips
+    return column.tolist() if isinstance(column, np.ndarray) else list(column)
 
-    A column that holds runs of one value (a flag, an index that rests) is
-    formatted once a run: runs are told apart by the bits of the values, so
-    ``-0.0`` and ``0.0``, and NaNs, keep their own text.
-    """
+
+def _float_texts(column: np.ndarray) -> list[str]:
+    """``repr`` of each value, formatted once a run of equal bits (a flag, an index at rest):
+    ``-0.0`` and ``0.0``, and NaNs, keep their own text."""
     values = np.ascontiguousarray(column, dtype=np.float64)
     if values.size > 1:
         bits = values.view(np.int64)
@@ -99,30 +69,21 @@ def _float_texts(column: np.ndarray) -> list[str]:
     return list(map(float.__repr__, values.tolist()))
 
 
-def _cell_texts(column: np.ndarray | Sequence) -> list[str]:
-    """The CSV text of each cell: ``repr`` of floats (round-trip), ``str`` of the rest, quoted if need be."""
+def _csv_cell(text: str) -> str:
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def _csv_texts(column: np.ndarray | Sequence) -> list[str]:
     if _is_floats(column):
         return _float_texts(column)
-    cells = column.tolist() if isinstance(column, np.ndarray) else list(column)
-    if not cells:
-        return []
-    if isinstance(cells[0], float):  # a column is formatted as its first cell is
+    cells = _cells(column)
+    if cells and isinstance(cells[0], float):  # a column is formatted as its first cell is
         return list(map(repr, cells))
-    if isinstance(cells[0], str) and _needs_quotes(cells):
+    if cells and isinstance(cells[0], str) and any(_csv_cell(v) is not v for v in set(cells)):
         cells = [_csv_cell(v) for v in cells]
     return list(map(str, cells))
-
-
-def _json_texts(column: np.ndarray | Sequence) -> list[str]:
-    """The JSON text of each cell: ``repr`` of finite floats, null for the others, strings for the rest."""
-    if _is_floats(column):
-        texts = _float_texts(column)
-        bad = np.flatnonzero(~np.isfinite(column))
-        for k in bad.tolist():
-            texts[k] = "null"
-        return texts
-    cells = column.tolist() if isinstance(column, np.ndarray) else list(column)
-    return [_json_cell(v) for v in cells]
 
 
 def _json_cell(value: object) -> str:
@@ -132,15 +93,13 @@ def _json_cell(value: object) -> str:
     return json.dumps(str(value), ensure_ascii=False)
 
 
-def _csv_cell(text: str) -> str:
-    """``text`` as a CSV field: quoted (quotes doubled) when it holds a comma, quote or line break."""
-    if any(c in text for c in ',"\r\n'):
-        return '"' + text.replace('"', '""') + '"'
-    return text
-
-
-def _needs_quotes(column: list) -> bool:
-    return any(_csv_cell(v) is not v for v in set(column))
+def _json_texts(column: np.ndarray | Sequence) -> list[str]:
+    if not _is_floats(column):
+        return [_json_cell(v) for v in _cells(column)]
+    texts = _float_texts(column)
+    for k in np.flatnonzero(~np.isfinite(column)).tolist():
+        texts[k] = "null"
+    return texts
 
 
 class CsvWriter:
@@ -148,19 +107,16 @@ class CsvWriter:
 
     def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
         self._out = out
-        self._names = list(names)
-        out.write((",".join(self._names) + "\n").encode())
+        out.write((",".join(names) + "\n").encode())
 
-    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+    def write(self, columns: Columns) -> None:
         values = list(columns.values())
         if values and all(map(_is_floats, values)):
             self._out.write(_csv_rows([np.ascontiguousarray(c, dtype=np.float64) for c in values]))
             return
-        # each column's cells formatted at once, then the rows joined
-        cols = [_cell_texts(c) for c in values]
-        if not cols or not cols[0]:
-            return
-        self._out.write(("\n".join(map(",".join, zip(*cols))) + "\n").encode())
+        cols = [_csv_texts(c) for c in values]
+        if cols and cols[0]:
+            self._out.write(("\n".join(map(",".join, zip(*cols))) + "\n").encode())
 
     def close(self) -> None:
         self._out.flush()
@@ -171,22 +127,20 @@ class JsonWriter:
 
     def __init__(self, out: BinaryIO, names: Sequence[str]) -> None:
         self._out = out
-        keys = [f'"{n}": '.replace("%", "%%") for n in names]
         # one %-format a row, of the cells' texts
-        self._row = "{" + ", ".join(k + "%s" for k in keys) + "}"
-        self._width = len(keys)
+        self._row = "{" + ", ".join(f'"{n}": '.replace("%", "%%") + "%s" for n in names) + "}"
+        self._width = len(names)
         self._first = True
         out.write(b"[")
 
-    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+    def write(self, columns: Columns) -> None:
         cols = [_json_texts(c) for c in columns.values()]
         if len(cols) != self._width:
             raise ValueError(f"{len(cols)} columns, not the {self._width} named")
         text = ",\n".join(map(self._row.__mod__, zip(*cols))) if cols else ""
-        if not text:
-            return
-        self._out.write((("\n" if self._first else ",\n") + text).encode())
-        self._first = False
+        if text:
+            self._out.write((("\n" if self._first else ",\n") + text).encode())
+            self._first = False
 
     def close(self) -> None:
         self._out.write(b"\n]\n")
@@ -194,11 +148,8 @@ class JsonWriter:
 
 
 def _arrow_array(column: np.ndarray | Sequence):
-    """``column`` as a pyarrow array; float64 without a copy and without pandas.
-
-    ``pa.array`` and ``pa.table`` first ask whether their argument is a pandas
-    object, which imports pandas (a third of a second) just to say no.
-    """
+    """``column`` as a pyarrow array, float64 from its buffer: ``pa.array`` first asks whether
+    its argument is a pandas object, which imports pandas (a third of a second) to say no."""
     import pyarrow as pa
 
     if isinstance(column, pa.Array):
@@ -211,12 +162,8 @@ def _arrow_array(column: np.ndarray | Sequence):
 
 
 def _repeated(text: str, rows: int):
-    """``text`` ``rows`` times as a pyarrow dictionary array: one value, zero indices.
-
-    Built from buffers: ``pa.repeat(pa.scalar(text))`` imports pandas (a fifth
-    of a second) and pyarrow.compute, and makes ``rows`` strings that the
-    Parquet writer then has to encode one by one.
-    """
+    """``text`` ``rows`` times as a dictionary array from buffers: ``pa.repeat`` imports pandas
+    and makes ``rows`` strings for the Parquet writer to encode one by one."""
     import pyarrow as pa
 
     data = text.encode()
@@ -230,12 +177,8 @@ def _repeated(text: str, rows: int):
 
 
 class ParquetWriter:
-    """One Parquet row group per chunk (constant memory while streaming).
-
-    ``key`` names a column that each chunk gives as a dictionary array (one
-    name repeated, :func:`write_parts`): it is written dictionary-encoded and,
-    without pyarrow's schema in the file, read back as plain strings.
-    """
+    """One Parquet row group per chunk (constant memory while streaming); the column ``key``
+    comes as a dictionary array (:func:`write_parts`) and is read back as plain strings."""
 
     def __init__(self, out: BinaryIO, names: Sequence[str], key: str | None = None) -> None:
         self._out = out
@@ -243,13 +186,11 @@ class ParquetWriter:
         self._key = key
         self._writer: pq.ParquetWriter | None = None
 
-    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
+    def write(self, columns: Columns) -> None:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.Table.from_arrays(
-            [_arrow_array(col) for col in columns.values()], names=list(columns)
-        )
+        table = pa.Table.from_arrays([_arrow_array(c) for c in columns.values()], list(columns))
         if self._writer is None:
             # Dictionary encoding suits repeated values, not float measurements: trying
             # it costs six times the rest of the write and saves ~3% of the size.
@@ -279,11 +220,10 @@ class TableWriter:
         self._out = out
         out.write(("".join(f"{n:>14}" for n in names) + "\n").encode())
 
-    def write(self, columns: Mapping[str, np.ndarray | Sequence]) -> None:
-        cols = _text_columns(columns)
+    def write(self, columns: Columns) -> None:
         text = "".join(
             "".join(f"{v:>14.6g}" if isinstance(v, float) else f"{v!s:>14}" for v in row) + "\n"
-            for row in zip(*cols)
+            for row in zip(*map(_cells, columns.values()))
         )
         self._out.write(text.encode())
 
@@ -291,36 +231,12 @@ class TableWriter:
         self._out.flush()
 
 
-_WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
-    "csv": CsvWriter,
-    "json": JsonWriter,
-    "parquet": ParquetWriter,
-    "table": TableWriter,
-}
+_WRITERS = {"csv": CsvWriter, "json": JsonWriter, "parquet": ParquetWriter, "table": TableWriter}
 
 
 def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
-    """Return a writer of format ``fmt`` on binary stream ``out``.
-
-    Parameters
-    ----------
-    fmt : str
-        One of :data:`FORMATS`.
-    out : binary file
-        Where the rows go.
-    names : sequence of str
-        The column names, in order (the header).
-
-    Returns
-    -------
-    RowWriter
-        Call ``write`` with each chunk of columns, then ``close``.
-
-    Raises
-    ------
-    InputError
-        For an unknown format.
-    """
+    """A writer of ``fmt`` (one of :data:`FORMATS`) on the binary stream ``out``, whose header
+    is ``names``: ``write`` each chunk of columns, then ``close``. InputError for another format."""
     try:
         cls = _WRITERS[fmt]
     except KeyError:
@@ -328,75 +244,27 @@ def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
     return cls(out, names)
 
 
-def write_columns(
-    out: BinaryIO | str | Path, fmt: str, columns: Mapping[str, np.ndarray | Sequence]
-) -> None:
-    """Write whole columns in format ``fmt``, a block of :data:`WRITE_ROWS` rows at a time.
-
-    The bytes are those of writing the same rows chunk by chunk (``--stream``).
-
-    Parameters
-    ----------
-    out : binary file, str or Path
-        A stream (left open, flushed), or a file to create.
-    fmt : str
-        One of :data:`FORMATS`.
-    columns : mapping of str to array
-        Equal-length columns, in output order.
-
-    Raises
-    ------
-    InputError
-        For an unknown format.
-    """
-    if isinstance(out, (str, Path)):
-        with open(out, "wb") as handle:
-            write_columns(handle, fmt, columns)
-        return
-    writer = open_writer(fmt, out, list(columns))
-    rows = len(next(iter(columns.values()))) if columns else 0
-    for start in range(0, rows, WRITE_ROWS):
-        writer.write({k: v[start : start + WRITE_ROWS] for k, v in columns.items()})
-    writer.close()
+def write_columns(out: BinaryIO | str | Path, fmt: str, columns: Columns) -> None:
+    """Write whole, equal-length ``columns`` in ``fmt`` to a stream (left open, flushed) or a
+    new file, :data:`WRITE_ROWS` rows at a time: the bytes of writing them chunk by chunk."""
+    write_parts(out, fmt, [("", columns)])
 
 
 def write_parts(
     out: BinaryIO | str | Path,
     fmt: str,
-    parts: Sequence[tuple[str, Mapping[str, np.ndarray | Sequence]]],
+    parts: Sequence[tuple[str, Columns]],
     *,
     key: str = "signal",
 ) -> None:
-    """Write several sets of columns as one table in long form: a first column ``key``.
+    """Write several sets of columns (the same names, in the same order) as one table in long
+    form: each part's rows after the previous part's, a first column ``key`` holding the part's
+    name. One part is written as :func:`write_columns` writes its columns, without ``key``.
 
-    Each part's rows follow the previous part's, with ``key`` holding the part's
-    name; the other columns are those of the parts (the same names, in the same
-    order). With one part this is :func:`write_columns` of its columns, without
-    ``key``.
-
-    Parameters
-    ----------
-    out : binary file, str or Path
-        A stream (left open, flushed), or a file to create.
-    fmt : str
-        One of :data:`FORMATS`.
-    parts : sequence of (str, mapping of str to array)
-        Each part's name and its equal-length columns.
-    key : str
-        The name of the first column.
-
-    Raises
-    ------
-    InputError
-        For an unknown format.
-    ValueError
-        If the parts do not have the same columns, or there is none.
+    InputError for an unknown format; ValueError if there is no part or their columns differ.
     """
     if not parts:
         raise ValueError("nothing to write: no parts")
-    if len(parts) == 1:
-        write_columns(out, fmt, parts[0][1])
-        return
     if isinstance(out, (str, Path)):
         with open(out, "wb") as handle:
             write_parts(handle, fmt, parts, key=key)
@@ -404,18 +272,22 @@ def write_parts(
     names = list(parts[0][1])
     if any(list(columns) != names for _, columns in parts):
         raise ValueError(f"the parts do not all have the columns {', '.join(names)}")
+    keyed = len(parts) > 1
+    header = [key, *names] if keyed else names
     writer: RowWriter = (
-        ParquetWriter(out, [key, *names], key)
+        ParquetWriter(out, header, key if keyed else None)
         if fmt == "parquet"
-        else open_writer(fmt, out, [key, *names])
+        else open_writer(fmt, out, header)
     )
     for name, columns in parts:
         rows = len(next(iter(columns.values()))) if columns else 0
-        if fmt == "parquet":  # a row group per part, its name repeated in C, not per row
+        if keyed and fmt == "parquet":  # a row group per part, its name repeated in C
             writer.write({key: _repeated(name, rows), **columns})
             continue
         for start in range(0, rows, WRITE_ROWS):
             block = {k: v[start : start + WRITE_ROWS] for k, v in columns.items()}
-            count = len(next(iter(block.values())))
-            writer.write({key: np.full(count, name, dtype=object), **block})
+            if keyed:
+                count = len(next(iter(block.values())))
+                block = {key: np.full(count, name, dtype=object), **block}
+            writer.write(block)
     writer.close()
