@@ -1,18 +1,10 @@
-"""One planner for the outputs of every command: check all of them before any work, then
-write all of them together.
+"""One planner for the outputs of every command: all checked before any work, all written
+together (atomically: every file appears, or none does).
 
-A command describes each output with :func:`output_for`: its *role* (the word
-messages use: ``"timeline"``, ``"plot"``), where it goes (a path, or None or
-``"-"`` for standard output) and its :class:`OutputKind` (formats by suffix,
-which are binary, which only for a terminal or only for files). That decides
-the format and refuses one that cannot go where it is asked to;
-:func:`plan_files` then checks the outputs together (an existing file unless
-``overwrite``, a missing folder, an output that is an input or another output,
-two outputs to standard output) and returns a :class:`Plan`. Only then does the
-command do its work, and :meth:`Plan.write` (or :meth:`Plan.writing`, for
-outputs written while the work goes on) writes every file atomically: all of
-them appear, or none does. What goes to standard output the command writes
-itself, after the files.
+A command decides each output with :func:`output_for` (its role, the word messages use,
+where it goes and its :class:`OutputKind`), checks them together with :func:`plan_files`,
+does its work, then writes the files with :meth:`Plan.write` (or :meth:`Plan.writing`, for
+outputs written while the work goes on); standard output it writes itself, after them.
 """
 
 from __future__ import annotations
@@ -38,16 +30,12 @@ BAG = "rosbag2"
 
 @dataclass(frozen=True)
 class OutputKind:
-    """A sort of output file: its formats and where each may go.
-
-    ``name`` is what the files are, for messages; ``suffixes`` the format by
-    lower-case suffix; ``formats`` every format an explicit ``format`` may ask
-    for (by default the suffixes'); ``default`` standard output's; formats
-    ``terminal_only`` never go to a file, ``binary`` ones never to a terminal,
-    ``file_only`` ones never to standard output; with ``match_suffix`` an
-    explicit format must agree with a known suffix (files read back by suffix);
-    ``folder`` is the format written as a folder (a path ending in ``/``, an
-    existing folder or a name without suffix).
+    """A sort of output file: ``name`` (for messages), the format by lower-case suffix, every
+    format an explicit ``format`` may name (by default the suffixes'), standard output's
+    ``default``; ``terminal_only`` formats never go to a file, ``binary`` ones never to a
+    terminal, ``file_only`` ones never to standard output; with ``match_suffix`` a format
+    must agree with a known suffix (files read back by suffix); ``folder`` is the format
+    written as a folder (a path ending in ``/``, an existing folder, a name without suffix).
     """
 
     name: str
@@ -65,7 +53,7 @@ class OutputKind:
             object.__setattr__(self, "formats", tuple(dict.fromkeys(self.suffixes.values())))
 
 
-#: Columns (timelines, extrema): csv, json, parquet; ``table`` for a terminal only.
+#: Columns (timelines, extrema).
 COLUMNS = OutputKind(
     "columns",
     SUFFIX_FORMATS,
@@ -74,16 +62,13 @@ COLUMNS = OutputKind(
     terminal_only=("table",),
     binary=("parquet",),
 )
-#: Figures: png, pdf or svg by suffix.
 FIGURE = OutputKind("figure", PLOT_FORMATS)
-#: Tunings (observer configs): toml or json by suffix (toml on standard output); read back
-#: by suffix.
+#: Tunings (observer configs), read back by suffix.
 TUNING = OutputKind("tuning", {".toml": "toml", ".json": "json"}, default="toml", match_suffix=True)
-#: Reports: a table (.txt) or JSON (.json), or as asked (json by default on standard output).
 REPORT = OutputKind(
     "report", {".json": "json", ".txt": "table"}, formats=("table", "json"), default="json"
 )
-#: ``analyze``'s timeline: the columns' formats, MCAP (.mcap) and a ROS 2 bag (a folder).
+#: ``analyze``'s timeline: the columns' formats, MCAP and a ROS 2 bag (a folder).
 TIMELINE = OutputKind(
     "timeline",
     {**SUFFIX_FORMATS, ".mcap": MCAP},
@@ -100,9 +85,9 @@ MCAP_COPY = OutputKind("MCAP", {".mcap": MCAP}, file_only=(MCAP,))
 
 @dataclass(frozen=True)
 class Output:
-    """One output of a command, its format decided: its ``role`` (its key in a :class:`Plan`),
-    ``path`` (None: standard output), ``format``, ``name`` as given (for messages) and
-    whether it is a ``folder`` (a ROS 2 bag)."""
+    """One output, its format decided: its ``role`` (its key in a :class:`Plan`), ``path``
+    (None: standard output), ``name`` as given (for messages), whether it is a ROS 2 bag's
+    ``folder``."""
 
     role: str
     path: Path | None
@@ -133,13 +118,10 @@ def output_for(
 ) -> Output:
     """Decide the format of one output and check that it can go where it is asked to.
 
-    ``path`` None, or ``"-"`` while ``dash``, is standard output; ``format`` is by
-    default the suffix's, or on standard output ``stdout_format`` or the kind's
-    default; ``argument`` and ``format_argument`` name the options in messages.
-    Raises InputError for a format or suffix the kind does not have, a format
-    that contradicts the suffix (``match_suffix``), a folder for a file format,
-    a terminal-only format to a file, binary to a terminal, or file-only to
-    standard output.
+    ``path`` None, or ``"-"`` while ``dash``, is standard output; ``format`` is by default
+    the suffix's, or on standard output ``stdout_format`` or the kind's default; ``argument``
+    and ``format_argument`` name the options in messages. InputError for a format the kind
+    cannot write there (see :class:`OutputKind`).
     """
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
@@ -182,7 +164,6 @@ def output_for(
 def _to_stdout(
     role: str, kind: OutputKind, fmt: str | None, argument: str | None, terminal: bool
 ) -> Output:
-    """The output to standard output in ``fmt``, if it may go there."""
     if fmt is None:
         raise ValueError(f"no format for the {role} on standard output")
     suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
@@ -223,31 +204,22 @@ class Plan:
         return self.get(str(role)) is not None
 
     def get(self, role: str) -> Output | None:
-        """The output of ``role``, or None if it was not asked for."""
         return next((out for out in self.outputs if out.role == role), None)
 
     def files(self) -> dict[str, Path]:
-        """The file outputs' paths by role, in order."""
         return {out.role: out.path for out in self.outputs if out.path is not None}
 
     @contextlib.contextmanager
     def writing(self) -> Iterator[dict[str, Path]]:
-        """Temporary paths by role for the files; all moved into place together on success.
-
-        For outputs written while the work goes on (a stream); on any exception
-        no file appears and no temporary file is left. A folder output's temporary
-        path does not exist yet: its writer creates the folder.
-        """
+        """Temporary paths by role for the files (a folder's does not exist yet: its writer
+        makes it), all moved into place on success; on any exception none appears."""
         folders = [out.role for out in self.outputs if out.folder]
         with atomic_outputs(self.files(), overwrite=self.overwrite, folders=folders) as temps:
             yield temps
 
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
-        """Write every file, each by ``writers[role](temporary_path)``, all or nothing; return them.
-
-        Writers of roles the plan has no file for are not called, so one mapping
-        serves every plan of a command.
-        """
+        """Write every file by ``writers[role](temporary_path)``, all or nothing; return them.
+        Writers of roles without a file are not called: one mapping serves every plan."""
         files = self.files()
         missing = [role for role in files if role not in writers]
         if missing:
@@ -265,12 +237,9 @@ def plan_files(
     overwrite: bool = False,
     clash: Callable[[Output, Output], str] | None = None,
 ) -> Plan:
-    """Check the outputs of a command together, before any work (see the module).
-
-    Each output is checked as it is taken (with a generator, before the next is
-    decided); None (not asked for) is skipped. ``clash`` makes the message when
-    two outputs are one file.
-    """
+    """Check the outputs of a command together, before any work: each as it is taken (from a
+    generator, before the next is decided), None skipped; ``clash`` makes the message when
+    two outputs are one file."""
     sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
     planned: list[Output] = []
     seen: dict[Path, Output] = {}
