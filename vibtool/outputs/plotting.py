@@ -1,16 +1,8 @@
-"""Figures: the observer's (in the style of the paper's Figs. 4-6 and 15) and the pieces every figure shares.
+"""Figures: the observer's (after the paper's Figs. 4-6 and 15) and the pieces every figure shares.
 
-One run is three panels sharing the time axis: the signal with its extrema,
-the index with ``V_min`` and ``V_max``, and the control ratio ``eta``; several
-runs are a row each. Every axis has its unit (the index has the signal's per
-second), the time the controller acts (``eta < 1``) is shaded on every panel,
-and legends stand beside the axes. The tuning's, simulation's and baselines'
-figures are drawn from the same pieces. Times are the log's, as its summary,
-timeline and ``T0:T1`` segments give them (:mod:`vibtool.series.clock`).
-
-Matplotlib is imported inside the functions and only its object API is used (a
-:class:`~matplotlib.figure.Figure` on an Agg canvas, no ``pyplot``), so
-importing vibtool neither selects a backend nor creates global figure state.
+Matplotlib is imported inside the functions and only its object API is used (a Figure on
+an Agg canvas, no ``pyplot``), so importing vibtool neither selects a backend nor creates
+global figure state. Times are the log's, as its summary, timeline and segments give them.
 """
 
 from __future__ import annotations
@@ -42,7 +34,6 @@ ENVELOPE_BUCKETS = 2000
 #: Shading of the time the controller acts (``eta < 1``), over every panel.
 SHADE_COLOR = "#9467bd"
 SHADE_ALPHA = 0.13
-#: The legends' name for the shaded time.
 SHADE_LABEL = "η < 1 (controller acting)"
 #: The control ratio is a ratio of gains: it has no unit, and the label says so.
 ETA_LABEL = "η (dimensionless)"
@@ -64,6 +55,13 @@ WIDE = 14.0
 DATA_WIDTH = 0.72
 #: Figure formats by file suffix.
 PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+#: How a rate limit reads in a title, by ``limit_unit`` (docs/rate-limits.md).
+_LIMIT_UNITS = {
+    "per-second": "/s",
+    "per-sample": "/sample",
+    "scaled": " λ/s",
+    "relative": "/s (relative)",
+}
 
 
 @dataclass(frozen=True)
@@ -107,11 +105,6 @@ class FigureOptions:
         if self.start is not None and self.end is not None and self.end <= self.start:
             raise ConfigError(f"{arg('end', self.end)} must be after {arg('start', self.start)}")
 
-    @property
-    def zoomed(self) -> bool:
-        """Whether a stretch was asked for."""
-        return self.start is not None or self.end is not None
-
     def limits(self, duration: float, first: float = 0.0) -> tuple[float, float]:
         """The time axis's limits (s) for a log of ``duration`` s from ``first``, never past it."""
         last = first + duration
@@ -124,7 +117,7 @@ class FigureOptions:
         """The samples of ``time`` the figure draws (``start`` and ``end`` count from ``origin``);
         ConfigError if fewer than two lie between them."""
         n = time.shape[0]
-        if not self.zoomed:
+        if self.start is None and self.end is None:
             return Window(slice(0, n), slice(0, n))
         lo = -math.inf if self.start is None else origin + self.start
         hi = math.inf if self.end is None else origin + self.end
@@ -137,24 +130,18 @@ class FigureOptions:
                 else "nowhere: it has no samples"
             )
             given = [(k, v) for k, v in (("start", self.start), ("end", self.end)) if v is not None]
-            asked = " and ".join(arg(k, v) for k, v in given)
-            count = max(i1 - i0, 0)
             raise ConfigError(
-                f"{asked} leave{'s' if len(given) == 1 else ''} "
-                f"{'no samples' if count == 0 else '1 sample'} of {name} to draw (at least 2 "
+                f"{' and '.join(arg(k, v) for k, v in given)} leave{'s' if len(given) == 1 else ''} "
+                f"{'1 sample' if i1 - i0 == 1 else 'no samples'} of {name} to draw (at least 2 "
                 f"are needed); it runs {runs}"
             )
         return Window(slice(i0, i1), slice(max(i0 - 1, 0), min(i1 + 1, n)))
 
 
 def envelope_indices(y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> np.ndarray:
-    """Sample numbers that draw ``y`` like the full line at ``buckets`` pixel columns.
-
-    The samples are split into about ``buckets`` runs; the smallest and largest
-    of each are kept, in time order, with the first and last samples: a min/max
-    envelope that covers the same pixels as every sample, at ``O(N)`` once.
-    All samples when ``y`` is short.
-    """
+    """Sample numbers that draw ``y`` like the full line at ``buckets`` pixel columns: the
+    smallest and largest of each of about ``buckets`` runs, in time order, with the first and
+    last samples (all of them when ``y`` is short)."""
     n = y.shape[0]
     if n <= 4 * buckets:
         return np.arange(n)
@@ -176,8 +163,7 @@ def new_figure(
 
     fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, cols, squeeze=False, **grid)
-    return fig, axes
+    return fig, fig.subplots(rows, cols, squeeze=False, **grid)
 
 
 def line(ax: Axes, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
@@ -187,8 +173,7 @@ def line(ax: Axes, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
 
 
 def true_spans(t: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """The runs of samples where ``mask`` holds, as ``(k, 2)`` times of their first and last
-    samples: the spans the summary lists for ``eta < 1``."""
+    """The runs where ``mask`` holds as ``(k, 2)`` times of their first and last samples."""
     edges = np.diff(
         np.concatenate(([False], np.asarray(mask, dtype=bool), [False])).astype(np.int8)
     )
@@ -235,23 +220,19 @@ def legend_outside(
         "fontsize": "small",
         "frameon": False,
         "ncols": ncols,
+        **style,
     }
-    options.update(style)
-    if handles is None:
-        ax.legend(**options)
-    else:
-        ax.legend(handles=list(handles), **options)
+    if handles is not None:
+        options["handles"] = list(handles)
+    ax.legend(**options)
 
 
 def thin_points(
     x: np.ndarray, y: np.ndarray, cell_x: float, cell_y: float, order: np.ndarray | None = None
 ) -> np.ndarray:
-    """Which markers to draw so that none piles on another: one per cell of a grid.
-
-    In each occupied cell of ``cell_x × cell_y`` (about a marker's size, in data
-    units; not positive keeps all) the first marker in ``order`` (by default
-    time order) is kept. Returns their positions in increasing order.
-    """
+    """Which markers to draw so that none piles on another, in increasing order: in each
+    occupied ``cell_x × cell_y`` cell (data units; not positive keeps all) the first marker
+    in ``order`` (by default time order)."""
     n = x.shape[0]
     if n == 0 or not (cell_x > 0 and cell_y > 0):
         return np.arange(n)
@@ -308,11 +289,8 @@ def unique_handles(axes: Sequence[Axes]) -> list[Any]:
 def save_figure(
     fig: Figure, path: str | Path, *, overwrite: bool = False, file_format: str | None = None
 ) -> None:
-    """Write ``fig`` to ``path`` (png, pdf or svg, by default by its suffix): whole or not at all.
-
-    InputError if the suffix is unknown, ``path`` exists (without ``overwrite``),
-    its folder does not exist, or the file cannot be written.
-    """
+    """Write ``fig`` to ``path`` (png, pdf or svg, by default by its suffix), whole or not at
+    all; InputError for an unknown suffix or a path that cannot be written (see files)."""
     fmt = file_format or format_by_suffix(path, PLOT_FORMATS, "plot", "figure")
     try:
         with atomic_output(path, overwrite=overwrite) as tmp:
@@ -335,43 +313,30 @@ class _View:
 
     result: ObserverResult
     unit: str | None
-    drawn: slice
-    inner: slice
+    window: Window
 
     def __getitem__(self, column: str) -> np.ndarray:
-        return getattr(self.result, column)[self.drawn]
-
-    @property
-    def t(self) -> np.ndarray:
-        return self.result.time[self.drawn]
-
-    @property
-    def name(self) -> str:
-        return without_unit(self.result.signal_name)
+        return getattr(self.result, column)[self.window.drawn]
 
 
 def _mark_extrema(ax: Axes, view: _View, cell: tuple[float, float]) -> None:
-    """Mark maxima and minima, or say why they are not marked.
-
-    Extrema whose swing is under a marker's height (noise on a plateau) are left
-    unmarked, and of markers that would cover one another one is kept.
-    """
-    r = view.result
-    offset = view.inner.start - view.drawn.start
-    found = np.flatnonzero(r.kind[view.inner]) + offset
+    """Mark maxima and minima, or say why not; extrema whose swing is under a marker's
+    height (noise on a plateau) are left out, and of markers that would cover one another
+    the most extreme is kept."""
+    inner, drawn = view.window.inner, view.window.drawn
+    found = np.flatnonzero(view.result.kind[inner]) + (inner.start - drawn.start)
     if found.size > MAX_MARKERS:
         ax.plot(
             [], [], ls="none", label=f"{found.size} extrema (not marked: > {MAX_MARKERS}; zoom in)"
         )
         return
-    t, y, kind = view.t, view["value"], view["kind"]
+    t, y, kind = view["time"], view["value"], view["kind"]
     shown = found[_visible(y[found], cell[1])]
     for sign, marker, color, label in (
         (1, "^", MAX_COLOR, "maxima"),
         (-1, "v", MIN_COLOR, "minima"),
     ):
         k = shown[kind[shown] == sign]
-        # the most extreme first, so that a thinned pile keeps its peak
         keep = k[thin_points(t[k], y[k], *cell, order=np.argsort(-sign * y[k], kind="stable"))]
         total = int(np.count_nonzero(kind[found] == sign))
         count = f"{total}" if keep.size == total else f"{total}, {keep.size} drawn"
@@ -380,79 +345,47 @@ def _mark_extrema(ax: Axes, view: _View, cell: tuple[float, float]) -> None:
 
 
 def _visible(y: np.ndarray, height: float) -> np.ndarray:
-    """Which extrema (values in time order) swing to a neighbour by at least ``height``.
-
-    On a plateau, sensor noise makes extrema whose swings are smaller than a
-    marker: on the page they are a flat line, and marking them would bury it.
-    """
+    """Which extrema (values in time order) swing to a neighbour by at least ``height``."""
     if y.size < 2 or not height > 0:
         return np.ones(y.size, dtype=bool)
     step = np.abs(np.diff(y))
-    swing = np.maximum(np.concatenate(([0.0], step)), np.concatenate((step, [0.0])))
-    return swing >= height
-
-
-def _marker_cell(view: _View, size_px: tuple[float, float]) -> tuple[float, float]:
-    """A marker's size in data units on a panel of ``size_px`` pixels."""
-    y = view["value"]
-    span_t = float(view.t[-1] - view.t[0]) if view.t.size > 1 else 0.0
-    span_y = 1.1 * float(np.ptp(y)) if y.size else 0.0
-    px = MARKER_SIZE * DPI / 72.0
-    return span_t * px / size_px[0], span_y * px / size_px[1]
+    return np.maximum(np.concatenate(([0.0], step)), np.concatenate((step, [0.0]))) >= height
 
 
 def _signal_panel(ax: Axes, view: _View, options: FigureOptions, size_px: tuple[float, float]):
-    line(ax, view.t, view["value"], color=SIGNAL_COLOR, lw=1.0, label=view.name)
-    if options.extrema:
-        _mark_extrema(ax, view, _marker_cell(view, size_px))
+    t, y = view["time"], view["value"]
+    line(ax, t, y, color=SIGNAL_COLOR, lw=1.0, label=without_unit(view.result.signal_name))
+    if options.extrema:  # a marker's size in data units
+        px = MARKER_SIZE * DPI / 72.0
+        span_t = float(t[-1] - t[0]) if t.size > 1 else 0.0
+        span_y = 1.1 * float(np.ptp(y)) if y.size else 0.0
+        _mark_extrema(ax, view, (span_t * px / size_px[0], span_y * px / size_px[1]))
     ax.set_ylabel(signal_label(view.result.signal_name, view.unit))
 
 
-def _index_top(view: _View) -> tuple[float, bool]:
-    """Upper y limit of the index panel and whether ``index_raw`` is clipped by it."""
-    limited = max(float(view["index"].max(initial=0.0)), view.result.config.v_max)
-    raw = float(view["index_raw"].max(initial=0.0))
-    if raw > 3.0 * limited:
-        return 1.3 * limited, True
-    return 1.3 * max(limited, raw), False
-
-
 def _index_panel(ax: Axes, view: _View) -> None:
-    """``index_raw`` (thin) and ``index`` (thick) with the V_min / V_max thresholds."""
+    """``index_raw`` (thin, clipped when it dwarfs the limited index) and ``index`` (thick)
+    with the V_min / V_max thresholds."""
     cfg = view.result.config
-    top, clipped = _index_top(view)
+    limited = max(float(view["index"].max(initial=0.0)), cfg.v_max)
+    raw = float(view["index_raw"].max(initial=0.0))
+    clipped = raw > 3.0 * limited
+    t = view["time"]
     raw_label = "index_raw (clipped)" if clipped else "index_raw"
-    line(ax, view.t, view["index_raw"], color="0.45", lw=0.7, label=raw_label)
-    line(ax, view.t, view["index"], color=INDEX_COLOR, lw=2.2, label="index")
+    line(ax, t, view["index_raw"], color="0.45", lw=0.7, label=raw_label)
+    line(ax, t, view["index"], color=INDEX_COLOR, lw=2.2, label="index")
     ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {cfg.v_min:g}")
     ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {cfg.v_max:g}")
-    ax.set_ylim(0.0, top)
+    ax.set_ylim(0.0, 1.3 * (limited if clipped else max(limited, raw)))
     ax.set_ylabel(f"index ({index_unit(view.unit)})")
 
 
 def _eta_panel(ax: Axes, view: _View) -> None:
-    """The control ratio with its floor ``eta_min``."""
     eta_min = view.result.config.eta_min
-    line(ax, view.t, view["eta"], color=ETA_COLOR, lw=1.8, label="η")
+    line(ax, view["time"], view["eta"], color=ETA_COLOR, lw=1.8, label="η")
     ax.axhline(eta_min, color="k", ls=":", lw=1.0, label=f"η_min = {eta_min:g}")
     ax.set_ylim(0.0, 1.05)
     ax.set_ylabel(ETA_LABEL)
-
-
-def _shade(axes: Sequence[Axes], view: _View) -> None:
-    """The time with ``eta < 1`` on every panel, each legend naming it."""
-    spans = true_spans(view.t, view["eta"] < 1.0)
-    for ax in axes:
-        shade_spans(ax, spans, label=SHADE_LABEL, min_width=view.result.sample_period)
-
-
-#: How a rate limit reads in a title, by ``limit_unit`` (docs/rate-limits.md).
-_LIMIT_UNITS = {
-    "per-second": "/s",
-    "per-sample": "/sample",
-    "scaled": " λ/s",
-    "relative": "/s (relative)",
-}
 
 
 def _parameters(result: ObserverResult) -> str:
@@ -474,53 +407,35 @@ def _default_title(results: Sequence[ObserverResult]) -> str:
     return f"Vibration observer on {names}{tail}"
 
 
-def _views(
-    results: Sequence[ObserverResult],
-    units: Sequence[str | None],
-    options: FigureOptions,
-) -> tuple[list[_View], float, float]:
-    """What to draw of each run, the first time of any and how long they last after it.
-
-    Times are the runs' own (the log's, as the summary and timeline give them).
-    """
-    timed = [r for r in results if len(r)]
-    first = min((float(r.time[0]) for r in timed), default=0.0)
-    views = []
-    for r, unit in zip(results, units):
-        w = options.window(r.time, name=without_unit(r.signal_name))
-        views.append(_View(r, unit, w.drawn, w.inner))
-    duration = max((float(r.time[-1]) - first for r in timed), default=0.0)
-    return views, first, duration
-
-
-def _one_run(view: _View, options: FigureOptions) -> tuple[Figure, list[Axes]]:
-    """Three stacked panels, each with its legend beside it."""
-    fig, grid = new_figure(3, 1, sharex=True, height_ratios=HEIGHTS)
-    axes = list(grid[:, 0])
-    high = FIGSIZE[1] * DPI * 0.85 * HEIGHTS[0] / sum(HEIGHTS)
-    _signal_panel(axes[0], view, options, (FIGSIZE[0] * DPI * DATA_WIDTH, high))
-    _index_panel(axes[1], view)
-    _eta_panel(axes[2], view)
-    _shade(axes, view)
-    for ax in axes:
-        legend_outside(ax)
-    return fig, axes
-
-
-def _several_runs(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[Axes]]:
-    """A row per run: signal, index and eta side by side, one legend per row beside it."""
+def _draw(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[Axes]]:
+    """One run: three stacked panels, each with its legend beside it. Several: a row per run
+    (signal, index and eta side by side), one legend per row beside it."""
     n = len(views)
-    fig, grid = new_figure(n, 3, figsize=(WIDE, 1.2 + ROW_HEIGHT * n), sharex=True)
-    size = (WIDE * DPI * DATA_WIDTH / 3.0, ROW_HEIGHT * DPI * 0.7)
-    for row, view in zip(grid, views):
+    if n == 1:
+        fig, grid = new_figure(3, 1, sharex=True, height_ratios=HEIGHTS)
+        rows = [list(grid[:, 0])]
+        high = FIGSIZE[1] * DPI * 0.85 * HEIGHTS[0] / sum(HEIGHTS)
+        size = (FIGSIZE[0] * DPI * DATA_WIDTH, high)
+    else:
+        fig, grid = new_figure(n, 3, figsize=(WIDE, 1.2 + ROW_HEIGHT * n), sharex=True)
+        rows = [list(row) for row in grid]
+        size = (WIDE * DPI * DATA_WIDTH / 3.0, ROW_HEIGHT * DPI * 0.7)
+    for row, view in zip(rows, views):
         _signal_panel(row[0], view, options, size)
         _index_panel(row[1], view)
         _eta_panel(row[2], view)
-        _shade(row, view)
-        legend_outside(row[2], unique_handles(row))
-    for ax, heading in zip(grid[0], ("signal", "vibration index", "control ratio")):
-        ax.set_title(heading, fontsize="medium")
-    return fig, [ax for row in grid for ax in row]
+        spans = true_spans(view["time"], view["eta"] < 1.0)
+        for ax in row:
+            shade_spans(ax, spans, label=SHADE_LABEL, min_width=view.result.sample_period)
+        if n == 1:
+            for ax in row:
+                legend_outside(ax)
+        else:
+            legend_outside(row[2], unique_handles(row))
+    if n > 1:
+        for ax, heading in zip(rows[0], ("signal", "vibration index", "control ratio")):
+            ax.set_title(heading, fontsize="medium")
+    return fig, [ax for row in rows for ax in row]
 
 
 def plot_result(
@@ -533,7 +448,8 @@ def plot_result(
     file_format: str | None = None,
     options: FigureOptions | None = None,
 ) -> Figure:
-    """Draw observer runs: signal with extrema, index with thresholds, and eta (see the module).
+    """Draw observer runs: the signal with its extrema, the index with ``V_min`` and ``V_max``,
+    and ``eta``, sharing the time axis, the time ``eta < 1`` shaded on every panel.
 
     Long logs are drawn through a min/max envelope (:func:`envelope_indices`).
     Extrema markers that would cover one another are thinned to one per
@@ -543,7 +459,7 @@ def plot_result(
     Parameters
     ----------
     result : ObserverResult or sequence of ObserverResult
-        The run, or the runs, to draw.
+        The run, or the runs (a row each), to draw.
     path : str or Path, optional
         Where to save the figure (PNG, PDF or SVG by its suffix), atomically.
     title : str, optional
@@ -585,18 +501,19 @@ def plot_result(
             f"{arg('signal_unit')} has {len(given)} units for {len(results)} results; "
             "give one per result, or one for all"
         )
-    units = [result_unit(r, u) for r, u in zip(results, given)]
-    views, first, duration = _views(results, units, options)
-    if len(views) == 1:
-        fig, axes = _one_run(views[0], options)
-    else:
-        fig, axes = _several_runs(views, options)
+    views = [
+        _View(r, result_unit(r, u), options.window(r.time, name=without_unit(r.signal_name)))
+        for r, u in zip(results, given)
+    ]
+    fig, axes = _draw(views, options)
+    timed = [r for r in results if len(r)]
+    first = min((float(r.time[0]) for r in timed), default=0.0)
+    duration = max((float(r.time[-1]) - first for r in timed), default=0.0)
     if duration > 0:
         axes[-1].set_xlim(*options.limits(duration, first))
     for ax in axes:
         ax.grid(True, lw=0.4, alpha=0.5)
-    bottom = axes[-3:] if len(views) > 1 else axes[-1:]
-    for ax in bottom:
+    for ax in axes[-3:] if len(views) > 1 else axes[-1:]:
         ax.set_xlabel(time_label())
     fig.suptitle(_default_title(results) if title is None else title, fontsize="medium")
     if path is not None:
