@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO, Protocol, TypeGuard
 
@@ -231,7 +231,12 @@ class TableWriter:
         self._out.flush()
 
 
-_WRITERS = {"csv": CsvWriter, "json": JsonWriter, "parquet": ParquetWriter, "table": TableWriter}
+_WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
+    "csv": CsvWriter,
+    "json": JsonWriter,
+    "parquet": ParquetWriter,
+    "table": TableWriter,
+}
 
 
 def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
