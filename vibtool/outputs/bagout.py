@@ -1,14 +1,10 @@
 """Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types.
 
-``ros2 bag play`` publishes only types that are installed, so rather than
-vibtool's own types each field of a signal's samples is its own
-``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans of
-η < 1 are ``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans``
-(``data`` = :data:`~vibtool.outputs.channels.SPAN_FIELDS`, its dimension labelled
-with their names): the bag plays on every ROS 2 install. Written by rosbags:
-metadata version 8 (Jazzy's; version 9's QoS layout older releases may not
-read), zstd chunks, a reliable, volatile, keep-last-10 QoS, and ``custom_data``
-naming each topic's signal and unit.
+``ros2 bag play`` publishes only installed types, so each field of a signal's samples is
+its own ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans are
+``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data`` =
+:data:`~vibtool.outputs.channels.SPAN_FIELDS`, its dimension labelled with their names).
+Metadata version 8 (Jazzy's; version 9's QoS layout older releases may not read).
 """
 
 from __future__ import annotations
@@ -21,7 +17,7 @@ from typing import Final, Literal
 import numpy as np
 
 from .._version import __version__
-from .channels import FIELDS, SPAN_FIELDS, field_units, float64_payloads
+from .channels import FIELDS, SPAN_FIELDS, field_units, float64_payloads, interleave
 from .timelines import SignalTimeline
 
 #: rosbag2 metadata version written (ROS 2 Jazzy's; rosbags writes 8 or 9).
@@ -88,19 +84,16 @@ def write_bag(
 
     store = get_typestore(Stores.ROS2_JAZZY)
     qos = _qos()
-    stamps: list[np.ndarray] = []
-    owners: list[np.ndarray] = []
-    payloads: list[bytes] = []
     writer = Writer(Path(path), version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
     # zstd chunks inside the MCAP, as `ros2 bag record --storage-preset-profile zstd_fast`:
     # the storage plugin reads them itself, and the bag is a third of the size
     writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
     with writer:
         connections = []
+        streams: list[tuple[np.ndarray, list[bytes]]] = []
         signals: dict[str, dict[str, str]] = {}
         for timeline in timelines:
-            times = timeline.log_times()
-            samples = timeline.samples()
+            times, samples = timeline.log_times(), timeline.samples()
             units = field_units(timeline.unit)
             for k, field in enumerate(FIELDS):
                 topic = f"{timeline.topic}/{field}"
@@ -108,9 +101,7 @@ def write_bag(
                 connections.append(
                     writer.add_connection(topic, FLOAT64, typestore=store, offered_qos_profiles=qos)
                 )
-                stamps.append(times)
-                payloads += float64_payloads(samples[:, k])
-                owners.append(np.full(len(times), len(connections) - 1))
+                streams.append((times, float64_payloads(samples[:, k])))
             connections.append(
                 writer.add_connection(
                     timeline.spans_topic, MULTIARRAY, typestore=store, offered_qos_profiles=qos
@@ -120,16 +111,11 @@ def write_bag(
                 "signal": timeline.signal,
                 "fields": "|".join(SPAN_FIELDS),
             }
-            span_times = timeline.span_log_times()
-            stamps.append(span_times)
-            payloads += _span_payloads(store, timeline.span_rows())
-            owners.append(np.full(len(span_times), len(connections) - 1))
+            streams.append((timeline.span_log_times(), _span_payloads(store, timeline.span_rows())))
         writer.set_custom_data("vibtool.version", __version__)
         writer.set_custom_data("vibtool.topics", json.dumps(signals, sort_keys=True))
         for key, value in (metadata or {}).items():
             writer.set_custom_data(f"vibtool.{key}", value)
-        if stamps:
-            times = np.concatenate(stamps)
-            who = np.concatenate(owners)
-            for i in np.argsort(times, kind="stable").tolist():
-                writer.write(connections[who[i]], int(times[i]), payloads[i])
+        stamps, owners, payloads = interleave(streams)
+        for stamp, who, payload in zip(stamps.tolist(), owners.tolist(), payloads):
+            writer.write(connections[who], stamp, payload)

@@ -1,11 +1,7 @@
-"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.channels`, their definitions in the file.
-
-The schemas are ``ros2msg`` and the messages ``cdr`` (profile ``ros2``), so
-Foxglove, PlotJuggler, rosbags and ``mcap-ros2-support`` decode them with
-nothing installed; a sample's message is at its log time, a span's at its
-start, in log-time order. :class:`TimelineChannels` registers them on any
-``mcap`` writer, which is how :mod:`vibtool.outputs.merge` adds them to a copy.
-"""
+"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.channels`, ``ros2msg`` schemas and
+``cdr`` messages (profile ``ros2``) that Foxglove, PlotJuggler and rosbags decode with
+nothing installed. :class:`TimelineChannels` registers them on any ``mcap`` writer (a
+merged copy's too)."""
 
 from __future__ import annotations
 
@@ -23,6 +19,7 @@ from .channels import (
     SPAN_DEFINITION,
     SPAN_TYPE,
     float64_payloads,
+    interleave,
     sample_metadata,
 )
 from .timelines import SignalTimeline
@@ -52,23 +49,18 @@ class TimelineChannels:
         self._writer = writer
         sample = writer.register_schema(SAMPLE_TYPE, "ros2msg", SAMPLE_DEFINITION.encode())
         span = writer.register_schema(SPAN_TYPE, "ros2msg", SPAN_DEFINITION.encode())
-        times: list[np.ndarray] = []
-        channels: list[np.ndarray] = []
-        self._payloads: list[bytes] = []
+        ids: list[int] = []
+        streams: list[tuple[np.ndarray, list[bytes]]] = []
         for timeline in timelines:
             meta = sample_metadata(timeline.signal, timeline.unit, absolute=timeline.absolute)
             for topic, schema, stamps, rows in (
                 (timeline.topic, sample, timeline.log_times(), timeline.samples()),
                 (timeline.spans_topic, span, timeline.span_log_times(), timeline.span_rows()),
             ):
-                cid = writer.register_channel(topic, "cdr", schema, meta)
-                times.append(stamps)
-                channels.append(np.full(len(stamps), cid, dtype=np.int64))
-                self._payloads += float64_payloads(rows)
-        stamps = np.concatenate(times) if times else np.empty(0, dtype=np.int64)
-        self._order = np.argsort(stamps, kind="stable")  # a span after its first sample
-        self._times = stamps[self._order]
-        self._channels = (np.concatenate(channels) if channels else stamps)[self._order]
+                ids.append(writer.register_channel(topic, "cdr", schema, meta))
+                streams.append((stamps, float64_payloads(rows)))
+        self._times, owners, self._payloads = interleave(streams)
+        self._channels = np.asarray(ids, dtype=np.int64)[owners].tolist()
         self._next = 0
 
     def __len__(self) -> int:
@@ -81,11 +73,10 @@ class TimelineChannels:
             if log_time is None
             else int(np.searchsorted(self._times, log_time, side="right"))
         )
-        add, payloads = self._writer.add_message, self._payloads
-        order, times, channels = self._order, self._times, self._channels
+        add, payloads, channels = self._writer.add_message, self._payloads, self._channels
         for i in range(self._next, stop):
-            t = int(times[i])
-            add(int(channels[i]), t, payloads[order[i]], t)
+            t = int(self._times[i])
+            add(channels[i], t, payloads[i], t)
         self._next = max(self._next, stop)
 
 

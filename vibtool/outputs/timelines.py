@@ -1,18 +1,10 @@
-"""One signal's timeline as the message outputs publish it: samples, spans, absolute times.
+"""One signal's timeline as the message outputs write it, and the one rule for log times.
 
-A :class:`SignalTimeline` is what MCAP, a ROS 2 bag and a merged copy write for one
-signal: its columns (``time`` and :data:`~vibtool.outputs.channels.FIELDS`), its
-spans of η < 1 (:func:`vibtool.outputs.channels.eta_spans`), its unit and the absolute time
-of its first sample. A result of several signals is several of them, a
-channel each.
-
-Log times are integer ns since the Unix epoch: the first sample's absolute time
-plus each sample's offset from it; for a message log timed by ``header.stamp``,
-the log time of the message at that time (interpolated between messages, e.g.
-after resampling), so that a sample sits where its message sits in a viewer
-however the stamps drift from the logging clock. A signal without an absolute time is
-stamped with its own times (``time`` in ns) so that the file reads like the
-CSV; :attr:`SignalTimeline.absolute` says which.
+Log times are int64 ns since the Unix epoch: the first sample's absolute time plus each
+sample's offset from it; for a message log timed by ``header.stamp``, the log time of the
+message at that time (interpolated between messages), so a sample sits where its message
+sits in a viewer however the stamps drift from the logging clock. A signal without an
+absolute time is stamped with its own times (``time`` in ns), so the file reads like the CSV.
 """
 
 from __future__ import annotations
@@ -23,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DataError
-from .channels import FIELDS, SPAN_FIELDS, eta_spans, spans_topic, topic_of
+from .channels import FIELDS, SPAN_FIELDS, eta_spans, rows_of, spans_topic, topic_of
 
 __all__ = ["LogClock", "SignalTimeline", "relative_time_note"]
 
@@ -33,7 +25,7 @@ _MAX_NS = 2**63 - 1
 
 @dataclass(frozen=True)
 class SignalTimeline:
-    """One signal's timeline, ready to be written as messages.
+    """One signal's timeline, ready to be written as messages (a channel pair per signal).
 
     Attributes
     ----------
@@ -48,10 +40,9 @@ class SignalTimeline:
     start_utc_ns : int or None
         Absolute time of the first sample (ns since the Unix epoch); None: unknown.
     log_clock : tuple of ndarray, or None
-        Times (s, increasing) and their log times (int64 ns since the epoch) of
-        the messages the samples came from
-        (:attr:`vibtool.series.request.Signal.log_clock`); None: the times are
-        the log's own clock, offsets from ``start_utc_ns``.
+        Times (s, increasing) and log times (int64 ns) of the messages the samples came
+        from (:attr:`vibtool.series.request.Signal.log_clock`); None: offsets from
+        ``start_utc_ns``.
     """
 
     signal: str
@@ -80,26 +71,8 @@ class SignalTimeline:
         start_utc_ns: int | None = None,
         log_clock: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> SignalTimeline:
-        """The timeline of an observer run, its spans found from its columns.
-
-        Parameters
-        ----------
-        signal : str
-            The signal's name.
-        columns : mapping of str to ndarray
-            ``time`` and :data:`~vibtool.outputs.channels.FIELDS` (e.g.
-            :meth:`vibtool.ObserverResult.columns`).
-        v_min : float
-            The observer's ``V_min`` (for the spans' recovery).
-        sample_period : float
-            ``T_s`` (s).
-        unit, start_utc_ns, log_clock
-            As the attributes.
-
-        Returns
-        -------
-        SignalTimeline
-        """
+        """The timeline of an observer run (``columns`` as :meth:`vibtool.ObserverResult.columns`),
+        its spans found with the observer's ``v_min`` and the sample period (s)."""
         spans = eta_spans(
             columns["time"],
             columns["index_raw"],
@@ -111,12 +84,10 @@ class SignalTimeline:
 
     @property
     def topic(self) -> str:
-        """The samples' topic."""
         return topic_of(self.signal)
 
     @property
     def spans_topic(self) -> str:
-        """The spans' topic."""
         return spans_topic(self.signal)
 
     @property
@@ -128,31 +99,18 @@ class SignalTimeline:
         return len(self.columns["time"])
 
     def samples(self) -> np.ndarray:
-        """The :data:`~vibtool.outputs.channels.FIELDS` as an ``(n, 4)`` float64 array."""
-        return np.column_stack([np.asarray(self.columns[n], dtype=np.float64) for n in FIELDS])
+        return rows_of(self.columns, FIELDS)
 
     def span_rows(self) -> np.ndarray:
-        """The spans as an ``(m, 4)`` float64 array of :data:`SPAN_FIELDS`."""
-        if not self.spans:
-            return np.empty((0, len(SPAN_FIELDS)))
-        return np.column_stack(
-            [np.asarray(self.spans[n], dtype=np.float64) for n in SPAN_FIELDS]
-        ).reshape(-1, len(SPAN_FIELDS))
+        return rows_of(self.spans, SPAN_FIELDS)
 
     def log_times(self) -> np.ndarray:
-        """Each sample's log time (int64 ns since the epoch).
-
-        Raises
-        ------
-        DataError
-            If a time does not fit MCAP's log times (before 1970 or after 2262).
-        """
+        """Each sample's log time; DataError if one does not fit (before 1970, after 2262)."""
         return self._ns(self.columns["time"])
 
     def span_log_times(self) -> np.ndarray:
-        """Each span's log time, that of its first sample (int64 ns)."""
-        starts = self.spans.get("start", np.empty(0))
-        return self._ns(starts)
+        """Each span's log time, that of its first sample."""
+        return self._ns(self.spans.get("start", np.empty(0)))
 
     def _ns(self, times: np.ndarray) -> np.ndarray:
         all_t = np.asarray(self.columns["time"], dtype=np.float64)
@@ -165,25 +123,12 @@ class SignalTimeline:
 class LogClock:
     """The log times (int64 ns since 1970) of a signal's samples: one rule for every output.
 
-    With the log's absolute start, a time is that start plus its offset from the
-    first sample; with the messages' log times (``log_clock``), the log time at
-    that time: a message's own at its time, interpolated between two, and the
-    offset from the first or last message outside them. Without an absolute
-    start, the timeline's own times, moved to 0 if they begin before it. The
-    files and the live view stamp alike with it (the live view's input is a
-    stream of rows, which has no messages' log times: it stamps by the start).
-
-    Parameters
-    ----------
-    signal : str
-        The signal, for messages.
-    first : float
-        Time of the first sample (s).
-    start_ns : int or None
-        Absolute time of the first sample (ns since the epoch), where known.
-    log_clock : tuple of ndarray, optional
-        Times (s, increasing) and their log times (int64 ns since the epoch),
-        used when ``start_ns`` is known.
+    With the absolute time ``start_ns`` of the first sample (at ``first`` s), a time is that
+    start plus its offset from the first sample; with the messages' ``log_clock`` too, the
+    log time at that time (a message's own, interpolated between two, the offset from the
+    first or last message outside them). Without ``start_ns``, the timeline's own times,
+    moved to 0 if they begin before it. The live view's input is a stream of rows, without
+    messages' log times: it stamps by the start.
     """
 
     def __init__(
@@ -203,21 +148,10 @@ class LogClock:
             self._clock = (times.astype(np.float64), (log_ns - base).astype(np.float64), base)
 
     def __call__(self, times: np.ndarray, what: str = "the") -> np.ndarray:
-        """The log times of ``times`` (s).
-
-        Raises
-        ------
-        DataError
-            If one does not fit log times (before 1970 or after 2262).
-        """
+        """The log times of ``times`` (s); DataError if one does not fit ``what`` log times."""
         t = np.asarray(times, dtype=np.float64)
-        if self._clock is not None:
-            return self._mapped(t, what)
-        offsets = np.rint((t - self._origin) * 1e9)
-        return self._checked(offsets, self.start_ns or 0, what)
-
-    def _mapped(self, t: np.ndarray, what: str) -> np.ndarray:
-        assert self._clock is not None
+        if self._clock is None:
+            return self._checked(np.rint((t - self._origin) * 1e9), self.start_ns or 0, what)
         xs, offsets, base = self._clock
         at = np.interp(t, xs, offsets)
         before, after = t < xs[0], t > xs[-1]  # beyond the messages: their own offsets
@@ -235,18 +169,7 @@ class LogClock:
 
 
 def relative_time_note(what: str) -> str:
-    """The note for a message output of a log without absolute time.
-
-    Parameters
-    ----------
-    what : str
-        The output, e.g. ``"the MCAP file"``, ``"the bag"``.
-
-    Returns
-    -------
-    str
-        What its log times are instead.
-    """
+    """The note for a message output (``what``: "the MCAP file") of a log without absolute time."""
     return (
         f"the log has no absolute time, so the log times in {what} are the timeline's own "
         "(its time column as ns since 1970-01-01): it will not line up with another log"
