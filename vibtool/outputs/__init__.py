@@ -1,3 +1,2 @@
-"""What results become: the result protocol (:mod:`.result`), the output planner (:mod:`.plan`),
-atomic files, column writers, figures, progress, and the timeline as messages where robotics
-viewers look (:mod:`.channels`, :mod:`.mcapout`, :mod:`.bagout`, :mod:`.merge`, :mod:`.live`)."""
+"""What results become: tables (CSV, JSON, Parquet), figures, message files (MCAP, a ROS 2
+bag, a merged copy) and the Foxglove live view, planned and written atomically."""

@@ -1,13 +1,6 @@
-"""A live view of a timeline in Foxglove: the result's channels served over WebSocket.
-
-:class:`LiveView` runs a Foxglove WebSocket server (``foxglove-sdk``) on which
-each signal has the channels an MCAP result has (:mod:`vibtool.outputs.channels`):
-a sample message at every sample, stamped with its log time (as
-:mod:`vibtool.outputs.timelines` makes them), and a span message per span of
-η < 1, sent as the span closes and stamped with its start. The server binds
-127.0.0.1 unless a host is given: a live view is for the machine it runs on
-unless the user says otherwise.
-"""
+"""A live view of a timeline in Foxglove: the channels an MCAP result has, served over a
+Foxglove WebSocket server (``foxglove-sdk``) as the rows are computed; a span is sent as it
+closes. The server binds 127.0.0.1 unless a host is given."""
 
 from __future__ import annotations
 
@@ -28,6 +21,7 @@ from .channels import (
     SPAN_TYPE,
     SpanTracker,
     float64_payloads,
+    rows_of,
     sample_metadata,
     spans_topic,
     topic_of,
@@ -77,11 +71,9 @@ class LiveSignal:
         return self._samples is not None and self._samples.has_sinks()
 
     def publish(self, rows: ObserverResult | StreamChunk, *, start_ns: int | None = None) -> int:
-        """Send the rows' samples and the spans of η < 1 they closed; return how many spans.
-
-        ``start_ns`` (the first sample's absolute time, where known) is read with
-        the first rows only. DataError if a time cannot be a log time.
-        """
+        """Send the rows' samples and the spans they closed; return how many spans. ``start_ns``
+        (the first sample's absolute time) is read with the first rows only. DataError if a
+        time cannot be a log time."""
         time = np.asarray(rows.time, dtype=np.float64)
         if time.size == 0:
             return 0
@@ -121,9 +113,8 @@ class LiveSignal:
 
     def _send_spans(self, spans: dict[str, np.ndarray]) -> int:
         assert self._clock is not None and self._spans is not None
-        rows = np.column_stack([spans[n] for n in SPAN_FIELDS]).reshape(-1, len(SPAN_FIELDS))
         stamps = self._clock(spans["start"], "the live view's").tolist()
-        for payload, stamp in zip(float64_payloads(rows), stamps):
+        for payload, stamp in zip(float64_payloads(rows_of(spans, SPAN_FIELDS)), stamps):
             self._spans.log(payload, log_time=stamp)
         return len(stamps)
 
@@ -159,10 +150,8 @@ def parse_address(address: str | int) -> tuple[str, int]:
 
 class LiveView:
     """A Foxglove WebSocket server on ``host:port`` (port 0: any free one) publishing timelines
-    as they are computed; ConfigError if it cannot listen there.
-
-    A context manager (the server stops on exit). Each signal's channels come
-    from :meth:`signal`: ``publish`` every chunk of rows to them, and ``finish``.
+    as they are computed; ConfigError if it cannot listen there. A context manager (the
+    server stops on exit): ``publish`` every chunk of rows to a :meth:`signal`, then ``finish``.
     """
 
     def __init__(

@@ -1,12 +1,9 @@
-"""A copy of an MCAP log with vibtool's channels added, so one file holds both.
+"""A copy of an MCAP log with vibtool's channels added (in log time), so one file holds both.
 
-Every schema, channel, message (byte for byte), attachment and metadata record
-of the source is copied with the ``mcap`` writer, vibtool's channels
-(:mod:`vibtool.outputs.mcapout`) interleaved in log time. The writer numbers
-schemas and channels itself (1, 2, 3...), so the source's are registered first,
-in the order of their ids: a source numbered that way keeps its ids, another
-(a filtered file: 3, 6, 8) is renumbered in order. Indexes, statistics and the
-summary are the writer's own; chunks are zstd, whatever the source used.
+Every schema, channel, message (byte for byte), attachment and metadata record of the
+source is copied with the ``mcap`` writer, which numbers schemas and channels itself: the
+source's are registered first, in the order of their ids, so a source numbered 1, 2, 3...
+keeps its ids. Indexes, statistics and summary are the writer's own; chunks are zstd.
 """
 
 from __future__ import annotations
@@ -30,18 +27,11 @@ __all__ = ["MAGIC", "merge_into"]
 
 def _decode_errors() -> tuple[type[BaseException], ...]:
     # what mcap's stream reader raises on damaged bytes: its own errors, CRC errors
-    # (ValueError), short reads (struct, EOF) and the decompressors' errors
+    # (ValueError), short reads (struct, EOF), zstandard's and lz4.frame's (RuntimeError)
+    import zstandard
     from mcap.exceptions import McapError
 
-    errors: list[type[BaseException]] = [McapError, ValueError, struct.error, EOFError]
-    try:
-        import zstandard
-
-        errors.append(zstandard.ZstdError)
-    except ImportError:  # pragma: no cover - mcap needs it for zstd chunks only
-        pass
-    errors.append(RuntimeError)  # lz4.frame's
-    return tuple(errors)
+    return (McapError, ValueError, struct.error, EOFError, zstandard.ZstdError, RuntimeError)
 
 
 def _records(handle: BinaryIO, source: str) -> Iterator[Any]:
@@ -120,10 +110,8 @@ def merge_into(
 ) -> None:
     """Write ``target``: the MCAP file ``source`` with ``timelines``' channels added, and
     ``metadata`` as a ``vibtool`` record after the source's own (the caller makes it atomic).
-
-    InputError if ``source`` is damaged or cannot be read; DataError if a
-    signal's topic is one the source has already (a file merged into before).
-    """
+    InputError if ``source`` is damaged or unreadable; DataError if it has one of the topics
+    already (a file merged into before)."""
     from mcap.records import Attachment, Channel, DataEnd, Header, Message, Metadata, Schema
     from mcap.writer import CompressionType, Writer
 

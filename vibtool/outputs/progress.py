@@ -12,7 +12,7 @@ from typing import TextIO
 # Redraw at most this often: drawing on every message would cost more than reading it.
 _REDRAW_S = 0.2
 _WIDTH = 30
-# How many silenced() blocks are open in this process: bars made inside one draw nothing.
+# How many silenced() blocks are open in this thread: bars made inside one draw nothing.
 _silence = threading.local()
 
 

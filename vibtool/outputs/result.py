@@ -1,10 +1,6 @@
 """The one protocol of results with a timeline: the observer's and the baselines'.
 
-:class:`Result` is what the report layer relies on, whichever observer ran:
-:class:`vibtool.ObserverResult` (the paper's observer),
-:class:`vibtool.baselines.passivity.PassivityResult` and
-:class:`vibtool.baselines.spectral.SpectralResult` implement it. It is a
-structural protocol (nothing to inherit), checkable at run time::
+Structural (nothing to inherit), checkable at run time::
 
     >>> import numpy as np, vibtool
     >>> from vibtool.outputs.result import Result
@@ -26,14 +22,15 @@ if TYPE_CHECKING:
 
 @runtime_checkable
 class Result(Protocol):
-    """A result with a timeline: columns, a DataFrame, a summary text, a figure."""
+    """A result with a timeline (:class:`vibtool.ObserverResult`,
+    :class:`vibtool.PassivityResult`, :class:`vibtool.SpectralResult`)."""
 
     def columns(self) -> dict[str, np.ndarray]:
         """The timeline's columns by name, in output order (SI units)."""
         ...
 
     def to_frame(self) -> pd.DataFrame:
-        """The same columns as a DataFrame (pandas is imported here)."""
+        """The same columns as a DataFrame."""
         ...
 
     def to_text(self) -> str:
@@ -41,5 +38,5 @@ class Result(Protocol):
         ...
 
     def plot(self, path: str | Path | None = None) -> Figure:
-        """Draw the result (delegating to a plotting module); save it to ``path`` if given."""
+        """Draw the result; save it to ``path`` if given."""
         ...
