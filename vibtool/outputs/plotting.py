@@ -41,11 +41,6 @@ ETA_LABEL = "η (dimensionless)"
 MAX_MARKERS = 5000
 #: Marker size (points); markers closer than this on the page are thinned to one.
 MARKER_SIZE = 5.0
-SIGNAL_COLOR = "#1f77b4"
-MAX_COLOR = "#d62728"
-MIN_COLOR = "#2ca02c"
-INDEX_COLOR = "#ff7f0e"
-ETA_COLOR = "#9467bd"
 #: Panel heights of one run: signal, index, eta.
 HEIGHTS = (1.3, 1.0, 0.8)
 #: One row of a figure of several runs (inches); its width.
@@ -53,7 +48,6 @@ ROW_HEIGHT = 2.4
 WIDE = 14.0
 #: The share of the figure's width the data take beside the legends (for marker thinning).
 DATA_WIDTH = 0.72
-#: Figure formats by file suffix.
 PLOT_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 #: How a rate limit reads in a title, by ``limit_unit`` (docs/rate-limits.md).
 _LIMIT_UNITS = {
@@ -66,9 +60,8 @@ _LIMIT_UNITS = {
 
 @dataclass(frozen=True)
 class Window:
-    """The samples a figure draws of one timeline: ``inner``, inside the shown stretch
-    (extrema are counted there), and ``drawn``, one more on each side so lines reach
-    the axes' edges."""
+    """The samples a figure draws: ``inner``, inside the stretch shown (extrema are counted
+    there), and ``drawn``, one more on each side so lines reach the axes' edges."""
 
     inner: slice
     drawn: slice
@@ -76,22 +69,9 @@ class Window:
 
 @dataclass(frozen=True)
 class FigureOptions:
-    """How to draw a timeline figure.
-
-    Attributes
-    ----------
-    extrema : bool
-        Mark the detected maxima and minima (thinned where markers would
-        pile up on one another).
-    start, end : float or None
-        The stretch to show, in the log's times (s); None: from the first / to
-        the last sample.
-
-    Raises
-    ------
-    ConfigError
-        If ``start`` or ``end`` is not finite, or ``start`` is not before ``end``.
-    """
+    """How to draw a timeline figure: mark the ``extrema`` or not, show the stretch from
+    ``start`` to ``end`` (s, the log's times; None: from the first / to the last sample).
+    ConfigError if either is not finite, or ``start`` is not before ``end``."""
 
     extrema: bool = True
     start: float | None = None
@@ -156,8 +136,7 @@ def envelope_indices(y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> np.ndarr
 def new_figure(
     rows: int, cols: int = 1, *, figsize: tuple[float, float] = FIGSIZE, **grid: Any
 ) -> tuple[Figure, np.ndarray]:
-    """A figure on an Agg canvas (constrained layout) and its ``rows × cols`` array of panels;
-    ``grid`` goes to :meth:`~matplotlib.figure.Figure.subplots`."""
+    """A figure on an Agg canvas (constrained layout) and its ``rows × cols`` panels."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -191,8 +170,8 @@ def shade_spans(
     alpha: float = SHADE_ALPHA,
     min_width: float = 0.0,
 ) -> None:
-    """Shade ``spans`` (:func:`true_spans`) over the full height of ``ax``, each at least
-    ``min_width`` s wide so that one of a single sample shows; ``label`` once in the legend."""
+    """Shade ``spans`` (:func:`true_spans`) over the height of ``ax``, each at least
+    ``min_width`` s wide (so that one of a single sample shows)."""
     if len(spans) == 0:
         return
     widths = np.maximum(spans[:, 1] - spans[:, 0], min_width)
@@ -211,8 +190,8 @@ def shade_spans(
 def legend_outside(
     ax: Axes, handles: Sequence[Artist] | None = None, *, ncols: int = 1, **style: Any
 ) -> None:
-    """A legend to the right of ``ax``, where it cannot hide data (constrained layout makes
-    room, and panels of one column keep one width, so their time axes stay aligned)."""
+    """A legend right of ``ax``, where it cannot hide data (constrained layout makes room,
+    and panels of one column keep one width, so their time axes stay aligned)."""
     options: dict[str, Any] = {
         "loc": "upper left",
         "bbox_to_anchor": (1.01, 1.0),
@@ -245,7 +224,7 @@ def thin_points(
 
 
 def signal_label(name: str, unit: str | None) -> str:
-    """The axis label of a signal: ``Fx (N)``, ``velocity (signal units)`` when the log does not say."""
+    """``Fx (N)``, or ``velocity (signal units)`` when the log does not say."""
     return f"{without_unit(name)} ({unit or 'signal units'})"
 
 
@@ -273,12 +252,11 @@ def squared(unit: str | None) -> str:
 
 
 def time_label() -> str:
-    """The time axis's label: the log's times, as its summary and timeline give them."""
     return "time (s)"
 
 
 def unique_handles(axes: Sequence[Axes]) -> list[Any]:
-    """The labelled artists of ``axes``, the first of each label, for one legend of several panels."""
+    """The first artist of each label of ``axes``, for one legend of several panels."""
     seen: dict[str, Any] = {}
     for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels()):
@@ -333,8 +311,8 @@ def _mark_extrema(ax: Axes, view: _View, cell: tuple[float, float]) -> None:
     t, y, kind = view["time"], view["value"], view["kind"]
     shown = found[_visible(y[found], cell[1])]
     for sign, marker, color, label in (
-        (1, "^", MAX_COLOR, "maxima"),
-        (-1, "v", MIN_COLOR, "minima"),
+        (1, "^", "C3", "maxima"),
+        (-1, "v", "C2", "minima"),
     ):
         k = shown[kind[shown] == sign]
         keep = k[thin_points(t[k], y[k], *cell, order=np.argsort(-sign * y[k], kind="stable"))]
@@ -354,7 +332,7 @@ def _visible(y: np.ndarray, height: float) -> np.ndarray:
 
 def _signal_panel(ax: Axes, view: _View, options: FigureOptions, size_px: tuple[float, float]):
     t, y = view["time"], view["value"]
-    line(ax, t, y, color=SIGNAL_COLOR, lw=1.0, label=without_unit(view.result.signal_name))
+    line(ax, t, y, color="C0", lw=1.0, label=without_unit(view.result.signal_name))
     if options.extrema:  # a marker's size in data units
         px = MARKER_SIZE * DPI / 72.0
         span_t = float(t[-1] - t[0]) if t.size > 1 else 0.0
@@ -373,7 +351,7 @@ def _index_panel(ax: Axes, view: _View) -> None:
     t = view["time"]
     raw_label = "index_raw (clipped)" if clipped else "index_raw"
     line(ax, t, view["index_raw"], color="0.45", lw=0.7, label=raw_label)
-    line(ax, t, view["index"], color=INDEX_COLOR, lw=2.2, label="index")
+    line(ax, t, view["index"], color="C1", lw=2.2, label="index")
     ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {cfg.v_min:g}")
     ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {cfg.v_max:g}")
     ax.set_ylim(0.0, 1.3 * (limited if clipped else max(limited, raw)))
@@ -382,7 +360,7 @@ def _index_panel(ax: Axes, view: _View) -> None:
 
 def _eta_panel(ax: Axes, view: _View) -> None:
     eta_min = view.result.config.eta_min
-    line(ax, view["time"], view["eta"], color=ETA_COLOR, lw=1.8, label="η")
+    line(ax, view["time"], view["eta"], color="C4", lw=1.8, label="η")
     ax.axhline(eta_min, color="k", ls=":", lw=1.0, label=f"η_min = {eta_min:g}")
     ax.set_ylim(0.0, 1.05)
     ax.set_ylabel(ETA_LABEL)
@@ -450,11 +428,8 @@ def plot_result(
 ) -> Figure:
     """Draw observer runs: the signal with its extrema, the index with ``V_min`` and ``V_max``,
     and ``eta``, sharing the time axis, the time ``eta < 1`` shaded on every panel.
-
-    Long logs are drawn through a min/max envelope (:func:`envelope_indices`).
-    Extrema markers that would cover one another are thinned to one per
-    marker's size, the most extreme kept, and the legend counts both; beyond
-    :data:`MAX_MARKERS` in view they are not marked, and the legend says so.
+    Of extrema markers that would cover one another the most extreme is drawn, and the
+    legend counts both; beyond :data:`MAX_MARKERS` in view none are.
 
     Parameters
     ----------
@@ -485,8 +460,7 @@ def plot_result(
         If there is no result, the units are not one per result, or the stretch
         asked for holds fewer than two samples of a run.
     InputError
-        If ``path`` exists (and ``overwrite`` is false), its folder does not
-        exist, or the file cannot be written.
+        If ``path`` cannot be written (it exists, without ``overwrite``).
     """
     results = list(result) if isinstance(result, Sequence) else [result]
     options = options or FigureOptions()
