@@ -78,44 +78,40 @@ class LiveSignal:
         if time.size == 0:
             return 0
         if self._clock is None:
-            self._start(rows, float(time[0]), start_ns)
-        assert self._clock is not None and self._tracker is not None
-        assert self._samples is not None
+            self._clock = LogClock(self.name, float(time[0]), start_ns)
+            self._tracker = SpanTracker(self._v_min, rows.sample_period)
+            meta = sample_metadata(self.name, self._unit, absolute=start_ns is not None)
+            self._samples, self._spans = (
+                foxglove.Channel(
+                    topic,
+                    schema=foxglove.Schema(name=msgtype, encoding="ros2msg", data=text.encode()),
+                    message_encoding="cdr",
+                    context=self._context,
+                    metadata=meta,
+                )
+                for topic, msgtype, text in (
+                    (self.topic, SAMPLE_TYPE, SAMPLE_DEFINITION),
+                    (self.spans_topic, SPAN_TYPE, SPAN_DEFINITION),
+                )
+            )
+        assert self._tracker is not None and self._samples is not None
         if self._samples.has_sinks():  # nobody listening: no payloads to make
-            values = np.column_stack([np.asarray(getattr(rows, n)) for n in FIELDS])
-            log = self._samples.log
-            for payload, stamp in zip(
-                float64_payloads(values), self._clock(time, "the live view's").tolist()
-            ):
-                log(payload, log_time=stamp)
+            self._log(self._samples, np.column_stack([getattr(rows, n) for n in FIELDS]), time)
         return self._send_spans(self._tracker.add(time, rows.index_raw, rows.eta))
 
     def finish(self) -> int:
         """The rows have ended: send the span still open (its recovery NaN); 1 if one was."""
         return 0 if self._tracker is None else self._send_spans(self._tracker.close())
 
-    def _start(
-        self, rows: ObserverResult | StreamChunk, first: float, start_ns: int | None
-    ) -> None:
-        self._clock = LogClock(self.name, first, start_ns)
-        self._tracker = SpanTracker(self._v_min, rows.sample_period)
-        meta = sample_metadata(self.name, self._unit, absolute=start_ns is not None)
-        self._samples = self._channel(self.topic, SAMPLE_TYPE, SAMPLE_DEFINITION, meta)
-        self._spans = self._channel(self.spans_topic, SPAN_TYPE, SPAN_DEFINITION, meta)
-
-    def _channel(
-        self, topic: str, msgtype: str, definition: str, meta: dict[str, str]
-    ) -> foxglove.Channel:
-        schema = foxglove.Schema(name=msgtype, encoding="ros2msg", data=definition.encode())
-        return foxglove.Channel(
-            topic, schema=schema, message_encoding="cdr", context=self._context, metadata=meta
-        )
-
     def _send_spans(self, spans: dict[str, np.ndarray]) -> int:
-        assert self._clock is not None and self._spans is not None
-        stamps = self._clock(spans["start"], "the live view's").tolist()
-        for payload, stamp in zip(float64_payloads(rows_of(spans, SPAN_FIELDS)), stamps):
-            self._spans.log(payload, log_time=stamp)
+        assert self._spans is not None
+        return self._log(self._spans, rows_of(spans, SPAN_FIELDS), spans["start"])
+
+    def _log(self, channel: foxglove.Channel, rows: np.ndarray, times: np.ndarray) -> int:
+        assert self._clock is not None
+        stamps = self._clock(times, "the live view's").tolist()
+        for payload, stamp in zip(float64_payloads(rows), stamps):
+            channel.log(payload, log_time=stamp)
         return len(stamps)
 
 
