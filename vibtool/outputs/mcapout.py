@@ -63,9 +63,6 @@ class TimelineChannels:
         self._channels = np.asarray(ids, dtype=np.int64)[owners].tolist()
         self._next = 0
 
-    def __len__(self) -> int:
-        return len(self._times)
-
     def write_until(self, log_time: int | None = None) -> None:
         """Write the messages not yet written whose log time is at most ``log_time`` ns (None: all)."""
         stop = (
