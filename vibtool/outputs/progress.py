@@ -37,18 +37,14 @@ class Progress:
         self.total = total or None
         self.done = 0
         self._stream = stream if stream is not None else sys.stderr
-        self._active = not getattr(_silence, "depth", 0) and _is_terminal(self._stream)
+        #: Whether the bar is drawn (the stream is a terminal, not silenced).
+        self.active = not getattr(_silence, "depth", 0) and _is_terminal(self._stream)
         self._next_draw = 0.0
-
-    @property
-    def active(self) -> bool:
-        """True if the bar is drawn (the stream is a terminal)."""
-        return self._active
 
     def update(self, steps: int = 1) -> None:
         """Count ``steps`` more steps done; redraw if it is time."""
         self.done += steps
-        if self._active:
+        if self.active:
             now = time.monotonic()
             if now >= self._next_draw:
                 self._next_draw = now + _REDRAW_S
@@ -69,7 +65,7 @@ class Progress:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._active and self._next_draw:
+        if self.active and self._next_draw:
             # Clear the line so that messages printed after the bar start clean.
             self._stream.write("\r\x1b[2K")
             self._stream.flush()
