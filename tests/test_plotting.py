@@ -104,6 +104,20 @@ def test_title_gives_the_rate_limits_in_their_unit(unit, shown):
     assert title.endswith(shown)
 
 
+def test_runs_of_different_parameters_give_them_in_their_rows_legends():
+    t = np.arange(1000) / 500.0
+    slider = vibtool.preset("slider")
+    configs = [slider, dataclasses.replace(slider, wide_window=0.5)]
+    runs = [
+        vibtool.observe(t, np.sin(40 * t), c, signal_name=f"s{k}") for k, c in enumerate(configs)
+    ]
+    fig = plot_result(runs)
+    assert fig.get_suptitle().endswith("(parameters in each row's legend)")
+    for row, config in zip((fig.axes[0:3], fig.axes[3:6]), configs):
+        texts = [text.get_text() for text in row[2].get_legend().get_texts()]
+        assert any(f"T_w = {config.wide_window:g} s" in text for text in texts), texts
+
+
 def test_result_plot_method_delegates(tmp_path):
     path = tmp_path / "m.png"
     assert isinstance(_result().plot(path), Figure)

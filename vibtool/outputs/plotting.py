@@ -389,6 +389,7 @@ def _draw(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[
     """One run: three stacked panels, each with its legend beside it. Several: a row per run
     (signal, index and eta side by side), one legend per row beside it."""
     n = len(views)
+    differ = len({_parameters(view.result) for view in views}) > 1
     if n == 1:
         fig, grid = new_figure(3, 1, sharex=True, height_ratios=HEIGHTS)
         rows = [list(grid[:, 0])]
@@ -408,7 +409,11 @@ def _draw(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[
         if n == 1:
             for ax in row:
                 legend_outside(ax)
-        else:
+        else:  # what the title leaves to the rows: their parameters
+            if differ:
+                row[2].plot(
+                    [], [], ls="none", label=_parameters(view.result).replace(", L_r", "\nL_r")
+                )
             legend_outside(row[2], unique_handles(row))
     if n > 1:
         for ax, heading in zip(rows[0], ("signal", "vibration index", "control ratio")):
