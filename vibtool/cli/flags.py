@@ -26,12 +26,19 @@ FLAG_EXCEPTIONS: dict[str, str] = {
     "threshold": "--spectral-threshold",
     # SimulationRequest(control=False) is --no-control
     "control": "--no-control",
+    # simulate's plant and arm fields (plant.inertia: --inertia)
+    "plant.mass": "--virtual-mass",
+    "plant.damping": "--virtual-damping",
+    "arm.mass": "--hand-mass",
+    "arm.stiffness": "--arm-stiffness",
+    "arm.damping": "--arm-damping",
 }
 
 
 def flag_of(name: str) -> str:
     """The flag that sets the library argument or field ``name`` (``time_unit``: ``--time-unit``)."""
-    return FLAG_EXCEPTIONS.get(name, "--" + name.replace("_", "-"))
+    plain = name.removeprefix("plant.").removeprefix("arm.")
+    return FLAG_EXCEPTIONS.get(name, "--" + plain.replace("_", "-"))
 
 
 def spelled(message: str) -> str:

@@ -33,7 +33,8 @@ STEP_BYTES = 600
 def _steps(duration: float) -> int:
     if not (math.isfinite(duration) and duration >= 1.0):
         raise ConfigError(
-            f"duration must be at least 1 s (the metrics use the last second), was {duration!r} s"
+            f"{arg('duration')} must be at least 1 s (the metrics use the last second), "
+            f"was {number(duration)} s"
         )
     steps = int(round(duration / SAMPLE_PERIOD)) + 1
     check_budget(

@@ -13,7 +13,7 @@ from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
-from ..errors import ConfigError, number, quote
+from ..errors import ConfigError, arg, number, quote
 from .names import PROTOTYPES, SAMPLE_PERIOD, unknown_choice
 
 T = TypeVar("T", bound="Parameters")
@@ -31,9 +31,15 @@ class Parameters:
 
     positive: ClassVar[tuple[str, ...]] = ()
     non_negative: ClassVar[tuple[str, ...]] = ()
+    #: What a field is referred to under (``plant.mass``), the CLI spelling it as its flag
+    #: (``--virtual-mass``); empty for a field of the command's own name.
+    scope: ClassVar[str] = ""
 
     def label(self) -> str:
         return type(self).__name__
+
+    def ref(self, name: str) -> str:
+        return arg(f"{self.scope}.{name}" if self.scope else name)
 
     def __post_init__(self) -> None:
         what = self.label()
@@ -41,15 +47,16 @@ class Parameters:
             value = getattr(self, f.name)
             if f.type in ("str", str) or value is None:
                 continue
-            # the plain field name, not arg(): its flag is not always --name (--virtual-mass)
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ConfigError(f"{what}: {f.name} must be a number, was {quote(value)}")
+                raise ConfigError(f"{what}: {self.ref(f.name)} must be a number, was {quote(value)}")
             try:
                 as_float = float(value)
             except OverflowError:  # an integer of more than 308 digits
                 as_float = math.inf
             if not math.isfinite(as_float):
-                raise ConfigError(f"{what}: {f.name} must be finite, was {quote(value, 30)}")
+                raise ConfigError(
+                    f"{what}: {self.ref(f.name)} must be finite, was {quote(value, 30)}"
+                )
             object.__setattr__(self, f.name, as_float)
         for names, ok, valid in (
             (self.positive, lambda x: x > 0, "> 0"),
@@ -58,7 +65,8 @@ class Parameters:
             for name in names:
                 if not ok(getattr(self, name)):
                     raise ConfigError(
-                        f"{what}: {name} must be {valid}, was {getattr(self, name)!r}"
+                        f"{what}: {self.ref(name)} must be {valid}, "
+                        f"was {number(getattr(self, name))}"
                     )
 
     def replace(self: T, **changes: Any) -> T:
@@ -130,6 +138,8 @@ class AxisPlant(Parameters):
         "added_damping",
     )
 
+    scope = "plant"
+
     def label(self) -> str:
         return f"plant {self.name}"
 
@@ -139,11 +149,11 @@ class AxisPlant(Parameters):
         super().__post_init__()
         if self.force_limit is not None and not self.force_limit > 0:
             raise ConfigError(
-                f"plant {self.name}: force_limit must be > 0 N (or inf for none), "
-                f"was {self.force_limit!r}"
+                f"plant {self.name}: {self.ref('force_limit')} must be > 0 N (or inf for none), "
+                f"was {number(self.force_limit)}"
             )
         for name in ("actuator_delay", "force_delay", "velocity_delay"):
-            delay_steps(getattr(self, name), self.sample_period, name)
+            delay_steps(getattr(self, name), self.sample_period, self.ref(name))
 
     @property
     def loop_gain(self) -> float:
@@ -165,6 +175,8 @@ class HumanArm(Parameters):
     tremor: float = 0.0
 
     non_negative = ("mass", "stiffness", "damping", "tremor")
+
+    scope = "arm"
 
     def label(self) -> str:
         return "arm"
@@ -443,6 +455,8 @@ class Section5Plant(Parameters):
 
     positive = ("mass", "damping", "robot_inertia", "robot_damping", "sample_period")
     non_negative = ("added_damping",)
+
+    scope = "plant"
 
     def label(self) -> str:
         return "plant section5"
