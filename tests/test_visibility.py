@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from vibtool.errors import ConfigError
 from vibtool.observer.config import PRESETS, load_config
 from vibtool.observer.offline import observe
-from vibtool.observer.visibility import check_rate, fitting_band, watched_band
+from vibtool.observer.windows import check_rate, fitting_band, watched_band
 from vibtool.series.request import SignalRequest
 from vibtool.tuning.table1 import table1
 

@@ -7,7 +7,7 @@ import json
 import math
 import numbers
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,20 @@ INFORMATIONAL_TABLES = ("samples", "report")
 #: The table of parameters per signal pattern (``[signal."/wrench.*"]``), see
 #: :func:`vibtool.survey.configs.load_signal_configs`.
 SIGNAL_TABLES = "signal"
+#: Readings of the rate limits (docs/rate-limits.md); the first is the default, the paper's units.
+LIMIT_UNITS = ("per-second", "per-sample", "scaled", "relative")
+#: Each number's valid values, as a test and as messages say it; every field but
+#: ``limit_unit`` is a finite number, and those here with "omitted" may be None.
+_VALID: dict[str, tuple[Callable[[float], bool], str]] = {
+    "wide_window": (lambda v: v > 0, "> 0 s"),
+    "narrow_window": (lambda v: v > 0, "> 0 s"),
+    "scale": (lambda v: v > 0, "> 0"),
+    "rise_limit": (lambda v: v >= 0, ">= 0 index units per second (or omitted)"),
+    "fall_limit": (lambda v: v >= 0, ">= 0 index units per second (or omitted)"),
+    "saturation": (lambda v: v > 0, "> 0 (or omitted)"),
+    "eta_min": (lambda v: 0 <= v <= 1, "between 0 and 1"),
+    "min_amplitude": (lambda v: v >= 0, ">= 0 signal units (0 turns the deadband off)"),
+}
 
 
 @dataclass(frozen=True)
@@ -90,36 +104,23 @@ class ObserverConfig:
                 f"{arg('limit_unit')} must be one of {', '.join(LIMIT_UNITS)}, was "
                 f"{described(self.limit_unit)}"
             )
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "limit_unit" or (value is None and f.name in _OPTIONAL):
+        for name in FIELD_NAMES[:-1]:
+            value = getattr(self, name)
+            valid = _VALID.get(name)
+            if value is None and valid is not None and valid[1].endswith("(or omitted)"):
                 continue
-            object.__setattr__(self, f.name, finite_number(f.name, value))
-        _require(self.wide_window > 0, "wide_window", self.wide_window, "> 0 s")
-        _require(self.narrow_window > 0, "narrow_window", self.narrow_window, "> 0 s")
+            # + 0.0: -0.0 would pass and then print as "-0.0"
+            value = finite_number(name, value) + 0.0
+            object.__setattr__(self, name, value)
+            if valid is not None and not valid[0](value):
+                raise ConfigError(f"{name} must be {valid[1]}, was {value!r}")
         if self.wide_window <= self.narrow_window:
             raise ConfigError(
                 f"wide_window ({self.wide_window!r} s) must be longer than narrow_window "
                 f"({self.narrow_window!r} s)"
             )
-        _require(self.scale > 0, "scale", self.scale, "> 0")
-        for name in ("rise_limit", "fall_limit"):
-            value = getattr(self, name)
-            if value is not None:
-                _require(value >= 0, name, value, ">= 0 index units per second (or omitted)")
-        if self.saturation is not None:
-            _require(self.saturation > 0, "saturation", self.saturation, "> 0 (or omitted)")
         if self.v_min >= self.v_max:
             raise ConfigError(f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})")
-        _require(0 <= self.eta_min <= 1, "eta_min", self.eta_min, "between 0 and 1")
-        _require(
-            self.min_amplitude >= 0,
-            "min_amplitude",
-            self.min_amplitude,
-            ">= 0 signal units (0 turns the deadband off)",
-        )
-        # -0.0 would pass and then print as "-0.0"; store the plain zero.
-        object.__setattr__(self, "min_amplitude", self.min_amplitude + 0.0)
 
     def replace(self, **changes: Any) -> ObserverConfig:
         """Return a validated copy with some fields changed; None values are ignored."""
@@ -128,30 +129,21 @@ class ObserverConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain mapping, in field order; ``limit_unit`` only when not the default."""
-        items = {f.name: getattr(self, f.name) for f in fields(self)}
+        items = {name: getattr(self, name) for name in FIELD_NAMES}
         if items["limit_unit"] == LIMIT_UNITS[0]:
             del items["limit_unit"]
         return items
 
 
-_OPTIONAL = frozenset({"rise_limit", "fall_limit", "saturation"})
-#: Readings of the rate limits (docs/rate-limits.md); the first is the default, the paper's units.
-LIMIT_UNITS = ("per-second", "per-sample", "scaled", "relative")
 FIELD_NAMES = tuple(f.name for f in fields(ObserverConfig))
 
 
 def _file_items(config: ObserverConfig) -> dict[str, Any]:
-    """:meth:`ObserverConfig.to_dict` without ``min_amplitude`` 0: a paper tuning's file still
-    loads in an older vibtool (which rejects unknown keys), as with ``limit_unit``."""
+    # min_amplitude 0 is left out (as limit_unit's default is): an older vibtool rejects it
     items = config.to_dict()
     if items["min_amplitude"] == 0.0:
         del items["min_amplitude"]
     return items
-
-
-def _require(ok: bool, name: str, value: float, valid: str) -> None:
-    if not ok:
-        raise ConfigError(f"{name} must be {valid}, was {value!r}")
 
 
 def finite_number(name: str, value: object) -> float:
@@ -218,8 +210,7 @@ def preset(name: str) -> ObserverConfig:
         raise ConfigError(f"unknown preset {name!r}; valid presets: {', '.join(PRESETS)}") from None
 
 
-#: :func:`preset`, for :func:`resolve_config`, whose argument of that name hides it.
-_preset = preset
+_preset = preset  # for resolve_config, whose argument of that name hides it
 
 
 def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:

@@ -13,8 +13,7 @@ from .budget import check_budget
 from .config import ObserverConfig
 from .kernel import new_state, run, state_bytes
 from .timeline import ObserverResult
-from .visibility import check_rate
-from .windows import WindowSizes, count_text, window_sizes
+from .windows import WindowSizes, check_rate, count_text, window_sizes
 from .windows import sample_period as median_period
 
 __all__ = [

@@ -10,8 +10,7 @@ from . import kernel
 from .config import ObserverConfig
 from .offline import check_samples, kernel_params, kernel_windows
 from .timeline import StreamChunk
-from .visibility import check_rate
-from .windows import WindowSizes, window_sizes
+from .windows import WindowSizes, check_rate, window_sizes
 
 __all__ = ["StreamingObserver"]
 
@@ -131,13 +130,11 @@ class StreamingObserver:
             If a time does not exceed the previous one or a value is not finite.
         """
         t, y = check_samples(t, y)
-        if t.size == 0:
-            empty = np.empty(0)
-            kind = np.empty(0, dtype=np.int8)
-            return StreamChunk(t, y, empty, empty, empty, kind, self.windows, empty, empty)
-        if not t[0] > kernel.header(self._state)["last_time"]:
+        if t.size and not t[0] > kernel.header(self._state)["last_time"]:
             raise self._refused(float(t[0]), float(y[0]))
         # the last h samples, before the kernel moves its ring on
-        lead_t, lead_y = kernel.recent(self._state, self.windows.half_narrow)
+        lead_t, lead_y = kernel.recent(self._state, self.windows.half_narrow if t.size else 0)
         raw, index, eta, kind = kernel.run(self._state, t, y)
-        return StreamChunk(t, y, raw, index, eta, kind, self.windows, lead_t, lead_y)
+        return StreamChunk(
+            t, y, raw, index, eta, kind, self.windows, lead_time=lead_t, lead_value=lead_y
+        )

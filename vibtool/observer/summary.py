@@ -4,16 +4,24 @@ chunks in constant memory, so a whole run and ``--stream`` report the same."""
 from __future__ import annotations
 
 import math
+import shlex
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ..errors import number, spell
+from ..errors import arg, number, spell
 from .config import ObserverConfig
-from .visibility import caveats
 
 __all__ = ["Summary", "SummaryBuilder"]
+
+#: An index "held above V_max from the first wide window": above it for this share of
+#: the two wide windows after the first (a recording starts before contact, a wrong
+#: scale or unrejected noise is there from the start) ...
+EARLY_FRACTION = 0.8
+#: ... and for at least this share of the whole log after the first wide window
+#: ("most of the log": a burst is short, a wrong scale is everywhere).
+HELD_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -49,7 +57,7 @@ class Summary:
     eta_span_min : tuple of float
         Per span, the least ``eta`` in it.
     caveats : tuple of str
-        Why the figures should not be acted on (:mod:`~vibtool.observer.visibility`).
+        Why the figures should not be acted on (:func:`caveats`).
     judged : bool
         False when the run saw too little to say whether the signal vibrates (a
         log shorter than the wide window, a constant signal): ``eta < 1`` never
@@ -137,7 +145,7 @@ class SummaryBuilder:
     The offline summary is the same builder fed one chunk, so ``--stream`` and
     the whole-log run report the same figures. Given the run's ``config``, it
     also measures each span's recovery and what makes the run untrustworthy
-    (:func:`~vibtool.observer.visibility.caveats`; ``unit`` and ``source`` go
+    (:func:`caveats`; ``unit`` and ``source`` go
     into their advice); given only the signal name and ``T_s``, neither, and
     with ``v_min`` alone the recoveries only.
     """
@@ -300,17 +308,7 @@ class SummaryBuilder:
         """The figures of all rows added so far."""
         found: tuple[tuple[str, ...], bool] = ((), True)
         if self._config is not None and self._n:
-            found = caveats(
-                self._last - self._first,
-                None if self._varies else self._constant,
-                self._above / self._after if self._after else math.nan,
-                self._early_above / self._early if self._early else math.nan,
-                self._after_sum / self._after if self._after else math.nan,
-                self._config,
-                signal=self._signal,
-                unit=self._unit,
-                source=self._source,
-            )
+            found = self._caveats(self._config)
         return Summary(
             samples=self._n,
             duration_s=self._last - self._first,
@@ -330,6 +328,38 @@ class SummaryBuilder:
             caveats=found[0],
             judged=found[1],
         )
+
+    def _caveats(self, config: ObserverConfig) -> tuple[tuple[str, ...], bool]:
+        """What makes the figures untrustworthy (too little data, no change, a wrong scale),
+        one sentence each, and whether the run is judged at all (not too short, not constant)."""
+        signal, duration = self._signal, self._last - self._first
+        constant = None if self._varies else self._constant
+        messages = []
+        too_short = duration < config.wide_window
+        if too_short:
+            messages.append(
+                f"{signal}: the log lasts {number(duration, 3)} s, shorter than the wide window "
+                f"T_w = {number(config.wide_window)} s ({arg('wide_window')}): the index never "
+                "saw a whole window, so it cannot say whether the signal vibrates"
+            )
+        if constant is not None:
+            messages.append(
+                f"{signal}: the signal is constant ({number(constant)} throughout): "
+                "there is nothing to observe"
+            )
+        # (nan, so no caveat, for a run shorter than the first wide window)
+        held = self._above / self._after if self._after else math.nan
+        early = self._early_above / self._early if self._early else math.nan
+        if held >= HELD_FRACTION and early >= EARLY_FRACTION and constant is None:
+            said = f" (the log says {self._unit})" if self._unit else ""
+            messages.append(
+                f"{signal}: raw index over V_max = {number(config.v_max)} ({arg('v_max')}) from "
+                f"the start, {number(100 * held, 3)} % of the log (mean "
+                f"{number(self._after_sum / self._after, 3)}): other units than the "
+                f"tuning's{said}, or noise the narrow window passes. Tune on it: vibtool tune "
+                f"--from {self._source} --signal {shlex.quote(signal)} (or set {arg('scale')})"
+            )
+        return tuple(messages), not (too_short or constant is not None)
 
     def ended(self) -> int:
         """How many spans of ``eta < 1`` have ended so far (:meth:`span` reads one)."""

@@ -18,13 +18,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = [
-    "EXTREMA_COLUMNS",
-    "TIMELINE_COLUMNS",
-    "ObserverResult",
-    "StreamChunk",
-    "TimelineRows",
-]
+__all__ = ["EXTREMA_COLUMNS", "TIMELINE_COLUMNS", "ObserverResult", "StreamChunk"]
 
 #: Columns of a timeline, in output order: s, signal units, index units, index units, -.
 TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
@@ -32,20 +26,17 @@ TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
 EXTREMA_COLUMNS = ("time", "value", "kind")
 
 
-class TimelineRows:
-    """What both timelines have, so writers and the summary take either: rows of
-    :data:`TIMELINE_COLUMNS` and placed extrema."""
+@dataclass(frozen=True)
+class _Timeline:
+    """What both timelines have, so writers and the summary take either."""
 
-    if TYPE_CHECKING:  # provided by the dataclasses below
-        time: np.ndarray
-        windows: WindowSizes
-
-        @property
-        def extrema_time(self) -> np.ndarray: ...
-        @property
-        def extrema_value(self) -> np.ndarray: ...
-        @property
-        def extrema_kind(self) -> np.ndarray: ...
+    time: np.ndarray
+    value: np.ndarray
+    index_raw: np.ndarray
+    index: np.ndarray
+    eta: np.ndarray
+    kind: np.ndarray
+    windows: WindowSizes
 
     def __len__(self) -> int:
         return int(self.time.shape[0])
@@ -54,6 +45,27 @@ class TimelineRows:
     def sample_period(self) -> float:
         """``T_s`` (s) the windows were sized for."""
         return self.windows.sample_period
+
+    @cached_property
+    def _extrema(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Times, values and kinds (1 maximum, -1 minimum) of the placed extrema."""
+        at = np.flatnonzero(self.kind)
+        return self.time[at], self.value[at], self.kind[at]
+
+    @property
+    def extrema_time(self) -> np.ndarray:
+        """Times (s) of the extrema, in time order."""
+        return self._extrema[0]
+
+    @property
+    def extrema_value(self) -> np.ndarray:
+        """Values of the extrema (signal units)."""
+        return self._extrema[1]
+
+    @property
+    def extrema_kind(self) -> np.ndarray:
+        """Kinds of the extrema: 1 maximum, -1 minimum."""
+        return self._extrema[2]
 
     def columns(self) -> dict[str, np.ndarray]:
         """The timeline's columns :data:`TIMELINE_COLUMNS`, in output order."""
@@ -66,7 +78,7 @@ class TimelineRows:
 
 
 @dataclass(frozen=True)
-class ObserverResult(TimelineRows):
+class ObserverResult(_Timeline):
     """The observer's timeline over a whole run, one entry per input sample.
 
     Implements :class:`vibtool.outputs.result.Result` (``columns``, ``to_frame``,
@@ -85,24 +97,17 @@ class ObserverResult(TimelineRows):
         The control ratio (eqs. 12-13), in ``[eta_min, 1]``.
     kind : ndarray of int8
         1 where the sample is a maximum, -1 a minimum, 0 neither.
-    config : ObserverConfig
     windows : WindowSizes
+    config : ObserverConfig
     signal_name : str
         The signal's name, for the summary and the figure.
     signal_unit : str or None
         Its unit where the log says it (``"N"``), for the figure and the caveats.
     """
 
-    time: np.ndarray
-    value: np.ndarray
-    index_raw: np.ndarray
-    index: np.ndarray
-    eta: np.ndarray
-    kind: np.ndarray
-    config: ObserverConfig
-    windows: WindowSizes
-    signal_name: str = field(default="value")
-    signal_unit: str | None = None
+    config: ObserverConfig = field(kw_only=True)
+    signal_name: str = field(default="value", kw_only=True)
+    signal_unit: str | None = field(default=None, kw_only=True)
 
     def to_frame(self) -> pd.DataFrame:
         """The timeline as a DataFrame with columns ``time,value,index_raw,index,eta``."""
@@ -136,21 +141,6 @@ class ObserverResult(TimelineRows):
         """Sample numbers of the detected extrema, in time order."""
         return np.flatnonzero(self.kind)
 
-    @property
-    def extrema_time(self) -> np.ndarray:
-        """Times (s) of the detected extrema."""
-        return self.time[self.extrema_indices()]
-
-    @property
-    def extrema_value(self) -> np.ndarray:
-        """Values of the detected extrema (signal units)."""
-        return self.value[self.extrema_indices()]
-
-    @property
-    def extrema_kind(self) -> np.ndarray:
-        """Kinds of the detected extrema: 1 maximum, -1 minimum."""
-        return self.kind[self.extrema_indices()]
-
     def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
         """Draw the signal with extrema, the index with V_min/V_max, and eta.
 
@@ -163,54 +153,22 @@ class ObserverResult(TimelineRows):
 
 
 @dataclass(frozen=True)
-class StreamChunk(TimelineRows):
+class StreamChunk(_Timeline):
     """Consecutive timeline rows of a stream, and the extrema decided while computing them.
 
-    What :meth:`vibtool.StreamingObserver.process` returns for a chunk.
-
-    Attributes
-    ----------
-    time, value : ndarray
-        The chunk's input samples (s, signal units).
-    index_raw, index, eta : ndarray
-        As in :class:`ObserverResult`, one per sample of the chunk.
-    kind : ndarray of int8
-        ``kind[i]`` is the kind (1, -1, 0) of the sample ``h`` samples before
-        the i-th one of the chunk: an extremum is known ``h`` samples after it
-        happened.
-    windows : WindowSizes
-        The window sizes (``h`` is ``windows.half_narrow``) and ``T_s``.
-    lead_time, lead_value : ndarray
-        The last ``h`` samples before the chunk (fewer at the start of the
-        stream): where the extrema decided early in the chunk lie.
+    What :meth:`vibtool.StreamingObserver.process` returns for a chunk. The
+    columns are as in :class:`ObserverResult`, one per sample of the chunk, but
+    ``kind[i]`` is the kind of the sample ``h`` (``windows.half_narrow``) samples
+    before the i-th one: an extremum is known ``h`` samples after it happened.
+    ``lead_time`` and ``lead_value`` are the last ``h`` samples before the chunk
+    (fewer at the start of the stream), where the extrema decided early in it lie.
     """
 
-    time: np.ndarray
-    value: np.ndarray
-    index_raw: np.ndarray
-    index: np.ndarray
-    eta: np.ndarray
-    kind: np.ndarray
-    windows: WindowSizes
-    lead_time: np.ndarray = field(repr=False)
-    lead_value: np.ndarray = field(repr=False)
+    lead_time: np.ndarray = field(repr=False, kw_only=True)
+    lead_value: np.ndarray = field(repr=False, kw_only=True)
 
     @cached_property
-    def _positions(self) -> np.ndarray:
-        """Where the decided extrema are in ``lead + chunk`` (kind[i] is of sample i - h)."""
-        return np.flatnonzero(self.kind) + (self.lead_time.size - self.windows.half_narrow)
-
-    @cached_property
-    def extrema_time(self) -> np.ndarray:
-        """Times (s) of the extrema decided in this chunk, in time order."""
-        return np.concatenate((self.lead_time, self.time))[self._positions]
-
-    @cached_property
-    def extrema_value(self) -> np.ndarray:
-        """Values of the extrema decided in this chunk (signal units)."""
-        return np.concatenate((self.lead_value, self.value))[self._positions]
-
-    @cached_property
-    def extrema_kind(self) -> np.ndarray:
-        """Kinds of the extrema decided in this chunk: 1 maximum, -1 minimum."""
-        return self.kind[self.kind != 0]
+    def _extrema(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        at = np.flatnonzero(self.kind) + (self.lead_time.size - self.windows.half_narrow)
+        time = np.concatenate((self.lead_time, self.time))[at]
+        return time, np.concatenate((self.lead_value, self.value))[at], self.kind[self.kind != 0]

@@ -10,9 +10,11 @@ from decimal import ROUND_CEILING, Decimal
 import numpy as np
 
 from ..errors import ConfigError, DataError, arg, number
+from .config import ObserverConfig
 
 __all__ = [
     "WindowSizes",
+    "check_rate",
     "count_text",
     "round_half_up",
     "sample_period",
@@ -177,3 +179,52 @@ def window_sizes(wide_window: float, narrow_window: float, sample_period: float)
             f"({count_text(h)} samples); make it longer than {number(narrow_window)} s"
         )
     return WindowSizes(half_narrow=h, wide=w, sample_period=sample_period)
+
+
+def watched_band(config: ObserverConfig) -> tuple[float, float]:
+    """The band ``(f_l, f_h)`` (Hz) a config watches, as Table 1 made its windows: ``3 / T_w``, ``1 / (2 T_n)``."""
+    return 3.0 / config.wide_window, 1.0 / (2.0 * config.narrow_window)
+
+
+def _round_down(x: float, digits: int = 2) -> float:
+    """``x`` cut (never raised) to ``digits`` significant digits: a band edge people type."""
+    if x <= 0 or not math.isfinite(x):
+        return x
+    step = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / step + 1e-9) * step
+
+
+def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, float]:
+    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds (Hz,
+    rounded down to two digits).
+
+    ``f_h`` is kept if it is at most a quarter of the sample rate (half of Nyquist: the
+    narrow window then spans at least two samples each side), else lowered to that; ``f_l``
+    is kept if it is below a quarter of the new ``f_h``, else lowered to that, so the band
+    stays wider than two octaves.
+    """
+    f_low, f_high = watched_band(config)
+    rate = 1.0 / sample_period
+    f_high = _round_down(min(f_high, rate / 4.0))
+    f_low = _round_down(min(f_low, f_high / 4.0))
+    return f_low, f_high
+
+
+def check_rate(config: ObserverConfig, sample_period: float) -> None:
+    """Refuse (a ConfigError with a ``vibtool tune`` command that fits) a log sampled too
+    slowly for the band ``config`` watches: ``T_n`` under ``T_s``, or ``f_h`` at or above Nyquist."""
+    rate = 1.0 / sample_period
+    nyquist = rate / 2.0
+    f_low, f_high = watched_band(config)
+    if f_high < nyquist and config.narrow_window >= sample_period:
+        return
+    fit_low, fit_high = fitting_band(config, sample_period)
+    raise ConfigError(
+        f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
+        f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
+        f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
+        f"{number(f_low, 3)}-{number(f_high, 3)} Hz (it must be longer than T_s). Make a "
+        f"tuning that fits the log: "
+        f"vibtool tune --fl {number(fit_low, 3)} --fh {number(fit_high, 3)} --rate "
+        f"{number(rate, 6)} -o tuning.toml, then pass {arg('config', 'tuning.toml')}"
+    )
