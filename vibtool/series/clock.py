@@ -1,24 +1,11 @@
 """A log's times as float64 seconds, and the time model: one zero for every output and option of a run.
 
-Reading: a time column of numbers is in seconds unless its unit is given,
-written in its name (the log's :class:`~vibtool.series.columns.ColumnNaming`
-reads it) or, for integers, plainly nanoseconds; text and datetime columns are
-dates, seconds since 1970-01-01 UTC. Each cell gives the same seconds whether
-it is read alone or in a column, so a stream read in chunks agrees with the
-whole log. Dates and stamps in ms, us or ns outside
-:data:`~vibtool.series.columns.EPOCH_RANGE_S` of 1970 (what int64 nanoseconds
-hold) are marked out of range, not wrapped.
-
-The model: everything a run prints, writes or takes (summary, timelines, plot
-axes, ``--calm``/``--vibrating``, ``--start``/``--end``, notes, ``start_utc``)
-uses one axis. A table whose time column holds run times keeps them as they
-are; a log on an absolute clock (a bag, MCAP, ``ros2 topic echo --csv``, a
-table of stamps since 1970: :func:`is_epoch`) is timed from its first sample,
-t = 0, and says once when that was (``start_utc``); a table read at ``--rate``
-starts at t = 0. So a span printed by one command is a segment of another as
-it stands. Offsets from the first sample are computed in integer nanoseconds,
-one rounding per cell (whole numbers and typed dates exactly, the rest to the
-microsecond, which is all float64 holds of a time since 1970).
+Numbers are seconds unless a unit is given, written in the column's name or
+(integers) plainly ns or ms since 1970; text and datetimes are dates. A cell
+gives the same seconds alone or in a column, so chunks agree with the whole log.
+A table of run times keeps them; stamps since 1970 (:func:`is_epoch`) are timed
+from the first sample, said once (``start_utc``), offsets computed in integer
+ns (whole numbers and typed dates exactly, the rest to the microsecond).
 """
 
 from __future__ import annotations
@@ -48,12 +35,10 @@ from .request import TIME_UNITS
 if TYPE_CHECKING:
     import pandas as pd
 
-#: Text longer than this many characters is not read as a date (no date is that long,
-#: and date parsing is quadratic in a cell's length).
+#: Longer text is no date (and date parsing is quadratic in a cell's length).
 MAX_TIME_TEXT = 100
 
 _DIVISORS = {"s": 1, "ms": 10**3, "us": 10**6, "ns": 10**9}
-_NS_PER = {"s": 10**9, "ms": 10**6, "us": 10**3, "ns": 1}
 
 
 def _datetime_note(name: str) -> str:
@@ -65,8 +50,8 @@ def _datetime_note(name: str) -> str:
 
 @dataclass(frozen=True)
 class TimeColumn:
-    """A time column read as seconds (NaN for empty, unparseable and out-of-range cells),
-    the unit ``auto`` resolved to, the note worth telling, and the out-of-range cells."""
+    """Seconds (NaN for empty, unparseable and out-of-range cells), the unit ``auto`` resolved
+    to, the note worth telling, and the out-of-range cells."""
 
     seconds: np.ndarray
     unit: str
@@ -84,12 +69,8 @@ def _unparseable(
     column_checks: bool = True,
     out_of_range: np.ndarray | None = None,
 ) -> None:
-    """Raise on cells that hold something but did not parse.
-
-    Strict: on the first such cell (out of range included). Else only when no
-    cell parses and ``column_checks`` (a chunk of a stream after the first may be
-    all bad cells).
-    """
+    """Raise on cells that hold something but did not parse: the first (``strict``, out of
+    range included), or when none parses and ``column_checks`` (a later chunk may be all bad)."""
     far = np.zeros(len(seconds), dtype=bool) if out_of_range is None else out_of_range
     failed = present(column) & np.isnan(seconds)
     if not failed.any():
@@ -114,9 +95,8 @@ def _unparseable(
 
 
 def _integer_seconds(values: np.ndarray, divisor: int) -> np.ndarray:
-    # Split whole and fractional seconds in integers first: int64 nanoseconds since
-    # the epoch (~1.5e18) lose digits if divided as floats in one go. Unsigned
-    # values (2**63 and more) stay unsigned: as int64 they would wrap.
+    # Split whole and fractional seconds in integers: int64 ns since 1970 (~1.5e18) lose
+    # digits if divided as floats. Unsigned values (2**63 and more) would wrap as int64.
     ints = values if values.dtype == np.uint64 else values.astype(np.int64)
     whole, frac = np.divmod(ints, divisor)
     return whole.astype(np.float64) + frac.astype(np.float64) / divisor
@@ -130,8 +110,7 @@ def _outside(seconds: np.ndarray) -> np.ndarray:
 def guess_numeric_unit(
     values: np.ndarray, *, integral: bool, typed_int: bool, name: str, named_unit: str | None
 ) -> tuple[str, str | None]:
-    """The unit ``auto`` stands for in a column of numbers (float64, NaN where missing),
-    and a note if it was a guess; a unit the column's name gives wins."""
+    """The unit ``auto`` stands for in numbers (NaN where missing), and a note if guessed."""
     if named_unit is not None:
         note = (
             None
@@ -159,12 +138,8 @@ def guess_numeric_unit(
 
 
 def seconds_from_numbers(values: np.ndarray, unit: str) -> np.ndarray:
-    """float64 numbers in ``unit`` as seconds, one correctly rounded division per cell.
-
-    So a cell gives the same seconds alone or in a column of integers or of
-    floats; integers of 2**53 and more are kept as integers by the readers and
-    split by :func:`read_time_column` instead.
-    """
+    """Numbers in ``unit`` as seconds: one correctly rounded division, so a cell gives the same
+    alone or in a column (integers of 2**53 and more are split by :func:`read_time_column`)."""
     return values / _DIVISORS[unit]
 
 
@@ -204,11 +179,8 @@ def _naive_utc(dates: pd.Series) -> np.ndarray:
 
 
 def _datetime_seconds(parsed: pd.Series) -> tuple[np.ndarray, np.ndarray]:
-    """Seconds since 1970-01-01 UTC (NaN where ``parsed`` is NaT), and the out-of-range mask.
-
-    Read in the column's own resolution (pandas keeps dates in s, ms, us or ns),
-    never through nanoseconds, which would wrap a date past 2262 silently.
-    """
+    """Seconds since 1970 (NaN for NaT) and the out-of-range mask, read in the column's own
+    resolution: through nanoseconds a date past 2262 would wrap."""
     stamps = _naive_utc(parsed)
     if np.datetime_data(stamps.dtype)[0] not in _DIVISORS:
         stamps = stamps.astype("datetime64[s]")  # days, minutes: whole seconds hold them
@@ -225,9 +197,8 @@ def _date_seconds(text: pd.Series) -> tuple[np.ndarray, np.ndarray]:
     import pandas as pd
 
     text = text.where(text.str.len() <= MAX_TIME_TEXT)
-    # ISO 8601 is unambiguous and fast; "mixed" catches the rest element by element
-    # (e.g. "01/20/2021 10:11:32.332", read month first). Naive times count as UTC.
-    # Each part is read in its own resolution, so no cell is cast through another's.
+    # ISO 8601 is fast; "mixed" reads the rest cell by cell ("01/20/2021 10:11:32.332",
+    # month first), each in its own resolution. Naive times count as UTC.
     seconds, far = _datetime_seconds(
         pd.to_datetime(text, format="ISO8601", utc=True, errors="coerce")
     )
@@ -290,17 +261,13 @@ def read_time_column(
     column_checks: bool = True,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> TimeColumn:
-    """Convert a time column to float64 seconds.
+    """A time column as float64 seconds.
 
-    ``unit`` ``auto``: floats are seconds; integers are seconds unless they look
-    like nanoseconds (median step >= 1e4 or a value >= 1e15) or milliseconds
-    since 1970; a unit written in the name (as ``naming`` reads it) wins; text
-    and datetime columns are dates (ISO 8601, else per element). ``strict``
-    raises :class:`DataError` on the first cell that holds something
-    unparseable or out of range (its 1-based row named); otherwise such cells
-    are NaN unless no cell parses. ``column_checks`` false is for a later chunk
-    of a stream whose unit was decided: a chunk of only bad or empty cells is
-    then NaN, not an error.
+    ``auto``: floats are seconds, integers too unless they look like ns (median step
+    >= 1e4 or a value >= 1e15) or ms since 1970; a unit in the name wins; text and
+    datetimes are dates. ``strict`` raises on the first unreadable or out-of-range cell,
+    else such cells are NaN unless none parses; ``column_checks`` false (a stream's
+    later chunk) makes a chunk of only bad cells NaN too.
     """
     import pandas as pd
 
@@ -361,11 +328,8 @@ def start_utc(ns: int | None) -> str | None:
 
 
 def is_epoch(first_s: float, unit: str) -> bool:
-    """Whether a time column is stamps since 1970, judged by its first sample (s).
-
-    Dates are; numbers are from :data:`EPOCH_FROM_S` up to :data:`EPOCH_UNTIL_S`
-    (no run lasts 31 years before its first sample).
-    """
+    """Whether times are stamps since 1970: dates, or a first sample (s) from
+    :data:`EPOCH_FROM_S` to :data:`EPOCH_UNTIL_S` (no run lasts 31 years before it)."""
     if unit == "datetime":
         return True
     return EPOCH_FROM_S <= first_s < EPOCH_UNTIL_S
@@ -373,7 +337,7 @@ def is_epoch(first_s: float, unit: str) -> bool:
 
 def _numbers_ns(values: np.ndarray, unit: str) -> np.ndarray:
     """int64 ns of numbers in ``unit`` (finite, within range): exact if whole, else to the us."""
-    per = _NS_PER[unit]
+    per = 10**9 // _DIVISORS[unit]
     if values.dtype.kind in "iu":
         return values.astype(np.int64) * np.int64(per)
     whole = np.floor(values)
@@ -382,20 +346,9 @@ def _numbers_ns(values: np.ndarray, unit: str) -> np.ndarray:
     return whole.astype(np.int64) * np.int64(per) + us.astype(np.int64) * np.int64(1000)
 
 
-def _seconds_ns(seconds: np.ndarray) -> np.ndarray:
-    """int64 ns of float seconds since 1970, to the microsecond."""
-    whole = np.floor(seconds)
-    us = np.round((seconds - whole) * 1e6)
-    return whole.astype(np.int64) * np.int64(10**9) + us.astype(np.int64) * np.int64(1000)
-
-
 def stamps_ns(raw: pd.Series | np.ndarray, unit: str, seconds: np.ndarray) -> np.ndarray:
-    """Each cell's time as int64 ns since 1970 (see the module for the rounding).
-
-    ``raw`` are the cells as read, ``seconds`` the same cells as
-    :func:`read_time_column` read them; 0 where ``seconds`` is not finite or
-    out of range.
-    """
+    """Each cell's time as int64 ns since 1970 from the cells as read (``raw``) and as
+    :func:`read_time_column` read them (``seconds``); 0 where those are not finite or in range."""
     import pandas as pd
 
     with np.errstate(invalid="ignore"):
@@ -410,9 +363,9 @@ def stamps_ns(raw: pd.Series | np.ndarray, unit: str, seconds: np.ndarray) -> np
         if pd.api.types.is_datetime64_any_dtype(raw):
             stamps = _naive_utc(raw.reset_index(drop=True))
             res = np.datetime_data(stamps.dtype)[0]
-            if res in _NS_PER:
+            if res in _DIVISORS:
                 ints = stamps.view(np.int64)[valid]
-                out[valid] = ints * np.int64(_NS_PER[res])
+                out[valid] = ints * np.int64(10**9 // _DIVISORS[res])
                 return out
     elif pd.api.types.is_numeric_dtype(raw) and not pd.api.types.is_bool_dtype(raw):
         numbers = raw.to_numpy()
@@ -420,7 +373,7 @@ def stamps_ns(raw: pd.Series | np.ndarray, unit: str, seconds: np.ndarray) -> np
         text = raw.astype("string").str.strip().replace({"": pd.NA})
         numbers = pd.to_numeric(text, errors="coerce").to_numpy()
     if numbers is None or unit == "datetime" or numbers.dtype.kind not in "iuf":
-        out[valid] = _seconds_ns(seconds[valid])
+        out[valid] = _numbers_ns(seconds[valid], "s")
         return out
     picked = numbers[valid]
     if picked.dtype.kind == "u":
@@ -430,12 +383,9 @@ def stamps_ns(raw: pd.Series | np.ndarray, unit: str, seconds: np.ndarray) -> np
 
 
 class TableClock:
-    """A table's time column as the samples' times, read chunk by chunk (see the module).
-
-    The first chunk decides the unit ``auto`` stands for, the first sample
-    whether the times are stamps since 1970 (:attr:`epoch`; then
-    :attr:`start_ns` is the first sample's time in ns since 1970).
-    """
+    """A table's time column as the samples' times, chunk by chunk: the first chunk decides
+    the unit, the first sample whether they are stamps since 1970 (:attr:`epoch`; then
+    :attr:`start_ns` is its time in ns since 1970)."""
 
     def __init__(self, name: str, unit: str = "auto", naming: ColumnNaming = PLAIN_NAMING) -> None:
         self.name = name
@@ -448,12 +398,10 @@ class TableClock:
         self._origin_s = 0.0
 
     def start(self, unit: str, note: str | None) -> None:
-        """Take ``unit`` as decided without reading a chunk (a stream's first plain numbers)."""
         self.unit, self.note, self._started = unit, note, True
 
     @property
     def start_note(self) -> str | None:
-        """What the note on stamps since 1970 says, once the first sample decided."""
         if not self.epoch or self.start_ns is None:
             return None
         return (
@@ -476,11 +424,8 @@ class TableClock:
         return read
 
     def reported(self, seconds: np.ndarray, stamps: Callable[[], np.ndarray]) -> np.ndarray:
-        """The times to report for consecutive finite samples as :meth:`read` gave them.
-
-        ``stamps`` gives their :func:`stamps_ns`, called only for stamps since 1970,
-        which are reported as seconds from the first sample.
-        """
+        """The times to report for consecutive finite samples as :meth:`read` gave them;
+        ``stamps`` gives their :func:`stamps_ns`, called only for stamps since 1970."""
         if self.epoch is None and seconds.size:
             self.epoch = is_epoch(float(seconds[0]), self.unit)
             if self.epoch:

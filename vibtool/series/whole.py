@@ -1,16 +1,8 @@
 """From a log's rows to one clean, evenly sampled :class:`~vibtool.series.request.Signal`.
 
-A :class:`SampleBuilder` picks the time and signal columns, converts times to
-seconds on the run's one time axis (:mod:`.clock`), applies the NaN policy,
-drops repeated samples (``dedupe``) and checks that times strictly increase and
-keep the bounds of :mod:`.sampling`. It takes a whole table or a stream's
-chunks: every cell is read on its own, so both give the same samples, and what
-needs whole columns (column choice, the unit ``auto`` stands for) is decided by
-the first table. :func:`signal_from_frame`, :func:`signal_from_numbers` and
-:func:`signal_from_plain` end in the same checks (length, interpolation,
-jitter or resampling), so a log gives the same signal, notes and errors
-whichever way it was read. Row numbers in messages are 1-based data rows, the
-header not counted; the first bad row wins.
+A whole table or a stream's chunks give the same samples, notes and errors:
+every cell is read on its own, and what needs whole columns is decided by the
+first table. Rows in messages are 1-based data rows; the first bad row wins.
 """
 
 from __future__ import annotations
@@ -60,8 +52,7 @@ if TYPE_CHECKING:
 
 @dataclass
 class Samples:
-    """Samples being cleaned: float64 times (s) and values, and the 1-based data row of
-    each (-1 once resampled)."""
+    """float64 times (s) and values, and the 1-based data row of each (-1 once resampled)."""
 
     t: np.ndarray
     y: np.ndarray
@@ -71,23 +62,10 @@ class Samples:
         self.t, self.y, self.rows = self.t[mask], self.y[mask], self.rows[mask]
 
 
-@dataclass(frozen=True)
-class _Last:
-    """The last sample kept so far: where a later chunk's times continue from."""
-
-    t: float
-    y: float
-    row: int
-
-
 def _signal_values(
     column: pd.Series, *, name: str, source: str, column_checks: bool = True
 ) -> np.ndarray:
-    """The signal column as float64, NaN where a cell is missing or not a number.
-
-    Raises if the column holds times or (with ``column_checks``, false for a
-    stream's later chunks) only text.
-    """
+    """float64, NaN where a cell is no number; raises on times, or (``column_checks``) only text."""
     import pandas as pd
 
     types = pd.api.types
@@ -117,8 +95,8 @@ def _bad_value_error(
     whole: bool,
     out_of_range: np.ndarray | None = None,
 ) -> DataError:
-    """The error for the first bad cell over ``(role, column, bad mask)`` of the time and
-    signal; ``whole``: the frame is the whole log, so bad rows can be counted."""
+    """The error for the first bad cell of ``(role, column, bad mask)``; ``whole``: bad rows
+    can be counted."""
     firsts = [(int(np.flatnonzero(bad)[0]), role, col) for role, col, bad in where if bad.any()]
     index, role, col = min(firsts, key=lambda item: item[0])
     total = int(np.logical_or.reduce([bad for _, _, bad in where]).sum())
@@ -138,7 +116,7 @@ def _bad_value_error(
 
 
 def _interpolate_gaps(s: Samples, source: str) -> list[str]:
-    """Fill interior non-finite values linearly in time, drop leading and trailing ones; the notes."""
+    """Fill inner non-finite values linearly in time, drop those at the ends; the notes."""
     good = np.isfinite(s.y)
     if good.all():
         return []
@@ -166,32 +144,29 @@ def _interpolate_gaps(s: Samples, source: str) -> list[str]:
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Elementwise equality where two NaNs count as equal (a NaN logged twice is a repeat)."""
+    # two NaNs count as equal: a NaN logged twice is a repeat
     return (a == b) | (np.isnan(a) & np.isnan(b))
 
 
-def _with_before(s: Samples, before: _Last | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _with_before(s: Samples, before: Samples | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if before is None or not s.t.size:
         return s.t, s.y, s.rows
     return (
-        np.concatenate(([before.t], s.t)),
-        np.concatenate(([before.y], s.y)),
-        np.concatenate(([before.row], s.rows)),
+        np.concatenate((before.t, s.t)),
+        np.concatenate((before.y, s.y)),
+        np.concatenate((before.rows, s.rows)),
     )
 
 
-def _repeats(s: Samples, before: _Last | None) -> np.ndarray:
-    """Mask of samples whose time and value equal the sample just before them.
-
-    Comparing with the sample before in the log (not the last one kept) is the
-    same thing: a run of equal samples all equal its first.
-    """
+def _repeats(s: Samples, before: Samples | None) -> np.ndarray:
+    """Samples whose time and value equal the sample before them (in the log, which is the
+    same as the last one kept: a run of equal samples all equal its first)."""
     t, y, _ = _with_before(s, before)
     repeat = (t[1:] == t[:-1]) & _same(y[1:], y[:-1])
     return repeat if t.size > s.t.size else np.concatenate(([False], repeat))[: s.t.size]
 
 
-def _check_increasing(s: Samples, source: str, before: _Last | None = None) -> None:
+def _check_increasing(s: Samples, source: str, before: Samples | None = None) -> None:
     t, y, rows = _with_before(s, before)
     steps = np.diff(t)
     bad = np.flatnonzero(steps <= 0)
@@ -229,24 +204,12 @@ def _check_length(count: int, source: str) -> None:
 
 
 class SampleBuilder:
-    """Checked samples of one signal from a log's rows, in one table or in consecutive chunks.
+    """Checked samples of one signal from a log's rows: the whole log as one table, or a
+    stream's chunks in file order (rows count on, and times must increase, across them).
 
-    The offline readers give the whole log as one table to :meth:`add_frame`; a
-    stream gives its rows chunk by chunk, in file order. The first table decides
-    what needs whole columns (which columns, the time unit ``auto`` stands for,
-    whether the signal column holds text); later chunks are read cell by cell
-    the same way. Rows count from 1 across all chunks, and times must strictly
-    increase across chunk boundaries too.
-
-    Attributes
-    ----------
-    signal_name, time_name : str or None
-        The columns used, known after the first table (``time_name`` stays None
-        when times come from ``request.rate``).
-    unit : str
-        The time unit, resolved from ``auto`` by the first table.
-    rows, samples : int
-        Data rows added and samples kept so far.
+    The first table decides the columns (``signal_name``, ``time_name``: None with a
+    rate) and the ``unit`` that ``auto`` stands for; ``rows`` and ``samples`` count the
+    data rows added and the samples kept.
     """
 
     def __init__(
@@ -262,9 +225,8 @@ class SampleBuilder:
         self.samples = 0
         self.started = False  # the first table has decided columns and unit
         self._notes: list[str] = []
-        self._last: _Last | None = None
-        # how many samples were dropped, skipped as unsampled, or dropped as repeats, and
-        # the first one's row
+        self._last: Samples | None = None  # the last sample kept: where the next chunk goes on
+        # [count, first row] of the samples dropped, skipped as unsampled, dropped as repeats
         self._tallies = {"dropped": [0, 0], "unsampled": [0, 0], "repeats": [0, 0]}
         self._start_at: tuple[float, int] | None = None  # the first sample's time and row
         self._period_checked = False
@@ -274,7 +236,7 @@ class SampleBuilder:
 
     @property
     def start_utc_ns(self) -> int | None:
-        """The first sample's time in ns since 1970, for times since 1970 (see :mod:`.clock`)."""
+        """The first sample's time in ns since 1970, for times since 1970."""
         return None if self._clock is None else self._clock.start_ns
 
     @property
@@ -311,14 +273,8 @@ class SampleBuilder:
         return notes
 
     def start_numbers(self, names: list[str], times: np.ndarray | None) -> None:
-        """Decide columns and unit without a table, for first rows of plain numbers.
-
-        Only where :meth:`add_frame` would decide the same from names alone: the
-        signal is named (or the only column besides the time) and the unit is
-        given, written in the time column's name, or (``auto``) seconds because
-        one of ``times`` has a fraction; else ValueError. The rows are then added
-        with :meth:`add_numbers`.
-        """
+        """Decide columns and unit from names and first plain numbers (then :meth:`add_numbers`),
+        where :meth:`add_frame` would decide the same (else ValueError)."""
         self._choose(names, None)
         if self.time_name is not None and self.unit == "auto":
             assert times is not None
@@ -362,11 +318,7 @@ class SampleBuilder:
         return rows
 
     def add_frame(self, frame: pd.DataFrame, *, whole: bool = False) -> Samples:
-        """Add the next rows as a table; return their samples after the NaN policy.
-
-        ``whole`` says the table is the whole log (for the count of bad rows in
-        messages). Raises as :func:`signal_from_frame` does.
-        """
+        """Add the next rows (``whole``: the whole log); their samples after the NaN policy."""
         frame = frame.set_axis(unique_names(frame.columns), axis=1)
         first = not self.started
         if first:
@@ -397,11 +349,8 @@ class SampleBuilder:
         return self._keep(s, frame, whole, far)
 
     def add_numbers(self, times: np.ndarray | None, values: np.ndarray) -> Samples:
-        """Add the next rows already read as finite float64 numbers (a stream's fast path).
-
-        ``times`` are in :attr:`unit` (below 2**53 if not seconds), or None when
-        times come from the rate.
-        """
+        """Add the next rows as finite float64 numbers: ``times`` in :attr:`unit` (below 2**53
+        if not seconds; None with a rate)."""
         if not self.started:
             raise RuntimeError("the first rows must be added with add_frame")
         rows = self._next_rows(values.size)
@@ -416,7 +365,6 @@ class SampleBuilder:
         return s
 
     def _tally(self, what: str, s: Samples, out: np.ndarray) -> None:
-        """Count the samples ``out`` selects as ``what`` and drop them from ``s``."""
         tally = self._tallies[what]
         if not tally[0]:
             tally[1] = int(s.rows[out][0])
@@ -424,12 +372,8 @@ class SampleBuilder:
         s.keep(~out)
 
     def _skip_unsampled(self, s: Samples, frame: pd.DataFrame) -> pd.DataFrame:
-        """Drop the rows where the signal's cell is empty, if the naming says they hold no sample.
-
-        (A PlotJuggler export has a row for each sample of any topic.) No NaN
-        policy applies to such rows; a cell with text or ``nan`` in it is still a
-        bad value.
-        """
+        """Drop rows whose signal cell is empty where the naming says they hold no sample (a
+        PlotJuggler export has a row per sample of any topic); no NaN policy applies to them."""
         if self.naming.sparse_rows(self.time_name) is None:
             return frame
         assert self.signal_name is not None
@@ -442,7 +386,6 @@ class SampleBuilder:
     def _keep(
         self, s: Samples, frame: pd.DataFrame, whole: bool, far: np.ndarray | None
     ) -> Samples:
-        """Apply the NaN policy (interpolation comes later) and check the times."""
         if far is not None and self.naming.sparse_rows(self.time_name) is not None:
             far = far[present(frame[self.signal_name])]  # as _skip_unsampled keeps rows
         frame = self._skip_unsampled(s, frame)
@@ -465,7 +408,6 @@ class SampleBuilder:
         return s
 
     def _stamps(self, rows: np.ndarray) -> np.ndarray:
-        """The exact stamps (ns since 1970) of the time cells of these rows of the last chunk."""
         assert self._cells is not None
         cells, seconds, first = self._cells
         at = rows - first
@@ -473,7 +415,6 @@ class SampleBuilder:
         return stamps_ns(picked, self.unit, seconds[at])
 
     def _check(self, s: Samples) -> None:
-        """Report times as the clock says, drop repeats (``dedupe``), check times increase."""
         if self._clock is not None and s.t.size:
             rows = s.rows
             s.t = self._clock.reported(s.t, lambda: self._stamps(rows))
@@ -484,16 +425,12 @@ class SampleBuilder:
         _check_increasing(s, self.source, self._last)
         self._check_scale(s)
         if s.t.size:
-            self._last = _Last(float(s.t[-1]), float(s.y[-1]), int(s.rows[-1]))
+            self._last = Samples(s.t[-1:], s.y[-1:], s.rows[-1:])
             self.samples += s.t.size
 
     def _check_scale(self, s: Samples) -> None:
-        """Refuse absurd time scales (see :mod:`.sampling`) before anyone sizes from them.
-
-        The sample period is checked once, on the first samples that make two
-        (the whole log offline, the first chunk of a stream, whose median step is
-        the stream's ``T_s``); the span on every chunk, so both name the same row.
-        """
+        # The period once, on the first samples that make two (the whole log, or a stream's
+        # first chunk, whose median step is its T_s); the span on every chunk.
         if not s.t.size:
             return
         unit = self.unit if self.time_name is not None else None
@@ -502,18 +439,16 @@ class SampleBuilder:
             self._start_at = (float(s.t[0]), int(s.rows[0]))
         check_duration(s.t, s.rows, self._start_at, how, source=self.source)
         if not self._period_checked and self.samples + s.t.size >= 2:
-            t = s.t if self._last is None else np.concatenate(([self._last.t], s.t))
+            t = s.t if self._last is None else np.concatenate((self._last.t, s.t))
             check_sample_period(t, how, source=self.source)
             self._period_checked = True
 
     def check_length(self) -> None:
-        """Raise unless at least 2 samples were kept."""
         _check_length(self.samples, self.source)
 
 
 def _resample(s: Samples, ts: float, worst: float, source: str) -> str:
-    """Interpolate linearly onto ``t0 + k T_s`` (the grid checked against the budget first);
-    return the note."""
+    """Interpolate linearly onto ``t0 + k T_s`` (a grid within the budget); the note."""
     n_in = s.t.size
     # The tolerance keeps the last sample when (t_end - t0) / T_s is a whole
     # number give or take rounding.
@@ -545,7 +480,6 @@ def _resample(s: Samples, ts: float, worst: float, source: str) -> str:
 
 
 def _place(s: Samples, k: int) -> str:
-    """Where sample ``k`` is, by row and by time into the log (epoch times are unreadable)."""
     return f"before row {int(s.rows[k])} ({float(s.t[k] - s.t[0]):.6g} s in)"
 
 
@@ -559,8 +493,7 @@ def _gaps(s: Samples, ts: float) -> Gaps | None:
 
 
 def _check_timing(s: Samples, request: SignalRequest, source: str) -> list[str]:
-    """Resample ``s`` in place if ``request.resample`` (the note), else warn once if its
-    steps are irregular."""
+    """Resample ``s`` in place if asked (the note), else warn once of irregular steps."""
     ts = sample_period(s.t)
     steps = np.diff(s.t)
     deviation = np.abs(steps - ts)
@@ -586,38 +519,10 @@ def signal_from_frame(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> Signal:
-    """Pick, convert and check one signal from a table, one row per sample in file order.
-
-    Parameters
-    ----------
-    frame : pandas.DataFrame
-        The log.
-    request : SignalRequest
-        Which columns to use and how to treat bad samples.
-    source : str
-        File name (or ``"<stdin>"``) for messages.
-    naming : ColumnNaming
-        The log's naming conventions; the readers pass the one of their logs.
-
-    Returns
-    -------
-    Signal
-        float64 contiguous arrays with strictly increasing times.
-
-    Raises
-    ------
-    InputError
-        On unknown or ambiguous columns, or when no time column or rate is known.
-    DataError
-        On no data rows, bad cells (unless dropped or interpolated), times that do
-        not strictly increase, or fewer than 2 samples.
-
-    Warns
-    -----
-    VibtoolWarning
-        When a step differs from the median step by more than 5% and
-        ``request.resample`` is false (one warning, which counts the gaps).
-    """
+    """One checked signal from a table, one row per sample in file order; ``source`` names it
+    in messages, ``naming`` is the log's conventions. InputError on unknown or ambiguous
+    columns, DataError on bad rows, times that do not increase or fewer than 2 samples; a
+    VibtoolWarning on steps more than 5% off the median step (without ``resample``)."""
     if len(frame.columns) == 0:
         raise InputError(f"{source} has no columns")
     if len(frame) == 0:
@@ -645,12 +550,8 @@ def signal_from_plain(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> Signal:
-    """:func:`signal_from_frame` of a table whose used cells are all finite numbers, without pandas.
-
-    ``times`` are the time column's numbers in its unit (None with a rate); the
-    columns and unit must be decided by ``names`` and ``times`` alone (see
-    :meth:`SampleBuilder.start_numbers`, which raises ValueError otherwise).
-    """
+    """:func:`signal_from_frame` of finite numbers without pandas: ``times`` in the time
+    column's unit (None with a rate), decided from ``names`` and ``times`` alone."""
     builder = SampleBuilder(request, source=source, naming=naming)
     builder.start_numbers(names, times)
     return _finish(builder, builder.add_numbers(times, values), request, source)
