@@ -1,6 +1,5 @@
 """The offline observer: whole arrays in, an :class:`ObserverResult` out, in one pass of
-the C kernel (:mod:`vibtool.observer.kernel`); also the input contract both it and the
-streaming observer check, and the kernel's parameters and window sizes for a config."""
+the C kernel; also what it and the streaming observer share (input checks, parameters)."""
 
 from __future__ import annotations
 
@@ -28,24 +27,10 @@ __all__ = [
 def control_ratio(
     index: np.ndarray | float, v_min: float, v_max: float, eta_min: float
 ) -> np.ndarray | float:
-    """Return the control ratio ``eta`` for index values (eqs. 12-13).
+    """The control ratio ``eta`` for index values (eqs. 12-13), of the shape of ``index``.
 
     ``eta' = 1`` at or below ``v_min``, 0 at or above ``v_max``, linear between;
     ``eta = max(eta', eta_min)``.
-
-    Parameters
-    ----------
-    index : ndarray or float
-        Index values (index units).
-    v_min, v_max : float
-        ``V_min`` and ``V_max`` (index units).
-    eta_min : float
-        The smallest control ratio.
-
-    Returns
-    -------
-    ndarray or float
-        ``eta``, of the shape of ``index`` (a float for a scalar).
     """
     v = np.asarray(index, dtype=np.float64)
     ramp = (v_max - v) / (v_max - v_min)
@@ -55,12 +40,8 @@ def control_ratio(
 
 
 def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, ...]:
-    """``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``.
-
-    The steps (``inf`` for off) are the largest change of the index in one sample: ``L T_s``
-    (``per-second``; ``relative``, whose kernel multiplies it by the index), ``L``
-    (``per-sample``) or ``(L lambda) T_s`` (``scaled``, as per-second ``L lambda``).
-    """
+    """``scale, saturation, rise_step, fall_step, v_min, v_max, eta_min, min_amp, relative``;
+    a step (``inf``: off) is the most the index changes in a sample (``relative``: times it)."""
 
     def step(limit: float | None) -> float:
         if limit is None:
@@ -85,13 +66,9 @@ def kernel_params(config: ObserverConfig, sample_period: float) -> tuple[float, 
 
 
 def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[int, int]:
-    """``(h, w)`` for the kernel's state, capped at the log's ``samples`` when known, within
-    the memory budget (a ConfigError naming the window otherwise).
-
-    The cap changes no result: a narrow window of more than ``samples`` samples decides no
-    extremum either way, and a wide window of ``samples`` already holds every pair. So a
-    window longer than the log allocates nothing of its own length.
-    """
+    """``(h, w)`` for the kernel's state within the memory budget, capped at the log's
+    ``samples`` when known: that changes no result (a longer narrow window decides no
+    extremum, a wide window of ``samples`` holds every pair) and allocates nothing more."""
     h, w = windows.half_narrow, windows.wide
     if samples is not None:
         h, w = min(h, (samples + 1) // 2), min(w, samples)
@@ -108,8 +85,8 @@ def kernel_windows(windows: WindowSizes, samples: int | None = None) -> tuple[in
 
 
 def check_samples(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``t, y`` as contiguous float64 arrays (not copied if they are already), or a DataError:
-    different lengths, non-finite values, times that do not strictly increase (0-based sample)."""
+    """``t, y`` as contiguous float64 arrays, or a DataError: different lengths, a value not
+    finite, times that do not strictly increase (0-based sample)."""
     t = np.ascontiguousarray(t, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     if t.ndim != 1 or y.ndim != 1 or t.shape != y.shape:
@@ -144,17 +121,13 @@ def observe(
 
     Parameters
     ----------
-    t : array_like
-        Sample times in seconds, strictly increasing.
-    y : array_like
-        The observed signal (velocity, force, ...), same length as ``t``.
+    t, y : array_like
+        Sample times (s, strictly increasing) and the observed signal, of one length.
     config : ObserverConfig
-        Windows, scale, limits and thresholds.
     sample_period : float, optional
-        ``T_s`` (s); by default the median of ``diff(t)``
-        (:func:`vibtool.observer.windows.sample_period`).
+        ``T_s`` (s); by default :func:`~vibtool.sample_period` of ``t``.
     signal_name, signal_unit : str
-        The signal's name and its unit (None: unknown), for the summary and the figure.
+        The signal's name and unit (None: unknown), for the summary and the figure.
 
     Returns
     -------

@@ -25,14 +25,13 @@ class StreamingObserver:
     config : ObserverConfig
         Observer parameters.
     sample_period : float
-        ``T_s`` in seconds. A stream's median step is not known in advance, so it
-        is given (``1 / rate``, or the median step of a warm-up block).
+        ``T_s`` in seconds: a stream's median step is not known in advance
+        (``1 / rate``, or the median step of a warm-up block).
 
     Raises
     ------
     ConfigError
-        If the windows do not fit the sample period, or holding them would
-        take more than :data:`~vibtool.observer.budget.MEMORY_BUDGET`.
+        If the windows do not fit the sample period or the memory budget.
 
     Examples
     --------
@@ -70,27 +69,10 @@ class StreamingObserver:
         return int(kernel.header(self._state)["kind"])
 
     def update(self, t: float, y: float) -> tuple[float, float, float]:
-        """Advance by one sample; return ``(index_raw, index, eta)`` for it.
+        """Advance by one sample at time ``t`` (s) of value ``y``; return its
+        ``(index_raw, index, eta)``.
 
-        The kind of the sample decided by this step (``h`` samples back) is
-        then in :attr:`last_kind`.
-
-        Parameters
-        ----------
-        t : float
-            The sample's time (s), after every time seen so far.
-        y : float
-            The signal's value.
-
-        Returns
-        -------
-        tuple of float
-            ``(index_raw, index, eta)`` at this sample.
-
-        Raises
-        ------
-        DataError
-            If ``t`` does not exceed the previous time or a value is not finite.
+        DataError if ``t`` is not after the previous time or a value is not finite.
         """
         out = _step(self._state, t, y)
         if out is None:
@@ -98,7 +80,7 @@ class StreamingObserver:
         return out
 
     def _refused(self, t: float, y: float) -> DataError:
-        """The error for a sample the kernel refused (it left the state as it was)."""
+        # the kernel refused the sample and left the state as it was
         state = kernel.header(self._state)
         last = state["last_time"]
         if not t > last or t - t != 0.0:
@@ -109,25 +91,10 @@ class StreamingObserver:
         return DataError(f"signal value {y!r} at sample {state['n']} is not finite")
 
     def process(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
-        """Advance by a chunk of samples.
+        """Advance by a chunk of samples (times after every time seen so far); return its
+        timeline rows and the extrema decided in it.
 
-        Parameters
-        ----------
-        t : array_like
-            Sample times (s), strictly increasing and after every time seen so far.
-        y : array_like
-            Signal values, as many as ``t``.
-
-        Returns
-        -------
-        StreamChunk
-            ``index_raw, index, eta`` per sample, the decided extremum kinds, and
-            the extrema decided in this chunk with their times and values.
-
-        Raises
-        ------
-        DataError
-            If a time does not exceed the previous one or a value is not finite.
+        DataError if a time is not after the previous one or a value is not finite.
         """
         t, y = check_samples(t, y)
         if t.size and not t[0] > kernel.header(self._state)["last_time"]:

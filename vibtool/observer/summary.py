@@ -48,23 +48,19 @@ class Summary:
         Total duration of those runs (sample count times ``T_s``).
     signal : str
     eta_recovery_s : tuple of float
-        Per span, the time from the raw index falling to ``V_min`` or below (and
-        staying there to the span's last sample; the span's start if that was
-        before it) to ``eta`` returning to 1: how long the rate limiter kept the
-        controller acting after the vibration stopped (0 when the raw index was
-        above ``V_min`` to the end). nan for a span still
-        open at the end of the run; empty when the builder was given no ``V_min``.
+        Per span, how long the rate limiter kept the controller acting after the
+        vibration stopped: from the raw index falling to ``V_min`` for good (or the
+        span's start, if later) to ``eta`` back at 1; 0 if it never fell, nan for a
+        span still open; empty when the builder was given no ``V_min``.
     eta_span_min : tuple of float
         Per span, the least ``eta`` in it.
     caveats : tuple of str
         Why the figures should not be acted on (:func:`caveats`).
     judged : bool
-        False when the run saw too little to say whether the signal vibrates (a
-        log shorter than the wide window, a constant signal): ``eta < 1`` never
-        happening then means nothing.
+        False when the run saw too little to say whether the signal vibrates
+        (shorter than the wide window, constant): no ``eta < 1`` then means nothing.
     start_utc : str or None
-        ISO 8601 UTC time of the first sample, where the log knows it (times are
-        then seconds from it); see :meth:`with_start`.
+        ISO 8601 UTC time of the first sample (times are then seconds from it).
     """
 
     samples: int
@@ -140,14 +136,11 @@ class Summary:
 
 
 class SummaryBuilder:
-    """Builds a :class:`Summary` from timeline chunks, in constant memory.
+    """Builds a :class:`Summary` from timeline chunks, in constant memory (the offline
+    summary is one chunk, so ``--stream`` reports the same figures).
 
-    The offline summary is the same builder fed one chunk, so ``--stream`` and
-    the whole-log run report the same figures. Given the run's ``config``, it
-    also measures each span's recovery and what makes the run untrustworthy
-    (:func:`caveats`; ``unit`` and ``source`` go
-    into their advice); given only the signal name and ``T_s``, neither, and
-    with ``v_min`` alone the recoveries only.
+    With the run's ``config`` it also measures each span's recovery and the caveats
+    (``unit`` and ``source`` go into their advice); with ``v_min`` alone the recoveries.
     """
 
     def __init__(
@@ -189,10 +182,8 @@ class SummaryBuilder:
         self._prev_t = math.nan  # time of the last sample added
 
     def add(self, time, index_raw, index, eta, kinds, value=None) -> None:
-        """Add consecutive rows and the kinds (1 / -1) of the extrema decided with them.
-
-        ``value``, the rows' signal values, lets the builder tell a constant signal.
-        """
+        """Add consecutive rows, the kinds (1 / -1) of the extrema decided with them, and
+        (to tell a constant signal) their values."""
         kinds = np.asarray(kinds)
         self._maxima += int(np.count_nonzero(kinds > 0))
         self._minima += int(np.count_nonzero(kinds < 0))
@@ -222,14 +213,10 @@ class SummaryBuilder:
                 self._constant = float(value[0])
             self._varies = bool(np.any(np.asarray(value) != self._constant))
         wide, v_max = self._config.wide_window, self._config.v_max
-        ordered = index_raw.flags.c_contiguous and bool(np.all(time[1:] > time[:-1]))
-        if ordered:  # the rows past each bound are a tail: slices, not masks and copies
-            after = index_raw[self._since_index(time, wide) :]
-            early = index_raw[self._since_index(time, wide) : self._since_index(time, 3 * wide)]
-        else:
-            since = time - self._first
-            after = index_raw[since >= wide]
-            early = index_raw[(since >= wide) & (since < 3 * wide)]
+        # times increase, so the rows past each bound are a tail: slices, not masks and copies
+        start = self._since_index(time, wide)
+        after = index_raw[start:]
+        early = index_raw[start : self._since_index(time, 3 * wide)]
         self._after += after.size
         self._above += int(np.count_nonzero(after > v_max))
         self._after_sum += float(after.sum())
@@ -237,7 +224,7 @@ class SummaryBuilder:
         self._early_above += int(np.count_nonzero(early > v_max))
 
     def _since_index(self, time: np.ndarray, bound: float) -> int:
-        """The first row of increasing ``time`` with ``time - first >= bound`` (``len``: none)."""
+        # the first row of increasing time with time - first >= bound (len: none)
         k = int(np.searchsorted(time, self._first + bound))
         # the sum rounds: step to where the difference itself crosses the bound
         while k > 0 and time[k - 1] - self._first >= bound:
@@ -249,7 +236,7 @@ class SummaryBuilder:
     def _add_spans(
         self, time: np.ndarray, below: np.ndarray, eta: np.ndarray, calm: np.ndarray | None
     ) -> None:
-        """Runs of ``eta < 1``, and with ``calm`` (raw index <= V_min) each one's recovery."""
+        # runs of eta < 1, and with calm (raw index <= V_min) each one's recovery
         self._below += int(np.count_nonzero(below))
         if calm is not None:
             # runs of calm begin at `starts`; one carried in has none here
@@ -257,7 +244,7 @@ class SummaryBuilder:
             starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
 
         def calm_from(j: int) -> float:
-            """When the calm run of row ``j`` began (``j`` < 0: the previous rows'); nan if none."""
+            # when the calm run of row j began (j < 0: the previous rows'); nan if none
             assert calm is not None
             if j < 0:
                 return self._calm_from
@@ -366,12 +353,8 @@ class SummaryBuilder:
         return len(self._spans)
 
     def span(self, k: int) -> tuple[float, float, float, float]:
-        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``).
-
-        The one definition of a span that every output publishes (the summary,
-        MCAP and bag files, the live view). ``k == ended()`` is the span still
-        open, if any, whose recovery is nan.
-        """
+        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``), as every
+        output publishes it; ``k == ended()`` is the span still open, if any."""
         if k < len(self._spans):
             start, end = self._spans[k]
             recovery = self._recovery[k] if k < len(self._recovery) else math.nan

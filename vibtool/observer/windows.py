@@ -1,5 +1,5 @@
-"""Sampling period and window sizes in samples (the observer contract's rounding); counted
-here, never allocated (the kernel is sized to the log)."""
+"""Sampling period, window sizes in samples (counted, not allocated) and whether a log's
+rate fits the band a tuning watches."""
 
 from __future__ import annotations
 
@@ -27,11 +27,8 @@ HALF_TOLERANCE = 1e-9
 
 
 def round_half_up(x: float) -> int:
-    """Round to the nearest integer, halves (within 1e-9 relative) up.
-
-    ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary; the tolerance makes it the
-    half, so ``T_n = 0.03 s`` at 500 Hz gives ``h = 8`` as a person computing by hand expects.
-    """
+    """Round to the nearest integer, halves (within 1e-9 relative) up: ``0.03 / (2 * 0.002)``
+    is ``7.499999999999999`` in binary, and a person computing by hand expects ``h = 8``."""
     floor = math.floor(x)
     if abs(x - (floor + 0.5)) <= HALF_TOLERANCE * abs(x):
         return int(floor) + 1
@@ -44,25 +41,11 @@ SNAP_TOLERANCE = 1e-9
 
 
 def sample_period(t: np.ndarray) -> float:
-    """Return ``T_s``, the median of ``diff(t)`` in seconds.
+    """Return ``T_s`` (s), the median of ``diff(t)``.
 
     A median within ``SNAP_TOLERANCE`` (relative) of ``1 / f`` for a whole number of hertz
-    is that period exactly, so a stream's first seconds and the whole log agree.
-
-    Parameters
-    ----------
-    t : array_like
-        Sample times (s).
-
-    Returns
-    -------
-    float
-        ``T_s`` (s).
-
-    Raises
-    ------
-    DataError
-        If fewer than two samples are given or the median step is not positive.
+    is that period exactly, so a stream's first seconds and the whole log agree. DataError
+    for fewer than two samples or a median step that is not positive.
     """
     t = np.asarray(t, dtype=np.float64)
     if t.size < 2:
@@ -135,30 +118,12 @@ def _samples(duration: float, per: float, name: str, sample_period: float) -> in
 
 
 def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
-    """Convert window durations (s) into sample counts for ``T_s = sample_period``.
+    """Window durations ``T_w``, ``T_n`` (s) as sample counts at ``T_s = sample_period``.
 
-    ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up.
-    The counts are Python integers of any size: nothing is allocated here
-    (see :func:`vibtool.observer.offline.kernel_windows`).
-
-    Parameters
-    ----------
-    wide_window, narrow_window : float
-        ``T_w`` and ``T_n`` (s).
-    sample_period : float
-        ``T_s`` (s).
-
-    Returns
-    -------
-    WindowSizes
-        ``h``, ``w`` and ``T_s``.
-
-    Raises
-    ------
-    ConfigError
-        If ``T_s`` is not positive and finite, a window is more samples than a
-        float can count, ``h < 1`` (the message names the smallest valid
-        ``T_n``) or ``w <= h``.
+    ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up, as
+    Python integers of any size (nothing is allocated here). ConfigError if ``T_s`` is
+    not positive and finite, a window is more samples than a float counts, ``h < 1``
+    (naming the smallest valid ``T_n``) or ``w <= h``.
     """
     if not (sample_period > 0.0 and math.isfinite(sample_period)):
         raise ConfigError(
@@ -182,7 +147,7 @@ def window_sizes(wide_window: float, narrow_window: float, sample_period: float)
 
 
 def watched_band(config: ObserverConfig) -> tuple[float, float]:
-    """The band ``(f_l, f_h)`` (Hz) a config watches, as Table 1 made its windows: ``3 / T_w``, ``1 / (2 T_n)``."""
+    """The band ``(f_l, f_h)`` (Hz) a config watches, as Table 1 sizes its windows."""
     return 3.0 / config.wide_window, 1.0 / (2.0 * config.narrow_window)
 
 
@@ -195,14 +160,9 @@ def _round_down(x: float, digits: int = 2) -> float:
 
 
 def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, float]:
-    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds (Hz,
-    rounded down to two digits).
-
-    ``f_h`` is kept if it is at most a quarter of the sample rate (half of Nyquist: the
-    narrow window then spans at least two samples each side), else lowered to that; ``f_l``
-    is kept if it is below a quarter of the new ``f_h``, else lowered to that, so the band
-    stays wider than two octaves.
-    """
+    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds (Hz, two
+    digits rounded down): ``f_h`` at most a quarter of the rate (the narrow window two
+    samples each side), ``f_l`` at most a quarter of ``f_h`` (two octaves)."""
     f_low, f_high = watched_band(config)
     rate = 1.0 / sample_period
     f_high = _round_down(min(f_high, rate / 4.0))
