@@ -352,16 +352,17 @@ def test_unit_that_does_not_fit_the_column():
 
 def test_unparseable_time_gives_row_number():
     text = pd.Series(["2021-01-20T10:00:00", "2021-01-20T10:00:01", "soon", "2021-01-20T10:00:03"])
+    frame = pd.DataFrame({"stamp": text, "y": [1.0, 2.0, 3.0, 4.0]})
     with pytest.raises(DataError) as info:
-        parse_time(text, "auto", name="stamp")
+        read(frame, time="stamp")
     assert "row 3" in str(info.value) and "'soon'" in str(info.value)
-    seconds, _ = parse_time(text, "auto", name="stamp", strict=False)
+    seconds, _ = parse_time(text, "auto", name="stamp")
     assert np.isnan(seconds[2]) and np.isfinite(seconds[[0, 1, 3]]).all()
 
 
-def test_nothing_parses_is_an_error_even_when_lenient():
+def test_nothing_parses_is_an_error():
     with pytest.raises(DataError, match="row 1"):
-        parse_time(pd.Series(["a", "b"]), "auto", name="t", strict=False)
+        parse_time(pd.Series(["a", "b"]), "auto", name="t")
 
 
 def test_missing_time_cells_are_nan_not_errors():
@@ -552,10 +553,10 @@ def test_big_integer_times_stay_exact_with_gaps():
 def test_chunk_after_the_first_is_read_cell_by_cell():
     """Later chunks may be all bad cells: NaN for the NaN policy, not column errors."""
     text = pd.Series(["a", "b"])
-    seconds, _, _ = parse_time_unit(text, "s", name="t", strict=False, column_checks=False)
+    seconds, _, _ = parse_time_unit(text, "s", name="t", column_checks=False)
     assert np.isnan(seconds).all()
     with pytest.raises(DataError, match="row 1"):
-        parse_time_unit(text, "s", name="t", strict=False)
+        parse_time_unit(text, "s", name="t")
     empty = pd.Series([np.nan, np.nan])
     seconds, _, _ = parse_time_unit(empty, "datetime", name="t", column_checks=False)
     assert np.isnan(seconds).all()

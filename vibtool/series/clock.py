@@ -24,7 +24,6 @@ from .columns import (
     EPOCH_UNTIL_S,
     EXACT_FLOAT_INTS,
     PLAIN_NAMING,
-    RANGE_NOTE,
     ColumnNaming,
     describe,
     name_of,
@@ -57,41 +56,6 @@ class TimeColumn:
     unit: str
     note: str | None
     out_of_range: np.ndarray
-
-
-def _unparseable(
-    column: pd.Series,
-    seconds: np.ndarray,
-    *,
-    name: str,
-    what: str,
-    strict: bool,
-    column_checks: bool = True,
-    out_of_range: np.ndarray | None = None,
-) -> None:
-    """Raise on cells that hold something but did not parse: the first (``strict``, out of
-    range included), or when none parses and ``column_checks`` (a later chunk may be all bad)."""
-    far = np.zeros(len(seconds), dtype=bool) if out_of_range is None else out_of_range
-    failed = present(column) & np.isnan(seconds)
-    if not failed.any():
-        return
-    if strict and far.any() and int(np.flatnonzero(far)[0]) == int(np.flatnonzero(failed)[0]):
-        row = int(np.flatnonzero(far)[0])
-        raise DataError(
-            f"time column {name_of(name)}: {describe(column.iloc[row])} at row {row + 1} is "
-            f"{RANGE_NOTE}; check the log's clock or pass {arg('time_unit')}"
-        )
-    if not strict and (not column_checks or not (np.isnan(seconds) & ~far).all()):
-        return
-    row = int(np.flatnonzero(failed & ~far)[0]) if (failed & ~far).any() else -1
-    if row < 0:
-        return
-    raw = column.iloc[row]
-    raise DataError(
-        f"time column {name_of(name)}: cannot read {describe(raw)} at row {row + 1} as {what}; "
-        f"pass {arg('time_unit')} (one of {', '.join(TIME_UNITS)}) or choose another column "
-        f"with {arg('time')}"
-    )
 
 
 def _integer_seconds(values: np.ndarray, divisor: int) -> np.ndarray:
@@ -210,12 +174,7 @@ def _date_seconds(text: pd.Series) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _text_seconds(
-    column: pd.Series,
-    unit: str,
-    name: str,
-    strict: bool,
-    column_checks: bool,
-    naming: ColumnNaming,
+    column: pd.Series, unit: str, name: str, column_checks: bool, naming: ColumnNaming
 ) -> TimeColumn:
     import pandas as pd
 
@@ -229,26 +188,20 @@ def _text_seconds(
             unit = "datetime"
     if unit == "datetime":
         seconds, far = _date_seconds(text) if dates is None else dates
-        _unparseable(
-            column,
-            seconds,
-            name=name,
-            what="a date and time",
-            strict=strict,
-            column_checks=column_checks,
-            out_of_range=far,
+        read = TimeColumn(seconds, "datetime", _datetime_note(name), far)
+    else:
+        read = _numeric_seconds(numbers, unit, name, naming)
+    # A bad cell is the NaN policy's to judge; a column of which no cell reads is an error.
+    unread = np.isnan(read.seconds) & ~read.out_of_range
+    failed = present(column) & unread
+    if column_checks and failed.any() and unread.all():
+        row = int(np.flatnonzero(failed)[0])
+        what = "a date and time" if unit == "datetime" else "a number"
+        raise DataError(
+            f"time column {name_of(name)}: cannot read {describe(column.iloc[row])} at row "
+            f"{row + 1} as {what}; pass {arg('time_unit')} (one of {', '.join(TIME_UNITS)}) "
+            f"or choose another column with {arg('time')}"
         )
-        return TimeColumn(seconds, "datetime", _datetime_note(name), far)
-    read = _numeric_seconds(numbers, unit, name, naming)
-    _unparseable(
-        column,
-        read.seconds,
-        name=name,
-        what="a number",
-        strict=strict,
-        column_checks=column_checks,
-        out_of_range=read.out_of_range,
-    )
     return read
 
 
@@ -257,7 +210,6 @@ def read_time_column(
     unit: str = "auto",
     *,
     name: str,
-    strict: bool = True,
     column_checks: bool = True,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> TimeColumn:
@@ -265,9 +217,8 @@ def read_time_column(
 
     ``auto``: floats are seconds, integers too unless they look like ns (median step
     >= 1e4 or a value >= 1e15) or ms since 1970; a unit in the name wins; text and
-    datetimes are dates. ``strict`` raises on the first unreadable or out-of-range cell,
-    else such cells are NaN unless none parses; ``column_checks`` false (a stream's
-    later chunk) makes a chunk of only bad cells NaN too.
+    datetimes are dates. Unreadable and out-of-range cells are NaN, unless no cell reads
+    and ``column_checks`` (false for a stream's later chunk).
     """
     import pandas as pd
 
@@ -283,8 +234,6 @@ def read_time_column(
                 f"{arg('time_unit', 'datetime')} or auto"
             )
         seconds, far = _datetime_seconds(column)
-        if strict:
-            _unparseable(column, seconds, name=name, what="", strict=True, out_of_range=far)
         return TimeColumn(seconds, "datetime", _datetime_note(name), far)
     if types.is_timedelta64_dtype(column):
         seconds = column.dt.total_seconds().to_numpy(dtype=np.float64, na_value=np.nan)
@@ -302,18 +251,8 @@ def read_time_column(
                 f"time column {name_of(name)} holds numbers, not dates; use "
                 f"{arg('time_unit')} s, ms, us or ns"
             )
-        read = _numeric_seconds(column, unit, name, naming)
-        if strict:
-            _unparseable(
-                column,
-                read.seconds,
-                name=name,
-                what="",
-                strict=True,
-                out_of_range=read.out_of_range,
-            )
-        return read
-    return _text_seconds(column, unit, name, strict, column_checks, naming)
+        return _numeric_seconds(column, unit, name, naming)
+    return _text_seconds(column, unit, name, column_checks, naming)
 
 
 def iso_utc(ns: int) -> str:
@@ -409,13 +348,12 @@ class TableClock:
             f"first sample, at {iso_utc(self.start_ns)}"
         )
 
-    def read(self, column: pd.Series, *, strict: bool = False) -> TimeColumn:
+    def read(self, column: pd.Series) -> TimeColumn:
         """The next chunk's times as absolute seconds (see :func:`read_time_column`)."""
         read = read_time_column(
             column,
             self.unit,
             name=self.name,
-            strict=strict,
             column_checks=not self._started,
             naming=self.naming,
         )
