@@ -214,11 +214,7 @@ _preset = preset  # for resolve_config, whose argument of that name hides it
 
 
 def config_from_mapping(data: Mapping[str, Any], *, source: str = "config") -> ObserverConfig:
-    """A config from a parsed file's table; ``source`` starts the messages.
-
-    Unknown keys are an error (a misspelt key silently ignored is a tuning silently not
-    applied); the tables in ``INFORMATIONAL_TABLES`` are skipped.
-    """
+    """A config from a parsed file's table; ``source`` starts the messages."""
     for table in INFORMATIONAL_TABLES:
         if table in data and not isinstance(data[table], Mapping):
             raise ConfigError(

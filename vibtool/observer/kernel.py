@@ -49,10 +49,8 @@ def new_state(h: int, w: int, params: tuple[float, ...]) -> bytearray:
 def run(
     state: bytearray, t: np.ndarray, y: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Advance ``state`` over checked float64 samples; ``(raw, index, eta, kind)``.
-
-    ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input.
-    """
+    """Advance ``state`` over checked float64 samples; ``(raw, index, eta, kind)``, where
+    ``kind[i]`` is the kind (1, -1, 0) of sample ``n_i - h``, decided at the i-th input."""
     n = t.shape[0]
     raw, index, eta = np.empty(n), np.empty(n), np.empty(n)
     kind = np.empty(n, dtype=np.int8)

@@ -137,11 +137,7 @@ class Summary:
 
 class SummaryBuilder:
     """Builds a :class:`Summary` from timeline chunks, in constant memory (the offline
-    summary is one chunk, so ``--stream`` reports the same figures).
-
-    With the run's ``config`` it also measures each span's recovery and the caveats
-    (``unit`` and ``source`` go into their advice); with ``v_min`` alone the recoveries.
-    """
+    summary is one chunk, so ``--stream`` reports the same figures)."""
 
     def __init__(
         self,

@@ -213,13 +213,7 @@ def read_time_column(
     column_checks: bool = True,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> TimeColumn:
-    """A time column as float64 seconds.
-
-    ``auto``: floats are seconds, integers too unless they look like ns (median step
-    >= 1e4 or a value >= 1e15) or ms since 1970; a unit in the name wins; text and
-    datetimes are dates. Unreadable and out-of-range cells are NaN, unless no cell reads
-    and ``column_checks`` (false for a stream's later chunk).
-    """
+    """A time column as float64 seconds."""
     import pandas as pd
 
     types = pd.api.types

@@ -42,22 +42,11 @@ _LIST_WIDTH = 100
 
 
 class ColumnNaming:
-    """How a family of logs names its columns; subclass and override for one (the readers do).
+    """How a family of logs names its columns; subclass and override for one (the readers do)."""
 
-    This plain naming knows only :attr:`time_names`, in any case: no unit in a
-    name, no aliases, and an empty cell is a missing value.
-
-    Attributes
-    ----------
-    time_names : tuple of str
-        Lower-case names taken as the time column when none is named, in the
-        order messages list them.
-    header_stamp_example : str
-        A name of a header-stamp column, for the message when none is found.
-    """
-
+    # lower-case names of a time column when none is named, in the order messages list them
     time_names: tuple[str, ...] = ("time", "t", "timestamp")
-    header_stamp_example: str = "header.stamp"
+    header_stamp_example: str = "header.stamp"  # for the message when none is found
 
     def is_time_name(self, name: str) -> bool:
         """Whether ``name`` (spaces around it and case aside) is taken as a time column's name."""
@@ -76,12 +65,8 @@ class ColumnNaming:
         return [n for n in names if str(n).strip().lower() == "header.stamp"]
 
     def sparse_rows(self, time_name: str | None) -> str | None:
-        """Why an empty signal cell is no sample (rather than a missing value) under ``time_name``.
-
-        Some exports write a row for each sample of any of several signals and
-        leave the other signals' cells empty; the note about skipped rows quotes
-        this reason. None: an empty cell is a missing value.
-        """
+        """Why an empty signal cell is no sample under ``time_name`` (an export with a row per
+        sample of any signal); None: it is a missing value."""
         return None
 
 
@@ -296,13 +281,7 @@ def choose_columns(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> tuple[str, str | None]:
-    """The signal and time columns ``request`` asks for among ``names``.
-
-    ``numeric`` names the candidates when ``request.signal`` is None (None makes
-    every column one); the time is None when it comes from ``request.rate``.
-    Raises :class:`InputError` on an unknown or ambiguous column, no time column
-    and no rate, or no single obvious signal column.
-    """
+    """The signal and time columns ``request`` asks for among ``names``."""
     time_name = _time_column(names, request, source, naming)
     # Even when a rate replaces it, a time column is never offered as the signal.
     exclude = {time_name} if time_name is not None else set()
@@ -328,11 +307,7 @@ def header_columns(
     source: str,
     naming: ColumnNaming = PLAIN_NAMING,
 ) -> tuple[str | None, str | None]:
-    """:func:`choose_columns` for a stream that has read only its header.
-
-    The signal is None when ``request.signal`` is: picking the one numeric
-    column needs data.
-    """
+    """:func:`choose_columns` for a stream that has read only its header."""
     time_name = _time_column(names, request, source, naming)
     if request.signal is None:
         if not [n for n in names if n != time_name]:

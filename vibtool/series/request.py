@@ -1,8 +1,5 @@
-"""What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`).
-
-It imports nothing heavy: the command line builds its options from the choice
-lists here at start-up, before numpy loads.
-"""
+"""What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`);
+light to import, as the command line builds its options from the choices here."""
 
 from __future__ import annotations
 
@@ -99,21 +96,9 @@ class SignalRequest:
             )
 
     def command(self, source: str) -> str:
-        """The log and how it was read, as the arguments of a command a message suggests.
-
-        Parameters
-        ----------
-        source : str
-            The log's path.
-
-        Returns
-        -------
-        str
-            ``source`` quoted for a shell, then each option that differs from its
-            default (``signal`` left out) as a parameter reference
-            (:func:`~vibtool.errors.arg`), so that the suggested ``vibtool tune
-            --from`` reads the log as this run did.
-        """
+        """The log at ``source`` and how it was read, as the arguments of a command a message
+        suggests: the path quoted for a shell, then each option not at its default
+        (``signal`` left out) as a parameter reference (:func:`~vibtool.errors.arg`)."""
         words = [shlex.quote(source)]
         for f in fields(self):
             value = getattr(self, f.name)

@@ -43,12 +43,7 @@ _UNITS = {"s": 1.0, "ms": 1e3, "us": 1e6, "ns": 1e9}
 
 
 def sample_rate(t: np.ndarray) -> float | None:
-    """The rate a log is analysed at: ``1 / T_s``, ``T_s`` the median step.
-
-    The one definition ``analyze`` (its summary's rate) and ``topics`` share
-    (:func:`~vibtool.observer.windows.sample_period`, whole hertz snapped alike);
-    None for fewer than 2 times or a median step that is not positive.
-    """
+    """The rate a log is analysed at: ``1 / T_s``, ``T_s`` the median step."""
     steps = np.diff(t)
     if steps.size == 0 or not float(np.median(steps)) > 0:
         return None

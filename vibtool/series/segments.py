@@ -96,14 +96,10 @@ def on_log(
     segments: Sequence[Segment], time: np.ndarray, sample_period: float = 0.0
 ) -> tuple[Segment, ...]:
     """Check segments against a log's times (as its timeline gives them); return them in seconds
-    from its first sample, labels kept.
-
-    A segment may end up to one ``sample_period`` after the last sample (a log of
-    ``N`` samples is spoken of as ``N T_s`` long); one that starts before the
-    first sample but ends after it starts with the log. InputError on a segment
-    before the log, one ending after it, or two that overlap.
-    """
+    from its first sample, labels kept."""
     first, last = float(time[0]), float(time[-1])
+    # a log of N samples is spoken of as N T_s long; a segment that starts before the first
+    # sample but ends after it starts with the log
     slack = sample_period * (1 + 1e-9) + 1e-9 * max(abs(first), abs(last))
     runs = f"runs from {number(first, 10)} s to {number(last, 10)} s"
     for seg in segments:

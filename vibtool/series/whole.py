@@ -205,12 +205,7 @@ def _check_length(count: int, source: str) -> None:
 
 class SampleBuilder:
     """Checked samples of one signal from a log's rows: the whole log as one table, or a
-    stream's chunks in file order (rows count on, and times must increase, across them).
-
-    The first table decides the columns (``signal_name``, ``time_name``: None with a
-    rate) and the ``unit`` that ``auto`` stands for; ``rows`` and ``samples`` count the
-    data rows added and the samples kept.
-    """
+    stream's chunks in file order (rows count on, and times must increase, across them)."""
 
     def __init__(
         self, request: SignalRequest, *, source: str, naming: ColumnNaming = PLAIN_NAMING
