@@ -27,10 +27,19 @@ __all__ = [
 def control_ratio(
     index: np.ndarray | float, v_min: float, v_max: float, eta_min: float
 ) -> np.ndarray | float:
-    """The control ratio ``eta`` for index values (eqs. 12-13), of the shape of ``index``.
+    """The control ratio (eqs. 12-13).
 
-    ``eta' = 1`` at or below ``v_min``, 0 at or above ``v_max``, linear between;
-    ``eta = max(eta', eta_min)``.
+    Parameters
+    ----------
+    index : ndarray or float
+        Index values.
+    v_min, v_max, eta_min : float
+        ``eta' = 1`` at or below ``v_min``, 0 at or above ``v_max``, linear between.
+
+    Returns
+    -------
+    ndarray or float
+        ``eta = max(eta', eta_min)``, of the shape of ``index``.
     """
     v = np.asarray(index, dtype=np.float64)
     ramp = (v_max - v) / (v_max - v_min)

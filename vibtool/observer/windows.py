@@ -41,11 +41,18 @@ SNAP_TOLERANCE = 1e-9
 
 
 def sample_period(t: np.ndarray) -> float:
-    """Return ``T_s`` (s), the median of ``diff(t)``.
+    """The sample period ``T_s``.
 
-    A median within ``SNAP_TOLERANCE`` (relative) of ``1 / f`` for a whole number of hertz
-    is that period exactly, so a stream's first seconds and the whole log agree. DataError
-    for fewer than two samples or a median step that is not positive.
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s); DataError for fewer than two or a median step not positive.
+
+    Returns
+    -------
+    float
+        The median of ``diff(t)`` (s); within ``SNAP_TOLERANCE`` (relative) of ``1 / f``
+        for a whole number of hertz, exactly that, so a stream's start and its whole log agree.
     """
     t = np.asarray(t, dtype=np.float64)
     if t.size < 2:
@@ -118,12 +125,20 @@ def _samples(duration: float, per: float, name: str, sample_period: float) -> in
 
 
 def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
-    """Window durations ``T_w``, ``T_n`` (s) as sample counts at ``T_s = sample_period``.
+    """Window durations as sample counts.
 
-    ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up, as
-    Python integers of any size (nothing is allocated here). ConfigError if ``T_s`` is
-    not positive and finite, a window is more samples than a float counts, ``h < 1``
-    (naming the smallest valid ``T_n``) or ``w <= h``.
+    Parameters
+    ----------
+    wide_window, narrow_window, sample_period : float
+        ``T_w``, ``T_n`` and ``T_s`` (s).
+
+    Returns
+    -------
+    WindowSizes
+        ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up, as
+        Python integers of any size (nothing is allocated here). ConfigError if ``T_s`` is
+        not positive and finite, a window is more samples than a float counts, ``h < 1``
+        (naming the smallest valid ``T_n``) or ``w <= h``.
     """
     if not (sample_period > 0.0 and math.isfinite(sample_period)):
         raise ConfigError(
