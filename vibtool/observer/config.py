@@ -24,6 +24,8 @@ __all__ = [
     "load_config",
     "preset",
     "resolve_config",
+    "rounded",
+    "significant",
 ]
 
 #: Tables a config file may hold besides the parameters; they are information
@@ -166,22 +168,18 @@ PRESETS: dict[str, ObserverConfig] = {
     "slider": ObserverConfig(
         wide_window=0.25,
         narrow_window=0.03,
-        scale=20.0,
         rise_limit=12.5,
         fall_limit=0.5,
         v_min=17.0,
         v_max=34.0,
-        eta_min=0.02,
     ),
     "iad": ObserverConfig(
         wide_window=1.0,
         narrow_window=0.25,
-        scale=20.0,
         rise_limit=12.5,
         fall_limit=0.5,
         v_min=3.0,
         v_max=20.0,
-        eta_min=0.02,
     ),
 }
 
@@ -392,3 +390,23 @@ def resolve_config(
     if unknown:
         raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")
     return base.replace(**overrides)
+
+
+#: Significant digits of the values a tuning file carries: ``tune`` rounds a tuning when
+#: it makes it, so its file, its verdict and ``analyze --config`` use the same numbers.
+SIGNIFICANT_DIGITS = 6
+
+
+def significant(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
+    """``value`` to ``digits`` significant digits (``0.9099999999999999`` is ``0.91``); not finite: as is."""
+    return float(f"{value:.{digits}g}") if math.isfinite(value) else value
+
+
+def rounded(config: ObserverConfig, digits: int = SIGNIFICANT_DIGITS) -> ObserverConfig:
+    """``config`` with every number to ``digits`` significant digits."""
+    changes = {
+        name: significant(v, digits)
+        for name in FIELD_NAMES
+        if isinstance(v := getattr(config, name), float)
+    }
+    return config.replace(**changes)

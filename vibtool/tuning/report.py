@@ -6,7 +6,7 @@ import math
 import shlex
 from typing import TYPE_CHECKING
 
-from ..observer.rounding import significant
+from ..observer.config import significant
 from .search import (
     CALM_PERCENTILE,
     MARGIN,

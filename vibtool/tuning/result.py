@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ..observer.rounding import significant
+from ..observer.config import significant
 from ..series.segments import Segment
 from .report import survey_report, tuning_report
 from .search import Candidate

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError, DataError, arg, number
-from ..observer.config import ObserverConfig
+from ..observer.config import ObserverConfig, significant
 from ..observer.offline import observe
-from ..observer.rounding import significant
 from ..series.segments import Segment
 from .spectra import MIN_NPERSEG
 

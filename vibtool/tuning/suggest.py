@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import DataError, arg
 from ..observer.budget import check_budget
-from ..observer.rounding import significant
+from ..observer.config import significant
 from ..observer.windows import sample_period as median_period
 from ..series.segments import Segment, on_log
 from .result import LogSurvey

@@ -17,8 +17,9 @@ from ..observer.config import (
     config_to_json,
     config_to_toml,
     finite_number,
+    rounded,
+    significant,
 )
-from ..observer.rounding import rounded, significant
 from ..observer.windows import WindowSizes, window_sizes
 
 __all__ = ["Tuning", "tune_bands"]
