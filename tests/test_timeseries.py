@@ -346,8 +346,6 @@ def test_unit_that_does_not_fit_the_column():
         parse_time(pd.Series(pd.to_datetime(["2024-05-01"])), "ms", name="t")
     with pytest.raises(DataError, match="true/false"):
         parse_time(pd.Series([True, False]), "auto", name="t")
-    with pytest.raises(InputError, match="unknown time unit"):
-        parse_time(pd.Series([1.0]), "minutes", name="t")
 
 
 def test_unparseable_time_gives_row_number():

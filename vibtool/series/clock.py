@@ -10,14 +10,13 @@ ns (whole numbers and typed dates exactly, the rest to the microsecond).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg, quote
+from ..errors import DataError, arg
 from .columns import (
     EPOCH_FROM_S,
     EPOCH_RANGE_S,
@@ -217,8 +216,6 @@ def read_time_column(
     import pandas as pd
 
     types = pd.api.types
-    if unit not in TIME_UNITS:
-        raise InputError(f"unknown time unit {quote(unit)}; use one of {', '.join(TIME_UNITS)}")
     column = column.reset_index(drop=True)
     none = np.zeros(len(column), dtype=bool)
     if types.is_datetime64_any_dtype(column):
@@ -355,18 +352,19 @@ class TableClock:
             self.unit, self.note, self._started = read.unit, read.note, True
         return read
 
-    def reported(self, seconds: np.ndarray, stamps: Callable[[], np.ndarray]) -> np.ndarray:
-        """The times to report for consecutive finite samples as :meth:`read` gave them;
-        ``stamps`` gives their :func:`stamps_ns`, called only for stamps since 1970."""
+    def reported(
+        self, seconds: np.ndarray, cells: pd.Series | np.ndarray, at: np.ndarray
+    ) -> np.ndarray:
+        """The times to report for consecutive finite samples as :meth:`read` gave them from
+        ``cells`` at positions ``at`` (which give times since 1970 their exact stamps)."""
         if self.epoch is None and seconds.size:
             self.epoch = is_epoch(float(seconds[0]), self.unit)
-            if self.epoch:
-                self._origin_s = float(seconds[0])
-                self.start_ns = int(stamps()[0])
         if not self.epoch or not seconds.size:
             return seconds
-        assert self.start_ns is not None
-        ns = stamps()
+        picked = cells[at] if isinstance(cells, np.ndarray) else cells.iloc[at]
+        ns = stamps_ns(picked, self.unit, seconds)
+        if self.start_ns is None:
+            self._origin_s, self.start_ns = float(seconds[0]), int(ns[0])
         with np.errstate(invalid="ignore"):
             exact = np.isfinite(seconds) & (np.abs(seconds) < EPOCH_RANGE_S)
         out = (ns - np.int64(self.start_ns)).astype(np.float64) / 1e9
@@ -378,8 +376,5 @@ class TableClock:
         read = self.read(column)
         out = np.full(len(column), np.nan)
         kept = np.flatnonzero(np.isfinite(read.seconds))
-        out[kept] = self.reported(
-            read.seconds[kept],
-            lambda: stamps_ns(column.iloc[kept], self.unit, read.seconds[kept]),
-        )
+        out[kept] = self.reported(read.seconds[kept], column, kept)
         return out

@@ -75,18 +75,13 @@ class SignalRequest:
     ros2_csv: str | None = None
 
     def __post_init__(self) -> None:
-        if self.time_source not in TIME_SOURCES:
-            raise InputError(
-                f"unknown time source {quote(self.time_source)}; use one of {', '.join(TIME_SOURCES)}"
-            )
-        if self.time_unit not in TIME_UNITS:
-            raise InputError(
-                f"unknown time unit {quote(self.time_unit)}; use one of {', '.join(TIME_UNITS)}"
-            )
-        if self.nan not in NAN_POLICIES:
-            raise InputError(
-                f"unknown NaN policy {quote(self.nan)}; use one of {', '.join(NAN_POLICIES)}"
-            )
+        for value, choices, what in (
+            (self.time_source, TIME_SOURCES, "time source"),
+            (self.time_unit, TIME_UNITS, "time unit"),
+            (self.nan, NAN_POLICIES, "NaN policy"),
+        ):
+            if value not in choices:
+                raise InputError(f"unknown {what} {quote(value)}; use one of {', '.join(choices)}")
         if self.rate is not None and not (math.isfinite(self.rate) and self.rate > 0):
             raise InputError(f"{arg('rate')} must be a positive number of Hz, got {self.rate!r}")
         if self.rate is not None and self.time is not None:

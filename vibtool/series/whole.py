@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import DataError, InputError, VibtoolWarning, arg, quote
 from ..observer.offline import check_samples
 from ..observer.windows import sample_period
-from .clock import TableClock, guess_numeric_unit, seconds_from_numbers, stamps_ns
+from .clock import TableClock, guess_numeric_unit, seconds_from_numbers
 from .columns import (
     PLAIN_NAMING,
     RANGE_NOTE,
@@ -227,7 +227,7 @@ class SampleBuilder:
         self._period_checked = False
         self._clock: TableClock | None = None  # reads the time column, once it is known
         # the last chunk's time cells, their seconds and first row, for exact stamps
-        self._cells: tuple[pd.Series | np.ndarray, np.ndarray, int] | None = None
+        self._cells: tuple[pd.Series | np.ndarray, int] | None = None
 
     @property
     def start_utc_ns(self) -> int | None:
@@ -330,7 +330,7 @@ class SampleBuilder:
             read = self._clock.read(frame[self.time_name])
             t, far = read.seconds, read.out_of_range
             first_row = int(rows[0]) if rows.size else 0
-            self._cells = (frame[self.time_name].reset_index(drop=True), t, first_row)
+            self._cells = (frame[self.time_name].reset_index(drop=True), first_row)
             if first:
                 self.unit = read.unit
                 if read.note:
@@ -354,7 +354,7 @@ class SampleBuilder:
         else:
             assert times is not None
             t = times if self.unit == "s" else seconds_from_numbers(times, self.unit)
-            self._cells = (times, t, int(rows[0])) if rows.size else None
+            self._cells = (times, int(rows[0])) if rows.size else None
         s = Samples(t + 0.0, values + 0.0, rows)
         self._check(s)
         return s
@@ -402,17 +402,11 @@ class SampleBuilder:
         self._check(s)
         return s
 
-    def _stamps(self, rows: np.ndarray) -> np.ndarray:
-        assert self._cells is not None
-        cells, seconds, first = self._cells
-        at = rows - first
-        picked = cells.iloc[at] if not isinstance(cells, np.ndarray) else cells[at]
-        return stamps_ns(picked, self.unit, seconds[at])
-
     def _check(self, s: Samples) -> None:
         if self._clock is not None and s.t.size:
-            rows = s.rows
-            s.t = self._clock.reported(s.t, lambda: self._stamps(rows))
+            assert self._cells is not None
+            cells, first = self._cells
+            s.t = self._clock.reported(s.t, cells, s.rows - first)
         if self.request.dedupe:
             repeat = _repeats(s, self._last)
             if repeat.any():
