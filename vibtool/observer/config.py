@@ -340,15 +340,9 @@ def load_config(path: str | Path) -> ObserverConfig:
 
 
 def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, int):
-        return str(value)
-    return json.dumps(str(value))
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)  # inf, -inf, nan: as TOML spells them, where JSON has none
+    return json.dumps(value if isinstance(value, bool | int | float) else str(value))
 
 
 def config_to_toml(
