@@ -414,7 +414,7 @@ class SampleBuilder:
         _check_increasing(s, self.source, self._last)
         self._check_scale(s)
         if s.t.size:
-            self._last = Samples(s.t[-1:], s.y[-1:], s.rows[-1:])
+            self._last = Samples(s.t[-1:].copy(), s.y[-1:].copy(), s.rows[-1:].copy())
             self.samples += s.t.size
 
     def _check_scale(self, s: Samples) -> None:
