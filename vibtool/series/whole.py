@@ -366,24 +366,17 @@ class SampleBuilder:
         tally[0] += int(out.sum())
         s.keep(~out)
 
-    def _skip_unsampled(self, s: Samples, frame: pd.DataFrame) -> pd.DataFrame:
-        """Drop rows whose signal cell is empty where the naming says they hold no sample (a
-        PlotJuggler export has a row per sample of any topic); no NaN policy applies to them."""
-        if self.naming.sparse_rows(self.time_name) is None:
-            return frame
-        assert self.signal_name is not None
-        empty = ~present(frame[self.signal_name])
-        if not empty.any():
-            return frame
-        self._tally("unsampled", s, empty)
-        return frame[~empty]
-
     def _keep(
         self, s: Samples, frame: pd.DataFrame, whole: bool, far: np.ndarray | None
     ) -> Samples:
-        if far is not None and self.naming.sparse_rows(self.time_name) is not None:
-            far = far[present(frame[self.signal_name])]  # as _skip_unsampled keeps rows
-        frame = self._skip_unsampled(s, frame)
+        if self.naming.sparse_rows(self.time_name) is not None:
+            # a row whose signal cell is empty holds no sample (a PlotJuggler export has a row
+            # per sample of any topic): no NaN policy applies to it
+            held = present(frame[self.signal_name])
+            if not held.all():
+                self._tally("unsampled", s, ~held)
+                frame = frame[held]
+                far = None if far is None else far[held]
         bad_t, bad_y = ~np.isfinite(s.t), ~np.isfinite(s.y)
         policy = self.request.nan
         if policy == "error":
