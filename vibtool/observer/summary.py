@@ -4,16 +4,24 @@ chunks in constant memory, so a whole run and ``--stream`` report the same."""
 from __future__ import annotations
 
 import math
+import shlex
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ..errors import number, spell
+from ..errors import arg, number, spell
 from .config import ObserverConfig
-from .visibility import caveats
 
 __all__ = ["Summary", "SummaryBuilder"]
+
+#: An index "held above V_max from the first wide window": above it for this share of
+#: the two wide windows after the first (a recording starts before contact, a wrong
+#: scale or unrejected noise is there from the start) ...
+EARLY_FRACTION = 0.8
+#: ... and for at least this share of the whole log after the first wide window
+#: ("most of the log": a burst is short, a wrong scale is everywhere).
+HELD_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -40,23 +48,19 @@ class Summary:
         Total duration of those runs (sample count times ``T_s``).
     signal : str
     eta_recovery_s : tuple of float
-        Per span, the time from the raw index falling to ``V_min`` or below (and
-        staying there to the span's last sample; the span's start if that was
-        before it) to ``eta`` returning to 1: how long the rate limiter kept the
-        controller acting after the vibration stopped (0 when the raw index was
-        above ``V_min`` to the end). nan for a span still
-        open at the end of the run; empty when the builder was given no ``V_min``.
+        Per span, how long the rate limiter kept the controller acting after the
+        vibration stopped: from the raw index falling to ``V_min`` for good (or the
+        span's start, if later) to ``eta`` back at 1; 0 if it never fell, nan for a
+        span still open; empty when the builder was given no ``V_min``.
     eta_span_min : tuple of float
         Per span, the least ``eta`` in it.
     caveats : tuple of str
-        Why the figures should not be acted on (:mod:`~vibtool.observer.visibility`).
+        Why the figures should not be acted on (:func:`caveats`).
     judged : bool
-        False when the run saw too little to say whether the signal vibrates (a
-        log shorter than the wide window, a constant signal): ``eta < 1`` never
-        happening then means nothing.
+        False when the run saw too little to say whether the signal vibrates
+        (shorter than the wide window, constant): no ``eta < 1`` then means nothing.
     start_utc : str or None
-        ISO 8601 UTC time of the first sample, where the log knows it (times are
-        then seconds from it); see :meth:`with_start`.
+        ISO 8601 UTC time of the first sample (times are then seconds from it).
     """
 
     samples: int
@@ -132,15 +136,8 @@ class Summary:
 
 
 class SummaryBuilder:
-    """Builds a :class:`Summary` from timeline chunks, in constant memory.
-
-    The offline summary is the same builder fed one chunk, so ``--stream`` and
-    the whole-log run report the same figures. Given the run's ``config``, it
-    also measures each span's recovery and what makes the run untrustworthy
-    (:func:`~vibtool.observer.visibility.caveats`; ``unit`` and ``source`` go
-    into their advice); given only the signal name and ``T_s``, neither, and
-    with ``v_min`` alone the recoveries only.
-    """
+    """Builds a :class:`Summary` from timeline chunks, in constant memory (the offline
+    summary is one chunk, so ``--stream`` reports the same figures)."""
 
     def __init__(
         self,
@@ -181,10 +178,8 @@ class SummaryBuilder:
         self._prev_t = math.nan  # time of the last sample added
 
     def add(self, time, index_raw, index, eta, kinds, value=None) -> None:
-        """Add consecutive rows and the kinds (1 / -1) of the extrema decided with them.
-
-        ``value``, the rows' signal values, lets the builder tell a constant signal.
-        """
+        """Add consecutive rows, the kinds (1 / -1) of the extrema decided with them, and
+        (to tell a constant signal) their values."""
         kinds = np.asarray(kinds)
         self._maxima += int(np.count_nonzero(kinds > 0))
         self._minima += int(np.count_nonzero(kinds < 0))
@@ -214,14 +209,10 @@ class SummaryBuilder:
                 self._constant = float(value[0])
             self._varies = bool(np.any(np.asarray(value) != self._constant))
         wide, v_max = self._config.wide_window, self._config.v_max
-        ordered = index_raw.flags.c_contiguous and bool(np.all(time[1:] > time[:-1]))
-        if ordered:  # the rows past each bound are a tail: slices, not masks and copies
-            after = index_raw[self._since_index(time, wide) :]
-            early = index_raw[self._since_index(time, wide) : self._since_index(time, 3 * wide)]
-        else:
-            since = time - self._first
-            after = index_raw[since >= wide]
-            early = index_raw[(since >= wide) & (since < 3 * wide)]
+        # times increase, so the rows past each bound are a tail: slices, not masks and copies
+        start = self._since_index(time, wide)
+        after = index_raw[start:]
+        early = index_raw[start : self._since_index(time, 3 * wide)]
         self._after += after.size
         self._above += int(np.count_nonzero(after > v_max))
         self._after_sum += float(after.sum())
@@ -229,7 +220,7 @@ class SummaryBuilder:
         self._early_above += int(np.count_nonzero(early > v_max))
 
     def _since_index(self, time: np.ndarray, bound: float) -> int:
-        """The first row of increasing ``time`` with ``time - first >= bound`` (``len``: none)."""
+        # the first row of increasing time with time - first >= bound (len: none)
         k = int(np.searchsorted(time, self._first + bound))
         # the sum rounds: step to where the difference itself crosses the bound
         while k > 0 and time[k - 1] - self._first >= bound:
@@ -241,7 +232,7 @@ class SummaryBuilder:
     def _add_spans(
         self, time: np.ndarray, below: np.ndarray, eta: np.ndarray, calm: np.ndarray | None
     ) -> None:
-        """Runs of ``eta < 1``, and with ``calm`` (raw index <= V_min) each one's recovery."""
+        # runs of eta < 1, and with calm (raw index <= V_min) each one's recovery
         self._below += int(np.count_nonzero(below))
         if calm is not None:
             # runs of calm begin at `starts`; one carried in has none here
@@ -249,7 +240,7 @@ class SummaryBuilder:
             starts = np.flatnonzero(calm & ~np.concatenate(([was_calm], calm[:-1])))
 
         def calm_from(j: int) -> float:
-            """When the calm run of row ``j`` began (``j`` < 0: the previous rows'); nan if none."""
+            # when the calm run of row j began (j < 0: the previous rows'); nan if none
             assert calm is not None
             if j < 0:
                 return self._calm_from
@@ -300,17 +291,7 @@ class SummaryBuilder:
         """The figures of all rows added so far."""
         found: tuple[tuple[str, ...], bool] = ((), True)
         if self._config is not None and self._n:
-            found = caveats(
-                self._last - self._first,
-                None if self._varies else self._constant,
-                self._above / self._after if self._after else math.nan,
-                self._early_above / self._early if self._early else math.nan,
-                self._after_sum / self._after if self._after else math.nan,
-                self._config,
-                signal=self._signal,
-                unit=self._unit,
-                source=self._source,
-            )
+            found = self._caveats(self._config)
         return Summary(
             samples=self._n,
             duration_s=self._last - self._first,
@@ -331,17 +312,45 @@ class SummaryBuilder:
             judged=found[1],
         )
 
+    def _caveats(self, config: ObserverConfig) -> tuple[tuple[str, ...], bool]:
+        """What makes the figures untrustworthy (too little data, no change, a wrong scale),
+        one sentence each, and whether the run is judged at all (not too short, not constant)."""
+        signal, duration = self._signal, self._last - self._first
+        constant = None if self._varies else self._constant
+        messages = []
+        too_short = duration < config.wide_window
+        if too_short:
+            messages.append(
+                f"{signal}: the log lasts {number(duration, 3)} s, shorter than the wide window "
+                f"T_w = {number(config.wide_window)} s ({arg('wide_window')}): the index never "
+                "saw a whole window, so it cannot say whether the signal vibrates"
+            )
+        if constant is not None:
+            messages.append(
+                f"{signal}: the signal is constant ({number(constant)} throughout): "
+                "there is nothing to observe"
+            )
+        # (nan, so no caveat, for a run shorter than the first wide window)
+        held = self._above / self._after if self._after else math.nan
+        early = self._early_above / self._early if self._early else math.nan
+        if held >= HELD_FRACTION and early >= EARLY_FRACTION and constant is None:
+            said = f" (the log says {self._unit})" if self._unit else ""
+            messages.append(
+                f"{signal}: raw index over V_max = {number(config.v_max)} ({arg('v_max')}) from "
+                f"the start, {number(100 * held, 3)} % of the log (mean "
+                f"{number(self._after_sum / self._after, 3)}): other units than the "
+                f"tuning's{said}, or noise the narrow window passes. Tune on it: vibtool tune "
+                f"--from {self._source} --signal {shlex.quote(signal)} (or set {arg('scale')})"
+            )
+        return tuple(messages), not (too_short or constant is not None)
+
     def ended(self) -> int:
         """How many spans of ``eta < 1`` have ended so far (:meth:`span` reads one)."""
         return len(self._spans)
 
     def span(self, k: int) -> tuple[float, float, float, float]:
-        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``).
-
-        The one definition of a span that every output publishes (the summary,
-        MCAP and bag files, the live view). ``k == ended()`` is the span still
-        open, if any, whose recovery is nan.
-        """
+        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``), as every
+        output publishes it; ``k == ended()`` is the span still open, if any."""
         if k < len(self._spans):
             start, end = self._spans[k]
             recovery = self._recovery[k] if k < len(self._recovery) else math.nan

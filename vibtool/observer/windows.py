@@ -1,5 +1,5 @@
-"""Sampling period and window sizes in samples (the observer contract's rounding); counted
-here, never allocated (the kernel is sized to the log)."""
+"""Sampling period, window sizes in samples (counted, not allocated) and whether a log's
+rate fits the band a tuning watches."""
 
 from __future__ import annotations
 
@@ -10,9 +10,11 @@ from decimal import ROUND_CEILING, Decimal
 import numpy as np
 
 from ..errors import ConfigError, DataError, arg, number
+from .config import ObserverConfig
 
 __all__ = [
     "WindowSizes",
+    "check_rate",
     "count_text",
     "round_half_up",
     "sample_period",
@@ -25,11 +27,8 @@ HALF_TOLERANCE = 1e-9
 
 
 def round_half_up(x: float) -> int:
-    """Round to the nearest integer, halves (within 1e-9 relative) up.
-
-    ``0.03 / (2 * 0.002)`` is ``7.499999999999999`` in binary; the tolerance makes it the
-    half, so ``T_n = 0.03 s`` at 500 Hz gives ``h = 8`` as a person computing by hand expects.
-    """
+    """Round to the nearest integer, halves (within 1e-9 relative) up: ``0.03 / (2 * 0.002)``
+    is ``7.499999999999999`` in binary, and a person computing by hand expects ``h = 8``."""
     floor = math.floor(x)
     if abs(x - (floor + 0.5)) <= HALF_TOLERANCE * abs(x):
         return int(floor) + 1
@@ -42,25 +41,18 @@ SNAP_TOLERANCE = 1e-9
 
 
 def sample_period(t: np.ndarray) -> float:
-    """Return ``T_s``, the median of ``diff(t)`` in seconds.
-
-    A median within ``SNAP_TOLERANCE`` (relative) of ``1 / f`` for a whole number of hertz
-    is that period exactly, so a stream's first seconds and the whole log agree.
+    """The sample period ``T_s``.
 
     Parameters
     ----------
     t : array_like
-        Sample times (s).
+        Sample times (s); DataError for fewer than two or a median step not positive.
 
     Returns
     -------
     float
-        ``T_s`` (s).
-
-    Raises
-    ------
-    DataError
-        If fewer than two samples are given or the median step is not positive.
+        The median of ``diff(t)`` (s); within ``SNAP_TOLERANCE`` (relative) of ``1 / f``
+        for a whole number of hertz, exactly that, so a stream's start and its whole log agree.
     """
     t = np.asarray(t, dtype=np.float64)
     if t.size < 2:
@@ -133,30 +125,20 @@ def _samples(duration: float, per: float, name: str, sample_period: float) -> in
 
 
 def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
-    """Convert window durations (s) into sample counts for ``T_s = sample_period``.
-
-    ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up.
-    The counts are Python integers of any size: nothing is allocated here
-    (see :func:`vibtool.observer.offline.kernel_windows`).
+    """Window durations as sample counts.
 
     Parameters
     ----------
-    wide_window, narrow_window : float
-        ``T_w`` and ``T_n`` (s).
-    sample_period : float
-        ``T_s`` (s).
+    wide_window, narrow_window, sample_period : float
+        ``T_w``, ``T_n`` and ``T_s`` (s).
 
     Returns
     -------
     WindowSizes
-        ``h``, ``w`` and ``T_s``.
-
-    Raises
-    ------
-    ConfigError
-        If ``T_s`` is not positive and finite, a window is more samples than a
-        float can count, ``h < 1`` (the message names the smallest valid
-        ``T_n``) or ``w <= h``.
+        ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up, as
+        Python integers of any size (nothing is allocated here). ConfigError if ``T_s`` is
+        not positive and finite, a window is more samples than a float counts, ``h < 1``
+        (naming the smallest valid ``T_n``) or ``w <= h``.
     """
     if not (sample_period > 0.0 and math.isfinite(sample_period)):
         raise ConfigError(
@@ -177,3 +159,47 @@ def window_sizes(wide_window: float, narrow_window: float, sample_period: float)
             f"({count_text(h)} samples); make it longer than {number(narrow_window)} s"
         )
     return WindowSizes(half_narrow=h, wide=w, sample_period=sample_period)
+
+
+def watched_band(config: ObserverConfig) -> tuple[float, float]:
+    """The band ``(f_l, f_h)`` (Hz) a config watches, as Table 1 sizes its windows."""
+    return 3.0 / config.wide_window, 1.0 / (2.0 * config.narrow_window)
+
+
+def _round_down(x: float, digits: int = 2) -> float:
+    """``x`` cut (never raised) to ``digits`` significant digits: a band edge people type."""
+    if x <= 0 or not math.isfinite(x):
+        return x
+    step = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / step + 1e-9) * step
+
+
+def fitting_band(config: ObserverConfig, sample_period: float) -> tuple[float, float]:
+    """The band nearest ``config``'s that a log sampled every ``sample_period`` holds (Hz, two
+    digits rounded down): ``f_h`` at most a quarter of the rate (the narrow window two
+    samples each side), ``f_l`` at most a quarter of ``f_h`` (two octaves)."""
+    f_low, f_high = watched_band(config)
+    rate = 1.0 / sample_period
+    f_high = _round_down(min(f_high, rate / 4.0))
+    f_low = _round_down(min(f_low, f_high / 4.0))
+    return f_low, f_high
+
+
+def check_rate(config: ObserverConfig, sample_period: float) -> None:
+    """Refuse (a ConfigError with a ``vibtool tune`` command that fits) a log sampled too
+    slowly for the band ``config`` watches: ``T_n`` under ``T_s``, or ``f_h`` at or above Nyquist."""
+    rate = 1.0 / sample_period
+    nyquist = rate / 2.0
+    f_low, f_high = watched_band(config)
+    if f_high < nyquist and config.narrow_window >= sample_period:
+        return
+    fit_low, fit_high = fitting_band(config, sample_period)
+    raise ConfigError(
+        f"the log is sampled at {number(rate, 4)} Hz (T_s = {number(sample_period, 4)} s, "
+        f"Nyquist {number(nyquist, 4)} Hz), too slowly for the band this tuning watches: "
+        f"its narrow window T_n = {number(config.narrow_window)} s ({arg('narrow_window')}) looks for "
+        f"{number(f_low, 3)}-{number(f_high, 3)} Hz (it must be longer than T_s). Make a "
+        f"tuning that fits the log: "
+        f"vibtool tune --fl {number(fit_low, 3)} --fh {number(fit_high, 3)} --rate "
+        f"{number(rate, 6)} -o tuning.toml, then pass {arg('config', 'tuning.toml')}"
+    )

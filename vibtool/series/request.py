@@ -1,8 +1,5 @@
-"""What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`).
-
-It imports nothing heavy: the command line builds its options from the choice
-lists here at start-up, before numpy loads.
-"""
+"""What a user asks of a log (:class:`SignalRequest`) and what reading it gives (:class:`Signal`);
+light to import, as the command line builds its options from the choices here."""
 
 from __future__ import annotations
 
@@ -78,18 +75,13 @@ class SignalRequest:
     ros2_csv: str | None = None
 
     def __post_init__(self) -> None:
-        if self.time_source not in TIME_SOURCES:
-            raise InputError(
-                f"unknown time source {quote(self.time_source)}; use one of {', '.join(TIME_SOURCES)}"
-            )
-        if self.time_unit not in TIME_UNITS:
-            raise InputError(
-                f"unknown time unit {quote(self.time_unit)}; use one of {', '.join(TIME_UNITS)}"
-            )
-        if self.nan not in NAN_POLICIES:
-            raise InputError(
-                f"unknown NaN policy {quote(self.nan)}; use one of {', '.join(NAN_POLICIES)}"
-            )
+        for value, choices, what in (
+            (self.time_source, TIME_SOURCES, "time source"),
+            (self.time_unit, TIME_UNITS, "time unit"),
+            (self.nan, NAN_POLICIES, "NaN policy"),
+        ):
+            if value not in choices:
+                raise InputError(f"unknown {what} {quote(value)}; use one of {', '.join(choices)}")
         if self.rate is not None and not (math.isfinite(self.rate) and self.rate > 0):
             raise InputError(f"{arg('rate')} must be a positive number of Hz, got {self.rate!r}")
         if self.rate is not None and self.time is not None:
@@ -99,21 +91,9 @@ class SignalRequest:
             )
 
     def command(self, source: str) -> str:
-        """The log and how it was read, as the arguments of a command a message suggests.
-
-        Parameters
-        ----------
-        source : str
-            The log's path.
-
-        Returns
-        -------
-        str
-            ``source`` quoted for a shell, then each option that differs from its
-            default (``signal`` left out) as a parameter reference
-            (:func:`~vibtool.errors.arg`), so that the suggested ``vibtool tune
-            --from`` reads the log as this run did.
-        """
+        """The log at ``source`` and how it was read, as the arguments of a command a message
+        suggests: the path quoted for a shell, then each option not at its default
+        (``signal`` left out) as a parameter reference (:func:`~vibtool.errors.arg`)."""
         words = [shlex.quote(source)]
         for f in fields(self):
             value = getattr(self, f.name)

@@ -48,7 +48,9 @@ class Parameters:
             if f.type in ("str", str) or value is None:
                 continue
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ConfigError(f"{what}: {self.ref(f.name)} must be a number, was {quote(value)}")
+                raise ConfigError(
+                    f"{what}: {self.ref(f.name)} must be a number, was {quote(value)}"
+                )
             try:
                 as_float = float(value)
             except OverflowError:  # an integer of more than 308 digits

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError, arg
-from ..observer.rounding import significant
+from ..observer.config import significant
 from ..outputs.plan import FIGURE, TUNING, Plan, output_for, plan_files
 from ..series.segments import Segment
 from .report import survey_report, tuning_report
