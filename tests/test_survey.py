@@ -41,7 +41,7 @@ from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
 from vibtool.series.units import without_unit
 from vibtool.survey import SignalConfigs, SurveyRow, find_logs, survey
-from vibtool.survey.names import safe_part, unique_parts
+from vibtool.survey.run import safe_part, unique_parts
 
 SAFE_NAME = re.compile(
     r"[A-Za-z0-9](?:[A-Za-z0-9.-]|_(?!_))*__[A-Za-z0-9](?:[A-Za-z0-9.-]|_(?!_))*\.csv"

@@ -23,9 +23,8 @@ from ..series.request import SignalRequest
 from .configs import SignalConfigs
 from .discover import find_logs
 from .executors import run_dask, run_inline, run_local
-from .names import unique_parts
 from .rows import SurveyResult, SurveyRow
-from .run import LogRows, LogTask, error_rows
+from .run import LogRows, LogTask, error_rows, unique_parts
 
 __all__ = ["check_timelines", "default_jobs", "survey"]
 

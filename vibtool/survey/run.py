@@ -1,26 +1,19 @@
-"""One log of a survey: its signals read, observed and summed up as rows, in the process that runs it.
+"""One log of a survey, in the process that runs it: read once, observed, summed up as rows.
 
-:func:`survey_log` is what every executor runs, in this process, a local worker
-process or a Dask worker: it gets a :class:`LogTask` (paths and options, never
-data) and returns the log's rows, so a worker holds one log's chosen signals at
-a time. The log is read once for all its signals
-(:func:`vibtool.readers.read_signal_outcomes`), which keeps each signal's
-warnings and error with it, so that each row holds those of reading its signal
-alone. Each row is computed as ``vibtool analyze LOG --signal S`` computes its
-summary (:func:`vibtool.analysis.offline.analyze_signals`): the same reader, the
-same given or measured ``T_s`` (:func:`~vibtool.analysis.inputs.given_period`),
-the same observer. Library errors (:class:`~vibtool.errors.VibtoolError`)
-become the row's ``error``; warnings become its ``warnings``; messages keep
-their parameter references, which the survey spells at the end.
+Each row is computed as ``vibtool analyze LOG --signal S`` computes its summary; a
+:class:`~vibtool.errors.VibtoolError` becomes the row's ``error``, warnings its
+``warnings``, messages unspelled (the survey spells them at the end).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import re
 import shlex
 import threading
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,20 +24,62 @@ from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
-from ..readers import SignalOutcome, keep_open, read_signal, read_signal_outcomes
+from ..readers import SignalOutcome, keep_open, read_signal_outcomes
 from ..readers.contents import LogInventory, iso_utc
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json
-from .names import safe_part, timeline_name, unique_parts
 from .rows import SurveyRow
 
-__all__ = ["LogRows", "LogTask", "died_rows", "error_rows", "survey_log"]
+__all__ = [
+    "LogRows",
+    "LogTask",
+    "died_rows",
+    "error_rows",
+    "safe_part",
+    "survey_log",
+    "unique_parts",
+]
 
 # Warnings are collected per process (warnings.catch_warnings is process state), so the
 # logs of one process are surveyed one at a time, whatever threads a Dask worker runs.
 _ONE_AT_A_TIME = threading.Lock()
+
+
+# Timelines are DIR/<log>__<signal>.csv, each part safe (docs/survey.md, "Files"): no
+# part holds "__", starts with a dot or holds a separator.
+PART_LIMIT = 100
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+_UNDERSCORES = re.compile(r"_{2,}")
+
+
+def safe_part(text: str, fallback: str = "log") -> str:
+    """``text`` (a log's path, a signal's name) as one part of a timeline's file name.
+
+    >>> safe_part("../logs/robot 1/run.bag"), safe_part("/joint_states.velocity[2]")
+    ('logs_robot_1_run.bag', 'joint_states.velocity_2')
+    """
+    part = _UNDERSCORES.sub("_", _UNSAFE.sub("_", text)).strip("._-") or fallback
+    if len(part) > PART_LIMIT:
+        digest = hashlib.sha1(text.encode("utf-8", "surrogateescape")).hexdigest()[:8]
+        part = f"{part[:PART_LIMIT].rstrip('._-')}-{digest}"
+    return part
+
+
+def unique_parts(texts: Iterable[str], fallback: str = "log") -> list[str]:
+    """:func:`safe_part` of each text, those that would repeat (without case) numbered."""
+    used: set[str] = set()
+    parts = []
+    for text in texts:
+        base = part = safe_part(text, fallback)
+        n = 1
+        while part.casefold() in used:
+            n += 1
+            part = f"{base}-{n}"
+        used.add(part.casefold())
+        parts.append(part)
+    return parts
 
 
 @dataclass(frozen=True)
@@ -143,28 +178,22 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
 
 
 def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
-    """The texts of vibtool's warnings in ``seen``; the others shown again, as they would have been."""
+    """The texts of vibtool's warnings in ``seen``; the others shown again."""
     for w in seen:
         if not issubclass(w.category, VibtoolWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return tuple(_text(w.message) for w in seen if issubclass(w.category, VibtoolWarning))
 
 
-def _row(
-    task: LogTask, name: str | None, part: str | None, read: SignalOutcome | None = None
-) -> SurveyRow:
-    """The row of one signal: read (unless ``read``, what reading it gave, is given), observed, summed up.
-
-    Its timeline is written too. What reading it with the others of its log gave
-    holds its own warnings and error, so its row is the one reading it alone gives.
-    """
+def _row(task: LogTask, name: str | None, part: str | None, read: SignalOutcome) -> SurveyRow:
+    """The row of one signal (and its timeline), from what reading it with the others gave."""
     shown = name or ""
     config = task.configs.for_signal(shown)
     request = dataclasses.replace(task.request, signal=name)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         try:
-            signal = read_signal(task.path, request) if read is None else read.result()
+            signal = read.result()
             result = observe(
                 signal.time,
                 signal.value,
@@ -174,7 +203,7 @@ def _row(
             )
             if task.timelines is not None:
                 stem = part or safe_part(signal.name, "signal")
-                target = Path(task.timelines) / timeline_name(task.timeline_part, stem)
+                target = Path(task.timelines) / f"{task.timeline_part}__{stem}.csv"
                 with atomic_output(target, overwrite=task.overwrite) as tmp:
                     write_columns(tmp, "csv", result.columns())
         except VibtoolError as exc:
@@ -193,31 +222,15 @@ def _row(
     )
 
 
-def _read_once(task: LogTask, names: Sequence[str | None]) -> list[SignalOutcome]:
-    """What reading each of the signals ``names`` alone gives, from one reading of the log.
-
-    An error of the whole log (missing, damaged) is every signal's, as each
-    alone would raise it.
-    """
-    requests = [dataclasses.replace(task.request, signal=n) for n in names]
-    try:
-        return read_signal_outcomes(task.path, requests)
-    except VibtoolError as exc:
-        return [SignalOutcome(error=exc) for _ in requests]
-
-
 def survey_log(task: LogTask) -> LogRows:
     """One log's rows, a row per signal its patterns name, in the order ``analyze`` gives them.
 
-    That is the patterns' order, each pattern's signals in its order (the elements
-    of an array as the first message names them), each once; a pattern that names
-    none has its error row in its place. Messages are unspelled (parameter
-    references kept). A :class:`~vibtool.errors.VibtoolError` becomes the rows'
-    ``error``; any other exception (a bug, or what ``task.before_read`` raises) is
-    not caught.
+    A pattern that names none has its row in its place. A
+    :class:`~vibtool.errors.VibtoolError` becomes the rows' ``error``; any other
+    exception (a bug, or what ``task.before_read`` raises) is not caught.
     """
-    # the survey's bar is over logs: no bar per log; each row records its own warnings;
-    # the log is opened once, for its listing (patterns) and its reading alike
+    # no progress bar per log (the survey's is over logs); the log is opened once, for
+    # its listing (patterns) and its reading alike
     with _ONE_AT_A_TIME, silenced(), keep_open(), warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         rows = _survey_log(task)
@@ -234,11 +247,12 @@ def _survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
     parts: list[str | None] = [None]
     if names != [None]:
         parts = list(unique_parts((n or "" for n in names), "signal"))
-    if len(names) > 1:
-        read = _read_once(task, names)
-        read.reverse()  # popped in order: each signal let go once observed
-        rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
-    else:
-        rows += [_row(task, name, part) for name, part in zip(names, parts)]
+    requests = [dataclasses.replace(task.request, signal=n) for n in names]
+    try:
+        read = read_signal_outcomes(task.path, requests)
+    except VibtoolError as exc:  # the whole log's error is every signal's
+        read = [SignalOutcome(error=exc) for _ in requests]
+    read.reverse()  # popped in order: each signal let go once observed
+    rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
     place = {signal: k for k, signal in enumerate(order)}
     return tuple(sorted(rows, key=lambda r: place.get(r.signal, len(place))))
