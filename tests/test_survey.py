@@ -489,7 +489,7 @@ def test_the_whole_real_tree_is_surveyed_without_surprises():
     shared = realdata()
     picks = [shared / "plotjuggler", shared / "panda-comanip"]
     result = survey(picks, ["velocity", "F?", "/imu.linear_acceleration.z"], jobs=1)
-    assert result.logs == len(find_logs(picks))
+    assert len({r.log for r in result}) == len(find_logs(picks))
     ok = [r for r in result if r.error is None and r.unmatched is None]
     assert {r.signal for r in ok} == {"velocity", "Fx", "Fy", "Fz"}
     imu = [r for r in result if r.signal == "/imu.linear_acceleration.z" and r.error is None]

@@ -23,7 +23,7 @@ from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_t
 
 __all__ = ["survey"]
 
-# As the library's survey.table.FORMATS less parquet (files only), which load the
+# As the library's survey.rows.FORMATS less parquet (files only), which load the
 # survey package: `vibtool --help` must start fast.
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
@@ -141,7 +141,7 @@ def survey(
     from ..outputs.files import atomic_output, check_output_path
     from ..outputs.progress import Progress
     from ..survey import survey as run_survey
-    from ..survey.table import survey_format, write_rows
+    from ..survey.rows import survey_format, write_rows
 
     patterns = log_opts.signals
     request = log_opts.request()

@@ -10,8 +10,7 @@ from .configs import SignalConfigs
 if TYPE_CHECKING:
     from .discover import FoundLog, find_logs
     from .fleet import survey
-    from .rows import COLUMNS, SurveyResult, SurveyRow
-    from .table import format_table, write_rows
+    from .rows import COLUMNS, SurveyResult, SurveyRow, format_table, write_rows
 
 #: Loaded when first asked for: ``analyze`` needs only the configs (issue 19, start-up).
 _LAZY = {
@@ -21,8 +20,8 @@ _LAZY = {
     "COLUMNS": "rows",
     "SurveyResult": "rows",
     "SurveyRow": "rows",
-    "format_table": "table",
-    "write_rows": "table",
+    "format_table": "rows",
+    "write_rows": "rows",
 }
 
 

@@ -1,10 +1,5 @@
-"""Which observer parameters a run uses for each signal: one config, or one per pattern.
-
-A config file holds a default (its top-level keys, as ``vibtool tune`` writes them)
-and ``[signal."PATTERN"]`` tables of the fields that differ; the first table whose
-pattern names a signal gives its config; the command line's parameter flags change
-every config. The rule in full: ``docs/tuning.md``, "A tuning per signal".
-"""
+"""The observer's parameters by signal: one config, or one per pattern (docs/tuning.md,
+"A tuning per signal")."""
 
 from __future__ import annotations
 
@@ -31,7 +26,7 @@ __all__ = ["SignalConfigs", "config_json", "load_signal_configs"]
 
 
 def config_json(config: ObserverConfig) -> str:
-    """``config`` as the compact JSON a survey row records (``null`` for a limit that is off)."""
+    """``config`` as a survey row records it: compact JSON."""
     return json.dumps(config.to_dict(), separators=(",", ":"))
 
 
@@ -59,13 +54,7 @@ class SignalConfigs:
 
     @classmethod
     def of(cls, config: ObserverConfig | SignalConfigs | str | Path | None) -> SignalConfigs:
-        """The configs ``config`` gives: as they are, one for every signal, a file, or the default preset.
-
-        Raises
-        ------
-        ConfigError
-            If a file cannot be read or holds invalid parameters.
-        """
+        """As they are, one config for every signal, a file's, or the default preset's."""
         if isinstance(config, SignalConfigs):
             return config
         if isinstance(config, ObserverConfig):
@@ -80,19 +69,8 @@ class SignalConfigs:
         return self.default
 
     def unmatched(self, signals: Iterable[str], *, warn: bool = False) -> tuple[str, ...]:
-        """The patterns that name none of ``signals``, in file order.
-
-        Parameters
-        ----------
-        signals : iterable of str
-            The signals that were observed (e.g. every row of a survey).
-        warn : bool
-            Also warn (:class:`~vibtool.errors.VibtoolWarning`) once for them.
-
-        Returns
-        -------
-        tuple of str
-        """
+        """The patterns that name none of the observed ``signals``, in file order (and
+        a warning for them, with ``warn``)."""
         seen = list(dict.fromkeys(signals))
         unused = tuple(p for p, _ in self.patterns if not any(_names(p, s) for s in seen))
         if warn and unused:
@@ -111,7 +89,6 @@ def _names(pattern: str, signal: str) -> bool:
 
 
 def _table(pattern: str) -> str:
-    """``[signal."PATTERN"]``, as the file writes it."""
     return f"[{SIGNAL_TABLES}.{json.dumps(pattern)}]"
 
 
@@ -123,13 +100,12 @@ def load_signal_configs(
     Parameters
     ----------
     config : str or Path, optional
-        A TOML or JSON config file, with tables per signal or without (the
-        layout and the rule are in the module text).
+        A TOML or JSON config file, with ``[signal."PATTERN"]`` tables or without.
     preset : str, optional
         A preset's name, for every signal; not with ``config``. Neither: ``slider``.
     **overrides : float or None
-        :class:`~vibtool.observer.config.ObserverConfig` fields, set in every
-        config (None values are ignored, so unset flags change nothing).
+        :class:`~vibtool.observer.config.ObserverConfig` fields set in every config
+        (None: unset, changes nothing).
 
     Returns
     -------
@@ -138,10 +114,8 @@ def load_signal_configs(
     Raises
     ------
     ConfigError
-        As :func:`~vibtool.observer.config.resolve_config`, and for a
-        ``signal`` entry that is no table of tables, an empty pattern, or a
-        table with unknown fields or invalid values (the message names the
-        field and the table).
+        As :func:`~vibtool.observer.config.resolve_config`, and for a ``signal`` entry
+        that is no table of tables, an empty pattern, or unknown or invalid fields.
     """
     if config is None or preset is not None:
         return SignalConfigs(resolve_config(config, preset, **overrides))

@@ -1,22 +1,6 @@
-"""Which logs a survey reads: every log under the paths it is given.
+"""Which logs a survey reads: every log under the paths it is given (docs/survey.md, "Which logs").
 
-* a file given by name is a log, whatever its suffix (its reader decides by
-  content, as ``analyze`` does; a path that does not exist gives that log's error);
-* a folder that holds a reader's ``folder_marker`` (a ROS 2 bag's
-  ``metadata.yaml``) is one log;
-* any other folder is searched, recursively and without following links into
-  folders, for regular files whose suffix a registered reader knows
-  (``.csv``, ``.parquet``, ``.bag``, ``.mcap``, ...) and for bag folders, whose
-  files are not searched; names starting with ``.`` (hidden files, the
-  temporary files of an output being written) are skipped;
-* a path holding ``*``, ``?`` or ``[`` that does not exist is a glob
-  (:func:`glob.glob`, ``**`` for any depth), so quoted patterns work as the
-  shell's; a file it matches inside a bag folder stands for the folder.
-
-A glob that matches nothing, or a folder without logs, is reported as a
-:class:`FoundLog` with its ``error``. Each log is found once (by its real
-path), and the logs come out in natural order of their paths
-(:func:`~vibtool.readers.patterns.natural_key`).
+A glob that matches nothing, or a folder without logs, is a :class:`FoundLog` with its ``error``.
 """
 
 from __future__ import annotations
@@ -36,16 +20,7 @@ __all__ = ["FoundLog", "find_logs", "log_suffixes"]
 
 @dataclass(frozen=True)
 class FoundLog:
-    """A log a survey reads, or a path that gave none.
-
-    Attributes
-    ----------
-    path : str
-        The log's path as found (relative paths stay relative).
-    error : str or None
-        Why the path gave no log (a glob matching nothing, a folder without
-        logs); None for a log.
-    """
+    """A log's path as found (relative stays relative), or a path and why it gave no log."""
 
     path: str
     error: str | None = None
@@ -65,8 +40,8 @@ def _markers() -> tuple[str, ...]:
 
 
 def _a_folder(path: Path) -> bool:
-    """Whether ``path`` is a folder; False for a name the file system will not look up
-    (too long): read as a file, its reader then says why it cannot be opened."""
+    # a name the file system will not look up (too long) is read as a file: its reader says why
+
     try:
         return path.is_dir()
     except OSError:
@@ -78,7 +53,6 @@ def _is_log_folder(path: Path, markers: tuple[str, ...]) -> bool:
 
 
 def _walk(root: Path, suffixes: tuple[str, ...], markers: tuple[str, ...]) -> Iterator[Path]:
-    """Logs under the folder ``root`` (not itself a log folder)."""
     for folder, dirs, files in os.walk(root):
         here = Path(folder)
         dirs[:] = sorted((d for d in dirs if not d.startswith(".")), key=natural_key)
@@ -113,20 +87,8 @@ def _matched(pattern: str, markers: tuple[str, ...]) -> list[Path]:
 
 
 def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()) -> list[FoundLog]:
-    """Every log under ``paths``, each once, in natural order of their paths.
-
-    Parameters
-    ----------
-    paths : iterable of str or Path
-        Log files, log folders, folders to search, and globs (see the module).
-    exclude : iterable of str or Path
-        Files and folders not to survey (the survey's own outputs).
-
-    Returns
-    -------
-    list of FoundLog
-        The logs, and the paths that gave none (with their ``error``).
-    """
+    """Every log under ``paths`` (files, log folders, folders to search, globs), each once
+    (by its real path), in natural order; none under ``exclude``."""
     suffixes, markers = log_suffixes(), _markers()
     skip = {os.path.realpath(p) for p in exclude}
     seen: set[str] = set()

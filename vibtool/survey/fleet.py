@@ -1,12 +1,4 @@
-"""A fleet survey: every log under some paths, every signal a pattern names, one row each.
-
-:func:`survey` is what ``vibtool survey`` runs, and a library call of its own.
-The logs are found (:func:`~vibtool.survey.discover.find_logs`) and sorted by
-path before anything runs, each log is one task (:class:`~vibtool.survey.run.LogTask`),
-and the rows come back by log, each log's in the order ``analyze`` gives its
-signals (:func:`~vibtool.survey.run.survey_log`), whichever executor ran them
-(:mod:`~vibtool.survey.executors`): the same rows, in the same order.
-"""
+"""A fleet survey: every log under some paths, every signal a pattern names, one row each."""
 
 from __future__ import annotations
 
@@ -30,7 +22,7 @@ __all__ = ["check_timelines", "default_jobs", "survey"]
 
 
 def default_jobs() -> int:
-    """How many worker processes a survey starts by default: the cores this process may use."""
+    """The cores this process may use."""
     try:
         return max(len(os.sched_getaffinity(0)), 1)
     except AttributeError:  # no affinity on this system (macOS, Windows)
@@ -38,14 +30,7 @@ def default_jobs() -> int:
 
 
 def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
-    """The folder a survey writes its timelines in, absolute; made if it does not exist.
-
-    Raises
-    ------
-    InputError
-        If the file system refuses its name (too long), it is a file, its parent
-        does not exist, or it holds files and ``overwrite`` is false.
-    """
+    """The timelines folder, absolute, made if need be; InputError if it cannot be used."""
     path = Path(folder)
     try:
         is_dir = path.is_dir()
@@ -108,28 +93,24 @@ def survey(
     Parameters
     ----------
     paths : str, Path or iterable of them
-        Log files, log folders (a ROS 2 bag), folders to search recursively,
-        and globs (:mod:`~vibtool.survey.discover`).
+        Log files, log folders (a ROS 2 bag), folders to search recursively, and
+        globs (:func:`~vibtool.survey.discover.find_logs`).
     signals : str or sequence of str
-        Signal names and patterns (:mod:`~vibtool.readers.patterns`), e.g.
-        ``"/wrench.wrench.force.*"``, ``"/joint_states.velocity[*]"``, ``"F?"``;
-        empty: each log's one signal, as ``analyze`` without ``--signal``.
+        Signal names and patterns (``"/wrench.wrench.force.*"``, ``"F?"``); empty:
+        each log's one signal, as ``analyze`` without ``--signal``.
     config : ObserverConfig, SignalConfigs, str or Path, optional
-        The observer's parameters: for every signal, by signal pattern
-        (:class:`~vibtool.survey.configs.SignalConfigs`), or a TOML/JSON file;
-        default the ``slider`` preset.
+        The observer's parameters: for every signal, by signal pattern, or a TOML or
+        JSON file; default the ``slider`` preset.
     request : SignalRequest, optional
-        How to read the logs (time column, NaN policy, ...), as for ``analyze``.
+        How to read the logs, as for ``analyze``.
     jobs : int, optional
-        Worker processes on this machine (default: the cores this process may
-        use, :func:`default_jobs`); 1 surveys in this process.
+        Local worker processes (default: the cores this process may use); 1 surveys
+        in this process.
     scheduler : str or distributed.Client, optional
-        Run on a Dask cluster instead: its scheduler's address
-        (``tcp://HOST:8786``) or a client. Every worker must be able to read
-        the paths (and write ``timelines``).
+        Run on a Dask cluster instead (``tcp://HOST:8786``, or a client); every
+        worker must be able to read the paths (and write ``timelines``).
     timelines : str or Path, optional
-        A folder for each row's timeline CSV (:func:`check_timelines`; names
-        by :mod:`~vibtool.survey.names`).
+        A new or empty folder for each row's timeline CSV.
     overwrite : bool
         Whether timelines may replace files of the same name.
     exclude : iterable of str or Path
@@ -137,24 +118,19 @@ def survey(
     progress : callable, optional
         Called as ``progress(done, total)`` each time a log is finished.
     before_read : callable, optional
-        Called with each log's path, in the process that surveys it, before it
-        is read: to fetch it from storage, to log, or (tests) to end that
-        process. It must be picklable (a module-level function) for workers.
+        Called with each log's path, in the process that surveys it, before it is
+        read (to fetch it, say); picklable (a module-level function) for workers.
     flag : callable, optional
-        Spells the parameters that messages name (the command line passes
-        :func:`vibtool.cli.flags.flag_of`); default as Python (``dedupe=True``).
+        Spells the parameters that messages name; default as Python (``dedupe=True``).
     strict : bool
-        A pattern that names no signal in a log is an error row of that log.
-        By default it is a row with ``unmatched`` set (a mixed fleet: each
-        pattern names signals of some logs), and an error only in a log where
-        no pattern names any signal.
+        A pattern that names no signal in a log is an error row of that log, not a
+        row with ``unmatched`` set (a mixed fleet).
 
     Returns
     -------
     SurveyResult
-        The rows, by log (natural order), then signal (in the order ``analyze``
-        gives them: the patterns' order, each pattern's as it expands). A ``VibtoolError``
-        that ``before_read`` raises becomes that log's error.
+        By log (natural order), then signal in the order ``analyze`` gives them. A
+        log that cannot be read is no error: its rows say why.
 
     Raises
     ------
@@ -162,15 +138,13 @@ def survey(
         If ``jobs`` is below 1, the signals are given twice, or the config is invalid.
     InputError
         If no path is given, the timelines folder cannot be used, or no Dask
-        scheduler answers at ``scheduler``. A log that cannot be read is no
-        error: its rows say why.
+        scheduler answers at ``scheduler``.
 
     Notes
     -----
-    Local worker processes start by ``forkserver`` (``spawn`` where there is
-    none), which imports the calling script's main module in each worker: a
-    script that calls :func:`survey` with ``jobs`` above 1 needs the usual
-    ``if __name__ == "__main__":`` guard of :mod:`multiprocessing`.
+    Local workers start by ``forkserver`` (``spawn`` where there is none): a script
+    that calls :func:`survey` with ``jobs`` above 1 needs the usual ``if __name__ ==
+    "__main__":`` guard of :mod:`multiprocessing`.
     """
     paths = [paths] if isinstance(paths, str | Path) else list(paths)
     if not paths:
@@ -209,7 +183,6 @@ def survey(
 
 
 def _tasks(like: LogTask, logs: list[str]) -> list[LogTask]:
-    """A task per log, the others' fields as ``like``'s."""
     parts = unique_parts(logs, "log")
     return [
         dataclasses.replace(like, log=log, path=os.path.abspath(log), timeline_part=part)
@@ -223,7 +196,6 @@ def _run(
     scheduler: Any,
     progress: Callable[[int, int], None] | None,
 ) -> list[LogRows]:
-    """Each task's rows, by the executor the options choose."""
     finished = 0
 
     def done() -> None:

@@ -1,73 +1,58 @@
-"""A survey's results: one :class:`SurveyRow` per (log, signal), held by a :class:`SurveyResult`.
+"""A survey's rows, one per (log, signal), and how they are written: CSV, JSON, Parquet, a table.
 
-Units are in the names: ``duration_s``, ``rate_hz``, ``peak_time_s``,
-``eta_below_1_s`` and ``worst_recovery_s`` in seconds or hertz, ``peak_index``
-in index units, ``eta_min`` without unit. A figure that is not defined (every
-figure of a row with an ``error``; ``worst_recovery_s`` when no span of
-``eta < 1`` ended) is None, never NaN, so rows compare equal when their figures do.
+The columns and the files' forms are in docs/survey.md ("The rows"). A figure that is
+not defined is None, never NaN, so rows compare equal when their figures do.
 """
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
+import json
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, fields
-from typing import Any
+from pathlib import Path
+from typing import Any, BinaryIO
 
-from ..errors import spell
+from ..errors import InputError, cut, spell
 from ..observer.summary import Summary
 from ..readers.patterns import natural_key
 
-__all__ = ["COLUMNS", "SurveyResult", "SurveyRow", "figure"]
+__all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "format_table", "write_rows"]
 
 
-def figure(value: float) -> float | None:
-    """``value`` as a row holds it: a float, or None where it is not finite."""
+def _figure(value: float) -> float | None:
     value = float(value)
     return value if math.isfinite(value) else None
 
 
 @dataclass(frozen=True)
 class SurveyRow:
-    """What a survey found for one signal of one log.
+    """What a survey found for one signal of one log (units in the names: s, Hz).
 
     Attributes
     ----------
-    log : str
-        The log's path, as the survey found it.
-    signal : str
-        The signal's name (as a pattern named it); ``""`` when none was asked
-        for and the log could not be read.
+    log, signal : str
+        The log's path as found, and the signal's name (``""``: none asked for, and
+        the log could not be read).
     start_utc : str or None
         ISO 8601 UTC time of the first sample, where the log knows it.
-    duration_s, samples, rate_hz : float, int, float or None
-        Time from the first to the last sample, how many, and ``1 / T_s``.
-    peak_index, peak_time_s : float or None
-        The largest (rate-limited) index, and when it first happened (s, the
-        log's times as ``analyze`` gives them: :mod:`vibtool.series.clock`).
-    eta_min : float or None
-        The smallest control ratio.
-    eta_below_1_s, spans : float, int or None
-        Total time with ``eta < 1``, and how many runs of it.
-    worst_recovery_s : float or None
-        The longest time from the raw index falling to ``V_min`` to ``eta``
-        back at 1, over the spans that ended.
+    duration_s, samples, rate_hz, peak_index, peak_time_s, eta_min : optional
+        As ``analyze``'s summary gives them.
+    eta_below_1_s, spans, worst_recovery_s : optional
+        Time with ``eta < 1``, how many runs of it, the longest recovery of those that ended.
     unit : str or None
-        The signal's unit where the log says it.
-    warnings : tuple of str
-        The run's warnings and why its figures should not be acted on.
-    notes : tuple of str
-        How the data were read.
+    warnings, notes : tuple of str
+        The run's warnings and caveats; how the data were read.
     error : str or None
-        Why the log or signal could not be read or analysed (then every
-        figure is None).
+        Why the log or signal could not be read or analysed (every figure is then None).
     unmatched : str or None
-        Why the row has no figures without an error: its pattern names no
-        signal in this log, while another of the survey's names some (a mixed
-        fleet). With ``strict``, or when no pattern names any, it is an error.
+        Why a row has no figures and no error: its pattern names nothing in this log
+        while another names something (a mixed fleet; with ``strict`` an error).
     config : str
-        The observer's parameters used, as compact JSON.
+        The observer's parameters, as compact JSON.
     """
 
     log: str
@@ -91,23 +76,19 @@ class SurveyRow:
 
     @classmethod
     def of_summary(cls, log: str, signal: str, summary: Summary, **more: Any) -> SurveyRow:
-        """The row of an observer run's :class:`~vibtool.observer.summary.Summary`.
-
-        ``more`` gives the other fields (``start_utc``, ``unit``, ``warnings``,
-        ``notes``, ``config``).
-        """
+        """The row of an observer run's summary; ``more``: the other fields."""
         return cls(
             log=log,
             signal=signal,
-            duration_s=figure(summary.duration_s),
+            duration_s=_figure(summary.duration_s),
             samples=int(summary.samples),
-            rate_hz=figure(summary.rate_hz),
-            peak_index=figure(summary.peak_index),
-            peak_time_s=figure(summary.peak_index_time_s),
-            eta_min=figure(summary.min_eta),
-            eta_below_1_s=figure(summary.time_below_one_s),
+            rate_hz=_figure(summary.rate_hz),
+            peak_index=_figure(summary.peak_index),
+            peak_time_s=_figure(summary.peak_index_time_s),
+            eta_min=_figure(summary.min_eta),
+            eta_below_1_s=_figure(summary.time_below_one_s),
             spans=len(summary.eta_spans),
-            worst_recovery_s=figure(summary.worst_recovery_s),
+            worst_recovery_s=_figure(summary.worst_recovery_s),
             **more,
         )
 
@@ -116,10 +97,10 @@ class SurveyRow:
         return limit is not None and self.peak_index is not None and self.peak_index > limit
 
     def spelled(self, flag: Callable[[str], str] | None) -> SurveyRow:
-        """The row with the parameter references of its messages rendered (:func:`~vibtool.errors.spell`)."""
+        """The row with its messages' parameter references spelled, each on one line."""
 
         def one(text: str) -> str:
-            return " ".join(spell(text, flag).split())  # one line, as the command line says it
+            return " ".join(spell(text, flag).split())
 
         return dataclasses.replace(
             self,
@@ -130,21 +111,14 @@ class SurveyRow:
         )
 
     def log_key(self) -> tuple:
-        """The survey's order of logs: by path, digits compared as numbers.
-
-        Within a log the rows keep the order of its signals (:func:`~vibtool.survey.run.survey_log`).
-        """
+        """The survey's order of logs: by path, digits compared as numbers."""
         return natural_key(self.log)
-
-    def sort_key(self) -> tuple:
-        """By log, then signal, digits compared as numbers: the worst-first table's tie break."""
-        return natural_key(self.log), natural_key(self.signal)
 
     def severity_key(self) -> tuple:
         """Worst first: errors, then the highest peak index, the longest time with eta < 1."""
         peak = -math.inf if self.peak_index is None else self.peak_index
         below = self.eta_below_1_s or 0.0
-        return (self.error is None, -peak, -below, *self.sort_key())
+        return (self.error is None, -peak, -below, natural_key(self.log), natural_key(self.signal))
 
 
 #: The columns of a survey table, in order.
@@ -153,12 +127,7 @@ COLUMNS = tuple(f.name for f in fields(SurveyRow))
 
 @dataclass(frozen=True)
 class SurveyResult:
-    """The rows of a survey, in its order (by log, then each log's signals as ``analyze`` orders them).
-
-    Attributes
-    ----------
-    rows : tuple of SurveyRow
-    """
+    """The rows of a survey, by log, then each log's signals in the order ``analyze`` gives them."""
 
     rows: tuple[SurveyRow, ...]
 
@@ -178,11 +147,6 @@ class SurveyResult:
         """The rows of patterns that name no signal in their log (not errors)."""
         return tuple(r for r in self.rows if r.unmatched is not None)
 
-    @property
-    def logs(self) -> int:
-        """How many logs the rows come from."""
-        return len({r.log for r in self.rows})
-
     def exceeding(self, limit: float | None) -> tuple[SurveyRow, ...]:
         """The rows whose index went above ``limit``, worst first."""
         return tuple(sorted((r for r in self.rows if r.exceeds(limit)), key=SurveyRow.severity_key))
@@ -194,3 +158,139 @@ class SurveyResult:
     def columns(self) -> dict[str, list[Any]]:
         """The rows as columns, :data:`COLUMNS` in order (a DataFrame's constructor takes it)."""
         return {name: [getattr(r, name) for r in self.rows] for name in COLUMNS}
+
+
+#: What a survey can be written as (``parquet`` to files only).
+FORMATS = ("csv", "json", "parquet", "table")
+_SUFFIXES = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": "parquet"}
+_LISTS = ("warnings", "notes")
+_INTS = ("samples", "spans")
+_TEXTS = ("log", "signal", "start_utc", "unit", "error", "unmatched", "config")
+
+
+def survey_format(path: str | Path) -> str:
+    """The format (``csv``, ``json``, ``parquet``) a survey file's suffix names; InputError else."""
+    from ..outputs.files import format_by_suffix
+
+    return format_by_suffix(path, _SUFFIXES, "survey", "survey table")
+
+
+def _csv(rows: Sequence[SurveyRow]) -> bytes:
+    def cell(name: str, value: Any) -> str:
+        if value is None:
+            return ""
+        if name in _LISTS:
+            return " | ".join(value)
+        return repr(value) if isinstance(value, float) else str(value)
+
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for row in rows:
+        writer.writerow([cell(n, getattr(row, n)) for n in COLUMNS])
+    return text.getvalue().encode("utf-8", "surrogateescape")  # a path that is not UTF-8
+
+
+def _json(rows: Sequence[SurveyRow]) -> bytes:
+    objects = []
+    for row in rows:
+        data: dict[str, Any] = {n: getattr(row, n) for n in COLUMNS}
+        data.update({name: list(data[name]) for name in _LISTS})
+        data["config"] = json.loads(row.config) if row.config else None
+        objects.append(data)
+    # ASCII escapes keep a path that is not UTF-8 (a lone surrogate) valid JSON text
+    return (json.dumps(objects, indent=1, allow_nan=False) + "\n").encode("ascii")
+
+
+def _parquet(out: BinaryIO, rows: Sequence[SurveyRow]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    def text(value: str | None) -> str | None:  # Parquet strings are UTF-8: escape a path's bytes
+        return None if value is None else value.encode("utf-8", "backslashreplace").decode()
+
+    arrays = []
+    for name in COLUMNS:
+        values = [getattr(r, name) for r in rows]
+        if name in _LISTS:
+            arrays.append(pa.array([list(map(text, vs)) for vs in values], pa.list_(pa.string())))
+        elif name in _TEXTS:
+            arrays.append(pa.array(list(map(text, values)), pa.string()))
+        else:
+            arrays.append(pa.array(values, pa.int64() if name in _INTS else pa.float64()))
+    pq.write_table(pa.Table.from_arrays(arrays, names=list(COLUMNS)), out)
+
+
+def write_rows(out: BinaryIO, fmt: str, rows: Sequence[SurveyRow]) -> None:
+    """Write ``rows`` to ``out`` (left open, flushed) in ``fmt``, one of :data:`FORMATS`."""
+    if fmt == "parquet":
+        _parquet(out, rows)
+    elif fmt == "csv":
+        out.write(_csv(rows))
+    elif fmt == "json":
+        out.write(_json(rows))
+    elif fmt == "table":
+        out.write(format_table(rows).encode("utf-8", "surrogateescape"))
+    else:
+        raise InputError(f"unknown survey format {fmt!r}; valid: {', '.join(FORMATS)}")
+    out.flush()
+
+
+def _num(value: float | int | None, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def _remark(row: SurveyRow, width: int = 100) -> str:
+    """The error, why nothing matched, or the first warning and how many more, cut to ``width``."""
+    if row.error is not None:
+        text = f"Error: {row.error}"
+    elif row.unmatched is not None:
+        text = f"Note: {row.unmatched}"
+    elif row.warnings:
+        more = len(row.warnings) - 1
+        text = f"Warning: {row.warnings[0]}" + (f" (and {more} more)" if more else "")
+    else:
+        return ""
+    return cut(text, width)
+
+
+def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width: int = 32) -> str:
+    """The main figures of ``rows`` aligned for a terminal, one line each, in the order given.
+
+    Parameters
+    ----------
+    rows : sequence of SurveyRow
+        Usually :meth:`SurveyResult.worst_first`.
+    log_width, signal_width : int
+        Longest log and signal shown; longer ones keep their end, after ``…``.
+
+    Returns
+    -------
+    str
+        A header line and one line per row, each ending in a newline.
+    """
+    head = ["log", "signal", "peak", "at (s)", "eta_min", "eta<1 (s)", "spans", "recov (s)"]
+    head += ["length (s)", "rate (Hz)", ""]
+    lines = [head]
+    for r in rows:
+        lines.append(
+            [
+                cut(r.log, log_width, keep_end=True),
+                cut(r.signal, signal_width, keep_end=True),
+                _num(r.peak_index, ".4g"),
+                _num(r.peak_time_s, ".3f"),
+                _num(r.eta_min, ".3g"),
+                _num(r.eta_below_1_s, ".3f"),
+                _num(r.spans, "d"),
+                _num(r.worst_recovery_s, ".3f"),
+                _num(r.duration_s, ".3f"),
+                _num(r.rate_hz, ".6g"),
+                _remark(r),
+            ]
+        )
+    widths = [max(len(line[i]) for line in lines) for i in range(len(head))]
+    text = []
+    for line in lines:
+        cells = [c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths))]
+        text.append("  ".join(cells[:-1]) + ("  " + line[-1] if line[-1] else ""))
+    return "\n".join(t.rstrip() for t in text) + "\n"
