@@ -31,7 +31,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-from vibtool.analysis.pipeline import observe_chunks
+from vibtool.analysis.stream import observe_chunks
 from vibtool.observer.config import resolve_config
 from vibtool.outputs.channels import (
     FIELDS,

@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import vibtool
-from vibtool.analysis.pipeline import observe_chunks
+from vibtool.analysis.stream import observe_chunks
 from vibtool.errors import DataError
 
 CONFIG = vibtool.ObserverConfig(
@@ -123,12 +123,3 @@ def test_stream_chunks_place_their_extrema_after_any_updates(n, seed, cuts, upda
     for c in chunks:
         assert c.sample_period == 0.002 and len(c) == c.index.size
         assert list(c.extrema_columns()) == ["time", "value", "kind"]
-
-
-def test_timeline_chunk_is_the_stream_chunk():
-    from vibtool.analysis.pipeline import TimelineChunk
-
-    t, y = signal(300, 3)
-    (chunk,) = observe_chunks([(t, y)], CONFIG, sample_period=0.002)
-    assert TimelineChunk is vibtool.StreamChunk and isinstance(chunk, vibtool.StreamChunk)
-    assert list(chunk.columns()) == ["time", "value", "index_raw", "index", "eta"]

@@ -1,62 +1,179 @@
-"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known."""
+"""``analyze --stream``: a CSV through the observer in constant memory, rows out as they are known."""
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
 import sys
+import warnings
+from collections.abc import Generator, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg
+from ..errors import DataError, InputError, VibtoolWarning, arg
 from ..observer.config import ObserverConfig
+from ..observer.offline import check_samples
+from ..observer.streaming import StreamingObserver
 from ..observer.summary import Summary, SummaryBuilder
 from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, StreamChunk
+from ..observer.windows import sample_period as median_period
 from ..outputs.writers import RowWriter, open_writer
 from ..series.clock import start_utc
 from ..series.request import SignalRequest
+from ..series.sampling import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 from .inputs import given_period
-from .pipeline import DEFAULT_WARMUP, observe_chunks
 from .plan import OutputPlan
 from .reports import AnalysisReport
 
 if TYPE_CHECKING:
     from ..outputs.live import LiveSignal, LiveView
 
-__all__ = ["StreamInterrupted", "analyze_stream", "first_above"]
+__all__ = ["DEFAULT_WARMUP", "StreamInterrupted", "analyze_stream", "observe_chunks"]
+
+#: Samples held back to estimate the sample period when no rate is given.
+DEFAULT_WARMUP = 256
+
+
+class _Online:
+    """A streaming observer, and what the stream's steps were (one warning on jitter, gaps)."""
+
+    def __init__(self, config: ObserverConfig, ts: float) -> None:
+        self.observer = StreamingObserver(config, ts)
+        self.ts = ts
+        self.last_t = np.empty(0)  # the previous chunk's last time, if any
+        self.jitter_warned = False
+        self.gaps = 0
+        self.largest_gap = (0.0, 0.0)  # (step, time of the sample after it), s
+
+    def step(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
+        chunk = self.observer.process(t, y)  # first: it rejects times that do not increase
+        self._check_jitter(chunk.time)
+        if chunk.time.size:
+            self.last_t = chunk.time[-1:]
+        return chunk
+
+    def _check_jitter(self, t: np.ndarray) -> None:
+        if t.size == 0:
+            return
+        steps = np.diff(np.concatenate((self.last_t, t)))
+        if not steps.size:
+            return
+        self._count_gaps(steps, t)
+        if self.jitter_warned:
+            return
+        k = int(np.argmax(np.abs(steps - self.ts)))
+        if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
+            fix = (
+                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
+                "the log on a uniform grid"
+            )
+            warnings.warn(
+                jitter_message(
+                    "stream", f"at t = {float(t[max(k - 1, 0)])!r} s", float(steps[k]), self.ts, fix
+                ),
+                VibtoolWarning,
+                stacklevel=2,
+            )
+            self.jitter_warned = True
+
+    def _count_gaps(self, steps: np.ndarray, t: np.ndarray) -> None:
+        long = steps > GAP_FACTOR * self.ts
+        if long.any():
+            self.gaps += int(long.sum())
+            k = int(np.argmax(np.where(long, steps, 0.0)))
+            if steps[k] > self.largest_gap[0]:
+                self.largest_gap = (float(steps[k]), float(t[k - steps.size + t.size]))
+
+    def gap_note(self) -> str | None:
+        if not self.gaps:
+            return None
+        step, at = self.largest_gap
+        return (
+            f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
+            f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
+            f"({step / self.ts:.3g} T_s) before t = {at!r} s"
+        )
+
+
+def observe_chunks(
+    chunks: Iterable[tuple[np.ndarray, np.ndarray]],
+    config: ObserverConfig,
+    *,
+    sample_period: float | None = None,
+    warmup: int = DEFAULT_WARMUP,
+    notes: list[str] | None = None,
+) -> Generator[StreamChunk, None, None]:
+    """Run the observer over ``(t, y)`` chunks as they come, yielding timeline chunks.
+
+    Parameters
+    ----------
+    chunks : iterable of (ndarray, ndarray)
+        Times (s) and values, in order; chunks of any length, even 0.
+    config : ObserverConfig
+    sample_period : float, optional
+        ``T_s`` (s). If omitted, the median step of the first ``warmup`` samples (for
+        a uniformly sampled log, the ``T_s`` of the offline run).
+    warmup : int
+        Samples held back to estimate ``T_s`` when it is not given.
+    notes : list of str, optional
+        When the chunks run out, how many gaps the stream had is appended here.
+
+    Yields
+    ------
+    StreamChunk
+        Rows and the extrema decided with them; concatenated, what
+        :func:`vibtool.observe` gives for the whole signal.
+
+    Raises
+    ------
+    DataError
+        If the samples break the observer's input contract, across chunks too.
+
+    Warns
+    -----
+    VibtoolWarning
+        Once, at the first step that is not ``T_s`` (jitter).
+    """
+    online = None if sample_period is None else _Online(config, float(sample_period))
+    held_t: list[np.ndarray] = []
+    held_y: list[np.ndarray] = []
+    held = 0
+    for t, y in chunks:
+        t, y = check_samples(t, y)
+        if online is None:
+            held_t.append(t)
+            held_y.append(y)
+            held += t.size
+            if held < warmup:
+                continue
+            online, t, y = _start(config, held_t, held_y)
+        yield online.step(t, y)
+    if online is None and held:
+        online, t, y = _start(config, held_t, held_y)
+        yield online.step(t, y)
+    note = online.gap_note() if online is not None else None
+    if note and notes is not None:
+        notes.append(note)
+
+
+def _start(
+    config: ObserverConfig, held_t: list[np.ndarray], held_y: list[np.ndarray]
+) -> tuple[_Online, np.ndarray, np.ndarray]:
+    t, y = check_samples(np.concatenate(held_t), np.concatenate(held_y))
+    return _Online(config, median_period(t)), t, y
 
 
 class StreamInterrupted(KeyboardInterrupt):
-    """Ctrl-C ended a stream: a KeyboardInterrupt that carries what was seen until then.
-
-    Attributes
-    ----------
-    report : AnalysisReport
-        The summary of the rows written before the interrupt (no files are kept).
-    """
+    """Ctrl-C ended a stream: its ``report`` sums up the rows written before (no file is kept)."""
 
     def __init__(self, report: AnalysisReport) -> None:
         super().__init__()
         self.report = report
 
 
-def first_above(index: np.ndarray, limit: float | None) -> int | None:
-    """Position of the first value of ``index`` above ``limit``.
-
-    Parameters
-    ----------
-    index : ndarray
-        Index values, in time order.
-    limit : float or None
-        The gate (None: no gate).
-
-    Returns
-    -------
-    int or None
-        The position, or None if no value exceeds ``limit`` (or there is none).
-    """
+def _first_above(index: np.ndarray, limit: float | None) -> int | None:
     if limit is None:
         return None
     above = np.flatnonzero(np.asarray(index) > limit)
@@ -64,7 +181,6 @@ def first_above(index: np.ndarray, limit: float | None) -> int | None:
 
 
 def _head(chunk: StreamChunk, rows: int) -> StreamChunk:
-    """The chunk's first ``rows`` rows, and the extrema decided with them."""
     cut = slice(0, rows)
     return dataclasses.replace(
         chunk,
@@ -93,10 +209,7 @@ def analyze_stream(
 
     Rows go to the timeline file or to ``stdout`` as soon as they are computed;
     ``stdout`` is flushed whenever the input has nothing more to read at that
-    moment (not after every row while input is plentiful). Without a rate
-    (``request.rate``) the first ``warmup`` samples are held back to measure
-    ``T_s``. Files are moved into place together when the stream ends, or
-    when the gate ``fail_above`` ends it.
+    moment. Files are moved into place together when the stream ends.
 
     Parameters
     ----------
@@ -105,22 +218,17 @@ def analyze_stream(
     request : SignalRequest
         Which column, time unit, rate, NaN policy; not ``resample``.
     config : ObserverConfig
-        The observer's parameters.
     plan : OutputPlan
         From :func:`~vibtool.analysis.plan.plan_outputs` with ``stream=True``.
     stdout : binary file, optional
         Where a timeline without a file goes (default ``sys.stdout.buffer``).
     warmup : int, optional
-        Samples held back to measure ``T_s`` (default
-        :data:`~vibtool.analysis.pipeline.DEFAULT_WARMUP`).
+        Samples held back to measure ``T_s`` without a rate (default :data:`DEFAULT_WARMUP`).
     fail_above : float, optional
-        End the stream at the first sample whose index exceeds this, after
-        writing (and flushing) the rows up to and including it; the input is
-        not read further. The report's summary then covers those rows, so its
-        peak is that sample (``report.exceeds(fail_above)`` is true).
+        End the stream after the first sample whose index exceeds this (its rows
+        written and flushed; the input not read further).
     live : LiveView, optional
-        Also publish the rows as they come, and the spans of η < 1 as they close,
-        on this view's channels for the signal (left serving at the end).
+        Also publish the rows, and the spans of η < 1 as they close, on this view.
     unit : str, optional
         The signal's unit where its column names none.
 
@@ -132,13 +240,11 @@ def analyze_stream(
     Raises
     ------
     InputError
-        For ``request.resample``, or a source that cannot be streamed (see
-        :func:`vibtool.readers.open_stream`).
+        For ``request.resample``, or a source that cannot be streamed.
     DataError
         If the stream has no data rows, or bad samples.
     StreamInterrupted
-        On Ctrl-C (a KeyboardInterrupt) after some rows: their summary, for the
-        caller to show; no file is kept.
+        On Ctrl-C after some rows.
     """
     from ..readers import open_stream
 
@@ -164,7 +270,7 @@ def analyze_stream(
         stack.enter_context(contextlib.closing(chunks))
         try:
             for chunk in chunks:
-                stop = first_above(chunk.index, fail_above)
+                stop = _first_above(chunk.index, fail_above)
                 out.write(config, chunk if stop is None else _head(chunk, stop + 1), stop)
                 if stop is not None:
                     break
@@ -202,7 +308,6 @@ class _StreamOut:
         self.feed: LiveSignal | None = None
 
     def write(self, config: ObserverConfig, chunk: StreamChunk, stop: int | None) -> None:
-        """One chunk's rows out (flushed at the gate or when the input waits)."""
         name = self.reader.signal_name or "value"  # known once the header has been read
         # as the offline analysis does, so that both modes say the same
         self.builder = self.builder or SummaryBuilder(
@@ -228,7 +333,6 @@ class _StreamOut:
             self.feed.publish(chunk, start_ns=getattr(self.reader, "start_utc_ns", None))
 
     def close(self, source: str) -> None:
-        """End the live feed and the writers; DataError if no row came."""
         if self.feed is not None:
             self.feed.finish()
         if self.builder is None or self.writer is None:
@@ -238,11 +342,9 @@ class _StreamOut:
             self.ext.close()
 
     def report(self, notes: list[str]) -> AnalysisReport:
-        """The summary of the rows out so far, and the notes."""
         assert self.builder is not None
         return AnalysisReport(_summary(self.builder, self.reader), (*self.reader.notes, *notes))
 
 
 def _summary(builder: SummaryBuilder, reader: object) -> Summary:
-    """The stream's summary, with its absolute start where the reader knows it."""
     return builder.summary().with_start(start_utc(getattr(reader, "start_utc_ns", None)))

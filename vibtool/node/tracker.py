@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.pipeline import DEFAULT_WARMUP
+from ..analysis.stream import DEFAULT_WARMUP
 from ..errors import ConfigError, InputError, arg, number
 from ..observer.config import FIELD_NAMES, ObserverConfig
 from ..observer.offline import control_ratio
