@@ -219,7 +219,7 @@ def test_figure_has_a_row_per_signal(tmp_path: Path) -> None:
 
 
 def test_figure_rows_on_the_library_side() -> None:
-    from vibtool.analysis.several import observe_signals
+    from vibtool.analysis.offline import observe_signals
     from vibtool.observer.config import resolve_config
     from vibtool.outputs.plotting import plot_result
     from vibtool.series.request import SignalRequest
@@ -233,7 +233,7 @@ def test_figure_rows_on_the_library_side() -> None:
 def test_config_per_signal_on_the_library_side() -> None:
     import dataclasses
 
-    from vibtool.analysis.several import expand_signals, observe_signals
+    from vibtool.analysis.offline import expand_signals, observe_signals
     from vibtool.observer.config import resolve_config
     from vibtool.series.request import SignalRequest
     from vibtool.survey import SignalConfigs

@@ -1,4 +1,5 @@
-"""An analysis of a whole log in memory, one signal or several: read, observe, write the plan.
+"""An analysis of a whole log in memory, one signal or several: patterns expanded, the log
+read once, the observer run on each signal, the outputs written.
 
 With several signals the columns outputs are in long form (a first column ``signal``),
 message outputs get a channel per signal, the figure a row per signal.
@@ -6,49 +7,216 @@ message outputs get a channel per signal, the figure a row per signal.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import shlex
 import sys
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, BinaryIO, Protocol, runtime_checkable
 
-from ..errors import VibtoolWarning
+from ..errors import InputError, VibtoolWarning, arg, quote
 from ..observer.config import ObserverConfig
+from ..observer.offline import observe
 from ..observer.timeline import ObserverResult
 from ..outputs.plan import BAG, MCAP
 from ..outputs.timelines import SignalTimeline, relative_time_note
 from ..outputs.writers import write_parts
+from ..readers.patterns import candidates, expand, is_pattern, listed
+from ..series.clock import start_utc
 from ..series.request import Signal, SignalRequest
 from ..series.segments import Labelled, Segment, on_log, parse_segment
+from .inputs import given_period
 from .plan import OutputPlan
-from .reports import AnalysisReport, SignalsReport
-from .several import ConfigLookup, SignalRun, expand_signals, observe_signals
+from .reports import AnalysisReport, SignalRun, SignalsReport
 from .summaries import summary_document, write_summary
 
 if TYPE_CHECKING:
     from ..outputs.plotting import FigureOptions
     from ..tuning.verify import Verification
 
-__all__ = ["analyze_signals", "judge_labels", "message_timeline"]
+__all__ = [
+    "ConfigLookup",
+    "analyze_signals",
+    "expand_signals",
+    "judge_labels",
+    "log_is_table",
+    "message_timeline",
+    "observe_signals",
+]
+
+
+@runtime_checkable
+class ConfigLookup(Protocol):
+    """The observer's parameters by signal (:class:`vibtool.survey.SignalConfigs` is one)."""
+
+    def for_signal(self, signal: str) -> ObserverConfig:
+        """The config of ``signal`` (a column's name or ``/topic.field.path``)."""
+        ...
+
+
+def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
+    """Whether brackets in ``signals`` are character classes: the log is a table.
+
+    The file's first bytes are asked only when a bracket is all that could make an
+    entry a pattern; standard input counts as a message log (``velocity[elbow_joint]``).
+    """
+    if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
+        return str(source) != "-"
+    from ..readers import open_source
+    from ..readers.base import TableReader
+
+    return isinstance(open_source(source, request)[1], TableReader)
+
+
+def expand_signals(
+    source: str | Path, request: SignalRequest, signals: Sequence[str]
+) -> list[str | None]:
+    """The signals of ``source`` that ``signals`` (names and patterns) names, in order, each once.
+
+    Parameters
+    ----------
+    source : str or Path
+        The log (``"-"``: standard input, which takes names only).
+    request : SignalRequest
+        Its ``time`` (no signal of a table) and ``ros_distro``; its ``signal`` is
+        the one signal when ``signals`` is empty.
+    signals : sequence of str
+        Names as ``--signal`` takes them, and patterns.
+
+    Returns
+    -------
+    list of str or None
+        ``[request.signal]`` when ``signals`` is empty; a name kept as given (the
+        reader says if it does not exist); a pattern's signals in natural order.
+
+    Raises
+    ------
+    InputError
+        For a pattern that names no signal (the message lists the log's), a
+        pattern with standard input, or an unreadable log.
+    """
+    if not signals:
+        return [request.signal]
+    table = log_is_table(source, request, signals)
+    patterns = [s for s in signals if is_pattern(s, table=table)]
+    if not patterns:
+        return list(dict.fromkeys(signals))
+    if str(source) == "-":
+        raise InputError(
+            f"{arg('signal', patterns[0])} is a pattern, matched against what a log holds; "
+            "standard input cannot be listed first: name each signal, or pass the file"
+        )
+    from ..readers.inventory import inventory
+
+    inv = inventory(source, ros_distro=request.ros_distro, timing=False)
+    found, unmatched = expand(signals, inv, time=request.time)
+    if unmatched:
+        hint = quote("vibtool topics " + shlex.quote(str(source)), 200)
+        raise InputError(
+            f"no signal matches {arg('signal', unmatched[0])} in {quote(str(source))}; it has "
+            f"{listed(candidates(inv, time=request.time))} (see {hint})"
+        )
+    return list(found)
+
+
+def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:
+    """Show the recorded warnings again, as they would have been; the texts of vibtool's."""
+    for w in seen:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return tuple(
+        str(w.message.args[0])
+        if isinstance(w.message, Warning) and w.message.args
+        else str(w.message)
+        for w in seen
+        if issubclass(w.category, VibtoolWarning)
+    )
+
+
+def _observe_one(
+    source: str | Path,
+    request: SignalRequest,
+    signal: Signal,
+    config: ObserverConfig,
+    measured: float | None = None,
+) -> SignalRun:
+    """One signal's run; ``measured``: the ``T_s`` a run on the same times found."""
+    given = given_period(request, signal.time_name)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", VibtoolWarning)
+        result = observe(
+            signal.time,
+            signal.value,
+            config,
+            sample_period=measured if given is None else given,
+            signal_name=signal.name,
+            signal_unit=signal.unit,
+        )
+    summary = result.summary(source=request.command(str(source)))
+    summary = summary.with_start(start_utc(signal.start_utc_ns))
+    return SignalRun(signal, result, summary, _shown(seen))
+
+
+def observe_signals(
+    source: str | Path,
+    request: SignalRequest,
+    signals: Sequence[str | None],
+    config: ObserverConfig | ConfigLookup,
+    unit: str | None = None,
+) -> tuple[list[SignalRun], tuple[str, ...]]:
+    """Read ``signals`` of ``source`` at once and run the observer on each, as a run on
+    that signal alone would (the same reading, the same given or measured ``T_s``).
+
+    Parameters
+    ----------
+    source : str or Path
+        The log (``"-"``: standard input).
+    request : SignalRequest
+        How to read; its ``signal`` is replaced by each name.
+    signals : sequence of str or None
+        From :func:`expand_signals`.
+    config : ObserverConfig or ConfigLookup
+        One config for all, or a lookup by signal name.
+    unit : str, optional
+        The unit of a signal whose column names none.
+
+    Returns
+    -------
+    (list of SignalRun, tuple of str)
+        The runs in the order of ``signals`` (a signal read twice is kept once),
+        and what was said while reading the log (also shown, as a single run shows it).
+
+    Raises
+    ------
+    InputError, DataError, ConfigError
+        From reading the log, or the observer's input contract.
+    """
+    from ..readers import read_signals
+
+    requests = [dataclasses.replace(request, signal=name) for name in signals]
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always", VibtoolWarning)
+        read = read_signals(source, requests)
+    read = [s if s.unit or not unit else dataclasses.replace(s, unit=unit) for s in read]
+    said = _shown(seen)
+    runs: dict[str, SignalRun] = {}
+    # signals of one topic share their times: the median step is measured once
+    periods: dict[int, float] = {}
+    for req, signal in zip(requests, read):
+        if signal.name not in runs:
+            one = config if isinstance(config, ObserverConfig) else config.for_signal(signal.name)
+            run = _observe_one(source, req, signal, one, periods.get(id(signal.time)))
+            if given_period(req, signal.time_name) is None:
+                periods[id(signal.time)] = run.result.sample_period
+            runs[signal.name] = run
+    return list(runs.values()), said
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
     """The timeline of ``result`` as the message outputs write it, with ``signal``'s
-    unit and absolute start.
-
-    Parameters
-    ----------
-    result : ObserverResult
-        The observer's run on ``signal``.
-    signal : Signal
-        What was read (its name, unit, ``start_utc_ns`` and ``log_clock``).
-
-    Returns
-    -------
-    SignalTimeline
-    """
+    unit and absolute start."""
     return SignalTimeline.of(
         signal.name,
         result.columns(),
@@ -63,7 +231,6 @@ def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
 def _file_metadata(
     source: str | Path, runs: Sequence[SignalRun], config: ObserverConfig
 ) -> dict[str, str]:
-    """What a message file records of how it was made (of several signals: each)."""
     signals = [run.signal for run in runs]
     meta = {
         "source": str(source),
@@ -107,24 +274,12 @@ def judge_labels(
     signals: Sequence[str],
     config: ObserverConfig | ConfigLookup,
 ) -> dict[str, Verification]:
-    """Run the observer once over each log of a labels table and judge it on its segments.
+    """Run the observer once over each log of a labels table and judge it on its segments:
+    per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
 
-    Parameters
-    ----------
-    labels : sequence of Labelled
-        From :func:`vibtool.series.segments.read_labels`.
-    request, signals, config
-        As :func:`analyze_signals`; the same signals are read from every log.
-
-    Returns
-    -------
-    dict of str to Verification
-        Per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
-
-    Raises
-    ------
-    InputError, DataError, ConfigError
-        From reading a log, the observer, or a segment outside its log.
+    ``request``, ``signals`` and ``config`` are as for :func:`analyze_signals`;
+    InputError, DataError or ConfigError from reading a log, the observer, or a
+    segment outside its log.
     """
     from ..tuning.verify import Verification
 
@@ -157,11 +312,10 @@ def analyze_signals(
     """Read several signals of a log at once, run the observer on each, write what ``plan`` asks for.
 
     The files are written atomically and together (all or none); the timeline
-    (or, with ``--summary``, the summary) goes to ``stdout`` after them when
-    the plan has no file for it (a ``table`` timeline is the summary, which the
-    caller shows). With several signals, each signal's rows in the
-    long-form timeline and extrema (first column ``signal``) are the rows of
-    its own run, its summary is its own run's, and its caveats are said.
+    (or, with ``--summary``, the summary) goes to ``stdout`` after them when the
+    plan has no file for it (a ``table`` timeline is the summary, which the
+    caller shows). With several signals, each signal's rows, summary and caveats
+    are those of its own run.
 
     Parameters
     ----------
@@ -171,7 +325,7 @@ def analyze_signals(
         Time column and unit, rate, NaN policy; its ``signal`` is the one signal
         when ``signals`` is empty.
     signals : sequence of str
-        Names and patterns (:func:`~vibtool.analysis.several.expand_signals`).
+        Names and patterns (:func:`expand_signals`).
     config : ObserverConfig or ConfigLookup
         One config for all signals, or a lookup by signal (``for_signal``).
     plan : OutputPlan
@@ -179,8 +333,7 @@ def analyze_signals(
     stdout : binary file, optional
         Where a timeline or summary without a file goes (default ``sys.stdout.buffer``).
     calm, vibrating : sequence of str
-        ``T0:T1`` segments (s, the log's times) to judge each signal's
-        run on (:func:`vibtool.tuning.verify.check_run`).
+        ``T0:T1`` segments (s) to judge each signal's run on.
     figure : FigureOptions, optional
         How to draw the figure, if the plan has one (a row per signal).
     flag : callable, optional
@@ -191,13 +344,11 @@ def analyze_signals(
     Returns
     -------
     SignalsReport
-        A report per signal, the notes, and the summary document.
 
     Raises
     ------
     InputError, DataError, ConfigError
-        From the patterns (one that names nothing lists what the log has),
-        reading the log, the observer's input contract, or the segments.
+        From the patterns, reading the log, the observer's input contract, or the segments.
     """
     segments = [parse_segment(text, "calm") for text in calm]
     segments += [parse_segment(text, "vibrating") for text in vibrating]
@@ -259,9 +410,8 @@ def analyze_signals(
         write_summary(out, summary_out.format, document)
     reports = []
     for run, verification in zip(runs, verifications):
-        for (
-            caveat
-        ) in run.summary.caveats:  # a run nobody should act on says so, whatever the output
+        # a run nobody should act on says so, whatever the output
+        for caveat in run.summary.caveats:
             warnings.warn(caveat, VibtoolWarning, stacklevel=2)
         notes = _notes([run], plan)
         reports.append(AnalysisReport(run.summary, notes, run.result, verification))

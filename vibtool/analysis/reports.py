@@ -5,14 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from ..observer.config import ObserverConfig
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
 from ..outputs.result import Result
+from ..series.request import Signal
 
 if TYPE_CHECKING:
     from ..tuning.verify import Verification
 
-__all__ = ["AnalysisReport", "BaselineReport", "SignalsReport"]
+__all__ = ["AnalysisReport", "BaselineReport", "SignalRun", "SignalsReport"]
 
 
 @dataclass(frozen=True)
@@ -90,3 +92,22 @@ class BaselineReport:
     def exceeds(self, limit: float | None) -> bool:
         """Whether the index ever went above ``limit`` (None: never)."""
         return limit is not None and self.peak is not None and self.peak > limit
+
+
+@dataclass(frozen=True)
+class SignalRun:
+    """One signal of an analysis: as read, the observer's run over it, its key figures
+    (caveats included), and what was said while observing it."""
+
+    signal: Signal
+    result: ObserverResult
+    summary: Summary
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.signal.name
+
+    @property
+    def config(self) -> ObserverConfig:
+        return self.result.config

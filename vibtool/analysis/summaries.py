@@ -14,7 +14,7 @@ from typing import Any, BinaryIO
 
 from ..errors import spell
 from ..readers.contents import iso_utc
-from .several import SignalRun
+from .reports import SignalRun
 
 __all__ = ["SUMMARY_FORMATS", "signal_summary", "summary_document", "summary_text", "write_summary"]
 

@@ -274,7 +274,7 @@ def compare_log(
         The frequency-domain observer's parameters and threshold.
     signals : sequence of str
         Names and patterns to watch, as ``analyze --signal`` takes them
-        (:func:`vibtool.analysis.several.expand_signals`).
+        (:func:`vibtool.analysis.offline.expand_signals`).
     force, velocity : str, optional
         The port's force and velocity columns (names or 1-based positions).
     calm, vibrating : sequence of Segment or str
@@ -298,7 +298,7 @@ def compare_log(
         If the columns cannot be put on one time base (see above).
     """
     from ..analysis.inputs import read_columns
-    from ..analysis.several import expand_signals
+    from ..analysis.offline import expand_signals
 
     calm_segments = _segments(calm, "calm")
     vibrating_segments = _segments(vibrating, "vibrating")

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.inputs import given_period
-from ..analysis.several import log_is_table
+from ..analysis.offline import log_is_table
 from ..errors import VibtoolError, VibtoolWarning, quote
 from ..observer.offline import observe
 from ..outputs.files import atomic_output
