@@ -24,10 +24,9 @@ __all__ = ["analyze_passivity", "analyze_spectral"]
 def _write_timeline(
     columns: dict[str, np.ndarray], plan: OutputPlan, stdout: BinaryIO | None
 ) -> None:
-    """The timeline to its file, or (not ``table``: the summary) to ``stdout``."""
     fmt = plan.timeline_format
     plan.write({"timeline": lambda path: write_columns(path, fmt, columns)})
-    if plan.timeline is None and fmt != "table":
+    if "timeline" not in plan.files() and fmt != "table":
         write_columns(stdout or sys.stdout.buffer, fmt, columns)
 
 
@@ -43,12 +42,10 @@ def analyze_passivity(
 ) -> BaselineReport:
     """Read a force and a velocity column, run the passivity observer, write its timeline.
 
-    The force and the velocity may be two topics of one message log (e.g.
-    ``/wrench`` and ``/joint_states``): the force is then interpolated onto the
-    velocity's times where both have data (:mod:`vibtool.analysis.align`).
-
-    The timeline has :data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`
-    (s, N, m/s, W, J, N s/m). See :mod:`vibtool.baselines.passivity` for the formulas.
+    The force and the velocity may be two topics of one message log: the force is
+    then interpolated onto the velocity's times where both have data
+    (:func:`~vibtool.analysis.inputs.read_columns`). The timeline has
+    :data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`.
 
     Parameters
     ----------
@@ -59,8 +56,7 @@ def analyze_passivity(
     force_column, velocity_column : str
         The force on the robot (N) and the velocity at the same port (m/s).
     plan : OutputPlan
-        From :func:`~vibtool.analysis.plan.plan_outputs`, checked by
-        :func:`~vibtool.analysis.plan.check_baseline_plan`.
+        Checked by :func:`~vibtool.analysis.plan.check_baseline_plan`.
     stdout : binary file, optional
         Where a timeline without a file goes (default ``sys.stdout.buffer``).
     velocity_floor : float, optional
@@ -69,16 +65,13 @@ def analyze_passivity(
     Returns
     -------
     BaselineReport
-        The summary text, the notes on reading, and the whole result.
 
     Raises
     ------
     InputError
         If a column is not given or not in the log.
     DataError
-        If the two columns cannot be put on one time base: columns of one table
-        must share their times; signals of two topics of a message log are put
-        on the velocity's times (:mod:`vibtool.analysis.align`).
+        If the two columns cannot be put on one time base.
     """
     from ..baselines.passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
 
@@ -114,29 +107,9 @@ def analyze_spectral(
     plan: OutputPlan,
     stdout: BinaryIO | None = None,
 ) -> BaselineReport:
-    """Read one signal, run the frequency-domain observer, write its timeline.
-
-    The timeline has :data:`vibtool.baselines.spectral.SPECTRAL_COLUMNS` (s,
-    signal units, signal units, Hz, signal units). See
-    :mod:`vibtool.baselines.spectral` for the definition.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log, or ``"-"`` for stdin.
-    request : SignalRequest
-        Which column, time unit, rate, NaN policy.
-    config : SpectralConfig
-        Window, cut-off, smoothing and threshold.
-    plan : OutputPlan
-        As for :func:`analyze_passivity`.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
-
-    Returns
-    -------
-    BaselineReport
-        The summary text, the notes, the result, and the peak index (for a limit).
+    """Read one signal, run the frequency-domain observer, write its timeline
+    (:data:`vibtool.baselines.spectral.SPECTRAL_COLUMNS`); parameters as for
+    :func:`analyze_passivity`, and its ``config``.
 
     Raises
     ------

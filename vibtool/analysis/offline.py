@@ -254,7 +254,7 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
         outputs = {MCAP: "the MCAP file", BAG: "the bag"}
         fmt = plan.timeline_format
         named = [outputs[fmt]] if fmt in outputs else []
-        named += ["the merged copy"] if plan.merge is not None else []
+        named += ["the merged copy"] if "merge" in plan else []
         notes += [relative_time_note(what) for what in named]
     return tuple(dict.fromkeys(notes))
 

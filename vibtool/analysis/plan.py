@@ -1,10 +1,4 @@
-"""What an analysis may write, and which observer may write it: checked before any work.
-
-:func:`plan_outputs` decides and checks the outputs of ``vibtool analyze``
-(timeline, extrema, figure, a merged copy of an MCAP input) with the general
-planner of :mod:`vibtool.outputs.plan`; :func:`check_baseline_plan` refuses
-what a baseline observer does not produce.
-"""
+"""What an analysis may write, and which observer may write it: checked before any work."""
 
 from __future__ import annotations
 
@@ -48,19 +42,14 @@ SUMMARY = OutputKind(
 
 @dataclass(frozen=True)
 class OutputPlan(Plan):
-    """Where an analysis's results go: a :class:`~vibtool.outputs.plan.Plan` with the
-    roles ``timeline`` (always; to a file, a bag folder or standard output),
-    ``extrema``, ``plot`` and ``merge`` (a copy of the MCAP input with vibtool's
-    channels).
-
-    The properties name them as ``analyze`` does.
-    """
+    """Where an analysis's results go: a :class:`~vibtool.outputs.plan.Plan` with the roles
+    ``timeline`` (a file, a bag folder or standard output), ``extrema``, ``plot``,
+    ``merge`` (a copy of the MCAP input with vibtool's channels) and ``summary``."""
 
     @property
     def timeline_format(self) -> str:
-        """``csv``, ``json``, ``parquet``, ``mcap``, ``rosbag2`` or ``table`` (on a
-        terminal: the summary; with ``--stream``, the rows as they come, then the
-        summary); ``""`` when no timeline is written (``--summary`` alone)."""
+        """``csv``, ``json``, ``parquet``, ``mcap``, ``rosbag2`` or ``table`` (on a terminal:
+        the summary); ``""`` when no timeline is written (``--summary`` alone)."""
         out = self.get("timeline")
         return "" if out is None else out.format
 
@@ -71,39 +60,9 @@ class OutputPlan(Plan):
         return out is not None and out.path is None and out.format != "table"
 
     @property
-    def summary(self) -> Path | None:
-        """File for the summary (``--summary-output``), if asked for."""
-        out = self.get("summary")
-        return None if out is None else out.path
-
-    @property
     def messages(self) -> bool:
         """Whether the timeline, or a merged copy, is written as messages (MCAP, a bag)."""
-        return self.timeline_format in (MCAP, BAG) or self.merge is not None
-
-    @property
-    def merge(self) -> Path | None:
-        """The MCAP copy of the input with vibtool's channels added, if asked for."""
-        out = self.get("merge")
-        return None if out is None else out.path
-
-    @property
-    def timeline(self) -> Path | None:
-        """File for the timeline; None writes it to stdout (or writes none: ``--summary``)."""
-        out = self.get("timeline")
-        return None if out is None else out.path
-
-    @property
-    def extrema(self) -> Path | None:
-        """File for the extrema (``time,value,kind``), if asked for."""
-        out = self.get("extrema")
-        return None if out is None else out.path
-
-    @property
-    def plot(self) -> Path | None:
-        """File for the figure, if asked for."""
-        out = self.get("plot")
-        return None if out is None else out.path
+        return self.timeline_format in (MCAP, BAG) or "merge" in self
 
 
 def plan_outputs(
@@ -116,7 +75,6 @@ def plan_outputs(
     overwrite: bool = False,
     stream: bool = False,
     terminal: bool = False,
-    fmt: str | None = None,
     merge_into: str | None = None,
     summary: bool = False,
     summary_output: str | None = None,
@@ -129,49 +87,38 @@ def plan_outputs(
         The log (``"-"``: standard input); no output may be it.
     format : str, optional
         Timeline format (``csv``, ``json``, ``parquet``, ``table``, ``mcap``,
-        ``rosbag2``); by default from ``output``: its suffix (``.csv``, ``.json``,
-        ``.parquet``, ``.pq``, ``.mcap``; another suffix is an error), or a ROS 2
-        bag for a folder (a path ending in ``/``, an existing folder, or a name
-        without suffix); for standard output ``table`` (a summary) on a
-        terminal, else ``csv``.
+        ``rosbag2``); by default from ``output``'s suffix, a ROS 2 bag for a folder
+        (a path ending in ``/``, an existing folder, a name without suffix), and for
+        standard output ``table`` (a summary) on a terminal, else ``csv``.
     output : str, optional
-        Timeline file or bag folder; None or ``"-"`` (then always ``csv`` by
-        default) is stdout.
+        Timeline file or bag folder; None or ``"-"`` is stdout.
     extrema, plot : str, optional
         Files for the extrema (format by suffix) and the figure (png, pdf, svg).
     overwrite : bool
         Replace existing files.
     stream : bool
-        The run is streamed (then there is no figure).
+        The run is streamed (then no figure, MCAP, bag or merged copy).
     terminal : bool
         Whether stdout is a terminal.
-    fmt : str, optional
-        Former name of ``format``.
     merge_into : str, optional
-        A ``.mcap`` file to write: a copy of ``source`` (which must be MCAP) with
-        vibtool's channels added.
+        A ``.mcap`` file to write: a copy of ``source`` (MCAP) with vibtool's channels.
     summary : bool
-        Print the summary (:mod:`vibtool.analysis.summaries`) instead of the
-        timeline: ``format`` is then its form (``table``, ``json``; by default a
-        table on a terminal, else JSON), and a timeline is written only to
-        ``output`` (in the format of its suffix).
+        Print the summary instead of the timeline: ``format`` is then its form
+        (``table``, ``json``), and a timeline is written only to ``output``.
     summary_output : str, optional
         A file for the summary beside the timeline: ``.json``, or ``.txt`` for the table.
 
     Returns
     -------
     OutputPlan
-        The checked outputs.
 
     Raises
     ------
     InputError
-        On an existing file (unless ``overwrite``), a missing folder, an output
-        that is the input or another output, a suffix of no format, a format
-        that cannot go there, MCAP or a bag with ``stream``, or ``merge_into``
-        with an input that is not an MCAP file.
+        On an existing file (unless ``overwrite``), a missing folder, an output that
+        is the input or another output, a suffix of no format, a format that cannot
+        go there, or an output the other options exclude.
     """
-    format = format or fmt
     summary_out = _summary_output(summary, summary_output, format, stream, terminal)
     if summary:
         format = None  # it was the summary's
@@ -228,7 +175,6 @@ def plan_outputs(
 def _summary_output(
     summary: bool, path: str | None, format: str | None, stream: bool, terminal: bool
 ) -> Output | None:
-    """The summary's output (``--summary`` to stdout, or ``--summary-output``), if asked for."""
     if summary and path is not None:
         raise InputError(
             f"{arg('summary', True)} prints the summary and {arg('summary_output')} writes it "
@@ -261,22 +207,8 @@ def _summary_output(
 
 
 def check_signals(signals: Sequence[str], *, observer: str = "time", stream: bool = False) -> None:
-    """Refuse several signals (or a pattern) where only one can be followed, before any work.
-
-    Parameters
-    ----------
-    signals : sequence of str
-        What ``--signal`` was given: names and patterns.
-    observer : str
-        One of :data:`OBSERVERS`; the baselines watch one signal.
-    stream : bool
-        The run is streamed: one signal, as it comes.
-
-    Raises
-    ------
-    InputError
-        For more than one signal, or a pattern, with ``stream`` or a baseline.
-    """
+    """Refuse several signals (or a pattern) with ``stream`` or a baseline ``observer``
+    (InputError), before any work."""
     from ..readers.patterns import is_pattern
 
     several = len(signals) > 1 or any(is_pattern(s, table=False) for s in signals)
@@ -300,20 +232,8 @@ def _format_name(fmt: str) -> str:
 
 
 def check_mcap_source(source: str | Path) -> None:
-    """Refuse an input that :func:`vibtool.outputs.merge.merge_into` cannot copy.
-
-    Parameters
-    ----------
-    source : str or Path
-        The log (``"-"``: standard input).
-
-    Raises
-    ------
-    InputError
-        For standard input, a folder (a bag: its ``.mcap`` file is wanted), or a
-        file that does not start with the MCAP magic bytes. A file that does
-        not exist is left to the reader, which says so.
-    """
+    """Refuse (InputError) an input :func:`vibtool.outputs.merge.merge_into` cannot copy:
+    standard input, a folder, a file without the MCAP magic (a missing one is the reader's)."""
     from ..outputs.merge import MAGIC
 
     why = None
@@ -344,27 +264,10 @@ def check_baseline_plan(
     fail_above: float | None = None,
     port_columns: bool = False,
 ) -> None:
-    """Refuse what an observer does not produce or use, before any work.
-
-    Parameters
-    ----------
-    observer : str
-        One of :data:`OBSERVERS`.
-    plan : OutputPlan
-        The outputs asked for.
-    stream : bool
-        The run is to be streamed.
-    fail_above : float, optional
-        A limit for the index.
-    port_columns : bool
-        Whether a force or a velocity column (of the passivity observer) was given.
-
-    Raises
-    ------
-    InputError
-        For an unknown observer; port columns without the passivity observer;
-        a stream, extrema, a figure, MCAP, a bag or a merged copy with a
-        baseline; ``fail_above`` with the passivity observer (it has no index).
+    """Refuse (InputError) what ``observer`` (one of :data:`OBSERVERS`) does not produce
+    or use, before any work: port columns (``port_columns``) are the passivity
+    observer's; streams, extrema, figures, MCAP, bags and merged copies the time
+    observer's; ``fail_above`` needs an index (not passivity).
     """
     if observer not in OBSERVERS:
         raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
@@ -387,9 +290,9 @@ def check_baseline_plan(
         )
     for name, given in (
         ("stream", stream),
-        ("extrema", plan.extrema is not None),
-        ("plot", plan.plot is not None),
-        ("merge_into", plan.merge is not None),
+        ("extrema", "extrema" in plan),
+        ("plot", "plot" in plan),
+        ("merge_into", "merge" in plan),
         ("summary", "summary" in plan),
     ):
         if given:

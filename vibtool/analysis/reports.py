@@ -19,19 +19,8 @@ __all__ = ["AnalysisReport", "BaselineReport", "SignalRun", "SignalsReport"]
 
 @dataclass(frozen=True)
 class AnalysisReport:
-    """What a run of the time-domain observer reports.
-
-    Attributes
-    ----------
-    summary : Summary
-        Key figures (peak index, extrema, spans of ``eta < 1``).
-    notes : tuple of str
-        How the data were read (messages may hold :func:`vibtool.errors.arg` references).
-    result : ObserverResult or None
-        The whole timeline; offline runs only (a stream keeps none).
-    verification : Verification or None
-        The run read on labelled calm and vibrating segments, when some were given.
-    """
+    """What a run of the time-domain observer reports: its key figures, how the data were
+    read, the whole timeline (offline runs only), and its judgement on labelled segments."""
 
     summary: Summary
     notes: tuple[str, ...] = ()
@@ -45,44 +34,18 @@ class AnalysisReport:
 
 @dataclass(frozen=True)
 class SignalsReport:
-    """What a run of the time-domain observer on one or several signals of a log reports.
-
-    Attributes
-    ----------
-    reports : tuple of AnalysisReport
-        One per signal, in output order, each as a run on that signal alone reports
-        (its own notes, result and verification).
-    notes : tuple of str
-        How the data were read, each note once, for all signals.
-    document : dict
-        The summary for scripts (:func:`vibtool.analysis.summaries.summary_document`).
-    """
+    """A report per signal (each as a run on it alone reports), the notes of all, each
+    once, and the summary for scripts (:func:`~vibtool.analysis.summaries.summary_document`)."""
 
     reports: tuple[AnalysisReport, ...]
     notes: tuple[str, ...] = ()
     document: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def several(self) -> bool:
-        """Whether there is more than one signal (then outputs are in long form)."""
-        return len(self.reports) > 1
-
 
 @dataclass(frozen=True)
 class BaselineReport:
-    """What a baseline run (``--observer passivity|spectral``) reports.
-
-    Attributes
-    ----------
-    text : str
-        The summary for a terminal.
-    notes : tuple of str
-        How the data were read.
-    result : Result
-        The whole timeline (a PassivityResult or a SpectralResult).
-    peak : float or None
-        The largest index (spectral) for ``--fail-above``; None for passivity.
-    """
+    """What a baseline run (``--observer passivity|spectral``) reports: the summary for a
+    terminal, the notes, the whole result, and its largest index (None for passivity)."""
 
     text: str
     notes: tuple[str, ...]

@@ -299,7 +299,9 @@ class _StreamOut:
         self.stack, self.plan, self.reader, self.live = stack, plan, reader, live
         self.temps = stack.enter_context(plan.writing())
         self.out = (
-            stack.enter_context(open(self.temps["timeline"], "wb")) if plan.timeline else stdout
+            stack.enter_context(open(self.temps["timeline"], "wb"))
+            if "timeline" in self.temps
+            else stdout
         )
         # opened at the first rows: an input refused at its header leaves stdout empty
         self.writer: RowWriter | None = None
@@ -319,7 +321,7 @@ class _StreamOut:
         )  # fmt: skip
         if self.writer is None:
             self.writer = open_writer(self.plan.timeline_format, self.out, list(TIMELINE_COLUMNS))
-            if self.plan.extrema is not None:
+            if "extrema" in self.temps:
                 extrema = self.stack.enter_context(open(self.temps["extrema"], "wb"))
                 fmt = self.plan["extrema"].format
                 self.ext = open_writer(fmt, extrema, list(EXTREMA_COLUMNS))

@@ -1,7 +1,6 @@
 """An analysis's summary for scripts (``--summary``, ``--summary-output``), as JSON or a table.
 
-Its fields per signal are listed in docs/outputs.md; JSON floats are ``repr`` (they
-round-trip), nan and inf ``null``.
+Its fields are listed in docs/outputs.md; JSON floats are ``repr``, nan and inf ``null``.
 """
 
 from __future__ import annotations
@@ -16,10 +15,7 @@ from ..errors import spell
 from ..readers.contents import iso_utc
 from .reports import SignalRun
 
-__all__ = ["SUMMARY_FORMATS", "signal_summary", "summary_document", "summary_text", "write_summary"]
-
-#: The forms of a summary: ``json`` for scripts, ``table`` for a person.
-SUMMARY_FORMATS = ("table", "json")
+__all__ = ["summary_document", "write_summary"]
 
 Flag = Callable[[str], str] | None
 
@@ -28,21 +24,7 @@ def _float(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
-def signal_summary(run: SignalRun, flag: Flag = None) -> dict[str, Any]:
-    """The summary of one signal as JSON-ready plain types.
-
-    Parameters
-    ----------
-    run : SignalRun
-        The signal and the observer's run on it.
-    flag : callable, optional
-        Spells parameter references in the warnings (:func:`~vibtool.errors.spell`).
-
-    Returns
-    -------
-    dict
-        The fields the module lists, in that order.
-    """
+def _signal_summary(run: SignalRun, flag: Flag = None) -> dict[str, Any]:
     s, signal = run.summary, run.signal
     recoveries = s.eta_recovery_s or (math.nan,) * len(s.eta_spans)
     spans = [
@@ -88,29 +70,12 @@ def summary_document(
     warnings: Sequence[str] = (),
     flag: Flag = None,
 ) -> dict[str, Any]:
-    """The summary of an analysis: the log, what reading it said, and each signal's figures.
-
-    Parameters
-    ----------
-    source : str or Path
-        The log as given.
-    runs : sequence of SignalRun
-        The signals, in output order.
-    warnings : sequence of str
-        What was said while reading the log (not of one signal).
-    flag : callable, optional
-        Spells parameter references.
-
-    Returns
-    -------
-    dict
-        ``{"source": ..., "warnings": [...], "signals": [...]}``, a
-        :func:`signal_summary` per signal.
-    """
+    """``{"source": ..., "warnings": [...], "signals": [...]}``: the log, what reading it
+    said (``warnings``), and each signal's figures, parameter references spelled by ``flag``."""
     return {
         "source": str(source),
         "warnings": [spell(text, flag) for text in dict.fromkeys(warnings)],
-        "signals": [signal_summary(run, flag) for run in runs],
+        "signals": [_signal_summary(run, flag) for run in runs],
     }
 
 
@@ -128,19 +93,8 @@ def _rows(rows: list[list[str]], right: set[int]) -> list[str]:
     ]
 
 
-def summary_text(document: Mapping[str, Any]) -> str:
-    """The summary as tables for a terminal: a row per signal, then a row per span of eta < 1.
-
-    Parameters
-    ----------
-    document : mapping
-        From :func:`summary_document`.
-
-    Returns
-    -------
-    str
-        Lines ending in a newline; figures to 4 significant digits (JSON has them all).
-    """
+def _summary_text(document: Mapping[str, Any]) -> str:
+    """Tables for a terminal, figures to 4 digits: a row per signal, a row per span of eta < 1."""
     signals = document["signals"]
     head = ["signal", "samples", "rate (Hz)", "span (s)", "peak index", "at (s)", "eta<1 (s)"]
     head += ["spans"]
@@ -181,28 +135,12 @@ def summary_text(document: Mapping[str, Any]) -> str:
 
 
 def write_summary(out: BinaryIO | str | Path, fmt: str, document: Mapping[str, Any]) -> None:
-    """Write the summary as JSON or as the terminal's tables.
-
-    Parameters
-    ----------
-    out : binary file, str or Path
-        A stream (left open, flushed), or a file to create.
-    fmt : str
-        One of :data:`SUMMARY_FORMATS`.
-    document : mapping
-        From :func:`summary_document`.
-
-    Raises
-    ------
-    ValueError
-        For another format.
-    """
+    """Write the :func:`summary_document` as ``json`` or a ``table`` to a stream (left open,
+    flushed) or a file."""
     if fmt == "json":
         text = json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
-    elif fmt == "table":
-        text = summary_text(document)
     else:
-        raise ValueError(f"a summary is {' or '.join(SUMMARY_FORMATS)}, not {fmt!r}")
+        text = _summary_text(document)
     if isinstance(out, (str, Path)):
         Path(out).write_bytes(text.encode("utf-8"))
         return

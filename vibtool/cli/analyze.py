@@ -237,7 +237,7 @@ def analyze(
         fail_above=fail_above,
         port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
     )
-    shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
+    shows_summary = plan.timeline_format == "table" or ("timeline" in plan.files() and terminal)
     if observer != "time":
         return _baseline(
             session, log, request, observer, baseline_opts, spectral, plan, shows_summary,
@@ -255,7 +255,7 @@ def analyze(
         )
     for note in notes:
         session.tell(f"Note: {spelled(note)}")
-    printed = "summary" in plan and plan.summary is None  # --summary: it was the output
+    printed = "summary" in plan and plan["summary"].path is None  # --summary: it was the output
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)
@@ -308,7 +308,7 @@ def _plan(
 
     return plan_outputs(
         log,
-        fmt=fmt,
+        format=fmt,
         output=output,
         extrema=extrema,
         plot=plot,
