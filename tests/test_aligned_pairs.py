@@ -23,8 +23,7 @@ from cli_helpers import STIFF_CSV, assert_clean_error, run, run_process
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vibtool.analysis.align import GAP_STEPS, MAX_RATE_RATIO, align_signals
-from vibtool.analysis.inputs import read_columns
+from vibtool.analysis.inputs import GAP_STEPS, MAX_RATE_RATIO, align_signals, read_columns
 from vibtool.baselines.passivity import passivity_observer
 from vibtool.errors import DataError, VibtoolWarning
 from vibtool.series.request import Signal, SignalRequest

@@ -259,7 +259,7 @@ def compare_log(
     The time-domain and spectral observers watch ``request.signal``, or each of
     ``signals`` (by default the ``velocity`` column); the passivity observer needs
     ``force`` and ``velocity`` (not run without them), interpolated onto a watched
-    signal's times when they are other topics (:mod:`vibtool.analysis.align`). The
+    signal's times when they are other topics (:func:`vibtool.analysis.inputs.align_signals`). The
     log is read once; each case is the one a compare of that signal alone gives.
 
     Parameters
@@ -344,8 +344,7 @@ def _read_several(
     source: str | Path, request: SignalRequest, names: Sequence[str | None], port: dict[str, Any]
 ) -> list[dict[str, Any]]:
     """Each watched signal with the port's force and velocity on its times; the log read once."""
-    from ..analysis.align import align_signals
-    from ..analysis.inputs import read_columns
+    from ..analysis.inputs import align_signals, read_columns
     from ..readers import read_signals
 
     requests = [dataclasses.replace(request, signal=n) for n in (*names, *port.values())]
