@@ -16,7 +16,7 @@ from ..errors import DataError, InputError, VibtoolWarning, arg
 from ..observer.config import ObserverConfig
 from ..observer.offline import check_samples
 from ..observer.streaming import StreamingObserver
-from ..observer.summary import Summary, SummaryBuilder
+from ..observer.summary import SummaryBuilder
 from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, StreamChunk
 from ..observer.windows import sample_period as median_period
 from ..outputs.writers import RowWriter, open_writer
@@ -49,42 +49,29 @@ class _Online:
 
     def step(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
         chunk = self.observer.process(t, y)  # first: it rejects times that do not increase
-        self._check_jitter(chunk.time)
-        if chunk.time.size:
-            self.last_t = chunk.time[-1:]
-        return chunk
-
-    def _check_jitter(self, t: np.ndarray) -> None:
-        if t.size == 0:
-            return
+        t = chunk.time
         steps = np.diff(np.concatenate((self.last_t, t)))
+        if t.size:
+            self.last_t = t[-1:]
         if not steps.size:
-            return
-        self._count_gaps(steps, t)
-        if self.jitter_warned:
-            return
-        k = int(np.argmax(np.abs(steps - self.ts)))
-        if abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
-            fix = (
-                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
-                "the log on a uniform grid"
-            )
-            warnings.warn(
-                jitter_message(
-                    "stream", f"at t = {float(t[max(k - 1, 0)])!r} s", float(steps[k]), self.ts, fix
-                ),
-                VibtoolWarning,
-                stacklevel=2,
-            )
-            self.jitter_warned = True
-
-    def _count_gaps(self, steps: np.ndarray, t: np.ndarray) -> None:
+            return chunk
         long = steps > GAP_FACTOR * self.ts
         if long.any():
             self.gaps += int(long.sum())
             k = int(np.argmax(np.where(long, steps, 0.0)))
             if steps[k] > self.largest_gap[0]:
                 self.largest_gap = (float(steps[k]), float(t[k - steps.size + t.size]))
+        k = int(np.argmax(np.abs(steps - self.ts)))
+        if not self.jitter_warned and abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
+            fix = (
+                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
+                "the log on a uniform grid"
+            )
+            at = f"at t = {float(t[max(k - 1, 0)])!r} s"
+            text = jitter_message("stream", at, float(steps[k]), self.ts, fix)
+            warnings.warn(text, VibtoolWarning, stacklevel=2)
+            self.jitter_warned = True
+        return chunk
 
     def gap_note(self) -> str | None:
         if not self.gaps:
@@ -345,8 +332,7 @@ class _StreamOut:
 
     def report(self, notes: list[str]) -> AnalysisReport:
         assert self.builder is not None
-        return AnalysisReport(_summary(self.builder, self.reader), (*self.reader.notes, *notes))
-
-
-def _summary(builder: SummaryBuilder, reader: object) -> Summary:
-    return builder.summary().with_start(start_utc(getattr(reader, "start_utc_ns", None)))
+        start = start_utc(getattr(self.reader, "start_utc_ns", None))
+        return AnalysisReport(
+            self.builder.summary().with_start(start), (*self.reader.notes, *notes)
+        )
