@@ -32,25 +32,11 @@ def config_json(config: ObserverConfig) -> str:
 
 @dataclass(frozen=True)
 class SignalConfigs:
-    """The observer's parameters by signal.
-
-    Attributes
-    ----------
-    default : ObserverConfig
-        For a signal no pattern names.
-    patterns : tuple of (str, ObserverConfig)
-        The first pattern (:func:`~vibtool.readers.patterns.matches`, in table or
-        message syntax) that names a signal gives its config.
-    """
+    """The observer's parameters by signal: the first of ``patterns`` (in table or message
+    syntax) that names a signal gives its config, else ``default``."""
 
     default: ObserverConfig
     patterns: tuple[tuple[str, ObserverConfig], ...] = ()
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.default, ObserverConfig):
-            raise ConfigError(
-                f"a survey's default config is an ObserverConfig, not {self.default!r}"
-            )
 
     @classmethod
     def of(cls, config: ObserverConfig | SignalConfigs | str | Path | None) -> SignalConfigs:

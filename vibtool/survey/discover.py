@@ -15,7 +15,7 @@ from ..errors import quote
 from ..readers import readers
 from ..readers.patterns import natural_key
 
-__all__ = ["FoundLog", "find_logs", "log_suffixes"]
+__all__ = ["FoundLog", "find_logs"]
 
 
 @dataclass(frozen=True)
@@ -26,22 +26,8 @@ class FoundLog:
     error: str | None = None
 
 
-def log_suffixes() -> tuple[str, ...]:
-    """The file suffixes of the registered readers (not their variants), in registry order."""
-    found: list[str] = []
-    for reader in readers():
-        if not reader.variant_of:
-            found += [s for s in reader.suffixes if s not in found]
-    return tuple(found)
-
-
-def _markers() -> tuple[str, ...]:
-    return tuple(r.folder_marker for r in readers() if r.folder_marker and not r.variant_of)
-
-
 def _a_folder(path: Path) -> bool:
     # a name the file system will not look up (too long) is read as a file: its reader says why
-
     try:
         return path.is_dir()
     except OSError:
@@ -89,7 +75,9 @@ def _matched(pattern: str, markers: tuple[str, ...]) -> list[Path]:
 def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()) -> list[FoundLog]:
     """Every log under ``paths`` (files, log folders, folders to search, globs), each once
     (by its real path), in natural order; none under ``exclude``."""
-    suffixes, markers = log_suffixes(), _markers()
+    own = [r for r in readers() if not r.variant_of]
+    suffixes = tuple(dict.fromkeys(s for r in own for s in r.suffixes))
+    markers = tuple(r.folder_marker for r in own if r.folder_marker)
     skip = {os.path.realpath(p) for p in exclude}
     seen: set[str] = set()
     found: list[FoundLog] = []

@@ -1,14 +1,8 @@
 """Where a survey's logs are surveyed: this process, local worker processes, or a Dask cluster.
 
-Local workers and a Dask cluster are both a :class:`concurrent.futures.Executor`
-(a :class:`~concurrent.futures.ProcessPoolExecutor`, ``Client.get_executor()``), run
-by one loop (:func:`_drive`). Local workers fork from a ``forkserver`` that has
-loaded :mod:`~vibtool.survey.warm`, get no more logs than there are workers,
-largest first, and stay for the next survey of this process. A worker that dies
-breaks the pool: the logs in flight are tried once more, each in a worker of its
-own, so that a second death is that log's. Dask retries a log whose worker died
-itself (``distributed.scheduler.allowed-failures``), then raises ``KilledWorker``.
-Either way the log's rows say so.
+Local workers and a Dask cluster are both a :class:`concurrent.futures.Executor`, run by
+one loop (:func:`_drive`); docs/survey.md ("In parallel") says how logs are handed out
+and what a worker's death means.
 """
 
 from __future__ import annotations
@@ -60,7 +54,6 @@ def _in_worker(task: LogTask) -> LogRows:
 
 
 def _size(path: str) -> int:
-    """A log's bytes: its file's, or a bag folder's files'; 0 if it cannot be seen."""
     try:
         if not os.path.isdir(path):
             return os.stat(path).st_size
@@ -87,11 +80,8 @@ def _drive(
     done: Done,
     killed: tuple[type[BaseException], ...] = (BrokenProcessPool,),
 ) -> tuple[dict[int, BaseException], list[int]]:
-    """Survey the logs ``numbers``, ``slots`` in flight at a time, into ``results``.
-
-    Returns the logs whose worker died (how: ``killed``), and those not begun
-    once the pool broke (it takes no more).
-    """
+    """Survey the logs ``numbers``, ``slots`` in flight at a time, into ``results``; the
+    logs whose worker died (how: ``killed``), and those not begun once the pool broke."""
     from_queue = deque(numbers)
     running: dict[Future, int] = {}
     deaths: dict[int, BaseException] = {}
@@ -138,7 +128,6 @@ def _stop(executor: Executor) -> None:
 
 
 def run_inline(tasks: Sequence[LogTask], done: Done) -> list[LogRows]:
-    """Each task's rows, surveyed in this process one after the other."""
     rows = []
     for task in tasks:
         rows.append(survey_log(task))
@@ -164,7 +153,6 @@ def _workers(size: int, *, kept: bool = True) -> ProcessPoolExecutor:
 
 
 def run_local(tasks: Sequence[LogTask], jobs: int, done: Done) -> list[LogRows]:
-    """Each task's rows, surveyed in ``jobs`` local worker processes."""
     results: dict[int, LogRows] = {}
     left = largest_first(tasks)
     suspects: list[int] = []

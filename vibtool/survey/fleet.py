@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import os
 import warnings
 from collections.abc import Callable, Iterable, Sequence
@@ -11,11 +12,12 @@ from typing import Any
 
 from ..errors import ConfigError, InputError, VibtoolWarning, arg, quote
 from ..observer.config import ObserverConfig
+from ..readers.patterns import natural_key
 from ..series.request import SignalRequest
 from .configs import SignalConfigs
 from .discover import find_logs
 from .executors import run_dask, run_inline, run_local
-from .rows import SurveyResult, SurveyRow
+from .rows import SurveyResult
 from .run import LogRows, LogTask, error_rows, unique_parts
 
 __all__ = ["check_timelines", "default_jobs", "survey"]
@@ -99,32 +101,28 @@ def survey(
         Signal names and patterns (``"/wrench.wrench.force.*"``, ``"F?"``); empty:
         each log's one signal, as ``analyze`` without ``--signal``.
     config : ObserverConfig, SignalConfigs, str or Path, optional
-        The observer's parameters: for every signal, by signal pattern, or a TOML or
-        JSON file; default the ``slider`` preset.
+        For every signal, by signal pattern, or a TOML or JSON file; default ``slider``.
     request : SignalRequest, optional
         How to read the logs, as for ``analyze``.
     jobs : int, optional
-        Local worker processes (default: the cores this process may use); 1 surveys
-        in this process.
+        Local worker processes (default: the cores this process may use); 1: this process.
     scheduler : str or distributed.Client, optional
         Run on a Dask cluster instead (``tcp://HOST:8786``, or a client); every
         worker must be able to read the paths (and write ``timelines``).
     timelines : str or Path, optional
-        A new or empty folder for each row's timeline CSV.
+        A new or empty folder (or ``overwrite``) for each row's timeline CSV.
     overwrite : bool
-        Whether timelines may replace files of the same name.
     exclude : iterable of str or Path
         Files and folders under ``paths`` not to survey.
     progress : callable, optional
         Called as ``progress(done, total)`` each time a log is finished.
     before_read : callable, optional
         Called with each log's path, in the process that surveys it, before it is
-        read (to fetch it, say); picklable (a module-level function) for workers.
+        read (to fetch it, say); picklable for workers.
     flag : callable, optional
         Spells the parameters that messages name; default as Python (``dedupe=True``).
     strict : bool
-        A pattern that names no signal in a log is an error row of that log, not a
-        row with ``unmatched`` set (a mixed fleet).
+        A pattern that names no signal in a log is an error row, not an ``unmatched`` one.
 
     Returns
     -------
@@ -167,7 +165,11 @@ def survey(
         before_read=before_read,
         strict=strict,
     )
-    tasks = _tasks(like, [f.path for f in found if f.error is None])
+    logs = [f.path for f in found if f.error is None]
+    tasks = [
+        dataclasses.replace(like, log=log, path=os.path.abspath(log), timeline_part=part)
+        for log, part in zip(logs, unique_parts(logs, "log"))
+    ]
     per_task = _run(tasks, jobs, scheduler, progress)
     for text in dict.fromkeys(w for one in per_task for w in one.warnings):
         warnings.warn(text, VibtoolWarning, stacklevel=2)  # a worker's, said as if here
@@ -175,19 +177,11 @@ def survey(
     for f in found:
         if f.error is not None:
             rows += error_rows(f.path, patterns, configs, f.error)
-    rows.sort(key=SurveyRow.log_key)  # stable: each log's rows stay in its order
+    rows.sort(key=lambda r: natural_key(r.log))  # stable: each log's rows stay in its order
     configs.unmatched(
         (r.signal for r in rows if r.error is None and r.unmatched is None), warn=True
     )
     return SurveyResult(tuple(r.spelled(flag) for r in rows))
-
-
-def _tasks(like: LogTask, logs: list[str]) -> list[LogTask]:
-    parts = unique_parts(logs, "log")
-    return [
-        dataclasses.replace(like, log=log, path=os.path.abspath(log), timeline_part=part)
-        for log, part in zip(logs, parts)
-    ]
 
 
 def _run(
@@ -196,13 +190,11 @@ def _run(
     scheduler: Any,
     progress: Callable[[int, int], None] | None,
 ) -> list[LogRows]:
-    finished = 0
+    finished = itertools.count(1)
 
     def done() -> None:
-        nonlocal finished
-        finished += 1
         if progress is not None:
-            progress(finished, len(tasks))
+            progress(next(finished), len(tasks))
 
     workers = min(jobs or default_jobs(), len(tasks))
     if scheduler is not None:

@@ -30,29 +30,12 @@ def _figure(value: float) -> float | None:
 
 @dataclass(frozen=True)
 class SurveyRow:
-    """What a survey found for one signal of one log (units in the names: s, Hz).
+    """What a survey found for one signal of one log: the columns of docs/survey.md.
 
-    Attributes
-    ----------
-    log, signal : str
-        The log's path as found, and the signal's name (``""``: none asked for, and
-        the log could not be read).
-    start_utc : str or None
-        ISO 8601 UTC time of the first sample, where the log knows it.
-    duration_s, samples, rate_hz, peak_index, peak_time_s, eta_min : optional
-        As ``analyze``'s summary gives them.
-    eta_below_1_s, spans, worst_recovery_s : optional
-        Time with ``eta < 1``, how many runs of it, the longest recovery of those that ended.
-    unit : str or None
-    warnings, notes : tuple of str
-        The run's warnings and caveats; how the data were read.
-    error : str or None
-        Why the log or signal could not be read or analysed (every figure is then None).
-    unmatched : str or None
-        Why a row has no figures and no error: its pattern names nothing in this log
-        while another names something (a mixed fleet; with ``strict`` an error).
-    config : str
-        The observer's parameters, as compact JSON.
+    ``signal`` is ``""`` when none was asked for and the log could not be read; an
+    ``error`` leaves every figure None; ``unmatched`` says why a row has no figures
+    and no error (its pattern names nothing in this log, another's names something);
+    ``config`` is the observer's parameters as compact JSON.
     """
 
     log: str
@@ -109,10 +92,6 @@ class SurveyRow:
             error=None if self.error is None else one(self.error),
             unmatched=None if self.unmatched is None else one(self.unmatched),
         )
-
-    def log_key(self) -> tuple:
-        """The survey's order of logs: by path, digits compared as numbers."""
-        return natural_key(self.log)
 
     def severity_key(self) -> tuple:
         """Worst first: errors, then the highest peak index, the longest time with eta < 1."""
@@ -255,20 +234,9 @@ def _remark(row: SurveyRow, width: int = 100) -> str:
 
 
 def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width: int = 32) -> str:
-    """The main figures of ``rows`` aligned for a terminal, one line each, in the order given.
-
-    Parameters
-    ----------
-    rows : sequence of SurveyRow
-        Usually :meth:`SurveyResult.worst_first`.
-    log_width, signal_width : int
-        Longest log and signal shown; longer ones keep their end, after ``…``.
-
-    Returns
-    -------
-    str
-        A header line and one line per row, each ending in a newline.
-    """
+    """The main figures of ``rows`` (usually :meth:`SurveyResult.worst_first`) aligned for a
+    terminal: a header line and one line per row; a log or signal longer than
+    ``log_width`` or ``signal_width`` keeps its end, after ``…``."""
     head = ["log", "signal", "peak", "at (s)", "eta_min", "eta<1 (s)", "spans", "recov (s)"]
     head += ["length (s)", "rate (Hz)", ""]
     lines = [head]

@@ -100,9 +100,7 @@ class LogTask:
 
 @dataclass(frozen=True)
 class LogRows:
-    """What surveying one log gives, sent back from a worker as data: its rows, and the
-    warnings that are no one row's (listing the log for the patterns, say), which the
-    survey says again where it runs; messages unspelled (parameter references kept)."""
+    """One log's rows, and the warnings no one row's (said again where the survey runs)."""
 
     rows: tuple[SurveyRow, ...]
     warnings: tuple[str, ...] = ()
@@ -126,11 +124,6 @@ def died_rows(task: LogTask, times: int) -> list[SurveyRow]:
         f"{quote('vibtool topics ' + shlex.quote(task.log), 200)}"
     )
     return error_rows(task.log, task.signals, task.configs, message)
-
-
-def _text(message: Warning | str) -> str:
-    """A warning's text with its parameter references kept."""
-    return str(message.args[0]) if isinstance(message, Warning) and message.args else str(message)
 
 
 def _order(task: LogTask, inv: LogInventory) -> list[str]:
@@ -178,11 +171,13 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
 
 
 def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
-    """The texts of vibtool's warnings in ``seen``; the others shown again."""
+    """The texts of vibtool's warnings in ``seen`` (parameter references kept); the others
+    shown again."""
     for w in seen:
         if not issubclass(w.category, VibtoolWarning):
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    return tuple(_text(w.message) for w in seen if issubclass(w.category, VibtoolWarning))
+    vibtool = [w.message for w in seen if issubclass(w.category, VibtoolWarning)]
+    return tuple(str(m.args[0]) if isinstance(m, Warning) and m.args else str(m) for m in vibtool)
 
 
 def _row(task: LogTask, name: str | None, part: str | None, read: SignalOutcome) -> SurveyRow:

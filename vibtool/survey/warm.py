@@ -1,7 +1,5 @@
-"""Imported once by the server that local survey workers fork from (and by Dask workers,
-``--preload``), so that each starts with the readers' libraries and the kernel loaded:
-pandas and pyarrow's Parquet reader cost about 0.5 s, which each worker would pay again.
-"""
+"""Loaded once by the forkserver local workers fork from, and by Dask workers (``--preload``):
+the readers' libraries (pandas, pyarrow: about 0.5 s) and the kernel, not again per worker."""
 
 from __future__ import annotations
 
