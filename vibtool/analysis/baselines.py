@@ -42,36 +42,12 @@ def analyze_passivity(
 ) -> BaselineReport:
     """Read a force and a velocity column, run the passivity observer, write its timeline.
 
-    The force and the velocity may be two topics of one message log: the force is
-    then interpolated onto the velocity's times where both have data
-    (:func:`~vibtool.analysis.inputs.read_columns`). The timeline has
-    :data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log, or ``"-"`` for stdin (read once).
-    request : SignalRequest
-        Time column and cleaning options (its ``signal`` is not used).
-    force_column, velocity_column : str
-        The force on the robot (N) and the velocity at the same port (m/s).
-    plan : OutputPlan
-        Checked by :func:`~vibtool.analysis.plan.check_baseline_plan`.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
-    velocity_floor : float, optional
-        ``v_ε`` (m/s), no damping below it (default: the module's).
-
-    Returns
-    -------
-    BaselineReport
-
-    Raises
-    ------
-    InputError
-        If a column is not given or not in the log.
-    DataError
-        If the two columns cannot be put on one time base.
+    ``force_column`` (N, on the robot) and ``velocity_column`` (m/s, at the same port)
+    may be two topics of one message log: the force is then interpolated onto the
+    velocity's times where both have data. ``velocity_floor`` is ``v_ε`` (m/s). The
+    timeline (:data:`vibtool.baselines.passivity.PASSIVITY_COLUMNS`) goes to its file
+    or to ``stdout``. InputError if a column is not given or not in the log, DataError
+    if the two cannot be put on one time base.
     """
     from ..baselines.passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
 

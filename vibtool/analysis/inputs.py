@@ -39,31 +39,13 @@ def read_columns(
     *,
     base: str | None = None,
 ) -> dict[str, Signal]:
-    """Read several signals of one log, on one time base.
+    """Read several signals of one log (``"-"``: read once), on one time base.
 
-    Parameters
-    ----------
-    source : str or Path
-        A log, or ``"-"`` (read once).
-    request : SignalRequest
-        Time column and cleaning options; its ``signal`` is replaced by each column.
-    columns : mapping of str to str or None
-        Argument name (for messages, e.g. ``"force_column"``) to column name; None
-        lets the reader choose (or say which there are).
-    base : str, optional
-        The key whose times the others are put on (:func:`align_signals`); without
-        it the signals must share their times.
-
-    Returns
-    -------
-    dict of str to Signal
-
-    Raises
-    ------
-    InputError
-        If a column is missing (the message names the argument and lists the columns).
-    DataError
-        If the signals cannot be put on one time base.
+    ``columns`` maps an argument name (for messages, ``"force_column"``) to a column
+    (None: the reader chooses, or says which there are). Without ``base`` the signals
+    must share their times; with it the others are put on ``columns[base]``'s
+    (:func:`align_signals`). InputError for a missing column (naming the argument),
+    DataError if the signals cannot be put on one time base.
     """
     # "-" is read once, into memory; a file is opened (and its errors named) per column
     stdin = open_source(source, request) if str(source) == "-" else None

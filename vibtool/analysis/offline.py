@@ -1,9 +1,6 @@
-"""An analysis of a whole log in memory, one signal or several: patterns expanded, the log
-read once, the observer run on each signal, the outputs written.
-
-With several signals the columns outputs are in long form (a first column ``signal``),
-message outputs get a channel per signal, the figure a row per signal.
-"""
+"""An analysis of a whole log in memory, one signal or several, read at once; with several
+the columns outputs are in long form (a first column ``signal``), message outputs get a
+channel per signal, the figure a row per signal."""
 
 from __future__ import annotations
 
@@ -15,7 +12,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, BinaryIO
 
 from ..errors import InputError, VibtoolWarning, arg, quote
 from ..observer.config import ObserverConfig
@@ -35,10 +32,10 @@ from .summaries import summary_document, write_summary
 
 if TYPE_CHECKING:
     from ..outputs.plotting import FigureOptions
+    from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
 __all__ = [
-    "ConfigLookup",
     "analyze_signals",
     "expand_signals",
     "judge_labels",
@@ -48,21 +45,10 @@ __all__ = [
 ]
 
 
-@runtime_checkable
-class ConfigLookup(Protocol):
-    """The observer's parameters by signal (:class:`vibtool.survey.SignalConfigs` is one)."""
-
-    def for_signal(self, signal: str) -> ObserverConfig:
-        """The config of ``signal`` (a column's name or ``/topic.field.path``)."""
-        ...
-
-
 def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
-    """Whether brackets in ``signals`` are character classes: the log is a table.
-
-    The file's first bytes are asked only when a bracket is all that could make an
-    entry a pattern; standard input counts as a message log (``velocity[elbow_joint]``).
-    """
+    """Whether brackets in ``signals`` are character classes (the log is a table): the
+    file's first bytes are asked only when a bracket is all that could make a pattern;
+    standard input is a message log (``velocity[elbow_joint]``)."""
     if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
         return str(source) != "-"
     from ..readers import open_source
@@ -76,27 +62,10 @@ def expand_signals(
 ) -> list[str | None]:
     """The signals of ``source`` that ``signals`` (names and patterns) names, in order, each once.
 
-    Parameters
-    ----------
-    source : str or Path
-        The log (``"-"``: standard input, which takes names only).
-    request : SignalRequest
-        Its ``time`` (no signal of a table) and ``ros_distro``; its ``signal`` is
-        the one signal when ``signals`` is empty.
-    signals : sequence of str
-        Names as ``--signal`` takes them, and patterns.
-
-    Returns
-    -------
-    list of str or None
-        ``[request.signal]`` when ``signals`` is empty; a name kept as given (the
-        reader says if it does not exist); a pattern's signals in natural order.
-
-    Raises
-    ------
-    InputError
-        For a pattern that names no signal (the message lists the log's), a
-        pattern with standard input, or an unreadable log.
+    ``[request.signal]`` when ``signals`` is empty; a name is kept as given (the reader
+    says if it does not exist); a pattern's signals come in natural order. InputError
+    for a pattern that names no signal (the message lists the log's), a pattern with
+    standard input, or an unreadable log.
     """
     if not signals:
         return [request.signal]
@@ -123,7 +92,7 @@ def expand_signals(
 
 
 def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:
-    """Show the recorded warnings again, as they would have been; the texts of vibtool's."""
+    """Show the recorded warnings again; the texts of vibtool's."""
     for w in seen:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     return tuple(
@@ -163,35 +132,15 @@ def observe_signals(
     source: str | Path,
     request: SignalRequest,
     signals: Sequence[str | None],
-    config: ObserverConfig | ConfigLookup,
+    config: ObserverConfig | SignalConfigs,
     unit: str | None = None,
 ) -> tuple[list[SignalRun], tuple[str, ...]]:
-    """Read ``signals`` of ``source`` at once and run the observer on each, as a run on
-    that signal alone would (the same reading, the same given or measured ``T_s``).
+    """Read ``signals`` (from :func:`expand_signals`) of ``source`` at once and run the
+    observer on each with its config, as a run on that signal alone would.
 
-    Parameters
-    ----------
-    source : str or Path
-        The log (``"-"``: standard input).
-    request : SignalRequest
-        How to read; its ``signal`` is replaced by each name.
-    signals : sequence of str or None
-        From :func:`expand_signals`.
-    config : ObserverConfig or ConfigLookup
-        One config for all, or a lookup by signal name.
-    unit : str, optional
-        The unit of a signal whose column names none.
-
-    Returns
-    -------
-    (list of SignalRun, tuple of str)
-        The runs in the order of ``signals`` (a signal read twice is kept once),
-        and what was said while reading the log (also shown, as a single run shows it).
-
-    Raises
-    ------
-    InputError, DataError, ConfigError
-        From reading the log, or the observer's input contract.
+    Returns the runs in the order of ``signals`` (a signal read twice kept once), and
+    what was said while reading the log (also shown, as a single run shows it).
+    InputError, DataError or ConfigError from reading the log or the observer.
     """
     from ..readers import read_signals
 
@@ -272,7 +221,7 @@ def judge_labels(
     labels: Sequence[Labelled],
     request: SignalRequest,
     signals: Sequence[str],
-    config: ObserverConfig | ConfigLookup,
+    config: ObserverConfig | SignalConfigs,
 ) -> dict[str, Verification]:
     """Run the observer once over each log of a labels table and judge it on its segments:
     per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
@@ -299,7 +248,7 @@ def analyze_signals(
     source: str | Path,
     request: SignalRequest,
     signals: Sequence[str],
-    config: ObserverConfig | ConfigLookup,
+    config: ObserverConfig | SignalConfigs,
     plan: OutputPlan,
     stdout: BinaryIO | None = None,
     *,
@@ -311,44 +260,30 @@ def analyze_signals(
 ) -> SignalsReport:
     """Read several signals of a log at once, run the observer on each, write what ``plan`` asks for.
 
-    The files are written atomically and together (all or none); the timeline
-    (or, with ``--summary``, the summary) goes to ``stdout`` after them when the
-    plan has no file for it (a ``table`` timeline is the summary, which the
-    caller shows). With several signals, each signal's rows, summary and caveats
-    are those of its own run.
+    The files are written atomically and together (all or none); the timeline (or,
+    with ``--summary``, the summary) goes to ``stdout`` (default ``sys.stdout.buffer``)
+    when the plan has no file for it; a ``table`` timeline is the summary, which the
+    caller shows. Each signal's rows, summary and caveats are those of its own run.
 
     Parameters
     ----------
-    source : str or Path
-        A log file of any format :func:`vibtool.read_signal` reads, or ``"-"`` for stdin.
-    request : SignalRequest
-        Time column and unit, rate, NaN policy; its ``signal`` is the one signal
-        when ``signals`` is empty.
-    signals : sequence of str
-        Names and patterns (:func:`expand_signals`).
-    config : ObserverConfig or ConfigLookup
-        One config for all signals, or a lookup by signal (``for_signal``).
+    source, request, signals, config
+        As for :func:`expand_signals` and :func:`observe_signals`.
     plan : OutputPlan
         From :func:`~vibtool.analysis.plan.plan_outputs`.
-    stdout : binary file, optional
-        Where a timeline or summary without a file goes (default ``sys.stdout.buffer``).
     calm, vibrating : sequence of str
         ``T0:T1`` segments (s) to judge each signal's run on.
     figure : FigureOptions, optional
-        How to draw the figure, if the plan has one (a row per signal).
+        How to draw the figure (a row per signal).
     flag : callable, optional
         Spells parameter references in the summary (:func:`~vibtool.errors.spell`).
     unit : str, optional
         The signals' unit where their columns name none.
 
-    Returns
-    -------
-    SignalsReport
-
     Raises
     ------
     InputError, DataError, ConfigError
-        From the patterns, reading the log, the observer's input contract, or the segments.
+        From the patterns, reading the log, the observer, or the segments.
     """
     segments = [parse_segment(text, "calm") for text in calm]
     segments += [parse_segment(text, "vibrating") for text in vibrating]

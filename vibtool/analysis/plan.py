@@ -43,8 +43,7 @@ SUMMARY = OutputKind(
 @dataclass(frozen=True)
 class OutputPlan(Plan):
     """Where an analysis's results go: a :class:`~vibtool.outputs.plan.Plan` with the roles
-    ``timeline`` (a file, a bag folder or standard output), ``extrema``, ``plot``,
-    ``merge`` (a copy of the MCAP input with vibtool's channels) and ``summary``."""
+    ``timeline``, ``extrema``, ``plot``, ``merge`` and ``summary``."""
 
     @property
     def timeline_format(self) -> str:
@@ -86,31 +85,16 @@ def plan_outputs(
     source : str
         The log (``"-"``: standard input); no output may be it.
     format : str, optional
-        Timeline format (``csv``, ``json``, ``parquet``, ``table``, ``mcap``,
-        ``rosbag2``); by default from ``output``'s suffix, a ROS 2 bag for a folder
-        (a path ending in ``/``, an existing folder, a name without suffix), and for
-        standard output ``table`` (a summary) on a terminal, else ``csv``.
-    output : str, optional
-        Timeline file or bag folder; None or ``"-"`` is stdout.
-    extrema, plot : str, optional
-        Files for the extrema (format by suffix) and the figure (png, pdf, svg).
-    overwrite : bool
-        Replace existing files.
-    stream : bool
-        The run is streamed (then no figure, MCAP, bag or merged copy).
-    terminal : bool
-        Whether stdout is a terminal.
-    merge_into : str, optional
-        A ``.mcap`` file to write: a copy of ``source`` (MCAP) with vibtool's channels.
+        Timeline format; by default ``output``'s suffix's, a ROS 2 bag for a folder (a
+        path ending in ``/``, an existing folder, a name without suffix), and for
+        standard output ``table`` (a summary) on a ``terminal``, else ``csv``.
+    output, extrema, plot, merge_into, summary_output : str, optional
+        The timeline (None or ``"-"``: stdout), extrema, figure, copy of the MCAP
+        input with vibtool's channels, and summary (``.json``, ``.txt``) files.
+    overwrite, stream, terminal : bool
+        Replace existing files; the run is streamed; stdout is a terminal.
     summary : bool
-        Print the summary instead of the timeline: ``format`` is then its form
-        (``table``, ``json``), and a timeline is written only to ``output``.
-    summary_output : str, optional
-        A file for the summary beside the timeline: ``.json``, or ``.txt`` for the table.
-
-    Returns
-    -------
-    OutputPlan
+        Print the summary instead of the timeline (``format`` is then its form).
 
     Raises
     ------

@@ -92,36 +92,14 @@ def observe_chunks(
     warmup: int = DEFAULT_WARMUP,
     notes: list[str] | None = None,
 ) -> Generator[StreamChunk, None, None]:
-    """Run the observer over ``(t, y)`` chunks as they come, yielding timeline chunks.
+    """Run the observer over ``(t, y)`` chunks (in order, of any length) as they come.
 
-    Parameters
-    ----------
-    chunks : iterable of (ndarray, ndarray)
-        Times (s) and values, in order; chunks of any length, even 0.
-    config : ObserverConfig
-    sample_period : float, optional
-        ``T_s`` (s). If omitted, the median step of the first ``warmup`` samples (for
-        a uniformly sampled log, the ``T_s`` of the offline run).
-    warmup : int
-        Samples held back to estimate ``T_s`` when it is not given.
-    notes : list of str, optional
-        When the chunks run out, how many gaps the stream had is appended here.
-
-    Yields
-    ------
-    StreamChunk
-        Rows and the extrema decided with them; concatenated, what
-        :func:`vibtool.observe` gives for the whole signal.
-
-    Raises
-    ------
-    DataError
-        If the samples break the observer's input contract, across chunks too.
-
-    Warns
-    -----
-    VibtoolWarning
-        Once, at the first step that is not ``T_s`` (jitter).
+    ``T_s`` is ``sample_period``, or the median step of the first ``warmup`` samples
+    (for a uniformly sampled log, the offline run's). Yields each chunk's rows and the
+    extrema decided with them: concatenated, what :func:`vibtool.observe` gives for the
+    whole signal. When the chunks run out, a note on the stream's gaps is appended to
+    ``notes``. DataError if the samples break the observer's input contract, across
+    chunks too; a VibtoolWarning once, at the first step that is not ``T_s``.
     """
     online = None if sample_period is None else _Online(config, float(sample_period))
     held_t: list[np.ndarray] = []
@@ -194,26 +172,19 @@ def analyze_stream(
 ) -> AnalysisReport:
     """Stream a CSV (a path, or ``"-"`` for stdin) through the observer, in constant memory.
 
-    Rows go to the timeline file or to ``stdout`` as soon as they are computed;
-    ``stdout`` is flushed whenever the input has nothing more to read at that
-    moment. Files are moved into place together when the stream ends.
+    Rows go to the timeline file or to ``stdout`` (default ``sys.stdout.buffer``) as
+    soon as they are computed, flushed whenever the input has nothing more to read at
+    that moment; files are moved into place together when the stream ends.
 
     Parameters
     ----------
-    source : str or Path
-        A CSV file (or ``ros2 topic echo --csv`` text), or ``"-"`` for stdin.
-    request : SignalRequest
-        Which column, time unit, rate, NaN policy; not ``resample``.
-    config : ObserverConfig
-    plan : OutputPlan
-        From :func:`~vibtool.analysis.plan.plan_outputs` with ``stream=True``.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
+    source, request, config, plan
+        As for :func:`~vibtool.analysis.offline.analyze_signals` (a CSV or ``ros2 topic
+        echo --csv`` text; no ``resample``; a plan with ``stream=True``).
     warmup : int, optional
         Samples held back to measure ``T_s`` without a rate (default :data:`DEFAULT_WARMUP`).
     fail_above : float, optional
-        End the stream after the first sample whose index exceeds this (its rows
-        written and flushed; the input not read further).
+        End the stream after the first sample whose index exceeds this.
     live : LiveView, optional
         Also publish the rows, and the spans of η < 1 as they close, on this view.
     unit : str, optional
@@ -226,10 +197,8 @@ def analyze_stream(
 
     Raises
     ------
-    InputError
-        For ``request.resample``, or a source that cannot be streamed.
-    DataError
-        If the stream has no data rows, or bad samples.
+    InputError, DataError
+        For ``resample``, a source that cannot be streamed, no data rows, bad samples.
     StreamInterrupted
         On Ctrl-C after some rows.
     """

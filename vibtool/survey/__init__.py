@@ -8,21 +8,12 @@ from typing import TYPE_CHECKING, Any
 from .configs import SignalConfigs
 
 if TYPE_CHECKING:
-    from .discover import FoundLog, find_logs
+    from .discover import find_logs
     from .fleet import survey
-    from .rows import COLUMNS, SurveyResult, SurveyRow, format_table, write_rows
+    from .rows import SurveyResult, SurveyRow
 
 #: Loaded when first asked for: ``analyze`` needs only the configs (issue 19, start-up).
-_LAZY = {
-    "FoundLog": "discover",
-    "find_logs": "discover",
-    "survey": "fleet",
-    "COLUMNS": "rows",
-    "SurveyResult": "rows",
-    "SurveyRow": "rows",
-    "format_table": "rows",
-    "write_rows": "rows",
-}
+_LAZY = {"find_logs": "discover", "survey": "fleet", "SurveyResult": "rows", "SurveyRow": "rows"}
 
 
 def __getattr__(name: str) -> Any:
@@ -31,14 +22,4 @@ def __getattr__(name: str) -> Any:
     return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
 
 
-__all__ = [
-    "COLUMNS",
-    "FoundLog",
-    "SignalConfigs",
-    "SurveyResult",
-    "SurveyRow",
-    "find_logs",
-    "format_table",
-    "survey",
-    "write_rows",
-]
+__all__ = ["SignalConfigs", "SurveyResult", "SurveyRow", "find_logs", "survey"]

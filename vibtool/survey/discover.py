@@ -73,8 +73,19 @@ def _matched(pattern: str, markers: tuple[str, ...]) -> list[Path]:
 
 
 def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()) -> list[FoundLog]:
-    """Every log under ``paths`` (files, log folders, folders to search, globs), each once
-    (by its real path), in natural order; none under ``exclude``."""
+    """Every log under ``paths``, each once (by its real path), in natural order.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+        Log files, log folders, folders to search, and globs.
+    exclude : iterable of str or Path
+        Files and folders not to survey (the survey's own outputs).
+
+    Returns
+    -------
+    list of FoundLog
+    """
     own = [r for r in readers() if not r.variant_of]
     suffixes = tuple(dict.fromkeys(s for r in own for s in r.suffixes))
     markers = tuple(r.folder_marker for r in own if r.folder_marker)
