@@ -102,7 +102,7 @@ def _drive(
                     results[number] = future.result()
                 except killed as death:
                     deaths[number] = death
-                    broken = isinstance(death, BrokenProcessPool)
+                    broken = broken or isinstance(death, BrokenProcessPool)
                     continue
                 done()
     except BaseException:
