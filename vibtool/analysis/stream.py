@@ -1,62 +1,144 @@
-"""An analysis of a streamed CSV in constant memory: rows out as soon as they are known."""
+"""``analyze --stream``: a CSV through the observer in constant memory, rows out as they are known."""
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
 import sys
+import warnings
+from collections.abc import Generator, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
-from ..errors import DataError, InputError, arg
+from ..errors import DataError, InputError, VibtoolWarning, arg
 from ..observer.config import ObserverConfig
-from ..observer.summary import Summary, SummaryBuilder
+from ..observer.offline import check_samples
+from ..observer.streaming import StreamingObserver
+from ..observer.summary import SummaryBuilder
 from ..observer.timeline import EXTREMA_COLUMNS, TIMELINE_COLUMNS, StreamChunk
+from ..observer.windows import sample_period as median_period
 from ..outputs.writers import RowWriter, open_writer
 from ..series.clock import start_utc
 from ..series.request import SignalRequest
+from ..series.sampling import GAP_FACTOR, JITTER_TOLERANCE, jitter_message
 from .inputs import given_period
-from .pipeline import DEFAULT_WARMUP, observe_chunks
 from .plan import OutputPlan
 from .reports import AnalysisReport
 
 if TYPE_CHECKING:
     from ..outputs.live import LiveSignal, LiveView
 
-__all__ = ["StreamInterrupted", "analyze_stream", "first_above"]
+__all__ = ["DEFAULT_WARMUP", "StreamInterrupted", "analyze_stream", "observe_chunks"]
+
+#: Samples held back to estimate the sample period when no rate is given.
+DEFAULT_WARMUP = 256
+
+
+class _Online:
+    """A streaming observer, and what the stream's steps were (one warning on jitter, gaps)."""
+
+    def __init__(self, config: ObserverConfig, ts: float) -> None:
+        self.observer = StreamingObserver(config, ts)
+        self.ts = ts
+        self.last_t = np.empty(0)  # the previous chunk's last time, if any
+        self.jitter_warned = False
+        self.gaps = 0
+        self.largest_gap = (0.0, 0.0)  # (step, time of the sample after it), s
+
+    def step(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
+        chunk = self.observer.process(t, y)  # first: it rejects times that do not increase
+        t = chunk.time
+        steps = np.diff(np.concatenate((self.last_t, t)))
+        if t.size:
+            self.last_t = t[-1:]
+        if not steps.size:
+            return chunk
+        long = steps > GAP_FACTOR * self.ts
+        if long.any():
+            self.gaps += int(long.sum())
+            k = int(np.argmax(np.where(long, steps, 0.0)))
+            if steps[k] > self.largest_gap[0]:
+                self.largest_gap = (float(steps[k]), float(t[k - steps.size + t.size]))
+        k = int(np.argmax(np.abs(steps - self.ts)))
+        if not self.jitter_warned and abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
+            fix = (
+                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
+                "the log on a uniform grid"
+            )
+            at = f"at t = {float(t[max(k - 1, 0)])!r} s"
+            text = jitter_message("stream", at, float(steps[k]), self.ts, fix)
+            warnings.warn(text, VibtoolWarning, stacklevel=2)
+            self.jitter_warned = True
+        return chunk
+
+    def gap_note(self) -> str | None:
+        if not self.gaps:
+            return None
+        step, at = self.largest_gap
+        return (
+            f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
+            f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
+            f"({step / self.ts:.3g} T_s) before t = {at!r} s"
+        )
+
+
+def observe_chunks(
+    chunks: Iterable[tuple[np.ndarray, np.ndarray]],
+    config: ObserverConfig,
+    *,
+    sample_period: float | None = None,
+    warmup: int = DEFAULT_WARMUP,
+    notes: list[str] | None = None,
+) -> Generator[StreamChunk, None, None]:
+    """Run the observer over ``(t, y)`` chunks (in order, of any length) as they come.
+
+    ``T_s`` is ``sample_period``, or the median step of the first ``warmup`` samples
+    (for a uniformly sampled log, the offline run's). Yields each chunk's rows and the
+    extrema decided with them: concatenated, what :func:`vibtool.observe` gives for the
+    whole signal. When the chunks run out, a note on the stream's gaps is appended to
+    ``notes``. DataError if the samples break the observer's input contract, across
+    chunks too; a VibtoolWarning once, at the first step that is not ``T_s``.
+    """
+    online = None if sample_period is None else _Online(config, float(sample_period))
+    held_t: list[np.ndarray] = []
+    held_y: list[np.ndarray] = []
+    held = 0
+    for t, y in chunks:
+        t, y = check_samples(t, y)
+        if online is None:
+            held_t.append(t)
+            held_y.append(y)
+            held += t.size
+            if held < warmup:
+                continue
+            online, t, y = _start(config, held_t, held_y)
+        yield online.step(t, y)
+    if online is None and held:
+        online, t, y = _start(config, held_t, held_y)
+        yield online.step(t, y)
+    note = online.gap_note() if online is not None else None
+    if note and notes is not None:
+        notes.append(note)
+
+
+def _start(
+    config: ObserverConfig, held_t: list[np.ndarray], held_y: list[np.ndarray]
+) -> tuple[_Online, np.ndarray, np.ndarray]:
+    t, y = check_samples(np.concatenate(held_t), np.concatenate(held_y))
+    return _Online(config, median_period(t)), t, y
 
 
 class StreamInterrupted(KeyboardInterrupt):
-    """Ctrl-C ended a stream: a KeyboardInterrupt that carries what was seen until then.
-
-    Attributes
-    ----------
-    report : AnalysisReport
-        The summary of the rows written before the interrupt (no files are kept).
-    """
+    """Ctrl-C ended a stream: its ``report`` sums up the rows written before (no file is kept)."""
 
     def __init__(self, report: AnalysisReport) -> None:
         super().__init__()
         self.report = report
 
 
-def first_above(index: np.ndarray, limit: float | None) -> int | None:
-    """Position of the first value of ``index`` above ``limit``.
-
-    Parameters
-    ----------
-    index : ndarray
-        Index values, in time order.
-    limit : float or None
-        The gate (None: no gate).
-
-    Returns
-    -------
-    int or None
-        The position, or None if no value exceeds ``limit`` (or there is none).
-    """
+def _first_above(index: np.ndarray, limit: float | None) -> int | None:
     if limit is None:
         return None
     above = np.flatnonzero(np.asarray(index) > limit)
@@ -64,7 +146,6 @@ def first_above(index: np.ndarray, limit: float | None) -> int | None:
 
 
 def _head(chunk: StreamChunk, rows: int) -> StreamChunk:
-    """The chunk's first ``rows`` rows, and the extrema decided with them."""
     cut = slice(0, rows)
     return dataclasses.replace(
         chunk,
@@ -91,36 +172,21 @@ def analyze_stream(
 ) -> AnalysisReport:
     """Stream a CSV (a path, or ``"-"`` for stdin) through the observer, in constant memory.
 
-    Rows go to the timeline file or to ``stdout`` as soon as they are computed;
-    ``stdout`` is flushed whenever the input has nothing more to read at that
-    moment (not after every row while input is plentiful). Without a rate
-    (``request.rate``) the first ``warmup`` samples are held back to measure
-    ``T_s``. Files are moved into place together when the stream ends, or
-    when the gate ``fail_above`` ends it.
+    Rows go to the timeline file or to ``stdout`` (default ``sys.stdout.buffer``) as
+    soon as they are computed, flushed whenever the input has nothing more to read at
+    that moment; files are moved into place together when the stream ends.
 
     Parameters
     ----------
-    source : str or Path
-        A CSV file (or ``ros2 topic echo --csv`` text), or ``"-"`` for stdin.
-    request : SignalRequest
-        Which column, time unit, rate, NaN policy; not ``resample``.
-    config : ObserverConfig
-        The observer's parameters.
-    plan : OutputPlan
-        From :func:`~vibtool.analysis.plan.plan_outputs` with ``stream=True``.
-    stdout : binary file, optional
-        Where a timeline without a file goes (default ``sys.stdout.buffer``).
+    source, request, config, plan
+        As for :func:`~vibtool.analysis.offline.analyze_signals` (a CSV or ``ros2 topic
+        echo --csv`` text; no ``resample``; a plan with ``stream=True``).
     warmup : int, optional
-        Samples held back to measure ``T_s`` (default
-        :data:`~vibtool.analysis.pipeline.DEFAULT_WARMUP`).
+        Samples held back to measure ``T_s`` without a rate (default :data:`DEFAULT_WARMUP`).
     fail_above : float, optional
-        End the stream at the first sample whose index exceeds this, after
-        writing (and flushing) the rows up to and including it; the input is
-        not read further. The report's summary then covers those rows, so its
-        peak is that sample (``report.exceeds(fail_above)`` is true).
+        End the stream after the first sample whose index exceeds this.
     live : LiveView, optional
-        Also publish the rows as they come, and the spans of η < 1 as they close,
-        on this view's channels for the signal (left serving at the end).
+        Also publish the rows, and the spans of η < 1 as they close, on this view.
     unit : str, optional
         The signal's unit where its column names none.
 
@@ -131,14 +197,10 @@ def analyze_stream(
 
     Raises
     ------
-    InputError
-        For ``request.resample``, or a source that cannot be streamed (see
-        :func:`vibtool.readers.open_stream`).
-    DataError
-        If the stream has no data rows, or bad samples.
+    InputError, DataError
+        For ``resample``, a source that cannot be streamed, no data rows, bad samples.
     StreamInterrupted
-        On Ctrl-C (a KeyboardInterrupt) after some rows: their summary, for the
-        caller to show; no file is kept.
+        On Ctrl-C after some rows.
     """
     from ..readers import open_stream
 
@@ -164,7 +226,7 @@ def analyze_stream(
         stack.enter_context(contextlib.closing(chunks))
         try:
             for chunk in chunks:
-                stop = first_above(chunk.index, fail_above)
+                stop = _first_above(chunk.index, fail_above)
                 out.write(config, chunk if stop is None else _head(chunk, stop + 1), stop)
                 if stop is not None:
                     break
@@ -193,7 +255,9 @@ class _StreamOut:
         self.stack, self.plan, self.reader, self.live = stack, plan, reader, live
         self.temps = stack.enter_context(plan.writing())
         self.out = (
-            stack.enter_context(open(self.temps["timeline"], "wb")) if plan.timeline else stdout
+            stack.enter_context(open(self.temps["timeline"], "wb"))
+            if "timeline" in self.temps
+            else stdout
         )
         # opened at the first rows: an input refused at its header leaves stdout empty
         self.writer: RowWriter | None = None
@@ -202,7 +266,6 @@ class _StreamOut:
         self.feed: LiveSignal | None = None
 
     def write(self, config: ObserverConfig, chunk: StreamChunk, stop: int | None) -> None:
-        """One chunk's rows out (flushed at the gate or when the input waits)."""
         name = self.reader.signal_name or "value"  # known once the header has been read
         # as the offline analysis does, so that both modes say the same
         self.builder = self.builder or SummaryBuilder(
@@ -214,7 +277,7 @@ class _StreamOut:
         )  # fmt: skip
         if self.writer is None:
             self.writer = open_writer(self.plan.timeline_format, self.out, list(TIMELINE_COLUMNS))
-            if self.plan.extrema is not None:
+            if "extrema" in self.temps:
                 extrema = self.stack.enter_context(open(self.temps["extrema"], "wb"))
                 fmt = self.plan["extrema"].format
                 self.ext = open_writer(fmt, extrema, list(EXTREMA_COLUMNS))
@@ -228,7 +291,6 @@ class _StreamOut:
             self.feed.publish(chunk, start_ns=getattr(self.reader, "start_utc_ns", None))
 
     def close(self, source: str) -> None:
-        """End the live feed and the writers; DataError if no row came."""
         if self.feed is not None:
             self.feed.finish()
         if self.builder is None or self.writer is None:
@@ -238,11 +300,8 @@ class _StreamOut:
             self.ext.close()
 
     def report(self, notes: list[str]) -> AnalysisReport:
-        """The summary of the rows out so far, and the notes."""
         assert self.builder is not None
-        return AnalysisReport(_summary(self.builder, self.reader), (*self.reader.notes, *notes))
-
-
-def _summary(builder: SummaryBuilder, reader: object) -> Summary:
-    """The stream's summary, with its absolute start where the reader knows it."""
-    return builder.summary().with_start(start_utc(getattr(reader, "start_utc_ns", None)))
+        start = start_utc(getattr(self.reader, "start_utc_ns", None))
+        return AnalysisReport(
+            self.builder.summary().with_start(start), (*self.reader.notes, *notes)
+        )

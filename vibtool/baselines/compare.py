@@ -424,7 +424,7 @@ def compare_log(
         If the columns cannot be put on one time base.
     """
     from ..analysis.inputs import read_columns
-    from ..analysis.several import expand_signals
+    from ..analysis.offline import expand_signals
 
     calm_segments = _segments(calm, "calm")
     vibrating_segments = _segments(vibrating, "vibrating")
@@ -466,8 +466,7 @@ def _read_several(
     source: str | Path, request: SignalRequest, names: Sequence[str | None], port: dict[str, Any]
 ) -> list[dict[str, Any]]:
     """Each watched signal with the port's force and velocity on its times; the log read once."""
-    from ..analysis.align import align_signals
-    from ..analysis.inputs import read_columns
+    from ..analysis.inputs import align_signals, read_columns
     from ..readers import read_signals
 
     requests = [dataclasses.replace(request, signal=n) for n in (*names, *port.values())]

@@ -211,7 +211,7 @@ def analyze(
     request = log_opts.request(signal=one)
     terminal = stdout_is_terminal()
     plan = plan_outputs(
-        log, fmt=fmt, output=output, extrema=extrema, plot=plot, overwrite=force, stream=stream,
+        log, format=fmt, output=output, extrema=extrema, plot=plot, overwrite=force, stream=stream,
         terminal=terminal, merge_into=merge_into, summary=summary, summary_output=summary_output,
     )  # fmt: skip
     check_baseline_plan(
@@ -221,7 +221,7 @@ def analyze(
         fail_above=fail_above,
         port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
     )
-    shows_summary = plan.timeline_format == "table" or (plan.timeline is not None and terminal)
+    shows_summary = plan.timeline_format == "table" or ("timeline" in plan.files() and terminal)
     if observer != "time":
         from ..analysis.baselines import analyze_passivity, analyze_spectral
 
@@ -250,7 +250,7 @@ def analyze(
             session, log, request, log_opts, configs, plan, terminal, calm, vibrating, figure
         )
     _notes(session, notes)
-    printed = "summary" in plan and plan.summary is None  # --summary: it was the output
+    printed = "summary" in plan and plan["summary"].path is None  # --summary: it was the output
     if shows_summary and not printed:
         click.echo("\n".join(r.summary.to_text(flag_of) for r in reports), nl=False)
     return _status(session, reports, fail_above)

@@ -24,7 +24,7 @@ from .options import (
 )
 from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-# As the library's survey.table.FORMATS less parquet (files only), which load the
+# As the library's survey.rows.FORMATS less parquet (files only), which load the
 # survey package: `vibtool --help` must start fast.
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
@@ -125,7 +125,7 @@ def survey(
     from ..outputs.files import atomic_output, check_output_path
     from ..outputs.progress import Progress
     from ..survey import survey as run_survey
-    from ..survey.table import survey_format, write_rows
+    from ..survey.rows import survey_format, write_rows
 
     request = log_opts.request()
     config = observer_opts.configs()
