@@ -33,7 +33,8 @@ from websockets.sync.client import connect
 
 from vibtool.analysis.pipeline import observe_chunks
 from vibtool.observer.config import resolve_config
-from vibtool.outputs.channels import (
+from vibtool.outputs.live import LiveView
+from vibtool.outputs.timelines import (
     FIELDS,
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
@@ -43,7 +44,6 @@ from vibtool.outputs.channels import (
     spans_topic,
     topic_of,
 )
-from vibtool.outputs.live import LiveView
 
 #: The subprotocol foxglove-sdk's server speaks (it refuses a client that offers none).
 SUBPROTOCOL = "foxglove.sdk.v1"

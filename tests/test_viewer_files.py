@@ -22,17 +22,17 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError
-from vibtool.outputs.channels import (
+from vibtool.outputs.timelines import (
     FIELDS,
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
     SPAN_DEFINITION,
     SPAN_FIELDS,
     SPAN_TYPE,
+    SignalTimeline,
     SpanTracker,
     eta_spans,
 )
-from vibtool.outputs.timelines import SignalTimeline
 
 STIFF = (STIFF_CSV, "--signal", "velocity")
 TOPIC = "/vibtool/velocity"

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..errors import VibtoolError, number
 from ..observer.config import ObserverConfig, config_to_toml
-from ..outputs.channels import topic_of
+from ..outputs.timelines import topic_of
 from .fields import message_class
 from .ros import TICK, reliable_qos, start_node
 

@@ -13,14 +13,14 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import InputError, arg, quote
-from ..outputs.channels import (
+from ..outputs.mcapout import library_name
+from ..outputs.timelines import (
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
     float64_payloads,
     sample_metadata,
     topic_of,
 )
-from ..outputs.mcapout import library_name
 from .tracker import Output
 
 if TYPE_CHECKING:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InputError, VibtoolError
-from ..outputs.channels import FIELDS, topic_of
+from ..outputs.timelines import FIELDS, topic_of
 from ..readers.messages.rosmsg import resolve_path
 from ..readers.patterns import is_pattern
 from ..survey.configs import SignalConfigs

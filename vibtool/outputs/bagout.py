@@ -3,7 +3,7 @@
 ``ros2 bag play`` publishes only installed types, so each field of a signal's samples is
 its own ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans are
 ``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data`` =
-:data:`~vibtool.outputs.channels.SPAN_FIELDS`, its dimension labelled with their names).
+:data:`~vibtool.outputs.timelines.SPAN_FIELDS`, its dimension labelled with their names).
 Metadata version 8 (Jazzy's; version 9's QoS layout older releases may not read).
 """
 
@@ -17,8 +17,14 @@ from typing import Final, Literal
 import numpy as np
 
 from .._version import __version__
-from .channels import FIELDS, SPAN_FIELDS, field_units, float64_payloads, interleave
-from .timelines import SignalTimeline
+from .timelines import (
+    FIELDS,
+    SPAN_FIELDS,
+    SignalTimeline,
+    field_units,
+    float64_payloads,
+    interleave,
+)
 
 #: rosbag2 metadata version written (ROS 2 Jazzy's; rosbags writes 8 or 9).
 BAG_VERSION: Final[Literal[8]] = 8

@@ -12,13 +12,14 @@ import foxglove
 import numpy as np
 
 from ..errors import ConfigError, arg, quote
-from .channels import (
+from .timelines import (
     FIELDS,
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
     SPAN_DEFINITION,
     SPAN_FIELDS,
     SPAN_TYPE,
+    LogClock,
     SpanTracker,
     float64_payloads,
     rows_of,
@@ -26,7 +27,6 @@ from .channels import (
     spans_topic,
     topic_of,
 )
-from .timelines import LogClock
 
 if TYPE_CHECKING:
     from ..observer.timeline import ObserverResult, StreamChunk

@@ -1,4 +1,4 @@
-"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.channels`, ``ros2msg`` schemas and
+"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.timelines`, ``ros2msg`` schemas and
 ``cdr`` messages (profile ``ros2``) that Foxglove, PlotJuggler and rosbags decode with
 nothing installed. :class:`TimelineChannels` registers them on any ``mcap`` writer (a
 merged copy's too)."""
@@ -13,16 +13,16 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import DataError, quote
-from .channels import (
+from .timelines import (
     SAMPLE_DEFINITION,
     SAMPLE_TYPE,
     SPAN_DEFINITION,
     SPAN_TYPE,
+    SignalTimeline,
     float64_payloads,
     interleave,
     sample_metadata,
 )
-from .timelines import SignalTimeline
 
 if TYPE_CHECKING:
     from mcap.writer import Writer

@@ -8,7 +8,6 @@ keeps its ids. Indexes, statistics and summary are the writer's own; chunks are 
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
@@ -16,6 +15,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 from .._version import __version__
 from ..errors import DataError, InputError, quote
 from ..readers.messages.mcap import MAGIC
+from ..readers.messages.reader import mcap_errors
 from .mcapout import TimelineChannels, library_name
 from .timelines import SignalTimeline
 
@@ -25,20 +25,11 @@ if TYPE_CHECKING:
 __all__ = ["MAGIC", "merge_into"]
 
 
-def _decode_errors() -> tuple[type[BaseException], ...]:
-    # what mcap's stream reader raises on damaged bytes: its own errors, CRC errors
-    # (ValueError), short reads (struct, EOF), zstandard's and lz4.frame's (RuntimeError)
-    import zstandard
-    from mcap.exceptions import McapError
-
-    return (McapError, ValueError, struct.error, EOFError, zstandard.ZstdError, RuntimeError)
-
-
 def _records(handle: BinaryIO, source: str) -> Iterator[Any]:
     from mcap.stream_reader import StreamReader
 
     records = StreamReader(handle, validate_crcs=True).records
-    errors = _decode_errors()
+    errors = mcap_errors()
     while True:
         try:
             record = next(records)
@@ -92,10 +83,9 @@ class _Copy:
 def _summary(handle: BinaryIO) -> Any:
     from mcap.reader import make_reader
 
-    errors = _decode_errors()
     try:
         summary = make_reader(handle).get_summary()
-    except errors:
+    except mcap_errors():
         summary = None  # the record-by-record copy reports what is wrong
     handle.seek(0)
     return summary
