@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 
 from .._version import __version__
 from ..errors import DataError, InputError, quote
-from ..readers.messages.mcap import MAGIC
 from ..readers.messages.reader import mcap_errors
 from .mcapout import TimelineChannels, library_name
 from .timelines import SignalTimeline
