@@ -15,13 +15,18 @@ from vibtool.series.segments import Segment, parse_segment
 from vibtool.simulation.engine import simulate_run
 from vibtool.simulation.metrics import high_pass
 from vibtool.simulation.request import SimulationRequest
-from vibtool.tuning.fromlog import tune_from_signal
+from vibtool.tuning.fromlog import tune_from_logs
 from vibtool.tuning.plot import plot_log_tuning, plot_survey
 from vibtool.tuning.result import LogTuning
 from vibtool.tuning.search import REQUIRED_SEPARATION
 from vibtool.tuning.suggest import survey_signal
 
 RATE = 500.0
+
+
+def tune_from_signal(t, y, calm, vibrating, **kwargs) -> LogTuning:
+    """One log's samples tuned as ``tune --from`` tunes a log."""
+    return tune_from_logs([("", t, y, (*calm, *vibrating), None)], **kwargs)
 
 
 def synthetic(

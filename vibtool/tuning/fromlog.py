@@ -29,21 +29,6 @@ __all__ = ["tune_from_labels", "tune_from_log", "tune_from_logs"]
 DEFAULT_RECOVERY = 0.25
 
 
-def tune_from_signal(
-    time: np.ndarray,
-    value: np.ndarray,
-    calm: Sequence[Segment],
-    vibrating: Sequence[Segment],
-    *,
-    scale: float = 20.0,
-    sample_period: float | None = None,
-    recovery: float = DEFAULT_RECOVERY,
-) -> LogTuning:
-    """Tune from calm and vibrating segments of one signal's samples, as :func:`tune_from_log`."""
-    one = ("", time, value, (*calm, *vibrating), sample_period)
-    return tune_from_logs([one], scale=scale, recovery=recovery)
-
-
 #: One recording to tune from: its name in a labels table ('' for one log), its times
 #: and values, its segments (the log's times) and ``T_s`` (None: the median step).
 LogSamples = tuple[str, np.ndarray, np.ndarray, Sequence[Segment], float | None]
