@@ -1,4 +1,1 @@
-"""The paper's baselines (passivity, spectral), their figures, and ``compare`` of all three.
-
-The submodules are not imported here, so that importing one does not load the others.
-"""
+"""The paper's baselines and ``compare``; nothing imported, so one does not load the others."""

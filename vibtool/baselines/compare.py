@@ -1,8 +1,4 @@
-"""``vibtool compare``: the paper's observer beside the two baselines, on the same data.
-
-Each observer's own alarm is read with :func:`vibtool.tuning.verify.judge`, and each is
-timed in the same run, back to back (docs/baselines.md).
-"""
+"""``vibtool compare``: the paper's observer beside the two baselines (docs/baselines.md)."""
 
 from __future__ import annotations
 

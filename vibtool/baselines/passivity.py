@@ -1,9 +1,4 @@
-"""The passivity observer (PO) and its controller's (PC) damping, the baseline of ref. [11].
-
-Hannaford & Ryu, IEEE T-RA 18(1), 2002; docs/baselines.md gives the definition. Over a
-recorded log the PC is not in the loop: ``α_n`` is what the PC would apply at sample
-``n`` had it not acted before.
-"""
+"""The passivity observer (PO) and its controller's (PC) damping (Hannaford & Ryu 2002; docs/baselines.md)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,4 @@
-"""Figures of the two baselines' timelines, in the layout of the observer's figure: panels
-share the time axis, and the observer's alarm is shaded on every panel, as ``eta < 1`` is.
-"""
+"""Figures of the two baselines' timelines, laid out as the observer's, their alarm shaded."""
 
 from __future__ import annotations
 

@@ -1,9 +1,4 @@
-"""A frequency-domain stability observer (the family of the paper's ref. [19]): a sliding
-FFT's largest amplitude above a cut-off, defined in docs/baselines.md.
-
-:func:`spectral_observer` and :class:`StreamingSpectral` perform the same floating-point
-operations, so their results are equal.
-"""
+"""The sliding-FFT observer (ref. [19]'s family; docs/baselines.md), offline and streaming bit-equal."""
 
 from __future__ import annotations
 

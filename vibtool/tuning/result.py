@@ -1,6 +1,4 @@
-"""What ``tune --from`` finds (a tuning from a log's segments, or a survey of a log without
-any) and its files: the tuning (role ``output``) and the figure (``plot``), checked before
-any work and written all or nothing."""
+"""What ``tune --from`` finds (a tuning, or a survey of a log) and its files, written all or nothing."""
 
 from __future__ import annotations
 

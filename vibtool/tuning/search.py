@@ -1,6 +1,4 @@
-"""``tune --from``'s fit: the segments' samples, the narrow window and deadband that separate
-calm from vibrating index (one observer pass over the whole log each), thresholds and limits.
-"""
+"""``tune --from``'s fit: the narrow window, deadband, thresholds and limits (docs/tuning.md)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,4 @@
-"""``tune --from`` without segments: the band whose power comes and goes, and segments to try.
-
-The method is in ``docs/tuning.md`` (Without segments).
-"""
+"""``tune --from`` without segments: the band whose power comes and goes (docs/tuning.md)."""
 
 from __future__ import annotations
 

@@ -1,9 +1,4 @@
-"""Table 1 of the paper: observer parameters from the frequency band to watch.
-
-``T_w = 3 / f_l`` (eq. 2), ``T_n = 1 / (2 f_h)`` (eq. 3 at its limit),
-``L_r = T_w lambda``, ``L_f = T_w lambda / 20``, ``V_min = lambda / 2``,
-``V_max = V_min + lambda``, ``eta_min = 0.02``.
-"""
+"""Table 1 of the paper: observer parameters from the band to watch (docs/tuning.md)."""
 
 from __future__ import annotations
 
