@@ -16,7 +16,7 @@ from ..series.request import SignalRequest
 from ..series.segments import Labelled, Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .search import LabelledLog, choose, fitted_config, labelled_log, search
+from .search import LabelledLog, choose, fitted_config, search
 from .spectra import segment_spectra, vibration_bands
 from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
@@ -47,7 +47,7 @@ def _placed(logs: Sequence[LogSamples]) -> list[tuple[str, LabelledLog]]:
                 f"{name} is sampled every {number(ts)} s and {placed[0][0]} every "
                 f"{number(first)} s: a tuning is for one sample rate"
             )
-        placed.append((name, labelled_log(time, value, on_log(segments, time, ts), first)))
+        placed.append((name, LabelledLog(time, value, on_log(segments, time, ts), first)))
     return placed
 
 

@@ -37,12 +37,18 @@ class LabelledLog:
     time: np.ndarray
     value: np.ndarray
     segments: tuple[Segment, ...]
-    calm: np.ndarray
-    vibrating: np.ndarray
     sample_period: float
 
     def mask(self, seg: Segment) -> np.ndarray:
         return inside(self.time - self.time[0], seg, self.sample_period)
+
+    def of_kind(self, kind: str) -> np.ndarray:
+        """The samples of every segment of one kind."""
+        found = np.zeros(self.time.size, bool)
+        for seg in self.segments:
+            if seg.kind == kind:
+                found |= self.mask(seg)
+        return found
 
     def pieces(self, kind: str) -> list[np.ndarray]:
         return [self.value[self.mask(s)] for s in self.segments if s.kind == kind]
@@ -70,7 +76,7 @@ class LabelledLog:
             if seg.kind == kind:
                 start, end = shift(seg)
                 found |= (since >= seg.start + start) & (since <= seg.end + end)
-        return found if found.any() else (self.calm if kind == "calm" else self.vibrating)
+        return found if found.any() else self.of_kind(kind)
 
     def settled_calm(self, wide_window: float) -> np.ndarray:
         """Calm samples whose wide window lies inside their calm segment (its second half, if shorter).
@@ -82,22 +88,6 @@ class LabelledLog:
     def responding(self, wide_window: float) -> np.ndarray:
         """The vibrating segments half a wide window later, where the window is half full of them."""
         return self._shifted("vibrating", lambda seg: (wide_window / 2, wide_window / 2))
-
-
-def labelled_log(
-    time: np.ndarray, value: np.ndarray, segments: Sequence[Segment], sample_period: float
-) -> LabelledLog:
-    log = LabelledLog(
-        time,
-        value,
-        tuple(segments),
-        np.zeros(time.size, bool),
-        np.zeros(time.size, bool),
-        sample_period,
-    )
-    for seg in segments:
-        (log.calm if seg.kind == "calm" else log.vibrating)[:] |= log.mask(seg)
-    return log
 
 
 #: The calm segment's "high" index: this percentile of its raw index.
@@ -171,8 +161,8 @@ def _candidate(
         calm.append(raw[log.settled_calm(wide)])
         vib.append(raw[log.responding(wide)])
         k = result.extrema_indices()
-        calm_steps.append(_steps(log.value, k, log.calm))
-        vib_steps.append(_steps(log.value, k, log.vibrating))
+        calm_steps.append(_steps(log.value, k, log.of_kind("calm")))
+        vib_steps.append(_steps(log.value, k, log.of_kind("vibrating")))
     calm_raw, vib_raw = np.concatenate(calm), np.concatenate(vib)
     cand = Candidate(
         h,

@@ -13,7 +13,7 @@ from ..observer.config import significant
 from ..observer.windows import sample_period as median_period
 from ..series.segments import Segment, on_log
 from .result import LogSurvey
-from .search import labelled_log, least_length
+from .search import LabelledLog, least_length
 from .spectra import (
     FRAME_S,
     HUMAN_MAX_HZ,
@@ -143,7 +143,7 @@ def survey_signal(
     calm, vib = _segments(band_power, (n - n // 2) * ts, t0, least_length(ts))
     band = (low, high)
     if calm and vib:
-        log = labelled_log(time, value, on_log((*calm, *vib), time, ts), ts)
+        log = LabelledLog(time, value, on_log((*calm, *vib), time, ts), ts)
         measured = vibration_bands(
             *segment_spectra(log.pieces("calm"), log.pieces("vibrating"), rate)
         )

@@ -14,7 +14,7 @@ from ..observer.config import ObserverConfig
 from ..observer.offline import observe
 from ..observer.timeline import ObserverResult
 from ..series.segments import Segment
-from .search import LabelledLog, inside, labelled_log
+from .search import LabelledLog, inside
 
 __all__ = ["Judgement", "SegmentCheck", "Verification", "judge", "verification_lines"]
 
@@ -244,7 +244,7 @@ def grace_period(config: ObserverConfig) -> float:
 
 def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -> Verification:
     """Read one observer pass over a whole log on its segments."""
-    labelled = labelled_log(run.time, run.value, segments, run.sample_period)
+    labelled = LabelledLog(run.time, run.value, tuple(segments), run.sample_period)
     judged = judge(
         run.time,
         run.eta < 1.0,
@@ -259,7 +259,7 @@ def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -
         judged.grace_s,
         run.summary().worst_recovery_s,
         run.index_raw[labelled.settled_calm(run.config.wide_window)],
-        run.index_raw[labelled.vibrating],
+        run.index_raw[labelled.of_kind("vibrating")],
     )
 
 
