@@ -40,21 +40,18 @@ def check_period(sample_period: float) -> float:
 
 
 def passivity_damping(
-    energy: np.ndarray | float,
-    velocity: np.ndarray | float,
+    energy: np.ndarray,
+    velocity: np.ndarray,
     sample_period: float,
     velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
-) -> np.ndarray | float:
+) -> np.ndarray:
     """The PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and ``|v| >= v_ε``, else 0."""
     ts = check_period(sample_period)
     floor = _check_floor(velocity_floor)
-    e = np.asarray(energy, dtype=np.float64)
-    v = np.asarray(velocity, dtype=np.float64)
+    e, v = energy, velocity
     active = (e < 0.0) & (np.abs(v) >= floor) & (v != 0.0)
     # divide only where active: elsewhere v may be 0
-    alpha = np.zeros(np.broadcast(e, v).shape)
-    np.divide(-e, ts * (v * v), out=alpha, where=active)
-    return alpha if alpha.ndim else float(alpha)
+    return np.divide(-e, ts * (v * v), out=np.zeros(e.shape), where=active)
 
 
 class Timeline:
@@ -189,7 +186,7 @@ def passivity_observer(
     power = f * v
     # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
-    alpha = np.asarray(passivity_damping(energy, v, ts, velocity_floor))
+    alpha = passivity_damping(energy, v, ts, velocity_floor)
     return PassivityResult(t, f, v, power, energy, alpha, ts)
 
 

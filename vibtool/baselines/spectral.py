@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
+from itertools import accumulate
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -200,16 +201,6 @@ class _Spectrum:
         return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
 
 
-def _smooth(raw: list[float], beta: float) -> list[float]:
-    """``s_0 = raw_0``, ``s_n = s_{n-1} + β (raw_n - s_{n-1})``, in the streaming class's order."""
-    out = []
-    s = raw[0] if raw else 0.0
-    for r in raw:
-        s = s + beta * (r - s)
-        out.append(s)
-    return out
-
-
 def spectral_observer(
     t: np.ndarray,
     y: np.ndarray,
@@ -273,7 +264,9 @@ def spectral_observer(
             raw[n - 1 + start : n - 1 + start + peak.size] = peak
             freq[n - 1 + start : n - 1 + start + peak.size] = centre
     index = np.zeros(t.size)
-    index[n - 1 :] = _smooth(raw[n - 1 :].tolist(), float(config.smoothing))
+    beta = float(config.smoothing)
+    # s_0 = raw_0, s_n = s_{n-1} + β (raw_n - s_{n-1}): the streaming class's operations
+    index[n - 1 :] = list(accumulate(raw[n - 1 :].tolist(), lambda s, r: s + beta * (r - s)))
     return SpectralResult(t, y, raw, freq, index, config, ts)
 
 
