@@ -237,7 +237,7 @@ def scenario_case(
 def judged(
     t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
 ) -> dict[str, Any]:
-    """:class:`~vibtool.baselines.report.Outcome`'s figures: ``alarm`` judged on the segments."""
+    """:class:`Outcome`'s figures: ``alarm`` judged on the segments."""
     from ..tuning.verify import judge
 
     j = judge(t, alarm, on_log(case.segments, t, sample_period), sample_period, grace=grace)
