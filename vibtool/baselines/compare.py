@@ -25,10 +25,6 @@ if TYPE_CHECKING:
 __all__ = ["CompareReport", "compare_labels", "compare_log", "compare_scenarios"]
 
 
-#: The simulated scenarios ``compare --scenario`` accepts.
-COMPARE_SCENARIOS = ("free-move", "stiff-hold", "stiff-move")
-
-
 @dataclass(frozen=True)
 class LabelledCase:
     """Samples with segments of known behaviour (seconds from the first sample).
@@ -196,11 +192,12 @@ def scenario_case(
     """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
     from ..simulation.metrics import run_metrics
-    from ..simulation.names import SAMPLE_PERIOD
+    from ..simulation.names import CLOSED_LOOP_SCENARIOS, SAMPLE_PERIOD
     from ..simulation.request import SimulationRequest
 
-    if scenario not in COMPARE_SCENARIOS:
-        raise InputError(f"unknown scenario {scenario!r}; valid: {', '.join(COMPARE_SCENARIOS)}")
+    if scenario not in CLOSED_LOOP_SCENARIOS:
+        valid = ", ".join(CLOSED_LOOP_SCENARIOS)
+        raise InputError(f"unknown scenario {scenario!r}; valid: {valid}")
     request = SimulationRequest(
         plant, scenario, "gain", config, axis=axis, duration=duration, seed=seed, control=False
     )
@@ -536,7 +533,7 @@ def compare_scenarios(
     Parameters
     ----------
     scenarios : sequence of str
-        Each one of :data:`COMPARE_SCENARIOS`.
+        Each one of :data:`vibtool.simulation.names.CLOSED_LOOP_SCENARIOS`.
     plant : str
         The simulated plant.
     config, spectral : ObserverConfig, SpectralConfig

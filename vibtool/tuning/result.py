@@ -95,12 +95,13 @@ class LogTuning:
         if self.verification is not None:
             v = self.verification
             known = [d for d in v.delays_s if d is not None]
+            found, of = v.detected
             items.update(
                 recovery_s=self.recovery_s,
                 grace_s=v.grace_s,
                 calm_peak_index=v.calm_peak_index,
                 calm_alarm_s=v.calm_alarm_s,
-                detected_segments=f"{sum(c.passed for c in v.segments if c.segment.kind == 'vibrating')} of {len(v.delays_s)}",
+                detected_segments=f"{found} of {of}",
             )
             if known:
                 items["detection_delay_s"] = max(known)
