@@ -1,8 +1,4 @@
-"""``vibtool compare``: the paper's observer beside the two baselines, on the same data.
-
-Each observer's own alarm is read with :func:`vibtool.tuning.verify.judge`, and each is
-timed in the same run, back to back (docs/baselines.md).
-"""
+"""``vibtool compare``: the paper's observer beside the two baselines (docs/baselines.md)."""
 
 from __future__ import annotations
 
@@ -27,10 +23,6 @@ if TYPE_CHECKING:
     from .passivity import PassivityResult
 
 __all__ = ["CompareReport", "compare_labels", "compare_log", "compare_scenarios"]
-
-
-#: The simulated scenarios ``compare --scenario`` accepts.
-COMPARE_SCENARIOS = ("free-move", "stiff-hold", "stiff-move")
 
 
 @dataclass(frozen=True)
@@ -200,11 +192,12 @@ def scenario_case(
     """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
     from ..simulation.metrics import run_metrics
-    from ..simulation.names import SAMPLE_PERIOD
+    from ..simulation.names import CLOSED_LOOP_SCENARIOS, SAMPLE_PERIOD
     from ..simulation.request import SimulationRequest
 
-    if scenario not in COMPARE_SCENARIOS:
-        raise InputError(f"unknown scenario {scenario!r}; valid: {', '.join(COMPARE_SCENARIOS)}")
+    if scenario not in CLOSED_LOOP_SCENARIOS:
+        valid = ", ".join(CLOSED_LOOP_SCENARIOS)
+        raise InputError(f"unknown scenario {scenario!r}; valid: {valid}")
     request = SimulationRequest(
         plant, scenario, "gain", config, axis=axis, duration=duration, seed=seed, control=False
     )
@@ -241,7 +234,7 @@ def scenario_case(
 def judged(
     t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
 ) -> dict[str, Any]:
-    """:class:`~vibtool.baselines.report.Outcome`'s figures: ``alarm`` judged on the segments."""
+    """:class:`Outcome`'s figures: ``alarm`` judged on the segments."""
     from ..tuning.verify import judge
 
     j = judge(t, alarm, on_log(case.segments, t, sample_period), sample_period, grace=grace)
@@ -539,7 +532,7 @@ def compare_scenarios(
     Parameters
     ----------
     scenarios : sequence of str
-        Each one of :data:`COMPARE_SCENARIOS`.
+        Each one of :data:`vibtool.simulation.names.CLOSED_LOOP_SCENARIOS`.
     plant : str
         The simulated plant.
     config, spectral : ObserverConfig, SpectralConfig

@@ -1,9 +1,4 @@
-"""The passivity observer (PO) and its controller's (PC) damping, the baseline of ref. [11].
-
-Hannaford & Ryu, IEEE T-RA 18(1), 2002; docs/baselines.md gives the definition. Over a
-recorded log the PC is not in the loop: ``α_n`` is what the PC would apply at sample
-``n`` had it not acted before.
-"""
+"""The passivity observer (PO) and its controller's (PC) damping (Hannaford & Ryu 2002; docs/baselines.md)."""
 
 from __future__ import annotations
 
@@ -45,21 +40,18 @@ def check_period(sample_period: float) -> float:
 
 
 def passivity_damping(
-    energy: np.ndarray | float,
-    velocity: np.ndarray | float,
+    energy: np.ndarray,
+    velocity: np.ndarray,
     sample_period: float,
     velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
-) -> np.ndarray | float:
+) -> np.ndarray:
     """The PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and ``|v| >= v_ε``, else 0."""
     ts = check_period(sample_period)
     floor = _check_floor(velocity_floor)
-    e = np.asarray(energy, dtype=np.float64)
-    v = np.asarray(velocity, dtype=np.float64)
+    e, v = energy, velocity
     active = (e < 0.0) & (np.abs(v) >= floor) & (v != 0.0)
     # divide only where active: elsewhere v may be 0
-    alpha = np.zeros(np.broadcast(e, v).shape)
-    np.divide(-e, ts * (v * v), out=alpha, where=active)
-    return alpha if alpha.ndim else float(alpha)
+    return np.divide(-e, ts * (v * v), out=np.zeros(e.shape), where=active)
 
 
 class Timeline:
@@ -194,7 +186,7 @@ def passivity_observer(
     power = f * v
     # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
-    alpha = np.asarray(passivity_damping(energy, v, ts, velocity_floor))
+    alpha = passivity_damping(energy, v, ts, velocity_floor)
     return PassivityResult(t, f, v, power, energy, alpha, ts)
 
 

@@ -16,7 +16,7 @@ from ..series.request import SignalRequest
 from ..series.segments import Labelled, Segment, on_log, parse_segment
 from . import report
 from .result import LogSurvey, LogTuning
-from .search import LabelledLog, choose, fitted_config, labelled_log, search
+from .search import LabelledLog, choose, fitted_config, search
 from .spectra import segment_spectra, vibration_bands
 from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
@@ -27,21 +27,6 @@ __all__ = ["tune_from_labels", "tune_from_log", "tune_from_logs"]
 #: Seconds the index may take from V_sat back to V_min, unless told: a quarter of a
 #: second, so that a calm stretch is back to eta = 1 within T_w + 0.25 s of a burst.
 DEFAULT_RECOVERY = 0.25
-
-
-def tune_from_signal(
-    time: np.ndarray,
-    value: np.ndarray,
-    calm: Sequence[Segment],
-    vibrating: Sequence[Segment],
-    *,
-    scale: float = 20.0,
-    sample_period: float | None = None,
-    recovery: float = DEFAULT_RECOVERY,
-) -> LogTuning:
-    """Tune from calm and vibrating segments of one signal's samples, as :func:`tune_from_log`."""
-    one = ("", time, value, (*calm, *vibrating), sample_period)
-    return tune_from_logs([one], scale=scale, recovery=recovery)
 
 
 #: One recording to tune from: its name in a labels table ('' for one log), its times
@@ -62,7 +47,7 @@ def _placed(logs: Sequence[LogSamples]) -> list[tuple[str, LabelledLog]]:
                 f"{name} is sampled every {number(ts)} s and {placed[0][0]} every "
                 f"{number(first)} s: a tuning is for one sample rate"
             )
-        placed.append((name, labelled_log(time, value, on_log(segments, time, ts), first)))
+        placed.append((name, LabelledLog(time, value, on_log(segments, time, ts), first)))
     return placed
 
 

@@ -1,6 +1,4 @@
-"""What ``tune --from`` finds (a tuning from a log's segments, or a survey of a log without
-any) and its files: the tuning (role ``output``) and the figure (``plot``), checked before
-any work and written all or nothing."""
+"""What ``tune --from`` finds (a tuning, or a survey of a log) and its files, written all or nothing."""
 
 from __future__ import annotations
 
@@ -97,12 +95,13 @@ class LogTuning:
         if self.verification is not None:
             v = self.verification
             known = [d for d in v.delays_s if d is not None]
+            found, of = v.detected
             items.update(
                 recovery_s=self.recovery_s,
                 grace_s=v.grace_s,
                 calm_peak_index=v.calm_peak_index,
                 calm_alarm_s=v.calm_alarm_s,
-                detected_segments=f"{sum(c.passed for c in v.segments if c.segment.kind == 'vibrating')} of {len(v.delays_s)}",
+                detected_segments=f"{found} of {of}",
             )
             if known:
                 items["detection_delay_s"] = max(known)
