@@ -172,7 +172,7 @@ def test_help_shows_examples_and_units():
         (("--check", "--no-control"), "drop --no-control"),
         (("--duration", "0.2"), "--duration must be at least 1 s"),
         (("--force-limit", "inf", "--actuator-gain", "4e7"), "unstable at step"),
-        (("--v-min", "40", "--v-max", "30"), "v_min (40.0) must be smaller than v_max"),
+        (("--v-min", "40", "--v-max", "30"), "--v-min (40.0) must be smaller than --v-max"),
         (("-o", "timeline.txt"), "not a timeline format"),
     ],
 )

@@ -118,11 +118,14 @@ class ObserverConfig:
                 raise ConfigError(f"{name} must be {valid[1]}, was {value!r}")
         if self.wide_window <= self.narrow_window:
             raise ConfigError(
-                f"wide_window ({self.wide_window!r} s) must be longer than narrow_window "
-                f"({self.narrow_window!r} s)"
+                f"{arg('wide_window')} ({self.wide_window!r} s) must be longer than "
+                f"{arg('narrow_window')} ({self.narrow_window!r} s)"
             )
         if self.v_min >= self.v_max:
-            raise ConfigError(f"v_min ({self.v_min!r}) must be smaller than v_max ({self.v_max!r})")
+            raise ConfigError(
+                f"{arg('v_min')} ({self.v_min!r}) must be smaller than {arg('v_max')} "
+                f"({self.v_max!r})"
+            )
 
     def replace(self, **changes: Any) -> ObserverConfig:
         """Return a validated copy with some fields changed; None values are ignored."""
