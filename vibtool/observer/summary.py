@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 import shlex
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -91,15 +91,6 @@ class Summary:
         """The longest recovery of a span that ended (nan when none did)."""
         ended = [r for r in self.eta_recovery_s if math.isfinite(r)]
         return max(ended) if ended else math.nan
-
-    def to_dict(self) -> dict:
-        """The summary as JSON-ready plain types."""
-        data = asdict(self)
-        data["eta_spans"] = [list(span) for span in self.eta_spans]
-        data["eta_recovery_s"] = list(self.eta_recovery_s)
-        data["eta_span_min"] = list(self.eta_span_min)
-        data["caveats"] = [spell(c) for c in self.caveats]
-        return data
 
     def to_text(self, flag: Callable[[str], str] | None = None) -> str:
         """A few lines for a terminal; ``flag`` spells parameters (:func:`~vibtool.errors.spell`)."""

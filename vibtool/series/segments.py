@@ -58,10 +58,6 @@ class Segment:
         """``T0:T1`` as the user would write it, in the log's times."""
         return self.text or f"{self.start:g}:{self.end:g}"
 
-    def shifted(self, by: float) -> Segment:
-        """The same stretch ``by`` seconds later, its label in the new times."""
-        return Segment(self.start + by, self.end + by, self.kind)
-
     @property
     def duration(self) -> float:
         """Length in seconds."""

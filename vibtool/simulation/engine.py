@@ -62,8 +62,8 @@ def simulate_run(
     if request.plant == "section5":
         plant5 = section5_plant(request.plant_overrides)
         gains5 = section5_strategy(request.strategy, plant5, request.admittance_ratio)
-        observe = delayed_observer(observer, request.config, plant5.sample_period, delay)
-        columns = run_section5(plant5, gains5, observe, held, steps)
+        observe = delayed_observer(observer, request.config, plant5.sample_period, delay, held)
+        columns = run_section5(plant5, gains5, observe, steps)
         name = "section5"
     else:
         plant = axis_plant(request.plant, request.axis, **request.plant_overrides)
@@ -72,8 +72,8 @@ def simulate_run(
         else:
             arm = default_arm(request.plant, scenario).replace(**request.arm_overrides)
         gains_of = axis_strategy(request.strategy, plant, request.admittance_ratio)
-        observe = delayed_observer(observer, request.config, plant.sample_period, delay)
-        columns = run_axis(plant, arm, scenario, gains_of, observe, held, steps, request.seed)
+        observe = delayed_observer(observer, request.config, plant.sample_period, delay, held)
+        columns = run_axis(plant, arm, scenario, gains_of, observe, steps, request.seed)
         name = plant.name
     return SimulationRun(name, scenario, request.strategy, request.config, columns, held)
 

@@ -71,9 +71,14 @@ Observe = Callable[[float, float], tuple[float, float, float]]
 
 
 def delayed_observer(
-    factory: ObserverFactory | None, config: ObserverConfig, dt: float, delay: int
+    factory: ObserverFactory | None,
+    config: ObserverConfig,
+    dt: float,
+    delay: int,
+    held_eta: float | None = None,
 ) -> Observe:
-    """``(t, y) -> (index_raw, index, eta)``, the eta of ``delay`` samples before (1 before any)."""
+    """``(t, y) -> (index_raw, index, eta)``, the eta of ``delay`` samples before (1 before any),
+    or ``held_eta`` where given (the run without the controller)."""
     if factory is None:
         from ..observer.streaming import StreamingObserver
 
@@ -84,7 +89,8 @@ def delayed_observer(
     def step(t: float, y: float) -> tuple[float, float, float]:
         raw, index, eta = obs.update(t, y)
         pending.append(eta)
-        return raw, index, pending.popleft()
+        eta = pending.popleft()
+        return raw, index, eta if held_eta is None else held_eta
 
     return step
 
@@ -182,6 +188,10 @@ def section5_strategy(
     raise unknown_choice("strategy", strategy, STRATEGIES)
 
 
+def time_grid(steps: int, dt: float) -> np.ndarray:
+    return np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
+
+
 def _check_bounded(k: int, dt: float, **state: float) -> None:
     if abs(state["velocity"]) < VELOCITY_BOUND and abs(state["desired_velocity"]) < VELOCITY_BOUND:
         return
@@ -199,14 +209,13 @@ def run_axis(
     scenario: str,
     gains_of: Callable[[float], Gains],
     observe: Observe,
-    held_eta: float | None,
     steps: int,
     seed: int | None,
 ) -> dict[str, np.ndarray]:
     """The columns of one axis held by a person (for ``profile``: pushed by the force profile),
-    the observer in the loop, its eta applied unless ``held_eta`` is."""
+    the observer in the loop."""
     dt = plant.sample_period
-    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
+    time = time_grid(steps, dt)
     f_noise, v_noise, tremor = sensor_noise(plant, arm, steps, seed)
     if scenario == "profile":
         targets = (np.zeros(steps), np.zeros(steps))
@@ -225,8 +234,6 @@ def run_axis(
         f = handle_force(arm, state.axis, xr, vr, mus)
         measured = sense(state, f, fn, vn)
         raw, index, eta = observe(t, measured[1])
-        if held_eta is not None:
-            eta = held_eta
         new, applied = loop_step(plant, arm, state, f, measured, gains_of(eta), (xr, vr), mus)
         axis = state.axis
         m0, m1, vd, pos = measured[0], measured[1], new.desired_velocity, axis.position
@@ -241,19 +248,16 @@ def run_section5(
     plant: Section5Plant,
     gains_of: Callable[[float], Section5Gains],
     observe: Observe,
-    held_eta: float | None,
     steps: int,
 ) -> dict[str, np.ndarray]:
     """Fig. 7 driven by the force profile of Fig. 8, noise-free as section 5."""
     dt = plant.sample_period
-    time = np.arange(steps) * round(dt * 1e9) / 1e9  # on whole ns, as a ROS stamp
+    time = time_grid(steps, dt)
     forces = force_profile(time)
     state, x = Section5State(), 0.0
     rows: list[tuple[float, ...]] = []
     for k, (t, f) in enumerate(zip(time.tolist(), forces.tolist(), strict=True)):
         raw, index, eta = observe(t, state.velocity)
-        if held_eta is not None:
-            eta = held_eta
         controller, m, c, added = gains_of(eta)
         new = section5_step(plant, state, f, controller, m, c, added)
         # force on the robot over the step: inertia times acceleration plus its damping
