@@ -9,31 +9,28 @@ _BRACKETED = re.compile(r"[\(\[]\s*([^()\[\]]{1,16}?)\s*[\)\]]\s*$")
 # /topic.field[k] or /topic.velocity[elbow_joint]: the bracket picks an array's element
 _ELEMENT = re.compile(r"^/\S*\.\S*[^\s\[\]]\[[^\s\[\]]*\]$")
 
-# (message type suffix, field path prefix) -> unit; the first match wins. Joint states
-# are left out: a joint is revolute (rad) or prismatic (m), and the message does not say.
-_FIELDS: tuple[tuple[str, str, str], ...] = (
-    ("Wrench", "force.", "N"),
-    ("Wrench", "torque.", "N m"),
-    ("WrenchStamped", "wrench.force.", "N"),
-    ("WrenchStamped", "wrench.torque.", "N m"),
-    ("Twist", "linear.", "m/s"),
-    ("Twist", "angular.", "rad/s"),
-    ("TwistStamped", "twist.linear.", "m/s"),
-    ("TwistStamped", "twist.angular.", "rad/s"),
-    ("Accel", "linear.", "m/s^2"),
-    ("Accel", "angular.", "rad/s^2"),
-    ("AccelStamped", "accel.linear.", "m/s^2"),
-    ("AccelStamped", "accel.angular.", "rad/s^2"),
-    ("Odometry", "twist.twist.linear.", "m/s"),
-    ("Odometry", "twist.twist.angular.", "rad/s"),
-    ("Odometry", "pose.pose.position.", "m"),
-    ("Imu", "linear_acceleration.", "m/s^2"),
-    ("Imu", "angular_velocity.", "rad/s"),
-    ("PoseStamped", "pose.position.", "m"),
-    ("Pose", "position.", "m"),
-    ("Point", "", "m"),
-    ("PointStamped", "point.", "m"),
-)
+# Units of the geometry_msgs types by field path prefix (REP 103); a stamped type holds its
+# plain one in a field of its name. Joint states are left out: a joint is revolute (rad) or
+# prismatic (m), and the message does not say.
+_PLAIN: dict[str, tuple[tuple[str, str], ...]] = {
+    "Wrench": (("force.", "N"), ("torque.", "N m")),
+    "Twist": (("linear.", "m/s"), ("angular.", "rad/s")),
+    "Accel": (("linear.", "m/s^2"), ("angular.", "rad/s^2")),
+    "Pose": (("position.", "m"),),
+    "Point": (("", "m"),),
+}
+_OTHERS: dict[str, tuple[tuple[str, str], ...]] = {
+    **{
+        f"{kind}Stamped": tuple((f"{kind.lower()}.{p}", u) for p, u in units)
+        for kind, units in _PLAIN.items()
+    },
+    "Odometry": (
+        ("twist.twist.linear.", "m/s"),
+        ("twist.twist.angular.", "rad/s"),
+        ("pose.pose.position.", "m"),
+    ),
+    "Imu": (("linear_acceleration.", "m/s^2"), ("angular_velocity.", "rad/s")),
+}
 
 
 def unit_of_column(name: str) -> str | None:
@@ -80,8 +77,5 @@ def unit_of_field(msgtype: str, path: str) -> str | None:
     >>> unit_of_field("sensor_msgs/msg/JointState", "velocity[0]") is None
     True
     """
-    name = msgtype.rsplit("/", 1)[-1]
-    for kind, prefix, unit in _FIELDS:
-        if name == kind and path.startswith(prefix):
-            return unit
-    return None
+    units = {**_PLAIN, **_OTHERS}.get(msgtype.rsplit("/", 1)[-1], ())
+    return next((unit for prefix, unit in units if path.startswith(prefix)), None)

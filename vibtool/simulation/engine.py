@@ -15,7 +15,6 @@ from .report import Comparison, SimulationReport, check_tuning
 from .request import SimulationRequest, section5_plant
 from .run import (
     DEFAULT_DURATION,
-    TIMELINE_COLUMNS,
     ObserverFactory,
     SimulationRun,
     axis_strategy,
@@ -161,11 +160,11 @@ def write_outputs(
     from ..outputs.writers import write_columns
 
     plan = check_outputs(output, plot, overwrite)
-    run = report.main.timeline_run
-    columns = {name: run[name] for name in TIMELINE_COLUMNS}
+    main = report.main  # its timeline: with the controller, if that was run
+    run = main.uncontrolled if main.controlled is None else main.controlled
     plan.write(
         {
-            "timeline": lambda path: write_columns(path, plan["timeline"].format, columns),
+            "timeline": lambda path: write_columns(path, plan["timeline"].format, run.columns),
             "plot": lambda path: report.main.plot().savefig(path, format=plan["plot"].format),
         }
     )

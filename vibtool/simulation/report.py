@@ -37,11 +37,6 @@ class Comparison:
         metrics = None if self.controlled is None else run_metrics(self.controlled)
         object.__setattr__(self, "controlled_metrics", metrics)
 
-    @property
-    def timeline_run(self) -> SimulationRun:
-        """The run whose timeline is written: with the controller, if there is one."""
-        return self.controlled if self.controlled is not None else self.uncontrolled
-
     def to_dict(self) -> dict[str, Any]:
         """Both runs' metrics, JSON-ready."""
         with_ = None if self.controlled_metrics is None else self.controlled_metrics.to_dict()
