@@ -34,15 +34,14 @@ class Parameters:
     #: What a field is referred to under (``plant.mass``), the CLI spelling it as its flag
     #: (``--virtual-mass``); empty for a field of the command's own name.
     scope: ClassVar[str] = ""
-
-    def label(self) -> str:
-        return type(self).__name__
+    #: What messages call it.
+    label: ClassVar[str] = ""
 
     def ref(self, name: str) -> str:
         return arg(f"{self.scope}.{name}" if self.scope else name)
 
     def __post_init__(self) -> None:
-        what = self.label()
+        what = self.label
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if f.type in ("str", str) or value is None:
@@ -142,7 +141,8 @@ class AxisPlant(Parameters):
 
     scope = "plant"
 
-    def label(self) -> str:
+    @property
+    def label(self) -> str:  # type: ignore[override]  # named by its instance
         return f"plant {self.name}"
 
     def __post_init__(self) -> None:
@@ -179,9 +179,7 @@ class HumanArm(Parameters):
     non_negative = ("mass", "stiffness", "damping", "tremor")
 
     scope = "arm"
-
-    def label(self) -> str:
-        return "arm"
+    label = "arm"
 
 
 class AxisState(NamedTuple):
@@ -422,9 +420,7 @@ class PDController(Parameters):
 
     positive = ("gain",)
     non_negative = ("derivative_time",)
-
-    def label(self) -> str:
-        return "PD controller"
+    label = "PD controller"
 
     def blend(self, other: PDController, weight: float) -> PDController:
         w = weight
@@ -459,9 +455,7 @@ class Section5Plant(Parameters):
     non_negative = ("added_damping",)
 
     scope = "plant"
-
-    def label(self) -> str:
-        return "plant section5"
+    label = "plant section5"
 
 
 class Section5State(NamedTuple):
