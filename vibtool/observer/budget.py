@@ -21,12 +21,10 @@ def size_text(nbytes: float) -> str:
     """A byte count for a message, three digits: ``1 GiB``, ``1.5 KiB``, ``1.2e+24 bytes``."""
     value = float(nbytes)
     for unit in _UNITS:
-        if value < 1024 or unit == _UNITS[-1]:
-            break
+        if value < 1024:
+            return f"{number(value, 3)} {unit}"
         value /= 1024
-    if value >= 1024:
-        return f"{number(float(nbytes), 3)} bytes"
-    return f"{number(value, 3)} {unit}"
+    return f"{number(float(nbytes), 3)} bytes"
 
 
 def check_budget(nbytes: int | float, what: str, fix: str) -> None:
