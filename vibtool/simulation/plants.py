@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
-from ..errors import ConfigError, arg, number, quote
+from ..errors import ConfigError, arg, number
+from ..observer.config import finite_number
 from .names import PROTOTYPES, SAMPLE_PERIOD, unknown_choice
 
 T = TypeVar("T", bound="Parameters")
@@ -46,18 +46,11 @@ class Parameters:
             value = getattr(self, f.name)
             if f.type in ("str", str) or value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ConfigError(
-                    f"{what}: {self.ref(f.name)} must be a number, was {quote(value)}"
-                )
+            scoped = f"{self.scope}.{f.name}" if self.scope else f.name
             try:
-                as_float = float(value)
-            except OverflowError:  # an integer of more than 308 digits
-                as_float = math.inf
-            if not math.isfinite(as_float):
-                raise ConfigError(
-                    f"{what}: {self.ref(f.name)} must be finite, was {quote(value, 30)}"
-                )
+                as_float = finite_number(scoped, value)
+            except ConfigError as exc:
+                raise ConfigError(f"{what}: {exc.unspelled}") from None
             object.__setattr__(self, f.name, as_float)
         for names, ok, valid in (
             (self.positive, lambda x: x > 0, "> 0"),
