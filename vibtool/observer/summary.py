@@ -200,25 +200,16 @@ class SummaryBuilder:
                 self._constant = float(value[0])
             self._varies = bool(np.any(np.asarray(value) != self._constant))
         wide, v_max = self._config.wide_window, self._config.v_max
-        # times increase, so the rows past each bound are a tail: slices, not masks and copies
-        start = self._since_index(time, wide)
-        after = index_raw[start:]
-        early = index_raw[start : self._since_index(time, 3 * wide)]
+        # times increase, so the rows past each bound are a tail: slices, not masks and copies;
+        # the bounds are on time - first itself (first + bound would round)
+        since = np.searchsorted(time - self._first, (wide, 3 * wide))
+        after = index_raw[since[0] :]
+        early = index_raw[since[0] : since[1]]
         self._after += after.size
         self._above += int(np.count_nonzero(after > v_max))
         self._after_sum += float(after.sum())
         self._early += early.size
         self._early_above += int(np.count_nonzero(early > v_max))
-
-    def _since_index(self, time: np.ndarray, bound: float) -> int:
-        # the first row of increasing time with time - first >= bound (len: none)
-        k = int(np.searchsorted(time, self._first + bound))
-        # the sum rounds: step to where the difference itself crosses the bound
-        while k > 0 and time[k - 1] - self._first >= bound:
-            k -= 1
-        while k < time.size and time[k] - self._first < bound:
-            k += 1
-        return k
 
     def _add_spans(
         self, time: np.ndarray, below: np.ndarray, eta: np.ndarray, calm: np.ndarray | None
