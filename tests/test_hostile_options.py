@@ -444,7 +444,7 @@ def test_spectral_config_refuses_what_has_no_meaning(kwargs):
 @pytest.mark.parametrize(
     ("kwargs", "needle"),
     [
-        ({"seed": -1}, "seed must be >= 0"),
+        ({"seed": -1}, "seed must be a whole number >= 0"),
         ({"seed": 1.5}, "seed must be a whole number"),
         ({"duration": math.inf}, "duration must be finite"),
         ({"admittance_ratio": math.nan}, "admittance_ratio must be finite"),

@@ -70,13 +70,10 @@ class SimulationRequest:
             raise ConfigError(f"config must be an ObserverConfig, was {quote(self.config)}")
         if self.duration is not None:
             object.__setattr__(self, "duration", finite_number("duration", self.duration))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral):
-            raise ConfigError(f"{arg('seed')} must be a whole number, was {quote(self.seed)}")
-        if self.seed < 0:
-            raise ConfigError(f"{arg('seed')} must be >= 0 (numpy's seeds are), was {self.seed}")
-        delay = self.eta_delay
-        if isinstance(delay, bool) or not isinstance(delay, numbers.Integral) or delay < 0:
-            raise ConfigError(f"{arg('eta_delay')} must be a whole number >= 0, was {quote(delay)}")
+        for name in ("seed", "eta_delay"):  # numpy's seeds are >= 0
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+                raise ConfigError(f"{arg(name)} must be a whole number >= 0, was {quote(value)}")
         ratio = finite_number("admittance_ratio", self.admittance_ratio)
         if not ratio > 0:
             raise ConfigError(f"{arg('admittance_ratio')} must be > 0, was {number(ratio)}")
