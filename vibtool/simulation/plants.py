@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
-from ..errors import ConfigError, arg, number, quote
+from ..errors import ConfigError, arg, number
+from ..observer.config import finite_number
 from .names import PROTOTYPES, SAMPLE_PERIOD, unknown_choice
 
 T = TypeVar("T", bound="Parameters")
@@ -34,31 +34,23 @@ class Parameters:
     #: What a field is referred to under (``plant.mass``), the CLI spelling it as its flag
     #: (``--virtual-mass``); empty for a field of the command's own name.
     scope: ClassVar[str] = ""
-
-    def label(self) -> str:
-        return type(self).__name__
+    #: What messages call it.
+    label: ClassVar[str] = ""
 
     def ref(self, name: str) -> str:
         return arg(f"{self.scope}.{name}" if self.scope else name)
 
     def __post_init__(self) -> None:
-        what = self.label()
+        what = self.label
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if f.type in ("str", str) or value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ConfigError(
-                    f"{what}: {self.ref(f.name)} must be a number, was {quote(value)}"
-                )
+            scoped = f"{self.scope}.{f.name}" if self.scope else f.name
             try:
-                as_float = float(value)
-            except OverflowError:  # an integer of more than 308 digits
-                as_float = math.inf
-            if not math.isfinite(as_float):
-                raise ConfigError(
-                    f"{what}: {self.ref(f.name)} must be finite, was {quote(value, 30)}"
-                )
+                as_float = finite_number(scoped, value)
+            except ConfigError as exc:
+                raise ConfigError(f"{what}: {exc.unspelled}") from None
             object.__setattr__(self, f.name, as_float)
         for names, ok, valid in (
             (self.positive, lambda x: x > 0, "> 0"),
@@ -142,7 +134,8 @@ class AxisPlant(Parameters):
 
     scope = "plant"
 
-    def label(self) -> str:
+    @property
+    def label(self) -> str:  # type: ignore[override]  # named by its instance
         return f"plant {self.name}"
 
     def __post_init__(self) -> None:
@@ -179,9 +172,7 @@ class HumanArm(Parameters):
     non_negative = ("mass", "stiffness", "damping", "tremor")
 
     scope = "arm"
-
-    def label(self) -> str:
-        return "arm"
+    label = "arm"
 
 
 class AxisState(NamedTuple):
@@ -422,9 +413,7 @@ class PDController(Parameters):
 
     positive = ("gain",)
     non_negative = ("derivative_time",)
-
-    def label(self) -> str:
-        return "PD controller"
+    label = "PD controller"
 
     def blend(self, other: PDController, weight: float) -> PDController:
         w = weight
@@ -459,9 +448,7 @@ class Section5Plant(Parameters):
     non_negative = ("added_damping",)
 
     scope = "plant"
-
-    def label(self) -> str:
-        return "plant section5"
+    label = "plant section5"
 
 
 class Section5State(NamedTuple):
