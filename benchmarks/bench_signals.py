@@ -96,7 +96,7 @@ from pathlib import Path
 import rosbags.highlevel
 from vibtool.readers.messages.rosbag import open_rosbags
 start = time.perf_counter()
-with open_rosbags([Path(sys.argv[1])], sys.argv[1], None) as reader:
+with open_rosbags(Path(sys.argv[1]), sys.argv[1], None) as reader:
     opened = time.perf_counter() - start
 print(f"{opened:.2f}")
 """

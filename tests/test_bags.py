@@ -226,14 +226,16 @@ def test_logged_twice_needs_dedupe_with_header_times():
 # --------------------------------------------------------------------------- messy ROS 2
 
 
-def test_real_qos_mismatch_reads_every_message():
-    # rosbags alone yields 0 of these 10 messages (metadata.yaml QoS != MCAP channel QoS).
+def test_real_qos_mismatch_storage_file_reads_every_message():
+    # rosbags yields none of these 10 messages from the folder (metadata.yaml QoS != MCAP
+    # channel QoS), so the listing counts none; its storage file read directly has them all.
     folder = realdata("rosbag2/mcap/talker")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", VibtoolWarning)
-        got = read(folder, "/rosout.level")
+    assert direct([folder], "/rosout", lambda m: m.level).size == 0
     expected = direct([folder / "talker.mcap"], "/rosout", lambda m: m.level)
     assert expected.size == 10
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VibtoolWarning)
+        got = read(folder / "talker.mcap", "/rosout.level")
     np.testing.assert_array_equal(got.value, expected)
 
 
@@ -252,30 +254,6 @@ def _joint_bag(path: Path, n: int = 8) -> Path:
             for k in range(n)
         ],
     )
-
-
-def test_qos_mismatch_falls_back_to_the_storage_file_with_a_warning(tmp_path):
-    from ruamel.yaml import YAML
-
-    folder = _joint_bag(tmp_path / "qos")
-    meta_path = folder / "metadata.yaml"
-    yaml = YAML()
-    meta = yaml.load(meta_path.read_text())
-    topic = meta["rosbag2_bagfile_information"]["topics_with_message_count"][0]
-    # A QoS that the storage does not have: rosbags then matches no connection.
-    topic["topic_metadata"]["offered_qos_profiles"] = (
-        "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 1\n  deadline:\n"
-        "    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 10\n    nsec: 0\n  liveliness: 1\n"
-        "  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
-        "  avoid_ros_namespace_conventions: false"
-    )
-    with meta_path.open("w") as handle:
-        yaml.dump(meta, handle)
-    assert direct([folder], "/joint_states", lambda m: m.velocity[1]).size == 0
-    with pytest.warns(VibtoolWarning, match=r"declares 8 messages on /joint_states.*gave 0"):
-        got = read(folder, "/joint_states.velocity[elbow_joint]")
-    np.testing.assert_array_equal(got.value, 2.0 * np.arange(8))
-    assert any("directly" in n for n in got.notes)
 
 
 def test_truncated_definitions_use_the_distribution_type():
@@ -492,12 +470,13 @@ def test_cli_truncated_bag_is_one_error_line(tmp_path):
     assert str(cut) in line
 
 
-def test_file_list_mismatch_reads_the_storage_there_with_a_warning(tmp_path):
+def test_file_list_mismatch_is_a_damaged_folder(tmp_path):
     folder = _joint_bag(tmp_path / "renamed")
     (db3,) = folder.glob("*.db3")
     db3.rename(folder / "recorded_0.db3")  # metadata.yaml still lists the old name
-    with pytest.warns(VibtoolWarning, match=r"lists renamed.db3.*recorded_0.db3"):
-        got = read(folder, "/joint_states.velocity[1]")
+    with pytest.raises(InputError, match=r"renamed: its metadata.yaml lists storage files"):
+        read(folder, "/joint_states.velocity[1]")
+    got = read(folder / "recorded_0.db3", "/joint_states.velocity[1]")
     np.testing.assert_array_equal(got.value, 2.0 * np.arange(8))
 
 

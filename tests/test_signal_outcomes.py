@@ -28,7 +28,6 @@ from bag_helpers import (
     humble,
     noetic,
     stiff_messages,
-    stiff_ros2_bag,
     wrench_message,
     write_json_mcap,
     write_ros1_bag,
@@ -142,19 +141,6 @@ def _csv(path: Path) -> Path:
     return path
 
 
-def _missing_file(path: Path) -> Path:
-    """A ROS 2 folder whose metadata.yaml lists a storage file it does not hold."""
-    folder = stiff_ros2_bag(path)
-    from ruamel.yaml import YAML
-
-    meta, yaml = folder / "metadata.yaml", YAML()
-    data = yaml.load(meta.read_text())
-    data["rosbag2_bagfile_information"]["relative_file_paths"].append("gone_1.db3")
-    with meta.open("w") as handle:
-        yaml.dump(data, handle)
-    return folder
-
-
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     folder = tmp_path_factory.mktemp("outcomes")
@@ -166,7 +152,6 @@ def logs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         "ros2_mcap": write_ros2_bag(
             folder / "jit_mcap", _jitter_messages(humble(), ros1=False), storage="mcap"
         ),
-        "missing_file": _missing_file(folder / "missing"),
     }
 
 
@@ -185,7 +170,6 @@ SIGNALS = {
     "ros1": BAG,
     "ros2_sqlite3": BAG,
     "ros2_mcap": BAG,
-    "missing_file": [s for s in BAG if not s.startswith("/jit")],
 }
 
 
@@ -195,9 +179,7 @@ def test_generated_logs(logs: dict[str, Path], kind: str) -> None:
     outcomes = assert_outcomes(logs[kind], _requests(signals))
     assert any(o.error for o in outcomes) and any(o.signal for o in outcomes)
     said = [{str(w.message) for w in o.warnings} for o in outcomes]
-    if kind == "missing_file":  # the whole file's warning, every signal's
-        assert all(any("gone_1.db3" in m for m in s) for s in said)
-    elif kind != "csv":  # the irregular topic's warning, its signals' only
+    if kind != "csv":  # the irregular topic's warning, its signals' only
         for signal, messages in zip(signals, said, strict=True):
             irregular = any("irregular" in m for m in messages)
             assert irregular == signal.startswith(("/jit.wrench", "/j.v")), signal

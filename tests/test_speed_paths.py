@@ -1,7 +1,6 @@
 """The shortcuts taken for speed give what the plain ways give.
 
-* Fields of one topic read together share the checks of their times
-  (:class:`vibtool.readers.messages.reader.SharedTimes`): each signal, its
+* Fields of one topic read together: each signal, its
   notes and its warnings (every one, counted) are those of reading it alone,
   on logs whose times are regular, jittered, batched (log times repeat), all
   header stamps zero, with values that are -0.0, NaN or repeated, with
@@ -119,14 +118,6 @@ def test_shared_time_checks_give_what_one_signal_gives(
     bags: dict[tuple[str, str], Path], timing: str, kind: str, options: dict
 ) -> None:
     _agree(bags[(timing, kind)], **options)
-
-
-def test_shared_times_are_shared(bags: dict[tuple[str, str], Path]) -> None:
-    """The case the sharing is for: six fields on one time array, one check, the times shared."""
-    signals = _agree(bags[("gap", "plain values")])
-    assert len(signals) == 6
-    assert all(s.time is signals[0].time for s in signals)
-    assert len({s.value.tobytes() for s in signals}) == 6
 
 
 def test_shared_warning_filters_apply(bags: dict[tuple[str, str], Path]) -> None:

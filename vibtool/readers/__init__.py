@@ -22,6 +22,7 @@ from .base import (
     say,
     signals_of,
 )
+from .messages import DECLARED, Declared
 from .messages.files import keep_open, read_head
 from .tabular.csv import CsvReader
 from .tabular.parquet import ParquetReader
@@ -444,59 +445,24 @@ class _Deferred:
     fallback = False
     variant_of = ""
 
-    def __init__(
-        self, where: str, name: str, kind: str, suffixes: tuple[str, ...], **declared: Any
-    ):
-        self._where, self.name, self.kind, self.suffixes = where, name, kind, suffixes
-        self.magic: bytes = declared["magic"]
-        self.folder_marker: str = declared.get("folder_marker", "")
-        self._sniffed: bytes = declared.get("sniffed", self.magic)
+    def __init__(self, declared: Declared) -> None:
+        self._declared = declared
+        self.name, self.kind, self.suffixes = declared.name, declared.kind, declared.suffixes
+        self.magic, self.folder_marker = declared.magic, declared.folder_marker
 
     def sniff(self, head: bytes) -> bool:
-        return head.startswith(self._sniffed)
+        return head.startswith(self._declared.sniffed or self.magic)
 
     def __getattr__(self, attr: str) -> Any:  # what __init__ does not declare
         if "_reader" not in self.__dict__:
-            module, cls = self._where.split(":")
-            self.__dict__["_reader"] = getattr(importlib.import_module(module, __name__), cls)()
+            module, cls = self._declared.where.split(":")
+            loaded = importlib.import_module(f".messages.{module}", __name__)
+            self.__dict__["_reader"] = getattr(loaded, cls)()
         return getattr(self.__dict__["_reader"], attr)
 
 
 register(CsvReader())
 register(ParquetReader())
 register(Ros2CsvReader())
-# Their declarations are the classes' (tests/test_readers.py holds them equal).
-register(
-    cast(
-        Reader,
-        _Deferred(
-            ".messages.rosbag:Rosbag1Reader",
-            "rosbag1",
-            "ROS 1 bag",
-            (".bag",),
-            magic=b"#ROSBAG V2.0\n",
-            sniffed=b"#ROSBAG V",
-        ),
-    )
-)
-register(
-    cast(
-        Reader,
-        _Deferred(
-            ".messages.rosbag:Rosbag2Reader",
-            "rosbag2",
-            "ROS 2 bag",
-            (".db3",),
-            magic=b"SQLite format 3\x00",
-            folder_marker="metadata.yaml",
-        ),
-    )
-)
-register(
-    cast(
-        Reader,
-        _Deferred(
-            ".messages.mcap:McapReader", "mcap", "MCAP file", (".mcap",), magic=b"\x89MCAP0\r\n"
-        ),
-    )
-)
+for _declared in DECLARED:
+    register(cast(Reader, _Deferred(_declared)))

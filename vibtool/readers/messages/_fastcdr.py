@@ -14,16 +14,11 @@ from typing import Any
 
 import numpy as np
 
+from . import MCAP, ROSBAG2
 from .files import keep_open, log_file
-from .reader import DamagedLogError, cdr_errors, mcap_errors
+from .reader import DamagedLogError, is_damage
 
 __all__ = ["FastField", "fast_field"]
-
-
-#: The first bytes of every SQLite 3 database (a rosbag2 ``.db3`` file).
-SQLITE_MAGIC = b"SQLite format 3\x00"
-#: The first (and last) bytes of every MCAP file.
-MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 @dataclass(frozen=True)
@@ -45,9 +40,9 @@ def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages | None:
         with keep_open():
             handle = log_file(storage)
             head = handle.head(16)
-            if head.startswith(MCAP_MAGIC):
+            if head.startswith(MCAP.magic):
                 return _read_mcap(handle, topic, msgtype)
-        if head.startswith(SQLITE_MAGIC):
+        if head.startswith(ROSBAG2.magic):
             import apsw
 
             db = apsw.Connection(
@@ -334,23 +329,15 @@ def fast_fields(
     typestore: Any,
 ) -> list[FastField | None]:
     """Several fields of every message on ``topic``, each payload read once."""
-    # What reading and decoding raw storage raises on a damaged file: the caller then
-    # deserialises message by message, whose errors say what is wrong.
-    import apsw
-
-    declined: tuple[type[Exception], ...] = (
-        NoFastPath,
-        apsw.Error,
-        DamagedLogError,
-        *cdr_errors(),
-        *mcap_errors(),
-    )
     try:
         raw = read_raw(storage, topic, msgtype)
         if raw is None:
             return [None] * len(paths)
         return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)
-    except declined as exc:
+    except Exception as exc:
+        # a damaged file: the caller deserialises message by message, whose errors say what
+        if not (isinstance(exc, NoFastPath | DamagedLogError) or is_damage(exc)):
+            raise
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return [None] * len(paths)
 

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
-import functools
 import struct
 import warnings
 from array import array
 from collections.abc import Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, TypeVar
 
 import numpy as np
 
@@ -30,7 +29,6 @@ from ..base import (
     attempt,
     read_as,
     recorded,
-    reissue,
     say,
     shared,
     signals_of,
@@ -39,13 +37,14 @@ from ..base import (
 )
 from ..contents import LogInventory
 from ..tabular.dialects import LOG_NAMING
+from . import Declared
 from .files import keep_open, log_file
 from .rosmsg import LISTING_CHARS, cut_list, listed_item
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MessageReader", "SharedTimes"]
+__all__ = ["MessageReader"]
 
 
 _T = TypeVar("_T")
@@ -56,19 +55,35 @@ LIBRARY_TEXT_LIMIT = 80
 #: a damaged log's, which messages would otherwise quote whole.
 MAX_NAME_CHARS = 1024
 
-#: What pure-Python parsers raise when the bytes they index do not hold what they expect.
-BUILTIN_PARSE_ERRORS: tuple[type[Exception], ...] = (
+#: The libraries under the readers (storage, decoders, decompressors, YAML): what they
+#: raise while reading a log means its bytes are damaged.
+_LIBRARIES = frozenset(
+    {
+        "rosbags",
+        "mcap",
+        "mcap_ros1",
+        "mcap_ros2",
+        "mcap_protobuf",
+        "google",
+        "apsw",
+        "zstandard",
+        "backports",
+        "ruamel",
+    }
+)
+#: What pure-Python parsers (and bz2, lz4) raise when bytes do not hold what they expect.
+_PARSE_ERRORS = (
     struct.error,
     UnicodeDecodeError,
     EOFError,
     AssertionError,
-    IndexError,
-    KeyError,
+    LookupError,
     ValueError,
     TypeError,
     OverflowError,
+    OSError,
+    RuntimeError,
 )
-
 
 _NOT_YAML = (
     "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
@@ -105,9 +120,21 @@ _DAMAGE_HINTS = (
         "metadata key is missing",
         "its metadata.yaml lacks a field: fix it, or read the storage file in its folder directly",
     ),
+    (
+        "files are missing",
+        "its metadata.yaml lists storage files the folder does not hold: fix its "
+        "relative_file_paths, or read the storage file in its folder directly",
+    ),
     ("not a database", "the file is not an SQLite database (damaged, or another format)"),
     ("magic", "the file does not start like this format: it is damaged or another format"),
 )
+
+
+def is_damage(exc: BaseException) -> bool:
+    """``exc`` is what a library (or a parser) raises on bytes that are not as it expects."""
+    if isinstance(exc, VibtoolError):
+        return False
+    return isinstance(exc, _PARSE_ERRORS) or type(exc).__module__.split(".")[0] in _LIBRARIES
 
 
 def library_text(exc: BaseException) -> str:
@@ -117,7 +144,7 @@ def library_text(exc: BaseException) -> str:
 
 
 def damaged(source: str, exc: BaseException, done: int | None = None) -> DamagedLogError:
-    """An error naming ``source`` and what is wrong with it."""
+    """The one error of a library's complaint about ``source`` (``done``: messages read)."""
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
@@ -134,7 +161,6 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
 
 
 def _from_yaml(exc: BaseException) -> bool:
-    """``exc`` was raised inside ruamel.yaml (loading a metadata.yaml)."""
     tb = exc.__traceback__
     while tb is not None:
         if "ruamel" in tb.tb_frame.f_code.co_filename:
@@ -143,10 +169,19 @@ def _from_yaml(exc: BaseException) -> bool:
     return False
 
 
-def guarded(
-    items: Iterable[_T], source: str, errors: tuple[type[BaseException], ...]
-) -> Iterator[_T]:
-    """``items``, with the decoder ``errors`` raised while producing one made a :class:`DamagedLogError`."""
+@contextmanager
+def mapped(source: str) -> Iterator[None]:
+    """A library's complaint inside the block becomes :func:`damaged`'s error."""
+    try:
+        yield
+    except Exception as exc:
+        if not is_damage(exc):
+            raise
+        raise damaged(source, exc) from exc
+
+
+def guarded(items: Iterable[_T], source: str) -> Iterator[_T]:
+    """``items``, a library's complaint while producing one made :func:`damaged`'s error."""
     iterator = iter(items)
     done = 0
     while True:
@@ -154,77 +189,22 @@ def guarded(
             item = next(iterator)
         except StopIteration:
             return
-        except errors as exc:
+        except Exception as exc:
+            if not is_damage(exc):
+                raise
             raise damaged(source, exc, done) from exc
         done += 1
         yield item
 
 
-def _decompression_errors() -> list[type[Exception]]:
-    errors: list[type[Exception]] = [OSError, RuntimeError]  # bz2 and lz4 raise these
-    try:
-        import zstandard
-
-        errors.append(zstandard.ZstdError)
-    except ImportError:  # then nothing decodes zstd chunks, and nothing raises its error
-        pass
-    try:
-        from backports import zstd  # what rosbags decompresses zstd with before Python 3.14
-
-        errors.append(zstd.ZstdError)
-    except ImportError:
-        pass
-    return errors
-
-
-@functools.cache
-def rosbags_errors() -> tuple[type[Exception], ...]:
-    """What rosbags (and apsw, the decompressors under it) raise on a damaged bag or MCAP."""
-    import apsw
-    from rosbags.highlevel import AnyReaderError
-    from rosbags.rosbag1 import ReaderError as Rosbag1Error
-    from rosbags.rosbag2 import ReaderError as Rosbag2Error
-    from rosbags.serde import SerdeError
-    from rosbags.typesys import TypesysError
-
-    own = (AnyReaderError, Rosbag1Error, Rosbag2Error, SerdeError, TypesysError)
-    return (*own, apsw.Error, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
-
-
-@functools.cache
-def cdr_errors() -> tuple[type[Exception], ...]:
-    """What deserialising one message's bytes with rosbags raises when they do not fit its type."""
-    from rosbags.highlevel import AnyReaderError
-    from rosbags.serde import SerdeError
-
-    return (AnyReaderError, SerdeError, *BUILTIN_PARSE_ERRORS)
-
-
-@functools.cache
-def mcap_errors() -> tuple[type[Exception], ...]:
-    """What ``mcap`` and its message decoders (ROS 1, ROS 2, protobuf, JSON) raise on bad bytes."""
-    from google.protobuf.message import DecodeError  # type: ignore[import-untyped]
-    from mcap.exceptions import McapError
-
-    # mcap-ros1's, mcap-ros2's and mcap-protobuf's own errors derive from McapError
-    return (McapError, DecodeError, *_decompression_errors(), *BUILTIN_PARSE_ERRORS)
-
-
 _SIGNAL_FORM = "/topic.field.path"
+#: Characters of a whole message that lists topics (the CLI adds ``Error: ``).
+_MESSAGE_CHARS = 360
 
 
 def format_topics(topics: dict[str, str], budget: int = LISTING_CHARS) -> str:
     """The topics of a log for error messages."""
     return cut_list([f"{name} ({msgtype})" for name, msgtype in sorted(topics.items())], budget)
-
-
-#: Characters of a whole message that lists topics (the CLI adds ``Error: ``).
-_MESSAGE_CHARS = 360
-
-
-def _budget(source: str) -> int:
-    """What a listing may take in a message that names ``source`` twice."""
-    return max(60, LISTING_CHARS + 100 - 2 * len(source))
 
 
 def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tuple[str, str]:
@@ -233,10 +213,11 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
         raise InputError(f"{source} holds no topics (no messages), so there is no signal to read")
     if not signal:
         example = next(iter(sorted(topics)))
+        budget = max(60, LISTING_CHARS + 100 - 2 * len(source))
         raise InputError(
             f"{source} is a message log; choose the signal with {arg('signal', _SIGNAL_FORM)} "
             f"(e.g. {arg('signal', f'{example}.<field>')}; `vibtool topics {source}` lists the "
-            f"fields). Its topics are: {format_topics(topics, _budget(source))}"
+            f"fields). Its topics are: {format_topics(topics, budget)}"
         )
     text = signal.strip()
     for candidate in (text, "/" + text):
@@ -279,73 +260,20 @@ def refuse_table(source: Path | Any, kind: str) -> InputError:
     )
 
 
-def check_request(request: SignalRequest, source: str) -> None:
-    """Refuse the CSV time options, which message logs have no use for."""
-    if request.time is not None or request.rate is not None or request.time_unit != "auto":
-        raise InputError(
-            f"{source} is a message log: its times come from header.stamp or the log time "
-            f"(choose with {arg('time_source')}), so {arg('time')}, {arg('rate')} and "
-            f"{arg('time_unit')} do not apply"
-        )
-
-
 class Samples:
-    """One field of consecutive messages: log time, header stamp and value."""
+    """One field of consecutive messages: log time, header stamp (0: none) and value."""
 
     def __init__(self) -> None:
         self.log_ns = array("q")
         self.header_ns = array("q")
         self.values = array("d")
 
-    @classmethod
-    def of_arrays(
-        cls, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray
-    ) -> Samples:
-        """Samples holding these arrays as they are (no copy; several fields may share the times)."""
-        out = cls()
-        header = np.zeros_like(log_ns) if header_ns is None else header_ns
-        out._fixed = (log_ns, header, values)
-        return out
-
-    _fixed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-
-    def _unfix(self) -> None:
-        if self._fixed is not None:
-            log_ns, header_ns, values = self._fixed
-            self._fixed = None
-            self.extend(log_ns, header_ns, values)
-
-    def __len__(self) -> int:
-        return len(self._fixed[2]) if self._fixed is not None else len(self.values)
-
     def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
-        """Append one message's log time, field value and (0 if none) header stamp."""
-        self._unfix()
         self.log_ns.append(log_ns)
         self.values.append(value)
         self.header_ns.append(header_ns)
 
-    def extend(self, log_ns: np.ndarray, header_ns: np.ndarray | None, values: np.ndarray) -> None:
-        """Append many messages at once (``header_ns`` None: no header, stored as 0)."""
-        self._unfix()
-        log_ns = np.ascontiguousarray(log_ns, dtype=np.int64)
-        header = np.zeros_like(log_ns) if header_ns is None else header_ns
-        self.log_ns.frombytes(log_ns.tobytes())
-        self.header_ns.frombytes(np.ascontiguousarray(header, dtype=np.int64).tobytes())
-        self.values.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-
-    def sorted_by_log_time(self) -> Samples:
-        """A copy in log-time order (stable: equal times keep their order)."""
-        log_ns, header_ns, values = self.arrays()
-        order = np.argsort(log_ns, kind="stable")
-        out = Samples()
-        out.extend(log_ns[order], header_ns[order], values[order])
-        return out
-
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(log_ns, header_ns, values)`` as numpy arrays (views, no copy)."""
-        if self._fixed is not None:
-            return self._fixed
+    def arrays(self) -> Arrays:
         return (
             np.frombuffer(self.log_ns, dtype=np.int64),
             np.frombuffer(self.header_ns, dtype=np.int64),
@@ -353,11 +281,15 @@ class Samples:
         )
 
 
+#: ``(log_ns, header_ns, values)`` of one field's messages.
+Arrays = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
 @dataclass(frozen=True)
 class TopicSamples:
     """What reading one field of one topic gave."""
 
-    samples: Samples
+    samples: Arrays
     msgtype: str
     has_stamp: bool
     declared: int | None
@@ -416,46 +348,46 @@ def _checked_signal(
     return signal_from_frame(frame, derived, source=source, naming=LOG_NAMING)
 
 
-def build_signal(
-    samples: Samples,
-    request: SignalRequest,
-    *,
-    source: str,
-    name: str,
-    topic: str,
-    msgtype: str,
-    has_stamp: bool,
-    notes: Iterable[str] = (),
-    shared: SharedTimes | None = None,
-) -> Signal:
-    """The checked :class:`~vibtool.series.request.Signal` of collected samples."""
-    log_ns, header_ns, values = samples.arrays()
-    which, why = _time_source(request, header_ns if has_stamp else None, topic, msgtype)
+def build_signal(got: TopicSamples, request: SignalRequest, source: str, topic: str) -> Signal:
+    """The checked :class:`~vibtool.series.request.Signal` of a topic's collected field."""
+    log_ns, header_ns, values = got.samples
+    if got.declared is not None and len(log_ns) != got.declared:
+        warnings.warn(
+            f"{source}: the log declares {got.declared} messages on {topic} but {len(log_ns)} "
+            f"were read; the file may be truncated or its index out of date",
+            VibtoolWarning,
+            stacklevel=2,
+        )
+    which, why = _time_source(request, header_ns if got.has_stamp else None, topic, got.msgtype)
     t_ns = header_ns if which == "header" else log_ns
     if not len(t_ns):
         raise DataError(f"{source}: topic {topic} has no messages")
-    key = _Key(t_ns, log_ns, which, dataclasses.replace(request, signal=None))
-    done = shared.find(key) if shared is not None else None
-    if done is not None and np.isfinite(values).all():
-        signal, t_ns, log_ns, burst_note = done.like(values, name)
-        reissue(done.said)
-    else:
-        signal, t_ns, log_ns, burst_note = _checked(
-            t_ns, log_ns, values, request, source, name, topic, which, key, shared
-        )
+    kept, burst_note = _last_of_bursts(t_ns, topic) if which == "log" else (None, ())
+    if kept is not None:
+        t_ns, log_ns, values = t_ns[kept], log_ns[kept], values[kept]
+    name = request.signal or topic
+    try:
+        signal = _checked_signal((t_ns - t_ns[0]) / 1e9, values, request, source, name)
+    except DataError as exc:
+        if which != "header":
+            raise
+        # Publishers that stamp badly are common; the log time is the usual way out.
+        raise DataError(
+            f"{exc.unspelled} (times are header.stamp; {arg('time_source', 'log')} uses when each "
+            f"message was logged instead)"
+        ) from exc
     time_note = (
         # the zero itself is said once, as start_utc (vibtool.series.clock)
         f"times are {why}, in seconds since the first sample "
         f"(row numbers count messages of {topic})"
     )
-    time_name = f"{topic}.header.stamp" if which == "header" else "log_time"
     # where the first kept sample lies on the log's own clock, what viewers line up by
     first_ns = int(log_ns[0]) + round(float(signal.time[0]) * 1e9)
     return dataclasses.replace(
         signal,
-        time_name=time_name,
-        notes=(*notes, time_note, *burst_note, *signal.notes),
-        unit=unit_of_field(msgtype, name.split(".", 1)[1]) if "." in name else None,
+        time_name=f"{topic}.header.stamp" if which == "header" else "log_time",
+        notes=(*got.notes, time_note, *burst_note, *signal.notes),
+        unit=unit_of_field(got.msgtype, name.split(".", 1)[1]) if "." in name else None,
         start_utc_ns=first_ns,
         origin_ns=int(t_ns[0]),
         log_clock=_log_clock(t_ns, log_ns) if which == "header" else None,
@@ -471,105 +403,6 @@ def _log_clock(t_ns: np.ndarray, log_ns: np.ndarray) -> tuple[np.ndarray, np.nda
     ordered = seconds[order]
     first = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])  # sorted: no np.unique
     return ordered[first], np.asarray(log_ns, dtype=np.int64)[order][first]
-
-
-def _checked(
-    t_ns: np.ndarray,
-    log_ns: np.ndarray,
-    values: np.ndarray,
-    request: SignalRequest,
-    source: str,
-    name: str,
-    topic: str,
-    which: str,
-    key: _Key,
-    shared: SharedTimes | None,
-) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
-    """The checked signal (and the times kept) of one field, its checks kept in ``shared``."""
-    kept, burst_note = _last_of_bursts(t_ns, topic) if which == "log" else (None, ())
-    if kept is not None:
-        t_ns, log_ns, values = t_ns[kept], log_ns[kept], values[kept]
-    seconds = (t_ns - t_ns[0]) / 1e9
-    finite = shared is not None and bool(np.isfinite(values).all())
-    said: list[warnings.WarningMessage] = []
-    try:
-        with recorded(said) if finite else nullcontext():
-            signal = _checked_signal(seconds, values, request, source, name)
-    except DataError as exc:
-        if which != "header":
-            raise
-        # Publishers that stamp badly are common; the log time is the usual way out.
-        raise DataError(
-            f"{exc.unspelled} (times are header.stamp; {arg('time_source', 'log')} uses when each "
-            f"message was logged instead)"
-        ) from exc
-    finally:
-        reissue(said)
-    # Shared only when the checks cannot have depended on the values: all finite
-    # (so no NaN policy applied), none dropped (so no dedupe), none resampled.
-    if finite and signal.time.size == seconds.size and not request.resample:
-        assert shared is not None
-        shared.keep(key, _Checked(signal, t_ns, log_ns, burst_note, kept, tuple(said)))
-    return signal, t_ns, log_ns, burst_note
-
-
-@dataclass(frozen=True)
-class _Key:
-    """What a field's time checks depend on: its times (the arrays themselves), their source, the options."""
-
-    t_ns: np.ndarray
-    log_ns: np.ndarray
-    which: str
-    request: SignalRequest
-
-    def same(self, other: _Key) -> bool:
-        return (
-            self.t_ns is other.t_ns
-            and self.log_ns is other.log_ns
-            and self.which == other.which
-            and self.request == other.request
-        )
-
-
-@dataclass(frozen=True)
-class _Checked:
-    """One field's checked signal, which the other fields of its times can be made like."""
-
-    signal: Signal
-    t_ns: np.ndarray
-    log_ns: np.ndarray
-    burst_note: tuple[str, ...]
-    kept: np.ndarray | None  # the messages kept of bursts, None: all
-    said: tuple[warnings.WarningMessage, ...]
-
-    def like(
-        self, values: np.ndarray, name: str
-    ) -> tuple[Signal, np.ndarray, np.ndarray, tuple[str, ...]]:
-        """The signal of finite ``values`` on the same times, as the checks would make it."""
-        if self.kept is not None:
-            values = values[self.kept]
-        # as SampleBuilder makes the values: float64, -0.0 made 0.0, a new contiguous array
-        value = np.asarray(values, dtype=np.float64) + 0.0
-        signal = dataclasses.replace(self.signal, value=value, name=name)
-        return signal, self.t_ns, self.log_ns, self.burst_note
-
-
-class SharedTimes:
-    """The time checks of the signals read in one go, made once for fields that share their times."""
-
-    def __init__(self) -> None:
-        self._done: list[tuple[_Key, _Checked]] = []
-
-    def find(self, key: _Key) -> _Checked | None:
-        """The checks made on these very times, source and options, if any were kept."""
-        for known, done in self._done:
-            if known.same(key):
-                return done
-        return None
-
-    def keep(self, key: _Key, done: _Checked) -> None:
-        """Keep the checks of ``key`` for the next field on the same times."""
-        self._done.append((key, done))
 
 
 def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tuple[str, ...]]:
@@ -588,51 +421,28 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
     return last, (note,)
 
 
-def warn_partial(read: int, declared: int, topic: str, source: str) -> None:
-    """Warn when fewer (or more) messages were read than the log declares."""
-    if read != declared:
-        warnings.warn(
-            f"{source}: the log declares {declared} messages on {topic} but {read} were read; "
-            f"the file may be truncated or its index out of date",
-            VibtoolWarning,
-            stacklevel=3,
-        )
-
-
-class OpenLog(Protocol):
-    """A message log, open: its topics, and one topic's field on request."""
-
-    @property
-    def topics(self) -> dict[str, str]:
-        """Topic name to message type (or schema name)."""
-        ...
-
-    def collect_many(
-        self, fields: Sequence[tuple[str, str]], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """Fields ``(topic, field text)`` (``""``: the one numeric field) of one topic, or of
-        several if ``one_pass``: each field of every message, or the error reading it alone raises."""
-        ...
-
-
-class MessageLog(Protocol):
-    """A message log a :class:`MessageReader` has recognised, ready to open or list."""
-
-    def open(self, ros_distro: str | None) -> AbstractContextManager[OpenLog]:
-        """Open the log (types without definitions from ``ros_distro``)."""
-        ...
-
-    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing and numeric fields (``fmt``: the reader's name)."""
-        ...
-
-
 class MessageReader(BaseReader):
-    """A message-log format; subclasses say how to recognise it and what :meth:`log` it is."""
+    """A message-log format: subclasses name their :class:`Declared` and say what :meth:`log` is.
 
+    :meth:`log` gives an object with ``open(ros_distro)`` (a context giving the open log:
+    ``topics`` and ``collect_many(fields, request)``, ``one_pass`` if that reads
+    every topic in one pass) and ``inventory(fmt, ros_distro, timing=)``.
+    """
+
+    declared: ClassVar[Declared]
     stdin_refusal: ClassVar[str] = "a message log cannot be read from standard input"
 
-    def log(self, path: Path) -> MessageLog:  # pragma: no cover - every subclass says
+    def __init_subclass__(cls, declared: Declared, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.declared, cls.name, cls.kind = declared, declared.name, declared.kind
+        cls.suffixes, cls.magic = declared.suffixes, declared.magic
+        cls.folder_marker = declared.folder_marker
+
+    def sniff(self, head: bytes) -> bool:
+        """The file starts as the format's files do."""
+        return head.startswith(self.declared.sniffed or self.magic)
+
+    def log(self, path: Path) -> Any:  # pragma: no cover - every subclass says
         """What ``path`` is, ready to open; raises :class:`InputError` if it is damaged."""
         raise NotImplementedError
 
@@ -649,18 +459,20 @@ class MessageReader(BaseReader):
         if not isinstance(source, Path):
             raise InputError(self.stdin_refusal)
         name = str(source)
-        request = requests[0]
-        check_request(request, name)  # the requests differ only in the signal
+        request = requests[0]  # the requests differ only in the signal
+        if request.time is not None or request.rate is not None or request.time_unit != "auto":
+            raise InputError(
+                f"{name} is a message log: its times come from header.stamp or the log time "
+                f"(choose with {arg('time_source')}), so {arg('time')}, {arg('rate')} and "
+                f"{arg('time_unit')} do not apply"
+            )
         opening: list[warnings.WarningMessage] = []
         with keep_open(), self._explained(source), shared(opening):
-            log = self._log(source)
-            with log.open(request.ros_distro) as opened:
+            with self._log(source).open(request.ros_distro) as opened:
                 chosen = [_choose(r, opened.topics, name) for r in requests]
                 fields = [c for c, _ in chosen if not isinstance(c, Exception)]
                 collected = iter(_collect(opened, fields, request) if fields else [])
         outcomes = []
-        # fields of one topic read together share their times, and so the checks of them
-        times = SharedTimes() if len(requests) > 1 else None
         for r, (choice, said) in zip(requests, chosen):
             before = (*opening, *said)
             if isinstance(choice, Exception):
@@ -671,7 +483,7 @@ class MessageReader(BaseReader):
                 error = self._explain(got, source)
                 outcomes.append(SignalOutcome(error=error, warnings=(*before, *collecting)))
                 continue
-            build = partial(_build, got, r, name, choice[0], times)
+            build = partial(build_signal, got, r, name, choice[0])
             outcomes.append(attempt(build, (*before, *collecting)))
         return outcomes
 
@@ -691,9 +503,8 @@ class MessageReader(BaseReader):
             inv = self._log(source).inventory(self.name, ros_distro, timing=timing)
         return dataclasses.replace(inv, warnings=texts(said))
 
-    def _log(self, path: Path) -> MessageLog:
-        """:meth:`log`, after refusing a file cut off inside the magic (the libraries
-        would say only that the magic is wrong)."""
+    def _log(self, path: Path) -> Any:
+        # a file cut off inside the magic: the libraries would say only that the magic is wrong
         if self.magic and not path.is_dir():
             head = log_file(path).head(len(self.magic))
             if head != self.magic and self.magic.startswith(head):
@@ -705,7 +516,7 @@ class MessageReader(BaseReader):
         return self.log(path)
 
     def _explain(self, exc: Exception, source: Path) -> VibtoolError:
-        """``exc`` (a :class:`VibtoolError`; any other is raised), with the format read as if it is about damage."""
+        """``exc`` (a :class:`VibtoolError`; any other is raised), a damage saying how it was read."""
         if not isinstance(exc, VibtoolError):
             raise exc
         if isinstance(exc, DamagedLogError):
@@ -716,7 +527,6 @@ class MessageReader(BaseReader):
 
     @contextmanager
     def _explained(self, source: Path) -> Iterator[None]:
-        """Add to an error about damaged content which format it was read as, and why."""
         try:
             yield
         except DamagedLogError as exc:
@@ -752,7 +562,7 @@ def _choose(
 
 
 def _collect(
-    opened: OpenLog, fields: list[tuple[str, str]], request: SignalRequest
+    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
 ) -> list[tuple[TopicSamples | Exception, _Said]]:
     """Each field's samples (or error), with the warnings of collecting its topic."""
     if getattr(opened, "one_pass", False):
@@ -776,9 +586,8 @@ def _collect(
 
 
 def _collect_topic(
-    opened: OpenLog, fields: list[tuple[str, str]], request: SignalRequest
+    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
 ) -> list[tuple[TopicSamples | Exception, _Said]]:
-    """The fields of one topic collected together (or their error), with the warnings of collecting."""
     said: list[warnings.WarningMessage] = []
     items: list[TopicSamples | Exception]
     try:
@@ -787,22 +596,3 @@ def _collect_topic(
     except VibtoolError as exc:
         items = [exc] * len(fields)
     return [(item, tuple(said)) for item in items]
-
-
-def _build(
-    got: TopicSamples, request: SignalRequest, name: str, topic: str, times: SharedTimes | None
-) -> Signal:
-    """The checked signal of a topic's collected field, with the warning of a partial count."""
-    if got.declared is not None:
-        warn_partial(len(got.samples), got.declared, topic, name)
-    return build_signal(
-        got.samples,
-        request,
-        source=name,
-        name=request.signal or topic,
-        topic=topic,
-        msgtype=got.msgtype,
-        has_stamp=got.has_stamp,
-        notes=got.notes,
-        shared=times,
-    )

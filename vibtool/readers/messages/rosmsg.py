@@ -277,23 +277,35 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
 
 
 def field_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a deserialised rosbags message."""
+    """The value at ``path`` in a decoded message (rosbags', or mcap's decoders': attributes,
+    dict keys or protobuf fields); a :class:`LookupError` says what the message lacks."""
     value, holder = message, message
     for part in path:
         if isinstance(part, str):
-            holder, value = value, getattr(value, part)
-        elif isinstance(part, int):
-            if part >= len(value):
-                raise LookupError(
-                    f"index {part} is out of range: the array has {len(value)} elements"
-                )
-            value = value[part]
-        else:
-            names = list(getattr(holder, "name", None) or [])
+            child = (
+                value.get(part, _NONE) if isinstance(value, dict) else getattr(value, part, _NONE)
+            )
+            if child is _NONE:
+                raise LookupError(f"it has no field {part!r}")
+            holder, value = value, child
+            continue
+        if isinstance(part, NameKey):
+            names = list(_named(holder) or [])
             if part.name not in names:
                 raise LookupError(
                     f"{part.name!r} is not in the message's name array "
                     f"{names if names else '(empty or missing)'}"
                 )
-            value = value[names.index(part.name)]
+            part = names.index(part.name)
+        size = len(value) if hasattr(value, "__len__") and not isinstance(value, str) else 0
+        if part >= size:
+            raise LookupError(f"index {part} is out of range: the array has {size} elements")
+        value = value[part]
     return value
+
+
+_NONE = object()
+
+
+def _named(holder: Any) -> Any:
+    return holder.get("name") if isinstance(holder, dict) else getattr(holder, "name", None)
