@@ -4,7 +4,7 @@ Every check compares :func:`fast_field` with a plain loop of rosbags
 ``AnyReader`` + ``deserialize`` over the same file: on the real logs in
 ``shared/realdata`` and on logs written here with the real writers (rosbags'
 rosbag2 Writer, sqlite3 and mcap storage; mcap's Writer, chunked with each
-compression and unchunked). Where the fast path must apply (all messages of one
+compression). Where the fast path must apply (all messages of one
 layout), it must not return None.
 """
 
@@ -286,9 +286,7 @@ def write_payloads(
         kind, CompressionType.NONE
     )
     with open(path, "wb") as f:
-        writer = Writer(
-            f, chunk_size=256, compression=compression, use_chunking=kind != "mcap-unchunked"
-        )
+        writer = Writer(f, chunk_size=256, compression=compression)
         writer.start(profile="ros2", library="vibtool tests")
         schema = writer.register_schema(
             msgtype, "ros2msg", typestore.generate_msgdef(msgtype, ros_version=2)[0].encode()
@@ -300,7 +298,8 @@ def write_payloads(
     return path
 
 
-KINDS = ["rosbag2-sqlite3", "rosbag2-mcap", "mcap-zstd", "mcap-lz4", "mcap-none", "mcap-unchunked"]
+# (unchunked MCAP has no chunk index: the fast path declines it, test_mcap_index_variants)
+KINDS = ["rosbag2-sqlite3", "rosbag2-mcap", "mcap-zstd", "mcap-lz4", "mcap-none"]
 
 
 @settings(max_examples=FEW)
@@ -467,7 +466,7 @@ def test_wrench_topic_among_others_in_one_mcap(tmp_path):
             False,
         ),  # no summary
         ({"index_types": "CHUNK"}, False),  # chunk indexes without message indexes
-        ({"index_types": "MESSAGE"}, True),  # message indexes, no chunk index: read one by one
+        ({"index_types": "MESSAGE"}, False),  # message indexes, no chunk index: declined
         ({"use_statistics": False}, True),
     ],
 )

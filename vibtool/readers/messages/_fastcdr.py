@@ -135,7 +135,7 @@ def _read_mcap(f: Any, topic: str, msgtype: str) -> RawMessages | None:
     if channels is None:
         return None
     if not summary.chunk_indexes:
-        return _mcap_unchunked(f, channels)
+        return None  # no chunk index: nothing to find the topic's messages by
     raw = _mcap_chunked(f, summary, channels)
     if raw is not None and summary.statistics is not None:
         # the index must account for every message the file says the topic has
@@ -153,27 +153,6 @@ def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
         if channel.message_encoding != "cdr" or schema is None or schema.name != msgtype:
             return None
     return {c.id for c in channels} or None
-
-
-def _mcap_unchunked(f: Any, channels: set[int]) -> RawMessages | None:
-    """Messages outside chunks have no index: read them one by one with ``mcap``."""
-    from mcap.reader import SeekingReader
-
-    f.seek(0)
-    stamps: list[int] = []
-    parts: list[bytes] = []
-    reader = SeekingReader(f, record_size_limit=f.size)
-    with _gc_paused():
-        for _, channel, message in reader.iter_messages(log_time_order=False):
-            if channel.id not in channels:
-                continue
-            if parts and len(message.data) != len(parts[0]):
-                return None
-            stamps.append(message.log_time)
-            parts.append(message.data)
-    if not parts:
-        return None
-    return _in_time_order(np.array(stamps, dtype=np.int64), b"".join(parts), len(parts[0]))
 
 
 def _mcap_chunked(f: Any, summary: Any, channels: set[int]) -> RawMessages | None:

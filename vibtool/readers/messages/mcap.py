@@ -54,36 +54,35 @@ class McapInfo:
 def mcap_info(path: Path) -> McapInfo:
     """Read the summary of the MCAP file ``path`` (its messages if it has none)."""
     source = str(path)
-    topics: dict[str, str] = {}
-    encodings: dict[str, str] = {}
-    counts: dict[str, int] | None = None
-    with mapped(source):
+    with mapped(source):  # a count of a channel the summary lacks, too (a KeyError)
         summary = mcap_reader(path).get_summary()
-    if summary is None or not summary.channels:
-        # Written without a summary (or without channels in it): one pass finds them.
-        counts = {}
-        for schema, channel, _ in guarded(
-            mcap_reader(path).iter_messages(log_time_order=False), source
-        ):
-            if channel.topic not in topics:
-                topics[channel.topic] = (schema and schema.name) or channel.message_encoding
-                encodings[channel.topic] = channel.message_encoding
-            counts[channel.topic] = counts.get(channel.topic, 0) + 1
-        return _checked(McapInfo(topics, encodings, counts, indexed=False), source)
-    for channel in summary.channels.values():
-        schema = summary.schemas.get(channel.schema_id)
-        topics[channel.topic] = (schema and schema.name) or channel.message_encoding
-        encodings[channel.topic] = channel.message_encoding
-    if summary.statistics is not None:
-        counts = {t: 0 for t in topics}
-        for cid, n in summary.statistics.channel_message_counts.items():
-            if cid not in summary.channels:
+        counted: list[tuple[int, int]] = []  # messages by channel id
+        if summary is not None and summary.channels:
+            channels = {
+                c.id: (summary.schemas.get(c.schema_id), c) for c in summary.channels.values()
+            }
+            stats = summary.statistics
+            counted = list(stats.channel_message_counts.items()) if stats is not None else []
+            indexed, known = True, stats is not None
+        else:  # written without a summary (or without channels in it): one pass finds them
+            channels = {}
+            for schema, channel, _ in mcap_reader(path).iter_messages(log_time_order=False):
+                channels.setdefault(channel.id, (schema, channel))
+                counted.append((channel.id, 1))
+            indexed, known = False, True
+        counts = {c.topic: 0 for _, c in channels.values()}
+        for cid, n in counted:
+            counts[channels[cid][1].topic] += n
+    topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
+    encodings = {c.topic: c.message_encoding for _, c in channels.values()}
+    for topic, schema in topics.items():
+        for label, name in (("topic", topic), ("schema", schema)):
+            if len(name) > MAX_NAME_CHARS:  # a damaged file's can be any bytes
                 raise DamagedLogError(
-                    f"cannot read {source}: its statistics count {n} messages on channel "
-                    f"{cid}, which its summary does not define; the file is damaged"
+                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
+                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
                 )
-            counts[summary.channels[cid].topic] += n
-    return _checked(McapInfo(topics, encodings, counts), source)
+    return McapInfo(topics, encodings, counts if known else None, indexed)
 
 
 def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
@@ -112,18 +111,6 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
         decoder_factories=decoders or (),
         record_size_limit=size,
     )
-
-
-def _checked(info: McapInfo, source: str) -> McapInfo:
-    """``info``, after checking its names are names (a damaged file's can be any bytes)."""
-    for topic, schema in info.topics.items():
-        for label, name in (("topic", topic), ("schema", schema)):
-            if len(name) > MAX_NAME_CHARS:
-                raise DamagedLogError(
-                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
-                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
-                )
-    return info
 
 
 class _JsonDecoderFactory:

@@ -228,21 +228,57 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
 
 
 class RosbagsLog:
-    """A message log read through rosbags."""
+    """A message log read through rosbags; open, its topics and their fields on request."""
 
     def __init__(self, path: Path) -> None:
         self.path, self.source = path, str(path)
 
     @contextmanager
-    def open(self, ros_distro: str | None) -> Iterator[_OpenBag]:
-        """The open log: its topics, and one topic's field on request."""
+    def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
         with open_rosbags(self.path, self.source, ros_distro) as reader:
-            yield _OpenBag(reader, self.source)
+            self.reader = reader
+            infos = reader.topics
+            self.topics = {name: info.msgtype or "(several types)" for name, info in infos.items()}
+            self.declared = {name: info.msgcount for name, info in infos.items()}
+            yield self
+
+    def collect_many(
+        self, fields: Sequence[tuple[str, str]], request: SignalRequest
+    ) -> list[TopicSamples | Exception]:
+        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
+        topic = fields[0][0]
+        reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
+        out: list[Any] = [None] * len(fields)
+        plans: list[_Plan] = []
+        for k, (_topic, text) in enumerate(fields):
+            try:
+                path, store, distro = _resolve(reader, topic, msgtype, text, request.ros_distro)
+            except InputError as exc:
+                out[k] = exc
+                continue
+            stamps = request.time_source != "log" and has_header(msgtype, store)
+            plans.append(_Plan(k, path, store, distro, stamps))
+        got = _fast(reader, topic, msgtype, plans)
+        slow = [p for p in plans if p.k not in got or len(got[p.k][0]) != declared]
+        for distro in (False, True):  # one decoding pass per type store
+            group = [p for p in slow if p.distro == distro]
+            if group:
+                got.update(_slow(reader, topic, msgtype, group, request, self.source))
+        notes = types_note(reader, request.ros_distro)
+        for plan in plans:
+            samples = got[plan.k]
+            out[plan.k] = (
+                samples
+                if isinstance(samples, Exception)
+                else TopicSamples(samples, msgtype, plan.stamps, declared, notes)
+            )
+        return out
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``) and the numeric fields of its first message."""
         source = self.source
-        with open_rosbags(self.path, source, ros_distro) as reader:
+        with self.open(ros_distro):
+            reader = self.reader
             infos = sorted(reader.topics.items())
             times: dict[str, array] = {name: array("q") for name, _ in infos}
             first: dict[str, bytes] = {}
@@ -262,13 +298,9 @@ class RosbagsLog:
                         first[name] = got[2]
             topics = []
             for name, info in infos:
-                msgtype = info.msgtype or "(several types)"
+                msgtype = self.topics[name]
                 fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
-                told = (
-                    Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
-                    if timing
-                    else Timing(0, samples=0)
-                )
+                told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
                 topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
             notes = list(types_note(reader, ros_distro))
         if timing:
@@ -310,48 +342,6 @@ def _fields(
                 pass
         out.append(FieldInfo(leaf.path, leaf.type, length, names))
     return tuple(out)
-
-
-class _OpenBag:
-    """A log open in rosbags' ``AnyReader``."""
-
-    def __init__(self, reader: AnyReader, source: str) -> None:
-        self.reader, self.source = reader, source
-        infos = reader.topics
-        self.topics = {name: info.msgtype or "(several types)" for name, info in infos.items()}
-        self.declared = {name: info.msgcount for name, info in infos.items()}
-
-    def collect_many(
-        self, fields: Sequence[tuple[str, str]], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic = fields[0][0]
-        reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
-        out: list[Any] = [None] * len(fields)
-        plans: list[_Plan] = []
-        for k, (_topic, text) in enumerate(fields):
-            try:
-                path, store, distro = _resolve(reader, topic, msgtype, text, request.ros_distro)
-            except InputError as exc:
-                out[k] = exc
-                continue
-            stamps = request.time_source != "log" and has_header(msgtype, store)
-            plans.append(_Plan(k, path, store, distro, stamps))
-        got = _fast(reader, topic, msgtype, plans)
-        slow = [p for p in plans if p.k not in got or len(got[p.k][0]) != declared]
-        for distro in (False, True):  # one decoding pass per type store
-            group = [p for p in slow if p.distro == distro]
-            if group:
-                got.update(_slow(reader, topic, msgtype, group, request, self.source))
-        notes = types_note(reader, request.ros_distro)
-        for plan in plans:
-            samples = got[plan.k]
-            out[plan.k] = (
-                samples
-                if isinstance(samples, Exception)
-                else TopicSamples(samples, msgtype, plan.stamps, declared, notes)
-            )
-        return out
 
 
 @dataclass(frozen=True)
