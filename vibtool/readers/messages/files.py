@@ -16,12 +16,16 @@ __all__ = ["keep_open", "read_head"]
 
 
 class LogFile:
-    """A log file open for reading, whose reads never ask for more than it holds."""
+    """A log file open for reading, whose reads never ask for more than it holds: a length
+    a damaged log declares would otherwise be allocated (a MemoryError, or the machine's memory)."""
 
     def __init__(self, path: str) -> None:
         self._file = open(path, "rb")  # noqa: SIM115 - closed by keep_open
         self.name = path
         self.size = os.fstat(self._file.fileno()).st_size
+
+    def __getattr__(self, name: str) -> Any:  # readline, tell, fileno, seekable, readable
+        return getattr(self._file, name)
 
     def read(self, size: int | None = -1) -> bytes:
         """``size`` bytes (all that is left if negative); refused if the file ends sooner."""
@@ -41,9 +45,6 @@ class LogFile:
         self._file.seek(0)
         return self._file.read(min(size, self.size))
 
-    def readline(self, size: int = -1) -> bytes:
-        return self._file.readline(size)
-
     def seek(self, offset: int, whence: int = 0) -> int:
         """Go to a position inside the file; one outside it is a damaged position (refused)."""
         at = offset + (0, self._file.tell(), self.size)[whence]
@@ -53,18 +54,6 @@ class LogFile:
                 f"its {self.size} bytes: it is truncated or damaged"
             )
         return self._file.seek(at)
-
-    def tell(self) -> int:
-        return self._file.tell()
-
-    def seekable(self) -> bool:
-        return True
-
-    def readable(self) -> bool:
-        return True
-
-    def fileno(self) -> int:
-        return self._file.fileno()
 
     def close(self) -> None:
         """Nothing: the libraries that read the file close it when done, the run closes it."""
@@ -77,8 +66,6 @@ class LogFile:
 
 
 class _Run:
-    """What one run holds: its open log files and the text files it read, by path."""
-
     def __init__(self) -> None:
         self.files: dict[str, LogFile] = {}
         self.texts: dict[str, str] = {}

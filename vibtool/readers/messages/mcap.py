@@ -146,7 +146,7 @@ class DecodedMcapLog:
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Several ``(topic, field text)`` in one pass over the file, each message decoded once."""
-        out: list[Any] = [None] * len(fields)
+        out: dict[int, Any] = {}
         wants: dict[str, dict[int, str]] = {}
         for k, (topic, text) in enumerate(fields):
             encoding = self.info.encodings[topic]
@@ -157,24 +157,13 @@ class DecodedMcapLog:
                 )
                 continue
             wants.setdefault(topic, {})[k] = text
-        counts = self.info.counts
-        totals = {t: counts.get(t, 0) if counts is not None else None for t in wants}
         stamps = request.time_source != "log"
-        got = _collect(self.path, wants, self.topics, stamps, totals)
+        got = _collect(self.path, wants, self.info, stamps) if wants else {}
         if len(wants) > 1 and any(isinstance(v, DamagedLogError) for v in got.values()):
-            # a damaged message spoils only the fields of its own topic
-            got = {}
-            for topic, want in wants.items():
-                got.update(_collect(self.path, {topic: want}, self.topics, stamps, totals))
-        for topic, want in wants.items():
-            for k in want:
-                value = got[k]
-                out[k] = (
-                    value
-                    if isinstance(value, Exception)
-                    else TopicSamples(value[0], self.topics[topic], value[1], totals[topic])
-                )
-        return out
+            for topic, want in wants.items():  # a damaged message spoils only its topic's fields
+                got.update(_collect(self.path, {topic: want}, self.info, stamps))
+        out.update(got)
+        return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``), and the numeric fields of its first message."""
@@ -270,27 +259,17 @@ class _Topic:
     def live(self) -> list[int]:
         return [k for k in self.texts if k not in self.errors]
 
-    def fail(self, exc: Exception) -> None:
-        self.errors.update({k: exc for k in self.live()})
-
     def add(self, log_ns: int, message: Any, source: str) -> None:
         """Keep the fields of the next message (errors go to the fields they concern)."""
         self.done += 1
-        try:
-            if self.done == 1:
-                for k, text in self.texts.items():
-                    try:
-                        self.paths[k] = _first_path(message, text, self.name, self.msgtype)
-                        self.samples[k] = Samples()
-                    except InputError as exc:
-                        self.errors[k] = exc
-                if not self.live():
-                    return
-                self.stamps = self.stamps and _stamp(message, 1, source) is not None
-            stamp = (_stamp(message, self.done, source) or 0) if self.stamps else 0
-        except (InputError, DataError) as exc:
-            self.fail(exc)
-            return
+        if self.done == 1:
+            for k, text in self.texts.items():
+                try:
+                    self.paths[k] = _first_path(message, text, self.name, self.msgtype)
+                except InputError as exc:
+                    self.errors[k] = exc
+            self.stamps = self.stamps and _stamp(message, 1, source) is not None
+        stamp = (_stamp(message, self.done, source) or 0) if self.stamps else 0
         for k in self.live():
             try:
                 value = float(field_value(message, self.paths[k]))
@@ -301,42 +280,42 @@ class _Topic:
                     f"{source}: message {self.done} has no usable {shown}: {why}"
                 )
                 continue
-            self.samples[k].add(log_ns, value, stamp)
+            self.samples.setdefault(k, Samples()).add(log_ns, value, stamp)
 
 
 def _collect(
-    path: Path,
-    wants: dict[str, dict[int, str]],
-    msgtypes: dict[str, str],
-    stamps: bool,
-    totals: dict[str, int | None],
+    path: Path, wants: dict[str, dict[int, str]], info: McapInfo, stamps: bool
 ) -> dict[int, Any]:
-    """Read the fields of each topic of ``wants`` in one pass: samples and stamps, or the error."""
+    """The fields of each topic of ``wants``, read in one pass (or the error of each)."""
     source = str(path)
-    reading = {
-        topic: _Topic(topic, msgtypes[topic], texts, stamps) for topic, texts in wants.items()
-    }
-    known = [t for t in totals.values() if t is not None]
-    total = sum(known) if len(known) == len(totals) else None
+    reading = {t: _Topic(t, info.topics[t], texts, stamps) for t, texts in wants.items()}
+    totals = {t: info.counts.get(t, 0) if info.counts is not None else None for t in wants}
+    known = [n for n in totals.values() if n is not None]
     try:
-        with Progress(f"reading {', '.join(reading)}", total) as bar:
+        with Progress(f"reading {', '.join(reading)}", sum(known) if known else None) as bar:
             reader = mcap_reader(path, decoder_factories())
             decoded = reader.iter_decoded_messages(topics=list(reading))
             for _schema, channel, message, value in guarded(decoded, source):
                 state = reading[channel.topic]
                 if state.live():
-                    state.add(message.log_time, value, source)
+                    try:
+                        state.add(message.log_time, value, source)
+                    except (InputError, DataError) as exc:  # the header.stamp's: every field's
+                        state.errors.update({k: exc for k in state.live()})
                     if not any(s.live() for s in reading.values()):
                         break
                 bar.update()
     except (InputError, DataError) as exc:
         for state in reading.values():
-            state.fail(exc)
-    out: dict[int, Any] = {}
-    for state in reading.values():
-        for k in state.texts:
-            out[k] = state.errors.get(k) or (state.samples.get(k, Samples()).arrays(), state.stamps)
-    return out
+            state.errors.update({k: exc for k in state.live()})
+    return {
+        k: state.errors.get(k)
+        or TopicSamples(
+            state.samples.get(k, Samples()).arrays(), state.msgtype, state.stamps, totals[t]
+        )
+        for t, state in reading.items()
+        for k in state.texts
+    }
 
 
 def _stamp(message: Any, number: int, source: str) -> int | None:

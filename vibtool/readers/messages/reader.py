@@ -58,32 +58,11 @@ MAX_NAME_CHARS = 1024
 #: The libraries under the readers (storage, decoders, decompressors, YAML): what they
 #: raise while reading a log means its bytes are damaged.
 _LIBRARIES = frozenset(
-    {
-        "rosbags",
-        "mcap",
-        "mcap_ros1",
-        "mcap_ros2",
-        "mcap_protobuf",
-        "google",
-        "apsw",
-        "zstandard",
-        "backports",
-        "ruamel",
-    }
+    "rosbags mcap mcap_ros1 mcap_ros2 mcap_protobuf google apsw zstandard backports ruamel".split()
 )
 #: What pure-Python parsers (and bz2, lz4) raise when bytes do not hold what they expect.
-_PARSE_ERRORS = (
-    struct.error,
-    UnicodeDecodeError,
-    EOFError,
-    AssertionError,
-    LookupError,
-    ValueError,
-    TypeError,
-    OverflowError,
-    OSError,
-    RuntimeError,
-)
+_PARSE_ERRORS: tuple[type[Exception], ...] = (struct.error, EOFError, AssertionError, LookupError)
+_PARSE_ERRORS += (ValueError, TypeError, ArithmeticError, OSError, RuntimeError)
 
 _NOT_YAML = (
     "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
