@@ -9,7 +9,6 @@ from vibtool.readers.messages.rosmsg import (
     DEFAULT_DISTRO,
     LeafField,
     NameKey,
-    distro_names,
     field_value,
     format_field_path,
     has_header,
@@ -29,8 +28,10 @@ def store():
 def test_default_distro_is_humble():
     assert DEFAULT_DISTRO == "humble"
     assert "rcl_interfaces/msg/Log" in typestore_for(None).fielddefs
-    assert {"humble", "foxy", "noetic", "jazzy"} <= set(distro_names())
-    assert "empty" not in distro_names()
+    for name in ("humble", "foxy", "noetic", "jazzy"):
+        assert "std_msgs/msg/Header" in typestore_for(name).fielddefs
+    with pytest.raises(InputError, match="unknown ROS distribution"):
+        typestore_for("empty")
 
 
 def test_ros1_and_long_names():

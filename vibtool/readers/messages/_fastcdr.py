@@ -17,6 +17,7 @@ import numpy as np
 from . import MCAP, ROSBAG2
 from .files import keep_open, log_file
 from .reader import DamagedLogError, is_damage
+from .rosmsg import field_value
 
 __all__ = ["FastField", "fast_field"]
 
@@ -262,24 +263,9 @@ MAX_COUNTS = 512
 
 _log = logging.getLogger(__name__)
 
-_CDR_LE = b"\x00\x01"
-
-# rosbags' Python types for the ROS primitives (see rosbags.serde.primitives)
-_DTYPES = {
-    "bool": "u1",
-    "byte": "i1",
-    "char": "u1",
-    "int8": "i1",
-    "uint8": "u1",
-    "int16": "<i2",
-    "uint16": "<u2",
-    "int32": "<i4",
-    "uint32": "<u4",
-    "int64": "<i8",
-    "uint64": "<u8",
-    "float32": "<f4",
-    "float64": "<f8",
-}
+# the ROS primitives as CDR stores them (see rosbags.serde.primitives)
+_DTYPES = {"bool": "u1", "byte": "i1", "char": "u1", "float32": "<f4", "float64": "<f8"}
+_DTYPES |= {f"{u}int{8 * n}": f"<{u or 'i'}{n}" for u in ("", "u") for n in (1, 2, 4, 8)}
 _HEADER = "std_msgs/msg/Header"
 _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
@@ -420,21 +406,6 @@ class _Walker:
             raise NoFastPath("the layout runs past the end of the message")
 
 
-def _layout(
-    typestore: Any, msgtype: str, first: bytes, wanted: set[tuple[str | int, ...]]
-) -> _Layout:
-    walker = _Walker(typestore, memoryview(first)[4:], wanted)
-    walker.struct(msgtype, ())
-    return _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
-
-
-def _normalise(path: tuple[str | int, ...]) -> tuple[str | int, ...]:
-    # rosbags appends "_" to field names that are Python keywords
-    from rosbags.typesys.base import normalize_fieldname
-
-    return tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in path)
-
-
 # --- extraction and verification -----------------------------------------------------------
 
 
@@ -459,10 +430,14 @@ def _extract(
     if n == 0:
         raise NoFastPath("no messages")
     first = raw.data[: raw.length]
-    targets = [_normalise(path) for path in paths]
+    from rosbags.typesys.base import normalize_fieldname  # a keyword field gets a "_"
+
+    targets = [tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in t) for t in paths]
     fields = typestore.get_msgdef(msgtype).fields
     has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
-    layout = _layout(typestore, msgtype, first, {*targets, *(_STAMP if has_header else ())})
+    walker = _Walker(typestore, memoryview(first)[4:], {*targets, *(_STAMP if has_header else ())})
+    walker.struct(msgtype, ())
+    layout = _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
     # rosbags accepts up to 3 bytes of padding after the last field, no more
     if not layout.end <= raw.length <= layout.end + 3:
         raise NoFastPath("the message does not end where its layout does")
@@ -512,7 +487,7 @@ def _verify(
             raw.data[i * raw.length : (i + 1) * raw.length], msgtype
         )
         for target in list(kept):
-            if not _same(_follow(message, target), columns[target][i]):
+            if not _same(field_value(message, target), columns[target][i]):
                 _log.debug("message %d disagrees with full deserialisation at %s", i, target)
                 kept.discard(target)
         if header_ns is not None:
@@ -522,13 +497,6 @@ def _verify(
         if not kept:
             raise NoFastPath(f"message {i} disagrees with full deserialisation")
     return kept
-
-
-def _follow(message: Any, path: tuple[str | int, ...]) -> Any:
-    value = message
-    for step in path:
-        value = value[step] if isinstance(step, int) else getattr(value, step)
-    return value
 
 
 def _same(decoded: Any, fast: float) -> bool:

@@ -39,7 +39,7 @@ from ..contents import LogInventory
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
 from .files import keep_open, log_file
-from .rosmsg import LISTING_CHARS, cut_list, listed_item
+from .rosmsg import LISTING_CHARS, child, cut_list, listed_item
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -277,21 +277,12 @@ class TopicSamples:
 
 def header_stamp_ns(message: Any) -> int | None:
     """``header.stamp`` of a decoded message in ns."""
-    header = _child(message, "header")
-    stamp = _child(header, "stamp") if header is not None else None
-    if stamp is None:
-        return None
+    stamp = child(child(message, "header"), "stamp")
     for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
-        s, n = _child(stamp, sec), _child(stamp, nsec)
+        s, n = child(stamp, sec), child(stamp, nsec)
         if s is not None and n is not None:
             return int(s) * 1_000_000_000 + int(n)
     return None
-
-
-def _child(obj: Any, name: str) -> Any:
-    if isinstance(obj, dict):
-        return obj.get(name)
-    return getattr(obj, name, None)
 
 
 def _time_source(

@@ -18,7 +18,6 @@ __all__ = [
     "LeafField",
     "NUMERIC_TYPES",
     "NameKey",
-    "distro_names",
     "field_value",
     "format_field_path",
     "has_header",
@@ -59,21 +58,7 @@ DEFAULT_DISTRO = "humble"
 
 #: ROS primitive types whose values are numbers (bool as 0/1).
 NUMERIC_TYPES = frozenset(
-    {
-        "bool",
-        "byte",
-        "char",
-        "float32",
-        "float64",
-        "int8",
-        "uint8",
-        "int16",
-        "uint16",
-        "int32",
-        "uint32",
-        "int64",
-        "uint64",
-    }
+    "bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64".split()
 )
 
 # Primitive names that are not numbers, to tell them from message type names.
@@ -118,11 +103,6 @@ def _stores() -> dict[str, Any]:
             continue
         names[store.value.split("_", 1)[-1]] = store
     return names
-
-
-def distro_names() -> list[str]:
-    """The names :func:`typestore_for` accepts."""
-    return list(_stores())
 
 
 def typestore_for(distro: str | None) -> Typestore:
@@ -282,15 +262,13 @@ def field_value(message: Any, path: FieldPath) -> Any:
     value, holder = message, message
     for part in path:
         if isinstance(part, str):
-            child = (
-                value.get(part, _NONE) if isinstance(value, dict) else getattr(value, part, _NONE)
-            )
-            if child is _NONE:
+            inner = child(value, part, _NONE)
+            if inner is _NONE:
                 raise LookupError(f"it has no field {part!r}")
-            holder, value = value, child
+            holder, value = value, inner
             continue
         if isinstance(part, NameKey):
-            names = list(_named(holder) or [])
+            names = list(child(holder, "name") or [])
             if part.name not in names:
                 raise LookupError(
                     f"{part.name!r} is not in the message's name array "
@@ -307,5 +285,6 @@ def field_value(message: Any, path: FieldPath) -> Any:
 _NONE = object()
 
 
-def _named(holder: Any) -> Any:
-    return holder.get("name") if isinstance(holder, dict) else getattr(holder, "name", None)
+def child(obj: Any, name: str, default: Any = None) -> Any:
+    """Field ``name`` of a decoded message (an attribute, dict key or protobuf field)."""
+    return obj.get(name, default) if isinstance(obj, dict) else getattr(obj, name, default)
