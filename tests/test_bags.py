@@ -474,7 +474,9 @@ def test_file_list_mismatch_is_a_damaged_folder(tmp_path):
     folder = _joint_bag(tmp_path / "renamed")
     (db3,) = folder.glob("*.db3")
     db3.rename(folder / "recorded_0.db3")  # metadata.yaml still lists the old name
-    with pytest.raises(InputError, match=r"renamed: its metadata.yaml lists storage files"):
+    with pytest.raises(
+        InputError, match=r"renamed: its metadata.yaml is damaged.*files are missing"
+    ):
         read(folder, "/joint_states.velocity[1]")
     got = read(folder / "recorded_0.db3", "/joint_states.velocity[1]")
     np.testing.assert_array_equal(got.value, 2.0 * np.arange(8))

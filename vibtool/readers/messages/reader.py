@@ -68,45 +68,24 @@ _NOT_YAML = (
     "its metadata.yaml is not valid YAML: rewrite it, or read the storage file in its folder "
     "directly"
 )
+_METADATA = "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly"
 # What the storage libraries' messages about damaged files mean, in the user's words.
-_DAMAGE_HINTS = (
-    (
-        "end magic is invalid",
-        "the file ends early (no MCAP footer): it is truncated, or was still being written",
-    ),
-    (
-        "index looks damaged",
-        "the bag index is damaged or missing: the file is truncated, or was "
-        "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
-    ),
-    ("malformed", "the SQLite database is damaged or truncated"),
-    (
-        "bag version",
-        "vibtool (through rosbags) reads ROS 1 bags of format 2.0 only (`rosbag fix` "
-        "converts older ones)",
-    ),
-    ("could not load yaml", _NOT_YAML),
-    (
-        "storage plugin",
-        "its metadata.yaml names a storage other than sqlite3 or mcap (the two rosbags "
-        "reads): fix its storage_identifier",
-    ),
-    (
-        "bag metadata",
-        "its metadata.yaml is damaged: fix it, or read the storage file in its folder directly",
-    ),
-    (
-        "metadata key is missing",
-        "its metadata.yaml lacks a field: fix it, or read the storage file in its folder directly",
-    ),
-    (
-        "files are missing",
-        "its metadata.yaml lists storage files the folder does not hold: fix its "
-        "relative_file_paths, or read the storage file in its folder directly",
-    ),
-    ("not a database", "the file is not an SQLite database (damaged, or another format)"),
-    ("magic", "the file does not start like this format: it is damaged or another format"),
-)
+_DAMAGE_HINTS = {
+    "end magic is invalid": "the file ends early (no MCAP footer): it is truncated, or was "
+    "still being written",
+    "index looks damaged": "the bag index is damaged or missing: the file is truncated, or was "
+    "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
+    "malformed": "the SQLite database is damaged or truncated",
+    "bag version": "vibtool (through rosbags) reads ROS 1 bags of format 2.0 only (`rosbag fix` "
+    "converts older ones)",
+    "could not load yaml": _NOT_YAML,
+    "storage plugin": _METADATA,  # rosbags reads sqlite3 and mcap storage
+    "bag metadata": _METADATA,
+    "metadata key is missing": _METADATA,
+    "files are missing": _METADATA,  # its relative_file_paths
+    "not a database": "the file is not an SQLite database (damaged, or another format)",
+    "magic": "the file does not start like this format: it is damaged or another format",
+}
 
 
 def is_damage(exc: BaseException) -> bool:
@@ -126,7 +105,7 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
     """The one error of a library's complaint about ``source`` (``done``: messages read)."""
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
-    hint = next((h for key, h in _DAMAGE_HINTS if key in raw), None)
+    hint = next((h for key, h in _DAMAGE_HINTS.items() if key in raw), None)
     if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
         why = str(exc).split(";")[0]
         if "integer string conversion" in why:
