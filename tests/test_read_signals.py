@@ -407,7 +407,7 @@ def test_standard_input_refused_for_message_logs(logs: dict[str, Path]) -> None:
         timeout=120,
     )
     assert done.returncode != 0
-    assert "MCAP cannot be read from standard input" in done.stderr.decode()
+    assert "a MCAP file cannot be read from standard input" in done.stderr.decode()
 
 
 # --------------------------------------------------------------------------- one read

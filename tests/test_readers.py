@@ -587,7 +587,7 @@ def test_a_deferred_message_reader_declares_what_its_class_does(name):
     heads = [real.magic, real.magic[:-1], b"#ROSBAG V1.2\n", b"\x89MCAP", b"time,x\n", b""]
     for head in heads:
         assert deferred.sniff(head) == real.sniff(head), head
-    assert deferred.stdin_refusal == real.stdin_refusal  # the rest comes from the class
+    assert deferred.read_table.__func__ is real.read_table.__func__  # the rest: the class's
 
 
 def test_a_csv_run_imports_no_message_reader():

@@ -372,8 +372,6 @@ def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
 class McapReader(MessageReader, declared=MCAP):
     """MCAP files (``.mcap``), any of the encodings vibtool decodes."""
 
-    stdin_refusal = "MCAP cannot be read from standard input; pass the file name"
-
     def log(self, path: Path) -> Any:
         """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``."""
         info = mcap_info(path)

@@ -379,7 +379,6 @@ class MessageReader(BaseReader):
     """
 
     declared: ClassVar[Declared]
-    stdin_refusal: ClassVar[str] = "a message log cannot be read from standard input"
 
     def __init_subclass__(cls, declared: Declared, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -406,7 +405,7 @@ class MessageReader(BaseReader):
         if not requests:
             return []
         if not isinstance(source, Path):
-            raise InputError(self.stdin_refusal)
+            raise refuse_table(STDIN_NAME, self.kind)
         name = str(source)
         request = requests[0]  # the requests differ only in the signal
         if request.time is not None or request.rate is not None or request.time_unit != "auto":
@@ -464,10 +463,8 @@ class MessageReader(BaseReader):
                 )
         return self.log(path)
 
-    def _explain(self, exc: Exception, source: Path) -> VibtoolError:
-        """``exc`` (a :class:`VibtoolError`; any other is raised), a damage saying how it was read."""
-        if not isinstance(exc, VibtoolError):
-            raise exc
+    def _explain(self, exc: Any, source: Path) -> VibtoolError:
+        """``exc``, a damage saying how the log was read."""
         if isinstance(exc, DamagedLogError):
             explained = DamagedLogError(f"{exc.args[0]} ({read_as(self, source)})")
             explained.__cause__ = exc

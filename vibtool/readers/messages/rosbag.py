@@ -454,8 +454,6 @@ def _slow(
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
     """ROS 1 bags; types come from the definitions every bag embeds."""
 
-    stdin_refusal = "a ROS 1 bag cannot be read from standard input; pass the file name"
-
     def log(self, path: Path) -> RosbagsLog:
         """The bag, read through rosbags."""
         return RosbagsLog(path)
@@ -467,8 +465,6 @@ _SQLITE_HEADER = 100
 
 class Rosbag2Reader(MessageReader, declared=ROSBAG2):
     """ROS 2 bags: folders holding a ``metadata.yaml``, and ``.db3`` files."""
-
-    stdin_refusal = "a ROS 2 bag cannot be read from standard input; pass its path"
 
     def log(self, path: Path) -> RosbagsLog:
         """The bag, read through rosbags."""
