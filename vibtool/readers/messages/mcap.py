@@ -15,7 +15,7 @@ import numpy as np
 from ...errors import DataError, InputError, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from . import MCAP
 from .files import log_file
 from .reader import (
@@ -24,6 +24,7 @@ from .reader import (
     MessageReader,
     Samples,
     TopicSamples,
+    described,
     guarded,
     header_stamp_ns,
     is_damage,
@@ -351,21 +352,14 @@ def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
 def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
     out = []
     for path, length in decoded_leaves(message) if message is not None else ():
-        parsed = parse_field_path(path)
-        value = field_value(message, parsed)
+        value = field_value(message, parse_field_path(path))
         sample = value[0] if length is not None else value
         kind = (
             "bool"
             if isinstance(sample, bool | np.bool_)
             else ("int" if isinstance(sample, int | np.integer) else "float")
         )
-        names = None
-        if length is not None:  # the ``name`` array beside it, as reading resolves them
-            try:
-                names = element_names(field_value(message, (*parsed[:-1], "name")), length)
-            except (LookupError, TypeError, InputError):
-                names = None
-        out.append(FieldInfo(path, kind, length, names))
+        out.append(described(message, path, kind, length))
     return tuple(out)
 
 

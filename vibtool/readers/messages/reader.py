@@ -35,11 +35,11 @@ from ..base import (
     source_name,
     texts,
 )
-from ..contents import LogInventory
+from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
 from .files import keep_open, log_file
-from .rosmsg import LISTING_CHARS, child, cut_list, listed_item
+from .rosmsg import LISTING_CHARS, child, cut_list, field_value, listed_item, parse_field_path
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -216,6 +216,20 @@ def refuse_table(source: Path | Any, kind: str) -> InputError:
         f"{source} is a {kind}, which holds messages on topics, not one table; choose a signal "
         f"with {arg('signal', _SIGNAL_FORM)} (`vibtool topics {source}` lists them)"
     )
+
+
+def described(message: Any, path: str, kind: str, length: int | None) -> FieldInfo:
+    """A numeric field as listed: an array's length (-1: as ``message`` holds it, if any) and
+    element names (the ``name`` array beside it, as reading resolves ``field[name]``)."""
+    names = None
+    if message is not None and length is not None:
+        parsed = parse_field_path(path)
+        try:
+            length = len(field_value(message, parsed)) if length == -1 else length
+            names = element_names(field_value(message, (*parsed[:-1], "name")), length)
+        except (LookupError, TypeError):
+            pass
+    return FieldInfo(path, kind, length, names)
 
 
 class Samples:

@@ -15,7 +15,7 @@ import numpy as np
 from ...errors import DataError, InputError, VibtoolWarning, arg, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from . import ROSBAG1, ROSBAG2
 from ._fastcdr import fast_fields
 from .files import HeldPath
@@ -25,6 +25,7 @@ from .reader import (
     MessageReader,
     Samples,
     TopicSamples,
+    described,
     guarded,
     header_stamp_ns,
     is_damage,
@@ -327,21 +328,7 @@ def _fields(
         leaves = [leaf for leaf in leaf_fields(msgtype, decoder.typestore) if leaf.numeric]
     except InputError:
         return ()
-    out = []
-    for leaf in leaves:
-        length, names = leaf.count, None
-        path = tuple(leaf.path.split("."))
-        if message is not None:
-            try:
-                if length == -1:
-                    length = len(field_value(message, path))
-                # the ``name`` array beside it, as readers resolve ``field[name]``
-                holder = field_value(message, path[:-1])
-                names = element_names(getattr(holder, "name", None), length)
-            except InputError:
-                pass
-        out.append(FieldInfo(leaf.path, leaf.type, length, names))
-    return tuple(out)
+    return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
 
 
 @dataclass(frozen=True)
