@@ -91,16 +91,12 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     from mcap.reader import SeekingReader
 
     handle = log_file(path)
-    head, size = handle.head(len(MAGIC)), handle.size
+    size = handle.size
     handle.seek(max(size - len(MAGIC), 0))
-    # mcap checks the start, but reads a truncated end as records, and says only that
-    if head != MAGIC or handle.read(min(size, len(MAGIC))) != MAGIC:
-        shown = quote(head.decode("latin-1"))
+    # mcap checks the magic at the start, but would read a cut-off end as records
+    if handle.read(min(size, len(MAGIC))) != MAGIC:
         raise DamagedLogError(
-            f"cannot read {path}: it starts with {shown}, not the MCAP magic: it is damaged "
-            f"or not MCAP"
-            if head != MAGIC
-            else f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
+            f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
             f"(a recording cut off, or still being written; `mcap recover` rescues the "
             f"complete chunks) or damaged"
         )
