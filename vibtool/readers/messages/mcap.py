@@ -224,8 +224,7 @@ def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
     """Parse ``text`` and check it on the first message; errors list its numeric fields."""
     leaves = list(decoded_leaves(message))
     if text == "":
-        scalars = [p for p, n in leaves if n is None and not p.startswith("header.")]
-        text = single_numeric_field(scalars, topic, msgtype)
+        text = single_numeric_field([p for p, n in leaves if n is None], topic, msgtype)
     path = parse_field_path(text)
     try:
         value = field_value(message, path)

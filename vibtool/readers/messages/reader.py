@@ -197,8 +197,9 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
     raise InputError(f"{head}; its topics are: {listed}{every}{tail}")
 
 
-def single_numeric_field(names: list[str], topic: str, msgtype: str) -> str:
-    """The one numeric scalar field of a message (``std_msgs/Float64.data``) for a bare topic."""
+def single_numeric_field(scalars: list[str], topic: str, msgtype: str) -> str:
+    """The one numeric scalar field, the header's aside (``std_msgs/Float64.data``), of a bare topic."""
+    names = [p for p in scalars if not p.startswith("header.")]
     if len(names) == 1:
         return names[0]
     raise InputError(

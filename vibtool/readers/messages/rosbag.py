@@ -350,7 +350,6 @@ def _resolve(
     leaves = leaf_fields(msgtype, store)
     if text == "":
         numeric = [leaf.path for leaf in leaves if leaf.numeric and leaf.count is None]
-        numeric = [p for p in numeric if not p.startswith("header.")]
         text = single_numeric_field(numeric, topic, msgtype)
     path = parse_field_path(text)
     try:
@@ -446,10 +445,6 @@ class Rosbag1Reader(MessageReader, declared=ROSBAG1):
         return RosbagsLog(path)
 
 
-#: Every SQLite database starts with a header of this many bytes.
-_SQLITE_HEADER = 100
-
-
 class Rosbag2Reader(MessageReader, declared=ROSBAG2):
     """ROS 2 bags: folders holding a ``metadata.yaml``, and ``.db3`` files."""
 
@@ -461,12 +456,6 @@ class Rosbag2Reader(MessageReader, declared=ROSBAG2):
                     f"{path} is a folder without metadata.yaml, so it is not a ROS 2 bag"
                 )
             return RosbagsLog(path)
-        size = path.stat().st_size
-        if size < _SQLITE_HEADER:
-            raise DamagedLogError(
-                f"cannot read {path}: it is {size} bytes, shorter than the {_SQLITE_HEADER}-byte "
-                f"header every SQLite database starts with: the file is truncated"
-            )
         if path.suffix.lower() != ".db3":
             raise InputError(
                 f"{path} is a ROS 2 bag's SQLite storage file, which rosbags reads only under a "
