@@ -319,8 +319,9 @@ def test_topics_that_a_bag_without_signal_points_to_runs(tmp_path):
 
 
 def test_survey_says_warnings_alike_from_workers_and_in_process(tmp_path):
-    talker = realdata("rosbag2/sqlite3/talker")
-    shutil.copytree(talker, tmp_path / "logs" / "talker")
+    # the storage file: rosbags reads none of the folder's messages (its QoS disagrees)
+    (tmp_path / "logs").mkdir()
+    shutil.copy(realdata("rosbag2/sqlite3/talker/talker.db3"), tmp_path / "logs")
     said = []
     for jobs in ("1", "2"):
         proc = run_process("survey", tmp_path / "logs", "--signal", "/rosout.li*",
