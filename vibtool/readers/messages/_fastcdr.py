@@ -14,16 +14,12 @@ from typing import Any
 
 import numpy as np
 
+from . import MCAP, ROSBAG2
 from .files import keep_open, log_file
-from .reader import DamagedLogError, cdr_errors, mcap_errors
+from .reader import DamagedLogError, is_damage
+from .rosmsg import field_value
 
 __all__ = ["FastField", "fast_field"]
-
-
-#: The first bytes of every SQLite 3 database (a rosbag2 ``.db3`` file).
-SQLITE_MAGIC = b"SQLite format 3\x00"
-#: The first (and last) bytes of every MCAP file.
-MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 @dataclass(frozen=True)
@@ -45,9 +41,9 @@ def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages | None:
         with keep_open():
             handle = log_file(storage)
             head = handle.head(16)
-            if head.startswith(MCAP_MAGIC):
+            if head.startswith(MCAP.magic):
                 return _read_mcap(handle, topic, msgtype)
-        if head.startswith(SQLITE_MAGIC):
+        if head.startswith(ROSBAG2.magic):
             import apsw
 
             db = apsw.Connection(
@@ -140,7 +136,7 @@ def _read_mcap(f: Any, topic: str, msgtype: str) -> RawMessages | None:
     if channels is None:
         return None
     if not summary.chunk_indexes:
-        return _mcap_unchunked(f, channels)
+        return None  # no chunk index: nothing to find the topic's messages by
     raw = _mcap_chunked(f, summary, channels)
     if raw is not None and summary.statistics is not None:
         # the index must account for every message the file says the topic has
@@ -158,27 +154,6 @@ def _topic_channels(summary: Any, topic: str, msgtype: str) -> set[int] | None:
         if channel.message_encoding != "cdr" or schema is None or schema.name != msgtype:
             return None
     return {c.id for c in channels} or None
-
-
-def _mcap_unchunked(f: Any, channels: set[int]) -> RawMessages | None:
-    """Messages outside chunks have no index: read them one by one with ``mcap``."""
-    from mcap.reader import SeekingReader
-
-    f.seek(0)
-    stamps: list[int] = []
-    parts: list[bytes] = []
-    reader = SeekingReader(f, record_size_limit=f.size)
-    with _gc_paused():
-        for _, channel, message in reader.iter_messages(log_time_order=False):
-            if channel.id not in channels:
-                continue
-            if parts and len(message.data) != len(parts[0]):
-                return None
-            stamps.append(message.log_time)
-            parts.append(message.data)
-    if not parts:
-        return None
-    return _in_time_order(np.array(stamps, dtype=np.int64), b"".join(parts), len(parts[0]))
 
 
 def _mcap_chunked(f: Any, summary: Any, channels: set[int]) -> RawMessages | None:
@@ -288,24 +263,9 @@ MAX_COUNTS = 512
 
 _log = logging.getLogger(__name__)
 
-_CDR_LE = b"\x00\x01"
-
-# rosbags' Python types for the ROS primitives (see rosbags.serde.primitives)
-_DTYPES = {
-    "bool": "u1",
-    "byte": "i1",
-    "char": "u1",
-    "int8": "i1",
-    "uint8": "u1",
-    "int16": "<i2",
-    "uint16": "<u2",
-    "int32": "<i4",
-    "uint32": "<u4",
-    "int64": "<i8",
-    "uint64": "<u8",
-    "float32": "<f4",
-    "float64": "<f8",
-}
+# the ROS primitives as CDR stores them (see rosbags.serde.primitives)
+_DTYPES = {"bool": "u1", "byte": "i1", "char": "u1", "float32": "<f4", "float64": "<f8"}
+_DTYPES |= {f"{u}int{8 * n}": f"<{u or 'i'}{n}" for u in ("", "u") for n in (1, 2, 4, 8)}
 _HEADER = "std_msgs/msg/Header"
 _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
@@ -334,23 +294,15 @@ def fast_fields(
     typestore: Any,
 ) -> list[FastField | None]:
     """Several fields of every message on ``topic``, each payload read once."""
-    # What reading and decoding raw storage raises on a damaged file: the caller then
-    # deserialises message by message, whose errors say what is wrong.
-    import apsw
-
-    declined: tuple[type[Exception], ...] = (
-        NoFastPath,
-        apsw.Error,
-        DamagedLogError,
-        *cdr_errors(),
-        *mcap_errors(),
-    )
     try:
         raw = read_raw(storage, topic, msgtype)
         if raw is None:
             return [None] * len(paths)
         return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)
-    except declined as exc:
+    except Exception as exc:
+        # a damaged file: the caller deserialises message by message, whose errors say what
+        if not (isinstance(exc, NoFastPath | DamagedLogError) or is_damage(exc)):
+            raise
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return [None] * len(paths)
 
@@ -454,21 +406,6 @@ class _Walker:
             raise NoFastPath("the layout runs past the end of the message")
 
 
-def _layout(
-    typestore: Any, msgtype: str, first: bytes, wanted: set[tuple[str | int, ...]]
-) -> _Layout:
-    walker = _Walker(typestore, memoryview(first)[4:], wanted)
-    walker.struct(msgtype, ())
-    return _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
-
-
-def _normalise(path: tuple[str | int, ...]) -> tuple[str | int, ...]:
-    # rosbags appends "_" to field names that are Python keywords
-    from rosbags.typesys.base import normalize_fieldname
-
-    return tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in path)
-
-
 # --- extraction and verification -----------------------------------------------------------
 
 
@@ -493,10 +430,14 @@ def _extract(
     if n == 0:
         raise NoFastPath("no messages")
     first = raw.data[: raw.length]
-    targets = [_normalise(path) for path in paths]
+    from rosbags.typesys.base import normalize_fieldname  # a keyword field gets a "_"
+
+    targets = [tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in t) for t in paths]
     fields = typestore.get_msgdef(msgtype).fields
     has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
-    layout = _layout(typestore, msgtype, first, {*targets, *(_STAMP if has_header else ())})
+    walker = _Walker(typestore, memoryview(first)[4:], {*targets, *(_STAMP if has_header else ())})
+    walker.struct(msgtype, ())
+    layout = _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
     # rosbags accepts up to 3 bytes of padding after the last field, no more
     if not layout.end <= raw.length <= layout.end + 3:
         raise NoFastPath("the message does not end where its layout does")
@@ -546,7 +487,7 @@ def _verify(
             raw.data[i * raw.length : (i + 1) * raw.length], msgtype
         )
         for target in list(kept):
-            if not _same(_follow(message, target), columns[target][i]):
+            if not _same(field_value(message, target), columns[target][i]):
                 _log.debug("message %d disagrees with full deserialisation at %s", i, target)
                 kept.discard(target)
         if header_ns is not None:
@@ -556,13 +497,6 @@ def _verify(
         if not kept:
             raise NoFastPath(f"message {i} disagrees with full deserialisation")
     return kept
-
-
-def _follow(message: Any, path: tuple[str | int, ...]) -> Any:
-    value = message
-    for step in path:
-        value = value[step] if isinstance(step, int) else getattr(value, step)
-    return value
 
 
 def _same(decoded: Any, fast: float) -> bool:

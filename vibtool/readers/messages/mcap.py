@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from array import array
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -16,77 +15,75 @@ import numpy as np
 from ...errors import DataError, InputError, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from . import MCAP
 from .files import log_file
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
-    MessageLog,
     MessageReader,
     Samples,
     TopicSamples,
-    damaged,
+    described,
     guarded,
     header_stamp_ns,
-    mcap_errors,
+    is_damage,
+    mapped,
     single_numeric_field,
 )
 from .rosbag import RosbagsLog
-from .rosmsg import FieldPath, cut_list, format_field_path, parse_field_path
+from .rosmsg import FieldPath, cut_list, field_value, format_field_path, parse_field_path
 
 __all__ = ["MAGIC", "McapReader"]
 
-
 #: The first (and last) bytes of every MCAP file.
-MAGIC = b"\x89MCAP0\r\n"
-
+MAGIC = MCAP.magic
 #: Message encodings vibtool decodes.
 ENCODINGS = ("cdr", "ros1", "json", "protobuf")
 
 
 @dataclass(frozen=True)
 class McapInfo:
-    """What an MCAP file's summary says."""
+    """What an MCAP file's summary says (``indexed``: it has one)."""
 
     topics: dict[str, str]
     encodings: dict[str, str]
     counts: dict[str, int] | None
     indexed: bool = True
 
-    @property
-    def all_cdr(self) -> bool:
-        """True if every channel holds ROS 2 CDR messages in an indexed file, so rosbags
-        (which needs the summary) can read it."""
-        return self.indexed and bool(self.encodings) and set(self.encodings.values()) == {"cdr"}
-
 
 def mcap_info(path: Path) -> McapInfo:
-    """Read the summary of the MCAP file ``path``."""
+    """Read the summary of the MCAP file ``path`` (its messages if it has none)."""
     source = str(path)
-    try:
+    with mapped(source):  # a count of a channel the summary lacks, too (a KeyError)
         summary = mcap_reader(path).get_summary()
-        if summary is None or not summary.channels:
-            # Written without a summary (or without channels in it): one pass finds them.
-            return _scan(mcap_reader(path), source)
-    except mcap_errors() as exc:  # mcap's own errors, and struct/EOF errors on damaged files
-        raise damaged(source, exc) from exc
-    topics, encodings = {}, {}
-    for channel in summary.channels.values():
-        schema = summary.schemas.get(channel.schema_id)
-        named = schema.name if schema is not None else ""
-        topics[channel.topic] = named or channel.message_encoding
-        encodings[channel.topic] = channel.message_encoding
-    counts = None
-    if summary.statistics is not None:
-        counts = {t: 0 for t in topics}
-        for cid, n in summary.statistics.channel_message_counts.items():
-            if cid not in summary.channels:
+        counted: list[tuple[int, int]] = []  # messages by channel id
+        if summary is not None and summary.channels:
+            channels = {
+                c.id: (summary.schemas.get(c.schema_id), c) for c in summary.channels.values()
+            }
+            stats = summary.statistics
+            counted = list(stats.channel_message_counts.items()) if stats is not None else []
+            indexed, known = True, stats is not None
+        else:  # written without a summary (or without channels in it): one pass finds them
+            channels = {}
+            for schema, channel, _ in mcap_reader(path).iter_messages(log_time_order=False):
+                channels.setdefault(channel.id, (schema, channel))
+                counted.append((channel.id, 1))
+            indexed, known = False, True
+        counts = {c.topic: 0 for _, c in channels.values()}
+        for cid, n in counted:
+            counts[channels[cid][1].topic] += n
+    topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
+    encodings = {c.topic: c.message_encoding for _, c in channels.values()}
+    for topic, schema in topics.items():
+        for label, name in (("topic", topic), ("schema", schema)):
+            if len(name) > MAX_NAME_CHARS:  # a damaged file's can be any bytes
                 raise DamagedLogError(
-                    f"cannot read {source}: its statistics count {n} messages on channel "
-                    f"{cid}, which its summary does not define; the file is damaged"
+                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
+                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
                 )
-            counts[summary.channels[cid].topic] += n
-    return _checked(McapInfo(topics, encodings, counts), source)
+    return McapInfo(topics, encodings, counts if known else None, indexed)
 
 
 def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
@@ -94,15 +91,12 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     from mcap.reader import SeekingReader
 
     handle = log_file(path)
-    head, size = handle.head(len(MAGIC)), handle.size
+    size = handle.size
     handle.seek(max(size - len(MAGIC), 0))
-    if head != MAGIC or handle.read(min(size, len(MAGIC))) != MAGIC:
-        shown = quote(head.decode("latin-1"))
+    # mcap checks the magic at the start, but would read a cut-off end as records
+    if handle.read(min(size, len(MAGIC))) != MAGIC:
         raise DamagedLogError(
-            f"cannot read {path}: it starts with {shown}, not the MCAP magic: it is damaged "
-            f"or not MCAP"
-            if head != MAGIC
-            else f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
+            f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
             f"(a recording cut off, or still being written; `mcap recover` rescues the "
             f"complete chunks) or damaged"
         )
@@ -116,44 +110,9 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     )
 
 
-def _checked(info: McapInfo, source: str) -> McapInfo:
-    """``info``, after checking its names are names (a damaged file's can be any bytes)."""
-    for topic, schema in info.topics.items():
-        for label, name in (("topic", topic), ("schema", schema)):
-            if len(name) > MAX_NAME_CHARS:
-                raise DamagedLogError(
-                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
-                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
-                )
-    return info
-
-
-def _scan(reader: Any, source: str) -> McapInfo:
-    """Channels and counts of an MCAP without a usable summary, from its messages."""
-    topics: dict[str, str] = {}
-    encodings: dict[str, str] = {}
-    counts: dict[str, int] = {}
-    for schema, channel, _message in guarded_messages(reader, source, log_time_order=False):
-        if channel.topic not in topics:
-            named = schema is not None and schema.name
-            topics[channel.topic] = schema.name if named else channel.message_encoding
-            encodings[channel.topic] = channel.message_encoding
-        counts[channel.topic] = counts.get(channel.topic, 0) + 1
-    return _checked(McapInfo(topics, encodings, counts, indexed=False), source)
-
-
-def guarded_messages(reader: Any, source: str, **options: Any) -> Iterator[tuple[Any, Any, Any]]:
-    """``reader.iter_messages(**options)``, its decoder errors made a :class:`DamagedLogError`."""
-    return guarded(reader.iter_messages(**options), source, mcap_errors())
-
-
 class _JsonDecoderFactory:
-    """mcap decoder factory for the ``json`` message encoding."""
-
     def decoder_for(self, message_encoding: str, schema: Any) -> Any:
-        if message_encoding != "json":
-            return None
-        return lambda data: json.loads(data)
+        return json.loads if message_encoding == "json" else None
 
 
 def decoder_factories() -> list[Any]:
@@ -165,30 +124,15 @@ def decoder_factories() -> list[Any]:
     return [Ros2Decoders(), Ros1Decoders(), ProtobufDecoders(), _JsonDecoderFactory()]
 
 
-def open_decoded(
-    path: Path, source: str, topics: list[str] | None = None
-) -> Iterator[tuple[str, int, Any]]:
-    """Decode the messages of an MCAP file."""
-    reader = mcap_reader(path, decoder_factories())
-    decoded = reader.iter_decoded_messages(topics=topics)
-    for _schema, channel, message, value in guarded(decoded, source, mcap_errors()):
-        yield channel.topic, message.log_time, value
-
-
 class DecodedMcapLog:
     """An MCAP file read message by message with ``mcap``'s decoders."""
 
-    #: :meth:`collect_many` reads every topic in one pass over the file (see
-    #: :class:`~vibtool.readers.messages.reader.MessageReader`, which then asks once).
+    #: :meth:`collect_many` reads every topic in one pass over the file.
     one_pass = True
 
     def __init__(self, path: Path, info: McapInfo) -> None:
         self.path, self.info, self.source = path, info, str(path)
-
-    @property
-    def topics(self) -> dict[str, str]:
-        """Topic name to schema name (or encoding)."""
-        return self.info.topics
+        self.topics = info.topics
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[DecodedMcapLog]:
@@ -199,8 +143,8 @@ class DecodedMcapLog:
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Several ``(topic, field text)`` in one pass over the file, each message decoded once."""
-        out: list[TopicSamples | Exception | None] = [None] * len(fields)
-        wants: dict[str, list[_Want]] = {}
+        out: dict[int, Any] = {}
+        wants: dict[str, dict[int, str]] = {}
         for k, (topic, text) in enumerate(fields):
             encoding = self.info.encodings[topic]
             if encoding not in ENCODINGS:
@@ -209,35 +153,35 @@ class DecodedMcapLog:
                     f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
                 )
                 continue
-            wants.setdefault(topic, []).append(_Want(k, text))
-        counts = self.info.counts
-        totals = {t: counts.get(t, 0) if counts is not None else None for t in wants}
-        types = self.info.topics
-        got = _collect(self.path, wants, types, request, totals)
+            wants.setdefault(topic, {})[k] = text
+        stamps = request.time_source != "log"
+        got = _collect(self.path, wants, self.info, stamps) if wants else {}
         if len(wants) > 1 and any(isinstance(v, DamagedLogError) for v in got.values()):
-            got = {}
-            for topic, want in wants.items():
-                got.update(_collect(self.path, {topic: want}, types, request, totals))
-        for topic, want in wants.items():
-            for w in want:
-                value = got[w.k]
-                out[w.k] = (
-                    value
-                    if isinstance(value, Exception)
-                    else TopicSamples(value[0], types[topic], value[1], totals[topic])
-                )
-        return [item for item in out if item is not None]
+            for topic, want in wants.items():  # a damaged message spoils only its topic's fields
+                got.update(_collect(self.path, {topic: want}, self.info, stamps))
+        out.update(got)
+        return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing, and the numeric fields of its first message."""
+        """Every topic with its timing (``timing``), and the numeric fields of its first message."""
         info, path = self.info, self.path
-        times, firsts = _mcap_pass(path, list(info.topics), timing=timing)
+        times = {name: array("q") for name in info.topics}
+        firsts: dict[str, Any] = {}
+        # a damaged chunk is an error, never a silent partial count
+        for schema, channel, message in guarded(mcap_reader(path).iter_messages(), str(path)):
+            if timing:
+                times[channel.topic].append(message.log_time)
+            if channel.topic not in firsts:
+                firsts[channel.topic] = _decode_first(schema, channel, message.data)
+                if not timing and len(firsts) == len(info.topics):
+                    break
         topics = []
         for name, msgtype in sorted(info.topics.items()):
             told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
             declared = info.counts.get(name) if info.counts is not None else None
-            fields = _decoded_fields(firsts.get(name))
-            topics.append(TopicInfo(name, msgtype, told, fields, declared))
+            topics.append(
+                TopicInfo(name, msgtype, told, _decoded_fields(firsts.get(name)), declared)
+            )
         notes = (
             []
             if info.counts is not None
@@ -263,163 +207,111 @@ def _children(obj: Any) -> Iterator[tuple[str, Any]] | None:
     return None
 
 
-def _is_sequence(value: Any) -> bool:
-    if isinstance(value, str | bytes | dict):
-        return False
-    return hasattr(value, "__len__") and hasattr(value, "__getitem__")
-
-
 def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None]]:
-    """Every numeric field of a decoded message."""
-    children = _children(obj)
-    if children is None:
-        return
-    for name, value in children:
+    """Every numeric field of a decoded message: its path, and its length if an array."""
+    for name, value in _children(obj) or ():
         path = f"{prefix}{name}"
         if _is_number(value):
             yield path, None
-        elif _is_sequence(value):
+        elif hasattr(value, "__len__") and not isinstance(value, str | bytes | dict):
             if len(value) and all(_is_number(v) for v in value):
                 yield path, len(value)
         else:
             yield from decoded_leaves(value, f"{path}.")
 
 
-def _show(leaves: list[tuple[str, int | None]]) -> str:
-    return cut_list([p if n is None else f"{p}[{n}]" for p, n in leaves]) or "(none)"
-
-
-def _get(obj: Any, name: str) -> Any:
-    if isinstance(obj, dict):
-        return obj[name]
-    return getattr(obj, name)
-
-
-def decoded_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a decoded message (attributes, dict keys or protobuf fields)."""
-    value, holder = message, message
-    for part in path:
-        if isinstance(part, str):
-            holder, value = value, _get(value, part)
-        elif isinstance(part, int):
-            value = value[part]
-        else:
-            names = list(_get(holder, "name"))
-            if part.name not in names:
-                raise LookupError(f"{part.name!r} is not in the name array {names}")
-            value = value[names.index(part.name)]
-    return value
-
-
 def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
     """Parse ``text`` and check it on the first message; errors list its numeric fields."""
     leaves = list(decoded_leaves(message))
     if text == "":
-        scalars = [p for p, n in leaves if n is None and not p.startswith("header.")]
-        text = single_numeric_field(scalars, topic, msgtype)
+        text = single_numeric_field([p for p, n in leaves if n is None], topic, msgtype)
     path = parse_field_path(text)
     try:
-        value = decoded_value(message, path)
-    except (LookupError, AttributeError, TypeError):
+        value = field_value(message, path)
+    except LookupError:
         value = None
     if not _is_number(value):
+        shown = cut_list([p if n is None else f"{p}[{n}]" for p, n in leaves]) or "(none)"
         raise InputError(
             f"topic {topic} ({msgtype}) has no numeric field {format_field_path(path)!r} in "
-            f"its first message; its numeric fields are: {_show(leaves)}"
+            f"its first message; its numeric fields are: {shown}"
         )
     return path
 
 
 @dataclass
-class _Want:
-    """One field to collect from a topic: its place among the fields asked for, and its state."""
-
-    k: int
-    text: str
-    field: FieldPath | None = None
-    samples: Samples = dataclasses.field(default_factory=Samples)
-    error: Exception | None = None
-
-
-@dataclass
 class _Topic:
-    """A topic being read: its fields, the messages read, and whether they have stamps."""
+    """A topic being read: its fields (by their place in the request), and their samples."""
 
     name: str
     msgtype: str
-    wants: list[_Want]
+    texts: dict[int, str]
     stamps: bool
     done: int = 0
+    paths: dict[int, FieldPath] = field(default_factory=dict)
+    samples: dict[int, Samples] = field(default_factory=dict)
+    errors: dict[int, Exception] = field(default_factory=dict)
 
-    def live(self) -> list[_Want]:
-        """The fields still read (no error yet)."""
-        return [w for w in self.wants if w.error is None]
-
-    def fail(self, exc: Exception) -> None:
-        """Give ``exc`` to every field still read."""
-        for want in self.live():
-            want.error = exc
+    def live(self) -> list[int]:
+        return [k for k in self.texts if k not in self.errors]
 
     def add(self, log_ns: int, message: Any, source: str) -> None:
         """Keep the fields of the next message (errors go to the fields they concern)."""
         self.done += 1
-        done = self.done
-        try:
-            if done == 1:
-                for want in self.live():
-                    try:
-                        want.field = _first_path(message, want.text, self.name, self.msgtype)
-                    except InputError as exc:
-                        want.error = exc
-                if not self.live():
-                    return
-                self.stamps = self.stamps and _stamp(message, done, source) is not None
-            stamp = (_stamp(message, done, source) or 0) if self.stamps else 0
-        except (InputError, DataError) as exc:
-            self.fail(exc)
-            return
-        for want in self.live():
-            assert want.field is not None
+        if self.done == 1:
+            for k, text in self.texts.items():
+                try:
+                    self.paths[k] = _first_path(message, text, self.name, self.msgtype)
+                except InputError as exc:
+                    self.errors[k] = exc
+            self.stamps = self.stamps and _stamp(message, 1, source) is not None
+        stamp = (_stamp(message, self.done, source) or 0) if self.stamps else 0
+        for k in self.live():
             try:
-                want.samples.add(log_ns, _value(message, want.field, done, source), stamp)
-            except InputError as exc:
-                want.error = exc
+                value = float(field_value(message, self.paths[k]))
+            except (LookupError, TypeError, ValueError) as exc:
+                why = exc if isinstance(exc, LookupError) else "it is not a number"
+                shown = format_field_path(self.paths[k])
+                self.errors[k] = InputError(
+                    f"{source}: message {self.done} has no usable {shown}: {why}"
+                )
+                continue
+            self.samples.setdefault(k, Samples()).add(log_ns, value, stamp)
 
 
 def _collect(
-    path: Path,
-    wants: dict[str, list[_Want]],
-    msgtypes: dict[str, str],
-    request: SignalRequest,
-    totals: dict[str, int | None],
-) -> dict[int, tuple[Samples, bool] | Exception]:
-    """Read the fields of each topic of ``wants`` in one pass: samples and stamps, or the error."""
+    path: Path, wants: dict[str, dict[int, str]], info: McapInfo, stamps: bool
+) -> dict[int, Any]:
+    """The fields of each topic of ``wants``, read in one pass (or the error of each)."""
     source = str(path)
-    reading = {
-        topic: _Topic(
-            topic, msgtypes[topic], [_Want(w.k, w.text) for w in want], request.time_source != "log"
-        )
-        for topic, want in wants.items()
-    }
-    known = [t for t in totals.values() if t is not None]
-    total = sum(known) if len(known) == len(totals) else None
+    reading = {t: _Topic(t, info.topics[t], texts, stamps) for t, texts in wants.items()}
+    totals = {t: info.counts.get(t, 0) if info.counts is not None else None for t in wants}
+    known = [n for n in totals.values() if n is not None]
     try:
-        with Progress(f"reading {', '.join(reading)}", total) as bar:
-            for topic, log_ns, message in open_decoded(path, source, list(reading)):
-                state = reading[topic]
+        with Progress(f"reading {', '.join(reading)}", sum(known) if known else None) as bar:
+            reader = mcap_reader(path, decoder_factories())
+            decoded = reader.iter_decoded_messages(topics=list(reading))
+            for _schema, channel, message, value in guarded(decoded, source):
+                state = reading[channel.topic]
                 if state.live():
-                    state.add(log_ns, message, source)
+                    try:
+                        state.add(message.log_time, value, source)
+                    except (InputError, DataError) as exc:  # the header.stamp's: every field's
+                        state.errors.update({k: exc for k in state.live()})
                     if not any(s.live() for s in reading.values()):
                         break
                 bar.update()
     except (InputError, DataError) as exc:
         for state in reading.values():
-            state.fail(exc)
-    out: dict[int, tuple[Samples, bool] | Exception] = {}
-    for state in reading.values():
-        for want in state.wants:
-            out[want.k] = want.error if want.error is not None else (want.samples, state.stamps)
-    return out
+            state.errors.update({k: exc for k in state.live()})
+    return {
+        k: state.errors.get(k)
+        or TopicSamples(
+            state.samples.get(k, Samples()).arrays(), state.msgtype, state.stamps, totals[t]
+        )
+        for t, state in reading.items()
+        for k in state.texts
+    }
 
 
 def _stamp(message: Any, number: int, source: str) -> int | None:
@@ -437,32 +329,6 @@ def _stamp(message: Any, number: int, source: str) -> int | None:
     return stamp
 
 
-def _value(message: Any, path: FieldPath, number: int, source: str) -> float:
-    try:
-        return float(decoded_value(message, path))
-    except (LookupError, AttributeError, TypeError, ValueError) as exc:
-        shown = format_field_path(path)
-        why = str(exc) if isinstance(exc, LookupError) else "it is missing or not a number"
-        raise InputError(f"{source}: message {number} has no usable {shown}: {why}") from exc
-
-
-def _mcap_pass(
-    path: Path, topics: list[str], *, timing: bool = True
-) -> tuple[dict[str, array], dict[str, Any]]:
-    """Log times of every message (``timing``); the first message of each topic decoded."""
-    times = {name: array("q") for name in topics}
-    firsts: dict[str, Any] = {}
-    # a damaged chunk is an error, never a silent partial count
-    for schema, channel, message in guarded_messages(mcap_reader(path), str(path)):
-        if timing:
-            times[channel.topic].append(message.log_time)
-        if channel.topic not in firsts:
-            firsts[channel.topic] = _decode_first(schema, channel, message.data)
-            if not timing and len(firsts) == len(topics):
-                break
-    return times, firsts
-
-
 def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
     # listed without fields when the schema or the message does not decode; reading
     # the topic then says what is wrong
@@ -471,55 +337,35 @@ def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
             decode = factory.decoder_for(channel.message_encoding, schema)
             if decode is not None:
                 return decode(data)
-        except mcap_errors():
+        except Exception as exc:
+            if not is_damage(exc):
+                raise
             return None
     return None
 
 
 def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
-    if message is None:
-        return ()
     out = []
-    for path, length in decoded_leaves(message):
-        value = decoded_value(message, parse_field_path(path))
+    for path, length in decoded_leaves(message) if message is not None else ():
+        value = field_value(message, parse_field_path(path))
         sample = value[0] if length is not None else value
         kind = (
             "bool"
             if isinstance(sample, bool | np.bool_)
             else ("int" if isinstance(sample, int | np.integer) else "float")
         )
-        out.append(FieldInfo(path, kind, length, _element_names(message, path, length)))
+        out.append(described(message, path, kind, length))
     return tuple(out)
 
 
-def _element_names(message: Any, path: str, length: int | None) -> tuple[str, ...] | None:
-    """The names of an array's elements: the ``name`` array beside it, as reading resolves them."""
-    if length is None:
-        return None
-    try:
-        holder = decoded_value(message, parse_field_path(path)[:-1])
-        return element_names(_get(holder, "name"), length)
-    except (LookupError, AttributeError, TypeError, InputError):
-        return None
-
-
-class McapReader(MessageReader):
+class McapReader(MessageReader, declared=MCAP):
     """MCAP files (``.mcap``), any of the encodings vibtool decodes."""
 
-    name = "mcap"
-    kind = "MCAP file"
-    magic = MAGIC
-    suffixes = (".mcap",)
-    stdin_refusal = "MCAP cannot be read from standard input; pass the file name"
-
-    def sniff(self, head: bytes) -> bool:
-        """MCAP files start with the MCAP magic bytes."""
-        return head.startswith(MAGIC)
-
-    def log(self, path: Path) -> MessageLog:
+    def log(self, path: Path) -> Any:
         """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``."""
         info = mcap_info(path)
-        # rosbags picks its MCAP reader by the suffix; under another name, mcap decodes CDR too
-        if info.all_cdr and path.suffix.lower() == ".mcap":
+        # rosbags needs the summary, and picks its MCAP reader by the suffix
+        cdr = info.indexed and set(info.encodings.values()) == {"cdr"}
+        if cdr and path.suffix.lower() == ".mcap":
             return RosbagsLog(path)
         return DecodedMcapLog(path, info)

@@ -18,7 +18,6 @@ __all__ = [
     "LeafField",
     "NUMERIC_TYPES",
     "NameKey",
-    "distro_names",
     "field_value",
     "format_field_path",
     "has_header",
@@ -59,21 +58,7 @@ DEFAULT_DISTRO = "humble"
 
 #: ROS primitive types whose values are numbers (bool as 0/1).
 NUMERIC_TYPES = frozenset(
-    {
-        "bool",
-        "byte",
-        "char",
-        "float32",
-        "float64",
-        "int8",
-        "uint8",
-        "int16",
-        "uint16",
-        "int32",
-        "uint32",
-        "int64",
-        "uint64",
-    }
+    "bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64".split()
 )
 
 # Primitive names that are not numbers, to tell them from message type names.
@@ -118,11 +103,6 @@ def _stores() -> dict[str, Any]:
             continue
         names[store.value.split("_", 1)[-1]] = store
     return names
-
-
-def distro_names() -> list[str]:
-    """The names :func:`typestore_for` accepts."""
-    return list(_stores())
 
 
 def typestore_for(distro: str | None) -> Typestore:
@@ -277,23 +257,34 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
 
 
 def field_value(message: Any, path: FieldPath) -> Any:
-    """The value at ``path`` in a deserialised rosbags message."""
+    """The value at ``path`` in a decoded message (rosbags', or mcap's decoders': attributes,
+    dict keys or protobuf fields); a :class:`LookupError` says what the message lacks."""
     value, holder = message, message
     for part in path:
         if isinstance(part, str):
-            holder, value = value, getattr(value, part)
-        elif isinstance(part, int):
-            if part >= len(value):
-                raise LookupError(
-                    f"index {part} is out of range: the array has {len(value)} elements"
-                )
-            value = value[part]
-        else:
-            names = list(getattr(holder, "name", None) or [])
+            inner = child(value, part, _NONE)
+            if inner is _NONE:
+                raise LookupError(f"it has no field {part!r}")
+            holder, value = value, inner
+            continue
+        if isinstance(part, NameKey):
+            names = list(child(holder, "name") or [])
             if part.name not in names:
                 raise LookupError(
                     f"{part.name!r} is not in the message's name array "
                     f"{names if names else '(empty or missing)'}"
                 )
-            value = value[names.index(part.name)]
+            part = names.index(part.name)
+        size = len(value) if hasattr(value, "__len__") and not isinstance(value, str) else 0
+        if part >= size:
+            raise LookupError(f"index {part} is out of range: the array has {size} elements")
+        value = value[part]
     return value
+
+
+_NONE = object()
+
+
+def child(obj: Any, name: str, default: Any = None) -> Any:
+    """Field ``name`` of a decoded message (an attribute, dict key or protobuf field)."""
+    return obj.get(name, default) if isinstance(obj, dict) else getattr(obj, name, default)
