@@ -142,9 +142,6 @@ def assert_agree(data: bytes, request: SignalRequest, block: int | None = None):
 
 # --------------------------------------------------------------------------- round trips
 
-names_ = st.lists(
-    st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True), min_size=0, max_size=6, unique=True
-)
 floats = st.floats(allow_nan=False, allow_infinity=False)
 
 
@@ -153,47 +150,6 @@ def stamps(draw, n: int) -> list[int]:
     start = draw(st.integers(0, 2**31 - 100)) * 10**9 + draw(st.integers(0, 10**9 - 1))
     steps = draw(st.lists(st.integers(1, 10**8), min_size=n - 1, max_size=n - 1))
     return list(np.cumsum([start, *steps]).tolist())
-
-
-@st.composite
-def joint_logs(draw):
-    names = draw(names_)
-    n = len(names)
-    count = draw(st.integers(2, 30))
-    times = draw(stamps(count))
-    with_velocity, with_effort = draw(st.booleans()), draw(st.booleans())
-    messages = []
-    for ns in times:
-        vec = st.lists(floats, min_size=n, max_size=n)
-        messages.append(
-            joints(
-                ns,
-                names,
-                draw(vec),
-                draw(vec) if with_velocity else (),
-                draw(vec) if with_effort else (),
-            )
-        )
-    fields = ["position"] + ["velocity"] * with_velocity + ["effort"] * with_effort
-    field = draw(st.sampled_from(fields))
-    index = draw(st.integers(0, max(n - 1, 0)))
-    by_name = n > 0 and draw(st.booleans())
-    signal = f"{field}[{names[index] if by_name else index}]"
-    return messages, signal, field, index, draw(st.sampled_from([None, 1, 13, 4096]))
-
-
-@given(joint_logs())
-def test_joint_states_round_trip(log):
-    messages, signal, field, index, block = log
-    data = lines(messages)
-    off = assert_agree(data, SignalRequest(ros2_csv=JOINTS, signal=signal), block)
-    if not len(messages[0].name):
-        assert off[0] == "error" and "does not exist" in off[2]
-        return
-    assert off[0] == "ok", off[2]
-    ns = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in messages])
-    np.testing.assert_array_equal(off[1], (ns - ns[0]) / 1e9)
-    np.testing.assert_array_equal(off[2], [getattr(m, field)[index] for m in messages])
 
 
 @given(
@@ -213,32 +169,6 @@ def test_wrench_round_trip(forces, signal, data):
     part, axis = signal.split(".")[1:]
     expected = [getattr(getattr(m.wrench, part), axis) for m in messages]
     np.testing.assert_array_equal(off[2], expected)
-
-
-@given(
-    st.lists(st.lists(floats, min_size=0, max_size=5), min_size=2, max_size=20),
-    st.lists(st.from_regex(r"[a-z]{1,4}", fullmatch=True), max_size=2),
-    st.data(),
-)
-def test_multi_array_round_trip_with_a_rate(datas, labels, data):
-    """No header: --rate gives the times; the leading empty ``layout.dim`` leaves no comma."""
-    width = max(len(d) for d in datas)
-    if not width:
-        return
-    rows = [d + [0.0] * (width - len(d)) for d in datas]
-    dims = [
-        TYPES["std_msgs/msg/MultiArrayDimension"](label=lab, size=width, stride=width)
-        for lab in labels
-    ]
-    layout = TYPES["std_msgs/msg/MultiArrayLayout"](dim=dims, data_offset=0)
-    messages = [TYPES[ARRAY](layout=layout, data=np.array(r)) for r in rows]
-    k = data.draw(st.integers(0, width - 1))
-    off = assert_agree(
-        lines(messages), SignalRequest(ros2_csv=ARRAY, signal=f"data[{k}]", rate=50.0)
-    )
-    assert off[0] == "ok", off[2]
-    np.testing.assert_array_equal(off[2], [r[k] for r in rows])
-    np.testing.assert_array_equal(off[1], np.arange(len(rows)) / 50.0)
 
 
 def test_imu_fixed_arrays_and_float32():
@@ -283,17 +213,7 @@ def test_times_are_exact_nanoseconds_since_the_first_message():
     )
 
 
-def test_joint_state_columns_are_three_plus_four_n():
-    line = message_to_csv(joints(5, ["a", "b"], [1.0, 2.0], [3.0, 4.0], [5.0, 6.0]))
-    assert line.count(",") + 1 == 3 + 4 * 2
-    empty = message_to_csv(joints(5, ["a", "b"], [1.0, 2.0]))
-    assert empty == "0,5,,a,b,1.0,2.0,,"  # empty sequences are empty fields
-    data = (empty + "\n" + empty.replace("0,5,", "0,6,", 1) + "\n").encode()
-    off = read(data, SignalRequest(ros2_csv=JOINTS, signal="position[b]"))
-    assert off[2].tolist() == [2.0, 2.0]
-
-
-def test_a_line_that_fits_no_split_names_the_type_and_count():
+def test_a_line_of_another_field_count_names_the_type_and_its_fields():
     good = lines([wrench(k * 10**6, (1.0, 2.0, 3.0)) for k in range(300)]).decode().splitlines()
     good[199] = good[199].rsplit(",", 1)[0]
     data = ("\n".join(good) + "\n").encode()
@@ -302,14 +222,6 @@ def test_a_line_that_fits_no_split_names_the_type_and_count():
         assert off[1] is InputError
         assert "row 200 has 8 comma-separated fields, which do not fit " + WRENCH in off[2]
         assert "header.stamp.sec, header.stamp.nanosec, header.frame_id, wrench.force.x" in off[2]
-
-
-def test_a_line_that_fits_two_ways_is_refused():
-    # An empty label makes "3,3" either the whole of layout.dim or the offset and data.
-    data = b"3,3,0,1.5\n3,3,0,2.5\n"
-    off = read(data, SignalRequest(ros2_csv=ARRAY, signal="data[0]", rate=10.0))
-    assert off[1] is InputError
-    assert f"row 1 has 4 comma-separated fields, which fit {ARRAY} in more than one way" in off[2]
 
 
 def test_earlier_bad_sample_wins_over_a_later_bad_line():
@@ -331,7 +243,7 @@ def test_earlier_bad_sample_wins_over_a_later_bad_line():
 @pytest.mark.parametrize(
     ("request_", "needle"),
     [
-        (SignalRequest(ros2_csv=ARRAY, signal="data[0]"), "has no header stamp"),
+        (SignalRequest(ros2_csv="std_msgs/msg/Float64"), "has no header stamp"),
         (SignalRequest(ros2_csv=WRENCH), "--signal wrench.force.x"),
         (SignalRequest(ros2_csv=WRENCH, signal="wrench.force.q"), "did you mean 'wrench.force.z'"),
         (SignalRequest(ros2_csv=WRENCH, signal="wrench.force"), "is a message, not a number"),
@@ -352,12 +264,18 @@ def test_requests_that_cannot_work(request_, needle):
     assert off[1] is InputError and needle in off[2], off[2]
 
 
-def test_index_beyond_a_sequence_and_unknown_joint():
+@pytest.mark.parametrize("msgtype", [JOINTS, ARRAY])
+def test_types_with_a_variable_length_sequence_are_refused(msgtype):
+    """Their lines have no fixed fields (the limit docs/inputs.md states): a bag reads them."""
     data = lines([joints(k, ["a", "b"], [1.0, 2.0]) for k in range(3)])
-    off = assert_agree(data, SignalRequest(ros2_csv=JOINTS, signal="position[2]"))
-    assert off[1] is DataError and "row 1: position has 2 elements here" in off[2]
-    off = assert_agree(data, SignalRequest(ros2_csv=JOINTS, signal="position[elbow]"))
-    assert off[1] is DataError and "'elbow' is not in name (a, b)" in off[2]
+    off = assert_agree(data, SignalRequest(ros2_csv=msgtype, signal="position[0]", rate=10.0))
+    assert off[1] is InputError and "a fixed number of fields" in off[2]
+    assert "ros2 bag record" in off[2] and "[]" in off[2]
+
+
+def test_index_beyond_a_fixed_array():
+    off = assert_agree(b"1,2\n", SignalRequest(ros2_csv=IMU, signal="orientation_covariance[9]"))
+    assert off[1] is InputError and "has 9 elements" in off[2] and "below 9" in off[2]
 
 
 def test_ros1_style_type_name_and_blank_lines():
