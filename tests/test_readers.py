@@ -537,7 +537,7 @@ def test_a_registered_folder_format(toy_registry, tmp_path):
     folder = tmp_path / "run"
     folder.mkdir()
     (folder / "TOY.txt").write_text("toy\n")
-    assert readers.format_of(folder) == "toy"
+    assert readers.open_source(folder)[1].name == "toy"
     assert read_signal(folder, SignalRequest(signal="y")).value.tolist() == [7.0, 8.0, 9.0]
     assert inventory(folder).format == "toy"
     (folder / "TOY.txt").unlink()

@@ -31,14 +31,12 @@ if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
-    "HEAD_BYTES",
     "STDIN_NAME",
     "BaseReader",
     "Reader",
     "SignalOutcome",
     "SignalStream",
     "TableReader",
-    "format_of",
     "keep_open",
     "open_source",
     "open_stream",
@@ -58,24 +56,13 @@ _READERS: list[Reader] = []
 
 
 def register(reader: Reader) -> None:
-    """Add ``reader``, replacing any reader of the same name; it is tried first.
-
-    Parameters
-    ----------
-    reader : Reader
-        An instance of a reader class.
-    """
+    """Add ``reader`` (an instance), replacing any reader of the same name; it is tried first."""
     _READERS[:] = [r for r in _READERS if r.name != reader.name]
     _READERS.insert(0, reader)
 
 
 def readers() -> tuple[Reader, ...]:
-    """The registered readers in the order they are tried.
-
-    Returns
-    -------
-    tuple of Reader
-    """
+    """The registered readers in the order they are tried."""
     return tuple(_READERS)
 
 
@@ -95,23 +82,8 @@ def reader_for(path: Path, head: bytes) -> Reader:
     (the ``fallback`` reader last, since it takes any text); else, for a file
     shorter than a reader's ``magic`` and equal to its start (four bytes or
     more, or any with that reader's suffix), that reader, whose error then says
-    the file is truncated; else the first that lists ``path``'s suffix.
-
-    Parameters
-    ----------
-    path : Path
-        The file (only its suffix is used).
-    head : bytes
-        Its first bytes (up to :data:`HEAD_BYTES`).
-
-    Returns
-    -------
-    Reader
-
-    Raises
-    ------
-    InputError
-        If no reader fits; the message lists the known formats.
+    the file is truncated; else the first that lists ``path``'s suffix. Raises
+    :class:`InputError` if none fits.
     """
     suffix = Path(path).suffix.lower()
     found = _by_content(head, suffix)
@@ -255,30 +227,6 @@ def open_source(
         return io.BytesIO(data), _variant(reader, request)
     path = Path(source)
     return path, _variant(_path_reader(path), request)
-
-
-def format_of(source: str | Path) -> str:
-    """The name of the reader for ``source``.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log; ``"-"`` (standard input, not read here) gives the fallback
-        reader's name.
-
-    Returns
-    -------
-    str
-
-    Raises
-    ------
-    InputError
-        If ``source`` is missing, empty, unreadable, of unknown format, or a
-        folder of no known format.
-    """
-    if str(source) == "-":
-        return _fallback().name
-    return _path_reader(Path(source)).name
 
 
 def read_signal(source: str | Path, request: SignalRequest) -> Signal:

@@ -175,17 +175,9 @@ class DamagedLogError(InputError):
 
 @runtime_checkable
 class SignalStream(Protocol):
-    """A signal read chunk by chunk as the input arrives (``analyze --stream``).
-
-    Attributes
-    ----------
-    source : str
-        Name of the input for messages.
-    signal_name, time_name : str or None
-        The signal and time column (``time_name`` None when times come from a rate).
-    notes : list of str
-        How the data were read; complete once :meth:`chunks` is exhausted.
-    """
+    """A signal read chunk by chunk as the input arrives (``analyze --stream``): ``source``
+    names the input; ``time_name`` is None when times come from a rate; ``notes`` are
+    complete once :meth:`chunks`, which yields ``(t, y)`` float64 arrays, is exhausted."""
 
     @property
     def source(self) -> str: ...
@@ -199,40 +191,16 @@ class SignalStream(Protocol):
     @property
     def notes(self) -> list[str]: ...
 
-    def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Yield ``(t, y)`` float64 arrays as the input arrives."""
-        ...
+    def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]: ...
 
-    def pending(self) -> bool:
-        """True if more input can be read at once (without waiting)."""
-        ...
+    def pending(self) -> bool: ...
 
 
 @runtime_checkable
 class Reader(Protocol):
-    """One log format: how it is recognised and what it can do.
+    """One log format: how it is recognised and what it can do (see :class:`BaseReader`).
 
-    Attributes are read-only here so that a reader may declare them as class
-    variables (``suffixes: ClassVar[tuple[str, ...]] = (".bag",)``).
-
-    Attributes
-    ----------
-    name : str
-        Short format name shown to users, e.g. ``"csv"``.
-    kind : str
-        How messages call a log of this format, e.g. ``"ROS 2 bag"``.
-    suffixes : tuple of str
-        Lower-case file suffixes with the dot, used when :meth:`sniff` says no.
-    folder_marker : str
-        A folder holding a file of this name is a log of this format (``""``:
-        the format is not stored as folders).
-    variant_of : str
-        The name of the format whose content this one shares; the registry
-        picks this reader over that one when :meth:`wants` the request (``""``:
-        none).
-    fallback : bool
-        Reads input that no reader recognises by its content: standard input,
-        and files streamed with ``analyze --stream``.
+    Attributes are read-only here so that a reader may declare them as class variables.
     """
 
     @property
@@ -253,33 +221,21 @@ class Reader(Protocol):
     @property
     def fallback(self) -> bool: ...
 
-    def sniff(self, head: bytes) -> bool:
-        """Return True if ``head``, the first bytes of a file, look like this format."""
-        ...
+    def sniff(self, head: bytes) -> bool: ...
 
-    def wants(self, request: SignalRequest) -> bool:
-        """Return True if ``request`` asks for this variant (see :attr:`variant_of`)."""
-        ...
+    def wants(self, request: SignalRequest) -> bool: ...
 
-    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the one signal ``request`` asks for."""
-        ...
+    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal: ...
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[SignalOutcome]:
-        """Read the signals ``requests`` ask for (they differ only in ``signal``), the log read once."""
-        ...
+    ) -> list[SignalOutcome]: ...
 
-    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read the whole log as a table, one row per sample."""
-        ...
+    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame: ...
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Open the signal ``request`` asks for as a stream (or raise why this format cannot)."""
-        ...
+    ) -> AbstractContextManager[SignalStream]: ...
 
     def inventory(
         self,
@@ -288,9 +244,7 @@ class Reader(Protocol):
         label: str,
         ros_distro: str | None = None,
         timing: bool = True,
-    ) -> LogInventory:
-        """List what the log holds (``label``: how to call it)."""
-        ...
+    ) -> LogInventory: ...
 
 
 def source_name(source: Path | BinaryIO | str) -> str:
@@ -367,14 +321,19 @@ class BaseReader:
     the methods it supports.
     """
 
+    #: The format's name shown to users (``csv``) and how messages call a log of it.
     name: ClassVar[str] = ""
     kind: ClassVar[str] = ""
     #: The bytes every file of this format starts with (``b""``: none); the registry
     #: also recognises a file cut off inside them (see :func:`vibtool.readers.reader_for`).
     magic: ClassVar[bytes] = b""
+    #: Lower-case suffixes with the dot, used when :meth:`sniff` says no.
     suffixes: ClassVar[tuple[str, ...]] = ()
+    #: A folder holding a file of this name is a log of this format.
     folder_marker: ClassVar[str] = ""
+    #: The format whose content this one shares; chosen over it when :meth:`wants` the request.
     variant_of: ClassVar[str] = ""
+    #: Reads input that no reader recognises: standard input, files streamed.
     fallback: ClassVar[bool] = False
 
     def _kind(self) -> str:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError, VibtoolError
 from ..series.clock import TableClock, iso_utc, start_utc
-from ..series.columns import header_columns, is_number_column, present
+from ..series.columns import header_columns, number_columns, present
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
 from .tabular.dialects import LOG_NAMING
@@ -259,15 +259,15 @@ class LogInventory:
                 clock = None
                 found.append(f"time column {time_name!r} could not be read: {exc}")
         sparse = time_name is not None and LOG_NAMING.sparse_rows(time_name) is not None
-        numeric = {c: is_number_column(frame[c]) for c in frame.columns}
+        numeric = number_columns(frame)
         columns = tuple(
             ColumnInfo(
                 str(c),
                 str(frame[c].dtype),
-                numeric[c],
+                str(c) in numeric,
                 str(c) == time_name,
                 _column_timing(frame, str(c), time_name, clock)
-                if sparse and str(c) != time_name and numeric[c]
+                if sparse and str(c) != time_name and str(c) in numeric
                 else None,
             )
             for c in frame.columns

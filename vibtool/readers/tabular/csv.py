@@ -285,7 +285,7 @@ def plain_signal(
     decide (see :func:`_plain_numbers`, and a column without a name, which the table may
     drop). ``request`` is the one after the header's preamble."""
     names = list(dialect.names)
-    if request.ros2_csv is not None or any(_UNNAMED.match(n) for n in names):
+    if any(_UNNAMED.match(n) for n in names):
         return None
     try:
         columns = header_columns(names, request, source=source, naming=LOG_NAMING)
@@ -342,10 +342,6 @@ class CsvReader(TableReader):
             return []
         name = source_name(source)
         raw = read_bytes(source)
-        if requests[0].ros2_csv is not None:
-            from .ros2_csv import ros2_csv_outcomes
-
-            return ros2_csv_outcomes(raw, requests, name)
         opening: list[warnings.WarningMessage] = []
         with shared(opening):
             dialect, data = _dialect(decode_log(raw, source=name), source=name)
