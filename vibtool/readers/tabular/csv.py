@@ -24,7 +24,6 @@ from ..base import (
     TableReader,
     attempt,
     read_bytes,
-    recorded,
     say,
     shared,
     signals_of,
@@ -349,27 +348,19 @@ class CsvReader(TableReader):
             cells = parse_columns(data, dialect, source=name)
         except VibtoolError as exc:
             return [SignalOutcome(error=exc, warnings=tuple(opening)) for _ in requests]
-        outcomes: list[SignalOutcome | None] = []
-        for r in requests:
-            said = list(opening)
-            outcome = None
-            if len(raw) <= PLAIN_BYTES:
-                try:
-                    with recorded(said):
-                        signal = self._plain(dialect, cells, r, name)
-                except VibtoolError as exc:
-                    outcome = SignalOutcome(error=exc, warnings=tuple(said))
-                else:
-                    if signal is not None:
-                        outcome = SignalOutcome(signal=signal, warnings=tuple(said))
-            outcomes.append(outcome)
-        rest = [k for k, outcome in enumerate(outcomes) if outcome is None]
-        if rest:  # the table, made once for the rest
-            frame = table(data, dialect, source=name, cells=cells)
-            for k in rest:
-                read = partial(self._table_signal, dialect, frame, requests[k], name)
-                outcomes[k] = attempt(read, opening)
-        return [outcome for outcome in outcomes if outcome is not None]
+        frame: list[pd.DataFrame] = []  # the table, made once, for the signals it decides
+
+        def read(request: SignalRequest) -> Signal:
+            signal = self._plain(dialect, cells, request, name) if len(raw) <= PLAIN_BYTES else None
+            if signal is not None:
+                return signal
+            if not frame:
+                frame.append(table(data, dialect, source=name, cells=cells))
+            request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+            signal = signal_from_frame(frame[0], request, source=name, naming=LOG_NAMING)
+            return _with_notes(signal, notes)
+
+        return [attempt(partial(read, r), opening) for r in requests]
 
     @staticmethod
     def _plain(
@@ -383,13 +374,6 @@ class CsvReader(TableReader):
             return None  # the table's errors come first
         signal = plain_signal(dialect, cells, request, source=source)
         return None if signal is None else _with_notes(signal, notes)
-
-    @staticmethod
-    def _table_signal(
-        dialect: Dialect, frame: pd.DataFrame, request: SignalRequest, name: str
-    ) -> Signal:
-        request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-        return _with_notes(signal_from_frame(frame, request, source=name, naming=LOG_NAMING), notes)
 
     def inventory(
         self,

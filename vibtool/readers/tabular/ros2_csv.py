@@ -46,7 +46,7 @@ if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Ros2CsvParser", "Ros2CsvReader", "Ros2CsvStream"]
+__all__ = ["Ros2CsvReader", "Ros2CsvStream", "read_ros2_csv"]
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
@@ -249,17 +249,6 @@ def read_ros2_csv(data: bytes | str, request: SignalRequest, *, source: str) -> 
     return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
-def ros2_csv_outcomes(
-    raw: bytes, requests: Sequence[SignalRequest], name: str
-) -> list[SignalOutcome]:
-    """The fields ``requests`` ask for, each as read alone, the log decoded once."""
-    try:
-        text = decode_log(raw, source=name)
-    except VibtoolError as exc:
-        return [SignalOutcome(error=exc) for _ in requests]
-    return [attempt(partial(read_ros2_csv, text, r, source=name)) for r in requests]
-
-
 class Ros2CsvStream(LineInput):
     """``ros2 topic echo --csv`` from a byte stream, chunk by chunk (``--stream``), with the
     samples, notes and errors of :func:`read_ros2_csv`."""
@@ -314,8 +303,13 @@ class Ros2CsvReader(BaseReader):
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Several fields, the input read once."""
-        return ros2_csv_outcomes(read_bytes(source), requests, source_name(source))
+        """Several fields, each as read alone, the input read and decoded once."""
+        name = source_name(source)
+        try:
+            text = decode_log(read_bytes(source), source=name)
+        except VibtoolError as exc:
+            return [SignalOutcome(error=exc) for _ in requests]
+        return [attempt(partial(read_ros2_csv, text, r, source=name)) for r in requests]
 
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str

@@ -223,12 +223,8 @@ def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int
     before = data[:start].split(b"\n")
     row = first_row + sum(1 for line in before[:-1] if line.strip(b" \t\r"))
     where = "the header" if row < 1 else f"row {row}"
-    raise cell_error(source, where, data[start : start + size].decode("utf-8", "replace"), size)
-
-
-def cell_error(source: str, where: str, cell: str, size: int) -> InputError:
-    """The error for a cell of ``size`` bytes, longer than :data:`MAX_CELL_BYTES`."""
-    return InputError(
+    cell = data[start : start + size].decode("utf-8", "replace")
+    raise InputError(
         f"{source}: {where} has a cell of {size} bytes, {quote(cell, 40)}, over the "
         f"{MAX_CELL_BYTES} a log's cell may hold: no number, time or name is that long "
         f"(check the file, its delimiter and its quotes)"
