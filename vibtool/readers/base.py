@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import io
 import sys
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -282,14 +281,6 @@ def stream_from(
         yield make(source, request, source=label)
 
 
-def _named_buffer(data: bytes, name: str) -> BinaryIO:
-    """``data`` as a file object that :func:`source_name` calls ``name``."""
-    buffer = io.BytesIO(data)
-    if name != STDIN_NAME:
-        buffer.name = name
-    return buffer
-
-
 def read_as(reader: Reader, source: Path | BinaryIO) -> str:
     """Why ``source`` is read as ``reader``'s format, for errors about its content."""
     kind = reader.kind or reader.name
@@ -356,12 +347,14 @@ class BaseReader:
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """Each signal by :meth:`read_signal`; a file object is read once, into memory."""
-        if isinstance(source, Path) or len(requests) < 2:
-            return [attempt(partial(self.read_signal, source, r)) for r in requests]
-        data = read_bytes(source)  # standard input can be read only once
-        name = source_name(source)
-        return [attempt(partial(self.read_signal, _named_buffer(data, name), r)) for r in requests]
+        """Each signal by :meth:`read_signal`; a file object (in memory) read from its start each time."""
+
+        def read(request: SignalRequest) -> Signal:
+            if not isinstance(source, Path):
+                source.seek(0)
+            return self.read_signal(source, request)
+
+        return [attempt(partial(read, r)) for r in requests]
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Refuse: a log of this format is no table."""
