@@ -56,13 +56,24 @@ _READERS: list[Reader] = []
 
 
 def register(reader: Reader) -> None:
-    """Add ``reader`` (an instance), replacing any reader of the same name; it is tried first."""
+    """Add ``reader``, replacing any reader of the same name; it is tried first.
+
+    Parameters
+    ----------
+    reader : Reader
+        An instance of a reader class.
+    """
     _READERS[:] = [r for r in _READERS if r.name != reader.name]
     _READERS.insert(0, reader)
 
 
 def readers() -> tuple[Reader, ...]:
-    """The registered readers in the order they are tried."""
+    """The registered readers in the order they are tried.
+
+    Returns
+    -------
+    tuple of Reader
+    """
     return tuple(_READERS)
 
 
@@ -82,8 +93,23 @@ def reader_for(path: Path, head: bytes) -> Reader:
     (the ``fallback`` reader last, since it takes any text); else, for a file
     shorter than a reader's ``magic`` and equal to its start (four bytes or
     more, or any with that reader's suffix), that reader, whose error then says
-    the file is truncated; else the first that lists ``path``'s suffix. Raises
-    :class:`InputError` if none fits.
+    the file is truncated; else the first that lists ``path``'s suffix.
+
+    Parameters
+    ----------
+    path : Path
+        The file (only its suffix is used).
+    head : bytes
+        Its first bytes.
+
+    Returns
+    -------
+    Reader
+
+    Raises
+    ------
+    InputError
+        If no reader fits; the message lists the known formats.
     """
     suffix = Path(path).suffix.lower()
     found = _by_content(head, suffix)
