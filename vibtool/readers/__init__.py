@@ -32,14 +32,12 @@ if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
-    "HEAD_BYTES",
     "STDIN_NAME",
     "BaseReader",
     "Reader",
     "SignalOutcome",
     "SignalStream",
     "TableReader",
-    "format_of",
     "keep_open",
     "open_source",
     "open_stream",
@@ -103,7 +101,7 @@ def reader_for(path: Path, head: bytes) -> Reader:
     path : Path
         The file (only its suffix is used).
     head : bytes
-        Its first bytes (up to :data:`HEAD_BYTES`).
+        Its first bytes.
 
     Returns
     -------
@@ -256,30 +254,6 @@ def open_source(
         return io.BytesIO(data), _variant(reader, request)
     path = Path(source)
     return path, _variant(_path_reader(path), request)
-
-
-def format_of(source: str | Path) -> str:
-    """The name of the reader for ``source``.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log; ``"-"`` (standard input, not read here) gives the fallback
-        reader's name.
-
-    Returns
-    -------
-    str
-
-    Raises
-    ------
-    InputError
-        If ``source`` is missing, empty, unreadable, of unknown format, or a
-        folder of no known format.
-    """
-    if str(source) == "-":
-        return _fallback().name
-    return _path_reader(Path(source)).name
 
 
 def read_signal(source: str | Path, request: SignalRequest) -> Signal:
