@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 
 from .._version import __version__
 from ..errors import DataError, InputError, quote
-from ..readers.messages.reader import mcap_errors
+from ..readers.messages.reader import is_damage
 from .mcapout import TimelineChannels, library_name
 from .timelines import SignalTimeline
 
@@ -28,13 +28,14 @@ def _records(handle: BinaryIO, source: str) -> Iterator[Any]:
     from mcap.stream_reader import StreamReader
 
     records = StreamReader(handle, validate_crcs=True).records
-    errors = mcap_errors()
     while True:
         try:
             record = next(records)
         except StopIteration:
             return
-        except errors as exc:
+        except Exception as exc:
+            if not is_damage(exc):
+                raise
             raise InputError(
                 f"cannot copy {quote(source)}: it is damaged ({exc or type(exc).__name__})"
             ) from exc
@@ -84,7 +85,9 @@ def _summary(handle: BinaryIO) -> Any:
 
     try:
         summary = make_reader(handle).get_summary()
-    except mcap_errors():
+    except Exception as exc:
+        if not is_damage(exc):
+            raise
         summary = None  # the record-by-record copy reports what is wrong
     handle.seek(0)
     return summary
