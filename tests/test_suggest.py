@@ -101,8 +101,8 @@ def test_segments_are_in_the_logs_times_and_rounded():
         assert 100.0 <= seg.start < seg.end <= 100.0 + DURATION
         # to the 0.1 s a 0.125 s hop resolves: no float noise in the label
         assert re.fullmatch(r"\d+(\.\d)?:\d+(\.\d)?", seg.label), seg.label
-    moved = [seg.shifted(-100.0) for seg in s.vibrating]
-    assert all(any(a <= x.start and x.end <= b for a, b in BURSTS) for x in moved)
+    moved = [(seg.start - 100.0, seg.end - 100.0) for seg in s.vibrating]
+    assert all(any(a <= start and end <= b for a, b in BURSTS) for start, end in moved)
 
 
 def suggested_command(stdout: str) -> list[str]:

@@ -50,16 +50,14 @@ EXPECTED = {
         "/test_topic": ("test_msgs/msg/BasicTypes", 3),
         "/array_topic": ("test_msgs/msg/Arrays", 4),
     },
-    # rosbags reads none of the folders' 10 messages a topic: their metadata.yaml QoS is
-    # not their storage's (their storage files hold them: test_bare_storage_files_list_what_their_folder_does)
     "rosbag2/mcap/talker": {
-        "/topic": (S, 0),
-        "/rosout": ("rcl_interfaces/msg/Log", 0),
+        "/topic": (S, 10),
+        "/rosout": ("rcl_interfaces/msg/Log", 10),
         "/parameter_events": ("rcl_interfaces/msg/ParameterEvent", 0),
     },
     "rosbag2/sqlite3/talker": {
-        "/topic": (S, 0),
-        "/rosout": ("rcl_interfaces/msg/Log", 0),
+        "/topic": (S, 10),
+        "/rosout": ("rcl_interfaces/msg/Log", 10),
         "/parameter_events": ("rcl_interfaces/msg/ParameterEvent", 0),
     },
     "evo/nav2_turtlebot.mcap": {
@@ -170,9 +168,12 @@ def test_empty_bag_lists_nothing():
     assert inv.topics == () and inv.to_dict()["start_utc"] is None
 
 
-def test_qos_mismatch_is_counted_as_rosbags_reads_it_with_a_note():
-    inv = listing("rosbag2/mcap/talker")
-    assert "/topic: 10 messages declared, 0 read" in inv.notes
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_qos_mismatch_is_counted_from_the_storage_with_a_note(storage):
+    # rosbags yields none of these folders' messages (metadata.yaml's QoS is not the storage's)
+    inv = listing(f"rosbag2/{storage}/talker")
+    assert any("QoS disagrees with its storage" in n for n in inv.notes), inv.notes
+    assert not any("declared" in n for n in inv.notes), inv.notes
 
 
 def test_decoded_mcap_lists_fields_from_the_first_message(tmp_path):
@@ -265,12 +266,7 @@ def test_truncated_definition_lists_the_distribution_fields():
     ],
 )
 def test_bare_storage_files_list_what_their_folder_does(storage, folder):
-    expected = EXPECTED[folder]
-    if "talker" in folder:  # what rosbags reads of the folder is not all the storage holds
-        expected = {
-            t: (kind, 0 if t == "/parameter_events" else 10) for t, (kind, _) in expected.items()
-        }
-    assert counts(listing(storage)) == expected
+    assert counts(listing(storage)) == EXPECTED[folder]
 
 
 def test_split_parts_sum_to_the_folder():

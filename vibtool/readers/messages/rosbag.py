@@ -5,7 +5,7 @@ from __future__ import annotations
 import warnings
 from array import array
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -54,21 +54,26 @@ __all__ = ["Rosbag1Reader", "Rosbag2Reader", "open_rosbags"]
 
 
 @contextmanager
-def open_rosbags(path: Path, source: str, ros_distro: str | None) -> Iterator[AnyReader]:
-    """Open ``path`` with rosbags' ``AnyReader``; errors name the file and say what is wrong."""
+def open_rosbags(
+    path: Path | Sequence[Path], source: str, ros_distro: str | None
+) -> Iterator[AnyReader]:
+    """Open ``path`` (a bag, or one bag's storage files) with rosbags' ``AnyReader``; errors
+    name the file and say what is wrong."""
     from rosbags.highlevel import AnyReader, AnyReaderError
+
+    paths = [HeldPath(p) for p in ([path] if isinstance(path, Path) else path)]
 
     with mapped(source):
         try:
             # Most bags carry their definitions; building a distribution's type store
             # (humble imports every older one) costs a third of a second, so only
             # bags without definitions pay for it.
-            reader = AnyReader([HeldPath(path)])
+            reader = AnyReader(paths)
             reader.open()
         except AnyReaderError as exc:
             if "no type definitions" not in str(exc):
                 raise
-            reader = AnyReader([HeldPath(path)], default_typestore=typestore_for(ros_distro))
+            reader = AnyReader(paths, default_typestore=typestore_for(ros_distro))
             reader.open()
     try:
         _check_connections(reader, source)
@@ -228,6 +233,16 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
     )
 
 
+def _storage_files(reader: AnyReader) -> list[Path]:
+    """The storage files of a ROS 2 bag folder as rosbags found them (none for a file)."""
+    storage = getattr(reader.readers[0], "storage", None)
+    return [Path(str(part.path)) for part in getattr(storage, "storages", ())]
+
+
+def _yields_none(reader: AnyReader, connection: Connection) -> bool:
+    return bool(connection.msgcount) and next(reader.messages([connection]), None) is None
+
+
 class RosbagsLog:
     """A message log read through rosbags; open, its topics and their fields on request."""
 
@@ -236,7 +251,20 @@ class RosbagsLog:
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
-        with open_rosbags(self.path, self.source, ros_distro) as reader:
+        with ExitStack() as stack:
+            reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
+            files = _storage_files(reader)
+            self.notes: tuple[str, ...] = ()
+            if files and any(_yields_none(reader, c) for c in reader.connections):
+                # rosbags matches metadata.yaml's connections to the storage's, QoS
+                # included, and yields nothing where they differ (rosbag2's own test bags
+                # do): the storage files themselves hold the messages
+                reader = stack.enter_context(open_rosbags(files, self.source, ros_distro))
+                names = ", ".join(f.name for f in files)
+                self.notes = (
+                    f"metadata.yaml's QoS disagrees with its storage's, so rosbags reads "
+                    f"none of its messages; read {names} directly instead",
+                )
             self.reader = reader
             infos = reader.topics
             self.topics = {name: info.msgtype or "(several types)" for name, info in infos.items()}
@@ -265,7 +293,7 @@ class RosbagsLog:
             group = [p for p in slow if p.distro == distro]
             if group:
                 got.update(_slow(reader, topic, msgtype, group, request, self.source))
-        notes = types_note(reader, request.ros_distro)
+        notes = self.notes + types_note(reader, request.ros_distro)
         for plan in plans:
             samples = got[plan.k]
             out[plan.k] = (
@@ -303,7 +331,7 @@ class RosbagsLog:
                 fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
                 told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
                 topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
-            notes = list(types_note(reader, ros_distro))
+            notes = [*self.notes, *types_note(reader, ros_distro)]
         if timing:
             notes += [
                 f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
