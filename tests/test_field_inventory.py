@@ -67,5 +67,7 @@ def test_a_pattern_on_a_long_log_reads_one_message_per_topic(tmp_path: Path) -> 
         quick = inventory(bag, timing=False)
     finally:
         AnyReader.messages = original  # type: ignore[method-assign]
-    assert handed == 1
+    # the first message, and the one that shows rosbags yields the folder's messages at all
+    # (metadata.yaml's QoS may disagree with the storage's): two of the 2000
+    assert handed == 2
     assert [f.path for f in quick.topics[0].fields][:3] == ["force.x", "force.y", "force.z"]
