@@ -255,7 +255,9 @@ class RosbagsLog:
             reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
             files = _storage_files(reader)
             self.notes: tuple[str, ...] = ()
-            if files and any(_yields_none(reader, c) for c in reader.connections):
+            with mapped(self.source):
+                disagrees = files and any(_yields_none(reader, c) for c in reader.connections)
+            if disagrees:
                 # rosbags matches metadata.yaml's connections to the storage's, QoS
                 # included, and yields nothing where they differ (rosbag2's own test bags
                 # do): the storage files themselves hold the messages
