@@ -221,12 +221,6 @@ def number_columns(frame: pd.DataFrame) -> set[str]:
     return found
 
 
-def is_number_column(column: pd.Series) -> bool:
-    """Whether a column holds numbers, or text whose cells are mostly numbers (not booleans,
-    dates or durations)."""
-    return bool(number_columns(column.to_frame(name="column")))
-
-
 def _pick_signal(
     names: list[str],
     numeric: Collection[str] | None,
