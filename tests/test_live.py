@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
 import re
 import signal
 import socket
@@ -133,6 +134,7 @@ def vibtool(*args: object) -> Iterator[tuple[subprocess.Popen, Output, Output]]:
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONFAULTHANDLER": "1"},  # a hung process can say where it is
     )
     assert proc.stdin is not None and proc.stdout is not None and proc.stderr is not None
     try:
@@ -447,7 +449,13 @@ def test_a_table_prints_rows_live_and_its_summary_on_ctrl_c():
         text = out.wait_for(lambda b: b.count(b"\n") >= 1001)  # header and 1000 rows
         assert text.split(b"\n")[1000].split()[0] == b"1.998" and proc.poll() is None
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 130
+        try:
+            status = proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:  # it has happened, rarely, under load
+            proc.send_signal(signal.SIGABRT)  # PYTHONFAULTHANDLER: each thread's stack
+            proc.wait(timeout=30)
+            pytest.fail(f"no exit 30 s after SIGINT; where it was:\n{err.closed()[:6000]!r}")
+        assert status == 130
         summary = out.closed()[len(text) :].decode()
         with pytest.raises(ConnectionClosed):  # the server stopped with the process
             while True:
