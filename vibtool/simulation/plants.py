@@ -37,8 +37,11 @@ class Parameters:
     #: What messages call it.
     label: ClassVar[str] = ""
 
+    def scoped(self, name: str) -> str:
+        return f"{self.scope}.{name}" if self.scope else name
+
     def ref(self, name: str) -> str:
-        return arg(f"{self.scope}.{name}" if self.scope else name)
+        return arg(self.scoped(name))
 
     def __post_init__(self) -> None:
         what = self.label
@@ -46,9 +49,8 @@ class Parameters:
             value = getattr(self, f.name)
             if f.type in ("str", str) or value is None:
                 continue
-            scoped = f"{self.scope}.{f.name}" if self.scope else f.name
             try:
-                as_float = finite_number(scoped, value)
+                as_float = finite_number(self.scoped(f.name), value)
             except ConfigError as exc:
                 raise ConfigError(f"{what}: {exc.unspelled}") from None
             object.__setattr__(self, f.name, as_float)
