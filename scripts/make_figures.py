@@ -1,9 +1,8 @@
 """Regenerate ``docs/figures/*.png``: one figure of each kind, from the sample logs and real logs.
 
-Each figure is made the way a user makes it: the command line where the figure
-has a command (``analyze --plot``, ``tune --from ... --plot``, ``simulate
---plot``, several signals in one figure), the library where it has none (the
-baselines' figures). The PNGs are then stored with a 256-colour palette
+Each figure is made the way a user makes it, on the command line (``analyze
+--plot``, ``tune --from ... --plot``, ``simulate --plot``, several signals in one
+figure). The PNGs are then stored with a 256-colour palette
 (Pillow's adaptive palette, optimised), which keeps each under about 150 KB for
 the README; the figures vibtool writes are full colour.
 
@@ -80,28 +79,6 @@ def signals(out: Path, real: Path) -> None:
     )
 
 
-def passivity(out: Path, real: Path) -> None:
-    """Hannaford and Ryu's observer on the force and velocity of a person guiding a Panda."""
-    import vibtool as vt
-    from vibtool.baselines.passivity import passivity_observer
-
-    log = real / "panda-comanip" / "symbol17_rec2.csv"
-    force = vt.read_signal(log, vt.SignalRequest(signal="Fy"))
-    velocity = vt.read_signal(log, vt.SignalRequest(signal="vy"))
-    result = passivity_observer(force.time, force.value, velocity.value)
-    result.plot(out, force_name="Fy", velocity_name="vy")
-
-
-def spectral(out: Path, real: Path) -> None:
-    """The sliding-FFT observer on the stiff sample's velocity."""
-    import vibtool as vt
-    from vibtool.baselines.spectral import SpectralConfig, spectral_observer
-
-    s = vt.read_signal(REPO / STIFF, vt.SignalRequest(signal="velocity"))
-    result = spectral_observer(s.time, s.value, SpectralConfig(cutoff=4.0))
-    result.plot(out, signal_name="velocity")
-
-
 FIGURES: dict[str, Maker] = {
     "analyze": analyze,
     "analyze_zoom": analyze_zoom,
@@ -109,8 +86,6 @@ FIGURES: dict[str, Maker] = {
     "tune_band": tune_band,
     "tune_survey": tune_survey,
     "simulate": simulate,
-    "passivity": passivity,
-    "spectral": spectral,
 }
 
 

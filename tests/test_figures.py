@@ -26,8 +26,6 @@ from matplotlib.image import imread
 from matplotlib.transforms import Bbox
 
 import vibtool
-from vibtool.baselines.passivity import passivity_observer
-from vibtool.baselines.spectral import SpectralConfig, spectral_observer
 from vibtool.cli.analyze import analyze as analyze_command
 from vibtool.errors import ConfigError
 from vibtool.outputs.plotting import (
@@ -55,7 +53,6 @@ PANDA = "panda-comanip/symbol17_rec2.csv"
 WIRED = {"no_extrema", "start", "end"} <= {p.name for p in analyze_command.params}
 needs_wiring = pytest.mark.skipif(not WIRED, reason="analyze has no --no-extrema/--start/--end")
 SHADE = 1.0 - SHADE_ALPHA * (1.0 - np.array(to_rgb(SHADE_COLOR)))  # the tint over white
-ALARM = 1.0 - 0.15 * (1.0 - np.array(to_rgb("#d62728")))
 
 
 def _pixels(figsize: tuple[float, float]) -> tuple[int, int]:
@@ -476,34 +473,4 @@ def test_simulate_plot_shades_the_controlled_column(tmp_path):
     _tinted_where(rgb, right, spans, (0.0, float(run_["time"][-1])), SHADE)
     for ax in left:  # η = 1 throughout without the controller: nothing shaded
         assert np.all(np.any(np.abs(_columns(rgb, ax, np.linspace(0.5, 2.5, 7)) - SHADE) > 0.02, 1))
-    _legends_off_data(fig)
-
-
-def test_baseline_figures_shade_their_alarm_on_every_panel(tmp_path):
-    # a port that takes energy in, then gives more back (E < 0) while it vibrates
-    t = np.arange(10000) * 0.002
-    v = 0.05 * np.sin(2 * np.pi * 0.5 * t) + np.where(t > 10, 0.02 * np.sin(2 * np.pi * 20 * t), 0)
-    passive = passivity_observer(t, 5.0 * v - np.where(t > 10, 40.0 * v, 0.0), v)
-    assert passive.active.any() and not passive.active.all()
-    path = tmp_path / "passivity.png"
-    fig = passive.plot(path)
-    rgb = _image(path)
-    assert len(fig.axes) == 4
-    spans = true_spans(t - t[0], passive.active)
-    _tinted_where(rgb, fig.axes, spans, (0.0, float(t[-1] - t[0])), ALARM)
-    _legends_off_data(fig)
-
-    frame = pd.read_csv(STIFF_CSV)
-    t = frame["time"].to_numpy()
-    spectral = spectral_observer(t, frame["velocity"].to_numpy(), SpectralConfig(cutoff=4.0))
-    assert spectral.detected.any()
-    path = tmp_path / "spectral.png"
-    fig = spectral.plot(
-        path, signal_name="velocity", signal_unit="m/s", options=FigureOptions(end=8)
-    )
-    rgb = _image(path)
-    spans = true_spans(t - t[0], spectral.detected)
-    spans = np.clip(spans[spans[:, 0] < 8.0], 0.0, 8.0)
-    _tinted_where(rgb, fig.axes, spans, (0.0, 8.0), ALARM)
-    assert fig.axes[-1].get_xlim() == (0.0, 8.0)
     _legends_off_data(fig)

@@ -20,7 +20,7 @@ from vibtool.baselines.passivity import (
     passivity_damping,
     passivity_observer,
 )
-from vibtool.errors import ConfigError, DataError, InputError
+from vibtool.errors import ConfigError, DataError
 
 # f: force on the robot (N), v: handle velocity (m/s), T_s = 0.5 s (binary-exact)
 HAND_T = [0.0, 0.5, 1.0, 1.5, 2.0]
@@ -280,14 +280,6 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path):
 # --------------------------------------------------------------------------- result protocol
 
 
-def _port_run(n: int = 20000):
-    """A port that takes energy in, then gives more back (E < 0) while it vibrates."""
-    t = np.arange(n) * 0.002
-    v = 0.05 * np.sin(2 * np.pi * 0.5 * t) + np.where(t > 20, 0.02 * np.sin(2 * np.pi * 20 * t), 0)
-    f = 5.0 * v - np.where(t > 20, 40.0 * v, 0.0)
-    return passivity_observer(t, f, v)
-
-
 def test_the_result_implements_the_result_protocol():
     from vibtool.outputs.result import Result
 
@@ -299,28 +291,3 @@ def test_the_result_implements_the_result_protocol():
         assert np.array_equal(frame[name].to_numpy(), column), name
     assert r.to_text() == r.to_text("force", "velocity")
     assert r.to_text().startswith("observer      passivity")
-
-
-def test_the_figure_renders_with_labelled_axes(tmp_path):
-    from matplotlib.image import imread
-
-    r = _port_run()
-    assert r.active.any() and not r.active.all()
-    path = tmp_path / "passivity.png"
-    fig = r.plot(path, force_name="fz")
-    width, height = (fig.get_size_inches() * fig.dpi).round().astype(int)
-    image = imread(path)
-    assert image.shape[:2] == (height, width)
-    pixels = image[..., :3].reshape(-1, 3)
-    assert pixels.min() < 0.2 and pixels.max() > 0.9  # ink on paper, not a blank page
-    assert len(np.unique((pixels * 255).round() @ [65536, 256, 1])) > 50  # many colours
-    labels = {ax.get_ylabel() for ax in fig.axes}
-    assert {"force (N)", "velocity (m/s)", "energy E (J)", "damping α (N s/m)"} <= labels
-    assert fig.axes[0].get_xlabel() == "" and "time (s)" in {ax.get_xlabel() for ax in fig.axes}
-    legend = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
-    assert "E < 0 (alarm: the PC would act)" in legend
-    with pytest.raises(InputError, match="already exists"):
-        r.plot(path)  # not overwritten unasked
-    r.plot(path, overwrite=True)
-    with pytest.raises(InputError, match="suffix"):
-        r.plot(tmp_path / "passivity.txt")

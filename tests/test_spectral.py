@@ -244,36 +244,3 @@ def test_the_result_implements_the_result_protocol():
     for name, column in r.columns().items():
         assert np.array_equal(frame[name].to_numpy(), column, equal_nan=True), name
     assert r.to_text() == r.to_text("value")
-
-
-def test_the_figure_renders_with_labelled_axes(tmp_path):
-    from matplotlib.image import imread
-
-    # long enough to be drawn through its envelope; vibrating in the second half
-    t = np.arange(20000) / RATE
-    y = 0.1 * np.sin(2 * np.pi * 0.4 * t) + np.where(t > 20, 0.05 * np.sin(2 * np.pi * 25 * t), 0)
-    r = spectral_observer(t, y, SpectralConfig(window_samples=64, cutoff=10.0))
-    assert r.detected.any() and not r.detected.all()
-    path = tmp_path / "spectral.png"
-    fig = r.plot(path, signal_name="velocity", signal_unit="m/s")
-    width, height = (fig.get_size_inches() * fig.dpi).round().astype(int)
-    image = imread(path)
-    assert image.shape[:2] == (height, width)
-    pixels = image[..., :3].reshape(-1, 3)
-    assert pixels.min() < 0.2 and pixels.max() > 0.9  # ink on paper, not a blank page
-    assert len(np.unique((pixels * 255).round() @ [65536, 256, 1])) > 50  # many colours
-    labels = [ax.get_ylabel() for ax in fig.axes]
-    assert labels == ["velocity (m/s)", "amplitude (m/s)", "frequency (Hz)"]
-    assert fig.axes[2].get_xlabel() == "time (s)"
-    legend = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
-    assert "threshold = 0.01" in legend and "index > threshold (alarm)" in legend
-    peak = fig.axes[2].get_lines()[0].get_ydata()
-    assert np.nanmax(peak) == pytest.approx(25.0, abs=RATE / 64)  # the vibration's bin
-
-
-def test_a_figure_of_a_log_shorter_than_the_window_renders(tmp_path):
-    t = np.arange(40) / RATE
-    r = spectral_observer(t, np.sin(t), SpectralConfig(window_samples=64))
-    assert np.isnan(r.frequency).all()
-    r.plot(tmp_path / "short.svg")
-    assert (tmp_path / "short.svg").read_text().lstrip().startswith("<?xml")

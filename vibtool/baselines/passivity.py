@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -14,7 +13,6 @@ from ..observer.config import finite_number
 
 if TYPE_CHECKING:
     import pandas as pd
-    from matplotlib.figure import Figure
 
 __all__ = ["PASSIVITY_COLUMNS", "PassivityResult", "StreamingPassivity", "passivity_observer"]
 
@@ -131,12 +129,6 @@ class PassivityResult(Timeline):
         else:
             lines.append("E < 0         never (passive at the port: the PC would not act)")
         return "\n".join(lines) + "\n"
-
-    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
-        """Draw the run (:func:`vibtool.baselines.plot.plot_passivity`, same arguments)."""
-        from .plot import plot_passivity
-
-        return plot_passivity(self, path, **kwargs)
 
 
 def passivity_observer(

@@ -6,8 +6,7 @@ import math
 import numbers
 from dataclasses import dataclass
 from itertools import accumulate
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
@@ -16,9 +15,6 @@ from ..observer.budget import check_budget
 from ..observer.config import finite_number
 from ..observer.windows import count_text
 from .passivity import Timeline, check_period
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
 
 __all__ = [
     "SPECTRAL_COLUMNS",
@@ -162,12 +158,6 @@ class SpectralResult(Timeline):
         else:
             lines.append(f"above {c.threshold:.4g}    never")
         return "\n".join(lines) + "\n"
-
-    def plot(self, path: str | Path | None = None, **kwargs: Any) -> Figure:
-        """Draw the run (:func:`vibtool.baselines.plot.plot_spectral`, same arguments)."""
-        from .plot import plot_spectral
-
-        return plot_spectral(self, path, **kwargs)
 
 
 class _Spectrum:

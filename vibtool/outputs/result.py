@@ -11,13 +11,11 @@ Structural (nothing to inherit), checkable at run time::
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
     import numpy as np
     import pandas as pd
-    from matplotlib.figure import Figure
 
 
 @runtime_checkable
@@ -35,8 +33,4 @@ class Result(Protocol):
 
     def to_text(self) -> str:
         """A short human summary, as the terminal shows it (ends with a newline)."""
-        ...
-
-    def plot(self, path: str | Path | None = None) -> Figure:
-        """Draw the result; save it to ``path`` if given."""
         ...
