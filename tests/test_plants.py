@@ -81,15 +81,15 @@ def test_derived_robot_values():
     assert m_r == pytest.approx(503.4545, rel=1e-6)
     assert c_r == pytest.approx(409.0909, rel=1e-6)
     plant = Section5Plant()
-    assert (plant.robot_inertia, plant.robot_damping) == (m_r, c_r)
+    assert (plant.inertia, plant.viscous_friction) == (m_r, c_r)
 
 
 @pytest.mark.parametrize(("controller", "ratio", "tau"), PAPER)
 def test_eqs_10_11_give_the_papers_figures(controller, ratio, tau):
     plant = Section5Plant()
-    assert steady_state_ratio(controller.gain, plant.robot_damping) == pytest.approx(ratio, 0.01)
+    assert steady_state_ratio(controller.gain, plant.viscous_friction) == pytest.approx(ratio, 0.01)
     got = time_constant(
-        controller.gain, controller.derivative_time, plant.robot_inertia, plant.robot_damping
+        controller.gain, controller.derivative_time, plant.inertia, plant.viscous_friction
     )
     assert got == pytest.approx(tau, rel=0.01)
 
@@ -111,7 +111,7 @@ def test_simulated_step_response_gives_s_r_and_tau_within_3_percent(controller, 
 )
 def test_step_response_matches_eq_9_for_any_pd_and_robot(gain, derivative_time, inertia, damping):
     """Eq. (9) at the samples: v = S_r + (v(0+) - S_r) exp(-t / tau), exactly."""
-    plant = Section5Plant(robot_inertia=inertia, robot_damping=damping)
+    plant = Section5Plant(inertia=inertia, viscous_friction=damping)
     controller = PDController(gain, derivative_time)
     ratio = steady_state_ratio(gain, damping)
     tau = time_constant(gain, derivative_time, inertia, damping)

@@ -436,17 +436,18 @@ _M_R, _C_R = section5_robot(CONTROLLER_2.gain, CONTROLLER_2.derivative_time, 0.5
 
 @dataclass(frozen=True)
 class Section5Plant(Parameters):
-    """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11), the
-    damping strategy's ``D`` (40000: ``S_r`` at ``eta = 0`` is controller 2's 0.55)."""
+    """The one-DOF system of Fig. 7: admittance ``m, c``, robot ``M_r, C_r`` (eqs. 10-11, named
+    as the axis plants' ``inertia`` and ``viscous_friction``), the damping strategy's ``D``
+    (40000: ``S_r`` at ``eta = 0`` is controller 2's 0.55)."""
 
     mass: float = 18.0
     damping: float = 18.0
-    robot_inertia: float = _M_R
-    robot_damping: float = _C_R
+    inertia: float = _M_R
+    viscous_friction: float = _C_R
     added_damping: float = 40000.0
     sample_period: float = SAMPLE_PERIOD
 
-    positive = ("mass", "damping", "robot_inertia", "robot_damping", "sample_period")
+    positive = ("mass", "damping", "inertia", "viscous_friction", "sample_period")
     non_negative = ("added_damping",)
 
     scope = "plant"
@@ -470,8 +471,8 @@ def section5_step(
     """The Fig. 7 loop one period on with ``f_H`` held, exactly (docs/simulate.md)."""
     vd = admittance_step(state.desired_velocity, force, mass, damping, plant.sample_period)
     k, kt = controller.gain, controller.gain * controller.derivative_time
-    inertia = plant.robot_inertia + kt
-    c = plant.robot_damping + added_damping
+    inertia = plant.inertia + kt
+    c = plant.viscous_friction + added_damping
     v = state.velocity + kt * (vd - state.desired_velocity) / inertia
     final = k * vd / (k + c)
     v = final + (v - final) * math.exp(-plant.sample_period * (k + c) / inertia)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -115,24 +116,14 @@ class SimulationRequest:
             )
 
 
-#: Plant overrides (named as the axis plants' fields) that ``section5`` takes, and
-#: the :class:`Section5Plant` field each sets.
-SECTION5_FIELDS = {
-    "mass": "mass",
-    "damping": "damping",
-    "inertia": "robot_inertia",
-    "viscous_friction": "robot_damping",
-    "added_damping": "added_damping",
-}
-
-
 def section5_plant(overrides: Mapping[str, Any]) -> Section5Plant:
-    """The Fig. 7 plant with a request's plant overrides (keys of :data:`SECTION5_FIELDS`)."""
+    """The Fig. 7 plant with a request's plant overrides."""
     given = {k: v for k, v in overrides.items() if v is not None}
-    foreign = sorted(set(given) - set(SECTION5_FIELDS))
+    known = [f.name for f in dataclasses.fields(Section5Plant)][:-1]  # not sample_period
+    foreign = sorted(set(given) - set(known))
     if foreign:
         raise ConfigError(
-            f"plant 'section5' has no parameter(s) {', '.join(foreign)}; its "
-            f"parameters: {', '.join(SECTION5_FIELDS)}"
+            f"plant section5 takes no {', '.join(arg('plant.' + k) for k in foreign)}; it "
+            f"takes {', '.join(arg('plant.' + k) for k in known)}"
         )
-    return Section5Plant().replace(**{SECTION5_FIELDS[k]: v for k, v in given.items()})
+    return Section5Plant().replace(**given)

@@ -261,8 +261,8 @@ def run_section5(
         controller, m, c, added = gains_of(eta)
         new = section5_step(plant, state, f, controller, m, c, added)
         # force on the robot over the step: inertia times acceleration plus its damping
-        robot = plant.robot_inertia * (new.velocity - state.velocity) / dt
-        robot += plant.robot_damping * new.velocity
+        robot = plant.inertia * (new.velocity - state.velocity) / dt
+        robot += plant.viscous_friction * new.velocity
         v = state.velocity
         rows.append((t, f, f, new.desired_velocity, v, v, x, robot, raw, index, eta))
         x += dt * new.velocity
