@@ -458,7 +458,8 @@ def test_simulate_plot_shades_the_controlled_column(tmp_path):
         SimulationRequest("slider", "stiff-hold", "gain", vibtool.preset("slider"), duration=3.0)
     ).main
     path = tmp_path / "lib.png"
-    fig = comp.plot(path)
+    fig = comp.plot()
+    fig.savefig(path)
     rgb = _image(path, (12.0, 7.5))
     np.testing.assert_array_equal(_image(png, (12.0, 7.5)), rgb)
     left, right = fig.axes[0::2], fig.axes[1::2]

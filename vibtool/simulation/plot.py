@@ -3,20 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import number
 from ..outputs.plotting import (
     ETA_LABEL,
     SHADE_LABEL,
-    FigureOptions,
-    Window,
     index_unit,
     legend_outside,
     line,
     new_figure,
-    save_figure,
     shade_spans,
     time_label,
     true_spans,
@@ -40,13 +36,11 @@ ETA_COLOR = "#9467bd"
 REFERENCE_COLOR = "#2ca02c"
 
 
-def _line(ax: Axes, run: SimulationRun, name: str, window: Window, **style) -> None:
-    line(ax, run["time"][window.drawn], run[name][window.drawn], **style)
+def _line(ax: Axes, run: SimulationRun, name: str, **style) -> None:
+    line(ax, run["time"], run[name], **style)
 
 
-def _velocity_panel(
-    ax: Axes, run: SimulationRun, reference: SimulationRun | None, window: Window
-) -> None:
+def _velocity_panel(ax: Axes, run: SimulationRun, reference: SimulationRun | None) -> None:
     curves = [
         (run, "velocity", MEASURED_COLOR, "-", "velocity"),
         (run, "desired_velocity", DESIRED_COLOR, "--", "desired velocity"),
@@ -54,29 +48,29 @@ def _velocity_panel(
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
         curves.append((reference, "velocity", REFERENCE_COLOR, "-.", "velocity, η held at 0"))
     for source, name, color, ls, label in curves:
-        _line(ax, source, name, window, color=color, lw=1.0, ls=ls, label=label)
+        _line(ax, source, name, color=color, lw=1.0, ls=ls, label=label)
     ax.set_ylabel(f"velocity ({VELOCITY_UNIT})")
 
 
-def _index_panel(ax: Axes, run: SimulationRun, top: float, window: Window) -> None:
+def _index_panel(ax: Axes, run: SimulationRun, top: float) -> None:
     cfg = run.config
-    _line(ax, run, "index", window, color=INDEX_COLOR, lw=1.8, label="index")
+    _line(ax, run, "index", color=INDEX_COLOR, lw=1.8, label="index")
     ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {number(cfg.v_min)}")
     ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {number(cfg.v_max)}")
     ax.set_ylim(0.0, top)
     ax.set_ylabel(f"index ({index_unit(VELOCITY_UNIT)})")
 
 
-def _eta_panel(ax: Axes, run: SimulationRun, window: Window) -> None:
-    _line(ax, run, "eta", window, color=ETA_COLOR, lw=1.8, label="control ratio η")
+def _eta_panel(ax: Axes, run: SimulationRun) -> None:
+    _line(ax, run, "eta", color=ETA_COLOR, lw=1.8, label="control ratio η")
     ax.set_ylim(0.0, 1.05)
     ax.set_ylabel(ETA_LABEL)
     ax.set_xlabel(time_label())
 
 
-def _shade(axes: Sequence[Axes], run: SimulationRun, window: Window) -> None:
-    t = run["time"][window.drawn]
-    spans = true_spans(t, run["eta"][window.drawn] < 1.0)
+def _shade(axes: Sequence[Axes], run: SimulationRun) -> None:
+    t = run["time"]
+    spans = true_spans(t, run["eta"] < 1.0)
     step = float(t[1] - t[0]) if t.size > 1 else 0.0
     for ax in axes:
         shade_spans(ax, spans, label=SHADE_LABEL, min_width=step)
@@ -88,42 +82,26 @@ def _column_title(run: SimulationRun) -> str:
     return f"with vibration controller ({run.strategy} strategy)"
 
 
-def plot_comparison(
-    comparison: Comparison,
-    path: str | Path | None = None,
-    *,
-    overwrite: bool = False,
-    title: str | None = None,
-    options: FigureOptions | None = None,
-) -> Figure:
-    """A scenario without (left) and with (right) the controller, written to ``path`` if given
-    (PNG, PDF or SVG by suffix); ``options``: the stretch of time shown (s from the start)."""
-    options = options or FigureOptions()
+def plot_comparison(comparison: Comparison) -> Figure:
+    """A scenario without (left) and with (right) the controller."""
     runs = [r for r in (comparison.uncontrolled, comparison.controlled) if r is not None]
     fig, axes = new_figure(
         3, len(runs), figsize=FIGSIZE, sharex=True, sharey="row", height_ratios=(1.3, 1.0, 0.8)
     )
-    windows = [options.window(r["time"], float(r["time"][0]), "the run") for r in runs]
-    top = 1.3 * max(
-        max(float(r["index"][w.drawn].max()) for r, w in zip(runs, windows)), runs[0].config.v_max
-    )
-    for col, (run, window) in enumerate(zip(runs, windows)):
+    top = 1.3 * max(max(float(r["index"].max()) for r in runs), runs[0].config.v_max)
+    for col, run in enumerate(runs):
         reference = comparison.reference if run.controlled else None
-        _velocity_panel(axes[0, col], run, reference, window)
-        _index_panel(axes[1, col], run, top, window)
-        _eta_panel(axes[2, col], run, window)
-        _shade(list(axes[:, col]), run, window)
+        _velocity_panel(axes[0, col], run, reference)
+        _index_panel(axes[1, col], run, top)
+        _eta_panel(axes[2, col], run)
+        _shade(list(axes[:, col]), run)
         axes[0, col].set_title(_column_title(run), fontsize="medium")
-        t0, t1 = float(run["time"][0]), float(run["time"][-1])
-        lo, hi = options.limits(t1 - t0)
-        axes[2, col].set_xlim(t0 + lo, t0 + hi)
+        axes[2, col].set_xlim(float(run["time"][0]), float(run["time"][-1]))
     for row in axes:  # the columns' styles are the same: one legend per row, beside the last
         legend_outside(row[-1], unique_handles(row))
     for ax in axes.flat:
         ax.grid(True, lw=0.4, alpha=0.5)
-    fig.suptitle(title or _default_title(runs[0]), fontsize="medium")
-    if path is not None:
-        save_figure(fig, path, overwrite=overwrite)
+    fig.suptitle(_default_title(runs[0]), fontsize="medium")
     return fig
 
 

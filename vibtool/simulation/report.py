@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import number
@@ -49,11 +48,11 @@ class Comparison:
             data["eta_held_at_0"] = run_metrics(self.reference).to_dict()
         return data
 
-    def plot(self, path: str | Path | None = None, *, overwrite: bool = False) -> Figure:
-        """Draw both runs side by side (:func:`vibtool.simulation.plot.plot_comparison`)."""
+    def plot(self) -> Figure:
+        """Draw both runs side by side, as ``simulate --plot`` does."""
         from .plot import plot_comparison
 
-        return plot_comparison(self, path, overwrite=overwrite)
+        return plot_comparison(self)
 
 
 #: Limits of the check: stiff-hold amplitude ratio, free-move tracking change.
