@@ -14,8 +14,14 @@ from ..observer.windows import sample_period as median_period
 from ..observer.windows import window_sizes
 from ..series.request import SignalRequest
 from ..series.segments import Labelled, Segment, on_log, parse_segment
-from . import report
-from .result import LogSurvey, LogTuning
+from .result import (
+    LogSurvey,
+    LogTuning,
+    changes,
+    inseparable_problem,
+    no_band_problem,
+    refused_problem,
+)
 from .search import LabelledLog, choose, fitted_config, search
 from .spectra import segment_spectra, vibration_bands
 from .suggest import survey_signal
@@ -81,7 +87,7 @@ def tune_from_logs(
     names = tuple(name for name, log in placed for _ in log.segments) if len(placed) > 1 else ()
     result = LogTuning(segments, calm_spec, vib_spec, bands, names)
     if bands is None:
-        return dataclasses.replace(result, problem=report.no_band_problem(calm_spec))
+        return dataclasses.replace(result, problem=no_band_problem(calm_spec))
     table = tune_bands(bands.f_low_hz, bands.f_high_hz, scale=scale, rate=1.0 / ts)
     assert table.windows is not None
     found = search(
@@ -96,7 +102,7 @@ def tune_from_logs(
         separations=found.separations(),
     )
     if chosen is None:
-        return dataclasses.replace(result, problem=report.inseparable_problem(found.best()))
+        return dataclasses.replace(result, problem=inseparable_problem(found.best()))
     keep = remedy in ("table1", "deadband")
     config = fitted_config(chosen, table.config, ts, keep_narrow=keep, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)
@@ -105,10 +111,10 @@ def tune_from_logs(
         result,
         verification=checked,
         recovery_s=recovery,
-        changes=report.changes(table.config, config, recovery),
+        changes=changes(table.config, config, recovery),
     )
     if not checked.passed:
-        return dataclasses.replace(result, problem=report.refused_problem(checked))
+        return dataclasses.replace(result, problem=refused_problem(checked))
     plain = Tuning(config, bands.f_low_hz, bands.f_high_hz, 1.0 / ts, windows)
     items = dataclasses.replace(result, tuning=plain).report_items()
     tuning = dataclasses.replace(plain, report=tuple(items.items()))

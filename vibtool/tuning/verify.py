@@ -180,29 +180,9 @@ def judge(
     index: np.ndarray | None = None,
     log: str = "",
 ) -> Judgement:
-    """Read an alarm timeline on labelled segments: the one judgement (docs/tuning.md).
-
-    Parameters
-    ----------
-    time : ndarray
-        Sample times (s); segments count from the first, ends included.
-    alarm : ndarray of bool
-        Where the observer would act (``eta < 1`` for the time-domain observer).
-    segments : sequence of Segment
-    sample_period : float
-        ``T_s`` (s): each sample with the alarm on counts for ``T_s``.
-    grace : float, optional
-        A span of alarm open when a calm segment begins is excused if it closes within
-        this many seconds (recovery from what came before).
-    index : ndarray, optional
-        The index, for each segment's peak.
-    log : str, optional
-        The recording's name in a labels table.
-
-    Returns
-    -------
-    Judgement
-    """
+    """Read an alarm timeline on segments (from the first sample, ends included): the one
+    judgement (docs/tuning.md); a calm segment's alarm open at its start is excused if it closes
+    within ``grace`` s; ``index`` gives each segment's peak, ``log`` names its recording."""
     since = np.asarray(time, float) - float(time[0])
     alarm = np.asarray(alarm, bool)
     checks = tuple(_check(since, alarm, index, seg, sample_period, grace, log) for seg in segments)
