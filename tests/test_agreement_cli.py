@@ -101,7 +101,7 @@ def test_a_span_the_summary_prints_is_a_segment_of_analyze_and_tune(table_log, t
                 "--calm", calm, "--vibrating", vibrating)  # fmt: skip
     assert f"vibrating: {vibrating}" in _said(tuned)
     compared = _ok("compare", table_log, "--signal", "force", "--calm", calm,
-                   "--vibrating", vibrating, "--repeats", "1", "--format", "json")  # fmt: skip
+                   "--vibrating", vibrating, "--format", "json")  # fmt: skip
     (case,) = json.loads(compared.stdout)["cases"]
     assert case["vibrating"] == [[float(start), float(end)]]
 

@@ -200,8 +200,6 @@ def test_compare_on_two_topics_judges_the_aligned_samples(tmp_path):
         "0:0.5",
         "--vibrating",
         "0.6:1.4",
-        "--repeats",
-        "1",
         "--format",
         "json",
     )

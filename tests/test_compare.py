@@ -25,11 +25,10 @@ def test_a_log_without_port_columns_reports_passivity_as_not_run():
     y = np.where(t > 1.0, 0.05 * np.sin(2 * np.pi * 21.5 * t), 0.0)
     calm, vibrating = (Segment(0.0, 0.9, "calm"),), (Segment(1.0, 1.998, "vibrating"),)
     case = LabelledCase("sine", t, y, None, None, calm, vibrating, 0.002)
-    res = compare_case(case, preset("slider"), SpectralConfig(), repeats=1, stream_samples=300)
+    res = compare_case(case, preset("slider"), SpectralConfig())
     by = {o.observer: o for o in res.outcomes}
     assert not by["passivity"].ran and "--force-column" in by["passivity"].reason
     assert by["spectral"].detected and by["spectral"].false_alarm_fraction == 0.0
-    assert by["time"].offline_ratio == 1.0 and by["spectral"].stream_us > 0
 
 
 def test_simulated_cases_are_labelled_from_the_true_velocity():
@@ -51,9 +50,8 @@ def test_segments_parse_as_tune_parses_them():
 
 def test_compare_log_takes_segments_or_their_text():
     request = SignalRequest(signal="velocity")
-    kwargs = {"repeats": 1, "stream_samples": 200}
     cfg, spec = preset("slider"), SpectralConfig()
-    texts = compare_log(STIFF_CSV, request, cfg, spec, calm=["0:2.5"], vibrating=["3:8"], **kwargs)
+    texts = compare_log(STIFF_CSV, request, cfg, spec, calm=["0:2.5"], vibrating=["3:8"])
     segs = compare_log(
         STIFF_CSV,
         request,
@@ -61,15 +59,10 @@ def test_compare_log_takes_segments_or_their_text():
         spec,
         calm=[Segment(0.0, 2.5, "calm")],
         vibrating=[Segment(3.0, 8.0, "vibrating")],
-        **kwargs,
     )
     (a,), (b,) = texts.to_dict()["cases"], segs.to_dict()["cases"]
     assert a["calm"] == b["calm"] == [[0.0, 2.5]] and a["vibrating"] == [[3.0, 8.0]]
-    timing = {"offline_ns", "stream_us", "offline_ratio", "stream_ratio"}
-    for x, y in zip(a["observers"], b["observers"], strict=True):
-        assert {k: v for k, v in x.items() if k not in timing} == {
-            k: v for k, v in y.items() if k not in timing
-        }
+    assert a == b
 
 
 @pytest.mark.parametrize(
@@ -104,8 +97,6 @@ def test_compare_scenarios_stiff_hold_and_free_move():
         "free-move",
         "--duration",
         "5",
-        "--repeats",
-        "1",
         "--format",
         "json",
     )
@@ -114,13 +105,11 @@ def test_compare_scenarios_stiff_hold_and_free_move():
     s, f = _observers(stiff), _observers(free)
     for name in ("time", "passivity", "spectral"):
         assert s[name]["detected"] is True, name
-        assert s[name]["offline_ns"] > 0 and s[name]["stream_us"] > 0
     # the simulated stiff-hold vibration is sustained by the robot: energy flows out of it
     assert s["passivity"]["details"]["final_energy_j"] < 0
     assert f["passivity"]["details"]["final_energy_j"] > 0
     assert f["time"]["false_alarm_fraction"] == 0.0
     assert f["spectral"]["false_alarm_fraction"] == 0.0
-    assert s["time"]["stream_ratio"] == 1.0
 
 
 def test_compare_sample_log_passivity_misses_the_passive_stiff_buzz():
@@ -135,8 +124,6 @@ def test_compare_sample_log_passivity_misses_the_passive_stiff_buzz():
         "0:2.5",
         "--vibrating",
         "3:8",
-        "--repeats",
-        "1",
     )
     assert proc.returncode == 0, proc.stderr.decode()
     (case,) = json.loads(proc.stdout)["cases"]
@@ -156,8 +143,6 @@ def test_compare_table_on_request_and_report_file(tmp_path):
         "velocity",
         "--calm",
         "0:10",
-        "--repeats",
-        "1",
         "--format",
         "table",
         "-o",

@@ -17,21 +17,14 @@ import pytest
 from bag_helpers import EPOCH_NS, humble, wrench_message, write_ros2_bag
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 
-#: Measured in the run: differ between any two runs.
-COSTS = ("offline_ns", "stream_us", "offline_ratio", "stream_ratio")
-SEGMENTS = ("--calm", "0:0.6", "--vibrating", "3.9:4.6", "--repeats", "1", "--format", "json")
+SEGMENTS = ("--calm", "0:0.6", "--vibrating", "3.9:4.6", "--format", "json")
 PORT = ("--force-column", "force", "--velocity-column", "velocity")
 
 
 def _cases(*args: object) -> list[dict]:
     proc = run("compare", *args)
     assert proc.returncode == 0, proc.stderr.decode()
-    cases = json.loads(proc.stdout)["cases"]
-    for case in cases:
-        for observer in case["observers"]:
-            for cost in COSTS:
-                observer.pop(cost, None)
-    return cases
+    return json.loads(proc.stdout)["cases"]
 
 
 def test_a_case_per_column_each_its_own_compare() -> None:
@@ -116,7 +109,7 @@ BAG_PORT = (
     "--force-column", "/wrench.wrench.force.x",
     "--velocity-column", "/joint_states.velocity[a_joint]",
 )  # fmt: skip
-BAG_SEGMENTS = ("--calm", "0:1.5", "--vibrating", "2.2:3.5", "--repeats", "1", "--format", "json")
+BAG_SEGMENTS = ("--calm", "0:1.5", "--vibrating", "2.2:3.5", "--format", "json")
 
 
 def test_message_log_joints_by_name_with_an_aligned_port(port_bag: Path) -> None:

@@ -150,8 +150,8 @@ def bases(log: Path, out: Path) -> dict[str, list[list[object]]]:
             ["tune", "--from", log, "--signal", "velocity", *segments, "-o", out / "t.toml"],
         ],
         "compare": [
-            ["compare", log, "--signal", "velocity", *segments, "--repeats", "1", "-o", o],
-            ["compare", "--scenario", "stiff-hold", "--duration", "1", "--repeats", "1", "-o", o],
+            ["compare", log, "--signal", "velocity", *segments, "-o", o],
+            ["compare", "--scenario", "stiff-hold", "--duration", "1", "-o", o],
         ],
         "simulate": [["simulate", "--duration", "1", "--format", "json", "-o", o]],
     }
@@ -264,7 +264,7 @@ def test_hostile_config_files(hostile, log, tmp_path):
             "analyze": ["analyze", log, "--signal", "velocity", "-o", case / "out" / "t.csv"],
             "simulate": ["simulate", "--duration", "1", "--format", "json"],
             "compare": ["compare", log, "--calm", "0:0.55", "--vibrating", "0.6:1.19"]
-            + ["--signal", "velocity", "--repeats", "1"],
+            + ["--signal", "velocity"],
         }[command]
         failures += judge(hostile, [*args, "--config", config], case)
     assert not failures, "\n\n".join(failures[:10])
@@ -355,7 +355,7 @@ def test_fft_window_1000000000000(hostile, log, tmp_path):
     assert rows.size == 600 and not rows["index"].any() and not rows["index_raw"].any()
     outcome = hostile.run(
         ["compare", log, "--signal", "velocity", "--calm", "0:0.5", "--vibrating", "0.6:1.1"]
-        + ["--repeats", "1", "--fft-window", n],
+        + ["--fft-window", n],
         cwd=out,
     )
     assert outcome.returncode == 2 and problems(outcome) == []

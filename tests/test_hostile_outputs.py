@@ -34,7 +34,7 @@ def test_example_output_with_an_unknown_suffix(tmp_path):
         (["simulate", "--duration", "0.5"], "timeline format; use .csv, .parquet, .pq"),
         (
             ["compare", STIFF_CSV, "--signal", "velocity"]
-            + ["--calm", "0:2.5", "--vibrating", "3:8", "--repeats", "1"],
+            + ["--calm", "0:2.5", "--vibrating", "3:8"],
             "report format; use .json, .txt",
         ),
         (["survey", STIFF_CSV, "--signal", "velocity", "--jobs", "1"], "survey table format"),

@@ -109,7 +109,7 @@ def test_tune_analyze_and_compare_judge_a_tuning_alike(logs: Path) -> None:
     assert "calm 0 s false alarm (0.0% of calm, 0 alarms)" in said[-1]
     compare = _ok(
         "compare", a, "--signal", "Fz", "--config", tuned, *_segment_flags("a.csv"),
-        "--format", "json", "--repeats", "1", "--check",
+        "--format", "json", "--check",
     )  # fmt: skip
     (case,) = json.loads(compare.stdout)["cases"]
     time = next(o for o in case["observers"] if o["observer"] == "time")
@@ -149,7 +149,7 @@ def test_a_tuning_from_two_logs_holds_on_a_third(logs: Path) -> None:
     assert "vibrating 2 of 2 detected" in analyze.stdout.decode()
     compare = _ok(
         "compare", "--labels", held, "--signal", "Fz", "--config", tuned, "--check",
-        "--format", "json", "--repeats", "1",
+        "--format", "json",
     )  # fmt: skip
     (case,) = json.loads(compare.stdout)["cases"]
     assert case["calm"][0] == [100.0, 102.2]  # the log's own times
@@ -197,8 +197,6 @@ def test_a_tuning_that_fails_on_labels_exits_1(logs: Path, tmp_path: Path) -> No
         tuned,
         "--format",
         "json",
-        "--repeats",
-        "1",
     )
     assert run("compare", *common).returncode == 0  # without --check, a report
     failed = run("compare", *common, "--check")
@@ -236,7 +234,6 @@ def test_unit_names_a_signal_whose_column_names_none(logs: Path) -> None:
     assert json.loads(plain.stdout)["signals"][0]["unit"] is None
     compare = _ok(
         "compare", c, "--signal", "Fz", "--unit", "N", "--calm", "100:102", "--format", "table",
-        "--repeats", "1",
     )  # fmt: skip
     assert "signal Fz (N);" in compare.stdout.decode()
     figure, unnamed = logs / "unit.svg", logs / "no-unit.svg"
@@ -281,7 +278,7 @@ def test_a_panda_tuning_from_two_recordings_holds_on_the_third(tmp_path: Path) -
     assert "calm 0 s false alarm (0.0% of calm, 0 alarms); vibrating 1 of 1 detected" in said[-1]
     compare = _ok(
         "compare", "--labels", held, "--signal", "Fz", "--config", tuned, "--check",
-        "--format", "json", "--repeats", "1",
+        "--format", "json",
     )  # fmt: skip
     (case,) = json.loads(compare.stdout)["cases"]
     time = next(o for o in case["observers"] if o["observer"] == "time")

@@ -95,8 +95,6 @@ def test_options_meant_to_repeat_still_repeat():
         "1:2",
         "--vibrating",
         "3:8",
-        "--repeats",
-        "1",
         "--format",
         "json",
     )

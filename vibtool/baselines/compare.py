@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
-import timeit
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -54,12 +52,9 @@ class LabelledCase:
 
 @dataclass(frozen=True)
 class Outcome:
-    """How one observer did on one case (times in s; costs in ns and us per sample).
-
-    The figures of vibrating segments are None without one, those of calm ones without
-    one; the ratios divide by the time-domain observer's cost in the same run;
-    ``details`` (passivity only) are :func:`passivity_details`.
-    """
+    """How one observer did on one case (times in s): the figures of vibrating segments are
+    None without one, those of calm ones without one; ``details`` (passivity only) are
+    :func:`passivity_details`."""
 
     observer: str
     rule: str
@@ -71,10 +66,6 @@ class Outcome:
     segment_delays_s: tuple[float | None, ...] = ()
     false_alarm_fraction: float | None = None
     false_alarms: int | None = None
-    offline_ns: float | None = None
-    stream_us: float | None = None
-    offline_ratio: float | None = None
-    stream_ratio: float | None = None
     details: dict[str, float | None] = field(default_factory=dict)
 
 
@@ -107,8 +98,7 @@ def _fmt(value: float | None, spec: str, missing: str = "-") -> str:
 
 _HEADER = (
     f"{'observer':<10}{'alarm rule':<18}{'detects':<9}{'delay s':>9}"
-    f"{'vib. on':>9}{'calm on':>9}{'alarms':>8}{'offline ns':>12}{'x time':>8}"
-    f"{'stream us':>11}{'x time':>8}"
+    f"{'vib. on':>9}{'calm on':>9}{'alarms':>8}"
 )
 
 
@@ -119,9 +109,7 @@ def _row(o: Outcome) -> str:
     return (
         f"{o.observer:<10}{o.rule:<18}{detects:<9}{_fmt(o.delay_s, '.3f'):>9}"
         f"{_percent(o.vibrating_on_fraction):>9}{_percent(o.false_alarm_fraction):>9}"
-        f"{_fmt(o.false_alarms, 'd'):>8}{_fmt(o.offline_ns, '.0f'):>12}"
-        f"{_fmt(o.offline_ratio, '.2f'):>8}{_fmt(o.stream_us, '.2f'):>11}"
-        f"{_fmt(o.stream_ratio, '.2f'):>8}"
+        f"{_fmt(o.false_alarms, 'd'):>8}"
     )
 
 
@@ -264,26 +252,6 @@ def passivity_details(result: PassivityResult) -> dict[str, float | None]:
     }
 
 
-#: Samples timed one call at a time (a pure-Python loop per observer; enough for a stable figure).
-STREAM_TIMING_SAMPLES = 5000
-#: Timings are the best of this many runs.
-REPEATS = 3
-
-#: How to time an observer one sample at a time: a factory of its ``update``, and its inputs.
-Streamer = tuple[Callable[[], Callable[..., object]], Sequence[np.ndarray]]
-
-
-def _best(func: Callable[[], object], repeats: int) -> float:
-    return min(timeit.repeat(func, number=1, repeat=repeats))
-
-
-def _stream_loop(make: Callable[[], Callable[..., object]], columns: list[list[float]]) -> None:
-    # a fresh observer fed one sample per call, from Python floats as a caller would
-    update = make()
-    for args in zip(*columns, strict=True):
-        update(*args)
-
-
 def _segments(given: Sequence[Segment | str], kind: str) -> tuple[Segment, ...]:
     return tuple(s if isinstance(s, Segment) else segments.parse_segment(s, kind) for s in given)
 
@@ -294,34 +262,28 @@ def compare_case(
     spectral: SpectralConfig,
     *,
     velocity_floor: float | None = None,
-    repeats: int = REPEATS,
-    stream_samples: int = STREAM_TIMING_SAMPLES,
 ) -> CaseResult:
-    """Run the three observers on ``case`` (passivity only with a port), judge and time them."""
+    """Run the three observers on ``case`` (passivity only with a port) and judge them."""
     from ..observer.offline import check_samples, observe
-    from ..observer.streaming import StreamingObserver
     from ..observer.windows import sample_period
     from ..tuning.verify import grace_period
-    from .passivity import DEFAULT_VELOCITY_FLOOR, StreamingPassivity, passivity_observer
-    from .spectral import StreamingSpectral, spectral_observer
+    from .passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
+    from .spectral import spectral_observer
 
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
     floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    observe(t[:1000], y[:1000], config, sample_period=ts)  # load the compiled kernel first
-    # each observer's run, its alarm, its update and inputs, and how long its memory of
-    # what came before may keep its alarm on
-    runs: dict[str, tuple[Callable[[], Any], Callable[[Any], np.ndarray], Streamer, float]] = {
+    # each observer's run, its alarm, and how long its memory of what came before may keep
+    # its alarm on
+    runs: dict[str, tuple[Callable[[], Any], Callable[[Any], np.ndarray], float]] = {
         "time": (
             lambda: observe(t, y, config, sample_period=ts),
             lambda r: r.eta < 1.0,
-            (lambda: StreamingObserver(config, ts).update, (t, y)),
             grace_period(config),
         ),
         "spectral": (
             lambda: spectral_observer(t, y, spectral, sample_period=ts),
             lambda r: r.detected,
-            (lambda: StreamingSpectral(spectral, ts).update, (y,)),
             spectral.window_samples * ts,
         ),
     }
@@ -330,37 +292,25 @@ def compare_case(
         runs["passivity"] = (
             lambda: passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor),
             lambda r: r.active,
-            (lambda: StreamingPassivity(ts, floor).update, (f, v)),
             0.0,
         )
-    figures: dict[str, dict[str, Any]] = {}
-    for name, (run, alarm, (make, columns), grace) in runs.items():
-        result = run()
-        cols = [c[:stream_samples].tolist() for c in columns]
-        figures[name] = {
-            **judged(t, case, alarm(result), ts, grace),
-            "offline_ns": _best(run, repeats) / t.size * 1e9,
-            "stream_us": _best(partial(_stream_loop, make, cols), repeats) / len(cols[0]) * 1e6,
-            "details": passivity_details(result) if name == "passivity" else {},
-        }
     rules = {
         "time": "eta < 1",
         "passivity": "E < 0",
         "spectral": f"index > {spectral.threshold:.4g}",
     }
-    base = figures["time"]
     outcomes = []
     for name, rule in rules.items():  # the report's order
-        if name not in figures:
+        if name not in runs:
             reason = "needs --force-column and --velocity-column"
             outcomes.append(Outcome(name, rule, ran=False, reason=reason))
             continue
-        got = figures[name]
-        ratios = {
-            "offline_ratio": got["offline_ns"] / base["offline_ns"],
-            "stream_ratio": got["stream_us"] / base["stream_us"],
-        }
-        outcomes.append(Outcome(name, rule, **got, **ratios))
+        run, alarm, grace = runs[name]
+        result = run()
+        details = passivity_details(result) if name == "passivity" else {}
+        outcomes.append(
+            Outcome(name, rule, **judged(t, case, alarm(result), ts, grace), details=details)
+        )
     return CaseResult(case, tuple(outcomes), 1.0 / ts)
 
 
@@ -376,7 +326,7 @@ def compare_log(
     calm: Sequence[Segment | str] = (),
     vibrating: Sequence[Segment | str] = (),
     unit: str | None = None,
-    **options: Any,
+    velocity_floor: float | None = None,
 ) -> CompareReport:
     """Compare the three observers on a log with labelled segments, a case per watched signal.
 
@@ -400,8 +350,8 @@ def compare_log(
         Segments, or ``T0:T1`` texts (seconds, the log's times).
     unit : str, optional
         The watched signal's unit where its column names none.
-    **options
-        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
+    velocity_floor : float, optional
+        The passivity controller's ``v_ε`` (m/s).
 
     Returns
     -------
@@ -433,7 +383,9 @@ def compare_log(
     else:
         read = _read_several(source, request, names, port)
     cases = [_labelled(got, request, calm_segments, vibrating_segments, unit) for got in read]
-    return CompareReport(tuple(compare_case(case, config, spectral, **options) for case in cases))
+    return CompareReport(
+        tuple(compare_case(c, config, spectral, velocity_floor=velocity_floor) for c in cases)
+    )
 
 
 def compare_labels(
@@ -523,7 +475,7 @@ def compare_scenarios(
     *,
     seed: int = 0,
     duration: float | None = None,
-    **options: Any,
+    velocity_floor: float | None = None,
 ) -> CompareReport:
     """Compare the three observers on simulated runs without the controller, one case each.
 
@@ -541,8 +493,8 @@ def compare_scenarios(
         Noise seed of every run.
     duration : float, optional
         Seconds per run; by default each scenario's own length.
-    **options
-        ``velocity_floor``, ``repeats``, ``stream_samples``: see :func:`compare_case`.
+    velocity_floor : float, optional
+        The passivity controller's ``v_ε`` (m/s).
 
     Returns
     -------
@@ -557,4 +509,6 @@ def compare_scenarios(
         For an unknown plant.
     """
     cases = [scenario_case(s, plant, config, seed=seed, duration=duration) for s in scenarios]
-    return CompareReport(tuple(compare_case(c, config, spectral, **options) for c in cases))
+    return CompareReport(
+        tuple(compare_case(c, config, spectral, velocity_floor=velocity_floor) for c in cases)
+    )

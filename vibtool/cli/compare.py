@@ -13,7 +13,6 @@ from .options import (
     SEED,
     BaselineOptions,
     LogOptions,
-    Number,
     ObserverOptions,
     baseline_options,
     file_option,
@@ -28,8 +27,6 @@ from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_term
 # The closed-loop scenarios, in the order --help has always listed them
 # (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
 COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")
-#: Most repeats of the timings: each repeat runs every observer again.
-MAX_REPEATS = 100
 #: What the report can be written as.
 REPORT_FORMATS = ("table", "json")
 
@@ -71,12 +68,6 @@ REPORT_FORMATS = ("table", "json")
 @click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
 @baseline_options
-@click.option(
-    "--repeats",
-    type=Number(int, 1, MAX_REPEATS),
-    default=3,
-    help=f"Timings are the best of this many runs (1 to {MAX_REPEATS}).",
-)
 @format_option(REPORT_FORMATS, "Report format [default: table on a terminal, else json].")
 @file_option("--output", "-o", help="Write the report here.")
 @output_options
@@ -95,7 +86,6 @@ def compare(
     duration: float | None,
     observer_opts: ObserverOptions,
     baseline_opts: BaselineOptions,
-    repeats: int,
     fmt: str | None,
     output: str | None,
     force: bool,
@@ -106,10 +96,8 @@ def compare(
     --vibrating segments (time: eta < 1; passivity: energy E < 0, when its
     controller would add damping; spectral: index above --spectral-threshold),
     the share of vibrating time with the alarm on, false alarms on the --calm
-    segments (share of calm time, and how often the alarm came on), and the
-    cost per sample measured in this run: offline (whole arrays, ns) and
-    streaming (one sample per call, us), with ratios to the time-domain
-    observer. Passivity needs --force-column and --velocity-column; when
+    segments (share of calm time, and how often the alarm came on); what each
+    costs per sample is in docs/baselines.md. Passivity needs --force-column and --velocity-column; when
     they are two topics of a message log, they are interpolated onto the
     times of the watched signal where all have data (a note says so). With
     --scenario the closed-loop simulation makes the labelled cases (measured
@@ -167,7 +155,6 @@ def compare(
             spectral,
             seed=seed,
             duration=duration,
-            repeats=repeats,
             velocity_floor=floor,
         )
     else:
@@ -175,7 +162,6 @@ def compare(
             "signals": log_opts.signals,
             "force": baseline_opts.force_column,
             "velocity": baseline_opts.velocity_column,
-            "repeats": repeats,
             "velocity_floor": floor,
             "unit": log_opts.unit,
         }
