@@ -7,9 +7,8 @@ methods (section 1, on ref. [19]). This compares like with like, on the same
 500 Hz velocity-like signal:
 
 * per sample, streaming (one call per sample, as in a control loop):
-  ``StreamingObserver.update`` against ``StreamingPassivity.update`` and
-  ``StreamingSpectral.update`` (N = 256, one ``rfft`` per sample); also
-  ``StreamingObserver.process`` in chunks (the C kernel over a chunk);
+  ``StreamingObserver.update``, and ``StreamingObserver.process`` in chunks (the
+  C kernel over a chunk); the baselines have no streaming form;
 * offline (whole arrays): ``vibtool.observe`` against ``passivity_observer``
   and ``spectral_observer`` (N = 256, a strided view and batched ``rfft``),
   and the floor of the time-domain method: ``scipy.ndimage``'s max and min
@@ -29,8 +28,8 @@ from _timing import best_of
 from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 import vibtool
-from vibtool.baselines.passivity import StreamingPassivity, passivity_observer
-from vibtool.baselines.spectral import SpectralConfig, StreamingSpectral, spectral_observer
+from vibtool.baselines.passivity import passivity_observer
+from vibtool.baselines.spectral import SpectralConfig, spectral_observer
 from vibtool.observer.streaming import StreamingObserver
 
 RATE = 500.0
@@ -50,8 +49,8 @@ def make_signal(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
 def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
     """Microseconds per sample, one call per sample (and the chunked time-domain path)."""
-    t, v, f = make_signal(n)
-    tl, vl, fl = t.tolist(), v.tolist(), f.tolist()
+    t, v, _ = make_signal(n)
+    tl, vl = t.tolist(), v.tolist()
     ts = 1 / RATE
 
     def time_update():
@@ -64,22 +63,7 @@ def bench_streaming(n: int, chunk: int, repeats: int) -> dict[str, float]:
         for i in range(0, n, chunk):
             obs.process(t[i : i + chunk], v[i : i + chunk])
 
-    def passivity_update():
-        update = StreamingPassivity(ts).update
-        for a, b in zip(fl, vl):
-            update(a, b)
-
-    def spectral_update():
-        update = StreamingSpectral(SPECTRAL, ts).update
-        for b in vl:
-            update(b)
-
-    runs = {
-        "time update": time_update,
-        "time process": time_process,
-        "passivity update": passivity_update,
-        "spectral update": spectral_update,
-    }
+    runs = {"time update": time_update, "time process": time_process}
     return {name: best_of(repeats, func) / n * 1e6 for name, func in runs.items()}
 
 
@@ -120,13 +104,11 @@ def main() -> None:
     print(f"offline, whole arrays, {n_off:,} samples (ns/sample, ratio to vibtool.observe):")
     for name, ns in off.items():
         print(f"  {name:<20} {ns:8.1f} ns  x {ns / base_off:6.2f}")
-    per_sample = st["spectral update"] / base
     offline = off["spectral_observer"] / base_off
-    holds = per_sample > 1 and offline > 1
     print(
         f"'the time-domain observer is cheaper than frequency-domain methods': "
-        f"{'HOLDS' if holds else 'DOES NOT HOLD'} here (spectral N = 256 costs "
-        f"{per_sample:.1f} x per sample streaming, {offline:.1f} x offline)"
+        f"{'HOLDS' if offline > 1 else 'DOES NOT HOLD'} here (spectral N = 256 costs "
+        f"{offline:.1f} x offline)"
     )
 
 

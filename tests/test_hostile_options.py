@@ -24,7 +24,7 @@ from cli_helpers import run_process
 from hostile import describe, fuzz_budget, fuzz_seed, problems
 
 from vibtool import ConfigError, ObserverConfig, StreamingObserver, load_config, observe, preset
-from vibtool.baselines.spectral import SpectralConfig, StreamingSpectral, spectral_observer
+from vibtool.baselines.spectral import SpectralConfig, spectral_observer
 from vibtool.cli.app import cli
 from vibtool.cli.options import Number
 from vibtool.observer.budget import MEMORY_BUDGET, size_text
@@ -477,8 +477,6 @@ def test_windows_longer_than_the_log_change_nothing_and_allocate_nothing():
 def test_held_windows_are_held_to_the_budget():
     with pytest.raises(ConfigError, match=r"wide_window 1e\+12 s \(5e\+14 samples"):
         StreamingObserver(preset("slider").replace(wide_window=1e12), 0.002)
-    with pytest.raises(ConfigError, match="window_samples"):
-        StreamingSpectral(SpectralConfig(window_samples=2**40), 0.002)
     # within the budget, a long window is fine, and nothing of its length is used yet
     StreamingObserver(preset("slider").replace(wide_window=1000.0), 0.002).update(0.0, 1.0)
     t = np.arange(100) / 500.0

@@ -16,7 +16,6 @@ from hypothesis.extra.numpy import arrays
 
 from vibtool.baselines.passivity import (
     PASSIVITY_COLUMNS,
-    StreamingPassivity,
     passivity_damping,
     passivity_observer,
 )
@@ -43,12 +42,6 @@ def test_energy_and_damping_match_a_hand_computed_case():
     assert r.active.tolist() == [False, False, True, True, True]
 
 
-def test_streaming_matches_the_hand_computed_case():
-    po = StreamingPassivity(0.5)
-    rows = [po.update(f, v) for f, v in zip(HAND_F, HAND_V, strict=True)]
-    assert [list(r) for r in zip(*rows, strict=True)] == [HAND_P, HAND_E, HAND_ALPHA]
-
-
 def test_given_sample_period_is_used_instead_of_the_median_step():
     r = passivity_observer([0.0, 1.0, 3.0], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0], sample_period=0.25)
     assert r.energy.tolist() == [0.25, 0.5, 0.75]
@@ -70,18 +63,12 @@ finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
     st.data(),
     st.sampled_from([0.001, 0.002, 0.01, 0.3]),
 )
-def test_streaming_equals_offline_and_energy_equals_an_exact_sum(force, data, ts):
+def test_energy_equals_an_exact_sum(force, data, ts):
     n = force.size
     velocity = data.draw(arrays(np.float64, n, elements=finite))
     t = np.arange(n) * ts
     r = passivity_observer(t, force, velocity, sample_period=ts)
-    po = StreamingPassivity(ts)
-    rows = np.array(
-        [po.update(f, v) for f, v in zip(force.tolist(), velocity.tolist(), strict=True)]
-    )
-    assert np.array_equal(rows[:, 0], r.power)
-    assert np.array_equal(rows[:, 1], r.energy)
-    assert np.array_equal(rows[:, 2], r.alpha)
+    assert np.array_equal(r.power, force * velocity)
     # independent reference: a correctly rounded sum of the products, then scaled
     p = (force * velocity).tolist()
     exact = np.array([math.fsum(p[: k + 1]) * ts for k in range(n)])
@@ -99,9 +86,9 @@ def test_bad_input_is_refused():
     with pytest.raises(DataError, match="equal length"):
         passivity_observer([0.0, 1.0], [1.0, 1.0], [1.0])
     with pytest.raises(DataError, match="not finite"):
-        StreamingPassivity(0.1).update(math.nan, 1.0)
+        passivity_observer([0.0, 1.0], [math.nan, 1.0], [1.0, 1.0])
     with pytest.raises(ConfigError):
-        StreamingPassivity(0.0)
+        passivity_observer([0.0, 1.0], [1.0, 1.0], [1.0, 1.0], sample_period=0.0)
 
 
 # --------------------------------------------------------------------------- command

@@ -10,13 +10,11 @@ import pytest
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 from hypothesis import example, given
 from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
 import vibtool.baselines.spectral as spectral_module
 from vibtool.baselines.spectral import (
     SPECTRAL_COLUMNS,
     SpectralConfig,
-    StreamingSpectral,
     spectral_observer,
 )
 from vibtool.errors import ConfigError
@@ -75,25 +73,6 @@ def test_index_of_a_pure_sine_equals_its_fft_magnitude(n, freq, amplitude, cutof
 
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
-
-
-@given(
-    arrays(np.float64, st.integers(1, 300), elements=finite),
-    st.integers(4, 70),
-    st.floats(0.0, 1.0),
-    st.floats(0.01, 1.0),
-    st.sampled_from(["hann", "rectangular"]),
-)
-def test_streaming_equals_offline(y, n, where, smoothing, window):
-    cutoff = where * (n // 2) * RATE / n  # from 0 to the highest bin
-    cfg = SpectralConfig(window_samples=n, cutoff=cutoff, smoothing=smoothing, window=window)
-    t = np.arange(y.size) / RATE
-    r = spectral_observer(t, y, cfg, sample_period=1 / RATE)
-    obs = StreamingSpectral(cfg, 1 / RATE)
-    rows = np.array([obs.update(v) for v in y.tolist()])
-    assert np.array_equal(rows[:, 0], r.index_raw)
-    assert np.array_equal(rows[:, 1], r.frequency, equal_nan=True)
-    assert np.array_equal(rows[:, 2], r.index)
 
 
 def test_blocks_of_the_strided_view_join_without_seams(monkeypatch):

@@ -14,7 +14,7 @@ from ..observer.config import finite_number
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["PASSIVITY_COLUMNS", "PassivityResult", "StreamingPassivity", "passivity_observer"]
+__all__ = ["PASSIVITY_COLUMNS", "PassivityResult", "passivity_observer"]
 
 #: Timeline columns: s, N, m/s, W, J, N s/m.
 PASSIVITY_COLUMNS = ("time", "force", "velocity", "power", "energy", "alpha")
@@ -176,32 +176,6 @@ def passivity_observer(
         raise DataError("the passivity observer needs at least one sample")
     ts = check_period(median_period(t) if sample_period is None else sample_period)
     power = f * v
-    # cumsum adds in sample order, as the streaming class does: same float result
     energy = np.cumsum(power) * ts
     alpha = passivity_damping(energy, v, ts, velocity_floor)
     return PassivityResult(t, f, v, power, energy, alpha, ts)
-
-
-class StreamingPassivity:
-    """The passivity observer one sample at a time, equal to :func:`passivity_observer`.
-
-    >>> po = StreamingPassivity(0.5)
-    >>> po.update(1.0, 1.0), po.update(-4.0, 1.0)
-    ((1.0, 0.5, 0.0), (-4.0, -1.5, 3.0))
-    """
-
-    def __init__(self, sample_period: float, velocity_floor: float = DEFAULT_VELOCITY_FLOOR):
-        self.sample_period = check_period(sample_period)
-        self.velocity_floor = _check_floor(velocity_floor)
-        self._sum = 0.0  # Σ f v, scaled by T_s on output as the offline cumsum is
-
-    def update(self, force: float, velocity: float) -> tuple[float, float, float]:
-        """Advance by one sample; return ``(power, energy, alpha)`` (W, J, N s/m)."""
-        p = force * velocity
-        if p - p != 0.0:  # NaN or inf
-            raise DataError(f"force {force!r} or velocity {velocity!r} is not finite")
-        self._sum += p
-        e = self._sum * self.sample_period
-        if e < 0.0 and velocity != 0.0 and abs(velocity) >= self.velocity_floor:
-            return p, e, -e / (self.sample_period * (velocity * velocity))
-        return p, e, 0.0

@@ -1,4 +1,4 @@
-"""The sliding-FFT observer (ref. [19]'s family; docs/baselines.md), offline and streaming bit-equal."""
+"""The sliding-FFT observer (ref. [19]'s family; docs/baselines.md)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import ConfigError, DataError, arg, number, quote
+from ..errors import ConfigError, arg, number, quote
 from ..observer.budget import check_budget
 from ..observer.config import finite_number
 from ..observer.windows import count_text
@@ -20,7 +20,6 @@ __all__ = [
     "SPECTRAL_COLUMNS",
     "SpectralConfig",
     "SpectralResult",
-    "StreamingSpectral",
     "spectral_observer",
 ]
 
@@ -160,37 +159,6 @@ class SpectralResult(Timeline):
         return "\n".join(lines) + "\n"
 
 
-class _Spectrum:
-    """What both paths share: window, scale per bin, first bin, bin centres."""
-
-    def __init__(self, config: SpectralConfig, sample_period: float) -> None:
-        check_period(sample_period)
-        n = self.n = int(config.window_samples)
-        check_budget(
-            8 * 6 * n,  # bytes of one window's samples, taper, spectrum and ring
-            f"the FFT of {arg('window_samples')} {count_text(n)} samples "
-            f"({number(n * sample_period)} s)",
-            f"give a shorter {arg('window_samples')}",
-        )
-        # periodic Hann: a bin-centred sine leaks into its two neighbours only
-        hann = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
-        self.taper = np.ones(n) if config.window == "rectangular" else hann
-        self.k0 = config.first_bin(sample_period)
-        scale = np.full(n // 2 + 1, 2.0)
-        scale[0] = 1.0
-        if n % 2 == 0:
-            scale[-1] = 1.0
-        # only the watched bins are kept, so both paths compute exactly these products
-        self.scale = scale[self.k0 :] / float(np.sum(self.taper))
-        self.centres = np.arange(self.k0, n // 2 + 1) / (n * sample_period)
-
-    def peaks(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Largest amplitude at or above the cut-off, and its bin's centre, for each row."""
-        amp = np.abs(np.fft.rfft(rows * self.taper, axis=-1)[..., self.k0 :]) * self.scale
-        arg = np.argmax(amp, axis=-1)
-        return np.take_along_axis(amp, arg[..., None], axis=-1)[..., 0], self.centres[arg]
-
-
 def spectral_observer(
     t: np.ndarray,
     y: np.ndarray,
@@ -241,52 +209,34 @@ def spectral_observer(
     t, y = check_samples(t, y)
     ts = median_period(t) if sample_period is None else float(sample_period)
     check_period(ts)
-    config.first_bin(ts)  # a cut-off above the top bin is refused whatever the log's length
+    k0 = config.first_bin(ts)  # a cut-off above the top bin is refused whatever the log's length
     raw = np.zeros(t.size)
     freq = np.full(t.size, np.nan)
     n = int(config.window_samples)
     if t.size >= n:  # else nothing of the window's length is made: the index is 0
-        spec = _Spectrum(config, ts)
+        check_budget(
+            8 * 6 * n,  # bytes of one window's samples, taper, spectrum and scale
+            f"the FFT of {arg('window_samples')} {count_text(n)} samples ({number(n * ts)} s)",
+            f"give a shorter {arg('window_samples')}",
+        )
+        # periodic Hann: a bin-centred sine leaks into its two neighbours only
+        hann = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+        taper = np.ones(n) if config.window == "rectangular" else hann
+        scale = np.full(n // 2 + 1, 2.0)
+        scale[0] = 1.0
+        if n % 2 == 0:
+            scale[-1] = 1.0
+        scale = scale[k0:] / float(np.sum(taper))
+        centres = np.arange(k0, n // 2 + 1) / (n * ts)
         rows = max(1, min(BLOCK_ROWS, BLOCK_BYTES // (32 * n)))
         view = sliding_window_view(y, n)  # row r is samples r .. r + N - 1: no copy
         for start in range(0, view.shape[0], rows):
-            peak, centre = spec.peaks(view[start : start + rows])
-            raw[n - 1 + start : n - 1 + start + peak.size] = peak
-            freq[n - 1 + start : n - 1 + start + peak.size] = centre
+            amp = np.abs(np.fft.rfft(view[start : start + rows] * taper, axis=-1)[:, k0:]) * scale
+            top = np.argmax(amp, axis=-1)
+            raw[n - 1 + start : n - 1 + start + top.size] = amp[np.arange(top.size), top]
+            freq[n - 1 + start : n - 1 + start + top.size] = centres[top]
     index = np.zeros(t.size)
     beta = float(config.smoothing)
-    # s_0 = raw_0, s_n = s_{n-1} + β (raw_n - s_{n-1}): the streaming class's operations
+    # s_0 = raw_0, s_n = s_{n-1} + β (raw_n - s_{n-1}), in that order of operations
     index[n - 1 :] = list(accumulate(raw[n - 1 :].tolist(), lambda s, r: s + beta * (r - s)))
     return SpectralResult(t, y, raw, freq, index, config, ts)
-
-
-class StreamingSpectral:
-    """The frequency-domain observer one sample at a time, equal to :func:`spectral_observer`."""
-
-    def __init__(self, config: SpectralConfig, sample_period: float) -> None:
-        self.config = config
-        self._spec = _Spectrum(config, float(sample_period))
-        self._beta = float(config.smoothing)
-        self._ring = np.zeros(2 * self._spec.n)
-        self._seen = 0
-        self._s = 0.0
-
-    def update(self, y: float) -> tuple[float, float, float]:
-        """Advance by one sample; return ``(index_raw, frequency, index)``."""
-        y = float(y)
-        if y - y != 0.0:
-            raise DataError(f"signal value {y!r} at sample {self._seen} is not finite")
-        n = self._spec.n
-        i = self._seen % n
-        ring = self._ring
-        # written twice, so that the last N samples are always one contiguous slice
-        ring[i] = y
-        ring[i + n] = y
-        self._seen += 1
-        if self._seen < n:
-            return 0.0, math.nan, 0.0
-        peak, centre = self._spec.peaks(ring[i + 1 : i + 1 + n][None, :])
-        raw = float(peak[0])
-        s = raw if self._seen == n else self._s
-        self._s = s = s + self._beta * (raw - s)
-        return raw, float(centre[0]), s
