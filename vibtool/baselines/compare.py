@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -219,23 +219,6 @@ def scenario_case(
     )
 
 
-def judged(
-    t: np.ndarray, case: LabelledCase, alarm: np.ndarray, sample_period: float, grace: float
-) -> dict[str, Any]:
-    """:class:`Outcome`'s figures: ``alarm`` judged on the segments."""
-    from ..tuning.verify import judge
-
-    j = judge(t, alarm, on_log(case.segments, t, sample_period), sample_period, grace=grace)
-    out: dict[str, Any] = {"segment_delays_s": j.delays_s}
-    on, false = j.fractions()
-    if case.vibrating:
-        found, of = j.detected
-        out.update(detected=found == of, delay_s=j.delays_s[0], vibrating_on_fraction=on)
-    if case.calm:
-        out.update(false_alarm_fraction=false, false_alarms=j.false_alarms)
-    return out
-
-
 def passivity_details(result: PassivityResult) -> dict[str, float | None]:
     """What the report says about the energy at the port, beyond the alarm (times s from the start)."""
     low = int(np.argmin(result.energy))
@@ -266,51 +249,38 @@ def compare_case(
     """Run the three observers on ``case`` (passivity only with a port) and judge them."""
     from ..observer.offline import check_samples, observe
     from ..observer.windows import sample_period
-    from ..tuning.verify import grace_period
+    from ..tuning.verify import grace_period, judge
     from .passivity import DEFAULT_VELOCITY_FLOOR, passivity_observer
     from .spectral import spectral_observer
 
     t, y = check_samples(case.time, case.signal)
     ts = case.sample_period or sample_period(t)
-    floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
-    # each observer's run, its alarm, and how long its memory of what came before may keep
-    # its alarm on
-    runs: dict[str, tuple[Callable[[], Any], Callable[[Any], np.ndarray], float]] = {
-        "time": (
-            lambda: observe(t, y, config, sample_period=ts),
-            lambda r: r.eta < 1.0,
-            grace_period(config),
-        ),
-        "spectral": (
-            lambda: spectral_observer(t, y, spectral, sample_period=ts),
-            lambda r: r.detected,
-            spectral.window_samples * ts,
-        ),
-    }
-    if case.force is not None and case.velocity is not None:
+    segments = on_log(case.segments, t, ts)
+
+    def judged(name: str, rule: str, alarm: np.ndarray, grace: float, **details: Any) -> Outcome:
+        # grace: how long the observer's memory of what came before may keep its alarm on
+        j = judge(t, alarm, segments, ts, grace=grace)
+        (on, false), (found, of) = j.fractions(), j.detected
+        out: dict[str, Any] = {"segment_delays_s": j.delays_s}
+        if case.vibrating:
+            out.update(detected=found == of, delay_s=j.delays_s[0], vibrating_on_fraction=on)
+        if case.calm:
+            out.update(false_alarm_fraction=false, false_alarms=j.false_alarms)
+        return Outcome(name, rule, **out, details=details)
+
+    run = observe(t, y, config, sample_period=ts)
+    spec = spectral_observer(t, y, spectral, sample_period=ts)
+    outcomes = [judged("time", "eta < 1", run.eta < 1.0, grace_period(config))]
+    if case.force is None or case.velocity is None:
+        reason = "needs --force-column and --velocity-column"
+        outcomes.append(Outcome("passivity", "E < 0", ran=False, reason=reason))
+    else:
         f, v = np.asarray(case.force, float), np.asarray(case.velocity, float)
-        runs["passivity"] = (
-            lambda: passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor),
-            lambda r: r.active,
-            0.0,
-        )
-    rules = {
-        "time": "eta < 1",
-        "passivity": "E < 0",
-        "spectral": f"index > {spectral.threshold:.4g}",
-    }
-    outcomes = []
-    for name, rule in rules.items():  # the report's order
-        if name not in runs:
-            reason = "needs --force-column and --velocity-column"
-            outcomes.append(Outcome(name, rule, ran=False, reason=reason))
-            continue
-        run, alarm, grace = runs[name]
-        result = run()
-        details = passivity_details(result) if name == "passivity" else {}
-        outcomes.append(
-            Outcome(name, rule, **judged(t, case, alarm(result), ts, grace), details=details)
-        )
+        floor = DEFAULT_VELOCITY_FLOOR if velocity_floor is None else velocity_floor
+        po = passivity_observer(t, f, v, sample_period=ts, velocity_floor=floor)
+        outcomes.append(judged("passivity", "E < 0", po.active, 0.0, **passivity_details(po)))
+    rule = f"index > {spectral.threshold:.4g}"
+    outcomes.append(judged("spectral", rule, spec.detected, spectral.window_samples * ts))
     return CaseResult(case, tuple(outcomes), 1.0 / ts)
 
 
