@@ -22,7 +22,7 @@ from .result import (
     no_band_problem,
     refused_problem,
 )
-from .search import LabelledLog, choose, fitted_config, search
+from .search import LabelledLog, choose, fitted_config, search, separations
 from .spectra import segment_spectra, vibration_bands
 from .suggest import survey_signal
 from .table1 import Tuning, tune_bands
@@ -99,10 +99,10 @@ def tune_from_logs(
         table1=table,
         chosen=chosen,
         remedy=remedy,
-        separations=found.separations(),
+        separations=separations(found),
     )
     if chosen is None:
-        return dataclasses.replace(result, problem=inseparable_problem(found.best()))
+        return dataclasses.replace(result, problem=inseparable_problem(found))
     keep = remedy in ("table1", "deadband")
     config = fitted_config(chosen, table.config, ts, keep_narrow=keep, recovery=recovery)
     windows = window_sizes(config.wide_window, config.narrow_window, ts)

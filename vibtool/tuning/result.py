@@ -31,6 +31,8 @@ from .verify import Verification, verification_lines
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from .search import Found
+
 __all__ = ["LogSurvey", "LogTuning"]
 
 
@@ -314,8 +316,9 @@ def no_band_problem(calm: Spectrum) -> str:
     )
 
 
-def inseparable_problem(best: Candidate) -> str:
+def inseparable_problem(found: Found) -> str:
     """Why there is no tuning when no narrow window or deadband separates the segments."""
+    best = max((c for _, c in found), key=lambda c: c.separation)
     return (
         f"the calm and vibrating segments cannot be separated: at best (narrow window "
         f"{2 * best.half_narrow + 1} samples, min_amplitude {best.min_amplitude:g}) the "

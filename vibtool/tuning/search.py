@@ -200,29 +200,14 @@ def _deadbands(calm_steps: np.ndarray, vib_steps: np.ndarray) -> list[float]:
     return sorted(d for d in found if 0 < d < ceiling)
 
 
-@dataclass(frozen=True)
-class Search:
-    """What the searches found: Table 1's window, longer ones, deadbands, and both."""
-
-    table1: Candidate
-    longer: list[Candidate]
-    deadband: list[Candidate]
-    both: list[Candidate]
-
-    def best(self) -> Candidate:
-        every = [self.table1, *self.longer, *self.deadband, *self.both]
-        return max(every, key=lambda c: c.separation)
-
-    def separations(self) -> tuple[tuple[str, float], ...]:
-        """The best separation of each remedy tried, by :func:`choose`'s names."""
-        tried = {"table1": [self.table1], "narrow": self.longer, "deadband": self.deadband}
-        tried["both"] = self.both
-        return tuple((k, max(c.separation for c in v)) for k, v in tried.items() if v)
+#: What :func:`search` finds: each candidate by the remedy it tries (``table1``: Table 1's
+#: narrow window; ``narrow``: a longer one; ``deadband``; ``both``), Table 1's first.
+Found = list[tuple[str, Candidate]]
 
 
 def search(
     logs: Sequence[LabelledLog], wide_window: float, half_narrow: int, f_high: float, scale: float
-) -> Search:
+) -> Found:
     """Measure the index for Table 1's narrow window and, if it does not separate, remedies."""
     ts = logs[0].sample_period
     w = int(round(wide_window / ts))
@@ -231,34 +216,43 @@ def search(
         return _candidate(logs, wide_window, h, d, scale)
 
     base, calm_steps, vib_steps = candidate(half_narrow, 0.0)
+    found: Found = [("table1", base)]
     if base.separated:
-        return Search(base, [], [], [])
-    longer, steps = [], {}
+        return found
+    steps = {}
     for h in _narrow_range(half_narrow, f_high, ts, w)[1:]:
         cand, calm_h, vib_h = candidate(h, 0.0)
-        longer.append(cand)
+        found.append(("narrow", cand))
         steps[h] = (calm_h, vib_h)
-    deadband = [candidate(half_narrow, d)[0] for d in _deadbands(calm_steps, vib_steps)]
-    both = [
-        candidate(h, d)[0]
+    found += [("deadband", candidate(half_narrow, d)[0]) for d in _deadbands(calm_steps, vib_steps)]
+    found += [
+        ("both", candidate(h, d)[0])
         for h, (calm_h, vib_h) in steps.items()
         for d in _deadbands(calm_h, vib_h)
     ]
-    return Search(base, longer, deadband, both)
+    return found
 
 
-def choose(s: Search) -> tuple[Candidate | None, str]:
+def separations(found: Found) -> tuple[tuple[str, float], ...]:
+    """The best separation of each remedy tried."""
+    best: dict[str, float] = {}
+    for remedy, c in found:
+        best[remedy] = max(best[remedy], c.separation) if remedy in best else c.separation
+    return tuple(best.items())
+
+
+def choose(found: Found) -> tuple[Candidate | None, str]:
     """Table 1's narrow window if it separates, else the best separation (None: none does), and its remedy."""
-    if s.table1.separated:
-        return s.table1, "table1"
-    separated = [c for c in (*s.longer, *s.deadband, *s.both) if c.separated]
+    if found[0][1].separated:
+        return found[0][1], "table1"
+    separated = [(remedy, c) for remedy, c in found[1:] if c.separated]
     if not separated:
         return None, "none"
     # the best separation; among equals the smallest change: narrow window, then deadband
-    best = max(separated, key=lambda c: (c.separation, -c.half_narrow, -c.min_amplitude))
-    if best in s.longer:
-        return best, "narrow"
-    return best, ("deadband" if best in s.deadband else "both")
+    remedy, best = max(
+        separated, key=lambda rc: (rc[1].separation, -rc[1].half_narrow, -rc[1].min_amplitude)
+    )
+    return best, remedy
 
 
 #: The rise limit lets the index reach V_max within this many wide windows.
