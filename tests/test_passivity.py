@@ -16,7 +16,6 @@ from hypothesis.extra.numpy import arrays
 
 from vibtool.baselines.passivity import (
     PASSIVITY_COLUMNS,
-    passivity_damping,
     passivity_observer,
 )
 from vibtool.errors import ConfigError, DataError
@@ -48,10 +47,11 @@ def test_given_sample_period_is_used_instead_of_the_median_step():
 
 
 def test_velocity_floor_turns_damping_off_at_low_speed():
-    e = np.array([-1.0, -1.0, -1.0])
     v = np.array([1e-3, 1e-7, -1e-3])
-    alpha = passivity_damping(e, v, 0.002, velocity_floor=1e-6)
-    assert alpha[1] == 0.0
+    f = np.array([-1.0 / (0.002 * 1e-3), 0.0, 0.0])  # E = -1 J throughout
+    r = passivity_observer([0.0, 0.002, 0.004], f, v, sample_period=0.002, velocity_floor=1e-6)
+    alpha = r.alpha
+    assert np.allclose(r.energy, -1.0) and alpha[1] == 0.0
     assert alpha[0] == alpha[2] == pytest.approx(1.0 / (0.002 * 1e-6))
 
 

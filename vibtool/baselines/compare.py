@@ -175,7 +175,6 @@ def scenario_case(
     *,
     seed: int = 0,
     duration: float | None = None,
-    axis: str = "y",
 ) -> LabelledCase:
     """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
@@ -187,7 +186,7 @@ def scenario_case(
         valid = ", ".join(CLOSED_LOOP_SCENARIOS)
         raise InputError(f"unknown scenario {scenario!r}; valid: {valid}")
     request = SimulationRequest(
-        plant, scenario, "gain", config, axis=axis, duration=duration, seed=seed, control=False
+        plant, scenario, "gain", config, duration=duration, seed=seed, control=False
     )
     run = simulate_run(request, scenario, controlled=False)
     t, v = run["time"], run["measured_velocity"]

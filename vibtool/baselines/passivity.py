@@ -23,33 +23,11 @@ PASSIVITY_COLUMNS = ("time", "force", "velocity", "power", "energy", "alpha")
 DEFAULT_VELOCITY_FLOOR = 1e-6
 
 
-def _check_floor(velocity_floor: float) -> float:
-    floor = finite_number("velocity_floor", velocity_floor)
-    if not floor >= 0.0:
-        raise ConfigError(f"{arg('velocity_floor')} must be >= 0 m/s, got {number(floor)}")
-    return floor
-
-
 def check_period(sample_period: float) -> float:
     """``T_s`` as a float; ConfigError unless it is a positive number of seconds."""
     if not (math.isfinite(sample_period) and sample_period > 0.0):
         raise ConfigError(f"sample period must be a positive number of s, got {sample_period!r}")
     return float(sample_period)
-
-
-def passivity_damping(
-    energy: np.ndarray,
-    velocity: np.ndarray,
-    sample_period: float,
-    velocity_floor: float = DEFAULT_VELOCITY_FLOOR,
-) -> np.ndarray:
-    """The PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and ``|v| >= v_ε``, else 0."""
-    ts = check_period(sample_period)
-    floor = _check_floor(velocity_floor)
-    e, v = energy, velocity
-    active = (e < 0.0) & (np.abs(v) >= floor) & (v != 0.0)
-    # divide only where active: elsewhere v may be 0
-    return np.divide(-e, ts * (v * v), out=np.zeros(e.shape), where=active)
 
 
 class Timeline:
@@ -150,7 +128,8 @@ def passivity_observer(
     sample_period : float, optional
         ``T_s`` (s); by default the median step of ``t``.
     velocity_floor : float
-        ``v_ε`` (m/s), see :func:`passivity_damping`.
+        ``v_ε`` (m/s): the PC's damping ``α = -E / (T_s v²)`` (N s/m) where ``E < 0`` and
+        ``|v| >= v_ε``, else 0.
 
     Returns
     -------
@@ -175,7 +154,12 @@ def passivity_observer(
     if t.size == 0:
         raise DataError("the passivity observer needs at least one sample")
     ts = check_period(median_period(t) if sample_period is None else sample_period)
+    floor = finite_number("velocity_floor", velocity_floor)
+    if not floor >= 0.0:
+        raise ConfigError(f"{arg('velocity_floor')} must be >= 0 m/s, got {number(floor)}")
     power = f * v
     energy = np.cumsum(power) * ts
-    alpha = passivity_damping(energy, v, ts, velocity_floor)
+    active = (energy < 0.0) & (np.abs(v) >= floor) & (v != 0.0)
+    # divide only where active: elsewhere v may be 0
+    alpha = np.divide(-energy, ts * (v * v), out=np.zeros(energy.shape), where=active)
     return PassivityResult(t, f, v, power, energy, alpha, ts)

@@ -67,8 +67,6 @@ class SimulationRequest:
     eta_delay: int = 0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.config, ObserverConfig):
-            raise ConfigError(f"config must be an ObserverConfig, was {quote(self.config)}")
         if self.duration is not None:
             object.__setattr__(self, "duration", finite_number("duration", self.duration))
         for name in ("seed", "eta_delay"):  # numpy's seeds are >= 0
@@ -79,9 +77,6 @@ class SimulationRequest:
         if not ratio > 0:
             raise ConfigError(f"{arg('admittance_ratio')} must be > 0, was {number(ratio)}")
         object.__setattr__(self, "admittance_ratio", ratio)
-        for name in ("plant_overrides", "arm_overrides"):
-            if not isinstance(getattr(self, name), Mapping):
-                raise ConfigError(f"{name} must be a mapping of parameter names to numbers")
         scenario = self.scenario
         if scenario is None:
             scenario = "profile" if self.plant == "section5" else "stiff-hold"
