@@ -25,12 +25,7 @@ __all__ = ["CompareReport", "compare_labels", "compare_log", "compare_scenarios"
 
 @dataclass(frozen=True)
 class LabelledCase:
-    """Samples with segments of known behaviour (seconds from the first sample).
-
-    ``signal`` is what the time-domain and spectral observers watch, ``force`` and
-    ``velocity`` the port the passivity observer needs (None: not read);
-    ``sample_period`` is None for the median step.
-    """
+    """Samples with segments of known behaviour; the port (force, velocity) may be None."""
 
     name: str
     time: np.ndarray
@@ -52,9 +47,7 @@ class LabelledCase:
 
 @dataclass(frozen=True)
 class Outcome:
-    """How one observer did on one case (times in s): the figures of vibrating segments are
-    None without one, those of calm ones without one; ``details`` (passivity only) are
-    :func:`passivity_details`."""
+    """How one observer did on one case (s); figures of a kind of segment not given are None."""
 
     observer: str
     rule: str

@@ -23,14 +23,7 @@ ENVELOPE_WINDOW = 0.25
 
 @dataclass(frozen=True)
 class RunMetrics:
-    """What a run did, in SI units (m/s, s, J); None where a figure does not exist.
-
-    ``vibration_rms`` is the RMS of the velocity above :data:`HUMAN_BAND_HZ`, the
-    ``_last_s`` figures the same over the last second; ``onset_s`` and
-    ``suppressed_s`` are when the 0.25 s running RMS first exceeded
-    :data:`VIBRATION_THRESHOLD` and last fell below it for good; ``human_work_j``
-    is the work of the handle force on the handle (net, and its positive part).
-    """
+    """What a run did in SI units (m/s, s, J), None where a figure does not exist, docs/simulate.md."""
 
     vibration_rms: float
     vibration_rms_last_s: float

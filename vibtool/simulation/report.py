@@ -17,12 +17,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Comparison:
-    """A scenario run with the controller and without it (``eta`` held at 1), on the same noise.
-
-    ``controlled`` is None when only the run without was asked for; ``reference``
-    is the run with ``eta`` held at 0 for ``profile`` (the third curve of Figs. 9
-    and 10). Both runs' metrics are computed on construction.
-    """
+    """A scenario with the controller (None: not run) and without, the same noise; and metrics."""
 
     scenario: str
     uncontrolled: SimulationRun

@@ -60,11 +60,7 @@ def _placed(logs: Sequence[LogSamples]) -> list[tuple[str, LabelledLog]]:
 def tune_from_logs(
     logs: Sequence[LogSamples], *, scale: float = 20.0, recovery: float = DEFAULT_RECOVERY
 ) -> LogTuning:
-    """Tune the observer from the calm and vibrating segments of one or several logs.
-
-    The spectra and the index statistics pool every log's segments; each candidate
-    and the tuning are judged by one observer pass over each whole log.
-    """
+    """Tune from the pooled segments of one or several logs, judged on one pass over each log."""
     if not (math.isfinite(recovery) and recovery > 0):
         raise ConfigError(f"{arg('recovery', recovery)} s must be a positive time in seconds")
     placed = _placed(logs)

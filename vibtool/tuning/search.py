@@ -79,10 +79,7 @@ class LabelledLog:
         return found if found.any() else self.of_kind(kind)
 
     def settled_calm(self, wide_window: float) -> np.ndarray:
-        """Calm samples whose wide window lies inside their calm segment (its second half, if shorter).
-
-        Before, the window holds a burst's tail: how long the index remembers, not how high calm goes.
-        """
+        """Calm samples whose wide window holds no burst's tail (a short segment's second half)."""
         return self._shifted("calm", lambda seg: (min(wide_window, seg.duration / 2), 0.0))
 
     def responding(self, wide_window: float) -> np.ndarray:
@@ -111,10 +108,7 @@ DEADBAND_MULTIPLES = (1.0, 1.25, 1.5)
 
 @dataclass(frozen=True)
 class Candidate:
-    """The raw index of one narrow window (``2h + 1`` samples) and deadband on the segments.
-
-    ``calm_floor``: one extremum pair just past the deadband across a wide window.
-    """
+    """The raw index on the segments for one narrow window (``2h + 1`` samples) and deadband."""
 
     half_narrow: int
     min_amplitude: float
@@ -292,11 +286,7 @@ def rise_limit(table: ObserverConfig, v_max: float) -> float | None:
 
 
 def recovery_limits(v_min: float, v_max: float, recovery: float) -> tuple[float, float]:
-    """``V_sat = V_max + (V_max - V_min)`` and ``L_f``, back from ``V_sat`` to ``V_min`` in ``recovery``.
-
-    One ramp beyond full suppression holds ``eta_min`` through a strong vibration's short
-    dips, and no further, so the index comes back in time.
-    """
+    """``V_sat = 2 V_max - V_min`` (holds ``eta_min`` through short dips) and ``L_f`` to fall."""
     saturation = significant(2.0 * v_max - v_min)
     return saturation, significant((saturation - v_min) / recovery)
 
@@ -325,10 +315,7 @@ def fitted_config(
     keep_narrow: bool,
     recovery: float,
 ) -> ObserverConfig:
-    """Table 1's with the chosen narrow window (or Table 1's), deadband, thresholds and limits.
-
-    Six significant digits: the file written and the parameters judged are the same.
-    """
+    """Table 1's with the chosen window, deadband, thresholds and limits, to six digits."""
     _check_index_scale(cand, table)
     v_min, v_max = thresholds(cand, table)
     rise = rise_limit(table, v_max)

@@ -69,11 +69,7 @@ def _nperseg(size: int, nfft: int) -> int:
 def segment_spectrum(
     pieces: Sequence[np.ndarray], rate: float, nperseg: int | None = None
 ) -> Spectrum:
-    """Welch spectrum (Hann, half overlap, linear detrend) of pieces, weighted by length.
-
-    One FFT length, so one frequency grid; a piece shorter than two FFTs uses Welch
-    segments of half its length, at most ``nperseg``. ConfigError beyond the memory budget.
-    """
+    """Welch spectrum (Hann, half overlap, linear detrend, one FFT length) of pieces, by length."""
     from scipy.signal import welch
 
     nfft = fft_length(rate)
@@ -131,10 +127,7 @@ class Bands:
 
 
 def human_band_top(spec: Spectrum) -> float:
-    """Below it lies :data:`HUMAN_POWER` of the power above the noise floor; at most :data:`HUMAN_MAX_HZ`.
-
-    At most: a hum in calm segments can outweigh the motion a linear detrend left.
-    """
+    """Below it lies :data:`HUMAN_POWER` of the power above the noise floor, up to 2 Hz at most."""
     excess = np.clip(spec.psd - spec.noise_floor(), 0.0, None)
     excess[0] = 0.0  # the detrended DC bin says nothing about motion
     cumulative = np.cumsum(excess)
@@ -168,11 +161,7 @@ def band_edges(
 
 
 def vibration_bands(calm: Spectrum, vibrating: Spectrum) -> Bands | None:
-    """The bins around the largest excess rising :data:`RISE_RATIO` above calm, to half power (None: none).
-
-    Above the human band by the resolution: nearer, the Hann window's leakage of
-    the faster motion in vibrating segments rises above calm too, falling from it.
-    """
+    """The half-power bins around the largest excess :data:`RISE_RATIO` above calm (None: none)."""
     freq = calm.frequency
     human = human_band_top(calm)
     excess = vibrating.psd - calm.psd

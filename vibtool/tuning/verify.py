@@ -24,13 +24,7 @@ MOST_OF_VIBRATION = 0.5
 
 @dataclass(frozen=True)
 class SegmentCheck:
-    """One segment as an alarm timeline saw it (seconds are samples times ``T_s``).
-
-    ``below_s``, ``share_below``: seconds and share with the alarm on; ``alarm_s``
-    (calm): those not excused as recovery, in ``false_alarms`` spans; ``delay_s``
-    (vibrating): from its start to the first alarm (None: never); ``peak_index``:
-    nan without an index; ``log``: its recording in a labels table.
-    """
+    """One segment as an alarm timeline saw it (s: samples times ``T_s``; docs/tuning.md)."""
 
     segment: Segment
     seconds: float
@@ -57,10 +51,7 @@ class SegmentCheck:
 
 @dataclass(frozen=True)
 class Judgement:
-    """An alarm timeline (or several recordings') read on labelled segments.
-
-    ``grace_s``: how long a calm segment may take to recover from what came before it.
-    """
+    """An alarm timeline (or several recordings') read on labelled segments."""
 
     segments: tuple[SegmentCheck, ...]
     grace_s: float = 0.0
@@ -212,11 +203,7 @@ class Verification(Judgement):
 
 
 def grace_period(config: ObserverConfig) -> float:
-    """How long after its start a calm segment may still be recovering: ``T_w`` + recovery.
-
-    The wide window remembers a burst's extrema for ``T_w`` after it; then the index
-    needs up to ``(V_sat - V_min) / L_f`` to fall (no fall limit or no saturation: 0).
-    """
+    """How long a calm segment may recover: ``T_w``, then ``(V_sat - V_min) / L_f`` to fall."""
     if config.fall_limit is None or config.saturation is None:
         return config.wide_window
     return config.wide_window + max(config.saturation - config.v_min, 0.0) / config.fall_limit
