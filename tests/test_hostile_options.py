@@ -342,8 +342,8 @@ def test_wide_window_1e12_streaming_is_refused_with_the_figures(hostile, log, tm
 
 
 def test_fft_window_1000000000000(hostile, log, tmp_path):
-    """Longer than the log: a note and an index of 0, nothing of 1e12 samples made; held
-    whole (compare times the streaming observer): refused, naming the flag and the budget."""
+    """Longer than the log: a note and an index of 0, nothing of 1e12 samples made, in
+    analyze as in compare (where the spectral observer then detects nothing)."""
     out = tmp_path / "out"
     out.mkdir()
     n = "1000000000000"
@@ -355,11 +355,12 @@ def test_fft_window_1000000000000(hostile, log, tmp_path):
     assert rows.size == 600 and not rows["index"].any() and not rows["index_raw"].any()
     outcome = hostile.run(
         ["compare", log, "--signal", "velocity", "--calm", "0:0.5", "--vibrating", "0.6:1.1"]
-        + ["--fft-window", n],
+        + ["--fft-window", n, "--format", "json"],
         cwd=out,
     )
-    assert outcome.returncode == 2 and problems(outcome) == []
-    assert "--fft-window 1e+12 samples" in outcome.stderr.decode()
+    assert outcome.returncode == 0 and problems(outcome) == []
+    spectral = json.loads(outcome.stdout)["cases"][0]["observers"][2]
+    assert spectral["observer"] == "spectral" and spectral["detected"] is False
 
 
 def test_the_same_values_in_a_config_file(hostile, log, tmp_path):
