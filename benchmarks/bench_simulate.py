@@ -15,7 +15,7 @@ from _timing import best_of
 
 import vibtool
 from vibtool.simulation.engine import simulate_run
-from vibtool.simulation.metrics import run_metrics
+from vibtool.simulation.report import run_metrics
 from vibtool.simulation.request import SimulationRequest
 
 TARGET_S = 1.0

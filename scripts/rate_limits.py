@@ -20,8 +20,8 @@ import numpy as np
 from vibtool import observe
 from vibtool.observer.config import preset, resolve_config
 from vibtool.simulation.engine import simulate_run
-from vibtool.simulation.metrics import VIBRATION_THRESHOLD, high_pass, run_metrics
 from vibtool.simulation.names import SAMPLE_PERIOD
+from vibtool.simulation.report import VIBRATION_THRESHOLD, high_pass, run_metrics
 from vibtool.simulation.request import SimulationRequest
 
 #: The uncontrolled stiff hold's vibration (docs/simulate.md): frequency (Hz), amplitude (m/s).

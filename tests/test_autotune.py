@@ -13,7 +13,7 @@ from vibtool.errors import DataError, InputError
 from vibtool.observer.config import config_from_mapping
 from vibtool.series.segments import Segment, parse_segment
 from vibtool.simulation.engine import simulate_run
-from vibtool.simulation.metrics import high_pass
+from vibtool.simulation.report import high_pass
 from vibtool.simulation.request import SimulationRequest
 from vibtool.tuning.fromlog import tune_from_logs
 from vibtool.tuning.plot import plot_log_tuning, plot_survey

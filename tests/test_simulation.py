@@ -11,8 +11,7 @@ from vibtool.errors import ConfigError, DataError
 from vibtool.observer.config import preset
 from vibtool.observer.offline import control_ratio
 from vibtool.simulation.engine import simulate, simulate_run
-from vibtool.simulation.metrics import VIBRATION_THRESHOLD, high_pass
-from vibtool.simulation.report import Comparison, check_tuning
+from vibtool.simulation.report import VIBRATION_THRESHOLD, Comparison, check_tuning, high_pass
 from vibtool.simulation.request import SimulationRequest
 from vibtool.simulation.run import TIMELINE_COLUMNS, force_profile
 

@@ -171,8 +171,8 @@ def scenario_case(
 ) -> LabelledCase:
     """A closed-loop run without the controller: vibrating from its onset, else calm throughout."""
     from ..simulation.engine import simulate_run
-    from ..simulation.metrics import run_metrics
     from ..simulation.names import CLOSED_LOOP_SCENARIOS, SAMPLE_PERIOD
+    from ..simulation.report import run_metrics
     from ..simulation.request import SimulationRequest
 
     if scenario not in CLOSED_LOOP_SCENARIOS:
