@@ -15,11 +15,10 @@ from vibtool.series.segments import Segment, parse_segment
 from vibtool.simulation.engine import simulate_run
 from vibtool.simulation.report import high_pass
 from vibtool.simulation.request import SimulationRequest
-from vibtool.tuning.fromlog import tune_from_logs
+from vibtool.tuning.fromlog import survey_signal, tune_from_logs
 from vibtool.tuning.plot import plot_log_tuning, plot_survey
 from vibtool.tuning.result import LogTuning
 from vibtool.tuning.search import REQUIRED_SEPARATION
-from vibtool.tuning.suggest import survey_signal
 
 RATE = 500.0
 

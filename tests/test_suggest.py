@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vibtool.series.segments import Segment
-from vibtool.tuning.suggest import survey_signal
+from vibtool.tuning.fromlog import survey_signal
 
 #: Bursts (s) of every generated log, 16 s long.
 BURSTS = ((3.0, 5.0), (9.0, 10.5), (13.0, 14.0))
