@@ -47,7 +47,8 @@ def test_any_chunking_gives_the_offline_timeline(n, seed, cuts, warmup, given_ts
         got = np.concatenate([getattr(c, name) for c in chunks])
         np.testing.assert_array_equal(got, getattr(ref, name))
     k = ref.extrema_indices()
-    np.testing.assert_array_equal(np.concatenate([c.extrema_time for c in chunks]), ref.time[k])
+    times = [c.extrema_columns()["time"] for c in chunks]
+    np.testing.assert_array_equal(np.concatenate(times), ref.time[k])
     np.testing.assert_array_equal(np.concatenate([c.extrema_kind for c in chunks]), ref.kind[k])
 
 
@@ -114,12 +115,13 @@ def test_stream_chunks_place_their_extrema_after_any_updates(n, seed, cuts, upda
     k = ref.extrema_indices()
     k = k[k >= updates - h]  # decided at sample k + h, by process()
     got = {
-        name: np.concatenate([np.empty(0)] + [getattr(c, name) for c in chunks])
-        for name in ("extrema_time", "extrema_value", "extrema_kind")
+        name: np.concatenate([np.empty(0)] + [c.extrema_columns()[name] for c in chunks])
+        for name in ("time", "value")
     }
-    np.testing.assert_array_equal(got["extrema_time"], ref.time[k])
-    np.testing.assert_array_equal(got["extrema_value"], ref.value[k])
-    np.testing.assert_array_equal(got["extrema_kind"], ref.kind[k])
+    kinds = np.concatenate([np.empty(0)] + [c.extrema_kind for c in chunks])
+    np.testing.assert_array_equal(got["time"], ref.time[k])
+    np.testing.assert_array_equal(got["value"], ref.value[k])
+    np.testing.assert_array_equal(kinds, ref.kind[k])
     for c in chunks:
         assert c.sample_period == 0.002 and len(c) == c.index.size
         assert list(c.extrema_columns()) == ["time", "value", "kind"]

@@ -14,20 +14,6 @@ from typing import Any
 
 from ..errors import ConfigError, arg, quote
 
-__all__ = [
-    "LIMIT_UNITS",
-    "PRESETS",
-    "ObserverConfig",
-    "config_from_mapping",
-    "config_to_json",
-    "config_to_toml",
-    "load_config",
-    "preset",
-    "resolve_config",
-    "rounded",
-    "significant",
-]
-
 #: Tables a config file may hold besides the parameters; they are information
 #: for people (window sizes in samples, tuning report) and are not read back.
 INFORMATIONAL_TABLES = ("samples", "report")
@@ -383,9 +369,6 @@ def resolve_config(
     if config is not None and preset is not None:
         raise ConfigError(f"give {arg('config', 'FILE')} or {arg('preset', 'NAME')}, not both")
     base = load_config(config) if config is not None else _preset(preset or "slider")
-    unknown = sorted(set(overrides) - set(FIELD_NAMES))
-    if unknown:
-        raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")
     return base.replace(**overrides)
 
 

@@ -15,14 +15,6 @@ from .timeline import ObserverResult
 from .windows import WindowSizes, check_rate, count_text, window_sizes
 from .windows import sample_period as median_period
 
-__all__ = [
-    "check_samples",
-    "control_ratio",
-    "kernel_params",
-    "kernel_windows",
-    "observe",
-]
-
 
 def control_ratio(
     index: np.ndarray | float, v_min: float, v_max: float, eta_min: float

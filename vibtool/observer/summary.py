@@ -151,7 +151,6 @@ class SummaryBuilder:
         self._after = self._above = 0  # samples after the first wide window; raw > V_max
         self._early = self._early_above = 0  # the same over the two wide windows after it
         self._after_sum = 0.0
-        self._recovery: list[float] = []
         self._calm_from = math.nan  # when the raw index last fell to V_min; nan: above it
         self._n = 0
         self._first = self._last = math.nan
@@ -162,10 +161,9 @@ class SummaryBuilder:
         self._eta = math.inf
         self._eta_t = math.nan
         self._below = 0
-        self._spans: list[tuple[float, float]] = []
+        self._ended: list[tuple[float, float, float, float]] = []  # as span() gives them
         self._open: float | None = None  # start of a run of eta < 1 still going on
         self._open_eta = math.inf  # its least eta so far
-        self._span_eta: list[float] = []  # the least eta of each run that ended
         self._prev_t = math.nan  # time of the last sample added
 
     def add(self, time, index_raw, index, eta, kinds, value=None) -> None:
@@ -249,29 +247,28 @@ class SummaryBuilder:
                 break
             # a run ending at row `stop` ended on the row before, maybe the previous chunk's last
             end = float(time[stop - 1]) if stop > 0 else self._prev_t
-            self._spans.append((self._open, end))
-            self._span_eta.append(least)
+            recovery = math.nan
             if calm is not None:
                 # from the later of: the raw index calm for good (the calm run of the span's
                 # last row), the span's own start
                 since = calm_from(stop - 1)
                 recovery = float(time[stop]) - max(since, self._open)
-                self._recovery.append(recovery if math.isfinite(since) else 0.0)
+                recovery = recovery if math.isfinite(since) else 0.0
+            self._ended.append((self._open, end, least, recovery))
             self._open, self._open_eta = None, math.inf
         if calm is not None:
             self._calm_from = calm_from(time.size - 1)
         self._prev_t = float(time[-1])
 
-    def spans(self) -> tuple[tuple[float, float], ...]:
-        """Runs of ``eta < 1`` so far, a run still going on ending at the last sample."""
-        spans = list(self._spans)
-        if self._open is not None:
-            spans.append((self._open, self._last))
-        return tuple(spans)
+    def spans(self) -> tuple[tuple[float, float, float, float], ...]:
+        """Runs of ``eta < 1`` so far as :meth:`span` gives them, the last maybe still open."""
+        still = () if self._open is None else ((self._open, self._last, self._open_eta, math.nan),)
+        return (*self._ended, *still)
 
     def summary(self) -> Summary:
         """The figures of all rows added so far."""
         found: tuple[tuple[str, ...], bool] = ((), True)
+        spans = self.spans()
         if self._config is not None and self._n:
             found = self._caveats(self._config)
         return Summary(
@@ -285,11 +282,11 @@ class SummaryBuilder:
             peak_index_time_s=self._peak_t,
             min_eta=self._eta,
             min_eta_time_s=self._eta_t,
-            eta_spans=self.spans(),
+            eta_spans=tuple((start, end) for start, end, _, _ in spans),
             time_below_one_s=self._below * self._ts,
             signal=self._signal,
-            eta_recovery_s=self.recoveries(),
-            eta_span_min=(*self._span_eta, *((self._open_eta,) if self._open is not None else ())),
+            eta_recovery_s=() if self._v_min is None else tuple(r for *_, r in spans),
+            eta_span_min=tuple(least for _, _, least, _ in spans),
             caveats=found[0],
             judged=found[1],
         )
@@ -327,21 +324,10 @@ class SummaryBuilder:
         return tuple(messages), not (too_short or constant is not None)
 
     def ended(self) -> int:
-        """How many spans of ``eta < 1`` have ended so far (:meth:`span` reads one)."""
-        return len(self._spans)
+        """How many spans of ``eta < 1`` have ended so far."""
+        return len(self._ended)
 
     def span(self, k: int) -> tuple[float, float, float, float]:
-        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min``), as every
-        output publishes it; ``k == ended()`` is the span still open, if any."""
-        if k < len(self._spans):
-            start, end = self._spans[k]
-            recovery = self._recovery[k] if k < len(self._recovery) else math.nan
-            return start, end, self._span_eta[k], recovery
-        assert self._open is not None
-        return self._open, self._last, self._open_eta, math.nan
-
-    def recoveries(self) -> tuple[float, ...]:
-        """Per span so far, its recovery (s); nan for a span still open; empty without V_min."""
-        if self._v_min is None:
-            return ()
-        return (*self._recovery, *((math.nan,) if self._open is not None else ()))
+        """Span ``k``: start, end (s), least eta, recovery (s; nan without ``V_min`` or while
+        open), as every output publishes it; ``k == ended()`` is the span still open, if any."""
+        return self.spans()[k]

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -46,26 +45,15 @@ class _Timeline:
         """``T_s`` (s) the windows were sized for."""
         return self.windows.sample_period
 
-    @cached_property
-    def _extrema(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Times, values and kinds (1 maximum, -1 minimum) of the placed extrema."""
+    def _extrema(self) -> tuple[np.ndarray, np.ndarray]:
+        """Times and values of the placed extrema."""
         at = np.flatnonzero(self.kind)
-        return self.time[at], self.value[at], self.kind[at]
-
-    @property
-    def extrema_time(self) -> np.ndarray:
-        """Times (s) of the extrema, in time order."""
-        return self._extrema[0]
-
-    @property
-    def extrema_value(self) -> np.ndarray:
-        """Values of the extrema (signal units)."""
-        return self._extrema[1]
+        return self.time[at], self.value[at]
 
     @property
     def extrema_kind(self) -> np.ndarray:
-        """Kinds of the extrema: 1 maximum, -1 minimum."""
-        return self._extrema[2]
+        """Kinds of the extrema, in time order: 1 maximum, -1 minimum."""
+        return self.kind[self.kind != 0]
 
     def columns(self) -> dict[str, np.ndarray]:
         """The timeline's columns :data:`TIMELINE_COLUMNS`, in output order."""
@@ -73,8 +61,8 @@ class _Timeline:
 
     def extrema_columns(self) -> dict[str, np.ndarray]:
         """The extrema as columns ``time,value,kind`` (kind ``max``/``min``), in time order."""
-        kind = np.where(self.extrema_kind > 0, "max", "min")
-        return {"time": self.extrema_time, "value": self.extrema_value, "kind": kind}
+        time, value = self._extrema()
+        return {"time": time, "value": value, "kind": np.where(self.extrema_kind > 0, "max", "min")}
 
 
 @dataclass(frozen=True)
@@ -167,8 +155,7 @@ class StreamChunk(_Timeline):
     lead_time: np.ndarray = field(repr=False, kw_only=True)
     lead_value: np.ndarray = field(repr=False, kw_only=True)
 
-    @cached_property
-    def _extrema(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _extrema(self) -> tuple[np.ndarray, np.ndarray]:
         at = np.flatnonzero(self.kind) + (self.lead_time.size - self.windows.half_narrow)
-        time = np.concatenate((self.lead_time, self.time))[at]
-        return time, np.concatenate((self.lead_value, self.value))[at], self.kind[self.kind != 0]
+        time = np.concatenate((self.lead_time, self.time))
+        return time[at], np.concatenate((self.lead_value, self.value))[at]

@@ -12,16 +12,6 @@ import numpy as np
 from ..errors import ConfigError, DataError, arg, number
 from .config import ObserverConfig
 
-__all__ = [
-    "WindowSizes",
-    "check_rate",
-    "count_text",
-    "round_half_up",
-    "sample_period",
-    "shown_at_least",
-    "window_sizes",
-]
-
 #: A value within this relative distance of ``k + 0.5`` counts as the half and rounds up.
 HALF_TOLERANCE = 1e-9
 
