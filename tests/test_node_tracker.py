@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vibtool import ConfigError, observe, preset
+from vibtool import observe, preset
 from vibtool.node.tracker import (
     ERROR,
     LIVE_FIELDS,
@@ -112,9 +112,10 @@ def test_ratio_changes_apply_from_the_next_sample_and_are_checked():
     why = set_live(trackers, [("v_max", 3.0), ("v_min", 5.0)])
     assert why is not None and "v_min (5.0) must be smaller than v_max (3.0)" in why
     assert all((t.config.v_min, t.config.v_max) == (1.0, 2.0) for t in trackers)  # unchanged
-    assert set_live(trackers, [("eta_min", "low")]) == "eta_min must be a number, was 'low'"
-    with pytest.raises(ConfigError):
-        trackers[0].set_ratio(eta_min=2.0)
+    assert (
+        set_live(trackers, [("eta_min", "low")]) == "eta_min must be a number, was the string 'low'"
+    )
+    assert set_live(trackers, [("eta_min", 2.0)]) == "eta_min must be between 0 and 1, was 2.0"
     assert trackers[0].config.eta_min == CONFIG.eta_min
 
 
@@ -139,7 +140,9 @@ def test_health_levels():
     tracker.push(START, 0.0)  # the same time: skipped
     assert level() == ERROR
     assert level(skipped_before=1) == OK
-    tracker.set_ratio(v_min=-2.0, v_max=-1.0)  # any index is above V_max: eta falls
+    assert (
+        set_live([tracker], [("v_min", -2.0), ("v_max", -1.0)]) is None
+    )  # any index is above V_max: eta falls
     tracker.push(START + STEP, 0.0)
     assert tracker.last.eta < 1.0
     assert level(skipped_before=1) == WARN

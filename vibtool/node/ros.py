@@ -123,22 +123,11 @@ class NodeOptions:
 
 @dataclass(frozen=True)
 class NodeResult:
-    """How the node ended.
-
-    Attributes
-    ----------
-    reason : str
-        ``"SIGINT"``, ``"SIGTERM"`` or ``"fail_above"``.
-    messages : int
-        Input messages handled, all signals together.
-    signal : str or None
-        With ``fail_above``: the signal whose index exceeded it, its index and time (s from
-        its first sample).
-    index, time : float or None
-    """
+    """How the node ended (``SIGINT``, ``SIGTERM``, ``fail_above``), after how many inputs."""
 
     reason: str
     messages: int
+    # with fail_above: the signal whose index exceeded it, its index and time (s from its start)
     signal: str | None = None
     index: float | None = None
     time: float | None = None
@@ -212,7 +201,7 @@ class _ObserverNode:
         if self.recorder is not None:
             sig.channel = self.recorder.output_channel(name)
         if self.live:  # parameters set before this signal was known
-            sig.tracker.set_ratio(**self.live)
+            sig.tracker.config = sig.tracker.config.replace(**self.live)
         self.signals.append(sig)
         self.topics[topic].append(sig)
         return sig

@@ -29,26 +29,14 @@ SKIP_REASONS = {
 
 @dataclass(frozen=True)
 class Output:
-    """What one input message gives: the values the node publishes for it.
-
-    Attributes
-    ----------
-    stamp_ns : int
-        The input's time (ns): its ``header.stamp`` or when it was received.
-    value : float
-        The signal's value (NaN where the field was missing).
-    index_raw, index, eta : float
-        The observer's outputs; for a skipped sample, the previous ones.
-    kept : bool
-        False for a skipped sample.
-    """
+    """What the node publishes for one input: its time (ns), value (NaN: missing), outputs."""
 
     stamp_ns: int
     value: float
     index_raw: float
     index: float
     eta: float
-    kept: bool = True
+    kept: bool = True  # False for a skipped sample, whose outputs repeat the previous ones
 
 
 #: The output before any sample: no index, η 1.
@@ -70,18 +58,8 @@ class Tally:
 
 
 class SignalTracker:
-    """The observer of one signal, fed one message at a time.
-
-    Parameters
-    ----------
-    config : ObserverConfig
-        The observer's parameters at the start.
-    rate : float, optional
-        The input's rate (Hz): ``T_s = 1 / rate`` from the first sample. Without it the first
-        ``warmup`` samples are held back to measure ``T_s``.
-    warmup : int
-        Samples held back without a rate.
-    """
+    """One signal's observer, fed a message at a time; without a ``rate`` (Hz) the first
+    ``warmup`` samples are held back to measure ``T_s``."""
 
     def __init__(
         self, config: ObserverConfig, rate: float | None = None, warmup: int = DEFAULT_WARMUP
@@ -102,19 +80,9 @@ class SignalTracker:
                 raise InputError(f"{arg('rate')} must be > 0 Hz, was {rate!r}")
             self._start(1.0 / rate)
 
-    def set_ratio(self, **fields: float) -> None:
-        """Change ``v_min``, ``v_max`` or ``eta_min`` from the next sample on (ConfigError: not)."""
-        self.config = self.config.replace(**fields)
-
     def push(self, stamp_ns: int, value: float | None) -> list[Output]:
-        """One input message: its time (ns) and value (None: the field was missing).
-
-        Returns
-        -------
-        list of Output
-            Its output, or none while ``T_s`` is being measured, or the held-back outputs
-            and its own once it is; always in input order.
-        """
+        """One input's time (ns) and value (None: missing); the outputs now due, in input order
+        (none while ``T_s`` is measured, then the held-back ones with it)."""
         self.tally.messages += 1
         y = math.nan if value is None else float(value)
         reason = self._reason(stamp_ns, value)
@@ -253,19 +221,14 @@ def refusal(name: str) -> str | None:
 
 def set_live(trackers: Sequence[SignalTracker], changes: Iterable[tuple[str, Any]]) -> str | None:
     """Apply ``(name, value)`` changes to every tracker, all or none: why not, or None."""
-    fields: dict[str, float] = {}
-    for name, value in changes:
-        why = refusal(name)
-        if why is not None:
-            return why
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            return f"{name} must be a number, was {value!r}"
-        fields[name] = float(value)
-    try:  # each config checked before any changes, so a refusal leaves all as they were
-        for tracker in trackers:
-            tracker.config.replace(**fields)
+    fields = dict(changes)
+    why = next(filter(None, map(refusal, fields)), None)
+    if why is not None:
+        return why
+    try:  # every config made before any is set, so a refusal leaves all as they were
+        configs = [tracker.config.replace(**fields) for tracker in trackers]
     except ConfigError as exc:
         return str(exc)
-    for tracker in trackers:
-        tracker.set_ratio(**fields)
+    for tracker, config in zip(trackers, configs, strict=True):
+        tracker.config = config
     return None
