@@ -40,18 +40,6 @@ def _msg(msgtype: str) -> Any:
     return message_class(msgtype, "vibtool node")
 
 
-def require_rclpy() -> Any:
-    """rclpy, or a :class:`~vibtool.errors.VibtoolError` that says how to install it."""
-    try:
-        import rclpy
-    except ImportError as exc:
-        raise VibtoolError(
-            f"vibtool node needs ROS 2's rclpy, which cannot be imported ({exc}): "
-            "pip install 'vibtool[ros2]', or source a ROS 2 installation"
-        ) from None
-    return rclpy
-
-
 def reliable_qos() -> Any:
     """Reliable, keep-last :data:`DEPTH`: a backlog is kept, not dropped."""
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -63,7 +51,13 @@ def reliable_qos() -> Any:
 
 def start_node(name: str, namespace: str | None = None) -> tuple[Any, Any, Any]:
     """A node in a context of its own, without rclpy's signal handlers: context, node, executor."""
-    rclpy = require_rclpy()
+    try:
+        import rclpy
+    except ImportError as exc:
+        raise VibtoolError(
+            f"vibtool node needs ROS 2's rclpy, which cannot be imported ({exc}): "
+            "pip install 'vibtool[ros2]', or source a ROS 2 installation"
+        ) from None
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -160,9 +154,8 @@ class _ObserverNode:
         self.node, self.options, self.say = node, options, say
         self.recorder = recorder
         self.Float64, self.JointState = _msg("std_msgs/msg/Float64"), _msg(RECORD_TYPE)
-        reliable = reliable_qos()
-        self.in_qos = reliable if options.qos == "reliable" else qos_profile_sensor_data
-        self.out_qos = reliable
+        self.out_qos = reliable_qos()
+        self.in_qos = self.out_qos if options.qos == "reliable" else qos_profile_sensor_data
         self.live: dict[str, float] = {}  # the parameters set while running
         self.signals: list[_Signal] = []
         self.topics: dict[str, list[_Signal]] = {}
@@ -184,19 +177,16 @@ class _ObserverNode:
         node.create_timer(1.0, self.report)
         self._declare_parameters()
 
-    def _add_signal(self, name: str, topic: str) -> _Signal:
+    def _add_signal(self, name: str, topic: str) -> None:
         sig = _Signal(
             split_signal(name),
             SignalTracker(self.options.configs.for_signal(name), self.options.rate),
         )
         base = topic_of(name).lstrip("/")
-        sig.publishers = tuple(
-            self.node.create_publisher(kind, f"{base}{tail}", self.out_qos)
-            for kind, tail in (
-                (self.Float64, "/eta"),
-                (self.Float64, "/index"),
-                (self.JointState, ""),
-            )
+        sig.publishers = (
+            self.node.create_publisher(self.Float64, f"{base}/eta", self.out_qos),
+            self.node.create_publisher(self.Float64, f"{base}/index", self.out_qos),
+            self.node.create_publisher(self.JointState, base, self.out_qos),
         )
         if self.recorder is not None:
             sig.channel = self.recorder.output_channel(name)
@@ -204,7 +194,6 @@ class _ObserverNode:
             sig.tracker.config = sig.tracker.config.replace(**self.live)
         self.signals.append(sig)
         self.topics[topic].append(sig)
-        return sig
 
     # -- parameters --------------------------------------------------------------------------
     def _declare_parameters(self) -> None:
@@ -295,14 +284,9 @@ class _ObserverNode:
                 self._publish(sig, out, msg.header.frame_id if header else "")
                 limit = self.options.fail_above
                 if limit is not None and out.kept and out.index > limit:
-                    origin = sig.tracker.first_stamp_ns
-                    self.failed = NodeResult(
-                        "fail_above",
-                        self.messages,
-                        sig.spec.name,
-                        out.index,
-                        (out.stamp_ns - (origin or 0)) / 10**9,
-                    )
+                    at = (out.stamp_ns - (sig.tracker.first_stamp_ns or 0)) / 10**9
+                    name = sig.spec.name
+                    self.failed = NodeResult("fail_above", self.messages, name, out.index, at)
                     return
 
     def _publish(self, sig: _Signal, out: Output, frame_id: str) -> None:

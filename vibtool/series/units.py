@@ -34,17 +34,7 @@ _OTHERS: dict[str, tuple[tuple[str, str], ...]] = {
 
 
 def unit_of_column(name: str) -> str | None:
-    """The unit a column's name states in a final ``(…)`` or ``[…]``, or None.
-
-    A message field's element (``/topic.array[k]``) has a bracket that is no unit.
-
-    Examples
-    --------
-    >>> unit_of_column("Fx (N)"), unit_of_column("v [m/s]"), unit_of_column("force")
-    ('N', 'm/s', None)
-    >>> unit_of_column("/joint_states.velocity[elbow]") is None
-    True
-    """
+    """The unit in a name's final ``(…)`` or ``[…]`` (not a field's element ``/t.a[k]``), or None."""
     if _ELEMENT.match(name):
         return None
     match = _BRACKETED.search(name)
@@ -52,30 +42,13 @@ def unit_of_column(name: str) -> str | None:
 
 
 def without_unit(name: str) -> str:
-    """A column's name without the unit :func:`unit_of_column` reads in it.
-
-    Examples
-    --------
-    >>> without_unit("objectLeftFx (N)"), without_unit("force")
-    ('objectLeftFx', 'force')
-    """
+    """A column's name without the unit :func:`unit_of_column` reads in it."""
     if unit_of_column(name) is None:
         return name
     return _BRACKETED.sub("", name).rstrip() or name
 
 
 def unit_of_field(msgtype: str, path: str) -> str | None:
-    """The unit ROS conventions (REP 103) give a field path of a message type (ROS 1 or 2),
-    or None for one the table does not cover.
-
-    Examples
-    --------
-    >>> unit_of_field("geometry_msgs/msg/WrenchStamped", "wrench.force.z")
-    'N'
-    >>> unit_of_field("nav_msgs/Odometry", "twist.twist.linear.x")
-    'm/s'
-    >>> unit_of_field("sensor_msgs/msg/JointState", "velocity[0]") is None
-    True
-    """
+    """The unit REP 103 gives a field path of a message type (ROS 1 or 2), or None."""
     units = {**_PLAIN, **_OTHERS}.get(msgtype.rsplit("/", 1)[-1], ())
     return next((unit for prefix, unit in units if path.startswith(prefix)), None)

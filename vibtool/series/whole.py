@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import DataError, InputError, VibtoolWarning, arg, quote
-from ..observer.offline import check_samples
 from ..observer.windows import sample_period
 from .clock import TableClock, guess_numeric_unit, seconds_from_numbers
 from .columns import (
@@ -130,10 +129,8 @@ def _interpolate_gaps(s: Samples, source: str) -> list[str]:
     s.keep(slice(first, last + 1))
     notes = []
     bad = ~np.isfinite(s.y)
-    if bad.any():
-        good = ~bad
-        s.y = s.y.copy()
-        s.y[bad] = np.interp(s.t[bad], s.t[good], s.y[good])
+    if bad.any():  # s.y is the builder's own array
+        s.y[bad] = np.interp(s.t[bad], s.t[~bad], s.y[~bad])
         notes.append(
             f"interpolated {int(bad.sum())} missing signal values (the first at row "
             f"{int(s.rows[bad][0])})"
@@ -546,12 +543,11 @@ def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: 
         notes += _interpolate_gaps(s, source)
         _check_length(s.t.size, source)
     notes += _check_timing(s, request, source)
-    t, y = check_samples(s.t, s.y)
     assert builder.signal_name is not None
     name = builder.signal_name
     return Signal(
-        t,
-        y,
+        s.t,
+        s.y,
         name,
         builder.time_name,
         source,
