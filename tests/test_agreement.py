@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from reference import reference_extrema, reference_observer
 
 from vibtool import ConfigError, ObserverConfig, StreamingObserver, observe, window_sizes
+from vibtool.observer import kernel
 
 EPS = float(np.finfo(np.float64).eps)  # 2 u, u = 2**-53 the unit roundoff
 TINY = 1e-300  # absolute floor: below ~2**-1022 rounding errors are absolute, not relative
@@ -229,7 +230,7 @@ def run_mixed(sc: Scenario, ops: list[tuple[str, int]]):
             c = obs.process(sc.t[pos:stop], sc.y[pos:stop])
             pieces.append((c.index_raw, c.index, c.eta, c.kind))
         pos = stop
-    assert obs.samples_seen == n
+    assert kernel.header(obs._state)["n"] == n  # private: the count is the state's
     return tuple(np.concatenate([p[i] for p in pieces]) for i in range(4))
 
 

@@ -134,7 +134,7 @@ def test_a_restored_observer_carries_on_as_the_one_that_was_saved(s, cut):
     obs = StreamingObserver(s.config, s.ts)
     first = obs.process(s.t[:cut], s.y[:cut])
     copy = pickle.loads(pickle.dumps(obs))
-    assert copy.samples_seen == obs.samples_seen == cut and copy.index == obs.index
+    assert bytes(copy._state) == bytes(obs._state) and kernel.header(obs._state)["n"] == cut
     rest = copy.process(s.t[cut:], s.y[cut:])
     assert_bits_equal(np.r_[first.index, rest.index], whole.index, "index")
     assert_bits_equal(np.r_[first.eta, rest.eta], whole.eta, "eta")

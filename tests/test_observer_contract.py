@@ -571,7 +571,7 @@ def test_streaming_memory_is_bounded(h, w):
         assert_state_bounded(obs, size)
     obs.update(float(201 * n), 0.0)
     assert_state_bounded(obs, size)
-    assert obs.samples_seen == 201 * n + 1
+    assert kernel.header(obs._state)["n"] == 201 * n + 1  # private: the state's count
 
 
 # -- amplitude deadband (min_amplitude) ----------------------------------------------

@@ -54,16 +54,6 @@ class StreamingObserver:
         self._state = kernel.new_state(self.windows.half_narrow, self.windows.wide, params)
 
     @property
-    def samples_seen(self) -> int:
-        """How many samples have been processed."""
-        return int(kernel.header(self._state)["n"])
-
-    @property
-    def index(self) -> float:
-        """The current (rate-limited) index."""
-        return float(kernel.header(self._state)["v"])
-
-    @property
     def last_kind(self) -> int:
         """Kind (1, -1, 0) of the sample decided by the last step (``h`` samples back)."""
         return int(kernel.header(self._state)["kind"])

@@ -280,7 +280,7 @@ class SampleBuilder:
             if note:
                 self._notes.append(note)
         if self._clock is not None:
-            self._clock.start(self.unit, None)
+            self._clock.start(self.unit)
 
     def _choose(self, names: list[str], numeric: Collection[str] | None) -> None:
         request = self.request
