@@ -65,14 +65,7 @@ class Segment:
 
 
 def parse_segment(text: str, kind: str) -> Segment:
-    """Parse ``T0:T1`` (seconds, the log's times) into a ``calm`` or ``vibrating`` :class:`Segment`;
-    InputError unless two finite numbers with ``T0 < T1``.
-
-    Examples
-    --------
-    >>> parse_segment("2.5:8", "calm")
-    Segment(start=2.5, end=8.0, kind='calm', text='2.5:8')
-    """
+    """``T0:T1`` (seconds, the log's times, ``T0 < T1``) as a ``calm`` or ``vibrating`` segment."""
     match = _SEGMENT.match(text)
     name = arg(kind)
     if match is None:

@@ -1,5 +1,6 @@
-"""Units read from what a log says: a column's bracketed suffix, a ROS field (REP 103)."""
+"""Small parsers of what a log or a user says: units (a column's suffix, REP 103), segments."""
 
+from vibtool.series.segments import Segment, parse_segment
 from vibtool.series.units import unit_of_column, unit_of_field, without_unit
 
 
@@ -14,3 +15,8 @@ def test_ros_fields_have_the_units_of_rep_103():
     assert unit_of_field("geometry_msgs/msg/WrenchStamped", "wrench.force.z") == "N"
     assert unit_of_field("nav_msgs/Odometry", "twist.twist.linear.x") == "m/s"
     assert unit_of_field("sensor_msgs/msg/JointState", "velocity[0]") is None
+
+
+def test_a_segment_is_two_numbers_as_typed():
+    assert parse_segment(" 2.5 : 8", "calm") == Segment(2.5, 8.0, "calm")
+    assert parse_segment(" 2.5 : 8", "calm").label == "2.5:8"
