@@ -22,7 +22,7 @@ from vibtool.readers.tabular.dialects import LOG_NAMING, TIME_COLUMN_NAMES
 from vibtool.series import clock, columns, whole
 from vibtool.series.columns import PLAIN_NAMING, ColumnNaming
 from vibtool.series.request import Signal, SignalRequest
-from vibtool.series.whole import signal_from_numbers
+from vibtool.series.whole import signal_from_plain
 
 SRC = "log.csv"
 
@@ -777,24 +777,18 @@ def _outcome(make):
     resample=st.booleans(),
 )
 @settings(deadline=None)
-def test_signal_from_numbers_is_signal_from_frame(steps, values, dedupe, resample):
+def test_signal_from_plain_is_signal_from_frame(steps, values, dedupe, resample):
     # Bags hand their samples over as arrays; the result, notes, warnings and errors
     # must be those of the same samples as a two-column table.
     t = np.concatenate(([0.0], np.cumsum(steps)))
     y = np.asarray(values[: t.size])
-    request = SignalRequest(dedupe=dedupe, resample=resample)
     name = "/wrench.wrench.force.x"
-    frame = pd.DataFrame({"time": t, name: y})
-    by_frame = _outcome(
-        lambda: signal_from_frame(
-            frame,
-            SignalRequest(
-                signal=name, time="time", time_unit="s", dedupe=dedupe, resample=resample
-            ),
-            source="log",
-        )
+    request = SignalRequest(
+        signal=name, time="time", time_unit="s", dedupe=dedupe, resample=resample
     )
-    by_numbers = _outcome(lambda: signal_from_numbers(t, y, request, source="log", name=name))
+    frame = pd.DataFrame({"time": t, name: y})
+    by_frame = _outcome(lambda: signal_from_frame(frame, request, source="log"))
+    by_numbers = _outcome(lambda: signal_from_plain(["time", name], t, y, request, source="log"))
     assert by_numbers == by_frame
 
 

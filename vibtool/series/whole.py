@@ -7,7 +7,6 @@ first table. Rows in messages are 1-based data rows; the first bad row wins.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from collections.abc import Collection
@@ -508,16 +507,6 @@ def signal_from_frame(
         raise DataError(f"{source} has a header but no data rows")
     builder = SampleBuilder(request, source=source, naming=naming)
     return _finish(builder, builder.add_frame(frame, whole=True), request, source)
-
-
-def signal_from_numbers(
-    time_s: np.ndarray, values: np.ndarray, request: SignalRequest, *, source: str, name: str
-) -> Signal:
-    """:func:`signal_from_frame` of columns ``time`` (finite seconds) and ``name`` (finite
-    values), without pandas: for readers that hold the samples as arrays (bags, MCAP)."""
-    request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
-    as_float = np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
-    return signal_from_plain(["time", name], *as_float, request, source=source)
 
 
 def signal_from_plain(

@@ -19,7 +19,7 @@ import numpy as np
 from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
-from ...series.whole import signal_from_frame, signal_from_numbers
+from ...series.whole import signal_from_frame, signal_from_plain
 from ..base import (
     STDIN_NAME,
     BaseReader,
@@ -303,11 +303,11 @@ def _checked_signal(
     seconds: np.ndarray, values: np.ndarray, request: SignalRequest, source: str, name: str
 ) -> Signal:
     """The samples through the checks every reader shares; without pandas when all are finite."""
+    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
     if np.isfinite(values).all():
-        return signal_from_numbers(seconds, values, request, source=source, name=name)
+        return signal_from_plain(["time", name], seconds, values, derived, source=source)
     import pandas as pd
 
-    derived = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
     frame = pd.DataFrame({"time": seconds, name: values})
     return signal_from_frame(frame, derived, source=source, naming=LOG_NAMING)
 
