@@ -254,8 +254,11 @@ PATH_LIMIT = 160
 CONFIG_FILE_LIMIT = 2**20
 
 
-def _read_text(path: Path, shown: str) -> str:
-    """The file's text: at most :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped)."""
+def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
+    """The top-level table of a TOML (JSON by suffix) file of at most
+    :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped), unchecked; the path quoted."""
+    path = Path(path)
+    shown = quote(str(path), PATH_LIMIT)
     try:
         with path.open("rb") as file:
             raw = file.read(CONFIG_FILE_LIMIT + 1)
@@ -268,24 +271,16 @@ def _read_text(path: Path, shown: str) -> str:
             f"config file {shown} is larger than {CONFIG_FILE_LIMIT // 1024} KiB, so it is not "
             "a parameter file (a tuning 'vibtool tune' writes is under 2 KB)"
         )
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
-        return raw.decode("utf-8-sig")
+        text = raw.decode("utf-8-sig")
+        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except UnicodeDecodeError as exc:
         raise ConfigError(
             f"config file {shown} is not UTF-8 text (byte {exc.start} is "
             f"{raw[exc.start : exc.start + 1]!r}): a parameter file is TOML, or JSON by "
             "its .json suffix, as 'vibtool tune' writes"
         ) from exc
-
-
-def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
-    """The top-level table of a TOML (JSON by suffix) file, unchecked, and the path quoted."""
-    path = Path(path)
-    shown = quote(str(path), PATH_LIMIT)
-    text = _read_text(path, shown)
-    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-    try:
-        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except RecursionError as exc:
         raise ConfigError(f"config file {shown} nests too deeply to be a parameter file") from exc
     except ValueError as exc:  # the decode errors, and integers of over 4300 digits
@@ -344,8 +339,7 @@ def config_to_toml(
         if value is not None:  # TOML has no null: an omitted key means "off"
             lines.append(f"{name} = {_toml_value(value)}")
     for table, items in (tables or {}).items():
-        lines.append("")
-        lines.append(f"[{table}]")
+        lines += ["", f"[{table}]"]
         lines.extend(f"{k} = {_toml_value(v)}" for k, v in items.items())
     return "\n".join(lines) + "\n"
 

@@ -253,7 +253,7 @@ def iso_utc(ns: int) -> str:
 
 
 def start_utc(ns: int | None) -> str | None:
-    """:func:`iso_utc` of ``ns``, or None (a log that does not know its absolute start)."""
+    """:func:`iso_utc` of ``ns``, or None for a log that does not know its absolute start."""
     return None if ns is None else iso_utc(ns)
 
 
@@ -321,13 +321,14 @@ class TableClock:
         self.name = name
         self.unit = unit
         self.naming = naming
+        self.note: str | None = None
         self.epoch: bool | None = None
         self.start_ns: int | None = None
         self._started = False
         self._origin_s = 0.0
 
-    def start(self, unit: str) -> None:
-        self.unit, self._started = unit, True
+    def start(self, unit: str, note: str | None) -> None:
+        self.unit, self.note, self._started = unit, note, True
 
     @property
     def start_note(self) -> str | None:
@@ -348,7 +349,7 @@ class TableClock:
             naming=self.naming,
         )
         if not self._started:
-            self.start(read.unit)
+            self.unit, self.note, self._started = read.unit, read.note, True
         return read
 
     def reported(

@@ -279,7 +279,7 @@ class SampleBuilder:
             if note:
                 self._notes.append(note)
         if self._clock is not None:
-            self._clock.start(self.unit)
+            self._clock.start(self.unit, None)
 
     def _choose(self, names: list[str], numeric: Collection[str] | None) -> None:
         request = self.request
