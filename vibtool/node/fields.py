@@ -70,12 +70,6 @@ def _msg_type(kind: str) -> str:
     return _PRIMITIVES.get(kind, kind)
 
 
-def _nested(kind: str) -> str | None:
-    """The message type a field type holds (``pkg/Name``), or None for a primitive."""
-    inner = _msg_type(kind).split("[")[0]
-    return inner if "/" in inner else None
-
-
 def typestore_of(cls: Any, msgtype: str) -> Typestore:
     """A rosbags type store of ``msgtype`` (installed as ``cls``) and every type it nests."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -91,7 +85,8 @@ def typestore_of(cls: Any, msgtype: str) -> Typestore:
         text = "\n".join(f"{_msg_type(kind)} {field}" for field, kind in fields.items())
         store.register(get_types_from_msg(text, name))
         for kind in fields.values():
-            if (inner := _nested(kind)) is not None:
+            inner = _msg_type(kind).split("[")[0]  # a nested message type is pkg/Name
+            if "/" in inner:
                 pkg, type_name = inner.split("/")
                 full = f"{pkg}/msg/{type_name}"
                 todo.append((full, message_class(full, name)))
@@ -107,11 +102,8 @@ def value_of(message: Any, spec: SignalSpec) -> float | None:
 
 
 def expand_patterns(patterns: list[str], topic: str, msgtype: str, message: Any) -> list[str]:
-    """The signals ``patterns`` (``/joint_states.velocity[*]``) name in a topic's first message.
-
-    As :mod:`vibtool.readers.patterns` expands them for a log: ``[*]`` is every element this
-    message holds, by name where a ``name`` array names them. InputError if one names nothing.
-    """
+    """The signals ``patterns`` name in a topic's first message, as for a log (InputError:
+    one names nothing)."""
     from ..readers.contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
     from ..readers.messages.rosmsg import leaf_fields
     from ..readers.patterns import candidates, expand, listed

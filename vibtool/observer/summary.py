@@ -155,11 +155,9 @@ class SummaryBuilder:
         self._n = 0
         self._first = self._last = math.nan
         self._maxima = self._minima = 0
-        self._peak_raw = -math.inf
-        self._peak = -math.inf
-        self._peak_t = math.nan
+        self._peak_raw = self._peak = -math.inf
         self._eta = math.inf
-        self._eta_t = math.nan
+        self._peak_t = self._eta_t = math.nan  # when they were reached
         self._below = 0
         self._ended: list[tuple[float, float, float, float]] = []  # as span() gives them
         self._open: float | None = None  # start of a run of eta < 1 still going on
