@@ -18,8 +18,9 @@ from hypothesis import event, given
 from hypothesis import strategies as st
 from reference import reference_extrema, reference_observer
 
-from vibtool import ConfigError, ObserverConfig, StreamingObserver, observe, window_sizes
+from vibtool import ConfigError, ObserverConfig, StreamingObserver, observe
 from vibtool.observer import kernel
+from vibtool.observer.windows import window_sizes
 
 EPS = float(np.finfo(np.float64).eps)  # 2 u, u = 2**-53 the unit roundoff
 TINY = 1e-300  # absolute floor: below ~2**-1022 rounding errors are absolute, not relative

@@ -4,7 +4,7 @@
 ``kernel_reference.observe_loop`` (the reference it is written from) over
 the same chunks, with arbitrary boundaries, single-sample steps and states that
 went through pickle, in each reading of the rate limits (``limit_unit``); the state's
-checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.window_sizes`. ``tests/reference.py``
+checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.observer.windows.window_sizes`. ``tests/reference.py``
 holds the kernel to the contract in ``test_agreement.py``.
 """
 

@@ -23,15 +23,13 @@ from vibtool import (
     DataError,
     ObserverConfig,
     StreamingObserver,
-    control_ratio,
     observe,
     preset,
-    window_sizes,
 )
 from vibtool.observer import kernel
 from vibtool.observer.config import LIMIT_UNITS
-from vibtool.observer.offline import check_samples
-from vibtool.observer.windows import round_half_up, sample_period
+from vibtool.observer.offline import check_samples, control_ratio
+from vibtool.observer.windows import round_half_up, sample_period, window_sizes
 
 
 # -- rounding of the windows -------------------------------------------------------

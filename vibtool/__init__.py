@@ -16,11 +16,11 @@ if TYPE_CHECKING:
     from .baselines.spectral import SpectralConfig, SpectralResult, spectral_observer
     from .errors import ConfigError, DataError, InputError, VibtoolError, VibtoolWarning
     from .observer.config import PRESETS, ObserverConfig, load_config, preset
-    from .observer.offline import control_ratio, observe
+    from .observer.offline import observe
     from .observer.streaming import StreamingObserver
     from .observer.summary import Summary
     from .observer.timeline import ObserverResult, StreamChunk
-    from .observer.windows import WindowSizes, sample_period, window_sizes
+    from .observer.windows import sample_period
     from .outputs.result import Result
     from .readers import read_signal
     from .readers.contents import LogInventory

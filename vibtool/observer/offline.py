@@ -19,20 +19,8 @@ from .windows import sample_period as median_period
 def control_ratio(
     index: np.ndarray | float, v_min: float, v_max: float, eta_min: float
 ) -> np.ndarray | float:
-    """The control ratio (eqs. 12-13).
-
-    Parameters
-    ----------
-    index : ndarray or float
-        Index values.
-    v_min, v_max, eta_min : float
-        ``eta' = 1`` at or below ``v_min``, 0 at or above ``v_max``, linear between.
-
-    Returns
-    -------
-    ndarray or float
-        ``eta = max(eta', eta_min)``, of the shape of ``index``.
-    """
+    """Eqs. 12-13: ``eta' = 1`` up to ``v_min``, 0 from ``v_max``, linear between;
+    ``eta = max(eta', eta_min)``, of the shape of ``index``."""
     v = np.asarray(index, dtype=np.float64)
     ramp = (v_max - v) / (v_max - v_min)
     eta = np.where(v <= v_min, 1.0, np.where(v >= v_max, 0.0, ramp))
@@ -140,7 +128,7 @@ def observe(
     DataError
         If the samples break the input contract (:func:`check_samples`).
     ConfigError
-        If the windows do not fit the sample period (:func:`~vibtool.window_sizes`).
+        If the windows do not fit the sample period (:func:`~vibtool.observer.windows.window_sizes`).
 
     Examples
     --------

@@ -61,20 +61,10 @@ def sample_period(t: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class WindowSizes:
-    """Window sizes in samples for one sample period.
+    """Window sizes in samples for one sample period ``T_s`` (s)."""
 
-    Attributes
-    ----------
-    half_narrow : int
-        ``h``: the narrow window spans ``2h + 1`` samples centred on the tested one.
-    wide : int
-        ``w``: at sample ``n`` the extrema at ``n - w <= k <= n - h`` are considered.
-    sample_period : float
-        ``T_s`` in seconds.
-    """
-
-    half_narrow: int
-    wide: int
+    half_narrow: int  # h: the narrow window is the 2h + 1 samples centred on the tested one
+    wide: int  # w: at sample n the extrema at n - w <= k <= n - h count
     sample_period: float
 
     @property
@@ -115,21 +105,8 @@ def _samples(duration: float, per: float, name: str, sample_period: float) -> in
 
 
 def window_sizes(wide_window: float, narrow_window: float, sample_period: float) -> WindowSizes:
-    """Window durations as sample counts.
-
-    Parameters
-    ----------
-    wide_window, narrow_window, sample_period : float
-        ``T_w``, ``T_n`` and ``T_s`` (s).
-
-    Returns
-    -------
-    WindowSizes
-        ``h = round(T_n / (2 T_s))`` and ``w = round(T_w / T_s)``, halves rounding up, as
-        Python integers of any size (nothing is allocated here). ConfigError if ``T_s`` is
-        not positive and finite, a window is more samples than a float counts, ``h < 1``
-        (naming the smallest valid ``T_n``) or ``w <= h``.
-    """
+    """``h = round(T_n / (2 T_s))``, ``w = round(T_w / T_s)`` (halves up) as Python integers
+    (nothing is allocated); ConfigError for a bad ``T_s``, ``h < 1`` or ``w <= h``."""
     if not (sample_period > 0.0 and math.isfinite(sample_period)):
         raise ConfigError(
             f"sample period must be a positive, finite number of s, was {sample_period!r}"
