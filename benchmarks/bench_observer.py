@@ -34,6 +34,7 @@ from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 import vibtool
 from vibtool.observer.streaming import StreamingObserver
+from vibtool.observer.windows import window_sizes
 
 ROOT = Path(__file__).resolve().parents[1]
 RATE = 500.0
@@ -86,7 +87,7 @@ def bench_offline(n: int, repeats: int) -> dict[str, float]:
     """Seconds for the filters, ``observe`` and (with numba) numba's loop in ``observe``,
     each the best of ``repeats``, the three alternated so that load falls on all alike."""
     t, y = make_signal(n)
-    h = vibtool.window_sizes(CONFIG.wide_window, CONFIG.narrow_window, 1 / RATE).half_narrow
+    h = window_sizes(CONFIG.wide_window, CONFIG.narrow_window, 1 / RATE).half_narrow
     size = 2 * h + 1
     runs = {
         "filters_s": lambda: (maximum_filter1d(y, size), minimum_filter1d(y, size)),

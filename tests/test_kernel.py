@@ -44,9 +44,10 @@ from test_agreement import assert_bits_equal
 from test_observer_contract import unit_scenarios
 
 import _vibtool_observer as _observer
-from vibtool import ConfigError, StreamingObserver, window_sizes
+from vibtool import ConfigError, StreamingObserver
 from vibtool.observer import kernel
 from vibtool.observer.offline import kernel_params
+from vibtool.observer.windows import window_sizes
 
 INTS = {
     "n": I_N,

@@ -403,7 +403,8 @@ def test_parameters_set_at_run_time(tmp_path: Path, ros_env: dict[str, str], pro
     from rclpy.parameter_client import AsyncParameterClient
     from std_msgs.msg import Float64
 
-    from vibtool import control_ratio, preset
+    from vibtool import preset
+    from vibtool.observer.offline import control_ratio
 
     samples = samples_of(vibration(700))
     etas = probe.listen(ETA_TOPIC, Float64)

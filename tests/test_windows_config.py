@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from vibtool import ConfigError, DataError, ObserverConfig, load_config, preset, window_sizes
+from vibtool import ConfigError, DataError, ObserverConfig, load_config, preset
 from vibtool.observer.config import (
     FIELD_NAMES,
     LIMIT_UNITS,
@@ -19,7 +19,7 @@ from vibtool.observer.config import (
     config_to_json,
     config_to_toml,
 )
-from vibtool.observer.windows import sample_period
+from vibtool.observer.windows import sample_period, window_sizes
 
 BASE = {"wide_window": 0.25, "narrow_window": 0.03}
 
