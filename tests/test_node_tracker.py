@@ -116,6 +116,7 @@ def test_ratio_changes_apply_from_the_next_sample_and_are_checked():
         set_live(trackers, [("eta_min", "low")]) == "eta_min must be a number, was the string 'low'"
     )
     assert set_live(trackers, [("eta_min", 2.0)]) == "eta_min must be between 0 and 1, was 2.0"
+    assert set_live(trackers, [("v_min", None)]) == "v_min must be a number, was NoneType None"
     assert trackers[0].config.eta_min == CONFIG.eta_min
 
 

@@ -4,6 +4,7 @@ the parameters that may change while it runs (docs/robot.md)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -226,7 +227,8 @@ def set_live(trackers: Sequence[SignalTracker], changes: Iterable[tuple[str, Any
     if why is not None:
         return why
     try:  # every config made before any is set, so a refusal leaves all as they were
-        configs = [tracker.config.replace(**fields) for tracker in trackers]
+        # (dataclasses.replace: ObserverConfig.replace would skip a value None, not refuse it)
+        configs = [dataclasses.replace(tracker.config, **fields) for tracker in trackers]
     except ConfigError as exc:
         return str(exc)
     for tracker, config in zip(trackers, configs, strict=True):
