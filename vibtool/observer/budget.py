@@ -7,8 +7,6 @@ import os
 
 from ..errors import ConfigError, number
 
-__all__ = ["MEMORY_BUDGET", "check_budget", "free_memory", "size_text"]
-
 #: Bytes the working buffers of one observer, FFT or simulation run may take. A window
 #: longer than the log is sized to the log (see the observer), so only windows that would
 #: be held whole (streaming) or spectra and simulations of absurd size reach it.

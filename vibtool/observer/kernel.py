@@ -17,8 +17,6 @@ except ImportError as exc:  # pragma: no cover - a build problem, not a code pat
         "checkout run `python setup.py build_ext --inplace`"
     ) from exc
 
-__all__ = ["HEADER_BYTES", "header", "new_state", "recent", "run", "state_bytes", "step"]
-
 #: Bytes of the state's fixed part (``vib_observer``); the ring buffers follow it.
 HEADER_BYTES: int = _observer.HEADER_BYTES
 

@@ -12,8 +12,6 @@ from .offline import check_samples, kernel_params, kernel_windows
 from .timeline import StreamChunk
 from .windows import WindowSizes, check_rate, window_sizes
 
-__all__ = ["StreamingObserver"]
-
 _step = kernel.step  # one global lookup a call: update() is the per-sample path
 
 

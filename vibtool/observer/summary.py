@@ -13,8 +13,6 @@ import numpy as np
 from ..errors import arg, number, spell
 from .config import ObserverConfig
 
-__all__ = ["Summary", "SummaryBuilder"]
-
 #: An index "held above V_max from the first wide window": above it for this share of
 #: the two wide windows after the first (a recording starts before contact, a wrong
 #: scale or unrejected noise is there from the start) ...

@@ -17,8 +17,6 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["EXTREMA_COLUMNS", "TIMELINE_COLUMNS", "ObserverResult", "StreamChunk"]
-
 #: Columns of a timeline, in output order: s, signal units, index units, index units, -.
 TIMELINE_COLUMNS = ("time", "value", "index_raw", "index", "eta")
 #: Columns of the extrema: s, signal units, ``max`` or ``min``.

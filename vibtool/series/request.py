@@ -13,8 +13,6 @@ from ..errors import InputError, arg, quote
 if TYPE_CHECKING:
     import numpy as np
 
-__all__ = ["NAN_POLICIES", "TIME_SOURCES", "TIME_UNITS", "Signal", "SignalRequest"]
-
 #: Units of a time column: ``auto`` guesses (see :func:`~vibtool.series.clock.read_time_column`).
 TIME_UNITS = ("auto", "s", "ms", "us", "ns", "datetime")
 #: What to do with missing or non-numeric values.

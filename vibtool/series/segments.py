@@ -19,8 +19,6 @@ import numpy as np
 
 from ..errors import InputError, arg, number, quote
 
-__all__ = ["LABEL_COLUMNS", "Labelled", "Segment", "on_log", "parse_segment", "read_labels"]
-
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 _SEGMENT = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
 
