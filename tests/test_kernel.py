@@ -4,7 +4,7 @@
 ``kernel_reference.observe_loop`` (the reference it is written from) over
 the same chunks, with arbitrary boundaries, single-sample steps and states that
 went through pickle, in each reading of the rate limits (``limit_unit``); the state's
-checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.window_sizes`. ``tests/reference.py``
+checks (``vib_valid``) against corrupted bytes; the C window rounding against :func:`vibtool.observer.windows.window_sizes`. ``tests/reference.py``
 holds the kernel to the contract in ``test_agreement.py``.
 """
 
@@ -44,9 +44,10 @@ from test_agreement import assert_bits_equal
 from test_observer_contract import unit_scenarios
 
 import _vibtool_observer as _observer
-from vibtool import ConfigError, StreamingObserver, window_sizes
+from vibtool import ConfigError, StreamingObserver
 from vibtool.observer import kernel
 from vibtool.observer.offline import kernel_params
+from vibtool.observer.windows import window_sizes
 
 INTS = {
     "n": I_N,
@@ -134,7 +135,7 @@ def test_a_restored_observer_carries_on_as_the_one_that_was_saved(s, cut):
     obs = StreamingObserver(s.config, s.ts)
     first = obs.process(s.t[:cut], s.y[:cut])
     copy = pickle.loads(pickle.dumps(obs))
-    assert copy.samples_seen == obs.samples_seen == cut and copy.index == obs.index
+    assert bytes(copy._state) == bytes(obs._state) and kernel.header(obs._state)["n"] == cut
     rest = copy.process(s.t[cut:], s.y[cut:])
     assert_bits_equal(np.r_[first.index, rest.index], whole.index, "index")
     assert_bits_equal(np.r_[first.eta, rest.eta], whole.eta, "eta")

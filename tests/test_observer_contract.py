@@ -23,15 +23,13 @@ from vibtool import (
     DataError,
     ObserverConfig,
     StreamingObserver,
-    control_ratio,
     observe,
     preset,
-    window_sizes,
 )
 from vibtool.observer import kernel
 from vibtool.observer.config import LIMIT_UNITS
-from vibtool.observer.offline import check_samples
-from vibtool.observer.windows import round_half_up, sample_period
+from vibtool.observer.offline import check_samples, control_ratio
+from vibtool.observer.windows import round_half_up, sample_period, window_sizes
 
 
 # -- rounding of the windows -------------------------------------------------------
@@ -571,7 +569,7 @@ def test_streaming_memory_is_bounded(h, w):
         assert_state_bounded(obs, size)
     obs.update(float(201 * n), 0.0)
     assert_state_bounded(obs, size)
-    assert obs.samples_seen == 201 * n + 1
+    assert kernel.header(obs._state)["n"] == 201 * n + 1  # private: the state's count
 
 
 # -- amplitude deadband (min_amplitude) ----------------------------------------------

@@ -14,20 +14,6 @@ from typing import Any
 
 from ..errors import ConfigError, arg, quote
 
-__all__ = [
-    "LIMIT_UNITS",
-    "PRESETS",
-    "ObserverConfig",
-    "config_from_mapping",
-    "config_to_json",
-    "config_to_toml",
-    "load_config",
-    "preset",
-    "resolve_config",
-    "rounded",
-    "significant",
-]
-
 #: Tables a config file may hold besides the parameters; they are information
 #: for people (window sizes in samples, tuning report) and are not read back.
 INFORMATIONAL_TABLES = ("samples", "report")
@@ -268,8 +254,11 @@ PATH_LIMIT = 160
 CONFIG_FILE_LIMIT = 2**20
 
 
-def _read_text(path: Path, shown: str) -> str:
-    """The file's text: at most :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped)."""
+def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
+    """The top-level table of a TOML (JSON by suffix) file of at most
+    :data:`CONFIG_FILE_LIMIT` bytes of UTF-8 (a BOM is dropped), unchecked; the path quoted."""
+    path = Path(path)
+    shown = quote(str(path), PATH_LIMIT)
     try:
         with path.open("rb") as file:
             raw = file.read(CONFIG_FILE_LIMIT + 1)
@@ -282,24 +271,16 @@ def _read_text(path: Path, shown: str) -> str:
             f"config file {shown} is larger than {CONFIG_FILE_LIMIT // 1024} KiB, so it is not "
             "a parameter file (a tuning 'vibtool tune' writes is under 2 KB)"
         )
+    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
-        return raw.decode("utf-8-sig")
+        text = raw.decode("utf-8-sig")
+        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except UnicodeDecodeError as exc:
         raise ConfigError(
             f"config file {shown} is not UTF-8 text (byte {exc.start} is "
             f"{raw[exc.start : exc.start + 1]!r}): a parameter file is TOML, or JSON by "
             "its .json suffix, as 'vibtool tune' writes"
         ) from exc
-
-
-def read_config_file(path: str | Path) -> tuple[dict[str, Any], str]:
-    """The top-level table of a TOML (JSON by suffix) file, unchecked, and the path quoted."""
-    path = Path(path)
-    shown = quote(str(path), PATH_LIMIT)
-    text = _read_text(path, shown)
-    kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-    try:
-        data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except RecursionError as exc:
         raise ConfigError(f"config file {shown} nests too deeply to be a parameter file") from exc
     except ValueError as exc:  # the decode errors, and integers of over 4300 digits
@@ -358,8 +339,7 @@ def config_to_toml(
         if value is not None:  # TOML has no null: an omitted key means "off"
             lines.append(f"{name} = {_toml_value(value)}")
     for table, items in (tables or {}).items():
-        lines.append("")
-        lines.append(f"[{table}]")
+        lines += ["", f"[{table}]"]
         lines.extend(f"{k} = {_toml_value(v)}" for k, v in items.items())
     return "\n".join(lines) + "\n"
 
@@ -383,9 +363,6 @@ def resolve_config(
     if config is not None and preset is not None:
         raise ConfigError(f"give {arg('config', 'FILE')} or {arg('preset', 'NAME')}, not both")
     base = load_config(config) if config is not None else _preset(preset or "slider")
-    unknown = sorted(set(overrides) - set(FIELD_NAMES))
-    if unknown:
-        raise ConfigError(f"unknown parameter(s) {', '.join(unknown)}")
     return base.replace(**overrides)
 
 

@@ -12,8 +12,6 @@ from .offline import check_samples, kernel_params, kernel_windows
 from .timeline import StreamChunk
 from .windows import WindowSizes, check_rate, window_sizes
 
-__all__ = ["StreamingObserver"]
-
 _step = kernel.step  # one global lookup a call: update() is the per-sample path
 
 
@@ -52,16 +50,6 @@ class StreamingObserver:
         kernel_windows(self.windows)
         params = kernel_params(config, float(sample_period))
         self._state = kernel.new_state(self.windows.half_narrow, self.windows.wide, params)
-
-    @property
-    def samples_seen(self) -> int:
-        """How many samples have been processed."""
-        return int(kernel.header(self._state)["n"])
-
-    @property
-    def index(self) -> float:
-        """The current (rate-limited) index."""
-        return float(kernel.header(self._state)["v"])
 
     @property
     def last_kind(self) -> int:

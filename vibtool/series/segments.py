@@ -19,8 +19,6 @@ import numpy as np
 
 from ..errors import InputError, arg, number, quote
 
-__all__ = ["LABEL_COLUMNS", "Labelled", "Segment", "on_log", "parse_segment", "read_labels"]
-
 _NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 _SEGMENT = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
 
@@ -65,14 +63,7 @@ class Segment:
 
 
 def parse_segment(text: str, kind: str) -> Segment:
-    """Parse ``T0:T1`` (seconds, the log's times) into a ``calm`` or ``vibrating`` :class:`Segment`;
-    InputError unless two finite numbers with ``T0 < T1``.
-
-    Examples
-    --------
-    >>> parse_segment("2.5:8", "calm")
-    Segment(start=2.5, end=8.0, kind='calm', text='2.5:8')
-    """
+    """``T0:T1`` (seconds, the log's times, ``T0 < T1``) as a ``calm`` or ``vibrating`` segment."""
     match = _SEGMENT.match(text)
     name = arg(kind)
     if match is None:

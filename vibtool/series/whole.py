@@ -7,7 +7,6 @@ first table. Rows in messages are 1-based data rows; the first bad row wins.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from collections.abc import Collection
@@ -17,7 +16,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import DataError, InputError, VibtoolWarning, arg, quote
-from ..observer.offline import check_samples
 from ..observer.windows import sample_period
 from .clock import TableClock, guess_numeric_unit, seconds_from_numbers
 from .columns import (
@@ -130,10 +128,8 @@ def _interpolate_gaps(s: Samples, source: str) -> list[str]:
     s.keep(slice(first, last + 1))
     notes = []
     bad = ~np.isfinite(s.y)
-    if bad.any():
-        good = ~bad
-        s.y = s.y.copy()
-        s.y[bad] = np.interp(s.t[bad], s.t[good], s.y[good])
+    if bad.any():  # s.y is the builder's own array
+        s.y[bad] = np.interp(s.t[bad], s.t[~bad], s.y[~bad])
         notes.append(
             f"interpolated {int(bad.sum())} missing signal values (the first at row "
             f"{int(s.rows[bad][0])})"
@@ -513,16 +509,6 @@ def signal_from_frame(
     return _finish(builder, builder.add_frame(frame, whole=True), request, source)
 
 
-def signal_from_numbers(
-    time_s: np.ndarray, values: np.ndarray, request: SignalRequest, *, source: str, name: str
-) -> Signal:
-    """:func:`signal_from_frame` of columns ``time`` (finite seconds) and ``name`` (finite
-    values), without pandas: for readers that hold the samples as arrays (bags, MCAP)."""
-    request = dataclasses.replace(request, signal=name, time="time", time_unit="s", rate=None)
-    as_float = np.asarray(time_s, dtype=np.float64), np.asarray(values, dtype=np.float64)
-    return signal_from_plain(["time", name], *as_float, request, source=source)
-
-
 def signal_from_plain(
     names: list[str],
     times: np.ndarray | None,
@@ -546,12 +532,11 @@ def _finish(builder: SampleBuilder, s: Samples, request: SignalRequest, source: 
         notes += _interpolate_gaps(s, source)
         _check_length(s.t.size, source)
     notes += _check_timing(s, request, source)
-    t, y = check_samples(s.t, s.y)
     assert builder.signal_name is not None
     name = builder.signal_name
     return Signal(
-        t,
-        y,
+        s.t,
+        s.y,
         name,
         builder.time_name,
         source,
