@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from array import array
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ...errors import DataError, InputError, quote
+from ...errors import InputError, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
@@ -22,9 +23,9 @@ from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
     MessageReader,
-    Samples,
     TopicSamples,
     described,
+    gather,
     guarded,
     header_stamp_ns,
     is_damage,
@@ -127,9 +128,6 @@ def decoder_factories() -> list[Any]:
 class DecodedMcapLog:
     """An MCAP file read message by message with ``mcap``'s decoders."""
 
-    #: :meth:`collect_many` reads every topic in one pass over the file.
-    one_pass = True
-
     def __init__(self, path: Path, info: McapInfo) -> None:
         self.path, self.info, self.source = path, info, str(path)
         self.topics = info.topics
@@ -142,25 +140,38 @@ class DecodedMcapLog:
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
-        """Several ``(topic, field text)`` in one pass over the file, each message decoded once."""
+        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
+        topic, source = fields[0][0], self.source
+        msgtype, encoding = self.topics[topic], self.info.encodings[topic]
+        if encoding not in ENCODINGS:
+            raise InputError(
+                f"{source}: topic {topic} uses the message encoding {encoding!r}, which "
+                f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
+            )
+        declared = self.info.counts.get(topic, 0) if self.info.counts is not None else None
+        reader = mcap_reader(self.path, decoder_factories())
+        decoded = guarded(reader.iter_decoded_messages(topics=[topic]), source)
+        messages = ((message.log_time, value) for _s, _c, message, value in decoded)
+        first = next(messages, None)
         out: dict[int, Any] = {}
-        wants: dict[str, dict[int, str]] = {}
-        for k, (topic, text) in enumerate(fields):
-            encoding = self.info.encodings[topic]
-            if encoding not in ENCODINGS:
-                out[k] = InputError(
-                    f"{self.source}: topic {topic} uses the message encoding {encoding!r}, which "
-                    f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
-                )
-                continue
-            wants.setdefault(topic, {})[k] = text
+        paths = {}
+        for k, (_topic, text) in enumerate(fields):
+            try:
+                paths[k] = _first_path(first[1], text, topic, msgtype) if first else ()
+            except InputError as exc:
+                out[k] = exc
         stamps = request.time_source != "log"
-        got = _collect(self.path, wants, self.info, stamps) if wants else {}
-        if len(wants) > 1 and any(isinstance(v, DamagedLogError) for v in got.values()):
-            for topic, want in wants.items():  # a damaged message spoils only its topic's fields
-                got.update(_collect(self.path, {topic: want}, self.info, stamps))
-        out.update(got)
-        return [out[k] for k in range(len(fields))]
+        stamps = stamps and (first is None or header_stamp_ns(first[1], 1, source) is not None)
+        if first is not None and paths:
+            progress = Progress(f"reading {topic}", declared)
+            out |= gather(itertools.chain([first], messages), paths, stamps, source, progress)
+        empty = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
+        return [
+            got
+            if isinstance(got := out.get(k, empty), Exception)
+            else TopicSamples(got, msgtype, stamps, declared)
+            for k in range(len(fields))
+        ]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``), and the numeric fields of its first message."""
@@ -237,96 +248,6 @@ def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
             f"its first message; its numeric fields are: {shown}"
         )
     return path
-
-
-@dataclass
-class _Topic:
-    """A topic being read: its fields (by their place in the request), and their samples."""
-
-    name: str
-    msgtype: str
-    texts: dict[int, str]
-    stamps: bool
-    done: int = 0
-    paths: dict[int, FieldPath] = field(default_factory=dict)
-    samples: dict[int, Samples] = field(default_factory=dict)
-    errors: dict[int, Exception] = field(default_factory=dict)
-
-    def live(self) -> list[int]:
-        return [k for k in self.texts if k not in self.errors]
-
-    def add(self, log_ns: int, message: Any, source: str) -> None:
-        """Keep the fields of the next message (errors go to the fields they concern)."""
-        self.done += 1
-        if self.done == 1:
-            for k, text in self.texts.items():
-                try:
-                    self.paths[k] = _first_path(message, text, self.name, self.msgtype)
-                except InputError as exc:
-                    self.errors[k] = exc
-            self.stamps = self.stamps and _stamp(message, 1, source) is not None
-        stamp = (_stamp(message, self.done, source) or 0) if self.stamps else 0
-        for k in self.live():
-            try:
-                value = float(field_value(message, self.paths[k]))
-            except (LookupError, TypeError, ValueError) as exc:
-                why = exc if isinstance(exc, LookupError) else "it is not a number"
-                shown = format_field_path(self.paths[k])
-                self.errors[k] = InputError(
-                    f"{source}: message {self.done} has no usable {shown}: {why}"
-                )
-                continue
-            self.samples.setdefault(k, Samples()).add(log_ns, value, stamp)
-
-
-def _collect(
-    path: Path, wants: dict[str, dict[int, str]], info: McapInfo, stamps: bool
-) -> dict[int, Any]:
-    """The fields of each topic of ``wants``, read in one pass (or the error of each)."""
-    source = str(path)
-    reading = {t: _Topic(t, info.topics[t], texts, stamps) for t, texts in wants.items()}
-    totals = {t: info.counts.get(t, 0) if info.counts is not None else None for t in wants}
-    known = [n for n in totals.values() if n is not None]
-    try:
-        with Progress(f"reading {', '.join(reading)}", sum(known) if known else None) as bar:
-            reader = mcap_reader(path, decoder_factories())
-            decoded = reader.iter_decoded_messages(topics=list(reading))
-            for _schema, channel, message, value in guarded(decoded, source):
-                state = reading[channel.topic]
-                if state.live():
-                    try:
-                        state.add(message.log_time, value, source)
-                    except (InputError, DataError) as exc:  # the header.stamp's: every field's
-                        state.errors.update({k: exc for k in state.live()})
-                    if not any(s.live() for s in reading.values()):
-                        break
-                bar.update()
-    except (InputError, DataError) as exc:
-        for state in reading.values():
-            state.errors.update({k: exc for k in state.live()})
-    return {
-        k: state.errors.get(k)
-        or TopicSamples(
-            state.samples.get(k, Samples()).arrays(), state.msgtype, state.stamps, totals[t]
-        )
-        for t, state in reading.items()
-        for k in state.texts
-    }
-
-
-def _stamp(message: Any, number: int, source: str) -> int | None:
-    """``header.stamp`` in ns of a decoded message, checked to be a time (JSON holds anything)."""
-    try:
-        stamp = header_stamp_ns(message)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise DamagedLogError(
-            f"{source}: message {number} has a header.stamp that is not a time ({exc})"
-        ) from exc
-    if stamp is not None and not -(2**63) <= stamp < 2**63:
-        raise DamagedLogError(
-            f"{source}: message {number} has the header.stamp {stamp} ns, beyond any time"
-        )
-    return stamp
 
 
 def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:

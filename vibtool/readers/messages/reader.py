@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, TypeVar
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
+from ...outputs.progress import Progress
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_numbers
@@ -39,7 +40,16 @@ from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
 from .files import keep_open, log_file
-from .rosmsg import LISTING_CHARS, child, cut_list, field_value, listed_item, parse_field_path
+from .rosmsg import (
+    LISTING_CHARS,
+    FieldPath,
+    child,
+    cut_list,
+    field_value,
+    format_field_path,
+    listed_item,
+    parse_field_path,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -233,27 +243,6 @@ def described(message: Any, path: str, kind: str, length: int | None) -> FieldIn
     return FieldInfo(path, kind, length, names)
 
 
-class Samples:
-    """One field of consecutive messages: log time, header stamp (0: none) and value."""
-
-    def __init__(self) -> None:
-        self.log_ns = array("q")
-        self.header_ns = array("q")
-        self.values = array("d")
-
-    def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
-        self.log_ns.append(log_ns)
-        self.values.append(value)
-        self.header_ns.append(header_ns)
-
-    def arrays(self) -> Arrays:
-        return (
-            np.frombuffer(self.log_ns, dtype=np.int64),
-            np.frombuffer(self.header_ns, dtype=np.int64),
-            np.frombuffer(self.values, dtype=np.float64),
-        )
-
-
 #: ``(log_ns, header_ns, values)`` of one field's messages.
 Arrays = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -269,14 +258,71 @@ class TopicSamples:
     notes: tuple[str, ...] = ()
 
 
-def header_stamp_ns(message: Any) -> int | None:
-    """``header.stamp`` of a decoded message in ns."""
+def header_stamp_ns(message: Any, number: int, source: str) -> int | None:
+    """``header.stamp`` of a decoded message in ns, checked to be a time (JSON holds anything)."""
     stamp = child(child(message, "header"), "stamp")
-    for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
-        s, n = child(stamp, sec), child(stamp, nsec)
-        if s is not None and n is not None:
-            return int(s) * 1_000_000_000 + int(n)
-    return None
+    try:
+        for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
+            s, n = child(stamp, sec), child(stamp, nsec)
+            if s is not None and n is not None:
+                ns = int(s) * 1_000_000_000 + int(n)
+                break
+        else:
+            return None
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise DamagedLogError(
+            f"{source}: message {number} has a header.stamp that is not a time ({exc})"
+        ) from exc
+    if not -(2**63) <= ns < 2**63:
+        raise DamagedLogError(
+            f"{source}: message {number} has the header.stamp {ns} ns, beyond any time"
+        )
+    return ns
+
+
+def gather(
+    messages: Iterable[tuple[int, Any]],
+    paths: dict[int, FieldPath],
+    stamps: bool,
+    source: str,
+    progress: Progress,
+) -> dict[int, Arrays | Exception]:
+    """The field at each of ``paths`` in decoded ``(log_ns, message)`` pairs (or why not)."""
+    columns: dict[int, tuple[array, array, array]] = {
+        k: (array("q"), array("q"), array("d")) for k in paths
+    }
+    out: dict[int, Arrays | Exception] = {}
+    try:
+        with progress:
+            for done, (log_ns, message) in enumerate(messages, 1):
+                stamp = (header_stamp_ns(message, done, source) or 0) if stamps else 0
+                for k, path in paths.items():
+                    if k in out:
+                        continue
+                    try:
+                        value = float(field_value(message, path))
+                    except (LookupError, TypeError, ValueError) as exc:
+                        why = exc if isinstance(exc, LookupError) else "it is not a number"
+                        shown = format_field_path(path)
+                        out[k] = InputError(
+                            f"{source}: message {done} has no usable {shown}: {why}"
+                        )
+                        continue
+                    for column, item in zip(columns[k], (log_ns, stamp, value)):
+                        column.append(item)
+                if len(out) == len(paths):
+                    break
+                progress.update()
+    except (InputError, DataError) as exc:  # a damaged message: every field still read
+        out.update({k: exc for k in paths if k not in out})
+    for k, (times, stamped, values) in columns.items():
+        if k not in out:
+            out[k] = (
+                np.frombuffer(times, dtype=np.int64),
+                np.frombuffer(stamped, dtype=np.int64),
+                np.frombuffer(values, dtype=np.float64),
+            )
+    return out
 
 
 def _time_source(
@@ -389,8 +435,8 @@ class MessageReader(BaseReader):
     """A message-log format: subclasses name their :class:`Declared` and say what :meth:`log` is.
 
     :meth:`log` gives an object with ``open(ros_distro)`` (a context giving the open log:
-    ``topics`` and ``collect_many(fields, request)``, ``one_pass`` if that reads
-    every topic in one pass) and ``inventory(fmt, ros_distro, timing=)``.
+    ``topics`` and ``collect_many(fields of one topic, request)``) and
+    ``inventory(fmt, ros_distro, timing=)``.
     """
 
     declared: ClassVar[Declared]
@@ -526,11 +572,6 @@ def _collect(
     opened: Any, fields: list[tuple[str, str]], request: SignalRequest
 ) -> list[tuple[TopicSamples | Exception, _Said]]:
     """Each field's samples (or error), with the warnings of collecting its topic."""
-    if getattr(opened, "one_pass", False):
-        said: list[warnings.WarningMessage] = []
-        with shared(said):
-            got = opened.collect_many(fields, request)
-        return [(g, tuple(said)) for g in got]
     by_topic: dict[str, list[int]] = {}
     for k, (topic, _text) in enumerate(fields):
         by_topic.setdefault(topic, []).append(k)

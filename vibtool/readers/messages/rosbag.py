@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from ...errors import DataError, InputError, VibtoolWarning, arg, quote
+from ...errors import InputError, VibtoolWarning, arg, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
@@ -23,11 +23,10 @@ from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
     MessageReader,
-    Samples,
     TopicSamples,
     described,
+    gather,
     guarded,
-    header_stamp_ns,
     is_damage,
     library_text,
     mapped,
@@ -37,8 +36,6 @@ from .rosmsg import (
     DEFAULT_DISTRO,
     FieldPath,
     NameKey,
-    field_value,
-    format_field_path,
     has_header,
     leaf_fields,
     parse_field_path,
@@ -439,32 +436,10 @@ def _slow(
     decode = Decoder(reader, msgtype, request.ros_distro, source)
     if plans[0].distro:  # the stored definition lacks the field asked for
         decode.use(typestore_for(request.ros_distro))
-    stamps = plans[0].stamps
-    samples: dict[int, Samples] = {p.k: Samples() for p in plans}
-    out: dict[int, Any] = {}
-    done = 0
-    try:
-        with Progress(f"reading {topic}", sum(c.msgcount for c in connections)) as progress:
-            for _conn, log_ns, raw in raw_messages(reader, source, connections):
-                done += 1
-                message = decode(raw, done)
-                stamp = (header_stamp_ns(message) or 0) if stamps else 0
-                for plan in plans:
-                    if plan.k not in out:
-                        try:
-                            value = float(field_value(message, plan.path))
-                        except LookupError as exc:
-                            out[plan.k] = InputError(
-                                f"{source}: message {done} has no usable {format_field_path(plan.path)}: {exc}"
-                            )
-                            continue
-                        samples[plan.k].add(log_ns, value, stamp)
-                if len(out) == len(plans):
-                    break
-                progress.update()
-    except (InputError, DataError) as exc:
-        out.update({p.k: exc for p in plans if p.k not in out})
-    return {p.k: out[p.k] if p.k in out else samples[p.k].arrays() for p in plans}
+    raw = raw_messages(reader, source, connections)
+    messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
+    progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
+    return gather(messages, {p.k: p.path for p in plans}, plans[0].stamps, source, progress)
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
