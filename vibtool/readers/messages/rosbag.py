@@ -6,7 +6,6 @@ import warnings
 from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -159,60 +158,50 @@ def raw_messages(
         yield connection, log_ns, raw
 
 
-class Decoder:
-    """Deserialise raw messages of one type, falling back to a distribution's definition."""
-
-    def __init__(
-        self, reader: AnyReader, msgtype: str, ros_distro: str | None, source: str
-    ) -> None:
-        self.msgtype, self.source, self.ros_distro = msgtype, source, ros_distro
-        self._decode: Callable[[bytes], Any] = lambda raw: reader.deserialize(raw, msgtype)
-        self._fell_back = not reader.is2  # ROS 1 bags always carry full definitions
-        #: The type store whose definition decodes the messages.
-        self.typestore = reader.typestore
-
-    def use(self, store: Any) -> None:
-        """Decode with ``store``'s definition (the distribution's), not the stored one."""
-        self.typestore = store
-        self._decode = lambda raw: store.deserialize_cdr(raw, self.msgtype)
-        self._fell_back = True
-
-    def __call__(self, raw: bytes, number: int) -> Any:
+def typestore_of(reader: AnyReader, msgtype: str, raw: bytes | None, distro: str | None) -> Any:
+    """The type store that decodes ``msgtype``: the log's, or the distribution's where the
+    log's definition does not fit the first message ``raw`` (truncated, say)."""
+    store = reader.typestore
+    if raw is None or not reader.is2:  # ROS 1 bags always carry full definitions
+        return store
+    for candidate in (store, typestore_for(distro)):
         try:
-            return self._decode(raw)
+            candidate.deserialize_cdr(raw, msgtype)
         except Exception as exc:
             if not is_damage(exc):
                 raise
-            if not self._fell_back:
-                self._fell_back = True
-                fallback = self._fallback(raw)
-                if fallback is not None:
-                    return fallback
+            continue
+        if candidate is not store:
+            warnings.warn(
+                f"{reader.paths[0]}: the type definition of {msgtype} stored in the log does "
+                f"not match its messages (it is probably truncated); decoded them with the "
+                f"{distro or DEFAULT_DISTRO} definition instead ({arg('ros_distro')})",
+                VibtoolWarning,
+                stacklevel=4,
+            )
+        return candidate
+    return store  # neither fits: decoding says what is wrong
+
+
+def decoder(
+    reader: AnyReader, store: Any, msgtype: str, source: str
+) -> Callable[[bytes, int], Any]:
+    """Deserialise a raw message (its number, for errors) with ``store``'s definition."""
+    deserialize = reader.deserialize if store is reader.typestore else store.deserialize_cdr
+
+    def decode(raw: bytes, number: int) -> Any:
+        try:
+            return deserialize(raw, msgtype)
+        except Exception as exc:
+            if not is_damage(exc):
+                raise
             raise DamagedLogError(
-                f"cannot decode message {number} of type {self.msgtype} in {self.source}: "
+                f"cannot decode message {number} of type {msgtype} in {source}: "
                 f"{library_text(exc)}; the message is damaged, or the type definition the log "
                 f"stores does not fit it"
             ) from exc
 
-    def _fallback(self, raw: bytes) -> Any:
-        store = typestore_for(self.ros_distro)
-        if self.msgtype not in store.fielddefs:
-            return None
-        try:
-            message = store.deserialize_cdr(raw, self.msgtype)
-        except Exception as exc:  # the distribution's definition does not fit either
-            if not is_damage(exc):
-                raise
-            return None
-        warnings.warn(
-            f"{self.source}: the type definition of {self.msgtype} stored in the log does not "
-            f"match its messages (it is probably truncated); decoded them with the "
-            f"{self.ros_distro or DEFAULT_DISTRO} definition instead ({arg('ros_distro')})",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-        self.use(store)
-        return message
+    return decode
 
 
 def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
@@ -274,33 +263,35 @@ class RosbagsLog:
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic = fields[0][0]
+        topic, source = fields[0][0], self.source
         reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
-        out: list[Any] = [None] * len(fields)
-        plans: list[_Plan] = []
+        connections = [c for c in reader.connections if c.topic == topic]
+        first = next(raw_messages(reader, source, connections), None)
+        store = typestore_of(reader, msgtype, first and first[2], request.ros_distro)
+        out: dict[int, Any] = {}
+        paths: dict[int, FieldPath] = {}
         for k, (_topic, text) in enumerate(fields):
             try:
-                path, store, distro = _resolve(reader, topic, msgtype, text, request.ros_distro)
+                paths[k] = _resolve(store, topic, msgtype, text)
             except InputError as exc:
                 out[k] = exc
-                continue
-            stamps = request.time_source != "log" and has_header(msgtype, store)
-            plans.append(_Plan(k, path, store, distro, stamps))
-        got = _fast(reader, topic, msgtype, plans)
-        slow = [p for p in plans if p.k not in got or len(got[p.k][0]) != declared]
-        for distro in (False, True):  # one decoding pass per type store
-            group = [p for p in slow if p.distro == distro]
-            if group:
-                got.update(_slow(reader, topic, msgtype, group, request, self.source))
+        if not paths:
+            return [out[k] for k in range(len(fields))]
+        stamps = request.time_source != "log" and has_header(msgtype, store)
+        got = _fast(reader, topic, msgtype, paths, store)
+        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
+        if slow:  # one pass, each message deserialised
+            decode = decoder(reader, store, msgtype, source)
+            raw = raw_messages(reader, source, connections)
+            messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
+            progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
+            got |= gather(messages, slow, stamps, source, progress)
         notes = self.notes + types_note(reader, request.ros_distro)
-        for plan in plans:
-            samples = got[plan.k]
-            out[plan.k] = (
-                samples
-                if isinstance(samples, Exception)
-                else TopicSamples(samples, msgtype, plan.stamps, declared, notes)
-            )
-        return out
+        for k, samples in got.items():
+            if k not in out:
+                ok = not isinstance(samples, Exception)
+                out[k] = TopicSamples(samples, msgtype, stamps, declared, notes) if ok else samples
+        return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``) and the numeric fields of its first message."""
@@ -343,103 +334,54 @@ class RosbagsLog:
 def _fields(
     reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
 ) -> tuple[FieldInfo, ...]:
-    decoder = Decoder(reader, msgtype, ros_distro, source)
+    store = typestore_of(reader, msgtype, raw, ros_distro)
     message = None
     if raw is not None:
         try:
-            message = decoder(raw, 1)
+            message = decoder(reader, store, msgtype, source)(raw, 1)
         except InputError:
             message = None  # listed from the type alone; reading it will say what is wrong
     try:
-        # The decoder's store: the distribution's when the stored definition was truncated.
-        leaves = [leaf for leaf in leaf_fields(msgtype, decoder.typestore) if leaf.numeric]
+        leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
     except InputError:
         return ()
     return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
 
 
-@dataclass(frozen=True)
-class _Plan:
-    """One field to collect: its place among the fields asked for, and how to read it."""
-
-    k: int
-    path: FieldPath
-    store: Any
-    distro: bool  # the field is in the distribution's definition, not the stored one
-    stamps: bool
-
-
-def _resolve(
-    reader: AnyReader, topic: str, msgtype: str, text: str, ros_distro: str | None
-) -> tuple[FieldPath, Any, bool]:
-    """The parsed path, the type store that has it, and whether that is the distribution's."""
-    store = reader.typestore
-    leaves = leaf_fields(msgtype, store)
+def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
+    """The parsed path of ``text``, checked to name a number of ``msgtype``."""
     if text == "":
+        leaves = leaf_fields(msgtype, store)
         numeric = [leaf.path for leaf in leaves if leaf.numeric and leaf.count is None]
         text = single_numeric_field(numeric, topic, msgtype)
     path = parse_field_path(text)
-    try:
-        resolve_path(msgtype, path, store, topic=topic)
-    except InputError:
-        # A truncated stored definition lacks fields the distribution's has.
-        fallback = typestore_for(ros_distro)
-        if msgtype not in fallback.fielddefs or leaf_fields(msgtype, fallback) == leaves:
-            raise
-        resolve_path(msgtype, path, fallback, topic=topic)
-        warnings.warn(
-            f"{reader.paths[0]}: the type definition of {msgtype} stored in the log has no "
-            f"{text!r} (it is probably truncated); using the {ros_distro or DEFAULT_DISTRO} "
-            f"definition instead ({arg('ros_distro')})",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-        return path, fallback, True
-    return path, store, False
+    resolve_path(msgtype, path, store, topic=topic)
+    return path
 
 
-def _fast(reader: AnyReader, topic: str, msgtype: str, plans: list[_Plan]) -> dict[int, Any]:
+def _fast(
+    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
+) -> dict[int, Any]:
     """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (of ROS 2 storage)."""
     storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
     files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
+    plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
+    steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
+    parts = [fast_fields(file, topic, msgtype, steps, store) for file in files] if steps else []
     out: dict[int, Any] = {}
-    plain = [p for p in plans if not any(isinstance(step, NameKey) for step in p.path)]
-    for store in {id(p.store): p.store for p in plain}.values():
-        group = [p for p in plain if p.store is store]
-        paths = [tuple(step for step in p.path if isinstance(step, str | int)) for p in group]
-        parts = [fast_fields(file, topic, msgtype, paths, store) for file in files]
-        for j, plan in enumerate(group):
-            got = [g for part in parts if (g := part[j]) is not None]
-            if not got or len(got) < len(parts):
-                continue
-            log_ns = np.concatenate([g.log_ns for g in got])
-            header_ns = np.concatenate(
-                [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
-            )
-            values = np.concatenate([g.values for g in got])
-            # split bags: files in the order listed, messages merged by log time as rosbags does
-            order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
-            out[plan.k] = (log_ns[order], header_ns[order], values[order])
+    for j, k in enumerate(plain):
+        got = [g for part in parts if (g := part[j]) is not None]
+        if not got or len(got) < len(parts):
+            continue
+        log_ns = np.concatenate([g.log_ns for g in got])
+        header_ns = np.concatenate(
+            [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
+        )
+        values = np.concatenate([g.values for g in got])
+        # split bags: files in the order listed, messages merged by log time as rosbags does
+        order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
+        out[k] = (log_ns[order], header_ns[order], values[order])
     return out
-
-
-def _slow(
-    reader: AnyReader,
-    topic: str,
-    msgtype: str,
-    plans: list[_Plan],
-    request: SignalRequest,
-    source: str,
-) -> dict[int, Any]:
-    """One pass over the topic's messages: deserialise each and keep the fields."""
-    connections = [c for c in reader.connections if c.topic == topic]
-    decode = Decoder(reader, msgtype, request.ros_distro, source)
-    if plans[0].distro:  # the stored definition lacks the field asked for
-        decode.use(typestore_for(request.ros_distro))
-    raw = raw_messages(reader, source, connections)
-    messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
-    progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
-    return gather(messages, {p.k: p.path for p in plans}, plans[0].stamps, source, progress)
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
