@@ -310,25 +310,16 @@ def fast_fields(
 # --- the layout walk -----------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _Layout:
-    """Where fields sit in the first message, and what must hold for the others to match it."""
-
-    fields: dict[tuple[str | int, ...], tuple[int, str]]  # path -> (offset, base type)
-    checks: tuple[tuple[int, str, int], ...]  # (offset, dtype, value) every message must have
-    end: int
-
-
 class _Walker:
-    """Follows the CDR layout of one message, as rosbags' deserialiser reads it."""
+    """Follows the CDR layout of one message, as rosbags' deserialiser reads it: where the
+    ``wanted`` fields sit, and the counts (and string ends) every message must share."""
 
     def __init__(self, typestore: Any, body: memoryview, wanted: set[tuple[str | int, ...]]):
-        self.typestore = typestore
+        self.typestore, self.wanted = typestore, wanted
         self.body = body  # the message after its 4-byte encapsulation header
-        self.wanted = wanted
         self.pos = 0
-        self.found: dict[tuple[str | int, ...], tuple[int, str]] = {}
-        self.checks: list[tuple[int, str, int]] = []
+        self.found: dict[tuple[str | int, ...], tuple[int, str]] = {}  # path: (offset, type)
+        self.checks: list[tuple[int, str, int]] = []  # (offset, dtype, value)
 
     def struct(self, typename: str, here: tuple[str | int, ...]) -> None:
         for name, desc in self.typestore.get_msgdef(typename).fields:
@@ -338,67 +329,50 @@ class _Walker:
         from rosbags.interfaces import Nodetype
 
         kind, rest = desc
-        if kind == Nodetype.BASE:
-            self.base(rest[0], here)
-        elif kind == Nodetype.NAME:
+        if kind == Nodetype.NAME:
             self.struct(rest, here)
-        elif kind == Nodetype.ARRAY:
-            self.elements(rest[0], rest[1], here)
-        elif kind == Nodetype.SEQUENCE:
-            self.elements(rest[0], self.count(), here)
-        else:
+        elif kind == Nodetype.BASE and rest[0] == "string":
+            length = self.count()
+            if length == 0:  # a CDR string holds at least its NUL
+                raise NoFastPath("empty CDR string")
+            self.advance(length)
+            self.checks.append((4 + self.pos - 1, "u1", 0))
+        elif kind == Nodetype.BASE:
+            self.primitives(rest[0], None, here)
+        elif kind not in (Nodetype.ARRAY, Nodetype.SEQUENCE):
             raise NoFastPath(f"unknown node type {kind}")
+        else:
+            count = rest[1] if kind == Nodetype.ARRAY else self.count()
+            if rest[0][0] == Nodetype.BASE and rest[0][1][0] in _DTYPES:
+                self.primitives(rest[0][1][0], count, here)
+            else:
+                for i in range(count):
+                    self.field(rest[0], (*here, i))
 
-    def elements(self, desc: tuple, count: int, here: tuple[str | int, ...]) -> None:
-        from rosbags.interfaces import Nodetype
-
-        if desc[0] == Nodetype.BASE and desc[1][0] in _DTYPES:
-            self.primitives(desc[1][0], count, here)
-            return
-        for i in range(count):
-            self.field(desc, (*here, i))
-
-    def primitives(self, typ: str, count: int, here: tuple[str | int, ...]) -> None:
-        # a block of primitives: aligned once, then packed (all sizes are powers of two)
+    def primitives(self, typ: str, count: int | None, here: tuple[str | int, ...]) -> None:
+        """One primitive (``count`` None), or a block of them: aligned once, then packed."""
+        if typ not in _DTYPES:  # float128, wstring, ...: rosbags' own business
+            raise NoFastPath(f"unsupported primitive {typ}")
         if count == 0:
             return
         size = np.dtype(_DTYPES[typ]).itemsize
-        self.align(size)
+        self.pos = (self.pos + size - 1) & -size
         for path in self.wanted:
-            if path[:-1] == here and isinstance(path[-1], int) and 0 <= path[-1] < count:
-                self.found[path] = (4 + self.pos + size * path[-1], typ)
-        self.advance(size * count)
-
-    def base(self, typ: str, here: tuple[str | int, ...]) -> None:
-        if typ == "string":
-            self.string()
-            return
-        if typ not in _DTYPES:  # float128, wstring, ...: rosbags' own business
-            raise NoFastPath(f"unsupported primitive {typ}")
-        size = np.dtype(_DTYPES[typ]).itemsize
-        self.align(size)
-        if here in self.wanted:
-            self.found[here] = (4 + self.pos, typ)
-        self.advance(size)
-
-    def string(self) -> None:
-        length = self.count()
-        if length == 0:  # a CDR string holds at least its NUL
-            raise NoFastPath("empty CDR string")
-        self.advance(length)
-        self.checks.append((4 + self.pos - 1, "u1", 0))
+            if count is None and path == here:
+                self.found[path] = (4 + self.pos, typ)
+            elif count is not None and path[:-1] == here and isinstance(path[-1], int):
+                if 0 <= path[-1] < count:
+                    self.found[path] = (4 + self.pos + size * path[-1], typ)
+        self.advance(size * (count or 1))
 
     def count(self) -> int:
-        self.align(4)
+        self.pos = (self.pos + 3) & -4
         (value,) = struct.unpack_from("<I", self.body, self.pos)
         self.checks.append((4 + self.pos, "<u4", value))
         if len(self.checks) > MAX_COUNTS:
             raise NoFastPath("too many counts to check")
         self.advance(4)
         return value
-
-    def align(self, size: int) -> None:
-        self.pos = (self.pos + size - 1) & -size
 
     def advance(self, size: int) -> None:
         self.pos += size
@@ -437,30 +411,30 @@ def _extract(
     has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
     walker = _Walker(typestore, memoryview(first)[4:], {*targets, *(_STAMP if has_header else ())})
     walker.struct(msgtype, ())
-    layout = _Layout(walker.found, tuple(walker.checks), 4 + walker.pos)
     # rosbags accepts up to 3 bytes of padding after the last field, no more
-    if not layout.end <= raw.length <= layout.end + 3:
+    if not 4 + walker.pos <= raw.length <= 4 + walker.pos + 3:
         raise NoFastPath("the message does not end where its layout does")
-    found = [t for t in targets if t in layout.fields]
+    at = walker.found
+    found = [t for t in targets if t in at]
     if not found:
         raise NoFastPath("field not found")
-    _check_layout(raw, n, layout)
+    _check_layout(raw, n, walker.checks)
     header_ns = None
     if has_header:
-        sec = _column(raw, n, layout.fields[_STAMP[0]][0], "<i4").astype(np.int64)
-        nsec = _column(raw, n, layout.fields[_STAMP[1]][0], "<u4").astype(np.int64)
+        sec = _column(raw, n, at[_STAMP[0]][0], "<i4").astype(np.int64)
+        nsec = _column(raw, n, at[_STAMP[1]][0], "<u4").astype(np.int64)
         header_ns = sec * 1_000_000_000 + nsec
     log_ns = np.asarray(raw.log_ns, dtype=np.int64)
-    columns = {t: _values(raw, n, *layout.fields[t]) for t in found}
+    columns = {t: _values(raw, n, *at[t]) for t in found}
     kept = _verify(raw, columns, header_ns, msgtype, typestore)
     return [FastField(log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
 
 
-def _check_layout(raw: RawMessages, n: int, layout: _Layout) -> None:
+def _check_layout(raw: RawMessages, n: int, checks: list[tuple[int, str, int]]) -> None:
     """Every message is little-endian CDR with the first message's counts: the same layout."""
     if not (_column(raw, n, 0, "<u2") == 0x0100).all():  # bytes 00 01: CDR_LE
         raise NoFastPath("not all messages are little-endian CDR")
-    for offset, dtype, value in layout.checks:
+    for offset, dtype, value in checks:
         if not (_column(raw, n, offset, dtype) == value).all():
             raise NoFastPath("the layout varies between messages")
 
