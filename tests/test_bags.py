@@ -460,7 +460,7 @@ def test_cli_stream_refuses_a_bag(tmp_path):
     line = assert_clean_error(
         run("analyze", path, "--signal", "/wrench.wrench.force.x", "--stream")
     )
-    assert "--stream reads CSV" in line
+    assert "--stream cannot read" in line
 
 
 def test_cli_truncated_bag_is_one_error_line(tmp_path):

@@ -92,22 +92,13 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     from mcap.reader import SeekingReader
 
     handle = log_file(path)
-    size = handle.size
-    handle.seek(max(size - len(MAGIC), 0))
-    # mcap checks the magic at the start, but would read a cut-off end as records
-    if handle.read(min(size, len(MAGIC))) != MAGIC:
-        raise DamagedLogError(
-            f"cannot read {path}: it does not end with the MCAP magic, so it is truncated "
-            f"(a recording cut off, or still being written; `mcap recover` rescues the "
-            f"complete chunks) or damaged"
-        )
-    handle.seek(0)
-    # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB)
+    # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB):
+    # a cut-off end, read as records, claims more
     return SeekingReader(
         handle,  # type: ignore[arg-type]  # it reads, seeks and tells as IO[bytes] does
         validate_crcs=True,
         decoder_factories=decoders or (),
-        record_size_limit=size,
+        record_size_limit=handle.size,
     )
 
 

@@ -8,7 +8,7 @@ import struct
 import warnings
 from array import array
 from collections.abc import Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -26,7 +26,6 @@ from ..base import (
     BaseReader,
     DamagedLogError,
     SignalOutcome,
-    SignalStream,
     attempt,
     read_as,
     recorded,
@@ -83,6 +82,9 @@ _METADATA = "its metadata.yaml is damaged: fix it, or read the storage file in i
 _DAMAGE_HINTS = {
     "end magic is invalid": "the file ends early (no MCAP footer): it is truncated, or was "
     "still being written",
+    "exceeds limit": "a record claims more bytes than the file holds: it is truncated (a "
+    "recording cut off, or still being written; `mcap recover` rescues the complete chunks) "
+    "or damaged",
     "index looks damaged": "the bag index is damaged or missing: the file is truncated, or was "
     "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
     "malformed": "the SQLite database is damaged or truncated",
@@ -476,24 +478,27 @@ class MessageReader(BaseReader):
                 f"{arg('time_unit')} do not apply"
             )
         opening: list[warnings.WarningMessage] = []
+        by_topic: dict[str, list[tuple[str, str]]] = {}
         with keep_open(), self._explained(source), shared(opening):
             with self._log(source).open(request.ros_distro) as opened:
-                chosen = [_choose(r, opened.topics, name) for r in requests]
-                fields = [c for c, _ in chosen if not isinstance(c, Exception)]
-                collected = iter(_collect(opened, fields, request) if fields else [])
+                chosen = [_attempt(choose_topic, r.signal, opened.topics, name) for r in requests]
+                for choice, _ in chosen:
+                    if not isinstance(choice, Exception):
+                        by_topic.setdefault(choice[0], []).append(choice)
+                # each topic's fields in one pass, with the warnings of reading it
+                got = {t: _attempt(opened.collect_many, f, request) for t, f in by_topic.items()}
         outcomes = []
         for r, (choice, said) in zip(requests, chosen):
-            before = (*opening, *said)
+            before: tuple[warnings.WarningMessage, ...] = (*opening, *said)
+            if not isinstance(choice, Exception):
+                topic, (items, collecting) = choice[0], got[choice[0]]
+                before = (*before, *collecting)
+                k = by_topic[topic].index(choice)
+                choice = items if isinstance(items, Exception) else items[k]
             if isinstance(choice, Exception):
                 outcomes.append(SignalOutcome(error=self._explain(choice, source), warnings=before))
-                continue
-            got, collecting = next(collected)
-            if isinstance(got, Exception):
-                error = self._explain(got, source)
-                outcomes.append(SignalOutcome(error=error, warnings=(*before, *collecting)))
-                continue
-            build = partial(build_signal, got, r, name, choice[0])
-            outcomes.append(attempt(build, (*before, *collecting)))
+            else:
+                outcomes.append(attempt(partial(build_signal, choice, r, name, topic), before))
         return outcomes
 
     def inventory(
@@ -543,58 +548,13 @@ class MessageReader(BaseReader):
         """A message log holds messages, not a table: always raises :class:`InputError`."""
         raise refuse_table(source_name(source), self.kind)
 
-    def open_stream(
-        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Message logs cannot be streamed: always raises :class:`InputError`."""
-        raise InputError(
-            f"{label!r} is a bag or MCAP file; {arg('stream', True)} reads CSV only. Run without "
-            f"{arg('stream', True)}: bags and MCAP are read one topic at a time with bounded memory"
-        )
 
-
-_Said = tuple[warnings.WarningMessage, ...]
-
-
-def _choose(
-    request: SignalRequest, topics: dict[str, str], name: str
-) -> tuple[tuple[str, str] | Exception, _Said]:
-    """The topic and field text ``request`` names, or why none; and the warnings of choosing."""
+def _attempt(call: Any, *args: Any) -> tuple[Any, tuple[warnings.WarningMessage, ...]]:
+    """What ``call(*args)`` returns, or its :class:`VibtoolError`; and its warnings."""
     said: list[warnings.WarningMessage] = []
     try:
         with recorded(said):
-            return choose_topic(request.signal, topics, name), tuple(said)
-    except InputError as exc:
-        return exc, tuple(said)
-
-
-def _collect(
-    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
-) -> list[tuple[TopicSamples | Exception, _Said]]:
-    """Each field's samples (or error), with the warnings of collecting its topic."""
-    by_topic: dict[str, list[int]] = {}
-    for k, (topic, _text) in enumerate(fields):
-        by_topic.setdefault(topic, []).append(k)
-    out: list[tuple[TopicSamples | Exception, _Said] | None] = [None] * len(fields)
-    for ks in by_topic.values():
-        items = _collect_topic(opened, [fields[k] for k in ks], request)
-        if len(ks) > 1 and items[0][1]:
-            # The topic's warnings may be of one field (a definition that lacks it): each
-            # field is collected alone, so that it has the warnings reading it alone gives.
-            items = [_collect_topic(opened, [fields[k]], request)[0] for k in ks]
-        for k, item in zip(ks, items, strict=True):
-            out[k] = item
-    return [item for item in out if item is not None]
-
-
-def _collect_topic(
-    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
-) -> list[tuple[TopicSamples | Exception, _Said]]:
-    said: list[warnings.WarningMessage] = []
-    items: list[TopicSamples | Exception]
-    try:
-        with recorded(said):
-            items = opened.collect_many(fields, request)
+            result = call(*args)
     except VibtoolError as exc:
-        items = [exc] * len(fields)
-    return [(item, tuple(said)) for item in items]
+        result = exc
+    return result, tuple(said)  # recorded once the block is left
