@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import MCAP, ROSBAG2
-from .files import keep_open, log_file
+from .files import keep_open, log_file, read_head
 from .reader import DamagedLogError, is_damage
 from .rosmsg import field_value
 
@@ -39,10 +39,9 @@ def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages | None:
     """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` storage, when all have one length."""
     if isinstance(storage, Path):
         with keep_open():
-            handle = log_file(storage)
-            head = handle.head(16)
+            head = read_head(storage, 16)
             if head.startswith(MCAP.magic):
-                return _read_mcap(handle, topic, msgtype)
+                return _read_mcap(log_file(storage), topic, msgtype)
         if head.startswith(ROSBAG2.magic):
             import apsw
 

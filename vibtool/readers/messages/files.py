@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import weakref
 from collections.abc import Iterator
@@ -15,64 +16,43 @@ from ..base import DamagedLogError
 __all__ = ["keep_open", "read_head"]
 
 
-class LogFile:
-    """A log file open for reading, whose reads never ask for more than it holds: a length
-    a damaged log declares would otherwise be allocated (a MemoryError, or the machine's memory)."""
+class LogFile(io.BufferedReader):
+    """A log file whose reads never ask for more than it holds: a length a damaged log
+    declares would otherwise be allocated (a MemoryError, or the machine's memory)."""
 
     def __init__(self, path: str) -> None:
-        self._file = open(path, "rb")  # noqa: SIM115 - closed by keep_open
-        self.name = path
-        self.size = os.fstat(self._file.fileno()).st_size
-
-    def __getattr__(self, name: str) -> Any:  # readline, tell, fileno, seekable, readable
-        return getattr(self._file, name)
+        super().__init__(io.FileIO(path, "rb"))
+        self.size = os.fstat(self.fileno()).st_size
 
     def read(self, size: int | None = -1) -> bytes:
         """``size`` bytes (all that is left if negative); refused if the file ends sooner."""
-        if size is None or size < 0:
-            return self._file.read()
-        at = self._file.tell()
-        if size > self.size - at:
+        at = self.tell()
+        if size is not None and size > self.size - at:
             raise DamagedLogError(
                 f"cannot read {self.name}: the file says {size} bytes follow at byte {at}, "
                 f"more than the {max(self.size - at, 0)} left of its {self.size}: it is "
                 f"truncated or damaged"
             )
-        return self._file.read(size)
-
-    def head(self, size: int) -> bytes:
-        """The first ``size`` bytes, or the whole file if it is shorter."""
-        self._file.seek(0)
-        return self._file.read(min(size, self.size))
+        return super().read(size)
 
     def seek(self, offset: int, whence: int = 0) -> int:
         """Go to a position inside the file; one outside it is a damaged position (refused)."""
-        at = offset + (0, self._file.tell(), self.size)[whence]
+        at = offset + (0, self.tell(), self.size)[whence]
         if not 0 <= at <= self.size:
             raise DamagedLogError(
                 f"cannot read {self.name}: the file says its data go on at byte {at}, outside "
                 f"its {self.size} bytes: it is truncated or damaged"
             )
-        return self._file.seek(at)
+        return super().seek(at)
 
     def close(self) -> None:
         """Nothing: the libraries that read the file close it when done, the run closes it."""
 
-    def __enter__(self) -> LogFile:
-        return self
 
-    def __exit__(self, *exc: object) -> None:
-        pass
-
-
-class _Run:
-    def __init__(self) -> None:
-        self.files: dict[str, LogFile] = {}
-        self.texts: dict[str, str] = {}
-
-
-#: The run of this thread (or task); None: no run keeps files open.
-_RUN: ContextVar[_Run | None] = ContextVar("vibtool_run", default=None)
+#: The files and texts of this thread's (or task's) run; None: no run keeps files open.
+_RUN: ContextVar[tuple[dict[str, LogFile], dict[str, str]] | None] = ContextVar(
+    "vibtool_run", default=None
+)
 
 
 @contextmanager
@@ -88,26 +68,26 @@ def keep_open() -> Iterator[None]:
     if _RUN.get() is not None:
         yield
         return
-    run = _Run()
-    token = _RUN.set(run)
+    token = _RUN.set(({}, {}))
     try:
         yield
     finally:
+        files = _RUN.get()[0]  # type: ignore[index]
         _RUN.reset(token)
-        for held in run.files.values():
-            held._file.close()
+        for held in files.values():
+            io.BufferedReader.close(held)
 
 
 def log_file(path: str | Path) -> LogFile:
     """The run's open file of ``path``, at its start (opened now if it is not yet)."""
     name, run = str(path), _RUN.get()
-    held = run.files.get(name) if run is not None else None
+    held = run[0].get(name) if run is not None else None
     if held is None:
         held = LogFile(name)
         if run is not None:
-            run.files[name] = held
+            run[0][name] = held
         else:
-            weakref.finalize(held, held._file.close)
+            weakref.finalize(held, held.raw.close)
     held.seek(0)
     return held
 
@@ -120,9 +100,9 @@ class HeldPath(type(Path())):  # type: ignore[misc]
         run = _RUN.get()
         if run is None:
             return super().read_text(*args, **kwargs)
-        if str(self) not in run.texts:
-            run.texts[str(self)] = super().read_text(*args, **kwargs)
-        return run.texts[str(self)]
+        if str(self) not in run[1]:
+            run[1][str(self)] = super().read_text(*args, **kwargs)
+        return run[1][str(self)]
 
     def open(self, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
         if mode == "rb" and _RUN.get() is not None:
@@ -135,4 +115,5 @@ def read_head(path: str | Path, size: int) -> bytes:
     if _RUN.get() is None:
         with open(path, "rb") as handle:
             return handle.read(size)
-    return log_file(path).head(size)
+    handle = log_file(path)
+    return handle.read(min(size, handle.size))

@@ -95,7 +95,7 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     # no record may claim more bytes than the file holds (mcap's default limit is 4 GiB):
     # a cut-off end, read as records, claims more
     return SeekingReader(
-        handle,  # type: ignore[arg-type]  # it reads, seeks and tells as IO[bytes] does
+        handle,
         validate_crcs=True,
         decoder_factories=decoders or (),
         record_size_limit=handle.size,

@@ -38,7 +38,7 @@ from ..base import (
 from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
-from .files import keep_open, log_file
+from .files import keep_open, read_head
 from .rosmsg import (
     LISTING_CHARS,
     FieldPath,
@@ -520,7 +520,7 @@ class MessageReader(BaseReader):
     def _log(self, path: Path) -> Any:
         # a file cut off inside the magic: the libraries would say only that the magic is wrong
         if self.magic and not path.is_dir():
-            head = log_file(path).head(len(self.magic))
+            head = read_head(path, len(self.magic))
             if head != self.magic and self.magic.startswith(head):
                 raise DamagedLogError(
                     f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
