@@ -93,24 +93,13 @@ class LeafField:
         return self.type in NUMERIC_TYPES
 
 
-def _stores() -> dict[str, Any]:
-    """Short distribution names (``humble``, ``noetic``, ``latest``) to rosbags ``Stores``."""
-    from rosbags.typesys import Stores
-
-    names: dict[str, Any] = {}
-    for store in Stores:
-        if store is Stores.EMPTY:
-            continue
-        names[store.value.split("_", 1)[-1]] = store
-    return names
-
-
 def typestore_for(distro: str | None) -> Typestore:
     """The built-in rosbags type store of a ROS distribution."""
-    from rosbags.typesys import get_typestore
+    from rosbags.typesys import Stores, get_typestore
 
+    # short names: humble, noetic, latest
+    stores = {s.value.split("_", 1)[-1]: s for s in Stores if s is not Stores.EMPTY}
     key = (distro or DEFAULT_DISTRO).strip().lower()
-    stores = _stores()
     store = stores.get(key) or stores.get(key.split("_", 1)[-1])
     if store is None:
         raise InputError(
@@ -124,19 +113,18 @@ def _fields(msgtype: str, typestore: Typestore) -> list[tuple[str, tuple[Any, An
     try:
         return list(typestore.fielddefs[msgtype][1])
     except KeyError:
-        known = list(typestore.fielddefs)
-        # A bare "WrenchStamped" or ROS 1 style "geometry_msgs/WrenchStamped" is a
-        # common slip; match on the last part as well as on the whole name.
-        tail = msgtype.rsplit("/", 1)[-1]
-        # difflib is quadratic in the name's length: no type is named in hundreds of characters
-        close = difflib.get_close_matches(msgtype, known, n=3) if len(msgtype) <= 200 else []
-        tails = {k.rsplit("/", 1)[-1]: k for k in known}
-        near = difflib.get_close_matches(tail, tails, n=3) if len(tail) <= 200 else []
-        close += [tails[t] for t in near if tails[t] not in close]  # a bare name, misspelt
-        close += [k for k in known if k.rsplit("/", 1)[-1] == tail and k not in close][:3]
-        close = close[:3]
-        hint = f"; did you mean {' or '.join(close)}?" if close else ""
-        raise InputError(f"unknown message type {quote(msgtype)}{hint}") from None
+        pass
+    # A bare "WrenchStamped" or ROS 1 style "geometry_msgs/WrenchStamped" is a common
+    # slip: match on the last part as well as on the whole name (difflib is quadratic in
+    # the name's length: no type is named in hundreds of characters).
+    tails: dict[str, list[str]] = {}
+    for known in typestore.fielddefs:
+        tails.setdefault(known.rsplit("/", 1)[-1], []).append(known)
+    close = difflib.get_close_matches(msgtype[:200], list(typestore.fielddefs), n=3)
+    for tail in difflib.get_close_matches(msgtype.rsplit("/", 1)[-1][:200], tails, n=3):
+        close += [k for k in tails[tail] if k not in close]
+    hint = f"; did you mean {' or '.join(close[:3])}?" if close else ""
+    raise InputError(f"unknown message type {quote(msgtype)}{hint}") from None
 
 
 def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafField]:
