@@ -5,10 +5,11 @@ from __future__ import annotations
 import itertools
 import json
 from array import array
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -43,50 +44,6 @@ MAGIC = MCAP.magic
 ENCODINGS = ("cdr", "ros1", "json", "protobuf")
 
 
-@dataclass(frozen=True)
-class McapInfo:
-    """What an MCAP file's summary says (``indexed``: it has one)."""
-
-    topics: dict[str, str]
-    encodings: dict[str, str]
-    counts: dict[str, int] | None
-    indexed: bool = True
-
-
-def mcap_info(path: Path) -> McapInfo:
-    """Read the summary of the MCAP file ``path`` (its messages if it has none)."""
-    source = str(path)
-    with mapped(source):  # a count of a channel the summary lacks, too (a KeyError)
-        summary = mcap_reader(path).get_summary()
-        counted: list[tuple[int, int]] = []  # messages by channel id
-        if summary is not None and summary.channels:
-            channels = {
-                c.id: (summary.schemas.get(c.schema_id), c) for c in summary.channels.values()
-            }
-            stats = summary.statistics
-            counted = list(stats.channel_message_counts.items()) if stats is not None else []
-            indexed, known = True, stats is not None
-        else:  # written without a summary (or without channels in it): one pass finds them
-            channels = {}
-            for schema, channel, _ in mcap_reader(path).iter_messages(log_time_order=False):
-                channels.setdefault(channel.id, (schema, channel))
-                counted.append((channel.id, 1))
-            indexed, known = False, True
-        counts = {c.topic: 0 for _, c in channels.values()}
-        for cid, n in counted:
-            counts[channels[cid][1].topic] += n
-    topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
-    encodings = {c.topic: c.message_encoding for _, c in channels.values()}
-    for topic, schema in topics.items():
-        for label, name in (("topic", topic), ("schema", schema)):
-            if len(name) > MAX_NAME_CHARS:  # a damaged file's can be any bytes
-                raise DamagedLogError(
-                    f"cannot read {source}: a {label} name is {quote(name)}, longer than any "
-                    f"ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
-                )
-    return McapInfo(topics, encodings, counts if known else None, indexed)
-
-
 def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     """``mcap``'s reader of ``path`` (the run's open file), its checks on."""
     from mcap.reader import SeekingReader
@@ -102,26 +59,52 @@ def mcap_reader(path: Path, decoders: list[Any] | None = None) -> Any:
     )
 
 
-class _JsonDecoderFactory:
-    def decoder_for(self, message_encoding: str, schema: Any) -> Any:
-        return json.loads if message_encoding == "json" else None
-
-
 def decoder_factories() -> list[Any]:
     """mcap decoder factories for every encoding in :data:`ENCODINGS`."""
     from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders
     from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
     from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
-    return [Ros2Decoders(), Ros1Decoders(), ProtobufDecoders(), _JsonDecoderFactory()]
+    json_decoders = SimpleNamespace(
+        decoder_for=lambda enc, _: json.loads if enc == "json" else None
+    )
+    return [Ros2Decoders(), Ros1Decoders(), ProtobufDecoders(), json_decoders]
 
 
 class DecodedMcapLog:
-    """An MCAP file read message by message with ``mcap``'s decoders."""
+    """An MCAP file read message by message with ``mcap``'s decoders; its topics, their
+    encodings and counts (None: no statistics) from its summary (``indexed``: it has one)."""
 
-    def __init__(self, path: Path, info: McapInfo) -> None:
-        self.path, self.info, self.source = path, info, str(path)
-        self.topics = info.topics
+    def __init__(self, path: Path) -> None:
+        self.path, self.source = path, str(path)
+        with mapped(self.source):  # a count of a channel the summary lacks, too (a KeyError)
+            summary = mcap_reader(path).get_summary()
+            self.indexed = summary is not None and bool(summary.channels)
+            counted: Counter[int] = Counter()  # messages by channel id
+            if summary is not None and self.indexed:
+                channels = {
+                    c.id: (summary.schemas.get(c.schema_id), c) for c in summary.channels.values()
+                }
+                stats = summary.statistics
+                counted.update(stats.channel_message_counts if stats is not None else {})
+            else:  # written without a summary (or without channels in it): one pass finds them
+                channels = {}
+                for schema, channel, _ in mcap_reader(path).iter_messages(log_time_order=False):
+                    channels.setdefault(channel.id, (schema, channel))
+                    counted[channel.id] += 1
+            counts = {c.topic: 0 for _, c in channels.values()}
+            for cid, n in counted.items():
+                counts[channels[cid][1].topic] += n
+            known = not self.indexed or summary.statistics is not None
+            self.counts = counts if known else None
+        self.topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
+        self.encodings = {c.topic: c.message_encoding for _, c in channels.values()}
+        for name in (*self.topics, *self.topics.values()):
+            if len(name) > MAX_NAME_CHARS:  # a damaged file's can be any bytes
+                raise DamagedLogError(
+                    f"cannot read {path}: a topic or schema name is {quote(name)}, longer than "
+                    f"any ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
+                )
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[DecodedMcapLog]:
@@ -133,13 +116,13 @@ class DecodedMcapLog:
     ) -> list[TopicSamples | Exception]:
         """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
         topic, source = fields[0][0], self.source
-        msgtype, encoding = self.topics[topic], self.info.encodings[topic]
+        msgtype, encoding = self.topics[topic], self.encodings[topic]
         if encoding not in ENCODINGS:
             raise InputError(
                 f"{source}: topic {topic} uses the message encoding {encoding!r}, which "
                 f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
             )
-        declared = self.info.counts.get(topic, 0) if self.info.counts is not None else None
+        declared = self.counts.get(topic, 0) if self.counts is not None else None
         reader = mcap_reader(self.path, decoder_factories())
         decoded = guarded(reader.iter_decoded_messages(topics=[topic]), source)
         messages = ((message.log_time, value) for _s, _c, message, value in decoded)
@@ -166,30 +149,28 @@ class DecodedMcapLog:
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``), and the numeric fields of its first message."""
-        info, path = self.info, self.path
-        times = {name: array("q") for name in info.topics}
+        times = {name: array("q") for name in self.topics}
         firsts: dict[str, Any] = {}
         # a damaged chunk is an error, never a silent partial count
-        for schema, channel, message in guarded(mcap_reader(path).iter_messages(), str(path)):
+        for schema, channel, message in guarded(
+            mcap_reader(self.path).iter_messages(), self.source
+        ):
             if timing:
                 times[channel.topic].append(message.log_time)
             if channel.topic not in firsts:
                 firsts[channel.topic] = _decode_first(schema, channel, message.data)
-                if not timing and len(firsts) == len(info.topics):
+                if not timing and len(firsts) == len(self.topics):
                     break
         topics = []
-        for name, msgtype in sorted(info.topics.items()):
+        for name, msgtype in sorted(self.topics.items()):
             told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
-            declared = info.counts.get(name) if info.counts is not None else None
+            declared = self.counts.get(name) if self.counts is not None else None
             topics.append(
                 TopicInfo(name, msgtype, told, _decoded_fields(firsts.get(name)), declared)
             )
-        notes = (
-            []
-            if info.counts is not None
-            else [f"{path} has no Statistics record; counts are of the messages read"]
-        )
-        return LogInventory(str(path), fmt, tuple(topics), notes=tuple(notes))
+        unknown = f"{self.path} has no Statistics record; counts are of the messages read"
+        notes = () if self.counts is not None else (unknown,)
+        return LogInventory(self.source, fmt, tuple(topics), notes=notes)
 
 
 def _is_number(value: Any) -> bool:
@@ -209,15 +190,15 @@ def _children(obj: Any) -> Iterator[tuple[str, Any]] | None:
     return None
 
 
-def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None]]:
-    """Every numeric field of a decoded message: its path, and its length if an array."""
+def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None, Any]]:
+    """Every numeric field of a decoded message: its path, its length if an array, a value."""
     for name, value in _children(obj) or ():
         path = f"{prefix}{name}"
         if _is_number(value):
-            yield path, None
+            yield path, None, value
         elif hasattr(value, "__len__") and not isinstance(value, str | bytes | dict):
             if len(value) and all(_is_number(v) for v in value):
-                yield path, len(value)
+                yield path, len(value), value[0]
         else:
             yield from decoded_leaves(value, f"{path}.")
 
@@ -226,14 +207,14 @@ def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
     """Parse ``text`` and check it on the first message; errors list its numeric fields."""
     leaves = list(decoded_leaves(message))
     if text == "":
-        text = single_numeric_field([p for p, n in leaves if n is None], topic, msgtype)
+        text = single_numeric_field([p for p, n, _ in leaves if n is None], topic, msgtype)
     path = parse_field_path(text)
     try:
         value = field_value(message, path)
     except LookupError:
         value = None
     if not _is_number(value):
-        shown = cut_list([p if n is None else f"{p}[{n}]" for p, n in leaves]) or "(none)"
+        shown = cut_list([p if n is None else f"{p}[{n}]" for p, n, _ in leaves]) or "(none)"
         raise InputError(
             f"topic {topic} ({msgtype}) has no numeric field {format_field_path(path)!r} in "
             f"its first message; its numeric fields are: {shown}"
@@ -244,28 +225,21 @@ def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
 def _decode_first(schema: Any, channel: Any, data: bytes) -> Any:
     # listed without fields when the schema or the message does not decode; reading
     # the topic then says what is wrong
-    for factory in decoder_factories():
-        try:
-            decode = factory.decoder_for(channel.message_encoding, schema)
-            if decode is not None:
-                return decode(data)
-        except Exception as exc:
-            if not is_damage(exc):
-                raise
-            return None
-    return None
+    try:
+        decoders = (f.decoder_for(channel.message_encoding, schema) for f in decoder_factories())
+        decode = next((d for d in decoders if d is not None), None)
+        return None if decode is None else decode(data)
+    except Exception as exc:
+        if not is_damage(exc):
+            raise
+        return None
 
 
 def _decoded_fields(message: Any) -> tuple[FieldInfo, ...]:
     out = []
-    for path, length in decoded_leaves(message) if message is not None else ():
-        value = field_value(message, parse_field_path(path))
-        sample = value[0] if length is not None else value
-        kind = (
-            "bool"
-            if isinstance(sample, bool | np.bool_)
-            else ("int" if isinstance(sample, int | np.integer) else "float")
-        )
+    for path, length, sample in decoded_leaves(message) if message is not None else ():
+        is_int = isinstance(sample, int | np.integer)
+        kind = "bool" if isinstance(sample, bool | np.bool_) else "int" if is_int else "float"
         out.append(described(message, path, kind, length))
     return tuple(out)
 
@@ -275,9 +249,7 @@ class McapReader(MessageReader, declared=MCAP):
 
     def log(self, path: Path) -> Any:
         """Through rosbags when every channel is ROS 2 CDR (and the name ends ``.mcap``), else decoded by ``mcap``."""
-        info = mcap_info(path)
+        log = DecodedMcapLog(path)
         # rosbags needs the summary, and picks its MCAP reader by the suffix
-        cdr = info.indexed and set(info.encodings.values()) == {"cdr"}
-        if cdr and path.suffix.lower() == ".mcap":
-            return RosbagsLog(path)
-        return DecodedMcapLog(path, info)
+        cdr = log.indexed and set(log.encodings.values()) == {"cdr"}
+        return RosbagsLog(path) if cdr and path.suffix.lower() == ".mcap" else log

@@ -82,9 +82,8 @@ _METADATA = "its metadata.yaml is damaged: fix it, or read the storage file in i
 _DAMAGE_HINTS = {
     "end magic is invalid": "the file ends early (no MCAP footer): it is truncated, or was "
     "still being written",
-    "exceeds limit": "a record claims more bytes than the file holds: it is truncated (a "
-    "recording cut off, or still being written; `mcap recover` rescues the complete chunks) "
-    "or damaged",
+    "exceeds limit": "a record is longer than the file: it is truncated or damaged (`mcap "
+    "recover` rescues the complete chunks)",
     "index looks damaged": "the bag index is damaged or missing: the file is truncated, or was "
     "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
     "malformed": "the SQLite database is damaged or truncated",
