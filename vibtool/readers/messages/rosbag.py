@@ -137,25 +137,20 @@ def raw_messages(
     reader: AnyReader, source: str, connections: Sequence[Connection] = ()
 ) -> Iterator[tuple[Connection, int, bytes]]:
     """The raw messages of an open log (``connections``: only these), each checked."""
-    done = 0
-    for connection, log_ns, raw in guarded(reader.messages(connections), source):
-        done += 1
+    messages = guarded(reader.messages(connections), source)
+    for done, (connection, log_ns, raw) in enumerate(messages, 1):
         # a damaged SQLite row can hold any value: a traceback further on
-        if (
-            not isinstance(log_ns, int)
-            or isinstance(log_ns, bool)
-            or not -(2**63) <= log_ns < 2**63
-        ):
-            raise DamagedLogError(
-                f"cannot read {source}: message {done} (on {connection.topic}) has the time "
-                f"{quote(log_ns)}, not an integer of nanoseconds; the log is damaged"
-            )
-        if not isinstance(raw, bytes | memoryview):
-            raise DamagedLogError(
-                f"cannot read {source}: message {done} (on {connection.topic}) holds "
-                f"{quote(raw)}, not bytes; the log is damaged"
-            )
-        yield connection, log_ns, raw
+        if type(log_ns) is not int or not -(2**63) <= log_ns < 2**63:
+            what = f"has the time {quote(log_ns)}, not an integer of nanoseconds"
+        elif not isinstance(raw, bytes | memoryview):
+            what = f"holds {quote(raw)}, not bytes"
+        else:
+            yield connection, log_ns, raw
+            continue
+        raise DamagedLogError(
+            f"cannot read {source}: message {done} (on {connection.topic}) {what}; the log is "
+            f"damaged"
+        )
 
 
 def typestore_of(reader: AnyReader, msgtype: str, raw: bytes | None, distro: str | None) -> Any:
@@ -219,16 +214,6 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
     )
 
 
-def _storage_files(reader: AnyReader) -> list[Path]:
-    """The storage files of a ROS 2 bag folder as rosbags found them (none for a file)."""
-    storage = getattr(reader.readers[0], "storage", None)
-    return [Path(str(part.path)) for part in getattr(storage, "storages", ())]
-
-
-def _yields_none(reader: AnyReader, connection: Connection) -> bool:
-    return bool(connection.msgcount) and next(reader.messages([connection]), None) is None
-
-
 class RosbagsLog:
     """A message log read through rosbags; open, its topics and their fields on request."""
 
@@ -239,10 +224,16 @@ class RosbagsLog:
     def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
         with ExitStack() as stack:
             reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
-            files = _storage_files(reader)
+            # the storage files of a ROS 2 bag folder as rosbags found them (none for a file)
+            storage = getattr(reader.readers[0], "storage", None)
+            files = [Path(str(part.path)) for part in getattr(storage, "storages", ())]
             self.notes: tuple[str, ...] = ()
             with mapped(self.source):
-                disagrees = files and any(_yields_none(reader, c) for c in reader.connections)
+                none = (
+                    c.msgcount and next(reader.messages([c]), None) is None
+                    for c in reader.connections
+                )
+                disagrees = files and any(none)
             if disagrees:
                 # rosbags matches metadata.yaml's connections to the storage's, QoS
                 # included, and yields nothing where they differ (rosbag2's own test bags
