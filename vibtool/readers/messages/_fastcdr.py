@@ -355,8 +355,6 @@ def _extract(
     raw: RawMessages, msgtype: str, paths: list[tuple[str | int, ...]], typestore: Any
 ) -> list[FastField | None]:
     n = len(raw.log_ns)
-    if n == 0:
-        raise NoFastPath("no messages")
     first = raw.data[: raw.length]
     from rosbags.typesys.base import normalize_fieldname  # a keyword field gets a "_"
 
@@ -378,10 +376,9 @@ def _extract(
         sec = _column(raw, n, at[_STAMP[0]][0], "<i4").astype(np.int64)
         nsec = _column(raw, n, at[_STAMP[1]][0], "<u4").astype(np.int64)
         header_ns = sec * 1_000_000_000 + nsec
-    log_ns = np.asarray(raw.log_ns, dtype=np.int64)
     columns = {t: _values(raw, n, *at[t]) for t in found}
     kept = _verify(raw, columns, header_ns, msgtype, typestore)
-    return [FastField(log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
+    return [FastField(raw.log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
 
 
 def _check_layout(raw: RawMessages, n: int, checks: list[tuple[int, str, int]]) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import struct
+import traceback
 import warnings
 from array import array
 from collections.abc import Iterable, Iterator, Sequence
@@ -117,7 +118,8 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS.items() if key in raw), None)
-    if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
+    # what ruamel's constructors raise (rosbags catches only YAMLError)
+    if any("ruamel" in frame.filename for frame in traceback.extract_tb(exc.__traceback__)):
         why = str(exc).split(";")[0]
         if "integer string conversion" in why:
             why = "an integer of more than 4300 digits"
@@ -127,15 +129,6 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
         f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
     )
     return DamagedLogError(f"cannot read {source}{where}: {what}")
-
-
-def _from_yaml(exc: BaseException) -> bool:
-    tb = exc.__traceback__
-    while tb is not None:
-        if "ruamel" in tb.tb_frame.f_code.co_filename:
-            return True
-        tb = tb.tb_next
-    return False
 
 
 @contextmanager
@@ -151,19 +144,15 @@ def mapped(source: str) -> Iterator[None]:
 
 def guarded(items: Iterable[_T], source: str) -> Iterator[_T]:
     """``items``, a library's complaint while producing one made :func:`damaged`'s error."""
-    iterator = iter(items)
     done = 0
-    while True:
-        try:
-            item = next(iterator)
-        except StopIteration:
-            return
-        except Exception as exc:
-            if not is_damage(exc):
-                raise
-            raise damaged(source, exc, done) from exc
-        done += 1
-        yield item
+    try:
+        for item in items:
+            yield item
+            done += 1
+    except Exception as exc:
+        if not is_damage(exc):
+            raise
+        raise damaged(source, exc, done) from exc
 
 
 _SIGNAL_FORM = "/topic.field.path"

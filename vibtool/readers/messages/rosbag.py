@@ -7,7 +7,7 @@ from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -88,18 +88,17 @@ def _check_types(reader: AnyReader, source: str) -> None:
     done: set[str] = set()
 
     def visit(msgtype: str, trail: list[tuple[str, str]]) -> None:
-        if msgtype in done or msgtype not in fielddefs:
-            return  # an unknown type: the readers say so when they meet it
-        for name, field in fielddefs[msgtype][1]:
-            kind, detail = cast("tuple[Any, Any]", field)
+        # an unknown type: the readers say so when they meet it
+        fields: Any = () if msgtype in done else fielddefs.get(msgtype, ("", ()))[1]
+        for name, (kind, detail) in fields:
             if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
                 kind, detail = detail[0]  # the element's kind and type
             if kind != Nodetype.NAME:
                 continue
             here = [*trail, (msgtype, name)]
-            held = [k for k, (outer, _) in enumerate(here) if outer == str(detail)]
-            if held:
-                path = " > ".join(f"{outer}.{field}" for outer, field in here[held[0] :])
+            outers = [outer for outer, _ in here]
+            if detail in outers:
+                path = " > ".join(f"{o}.{f}" for o, f in here[outers.index(detail) :])
                 raise DamagedLogError(
                     f"cannot read {source}: its message type {detail} holds itself "
                     f"({quote(path, 200)}), which no message can; its type definitions "
