@@ -13,10 +13,11 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import InputError
 from . import MCAP, ROSBAG2
 from .files import keep_open, log_file, read_head
-from .reader import DamagedLogError, is_damage
-from .rosmsg import field_value
+from .reader import is_damage
+from .rosmsg import field_value, has_header
 
 __all__ = ["FastField", "fast_field"]
 
@@ -222,7 +223,6 @@ _log = logging.getLogger(__name__)
 # the ROS primitives as CDR stores them (see rosbags.serde.primitives)
 _DTYPES = {"bool": "u1", "byte": "i1", "char": "u1", "float32": "<f4", "float64": "<f8"}
 _DTYPES |= {f"{u}int{8 * n}": f"<{u or 'i'}{n}" for u in ("", "u") for n in (1, 2, 4, 8)}
-_HEADER = "std_msgs/msg/Header"
 _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
 
@@ -255,7 +255,7 @@ def fast_fields(
         return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)
     except Exception as exc:
         # a damaged file: the caller deserialises message by message, whose errors say what
-        if not (isinstance(exc, NoFastPath | DamagedLogError) or is_damage(exc)):
+        if not (isinstance(exc, NoFastPath | InputError) or is_damage(exc)):
             raise
         _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return [None] * len(paths)
@@ -359,9 +359,8 @@ def _extract(
     from rosbags.typesys.base import normalize_fieldname  # a keyword field gets a "_"
 
     targets = [tuple(p if isinstance(p, int) else normalize_fieldname(p) for p in t) for t in paths]
-    fields = typestore.get_msgdef(msgtype).fields
-    has_header = bool(fields) and fields[0][0] == "header" and fields[0][1][1] == _HEADER
-    walker = _Walker(typestore, memoryview(first)[4:], {*targets, *(_STAMP if has_header else ())})
+    stamped = has_header(msgtype, typestore)
+    walker = _Walker(typestore, memoryview(first)[4:], {*targets, *(_STAMP if stamped else ())})
     walker.struct(msgtype, ())
     # rosbags accepts up to 3 bytes of padding after the last field, no more
     if not 4 + walker.pos <= raw.length <= 4 + walker.pos + 3:
@@ -372,7 +371,7 @@ def _extract(
         raise NoFastPath("field not found")
     _check_layout(raw, n, walker.checks)
     header_ns = None
-    if has_header:
+    if stamped:
         sec = _column(raw, n, at[_STAMP[0]][0], "<i4").astype(np.int64)
         nsec = _column(raw, n, at[_STAMP[1]][0], "<u4").astype(np.int64)
         header_ns = sec * 1_000_000_000 + nsec

@@ -7,7 +7,7 @@ import json
 from array import array
 from collections import Counter
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -106,10 +106,9 @@ class DecodedMcapLog:
                     f"any ROS name ({MAX_NAME_CHARS} characters); the file is damaged"
                 )
 
-    @contextmanager
-    def open(self, ros_distro: str | None) -> Iterator[DecodedMcapLog]:
+    def open(self, ros_distro: str | None) -> AbstractContextManager[DecodedMcapLog]:
         """Nothing to open: the summary is read; the messages are read per topic."""
-        yield self
+        return nullcontext(self)
 
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest

@@ -251,23 +251,20 @@ class TopicSamples:
 def header_stamp_ns(message: Any, number: int, source: str) -> int | None:
     """``header.stamp`` of a decoded message in ns, checked to be a time (JSON holds anything)."""
     stamp = child(child(message, "header"), "stamp")
-    try:
-        for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
-            s, n = child(stamp, sec), child(stamp, nsec)
-            if s is not None and n is not None:
-                ns = int(s) * 1_000_000_000 + int(n)
-                break
-        else:
-            return None
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise DamagedLogError(
-            f"{source}: message {number} has a header.stamp that is not a time ({exc})"
-        ) from exc
-    if not -(2**63) <= ns < 2**63:
-        raise DamagedLogError(
-            f"{source}: message {number} has the header.stamp {ns} ns, beyond any time"
-        )
-    return ns
+    for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
+        s, n = child(stamp, sec), child(stamp, nsec)
+        if s is None or n is None:
+            continue
+        try:
+            ns = int(s) * 1_000_000_000 + int(n)
+            if not -(2**63) <= ns < 2**63:
+                raise OverflowError(f"{ns} ns is beyond any time")
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise DamagedLogError(
+                f"{source}: message {number} has a header.stamp that is not a time ({exc})"
+            ) from exc
+        return ns
+    return None
 
 
 def gather(
