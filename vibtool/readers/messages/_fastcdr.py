@@ -19,8 +19,6 @@ from .files import keep_open, log_file, read_head
 from .reader import is_damage
 from .rosmsg import field_value, has_header
 
-__all__ = ["FastField", "fast_field"]
-
 
 @dataclass(frozen=True)
 class RawMessages:

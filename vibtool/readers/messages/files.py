@@ -13,8 +13,6 @@ from typing import Any
 
 from ..base import DamagedLogError
 
-__all__ = ["keep_open", "read_head"]
-
 
 class LogFile(io.BufferedReader):
     """A log file whose reads never ask for more than it holds: a length a damaged log

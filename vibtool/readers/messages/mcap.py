@@ -36,8 +36,6 @@ from .reader import (
 from .rosbag import RosbagsLog
 from .rosmsg import FieldPath, cut_list, field_value, format_field_path, parse_field_path
 
-__all__ = ["MAGIC", "McapReader"]
-
 #: The first (and last) bytes of every MCAP file.
 MAGIC = MCAP.magic
 #: Message encodings vibtool decodes.

@@ -54,8 +54,6 @@ from .rosmsg import (
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MessageReader"]
-
 
 _T = TypeVar("_T")
 

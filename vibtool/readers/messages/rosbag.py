@@ -46,8 +46,6 @@ if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
     from rosbags.interfaces import Connection
 
-__all__ = ["Rosbag1Reader", "Rosbag2Reader", "open_rosbags"]
-
 
 @contextmanager
 def open_rosbags(

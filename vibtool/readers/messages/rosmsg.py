@@ -13,20 +13,6 @@ from ...errors import InputError, arg, quote
 if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
-__all__ = [
-    "DEFAULT_DISTRO",
-    "LeafField",
-    "NUMERIC_TYPES",
-    "NameKey",
-    "field_value",
-    "format_field_path",
-    "has_header",
-    "leaf_fields",
-    "numeric_paths",
-    "parse_field_path",
-    "resolve_path",
-    "typestore_for",
-]
 
 #: Characters of a listing (topics, fields) in one message: with the rest, it fits a terminal.
 LISTING_CHARS = 150
@@ -220,13 +206,10 @@ def resolve_path(msgtype: str, path: FieldPath, typestore: Typestore, *, topic: 
         )
     elif leaf is None:
         problem = f"has no field {shown}"
-    elif any(isinstance(p, str) for p in index):
-        problem = f"cannot select {shown}: paths through arrays of messages are not supported"
-    elif not leaf.numeric and leaf.count is not None and leaf.type not in _PRIMITIVES:
-        problem = (
-            f"field {shown} is an array of {leaf.type} messages; paths into arrays of "
-            f"messages are not supported"
-        )
+    elif any(isinstance(p, str) for p in index) or (
+        not leaf.numeric and leaf.count is not None and leaf.type not in _PRIMITIVES
+    ):
+        problem = f"cannot select {shown}: paths into arrays of messages are not supported"
     elif not leaf.numeric:
         problem = f"field {shown} is a {leaf.type}, not a number"
     elif leaf.count is None and index:
