@@ -5,10 +5,11 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import struct
+import traceback
 import warnings
 from array import array
 from collections.abc import Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -17,6 +18,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, TypeVar
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
+from ...outputs.progress import Progress
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_plain
@@ -25,7 +27,6 @@ from ..base import (
     BaseReader,
     DamagedLogError,
     SignalOutcome,
-    SignalStream,
     attempt,
     read_as,
     recorded,
@@ -38,13 +39,20 @@ from ..base import (
 from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
-from .files import keep_open, log_file
-from .rosmsg import LISTING_CHARS, child, cut_list, field_value, listed_item, parse_field_path
+from .files import keep_open, read_head
+from .rosmsg import (
+    LISTING_CHARS,
+    FieldPath,
+    child,
+    cut_list,
+    field_value,
+    format_field_path,
+    listed_item,
+    parse_field_path,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
-
-__all__ = ["MessageReader"]
 
 
 _T = TypeVar("_T")
@@ -73,6 +81,8 @@ _METADATA = "its metadata.yaml is damaged: fix it, or read the storage file in i
 _DAMAGE_HINTS = {
     "end magic is invalid": "the file ends early (no MCAP footer): it is truncated, or was "
     "still being written",
+    "exceeds limit": "a record is longer than the file: it is truncated or damaged (`mcap "
+    "recover` rescues the complete chunks)",
     "index looks damaged": "the bag index is damaged or missing: the file is truncated, or was "
     "still being recorded (`rosbag reindex` can repair a ROS 1 bag)",
     "malformed": "the SQLite database is damaged or truncated",
@@ -106,7 +116,8 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
     text = library_text(exc)
     raw = " ".join(str(exc).split()).lower()
     hint = next((h for key, h in _DAMAGE_HINTS.items() if key in raw), None)
-    if _from_yaml(exc):  # what ruamel's constructors raise (rosbags catches only YAMLError)
+    # what ruamel's constructors raise (rosbags catches only YAMLError)
+    if any("ruamel" in frame.filename for frame in traceback.extract_tb(exc.__traceback__)):
         why = str(exc).split(";")[0]
         if "integer string conversion" in why:
             why = "an integer of more than 4300 digits"
@@ -116,15 +127,6 @@ def damaged(source: str, exc: BaseException, done: int | None = None) -> Damaged
         f"{hint} ({text})" if hint else f"it is damaged or truncated: {type(exc).__name__}: {text}"
     )
     return DamagedLogError(f"cannot read {source}{where}: {what}")
-
-
-def _from_yaml(exc: BaseException) -> bool:
-    tb = exc.__traceback__
-    while tb is not None:
-        if "ruamel" in tb.tb_frame.f_code.co_filename:
-            return True
-        tb = tb.tb_next
-    return False
 
 
 @contextmanager
@@ -140,19 +142,15 @@ def mapped(source: str) -> Iterator[None]:
 
 def guarded(items: Iterable[_T], source: str) -> Iterator[_T]:
     """``items``, a library's complaint while producing one made :func:`damaged`'s error."""
-    iterator = iter(items)
     done = 0
-    while True:
-        try:
-            item = next(iterator)
-        except StopIteration:
-            return
-        except Exception as exc:
-            if not is_damage(exc):
-                raise
-            raise damaged(source, exc, done) from exc
-        done += 1
-        yield item
+    try:
+        for item in items:
+            yield item
+            done += 1
+    except Exception as exc:
+        if not is_damage(exc):
+            raise
+        raise damaged(source, exc, done) from exc
 
 
 _SIGNAL_FORM = "/topic.field.path"
@@ -233,27 +231,6 @@ def described(message: Any, path: str, kind: str, length: int | None) -> FieldIn
     return FieldInfo(path, kind, length, names)
 
 
-class Samples:
-    """One field of consecutive messages: log time, header stamp (0: none) and value."""
-
-    def __init__(self) -> None:
-        self.log_ns = array("q")
-        self.header_ns = array("q")
-        self.values = array("d")
-
-    def add(self, log_ns: int, value: float, header_ns: int = 0) -> None:
-        self.log_ns.append(log_ns)
-        self.values.append(value)
-        self.header_ns.append(header_ns)
-
-    def arrays(self) -> Arrays:
-        return (
-            np.frombuffer(self.log_ns, dtype=np.int64),
-            np.frombuffer(self.header_ns, dtype=np.int64),
-            np.frombuffer(self.values, dtype=np.float64),
-        )
-
-
 #: ``(log_ns, header_ns, values)`` of one field's messages.
 Arrays = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -269,14 +246,68 @@ class TopicSamples:
     notes: tuple[str, ...] = ()
 
 
-def header_stamp_ns(message: Any) -> int | None:
-    """``header.stamp`` of a decoded message in ns."""
+def header_stamp_ns(message: Any, number: int, source: str) -> int | None:
+    """``header.stamp`` of a decoded message in ns, checked to be a time (JSON holds anything)."""
     stamp = child(child(message, "header"), "stamp")
     for sec, nsec in (("sec", "nanosec"), ("secs", "nsecs"), ("sec", "nsec")):
         s, n = child(stamp, sec), child(stamp, nsec)
-        if s is not None and n is not None:
-            return int(s) * 1_000_000_000 + int(n)
+        if s is None or n is None:
+            continue
+        try:
+            ns = int(s) * 1_000_000_000 + int(n)
+            if not -(2**63) <= ns < 2**63:
+                raise OverflowError(f"{ns} ns is beyond any time")
+        except (TypeError, ValueError, OverflowError) as exc:
+            raise DamagedLogError(
+                f"{source}: message {number} has a header.stamp that is not a time ({exc})"
+            ) from exc
+        return ns
     return None
+
+
+def gather(
+    messages: Iterable[tuple[int, Any]],
+    paths: dict[int, FieldPath],
+    stamps: bool,
+    source: str,
+    progress: Progress,
+) -> dict[int, Arrays | Exception]:
+    """The field at each of ``paths`` in decoded ``(log_ns, message)`` pairs (or why not)."""
+    columns: dict[int, tuple[array, array, array]] = {
+        k: (array("q"), array("q"), array("d")) for k in paths
+    }
+    out: dict[int, Arrays | Exception] = {}
+    try:
+        with progress:
+            for done, (log_ns, message) in enumerate(messages, 1):
+                stamp = (header_stamp_ns(message, done, source) or 0) if stamps else 0
+                for k, path in paths.items():
+                    if k in out:
+                        continue
+                    try:
+                        value = float(field_value(message, path))
+                    except (LookupError, TypeError, ValueError) as exc:
+                        why = exc if isinstance(exc, LookupError) else "it is not a number"
+                        shown = format_field_path(path)
+                        out[k] = InputError(
+                            f"{source}: message {done} has no usable {shown}: {why}"
+                        )
+                        continue
+                    for column, item in zip(columns[k], (log_ns, stamp, value)):
+                        column.append(item)
+                if len(out) == len(paths):
+                    break
+                progress.update()
+    except (InputError, DataError) as exc:  # a damaged message: every field still read
+        out.update({k: exc for k in paths if k not in out})
+    for k, (times, stamped, values) in columns.items():
+        if k not in out:
+            out[k] = (
+                np.frombuffer(times, dtype=np.int64),
+                np.frombuffer(stamped, dtype=np.int64),
+                np.frombuffer(values, dtype=np.float64),
+            )
+    return out
 
 
 def _time_source(
@@ -389,8 +420,8 @@ class MessageReader(BaseReader):
     """A message-log format: subclasses name their :class:`Declared` and say what :meth:`log` is.
 
     :meth:`log` gives an object with ``open(ros_distro)`` (a context giving the open log:
-    ``topics`` and ``collect_many(fields, request)``, ``one_pass`` if that reads
-    every topic in one pass) and ``inventory(fmt, ros_distro, timing=)``.
+    ``topics`` and ``collect_many(fields of one topic, request)``) and
+    ``inventory(fmt, ros_distro, timing=)``.
     """
 
     declared: ClassVar[Declared]
@@ -430,24 +461,27 @@ class MessageReader(BaseReader):
                 f"{arg('time_unit')} do not apply"
             )
         opening: list[warnings.WarningMessage] = []
+        by_topic: dict[str, list[tuple[str, str]]] = {}
         with keep_open(), self._explained(source), shared(opening):
             with self._log(source).open(request.ros_distro) as opened:
-                chosen = [_choose(r, opened.topics, name) for r in requests]
-                fields = [c for c, _ in chosen if not isinstance(c, Exception)]
-                collected = iter(_collect(opened, fields, request) if fields else [])
+                chosen = [_attempt(choose_topic, r.signal, opened.topics, name) for r in requests]
+                for choice, _ in chosen:
+                    if not isinstance(choice, Exception):
+                        by_topic.setdefault(choice[0], []).append(choice)
+                # each topic's fields in one pass, with the warnings of reading it
+                got = {t: _attempt(opened.collect_many, f, request) for t, f in by_topic.items()}
         outcomes = []
         for r, (choice, said) in zip(requests, chosen):
-            before = (*opening, *said)
+            before: tuple[warnings.WarningMessage, ...] = (*opening, *said)
+            if not isinstance(choice, Exception):
+                topic, (items, collecting) = choice[0], got[choice[0]]
+                before = (*before, *collecting)
+                k = by_topic[topic].index(choice)
+                choice = items if isinstance(items, Exception) else items[k]
             if isinstance(choice, Exception):
                 outcomes.append(SignalOutcome(error=self._explain(choice, source), warnings=before))
-                continue
-            got, collecting = next(collected)
-            if isinstance(got, Exception):
-                error = self._explain(got, source)
-                outcomes.append(SignalOutcome(error=error, warnings=(*before, *collecting)))
-                continue
-            build = partial(build_signal, got, r, name, choice[0])
-            outcomes.append(attempt(build, (*before, *collecting)))
+            else:
+                outcomes.append(attempt(partial(build_signal, choice, r, name, topic), before))
         return outcomes
 
     def inventory(
@@ -469,7 +503,7 @@ class MessageReader(BaseReader):
     def _log(self, path: Path) -> Any:
         # a file cut off inside the magic: the libraries would say only that the magic is wrong
         if self.magic and not path.is_dir():
-            head = log_file(path).head(len(self.magic))
+            head = read_head(path, len(self.magic))
             if head != self.magic and self.magic.startswith(head):
                 raise DamagedLogError(
                     f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
@@ -497,63 +531,13 @@ class MessageReader(BaseReader):
         """A message log holds messages, not a table: always raises :class:`InputError`."""
         raise refuse_table(source_name(source), self.kind)
 
-    def open_stream(
-        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Message logs cannot be streamed: always raises :class:`InputError`."""
-        raise InputError(
-            f"{label!r} is a bag or MCAP file; {arg('stream', True)} reads CSV only. Run without "
-            f"{arg('stream', True)}: bags and MCAP are read one topic at a time with bounded memory"
-        )
 
-
-_Said = tuple[warnings.WarningMessage, ...]
-
-
-def _choose(
-    request: SignalRequest, topics: dict[str, str], name: str
-) -> tuple[tuple[str, str] | Exception, _Said]:
-    """The topic and field text ``request`` names, or why none; and the warnings of choosing."""
+def _attempt(call: Any, *args: Any) -> tuple[Any, tuple[warnings.WarningMessage, ...]]:
+    """What ``call(*args)`` returns, or its :class:`VibtoolError`; and its warnings."""
     said: list[warnings.WarningMessage] = []
     try:
         with recorded(said):
-            return choose_topic(request.signal, topics, name), tuple(said)
-    except InputError as exc:
-        return exc, tuple(said)
-
-
-def _collect(
-    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
-) -> list[tuple[TopicSamples | Exception, _Said]]:
-    """Each field's samples (or error), with the warnings of collecting its topic."""
-    if getattr(opened, "one_pass", False):
-        said: list[warnings.WarningMessage] = []
-        with shared(said):
-            got = opened.collect_many(fields, request)
-        return [(g, tuple(said)) for g in got]
-    by_topic: dict[str, list[int]] = {}
-    for k, (topic, _text) in enumerate(fields):
-        by_topic.setdefault(topic, []).append(k)
-    out: list[tuple[TopicSamples | Exception, _Said] | None] = [None] * len(fields)
-    for ks in by_topic.values():
-        items = _collect_topic(opened, [fields[k] for k in ks], request)
-        if len(ks) > 1 and items[0][1]:
-            # The topic's warnings may be of one field (a definition that lacks it): each
-            # field is collected alone, so that it has the warnings reading it alone gives.
-            items = [_collect_topic(opened, [fields[k]], request)[0] for k in ks]
-        for k, item in zip(ks, items, strict=True):
-            out[k] = item
-    return [item for item in out if item is not None]
-
-
-def _collect_topic(
-    opened: Any, fields: list[tuple[str, str]], request: SignalRequest
-) -> list[tuple[TopicSamples | Exception, _Said]]:
-    said: list[warnings.WarningMessage] = []
-    items: list[TopicSamples | Exception]
-    try:
-        with recorded(said):
-            items = opened.collect_many(fields, request)
+            result = call(*args)
     except VibtoolError as exc:
-        items = [exc] * len(fields)
-    return [(item, tuple(said)) for item in items]
+        result = exc
+    return result, tuple(said)  # recorded once the block is left

@@ -6,13 +6,12 @@ import warnings
 from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ...errors import DataError, InputError, VibtoolWarning, arg, quote
+from ...errors import InputError, VibtoolWarning, arg, quote
 from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
@@ -23,11 +22,10 @@ from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
     MessageReader,
-    Samples,
     TopicSamples,
     described,
+    gather,
     guarded,
-    header_stamp_ns,
     is_damage,
     library_text,
     mapped,
@@ -37,8 +35,6 @@ from .rosmsg import (
     DEFAULT_DISTRO,
     FieldPath,
     NameKey,
-    field_value,
-    format_field_path,
     has_header,
     leaf_fields,
     parse_field_path,
@@ -49,8 +45,6 @@ from .rosmsg import (
 if TYPE_CHECKING:
     from rosbags.highlevel import AnyReader
     from rosbags.interfaces import Connection
-
-__all__ = ["Rosbag1Reader", "Rosbag2Reader", "open_rosbags"]
 
 
 @contextmanager
@@ -92,18 +86,17 @@ def _check_types(reader: AnyReader, source: str) -> None:
     done: set[str] = set()
 
     def visit(msgtype: str, trail: list[tuple[str, str]]) -> None:
-        if msgtype in done or msgtype not in fielddefs:
-            return  # an unknown type: the readers say so when they meet it
-        for name, field in fielddefs[msgtype][1]:
-            kind, detail = cast("tuple[Any, Any]", field)
+        # an unknown type: the readers say so when they meet it
+        fields: Any = () if msgtype in done else fielddefs.get(msgtype, ("", ()))[1]
+        for name, (kind, detail) in fields:
             if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
                 kind, detail = detail[0]  # the element's kind and type
             if kind != Nodetype.NAME:
                 continue
             here = [*trail, (msgtype, name)]
-            held = [k for k, (outer, _) in enumerate(here) if outer == str(detail)]
-            if held:
-                path = " > ".join(f"{outer}.{field}" for outer, field in here[held[0] :])
+            outers = [outer for outer, _ in here]
+            if detail in outers:
+                path = " > ".join(f"{o}.{f}" for o, f in here[outers.index(detail) :])
                 raise DamagedLogError(
                     f"cannot read {source}: its message type {detail} holds itself "
                     f"({quote(path, 200)}), which no message can; its type definitions "
@@ -141,81 +134,66 @@ def raw_messages(
     reader: AnyReader, source: str, connections: Sequence[Connection] = ()
 ) -> Iterator[tuple[Connection, int, bytes]]:
     """The raw messages of an open log (``connections``: only these), each checked."""
-    done = 0
-    for connection, log_ns, raw in guarded(reader.messages(connections), source):
-        done += 1
+    messages = guarded(reader.messages(connections), source)
+    for done, (connection, log_ns, raw) in enumerate(messages, 1):
         # a damaged SQLite row can hold any value: a traceback further on
-        if (
-            not isinstance(log_ns, int)
-            or isinstance(log_ns, bool)
-            or not -(2**63) <= log_ns < 2**63
-        ):
-            raise DamagedLogError(
-                f"cannot read {source}: message {done} (on {connection.topic}) has the time "
-                f"{quote(log_ns)}, not an integer of nanoseconds; the log is damaged"
-            )
-        if not isinstance(raw, bytes | memoryview):
-            raise DamagedLogError(
-                f"cannot read {source}: message {done} (on {connection.topic}) holds "
-                f"{quote(raw)}, not bytes; the log is damaged"
-            )
-        yield connection, log_ns, raw
+        if type(log_ns) is not int or not -(2**63) <= log_ns < 2**63:
+            what = f"has the time {quote(log_ns)}, not an integer of nanoseconds"
+        elif not isinstance(raw, bytes | memoryview):
+            what = f"holds {quote(raw)}, not bytes"
+        else:
+            yield connection, log_ns, raw
+            continue
+        raise DamagedLogError(
+            f"cannot read {source}: message {done} (on {connection.topic}) {what}; the log is "
+            f"damaged"
+        )
 
 
-class Decoder:
-    """Deserialise raw messages of one type, falling back to a distribution's definition."""
-
-    def __init__(
-        self, reader: AnyReader, msgtype: str, ros_distro: str | None, source: str
-    ) -> None:
-        self.msgtype, self.source, self.ros_distro = msgtype, source, ros_distro
-        self._decode: Callable[[bytes], Any] = lambda raw: reader.deserialize(raw, msgtype)
-        self._fell_back = not reader.is2  # ROS 1 bags always carry full definitions
-        #: The type store whose definition decodes the messages.
-        self.typestore = reader.typestore
-
-    def use(self, store: Any) -> None:
-        """Decode with ``store``'s definition (the distribution's), not the stored one."""
-        self.typestore = store
-        self._decode = lambda raw: store.deserialize_cdr(raw, self.msgtype)
-        self._fell_back = True
-
-    def __call__(self, raw: bytes, number: int) -> Any:
+def typestore_of(reader: AnyReader, msgtype: str, raw: bytes | None, distro: str | None) -> Any:
+    """The type store that decodes ``msgtype``: the log's, or the distribution's where the
+    log's definition does not fit the first message ``raw`` (truncated, say)."""
+    store = reader.typestore
+    if raw is None or not reader.is2:  # ROS 1 bags always carry full definitions
+        return store
+    for candidate in (store, typestore_for(distro)):
         try:
-            return self._decode(raw)
+            candidate.deserialize_cdr(raw, msgtype)
         except Exception as exc:
             if not is_damage(exc):
                 raise
-            if not self._fell_back:
-                self._fell_back = True
-                fallback = self._fallback(raw)
-                if fallback is not None:
-                    return fallback
+            continue
+        if candidate is not store:
+            warnings.warn(
+                f"{reader.paths[0]}: the type definition of {msgtype} stored in the log does "
+                f"not match its messages (it is probably truncated); decoded them with the "
+                f"{distro or DEFAULT_DISTRO} definition instead ({arg('ros_distro')})",
+                VibtoolWarning,
+                stacklevel=4,
+            )
+        return candidate
+    return store  # neither fits: decoding says what is wrong
+
+
+def decoder(
+    reader: AnyReader, store: Any, msgtype: str, source: str
+) -> Callable[[bytes, int], Any]:
+    """Deserialise a raw message (its number, for errors) with ``store``'s definition."""
+    deserialize = reader.deserialize if store is reader.typestore else store.deserialize_cdr
+
+    def decode(raw: bytes, number: int) -> Any:
+        try:
+            return deserialize(raw, msgtype)
+        except Exception as exc:
+            if not is_damage(exc):
+                raise
             raise DamagedLogError(
-                f"cannot decode message {number} of type {self.msgtype} in {self.source}: "
+                f"cannot decode message {number} of type {msgtype} in {source}: "
                 f"{library_text(exc)}; the message is damaged, or the type definition the log "
                 f"stores does not fit it"
             ) from exc
 
-    def _fallback(self, raw: bytes) -> Any:
-        store = typestore_for(self.ros_distro)
-        if self.msgtype not in store.fielddefs:
-            return None
-        try:
-            message = store.deserialize_cdr(raw, self.msgtype)
-        except Exception as exc:  # the distribution's definition does not fit either
-            if not is_damage(exc):
-                raise
-            return None
-        warnings.warn(
-            f"{self.source}: the type definition of {self.msgtype} stored in the log does not "
-            f"match its messages (it is probably truncated); decoded them with the "
-            f"{self.ros_distro or DEFAULT_DISTRO} definition instead ({arg('ros_distro')})",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-        self.use(store)
-        return message
+    return decode
 
 
 def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
@@ -233,16 +211,6 @@ def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
     )
 
 
-def _storage_files(reader: AnyReader) -> list[Path]:
-    """The storage files of a ROS 2 bag folder as rosbags found them (none for a file)."""
-    storage = getattr(reader.readers[0], "storage", None)
-    return [Path(str(part.path)) for part in getattr(storage, "storages", ())]
-
-
-def _yields_none(reader: AnyReader, connection: Connection) -> bool:
-    return bool(connection.msgcount) and next(reader.messages([connection]), None) is None
-
-
 class RosbagsLog:
     """A message log read through rosbags; open, its topics and their fields on request."""
 
@@ -253,10 +221,16 @@ class RosbagsLog:
     def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
         with ExitStack() as stack:
             reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
-            files = _storage_files(reader)
+            # the storage files of a ROS 2 bag folder as rosbags found them (none for a file)
+            storage = getattr(reader.readers[0], "storage", None)
+            files = [Path(str(part.path)) for part in getattr(storage, "storages", ())]
             self.notes: tuple[str, ...] = ()
             with mapped(self.source):
-                disagrees = files and any(_yields_none(reader, c) for c in reader.connections)
+                none = (
+                    c.msgcount and next(reader.messages([c]), None) is None
+                    for c in reader.connections
+                )
+                disagrees = files and any(none)
             if disagrees:
                 # rosbags matches metadata.yaml's connections to the storage's, QoS
                 # included, and yields nothing where they differ (rosbag2's own test bags
@@ -277,33 +251,35 @@ class RosbagsLog:
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
     ) -> list[TopicSamples | Exception]:
         """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic = fields[0][0]
+        topic, source = fields[0][0], self.source
         reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
-        out: list[Any] = [None] * len(fields)
-        plans: list[_Plan] = []
+        connections = [c for c in reader.connections if c.topic == topic]
+        first = next(raw_messages(reader, source, connections), None)
+        store = typestore_of(reader, msgtype, first and first[2], request.ros_distro)
+        out: dict[int, Any] = {}
+        paths: dict[int, FieldPath] = {}
         for k, (_topic, text) in enumerate(fields):
             try:
-                path, store, distro = _resolve(reader, topic, msgtype, text, request.ros_distro)
+                paths[k] = _resolve(store, topic, msgtype, text)
             except InputError as exc:
                 out[k] = exc
-                continue
-            stamps = request.time_source != "log" and has_header(msgtype, store)
-            plans.append(_Plan(k, path, store, distro, stamps))
-        got = _fast(reader, topic, msgtype, plans)
-        slow = [p for p in plans if p.k not in got or len(got[p.k][0]) != declared]
-        for distro in (False, True):  # one decoding pass per type store
-            group = [p for p in slow if p.distro == distro]
-            if group:
-                got.update(_slow(reader, topic, msgtype, group, request, self.source))
+        if not paths:
+            return [out[k] for k in range(len(fields))]
+        stamps = request.time_source != "log" and has_header(msgtype, store)
+        got = _fast(reader, topic, msgtype, paths, store)
+        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
+        if slow:  # one pass, each message deserialised
+            decode = decoder(reader, store, msgtype, source)
+            raw = raw_messages(reader, source, connections)
+            messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
+            progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
+            got |= gather(messages, slow, stamps, source, progress)
         notes = self.notes + types_note(reader, request.ros_distro)
-        for plan in plans:
-            samples = got[plan.k]
-            out[plan.k] = (
-                samples
-                if isinstance(samples, Exception)
-                else TopicSamples(samples, msgtype, plan.stamps, declared, notes)
-            )
-        return out
+        for k, samples in got.items():
+            if k not in out:
+                ok = not isinstance(samples, Exception)
+                out[k] = TopicSamples(samples, msgtype, stamps, declared, notes) if ok else samples
+        return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``) and the numeric fields of its first message."""
@@ -346,125 +322,54 @@ class RosbagsLog:
 def _fields(
     reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
 ) -> tuple[FieldInfo, ...]:
-    decoder = Decoder(reader, msgtype, ros_distro, source)
+    store = typestore_of(reader, msgtype, raw, ros_distro)
     message = None
     if raw is not None:
         try:
-            message = decoder(raw, 1)
+            message = decoder(reader, store, msgtype, source)(raw, 1)
         except InputError:
             message = None  # listed from the type alone; reading it will say what is wrong
     try:
-        # The decoder's store: the distribution's when the stored definition was truncated.
-        leaves = [leaf for leaf in leaf_fields(msgtype, decoder.typestore) if leaf.numeric]
+        leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
     except InputError:
         return ()
     return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
 
 
-@dataclass(frozen=True)
-class _Plan:
-    """One field to collect: its place among the fields asked for, and how to read it."""
-
-    k: int
-    path: FieldPath
-    store: Any
-    distro: bool  # the field is in the distribution's definition, not the stored one
-    stamps: bool
-
-
-def _resolve(
-    reader: AnyReader, topic: str, msgtype: str, text: str, ros_distro: str | None
-) -> tuple[FieldPath, Any, bool]:
-    """The parsed path, the type store that has it, and whether that is the distribution's."""
-    store = reader.typestore
-    leaves = leaf_fields(msgtype, store)
+def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
+    """The parsed path of ``text``, checked to name a number of ``msgtype``."""
     if text == "":
+        leaves = leaf_fields(msgtype, store)
         numeric = [leaf.path for leaf in leaves if leaf.numeric and leaf.count is None]
         text = single_numeric_field(numeric, topic, msgtype)
     path = parse_field_path(text)
-    try:
-        resolve_path(msgtype, path, store, topic=topic)
-    except InputError:
-        # A truncated stored definition lacks fields the distribution's has.
-        fallback = typestore_for(ros_distro)
-        if msgtype not in fallback.fielddefs or leaf_fields(msgtype, fallback) == leaves:
-            raise
-        resolve_path(msgtype, path, fallback, topic=topic)
-        warnings.warn(
-            f"{reader.paths[0]}: the type definition of {msgtype} stored in the log has no "
-            f"{text!r} (it is probably truncated); using the {ros_distro or DEFAULT_DISTRO} "
-            f"definition instead ({arg('ros_distro')})",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-        return path, fallback, True
-    return path, store, False
+    resolve_path(msgtype, path, store, topic=topic)
+    return path
 
 
-def _fast(reader: AnyReader, topic: str, msgtype: str, plans: list[_Plan]) -> dict[int, Any]:
+def _fast(
+    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
+) -> dict[int, Any]:
     """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (of ROS 2 storage)."""
     storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
     files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
+    plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
+    steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
+    parts = [fast_fields(file, topic, msgtype, steps, store) for file in files] if steps else []
     out: dict[int, Any] = {}
-    plain = [p for p in plans if not any(isinstance(step, NameKey) for step in p.path)]
-    for store in {id(p.store): p.store for p in plain}.values():
-        group = [p for p in plain if p.store is store]
-        paths = [tuple(step for step in p.path if isinstance(step, str | int)) for p in group]
-        parts = [fast_fields(file, topic, msgtype, paths, store) for file in files]
-        for j, plan in enumerate(group):
-            got = [g for part in parts if (g := part[j]) is not None]
-            if not got or len(got) < len(parts):
-                continue
-            log_ns = np.concatenate([g.log_ns for g in got])
-            header_ns = np.concatenate(
-                [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
-            )
-            values = np.concatenate([g.values for g in got])
-            # split bags: files in the order listed, messages merged by log time as rosbags does
-            order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
-            out[plan.k] = (log_ns[order], header_ns[order], values[order])
+    for j, k in enumerate(plain):
+        got = [g for part in parts if (g := part[j]) is not None]
+        if not got or len(got) < len(parts):
+            continue
+        log_ns = np.concatenate([g.log_ns for g in got])
+        header_ns = np.concatenate(
+            [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
+        )
+        values = np.concatenate([g.values for g in got])
+        # split bags: files in the order listed, messages merged by log time as rosbags does
+        order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
+        out[k] = (log_ns[order], header_ns[order], values[order])
     return out
-
-
-def _slow(
-    reader: AnyReader,
-    topic: str,
-    msgtype: str,
-    plans: list[_Plan],
-    request: SignalRequest,
-    source: str,
-) -> dict[int, Any]:
-    """One pass over the topic's messages: deserialise each and keep the fields."""
-    connections = [c for c in reader.connections if c.topic == topic]
-    decode = Decoder(reader, msgtype, request.ros_distro, source)
-    if plans[0].distro:  # the stored definition lacks the field asked for
-        decode.use(typestore_for(request.ros_distro))
-    stamps = plans[0].stamps
-    samples: dict[int, Samples] = {p.k: Samples() for p in plans}
-    out: dict[int, Any] = {}
-    done = 0
-    try:
-        with Progress(f"reading {topic}", sum(c.msgcount for c in connections)) as progress:
-            for _conn, log_ns, raw in raw_messages(reader, source, connections):
-                done += 1
-                message = decode(raw, done)
-                stamp = (header_stamp_ns(message) or 0) if stamps else 0
-                for plan in plans:
-                    if plan.k not in out:
-                        try:
-                            value = float(field_value(message, plan.path))
-                        except LookupError as exc:
-                            out[plan.k] = InputError(
-                                f"{source}: message {done} has no usable {format_field_path(plan.path)}: {exc}"
-                            )
-                            continue
-                        samples[plan.k].add(log_ns, value, stamp)
-                if len(out) == len(plans):
-                    break
-                progress.update()
-    except (InputError, DataError) as exc:
-        out.update({p.k: exc for p in plans if p.k not in out})
-    return {p.k: out[p.k] if p.k in out else samples[p.k].arrays() for p in plans}
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
