@@ -62,19 +62,17 @@ class ParquetReader(TableReader):
         import pyarrow.parquet as pq
 
         name = source_name(source)
-        data = source if isinstance(source, Path) else io.BytesIO(source.read())
         try:
-            _check_ends(data, name)
             # ParquetFile, not read_table: the same table without importing pyarrow.dataset
-            parquet = pq.ParquetFile(str(data) if isinstance(data, Path) else data)
+            parquet = pq.ParquetFile(
+                str(source) if isinstance(source, Path) else io.BytesIO(source.read())
+            )
             _check_room(parquet.metadata, name)
-            table = _text_columns(_without_long_text(parquet.read(), name))
+            table = _text_columns(parquet.read(), name)
             frame = _to_pandas(table, name)
         except (pa.ArrowException, OSError) as exc:
-            text = f"{name} is not a readable Parquet file: {exc}"
+            text = f"{name} is not a readable Parquet file (truncated or damaged): {exc}"
             raise self._damaged(source, text) from exc
-        except DamagedLogError as exc:
-            raise self._damaged(source, exc.args[0]) from exc
         # pandas stores a named index (often the time) in metadata; to_pandas hides
         # it from the columns, where column selection needs it.
         if frame.index.name is not None or frame.index.nlevels > 1:
@@ -108,14 +106,12 @@ class ParquetReader(TableReader):
 
 
 def _plain_signal(path: Path, request: SignalRequest) -> Signal | None:
-    """The signal of a file whose time and signal columns are floats, all finite, read
-    alone; None where the whole table must decide (or say what is wrong, in its order)."""
+    """The signal of finite float columns read alone; None where the table must decide."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     name = source_name(path)
     try:
-        _check_ends(path, name)
         parquet = pq.ParquetFile(str(path))
         _check_room(parquet.metadata, name)
         schema = parquet.schema_arrow
@@ -123,67 +119,46 @@ def _plain_signal(path: Path, request: SignalRequest) -> Signal | None:
         # pandas' own layout of the columns, as written: anything else is the table's to
         # warn about (see _to_pandas)
         pandas = json.loads((schema.metadata or {}).get(b"pandas", b"{}"))
-        index = pandas.get("index_columns", [])
         layout = [c.get("name") if isinstance(c, dict) else c for c in pandas.get("columns", [])]
-        table_decides = not all(isinstance(i, dict) for i in index)
-        table_decides |= not all(c is None or c in names for c in layout)
-        texts = [pa.types.is_string, pa.types.is_large_string, pa.types.is_binary]
-        texts += [pa.types.is_large_binary, pa.types.is_fixed_size_binary]
-        has_text = any(is_text(f.type) for f in schema for is_text in texts)
-        if table_decides or has_text or len(set(names)) != len(names):
+        if not all(isinstance(i, dict) for i in pandas.get("index_columns", [])):
+            return None
+        if not all(c is None or c in names for c in layout) or len(set(names)) != len(names):
+            return None
+        if any(_is_text(field.type) for field in schema):  # the table may leave it out
             return None
         signal, time = header_columns(names, request, source=name, naming=LOG_NAMING)
         others = [n for n in names if n != time]
         signal = signal or (others[0] if len(others) == 1 else None)
         used = [n for n in (time, signal) if n is not None]
-        floats: dict[object, np.dtype] = {
-            pa.float32(): np.dtype(np.float32),
-            pa.float64(): np.dtype(np.float64),
-        }
-        if signal is None or not all(schema.field(n).type in floats for n in used):
+        floats = {pa.float32(): np.float32, pa.float64(): np.float64}
+        if signal is None or any(schema.field(n).type not in floats for n in used):
             return None
         table = parquet.read(columns=used)
-        read = [_floats(table.column(n), floats[schema.field(n).type]) for n in used]
-        arrays = [a for a in read if a is not None and a.size and np.isfinite(a).all()]
-        if len(arrays) != len(used):
-            return None
+        arrays = []
+        for column in map(table.column, used):  # from the buffers: to_numpy imports pandas
+            dtype = floats[column.type]
+            width = column.type.byte_width
+            parts = [
+                np.frombuffer(c.buffers()[1], dtype, len(c), c.offset * width)
+                for c in column.chunks
+            ]
+            array = np.concatenate(parts or [np.empty(0, dtype)]).astype(np.float64)
+            if column.null_count or not array.size or not np.isfinite(array).all():
+                return None
+            arrays.append(array)
         times = arrays[0] if time is not None else None
         return signal_from_plain(names, times, arrays[-1], request, source=name, naming=LOG_NAMING)
-    except (pa.ArrowException, OSError, InputError, DamagedLogError, *_METADATA_ERRORS):
+    except (pa.ArrowException, OSError, InputError, *_METADATA_ERRORS):
         return None
 
 
-def _floats(column: pa.ChunkedArray, dtype: np.dtype) -> np.ndarray | None:
-    """A float column without nulls as float64, from its buffers: pyarrow's ``to_numpy``
-    imports pandas."""
-    if column.null_count:
-        return None
-    parts = [
-        np.frombuffer(
-            c.buffers()[1], dtype=dtype, count=len(c), offset=c.offset * c.type.byte_width
-        )
-        for c in column.chunks
-    ]
-    return np.concatenate(parts or [np.empty(0, dtype)]).astype(np.float64, copy=False)
+def _is_text(type_: pa.DataType) -> bool:
+    import pyarrow as pa
 
-
-def _check_ends(data: Path | BinaryIO, name: str) -> None:
-    """Refuse a file that does not end with ``PAR1``: pyarrow's error does not say it is cut."""
-    handle = data.open("rb") if isinstance(data, Path) else data
-    try:
-        size = handle.seek(0, io.SEEK_END)
-        handle.seek(max(size - len(MAGIC), 0))
-        tail = handle.read()
-        handle.seek(0)
-    finally:
-        if handle is not data:
-            handle.close()
-    if size < 12 or tail != MAGIC:  # the magic, a 4-byte footer length, the magic
-        raise DamagedLogError(
-            f"{name} is not a readable Parquet file: it is {size} bytes and does not end with "
-            f"{MAGIC.decode()} as every Parquet file does, so it is truncated (a copy or a write "
-            f"cut off) or another format"
-        )
+    kinds = (pa.types.is_string, pa.types.is_large_string, pa.types.is_binary)
+    return any(
+        kind(type_) for kind in (*kinds, pa.types.is_large_binary, pa.types.is_fixed_size_binary)
+    )
 
 
 def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
@@ -202,47 +177,27 @@ def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
         )
 
 
-def _without_long_text(table: pa.Table, name: str) -> pa.Table:
-    """``table`` without its text and binary columns whose cells are longer than a log's
-    may be (images, blobs), with a warning: no number is that long, and a few kilobytes
-    of Parquet can hold gigabytes of such text for pandas to copy."""
+def _text_columns(table: pa.Table, name: str) -> pa.Table:
+    """Binary columns as text (writers that do not mark strings UTF-8 store them so, and pandas
+    would fail on bytes that are not UTF-8); text columns whose cells are longer than a log's
+    may be (images, blobs) left out with a warning: a few kilobytes of Parquet can hold
+    gigabytes of such text for pandas to copy."""
     import pyarrow as pa
     import pyarrow.compute as pc
 
-    texts = [pa.types.is_string, pa.types.is_large_string]
-    texts += [pa.types.is_binary, pa.types.is_large_binary]
     left: list[str] = []
     for i in reversed(range(table.num_columns)):
-        field = table.schema.field(i)
-        longest = None
+        field, column = table.schema.field(i), table.column(i)
+        if not _is_text(field.type):
+            continue
         if pa.types.is_fixed_size_binary(field.type):
             longest = field.type.byte_width if len(table) else None
-        elif any(test(field.type) for test in texts):
-            longest = pc.max(pc.binary_length(table.column(i))).as_py()
+        else:
+            longest = pc.max(pc.binary_length(column)).as_py()
         if longest is not None and longest > MAX_CELL_BYTES:
             left.append(f"{quote(field.name)} ({longest} bytes)")
             table = table.remove_column(i)
-    if left:
-        more = f" and {len(left) - 3} more" if len(left) > 3 else ""
-        warnings.warn(
-            f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}{more}, whose cells "
-            f"are longer than the {MAX_CELL_BYTES} bytes a log's cell may hold: no number is "
-            f"that long",
-            VibtoolWarning,
-            stacklevel=4,
-        )
-    return table
-
-
-def _text_columns(table: pa.Table) -> pa.Table:
-    """Binary columns as text: writers that do not mark strings UTF-8 store them so, and
-    pandas would decode their bytes later, failing on any that are not UTF-8."""
-    import pyarrow as pa
-
-    binary = (pa.types.is_binary, pa.types.is_large_binary, pa.types.is_fixed_size_binary)
-    for i, field in enumerate(table.schema):
-        if any(test(field.type) for test in binary):
-            column = table.column(i)
+        elif not pa.types.is_string(field.type) and not pa.types.is_large_string(field.type):
             if pa.types.is_fixed_size_binary(field.type):
                 column = column.cast(pa.binary())
             try:  # valid UTF-8, as nearly always: checked and cast in one pass
@@ -253,6 +208,15 @@ def _text_columns(table: pa.Table) -> pa.Table:
                     [None if b is None else b.decode("utf-8", "replace") for b in cells]
                 )
             table = table.set_column(i, field.name, text)
+    if left:
+        more = f" and {len(left) - 3} more" if len(left) > 3 else ""
+        warnings.warn(
+            f"{name}: left out the column(s) {', '.join(reversed(left[-3:]))}{more}, whose cells "
+            f"are longer than the {MAX_CELL_BYTES} bytes a log's cell may hold: no number is "
+            f"that long",
+            VibtoolWarning,
+            stacklevel=4,
+        )
     return table
 
 
