@@ -27,12 +27,18 @@ from vibtool.readers.inventory import (
     format_inventory,
     inventory,
 )
+from vibtool.readers.tabular import text as text_module
 from vibtool.readers.tabular.csv import CsvReader
 from vibtool.readers.tabular.dialects import LOG_NAMING
 from vibtool.readers.tabular.parquet import ParquetReader
-from vibtool.readers.tabular.text import detect_delimiter
 from vibtool.series.request import SignalRequest
 from vibtool.series.whole import signal_from_frame
+
+
+def detect_delimiter(text: str) -> str | None:
+    """The delimiter read from the header of ``text`` and the lines after it."""
+    _, header, after = text_module.head(text)
+    return text_module.read_dialect(header, after).delimiter
 
 
 def real(name: str) -> Path:

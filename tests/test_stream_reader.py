@@ -28,10 +28,16 @@ from vibtool.errors import DataError, InputError, VibtoolError
 from vibtool.readers import read_signal
 from vibtool.readers.tabular import text as line_input
 from vibtool.readers.tabular.csv import WARMUP_ROWS, CsvStream
-from vibtool.readers.tabular.text import detect_delimiter, read_dialect
+from vibtool.readers.tabular.text import head, read_dialect
 from vibtool.series.request import SignalRequest
 
 ROWS = re.compile(r"\brow (\d+)")
+
+
+def detect_delimiter(text: str) -> str | None:
+    """The delimiter read from the header of ``text`` and the lines after it."""
+    _, header, after = head(text)
+    return read_dialect(header, after).delimiter
 
 
 # --------------------------------------------------------------------------- helpers

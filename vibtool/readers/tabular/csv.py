@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
-from ...errors import DataError, InputError, VibtoolError, arg
+from ...errors import DataError, InputError, VibtoolError
 from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
@@ -51,13 +51,6 @@ from .text import (
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = [
-    "PLAIN_BYTES",
-    "WARMUP_ROWS",
-    "CsvReader",
-    "CsvStream",
-]
-
 #: The largest log (bytes) read without a table when its used cells are plain numbers
 #: (any size: the rows are parsed once either way; tests set it below 0 to force the table).
 PLAIN_BYTES = 1 << 62
@@ -89,22 +82,18 @@ _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 def parse_columns(
     text: str, dialect: Dialect, *, source: str, first_row: int = 1
 ) -> list[list[str]]:
-    """The cells of complete data lines, column by column (blank lines are no rows; short
-    rows padded with blank cells); raises :class:`InputError` if a row (counted from
-    ``first_row``) has more fields than the header, a quoted cell runs past its line end, or
-    a cell is longer than :data:`~vibtool.readers.tabular.text.MAX_CELL_BYTES`."""
+    """The cells of complete data lines, column by column (blank lines are no rows; short rows
+    padded with blank cells); raises :class:`InputError` if a row (counted from ``first_row``)
+    has more fields than the header, a quote not closed, or a cell past ``MAX_CELL_BYTES``."""
     check_cells(text, dialect.delimiter, source=source, first_row=first_row)
     width, d = len(dialect.names), dialect.delimiter
-    if "\r" in text:
-        text = text.replace("\r\n", "\n")  # (a lone "\r" was made a line end)
     text = text if text.endswith("\n") else text + "\n"
     if text.startswith(("\n", " ", "\t")) or any(m in text for m in ("\n\n", "\n ", "\n\t")):
         text = _BLANK_LINES.sub("", text)  # (only then: a regex over every line costs)
     if d is not None and '"' not in text:
         # Every line with the header's fields: one split of the whole block, no list a row.
         flat = text.replace("\n", d).split(d)
-        lines = text.count("\n")
-        if len(flat) == lines * width + 1 and _each_line_has(text, d, width - 1):
+        if len(flat) == text.count("\n") * width + 1 and _each_line_has(text, d, width - 1):
             return [flat[j : len(flat) - 1 : width] for j in range(width)]
     rows = []
     for k, line in enumerate(text.split("\n")[:-1]):
@@ -120,7 +109,7 @@ def parse_columns(
             raise _not_delimited(
                 source, f"row {first_row + k} has {len(row)} fields, the header has {width}"
             )
-        rows.append(row + [""] * (width - len(row)) if len(row) < width else row)
+        rows.append(row + [""] * (width - len(row)))
     return [list(c) for c in zip(*rows, strict=True)] if rows else [[] for _ in range(width)]
 
 
@@ -137,9 +126,8 @@ def _not_delimited(source: str, why: str) -> InputError:
 
 
 def typed(cells: Sequence[str], *, decimal_comma: bool) -> Any:
-    """One column's cells as numbers or text (see the module): an int64, uint64 or float64
-    array; ``(dtype, ints, missing)`` for nullable integers (``"Int64"``, ``"UInt64"``); or a
-    list of stripped text, None where missing."""
+    """One column's cells: an int64, uint64 or float64 array; ``(dtype, ints, missing)`` for
+    nullable integers (``"Int64"``, ``"UInt64"``); or stripped text, None where missing."""
     joined = "".join(cells)
     if len(joined) < 1 << 26 and _PLAIN.fullmatch(joined) and "" not in cells:
         try:
@@ -179,13 +167,24 @@ def typed(cells: Sequence[str], *, decimal_comma: bool) -> Any:
     return np.array([np.nan if w is None else float(w) for w in words], dtype=np.float64)
 
 
-def _frame(names: Sequence[str], columns: Sequence[Any]) -> pd.DataFrame:
-    """A table of :func:`typed` columns, in file order."""
+def table(
+    cells: list[list[str]],
+    dialect: Dialect,
+    *,
+    columns: Sequence[str] | None = None,
+    drop_empty: bool = True,
+) -> pd.DataFrame:
+    """A table of ``cells`` with the dialect's names, in file order; only ``columns`` typed."""
     import pandas as pd
 
+    names = list(dialect.names)
+    wanted = set(names if columns is None else columns)
     data: dict[str, Any] = {}
-    for name, column in zip(names, columns, strict=True):
-        if isinstance(column, tuple):
+    for name, column in zip(names, cells, strict=True):
+        column = typed(column, decimal_comma=dialect.decimal_comma) if name in wanted else column
+        if not cells[0]:  # as typed columns would be: float64
+            data[name] = np.array([], dtype=np.float64)
+        elif isinstance(column, tuple):
             kind, ints, missing = column
             data[name] = pd.array(ints, dtype=kind)
             data[name][missing] = pd.NA
@@ -193,34 +192,7 @@ def _frame(names: Sequence[str], columns: Sequence[Any]) -> pd.DataFrame:
             data[name] = pd.Series(column, dtype=object)
         else:
             data[name] = column
-    if not data:
-        return pd.DataFrame()
-    return pd.DataFrame(data, columns=list(names))
-
-
-def table(
-    text: str,
-    dialect: Dialect,
-    *,
-    source: str,
-    first_row: int = 1,
-    columns: Sequence[str] | None = None,
-    drop_empty: bool = True,
-    cells: list[list[str]] | None = None,
-) -> pd.DataFrame:
-    """Data lines (or their ``cells``, parsed) as a table with :attr:`~Dialect.names`."""
-    if cells is None:
-        cells = parse_columns(text, dialect, source=source, first_row=first_row)
-    names = list(dialect.names)
-    if not cells or not cells[0]:  # as typed columns would be: float64
-        frame = _frame(names, [np.array([], dtype=np.float64)] * len(names))
-    else:
-        wanted = set(names if columns is None else columns)
-        typed_cells = [
-            typed(c, decimal_comma=dialect.decimal_comma) if n in wanted else list(c)
-            for n, c in zip(names, cells, strict=True)
-        ]
-        frame = _frame(names, typed_cells)
+    frame = pd.DataFrame(data, columns=names) if data else pd.DataFrame()
     if drop_empty:
         empty = [n for n in names if _UNNAMED.match(n) and frame[n].isna().all()]
         frame = frame.drop(columns=empty)
@@ -235,69 +207,72 @@ def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
     if found is None:
         raise no_header_error(source, comments=True)
     offset, header, after = found
-    dialect = read_dialect(header, after).check(source, header)
-    return dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
+    dialect = read_dialect(header, after, source=source)
+    data = text[offset:] if dialect.headerless else text[offset + len(header) :]
+    return dialect, data
 
 
-def _plain_numbers(
-    cells: list[list[str]],
-    dialect: Dialect,
-    request: SignalRequest,
-    columns: tuple[str | None, str | None],
-) -> tuple[bool | None, np.ndarray | None, np.ndarray]:
-    """``(decided, times, values)`` of rows whose used cells are all finite numbers."""
-    signal, time = columns
-    others = [n for n in dialect.names if n != time]
+def finite_columns(
+    cells: list[list[str]], dialect: Dialect, names: Sequence[str]
+) -> list[np.ndarray] | None:
+    """The columns ``names`` of ``cells`` as float64, or None unless all are finite numbers."""
+    out = []
+    for name in names:
+        column = typed(cells[dialect.names.index(name)], decimal_comma=dialect.decimal_comma)
+        if not isinstance(column, np.ndarray) or column.dtype == np.uint64 or not column.size:
+            return None
+        out.append(column.astype(np.float64))
+        if not np.isfinite(out[-1]).all():
+            return None
+    return out
+
+
+def _plain(
+    cells: list[list[str]], dialect: Dialect, request: SignalRequest, *, source: str
+) -> tuple[bool, np.ndarray | None, np.ndarray] | None:
+    """``(decided, times, values)`` of rows whose used cells are all finite numbers (None
+    otherwise, or for a column without a name, which the table may drop): ``decided`` False
+    while the table must decide the time unit. ``request`` is the one after the preamble."""
+    names = list(dialect.names)
+    if any(_UNNAMED.match(n) for n in names):
+        return None
+    try:
+        signal, time = header_columns(names, request, source=source, naming=LOG_NAMING)
+    except InputError:
+        return None  # the table says what is wrong, in its order
+    others = [n for n in names if n != time]
     signal = signal or (others[0] if len(others) == 1 else None)
     if signal is None or (time is not None and request.time_unit == "datetime"):
-        raise ValueError("the table decides")
-    numbers = []
-    for name in (time, signal):
-        if name is not None:
-            j = dialect.names.index(name)
-            column = typed(cells[j], decimal_comma=dialect.decimal_comma)
-            if not isinstance(column, np.ndarray) or column.dtype == np.uint64:
-                raise ValueError("not numbers")
-            column = column.astype(np.float64)
-            if not column.size or not np.isfinite(column).all():
-                raise ValueError("not finite numbers")
-            numbers.append(column)
-    times = numbers[0] if time is not None else None
-    if times is None:
-        return True, None, numbers[-1]
-    unit = request.time_unit
+        return None
+    found = finite_columns(cells, dialect, [n for n in (time, signal) if n is not None])
+    if found is None:
+        return None
+    if time is None:
+        return True, None, found[-1]
+    times, unit = found[0], request.time_unit
     if unit == "auto":
         unit = LOG_NAMING.unit_from_name(str(time)) or ""
         if not unit and np.all(times == np.round(times)):
-            return False, times, numbers[-1]  # (whole numbers: seconds or ns?)
+            return False, times, found[-1]  # (whole numbers: seconds or ns?)
     top = float(np.max(np.abs(times)))
     fits = unit not in _DIVISORS or (
         top < EXACT_FLOAT_INTS and top / _DIVISORS[unit] <= EPOCH_RANGE_S
     )
-    return fits, times, numbers[-1]
+    return fits, times, found[-1]
 
 
 def plain_signal(
     dialect: Dialect, cells: list[list[str]], request: SignalRequest, *, source: str
 ) -> Signal | None:
-    """The signal the table of ``cells`` gives, read without pandas; None when the table must
-    decide (see :func:`_plain_numbers`, and a column without a name, which the table may
-    drop). ``request`` is the one after the header's preamble."""
-    names = list(dialect.names)
-    if any(_UNNAMED.match(n) for n in names):
+    """The signal of ``cells`` read without pandas; None when the table must decide."""
+    plain = _plain(cells, dialect, request, source=source)
+    if plain is None or not plain[0]:
         return None
+    names, (_, times, values) = list(dialect.names), plain
     try:
-        columns = header_columns(names, request, source=source, naming=LOG_NAMING)
-        decided, times, values = _plain_numbers(cells, dialect, request, columns)
-        if not decided:
-            return None
         return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
     except (ValueError, InputError):
-        return None  # the table decides, or says what is wrong in its order
-
-
-def _with_notes(signal: Signal, notes: list[str]) -> Signal:
-    return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+        return None  # the table says what is wrong, in its order
 
 
 class CsvReader(TableReader):
@@ -326,7 +301,7 @@ class CsvReader(TableReader):
         only comments, or a row cannot be read (:func:`parse_columns`)."""
         name = source_name(source)
         dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
-        return table(data, dialect, source=name)
+        return table(parse_columns(data, dialect, source=name), dialect)
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the signal ``request`` asks for, with the time unit a header preamble implies."""
@@ -351,29 +326,19 @@ class CsvReader(TableReader):
         frame: list[pd.DataFrame] = []  # the table, made once, for the signals it decides
 
         def read(request: SignalRequest) -> Signal:
-            signal = self._plain(dialect, cells, request, name) if len(raw) <= PLAIN_BYTES else None
-            if signal is not None:
-                return signal
-            if not frame:
-                frame.append(table(data, dialect, source=name, cells=cells))
             request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-            signal = signal_from_frame(frame[0], request, source=name, naming=LOG_NAMING)
-            return _with_notes(signal, notes)
+            signal = (
+                plain_signal(dialect, cells, request, source=name)
+                if len(raw) <= PLAIN_BYTES
+                else None
+            )
+            if signal is None:
+                if not frame:
+                    frame.append(table(cells, dialect))
+                signal = signal_from_frame(frame[0], request, source=name, naming=LOG_NAMING)
+            return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
         return [attempt(partial(read, r), opening) for r in requests]
-
-    @staticmethod
-    def _plain(
-        dialect: Dialect, cells: list[list[str]], request: SignalRequest, source: str
-    ) -> Signal | None:
-        try:
-            request, notes = preamble_request(
-                dialect.names, dialect.preamble, request, source=source
-            )
-        except VibtoolError:
-            return None  # the table's errors come first
-        signal = plain_signal(dialect, cells, request, source=source)
-        return None if signal is None else _with_notes(signal, notes)
 
     def inventory(
         self,
@@ -386,7 +351,7 @@ class CsvReader(TableReader):
         """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
         name = source_name(source)
         dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
-        frame = table(data, dialect, source=name)
+        frame = table(parse_columns(data, dialect, source=name), dialect)
         try:
             request, notes = preamble_request(
                 dialect.names, dialect.preamble, SignalRequest(), source=name
@@ -412,14 +377,13 @@ class CsvStream(LineInput):
         super().__init__(raw, source=source)
         self._fast = False  # later blocks of finite numbers skip the table's checks
         self.dialect = self._read_header()
-        self.names = list(self.dialect.names)
         request, self._preamble_notes = preamble_request(
             self.dialect.names, self.dialect.preamble, request, source=source
         )
         self._request = request
         self._builder = SampleBuilder(request, source=source, naming=LOG_NAMING)
         self._signal, self._time = header_columns(
-            self.names, request, source=source, naming=LOG_NAMING
+            list(self.dialect.names), request, source=source, naming=LOG_NAMING
         )
 
     @property
@@ -441,13 +405,6 @@ class CsvStream(LineInput):
     def notes(self) -> list[str]:
         """How the data were read, as the whole file's reading says it."""
         return [*self._preamble_notes, *self._builder.notes]
-
-    def _check_start(self, head: bytes) -> None:
-        if head.startswith(b"PAR1"):
-            raise InputError(
-                f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
-                f"{arg('stream', True)}"
-            )
 
     def _read_header(self) -> Dialect:
         """Skip blank and comment lines; read the header and the lines the delimiter needs."""
@@ -473,12 +430,11 @@ class CsvStream(LineInput):
         if needs_lines(header):
             while not self._eof and len(self._buf) < WARMUP_BYTES:
                 lines = self._buf[size:].split(b"\n")[:-1]
-                if sum(1 for line in lines if line.strip(b" \t\r")) >= SNIFF_LINES:
+                if sum(1 for line in lines if line.strip(b" \t")) >= SNIFF_LINES:
                     break
                 self._fill()
         after = decode(self._buf[size:]).split("\n")[:-1]
-        dialect = read_dialect(header, [f"{line}\n" for line in after])
-        dialect.check(self.source, header)
+        dialect = read_dialect(header, [f"{line}\n" for line in after], source=self.source)
         if not dialect.headerless:
             self._buf = self._buf[size:]
         return dialect
@@ -487,78 +443,59 @@ class CsvStream(LineInput):
         """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty); raise as the
         whole file's reading would for the same rows, when the stream reaches them."""
         pos = rows = 0
-        undecided = True  # False once the first rows cannot decide early
+        trying = True  # False once the first rows cannot decide early
         while True:
             grew = False
             while rows < WARMUP_ROWS and pos < WARMUP_BYTES:
                 end = self._buf.find(b"\n", pos)
                 if end < 0:
                     break
-                rows += bool(self._buf[pos:end].strip(b" \t\r\n"))
+                rows += bool(self._buf[pos:end].strip(b" \t"))
                 pos, grew = end + 1, True
             if rows >= WARMUP_ROWS or pos >= WARMUP_BYTES or self._eof:
                 break
-            if grew and rows and undecided:
-                decided = self._plain(self._buf[:pos])[0]
-                if decided:
+            if grew and rows and trying:
+                plain = self._plain(self._buf[:pos])
+                if plain is not None and plain[0]:
                     break
-                undecided = decided is not None  # not plain numbers stays so
+                trying = plain is not None  # not plain numbers stays so
             self._fill()
         block, self._buf = self._buf[:pos], self._buf[pos:]
         if not rows:
             raise DataError(f"{self.source} has a header but no data rows")
         yield self._first(block)
-        while True:
-            block = self._take_lines()
-            if block:
-                yield self._next(block)
-            if self._eof and not self._buf:
-                break
-            self._fill()
+        for block in self.blocks():
+            yield self._next(block)
         self._builder.check_length()
 
-    def _plain(self, block: bytes) -> tuple[bool | None, np.ndarray | None, np.ndarray | None]:
-        """:func:`_plain_numbers` of the first rows; ``decided`` None if they are not plain."""
-        if any(_UNNAMED.match(n) for n in self.names):
-            return None, None, None
+    def _plain(self, block: bytes) -> tuple[bool, np.ndarray | None, np.ndarray] | None:
         try:
             cells = parse_columns(decode(block), self.dialect, source=self.source)
-            columns = (self._signal, self._time)
-            return _plain_numbers(cells, self.dialect, self._request, columns)
-        except (ValueError, InputError):
-            return None, None, None  # (a row the table refuses: it says so)
+        except InputError:
+            return None  # (a row the table refuses: it says so)
+        return _plain(cells, self.dialect, self._request, source=self.source)
 
     def _first(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
         """The first rows: they decide columns and unit, as the whole file would on them."""
         b = self._builder
-        decided, times, values = self._plain(block)
-        if decided and values is not None:
-            b.start_numbers(self.names, times)
-            s = b.add_numbers(times, values)
+        plain = self._plain(block)
+        if plain is not None and plain[0]:
+            b.start_numbers(list(self.dialect.names), plain[1])
+            s = b.add_numbers(plain[1], plain[2])
         else:
-            s = b.add_frame(table(decode(block), self.dialect, source=self.source))
-        if b.unit in ("s", "ms", "us", "ns") or b.time_name is None:
-            self._fast = True
+            cells = parse_columns(decode(block), self.dialect, source=self.source)
+            s = b.add_frame(table(cells, self.dialect))
+        self._fast = b.unit in ("s", "ms", "us", "ns") or b.time_name is None
         return s.t, s.y
 
     def _next(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
         b = self._builder
-        text = decode(block)
-        cells = parse_columns(text, self.dialect, source=self.source, first_row=b.rows + 1)
+        cells = parse_columns(decode(block), self.dialect, source=self.source, first_row=b.rows + 1)
         used = [n for n in (b.time_name, b.signal_name) if n is not None]
-        if self._fast and cells and cells[0]:
-            at = [self.dialect.names.index(n) for n in used]
-            comma = self.dialect.decimal_comma
-            numbers = [typed(cells[j], decimal_comma=comma) for j in at]
-            if all(isinstance(c, np.ndarray) and c.dtype.kind in "if" for c in numbers):
-                numbers = [c.astype(np.float64) for c in numbers]
-                t = numbers[0] if b.time_name is not None else None
-                exact = t is None or b.unit == "s" or np.max(np.abs(t)) < EXACT_FLOAT_INTS
-                if exact and all(np.isfinite(c).all() for c in numbers):
-                    s = b.add_numbers(t, numbers[-1])
-                    return s.t, s.y
-        frame = table(
-            text, self.dialect, source=self.source, columns=used, drop_empty=False, cells=cells
-        )
-        s = b.add_frame(frame)
+        found = finite_columns(cells, self.dialect, used) if self._fast else None
+        t = None if found is None or b.time_name is None else found[0]
+        if found and (t is None or b.unit == "s" or np.max(np.abs(t)) < EXACT_FLOAT_INTS):
+            s = b.add_numbers(t, found[-1])
+        else:
+            s = b.add_frame(table(cells, self.dialect, columns=used, drop_empty=False))
         return s.t, s.y

@@ -173,7 +173,6 @@ class Ros2CsvParser:
         values: list[float] = []
         error = None
         for line in text.split("\n"):
-            line = line.rstrip("\r")
             if not line.strip(" \t"):
                 continue
             self.rows += 1
@@ -268,18 +267,13 @@ class Ros2CsvStream(LineInput):
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Yield ``(t, y)`` float64 arrays, one per block of complete lines."""
-        while True:
-            block = self._take_lines()
-            if block:
-                columns, error = self._parser.parse(decode(block))
-                if len(next(iter(columns.values()))):
-                    s = self._builder.add_frame(_frame(columns))
-                    yield s.t, s.y
-                if error is not None:
-                    raise error
-            if self._eof and not self._buf:
-                break
-            self._fill()
+        for block in self.blocks():
+            columns, error = self._parser.parse(decode(block))
+            if len(next(iter(columns.values()))):
+                s = self._builder.add_frame(_frame(columns))
+                yield s.t, s.y
+            if error is not None:
+                raise error
         if not self._parser.rows:
             raise InputError(f"{self.source} {_NO_LINES}")
         self._builder.check_length()

@@ -7,7 +7,7 @@ import csv
 import os
 import re
 import select
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
@@ -15,17 +15,6 @@ from ...errors import InputError, arg, quote
 from ...series.columns import unique_names
 from ...series.request import SignalRequest
 from .dialects import split_preamble
-
-__all__ = [
-    "BLOCK_BYTES",
-    "MAX_CELL_BYTES",
-    "MAX_COLUMNS",
-    "MAX_LINE_BYTES",
-    "SNIFF_LINES",
-    "Dialect",
-    "LineInput",
-    "TextBytes",
-]
 
 #: The longest line of a text log, in bytes (16 MiB).
 MAX_LINE_BYTES = 1 << 24
@@ -50,7 +39,6 @@ _BOMS = (
 )
 #: The marks of UTF-16 and UTF-32, whose text holds NUL bytes.
 UNICODE_MARKS = (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE, codecs.BOM_UTF32_BE)
-_LONE_CR = re.compile(rb"\r(?!\n)")
 _QUOTED = re.compile(r'"[^"]*"')
 
 
@@ -63,18 +51,18 @@ def decode(data: bytes) -> str:
 
 
 def decode_log(data: bytes, *, source: str) -> str:
-    """The text of a whole text log (see the module); raises :class:`InputError` as :class:`TextBytes`."""
+    """The text of a whole text log; raises :class:`InputError` as :class:`TextBytes`."""
     return decode(TextBytes(source).feed(data, final=True))
 
 
 class TextBytes:
-    """Bytes of a text log, block by block, made into what :func:`decode` reads."""
+    """Bytes of a text log, block by block, as UTF-8 or Latin-1 with every line ending in
+    ``\n``; refuses NUL bytes, lines past :data:`MAX_LINE_BYTES` and (``stream``) Parquet."""
 
-    def __init__(self, source: str) -> None:
-        self.source = source
+    def __init__(self, source: str, *, stream: bool = False) -> None:
+        self.source, self.stream = source, stream
         self.lines = 0  # line ends passed on so far
-        self._started = False
-        self._first = b""  # the first bytes, until there are enough to hold a mark
+        self._first: bytes | None = b""  # the first bytes, until they can hold a mark
         self._cr = b""  # a "\r" that ended the bytes so far: is "\n" next?
         self._decoder: Any = None
         self._name = ""
@@ -82,20 +70,22 @@ class TextBytes:
 
     def feed(self, data: bytes, *, final: bool = False) -> bytes:
         """The next bytes of text from the next bytes of input (a few may be held back)."""
-        if not self._started:
-            data = self._first + data
+        if self._first is not None:
+            data, self._first = self._first + data, None
             if len(data) < 4 and not final:
                 self._first = data
                 return b""
-            self._started, self._first = True, b""
-            for mark, codec in _BOMS:
-                if data.startswith(mark):
-                    if codec == "utf-8":
-                        data = data[len(mark) :]
-                    else:  # the codec reads the mark, and from it the byte order
-                        self._decoder = codecs.getincrementaldecoder(codec)("strict")
-                        self._name = codec.upper()
-                    break
+            if self.stream and data.startswith(b"PAR1"):
+                raise InputError(
+                    f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
+                    f"{arg('stream', True)}"
+                )
+            codec = next((c for mark, c in _BOMS if data.startswith(mark)), None)
+            if codec == "utf-8":
+                data = data[len(codecs.BOM_UTF8) :]
+            elif codec is not None:  # the codec reads the mark, and from it the byte order
+                self._decoder = codecs.getincrementaldecoder(codec)("strict")
+                self._name = codec.upper()
         if self._decoder is not None:
             try:
                 data = str(self._decoder.decode(data, final)).encode("utf-8", "surrogatepass")
@@ -108,7 +98,7 @@ class TextBytes:
         if data.endswith(b"\r") and not final:
             data, self._cr = data[:-1], b"\r"
         if b"\r" in data:
-            data = _LONE_CR.sub(b"\n", data)
+            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
         self._check(data)
         return data
 
@@ -125,10 +115,8 @@ class TextBytes:
         long = None
         if self._tail + (len(data) if first < 0 else first) > MAX_LINE_BYTES:
             long = self.lines + 1  # the line the bytes before continued
-        elif self._tail + len(data) > MAX_LINE_BYTES:
-            found = _long_run(data, b"\n", MAX_LINE_BYTES)
-            if found is not None:
-                long = self.lines + data.count(b"\n", 0, found[1]) + 1
+        elif (found := _long_run(data, b"\n", MAX_LINE_BYTES)) is not None:
+            long = self.lines + data.count(b"\n", 0, found[1]) + 1
         if long is not None:
             raise InputError(
                 f"{self.source}: line {long} is longer than {MAX_LINE_BYTES} bytes; the lines "
@@ -156,42 +144,33 @@ class LineInput:
         self._fd = raw.fileno()
         self._buf = b""
         self._eof = False
-        self._text = TextBytes(source)
-        self._head: bytes | None = b""
-
-    def _check_start(self, head: bytes) -> None:
-        """Look at the first 8 raw bytes (fewer if the input is shorter)."""
+        self._text = TextBytes(source, stream=True)
 
     def _fill(self) -> None:
         """Read what the input has; at its end, close the last line."""
-        if self._eof:
-            return
-        block = os.read(self._fd, BLOCK_BYTES)
-        if self._head is not None:
-            self._head += block[: 8 - len(self._head)]
-            if len(self._head) >= 8 or not block:
-                head, self._head = self._head, None
-                self._check_start(head)
-        if block:
-            self._buf += self._text.feed(block)
-            return
-        self._eof = True
-        self._buf += self._text.feed(b"", final=True)
-        if self._buf and not self._buf.endswith(b"\n"):
-            self._buf += b"\n"
+        if not self._eof:
+            block = os.read(self._fd, BLOCK_BYTES)
+            self._eof = not block
+            self._buf += self._text.feed(block, final=self._eof)
+            if self._eof and self._buf and not self._buf.endswith(b"\n"):
+                self._buf += b"\n"
 
-    def _take_lines(self) -> bytes:
-        cut = self._buf.rfind(b"\n") + 1
-        block, self._buf = self._buf[:cut], self._buf[cut:]
-        return block
+    def blocks(self) -> Iterator[bytes]:
+        """Yield the complete lines read so far, block by block, until the input ends."""
+        while True:
+            cut = self._buf.rfind(b"\n") + 1
+            block, self._buf = self._buf[:cut], self._buf[cut:]
+            if block:
+                yield block
+            if self._eof and not self._buf:
+                return
+            self._fill()
 
     def pending(self) -> bool:
         """True when more input can be read right now without waiting."""
         if b"\n" in self._buf:
             return True
-        if self._eof:
-            return False
-        return bool(select.select([self._fd], [], [], 0)[0])
+        return not self._eof and bool(select.select([self._fd], [], [], 0)[0])
 
 
 def _long_run(
@@ -216,12 +195,12 @@ def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int
     if len(text) <= MAX_CELL_BYTES:
         return
     data = text.encode("utf-8", "surrogatepass")
-    found = _long_run(data, b" \t\r\n" if delimiter is None else delimiter.encode() + b"\r\n")
+    found = _long_run(data, b" \t\n" if delimiter is None else delimiter.encode() + b"\n")
     if found is None:
         return
     size, start = found
     before = data[:start].split(b"\n")
-    row = first_row + sum(1 for line in before[:-1] if line.strip(b" \t\r"))
+    row = first_row + sum(1 for line in before[:-1] if line.strip(b" \t"))
     where = "the header" if row < 1 else f"row {row}"
     cell = data[start : start + size].decode("utf-8", "replace")
     raise InputError(
@@ -233,7 +212,7 @@ def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int
 
 def is_blank(line: str) -> bool:
     """True for a line of nothing but spaces, tabs and line ends (skipped, not a row)."""
-    return not line.strip(" \t\r\n")
+    return not line.strip(" \t\n")
 
 
 def is_header(line: str) -> bool:
@@ -285,21 +264,12 @@ def _find_delimiter(header: str, after: Sequence[str]) -> str | None:
     if not found:
         return None if len(header.split()) > 1 else ","
     # Several candidates in the header, e.g. "time;vel, m/s": the lines decide.
-    sample = [line.rstrip("\r\n") for line in after if not is_blank(line)][:SNIFF_LINES]
+    sample = [line.rstrip("\n") for line in after if not is_blank(line)][:SNIFF_LINES]
     try:
         sniffed = csv.Sniffer().sniff("\n".join([header, *sample]), delimiters=DELIMITERS)
     except csv.Error:
         return max(found, key=outside.count)
     return sniffed.delimiter if sniffed.delimiter in found else max(found, key=outside.count)
-
-
-def detect_delimiter(text: str) -> str | None:
-    """The field delimiter of ``text`` (a log or its start), or None for runs of whitespace."""
-    found = head(text)
-    if found is None:
-        return ","
-    _, header, after = found
-    return _find_delimiter(header.lstrip("\ufeff").rstrip("\r\n"), after)
 
 
 def _is_number(text: str, *, decimal_comma: bool) -> bool:
@@ -348,27 +318,23 @@ class Dialect:
         # Text after a closing quote (`"a" ,b`, `"a"b`) joins the cell.
         return next(csv.reader([line], **options), [])  # type: ignore[arg-type]
 
-    def check(self, source: str, header: str) -> Dialect:
-        """Refuse a header with a cell past :data:`MAX_CELL_BYTES` or past :data:`MAX_COLUMNS` fields."""
-        check_cells(header, self.delimiter, source=source, first_row=0)
-        if len(self.names) > MAX_COLUMNS:
-            raise InputError(
-                f"{source}: the header has {len(self.names)} fields, more than the "
-                f"{MAX_COLUMNS} columns vibtool reads; keep the columns you need (the time "
-                f"and the signal) in a copy of the log"
-            )
-        return self
 
-
-def read_dialect(header: str, after: Sequence[str] = ()) -> Dialect:
-    """The dialect of a log whose header line is ``header`` (``after``: the lines after it)."""
-    header = header.lstrip("\ufeff").rstrip("\r\n")
+def read_dialect(header: str, after: Sequence[str] = (), *, source: str = "the log") -> Dialect:
+    """The dialect of a log whose header line is ``header`` (``after``: the lines after it);
+    refuses a header with a cell past :data:`MAX_CELL_BYTES` or past :data:`MAX_COLUMNS` fields."""
+    header = header.lstrip("\ufeff").rstrip("\n")
     delimiter = _find_delimiter(header, after)
-    probe = Dialect(delimiter, (), False)
+    check_cells(header, delimiter, source=source, first_row=0)
     try:
-        fields = probe.split(header)
+        fields = Dialect(delimiter, (), False).split(header)
     except csv.Error:  # a quote never closed: the plain fields
         fields = header.split() if delimiter is None else header.split(delimiter)
+    if len(fields) > MAX_COLUMNS:
+        raise InputError(
+            f"{source}: the header has {len(fields)} fields, more than the "
+            f"{MAX_COLUMNS} columns vibtool reads; keep the columns you need (the time "
+            f"and the signal) in a copy of the log"
+        )
     if all(_is_number(f, decimal_comma=delimiter != ",") for f in fields):
         return Dialect(delimiter, tuple(f"column_{k + 1}" for k in range(len(fields))), True)
     preamble, first = split_preamble(fields[0])
