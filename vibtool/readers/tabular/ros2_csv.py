@@ -46,8 +46,6 @@ if TYPE_CHECKING:
     import pandas as pd
     from rosbags.typesys.store import Typestore
 
-__all__ = ["Ros2CsvReader", "Ros2CsvStream", "read_ros2_csv"]
-
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
 # builtin_interfaces/msg/Time: sec is an int32, nanosec a uint32.
@@ -89,20 +87,37 @@ class Ros2CsvParser:
         assert request.ros2_csv is not None
         self.source = source
         parts = request.ros2_csv.strip().split("/")  # pkg/Type (ROS 1 style) is pkg/msg/Type
-        self.msgtype = f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else "/".join(parts)
+        self.msgtype = msgtype = (
+            f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else "/".join(parts)
+        )
         typestore = typestore_for(request.ros_distro)
         try:
-            columns = _columns(self.msgtype, typestore)
+            columns = _columns(msgtype, typestore)
         except InputError as exc:
             raise InputError(f"{arg('ros2_csv')}: {exc.unspelled}") from None
         sequences = list(dict.fromkeys(path for path, type_ in columns if type_ == "[]"))
         if sequences:
             raise InputError(
                 f"{arg('ros2_csv')} reads only types whose lines have a fixed number of fields, "
-                f"and {self.msgtype} has the variable-length {', '.join(sequences)}; record the "
+                f"and {msgtype} has the variable-length {', '.join(sequences)}; record the "
                 f"topic with 'ros2 bag record TOPIC' and analyze the bag instead"
             )
-        self._check_time(request, has_header(self.msgtype, typestore))
+        kind = f"ros2 topic echo --csv of {msgtype}"
+        if request.time is not None:
+            raise InputError(
+                f"{arg('time')} does not apply to {kind}: times are its header stamps (or pass "
+                f"{arg('rate', 'HZ')})"
+            )
+        if request.time_source == "log":
+            raise InputError(
+                f"{kind} has no log times, only header stamps; pass "
+                f"{arg('time_source', 'header')} (or auto), or {arg('rate', 'HZ')}"
+            )
+        if not has_header(msgtype, typestore) and request.rate is None:
+            raise InputError(
+                f"{msgtype} has no header stamp, so {kind} has no times; "
+                f"pass {arg('rate', 'HZ')} (the rate it was published at)"
+            )
         self.time_name = None if request.rate is not None else TIME_NAME
         self.signal_name = self._signal(request, typestore)
         self._names = [path for path, _ in columns]
@@ -116,24 +131,6 @@ class Ros2CsvParser:
         )
         self.rows = 0
         self._origin: int | None = None
-
-    def _check_time(self, request: SignalRequest, header: bool) -> None:
-        kind = f"ros2 topic echo --csv of {self.msgtype}"
-        if request.time is not None:
-            raise InputError(
-                f"{arg('time')} does not apply to {kind}: times are its header stamps (or pass "
-                f"{arg('rate', 'HZ')})"
-            )
-        if request.time_source == "log":
-            raise InputError(
-                f"{kind} has no log times, only header stamps; pass "
-                f"{arg('time_source', 'header')} (or auto), or {arg('rate', 'HZ')}"
-            )
-        if not header and request.rate is None:
-            raise InputError(
-                f"{self.msgtype} has no header stamp, so {kind} has no times; "
-                f"pass {arg('rate', 'HZ')} (the rate it was published at)"
-            )
 
     def _signal(self, request: SignalRequest, typestore: Typestore) -> str:
         if request.signal is not None:
@@ -156,8 +153,7 @@ class Ros2CsvParser:
             f"{', '.join(numbers) or '(none)'}"
         )
 
-    @property
-    def start_note(self) -> list[str]:
+    def notes(self) -> list[str]:
         """The note giving the absolute time of the first message (once one was read)."""
         if self._origin is None or self.time_name is None:
             return []
@@ -166,9 +162,11 @@ class Ros2CsvParser:
             f"{iso_utc(self._origin)} ({self._origin} ns since the epoch)"
         ]
 
-    def parse(self, text: str) -> tuple[dict[str, np.ndarray], InputError | DataError | None]:
-        """Columns of the complete lines of ``text`` before the first bad one, and its error
+    def parse(self, text: str) -> tuple[pd.DataFrame, InputError | DataError | None]:
+        """The rows of the complete lines of ``text`` before the first bad one, and its error
         (a caller checks the rows before it first: an earlier bad sample is reported first)."""
+        import pandas as pd
+
         times: list[float] = []
         values: list[float] = []
         error = None
@@ -196,7 +194,7 @@ class Ros2CsvParser:
         columns = {self.signal_name: np.array(values, dtype=np.float64)}
         if self.time_name is not None:
             columns = {self.time_name: np.array(times, dtype=np.float64), **columns}
-        return columns, error
+        return pd.DataFrame(columns), error
 
     def _misfit(self, count: int) -> InputError:
         one = count == 1
@@ -226,25 +224,19 @@ class Ros2CsvParser:
         return (ns - self._origin) / 10**9  # exact integers, one rounding
 
 
-def _frame(columns: dict[str, np.ndarray]) -> pd.DataFrame:
-    import pandas as pd
-
-    return pd.DataFrame(columns)
-
-
 def read_ros2_csv(data: bytes | str, request: SignalRequest, *, source: str) -> Signal:
     """The field ``request.signal`` of a whole ``ros2 topic echo --csv`` log (or its text)."""
     text = decode_log(data, source=source) if isinstance(data, bytes) else data
     parser = Ros2CsvParser(request, source=source)
-    columns, error = parser.parse(text)
+    frame, error = parser.parse(text)
     if error is not None:
         # Samples before the bad line may hold an earlier error: it wins, as in a stream.
-        SampleBuilder(parser.request, source=source).add_frame(_frame(columns))
+        SampleBuilder(parser.request, source=source).add_frame(frame)
         raise error
     if not parser.rows:
         raise InputError(f"{source} {_NO_LINES}")
-    signal = signal_from_frame(_frame(columns), parser.request, source=source)
-    notes = parser.start_note
+    signal = signal_from_frame(frame, parser.request, source=source)
+    notes = parser.notes()
     return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
 
@@ -263,14 +255,14 @@ class Ros2CsvStream(LineInput):
     @property
     def notes(self) -> list[str]:
         """How the data were read, as the whole log's reading says it."""
-        return [*self._parser.start_note, *self._builder.notes]
+        return [*self._parser.notes(), *self._builder.notes]
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Yield ``(t, y)`` float64 arrays, one per block of complete lines."""
         for block in self.blocks():
-            columns, error = self._parser.parse(decode(block))
-            if len(next(iter(columns.values()))):
-                s = self._builder.add_frame(_frame(columns))
+            frame, error = self._parser.parse(decode(block))
+            if len(frame):
+                s = self._builder.add_frame(frame)
                 yield s.t, s.y
             if error is not None:
                 raise error
