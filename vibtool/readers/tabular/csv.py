@@ -41,7 +41,6 @@ from .text import (
     decode,
     decode_log,
     head,
-    is_header,
     needs_lines,
     no_header_error,
     no_interpolation,
@@ -407,36 +406,27 @@ class CsvStream(LineInput):
         return [*self._preamble_notes, *self._builder.notes]
 
     def _read_header(self) -> Dialect:
-        """Skip blank and comment lines; read the header and the lines the delimiter needs."""
+        """Read until the header and the lines its delimiter needs are in; the dialect."""
         comments = False
         while True:
-            drop = 0  # leading blank and comment lines, dropped as they come
-            end = self._buf.find(b"\n")
-            while end >= 0:
-                line = decode(self._buf[drop : end + 1])
-                if is_header(line):
-                    self._buf = self._buf[drop:]
-                    return self._dialect_of(line, end + 1 - drop)
-                comments = comments or bool(line.strip())
-                drop = end + 1
-                end = self._buf.find(b"\n", drop)
-            self._buf = self._buf[drop:]
+            cut = self._buf.rfind(b"\n") + 1
+            text = decode(self._buf[:cut])
+            found = head(text)
+            if found is None:  # blank and comment lines, dropped as they come
+                comments = comments or bool(text.strip())
+                self._buf = self._buf[cut:]
+            elif self._eof or len(found[2]) >= SNIFF_LINES or cut >= WARMUP_BYTES:
+                break
+            elif not needs_lines(found[1]):
+                break
             if self._eof:
                 raise no_header_error(self.source, comments=comments)
             self._fill()
-
-    def _dialect_of(self, header: str, size: int) -> Dialect:
-        """The dialect of ``header`` (the first ``size`` bytes of the buffer)."""
-        if needs_lines(header):
-            while not self._eof and len(self._buf) < WARMUP_BYTES:
-                lines = self._buf[size:].split(b"\n")[:-1]
-                if sum(1 for line in lines if line.strip(b" \t")) >= SNIFF_LINES:
-                    break
-                self._fill()
-        after = decode(self._buf[size:]).split("\n")[:-1]
-        dialect = read_dialect(header, [f"{line}\n" for line in after], source=self.source)
-        if not dialect.headerless:
-            self._buf = self._buf[size:]
+        offset, header, after = found
+        dialect = read_dialect(header, after, source=self.source)
+        # the data: after the line ends before them (the text's, as decoding keeps them)
+        ends = text.count("\n", 0, offset if dialect.headerless else offset + len(header))
+        self._buf = self._buf.split(b"\n", ends)[-1]
         return dialect
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
