@@ -3,7 +3,7 @@
 :func:`vibtool.readers.tabular.csv.plain_signal` reads a small log's rows
 as plain numbers, or answers None and leaves the log to the table. Each test
 reads the same file both ways through :func:`vibtool.read_signal` (the table
-alone by setting ``PLAIN_BYTES`` below any size) and compares the outcomes bit
+alone with the plain path turned off) and compares the outcomes bit
 for bit; generated logs cover delimiters, decimal commas, quoted headers,
 units in headers, blank and ``nan`` cells, text, repeated and backward times,
 epoch times in s, ms and ns, line ends, comments and blank lines.
@@ -35,13 +35,11 @@ def outcome(path: Path, request: SignalRequest, *, plain: bool) -> tuple[tuple, 
     read_plain = csv_module.plain_signal
 
     def spy(*args, **kwargs):
-        got = read_plain(*args, **kwargs)
+        got = read_plain(*args, **kwargs) if plain else None
         taken.append(got is not None)
         return got
 
-    limit = csv_module.PLAIN_BYTES if plain else -1
     with (
-        mock.patch.object(csv_module, "PLAIN_BYTES", limit),
         mock.patch.object(csv_module, "plain_signal", spy),
         warnings.catch_warnings(record=True) as caught,
     ):

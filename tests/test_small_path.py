@@ -71,10 +71,10 @@ def test_a_small_log_is_analysed_without_pandas(tmp_path, extra):
 
 
 def test_the_small_path_writes_what_the_kernel_and_the_table_write(tmp_path):
-    # The same command with pandas loaded first (so the table, for a log past
-    # PLAIN_BYTES, would be used): the same bytes.
+    # The same command with the plain path turned off (so the table is used): the same bytes.
     small = _python(_CLI, "analyze", str(STIFF_CSV), "--signal", "force", "--format", "json")
-    preload = "import vibtool.readers.tabular.csv as c; c.PLAIN_BYTES = -1\n" + _CLI
+    preload = "import vibtool.readers.tabular.csv as c; c.plain_signal = lambda *a, **k: None\n"
+    preload += _CLI
     big = _python(preload, "analyze", str(STIFF_CSV), "--signal", "force", "--format", "json")
     assert small.stdout == big.stdout and small.stdout
     assert "pandas" in big.stderr.rsplit("LOADED ", 1)[-1]

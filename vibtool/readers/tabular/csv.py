@@ -50,9 +50,6 @@ from .text import (
 if TYPE_CHECKING:
     import pandas as pd
 
-#: The largest log (bytes) read without a table when its used cells are plain numbers
-#: (any size: the rows are parsed once either way; tests set it below 0 to force the table).
-PLAIN_BYTES = 1 << 62
 #: Rows a stream reads before deciding what the whole file decides from whole columns.
 WARMUP_ROWS = 256
 #: Bytes of rows a stream holds at most before deciding (4 MiB).
@@ -198,17 +195,18 @@ def table(
     return frame
 
 
-def _dialect(text: str, *, source: str) -> tuple[Dialect, str]:
-    """The dialect of a whole file and its data lines."""
+def _read(source: Path | BinaryIO) -> tuple[str, Dialect, str]:
+    """The name, dialect and data lines of a whole file."""
+    name = source_name(source)
+    text = decode_log(read_bytes(source), source=name)
     if not text.strip():
-        raise no_header_error(source, comments=False)
+        raise no_header_error(name, comments=False)
     found = head(text)
     if found is None:
-        raise no_header_error(source, comments=True)
+        raise no_header_error(name, comments=True)
     offset, header, after = found
-    dialect = read_dialect(header, after, source=source)
-    data = text[offset:] if dialect.headerless else text[offset + len(header) :]
-    return dialect, data
+    dialect = read_dialect(header, after, source=name)
+    return name, dialect, text[offset:] if dialect.headerless else text[offset + len(header) :]
 
 
 def finite_columns(
@@ -296,10 +294,8 @@ class CsvReader(TableReader):
         return True
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read delimited text into a table; raises :class:`InputError` if it is empty, holds
-        only comments, or a row cannot be read (:func:`parse_columns`)."""
-        name = source_name(source)
-        dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
+        """Read delimited text into a table (errors: :func:`parse_columns`)."""
+        name, dialect, data = _read(source)
         return table(parse_columns(data, dialect, source=name), dialect)
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
@@ -313,11 +309,9 @@ class CsvReader(TableReader):
         text or header is raised, each signal's own kept with it."""
         if not requests:
             return []
-        name = source_name(source)
-        raw = read_bytes(source)
         opening: list[warnings.WarningMessage] = []
         with shared(opening):
-            dialect, data = _dialect(decode_log(raw, source=name), source=name)
+            name, dialect, data = _read(source)
         try:
             cells = parse_columns(data, dialect, source=name)
         except VibtoolError as exc:
@@ -326,11 +320,7 @@ class CsvReader(TableReader):
 
         def read(request: SignalRequest) -> Signal:
             request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-            signal = (
-                plain_signal(dialect, cells, request, source=name)
-                if len(raw) <= PLAIN_BYTES
-                else None
-            )
+            signal = plain_signal(dialect, cells, request, source=name)
             if signal is None:
                 if not frame:
                     frame.append(table(cells, dialect))
@@ -348,8 +338,7 @@ class CsvReader(TableReader):
         timing: bool = True,
     ) -> LogInventory:
         """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
-        name = source_name(source)
-        dialect, data = _dialect(decode_log(read_bytes(source), source=name), source=name)
+        name, dialect, data = _read(source)
         frame = table(parse_columns(data, dialect, source=name), dialect)
         try:
             request, notes = preamble_request(
@@ -394,11 +383,6 @@ class CsvStream(LineInput):
     def time_name(self) -> str | None:
         """The time column; None when times come from ``rate``."""
         return self._builder.time_name if self._builder.started else self._time
-
-    @property
-    def start_utc_ns(self) -> int | None:
-        """The first sample's time in ns since 1970, for times since 1970."""
-        return self._builder.start_utc_ns
 
     @property
     def notes(self) -> list[str]:
