@@ -284,14 +284,13 @@ class CsvReader(TableReader):
         """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or UTF-8 without NUL."""
         if head.startswith(UNICODE_MARKS):
             return True
-        if not head or b"\x00" in head:
-            return False
         try:
             head.decode("utf-8")
         except UnicodeDecodeError as exc:
             # A multi-byte character cut off at the end of the head is still text.
-            return exc.start >= len(head) - 3 and exc.reason == "unexpected end of data"
-        return True
+            cut = exc.start >= len(head) - 3 and exc.reason == "unexpected end of data"
+            return cut and b"\x00" not in head
+        return bool(head) and b"\x00" not in head
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Read delimited text into a table (errors: :func:`parse_columns`)."""
@@ -437,9 +436,9 @@ class CsvStream(LineInput):
         block, self._buf = self._buf[:pos], self._buf[pos:]
         if not rows:
             raise DataError(f"{self.source} has a header but no data rows")
-        yield self._first(block)
+        yield self._add(block)
         for block in self.blocks():
-            yield self._next(block)
+            yield self._add(block)
         self._builder.check_length()
 
     def _plain(self, block: bytes) -> tuple[bool, np.ndarray | None, np.ndarray] | None:
@@ -449,22 +448,19 @@ class CsvStream(LineInput):
             return None  # (a row the table refuses: it says so)
         return _plain(cells, self.dialect, self._request, source=self.source)
 
-    def _first(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
-        """The first rows: they decide columns and unit, as the whole file would on them."""
-        b = self._builder
-        plain = self._plain(block)
-        if plain is not None and plain[0]:
-            b.start_numbers(list(self.dialect.names), plain[1])
-            s = b.add_numbers(plain[1], plain[2])
-        else:
-            cells = parse_columns(decode(block), self.dialect, source=self.source)
-            s = b.add_frame(table(cells, self.dialect))
-        self._fast = b.unit in ("s", "ms", "us", "ns") or b.time_name is None
-        return s.t, s.y
-
-    def _next(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+    def _add(self, block: bytes) -> tuple[np.ndarray, np.ndarray]:
+        """The next rows; the first decide columns and unit, as the whole file would on them."""
         b = self._builder
         cells = parse_columns(decode(block), self.dialect, source=self.source, first_row=b.rows + 1)
+        if not b.started:
+            plain = _plain(cells, self.dialect, self._request, source=self.source)
+            if plain is not None and plain[0]:
+                b.start_numbers(list(self.dialect.names), plain[1])
+                s = b.add_numbers(plain[1], plain[2])
+            else:
+                s = b.add_frame(table(cells, self.dialect))
+            self._fast = b.unit in ("s", "ms", "us", "ns") or b.time_name is None
+            return s.t, s.y
         used = [n for n in (b.time_name, b.signal_name) if n is not None]
         found = finite_columns(cells, self.dialect, used) if self._fast else None
         t = None if found is None or b.time_name is None else found[0]

@@ -29,14 +29,6 @@ BLOCK_BYTES = 1 << 16
 #: The candidate field delimiters (besides runs of whitespace).
 DELIMITERS = ",;\t|"
 
-# Byte-order marks, longest first (UTF-32-LE's starts with UTF-16-LE's).
-_BOMS = (
-    (codecs.BOM_UTF32_LE, "utf-32"),
-    (codecs.BOM_UTF32_BE, "utf-32"),
-    (codecs.BOM_UTF8, "utf-8"),
-    (codecs.BOM_UTF16_LE, "utf-16"),
-    (codecs.BOM_UTF16_BE, "utf-16"),
-)
 #: The marks of UTF-16 and UTF-32, whose text holds NUL bytes.
 UNICODE_MARKS = (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE, codecs.BOM_UTF32_BE)
 _QUOTED = re.compile(r'"[^"]*"')
@@ -80,12 +72,12 @@ class TextBytes:
                     f"{self.source} is Parquet; {arg('stream', True)} reads CSV: run without "
                     f"{arg('stream', True)}"
                 )
-            codec = next((c for mark, c in _BOMS if data.startswith(mark)), None)
-            if codec == "utf-8":
-                data = data[len(codecs.BOM_UTF8) :]
-            elif codec is not None:  # the codec reads the mark, and from it the byte order
-                self._decoder = codecs.getincrementaldecoder(codec)("strict")
-                self._name = codec.upper()
+            # (UTF-32-LE's mark starts with UTF-16-LE's); the codec reads it, and the byte order
+            thirty_two = data.startswith((codecs.BOM_UTF32_LE, codecs.BOM_UTF32_BE))
+            if thirty_two or data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+                self._name = "UTF-32" if thirty_two else "UTF-16"
+                self._decoder = codecs.getincrementaldecoder(self._name)("strict")
+            data = data.removeprefix(codecs.BOM_UTF8)
         if self._decoder is not None:
             try:
                 data = str(self._decoder.decode(data, final)).encode("utf-8", "surrogatepass")
