@@ -254,7 +254,7 @@ def test_earlier_bad_sample_wins_over_a_later_bad_line():
         ),
         (
             SignalRequest(ros2_csv=WRENCH, signal="wrench.force.x", time="header.stamp"),
-            "--time does not apply",
+            "pass neither --time nor --time-source log",
         ),
     ],
 )

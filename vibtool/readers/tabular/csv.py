@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import re
-import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import AbstractContextManager
 from dataclasses import replace
@@ -25,7 +24,6 @@ from ..base import (
     attempt,
     read_bytes,
     say,
-    shared,
     signals_of,
     source_name,
     stream_from,
@@ -43,7 +41,6 @@ from .text import (
     head,
     needs_lines,
     no_header_error,
-    no_interpolation,
     read_dialect,
 )
 
@@ -308,13 +305,11 @@ class CsvReader(TableReader):
         text or header is raised, each signal's own kept with it."""
         if not requests:
             return []
-        opening: list[warnings.WarningMessage] = []
-        with shared(opening):
-            name, dialect, data = _read(source)
+        name, dialect, data = _read(source)
         try:
             cells = parse_columns(data, dialect, source=name)
         except VibtoolError as exc:
-            return [SignalOutcome(error=exc, warnings=tuple(opening)) for _ in requests]
+            return [SignalOutcome(error=exc) for _ in requests]
         frame: list[pd.DataFrame] = []  # the table, made once, for the signals it decides
 
         def read(request: SignalRequest) -> Signal:
@@ -326,7 +321,7 @@ class CsvReader(TableReader):
                 signal = signal_from_frame(frame[0], request, source=name, naming=LOG_NAMING)
             return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
-        return [attempt(partial(read, r), opening) for r in requests]
+        return [attempt(partial(read, r)) for r in requests]
 
     def inventory(
         self,
@@ -360,8 +355,7 @@ class CsvStream(LineInput):
     binary, empty or only comments, or lacks a column ``request`` names."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
-        no_interpolation(request)
-        super().__init__(raw, source=source)
+        super().__init__(raw, request, source=source)
         self._fast = False  # later blocks of finite numbers skip the table's checks
         self.dialect = self._read_header()
         request, self._preamble_notes = preamble_request(

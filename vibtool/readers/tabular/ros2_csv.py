@@ -40,7 +40,7 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from .text import LineInput, decode, decode_log, no_interpolation
+from .text import LineInput, decode, decode_log
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -103,15 +103,10 @@ class Ros2CsvParser:
                 f"topic with 'ros2 bag record TOPIC' and analyze the bag instead"
             )
         kind = f"ros2 topic echo --csv of {msgtype}"
-        if request.time is not None:
+        if request.time is not None or request.time_source == "log":
             raise InputError(
-                f"{arg('time')} does not apply to {kind}: times are its header stamps (or pass "
-                f"{arg('rate', 'HZ')})"
-            )
-        if request.time_source == "log":
-            raise InputError(
-                f"{kind} has no log times, only header stamps; pass "
-                f"{arg('time_source', 'header')} (or auto), or {arg('rate', 'HZ')}"
+                f"{kind} has no time column and no log times, only header stamps: pass neither "
+                f"{arg('time')} nor {arg('time_source', 'log')} (or pass {arg('rate', 'HZ')})"
             )
         if not has_header(msgtype, typestore) and request.rate is None:
             raise InputError(
@@ -245,8 +240,7 @@ class Ros2CsvStream(LineInput):
     samples, notes and errors of :func:`read_ros2_csv`."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
-        no_interpolation(request)
-        super().__init__(raw, source=source)
+        super().__init__(raw, request, source=source)
         self._parser = Ros2CsvParser(request, source=source)
         self._builder = SampleBuilder(self._parser.request, source=source)
         self.signal_name = self._parser.signal_name

@@ -119,19 +119,15 @@ class TextBytes:
         self.lines += data.count(b"\n")
 
 
-def no_interpolation(request: SignalRequest) -> None:
-    """Refuse ``--nan interpolate`` on a stream: it needs the whole log."""
-    if request.nan == "interpolate":
-        raise InputError(
-            f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
-            f"with {arg('stream', True)}"
-        )
-
-
 class LineInput:
     """Complete lines from a byte stream as they arrive (``os.read`` takes what is there)."""
 
-    def __init__(self, raw: BinaryIO, *, source: str = "<stdin>") -> None:
+    def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str) -> None:
+        if request.nan == "interpolate":
+            raise InputError(
+                f"{arg('nan', 'interpolate')} needs the whole log; use {arg('nan', 'drop')} "
+                f"with {arg('stream', True)}"
+            )
         self.source = source
         self._fd = raw.fileno()
         self._buf = b""
