@@ -10,13 +10,6 @@ from ...errors import quote
 from ...series.columns import ColumnNaming, header_columns, name_of
 from ...series.request import SignalRequest
 
-__all__ = [
-    "LOG_NAMING",
-    "PLOTJUGGLER_TIME",
-    "TIME_COLUMN_NAMES",
-    "LogNaming",
-]
-
 #: Column names taken as the time column when none is named (any case), also
 #: with a unit at the end (``time_ms``, ``time [s]``, ``t (us)``, ``stamp_ns``).
 TIME_COLUMN_NAMES = ("time", "t", "timestamp", "stamp", "__time", "%time", "time_s", "seconds")

@@ -32,8 +32,6 @@ if TYPE_CHECKING:
     import pandas as pd
     import pyarrow as pa
 
-__all__ = ["MAGIC", "ParquetReader"]
-
 #: Parquet files start (and end) with these four bytes.
 MAGIC = b"PAR1"
 #: Bytes a row takes once read, per column (the Arrow table and the frame made of it,
