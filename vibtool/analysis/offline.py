@@ -91,27 +91,17 @@ def expand_signals(
     return list(found)
 
 
-def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:
-    """Show the recorded warnings again; the texts of vibtool's."""
-    for w in seen:
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    return tuple(
-        str(w.message.args[0])
-        if isinstance(w.message, Warning) and w.message.args
-        else str(w.message)
-        for w in seen
-        if issubclass(w.category, VibtoolWarning)
-    )
-
-
-def _observe_one(
-    source: str | Path,
-    request: SignalRequest,
+def observe_signal(
     signal: Signal,
+    request: SignalRequest,
     config: ObserverConfig,
+    source: str,
     measured: float | None = None,
 ) -> SignalRun:
-    """One signal's run; ``measured``: the ``T_s`` a run on the same times found."""
+    """One signal's run, its observer's warnings kept as texts (not said); ``measured``: the
+    ``T_s`` a run on the same times found."""
+    from ..readers.base import texts
+
     given = given_period(request, signal.time_name)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
@@ -123,9 +113,10 @@ def _observe_one(
             signal_name=signal.name,
             signal_unit=signal.unit,
         )
-    summary = result.summary(source=request.command(str(source)))
-    summary = summary.with_start(start_utc(signal.start_utc_ns))
-    return SignalRun(signal, result, summary, _shown(seen))
+    summary = result.summary(source=request.command(source))
+    return SignalRun(
+        signal, result, summary.with_start(start_utc(signal.start_utc_ns)), texts(seen)
+    )
 
 
 def observe_signals(
@@ -135,28 +126,24 @@ def observe_signals(
     config: ObserverConfig | SignalConfigs,
     unit: str | None = None,
 ) -> tuple[list[SignalRun], tuple[str, ...]]:
-    """Read ``signals`` (from :func:`expand_signals`) of ``source`` at once and run the
-    observer on each with its config, as a run on that signal alone would.
-
-    Returns the runs in the order of ``signals`` (a signal read twice kept once), and
-    what was said while reading the log (also shown, as a single run shows it).
-    InputError, DataError or ConfigError from reading the log or the observer.
-    """
+    """The runs of ``signals`` (from :func:`expand_signals`), read at once, each signal once
+    and with its config, and what reading the log said; every warning is said as it comes."""
     from ..readers import read_signals
 
     requests = [dataclasses.replace(request, signal=name) for name in signals]
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", VibtoolWarning)
-        read = read_signals(source, requests)
-    read = [s if s.unit or not unit else dataclasses.replace(s, unit=unit) for s in read]
-    said = _shown(seen)
+    read = read_signals(source, requests)
+    said = tuple(dict.fromkeys(w for s in read for w in s.warnings))
     runs: dict[str, SignalRun] = {}
     # signals of one topic share their times: the median step is measured once
     periods: dict[int, float] = {}
     for req, signal in zip(requests, read):
         if signal.name not in runs:
+            if unit and not signal.unit:
+                signal = dataclasses.replace(signal, unit=unit)
             one = config if isinstance(config, ObserverConfig) else config.for_signal(signal.name)
-            run = _observe_one(source, req, signal, one, periods.get(id(signal.time)))
+            run = observe_signal(signal, req, one, str(source), periods.get(id(signal.time)))
+            for text in run.warnings:
+                warnings.warn(text, VibtoolWarning, stacklevel=2)
             if given_period(req, signal.time_name) is None:
                 periods[id(signal.time)] = run.result.sample_period
             runs[signal.name] = run

@@ -14,11 +14,13 @@ import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 from ..errors import InputError, cut, spell
-from ..observer.summary import Summary
 from ..readers.patterns import natural_key
+
+if TYPE_CHECKING:
+    from ..analysis.reports import SignalRun
 
 __all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "format_table", "write_rows"]
 
@@ -58,21 +60,26 @@ class SurveyRow:
     config: str = ""
 
     @classmethod
-    def of_summary(cls, log: str, signal: str, summary: Summary, **more: Any) -> SurveyRow:
-        """The row of an observer run's summary; ``more``: the other fields."""
+    def of_run(cls, log: str, signal: str, run: SignalRun, config: str) -> SurveyRow:
+        """The row of one signal's run."""
+        s = run.summary
         return cls(
             log=log,
             signal=signal,
-            duration_s=_figure(summary.duration_s),
-            samples=int(summary.samples),
-            rate_hz=_figure(summary.rate_hz),
-            peak_index=_figure(summary.peak_index),
-            peak_time_s=_figure(summary.peak_index_time_s),
-            eta_min=_figure(summary.min_eta),
-            eta_below_1_s=_figure(summary.time_below_one_s),
-            spans=len(summary.eta_spans),
-            worst_recovery_s=_figure(summary.worst_recovery_s),
-            **more,
+            start_utc=s.start_utc,
+            duration_s=_figure(s.duration_s),
+            samples=int(s.samples),
+            rate_hz=_figure(s.rate_hz),
+            peak_index=_figure(s.peak_index),
+            peak_time_s=_figure(s.peak_index_time_s),
+            eta_min=_figure(s.min_eta),
+            eta_below_1_s=_figure(s.time_below_one_s),
+            spans=len(s.eta_spans),
+            worst_recovery_s=_figure(s.worst_recovery_s),
+            unit=run.signal.unit,
+            warnings=(*dict.fromkeys((*run.signal.warnings, *run.warnings)), *s.caveats),
+            notes=tuple(run.signal.notes),
+            config=config,
         )
 
     def exceeds(self, limit: float | None) -> bool:

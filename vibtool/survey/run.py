@@ -17,15 +17,14 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.inputs import given_period
-from ..analysis.offline import log_is_table
+from ..analysis.offline import log_is_table, observe_signal
 from ..errors import VibtoolError, VibtoolWarning, quote
-from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
 from ..readers import SignalOutcome, keep_open, read_signal_outcomes
-from ..readers.contents import LogInventory, iso_utc
+from ..readers.base import texts
+from ..readers.contents import LogInventory
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
@@ -170,51 +169,21 @@ def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str
     return list(names), rows, _order(task, inv)
 
 
-def _recorded_vibtool(seen: list[warnings.WarningMessage]) -> tuple[str, ...]:
-    """The texts of vibtool's warnings in ``seen`` (parameter references kept); the others
-    shown again."""
-    for w in seen:
-        if not issubclass(w.category, VibtoolWarning):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    vibtool = [w.message for w in seen if issubclass(w.category, VibtoolWarning)]
-    return tuple(str(m.args[0]) if isinstance(m, Warning) and m.args else str(m) for m in vibtool)
-
-
 def _row(task: LogTask, name: str | None, part: str | None, read: SignalOutcome) -> SurveyRow:
     """The row of one signal (and its timeline), from what reading it with the others gave."""
     shown = name or ""
     config = task.configs.for_signal(shown)
     request = dataclasses.replace(task.request, signal=name)
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", VibtoolWarning)
-        try:
-            signal = read.result()
-            result = observe(
-                signal.time,
-                signal.value,
-                config,
-                sample_period=given_period(request, signal.time_name),
-                signal_name=signal.name,
-            )
-            if task.timelines is not None:
-                stem = part or safe_part(signal.name, "signal")
-                target = Path(task.timelines) / f"{task.timeline_part}__{stem}.csv"
-                with atomic_output(target, overwrite=task.overwrite) as tmp:
-                    write_columns(tmp, "csv", result.columns())
-        except VibtoolError as exc:
-            return SurveyRow(task.log, shown, error=exc.unspelled, config=config_json(config))
-    summary = result.summary(unit=signal.unit, source=task.request.command(task.log))
-    said = tuple(dict.fromkeys((*signal.warnings, *_recorded_vibtool(seen))))
-    return SurveyRow.of_summary(
-        task.log,
-        name if name is not None else signal.name,
-        summary,
-        start_utc=None if signal.start_utc_ns is None else iso_utc(signal.start_utc_ns),
-        unit=signal.unit,
-        warnings=(*said, *summary.caveats),
-        notes=tuple(signal.notes),
-        config=config_json(config),
-    )
+    try:
+        run = observe_signal(read.result(), request, config, task.log)
+        if task.timelines is not None:
+            stem = part or safe_part(run.name, "signal")
+            target = Path(task.timelines) / f"{task.timeline_part}__{stem}.csv"
+            with atomic_output(target, overwrite=task.overwrite) as tmp:
+                write_columns(tmp, "csv", run.result.columns())
+    except VibtoolError as exc:
+        return SurveyRow(task.log, shown, error=exc.unspelled, config=config_json(config))
+    return SurveyRow.of_run(task.log, shown or run.name, run, config_json(config))
 
 
 def survey_log(task: LogTask) -> LogRows:
@@ -229,7 +198,7 @@ def survey_log(task: LogTask) -> LogRows:
     with _ONE_AT_A_TIME, silenced(), keep_open(), warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
         rows = _survey_log(task)
-    return LogRows(rows, tuple(dict.fromkeys(_recorded_vibtool(seen))))
+    return LogRows(rows, tuple(dict.fromkeys(texts(seen))))
 
 
 def _survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
