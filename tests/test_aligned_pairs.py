@@ -26,6 +26,7 @@ from hypothesis import strategies as st
 from vibtool.analysis.inputs import GAP_STEPS, MAX_RATE_RATIO, align_signals, read_columns
 from vibtool.baselines.passivity import passivity_observer
 from vibtool.errors import DataError, VibtoolWarning
+from vibtool.readers import read_signal
 from vibtool.series.request import Signal, SignalRequest
 
 FORCE = "/wrench.wrench.force.x"
@@ -220,7 +221,7 @@ def test_signals_of_the_same_rows_are_returned_as_read():
     request = SignalRequest()
     columns = {"force_column": "force", "velocity_column": "velocity"}
     aligned = read_columns(STIFF_CSV, request, columns, base="velocity_column")
-    plain = read_columns(STIFF_CSV, request, columns)
+    plain = {k: read_signal(STIFF_CSV, SignalRequest(signal=c)) for k, c in columns.items()}
     for key in columns:
         a, b = aligned[key], plain[key]
         assert np.array_equal(a.time, b.time) and np.array_equal(a.value, b.value)

@@ -467,8 +467,6 @@ def test_bad_arguments_are_errors():
         survey(STIFF_CSV, ["velocity"], jobs=0)
     with pytest.raises(InputError, match="no path"):
         survey([], ["velocity"])
-    with pytest.raises(ConfigError, match="not both"):
-        survey(STIFF_CSV, ["velocity"], request=SignalRequest(signal="force"))
     proc = run("survey", STIFF_CSV, "--jobs", "0")
     assert proc.returncode == 2 and proc.stderr.startswith(b"Error: Invalid value for '--jobs'")
     proc = run("survey", STIFF_CSV, "-o", "x.txt")

@@ -33,22 +33,14 @@ def arg(name: str, value: object = None) -> str:
 
 
 def cut(text: str, width: int, *, keep_end: bool = False) -> str:
-    """``text`` cut to ``width`` characters with ``…``, keeping the end (of a path) with ``keep_end``.
-
-    >>> cut("abcdef", 4), cut("runs/monday/run.mcap", 9, keep_end=True)
-    ('abc…', '…run.mcap')
-    """
+    """``text`` cut to ``width`` characters with ``…``, keeping the end (of a path) with ``keep_end``."""
     if len(text) <= width:
         return text
     return "…" + text[-(width - 1) :] if keep_end else text[: width - 1] + "…"
 
 
 def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
-    """``repr(value)`` cut to ``limit`` characters with ``…`` and its length.
-
-    >>> quote("9" * 100, limit=20)
-    "'999999999999…' (100 characters)"
-    """
+    """``repr(value)`` cut to ``limit`` characters with ``…`` and its length."""
     text = repr(value)
     if len(text) <= limit:
         return text
@@ -59,20 +51,12 @@ def quote(value: object, limit: int = QUOTE_LIMIT) -> str:
 
 
 def number(value: float, digits: int = 6) -> str:
-    """``value`` with at most ``digits`` significant digits.
-
-    >>> number(0.036000000000001364), number(0.9099999999999999)
-    ('0.036', '0.91')
-    """
+    """``value`` with at most ``digits`` significant digits."""
     return f"{value:.{digits}g}"
 
 
 def number_over(value: float, limit: float) -> str:
-    """``value`` in the fewest digits (six at least) that still read above ``limit``.
-
-    >>> number_over(46.81957855048209, 34.0), number_over(34.000021978020655, 34.00002)
-    ('46.8196', '34.000022')
-    """
+    """``value`` in the fewest digits (six at least) that still read above ``limit``."""
     for digits in range(6, 17):
         text = number(value, digits)
         if text != number(limit, digits) and float(text) > limit:
@@ -81,11 +65,7 @@ def number_over(value: float, limit: float) -> str:
 
 
 def exact(value: float) -> str:
-    """The shortest text that reads back as ``value``, ``34`` for ``34.0``.
-
-    >>> exact(34.0), exact(34.00002), exact(1e300)
-    ('34', '34.00002', '1e+300')
-    """
+    """The shortest text that reads back as ``value``, ``34`` for ``34.0``."""
     text = repr(float(value))
     return text[:-2] if text.endswith(".0") else text
 

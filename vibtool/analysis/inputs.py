@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataError, InputError, arg, number
-from ..readers import open_source
 from ..series.request import Signal, SignalRequest
 
 __all__ = ["GAP_STEPS", "MAX_RATE_RATIO", "align_signals", "given_period", "read_columns"]
@@ -27,41 +26,27 @@ GAP_STEPS = 5.0
 
 
 def given_period(request: SignalRequest, time_name: str | None) -> float | None:
-    """``1 / rate`` (s) when the signal's times were made from the request's rate
-    (``time_name`` None); None when the log has times (the observer measures ``T_s``)."""
+    """``1 / rate`` (s) when the signal's times were made from it; None: the observer measures ``T_s``."""
     return 1.0 / request.rate if time_name is None and request.rate else None
 
 
 def read_columns(
-    source: str | Path,
-    request: SignalRequest,
-    columns: Mapping[str, str | None],
-    *,
-    base: str | None = None,
+    source: str | Path, request: SignalRequest, columns: Mapping[str, str | None], *, base: str
 ) -> dict[str, Signal]:
-    """Read several signals of one log (``"-"``: read once), on one time base.
+    """Several signals of one log, read at once, on the times of ``columns[base]``
+    (:func:`align_signals`); ``columns`` maps an argument name (for messages) to a column."""
+    from ..readers import read_signal_outcomes
+    from ..readers.base import say
 
-    ``columns`` maps an argument name (for messages, ``"force_column"``) to a column
-    (None: the reader chooses, or says which there are). Without ``base`` the signals
-    must share their times; with it the others are put on ``columns[base]``'s
-    (:func:`align_signals`). InputError for a missing column (naming the argument),
-    DataError if the signals cannot be put on one time base.
-    """
-    # "-" is read once, into memory; a file is opened (and its errors named) per column
-    stdin = open_source(source, request) if str(source) == "-" else None
+    requests = [dataclasses.replace(request, signal=name) for name in columns.values()]
     signals = {}
-    for option, name in columns.items():
-        req = dataclasses.replace(request, signal=name)
-        try:
-            handle, reader = stdin or open_source(source, req)
-            if not isinstance(handle, Path):
-                handle.seek(0)
-            signals[option] = reader.read_signal(handle, req)
-        except InputError as exc:
-            raise InputError(f"{_named(option)}: {exc.unspelled}") from None
-    if base is None:
-        _check_same_times(signals)
-        return signals
+    option = next(iter(columns))
+    try:
+        for option, read in zip(columns, read_signal_outcomes(source, requests)):
+            signals[option] = read.result()
+    except InputError as exc:
+        raise InputError(f"{_named(option)}: {exc.unspelled}") from None
+    say(list(signals.values()))
     return align_signals(signals, base)
 
 
@@ -81,13 +66,6 @@ def _clock(signal: Signal) -> str:
 
 def _rate(step: float) -> str:
     return f"{number(1.0 / step, 4)} Hz"
-
-
-def _check_same_times(signals: dict[str, Signal]) -> None:
-    (first, a), *rest = signals.items()
-    for option, b in rest:
-        if not _same_times(a, b):
-            _refuse_other_rows(first, a, option, b)
 
 
 def _same_times(a: Signal, b: Signal) -> bool:
@@ -113,12 +91,8 @@ def _refuse_other_rows(first: str, a: Signal, option: str, b: Signal) -> None:
 
 
 def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
-    """Put ``signals`` (argument name to signal) on the times of ``signals[base]``.
-
-    The same keys, in order; ``signals`` itself when all share the base's times,
-    else each interpolated signal has a note saying so. DataError where the module's
-    rule refuses.
-    """
+    """``signals`` (by argument name) on the times of ``signals[base]``, each interpolated
+    one with a note saying so; DataError where the module's rule refuses."""
     b = signals[base]
     others = [k for k, s in signals.items() if k != base and not _same_instants(b, s)]
     if not others:

@@ -46,9 +46,7 @@ __all__ = [
 
 
 def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
-    """Whether brackets in ``signals`` are character classes (the log is a table): the
-    file's first bytes are asked only when a bracket is all that could make a pattern;
-    standard input is a message log (``velocity[elbow_joint]``)."""
+    """Whether brackets in ``signals`` are character classes (a table; stdin is not), asked of the file only if need be."""
     if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
         return str(source) != "-"
     from ..readers import open_source
@@ -60,13 +58,8 @@ def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[s
 def expand_signals(
     source: str | Path, request: SignalRequest, signals: Sequence[str]
 ) -> list[str | None]:
-    """The signals of ``source`` that ``signals`` (names and patterns) names, in order, each once.
-
-    ``[request.signal]`` when ``signals`` is empty; a name is kept as given (the reader
-    says if it does not exist); a pattern's signals come in natural order. InputError
-    for a pattern that names no signal (the message lists the log's), a pattern with
-    standard input, or an unreadable log.
-    """
+    """The signals ``signals`` (names kept as given, patterns expanded) names in ``source``, in
+    order, each once; InputError for a pattern that names none or is given with stdin."""
     if not signals:
         return [request.signal]
     table = log_is_table(source, request, signals)
@@ -151,8 +144,7 @@ def observe_signals(
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
-    """The timeline of ``result`` as the message outputs write it, with ``signal``'s
-    unit and absolute start."""
+    """The timeline of ``result`` as the message outputs write it."""
     return SignalTimeline.of(
         signal.name,
         result.columns(),
@@ -178,7 +170,7 @@ def _file_metadata(
     if len(runs) > 1:
         meta["signals"] = json.dumps([s.name for s in signals])
         meta["observers"] = json.dumps(
-            {run.name: asdict(run.config) for run in runs}, sort_keys=True
+            {run.signal.name: asdict(run.result.config) for run in runs}, sort_keys=True
         )
     return meta
 
@@ -210,13 +202,8 @@ def judge_labels(
     signals: Sequence[str],
     config: ObserverConfig | SignalConfigs,
 ) -> dict[str, Verification]:
-    """Run the observer once over each log of a labels table and judge it on its segments:
-    per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
-
-    ``request``, ``signals`` and ``config`` are as for :func:`analyze_signals`;
-    InputError, DataError or ConfigError from reading a log, the observer, or a
-    segment outside its log.
-    """
+    """Per signal, its judgement on the segments of every log of a labels table (each log read
+    once; ``request``, ``signals``, ``config`` as for :func:`analyze_signals`)."""
     from ..tuning.verify import Verification
 
     judged: dict[str, list[Verification]] = {}
@@ -227,7 +214,7 @@ def judge_labels(
         for run in runs:
             checked = _verify(run, lab.segments, lab.name)
             assert checked is not None  # a labels table has segments
-            judged.setdefault(run.name, []).append(checked)
+            judged.setdefault(run.signal.name, []).append(checked)
     return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
@@ -279,10 +266,10 @@ def analyze_signals(
     verifications = [_verify(run, segments) for run in runs]
     fmt = plan.timeline_format
     first = runs[0]
-    meta = _file_metadata(source, runs, first.config)
+    meta = _file_metadata(source, runs, first.result.config)
     messages = [message_timeline(run.result, run.signal) for run in runs] if plan.messages else []
     document = summary_document(source, runs, read_warnings, flag)
-    timelines = [(run.name, run.result.columns()) for run in runs]
+    timelines = [(run.signal.name, run.result.columns()) for run in runs]
 
     def timeline(path: Path) -> None:
         if fmt == MCAP:
@@ -317,7 +304,7 @@ def analyze_signals(
             "extrema": lambda path: write_parts(
                 path,
                 plan["extrema"].format,
-                [(run.name, run.result.extrema_columns()) for run in runs],
+                [(run.signal.name, run.result.extrema_columns()) for run in runs],
             ),
             "plot": plot,
             "merge": merged,

@@ -27,7 +27,6 @@ __all__ = [
     "SUMMARY",
     "OutputPlan",
     "check_baseline_plan",
-    "check_mcap_source",
     "check_signals",
     "plan_outputs",
 ]
@@ -42,19 +41,17 @@ SUMMARY = OutputKind(
 
 @dataclass(frozen=True)
 class OutputPlan(Plan):
-    """Where an analysis's results go: a :class:`~vibtool.outputs.plan.Plan` with the roles
-    ``timeline``, ``extrema``, ``plot``, ``merge`` and ``summary``."""
+    """Where an analysis's results go: ``timeline``, ``extrema``, ``plot``, ``merge``, ``summary``."""
 
     @property
     def timeline_format(self) -> str:
-        """``csv``, ``json``, ``parquet``, ``mcap``, ``rosbag2`` or ``table`` (on a terminal:
-        the summary); ``""`` when no timeline is written (``--summary`` alone)."""
+        """The timeline's format (``table``: the summary); ``""`` when none is written."""
         out = self.get("timeline")
         return "" if out is None else out.format
 
     @property
     def timeline_to_stdout(self) -> bool:
-        """Whether timeline rows go to standard output (not a file, not a terminal's summary)."""
+        """Whether timeline rows go to standard output."""
         out = self.get("timeline")
         return out is not None and out.path is None and out.format != "table"
 
@@ -138,7 +135,7 @@ def plan_outputs(
             raise InputError(
                 f"{arg('merge_into')} needs the whole log; run without {arg('stream', True)}"
             )
-        check_mcap_source(source)
+        _check_mcap_source(source)
         merge = output_for("merge", merge_into, MCAP_COPY, argument="merge_into", dash=False)
     plan = plan_files(
         [
@@ -191,8 +188,7 @@ def _summary_output(
 
 
 def check_signals(signals: Sequence[str], *, observer: str = "time", stream: bool = False) -> None:
-    """Refuse several signals (or a pattern) with ``stream`` or a baseline ``observer``
-    (InputError), before any work."""
+    """Refuse several signals (or a pattern) with ``stream`` or a baseline ``observer``."""
     from ..readers.patterns import is_pattern
 
     several = len(signals) > 1 or any(is_pattern(s, table=False) for s in signals)
@@ -215,27 +211,25 @@ def _format_name(fmt: str) -> str:
     return "a ROS 2 bag" if fmt == BAG else fmt.upper()
 
 
-def check_mcap_source(source: str | Path) -> None:
-    """Refuse (InputError) an input :func:`vibtool.outputs.merge.merge_into` cannot copy:
-    standard input, a folder, a file without the MCAP magic (a missing one is the reader's)."""
+def _check_mcap_source(source: str) -> None:
+    """Refuse an input ``--merge-into`` cannot copy: stdin, a folder, a file that is no MCAP."""
     from ..readers.messages.mcap import MAGIC
 
-    why = None
-    path = Path(source)
-    if str(source) == STDOUT:
+    path, why = Path(source), None
+    if source == STDOUT:
         why = "standard input is not one; pass the .mcap file"
     elif path.is_dir():
-        mcaps = sorted(p.name for p in path.glob("*.mcap"))
-        hint = f" ({', '.join(mcaps)})" if mcaps else ""
-        why = f"{quote(str(source))} is a folder; pass its .mcap file{hint}"
+        mcaps = ", ".join(sorted(p.name for p in path.glob("*.mcap")))
+        hint = f" ({mcaps})" if mcaps else ""
+        why = f"{quote(source)} is a folder; pass its .mcap file{hint}"
     elif path.is_file():
         try:
             with path.open("rb") as handle:
                 head = handle.read(len(MAGIC))
         except OSError as exc:
-            raise InputError(f"cannot read {quote(str(source))}: {exc.strerror}") from None
+            raise InputError(f"cannot read {quote(source)}: {exc.strerror}") from None
         if head != MAGIC:
-            why = f"{quote(str(source))} is not one (it does not start with the MCAP magic bytes)"
+            why = f"{quote(source)} is not one (it does not start with the MCAP magic bytes)"
     if why is not None:
         raise InputError(f"{arg('merge_into')} copies an MCAP input and adds to it; {why}")
 
@@ -248,11 +242,7 @@ def check_baseline_plan(
     fail_above: float | None = None,
     port_columns: bool = False,
 ) -> None:
-    """Refuse (InputError) what ``observer`` (one of :data:`OBSERVERS`) does not produce
-    or use, before any work: port columns (``port_columns``) are the passivity
-    observer's; streams, extrema, figures, MCAP, bags and merged copies the time
-    observer's; ``fail_above`` needs an index (not passivity).
-    """
+    """Refuse (InputError) what ``observer`` does not produce or use, before any work."""
     if observer not in OBSERVERS:
         raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
     if port_columns and observer != "passivity":

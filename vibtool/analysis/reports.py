@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from ..observer.config import ObserverConfig
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
 from ..outputs.result import Result
@@ -66,11 +65,3 @@ class SignalRun:
     result: ObserverResult
     summary: Summary
     warnings: tuple[str, ...] = ()
-
-    @property
-    def name(self) -> str:
-        return self.signal.name
-
-    @property
-    def config(self) -> ObserverConfig:
-        return self.result.config

@@ -92,15 +92,9 @@ def observe_chunks(
     warmup: int = DEFAULT_WARMUP,
     notes: list[str] | None = None,
 ) -> Generator[StreamChunk, None, None]:
-    """Run the observer over ``(t, y)`` chunks (in order, of any length) as they come.
-
-    ``T_s`` is ``sample_period``, or the median step of the first ``warmup`` samples
-    (for a uniformly sampled log, the offline run's). Yields each chunk's rows and the
-    extrema decided with them: concatenated, what :func:`vibtool.observe` gives for the
-    whole signal. When the chunks run out, a note on the stream's gaps is appended to
-    ``notes``. DataError if the samples break the observer's input contract, across
-    chunks too; a VibtoolWarning once, at the first step that is not ``T_s``.
-    """
+    """Each ``(t, y)`` chunk's rows and the extrema decided with them: concatenated, what
+    :func:`vibtool.observe` gives (``T_s``: ``sample_period``, or the median step of the
+    first ``warmup`` samples); a note on the stream's gaps is appended to ``notes``."""
     online = None if sample_period is None else _Online(config, float(sample_period))
     held_t: list[np.ndarray] = []
     held_y: list[np.ndarray] = []

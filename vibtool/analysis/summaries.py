@@ -56,7 +56,7 @@ def _signal_summary(run: SignalRun, flag: Flag = None) -> dict[str, Any]:
         "judged": s.judged,
         "warnings": [spell(text, flag) for text in said],
         "notes": [spell(text, flag) for text in signal.notes],
-        "config": {k: _clean(v) for k, v in run.config.to_dict().items()},
+        "config": {k: _clean(v) for k, v in run.result.config.to_dict().items()},
     }
 
 

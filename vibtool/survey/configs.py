@@ -10,10 +10,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, VibtoolWarning, quote
+from ..errors import ConfigError, VibtoolWarning
 from ..observer.config import (
     FIELD_NAMES,
-    INFORMATIONAL_TABLES,
     SIGNAL_TABLES,
     ObserverConfig,
     config_from_mapping,
@@ -125,12 +124,6 @@ def load_signal_configs(
             raise ConfigError(f"{source}: {_table(pattern)} has an empty pattern")
         if not isinstance(table, Mapping):
             raise ConfigError(f"{where} must be a table of parameters, was {table!r}")
-        unknown = sorted(set(table) - set(FIELD_NAMES) - set(INFORMATIONAL_TABLES))
-        if unknown:
-            raise ConfigError(
-                f"{where}: unknown key(s) {', '.join(quote(k, 30) for k in unknown)}; valid "
-                f"keys: {', '.join(FIELD_NAMES)}"
-            )
         merged: dict[str, Any] = {k: v for k, v in base.to_dict().items() if v is not None}
         patterns.append((pattern, config_from_mapping(merged | dict(table), source=where)))
     return SignalConfigs(default, tuple((p, c.replace(**overrides)) for p, c in patterns))

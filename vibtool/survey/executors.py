@@ -64,8 +64,7 @@ def _size(path: str) -> int:
 
 
 def largest_first(tasks: Sequence[LogTask]) -> list[int]:
-    """The tasks' numbers, largest log first (ties in the tasks' order), so that the
-    longest logs do not come last while the other workers idle."""
+    """The tasks' numbers, largest log first (the longest do not come last while others idle)."""
     sizes = [_size(t.path) for t in tasks]
     return sorted(range(len(tasks)), key=lambda i: -sizes[i])
 
@@ -177,17 +176,7 @@ def run_local(tasks: Sequence[LogTask], jobs: int, done: Done) -> list[LogRows]:
 
 def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Done) -> list[LogRows]:
     """Each task's rows, surveyed on the Dask cluster of ``scheduler`` (an address, or a
-    client of the caller's, left open).
-
-    Every log is submitted at once, in the tasks' order: a Dask worker holds several
-    tasks, and all of them count a death when it dies, so largest first would charge
-    the killer's deaths to the logs beside it.
-
-    Raises
-    ------
-    InputError
-        If no scheduler answers at the address.
-    """
+    client of the caller's, left open); InputError if no scheduler answers."""
     from distributed import Client
 
     client = scheduler
@@ -205,6 +194,8 @@ def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Done) -> list[LogRo
         executor = client.get_executor(retries=1, pure=False)
         from distributed.scheduler import KilledWorker
 
+        # all at once, in order: a dying Dask worker charges a death to every task it holds,
+        # so largest first would charge the killer's deaths to the logs beside it
         numbers = range(len(tasks))
         deaths, _ = _drive(
             executor, survey_log, tasks, numbers, len(tasks), results, done, (KilledWorker,)

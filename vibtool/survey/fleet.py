@@ -35,43 +35,22 @@ def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
     """The timelines folder, absolute, made if need be; InputError if it cannot be used."""
     path = Path(folder)
     try:
-        is_dir = path.is_dir()
-        is_file = not is_dir and path.exists()
-    except OSError as exc:  # a name the file system refuses, e.g. too long
+        path.mkdir(exist_ok=True)
+        used = not overwrite and any(path.iterdir())
+    except FileExistsError:
+        raise InputError(
+            f"timelines folder {quote(str(path))} is a file; choose a folder"
+        ) from None
+    except OSError as exc:  # no parent folder, or a name the file system refuses
         raise InputError(
             f"timelines folder {quote(str(path))}: {exc.strerror or exc}; choose another name"
         ) from None
-    if is_file:
-        raise InputError(f"timelines folder {quote(str(path))} is a file; choose a folder")
-    if is_dir:
-        if not overwrite and any(path.iterdir()):
-            raise InputError(
-                f"timelines folder {quote(str(path))} is not empty; choose a new folder, or "
-                f"pass {arg('overwrite', True)} to replace its timelines of the same names"
-            )
-    else:
-        parent = path.parent if str(path.parent) else Path(".")
-        if not parent.is_dir():
-            raise InputError(
-                f"folder {quote(str(parent))} of timelines folder {quote(str(path))} does not exist"
-            )
-        try:
-            path.mkdir()
-        except OSError as exc:
-            raise InputError(f"cannot make folder {quote(str(path))}: {exc.strerror}") from None
+    if used:
+        raise InputError(
+            f"timelines folder {quote(str(path))} is not empty; choose a new folder, or "
+            f"pass {arg('overwrite', True)} to replace its timelines of the same names"
+        )
     return path.absolute()
-
-
-def _signals(signals: str | Sequence[str], request: SignalRequest) -> tuple[str, ...]:
-    if isinstance(signals, str):
-        signals = (signals,)
-    if request.signal is not None:
-        if signals:
-            raise ConfigError(
-                f"give the signals as {arg('signals')} or as request.signal, not both"
-            )
-        return (request.signal,)
-    return tuple(dict.fromkeys(signals))
 
 
 def survey(
@@ -103,7 +82,7 @@ def survey(
     config : ObserverConfig, SignalConfigs, str or Path, optional
         For every signal, by signal pattern, or a TOML or JSON file; default ``slider``.
     request : SignalRequest, optional
-        How to read the logs, as for ``analyze``.
+        How to read the logs, as for ``analyze`` (its ``signal`` is not used).
     jobs : int, optional
         Local worker processes (default: the cores this process may use); 1: this process.
     scheduler : str or distributed.Client, optional
@@ -133,7 +112,7 @@ def survey(
     Raises
     ------
     ConfigError
-        If ``jobs`` is below 1, the signals are given twice, or the config is invalid.
+        If ``jobs`` is below 1, or the config is invalid.
     InputError
         If no path is given, the timelines folder cannot be used, or no Dask
         scheduler answers at ``scheduler``.
@@ -150,7 +129,7 @@ def survey(
     if jobs is not None and jobs < 1:
         raise ConfigError(f"{arg('jobs')} must be 1 or more, got {jobs!r}")
     request = request or SignalRequest()
-    patterns = _signals(signals, request)
+    patterns = tuple(dict.fromkeys([signals] if isinstance(signals, str) else signals))
     configs = SignalConfigs.of(config)
     folder = None if timelines is None else check_timelines(timelines, overwrite=overwrite)
     found = find_logs(paths, exclude=[*exclude, *([folder] if folder else [])])

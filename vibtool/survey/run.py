@@ -126,8 +126,7 @@ def died_rows(task: LogTask, times: int) -> list[SurveyRow]:
 
 
 def _order(task: LogTask, inv: LogInventory) -> list[str]:
-    """The rows' signals in the order ``analyze`` gives them: the patterns' order, each
-    pattern's signals as it expands them, a pattern that names none in its place."""
+    """The rows' signals in the order ``analyze`` gives them, a pattern naming none in its place."""
     order: list[str] = []
     for p in task.signals:
         names, unmatched = expand([p], inv, time=task.request.time)
@@ -177,22 +176,18 @@ def _row(task: LogTask, name: str | None, part: str | None, read: SignalOutcome)
     try:
         run = observe_signal(read.result(), request, config, task.log)
         if task.timelines is not None:
-            stem = part or safe_part(run.name, "signal")
+            stem = part or safe_part(run.signal.name, "signal")
             target = Path(task.timelines) / f"{task.timeline_part}__{stem}.csv"
             with atomic_output(target, overwrite=task.overwrite) as tmp:
                 write_columns(tmp, "csv", run.result.columns())
     except VibtoolError as exc:
         return SurveyRow(task.log, shown, error=exc.unspelled, config=config_json(config))
-    return SurveyRow.of_run(task.log, shown or run.name, run, config_json(config))
+    return SurveyRow.of_run(task.log, shown or run.signal.name, run, config_json(config))
 
 
 def survey_log(task: LogTask) -> LogRows:
-    """One log's rows, a row per signal its patterns name, in the order ``analyze`` gives them.
-
-    A pattern that names none has its row in its place. A
-    :class:`~vibtool.errors.VibtoolError` becomes the rows' ``error``; any other
-    exception (a bug, or what ``task.before_read`` raises) is not caught.
-    """
+    """One log's rows, a row per signal its patterns name, in the order ``analyze`` gives them
+    (a VibtoolError is the rows' ``error``; any other exception is not caught)."""
     # no progress bar per log (the survey's is over logs); the log is opened once, for
     # its listing (patterns) and its reading alike
     with _ONE_AT_A_TIME, silenced(), keep_open(), warnings.catch_warnings(record=True) as seen:
