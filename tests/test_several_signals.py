@@ -244,7 +244,7 @@ def test_config_per_signal_on_the_library_side() -> None:
     names = expand_signals(STIFF_CSV, SignalRequest(), ["*"])
     assert names == ["desired_velocity", "force", "velocity"]
     runs, _ = observe_signals(STIFF_CSV, SignalRequest(), names, configs)
-    assert [r.config for r in runs] == [other, default, other]
+    assert [r.result.config for r in runs] == [other, default, other]
     alone, _ = observe_signals(STIFF_CSV, SignalRequest(), ["velocity"], other)
     np.testing.assert_array_equal(runs[2].result.eta, alone[0].result.eta)
 
