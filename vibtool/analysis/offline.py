@@ -46,9 +46,7 @@ __all__ = [
 
 
 def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
-    """Whether brackets in ``signals`` are character classes (the log is a table): the
-    file's first bytes are asked only when a bracket is all that could make a pattern;
-    standard input is a message log (``velocity[elbow_joint]``)."""
+    """Whether brackets in ``signals`` are character classes (a table; stdin is not), asked of the file only if need be."""
     if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
         return str(source) != "-"
     from ..readers import open_source
@@ -60,13 +58,8 @@ def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[s
 def expand_signals(
     source: str | Path, request: SignalRequest, signals: Sequence[str]
 ) -> list[str | None]:
-    """The signals of ``source`` that ``signals`` (names and patterns) names, in order, each once.
-
-    ``[request.signal]`` when ``signals`` is empty; a name is kept as given (the reader
-    says if it does not exist); a pattern's signals come in natural order. InputError
-    for a pattern that names no signal (the message lists the log's), a pattern with
-    standard input, or an unreadable log.
-    """
+    """The signals ``signals`` (names kept as given, patterns expanded) names in ``source``, in
+    order, each once; InputError for a pattern that names none or is given with stdin."""
     if not signals:
         return [request.signal]
     table = log_is_table(source, request, signals)
@@ -91,27 +84,17 @@ def expand_signals(
     return list(found)
 
 
-def _shown(seen: Sequence[warnings.WarningMessage]) -> tuple[str, ...]:
-    """Show the recorded warnings again; the texts of vibtool's."""
-    for w in seen:
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    return tuple(
-        str(w.message.args[0])
-        if isinstance(w.message, Warning) and w.message.args
-        else str(w.message)
-        for w in seen
-        if issubclass(w.category, VibtoolWarning)
-    )
-
-
-def _observe_one(
-    source: str | Path,
-    request: SignalRequest,
+def observe_signal(
     signal: Signal,
+    request: SignalRequest,
     config: ObserverConfig,
+    source: str,
     measured: float | None = None,
 ) -> SignalRun:
-    """One signal's run; ``measured``: the ``T_s`` a run on the same times found."""
+    """One signal's run, its observer's warnings kept as texts (not said); ``measured``: the
+    ``T_s`` a run on the same times found."""
+    from ..readers.base import texts
+
     given = given_period(request, signal.time_name)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always", VibtoolWarning)
@@ -123,9 +106,10 @@ def _observe_one(
             signal_name=signal.name,
             signal_unit=signal.unit,
         )
-    summary = result.summary(source=request.command(str(source)))
-    summary = summary.with_start(start_utc(signal.start_utc_ns))
-    return SignalRun(signal, result, summary, _shown(seen))
+    summary = result.summary(source=request.command(source))
+    return SignalRun(
+        signal, result, summary.with_start(start_utc(signal.start_utc_ns)), texts(seen)
+    )
 
 
 def observe_signals(
@@ -135,28 +119,24 @@ def observe_signals(
     config: ObserverConfig | SignalConfigs,
     unit: str | None = None,
 ) -> tuple[list[SignalRun], tuple[str, ...]]:
-    """Read ``signals`` (from :func:`expand_signals`) of ``source`` at once and run the
-    observer on each with its config, as a run on that signal alone would.
-
-    Returns the runs in the order of ``signals`` (a signal read twice kept once), and
-    what was said while reading the log (also shown, as a single run shows it).
-    InputError, DataError or ConfigError from reading the log or the observer.
-    """
+    """The runs of ``signals`` (from :func:`expand_signals`), read at once, each signal once
+    and with its config, and what reading the log said; every warning is said as it comes."""
     from ..readers import read_signals
 
     requests = [dataclasses.replace(request, signal=name) for name in signals]
-    with warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always", VibtoolWarning)
-        read = read_signals(source, requests)
-    read = [s if s.unit or not unit else dataclasses.replace(s, unit=unit) for s in read]
-    said = _shown(seen)
+    read = read_signals(source, requests)
+    said = tuple(dict.fromkeys(w for s in read for w in s.warnings))
     runs: dict[str, SignalRun] = {}
     # signals of one topic share their times: the median step is measured once
     periods: dict[int, float] = {}
     for req, signal in zip(requests, read):
         if signal.name not in runs:
+            if unit and not signal.unit:
+                signal = dataclasses.replace(signal, unit=unit)
             one = config if isinstance(config, ObserverConfig) else config.for_signal(signal.name)
-            run = _observe_one(source, req, signal, one, periods.get(id(signal.time)))
+            run = observe_signal(signal, req, one, str(source), periods.get(id(signal.time)))
+            for text in run.warnings:
+                warnings.warn(text, VibtoolWarning, stacklevel=2)
             if given_period(req, signal.time_name) is None:
                 periods[id(signal.time)] = run.result.sample_period
             runs[signal.name] = run
@@ -164,8 +144,7 @@ def observe_signals(
 
 
 def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
-    """The timeline of ``result`` as the message outputs write it, with ``signal``'s
-    unit and absolute start."""
+    """The timeline of ``result`` as the message outputs write it."""
     return SignalTimeline.of(
         signal.name,
         result.columns(),
@@ -191,7 +170,7 @@ def _file_metadata(
     if len(runs) > 1:
         meta["signals"] = json.dumps([s.name for s in signals])
         meta["observers"] = json.dumps(
-            {run.name: asdict(run.config) for run in runs}, sort_keys=True
+            {run.signal.name: asdict(run.result.config) for run in runs}, sort_keys=True
         )
     return meta
 
@@ -223,13 +202,8 @@ def judge_labels(
     signals: Sequence[str],
     config: ObserverConfig | SignalConfigs,
 ) -> dict[str, Verification]:
-    """Run the observer once over each log of a labels table and judge it on its segments:
-    per signal, every log's figures (:func:`vibtool.tuning.verify.judge`).
-
-    ``request``, ``signals`` and ``config`` are as for :func:`analyze_signals`;
-    InputError, DataError or ConfigError from reading a log, the observer, or a
-    segment outside its log.
-    """
+    """Per signal, its judgement on the segments of every log of a labels table (each log read
+    once; ``request``, ``signals``, ``config`` as for :func:`analyze_signals`)."""
     from ..tuning.verify import Verification
 
     judged: dict[str, list[Verification]] = {}
@@ -240,7 +214,7 @@ def judge_labels(
         for run in runs:
             checked = _verify(run, lab.segments, lab.name)
             assert checked is not None  # a labels table has segments
-            judged.setdefault(run.name, []).append(checked)
+            judged.setdefault(run.signal.name, []).append(checked)
     return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
@@ -292,10 +266,10 @@ def analyze_signals(
     verifications = [_verify(run, segments) for run in runs]
     fmt = plan.timeline_format
     first = runs[0]
-    meta = _file_metadata(source, runs, first.config)
+    meta = _file_metadata(source, runs, first.result.config)
     messages = [message_timeline(run.result, run.signal) for run in runs] if plan.messages else []
     document = summary_document(source, runs, read_warnings, flag)
-    timelines = [(run.name, run.result.columns()) for run in runs]
+    timelines = [(run.signal.name, run.result.columns()) for run in runs]
 
     def timeline(path: Path) -> None:
         if fmt == MCAP:
@@ -330,7 +304,7 @@ def analyze_signals(
             "extrema": lambda path: write_parts(
                 path,
                 plan["extrema"].format,
-                [(run.name, run.result.extrema_columns()) for run in runs],
+                [(run.signal.name, run.result.extrema_columns()) for run in runs],
             ),
             "plot": plot,
             "merge": merged,
