@@ -8,7 +8,7 @@ import pytest
 from bag_helpers import REALDATA
 
 from vibtool.errors import VibtoolError
-from vibtool.readers.inventory import inventory
+from vibtool.readers import inventory
 
 MESSAGE_SUFFIXES = {".bag", ".mcap", ".db3"}
 

@@ -15,8 +15,14 @@ import pytest
 from bag_helpers import EPOCH_NS, humble, noetic, realdata, wrench_message, write_json_mcap
 
 from vibtool.errors import InputError, VibtoolWarning
-from vibtool.readers import read_signal, read_table
+from vibtool.readers import open_source, read_signal
 from vibtool.series.request import SignalRequest
+
+
+def read_table(source):
+    """A tabular log as its reader reads it (the library has no other way in for tables)."""
+    handle, reader = open_source(source)
+    return reader.read_table(handle)
 
 
 def read(path, signal: str, **options):
@@ -229,7 +235,7 @@ def test_mcap_is_no_table(tmp_path):
 def test_mcap_without_summary_is_read_by_scanning(tmp_path):
     from mcap.writer import IndexType, Writer
 
-    from vibtool.readers.inventory import inventory
+    from vibtool.readers import inventory
 
     store = humble()
     vec = store.types["geometry_msgs/msg/Vector3"]

@@ -25,8 +25,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import VibtoolError
-from vibtool.readers import read_signal
-from vibtool.readers.inventory import inventory
+from vibtool.readers import inventory, read_signal
 from vibtool.series.clock import EPOCH_FROM_S, EPOCH_UNTIL_S, TableClock, is_epoch, iso_utc
 from vibtool.series.request import SignalRequest
 from vibtool.series.sampling import sample_rate

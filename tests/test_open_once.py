@@ -108,7 +108,7 @@ _READ = """
 import resource, sys
 import vibtool.readers
 from vibtool.errors import InputError
-from vibtool.readers.inventory import inventory
+from vibtool.readers import inventory
 soft, hard = resource.getrlimit(resource.RLIMIT_AS)
 with open("/proc/self/status") as status:
     size = next(int(l.split()[1]) * 1024 for l in status if l.startswith("VmSize:"))

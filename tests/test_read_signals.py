@@ -40,8 +40,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import VibtoolError, VibtoolWarning
-from vibtool.readers import read_signal, read_signals
-from vibtool.readers.inventory import inventory
+from vibtool.readers import inventory, read_signal, read_signals
 from vibtool.series.request import Signal, SignalRequest
 
 WRENCH = "geometry_msgs/msg/WrenchStamped"

@@ -16,23 +16,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool import readers
+from vibtool.cli.topics import format_inventory
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.readers import read_signal, read_table, reader_for
-from vibtool.readers.base import BaseReader, Reader, TableReader, source_name
-from vibtool.readers.inventory import (
-    FieldInfo,
-    LogInventory,
-    Timing,
-    TopicInfo,
-    format_inventory,
-    inventory,
-)
+from vibtool.readers import inventory, open_source, read_signal, reader_for
+from vibtool.readers.base import BaseReader, TableReader
+from vibtool.readers.contents import FieldInfo, LogInventory, Timing, TopicInfo
 from vibtool.readers.tabular.csv import CsvReader
-from vibtool.readers.tabular.dialects import LOG_NAMING
-from vibtool.readers.tabular.parquet import ParquetReader
 from vibtool.readers.tabular.text import detect_delimiter
 from vibtool.series.request import SignalRequest
-from vibtool.series.whole import signal_from_frame
+
+
+def read_table(source):
+    """A tabular log as its reader reads it (the library has no other way in for tables)."""
+    handle, reader = open_source(source)
+    return reader.read_table(handle)
 
 
 def real(name: str) -> Path:
@@ -311,11 +308,6 @@ def test_csv_sniff_accepts_text_cut_mid_character():
     assert not CsvReader().sniff(b"#ROSBAG V2.0\n\x00\x00")
 
 
-def test_builtin_readers_satisfy_the_protocol():
-    for reader in (CsvReader(), ParquetReader()):
-        assert isinstance(reader, Reader)
-
-
 def test_register_puts_new_readers_first(monkeypatch, tmp_path):
     class Upper(TableReader):
         name = "upper"
@@ -474,9 +466,8 @@ class Toy(BaseReader):
     def sniff(self, head: bytes) -> bool:
         return head.startswith(b"TOY\n")
 
-    def read_signal(self, source, request):
-        frame = pd.DataFrame({"t": [0.0, 0.5, 1.0], "y": [7.0, 8.0, 9.0]})
-        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
+    def read_table(self, source):
+        return pd.DataFrame({"t": [0.0, 0.5, 1.0], "y": [7.0, 8.0, 9.0]})
 
     @contextlib.contextmanager
     def open_stream(self, source, request, *, label):
@@ -489,18 +480,11 @@ class Toy(BaseReader):
 
 
 class ToyTwice(BaseReader):
-    """A variant of the toy format that the request picks (signal "twice")."""
+    """Another format no vibtool module knows, by its suffix alone, that vibtool cannot read."""
 
     name = "toy_twice"
     kind = "doubled toy log"
-    variant_of = "toy"
-
-    def wants(self, request) -> bool:
-        return request.signal == "twice"
-
-    def read_signal(self, source, request):
-        frame = pd.DataFrame({"t": [0.0, 0.5], "twice": [14.0, 16.0]})
-        return signal_from_frame(frame, request, source=source_name(source), naming=LOG_NAMING)
+    suffixes = (".twice",)
 
 
 @pytest.fixture
@@ -510,18 +494,12 @@ def toy_registry(monkeypatch):
     readers.register(ToyTwice())
 
 
-def test_every_registered_reader_satisfies_the_protocol(toy_registry):
-    for reader in readers.readers():
-        assert isinstance(reader, Reader), reader
-
-
 def test_a_registered_format_is_read_listed_and_streamed(toy_registry, tmp_path):
     """One class and one register() call: no other module knows the toy format."""
     path = tmp_path / "run.log"  # not its suffix: the content says toy
     path.write_bytes(b"TOY\nanything")
     assert reader_for(path, b"TOY\n").name == "toy"
     assert read_signal(path, SignalRequest(signal="y")).value.tolist() == [7.0, 8.0, 9.0]
-    assert read_signal(path, SignalRequest(signal="twice")).value.tolist() == [14.0, 16.0]
     listed = inventory(path)
     assert (listed.format, listed.source, listed.topics[0].name) == ("toy", str(path), "/toy")
     assert "/toy: y" in format_inventory(listed)
@@ -546,14 +524,16 @@ def test_a_registered_folder_format(toy_registry, tmp_path):
 
 
 def test_capabilities_a_reader_lacks_are_refused_by_name(toy_registry, tmp_path):
-    path = tmp_path / "a.toy"
-    path.write_bytes(b"TOY\n")
-    with pytest.raises(InputError, match="a.toy is a toy log, which holds no table"):
-        read_table(path)
+    twice = tmp_path / "a.twice"
+    twice.write_bytes(b"\x00twice")
+    with pytest.raises(InputError, match="a.twice is a doubled toy log, which holds no table"):
+        read_table(twice)
+    with pytest.raises(InputError, match="a.twice is a doubled toy log, which holds no table"):
+        read_signal(twice, SignalRequest(signal="y"))
     with pytest.raises(
-        InputError, match="a.toy is a doubled toy log, which stream=True cannot read"
+        InputError, match="a.twice is a doubled toy log, which stream=True cannot read"
     ):
-        with readers.open_stream(path, SignalRequest(signal="twice")):
+        with readers.open_stream(twice, SignalRequest(signal="twice")):
             pass
 
 
@@ -582,7 +562,7 @@ def test_a_deferred_message_reader_declares_what_its_class_does(name):
 
     real = {r.name: r for r in (Rosbag1Reader(), Rosbag2Reader(), McapReader())}[name]
     deferred = next(r for r in readers.readers() if r.name == name)
-    for attr in ("kind", "suffixes", "magic", "folder_marker", "variant_of", "fallback"):
+    for attr in ("kind", "suffixes", "magic", "folder_marker"):
         assert getattr(deferred, attr) == getattr(real, attr), attr
     heads = [real.magic, real.magic[:-1], b"#ROSBAG V1.2\n", b"\x89MCAP", b"time,x\n", b""]
     for head in heads:

@@ -34,9 +34,8 @@ from vibtool.analysis.offline import analyze_signals
 from vibtool.analysis.plan import plan_outputs
 from vibtool.errors import ConfigError, InputError, VibtoolWarning
 from vibtool.observer.config import preset
-from vibtool.readers import read_signal
+from vibtool.readers import inventory, read_signal
 from vibtool.readers.contents import iso_utc
-from vibtool.readers.inventory import inventory
 from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
 from vibtool.series.units import without_unit

@@ -11,9 +11,10 @@ import pytest
 from bag_helpers import realdata, write_json_mcap
 from cli_helpers import SAMPLE, assert_clean_error, run
 
+from vibtool.cli.topics import format_inventory
 from vibtool.errors import InputError, VibtoolWarning
 from vibtool.outputs.progress import Progress
-from vibtool.readers.inventory import format_inventory, inventory
+from vibtool.readers import inventory
 
 J = "sensor_msgs/msg/JointState"
 S = "std_msgs/msg/String"

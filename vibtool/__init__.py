@@ -22,9 +22,8 @@ if TYPE_CHECKING:
     from .observer.timeline import ObserverResult, StreamChunk
     from .observer.windows import WindowSizes, sample_period, window_sizes
     from .outputs.result import Result
-    from .readers import read_signal
+    from .readers import inventory, read_signal
     from .readers.contents import LogInventory
-    from .readers.inventory import inventory
     from .series.request import Signal, SignalRequest
     from .series.segments import Segment
     from .simulation.engine import simulate

@@ -78,7 +78,7 @@ def expand_signals(
             f"{arg('signal', patterns[0])} is a pattern, matched against what a log holds; "
             "standard input cannot be listed first: name each signal, or pass the file"
         )
-    from ..readers.inventory import inventory
+    from ..readers import inventory
 
     inv = inventory(source, ros_distro=request.ros_distro, timing=False)
     found, unmatched = expand(signals, inv, time=request.time)

@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, VibtoolError
-from ..series.clock import TableClock, iso_utc, start_utc
+from ..series.clock import TableClock, start_utc
+from ..series.clock import iso_utc as iso_utc  # where survey and summaries take it from
 from ..series.columns import header_columns, number_columns, present
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
@@ -18,16 +19,6 @@ from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
-
-__all__ = [
-    "ColumnInfo",
-    "FieldInfo",
-    "LogInventory",
-    "Timing",
-    "TopicInfo",
-    "element_names",
-    "iso_utc",
-]
 
 
 @dataclass(frozen=True)
@@ -85,14 +76,9 @@ class Timing:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able: finite floats or None."""
-        return {
-            "start_utc": start_utc(self.start_ns),
-            "samples": self.samples,
-            "span_s": _finite(self.span_s),
-            "rate_hz": _finite(self.rate_hz),
-            "mean_rate_hz": _finite(self.mean_rate_hz),
-            "jitter_s": _finite(self.jitter_s),
-        }
+        floats = ("span_s", "rate_hz", "mean_rate_hz", "jitter_s")
+        shown = {k: _finite(getattr(self, k)) for k in floats}
+        return {"start_utc": start_utc(self.start_ns), "samples": self.samples, **shown}
 
 
 @dataclass(frozen=True)
@@ -182,15 +168,13 @@ class ColumnInfo:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able description of the column."""
-        out: dict[str, Any] = {
+        out = {
             "name": self.name,
             "dtype": self.dtype,
             "numeric": self.numeric,
             "time": self.is_time,
         }
-        if self.timing is not None:
-            out.update(self.timing.to_dict())
-        return out
+        return {**out, **(self.timing.to_dict() if self.timing is not None else {})}
 
 
 @dataclass(frozen=True)
@@ -247,10 +231,11 @@ class LogInventory:
             _, time_name = header_columns(names, request, source=source, naming=LOG_NAMING)
         except InputError:
             time_name = None
-        found: list[str] = list(notes)
-        timing = None
-        clock = None
-        if time_name is not None and len(frame):
+        found, timing, clock = list(notes), None, None
+        if time_name is None:
+            # A note, not an error, and shown as is (not spelled), so it names the flags.
+            found.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
+        elif len(frame):
             try:
                 clock = TableClock(time_name, request.time_unit, LOG_NAMING)
                 timing = Timing.of_seconds(clock.whole(frame[time_name]), clock.start_ns)
@@ -258,32 +243,24 @@ class LogInventory:
             except VibtoolError as exc:
                 clock = None
                 found.append(f"time column {time_name!r} could not be read: {exc}")
-        sparse = time_name is not None and LOG_NAMING.sparse_rows(time_name) is not None
+        # a sparse table's column (PlotJuggler): the rows where it has a value are its samples
+        sparse = clock if LOG_NAMING.sparse_rows(time_name) else None
         numeric = number_columns(frame)
-        columns = tuple(
-            ColumnInfo(
-                str(c),
-                str(frame[c].dtype),
-                str(c) in numeric,
-                str(c) == time_name,
-                _column_timing(frame, str(c), time_name, clock)
-                if sparse and str(c) != time_name and str(c) in numeric
-                else None,
-            )
-            for c in frame.columns
-        )
-        if time_name is None:
-            # A note, not an error, and shown as is (not spelled), so it names the flags.
-            found.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
-        return cls(
-            source,
-            fmt,
-            columns=columns,
-            timing=timing,
-            rows=len(frame),
-            time_column=time_name,
-            notes=tuple(found),
-        )
+        columns = []
+        for c, name in zip(frame.columns, names):
+            own = None
+            if (
+                sparse is not None
+                and time_name is not None
+                and name != time_name
+                and name in numeric
+            ):
+                times = TableClock(time_name, sparse.unit, LOG_NAMING)  # the unit of all the times
+                at = frame[time_name][present(frame[c])]
+                own = Timing.of_seconds(times.whole(at), times.start_ns)
+            is_time = name == time_name
+            columns.append(ColumnInfo(name, str(frame[c].dtype), name in numeric, is_time, own))
+        return cls(source, fmt, (), tuple(columns), timing, len(frame), time_name, tuple(found))
 
     @property
     def is_table(self) -> bool:
@@ -307,17 +284,6 @@ class LogInventory:
             out["topics"] = [t.to_dict() for t in self.topics]
         out["notes"] = list(self.notes)
         return out
-
-
-def _column_timing(
-    frame: pd.DataFrame, name: str, time_name: str | None, clock: TableClock | None
-) -> Timing | None:
-    """The samples of one column of a sparse table: the rows where it has a value."""
-    if time_name is None or clock is None:
-        return None
-    rows = present(frame[name])
-    own = TableClock(time_name, clock.unit, LOG_NAMING)  # the unit the whole column decided
-    return Timing.of_seconds(own.whole(frame[time_name][rows]), own.start_ns)
 
 
 def _finite(value: float | None) -> float | None:

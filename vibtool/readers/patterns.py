@@ -11,16 +11,6 @@ from ..errors import cut
 from ..series.units import without_unit
 from .contents import LogInventory
 
-__all__ = [
-    "ELEMENT",
-    "candidates",
-    "expand",
-    "is_pattern",
-    "listed",
-    "matches",
-    "natural_key",
-]
-
 #: The bracket that stands for every element of an array field.
 ELEMENT = "[*]"
 
@@ -89,21 +79,16 @@ def expand(
     found: list[str] = []
     unmatched = []
     for pattern in patterns:
-        if not is_pattern(pattern, table=table):
-            found.append(pattern)
-            continue
-        hits = sorted(
-            (
-                (natural_key(key), name)
-                for name, key in signals
-                if matches(pattern, name, table=table)
-            )
-        )
-        if not hits and not any(c in pattern for c in "*?"):
-            found.append(pattern)
-        elif not hits:
+        named = is_pattern(pattern, table=table)
+        hits = [
+            (natural_key(k), n) for n, k in signals if named and matches(pattern, n, table=table)
+        ]
+        if hits:
+            found += [name for _, name in sorted(hits)]
+        elif named and any(c in pattern for c in "*?"):
             unmatched.append(pattern)
-        found += [name for _, name in hits]
+        else:  # a name, or a table's bracket naming no column: the reader says what is wrong
+            found.append(pattern)
     return list(dict.fromkeys(found)), unmatched
 
 

@@ -86,7 +86,7 @@ def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()
     -------
     list of FoundLog
     """
-    own = [r for r in readers() if not r.variant_of]
+    own = readers()
     suffixes = tuple(dict.fromkeys(s for r in own for s in r.suffixes))
     markers = tuple(r.folder_marker for r in own if r.folder_marker)
     skip = {os.path.realpath(p) for p in exclude}

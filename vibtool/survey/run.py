@@ -24,9 +24,8 @@ from ..observer.offline import observe
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
-from ..readers import SignalOutcome, keep_open, read_signal_outcomes
+from ..readers import SignalOutcome, inventory, keep_open, read_signal_outcomes
 from ..readers.contents import LogInventory, iso_utc
-from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json

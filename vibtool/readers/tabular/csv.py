@@ -305,7 +305,6 @@ class CsvReader(TableReader):
 
     name = "csv"
     kind = "CSV"
-    fallback = True
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:

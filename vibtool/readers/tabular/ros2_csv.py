@@ -290,11 +290,6 @@ class Ros2CsvReader(BaseReader):
 
     name = "ros2_csv"
     kind = "ros2 topic echo --csv output"
-    variant_of = "csv"
-
-    def wants(self, request: SignalRequest) -> bool:
-        """True when the request names the message type (``ros2_csv``)."""
-        return request.ros2_csv is not None
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read the field ``request.signal``."""
