@@ -22,10 +22,9 @@ from ..errors import VibtoolError, VibtoolWarning, quote
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
-from ..readers import SignalOutcome, keep_open, read_signal_outcomes
+from ..readers import SignalOutcome, inventory, keep_open, read_signal_outcomes
 from ..readers.base import texts
 from ..readers.contents import LogInventory
-from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json

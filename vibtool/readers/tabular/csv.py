@@ -274,7 +274,6 @@ class CsvReader(TableReader):
 
     name = "csv"
     kind = "CSV"
-    fallback = True
     suffixes = (".csv", ".tsv", ".txt")
 
     def sniff(self, head: bytes) -> bool:
