@@ -26,7 +26,7 @@ from bag_helpers import (
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.readers import read_signal, read_table
+from vibtool.readers import open_source, read_signal
 from vibtool.series.request import SignalRequest
 
 
@@ -311,7 +311,8 @@ def test_folder_without_metadata_is_refused(tmp_path):
 
 def test_bags_are_no_tables():
     with pytest.raises(InputError, match="signal='/topic.field.path'"):
-        read_table(realdata("plotjuggler/fake_joint_state.bag"))
+        handle, reader = open_source(realdata("plotjuggler/fake_joint_state.bag"))
+        reader.read_table(handle)
 
 
 # --------------------------------------------------------------------------- generated
