@@ -99,7 +99,7 @@ def test_all_files_or_none(tmp_path):
     with pytest.raises(RuntimeError):
         plan.write({"timeline": lambda p: p.write_text("t"), "report": fail})
     assert sorted(p.name for p in tmp_path.iterdir()) == []
-    with pytest.raises(ValueError, match="no writer for the report"):
+    with pytest.raises(KeyError, match="report"):
         plan.write({"timeline": lambda p: p.write_text("t")})
     written = plan.write(
         {

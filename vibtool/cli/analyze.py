@@ -305,8 +305,9 @@ def _stream(
         if foxglove is not None:  # before any input: a port in use is an Error at once
             from ..outputs.live import LiveView, parse_address
 
-            live = stack.enter_context(LiveView.at(foxglove))
-            if parse_address(foxglove)[1] == 0:  # any free port: say which
+            host, port = parse_address(foxglove)
+            live = stack.enter_context(LiveView(host, port))
+            if port == 0:  # any free port: say which
                 session.tell(f"vibtool: live view on {live.url}")
         try:
             return analyze_stream(

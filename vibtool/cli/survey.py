@@ -122,7 +122,7 @@ def survey(
       vibtool survey logs/ --signal 'F?' --config tuning.toml --timelines timelines/
       vibtool survey /shared/logs --signal force --scheduler tcp://HOST:8786 -o s.parquet
     """
-    from ..outputs.files import atomic_output, check_output_path
+    from ..outputs.files import atomic_output, check_output
     from ..outputs.progress import Progress
     from ..survey import survey as run_survey
     from ..survey.rows import survey_format, write_rows
@@ -133,7 +133,7 @@ def survey(
         output, fmt = None, fmt or "json"
     file_format = None if output is None else survey_format(output)
     if output is not None:
-        check_output_path(output, overwrite=force)  # before the work, not after it
+        check_output(output, overwrite=force)  # before the work, not after it
     terminal = stdout_is_terminal()
     shown = fmt or ("table" if terminal else None if output else "json")
     with Progress("surveying", None) as bar:

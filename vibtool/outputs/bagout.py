@@ -117,7 +117,9 @@ def write_bag(
                 "signal": timeline.signal,
                 "fields": "|".join(SPAN_FIELDS),
             }
-            streams.append((timeline.span_log_times(), _span_payloads(store, timeline.span_rows())))
+            streams.append(
+                (timeline.log_times(spans=True), _span_payloads(store, timeline.span_rows()))
+            )
         writer.set_custom_data("vibtool.version", __version__)
         writer.set_custom_data("vibtool.topics", json.dumps(signals, sort_keys=True))
         for key, value in (metadata or {}).items():

@@ -49,15 +49,17 @@ def format_by_suffix(
         ) from None
 
 
-def _checked(path: str | Path, what: str) -> Path:
-    """``path``, if the file system will look it up (``Path.exists`` raises for a name too
-    long or a loop of links) and it is no device, FIFO or socket: the output, moved onto it,
-    would replace it (as root, /dev/null itself)."""
+def check_output(path: str | Path, *, overwrite: bool = False, folder: bool = False) -> Path:
+    """``path``, checked for a file (or a ROS 2 bag's ``folder``): nothing is there (unless
+    ``overwrite``, and for a folder a bag's), it is no device, FIFO or socket (moved onto, the
+    output would replace it: as root, /dev/null itself), its folder exists and the file
+    system takes its name (``Path.exists`` raises for one too long); else InputError."""
     path = Path(path)
+    what = "output folder" if folder else "output file"
     try:
         os.lstat(path)
     except (FileNotFoundError, NotADirectoryError):
-        return path
+        pass
     except OSError as exc:
         raise InputError(f"{what} {quote(str(path))}: {exc.strerror or exc}") from None
     if path.exists() and not (path.is_file() or path.is_dir()):
@@ -68,35 +70,7 @@ def _checked(path: str | Path, what: str) -> Path:
             "new file and moves it there: name a regular file, or leave the option out and "
             "redirect standard output"
         )
-    return path
-
-
-def _in_a_folder(path: Path, what: str) -> Path:
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"folder {_quoted(parent)} of {what} {_quoted(path)} does not exist")
-    return path
-
-
-def check_output_path(path: str | Path, *, overwrite: bool = False) -> Path:
-    """``path``, checked for a file output: nothing is there (unless ``overwrite``), it is no
-    directory or special file, its folder exists and its name is allowed; else InputError."""
-    path = _checked(path, "output file")
-    if path.exists() and not overwrite:
-        raise InputError(
-            f"output file {_quoted(path)} already exists; pass {arg('overwrite', True)} to "
-            "overwrite it"
-        )
-    if path.is_dir():
-        raise InputError(f"output path {_quoted(path)} is a directory")
-    return _in_a_folder(path, "output file")
-
-
-def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
-    """``path``, checked for a ROS 2 bag's folder: nothing is there (unless ``overwrite`` and
-    it is a bag's folder), its folder exists and its name is allowed; else InputError."""
-    path = _checked(path, "output folder")
-    if path.is_symlink() or (path.exists() and not path.is_dir()):
+    if folder and (path.is_symlink() or (path.exists() and not path.is_dir())):
         raise InputError(
             f"output path {_quoted(path)} would be a ROS 2 bag, which is a folder (the path "
             "has no suffix, or ends in /), but it is a file: choose a new path, or name "
@@ -104,15 +78,21 @@ def check_output_folder(path: str | Path, *, overwrite: bool = False) -> Path:
         )
     if path.exists() and not overwrite:
         raise InputError(
-            f"output folder {_quoted(path)} already exists; pass {arg('overwrite', True)} to "
-            "replace it"
+            f"{what} {_quoted(path)} already exists; pass {arg('overwrite', True)} to "
+            f"{'replace' if folder else 'overwrite'} it"
         )
-    if path.exists() and not (path / BAG_MARKER).is_file():
+    if folder and path.exists() and not (path / BAG_MARKER).is_file():
         raise InputError(
             f"output folder {_quoted(path)} exists and is not a ROS 2 bag (it has no "
             f"{BAG_MARKER}); vibtool replaces only a bag's folder: choose a new path"
         )
-    return _in_a_folder(path, "output")
+    if not folder and path.is_dir():
+        raise InputError(f"output path {_quoted(path)} is a directory")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        where = "output" if folder else "output file"
+        raise InputError(f"folder {_quoted(parent)} of {where} {_quoted(path)} does not exist")
+    return path
 
 
 def _temporary_beside(path: Path, folder: bool) -> Path:
@@ -146,8 +126,7 @@ def atomic_outputs(
     folder there (rosbags' writer does).
     """
     targets = {
-        key: (check_output_folder if key in folders else check_output_path)(p, overwrite=overwrite)
-        for key, p in paths.items()
+        key: check_output(p, overwrite=overwrite, folder=key in folders) for key, p in paths.items()
     }
     temps: dict[str, Path] = {}
     try:

@@ -150,14 +150,12 @@ class LiveView:
     server stops on exit): ``publish`` every chunk of rows to a :meth:`signal`, then ``finish``.
     """
 
-    def __init__(
-        self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, name: str = "vibtool"
-    ) -> None:
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> None:
         self.host = host
         self._context = foxglove.Context()  # its own: channels of two views never mix
         try:
             self._server = foxglove.start_server(
-                name=name,
+                name="vibtool",
                 host=host,
                 port=port,
                 context=self._context,
@@ -178,12 +176,6 @@ class LiveView:
         self._port = int(self._server.port)  # the server forgets it once stopped
         self._signals: dict[str, LiveSignal] = {}
         self._open = True
-
-    @classmethod
-    def at(cls, address: str | int, *, name: str = "vibtool") -> LiveView:
-        """A view served at ``[HOST:]PORT`` (see :func:`parse_address`)."""
-        host, port = parse_address(address)
-        return cls(host, port, name=name)
 
     @property
     def port(self) -> int:

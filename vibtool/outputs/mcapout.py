@@ -28,34 +28,31 @@ if TYPE_CHECKING:
     from mcap.writer import Writer
 
 
-def _check_topics(timelines: Sequence[SignalTimeline]) -> None:
-    seen: dict[str, str] = {}
-    for timeline in timelines:
-        for topic in (timeline.topic, timeline.spans_topic):
-            if topic in seen:
-                raise DataError(
-                    f"signals {quote(seen[topic])} and {quote(timeline.signal)} would both be "
-                    f"written on {topic}; rename one of them"
-                )
-            seen[topic] = timeline.signal
-
-
 class TimelineChannels:
     """vibtool's schemas and channels (a pair per timeline) on a started ``mcap`` writer,
     and their messages by log time; DataError if two signals share a topic."""
 
     def __init__(self, writer: Writer, timelines: Sequence[SignalTimeline]) -> None:
-        _check_topics(timelines)
+        seen: dict[str, str] = {}
+        for timeline in timelines:
+            for topic in (timeline.topic, timeline.spans_topic):
+                if topic in seen:
+                    raise DataError(
+                        f"signals {quote(seen[topic])} and {quote(timeline.signal)} would both "
+                        f"be written on {topic}; rename one of them"
+                    )
+                seen[topic] = timeline.signal
         self._writer = writer
         sample = writer.register_schema(SAMPLE_TYPE, "ros2msg", SAMPLE_DEFINITION.encode())
         span = writer.register_schema(SPAN_TYPE, "ros2msg", SPAN_DEFINITION.encode())
         ids: list[int] = []
         streams: list[tuple[np.ndarray, list[bytes]]] = []
         for timeline in timelines:
-            meta = sample_metadata(timeline.signal, timeline.unit, absolute=timeline.absolute)
+            absolute = timeline.start_utc_ns is not None
+            meta = sample_metadata(timeline.signal, timeline.unit, absolute=absolute)
             for topic, schema, stamps, rows in (
                 (timeline.topic, sample, timeline.log_times(), timeline.samples()),
-                (timeline.spans_topic, span, timeline.span_log_times(), timeline.span_rows()),
+                (timeline.spans_topic, span, timeline.log_times(spans=True), timeline.span_rows()),
             ):
                 ids.append(writer.register_channel(topic, "cdr", schema, meta))
                 streams.append((stamps, float64_payloads(rows)))
@@ -75,6 +72,12 @@ class TimelineChannels:
             t = int(self._times[i])
             add(channels[i], t, payloads[i], t)
         self._next = max(self._next, stop)
+
+    def finish(self, metadata: Mapping[str, str] | None) -> None:
+        """Write the rest of the messages, ``metadata`` as the ``vibtool`` record; finish."""
+        self.write_until(None)
+        self._writer.add_metadata("vibtool", {"vibtool": __version__, **(metadata or {})})
+        self._writer.finish()
 
 
 def library_name() -> str:
@@ -97,7 +100,4 @@ def write_mcap(
     with open(path, "wb") as handle:
         writer = Writer(handle, compression=CompressionType.ZSTD)
         writer.start(profile="ros2", library=library_name())
-        channels = TimelineChannels(writer, timelines)
-        channels.write_until(None)
-        writer.add_metadata("vibtool", {"vibtool": __version__, **(metadata or {})})
-        writer.finish()
+        TimelineChannels(writer, timelines).finish(metadata)

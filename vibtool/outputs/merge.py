@@ -8,13 +8,12 @@ keeps its ids. Indexes, statistics and summary are the writer's own; chunks are 
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
-from .._version import __version__
 from ..errors import DataError, InputError, quote
-from ..readers.messages.reader import is_damage
+from ..readers.messages.reader import is_damage, mapped
 from .mcapout import TimelineChannels, library_name
 from .timelines import SignalTimeline
 
@@ -22,24 +21,6 @@ if TYPE_CHECKING:
     from mcap.writer import Writer
 
 __all__ = ["merge_into"]
-
-
-def _records(handle: BinaryIO, source: str) -> Iterator[Any]:
-    from mcap.stream_reader import StreamReader
-
-    records = StreamReader(handle, validate_crcs=True).records
-    while True:
-        try:
-            record = next(records)
-        except StopIteration:
-            return
-        except Exception as exc:
-            if not is_damage(exc):
-                raise
-            raise InputError(
-                f"cannot copy {quote(source)}: it is damaged ({exc or type(exc).__name__})"
-            ) from exc
-        yield record
 
 
 class _Copy:
@@ -105,6 +86,7 @@ def merge_into(
     InputError if ``source`` is damaged or unreadable; DataError if it has one of the topics
     already (a file merged into before)."""
     from mcap.records import Attachment, Channel, DataEnd, Header, Message, Metadata, Schema
+    from mcap.stream_reader import StreamReader
     from mcap.writer import CompressionType, Writer
 
     name = str(source)
@@ -117,43 +99,46 @@ def merge_into(
         writer = Writer(out, compression=CompressionType.ZSTD)
         copy = _Copy(writer, timelines)
         ours: TimelineChannels | None = None
-        for record in _records(handle, name):
-            if isinstance(record, Header):
-                library = f"{record.library}; {library_name()}" if record.library else None
-                writer.start(profile=record.profile, library=library or library_name())
-                if summary is not None:  # the source's ids first, in order
-                    for schema in sorted(summary.schemas.values(), key=lambda s: s.id):
-                        copy.schema(schema)
-                    for channel in sorted(summary.channels.values(), key=lambda c: c.id):
-                        copy.channel(channel, name)
-                ours = TimelineChannels(writer, timelines)
-            elif ours is None:
-                continue  # nothing comes before the header in a valid file
-            elif isinstance(record, Schema):
-                copy.schema(record)
-            elif isinstance(record, Channel):
-                copy.channel(record, name)
-            elif isinstance(record, Message):
-                ours.write_until(record.log_time)
-                channel = copy.channels.get(record.channel_id)
-                if channel is None:
-                    raise InputError(
-                        f"cannot copy {quote(name)}: a message is on channel "
-                        f"{record.channel_id}, which the file does not define before it"
+        with mapped(name):  # a damaged record is the reader's error
+            for record in StreamReader(handle, validate_crcs=True).records:
+                if isinstance(record, Header):
+                    library = f"{record.library}; {library_name()}" if record.library else None
+                    writer.start(profile=record.profile, library=library or library_name())
+                    if summary is not None:  # the source's ids first, in order
+                        for schema in sorted(summary.schemas.values(), key=lambda s: s.id):
+                            copy.schema(schema)
+                        for channel in sorted(summary.channels.values(), key=lambda c: c.id):
+                            copy.channel(channel, name)
+                    ours = TimelineChannels(writer, timelines)
+                elif ours is None:
+                    continue  # nothing comes before the header in a valid file
+                elif isinstance(record, Schema):
+                    copy.schema(record)
+                elif isinstance(record, Channel):
+                    copy.channel(record, name)
+                elif isinstance(record, Message):
+                    ours.write_until(record.log_time)
+                    channel = copy.channels.get(record.channel_id)
+                    if channel is None:
+                        raise InputError(
+                            f"cannot copy {quote(name)}: a message is on channel "
+                            f"{record.channel_id}, which the file does not define before it"
+                        )
+                    writer.add_message(
+                        channel, record.log_time, record.data, record.publish_time, record.sequence
                     )
-                writer.add_message(
-                    channel, record.log_time, record.data, record.publish_time, record.sequence
-                )
-            elif isinstance(record, Attachment):
-                writer.add_attachment(
-                    record.create_time, record.log_time, record.name, record.media_type, record.data
-                )
-            elif isinstance(record, Metadata):
-                writer.add_metadata(record.name, dict(record.metadata))
-            elif isinstance(record, DataEnd):
-                break  # what follows is the summary, which the writer makes anew
+                elif isinstance(record, Attachment):
+                    writer.add_attachment(
+                        record.create_time,
+                        record.log_time,
+                        record.name,
+                        record.media_type,
+                        record.data,
+                    )
+                elif isinstance(record, Metadata):
+                    writer.add_metadata(record.name, dict(record.metadata))
+                elif isinstance(record, DataEnd):
+                    break  # what follows is the summary, which the writer makes anew
         if ours is None:
             raise InputError(f"cannot copy {quote(name)}: it has no MCAP header")
-        ours.write_until(None)
-        writer.add_metadata("vibtool", {"vibtool": __version__, **(metadata or {})})
-        writer.finish()
+        ours.finish(metadata)

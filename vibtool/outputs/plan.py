@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, arg, quote
-from .files import atomic_outputs, check_output_folder, check_output_path, format_by_suffix
+from .files import atomic_outputs, check_output, format_by_suffix
 from .plotting import PLOT_FORMATS
 from .writers import FORMATS, SUFFIX_FORMATS
 
@@ -164,8 +164,7 @@ def output_for(
 def _to_stdout(
     role: str, kind: OutputKind, fmt: str | None, argument: str | None, terminal: bool
 ) -> Output:
-    if fmt is None:
-        raise ValueError(f"no format for the {role} on standard output")
+    assert fmt is not None, f"no format for the {role} on standard output"
     suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
     if fmt in kind.file_only:
         where = "FOLDER/" if fmt == kind.folder else "FILE" + suffix
@@ -188,11 +187,6 @@ class Plan:
 
     outputs: tuple[Output, ...]
     overwrite: bool = False
-
-    def __post_init__(self) -> None:
-        roles = [out.role for out in self.outputs]
-        if len(set(roles)) != len(roles):
-            raise ValueError(f"two outputs have the same role: {roles}")
 
     def __getitem__(self, role: str) -> Output:
         out = self.get(role)
@@ -220,14 +214,10 @@ class Plan:
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
         """Write every file by ``writers[role](temporary_path)``, all or nothing; return them.
         Writers of roles without a file are not called: one mapping serves every plan."""
-        files = self.files()
-        missing = [role for role in files if role not in writers]
-        if missing:
-            raise ValueError(f"no writer for the {', '.join(missing)} file(s)")
         with self.writing() as temps:
             for role, temp in temps.items():
                 writers[role](temp)
-        return list(files.values())
+        return list(self.files().values())
 
 
 def plan_files(
@@ -260,7 +250,7 @@ def plan_files(
             raise InputError(
                 f"the {out.role} file {str(out.path)!r} is the input; choose another path"
             )
-        (check_output_folder if out.folder else check_output_path)(out.path, overwrite=overwrite)
+        check_output(out.path, overwrite=overwrite, folder=out.folder)
         if resolved in seen:
             earlier = seen[resolved]
             raise InputError(

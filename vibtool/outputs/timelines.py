@@ -1,17 +1,10 @@
 """The channels vibtool publishes a result on, in a file (MCAP, ROS 2 bag) or live (Foxglove),
-one signal's timeline as the message outputs write it, and the one rule for log times.
+and the one rule for log times (:class:`LogClock`).
 
-One place names the channels, so a result written to a file and the same result served live
-line up in a viewer: per signal ``/vibtool/<signal>`` with :data:`FIELDS` at each sample, and
-``/vibtool/<signal>/spans`` with a message per span of η < 1 (:data:`SPAN_FIELDS`). MCAP
-and the live view type them with ROS 2 ``.msg`` definitions shipped in the file, so a
-viewer decodes them with nothing installed; a ROS 2 bag carries them as ``std_msgs``.
-
-Log times are int64 ns since the Unix epoch: the first sample's absolute time plus each
-sample's offset from it; for a message log timed by ``header.stamp``, the log time of the
-message at that time (interpolated between messages), so a sample sits where its message
-sits in a viewer however the stamps drift from the logging clock. A signal without an
-absolute time is stamped with its own times (``time`` in ns), so the file reads like the CSV.
+Per signal ``/vibtool/<signal>`` carries :data:`FIELDS` at each sample and
+``/vibtool/<signal>/spans`` a message per span of η < 1 (:data:`SPAN_FIELDS`), so a file
+and the live view line up in a viewer. MCAP and the live view type them with ROS 2 ``.msg``
+definitions shipped in the file; a ROS 2 bag carries them as ``std_msgs``.
 """
 
 from __future__ import annotations
@@ -192,25 +185,8 @@ _MAX_NS = 2**63 - 1
 
 @dataclass(frozen=True)
 class SignalTimeline:
-    """One signal's timeline, ready to be written as messages (a channel pair per signal).
-
-    Attributes
-    ----------
-    signal : str
-        The signal's name (its channels are :func:`topic_of` it).
-    columns : mapping of str to ndarray
-        ``time`` (s) and :data:`FIELDS`, equal lengths.
-    spans : mapping of str to ndarray
-        :data:`SPAN_FIELDS`, a row per span of η < 1.
-    unit : str or None
-        The signal's unit, where the log says it.
-    start_utc_ns : int or None
-        Absolute time of the first sample (ns since the Unix epoch); None: unknown.
-    log_clock : tuple of ndarray, or None
-        Times (s, increasing) and log times (int64 ns) of the messages the samples came
-        from (:attr:`vibtool.series.request.Signal.log_clock`); None: offsets from
-        ``start_utc_ns``.
-    """
+    """One signal's timeline as the message outputs write it: ``columns`` ``time`` (s) and
+    :data:`FIELDS`, ``spans`` by :data:`SPAN_FIELDS`, and what :class:`LogClock` takes."""
 
     signal: str
     columns: Mapping[str, np.ndarray]
@@ -218,13 +194,6 @@ class SignalTimeline:
     unit: str | None = None
     start_utc_ns: int | None = None
     log_clock: tuple[np.ndarray, np.ndarray] | None = None
-
-    def __post_init__(self) -> None:
-        missing = [n for n in ("time", *FIELDS) if n not in self.columns]
-        if missing:
-            raise ValueError(f"a timeline needs the columns {', '.join(missing)}")
-        if self.spans and set(self.spans) != set(SPAN_FIELDS):
-            raise ValueError(f"spans need exactly the columns {', '.join(SPAN_FIELDS)}")
 
     @classmethod
     def of(
@@ -257,33 +226,20 @@ class SignalTimeline:
     def spans_topic(self) -> str:
         return spans_topic(self.signal)
 
-    @property
-    def absolute(self) -> bool:
-        """Whether the log times are absolute (the log knew when its first sample was)."""
-        return self.start_utc_ns is not None
-
-    def __len__(self) -> int:
-        return len(self.columns["time"])
-
     def samples(self) -> np.ndarray:
         return rows_of(self.columns, FIELDS)
 
     def span_rows(self) -> np.ndarray:
         return rows_of(self.spans, SPAN_FIELDS)
 
-    def log_times(self) -> np.ndarray:
-        """Each sample's log time; DataError if one does not fit (before 1970, after 2262)."""
-        return self._ns(self.columns["time"])
-
-    def span_log_times(self) -> np.ndarray:
-        """Each span's log time, that of its first sample."""
-        return self._ns(self.spans.get("start", np.empty(0)))
-
-    def _ns(self, times: np.ndarray) -> np.ndarray:
-        all_t = np.asarray(self.columns["time"], dtype=np.float64)
-        if np.asarray(times).size == 0 or all_t.size == 0:
+    def log_times(self, spans: bool = False) -> np.ndarray:
+        """Each sample's log time, or each span's (its first sample's); DataError if one
+        does not fit (before 1970, after 2262)."""
+        t = np.asarray(self.columns["time"], dtype=np.float64)
+        times = self.spans.get("start", np.empty(0)) if spans else t
+        if t.size == 0 or np.asarray(times).size == 0:
             return np.empty(0, dtype=np.int64)
-        clock = LogClock(self.signal, float(all_t[0]), self.start_utc_ns, self.log_clock)
+        clock = LogClock(self.signal, float(t[0]), self.start_utc_ns, self.log_clock)
         return clock(times, "MCAP's")
 
 

@@ -18,8 +18,6 @@ import numpy as np
 
 from _vibtool_observer import csv_rows as _csv_rows
 
-from ..errors import InputError
-
 if TYPE_CHECKING:
     import pyarrow.parquet as pq
 
@@ -129,14 +127,11 @@ class JsonWriter:
         self._out = out
         # one %-format a row, of the cells' texts
         self._row = "{" + ", ".join(f'"{n}": '.replace("%", "%%") + "%s" for n in names) + "}"
-        self._width = len(names)
         self._first = True
         out.write(b"[")
 
     def write(self, columns: Columns) -> None:
         cols = [_json_texts(c) for c in columns.values()]
-        if len(cols) != self._width:
-            raise ValueError(f"{len(cols)} columns, not the {self._width} named")
         text = ",\n".join(map(self._row.__mod__, zip(*cols))) if cols else ""
         if text:
             self._out.write((("\n" if self._first else ",\n") + text).encode())
@@ -241,12 +236,8 @@ _WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
 
 def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
     """A writer of ``fmt`` (one of :data:`FORMATS`) on the binary stream ``out``, whose header
-    is ``names``: ``write`` each chunk of columns, then ``close``. InputError for another format."""
-    try:
-        cls = _WRITERS[fmt]
-    except KeyError:
-        raise InputError(f"unknown output format {fmt!r}; valid: {', '.join(FORMATS)}") from None
-    return cls(out, names)
+    is ``names``: ``write`` each chunk of columns, then ``close``."""
+    return _WRITERS[fmt](out, names)
 
 
 def write_columns(out: BinaryIO | str | Path, fmt: str, columns: Columns) -> None:
@@ -265,18 +256,12 @@ def write_parts(
     """Write several sets of columns (the same names, in the same order) as one table in long
     form: each part's rows after the previous part's, a first column ``key`` holding the part's
     name. One part is written as :func:`write_columns` writes its columns, without ``key``.
-
-    InputError for an unknown format; ValueError if there is no part or their columns differ.
     """
-    if not parts:
-        raise ValueError("nothing to write: no parts")
     if isinstance(out, (str, Path)):
         with open(out, "wb") as handle:
             write_parts(handle, fmt, parts, key=key)
         return
     names = list(parts[0][1])
-    if any(list(columns) != names for _, columns in parts):
-        raise ValueError(f"the parts do not all have the columns {', '.join(names)}")
     keyed = len(parts) > 1
     header = [key, *names] if keyed else names
     writer: RowWriter = (
