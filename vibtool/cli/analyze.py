@@ -145,31 +145,17 @@ def analyze(
 ) -> int:
     """Compute the vibration index and control ratio of a log.
 
-    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or
-    its .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
-    /topic.field.path, e.g. /wrench.wrench.force.x, /joint_states.velocity[2]
-    or /joint_states.velocity[elbow_joint]. Output is one row per
-    sample with columns time,value,index_raw,index,eta (s, signal units,
-    index units, -): CSV when stdout is not a terminal, a summary when it is.
-    As MCAP (-o FILE.mcap) or a ROS 2 bag (-o FOLDER/) the same values are
-    messages on /vibtool/<signal> at the log's own times, to open beside it
-    in Foxglove or PlotJuggler; --merge-into writes them into a copy of an
-    MCAP log.
-
-    Several signals (--signal repeated, or a pattern) are read in one pass:
-    the timeline and extrema are in long form, a first column signal; MCAP
-    and bags get a channel per signal; --plot draws a row per signal. The
-    summary gives per signal the samples, rate, span, peak index and when,
-    the time and each span of eta < 1 (start, end, least eta, recovery) and
-    the warnings. A --config file may hold a table per signal pattern
-    ([signal."PATTERN"], docs/tuning.md): the first that names a signal
-    wins, and one that names none is warned about.
-
-    The baselines (docs/baselines.md): --observer passivity writes
-    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m);
-    --observer spectral writes time,value,index_raw,frequency,index (s, signal
-    units, signal units, Hz, signal units). Neither supports --stream,
-    --extrema or --plot.
+    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or its
+    .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
+    /topic.field.path, e.g. /wrench.wrench.force.x or /joint_states.velocity[2].
+    Output is one row per sample, time,value,index_raw,index,eta (s, signal
+    units, index units, -): CSV when stdout is not a terminal, a summary when it
+    is; -o FILE.mcap or FOLDER/ (a ROS 2 bag) writes them as messages on
+    /vibtool/<signal> at the log's own times. Several signals (--signal repeated,
+    or a pattern) are read in one pass and written in long form (a first column
+    signal). --observer passivity writes time,force,velocity,power,energy,alpha
+    (s, N, m/s, W, J, N s/m), spectral time,value,index_raw,frequency,index;
+    neither streams or draws (docs/baselines.md). More: docs/outputs.md.
 
     \b
     Examples:

@@ -129,16 +129,5 @@ def cli() -> None:
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:
-    """Entry point of the ``vibtool`` console script.
-
-    Parameters
-    ----------
-    *args, **kwargs
-        As :meth:`click.Group.main` (``args`` defaults to ``sys.argv[1:]``).
-
-    Returns
-    -------
-    NoReturn
-        Exits with the command's status.
-    """
+    """Run the ``vibtool`` command (``args`` as :meth:`click.Group.main`); exit with its status."""
     cli.main(*args, prog_name="vibtool", **kwargs)

@@ -103,25 +103,14 @@ def compare(
     """Compare the paper's observer with the two baselines on the same data.
 
     For each observer: whether and when it detects the vibration on the
-    --vibrating segments (time: eta < 1; passivity: energy E < 0, when its
-    controller would add damping; spectral: index above --spectral-threshold),
-    the share of vibrating time with the alarm on, false alarms on the --calm
-    segments (share of calm time, and how often the alarm came on), and the
-    cost per sample measured in this run: offline (whole arrays, ns) and
-    streaming (one sample per call, us), with ratios to the time-domain
-    observer. Passivity needs --force-column and --velocity-column; when
-    they are two topics of a message log, they are interpolated onto the
-    times of the watched signal where all have data (a note says so). With
-    --scenario the closed-loop simulation makes the labelled cases (measured
-    velocity and force at the handle); units as in 'vibtool simulate'.
-
-    Several --signal (or a pattern: F?, /joint_states.velocity[*]) give a
-    case per signal, each as a compare of that signal alone: the same
-    segments, the same port for the passivity observer (interpolated onto
-    each signal's times when they differ); the log is read once.
-
-    --labels TABLE gives the cases of several logs, each with its segments;
-    --check judges as tune and analyze do (detected: eta < 1 for half of it).
+    --vibrating segments (time: eta < 1; passivity: energy E < 0; spectral:
+    index above --spectral-threshold), the share of vibrating time alarmed,
+    false alarms on the --calm segments, and the cost per sample in this run,
+    offline (ns) and streaming (us). Passivity needs --force-column and
+    --velocity-column (two topics of a message log are interpolated onto the
+    watched signal's times). --scenario makes the labelled cases in the
+    closed-loop simulation; several --signal give a case per signal, the log
+    read once; --labels TABLE the cases of several logs (docs/baselines.md).
 
     \b
     Examples:
@@ -146,50 +135,31 @@ def compare(
         raise click.UsageError("--labels gives the segments; drop --calm/--vibrating")
     from ..outputs.plan import REPORT, output_for, plan_files
 
-    plan = plan_files(
-        [
-            output_for(
-                "report",
-                output,
-                REPORT,
-                format=fmt,
-                stdout_format="table" if stdout_is_terminal() else "json",
-                dash=False,
-            )
-        ],
-        overwrite=force,
-    )
+    shown = "table" if stdout_is_terminal() else "json"
+    report_out = output_for("report", output, REPORT, format=fmt, stdout_format=shown, dash=False)
+    plan = plan_files([report_out], overwrite=force)
+    common: dict[str, Any] = {"repeats": repeats, "velocity_floor": floor}
+    options: dict[str, Any] = {
+        "signals": log_opts.signals,
+        "force": baseline_opts.force_column,
+        "velocity": baseline_opts.velocity_column,
+        "unit": log_opts.unit,
+        **common,
+    }
     if scenarios:
         report = compare_scenarios(
-            scenarios,
-            plant,
-            config,
-            spectral,
-            seed=seed,
-            duration=duration,
-            repeats=repeats,
-            velocity_floor=floor,
+            scenarios, plant, config, spectral, seed=seed, duration=duration, **common
         )
-    else:
-        options: dict[str, Any] = {
-            "signals": log_opts.signals,
-            "force": baseline_opts.force_column,
-            "velocity": baseline_opts.velocity_column,
-            "repeats": repeats,
-            "velocity_floor": floor,
-            "unit": log_opts.unit,
-        }
-        if labels is not None:
-            from ..series.segments import read_labels
+    elif labels is not None:
+        from ..series.segments import read_labels
 
-            table = read_labels(labels)
-            report = compare_labels(table, log_opts.request(), config, spectral, **options)
-        else:
-            assert log is not None  # checked above: a log, labels or scenarios
-            report = compare_log(
-                log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating,
-                **options,
-            )  # fmt: skip
+        table = read_labels(labels)
+        report = compare_labels(table, log_opts.request(), config, spectral, **options)
+    else:
+        assert log is not None  # checked above: a log, labels or scenarios
+        report = compare_log(
+            log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating, **options
+        )
     as_table = plan["report"].format == "table"
     session.put(report.to_text() if as_table else as_json(report.to_dict()), plan, "report")
     problems = report.problems() if check else []

@@ -90,9 +90,8 @@ def node(
 ) -> int:
     """Watch ROS 2 topics and publish the vibration index and eta, live.
 
-    Each --signal's topic is subscribed once it appears in the graph (its type
-    is the graph's); until then the node says it is waiting. Per signal, with
-    <name> the signal as analyze's outputs name it (/wrench.wrench.force.z is
+    Each --signal's topic is subscribed once it appears in the graph. Per
+    signal, with <name> as analyze's outputs name it (/wrench.wrench.force.z is
     wrench/wrench/force/z), relative to --namespace:
 
     \b
@@ -102,12 +101,10 @@ def node(
                             [value, index_raw, index, eta], position those values
       /diagnostics          diagnostic_msgs/msg/DiagnosticArray, each second
 
-    A sample whose value is NaN or infinite, whose field is missing or whose
-    time is not after the previous one is skipped: its outputs repeat the
-    previous ones, it is counted, /diagnostics says ERROR, and a log line (at
-    most every 5 s) gives the counts. v_min, v_max and eta_min are ROS
-    parameters that `ros2 param set` changes while it runs; the other observer
-    parameters are shown and refused. SIGINT or SIGTERM stop it (exit 0).
+    A sample that is not finite, lacks its field or is not after the previous
+    one is skipped and counted (/diagnostics: ERROR). `ros2 param set` changes
+    v_min, v_max and eta_min while it runs. SIGINT or SIGTERM stop it (exit 0);
+    docs/robot.md.
 
     \b
     Examples:

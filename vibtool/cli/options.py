@@ -1,11 +1,6 @@
-"""The option groups commands share, each handed to the command as one typed value.
-
-A group adds its click options, whose destinations are the library's own argument
-names, and takes their values back out of the command's keyword arguments: the
-command receives one object that builds the library's request or config when the
-command asks for it, so which of several bad options is reported first does not
-depend on the order of the decorators.
-"""
+"""The option groups commands share, each handed to the command as one typed value that
+builds the library's request or config when the command asks (destinations are the library's
+argument names), so which bad option is reported first does not follow the decorators."""
 
 from __future__ import annotations
 
@@ -35,14 +30,9 @@ Decorator = Callable[[Any], Any]
 
 
 class Number(click.ParamType):
-    """A number option (``float`` or ``int``) that refuses NaN and the infinities (unless
-    ``infinity``: ``--force-limit inf``), and optionally bounds it (inclusive).
-
-    ``click``'s ``float`` takes ``nan`` and ``inf`` (and ``FloatRange`` lets NaN
-    through its comparisons): ``--fail-above nan`` could never trip. Ranges the
-    library checks with its own message are left to it. Every numeric option of
-    every command is one of these (``tests/test_hostile_options.py``).
-    """
+    """A number option (``float`` or ``int``) refusing NaN and the infinities (unless
+    ``infinity``: ``--force-limit inf``), optionally bounded (inclusive): click's ``float``
+    takes ``nan`` (``FloatRange`` too), so ``--fail-above nan`` could never trip."""
 
     def __init__(
         self,
@@ -68,9 +58,9 @@ class Number(click.ParamType):
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         """The value as ``kind``; a usage error naming the option and the text otherwise."""
+        result: float | int
         if isinstance(value, int | float) and not isinstance(value, bool):
-            result: float | int = value  # a default, or a value given in Python
-            shown = repr(value)
+            result, shown = value, repr(value)  # a default, or a value given in Python
         else:
             text = str(value).strip()
             shown = quote(text)
@@ -170,7 +160,6 @@ def log_options(
     signal_help: str,
     *,
     rate: bool = True,
-    resample: bool = True,
     ros2_csv: bool = False,
     repeat_signal: bool = False,
     unit: bool = False,
@@ -205,9 +194,7 @@ def log_options(
             default="error",
             help="What to do with NaN or missing values.",
         ),
-        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
-        if resample
-        else None,
+        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid."),
         click.option(
             "--dedupe",
             is_flag=True,

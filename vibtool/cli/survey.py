@@ -96,23 +96,18 @@ def survey(
 ) -> int:
     """Survey many logs: one row per (log, signal) with the figures analyze gives.
 
-    PATH is a log (CSV, Parquet, MCAP, ROS 1 bag, ROS 2 bag folder), a folder
-    searched recursively (a bag folder counts as one log; files by their
-    suffix), or a glob (quoted or not; ** for any depth). Each row has log,
-    signal, start_utc, duration_s, samples, rate_hz, peak_index, peak_time_s,
-    eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
-    eta < 1), worst_recovery_s, unit, warnings, notes, error, unmatched and
-    config (the observer's parameters as JSON). A log that cannot be read gets
-    rows with its error and the survey goes on; so does a log where no
-    pattern names a signal. A name without * or ? is read as analyze --signal
-    reads it, and a log that lacks it is an error: give a pattern (forc?) for
-    a signal only some logs have. Files and JSON list the rows by log, then
-    signal in the order analyze gives them; the table shows the worst first.
-    --config tables per signal pattern work as in analyze.
+    PATH is a log, a folder searched recursively (a bag folder counts as one
+    log) or a glob (** for any depth). A row gives the log, signal, start,
+    samples, rate, peak index and when, the time and spans of eta < 1, the worst
+    recovery, warnings, notes, error, unmatched and config (docs/survey.md). A
+    log that cannot be read gets a row with its error and the survey goes on. A
+    name without * or ? is read as analyze --signal reads it (a log without it
+    is an error); a pattern that names no signal of a log says so in unmatched
+    (none naming any: an error). Files list the rows by log, the table the
+    worst first.
 
-    Exit status: 2 if any row has an error (a log that cannot be read, a signal
-    that cannot be analysed, a log no pattern names a signal of), else 1 if any
-    row's index exceeds --fail-above, else 0.
+    Exit status: 2 if any row has an error, else 1 if any row's index exceeds
+    --fail-above, else 0.
 
     \b
     Examples:

@@ -99,24 +99,13 @@ def tune(
     With --rate it also gives the windows in samples and checks them.
 
     With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
-    log: Welch spectra of the segments give f_l, f_h (where the vibrating
-    spectrum rises 10 dB above the calm one), Table 1 is applied, then T_n (or
-    an amplitude deadband), V_min, V_max and the rise limit are fitted so the
-    calm segments' index stays under V_min and the vibrating ones' goes over
-    V_max, and a saturation V_sat with a fall limit bring the index back to
-    V_min within --recovery. The tuning is judged as it will run: one observer
-    pass over the whole log, read on the segments (a calm segment may start
-    still recovering from what came before, for T_w + recovery). The report
-    goes to stdout with --output, else to stderr. Exit 1, writing no tuning
-    (but the --plot), when the segments cannot be separated or the tuning
-    alarms on a calm segment or misses most of a vibrating one. Segments last
-    at least 0.25 s (and 32 samples); repeat --calm and --vibrating to add
-    short ones up. Without segments it shows the log's spectrum peaks, noise
-    floor, a band and segments to try.
-
-    --labels TABLE tunes in the same way from the segments of several logs,
-    each read once; the report gives each log's figures and the total
-    (docs/tuning.md).
+    log's spectra, and the thresholds, limits and saturation are fitted so the
+    calm segments stay under V_min, the vibrating ones go over V_max, and the
+    index recovers within --recovery; the tuning is judged as it will run. The
+    report goes to stdout with --output, else to stderr. Exit 1, writing no
+    tuning (but the --plot), when the segments cannot be separated. Without
+    segments it shows the log's spectrum, a band and segments to try. --labels
+    TABLE tunes from the segments of several logs (docs/tuning.md).
 
     \b
     Examples:

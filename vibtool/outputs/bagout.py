@@ -35,29 +35,12 @@ MULTIARRAY = "std_msgs/msg/Float64MultiArray"
 
 
 def _qos() -> list:
-    from rosbags.interfaces import (
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
-    )
+    from rosbags import interfaces as ros
 
-    zero = QosTime(0, 0)  # 0: the middleware's default (infinite)
-    return [
-        Qos(
-            QosHistory.KEEP_LAST,
-            10,
-            QosReliability.RELIABLE,
-            QosDurability.VOLATILE,
-            zero,
-            zero,
-            QosLiveliness.AUTOMATIC,
-            zero,
-            False,
-        )
-    ]
+    zero = ros.QosTime(0, 0)  # 0: the middleware's default (infinite)
+    history, reliability = ros.QosHistory.KEEP_LAST, ros.QosReliability.RELIABLE
+    durability, liveliness = ros.QosDurability.VOLATILE, ros.QosLiveliness.AUTOMATIC
+    return [ros.Qos(history, 10, reliability, durability, zero, zero, liveliness, zero, False)]
 
 
 def _span_payloads(store, rows: np.ndarray) -> list[bytes]:

@@ -1,9 +1,6 @@
-"""Figures: the observer's (after the paper's Figs. 4-6 and 15) and the pieces every figure shares.
-
-Matplotlib is imported inside the functions and only its object API is used (a Figure on
-an Agg canvas, no ``pyplot``), so importing vibtool neither selects a backend nor creates
-global figure state. Times are the log's, as its summary, timeline and segments give them.
-"""
+"""Figures: the observer's (after the paper's Figs. 4-6 and 15) and the pieces every figure
+shares, on matplotlib's object API (an Agg canvas, no ``pyplot``: no backend chosen, no global
+state). Times are the log's, as its summary, timeline and segments give them."""
 
 from __future__ import annotations
 
@@ -60,8 +57,7 @@ _LIMIT_UNITS = {
 
 @dataclass(frozen=True)
 class Window:
-    """The samples a figure draws: ``inner``, inside the stretch shown (extrema are counted
-    there), and ``drawn``, one more on each side so lines reach the axes' edges."""
+    """The samples shown (``inner``: extrema are counted there) and ``drawn`` (one more each side)."""
 
     inner: slice
     drawn: slice
@@ -190,8 +186,7 @@ def shade_spans(
 def legend_outside(
     ax: Axes, handles: Sequence[Artist] | None = None, *, ncols: int = 1, **style: Any
 ) -> None:
-    """A legend right of ``ax``, where it cannot hide data (constrained layout makes room,
-    and panels of one column keep one width, so their time axes stay aligned)."""
+    """A legend right of ``ax``, where it cannot hide data (and panels keep one width)."""
     options: dict[str, Any] = {
         "loc": "upper left",
         "bbox_to_anchor": (1.01, 1.0),
@@ -298,9 +293,7 @@ class _View:
 
 
 def _mark_extrema(ax: Axes, view: _View, cell: tuple[float, float]) -> None:
-    """Mark maxima and minima, or say why not; extrema whose swing is under a marker's
-    height (noise on a plateau) are left out, and of markers that would cover one another
-    the most extreme is kept."""
+    """Mark the extrema that swing a marker's height, the most extreme of those that overlap."""
     inner, drawn = view.window.inner, view.window.drawn
     found = np.flatnonzero(view.result.kind[inner]) + (inner.start - drawn.start)
     if found.size > MAX_MARKERS:
@@ -342,8 +335,7 @@ def _signal_panel(ax: Axes, view: _View, options: FigureOptions, size_px: tuple[
 
 
 def _index_panel(ax: Axes, view: _View) -> None:
-    """``index_raw`` (thin, clipped when it dwarfs the limited index) and ``index`` (thick)
-    with the V_min / V_max thresholds."""
+    """``index_raw`` (thin, clipped when it dwarfs ``index``), ``index``, V_min and V_max."""
     cfg = view.result.config
     limited = max(float(view["index"].max(initial=0.0)), cfg.v_max)
     raw = float(view["index_raw"].max(initial=0.0))
@@ -386,8 +378,7 @@ def _default_title(results: Sequence[ObserverResult]) -> str:
 
 
 def _draw(views: Sequence[_View], options: FigureOptions) -> tuple[Figure, list[Axes]]:
-    """One run: three stacked panels, each with its legend beside it. Several: a row per run
-    (signal, index and eta side by side), one legend per row beside it."""
+    """One run: three stacked panels; several: a row per run, a legend beside each row."""
     n = len(views)
     differ = len({_parameters(view.result) for view in views}) > 1
     if n == 1:
@@ -431,41 +422,14 @@ def plot_result(
     file_format: str | None = None,
     options: FigureOptions | None = None,
 ) -> Figure:
-    """Draw observer runs: the signal with its extrema, the index with ``V_min`` and ``V_max``,
-    and ``eta``, sharing the time axis, the time ``eta < 1`` shaded on every panel.
-    Of extrema markers that would cover one another the most extreme is drawn, and the
-    legend counts both; beyond :data:`MAX_MARKERS` in view none are.
+    """Draw observer runs: the signal with its extrema (beyond :data:`MAX_MARKERS` in view,
+    none), the index with ``V_min`` and ``V_max``, and ``eta``, on one time axis, the time
+    ``eta < 1`` shaded; save it to ``path`` (PNG, PDF, SVG by suffix) atomically if given.
 
-    Parameters
-    ----------
-    result : ObserverResult or sequence of ObserverResult
-        The run, or the runs (a row each), to draw.
-    path : str or Path, optional
-        Where to save the figure (PNG, PDF or SVG by its suffix), atomically.
-    title : str, optional
-        Figure title; by default the signal names and the observer parameters.
-    overwrite : bool
-        Replace ``path`` if it exists; by default an existing file is an error.
-    signal_unit : str or sequence of str, optional
-        Unit of the signal (one per run), e.g. ``"m/s"``; by default the one the
-        result carries or its name states (see :func:`result_unit`).
-    file_format : str, optional
-        ``png``, ``pdf`` or ``svg``; by default from the suffix of ``path``.
-    options : FigureOptions, optional
-        Extrema markers on or off, and the stretch of time to show.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, also when it has been saved.
-
-    Raises
-    ------
-    ConfigError
-        If there is no result, the units are not one per result, or the stretch
-        asked for holds fewer than two samples of a run.
-    InputError
-        If ``path`` cannot be written (it exists, without ``overwrite``).
+    ``result`` is one run or several (a row each); ``signal_unit`` one unit or one per run
+    (by default :func:`result_unit`'s); ``title`` by default the signals and parameters.
+    ConfigError for no result, units not one per result, or an ``options`` stretch with
+    fewer than two samples of a run; InputError if ``path`` exists (unless ``overwrite``).
     """
     results = list(result) if isinstance(result, Sequence) else [result]
     options = options or FigureOptions()

@@ -18,8 +18,7 @@ _silence = threading.local()
 
 @contextlib.contextmanager
 def silenced() -> Iterator[None]:
-    """Draw no bar made inside the block (in this thread): a caller draws its own (a survey's
-    bar over its logs, which the bars of reading each log would overwrite)."""
+    """Draw no bar made inside the block (in this thread): a survey draws its own over its logs."""
     _silence.depth = getattr(_silence, "depth", 0) + 1
     try:
         yield
@@ -37,29 +36,26 @@ class Progress:
         self.total = total or None
         self.done = 0
         self._stream = stream if stream is not None else sys.stderr
+        try:
+            terminal = bool(self._stream.isatty())
+        except (AttributeError, ValueError):  # closed or not a real stream
+            terminal = False
         #: Whether the bar is drawn (the stream is a terminal, not silenced).
-        self.active = not getattr(_silence, "depth", 0) and _is_terminal(self._stream)
+        self.active = terminal and not getattr(_silence, "depth", 0)
         self._next_draw = 0.0
 
     def update(self, steps: int = 1) -> None:
         """Count ``steps`` more steps done; redraw if it is time."""
         self.done += steps
-        if self.active:
-            now = time.monotonic()
-            if now >= self._next_draw:
-                self._next_draw = now + _REDRAW_S
-                self._draw()
-
-    def _draw(self) -> None:
-        if self.total:
-            frac = min(1.0, self.done / self.total)
-            filled = int(frac * _WIDTH)
-            bar = "#" * filled + "-" * (_WIDTH - filled)
-            text = f"\r{self.label} [{bar}] {self.done}/{self.total}"
-        else:
-            text = f"\r{self.label} {self.done}"
-        self._stream.write(text)
-        self._stream.flush()
+        if self.active and time.monotonic() >= self._next_draw:
+            self._next_draw = time.monotonic() + _REDRAW_S
+            if self.total:
+                filled = int(min(1.0, self.done / self.total) * _WIDTH)
+                bar = "#" * filled + "-" * (_WIDTH - filled)
+                self._stream.write(f"\r{self.label} [{bar}] {self.done}/{self.total}")
+            else:
+                self._stream.write(f"\r{self.label} {self.done}")
+            self._stream.flush()
 
     def __enter__(self) -> Progress:
         return self
@@ -69,10 +65,3 @@ class Progress:
             # Clear the line so that messages printed after the bar start clean.
             self._stream.write("\r\x1b[2K")
             self._stream.flush()
-
-
-def _is_terminal(stream: TextIO) -> bool:
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):  # closed or not a real stream
-        return False
