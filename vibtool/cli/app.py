@@ -1,9 +1,5 @@
-"""The ``vibtool`` command group: one session per run, and the error boundary.
-
-Library errors (:class:`~vibtool.errors.VibtoolError`) and usage errors become
-one ``Error:`` line on stderr and exit status 2; the notes and warnings of a
-run that failed are dropped with it.
-"""
+"""The ``vibtool`` command group: one session per run, and the error boundary (library and
+usage errors become one ``Error:`` line and exit status 2; the run's notes are dropped)."""
 
 from __future__ import annotations
 

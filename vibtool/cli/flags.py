@@ -1,9 +1,5 @@
-"""How the command line spells the library's argument names: the one table of flags.
-
-Library messages name parameters with :func:`vibtool.errors.arg` (``dedupe=True``
-for a Python caller); the command line shows the flag that sets the parameter
-(``--dedupe``). Errors, warnings and notes all go through :func:`spelled`.
-"""
+"""The one table of flags: a library message's :func:`vibtool.errors.arg` (``dedupe=True``)
+is shown on the command line as the flag that sets it (``--dedupe``)."""
 
 from __future__ import annotations
 

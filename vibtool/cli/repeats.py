@@ -1,12 +1,6 @@
-"""An option that cannot repeat, given twice, is a usage error: never "the last one wins".
-
-click keeps the last value of an option given twice (``--rate 100 --rate 200``
-runs at 200 Hz, silently). So every command's arguments are parsed once more,
-beforehand, each option of one value collecting all of them: one given twice is
-refused even with equal values (usually an edit gone wrong), as is a flag and
-its opposite (``--resample --no-resample``); a flag given twice the same way,
-``multiple`` options and counters are accepted.
-"""
+"""An option that cannot repeat, given twice, is a usage error, not "the last one wins" (as
+click has it): the arguments are parsed once more beforehand, each option collecting every
+value. A flag given twice the same way, ``multiple`` options and counters are accepted."""
 
 from __future__ import annotations
 

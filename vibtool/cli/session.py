@@ -1,9 +1,5 @@
-"""One run of the ``vibtool`` command: the notes and warnings it holds until it succeeds.
-
-:class:`~vibtool.cli.app.VibtoolGroup` makes a new :class:`Session` for every
-invocation (no module state), so two runs in one process never see each other's
-notes, and the warning hook is restored when the run ends.
-"""
+"""One run of the ``vibtool`` command (a new :class:`Session` each, no module state): the
+notes and warnings it holds until it succeeds."""
 
 from __future__ import annotations
 
@@ -34,12 +30,8 @@ EXIT_INTERRUPTED = 130
 
 
 class Session:
-    """What one invocation says on stderr besides an error.
-
-    Lines are ``held`` until the command has succeeded, so that bad input gives
-    exactly one line on stderr; after :meth:`go_live` (``--stream``, which may
-    never end) they are said as they come.
-    """
+    """What one invocation says on stderr besides an error: ``held`` until it has succeeded
+    (bad input gives one line), or after :meth:`go_live` (a stream) said as they come."""
 
     def __init__(self) -> None:
         self.held: list[str] = []

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from typing import Any
 
 import click
@@ -28,14 +27,6 @@ from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_t
 # survey package: `vibtool --help` must start fast.
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
-
-
-def _ticker(bar: Any) -> Callable[[int, int], None]:
-    def tick(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.done)
-
-    return tick
 
 
 @click.command()
@@ -142,7 +133,7 @@ def survey(
             timelines=timelines,
             overwrite=force,
             exclude=[output] if output else [],
-            progress=_ticker(bar),
+            progress=bar.at,
             flag=flag_of,
             strict=strict,
         )

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import click
 
 from .flags import flag_of, spelled
@@ -18,9 +16,6 @@ from .options import (
     typed,
 )
 from .session import EXIT_FAILED, Session, pass_session
-
-if TYPE_CHECKING:
-    from ..series.request import SignalRequest
 
 #: What a tuning can be written as (as vibtool.outputs.plan.TUNING knows them).
 TUNING_FORMATS = ("toml", "json")
@@ -121,47 +116,26 @@ def tune(
         raise click.UsageError(
             "--labels gives the logs and segments; drop --from/--calm/--vibrating"
         )
-    if source is not None or labels is not None:
-        if f_low is not None or f_high is not None:
-            raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
-        return _tune_log(
-            session, source, labels, log_opts.request(rate=rate), log_opts.unit, calm, vibrating,
-            scale, recovery, fmt, output, plot, force,
-        )  # fmt: skip
-    given = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
-    if given:
-        raise click.UsageError(f"{flag_of(given[0])} needs --from LOG (or --labels TABLE)")
-    if f_low is None or f_high is None:
-        raise click.UsageError(
-            "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+    if source is None and labels is None:
+        needs_log = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
+        if needs_log:
+            raise click.UsageError(f"{flag_of(needs_log[0])} needs --from LOG (or --labels TABLE)")
+        if f_low is None or f_high is None:
+            raise click.UsageError(
+                "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+            )
+        from ..outputs.plan import TUNING, output_for, plan_files
+        from ..tuning.table1 import tune_bands
+
+        tuned = output_for("output", output, TUNING, format=fmt, format_argument="fmt")
+        tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors before the file's
+        plan = plan_files([tuned], overwrite=force)
+        session.put(
+            tuning.to_toml() if tuned.format == "toml" else tuning.to_json(), plan, "output"
         )
-    from ..outputs.plan import TUNING, output_for, plan_files
-    from ..tuning.table1 import tune_bands
-
-    tuned = output_for("output", output, TUNING, format=fmt, format_argument="fmt")
-    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors come before the file's
-    plan = plan_files([tuned], overwrite=force)
-    text = tuning.to_toml() if tuned.format == "toml" else tuning.to_json()
-    session.put(text, plan, "output")
-    return 0
-
-
-def _tune_log(
-    session: Session,
-    source: str | None,
-    labels: str | None,
-    request: SignalRequest,
-    unit: str | None,
-    calm: tuple[str, ...],
-    vibrating: tuple[str, ...],
-    scale: float,
-    recovery: float,
-    fmt: str | None,
-    output: str | None,
-    plot: str | None,
-    force: bool,
-) -> int:
-    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log."""
+        return 0
+    if f_low is not None or f_high is not None:
+        raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
     import dataclasses
 
     from ..series.segments import read_labels
@@ -174,8 +148,9 @@ def _tune_log(
         write_tune_outputs,
     )
 
+    request = log_opts.request(rate=rate)
     given = labels if source is None else source
-    assert given is not None  # the command passes one of them
+    assert given is not None  # checked above: --from or --labels
     segments = bool(calm or vibrating or labels)
     plan = plan_tune_outputs(
         given, output=output, plot=plot, fmt=fmt, overwrite=force, segments=segments
@@ -185,8 +160,8 @@ def _tune_log(
         result = tune_from_labels(read_labels(given), request, scale=scale, recovery=recovery)
     else:
         result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
-    if unit is not None and result.signal_unit is None:
-        result = dataclasses.replace(result, signal_unit=unit)
+    if log_opts.unit is not None and result.signal_unit is None:
+        result = dataclasses.replace(result, signal_unit=log_opts.unit)
     written = write_tune_outputs(result, plan)
     status = 0
     if isinstance(result, LogSurvey):

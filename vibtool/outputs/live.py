@@ -1,6 +1,5 @@
-"""A live view of a timeline in Foxglove: the channels an MCAP result has, served over a
-Foxglove WebSocket server (``foxglove-sdk``) as the rows are computed; a span is sent as it
-closes. The server binds 127.0.0.1 unless a host is given."""
+"""A live view in Foxglove: an MCAP result's channels served over the SDK's WebSocket server
+(on 127.0.0.1 unless a host is given) as the rows are computed, a span as it closes."""
 
 from __future__ import annotations
 
@@ -36,20 +35,17 @@ DEFAULT_HOST = "127.0.0.1"
 #: Foxglove's usual WebSocket port (its "Open connection" dialog suggests it).
 DEFAULT_PORT = 8765
 
-# The SDK logs through `logging` (e.g. a client's subscription to an unknown channel);
-# without a handler Python prints those on stderr, amid vibtool's own lines. A
-# NullHandler, as a library should add for its loggers, leaves them to the application.
+# The SDK logs through `logging`; without a handler Python prints that on stderr amid
+# vibtool's lines. A NullHandler, as a library should add, leaves it to the application.
 logging.getLogger("foxglove").addHandler(logging.NullHandler())
 
-#: Messages queued per client before the oldest are dropped. Rows come in bursts (a
-#: read of the input is up to 64 KiB, thousands of rows); the SDK's default, 1024,
-#: would drop most of a burst that a viewer on this machine takes in a few ms.
+#: Messages queued per client before the oldest are dropped: the SDK's 1024 would drop
+#: most of a burst (a 64 KiB read is thousands of rows) that a viewer takes in a few ms.
 BACKLOG = 1 << 16
 
 
 class LiveSignal:
-    """One signal's channels on a :class:`LiveView` (:meth:`LiveView.signal`), advertised
-    with the first rows, when the time base is known."""
+    """One signal's channels on a :class:`LiveView`, advertised with the first rows."""
 
     def __init__(
         self, context: foxglove.Context, name: str, v_min: float, unit: str | None = None
@@ -71,9 +67,8 @@ class LiveSignal:
         return self._samples is not None and self._samples.has_sinks()
 
     def publish(self, rows: ObserverResult | StreamChunk, *, start_ns: int | None = None) -> int:
-        """Send the rows' samples and the spans they closed; return how many spans. ``start_ns``
-        (the first sample's absolute time) is read with the first rows only. DataError if a
-        time cannot be a log time."""
+        """Send the rows' samples and the spans they closed; how many spans. ``start_ns`` (the
+        first sample's absolute time) is read with the first rows; DataError for a bad time."""
         time = np.asarray(rows.time, dtype=np.float64)
         if time.size == 0:
             return 0
@@ -145,10 +140,8 @@ def parse_address(address: str | int) -> tuple[str, int]:
 
 
 class LiveView:
-    """A Foxglove WebSocket server on ``host:port`` (port 0: any free one) publishing timelines
-    as they are computed; ConfigError if it cannot listen there. A context manager (the
-    server stops on exit): ``publish`` every chunk of rows to a :meth:`signal`, then ``finish``.
-    """
+    """A Foxglove WebSocket server on ``host:port`` (0: any free one), a context manager;
+    ConfigError if it cannot listen there. ``publish`` each chunk to a :meth:`signal`."""
 
     def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> None:
         self.host = host
@@ -188,8 +181,7 @@ class LiveView:
         return f"ws://{_join(self.host, self.port)}"
 
     def signal(self, name: str, *, v_min: float, unit: str | None = None) -> LiveSignal:
-        """The channels of signal ``name`` (the same object for the same name); ``v_min`` for
-        the spans' recovery times, ``unit`` for the channels' metadata."""
+        """The channels of signal ``name`` (one object a name); ``v_min`` for the recoveries."""
         if name not in self._signals:
             self._signals[name] = LiveSignal(self._context, name, v_min, unit)
         return self._signals[name]

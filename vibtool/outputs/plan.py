@@ -1,11 +1,6 @@
-"""One planner for the outputs of every command: all checked before any work, all written
-together (atomically: every file appears, or none does).
-
-A command decides each output with :func:`output_for` (its role, the word messages use,
-where it goes and its :class:`OutputKind`), checks them together with :func:`plan_files`,
-does its work, then writes the files with :meth:`Plan.write` (or :meth:`Plan.writing`, for
-outputs written while the work goes on); standard output it writes itself, after them.
-"""
+"""One planner for the outputs of every command: each decided by :func:`output_for`, all
+checked together by :func:`plan_files` before any work, and written together by
+:meth:`Plan.write` (atomically: every file appears, or none does)."""
 
 from __future__ import annotations
 
@@ -30,13 +25,10 @@ BAG = "rosbag2"
 
 @dataclass(frozen=True)
 class OutputKind:
-    """A sort of output file: ``name`` (for messages), the format by lower-case suffix, every
-    format an explicit ``format`` may name (by default the suffixes'), standard output's
-    ``default``; ``terminal_only`` formats never go to a file, ``binary`` ones never to a
-    terminal, ``file_only`` ones never to standard output; with ``match_suffix`` a format
-    must agree with a known suffix (files read back by suffix); ``folder`` is the format
-    written as a folder (a path ending in ``/``, an existing folder, a name without suffix).
-    """
+    """A sort of output: ``name`` (for messages), the formats by lower-case suffix, all it may
+    be (by default the suffixes'), standard output's ``default``. ``terminal_only`` formats
+    never go to a file, ``binary`` ones never to a terminal, ``file_only`` ones never to
+    stdout; ``match_suffix``: a format agrees with a known suffix; ``folder``: written as one."""
 
     name: str
     suffixes: Mapping[str, str]
@@ -85,9 +77,7 @@ MCAP_COPY = OutputKind("MCAP", {".mcap": MCAP}, file_only=(MCAP,))
 
 @dataclass(frozen=True)
 class Output:
-    """One output, its format decided: its ``role`` (its key in a :class:`Plan`), ``path``
-    (None: standard output), ``name`` as given (for messages), whether it is a ROS 2 bag's
-    ``folder``."""
+    """One output, its format decided; ``path`` None: standard output; ``name`` as given."""
 
     role: str
     path: Path | None

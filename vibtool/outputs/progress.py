@@ -57,6 +57,11 @@ class Progress:
                 self._stream.write(f"\r{self.label} {self.done}")
             self._stream.flush()
 
+    def at(self, done: int, total: int | None) -> None:
+        """Count ``done`` steps of ``total`` done; redraw if it is time."""
+        self.total = total or None
+        self.update(done - self.done)
+
     def __enter__(self) -> Progress:
         return self
 

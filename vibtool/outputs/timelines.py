@@ -88,8 +88,7 @@ def field_units(unit: str | None) -> dict[str, str]:
 
 
 def sample_metadata(signal: str, unit: str | None, *, absolute: bool) -> dict[str, str]:
-    """What a viewer shows of a signal's channels: the signal, its unit, the index's, and
-    the time base (``absolute``, or ``timeline`` without an absolute time)."""
+    """A signal's channels' metadata: the signal, its unit, the index's and the time base."""
     return {
         "signal": signal,
         "unit": unit or "",
@@ -107,9 +106,8 @@ def rows_of(columns: Mapping[str, np.ndarray], names: Sequence[str]) -> np.ndarr
 
 
 def float64_payloads(rows: np.ndarray) -> list[bytes]:
-    """The ROS 2 CDR payload of each row of ``rows`` (``(n, k)`` or ``(n,)``): a message of
-    ``k`` float64 fields, each at a multiple of 8 from the data (no padding), so numpy builds
-    every payload in one pass instead of a serializer call per message."""
+    """The ROS 2 CDR payload of each row of ``rows`` (``(n, k)`` or ``(n,)``) of float64s: no
+    padding, so numpy builds them all in one pass, not a serializer call a message."""
     values = np.asarray(rows, dtype="<f8")
     if values.ndim == 1:
         values = values[:, None]
@@ -125,9 +123,8 @@ def float64_payloads(rows: np.ndarray) -> list[bytes]:
 def interleave(
     streams: Sequence[tuple[np.ndarray, list[bytes]]],
 ) -> tuple[np.ndarray, np.ndarray, list[bytes]]:
-    """The messages of several channels (each its log times and payloads) in log-time order,
-    a channel's after an earlier one's at the same time (a span after its first sample):
-    their log times, channel numbers (positions in ``streams``) and payloads."""
+    """The log times, channel numbers (positions in ``streams``) and payloads of several
+    channels' messages in log-time order (at one time: in channel order, stable)."""
     if not streams:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), []
     times = np.concatenate([stamps for stamps, _ in streams])
@@ -244,15 +241,10 @@ class SignalTimeline:
 
 
 class LogClock:
-    """The log times (int64 ns since 1970) of a signal's samples: one rule for every output.
-
-    With the absolute time ``start_ns`` of the first sample (at ``first`` s), a time is that
-    start plus its offset from the first sample; with the messages' ``log_clock`` too, the
-    log time at that time (a message's own, interpolated between two, the offset from the
-    first or last message outside them). Without ``start_ns``, the timeline's own times,
-    moved to 0 if they begin before it. The live view's input is a stream of rows, without
-    messages' log times: it stamps by the start.
-    """
+    """The log times (int64 ns since 1970) of a signal's samples, one rule for every output:
+    ``start_ns`` (the first sample's, at ``first`` s) plus the offset from it; with the
+    messages' ``log_clock``, their log time at that time (interpolated, and beyond them their
+    offsets). Without ``start_ns``, the timeline's own times (from 0 if they start before)."""
 
     def __init__(
         self,
