@@ -163,7 +163,7 @@ def test_lazy_exports_match_what_type_checkers_see() -> None:
                 assert isinstance(imp, ast.ImportFrom)
                 for alias in imp.names:
                     static[alias.name] = f"vibtool.{imp.module}"
-    assert len(static) > 40
+    assert len(static) > 30  # the block was read
     code = "import sys, vibtool; print(sorted(m for m in sys.modules if m.startswith('vibtool')))"
     loaded = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True

@@ -277,7 +277,7 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path):
     assert pd.read_csv(out)["energy"].tolist() == HAND_E
 
 
-# --------------------------------------------------------------------------- result protocol
+# --------------------------------------------------------------------------- the timeline methods
 
 
 def _port_run(n: int = 20000):
@@ -288,11 +288,9 @@ def _port_run(n: int = 20000):
     return passivity_observer(t, f, v)
 
 
-def test_the_result_implements_the_result_protocol():
-    from vibtool.outputs.result import Result
-
+def test_the_result_has_the_timeline_methods():
     r = passivity_observer(HAND_T, HAND_F, HAND_V)
-    assert isinstance(r, Result)
+    assert callable(r.plot)
     frame = r.to_frame()
     assert list(frame.columns) == list(r.columns()) == list(PASSIVITY_COLUMNS)
     for name, column in r.columns().items():

@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 import vibtool
 from vibtool.observer.config import ObserverConfig
 from vibtool.observer.summary import SummaryBuilder
-from vibtool.outputs.result import Result
 
 
 def spans_by_hand(t, eta):
@@ -49,11 +48,11 @@ def test_chunked_summary_equals_whole(below, cuts):
     assert whole.summary().peak_index == 3.0 * (n - 1) and whole.summary().maxima == 1
 
 
-def test_observer_result_follows_the_result_protocol():
+def test_observer_result_has_the_timeline_methods():
     t = np.arange(2000) / 500.0
     y = np.where(t > 2.0, np.sin(2 * np.pi * 12 * t), 0.1 * np.sin(2 * np.pi * t))
     res = vibtool.observe(t, y, vibtool.preset("slider"), signal_name="v")
-    assert isinstance(res, Result)
+    assert callable(res.plot) and res.to_text().endswith("\n")
     columns = res.columns()
     assert list(columns) == ["time", "value", "index_raw", "index", "eta"]
     assert all(columns[name] is getattr(res, name) for name in columns)

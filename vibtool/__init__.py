@@ -21,7 +21,6 @@ if TYPE_CHECKING:
     from .observer.summary import Summary
     from .observer.timeline import ObserverResult, StreamChunk
     from .observer.windows import WindowSizes, sample_period, window_sizes
-    from .outputs.result import Result
     from .readers import read_signal
     from .readers.contents import LogInventory
     from .readers.inventory import inventory

@@ -310,7 +310,7 @@ def analyze_signals(
             write_parts(path, fmt, timelines)
 
     def merged(path: Path) -> None:
-        from ..outputs.merge import merge_into
+        from ..outputs.mcapout import merge_into
 
         merge_into(source, path, messages, metadata=meta)
 

@@ -216,7 +216,7 @@ def _format_name(fmt: str) -> str:
 
 
 def check_mcap_source(source: str | Path) -> None:
-    """Refuse (InputError) an input :func:`vibtool.outputs.merge.merge_into` cannot copy:
+    """Refuse (InputError) an input :func:`vibtool.outputs.mcapout.merge_into` cannot copy:
     standard input, a folder, a file without the MCAP magic (a missing one is the reader's)."""
     from ..readers.messages.mcap import MAGIC
 

@@ -8,10 +8,11 @@ from typing import TYPE_CHECKING, Any
 from ..observer.config import ObserverConfig
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
-from ..outputs.result import Result
 from ..series.request import Signal
 
 if TYPE_CHECKING:
+    from ..baselines.passivity import PassivityResult
+    from ..baselines.spectral import SpectralResult
     from ..tuning.verify import Verification
 
 __all__ = ["AnalysisReport", "BaselineReport", "SignalRun", "SignalsReport"]
@@ -49,7 +50,7 @@ class BaselineReport:
 
     text: str
     notes: tuple[str, ...]
-    result: Result
+    result: PassivityResult | SpectralResult
     peak: float | None = None
 
     def exceeds(self, limit: float | None) -> bool:

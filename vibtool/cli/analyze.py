@@ -82,33 +82,29 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.option(
     "--stream",
     is_flag=True,
-    help="Rows out as input comes in, constant memory (CSV input). Without "
-    "--rate the first 256 samples are held back to measure T_s.",
+    help="Rows out as input comes in, constant memory (CSV input; docs/live.md).",
 )
 @click.option(
     "--fail-above",
     type=FINITE,
-    help="Exit 1 if the index ever exceeds this value (with --stream: at the first such "
-    "sample, its row the last one out, without waiting for the input to end).",
+    help="Exit 1 if the index ever exceeds this value (with --stream: at that sample).",
 )
 @file_option(
     "--merge-into",
-    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap). "
-    "Without -o, stdout gets nothing when piped (the summary on a terminal; --summary "
-    "prints it, -o - the CSV timeline).",
+    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap); "
+    "piped, stdout then gets nothing without -o - or --summary.",
 )
 @click.option(
     "--foxglove",
     metavar="[HOST:]PORT",
-    help="With --stream: serve the timeline live to Foxglove (WebSocket) on PORT, on "
-    "127.0.0.1 unless HOST is given (0.0.0.0: every interface); PORT 0 picks a free one.",
+    help="With --stream: serve the timeline live to Foxglove on PORT (of 127.0.0.1 "
+    "unless HOST is given; 0: a free one).",
 )
 @segment_options(
     f"Judge the run on a segment of normal use ({LOG_TIMES}; repeat for several): "
     "eta must stay 1. Exit 1 if it does not.",
     "Judge the run on a segment with vibration: eta < 1 for most of it.",
-    "Instead of FILE: judge the run on the segments of several logs, each read once "
-    "(the report on stdout; exit 1 as with --calm/--vibrating)",
+    "Instead of FILE: judge the run on the segments of several logs (exit 1 as with --calm)",
 )
 @click.option(
     "--observer",

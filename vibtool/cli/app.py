@@ -125,5 +125,16 @@ def cli() -> None:
 
 
 def main(*args: Any, **kwargs: Any) -> NoReturn:
-    """Run the ``vibtool`` command (``args`` as :meth:`click.Group.main`); exit with its status."""
+    """Entry point of the ``vibtool`` console script.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As :meth:`click.Group.main` (``args`` defaults to ``sys.argv[1:]``).
+
+    Returns
+    -------
+    NoReturn
+        Exits with the command's status.
+    """
     cli.main(*args, prog_name="vibtool", **kwargs)

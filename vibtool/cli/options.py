@@ -48,14 +48,6 @@ class Number(click.ParamType):
         # the metavar click shows in --help, as for its own float and int
         self.name = "float" if kind is float else "integer"
 
-    def _range(self) -> str:
-        if self.low is not None and self.high is not None:
-            return f"from {number(self.low)} to {number(self.high)}"
-        if self.low is not None:
-            return f">= {number(self.low)}"
-        assert self.high is not None
-        return f"<= {number(self.high)}"
-
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         """The value as ``kind``; a usage error naming the option and the text otherwise."""
         result: float | int
@@ -78,7 +70,11 @@ class Number(click.ParamType):
         elif (self.low is not None and result < self.low) or (
             self.high is not None and result > self.high
         ):
-            self.fail(f"{shown} is not {self._range()}", param, ctx)
+            low, high = (b if b is None else number(b) for b in (self.low, self.high))
+            bound = (
+                f"from {low} to {high}" if low and high else f">= {low}" if low else f"<= {high}"
+            )
+            self.fail(f"{shown} is not {bound}", param, ctx)
         return result
 
 
@@ -151,8 +147,7 @@ def ros_distro_option() -> Decorator:
     """``--ros-distro``: the message types to assume for bags without definitions."""
     return click.option(
         "--ros-distro",
-        help="Bags without type definitions: the ROS distribution "
-        "whose message types to assume [default: humble].",
+        help="Bags without type definitions: whose message types to assume [default: humble].",
     )
 
 
@@ -204,8 +199,7 @@ def log_options(
             "--time-source",
             type=click.Choice(TIME_SOURCES),
             default="auto",
-            help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
-            "the message was logged (auto: the header where there is one).",
+            help="Messages: time from header.stamp or when logged (auto: the header if any).",
         ),
         ros_distro_option(),
         click.option(
@@ -220,8 +214,7 @@ def log_options(
         click.option(
             "--unit",
             metavar="UNIT",
-            help="The signal's unit where its column names none (e.g. N): figures and the "
-            "summary give it, and the index unit/s.",
+            help="The signal's unit where its column names none (e.g. N; the index's is N/s).",
         )
         if unit
         else None,
@@ -238,8 +231,7 @@ def segment_options(calm: str, vibrating: str, labels: str) -> Callable[[F], F]:
             "--labels",
             type=click.Path(dir_okay=False),
             metavar="TABLE",
-            help=f"{labels}: a CSV, Parquet or JSON table with columns log, start_s, end_s, "
-            "label (calm or vibrating; log relative to the table's folder; s, the log's times).",
+            help=f"{labels}: a table with columns log, start_s, end_s, label (docs/tuning.md).",
         )(func)
         func = click.option("--vibrating", multiple=True, metavar="T2:T3", help=vibrating)(func)
         return click.option("--calm", multiple=True, metavar="T0:T1", help=calm)(func)
@@ -296,7 +288,7 @@ OBSERVER_FLAGS = (
     (
         "--min-amplitude",
         "min_amplitude",
-        "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer.",
+        "Deadband (signal units): consecutive extrema closer than this add nothing to the index.",
     ),
 )
 
@@ -320,9 +312,8 @@ observer_options = option_group(
         "--limit-unit",
         "limit_unit",
         type=click.Choice(LIMIT_UNITS),
-        help="How --rise-limit/--fall-limit are read: index units per second (default), per "
-        "sample, lambda index units per second (scaled), or a fraction per second of the larger "
-        "of the index and its target (relative); see docs/rate-limits.md.",
+        help="How --rise-limit/--fall-limit are read (default: index units per second; "
+        "docs/rate-limits.md).",
     ),
 )
 
@@ -382,8 +373,7 @@ baseline_options = option_group(
     click.option(
         "--force-column",
         metavar="COL",
-        help="passivity: force on the robot at the port (N), same time "
-        "column; name or 1-based position.",
+        help="passivity: force on the robot at the port (N); name or 1-based position.",
     ),
     click.option(
         "--velocity-column",
@@ -437,8 +427,7 @@ plot_options = option_group(
     click.option(
         "--no-extrema",
         is_flag=True,
-        help="With --plot: do not mark maxima and minima (by default they are "
-        "marked, thinned where they would pile up).",
+        help="With --plot: do not mark maxima and minima.",
     ),
     click.option(
         "--start",

@@ -43,15 +43,13 @@ PRINT_FORMATS = ("table", "csv", "json")
     metavar="ADDRESS",
     envvar="DASK_SCHEDULER_ADDRESS",
     show_envvar=True,
-    help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786. Every worker must "
-    "read the paths (and write --timelines).",
+    help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786 (docs/survey.md).",
 )
 @file_option("--output", "-o", help="Write the rows here: .csv, .json or .parquet (- is stdout).")
 @click.option(
     "--timelines",
     type=click.Path(file_okay=False),
-    help="Also write each row's timeline CSV in this folder (new or empty; "
-    "named LOG__SIGNAL.csv, made safe).",
+    help="Also write each row's timeline CSV in this new or empty folder (LOG__SIGNAL.csv).",
 )
 @click.option(
     "--fail-above",
@@ -61,13 +59,11 @@ PRINT_FORMATS = ("table", "csv", "json")
 @click.option(
     "--strict",
     is_flag=True,
-    help="A pattern that names no signal in a log is an error of that log (exit 2); "
-    "by default its row says so in the unmatched column.",
+    help="A pattern that names no signal in a log is an error (exit 2), not unmatched.",
 )
 @format_option(
     PRINT_FORMATS,
-    "What stdout gets [default: a table, worst first, on a terminal; else json; "
-    "with --output, nothing but the table on a terminal].",
+    "What stdout gets [default: a table on a terminal, else json (nothing with --output)].",
 )
 @output_options
 @pass_session

@@ -81,8 +81,7 @@ class _Timeline:
 class ObserverResult(_Timeline):
     """The observer's timeline over a whole run, one entry per input sample.
 
-    Implements :class:`vibtool.outputs.result.Result` (``columns``, ``to_frame``,
-    ``to_text``, ``plot``).
+    Like every timeline result: ``columns``, ``to_frame``, ``to_text``, ``plot``.
 
     Attributes
     ----------

@@ -12,7 +12,7 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Protocol, TypeGuard
+from typing import TYPE_CHECKING, BinaryIO, TypeGuard
 
 import numpy as np
 
@@ -31,14 +31,6 @@ SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": 
 WRITE_ROWS = 1 << 16
 
 Columns = Mapping[str, np.ndarray | Sequence]
-
-
-class RowWriter(Protocol):
-    """Writes rows given as equal-length columns; ``close`` finishes the document."""
-
-    def write(self, columns: Columns) -> None: ...
-
-    def close(self) -> None: ...
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
@@ -226,6 +218,8 @@ class TableWriter:
         self._out.flush()
 
 
+#: A writer of rows given as equal-length columns; ``close`` finishes the document.
+RowWriter = CsvWriter | JsonWriter | ParquetWriter | TableWriter
 _WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
     "csv": CsvWriter,
     "json": JsonWriter,
