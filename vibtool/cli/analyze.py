@@ -70,7 +70,6 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 )
 @click.option(
     "--summary",
-    "summary",
     is_flag=True,
     help="Print the summary instead of the timeline: a table on a terminal, else JSON "
     "(--format table|json); -o still writes the timeline.",

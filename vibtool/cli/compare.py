@@ -37,8 +37,8 @@ REPORT_FORMATS = ("table", "json")
 @click.command()
 @click.argument("log", metavar="[FILE|-]", required=False)
 @log_options(
-    "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "
-    "for several, or a pattern (as analyze): a case per signal, the log read once.",
+    "Signal for the time and spectral observers [default: --velocity-column]; repeat for "
+    "several, or a pattern (as analyze): a case per signal.",
     repeat_signal=True,
     unit=True,
 )
@@ -50,23 +50,16 @@ REPORT_FORMATS = ("table", "json")
 @click.option(
     "--check",
     is_flag=True,
-    help="Judge the time-domain observer on the segments: exit 0 pass, 1 fail (a false "
-    "alarm on a calm segment, or a vibrating one not detected).",
+    help="Judge the time-domain observer on the segments: exit 0 pass, 1 fail.",
 )
 @click.option(
     "--scenario",
     "scenarios",
     multiple=True,
     type=click.Choice(COMPARED_SCENARIOS),
-    help="Instead of a log: a simulated run without the controller, labelled from "
-    "its true velocity; repeatable.",
+    help="Instead of a log: a simulated run without the controller; repeatable.",
 )
-@click.option(
-    "--plant",
-    default="slider",
-    type=click.Choice(PROTOTYPES),
-    help="--scenario: the simulated plant.",
-)
+@click.option("--plant", default="slider", type=click.Choice(PROTOTYPES), help="--scenario: plant.")
 @click.option("--seed", type=SEED, default=0, help="--scenario: noise seed.")
 @click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options

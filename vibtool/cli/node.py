@@ -26,10 +26,8 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     multiple=True,
     required=True,
     metavar="/TOPIC.FIELD",
-    help="Signal to watch: a topic and a numeric field, as analyze reads it from a bag "
-    "(/wrench.wrench.force.z, /joint_states.velocity[0], /joint_states.velocity[elbow]); "
-    "repeat for several, or a pattern (/wrench.wrench.force.*, /joint_states.velocity[*]) "
-    "that the topic's first message expands.",
+    help="Signal to watch, as analyze reads it from a bag (/wrench.wrench.force.z); repeat "
+    "for several, or a pattern (/joint_states.velocity[*]) the first message expands.",
 )
 @observer_options
 # the fields of NodeOptions, by the same names (--force: overwrite)
@@ -39,22 +37,20 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     click.option(
         "--rate",
         type=FINITE,
-        help="Input rate (Hz): T_s = 1/rate and eta from the first message. Without it the "
-        "first 256 samples measure T_s, and their eta come together then.",
+        help="Input rate (Hz): eta from the first message (without it, after 256 samples).",
     ),
     click.option(
         "--time-source",
         type=click.Choice(TIME_SOURCES),
         default="auto",
-        help="A sample's time: its header.stamp, or its log time, which for a live node is when "
-        "it received the message (as --record logs it; auto: the header where the type has one).",
+        help="A sample's time: its header.stamp, or when the node received the message "
+        "(auto: the header where the type has one).",
     ),
     click.option(
         "--qos",
         type=click.Choice(("reliable", "sensor-data")),
         default="reliable",
-        help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
-        "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
+        help="QoS of the subscriptions: reliable (keep last 1000) or sensor-data (best effort).",
     ),
     click.option(
         "--fail-above",
@@ -69,8 +65,7 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     ),
     file_option(
         "--record",
-        help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
-        "analyze -o writes, and each input topic as received), complete when the node stops.",
+        help="Write the inputs and outputs to this .mcap file as they come (docs/robot.md).",
     ),
     output_options,
     click.option("--name", default="vibtool", help="The node's name."),

@@ -184,7 +184,6 @@ def log_options(
         else None,
         click.option(
             "--nan",
-            "nan",
             type=click.Choice(NAN_POLICIES),
             default="error",
             help="What to do with NaN or missing values.",
@@ -204,7 +203,6 @@ def log_options(
         ros_distro_option(),
         click.option(
             "--ros2-csv",
-            "ros2_csv",
             metavar="TYPE",
             help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
             "geometry_msgs/msg/WrenchStamped); --signal names a field.",
@@ -274,21 +272,20 @@ class ObserverOptions:
         return load_signal_configs(self.config, self.preset, **self.overrides)
 
 
-#: The single-value overrides of the observer: (flag, ObserverConfig field, help).
+#: The single-value overrides of the observer: (ObserverConfig field, help).
 OBSERVER_FLAGS = (
-    ("--wide-window", "wide_window", "T_w, wide time window (s)."),
-    ("--narrow-window", "narrow_window", "T_n, narrow time window (s)."),
-    ("--scale", "scale", "lambda, index scaling factor."),
-    ("--rise-limit", "rise_limit", "L_r, largest index rise (index units per s)."),
-    ("--fall-limit", "fall_limit", "L_f, largest index fall (index units per s)."),
-    ("--saturation", "saturation", "V_sat, clip the raw index to this (index units)."),
-    ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
-    ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
-    ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
+    ("wide_window", "T_w, wide time window (s)."),
+    ("narrow_window", "T_n, narrow time window (s)."),
+    ("scale", "lambda, index scaling factor."),
+    ("rise_limit", "L_r, largest index rise (index units per s)."),
+    ("fall_limit", "L_f, largest index fall (index units per s)."),
+    ("saturation", "V_sat, clip the raw index to this (index units)."),
+    ("v_min", "V_min: eta = 1 at or below (index units)."),
+    ("v_max", "V_max: eta = eta_min at or above (index units)."),
+    ("eta_min", "eta_min, smallest control ratio (0..1)."),
     (
-        "--min-amplitude",
         "min_amplitude",
-        "Deadband (signal units): consecutive extrema closer than this add nothing to the index.",
+        "Deadband (signal units): a pair of extrema closer than this adds nothing [0].",
     ),
 )
 
@@ -297,20 +294,17 @@ observer_options = option_group(
     lambda values: ObserverOptions(values.pop("config"), values.pop("preset"), values),
     click.option(
         "--config",
-        "config",
         type=click.Path(dir_okay=False),
         help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
     ),
     click.option(
         "--preset",
-        "preset",
         type=click.Choice(list(PRESETS)),
         help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
     ),
-    *(click.option(flag, dest, type=FINITE, help=text) for flag, dest, text in OBSERVER_FLAGS),
+    *(click.option(flag_of(dest), dest, type=FINITE, help=text) for dest, text in OBSERVER_FLAGS),
     click.option(
         "--limit-unit",
-        "limit_unit",
         type=click.Choice(LIMIT_UNITS),
         help="How --rise-limit/--fall-limit are read (default: index units per second; "
         "docs/rate-limits.md).",
@@ -335,31 +329,13 @@ class BaselineOptions:
         return SpectralConfig(**self.spectral_fields)
 
 
-#: Options of the spectral baseline: (flag, SpectralConfig field, type, default, help).
-SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
-    ("--fft-window", "window_samples", WHOLE, 256, "spectral: N, samples in the sliding FFT."),
-    ("--cutoff", "cutoff", FINITE, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
-    (
-        "--smoothing",
-        "smoothing",
-        FINITE,
-        0.1,
-        "spectral: beta in (0, 1], exponential smoothing of the index (1: none).",
-    ),
-    (
-        "--fft-taper",
-        "window",
-        click.Choice(FFT_TAPERS),
-        "hann",
-        "spectral: window applied before the FFT.",
-    ),
-    (
-        "--spectral-threshold",
-        "threshold",
-        FINITE,
-        0.01,
-        "spectral: alarm above this index (signal units; m/s for a velocity).",
-    ),
+#: Options of the spectral baseline: (SpectralConfig field, type, default, help).
+SPECTRAL_FLAGS: tuple[tuple[str, Any, object, str], ...] = (
+    ("window_samples", WHOLE, 256, "spectral: N, samples in the sliding FFT."),
+    ("cutoff", FINITE, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    ("smoothing", FINITE, 0.1, "spectral: beta in (0, 1], exponential smoothing (1: none)."),
+    ("window", click.Choice(FFT_TAPERS), "hann", "spectral: window applied before the FFT."),
+    ("threshold", FINITE, 0.01, "spectral: alarm above this index (signal units)."),
 )
 
 baseline_options = option_group(
@@ -381,12 +357,11 @@ baseline_options = option_group(
         help="passivity: velocity at the port (m/s); name or 1-based position.",
     ),
     *(
-        click.option(flag, dest, type=kind, default=default, help=text)
-        for flag, dest, kind, default, text in SPECTRAL_FLAGS
+        click.option(flag_of(dest), dest, type=kind, default=default, help=text)
+        for dest, kind, default, text in SPECTRAL_FLAGS
     ),
     click.option(
         "--velocity-floor",
-        "velocity_floor",
         type=FINITE,
         default=1e-6,
         help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",

@@ -8,6 +8,7 @@ from typing import Any
 import click
 
 from ..simulation.names import AXES, PLANTS, SCENARIOS, STRATEGIES
+from .flags import flag_of
 from .options import (
     FINITE,
     SEED,
@@ -25,71 +26,52 @@ from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_term
 #: What the summary can be written as.
 SUMMARY_FORMATS = ("json", "table")
 
-#: Plant overrides: (flag, plant parameter, help).
+#: Plant overrides: (parameter, help); each flag is flag_of's (plant.mass: --virtual-mass).
 PLANT_FLAGS = (
-    ("--virtual-mass", "mass", "m, admittance mass (kg) [slider 2, iad 9, section5 18]."),
-    (
-        "--virtual-damping",
-        "damping",
-        "c, admittance damping (N s/m) [slider 60, iad 30, section5 18].",
-    ),
-    ("--gain", "gain", "K*, proportional gain (command per m/s) [slider 0.01, iad 0.06]."),
-    ("--actuator-gain", "actuator_gain", "G_a, N per unit of command [slider 4e5, iad 1e5]."),
-    ("--actuator-delay", "actuator_delay", "s, whole 2 ms steps [slider 0.006, iad 0.004]."),
-    (
-        "--force-limit",
-        "force_limit",
-        "Largest actuator force (N), inf for none [slider 400, iad 1000].",
-    ),
-    ("--inertia", "inertia", "M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45]."),
-    (
-        "--viscous-friction",
-        "viscous_friction",
-        "N s/m [slider 100, iad 2000; section5: C_r 409.09].",
-    ),
-    ("--coulomb-friction", "coulomb_friction", "N [slider 10, iad 20]."),
-    (
-        "--friction-compensation",
-        "friction_compensation",
-        "Fraction of the friction fed forward [1].",
-    ),
-    ("--force-noise", "force_noise", "Force sensor noise, N RMS [slider 0.02, iad 0.1]."),
-    ("--velocity-noise", "velocity_noise", "Velocity noise, m/s RMS [1e-4]."),
-    ("--force-delay", "force_delay", "Force sensor delay, s [0.004 slider, 0.002 iad]."),
-    ("--velocity-delay", "velocity_delay", "Velocity delay, s [0.002 slider, 0.004 iad]."),
-    (
-        "--added-damping",
-        "added_damping",
-        "D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000].",
-    ),
+    ("mass", "m, admittance mass (kg) [slider 2, iad 9, section5 18]."),
+    ("damping", "c, admittance damping (N s/m) [slider 60, iad 30, section5 18]."),
+    ("gain", "K*, proportional gain (command per m/s) [slider 0.01, iad 0.06]."),
+    ("actuator_gain", "G_a, N per unit of command [slider 4e5, iad 1e5]."),
+    ("actuator_delay", "s, whole 2 ms steps [slider 0.006, iad 0.004]."),
+    ("force_limit", "Largest actuator force (N), inf for none [slider 400, iad 1000]."),
+    ("inertia", "M_r, moving inertia (kg) [slider 40, iad 325/500, section5 503.45]."),
+    ("viscous_friction", "N s/m [slider 100, iad 2000; section5: C_r 409.09]."),
+    ("coulomb_friction", "N [slider 10, iad 20]."),
+    ("friction_compensation", "Fraction of the friction fed forward [1]."),
+    ("force_noise", "Force sensor noise, N RMS [slider 0.02, iad 0.1]."),
+    ("velocity_noise", "Velocity noise, m/s RMS [1e-4]."),
+    ("force_delay", "Force sensor delay, s [0.004 slider, 0.002 iad]."),
+    ("velocity_delay", "Velocity delay, s [0.002 slider, 0.004 iad]."),
+    ("added_damping", "D of the damping strategy, N s/m [slider 4000, iad 6000, section5 40000]."),
 )
 #: Plant overrides whose flag takes inf (the plant reads it as "none").
 UNBOUNDED = {"force_limit": Number(infinity=True)}
-#: Arm overrides: (flag, arm parameter, help).
+#: Arm overrides: (parameter, help).
 ARM_FLAGS = (
-    ("--hand-mass", "mass", "Hand mass, kg [0.8]."),
-    ("--arm-stiffness", "stiffness", "Arm stiffness, N/m [free-move 300, stiff 5000]."),
-    ("--arm-damping", "damping", "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100]."),
-    ("--tremor", "tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
+    ("mass", "Hand mass, kg [0.8]."),
+    ("stiffness", "Arm stiffness, N/m [free-move 300, stiff 5000]."),
+    ("damping", "Arm damping, N s/m [free-move 15; stiff: slider 150, iad 100]."),
+    ("tremor", "Tremor force, N RMS [free-move 0.1, stiff 0.5]."),
 )
 
 
-def overrides_options(into: str, table: Sequence[tuple[str, str, str]]) -> Decorator:
-    """Float options of ``table`` (flag, parameter, help), passed to the command as
-    ``into``: ``{parameter: value}`` of the options set."""
-    parameter = {flag[2:].replace("-", "_"): name for flag, name, _ in table}
+def overrides_options(into: str, scope: str, table: Sequence[tuple[str, str]]) -> Decorator:
+    """Float options of ``table`` (parameter, help) of the ``scope`` (plant, arm), passed to
+    the command as ``into``: ``{parameter: value}`` of the options set."""
+    flags = {name: flag_of(f"{scope}.{name}") for name, _ in table}
+    parameter = {flag[2:].replace("-", "_"): name for name, flag in flags.items()}
     return option_group(
         into,
         lambda values: {parameter[k]: v for k, v in values.items() if v is not None},
         *(
-            click.option(flag, type=UNBOUNDED.get(name, FINITE), help=text)
-            for flag, name, text in table
+            click.option(flags[name], type=UNBOUNDED.get(name, FINITE), help=text)
+            for name, text in table
         ),
     )
 
 
-plant_options = overrides_options("plant_overrides", PLANT_FLAGS)
-arm_options = overrides_options("arm_overrides", ARM_FLAGS)
+plant_options = overrides_options("plant_overrides", "plant", PLANT_FLAGS)
+arm_options = overrides_options("arm_overrides", "arm", ARM_FLAGS)
 
 
 @click.command()

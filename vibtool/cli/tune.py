@@ -7,6 +7,7 @@ import click
 from .flags import flag_of, spelled
 from .options import (
     FINITE,
+    LOG_TIMES,
     LogOptions,
     file_option,
     format_option,
@@ -33,17 +34,11 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
 )
 @segment_options(
-    "With --from: a segment of normal use, seconds, the log's times as analyze prints them "
-    "(repeat for several).",
+    f"With --from: a segment of normal use ({LOG_TIMES}; repeat for several).",
     "With --from: a segment with vibration (repeat for several).",
     "Instead of --from/--calm/--vibrating: tune from the segments of several logs",
 )
-@log_options(
-    "With --from: column to tune for (name or 1-based position).",
-    rate=False,
-    ros2_csv=True,
-    unit=True,
-)
+@log_options("With --from: the column to tune for.", rate=False, ros2_csv=True, unit=True)
 @click.option(
     "--rate",
     type=FINITE,
@@ -56,18 +51,13 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     type=FINITE,
     default=0.25,
     metavar="SECONDS",
-    help="With --from: the index comes back from its saturation V_sat to V_min within "
-    "this time once the vibration stops (sets V_sat and L_f).",
+    help="With --from: the index falls from V_sat to V_min this soon after the vibration.",
 )
 @format_option(TUNING_FORMATS, "Output format [default: by --output suffix, else toml].")
 @file_option(
     "--output", "-o", help="Write the tuning here (- for stdout, as without it, from --fl/--fh)."
 )
-@file_option(
-    "--plot",
-    help="With --from: draw the spectra with the bands and the index distributions "
-    "with V_min/V_max (.png, .pdf or .svg).",
-)
+@file_option("--plot", help="With --from: draw the spectra and the index (.png, .pdf or .svg).")
 @output_options
 @pass_session
 def tune(

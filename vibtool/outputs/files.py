@@ -119,12 +119,8 @@ def _temporary_beside(path: Path, folder: bool) -> Path:
 def atomic_outputs(
     paths: Mapping[str, str | Path], *, overwrite: bool = False, folders: Collection[str] = ()
 ) -> Iterator[dict[str, Path]]:
-    """Yield temporary paths beside ``paths`` (same keys); move them all into place on success.
-
-    On any exception every temporary file is removed and no target is touched. The
-    temporary path of a key in ``folders`` does not exist yet: the writer creates the
-    folder there (rosbags' writer does).
-    """
+    """Yield temporary paths beside ``paths`` (same keys), moved into place on success, all
+    removed on any exception; a key in ``folders`` gets a path its writer makes the folder at."""
     targets = {
         key: check_output(p, overwrite=overwrite, folder=key in folders) for key, p in paths.items()
     }

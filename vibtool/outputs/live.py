@@ -168,7 +168,6 @@ class LiveView:
             ) from exc
         self._port = int(self._server.port)  # the server forgets it once stopped
         self._signals: dict[str, LiveSignal] = {}
-        self._open = True
 
     @property
     def port(self) -> int:
@@ -188,9 +187,7 @@ class LiveView:
 
     def close(self) -> None:
         """Stop the server; clients are disconnected. Closing twice does nothing."""
-        if self._open:
-            self._open = False
-            self._server.stop()
+        self._server.stop()
 
     def __enter__(self) -> LiveView:
         return self

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,16 +82,8 @@ class Output:
     role: str
     path: Path | None
     format: str
-    name: str = ""
+    name: str = STDOUT
     folder: bool = False
-
-    def __post_init__(self) -> None:
-        if not self.name:
-            object.__setattr__(self, "name", STDOUT if self.path is None else str(self.path))
-
-
-def _either(names: Sequence[str]) -> str:
-    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
 
 
 def output_for(
@@ -106,13 +98,9 @@ def output_for(
     dash: bool = True,
     format_argument: str = "format",
 ) -> Output:
-    """Decide the format of one output and check that it can go where it is asked to.
-
-    ``path`` None, or ``"-"`` while ``dash``, is standard output; ``format`` is by default
-    the suffix's, or on standard output ``stdout_format`` or the kind's default; ``argument``
-    and ``format_argument`` name the options in messages. InputError for a format the kind
-    cannot write there (see :class:`OutputKind`).
-    """
+    """Decide the format of one output (by default the suffix's; on standard output, which
+    ``path`` None or, while ``dash``, ``"-"`` is: ``stdout_format`` or the kind's default);
+    InputError if the kind cannot write it there. ``argument``, ``format_argument``: flags."""
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
     if path is None or (dash and str(path) == STDOUT):
@@ -144,9 +132,10 @@ def output_for(
         also = "" if kind.folder is None else f", or a folder ({Path(path).stem}/) for a ROS 2 bag"
         fmt = format_by_suffix(path, kind.suffixes, role, kind.name, also=also)
     if fmt in kind.terminal_only:
+        files = [f for f in kind.formats if f not in kind.terminal_only]
         raise InputError(
             f"{arg(format_argument, fmt)} is for the terminal; write "
-            f"{_either([f for f in kind.formats if f not in kind.terminal_only])}"
+            f"{', '.join(files[:-1])} or {files[-1]}"
         )
     return Output(role, Path(path), fmt, text, folder=fmt == kind.folder)
 
@@ -195,15 +184,13 @@ class Plan:
 
     @contextlib.contextmanager
     def writing(self) -> Iterator[dict[str, Path]]:
-        """Temporary paths by role for the files (a folder's does not exist yet: its writer
-        makes it), all moved into place on success; on any exception none appears."""
+        """Temporary paths by role, all moved into place on success (a folder's, its writer makes)."""
         folders = [out.role for out in self.outputs if out.folder]
         with atomic_outputs(self.files(), overwrite=self.overwrite, folders=folders) as temps:
             yield temps
 
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
-        """Write every file by ``writers[role](temporary_path)``, all or nothing; return them.
-        Writers of roles without a file are not called: one mapping serves every plan."""
+        """Write every file by ``writers[role](temporary_path)``, all or nothing; return them."""
         with self.writing() as temps:
             for role, temp in temps.items():
                 writers[role](temp)
@@ -217,9 +204,8 @@ def plan_files(
     overwrite: bool = False,
     clash: Callable[[Output, Output], str] | None = None,
 ) -> Plan:
-    """Check the outputs of a command together, before any work: each as it is taken (from a
-    generator, before the next is decided), None skipped; ``clash`` makes the message when
-    two outputs are one file."""
+    """Check the outputs of a command together before any work, each as it is taken (None
+    skipped); ``clash`` makes the message when two outputs are one file."""
     sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
     planned: list[Output] = []
     seen: dict[Path, Output] = {}

@@ -142,9 +142,8 @@ def _spans(rows: list[tuple[float, float, float, float]]) -> dict[str, np.ndarra
 
 
 class SpanTracker:
-    """Spans of ``eta < 1`` (:data:`SPAN_FIELDS`) from consecutive timeline chunks, as they
-    close: a view on :class:`~vibtool.observer.summary.SummaryBuilder`, the one definition of
-    a span and its recovery, so the summary, the files and the live view agree."""
+    """Spans of ``eta < 1`` (:data:`SPAN_FIELDS`) of consecutive chunks as they close, by the
+    summary's one definition (:class:`~vibtool.observer.summary.SummaryBuilder`)."""
 
     def __init__(self, v_min: float, sample_period: float) -> None:
         self._builder = SummaryBuilder("spans", float(sample_period), v_min=float(v_min))

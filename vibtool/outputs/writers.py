@@ -135,8 +135,7 @@ class JsonWriter:
 
 
 def _arrow_array(column: np.ndarray | Sequence):
-    """``column`` as a pyarrow array, float64 from its buffer: ``pa.array`` first asks whether
-    its argument is a pandas object, which imports pandas (a third of a second) to say no."""
+    """``column`` as a pyarrow array, float64 from its buffer (``pa.array`` imports pandas)."""
     import pyarrow as pa
 
     if isinstance(column, pa.Array):
@@ -149,8 +148,7 @@ def _arrow_array(column: np.ndarray | Sequence):
 
 
 def _repeated(text: str, rows: int):
-    """``text`` ``rows`` times as a dictionary array from buffers: ``pa.repeat`` imports pandas
-    and makes ``rows`` strings for the Parquet writer to encode one by one."""
+    """``text`` ``rows`` times as a dictionary array from buffers (``pa.repeat`` imports pandas)."""
     import pyarrow as pa
 
     data = text.encode()
@@ -247,10 +245,8 @@ def write_parts(
     *,
     key: str = "signal",
 ) -> None:
-    """Write several sets of columns (the same names, in the same order) as one table in long
-    form: each part's rows after the previous part's, a first column ``key`` holding the part's
-    name. One part is written as :func:`write_columns` writes its columns, without ``key``.
-    """
+    """Write sets of columns (the same names) as one table in long form, a first column ``key``
+    holding each part's name; one part as :func:`write_columns` writes it, without ``key``."""
     if isinstance(out, (str, Path)):
         with open(out, "wb") as handle:
             write_parts(handle, fmt, parts, key=key)
