@@ -39,8 +39,7 @@ if TYPE_CHECKING:
     from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
-# As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
-# numpy: `vibtool --help` must start fast (a test holds them equal).
+# analysis.plan.OBSERVERS and writers.FORMATS without numpy (--help is fast; a test: equal).
 #: The observers ``--observer`` chooses from.
 OBSERVERS = ("time", "passivity", "spectral")
 #: What the timeline can be written as.
@@ -49,12 +48,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 @click.command()
 @click.argument("log", metavar="FILE|-", required=False)
-@log_options(
-    f"Signal to analyse: {SIGNALS}.",
-    ros2_csv=True,
-    repeat_signal=True,
-    unit=True,
-)
+@log_options(f"Signal to analyse: {SIGNALS}.", ros2_csv=True, repeat_signal=True, unit=True)
 @observer_options
 @format_option(
     TIMELINE_FORMATS,
@@ -140,17 +134,16 @@ def analyze(
 ) -> int:
     """Compute the vibration index and control ratio of a log.
 
-    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or its
-    .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
-    /topic.field.path, e.g. /wrench.wrench.force.x or /joint_states.velocity[2].
-    Output is one row per sample, time,value,index_raw,index,eta (s, signal
-    units, index units, -): CSV when stdout is not a terminal, a summary when it
-    is; -o FILE.mcap or FOLDER/ (a ROS 2 bag) writes them as messages on
-    /vibtool/<signal> at the log's own times. Several signals (--signal repeated,
-    or a pattern) are read in one pass and written in long form (a first column
-    signal). --observer passivity writes time,force,velocity,power,energy,alpha
-    (s, N, m/s, W, J, N s/m), spectral time,value,index_raw,frequency,index;
-    neither streams or draws (docs/baselines.md). More: docs/outputs.md.
+    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (folder or file); -
+    reads CSV from stdin. In a bag or MCAP, --signal is /topic.field.path, e.g.
+    /wrench.wrench.force.x or /joint_states.velocity[2]. Output is a row per
+    sample, time,value,index_raw,index,eta (s, signal units, index units, -): CSV
+    when piped, a summary on a terminal; -o FILE.mcap or FOLDER/ (a ROS 2 bag)
+    writes messages on /vibtool/<signal> at the log's times (docs/outputs.md).
+    Several signals are read in one pass, written in long form (a first column
+    signal); a --config file may hold a table per signal pattern (docs/tuning.md).
+    --observer passivity writes time,force,velocity,power,energy,alpha (s, N,
+    m/s, W, J, N s/m), spectral time,value,index_raw,frequency,index.
 
     \b
     Examples:
@@ -195,13 +188,8 @@ def analyze(
         log, format=fmt, output=output, extrema=extrema, plot=plot, overwrite=force, stream=stream,
         terminal=terminal, merge_into=merge_into, summary=summary, summary_output=summary_output,
     )  # fmt: skip
-    check_baseline_plan(
-        observer,
-        plan,
-        stream=stream,
-        fail_above=fail_above,
-        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
-    )
+    port = bool(baseline_opts.force_column or baseline_opts.velocity_column)
+    check_baseline_plan(observer, plan, stream=stream, fail_above=fail_above, port_columns=port)
     shows_summary = plan.timeline_format == "table" or ("timeline" in plan.files() and terminal)
     if observer != "time":
         from ..analysis.baselines import analyze_passivity, analyze_spectral

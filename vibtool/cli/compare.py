@@ -25,8 +25,7 @@ from .options import (
 )
 from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
-# The closed-loop scenarios, in the order --help has always listed them
-# (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
+# The closed-loop scenarios in --help's order (simulation.names holds another order).
 COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")
 #: Most repeats of the timings: each repeat runs every observer again.
 MAX_REPEATS = 100
@@ -97,13 +96,10 @@ def compare(
 
     For each observer: whether and when it detects the vibration on the
     --vibrating segments (time: eta < 1; passivity: energy E < 0; spectral:
-    index above --spectral-threshold), the share of vibrating time alarmed,
-    false alarms on the --calm segments, and the cost per sample in this run,
-    offline (ns) and streaming (us). Passivity needs --force-column and
-    --velocity-column (two topics of a message log are interpolated onto the
-    watched signal's times). --scenario makes the labelled cases in the
-    closed-loop simulation; several --signal give a case per signal, the log
-    read once; --labels TABLE the cases of several logs (docs/baselines.md).
+    index above --spectral-threshold), false alarms on the --calm segments, and
+    the cost per sample, offline (ns) and streaming (us). Passivity needs
+    --force-column and --velocity-column. --scenario makes the cases in the
+    closed-loop simulation, --labels TABLE from several logs (docs/baselines.md).
 
     \b
     Examples:

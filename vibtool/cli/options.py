@@ -84,8 +84,7 @@ FINITE = Number()
 WHOLE = Number(int)
 #: A noise seed: numpy takes whole numbers from 0.
 SEED = Number(int, 0)
-# baselines.spectral.WINDOWS lives in a module that loads numpy, and `vibtool --help`
-# must start fast: the same list, which a test holds equal.
+# baselines.spectral.WINDOWS without numpy (`vibtool --help` is fast; a test holds it equal).
 FFT_TAPERS = ("hann", "rectangular")
 #: What a repeatable ``--signal`` takes.
 SIGNALS = (
@@ -129,8 +128,7 @@ def option_group(
 
 @dataclass(frozen=True)
 class LogOptions:
-    """How to read the signal from a log: :class:`~vibtool.series.request.SignalRequest`
-    ``fields``, every ``--signal`` where it repeats (``signals``), and ``--unit``."""
+    """How to read the signal: the request's ``fields``, a repeated ``--signal``, ``--unit``."""
 
     fields: Mapping[str, Any]
     signals: tuple[str, ...] = ()
@@ -159,9 +157,8 @@ def log_options(
     repeat_signal: bool = False,
     unit: bool = False,
 ) -> Callable[[F], F]:
-    """The options that say how to read a signal from a log, passed as ``log_opts``
-    (:class:`LogOptions`); the flags say which optional ones the command has, and
-    whether ``--signal`` repeats and takes patterns (``LogOptions.signals``)."""
+    """The options that say how to read a signal from a log, passed as ``log_opts``; the flags
+    say which optional ones the command has, and whether ``--signal`` repeats."""
 
     def make(values: dict[str, Any]) -> LogOptions:
         given = values.pop("unit", None)
@@ -249,8 +246,7 @@ def file_option(*decls: str, help: str) -> Decorator:
 
 @dataclass(frozen=True)
 class ObserverOptions:
-    """The observer's parameters as the options gave them: ``--config``, ``--preset`` and
-    :class:`~vibtool.observer.config.ObserverConfig` ``overrides`` (None where unset)."""
+    """The observer's ``--config``, ``--preset`` and field ``overrides`` (None where unset)."""
 
     config: str | None
     preset: str | None
@@ -314,8 +310,7 @@ observer_options = option_group(
 
 @dataclass(frozen=True)
 class BaselineOptions:
-    """The options of the two baselines: the passivity port's columns and velocity floor
-    (m/s), and :class:`~vibtool.baselines.spectral.SpectralConfig` ``spectral_fields``."""
+    """The baselines' options: the passivity port's, and the spectral config's fields."""
 
     force_column: str | None
     velocity_column: str | None
@@ -378,11 +373,8 @@ class PlotOptions:
     end: float | None
 
     def figure(self, plot: str | None) -> FigureOptions | None:
-        """The library's figure options for the ``--plot`` file, None without one.
-
-        Asked for before any work, so that figure options without ``--plot``
-        (a usage error) or a bad stretch of time (ConfigError) fail first.
-        """
+        """The library's figure options for the ``--plot`` file, None without one; asked for
+        before any work, so that figure options without ``--plot`` fail first."""
         if plot is None:
             given = [flag_of(k) for k, v in vars(self).items() if v not in (None, False)]
             if given:

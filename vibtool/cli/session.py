@@ -18,8 +18,7 @@ from .flags import spelled
 if TYPE_CHECKING:
     from ..outputs.plan import Plan
 
-#: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``, or
-#: ``tune --from`` segments that cannot be separated).
+#: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``).
 EXIT_FAILED = 1
 #: Exit status of bad input or bad options: one ``Error:`` line on stderr.
 EXIT_ERROR = 2
@@ -61,8 +60,7 @@ class Session:
         self.held = [text for text in self.held if text not in lines]
 
     def put(self, text: str, plan: Plan, role: str) -> None:
-        """Print ``text`` on stdout, or write it (atomically, by the plan) to the file of
-        ``role`` and say so."""
+        """Print ``text`` on stdout, or write it to the plan's file of ``role`` and say so."""
         out = plan[role]
         if out.path is None:
             click.echo(text, nl=False)

@@ -165,14 +165,12 @@ def simulate(
 
     The observer is in the loop on the measured velocity, every 2 ms. The
     summary puts the run with the controller beside the same run (same noise)
-    with eta held at 1: vibration RMS above 1 Hz and peak-to-peak in the last
-    second (m/s), onset to suppression (s), lowest eta, time with eta < 1 (s),
-    tracking RMS (m/s) and the human's work (J). The timeline (--output, of the
-    run with the controller, or without it with --no-control) has one row per
-    2 ms step: time (s), force, measured_force (N), desired_velocity, velocity,
-    measured_velocity (m/s), position (m), actuator_force (N), index_raw, index
-    (index units) and eta (-). Plant and arm flags override the defaults shown
-    in brackets; docs/simulate.md says where each comes from.
+    with eta held at 1: vibration RMS and peak-to-peak (m/s), onset to
+    suppression, lowest eta, time with eta < 1, tracking and the human's work.
+    The timeline (--output) has one row per 2 ms step: time (s), force,
+    measured_force (N), desired_velocity, velocity, measured_velocity (m/s),
+    position (m), actuator_force (N), index_raw, index and eta. Plant and arm
+    flags override the defaults in brackets (docs/simulate.md).
 
     \b
     Examples:

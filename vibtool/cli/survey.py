@@ -23,8 +23,7 @@ from .options import (
 )
 from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-# As the library's survey.rows.FORMATS less parquet (files only), which load the
-# survey package: `vibtool --help` must start fast.
+# survey.rows.FORMATS less parquet, without loading the survey (`vibtool --help` is fast).
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
 
@@ -84,10 +83,9 @@ def survey(
     """Survey many logs: one row per (log, signal) with the figures analyze gives.
 
     PATH is a log, a folder searched recursively (a bag folder counts as one
-    log) or a glob (** for any depth). A row gives the log, signal, start,
-    samples, rate, peak index and when, the time and spans of eta < 1, the worst
-    recovery, warnings, notes, error, unmatched and config (docs/survey.md). A
-    log that cannot be read gets a row with its error and the survey goes on. A
+    log) or a glob (** for any depth). A row gives the log, signal, peak index,
+    the time and spans of eta < 1 and more (docs/survey.md). A log that cannot
+    be read gets a row with its error and the survey goes on. A
     name without * or ? is read as analyze --signal reads it (a log without it
     is an error); a pattern that names no signal of a log says so in unmatched
     (none naming any: an error). Files list the rows by log, the table the
@@ -143,8 +141,7 @@ def survey(
     return _status(session, result, fail_above)
 
 
-#: Characters of the first failed row's log and signal, and of its error, the summary
-#: line shows (the rows hold them whole), so the line fits a terminal.
+#: Characters of the first failed row's log and signal, and of its error, the line shows.
 WHERE_SHOWN = 60
 ERROR_SHOWN = 180
 

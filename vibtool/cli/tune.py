@@ -84,13 +84,10 @@ def tune(
     With --rate it also gives the windows in samples and checks them.
 
     With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
-    log's spectra, and the thresholds, limits and saturation are fitted so the
-    calm segments stay under V_min, the vibrating ones go over V_max, and the
-    index recovers within --recovery; the tuning is judged as it will run. The
-    report goes to stdout with --output, else to stderr. Exit 1, writing no
-    tuning (but the --plot), when the segments cannot be separated. Without
-    segments it shows the log's spectrum, a band and segments to try. --labels
-    TABLE tunes from the segments of several logs (docs/tuning.md).
+    log's spectra and the thresholds are fitted to the segments (the report on
+    stdout with --output, else stderr); exit 1, writing no tuning, when they
+    cannot be separated. Without segments it shows the log's spectrum, a band
+    and segments to try. --labels TABLE: several logs (docs/tuning.md).
 
     \b
     Examples:

@@ -1,11 +1,7 @@
-"""Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types.
-
-``ros2 bag play`` publishes only installed types, so each field of a signal's samples is
-its own ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans are
-``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data`` =
-:data:`~vibtool.outputs.timelines.SPAN_FIELDS`, its dimension labelled with their names).
-Metadata version 8 (Jazzy's; version 9's QoS layout older releases may not read).
-"""
+"""Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types:
+each sample field a ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, the spans
+``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data``: the
+:data:`~vibtool.outputs.timelines.SPAN_FIELDS`). Metadata version 8, Jazzy's."""
 
 from __future__ import annotations
 

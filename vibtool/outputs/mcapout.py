@@ -1,12 +1,6 @@
-"""Timelines as MCAP: the channels of :mod:`vibtool.outputs.timelines`, ``ros2msg`` schemas and
-``cdr`` messages (profile ``ros2``) that Foxglove, PlotJuggler and rosbags decode with
-nothing installed, in a file of their own or in a copy of an MCAP log.
-
-The copy holds every schema, channel, message (byte for byte), attachment and metadata
-record of the source, through the ``mcap`` writer, which numbers schemas and channels
-itself: the source's are registered first, in the order of their ids, so a source
-numbered 1, 2, 3... keeps its ids. Indexes, statistics and summary are the writer's own.
-"""
+"""Timelines as MCAP (``ros2msg`` schemas, ``cdr`` messages: Foxglove, PlotJuggler and rosbags
+decode them with nothing installed), in a file of their own or in a copy of an MCAP log that
+holds every record of the source, messages byte for byte and its ids first, in order."""
 
 from __future__ import annotations
 

@@ -115,9 +115,8 @@ class FigureOptions:
 
 
 def envelope_indices(y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> np.ndarray:
-    """Sample numbers that draw ``y`` like the full line at ``buckets`` pixel columns: the
-    smallest and largest of each of about ``buckets`` runs, in time order, with the first and
-    last samples (all of them when ``y`` is short)."""
+    """Sample numbers that draw ``y`` as the full line at ``buckets`` pixel columns would: each
+    run's smallest and largest, and the first and last (all of them when ``y`` is short)."""
     n = y.shape[0]
     if n <= 4 * buckets:
         return np.arange(n)
@@ -273,8 +272,7 @@ def save_figure(
 
 
 def result_unit(result: Any, given: str | None = None) -> str | None:
-    """The unit to label a result's signal with: ``given``, else the one it carries
-    (``signal_unit``), else the one its name states (``Fx (N)``)."""
+    """A result's unit: ``given``, else its ``signal_unit``, else its name's (``Fx (N)``)."""
     name = getattr(result, "signal_name", None)
     carried = getattr(result, "signal_unit", None)
     return given or carried or (unit_of_column(name) if name else None)

@@ -27,9 +27,8 @@ def silenced() -> Iterator[None]:
 
 
 class Progress:
-    """Count work done out of ``total`` (None or 0: a plain counter) and draw a bar labelled
-    ``label`` on ``stream`` (standard error) if it is a terminal; a context manager that
-    clears the line on exit."""
+    """Count work done of ``total`` (None or 0: a counter), drawn as a bar on ``stream`` (stderr)
+    if it is a terminal; a context manager that clears the line on exit."""
 
     def __init__(self, label: str, total: int | None, stream: TextIO | None = None) -> None:
         self.label = label

@@ -1,11 +1,6 @@
-"""The channels vibtool publishes a result on, in a file (MCAP, ROS 2 bag) or live (Foxglove),
-and the one rule for log times (:class:`LogClock`).
-
-Per signal ``/vibtool/<signal>`` carries :data:`FIELDS` at each sample and
-``/vibtool/<signal>/spans`` a message per span of η < 1 (:data:`SPAN_FIELDS`), so a file
-and the live view line up in a viewer. MCAP and the live view type them with ROS 2 ``.msg``
-definitions shipped in the file; a ROS 2 bag carries them as ``std_msgs``.
-"""
+"""The channels vibtool publishes a result on, in a file (MCAP, ROS 2 bag) or live (Foxglove):
+per signal ``/vibtool/<signal>`` with :data:`FIELDS` at each sample and ``.../spans`` with a
+message per span of η < 1 (:data:`SPAN_FIELDS`); and the one rule for log times."""
 
 from __future__ import annotations
 
@@ -203,15 +198,9 @@ class SignalTimeline:
         start_utc_ns: int | None = None,
         log_clock: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> SignalTimeline:
-        """The timeline of an observer run (``columns`` as :meth:`vibtool.ObserverResult.columns`),
-        its spans found with the observer's ``v_min`` and the sample period (s)."""
-        spans = eta_spans(
-            columns["time"],
-            columns["index_raw"],
-            columns["eta"],
-            v_min=v_min,
-            sample_period=sample_period,
-        )
+        """An observer run's timeline, its spans found with its ``v_min`` and sample period (s)."""
+        t, raw, eta = columns["time"], columns["index_raw"], columns["eta"]
+        spans = eta_spans(t, raw, eta, v_min=v_min, sample_period=sample_period)
         return cls(signal, columns, spans, unit, start_utc_ns, log_clock)
 
     @property

@@ -1,10 +1,6 @@
-"""Writers of columns: CSV, JSON, Parquet and a terminal table, chunk by chunk.
-
-The offline run (one chunk) and ``--stream`` (many) produce the same bytes. Floats are
-written as ``repr`` writes them (the shortest text that round-trips); a CSV chunk of
-float columns only is formatted in C (``_vibtool_observer.csv_rows``: the same bytes,
-five times faster).
-"""
+"""Writers of columns: CSV, JSON, Parquet and a terminal table, chunk by chunk (one chunk or
+many, the same bytes). Floats are written as ``repr`` writes them; a CSV chunk of floats only
+is formatted in C (``_vibtool_observer.csv_rows``: the same bytes, five times faster)."""
 
 from __future__ import annotations
 
@@ -162,8 +158,7 @@ def _repeated(text: str, rows: int):
 
 
 class ParquetWriter:
-    """One Parquet row group per chunk (constant memory while streaming); the column ``key``
-    comes as a dictionary array (:func:`write_parts`) and is read back as plain strings."""
+    """A Parquet row group per chunk; the column ``key`` is dictionary-encoded, read as text."""
 
     def __init__(self, out: BinaryIO, names: Sequence[str], key: str | None = None) -> None:
         self._out = out
