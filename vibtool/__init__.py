@@ -21,7 +21,6 @@ if TYPE_CHECKING:
     from .observer.summary import Summary
     from .observer.timeline import ObserverResult, StreamChunk
     from .observer.windows import sample_period
-    from .outputs.result import Result
     from .readers import inventory, read_signal
     from .readers.contents import LogInventory
     from .series.request import Signal, SignalRequest

@@ -7,10 +7,11 @@ from typing import TYPE_CHECKING, Any
 
 from ..observer.summary import Summary
 from ..observer.timeline import ObserverResult
-from ..outputs.result import Result
 from ..series.request import Signal
 
 if TYPE_CHECKING:
+    from ..baselines.passivity import PassivityResult
+    from ..baselines.spectral import SpectralResult
     from ..tuning.verify import Verification
 
 __all__ = ["AnalysisReport", "BaselineReport", "SignalRun", "SignalsReport"]
@@ -48,7 +49,7 @@ class BaselineReport:
 
     text: str
     notes: tuple[str, ...]
-    result: Result
+    result: PassivityResult | SpectralResult
     peak: float | None = None
 
     def exceeds(self, limit: float | None) -> bool:

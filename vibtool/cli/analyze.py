@@ -39,8 +39,7 @@ if TYPE_CHECKING:
     from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
-# As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
-# numpy: `vibtool --help` must start fast (a test holds them equal).
+# analysis.plan.OBSERVERS and writers.FORMATS without numpy (--help is fast; a test: equal).
 #: The observers ``--observer`` chooses from.
 OBSERVERS = ("time", "passivity", "spectral")
 #: What the timeline can be written as.
@@ -49,12 +48,7 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 
 @click.command()
 @click.argument("log", metavar="FILE|-", required=False)
-@log_options(
-    f"Signal to analyse: {SIGNALS}.",
-    ros2_csv=True,
-    repeat_signal=True,
-    unit=True,
-)
+@log_options(f"Signal to analyse: {SIGNALS}.", ros2_csv=True, repeat_signal=True, unit=True)
 @observer_options
 @format_option(
     TIMELINE_FORMATS,
@@ -70,7 +64,6 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 )
 @click.option(
     "--summary",
-    "summary",
     is_flag=True,
     help="Print the summary instead of the timeline: a table on a terminal, else JSON "
     "(--format table|json); -o still writes the timeline.",
@@ -82,33 +75,29 @@ TIMELINE_FORMATS = ("csv", "json", "parquet", "table")
 @click.option(
     "--stream",
     is_flag=True,
-    help="Rows out as input comes in, constant memory (CSV input). Without "
-    "--rate the first 256 samples are held back to measure T_s.",
+    help="Rows out as input comes in, constant memory (CSV input; docs/live.md).",
 )
 @click.option(
     "--fail-above",
     type=FINITE,
-    help="Exit 1 if the index ever exceeds this value (with --stream: at the first such "
-    "sample, its row the last one out, without waiting for the input to end).",
+    help="Exit 1 if the index ever exceeds this value (with --stream: at that sample).",
 )
 @file_option(
     "--merge-into",
-    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap). "
-    "Without -o, stdout gets nothing when piped (the summary on a terminal; --summary "
-    "prints it, -o - the CSV timeline).",
+    help="With an MCAP log: write a copy of it with the vibtool channels added (.mcap); "
+    "piped, stdout then gets nothing without -o - or --summary.",
 )
 @click.option(
     "--foxglove",
     metavar="[HOST:]PORT",
-    help="With --stream: serve the timeline live to Foxglove (WebSocket) on PORT, on "
-    "127.0.0.1 unless HOST is given (0.0.0.0: every interface); PORT 0 picks a free one.",
+    help="With --stream: serve the timeline live to Foxglove on PORT (of 127.0.0.1 "
+    "unless HOST is given; 0: a free one).",
 )
 @segment_options(
     f"Judge the run on a segment of normal use ({LOG_TIMES}; repeat for several): "
     "eta must stay 1. Exit 1 if it does not.",
     "Judge the run on a segment with vibration: eta < 1 for most of it.",
-    "Instead of FILE: judge the run on the segments of several logs, each read once "
-    "(the report on stdout; exit 1 as with --calm/--vibrating)",
+    "Instead of FILE: judge the run on the segments of several logs (exit 1 as with --calm)",
 )
 @click.option(
     "--observer",
@@ -145,31 +134,16 @@ def analyze(
 ) -> int:
     """Compute the vibration index and control ratio of a log.
 
-    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (its folder or
-    its .db3/.mcap file); - reads CSV from stdin. In a bag or MCAP, --signal is
-    /topic.field.path, e.g. /wrench.wrench.force.x, /joint_states.velocity[2]
-    or /joint_states.velocity[elbow_joint]. Output is one row per
-    sample with columns time,value,index_raw,index,eta (s, signal units,
-    index units, -): CSV when stdout is not a terminal, a summary when it is.
-    As MCAP (-o FILE.mcap) or a ROS 2 bag (-o FOLDER/) the same values are
-    messages on /vibtool/<signal> at the log's own times, to open beside it
-    in Foxglove or PlotJuggler; --merge-into writes them into a copy of an
-    MCAP log.
-
-    Several signals (--signal repeated, or a pattern) are read in one pass:
-    the timeline and extrema are in long form, a first column signal; MCAP
-    and bags get a channel per signal; --plot draws a row per signal. The
-    summary gives per signal the samples, rate, span, peak index and when,
-    the time and each span of eta < 1 (start, end, least eta, recovery) and
-    the warnings. A --config file may hold a table per signal pattern
-    ([signal."PATTERN"], docs/tuning.md): the first that names a signal
-    wins, and one that names none is warned about.
-
-    The baselines (docs/baselines.md): --observer passivity writes
-    time,force,velocity,power,energy,alpha (s, N, m/s, W, J, N s/m);
-    --observer spectral writes time,value,index_raw,frequency,index (s, signal
-    units, signal units, Hz, signal units). Neither supports --stream,
-    --extrema or --plot.
+    FILE is CSV, Parquet, MCAP, a ROS 1 bag or a ROS 2 bag (folder or file); -
+    reads CSV from stdin. In a bag or MCAP, --signal is /topic.field.path, e.g.
+    /wrench.wrench.force.x or /joint_states.velocity[2]. Output is a row per
+    sample, time,value,index_raw,index,eta (s, signal units, index units, -): CSV
+    when piped, a summary on a terminal; -o FILE.mcap or FOLDER/ (a ROS 2 bag)
+    writes messages on /vibtool/<signal> at the log's times (docs/outputs.md).
+    Several signals are read in one pass, written in long form (a first column
+    signal); a --config file may hold a table per signal pattern (docs/tuning.md).
+    --observer passivity writes time,force,velocity,power,energy,alpha (s, N,
+    m/s, W, J, N s/m), spectral time,value,index_raw,frequency,index.
 
     \b
     Examples:
@@ -214,13 +188,8 @@ def analyze(
         log, format=fmt, output=output, extrema=extrema, plot=plot, overwrite=force, stream=stream,
         terminal=terminal, merge_into=merge_into, summary=summary, summary_output=summary_output,
     )  # fmt: skip
-    check_baseline_plan(
-        observer,
-        plan,
-        stream=stream,
-        fail_above=fail_above,
-        port_columns=bool(baseline_opts.force_column or baseline_opts.velocity_column),
-    )
+    port = bool(baseline_opts.force_column or baseline_opts.velocity_column)
+    check_baseline_plan(observer, plan, stream=stream, fail_above=fail_above, port_columns=port)
     shows_summary = plan.timeline_format == "table" or ("timeline" in plan.files() and terminal)
     if observer != "time":
         from ..analysis.baselines import analyze_passivity, analyze_spectral
@@ -305,8 +274,9 @@ def _stream(
         if foxglove is not None:  # before any input: a port in use is an Error at once
             from ..outputs.live import LiveView, parse_address
 
-            live = stack.enter_context(LiveView.at(foxglove))
-            if parse_address(foxglove)[1] == 0:  # any free port: say which
+            host, port = parse_address(foxglove)
+            live = stack.enter_context(LiveView(host, port))
+            if port == 0:  # any free port: say which
                 session.tell(f"vibtool: live view on {live.url}")
         try:
             return analyze_stream(

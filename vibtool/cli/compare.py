@@ -24,8 +24,7 @@ from .options import (
 )
 from .session import EXIT_FAILED, Session, as_json, pass_session, stdout_is_terminal
 
-# The closed-loop scenarios, in the order --help has always listed them
-# (simulation.names.CLOSED_LOOP_SCENARIOS holds them in another order).
+# The closed-loop scenarios in --help's order (simulation.names holds another order).
 COMPARED_SCENARIOS = ("stiff-hold", "stiff-move", "free-move")
 #: What the report can be written as.
 REPORT_FORMATS = ("table", "json")
@@ -34,8 +33,8 @@ REPORT_FORMATS = ("table", "json")
 @click.command()
 @click.argument("log", metavar="[FILE|-]", required=False)
 @log_options(
-    "Signal for the time-domain and spectral observers [default: --velocity-column]; repeat "
-    "for several, or a pattern (as analyze): a case per signal, the log read once.",
+    "Signal for the time and spectral observers [default: --velocity-column]; repeat for "
+    "several, or a pattern (as analyze): a case per signal.",
     repeat_signal=True,
     unit=True,
 )
@@ -47,23 +46,16 @@ REPORT_FORMATS = ("table", "json")
 @click.option(
     "--check",
     is_flag=True,
-    help="Judge the time-domain observer on the segments: exit 0 pass, 1 fail (a false "
-    "alarm on a calm segment, or a vibrating one not detected).",
+    help="Judge the time-domain observer on the segments: exit 0 pass, 1 fail.",
 )
 @click.option(
     "--scenario",
     "scenarios",
     multiple=True,
     type=click.Choice(COMPARED_SCENARIOS),
-    help="Instead of a log: a simulated run without the controller, labelled from "
-    "its true velocity; repeatable.",
+    help="Instead of a log: a simulated run without the controller; repeatable.",
 )
-@click.option(
-    "--plant",
-    default="slider",
-    type=click.Choice(PROTOTYPES),
-    help="--scenario: the simulated plant.",
-)
+@click.option("--plant", default="slider", type=click.Choice(PROTOTYPES), help="--scenario: plant.")
 @click.option("--seed", type=SEED, default=0, help="--scenario: noise seed.")
 @click.option("--duration", type=FINITE, help="--scenario: seconds per run [10; stiff-move 6].")
 @observer_options
@@ -93,23 +85,11 @@ def compare(
     """Compare the paper's observer with the two baselines on the same data.
 
     For each observer: whether and when it detects the vibration on the
-    --vibrating segments (time: eta < 1; passivity: energy E < 0, when its
-    controller would add damping; spectral: index above --spectral-threshold),
-    the share of vibrating time with the alarm on, false alarms on the --calm
-    segments (share of calm time, and how often the alarm came on); what each
-    costs per sample is in docs/baselines.md. Passivity needs --force-column and --velocity-column; when
-    they are two topics of a message log, they are interpolated onto the
-    times of the watched signal where all have data (a note says so). With
-    --scenario the closed-loop simulation makes the labelled cases (measured
-    velocity and force at the handle); units as in 'vibtool simulate'.
-
-    Several --signal (or a pattern: F?, /joint_states.velocity[*]) give a
-    case per signal, each as a compare of that signal alone: the same
-    segments, the same port for the passivity observer (interpolated onto
-    each signal's times when they differ); the log is read once.
-
-    --labels TABLE gives the cases of several logs, each with its segments;
-    --check judges as tune and analyze do (detected: eta < 1 for half of it).
+    --vibrating segments (time: eta < 1; passivity: energy E < 0; spectral:
+    index above --spectral-threshold), false alarms on the --calm segments
+    (what each costs per sample is in docs/baselines.md). Passivity needs
+    --force-column and --velocity-column. --scenario makes the cases in the
+    closed-loop simulation, --labels TABLE from several logs (docs/baselines.md).
 
     \b
     Examples:
@@ -134,48 +114,31 @@ def compare(
         raise click.UsageError("--labels gives the segments; drop --calm/--vibrating")
     from ..outputs.plan import REPORT, output_for, plan_files
 
-    plan = plan_files(
-        [
-            output_for(
-                "report",
-                output,
-                REPORT,
-                format=fmt,
-                stdout_format="table" if stdout_is_terminal() else "json",
-                dash=False,
-            )
-        ],
-        overwrite=force,
-    )
+    shown = "table" if stdout_is_terminal() else "json"
+    report_out = output_for("report", output, REPORT, format=fmt, stdout_format=shown, dash=False)
+    plan = plan_files([report_out], overwrite=force)
+    common: dict[str, Any] = {"velocity_floor": floor}
+    options: dict[str, Any] = {
+        "signals": log_opts.signals,
+        "force": baseline_opts.force_column,
+        "velocity": baseline_opts.velocity_column,
+        "unit": log_opts.unit,
+        **common,
+    }
     if scenarios:
         report = compare_scenarios(
-            scenarios,
-            plant,
-            config,
-            spectral,
-            seed=seed,
-            duration=duration,
-            velocity_floor=floor,
+            scenarios, plant, config, spectral, seed=seed, duration=duration, **common
         )
-    else:
-        options: dict[str, Any] = {
-            "signals": log_opts.signals,
-            "force": baseline_opts.force_column,
-            "velocity": baseline_opts.velocity_column,
-            "velocity_floor": floor,
-            "unit": log_opts.unit,
-        }
-        if labels is not None:
-            from ..series.segments import read_labels
+    elif labels is not None:
+        from ..series.segments import read_labels
 
-            table = read_labels(labels)
-            report = compare_labels(table, log_opts.request(), config, spectral, **options)
-        else:
-            assert log is not None  # checked above: a log, labels or scenarios
-            report = compare_log(
-                log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating,
-                **options,
-            )  # fmt: skip
+        table = read_labels(labels)
+        report = compare_labels(table, log_opts.request(), config, spectral, **options)
+    else:
+        assert log is not None  # checked above: a log, labels or scenarios
+        report = compare_log(
+            log, log_opts.request(), config, spectral, calm=calm, vibrating=vibrating, **options
+        )
     as_table = plan["report"].format == "table"
     session.put(report.to_text() if as_table else as_json(report.to_dict()), plan, "report")
     problems = report.problems() if check else []

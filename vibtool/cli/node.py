@@ -26,10 +26,8 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     multiple=True,
     required=True,
     metavar="/TOPIC.FIELD",
-    help="Signal to watch: a topic and a numeric field, as analyze reads it from a bag "
-    "(/wrench.wrench.force.z, /joint_states.velocity[0], /joint_states.velocity[elbow]); "
-    "repeat for several, or a pattern (/wrench.wrench.force.*, /joint_states.velocity[*]) "
-    "that the topic's first message expands.",
+    help="Signal to watch, as analyze reads it from a bag (/wrench.wrench.force.z); repeat "
+    "for several, or a pattern (/joint_states.velocity[*]) the first message expands.",
 )
 @observer_options
 # the fields of NodeOptions, by the same names (--force: overwrite)
@@ -39,22 +37,20 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     click.option(
         "--rate",
         type=FINITE,
-        help="Input rate (Hz): T_s = 1/rate and eta from the first message. Without it the "
-        "first 256 samples measure T_s, and their eta come together then.",
+        help="Input rate (Hz): eta from the first message (without it, after 256 samples).",
     ),
     click.option(
         "--time-source",
         type=click.Choice(TIME_SOURCES),
         default="auto",
-        help="A sample's time: its header.stamp, or its log time, which for a live node is when "
-        "it received the message (as --record logs it; auto: the header where the type has one).",
+        help="A sample's time: its header.stamp, or when the node received the message "
+        "(auto: the header where the type has one).",
     ),
     click.option(
         "--qos",
         type=click.Choice(("reliable", "sensor-data")),
         default="reliable",
-        help="QoS of the subscriptions: reliable (keep last 1000) or ROS 2's sensor-data "
-        "profile (best effort). The outputs are reliable, which either kind of subscriber matches.",
+        help="QoS of the subscriptions: reliable (keep last 1000) or sensor-data (best effort).",
     ),
     click.option(
         "--fail-above",
@@ -69,8 +65,7 @@ from .session import EXIT_FAILED, Session, exceeded, pass_session
     ),
     file_option(
         "--record",
-        help="Write the inputs and outputs to this .mcap file as they come (the MCAP that "
-        "analyze -o writes, and each input topic as received), complete when the node stops.",
+        help="Write the inputs and outputs to this .mcap file as they come (docs/robot.md).",
     ),
     output_options,
     click.option("--name", default="vibtool", help="The node's name."),
@@ -90,9 +85,8 @@ def node(
 ) -> int:
     """Watch ROS 2 topics and publish the vibration index and eta, live.
 
-    Each --signal's topic is subscribed once it appears in the graph (its type
-    is the graph's); until then the node says it is waiting. Per signal, with
-    <name> the signal as analyze's outputs name it (/wrench.wrench.force.z is
+    Each --signal's topic is subscribed once it appears in the graph. Per
+    signal, with <name> as analyze's outputs name it (/wrench.wrench.force.z is
     wrench/wrench/force/z), relative to --namespace:
 
     \b
@@ -102,12 +96,10 @@ def node(
                             [value, index_raw, index, eta], position those values
       /diagnostics          diagnostic_msgs/msg/DiagnosticArray, each second
 
-    A sample whose value is NaN or infinite, whose field is missing or whose
-    time is not after the previous one is skipped: its outputs repeat the
-    previous ones, it is counted, /diagnostics says ERROR, and a log line (at
-    most every 5 s) gives the counts. v_min, v_max and eta_min are ROS
-    parameters that `ros2 param set` changes while it runs; the other observer
-    parameters are shown and refused. SIGINT or SIGTERM stop it (exit 0).
+    A sample that is not finite, lacks its field or is not after the previous
+    one is skipped and counted (/diagnostics: ERROR). `ros2 param set` changes
+    v_min, v_max and eta_min while it runs. SIGINT or SIGTERM stop it (exit 0);
+    docs/robot.md.
 
     \b
     Examples:

@@ -1,11 +1,6 @@
-"""The option groups commands share, each handed to the command as one typed value.
-
-A group adds its click options, whose destinations are the library's own argument
-names, and takes their values back out of the command's keyword arguments: the
-command receives one object that builds the library's request or config when the
-command asks for it, so which of several bad options is reported first does not
-depend on the order of the decorators.
-"""
+"""The option groups commands share, each handed to the command as one typed value that
+builds the library's request or config when the command asks (destinations are the library's
+argument names), so which bad option is reported first does not follow the decorators."""
 
 from __future__ import annotations
 
@@ -35,14 +30,9 @@ Decorator = Callable[[Any], Any]
 
 
 class Number(click.ParamType):
-    """A number option (``float`` or ``int``) that refuses NaN and the infinities (unless
-    ``infinity``: ``--force-limit inf``), and optionally bounds it (inclusive).
-
-    ``click``'s ``float`` takes ``nan`` and ``inf`` (and ``FloatRange`` lets NaN
-    through its comparisons): ``--fail-above nan`` could never trip. Ranges the
-    library checks with its own message are left to it. Every numeric option of
-    every command is one of these (``tests/test_hostile_options.py``).
-    """
+    """A number option (``float`` or ``int``) refusing NaN and the infinities (unless
+    ``infinity``: ``--force-limit inf``), optionally bounded (inclusive): click's ``float``
+    takes ``nan`` (``FloatRange`` too), so ``--fail-above nan`` could never trip."""
 
     def __init__(
         self,
@@ -58,19 +48,11 @@ class Number(click.ParamType):
         # the metavar click shows in --help, as for its own float and int
         self.name = "float" if kind is float else "integer"
 
-    def _range(self) -> str:
-        if self.low is not None and self.high is not None:
-            return f"from {number(self.low)} to {number(self.high)}"
-        if self.low is not None:
-            return f">= {number(self.low)}"
-        assert self.high is not None
-        return f"<= {number(self.high)}"
-
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         """The value as ``kind``; a usage error naming the option and the text otherwise."""
+        result: float | int
         if isinstance(value, int | float) and not isinstance(value, bool):
-            result: float | int = value  # a default, or a value given in Python
-            shown = repr(value)
+            result, shown = value, repr(value)  # a default, or a value given in Python
         else:
             text = str(value).strip()
             shown = quote(text)
@@ -88,7 +70,11 @@ class Number(click.ParamType):
         elif (self.low is not None and result < self.low) or (
             self.high is not None and result > self.high
         ):
-            self.fail(f"{shown} is not {self._range()}", param, ctx)
+            low, high = (b if b is None else number(b) for b in (self.low, self.high))
+            bound = (
+                f"from {low} to {high}" if low and high else f">= {low}" if low else f"<= {high}"
+            )
+            self.fail(f"{shown} is not {bound}", param, ctx)
         return result
 
 
@@ -98,8 +84,7 @@ FINITE = Number()
 WHOLE = Number(int)
 #: A noise seed: numpy takes whole numbers from 0.
 SEED = Number(int, 0)
-# baselines.spectral.WINDOWS lives in a module that loads numpy, and `vibtool --help`
-# must start fast: the same list, which a test holds equal.
+# baselines.spectral.WINDOWS without numpy (`vibtool --help` is fast; a test holds it equal).
 FFT_TAPERS = ("hann", "rectangular")
 #: What a repeatable ``--signal`` takes.
 SIGNALS = (
@@ -143,8 +128,7 @@ def option_group(
 
 @dataclass(frozen=True)
 class LogOptions:
-    """How to read the signal from a log: :class:`~vibtool.series.request.SignalRequest`
-    ``fields``, every ``--signal`` where it repeats (``signals``), and ``--unit``."""
+    """How to read the signal: the request's ``fields``, a repeated ``--signal``, ``--unit``."""
 
     fields: Mapping[str, Any]
     signals: tuple[str, ...] = ()
@@ -161,8 +145,7 @@ def ros_distro_option() -> Decorator:
     """``--ros-distro``: the message types to assume for bags without definitions."""
     return click.option(
         "--ros-distro",
-        help="Bags without type definitions: the ROS distribution "
-        "whose message types to assume [default: humble].",
+        help="Bags without type definitions: whose message types to assume [default: humble].",
     )
 
 
@@ -170,14 +153,12 @@ def log_options(
     signal_help: str,
     *,
     rate: bool = True,
-    resample: bool = True,
     ros2_csv: bool = False,
     repeat_signal: bool = False,
     unit: bool = False,
 ) -> Callable[[F], F]:
-    """The options that say how to read a signal from a log, passed as ``log_opts``
-    (:class:`LogOptions`); the flags say which optional ones the command has, and
-    whether ``--signal`` repeats and takes patterns (``LogOptions.signals``)."""
+    """The options that say how to read a signal from a log, passed as ``log_opts``; the flags
+    say which optional ones the command has, and whether ``--signal`` repeats."""
 
     def make(values: dict[str, Any]) -> LogOptions:
         given = values.pop("unit", None)
@@ -200,14 +181,11 @@ def log_options(
         else None,
         click.option(
             "--nan",
-            "nan",
             type=click.Choice(NAN_POLICIES),
             default="error",
             help="What to do with NaN or missing values.",
         ),
-        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid.")
-        if resample
-        else None,
+        click.option("--resample", is_flag=True, help="Put irregular samples on a uniform grid."),
         click.option(
             "--dedupe",
             is_flag=True,
@@ -217,13 +195,11 @@ def log_options(
             "--time-source",
             type=click.Choice(TIME_SOURCES),
             default="auto",
-            help="Bags, MCAP and rostopic CSV: time from header.stamp, or from when "
-            "the message was logged (auto: the header where there is one).",
+            help="Messages: time from header.stamp or when logged (auto: the header if any).",
         ),
         ros_distro_option(),
         click.option(
             "--ros2-csv",
-            "ros2_csv",
             metavar="TYPE",
             help="The input is 'ros2 topic echo --csv' of this message type (e.g. "
             "geometry_msgs/msg/WrenchStamped); --signal names a field.",
@@ -233,8 +209,7 @@ def log_options(
         click.option(
             "--unit",
             metavar="UNIT",
-            help="The signal's unit where its column names none (e.g. N): figures and the "
-            "summary give it, and the index unit/s.",
+            help="The signal's unit where its column names none (e.g. N; the index's is N/s).",
         )
         if unit
         else None,
@@ -251,8 +226,7 @@ def segment_options(calm: str, vibrating: str, labels: str) -> Callable[[F], F]:
             "--labels",
             type=click.Path(dir_okay=False),
             metavar="TABLE",
-            help=f"{labels}: a CSV, Parquet or JSON table with columns log, start_s, end_s, "
-            "label (calm or vibrating; log relative to the table's folder; s, the log's times).",
+            help=f"{labels}: a table with columns log, start_s, end_s, label (docs/tuning.md).",
         )(func)
         func = click.option("--vibrating", multiple=True, metavar="T2:T3", help=vibrating)(func)
         return click.option("--calm", multiple=True, metavar="T0:T1", help=calm)(func)
@@ -272,8 +246,7 @@ def file_option(*decls: str, help: str) -> Decorator:
 
 @dataclass(frozen=True)
 class ObserverOptions:
-    """The observer's parameters as the options gave them: ``--config``, ``--preset`` and
-    :class:`~vibtool.observer.config.ObserverConfig` ``overrides`` (None where unset)."""
+    """The observer's ``--config``, ``--preset`` and field ``overrides`` (None where unset)."""
 
     config: str | None
     preset: str | None
@@ -295,21 +268,20 @@ class ObserverOptions:
         return load_signal_configs(self.config, self.preset, **self.overrides)
 
 
-#: The single-value overrides of the observer: (flag, ObserverConfig field, help).
+#: The single-value overrides of the observer: (ObserverConfig field, help).
 OBSERVER_FLAGS = (
-    ("--wide-window", "wide_window", "T_w, wide time window (s)."),
-    ("--narrow-window", "narrow_window", "T_n, narrow time window (s)."),
-    ("--scale", "scale", "lambda, index scaling factor."),
-    ("--rise-limit", "rise_limit", "L_r, largest index rise (index units per s)."),
-    ("--fall-limit", "fall_limit", "L_f, largest index fall (index units per s)."),
-    ("--saturation", "saturation", "V_sat, clip the raw index to this (index units)."),
-    ("--v-min", "v_min", "V_min: eta = 1 at or below (index units)."),
-    ("--v-max", "v_max", "V_max: eta = eta_min at or above (index units)."),
-    ("--eta-min", "eta_min", "eta_min, smallest control ratio (0..1)."),
+    ("wide_window", "T_w, wide time window (s)."),
+    ("narrow_window", "T_n, narrow time window (s)."),
+    ("scale", "lambda, index scaling factor."),
+    ("rise_limit", "L_r, largest index rise (index units per s)."),
+    ("fall_limit", "L_f, largest index fall (index units per s)."),
+    ("saturation", "V_sat, clip the raw index to this (index units)."),
+    ("v_min", "V_min: eta = 1 at or below (index units)."),
+    ("v_max", "V_max: eta = eta_min at or above (index units)."),
+    ("eta_min", "eta_min, smallest control ratio (0..1)."),
     (
-        "--min-amplitude",
         "min_amplitude",
-        "Deadband (signal units): a pair of consecutive extrema closer than this in value adds nothing to the index; 0 (default) is the paper's observer.",
+        "Deadband (signal units): a pair of extrema closer than this adds nothing [0].",
     ),
 )
 
@@ -318,32 +290,27 @@ observer_options = option_group(
     lambda values: ObserverOptions(values.pop("config"), values.pop("preset"), values),
     click.option(
         "--config",
-        "config",
         type=click.Path(dir_okay=False),
         help="TOML (or JSON) parameter file, as written by 'vibtool tune'.",
     ),
     click.option(
         "--preset",
-        "preset",
         type=click.Choice(list(PRESETS)),
         help="Paper parameter set: slider (section 7.1, default) or iad (7.2).",
     ),
-    *(click.option(flag, dest, type=FINITE, help=text) for flag, dest, text in OBSERVER_FLAGS),
+    *(click.option(flag_of(dest), dest, type=FINITE, help=text) for dest, text in OBSERVER_FLAGS),
     click.option(
         "--limit-unit",
-        "limit_unit",
         type=click.Choice(LIMIT_UNITS),
-        help="How --rise-limit/--fall-limit are read: index units per second (default), per "
-        "sample, lambda index units per second (scaled), or a fraction per second of the larger "
-        "of the index and its target (relative); see docs/rate-limits.md.",
+        help="How --rise-limit/--fall-limit are read (default: index units per second; "
+        "docs/rate-limits.md).",
     ),
 )
 
 
 @dataclass(frozen=True)
 class BaselineOptions:
-    """The options of the two baselines: the passivity port's columns and velocity floor
-    (m/s), and :class:`~vibtool.baselines.spectral.SpectralConfig` ``spectral_fields``."""
+    """The baselines' options: the passivity port's, and the spectral config's fields."""
 
     force_column: str | None
     velocity_column: str | None
@@ -357,31 +324,13 @@ class BaselineOptions:
         return SpectralConfig(**self.spectral_fields)
 
 
-#: Options of the spectral baseline: (flag, SpectralConfig field, type, default, help).
-SPECTRAL_FLAGS: tuple[tuple[str, str, Any, object, str], ...] = (
-    ("--fft-window", "window_samples", WHOLE, 256, "spectral: N, samples in the sliding FFT."),
-    ("--cutoff", "cutoff", FINITE, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
-    (
-        "--smoothing",
-        "smoothing",
-        FINITE,
-        0.1,
-        "spectral: beta in (0, 1], exponential smoothing of the index (1: none).",
-    ),
-    (
-        "--fft-taper",
-        "window",
-        click.Choice(FFT_TAPERS),
-        "hann",
-        "spectral: window applied before the FFT.",
-    ),
-    (
-        "--spectral-threshold",
-        "threshold",
-        FINITE,
-        0.01,
-        "spectral: alarm above this index (signal units; m/s for a velocity).",
-    ),
+#: Options of the spectral baseline: (SpectralConfig field, type, default, help).
+SPECTRAL_FLAGS: tuple[tuple[str, Any, object, str], ...] = (
+    ("window_samples", WHOLE, 256, "spectral: N, samples in the sliding FFT."),
+    ("cutoff", FINITE, 4.0, "spectral: f_c (Hz), watch the FFT bins at or above it."),
+    ("smoothing", FINITE, 0.1, "spectral: beta in (0, 1], exponential smoothing (1: none)."),
+    ("window", click.Choice(FFT_TAPERS), "hann", "spectral: window applied before the FFT."),
+    ("threshold", FINITE, 0.01, "spectral: alarm above this index (signal units)."),
 )
 
 baseline_options = option_group(
@@ -395,8 +344,7 @@ baseline_options = option_group(
     click.option(
         "--force-column",
         metavar="COL",
-        help="passivity: force on the robot at the port (N), same time "
-        "column; name or 1-based position.",
+        help="passivity: force on the robot at the port (N); name or 1-based position.",
     ),
     click.option(
         "--velocity-column",
@@ -404,12 +352,11 @@ baseline_options = option_group(
         help="passivity: velocity at the port (m/s); name or 1-based position.",
     ),
     *(
-        click.option(flag, dest, type=kind, default=default, help=text)
-        for flag, dest, kind, default, text in SPECTRAL_FLAGS
+        click.option(flag_of(dest), dest, type=kind, default=default, help=text)
+        for dest, kind, default, text in SPECTRAL_FLAGS
     ),
     click.option(
         "--velocity-floor",
-        "velocity_floor",
         type=FINITE,
         default=1e-6,
         help="passivity: alpha = 0 below this speed (m/s), where no damping can dissipate.",
@@ -426,11 +373,8 @@ class PlotOptions:
     end: float | None
 
     def figure(self, plot: str | None) -> FigureOptions | None:
-        """The library's figure options for the ``--plot`` file, None without one.
-
-        Asked for before any work, so that figure options without ``--plot``
-        (a usage error) or a bad stretch of time (ConfigError) fail first.
-        """
+        """The library's figure options for the ``--plot`` file, None without one; asked for
+        before any work, so that figure options without ``--plot`` fail first."""
         if plot is None:
             given = [flag_of(k) for k, v in vars(self).items() if v not in (None, False)]
             if given:
@@ -450,8 +394,7 @@ plot_options = option_group(
     click.option(
         "--no-extrema",
         is_flag=True,
-        help="With --plot: do not mark maxima and minima (by default they are "
-        "marked, thinned where they would pile up).",
+        help="With --plot: do not mark maxima and minima.",
     ),
     click.option(
         "--start",

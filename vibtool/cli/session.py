@@ -1,9 +1,5 @@
-"""One run of the ``vibtool`` command: the notes and warnings it holds until it succeeds.
-
-:class:`~vibtool.cli.app.VibtoolGroup` makes a new :class:`Session` for every
-invocation (no module state), so two runs in one process never see each other's
-notes, and the warning hook is restored when the run ends.
-"""
+"""One run of the ``vibtool`` command (a new :class:`Session` each, no module state): the
+notes and warnings it holds until it succeeds."""
 
 from __future__ import annotations
 
@@ -22,8 +18,7 @@ from .flags import spelled
 if TYPE_CHECKING:
     from ..outputs.plan import Plan
 
-#: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``, or
-#: ``tune --from`` segments that cannot be separated).
+#: Exit status of a run that worked but failed its gate (``--fail-above``, ``--check``).
 EXIT_FAILED = 1
 #: Exit status of bad input or bad options: one ``Error:`` line on stderr.
 EXIT_ERROR = 2
@@ -34,12 +29,8 @@ EXIT_INTERRUPTED = 130
 
 
 class Session:
-    """What one invocation says on stderr besides an error.
-
-    Lines are ``held`` until the command has succeeded, so that bad input gives
-    exactly one line on stderr; after :meth:`go_live` (``--stream``, which may
-    never end) they are said as they come.
-    """
+    """What one invocation says on stderr besides an error: ``held`` until it has succeeded
+    (bad input gives one line), or after :meth:`go_live` (a stream) said as they come."""
 
     def __init__(self) -> None:
         self.held: list[str] = []
@@ -69,8 +60,7 @@ class Session:
         self.held = [text for text in self.held if text not in lines]
 
     def put(self, text: str, plan: Plan, role: str) -> None:
-        """Print ``text`` on stdout, or write it (atomically, by the plan) to the file of
-        ``role`` and say so."""
+        """Print ``text`` on stdout, or write it to the plan's file of ``role`` and say so."""
         out = plan[role]
         if out.path is None:
             click.echo(text, nl=False)

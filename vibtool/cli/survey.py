@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from typing import Any
 
 import click
@@ -24,18 +23,9 @@ from .options import (
 )
 from .session import EXIT_ERROR, EXIT_FAILED, Session, pass_session, stdout_is_terminal
 
-# As the library's survey.rows.FORMATS less parquet (files only), which load the
-# survey package: `vibtool --help` must start fast.
+# survey.rows.FORMATS less parquet, without loading the survey (`vibtool --help` is fast).
 #: What the survey can be printed as.
 PRINT_FORMATS = ("table", "csv", "json")
-
-
-def _ticker(bar: Any) -> Callable[[int, int], None]:
-    def tick(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.done)
-
-    return tick
 
 
 @click.command()
@@ -52,15 +42,13 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
     metavar="ADDRESS",
     envvar="DASK_SCHEDULER_ADDRESS",
     show_envvar=True,
-    help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786. Every worker must "
-    "read the paths (and write --timelines).",
+    help="Run on a Dask cluster: its scheduler, e.g. tcp://HOST:8786 (docs/survey.md).",
 )
 @file_option("--output", "-o", help="Write the rows here: .csv, .json or .parquet (- is stdout).")
 @click.option(
     "--timelines",
     type=click.Path(file_okay=False),
-    help="Also write each row's timeline CSV in this folder (new or empty; "
-    "named LOG__SIGNAL.csv, made safe).",
+    help="Also write each row's timeline CSV in this new or empty folder (LOG__SIGNAL.csv).",
 )
 @click.option(
     "--fail-above",
@@ -70,13 +58,11 @@ def _ticker(bar: Any) -> Callable[[int, int], None]:
 @click.option(
     "--strict",
     is_flag=True,
-    help="A pattern that names no signal in a log is an error of that log (exit 2); "
-    "by default its row says so in the unmatched column.",
+    help="A pattern that names no signal in a log is an error (exit 2), not unmatched.",
 )
 @format_option(
     PRINT_FORMATS,
-    "What stdout gets [default: a table, worst first, on a terminal; else json; "
-    "with --output, nothing but the table on a terminal].",
+    "What stdout gets [default: a table on a terminal, else json (nothing with --output)].",
 )
 @output_options
 @pass_session
@@ -96,23 +82,17 @@ def survey(
 ) -> int:
     """Survey many logs: one row per (log, signal) with the figures analyze gives.
 
-    PATH is a log (CSV, Parquet, MCAP, ROS 1 bag, ROS 2 bag folder), a folder
-    searched recursively (a bag folder counts as one log; files by their
-    suffix), or a glob (quoted or not; ** for any depth). Each row has log,
-    signal, start_utc, duration_s, samples, rate_hz, peak_index, peak_time_s,
-    eta_min, eta_below_1_s (time with eta < 1), spans (how many runs of
-    eta < 1), worst_recovery_s, unit, warnings, notes, error, unmatched and
-    config (the observer's parameters as JSON). A log that cannot be read gets
-    rows with its error and the survey goes on; so does a log where no
-    pattern names a signal. A name without * or ? is read as analyze --signal
-    reads it, and a log that lacks it is an error: give a pattern (forc?) for
-    a signal only some logs have. Files and JSON list the rows by log, then
-    signal in the order analyze gives them; the table shows the worst first.
-    --config tables per signal pattern work as in analyze.
+    PATH is a log, a folder searched recursively (a bag folder counts as one
+    log) or a glob (** for any depth). A row gives the log, signal, peak index,
+    the time and spans of eta < 1 and more (docs/survey.md). A log that cannot
+    be read gets a row with its error and the survey goes on. A
+    name without * or ? is read as analyze --signal reads it (a log without it
+    is an error); a pattern that names no signal of a log says so in unmatched
+    (none naming any: an error). Files list the rows by log, the table the
+    worst first.
 
-    Exit status: 2 if any row has an error (a log that cannot be read, a signal
-    that cannot be analysed, a log no pattern names a signal of), else 1 if any
-    row's index exceeds --fail-above, else 0.
+    Exit status: 2 if any row has an error, else 1 if any row's index exceeds
+    --fail-above, else 0.
 
     \b
     Examples:
@@ -122,7 +102,7 @@ def survey(
       vibtool survey logs/ --signal 'F?' --config tuning.toml --timelines timelines/
       vibtool survey /shared/logs --signal force --scheduler tcp://HOST:8786 -o s.parquet
     """
-    from ..outputs.files import atomic_output, check_output_path
+    from ..outputs.files import atomic_output, check_output
     from ..outputs.progress import Progress
     from ..survey import survey as run_survey
     from ..survey.rows import survey_format, write_rows
@@ -133,7 +113,7 @@ def survey(
         output, fmt = None, fmt or "json"
     file_format = None if output is None else survey_format(output)
     if output is not None:
-        check_output_path(output, overwrite=force)  # before the work, not after it
+        check_output(output, overwrite=force)  # before the work, not after it
     terminal = stdout_is_terminal()
     shown = fmt or ("table" if terminal else None if output else "json")
     with Progress("surveying", None) as bar:
@@ -147,7 +127,7 @@ def survey(
             timelines=timelines,
             overwrite=force,
             exclude=[output] if output else [],
-            progress=_ticker(bar),
+            progress=bar.at,
             flag=flag_of,
             strict=strict,
         )
@@ -161,8 +141,7 @@ def survey(
     return _status(session, result, fail_above)
 
 
-#: Characters of the first failed row's log and signal, and of its error, the summary
-#: line shows (the rows hold them whole), so the line fits a terminal.
+#: Characters of the first failed row's log and signal, and of its error, the line shows.
 WHERE_SHOWN = 60
 ERROR_SHOWN = 180
 

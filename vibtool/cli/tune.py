@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import click
 
 from .flags import flag_of, spelled
 from .options import (
     FINITE,
+    LOG_TIMES,
     LogOptions,
     file_option,
     format_option,
@@ -18,9 +17,6 @@ from .options import (
     typed,
 )
 from .session import EXIT_FAILED, Session, pass_session
-
-if TYPE_CHECKING:
-    from ..series.request import SignalRequest
 
 #: What a tuning can be written as (as vibtool.outputs.plan.TUNING knows them).
 TUNING_FORMATS = ("toml", "json")
@@ -38,17 +34,11 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     help="Tune from a log instead of --fl/--fh: any file 'analyze' reads.",
 )
 @segment_options(
-    "With --from: a segment of normal use, seconds, the log's times as analyze prints them "
-    "(repeat for several).",
+    f"With --from: a segment of normal use ({LOG_TIMES}; repeat for several).",
     "With --from: a segment with vibration (repeat for several).",
     "Instead of --from/--calm/--vibrating: tune from the segments of several logs",
 )
-@log_options(
-    "With --from: column to tune for (name or 1-based position).",
-    rate=False,
-    ros2_csv=True,
-    unit=True,
-)
+@log_options("With --from: the column to tune for.", rate=False, ros2_csv=True, unit=True)
 @click.option(
     "--rate",
     type=FINITE,
@@ -61,18 +51,13 @@ TABLE1_PARAMS = frozenset({"f_low", "f_high", "source", "scale", "rate", "fmt", 
     type=FINITE,
     default=0.25,
     metavar="SECONDS",
-    help="With --from: the index comes back from its saturation V_sat to V_min within "
-    "this time once the vibration stops (sets V_sat and L_f).",
+    help="With --from: the index falls from V_sat to V_min this soon after the vibration.",
 )
 @format_option(TUNING_FORMATS, "Output format [default: by --output suffix, else toml].")
 @file_option(
     "--output", "-o", help="Write the tuning here (- for stdout, as without it, from --fl/--fh)."
 )
-@file_option(
-    "--plot",
-    help="With --from: draw the spectra with the bands and the index distributions "
-    "with V_min/V_max (.png, .pdf or .svg).",
-)
+@file_option("--plot", help="With --from: draw the spectra and the index (.png, .pdf or .svg).")
 @output_options
 @pass_session
 def tune(
@@ -99,24 +84,10 @@ def tune(
     With --rate it also gives the windows in samples and checks them.
 
     With --from LOG --calm T0:T1 --vibrating T2:T3 the band comes from the
-    log: Welch spectra of the segments give f_l, f_h (where the vibrating
-    spectrum rises 10 dB above the calm one), Table 1 is applied, then T_n (or
-    an amplitude deadband), V_min, V_max and the rise limit are fitted so the
-    calm segments' index stays under V_min and the vibrating ones' goes over
-    V_max, and a saturation V_sat with a fall limit bring the index back to
-    V_min within --recovery. The tuning is judged as it will run: one observer
-    pass over the whole log, read on the segments (a calm segment may start
-    still recovering from what came before, for T_w + recovery). The report
-    goes to stdout with --output, else to stderr. Exit 1, writing no tuning
-    (but the --plot), when the segments cannot be separated or the tuning
-    alarms on a calm segment or misses most of a vibrating one. Segments last
-    at least 0.25 s (and 32 samples); repeat --calm and --vibrating to add
-    short ones up. Without segments it shows the log's spectrum peaks, noise
-    floor, a band and segments to try.
-
-    --labels TABLE tunes in the same way from the segments of several logs,
-    each read once; the report gives each log's figures and the total
-    (docs/tuning.md).
+    log's spectra and the thresholds are fitted to the segments (the report on
+    stdout with --output, else stderr); exit 1, writing no tuning, when they
+    cannot be separated. Without segments it shows the log's spectrum, a band
+    and segments to try. --labels TABLE: several logs (docs/tuning.md).
 
     \b
     Examples:
@@ -132,47 +103,26 @@ def tune(
         raise click.UsageError(
             "--labels gives the logs and segments; drop --from/--calm/--vibrating"
         )
-    if source is not None or labels is not None:
-        if f_low is not None or f_high is not None:
-            raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
-        return _tune_log(
-            session, source, labels, log_opts.request(rate=rate), log_opts.unit, calm, vibrating,
-            scale, recovery, fmt, output, plot, force,
-        )  # fmt: skip
-    given = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
-    if given:
-        raise click.UsageError(f"{flag_of(given[0])} needs --from LOG (or --labels TABLE)")
-    if f_low is None or f_high is None:
-        raise click.UsageError(
-            "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+    if source is None and labels is None:
+        needs_log = typed(n for n in click.get_current_context().params if n not in TABLE1_PARAMS)
+        if needs_log:
+            raise click.UsageError(f"{flag_of(needs_log[0])} needs --from LOG (or --labels TABLE)")
+        if f_low is None or f_high is None:
+            raise click.UsageError(
+                "give --fl and --fh (Table 1 for a band), or --from LOG (tune from a log)"
+            )
+        from ..outputs.plan import TUNING, output_for, plan_files
+        from ..tuning.table1 import tune_bands
+
+        tuned = output_for("output", output, TUNING, format=fmt, format_argument="fmt")
+        tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors before the file's
+        plan = plan_files([tuned], overwrite=force)
+        session.put(
+            tuning.to_toml() if tuned.format == "toml" else tuning.to_json(), plan, "output"
         )
-    from ..outputs.plan import TUNING, output_for, plan_files
-    from ..tuning.table1 import tune_bands
-
-    tuned = output_for("output", output, TUNING, format=fmt, format_argument="fmt")
-    tuning = tune_bands(f_low, f_high, scale=scale, rate=rate)  # its errors come before the file's
-    plan = plan_files([tuned], overwrite=force)
-    text = tuning.to_toml() if tuned.format == "toml" else tuning.to_json()
-    session.put(text, plan, "output")
-    return 0
-
-
-def _tune_log(
-    session: Session,
-    source: str | None,
-    labels: str | None,
-    request: SignalRequest,
-    unit: str | None,
-    calm: tuple[str, ...],
-    vibrating: tuple[str, ...],
-    scale: float,
-    recovery: float,
-    fmt: str | None,
-    output: str | None,
-    plot: str | None,
-    force: bool,
-) -> int:
-    """``tune --from LOG`` or ``--labels``: fit the tuning to the segments, or survey the log."""
+        return 0
+    if f_low is not None or f_high is not None:
+        raise click.UsageError("--from LOG finds the band in the log; drop --fl/--fh")
     import dataclasses
 
     from ..series.segments import read_labels
@@ -185,8 +135,9 @@ def _tune_log(
         write_tune_outputs,
     )
 
+    request = log_opts.request(rate=rate)
     given = labels if source is None else source
-    assert given is not None  # the command passes one of them
+    assert given is not None  # checked above: --from or --labels
     segments = bool(calm or vibrating or labels)
     plan = plan_tune_outputs(
         given, output=output, plot=plot, fmt=fmt, overwrite=force, segments=segments
@@ -196,8 +147,8 @@ def _tune_log(
         result = tune_from_labels(read_labels(given), request, scale=scale, recovery=recovery)
     else:
         result = tune_from_log(source, request, calm, vibrating, scale=scale, recovery=recovery)
-    if unit is not None and result.signal_unit is None:
-        result = dataclasses.replace(result, signal_unit=unit)
+    if log_opts.unit is not None and result.signal_unit is None:
+        result = dataclasses.replace(result, signal_unit=log_opts.unit)
     written = write_tune_outputs(result, plan)
     status = 0
     if isinstance(result, LogSurvey):

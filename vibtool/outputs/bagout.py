@@ -1,11 +1,7 @@
-"""Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types.
-
-``ros2 bag play`` publishes only installed types, so each field of a signal's samples is
-its own ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, and the spans are
-``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data`` =
-:data:`~vibtool.outputs.timelines.SPAN_FIELDS`, its dimension labelled with their names).
-Metadata version 8 (Jazzy's; version 9's QoS layout older releases may not read).
-"""
+"""Timelines as a ROS 2 bag (mcap storage) that ``ros2 bag play`` publishes with stock types:
+each sample field a ``std_msgs/msg/Float64`` topic ``/vibtool/<signal>/<field>``, the spans
+``std_msgs/msg/Float64MultiArray`` on ``/vibtool/<signal>/spans`` (``data``: the
+:data:`~vibtool.outputs.timelines.SPAN_FIELDS`). Metadata version 8, Jazzy's."""
 
 from __future__ import annotations
 
@@ -35,29 +31,12 @@ MULTIARRAY = "std_msgs/msg/Float64MultiArray"
 
 
 def _qos() -> list:
-    from rosbags.interfaces import (
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
-    )
+    from rosbags import interfaces as ros
 
-    zero = QosTime(0, 0)  # 0: the middleware's default (infinite)
-    return [
-        Qos(
-            QosHistory.KEEP_LAST,
-            10,
-            QosReliability.RELIABLE,
-            QosDurability.VOLATILE,
-            zero,
-            zero,
-            QosLiveliness.AUTOMATIC,
-            zero,
-            False,
-        )
-    ]
+    zero = ros.QosTime(0, 0)  # 0: the middleware's default (infinite)
+    history, reliability = ros.QosHistory.KEEP_LAST, ros.QosReliability.RELIABLE
+    durability, liveliness = ros.QosDurability.VOLATILE, ros.QosLiveliness.AUTOMATIC
+    return [ros.Qos(history, 10, reliability, durability, zero, zero, liveliness, zero, False)]
 
 
 def _span_payloads(store, rows: np.ndarray) -> list[bytes]:
@@ -117,7 +96,9 @@ def write_bag(
                 "signal": timeline.signal,
                 "fields": "|".join(SPAN_FIELDS),
             }
-            streams.append((timeline.span_log_times(), _span_payloads(store, timeline.span_rows())))
+            streams.append(
+                (timeline.log_times(spans=True), _span_payloads(store, timeline.span_rows()))
+            )
         writer.set_custom_data("vibtool.version", __version__)
         writer.set_custom_data("vibtool.topics", json.dumps(signals, sort_keys=True))
         for key, value in (metadata or {}).items():

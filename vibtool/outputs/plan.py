@@ -1,22 +1,17 @@
-"""One planner for the outputs of every command: all checked before any work, all written
-together (atomically: every file appears, or none does).
-
-A command decides each output with :func:`output_for` (its role, the word messages use,
-where it goes and its :class:`OutputKind`), checks them together with :func:`plan_files`,
-does its work, then writes the files with :meth:`Plan.write` (or :meth:`Plan.writing`, for
-outputs written while the work goes on); standard output it writes itself, after them.
-"""
+"""One planner for the outputs of every command: each decided by :func:`output_for`, all
+checked together by :func:`plan_files` before any work, and written together by
+:meth:`Plan.write` (atomically: every file appears, or none does)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, arg, quote
-from .files import atomic_outputs, check_output_folder, check_output_path, format_by_suffix
+from .files import atomic_outputs, check_output, format_by_suffix
 from .plotting import PLOT_FORMATS
 from .writers import FORMATS, SUFFIX_FORMATS
 
@@ -30,13 +25,10 @@ BAG = "rosbag2"
 
 @dataclass(frozen=True)
 class OutputKind:
-    """A sort of output file: ``name`` (for messages), the format by lower-case suffix, every
-    format an explicit ``format`` may name (by default the suffixes'), standard output's
-    ``default``; ``terminal_only`` formats never go to a file, ``binary`` ones never to a
-    terminal, ``file_only`` ones never to standard output; with ``match_suffix`` a format
-    must agree with a known suffix (files read back by suffix); ``folder`` is the format
-    written as a folder (a path ending in ``/``, an existing folder, a name without suffix).
-    """
+    """A sort of output: ``name`` (for messages), the formats by lower-case suffix, all it may
+    be (by default the suffixes'), standard output's ``default``. ``terminal_only`` formats
+    never go to a file, ``binary`` ones never to a terminal, ``file_only`` ones never to
+    stdout; ``match_suffix``: a format agrees with a known suffix; ``folder``: written as one."""
 
     name: str
     suffixes: Mapping[str, str]
@@ -85,23 +77,13 @@ MCAP_COPY = OutputKind("MCAP", {".mcap": MCAP}, file_only=(MCAP,))
 
 @dataclass(frozen=True)
 class Output:
-    """One output, its format decided: its ``role`` (its key in a :class:`Plan`), ``path``
-    (None: standard output), ``name`` as given (for messages), whether it is a ROS 2 bag's
-    ``folder``."""
+    """One output, its format decided; ``path`` None: standard output; ``name`` as given."""
 
     role: str
     path: Path | None
     format: str
-    name: str = ""
+    name: str = STDOUT
     folder: bool = False
-
-    def __post_init__(self) -> None:
-        if not self.name:
-            object.__setattr__(self, "name", STDOUT if self.path is None else str(self.path))
-
-
-def _either(names: Sequence[str]) -> str:
-    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} or {names[-1]}"
 
 
 def output_for(
@@ -116,13 +98,9 @@ def output_for(
     dash: bool = True,
     format_argument: str = "format",
 ) -> Output:
-    """Decide the format of one output and check that it can go where it is asked to.
-
-    ``path`` None, or ``"-"`` while ``dash``, is standard output; ``format`` is by default
-    the suffix's, or on standard output ``stdout_format`` or the kind's default; ``argument``
-    and ``format_argument`` name the options in messages. InputError for a format the kind
-    cannot write there (see :class:`OutputKind`).
-    """
+    """Decide the format of one output (by default the suffix's; on standard output, which
+    ``path`` None or, while ``dash``, ``"-"`` is: ``stdout_format`` or the kind's default);
+    InputError if the kind cannot write it there. ``argument``, ``format_argument``: flags."""
     if format is not None and format not in kind.formats:
         raise InputError(f"unknown {role} format {format!r}; valid: {', '.join(kind.formats)}")
     if path is None or (dash and str(path) == STDOUT):
@@ -154,9 +132,10 @@ def output_for(
         also = "" if kind.folder is None else f", or a folder ({Path(path).stem}/) for a ROS 2 bag"
         fmt = format_by_suffix(path, kind.suffixes, role, kind.name, also=also)
     if fmt in kind.terminal_only:
+        files = [f for f in kind.formats if f not in kind.terminal_only]
         raise InputError(
             f"{arg(format_argument, fmt)} is for the terminal; write "
-            f"{_either([f for f in kind.formats if f not in kind.terminal_only])}"
+            f"{', '.join(files[:-1])} or {files[-1]}"
         )
     return Output(role, Path(path), fmt, text, folder=fmt == kind.folder)
 
@@ -164,8 +143,7 @@ def output_for(
 def _to_stdout(
     role: str, kind: OutputKind, fmt: str | None, argument: str | None, terminal: bool
 ) -> Output:
-    if fmt is None:
-        raise ValueError(f"no format for the {role} on standard output")
+    assert fmt is not None, f"no format for the {role} on standard output"
     suffix = next((s for s, f in kind.suffixes.items() if f == fmt), "")
     if fmt in kind.file_only:
         where = "FOLDER/" if fmt == kind.folder else "FILE" + suffix
@@ -189,11 +167,6 @@ class Plan:
     outputs: tuple[Output, ...]
     overwrite: bool = False
 
-    def __post_init__(self) -> None:
-        roles = [out.role for out in self.outputs]
-        if len(set(roles)) != len(roles):
-            raise ValueError(f"two outputs have the same role: {roles}")
-
     def __getitem__(self, role: str) -> Output:
         out = self.get(role)
         if out is None:
@@ -211,23 +184,17 @@ class Plan:
 
     @contextlib.contextmanager
     def writing(self) -> Iterator[dict[str, Path]]:
-        """Temporary paths by role for the files (a folder's does not exist yet: its writer
-        makes it), all moved into place on success; on any exception none appears."""
+        """Temporary paths by role, all moved into place on success (a folder's, its writer makes)."""
         folders = [out.role for out in self.outputs if out.folder]
         with atomic_outputs(self.files(), overwrite=self.overwrite, folders=folders) as temps:
             yield temps
 
     def write(self, writers: Mapping[str, Callable[[Path], object]]) -> list[Path]:
-        """Write every file by ``writers[role](temporary_path)``, all or nothing; return them.
-        Writers of roles without a file are not called: one mapping serves every plan."""
-        files = self.files()
-        missing = [role for role in files if role not in writers]
-        if missing:
-            raise ValueError(f"no writer for the {', '.join(missing)} file(s)")
+        """Write every file by ``writers[role](temporary_path)``, all or nothing; return them."""
         with self.writing() as temps:
             for role, temp in temps.items():
                 writers[role](temp)
-        return list(files.values())
+        return list(self.files().values())
 
 
 def plan_files(
@@ -237,9 +204,8 @@ def plan_files(
     overwrite: bool = False,
     clash: Callable[[Output, Output], str] | None = None,
 ) -> Plan:
-    """Check the outputs of a command together, before any work: each as it is taken (from a
-    generator, before the next is decided), None skipped; ``clash`` makes the message when
-    two outputs are one file."""
+    """Check the outputs of a command together before any work, each as it is taken (None
+    skipped); ``clash`` makes the message when two outputs are one file."""
     sources = {Path(p).resolve() for p in inputs if str(p) != STDOUT}
     planned: list[Output] = []
     seen: dict[Path, Output] = {}
@@ -260,7 +226,7 @@ def plan_files(
             raise InputError(
                 f"the {out.role} file {str(out.path)!r} is the input; choose another path"
             )
-        (check_output_folder if out.folder else check_output_path)(out.path, overwrite=overwrite)
+        check_output(out.path, overwrite=overwrite, folder=out.folder)
         if resolved in seen:
             earlier = seen[resolved]
             raise InputError(

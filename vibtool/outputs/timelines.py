@@ -1,18 +1,6 @@
-"""The channels vibtool publishes a result on, in a file (MCAP, ROS 2 bag) or live (Foxglove),
-one signal's timeline as the message outputs write it, and the one rule for log times.
-
-One place names the channels, so a result written to a file and the same result served live
-line up in a viewer: per signal ``/vibtool/<signal>`` with :data:`FIELDS` at each sample, and
-``/vibtool/<signal>/spans`` with a message per span of η < 1 (:data:`SPAN_FIELDS`). MCAP
-and the live view type them with ROS 2 ``.msg`` definitions shipped in the file, so a
-viewer decodes them with nothing installed; a ROS 2 bag carries them as ``std_msgs``.
-
-Log times are int64 ns since the Unix epoch: the first sample's absolute time plus each
-sample's offset from it; for a message log timed by ``header.stamp``, the log time of the
-message at that time (interpolated between messages), so a sample sits where its message
-sits in a viewer however the stamps drift from the logging clock. A signal without an
-absolute time is stamped with its own times (``time`` in ns), so the file reads like the CSV.
-"""
+"""The channels vibtool publishes a result on, in a file (MCAP, ROS 2 bag) or live (Foxglove):
+per signal ``/vibtool/<signal>`` with :data:`FIELDS` at each sample and ``.../spans`` with a
+message per span of η < 1 (:data:`SPAN_FIELDS`); and the one rule for log times."""
 
 from __future__ import annotations
 
@@ -95,8 +83,7 @@ def field_units(unit: str | None) -> dict[str, str]:
 
 
 def sample_metadata(signal: str, unit: str | None, *, absolute: bool) -> dict[str, str]:
-    """What a viewer shows of a signal's channels: the signal, its unit, the index's, and
-    the time base (``absolute``, or ``timeline`` without an absolute time)."""
+    """A signal's channels' metadata: the signal, its unit, the index's and the time base."""
     return {
         "signal": signal,
         "unit": unit or "",
@@ -114,9 +101,8 @@ def rows_of(columns: Mapping[str, np.ndarray], names: Sequence[str]) -> np.ndarr
 
 
 def float64_payloads(rows: np.ndarray) -> list[bytes]:
-    """The ROS 2 CDR payload of each row of ``rows`` (``(n, k)`` or ``(n,)``): a message of
-    ``k`` float64 fields, each at a multiple of 8 from the data (no padding), so numpy builds
-    every payload in one pass instead of a serializer call per message."""
+    """The ROS 2 CDR payload of each row of ``rows`` (``(n, k)`` or ``(n,)``) of float64s: no
+    padding, so numpy builds them all in one pass, not a serializer call a message."""
     values = np.asarray(rows, dtype="<f8")
     if values.ndim == 1:
         values = values[:, None]
@@ -132,9 +118,8 @@ def float64_payloads(rows: np.ndarray) -> list[bytes]:
 def interleave(
     streams: Sequence[tuple[np.ndarray, list[bytes]]],
 ) -> tuple[np.ndarray, np.ndarray, list[bytes]]:
-    """The messages of several channels (each its log times and payloads) in log-time order,
-    a channel's after an earlier one's at the same time (a span after its first sample):
-    their log times, channel numbers (positions in ``streams``) and payloads."""
+    """The log times, channel numbers (positions in ``streams``) and payloads of several
+    channels' messages in log-time order (at one time: in channel order, stable)."""
     if not streams:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), []
     times = np.concatenate([stamps for stamps, _ in streams])
@@ -152,9 +137,8 @@ def _spans(rows: list[tuple[float, float, float, float]]) -> dict[str, np.ndarra
 
 
 class SpanTracker:
-    """Spans of ``eta < 1`` (:data:`SPAN_FIELDS`) from consecutive timeline chunks, as they
-    close: a view on :class:`~vibtool.observer.summary.SummaryBuilder`, the one definition of
-    a span and its recovery, so the summary, the files and the live view agree."""
+    """Spans of ``eta < 1`` (:data:`SPAN_FIELDS`) of consecutive chunks as they close, by the
+    summary's one definition (:class:`~vibtool.observer.summary.SummaryBuilder`)."""
 
     def __init__(self, v_min: float, sample_period: float) -> None:
         self._builder = SummaryBuilder("spans", float(sample_period), v_min=float(v_min))
@@ -192,25 +176,8 @@ _MAX_NS = 2**63 - 1
 
 @dataclass(frozen=True)
 class SignalTimeline:
-    """One signal's timeline, ready to be written as messages (a channel pair per signal).
-
-    Attributes
-    ----------
-    signal : str
-        The signal's name (its channels are :func:`topic_of` it).
-    columns : mapping of str to ndarray
-        ``time`` (s) and :data:`FIELDS`, equal lengths.
-    spans : mapping of str to ndarray
-        :data:`SPAN_FIELDS`, a row per span of η < 1.
-    unit : str or None
-        The signal's unit, where the log says it.
-    start_utc_ns : int or None
-        Absolute time of the first sample (ns since the Unix epoch); None: unknown.
-    log_clock : tuple of ndarray, or None
-        Times (s, increasing) and log times (int64 ns) of the messages the samples came
-        from (:attr:`vibtool.series.request.Signal.log_clock`); None: offsets from
-        ``start_utc_ns``.
-    """
+    """One signal's timeline as the message outputs write it: ``columns`` ``time`` (s) and
+    :data:`FIELDS`, ``spans`` by :data:`SPAN_FIELDS`, and what :class:`LogClock` takes."""
 
     signal: str
     columns: Mapping[str, np.ndarray]
@@ -218,13 +185,6 @@ class SignalTimeline:
     unit: str | None = None
     start_utc_ns: int | None = None
     log_clock: tuple[np.ndarray, np.ndarray] | None = None
-
-    def __post_init__(self) -> None:
-        missing = [n for n in ("time", *FIELDS) if n not in self.columns]
-        if missing:
-            raise ValueError(f"a timeline needs the columns {', '.join(missing)}")
-        if self.spans and set(self.spans) != set(SPAN_FIELDS):
-            raise ValueError(f"spans need exactly the columns {', '.join(SPAN_FIELDS)}")
 
     @classmethod
     def of(
@@ -238,15 +198,9 @@ class SignalTimeline:
         start_utc_ns: int | None = None,
         log_clock: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> SignalTimeline:
-        """The timeline of an observer run (``columns`` as :meth:`vibtool.ObserverResult.columns`),
-        its spans found with the observer's ``v_min`` and the sample period (s)."""
-        spans = eta_spans(
-            columns["time"],
-            columns["index_raw"],
-            columns["eta"],
-            v_min=v_min,
-            sample_period=sample_period,
-        )
+        """An observer run's timeline, its spans found with its ``v_min`` and sample period (s)."""
+        t, raw, eta = columns["time"], columns["index_raw"], columns["eta"]
+        spans = eta_spans(t, raw, eta, v_min=v_min, sample_period=sample_period)
         return cls(signal, columns, spans, unit, start_utc_ns, log_clock)
 
     @property
@@ -257,46 +211,28 @@ class SignalTimeline:
     def spans_topic(self) -> str:
         return spans_topic(self.signal)
 
-    @property
-    def absolute(self) -> bool:
-        """Whether the log times are absolute (the log knew when its first sample was)."""
-        return self.start_utc_ns is not None
-
-    def __len__(self) -> int:
-        return len(self.columns["time"])
-
     def samples(self) -> np.ndarray:
         return rows_of(self.columns, FIELDS)
 
     def span_rows(self) -> np.ndarray:
         return rows_of(self.spans, SPAN_FIELDS)
 
-    def log_times(self) -> np.ndarray:
-        """Each sample's log time; DataError if one does not fit (before 1970, after 2262)."""
-        return self._ns(self.columns["time"])
-
-    def span_log_times(self) -> np.ndarray:
-        """Each span's log time, that of its first sample."""
-        return self._ns(self.spans.get("start", np.empty(0)))
-
-    def _ns(self, times: np.ndarray) -> np.ndarray:
-        all_t = np.asarray(self.columns["time"], dtype=np.float64)
-        if np.asarray(times).size == 0 or all_t.size == 0:
+    def log_times(self, spans: bool = False) -> np.ndarray:
+        """Each sample's log time, or each span's (its first sample's); DataError if one
+        does not fit (before 1970, after 2262)."""
+        t = np.asarray(self.columns["time"], dtype=np.float64)
+        times = self.spans.get("start", np.empty(0)) if spans else t
+        if t.size == 0 or np.asarray(times).size == 0:
             return np.empty(0, dtype=np.int64)
-        clock = LogClock(self.signal, float(all_t[0]), self.start_utc_ns, self.log_clock)
+        clock = LogClock(self.signal, float(t[0]), self.start_utc_ns, self.log_clock)
         return clock(times, "MCAP's")
 
 
 class LogClock:
-    """The log times (int64 ns since 1970) of a signal's samples: one rule for every output.
-
-    With the absolute time ``start_ns`` of the first sample (at ``first`` s), a time is that
-    start plus its offset from the first sample; with the messages' ``log_clock`` too, the
-    log time at that time (a message's own, interpolated between two, the offset from the
-    first or last message outside them). Without ``start_ns``, the timeline's own times,
-    moved to 0 if they begin before it. The live view's input is a stream of rows, without
-    messages' log times: it stamps by the start.
-    """
+    """The log times (int64 ns since 1970) of a signal's samples, one rule for every output:
+    ``start_ns`` (the first sample's, at ``first`` s) plus the offset from it; with the
+    messages' ``log_clock``, their log time at that time (interpolated, and beyond them their
+    offsets). Without ``start_ns``, the timeline's own times (from 0 if they start before)."""
 
     def __init__(
         self,

@@ -1,10 +1,6 @@
-"""Writers of columns: CSV, JSON, Parquet and a terminal table, chunk by chunk.
-
-The offline run (one chunk) and ``--stream`` (many) produce the same bytes. Floats are
-written as ``repr`` writes them (the shortest text that round-trips); a CSV chunk of
-float columns only is formatted in C (``_vibtool_observer.csv_rows``: the same bytes,
-five times faster).
-"""
+"""Writers of columns: CSV, JSON, Parquet and a terminal table, chunk by chunk (one chunk or
+many, the same bytes). Floats are written as ``repr`` writes them; a CSV chunk of floats only
+is formatted in C (``_vibtool_observer.csv_rows``: the same bytes, five times faster)."""
 
 from __future__ import annotations
 
@@ -12,13 +8,11 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Protocol, TypeGuard
+from typing import TYPE_CHECKING, BinaryIO, TypeGuard
 
 import numpy as np
 
 from _vibtool_observer import csv_rows as _csv_rows
-
-from ..errors import InputError
 
 if TYPE_CHECKING:
     import pyarrow.parquet as pq
@@ -33,14 +27,6 @@ SUFFIX_FORMATS = {".csv": "csv", ".json": "json", ".parquet": "parquet", ".pq": 
 WRITE_ROWS = 1 << 16
 
 Columns = Mapping[str, np.ndarray | Sequence]
-
-
-class RowWriter(Protocol):
-    """Writes rows given as equal-length columns; ``close`` finishes the document."""
-
-    def write(self, columns: Columns) -> None: ...
-
-    def close(self) -> None: ...
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
@@ -129,14 +115,11 @@ class JsonWriter:
         self._out = out
         # one %-format a row, of the cells' texts
         self._row = "{" + ", ".join(f'"{n}": '.replace("%", "%%") + "%s" for n in names) + "}"
-        self._width = len(names)
         self._first = True
         out.write(b"[")
 
     def write(self, columns: Columns) -> None:
         cols = [_json_texts(c) for c in columns.values()]
-        if len(cols) != self._width:
-            raise ValueError(f"{len(cols)} columns, not the {self._width} named")
         text = ",\n".join(map(self._row.__mod__, zip(*cols))) if cols else ""
         if text:
             self._out.write((("\n" if self._first else ",\n") + text).encode())
@@ -148,8 +131,7 @@ class JsonWriter:
 
 
 def _arrow_array(column: np.ndarray | Sequence):
-    """``column`` as a pyarrow array, float64 from its buffer: ``pa.array`` first asks whether
-    its argument is a pandas object, which imports pandas (a third of a second) to say no."""
+    """``column`` as a pyarrow array, float64 from its buffer (``pa.array`` imports pandas)."""
     import pyarrow as pa
 
     if isinstance(column, pa.Array):
@@ -162,8 +144,7 @@ def _arrow_array(column: np.ndarray | Sequence):
 
 
 def _repeated(text: str, rows: int):
-    """``text`` ``rows`` times as a dictionary array from buffers: ``pa.repeat`` imports pandas
-    and makes ``rows`` strings for the Parquet writer to encode one by one."""
+    """``text`` ``rows`` times as a dictionary array from buffers (``pa.repeat`` imports pandas)."""
     import pyarrow as pa
 
     data = text.encode()
@@ -177,8 +158,7 @@ def _repeated(text: str, rows: int):
 
 
 class ParquetWriter:
-    """One Parquet row group per chunk (constant memory while streaming); the column ``key``
-    comes as a dictionary array (:func:`write_parts`) and is read back as plain strings."""
+    """A Parquet row group per chunk; the column ``key`` is dictionary-encoded, read as text."""
 
     def __init__(self, out: BinaryIO, names: Sequence[str], key: str | None = None) -> None:
         self._out = out
@@ -231,6 +211,8 @@ class TableWriter:
         self._out.flush()
 
 
+#: A writer of rows given as equal-length columns; ``close`` finishes the document.
+RowWriter = CsvWriter | JsonWriter | ParquetWriter | TableWriter
 _WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
     "csv": CsvWriter,
     "json": JsonWriter,
@@ -241,12 +223,8 @@ _WRITERS: dict[str, Callable[[BinaryIO, Sequence[str]], RowWriter]] = {
 
 def open_writer(fmt: str, out: BinaryIO, names: Sequence[str]) -> RowWriter:
     """A writer of ``fmt`` (one of :data:`FORMATS`) on the binary stream ``out``, whose header
-    is ``names``: ``write`` each chunk of columns, then ``close``. InputError for another format."""
-    try:
-        cls = _WRITERS[fmt]
-    except KeyError:
-        raise InputError(f"unknown output format {fmt!r}; valid: {', '.join(FORMATS)}") from None
-    return cls(out, names)
+    is ``names``: ``write`` each chunk of columns, then ``close``."""
+    return _WRITERS[fmt](out, names)
 
 
 def write_columns(out: BinaryIO | str | Path, fmt: str, columns: Columns) -> None:
@@ -262,21 +240,13 @@ def write_parts(
     *,
     key: str = "signal",
 ) -> None:
-    """Write several sets of columns (the same names, in the same order) as one table in long
-    form: each part's rows after the previous part's, a first column ``key`` holding the part's
-    name. One part is written as :func:`write_columns` writes its columns, without ``key``.
-
-    InputError for an unknown format; ValueError if there is no part or their columns differ.
-    """
-    if not parts:
-        raise ValueError("nothing to write: no parts")
+    """Write sets of columns (the same names) as one table in long form, a first column ``key``
+    holding each part's name; one part as :func:`write_columns` writes it, without ``key``."""
     if isinstance(out, (str, Path)):
         with open(out, "wb") as handle:
             write_parts(handle, fmt, parts, key=key)
         return
     names = list(parts[0][1])
-    if any(list(columns) != names for _, columns in parts):
-        raise ValueError(f"the parts do not all have the columns {', '.join(names)}")
     keyed = len(parts) > 1
     header = [key, *names] if keyed else names
     writer: RowWriter = (
