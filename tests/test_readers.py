@@ -21,8 +21,8 @@ from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import inventory, open_source, read_signal, reader_for
 from vibtool.readers.base import BaseReader, TableReader
 from vibtool.readers.contents import FieldInfo, LogInventory, Timing, TopicInfo
-from vibtool.readers.tabular.csv import CsvReader
 from vibtool.readers.tabular import text as text_module
+from vibtool.readers.tabular.csv import CsvReader
 from vibtool.series.request import SignalRequest
 
 
