@@ -29,11 +29,6 @@ if TYPE_CHECKING:
 FIGSIZE = (12.0, 7.5)
 #: The observer of a simulation watches the velocity.
 VELOCITY_UNIT = "m/s"
-MEASURED_COLOR = "#1f77b4"
-DESIRED_COLOR = "#d62728"
-INDEX_COLOR = "#ff7f0e"
-ETA_COLOR = "#9467bd"
-REFERENCE_COLOR = "#2ca02c"
 
 
 def _line(ax: Axes, run: SimulationRun, name: str, **style) -> None:
@@ -42,11 +37,11 @@ def _line(ax: Axes, run: SimulationRun, name: str, **style) -> None:
 
 def _velocity_panel(ax: Axes, run: SimulationRun, reference: SimulationRun | None) -> None:
     curves = [
-        (run, "velocity", MEASURED_COLOR, "-", "velocity"),
-        (run, "desired_velocity", DESIRED_COLOR, "--", "desired velocity"),
+        (run, "velocity", "#1f77b4", "-", "velocity"),
+        (run, "desired_velocity", "#d62728", "--", "desired velocity"),
     ]
     if reference is not None:  # Figs. 9-10's third curve: the strategy's far end throughout
-        curves.append((reference, "velocity", REFERENCE_COLOR, "-.", "velocity, η held at 0"))
+        curves.append((reference, "velocity", "#2ca02c", "-.", "velocity, η held at 0"))
     for source, name, color, ls, label in curves:
         _line(ax, source, name, color=color, lw=1.0, ls=ls, label=label)
     ax.set_ylabel(f"velocity ({VELOCITY_UNIT})")
@@ -54,7 +49,7 @@ def _velocity_panel(ax: Axes, run: SimulationRun, reference: SimulationRun | Non
 
 def _index_panel(ax: Axes, run: SimulationRun, top: float) -> None:
     cfg = run.config
-    _line(ax, run, "index", color=INDEX_COLOR, lw=1.8, label="index")
+    _line(ax, run, "index", color="#ff7f0e", lw=1.8, label="index")
     ax.axhline(cfg.v_min, color="k", ls="--", lw=1.0, label=f"V_min = {number(cfg.v_min)}")
     ax.axhline(cfg.v_max, color="k", ls="-.", lw=1.0, label=f"V_max = {number(cfg.v_max)}")
     ax.set_ylim(0.0, top)
@@ -62,7 +57,7 @@ def _index_panel(ax: Axes, run: SimulationRun, top: float) -> None:
 
 
 def _eta_panel(ax: Axes, run: SimulationRun) -> None:
-    _line(ax, run, "eta", color=ETA_COLOR, lw=1.8, label="control ratio η")
+    _line(ax, run, "eta", color="#9467bd", lw=1.8, label="control ratio η")
     ax.set_ylim(0.0, 1.05)
     ax.set_ylabel(ETA_LABEL)
     ax.set_xlabel(time_label())
