@@ -196,7 +196,7 @@ def test_vibration_drowned_in_noise_gives_no_tuning():
     assert r.bands is not None  # the spectrum sees it ...
     assert not r.ok  # ... but the index cannot tell the segments apart, or not without alarms
     assert "cannot be separated" in r.problem or "eta < 1 on calm" in r.problem
-    assert r.report_items()["calm_segments"] == "0:20"
+    assert [s.label for s in r.segments if s.kind == "calm"] == ["0:20"]
 
 
 # --------------------------------------------------------------------------- segments

@@ -78,48 +78,37 @@ class LogTuning:
         return calm, c.vibrating_typical / cfg.v_max
 
     def report_items(self) -> dict[str, object]:
-        """The ``[report]`` table of the tuning file: flat, TOML-friendly values."""
+        """The ``[report]`` table of a made tuning's file: flat, TOML-friendly values."""
+        b, c, v = self.bands, self.chosen, self.verification
+        assert b is not None and c is not None and v is not None
+        calm_margin, vib_margin = self.margins()
+        known = [d for d in v.delays_s if d is not None]
+        found, of = v.detected
         items: dict[str, object] = {
             "method": "tune --from: Table 1 for the measured band, fitted to the segments",
             "calm_segments": " ".join(s.label for s in self.segments if s.kind == "calm"),
             "vibrating_segments": " ".join(s.label for s in self.segments if s.kind == "vibrating"),
             "resolution_hz": self.calm_spectrum.resolution_hz,
+            "peak_hz": b.peak_hz,
+            "human_band_top_hz": b.human_top_hz,
+            "noise_floor": b.noise_floor,
+            "rise_at_peak": b.rise_at_peak,
+            "remedy": self.remedy,
+            "calm_index_p99_5": c.calm_percentile,
+            "calm_index_max": c.calm_max,
+            "calm_index_counted": c.calm_high,
+            "vibrating_index_median": c.vibrating_typical,
+            "separation": c.separation,
+            "calm_margin": calm_margin,
+            "vibrating_margin": vib_margin,
+            "recovery_s": self.recovery_s,
+            "grace_s": v.grace_s,
+            "calm_peak_index": v.calm_peak_index,
+            "calm_alarm_s": v.calm_alarm_s,
+            "detected_segments": f"{found} of {of}",
+            "detection_delay_s": max(known) if known else None,
+            "worst_recovery_s": v.worst_recovery_s if math.isfinite(v.worst_recovery_s) else None,
         }
-        if self.bands is not None:
-            b = self.bands
-            items.update(
-                peak_hz=b.peak_hz,
-                human_band_top_hz=b.human_top_hz,
-                noise_floor=b.noise_floor,
-                rise_at_peak=b.rise_at_peak,
-            )
-        if self.chosen is not None and self.tuning is not None:
-            calm_margin, vib_margin = self.margins()
-            items.update(
-                remedy=self.remedy,
-                calm_index_p99_5=self.chosen.calm_percentile,
-                calm_index_max=self.chosen.calm_max,
-                calm_index_counted=self.chosen.calm_high,
-                vibrating_index_median=self.chosen.vibrating_typical,
-                separation=self.chosen.separation,
-                calm_margin=calm_margin,
-                vibrating_margin=vib_margin,
-            )
-        if self.verification is not None:
-            v = self.verification
-            known = [d for d in v.delays_s if d is not None]
-            found, of = v.detected
-            items.update(
-                recovery_s=self.recovery_s,
-                grace_s=v.grace_s,
-                calm_peak_index=v.calm_peak_index,
-                calm_alarm_s=v.calm_alarm_s,
-                detected_segments=f"{found} of {of}",
-            )
-            if known:
-                items["detection_delay_s"] = max(known)
-            if math.isfinite(v.worst_recovery_s):
-                items["worst_recovery_s"] = v.worst_recovery_s
         # times to the nanosecond the log's clock keeps: 0, not 4.44e-16
         items = {
             k: significant(round(x, 9) if k.endswith("_s") else x) if isinstance(x, float) else x
