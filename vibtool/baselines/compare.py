@@ -333,6 +333,11 @@ def compare_log(
 
     calm_segments = _segments(calm, "calm")
     vibrating_segments = _segments(vibrating, "vibrating")
+    if not calm_segments and not vibrating_segments:
+        raise InputError(
+            f"compare needs labelled segments: {arg('calm', 'T0:T1')} and/or "
+            f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), or {arg('scenario')}"
+        )
     if request.signal is None and velocity and not signals:
         request = dataclasses.replace(request, signal=velocity)
     names = expand_signals(source, request, signals)
@@ -398,12 +403,12 @@ def _labelled(
     vibrating: tuple[Segment, ...],
     unit: str | None,
 ) -> LabelledCase:
-    """The case of one watched signal (with the port, if read), its segments checked."""
+    """The case of one watched signal (with the port, if read)."""
     from ..analysis.inputs import given_period
 
     s = signals["signal"]
     have_port = "force" in signals
-    case = LabelledCase(
+    return LabelledCase(
         name=s.source,
         time=s.time,
         signal=s.value,
@@ -416,17 +421,6 @@ def _labelled(
         signal_unit=s.unit or unit,
         notes=tuple(dict.fromkeys(n for sig in signals.values() for n in sig.notes)),
     )
-    if not case.segments:
-        raise InputError(
-            f"compare needs labelled segments: {arg('calm', 'T0:T1')} and/or "
-            f"{arg('vibrating', 'T2:T3')} (seconds, the log's times), "
-            f"or {arg('scenario')}"
-        )
-    from ..observer.windows import sample_period
-
-    # checked as analyze and tune check them; judged and reported in the log's times
-    on_log(case.segments, case.time, case.sample_period or sample_period(case.time))
-    return case
 
 
 def compare_scenarios(
