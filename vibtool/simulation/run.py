@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import DataError, number
 from ..observer.config import ObserverConfig
-from .names import SAMPLE_PERIOD, STRATEGIES, unknown_choice
+from .names import SAMPLE_PERIOD
 from .plants import (
     CONTROLLER_1,
     CONTROLLER_2,
@@ -165,13 +165,11 @@ def _blend(eta: float, at_one: float, at_zero: float) -> float:
 def axis_strategy(strategy: str, plant: AxisPlant, ratio: float) -> Callable[[float], Gains]:
     """``eta -> Gains`` for an axis plant (the strategies: docs/simulate.md)."""
     m, c = plant.mass, plant.damping
-    if strategy == "gain":
-        return lambda eta: Gains(m, c, eta, 0.0)
-    if strategy == "admittance":
-        return lambda eta: Gains(_blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 1.0, 0.0)
-    if strategy == "damping":
-        return lambda eta: Gains(m, c, 1.0, 1.0 - eta)
-    raise unknown_choice("strategy", strategy, STRATEGIES)
+    return {  # the request has checked the strategy
+        "gain": lambda eta: Gains(m, c, eta, 0.0),
+        "admittance": lambda eta: Gains(_blend(eta, m, ratio * m), _blend(eta, c, ratio * c)),
+        "damping": lambda eta: Gains(m, c, 1.0, 1.0 - eta),
+    }[strategy]
 
 
 def section5_strategy(
@@ -183,9 +181,8 @@ def section5_strategy(
         return lambda eta: (CONTROLLER_1.blend(CONTROLLER_2, eta), m, c, 0.0)
     if strategy == "admittance":
         return lambda eta: (CONTROLLER_1, _blend(eta, m, ratio * m), _blend(eta, c, ratio * c), 0.0)
-    if strategy == "damping":
-        return lambda eta: (CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
-    raise unknown_choice("strategy", strategy, STRATEGIES)
+    # the request has checked the strategy: the last is damping
+    return lambda eta: (CONTROLLER_1, m, c, plant.added_damping * (1.0 - eta))
 
 
 def time_grid(steps: int, dt: float) -> np.ndarray:
