@@ -197,17 +197,9 @@ def scenario_case(
     else:
         vibrating = (Segment(metrics.onset_s, end, "vibrating"),)
     name = f"{scenario} ({plant}, without controller, seed {seed})"
+    f = run["measured_force"]
     return LabelledCase(
-        name,
-        t,
-        v,
-        run["measured_force"],
-        v,
-        calm,
-        vibrating,
-        SAMPLE_PERIOD,
-        "measured_velocity",
-        notes,
+        name, t, v, f, v, calm, vibrating, SAMPLE_PERIOD, "measured_velocity", notes
     )
 
 

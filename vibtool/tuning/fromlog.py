@@ -104,11 +104,7 @@ def tune_from_logs(
     )
     chosen, remedy = choose(found)
     result = replace(
-        result,
-        table1=table,
-        chosen=chosen,
-        remedy=remedy,
-        separations=separations(found),
+        result, table1=table, chosen=chosen, remedy=remedy, separations=separations(found)
     )
     if chosen is None:
         return replace(result, problem=inseparable_problem(found))

@@ -211,23 +211,12 @@ def grace_period(config: ObserverConfig) -> float:
 
 def check_run(run: ObserverResult, segments: Sequence[Segment], log: str = "") -> Verification:
     """Read one observer pass over a whole log on its segments."""
-    labelled = LabelledLog(run.time, run.value, tuple(segments), run.sample_period)
-    judged = judge(
-        run.time,
-        run.eta < 1.0,
-        segments,
-        run.sample_period,
-        grace=grace_period(run.config),
-        index=run.index,
-        log=log,
-    )
-    return Verification(
-        judged.segments,
-        judged.grace_s,
-        run.summary().worst_recovery_s,
-        run.index_raw[labelled.settled_calm(run.config.wide_window)],
-        run.index_raw[labelled.of_kind("vibrating")],
-    )
+    ts, grace = run.sample_period, grace_period(run.config)
+    j = judge(run.time, run.eta < 1.0, segments, ts, grace=grace, index=run.index, log=log)
+    labelled = LabelledLog(run.time, run.value, tuple(segments), ts)
+    calm = run.index_raw[labelled.settled_calm(run.config.wide_window)]
+    vibrating = run.index_raw[labelled.of_kind("vibrating")]
+    return Verification(j.segments, j.grace_s, run.summary().worst_recovery_s, calm, vibrating)
 
 
 def verify(config: ObserverConfig, log: LabelledLog, name: str = "") -> Verification:
