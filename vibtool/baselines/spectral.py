@@ -16,12 +16,7 @@ from ..observer.config import finite_number
 from ..observer.windows import count_text
 from .passivity import Timeline, check_period
 
-__all__ = [
-    "SPECTRAL_COLUMNS",
-    "SpectralConfig",
-    "SpectralResult",
-    "spectral_observer",
-]
+__all__ = ["SPECTRAL_COLUMNS", "SpectralConfig", "SpectralResult", "spectral_observer"]
 
 #: Timeline columns: s, signal units, signal units, Hz, signal units.
 SPECTRAL_COLUMNS = ("time", "value", "index_raw", "frequency", "index")
