@@ -417,7 +417,6 @@ def _choices(command, name):
 
 def test_choice_lists_are_the_librarys():
     """Where the CLI spells a library list out (to start fast), it is the same list."""
-    from vibtool.analysis.plan import OBSERVERS
     from vibtool.baselines.spectral import WINDOWS
     from vibtool.cli.analyze import analyze
     from vibtool.cli.compare import compare
@@ -433,7 +432,6 @@ def test_choice_lists_are_the_librarys():
     assert _choices(analyze, "time_source") == TIME_SOURCES
     assert _choices(tune, "time_unit") == TIME_UNITS
     assert _choices(analyze, "window") == WINDOWS
-    assert _choices(analyze, "observer") == OBSERVERS
     assert _choices(analyze, "fmt") == FORMATS
     assert _choices(analyze, "preset") == tuple(PRESETS)
     assert set(_choices(compare, "scenarios")) == set(CLOSED_LOOP_SCENARIOS)

@@ -127,7 +127,7 @@ def test_unjudged_signal_says_why(tmp_path: Path) -> None:
     [
         (["--summary", "--summary-output", "s.json"], ["give one of them"]),
         (["--summary", "--format", "csv"], ["--summary prints a table or JSON"]),
-        (["--summary", "--stream"], ["--summary sums up the whole log"]),
+        (["--summary", "--stream"], ["--summary needs the whole log"]),
         (["--summary-output", "s.csv"], ["summary"]),
         (["--summary", "--observer", "spectral"], ["time-domain observer"]),
     ],

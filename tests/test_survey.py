@@ -40,7 +40,8 @@ from vibtool.readers.inventory import inventory
 from vibtool.readers.patterns import expand, matches
 from vibtool.series.request import SignalRequest
 from vibtool.series.units import without_unit
-from vibtool.survey import SignalConfigs, SurveyRow, find_logs, survey
+from vibtool.survey import SignalConfigs, SurveyRow, survey
+from vibtool.survey.discover import find_logs
 from vibtool.survey.run import safe_part, unique_parts
 
 SAFE_NAME = re.compile(
@@ -444,7 +445,7 @@ def test_a_dask_local_cluster_gives_the_local_rows(tmp_path, cluster):
     (marks := tmp_path / "marks").mkdir()
     local = survey(logs, ["velocity", "f*"], jobs=1)
     hook = functools.partial(kill_some, str(marks))
-    dask = survey(logs, ["velocity", "f*"], scheduler=cluster, before_read=hook)
+    dask = survey(logs, ["velocity", "f*"], scheduler=cluster.scheduler.address, before_read=hook)
     killed = [r for r in dask if Path(r.log).name == "killer.csv"]
     assert killed and all("died 2 time(s)" in r.error for r in killed)
     # Dask charges a death to every task assigned to the worker that died, queued ones too:

@@ -3,6 +3,7 @@ time-domain vibration observer and controller of Lecours, Otis, Belzile and Goss
 (Mechatronics, 2016), as a library and a command-line tool (docs/architecture.md)."""
 
 # ruff: noqa: F401  (the TYPE_CHECKING imports are the exports, used at run time by name)
+import functools
 from typing import TYPE_CHECKING
 
 from ._version import __version__ as __version__
@@ -34,21 +35,17 @@ if TYPE_CHECKING:
     from .tuning.result import LogSurvey, LogTuning
     from .tuning.table1 import Tuning, tune_bands
 
-_table: dict[str, str] = {}
 
-
+@functools.cache
 def _exports() -> dict[str, str]:
     """Each public name and its module, as the ``TYPE_CHECKING`` block above imports them."""
-    if not _table:
-        import ast
-        from pathlib import Path
+    import ast
+    from pathlib import Path
 
-        tree = ast.parse(Path(__file__).read_text(encoding="utf-8"))
-        block = next(node for node in tree.body if isinstance(node, ast.If))
-        for imp in block.body:
-            assert isinstance(imp, ast.ImportFrom) and imp.module is not None
-            _table.update((alias.name, imp.module) for alias in imp.names)
-    return _table
+    tree = ast.parse(Path(__file__).read_text(encoding="utf-8"))
+    block = next(node for node in tree.body if isinstance(node, ast.If))
+    imports = [node for node in block.body if isinstance(node, ast.ImportFrom)]
+    return {alias.name: str(imp.module) for imp in imports for alias in imp.names}
 
 
 def __getattr__(name: str) -> object:

@@ -68,13 +68,10 @@ def _rate(step: float) -> str:
     return f"{number(1.0 / step, 4)} Hz"
 
 
-def _same_times(a: Signal, b: Signal) -> bool:
-    return a.time.shape == b.time.shape and bool(np.array_equal(a.time, b.time))
-
-
 def _same_instants(a: Signal, b: Signal) -> bool:
     """Equal times that stand for the same instants: from one origin, on one clock."""
-    return a.origin_ns == b.origin_ns and _clock(a) == _clock(b) and _same_times(a, b)
+    same = a.origin_ns == b.origin_ns and _clock(a) == _clock(b) and a.time.shape == b.time.shape
+    return same and bool(np.array_equal(a.time, b.time))
 
 
 def _refuse_other_rows(first: str, a: Signal, option: str, b: Signal) -> None:

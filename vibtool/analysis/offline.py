@@ -39,20 +39,9 @@ __all__ = [
     "analyze_signals",
     "expand_signals",
     "judge_labels",
-    "log_is_table",
     "message_timeline",
     "observe_signals",
 ]
-
-
-def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
-    """Whether brackets in ``signals`` are character classes (a table; stdin is not), asked of the file only if need be."""
-    if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
-        return str(source) != "-"
-    from ..readers import open_source
-    from ..readers.base import TableReader
-
-    return isinstance(open_source(source, request)[1], TableReader)
 
 
 def expand_signals(
@@ -62,8 +51,8 @@ def expand_signals(
     order, each once; InputError for a pattern that names none or is given with stdin."""
     if not signals:
         return [request.signal]
-    table = log_is_table(source, request, signals)
-    patterns = [s for s in signals if is_pattern(s, table=table)]
+    # stdin is read as a message log (velocity[elbow_joint]); a file's listing says which it is
+    patterns = [s for s in signals if is_pattern(s, table=str(source) != "-")]
     if not patterns:
         return list(dict.fromkeys(signals))
     if str(source) == "-":
@@ -156,16 +145,14 @@ def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
     )
 
 
-def _file_metadata(
-    source: str | Path, runs: Sequence[SignalRun], config: ObserverConfig
-) -> dict[str, str]:
+def _file_metadata(source: str | Path, runs: Sequence[SignalRun]) -> dict[str, str]:
     signals = [run.signal for run in runs]
     meta = {
         "source": str(source),
         "signal": ", ".join(s.name for s in signals),
         "unit": ", ".join(s.unit or "" for s in signals),
         "time": "absolute" if all(s.start_utc_ns is not None for s in signals) else "timeline",
-        "observer": json.dumps(asdict(config), sort_keys=True),
+        "observer": json.dumps(asdict(runs[0].result.config), sort_keys=True),
     }
     if len(runs) > 1:
         meta["signals"] = json.dumps([s.name for s in signals])
@@ -179,11 +166,9 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     """The notes of reading every signal, each once, and of times the message files lack."""
     notes = [note for run in runs for note in run.signal.notes]
     if plan.messages and any(run.signal.start_utc_ns is None for run in runs):
-        outputs = {MCAP: "the MCAP file", BAG: "the bag"}
-        fmt = plan.timeline_format
-        named = [outputs[fmt]] if fmt in outputs else []
+        named = [{MCAP: "the MCAP file", BAG: "the bag"}.get(plan.timeline_format)]
         named += ["the merged copy"] if "merge" in plan else []
-        notes += [relative_time_note(what) for what in named]
+        notes += [relative_time_note(what) for what in named if what]
     return tuple(dict.fromkeys(notes))
 
 
@@ -192,8 +177,7 @@ def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verif
         return None
     from ..tuning.verify import check_run
 
-    signal, result = run.signal, run.result
-    return check_run(result, on_log(segments, signal.time, result.sample_period), log)
+    return check_run(run.result, on_log(segments, run.signal.time, run.result.sample_period), log)
 
 
 def judge_labels(
@@ -265,8 +249,7 @@ def analyze_signals(
     runs, read_warnings = observe_signals(source, request, names, config, unit)
     verifications = [_verify(run, segments) for run in runs]
     fmt = plan.timeline_format
-    first = runs[0]
-    meta = _file_metadata(source, runs, first.result.config)
+    meta = _file_metadata(source, runs)
     messages = [message_timeline(run.result, run.signal) for run in runs] if plan.messages else []
     document = summary_document(source, runs, read_warnings, flag)
     timelines = [(run.signal.name, run.result.columns()) for run in runs]

@@ -23,7 +23,6 @@ from ..outputs.plan import (
 )
 
 __all__ = [
-    "OBSERVERS",
     "SUMMARY",
     "OutputPlan",
     "check_baseline_plan",
@@ -31,8 +30,6 @@ __all__ = [
     "plan_outputs",
 ]
 
-#: ``analyze --observer``: the paper's time-domain observer, and the two baselines.
-OBSERVERS = ("time", "passivity", "spectral")
 #: ``analyze --summary``, ``--summary-output``: JSON (.json) or the terminal's table (.txt).
 SUMMARY = OutputKind(
     "summary", {".json": "json", ".txt": "table"}, formats=("table", "json"), default="json"
@@ -100,7 +97,7 @@ def plan_outputs(
         is the input or another output, a suffix of no format, a format that cannot
         go there, or an output the other options exclude.
     """
-    summary_out = _summary_output(summary, summary_output, format, stream, terminal)
+    summary_out = _summary_output(summary, summary_output, format, terminal)
     if summary:
         format = None  # it was the summary's
     stdout_format = "table" if terminal and output is None else "csv"
@@ -120,21 +117,15 @@ def plan_outputs(
             terminal=terminal,
         )
     )
-    if plot is not None and stream:
-        raise InputError(
-            f"{arg('plot')} needs the whole log; run without {arg('stream', True)} to plot"
-        )
-    if stream and timeline is not None and timeline.format in (MCAP, BAG):
-        raise InputError(
-            f"{arg('output', timeline.name)} ({_format_name(timeline.format)}) needs the "
-            f"whole log; run without {arg('stream', True)}, or stream CSV"
-        )
+    if stream:  # the outputs a stream cannot give: it never holds the whole log
+        given = (("summary", summary or None), ("summary_output", summary_output), ("plot", plot))
+        whole = [arg(n) for n, value in (*given, ("merge_into", merge_into)) if value is not None]
+        if timeline is not None and timeline.format in (MCAP, BAG):
+            whole.append(f"{arg('output', timeline.name)} ({_format_name(timeline.format)})")
+        if whole:
+            raise InputError(f"{whole[0]} needs the whole log; run without {arg('stream', True)}")
     merge = None
     if merge_into is not None:
-        if stream:
-            raise InputError(
-                f"{arg('merge_into')} needs the whole log; run without {arg('stream', True)}"
-            )
         _check_mcap_source(source)
         merge = output_for("merge", merge_into, MCAP_COPY, argument="merge_into", dash=False)
     plan = plan_files(
@@ -154,18 +145,12 @@ def plan_outputs(
 
 
 def _summary_output(
-    summary: bool, path: str | None, format: str | None, stream: bool, terminal: bool
+    summary: bool, path: str | None, format: str | None, terminal: bool
 ) -> Output | None:
     if summary and path is not None:
         raise InputError(
             f"{arg('summary', True)} prints the summary and {arg('summary_output')} writes it "
             f"to a file; give one of them"
-        )
-    if stream and (summary or path is not None):
-        given = arg("summary", True) if summary else arg("summary_output")
-        raise InputError(
-            f"{given} sums up the whole log; run without {arg('stream', True)} "
-            "(a stream prints its summary at the end on a terminal)"
         )
     if summary:
         if format is not None and format not in SUMMARY.formats:
@@ -195,15 +180,11 @@ def check_signals(signals: Sequence[str], *, observer: str = "time", stream: boo
     if not several:
         return
     what = "several signals" if len(signals) > 1 else f"a pattern ({quote(signals[0])})"
-    if stream:
+    if stream or observer != "time":
+        one = arg("stream", True) if stream else arg("observer", observer)
         raise InputError(
-            f"{arg('stream', True)} follows one signal, and {arg('signal')} names {what}; "
-            f"drop {arg('stream', True)}, or pass one {arg('signal')}"
-        )
-    if observer != "time":
-        raise InputError(
-            f"{arg('observer', observer)} watches one signal, and {arg('signal')} names {what}; "
-            f"pass one {arg('signal')}, or run the time observer"
+            f"{one} follows one signal, and {arg('signal')} names {what}; pass one "
+            f"{arg('signal')}, or drop {one}"
         )
 
 
@@ -242,9 +223,8 @@ def check_baseline_plan(
     fail_above: float | None = None,
     port_columns: bool = False,
 ) -> None:
-    """Refuse (InputError) what ``observer`` does not produce or use, before any work."""
-    if observer not in OBSERVERS:
-        raise InputError(f"unknown observer {observer!r}; valid: {', '.join(OBSERVERS)}")
+    """Refuse (InputError) what ``observer`` (``time``, ``passivity`` or ``spectral``) does not
+    produce or use, before any work."""
     if port_columns and observer != "passivity":
         raise InputError(
             f"{arg('force_column')} and {arg('velocity_column')} are for "

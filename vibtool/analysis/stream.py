@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import itertools
 import sys
 import warnings
 from collections.abc import Generator, Iterable
@@ -36,54 +37,6 @@ __all__ = ["DEFAULT_WARMUP", "StreamInterrupted", "analyze_stream", "observe_chu
 DEFAULT_WARMUP = 256
 
 
-class _Online:
-    """A streaming observer, and what the stream's steps were (one warning on jitter, gaps)."""
-
-    def __init__(self, config: ObserverConfig, ts: float) -> None:
-        self.observer = StreamingObserver(config, ts)
-        self.ts = ts
-        self.last_t = np.empty(0)  # the previous chunk's last time, if any
-        self.jitter_warned = False
-        self.gaps = 0
-        self.largest_gap = (0.0, 0.0)  # (step, time of the sample after it), s
-
-    def step(self, t: np.ndarray, y: np.ndarray) -> StreamChunk:
-        chunk = self.observer.process(t, y)  # first: it rejects times that do not increase
-        t = chunk.time
-        steps = np.diff(np.concatenate((self.last_t, t)))
-        if t.size:
-            self.last_t = t[-1:]
-        if not steps.size:
-            return chunk
-        long = steps > GAP_FACTOR * self.ts
-        if long.any():
-            self.gaps += int(long.sum())
-            k = int(np.argmax(np.where(long, steps, 0.0)))
-            if steps[k] > self.largest_gap[0]:
-                self.largest_gap = (float(steps[k]), float(t[k - steps.size + t.size]))
-        k = int(np.argmax(np.abs(steps - self.ts)))
-        if not self.jitter_warned and abs(steps[k] - self.ts) > JITTER_TOLERANCE * self.ts:
-            fix = (
-                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
-                "the log on a uniform grid"
-            )
-            at = f"at t = {float(t[max(k - 1, 0)])!r} s"
-            text = jitter_message("stream", at, float(steps[k]), self.ts, fix)
-            warnings.warn(text, VibtoolWarning, stacklevel=2)
-            self.jitter_warned = True
-        return chunk
-
-    def gap_note(self) -> str | None:
-        if not self.gaps:
-            return None
-        step, at = self.largest_gap
-        return (
-            f"{self.gaps} {'gap' if self.gaps == 1 else 'gaps'} in the stream (steps longer "
-            f"than {GAP_FACTOR:g} T_s = {self.ts:.6g} s); the largest was {step:.6g} s "
-            f"({step / self.ts:.3g} T_s) before t = {at!r} s"
-        )
-
-
 def observe_chunks(
     chunks: Iterable[tuple[np.ndarray, np.ndarray]],
     config: ObserverConfig,
@@ -95,33 +48,54 @@ def observe_chunks(
     """Each ``(t, y)`` chunk's rows and the extrema decided with them: concatenated, what
     :func:`vibtool.observe` gives (``T_s``: ``sample_period``, or the median step of the
     first ``warmup`` samples); a note on the stream's gaps is appended to ``notes``."""
-    online = None if sample_period is None else _Online(config, float(sample_period))
-    held_t: list[np.ndarray] = []
-    held_y: list[np.ndarray] = []
-    held = 0
-    for t, y in chunks:
-        t, y = check_samples(t, y)
-        if online is None:
-            held_t.append(t)
-            held_y.append(y)
+    checked = (check_samples(t, y) for t, y in chunks)
+    first: list[tuple[np.ndarray, np.ndarray]] = []
+    if sample_period is None:  # the first samples held back to measure T_s
+        held = 0
+        for t, y in checked:
+            first.append((t, y))
             held += t.size
-            if held < warmup:
-                continue
-            online, t, y = _start(config, held_t, held_y)
-        yield online.step(t, y)
-    if online is None and held:
-        online, t, y = _start(config, held_t, held_y)
-        yield online.step(t, y)
-    note = online.gap_note() if online is not None else None
-    if note and notes is not None:
-        notes.append(note)
-
-
-def _start(
-    config: ObserverConfig, held_t: list[np.ndarray], held_y: list[np.ndarray]
-) -> tuple[_Online, np.ndarray, np.ndarray]:
-    t, y = check_samples(np.concatenate(held_t), np.concatenate(held_y))
-    return _Online(config, median_period(t)), t, y
+            if held >= warmup:
+                break
+        if not held:
+            return
+        t, y = check_samples(
+            np.concatenate([t for t, _ in first]), np.concatenate([y for _, y in first])
+        )
+        first, sample_period = [(t, y)], median_period(t)
+    ts = float(sample_period)
+    observer = StreamingObserver(config, ts)
+    last_t = np.empty(0)  # the previous chunk's last time, if any
+    warned, gaps, largest = False, 0, (0.0, 0.0)  # largest: its step, the time after it (s)
+    for t, y in itertools.chain(first, checked):
+        chunk = observer.process(t, y)  # first: it rejects times that do not increase
+        t = chunk.time
+        steps = np.diff(np.concatenate((last_t, t)))
+        last_t = t[-1:] if t.size else last_t
+        long = steps > GAP_FACTOR * ts
+        if long.any():
+            gaps += int(long.sum())
+            k = int(np.argmax(np.where(long, steps, 0.0)))
+            if steps[k] > largest[0]:
+                largest = (float(steps[k]), float(t[k - steps.size + t.size]))
+        k = int(np.argmax(np.abs(steps - ts))) if steps.size else 0
+        if not warned and steps.size and abs(steps[k] - ts) > JITTER_TOLERANCE * ts:
+            fix = (
+                f"run without {arg('stream', True)} and with {arg('resample', True)} to put "
+                "the log on a uniform grid"
+            )
+            at = f"at t = {float(t[max(k - 1, 0)])!r} s"
+            text = jitter_message("stream", at, float(steps[k]), ts, fix)
+            warnings.warn(text, VibtoolWarning, stacklevel=2)
+            warned = True
+        yield chunk
+    if gaps and notes is not None:
+        step, after = largest
+        notes.append(
+            f"{gaps} {'gap' if gaps == 1 else 'gaps'} in the stream (steps longer than "
+            f"{GAP_FACTOR:g} T_s = {ts:.6g} s); the largest was {step:.6g} s "
+            f"({step / ts:.3g} T_s) before t = {after!r} s"
+        )
 
 
 class StreamInterrupted(KeyboardInterrupt):
@@ -132,24 +106,9 @@ class StreamInterrupted(KeyboardInterrupt):
         self.report = report
 
 
-def _first_above(index: np.ndarray, limit: float | None) -> int | None:
-    if limit is None:
-        return None
-    above = np.flatnonzero(np.asarray(index) > limit)
-    return int(above[0]) if above.size else None
-
-
 def _head(chunk: StreamChunk, rows: int) -> StreamChunk:
-    cut = slice(0, rows)
-    return dataclasses.replace(
-        chunk,
-        time=chunk.time[cut],
-        value=chunk.value[cut],
-        index_raw=chunk.index_raw[cut],
-        index=chunk.index[cut],
-        eta=chunk.eta[cut],
-        kind=chunk.kind[cut],
-    )
+    cut = ("time", "value", "index_raw", "index", "eta", "kind")
+    return dataclasses.replace(chunk, **{name: getattr(chunk, name)[:rows] for name in cut})
 
 
 def analyze_stream(
@@ -159,7 +118,6 @@ def analyze_stream(
     plan: OutputPlan,
     stdout: BinaryIO | None = None,
     *,
-    warmup: int | None = None,
     fail_above: float | None = None,
     live: LiveView | None = None,
     unit: str | None = None,
@@ -175,8 +133,6 @@ def analyze_stream(
     source, request, config, plan
         As for :func:`~vibtool.analysis.offline.analyze_signals` (a CSV or ``ros2 topic
         echo --csv`` text; no ``resample``; a plan with ``stream=True``).
-    warmup : int, optional
-        Samples held back to measure ``T_s`` without a rate (default :data:`DEFAULT_WARMUP`).
     fail_above : float, optional
         End the stream after the first sample whose index exceeds this.
     live : LiveView, optional
@@ -192,9 +148,8 @@ def analyze_stream(
     Raises
     ------
     InputError, DataError
-        For ``resample``, a source that cannot be streamed, no data rows, bad samples.
-    StreamInterrupted
-        On Ctrl-C after some rows.
+        For ``resample``, a source that cannot be streamed, no data rows, bad samples;
+        :class:`StreamInterrupted` on Ctrl-C after some rows.
     """
     from ..readers import open_stream
 
@@ -215,12 +170,12 @@ def analyze_stream(
             config,
             notes=notes,
             sample_period=given_period(request, reader.time_name),
-            warmup=DEFAULT_WARMUP if warmup is None else warmup,
         )
         stack.enter_context(contextlib.closing(chunks))
         try:
             for chunk in chunks:
-                stop = _first_above(chunk.index, fail_above)
+                above = np.flatnonzero(chunk.index > (np.inf if fail_above is None else fail_above))
+                stop = int(above[0]) if above.size else None
                 out.write(config, chunk if stop is None else _head(chunk, stop + 1), stop)
                 if stop is not None:
                     break

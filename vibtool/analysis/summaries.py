@@ -7,20 +7,20 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
 
 from ..errors import spell
-from ..readers.contents import iso_utc
 from .reports import SignalRun
 
-__all__ = ["summary_document", "write_summary"]
+__all__ = ["aligned", "finite", "summary_document", "write_summary"]
 
 Flag = Callable[[str], str] | None
 
 
-def _float(value: float) -> float | None:
+def finite(value: float) -> float | None:
+    """``value`` as a float, None for nan and inf."""
     return float(value) if math.isfinite(value) else None
 
 
@@ -29,10 +29,10 @@ def _signal_summary(run: SignalRun, flag: Flag = None) -> dict[str, Any]:
     recoveries = s.eta_recovery_s or (math.nan,) * len(s.eta_spans)
     spans = [
         {
-            "start_s": _float(start),
-            "end_s": _float(end),
-            "eta_min": _float(least),
-            "recovery_s": _float(recovery),
+            "start_s": finite(start),
+            "end_s": finite(end),
+            "eta_min": finite(least),
+            "recovery_s": finite(recovery),
         }
         for (start, end), least, recovery in zip(s.eta_spans, s.eta_span_min, recoveries)
     ]
@@ -41,27 +41,26 @@ def _signal_summary(run: SignalRun, flag: Flag = None) -> dict[str, Any]:
         "signal": signal.name,
         "unit": signal.unit,
         "samples": s.samples,
-        "rate_hz": _float(s.rate_hz),
-        "span_s": _float(s.duration_s),
-        "start_utc": None if signal.start_utc_ns is None else iso_utc(signal.start_utc_ns),
-        "peak_index": _float(s.peak_index),
-        "peak_time_s": _float(s.peak_index_time_s),
-        "peak_index_raw": _float(s.peak_index_raw),
-        "eta_min": _float(s.min_eta),
-        "eta_min_time_s": _float(s.min_eta_time_s),
-        "eta_below_1_s": _float(s.time_below_one_s),
+        "rate_hz": finite(s.rate_hz),
+        "span_s": finite(s.duration_s),
+        "start_utc": s.start_utc,
+        "peak_index": finite(s.peak_index),
+        "peak_time_s": finite(s.peak_index_time_s),
+        "peak_index_raw": finite(s.peak_index_raw),
+        "eta_min": finite(s.min_eta),
+        "eta_min_time_s": finite(s.min_eta_time_s),
+        "eta_below_1_s": finite(s.time_below_one_s),
         "spans": spans,
         "maxima": s.maxima,
         "minima": s.minima,
         "judged": s.judged,
         "warnings": [spell(text, flag) for text in said],
         "notes": [spell(text, flag) for text in signal.notes],
-        "config": {k: _clean(v) for k, v in run.result.config.to_dict().items()},
+        "config": {
+            k: finite(v) if isinstance(v, float) else v
+            for k, v in run.result.config.to_dict().items()
+        },
     }
-
-
-def _clean(value: object) -> object:
-    return _float(value) if isinstance(value, float) else value
 
 
 def summary_document(
@@ -83,7 +82,8 @@ def _num(value: object, digits: int = 4) -> str:
     return "-" if not isinstance(value, (int, float)) else f"{value:.{digits}g}"
 
 
-def _rows(rows: list[list[str]], right: set[int]) -> list[str]:
+def aligned(rows: list[list[str]], right: Collection[int]) -> list[str]:
+    """Rows of cells as lines of aligned columns, the ``right`` ones aligned right."""
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     return [
         "  ".join(
@@ -112,7 +112,11 @@ def _summary_text(document: Mapping[str, Any]) -> str:
                 str(len(s["spans"])),
             ]
         )
-    lines = [f"{document['source']}: {len(signals)} signal(s)", "", *_rows(table, set(range(1, 8)))]
+    lines = [
+        f"{document['source']}: {len(signals)} signal(s)",
+        "",
+        *aligned(table, set(range(1, 8))),
+    ]
     spans = [["signal", "start (s)", "end (s)", "least eta", "recovery (s)"]]
     for s in signals:
         for span in s["spans"]:
@@ -126,7 +130,7 @@ def _summary_text(document: Mapping[str, Any]) -> str:
                 ]
             )
     if len(spans) > 1:
-        lines += ["", "spans of eta < 1:", *_rows(spans, {1, 2, 3, 4})]
+        lines += ["", "spans of eta < 1:", *aligned(spans, {1, 2, 3, 4})]
     said = [f"Warning: {text}" for text in document["warnings"]]
     said += [f"Warning: {text}" for s in signals for text in s["warnings"]]
     if said:

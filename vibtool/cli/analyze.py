@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
-# As the library's analysis.plan.OBSERVERS and outputs.writers.FORMATS, which load
+# TIMELINE_FORMATS as the library's outputs.writers.FORMATS, which loads
 # numpy: `vibtool --help` must start fast (a test holds them equal).
 #: The observers ``--observer`` chooses from.
 OBSERVERS = ("time", "passivity", "spectral")

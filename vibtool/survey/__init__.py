@@ -8,12 +8,11 @@ from typing import TYPE_CHECKING, Any
 from .configs import SignalConfigs
 
 if TYPE_CHECKING:
-    from .discover import find_logs
     from .fleet import survey
     from .rows import SurveyResult, SurveyRow
 
 #: Loaded when first asked for: ``analyze`` needs only the configs (issue 19, start-up).
-_LAZY = {"find_logs": "discover", "survey": "fleet", "SurveyResult": "rows", "SurveyRow": "rows"}
+_LAZY = {"survey": "fleet", "SurveyResult": "rows", "SurveyRow": "rows"}
 
 
 def __getattr__(name: str) -> Any:
@@ -22,4 +21,4 @@ def __getattr__(name: str) -> Any:
     return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
 
 
-__all__ = ["SignalConfigs", "SurveyResult", "SurveyRow", "find_logs", "survey"]
+__all__ = ["SignalConfigs", "SurveyResult", "SurveyRow", "survey"]

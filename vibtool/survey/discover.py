@@ -73,19 +73,8 @@ def _matched(pattern: str, markers: tuple[str, ...]) -> list[Path]:
 
 
 def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()) -> list[FoundLog]:
-    """Every log under ``paths``, each once (by its real path), in natural order.
-
-    Parameters
-    ----------
-    paths : iterable of str or Path
-        Log files, log folders, folders to search, and globs.
-    exclude : iterable of str or Path
-        Files and folders not to survey (the survey's own outputs).
-
-    Returns
-    -------
-    list of FoundLog
-    """
+    """Every log under ``paths`` (files, log folders, folders to search, globs) but those
+    ``exclude`` names, each once (by its real path), in natural order."""
     own = [r for r in readers() if not r.variant_of]
     suffixes = tuple(dict.fromkeys(s for r in own for s in r.suffixes))
     markers = tuple(r.folder_marker for r in own if r.folder_marker)
@@ -101,13 +90,11 @@ def find_logs(paths: Iterable[str | Path], *, exclude: Iterable[str | Path] = ()
 
     for given in map(str, paths):
         path = Path(given)
+        targets = [path]
         if not os.path.lexists(given) and any(c in given for c in "*?["):
-            matches = _matched(given, markers)
-            if not matches:
+            targets = _matched(given, markers)
+            if not targets:
                 found.append(FoundLog(given, f"no file or folder matches {quote(given)}"))
-            targets = matches
-        else:
-            targets = [path]
         for target in targets:
             if not _a_folder(target) or _is_log_folder(target, markers):
                 add(target)  # a file, a log folder, or a path the reader will say is missing

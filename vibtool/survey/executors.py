@@ -15,7 +15,6 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any
 
 from ..errors import InputError, quote
 from .run import LogRows, LogTask, died_rows, survey_log
@@ -115,12 +114,8 @@ def _stop(executor: Executor) -> None:
     if not isinstance(executor, ProcessPoolExecutor):
         executor.shutdown(wait=False)  # a Dask executor cancels its futures
         return
-    terminate = getattr(executor, "terminate_workers", None)  # Python 3.14
-    if terminate is not None:
-        terminate()
-        return
-    # before 3.14 shutdown() forgets busy workers: end them first, so that the
-    # interpreter's exit does not wait for their logs
+    # shutdown() forgets busy workers: end them first, so that the interpreter's exit
+    # does not wait for their logs
     for process in list((getattr(executor, "_processes", None) or {}).values()):
         process.terminate()
     executor.shutdown(wait=False, cancel_futures=True)
@@ -174,26 +169,21 @@ def run_local(tasks: Sequence[LogTask], jobs: int, done: Done) -> list[LogRows]:
     return [results[i] for i in range(len(tasks))]
 
 
-def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Done) -> list[LogRows]:
-    """Each task's rows, surveyed on the Dask cluster of ``scheduler`` (an address, or a
-    client of the caller's, left open); InputError if no scheduler answers."""
+def run_dask(tasks: Sequence[LogTask], scheduler: str, done: Done) -> list[LogRows]:
+    """Each task's rows, surveyed on the Dask cluster at ``scheduler``; InputError if none answers."""
     from distributed import Client
+    from distributed.scheduler import KilledWorker
 
-    client = scheduler
-    if not isinstance(scheduler, Client):
-        try:
-            client = Client(str(scheduler), timeout="10s", set_as_default=False)
-        except OSError as exc:  # no scheduler there: refused, unreachable, timed out
-            raise InputError(
-                f"cannot reach a Dask scheduler at {quote(str(scheduler))} ({exc}); start one "
-                f"with 'dask scheduler' and workers with 'dask worker ADDRESS', or check the "
-                f"address"
-            ) from None
     try:
+        client = Client(scheduler, timeout="10s", set_as_default=False)
+    except OSError as exc:  # no scheduler there: refused, unreachable, timed out
+        raise InputError(
+            f"cannot reach a Dask scheduler at {quote(scheduler)} ({exc}); start one with "
+            f"'dask scheduler' and workers with 'dask worker ADDRESS', or check the address"
+        ) from None
+    with client:
         results: dict[int, LogRows] = {}
         executor = client.get_executor(retries=1, pure=False)
-        from distributed.scheduler import KilledWorker
-
         # all at once, in order: a dying Dask worker charges a death to every task it holds,
         # so largest first would charge the killer's deaths to the logs beside it
         numbers = range(len(tasks))
@@ -205,6 +195,3 @@ def run_dask(tasks: Sequence[LogTask], scheduler: Any, done: Done) -> list[LogRo
             results[number] = LogRows(tuple(died_rows(tasks[number], death.allowed_failures + 1)))
             done()
         return [results[i] for i in range(len(tasks))]
-    finally:
-        if client is not scheduler:
-            client.close()

@@ -8,7 +8,6 @@ import os
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
 
 from ..errors import ConfigError, InputError, VibtoolWarning, arg, quote
 from ..observer.config import ObserverConfig
@@ -60,7 +59,7 @@ def survey(
     request: SignalRequest | None = None,
     *,
     jobs: int | None = None,
-    scheduler: Any = None,
+    scheduler: str | None = None,
     timelines: str | Path | None = None,
     overwrite: bool = False,
     exclude: Iterable[str | Path] = (),
@@ -85,8 +84,8 @@ def survey(
         How to read the logs, as for ``analyze`` (its ``signal`` is not used).
     jobs : int, optional
         Local worker processes (default: the cores this process may use); 1: this process.
-    scheduler : str or distributed.Client, optional
-        Run on a Dask cluster instead (``tcp://HOST:8786``, or a client); every
+    scheduler : str, optional
+        Run on the Dask cluster at this address instead (``tcp://HOST:8786``); every
         worker must be able to read the paths (and write ``timelines``).
     timelines : str or Path, optional
         A new or empty folder (or ``overwrite``) for each row's timeline CSV.
@@ -128,25 +127,25 @@ def survey(
         raise InputError("no path to survey; give log files, folders or globs")
     if jobs is not None and jobs < 1:
         raise ConfigError(f"{arg('jobs')} must be 1 or more, got {jobs!r}")
-    request = request or SignalRequest()
+    request = dataclasses.replace(request or SignalRequest(), signal=None)
     patterns = tuple(dict.fromkeys([signals] if isinstance(signals, str) else signals))
     configs = SignalConfigs.of(config)
     folder = None if timelines is None else check_timelines(timelines, overwrite=overwrite)
     found = find_logs(paths, exclude=[*exclude, *([folder] if folder else [])])
-    like = LogTask(
-        log="",
-        path="",
-        signals=patterns,
-        request=dataclasses.replace(request, signal=None),
-        configs=configs,
-        timelines=None if folder is None else str(folder),
-        overwrite=overwrite,
-        before_read=before_read,
-        strict=strict,
-    )
     logs = [f.path for f in found if f.error is None]
     tasks = [
-        dataclasses.replace(like, log=log, path=os.path.abspath(log), timeline_part=part)
+        LogTask(
+            log,
+            os.path.abspath(log),  # any worker finds it
+            patterns,
+            request,
+            configs,
+            timelines=None if folder is None else str(folder),
+            timeline_part=part,
+            overwrite=overwrite,
+            before_read=before_read,
+            strict=strict,
+        )
         for log, part in zip(logs, unique_parts(logs, "log"))
     ]
     per_task = _run(tasks, jobs, scheduler, progress)
@@ -166,7 +165,7 @@ def survey(
 def _run(
     tasks: list[LogTask],
     jobs: int | None,
-    scheduler: Any,
+    scheduler: str | None,
     progress: Callable[[int, int], None] | None,
 ) -> list[LogRows]:
     finished = itertools.count(1)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
+from ..analysis.summaries import aligned, finite
 from ..errors import InputError, cut, spell
 from ..readers.patterns import natural_key
 
@@ -23,11 +24,6 @@ if TYPE_CHECKING:
     from ..analysis.reports import SignalRun
 
 __all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "format_table", "write_rows"]
-
-
-def _figure(value: float) -> float | None:
-    value = float(value)
-    return value if math.isfinite(value) else None
 
 
 @dataclass(frozen=True)
@@ -67,24 +63,20 @@ class SurveyRow:
             log=log,
             signal=signal,
             start_utc=s.start_utc,
-            duration_s=_figure(s.duration_s),
+            duration_s=finite(s.duration_s),
             samples=int(s.samples),
-            rate_hz=_figure(s.rate_hz),
-            peak_index=_figure(s.peak_index),
-            peak_time_s=_figure(s.peak_index_time_s),
-            eta_min=_figure(s.min_eta),
-            eta_below_1_s=_figure(s.time_below_one_s),
+            rate_hz=finite(s.rate_hz),
+            peak_index=finite(s.peak_index),
+            peak_time_s=finite(s.peak_index_time_s),
+            eta_min=finite(s.min_eta),
+            eta_below_1_s=finite(s.time_below_one_s),
             spans=len(s.eta_spans),
-            worst_recovery_s=_figure(s.worst_recovery_s),
+            worst_recovery_s=finite(s.worst_recovery_s),
             unit=run.signal.unit,
             warnings=(*dict.fromkeys((*run.signal.warnings, *run.warnings)), *s.caveats),
             notes=tuple(run.signal.notes),
             config=config,
         )
-
-    def exceeds(self, limit: float | None) -> bool:
-        """Whether the index went above ``limit`` (None: never)."""
-        return limit is not None and self.peak_index is not None and self.peak_index > limit
 
     def spelled(self, flag: Callable[[str], str] | None) -> SurveyRow:
         """The row with its messages' parameter references spelled, each on one line."""
@@ -134,8 +126,12 @@ class SurveyResult:
         return tuple(r for r in self.rows if r.unmatched is not None)
 
     def exceeding(self, limit: float | None) -> tuple[SurveyRow, ...]:
-        """The rows whose index went above ``limit``, worst first."""
-        return tuple(sorted((r for r in self.rows if r.exceeds(limit)), key=SurveyRow.severity_key))
+        """The rows whose index went above ``limit`` (None: none), worst first."""
+        if limit is None:
+            return ()
+        return tuple(
+            r for r in self.worst_first() if r.peak_index is not None and r.peak_index > limit
+        )
 
     def worst_first(self) -> tuple[SurveyRow, ...]:
         """The rows sorted worst first (:meth:`SurveyRow.severity_key`), for a person."""
@@ -240,18 +236,16 @@ def _remark(row: SurveyRow, width: int = 100) -> str:
     return cut(text, width)
 
 
-def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width: int = 32) -> str:
-    """The main figures of ``rows`` (usually :meth:`SurveyResult.worst_first`) aligned for a
-    terminal: a header line and one line per row; a log or signal longer than
-    ``log_width`` or ``signal_width`` keeps its end, after ``…``."""
+def format_table(rows: Sequence[SurveyRow]) -> str:
+    """The main figures of ``rows`` aligned for a terminal (a long log or signal keeps its end)."""
     head = ["log", "signal", "peak", "at (s)", "eta_min", "eta<1 (s)", "spans", "recov (s)"]
     head += ["length (s)", "rate (Hz)", ""]
     lines = [head]
     for r in rows:
         lines.append(
             [
-                cut(r.log, log_width, keep_end=True),
-                cut(r.signal, signal_width, keep_end=True),
+                cut(r.log, 40, keep_end=True),
+                cut(r.signal, 32, keep_end=True),
                 _num(r.peak_index, ".4g"),
                 _num(r.peak_time_s, ".3f"),
                 _num(r.eta_min, ".3g"),
@@ -263,9 +257,4 @@ def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width
                 _remark(r),
             ]
         )
-    widths = [max(len(line[i]) for line in lines) for i in range(len(head))]
-    text = []
-    for line in lines:
-        cells = [c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths))]
-        text.append("  ".join(cells[:-1]) + ("  " + line[-1] if line[-1] else ""))
-    return "\n".join(t.rstrip() for t in text) + "\n"
+    return "\n".join(aligned(lines, range(2, len(head)))) + "\n"

@@ -17,14 +17,13 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..analysis.offline import log_is_table, observe_signal
+from ..analysis.offline import observe_signal
 from ..errors import VibtoolError, VibtoolWarning, quote
 from ..outputs.files import atomic_output
 from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
 from ..readers import SignalOutcome, keep_open, read_signal_outcomes
 from ..readers.base import texts
-from ..readers.contents import LogInventory
 from ..readers.inventory import inventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
@@ -125,47 +124,38 @@ def died_rows(task: LogTask, times: int) -> list[SurveyRow]:
     return error_rows(task.log, task.signals, task.configs, message)
 
 
-def _order(task: LogTask, inv: LogInventory) -> list[str]:
-    """The rows' signals in the order ``analyze`` gives them, a pattern naming none in its place."""
-    order: list[str] = []
-    for p in task.signals:
-        names, unmatched = expand([p], inv, time=task.request.time)
-        order += unmatched or names
-    return list(dict.fromkeys(order))
-
-
-def _signals(task: LogTask) -> tuple[list[str | None], list[SurveyRow], list[str]]:
-    """The signals the task's patterns name in its log, rows for patterns naming none, the order."""
+def _signals(task: LogTask) -> list[str | None | SurveyRow]:
+    """In the order ``analyze`` gives them: the signals the task's patterns name in its log,
+    and the rows of the patterns that name none."""
     if not task.signals:
-        return [None], [], []
-    try:  # in a message log a bracket is an element's name (velocity[elbow_joint])
-        table = log_is_table(task.path, task.request, task.signals)
-    except VibtoolError:
-        table = True  # the log's own error comes with its rows
-    if not any(is_pattern(s, table=table) for s in task.signals):
-        return list(dict.fromkeys(task.signals)), [], list(task.signals)
+        return [None]
+    if not any(map(is_pattern, task.signals)):  # the listing says which are (brackets)
+        return list(dict.fromkeys(task.signals))
     try:
         inv = inventory(task.path, ros_distro=task.request.ros_distro, timing=False)
     except VibtoolError as exc:
         # the names can still be read (and fail on their own); the patterns cannot be expanded
-        names = [s for s in task.signals if not is_pattern(s, table=table)]
-        bad = [s for s in task.signals if is_pattern(s, table=table)]
-        rows = error_rows(task.log, bad, task.configs, exc.unspelled)
-        return list(dict.fromkeys(names)), rows, list(task.signals)
-    names, unmatched = expand(task.signals, inv, time=task.request.time)
+        return [
+            error_rows(task.log, [s], task.configs, exc.unspelled)[0] if is_pattern(s) else s
+            for s in dict.fromkeys(task.signals)
+        ]
+    each = [expand([p], inv, time=task.request.time) for p in task.signals]
+    some = any(found for found, _ in each)  # an error only where the log gives no row at all
     have = listed(candidates(inv, time=task.request.time))
-    rows = []
-    for p in unmatched:
-        why = (
-            f"no signal matches {quote(p)} in {quote(task.log)}; it has {have} "
-            f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})"
-        )
-        if task.strict or not names:  # an error only where the log gives no row at all
-            rows += error_rows(task.log, [p], task.configs, why)
-        else:
+    out: list[str | None | SurveyRow] = []
+    for found, unmatched in each:
+        out += found
+        for p in unmatched:
+            why = (
+                f"no signal matches {quote(p)} in {quote(task.log)}; it has {have} "
+                f"(see {quote('vibtool topics ' + shlex.quote(task.log), 200)})"
+            )
             config = config_json(task.configs.for_signal(p))
-            rows.append(SurveyRow(task.log, p, unmatched=why, config=config))
-    return list(names), rows, _order(task, inv)
+            if task.strict or not some:
+                out.append(SurveyRow(task.log, p, error=why, config=config))
+            else:
+                out.append(SurveyRow(task.log, p, unmatched=why, config=config))
+    return list(dict.fromkeys(out))
 
 
 def _row(task: LogTask, name: str | None, part: str | None, read: SignalOutcome) -> SurveyRow:
@@ -202,16 +192,16 @@ def _survey_log(task: LogTask) -> tuple[SurveyRow, ...]:
             task.before_read(task.path)
         except VibtoolError as exc:  # e.g. a log that could not be fetched: its rows say so
             return tuple(error_rows(task.log, task.signals, task.configs, exc.unspelled))
-    names, rows, order = _signals(task)
-    parts: list[str | None] = [None]
-    if names != [None]:
-        parts = list(unique_parts((n or "" for n in names), "signal"))
+    items = _signals(task)
+    names = [s for s in items if not isinstance(s, SurveyRow)]
+    parts = [None] if names == [None] else unique_parts((n or "" for n in names), "signal")
     requests = [dataclasses.replace(task.request, signal=n) for n in names]
     try:
         read = read_signal_outcomes(task.path, requests)
     except VibtoolError as exc:  # the whole log's error is every signal's
         read = [SignalOutcome(error=exc) for _ in requests]
     read.reverse()  # popped in order: each signal let go once observed
-    rows += [_row(task, name, part, read.pop()) for name, part in zip(names, parts)]
-    place = {signal: k for k, signal in enumerate(order)}
-    return tuple(sorted(rows, key=lambda r: place.get(r.signal, len(place))))
+    part = dict(zip(names, parts))
+    return tuple(
+        s if isinstance(s, SurveyRow) else _row(task, s, part[s], read.pop()) for s in items
+    )
