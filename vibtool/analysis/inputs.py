@@ -1,10 +1,6 @@
-"""What an analysis reads: the given ``T_s``, and several signals of one log on one time base.
-
-Columns of one table must share their times; a message log's other signals are
-interpolated onto the base signal's times inside their overlap (docs/baselines.md
-gives the rule and when it refuses: other clocks, no overlap, rates
-:data:`MAX_RATE_RATIO` apart, gaps).
-"""
+"""What an analysis reads: the given ``T_s``, and several signals of one log on one time base
+(a table's columns share their times; a message log's signals are interpolated onto the
+base's inside their overlap, docs/baselines.md says when that is refused)."""
 
 from __future__ import annotations
 
@@ -148,8 +144,6 @@ def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
             origin_ns=b.origin_ns,
             log_clock=b.log_clock,  # its times are the base's now
         )
-    if before or after:
-        out[base] = dataclasses.replace(out[base], time=t, value=b.value[keep])
     return out
 
 

@@ -10,7 +10,6 @@ import shlex
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
@@ -80,8 +79,7 @@ def observe_signal(
     source: str,
     measured: float | None = None,
 ) -> SignalRun:
-    """One signal's run, its observer's warnings kept as texts (not said); ``measured``: the
-    ``T_s`` a run on the same times found."""
+    """One signal's run, its observer's warnings kept (not said); ``measured``: a known ``T_s``."""
     from ..readers.base import texts
 
     given = given_period(request, signal.time_name)
@@ -152,12 +150,12 @@ def _file_metadata(source: str | Path, runs: Sequence[SignalRun]) -> dict[str, s
         "signal": ", ".join(s.name for s in signals),
         "unit": ", ".join(s.unit or "" for s in signals),
         "time": "absolute" if all(s.start_utc_ns is not None for s in signals) else "timeline",
-        "observer": json.dumps(asdict(runs[0].result.config), sort_keys=True),
+        "observer": json.dumps(dataclasses.asdict(runs[0].result.config), sort_keys=True),
     }
     if len(runs) > 1:
         meta["signals"] = json.dumps([s.name for s in signals])
         meta["observers"] = json.dumps(
-            {run.signal.name: asdict(run.result.config) for run in runs}, sort_keys=True
+            {run.signal.name: dataclasses.asdict(run.result.config) for run in runs}, sort_keys=True
         )
     return meta
 
@@ -172,9 +170,7 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     return tuple(dict.fromkeys(notes))
 
 
-def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification | None:
-    if not segments:
-        return None
+def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification:
     from ..tuning.verify import check_run
 
     return check_run(run.result, on_log(segments, run.signal.time, run.result.sample_period), log)
@@ -196,9 +192,7 @@ def judge_labels(
             lab.path, request, expand_signals(lab.path, request, signals), config
         )
         for run in runs:
-            checked = _verify(run, lab.segments, lab.name)
-            assert checked is not None  # a labels table has segments
-            judged.setdefault(run.signal.name, []).append(checked)
+            judged.setdefault(run.signal.name, []).append(_verify(run, lab.segments, lab.name))
     return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
@@ -247,7 +241,7 @@ def analyze_signals(
     segments += [parse_segment(text, "vibrating") for text in vibrating]
     names = expand_signals(source, request, signals)
     runs, read_warnings = observe_signals(source, request, names, config, unit)
-    verifications = [_verify(run, segments) for run in runs]
+    verifications = [_verify(run, segments) if segments else None for run in runs]
     fmt = plan.timeline_format
     meta = _file_metadata(source, runs)
     messages = [message_timeline(run.result, run.signal) for run in runs] if plan.messages else []
@@ -305,6 +299,5 @@ def analyze_signals(
         # a run nobody should act on says so, whatever the output
         for caveat in run.summary.caveats:
             warnings.warn(caveat, VibtoolWarning, stacklevel=2)
-        notes = _notes([run], plan)
-        reports.append(AnalysisReport(run.summary, notes, run.result, verification))
+        reports.append(AnalysisReport(run.summary, _notes([run], plan), run.result, verification))
     return SignalsReport(tuple(reports), _notes(runs, plan), document)

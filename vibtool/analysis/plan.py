@@ -176,8 +176,7 @@ def check_signals(signals: Sequence[str], *, observer: str = "time", stream: boo
     """Refuse several signals (or a pattern) with ``stream`` or a baseline ``observer``."""
     from ..readers.patterns import is_pattern
 
-    several = len(signals) > 1 or any(is_pattern(s, table=False) for s in signals)
-    if not several:
+    if len(signals) < 2 and not any(is_pattern(s, table=False) for s in signals):
         return
     what = "several signals" if len(signals) > 1 else f"a pattern ({quote(signals[0])})"
     if stream or observer != "time":

@@ -18,8 +18,7 @@ __all__ = ["AnalysisReport", "BaselineReport", "SignalRun", "SignalsReport"]
 
 @dataclass(frozen=True)
 class AnalysisReport:
-    """What a run of the time-domain observer reports: its key figures, how the data were
-    read, the whole timeline (offline runs only), and its judgement on labelled segments."""
+    """A time-domain run's key figures, reading notes, timeline (offline only) and judgement."""
 
     summary: Summary
     notes: tuple[str, ...] = ()
@@ -33,8 +32,7 @@ class AnalysisReport:
 
 @dataclass(frozen=True)
 class SignalsReport:
-    """A report per signal (each as a run on it alone reports), the notes of all, each
-    once, and the summary for scripts (:func:`~vibtool.analysis.summaries.summary_document`)."""
+    """A report per signal (as a run on it alone), the notes of all once, the summary for scripts."""
 
     reports: tuple[AnalysisReport, ...]
     notes: tuple[str, ...] = ()
@@ -43,8 +41,7 @@ class SignalsReport:
 
 @dataclass(frozen=True)
 class BaselineReport:
-    """What a baseline run (``--observer passivity|spectral``) reports: the summary for a
-    terminal, the notes, the whole result, and its largest index (None for passivity)."""
+    """A baseline run's terminal summary, notes, result and largest index (None: passivity)."""
 
     text: str
     notes: tuple[str, ...]
@@ -58,8 +55,7 @@ class BaselineReport:
 
 @dataclass(frozen=True)
 class SignalRun:
-    """One signal of an analysis: as read, the observer's run over it, its key figures
-    (caveats included), and what was said while observing it."""
+    """One signal of an analysis: as read, the observer's run, its figures, what observing said."""
 
     signal: Signal
     result: ObserverResult

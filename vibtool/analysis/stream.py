@@ -160,9 +160,9 @@ def analyze_stream(
         )
     with contextlib.ExitStack() as stack:
         reader = stack.enter_context(open_stream(source, request))
-        out = _StreamOut(stack, plan, stdout or sys.stdout.buffer, reader, live)
         # a stream that knows its unit or absolute start offers them as a Signal does
-        out.unit = getattr(reader, "unit", None) or unit
+        unit = getattr(reader, "unit", None) or unit
+        out = _StreamOut(stack, plan, stdout or sys.stdout.buffer, reader, live, config, unit)
         out.source = request.command(str(source))
         notes: list[str] = []
         chunks = observe_chunks(
@@ -176,7 +176,7 @@ def analyze_stream(
             for chunk in chunks:
                 above = np.flatnonzero(chunk.index > (np.inf if fail_above is None else fail_above))
                 stop = int(above[0]) if above.size else None
-                out.write(config, chunk if stop is None else _head(chunk, stop + 1), stop)
+                out.write(chunk if stop is None else _head(chunk, stop + 1), stop)
                 if stop is not None:
                     break
         except KeyboardInterrupt as exc:
@@ -190,8 +190,7 @@ def analyze_stream(
 class _StreamOut:
     """Where a stream's rows go as they come: timeline, extrema, live view, summary."""
 
-    unit: str | None = None
-    source: str = ""
+    source = ""
 
     def __init__(
         self,
@@ -200,25 +199,25 @@ class _StreamOut:
         stdout: BinaryIO,
         reader: Any,
         live: LiveView | None,
+        config: ObserverConfig,
+        unit: str | None,
     ) -> None:
         self.stack, self.plan, self.reader, self.live = stack, plan, reader, live
+        self.config, self.unit = config, unit
         self.temps = stack.enter_context(plan.writing())
-        self.out = (
-            stack.enter_context(open(self.temps["timeline"], "wb"))
-            if "timeline" in self.temps
-            else stdout
-        )
+        timeline = self.temps.get("timeline")
+        self.out = stdout if timeline is None else stack.enter_context(open(timeline, "wb"))
         # opened at the first rows: an input refused at its header leaves stdout empty
         self.writer: RowWriter | None = None
         self.ext: RowWriter | None = None
         self.builder: SummaryBuilder | None = None
         self.feed: LiveSignal | None = None
 
-    def write(self, config: ObserverConfig, chunk: StreamChunk, stop: int | None) -> None:
+    def write(self, chunk: StreamChunk, stop: int | None) -> None:
         name = self.reader.signal_name or "value"  # known once the header has been read
         # as the offline analysis does, so that both modes say the same
         self.builder = self.builder or SummaryBuilder(
-            name, chunk.sample_period, config, unit=self.unit, source=self.source
+            name, chunk.sample_period, self.config, unit=self.unit, source=self.source
         )
         self.builder.add(
             chunk.time, chunk.index_raw, chunk.index, chunk.eta, chunk.extrema_kind,
@@ -236,7 +235,7 @@ class _StreamOut:
         if stop is not None or not self.reader.pending():
             self.out.flush()
         if self.live is not None:
-            self.feed = self.feed or self.live.signal(name, v_min=config.v_min, unit=self.unit)
+            self.feed = self.feed or self.live.signal(name, v_min=self.config.v_min, unit=self.unit)
             self.feed.publish(chunk, start_ns=getattr(self.reader, "start_utc_ns", None))
 
     def close(self, source: str) -> None:

@@ -1,7 +1,5 @@
-"""An analysis's summary for scripts (``--summary``, ``--summary-output``), as JSON or a table.
-
-Its fields are listed in docs/outputs.md; JSON floats are ``repr``, nan and inf ``null``.
-"""
+"""An analysis's summary for scripts (``--summary``, ``--summary-output``), as JSON or a table:
+the fields of docs/outputs.md, JSON floats as ``repr``, nan and inf as ``null``."""
 
 from __future__ import annotations
 
@@ -112,11 +110,7 @@ def _summary_text(document: Mapping[str, Any]) -> str:
                 str(len(s["spans"])),
             ]
         )
-    lines = [
-        f"{document['source']}: {len(signals)} signal(s)",
-        "",
-        *aligned(table, set(range(1, 8))),
-    ]
+    lines = [f"{document['source']}: {len(signals)} signal(s)", "", *aligned(table, range(1, 8))]
     spans = [["signal", "start (s)", "end (s)", "least eta", "recovery (s)"]]
     for s in signals:
         for span in s["spans"]:

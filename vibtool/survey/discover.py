@@ -1,7 +1,5 @@
-"""Which logs a survey reads: every log under the paths it is given (docs/survey.md, "Which logs").
-
-A glob that matches nothing, or a folder without logs, is a :class:`FoundLog` with its ``error``.
-"""
+"""Which logs a survey reads: every log under the paths it is given (docs/survey.md, "Which
+logs"); a glob that matches nothing, or a folder without logs, is a :class:`FoundLog` error."""
 
 from __future__ import annotations
 

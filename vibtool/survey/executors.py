@@ -1,9 +1,6 @@
-"""Where a survey's logs are surveyed: this process, local worker processes, or a Dask cluster.
-
-Local workers and a Dask cluster are both a :class:`concurrent.futures.Executor`, run by
-one loop (:func:`_drive`); docs/survey.md ("In parallel") says how logs are handed out
-and what a worker's death means.
-"""
+"""Where a survey's logs are surveyed: this process, local worker processes, or a Dask cluster,
+both an :class:`~concurrent.futures.Executor` run by one loop (:func:`_drive`); docs/survey.md
+("In parallel") says how logs are handed out and what a worker's death means."""
 
 from __future__ import annotations
 
@@ -11,6 +8,7 @@ import ctypes
 import multiprocessing
 import os
 import signal
+import sys
 from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
@@ -32,17 +30,13 @@ _KEEP = ((-1, 2**31 - 1), (-3, 32 * 2**20))
 def _start_worker() -> None:
     """Ctrl-C is the survey's to handle; SIGTERM unwinds (a timeline being written is removed)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _end_worker)
+    signal.signal(signal.SIGTERM, lambda signum, _: sys.exit(128 + signum))
     try:
         mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):  # not glibc
         return
     for parameter, value in _KEEP:
         mallopt(parameter, value)
-
-
-def _end_worker(signum: int, frame: object) -> None:
-    raise SystemExit(128 + signum)
 
 
 def _in_worker(task: LogTask) -> LogRows:

@@ -33,21 +33,18 @@ def default_jobs() -> int:
 def check_timelines(folder: str | Path, *, overwrite: bool = False) -> Path:
     """The timelines folder, absolute, made if need be; InputError if it cannot be used."""
     path = Path(folder)
+    shown = f"timelines folder {quote(str(path))}"
     try:
         path.mkdir(exist_ok=True)
         used = not overwrite and any(path.iterdir())
     except FileExistsError:
-        raise InputError(
-            f"timelines folder {quote(str(path))} is a file; choose a folder"
-        ) from None
+        raise InputError(f"{shown} is a file; choose a folder") from None
     except OSError as exc:  # no parent folder, or a name the file system refuses
-        raise InputError(
-            f"timelines folder {quote(str(path))}: {exc.strerror or exc}; choose another name"
-        ) from None
+        raise InputError(f"{shown}: {exc.strerror or exc}; choose another name") from None
     if used:
         raise InputError(
-            f"timelines folder {quote(str(path))} is not empty; choose a new folder, or "
-            f"pass {arg('overwrite', True)} to replace its timelines of the same names"
+            f"{shown} is not empty; choose a new folder, or pass {arg('overwrite', True)} to "
+            "replace its timelines of the same names"
         )
     return path.absolute()
 
@@ -84,6 +81,7 @@ def survey(
         How to read the logs, as for ``analyze`` (its ``signal`` is not used).
     jobs : int, optional
         Local worker processes (default: the cores this process may use); 1: this process.
+        Above 1, a script needs the ``if __name__ == "__main__":`` guard of multiprocessing.
     scheduler : str, optional
         Run on the Dask cluster at this address instead (``tcp://HOST:8786``); every
         worker must be able to read the paths (and write ``timelines``).
@@ -115,12 +113,6 @@ def survey(
     InputError
         If no path is given, the timelines folder cannot be used, or no Dask
         scheduler answers at ``scheduler``.
-
-    Notes
-    -----
-    Local workers start by ``forkserver`` (``spawn`` where there is none): a script
-    that calls :func:`survey` with ``jobs`` above 1 needs the usual ``if __name__ ==
-    "__main__":`` guard of :mod:`multiprocessing`.
     """
     paths = [paths] if isinstance(paths, str | Path) else list(paths)
     if not paths:

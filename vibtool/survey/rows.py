@@ -1,8 +1,5 @@
-"""A survey's rows, one per (log, signal), and how they are written: CSV, JSON, Parquet, a table.
-
-The columns and the files' forms are in docs/survey.md ("The rows"). A figure that is
-not defined is None, never NaN, so rows compare equal when their figures do.
-"""
+"""A survey's rows, one per (log, signal), written as CSV, JSON, Parquet or a table (docs/survey.md,
+"The rows"); a figure not defined is None, never NaN, so rows compare equal when their figures do."""
 
 from __future__ import annotations
 
@@ -23,17 +20,16 @@ from ..readers.patterns import natural_key
 if TYPE_CHECKING:
     from ..analysis.reports import SignalRun
 
-__all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "format_table", "write_rows"]
+__all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "write_rows"]
 
 
 @dataclass(frozen=True)
 class SurveyRow:
     """What a survey found for one signal of one log: the columns of docs/survey.md.
 
-    ``signal`` is ``""`` when none was asked for and the log could not be read; an
-    ``error`` leaves every figure None; ``unmatched`` says why a row has no figures
-    and no error (its pattern names nothing in this log, another's names something);
-    ``config`` is the observer's parameters as compact JSON.
+    ``signal`` is ``""`` when none was asked for and the log could not be read; an ``error``
+    leaves every figure None; ``unmatched`` says why a row has neither figures nor error (its
+    pattern names nothing in this log, another's names something); ``config`` is compact JSON.
     """
 
     log: str
@@ -161,9 +157,7 @@ def _csv(rows: Sequence[SurveyRow]) -> bytes:
     def cell(name: str, value: Any) -> str:
         if value is None:
             return ""
-        if name in _LISTS:
-            return " | ".join(value)
-        return repr(value) if isinstance(value, float) else str(value)
+        return " | ".join(value) if name in _LISTS else str(value)  # a float's str is its repr
 
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
@@ -176,8 +170,7 @@ def _csv(rows: Sequence[SurveyRow]) -> bytes:
 def _json(rows: Sequence[SurveyRow]) -> bytes:
     objects = []
     for row in rows:
-        data: dict[str, Any] = {n: getattr(row, n) for n in COLUMNS}
-        data.update({name: list(data[name]) for name in _LISTS})
+        data: dict[str, Any] = {n: getattr(row, n) for n in COLUMNS}  # tuples as arrays
         data["config"] = json.loads(row.config) if row.config else None
         objects.append(data)
     # ASCII escapes keep a path that is not UTF-8 (a lone surrogate) valid JSON text
@@ -207,12 +200,8 @@ def write_rows(out: BinaryIO, fmt: str, rows: Sequence[SurveyRow]) -> None:
     """Write ``rows`` to ``out`` (left open, flushed) in ``fmt``, one of :data:`FORMATS`."""
     if fmt == "parquet":
         _parquet(out, rows)
-    elif fmt == "csv":
-        out.write(_csv(rows))
-    elif fmt == "json":
-        out.write(_json(rows))
-    elif fmt == "table":
-        out.write(format_table(rows).encode("utf-8", "surrogateescape"))
+    elif fmt in ("csv", "json", "table"):
+        out.write({"csv": _csv, "json": _json, "table": _table}[fmt](rows))
     else:
         raise InputError(f"unknown survey format {fmt!r}; valid: {', '.join(FORMATS)}")
     out.flush()
@@ -236,7 +225,7 @@ def _remark(row: SurveyRow, width: int = 100) -> str:
     return cut(text, width)
 
 
-def format_table(rows: Sequence[SurveyRow]) -> str:
+def _table(rows: Sequence[SurveyRow]) -> bytes:
     """The main figures of ``rows`` aligned for a terminal (a long log or signal keeps its end)."""
     head = ["log", "signal", "peak", "at (s)", "eta_min", "eta<1 (s)", "spans", "recov (s)"]
     head += ["length (s)", "rate (Hz)", ""]
@@ -257,4 +246,5 @@ def format_table(rows: Sequence[SurveyRow]) -> str:
                 _remark(r),
             ]
         )
-    return "\n".join(aligned(lines, range(2, len(head)))) + "\n"
+    text = "\n".join(aligned(lines, range(2, len(head)))) + "\n"
+    return text.encode("utf-8", "surrogateescape")  # a path that is not UTF-8

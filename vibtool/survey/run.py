@@ -1,9 +1,6 @@
-"""One log of a survey, in the process that runs it: read once, observed, summed up as rows.
-
-Each row is computed as ``vibtool analyze LOG --signal S`` computes its summary; a
-:class:`~vibtool.errors.VibtoolError` becomes the row's ``error``, warnings its
-``warnings``, messages unspelled (the survey spells them at the end).
-"""
+"""One log of a survey, in the process that runs it: read once, observed, a row per signal
+as ``vibtool analyze LOG --signal S`` sums it up; a VibtoolError is the row's ``error``, a
+warning in its ``warnings``, messages unspelled (the survey spells them at the end)."""
 
 from __future__ import annotations
 
