@@ -1,10 +1,6 @@
-"""What an analysis reads: the given ``T_s``, and several signals of one log on one time base.
-
-Columns of one table must share their times; a message log's other signals are
-interpolated onto the base signal's times inside their overlap (docs/baselines.md
-gives the rule and when it refuses: other clocks, no overlap, rates
-:data:`MAX_RATE_RATIO` apart, gaps).
-"""
+"""What an analysis reads: the given ``T_s``, and several signals of one log on one time base
+(a table's columns share their times; a message log's signals are interpolated onto the
+base's inside their overlap, docs/baselines.md says when that is refused)."""
 
 from __future__ import annotations
 
@@ -68,13 +64,10 @@ def _rate(step: float) -> str:
     return f"{number(1.0 / step, 4)} Hz"
 
 
-def _same_times(a: Signal, b: Signal) -> bool:
-    return a.time.shape == b.time.shape and bool(np.array_equal(a.time, b.time))
-
-
 def _same_instants(a: Signal, b: Signal) -> bool:
     """Equal times that stand for the same instants: from one origin, on one clock."""
-    return a.origin_ns == b.origin_ns and _clock(a) == _clock(b) and _same_times(a, b)
+    same = a.origin_ns == b.origin_ns and _clock(a) == _clock(b) and a.time.shape == b.time.shape
+    return same and bool(np.array_equal(a.time, b.time))
 
 
 def _refuse_other_rows(first: str, a: Signal, option: str, b: Signal) -> None:
@@ -151,8 +144,6 @@ def align_signals(signals: dict[str, Signal], base: str) -> dict[str, Signal]:
             origin_ns=b.origin_ns,
             log_clock=b.log_clock,  # its times are the base's now
         )
-    if before or after:
-        out[base] = dataclasses.replace(out[base], time=t, value=b.value[keep])
     return out
 
 

@@ -10,7 +10,6 @@ import shlex
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
@@ -39,20 +38,9 @@ __all__ = [
     "analyze_signals",
     "expand_signals",
     "judge_labels",
-    "log_is_table",
     "message_timeline",
     "observe_signals",
 ]
-
-
-def log_is_table(source: str | Path, request: SignalRequest, signals: Sequence[str]) -> bool:
-    """Whether brackets in ``signals`` are character classes (a table; stdin is not), asked of the file only if need be."""
-    if str(source) == "-" or not any("[" in s and not is_pattern(s, table=False) for s in signals):
-        return str(source) != "-"
-    from ..readers import open_source
-    from ..readers.base import TableReader
-
-    return isinstance(open_source(source, request)[1], TableReader)
 
 
 def expand_signals(
@@ -62,8 +50,8 @@ def expand_signals(
     order, each once; InputError for a pattern that names none or is given with stdin."""
     if not signals:
         return [request.signal]
-    table = log_is_table(source, request, signals)
-    patterns = [s for s in signals if is_pattern(s, table=table)]
+    # stdin is read as a message log (velocity[elbow_joint]); a file's listing says which it is
+    patterns = [s for s in signals if is_pattern(s, table=str(source) != "-")]
     if not patterns:
         return list(dict.fromkeys(signals))
     if str(source) == "-":
@@ -91,8 +79,7 @@ def observe_signal(
     source: str,
     measured: float | None = None,
 ) -> SignalRun:
-    """One signal's run, its observer's warnings kept as texts (not said); ``measured``: the
-    ``T_s`` a run on the same times found."""
+    """One signal's run, its observer's warnings kept (not said); ``measured``: a known ``T_s``."""
     from ..readers.base import texts
 
     given = given_period(request, signal.time_name)
@@ -156,21 +143,19 @@ def message_timeline(result: ObserverResult, signal: Signal) -> SignalTimeline:
     )
 
 
-def _file_metadata(
-    source: str | Path, runs: Sequence[SignalRun], config: ObserverConfig
-) -> dict[str, str]:
+def _file_metadata(source: str | Path, runs: Sequence[SignalRun]) -> dict[str, str]:
     signals = [run.signal for run in runs]
     meta = {
         "source": str(source),
         "signal": ", ".join(s.name for s in signals),
         "unit": ", ".join(s.unit or "" for s in signals),
         "time": "absolute" if all(s.start_utc_ns is not None for s in signals) else "timeline",
-        "observer": json.dumps(asdict(config), sort_keys=True),
+        "observer": json.dumps(dataclasses.asdict(runs[0].result.config), sort_keys=True),
     }
     if len(runs) > 1:
         meta["signals"] = json.dumps([s.name for s in signals])
         meta["observers"] = json.dumps(
-            {run.signal.name: asdict(run.result.config) for run in runs}, sort_keys=True
+            {run.signal.name: dataclasses.asdict(run.result.config) for run in runs}, sort_keys=True
         )
     return meta
 
@@ -179,21 +164,16 @@ def _notes(runs: Sequence[SignalRun], plan: OutputPlan) -> tuple[str, ...]:
     """The notes of reading every signal, each once, and of times the message files lack."""
     notes = [note for run in runs for note in run.signal.notes]
     if plan.messages and any(run.signal.start_utc_ns is None for run in runs):
-        outputs = {MCAP: "the MCAP file", BAG: "the bag"}
-        fmt = plan.timeline_format
-        named = [outputs[fmt]] if fmt in outputs else []
+        named = [{MCAP: "the MCAP file", BAG: "the bag"}.get(plan.timeline_format)]
         named += ["the merged copy"] if "merge" in plan else []
-        notes += [relative_time_note(what) for what in named]
+        notes += [relative_time_note(what) for what in named if what]
     return tuple(dict.fromkeys(notes))
 
 
-def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification | None:
-    if not segments:
-        return None
+def _verify(run: SignalRun, segments: Sequence[Segment], log: str = "") -> Verification:
     from ..tuning.verify import check_run
 
-    signal, result = run.signal, run.result
-    return check_run(result, on_log(segments, signal.time, result.sample_period), log)
+    return check_run(run.result, on_log(segments, run.signal.time, run.result.sample_period), log)
 
 
 def judge_labels(
@@ -212,9 +192,7 @@ def judge_labels(
             lab.path, request, expand_signals(lab.path, request, signals), config
         )
         for run in runs:
-            checked = _verify(run, lab.segments, lab.name)
-            assert checked is not None  # a labels table has segments
-            judged.setdefault(run.signal.name, []).append(checked)
+            judged.setdefault(run.signal.name, []).append(_verify(run, lab.segments, lab.name))
     return {name: Verification.of_logs(parts) for name, parts in judged.items()}
 
 
@@ -263,10 +241,9 @@ def analyze_signals(
     segments += [parse_segment(text, "vibrating") for text in vibrating]
     names = expand_signals(source, request, signals)
     runs, read_warnings = observe_signals(source, request, names, config, unit)
-    verifications = [_verify(run, segments) for run in runs]
+    verifications = [_verify(run, segments) if segments else None for run in runs]
     fmt = plan.timeline_format
-    first = runs[0]
-    meta = _file_metadata(source, runs, first.result.config)
+    meta = _file_metadata(source, runs)
     messages = [message_timeline(run.result, run.signal) for run in runs] if plan.messages else []
     document = summary_document(source, runs, read_warnings, flag)
     timelines = [(run.signal.name, run.result.columns()) for run in runs]
@@ -322,6 +299,5 @@ def analyze_signals(
         # a run nobody should act on says so, whatever the output
         for caveat in run.summary.caveats:
             warnings.warn(caveat, VibtoolWarning, stacklevel=2)
-        notes = _notes([run], plan)
-        reports.append(AnalysisReport(run.summary, notes, run.result, verification))
+        reports.append(AnalysisReport(run.summary, _notes([run], plan), run.result, verification))
     return SignalsReport(tuple(reports), _notes(runs, plan), document)

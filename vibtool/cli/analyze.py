@@ -39,7 +39,8 @@ if TYPE_CHECKING:
     from ..survey.configs import SignalConfigs
     from ..tuning.verify import Verification
 
-# analysis.plan.OBSERVERS and writers.FORMATS without numpy (--help is fast; a test: equal).
+# TIMELINE_FORMATS as the library's outputs.writers.FORMATS, which loads
+# numpy: `vibtool --help` must start fast (a test holds them equal).
 #: The observers ``--observer`` chooses from.
 OBSERVERS = ("time", "passivity", "spectral")
 #: What the timeline can be written as.

@@ -1,8 +1,5 @@
-"""A survey's rows, one per (log, signal), and how they are written: CSV, JSON, Parquet, a table.
-
-The columns and the files' forms are in docs/survey.md ("The rows"). A figure that is
-not defined is None, never NaN, so rows compare equal when their figures do.
-"""
+"""A survey's rows, one per (log, signal), written as CSV, JSON, Parquet or a table (docs/survey.md,
+"The rows"); a figure not defined is None, never NaN, so rows compare equal when their figures do."""
 
 from __future__ import annotations
 
@@ -16,28 +13,23 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
+from ..analysis.summaries import aligned, finite
 from ..errors import InputError, cut, spell
 from ..readers.patterns import natural_key
 
 if TYPE_CHECKING:
     from ..analysis.reports import SignalRun
 
-__all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "format_table", "write_rows"]
-
-
-def _figure(value: float) -> float | None:
-    value = float(value)
-    return value if math.isfinite(value) else None
+__all__ = ["COLUMNS", "FORMATS", "SurveyResult", "SurveyRow", "write_rows"]
 
 
 @dataclass(frozen=True)
 class SurveyRow:
     """What a survey found for one signal of one log: the columns of docs/survey.md.
 
-    ``signal`` is ``""`` when none was asked for and the log could not be read; an
-    ``error`` leaves every figure None; ``unmatched`` says why a row has no figures
-    and no error (its pattern names nothing in this log, another's names something);
-    ``config`` is the observer's parameters as compact JSON.
+    ``signal`` is ``""`` when none was asked for and the log could not be read; an ``error``
+    leaves every figure None; ``unmatched`` says why a row has neither figures nor error (its
+    pattern names nothing in this log, another's names something); ``config`` is compact JSON.
     """
 
     log: str
@@ -67,24 +59,20 @@ class SurveyRow:
             log=log,
             signal=signal,
             start_utc=s.start_utc,
-            duration_s=_figure(s.duration_s),
+            duration_s=finite(s.duration_s),
             samples=int(s.samples),
-            rate_hz=_figure(s.rate_hz),
-            peak_index=_figure(s.peak_index),
-            peak_time_s=_figure(s.peak_index_time_s),
-            eta_min=_figure(s.min_eta),
-            eta_below_1_s=_figure(s.time_below_one_s),
+            rate_hz=finite(s.rate_hz),
+            peak_index=finite(s.peak_index),
+            peak_time_s=finite(s.peak_index_time_s),
+            eta_min=finite(s.min_eta),
+            eta_below_1_s=finite(s.time_below_one_s),
             spans=len(s.eta_spans),
-            worst_recovery_s=_figure(s.worst_recovery_s),
+            worst_recovery_s=finite(s.worst_recovery_s),
             unit=run.signal.unit,
             warnings=(*dict.fromkeys((*run.signal.warnings, *run.warnings)), *s.caveats),
             notes=tuple(run.signal.notes),
             config=config,
         )
-
-    def exceeds(self, limit: float | None) -> bool:
-        """Whether the index went above ``limit`` (None: never)."""
-        return limit is not None and self.peak_index is not None and self.peak_index > limit
 
     def spelled(self, flag: Callable[[str], str] | None) -> SurveyRow:
         """The row with its messages' parameter references spelled, each on one line."""
@@ -134,8 +122,12 @@ class SurveyResult:
         return tuple(r for r in self.rows if r.unmatched is not None)
 
     def exceeding(self, limit: float | None) -> tuple[SurveyRow, ...]:
-        """The rows whose index went above ``limit``, worst first."""
-        return tuple(sorted((r for r in self.rows if r.exceeds(limit)), key=SurveyRow.severity_key))
+        """The rows whose index went above ``limit`` (None: none), worst first."""
+        if limit is None:
+            return ()
+        return tuple(
+            r for r in self.worst_first() if r.peak_index is not None and r.peak_index > limit
+        )
 
     def worst_first(self) -> tuple[SurveyRow, ...]:
         """The rows sorted worst first (:meth:`SurveyRow.severity_key`), for a person."""
@@ -165,9 +157,7 @@ def _csv(rows: Sequence[SurveyRow]) -> bytes:
     def cell(name: str, value: Any) -> str:
         if value is None:
             return ""
-        if name in _LISTS:
-            return " | ".join(value)
-        return repr(value) if isinstance(value, float) else str(value)
+        return " | ".join(value) if name in _LISTS else str(value)  # a float's str is its repr
 
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
@@ -180,8 +170,7 @@ def _csv(rows: Sequence[SurveyRow]) -> bytes:
 def _json(rows: Sequence[SurveyRow]) -> bytes:
     objects = []
     for row in rows:
-        data: dict[str, Any] = {n: getattr(row, n) for n in COLUMNS}
-        data.update({name: list(data[name]) for name in _LISTS})
+        data: dict[str, Any] = {n: getattr(row, n) for n in COLUMNS}  # tuples as arrays
         data["config"] = json.loads(row.config) if row.config else None
         objects.append(data)
     # ASCII escapes keep a path that is not UTF-8 (a lone surrogate) valid JSON text
@@ -211,12 +200,8 @@ def write_rows(out: BinaryIO, fmt: str, rows: Sequence[SurveyRow]) -> None:
     """Write ``rows`` to ``out`` (left open, flushed) in ``fmt``, one of :data:`FORMATS`."""
     if fmt == "parquet":
         _parquet(out, rows)
-    elif fmt == "csv":
-        out.write(_csv(rows))
-    elif fmt == "json":
-        out.write(_json(rows))
-    elif fmt == "table":
-        out.write(format_table(rows).encode("utf-8", "surrogateescape"))
+    elif fmt in ("csv", "json", "table"):
+        out.write({"csv": _csv, "json": _json, "table": _table}[fmt](rows))
     else:
         raise InputError(f"unknown survey format {fmt!r}; valid: {', '.join(FORMATS)}")
     out.flush()
@@ -240,18 +225,16 @@ def _remark(row: SurveyRow, width: int = 100) -> str:
     return cut(text, width)
 
 
-def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width: int = 32) -> str:
-    """The main figures of ``rows`` (usually :meth:`SurveyResult.worst_first`) aligned for a
-    terminal: a header line and one line per row; a log or signal longer than
-    ``log_width`` or ``signal_width`` keeps its end, after ``…``."""
+def _table(rows: Sequence[SurveyRow]) -> bytes:
+    """The main figures of ``rows`` aligned for a terminal (a long log or signal keeps its end)."""
     head = ["log", "signal", "peak", "at (s)", "eta_min", "eta<1 (s)", "spans", "recov (s)"]
     head += ["length (s)", "rate (Hz)", ""]
     lines = [head]
     for r in rows:
         lines.append(
             [
-                cut(r.log, log_width, keep_end=True),
-                cut(r.signal, signal_width, keep_end=True),
+                cut(r.log, 40, keep_end=True),
+                cut(r.signal, 32, keep_end=True),
                 _num(r.peak_index, ".4g"),
                 _num(r.peak_time_s, ".3f"),
                 _num(r.eta_min, ".3g"),
@@ -263,9 +246,5 @@ def format_table(rows: Sequence[SurveyRow], *, log_width: int = 40, signal_width
                 _remark(r),
             ]
         )
-    widths = [max(len(line[i]) for line in lines) for i in range(len(head))]
-    text = []
-    for line in lines:
-        cells = [c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(line, widths))]
-        text.append("  ".join(cells[:-1]) + ("  " + line[-1] if line[-1] else ""))
-    return "\n".join(t.rstrip() for t in text) + "\n"
+    text = "\n".join(aligned(lines, range(2, len(head)))) + "\n"
+    return text.encode("utf-8", "surrogateescape")  # a path that is not UTF-8
