@@ -75,9 +75,8 @@ _DIVISORS = {"ms": 1e3, "us": 1e6, "ns": 1e9}
 def parse_columns(
     text: str, dialect: Dialect, *, source: str, first_row: int = 1
 ) -> list[list[str]]:
-    """The cells of complete data lines, column by column (blank lines are no rows; short rows
-    padded with blank cells); raises :class:`InputError` if a row (counted from ``first_row``)
-    has more fields than the header, a quote not closed, or a cell past ``MAX_CELL_BYTES``."""
+    """The cells of complete data lines by column (short rows padded); InputError for a row
+    (from ``first_row``) past the header's fields, a quote not closed or too long a cell."""
     check_cells(text, dialect.delimiter, source=source, first_row=first_row)
     width, d = len(dialect.names), dialect.delimiter
     text = text if text.endswith("\n") else text + "\n"
@@ -224,9 +223,8 @@ def finite_columns(
 def _plain(
     cells: list[list[str]], dialect: Dialect, request: SignalRequest, *, source: str
 ) -> tuple[bool, np.ndarray | None, np.ndarray] | None:
-    """``(decided, times, values)`` of rows whose used cells are all finite numbers (None
-    otherwise, or for a column without a name, which the table may drop): ``decided`` False
-    while the table must decide the time unit. ``request`` is the one after the preamble."""
+    """``(decided, times, values)`` of rows whose used cells are finite numbers, else None;
+    ``decided`` False while the table must decide the unit (``request``: after the preamble)."""
     names = list(dialect.names)
     if any(_UNNAMED.match(n) for n in names):
         return None
@@ -350,9 +348,8 @@ class CsvReader(TableReader):
 
 
 class CsvStream(LineInput):
-    """Chunks of ``(t, y)`` from a CSV byte stream (``raw``: it must have a file descriptor)
-    as the whole file would give them; raises :class:`InputError` if the input is Parquet or
-    binary, empty or only comments, or lacks a column ``request`` names."""
+    """Chunks of ``(t, y)`` from a CSV byte stream with a file descriptor, as the whole file
+    would give them, and its errors (Parquet, binary, no header, a column not there)."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         super().__init__(raw, request, source=source)
@@ -407,8 +404,7 @@ class CsvStream(LineInput):
         return dialect
 
     def chunks(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Yield ``(t, y)`` float64 arrays, one per block of input (may be empty); raise as the
-        whole file's reading would for the same rows, when the stream reaches them."""
+        """Yield ``(t, y)`` float64 arrays a block of input each; raise as the file would."""
         pos = rows = 0
         trying = True  # False once the first rows cannot decide early
         while True:

@@ -82,8 +82,7 @@ class ParquetReader(TableReader):
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
-        """One signal of float columns without pandas (its import is most of a large read),
-        else the signals of the whole table."""
+        """One signal of float columns without pandas (most of a large read), else the table's."""
         if len(requests) == 1 and isinstance(source, Path):
             signal = _plain_signal(source, requests[0])
             if signal is not None:
@@ -160,9 +159,8 @@ def _is_text(type_: pa.DataType) -> bool:
 
 
 def _check_room(metadata: pa.parquet.FileMetaData, name: str) -> None:
-    """Refuse rows that would not fit in memory once decoded, before decoding them: Parquet
-    holds a long run of equal values in a few bytes, so a megabyte can declare billions of
-    rows, and reading them would end the process instead of saying why."""
+    """Refuse rows that would not fit in memory, before decoding them: a megabyte of Parquet
+    can declare billions of equal values, and reading them would end the process unexplained."""
     rows, columns = metadata.num_rows, metadata.num_columns
     need = rows * (columns * _ROW_BYTES_PER_COLUMN + _ROW_BYTES)
     free = free_memory()

@@ -55,8 +55,7 @@ _NO_LINES = "has no lines: pipe 'ros2 topic echo --csv TOPIC' in"
 
 
 def _columns(msgtype: str, typestore: Typestore, prefix: str = "") -> list[tuple[str, str]]:
-    """``(path, type)`` of each comma-separated field of a line of ``msgtype``, in order
-    (``type`` ``[]`` for a variable-length sequence, which has no fixed place)."""
+    """``(path, type)`` of each field of a line of ``msgtype`` (type ``[]``: variable length)."""
     out: list[tuple[str, str]] = []
     for leaf in leaf_fields(msgtype, typestore):
         path = prefix + leaf.path
@@ -236,8 +235,7 @@ def read_ros2_csv(data: bytes | str, request: SignalRequest, *, source: str) -> 
 
 
 class Ros2CsvStream(LineInput):
-    """``ros2 topic echo --csv`` from a byte stream, chunk by chunk (``--stream``), with the
-    samples, notes and errors of :func:`read_ros2_csv`."""
+    """``ros2 topic echo --csv`` chunk by chunk (``--stream``), read as :func:`read_ros2_csv`."""
 
     def __init__(self, raw: BinaryIO, request: SignalRequest, *, source: str = "<stdin>") -> None:
         super().__init__(raw, request, source=source)

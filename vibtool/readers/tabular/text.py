@@ -308,8 +308,7 @@ class Dialect:
 
 
 def read_dialect(header: str, after: Sequence[str] = (), *, source: str = "the log") -> Dialect:
-    """The dialect of a log whose header line is ``header`` (``after``: the lines after it);
-    refuses a header with a cell past :data:`MAX_CELL_BYTES` or past :data:`MAX_COLUMNS` fields."""
+    """The dialect of a header line (``after``: the lines after it); InputError past the limits."""
     header = header.lstrip("\ufeff").rstrip("\n")
     delimiter = _find_delimiter(header, after)
     check_cells(header, delimiter, source=source, first_row=0)
