@@ -360,19 +360,10 @@ class CsvStream(LineInput):
         )
         self._request = request
         self._builder = SampleBuilder(request, source=source, naming=LOG_NAMING)
-        self._signal, self._time = header_columns(
+        #: The signal and time columns (the signal None until the first chunk if it is picked).
+        self.signal_name, self.time_name = header_columns(
             list(self.dialect.names), request, source=source, naming=LOG_NAMING
         )
-
-    @property
-    def signal_name(self) -> str | None:
-        """The signal column (None until the first chunk if it had to be picked)."""
-        return self._builder.signal_name if self._builder.started else self._signal
-
-    @property
-    def time_name(self) -> str | None:
-        """The time column; None when times come from ``rate``."""
-        return self._builder.time_name if self._builder.started else self._time
 
     @property
     def notes(self) -> list[str]:
@@ -450,6 +441,7 @@ class CsvStream(LineInput):
             else:
                 s = b.add_frame(table(cells, self.dialect))
             self._fast = b.unit in ("s", "ms", "us", "ns") or b.time_name is None
+            self.signal_name, self.time_name = b.signal_name, b.time_name
             return s.t, s.y
         used = [n for n in (b.time_name, b.signal_name) if n is not None]
         found = finite_columns(cells, self.dialect, used) if self._fast else None
