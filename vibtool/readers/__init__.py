@@ -1,11 +1,9 @@
 """Log readers: the registry that picks a reader for a log, and reads, lists or streams it.
 
-A reader for a new format is one class (:class:`~vibtool.readers.base.BaseReader`) and one
-:func:`register` call. A log's content picks its reader (the CSV reader, which takes any
-text, last), then a file cut off inside a reader's magic, then the suffix or folder marker.
-CSV content is read as ``ros2 topic echo --csv`` output when the request names its message
-type (``--ros2-csv``).
-"""
+A new format is one :class:`~vibtool.readers.base.BaseReader` and one :func:`register` call.
+A log's content picks its reader (CSV, which takes any text, last), then a file cut off in a
+reader's magic, then the suffix or folder marker; ``--ros2-csv`` reads CSV content as
+``ros2 topic echo --csv`` output."""
 
 from __future__ import annotations
 
@@ -95,15 +93,14 @@ def _by_content(head: bytes, suffix: str = "") -> BaseReader | None:
 
 def _path_reader(path: Path, default: BaseReader | None = None) -> BaseReader:
     """The reader of the file or folder ``path``, checked to exist and hold bytes."""
+    marked = [r for r in _READERS if r.folder_marker]
     try:
-        folder = path.is_dir()
-        marked = [r for r in _READERS if r.folder_marker]
+        folder, missing = path.is_dir(), not path.exists()
         found = next((r for r in marked if folder and (path / r.folder_marker).is_file()), None)
-        if found is not None:
-            return found
-        missing = not path.exists()
     except OSError as exc:  # a name the file system refuses (too long, a loop of links)
         raise InputError(f"cannot open {quote(str(path))}: {exc.strerror or exc}") from exc
+    if found is not None:
+        return found
     if missing:
         raise InputError(f"file {str(path)!r} does not exist; check the path")
     if folder:
@@ -174,8 +171,7 @@ def read_signal(source: str | Path, request: SignalRequest) -> Signal:
         If the file is missing, a directory, empty, of unknown format, or the
         columns asked for do not exist.
     DataError
-        If the samples are unusable (see
-        :func:`vibtool.series.whole.signal_from_frame`).
+        If the samples are unusable (see :func:`vibtool.series.whole.signal_from_frame`).
     """
     return say(signals_of(read_signal_outcomes(source, [request])), 2)[0]
 
@@ -226,27 +222,21 @@ def read_signal_outcomes(
 def inventory(
     source: str | Path, *, ros_distro: str | None = None, timing: bool = True
 ) -> LogInventory:
-    """List what the log ``source`` holds (``"-"``: standard input).
+    """List what the log ``source`` holds (``"-"``: standard input); InputError if it is
+    missing, damaged or of unknown format.
 
     Parameters
     ----------
     source : str or Path
-        A bag (ROS 1 file, ROS 2 folder or ``.db3``), an MCAP, CSV or Parquet
-        file, or a log of any registered format.
+        A bag (ROS 1 file, ROS 2 folder or ``.db3``), an MCAP, CSV or Parquet file.
     ros_distro : str, optional
         For bags without type definitions: the distribution whose types to assume.
     timing : bool
-        False when only the names matter (signal patterns): a message log then
-        reads one message per topic instead of all, and its timing is left out.
+        False for names alone (patterns): a message log's first message per topic, no timing.
 
     Returns
     -------
     LogInventory
-
-    Raises
-    ------
-    InputError
-        If the log is missing, damaged or of unknown format.
     """
     with keep_open():
         handle, reader = open_source(source)
@@ -274,13 +264,10 @@ def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalSt
     SignalStream
         Its ``chunks()`` give the samples as they arrive; a file is closed with the context.
     """
-    if str(source) == "-":
-        reader = _variant(_CSV, request)
-        with reader.open_stream(sys.stdin.buffer, request, label=STDIN_NAME) as stream:
-            yield stream
-        return
-    reader = _variant(_path_reader(Path(source), _CSV), request)
-    with reader.open_stream(Path(source), request, label=str(source)) as stream:
+    stdin = str(source) == "-"
+    reader = _variant(_CSV if stdin else _path_reader(Path(source), _CSV), request)
+    raw: Path | BinaryIO = sys.stdin.buffer if stdin else Path(source)
+    with reader.open_stream(raw, request, label=STDIN_NAME if stdin else str(source)) as stream:
         yield stream
 
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 import dataclasses
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO, ClassVar, Protocol
+from typing import TYPE_CHECKING, BinaryIO, ClassVar, Protocol
 
 from ..errors import InputError, VibtoolError, VibtoolWarning, arg, quote
 from ..series.request import Signal, SignalRequest
@@ -21,8 +21,6 @@ if TYPE_CHECKING:
     import numpy as np
     import pandas as pd
 
-Said = Iterable[warnings.WarningMessage | str]
-
 
 @dataclass(frozen=True)
 class SignalOutcome:
@@ -31,7 +29,7 @@ class SignalOutcome:
 
     signal: Signal | None = None
     error: VibtoolError | None = None
-    warnings: tuple[warnings.WarningMessage | str, ...] = ()
+    warnings: tuple[warnings.WarningMessage, ...] = ()
 
     def result(self) -> Signal:
         """The signal with the warnings in its ``warnings``; or issue them and raise the error."""
@@ -41,26 +39,19 @@ class SignalOutcome:
                 warnings.warn(text, VibtoolWarning, stacklevel=2)
             raise self.error
         assert self.signal is not None
-        signal = self.signal
-        return dataclasses.replace(signal, warnings=tuple(dict.fromkeys((*signal.warnings, *said))))
+        said = tuple(dict.fromkeys((*self.signal.warnings, *said)))
+        return dataclasses.replace(self.signal, warnings=said)
 
 
-def texts(said: Said) -> tuple[str, ...]:
+def texts(said: Iterable[warnings.WarningMessage]) -> tuple[str, ...]:
     """The texts of recorded warnings, their references kept (spelled once, by the CLI)."""
-    return tuple(_text(w) for w in said)
-
-
-def _text(said: warnings.WarningMessage | str) -> str:
-    if isinstance(said, str):
-        return said
-    message = said.message
-    return str(message.args[0]) if isinstance(message, Warning) and message.args else str(message)
+    messages = [w.message for w in said]
+    return tuple(str(m.args[0]) if isinstance(m, Warning) and m.args else str(m) for m in messages)
 
 
 @contextmanager
 def recorded(said: list[warnings.WarningMessage]) -> Iterator[None]:
     """Record vibtool's warnings of the block into ``said``; the others are shown as usual."""
-    seen: list[warnings.WarningMessage] = []
     try:
         with warnings.catch_warnings(record=True) as seen:
             warnings.simplefilter("always", VibtoolWarning)
@@ -85,9 +76,11 @@ def shared(said: list[warnings.WarningMessage]) -> Iterator[None]:
         raise
 
 
-def attempt(read: Callable[[], Signal], before: Said = ()) -> SignalOutcome:
+def attempt(
+    read: Callable[[], Signal], before: Iterable[warnings.WarningMessage] = ()
+) -> SignalOutcome:
     """The outcome of ``read()``: its signal or its :class:`VibtoolError`, and its warnings."""
-    said: list[Any] = list(before)
+    said = list(before)
     try:
         with recorded(said):
             signal = read()
@@ -97,8 +90,7 @@ def attempt(read: Callable[[], Signal], before: Said = ()) -> SignalOutcome:
 
 
 def signals_of(outcomes: Sequence[SignalOutcome]) -> list[Signal]:
-    """The signals of ``outcomes`` (:meth:`SignalOutcome.result`), or the first error, raised
-    after the warnings of the outcomes up to it."""
+    """The signals of ``outcomes``, or the first error, raised after the warnings up to it."""
     failed = next((k for k, o in enumerate(outcomes) if o.error is not None), None)
     if failed is None:
         return [o.result() for o in outcomes]
@@ -157,9 +149,7 @@ def source_name(source: Path | BinaryIO | str) -> str:
 def read_bytes(source: Path | BinaryIO) -> bytes:
     """All bytes of ``source``."""
     try:
-        if isinstance(source, str | Path):
-            return Path(source).read_bytes()
-        return source.read()
+        return source.read_bytes() if isinstance(source, Path) else source.read()
     except OSError as exc:
         raise InputError(f"cannot read {source_name(source)}: {exc.strerror or exc}") from exc
 
@@ -173,21 +163,17 @@ def stream_from(
     label: str,
 ) -> Iterator[SignalStream]:
     """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path."""
-    if isinstance(source, Path):
-        with source.open("rb") as handle:
-            yield make(handle, request, source=label)
-    else:
-        yield make(source, request, source=label)
+    with source.open("rb") if isinstance(source, Path) else nullcontext(source) as raw:
+        yield make(raw, request, source=label)
 
 
 def read_as(reader: BaseReader, source: Path | BinaryIO) -> str:
     """Why ``source`` is read as ``reader``'s format, for errors about its content."""
-    kind = reader.kind or reader.name
+    kind, magic = reader.kind or reader.name, reader.magic
     if not isinstance(source, Path):
         return f"detected as {kind} by its content"
     if source.is_dir():
         return f"detected as {kind} folder: it holds {reader.folder_marker}"
-    magic = reader.magic
     try:  # an error's path: the log's open file may be gone
         with source.open("rb") as handle:
             head = handle.read(max(len(magic), 16))
@@ -212,8 +198,7 @@ class BaseReader:
     #: The format's name shown to users (``csv``), and how messages call a log of it.
     name: ClassVar[str] = ""
     kind: ClassVar[str] = ""
-    #: The bytes every file of this format starts with (``b""``: none); the registry
-    #: also recognises a file cut off inside them.
+    #: The bytes its files start with (``b""``: none); a file cut off inside them is one too.
     magic: ClassVar[bytes] = b""
     #: Lower-case suffixes with the dot, used when no reader's :meth:`sniff` says yes.
     suffixes: ClassVar[tuple[str, ...]] = ()

@@ -107,9 +107,7 @@ class FieldInfo:
     def to_dict(self) -> dict[str, Any]:
         """JSON-able: path, type, length, and ``names`` where the elements have names."""
         out: dict[str, Any] = {"path": self.path, "type": self.type, "length": self.length}
-        if self.names is not None:
-            out["names"] = list(self.names)
-        return out
+        return out if self.names is None else {**out, "names": list(self.names)}
 
 
 #: Characters a name cannot hold and still be read back in ``field[name]``.
@@ -124,14 +122,12 @@ def element_names(names: object, length: int | None) -> tuple[str, ...] | None:
         listed = list(names)  # type: ignore[call-overload]
     except TypeError:
         return None
-    if len(listed) != length or len(set(listed)) != length:
-        return None
     for name in listed:
         if not isinstance(name, str) or not name or name != name.strip() or name.isdigit():
             return None
         if _NOT_IN_NAMES & set(name):
             return None
-    return tuple(listed)
+    return tuple(listed) if len(listed) == length == len(set(listed)) else None
 
 
 @dataclass(frozen=True)
@@ -200,8 +196,7 @@ class LogInventory:
     notes : tuple of str
         How the log was read (fallbacks, guesses).
     warnings : tuple of str
-        What listing it warned of (a type definition that does not fit), for
-        the caller to say once.
+        What listing it warned of (a type definition that does not fit), to say once.
     """
 
     source: str
