@@ -585,3 +585,30 @@ def test_a_csv_run_imports_no_message_reader():
     # files and rosmsg (the ROS types ``--ros2-csv`` needs) are small; the readers are not
     loaded = set(ast.literal_eval(done.stdout))
     assert loaded <= {"vibtool.readers.messages.files", "vibtool.readers.messages.rosmsg"}, loaded
+
+
+@pytest.mark.filterwarnings("ignore:a library's own:RuntimeWarning")  # pytest.warns re-issues it
+def test_a_readers_own_warnings_are_data_and_others_pass_through(monkeypatch, tmp_path):
+    """vibtool's warnings go into ``Signal.warnings`` (and are said once); a library's are
+    shown as they would be without vibtool, and are not data."""
+
+    class Noisy(TableReader):
+        name = "noisy"
+        suffixes = (".noisy",)
+
+        def read_table(self, source):
+            import warnings
+
+            warnings.warn("a library's own", RuntimeWarning, stacklevel=1)
+            warnings.warn("the clock jumps", VibtoolWarning, stacklevel=1)
+            return pd.DataFrame({"t": [0.0, 1.0], "y": [1.0, 2.0]})
+
+    monkeypatch.setattr(readers, "_READERS", list(readers.readers()))
+    readers.register(Noisy())
+    path = tmp_path / "a.noisy"
+    path.write_bytes(b"\x00")
+    with pytest.warns(VibtoolWarning, match="the clock jumps") as seen:
+        signal = read_signal(path, SignalRequest(signal="y"))
+    assert signal.warnings == ("the clock jumps",)
+    assert [str(w.message) for w in seen if w.category is RuntimeWarning] == ["a library's own"]
+    assert [str(w.message) for w in seen].count("the clock jumps") == 1
