@@ -26,8 +26,14 @@ from bag_helpers import (
 from cli_helpers import STIFF_CSV, assert_clean_error, run
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.readers import read_signal, read_table
+from vibtool.readers import open_source, read_signal
 from vibtool.series.request import SignalRequest
+
+
+def read_table(source):
+    """A tabular log as its reader reads it (the library has no other way in for tables)."""
+    handle, reader = open_source(source)
+    return reader.read_table(handle)
 
 
 def direct(paths: list[Path], topic: str, getter, *, default=None, decode_with=None):
