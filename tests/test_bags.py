@@ -30,6 +30,12 @@ from vibtool.readers import open_source, read_signal
 from vibtool.series.request import SignalRequest
 
 
+def read_table(source):
+    """A tabular log as its reader reads it (the library has no other way in for tables)."""
+    handle, reader = open_source(source)
+    return reader.read_table(handle)
+
+
 def direct(paths: list[Path], topic: str, getter, *, default=None, decode_with=None):
     """Every message of ``topic`` decoded with rosbags, ``getter`` applied to each.
 
