@@ -39,7 +39,7 @@ from ..base import (
 from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
-from .files import keep_open, read_head
+from .files import keep_open
 from .rosmsg import (
     LISTING_CHARS,
     FieldPath,
@@ -93,8 +93,8 @@ _DAMAGE_HINTS = {
     "bag metadata": _METADATA,
     "metadata key is missing": _METADATA,
     "files are missing": _METADATA,  # its relative_file_paths
-    "not a database": "the file is not an SQLite database (damaged, or another format)",
-    "magic": "the file does not start like this format: it is damaged or another format",
+    "not a database": "the file is not an SQLite database (truncated, damaged, or another format)",
+    "magic": "the file does not start like this format: it is truncated, damaged or another format",
 }
 
 
@@ -463,7 +463,7 @@ class MessageReader(BaseReader):
         opening: list[warnings.WarningMessage] = []
         by_topic: dict[str, list[tuple[str, str]]] = {}
         with keep_open(), self._explained(source), shared(opening):
-            with self._log(source).open(request.ros_distro) as opened:
+            with self.log(source).open(request.ros_distro) as opened:
                 chosen = [_attempt(choose_topic, r.signal, opened.topics, name) for r in requests]
                 for choice, _ in chosen:
                     if not isinstance(choice, Exception):
@@ -497,20 +497,8 @@ class MessageReader(BaseReader):
             raise refuse_table(source_name(source), self.kind)
         said: list[warnings.WarningMessage] = []
         with keep_open(), self._explained(source), shared(said):
-            inv = self._log(source).inventory(self.name, ros_distro, timing=timing)
+            inv = self.log(source).inventory(self.name, ros_distro, timing=timing)
         return dataclasses.replace(inv, warnings=texts(said))
-
-    def _log(self, path: Path) -> Any:
-        # a file cut off inside the magic: the libraries would say only that the magic is wrong
-        if self.magic and not path.is_dir():
-            head = read_head(path, len(self.magic))
-            if head != self.magic and self.magic.startswith(head):
-                raise DamagedLogError(
-                    f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
-                    f"magic {quote(self.magic.decode('latin-1'))} and nothing else: the file "
-                    f"is truncated"
-                )
-        return self.log(path)
 
     def _explain(self, exc: Any, source: Path) -> VibtoolError:
         """``exc``, a damage saying how the log was read."""

@@ -17,7 +17,7 @@ from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from . import ROSBAG1, ROSBAG2
 from ._fastcdr import fast_fields
-from .files import HeldPath
+from .files import HeldPath, read_head
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
@@ -391,6 +391,8 @@ class Rosbag2Reader(MessageReader, declared=ROSBAG2):
                     f"{path} is a folder without metadata.yaml, so it is not a ROS 2 bag"
                 )
             return RosbagsLog(path)
+        if path.suffix.lower() != ".db3" and read_head(path, 16) != ROSBAG2.magic:
+            raise DamagedLogError(f"cannot read {path}: it is truncated inside the SQLite magic")
         if path.suffix.lower() != ".db3":
             raise InputError(
                 f"{path} is a ROS 2 bag's SQLite storage file, which rosbags reads only under a "
