@@ -196,21 +196,6 @@ def decoder(
     return decode
 
 
-def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
-    """Say so when the log has no type definitions and the distribution's were assumed."""
-    from rosbags.interfaces import MessageDefinitionFormat
-
-    if not reader.connections or any(
-        c.msgdef.format != MessageDefinitionFormat.NONE for c in reader.connections
-    ):
-        return ()
-    # A note, which compare and topics print as is (unspelled): so the flag, literally.
-    return (
-        f"the log holds no message definitions; assumed the ROS {ros_distro or DEFAULT_DISTRO} "
-        f"types (choose others with --ros-distro)",
-    )
-
-
 class RosbagsLog:
     """A message log read through rosbags; open, its topics and their fields on request."""
 
@@ -219,6 +204,8 @@ class RosbagsLog:
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
+        from rosbags.interfaces import MessageDefinitionFormat as DefinitionFormat
+
         with ExitStack() as stack:
             reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
             # the storage files of a ROS 2 bag folder as rosbags found them (none for a file)
@@ -240,6 +227,13 @@ class RosbagsLog:
                 self.notes = (
                     f"metadata.yaml's QoS disagrees with its storage's, so rosbags reads "
                     f"none of its messages; read {names} directly instead",
+                )
+            connections = reader.connections
+            if connections and all(c.msgdef.format == DefinitionFormat.NONE for c in connections):
+                # a note, which compare and topics print as is (unspelled): so the flag, literally
+                self.notes += (
+                    f"the log holds no message definitions; assumed the ROS "
+                    f"{ros_distro or DEFAULT_DISTRO} types (choose others with --ros-distro)",
                 )
             self.reader = reader
             infos = reader.topics
@@ -274,11 +268,12 @@ class RosbagsLog:
             messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
             progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
             got |= gather(messages, slow, stamps, source, progress)
-        notes = self.notes + types_note(reader, request.ros_distro)
         for k, samples in got.items():
             if k not in out:
                 ok = not isinstance(samples, Exception)
-                out[k] = TopicSamples(samples, msgtype, stamps, declared, notes) if ok else samples
+                out[k] = (
+                    TopicSamples(samples, msgtype, stamps, declared, self.notes) if ok else samples
+                )
         return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
@@ -309,7 +304,7 @@ class RosbagsLog:
                 fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
                 told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
                 topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
-            notes = [*self.notes, *types_note(reader, ros_distro)]
+            notes = list(self.notes)
         if timing:
             notes += [
                 f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
