@@ -345,26 +345,20 @@ def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
 def _fast(
     reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
 ) -> dict[int, Any]:
-    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (of ROS 2 storage)."""
+    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads of a ROS 2
+    bag's one storage file (a split bag is deserialised)."""
     storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
     files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
     plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
+    if len(files) != 1 or not plain:
+        return {}
     steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
-    parts = [fast_fields(file, topic, msgtype, steps, store) for file in files] if steps else []
-    out: dict[int, Any] = {}
-    for j, k in enumerate(plain):
-        got = [g for part in parts if (g := part[j]) is not None]
-        if not got or len(got) < len(parts):
-            continue
-        log_ns = np.concatenate([g.log_ns for g in got])
-        header_ns = np.concatenate(
-            [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
-        )
-        values = np.concatenate([g.values for g in got])
-        # split bags: files in the order listed, messages merged by log time as rosbags does
-        order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
-        out[k] = (log_ns[order], header_ns[order], values[order])
-    return out
+    got = zip(plain, fast_fields(files[0], topic, msgtype, steps, store))
+    return {
+        k: (g.log_ns, np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns, g.values)
+        for k, g in got
+        if g is not None
+    }
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
