@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import gc
 import itertools
-import logging
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -55,8 +54,6 @@ def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages:
     return _read_mcap(storage.bio, topic, msgtype)
 
 
-# --- rosbag2 sqlite3 -----------------------------------------------------------------------
-
 _FETCH_ROWS = 65536
 
 
@@ -103,8 +100,6 @@ def _in_time_order(stamps: list[np.ndarray], parts: list[bytes], length: int | N
         return RawMessages(log_ns[order], rows[order].tobytes(), length)
     return RawMessages(log_ns, data, length)
 
-
-# --- MCAP ----------------------------------------------------------------------------------
 
 _MESSAGE_OPCODE = 0x05  # mcap.opcode.Opcode.MESSAGE
 _MESSAGE_INDEX_OPCODE = 0x07  # mcap.opcode.Opcode.MESSAGE_INDEX
@@ -216,8 +211,6 @@ VERIFY_SAMPLE = 100
 #: Walking a type that reads more counts than this is not worth it: no fast path.
 MAX_COUNTS = 512
 
-_log = logging.getLogger(__name__)
-
 # the ROS primitives as CDR stores them (see rosbags.serde.primitives)
 _DTYPES = {"bool": "u1", "byte": "i1", "char": "u1", "float32": "<f4", "float64": "<f8"}
 _DTYPES |= {f"{u}int{8 * n}": f"<{u or 'i'}{n}" for u in ("", "u") for n in (1, 2, 4, 8)}
@@ -255,11 +248,7 @@ def fast_fields(
         # a damaged file: the caller deserialises message by message, whose errors say what
         if not (isinstance(exc, NoFastPath | InputError) or is_damage(exc)):
             raise
-        _log.debug("no fast path for %s in %s: %s", topic, storage, exc)
         return [None] * len(paths)
-
-
-# --- the layout walk -----------------------------------------------------------------------
 
 
 class _Walker:
@@ -330,9 +319,6 @@ class _Walker:
         self.pos += size
         if self.pos > len(self.body):
             raise NoFastPath("the layout runs past the end of the message")
-
-
-# --- extraction and verification -----------------------------------------------------------
 
 
 def _column(raw: RawMessages, n: int, offset: int, dtype: str) -> np.ndarray:
@@ -410,7 +396,6 @@ def _verify(
         )
         for target in list(kept):
             if not _same(field_value(message, target), columns[target][i]):
-                _log.debug("message %d disagrees with full deserialisation at %s", i, target)
                 kept.discard(target)
         if header_ns is not None:
             stamp = message.header.stamp

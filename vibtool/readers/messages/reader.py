@@ -417,12 +417,8 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
 
 
 class MessageReader(BaseReader):
-    """A message-log format: subclasses name their :class:`Declared` and say what :meth:`log` is.
-
-    :meth:`log` gives an object with ``open(ros_distro)`` (a context giving the open log:
-    ``topics`` and ``collect_many(fields of one topic, request)``) and
-    ``inventory(fmt, ros_distro, timing=)``.
-    """
+    """A message-log format: its :class:`Declared`, and its :meth:`log`: ``open(ros_distro)``
+    (a context giving ``topics`` and ``collect_many(fields of a topic, request)``), ``inventory``."""
 
     declared: ClassVar[Declared]
 

@@ -51,8 +51,7 @@ if TYPE_CHECKING:
 def open_rosbags(
     path: Path | Sequence[Path], source: str, ros_distro: str | None
 ) -> Iterator[AnyReader]:
-    """Open ``path`` (a bag, or one bag's storage files) with rosbags' ``AnyReader``; errors
-    name the file and say what is wrong."""
+    """``path`` (a bag, or a bag's storage files) open in rosbags' ``AnyReader``, checked."""
     from rosbags.highlevel import AnyReader, AnyReaderError
 
     paths = [HeldPath(p) for p in ([path] if isinstance(path, Path) else path)]
