@@ -7,7 +7,6 @@ import difflib
 import struct
 import traceback
 import warnings
-from array import array
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -273,9 +272,7 @@ def gather(
     progress: Progress,
 ) -> dict[int, Arrays | Exception]:
     """The field at each of ``paths`` in decoded ``(log_ns, message)`` pairs (or why not)."""
-    columns: dict[int, tuple[array, array, array]] = {
-        k: (array("q"), array("q"), array("d")) for k in paths
-    }
+    rows: dict[int, list[tuple[int, int, float]]] = {k: [] for k in paths}
     out: dict[int, Arrays | Exception] = {}
     try:
         with progress:
@@ -293,20 +290,16 @@ def gather(
                             f"{source}: message {done} has no usable {shown}: {why}"
                         )
                         continue
-                    for column, item in zip(columns[k], (log_ns, stamp, value)):
-                        column.append(item)
+                    rows[k].append((log_ns, stamp, value))
                 if len(out) == len(paths):
                     break
                 progress.update()
     except (InputError, DataError) as exc:  # a damaged message: every field still read
         out.update({k: exc for k in paths if k not in out})
-    for k, (times, stamped, values) in columns.items():
-        if k not in out:
-            out[k] = (
-                np.frombuffer(times, dtype=np.int64),
-                np.frombuffer(stamped, dtype=np.int64),
-                np.frombuffer(values, dtype=np.float64),
-            )
+    for k in paths.keys() - out.keys():
+        got = np.array(rows[k], dtype=[("log", "i8"), ("header", "i8"), ("value", "f8")])
+        columns = (np.ascontiguousarray(got[f]) for f in ("log", "header", "value"))
+        out[k] = tuple(columns)  # type: ignore[assignment]
     return out
 
 
