@@ -369,19 +369,15 @@ class Rosbag1Reader(MessageReader, declared=ROSBAG1):
 
 
 class Rosbag2Reader(MessageReader, declared=ROSBAG2):
-    """ROS 2 bags: folders holding a ``metadata.yaml``, and ``.db3`` files."""
+    """ROS 2 bags: folders holding a ``metadata.yaml`` (the registry finds it), and ``.db3`` files."""
 
     def log(self, path: Path) -> RosbagsLog:
         """The bag, read through rosbags."""
-        if path.is_dir():
-            if not (path / ROSBAG2.folder_marker).is_file():
-                raise InputError(
-                    f"{path} is a folder without metadata.yaml, so it is not a ROS 2 bag"
+        if not path.is_dir() and path.suffix.lower() != ".db3":
+            if read_head(path, 16) != ROSBAG2.magic:
+                raise DamagedLogError(
+                    f"cannot read {path}: it is truncated inside the SQLite magic"
                 )
-            return RosbagsLog(path)
-        if path.suffix.lower() != ".db3" and read_head(path, 16) != ROSBAG2.magic:
-            raise DamagedLogError(f"cannot read {path}: it is truncated inside the SQLite magic")
-        if path.suffix.lower() != ".db3":
             raise InputError(
                 f"{path} is a ROS 2 bag's SQLite storage file, which rosbags reads only under a "
                 f"name ending .db3: copy or link it as {path.with_suffix('.db3').name}"
