@@ -666,18 +666,20 @@ def test_a_topic_name_no_ros_log_has_is_refused_in_a_line(hostile, tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("definition", "cycle"),
+    ("definition", "analyzed"),
     [
-        ("float64 x\nfoo/Rec[] inner\n", "'foo/msg/Rec.inner'"),
+        ("float64 x\nfoo/Rec[] inner\n", "cannot decode message 1 of type foo/msg/Rec"),
         (
             "float64 x\nfoo/Other y\n" + "=" * 80 + "\nMSG: foo/Other\nfoo/Rec[3] back\n",
-            "'foo/msg/Rec.y > foo/msg/Other.back'",
+            "cannot decode message 1 of type foo/msg/Rec",
         ),
+        ("float64 x\nfoo/Rec inner\n", "message type foo/msg/Rec holds itself"),
     ],
 )
-def test_a_message_type_that_holds_itself_is_refused(hostile, tmp_path, definition, cycle):
+def test_a_message_type_that_holds_itself_is_refused(hostile, tmp_path, definition, analyzed):
     """Found by fuzzing (``string`` made ``Header`` in a schema): rosbags recursed without
-    end building the type's deserializer, a RecursionError traceback."""
+    end building the type's deserializer, a RecursionError traceback. Now a listing shows
+    what the type says and reading it is one Error line."""
     from mcap.writer import Writer
 
     path = tmp_path / "rec.mcap"
@@ -692,20 +694,24 @@ def test_a_message_type_that_holds_itself_is_refused(hostile, tmp_path, definiti
             data = b"\x00\x01\x00\x00" + struct.pack("<dI", k * 0.1, 0)
             writer.add_message(channel_id=channel, log_time=k, publish_time=k, data=data)
         writer.finish()
-    for command in ("topics", "analyze"):
-        (tmp_path / command).mkdir()
-        line = _refused(hostile, tmp_path / command, command, path, "/rec.x")
-        assert f"its message type foo/msg/Rec holds itself ({cycle})" in line, line
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    (tmp_path / "analyze").mkdir()
+    line = _refused(hostile, tmp_path / "analyze", "analyze", path, "/rec.x")
+    assert analyzed in line, line
 
 
-def test_a_real_schema_made_to_hold_itself_is_refused(hostile, tmp_path):
+def test_a_real_schema_made_to_hold_itself_is_read_with_the_distribution_type(hostile, tmp_path):
     data = _real("evo/nav2_turtlebot.mcap").read_bytes()
     path = tmp_path / "header.mcap"
     path.write_bytes(data.replace(b"string frame_id", b"Header frame_id"))  # same length
-    for command in ("topics", "analyze"):
-        (tmp_path / command).mkdir()
-        line = _refused(hostile, tmp_path / command, command, path, "/odom.twist.twist.linear.x")
-        assert "std_msgs/msg/Header holds itself ('std_msgs/msg/Header.frame_id')" in line, line
+    fallback = "decoded them with the humble definition instead (--ros-distro)"
+    listed = hostile.run(["topics", path])
+    assert problems(listed) == [] and listed.returncode == 0, listed.stderr
+    assert fallback in listed.stderr.decode()
+    analyzed = hostile.run(["analyze", path, "--signal", "/odom.twist.twist.linear.x"])
+    assert problems(analyzed) == []
+    assert "the log is sampled at 27.78 Hz" in _error(analyzed)  # read: too slow to tune
 
 
 def test_parquet_columns_pandas_would_stumble_on(hostile, tmp_path):

@@ -133,13 +133,12 @@ class DecodedMcapLog:
                 out[k] = exc
         stamps = request.time_source != "log"
         stamps = stamps and (first is None or header_stamp_ns(first[1], 1, source) is not None)
-        if first is not None and paths:
-            progress = Progress(f"reading {topic}", declared)
-            out |= gather(itertools.chain([first], messages), paths, stamps, source, progress)
-        empty = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0)
+        chained = messages if first is None else itertools.chain([first], messages)
+        progress = Progress(f"reading {topic}", declared)
+        out |= gather(chained, paths, stamps, source, progress)  # none: no samples
         return [
             got
-            if isinstance(got := out.get(k, empty), Exception)
+            if isinstance(got := out[k], Exception)
             else TopicSamples(got, msgtype, stamps, declared)
             for k in range(len(fields))
         ]

@@ -70,42 +70,9 @@ def open_rosbags(
             reader.open()
     try:
         _check_connections(reader, source)
-        _check_types(reader, source)
         yield reader
     finally:
         reader.close()
-
-
-def _check_types(reader: AnyReader, source: str) -> None:
-    """Refuse a type that holds itself: no ROS message can, and rosbags would recurse
-    without end building its (de)serializer. Only definitions a log carries can."""
-    from rosbags.interfaces import Nodetype
-
-    fielddefs = reader.typestore.fielddefs
-    done: set[str] = set()
-
-    def visit(msgtype: str, trail: list[tuple[str, str]]) -> None:
-        # an unknown type: the readers say so when they meet it
-        fields: Any = () if msgtype in done else fielddefs.get(msgtype, ("", ()))[1]
-        for name, (kind, detail) in fields:
-            if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
-                kind, detail = detail[0]  # the element's kind and type
-            if kind != Nodetype.NAME:
-                continue
-            here = [*trail, (msgtype, name)]
-            outers = [outer for outer, _ in here]
-            if detail in outers:
-                path = " > ".join(f"{o}.{f}" for o, f in here[outers.index(detail) :])
-                raise DamagedLogError(
-                    f"cannot read {source}: its message type {detail} holds itself "
-                    f"({quote(path, 200)}), which no message can; its type definitions "
-                    f"are damaged"
-                )
-            visit(str(detail), here)
-        done.add(msgtype)
-
-    for connection in reader.connections:
-        visit(connection.msgtype, [])
 
 
 def _check_connections(reader: AnyReader, source: str) -> None:

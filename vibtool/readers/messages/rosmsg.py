@@ -116,6 +116,10 @@ def _fields(msgtype: str, typestore: Typestore) -> list[tuple[str, tuple[Any, An
 def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafField]:
     from rosbags.interfaces import Nodetype
 
+    if prefix.count(".") > _MAX_NESTING:  # a damaged definition: rosbags' own code recurses
+        raise InputError(
+            f"message type {msgtype} holds itself, which no message can: its definition is damaged"
+        )
     for name, (kind, detail) in _fields(msgtype, typestore):
         path = f"{prefix}{name}"
         if kind == Nodetype.BASE:
@@ -126,6 +130,10 @@ def _leaves(msgtype: str, typestore: Typestore, prefix: str) -> Iterator[LeafFie
             (elem_kind, elem), size = detail
             count = size if kind == Nodetype.ARRAY else -1
             yield LeafField(path, elem[0] if elem_kind == Nodetype.BASE else elem, count)
+
+
+#: Messages nest fewer levels than this; a type that holds itself, without end.
+_MAX_NESTING = 64
 
 
 def leaf_fields(msgtype: str, typestore: Typestore) -> list[LeafField]:
