@@ -7,7 +7,6 @@ import difflib
 import struct
 import traceback
 import warnings
-from array import array
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -39,7 +38,7 @@ from ..base import (
 from ..contents import FieldInfo, LogInventory, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
-from .files import keep_open, read_head
+from .files import keep_open
 from .rosmsg import (
     LISTING_CHARS,
     FieldPath,
@@ -93,8 +92,8 @@ _DAMAGE_HINTS = {
     "bag metadata": _METADATA,
     "metadata key is missing": _METADATA,
     "files are missing": _METADATA,  # its relative_file_paths
-    "not a database": "the file is not an SQLite database (damaged, or another format)",
-    "magic": "the file does not start like this format: it is damaged or another format",
+    "not a database": "the file is not an SQLite database (truncated, damaged, or another format)",
+    "magic": "the file does not start like this format: it is truncated, damaged or another format",
 }
 
 
@@ -273,9 +272,7 @@ def gather(
     progress: Progress,
 ) -> dict[int, Arrays | Exception]:
     """The field at each of ``paths`` in decoded ``(log_ns, message)`` pairs (or why not)."""
-    columns: dict[int, tuple[array, array, array]] = {
-        k: (array("q"), array("q"), array("d")) for k in paths
-    }
+    rows: dict[int, list[tuple[int, int, float]]] = {k: [] for k in paths}
     out: dict[int, Arrays | Exception] = {}
     try:
         with progress:
@@ -293,20 +290,16 @@ def gather(
                             f"{source}: message {done} has no usable {shown}: {why}"
                         )
                         continue
-                    for column, item in zip(columns[k], (log_ns, stamp, value)):
-                        column.append(item)
+                    rows[k].append((log_ns, stamp, value))
                 if len(out) == len(paths):
                     break
                 progress.update()
     except (InputError, DataError) as exc:  # a damaged message: every field still read
         out.update({k: exc for k in paths if k not in out})
-    for k, (times, stamped, values) in columns.items():
-        if k not in out:
-            out[k] = (
-                np.frombuffer(times, dtype=np.int64),
-                np.frombuffer(stamped, dtype=np.int64),
-                np.frombuffer(values, dtype=np.float64),
-            )
+    for k in paths.keys() - out.keys():
+        got = np.array(rows[k], dtype=[("log", "i8"), ("header", "i8"), ("value", "f8")])
+        columns = (np.ascontiguousarray(got[f]) for f in ("log", "header", "value"))
+        out[k] = tuple(columns)  # type: ignore[assignment]
     return out
 
 
@@ -417,12 +410,8 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
 
 
 class MessageReader(BaseReader):
-    """A message-log format: subclasses name their :class:`Declared` and say what :meth:`log` is.
-
-    :meth:`log` gives an object with ``open(ros_distro)`` (a context giving the open log:
-    ``topics`` and ``collect_many(fields of one topic, request)``) and
-    ``inventory(fmt, ros_distro, timing=)``.
-    """
+    """A message-log format: its :class:`Declared`, and its :meth:`log`: ``open(ros_distro)``
+    (a context giving ``topics`` and ``collect_many(fields of a topic, request)``), ``inventory``."""
 
     declared: ClassVar[Declared]
 
@@ -463,7 +452,7 @@ class MessageReader(BaseReader):
         opening: list[warnings.WarningMessage] = []
         by_topic: dict[str, list[tuple[str, str]]] = {}
         with keep_open(), self._explained(source), shared(opening):
-            with self._log(source).open(request.ros_distro) as opened:
+            with self.log(source).open(request.ros_distro) as opened:
                 chosen = [_attempt(choose_topic, r.signal, opened.topics, name) for r in requests]
                 for choice, _ in chosen:
                     if not isinstance(choice, Exception):
@@ -497,20 +486,8 @@ class MessageReader(BaseReader):
             raise refuse_table(source_name(source), self.kind)
         said: list[warnings.WarningMessage] = []
         with keep_open(), self._explained(source), shared(said):
-            inv = self._log(source).inventory(self.name, ros_distro, timing=timing)
+            inv = self.log(source).inventory(self.name, ros_distro, timing=timing)
         return dataclasses.replace(inv, warnings=texts(said))
-
-    def _log(self, path: Path) -> Any:
-        # a file cut off inside the magic: the libraries would say only that the magic is wrong
-        if self.magic and not path.is_dir():
-            head = read_head(path, len(self.magic))
-            if head != self.magic and self.magic.startswith(head):
-                raise DamagedLogError(
-                    f"cannot read {path}: it is {len(head)} bytes, the start of the {self.kind} "
-                    f"magic {quote(self.magic.decode('latin-1'))} and nothing else: the file "
-                    f"is truncated"
-                )
-        return self.log(path)
 
     def _explain(self, exc: Any, source: Path) -> VibtoolError:
         """``exc``, a damage saying how the log was read."""

@@ -17,7 +17,7 @@ from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from . import ROSBAG1, ROSBAG2
 from ._fastcdr import fast_fields
-from .files import HeldPath
+from .files import HeldPath, read_head
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
@@ -51,8 +51,7 @@ if TYPE_CHECKING:
 def open_rosbags(
     path: Path | Sequence[Path], source: str, ros_distro: str | None
 ) -> Iterator[AnyReader]:
-    """Open ``path`` (a bag, or one bag's storage files) with rosbags' ``AnyReader``; errors
-    name the file and say what is wrong."""
+    """``path`` (a bag, or a bag's storage files) open in rosbags' ``AnyReader``, checked."""
     from rosbags.highlevel import AnyReader, AnyReaderError
 
     paths = [HeldPath(p) for p in ([path] if isinstance(path, Path) else path)]
@@ -71,42 +70,9 @@ def open_rosbags(
             reader.open()
     try:
         _check_connections(reader, source)
-        _check_types(reader, source)
         yield reader
     finally:
         reader.close()
-
-
-def _check_types(reader: AnyReader, source: str) -> None:
-    """Refuse a type that holds itself: no ROS message can, and rosbags would recurse
-    without end building its (de)serializer. Only definitions a log carries can."""
-    from rosbags.interfaces import Nodetype
-
-    fielddefs = reader.typestore.fielddefs
-    done: set[str] = set()
-
-    def visit(msgtype: str, trail: list[tuple[str, str]]) -> None:
-        # an unknown type: the readers say so when they meet it
-        fields: Any = () if msgtype in done else fielddefs.get(msgtype, ("", ()))[1]
-        for name, (kind, detail) in fields:
-            if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
-                kind, detail = detail[0]  # the element's kind and type
-            if kind != Nodetype.NAME:
-                continue
-            here = [*trail, (msgtype, name)]
-            outers = [outer for outer, _ in here]
-            if detail in outers:
-                path = " > ".join(f"{o}.{f}" for o, f in here[outers.index(detail) :])
-                raise DamagedLogError(
-                    f"cannot read {source}: its message type {detail} holds itself "
-                    f"({quote(path, 200)}), which no message can; its type definitions "
-                    f"are damaged"
-                )
-            visit(str(detail), here)
-        done.add(msgtype)
-
-    for connection in reader.connections:
-        visit(connection.msgtype, [])
 
 
 def _check_connections(reader: AnyReader, source: str) -> None:
@@ -196,21 +162,6 @@ def decoder(
     return decode
 
 
-def types_note(reader: AnyReader, ros_distro: str | None) -> tuple[str, ...]:
-    """Say so when the log has no type definitions and the distribution's were assumed."""
-    from rosbags.interfaces import MessageDefinitionFormat
-
-    if not reader.connections or any(
-        c.msgdef.format != MessageDefinitionFormat.NONE for c in reader.connections
-    ):
-        return ()
-    # A note, which compare and topics print as is (unspelled): so the flag, literally.
-    return (
-        f"the log holds no message definitions; assumed the ROS {ros_distro or DEFAULT_DISTRO} "
-        f"types (choose others with --ros-distro)",
-    )
-
-
 class RosbagsLog:
     """A message log read through rosbags; open, its topics and their fields on request."""
 
@@ -219,6 +170,8 @@ class RosbagsLog:
 
     @contextmanager
     def open(self, ros_distro: str | None) -> Iterator[RosbagsLog]:
+        from rosbags.interfaces import MessageDefinitionFormat as DefinitionFormat
+
         with ExitStack() as stack:
             reader = stack.enter_context(open_rosbags(self.path, self.source, ros_distro))
             # the storage files of a ROS 2 bag folder as rosbags found them (none for a file)
@@ -240,6 +193,13 @@ class RosbagsLog:
                 self.notes = (
                     f"metadata.yaml's QoS disagrees with its storage's, so rosbags reads "
                     f"none of its messages; read {names} directly instead",
+                )
+            connections = reader.connections
+            if connections and all(c.msgdef.format == DefinitionFormat.NONE for c in connections):
+                # a note, which compare and topics print as is (unspelled): so the flag, literally
+                self.notes += (
+                    f"the log holds no message definitions; assumed the ROS "
+                    f"{ros_distro or DEFAULT_DISTRO} types (choose others with --ros-distro)",
                 )
             self.reader = reader
             infos = reader.topics
@@ -274,11 +234,12 @@ class RosbagsLog:
             messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
             progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
             got |= gather(messages, slow, stamps, source, progress)
-        notes = self.notes + types_note(reader, request.ros_distro)
         for k, samples in got.items():
             if k not in out:
                 ok = not isinstance(samples, Exception)
-                out[k] = TopicSamples(samples, msgtype, stamps, declared, notes) if ok else samples
+                out[k] = (
+                    TopicSamples(samples, msgtype, stamps, declared, self.notes) if ok else samples
+                )
         return [out[k] for k in range(len(fields))]
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
@@ -309,7 +270,7 @@ class RosbagsLog:
                 fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
                 told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
                 topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
-            notes = [*self.notes, *types_note(reader, ros_distro)]
+            notes = list(self.notes)
         if timing:
             notes += [
                 f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
@@ -350,26 +311,20 @@ def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
 def _fast(
     reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
 ) -> dict[int, Any]:
-    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (of ROS 2 storage)."""
+    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads of a ROS 2
+    bag's one storage file (a split bag is deserialised)."""
     storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
     files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
     plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
+    if len(files) != 1 or not plain:
+        return {}
     steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
-    parts = [fast_fields(file, topic, msgtype, steps, store) for file in files] if steps else []
-    out: dict[int, Any] = {}
-    for j, k in enumerate(plain):
-        got = [g for part in parts if (g := part[j]) is not None]
-        if not got or len(got) < len(parts):
-            continue
-        log_ns = np.concatenate([g.log_ns for g in got])
-        header_ns = np.concatenate(
-            [np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns for g in got]
-        )
-        values = np.concatenate([g.values for g in got])
-        # split bags: files in the order listed, messages merged by log time as rosbags does
-        order = np.argsort(log_ns, kind="stable") if len(got) > 1 else slice(None)
-        out[k] = (log_ns[order], header_ns[order], values[order])
-    return out
+    got = zip(plain, fast_fields(files[0], topic, msgtype, steps, store))
+    return {
+        k: (g.log_ns, np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns, g.values)
+        for k, g in got
+        if g is not None
+    }
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
@@ -381,17 +336,15 @@ class Rosbag1Reader(MessageReader, declared=ROSBAG1):
 
 
 class Rosbag2Reader(MessageReader, declared=ROSBAG2):
-    """ROS 2 bags: folders holding a ``metadata.yaml``, and ``.db3`` files."""
+    """ROS 2 bags: folders holding a ``metadata.yaml`` (the registry finds it), and ``.db3`` files."""
 
     def log(self, path: Path) -> RosbagsLog:
         """The bag, read through rosbags."""
-        if path.is_dir():
-            if not (path / ROSBAG2.folder_marker).is_file():
-                raise InputError(
-                    f"{path} is a folder without metadata.yaml, so it is not a ROS 2 bag"
+        if not path.is_dir() and path.suffix.lower() != ".db3":
+            if read_head(path, 16) != ROSBAG2.magic:
+                raise DamagedLogError(
+                    f"cannot read {path}: it is truncated inside the SQLite magic"
                 )
-            return RosbagsLog(path)
-        if path.suffix.lower() != ".db3":
             raise InputError(
                 f"{path} is a ROS 2 bag's SQLite storage file, which rosbags reads only under a "
                 f"name ending .db3: copy or link it as {path.with_suffix('.db3').name}"
