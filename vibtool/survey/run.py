@@ -21,7 +21,6 @@ from ..outputs.progress import silenced
 from ..outputs.writers import write_columns
 from ..readers import SignalOutcome, inventory, keep_open, read_signal_outcomes
 from ..readers.base import texts
-from ..readers.contents import LogInventory
 from ..readers.patterns import candidates, expand, is_pattern, listed
 from ..series.request import SignalRequest
 from .configs import SignalConfigs, config_json
