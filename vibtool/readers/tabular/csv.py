@@ -79,13 +79,11 @@ def parse_columns(
     (from ``first_row``) past the header's fields, a quote not closed or too long a cell."""
     check_cells(text, dialect.delimiter, source=source, first_row=first_row)
     width, d = len(dialect.names), dialect.delimiter
-    text = text if text.endswith("\n") else text + "\n"
-    if text.startswith(("\n", " ", "\t")) or any(m in text for m in ("\n\n", "\n ", "\n\t")):
-        text = _BLANK_LINES.sub("", text)  # (only then: a regex over every line costs)
+    text = data_lines(text)
     if d is not None and '"' not in text:
         # Every line with the header's fields: one split of the whole block, no list a row.
         flat = text.replace("\n", d).split(d)
-        if len(flat) == text.count("\n") * width + 1 and _each_line_has(text, d, width - 1):
+        if len(flat) == text.count("\n") * width + 1 and np.all(field_counts(text, d) == width):
             return [flat[j : len(flat) - 1 : width] for j in range(width)]
     rows = []
     for k, line in enumerate(text.split("\n")[:-1]):
@@ -105,12 +103,20 @@ def parse_columns(
     return [list(c) for c in zip(*rows, strict=True)] if rows else [[] for _ in range(width)]
 
 
-def _each_line_has(text: str, delimiter: str, count: int) -> bool:
-    """Whether every line of ``text`` (complete lines) holds ``count`` delimiters."""
+def data_lines(text: str) -> str:
+    """The non-blank lines of ``text``, each with its line end."""
+    text = text if text.endswith("\n") else text + "\n"
+    if text.startswith(("\n", " ", "\t")) or any(m in text for m in ("\n\n", "\n ", "\n\t")):
+        text = _BLANK_LINES.sub("", text)  # (only then: a regex over every line costs)
+    return text
+
+
+def field_counts(text: str, delimiter: str) -> np.ndarray:
+    """The number of ``delimiter``-separated fields of each line of ``text`` (complete lines)."""
     data = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
     ends = np.flatnonzero(data == 10)
     marks = np.flatnonzero(data == ord(delimiter))
-    return bool(np.all(np.diff(np.searchsorted(marks, ends), prepend=0) == count))
+    return np.diff(np.searchsorted(marks, ends), prepend=0) + 1
 
 
 def _not_delimited(source: str, why: str) -> InputError:

@@ -40,7 +40,8 @@ from ..messages.rosmsg import (
     resolve_path,
     typestore_for,
 )
-from .text import LineInput, decode, decode_log
+from .csv import data_lines, field_counts, parse_columns, typed
+from .text import Dialect, LineInput, decode, decode_log
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -48,9 +49,8 @@ if TYPE_CHECKING:
 
 #: The name of the time column: seconds since the first message's header stamp.
 TIME_NAME = "header.stamp"
-# builtin_interfaces/msg/Time: sec is an int32, nanosec a uint32.
-_SEC = re.compile(r"-?\d{1,10}")
-_NANOSEC = re.compile(r"\d{1,10}")
+_STAMP = re.compile(r"-?\d{1,10}")
+_BOOLS = {"True": "1", "False": "0"}
 _NO_LINES = "has no lines: pipe 'ros2 topic echo --csv TOPIC' in"
 
 
@@ -69,14 +69,18 @@ def _columns(msgtype: str, typestore: Typestore, prefix: str = "") -> list[tuple
     return out
 
 
-def _value(token: str, type_: str) -> float:
-    """A numeric field's token as float64; raises ValueError for another token."""
-    if type_ == "bool" and token in ("True", "False"):
-        return float(token == "True")
-    if type_ == "float32":
-        return float(np.float32(token))  # rclpy prints float32 as numpy does: the nearest
-    # float() of an integer's text rounds as float(int()) does, without int()'s limits.
-    return float(token)
+def _ints(cells: list[str]) -> np.ndarray:
+    """A column of integers as int64; 2**40 (no int32, no uint32) where a cell is not one."""
+    column = typed(cells, decimal_comma=False)
+    if isinstance(column, np.ndarray) and column.dtype == np.int64:
+        return column
+    # The pattern first: int() of a long run of digits is slow, and no stamp is long.
+    return np.array([int(c) if _STAMP.fullmatch(c) else 2**40 for c in cells], dtype=np.int64)
+
+
+def _first(mask: np.ndarray) -> int:
+    """The index of the first True of ``mask`` (its length if none)."""
+    return int(np.argmax(mask)) if mask.any() else mask.size
 
 
 class Ros2CsvParser:
@@ -114,17 +118,19 @@ class Ros2CsvParser:
             )
         self.time_name = None if request.rate is not None else TIME_NAME
         self.signal_name = self._signal(request, typestore)
-        self._names = [path for path, _ in columns]
-        self._at = self._names.index(self.signal_name)
+        names = [path for path, _ in columns]
+        self.dialect = Dialect(",", tuple(names), True)
+        self._at = names.index(self.signal_name)
         self._type = columns[self._at][1]
         stamp = ("header.stamp.sec", "header.stamp.nanosec") if self.time_name else ()
-        self._stamp = [self._names.index(name) for name in stamp]
+        self._stamp = [names.index(name) for name in stamp]
         #: What the sample checks get: the two columns of the rows, times in s.
         self.request = replace(
             request, signal=self.signal_name, time=self.time_name, time_unit="s", ros2_csv=None
         )
         self.rows = 0
         self._origin: int | None = None
+        self._check_type = f"check the type passed to {arg('ros2_csv')}"
 
     def _signal(self, request: SignalRequest, typestore: Typestore) -> str:
         if request.signal is not None:
@@ -161,61 +167,46 @@ class Ros2CsvParser:
         (a caller checks the rows before it first: an earlier bad sample is reported first)."""
         import pandas as pd
 
-        times: list[float] = []
-        values: list[float] = []
-        error = None
-        for line in text.split("\n"):
-            if not line.strip(" \t"):
-                continue
-            self.rows += 1
-            tokens = line.split(",")
-            try:
-                if len(tokens) != len(self._names):
-                    raise self._misfit(len(tokens))
-                t, y = self._time(tokens), _value(tokens[self._at], self._type)
-            except (InputError, DataError) as exc:
-                error = exc
-                break
-            except ValueError:
-                error = DataError(
-                    f"{self.source}: row {self.rows}: {self.signal_name} is "
-                    f"{quote(tokens[self._at], 40)}, not a {self._type}; check the type passed "
-                    f"to {arg('ros2_csv')}"
-                )
-                break
-            times.append(t)
-            values.append(y)
-        columns = {self.signal_name: np.array(values, dtype=np.float64)}
-        if self.time_name is not None:
-            columns = {self.time_name: np.array(times, dtype=np.float64), **columns}
-        return pd.DataFrame(columns), error
-
-    def _misfit(self, count: int) -> InputError:
-        one = count == 1
-        return InputError(
-            f"{self.source}: row {self.rows} has {count} comma-separated "
-            f"{'field' if one else 'fields'}, which {'does' if one else 'do'} not fit "
-            f"{self.msgtype} (its {len(self._names)} fields: {cut_list(self._names, 80)}); check the "
-            f"type passed to {arg('ros2_csv')}"
-        )
-
-    def _time(self, tokens: list[str]) -> float:
-        if self.time_name is None:
-            return float("nan")
-        sec_text, nanosec_text = (tokens[k] for k in self._stamp)
-        # The pattern first: int() of a long run of digits is slow, and no int32 is long.
-        fits = _SEC.fullmatch(sec_text) and _NANOSEC.fullmatch(nanosec_text)
-        sec, nanosec = (int(sec_text), int(nanosec_text)) if fits else (2**31, 0)
-        if not (-(2**31) <= sec < 2**31 and nanosec < 2**32):
-            raise DataError(
-                f"{self.source}: row {self.rows}: header.stamp is sec {quote(sec_text)}, nanosec "
-                f"{quote(nanosec_text)}, not a ROS 2 time (sec is an int32, nanosec a uint32); "
-                f"check the type passed to {arg('ros2_csv')}"
+        text, row, names = data_lines(text), self.rows + 1, self.dialect.names
+        counts = field_counts(text, ",")
+        self.rows += counts.size
+        n = _first(counts != len(names))
+        error: InputError | DataError | None = None
+        if n < counts.size:
+            one = counts[n] == 1
+            error = InputError(
+                f"{self.source}: row {row + n} has {counts[n]} comma-separated "
+                f"{'field' if one else 'fields'}, which {'does' if one else 'do'} not fit "
+                f"{self.msgtype} (its {len(names)} fields: {cut_list(list(names), 80)}); "
+                f"{self._check_type}"
             )
-        ns = sec * 10**9 + nanosec
-        if self._origin is None:
-            self._origin = ns
-        return (ns - self._origin) / 10**9  # exact integers, one rounding
+            text = "\n".join(text.split("\n", n)[:n]) + "\n"
+        cells = parse_columns(text, self.dialect, source=self.source, first_row=row)
+        y_cells = cells[self._at]
+        if self._type == "bool":
+            y_cells = [_BOOLS.get(c, c) for c in y_cells]
+        y = typed(y_cells, decimal_comma=False)
+        if not isinstance(y, np.ndarray):  # the sample checks say which cell is no number
+            y = pd.Series(y_cells, dtype=object)
+        elif self._type == "float32":
+            y = y.astype(np.float32)  # rclpy prints float32 as numpy does: the nearest
+        columns = {self.signal_name: y}
+        if self.time_name is not None:
+            sec, nanosec = (_ints(cells[k]) for k in self._stamp)
+            wrong = (sec < -(2**31)) | (sec >= 2**31) | (nanosec < 0) | (nanosec >= 2**32)
+            if (bad := _first(wrong)) < n:
+                n, (sec_text, nanosec_text) = bad, (cells[k][bad] for k in self._stamp)
+                error = DataError(
+                    f"{self.source}: row {row + n}: header.stamp is sec {quote(sec_text)}, "
+                    f"nanosec {quote(nanosec_text)}, not a ROS 2 time (sec is an int32, nanosec "
+                    f"a uint32); {self._check_type}"
+                )
+            ns = sec[:n] * 10**9 + nanosec[:n]
+            if self._origin is None and n:
+                self._origin = int(ns[0])
+            # exact integers, one rounding
+            columns = {self.time_name: (ns - (self._origin or 0)) / 1e9, **columns}
+        return pd.DataFrame({k: v[:n] for k, v in columns.items()}), error
 
 
 def read_ros2_csv(data: bytes | str, request: SignalRequest, *, source: str) -> Signal:
