@@ -35,7 +35,6 @@ from .text import (
     UNICODE_MARKS,
     Dialect,
     LineInput,
-    check_cells,
     decode,
     decode_log,
     head,
@@ -76,8 +75,7 @@ def parse_columns(
     text: str, dialect: Dialect, *, source: str, first_row: int = 1
 ) -> list[list[str]]:
     """The cells of complete data lines by column (short rows padded); InputError for a row
-    (from ``first_row``) past the header's fields, a quote not closed or too long a cell."""
-    check_cells(text, dialect.delimiter, source=source, first_row=first_row)
+    (from ``first_row``) past the header's fields or a quote not closed."""
     width, d = len(dialect.names), dialect.delimiter
     text = data_lines(text)
     if d is not None and '"' not in text:

@@ -26,12 +26,13 @@ from ..base import (
     source_name,
 )
 from .dialects import LOG_NAMING
-from .text import MAX_CELL_BYTES
 
 if TYPE_CHECKING:
     import pandas as pd
     import pyarrow as pa
 
+#: The longest text cell kept, in bytes: no number, time or name comes near it.
+MAX_CELL_BYTES = 1 << 16
 #: Parquet files start (and end) with these four bytes.
 MAGIC = b"PAR1"
 #: Bytes a row takes once read, per column (the Arrow table and the frame made of it,

@@ -11,15 +11,16 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
-from ...errors import InputError, arg, quote
+import numpy as np
+
+from ...errors import InputError, arg
 from ...series.columns import unique_names
 from ...series.request import SignalRequest
 from .dialects import split_preamble
 
-#: The longest line of a text log, in bytes (16 MiB).
-MAX_LINE_BYTES = 1 << 24
-#: The longest cell, in bytes (UTF-8): no number, time or name comes near it.
-MAX_CELL_BYTES = 1 << 16
+#: The longest line of a text log, in bytes (1 MiB): MAX_COLUMNS fields of a normal width
+#: fit in it, and no parser is slow on a cell of it.
+MAX_LINE_BYTES = 1 << 20
 #: The most columns: each costs a fixed time, so a line of a million fields would take an hour.
 MAX_COLUMNS = 10_000
 #: Non-blank lines after the header that an ambiguous delimiter is guessed from.
@@ -103,18 +104,17 @@ class TextBytes:
                 f"holds a NUL byte (binary files, UTF-16 text without a byte-order mark and "
                 f"files cut short by a crash hold them; a text log never does)"
             )
-        first, last = data.find(b"\n"), data.rfind(b"\n")
-        long = None
-        if self._tail + (len(data) if first < 0 else first) > MAX_LINE_BYTES:
-            long = self.lines + 1  # the line the bytes before continued
-        elif (found := _long_run(data, b"\n", MAX_LINE_BYTES)) is not None:
-            long = self.lines + data.count(b"\n", 0, found[1]) + 1
-        if long is not None:
-            raise InputError(
-                f"{self.source}: line {long} is longer than {MAX_LINE_BYTES} bytes; the lines "
-                f"of a text log are far shorter, so it is not one (or its lines do not end in "
-                f"\\n, \\r\\n or \\r)"
-            )
+        last = data.rfind(b"\n")
+        if self._tail + len(data) > MAX_LINE_BYTES:
+            ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10)
+            lengths = np.diff(ends, prepend=-1 - self._tail, append=len(data)) - 1
+            long = np.flatnonzero(lengths > MAX_LINE_BYTES)
+            if long.size:
+                raise InputError(
+                    f"{self.source}: line {self.lines + int(long[0]) + 1} is longer than "
+                    f"{MAX_LINE_BYTES} bytes; the lines of a text log are far shorter, so it is "
+                    f"not one (or its lines do not end in \\n, \\r\\n or \\r)"
+                )
         self._tail = self._tail + len(data) if last < 0 else len(data) - last - 1
         self.lines += data.count(b"\n")
 
@@ -159,43 +159,6 @@ class LineInput:
         if b"\n" in self._buf:
             return True
         return not self._eof and bool(select.select([self._fd], [], [], 0)[0])
-
-
-def _long_run(
-    data: bytes, separators: bytes, limit: int = MAX_CELL_BYTES
-) -> tuple[int, int] | None:
-    """``(length, start)`` of a run of ``data`` without ``separators`` longer than ``limit``."""
-    half = limit // 2 + 1
-    marks = [bytes([b]) for b in separators]
-    for at in range(0, len(data), half):
-        end = min(at + half, len(data))
-        if any(data.find(m, at, end) >= 0 for m in marks):
-            continue
-        start = max(data.rfind(m, 0, at) for m in marks) + 1
-        stop = min([i for i in (data.find(m, end) for m in marks) if i >= 0], default=len(data))
-        if stop - start > limit:
-            return stop - start, start
-    return None
-
-
-def check_cells(text: str, delimiter: str | None, *, source: str, first_row: int) -> None:
-    """Refuse a cell longer than :data:`MAX_CELL_BYTES` before any parser reads it."""
-    if len(text) <= MAX_CELL_BYTES:
-        return
-    data = text.encode("utf-8", "surrogatepass")
-    found = _long_run(data, b" \t\n" if delimiter is None else delimiter.encode() + b"\n")
-    if found is None:
-        return
-    size, start = found
-    before = data[:start].split(b"\n")
-    row = first_row + sum(1 for line in before[:-1] if line.strip(b" \t"))
-    where = "the header" if row < 1 else f"row {row}"
-    cell = data[start : start + size].decode("utf-8", "replace")
-    raise InputError(
-        f"{source}: {where} has a cell of {size} bytes, {quote(cell, 40)}, over the "
-        f"{MAX_CELL_BYTES} a log's cell may hold: no number, time or name is that long "
-        f"(check the file, its delimiter and its quotes)"
-    )
 
 
 def is_blank(line: str) -> bool:
@@ -311,7 +274,6 @@ def read_dialect(header: str, after: Sequence[str] = (), *, source: str = "the l
     """The dialect of a header line (``after``: the lines after it); InputError past the limits."""
     header = header.lstrip("\ufeff").rstrip("\n")
     delimiter = _find_delimiter(header, after)
-    check_cells(header, delimiter, source=source, first_row=0)
     try:
         fields = Dialect(delimiter, (), False).split(header)
     except csv.Error:  # a quote never closed: the plain fields
