@@ -570,7 +570,7 @@ def test_streams_are_chosen_by_the_registry(tmp_path, monkeypatch):
     assert values.tolist() == [1.0, 2.0, 3.0] and stream.time_name == "t"
     parquet = tmp_path / "log.parquet"
     pd.DataFrame({"t": [0.0, 0.5], "y": [1.0, 2.0]}).to_parquet(parquet)
-    with pytest.raises(InputError, match="is Parquet; stream=True reads CSV"):
+    with pytest.raises(InputError, match="is a Parquet, which stream=True cannot read"):
         with readers.open_stream(parquet, SignalRequest(signal="y")):
             pass
     piped = write(tmp_path, "t,y\n0,5\n1,6\n", "piped.csv")

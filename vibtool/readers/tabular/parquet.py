@@ -6,13 +6,12 @@ import io
 import json
 import warnings
 from collections.abc import Sequence
-from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
-from ...errors import InputError, VibtoolWarning, arg, quote
+from ...errors import InputError, VibtoolWarning, quote
 from ...observer.budget import free_memory, size_text
 from ...series.columns import header_columns, unique_names
 from ...series.request import Signal, SignalRequest
@@ -20,7 +19,6 @@ from ...series.whole import signal_from_plain
 from ..base import (
     DamagedLogError,
     SignalOutcome,
-    SignalStream,
     TableReader,
     read_as,
     source_name,
@@ -89,14 +87,6 @@ class ParquetReader(TableReader):
             if signal is not None:
                 return [SignalOutcome(signal=signal)]
         return super().read_signal_outcomes(source, requests)
-
-    def open_stream(
-        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Always raises: a stream reads CSV (a Parquet file's index is at its end)."""
-        raise InputError(
-            f"{label} is Parquet; {arg('stream', True)} reads CSV: run without {arg('stream', True)}"
-        )
 
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
