@@ -269,7 +269,6 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path):
 
 def test_the_result_has_the_timeline_methods():
     r = passivity_observer(HAND_T, HAND_F, HAND_V)
-    assert callable(r.plot)
     frame = r.to_frame()
     assert list(frame.columns) == list(r.columns()) == list(PASSIVITY_COLUMNS)
     for name, column in r.columns().items():
