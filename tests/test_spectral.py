@@ -215,6 +215,7 @@ def test_default_observer_is_unchanged():
 def test_the_result_has_the_timeline_methods():
     t = np.arange(600) / RATE
     r = spectral_observer(t, 0.02 * np.sin(2 * np.pi * 30 * t), SpectralConfig(window_samples=64))
+    assert r.to_text().endswith("\n")
     frame = r.to_frame()
     assert list(frame.columns) == list(r.columns()) == list(SPECTRAL_COLUMNS)
     for name, column in r.columns().items():
