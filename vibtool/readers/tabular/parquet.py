@@ -3,27 +3,14 @@
 from __future__ import annotations
 
 import io
-import json
 import warnings
-from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, BinaryIO
 
-import numpy as np
-
 from ...errors import InputError, VibtoolWarning, quote
 from ...observer.budget import free_memory, size_text
-from ...series.columns import header_columns, unique_names
-from ...series.request import Signal, SignalRequest
-from ...series.whole import signal_from_plain
-from ..base import (
-    DamagedLogError,
-    SignalOutcome,
-    TableReader,
-    read_as,
-    source_name,
-)
-from .dialects import LOG_NAMING
+from ...series.columns import unique_names
+from ..base import DamagedLogError, TableReader, read_as, source_name
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -78,66 +65,9 @@ class ParquetReader(TableReader):
             frame.columns = unique_names(frame.columns)
         return frame
 
-    def read_signal_outcomes(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[SignalOutcome]:
-        """One signal of float columns without pandas (most of a large read), else the table's."""
-        if len(requests) == 1 and isinstance(source, Path):
-            signal = _plain_signal(source, requests[0])
-            if signal is not None:
-                return [SignalOutcome(signal=signal)]
-        return super().read_signal_outcomes(source, requests)
-
     def _damaged(self, source: Path | BinaryIO, text: str) -> DamagedLogError:
         shown = text if len(text) <= 300 else quote(text, 300)
         return DamagedLogError(f"{shown} ({read_as(self, source)})")
-
-
-def _plain_signal(path: Path, request: SignalRequest) -> Signal | None:
-    """The signal of finite float columns read alone; None where the table must decide."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    name = source_name(path)
-    try:
-        parquet = pq.ParquetFile(str(path))
-        _check_room(parquet.metadata, name)
-        schema = parquet.schema_arrow
-        names = schema.names
-        # pandas' own layout of the columns, as written: anything else is the table's to
-        # warn about (see _to_pandas)
-        pandas = json.loads((schema.metadata or {}).get(b"pandas", b"{}"))
-        layout = [c.get("name") if isinstance(c, dict) else c for c in pandas.get("columns", [])]
-        if not all(isinstance(i, dict) for i in pandas.get("index_columns", [])):
-            return None
-        if not all(c is None or c in names for c in layout) or len(set(names)) != len(names):
-            return None
-        if any(_is_text(field.type) for field in schema):  # the table may leave it out
-            return None
-        signal, time = header_columns(names, request, source=name, naming=LOG_NAMING)
-        others = [n for n in names if n != time]
-        signal = signal or (others[0] if len(others) == 1 else None)
-        used = [n for n in (time, signal) if n is not None]
-        floats = {pa.float32(): np.float32, pa.float64(): np.float64}
-        if signal is None or any(schema.field(n).type not in floats for n in used):
-            return None
-        table = parquet.read(columns=used)
-        arrays = []
-        for column in map(table.column, used):  # from the buffers: to_numpy imports pandas
-            dtype = floats[column.type]
-            width = column.type.byte_width
-            parts = [
-                np.frombuffer(c.buffers()[1], dtype, len(c), c.offset * width)
-                for c in column.chunks
-            ]
-            array = np.concatenate(parts or [np.empty(0, dtype)]).astype(np.float64)
-            if column.null_count or not array.size or not np.isfinite(array).all():
-                return None
-            arrays.append(array)
-        times = arrays[0] if time is not None else None
-        return signal_from_plain(names, times, arrays[-1], request, source=name, naming=LOG_NAMING)
-    except (pa.ArrowException, OSError, InputError, *_METADATA_ERRORS):
-        return None
 
 
 def _is_text(type_: pa.DataType) -> bool:
