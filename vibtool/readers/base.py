@@ -170,23 +170,19 @@ def stream_from(
 def read_as(reader: BaseReader, source: Path | BinaryIO) -> str:
     """Why ``source`` is read as ``reader``'s format, for errors about its content."""
     kind, magic = reader.kind or reader.name, reader.magic
-    if not isinstance(source, Path):
-        return f"detected as {kind} by its content"
-    if source.is_dir():
-        return f"detected as {kind} folder: it holds {reader.folder_marker}"
+    if not isinstance(source, Path) or source.is_dir():
+        held = f" folder: it holds {reader.folder_marker}" if isinstance(source, Path) else ""
+        return f"detected as {kind}{held or ' by its content'}"
     try:  # an error's path: the log's open file may be gone
         with source.open("rb") as handle:
             head = handle.read(max(len(magic), 16))
     except OSError:
         head = b""
-    shown = quote(magic.decode("latin-1"))
-    if magic and head.startswith(magic):
-        return f"detected as {kind} by its magic bytes"
-    if reader.sniff(head):
-        return f"detected as {kind} by its first bytes {quote(head.decode('latin-1'))}"
+    if (magic and head.startswith(magic)) or reader.sniff(head):
+        return f"detected as {kind} by its content"
     if magic and head and magic.startswith(head):
-        return f"detected as {kind}: its {len(head)} bytes are the start of its magic {shown}"
-    lacks = f"; it does not start with {shown}" if magic else ""
+        return f"detected as {kind}: its {len(head)} bytes are the start of its magic"
+    lacks = f"; it does not start with {quote(magic.decode('latin-1'))}" if magic else ""
     return f"detected as {kind} by its suffix {source.suffix!r}{lacks}"
 
 

@@ -23,8 +23,6 @@ from ..base import (
     TableReader,
     attempt,
     read_bytes,
-    say,
-    signals_of,
     source_name,
     stream_from,
 )
@@ -294,10 +292,6 @@ class CsvReader(TableReader):
         """Read delimited text into a table (errors: :func:`parse_columns`)."""
         name, dialect, data = _read(source)
         return table(parse_columns(data, dialect, source=name), dialect)
-
-    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the signal ``request`` asks for, with the time unit a header preamble implies."""
-        return say(signals_of(self.read_signal_outcomes(source, [request])), 2)[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]

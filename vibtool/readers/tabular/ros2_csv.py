@@ -260,10 +260,6 @@ class Ros2CsvReader(BaseReader):
     name = "ros2_csv"
     kind = "ros2 topic echo --csv output"
 
-    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read the field ``request.signal``."""
-        return read_ros2_csv(read_bytes(source), request, source=source_name(source))
-
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
     ) -> list[SignalOutcome]:
