@@ -26,17 +26,7 @@ from .tabular.csv import CsvReader
 from .tabular.parquet import ParquetReader
 from .tabular.ros2_csv import Ros2CsvReader
 
-__all__ = [
-    "SignalOutcome",
-    "inventory",
-    "keep_open",
-    "open_source",
-    "open_stream",
-    "read_signal",
-    "read_signal_outcomes",
-    "read_signals",
-    "readers",
-]
+__all__ = ["SignalOutcome", "inventory", "read_signal", "read_signal_outcomes", "read_signals"]
 
 #: How many leading bytes readers get to sniff.
 HEAD_BYTES = 4096
@@ -56,12 +46,7 @@ def register(reader: BaseReader) -> None:
 
 
 def readers() -> tuple[BaseReader, ...]:
-    """The registered readers in the order they are tried.
-
-    Returns
-    -------
-    tuple of BaseReader
-    """
+    """The registered readers in the order they are tried."""
     return tuple(_READERS)
 
 
@@ -128,19 +113,9 @@ def _variant(reader: BaseReader, request: SignalRequest | None) -> BaseReader:
 def open_source(
     source: str | Path, request: SignalRequest | None = None
 ) -> tuple[Path | BinaryIO, BaseReader]:
-    """A log ready for a reader, and the reader that fits it (InputError if none can).
-
-    Parameters
-    ----------
-    source : str or Path
-        A log file or folder; ``"-"``: standard input, read into memory (``seek(0)`` rereads).
-    request : SignalRequest, optional
-        Picks the ``ros2 topic echo --csv`` reader for CSV content (``ros2_csv``).
-
-    Returns
-    -------
-    tuple of (Path or BinaryIO, BaseReader)
-    """
+    """A log ready for a reader (``"-"``: standard input, read into memory, so that
+    ``seek(0)`` rereads it), and the reader that fits it, the ``ros2 topic echo --csv``
+    reader if ``request`` asks; InputError if none can."""
     if str(source) != "-":
         return Path(source), _variant(_path_reader(Path(source)), request)
     data = sys.stdin.buffer.read()
@@ -248,22 +223,9 @@ def inventory(
 
 @contextmanager
 def open_stream(source: str | Path, request: SignalRequest) -> Iterator[SignalStream]:
-    """The signal ``request`` asks for as a stream (``analyze --stream``). Standard input is
-    not read ahead: it is CSV (or ``--ros2-csv``), as is a file of unknown format, whose
-    error the CSV reader then gives.
-
-    Parameters
-    ----------
-    source : str or Path
-        A log file, or ``"-"`` for standard input.
-    request : SignalRequest
-        Columns and cleaning options.
-
-    Yields
-    ------
-    SignalStream
-        Its ``chunks()`` give the samples as they arrive; a file is closed with the context.
-    """
+    """The signal ``request`` asks for as a stream (``analyze --stream``), a file closed with
+    the context. Standard input is not read ahead: it is CSV (or ``--ros2-csv``), as is a
+    file of unknown format, whose error the CSV reader then gives."""
     stdin = str(source) == "-"
     reader = _variant(_CSV if stdin else _path_reader(Path(source), _CSV), request)
     raw: Path | BinaryIO = sys.stdin.buffer if stdin else Path(source)
