@@ -1,7 +1,6 @@
 """Tests of vibtool.series: column choice, time parsing, NaN policy, timing checks.
 
-Names are read as the readers read them (:data:`vibtool.readers.tabular.dialects.LOG_NAMING`),
-except in the tests of the plain naming :mod:`vibtool.series` assumes by itself.
+Names are read as the readers read them (:data:`vibtool.series.columns.LOG_NAMING`).
 """
 
 from __future__ import annotations
@@ -18,9 +17,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vibtool.errors import DataError, InputError, VibtoolWarning
-from vibtool.readers.tabular.dialects import LOG_NAMING, TIME_COLUMN_NAMES
 from vibtool.series import clock, columns, whole
-from vibtool.series.columns import PLAIN_NAMING, ColumnNaming
+from vibtool.series.columns import LOG_NAMING, TIME_COLUMN_NAMES, ColumnNaming
 from vibtool.series.request import Signal, SignalRequest
 from vibtool.series.whole import signal_from_plain
 
@@ -792,28 +790,18 @@ def test_signal_from_plain_is_signal_from_frame(steps, values, dedupe, resample)
     assert by_numbers == by_frame
 
 
-# --------------------------------------------------------------------------- plain naming
+# --------------------------------------------------------------------------- one naming
 
 
-def test_plain_naming_knows_no_log_dialects():
-    # vibtool.series by itself: no PlotJuggler, rostopic or unit-in-name conventions.
+def test_the_series_functions_read_names_as_the_readers_do():
+    # vibtool.series by itself, with no naming passed: PlotJuggler's __time, rostopic's
+    # field. prefix and a unit in a name, as every reader reads them (one naming).
     frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2], "field.position0": [1.0, 2.0, 3.0]})
-    with pytest.raises(InputError, match="no time column"):
-        whole.signal_from_frame(frame, SignalRequest(), source=SRC)
-    request = SignalRequest(time="__time", signal="position0")
-    with pytest.raises(InputError, match="no signal column 'position0'"):
-        whole.signal_from_frame(frame, request, source=SRC)
-    assert read(frame, signal="position0").name == "field.position0"
-    assert PLAIN_NAMING.is_time_name(" Time ") and not PLAIN_NAMING.is_time_name("time_ms")
-    assert parse_time_unit(pd.Series([0, 1, 2]), name="time_ms", naming=PLAIN_NAMING)[1] == "s"
+    plain = whole.signal_from_frame(frame, SignalRequest(signal="position0"), source=SRC)
+    assert plain.name == "field.position0" and plain.time_name == "__time"
+    assert plain.value.tolist() == read(frame, signal="position0").value.tolist()
     assert parse_time_unit(pd.Series([0, 1, 2]), name="time_ms")[1] == "ms"
-
-
-def test_plain_naming_keeps_empty_cells_as_missing_values():
-    frame = pd.DataFrame({"__time": [0.0, 0.1, 0.2, 0.3], "y": [1.0, np.nan, 3.0, 4.0]})
-    request = SignalRequest(time="__time")
-    with pytest.raises(DataError, match="'y' has a missing value"):
-        whole.signal_from_frame(frame, request, source=SRC)
+    sparse = pd.DataFrame({"__time": [0.0, 0.1, 0.2, 0.3], "y": [1.0, np.nan, 3.0, 4.0]})
     with pytest.warns(VibtoolWarning):  # the skipped row leaves a gap
-        skipped = signal_from_frame(frame, request, source=SRC)
+        skipped = whole.signal_from_frame(sparse, SignalRequest(time="__time"), source=SRC)
     assert skipped.value.tolist() == [1.0, 3.0, 4.0] and "PlotJuggler" in skipped.notes[0]

@@ -15,7 +15,6 @@ from ..errors import InputError, VibtoolError, VibtoolWarning, arg, quote
 from ..series.request import Signal, SignalRequest
 from ..series.whole import signal_from_frame
 from .contents import LogInventory
-from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import numpy as np
@@ -218,10 +217,7 @@ class BaseReader:
         said: list[warnings.WarningMessage] = []
         with shared(said):
             frame, name = self.read_table(source), source_name(source)
-        return [
-            attempt(partial(signal_from_frame, frame, r, source=name, naming=LOG_NAMING), said)
-            for r in requests
-        ]
+        return [attempt(partial(signal_from_frame, frame, r, source=name), said) for r in requests]
 
     def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
         """Refuse: a log of this format is no table."""

@@ -12,10 +12,9 @@ import numpy as np
 from ..errors import InputError, VibtoolError
 from ..series.clock import TableClock, start_utc
 from ..series.clock import iso_utc as iso_utc  # where survey and summaries take it from
-from ..series.columns import header_columns, number_columns, present
+from ..series.columns import LOG_NAMING, header_columns, number_columns, present
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
-from .tabular.dialects import LOG_NAMING
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -223,7 +222,7 @@ class LogInventory:
         request = request or SignalRequest()
         names = [str(c) for c in frame.columns]
         try:
-            _, time_name = header_columns(names, request, source=source, naming=LOG_NAMING)
+            _, time_name = header_columns(names, request, source=source)
         except InputError:
             time_name = None
         found, timing, clock = list(notes), None, None

@@ -22,7 +22,7 @@ from .columns import (
     EPOCH_RANGE_S,
     EPOCH_UNTIL_S,
     EXACT_FLOAT_INTS,
-    PLAIN_NAMING,
+    LOG_NAMING,
     ColumnNaming,
     describe,
     name_of,
@@ -210,7 +210,7 @@ def read_time_column(
     *,
     name: str,
     column_checks: bool = True,
-    naming: ColumnNaming = PLAIN_NAMING,
+    naming: ColumnNaming = LOG_NAMING,
 ) -> TimeColumn:
     """A time column as float64 seconds."""
     import pandas as pd
@@ -317,7 +317,7 @@ class TableClock:
     the unit, the first sample whether they are stamps since 1970 (:attr:`epoch`; then
     :attr:`start_ns` is its time in ns since 1970)."""
 
-    def __init__(self, name: str, unit: str = "auto", naming: ColumnNaming = PLAIN_NAMING) -> None:
+    def __init__(self, name: str, unit: str = "auto", naming: ColumnNaming = LOG_NAMING) -> None:
         self.name = name
         self.unit = unit
         self.naming = naming

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import unicodedata
 from collections.abc import Collection, Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -41,37 +42,70 @@ _MAX_LISTED = 20
 _LIST_WIDTH = 100
 
 
-class ColumnNaming:
-    """How a family of logs names its columns; subclass and override for one (the readers do)."""
+#: Column names taken as the time column when none is named (any case), also
+#: with a unit at the end (``time_ms``, ``time [s]``, ``t (us)``, ``stamp_ns``).
+TIME_COLUMN_NAMES = ("time", "t", "timestamp", "stamp", "__time", "%time", "time_s", "seconds")
+#: The time column of a PlotJuggler CSV export: a row per sample of any topic.
+PLOTJUGGLER_TIME = "__time"
+# "time_ms", "t [us]", "stamp(ns)": a unit written in the name beats guessing.
+_UNIT_IN_NAME = re.compile(r"(?:^|[^a-z0-9])(s|ms|us|µs|ns)[\])]?$")
+_INDEX = re.compile(r"\[(\d+)\]")
+# "objectLeftFx (N)", "speed [m/s]": a unit in brackets at the end of a column name.
+_UNIT_SUFFIX = re.compile(r"\s*[(\[][^()\[\]]*[)\]]\s*$")
 
-    # lower-case names of a time column when none is named, in the order messages list them
-    time_names: tuple[str, ...] = ("time", "t", "timestamp")
-    header_stamp_example: str = "header.stamp"  # for the message when none is found
+
+def _canonical(name: str) -> str:
+    """``name`` in lower case, ``[k]`` written ``k``, without rostopic's ``field.`` prefix."""
+    return _INDEX.sub(r"\1", str(name).strip().lower()).removeprefix("field.")
+
+
+class ColumnNaming:
+    """How robot logs name their columns: ROS CSV dialects (``rostopic echo -p``'s
+    ``field.`` prefix and ``position0``), units in names, PlotJuggler's sparse rows.
+    A family of logs with other habits subclasses it."""
+
+    time_names = TIME_COLUMN_NAMES
+    header_stamp_example = "field.header.stamp"  # for the message when none is found
 
     def is_time_name(self, name: str) -> bool:
-        """Whether ``name`` (spaces around it and case aside) is taken as a time column's name."""
-        return str(name).strip().lower() in self.time_names
+        """Whether ``name`` is one of :data:`TIME_COLUMN_NAMES`, in any case, perhaps with a unit."""
+        key = str(name).strip().lower()
+        if key in self.time_names:
+            return True
+        match = _UNIT_IN_NAME.search(key)
+        return match is not None and key[: match.start(1)].strip(" _-.[(") in self.time_names
 
     def unit_from_name(self, name: str) -> str | None:
-        """The time unit (``s``, ``ms``, ``us`` or ``ns``) written in ``name``, if any."""
-        return None
+        """The unit at the end of ``name`` (``time_ms``, ``t [us]``, ``stamp(ns)``), if any."""
+        match = _UNIT_IN_NAME.search(name.strip().lower())
+        if match is None:
+            return None
+        return "us" if match.group(1) == "µs" else match.group(1)
 
     def aliases(self, names: Sequence[str], key: str) -> list[str]:
-        """The columns ``key`` could mean although it is none of ``names`` in any case."""
-        return []
+        """Columns ``key`` names once the optional parts of a name are left out."""
+        want = _canonical(key)
+        same = [n for n in names if _canonical(n) == want]
+        if same:
+            return same
+        return [n for n in names if _UNIT_SUFFIX.sub("", _canonical(n)) == want]
 
     def header_stamps(self, names: Sequence[str]) -> list[str]:
-        """The columns that can hold message header stamps (``time_source='header'``)."""
-        return [n for n in names if str(n).strip().lower() == "header.stamp"]
+        """The header stamp columns: ``field.header.stamp`` of ``rostopic echo -p``, or alike."""
+        return self.aliases(names, "header.stamp")
 
     def sparse_rows(self, time_name: str | None) -> str | None:
-        """Why an empty signal cell is no sample under ``time_name`` (an export with a row per
-        sample of any signal); None: it is a missing value."""
-        return None
+        """Under PlotJuggler's ``__time``, why an empty signal cell is no sample."""
+        if time_name != PLOTJUGGLER_TIME:
+            return None
+        return (
+            f"in a PlotJuggler export (time column {PLOTJUGGLER_TIME!r}) each row is a sample "
+            f"of some topic, and an empty cell means this one had none then"
+        )
 
 
-#: What :mod:`vibtool.series` assumes when it is given no naming.
-PLAIN_NAMING = ColumnNaming()
+#: The naming every reader and :mod:`vibtool.series` function reads logs with.
+LOG_NAMING = ColumnNaming()
 
 
 def name_of(name: object) -> str:
@@ -189,7 +223,7 @@ def _resolve_column(
     )
 
 
-def find_time_column(names: Sequence[str], naming: ColumnNaming = PLAIN_NAMING) -> str | None:
+def find_time_column(names: Sequence[str], naming: ColumnNaming = LOG_NAMING) -> str | None:
     """The first column named exactly like a time column, else the first time name with a unit."""
     wanted = set(naming.time_names)
     exact = next((n for n in names if n.strip().lower() in wanted), None)
@@ -273,7 +307,7 @@ def choose_columns(
     *,
     numeric: Collection[str] | None = None,
     source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
+    naming: ColumnNaming = LOG_NAMING,
 ) -> tuple[str, str | None]:
     """The signal and time columns ``request`` asks for among ``names``."""
     time_name = _time_column(names, request, source, naming)
@@ -299,7 +333,7 @@ def header_columns(
     request: SignalRequest,
     *,
     source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
+    naming: ColumnNaming = LOG_NAMING,
 ) -> tuple[str | None, str | None]:
     """:func:`choose_columns` for a stream that has read only its header."""
     time_name = _time_column(names, request, source, naming)

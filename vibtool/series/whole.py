@@ -19,7 +19,7 @@ from ..errors import DataError, InputError, VibtoolWarning, arg, quote
 from ..observer.windows import sample_period
 from .clock import TableClock, guess_numeric_unit, seconds_from_numbers
 from .columns import (
-    PLAIN_NAMING,
+    LOG_NAMING,
     RANGE_NOTE,
     ColumnNaming,
     choose_columns,
@@ -204,7 +204,7 @@ class SampleBuilder:
     stream's chunks in file order (rows count on, and times must increase, across them)."""
 
     def __init__(
-        self, request: SignalRequest, *, source: str, naming: ColumnNaming = PLAIN_NAMING
+        self, request: SignalRequest, *, source: str, naming: ColumnNaming = LOG_NAMING
     ) -> None:
         self.request = request
         self.source = source
@@ -495,7 +495,7 @@ def signal_from_frame(
     request: SignalRequest,
     *,
     source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
+    naming: ColumnNaming = LOG_NAMING,
 ) -> Signal:
     """One checked signal from a table, one row per sample in file order; ``source`` names it
     in messages, ``naming`` is the log's conventions. InputError on unknown or ambiguous
@@ -516,7 +516,7 @@ def signal_from_plain(
     request: SignalRequest,
     *,
     source: str,
-    naming: ColumnNaming = PLAIN_NAMING,
+    naming: ColumnNaming = LOG_NAMING,
 ) -> Signal:
     """:func:`signal_from_frame` of finite numbers without pandas: ``times`` in the time
     column's unit (None with a rate), decided from ``names`` and ``times`` alone."""

@@ -18,6 +18,7 @@ import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
 from ...outputs.progress import Progress
+from ...series.columns import LOG_NAMING
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_plain
@@ -36,7 +37,6 @@ from ..base import (
     texts,
 )
 from ..contents import FieldInfo, LogInventory, element_names
-from ..tabular.dialects import LOG_NAMING
 from . import Declared
 from .files import keep_open
 from .rosmsg import (

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError
-from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, header_columns
+from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, LOG_NAMING, header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
 from ..base import (
@@ -27,7 +27,7 @@ from ..base import (
     stream_from,
 )
 from ..contents import LogInventory
-from .dialects import LOG_NAMING, preamble_request
+from .dialects import preamble_request
 from .text import (
     SNIFF_LINES,
     UNICODE_MARKS,
@@ -231,7 +231,7 @@ def _plain(
     if any(_UNNAMED.match(n) for n in names):
         return None
     try:
-        signal, time = header_columns(names, request, source=source, naming=LOG_NAMING)
+        signal, time = header_columns(names, request, source=source)
     except InputError:
         return None  # the table says what is wrong, in its order
     others = [n for n in names if n != time]
@@ -264,7 +264,7 @@ def plain_signal(
         return None
     names, (_, times, values) = list(dialect.names), plain
     try:
-        return signal_from_plain(names, times, values, request, source=source, naming=LOG_NAMING)
+        return signal_from_plain(names, times, values, request, source=source)
     except (ValueError, InputError):
         return None  # the table says what is wrong, in its order
 
@@ -313,7 +313,7 @@ class CsvReader(TableReader):
             if signal is None:
                 if not frame:
                     frame.append(table(cells, dialect))
-                signal = signal_from_frame(frame[0], request, source=name, naming=LOG_NAMING)
+                signal = signal_from_frame(frame[0], request, source=name)
             return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
 
         return [attempt(partial(read, r)) for r in requests]
@@ -356,10 +356,10 @@ class CsvStream(LineInput):
             self.dialect.names, self.dialect.preamble, request, source=source
         )
         self._request = request
-        self._builder = SampleBuilder(request, source=source, naming=LOG_NAMING)
+        self._builder = SampleBuilder(request, source=source)
         #: The signal and time columns (the signal None until the first chunk if it is picked).
         self.signal_name, self.time_name = header_columns(
-            list(self.dialect.names), request, source=source, naming=LOG_NAMING
+            list(self.dialect.names), request, source=source
         )
 
     @property
