@@ -407,8 +407,6 @@ def _verify(
 
 
 def _same(decoded: Any, fast: float) -> bool:
-    scalar = bool(np.isscalar(decoded))  # a plain bool: np.isscalar's narrowing is too tight
-    if isinstance(decoded, (str, bytes)) or not scalar:
+    if isinstance(decoded, (str, bytes)) or not bool(np.isscalar(decoded)):
         return False
-    expected = float(decoded)
-    return expected == fast or (np.isnan(expected) and np.isnan(fast))
+    return float(decoded) == fast or bool(np.isnan(float(decoded)) and np.isnan(fast))
