@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -153,19 +153,6 @@ def read_bytes(source: Path | BinaryIO) -> bytes:
         raise InputError(f"cannot read {source_name(source)}: {exc.strerror or exc}") from exc
 
 
-@contextmanager
-def stream_from(
-    make: Callable[..., SignalStream],
-    source: Path | BinaryIO,
-    request: SignalRequest,
-    *,
-    label: str,
-) -> Iterator[SignalStream]:
-    """The stream ``make(raw, request, source=label)`` makes of ``source``, opened if a path."""
-    with source.open("rb") if isinstance(source, Path) else nullcontext(source) as raw:
-        yield make(raw, request, source=label)
-
-
 def read_as(reader: BaseReader, source: Path | BinaryIO) -> str:
     """Why ``source`` is read as ``reader``'s format, for errors about its content."""
     kind, magic = reader.kind or reader.name, reader.magic
@@ -199,6 +186,8 @@ class BaseReader:
     suffixes: ClassVar[tuple[str, ...]] = ()
     #: A folder holding a file of this name is a log of this format.
     folder_marker: ClassVar[str] = ""
+    #: What reads it as a stream, ``stream(raw, request, source=label)``; None: nothing.
+    stream: ClassVar[Callable[..., SignalStream] | None] = None
 
     def sniff(self, head: bytes) -> bool:
         """No content sniffing: the format is known by its suffix (or folder)."""
@@ -225,14 +214,18 @@ class BaseReader:
             f"{source_name(source)} is a {self.kind or self.name}, which holds no table"
         )
 
+    @contextmanager
     def open_stream(
         self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Refuse: this format cannot be read as a stream."""
-        raise InputError(
-            f"{label} is a {self.kind or self.name}, which {arg('stream', True)} cannot read; "
-            f"run without {arg('stream', True)}"
-        )
+    ) -> Iterator[SignalStream]:
+        """The :attr:`stream` of ``source``, opened if a path; InputError if there is none."""
+        if self.stream is None:
+            raise InputError(
+                f"{label} is a {self.kind or self.name}, which {arg('stream', True)} cannot "
+                f"read; run without {arg('stream', True)}"
+            )
+        with source.open("rb") if isinstance(source, Path) else nullcontext(source) as raw:
+            yield self.stream(raw, request, source=label)
 
     def inventory(
         self,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import re
 from collections.abc import Iterator, Sequence
-from contextlib import AbstractContextManager
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
@@ -19,12 +18,10 @@ from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
 from ..base import (
     SignalOutcome,
-    SignalStream,
     TableReader,
     attempt,
     read_bytes,
     source_name,
-    stream_from,
 )
 from ..contents import LogInventory
 from .dialects import preamble_request
@@ -269,81 +266,6 @@ def plain_signal(
         return None  # the table says what is wrong, in its order
 
 
-class CsvReader(TableReader):
-    """Delimited text: read, listed, streamed; the reader of input no other recognises."""
-
-    name = "csv"
-    kind = "CSV"
-    suffixes = (".csv", ".tsv", ".txt")
-
-    def sniff(self, head: bytes) -> bool:
-        """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or UTF-8 without NUL."""
-        if head.startswith(UNICODE_MARKS):
-            return True
-        try:
-            head.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            # A multi-byte character cut off at the end of the head is still text.
-            cut = exc.start >= len(head) - 3 and exc.reason == "unexpected end of data"
-            return cut and b"\x00" not in head
-        return bool(head) and b"\x00" not in head
-
-    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
-        """Read delimited text into a table (errors: :func:`parse_columns`)."""
-        name, dialect, data = _read(source)
-        return table(parse_columns(data, dialect, source=name), dialect)
-
-    def read_signal_outcomes(
-        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
-    ) -> list[SignalOutcome]:
-        """The signals ``requests`` ask for, from one reading of the file; an error of its
-        text or header is raised, each signal's own kept with it."""
-        if not requests:
-            return []
-        name, dialect, data = _read(source)
-        try:
-            cells = parse_columns(data, dialect, source=name)
-        except VibtoolError as exc:
-            return [SignalOutcome(error=exc) for _ in requests]
-        frame: list[pd.DataFrame] = []  # the table, made once, for the signals it decides
-
-        def read(request: SignalRequest) -> Signal:
-            request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
-            signal = plain_signal(dialect, cells, request, source=name)
-            if signal is None:
-                if not frame:
-                    frame.append(table(cells, dialect))
-                signal = signal_from_frame(frame[0], request, source=name)
-            return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
-
-        return [attempt(partial(read, r)) for r in requests]
-
-    def inventory(
-        self,
-        source: Path | BinaryIO,
-        *,
-        label: str,
-        ros_distro: str | None = None,
-        timing: bool = True,
-    ) -> LogInventory:
-        """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
-        name, dialect, data = _read(source)
-        frame = table(parse_columns(data, dialect, source=name), dialect)
-        try:
-            request, notes = preamble_request(
-                dialect.names, dialect.preamble, SignalRequest(), source=name
-            )
-        except InputError:  # no time column by name: the inventory says so
-            request, notes = SignalRequest(), []
-        return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)
-
-    def open_stream(
-        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the signal as rows arrive (see :class:`CsvStream`)."""
-        return stream_from(CsvStream, source, request, label=label)
-
-
 class CsvStream(LineInput):
     """Chunks of ``(t, y)`` from a CSV byte stream with a file descriptor, as the whole file
     would give them, and its errors (Parquet, binary, no header, a column not there)."""
@@ -448,3 +370,73 @@ class CsvStream(LineInput):
         else:
             s = b.add_frame(table(cells, self.dialect, columns=used, drop_empty=False))
         return s.t, s.y
+
+
+class CsvReader(TableReader):
+    """Delimited text: read, listed, streamed; the reader of input no other recognises."""
+
+    name = "csv"
+    kind = "CSV"
+    suffixes = (".csv", ".tsv", ".txt")
+    stream = CsvStream
+
+    def sniff(self, head: bytes) -> bool:
+        """True if ``head`` is text: UTF-16 or UTF-32 with a byte-order mark, or UTF-8 without NUL."""
+        if head.startswith(UNICODE_MARKS):
+            return True
+        try:
+            head.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            # A multi-byte character cut off at the end of the head is still text.
+            cut = exc.start >= len(head) - 3 and exc.reason == "unexpected end of data"
+            return cut and b"\x00" not in head
+        return bool(head) and b"\x00" not in head
+
+    def read_table(self, source: Path | BinaryIO) -> pd.DataFrame:
+        """Read delimited text into a table (errors: :func:`parse_columns`)."""
+        name, dialect, data = _read(source)
+        return table(parse_columns(data, dialect, source=name), dialect)
+
+    def read_signal_outcomes(
+        self, source: Path | BinaryIO, requests: Sequence[SignalRequest]
+    ) -> list[SignalOutcome]:
+        """The signals ``requests`` ask for, from one reading of the file; an error of its
+        text or header is raised, each signal's own kept with it."""
+        if not requests:
+            return []
+        name, dialect, data = _read(source)
+        try:
+            cells = parse_columns(data, dialect, source=name)
+        except VibtoolError as exc:
+            return [SignalOutcome(error=exc) for _ in requests]
+        frame: list[pd.DataFrame] = []  # the table, made once, for the signals it decides
+
+        def read(request: SignalRequest) -> Signal:
+            request, notes = preamble_request(dialect.names, dialect.preamble, request, source=name)
+            signal = plain_signal(dialect, cells, request, source=name)
+            if signal is None:
+                if not frame:
+                    frame.append(table(cells, dialect))
+                signal = signal_from_frame(frame[0], request, source=name)
+            return replace(signal, notes=(*notes, *signal.notes)) if notes else signal
+
+        return [attempt(partial(read, r)) for r in requests]
+
+    def inventory(
+        self,
+        source: Path | BinaryIO,
+        *,
+        label: str,
+        ros_distro: str | None = None,
+        timing: bool = True,
+    ) -> LogInventory:
+        """The columns, rows and time column, the times read as :meth:`read_signal` reads them."""
+        name, dialect, data = _read(source)
+        frame = table(parse_columns(data, dialect, source=name), dialect)
+        try:
+            request, notes = preamble_request(
+                dialect.names, dialect.preamble, SignalRequest(), source=name
+            )
+        except InputError:  # no time column by name: the inventory says so
+            request, notes = SignalRequest(), []
+        return LogInventory.of_table(frame, label, self.name, request=request, notes=notes)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator, Sequence
-from contextlib import AbstractContextManager
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
@@ -23,11 +22,9 @@ from ...series.whole import SampleBuilder, signal_from_frame
 from ..base import (
     BaseReader,
     SignalOutcome,
-    SignalStream,
     attempt,
     read_bytes,
     source_name,
-    stream_from,
 )
 from ..messages.rosmsg import (
     NUMERIC_TYPES,
@@ -258,6 +255,7 @@ class Ros2CsvReader(BaseReader):
     """``ros2 topic echo --csv`` output."""
 
     name = "ros2_csv"
+    stream = Ros2CsvStream
     kind = "ros2 topic echo --csv output"
 
     def read_signal_outcomes(
@@ -270,9 +268,3 @@ class Ros2CsvReader(BaseReader):
         except VibtoolError as exc:
             return [SignalOutcome(error=exc) for _ in requests]
         return [attempt(partial(read_ros2_csv, text, r, source=name)) for r in requests]
-
-    def open_stream(
-        self, source: Path | BinaryIO, request: SignalRequest, *, label: str
-    ) -> AbstractContextManager[SignalStream]:
-        """Chunks of the field as lines arrive."""
-        return stream_from(Ros2CsvStream, source, request, label=label)
