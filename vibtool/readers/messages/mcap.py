@@ -6,8 +6,9 @@ import itertools
 import json
 from array import array
 from collections import Counter
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import AbstractContextManager, nullcontext
+from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -15,7 +16,6 @@ from typing import Any
 import numpy as np
 
 from ...errors import InputError, quote
-from ...outputs.progress import Progress
 from ...series.request import SignalRequest
 from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
 from . import MCAP
@@ -23,10 +23,9 @@ from .files import log_file
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
+    MessageLog,
     MessageReader,
-    TopicSamples,
     described,
-    gather,
     guarded,
     header_stamp_ns,
     is_damage,
@@ -69,7 +68,7 @@ def decoder_factories() -> list[Any]:
     return [Ros2Decoders(), Ros1Decoders(), ProtobufDecoders(), json_decoders]
 
 
-class DecodedMcapLog:
+class DecodedMcapLog(MessageLog):
     """An MCAP file read message by message with ``mcap``'s decoders; its topics, their
     encodings and counts (None: no statistics) from its summary (``indexed``: it has one)."""
 
@@ -95,6 +94,7 @@ class DecodedMcapLog:
                 counts[channels[cid][1].topic] += n
             known = not self.indexed or summary.statistics is not None
             self.counts = counts if known else None
+            self.declared = counts if known else dict.fromkeys(counts)
         self.topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
         self.encodings = {c.topic: c.message_encoding for _, c in channels.values()}
         for name in (*self.topics, *self.topics.values()):
@@ -108,40 +108,24 @@ class DecodedMcapLog:
         """Nothing to open: the summary is read; the messages are read per topic."""
         return nullcontext(self)
 
-    def collect_many(
-        self, fields: Sequence[tuple[str, str]], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic, source = fields[0][0], self.source
-        msgtype, encoding = self.topics[topic], self.encodings[topic]
+    def decoding(self, topic: str, request: SignalRequest) -> Any:
+        """Decoded by ``mcap``; a field text checked on the topic's first message."""
+        msgtype, encoding, source = self.topics[topic], self.encodings[topic], self.source
         if encoding not in ENCODINGS:
             raise InputError(
                 f"{source}: topic {topic} uses the message encoding {encoding!r}, which "
                 f"vibtool cannot decode; it reads {', '.join(ENCODINGS)}"
             )
-        declared = self.counts.get(topic, 0) if self.counts is not None else None
         reader = mcap_reader(self.path, decoder_factories())
         decoded = guarded(reader.iter_decoded_messages(topics=[topic]), source)
         messages = ((message.log_time, value) for _s, _c, message, value in decoded)
         first = next(messages, None)
-        out: dict[int, Any] = {}
-        paths = {}
-        for k, (_topic, text) in enumerate(fields):
-            try:
-                paths[k] = _first_path(first[1], text, topic, msgtype) if first else ()
-            except InputError as exc:
-                out[k] = exc
         stamps = request.time_source != "log"
         stamps = stamps and (first is None or header_stamp_ns(first[1], 1, source) is not None)
-        chained = messages if first is None else itertools.chain([first], messages)
-        progress = Progress(f"reading {topic}", declared)
-        out |= gather(chained, paths, stamps, source, progress)  # none: no samples
-        return [
-            got
-            if isinstance(got := out[k], Exception)
-            else TopicSamples(got, msgtype, stamps, declared)
-            for k in range(len(fields))
-        ]
+        if first is None:  # no samples
+            return (lambda text: ()), stamps, messages, None
+        resolve = partial(_first_path, first[1], topic=topic, msgtype=msgtype)
+        return resolve, stamps, itertools.chain([first], messages), None
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``), and the numeric fields of its first message."""
@@ -199,7 +183,7 @@ def decoded_leaves(obj: Any, prefix: str = "") -> Iterator[tuple[str, int | None
             yield from decoded_leaves(value, f"{path}.")
 
 
-def _first_path(message: Any, text: str, topic: str, msgtype: str) -> FieldPath:
+def _first_path(message: Any, text: str, *, topic: str, msgtype: str) -> FieldPath:
     """Parse ``text`` and check it on the first message; errors list its numeric fields."""
     leaves = list(decoded_leaves(message))
     if text == "":

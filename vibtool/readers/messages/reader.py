@@ -409,6 +409,49 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
     return last, (note,)
 
 
+class MessageLog:
+    """A message log open for reading: its topics (name: type), their declared message
+    counts (None: unknown) and the notes of opening it; each format says how a topic decodes."""
+
+    source: str
+    topics: dict[str, str]
+    declared: dict[str, int | None]
+    notes: tuple[str, ...] = ()
+
+    def decoding(self, topic: str, request: SignalRequest) -> Any:  # pragma: no cover
+        """``(resolve, stamps, messages, fast)`` of ``topic``: a field text's path, whether
+        header.stamp is read, the decoded ``(log_ns, message)`` pairs, and the fields read
+        without decoding (or None)."""
+        raise NotImplementedError
+
+    def collect_many(
+        self, fields: Sequence[tuple[str, str]], request: SignalRequest
+    ) -> list[TopicSamples | Exception]:
+        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
+        topic = fields[0][0]
+        msgtype, declared = self.topics[topic], self.declared[topic]
+        resolve, stamps, messages, fast = self.decoding(topic, request)
+        out: dict[int, Any] = {}
+        paths: dict[int, FieldPath] = {}
+        for k, (_topic, text) in enumerate(fields):
+            try:
+                paths[k] = resolve(text)
+            except InputError as exc:
+                out[k] = exc
+        got = fast(paths) if fast and paths else {}
+        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
+        if slow:  # one pass, each message decoded
+            progress = Progress(f"reading {topic}", declared)
+            got |= gather(messages, slow, stamps, self.source, progress)
+        out |= got
+        return [
+            got
+            if isinstance(got := out[k], Exception)
+            else TopicSamples(got, msgtype, stamps, declared, self.notes)
+            for k in range(len(fields))
+        ]
+
+
 class MessageReader(BaseReader):
     """A message-log format: its :class:`Declared`, and its :meth:`log`: ``open(ros_distro)``
     (a context giving ``topics`` and ``collect_many(fields of a topic, request)``), ``inventory``."""

@@ -6,6 +6,7 @@ import warnings
 from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,10 +22,9 @@ from .files import HeldPath, read_head
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
+    MessageLog,
     MessageReader,
-    TopicSamples,
     described,
-    gather,
     guarded,
     is_damage,
     library_text,
@@ -162,7 +162,7 @@ def decoder(
     return decode
 
 
-class RosbagsLog:
+class RosbagsLog(MessageLog):
     """A message log read through rosbags; open, its topics and their fields on request."""
 
     def __init__(self, path: Path) -> None:
@@ -207,40 +207,18 @@ class RosbagsLog:
             self.declared = {name: info.msgcount for name, info in infos.items()}
             yield self
 
-    def collect_many(
-        self, fields: Sequence[tuple[str, str]], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic, source = fields[0][0], self.source
-        reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
+    def decoding(self, topic: str, request: SignalRequest) -> Any:
+        """Through the type store that fits the topic's first message; fast where it can."""
+        reader, msgtype, source = self.reader, self.topics[topic], self.source
         connections = [c for c in reader.connections if c.topic == topic]
         first = next(raw_messages(reader, source, connections), None)
         store = typestore_of(reader, msgtype, first and first[2], request.ros_distro)
-        out: dict[int, Any] = {}
-        paths: dict[int, FieldPath] = {}
-        for k, (_topic, text) in enumerate(fields):
-            try:
-                paths[k] = _resolve(store, topic, msgtype, text)
-            except InputError as exc:
-                out[k] = exc
-        if not paths:
-            return [out[k] for k in range(len(fields))]
+        decode = decoder(reader, store, msgtype, source)
+        raw = raw_messages(reader, source, connections)
+        messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
         stamps = request.time_source != "log" and has_header(msgtype, store)
-        got = _fast(reader, topic, msgtype, paths, store)
-        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
-        if slow:  # one pass, each message deserialised
-            decode = decoder(reader, store, msgtype, source)
-            raw = raw_messages(reader, source, connections)
-            messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
-            progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
-            got |= gather(messages, slow, stamps, source, progress)
-        for k, samples in got.items():
-            if k not in out:
-                ok = not isinstance(samples, Exception)
-                out[k] = (
-                    TopicSamples(samples, msgtype, stamps, declared, self.notes) if ok else samples
-                )
-        return [out[k] for k in range(len(fields))]
+        resolve = partial(_resolve, store, topic, msgtype)
+        return resolve, stamps, messages, partial(_fast, reader, topic, msgtype, store=store)
 
     def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
         """Every topic with its timing (``timing``) and the numeric fields of its first message."""
@@ -309,7 +287,7 @@ def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
 
 
 def _fast(
-    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
+    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], *, store: Any
 ) -> dict[int, Any]:
     """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads of a ROS 2
     bag's one storage file (a split bag is deserialised)."""
