@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import json
-from array import array
 from collections import Counter
 from collections.abc import Iterator
 from contextlib import AbstractContextManager, nullcontext
@@ -17,7 +16,7 @@ import numpy as np
 
 from ...errors import InputError, quote
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from ..contents import FieldInfo
 from . import MCAP
 from .files import log_file
 from .reader import (
@@ -93,8 +92,7 @@ class DecodedMcapLog(MessageLog):
             for cid, n in counted.items():
                 counts[channels[cid][1].topic] += n
             known = not self.indexed or summary.statistics is not None
-            self.counts = counts if known else None
-            self.declared = counts if known else dict.fromkeys(counts)
+            self.declared: dict[str, int | None] = dict(counts) if known else dict.fromkeys(counts)
         self.topics = {c.topic: (s and s.name) or c.message_encoding for s, c in channels.values()}
         self.encodings = {c.topic: c.message_encoding for _, c in channels.values()}
         for name in (*self.topics, *self.topics.values()):
@@ -127,30 +125,15 @@ class DecodedMcapLog(MessageLog):
         resolve = partial(_first_path, first[1], topic=topic, msgtype=msgtype)
         return resolve, stamps, itertools.chain([first], messages), None
 
-    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing (``timing``), and the numeric fields of its first message."""
-        times = {name: array("q") for name in self.topics}
-        firsts: dict[str, Any] = {}
-        # a damaged chunk is an error, never a silent partial count
-        for schema, channel, message in guarded(
-            mcap_reader(self.path).iter_messages(), self.source
-        ):
-            if timing:
-                times[channel.topic].append(message.log_time)
-            if channel.topic not in firsts:
-                firsts[channel.topic] = _decode_first(schema, channel, message.data)
-                if not timing and len(firsts) == len(self.topics):
-                    break
-        topics = []
-        for name, msgtype in sorted(self.topics.items()):
-            told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
-            declared = self.counts.get(name) if self.counts is not None else None
-            topics.append(
-                TopicInfo(name, msgtype, told, _decoded_fields(firsts.get(name)), declared)
-            )
-        unknown = f"{self.path} has no Statistics record; counts are of the messages read"
-        notes = () if self.counts is not None else (unknown,)
-        return LogInventory(self.source, fmt, tuple(topics), notes=notes)
+    def raw(self, topic: str | None) -> Iterator[tuple[str, int, Any]]:
+        """Each message of ``topic`` (None: all) with its schema and channel, undecoded."""
+        messages = mcap_reader(self.path).iter_messages(topics=[topic] if topic else None)
+        for schema, channel, message in guarded(messages, self.source):
+            yield channel.topic, message.log_time, (schema, channel, message.data)
+
+    def fields(self, topic: str, data: Any, ros_distro: str | None) -> tuple[FieldInfo, ...]:
+        """The numeric fields of the topic's first message, decoded (none if it does not)."""
+        return _decoded_fields(_decode_first(*data) if data is not None else None)
 
 
 def _is_number(value: Any) -> bool:

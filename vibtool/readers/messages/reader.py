@@ -7,8 +7,9 @@ import difflib
 import struct
 import traceback
 import warnings
-from collections.abc import Iterable, Iterator, Sequence
-from contextlib import contextmanager
+from array import array
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -35,7 +36,7 @@ from ..base import (
     source_name,
     texts,
 )
-from ..contents import FieldInfo, LogInventory, element_names
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from ..tabular.dialects import LOG_NAMING
 from . import Declared
 from .files import keep_open
@@ -410,19 +411,21 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
 
 
 class MessageLog:
-    """A message log open for reading: its topics (name: type), their declared message
-    counts (None: unknown) and the notes of opening it; each format says how a topic decodes."""
+    """A message log, :meth:`open` for reading: its topics (name: type), their declared
+    message counts (None: unknown) and the notes of opening it. Each format says how it
+    opens, its messages as stored (:meth:`raw`: ``(topic, log_ns, data)`` of one topic's, or
+    all), a topic's numeric :meth:`fields`, and how a topic decodes: :meth:`decoding` gives
+    ``(resolve, stamps, messages, fast)``, a field text's path, whether header.stamp is read,
+    the decoded ``(log_ns, message)`` pairs, and the fields read undecoded (or None)."""
 
     source: str
     topics: dict[str, str]
     declared: dict[str, int | None]
     notes: tuple[str, ...] = ()
-
-    def decoding(self, topic: str, request: SignalRequest) -> Any:  # pragma: no cover
-        """``(resolve, stamps, messages, fast)`` of ``topic``: a field text's path, whether
-        header.stamp is read, the decoded ``(log_ns, message)`` pairs, and the fields read
-        without decoding (or None)."""
-        raise NotImplementedError
+    open: Callable[[str | None], AbstractContextManager[Any]]
+    raw: Callable[[str | None], Iterator[tuple[str, int, Any]]]
+    fields: Callable[[str, Any, str | None], tuple[FieldInfo, ...]]
+    decoding: Callable[[str, SignalRequest], Any]
 
     def collect_many(
         self, fields: Sequence[tuple[str, str]], request: SignalRequest
@@ -450,6 +453,46 @@ class MessageLog:
             else TopicSamples(got, msgtype, stamps, declared, self.notes)
             for k in range(len(fields))
         ]
+
+    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
+        """Every topic with its timing (``timing``) and the numeric fields of its first message."""
+        with self.open(ros_distro):
+            times = {name: array("q") for name in self.topics}
+            first: dict[str, Any] = {}
+            if timing:
+                counts = self.declared.values()
+                total = None if None in counts else sum(counts)  # type: ignore[arg-type]
+                with Progress(f"listing {self.source}", total) as progress:
+                    # a damaged chunk mid-file is an error, never a silent partial count
+                    for topic, log_ns, data in self.raw(None):
+                        times[topic].append(log_ns)
+                        first.setdefault(topic, data)
+                        progress.update()
+            else:
+                for name in self.topics:
+                    got = next(self.raw(name), None)
+                    if got is not None:
+                        first[name] = got[2]
+            topics = tuple(
+                TopicInfo(
+                    name,
+                    msgtype,
+                    Timing.of_ns(np.frombuffer(times[name], dtype=np.int64)),
+                    self.fields(name, first.get(name), ros_distro),
+                    self.declared[name],
+                )
+                for name, msgtype in sorted(self.topics.items())
+            )
+            notes = list(self.notes)
+        if None in self.declared.values():
+            notes.append(f"{self.source} has no Statistics record; counts are of the messages read")
+        elif timing:
+            notes += [
+                f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
+                for t in topics
+                if t.timing.count != t.declared_count
+            ]
+        return LogInventory(self.source, fmt, topics, notes=tuple(notes))
 
 
 class MessageReader(BaseReader):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import warnings
-from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from functools import partial
@@ -13,9 +12,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import InputError, VibtoolWarning, arg, quote
-from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from ..contents import FieldInfo
 from . import ROSBAG1, ROSBAG2
 from ._fastcdr import fast_fields
 from .files import HeldPath, read_head
@@ -220,59 +218,29 @@ class RosbagsLog(MessageLog):
         resolve = partial(_resolve, store, topic, msgtype)
         return resolve, stamps, messages, partial(_fast, reader, topic, msgtype, store=store)
 
-    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing (``timing``) and the numeric fields of its first message."""
-        source = self.source
-        with self.open(ros_distro):
-            reader = self.reader
-            infos = sorted(reader.topics.items())
-            times: dict[str, array] = {name: array("q") for name, _ in infos}
-            first: dict[str, bytes] = {}
-            if timing:
-                # the connections' counts are checked; metadata.yaml's total is not
-                total = sum(c.msgcount for c in reader.connections)
-                with Progress(f"listing {source}", total) as progress:
-                    # a damaged chunk mid-file is an error, never a silent partial count
-                    for conn, log_ns, raw in raw_messages(reader, source):
-                        times[conn.topic].append(log_ns)
-                        first.setdefault(conn.topic, raw)
-                        progress.update()
-            else:
-                for name, info in infos:
-                    got = next(raw_messages(reader, source, info.connections), None)
-                    if got is not None:
-                        first[name] = got[2]
-            topics = []
-            for name, info in infos:
-                msgtype = self.topics[name]
-                fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
-                told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
-                topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
-            notes = list(self.notes)
-        if timing:
-            notes += [
-                f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
-                for t in topics
-                if t.declared_count is not None and t.timing.count != t.declared_count
-            ]
-        return LogInventory(source, fmt, tuple(topics), notes=tuple(notes))
+    def raw(self, topic: str | None) -> Iterator[tuple[str, int, bytes]]:
+        """The raw messages of ``topic`` (None: all), checked."""
+        wanted = [c for c in self.reader.connections if c.topic == topic] if topic else ()
+        for connection, log_ns, raw in raw_messages(self.reader, self.source, wanted):
+            yield connection.topic, log_ns, raw
 
-
-def _fields(
-    reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
-) -> tuple[FieldInfo, ...]:
-    store = typestore_of(reader, msgtype, raw, ros_distro)
-    message = None
-    if raw is not None:
+    def fields(
+        self, topic: str, data: bytes | None, ros_distro: str | None
+    ) -> tuple[FieldInfo, ...]:
+        """The numeric leaves of the topic's type, lengths from its first message ``data``."""
+        msgtype, reader = self.topics[topic], self.reader
+        store = typestore_of(reader, msgtype, data, ros_distro)
+        message = None
+        if data is not None:
+            try:
+                message = decoder(reader, store, msgtype, self.source)(data, 1)
+            except InputError:
+                message = None  # listed from the type alone; reading it will say what is wrong
         try:
-            message = decoder(reader, store, msgtype, source)(raw, 1)
+            leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
         except InputError:
-            message = None  # listed from the type alone; reading it will say what is wrong
-    try:
-        leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
-    except InputError:
-        return ()
-    return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
+            return ()
+        return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
 
 
 def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
