@@ -14,7 +14,7 @@ mcap storage (``rosbags.rosbag2.Writer``). For each file, in the same run:
   stdout sent to /dev/null: target <= 3 s;
 * a plain loop of rosbags ``AnyReader`` + ``deserialize_cdr`` extracting the same
   field (what reading costs without the fast path);
-* ``fast_field`` alone;
+* the fast path alone;
 
 and the ratio loop / analyze: target >= 5. Each timing is the best of several
 repeats.
@@ -159,16 +159,14 @@ def rosbags_loop(log: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fast_path(log: Path):
-    """``fast_field`` alone, with the typestore the bag readers use."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
-
-    from vibtool.readers.messages._fastcdr import fast_field
+    """The fast path alone, through the reader's open log, with its typestore."""
+    from vibtool.readers.messages._fastcdr import fast_fields
+    from vibtool.readers.messages.files import keep_open
+    from vibtool.readers.messages.rosbag import open_rosbags
 
     storage = storage_file(log)
-    with AnyReader([storage], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
-        typestore = reader.typestore
-    return fast_field(storage, TOPIC, MSGTYPE, FIELD, typestore)
+    with keep_open(), open_rosbags(storage, str(storage), None) as reader:
+        return fast_fields(reader, TOPIC, MSGTYPE, [FIELD], reader.typestore)[0]
 
 
 def vibtool_command() -> list[str]:
@@ -210,7 +208,7 @@ def bench_log(name: str, log: Path, tmp: Path, repeats: int) -> dict[str, float 
     loop_ns, loop_values = rosbags_loop(log)  # also warms the page cache
     loop = best_of(max(1, repeats - 1), lambda: rosbags_loop(log))
     got = fast_path(log)
-    fast: float | str = "fast_field returned None: the fast path did not apply"
+    fast: float | str = "the fast path did not apply"
     if got is not None:
         assert np.array_equal(got.values, loop_values) and np.array_equal(got.log_ns, loop_ns)
         fast = best_of(repeats, lambda: fast_path(log))
@@ -315,7 +313,7 @@ def report(r: dict[str, float | str]) -> None:
     print(f"  rosbags AnyReader + deserialize_cdr loop: {loop:.2f} s")
     fast = r["fast_s"]
     ratio = f"; {loop / fast:.1f} x faster than the loop" if not isinstance(fast, str) else ""
-    print(f"  fast_field alone: {figure(fast)}{ratio}")
+    print(f"  fast path alone: {figure(fast)}{ratio}")
     for key, label in (("parquet_s", "-o out.parquet"), ("csv_s", "CSV on stdout >/dev/null")):
         wall = r[key]
         if isinstance(wall, str):

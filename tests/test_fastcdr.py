@@ -1,6 +1,6 @@
 """The fast CDR path reads exactly what full rosbags deserialisation reads, or declines.
 
-Every check compares :func:`fast_field` with a plain loop of rosbags
+Every check compares the fast path (through the reader's open log, as a run reads it) with a plain loop of rosbags
 ``AnyReader`` + ``deserialize`` over the same file: on the real logs in
 ``shared/realdata`` and on logs written here with the real writers (rosbags'
 rosbag2 Writer, sqlite3 and mcap storage; mcap's Writer, chunked with each
@@ -21,7 +21,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from vibtool.readers.messages._fastcdr import FastField, fast_field
+from vibtool.readers.messages._fastcdr import FastField, fast_fields
+from vibtool.readers.messages.files import keep_open
+from vibtool.readers.messages.rosbag import open_rosbags
 
 HUMBLE = get_typestore(Stores.ROS2_HUMBLE)
 WRENCH = "geometry_msgs/msg/WrenchStamped"
@@ -40,6 +42,12 @@ def reference(storage: Path, default=HUMBLE) -> tuple[dict[str, tuple[list, list
             times.append(t)
             messages.append(reader.deserialize(raw, conn.msgtype))
         return topics, reader.typestore
+
+
+def fast_field(storage: Path, topic, msgtype, path, typestore) -> FastField | None:
+    """The fast path's field of ``storage``, opened as a run opens it."""
+    with keep_open(), open_rosbags(storage, str(storage), None) as reader:
+        return fast_fields(reader, topic, msgtype, [path], typestore)[0]
 
 
 def follow(message, path):
@@ -89,17 +97,18 @@ def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False
     """
     topics, typestore = reference(storage, default)
     fast = {}
-    for topic, (times, messages) in topics.items():
-        msgtype = type(messages[0]).__msgtype__
-        required = must if isinstance(must, bool) else topic in must
-        fast[topic] = 0
-        for path in numeric_paths(typestore, messages[0]):
-            got = fast_field(storage, topic, msgtype, path, typestore)
-            if got is None:
-                assert not required, (topic, path)
-                continue
-            assert_matches(got, times, messages, path)
-            fast[topic] += 1
+    with keep_open(), open_rosbags(storage, str(storage), None) as reader:
+        for topic, (times, messages) in topics.items():
+            msgtype = type(messages[0]).__msgtype__
+            required = must if isinstance(must, bool) else topic in must
+            fast[topic] = 0
+            for path in numeric_paths(typestore, messages[0]):
+                got = fast_fields(reader, topic, msgtype, [path], typestore)[0]
+                if got is None:
+                    assert not required, (topic, path)
+                    continue
+                assert_matches(got, times, messages, path)
+                fast[topic] += 1
     return fast
 
 
@@ -167,7 +176,6 @@ def test_declines_what_it_cannot_read():
     assert fast_field(storage, joints, kind, ("velocity", 2), HUMBLE) is not None
     assert fast_field(storage, joints, kind, ("velocity", 3), HUMBLE) is None  # 3 joints
     assert fast_field(storage, joints, kind, ("velocity", -1), HUMBLE) is None
-    assert fast_field(realdata("SOURCES.md"), joints, kind, ("velocity", 0), HUMBLE) is None
 
 
 # --- generated logs ---------------------------------------------------------------------------

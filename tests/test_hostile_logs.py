@@ -531,20 +531,20 @@ def test_mcap_chunk_with_an_absurd_uncompressed_size(hostile, tmp_path, command)
 
 def test_fast_cdr_path_declines_a_chunk_it_cannot_decompress(tmp_path):
     # below the framing check: the fast path itself declines (the caller then reports)
-    from rosbags.highlevel import AnyReader
 
-    from vibtool.readers.messages._fastcdr import fast_field
+    from vibtool.readers.messages._fastcdr import fast_fields
+    from vibtool.readers.messages.files import keep_open
+    from vibtool.readers.messages.rosbag import open_rosbags
 
     source = _real("evo/nav2_turtlebot.mcap")
     data = source.read_bytes()
     path = tmp_path / "absurd.mcap"
     path.write_bytes(_set(data, _first_chunk(data) + 9 + 16, "<Q", 2**64 - 1))
-    with AnyReader([source]) as reader:
-        store = reader.typestore
-    msgtype = "nav_msgs/msg/Odometry"
-    path_ = ("twist", "twist", "linear", "x")
-    assert fast_field(source, "/odom", msgtype, path_, store) is not None
-    assert fast_field(path, "/odom", msgtype, path_, store) is None
+    msgtype, steps = "nav_msgs/msg/Odometry", [("twist", "twist", "linear", "x")]
+    for log, read in ((source, True), (path, False)):
+        with keep_open(), open_rosbags(log, str(log), None) as reader:
+            got = fast_fields(reader, "/odom", msgtype, steps, reader.typestore)
+        assert (got[0] is not None) == read
 
 
 def _damaged_pandas_metadata(tmp_path: Path, damage: str) -> Path:

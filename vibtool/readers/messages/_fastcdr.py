@@ -7,14 +7,11 @@ import itertools
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ...errors import InputError
-from . import MCAP, ROSBAG2
-from .files import keep_open, log_file, read_head
 from .reader import is_damage
 from .rosmsg import field_value, has_header
 
@@ -30,28 +27,6 @@ class RawMessages:
 
 class NoFastPath(Exception):
     """The fast path does not apply; the caller deserialises instead."""
-
-
-def read_raw(storage: Any, topic: str, msgtype: str) -> RawMessages:
-    """The raw messages of ``topic`` in a ``.db3`` or ``.mcap`` storage, when all have one length."""
-    if isinstance(storage, Path):
-        with keep_open():
-            head = read_head(storage, 16)
-            if head.startswith(MCAP.magic):
-                return _read_mcap(log_file(storage), topic, msgtype)
-        if not head.startswith(ROSBAG2.magic):
-            raise NoFastPath("neither SQLite nor MCAP")
-        import apsw
-
-        flags = apsw.SQLITE_OPEN_READONLY | apsw.SQLITE_OPEN_URI
-        db = apsw.Connection(f"file:{storage}?immutable=1", flags=flags)
-        try:
-            return _read_sqlite(db, topic, msgtype)
-        finally:
-            db.close()
-    if getattr(storage, "dbconn", None) is not None:
-        return _read_sqlite(storage.dbconn, topic, msgtype)
-    return _read_mcap(storage.bio, topic, msgtype)
 
 
 _FETCH_ROWS = 65536
@@ -226,23 +201,24 @@ class FastField:
     values: np.ndarray
 
 
-def fast_field(
-    storage: Any, topic: str, msgtype: str, path: tuple[str | int, ...], typestore: Any
-) -> FastField | None:
-    """The field at ``path`` of every message on ``topic`` of a ``.db3`` or ``.mcap`` file."""
-    return fast_fields(storage, topic, msgtype, [path], typestore)[0]
-
-
 def fast_fields(
-    storage: Any,
+    reader: Any,
     topic: str,
     msgtype: str,
     paths: Sequence[tuple[str | int, ...]],
     typestore: Any,
 ) -> list[FastField | None]:
-    """Several fields of every message on ``topic``, each payload read once."""
+    """Several fields of every message on ``topic`` of an open rosbags ``AnyReader``'s one
+    ROS 2 storage file (``.db3`` or ``.mcap``), each payload read once; None: not read."""
+    parts = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
+    files = [s for one in parts if one is not None for s in getattr(one, "storages", [one])]
     try:
-        raw = read_raw(storage, topic, msgtype)
+        if len(files) != 1 or not paths:
+            raise NoFastPath("not one ROS 2 storage file")  # a split bag is deserialised
+        if getattr(files[0], "dbconn", None) is not None:
+            raw = _read_sqlite(files[0].dbconn, topic, msgtype)
+        else:
+            raw = _read_mcap(files[0].bio, topic, msgtype)
         return _extract(raw, msgtype, [tuple(p) for p in paths], typestore)
     except Exception as exc:
         # a damaged file: the caller deserialises message by message, whose errors say what

@@ -257,15 +257,11 @@ def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
 def _fast(
     reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], *, store: Any
 ) -> dict[int, Any]:
-    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads of a ROS 2
-    bag's one storage file (a split bag is deserialised)."""
-    storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
-    files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
+    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (not through a
+    ``name`` key)."""
     plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
-    if len(files) != 1 or not plain:
-        return {}
     steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
-    got = zip(plain, fast_fields(files[0], topic, msgtype, steps, store))
+    got = zip(plain, fast_fields(reader, topic, msgtype, steps, store))
     return {
         k: (g.log_ns, np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns, g.values)
         for k, g in got
