@@ -183,16 +183,10 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
     wanted = text.split(".", 1)[0]
     close = difflib.get_close_matches(wanted, list(topics), n=2)
     hint = f" (did you mean {' or '.join(listed_item(c, 40) for c in close)}?)" if close else ""
-    head = f"{source} has no topic {quote(wanted, 40)}{hint}"
-    every = f"`vibtool topics {source}` lists them all"
-    tail = f". Pass {arg('signal', _SIGNAL_FORM)}"
-    # what is left of a terminal-wide line for the listing
-    budget = _MESSAGE_CHARS - len(head) - len(tail) - len(every) - 25
-    if budget < 40:
-        raise InputError(f"{head}; it has {len(topics)} topics ({every}){tail}")
-    listed = format_topics(topics, budget)
-    every = f" ({every})" if "more)" in listed else ""
-    raise InputError(f"{head}; its topics are: {listed}{every}{tail}")
+    head = f"{source} has no topic {quote(wanted, 40)}{hint}; its topics are: "
+    every = f" (`vibtool topics {source}` lists them all). Pass {arg('signal', _SIGNAL_FORM)}"
+    # a terminal-wide line
+    raise InputError(head + format_topics(topics, _MESSAGE_CHARS - len(head) - len(every)) + every)
 
 
 def single_numeric_field(scalars: list[str], topic: str, msgtype: str) -> str:
@@ -496,10 +490,11 @@ class MessageLog:
 
 
 class MessageReader(BaseReader):
-    """A message-log format: its :class:`Declared`, and its :meth:`log`: ``open(ros_distro)``
-    (a context giving ``topics`` and ``collect_many(fields of a topic, request)``), ``inventory``."""
+    """A message-log format: its :class:`Declared`, and its :meth:`log`, the
+    :class:`MessageLog` of a path (:class:`InputError` if it is damaged)."""
 
     declared: ClassVar[Declared]
+    log: Callable[[Path], MessageLog]
 
     def __init_subclass__(cls, declared: Declared, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -510,10 +505,6 @@ class MessageReader(BaseReader):
     def sniff(self, head: bytes) -> bool:
         """The file starts as the format's files do."""
         return head.startswith(self.declared.sniffed or self.magic)
-
-    def log(self, path: Path) -> Any:  # pragma: no cover - every subclass says
-        """What ``path`` is, ready to open; raises :class:`InputError` if it is damaged."""
-        raise NotImplementedError
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read ``request.signal`` (``/topic.field.path``)."""
