@@ -210,7 +210,7 @@ def bench_log(name: str, log: Path, tmp: Path, repeats: int) -> dict[str, float 
     got = fast_path(log)
     fast: float | str = "the fast path did not apply"
     if got is not None:
-        assert np.array_equal(got.values, loop_values) and np.array_equal(got.log_ns, loop_ns)
+        assert np.array_equal(got[2], loop_values) and np.array_equal(got[0], loop_ns)
         fast = best_of(repeats, lambda: fast_path(log))
     run_analyze(log, tmp / "warm.parquet")  # load the observer kernel's cache
     parquet = best_analyze(repeats, log, tmp / "out.parquet")

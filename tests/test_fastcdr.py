@@ -80,14 +80,15 @@ def same_floats(a: np.ndarray, b: np.ndarray) -> bool:
 
 def assert_matches(got: FastField, times: list[int], messages: list, path: tuple) -> None:
     expected = np.array([float(follow(m, path)) for m in messages])
-    assert got.log_ns.dtype == np.int64 and got.values.dtype == np.float64
-    assert got.log_ns.tolist() == times
-    assert same_floats(got.values, expected), path
+    log_ns, header_ns, values = got
+    assert log_ns.dtype == np.int64 and values.dtype == np.float64
+    assert log_ns.tolist() == times
+    assert same_floats(values, expected), path
     if type(messages[0]).__dataclass_fields__.get("header") is not None:
         stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in messages]
-        assert got.header_ns is not None and got.header_ns.tolist() == stamps
+        assert header_ns.tolist() == stamps
     else:
-        assert got.header_ns is None
+        assert not header_ns.any()
 
 
 def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False) -> dict[str, int]:
@@ -393,9 +394,9 @@ def test_imu_covariance_element(tmp_path_factory, data, index):
     )
     kind = "sensor_msgs/msg/Imu"
     got = fast_field(storage, "/t", kind, ("orientation_covariance", index), HUMBLE)
-    assert got is not None and got.values.tolist() == [float(index * i) for i in range(150)]
+    assert got is not None and got[2].tolist() == [float(index * i) for i in range(150)]
     got = fast_field(storage, "/t", kind, ("linear_acceleration_covariance", index), HUMBLE)
-    assert got is not None and got.values.tolist() == [i / 3 for i in range(150)]
+    assert got is not None and got[2].tolist() == [i / 3 for i in range(150)]
     assert fast_field(storage, "/t", kind, ("orientation_covariance", 9), HUMBLE) is None
 
 
@@ -457,7 +458,7 @@ def test_wrench_topic_among_others_in_one_mcap(tmp_path):
     read = check_topics(path, must=True)
     assert read == {"/w": 8, "/f": 1}
     got = fast_field(path, "/f", float64, ("data",), HUMBLE)
-    assert got is not None and got.values.tolist() == [-float(i) for i in range(200)]
+    assert got is not None and got[2].tolist() == [-float(i) for i in range(200)]
 
 
 @pytest.mark.parametrize(
@@ -508,8 +509,8 @@ def test_mcap_index_variants(tmp_path, options, fast):
     got = fast_field(path, "/t", WRENCH, ("wrench", "force", "x"), HUMBLE)
     assert (got is not None) == fast
     if got is not None:
-        assert got.values.tolist() == [i + 0.5 for i in range(50)]
-        assert got.log_ns.tolist() == [1000 * i for i in range(50)]
+        assert got[2].tolist() == [i + 0.5 for i in range(50)]
+        assert got[0].tolist() == [1000 * i for i in range(50)]
 
 
 def test_one_topic_on_two_mcap_channels(tmp_path):

@@ -192,13 +192,9 @@ _DTYPES |= {f"{u}int{8 * n}": f"<{u or 'i'}{n}" for u in ("", "u") for n in (1, 
 _STAMP = (("header", "stamp", "sec"), ("header", "stamp", "nanosec"))
 
 
-@dataclass(frozen=True)
-class FastField:
-    """One field of every message of a topic, in storage order."""
-
-    log_ns: np.ndarray
-    header_ns: np.ndarray | None
-    values: np.ndarray
+#: ``(log_ns, header_ns, values)`` of one field of every message of a topic (header_ns
+#: zeros without a header), as :data:`~vibtool.readers.messages.reader.Arrays`.
+FastField = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def fast_fields(
@@ -330,14 +326,14 @@ def _extract(
     if not found:
         raise NoFastPath("field not found")
     _check_layout(raw, n, walker.checks)
-    header_ns = None
+    header_ns = np.zeros_like(raw.log_ns)
     if stamped:
         sec = _column(raw, n, at[_STAMP[0]][0], "<i4").astype(np.int64)
         nsec = _column(raw, n, at[_STAMP[1]][0], "<u4").astype(np.int64)
         header_ns = sec * 1_000_000_000 + nsec
     columns = {t: _values(raw, n, *at[t]) for t in found}
-    kept = _verify(raw, columns, header_ns, msgtype, typestore)
-    return [FastField(raw.log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
+    kept = _verify(raw, columns, header_ns if stamped else None, msgtype, typestore)
+    return [(raw.log_ns, header_ns, columns[t]) if t in kept else None for t in targets]
 
 
 def _check_layout(raw: RawMessages, n: int, checks: list[tuple[int, str, int]]) -> None:

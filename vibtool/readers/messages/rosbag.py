@@ -9,8 +9,6 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ...errors import InputError, VibtoolWarning, arg, quote
 from ...series.request import SignalRequest
 from ..contents import FieldInfo
@@ -262,11 +260,7 @@ def _fast(
     plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
     steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
     got = zip(plain, fast_fields(reader, topic, msgtype, steps, store))
-    return {
-        k: (g.log_ns, np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns, g.values)
-        for k, g in got
-        if g is not None
-    }
+    return {k: g for k, g in got if g is not None}
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
