@@ -183,10 +183,16 @@ def choose_topic(signal: str | None, topics: dict[str, str], source: str) -> tup
     wanted = text.split(".", 1)[0]
     close = difflib.get_close_matches(wanted, list(topics), n=2)
     hint = f" (did you mean {' or '.join(listed_item(c, 40) for c in close)}?)" if close else ""
-    head = f"{source} has no topic {quote(wanted, 40)}{hint}; its topics are: "
-    every = f" (`vibtool topics {source}` lists them all). Pass {arg('signal', _SIGNAL_FORM)}"
-    # a terminal-wide line
-    raise InputError(head + format_topics(topics, _MESSAGE_CHARS - len(head) - len(every)) + every)
+    head = f"{source} has no topic {quote(wanted, 40)}{hint}"
+    every = f"`vibtool topics {source}` lists them all"
+    tail = f". Pass {arg('signal', _SIGNAL_FORM)}"
+    # what is left of a terminal-wide line for the listing
+    budget = _MESSAGE_CHARS - len(head) - len(tail) - len(every) - 25
+    if budget < 40:
+        raise InputError(f"{head}; it has {len(topics)} topics ({every}){tail}")
+    listed = format_topics(topics, budget)
+    every = f" ({every})" if "more)" in listed else ""
+    raise InputError(f"{head}; its topics are: {listed}{every}{tail}")
 
 
 def single_numeric_field(scalars: list[str], topic: str, msgtype: str) -> str:
