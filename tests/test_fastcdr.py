@@ -1,6 +1,6 @@
 """The fast CDR path reads exactly what full rosbags deserialisation reads, or declines.
 
-Every check compares :func:`fast_field` with a plain loop of rosbags
+Every check compares the fast path (through the reader's open log, as a run reads it) with a plain loop of rosbags
 ``AnyReader`` + ``deserialize`` over the same file: on the real logs in
 ``shared/realdata`` and on logs written here with the real writers (rosbags'
 rosbag2 Writer, sqlite3 and mcap storage; mcap's Writer, chunked with each
@@ -21,7 +21,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from vibtool.readers.messages._fastcdr import FastField, fast_field
+from vibtool.readers.messages._fastcdr import FastField, fast_fields
+from vibtool.readers.messages.files import keep_open
+from vibtool.readers.messages.rosbag import open_rosbags
 
 HUMBLE = get_typestore(Stores.ROS2_HUMBLE)
 WRENCH = "geometry_msgs/msg/WrenchStamped"
@@ -40,6 +42,12 @@ def reference(storage: Path, default=HUMBLE) -> tuple[dict[str, tuple[list, list
             times.append(t)
             messages.append(reader.deserialize(raw, conn.msgtype))
         return topics, reader.typestore
+
+
+def fast_field(storage: Path, topic, msgtype, path, typestore) -> FastField | None:
+    """The fast path's field of ``storage``, opened as a run opens it."""
+    with keep_open(), open_rosbags(storage, str(storage), None) as reader:
+        return fast_fields(reader, topic, msgtype, [path], typestore)[0]
 
 
 def follow(message, path):
@@ -72,14 +80,15 @@ def same_floats(a: np.ndarray, b: np.ndarray) -> bool:
 
 def assert_matches(got: FastField, times: list[int], messages: list, path: tuple) -> None:
     expected = np.array([float(follow(m, path)) for m in messages])
-    assert got.log_ns.dtype == np.int64 and got.values.dtype == np.float64
-    assert got.log_ns.tolist() == times
-    assert same_floats(got.values, expected), path
+    log_ns, header_ns, values = got
+    assert log_ns.dtype == np.int64 and values.dtype == np.float64
+    assert log_ns.tolist() == times
+    assert same_floats(values, expected), path
     if type(messages[0]).__dataclass_fields__.get("header") is not None:
         stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in messages]
-        assert got.header_ns is not None and got.header_ns.tolist() == stamps
+        assert header_ns.tolist() == stamps
     else:
-        assert got.header_ns is None
+        assert not header_ns.any()
 
 
 def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False) -> dict[str, int]:
@@ -89,17 +98,18 @@ def check_topics(storage: Path, default=HUMBLE, *, must: bool | set[str] = False
     """
     topics, typestore = reference(storage, default)
     fast = {}
-    for topic, (times, messages) in topics.items():
-        msgtype = type(messages[0]).__msgtype__
-        required = must if isinstance(must, bool) else topic in must
-        fast[topic] = 0
-        for path in numeric_paths(typestore, messages[0]):
-            got = fast_field(storage, topic, msgtype, path, typestore)
-            if got is None:
-                assert not required, (topic, path)
-                continue
-            assert_matches(got, times, messages, path)
-            fast[topic] += 1
+    with keep_open(), open_rosbags(storage, str(storage), None) as reader:
+        for topic, (times, messages) in topics.items():
+            msgtype = type(messages[0]).__msgtype__
+            required = must if isinstance(must, bool) else topic in must
+            fast[topic] = 0
+            for path in numeric_paths(typestore, messages[0]):
+                got = fast_fields(reader, topic, msgtype, [path], typestore)[0]
+                if got is None:
+                    assert not required, (topic, path)
+                    continue
+                assert_matches(got, times, messages, path)
+                fast[topic] += 1
     return fast
 
 
@@ -167,7 +177,6 @@ def test_declines_what_it_cannot_read():
     assert fast_field(storage, joints, kind, ("velocity", 2), HUMBLE) is not None
     assert fast_field(storage, joints, kind, ("velocity", 3), HUMBLE) is None  # 3 joints
     assert fast_field(storage, joints, kind, ("velocity", -1), HUMBLE) is None
-    assert fast_field(realdata("SOURCES.md"), joints, kind, ("velocity", 0), HUMBLE) is None
 
 
 # --- generated logs ---------------------------------------------------------------------------
@@ -385,9 +394,9 @@ def test_imu_covariance_element(tmp_path_factory, data, index):
     )
     kind = "sensor_msgs/msg/Imu"
     got = fast_field(storage, "/t", kind, ("orientation_covariance", index), HUMBLE)
-    assert got is not None and got.values.tolist() == [float(index * i) for i in range(150)]
+    assert got is not None and got[2].tolist() == [float(index * i) for i in range(150)]
     got = fast_field(storage, "/t", kind, ("linear_acceleration_covariance", index), HUMBLE)
-    assert got is not None and got.values.tolist() == [i / 3 for i in range(150)]
+    assert got is not None and got[2].tolist() == [i / 3 for i in range(150)]
     assert fast_field(storage, "/t", kind, ("orientation_covariance", 9), HUMBLE) is None
 
 
@@ -449,7 +458,7 @@ def test_wrench_topic_among_others_in_one_mcap(tmp_path):
     read = check_topics(path, must=True)
     assert read == {"/w": 8, "/f": 1}
     got = fast_field(path, "/f", float64, ("data",), HUMBLE)
-    assert got is not None and got.values.tolist() == [-float(i) for i in range(200)]
+    assert got is not None and got[2].tolist() == [-float(i) for i in range(200)]
 
 
 @pytest.mark.parametrize(
@@ -500,8 +509,8 @@ def test_mcap_index_variants(tmp_path, options, fast):
     got = fast_field(path, "/t", WRENCH, ("wrench", "force", "x"), HUMBLE)
     assert (got is not None) == fast
     if got is not None:
-        assert got.values.tolist() == [i + 0.5 for i in range(50)]
-        assert got.log_ns.tolist() == [1000 * i for i in range(50)]
+        assert got[2].tolist() == [i + 0.5 for i in range(50)]
+        assert got[0].tolist() == [1000 * i for i in range(50)]
 
 
 def test_one_topic_on_two_mcap_channels(tmp_path):

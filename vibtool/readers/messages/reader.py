@@ -7,8 +7,9 @@ import difflib
 import struct
 import traceback
 import warnings
-from collections.abc import Iterable, Iterator, Sequence
-from contextlib import contextmanager
+from array import array
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -36,7 +37,7 @@ from ..base import (
     source_name,
     texts,
 )
-from ..contents import FieldInfo, LogInventory, element_names
+from ..contents import FieldInfo, LogInventory, Timing, TopicInfo, element_names
 from . import Declared
 from .files import keep_open
 from .rosmsg import (
@@ -409,11 +410,97 @@ def _last_of_bursts(t_ns: np.ndarray, topic: str) -> tuple[np.ndarray | None, tu
     return last, (note,)
 
 
+class MessageLog:
+    """A message log, :meth:`open` for reading: its topics (name: type), their declared
+    message counts (None: unknown) and the notes of opening it. Each format says how it
+    opens, its messages as stored (:meth:`raw`: ``(topic, log_ns, data)`` of one topic's, or
+    all), a topic's numeric :meth:`fields`, and how a topic decodes: :meth:`decoding` gives
+    ``(resolve, stamps, messages, fast)``, a field text's path, whether header.stamp is read,
+    the decoded ``(log_ns, message)`` pairs, and the fields read undecoded (or None)."""
+
+    source: str
+    topics: dict[str, str]
+    declared: dict[str, int | None]
+    notes: tuple[str, ...] = ()
+    open: Callable[[str | None], AbstractContextManager[Any]]
+    raw: Callable[[str | None], Iterator[tuple[str, int, Any]]]
+    fields: Callable[[str, Any, str | None], tuple[FieldInfo, ...]]
+    decoding: Callable[[str, SignalRequest], Any]
+
+    def collect_many(
+        self, fields: Sequence[tuple[str, str]], request: SignalRequest
+    ) -> list[TopicSamples | Exception]:
+        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
+        topic = fields[0][0]
+        msgtype, declared = self.topics[topic], self.declared[topic]
+        resolve, stamps, messages, fast = self.decoding(topic, request)
+        out: dict[int, Any] = {}
+        paths: dict[int, FieldPath] = {}
+        for k, (_topic, text) in enumerate(fields):
+            try:
+                paths[k] = resolve(text)
+            except InputError as exc:
+                out[k] = exc
+        got = fast(paths) if fast and paths else {}
+        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
+        if slow:  # one pass, each message decoded
+            progress = Progress(f"reading {topic}", declared)
+            got |= gather(messages, slow, stamps, self.source, progress)
+        out |= got
+        return [
+            got
+            if isinstance(got := out[k], Exception)
+            else TopicSamples(got, msgtype, stamps, declared, self.notes)
+            for k in range(len(fields))
+        ]
+
+    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
+        """Every topic with its timing (``timing``) and the numeric fields of its first message."""
+        with self.open(ros_distro):
+            times = {name: array("q") for name in self.topics}
+            first: dict[str, Any] = {}
+            if timing:
+                counts = self.declared.values()
+                total = None if None in counts else sum(counts)  # type: ignore[arg-type]
+                with Progress(f"listing {self.source}", total) as progress:
+                    # a damaged chunk mid-file is an error, never a silent partial count
+                    for topic, log_ns, data in self.raw(None):
+                        times[topic].append(log_ns)
+                        first.setdefault(topic, data)
+                        progress.update()
+            else:
+                for name in self.topics:
+                    got = next(self.raw(name), None)
+                    if got is not None:
+                        first[name] = got[2]
+            topics = tuple(
+                TopicInfo(
+                    name,
+                    msgtype,
+                    Timing.of_ns(np.frombuffer(times[name], dtype=np.int64)),
+                    self.fields(name, first.get(name), ros_distro),
+                    self.declared[name],
+                )
+                for name, msgtype in sorted(self.topics.items())
+            )
+            notes = list(self.notes)
+        if None in self.declared.values():
+            notes.append(f"{self.source} has no Statistics record; counts are of the messages read")
+        elif timing:
+            notes += [
+                f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
+                for t in topics
+                if t.timing.count != t.declared_count
+            ]
+        return LogInventory(self.source, fmt, topics, notes=tuple(notes))
+
+
 class MessageReader(BaseReader):
-    """A message-log format: its :class:`Declared`, and its :meth:`log`: ``open(ros_distro)``
-    (a context giving ``topics`` and ``collect_many(fields of a topic, request)``), ``inventory``."""
+    """A message-log format: its :class:`Declared`, and its :meth:`log`, the
+    :class:`MessageLog` of a path (:class:`InputError` if it is damaged)."""
 
     declared: ClassVar[Declared]
+    log: Callable[[Path], MessageLog]
 
     def __init_subclass__(cls, declared: Declared, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -424,10 +511,6 @@ class MessageReader(BaseReader):
     def sniff(self, head: bytes) -> bool:
         """The file starts as the format's files do."""
         return head.startswith(self.declared.sniffed or self.magic)
-
-    def log(self, path: Path) -> Any:  # pragma: no cover - every subclass says
-        """What ``path`` is, ready to open; raises :class:`InputError` if it is damaged."""
-        raise NotImplementedError
 
     def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
         """Read ``request.signal`` (``/topic.field.path``)."""

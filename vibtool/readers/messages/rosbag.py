@@ -3,28 +3,24 @@
 from __future__ import annotations
 
 import warnings
-from array import array
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ...errors import InputError, VibtoolWarning, arg, quote
-from ...outputs.progress import Progress
 from ...series.request import SignalRequest
-from ..contents import FieldInfo, LogInventory, Timing, TopicInfo
+from ..contents import FieldInfo
 from . import ROSBAG1, ROSBAG2
 from ._fastcdr import fast_fields
 from .files import HeldPath, read_head
 from .reader import (
     MAX_NAME_CHARS,
     DamagedLogError,
+    MessageLog,
     MessageReader,
-    TopicSamples,
     described,
-    gather,
     guarded,
     is_damage,
     library_text,
@@ -162,7 +158,7 @@ def decoder(
     return decode
 
 
-class RosbagsLog:
+class RosbagsLog(MessageLog):
     """A message log read through rosbags; open, its topics and their fields on request."""
 
     def __init__(self, path: Path) -> None:
@@ -207,94 +203,42 @@ class RosbagsLog:
             self.declared = {name: info.msgcount for name, info in infos.items()}
             yield self
 
-    def collect_many(
-        self, fields: Sequence[tuple[str, str]], request: SignalRequest
-    ) -> list[TopicSamples | Exception]:
-        """Fields of one topic (``(topic, field text)``), in one pass over its messages."""
-        topic, source = fields[0][0], self.source
-        reader, msgtype, declared = self.reader, self.topics[topic], self.declared[topic]
+    def decoding(self, topic: str, request: SignalRequest) -> Any:
+        """Through the type store that fits the topic's first message; fast where it can."""
+        reader, msgtype, source = self.reader, self.topics[topic], self.source
         connections = [c for c in reader.connections if c.topic == topic]
         first = next(raw_messages(reader, source, connections), None)
         store = typestore_of(reader, msgtype, first and first[2], request.ros_distro)
-        out: dict[int, Any] = {}
-        paths: dict[int, FieldPath] = {}
-        for k, (_topic, text) in enumerate(fields):
-            try:
-                paths[k] = _resolve(store, topic, msgtype, text)
-            except InputError as exc:
-                out[k] = exc
-        if not paths:
-            return [out[k] for k in range(len(fields))]
+        decode = decoder(reader, store, msgtype, source)
+        raw = raw_messages(reader, source, connections)
+        messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
         stamps = request.time_source != "log" and has_header(msgtype, store)
-        got = _fast(reader, topic, msgtype, paths, store)
-        slow = {k: p for k, p in paths.items() if k not in got or len(got[k][0]) != declared}
-        if slow:  # one pass, each message deserialised
-            decode = decoder(reader, store, msgtype, source)
-            raw = raw_messages(reader, source, connections)
-            messages = ((log_ns, decode(data, n)) for n, (_c, log_ns, data) in enumerate(raw, 1))
-            progress = Progress(f"reading {topic}", sum(c.msgcount for c in connections))
-            got |= gather(messages, slow, stamps, source, progress)
-        for k, samples in got.items():
-            if k not in out:
-                ok = not isinstance(samples, Exception)
-                out[k] = (
-                    TopicSamples(samples, msgtype, stamps, declared, self.notes) if ok else samples
-                )
-        return [out[k] for k in range(len(fields))]
+        resolve = partial(_resolve, store, topic, msgtype)
+        return resolve, stamps, messages, partial(_fast, reader, topic, msgtype, store=store)
 
-    def inventory(self, fmt: str, ros_distro: str | None, *, timing: bool = True) -> LogInventory:
-        """Every topic with its timing (``timing``) and the numeric fields of its first message."""
-        source = self.source
-        with self.open(ros_distro):
-            reader = self.reader
-            infos = sorted(reader.topics.items())
-            times: dict[str, array] = {name: array("q") for name, _ in infos}
-            first: dict[str, bytes] = {}
-            if timing:
-                # the connections' counts are checked; metadata.yaml's total is not
-                total = sum(c.msgcount for c in reader.connections)
-                with Progress(f"listing {source}", total) as progress:
-                    # a damaged chunk mid-file is an error, never a silent partial count
-                    for conn, log_ns, raw in raw_messages(reader, source):
-                        times[conn.topic].append(log_ns)
-                        first.setdefault(conn.topic, raw)
-                        progress.update()
-            else:
-                for name, info in infos:
-                    got = next(raw_messages(reader, source, info.connections), None)
-                    if got is not None:
-                        first[name] = got[2]
-            topics = []
-            for name, info in infos:
-                msgtype = self.topics[name]
-                fields = _fields(reader, msgtype, first.get(name), source, ros_distro)
-                told = Timing.of_ns(np.frombuffer(times[name], dtype=np.int64))
-                topics.append(TopicInfo(name, msgtype, told, fields, info.msgcount))
-            notes = list(self.notes)
-        if timing:
-            notes += [
-                f"{t.name}: {t.declared_count} messages declared, {t.timing.count} read"
-                for t in topics
-                if t.declared_count is not None and t.timing.count != t.declared_count
-            ]
-        return LogInventory(source, fmt, tuple(topics), notes=tuple(notes))
+    def raw(self, topic: str | None) -> Iterator[tuple[str, int, bytes]]:
+        """The raw messages of ``topic`` (None: all), checked."""
+        wanted = [c for c in self.reader.connections if c.topic == topic] if topic else ()
+        for connection, log_ns, raw in raw_messages(self.reader, self.source, wanted):
+            yield connection.topic, log_ns, raw
 
-
-def _fields(
-    reader: AnyReader, msgtype: str, raw: bytes | None, source: str, ros_distro: str | None
-) -> tuple[FieldInfo, ...]:
-    store = typestore_of(reader, msgtype, raw, ros_distro)
-    message = None
-    if raw is not None:
+    def fields(
+        self, topic: str, data: bytes | None, ros_distro: str | None
+    ) -> tuple[FieldInfo, ...]:
+        """The numeric leaves of the topic's type, lengths from its first message ``data``."""
+        msgtype, reader = self.topics[topic], self.reader
+        store = typestore_of(reader, msgtype, data, ros_distro)
+        message = None
+        if data is not None:
+            try:
+                message = decoder(reader, store, msgtype, self.source)(data, 1)
+            except InputError:
+                message = None  # listed from the type alone; reading it will say what is wrong
         try:
-            message = decoder(reader, store, msgtype, source)(raw, 1)
+            leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
         except InputError:
-            message = None  # listed from the type alone; reading it will say what is wrong
-    try:
-        leaves = [leaf for leaf in leaf_fields(msgtype, store) if leaf.numeric]
-    except InputError:
-        return ()
-    return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
+            return ()
+        return tuple(described(message, leaf.path, leaf.type, leaf.count) for leaf in leaves)
 
 
 def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
@@ -309,22 +253,14 @@ def _resolve(store: Any, topic: str, msgtype: str, text: str) -> FieldPath:
 
 
 def _fast(
-    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], store: Any
+    reader: AnyReader, topic: str, msgtype: str, paths: dict[int, FieldPath], *, store: Any
 ) -> dict[int, Any]:
-    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads of a ROS 2
-    bag's one storage file (a split bag is deserialised)."""
-    storages = [getattr(part, "storage", None) for part in reader.readers]  # none: ROS 1
-    files = [s for one in storages if one is not None for s in getattr(one, "storages", [one])]
+    """The fields :func:`~vibtool.readers.messages._fastcdr.fast_fields` reads (not through a
+    ``name`` key)."""
     plain = {k: p for k, p in paths.items() if not any(isinstance(s, NameKey) for s in p)}
-    if len(files) != 1 or not plain:
-        return {}
     steps = [tuple(s for s in p if isinstance(s, str | int)) for p in plain.values()]
-    got = zip(plain, fast_fields(files[0], topic, msgtype, steps, store))
-    return {
-        k: (g.log_ns, np.zeros_like(g.log_ns) if g.header_ns is None else g.header_ns, g.values)
-        for k, g in got
-        if g is not None
-    }
+    got = zip(plain, fast_fields(reader, topic, msgtype, steps, store))
+    return {k: g for k, g in got if g is not None}
 
 
 class Rosbag1Reader(MessageReader, declared=ROSBAG1):
