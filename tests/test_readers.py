@@ -19,7 +19,7 @@ from vibtool import readers
 from vibtool.cli.topics import format_inventory
 from vibtool.errors import DataError, InputError, VibtoolWarning
 from vibtool.readers import inventory, open_source, read_signal, reader_for
-from vibtool.readers.base import BaseReader, TableReader
+from vibtool.readers.base import BaseReader
 from vibtool.readers.contents import FieldInfo, LogInventory, Timing, TopicInfo
 from vibtool.readers.tabular import text as text_module
 from vibtool.readers.tabular.csv import CsvReader
@@ -315,7 +315,7 @@ def test_csv_sniff_accepts_text_cut_mid_character():
 
 
 def test_register_puts_new_readers_first(monkeypatch, tmp_path):
-    class Upper(TableReader):
+    class Upper(BaseReader):
         name = "upper"
         suffixes = (".up",)
 
@@ -598,7 +598,7 @@ def test_a_readers_own_warnings_are_data_and_others_pass_through(monkeypatch, tm
     """vibtool's warnings go into ``Signal.warnings`` (and are said once); a library's are
     shown as they would be without vibtool, and are not data."""
 
-    class Noisy(TableReader):
+    class Noisy(BaseReader):
         name = "noisy"
         suffixes = (".noisy",)
 

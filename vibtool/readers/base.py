@@ -237,7 +237,3 @@ class BaseReader:
     ) -> LogInventory:
         """The columns, rows and time column of the table (see :meth:`LogInventory.of_table`)."""
         return LogInventory.of_table(self.read_table(source), label, self.name)
-
-
-class TableReader(BaseReader):
-    """A tabular format: in ``--signal`` a bracket is a character class, not an element."""

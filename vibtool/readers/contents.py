@@ -231,7 +231,7 @@ class LogInventory:
             found.append("no time column found by name; pass --time NAME or --rate HZ to analyze")
         elif len(frame):
             try:
-                clock = TableClock(time_name, request.time_unit, LOG_NAMING)
+                clock = TableClock(time_name, request.time_unit)
                 timing = Timing.of_seconds(clock.whole(frame[time_name]), clock.start_ns)
                 found += [n for n in (clock.note, clock.start_note) if n]
             except VibtoolError as exc:
@@ -243,14 +243,9 @@ class LogInventory:
         columns = []
         for c, name in zip(frame.columns, names):
             own = None
-            if (
-                sparse is not None
-                and time_name is not None
-                and name != time_name
-                and name in numeric
-            ):
-                times = TableClock(time_name, sparse.unit, LOG_NAMING)  # the unit of all the times
-                at = frame[time_name][present(frame[c])]
+            if sparse is not None and name != time_name and name in numeric:
+                times = TableClock(sparse.name, sparse.unit)  # the unit of all the times
+                at = frame[sparse.name][present(frame[c])]
                 own = Timing.of_seconds(times.whole(at), times.start_ns)
             is_time = name == time_name
             columns.append(ColumnInfo(name, str(frame[c].dtype), name in numeric, is_time, own))

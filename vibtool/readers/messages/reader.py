@@ -19,7 +19,6 @@ import numpy as np
 
 from ...errors import DataError, InputError, VibtoolError, VibtoolWarning, arg, quote
 from ...outputs.progress import Progress
-from ...series.columns import LOG_NAMING
 from ...series.request import Signal, SignalRequest
 from ...series.units import unit_of_field
 from ...series.whole import signal_from_frame, signal_from_plain
@@ -31,9 +30,7 @@ from ..base import (
     attempt,
     read_as,
     recorded,
-    say,
     shared,
-    signals_of,
     source_name,
     texts,
 )
@@ -334,7 +331,7 @@ def _checked_signal(
     import pandas as pd
 
     frame = pd.DataFrame({"time": seconds, name: values})
-    return signal_from_frame(frame, derived, source=source, naming=LOG_NAMING)
+    return signal_from_frame(frame, derived, source=source)
 
 
 def build_signal(got: TopicSamples, request: SignalRequest, source: str, topic: str) -> Signal:
@@ -511,10 +508,6 @@ class MessageReader(BaseReader):
     def sniff(self, head: bytes) -> bool:
         """The file starts as the format's files do."""
         return head.startswith(self.declared.sniffed or self.magic)
-
-    def read_signal(self, source: Path | BinaryIO, request: SignalRequest) -> Signal:
-        """Read ``request.signal`` (``/topic.field.path``)."""
-        return say(signals_of(self.read_signal_outcomes(source, [request])), 2)[0]
 
     def read_signal_outcomes(
         self, source: Path | BinaryIO, requests: Sequence[SignalRequest]

@@ -16,13 +16,7 @@ from ...errors import DataError, InputError, VibtoolError
 from ...series.columns import EPOCH_RANGE_S, EXACT_FLOAT_INTS, LOG_NAMING, header_columns
 from ...series.request import Signal, SignalRequest
 from ...series.whole import SampleBuilder, signal_from_frame, signal_from_plain
-from ..base import (
-    SignalOutcome,
-    TableReader,
-    attempt,
-    read_bytes,
-    source_name,
-)
+from ..base import BaseReader, SignalOutcome, attempt, read_bytes, source_name
 from ..contents import LogInventory
 from .dialects import preamble_request
 from .text import (
@@ -372,7 +366,7 @@ class CsvStream(LineInput):
         return s.t, s.y
 
 
-class CsvReader(TableReader):
+class CsvReader(BaseReader):
     """Delimited text: read, listed, streamed; the reader of input no other recognises."""
 
     name = "csv"

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, BinaryIO
 from ...errors import InputError, VibtoolWarning, quote
 from ...observer.budget import free_memory, size_text
 from ...series.columns import unique_names
-from ..base import DamagedLogError, TableReader, read_as, source_name
+from ..base import BaseReader, DamagedLogError, read_as, source_name
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -28,7 +28,7 @@ _ROW_BYTES_PER_COLUMN, _ROW_BYTES = 16, 80
 _METADATA_ERRORS = (KeyError, IndexError, TypeError, ValueError, AttributeError)
 
 
-class ParquetReader(TableReader):
+class ParquetReader(BaseReader):
     """Reader for Parquet files."""
 
     name = "parquet"
