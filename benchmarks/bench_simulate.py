@@ -15,8 +15,12 @@ from _timing import best_of
 
 import vibtool
 from vibtool.simulation.engine import simulate_run
-from vibtool.simulation.report import run_metrics
 from vibtool.simulation.request import SimulationRequest
+
+try:
+    from vibtool.simulation.report import run_metrics
+except ImportError:  # a tree before simulation.metrics was merged into report (side_by_side.py)
+    from vibtool.simulation.metrics import run_metrics
 
 TARGET_S = 1.0
 DURATION_S = 60.0
