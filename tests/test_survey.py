@@ -35,8 +35,8 @@ from vibtool.analysis.plan import plan_outputs
 from vibtool.errors import ConfigError, InputError, VibtoolWarning
 from vibtool.observer.config import preset
 from vibtool.readers import inventory, read_signal
-from vibtool.readers.contents import iso_utc
 from vibtool.readers.patterns import expand, matches
+from vibtool.series.clock import iso_utc
 from vibtool.series.request import SignalRequest
 from vibtool.series.units import without_unit
 from vibtool.survey import SignalConfigs, SurveyRow, survey

@@ -11,7 +11,6 @@ import numpy as np
 
 from ..errors import InputError, VibtoolError
 from ..series.clock import TableClock, start_utc
-from ..series.clock import iso_utc as iso_utc  # where survey and summaries take it from
 from ..series.columns import LOG_NAMING, header_columns, number_columns, present
 from ..series.request import SignalRequest
 from ..series.sampling import sample_rate
